@@ -1,0 +1,90 @@
+cmake_minimum_required(VERSION 3.20)
+project(covswarm VERSION 0.1.0 LANGUAGES C)
+
+# ---------------------------------------------------------------------------
+# Compiled maxima: every fixed array in the cores is sized from these.
+# ---------------------------------------------------------------------------
+set(COV_MAX_X 16 CACHE STRING "Largest grid size along x")
+set(COV_MAX_Y 16 CACHE STRING "Largest grid size along y")
+set(COV_MAX_Z 8 CACHE STRING "Largest number of grid levels (ground plus altitudes)")
+set(COV_MAX_DRONES 4 CACHE STRING "Largest team size")
+option(COV_REAL_DOUBLE "Use double for theta and Q values (default: IEEE single)" OFF)
+option(COV_WERROR "Treat compiler warnings as errors" OFF)
+option(COV_CORE_ONLY "Build only the portable cores (cross builds)" OFF)
+
+foreach(v COV_MAX_X COV_MAX_Y COV_MAX_Z COV_MAX_DRONES)
+  if(NOT ${v} MATCHES "^[0-9]+$")
+    message(FATAL_ERROR "${v} must be a positive integer, got '${${v}}'")
+  endif()
+endforeach()
+if(COV_MAX_X LESS 2 OR COV_MAX_Y LESS 2 OR COV_MAX_Z LESS 2 OR COV_MAX_DRONES LESS 1)
+  message(FATAL_ERROR "compiled maxima too small: need X,Y,Z >= 2 and at least one drone")
+endif()
+if(COV_MAX_X GREATER 255 OR COV_MAX_Y GREATER 255 OR COV_MAX_Z GREATER 255 OR COV_MAX_DRONES GREATER 5)
+  message(FATAL_ERROR "compiled maxima too large: X,Y,Z <= 255 and at most 5 drones (6^5 joint actions)")
+endif()
+set(COV_MAX_JOINT 1)
+foreach(i RANGE 1 ${COV_MAX_DRONES})
+  math(EXPR COV_MAX_JOINT "${COV_MAX_JOINT} * 6")
+endforeach()
+if(COV_REAL_DOUBLE)
+  set(COV_REAL_DOUBLE_01 1)
+else()
+  set(COV_REAL_DOUBLE_01 0)
+endif()
+set(COV_GENERATED_DIR ${CMAKE_BINARY_DIR}/generated)
+configure_file(cmake/cov_config.h.in ${COV_GENERATED_DIR}/cov/cov_config.h @ONLY)
+
+# ---------------------------------------------------------------------------
+# Toolchain settings shared by every target.
+# ---------------------------------------------------------------------------
+set(CMAKE_C_STANDARD 11)
+set(CMAKE_C_STANDARD_REQUIRED ON)
+set(CMAKE_C_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+# Binaries land in one place: <build>/bin.
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+set(CMAKE_ARCHIVE_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
+
+add_compile_options(-Wall -Wextra -Wpedantic -Wshadow -Wstrict-prototypes
+                    -Wmissing-prototypes -Wcast-qual -Wpointer-arith
+                    # Bit-for-bit determinism across hosts and the target:
+                    # no fused multiply-add contraction, no fast-math.
+                    -ffp-contract=off -fno-fast-math)
+if(COV_WERROR)
+  add_compile_options(-Werror)
+endif()
+
+# ---------------------------------------------------------------------------
+# Portable cores: no malloc, no stdio, no OS headers.
+# ---------------------------------------------------------------------------
+add_library(cov_common INTERFACE)
+target_include_directories(cov_common INTERFACE
+  ${CMAKE_CURRENT_SOURCE_DIR}/common/include ${COV_GENERATED_DIR})
+
+add_subdirectory(sim)
+add_subdirectory(agent)
+
+if(COV_CORE_ONLY)
+  return()
+endif()
+
+# ---------------------------------------------------------------------------
+# Host side: dependencies, message types, programs, tests.
+# ---------------------------------------------------------------------------
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(LCM REQUIRED IMPORTED_TARGET lcm)
+pkg_check_modules(INIH REQUIRED IMPORTED_TARGET inih)
+list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
+find_package(GLPK REQUIRED)
+find_package(cmocka CONFIG REQUIRED)
+find_library(MATH_LIBRARY m)
+
+add_subdirectory(lcmtypes)
+add_subdirectory(host)
+
+enable_testing()
+add_subdirectory(tests)

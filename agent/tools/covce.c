@@ -1,0 +1,2 @@
+/* PLACEHOLDER until covce lands. */
+int main(void) { return 2; }

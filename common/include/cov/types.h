@@ -1,0 +1,39 @@
+/* Scalar types shared by the portable cores. */
+#ifndef COV_TYPES_H
+#define COV_TYPES_H
+
+#include <stdint.h>
+#include "cov/cov_config.h"
+
+/* The real type of theta and of every Q value. IEEE single by default (as on
+ * a Cortex-M4F with its single-precision FPU); double when the build sets
+ * COV_REAL_DOUBLE. The LP solver always works in double internally. */
+#if COV_REAL_DOUBLE
+typedef double cov_real;
+#else
+typedef float cov_real;
+#endif
+
+/* Six individual actions per drone, in this order everywhere (the paper's
+ * left/right, backward/forward, down/up). */
+enum cov_action {
+    COV_XM = 0, /* x - 1 */
+    COV_XP = 1, /* x + 1 */
+    COV_YM = 2, /* y - 1 */
+    COV_YP = 3, /* y + 1 */
+    COV_ZM = 4, /* z - 1 (down) */
+    COV_ZP = 5, /* z + 1 (up) */
+    COV_NUM_ACTIONS = 6
+};
+
+/* A drone's cell. Altitude z is 1 .. nz-1; z = 0 is the ground. */
+typedef struct cov_pos {
+    uint8_t x, y, z;
+} cov_pos;
+
+/* The joint state: every drone's cell, drone 0 first. */
+typedef struct cov_state {
+    cov_pos p[COV_MAX_DRONES];
+} cov_state;
+
+#endif

@@ -1,0 +1,12 @@
+# Host layer: configuration and field files, logs, checkpoints, programs.
+add_library(cov_host STATIC config.c field.c)
+target_include_directories(cov_host PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(cov_host PUBLIC cov_sim cov_agent PkgConfig::INIH)
+
+# GLPK reference solver for the correlated-equilibrium LP (tests, benchmark).
+add_library(cov_glpk_ref STATIC ce/glpk_ce.c)
+target_link_libraries(cov_glpk_ref PUBLIC cov_agent GLPK::GLPK)
+target_include_directories(cov_glpk_ref PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+
+add_executable(covbench covbench.c ce/bench_ce.c)
+target_link_libraries(covbench PRIVATE cov_host cov_glpk_ref)

@@ -1,0 +1,17 @@
+/* covbench subcommands and their shared helpers. Every subcommand prints its
+ * figures as `name: value` lines on stdout. */
+#ifndef COV_BENCH_H
+#define COV_BENCH_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+int cov_bench_sim(int argc, char **argv);
+int cov_bench_ce(int argc, char **argv);
+
+/* Monotonic clock in nanoseconds. */
+int64_t cov_bench_now_ns(void);
+/* Median of v[0..n-1] (sorts v in place). */
+double cov_bench_median(double *v, size_t n);
+
+#endif

@@ -1,0 +1,250 @@
+/* Field-coverage world: footprints as bitsets, the priority rule, starts. */
+#include "cov/sim.h"
+
+#include <math.h>
+
+const char *cov_status_str(cov_status s)
+{
+    switch (s) {
+    case COV_OK: return "ok";
+    case COV_E_GRID: return "grid size outside the compiled maxima (x, y >= 1; z >= 2)";
+    case COV_E_DRONES: return "drone count outside 1 .. compiled maximum, or above the number of cells";
+    case COV_E_FOV: return "field-of-view half-angle must be in (0, 90) degrees";
+    case COV_E_FOI_EMPTY: return "the field of interest has no cell";
+    case COV_E_STEPS: return "max_steps must be at least 1";
+    }
+    return "unknown status";
+}
+
+int cov_half_width(double fov_deg, int z)
+{
+    const double pi = 3.14159265358979323846;
+    double reach = (double)z * tan(fov_deg * pi / 180.0) + 1e-9;
+    return (int)floor(reach);
+}
+
+static inline void bits_set(cov_bits *b, int i)
+{
+    b->w[i >> 6] |= (uint64_t)1 << (i & 63);
+}
+
+cov_status cov_world_init(cov_world *w, int nx, int ny, int nz, int n,
+                          double fov_deg, const uint8_t *foi, int max_steps)
+{
+    if (nx < 1 || nx > COV_MAX_X || ny < 1 || ny > COV_MAX_Y || nz < 2 || nz > COV_MAX_Z)
+        return COV_E_GRID;
+    if (n < 1 || n > COV_MAX_DRONES || n > nx * ny * (nz - 1))
+        return COV_E_DRONES;
+    /* !(a < b) also rejects NaN */
+    if (!(fov_deg > 0.0 && fov_deg < 90.0))
+        return COV_E_FOV;
+    if (max_steps < 1)
+        return COV_E_STEPS;
+
+    w->nx = nx;
+    w->ny = ny;
+    w->nz = nz;
+    w->n = n;
+    w->max_steps = max_steps;
+    w->fov_deg = fov_deg;
+    w->nwords = (nx * ny + 63) / 64;
+
+    for (int i = 0; i < COV_GROUND_WORDS; i++)
+        w->foi.w[i] = 0;
+    w->foi_cells = 0;
+    for (int c = 0; c < nx * ny; c++) {
+        if (foi[c]) {
+            bits_set(&w->foi, c);
+            w->foi_cells++;
+        }
+    }
+    if (w->foi_cells == 0)
+        return COV_E_FOI_EMPTY;
+
+    for (int z = 0; z < COV_MAX_Z; z++)
+        w->half[z] = (z >= 1 && z < nz) ? cov_half_width(fov_deg, z) : 0;
+
+    for (int x = 0; x < nx; x++) {
+        for (int y = 0; y < ny; y++) {
+            for (int z = 1; z < nz; z++) {
+                cov_pos p = {(uint8_t)x, (uint8_t)y, (uint8_t)z};
+                cov_bits *b = &w->fp[cov_pos_index(w, p)];
+                for (int i = 0; i < COV_GROUND_WORDS; i++)
+                    b->w[i] = 0;
+                int h = w->half[z];
+                for (int cx = x - h; cx <= x + h; cx++) {
+                    if (cx < 0 || cx >= nx)
+                        continue;
+                    for (int cy = y - h; cy <= y + h; cy++) {
+                        if (cy >= 0 && cy < ny)
+                            bits_set(b, cx * ny + cy);
+                    }
+                }
+            }
+        }
+    }
+    return COV_OK;
+}
+
+static inline int popcount64(uint64_t v)
+{
+    return __builtin_popcountll(v);
+}
+
+/* seen1: cells seen by >= 1 drone; seen2: cells seen by >= 2 drones. */
+static inline void union_views(const cov_world *w, const cov_state *s,
+                               uint64_t seen1[], uint64_t seen2[])
+{
+    for (int k = 0; k < w->nwords; k++) {
+        seen1[k] = 0;
+        seen2[k] = 0;
+    }
+    for (int i = 0; i < w->n; i++) {
+        const cov_bits *f = &w->fp[cov_pos_index(w, s->p[i])];
+        for (int k = 0; k < w->nwords; k++) {
+            seen2[k] |= seen1[k] & f->w[k];
+            seen1[k] |= f->w[k];
+        }
+    }
+}
+
+void cov_look(const cov_world *w, const cov_state *s, cov_view *v)
+{
+    uint64_t seen1[COV_GROUND_WORDS], seen2[COV_GROUND_WORDS];
+    union_views(w, s, seen1, seen2);
+    int cov = 0, ovl = 0;
+    for (int k = 0; k < w->nwords; k++) {
+        cov += popcount64(seen1[k] & w->foi.w[k]);
+        ovl += popcount64(seen2[k]);
+    }
+    v->coverage = cov;
+    v->overlap = ovl;
+    v->success = (cov == w->foi_cells && ovl == 0);
+}
+
+int cov_is_success(const cov_world *w, const cov_state *s)
+{
+    uint64_t seen1[COV_GROUND_WORDS], seen2[COV_GROUND_WORDS];
+    union_views(w, s, seen1, seen2);
+    uint64_t bad = 0;
+    for (int k = 0; k < w->nwords; k++)
+        bad |= seen2[k] | (w->foi.w[k] & ~seen1[k]);
+    return bad == 0;
+}
+
+void cov_drone_terms(const cov_world *w, const cov_state *s,
+                     int fov_foi[], int shared[])
+{
+    for (int i = 0; i < w->n; i++) {
+        const cov_bits *fi = &w->fp[cov_pos_index(w, s->p[i])];
+        int f = 0, o = 0;
+        for (int k = 0; k < w->nwords; k++) {
+            uint64_t others = 0;
+            for (int j = 0; j < w->n; j++) {
+                if (j != i)
+                    others |= w->fp[cov_pos_index(w, s->p[j])].w[k];
+            }
+            f += popcount64(fi->w[k] & w->foi.w[k]);
+            o += popcount64(fi->w[k] & others);
+        }
+        fov_foi[i] = f;
+        shared[i] = o;
+    }
+}
+
+int cov_joint_count(int n)
+{
+    int c = 1;
+    for (int i = 0; i < n; i++)
+        c *= COV_NUM_ACTIONS;
+    return c;
+}
+
+void cov_joint_decode(int n, int joint, uint8_t act[])
+{
+    for (int i = 0; i < n; i++) {
+        act[i] = (uint8_t)(joint % COV_NUM_ACTIONS);
+        joint /= COV_NUM_ACTIONS;
+    }
+}
+
+int cov_joint_encode(int n, const uint8_t act[])
+{
+    int j = 0;
+    for (int i = n - 1; i >= 0; i--)
+        j = j * COV_NUM_ACTIONS + act[i];
+    return j;
+}
+
+static inline int same_cell(cov_pos a, cov_pos b)
+{
+    return a.x == b.x && a.y == b.y && a.z == b.z;
+}
+
+void cov_step(const cov_world *w, cov_state *s, const uint8_t act[])
+{
+    for (int i = 0; i < w->n; i++) {
+        cov_pos t = s->p[i];
+        switch (act[i]) {
+        case COV_XM: if (t.x > 0) t.x--; break;
+        case COV_XP: if (t.x + 1 < w->nx) t.x++; break;
+        case COV_YM: if (t.y > 0) t.y--; break;
+        case COV_YP: if (t.y + 1 < w->ny) t.y++; break;
+        case COV_ZM: if (t.z > 1) t.z--; break;
+        case COV_ZP: if (t.z + 1 < w->nz) t.z++; break;
+        default: break; /* not an action: stay */
+        }
+        int blocked = 0;
+        for (int j = 0; j < w->n; j++) {
+            if (j != i && same_cell(s->p[j], t)) {
+                blocked = 1;
+                break;
+            }
+        }
+        if (!blocked)
+            s->p[i] = t;
+    }
+}
+
+int cov_state_invalid(const cov_world *w, const cov_state *s)
+{
+    for (int i = 0; i < w->n; i++) {
+        cov_pos p = s->p[i];
+        if (p.x >= w->nx || p.y >= w->ny || p.z < 1 || p.z >= w->nz)
+            return 1;
+        for (int j = 0; j < i; j++) {
+            if (same_cell(s->p[j], p))
+                return 1;
+        }
+    }
+    return 0;
+}
+
+static void draw_distinct(const cov_world *w, cov_state *s, cov_rng *rng)
+{
+    for (int i = 0; i < w->n; i++) {
+        for (;;) {
+            cov_pos p;
+            p.x = (uint8_t)cov_rng_below(rng, (uint32_t)w->nx);
+            p.y = (uint8_t)cov_rng_below(rng, (uint32_t)w->ny);
+            p.z = (uint8_t)(1u + cov_rng_below(rng, (uint32_t)(w->nz - 1)));
+            int taken = 0;
+            for (int j = 0; j < i; j++)
+                taken |= same_cell(s->p[j], p);
+            if (!taken) {
+                s->p[i] = p;
+                break;
+            }
+        }
+    }
+}
+
+int cov_reset(const cov_world *w, cov_state *s, cov_rng *rng)
+{
+    for (int tries = 0; tries <= 1000; tries++) {
+        draw_distinct(w, s, rng);
+        if (!cov_is_success(w, s))
+            return tries;
+    }
+    return -1;
+}

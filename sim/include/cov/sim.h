@@ -1,0 +1,132 @@
+/* The field-coverage world of section 4.1 of the paper, as a portable
+ * library: no I/O, no malloc, no globals. Everything is sized by the compiled
+ * maxima in cov_config.h.
+ *
+ * Coordinates: ground cell (x, y) with 0 <= x < nx, 0 <= y < ny; a drone at
+ * (x, y, z) has altitude 1 <= z <= nz - 1. A drone sees ground cell (cx, cy)
+ * iff |cx - x| <= z tan(fov) and |cy - y| <= z tan(fov) (closed square, 1e-9
+ * tolerance, clipped to the grid). */
+#ifndef COV_SIM_H
+#define COV_SIM_H
+
+#include <stddef.h>
+#include <stdint.h>
+#include "cov/types.h"
+#include "cov/rng.h"
+
+#define COV_GROUND_CELLS_MAX (COV_MAX_X * COV_MAX_Y)
+#define COV_GROUND_WORDS ((COV_GROUND_CELLS_MAX + 63) / 64)
+#define COV_POSITIONS_MAX (COV_MAX_X * COV_MAX_Y * (COV_MAX_Z - 1))
+
+/* The reward of Eq. 1 (r) and the default episode cap. */
+#define COV_REWARD_SUCCESS 0.1
+#define COV_DEFAULT_MAX_STEPS 2000
+
+typedef enum cov_status {
+    COV_OK = 0,
+    COV_E_GRID,     /* grid size outside 1..max (x, y) or 2..max (z) */
+    COV_E_DRONES,   /* drone count outside 1..max or above the number of cells */
+    COV_E_FOV,      /* field-of-view half-angle outside (0, 90) degrees */
+    COV_E_FOI_EMPTY,/* the field of interest has no cell */
+    COV_E_STEPS     /* max_steps < 1 */
+} cov_status;
+
+const char *cov_status_str(cov_status s);
+
+/* A set of ground cells, bit (x * ny + y). */
+typedef struct cov_bits {
+    uint64_t w[COV_GROUND_WORDS];
+} cov_bits;
+
+typedef struct cov_world {
+    int nx, ny, nz;     /* grid */
+    int n;              /* drones */
+    int nwords;         /* words of cov_bits in use */
+    int max_steps;      /* episode cap */
+    double fov_deg;     /* camera half-angle */
+    int half[COV_MAX_Z];/* footprint half-width (cells) at each altitude */
+    cov_bits foi;       /* the field of interest */
+    int foi_cells;      /* |FOI|, the fb of Eq. 1 */
+    /* footprint of a drone at each position, index cov_pos_index() */
+    cov_bits fp[COV_POSITIONS_MAX];
+} cov_world;
+
+/* foi: nx * ny bytes, foi[x * ny + y] != 0 marks a cell of interest. */
+cov_status cov_world_init(cov_world *w, int nx, int ny, int nz, int n,
+                          double fov_deg, const uint8_t *foi, int max_steps);
+
+/* Footprint half-width in cells at altitude z for half-angle fov_deg. */
+int cov_half_width(double fov_deg, int z);
+
+static inline int cov_pos_index(const cov_world *w, cov_pos p)
+{
+    return ((int)p.x * w->ny + (int)p.y) * (w->nz - 1) + ((int)p.z - 1);
+}
+
+/* What the cameras see in a state. */
+typedef struct cov_view {
+    int coverage; /* FOI cells seen by at least one drone */
+    int overlap;  /* grid cells seen by two or more drones */
+    int success;  /* every FOI cell seen and no overlap (Eq. 1 with fb = |FOI|) */
+} cov_view;
+
+void cov_look(const cov_world *w, const cov_state *s, cov_view *v);
+int cov_is_success(const cov_world *w, const cov_state *s);
+
+/* Per-drone terms for shaped rewards: fov_foi[i] = FOI cells in drone i's
+ * footprint, shared[i] = cells of drone i's footprint also seen by another. */
+void cov_drone_terms(const cov_world *w, const cov_state *s,
+                     int fov_foi[], int shared[]);
+
+/* Joint action index: A = sum_i a_i * 6^i (drone 0 varies fastest). */
+int cov_joint_count(int n);
+void cov_joint_decode(int n, int joint, uint8_t act[]);
+int cov_joint_encode(int n, const uint8_t act[]);
+
+/* Applies one individual action per drone with the social convention:
+ * drones move one at a time, drone 0 first; a move that leaves the grid (or
+ * the altitudes 1 .. nz-1) is clipped, i.e. the drone stays; a drone whose
+ * target cell is occupied at that moment stays where it is. */
+void cov_step(const cov_world *w, cov_state *s, const uint8_t act[]);
+
+/* Draws distinct random cells for every drone: for drone 0, 1, ... in turn,
+ * x = below(nx), y = below(ny), z = 1 + below(nz - 1), redrawn while the cell
+ * is taken. A start that is already a success is redrawn whole (at most 1000
+ * times; the return value is the number of redraws, or -1 if every draw was a
+ * success state), so every episode needs at least one step. */
+int cov_reset(const cov_world *w, cov_state *s, cov_rng *rng);
+
+/* 1 if two drones share a cell or a drone is outside the grid. */
+int cov_state_invalid(const cov_world *w, const cov_state *s);
+
+/* ---------------------------------------------------------------------------
+ * Optimal-length oracle: exact minimum number of joint steps to a success
+ * state, by breadth-first search over the joint state space. A state is
+ * encoded as sum_i q_i * P^i with q_i = cov_pos_index(p_i) and
+ * P = nx * ny * (nz - 1).
+ * ------------------------------------------------------------------------- */
+#define COV_ORACLE_NO_SUCCESS  (-1) /* no success state exists at all */
+#define COV_ORACLE_UNREACHABLE (-2) /* success states exist, none reachable */
+#define COV_ORACLE_TOO_LARGE   (-3) /* state space larger than the workspace */
+
+/* Number of joint states P^n, or 0 if it exceeds limit. */
+uint64_t cov_oracle_states(const cov_world *w, uint64_t limit);
+uint32_t cov_state_encode(const cov_world *w, const cov_state *s);
+void cov_state_decode(const cov_world *w, uint32_t code, cov_state *s);
+
+/* 1 if some placement of the drones is a success state. */
+int cov_any_success(const cov_world *w);
+
+/* Forward BFS from start. Workspace: queue of nstates uint32 and a bitset of
+ * (nstates + 63) / 64 words, nstates = cov_oracle_states(). Returns the
+ * distance (0 if start is a success) or a COV_ORACLE_* code. */
+int cov_oracle_bfs(const cov_world *w, const cov_state *start,
+                   uint32_t *queue, uint64_t *seen, uint64_t nstates);
+
+/* Distance of every state to the nearest success state, by backward sweeps
+ * (dist[s] = 1 + min over joint actions of dist[T(s, A)]): dist has nstates
+ * entries; invalid and unreachable states get -1. Returns the largest finite
+ * distance, or a COV_ORACLE_* code. */
+int cov_oracle_table(const cov_world *w, int16_t *dist, uint64_t nstates);
+
+#endif

@@ -1,0 +1,18 @@
+# Tests, organised by what they prove. Labels: unit (CMocka, in-process),
+# integration (real programs), target (cross-built, under an emulator).
+add_library(cov_cmocka INTERFACE)
+target_include_directories(cov_cmocka INTERFACE ${CMOCKA_INCLUDE_DIR})
+target_link_libraries(cov_cmocka INTERFACE ${CMOCKA_LIBRARY})
+
+# cov_unit_test(NAME SOURCES a.c b.c LIBS x y): a CMocka test, label "unit".
+function(cov_unit_test name)
+  cmake_parse_arguments(T "" "" "SOURCES;LIBS" ${ARGN})
+  add_executable(${name} ${T_SOURCES})
+  target_link_libraries(${name} PRIVATE cov_cmocka ${T_LIBS})
+  target_compile_definitions(${name} PRIVATE
+    COV_SOURCE_DIR="${PROJECT_SOURCE_DIR}" COV_BINARY_DIR="${PROJECT_BINARY_DIR}")
+  add_test(NAME ${name} COMMAND ${name})
+  set_tests_properties(${name} PROPERTIES LABELS "unit" TIMEOUT 600)
+endfunction()
+
+add_subdirectory(ce)

@@ -1,0 +1,1 @@
+# Correlated-equilibrium LP tests (filled in with the solver).
