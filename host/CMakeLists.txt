@@ -1,5 +1,5 @@
 # Host layer: configuration and field files, logs, checkpoints, programs.
-add_library(cov_host STATIC config.c field.c)
+add_library(cov_host STATIC config.c field.c optimal.c)
 target_include_directories(cov_host PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(cov_host PUBLIC cov_sim cov_agent PkgConfig::INIH)
 
@@ -10,3 +10,4 @@ target_include_directories(cov_glpk_ref PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/inclu
 
 add_executable(covbench covbench.c ce/bench_ce.c)
 target_link_libraries(covbench PRIVATE cov_host cov_glpk_ref)
+target_include_directories(covbench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})

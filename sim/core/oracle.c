@@ -42,7 +42,7 @@ void cov_state_decode(const cov_world *w, uint32_t code, cov_state *s)
 /* Walks every placement of distinct cells until one is a success. */
 static int any_success_rec(const cov_world *w, cov_state *s, int i)
 {
-    if (i == w->n)
+    if (i >= w->n || i >= COV_MAX_DRONES)
         return cov_is_success(w, s);
     for (int x = 0; x < w->nx; x++) {
         for (int y = 0; y < w->ny; y++) {
