@@ -16,3 +16,6 @@ function(cov_unit_test name)
 endfunction()
 
 add_subdirectory(ce)
+
+cov_unit_test(test_sim SOURCES sim/test_sim.c LIBS cov_sim)
+cov_unit_test(test_config SOURCES sim/test_config.c LIBS cov_host)
