@@ -3,6 +3,13 @@ add_library(cov_host STATIC config.c field.c optimal.c)
 target_include_directories(cov_host PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(cov_host PUBLIC cov_sim cov_agent PkgConfig::INIH)
 
+# Runs: LCM logs, checkpoints, metrics, the in-process trainer.
+add_library(cov_run STATIC evlog.c ckpt.c metrics.c train.c)
+target_link_libraries(cov_run PUBLIC cov_host cov_lcmtypes)
+
+add_executable(covtrain covtrain.c)
+target_link_libraries(covtrain PRIVATE cov_run)
+
 # GLPK reference solver for the correlated-equilibrium LP (tests, benchmark).
 add_library(cov_glpk_ref STATIC ce/glpk_ce.c)
 target_link_libraries(cov_glpk_ref PUBLIC cov_agent GLPK::GLPK)

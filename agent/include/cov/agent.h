@@ -1,0 +1,117 @@
+/* The learner of drone i of n: Multi-Agent Approximated Equilibrium-Based
+ * Q-Learning (Algorithm 1 of the paper) with a fixed sparse representation.
+ *
+ * Portable core: the whole state is this one caller-owned struct, sized by
+ * the compiled maxima; no malloc, no stdio, no globals, no OS headers.
+ *
+ * Features (Eq. 2-3): for each drone d a one-hot of x (nx values), y (ny) and
+ * z (nz values), concatenated over the drones: F = (nx + ny + nz) n features
+ * per joint action, stacked over the 6^n joint actions. theta has F 6^n
+ * entries ((7+7+4) 2 36 = 1296 for the paper's setting), laid out as
+ * theta[(A n + d) (nx + ny + nz) + f] with f = x, nx + y or nx + ny + z.
+ * Q(S, A) = phi(S, A)^T theta (Eq. 4) is the sum of the 3n active entries.
+ *
+ * Each drone holds theta_i and a replica of every other theta_j, kept equal
+ * to drone j's own by applying the TD errors drone j reports; so every drone
+ * computes the same joint action with no central planner. */
+#ifndef COV_AGENT_H
+#define COV_AGENT_H
+
+#include <stdint.h>
+#include "cov/types.h"
+#include "cov/rng.h"
+#include "cov/ce.h"
+
+#define COV_FEAT_MAX ((COV_MAX_X + COV_MAX_Y + COV_MAX_Z) * COV_MAX_DRONES)
+#define COV_THETA_MAX (COV_FEAT_MAX * COV_MAX_JOINT)
+
+typedef enum cov_agent_status {
+    COV_AGENT_OK = 0,
+    COV_AGENT_E_PARAM  /* a parameter outside its range (see cov_agent_init) */
+} cov_agent_status;
+
+typedef struct cov_agent_params {
+    int id;             /* this drone, 0 .. n-1 */
+    int n;              /* drones */
+    int nx, ny, nz;     /* grid */
+    double gamma;       /* discount, [0, 1] */
+    double alpha;       /* learning rate, (0, 1] */
+    double eps_max, eps_min, eps_decay; /* Eq. 5: eps_k = min + (max-min) e^(-k/decay) */
+    uint64_t shared_seed;  /* seed of the correlation device, equal on every drone */
+    cov_lp_options lp;
+} cov_agent_params;
+
+/* What one decision did. */
+typedef struct cov_decision {
+    int joint;          /* the joint action A, sum_i a_i 6^i */
+    uint8_t explored;   /* 1: random joint action (probability epsilon) */
+    uint8_t used_lp;    /* 1: the pure shortcut did not apply; the LP ran */
+    uint8_t lp_status;  /* cov_lp_status of the LP when used_lp */
+    uint8_t pad;
+    int ties;           /* welfare-maximising pure equilibria drawn among */
+} cov_decision;
+
+typedef struct cov_agent {
+    cov_agent_params p;
+    int nj;             /* joint actions 6^n */
+    int nf;             /* features per joint action (nx + ny + nz) n */
+    uint64_t steps;     /* k of Eq. 5: env steps since training started */
+    cov_rng shared;     /* the correlation device (identical on every drone) */
+    uint32_t lp_solves; /* greedy decisions that needed the full LP */
+    uint32_t lp_failures; /* of which did not return COV_LP_OPTIMAL */
+    /* theta[p.id] is this drone's own; the others are replicas */
+    cov_real theta[COV_MAX_DRONES][COV_THETA_MAX];
+    /* scratch of a decision */
+    double payoff[COV_MAX_DRONES * COV_MAX_JOINT];
+    double prob[COV_MAX_JOINT];
+    int cand[COV_MAX_JOINT];
+    cov_ce_ws ce;
+} cov_agent;
+
+/* Sets theta_j = 0 for all j, steps = 0, seeds the correlation device with
+ * (shared_seed, COV_STREAM_SHARED). */
+cov_agent_status cov_agent_init(cov_agent *a, const cov_agent_params *p);
+
+/* Number of theta entries per drone, (nx + ny + nz) n 6^n. */
+int cov_agent_theta_len(const cov_agent *a);
+
+/* Eq. 5 at the agent's current step count. */
+double cov_agent_epsilon(const cov_agent *a);
+
+/* Portable, deterministic e^x (same bits on every IEEE-754 platform). */
+double cov_exp(double x);
+
+/* Q_j(S, A) from theta_j. */
+cov_real cov_agent_q(const cov_agent *a, int j, const cov_state *s, int joint);
+
+/* max over A' of Q_j(S, A'). */
+cov_real cov_agent_qmax(const cov_agent *a, int j, const cov_state *s);
+
+/* The joint action for state s: with probability eps a uniformly random joint
+ * action; otherwise the utilitarian correlated equilibrium of the stage game
+ * (Q_0 .. Q_{n-1} at s), drawn from its distribution. Every random draw comes
+ * from rng: pass &a->shared in training (all drones then draw alike), another
+ * stream for evaluation. */
+void cov_agent_decide(cov_agent *a, const cov_state *s, double eps, cov_rng *rng,
+                      cov_decision *d);
+
+/* This drone's TD error for the transition (s, joint, r, s2):
+ * delta = r + gamma max_A' Q_i(s2, A') - Q_i(s, joint), or r - Q_i(s, joint)
+ * when s2 is terminal (a success state). */
+double cov_agent_td_error(const cov_agent *a, const cov_state *s, int joint, double r,
+                          const cov_state *s2, int terminal);
+
+/* theta_j += alpha delta phi(s, joint): the 3n active entries, for the own
+ * theta (j == id) and for the replicas alike. */
+void cov_agent_apply_td(cov_agent *a, int j, const cov_state *s, int joint, double delta);
+
+/* Ends an env step: k += 1. */
+static inline void cov_agent_end_step(cov_agent *a)
+{
+    a->steps++;
+}
+
+/* FNV-1a 64 digest of theta_j's bytes, to check replicas agree. */
+uint64_t cov_agent_digest(const cov_agent *a, int j);
+
+#endif

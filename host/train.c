@@ -1,0 +1,568 @@
+/* The in-process trainer: the simulator core and n agent cores in one
+ * process, in Algorithm 1's order of events. It is the reference the
+ * multi-process system must match bit for bit. */
+#define _POSIX_C_SOURCE 200809L
+#include <errno.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <time.h>
+#include <unistd.h>
+
+#include "cov/run.h"
+#include "cov_episode_t.h"
+#include "cov_eval_t.h"
+
+typedef struct trainer {
+    const cov_config *c;
+    const cov_train_opts *o;
+    cov_world *world[2];
+    cov_optimal opt[2];
+    cov_agent *ag;         /* n agents, one per drone */
+    cov_evlog *log;
+    cov_rng starts;        /* the simulator's start stream */
+    int64_t seq;
+    uint64_t run_steps;
+    double *ratio;         /* steps / optimal per episode, NaN unknown */
+    int *len;              /* steps per episode */
+    char log_path[COV_PATH_MAX + 32], ckpt_path[COV_PATH_MAX + 32];
+} trainer;
+
+static double now_s(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+static int64_t utime_of(const cov_agent *a)
+{
+    return (int64_t)a->steps * COV_UTIME_PER_STEP;
+}
+
+/* Rewards of a transition into s2, per drone. */
+static void rewards(const cov_config *c, const cov_world *w, const cov_state *s2, int success,
+                    double r[])
+{
+    int f[COV_MAX_DRONES], o[COV_MAX_DRONES];
+    if (c->reward == COV_REWARD_SHAPED)
+        cov_drone_terms(w, s2, f, o);
+    for (int i = 0; i < w->n; i++) {
+        r[i] = success ? COV_REWARD_SUCCESS : 0.0;
+        if (c->reward == COV_REWARD_SHAPED)
+            r[i] += c->shaping * (double)(f[i] - o[i]) / (double)w->foi_cells;
+    }
+}
+
+/* One joint decision: every drone decides on its own copies; they must agree
+ * (a disagreement would mean the replicas diverged). */
+static int decide_all(trainer *t, const cov_state *s, cov_decision *d, cov_error *e)
+{
+    int n = t->c->drones;
+    double eps = cov_agent_epsilon(&t->ag[0]);
+    memset(d, 0, sizeof *d);
+    for (int i = 0; i < n; i++) {
+        cov_decision di;
+        cov_agent_decide(&t->ag[i], s, eps, &t->ag[i].shared, &di);
+        if (i == 0) {
+            *d = di;
+        } else if (di.joint != d->joint) {
+            cov_error_set(e, "internal error: drone %d chose joint action %d, drone 0 chose %d "
+                          "at step %llu (replicas diverged)", i, di.joint, d->joint,
+                          (unsigned long long)t->ag[0].steps);
+            return -1;
+        }
+    }
+    return 0;
+}
+
+/* Greedy episode from s (epsilon 0, ties from rng); returns steps, or -1 if
+ * cut at max_steps. */
+static int greedy_episode(trainer *t, const cov_world *w, cov_state *s, cov_rng *rng,
+                          int max_steps)
+{
+    cov_agent *a = &t->ag[0];
+    uint32_t lp = a->lp_solves, lpf = a->lp_failures;
+    int steps = -1;
+    for (int k = 1; k <= max_steps; k++) {
+        cov_decision d;
+        uint8_t act[COV_MAX_DRONES];
+        cov_agent_decide(a, s, 0.0, rng, &d);
+        cov_joint_decode(w->n, d.joint, act);
+        cov_step(w, s, act);
+        if (cov_is_success(w, s)) {
+            steps = k;
+            break;
+        }
+    }
+    a->lp_solves = lp; /* evaluation does not count as training */
+    a->lp_failures = lpf;
+    return steps;
+}
+
+static int cmp_double(const void *x, const void *y)
+{
+    double a = *(const double *)x, b = *(const double *)y;
+    return (a > b) - (a < b);
+}
+
+/* Greedy evaluation after `episode` training episodes in world phase ph. */
+static int evaluate(trainer *t, int episode, int ph, double *rate, double *mean_ratio,
+                    cov_error *e)
+{
+    const cov_config *c = t->c;
+    const cov_world *w = t->world[ph];
+    cov_rng rng;
+    cov_rng_seed(&rng, c->eval_seed, COV_STREAM_EVAL);
+    double *ratios = malloc((size_t)c->eval_starts * sizeof *ratios);
+    if (!ratios) {
+        cov_error_set(e, "out of memory");
+        return -1;
+    }
+    int succ = 0;
+    for (int k = 0; k < c->eval_starts; k++) {
+        cov_state s;
+        cov_reset(w, &s, &rng);
+        int opt = cov_optimal_of(&t->opt[ph], &s);
+        int steps = greedy_episode(t, w, &s, &rng, c->eval_max_steps);
+        if (steps > 0) {
+            ratios[succ++] = opt > 0 ? (double)steps / opt : NAN;
+        }
+    }
+    double mean = 0.0, median = -1.0;
+    int known = 0;
+    for (int k = 0; k < succ; k++) {
+        if (!isnan(ratios[k])) {
+            mean += ratios[k];
+            ratios[known++] = ratios[k];
+        }
+    }
+    if (known > 0) {
+        mean /= known;
+        qsort(ratios, (size_t)known, sizeof *ratios, cmp_double);
+        median = known % 2 ? ratios[known / 2]
+                           : 0.5 * (ratios[known / 2 - 1] + ratios[known / 2]);
+    } else {
+        mean = -1.0;
+    }
+    free(ratios);
+    *rate = (double)succ / c->eval_starts;
+    *mean_ratio = mean;
+
+    cov_eval_t m;
+    memset(&m, 0, sizeof m);
+    m.utime = utime_of(&t->ag[0]);
+    m.episode = episode;
+    m.step = 0;
+    m.sender = -1;
+    m.seq = t->seq++;
+    m.phase = ph;
+    m.foi_name = (char *)(uintptr_t)c->phase[ph].field.name;
+    m.fov_deg = w->fov_deg;
+    m.starts = c->eval_starts;
+    m.max_steps = c->eval_max_steps;
+    m.successes = succ;
+    m.success_rate = *rate;
+    m.mean_ratio = mean;
+    m.median_ratio = median;
+    int len = cov_eval_t_encoded_size(&m);
+    unsigned char *buf = malloc((size_t)len);
+    if (!buf || cov_eval_t_encode(buf, 0, len, &m) != len) {
+        free(buf);
+        cov_error_set(e, "cannot encode cov.eval_t");
+        return -1;
+    }
+    int rc = cov_evlog_write(t->log, "COV_EVAL", m.utime, buf, len, e);
+    free(buf);
+    return rc;
+}
+
+static int publish_episode(trainer *t, int episode, int ph, const cov_state *start,
+                           const cov_state *fin, int steps, int opt, int success,
+                           double reward, uint32_t lp, cov_error *e)
+{
+    const cov_config *c = t->c;
+    const cov_world *w = t->world[ph];
+    int n = c->drones;
+    int16_t xs[6][COV_MAX_DRONES];
+    for (int i = 0; i < n; i++) {
+        xs[0][i] = start->p[i].x;
+        xs[1][i] = start->p[i].y;
+        xs[2][i] = start->p[i].z;
+        xs[3][i] = fin->p[i].x;
+        xs[4][i] = fin->p[i].y;
+        xs[5][i] = fin->p[i].z;
+    }
+    cov_view v;
+    cov_look(w, fin, &v);
+    cov_episode_t m;
+    memset(&m, 0, sizeof m);
+    m.utime = utime_of(&t->ag[0]);
+    m.episode = episode;
+    m.step = steps;
+    m.sender = -1;
+    m.seq = t->seq++;
+    m.steps = steps;
+    m.optimal_steps = opt >= 0 ? opt : -1;
+    m.success = (int8_t)success;
+    m.epsilon = cov_agent_epsilon(&t->ag[0]);
+    m.reward = reward;
+    m.coverage = v.coverage;
+    m.overlap = v.overlap;
+    m.foi_cells = w->foi_cells;
+    m.fov_deg = w->fov_deg;
+    m.foi_name = (char *)(uintptr_t)c->phase[ph].field.name;
+    m.phase = ph;
+    m.total_steps = (int64_t)t->ag[0].steps;
+    m.lp_solves = (int32_t)lp;
+    m.n_drones = (int8_t)n;
+    m.start_x = xs[0];
+    m.start_y = xs[1];
+    m.start_z = xs[2];
+    m.final_x = xs[3];
+    m.final_y = xs[4];
+    m.final_z = xs[5];
+    int len = cov_episode_t_encoded_size(&m);
+    unsigned char *buf = malloc((size_t)len);
+    if (!buf || cov_episode_t_encode(buf, 0, len, &m) != len) {
+        free(buf);
+        cov_error_set(e, "cannot encode cov.episode_t");
+        return -1;
+    }
+    int rc = cov_evlog_write(t->log, "COV_EPISODE", m.utime, buf, len, e);
+    free(buf);
+    return rc;
+}
+
+/* One training episode in Algorithm 1's order. */
+static int train_episode(trainer *t, int episode, cov_error *e)
+{
+    const cov_config *c = t->c;
+    int ph = cov_config_phase_at(c, episode);
+    const cov_world *w = t->world[ph];
+    int n = c->drones;
+    cov_state s, start;
+    cov_reset(w, &s, &t->starts);
+    start = s;
+    int opt = cov_optimal_of(&t->opt[ph], &s);
+    uint32_t lp0 = t->ag[0].lp_solves;
+    double reward = 0.0;
+    int steps = 0, success = 0;
+    while (steps < w->max_steps && !success) {
+        cov_decision d = {0};
+        if (decide_all(t, &s, &d, e))
+            return -1;
+        uint8_t act[COV_MAX_DRONES];
+        cov_joint_decode(n, d.joint, act);
+        cov_state s2 = s;
+        cov_step(w, &s2, act);
+        success = cov_is_success(w, &s2);
+        double r[COV_MAX_DRONES], delta[COV_MAX_DRONES];
+        rewards(c, w, &s2, success, r);
+        /* every drone's TD error from its own theta before any update ... */
+        for (int i = 0; i < n; i++)
+            delta[i] = cov_agent_td_error(&t->ag[i], &s, d.joint, r[i], &s2, success);
+        /* ... then every drone applies every reported error to its copies */
+        for (int i = 0; i < n; i++) {
+            for (int j = 0; j < n; j++)
+                cov_agent_apply_td(&t->ag[i], j, &s, d.joint, delta[j]);
+            cov_agent_end_step(&t->ag[i]);
+            reward += r[i];
+        }
+        s = s2;
+        steps++;
+    }
+    t->run_steps += (uint64_t)steps;
+    t->len[episode] = steps;
+    t->ratio[episode] = opt > 0 ? (double)steps / opt : NAN;
+    return publish_episode(t, episode, ph, &start, &s, steps, opt, success, reward,
+                           t->ag[0].lp_solves - lp0, e);
+}
+
+static int save_checkpoint(trainer *t, int episodes_done, cov_error *e)
+{
+    const cov_config *c = t->c;
+    cov_ckpt_state st;
+    memset(&st, 0, sizeof st);
+    st.n = c->drones;
+    st.nx = c->nx;
+    st.ny = c->ny;
+    st.nz = c->nz;
+    st.theta_len = cov_agent_theta_len(&t->ag[0]);
+    st.episodes_done = episodes_done;
+    st.steps = t->ag[0].steps;
+    st.seed = c->seed;
+    st.shared = t->ag[0].shared;
+    st.starts = t->starts;
+    st.lp_solves = t->ag[0].lp_solves;
+    const cov_real *th[COV_MAX_DRONES];
+    for (int j = 0; j < c->drones; j++)
+        th[j] = t->ag[j].theta[j]; /* each drone's own */
+    return cov_ckpt_write(t->ckpt_path, &st, th, e);
+}
+
+static int load_checkpoint(trainer *t, const char *path, int *episodes_done, cov_error *e)
+{
+    const cov_config *c = t->c;
+    cov_ckpt_state st;
+    /* read into drone 0's copies, validate, then copy to every drone */
+    cov_real *tmp[COV_MAX_DRONES];
+    for (int j = 0; j < COV_MAX_DRONES; j++)
+        tmp[j] = t->ag[0].theta[j];
+    if (cov_ckpt_read(path, &st, tmp, e))
+        return -1;
+    if (st.n != c->drones || st.nx != c->nx || st.ny != c->ny || st.nz != c->nz) {
+        cov_error_set(e, "%s: checkpoint is for %d drones on %d x %d x %d; the configuration "
+                      "%s has %d drones on %d x %d x %d", path, st.n, st.nx, st.ny, st.nz,
+                      c->path, c->drones, c->nx, c->ny, c->nz);
+        return -1;
+    }
+    if (st.theta_len != cov_agent_theta_len(&t->ag[0])) {
+        cov_error_set(e, "%s: %d theta entries per drone, expected %d", path, st.theta_len,
+                      cov_agent_theta_len(&t->ag[0]));
+        return -1;
+    }
+    for (int i = 0; i < c->drones; i++) {
+        for (int j = 0; j < c->drones; j++) {
+            if (i != 0)
+                memcpy(t->ag[i].theta[j], t->ag[0].theta[j],
+                       (size_t)st.theta_len * sizeof(cov_real));
+        }
+        t->ag[i].steps = st.steps;
+        t->ag[i].shared = st.shared;
+        t->ag[i].lp_solves = st.lp_solves;
+    }
+    t->starts = st.starts;
+    *episodes_done = st.episodes_done;
+    if (st.seed != c->seed)
+        fprintf(stderr, "covtrain: note: %s was trained with seed %llu; continuing its "
+                "streams (the configuration's seed %llu is not used)\n", path,
+                (unsigned long long)st.seed, (unsigned long long)c->seed);
+    return 0;
+}
+
+static int file_exists(const char *p)
+{
+    struct stat sb;
+    return stat(p, &sb) == 0;
+}
+
+static int prepare_out(trainer *t, cov_error *e)
+{
+    const char *dir = t->o->out_dir;
+    if (mkdir(dir, 0777) != 0 && errno != EEXIST) {
+        cov_error_set(e, "%s: cannot create output directory: %s", dir, strerror(errno));
+        return -1;
+    }
+    snprintf(t->log_path, sizeof t->log_path, "%s/%s", dir,
+             t->o->eval_ckpt ? "eval.lcm" : "log.lcm");
+    snprintf(t->ckpt_path, sizeof t->ckpt_path, "%s/theta.ckpt", dir);
+    if (!t->o->force) {
+        const char *p = file_exists(t->log_path) ? t->log_path
+                        : (!t->o->eval_ckpt && file_exists(t->ckpt_path)) ? t->ckpt_path
+                        : NULL;
+        if (p && !(t->o->resume && !strcmp(p, t->ckpt_path))) {
+            cov_error_set(e, "%s exists: choose another --out or pass --force to replace it",
+                          p);
+            return -1;
+        }
+    }
+    return 0;
+}
+
+static void progress(trainer *t, int ep, int last, double t0)
+{
+    static double last_print;
+    const cov_config *c = t->c;
+    int tty = isatty(2);
+    double now = now_s();
+    if (!last && (tty ? now - last_print < 0.25 : (ep + 1) % 50 != 0))
+        return;
+    last_print = now;
+    int lo = (c->change_episode >= 0 && ep >= c->change_episode) ? c->change_episode : 0;
+    double med = cov_rolling_median(t->ratio, lo, ep, COV_ROLLING_WINDOW);
+    int lens[COV_ROLLING_WINDOW];
+    int m = 0;
+    for (int k = ep; k >= lo && k > ep - COV_ROLLING_WINDOW; k--)
+        lens[m++] = t->len[k];
+    for (int a = 1; a < m; a++)
+        for (int b = a; b > 0 && lens[b - 1] > lens[b]; b--) {
+            int x = lens[b];
+            lens[b] = lens[b - 1];
+            lens[b - 1] = x;
+        }
+    fprintf(stderr, "%sepisode %d/%d  eps %.3f  median steps %d  steps/optimal %.2f  %.1f s%s",
+            tty ? "\r" : "", ep + 1, c->episodes, cov_agent_epsilon(&t->ag[0]),
+            m ? lens[m / 2] : 0, med, now - t0, tty ? (last ? "\n" : "   ") : "\n");
+}
+
+static int run_eval_only(trainer *t, cov_train_result *res, cov_error *e)
+{
+    const cov_config *c = t->c;
+    int done = 0;
+    if (load_checkpoint(t, t->o->eval_ckpt, &done, e))
+        return -1;
+    int ph = cov_config_phase_at(c, done > 0 ? done - 1 : 0);
+    const cov_world *w = t->world[ph];
+    cov_rng rng;
+    cov_rng_seed(&rng, c->eval_seed, COV_STREAM_EVAL);
+    int succ = 0;
+    double sum_ratio = 0;
+    for (int k = 0; k < t->o->eval_episodes; k++) {
+        cov_state s, start;
+        cov_reset(w, &s, &rng);
+        start = s;
+        int opt = cov_optimal_of(&t->opt[ph], &s);
+        int steps = greedy_episode(t, w, &s, &rng, w->max_steps);
+        int ok = steps > 0;
+        succ += ok;
+        if (ok && opt > 0)
+            sum_ratio += (double)steps / opt;
+        if (publish_episode(t, k, ph, &start, &s, ok ? steps : w->max_steps, opt, ok,
+                            ok ? COV_REWARD_SUCCESS * c->drones : 0.0, 0, e))
+            return -1;
+    }
+    res->episodes = t->o->eval_episodes;
+    res->eval_rate[1] = (double)succ / t->o->eval_episodes;
+    res->eval_ratio[1] = succ ? sum_ratio / succ : -1.0;
+    res->eval_episode[1] = done;
+    printf("eval: %s after %d training episodes, phase %d (%s, %g deg): %d greedy episodes, "
+           "success %.1f%%, mean steps/optimal of successes %.3f\n",
+           t->o->eval_ckpt, done, ph, c->phase[ph].field.name, w->fov_deg,
+           t->o->eval_episodes, 100.0 * res->eval_rate[1], res->eval_ratio[1]);
+    return 0;
+}
+
+int cov_train(const cov_config *c, const cov_train_opts *o, cov_train_result *res,
+              cov_error *e)
+{
+    trainer T;
+    memset(&T, 0, sizeof T);
+    memset(res, 0, sizeof *res);
+    res->conv3 = res->conv5 = res->reconv3 = res->reconv5 = -1;
+    res->eval_episode[0] = res->eval_episode[1] = -1;
+    T.c = c;
+    T.o = o;
+    int rc = -1;
+    double t0 = now_s();
+    int phases = c->change_episode >= 0 ? 2 : 1;
+
+    T.world[0] = malloc(sizeof(cov_world));
+    T.world[1] = malloc(sizeof(cov_world));
+    T.ag = calloc((size_t)c->drones, sizeof(cov_agent));
+    T.ratio = malloc((size_t)c->episodes * sizeof(double));
+    T.len = calloc((size_t)c->episodes, sizeof(int));
+    if (!T.world[0] || !T.world[1] || !T.ag || !T.ratio || !T.len) {
+        cov_error_set(e, "out of memory");
+        goto done;
+    }
+    for (int k = 0; k < c->episodes; k++)
+        T.ratio[k] = NAN;
+    for (int p = 0; p < phases; p++) {
+        if (cov_config_world(c, p, T.world[p], e) || cov_optimal_init(&T.opt[p], T.world[p], e))
+            goto done;
+        if (T.opt[p].status == COV_ORACLE_NO_SUCCESS) {
+            cov_error_set(e, "%s: phase %d: field %s cannot be covered by %d drones at %g "
+                          "degrees (no success state exists)", c->path, p,
+                          c->phase[p].field.name, c->drones, c->phase[p].fov_deg);
+            goto done;
+        }
+    }
+    for (int i = 0; i < c->drones; i++) {
+        cov_agent_params p;
+        memset(&p, 0, sizeof p);
+        p.id = i;
+        p.n = c->drones;
+        p.nx = c->nx;
+        p.ny = c->ny;
+        p.nz = c->nz;
+        p.gamma = c->gamma;
+        p.alpha = c->alpha;
+        p.eps_max = c->eps_max;
+        p.eps_min = c->eps_min;
+        p.eps_decay = c->eps_decay;
+        p.shared_seed = c->seed;
+        cov_lp_default_options(&p.lp);
+        if (cov_agent_init(&T.ag[i], &p) != COV_AGENT_OK) {
+            cov_error_set(e, "%s: agent parameters rejected", c->path);
+            goto done;
+        }
+    }
+    cov_rng_seed(&T.starts, c->seed, COV_STREAM_STARTS);
+    if (prepare_out(&T, e))
+        goto done;
+    T.log = cov_evlog_open(T.log_path, e);
+    if (!T.log)
+        goto done;
+
+    if (o->eval_ckpt) {
+        rc = run_eval_only(&T, res, e);
+        goto done;
+    }
+
+    int first = 0;
+    if (o->resume && load_checkpoint(&T, o->resume, &first, e))
+        goto done;
+    if (first >= c->episodes) {
+        cov_error_set(e, "%s: already %d episodes trained; experiment.episodes is %d "
+                      "(raise it with --episodes)", o->resume, first, c->episodes);
+        goto done;
+    }
+    for (int ep = first; ep < c->episodes; ep++) {
+        if (train_episode(&T, ep, e))
+            goto done;
+        int done_eps = ep + 1;
+        int ph = cov_config_phase_at(c, ep);
+        int at_change = c->change_episode >= 0 && done_eps == c->change_episode;
+        if ((c->eval_every > 0 && done_eps % c->eval_every == 0) || done_eps == c->episodes ||
+            at_change) {
+            double rate, ratio;
+            if (evaluate(&T, done_eps, ph, &rate, &ratio, e))
+                goto done;
+            int slot = done_eps == c->episodes ? 1 : at_change ? 0 : -1;
+            if (slot >= 0) {
+                res->eval_rate[slot] = rate;
+                res->eval_ratio[slot] = ratio;
+                res->eval_episode[slot] = done_eps;
+            }
+        }
+        if ((o->checkpoint_every > 0 && done_eps % o->checkpoint_every == 0 &&
+             done_eps < c->episodes) && save_checkpoint(&T, done_eps, e))
+            goto done;
+        if (!o->quiet)
+            progress(&T, ep, done_eps == c->episodes, t0);
+    }
+    if (save_checkpoint(&T, c->episodes, e))
+        goto done;
+    res->episodes = c->episodes - first;
+    res->steps = T.run_steps;
+    res->lp_solves = T.ag[0].lp_solves;
+    {
+        int hi0 = c->change_episode >= 0 ? c->change_episode : c->episodes;
+        res->conv3 = cov_convergence(T.ratio, first, hi0, COV_ROLLING_WINDOW, 3.0);
+        res->conv5 = cov_convergence(T.ratio, first, hi0, COV_ROLLING_WINDOW, 5.0);
+        if (c->change_episode >= 0 && first <= c->change_episode) {
+            int r3 = cov_convergence(T.ratio, c->change_episode, c->episodes,
+                                     COV_ROLLING_WINDOW, 3.0);
+            int r5 = cov_convergence(T.ratio, c->change_episode, c->episodes,
+                                     COV_ROLLING_WINDOW, 5.0);
+            res->reconv3 = r3 >= 0 ? r3 - c->change_episode : -1;
+            res->reconv5 = r5 >= 0 ? r5 - c->change_episode : -1;
+        }
+    }
+    rc = 0;
+done:
+    res->wall_s = now_s() - t0;
+    if (T.log && cov_evlog_close(T.log, rc ? &(cov_error){{0}} : e))
+        rc = -1;
+    cov_optimal_free(&T.opt[0]);
+    cov_optimal_free(&T.opt[1]);
+    free(T.world[0]);
+    free(T.world[1]);
+    free(T.ag);
+    free(T.ratio);
+    free(T.len);
+    return rc;
+}
