@@ -181,7 +181,7 @@ static int apply(loader *L, const char *where, const char *dir, const char *sect
     } ints[] = {
         {K_EPISODES, 1, 100000000}, {K_SX, 1, COV_MAX_X}, {K_SY, 1, COV_MAX_Y},
         {K_SZ, 2, COV_MAX_Z}, {K_DRONES, 1, COV_MAX_DRONES}, {K_MAXSTEPS, 1, 100000000},
-        {K_CH_EPISODE, 0, 100000000}, {K_EV_EVERY, 0, 100000000},
+        {K_CH_EPISODE, 1, 100000000}, {K_EV_EVERY, 0, 100000000},
         {K_EV_STARTS, 1, 100000}, {K_EV_MAXSTEPS, 1, 100000000},
     };
     for (size_t j = 0; j < sizeof ints / sizeof ints[0]; j++) {
@@ -450,11 +450,6 @@ int cov_config_load(cov_config *c, const char *path, const cov_overrides *o, cov
         if (!has_change_key) {
             cov_error_set(e, "%s: [change] episode: nothing changes: give 'field' and/or 'fov_deg'",
                           L.where[K_CH_EPISODE]);
-            return -1;
-        }
-        if (c->change_episode < 1 || c->change_episode >= c->episodes) {
-            cov_error_set(e, "%s: [change] episode: %d must be within 1 .. %d (experiment.episodes - 1)",
-                          L.where[K_CH_EPISODE], c->change_episode, c->episodes - 1);
             return -1;
         }
     }

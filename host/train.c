@@ -23,7 +23,8 @@ typedef struct trainer {
     cov_agent *ag;         /* n agents, one per drone */
     cov_evlog *log;
     cov_rng starts;        /* the simulator's start stream */
-    int64_t seq;
+    int64_t seq_episode;   /* COV_EPISODE: sender -1 (the simulator) */
+    int64_t seq_eval;      /* COV_EVAL: sender 0 (drone 0 evaluates its copies) */
     uint64_t run_steps;
     double *ratio;         /* steps / optimal per episode, NaN unknown */
     int *len;              /* steps per episode */
@@ -156,8 +157,8 @@ static int evaluate(trainer *t, int episode, int ph, double *rate, double *mean_
     m.utime = utime_of(&t->ag[0]);
     m.episode = episode;
     m.step = 0;
-    m.sender = -1;
-    m.seq = t->seq++;
+    m.sender = 0;
+    m.seq = t->seq_eval++;
     m.phase = ph;
     m.foi_name = (char *)(uintptr_t)c->phase[ph].field.name;
     m.fov_deg = w->fov_deg;
@@ -203,7 +204,7 @@ static int publish_episode(trainer *t, int episode, int ph, const cov_state *sta
     m.episode = episode;
     m.step = steps;
     m.sender = -1;
-    m.seq = t->seq++;
+    m.seq = t->seq_episode++;
     m.steps = steps;
     m.optimal_steps = opt >= 0 ? opt : -1;
     m.success = (int8_t)success;
@@ -279,6 +280,14 @@ static int train_episode(trainer *t, int episode, cov_error *e)
     t->ratio[episode] = opt > 0 ? (double)steps / opt : NAN;
     return publish_episode(t, episode, ph, &start, &s, steps, opt, success, reward,
                            t->ag[0].lp_solves - lp0, e);
+}
+
+/* Greedy evaluations happen after every eval_every-th episode, after the last
+ * episode before the change, and at the end. */
+static int eval_due(const cov_config *c, int done_eps)
+{
+    return (c->eval_every > 0 && done_eps % c->eval_every == 0) || done_eps == c->episodes ||
+           (c->change_episode >= 0 && done_eps == c->change_episode);
 }
 
 static int save_checkpoint(trainer *t, int episodes_done, cov_error *e)
@@ -510,14 +519,17 @@ int cov_train(const cov_config *c, const cov_train_opts *o, cov_train_result *re
                       "(raise it with --episodes)", o->resume, first, c->episodes);
         goto done;
     }
+    /* a resumed run continues the message sequence numbers */
+    T.seq_episode = first;
+    for (int k = 1; k <= first; k++)
+        T.seq_eval += eval_due(c, k) && k < c->episodes;
     for (int ep = first; ep < c->episodes; ep++) {
         if (train_episode(&T, ep, e))
             goto done;
         int done_eps = ep + 1;
         int ph = cov_config_phase_at(c, ep);
         int at_change = c->change_episode >= 0 && done_eps == c->change_episode;
-        if ((c->eval_every > 0 && done_eps % c->eval_every == 0) || done_eps == c->episodes ||
-            at_change) {
+        if (eval_due(c, done_eps)) {
             double rate, ratio;
             if (evaluate(&T, done_eps, ph, &rate, &ratio, e))
                 goto done;
@@ -540,10 +552,11 @@ int cov_train(const cov_config *c, const cov_train_opts *o, cov_train_result *re
     res->steps = T.run_steps;
     res->lp_solves = T.ag[0].lp_solves;
     {
-        int hi0 = c->change_episode >= 0 ? c->change_episode : c->episodes;
+        int changes = c->change_episode >= 0 && c->change_episode < c->episodes;
+        int hi0 = changes ? c->change_episode : c->episodes;
         res->conv3 = cov_convergence(T.ratio, first, hi0, COV_ROLLING_WINDOW, 3.0);
         res->conv5 = cov_convergence(T.ratio, first, hi0, COV_ROLLING_WINDOW, 5.0);
-        if (c->change_episode >= 0 && first <= c->change_episode) {
+        if (changes && first <= c->change_episode) {
             int r3 = cov_convergence(T.ratio, c->change_episode, c->episodes,
                                      COV_ROLLING_WINDOW, 3.0);
             int r5 = cov_convergence(T.ratio, c->change_episode, c->episodes,

@@ -61,9 +61,12 @@ static int check_phase(const cov_config *c, int p, int starts, cov_error *e, int
         printf("phase 0 (all %d episodes)\n", c->episodes);
     else if (p == 0)
         printf("phase 0 (episodes 0 .. %d)\n", c->change_episode - 1);
-    else
+    else if (c->change_episode < c->episodes)
         printf("phase 1 (episodes %d .. %d, after the change)\n", c->change_episode,
                c->episodes - 1);
+    else
+        printf("phase 1 (from episode %d, after the change: beyond this run's %d episodes)\n",
+               c->change_episode, c->episodes);
     printf("  field: %s (%s, %d x %d CSV), %d cells of interest\n", ph->field.name,
            ph->field.path, ph->field.rows, ph->field.cols, w.foi_cells);
     printf("  camera half-angle: %g deg\n", w.fov_deg);

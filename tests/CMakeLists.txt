@@ -19,3 +19,5 @@ add_subdirectory(ce)
 
 cov_unit_test(test_sim SOURCES sim/test_sim.c LIBS cov_sim)
 cov_unit_test(test_config SOURCES sim/test_config.c LIBS cov_host)
+cov_unit_test(test_agent SOURCES agent/test_agent.c LIBS cov_agent)
+cov_unit_test(test_train SOURCES train/test_train.c LIBS cov_run)

@@ -160,8 +160,8 @@ static void test_bad_values(void **st)
                  "syntax error", NULL);
     expect_error("[world]\nsize_x = 7\n", NULL, "bad.ini", "missing required key 'size_y'",
                  NULL);
-    expect_error(cat(WORLD, "[experiment]\nepisodes = 100\n[change]\nepisode = 250\nfov_deg = 45\n"),
-                 NULL, "bad.ini:11", "episode", "1 .. 99");
+    expect_error(cat(WORLD, "[change]\nepisode = 0\nfov_deg = 45\n"), NULL, "bad.ini:9",
+                 "episode", "outside 1 ..");
     expect_error(cat(WORLD, "[change]\nepisode = 20\n"), NULL, "bad.ini:9", "nothing changes",
                  NULL);
     expect_error(cat(WORLD, "[change]\nfov_deg = 45\n"), NULL, "bad.ini", "needs 'episode'",
