@@ -4,7 +4,7 @@ target_include_directories(cov_host PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(cov_host PUBLIC cov_sim cov_agent PkgConfig::INIH)
 
 # Runs: LCM logs, checkpoints, metrics, the in-process trainer.
-add_library(cov_run STATIC evlog.c ckpt.c metrics.c train.c)
+add_library(cov_run STATIC evlog.c ckpt.c metrics.c learn.c train.c)
 target_link_libraries(cov_run PUBLIC cov_host cov_lcmtypes)
 
 add_executable(covtrain covtrain.c)

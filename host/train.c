@@ -12,8 +12,6 @@
 #include <unistd.h>
 
 #include "cov/run.h"
-#include "cov_episode_t.h"
-#include "cov_eval_t.h"
 
 typedef struct trainer {
     const cov_config *c;
@@ -38,25 +36,6 @@ static double now_s(void)
     return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }
 
-static int64_t utime_of(const cov_agent *a)
-{
-    return (int64_t)a->steps * COV_UTIME_PER_STEP;
-}
-
-/* Rewards of a transition into s2, per drone. */
-static void rewards(const cov_config *c, const cov_world *w, const cov_state *s2, int success,
-                    double r[])
-{
-    int f[COV_MAX_DRONES], o[COV_MAX_DRONES];
-    if (c->reward == COV_REWARD_SHAPED)
-        cov_drone_terms(w, s2, f, o);
-    for (int i = 0; i < w->n; i++) {
-        r[i] = success ? COV_REWARD_SUCCESS : 0.0;
-        if (c->reward == COV_REWARD_SHAPED)
-            r[i] += c->shaping * (double)(f[i] - o[i]) / (double)w->foi_cells;
-    }
-}
-
 /* One joint decision: every drone decides on its own copies; they must agree
  * (a disagreement would mean the replicas diverged). */
 static int decide_all(trainer *t, const cov_state *s, cov_decision *d, cov_error *e)
@@ -79,162 +58,42 @@ static int decide_all(trainer *t, const cov_state *s, cov_decision *d, cov_error
     return 0;
 }
 
-/* Greedy episode from s (epsilon 0, ties from rng); returns steps, or -1 if
- * cut at max_steps. */
-static int greedy_episode(trainer *t, const cov_world *w, cov_state *s, cov_rng *rng,
-                          int max_steps)
+static int log_sink(void *ctx, const char *channel, int64_t utime, const void *data, int len,
+                    cov_error *e)
 {
-    cov_agent *a = &t->ag[0];
-    uint32_t lp = a->lp_solves, lpf = a->lp_failures;
-    int steps = -1;
-    for (int k = 1; k <= max_steps; k++) {
-        cov_decision d;
-        uint8_t act[COV_MAX_DRONES];
-        cov_agent_decide(a, s, 0.0, rng, &d);
-        cov_joint_decode(w->n, d.joint, act);
-        cov_step(w, s, act);
-        if (cov_is_success(w, s)) {
-            steps = k;
-            break;
-        }
-    }
-    a->lp_solves = lp; /* evaluation does not count as training */
-    a->lp_failures = lpf;
-    return steps;
+    return cov_evlog_write(ctx, channel, utime, data, len, e);
 }
 
-static int cmp_double(const void *x, const void *y)
-{
-    double a = *(const double *)x, b = *(const double *)y;
-    return (a > b) - (a < b);
-}
-
-/* Greedy evaluation after `episode` training episodes in world phase ph. */
+/* Greedy evaluation after `episode` training episodes in world phase ph, by
+ * drone 0 on its copies (as in the multi-process system). */
 static int evaluate(trainer *t, int episode, int ph, double *rate, double *mean_ratio,
                     cov_error *e)
 {
-    const cov_config *c = t->c;
-    const cov_world *w = t->world[ph];
-    cov_rng rng;
-    cov_rng_seed(&rng, c->eval_seed, COV_STREAM_EVAL);
-    double *ratios = malloc((size_t)c->eval_starts * sizeof *ratios);
-    if (!ratios) {
-        cov_error_set(e, "out of memory");
+    cov_eval_result r;
+    if (cov_evaluate(t->c, &t->ag[0], t->world[ph], &t->opt[ph], &r, e))
         return -1;
-    }
-    int succ = 0;
-    for (int k = 0; k < c->eval_starts; k++) {
-        cov_state s;
-        cov_reset(w, &s, &rng);
-        int opt = cov_optimal_of(&t->opt[ph], &s);
-        int steps = greedy_episode(t, w, &s, &rng, c->eval_max_steps);
-        if (steps > 0) {
-            ratios[succ++] = opt > 0 ? (double)steps / opt : NAN;
-        }
-    }
-    double mean = 0.0, median = -1.0;
-    int known = 0;
-    for (int k = 0; k < succ; k++) {
-        if (!isnan(ratios[k])) {
-            mean += ratios[k];
-            ratios[known++] = ratios[k];
-        }
-    }
-    if (known > 0) {
-        mean /= known;
-        qsort(ratios, (size_t)known, sizeof *ratios, cmp_double);
-        median = known % 2 ? ratios[known / 2]
-                           : 0.5 * (ratios[known / 2 - 1] + ratios[known / 2]);
-    } else {
-        mean = -1.0;
-    }
-    free(ratios);
-    *rate = (double)succ / c->eval_starts;
-    *mean_ratio = mean;
-
-    cov_eval_t m;
-    memset(&m, 0, sizeof m);
-    m.utime = utime_of(&t->ag[0]);
-    m.episode = episode;
-    m.step = 0;
-    m.sender = 0;
-    m.seq = t->seq_eval++;
-    m.phase = ph;
-    m.foi_name = (char *)(uintptr_t)c->phase[ph].field.name;
-    m.fov_deg = w->fov_deg;
-    m.starts = c->eval_starts;
-    m.max_steps = c->eval_max_steps;
-    m.successes = succ;
-    m.success_rate = *rate;
-    m.mean_ratio = mean;
-    m.median_ratio = median;
-    int len = cov_eval_t_encoded_size(&m);
-    unsigned char *buf = malloc((size_t)len);
-    if (!buf || cov_eval_t_encode(buf, 0, len, &m) != len) {
-        free(buf);
-        cov_error_set(e, "cannot encode cov.eval_t");
-        return -1;
-    }
-    int rc = cov_evlog_write(t->log, "COV_EVAL", m.utime, buf, len, e);
-    free(buf);
-    return rc;
+    *rate = r.rate;
+    *mean_ratio = r.mean_ratio;
+    cov_sink k = {log_sink, t->log};
+    return cov_emit_eval(&k, t->c, ph, t->world[ph], episode, t->ag[0].steps, t->seq_eval++,
+                         &r, e);
 }
 
-static int publish_episode(trainer *t, int episode, int ph, const cov_state *start,
-                           const cov_state *fin, int steps, int opt, int success,
-                           double reward, uint32_t lp, cov_error *e)
+/* Every drone's digest of every theta must agree at the end of an episode. */
+static int check_digests(trainer *t, int episode, cov_error *e)
 {
-    const cov_config *c = t->c;
-    const cov_world *w = t->world[ph];
-    int n = c->drones;
-    int16_t xs[6][COV_MAX_DRONES];
-    for (int i = 0; i < n; i++) {
-        xs[0][i] = start->p[i].x;
-        xs[1][i] = start->p[i].y;
-        xs[2][i] = start->p[i].z;
-        xs[3][i] = fin->p[i].x;
-        xs[4][i] = fin->p[i].y;
-        xs[5][i] = fin->p[i].z;
+    int n = t->c->drones;
+    for (int j = 0; j < n; j++) {
+        uint64_t d0 = cov_agent_digest(&t->ag[0], j);
+        for (int i = 1; i < n; i++) {
+            if (cov_agent_digest(&t->ag[i], j) != d0) {
+                cov_error_set(e, "internal error: after episode %d drone %d's copy of theta_%d "
+                              "differs from drone 0's (replicas diverged)", episode, i, j);
+                return -1;
+            }
+        }
     }
-    cov_view v;
-    cov_look(w, fin, &v);
-    cov_episode_t m;
-    memset(&m, 0, sizeof m);
-    m.utime = utime_of(&t->ag[0]);
-    m.episode = episode;
-    m.step = steps;
-    m.sender = -1;
-    m.seq = t->seq_episode++;
-    m.steps = steps;
-    m.optimal_steps = opt >= 0 ? opt : -1;
-    m.success = (int8_t)success;
-    m.epsilon = cov_agent_epsilon(&t->ag[0]);
-    m.reward = reward;
-    m.coverage = v.coverage;
-    m.overlap = v.overlap;
-    m.foi_cells = w->foi_cells;
-    m.fov_deg = w->fov_deg;
-    m.foi_name = (char *)(uintptr_t)c->phase[ph].field.name;
-    m.phase = ph;
-    m.total_steps = (int64_t)t->ag[0].steps;
-    m.lp_solves = (int32_t)lp;
-    m.n_drones = (int8_t)n;
-    m.start_x = xs[0];
-    m.start_y = xs[1];
-    m.start_z = xs[2];
-    m.final_x = xs[3];
-    m.final_y = xs[4];
-    m.final_z = xs[5];
-    int len = cov_episode_t_encoded_size(&m);
-    unsigned char *buf = malloc((size_t)len);
-    if (!buf || cov_episode_t_encode(buf, 0, len, &m) != len) {
-        free(buf);
-        cov_error_set(e, "cannot encode cov.episode_t");
-        return -1;
-    }
-    int rc = cov_evlog_write(t->log, "COV_EPISODE", m.utime, buf, len, e);
-    free(buf);
-    return rc;
+    return 0;
 }
 
 /* One training episode in Algorithm 1's order. */
@@ -261,7 +120,7 @@ static int train_episode(trainer *t, int episode, cov_error *e)
         cov_step(w, &s2, act);
         success = cov_is_success(w, &s2);
         double r[COV_MAX_DRONES], delta[COV_MAX_DRONES];
-        rewards(c, w, &s2, success, r);
+        cov_rewards(c, w, &s2, success, r);
         /* every drone's TD error from its own theta before any update ... */
         for (int i = 0; i < n; i++)
             delta[i] = cov_agent_td_error(&t->ag[i], &s, d.joint, r[i], &s2, success);
@@ -278,38 +137,17 @@ static int train_episode(trainer *t, int episode, cov_error *e)
     t->run_steps += (uint64_t)steps;
     t->len[episode] = steps;
     t->ratio[episode] = opt > 0 ? (double)steps / opt : NAN;
-    return publish_episode(t, episode, ph, &start, &s, steps, opt, success, reward,
-                           t->ag[0].lp_solves - lp0, e);
-}
-
-/* Greedy evaluations happen after every eval_every-th episode, after the last
- * episode before the change, and at the end. */
-static int eval_due(const cov_config *c, int done_eps)
-{
-    return (c->eval_every > 0 && done_eps % c->eval_every == 0) || done_eps == c->episodes ||
-           (c->change_episode >= 0 && done_eps == c->change_episode);
+    if (check_digests(t, episode, e))
+        return -1;
+    cov_episode_info info = {episode, ph, steps, opt, success, reward, t->ag[0].steps,
+                             t->ag[0].lp_solves - lp0, start, s};
+    cov_sink k = {log_sink, t->log};
+    return cov_emit_episode(&k, c, w, &info, t->seq_episode++, e);
 }
 
 static int save_checkpoint(trainer *t, int episodes_done, cov_error *e)
 {
-    const cov_config *c = t->c;
-    cov_ckpt_state st;
-    memset(&st, 0, sizeof st);
-    st.n = c->drones;
-    st.nx = c->nx;
-    st.ny = c->ny;
-    st.nz = c->nz;
-    st.theta_len = cov_agent_theta_len(&t->ag[0]);
-    st.episodes_done = episodes_done;
-    st.steps = t->ag[0].steps;
-    st.seed = c->seed;
-    st.shared = t->ag[0].shared;
-    st.starts = t->starts;
-    st.lp_solves = t->ag[0].lp_solves;
-    const cov_real *th[COV_MAX_DRONES];
-    for (int j = 0; j < c->drones; j++)
-        th[j] = t->ag[j].theta[j]; /* each drone's own */
-    return cov_ckpt_write(t->ckpt_path, &st, th, e);
+    return cov_save_agent_ckpt(t->ckpt_path, t->c, &t->ag[0], episodes_done, &t->starts, e);
 }
 
 static int load_checkpoint(trainer *t, const char *path, int *episodes_done, cov_error *e)
@@ -424,13 +262,16 @@ static int run_eval_only(trainer *t, cov_train_result *res, cov_error *e)
         cov_reset(w, &s, &rng);
         start = s;
         int opt = cov_optimal_of(&t->opt[ph], &s);
-        int steps = greedy_episode(t, w, &s, &rng, w->max_steps);
+        int steps = cov_greedy_episode(&t->ag[0], w, &s, &rng, w->max_steps);
         int ok = steps > 0;
         succ += ok;
         if (ok && opt > 0)
             sum_ratio += (double)steps / opt;
-        if (publish_episode(t, k, ph, &start, &s, ok ? steps : w->max_steps, opt, ok,
-                            ok ? COV_REWARD_SUCCESS * c->drones : 0.0, 0, e))
+        cov_episode_info info = {k, ph, ok ? steps : w->max_steps, opt, ok,
+                                 ok ? COV_REWARD_SUCCESS * c->drones : 0.0, t->ag[0].steps, 0,
+                                 start, s};
+        cov_sink sk = {log_sink, t->log};
+        if (cov_emit_episode(&sk, c, w, &info, k, e))
             return -1;
     }
     res->episodes = t->o->eval_episodes;
@@ -481,19 +322,7 @@ int cov_train(const cov_config *c, const cov_train_opts *o, cov_train_result *re
     }
     for (int i = 0; i < c->drones; i++) {
         cov_agent_params p;
-        memset(&p, 0, sizeof p);
-        p.id = i;
-        p.n = c->drones;
-        p.nx = c->nx;
-        p.ny = c->ny;
-        p.nz = c->nz;
-        p.gamma = c->gamma;
-        p.alpha = c->alpha;
-        p.eps_max = c->eps_max;
-        p.eps_min = c->eps_min;
-        p.eps_decay = c->eps_decay;
-        p.shared_seed = c->seed;
-        cov_lp_default_options(&p.lp);
+        cov_agent_params_from(c, i, &p);
         if (cov_agent_init(&T.ag[i], &p) != COV_AGENT_OK) {
             cov_error_set(e, "%s: agent parameters rejected", c->path);
             goto done;
@@ -521,15 +350,14 @@ int cov_train(const cov_config *c, const cov_train_opts *o, cov_train_result *re
     }
     /* a resumed run continues the message sequence numbers */
     T.seq_episode = first;
-    for (int k = 1; k <= first; k++)
-        T.seq_eval += eval_due(c, k) && k < c->episodes;
+    T.seq_eval = cov_evals_before(c, first);
     for (int ep = first; ep < c->episodes; ep++) {
         if (train_episode(&T, ep, e))
             goto done;
         int done_eps = ep + 1;
         int ph = cov_config_phase_at(c, ep);
         int at_change = c->change_episode >= 0 && done_eps == c->change_episode;
-        if (eval_due(c, done_eps)) {
+        if (cov_eval_due(c, done_eps)) {
             double rate, ratio;
             if (evaluate(&T, done_eps, ph, &rate, &ratio, e))
                 goto done;

@@ -72,10 +72,14 @@ int cov_agent_theta_len(const cov_agent *a)
     return a->nf * a->nj;
 }
 
+double cov_epsilon_at(const cov_agent_params *p, uint64_t steps)
+{
+    return p->eps_min + (p->eps_max - p->eps_min) * cov_exp(-(double)steps / p->eps_decay);
+}
+
 double cov_agent_epsilon(const cov_agent *a)
 {
-    const cov_agent_params *p = &a->p;
-    return p->eps_min + (p->eps_max - p->eps_min) * cov_exp(-(double)a->steps / p->eps_decay);
+    return cov_epsilon_at(&a->p, a->steps);
 }
 
 /* Offsets of the 3n active features of state s within one joint action's

@@ -77,6 +77,8 @@ int cov_agent_theta_len(const cov_agent *a);
 
 /* Eq. 5 at the agent's current step count. */
 double cov_agent_epsilon(const cov_agent *a);
+/* Eq. 5 after `steps` env steps, for parties that hold no agent. */
+double cov_epsilon_at(const cov_agent_params *p, uint64_t steps);
 
 /* Portable, deterministic e^x (same bits on every IEEE-754 platform). */
 double cov_exp(double x);

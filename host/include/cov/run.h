@@ -8,9 +8,7 @@
 
 #include "cov/agent.h"
 #include "cov/host.h"
-
-/* Simulated clock of every message: 10 Hz control period. */
-#define COV_UTIME_PER_STEP 100000LL
+#include "cov/learn.h"
 
 /* ---- LCM event log written through the LCM library (lcm_eventlog) ---- */
 typedef struct cov_evlog cov_evlog;
