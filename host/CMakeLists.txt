@@ -10,6 +10,12 @@ target_link_libraries(cov_run PUBLIC cov_host cov_lcmtypes)
 add_executable(covtrain covtrain.c)
 target_link_libraries(covtrain PRIVATE cov_run)
 
+# LCM nodes: the simulator node (covsim run), one agent per drone, the launcher.
+add_library(cov_node STATIC node.c simnode.c agentnode.c)
+target_link_libraries(cov_node PUBLIC cov_run)
+add_executable(covagent covagent.c)
+target_link_libraries(covagent PRIVATE cov_node)
+
 # GLPK reference solver for the correlated-equilibrium LP (tests, benchmark).
 add_library(cov_glpk_ref STATIC ce/glpk_ce.c)
 target_link_libraries(cov_glpk_ref PUBLIC cov_agent GLPK::GLPK)

@@ -358,6 +358,30 @@ int cov_overrides_add(cov_overrides *o, const char *key, const char *value, cov_
     return 0;
 }
 
+int cov_take_override(int argc, char **argv, int *i, cov_overrides *o, cov_error *e)
+{
+    const char *a = argv[*i];
+    const char *key = cov_flag_key(a);
+    if (!key && strcmp(a, "--set") != 0)
+        return 0;
+    if (*i + 1 >= argc) {
+        cov_error_set(e, "%s needs a value", a);
+        return -1;
+    }
+    const char *v = argv[++*i];
+    if (key)
+        return cov_overrides_add(o, key, v, e) ? -1 : 1;
+    const char *eq = strchr(v, '=');
+    char k2[256];
+    if (!eq || (size_t)(eq - v) >= sizeof k2) {
+        cov_error_set(e, "--set '%s': expected section.key=value", v);
+        return -1;
+    }
+    memcpy(k2, v, (size_t)(eq - v));
+    k2[eq - v] = '\0';
+    return cov_overrides_add(o, k2, eq + 1, e) ? -1 : 1;
+}
+
 static int apply_override(loader *L, const char *item)
 {
     char buf[COV_PATH_MAX + 64];

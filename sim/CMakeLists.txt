@@ -8,5 +8,5 @@ endif()
 
 if(NOT COV_CORE_ONLY)
   add_executable(covsim covsim.c)
-  target_link_libraries(covsim PRIVATE cov_host)
+  target_link_libraries(covsim PRIVATE cov_node)
 endif()

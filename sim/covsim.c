@@ -1,11 +1,13 @@
 /* covsim: the simulator's command-line front end.
  *   covsim check CONFIG [options]   validate a configuration, print the world
- * Exit status: 0 ok, 1 a field cannot be covered, 2 bad input. */
+ *   covsim run CONFIG [options]     the simulator node of a multi-process run
+ * Exit status: 0 ok, 1 a field cannot be covered / the run failed, 2 bad input. */
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
 #include "cov/host.h"
+#include "cov/node.h"
 #include "cov/sim.h"
 
 static void usage(FILE *f)
@@ -13,6 +15,7 @@ static void usage(FILE *f)
     fprintf(f,
         "usage: covsim check CONFIG [--field CSV] [--fov DEG] [--drones N]\n"
         "                           [--seed S] [--set section.key=value]... [--starts N]\n"
+        "       covsim run CONFIG [overrides] [--lcm-url URL] [node options]\n"
         "\n"
         "check  validates CONFIG and prints the world of each phase (before and\n"
         "       after the change): the grid, the field of interest, the camera\n"
@@ -20,10 +23,19 @@ static void usage(FILE *f)
         "       overlap, and the distribution of optimal episode lengths (exact\n"
         "       BFS) over N random starts (default 1000; fewer for 3+ drones).\n"
         "\n"
+        "run    the simulator node: publishes the state on COV_STATE, waits for\n"
+        "       every drone's action (covagent --id I), applies them with the\n"
+        "       priority rule and publishes COV_EPISODE summaries. Node options:\n"
+        "       --lcm-url URL (default $LCM_DEFAULT_URL or udpm://239.255.76.67:7667?ttl=0),\n"
+        "       --resend-ms N (2), --warn-timeout S (2), --fail-timeout S (30),\n"
+        "       --start-timeout S (20), --drop F and --drop-seed N (test only: drop\n"
+        "       that fraction of received messages), --quiet.\n"
+        "\n"
         "Overrides: --field, --fov, --drones, --seed, --episodes, --reward set the\n"
         "keys world.field, world.fov_deg, world.drones, experiment.seed,\n"
         "experiment.episodes, learning.reward; --set sets any key.\n"
-        "Exit status: 0 ok, 1 a field cannot be covered, 2 bad input.\n");
+        "Exit status: 0 ok, 1 a field cannot be covered or the run failed, 2 bad\n"
+        "input, 130 interrupted.\n");
 }
 
 static void print_field(const cov_world *w)
@@ -148,38 +160,19 @@ static int cmd_check(int argc, char **argv)
     long starts = 1000;
     for (int i = 0; i < argc; i++) {
         const char *a = argv[i];
-        const char *key = cov_flag_key(a);
-        if (key || !strcmp(a, "--set") || !strcmp(a, "--starts")) {
-            if (i + 1 >= argc) {
-                fprintf(stderr, "covsim: %s needs a value\n", a);
+        int t = cov_take_override(argc, argv, &i, &ov, &e);
+        if (t < 0) {
+            fprintf(stderr, "covsim: %s\n", e.msg);
+            return 2;
+        }
+        if (t > 0)
+            continue;
+        if (!strcmp(a, "--starts")) {
+            if (i + 1 >= argc || cov_parse_int(argv[i + 1], 1, 1000000, &starts)) {
+                fprintf(stderr, "covsim: --starts needs an integer in 1 .. 1000000\n");
                 return 2;
             }
-            const char *v = argv[++i];
-            if (!strcmp(a, "--starts")) {
-                if (cov_parse_int(v, 1, 1000000, &starts)) {
-                    fprintf(stderr, "covsim: --starts: '%s' is not an integer in 1 .. 1000000\n", v);
-                    return 2;
-                }
-                continue;
-            }
-            int rc;
-            if (key) {
-                rc = cov_overrides_add(&ov, key, v, &e);
-            } else {
-                const char *eq = strchr(v, '=');
-                char k2[256];
-                if (!eq || (size_t)(eq - v) >= sizeof k2) {
-                    fprintf(stderr, "covsim: --set '%s': expected section.key=value\n", v);
-                    return 2;
-                }
-                memcpy(k2, v, (size_t)(eq - v));
-                k2[eq - v] = '\0';
-                rc = cov_overrides_add(&ov, k2, eq + 1, &e);
-            }
-            if (rc) {
-                fprintf(stderr, "covsim: %s\n", e.msg);
-                return 2;
-            }
+            i++;
         } else if (a[0] == '-') {
             fprintf(stderr, "covsim check: unknown option '%s' (see covsim --help)\n", a);
             return 2;
@@ -219,6 +212,50 @@ static int cmd_check(int argc, char **argv)
     return 0;
 }
 
+static int cmd_run(int argc, char **argv)
+{
+    const char *path = NULL;
+    static cov_overrides ov;
+    static cov_config c;
+    cov_error e;
+    cov_node_opts o;
+    cov_node_default_opts(&o);
+    for (int i = 0; i < argc; i++) {
+        int t = cov_take_override(argc, argv, &i, &ov, &e);
+        if (t == 0) {
+            t = cov_node_take_opt(&o, argc, argv, i, &e);
+            if (t > 0) {
+                i += t - 1;
+                continue;
+            }
+        }
+        if (t < 0) {
+            fprintf(stderr, "covsim: %s\n", e.msg);
+            return 2;
+        }
+        if (t > 0)
+            continue;
+        if (argv[i][0] == '-') {
+            fprintf(stderr, "covsim run: unknown option '%s' (see covsim --help)\n", argv[i]);
+            return 2;
+        }
+        if (path) {
+            fprintf(stderr, "covsim run: unexpected argument '%s'\n", argv[i]);
+            return 2;
+        }
+        path = argv[i];
+    }
+    if (!path) {
+        fprintf(stderr, "covsim run: missing CONFIG\n");
+        return 2;
+    }
+    if (cov_config_load(&c, path, &ov, &e)) {
+        fprintf(stderr, "covsim: %s\n", e.msg);
+        return 2;
+    }
+    return cov_simnode_run(&c, &o);
+}
+
 int main(int argc, char **argv)
 {
     if (argc < 2) {
@@ -231,6 +268,8 @@ int main(int argc, char **argv)
     }
     if (!strcmp(argv[1], "check"))
         return cmd_check(argc - 2, argv + 2);
+    if (!strcmp(argv[1], "run"))
+        return cmd_run(argc - 2, argv + 2);
     fprintf(stderr, "covsim: unknown command '%s' (see covsim --help)\n", argv[1]);
     return 2;
 }

@@ -72,6 +72,11 @@ int cov_overrides_add(cov_overrides *o, const char *key, const char *value,
  * --episodes, --field, --fov, --drones, --reward), or NULL. */
 const char *cov_flag_key(const char *flag);
 
+/* Takes a configuration override at argv[*i] (a flag of cov_flag_key, or
+ * --set section.key=value) with its value, advancing *i past both. Returns 1
+ * if taken, 0 if argv[*i] is not an override, -1 with e set on error. */
+int cov_take_override(int argc, char **argv, int *i, cov_overrides *o, cov_error *e);
+
 /* Loads a configuration file, then applies the overrides (paths in the file
  * are relative to the file's directory, paths in overrides to the working
  * directory). Validates everything and loads the field files. 0 on success,

@@ -1,0 +1,188 @@
+/* The node layer shared by covsim run and covagent: LCM set-up, heartbeats,
+ * the test-only loss, signals. */
+#define _POSIX_C_SOURCE 200809L
+#include <errno.h>
+#include <signal.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#include "cov/node.h"
+#include "cov_heartbeat_t.h"
+
+volatile sig_atomic_t cov_node_stop;
+
+static void on_signal(int sig)
+{
+    (void)sig;
+    cov_node_stop = 1;
+}
+
+void cov_node_install_signals(void)
+{
+    struct sigaction sa;
+    memset(&sa, 0, sizeof sa);
+    sa.sa_handler = on_signal;
+    sigemptyset(&sa.sa_mask);
+    sigaction(SIGINT, &sa, NULL);
+    sigaction(SIGTERM, &sa, NULL);
+}
+
+void cov_node_default_opts(cov_node_opts *o)
+{
+    memset(o, 0, sizeof *o);
+    o->resend_ms = 2;
+    o->warn_s = 2.0;
+    o->fail_s = 30.0;
+    o->start_s = 20.0;
+    o->drop_seed = 1;
+    o->checkpoint_every = 50;
+}
+
+int cov_node_take_opt(cov_node_opts *o, int argc, char **argv, int i, cov_error *e)
+{
+    const char *a = argv[i];
+    static const char *names[] = {"--lcm-url", "--drop", "--drop-seed", "--resend-ms",
+                                  "--warn-timeout", "--fail-timeout", "--start-timeout"};
+    if (!strcmp(a, "--quiet")) {
+        o->quiet = 1;
+        return 1;
+    }
+    int k = -1;
+    for (int j = 0; j < (int)(sizeof names / sizeof names[0]); j++)
+        if (!strcmp(a, names[j]))
+            k = j;
+    if (k < 0)
+        return 0;
+    if (i + 1 >= argc) {
+        cov_error_set(e, "%s needs a value", a);
+        return -1;
+    }
+    const char *v = argv[i + 1];
+    double d;
+    long l;
+    uint64_t u;
+    switch (k) {
+    case 0:
+        o->lcm_url = v;
+        break;
+    case 1:
+        if (cov_parse_double(v, &d) || d < 0.0 || d >= 1.0) {
+            cov_error_set(e, "--drop: '%s' is not a fraction in [0, 1)", v);
+            return -1;
+        }
+        o->drop_rate = d;
+        break;
+    case 2:
+        if (cov_parse_u64(v, &u)) {
+            cov_error_set(e, "--drop-seed: '%s' is not a non-negative integer", v);
+            return -1;
+        }
+        o->drop_seed = u;
+        break;
+    case 3:
+        if (cov_parse_int(v, 1, 10000, &l)) {
+            cov_error_set(e, "--resend-ms: '%s' is not an integer in 1 .. 10000", v);
+            return -1;
+        }
+        o->resend_ms = (int)l;
+        break;
+    default:
+        if (cov_parse_double(v, &d) || !(d > 0.0)) {
+            cov_error_set(e, "%s: '%s' is not a positive number of seconds", a, v);
+            return -1;
+        }
+        if (k == 4)
+            o->warn_s = d;
+        else if (k == 5)
+            o->fail_s = d;
+        else
+            o->start_s = d;
+        break;
+    }
+    return 2;
+}
+
+int64_t cov_now_us(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (int64_t)ts.tv_sec * 1000000 + ts.tv_nsec / 1000;
+}
+
+int cov_node_open(cov_node *n, const cov_node_opts *o, const char *name, int sender,
+                  cov_error *e)
+{
+    memset(n, 0, sizeof *n);
+    n->name = name;
+    n->sender = sender;
+    n->drop_rate = o->drop_rate;
+    n->quiet = o->quiet;
+    /* the loss stream is the node's own: it never touches the learning streams */
+    cov_rng_seed(&n->drop_rng, o->drop_seed, 100u + (uint64_t)(sender + 1));
+    const char *url = o->lcm_url ? o->lcm_url : getenv("LCM_DEFAULT_URL");
+    if (!url || !*url)
+        url = COV_DEFAULT_LCM_URL;
+    n->lcm = lcm_create(url);
+    if (!n->lcm) {
+        cov_error_set(e, "cannot open LCM at '%s' (is there a multicast route? see README)",
+                      url);
+        return -1;
+    }
+    return 0;
+}
+
+void cov_node_close(cov_node *n)
+{
+    if (n->lcm)
+        lcm_destroy(n->lcm);
+    n->lcm = NULL;
+}
+
+int cov_node_drop(cov_node *n)
+{
+    if (n->drop_rate <= 0.0)
+        return 0;
+    if (cov_rng_uniform(&n->drop_rng) < n->drop_rate) {
+        n->dropped++;
+        return 1;
+    }
+    return 0;
+}
+
+int cov_node_publish(cov_node *n, const char *channel, const void *data, int len)
+{
+    return lcm_publish(n->lcm, channel, data, (unsigned int)len);
+}
+
+void cov_node_heartbeat(cov_node *n, int episode, int step, const char *status, int force)
+{
+    int64_t now = cov_now_us();
+    if (!force && now - n->last_hb_us < 100000)
+        return;
+    n->last_hb_us = now;
+    struct timespec ts;
+    clock_gettime(CLOCK_REALTIME, &ts);
+    cov_heartbeat_t m;
+    memset(&m, 0, sizeof m);
+    m.utime = (int64_t)ts.tv_sec * 1000000 + ts.tv_nsec / 1000;
+    m.episode = episode;
+    m.step = step;
+    m.sender = n->sender;
+    m.seq = n->hb_seq++;
+    m.status = (char *)(uintptr_t)status;
+    m.ignored = n->ignored;
+    m.dropped = n->dropped;
+    m.resent = n->resent;
+    cov_heartbeat_t_publish(n->lcm, "COV_HEARTBEAT", &m);
+}
+
+lcm_subscription_t *cov_node_subscribe(cov_node *n, const char *channel,
+                                       lcm_msg_handler_t h, void *user)
+{
+    lcm_subscription_t *s = lcm_subscribe(n->lcm, channel, h, user);
+    if (s)
+        lcm_subscription_set_queue_capacity(s, 10000);
+    return s;
+}
