@@ -15,6 +15,10 @@ add_library(cov_node STATIC node.c simnode.c agentnode.c)
 target_link_libraries(cov_node PUBLIC cov_run)
 add_executable(covagent covagent.c)
 target_link_libraries(covagent PRIVATE cov_node)
+add_executable(covrun covrun.c)
+target_link_libraries(covrun PRIVATE cov_node)
+add_executable(covlog covlog.c)
+target_link_libraries(covlog PRIVATE PkgConfig::LCM)
 
 # GLPK reference solver for the correlated-equilibrium LP (tests, benchmark).
 add_library(cov_glpk_ref STATIC ce/glpk_ce.c)

@@ -292,6 +292,7 @@ int cov_simnode_run(const cov_config *c, const cov_node_opts *o)
     cov_rng starts;
     cov_rng_seed(&starts, c->seed, COV_STREAM_STARTS);
     uint64_t total = 0;
+    int64_t run_t0 = cov_now_us();
     int64_t seq_state = 0, seq_episode = 0;
     cov_sink sink = {publish_sink, &S.node};
     for (int ep = 0; ep < c->episodes; ep++) {
@@ -400,6 +401,12 @@ int cov_simnode_run(const cov_config *c, const cov_node_opts *o)
         }
     }
     cov_node_heartbeat(&S.node, c->episodes, 0, "done", 1);
+    {
+        double secs = (double)(cov_now_us() - run_t0) * 1e-6;
+        /* one line scripts read (covbench lcm), even with --quiet */
+        fprintf(stderr, "covsim: run: %llu steps in %.3f s (%.0f steps/s)\n",
+                (unsigned long long)total, secs, secs > 0 ? (double)total / secs : 0.0);
+    }
     if (!o->quiet)
         fprintf(stderr, "covsim: %d episodes, %llu steps; ignored %lld malformed or foreign "
                 "messages, dropped %lld on purpose, resent %lld\n", c->episodes,
