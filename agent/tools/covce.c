@@ -1,2 +1,224 @@
-/* PLACEHOLDER until covce lands. */
-int main(void) { return 2; }
+/* covce: one stage game on stdin, its utilitarian correlated equilibrium on
+ * stdout (the project's own LP, cov/ce.h). See usage() for the formats. */
+#include <errno.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "cov/ce.h"
+
+enum { EXIT_BAD_INPUT = 2, EXIT_NOT_OPTIMAL = 1, SHOW_MAX = 40 };
+
+static void usage(FILE *f)
+{
+    fprintf(f,
+            "usage: covce [--max-pivots N] [--bland-after N] < game\n"
+            "Reads one stage game on stdin: whitespace-separated numbers, first the\n"
+            "number of drones n (1..%d), then n*6^n payoffs: Q_0 for every joint\n"
+            "action, then Q_1, ... Joint action A = sum_i a_i 6^i (drone 0 fastest).\n"
+            "Prints the utilitarian correlated equilibrium: the optimal welfare on the\n"
+            "first line, then the 6^n probabilities P(A), one per line, in %%.17g.\n"
+            "  --max-pivots N   cap on simplex pivots (default 2000)\n"
+            "  --bland-after N  degenerate pivots before Bland's rule (default 50)\n"
+            "Exit status: 0 optimal, 1 solver did not reach a checked optimum or\n"
+            "output failed, 2 bad input or usage.\n",
+            COV_MAX_DRONES);
+}
+
+/* The whole of stdin, NUL-terminated (a NUL inside is then caught as a bad
+ * token). NULL on a read error or out of memory, with the reason printed. */
+static char *read_all(FILE *in, size_t *len)
+{
+    size_t cap = 1 << 16, n = 0;
+    char *buf = malloc(cap);
+    if (!buf) {
+        fprintf(stderr, "covce: out of memory\n");
+        return NULL;
+    }
+    for (;;) {
+        if (n + 1 >= cap) {
+            char *grown = cap > ((size_t)-1) / 2 ? NULL : realloc(buf, cap * 2);
+            if (!grown) {
+                free(buf);
+                fprintf(stderr, "covce: stdin: input too large\n");
+                return NULL;
+            }
+            buf = grown;
+            cap *= 2;
+        }
+        size_t got = fread(buf + n, 1, cap - 1 - n, in);
+        n += got;
+        if (got == 0) {
+            if (ferror(in)) {
+                fprintf(stderr, "covce: stdin: read error: %s\n", strerror(errno));
+                free(buf);
+                return NULL;
+            }
+            break;
+        }
+    }
+    buf[n] = '\0';
+    *len = n;
+    return buf;
+}
+
+static int is_space(char c)
+{
+    return c == ' ' || c == '\t' || c == '\n' || c == '\r' || c == '\v' || c == '\f';
+}
+
+/* The token, shortened and with unprintable bytes as '?', for messages. */
+static const char *shown(const char *tok, size_t len, char out[SHOW_MAX + 4])
+{
+    size_t k = 0;
+    for (; k < len && k < SHOW_MAX; k++)
+        out[k] = (tok[k] >= 0x20 && tok[k] < 0x7f) ? tok[k] : '?';
+    if (len > SHOW_MAX)
+        out[k++] = '.', out[k++] = '.', out[k++] = '.';
+    out[k] = '\0';
+    return out;
+}
+
+static int parse_option(const char *flag, const char *s, int *out)
+{
+    char *end;
+    errno = 0;
+    long v = s ? strtol(s, &end, 10) : 0;
+    if (!s || end == s || *end || errno || v < 0 || v > 100000000) {
+        fprintf(stderr, "covce: %s: expected a non-negative integer, got '%s'\n",
+                flag, s ? s : "(nothing)");
+        return 0;
+    }
+    *out = (int)v;
+    return 1;
+}
+
+int main(int argc, char **argv)
+{
+    cov_lp_options opt;
+    cov_lp_default_options(&opt);
+    for (int k = 1; k < argc; k++) {
+        if (!strcmp(argv[k], "--help") || !strcmp(argv[k], "-h")) {
+            usage(stdout);
+            return 0;
+        } else if (!strcmp(argv[k], "--max-pivots")) {
+            if (!parse_option(argv[k], argv[k + 1], &opt.max_pivots))
+                return EXIT_BAD_INPUT;
+            k++;
+        } else if (!strcmp(argv[k], "--bland-after")) {
+            if (!parse_option(argv[k], argv[k + 1], &opt.bland_after))
+                return EXIT_BAD_INPUT;
+            k++;
+        } else {
+            fprintf(stderr, "covce: unknown argument '%s' (see covce --help)\n", argv[k]);
+            return EXIT_BAD_INPUT;
+        }
+    }
+
+    size_t len = 0;
+    char *text = read_all(stdin, &len);
+    if (!text)
+        return EXIT_BAD_INPUT;
+    int status = EXIT_BAD_INPUT, n = 0;
+    long ntok = 0, need = -1, got = 0;
+    double *payoff = NULL, *prob = NULL;
+    cov_ce_ws *ws = NULL;
+    char show[SHOW_MAX + 4];
+    for (size_t pos = 0;;) {
+        while (pos < len && is_space(text[pos]))
+            pos++;
+        if (pos >= len)
+            break;
+        size_t start = pos;
+        while (pos < len && !is_space(text[pos]))
+            pos++;
+        char *tok = text + start, saved = text[pos];
+        size_t tlen = pos - start;
+        text[pos] = '\0'; /* the buffer has room: read_all NUL-terminates */
+        ntok++;
+        char *end;
+        errno = 0;
+        if (ntok == 1) {
+            long v = strtol(tok, &end, 10);
+            if (end != tok + tlen || errno || v < 1 || v > COV_MAX_DRONES) {
+                fprintf(stderr,
+                        "covce: stdin: token 1: expected the number of drones, an "
+                        "integer from 1 to %d, got '%s'\n",
+                        COV_MAX_DRONES, shown(tok, tlen, show));
+                goto done;
+            }
+            n = (int)v;
+            need = n;
+            for (int i = 0; i < n; i++)
+                need *= COV_NUM_ACTIONS;
+            payoff = malloc((size_t)need * sizeof *payoff);
+            if (!payoff) {
+                fprintf(stderr, "covce: out of memory\n");
+                goto done;
+            }
+        } else {
+            double v = strtod(tok, &end);
+            if (end == tok || end != tok + tlen) {
+                fprintf(stderr, "covce: stdin: token %ld: expected a number, got '%s'\n",
+                        ntok, shown(tok, tlen, show));
+                goto done;
+            }
+            if (!isfinite(v)) {
+                fprintf(stderr, "covce: stdin: token %ld: payoffs must be finite, got '%s'\n",
+                        ntok, shown(tok, tlen, show));
+                goto done;
+            }
+            if (got == need) {
+                fprintf(stderr,
+                        "covce: stdin: token %ld: extra number '%s' after the %ld payoffs "
+                        "of a %d-drone game\n",
+                        ntok, shown(tok, tlen, show), need, n);
+                goto done;
+            }
+            payoff[got++] = v;
+        }
+        text[pos] = saved;
+    }
+    if (ntok == 0) {
+        fprintf(stderr, "covce: stdin: empty input: expected n, then n*6^n payoffs\n");
+        goto done;
+    }
+    if (got < need) {
+        fprintf(stderr,
+                "covce: stdin: a %d-drone game needs %ld payoffs after n, got %ld\n",
+                n, need, got);
+        goto done;
+    }
+
+    ws = malloc(sizeof *ws);
+    prob = malloc((size_t)(need / n) * sizeof *prob);
+    if (!ws || !prob) {
+        fprintf(stderr, "covce: out of memory\n");
+        goto done;
+    }
+    cov_lp_info info;
+    cov_lp_status st = cov_ce_solve(ws, n, payoff, &opt, prob, &info);
+    if (st != COV_LP_OPTIMAL) {
+        fprintf(stderr,
+                "covce: solver status: %s (pivots taken: %d, max incentive violation %.3g)\n",
+                cov_lp_status_str(st), info.pivots, info.max_violation);
+        status = st == COV_LP_BAD_INPUT ? EXIT_BAD_INPUT : EXIT_NOT_OPTIMAL;
+        goto done;
+    }
+    printf("%.17g\n", info.objective);
+    for (long A = 0; A < need / n; A++)
+        printf("%.17g\n", prob[A]);
+    if (fflush(stdout) != 0 || ferror(stdout)) {
+        fprintf(stderr, "covce: stdout: write error: %s\n", strerror(errno));
+        status = EXIT_NOT_OPTIMAL;
+        goto done;
+    }
+    status = 0;
+done:
+    free(text);
+    free(payoff);
+    free(prob);
+    free(ws);
+    return status;
+}
