@@ -170,5 +170,6 @@ int cov_bench_ce(int argc, char **argv)
     if (args.instances[1] > 0 && COV_MAX_DRONES >= 3)
         ok &= bench_one(3, args.instances[1], &args, ws);
     free(ws);
+    ok &= cov_bench_decision();
     return ok ? 0 : 1;
 }
