@@ -1,0 +1,110 @@
+#!/bin/sh
+# Integration tests of the multi-process system over UDP multicast, run by
+# ctest inside a private network namespace (netns.sh):
+#   lcm_tests.sh CASE BIN_DIR SOURCE_DIR
+# CASE: equal | loss | fuzz | missing | silent | childdies | sigint
+set -u
+CASE=$1; BIN=$2; SRC=$3
+CFG="$SRC/experiments/exp2-foi.ini"
+SHORT="--episodes 80 --set change.episode=40"
+W=$(mktemp -d /tmp/covtest-lcm-XXXXXX)
+trap 'rm -rf "$W"' EXIT
+fail() { echo "FAIL ($CASE): $*" >&2; exit 1; }
+
+reference() {
+  "$BIN/covtrain" "$CFG" $SHORT --out "$W/ref" --quiet >/dev/null || fail "covtrain"
+}
+same_as_reference() { # DIR [covlogcmp option]
+  "$BIN/covlogcmp" ${2:-} "$W/ref/log.lcm" "$1/log.lcm" || fail "logs differ from covtrain"
+  cmp "$W/ref/theta.ckpt" "$1/theta.ckpt" || fail "checkpoints differ from covtrain"
+}
+
+case "$CASE" in
+equal)
+  reference
+  "$BIN/covrun" "$CFG" $SHORT --out "$W/mp" --quiet >"$W/out.txt" 2>&1 || { cat "$W/out.txt"; fail "covrun"; }
+  same_as_reference "$W/mp"
+  "$BIN/covlogcmp" --count "$W/mp/log.lcm" >"$W/count.txt" || fail "log unreadable"
+  for ch in COV_STATE COV_ACTION COV_TD COV_DIGEST COV_HEARTBEAT COV_THETA; do
+    grep -q "^$ch: [1-9]" "$W/count.txt" || fail "no $ch traffic in the log"
+  done
+  # the theta snapshot parts (< 64 KB each) cover every drone
+  grep -q "^COV_THETA: 2$" "$W/count.txt" || fail "expected 2 COV_THETA parts (one per drone)"
+  ;;
+loss)
+  reference
+  "$BIN/covrun" "$CFG" $SHORT --out "$W/mp" --drop 0.1 >"$W/out.txt" 2>&1 || { cat "$W/out.txt"; fail "covrun --drop 0.1"; }
+  grep -q "dropped [1-9][0-9]* on purpose" "$W/out.txt" || { cat "$W/out.txt"; fail "nothing was dropped"; }
+  same_as_reference "$W/mp"
+  ;;
+fuzz)
+  reference
+  "$BIN/covfuzz" --seconds 2.5 --rate 3000 >"$W/fuzz.txt" 2>&1 &
+  FZ=$!
+  "$BIN/covrun" "$CFG" $SHORT --out "$W/mp" >"$W/out.txt" 2>&1 || { cat "$W/out.txt"; fail "covrun under fuzzing"; }
+  wait $FZ
+  grep -q "ignored [1-9][0-9]* malformed" "$W/out.txt" || { cat "$W/out.txt"; fail "no malformed message was counted"; }
+  same_as_reference "$W/mp" --garbage-ok
+  ;;
+missing)
+  # drone 1 never starts: the simulator names it and exits; no hang
+  "$BIN/covagent" --id 0 "$CFG" --quiet --fail-timeout 20 >/dev/null 2>&1 &
+  A0=$!
+  start=$(date +%s)
+  "$BIN/covsim" run "$CFG" --start-timeout 2 --quiet 2>"$W/err.txt"
+  rc=$?
+  kill $A0 2>/dev/null; wait $A0 2>/dev/null
+  [ $rc -eq 1 ] || fail "covsim exit status $rc, expected 1"
+  grep -q "drone(s) 1 never started" "$W/err.txt" || { cat "$W/err.txt"; fail "message"; }
+  [ $(( $(date +%s) - start )) -lt 10 ] || fail "took too long"
+  ;;
+silent)
+  # drone 1 falls silent mid-run: reported, then a clear error
+  "$BIN/covagent" --id 0 "$CFG" --quiet --fail-timeout 20 >/dev/null 2>&1 &
+  A0=$!
+  "$BIN/covagent" --id 1 "$CFG" --quiet --fail-timeout 20 >/dev/null 2>&1 &
+  A1=$!
+  "$BIN/covsim" run "$CFG" --warn-timeout 0.5 --fail-timeout 2 --quiet 2>"$W/err.txt" &
+  SIM=$!
+  sleep 0.5
+  kill -STOP $A1
+  wait $SIM
+  rc=$?
+  kill -KILL $A0 $A1 2>/dev/null; wait 2>/dev/null
+  [ $rc -eq 1 ] || { cat "$W/err.txt"; fail "covsim exit status $rc, expected 1"; }
+  grep -q "drone 1 silent for" "$W/err.txt" || { cat "$W/err.txt"; fail "no warning naming drone 1"; }
+  grep -q "error: drone 1 silent" "$W/err.txt" || { cat "$W/err.txt"; fail "no error naming drone 1"; }
+  ;;
+childdies)
+  "$BIN/covrun" "$CFG" --out "$W/mp" --quiet >"$W/out.txt" 2>&1 &
+  RUN=$!
+  sleep 0.7
+  A1=$(pgrep -P $RUN -f "covagent --id 1") || fail "no covagent 1 child"
+  kids=$(pgrep -P $RUN)
+  kill -KILL $A1
+  wait $RUN
+  rc=$?
+  [ $rc -eq 1 ] || { cat "$W/out.txt"; fail "covrun exit status $rc, expected 1"; }
+  grep -q "covagent 1 was killed by signal 9; stopping the others" "$W/out.txt" || { cat "$W/out.txt"; fail "message"; }
+  for p in $kids; do kill -0 $p 2>/dev/null && fail "process $p left behind"; done
+  ;;
+sigint)
+  "$BIN/covrun" "$CFG" --out "$W/mp" --quiet >"$W/out.txt" 2>&1 &
+  RUN=$!
+  sleep 0.8
+  kids=$(pgrep -P $RUN)
+  [ -n "$kids" ] || fail "no children"
+  kill -INT $RUN
+  wait $RUN
+  rc=$?
+  [ $rc -eq 130 ] || { cat "$W/out.txt"; fail "covrun exit status $rc, expected 130"; }
+  for p in $kids; do kill -0 $p 2>/dev/null && fail "process $p left behind"; done
+  "$BIN/covlogcmp" --count "$W/mp/log.lcm" >"$W/count.txt" || { cat "$W/count.txt"; fail "log not intact"; }
+  grep -q "^COV_EPISODE: [1-9]" "$W/count.txt" || fail "no episode in the log"
+  grep -q "^undecodable_summaries: 0$" "$W/count.txt" || fail "a corrupt summary in the log"
+  ;;
+*)
+  fail "unknown case"
+  ;;
+esac
+echo "ok ($CASE)"
