@@ -30,7 +30,7 @@ add_custom_command(OUTPUT ${py_srcs}
   DEPENDS ${COV_LCM_FILES} COMMENT "lcm-gen: Python types")
 add_custom_target(cov_lcmtypes_py ALL DEPENDS ${py_srcs})
 
-find_package(Java COMPONENTS Development)
+find_package(Java COMPONENTS Runtime Development)
 find_file(LCM_JAR lcm.jar PATHS /usr/share/java /usr/local/share/java)
 if(Java_FOUND AND LCM_JAR)
   set(COV_LCM_JAR ${CMAKE_BINARY_DIR}/share/java/lcmtypes_cov.jar CACHE INTERNAL "")

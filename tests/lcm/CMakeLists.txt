@@ -14,3 +14,21 @@ foreach(case equal loss fuzz missing silent childdies sigint)
   set_tests_properties(lcm_${case} PROPERTIES LABELS integration TIMEOUT 300
                        SKIP_RETURN_CODE 77 RUN_SERIAL TRUE)
 endforeach()
+
+# The Java types (for lcm-spy) decode a recorded multi-process log.
+if(TARGET cov_lcmtypes_java)
+  set(java_out ${CMAKE_CURRENT_BINARY_DIR}/java)
+  add_custom_command(OUTPUT ${java_out}/DecodeLog.class
+    COMMAND ${CMAKE_COMMAND} -E make_directory ${java_out}
+    COMMAND ${Java_JAVAC_EXECUTABLE} -nowarn -cp ${LCM_JAR}:${COV_LCM_JAR}
+            -d ${java_out} ${CMAKE_CURRENT_SOURCE_DIR}/DecodeLog.java
+    DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/DecodeLog.java cov_lcmtypes_java)
+  add_custom_target(cov_decodelog_java ALL DEPENDS ${java_out}/DecodeLog.class)
+  add_test(NAME lcm_java_decode
+    COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/netns.sh
+            sh ${CMAKE_CURRENT_SOURCE_DIR}/lcm_tests.sh java
+            ${CMAKE_BINARY_DIR}/bin ${PROJECT_SOURCE_DIR})
+  set_tests_properties(lcm_java_decode PROPERTIES LABELS integration TIMEOUT 300
+    SKIP_RETURN_CODE 77 RUN_SERIAL TRUE
+    ENVIRONMENT "COV_JAVA=${Java_JAVA_EXECUTABLE};COV_JAVA_CP=${LCM_JAR}:${COV_LCM_JAR}:${java_out}")
+endif()

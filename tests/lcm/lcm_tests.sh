@@ -2,7 +2,7 @@
 # Integration tests of the multi-process system over UDP multicast, run by
 # ctest inside a private network namespace (netns.sh):
 #   lcm_tests.sh CASE BIN_DIR SOURCE_DIR
-# CASE: equal | loss | fuzz | missing | silent | childdies | sigint
+# CASE: equal | loss | fuzz | missing | silent | childdies | sigint | java
 set -u
 CASE=$1; BIN=$2; SRC=$3
 CFG="$SRC/experiments/exp2-foi.ini"
@@ -102,6 +102,10 @@ sigint)
   "$BIN/covlogcmp" --count "$W/mp/log.lcm" >"$W/count.txt" || { cat "$W/count.txt"; fail "log not intact"; }
   grep -q "^COV_EPISODE: [1-9]" "$W/count.txt" || fail "no episode in the log"
   grep -q "^undecodable_summaries: 0$" "$W/count.txt" || fail "a corrupt summary in the log"
+  ;;
+java)
+  "$BIN/covrun" "$CFG" $SHORT --out "$W/mp" --quiet >"$W/out.txt" 2>&1 || { cat "$W/out.txt"; fail "covrun"; }
+  "$COV_JAVA" -cp "$COV_JAVA_CP" DecodeLog "$W/mp/log.lcm" 80 || fail "the Java types do not decode the log"
   ;;
 *)
   fail "unknown case"
