@@ -25,7 +25,7 @@ add_library(cov_glpk_ref STATIC ce/glpk_ce.c)
 target_link_libraries(cov_glpk_ref PUBLIC cov_agent GLPK::GLPK)
 target_include_directories(cov_glpk_ref PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 
-add_executable(covbench covbench.c ce/bench_ce.c bench_decision.c)
+add_executable(covbench covbench.c ce/bench_ce.c bench_decision.c bench_lcm.c)
 target_link_libraries(covbench PRIVATE cov_run cov_glpk_ref)
 target_compile_definitions(covbench PRIVATE COV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_include_directories(covbench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})

@@ -1,0 +1,126 @@
+/* covbench lcm: env steps per second over LCM with 2 drones (3 processes:
+ * covsim run and two covagent, launched by covrun) inside a private network
+ * namespace, and experiment 1's wall time against covtrain and against the
+ * published Python implementation. */
+#define _GNU_SOURCE
+#include <sched.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+#include "bench.h"
+
+/* The published Python implementation of the paper, experiment 1, as
+ * measured on this machine (the issue's figure): 6 min 51 s wall. */
+#define PYTHON_EXP1_WALL_S 411.0
+
+static int enter_netns(void)
+{
+    if (getenv("COV_IN_NETNS") && !strcmp(getenv("COV_IN_NETNS"), "1"))
+        return 0;
+    if (unshare(CLONE_NEWNET) != 0) {
+        perror("covbench lcm: unshare(CLONE_NEWNET) (needs root)");
+        return -1;
+    }
+    if (system("ip link set lo up && ip link set lo multicast on && "
+               "ip route add 224.0.0.0/4 dev lo") != 0) {
+        fprintf(stderr, "covbench lcm: cannot set up loopback multicast in the namespace\n");
+        return -1;
+    }
+    return 0;
+}
+
+static void self_dir(char *out, size_t size)
+{
+    ssize_t n = readlink("/proc/self/exe", out, size - 1);
+    out[n > 0 ? n : 0] = '\0';
+    char *slash = strrchr(out, '/');
+    if (slash)
+        *slash = '\0';
+}
+
+/* Runs cmd; returns its wall seconds and, if steps_s is not NULL, the steps
+ * per second the simulator reported ("covsim: run: N steps in S s"). */
+static double run(const char *cmd, double *steps_s)
+{
+    int64_t t0 = cov_bench_now_ns();
+    FILE *p = popen(cmd, "r");
+    if (!p)
+        return -1;
+    char line[512];
+    double rate = -1;
+    while (fgets(line, sizeof line, p)) {
+        const char *k = strstr(line, "covsim: run: ");
+        unsigned long long n;
+        double s;
+        if (k && sscanf(k, "covsim: run: %llu steps in %lf s", &n, &s) == 2 && s > 0)
+            rate = (double)n / s;
+    }
+    int rc = pclose(p);
+    double wall = (double)(cov_bench_now_ns() - t0) * 1e-9;
+    if (rc != 0) {
+        fprintf(stderr, "covbench lcm: '%s' failed\n", cmd);
+        return -1;
+    }
+    if (steps_s)
+        *steps_s = rate;
+    return wall;
+}
+
+int cov_bench_lcm(int argc, char **argv)
+{
+    int repeats = 5;
+    for (int i = 1; i < argc; i++) {
+        if (!strcmp(argv[i], "--repeats") && i + 1 < argc)
+            repeats = atoi(argv[++i]);
+        else {
+            fprintf(stderr, "usage: covbench lcm [--repeats N]\n");
+            return 2;
+        }
+    }
+    if (repeats < 1 || repeats > 50)
+        repeats = 5;
+    if (enter_netns())
+        return 1;
+    char dir[1024], cmd[4096], out[] = "/tmp/covbench-lcm-XXXXXX";
+    self_dir(dir, sizeof dir);
+    if (!mkdtemp(out))
+        return 1;
+    const char *cfg = COV_SOURCE_DIR "/experiments/exp1-baseline.ini";
+    double rate[50], wall[50], lrate[50], lwall[50], twall[50];
+    for (int r = 0; r < repeats; r++) {
+        snprintf(cmd, sizeof cmd, "'%s/covrun' '%s' --out '%s/mp' --force --quiet --no-logger 2>&1",
+                 dir, cfg, out);
+        wall[r] = run(cmd, &rate[r]);
+        snprintf(cmd, sizeof cmd, "'%s/covrun' '%s' --out '%s/mpl' --force --quiet 2>&1", dir,
+                 cfg, out);
+        lwall[r] = run(cmd, &lrate[r]);
+        snprintf(cmd, sizeof cmd, "'%s/covtrain' '%s' --out '%s/tr' --force --quiet 2>&1", dir,
+                 cfg, out);
+        twall[r] = run(cmd, NULL);
+        if (wall[r] < 0 || lwall[r] < 0 || twall[r] < 0 || rate[r] < 0 || lrate[r] < 0)
+            return 1;
+    }
+    snprintf(cmd, sizeof cmd, "cmp -s '%s/mp/theta.ckpt' '%s/tr/theta.ckpt' && "
+             "cmp -s '%s/mpl/theta.ckpt' '%s/tr/theta.ckpt'", out, out, out, out);
+    int same = system(cmd) == 0;
+    snprintf(cmd, sizeof cmd, "rm -rf '%s'", out);
+    if (system(cmd) != 0)
+        fprintf(stderr, "covbench lcm: could not remove %s\n", out);
+    double w = cov_bench_median(wall, (size_t)repeats);
+    double lw = cov_bench_median(lwall, (size_t)repeats);
+    double tw = cov_bench_median(twall, (size_t)repeats);
+    printf("lcm_repeats: %d\n", repeats);
+    printf("lcm_steps_per_s: %.0f\n", cov_bench_median(rate, (size_t)repeats));
+    printf("lcm_logged_steps_per_s: %.0f\n", cov_bench_median(lrate, (size_t)repeats));
+    printf("exp1_covrun_wall_s: %.3f\n", w);
+    printf("exp1_covrun_logged_wall_s: %.3f\n", lw);
+    printf("exp1_covtrain_wall_s: %.3f\n", tw);
+    printf("exp1_covrun_over_covtrain: %.1f\n", w / tw);
+    printf("exp1_python_wall_s: %.0f\n", PYTHON_EXP1_WALL_S);
+    printf("exp1_speedup_covrun_vs_python: %.0f\n", PYTHON_EXP1_WALL_S / lw);
+    printf("exp1_speedup_covtrain_vs_python: %.0f\n", PYTHON_EXP1_WALL_S / tw);
+    printf("exp1_covrun_equals_covtrain: %s\n", same ? "yes" : "NO");
+    return same ? 0 : 1;
+}
