@@ -69,6 +69,10 @@ add_subdirectory(sim)
 add_subdirectory(agent)
 
 if(COV_CORE_ONLY)
+  if(CMAKE_CROSSCOMPILING)
+    enable_testing()
+    add_subdirectory(port)
+  endif()
   return()
 endif()
 
@@ -83,8 +87,7 @@ find_package(GLPK REQUIRED)
 find_package(cmocka CONFIG REQUIRED)
 find_library(MATH_LIBRARY m)
 
+enable_testing()
 add_subdirectory(lcmtypes)
 add_subdirectory(host)
-
-enable_testing()
 add_subdirectory(tests)

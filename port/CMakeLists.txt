@@ -1,0 +1,75 @@
+# Cortex-M4F port of the agent core (cross build only: added from the top
+# level when COV_CORE_ONLY and CMAKE_CROSSCOMPILING, i.e. the cortex-m4
+# presets). Firmware for QEMU's mps2-an386 board, run with semihosting
+# through CMAKE_CROSSCOMPILING_EMULATOR; every test has the label "target".
+#
+#   covvectors-m4  replays the host's test vectors (port/vectors/NAME.h): same
+#                  decisions, TD errors and theta, bit for bit
+#   covbench-m4    instructions per decision over many states
+#   covcore-m4     the core as one drone uses it: the footprint image
+#   target_core_symbols[_negative]  no malloc / stdio / syscalls / globals
+#   target_footprint_report          flash and RAM from arm-none-eabi-size
+enable_testing()
+
+set(COV_PORT_LD ${CMAKE_CURRENT_SOURCE_DIR}/mps2-an386.ld)
+
+# Board support: vector table, reset (FPU on), semihosting, SysTick counter.
+add_library(cov_port OBJECT src/startup.c src/board.c)
+target_include_directories(cov_port PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+
+# cov_firmware(NAME SOURCES ... [LIBS ...] [LINK_OPTIONS ...])
+function(cov_firmware name)
+  cmake_parse_arguments(F "" "" "SOURCES;LIBS;LINK_OPTIONS" ${ARGN})
+  add_executable(${name} ${F_SOURCES})
+  set_target_properties(${name} PROPERTIES SUFFIX ".elf" LINK_DEPENDS ${COV_PORT_LD})
+  target_link_libraries(${name} PRIVATE cov_port ${F_LIBS})
+  target_link_options(${name} PRIVATE -nostartfiles -T${COV_PORT_LD}
+                      -Wl,-Map=$<TARGET_FILE:${name}>.map ${F_LINK_OPTIONS})
+endfunction()
+
+# newlib's libm (ldexp, frexp) after the cores; libc and libgcc follow.
+set(COV_PORT_CORE_LIBS cov_agent m)
+
+cov_firmware(covvectors-m4 SOURCES fw/fw_vectors.c LIBS ${COV_PORT_CORE_LIBS})
+target_include_directories(covvectors-m4 PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/vectors)
+
+cov_firmware(covbench-m4 SOURCES fw/fw_bench.c LIBS ${COV_PORT_CORE_LIBS})
+target_include_directories(covbench-m4 PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/vectors)
+
+cov_firmware(covcore-m4 SOURCES fw/fw_core.c LIBS ${COV_PORT_CORE_LIBS})
+
+# The negative portability test's image: heap, printf and stdio on purpose,
+# linked against newlib's nosys stubs (never run).
+add_library(cov_bad_core STATIC test/bad_core.c)
+target_compile_options(cov_bad_core PRIVATE -Wno-error)
+cov_firmware(covbad-m4 SOURCES test/bad_main.c LIBS cov_bad_core
+             LINK_OPTIONS -specs=nosys.specs -Wl,--defsym=end=__bss_end__)
+
+# ---- tests (label target) ----
+add_test(NAME target_vectors COMMAND covvectors-m4)
+add_test(NAME target_bench COMMAND covbench-m4)
+add_test(NAME target_footprint COMMAND covcore-m4)
+set_tests_properties(target_vectors target_bench target_footprint PROPERTIES
+  LABELS target TIMEOUT 600
+  FAIL_REGULAR_EXPRESSION "MISMATCH;FAIL")
+
+add_test(NAME target_core_symbols
+         COMMAND ${CMAKE_COMMAND} -DNM=${CMAKE_NM}
+                 "-DIMAGES=$<TARGET_FILE:covcore-m4>;$<TARGET_FILE:covvectors-m4>"
+                 "-DARCHIVES=$<TARGET_FILE:cov_agent>;$<TARGET_FILE:cov_sim>"
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/check_symbols.cmake)
+add_test(NAME target_core_symbols_negative
+         COMMAND ${CMAKE_COMMAND} -DNM=${CMAKE_NM}
+                 "-DIMAGES=$<TARGET_FILE:covbad-m4>"
+                 "-DARCHIVES=$<TARGET_FILE:cov_bad_core>"
+                 "-DEXPECT=malloc;free;printf;fopen;fwrite;puts;bad_core_counter;_sbrk;_write"
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/check_symbols.cmake)
+
+add_test(NAME target_footprint_report
+         COMMAND ${CMAKE_COMMAND} -DSIZE=${CMAKE_SIZE}
+                 -DIMAGE=$<TARGET_FILE:covcore-m4>
+                 "-DARCHIVES=$<TARGET_FILE:cov_agent>;$<TARGET_FILE:cov_sim>"
+                 "-DLABEL=${COV_MAX_X}x${COV_MAX_Y}x${COV_MAX_Z}, ${COV_MAX_DRONES} drones"
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/size_report.cmake)
+set_tests_properties(target_core_symbols target_core_symbols_negative
+                     target_footprint_report PROPERTIES LABELS target TIMEOUT 60)

@@ -1,0 +1,321 @@
+/* Target firmware: replays the host's test vectors (port/vectors/NAME.h) with
+ * the agent core alone, on the Cortex-M4F, and requires every result to be
+ * bit-identical to the host's.
+ *
+ * For each run: n agents (one per drone) start from the window's theta (own
+ * and replicas), step count, correlation device and LP counter. Each step,
+ * in host/train.c's order: epsilon; every drone decides on its own copies
+ * (joint action, explored / LP / status / ties, the device's state after);
+ * every drone's TD error from its own theta; every drone applies every TD
+ * error to its copies; end of step; then the digest of every copy on every
+ * drone. At the end theta is compared entry by entry and the LP counter.
+ * The first step that differs is reported field by field and ends the run.
+ * Exit status: 0 all bits equal, 1 a difference, 2 a run that cannot be
+ * replayed in this build (maxima too small).
+ *
+ * It also counts the instructions of each decision of drone 0 (by kind) and
+ * of one drone's whole control step (decide, own TD error, n updates, end
+ * step), and reports the agent's size and the stack's high-water mark. */
+#include <stdint.h>
+#include <string.h>
+
+#include "cov/agent.h"
+#include "cov/port.h"
+#include "cov/vectors.h"
+
+#include "exp1_baseline.h"
+#include "exp1_shaped.h"
+
+_Static_assert(sizeof(cov_real) == 4, "the vectors hold IEEE single theta: COV_REAL_DOUBLE=OFF");
+
+static cov_agent agents[COV_VEC_MAX_DRONES < COV_MAX_DRONES ? COV_VEC_MAX_DRONES : COV_MAX_DRONES];
+
+#define MAX_SAMPLES 512
+static uint32_t st_explored[MAX_SAMPLES], st_pure[MAX_SAMPLES], st_lp[MAX_SAMPLES],
+    st_step[MAX_SAMPLES];
+
+static double dbl(uint64_t u)
+{
+    double x;
+    memcpy(&x, &u, sizeof x);
+    return x;
+}
+
+static uint64_t bits64(double x)
+{
+    uint64_t u;
+    memcpy(&u, &x, sizeof u);
+    return u;
+}
+
+static uint32_t bits32(cov_real x)
+{
+    uint32_t u;
+    memcpy(&u, &x, sizeof u);
+    return u;
+}
+
+static void say(const char *a, const char *b)
+{
+    cov_line l;
+    l.len = 0;
+    cov_line_str(&l, a);
+    cov_line_str(&l, b);
+    cov_line_flush(&l);
+}
+
+/* "  field: got G want W" for a mismatching 64-bit field. */
+static int diff64(int step, const char *field, int who, uint64_t got, uint64_t want)
+{
+    if (got == want)
+        return 0;
+    cov_line l;
+    l.len = 0;
+    cov_line_str(&l, "  MISMATCH at window step ");
+    cov_line_i64(&l, step);
+    cov_line_str(&l, ": ");
+    cov_line_str(&l, field);
+    if (who >= 0) {
+        cov_line_str(&l, "[");
+        cov_line_i64(&l, who);
+        cov_line_str(&l, "]");
+    }
+    cov_line_str(&l, " target 0x");
+    cov_line_hex(&l, got, 16);
+    cov_line_str(&l, " host 0x");
+    cov_line_hex(&l, want, 16);
+    cov_line_flush(&l);
+    return 1;
+}
+
+static void set_state(cov_state *s, const uint8_t p[][3], int n)
+{
+    memset(s, 0, sizeof *s);
+    for (int i = 0; i < n; i++) {
+        s->p[i].x = p[i][0];
+        s->p[i].y = p[i][1];
+        s->p[i].z = p[i][2];
+    }
+}
+
+/* Replays one run; returns 0 if every bit matched, 1 on a difference, 2 if
+ * this build cannot hold the run. */
+static int replay(const cov_vec_run *v, cov_samples *sx, cov_samples *sp, cov_samples *sl,
+                  cov_samples *ss)
+{
+    const int n = v->n;
+    say("run ", v->name);
+    say("  source: ", v->source);
+    if (v->format != COV_VEC_FORMAT || n < 1 || n > COV_VEC_MAX_DRONES) {
+        say("  ERROR: ", "vector format or team size not understood");
+        return 1;
+    }
+    if (n > COV_MAX_DRONES || v->nx > COV_MAX_X || v->ny > COV_MAX_Y || v->nz > COV_MAX_Z) {
+        say("  ERROR: ", "the run exceeds this build's compiled maxima");
+        return 2;
+    }
+    for (int i = 0; i < n; i++) {
+        cov_agent_params p;
+        memset(&p, 0, sizeof p);
+        p.id = i;
+        p.n = n;
+        p.nx = v->nx;
+        p.ny = v->ny;
+        p.nz = v->nz;
+        p.gamma = dbl(v->gamma);
+        p.alpha = dbl(v->alpha);
+        p.eps_max = dbl(v->eps_max);
+        p.eps_min = dbl(v->eps_min);
+        p.eps_decay = dbl(v->eps_decay);
+        p.shared_seed = v->seed;
+        cov_lp_default_options(&p.lp);
+        /* the defaults on the target are the host's */
+        if (bits64(p.lp.abs_tol) != v->lp_abs_tol || bits64(p.lp.rel_tol) != v->lp_rel_tol ||
+            p.lp.max_pivots != v->lp_max_pivots || p.lp.bland_after != v->lp_bland_after) {
+            say("  MISMATCH: ", "cov_lp_default_options differs from the host's");
+            return 1;
+        }
+        cov_agent *a = &agents[i];
+        if (cov_agent_init(a, &p) != COV_AGENT_OK) {
+            say("  ERROR: ", "cov_agent_init rejected the run's parameters");
+            return 1;
+        }
+        if (cov_agent_theta_len(a) != v->theta_len) {
+            say("  MISMATCH: ", "theta length");
+            return 1;
+        }
+        for (int j = 0; j < n; j++)
+            memcpy(a->theta[j], v->theta0 + (size_t)j * (size_t)v->theta_len,
+                   (size_t)v->theta_len * sizeof(cov_real));
+        a->steps = v->k0;
+        a->shared.state = v->rng_state0;
+        a->shared.inc = v->rng_inc0;
+        a->lp_solves = v->lp_solves0;
+    }
+    int bad = 0;
+    for (int j = 0; j < n; j++)
+        bad |= diff64(-1, "digest of the starting theta", j, cov_agent_digest(&agents[0], j),
+                      v->digest0[j]);
+    if (bad)
+        return 1;
+
+    int matched = 0;
+    for (int t = 0; t < v->nsteps; t++) {
+        const cov_vec_step *e = &v->steps[t];
+        cov_state s, s2;
+        set_state(&s, e->s, n);
+        set_state(&s2, e->s2, n);
+        double eps = cov_agent_epsilon(&agents[0]);
+        bad |= diff64(t, "epsilon", -1, bits64(eps), e->eps);
+        cov_decision d[COV_VEC_MAX_DRONES];
+        uint64_t t_dec = 0, t_rest = 0;
+        for (int i = 0; i < n; i++) {
+            uint64_t t0 = cov_ticks_now();
+            cov_agent_decide(&agents[i], &s, eps, &agents[i].shared, &d[i]);
+            uint64_t t1 = cov_ticks_now();
+            if (i == 0)
+                t_dec = t1 - t0;
+            bad |= diff64(t, "joint action", i, (uint64_t)d[i].joint, (uint64_t)(int64_t)e->joint);
+            bad |= diff64(t, "explored", i, d[i].explored, e->explored);
+            bad |= diff64(t, "used_lp", i, d[i].used_lp, e->used_lp);
+            bad |= diff64(t, "lp_status", i, d[i].lp_status, e->lp_status);
+            bad |= diff64(t, "ties", i, (uint64_t)d[i].ties, (uint64_t)(int64_t)e->ties);
+            bad |= diff64(t, "correlation device state", i, agents[i].shared.state, e->rng_after);
+        }
+        double delta[COV_VEC_MAX_DRONES];
+        for (int i = 0; i < n; i++) {
+            uint64_t t0 = cov_ticks_now();
+            delta[i] = cov_agent_td_error(&agents[i], &s, e->joint, dbl(e->reward[i]), &s2,
+                                          e->terminal);
+            if (i == 0)
+                t_rest += cov_ticks_now() - t0;
+            bad |= diff64(t, "TD error", i, bits64(delta[i]), e->delta[i]);
+        }
+        for (int i = 0; i < n; i++) {
+            uint64_t t0 = cov_ticks_now();
+            for (int j = 0; j < n; j++)
+                cov_agent_apply_td(&agents[i], j, &s, e->joint, delta[j]);
+            cov_agent_end_step(&agents[i]);
+            if (i == 0)
+                t_rest += cov_ticks_now() - t0;
+        }
+        for (int i = 0; i < n; i++)
+            for (int j = 0; j < n; j++)
+                bad |= diff64(t, i == j ? "theta digest" : "replica digest", i * 10 + j,
+                              cov_agent_digest(&agents[i], j), e->digest[j]);
+        uint32_t ins = (uint32_t)cov_ticks_to_insn(t_dec);
+        int tag = t; /* the window step of the largest sample */
+        if (d[0].explored)
+            cov_samples_add(sx, ins, tag);
+        else if (d[0].used_lp)
+            cov_samples_add(sl, ins, tag);
+        else
+            cov_samples_add(sp, ins, tag);
+        cov_samples_add(ss, (uint32_t)cov_ticks_to_insn(t_dec + t_rest), tag);
+        if (bad)
+            break;
+        matched++;
+    }
+    cov_line l;
+    l.len = 0;
+    cov_line_str(&l, "  steps bit-identical: ");
+    cov_line_i64(&l, matched);
+    cov_line_str(&l, " of ");
+    cov_line_i64(&l, v->nsteps);
+    cov_line_flush(&l);
+    if (bad)
+        return 1;
+
+    /* theta in full, every copy on every drone */
+    int differ = 0;
+    for (int i = 0; i < n; i++) {
+        for (int j = 0; j < n; j++) {
+            for (int k = 0; k < v->theta_len; k++) {
+                uint32_t got = bits32(agents[i].theta[j][k]);
+                uint32_t want = v->theta_end[(size_t)j * (size_t)v->theta_len + (size_t)k];
+                if (got != want) {
+                    if (differ < 8) {
+                        l.len = 0;
+                        cov_line_str(&l, "  MISMATCH theta: drone ");
+                        cov_line_i64(&l, i);
+                        cov_line_str(&l, " copy ");
+                        cov_line_i64(&l, j);
+                        cov_line_str(&l, " entry ");
+                        cov_line_i64(&l, k);
+                        cov_line_str(&l, " target 0x");
+                        cov_line_hex(&l, got, 8);
+                        cov_line_str(&l, " host 0x");
+                        cov_line_hex(&l, want, 8);
+                        cov_line_flush(&l);
+                    }
+                    differ++;
+                }
+            }
+        }
+    }
+    if (differ)
+        return 1;
+    if (diff64(v->nsteps, "lp_solves at the end", -1, agents[0].lp_solves, v->lp_solves_end))
+        return 1;
+    l.len = 0;
+    cov_line_str(&l, "  final theta: all ");
+    cov_line_i64(&l, (int64_t)n * n * v->theta_len);
+    cov_line_str(&l, " entries (");
+    cov_line_i64(&l, n);
+    cov_line_str(&l, " drones x ");
+    cov_line_i64(&l, n);
+    cov_line_str(&l, " copies) bit-identical; LP solves in the window: ");
+    cov_line_u64(&l, agents[0].lp_solves - v->lp_solves0);
+    cov_line_flush(&l);
+    return 0;
+}
+
+int main(void)
+{
+    cov_insn_init();
+    cov_line l;
+    l.len = 0;
+    cov_line_str(&l, "covvectors-m4: maxima ");
+    cov_line_i64(&l, COV_MAX_X);
+    cov_line_str(&l, "x");
+    cov_line_i64(&l, COV_MAX_Y);
+    cov_line_str(&l, "x");
+    cov_line_i64(&l, COV_MAX_Z);
+    cov_line_str(&l, ", ");
+    cov_line_i64(&l, COV_MAX_DRONES);
+    cov_line_str(&l, " drones; sizeof(cov_agent) ");
+    cov_line_u64(&l, sizeof(cov_agent));
+    cov_line_str(&l, ", sizeof(cov_ce_ws) ");
+    cov_line_u64(&l, sizeof(cov_ce_ws));
+    cov_line_flush(&l);
+
+    static const cov_vec_run *const runs[] = {&cov_vec_exp1_baseline, &cov_vec_exp1_shaped};
+    int status = 0;
+    for (unsigned r = 0; r < sizeof runs / sizeof runs[0]; r++) {
+        cov_samples sx, sp, sl, ss;
+        cov_samples_init(&sx, st_explored, MAX_SAMPLES);
+        cov_samples_init(&sp, st_pure, MAX_SAMPLES);
+        cov_samples_init(&sl, st_lp, MAX_SAMPLES);
+        cov_samples_init(&ss, st_step, MAX_SAMPLES);
+        int rc = replay(runs[r], &sx, &sp, &sl, &ss);
+        if (rc > status)
+            status = rc;
+        cov_samples_print(&sx, "  insn decide (explored)");
+        cov_samples_print(&sp, "  insn decide (greedy, pure equilibrium)");
+        cov_samples_print(&sl, "  insn decide (greedy, LP)");
+        cov_samples_print(&ss, "  insn control step of one drone");
+        say("  result: ", rc == 0 ? "PASS" : "FAIL");
+    }
+    l.len = 0;
+    cov_line_str(&l, "stack high-water mark: ");
+    cov_line_u64(&l, cov_stack_used());
+    cov_line_str(&l, " of ");
+    cov_line_u64(&l, cov_stack_size());
+    cov_line_str(&l, " bytes; ticks per 2^20 instructions: ");
+    cov_line_u64(&l, cov_ticks_per_mi());
+    cov_line_flush(&l);
+    say("covvectors-m4: ", status == 0 ? "PASS: every decision, TD error and theta bit-identical "
+                                         "to the host"
+                                       : "FAIL");
+    return status;
+}

@@ -1,0 +1,21 @@
+# Host side of the Cortex-M4F port, added from host/CMakeLists.txt:
+#   covvectors  writes the agent-core test vectors the target firmware replays
+#   covsize     prints the agent's memory footprint for this build's maxima
+# and two tests (label integration): the committed vectors (port/vectors/)
+# are exactly what the current code generates, with the real trainer as a
+# cross-check; covsize runs.
+add_executable(covvectors covvectors.c)
+target_link_libraries(covvectors PRIVATE cov_run)
+target_include_directories(covvectors PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../include)
+
+add_executable(covsize covsize.c)
+target_link_libraries(covsize PRIVATE cov_agent)
+
+if(NOT COV_REAL_DOUBLE)
+  add_test(NAME port_vectors_current
+    COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/../vectors/regenerate.sh --check
+            $<TARGET_FILE:covvectors> ${CMAKE_CURRENT_BINARY_DIR}/vectors)
+  set_tests_properties(port_vectors_current PROPERTIES LABELS integration TIMEOUT 600)
+endif()
+add_test(NAME port_covsize COMMAND covsize)
+set_tests_properties(port_covsize PROPERTIES LABELS integration TIMEOUT 60)

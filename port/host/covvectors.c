@@ -1,0 +1,487 @@
+/* covvectors: test vectors of the agent core for the target (Cortex-M4F).
+ *
+ * Trains an experiment from scratch with the simulator core and n agent
+ * cores in host/train.c's order of events (decide on every drone, step the
+ * world, rewards, every drone's TD error from its own theta, every drone
+ * applies every TD error to its copies, end the step), and records a window
+ * of steps as a C header (format: port/include/cov/vectors.h): theta and the
+ * correlation device at the window's start, then per step the states,
+ * rewards, epsilon, the decision, the correlation device after it, the TD
+ * errors and the theta digests after the updates; theta in full at the end.
+ * The firmware replays the window with the agent core alone and must match
+ * every bit.
+ *
+ *   covvectors CONFIG --name NAME --skip K --steps W [--set SEC.KEY=VAL]...
+ *              [--out FILE] [--check-trainer TMPDIR]
+ *
+ * --check-trainer also runs the real trainer (cov_train) for as many
+ * episodes as this loop ran, in TMPDIR, and requires its checkpoint (every
+ * theta, step count, both random streams) to equal this loop's state bit for
+ * bit: the vectors then come from the trainer's own sequence of events. */
+#define _POSIX_C_SOURCE 200809L
+#include <inttypes.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "cov/run.h"
+#include "cov/vectors.h"
+
+#if COV_REAL_DOUBLE
+#error "the target vectors are for IEEE single theta: configure with COV_REAL_DOUBLE=OFF"
+#endif
+
+static uint64_t bits64(double x)
+{
+    uint64_t u;
+    memcpy(&u, &x, sizeof u);
+    return u;
+}
+
+static double dbl(uint64_t u)
+{
+    double x;
+    memcpy(&x, &u, sizeof x);
+    return x;
+}
+
+static uint32_t bits32(float x)
+{
+    uint32_t u;
+    memcpy(&u, &x, sizeof u);
+    return u;
+}
+
+/* host/train.c's rewards(), unchanged: rewards of a transition into s2. */
+static void rewards(const cov_config *c, const cov_world *w, const cov_state *s2, int success,
+                    double r[])
+{
+    int f[COV_MAX_DRONES], o[COV_MAX_DRONES];
+    if (c->reward == COV_REWARD_SHAPED)
+        cov_drone_terms(w, s2, f, o);
+    for (int i = 0; i < w->n; i++) {
+        r[i] = success ? COV_REWARD_SUCCESS : 0.0;
+        if (c->reward == COV_REWARD_SHAPED)
+            r[i] += c->shaping * (double)(f[i] - o[i]) / (double)w->foi_cells;
+    }
+}
+
+typedef struct gen {
+    const cov_config *c;
+    cov_world *world[2];
+    cov_agent *ag;
+    cov_rng starts;
+    uint64_t skip, want;
+    cov_vec_step *rec;
+    uint64_t nrec;
+    uint32_t *theta0, *theta_end;
+    uint64_t digest0[COV_VEC_MAX_DRONES];
+    uint64_t k0, rng_state0, rng_inc0;
+    uint32_t lp0, lp_end;
+    int episodes;            /* episodes run (the last one completed) */
+    int explored, pure, lp, lp_not_optimal, pivots_max;
+} gen;
+
+static void snapshot(const gen *g, uint32_t *dst)
+{
+    int n = g->c->drones, len = cov_agent_theta_len(&g->ag[0]);
+    for (int j = 0; j < n; j++)
+        for (int k = 0; k < len; k++)
+            dst[(size_t)j * len + k] = bits32(g->ag[j].theta[j][k]);
+}
+
+static int fail(const char *msg, uint64_t step)
+{
+    fprintf(stderr, "covvectors: internal error at step %" PRIu64 ": %s\n", step, msg);
+    return -1;
+}
+
+/* Runs training until the window has been recorded and its episode ended. */
+static int run(gen *g)
+{
+    const cov_config *c = g->c;
+    const int n = c->drones;
+    uint64_t k = 0; /* global step index */
+    for (int ep = 0;; ep++) {
+        int ph = cov_config_phase_at(c, ep);
+        const cov_world *w = g->world[ph];
+        cov_state s;
+        cov_reset(w, &s, &g->starts);
+        int steps = 0, success = 0;
+        while (steps < w->max_steps && !success) {
+            int rec = k >= g->skip && k < g->skip + g->want;
+            if (k == g->skip) {
+                snapshot(g, g->theta0);
+                for (int j = 0; j < n; j++)
+                    g->digest0[j] = cov_agent_digest(&g->ag[0], j);
+                g->k0 = g->ag[0].steps;
+                g->rng_state0 = g->ag[0].shared.state;
+                g->rng_inc0 = g->ag[0].shared.inc;
+                g->lp0 = g->ag[0].lp_solves;
+            }
+            double eps = cov_agent_epsilon(&g->ag[0]);
+            cov_decision d;
+            memset(&d, 0, sizeof d);
+            for (int i = 0; i < n; i++) {
+                cov_decision di;
+                cov_agent_decide(&g->ag[i], &s, eps, &g->ag[i].shared, &di);
+                if (i == 0)
+                    d = di;
+                else if (di.joint != d.joint || g->ag[i].shared.state != g->ag[0].shared.state)
+                    return fail("the drones' decisions disagree", k);
+            }
+            uint8_t act[COV_MAX_DRONES];
+            cov_joint_decode(n, d.joint, act);
+            cov_state s2 = s;
+            cov_step(w, &s2, act);
+            success = cov_is_success(w, &s2);
+            double r[COV_MAX_DRONES], delta[COV_MAX_DRONES];
+            rewards(c, w, &s2, success, r);
+            for (int i = 0; i < n; i++)
+                delta[i] = cov_agent_td_error(&g->ag[i], &s, d.joint, r[i], &s2, success);
+            for (int i = 0; i < n; i++) {
+                for (int j = 0; j < n; j++)
+                    cov_agent_apply_td(&g->ag[i], j, &s, d.joint, delta[j]);
+                cov_agent_end_step(&g->ag[i]);
+            }
+            if (rec) {
+                cov_vec_step *v = &g->rec[g->nrec++];
+                memset(v, 0, sizeof *v);
+                for (int i = 0; i < n; i++) {
+                    v->s[i][0] = s.p[i].x;
+                    v->s[i][1] = s.p[i].y;
+                    v->s[i][2] = s.p[i].z;
+                    v->s2[i][0] = s2.p[i].x;
+                    v->s2[i][1] = s2.p[i].y;
+                    v->s2[i][2] = s2.p[i].z;
+                    v->reward[i] = bits64(r[i]);
+                    v->delta[i] = bits64(delta[i]);
+                }
+                v->terminal = (uint8_t)success;
+                v->explored = d.explored;
+                v->used_lp = d.used_lp;
+                v->lp_status = d.lp_status;
+                v->joint = (int16_t)d.joint;
+                v->ties = (int16_t)d.ties;
+                v->eps = bits64(eps);
+                v->rng_after = g->ag[0].shared.state; /* before the TD updates: they draw nothing */
+                for (int j = 0; j < n; j++) {
+                    uint64_t h = cov_agent_digest(&g->ag[0], j);
+                    for (int i = 1; i < n; i++)
+                        if (cov_agent_digest(&g->ag[i], j) != h)
+                            return fail("a replica differs from its original", k);
+                    v->digest[j] = h;
+                }
+                g->explored += d.explored;
+                g->pure += !d.explored && !d.used_lp;
+                g->lp += d.used_lp;
+                g->lp_not_optimal += d.used_lp && d.lp_status != COV_LP_OPTIMAL;
+            }
+            k++;
+            if (k == g->skip + g->want) {
+                snapshot(g, g->theta_end);
+                g->lp_end = g->ag[0].lp_solves;
+            }
+            s = s2;
+            steps++;
+        }
+        if (k >= g->skip + g->want) {
+            g->episodes = ep + 1;
+            return 0;
+        }
+        if (ep + 1 >= c->episodes) {
+            fprintf(stderr, "covvectors: the experiment ends (%d episodes, %" PRIu64
+                    " steps) before step %" PRIu64 ": lower --skip or --steps\n",
+                    c->episodes, k, g->skip + g->want);
+            return -1;
+        }
+    }
+}
+
+/* The real trainer for g->episodes episodes must end in this loop's state. */
+static int check_trainer(const gen *g, const char *tmpdir)
+{
+    cov_config c2 = *g->c;
+    c2.episodes = g->episodes;
+    cov_train_opts o;
+    memset(&o, 0, sizeof o);
+    o.out_dir = tmpdir;
+    o.force = 1;
+    o.quiet = 1;
+    o.checkpoint_every = 0;
+    cov_train_result res;
+    cov_error e;
+    if (cov_train(&c2, &o, &res, &e)) {
+        fprintf(stderr, "covvectors: --check-trainer: %s\n", e.msg);
+        return -1;
+    }
+    char path[COV_PATH_MAX + 32];
+    snprintf(path, sizeof path, "%s/theta.ckpt", tmpdir);
+    static cov_real th[COV_MAX_DRONES][COV_THETA_MAX];
+    cov_real *thp[COV_MAX_DRONES];
+    for (int j = 0; j < COV_MAX_DRONES; j++)
+        thp[j] = th[j];
+    cov_ckpt_state st;
+    if (cov_ckpt_read(path, &st, thp, &e)) {
+        fprintf(stderr, "covvectors: --check-trainer: %s\n", e.msg);
+        return -1;
+    }
+    const cov_agent *a = &g->ag[0];
+    int len = cov_agent_theta_len(a), ok = 1;
+    ok &= st.theta_len == len && st.steps == a->steps && st.episodes_done == g->episodes;
+    ok &= st.shared.state == a->shared.state && st.shared.inc == a->shared.inc;
+    ok &= st.starts.state == g->starts.state && st.starts.inc == g->starts.inc;
+    ok &= st.lp_solves == a->lp_solves;
+    for (int j = 0; ok && j < g->c->drones; j++)
+        ok &= memcmp(th[j], g->ag[j].theta[j], (size_t)len * sizeof(cov_real)) == 0;
+    if (!ok) {
+        fprintf(stderr, "covvectors: --check-trainer: cov_train after %d episodes (%" PRIu64
+                " steps) does not end in this program's state: its order of events changed; "
+                "update covvectors to match host/train.c\n", g->episodes, st.steps);
+        return -1;
+    }
+    fprintf(stderr, "covvectors: trainer check: cov_train for %d episodes (%" PRIu64
+            " steps) ends in the same theta, step count and random streams\n",
+            g->episodes, st.steps);
+    return 0;
+}
+
+static void put_hex64(FILE *f, uint64_t v)
+{
+    fprintf(f, "0x%" PRIx64 "u", v);
+}
+
+static void put_theta(FILE *f, const char *sym, const uint32_t *t, size_t count)
+{
+    fprintf(f, "static const uint32_t %s[%zu] = {", sym, count);
+    for (size_t k = 0; k < count; k++)
+        fprintf(f, "%s0x%" PRIx32 "%s", k % 10 == 0 ? "\n    " : "", t[k],
+                k + 1 < count ? "," : "");
+    fprintf(f, "\n};\n\n");
+}
+
+static void write_header(FILE *f, const gen *g, const char *name, const char *ident,
+                         const char *source)
+{
+    const cov_config *c = g->c;
+    const cov_agent_params *p = &g->ag[0].p;
+    int n = c->drones, len = cov_agent_theta_len(&g->ag[0]);
+    fprintf(f, "/* Generated by covvectors (port/host/covvectors.c): do not edit.\n"
+               " * Regenerate: port/vectors/regenerate.sh BUILD_DIR (a host build).\n"
+               " * Source: %s\n"
+               " * Window: %" PRIu64 " steps from step %" PRIu64 " (epsilon %.4f -> %.4f);\n"
+               " * decisions: %d explored, %d pure equilibrium, %d LP (%d not optimal). */\n",
+            source, g->nrec, g->k0, dbl(g->rec[0].eps), dbl(g->rec[g->nrec - 1].eps),
+            g->explored, g->pure, g->lp, g->lp_not_optimal);
+    char guard[64];
+    size_t gl = 0;
+    for (; ident[gl] && gl + 1 < sizeof guard; gl++)
+        guard[gl] = (char)(ident[gl] >= 'a' && ident[gl] <= 'z' ? ident[gl] - 'a' + 'A' : ident[gl]);
+    guard[gl] = '\0';
+    fprintf(f, "#ifndef COV_VECTORS_%s_H\n#define COV_VECTORS_%s_H\n\n", guard, guard);
+    fprintf(f, "#include \"cov/vectors.h\"\n\n");
+    char sym[128];
+    snprintf(sym, sizeof sym, "cov_vec_%s_theta0", ident);
+    put_theta(f, sym, g->theta0, (size_t)n * len);
+    snprintf(sym, sizeof sym, "cov_vec_%s_theta_end", ident);
+    put_theta(f, sym, g->theta_end, (size_t)n * len);
+    fprintf(f, "static const cov_vec_step cov_vec_%s_steps[%" PRIu64 "] = {\n", ident, g->nrec);
+    for (uint64_t t = 0; t < g->nrec; t++) {
+        const cov_vec_step *v = &g->rec[t];
+        fprintf(f, "    {{");
+        for (int i = 0; i < n; i++)
+            fprintf(f, "%s{%d,%d,%d}", i ? "," : "", v->s[i][0], v->s[i][1], v->s[i][2]);
+        fprintf(f, "}, {");
+        for (int i = 0; i < n; i++)
+            fprintf(f, "%s{%d,%d,%d}", i ? "," : "", v->s2[i][0], v->s2[i][1], v->s2[i][2]);
+        fprintf(f, "}, %d, %d, %d, %d, %d, %d,\n     ", v->terminal, v->explored, v->used_lp,
+                v->lp_status, v->joint, v->ties);
+        put_hex64(f, v->eps);
+        fprintf(f, ", ");
+        put_hex64(f, v->rng_after);
+        const uint64_t *arr[3] = {v->reward, v->delta, v->digest};
+        for (int a = 0; a < 3; a++) {
+            fprintf(f, a == 0 ? ", {" : ",\n     {");
+            for (int i = 0; i < n; i++) {
+                if (i)
+                    fprintf(f, ",");
+                put_hex64(f, arr[a][i]);
+            }
+            fprintf(f, "}");
+        }
+        fprintf(f, "}%s\n", t + 1 < g->nrec ? "," : "");
+    }
+    fprintf(f, "};\n\n");
+    fprintf(f, "static const cov_vec_run cov_vec_%s = {\n", ident);
+    fprintf(f, "    \"%s\", \"%s\", COV_VEC_FORMAT,\n", name, source);
+    fprintf(f, "    %d, %d, %d, %d,\n", n, p->nx, p->ny, p->nz);
+    fprintf(f, "    0x%" PRIx64 "u, 0x%" PRIx64 "u, /* gamma %.17g, alpha %.17g */\n",
+            bits64(p->gamma), bits64(p->alpha), p->gamma, p->alpha);
+    fprintf(f, "    0x%" PRIx64 "u, 0x%" PRIx64 "u, 0x%" PRIx64 "u, /* epsilon %.17g %.17g %.17g */\n",
+            bits64(p->eps_max), bits64(p->eps_min), bits64(p->eps_decay), p->eps_max, p->eps_min,
+            p->eps_decay);
+    fprintf(f, "    %" PRIu64 "u,\n", p->shared_seed);
+    fprintf(f, "    0x%" PRIx64 "u, 0x%" PRIx64 "u, %d, %d, /* LP options */\n",
+            bits64(p->lp.abs_tol), bits64(p->lp.rel_tol), p->lp.max_pivots, p->lp.bland_after);
+    fprintf(f, "    %d, %" PRIu64 "u, 0x%" PRIx64 "u, 0x%" PRIx64 "u, %" PRIu32 "u, %" PRIu32 "u,\n",
+            len, g->k0, g->rng_state0, g->rng_inc0, g->lp0, g->lp_end);
+    fprintf(f, "    cov_vec_%s_theta0, cov_vec_%s_theta_end,\n    {", ident, ident);
+    for (int j = 0; j < n; j++) {
+        if (j)
+            fprintf(f, ", ");
+        put_hex64(f, g->digest0[j]);
+    }
+    fprintf(f, "},\n    %" PRIu64 ", cov_vec_%s_steps\n};\n\n#endif\n", g->nrec, ident);
+}
+
+static void usage(FILE *f)
+{
+    fprintf(f, "usage: covvectors CONFIG --name NAME --skip K --steps W [--set SEC.KEY=VAL]...\n"
+               "                  [--out FILE] [--check-trainer TMPDIR]\n"
+               "Writes the agent-core test vectors of a window of W training steps after the\n"
+               "first K as a C header (port/include/cov/vectors.h) to FILE or stdout.\n");
+}
+
+int main(int argc, char **argv)
+{
+    static cov_overrides ov;
+    static cov_config c;
+    cov_error e;
+    const char *cfg = NULL, *name = NULL, *out = NULL, *tmpdir = NULL;
+    long skip = -1, want = -1;
+    char source[2048];
+    int sl = 0;
+    for (int i = 1; i < argc; i++) {
+        const char *a = argv[i];
+        if (!strcmp(a, "--help")) {
+            usage(stdout);
+            return 0;
+        }
+        if (a[0] != '-') {
+            cfg = a;
+            continue;
+        }
+        if (i + 1 >= argc) {
+            fprintf(stderr, "covvectors: %s needs a value\n", a);
+            return 2;
+        }
+        const char *val = argv[++i];
+        if (!strcmp(a, "--name")) {
+            name = val;
+        } else if (!strcmp(a, "--out")) {
+            out = val;
+        } else if (!strcmp(a, "--check-trainer")) {
+            tmpdir = val;
+        } else if (!strcmp(a, "--skip")) {
+            if (cov_parse_int(val, 0, 100000000, &skip))
+                skip = -2;
+        } else if (!strcmp(a, "--steps")) {
+            if (cov_parse_int(val, 1, 100000, &want))
+                want = -2;
+        } else if (!strcmp(a, "--set")) {
+            const char *eq = strchr(val, '=');
+            char key[256];
+            if (!eq || (size_t)(eq - val) >= sizeof key) {
+                fprintf(stderr, "covvectors: --set '%s': expected section.key=value\n", val);
+                return 2;
+            }
+            memcpy(key, val, (size_t)(eq - val));
+            key[eq - val] = '\0';
+            if (cov_overrides_add(&ov, key, eq + 1, &e)) {
+                fprintf(stderr, "covvectors: %s\n", e.msg);
+                return 2;
+            }
+            sl += snprintf(source + sl, sizeof source - (size_t)sl, " %s", val);
+        } else {
+            fprintf(stderr, "covvectors: unknown option %s\n", a);
+            usage(stderr);
+            return 2;
+        }
+    }
+    if (!cfg || !name || skip < 0 || want < 0) {
+        usage(stderr);
+        return 2;
+    }
+    if (cov_config_load(&c, cfg, &ov, &e)) {
+        fprintf(stderr, "covvectors: %s\n", e.msg);
+        return 2;
+    }
+    if (c.drones > COV_VEC_MAX_DRONES) {
+        fprintf(stderr, "covvectors: at most %d drones\n", COV_VEC_MAX_DRONES);
+        return 2;
+    }
+    /* The source line names the configuration relative to the repository. */
+    {
+        const char *rel = strstr(cfg, "experiments/");
+        char tmp[2048];
+        snprintf(tmp, sizeof tmp, "%s%s", rel ? rel : cfg, sl ? source : "");
+        snprintf(source, sizeof source, "%s", tmp);
+    }
+    char ident[64];
+    size_t il = 0;
+    for (const char *q = name; *q && il + 1 < sizeof ident; q++)
+        ident[il++] = (char)((*q >= 'a' && *q <= 'z') || (*q >= '0' && *q <= '9') ? *q : '_');
+    ident[il] = '\0';
+
+    gen g;
+    memset(&g, 0, sizeof g);
+    g.c = &c;
+    g.skip = (uint64_t)skip;
+    g.want = (uint64_t)want;
+    g.world[0] = calloc(1, sizeof(cov_world));
+    g.world[1] = calloc(1, sizeof(cov_world));
+    g.ag = calloc((size_t)c.drones, sizeof(cov_agent));
+    g.rec = calloc((size_t)want, sizeof(cov_vec_step));
+    g.theta0 = calloc((size_t)COV_MAX_DRONES * COV_THETA_MAX, sizeof(uint32_t));
+    g.theta_end = calloc((size_t)COV_MAX_DRONES * COV_THETA_MAX, sizeof(uint32_t));
+    if (!g.world[0] || !g.world[1] || !g.ag || !g.rec || !g.theta0 || !g.theta_end) {
+        fprintf(stderr, "covvectors: out of memory\n");
+        return 1;
+    }
+    int phases = c.change_episode >= 0 ? 2 : 1;
+    for (int ph = 0; ph < phases; ph++) {
+        if (cov_config_world(&c, ph, g.world[ph], &e)) {
+            fprintf(stderr, "covvectors: %s\n", e.msg);
+            return 2;
+        }
+    }
+    for (int i = 0; i < c.drones; i++) {
+        cov_agent_params p; /* as cov_train sets them */
+        memset(&p, 0, sizeof p);
+        p.id = i;
+        p.n = c.drones;
+        p.nx = c.nx;
+        p.ny = c.ny;
+        p.nz = c.nz;
+        p.gamma = c.gamma;
+        p.alpha = c.alpha;
+        p.eps_max = c.eps_max;
+        p.eps_min = c.eps_min;
+        p.eps_decay = c.eps_decay;
+        p.shared_seed = c.seed;
+        cov_lp_default_options(&p.lp);
+        if (cov_agent_init(&g.ag[i], &p) != COV_AGENT_OK) {
+            fprintf(stderr, "covvectors: agent parameters rejected\n");
+            return 2;
+        }
+    }
+    cov_rng_seed(&g.starts, c.seed, COV_STREAM_STARTS);
+    if (run(&g))
+        return 1;
+    if (tmpdir && check_trainer(&g, tmpdir))
+        return 1;
+    fprintf(stderr, "covvectors: %s: %" PRIu64 " steps from step %" PRIu64 ": %d explored, %d "
+            "pure equilibrium, %d LP (%d not optimal)\n", name, g.nrec, g.k0, g.explored,
+            g.pure, g.lp, g.lp_not_optimal);
+    FILE *f = out ? fopen(out, "w") : stdout;
+    if (!f) {
+        perror(out);
+        return 1;
+    }
+    write_header(f, &g, name, ident, source);
+    if (out && fclose(f)) {
+        perror(out);
+        return 1;
+    }
+    return 0;
+}
