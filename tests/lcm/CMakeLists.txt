@@ -7,7 +7,7 @@ target_link_libraries(covfuzz PRIVATE cov_lcmtypes cov_common)
 
 foreach(case equal loss fuzz missing silent childdies sigint)
   add_test(NAME lcm_${case}
-    COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/netns.sh
+    COMMAND sh ${PROJECT_SOURCE_DIR}/scripts/netns.sh
             sh ${CMAKE_CURRENT_SOURCE_DIR}/lcm_tests.sh ${case}
             ${CMAKE_BINARY_DIR}/bin ${PROJECT_SOURCE_DIR})
   # one at a time: they measure timeouts and share the 2 cores
@@ -25,7 +25,7 @@ if(TARGET cov_lcmtypes_java)
     DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/DecodeLog.java cov_lcmtypes_java)
   add_custom_target(cov_decodelog_java ALL DEPENDS ${java_out}/DecodeLog.class)
   add_test(NAME lcm_java_decode
-    COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/netns.sh
+    COMMAND sh ${PROJECT_SOURCE_DIR}/scripts/netns.sh
             sh ${CMAKE_CURRENT_SOURCE_DIR}/lcm_tests.sh java
             ${CMAKE_BINARY_DIR}/bin ${PROJECT_SOURCE_DIR})
   set_tests_properties(lcm_java_decode PROPERTIES LABELS integration TIMEOUT 300
