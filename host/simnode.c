@@ -371,6 +371,7 @@ int cov_simnode_run(const cov_config *c, const cov_node_opts *o)
                     (unsigned long long)total);
     }
 
+    double run_s = (double)(cov_now_us() - run_t0) * 1e-6;
     /* the end: tell the drones, until each says it is done */
     {
         cov_state s;
@@ -401,12 +402,10 @@ int cov_simnode_run(const cov_config *c, const cov_node_opts *o)
         }
     }
     cov_node_heartbeat(&S.node, c->episodes, 0, "done", 1);
-    {
-        double secs = (double)(cov_now_us() - run_t0) * 1e-6;
-        /* one line scripts read (covbench lcm), even with --quiet */
-        fprintf(stderr, "covsim: run: %llu steps in %.3f s (%.0f steps/s)\n",
-                (unsigned long long)total, secs, secs > 0 ? (double)total / secs : 0.0);
-    }
+    /* one line scripts read (covbench lcm), even with --quiet: from the
+     * first state to the last episode summary */
+    fprintf(stderr, "covsim: run: %llu steps in %.3f s (%.0f steps/s)\n",
+            (unsigned long long)total, run_s, run_s > 0 ? (double)total / run_s : 0.0);
     if (!o->quiet)
         fprintf(stderr, "covsim: %d episodes, %llu steps; ignored %lld malformed or foreign "
                 "messages, dropped %lld on purpose, resent %lld\n", c->episodes,
