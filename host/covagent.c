@@ -72,8 +72,8 @@ int main(int argc, char **argv)
         }
     }
     if (!path || id < 0) {
-        fprintf(stderr, "covagent: %s\n", !path ? "missing CONFIG" : "missing --id I");
-        usage(stderr);
+        fprintf(stderr, "covagent: %s (see covagent --help)\n",
+                !path ? "missing CONFIG" : "missing --id I");
         return 2;
     }
     if (cov_config_load(&c, path, &ov, &e)) {

@@ -352,8 +352,7 @@ int main(int argc, char **argv)
         }
     }
     if (!path) {
-        fprintf(stderr, "covrun: missing CONFIG\n");
-        usage(stderr);
+        fprintf(stderr, "covrun: missing CONFIG (see covrun --help)\n");
         return 2;
     }
     if (cov_config_load(&c, path, &ov, &e)) {

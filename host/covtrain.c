@@ -150,8 +150,8 @@ int main(int argc, char **argv)
         }
     }
     if (!path || !o.out_dir) {
-        fprintf(stderr, "covtrain: %s\n", !path ? "missing CONFIG" : "missing --out DIR");
-        usage(stderr);
+        fprintf(stderr, "covtrain: %s (see covtrain --help)\n",
+                !path ? "missing CONFIG" : "missing --out DIR");
         return 2;
     }
     if (o.eval_episodes && o.resume) {

@@ -185,8 +185,7 @@ static int cmd_check(int argc, char **argv)
         }
     }
     if (!path) {
-        fprintf(stderr, "covsim check: missing CONFIG\n");
-        usage(stderr);
+        fprintf(stderr, "covsim check: missing CONFIG (see covsim --help)\n");
         return 2;
     }
     static cov_config c;

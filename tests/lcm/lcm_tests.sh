@@ -2,7 +2,7 @@
 # Integration tests of the multi-process system over UDP multicast, run by
 # ctest inside a private network namespace (netns.sh):
 #   lcm_tests.sh CASE BIN_DIR SOURCE_DIR
-# CASE: equal | loss | fuzz | missing | silent | childdies | sigint | java
+# CASE: equal | loss | fuzz | missing | silent | childdies | sigint | replay | java
 set -u
 CASE=$1; BIN=$2; SRC=$3
 CFG="$SRC/experiments/exp2-foi.ini"
@@ -102,6 +102,17 @@ sigint)
   "$BIN/covlogcmp" --count "$W/mp/log.lcm" >"$W/count.txt" || { cat "$W/count.txt"; fail "log not intact"; }
   grep -q "^COV_EPISODE: [1-9]" "$W/count.txt" || fail "no episode in the log"
   grep -q "^undecodable_summaries: 0$" "$W/count.txt" || fail "a corrupt summary in the log"
+  ;;
+replay)
+  # lcm-logplayer replays covtrain's log; covlog records it; the same messages
+  reference
+  "$BIN/covlog" "$W/replayed.lcm" &
+  LG=$!
+  sleep 0.3
+  lcm-logplayer -s 0 "$W/ref/log.lcm" || fail "lcm-logplayer"
+  sleep 0.5
+  kill -INT $LG; wait $LG || fail "covlog"
+  "$BIN/covlogcmp" "$W/ref/log.lcm" "$W/replayed.lcm" || fail "the replay differs"
   ;;
 java)
   "$BIN/covrun" "$CFG" $SHORT --out "$W/mp" --quiet >"$W/out.txt" 2>&1 || { cat "$W/out.txt"; fail "covrun"; }

@@ -1,0 +1,3 @@
+add_test(NAME cli COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/cli_tests.sh
+                          ${CMAKE_BINARY_DIR}/bin ${PROJECT_SOURCE_DIR})
+set_tests_properties(cli PROPERTIES LABELS integration TIMEOUT 300)
