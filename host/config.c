@@ -321,7 +321,7 @@ static void set_defaults(cov_config *c)
     c->eps_min = 0.05;
     c->eps_decay = 10000.0;
     c->reward = COV_REWARD_GLOBAL;
-    c->shaping = 0.05;
+    c->shaping = 0.01;
     c->eval_every = 25;
     c->eval_starts = 50;
     c->eval_max_steps = 100;

@@ -25,16 +25,31 @@ void cov_agent_params_from(const cov_config *c, int id, cov_agent_params *p)
     cov_lp_default_options(&p->lp);
 }
 
-void cov_rewards(const cov_config *c, const cov_world *w, const cov_state *s2, int success,
-                 double r[])
+/* Drone i's shaping potential: its own field cells minus the cells of its
+ * footprint that another drone also sees, scaled to [-shaping, shaping]. */
+static void potentials(const cov_config *c, const cov_world *w, const cov_state *s, double phi[])
 {
     int f[COV_MAX_DRONES], o[COV_MAX_DRONES];
-    if (c->reward == COV_REWARD_SHAPED)
-        cov_drone_terms(w, s2, f, o);
+    cov_drone_terms(w, s, f, o);
+    for (int i = 0; i < w->n; i++)
+        phi[i] = c->shaping * (double)(f[i] - o[i]) / (double)w->foi_cells;
+}
+
+void cov_rewards(const cov_config *c, const cov_world *w, const cov_state *s,
+                 const cov_state *s2, int success, double r[])
+{
+    double phi[COV_MAX_DRONES], phi2[COV_MAX_DRONES];
+    if (c->reward == COV_REWARD_SHAPED) {
+        potentials(c, w, s, phi);
+        potentials(c, w, s2, phi2);
+    }
     for (int i = 0; i < w->n; i++) {
         r[i] = success ? COV_REWARD_SUCCESS : 0.0;
+        /* potential-based (Ng, Harada and Russell 1999): gamma phi(s') -
+         * phi(s), with phi = 0 after the terminal success, so the optimal
+         * policies are those of Eq. 1 while every step carries information */
         if (c->reward == COV_REWARD_SHAPED)
-            r[i] += c->shaping * (double)(f[i] - o[i]) / (double)w->foi_cells;
+            r[i] += (success ? 0.0 : c->gamma * phi2[i]) - phi[i];
     }
 }
 

@@ -186,23 +186,31 @@ static int await_answers(simnode *S, resend_ctx *rc)
             S->node.resent++;
             last_pub = now;
         }
+        double waited = (double)(now - start) * 1e-6, most = -1.0;
+        int culprit = -1;
         for (int i = 0; i < S->n; i++) {
             if (S->have[i])
                 continue;
             double silent = (double)(now - S->last_seen[i]) * 1e-6;
-            double waited = (double)(now - start) * 1e-6;
             if (silent > o->warn_s && !warned[i]) {
                 fprintf(stderr, "covsim: drone %d silent for %.1f s (waiting for its %s for "
                         "episode %d step %d)\n", i, silent, what, S->ep, S->t);
                 warned[i] = 1;
             }
-            if (silent > o->fail_s || waited > o->fail_s) {
-                fprintf(stderr, "covsim: error: drone %d %s for %.1f s; giving up at episode "
-                        "%d step %d (waiting for its %s)\n", i,
-                        silent > o->fail_s ? "silent" : "has not answered",
-                        silent > o->fail_s ? silent : waited, S->ep, S->t, what);
-                return 1;
+            /* the most silent drone is the one to blame, not one waiting for it */
+            if (silent > most) {
+                most = silent;
+                culprit = i;
             }
+        }
+        if (culprit >= 0 && (most > o->fail_s || waited > o->fail_s)) {
+            double silent = (double)(now - S->last_seen[culprit]) * 1e-6;
+            int mute = silent > o->warn_s;
+            fprintf(stderr, "covsim: error: drone %d %s for %.1f s; giving up at episode %d "
+                    "step %d (waiting for its %s)\n", culprit,
+                    mute ? "silent" : "has not answered", mute ? silent : waited, S->ep, S->t,
+                    what);
+            return 1;
         }
     }
     return 0;
@@ -352,9 +360,10 @@ int cov_simnode_run(const cov_config *c, const cov_node_opts *o)
             for (int i = 0; i < S.n; i++)
                 act[i] = (uint8_t)S.action[i];
             prev = S.joint[0];
+            cov_state before = s;
             cov_step(w, &s, act);
             terminal = cov_is_success(w, &s);
-            cov_rewards(c, w, &s, terminal, r);
+            cov_rewards(c, w, &before, &s, terminal, r);
             for (int i = 0; i < S.n; i++)
                 reward += r[i];
             total++;

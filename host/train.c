@@ -120,7 +120,7 @@ static int train_episode(trainer *t, int episode, cov_error *e)
         cov_step(w, &s2, act);
         success = cov_is_success(w, &s2);
         double r[COV_MAX_DRONES], delta[COV_MAX_DRONES];
-        cov_rewards(c, w, &s2, success, r);
+        cov_rewards(c, w, &s, &s2, success, r);
         /* every drone's TD error from its own theta before any update ... */
         for (int i = 0; i < n; i++)
             delta[i] = cov_agent_td_error(&t->ag[i], &s, d.joint, r[i], &s2, success);

@@ -52,19 +52,6 @@ static uint32_t bits32(float x)
     return u;
 }
 
-/* host/train.c's rewards(), unchanged: rewards of a transition into s2. */
-static void rewards(const cov_config *c, const cov_world *w, const cov_state *s2, int success,
-                    double r[])
-{
-    int f[COV_MAX_DRONES], o[COV_MAX_DRONES];
-    if (c->reward == COV_REWARD_SHAPED)
-        cov_drone_terms(w, s2, f, o);
-    for (int i = 0; i < w->n; i++) {
-        r[i] = success ? COV_REWARD_SUCCESS : 0.0;
-        if (c->reward == COV_REWARD_SHAPED)
-            r[i] += c->shaping * (double)(f[i] - o[i]) / (double)w->foi_cells;
-    }
-}
 
 typedef struct gen {
     const cov_config *c;
@@ -136,7 +123,7 @@ static int run(gen *g)
             cov_step(w, &s2, act);
             success = cov_is_success(w, &s2);
             double r[COV_MAX_DRONES], delta[COV_MAX_DRONES];
-            rewards(c, w, &s2, success, r);
+            cov_rewards(c, w, &s, &s2, success, r);
             for (int i = 0; i < n; i++)
                 delta[i] = cov_agent_td_error(&g->ag[i], &s, d.joint, r[i], &s2, success);
             for (int i = 0; i < n; i++) {

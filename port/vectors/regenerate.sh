@@ -3,9 +3,9 @@
 # written by covvectors (port/host/covvectors.c) from real training runs:
 #   exp1_baseline.h  experiment 1 as configured (global reward, Eq. 1):
 #                    200 steps from step 19000 of its 500 episodes
-#   exp1_shaped.h    experiment 1 with learning.reward=shaped, whose payoffs
+#   exp1_shaped.h    experiment 1 with learning.reward=shaped (shaping 0.05), whose payoffs
 #                    differ per drone so the LP path runs: 200 steps from
-#                    step 20000
+#                    step 12000
 # Each generation also runs the real trainer (cov_train) for the same
 # episodes and requires it to end in the generator's exact state.
 #
@@ -44,7 +44,7 @@ gen() {
     mv "$OUT/$name.h.tmp" "$OUT/$name.h"
 }
 gen exp1_baseline 19000 200
-gen exp1_shaped 20000 200 --set learning.reward=shaped
+gen exp1_shaped 12000 200 --set learning.reward=shaped --set learning.shaping=0.05
 
 if [ "$CHECK" -eq 1 ]; then
     status=0

@@ -24,10 +24,13 @@ typedef struct cov_sink {
 
 void cov_agent_params_from(const cov_config *c, int id, cov_agent_params *p);
 
-/* Rewards of a transition into s2, per drone: Eq. 1, plus the shaping term
- * shaping * (own FOI cells - own shared cells) / |FOI| in shaped mode. */
-void cov_rewards(const cov_config *c, const cov_world *w, const cov_state *s2, int success,
-                 double r[]);
+/* Rewards of the transition s -> s2, per drone: Eq. 1 (r on success, else
+ * 0); in shaped mode plus gamma phi_i(s2) - phi_i(s), the potential
+ * phi_i = shaping * (own FOI cells - own cells another drone also sees) / |FOI|,
+ * with phi = 0 after a success (potential-based shaping keeps Eq. 1's
+ * optimal policies). */
+void cov_rewards(const cov_config *c, const cov_world *w, const cov_state *s,
+                 const cov_state *s2, int success, double r[]);
 
 /* Greedy episode from s (epsilon 0, ties from rng) on agent a's copies;
  * returns the steps to success, or -1 if cut at max_steps. Does not count
