@@ -1,0 +1,75 @@
+"""The tools on a real multi-process run: covrun (simulator node, one agent
+process per drone, the recorder) inside a private network namespace, watched
+live by covmonitor; then covreport, covplot and covshow on its log, which
+also holds COV_STATE, COV_ACTION, COV_TD, COV_HEARTBEAT, COV_THETA, ..."""
+
+import json
+import subprocess
+import sys
+
+import pytest
+
+from conftest import BUILD, EXPERIMENTS, REPO, png_size, read_summary, run_tool, tool
+
+COVRUN = BUILD / "bin" / "covrun"
+
+
+@pytest.fixture(scope="module")
+def covrun_dir(tmp_path_factory, request):
+    if not COVRUN.is_file():
+        pytest.skip(f"no {COVRUN} in this build")
+    request.getfixturevalue("have_unshare")
+    d = tmp_path_factory.mktemp("covrun")
+    mon = " ".join(f"'{a}'" for a in tool("covmonitor"))
+    script = (
+        "set -e; ip link set lo up; ip link set lo multicast on; "
+        "ip route add 224.0.0.0/4 dev lo; "
+        f"{mon} --episodes 40 --every 20 --timeout 30 > '{d}/mon.out' 2> '{d}/mon.err' & m=$!; "
+        f"'{COVRUN}' '{EXPERIMENTS}/exp2-foi.ini' --episodes 40 --set change.episode=20 "
+        f"--set evaluation.every=10 --seed 4 --out '{d}/run' --quiet; wait $m")
+    r = subprocess.run(["unshare", "-n", "sh", "-c", script], capture_output=True, text=True,
+                       timeout=240, cwd=REPO)
+    assert r.returncode == 0, r.stdout + r.stderr + (d / "mon.err").read_text()
+    return d
+
+
+def test_covmonitor_watched_covrun(covrun_dir):
+    out = (covrun_dir / "mon.out").read_text().splitlines()
+    assert out and "40/40" in out[-1], out
+    assert "phase 1 foi-1" in out[-1]
+    assert "Traceback" not in (covrun_dir / "mon.err").read_text()
+
+
+def test_tools_read_the_covrun_log(covrun_dir, tmp_path):
+    run = covrun_dir / "run"
+    exp = tmp_path / "exp2-foi"
+    exp.mkdir()
+    (exp / "seed-04").symlink_to(run)
+    r = run_tool("covreport", tmp_path, "--json", "--at", "20,40")
+    assert r.returncode == 0, r.stderr
+    seed = json.loads(r.stdout)["experiments"]["exp2-foi"]["seeds"][0]
+    s = read_summary(run)  # covrun's own summary, computed from its log in C
+    never = lambda v: "never" if v is None else str(v)  # noqa: E731
+    assert never(seed["conv"]["3.0"]) == s["convergence_3"]
+    assert never(seed["conv"]["5.0"]) == s["convergence_5"]
+    assert never(seed["reconv"]["3.0"]) == s["reconvergence_3"]
+    assert never(seed["reconv"]["5.0"]) == s["reconvergence_5"]
+    for e in (20, 40):
+        assert f"{seed['greedy'][str(e)]['success_rate']:.3f}" == s[f"greedy_success_{e}"]
+    assert seed["episodes"] == 40 and seed["change"] == 20
+    for args in (["--log"], ["--greedy"]):
+        r = run_tool("covplot", run, "-o", tmp_path / "p.png", *args)
+        assert r.returncode == 0, r.stderr
+        assert png_size(tmp_path / "p.png") == (1000, 600)
+    r = run_tool("covshow", run, "--converged", "--config", EXPERIMENTS / "exp2-foi.ini",
+                 "-o", tmp_path / "s.png")
+    # a 40-episode run may have no successful episode in a phase: then exit 2, one line
+    if r.returncode == 2:
+        assert "no successful episode" in r.stderr and len(r.stderr.splitlines()) == 1
+    else:
+        assert r.returncode == 0, r.stderr
+        assert png_size(tmp_path / "s.png") == (1040, 620)
+
+
+if __name__ == "__main__":
+    sys.exit(pytest.main([__file__, "-q"]))

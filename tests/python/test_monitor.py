@@ -1,0 +1,126 @@
+"""covmonitor: in process over memq://, and as a program over udpm inside a
+private network namespace (ttl=0, never the host's network)."""
+
+import io
+import statistics
+import subprocess
+import sys
+import textwrap
+
+import lcm
+
+from conftest import read_raw, tool
+from covtools import monitor
+
+
+def events(log):
+    return [(ev.channel, ev.data) for ev in lcm.EventLog(str(log), "r")]
+
+
+def expected_line_values(eps, last, window=50):
+    """Rolling median steps and steps/optimal at episode `last`, computed here."""
+    change = min((e for e, m in eps.items() if m.phase == 1), default=None)
+    lo = change if change is not None and last >= change else 0
+    ks = range(max(lo, last - window + 1), last + 1)
+    med = statistics.median(eps[k].steps for k in ks)
+    rat = statistics.median(eps[k].steps / eps[k].optimal_steps for k in ks
+                            if eps[k].optimal_steps > 0)
+    return f"median steps {med:.0f}", f"steps/opt {rat:.2f}", f"eps {eps[last].epsilon:.3f}"
+
+
+def test_memq_progress_lines(short_run):
+    log = short_run / "log.lcm"
+    eps, evs = read_raw(log)
+    lc = lcm.LCM("memq://")
+
+    def publish(lc):
+        for ch, data in events(log):
+            lc.publish(ch, data)
+            lc.publish("COV_STATE", b"\x00" * 20)  # foreign channels are ignored
+            lc.publish("COV_HEARTBEAT", b"")
+
+    out = io.StringIO()
+    rc = monitor.main(["--episodes", "60", "--every", "20", "--timeout", "5"], lc=lc,
+                      on_ready=publish, out=out)
+    assert rc == 0
+    lines = out.getvalue().splitlines()
+    # the first episode, every 20th, the last, then the last with the final evaluation
+    assert [l.split("]")[1].split()[0] for l in lines] == ["1/60", "20/60", "40/60", "60/60",
+                                                           "60/60"]
+    assert lines[-2].startswith("[" + "#" * monitor.BAR + "]")
+    for line, last in zip(lines, [0, 19, 39, 59]):
+        for want in expected_line_values(eps, last):
+            assert want in line, (want, line)
+    assert "phase 1 foi-1" in lines[-1] and "phase 0 foi-0" in lines[1]
+    assert f"greedy {evs[60].success_rate:.2f} @60" in lines[-1]
+    assert sorted(evs) == [25, 30, 50, 60]  # every 25, at the change, at the end
+    assert f"greedy {evs[30].success_rate:.2f} @30" in lines[2]
+
+
+def test_memq_once_and_timeout(short_run):
+    lc = lcm.LCM("memq://")
+    data = events(short_run / "log.lcm")
+
+    def publish(lc):
+        for ch, d in data[:10]:
+            lc.publish(ch, d)
+
+    out = io.StringIO()
+    assert monitor.main(["--once"], lc=lc, on_ready=publish, out=out) == 0
+    assert out.getvalue().count("\n") == 1 and "1/500" in out.getvalue()
+    out = io.StringIO()
+    assert monitor.main(["--timeout", "0.3"], lc=lcm.LCM("memq://"), out=out) == 1
+    assert out.getvalue() == ""
+
+
+PUBLISHER = textwrap.dedent("""
+    import sys, time, lcm
+    lc = lcm.LCM(sys.argv[2])
+    for ev in lcm.EventLog(sys.argv[1], "r"):
+        lc.publish(ev.channel, ev.data)
+        lc.publish("COV_TD", b"\\x00" * 16)
+        time.sleep(0.002)
+""")
+
+
+def test_udpm_in_private_namespace(short_run, tmp_path, have_unshare):
+    url = "udpm://239.255.76.67:7667?ttl=0"
+    pub = tmp_path / "pub.py"
+    pub.write_text(PUBLISHER)
+    mon = " ".join(f"'{a}'" for a in tool("covmonitor"))
+    script = (
+        "set -e; ip link set lo up; ip link set lo multicast on; "
+        "ip route add 224.0.0.0/4 dev lo; "
+        f"{mon} --url '{url}' --episodes 60 --every 30 --timeout 10 > '{tmp_path}/out' "
+        f"2> '{tmp_path}/err' & m=$!; sleep 1; "
+        f"'{sys.executable}' '{pub}' '{short_run}/log.lcm' '{url}'; wait $m")
+    r = subprocess.run(["unshare", "-n", "sh", "-c", script], capture_output=True, text=True,
+                       timeout=60)
+    err = (tmp_path / "err").read_text()
+    assert r.returncode == 0, r.stderr + err
+    out = (tmp_path / "out").read_text().splitlines()
+    eps, _ = read_raw(short_run / "log.lcm")
+    assert any("60/60" in l for l in out), out
+    for want in expected_line_values(eps, 59):
+        assert want in out[-1]
+    assert "Traceback" not in err
+
+
+def test_terminal_redraws_in_place(short_run):
+    class Terminal(io.StringIO):
+        def isatty(self):
+            return True
+
+    lc = lcm.LCM("memq://")
+    data = events(short_run / "log.lcm")
+
+    def publish(lc):
+        for ch, d in data:
+            lc.publish(ch, d)
+
+    out = Terminal()
+    assert monitor.main(["--episodes", "60", "--timeout", "5"], lc=lc, on_ready=publish,
+                        out=out) == 0
+    text = out.getvalue()
+    assert text.startswith("\r[") and text.endswith("\n") and text.count("\n") == 1
+    assert "60/60" in text.rsplit("\r", 1)[1]

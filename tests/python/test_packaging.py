@@ -1,0 +1,31 @@
+"""tools/requirements.txt pins exactly; the package declares its commands."""
+
+import re
+import tomllib
+
+from conftest import REPO
+
+
+def test_requirements_are_exact_pins():
+    lines = [l.split("#")[0].strip() for l in (REPO / "tools" / "requirements.txt")
+             .read_text().splitlines()]
+    pins = dict(l.split("==") for l in lines if l)
+    assert all(re.fullmatch(r"[A-Za-z0-9_.-]+==[0-9][0-9A-Za-z.]*", f"{k}=={v}")
+               for k, v in pins.items())
+    assert pins["lcm"] == "1.5.3"
+    assert {"numpy", "matplotlib", "pytest"} <= set(pins)
+
+
+def test_console_scripts():
+    meta = tomllib.loads((REPO / "tools" / "pyproject.toml").read_text())
+    assert meta["project"]["scripts"] == {
+        "covplot": "covtools.plot:main", "covshow": "covtools.show:main",
+        "covreport": "covtools.report:main", "covmonitor": "covtools.monitor:main"}
+
+
+def test_installed_versions_match_the_pins():
+    from importlib.metadata import version
+    lines = [l.split("#")[0].strip() for l in (REPO / "tools" / "requirements.txt")
+             .read_text().splitlines()]
+    for k, v in (l.split("==") for l in lines if l):
+        assert version(k) == v, k

@@ -1,0 +1,12 @@
+"""Python tools for the coverage drones' LCM logs.
+
+covplot    episode length (or steps/optimal, or greedy success) per episode
+covshow    the field with the drones' camera footprints at one episode
+covreport  Markdown table of convergence over seeds, per experiment
+covmonitor live progress of a run from the COV_EPISODE messages on LCM
+
+Logs are read with lcm.EventLog; the message classes are the ones lcm-gen
+generates at build time (see covtools.lcmtypes).
+"""
+
+__version__ = "0.1.0"

@@ -1,0 +1,126 @@
+"""Fields of interest (CSV), experiment files (INI) and camera footprints,
+with the simulator's rules (host/field.c, host/config.c, sim/core/sim.c).
+
+A field CSV holds rows of comma-separated 0/1 values; row r, column c is
+ground cell x = r, y = c; lines starting with '#' are comments; a field may
+be smaller than the grid (the rest is 0). Paths in an experiment file are
+relative to the file's folder.
+"""
+
+import configparser
+import math
+import os
+from pathlib import Path
+
+import numpy as np
+
+from .errors import BadInput
+from .lcmtypes import REPO
+
+DEFAULT_GRID = (7, 7, 4)
+
+
+def default_fields_dir():
+    """$COV_FIELDS_DIR, else <repo>/experiments/fields."""
+    env = os.environ.get("COV_FIELDS_DIR")
+    return Path(env) if env else REPO / "experiments" / "fields"
+
+
+def read_field(path, nx, ny):
+    """The FOI of a CSV as a bool array [nx, ny]."""
+    p = Path(path)
+    try:
+        text = p.read_text()
+    except OSError as e:
+        raise BadInput(f"{p}: cannot open field file: {e.strerror or e}") from None
+    except UnicodeDecodeError:
+        raise BadInput(f"{p}: not a text CSV of 0/1 values") from None
+    rows = []
+    blank = False
+    for lineno, line in enumerate(text.splitlines(), 1):
+        s = line.strip(" \t\r")
+        if s.startswith("#"):
+            continue
+        if not s:
+            blank = True
+            continue
+        if blank:
+            raise BadInput(f"{p}:{lineno}: row after a blank line (rows must be contiguous)")
+        vals = [v.strip(" \t") for v in s.split(",")]
+        bad = [v for v in vals if v not in ("0", "1")]
+        if bad:
+            raise BadInput(f"{p}:{lineno}: expected 0 or 1, got '{bad[0]}'")
+        if rows and len(vals) != len(rows[0]):
+            raise BadInput(f"{p}:{lineno}: ragged row: {len(vals)} values, the first row has "
+                           f"{len(rows[0])}")
+        rows.append([v == "1" for v in vals])
+    if not rows:
+        raise BadInput(f"{p}: no rows: expected a CSV of 0/1 values")
+    r, c = len(rows), len(rows[0])
+    if r > nx or c > ny:
+        raise BadInput(f"{p}: field is {r} x {c} (rows x columns), larger than the grid's "
+                       f"x = {nx}, y = {ny}")
+    foi = np.zeros((nx, ny), dtype=bool)
+    foi[:r, :c] = np.array(rows, dtype=bool)
+    if not foi.any():
+        raise BadInput(f"{p}: the field of interest is empty (no cell is 1)")
+    return foi
+
+
+class Experiment:
+    """What covshow needs of an experiment INI: the grid and each phase's field."""
+
+    def __init__(self, path):
+        p = Path(path)
+        cp = configparser.ConfigParser(inline_comment_prefixes=("#", ";"),
+                                       comment_prefixes=("#", ";"), interpolation=None)
+        try:
+            with open(p) as f:
+                cp.read_file(f)
+        except OSError as e:
+            raise BadInput(f"{p}: cannot open: {e.strerror or e}") from None
+        except (configparser.Error, UnicodeDecodeError) as e:
+            first = str(e).splitlines()[0] if str(e) else type(e).__name__
+            raise BadInput(f"{p}: not an experiment INI file: {first}") from None
+        self.path = p
+
+        def get(sec, key, default=None):
+            try:
+                return cp.get(sec, key)
+            except (configparser.NoSectionError, configparser.NoOptionError):
+                return default
+
+        try:
+            self.grid = tuple(int(get("world", k, str(d)))
+                              for k, d in zip(("size_x", "size_y", "size_z"), DEFAULT_GRID))
+        except ValueError:
+            raise BadInput(f"{p}: [world] size_x/size_y/size_z must be integers") from None
+        f0 = get("world", "field")
+        if not f0:
+            raise BadInput(f"{p}: no [world] field")
+        f1 = get("change", "field") or f0
+        self.field_paths = [p.parent / f0, p.parent / f1]
+
+
+def half_width(fov_deg, z):
+    """Footprint half-width in cells at altitude z: floor(z tan(fov) + 1e-9)."""
+    return int(math.floor(z * math.tan(fov_deg * math.pi / 180.0) + 1e-9))
+
+
+def footprint(nx, ny, x, y, z, fov_deg):
+    """Cells seen by a drone at (x, y, z): a closed square clipped to the grid."""
+    h = half_width(fov_deg, z)
+    m = np.zeros((nx, ny), dtype=bool)
+    m[max(0, x - h):min(nx, x + h + 1), max(0, y - h):min(ny, y + h + 1)] = True
+    return m
+
+
+def look(foi, drones, fov_deg):
+    """(seen-by-count array, coverage, overlap) for drones [(x, y, z), ...]."""
+    nx, ny = foi.shape
+    count = np.zeros((nx, ny), dtype=np.int64)
+    for x, y, z in drones:
+        count += footprint(nx, ny, x, y, z, fov_deg)
+    coverage = int(np.count_nonzero(foi & (count >= 1)))
+    overlap = int(np.count_nonzero(count >= 2))
+    return count, coverage, overlap

@@ -1,0 +1,64 @@
+"""Finds the Python message classes that lcm-gen generates at build time.
+
+Generated code is never committed: CMake writes it to <build>/python/cov/
+(target cov_lcmtypes_py). Where to look, first match wins:
+
+  1. $COV_LCMTYPES_PY   a folder holding cov/episode_t.py
+  2. $COV_BUILD_DIR/python
+  3. <repo>/build/python, <repo> being the checkout this package lives in
+"""
+
+import importlib
+import os
+import sys
+from pathlib import Path
+
+from .errors import BadInput
+
+REPO = Path(__file__).resolve().parents[2]
+
+_types = None
+
+
+def candidates():
+    out = []
+    if os.environ.get("COV_LCMTYPES_PY"):
+        out.append(Path(os.environ["COV_LCMTYPES_PY"]))
+    elif os.environ.get("COV_BUILD_DIR"):
+        out.append(Path(os.environ["COV_BUILD_DIR"]) / "python")
+    else:
+        out.append(REPO / "build" / "python")
+    return out
+
+
+def load():
+    """Returns the module pair (episode_t, eval_t) of package cov."""
+    global _types
+    if _types is not None:
+        return _types
+    tried = candidates()
+    for d in tried:
+        if (d / "cov" / "episode_t.py").is_file() and (d / "cov" / "eval_t.py").is_file():
+            break
+    else:
+        where = ", ".join(str(d) for d in tried)
+        raise BadInput(
+            f"cannot find the generated LCM Python types (cov/episode_t.py) in {where}: "
+            "build them (ninja -C build cov_lcmtypes_py) or set COV_BUILD_DIR=<build dir> "
+            "or COV_LCMTYPES_PY=<folder holding cov/>")
+    path = str(d)
+    if path not in sys.path:
+        sys.path.insert(0, path)
+    # a 'cov' imported from elsewhere first would shadow the generated one
+    mod = sys.modules.get("cov")
+    if mod is not None and not any(
+            Path(p).resolve() == (d / "cov").resolve() for p in getattr(mod, "__path__", [])):
+        for name in [n for n in sys.modules if n == "cov" or n.startswith("cov.")]:
+            del sys.modules[name]
+    try:
+        episode_t = importlib.import_module("cov.episode_t").episode_t
+        eval_t = importlib.import_module("cov.eval_t").eval_t
+    except Exception as e:  # a half-written or stale generated file
+        raise BadInput(f"{d}/cov: cannot import the generated LCM types: {e}") from None
+    _types = (episode_t, eval_t)
+    return _types

@@ -1,0 +1,233 @@
+"""covmonitor: live progress of a training run from its LCM traffic.
+
+  covmonitor [--url URL] [--episodes N] [--window W] [--every K]
+             [--once] [--timeout S]
+
+Subscribes to COV_EPISODE (and COV_EVAL) and shows a progress bar with the
+rolling median episode length and steps/optimal (last W episodes of the
+current phase, as the trainer measures them), epsilon, the phase and the
+latest greedy success rate. Every other channel is ignored. The LCM URL is
+--url, else $LCM_DEFAULT_URL, else LCM's default (udpm multicast).
+
+On a terminal the line is redrawn in place; otherwise one line is printed
+every K episodes (and for the first and the last). It stops after episode
+N - 1 (N = --episodes, default 500; 0: never), after the first message with
+--once, or when no message came for S seconds with --timeout. Exit status: 0,
+1 when --timeout passed without any COV_EPISODE message, 2 on bad input.
+
+Replay a log to watch it: lcm-logplayer -s 100 runs/.../log.lcm
+"""
+
+import math
+import os
+import select
+import sys
+import time
+
+from . import lcmtypes, metrics
+from .errors import ArgParser, BadInput, cli
+from .logs import CH_EPISODE, CH_EVAL
+
+PROG = "covmonitor"
+BAR = 24
+
+
+def parse(argv):
+    import argparse
+    ap = ArgParser(prog=PROG, description=__doc__.split("\n\n", 1)[1],
+                   formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--url", default=None,
+                    help="LCM URL (default $LCM_DEFAULT_URL, else LCM's udpm default)")
+    ap.add_argument("--episodes", type=int, default=500, metavar="N",
+                    help="episodes of the run, for the bar and to stop (default 500; 0: unknown)")
+    ap.add_argument("--window", type=int, default=metrics.WINDOW, metavar="W",
+                    help=f"rolling median window in episodes (default {metrics.WINDOW})")
+    ap.add_argument("--every", type=int, default=25, metavar="K",
+                    help="when not on a terminal, print every K episodes (default 25)")
+    ap.add_argument("--once", action="store_true", help="stop after the first COV_EPISODE")
+    ap.add_argument("--timeout", type=float, default=None, metavar="S",
+                    help="stop when no message arrived for S seconds")
+    a = ap.parse_args(argv)
+    if a.episodes < 0 or a.window < 1 or a.every < 1:
+        raise BadInput("--episodes must be >= 0, --window and --every >= 1")
+    if a.timeout is not None and not (a.timeout > 0):
+        raise BadInput(f"--timeout {a.timeout}: must be > 0 seconds")
+    return a
+
+
+class Monitor:
+    """Keeps the episodes seen so far and renders the status line."""
+
+    def __init__(self, total, window=metrics.WINDOW):
+        self.episode_t, self.eval_t = lcmtypes.load()
+        self.total = total
+        self.window = window
+        self.reset()
+        self.bad = 0
+
+    def reset(self):
+        self.steps, self.ratio, self.phase = {}, {}, {}
+        self.change = None
+        self.last = None
+        self.greedy = None
+        self.received = 0
+
+    def on_episode(self, data):
+        try:
+            m = self.episode_t.decode(data)
+        except Exception:
+            self.bad += 1
+            return None
+        if self.last is not None and m.episode == 0 and self.received > 1:
+            self.reset()  # a new run started
+        self.received += 1
+        e = m.episode
+        self.steps[e] = m.steps
+        self.ratio[e] = m.steps / m.optimal_steps if m.optimal_steps > 0 else math.nan
+        self.phase[e] = m.phase
+        if m.phase == 1 and (self.change is None or e < self.change):
+            self.change = e
+        if self.last is None or e >= self.last.episode:
+            self.last = m
+        return m
+
+    def on_eval(self, data):
+        try:
+            m = self.eval_t.decode(data)
+        except Exception:
+            self.bad += 1
+            return
+        if self.greedy is None or m.episode >= self.greedy.episode:
+            self.greedy = m
+
+    def rolling(self, values):
+        e = self.last.episode
+        lo = self.change if self.change is not None and e >= self.change else 0
+        v = [values.get(k, math.nan) for k in range(max(lo, e - self.window + 1), e + 1)]
+        return metrics.median([x for x in v if not math.isnan(x)])
+
+    def done(self):
+        return self.total > 0 and self.last is not None and self.last.episode >= self.total - 1
+
+    def line(self):
+        if self.last is None:
+            return "waiting for COV_EPISODE ..."
+        m = self.last
+        n = m.episode + 1
+        if self.total > 0:
+            frac = min(1.0, n / self.total)
+            fill = int(round(frac * BAR))
+            bar = f"[{'#' * fill}{'.' * (BAR - fill)}] {n}/{self.total} {100 * frac:3.0f}%"
+        else:
+            bar = f"episode {n}"
+        med = self.rolling({k: float(v) for k, v in self.steps.items()})
+        rat = self.rolling(self.ratio)
+        s = (f"{bar}  eps {m.epsilon:.3f}  median steps {med:.0f}"
+             f" (steps/opt {rat:.2f}, last {self.window})  phase {m.phase}"
+             f" {m.foi_name} {m.fov_deg:g}deg")
+        if self.greedy is not None:
+            s += f"  greedy {self.greedy.success_rate:.2f} @{self.greedy.episode}"
+        if self.bad:
+            s += f"  ({self.bad} undecodable)"
+        return s
+
+
+def open_lcm(url):
+    import lcm
+    # liblcm prints its own error on stderr: keep ours the only line
+    saved = os.dup(2)
+    try:
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, 2)
+        os.close(devnull)
+        try:
+            return lcm.LCM(url) if url else lcm.LCM()
+        except Exception:
+            shown = url or os.environ.get("LCM_DEFAULT_URL") or "the default udpm URL"
+            raise BadInput(f"cannot open LCM on {shown} (bad URL, or no multicast route?)") \
+                from None
+    finally:
+        os.dup2(saved, 2)
+        os.close(saved)
+
+
+@cli(PROG)
+def main(argv=None, lc=None, on_ready=None, out=None):
+    """lc, on_ready(lc) and out are for tests (e.g. an lcm.LCM('memq://'))."""
+    a = parse(sys.argv[1:] if argv is None else argv)
+    out = out or sys.stdout
+    mon = Monitor(a.episodes, a.window)
+    if lc is None:
+        lc = open_lcm(a.url if a.url else None)
+    tty = hasattr(out, "isatty") and out.isatty()
+    state = {"printed": -1, "t_draw": 0.0}
+
+    def show(final=False):
+        if mon.last is None:
+            return
+        n = mon.last.episode + 1
+        if tty:
+            now = time.monotonic()
+            if final or now - state["t_draw"] >= 0.1:
+                out.write("\r" + mon.line() + "\x1b[K" + ("\n" if final else ""))
+                out.flush()
+                state["t_draw"] = now
+        elif final or state["printed"] < 0 or n // a.every > state["printed"] // a.every:
+            text = mon.line()
+            if final and text == state.get("text"):
+                return
+            out.write(text + "\n")
+            out.flush()
+            state["printed"], state["text"] = n, text
+
+    def on_episode(channel, data):
+        if mon.on_episode(data) is not None:
+            show()
+
+    def on_eval(channel, data):
+        mon.on_eval(data)
+
+    subs = [lc.subscribe(CH_EPISODE, on_episode), lc.subscribe(CH_EVAL, on_eval)]
+    if on_ready:
+        on_ready(lc)
+    fd = lc.fileno()
+    last_msg = time.monotonic()
+    rc = 0
+    try:
+        while True:
+            if a.once and mon.received > 0:
+                break
+            if mon.done():
+                # the final greedy evaluation follows the last episode
+                if mon.greedy is not None and mon.greedy.episode >= a.episodes:
+                    break
+                if state.get("t_done") is None:
+                    state["t_done"] = time.monotonic()
+                elif time.monotonic() - state["t_done"] > 1.0:
+                    break
+            wait = 0.2
+            if a.timeout is not None:
+                left = a.timeout - (time.monotonic() - last_msg)
+                if left <= 0:
+                    if mon.received == 0:
+                        shown = a.url or os.environ.get("LCM_DEFAULT_URL") or "the default URL"
+                        print(f"{PROG}: no {CH_EPISODE} message on {shown} within "
+                              f"{a.timeout:g} s", file=sys.stderr)
+                        rc = 1
+                    break
+                wait = min(wait, left)
+            r, _, _ = select.select([fd], [], [], wait)
+            if r:
+                before = mon.received
+                lc.handle()
+                if mon.received != before:
+                    last_msg = time.monotonic()
+    finally:
+        show(final=True)
+        for s in subs:
+            lc.unsubscribe(s)
+    return rc
+
+
+if __name__ == "__main__":
+    sys.exit(main())
