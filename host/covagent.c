@@ -35,14 +35,7 @@ int main(int argc, char **argv)
             usage(stdout);
             return 0;
         }
-        int t = cov_take_override(argc, argv, &i, &ov, &e);
-        if (t == 0) {
-            t = cov_node_take_opt(&o, argc, argv, i, &e);
-            if (t > 0) {
-                i += t - 1;
-                continue;
-            }
-        }
+        int t = cov_node_take_arg(&o, &ov, argc, argv, &i, &e);
         if (t < 0) {
             fprintf(stderr, "covagent: %s\n", e.msg);
             return 2;

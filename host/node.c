@@ -104,6 +104,18 @@ int cov_node_take_opt(cov_node_opts *o, int argc, char **argv, int i, cov_error 
     return 2;
 }
 
+int cov_node_take_arg(cov_node_opts *o, cov_overrides *ov, int argc, char **argv, int *i,
+                      cov_error *e)
+{
+    int t = cov_take_override(argc, argv, i, ov, e);
+    if (t != 0)
+        return t;
+    t = cov_node_take_opt(o, argc, argv, *i, e);
+    if (t > 0)
+        *i += t - 1;
+    return t > 0 ? 1 : t;
+}
+
 int64_t cov_now_us(void)
 {
     struct timespec ts;

@@ -221,14 +221,7 @@ static int cmd_run(int argc, char **argv)
     cov_node_opts o;
     cov_node_default_opts(&o);
     for (int i = 0; i < argc; i++) {
-        int t = cov_take_override(argc, argv, &i, &ov, &e);
-        if (t == 0) {
-            t = cov_node_take_opt(&o, argc, argv, i, &e);
-            if (t > 0) {
-                i += t - 1;
-                continue;
-            }
-        }
+        int t = cov_node_take_arg(&o, &ov, argc, argv, &i, &e);
         if (t < 0) {
             fprintf(stderr, "covsim: %s\n", e.msg);
             return 2;

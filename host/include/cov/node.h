@@ -51,6 +51,12 @@ void cov_node_default_opts(cov_node_opts *o);
  * (0 if argv[i] is not one of them, -1 on error with e set). */
 int cov_node_take_opt(cov_node_opts *o, int argc, char **argv, int i, cov_error *e);
 
+/* Takes, at argv[*i], a configuration override (cov_take_override) or a
+ * node option (cov_node_take_opt) with its value, advancing *i past it.
+ * Returns 1 if taken, 0 if neither, -1 with e set on error. */
+int cov_node_take_arg(cov_node_opts *o, cov_overrides *ov, int argc, char **argv, int *i,
+                      cov_error *e);
+
 /* Common node state. */
 typedef struct cov_node {
     lcm_t *lcm;
