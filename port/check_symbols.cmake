@@ -43,19 +43,18 @@ set(FORBIDDEN
 # What the cores may reference from outside themselves.
 set(ALLOWED_UNDEFINED
   "memset" "memcpy" "memmove" "memcmp"
-  # libm: the agent core's ldexp/frexp (exact on every IEEE machine), the
-  # simulator's tan/floor (world set-up only)
-  # simulator's tan/floor (world set-up only); all exact but tan, which only
-  # feeds a floor() with a 1e-9 margin
-  "ldexp" "frexp" "fabs" "fmax" "fmin" "floor" "tan"
+  # libm: none for the agent core (its power-of-two scaling is its own);
+  # the simulator's tan/floor (world set-up only): floor is exact, tan only
+  # feeds a floor() with a 1e-9 margin; fabs is exact
+  "fabs" "floor" "tan"
   # libgcc: soft-float double, 64-bit integer helpers, bit counts
   "__aeabi_[a-z0-9]+" "__(adddf3|subdf3|muldf3|divdf3|eqdf2|nedf2|ltdf2|ledf2|gtdf2|gedf2|unorddf2|fixdfsi|fixunsdfsi|floatsidf|floatunsidf|floatdidf|floatundidf|extendsfdf2|truncdfsf2)"
   "__(popcount|clz|ctz|ffs|parity)[sd]i2"
 )
 
 # Tolerated in an image, but reported: newlib's errno and its reentrancy
-# structure (about 1 KB of .data), which libm's ldexp pulls in to set errno
-# on overflow or underflow. Not heap, not stdio; see docs/porting.md.
+# structure (about 1 KB of .data), which a libm function that sets errno
+# would pull in. Not heap, not stdio; see docs/porting.md.
 set(NOTED
   "__errno" "_impure_ptr" "impure_data" "_global_impure_ptr"
 )
@@ -135,7 +134,7 @@ foreach(img IN LISTS IMAGES)
 endforeach()
 if(noted AND NOT quiet)
   list(REMOVE_DUPLICATES noted)
-  message(STATUS "NOTE: images contain newlib's errno state (${noted}): libm's ldexp sets errno "
+  message(STATUS "NOTE: images contain newlib's errno state (${noted}): something in libc or libm sets errno "
                  "on overflow/underflow; about 1 KB of .data, no heap, no stdio")
 endif()
 

@@ -118,5 +118,5 @@ if(EXISTS ${IMAGE}.map)
           "libm ${text_libm}, libc ${text_libc} (core with its runtime: ${runtime}); "
           "board ${text_board}, firmware main ${text_main}, other ${text_other}")
   message("footprint ${LABEL}: .data by origin: libc ${data_libc} (newlib's errno/reent state, "
-          "pulled in by ldexp), agent core ${data_core}, board ${data_board}, main ${data_main}")
+          "if anything pulls it in), agent core ${data_core}, board ${data_board}, main ${data_main}")
 endif()

@@ -1,6 +1,7 @@
 /* Algorithm 1 for one drone: FSR features, epsilon-greedy over the uCE of the
  * stage game, sparse TD updates of the own theta and of the replicas. */
 #include "cov/agent.h"
+#include "pow2.h"
 
 #include <math.h>
 #include <stddef.h>
@@ -8,7 +9,8 @@
 double cov_exp(double x)
 {
     /* e^x = 2^k e^r with |r| <= ln2 / 2; Horner on the Taylor series to
-     * degree 13 (truncation error < 1e-17 relative). Only +, * and ldexp, so
+     * degree 13 (truncation error < 1e-17 relative). Only +, * and an exact
+     * power-of-two scaling, so
      * the result is the same on every IEEE-754 machine built without FMA
      * contraction (the project builds with -ffp-contract=off). */
     static const double ln2_hi = 6.93147180369123816490e-01;
@@ -37,7 +39,7 @@ double cov_exp(double x)
     p = p * r + 0.5;
     p = p * r + 1.0;
     p = p * r + 1.0;
-    return ldexp(p, k);
+    return cov_scale2(p, k);
 }
 
 cov_agent_status cov_agent_init(cov_agent *a, const cov_agent_params *p)

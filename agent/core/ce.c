@@ -47,11 +47,17 @@
  * Work. max_pivots caps it: at most max_pivots * (J + 1) * (30 n + 2)
  * multiply-adds, plus O(J * 30 n) for the set-up and the check. */
 #include "cov/ce.h"
+#include "pow2.h"
 
 #include <math.h>
 #include <stddef.h>
 #include <stdint.h>
 #include <string.h>
+
+static inline double max_d(double a, double b)
+{
+    return a > b ? a : b;
+}
 
 enum {
     NA = COV_NUM_ACTIONS,
@@ -280,11 +286,11 @@ cov_lp_status cov_ce_solve(cov_ce_ws *ws, int n, const double *payoff,
     }
     int e = 0;
     if (m > 0.0)
-        (void)frexp(m, &e);
-    const double mant = ldexp(m, -e); /* m in normalised units: [0.5, 1) or 0 */
+        e = cov_exponent2(m);
+    const double mant = cov_scale2(m, -e); /* m in normalised units: [0.5, 1) or 0 */
     double *q = ws->q, *cw = ws->welfare;
     for (int t = 0; t < n * nj; t++)
-        q[t] = ldexp(payoff[t], -e);
+        q[t] = cov_scale2(payoff[t], -e);
 
     /* A* maximises welfare; among ties prefer a pure equilibrium, whose basis
      * is optimal at once (tied Q tables are common early in training). */
@@ -323,8 +329,8 @@ cov_lp_status cov_ce_solve(cov_ce_ws *ws, int n, const double *payoff,
         ws->nonbasic[k] = 1 + k;
     ws->nonbasic[K] = 1 + K + star;
 
-    const double tol_y = fmax(CE_PRICE_FRACTION * o.rel_tol * mant, CE_DJ_FLOOR);
-    const double tol_s = fmax(CE_PRICE_FRACTION * o.abs_tol, CE_DJ_FLOOR);
+    const double tol_y = max_d(CE_PRICE_FRACTION * o.rel_tol * mant, CE_DJ_FLOOR);
+    const double tol_s = max_d(CE_PRICE_FRACTION * o.abs_tol, CE_DJ_FLOOR);
     int run = 0, built = 0, noisy = 0;
     unsigned char noise[COV_CE_MAX_ROWS]; /* columns set aside, see CE_NOISE_DJ */
     memset(noise, 0, sizeof noise);
@@ -434,8 +440,8 @@ cov_lp_status cov_ce_solve(cov_ce_ws *ws, int n, const double *payoff,
     double viol = violation(n, nj, q, prob, &sum_err);
     for (int A = 0; A < nj; A++)
         z += prob[A] * cw[A];
-    out.objective = ldexp(z, e);
-    out.max_violation = ldexp(viol, e);
+    out.objective = cov_scale2(z, e);
+    out.max_violation = cov_scale2(viol, e);
     if (st == COV_LP_OPTIMAL && (viol > o.rel_tol * mant || sum_err > o.abs_tol))
         st = COV_LP_INACCURATE;
     if (info)
