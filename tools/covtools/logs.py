@@ -2,7 +2,7 @@
 
 The file is read with lcm.EventLog. Every other channel (COV_STATE,
 COV_ACTION, COV_TD, COV_HEARTBEAT, COV_THETA, ...) is skipped, so a covtrain
-log and an lcm-logger log of a multi-process run read the same. Messages are
+log and the recorded log of a multi-process run (covrun) read the same. Messages are
 keyed by their own `episode` field, not by their place in the file: events of
 different processes may interleave. Should an episode (or an evaluation)
 appear more than once, the message of the lowest sender wins, and among

@@ -3,7 +3,7 @@
   covplot LOG... -o FIG.png [--log] [--ratio | --greedy] [--label L]...
           [--smooth W] [--title T] [--width PX --height PX | --size WxH]
 
-Each LOG is an LCM log (covtrain's DIR/log.lcm, or an lcm-logger log of a
+Each LOG is an LCM log (covtrain's DIR/log.lcm, or the recorded log of a
 multi-process run), a run folder holding log.lcm, or a folder of seed
 folders (FOLDER/SEED/log.lcm): then the median over the seeds is drawn with
 the interquartile band (25th to 75th percentile, episode by episode). Several
