@@ -92,6 +92,7 @@ static void decide_and_publish(agentnode *A, int slot)
     m.step = A->t;
     m.sender = A->id;
     m.seq = A->seq_action++;
+    m.run = A->node.run;
     m.action = (int8_t)act[A->id];
     m.joint = d.joint;
     m.epsilon = eps;
@@ -122,7 +123,8 @@ static int save_ckpt(agentnode *A, int episodes_done)
         return 0;
     cov_rng starts;
     cov_starts_after(A->c, A->world, episodes_done, &starts);
-    if (cov_save_agent_ckpt(A->o->ckpt, A->c, A->ag, episodes_done, &starts, &A->err)) {
+    if (cov_save_agent_ckpt(A->o->ckpt, A->c, A->ag, episodes_done, &starts, A->c->seed,
+                            &A->err)) {
         A->fatal = 1;
         return -1;
     }
@@ -143,6 +145,7 @@ static void end_episode(agentnode *A)
     m.step = A->t;
     m.sender = A->id;
     m.seq = A->seq_digest++;
+    m.run = A->node.run;
     m.total_steps = (int64_t)A->ag->steps;
     m.n_drones = (int8_t)A->n;
     m.digest = dg;
@@ -200,13 +203,17 @@ static void on_state(const lcm_recv_buf_t *rb, const char *ch, void *user)
         A->node.ignored++;
         return;
     }
-    if (m.sender != -1 || m.n_drones != A->n) {
+    if (m.run != A->node.run || m.sender != -1 || m.n_drones != A->n) {
         A->node.ignored++;
         goto done;
     }
     A->last_from_sim = cov_now_us();
     if (m.done) {
-        A->done = 1;
+        /* the end of the run, once this drone has seen every episode */
+        if (A->mode == WAIT_STATE && A->ep == A->c->episodes && m.episode == A->c->episodes)
+            A->done = 1;
+        else
+            A->node.ignored++;
         goto done;
     }
     if (A->mode != WAIT_STATE || m.episode != A->ep || m.step != A->t)
@@ -256,6 +263,7 @@ static void on_state(const lcm_recv_buf_t *rb, const char *ch, void *user)
     td.step = step;
     td.sender = A->id;
     td.seq = A->seq_td++;
+    td.run = A->node.run;
     td.joint = A->a_prev;
     td.delta = delta;
     unsigned char buf[256];
@@ -280,7 +288,7 @@ static void on_td(const lcm_recv_buf_t *rb, const char *ch, void *user)
         return;
     }
     int j = m.sender;
-    if (j < 0 || j >= A->n || !isfinite(m.delta)) {
+    if (m.run != A->node.run || j < 0 || j >= A->n || !isfinite(m.delta)) {
         A->node.ignored++;
     } else if (j != A->id) {
         /* the transition into the state we handle now, or into the next one
@@ -322,6 +330,7 @@ static void publish_theta(agentnode *A)
         m.episode = A->c->episodes;
         m.sender = A->id;
         m.seq = A->seq_theta++;
+        m.run = A->node.run;
         m.drone = j;
         m.digest = (int64_t)cov_agent_digest(A->ag, j);
         m.total = total;

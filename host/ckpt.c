@@ -2,6 +2,8 @@
  * the training state, every drone's theta, and a CRC-32 of all of it. */
 #define _POSIX_C_SOURCE 200809L
 #include <errno.h>
+#include <fcntl.h>
+#include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -10,7 +12,7 @@
 #include "cov/run.h"
 
 static const char MAGIC[8] = {'C', 'O', 'V', 'C', 'K', 'P', 'T', '\0'};
-#define HEADER_BYTES 104
+#define HEADER_BYTES 184
 
 uint32_t cov_crc32(uint32_t crc, const void *data, size_t len)
 {
@@ -101,7 +103,20 @@ int cov_ckpt_write(const char *path, const cov_ckpt_state *st,
     put64(buf + 72, st->starts.state);
     put64(buf + 80, st->starts.inc);
     put64(buf + 88, st->seed);
-    /* 96..103 reserved, zero */
+    const cov_ckpt_params *q = &st->params;
+    const double dv[8] = {q->gamma,   q->alpha,      q->eps_max,    q->eps_min,
+                          q->eps_decay, q->shaping, q->fov_deg[0], q->fov_deg[1]};
+    for (int k = 0; k < 8; k++) {
+        uint64_t u;
+        memcpy(&u, &dv[k], sizeof u);
+        put64(buf + 96 + 8 * k, u);
+    }
+    put32(buf + 160, q->reward);
+    put32(buf + 164, q->max_steps);
+    put32(buf + 168, (uint32_t)q->change_episode);
+    put32(buf + 172, q->field_crc[0]);
+    put32(buf + 176, q->field_crc[1]);
+    /* 180..183 reserved, zero */
     unsigned char *p = buf + HEADER_BYTES;
     for (int j = 0; j < st->n; j++)
         for (int k = 0; k < st->theta_len; k++, p += sizeof(cov_real))
@@ -114,13 +129,30 @@ int cov_ckpt_write(const char *path, const cov_ckpt_state *st,
     int ok = f && fwrite(buf, 1, total, f) == total;
     ok = ok && fflush(f) == 0 && fsync(fileno(f)) == 0;
     int err = errno;
-    if (f && fclose(f) != 0)
+    if (f && fclose(f) != 0 && ok) {
         ok = 0;
+        err = errno;
+    }
     free(buf);
     if (!ok || rename(tmp, path) != 0) {
-        cov_error_set(e, "%s: cannot write checkpoint: %s", path, strerror(ok ? errno : err));
+        if (ok)
+            err = errno; /* the rename failed */
+        cov_error_set(e, "%s: cannot write checkpoint: %s", path, strerror(err));
         remove(tmp);
         return -1;
+    }
+    /* make the rename itself durable */
+    char dir[COV_PATH_MAX + 16];
+    snprintf(dir, sizeof dir, "%s", path);
+    char *slash = strrchr(dir, '/');
+    if (slash)
+        *slash = '\0';
+    else
+        snprintf(dir, sizeof dir, ".");
+    int dfd = open(dir, O_RDONLY);
+    if (dfd >= 0) {
+        fsync(dfd);
+        close(dfd);
     }
     return 0;
 }
@@ -170,6 +202,31 @@ int cov_ckpt_read(const char *path, cov_ckpt_state *st, cov_real *const theta[],
     st->starts.state = get64(hdr + 72);
     st->starts.inc = get64(hdr + 80);
     st->seed = get64(hdr + 88);
+    double dv[8];
+    for (int k = 0; k < 8; k++) {
+        uint64_t u = get64(hdr + 96 + 8 * k);
+        memcpy(&dv[k], &u, sizeof u);
+    }
+    cov_ckpt_params *q = &st->params;
+    q->gamma = dv[0];
+    q->alpha = dv[1];
+    q->eps_max = dv[2];
+    q->eps_min = dv[3];
+    q->eps_decay = dv[4];
+    q->shaping = dv[5];
+    q->fov_deg[0] = dv[6];
+    q->fov_deg[1] = dv[7];
+    q->reward = get32(hdr + 160);
+    q->max_steps = get32(hdr + 164);
+    q->change_episode = (int32_t)get32(hdr + 168);
+    q->field_crc[0] = get32(hdr + 172);
+    q->field_crc[1] = get32(hdr + 176);
+    if (get32(hdr + 40) > INT32_MAX || get32(hdr + 20) > 1000 || get32(hdr + 36) > INT32_MAX) {
+        fclose(f);
+        cov_error_set(e, "%s: header field out of range (episodes done %u)", path,
+                      get32(hdr + 40));
+        return -1;
+    }
     if (st->n < 1 || st->n > COV_MAX_DRONES || st->theta_len < 1 ||
         st->theta_len > COV_THETA_MAX) {
         fclose(f);
@@ -204,5 +261,60 @@ int cov_ckpt_read(const char *path, cov_ckpt_state *st, cov_real *const theta[],
         for (int k = 0; k < st->theta_len; k++, p += sizeof(cov_real))
             theta[j][k] = get_real(p);
     free(buf);
+    return 0;
+}
+
+void cov_ckpt_params_of(const cov_config *c, cov_ckpt_params *p)
+{
+    memset(p, 0, sizeof *p);
+    p->gamma = c->gamma;
+    p->alpha = c->alpha;
+    p->eps_max = c->eps_max;
+    p->eps_min = c->eps_min;
+    p->eps_decay = c->eps_decay;
+    p->shaping = c->shaping;
+    p->reward = (uint32_t)c->reward;
+    p->max_steps = (uint32_t)c->max_steps;
+    p->change_episode = c->change_episode;
+    size_t cells = (size_t)c->nx * (size_t)c->ny;
+    for (int k = 0; k < 2; k++) {
+        p->fov_deg[k] = c->phase[k].fov_deg;
+        p->field_crc[k] = cov_crc32(0, c->phase[k].field.cell, cells);
+    }
+}
+
+int cov_ckpt_params_check(const char *path, const cov_ckpt_params *a,
+                          const cov_ckpt_params *b, cov_error *e)
+{
+    static const char *names[8] = {"learning.gamma",         "learning.alpha",
+                                   "learning.epsilon_max",   "learning.epsilon_min",
+                                   "learning.epsilon_decay", "learning.shaping",
+                                   "world.fov_deg",          "change.fov_deg"};
+    const double va[8] = {a->gamma, a->alpha, a->eps_max, a->eps_min,
+                          a->eps_decay, a->shaping, a->fov_deg[0], a->fov_deg[1]};
+    const double vb[8] = {b->gamma, b->alpha, b->eps_max, b->eps_min,
+                          b->eps_decay, b->shaping, b->fov_deg[0], b->fov_deg[1]};
+    for (int k = 0; k < 8; k++) {
+        if (va[k] != vb[k]) {
+            cov_error_set(e, "%s: trained with %s = %.17g; the configuration has %.17g", path,
+                          names[k], va[k], vb[k]);
+            return -1;
+        }
+    }
+    if (a->reward != b->reward || a->max_steps != b->max_steps ||
+        a->change_episode != b->change_episode) {
+        cov_error_set(e, "%s: trained with learning.reward %u, world.max_steps %u, "
+                      "change.episode %d; the configuration has %u, %u, %d", path, a->reward,
+                      a->max_steps, a->change_episode, b->reward, b->max_steps,
+                      b->change_episode);
+        return -1;
+    }
+    for (int k = 0; k < 2; k++) {
+        if (a->field_crc[k] != b->field_crc[k]) {
+            cov_error_set(e, "%s: trained on another field of interest (%s)", path,
+                          k ? "change.field" : "world.field");
+            return -1;
+        }
+    }
     return 0;
 }

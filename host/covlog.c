@@ -79,6 +79,9 @@ int main(int argc, char **argv)
         return 1;
     }
     rec r = {0};
+    /* subscribe first: the file appearing tells covrun the logger listens */
+    lcm_subscription_t *s = lcm_subscribe(lcm, ".*", on_message, &r);
+    lcm_subscription_set_queue_capacity(s, 1000000);
     r.log = lcm_eventlog_create(path, "w");
     if (!r.log) {
         fprintf(stderr, "covlog: %s: cannot create: %s\n", path, strerror(errno));
@@ -86,8 +89,6 @@ int main(int argc, char **argv)
         return 1;
     }
     setvbuf(r.log->f, NULL, _IOFBF, 1 << 20);
-    lcm_subscription_t *s = lcm_subscribe(lcm, ".*", on_message, &r);
-    lcm_subscription_set_queue_capacity(s, 1000000);
     struct timespec last;
     clock_gettime(CLOCK_MONOTONIC, &last);
     while (!stop && !r.failed) {

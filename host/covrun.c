@@ -10,6 +10,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/prctl.h>
 #include <sys/stat.h>
 #include <sys/types.h>
 #include <sys/wait.h>
@@ -86,10 +87,15 @@ static void self_dir(char *out, size_t size)
 
 static pid_t spawn(const char *name, char *const argv[], int cpu, pid_t pgid)
 {
+    pid_t parent = getpid();
     pid_t pid = fork();
     if (pid < 0)
         return -1;
     if (pid == 0) {
+        /* if covrun itself dies, so do its children (none is left behind) */
+        prctl(PR_SET_PDEATHSIG, SIGTERM);
+        if (getppid() != parent)
+            _exit(1);
         /* own process group: the terminal's Ctrl-C reaches covrun, which
          * then stops the children in order */
         setpgid(0, pgid);
@@ -190,7 +196,10 @@ static int summarise(const cov_config *c, const char *log, FILE *out, double wal
     if (!l)
         return -1;
     double *ratio = malloc((size_t)c->episodes * sizeof *ratio);
-    if (!ratio) {
+    char *seen = calloc((size_t)c->episodes, 1);
+    if (!ratio || !seen) {
+        free(ratio);
+        free(seen);
         lcm_eventlog_destroy(l);
         return -1;
     }
@@ -205,7 +214,9 @@ static int summarise(const cov_config *c, const char *log, FILE *out, double wal
         if (!strcmp(ev->channel, "COV_EPISODE")) {
             cov_episode_t m;
             if (cov_episode_t_decode(ev->data, 0, ev->datalen, &m) >= 0) {
-                if (m.episode >= 0 && m.episode < c->episodes && isnan(ratio[m.episode])) {
+                if (m.sender == -1 && m.episode >= 0 && m.episode < c->episodes &&
+                    !seen[m.episode]) {
+                    seen[m.episode] = 1;
                     ratio[m.episode] = m.optimal_steps > 0 ? (double)m.steps / m.optimal_steps
                                                            : NAN;
                     episodes++;
@@ -267,7 +278,7 @@ static int summarise(const cov_config *c, const char *log, FILE *out, double wal
                 c->episodes);
         int shown = 0;
         for (int k = 0; k < c->episodes && shown < 12; k++) {
-            if (isnan(ratio[k])) {
+            if (!seen[k]) {
                 fprintf(stderr, " %d", k);
                 shown++;
             }
@@ -275,6 +286,7 @@ static int summarise(const cov_config *c, const char *log, FILE *out, double wal
         fprintf(stderr, "%s\n", shown == 12 ? " ..." : "");
     }
     free(ratio);
+    free(seen);
     return episodes == c->episodes ? 0 : 1;
 }
 
@@ -359,6 +371,23 @@ int main(int argc, char **argv)
         fprintf(stderr, "covrun: %s\n", e.msg);
         return 2;
     }
+    /* what the simulator would refuse, before starting anything */
+    for (int p = 0; p < (c.change_episode >= 0 ? 2 : 1); p++) {
+        static cov_world w;
+        cov_optimal o;
+        if (cov_config_world(&c, p, &w, &e) || cov_optimal_init(&o, &w, &e)) {
+            fprintf(stderr, "covrun: %s\n", e.msg);
+            return 2;
+        }
+        int none = o.status == COV_ORACLE_NO_SUCCESS;
+        cov_optimal_free(&o);
+        if (none) {
+            fprintf(stderr, "covrun: %s: phase %d: field %s cannot be covered by %d drones at "
+                    "%g degrees (no success state exists)\n", c.path, p,
+                    c.phase[p].field.name, c.drones, c.phase[p].fov_deg);
+            return 2;
+        }
+    }
     char outbuf[COV_PATH_MAX];
     if (!out) {
         char stamp[32];
@@ -386,6 +415,7 @@ int main(int argc, char **argv)
         remove(log);
         remove(ckpt);
     }
+    remove(sum); /* a summary is only ever of the run that wrote it */
     char dir[COV_PATH_MAX], bin_sim[COV_PATH_MAX + 16], bin_agent[COV_PATH_MAX + 16];
     self_dir(dir, sizeof dir);
     snprintf(bin_sim, sizeof bin_sim, "%s/covsim", dir);
@@ -450,6 +480,18 @@ int main(int argc, char **argv)
             return 1;
         }
     }
+    /* a run id of its own, so that another run on the same LCM network
+     * cannot mix in: nodes ignore messages of other runs */
+    char runid[24];
+    {
+        uint64_t r = 0;
+        FILE *u = fopen("/dev/urandom", "rb");
+        if (!u || fread(&r, sizeof r, 1, u) != 1)
+            r = (uint64_t)time(NULL) * 6364136223846793005ULL ^ (uint64_t)getpid();
+        if (u)
+            fclose(u);
+        snprintf(runid, sizeof runid, "%llu", (unsigned long long)(r >> 1 | 1));
+    }
     char dropseed[COV_MAX_DRONES + 1][24];
     {
         char *sargv[2 * COV_OVERRIDES_MAX + 20];
@@ -461,6 +503,8 @@ int main(int argc, char **argv)
             sargv[k++] = pass[j];
         sargv[k++] = "--lcm-url";
         sargv[k++] = urlval;
+        sargv[k++] = "--run-id";
+        sargv[k++] = runid;
         if (quiet)
             sargv[k++] = "--quiet";
         if (drop) {
@@ -472,6 +516,11 @@ int main(int argc, char **argv)
         }
         sargv[k] = NULL;
         pid_t p = spawn("covsim", sargv, cpu, pgid);
+        if (p < 0) {
+            fprintf(stderr, "covrun: cannot fork: %s\n", strerror(errno));
+            stop_children(0, nkids, SIGINT);
+            return 1;
+        }
         if (!pgid)
             pgid = p;
     }
@@ -489,6 +538,8 @@ int main(int argc, char **argv)
             aargv[k++] = pass[j];
         aargv[k++] = "--lcm-url";
         aargv[k++] = urlval;
+        aargv[k++] = "--run-id";
+        aargv[k++] = runid;
         if (quiet)
             aargv[k++] = "--quiet";
         if (i == 0) {
@@ -503,7 +554,13 @@ int main(int argc, char **argv)
             aargv[k++] = dropseed[i + 1];
         }
         aargv[k] = NULL;
-        spawn(name, aargv, cpu, pgid);
+        if (spawn(name, aargv, cpu, pgid) < 0) {
+            fprintf(stderr, "covrun: cannot fork: %s\n", strerror(errno));
+            stop_children(first_node, nkids, SIGTERM);
+            if (logger)
+                stop_children(0, 1, SIGINT);
+            return 1;
+        }
     }
 
     /* wait: the simulator finishing is the end of the run */
@@ -533,7 +590,7 @@ int main(int argc, char **argv)
         if (sim->exited) {
             /* the drones finish right after the simulator */
             int ms = 0;
-            for (; ms < 10000; ms += 10) {
+            for (; ms < 10000 && !stop_sig; ms += 10) {
                 reap(0);
                 int any = 0;
                 for (int i = first_node; i < nkids; i++)
@@ -553,6 +610,8 @@ int main(int argc, char **argv)
                 }
             }
             stop_children(first_node, nkids, SIGTERM);
+            if (stop_sig && rc == 0)
+                rc = 130;
             break;
         }
         struct timespec ts = {0, 20000000};

@@ -232,7 +232,7 @@ void cov_starts_after(const cov_config *c, cov_world *const world[2], int episod
 }
 
 int cov_save_agent_ckpt(const char *path, const cov_config *c, const cov_agent *a,
-                        int episodes_done, const cov_rng *starts, cov_error *e)
+                        int episodes_done, const cov_rng *starts, uint64_t seed, cov_error *e)
 {
     cov_ckpt_state st;
     memset(&st, 0, sizeof st);
@@ -243,10 +243,11 @@ int cov_save_agent_ckpt(const char *path, const cov_config *c, const cov_agent *
     st.theta_len = cov_agent_theta_len(a);
     st.episodes_done = episodes_done;
     st.steps = a->steps;
-    st.seed = c->seed;
+    st.seed = seed;
     st.shared = a->shared;
     st.starts = *starts;
     st.lp_solves = a->lp_solves;
+    cov_ckpt_params_of(c, &st.params);
     const cov_real *th[COV_MAX_DRONES];
     for (int j = 0; j < c->drones; j++)
         th[j] = a->theta[j];

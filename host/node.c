@@ -2,6 +2,7 @@
  * the test-only loss, signals. */
 #define _POSIX_C_SOURCE 200809L
 #include <errno.h>
+#include <stdint.h>
 #include <signal.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -43,8 +44,9 @@ void cov_node_default_opts(cov_node_opts *o)
 int cov_node_take_opt(cov_node_opts *o, int argc, char **argv, int i, cov_error *e)
 {
     const char *a = argv[i];
-    static const char *names[] = {"--lcm-url", "--drop", "--drop-seed", "--resend-ms",
-                                  "--warn-timeout", "--fail-timeout", "--start-timeout"};
+    static const char *names[] = {"--lcm-url",      "--drop",         "--drop-seed",
+                                  "--resend-ms",    "--warn-timeout", "--fail-timeout",
+                                  "--start-timeout", "--run-id"};
     if (!strcmp(a, "--quiet")) {
         o->quiet = 1;
         return 1;
@@ -88,6 +90,13 @@ int cov_node_take_opt(cov_node_opts *o, int argc, char **argv, int i, cov_error 
         }
         o->resend_ms = (int)l;
         break;
+    case 7:
+        if (cov_parse_u64(v, &u) || u > (uint64_t)INT64_MAX) {
+            cov_error_set(e, "--run-id: '%s' is not an integer in 0 .. 2^63-1", v);
+            return -1;
+        }
+        o->run_id = (int64_t)u;
+        break;
     default:
         if (cov_parse_double(v, &d) || !(d > 0.0)) {
             cov_error_set(e, "%s: '%s' is not a positive number of seconds", a, v);
@@ -130,6 +139,7 @@ int cov_node_open(cov_node *n, const cov_node_opts *o, const char *name, int sen
     n->name = name;
     n->sender = sender;
     n->drop_rate = o->drop_rate;
+    n->run = o->run_id;
     n->quiet = o->quiet;
     /* the loss stream is the node's own: it never touches the learning streams */
     cov_rng_seed(&n->drop_rng, o->drop_seed, 100u + (uint64_t)(sender + 1));
@@ -183,6 +193,7 @@ void cov_node_heartbeat(cov_node *n, int episode, int step, const char *status, 
     m.step = step;
     m.sender = n->sender;
     m.seq = n->hb_seq++;
+    m.run = n->run;
     m.status = (char *)(uintptr_t)status;
     m.ignored = n->ignored;
     m.dropped = n->dropped;

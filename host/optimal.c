@@ -31,7 +31,7 @@ int cov_optimal_init(cov_optimal *o, const cov_world *w, cov_error *e)
         cov_error_set(e, "oracle: out of memory for %llu states", (unsigned long long)n);
         return -1;
     }
-    o->status = cov_any_success(w) ? 0 : COV_ORACLE_NO_SUCCESS;
+    o->status = cov_any_success(w) == 0 ? COV_ORACLE_NO_SUCCESS : 0;
     return 0;
 }
 

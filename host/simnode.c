@@ -31,8 +31,19 @@ typedef struct simnode {
     int64_t last_seen[COV_MAX_DRONES];
     int started[COV_MAX_DRONES];
     int finished[COV_MAX_DRONES];
-    int fatal;
+    int foreign;            /* a simulator of another run was heard */
+    int64_t foreign_run;
 } simnode;
+
+static int foreign_sim(const simnode *S)
+{
+    if (!S->foreign)
+        return 0;
+    fprintf(stderr, "covsim: error: another simulator (run %lld) publishes on this LCM network; "
+            "give each run its own --lcm-url (this run is %lld)\n",
+            (long long)S->foreign_run, (long long)S->node.run);
+    return 1;
+}
 
 static void on_action(const lcm_recv_buf_t *rb, const char *ch, void *user)
 {
@@ -46,8 +57,8 @@ static void on_action(const lcm_recv_buf_t *rb, const char *ch, void *user)
         return;
     }
     int i = m.sender;
-    if (i < 0 || i >= S->n || m.action < 0 || m.action >= COV_NUM_ACTIONS ||
-        m.joint < 0 || m.joint >= cov_joint_count(S->n)) {
+    if (m.run != S->node.run || i < 0 || i >= S->n || m.action < 0 ||
+        m.action >= COV_NUM_ACTIONS || m.joint < 0 || m.joint >= cov_joint_count(S->n)) {
         S->node.ignored++;
     } else {
         S->last_seen[i] = cov_now_us();
@@ -73,7 +84,7 @@ static void on_digest(const lcm_recv_buf_t *rb, const char *ch, void *user)
         return;
     }
     int i = m.sender;
-    if (i < 0 || i >= S->n || m.n_drones != S->n) {
+    if (m.run != S->node.run || i < 0 || i >= S->n || m.n_drones != S->n) {
         S->node.ignored++;
     } else {
         S->last_seen[i] = cov_now_us();
@@ -98,7 +109,14 @@ static void on_heartbeat(const lcm_recv_buf_t *rb, const char *ch, void *user)
         return;
     }
     int i = m.sender;
-    if (i >= 0 && i < S->n) {
+    if (m.run != S->node.run) {
+        S->node.ignored++;
+        /* another simulator on this network: the runs would mix */
+        if (i == -1 && !S->foreign) {
+            S->foreign = 1;
+            S->foreign_run = m.run;
+        }
+    } else if (i >= 0 && i < S->n) {
         S->last_seen[i] = cov_now_us();
         S->started[i] = 1;
         if (m.status && !strcmp(m.status, "done"))
@@ -121,8 +139,9 @@ static int publish_state(simnode *S, int64_t seq, int ep, int t, int ph, uint64_
         z[i] = s->p[i].z;
         rr[i] = r ? r[i] : 0.0;
     }
-    cov_view v;
-    cov_look(w, s, &v);
+    cov_view v = {0, 0, 0};
+    if (!done)
+        cov_look(w, s, &v); /* the end-of-run message has no world state */
     cov_state_t m;
     memset(&m, 0, sizeof m);
     m.utime = (int64_t)total * COV_UTIME_PER_STEP;
@@ -130,6 +149,7 @@ static int publish_state(simnode *S, int64_t seq, int ep, int t, int ph, uint64_
     m.step = t;
     m.sender = -1;
     m.seq = seq;
+    m.run = S->node.run;
     m.phase = ph;
     m.total_steps = (int64_t)total;
     m.n_drones = (int8_t)S->n;
@@ -176,6 +196,8 @@ static int await_answers(simnode *S, resend_ctx *rc)
         if (cov_node_stop)
             return 130;
         lcm_handle_timeout(S->node.lcm, o->resend_ms);
+        if (foreign_sim(S))
+            return 1;
         int64_t now = cov_now_us();
         cov_node_heartbeat(&S->node, S->ep, S->t, "waiting for drones", 0);
         if (all_have(S))
@@ -259,6 +281,13 @@ int cov_simnode_run(const cov_config *c, const cov_node_opts *o)
             rc = 2;
             goto out;
         }
+        if (opt[p].status == COV_ORACLE_NO_SUCCESS) {
+            fprintf(stderr, "covsim: %s: phase %d: field %s cannot be covered by %d drones at "
+                    "%g degrees (no success state exists)\n", c->path, p,
+                    c->phase[p].field.name, c->drones, c->phase[p].fov_deg);
+            rc = 2;
+            goto out;
+        }
     }
     if (cov_node_open(&S.node, o, "covsim", -1, &e)) {
         fprintf(stderr, "covsim: %s\n", e.msg);
@@ -283,6 +312,8 @@ int cov_simnode_run(const cov_config *c, const cov_node_opts *o)
             rc = 130;
             goto out;
         }
+        if (foreign_sim(&S))
+            goto out;
         if ((double)(cov_now_us() - t0) * 1e-6 > o->start_s) {
             char list[128] = "";
             for (int i = 0; i < S.n; i++) {
@@ -307,7 +338,12 @@ int cov_simnode_run(const cov_config *c, const cov_node_opts *o)
         int ph = cov_config_phase_at(c, ep);
         const cov_world *w = world[ph];
         cov_state s, start;
-        cov_reset(w, &s, &starts);
+        if (cov_reset(w, &s, &starts) < 0) {
+            fprintf(stderr, "covsim: %s: every start is already a success state: nothing to "
+                    "learn\n", c->path);
+            rc = 2;
+            goto out;
+        }
         start = s;
         int best = cov_optimal_of(&opt[ph], &s);
         int t = 0, prev = -1, terminal = 0, truncated = 0;

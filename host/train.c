@@ -23,6 +23,7 @@ typedef struct trainer {
     cov_rng starts;        /* the simulator's start stream */
     int64_t seq_episode;   /* COV_EPISODE: sender -1 (the simulator) */
     int64_t seq_eval;      /* COV_EVAL: sender 0 (drone 0 evaluates its copies) */
+    uint64_t seed;         /* the experiment seed the streams came from */
     uint64_t run_steps;
     double *ratio;         /* steps / optimal per episode, NaN unknown */
     int *len;              /* steps per episode */
@@ -104,7 +105,11 @@ static int train_episode(trainer *t, int episode, cov_error *e)
     const cov_world *w = t->world[ph];
     int n = c->drones;
     cov_state s, start;
-    cov_reset(w, &s, &t->starts);
+    if (cov_reset(w, &s, &t->starts) < 0) {
+        cov_error_set(e, "%s: every start is already a success state: nothing to learn",
+                      c->path);
+        return -1;
+    }
     start = s;
     int opt = cov_optimal_of(&t->opt[ph], &s);
     uint32_t lp0 = t->ag[0].lp_solves;
@@ -147,10 +152,14 @@ static int train_episode(trainer *t, int episode, cov_error *e)
 
 static int save_checkpoint(trainer *t, int episodes_done, cov_error *e)
 {
-    return cov_save_agent_ckpt(t->ckpt_path, t->c, &t->ag[0], episodes_done, &t->starts, e);
+    return cov_save_agent_ckpt(t->ckpt_path, t->c, &t->ag[0], episodes_done, &t->starts,
+                               t->seed, e);
 }
 
-static int load_checkpoint(trainer *t, const char *path, int *episodes_done, cov_error *e)
+/* learn: 1 to continue training (every learning parameter must agree), 0 to
+ * only run the theta greedily (the world must agree). */
+static int load_checkpoint(trainer *t, const char *path, int learn, int *episodes_done,
+                           cov_error *e)
 {
     const cov_config *c = t->c;
     cov_ckpt_state st;
@@ -171,6 +180,21 @@ static int load_checkpoint(trainer *t, const char *path, int *episodes_done, cov
                       cov_agent_theta_len(&t->ag[0]));
         return -1;
     }
+    cov_ckpt_params want;
+    cov_ckpt_params_of(c, &want);
+    if (!learn) { /* greedy runs do not learn: only the world must agree */
+        cov_ckpt_params p = st.params;
+        p.gamma = want.gamma;
+        p.alpha = want.alpha;
+        p.eps_max = want.eps_max;
+        p.eps_min = want.eps_min;
+        p.eps_decay = want.eps_decay;
+        p.shaping = want.shaping;
+        p.reward = want.reward;
+        st.params = p;
+    }
+    if (cov_ckpt_params_check(path, &st.params, &want, e))
+        return -1;
     for (int i = 0; i < c->drones; i++) {
         for (int j = 0; j < c->drones; j++) {
             if (i != 0)
@@ -182,6 +206,7 @@ static int load_checkpoint(trainer *t, const char *path, int *episodes_done, cov
         t->ag[i].lp_solves = st.lp_solves;
     }
     t->starts = st.starts;
+    t->seed = st.seed;
     *episodes_done = st.episodes_done;
     if (st.seed != c->seed)
         fprintf(stderr, "covtrain: note: %s was trained with seed %llu; continuing its "
@@ -249,7 +274,11 @@ static int run_eval_only(trainer *t, cov_train_result *res, cov_error *e)
 {
     const cov_config *c = t->c;
     int done = 0;
-    if (load_checkpoint(t, t->o->eval_ckpt, &done, e))
+    if (load_checkpoint(t, t->o->eval_ckpt, 0, &done, e))
+        return -1;
+    /* the log is opened (and truncated) only once the checkpoint is good */
+    t->log = cov_evlog_open(t->log_path, e);
+    if (!t->log)
         return -1;
     int ph = cov_config_phase_at(c, done > 0 ? done - 1 : 0);
     const cov_world *w = t->world[ph];
@@ -329,10 +358,8 @@ int cov_train(const cov_config *c, const cov_train_opts *o, cov_train_result *re
         }
     }
     cov_rng_seed(&T.starts, c->seed, COV_STREAM_STARTS);
+    T.seed = c->seed;
     if (prepare_out(&T, e))
-        goto done;
-    T.log = cov_evlog_open(T.log_path, e);
-    if (!T.log)
         goto done;
 
     if (o->eval_ckpt) {
@@ -341,9 +368,12 @@ int cov_train(const cov_config *c, const cov_train_opts *o, cov_train_result *re
     }
 
     int first = 0;
-    if (o->resume && load_checkpoint(&T, o->resume, &first, e))
+    if (o->resume && load_checkpoint(&T, o->resume, 1, &first, e))
         goto done;
-    if (first >= c->episodes) {
+    T.log = cov_evlog_open(T.log_path, e);
+    if (!T.log)
+        goto done;
+    if (first < 0 || first >= c->episodes) {
         cov_error_set(e, "%s: already %d episodes trained; experiment.episodes is %d "
                       "(raise it with --episodes)", o->resume, first, c->episodes);
         goto done;

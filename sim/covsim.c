@@ -100,9 +100,10 @@ static int check_phase(const cov_config *c, int p, int starts, cov_error *e, int
                "without overlap\n", w.n);
         coverable = 0;
     } else if (o.status == COV_ORACLE_TOO_LARGE) {
+        int any = cov_any_success(&w);
         printf("  coverable: %s (joint state space too large for the exact oracle)\n",
-               cov_any_success(&w) ? "yes" : "NO");
-        coverable = cov_any_success(&w);
+               any > 0 ? "yes" : any == 0 ? "NO" : "unknown (search budget exhausted)");
+        coverable = any != 0;
     } else {
         printf("  coverable: yes\n");
         if (o.dist)

@@ -39,14 +39,19 @@ void cov_state_decode(const cov_world *w, uint32_t code, cov_state *s)
     }
 }
 
-/* Walks every placement of distinct cells until one is a success. */
-static int any_success_rec(const cov_world *w, cov_state *s, int i)
+/* Walks the placements of distinct cells until one is a success or the
+ * budget of placements runs out (*budget < 0 then). */
+static int any_success_rec(const cov_world *w, cov_state *s, int i, int64_t *budget)
 {
-    if (i >= w->n || i >= COV_MAX_DRONES)
+    if (i >= w->n || i >= COV_MAX_DRONES) {
+        --*budget;
         return cov_is_success(w, s);
+    }
     for (int x = 0; x < w->nx; x++) {
         for (int y = 0; y < w->ny; y++) {
             for (int z = 1; z < w->nz; z++) {
+                if (*budget < 0)
+                    return 0;
                 cov_pos p = {(uint8_t)x, (uint8_t)y, (uint8_t)z};
                 int taken = 0;
                 for (int j = 0; j < i; j++)
@@ -54,7 +59,7 @@ static int any_success_rec(const cov_world *w, cov_state *s, int i)
                 if (taken)
                     continue;
                 s->p[i] = p;
-                if (any_success_rec(w, s, i + 1))
+                if (any_success_rec(w, s, i + 1, budget))
                     return 1;
             }
         }
@@ -64,8 +69,11 @@ static int any_success_rec(const cov_world *w, cov_state *s, int i)
 
 int cov_any_success(const cov_world *w)
 {
-    cov_state s;
-    return any_success_rec(w, &s, 0);
+    cov_state s = {{{0, 0, 0}}};
+    int64_t budget = COV_ANY_SUCCESS_BUDGET;
+    if (any_success_rec(w, &s, 0, &budget))
+        return 1;
+    return budget < 0 ? -1 : 0;
 }
 
 int cov_oracle_bfs(const cov_world *w, const cov_state *start,
@@ -105,7 +113,7 @@ int cov_oracle_bfs(const cov_world *w, const cov_state *start,
             }
         }
     }
-    return cov_any_success(w) ? COV_ORACLE_UNREACHABLE : COV_ORACLE_NO_SUCCESS;
+    return cov_any_success(w) == 0 ? COV_ORACLE_NO_SUCCESS : COV_ORACLE_UNREACHABLE;
 }
 
 int cov_oracle_table(const cov_world *w, int16_t *dist, uint64_t nstates)

@@ -49,6 +49,8 @@ expect 2 "--drop" "$BIN/covrun" "$E1" --drop 1.5
 expect 2 "--id 5" "$BIN/covagent" --id 5 "$E1"
 expect 1 "cannot be covered" "$BIN/covsim" check "$W/base.ini" --field "$W/all.csv"
 expect 2 "cannot be covered" "$BIN/covtrain" "$W/base.ini" --field "$W/all.csv" --out "$W/o2"
+expect 2 "cannot be covered" "$BIN/covrun" "$W/base.ini" --field "$W/all.csv" --out "$W/o3"
+expect 2 "cannot be covered" "$BIN/covsim" run "$W/base.ini" --field "$W/all.csv"
 # a second run into the same folder is refused: nothing written is lost
 "$BIN/covtrain" "$E1" --episodes 3 --out "$W/keep" --quiet >/dev/null || fail "covtrain"
 cp "$W/keep/log.lcm" "$W/log.before"

@@ -2,7 +2,8 @@
 # Integration tests of the multi-process system over UDP multicast, run by
 # ctest inside a private network namespace (netns.sh):
 #   lcm_tests.sh CASE BIN_DIR SOURCE_DIR
-# CASE: equal | loss | fuzz | missing | silent | childdies | sigint | replay | java
+# CASE: equal | loss | fuzz | missing | silent | childdies | sigint | tworuns |
+#       covrunkilled | replay | java
 set -u
 CASE=$1; BIN=$2; SRC=$3
 CFG="$SRC/experiments/exp2-foi.ini"
@@ -102,6 +103,40 @@ sigint)
   "$BIN/covlogcmp" --count "$W/mp/log.lcm" >"$W/count.txt" || { cat "$W/count.txt"; fail "log not intact"; }
   grep -q "^COV_EPISODE: [1-9]" "$W/count.txt" || fail "no episode in the log"
   grep -q "^undecodable_summaries: 0$" "$W/count.txt" || fail "a corrupt summary in the log"
+  ;;
+tworuns)
+  # two runs on one LCM network must not mix: the simulators hear each other
+  # and stop with a clear error instead of exchanging messages
+  "$BIN/covrun" "$CFG" --out "$W/a" --quiet >"$W/a.txt" 2>&1 &
+  RA=$!
+  "$BIN/covrun" "$CFG" --seed 2 --out "$W/b" --quiet >"$W/b.txt" 2>&1 &
+  RB=$!
+  wait $RA; ra=$?
+  wait $RB; rb=$?
+  cat "$W/a.txt" "$W/b.txt" | grep -q "another simulator (run" || { cat "$W/a.txt" "$W/b.txt"; fail "no message about the other run"; }
+  [ $ra -ne 0 ] || [ $rb -ne 0 ] || fail "both runs completed on one network"
+  # a run that did complete ignored the other's messages: it equals covtrain
+  for r in a b; do
+    [ $r = a ] && { rc=$ra; seed=1; } || { rc=$rb; seed=2; }
+    [ $rc -eq 0 ] || continue
+    "$BIN/covtrain" "$CFG" --seed $seed --out "$W/ref$r" --quiet >/dev/null || fail "covtrain"
+    cmp "$W/ref$r/theta.ckpt" "$W/$r/theta.ckpt" || fail "run $r completed with another result than covtrain"
+  done
+  ;;
+covrunkilled)
+  # covrun killed outright: its children go with it
+  "$BIN/covrun" "$CFG" --out "$W/mp" --quiet >"$W/out.txt" 2>&1 &
+  RUN=$!
+  sleep 0.8
+  kids=$(pgrep -P $RUN)
+  [ -n "$kids" ] || fail "no children"
+  kill -KILL $RUN
+  wait $RUN 2>/dev/null
+  sleep 1
+  for p in $kids; do
+    st=$(ps -o stat= -p $p 2>/dev/null)
+    case "$st" in ""|Z*) ;; *) ps -o pid,stat,cmd -p $p; fail "process $p left behind" ;; esac
+  done
   ;;
 replay)
   # lcm-logplayer replays covtrain's log; covlog records it; the same messages

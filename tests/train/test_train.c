@@ -270,10 +270,11 @@ static void test_bad_checkpoints(void **st)
     write_bytes(sub("foreign.ckpt"), (const unsigned char *)"hello, world\n", 13);
     expect_resume_error(sub("foreign.ckpt"), "magic");
     /* a future version */
+    unsigned char version = d[8];
     d[8] = 9;
     write_bytes(sub("ver.ckpt"), d, n);
     expect_resume_error(sub("ver.ckpt"), "version");
-    d[8] = 1;
+    d[8] = version;
     /* dimensions that do not match the configuration */
     char path[512];
     snprintf(path, sizeof path, "%s/experiments/exp1-baseline.ini", COV_SOURCE_DIR);
@@ -283,6 +284,28 @@ static void test_bad_checkpoints(void **st)
     assert_int_equal(cov_config_load(&C, path, &o, &e), 0);
     expect_resume_error(p, "7 x 7 x 4");
     expect_resume_error(sub("missing.ckpt"), "cannot open");
+    /* a learning parameter or the field that differs from the training's */
+    cov_overrides o2 = {0};
+    cov_overrides_add(&o2, "learning.alpha", "0.2", &e);
+    cov_overrides_add(&o2, "experiment.episodes", "60", &e);
+    assert_int_equal(cov_config_load(&C, path, &o2, &e), 0);
+    expect_resume_error(p, "learning.alpha = 0.10000000000000001");
+    cov_overrides o3 = {0};
+    char f1[600];
+    snprintf(f1, sizeof f1, "%s/experiments/fields/foi-1.csv", COV_SOURCE_DIR);
+    cov_overrides_add(&o3, "world.field", f1, &e);
+    cov_overrides_add(&o3, "experiment.episodes", "60", &e);
+    assert_int_equal(cov_config_load(&C, path, &o3, &e), 0);
+    expect_resume_error(p, "another field of interest");
+    /* a crafted episode count with a valid CRC is refused, not trusted */
+    load("exp1-baseline", "60", NULL);
+    d[40] = 0xfe;
+    d[41] = d[42] = d[43] = 0xff;
+    uint32_t crc = cov_crc32(0, d, (size_t)n - 4);
+    for (int k = 0; k < 4; k++)
+        d[n - 4 + k] = (unsigned char)(crc >> (8 * k));
+    write_bytes(sub("count.ckpt"), d, n);
+    expect_resume_error(sub("count.ckpt"), "out of range");
     free(big);
     free(d);
 }

@@ -76,8 +76,9 @@ void cov_starts_after(const cov_config *c, cov_world *const world[2], int episod
                       cov_rng *r);
 
 /* Writes the checkpoint of drone `a`'s copies of every theta (bit-identical
- * to every drone's own, when the replicas agree). */
+ * to every drone's own, when the replicas agree); seed: the experiment seed
+ * the streams came from. */
 int cov_save_agent_ckpt(const char *path, const cov_config *c, const cov_agent *a,
-                        int episodes_done, const cov_rng *starts, cov_error *e);
+                        int episodes_done, const cov_rng *starts, uint64_t seed, cov_error *e);
 
 #endif

@@ -36,6 +36,7 @@ typedef struct cov_node_opts {
     double warn_s;           /* a silent peer is reported after this (default 2) */
     double fail_s;           /* ... and is fatal after this (default 30) */
     double start_s;          /* the simulator waits this long for every drone (default 20) */
+    int64_t run_id;          /* messages of other runs are ignored (covrun draws one) */
     int quiet;
     /* agent only */
     int id;
@@ -46,8 +47,8 @@ typedef struct cov_node_opts {
 void cov_node_default_opts(cov_node_opts *o);
 
 /* Parses the node options common to covsim run and covagent (--lcm-url,
- * --drop, --drop-seed, --resend-ms, --warn-timeout, --fail-timeout,
- * --start-timeout, --quiet). Returns how many argv entries it used at argv[i]
+ * --run-id, --drop, --drop-seed, --resend-ms, --warn-timeout,
+ * --fail-timeout, --start-timeout, --quiet). Returns how many argv entries it used at argv[i]
  * (0 if argv[i] is not one of them, -1 on error with e set). */
 int cov_node_take_opt(cov_node_opts *o, int argc, char **argv, int i, cov_error *e);
 
@@ -62,6 +63,7 @@ typedef struct cov_node {
     lcm_t *lcm;
     const char *name;        /* "covsim" or "covagent 1" for messages */
     int sender;              /* -1 simulator, else drone id */
+    int64_t run;             /* this run's id */
     cov_rng drop_rng;
     double drop_rate;
     int64_t ignored, dropped, resent;

@@ -20,7 +20,16 @@ int cov_evlog_write(cov_evlog *l, const char *channel, int64_t utime, const void
 int cov_evlog_close(cov_evlog *l, cov_error *e);
 
 /* ---- checkpoint of every theta (versioned header, dimensions, CRC) ---- */
-#define COV_CKPT_VERSION 1
+#define COV_CKPT_VERSION 2
+/* What the theta were trained with, checked when a run resumes. */
+typedef struct cov_ckpt_params {
+    double gamma, alpha, eps_max, eps_min, eps_decay, shaping;
+    double fov_deg[2];
+    uint32_t reward, max_steps;
+    int32_t change_episode;
+    uint32_t field_crc[2];  /* CRC-32 of each phase's field cells */
+} cov_ckpt_params;
+
 typedef struct cov_ckpt_state {
     int n, nx, ny, nz, theta_len;
     int episodes_done;
@@ -29,7 +38,14 @@ typedef struct cov_ckpt_state {
     cov_rng shared;        /* the correlation device after episodes_done */
     cov_rng starts;        /* the simulator's start stream after episodes_done */
     uint32_t lp_solves;
+    cov_ckpt_params params;
 } cov_ckpt_state;
+
+/* The parameters of a configuration as a checkpoint records them. */
+void cov_ckpt_params_of(const cov_config *c, cov_ckpt_params *p);
+/* 0 if a and b agree; else -1 with e naming the first difference. */
+int cov_ckpt_params_check(const char *path, const cov_ckpt_params *ckpt,
+                          const cov_ckpt_params *cfg, cov_error *e);
 
 /* Writes atomically (temporary file, fsync, rename): an existing checkpoint
  * is never left half-written. theta[j] points at drone j's own theta. */

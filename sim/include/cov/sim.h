@@ -114,7 +114,9 @@ uint64_t cov_oracle_states(const cov_world *w, uint64_t limit);
 uint32_t cov_state_encode(const cov_world *w, const cov_state *s);
 void cov_state_decode(const cov_world *w, uint32_t code, cov_state *s);
 
-/* 1 if some placement of the drones is a success state. */
+/* 1 if some placement of the drones is a success state, 0 if none is, -1 if
+ * the search gave up after COV_ANY_SUCCESS_BUDGET placements (unknown). */
+#define COV_ANY_SUCCESS_BUDGET 200000000LL
 int cov_any_success(const cov_world *w);
 
 /* Forward BFS from start. Workspace: queue of nstates uint32 and a bitset of
