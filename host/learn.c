@@ -53,6 +53,42 @@ void cov_rewards(const cov_config *c, const cov_world *w, const cov_state *s,
     }
 }
 
+int cov_team_step_run(const cov_config *c, const cov_world *w, cov_agent *team,
+                      const cov_state *s, cov_team_step *out, cov_error *e)
+{
+    const int n = w->n;
+    out->eps = cov_agent_epsilon(&team[0]);
+    for (int i = 0; i < n; i++) {
+        cov_decision di;
+        cov_agent_decide(&team[i], s, out->eps, &team[i].shared, &di);
+        if (i == 0) {
+            out->d = di;
+        } else if (di.joint != out->d.joint || team[i].shared.state != team[0].shared.state) {
+            cov_error_set(e, "internal error: drone %d chose joint action %d, drone 0 chose %d "
+                          "at step %llu (replicas diverged)", i, di.joint, out->d.joint,
+                          (unsigned long long)team[0].steps);
+            return -1;
+        }
+    }
+    uint8_t act[COV_MAX_DRONES];
+    cov_joint_decode(n, out->d.joint, act);
+    out->s2 = *s;
+    cov_step(w, &out->s2, act);
+    out->success = cov_is_success(w, &out->s2);
+    cov_rewards(c, w, s, &out->s2, out->success, out->r);
+    /* every drone's TD error from its own theta before any update ... */
+    for (int i = 0; i < n; i++)
+        out->delta[i] = cov_agent_td_error(&team[i], s, out->d.joint, out->r[i], &out->s2,
+                                           out->success);
+    /* ... then every drone applies every reported error to its copies */
+    for (int i = 0; i < n; i++) {
+        for (int j = 0; j < n; j++)
+            cov_agent_apply_td(&team[i], j, s, out->d.joint, out->delta[j]);
+        cov_agent_end_step(&team[i]);
+    }
+    return 0;
+}
+
 int cov_greedy_episode(cov_agent *a, const cov_world *w, cov_state *s, cov_rng *rng,
                        int max_steps)
 {

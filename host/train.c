@@ -37,28 +37,6 @@ static double now_s(void)
     return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }
 
-/* One joint decision: every drone decides on its own copies; they must agree
- * (a disagreement would mean the replicas diverged). */
-static int decide_all(trainer *t, const cov_state *s, cov_decision *d, cov_error *e)
-{
-    int n = t->c->drones;
-    double eps = cov_agent_epsilon(&t->ag[0]);
-    memset(d, 0, sizeof *d);
-    for (int i = 0; i < n; i++) {
-        cov_decision di;
-        cov_agent_decide(&t->ag[i], s, eps, &t->ag[i].shared, &di);
-        if (i == 0) {
-            *d = di;
-        } else if (di.joint != d->joint) {
-            cov_error_set(e, "internal error: drone %d chose joint action %d, drone 0 chose %d "
-                          "at step %llu (replicas diverged)", i, di.joint, d->joint,
-                          (unsigned long long)t->ag[0].steps);
-            return -1;
-        }
-    }
-    return 0;
-}
-
 static int log_sink(void *ctx, const char *channel, int64_t utime, const void *data, int len,
                     cov_error *e)
 {
@@ -116,27 +94,13 @@ static int train_episode(trainer *t, int episode, cov_error *e)
     double reward = 0.0;
     int steps = 0, success = 0;
     while (steps < w->max_steps && !success) {
-        cov_decision d = {0};
-        if (decide_all(t, &s, &d, e))
+        cov_team_step st;
+        if (cov_team_step_run(c, w, t->ag, &s, &st, e))
             return -1;
-        uint8_t act[COV_MAX_DRONES];
-        cov_joint_decode(n, d.joint, act);
-        cov_state s2 = s;
-        cov_step(w, &s2, act);
-        success = cov_is_success(w, &s2);
-        double r[COV_MAX_DRONES], delta[COV_MAX_DRONES];
-        cov_rewards(c, w, &s, &s2, success, r);
-        /* every drone's TD error from its own theta before any update ... */
         for (int i = 0; i < n; i++)
-            delta[i] = cov_agent_td_error(&t->ag[i], &s, d.joint, r[i], &s2, success);
-        /* ... then every drone applies every reported error to its copies */
-        for (int i = 0; i < n; i++) {
-            for (int j = 0; j < n; j++)
-                cov_agent_apply_td(&t->ag[i], j, &s, d.joint, delta[j]);
-            cov_agent_end_step(&t->ag[i]);
-            reward += r[i];
-        }
-        s = s2;
+            reward += st.r[i];
+        success = st.success;
+        s = st.s2;
         steps++;
     }
     t->run_steps += (uint64_t)steps;

@@ -106,31 +106,16 @@ static int run(gen *g)
                 g->rng_inc0 = g->ag[0].shared.inc;
                 g->lp0 = g->ag[0].lp_solves;
             }
-            double eps = cov_agent_epsilon(&g->ag[0]);
-            cov_decision d;
-            memset(&d, 0, sizeof d);
-            for (int i = 0; i < n; i++) {
-                cov_decision di;
-                cov_agent_decide(&g->ag[i], &s, eps, &g->ag[i].shared, &di);
-                if (i == 0)
-                    d = di;
-                else if (di.joint != d.joint || g->ag[i].shared.state != g->ag[0].shared.state)
-                    return fail("the drones' decisions disagree", k);
-            }
-            uint8_t act[COV_MAX_DRONES];
-            cov_joint_decode(n, d.joint, act);
-            cov_state s2 = s;
-            cov_step(w, &s2, act);
-            success = cov_is_success(w, &s2);
-            double r[COV_MAX_DRONES], delta[COV_MAX_DRONES];
-            cov_rewards(c, w, &s, &s2, success, r);
-            for (int i = 0; i < n; i++)
-                delta[i] = cov_agent_td_error(&g->ag[i], &s, d.joint, r[i], &s2, success);
-            for (int i = 0; i < n; i++) {
-                for (int j = 0; j < n; j++)
-                    cov_agent_apply_td(&g->ag[i], j, &s, d.joint, delta[j]);
-                cov_agent_end_step(&g->ag[i]);
-            }
+            /* the trainer's own step (host/learn.c), recorded */
+            cov_team_step ts;
+            cov_error err;
+            if (cov_team_step_run(c, w, g->ag, &s, &ts, &err))
+                return fail(err.msg, k);
+            const double eps = ts.eps;
+            const cov_decision d = ts.d;
+            const cov_state s2 = ts.s2;
+            const double *r = ts.r, *delta = ts.delta;
+            success = ts.success;
             if (rec) {
                 cov_vec_step *v = &g->rec[g->nrec++];
                 memset(v, 0, sizeof *v);

@@ -32,6 +32,23 @@ void cov_agent_params_from(const cov_config *c, int id, cov_agent_params *p);
 void cov_rewards(const cov_config *c, const cov_world *w, const cov_state *s,
                  const cov_state *s2, int success, double r[]);
 
+/* One env step of Algorithm 1 for a team of in-process drones, in the order
+ * the multi-process system follows: every drone decides on its own copies
+ * (they must agree: else -1 with e set), the world steps, the rewards, every
+ * drone's TD error from its own theta before any update, then every drone
+ * applies every error to its copies and ends the step. */
+typedef struct cov_team_step {
+    double eps;                     /* epsilon the decision used */
+    cov_decision d;                 /* drone 0's decision (all agree) */
+    cov_state s2;                   /* the state after the step */
+    int success;                    /* s2 is a success state */
+    double r[COV_MAX_DRONES];       /* each drone's reward */
+    double delta[COV_MAX_DRONES];   /* each drone's TD error */
+} cov_team_step;
+
+int cov_team_step_run(const cov_config *c, const cov_world *w, cov_agent *team,
+                      const cov_state *s, cov_team_step *out, cov_error *e);
+
 /* Greedy episode from s (epsilon 0, ties from rng) on agent a's copies;
  * returns the steps to success, or -1 if cut at max_steps. Does not count
  * towards the agent's LP statistics. */
