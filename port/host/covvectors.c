@@ -418,20 +418,8 @@ int main(int argc, char **argv)
         }
     }
     for (int i = 0; i < c.drones; i++) {
-        cov_agent_params p; /* as cov_train sets them */
-        memset(&p, 0, sizeof p);
-        p.id = i;
-        p.n = c.drones;
-        p.nx = c.nx;
-        p.ny = c.ny;
-        p.nz = c.nz;
-        p.gamma = c.gamma;
-        p.alpha = c.alpha;
-        p.eps_max = c.eps_max;
-        p.eps_min = c.eps_min;
-        p.eps_decay = c.eps_decay;
-        p.shared_seed = c.seed;
-        cov_lp_default_options(&p.lp);
+        cov_agent_params p;
+        cov_agent_params_from(&c, i, &p); /* as cov_train sets them */
         if (cov_agent_init(&g.ag[i], &p) != COV_AGENT_OK) {
             fprintf(stderr, "covvectors: agent parameters rejected\n");
             return 2;
