@@ -28,13 +28,6 @@
 static cov_agent agent;
 static uint32_t buf_pure[STATES], buf_lp[STATES], buf_all[STATES];
 
-static double dbl(uint64_t u)
-{
-    double x;
-    memcpy(&x, &u, sizeof x);
-    return x;
-}
-
 static int setup(int n, const cov_vec_run *v)
 {
     cov_agent_params p;
@@ -44,8 +37,8 @@ static int setup(int n, const cov_vec_run *v)
     p.nx = 7;
     p.ny = 7;
     p.nz = 4;
-    p.gamma = v ? dbl(v->gamma) : 0.9;
-    p.alpha = v ? dbl(v->alpha) : 0.1;
+    p.gamma = v ? cov_vec_dbl(v->gamma) : 0.9;
+    p.alpha = v ? cov_vec_dbl(v->alpha) : 0.1;
     p.eps_max = 0.95;
     p.eps_min = 0.05;
     p.eps_decay = 10000.0;

@@ -34,27 +34,6 @@ static cov_agent agents[COV_VEC_MAX_DRONES < COV_MAX_DRONES ? COV_VEC_MAX_DRONES
 static uint32_t st_explored[MAX_SAMPLES], st_pure[MAX_SAMPLES], st_lp[MAX_SAMPLES],
     st_step[MAX_SAMPLES];
 
-static double dbl(uint64_t u)
-{
-    double x;
-    memcpy(&x, &u, sizeof x);
-    return x;
-}
-
-static uint64_t bits64(double x)
-{
-    uint64_t u;
-    memcpy(&u, &x, sizeof u);
-    return u;
-}
-
-static uint32_t bits32(cov_real x)
-{
-    uint32_t u;
-    memcpy(&u, &x, sizeof u);
-    return u;
-}
-
 static void say(const char *a, const char *b)
 {
     cov_line l;
@@ -122,15 +101,15 @@ static int replay(const cov_vec_run *v, cov_samples *sx, cov_samples *sp, cov_sa
         p.nx = v->nx;
         p.ny = v->ny;
         p.nz = v->nz;
-        p.gamma = dbl(v->gamma);
-        p.alpha = dbl(v->alpha);
-        p.eps_max = dbl(v->eps_max);
-        p.eps_min = dbl(v->eps_min);
-        p.eps_decay = dbl(v->eps_decay);
+        p.gamma = cov_vec_dbl(v->gamma);
+        p.alpha = cov_vec_dbl(v->alpha);
+        p.eps_max = cov_vec_dbl(v->eps_max);
+        p.eps_min = cov_vec_dbl(v->eps_min);
+        p.eps_decay = cov_vec_dbl(v->eps_decay);
         p.shared_seed = v->seed;
         cov_lp_default_options(&p.lp);
         /* the defaults on the target are the host's */
-        if (bits64(p.lp.abs_tol) != v->lp_abs_tol || bits64(p.lp.rel_tol) != v->lp_rel_tol ||
+        if (cov_vec_bits64(p.lp.abs_tol) != v->lp_abs_tol || cov_vec_bits64(p.lp.rel_tol) != v->lp_rel_tol ||
             p.lp.max_pivots != v->lp_max_pivots || p.lp.bland_after != v->lp_bland_after) {
             say("  MISMATCH: ", "cov_lp_default_options differs from the host's");
             return 1;
@@ -166,7 +145,7 @@ static int replay(const cov_vec_run *v, cov_samples *sx, cov_samples *sp, cov_sa
         set_state(&s, e->s, n);
         set_state(&s2, e->s2, n);
         double eps = cov_agent_epsilon(&agents[0]);
-        bad |= diff64(t, "epsilon", -1, bits64(eps), e->eps);
+        bad |= diff64(t, "epsilon", -1, cov_vec_bits64(eps), e->eps);
         cov_decision d[COV_VEC_MAX_DRONES];
         uint64_t t_dec = 0, t_rest = 0;
         for (int i = 0; i < n; i++) {
@@ -185,11 +164,11 @@ static int replay(const cov_vec_run *v, cov_samples *sx, cov_samples *sp, cov_sa
         double delta[COV_VEC_MAX_DRONES];
         for (int i = 0; i < n; i++) {
             uint64_t t0 = cov_ticks_now();
-            delta[i] = cov_agent_td_error(&agents[i], &s, e->joint, dbl(e->reward[i]), &s2,
+            delta[i] = cov_agent_td_error(&agents[i], &s, e->joint, cov_vec_dbl(e->reward[i]), &s2,
                                           e->terminal);
             if (i == 0)
                 t_rest += cov_ticks_now() - t0;
-            bad |= diff64(t, "TD error", i, bits64(delta[i]), e->delta[i]);
+            bad |= diff64(t, "TD error", i, cov_vec_bits64(delta[i]), e->delta[i]);
         }
         for (int i = 0; i < n; i++) {
             uint64_t t0 = cov_ticks_now();
@@ -231,7 +210,7 @@ static int replay(const cov_vec_run *v, cov_samples *sx, cov_samples *sp, cov_sa
     for (int i = 0; i < n; i++) {
         for (int j = 0; j < n; j++) {
             for (int k = 0; k < v->theta_len; k++) {
-                uint32_t got = bits32(agents[i].theta[j][k]);
+                uint32_t got = cov_vec_bits32(agents[i].theta[j][k]);
                 uint32_t want = v->theta_end[(size_t)j * (size_t)v->theta_len + (size_t)k];
                 if (got != want) {
                     if (differ < 8) {

@@ -31,27 +31,6 @@
 #error "the target vectors are for IEEE single theta: configure with COV_REAL_DOUBLE=OFF"
 #endif
 
-static uint64_t bits64(double x)
-{
-    uint64_t u;
-    memcpy(&u, &x, sizeof u);
-    return u;
-}
-
-static double dbl(uint64_t u)
-{
-    double x;
-    memcpy(&x, &u, sizeof x);
-    return x;
-}
-
-static uint32_t bits32(float x)
-{
-    uint32_t u;
-    memcpy(&u, &x, sizeof u);
-    return u;
-}
-
 
 typedef struct gen {
     const cov_config *c;
@@ -74,7 +53,7 @@ static void snapshot(const gen *g, uint32_t *dst)
     int n = g->c->drones, len = cov_agent_theta_len(&g->ag[0]);
     for (int j = 0; j < n; j++)
         for (int k = 0; k < len; k++)
-            dst[(size_t)j * len + k] = bits32(g->ag[j].theta[j][k]);
+            dst[(size_t)j * len + k] = cov_vec_bits32(g->ag[j].theta[j][k]);
 }
 
 static int fail(const char *msg, uint64_t step)
@@ -126,8 +105,8 @@ static int run(gen *g)
                     v->s2[i][0] = s2.p[i].x;
                     v->s2[i][1] = s2.p[i].y;
                     v->s2[i][2] = s2.p[i].z;
-                    v->reward[i] = bits64(r[i]);
-                    v->delta[i] = bits64(delta[i]);
+                    v->reward[i] = cov_vec_bits64(r[i]);
+                    v->delta[i] = cov_vec_bits64(delta[i]);
                 }
                 v->terminal = (uint8_t)success;
                 v->explored = d.explored;
@@ -135,7 +114,7 @@ static int run(gen *g)
                 v->lp_status = d.lp_status;
                 v->joint = (int16_t)d.joint;
                 v->ties = (int16_t)d.ties;
-                v->eps = bits64(eps);
+                v->eps = cov_vec_bits64(eps);
                 v->rng_after = g->ag[0].shared.state; /* before the TD updates: they draw nothing */
                 for (int j = 0; j < n; j++) {
                     uint64_t h = cov_agent_digest(&g->ag[0], j);
@@ -243,7 +222,7 @@ static void write_header(FILE *f, const gen *g, const char *name, const char *id
                " * Source: %s\n"
                " * Window: %" PRIu64 " steps from step %" PRIu64 " (epsilon %.4f -> %.4f);\n"
                " * decisions: %d explored, %d pure equilibrium, %d LP (%d not optimal). */\n",
-            source, g->nrec, g->k0, dbl(g->rec[0].eps), dbl(g->rec[g->nrec - 1].eps),
+            source, g->nrec, g->k0, cov_vec_dbl(g->rec[0].eps), cov_vec_dbl(g->rec[g->nrec - 1].eps),
             g->explored, g->pure, g->lp, g->lp_not_optimal);
     char guard[64];
     size_t gl = 0;
@@ -288,13 +267,13 @@ static void write_header(FILE *f, const gen *g, const char *name, const char *id
     fprintf(f, "    \"%s\", \"%s\", COV_VEC_FORMAT,\n", name, source);
     fprintf(f, "    %d, %d, %d, %d,\n", n, p->nx, p->ny, p->nz);
     fprintf(f, "    0x%" PRIx64 "u, 0x%" PRIx64 "u, /* gamma %.17g, alpha %.17g */\n",
-            bits64(p->gamma), bits64(p->alpha), p->gamma, p->alpha);
+            cov_vec_bits64(p->gamma), cov_vec_bits64(p->alpha), p->gamma, p->alpha);
     fprintf(f, "    0x%" PRIx64 "u, 0x%" PRIx64 "u, 0x%" PRIx64 "u, /* epsilon %.17g %.17g %.17g */\n",
-            bits64(p->eps_max), bits64(p->eps_min), bits64(p->eps_decay), p->eps_max, p->eps_min,
+            cov_vec_bits64(p->eps_max), cov_vec_bits64(p->eps_min), cov_vec_bits64(p->eps_decay), p->eps_max, p->eps_min,
             p->eps_decay);
     fprintf(f, "    %" PRIu64 "u,\n", p->shared_seed);
     fprintf(f, "    0x%" PRIx64 "u, 0x%" PRIx64 "u, %d, %d, /* LP options */\n",
-            bits64(p->lp.abs_tol), bits64(p->lp.rel_tol), p->lp.max_pivots, p->lp.bland_after);
+            cov_vec_bits64(p->lp.abs_tol), cov_vec_bits64(p->lp.rel_tol), p->lp.max_pivots, p->lp.bland_after);
     fprintf(f, "    %d, %" PRIu64 "u, 0x%" PRIx64 "u, 0x%" PRIx64 "u, %" PRIu32 "u, %" PRIu32 "u,\n",
             len, g->k0, g->rng_state0, g->rng_inc0, g->lp0, g->lp_end);
     fprintf(f, "    cov_vec_%s_theta0, cov_vec_%s_theta_end,\n    {", ident, ident);

@@ -14,6 +14,29 @@
 #define COV_VECTORS_H
 
 #include <stdint.h>
+#include <string.h>
+
+/* The bit patterns the vectors store, and back (exact: memcpy of IEEE-754). */
+static inline uint64_t cov_vec_bits64(double x)
+{
+    uint64_t u;
+    memcpy(&u, &x, sizeof u);
+    return u;
+}
+
+static inline double cov_vec_dbl(uint64_t u)
+{
+    double x;
+    memcpy(&x, &u, sizeof x);
+    return x;
+}
+
+static inline uint32_t cov_vec_bits32(float x)
+{
+    uint32_t u;
+    memcpy(&u, &x, sizeof u);
+    return u;
+}
 
 #define COV_VEC_FORMAT 1
 #define COV_VEC_MAX_DRONES 3
