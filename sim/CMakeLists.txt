@@ -5,8 +5,3 @@ target_link_libraries(cov_sim PUBLIC cov_common)
 if(NOT COV_CORE_ONLY)
   target_link_libraries(cov_sim PUBLIC m)
 endif()
-
-if(NOT COV_CORE_ONLY)
-  add_executable(covsim covsim.c)
-  target_link_libraries(covsim PRIVATE cov_node)
-endif()

@@ -4,7 +4,7 @@
  *
  * For each run: n agents (one per drone) start from the window's theta (own
  * and replicas), step count, correlation device and LP counter. Each step,
- * in host/train.c's order: epsilon; every drone decides on its own copies
+ * in host/learn/trainer.c's order: epsilon; every drone decides on its own copies
  * (joint action, explored / LP / status / ties, the device's state after);
  * every drone's TD error from its own theta; every drone applies every TD
  * error to its copies; end of step; then the digest of every copy on every

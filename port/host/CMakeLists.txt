@@ -5,7 +5,7 @@
 # are exactly what the current code generates, with the real trainer as a
 # cross-check; covsize runs.
 add_executable(covvectors covvectors.c)
-target_link_libraries(covvectors PRIVATE cov_run)
+target_link_libraries(covvectors PRIVATE cov_learn)
 target_include_directories(covvectors PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../include)
 
 add_executable(covsize covsize.c)

@@ -24,7 +24,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "cov/run.h"
+#include "cov/trainer.h"
 #include "cov/vectors.h"
 
 #if COV_REAL_DOUBLE

@@ -1,7 +1,7 @@
 # Correlated-equilibrium LP: the project's solver against GLPK and against the
 # LP's definition (unit), and the covce program (integration).
 add_library(cov_ce_check STATIC ce_check.c)
-target_link_libraries(cov_ce_check PUBLIC cov_agent cov_glpk_ref)
+target_link_libraries(cov_ce_check PUBLIC cov_agent cov_glpk m)
 
 # >= 10,000 random games (2 and 3 drones) against GLPK.
 cov_unit_test(ce_random_vs_glpk SOURCES test_ce_random.c LIBS cov_ce_check)

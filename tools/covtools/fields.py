@@ -1,5 +1,5 @@
 """Fields of interest (CSV), experiment files (INI) and camera footprints,
-with the simulator's rules (host/field.c, host/config.c, sim/core/sim.c).
+with the simulator's rules (host/files/field.c, host/files/config.c, sim/core/sim.c).
 
 A field CSV holds rows of comma-separated 0/1 values; row r, column c is
 ground cell x = r, y = c; lines starting with '#' are comments; a field may

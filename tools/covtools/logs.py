@@ -49,7 +49,7 @@ class Run:
             self.epsilon[e] = m.epsilon
             self.phase[e] = m.phase
         # ratio = steps / optimal_steps, NaN when the optimum is unknown (or
-        # the episode is missing), exactly as host/train.c computes it
+        # the episode is missing), exactly as host/learn/trainer.c computes it
         self.ratio = np.full(n, np.nan)
         for e, m in self.episodes.items():
             if m.optimal_steps > 0:

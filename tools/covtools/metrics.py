@@ -1,5 +1,5 @@
 """Convergence in the paper's sense, with the trainer's definitions
-(host/metrics.c, host/train.c), so the numbers match covtrain's summary.txt.
+(host/learn/metrics.c, host/learn/trainer.c), so the numbers match covtrain's summary.txt.
 
 ratio[e] = steps / optimal_steps of episode e (NaN when the optimum is
 unknown). The rolling median at episode e is the median of the non-NaN

@@ -14,7 +14,7 @@ with that run's log (covtrain --out DIR/EXP/SEED):
 (A DIR whose own sub-folders hold log.lcm is read as one experiment.)
 
 Per experiment and threshold T, from the logs alone, with the trainer's
-definitions (covtools.metrics, host/metrics.c): the episode of convergence
+definitions (covtools.metrics, host/learn/metrics.c): the episode of convergence
 (rolling median of steps/optimal over 50 episodes <= T from then on, up to
 the change), and the re-convergence after the change (episodes after it).
 A cell "m / w (k/n)" gives the median over the seeds, the worst seed, and

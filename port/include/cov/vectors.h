@@ -2,7 +2,7 @@
  * covvectors on the host, replayed by the firmware on the target).
  *
  * A run is a window of `nsteps` consecutive training steps of a real
- * training run (host/train.c's order of events), starting after `k0` steps
+ * training run (host/learn/trainer.c's order of events), starting after `k0` steps
  * of training from scratch. Given theta and the correlation device at the
  * window's start, and the world's transitions (s, s2, terminal, rewards) of
  * each step, the agent core alone must reproduce, bit for bit: epsilon, the

@@ -1,0 +1,107 @@
+/* A whole training decision in the paper's setting: features, Q of every
+ * drone for every joint action, the equilibrium (shortcut or LP) and the
+ * draw, on theta trained by covtrain (experiment 1), over the states of
+ * greedy episodes. */
+#define _POSIX_C_SOURCE 200809L
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+#include "bench.h"
+#include "cov/trainer.h"
+
+/* Median microseconds per decision; -1 on failure. */
+static double one(const char *reward, double *lp_share)
+{
+    static cov_config c;
+    cov_error e;
+    cov_overrides o = {0};
+    char cfg[1200];
+    snprintf(cfg, sizeof cfg, "%s/experiments/exp1-baseline.ini", COV_SOURCE_DIR);
+    cov_overrides_add(&o, "learning.reward", reward, &e);
+    if (cov_config_load(&c, cfg, &o, &e)) {
+        fprintf(stderr, "covbench ce: %s\n", e.msg);
+        return -1;
+    }
+    char dir[] = "/tmp/covbench-XXXXXX";
+    if (!mkdtemp(dir))
+        return -1;
+    cov_train_opts to;
+    memset(&to, 0, sizeof to);
+    to.out_dir = dir;
+    to.quiet = 1;
+    cov_train_result tr;
+    if (cov_train(&c, &to, &tr, &e)) {
+        fprintf(stderr, "covbench ce: %s\n", e.msg);
+        return -1;
+    }
+    cov_agent *a = calloc(1, sizeof *a);
+    cov_agent_params p;
+    cov_agent_params_from(&c, 0, &p);
+    cov_agent_init(a, &p);
+    char ck[1200];
+    snprintf(ck, sizeof ck, "%s/theta.ckpt", dir);
+    cov_ckpt_state st;
+    cov_real *th[COV_MAX_DRONES];
+    for (int j = 0; j < COV_MAX_DRONES; j++)
+        th[j] = a->theta[j];
+    int rc = cov_ckpt_read(ck, &st, th, &e);
+    char cmd[1300];
+    snprintf(cmd, sizeof cmd, "rm -rf '%s'", dir);
+    if (system(cmd) != 0 || rc) {
+        free(a);
+        return -1;
+    }
+    static cov_world w;
+    cov_config_world(&c, 0, &w, &e);
+    enum { STATES = 4096, REPEATS = 15 };
+    cov_state *s = malloc(STATES * sizeof *s);
+    cov_rng r;
+    cov_rng_seed(&r, 99, COV_STREAM_EVAL);
+    /* states visited by the greedy policy, restarted every 20 steps */
+    cov_state cur;
+    cov_reset(&w, &cur, &r);
+    for (int k = 0; k < STATES; k++) {
+        if (k % 20 == 0)
+            cov_reset(&w, &cur, &r);
+        s[k] = cur;
+        cov_decision d;
+        uint8_t act[COV_MAX_DRONES];
+        cov_agent_decide(a, &cur, 0.0, &r, &d);
+        cov_joint_decode(w.n, d.joint, act);
+        cov_step(&w, &cur, act);
+    }
+    double t[REPEATS];
+    uint32_t lp0 = a->lp_solves;
+    long sink = 0;
+    for (int rep = 0; rep < REPEATS; rep++) {
+        int64_t t0 = cov_bench_now_ns();
+        for (int k = 0; k < STATES; k++) {
+            cov_decision d;
+            cov_agent_decide(a, &s[k], 0.0, &a->shared, &d);
+            sink += d.joint;
+        }
+        t[rep] = (double)(cov_bench_now_ns() - t0) * 1e-3 / STATES;
+    }
+    *lp_share = (double)(a->lp_solves - lp0) / ((double)STATES * REPEATS);
+    free(s);
+    free(a);
+    if (sink == -1)
+        printf("(never)\n");
+    return cov_bench_median(t, REPEATS);
+}
+
+int cov_bench_decision(void)
+{
+    double lp_g = 0, lp_s = 0;
+    double g = one("global", &lp_g);
+    double sh = one("shaped", &lp_s);
+    if (g < 0 || sh < 0)
+        return 0;
+    printf("decision_us: %.3f\n", g);
+    printf("decision_lp_share: %.3f\n", lp_g);
+    printf("decision_shaped_us: %.3f\n", sh);
+    printf("decision_shaped_lp_share: %.3f\n", lp_s);
+    return 1;
+}

@@ -1,0 +1,506 @@
+/* Experiment configuration: a small INI file read with libinih, plus
+ * command-line overrides of the same keys. Every value is checked; an unknown
+ * key, a duplicate, a malformed number or an out-of-range value is an error
+ * that names the file, line and key. */
+#include <errno.h>
+#include <limits.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include <ini.h>
+
+#include "cov/config.h"
+
+int cov_parse_int(const char *s, long lo, long hi, long *out)
+{
+    char *end;
+    errno = 0;
+    long v = strtol(s, &end, 10);
+    if (end == s || *end != '\0' || errno == ERANGE || v < lo || v > hi)
+        return -1;
+    *out = v;
+    return 0;
+}
+
+int cov_parse_double(const char *s, double *out)
+{
+    char *end;
+    errno = 0;
+    double v = strtod(s, &end);
+    if (end == s || *end != '\0' || errno == ERANGE || !isfinite(v))
+        return -1;
+    *out = v;
+    return 0;
+}
+
+int cov_parse_u64(const char *s, uint64_t *out)
+{
+    char *end;
+    if (*s == '-' || *s == '\0')
+        return -1;
+    errno = 0;
+    unsigned long long v = strtoull(s, &end, 10);
+    if (end == s || *end != '\0' || errno == ERANGE)
+        return -1;
+    *out = (uint64_t)v;
+    return 0;
+}
+
+/* ------------------------------------------------------------------------ */
+
+enum key_id {
+    K_NAME, K_EPISODES, K_SEED,
+    K_SX, K_SY, K_SZ, K_DRONES, K_FOV, K_FIELD, K_MAXSTEPS,
+    K_CH_EPISODE, K_CH_FIELD, K_CH_FOV,
+    K_GAMMA, K_ALPHA, K_EPSMAX, K_EPSMIN, K_EPSDECAY, K_REWARD, K_SHAPING,
+    K_EV_EVERY, K_EV_STARTS, K_EV_MAXSTEPS, K_EV_SEED,
+    K_COUNT
+};
+
+static const struct {
+    const char *section, *key;
+} keys[K_COUNT] = {
+    [K_NAME] = {"experiment", "name"},
+    [K_EPISODES] = {"experiment", "episodes"},
+    [K_SEED] = {"experiment", "seed"},
+    [K_SX] = {"world", "size_x"},
+    [K_SY] = {"world", "size_y"},
+    [K_SZ] = {"world", "size_z"},
+    [K_DRONES] = {"world", "drones"},
+    [K_FOV] = {"world", "fov_deg"},
+    [K_FIELD] = {"world", "field"},
+    [K_MAXSTEPS] = {"world", "max_steps"},
+    [K_CH_EPISODE] = {"change", "episode"},
+    [K_CH_FIELD] = {"change", "field"},
+    [K_CH_FOV] = {"change", "fov_deg"},
+    [K_GAMMA] = {"learning", "gamma"},
+    [K_ALPHA] = {"learning", "alpha"},
+    [K_EPSMAX] = {"learning", "epsilon_max"},
+    [K_EPSMIN] = {"learning", "epsilon_min"},
+    [K_EPSDECAY] = {"learning", "epsilon_decay"},
+    [K_REWARD] = {"learning", "reward"},
+    [K_SHAPING] = {"learning", "shaping"},
+    [K_EV_EVERY] = {"evaluation", "every"},
+    [K_EV_STARTS] = {"evaluation", "starts"},
+    [K_EV_MAXSTEPS] = {"evaluation", "max_steps"},
+    [K_EV_SEED] = {"evaluation", "seed"},
+};
+
+typedef struct loader {
+    cov_config *c;
+    cov_error *e;
+    int failed;
+    /* where each key was set, for later cross-checks: "file:line" */
+    char where[K_COUNT][COV_PATH_MAX + 32];
+    int set_in_file[K_COUNT];
+    char field_path[2][COV_PATH_MAX];
+    /* line counting for the stream reader */
+    FILE *fp;
+    int lineno;
+    char dir[COV_PATH_MAX]; /* directory of the file being read */
+} loader;
+
+static void resolve_path(char *out, size_t size, const char *dir, const char *path)
+{
+    if (path[0] == '/' || dir[0] == '\0')
+        snprintf(out, size, "%s", path);
+    else
+        snprintf(out, size, "%s/%s", dir, path);
+}
+
+#define FAIL(...)                                 \
+    do {                                          \
+        cov_error_set(L->e, __VA_ARGS__);         \
+        L->failed = 1;                            \
+        return 0;                                 \
+    } while (0)
+
+/* Applies one key = value. where: "file:line" or "command line". */
+static int apply(loader *L, const char *where, const char *dir, const char *section,
+                 const char *name, const char *value)
+{
+    cov_config *c = L->c;
+    int k;
+    for (k = 0; k < K_COUNT; k++) {
+        if (!strcmp(keys[k].section, section) && !strcmp(keys[k].key, name))
+            break;
+    }
+    if (k == K_COUNT) {
+        int known_section = 0;
+        for (int j = 0; j < K_COUNT; j++)
+            known_section |= !strcmp(keys[j].section, section);
+        if (!known_section)
+            FAIL("%s: unknown section [%s] (key '%s')", where, section, name);
+        FAIL("%s: unknown key '%s' in section [%s]", where, name, section);
+    }
+    snprintf(L->where[k], sizeof L->where[k], "%s", where);
+    const char *sec = keys[k].section, *key = keys[k].key;
+    long iv = 0;
+    double dv = 0;
+    switch (k) {
+    case K_NAME:
+        if (strlen(value) == 0 || strlen(value) >= COV_NAME_MAX)
+            FAIL("%s: [%s] %s: must be 1 to %d characters", where, sec, key, COV_NAME_MAX - 1);
+        snprintf(c->name, sizeof c->name, "%s", value);
+        return 1;
+    case K_SEED:
+    case K_EV_SEED: {
+        uint64_t u;
+        if (cov_parse_u64(value, &u))
+            FAIL("%s: [%s] %s: '%s' is not a non-negative integer", where, sec, key, value);
+        if (k == K_SEED)
+            c->seed = u;
+        else
+            c->eval_seed = u;
+        return 1;
+    }
+    case K_FIELD:
+    case K_CH_FIELD:
+        if (strlen(value) == 0)
+            FAIL("%s: [%s] %s: empty path", where, sec, key);
+        resolve_path(L->field_path[k == K_CH_FIELD], sizeof L->field_path[0], dir, value);
+        return 1;
+    case K_REWARD:
+        if (!strcmp(value, "global"))
+            c->reward = COV_REWARD_GLOBAL;
+        else if (!strcmp(value, "shaped"))
+            c->reward = COV_REWARD_SHAPED;
+        else
+            FAIL("%s: [%s] %s: '%s' is not one of: global, shaped", where, sec, key, value);
+        return 1;
+    default:
+        break;
+    }
+
+    /* integer keys: range per key */
+    static const struct {
+        int k;
+        long lo, hi;
+    } ints[] = {
+        {K_EPISODES, 1, 100000000}, {K_SX, 1, COV_MAX_X}, {K_SY, 1, COV_MAX_Y},
+        {K_SZ, 2, COV_MAX_Z}, {K_DRONES, 1, COV_MAX_DRONES}, {K_MAXSTEPS, 1, 100000000},
+        {K_CH_EPISODE, 1, 100000000}, {K_EV_EVERY, 0, 100000000},
+        {K_EV_STARTS, 1, 100000}, {K_EV_MAXSTEPS, 1, 100000000},
+    };
+    for (size_t j = 0; j < sizeof ints / sizeof ints[0]; j++) {
+        if (ints[j].k != k)
+            continue;
+        long lim = ints[j].hi;
+        if (cov_parse_int(value, LONG_MIN, LONG_MAX, &iv))
+            FAIL("%s: [%s] %s: '%s' is not an integer", where, sec, key, value);
+        if (iv < ints[j].lo || iv > lim) {
+            const char *why = "";
+            if (k == K_SX)
+                why = " (the compiled maximum COV_MAX_X; rebuild with -DCOV_MAX_X=N)";
+            else if (k == K_SY)
+                why = " (the compiled maximum COV_MAX_Y; rebuild with -DCOV_MAX_Y=N)";
+            else if (k == K_SZ)
+                why = " (the compiled maximum COV_MAX_Z; rebuild with -DCOV_MAX_Z=N)";
+            else if (k == K_DRONES)
+                why = " (the compiled maximum COV_MAX_DRONES; rebuild with -DCOV_MAX_DRONES=N)";
+            FAIL("%s: [%s] %s: %ld is outside %ld .. %ld%s", where, sec, key, iv,
+                 ints[j].lo, lim, iv > lim ? why : "");
+        }
+        int v = (int)iv;
+        switch (k) {
+        case K_EPISODES: c->episodes = v; break;
+        case K_SX: c->nx = v; break;
+        case K_SY: c->ny = v; break;
+        case K_SZ: c->nz = v; break;
+        case K_DRONES: c->drones = v; break;
+        case K_MAXSTEPS: c->max_steps = v; break;
+        case K_CH_EPISODE: c->change_episode = v; break;
+        case K_EV_EVERY: c->eval_every = v; break;
+        case K_EV_STARTS: c->eval_starts = v; break;
+        case K_EV_MAXSTEPS: c->eval_max_steps = v; break;
+        default: break;
+        }
+        return 1;
+    }
+
+    /* real keys */
+    if (cov_parse_double(value, &dv))
+        FAIL("%s: [%s] %s: '%s' is not a number", where, sec, key, value);
+    switch (k) {
+    case K_FOV:
+    case K_CH_FOV:
+        if (!(dv > 0.0 && dv < 90.0))
+            FAIL("%s: [%s] %s: %g degrees is outside (0, 90)", where, sec, key, dv);
+        c->phase[k == K_CH_FOV].fov_deg = dv;
+        break;
+    case K_GAMMA:
+        if (!(dv >= 0.0 && dv <= 1.0))
+            FAIL("%s: [%s] %s: %g is outside [0, 1]", where, sec, key, dv);
+        c->gamma = dv;
+        break;
+    case K_ALPHA:
+        if (!(dv > 0.0 && dv <= 1.0))
+            FAIL("%s: [%s] %s: %g is outside (0, 1]", where, sec, key, dv);
+        c->alpha = dv;
+        break;
+    case K_EPSMAX:
+    case K_EPSMIN:
+        if (!(dv >= 0.0 && dv <= 1.0))
+            FAIL("%s: [%s] %s: %g is outside [0, 1]", where, sec, key, dv);
+        if (k == K_EPSMAX)
+            c->eps_max = dv;
+        else
+            c->eps_min = dv;
+        break;
+    case K_EPSDECAY:
+        if (!(dv > 0.0))
+            FAIL("%s: [%s] %s: %g must be positive (steps)", where, sec, key, dv);
+        c->eps_decay = dv;
+        break;
+    case K_SHAPING:
+        if (!(dv >= 0.0))
+            FAIL("%s: [%s] %s: %g must be >= 0", where, sec, key, dv);
+        c->shaping = dv;
+        break;
+    default:
+        FAIL("%s: [%s] %s: internal error: unhandled key", where, sec, key);
+    }
+    return 1;
+}
+
+static int key_index(const char *section, const char *name)
+{
+    for (int k = 0; k < K_COUNT; k++) {
+        if (!strcmp(keys[k].section, section) && !strcmp(keys[k].key, name))
+            return k;
+    }
+    return -1;
+}
+
+static int on_ini_entry(void *user, const char *section, const char *name,
+                       const char *value)
+{
+    loader *L = user;
+    if (L->failed)
+        return 0;
+    char where[COV_PATH_MAX + 32];
+    snprintf(where, sizeof where, "%s:%d", L->c->path, L->lineno);
+    int k = key_index(section, name);
+    if (k >= 0 && L->set_in_file[k])
+        FAIL("%s: [%s] %s given twice (first at %s)", where, section, name, L->where[k]);
+    if (!apply(L, where, L->dir, section, name, value))
+        return 0;
+    L->set_in_file[k] = 1;
+    return 1;
+}
+
+/* fgets that counts lines, so the handler knows where it is; lines longer
+ * than inih's buffer are refused rather than split. */
+static char *line_reader(char *str, int num, void *stream)
+{
+    loader *L = stream;
+    char *r = fgets(str, num, L->fp);
+    if (r) {
+        L->lineno++;
+        size_t len = strlen(str);
+        if (len == (size_t)num - 1 && str[len - 1] != '\n' && !feof(L->fp)) {
+            /* make inih report a syntax error on this line */
+            snprintf(str, (size_t)num, "%s", "\x01 line too long\n");
+        }
+    }
+    return r;
+}
+
+static void set_defaults(cov_config *c)
+{
+    memset(c, 0, sizeof *c);
+    c->episodes = 500;
+    c->seed = 1;
+    c->max_steps = COV_DEFAULT_MAX_STEPS;
+    c->change_episode = -1;
+    c->gamma = 0.9;
+    c->alpha = 0.1;
+    c->eps_max = 0.95;
+    c->eps_min = 0.05;
+    c->eps_decay = 10000.0;
+    c->reward = COV_REWARD_GLOBAL;
+    c->shaping = 0.01;
+    c->eval_every = 25;
+    c->eval_starts = 50;
+    c->eval_max_steps = 100;
+    c->eval_seed = 12345;
+    c->phase[1].fov_deg = -1.0; /* unset: inherit */
+}
+
+const char *cov_flag_key(const char *flag)
+{
+    static const char *map[][2] = {
+        {"--seed", "experiment.seed"}, {"--episodes", "experiment.episodes"},
+        {"--field", "world.field"},    {"--fov", "world.fov_deg"},
+        {"--drones", "world.drones"},  {"--reward", "learning.reward"},
+    };
+    for (size_t i = 0; i < sizeof map / sizeof map[0]; i++) {
+        if (!strcmp(flag, map[i][0]))
+            return map[i][1];
+    }
+    return NULL;
+}
+
+int cov_overrides_add(cov_overrides *o, const char *key, const char *value, cov_error *e)
+{
+    if (o->n >= COV_OVERRIDES_MAX) {
+        cov_error_set(e, "command line: more than %d overrides", COV_OVERRIDES_MAX);
+        return -1;
+    }
+    int len = snprintf(o->item[o->n], sizeof o->item[0], "%s=%s", key, value);
+    if (len < 0 || (size_t)len >= sizeof o->item[0]) {
+        cov_error_set(e, "command line: override '%s' too long", key);
+        return -1;
+    }
+    o->n++;
+    return 0;
+}
+
+int cov_take_override(int argc, char **argv, int *i, cov_overrides *o, cov_error *e)
+{
+    const char *a = argv[*i];
+    const char *key = cov_flag_key(a);
+    if (!key && strcmp(a, "--set") != 0)
+        return 0;
+    if (*i + 1 >= argc) {
+        cov_error_set(e, "%s needs a value", a);
+        return -1;
+    }
+    const char *v = argv[++*i];
+    if (key)
+        return cov_overrides_add(o, key, v, e) ? -1 : 1;
+    const char *eq = strchr(v, '=');
+    char k2[256];
+    if (!eq || (size_t)(eq - v) >= sizeof k2) {
+        cov_error_set(e, "--set '%s': expected section.key=value", v);
+        return -1;
+    }
+    memcpy(k2, v, (size_t)(eq - v));
+    k2[eq - v] = '\0';
+    return cov_overrides_add(o, k2, eq + 1, e) ? -1 : 1;
+}
+
+static int apply_override(loader *L, const char *item)
+{
+    char buf[COV_PATH_MAX + 64];
+    snprintf(buf, sizeof buf, "%s", item);
+    char *eq = strchr(buf, '=');
+    char *dot = strchr(buf, '.');
+    if (!eq || !dot || dot > eq) {
+        cov_error_set(L->e, "command line: '%s': expected section.key=value", item);
+        L->failed = 1;
+        return 0;
+    }
+    *eq = '\0';
+    *dot = '\0';
+    char where[COV_PATH_MAX + 32];
+    snprintf(where, sizeof where, "command line (%.64s.%.64s)", buf, dot + 1);
+    return apply(L, where, "", buf, dot + 1, eq + 1);
+}
+
+int cov_config_load(cov_config *c, const char *path, const cov_overrides *o, cov_error *e)
+{
+    loader L;
+    memset(&L, 0, sizeof L);
+    set_defaults(c);
+    L.c = c;
+    L.e = e;
+    snprintf(c->path, sizeof c->path, "%s", path);
+    snprintf(L.dir, sizeof L.dir, "%s", path);
+    char *slash = strrchr(L.dir, '/');
+    if (slash)
+        *slash = '\0';
+    else
+        L.dir[0] = '\0';
+    /* default name: the file name without .ini */
+    const char *base = strrchr(path, '/');
+    snprintf(c->name, sizeof c->name, "%s", base ? base + 1 : path);
+    char *dotini = strstr(c->name, ".ini");
+    if (dotini && dotini[4] == '\0')
+        *dotini = '\0';
+
+    L.fp = fopen(path, "r");
+    if (!L.fp) {
+        cov_error_set(e, "%s: cannot open configuration: %s", path, strerror(errno));
+        return -1;
+    }
+    int rc = ini_parse_stream(line_reader, &L, on_ini_entry, &L);
+    fclose(L.fp);
+    if (L.failed)
+        return -1;
+    if (rc > 0) {
+        cov_error_set(e, "%s:%d: syntax error: expected '[section]' or 'key = value'",
+                      path, rc);
+        return -1;
+    }
+    if (rc < 0) {
+        cov_error_set(e, "%s: cannot read configuration", path);
+        return -1;
+    }
+    for (int i = 0; o && i < o->n; i++) {
+        if (!apply_override(&L, o->item[i]))
+            return -1;
+    }
+
+    /* required keys */
+    static const int required[] = {K_SX, K_SY, K_SZ, K_DRONES, K_FOV, K_FIELD};
+    for (size_t i = 0; i < sizeof required / sizeof required[0]; i++) {
+        int k = required[i];
+        if (L.where[k][0] == '\0') {
+            cov_error_set(e, "%s: missing required key '%s' in section [%s]", path,
+                          keys[k].key, keys[k].section);
+            return -1;
+        }
+    }
+    if (c->drones > c->nx * c->ny * (c->nz - 1)) {
+        cov_error_set(e, "%s: [world] drones: %d drones but only %d cells (%d x %d x %d altitudes)",
+                      L.where[K_DRONES], c->drones, c->nx * c->ny * (c->nz - 1), c->nx,
+                      c->ny, c->nz - 1);
+        return -1;
+    }
+    if (c->eps_min > c->eps_max) {
+        cov_error_set(e, "%s: [learning] epsilon_min: %g is above epsilon_max = %g",
+                      L.where[K_EPSMIN][0] ? L.where[K_EPSMIN] : path, c->eps_min, c->eps_max);
+        return -1;
+    }
+    int has_change_key = L.where[K_CH_FIELD][0] || L.where[K_CH_FOV][0];
+    if (L.where[K_CH_EPISODE][0] == '\0' && has_change_key) {
+        cov_error_set(e, "%s: [change] needs 'episode' (the first episode of the change)", path);
+        return -1;
+    }
+    if (L.where[K_CH_EPISODE][0]) {
+        if (!has_change_key) {
+            cov_error_set(e, "%s: [change] episode: nothing changes: give 'field' and/or 'fov_deg'",
+                          L.where[K_CH_EPISODE]);
+            return -1;
+        }
+    }
+
+    /* fields */
+    if (cov_field_load(&c->phase[0].field, L.field_path[0], c->nx, c->ny, e))
+        return -1;
+    if (c->change_episode >= 0 && L.field_path[1][0]) {
+        if (cov_field_load(&c->phase[1].field, L.field_path[1], c->nx, c->ny, e))
+            return -1;
+    } else {
+        c->phase[1].field = c->phase[0].field;
+    }
+    if (c->phase[1].fov_deg < 0 || c->change_episode < 0)
+        c->phase[1].fov_deg = c->phase[0].fov_deg;
+    return 0;
+}
+
+int cov_config_world(const cov_config *c, int p, cov_world *w, cov_error *e)
+{
+    const cov_phase *ph = &c->phase[p];
+    cov_status st = cov_world_init(w, c->nx, c->ny, c->nz, c->drones, ph->fov_deg,
+                                   ph->field.cell, c->max_steps);
+    if (st != COV_OK) {
+        cov_error_set(e, "%s: %s", st == COV_E_FOI_EMPTY ? ph->field.path : c->path,
+                      cov_status_str(st));
+        return -1;
+    }
+    return 0;
+}

@@ -1,0 +1,50 @@
+/* Checkpoint files of a run: every theta, the training state and the
+ * parameters it was trained with, behind a versioned header and a CRC-32. */
+#ifndef COV_CKPT_H
+#define COV_CKPT_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#include "cov/agent.h"
+#include "cov/config.h"
+
+/* ---- checkpoint of every theta (versioned header, dimensions, CRC) ---- */
+#define COV_CKPT_VERSION 2
+/* What the theta were trained with, checked when a run resumes. */
+typedef struct cov_ckpt_params {
+    double gamma, alpha, eps_max, eps_min, eps_decay, shaping;
+    double fov_deg[2];
+    uint32_t reward, max_steps;
+    int32_t change_episode;
+    uint32_t field_crc[2];  /* CRC-32 of each phase's field cells */
+} cov_ckpt_params;
+
+typedef struct cov_ckpt_state {
+    int n, nx, ny, nz, theta_len;
+    int episodes_done;
+    uint64_t steps;        /* k of Eq. 5 */
+    uint64_t seed;         /* experiment seed */
+    cov_rng shared;        /* the correlation device after episodes_done */
+    cov_rng starts;        /* the simulator's start stream after episodes_done */
+    uint32_t lp_solves;
+    cov_ckpt_params params;
+} cov_ckpt_state;
+
+/* The parameters of a configuration as a checkpoint records them. */
+void cov_ckpt_params_of(const cov_config *c, cov_ckpt_params *p);
+/* 0 if a and b agree; else -1 with e naming the first difference. */
+int cov_ckpt_params_check(const char *path, const cov_ckpt_params *ckpt,
+                          const cov_ckpt_params *cfg, cov_error *e);
+
+/* Writes atomically (temporary file, fsync, rename): an existing checkpoint
+ * is never left half-written. theta[j] points at drone j's own theta. */
+int cov_ckpt_write(const char *path, const cov_ckpt_state *st,
+                   const cov_real *const theta[], cov_error *e);
+/* Reads and verifies magic, version, real type, size and CRC; theta[j]
+ * receives theta_len values each (capacity COV_THETA_MAX). */
+int cov_ckpt_read(const char *path, cov_ckpt_state *st, cov_real *const theta[],
+                  cov_error *e);
+uint32_t cov_crc32(uint32_t crc, const void *data, size_t len);
+
+#endif

@@ -1,0 +1,106 @@
+/* Configuration and field files, command-line overrides and the one error
+ * message every host program reports (file, line, key). Host only: stdio. */
+#ifndef COV_CONFIG_H
+#define COV_CONFIG_H
+
+#include <stdint.h>
+#include "cov/sim.h"
+
+#define COV_PATH_MAX 1024
+#define COV_NAME_MAX 64
+#define COV_ERR_MAX 4096
+
+/* One clear message naming the file, line and field. */
+typedef struct cov_error {
+    char msg[COV_ERR_MAX];
+} cov_error;
+
+void cov_error_set(cov_error *e, const char *fmt, ...)
+    __attribute__((format(printf, 2, 3)));
+
+typedef enum cov_reward_mode {
+    COV_REWARD_GLOBAL = 0, /* Eq. 1: r to every drone on success, else 0 */
+    COV_REWARD_SHAPED = 1  /* per drone: shaping * (own FOI cells - own shared cells) / |FOI| + Eq. 1 */
+} cov_reward_mode;
+
+/* A field of interest as loaded from its CSV. */
+typedef struct cov_field {
+    char path[COV_PATH_MAX];
+    char name[COV_NAME_MAX];     /* file name without directory and .csv */
+    int rows, cols;              /* size of the CSV (<= grid) */
+    uint8_t cell[COV_MAX_X * COV_MAX_Y]; /* cell[x * ny + y], padded to the grid */
+} cov_field;
+
+/* World parameters before and after the change. */
+typedef struct cov_phase {
+    cov_field field;
+    double fov_deg;
+} cov_phase;
+
+typedef struct cov_config {
+    char path[COV_PATH_MAX];     /* the configuration file */
+    char name[COV_NAME_MAX];     /* [experiment] name */
+    /* [experiment] */
+    int episodes;
+    uint64_t seed;
+    /* [world] */
+    int nx, ny, nz, drones, max_steps;
+    cov_phase phase[2];          /* 0: from episode 0; 1: from change_episode */
+    /* [change] */
+    int change_episode;          /* -1: no change */
+    /* [learning] */
+    double gamma, alpha, eps_max, eps_min, eps_decay;
+    cov_reward_mode reward;
+    double shaping;
+    /* [evaluation] */
+    int eval_every, eval_starts, eval_max_steps;
+    uint64_t eval_seed;
+} cov_config;
+
+/* Command-line overrides of configuration keys, "section.key=value". */
+#define COV_OVERRIDES_MAX 32
+typedef struct cov_overrides {
+    int n;
+    char item[COV_OVERRIDES_MAX][COV_PATH_MAX + 64];
+} cov_overrides;
+
+/* Appends "key=value"; -1 with e set if full or too long. */
+int cov_overrides_add(cov_overrides *o, const char *key, const char *value,
+                      cov_error *e);
+
+/* The configuration key behind a common command-line flag (--seed,
+ * --episodes, --field, --fov, --drones, --reward), or NULL. */
+const char *cov_flag_key(const char *flag);
+
+/* Takes a configuration override at argv[*i] (a flag of cov_flag_key, or
+ * --set section.key=value) with its value, advancing *i past both. Returns 1
+ * if taken, 0 if argv[*i] is not an override, -1 with e set on error. */
+int cov_take_override(int argc, char **argv, int *i, cov_overrides *o, cov_error *e);
+
+/* Loads a configuration file, then applies the overrides (paths in the file
+ * are relative to the file's directory, paths in overrides to the working
+ * directory). Validates everything and loads the field files. 0 on success,
+ * -1 with e set to one message naming the file, line and key. */
+int cov_config_load(cov_config *c, const char *path, const cov_overrides *o,
+                    cov_error *e);
+
+/* Builds the world of phase p (0 or 1). 0 on success, -1 with e set. */
+int cov_config_world(const cov_config *c, int p, cov_world *w, cov_error *e);
+
+/* The phase in force at an episode. */
+static inline int cov_config_phase_at(const cov_config *c, int episode)
+{
+    return (c->change_episode >= 0 && episode >= c->change_episode) ? 1 : 0;
+}
+
+/* Reads a CSV of 0/1 values: row r, column c is ground cell x = r, y = c.
+ * Fails on a missing file, a ragged row, a value other than 0 or 1, or more
+ * rows/columns than the grid (nx, ny). 0 on success, -1 with e set. */
+int cov_field_load(cov_field *f, const char *path, int nx, int ny, cov_error *e);
+
+/* Parses a whole string as a number; 0 on success. */
+int cov_parse_int(const char *s, long lo, long hi, long *out);
+int cov_parse_double(const char *s, double *out);
+int cov_parse_u64(const char *s, uint64_t *out);
+
+#endif

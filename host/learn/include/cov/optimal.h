@@ -1,0 +1,34 @@
+/* The optimal-length oracle of a world, as the host uses it: the exact
+ * minimum number of joint steps from a start to a success state, by a table
+ * of every joint state or a BFS per start (sim core), in heap memory. */
+#ifndef COV_OPTIMAL_H
+#define COV_OPTIMAL_H
+
+#include <stdint.h>
+
+#include "cov/config.h"
+#include "cov/sim.h"
+
+/* Optimal episode lengths for one world: a distance table of every joint
+ * state when the state space is small (2 drones on the paper's grids), else a
+ * breadth-first search per start. */
+typedef struct cov_optimal {
+    const cov_world *w;
+    uint64_t nstates;
+    int16_t *dist;      /* table mode */
+    uint32_t *queue;    /* bfs mode */
+    uint64_t *seen;
+    int status;         /* >= 0: table built (its largest distance); else COV_ORACLE_* */
+} cov_optimal;
+
+/* Joint-state budgets: the table when states * joint actions fits the first,
+ * per-start BFS when states fit the second. */
+#define COV_OPTIMAL_TABLE_WORK 80000000ull
+#define COV_OPTIMAL_BFS_STATES 40000000ull
+
+int cov_optimal_init(cov_optimal *o, const cov_world *w, cov_error *e);
+/* Minimum joint steps from s to a success state, or a COV_ORACLE_* code. */
+int cov_optimal_of(cov_optimal *o, const cov_state *s);
+void cov_optimal_free(cov_optimal *o);
+
+#endif

@@ -1,0 +1,43 @@
+/* The in-process trainer (covtrain): the simulator core and n agent cores in
+ * one process, the reference the multi-process system matches bit for bit. */
+#ifndef COV_TRAINER_H
+#define COV_TRAINER_H
+
+#include <stdint.h>
+#include <stdio.h>
+
+#include "cov/agent.h"
+#include "cov/ckpt.h"
+#include "cov/config.h"
+#include "cov/evlog.h"
+#include "cov/learn.h"
+#include "cov/metrics.h"
+#include "cov/optimal.h"
+
+/* ---- the in-process trainer ---- */
+typedef struct cov_train_opts {
+    const char *out_dir;      /* DIR for log.lcm, theta.ckpt, summary.txt */
+    const char *resume;       /* checkpoint to continue from, or NULL */
+    const char *eval_ckpt;    /* --eval: checkpoint to run greedily, or NULL */
+    int eval_episodes;        /* --eval N */
+    int force;                /* overwrite existing outputs in out_dir */
+    int quiet;                /* no progress line */
+    int checkpoint_every;     /* episodes between checkpoints (0: at the end only) */
+} cov_train_opts;
+
+typedef struct cov_train_result {
+    int episodes;             /* episodes trained in this run */
+    uint64_t steps;           /* env steps in this run */
+    double wall_s;
+    int conv3, conv5;         /* convergence episode, -1 never */
+    int reconv3, reconv5;     /* episodes after the change, -1 never or no change */
+    double eval_rate[2], eval_ratio[2]; /* greedy at the change and at the end */
+    int eval_episode[2];
+    uint32_t lp_solves;
+} cov_train_result;
+
+/* Runs the experiment of c; 0 on success, -1 with e set. */
+int cov_train(const cov_config *c, const cov_train_opts *o, cov_train_result *res,
+              cov_error *e);
+
+#endif

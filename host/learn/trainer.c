@@ -1,0 +1,403 @@
+/* The in-process trainer: the simulator core and n agent cores in one
+ * process, in Algorithm 1's order of events. It is the reference the
+ * multi-process system must match bit for bit. */
+#define _POSIX_C_SOURCE 200809L
+#include <errno.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <time.h>
+#include <unistd.h>
+
+#include "cov/trainer.h"
+
+typedef struct trainer {
+    const cov_config *c;
+    const cov_train_opts *o;
+    cov_world *world[2];
+    cov_optimal opt[2];
+    cov_agent *ag;         /* n agents, one per drone */
+    cov_evlog *log;
+    cov_rng starts;        /* the simulator's start stream */
+    int64_t seq_episode;   /* COV_EPISODE: sender -1 (the simulator) */
+    int64_t seq_eval;      /* COV_EVAL: sender 0 (drone 0 evaluates its copies) */
+    uint64_t seed;         /* the experiment seed the streams came from */
+    uint64_t run_steps;
+    double *ratio;         /* steps / optimal per episode, NaN unknown */
+    int *len;              /* steps per episode */
+    char log_path[COV_PATH_MAX + 32], ckpt_path[COV_PATH_MAX + 32];
+} trainer;
+
+static double now_s(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+static int log_sink(void *ctx, const char *channel, int64_t utime, const void *data, int len,
+                    cov_error *e)
+{
+    return cov_evlog_write(ctx, channel, utime, data, len, e);
+}
+
+/* Greedy evaluation after `episode` training episodes in world phase ph, by
+ * drone 0 on its copies (as in the multi-process system). */
+static int evaluate(trainer *t, int episode, int ph, double *rate, double *mean_ratio,
+                    cov_error *e)
+{
+    cov_eval_result r;
+    if (cov_evaluate(t->c, &t->ag[0], t->world[ph], &t->opt[ph], &r, e))
+        return -1;
+    *rate = r.rate;
+    *mean_ratio = r.mean_ratio;
+    cov_sink k = {log_sink, t->log};
+    return cov_emit_eval(&k, t->c, ph, t->world[ph], episode, t->ag[0].steps, t->seq_eval++,
+                         &r, e);
+}
+
+/* Every drone's digest of every theta must agree at the end of an episode. */
+static int check_digests(trainer *t, int episode, cov_error *e)
+{
+    int n = t->c->drones;
+    for (int j = 0; j < n; j++) {
+        uint64_t d0 = cov_agent_digest(&t->ag[0], j);
+        for (int i = 1; i < n; i++) {
+            if (cov_agent_digest(&t->ag[i], j) != d0) {
+                cov_error_set(e, "internal error: after episode %d drone %d's copy of theta_%d "
+                              "differs from drone 0's (replicas diverged)", episode, i, j);
+                return -1;
+            }
+        }
+    }
+    return 0;
+}
+
+/* One training episode in Algorithm 1's order. */
+static int train_episode(trainer *t, int episode, cov_error *e)
+{
+    const cov_config *c = t->c;
+    int ph = cov_config_phase_at(c, episode);
+    const cov_world *w = t->world[ph];
+    int n = c->drones;
+    cov_state s, start;
+    if (cov_reset(w, &s, &t->starts) < 0) {
+        cov_error_set(e, "%s: every start is already a success state: nothing to learn",
+                      c->path);
+        return -1;
+    }
+    start = s;
+    int opt = cov_optimal_of(&t->opt[ph], &s);
+    uint32_t lp0 = t->ag[0].lp_solves;
+    double reward = 0.0;
+    int steps = 0, success = 0;
+    while (steps < w->max_steps && !success) {
+        cov_team_step st;
+        if (cov_team_step_run(c, w, t->ag, &s, &st, e))
+            return -1;
+        for (int i = 0; i < n; i++)
+            reward += st.r[i];
+        success = st.success;
+        s = st.s2;
+        steps++;
+    }
+    t->run_steps += (uint64_t)steps;
+    t->len[episode] = steps;
+    t->ratio[episode] = opt > 0 ? (double)steps / opt : NAN;
+    if (check_digests(t, episode, e))
+        return -1;
+    cov_episode_info info = {episode, ph, steps, opt, success, reward, t->ag[0].steps,
+                             t->ag[0].lp_solves - lp0, start, s};
+    cov_sink k = {log_sink, t->log};
+    return cov_emit_episode(&k, c, w, &info, t->seq_episode++, e);
+}
+
+static int save_checkpoint(trainer *t, int episodes_done, cov_error *e)
+{
+    return cov_save_agent_ckpt(t->ckpt_path, t->c, &t->ag[0], episodes_done, &t->starts,
+                               t->seed, e);
+}
+
+/* learn: 1 to continue training (every learning parameter must agree), 0 to
+ * only run the theta greedily (the world must agree). */
+static int load_checkpoint(trainer *t, const char *path, int learn, int *episodes_done,
+                           cov_error *e)
+{
+    const cov_config *c = t->c;
+    cov_ckpt_state st;
+    /* read into drone 0's copies, validate, then copy to every drone */
+    cov_real *tmp[COV_MAX_DRONES];
+    for (int j = 0; j < COV_MAX_DRONES; j++)
+        tmp[j] = t->ag[0].theta[j];
+    if (cov_ckpt_read(path, &st, tmp, e))
+        return -1;
+    if (st.n != c->drones || st.nx != c->nx || st.ny != c->ny || st.nz != c->nz) {
+        cov_error_set(e, "%s: checkpoint is for %d drones on %d x %d x %d; the configuration "
+                      "%s has %d drones on %d x %d x %d", path, st.n, st.nx, st.ny, st.nz,
+                      c->path, c->drones, c->nx, c->ny, c->nz);
+        return -1;
+    }
+    if (st.theta_len != cov_agent_theta_len(&t->ag[0])) {
+        cov_error_set(e, "%s: %d theta entries per drone, expected %d", path, st.theta_len,
+                      cov_agent_theta_len(&t->ag[0]));
+        return -1;
+    }
+    cov_ckpt_params want;
+    cov_ckpt_params_of(c, &want);
+    if (!learn) { /* greedy runs do not learn: only the world must agree */
+        cov_ckpt_params p = st.params;
+        p.gamma = want.gamma;
+        p.alpha = want.alpha;
+        p.eps_max = want.eps_max;
+        p.eps_min = want.eps_min;
+        p.eps_decay = want.eps_decay;
+        p.shaping = want.shaping;
+        p.reward = want.reward;
+        st.params = p;
+    }
+    if (cov_ckpt_params_check(path, &st.params, &want, e))
+        return -1;
+    for (int i = 0; i < c->drones; i++) {
+        for (int j = 0; j < c->drones; j++) {
+            if (i != 0)
+                memcpy(t->ag[i].theta[j], t->ag[0].theta[j],
+                       (size_t)st.theta_len * sizeof(cov_real));
+        }
+        t->ag[i].steps = st.steps;
+        t->ag[i].shared = st.shared;
+        t->ag[i].lp_solves = st.lp_solves;
+    }
+    t->starts = st.starts;
+    t->seed = st.seed;
+    *episodes_done = st.episodes_done;
+    if (st.seed != c->seed)
+        fprintf(stderr, "covtrain: note: %s was trained with seed %llu; continuing its "
+                "streams (the configuration's seed %llu is not used)\n", path,
+                (unsigned long long)st.seed, (unsigned long long)c->seed);
+    return 0;
+}
+
+static int file_exists(const char *p)
+{
+    struct stat sb;
+    return stat(p, &sb) == 0;
+}
+
+static int prepare_out(trainer *t, cov_error *e)
+{
+    const char *dir = t->o->out_dir;
+    if (mkdir(dir, 0777) != 0 && errno != EEXIST) {
+        cov_error_set(e, "%s: cannot create output directory: %s", dir, strerror(errno));
+        return -1;
+    }
+    snprintf(t->log_path, sizeof t->log_path, "%s/%s", dir,
+             t->o->eval_ckpt ? "eval.lcm" : "log.lcm");
+    snprintf(t->ckpt_path, sizeof t->ckpt_path, "%s/theta.ckpt", dir);
+    if (!t->o->force) {
+        const char *p = file_exists(t->log_path) ? t->log_path
+                        : (!t->o->eval_ckpt && file_exists(t->ckpt_path)) ? t->ckpt_path
+                        : NULL;
+        if (p && !(t->o->resume && !strcmp(p, t->ckpt_path))) {
+            cov_error_set(e, "%s exists: choose another --out or pass --force to replace it",
+                          p);
+            return -1;
+        }
+    }
+    return 0;
+}
+
+static void progress(trainer *t, int ep, int last, double t0)
+{
+    static double last_print;
+    const cov_config *c = t->c;
+    int tty = isatty(2);
+    double now = now_s();
+    if (!last && (tty ? now - last_print < 0.25 : (ep + 1) % 50 != 0))
+        return;
+    last_print = now;
+    int lo = (c->change_episode >= 0 && ep >= c->change_episode) ? c->change_episode : 0;
+    double med = cov_rolling_median(t->ratio, lo, ep, COV_ROLLING_WINDOW);
+    int lens[COV_ROLLING_WINDOW];
+    int m = 0;
+    for (int k = ep; k >= lo && k > ep - COV_ROLLING_WINDOW; k--)
+        lens[m++] = t->len[k];
+    for (int a = 1; a < m; a++)
+        for (int b = a; b > 0 && lens[b - 1] > lens[b]; b--) {
+            int x = lens[b];
+            lens[b] = lens[b - 1];
+            lens[b - 1] = x;
+        }
+    fprintf(stderr, "%sepisode %d/%d  eps %.3f  median steps %d  steps/optimal %.2f  %.1f s%s",
+            tty ? "\r" : "", ep + 1, c->episodes, cov_agent_epsilon(&t->ag[0]),
+            m ? lens[m / 2] : 0, med, now - t0, tty ? (last ? "\n" : "   ") : "\n");
+}
+
+static int run_eval_only(trainer *t, cov_train_result *res, cov_error *e)
+{
+    const cov_config *c = t->c;
+    int done = 0;
+    if (load_checkpoint(t, t->o->eval_ckpt, 0, &done, e))
+        return -1;
+    /* the log is opened (and truncated) only once the checkpoint is good */
+    t->log = cov_evlog_open(t->log_path, e);
+    if (!t->log)
+        return -1;
+    int ph = cov_config_phase_at(c, done > 0 ? done - 1 : 0);
+    const cov_world *w = t->world[ph];
+    cov_rng rng;
+    cov_rng_seed(&rng, c->eval_seed, COV_STREAM_EVAL);
+    int succ = 0;
+    double sum_ratio = 0;
+    for (int k = 0; k < t->o->eval_episodes; k++) {
+        cov_state s, start;
+        cov_reset(w, &s, &rng);
+        start = s;
+        int opt = cov_optimal_of(&t->opt[ph], &s);
+        int steps = cov_greedy_episode(&t->ag[0], w, &s, &rng, w->max_steps);
+        int ok = steps > 0;
+        succ += ok;
+        if (ok && opt > 0)
+            sum_ratio += (double)steps / opt;
+        cov_episode_info info = {k, ph, ok ? steps : w->max_steps, opt, ok,
+                                 ok ? COV_REWARD_SUCCESS * c->drones : 0.0, t->ag[0].steps, 0,
+                                 start, s};
+        cov_sink sk = {log_sink, t->log};
+        if (cov_emit_episode(&sk, c, w, &info, k, e))
+            return -1;
+    }
+    res->episodes = t->o->eval_episodes;
+    res->eval_rate[1] = (double)succ / t->o->eval_episodes;
+    res->eval_ratio[1] = succ ? sum_ratio / succ : -1.0;
+    res->eval_episode[1] = done;
+    printf("eval: %s after %d training episodes, phase %d (%s, %g deg): %d greedy episodes, "
+           "success %.1f%%, mean steps/optimal of successes %.3f\n",
+           t->o->eval_ckpt, done, ph, c->phase[ph].field.name, w->fov_deg,
+           t->o->eval_episodes, 100.0 * res->eval_rate[1], res->eval_ratio[1]);
+    return 0;
+}
+
+int cov_train(const cov_config *c, const cov_train_opts *o, cov_train_result *res,
+              cov_error *e)
+{
+    trainer T;
+    memset(&T, 0, sizeof T);
+    memset(res, 0, sizeof *res);
+    res->conv3 = res->conv5 = res->reconv3 = res->reconv5 = -1;
+    res->eval_episode[0] = res->eval_episode[1] = -1;
+    T.c = c;
+    T.o = o;
+    int rc = -1;
+    double t0 = now_s();
+    int phases = c->change_episode >= 0 ? 2 : 1;
+
+    T.world[0] = malloc(sizeof(cov_world));
+    T.world[1] = malloc(sizeof(cov_world));
+    T.ag = calloc((size_t)c->drones, sizeof(cov_agent));
+    T.ratio = malloc((size_t)c->episodes * sizeof(double));
+    T.len = calloc((size_t)c->episodes, sizeof(int));
+    if (!T.world[0] || !T.world[1] || !T.ag || !T.ratio || !T.len) {
+        cov_error_set(e, "out of memory");
+        goto done;
+    }
+    for (int k = 0; k < c->episodes; k++)
+        T.ratio[k] = NAN;
+    for (int p = 0; p < phases; p++) {
+        if (cov_config_world(c, p, T.world[p], e) || cov_optimal_init(&T.opt[p], T.world[p], e))
+            goto done;
+        if (T.opt[p].status == COV_ORACLE_NO_SUCCESS) {
+            cov_error_set(e, "%s: phase %d: field %s cannot be covered by %d drones at %g "
+                          "degrees (no success state exists)", c->path, p,
+                          c->phase[p].field.name, c->drones, c->phase[p].fov_deg);
+            goto done;
+        }
+    }
+    for (int i = 0; i < c->drones; i++) {
+        cov_agent_params p;
+        cov_agent_params_from(c, i, &p);
+        if (cov_agent_init(&T.ag[i], &p) != COV_AGENT_OK) {
+            cov_error_set(e, "%s: agent parameters rejected", c->path);
+            goto done;
+        }
+    }
+    cov_rng_seed(&T.starts, c->seed, COV_STREAM_STARTS);
+    T.seed = c->seed;
+    if (prepare_out(&T, e))
+        goto done;
+
+    if (o->eval_ckpt) {
+        rc = run_eval_only(&T, res, e);
+        goto done;
+    }
+
+    int first = 0;
+    if (o->resume && load_checkpoint(&T, o->resume, 1, &first, e))
+        goto done;
+    T.log = cov_evlog_open(T.log_path, e);
+    if (!T.log)
+        goto done;
+    if (first < 0 || first >= c->episodes) {
+        cov_error_set(e, "%s: already %d episodes trained; experiment.episodes is %d "
+                      "(raise it with --episodes)", o->resume, first, c->episodes);
+        goto done;
+    }
+    /* a resumed run continues the message sequence numbers */
+    T.seq_episode = first;
+    T.seq_eval = cov_evals_before(c, first);
+    for (int ep = first; ep < c->episodes; ep++) {
+        if (train_episode(&T, ep, e))
+            goto done;
+        int done_eps = ep + 1;
+        int ph = cov_config_phase_at(c, ep);
+        int at_change = c->change_episode >= 0 && done_eps == c->change_episode;
+        if (cov_eval_due(c, done_eps)) {
+            double rate, ratio;
+            if (evaluate(&T, done_eps, ph, &rate, &ratio, e))
+                goto done;
+            int slot = done_eps == c->episodes ? 1 : at_change ? 0 : -1;
+            if (slot >= 0) {
+                res->eval_rate[slot] = rate;
+                res->eval_ratio[slot] = ratio;
+                res->eval_episode[slot] = done_eps;
+            }
+        }
+        if ((o->checkpoint_every > 0 && done_eps % o->checkpoint_every == 0 &&
+             done_eps < c->episodes) && save_checkpoint(&T, done_eps, e))
+            goto done;
+        if (!o->quiet)
+            progress(&T, ep, done_eps == c->episodes, t0);
+    }
+    if (save_checkpoint(&T, c->episodes, e))
+        goto done;
+    res->episodes = c->episodes - first;
+    res->steps = T.run_steps;
+    res->lp_solves = T.ag[0].lp_solves;
+    {
+        int changes = c->change_episode >= 0 && c->change_episode < c->episodes;
+        int hi0 = changes ? c->change_episode : c->episodes;
+        res->conv3 = cov_convergence(T.ratio, first, hi0, COV_ROLLING_WINDOW, 3.0);
+        res->conv5 = cov_convergence(T.ratio, first, hi0, COV_ROLLING_WINDOW, 5.0);
+        if (changes && first <= c->change_episode) {
+            int r3 = cov_convergence(T.ratio, c->change_episode, c->episodes,
+                                     COV_ROLLING_WINDOW, 3.0);
+            int r5 = cov_convergence(T.ratio, c->change_episode, c->episodes,
+                                     COV_ROLLING_WINDOW, 5.0);
+            res->reconv3 = r3 >= 0 ? r3 - c->change_episode : -1;
+            res->reconv5 = r5 >= 0 ? r5 - c->change_episode : -1;
+        }
+    }
+    rc = 0;
+done:
+    res->wall_s = now_s() - t0;
+    if (T.log && cov_evlog_close(T.log, rc ? &(cov_error){{0}} : e))
+        rc = -1;
+    cov_optimal_free(&T.opt[0]);
+    cov_optimal_free(&T.opt[1]);
+    free(T.world[0]);
+    free(T.world[1]);
+    free(T.ag);
+    free(T.ratio);
+    free(T.len);
+    return rc;
+}

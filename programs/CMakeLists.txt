@@ -1,0 +1,15 @@
+# The programs a user runs, thin front ends over the libraries below them.
+#   covsim    check a configuration; `covsim run` is the simulator node
+#   covtrain  the in-process trainer
+#   covagent  one drone's node
+#   covrun    the launcher: simulator, drones and recorder on this host
+#   covlog    the recorder of an LCM network into a log
+#   covce     one stage game's correlated equilibrium (the agent's LP)
+foreach(prog covsim covtrain covagent covrun)
+  add_executable(${prog} ${prog}.c)
+  target_link_libraries(${prog} PRIVATE cov_node)
+endforeach()
+add_executable(covlog covlog.c)
+target_link_libraries(covlog PRIVATE PkgConfig::LCM)
+add_executable(covce covce.c)
+target_link_libraries(covce PRIVATE cov_agent)

@@ -1,0 +1,269 @@
+/* covsim: the simulator's command-line front end.
+ *   covsim check CONFIG [options]   validate a configuration, print the world
+ *   covsim run CONFIG [options]     the simulator node of a multi-process run
+ * Exit status: 0 ok, 1 a field cannot be covered / the run failed, 2 bad input. */
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "cov/config.h"
+#include "cov/node.h"
+#include "cov/sim.h"
+
+static void usage(FILE *f)
+{
+    fprintf(f,
+        "usage: covsim check CONFIG [--field CSV] [--fov DEG] [--drones N]\n"
+        "                           [--seed S] [--set section.key=value]... [--starts N]\n"
+        "       covsim run CONFIG [overrides] [--lcm-url URL] [node options]\n"
+        "\n"
+        "check  validates CONFIG and prints the world of each phase (before and\n"
+        "       after the change): the grid, the field of interest, the camera\n"
+        "       footprint per altitude, whether the field can be covered with no\n"
+        "       overlap, and the distribution of optimal episode lengths (exact\n"
+        "       BFS) over N random starts (default 1000; fewer for 3+ drones).\n"
+        "\n"
+        "run    the simulator node: publishes the state on COV_STATE, waits for\n"
+        "       every drone's action (covagent --id I), applies them with the\n"
+        "       priority rule and publishes COV_EPISODE summaries. Node options:\n"
+        "       --lcm-url URL (default $LCM_DEFAULT_URL or, on this host only,\n"
+        "       udpm://239.255.76.67:7667?ttl=0&recv_buf_size=4194304),\n"
+        "       --resend-ms N (2), --warn-timeout S (2), --fail-timeout S (30),\n"
+        "       --start-timeout S (20), --drop F and --drop-seed N (test only: drop\n"
+        "       that fraction of received messages), --quiet.\n"
+        "\n"
+        "Overrides: --field, --fov, --drones, --seed, --episodes, --reward set the\n"
+        "keys world.field, world.fov_deg, world.drones, experiment.seed,\n"
+        "experiment.episodes, learning.reward; --set sets any key.\n"
+        "Exit status: 0 ok, 1 a field cannot be covered or the run failed, 2 bad\n"
+        "input, 130 interrupted.\n");
+}
+
+static void print_field(const cov_world *w)
+{
+    printf("  field (rows x, columns y; # = cell of interest):\n");
+    printf("      y ");
+    for (int y = 0; y < w->ny; y++)
+        printf("%d", y % 10);
+    printf("\n");
+    for (int x = 0; x < w->nx; x++) {
+        printf("   x %2d ", x);
+        for (int y = 0; y < w->ny; y++) {
+            int i = x * w->ny + y;
+            printf("%c", (w->foi.w[i >> 6] >> (i & 63)) & 1 ? '#' : '.');
+        }
+        printf("\n");
+    }
+}
+
+static int cmp_int(const void *a, const void *b)
+{
+    return *(const int *)a - *(const int *)b;
+}
+
+/* Prints the phase; returns 1 if its field can be covered. */
+static int check_phase(const cov_config *c, int p, int starts, cov_error *e, int *bad)
+{
+    static cov_world w;
+    if (cov_config_world(c, p, &w, e)) {
+        *bad = 1;
+        return 0;
+    }
+    const cov_phase *ph = &c->phase[p];
+    if (c->change_episode < 0)
+        printf("phase 0 (all %d episodes)\n", c->episodes);
+    else if (p == 0)
+        printf("phase 0 (episodes 0 .. %d)\n", c->change_episode - 1);
+    else if (c->change_episode < c->episodes)
+        printf("phase 1 (episodes %d .. %d, after the change)\n", c->change_episode,
+               c->episodes - 1);
+    else
+        printf("phase 1 (from episode %d, after the change: beyond this run's %d episodes)\n",
+               c->change_episode, c->episodes);
+    printf("  field: %s (%s, %d x %d CSV), %d cells of interest\n", ph->field.name,
+           ph->field.path, ph->field.rows, ph->field.cols, w.foi_cells);
+    printf("  camera half-angle: %g deg\n", w.fov_deg);
+    print_field(&w);
+    printf("  footprint by altitude:");
+    for (int z = 1; z < w.nz; z++)
+        printf(" z=%d: %dx%d", z, 2 * w.half[z] + 1, 2 * w.half[z] + 1);
+    printf(" (clipped at the grid's edge)\n");
+
+    cov_optimal o;
+    if (cov_optimal_init(&o, &w, e)) {
+        *bad = 1;
+        return 0;
+    }
+    int coverable = 1;
+    if (o.status == COV_ORACLE_NO_SUCCESS) {
+        printf("  coverable: NO: no placement of %d drones sees every cell of interest "
+               "without overlap\n", w.n);
+        coverable = 0;
+    } else if (o.status == COV_ORACLE_TOO_LARGE) {
+        int any = cov_any_success(&w);
+        printf("  coverable: %s (joint state space too large for the exact oracle)\n",
+               any > 0 ? "yes" : any == 0 ? "NO" : "unknown (search budget exhausted)");
+        coverable = any != 0;
+    } else {
+        printf("  coverable: yes\n");
+        if (o.dist)
+            printf("  oracle: distance table of %llu joint states, largest distance %d\n",
+                   (unsigned long long)o.nstates, o.status);
+        else
+            printf("  oracle: breadth-first search per start over %llu joint states\n",
+                   (unsigned long long)o.nstates);
+        if (!o.dist && starts > 20)
+            starts = 20;
+        int *d = malloc((size_t)starts * sizeof *d);
+        cov_rng rng;
+        cov_rng_seed(&rng, c->seed, COV_STREAM_STARTS);
+        int unreachable = 0, nd = 0;
+        for (int k = 0; k < starts; k++) {
+            cov_state s;
+            cov_reset(&w, &s, &rng);
+            int v = cov_optimal_of(&o, &s);
+            if (v < 0)
+                unreachable++;
+            else
+                d[nd++] = v;
+        }
+        if (nd > 0) {
+            qsort(d, (size_t)nd, sizeof *d, cmp_int);
+            double mean = 0;
+            for (int k = 0; k < nd; k++)
+                mean += d[k];
+            mean /= nd;
+            printf("  optimal episode length over %d random starts (seed %llu): min %d, "
+                   "median %d, mean %.2f, max %d\n", starts,
+                   (unsigned long long)c->seed, d[0], d[nd / 2], mean, d[nd - 1]);
+            printf("  histogram (steps: starts):");
+            for (int k = 0; k < nd;) {
+                int j = k;
+                while (j < nd && d[j] == d[k])
+                    j++;
+                printf(" %d: %d", d[k], j - k);
+                k = j;
+            }
+            printf("\n");
+        }
+        if (unreachable)
+            printf("  starts from which no success state is reachable: %d\n", unreachable);
+        free(d);
+    }
+    cov_optimal_free(&o);
+    return coverable;
+}
+
+static int cmd_check(int argc, char **argv)
+{
+    const char *path = NULL;
+    static cov_overrides ov;
+    cov_error e;
+    long starts = 1000;
+    for (int i = 0; i < argc; i++) {
+        const char *a = argv[i];
+        int t = cov_take_override(argc, argv, &i, &ov, &e);
+        if (t < 0) {
+            fprintf(stderr, "covsim: %s\n", e.msg);
+            return 2;
+        }
+        if (t > 0)
+            continue;
+        if (!strcmp(a, "--starts")) {
+            if (i + 1 >= argc || cov_parse_int(argv[i + 1], 1, 1000000, &starts)) {
+                fprintf(stderr, "covsim: --starts needs an integer in 1 .. 1000000\n");
+                return 2;
+            }
+            i++;
+        } else if (a[0] == '-') {
+            fprintf(stderr, "covsim check: unknown option '%s' (see covsim --help)\n", a);
+            return 2;
+        } else if (!path) {
+            path = a;
+        } else {
+            fprintf(stderr, "covsim check: unexpected argument '%s'\n", a);
+            return 2;
+        }
+    }
+    if (!path) {
+        fprintf(stderr, "covsim check: missing CONFIG (see covsim --help)\n");
+        return 2;
+    }
+    static cov_config c;
+    if (cov_config_load(&c, path, &ov, &e)) {
+        fprintf(stderr, "covsim: %s\n", e.msg);
+        return 2;
+    }
+    printf("config: %s (experiment %s)\n", c.path, c.name);
+    printf("grid: %d x %d x %d (ground z = 0, altitudes 1 .. %d), drones: %d, "
+           "max steps: %d, episodes: %d\n",
+           c.nx, c.ny, c.nz, c.nz - 1, c.drones, c.max_steps, c.episodes);
+    int ok = 1, bad = 0;
+    int phases = c.change_episode >= 0 ? 2 : 1;
+    for (int p = 0; p < phases && !bad; p++)
+        ok &= check_phase(&c, p, (int)starts, &e, &bad);
+    if (bad) {
+        fprintf(stderr, "covsim: %s\n", e.msg);
+        return 2;
+    }
+    if (!ok) {
+        fprintf(stderr, "covsim: %s: a field of interest cannot be covered\n", path);
+        return 1;
+    }
+    return 0;
+}
+
+static int cmd_run(int argc, char **argv)
+{
+    const char *path = NULL;
+    static cov_overrides ov;
+    static cov_config c;
+    cov_error e;
+    cov_node_opts o;
+    cov_node_default_opts(&o);
+    for (int i = 0; i < argc; i++) {
+        int t = cov_node_take_arg(&o, &ov, argc, argv, &i, &e);
+        if (t < 0) {
+            fprintf(stderr, "covsim: %s\n", e.msg);
+            return 2;
+        }
+        if (t > 0)
+            continue;
+        if (argv[i][0] == '-') {
+            fprintf(stderr, "covsim run: unknown option '%s' (see covsim --help)\n", argv[i]);
+            return 2;
+        }
+        if (path) {
+            fprintf(stderr, "covsim run: unexpected argument '%s'\n", argv[i]);
+            return 2;
+        }
+        path = argv[i];
+    }
+    if (!path) {
+        fprintf(stderr, "covsim run: missing CONFIG\n");
+        return 2;
+    }
+    if (cov_config_load(&c, path, &ov, &e)) {
+        fprintf(stderr, "covsim: %s\n", e.msg);
+        return 2;
+    }
+    return cov_simnode_run(&c, &o);
+}
+
+int main(int argc, char **argv)
+{
+    if (argc < 2) {
+        usage(stderr);
+        return 2;
+    }
+    if (!strcmp(argv[1], "--help") || !strcmp(argv[1], "-h") || !strcmp(argv[1], "help")) {
+        usage(stdout);
+        return 0;
+    }
+    if (!strcmp(argv[1], "check"))
+        return cmd_check(argc - 2, argv + 2);
+    if (!strcmp(argv[1], "run"))
+        return cmd_run(argc - 2, argv + 2);
+    fprintf(stderr, "covsim: unknown command '%s' (see covsim --help)\n", argv[1]);
+    return 2;
+}

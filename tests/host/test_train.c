@@ -1,0 +1,371 @@
+/* The in-process trainer: determinism, resume, checkpoints, the log, metrics. */
+#define _POSIX_C_SOURCE 200809L
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+#include <cmocka.h>
+
+#include <lcm/eventlog.h>
+
+#include "cov/trainer.h"
+#include "cov_episode_t.h"
+#include "cov_eval_t.h"
+
+static char dir[256];
+static cov_config C;
+
+static int setup(void **st)
+{
+    (void)st;
+    snprintf(dir, sizeof dir, "/tmp/covtest-train-XXXXXX");
+    assert_non_null(mkdtemp(dir));
+    return 0;
+}
+
+static int teardown(void **st)
+{
+    (void)st;
+    char cmd[512];
+    snprintf(cmd, sizeof cmd, "rm -rf '%s'", dir);
+    return system(cmd);
+}
+
+static const char *sub(const char *name)
+{
+    static char p[4][512];
+    static int k;
+    char *r = p[k++ % 4];
+    snprintf(r, 512, "%s/%s", dir, name);
+    return r;
+}
+
+static void load(const char *exp, const char *episodes, const char *reward)
+{
+    char path[512];
+    snprintf(path, sizeof path, "%s/experiments/%s.ini", COV_SOURCE_DIR, exp);
+    cov_overrides o = {0};
+    cov_error e;
+    if (episodes)
+        assert_int_equal(cov_overrides_add(&o, "experiment.episodes", episodes, &e), 0);
+    if (reward)
+        assert_int_equal(cov_overrides_add(&o, "learning.reward", reward, &e), 0);
+    if (cov_config_load(&C, path, &o, &e))
+        fail_msg("%s", e.msg);
+}
+
+static void train(const char *out, const char *resume, cov_train_result *r)
+{
+    cov_train_opts o;
+    memset(&o, 0, sizeof o);
+    o.out_dir = out;
+    o.resume = resume;
+    o.force = 1;
+    o.quiet = 1;
+    o.checkpoint_every = 50;
+    cov_error e;
+    if (cov_train(&C, &o, r, &e))
+        fail_msg("%s", e.msg);
+}
+
+static long file_bytes(const char *path, unsigned char **data)
+{
+    FILE *f = fopen(path, "rb");
+    assert_non_null(f);
+    fseek(f, 0, SEEK_END);
+    long n = ftell(f);
+    fseek(f, 0, SEEK_SET);
+    *data = malloc((size_t)n + 1);
+    assert_int_equal(fread(*data, 1, (size_t)n, f), (size_t)n);
+    fclose(f);
+    return n;
+}
+
+static void assert_same_file(const char *a, const char *b)
+{
+    unsigned char *da, *db;
+    long na = file_bytes(a, &da), nb = file_bytes(b, &db);
+    assert_int_equal(na, nb);
+    assert_memory_equal(da, db, (size_t)na);
+    free(da);
+    free(db);
+}
+
+static void test_bit_identical(void **st)
+{
+    (void)st;
+    cov_train_result r1, r2;
+    load("exp2-foi", "300", NULL);
+    train(sub("a"), NULL, &r1);
+    train(sub("b"), NULL, &r2);
+    char la[600], lb[600], ca[600], cb[600];
+    snprintf(la, sizeof la, "%s/a/log.lcm", dir);
+    snprintf(lb, sizeof lb, "%s/b/log.lcm", dir);
+    snprintf(ca, sizeof ca, "%s/a/theta.ckpt", dir);
+    snprintf(cb, sizeof cb, "%s/b/theta.ckpt", dir);
+    assert_same_file(la, lb);
+    assert_same_file(ca, cb);
+    assert_int_equal(r1.steps, r2.steps);
+    /* another seed gives another run */
+    cov_error e;
+    cov_overrides o = {0};
+    cov_overrides_add(&o, "experiment.seed", "2", &e);
+    cov_overrides_add(&o, "experiment.episodes", "300", &e);
+    char path[512];
+    snprintf(path, sizeof path, "%s/experiments/exp2-foi.ini", COV_SOURCE_DIR);
+    assert_int_equal(cov_config_load(&C, path, &o, &e), 0);
+    cov_train_result r3;
+    train(sub("c"), NULL, &r3);
+    assert_true(r3.steps != r1.steps);
+}
+
+static void test_resume_equals_uninterrupted(void **st)
+{
+    (void)st;
+    cov_train_result r;
+    load("exp5-fov-foi3", "500", NULL);
+    train(sub("full"), NULL, &r);
+    load("exp5-fov-foi3", "180", NULL);
+    train(sub("part"), NULL, &r);
+    load("exp5-fov-foi3", "500", NULL);
+    char ck[600];
+    snprintf(ck, sizeof ck, "%s/part/theta.ckpt", dir);
+    train(sub("rest"), ck, &r);
+    assert_int_equal(r.episodes, 320);
+    char a[600], b[600];
+    snprintf(a, sizeof a, "%s/full/theta.ckpt", dir);
+    snprintf(b, sizeof b, "%s/rest/theta.ckpt", dir);
+    assert_same_file(a, b);
+}
+
+static void test_shaped_reward_runs_lp(void **st)
+{
+    (void)st;
+    cov_train_result r1, r2;
+    load("exp1-baseline", "40", "shaped");
+    train(sub("s1"), NULL, &r1);
+    train(sub("s2"), NULL, &r2);
+    assert_true(r1.lp_solves > 100); /* the Q_i differ: the equilibrium matters */
+    char a[600], b[600];
+    snprintf(a, sizeof a, "%s/s1/theta.ckpt", dir);
+    snprintf(b, sizeof b, "%s/s2/theta.ckpt", dir);
+    assert_same_file(a, b);
+}
+
+static void test_log_contents(void **st)
+{
+    (void)st;
+    cov_train_result r;
+    load("exp3-fov", "300", NULL);
+    train(sub("log"), NULL, &r);
+    char p[600];
+    snprintf(p, sizeof p, "%s/log/log.lcm", dir);
+    lcm_eventlog_t *l = lcm_eventlog_create(p, "r");
+    assert_non_null(l);
+    int episodes = 0, evals = 0;
+    long steps = 0;
+    lcm_eventlog_event_t *ev;
+    int64_t last_t = -1;
+    while ((ev = lcm_eventlog_read_next_event(l)) != NULL) {
+        assert_true(ev->timestamp >= last_t); /* simulated clock */
+        last_t = ev->timestamp;
+        if (!strcmp(ev->channel, "COV_EPISODE")) {
+            cov_episode_t m;
+            assert_true(cov_episode_t_decode(ev->data, 0, ev->datalen, &m) > 0);
+            assert_int_equal(m.episode, episodes);
+            assert_int_equal(m.seq, episodes);
+            assert_int_equal(m.sender, -1);
+            assert_int_equal(m.n_drones, 2);
+            assert_true(m.optimal_steps >= 1);
+            assert_true(m.steps >= m.optimal_steps);
+            if (m.success) {
+                assert_int_equal(m.coverage, m.foi_cells);
+                assert_int_equal(m.overlap, 0);
+            } else {
+                assert_int_equal(m.steps, 2000);
+            }
+            assert_int_equal(m.phase, m.episode >= 250);
+            assert_true(m.fov_deg == (m.episode >= 250 ? 45.0 : 30.0));
+            assert_string_equal(m.foi_name, "foi-0");
+            steps += m.steps;
+            assert_int_equal(m.total_steps, steps);
+            assert_int_equal(m.utime, steps * COV_UTIME_PER_STEP);
+            cov_episode_t_decode_cleanup(&m);
+            episodes++;
+        } else if (!strcmp(ev->channel, "COV_EVAL")) {
+            cov_eval_t m;
+            assert_true(cov_eval_t_decode(ev->data, 0, ev->datalen, &m) > 0);
+            assert_int_equal(m.seq, evals);
+            assert_int_equal(m.starts, 50);
+            assert_true(m.success_rate >= 0.0 && m.success_rate <= 1.0);
+            assert_int_equal(m.episode % 25, 0);
+            cov_eval_t_decode_cleanup(&m);
+            evals++;
+        } else {
+            fail_msg("unexpected channel %s", ev->channel);
+        }
+        lcm_eventlog_free_event(ev);
+    }
+    lcm_eventlog_destroy(l);
+    assert_int_equal(episodes, 300);
+    assert_int_equal(evals, 12); /* every 25 of 300 */
+    assert_int_equal(steps, (long)r.steps);
+}
+
+static void write_bytes(const char *path, const unsigned char *d, long n)
+{
+    FILE *f = fopen(path, "wb");
+    assert_non_null(f);
+    assert_int_equal(fwrite(d, 1, (size_t)n, f), (size_t)n);
+    fclose(f);
+}
+
+static void expect_resume_error(const char *ckpt, const char *needle)
+{
+    cov_train_opts o;
+    memset(&o, 0, sizeof o);
+    o.out_dir = sub("bad-out");
+    o.resume = ckpt;
+    o.force = 1;
+    o.quiet = 1;
+    cov_error e = {{0}};
+    cov_train_result r;
+    assert_int_equal(cov_train(&C, &o, &r, &e), -1);
+    if (!strstr(e.msg, needle) || !strstr(e.msg, ckpt))
+        fail_msg("message '%s' lacks '%s' or the file name", e.msg, needle);
+}
+
+static void test_bad_checkpoints(void **st)
+{
+    (void)st;
+    cov_train_result r;
+    load("exp1-baseline", "30", NULL);
+    train(sub("ck"), NULL, &r);
+    char p[600];
+    snprintf(p, sizeof p, "%s/ck/theta.ckpt", dir);
+    unsigned char *d;
+    long n = file_bytes(p, &d);
+    load("exp1-baseline", "60", NULL);
+    /* truncated */
+    write_bytes(sub("trunc.ckpt"), d, n - 10);
+    expect_resume_error(sub("trunc.ckpt"), "truncated");
+    write_bytes(sub("trunc2.ckpt"), d, 40);
+    expect_resume_error(sub("trunc2.ckpt"), "truncated");
+    /* trailing bytes */
+    unsigned char *big = calloc(1, (size_t)n + 3);
+    memcpy(big, d, (size_t)n);
+    write_bytes(sub("long.ckpt"), big, n + 3);
+    expect_resume_error(sub("long.ckpt"), "trailing");
+    /* one flipped bit in theta */
+    d[n / 2] ^= 0x10;
+    write_bytes(sub("flip.ckpt"), d, n);
+    expect_resume_error(sub("flip.ckpt"), "CRC");
+    d[n / 2] ^= 0x10;
+    /* a foreign file */
+    write_bytes(sub("foreign.ckpt"), (const unsigned char *)"hello, world\n", 13);
+    expect_resume_error(sub("foreign.ckpt"), "magic");
+    /* a future version */
+    unsigned char version = d[8];
+    d[8] = 9;
+    write_bytes(sub("ver.ckpt"), d, n);
+    expect_resume_error(sub("ver.ckpt"), "version");
+    d[8] = version;
+    /* dimensions that do not match the configuration */
+    char path[512];
+    snprintf(path, sizeof path, "%s/experiments/exp1-baseline.ini", COV_SOURCE_DIR);
+    cov_overrides o = {0};
+    cov_error e;
+    cov_overrides_add(&o, "world.size_x", "8", &e);
+    assert_int_equal(cov_config_load(&C, path, &o, &e), 0);
+    expect_resume_error(p, "7 x 7 x 4");
+    expect_resume_error(sub("missing.ckpt"), "cannot open");
+    /* a learning parameter or the field that differs from the training's */
+    cov_overrides o2 = {0};
+    cov_overrides_add(&o2, "learning.alpha", "0.2", &e);
+    cov_overrides_add(&o2, "experiment.episodes", "60", &e);
+    assert_int_equal(cov_config_load(&C, path, &o2, &e), 0);
+    expect_resume_error(p, "learning.alpha = 0.10000000000000001");
+    cov_overrides o3 = {0};
+    char f1[600];
+    snprintf(f1, sizeof f1, "%s/experiments/fields/foi-1.csv", COV_SOURCE_DIR);
+    cov_overrides_add(&o3, "world.field", f1, &e);
+    cov_overrides_add(&o3, "experiment.episodes", "60", &e);
+    assert_int_equal(cov_config_load(&C, path, &o3, &e), 0);
+    expect_resume_error(p, "another field of interest");
+    /* a crafted episode count with a valid CRC is refused, not trusted */
+    load("exp1-baseline", "60", NULL);
+    d[40] = 0xfe;
+    d[41] = d[42] = d[43] = 0xff;
+    uint32_t crc = cov_crc32(0, d, (size_t)n - 4);
+    for (int k = 0; k < 4; k++)
+        d[n - 4 + k] = (unsigned char)(crc >> (8 * k));
+    write_bytes(sub("count.ckpt"), d, n);
+    expect_resume_error(sub("count.ckpt"), "out of range");
+    free(big);
+    free(d);
+}
+
+static void test_refuses_to_overwrite(void **st)
+{
+    (void)st;
+    cov_train_result r;
+    load("exp1-baseline", "5", NULL);
+    train(sub("keep"), NULL, &r);
+    char p[600];
+    snprintf(p, sizeof p, "%s/keep/log.lcm", dir);
+    unsigned char *before;
+    long nb = file_bytes(p, &before);
+    cov_train_opts o;
+    memset(&o, 0, sizeof o);
+    o.out_dir = sub("keep");
+    o.quiet = 1;
+    cov_error e;
+    assert_int_equal(cov_train(&C, &o, &r, &e), -1);
+    assert_non_null(strstr(e.msg, "exists"));
+    unsigned char *after;
+    long na = file_bytes(p, &after);
+    assert_int_equal(na, nb);
+    assert_memory_equal(before, after, (size_t)na);
+    free(before);
+    free(after);
+}
+
+static void test_convergence_metric(void **st)
+{
+    (void)st;
+    double v[200];
+    for (int k = 0; k < 200; k++)
+        v[k] = k < 100 ? 20.0 : 1.0;
+    /* window 50: the median drops to 1 once 26 of the last 50 are 1: e = 125 */
+    assert_int_equal(cov_convergence(v, 0, 200, 50, 5.0), 125);
+    assert_int_equal(cov_convergence(v, 100, 200, 50, 5.0), 100);
+    v[199] = 30.0; /* one late spike does not move a median */
+    assert_int_equal(cov_convergence(v, 0, 200, 50, 5.0), 125);
+    for (int k = 150; k < 200; k++)
+        v[k] = 9.0; /* relapse: never converged at 5 */
+    assert_int_equal(cov_convergence(v, 0, 200, 50, 5.0), -1);
+    assert_int_equal(cov_convergence(v, 0, 200, 50, 10.0), 125); /* medians 20, 10.5 before */
+    for (int k = 0; k < 10; k++)
+        v[k] = NAN;
+    assert_true(isnan(cov_rolling_median(v, 0, 5, 50)));
+    assert_true(cov_rolling_median(v, 0, 12, 50) == 20.0);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_bit_identical),
+        cmocka_unit_test(test_resume_equals_uninterrupted),
+        cmocka_unit_test(test_shaped_reward_runs_lp),
+        cmocka_unit_test(test_log_contents),
+        cmocka_unit_test(test_bad_checkpoints),
+        cmocka_unit_test(test_refuses_to_overwrite),
+        cmocka_unit_test(test_convergence_metric),
+    };
+    return cmocka_run_group_tests_name("train", tests, setup, teardown);
+}
