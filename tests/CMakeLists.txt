@@ -22,5 +22,7 @@ cov_unit_test(test_config SOURCES host/test_config.c LIBS cov_files cov_learn)
 cov_unit_test(test_agent SOURCES agent/test_agent.c LIBS cov_agent m)
 cov_unit_test(test_pow2 SOURCES agent/test_pow2.c LIBS cov_common m)
 cov_unit_test(test_train SOURCES host/test_train.c LIBS cov_learn)
+# The LCM protocol in one process over memq://, on a simulated clock.
+cov_unit_test(test_protocol SOURCES node/test_protocol.c LIBS cov_node)
 add_subdirectory(lcm)
 add_subdirectory(cli)

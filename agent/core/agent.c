@@ -42,6 +42,23 @@ double cov_exp(double x)
     return cov_scale2(p, k);
 }
 
+void cov_agent_params_paper(cov_agent_params *p, int id, int n, int nx, int ny, int nz,
+                            uint64_t shared_seed)
+{
+    p->id = id;
+    p->n = n;
+    p->nx = nx;
+    p->ny = ny;
+    p->nz = nz;
+    p->gamma = 0.9;
+    p->alpha = 0.1;
+    p->eps_max = 0.95;
+    p->eps_min = 0.05;
+    p->eps_decay = 10000.0;
+    p->shared_seed = shared_seed;
+    cov_lp_default_options(&p->lp);
+}
+
 cov_agent_status cov_agent_init(cov_agent *a, const cov_agent_params *p)
 {
     if (p->n < 1 || p->n > COV_MAX_DRONES || p->id < 0 || p->id >= p->n)
@@ -66,6 +83,42 @@ cov_agent_status cov_agent_init(cov_agent *a, const cov_agent_params *p)
     for (int j = 0; j < COV_MAX_DRONES; j++)
         for (int k = 0; k < len; k++)
             a->theta[j][k] = (cov_real)0;
+    return COV_AGENT_OK;
+}
+
+void cov_agent_get_learning(const cov_agent *a, cov_agent_learning *l)
+{
+    l->steps = a->steps;
+    l->shared = a->shared;
+    l->lp_solves = a->lp_solves;
+    l->lp_failures = a->lp_failures;
+}
+
+cov_agent_status cov_agent_restore(cov_agent *a, const cov_agent_learning *l,
+                                   const cov_real *const theta[])
+{
+    const int len = cov_agent_theta_len(a);
+    if ((l->shared.inc & 1u) == 0)
+        return COV_AGENT_E_PARAM;
+    for (int j = 0; j < a->p.n; j++) {
+        if (!theta[j])
+            continue;
+        for (int k = 0; k < len; k++) {
+            cov_real v = theta[j][k];
+            if (v != v || v - v != (cov_real)0) /* NaN or infinite */
+                return COV_AGENT_E_PARAM;
+        }
+    }
+    for (int j = 0; j < a->p.n; j++) {
+        if (theta[j] && theta[j] != a->theta[j]) {
+            for (int k = 0; k < len; k++)
+                a->theta[j][k] = theta[j][k];
+        }
+    }
+    a->steps = l->steps;
+    a->shared = l->shared;
+    a->lp_solves = l->lp_solves;
+    a->lp_failures = l->lp_failures;
     return COV_AGENT_OK;
 }
 
@@ -212,14 +265,19 @@ void cov_agent_decide(cov_agent *a, const cov_state *s, double eps, cov_rng *rng
     d->joint = last; /* u beyond a sum a rounding below 1 */
 }
 
+double cov_agent_td_error_of(const cov_agent *a, int j, const cov_state *s, int joint,
+                             double r, const cov_state *s2, int terminal)
+{
+    double target = r;
+    if (!terminal)
+        target += a->p.gamma * (double)cov_agent_qmax(a, j, s2);
+    return target - (double)cov_agent_q(a, j, s, joint);
+}
+
 double cov_agent_td_error(const cov_agent *a, const cov_state *s, int joint, double r,
                           const cov_state *s2, int terminal)
 {
-    const int i = a->p.id;
-    double target = r;
-    if (!terminal)
-        target += a->p.gamma * (double)cov_agent_qmax(a, i, s2);
-    return target - (double)cov_agent_q(a, i, s, joint);
+    return cov_agent_td_error_of(a, a->p.id, s, joint, r, s2, terminal);
 }
 
 void cov_agent_apply_td(cov_agent *a, int j, const cov_state *s, int joint, double delta)
@@ -230,6 +288,32 @@ void cov_agent_apply_td(cov_agent *a, int j, const cov_state *s, int joint, doub
     cov_real *blk = a->theta[j] + (ptrdiff_t)joint * a->nf;
     for (int k = 0; k < 3 * a->p.n; k++)
         blk[off[k]] += step;
+}
+
+void cov_agent_learn_td(cov_agent *a, const cov_state *s, int joint, const double delta[])
+{
+    for (int j = 0; j < a->p.n; j++)
+        cov_agent_apply_td(a, j, s, joint, delta[j]);
+    a->steps++;
+}
+
+void cov_agent_team_td(const cov_agent *a, const cov_state *s, int joint, const double r[],
+                       const cov_state *s2, int terminal, double delta[])
+{
+    for (int j = 0; j < a->p.n; j++)
+        delta[j] = cov_agent_td_error_of(a, j, s, joint, r[j], s2, terminal);
+}
+
+void cov_agent_learn(cov_agent *a, const cov_state *s, int joint, const double r[],
+                     const cov_state *s2, int terminal, double delta[])
+{
+    double d[COV_MAX_DRONES];
+    cov_agent_team_td(a, s, joint, r, s2, terminal, d);
+    cov_agent_learn_td(a, s, joint, d);
+    if (delta) {
+        for (int j = 0; j < a->p.n; j++)
+            delta[j] = d[j];
+    }
 }
 
 uint64_t cov_agent_digest(const cov_agent *a, int j)

@@ -502,5 +502,7 @@ int cov_config_world(const cov_config *c, int p, cov_world *w, cov_error *e)
                       cov_status_str(st));
         return -1;
     }
+    cov_reward_params r = {c->reward, c->shaping, c->gamma};
+    cov_world_set_reward(w, &r);
     return 0;
 }

@@ -5,62 +5,133 @@
 
 #include "cov/learn.h"
 #include "cov/ckpt.h"
+#include "cov/metrics.h"
 #include "cov_episode_t.h"
 #include "cov_eval_t.h"
 
 void cov_agent_params_from(const cov_config *c, int id, cov_agent_params *p)
 {
     memset(p, 0, sizeof *p);
-    p->id = id;
-    p->n = c->drones;
-    p->nx = c->nx;
-    p->ny = c->ny;
-    p->nz = c->nz;
+    cov_agent_params_paper(p, id, c->drones, c->nx, c->ny, c->nz, c->seed);
     p->gamma = c->gamma;
     p->alpha = c->alpha;
     p->eps_max = c->eps_max;
     p->eps_min = c->eps_min;
     p->eps_decay = c->eps_decay;
-    p->shared_seed = c->seed;
-    cov_lp_default_options(&p->lp);
 }
 
-/* Drone i's shaping potential: its own field cells minus the cells of its
- * footprint that another drone also sees, scaled to [-shaping, shaping]. */
-static void potentials(const cov_config *c, const cov_world *w, const cov_state *s, double phi[])
+int cov_phases_init(cov_phases *P, const cov_config *c, int with_oracle, cov_error *e)
 {
-    int f[COV_MAX_DRONES], o[COV_MAX_DRONES];
-    cov_drone_terms(w, s, f, o);
-    for (int i = 0; i < w->n; i++)
-        phi[i] = c->shaping * (double)(f[i] - o[i]) / (double)w->foi_cells;
-}
-
-void cov_rewards(const cov_config *c, const cov_world *w, const cov_state *s,
-                 const cov_state *s2, int success, double r[])
-{
-    double phi[COV_MAX_DRONES], phi2[COV_MAX_DRONES];
-    if (c->reward == COV_REWARD_SHAPED) {
-        potentials(c, w, s, phi);
-        potentials(c, w, s2, phi2);
+    memset(P, 0, sizeof *P);
+    P->count = c->change_episode >= 0 ? 2 : 1;
+    for (int p = 0; p < 2; p++) {
+        P->world[p] = malloc(sizeof(cov_world));
+        P->opt[p].status = COV_ORACLE_TOO_LARGE;
+        if (!P->world[p]) {
+            cov_error_set(e, "out of memory");
+            return -1;
+        }
     }
-    for (int i = 0; i < w->n; i++) {
-        r[i] = success ? COV_REWARD_SUCCESS : 0.0;
-        /* potential-based (Ng, Harada and Russell 1999): gamma phi(s') -
-         * phi(s), with phi = 0 after the terminal success, so the optimal
-         * policies are those of Eq. 1 while every step carries information */
-        if (c->reward == COV_REWARD_SHAPED)
-            r[i] += (success ? 0.0 : c->gamma * phi2[i]) - phi[i];
+    for (int p = 0; p < 2; p++) {
+        int q = p < P->count ? p : 0;
+        if (cov_config_world(c, q, P->world[p], e))
+            return -1;
+        if (p >= P->count || !with_oracle)
+            continue;
+        if (cov_optimal_init(&P->opt[p], P->world[p], e))
+            return -1;
+        if (P->opt[p].status == COV_ORACLE_NO_SUCCESS) {
+            cov_error_set(e, "%s: phase %d: field %s cannot be covered by %d drones at %g "
+                          "degrees (no success state exists)", c->path, p,
+                          c->phase[p].field.name, c->drones, c->phase[p].fov_deg);
+            return -1;
+        }
+    }
+    return 0;
+}
+
+void cov_phases_fini(cov_phases *P)
+{
+    for (int p = 0; p < 2; p++) {
+        cov_optimal_free(&P->opt[p]);
+        free(P->world[p]);
+        P->world[p] = NULL;
     }
 }
 
-int cov_team_step_run(const cov_config *c, const cov_world *w, cov_agent *team,
-                      const cov_state *s, cov_team_step *out, cov_error *e)
+int cov_episodes_init(cov_episodes *E, const cov_config *c, cov_error *e)
 {
-    const int n = w->n;
+    memset(E, 0, sizeof *E);
+    E->c = c;
+    cov_rng_seed(&E->starts, c->seed, COV_STREAM_STARTS);
+    return cov_phases_init(&E->P, c, 1, e);
+}
+
+void cov_episodes_fini(cov_episodes *E)
+{
+    cov_phases_fini(&E->P);
+}
+
+int cov_episodes_begin(cov_episodes *E, cov_error *e)
+{
+    E->ph = cov_config_phase_at(E->c, E->ep);
+    E->w = E->P.world[E->ph];
+    if (cov_reset(E->w, &E->s, &E->starts) < 0) {
+        cov_error_set(e, "%s: every start is already a success state: nothing to learn",
+                      E->c->path);
+        return -1;
+    }
+    E->start = E->s;
+    E->optimal = cov_optimal_of(&E->P.opt[E->ph], &E->s);
+    E->t = 0;
+    E->prev_joint = -1;
+    E->success = E->truncated = 0;
+    memset(E->r, 0, sizeof E->r);
+    E->reward = 0.0;
+    E->lp = 0;
+    return 0;
+}
+
+void cov_episodes_step(cov_episodes *E, int joint, int used_lp)
+{
+    cov_transition tr;
+    cov_world_step(E->w, &E->s, joint, E->t, &tr);
+    E->s = tr.s2;
+    E->success = tr.success;
+    E->truncated = tr.truncated;
+    for (int i = 0; i < E->w->n; i++) {
+        E->r[i] = tr.r[i];
+        E->reward += tr.r[i];
+    }
+    E->prev_joint = joint;
+    E->lp += (uint32_t)(used_lp != 0);
+    E->t++;
+    E->total++;
+}
+
+void cov_episodes_end(cov_episodes *E, cov_episode_info *info)
+{
+    info->episode = E->ep;
+    info->phase = E->ph;
+    info->steps = E->t;
+    info->optimal = E->optimal;
+    info->success = E->success;
+    info->reward = E->reward;
+    info->total_steps = E->total;
+    info->lp_solves = E->lp;
+    info->start = E->start;
+    info->final = E->s;
+    E->ep++;
+}
+
+int cov_team_step_run(cov_episodes *E, cov_agent *team, cov_team_step *out, cov_error *e)
+{
+    const int n = E->w->n;
+    const cov_state s = E->s;
     out->eps = cov_agent_epsilon(&team[0]);
     for (int i = 0; i < n; i++) {
         cov_decision di;
-        cov_agent_decide(&team[i], s, out->eps, &team[i].shared, &di);
+        cov_agent_decide(&team[i], &s, out->eps, &team[i].shared, &di);
         if (i == 0) {
             out->d = di;
         } else if (di.joint != out->d.joint || team[i].shared.state != team[0].shared.state) {
@@ -70,21 +141,26 @@ int cov_team_step_run(const cov_config *c, const cov_world *w, cov_agent *team,
             return -1;
         }
     }
-    uint8_t act[COV_MAX_DRONES];
-    cov_joint_decode(n, out->d.joint, act);
-    out->s2 = *s;
-    cov_step(w, &out->s2, act);
-    out->success = cov_is_success(w, &out->s2);
-    cov_rewards(c, w, s, &out->s2, out->success, out->r);
-    /* every drone's TD error from its own theta before any update ... */
+    cov_episodes_step(E, out->d.joint, out->d.used_lp);
+    /* every drone's TD error before any update (drone 0's copies equal every
+     * drone's own), then every copy on every drone learns them */
+    cov_agent_team_td(&team[0], &s, out->d.joint, E->r, &E->s, E->success, out->delta);
     for (int i = 0; i < n; i++)
-        out->delta[i] = cov_agent_td_error(&team[i], s, out->d.joint, out->r[i], &out->s2,
-                                           out->success);
-    /* ... then every drone applies every reported error to its copies */
-    for (int i = 0; i < n; i++) {
-        for (int j = 0; j < n; j++)
-            cov_agent_apply_td(&team[i], j, s, out->d.joint, out->delta[j]);
-        cov_agent_end_step(&team[i]);
+        cov_agent_learn_td(&team[i], &s, out->d.joint, out->delta);
+    return 0;
+}
+
+int cov_check_digests(int n, uint64_t dg[][COV_MAX_DRONES], int episode, cov_error *e)
+{
+    for (int i = 1; i < n; i++) {
+        for (int j = 0; j < n; j++) {
+            if (dg[i][j] != dg[0][j]) {
+                cov_error_set(e, "REPLICAS DIVERGED after episode %d: drone %d's copy of "
+                              "theta_%d has digest %016llx, drone 0's %016llx", episode, i, j,
+                              (unsigned long long)dg[i][j], (unsigned long long)dg[0][j]);
+                return -1;
+            }
+        }
     }
     return 0;
 }
@@ -92,7 +168,8 @@ int cov_team_step_run(const cov_config *c, const cov_world *w, cov_agent *team,
 int cov_greedy_episode(cov_agent *a, const cov_world *w, cov_state *s, cov_rng *rng,
                        int max_steps)
 {
-    uint32_t lp = a->lp_solves, lpf = a->lp_failures;
+    cov_agent_learning before;
+    cov_agent_get_learning(a, &before);
     int steps = -1;
     for (int k = 1; k <= max_steps; k++) {
         cov_decision d;
@@ -105,8 +182,9 @@ int cov_greedy_episode(cov_agent *a, const cov_world *w, cov_state *s, cov_rng *
             break;
         }
     }
-    a->lp_solves = lp;
-    a->lp_failures = lpf;
+    /* greedy decisions do not count towards the LP statistics */
+    const cov_real *keep[COV_MAX_DRONES] = {0};
+    cov_agent_restore(a, &before, keep);
     return steps;
 }
 
@@ -122,12 +200,6 @@ int cov_evals_before(const cov_config *c, int first)
     for (int k = 1; k <= first; k++)
         n += cov_eval_due(c, k) && k < c->episodes;
     return n;
-}
-
-static int cmp_double(const void *x, const void *y)
-{
-    double a = *(const double *)x, b = *(const double *)y;
-    return (a > b) - (a < b);
 }
 
 int cov_evaluate(const cov_config *c, cov_agent *a, const cov_world *w, cov_optimal *opt,
@@ -158,9 +230,7 @@ int cov_evaluate(const cov_config *c, cov_agent *a, const cov_world *w, cov_opti
         for (int k = 0; k < known; k++)
             mean += ratios[k];
         mean /= known;
-        qsort(ratios, (size_t)known, sizeof *ratios, cmp_double);
-        median = known % 2 ? ratios[known / 2]
-                           : 0.5 * (ratios[known / 2 - 1] + ratios[known / 2]);
+        median = cov_median(ratios, (size_t)known);
     }
     free(ratios);
     r->successes = succ;
@@ -257,13 +327,12 @@ int cov_emit_episode(cov_sink *k, const cov_config *c, const cov_world *w,
     return rc;
 }
 
-void cov_starts_after(const cov_config *c, cov_world *const world[2], int episodes,
-                      cov_rng *r)
+void cov_starts_after(const cov_config *c, const cov_phases *P, int episodes, cov_rng *r)
 {
     cov_rng_seed(r, c->seed, COV_STREAM_STARTS);
     for (int ep = 0; ep < episodes; ep++) {
         cov_state s;
-        cov_reset(world[cov_config_phase_at(c, ep)], &s, r);
+        cov_reset(P->world[cov_config_phase_at(c, ep)], &s, r);
     }
 }
 
@@ -278,14 +347,16 @@ int cov_save_agent_ckpt(const char *path, const cov_config *c, const cov_agent *
     st.nz = c->nz;
     st.theta_len = cov_agent_theta_len(a);
     st.episodes_done = episodes_done;
-    st.steps = a->steps;
+    cov_agent_learning l;
+    cov_agent_get_learning(a, &l);
+    st.steps = l.steps;
     st.seed = seed;
-    st.shared = a->shared;
+    st.shared = l.shared;
     st.starts = *starts;
-    st.lp_solves = a->lp_solves;
+    st.lp_solves = l.lp_solves;
     cov_ckpt_params_of(c, &st.params);
     const cov_real *th[COV_MAX_DRONES];
     for (int j = 0; j < c->drones; j++)
-        th[j] = a->theta[j];
+        th[j] = cov_agent_theta(a, j);
     return cov_ckpt_write(path, &st, th, e);
 }

@@ -10,6 +10,14 @@ static int cmp_double(const void *a, const void *b)
     return (x > y) - (x < y);
 }
 
+double cov_median(double *v, size_t n)
+{
+    if (n == 0)
+        return NAN;
+    qsort(v, n, sizeof v[0], cmp_double);
+    return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
 double cov_rolling_median(const double *v, int lo, int e, int window)
 {
     double buf[1024];
@@ -20,10 +28,7 @@ double cov_rolling_median(const double *v, int lo, int e, int window)
         if (!isnan(v[k]))
             buf[m++] = v[k];
     }
-    if (m == 0)
-        return NAN;
-    qsort(buf, (size_t)m, sizeof buf[0], cmp_double);
-    return m % 2 ? buf[m / 2] : 0.5 * (buf[m / 2 - 1] + buf[m / 2]);
+    return cov_median(buf, (size_t)m);
 }
 
 int cov_convergence(const double *ratio, int lo, int hi, int window, double thr)

@@ -16,11 +16,9 @@
 typedef struct trainer {
     const cov_config *c;
     const cov_train_opts *o;
-    cov_world *world[2];
-    cov_optimal opt[2];
+    cov_episodes E;        /* the world side: phases, oracles, the start stream */
     cov_agent *ag;         /* n agents, one per drone */
     cov_evlog *log;
-    cov_rng starts;        /* the simulator's start stream */
     int64_t seq_episode;   /* COV_EPISODE: sender -1 (the simulator) */
     int64_t seq_eval;      /* COV_EVAL: sender 0 (drone 0 evaluates its copies) */
     uint64_t seed;         /* the experiment seed the streams came from */
@@ -49,74 +47,51 @@ static int evaluate(trainer *t, int episode, int ph, double *rate, double *mean_
                     cov_error *e)
 {
     cov_eval_result r;
-    if (cov_evaluate(t->c, &t->ag[0], t->world[ph], &t->opt[ph], &r, e))
+    if (cov_evaluate(t->c, &t->ag[0], t->E.P.world[ph], &t->E.P.opt[ph], &r, e))
         return -1;
     *rate = r.rate;
     *mean_ratio = r.mean_ratio;
     cov_sink k = {log_sink, t->log};
-    return cov_emit_eval(&k, t->c, ph, t->world[ph], episode, t->ag[0].steps, t->seq_eval++,
-                         &r, e);
+    return cov_emit_eval(&k, t->c, ph, t->E.P.world[ph], episode, t->ag[0].steps,
+                         t->seq_eval++, &r, e);
 }
 
-/* Every drone's digest of every theta must agree at the end of an episode. */
-static int check_digests(trainer *t, int episode, cov_error *e)
+/* One training episode in Algorithm 1's order; every drone's digest of
+ * every copy must agree at its end. */
+static int train_episode(trainer *t, cov_error *e)
 {
-    int n = t->c->drones;
-    for (int j = 0; j < n; j++) {
-        uint64_t d0 = cov_agent_digest(&t->ag[0], j);
-        for (int i = 1; i < n; i++) {
-            if (cov_agent_digest(&t->ag[i], j) != d0) {
-                cov_error_set(e, "internal error: after episode %d drone %d's copy of theta_%d "
-                              "differs from drone 0's (replicas diverged)", episode, i, j);
-                return -1;
-            }
-        }
-    }
-    return 0;
-}
-
-/* One training episode in Algorithm 1's order. */
-static int train_episode(trainer *t, int episode, cov_error *e)
-{
-    const cov_config *c = t->c;
-    int ph = cov_config_phase_at(c, episode);
-    const cov_world *w = t->world[ph];
-    int n = c->drones;
-    cov_state s, start;
-    if (cov_reset(w, &s, &t->starts) < 0) {
-        cov_error_set(e, "%s: every start is already a success state: nothing to learn",
-                      c->path);
+    const int n = t->c->drones;
+    cov_episodes *E = &t->E;
+    const int episode = E->ep;
+    if (cov_episodes_begin(E, e))
         return -1;
-    }
-    start = s;
-    int opt = cov_optimal_of(&t->opt[ph], &s);
-    uint32_t lp0 = t->ag[0].lp_solves;
-    double reward = 0.0;
-    int steps = 0, success = 0;
-    while (steps < w->max_steps && !success) {
+    while (!cov_episodes_over(E)) {
         cov_team_step st;
-        if (cov_team_step_run(c, w, t->ag, &s, &st, e))
+        if (cov_team_step_run(E, t->ag, &st, e))
             return -1;
-        for (int i = 0; i < n; i++)
-            reward += st.r[i];
-        success = st.success;
-        s = st.s2;
-        steps++;
     }
-    t->run_steps += (uint64_t)steps;
-    t->len[episode] = steps;
-    t->ratio[episode] = opt > 0 ? (double)steps / opt : NAN;
-    if (check_digests(t, episode, e))
+    t->run_steps += (uint64_t)E->t;
+    t->len[episode] = E->t;
+    t->ratio[episode] = E->optimal > 0 ? (double)E->t / E->optimal : NAN;
+    uint64_t dg[COV_MAX_DRONES][COV_MAX_DRONES];
+    for (int i = 0; i < n; i++)
+        for (int j = 0; j < n; j++)
+            dg[i][j] = cov_agent_digest(&t->ag[i], j);
+    cov_error why;
+    if (cov_check_digests(n, dg, episode, &why)) {
+        cov_error_set(e, "internal error: %.4000s", why.msg);
         return -1;
-    cov_episode_info info = {episode, ph, steps, opt, success, reward, t->ag[0].steps,
-                             t->ag[0].lp_solves - lp0, start, s};
+    }
+    const cov_world *w = E->w;
+    cov_episode_info info;
+    cov_episodes_end(E, &info);
     cov_sink k = {log_sink, t->log};
-    return cov_emit_episode(&k, c, w, &info, t->seq_episode++, e);
+    return cov_emit_episode(&k, t->c, w, &info, t->seq_episode++, e);
 }
 
 static int save_checkpoint(trainer *t, int episodes_done, cov_error *e)
 {
-    return cov_save_agent_ckpt(t->ckpt_path, t->c, &t->ag[0], episodes_done, &t->starts,
+    return cov_save_agent_ckpt(t->ckpt_path, t->c, &t->ag[0], episodes_done, &t->E.starts,
                                t->seed, e);
 }
 
@@ -159,17 +134,18 @@ static int load_checkpoint(trainer *t, const char *path, int learn, int *episode
     }
     if (cov_ckpt_params_check(path, &st.params, &want, e))
         return -1;
+    cov_agent_learning l = {st.steps, st.shared, st.lp_solves, 0};
+    const cov_real *th[COV_MAX_DRONES] = {0};
+    for (int j = 0; j < c->drones; j++)
+        th[j] = tmp[j];
     for (int i = 0; i < c->drones; i++) {
-        for (int j = 0; j < c->drones; j++) {
-            if (i != 0)
-                memcpy(t->ag[i].theta[j], t->ag[0].theta[j],
-                       (size_t)st.theta_len * sizeof(cov_real));
+        if (cov_agent_restore(&t->ag[i], &l, th) != COV_AGENT_OK) {
+            cov_error_set(e, "%s: the learning state is not valid (a theta entry is not "
+                          "finite, or the stream is corrupt)", path);
+            return -1;
         }
-        t->ag[i].steps = st.steps;
-        t->ag[i].shared = st.shared;
-        t->ag[i].lp_solves = st.lp_solves;
     }
-    t->starts = st.starts;
+    t->E.starts = st.starts;
     t->seed = st.seed;
     *episodes_done = st.episodes_done;
     if (st.seed != c->seed)
@@ -219,19 +195,13 @@ static void progress(trainer *t, int ep, int last, double t0)
     last_print = now;
     int lo = (c->change_episode >= 0 && ep >= c->change_episode) ? c->change_episode : 0;
     double med = cov_rolling_median(t->ratio, lo, ep, COV_ROLLING_WINDOW);
-    int lens[COV_ROLLING_WINDOW];
-    int m = 0;
+    double lens[COV_ROLLING_WINDOW];
+    size_t m = 0;
     for (int k = ep; k >= lo && k > ep - COV_ROLLING_WINDOW; k--)
         lens[m++] = t->len[k];
-    for (int a = 1; a < m; a++)
-        for (int b = a; b > 0 && lens[b - 1] > lens[b]; b--) {
-            int x = lens[b];
-            lens[b] = lens[b - 1];
-            lens[b - 1] = x;
-        }
-    fprintf(stderr, "%sepisode %d/%d  eps %.3f  median steps %d  steps/optimal %.2f  %.1f s%s",
+    fprintf(stderr, "%sepisode %d/%d  eps %.3f  median steps %.0f  steps/optimal %.2f  %.1f s%s",
             tty ? "\r" : "", ep + 1, c->episodes, cov_agent_epsilon(&t->ag[0]),
-            m ? lens[m / 2] : 0, med, now - t0, tty ? (last ? "\n" : "   ") : "\n");
+            m ? cov_median(lens, m) : 0.0, med, now - t0, tty ? (last ? "\n" : "   ") : "\n");
 }
 
 static int run_eval_only(trainer *t, cov_train_result *res, cov_error *e)
@@ -245,7 +215,7 @@ static int run_eval_only(trainer *t, cov_train_result *res, cov_error *e)
     if (!t->log)
         return -1;
     int ph = cov_config_phase_at(c, done > 0 ? done - 1 : 0);
-    const cov_world *w = t->world[ph];
+    const cov_world *w = t->E.P.world[ph];
     cov_rng rng;
     cov_rng_seed(&rng, c->eval_seed, COV_STREAM_EVAL);
     int succ = 0;
@@ -254,7 +224,7 @@ static int run_eval_only(trainer *t, cov_train_result *res, cov_error *e)
         cov_state s, start;
         cov_reset(w, &s, &rng);
         start = s;
-        int opt = cov_optimal_of(&t->opt[ph], &s);
+        int opt = cov_optimal_of(&t->E.P.opt[ph], &s);
         int steps = cov_greedy_episode(&t->ag[0], w, &s, &rng, w->max_steps);
         int ok = steps > 0;
         succ += ok;
@@ -290,29 +260,18 @@ int cov_train(const cov_config *c, const cov_train_opts *o, cov_train_result *re
     T.o = o;
     int rc = -1;
     double t0 = now_s();
-    int phases = c->change_episode >= 0 ? 2 : 1;
 
-    T.world[0] = malloc(sizeof(cov_world));
-    T.world[1] = malloc(sizeof(cov_world));
     T.ag = calloc((size_t)c->drones, sizeof(cov_agent));
     T.ratio = malloc((size_t)c->episodes * sizeof(double));
     T.len = calloc((size_t)c->episodes, sizeof(int));
-    if (!T.world[0] || !T.world[1] || !T.ag || !T.ratio || !T.len) {
+    if (!T.ag || !T.ratio || !T.len) {
         cov_error_set(e, "out of memory");
         goto done;
     }
     for (int k = 0; k < c->episodes; k++)
         T.ratio[k] = NAN;
-    for (int p = 0; p < phases; p++) {
-        if (cov_config_world(c, p, T.world[p], e) || cov_optimal_init(&T.opt[p], T.world[p], e))
-            goto done;
-        if (T.opt[p].status == COV_ORACLE_NO_SUCCESS) {
-            cov_error_set(e, "%s: phase %d: field %s cannot be covered by %d drones at %g "
-                          "degrees (no success state exists)", c->path, p,
-                          c->phase[p].field.name, c->drones, c->phase[p].fov_deg);
-            goto done;
-        }
-    }
+    if (cov_episodes_init(&T.E, c, e))
+        goto done;
     for (int i = 0; i < c->drones; i++) {
         cov_agent_params p;
         cov_agent_params_from(c, i, &p);
@@ -321,7 +280,6 @@ int cov_train(const cov_config *c, const cov_train_opts *o, cov_train_result *re
             goto done;
         }
     }
-    cov_rng_seed(&T.starts, c->seed, COV_STREAM_STARTS);
     T.seed = c->seed;
     if (prepare_out(&T, e))
         goto done;
@@ -345,8 +303,10 @@ int cov_train(const cov_config *c, const cov_train_opts *o, cov_train_result *re
     /* a resumed run continues the message sequence numbers */
     T.seq_episode = first;
     T.seq_eval = cov_evals_before(c, first);
+    T.E.ep = first;
+    T.E.total = T.ag[0].steps;
     for (int ep = first; ep < c->episodes; ep++) {
-        if (train_episode(&T, ep, e))
+        if (train_episode(&T, e))
             goto done;
         int done_eps = ep + 1;
         int ph = cov_config_phase_at(c, ep);
@@ -392,10 +352,7 @@ done:
     res->wall_s = now_s() - t0;
     if (T.log && cov_evlog_close(T.log, rc ? &(cov_error){{0}} : e))
         rc = -1;
-    cov_optimal_free(&T.opt[0]);
-    cov_optimal_free(&T.opt[1]);
-    free(T.world[0]);
-    free(T.world[1]);
+    cov_episodes_fini(&T.E);
     free(T.ag);
     free(T.ratio);
     free(T.len);

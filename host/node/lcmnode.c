@@ -1,5 +1,5 @@
-/* The node layer shared by covsim run and covagent: LCM set-up, heartbeats,
- * the test-only loss, signals. */
+/* What the simulator node and the drone node share: LCM set-up, heartbeats,
+ * the test-only loss, signals, the node options. */
 #define _POSIX_C_SOURCE 200809L
 #include <errno.h>
 #include <stdint.h>
@@ -10,6 +10,7 @@
 #include <time.h>
 
 #include "cov/node.h"
+#include "cov/wire.h"
 #include "cov_heartbeat_t.h"
 
 volatile sig_atomic_t cov_node_stop;
@@ -132,34 +133,38 @@ int64_t cov_now_us(void)
     return (int64_t)ts.tv_sec * 1000000 + ts.tv_nsec / 1000;
 }
 
-int cov_node_open(cov_node *n, const cov_node_opts *o, const char *name, int sender,
-                  cov_error *e)
+lcm_t *cov_lcm_open(const cov_node_opts *o, cov_error *e)
+{
+    const char *url = o->lcm_url ? o->lcm_url : getenv("LCM_DEFAULT_URL");
+    if (!url || !*url)
+        url = COV_DEFAULT_LCM_URL;
+    lcm_t *l = lcm_create(url);
+    if (!l)
+        cov_error_set(e, "cannot open LCM at '%s' (is there a multicast route? see README)",
+                      url);
+    return l;
+}
+
+void cov_node_init(cov_node *n, lcm_t *lcm, const cov_node_opts *o, const char *name,
+                   int sender, int64_t now_us)
 {
     memset(n, 0, sizeof *n);
-    n->name = name;
+    n->lcm = lcm;
+    snprintf(n->name, sizeof n->name, "%s", name);
     n->sender = sender;
     n->drop_rate = o->drop_rate;
     n->run = o->run_id;
     n->quiet = o->quiet;
+    n->now_us = now_us;
     /* the loss stream is the node's own: it never touches the learning streams */
     cov_rng_seed(&n->drop_rng, o->drop_seed, 100u + (uint64_t)(sender + 1));
-    const char *url = o->lcm_url ? o->lcm_url : getenv("LCM_DEFAULT_URL");
-    if (!url || !*url)
-        url = COV_DEFAULT_LCM_URL;
-    n->lcm = lcm_create(url);
-    if (!n->lcm) {
-        cov_error_set(e, "cannot open LCM at '%s' (is there a multicast route? see README)",
-                      url);
-        return -1;
-    }
-    return 0;
 }
 
-void cov_node_close(cov_node *n)
+void cov_node_fini(cov_node *n)
 {
-    if (n->lcm)
-        lcm_destroy(n->lcm);
-    n->lcm = NULL;
+    for (int k = 0; k < n->nsubs; k++)
+        lcm_unsubscribe(n->lcm, n->subs[k]);
+    n->nsubs = 0;
 }
 
 int cov_node_drop(cov_node *n)
@@ -180,15 +185,14 @@ int cov_node_publish(cov_node *n, const char *channel, const void *data, int len
 
 void cov_node_heartbeat(cov_node *n, int episode, int step, const char *status, int force)
 {
-    int64_t now = cov_now_us();
-    if (!force && now - n->last_hb_us < 100000)
+    int64_t now = n->now_us;
+    if (!force && n->hb_sent && now - n->last_hb_us < 100000)
         return;
     n->last_hb_us = now;
-    struct timespec ts;
-    clock_gettime(CLOCK_REALTIME, &ts);
+    n->hb_sent = 1;
     cov_heartbeat_t m;
     memset(&m, 0, sizeof m);
-    m.utime = (int64_t)ts.tv_sec * 1000000 + ts.tv_nsec / 1000;
+    m.utime = now; /* the sender's clock */
     m.episode = episode;
     m.step = step;
     m.sender = n->sender;
@@ -198,14 +202,22 @@ void cov_node_heartbeat(cov_node *n, int episode, int step, const char *status, 
     m.ignored = n->ignored;
     m.dropped = n->dropped;
     m.resent = n->resent;
-    cov_heartbeat_t_publish(n->lcm, "COV_HEARTBEAT", &m);
+    unsigned char buf[256];
+    int len = cov_heartbeat_t_encode(buf, 0, (int)sizeof buf, &m);
+    if (len > 0) {
+        cov_wire_seal(buf, len);
+        lcm_publish(n->lcm, "COV_HEARTBEAT", buf, (unsigned int)len);
+    }
 }
 
-lcm_subscription_t *cov_node_subscribe(cov_node *n, const char *channel,
-                                       lcm_msg_handler_t h, void *user)
+int cov_node_subscribe(cov_node *n, const char *channel, lcm_msg_handler_t h, void *user)
 {
+    if (n->nsubs >= COV_NODE_SUBS)
+        return -1;
     lcm_subscription_t *s = lcm_subscribe(n->lcm, channel, h, user);
-    if (s)
-        lcm_subscription_set_queue_capacity(s, 10000);
-    return s;
+    if (!s)
+        return -1;
+    lcm_subscription_set_queue_capacity(s, 10000);
+    n->subs[n->nsubs++] = s;
+    return 0;
 }

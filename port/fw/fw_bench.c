@@ -31,19 +31,11 @@ static uint32_t buf_pure[STATES], buf_lp[STATES], buf_all[STATES];
 static int setup(int n, const cov_vec_run *v)
 {
     cov_agent_params p;
-    memset(&p, 0, sizeof p);
-    p.id = 0;
-    p.n = n;
-    p.nx = 7;
-    p.ny = 7;
-    p.nz = 4;
-    p.gamma = v ? cov_vec_dbl(v->gamma) : 0.9;
-    p.alpha = v ? cov_vec_dbl(v->alpha) : 0.1;
-    p.eps_max = 0.95;
-    p.eps_min = 0.05;
-    p.eps_decay = 10000.0;
-    p.shared_seed = 1u;
-    cov_lp_default_options(&p.lp);
+    cov_agent_params_paper(&p, 0, n, 7, 7, 4, 1u);
+    if (v) {
+        p.gamma = cov_vec_dbl(v->gamma);
+        p.alpha = cov_vec_dbl(v->alpha);
+    }
     return cov_agent_init(&agent, &p) == COV_AGENT_OK ? 0 : -1;
 }
 

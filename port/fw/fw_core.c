@@ -24,19 +24,7 @@ static cov_agent agent; /* the whole learner: theta, replicas, scratch, LP works
 int main(void)
 {
     cov_agent_params p;
-    memset(&p, 0, sizeof p);
-    p.id = 0;
-    p.n = TEAM;
-    p.nx = COV_MAX_X;
-    p.ny = COV_MAX_Y;
-    p.nz = COV_MAX_Z;
-    p.gamma = 0.9;
-    p.alpha = 0.1;
-    p.eps_max = 0.95;
-    p.eps_min = 0.05;
-    p.eps_decay = 10000.0;
-    p.shared_seed = 1u;
-    cov_lp_default_options(&p.lp);
+    cov_agent_params_paper(&p, 0, TEAM, COV_MAX_X, COV_MAX_Y, COV_MAX_Z, 1u);
     if (cov_agent_init(&agent, &p) != COV_AGENT_OK) {
         cov_sh_puts("fw_core: cov_agent_init failed\n");
         return 1;
@@ -60,10 +48,8 @@ int main(void)
         cov_decision d;
         cov_agent_decide(&agent, &s, 0.0, &agent.shared, &d); /* greedy: the LP path */
         lp += d.used_lp;
-        double delta = cov_agent_td_error(&agent, &s, d.joint, 0.0, &s, 0);
-        for (int j = 0; j < TEAM; j++)
-            cov_agent_apply_td(&agent, j, &s, d.joint, delta);
-        cov_agent_end_step(&agent);
+        const double r[TEAM] = {0};
+        cov_agent_learn(&agent, &s, d.joint, r, &s, 0, NULL);
     }
     uint32_t stack = cov_stack_used();
     uint32_t ram = (uint32_t)sizeof(cov_agent) + stack;

@@ -6,16 +6,16 @@
  * and replicas), step count, correlation device and LP counter. Each step,
  * in host/learn/trainer.c's order: epsilon; every drone decides on its own copies
  * (joint action, explored / LP / status / ties, the device's state after);
- * every drone's TD error from its own theta; every drone applies every TD
- * error to its copies; end of step; then the digest of every copy on every
- * drone. At the end theta is compared entry by entry and the LP counter.
+ * then every drone learns the step from the rewards (cov_agent_learn: every
+ * drone's TD error on its own copies, all applied, end of step), each error
+ * equal to the host's; then the digest of every copy on every drone. At the end theta is compared entry by entry and the LP counter.
  * The first step that differs is reported field by field and ends the run.
  * Exit status: 0 all bits equal, 1 a difference, 2 a run that cannot be
  * replayed in this build (maxima too small).
  *
  * It also counts the instructions of each decision of drone 0 (by kind) and
- * of one drone's whole control step (decide, own TD error, n updates, end
- * step), and reports the agent's size and the stack's high-water mark. */
+ * of one drone's whole control step (decide, then cov_agent_learn: n TD
+ * errors, n updates, end step), and reports the agent's size and the stack's high-water mark. */
 #include <stdint.h>
 #include <string.h>
 
@@ -95,19 +95,12 @@ static int replay(const cov_vec_run *v, cov_samples *sx, cov_samples *sp, cov_sa
     }
     for (int i = 0; i < n; i++) {
         cov_agent_params p;
-        memset(&p, 0, sizeof p);
-        p.id = i;
-        p.n = n;
-        p.nx = v->nx;
-        p.ny = v->ny;
-        p.nz = v->nz;
+        cov_agent_params_paper(&p, i, n, v->nx, v->ny, v->nz, v->seed);
         p.gamma = cov_vec_dbl(v->gamma);
         p.alpha = cov_vec_dbl(v->alpha);
         p.eps_max = cov_vec_dbl(v->eps_max);
         p.eps_min = cov_vec_dbl(v->eps_min);
         p.eps_decay = cov_vec_dbl(v->eps_decay);
-        p.shared_seed = v->seed;
-        cov_lp_default_options(&p.lp);
         /* the defaults on the target are the host's */
         if (cov_vec_bits64(p.lp.abs_tol) != v->lp_abs_tol || cov_vec_bits64(p.lp.rel_tol) != v->lp_rel_tol ||
             p.lp.max_pivots != v->lp_max_pivots || p.lp.bland_after != v->lp_bland_after) {
@@ -123,13 +116,20 @@ static int replay(const cov_vec_run *v, cov_samples *sx, cov_samples *sp, cov_sa
             say("  MISMATCH: ", "theta length");
             return 1;
         }
+        /* the window's learning state, through the core's own restore */
+        cov_agent_learning l;
+        cov_agent_get_learning(a, &l);
+        l.steps = v->k0;
+        l.shared.state = v->rng_state0;
+        l.shared.inc = v->rng_inc0;
+        l.lp_solves = v->lp_solves0;
+        const cov_real *th[COV_MAX_DRONES] = {0};
         for (int j = 0; j < n; j++)
-            memcpy(a->theta[j], v->theta0 + (size_t)j * (size_t)v->theta_len,
-                   (size_t)v->theta_len * sizeof(cov_real));
-        a->steps = v->k0;
-        a->shared.state = v->rng_state0;
-        a->shared.inc = v->rng_inc0;
-        a->lp_solves = v->lp_solves0;
+            th[j] = (const cov_real *)(const void *)(v->theta0 + (size_t)j * (size_t)v->theta_len);
+        if (cov_agent_restore(a, &l, th) != COV_AGENT_OK) {
+            say("  ERROR: ", "cov_agent_restore rejected the window's learning state");
+            return 1;
+        }
     }
     int bad = 0;
     for (int j = 0; j < n; j++)
@@ -161,22 +161,19 @@ static int replay(const cov_vec_run *v, cov_samples *sx, cov_samples *sp, cov_sa
             bad |= diff64(t, "ties", i, (uint64_t)d[i].ties, (uint64_t)(int64_t)e->ties);
             bad |= diff64(t, "correlation device state", i, agents[i].shared.state, e->rng_after);
         }
-        double delta[COV_VEC_MAX_DRONES];
+        /* every drone learns every drone's TD error on its own copies
+         * (cov_agent_learn, as the drone node does): each must be the host's */
+        double r[COV_VEC_MAX_DRONES];
+        for (int i = 0; i < n; i++)
+            r[i] = cov_vec_dbl(e->reward[i]);
         for (int i = 0; i < n; i++) {
+            double delta[COV_MAX_DRONES];
             uint64_t t0 = cov_ticks_now();
-            delta[i] = cov_agent_td_error(&agents[i], &s, e->joint, cov_vec_dbl(e->reward[i]), &s2,
-                                          e->terminal);
+            cov_agent_learn(&agents[i], &s, e->joint, r, &s2, e->terminal, delta);
             if (i == 0)
                 t_rest += cov_ticks_now() - t0;
-            bad |= diff64(t, "TD error", i, cov_vec_bits64(delta[i]), e->delta[i]);
-        }
-        for (int i = 0; i < n; i++) {
-            uint64_t t0 = cov_ticks_now();
             for (int j = 0; j < n; j++)
-                cov_agent_apply_td(&agents[i], j, &s, e->joint, delta[j]);
-            cov_agent_end_step(&agents[i]);
-            if (i == 0)
-                t_rest += cov_ticks_now() - t0;
+                bad |= diff64(t, "TD error", i * 10 + j, cov_vec_bits64(delta[j]), e->delta[j]);
         }
         for (int i = 0; i < n; i++)
             for (int j = 0; j < n; j++)
@@ -210,7 +207,7 @@ static int replay(const cov_vec_run *v, cov_samples *sx, cov_samples *sp, cov_sa
     for (int i = 0; i < n; i++) {
         for (int j = 0; j < n; j++) {
             for (int k = 0; k < v->theta_len; k++) {
-                uint32_t got = cov_vec_bits32(agents[i].theta[j][k]);
+                uint32_t got = cov_vec_bits32(cov_agent_theta(&agents[i], j)[k]);
                 uint32_t want = v->theta_end[(size_t)j * (size_t)v->theta_len + (size_t)k];
                 if (got != want) {
                     if (differ < 8) {

@@ -34,9 +34,8 @@
 
 typedef struct gen {
     const cov_config *c;
-    cov_world *world[2];
+    cov_episodes E;          /* the world side, as the trainer plays it */
     cov_agent *ag;
-    cov_rng starts;
     uint64_t skip, want;
     cov_vec_step *rec;
     uint64_t nrec;
@@ -53,7 +52,7 @@ static void snapshot(const gen *g, uint32_t *dst)
     int n = g->c->drones, len = cov_agent_theta_len(&g->ag[0]);
     for (int j = 0; j < n; j++)
         for (int k = 0; k < len; k++)
-            dst[(size_t)j * len + k] = cov_vec_bits32(g->ag[j].theta[j][k]);
+            dst[(size_t)j * len + k] = cov_vec_bits32(cov_agent_theta(&g->ag[j], j)[k]);
 }
 
 static int fail(const char *msg, uint64_t step)
@@ -69,12 +68,11 @@ static int run(gen *g)
     const int n = c->drones;
     uint64_t k = 0; /* global step index */
     for (int ep = 0;; ep++) {
-        int ph = cov_config_phase_at(c, ep);
-        const cov_world *w = g->world[ph];
-        cov_state s;
-        cov_reset(w, &s, &g->starts);
-        int steps = 0, success = 0;
-        while (steps < w->max_steps && !success) {
+        cov_error err;
+        if (cov_episodes_begin(&g->E, &err))
+            return fail(err.msg, k);
+        while (!cov_episodes_over(&g->E)) {
+            const cov_state s = g->E.s;
             int rec = k >= g->skip && k < g->skip + g->want;
             if (k == g->skip) {
                 snapshot(g, g->theta0);
@@ -85,16 +83,15 @@ static int run(gen *g)
                 g->rng_inc0 = g->ag[0].shared.inc;
                 g->lp0 = g->ag[0].lp_solves;
             }
-            /* the trainer's own step (host/learn.c), recorded */
+            /* the trainer's own step (host/learn/episode.c), recorded */
             cov_team_step ts;
-            cov_error err;
-            if (cov_team_step_run(c, w, g->ag, &s, &ts, &err))
+            if (cov_team_step_run(&g->E, g->ag, &ts, &err))
                 return fail(err.msg, k);
             const double eps = ts.eps;
             const cov_decision d = ts.d;
-            const cov_state s2 = ts.s2;
-            const double *r = ts.r, *delta = ts.delta;
-            success = ts.success;
+            const cov_state s2 = g->E.s;
+            const double *r = g->E.r, *delta = ts.delta;
+            const int success = g->E.success;
             if (rec) {
                 cov_vec_step *v = &g->rec[g->nrec++];
                 memset(v, 0, sizeof *v);
@@ -133,9 +130,9 @@ static int run(gen *g)
                 snapshot(g, g->theta_end);
                 g->lp_end = g->ag[0].lp_solves;
             }
-            s = s2;
-            steps++;
         }
+        cov_episode_info info;
+        cov_episodes_end(&g->E, &info);
         if (k >= g->skip + g->want) {
             g->episodes = ep + 1;
             return 0;
@@ -181,14 +178,14 @@ static int check_trainer(const gen *g, const char *tmpdir)
     int len = cov_agent_theta_len(a), ok = 1;
     ok &= st.theta_len == len && st.steps == a->steps && st.episodes_done == g->episodes;
     ok &= st.shared.state == a->shared.state && st.shared.inc == a->shared.inc;
-    ok &= st.starts.state == g->starts.state && st.starts.inc == g->starts.inc;
+    ok &= st.starts.state == g->E.starts.state && st.starts.inc == g->E.starts.inc;
     ok &= st.lp_solves == a->lp_solves;
     for (int j = 0; ok && j < g->c->drones; j++)
-        ok &= memcmp(th[j], g->ag[j].theta[j], (size_t)len * sizeof(cov_real)) == 0;
+        ok &= memcmp(th[j], cov_agent_theta(&g->ag[j], j), (size_t)len * sizeof(cov_real)) == 0;
     if (!ok) {
         fprintf(stderr, "covvectors: --check-trainer: cov_train after %d episodes (%" PRIu64
                 " steps) does not end in this program's state: its order of events changed; "
-                "update covvectors to match host/train.c\n", g->episodes, st.steps);
+                "update covvectors to match host/learn/trainer.c\n", g->episodes, st.steps);
         return -1;
     }
     fprintf(stderr, "covvectors: trainer check: cov_train for %d episodes (%" PRIu64
@@ -379,22 +376,17 @@ int main(int argc, char **argv)
     g.c = &c;
     g.skip = (uint64_t)skip;
     g.want = (uint64_t)want;
-    g.world[0] = calloc(1, sizeof(cov_world));
-    g.world[1] = calloc(1, sizeof(cov_world));
     g.ag = calloc((size_t)c.drones, sizeof(cov_agent));
     g.rec = calloc((size_t)want, sizeof(cov_vec_step));
     g.theta0 = calloc((size_t)COV_MAX_DRONES * COV_THETA_MAX, sizeof(uint32_t));
     g.theta_end = calloc((size_t)COV_MAX_DRONES * COV_THETA_MAX, sizeof(uint32_t));
-    if (!g.world[0] || !g.world[1] || !g.ag || !g.rec || !g.theta0 || !g.theta_end) {
+    if (!g.ag || !g.rec || !g.theta0 || !g.theta_end) {
         fprintf(stderr, "covvectors: out of memory\n");
         return 1;
     }
-    int phases = c.change_episode >= 0 ? 2 : 1;
-    for (int ph = 0; ph < phases; ph++) {
-        if (cov_config_world(&c, ph, g.world[ph], &e)) {
-            fprintf(stderr, "covvectors: %s\n", e.msg);
-            return 2;
-        }
+    if (cov_episodes_init(&g.E, &c, &e)) {
+        fprintf(stderr, "covvectors: %s\n", e.msg);
+        return 2;
     }
     for (int i = 0; i < c.drones; i++) {
         cov_agent_params p;
@@ -404,7 +396,6 @@ int main(int argc, char **argv)
             return 2;
         }
     }
-    cov_rng_seed(&g.starts, c.seed, COV_STREAM_STARTS);
     if (run(&g))
         return 1;
     if (tmpdir && check_trainer(&g, tmpdir))

@@ -46,6 +46,9 @@ cov_status cov_world_init(cov_world *w, int nx, int ny, int nz, int n,
     w->nz = nz;
     w->n = n;
     w->max_steps = max_steps;
+    w->reward.mode = COV_REWARD_GLOBAL;
+    w->reward.shaping = 0.0;
+    w->reward.gamma = 1.0;
     w->fov_deg = fov_deg;
     w->nwords = (nx * ny + 63) / 64;
 
@@ -247,4 +250,49 @@ int cov_reset(const cov_world *w, cov_state *s, cov_rng *rng)
             return tries;
     }
     return -1;
+}
+
+void cov_world_set_reward(cov_world *w, const cov_reward_params *r)
+{
+    w->reward = *r;
+}
+
+/* Drone i's shaping potential: its own field cells minus the cells of its
+ * footprint that another drone also sees, scaled to [-shaping, shaping]. */
+static void potentials(const cov_world *w, const cov_state *s, double phi[])
+{
+    int f[COV_MAX_DRONES], o[COV_MAX_DRONES];
+    cov_drone_terms(w, s, f, o);
+    for (int i = 0; i < w->n; i++)
+        phi[i] = w->reward.shaping * (double)(f[i] - o[i]) / (double)w->foi_cells;
+}
+
+void cov_world_rewards(const cov_world *w, const cov_state *s, const cov_state *s2,
+                       int success, double r[])
+{
+    const int shaped = w->reward.mode == COV_REWARD_SHAPED;
+    double phi[COV_MAX_DRONES], phi2[COV_MAX_DRONES];
+    if (shaped) {
+        potentials(w, s, phi);
+        potentials(w, s2, phi2);
+    }
+    for (int i = 0; i < w->n; i++) {
+        r[i] = success ? COV_REWARD_SUCCESS : 0.0;
+        /* potential-based (Ng, Harada and Russell 1999): gamma phi(s') -
+         * phi(s), with phi = 0 after the terminal success */
+        if (shaped)
+            r[i] += (success ? 0.0 : w->reward.gamma * phi2[i]) - phi[i];
+    }
+}
+
+void cov_world_step(const cov_world *w, const cov_state *s, int joint, int t,
+                    cov_transition *out)
+{
+    uint8_t act[COV_MAX_DRONES];
+    cov_joint_decode(w->n, joint, act);
+    out->s2 = *s;
+    cov_step(w, &out->s2, act);
+    out->success = cov_is_success(w, &out->s2);
+    out->truncated = !out->success && t + 1 >= w->max_steps;
+    cov_world_rewards(w, s, &out->s2, out->success, out->r);
 }

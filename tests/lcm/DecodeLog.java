@@ -33,7 +33,6 @@ public class DecodeLog {
                 case "COV_EVAL": new cov.eval_t(in); break;
                 case "COV_STATE": new cov.state_t(in); break;
                 case "COV_ACTION": new cov.action_t(in); break;
-                case "COV_TD": new cov.td_t(in); break;
                 case "COV_DIGEST": new cov.digest_t(in); break;
                 case "COV_HEARTBEAT": new cov.heartbeat_t(in); break;
                 case "COV_THETA": new cov.theta_t(in); break;
@@ -52,6 +51,6 @@ public class DecodeLog {
                 bad++;
             }
         }
-        System.exit(bad == 0 && counts.size() == 8 ? 0 : 1);
+        System.exit(bad == 0 && counts.size() == 7 ? 0 : 1);
     }
 }

@@ -15,9 +15,8 @@
 #include "cov_action_t.h"
 #include "cov_digest_t.h"
 #include "cov_state_t.h"
-#include "cov_td_t.h"
 
-static const char *channels[] = {"COV_STATE", "COV_ACTION", "COV_TD", "COV_DIGEST",
+static const char *channels[] = {"COV_STATE", "COV_ACTION", "COV_DIGEST",
                                  "COV_HEARTBEAT", "COV_EPISODE", "COV_EVAL", "COV_THETA"};
 
 static int encode_some(cov_rng *r, int type, unsigned char *buf, int cap)
@@ -44,13 +43,6 @@ static int encode_some(cov_rng *r, int type, unsigned char *buf, int cap)
         m.sender = 100 + (int)cov_rng_below(r, 50);   /* no such drone */
         m.joint = 3;
         return cov_action_t_encode(buf, 0, cap, &m);
-    }
-    case 2: {
-        cov_td_t m;
-        memset(&m, 0, sizeof m);
-        m.sender = -5 - (int)cov_rng_below(r, 50);    /* no such drone */
-        m.delta = 1e300;
-        return cov_td_t_encode(buf, 0, cap, &m);
     }
     default: {
         cov_digest_t m;
@@ -90,7 +82,7 @@ int main(int argc, char **argv)
     struct timespec gap = {0, 1000000000L / (rate > 0 ? rate : 1)};
     unsigned char buf[512];
     for (long k = 0; k < total; k++) {
-        const char *ch = channels[cov_rng_below(&r, 8)];
+        const char *ch = channels[cov_rng_below(&r, (uint32_t)(sizeof channels / sizeof channels[0]))];
         int kind = (int)cov_rng_below(&r, 4), len;
         if (kind == 0) { /* random bytes */
             len = (int)cov_rng_below(&r, 300);

@@ -26,7 +26,7 @@ equal)
   "$BIN/covrun" "$CFG" $SHORT --out "$W/mp" --quiet >"$W/out.txt" 2>&1 || { cat "$W/out.txt"; fail "covrun"; }
   same_as_reference "$W/mp"
   "$BIN/covlogcmp" --count "$W/mp/log.lcm" >"$W/count.txt" || fail "log unreadable"
-  for ch in COV_STATE COV_ACTION COV_TD COV_DIGEST COV_HEARTBEAT COV_THETA; do
+  for ch in COV_STATE COV_ACTION COV_DIGEST COV_HEARTBEAT COV_THETA; do
     grep -q "^$ch: [1-9]" "$W/count.txt" || fail "no $ch traffic in the log"
   done
   # the theta snapshot parts (< 64 KB each) cover every drone

@@ -68,9 +68,42 @@ typedef struct cov_agent {
     cov_ce_ws ce;
 } cov_agent;
 
+/* The paper's settings (section 4.3) for drone id of n on an nx x ny x nz
+ * grid: gamma 0.9, alpha 0.1, epsilon 0.95 -> 0.05 with lambda 10,000 env
+ * steps, the LP's default options; shared_seed as given. */
+void cov_agent_params_paper(cov_agent_params *p, int id, int n, int nx, int ny, int nz,
+                            uint64_t shared_seed);
+
 /* Sets theta_j = 0 for all j, steps = 0, seeds the correlation device with
  * (shared_seed, COV_STREAM_SHARED). */
 cov_agent_status cov_agent_init(cov_agent *a, const cov_agent_params *p);
+
+/* What an agent has learned besides theta: the step count k of Eq. 5, the
+ * correlation device, the LP counters. Saved with every theta, it is the
+ * whole learning state (checkpoints, resume, greedy evaluation, a drone that
+ * rejoins). */
+typedef struct cov_agent_learning {
+    uint64_t steps;
+    cov_rng shared;
+    uint32_t lp_solves;
+    uint32_t lp_failures;
+} cov_agent_learning;
+
+void cov_agent_get_learning(const cov_agent *a, cov_agent_learning *l);
+
+/* Restores a learning state: l, and theta_j from theta[j] (theta_len
+ * entries each) for every drone j whose theta[j] is not NULL. Every value
+ * is checked first (finite theta; the stream's increment odd, as PCG32
+ * makes it); on COV_AGENT_E_PARAM nothing was changed. */
+cov_agent_status cov_agent_restore(cov_agent *a, const cov_agent_learning *l,
+                                   const cov_real *const theta[]);
+
+/* Drone j's theta as this agent holds it (its own for j == p.id, else the
+ * replica): cov_agent_theta_len entries. */
+static inline const cov_real *cov_agent_theta(const cov_agent *a, int j)
+{
+    return a->theta[j];
+}
 
 /* Number of theta entries per drone, (nx + ny + nz) n 6^n. */
 int cov_agent_theta_len(const cov_agent *a);
@@ -103,15 +136,30 @@ void cov_agent_decide(cov_agent *a, const cov_state *s, double eps, cov_rng *rng
 double cov_agent_td_error(const cov_agent *a, const cov_state *s, int joint, double r,
                           const cov_state *s2, int terminal);
 
+/* Drone j's TD error computed on this agent's copy of theta_j (equal to
+ * drone j's own while the replicas agree). */
+double cov_agent_td_error_of(const cov_agent *a, int j, const cov_state *s, int joint,
+                             double r, const cov_state *s2, int terminal);
+
 /* theta_j += alpha delta phi(s, joint): the 3n active entries, for the own
  * theta (j == id) and for the replicas alike. */
 void cov_agent_apply_td(cov_agent *a, int j, const cov_state *s, int joint, double delta);
 
-/* Ends an env step: k += 1. */
-static inline void cov_agent_end_step(cov_agent *a)
-{
-    a->steps++;
-}
+/* The end of an env step of Algorithm 1, given the whole team's TD errors:
+ * every drone's error delta[j], in drone order, to every copy theta_j, then
+ * k += 1. Every drone of a team calls it with the same errors. */
+void cov_agent_learn_td(cov_agent *a, const cov_state *s, int joint, const double delta[]);
+
+/* Every drone's TD error for the transition (s, joint, r[], s2), each on
+ * this agent's copy of that drone's theta, all before any update. */
+void cov_agent_team_td(const cov_agent *a, const cov_state *s, int joint, const double r[],
+                       const cov_state *s2, int terminal, double delta[]);
+
+/* The whole learning step from the team's rewards: cov_agent_team_td, then
+ * cov_agent_learn_td. A drone that holds every theta needs nothing but the
+ * rewards from the others; delta (may be NULL) receives the errors. */
+void cov_agent_learn(cov_agent *a, const cov_state *s, int joint, const double r[],
+                     const cov_state *s2, int terminal, double delta[]);
 
 /* FNV-1a 64 digest of theta_j's bytes, to check replicas agree. */
 uint64_t cov_agent_digest(const cov_agent *a, int j);

@@ -33,6 +33,18 @@ typedef enum cov_status {
 
 const char *cov_status_str(cov_status s);
 
+/* What each drone is rewarded for (section 4.1). */
+typedef enum cov_reward_mode {
+    COV_REWARD_GLOBAL = 0, /* Eq. 1: r to every drone on success, else 0 */
+    COV_REWARD_SHAPED = 1  /* Eq. 1 plus a potential-based term per drone (cov_world_step) */
+} cov_reward_mode;
+
+typedef struct cov_reward_params {
+    cov_reward_mode mode;
+    double shaping;     /* weight of the shaping potential */
+    double gamma;       /* the learners' discount, which potential-based shaping needs */
+} cov_reward_params;
+
 /* A set of ground cells, bit (x * ny + y). */
 typedef struct cov_bits {
     uint64_t w[COV_GROUND_WORDS];
@@ -43,6 +55,7 @@ typedef struct cov_world {
     int n;              /* drones */
     int nwords;         /* words of cov_bits in use */
     int max_steps;      /* episode cap */
+    cov_reward_params reward; /* global by default (cov_world_init) */
     double fov_deg;     /* camera half-angle */
     int half[COV_MAX_Z];/* footprint half-width (cells) at each altitude */
     cov_bits foi;       /* the field of interest */
@@ -54,6 +67,10 @@ typedef struct cov_world {
 /* foi: nx * ny bytes, foi[x * ny + y] != 0 marks a cell of interest. */
 cov_status cov_world_init(cov_world *w, int nx, int ny, int nz, int n,
                           double fov_deg, const uint8_t *foi, int max_steps);
+
+/* Sets the rewards of cov_world_step (cov_world_init sets Eq. 1's global
+ * reward). */
+void cov_world_set_reward(cov_world *w, const cov_reward_params *r);
 
 /* Footprint half-width in cells at altitude z for half-angle fov_deg. */
 int cov_half_width(double fov_deg, int z);
@@ -88,6 +105,27 @@ int cov_joint_encode(int n, const uint8_t act[]);
  * the altitudes 1 .. nz-1) is clipped, i.e. the drone stays; a drone whose
  * target cell is occupied at that moment stays where it is. */
 void cov_step(const cov_world *w, cov_state *s, const uint8_t act[]);
+
+/* One env step as the world plays it: the joint action applied (cov_step),
+ * success, truncation and every drone's reward. */
+typedef struct cov_transition {
+    cov_state s2;                  /* the state after the step */
+    int success;                   /* s2 is a success state (terminal) */
+    int truncated;                 /* not a success, and the episode's step cap is reached */
+    double r[COV_MAX_DRONES];      /* each drone's reward */
+} cov_transition;
+
+/* Applies joint action `joint` in state s, the (t+1)-th step of an episode.
+ * Rewards: Eq. 1 (COV_REWARD_SUCCESS on success, else 0); shaped mode adds
+ * gamma phi_i(s2) - phi_i(s) with the potential phi_i = shaping (own FOI
+ * cells - own cells another drone also sees) / |FOI|, and phi = 0 after a
+ * success (potential-based shaping keeps Eq. 1's optimal policies). */
+void cov_world_step(const cov_world *w, const cov_state *s, int joint, int t,
+                    cov_transition *out);
+
+/* The rewards of the transition s -> s2 alone (as cov_world_step). */
+void cov_world_rewards(const cov_world *w, const cov_state *s, const cov_state *s2,
+                       int success, double r[]);
 
 /* Draws distinct random cells for every drone: for drone 0, 1, ... in turn,
  * x = below(nx), y = below(ny), z = 1 + below(nz - 1), redrawn while the cell

@@ -18,11 +18,6 @@ typedef struct cov_error {
 void cov_error_set(cov_error *e, const char *fmt, ...)
     __attribute__((format(printf, 2, 3)));
 
-typedef enum cov_reward_mode {
-    COV_REWARD_GLOBAL = 0, /* Eq. 1: r to every drone on success, else 0 */
-    COV_REWARD_SHAPED = 1  /* per drone: shaping * (own FOI cells - own shared cells) / |FOI| + Eq. 1 */
-} cov_reward_mode;
-
 /* A field of interest as loaded from its CSV. */
 typedef struct cov_field {
     char path[COV_PATH_MAX];

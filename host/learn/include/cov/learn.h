@@ -23,32 +23,84 @@ typedef struct cov_sink {
     void *ctx;
 } cov_sink;
 
+/* The agent parameters of a configuration: the paper's preset
+ * (cov_agent_params_paper) with the configuration's learning keys. */
 void cov_agent_params_from(const cov_config *c, int id, cov_agent_params *p);
 
-/* Rewards of the transition s -> s2, per drone: Eq. 1 (r on success, else
- * 0); in shaped mode plus gamma phi_i(s2) - phi_i(s), the potential
- * phi_i = shaping * (own FOI cells - own cells another drone also sees) / |FOI|,
- * with phi = 0 after a success (potential-based shaping keeps Eq. 1's
- * optimal policies). */
-void cov_rewards(const cov_config *c, const cov_world *w, const cov_state *s,
-                 const cov_state *s2, int success, double r[]);
+/* The worlds of a run's phases (0: from episode 0; 1: from the change) and,
+ * if asked, their optimal-length oracles. A phase whose field cannot be
+ * covered is refused here, once for every program. Without a change both
+ * slots hold phase 0's world. */
+typedef struct cov_phases {
+    int count;              /* 1, or 2 with a change */
+    cov_world *world[2];
+    cov_optimal opt[2];     /* status COV_ORACLE_TOO_LARGE and no memory without oracles */
+} cov_phases;
+
+int cov_phases_init(cov_phases *P, const cov_config *c, int with_oracle, cov_error *e);
+void cov_phases_fini(cov_phases *P);
+
+/* What one training episode did, as the simulator sees it. */
+typedef struct cov_episode_info {
+    int episode, phase, steps, optimal, success;
+    double reward;
+    uint64_t total_steps;   /* after the episode */
+    uint32_t lp_solves;
+    cov_state start, final;
+} cov_episode_info;
+
+/* The world side of a run, as the in-process trainer and the simulator node
+ * both play it: the phases, the start stream, and the episode under way. */
+typedef struct cov_episodes {
+    const cov_config *c;
+    cov_phases P;
+    cov_rng starts;            /* the simulator's start stream */
+    uint64_t total;            /* env steps of the run so far */
+    /* the episode under way */
+    int ep, ph, t;             /* episode, its phase, steps taken */
+    const cov_world *w;
+    cov_state s, start;        /* the state now, the start */
+    int optimal;               /* the oracle's length of the start (or COV_ORACLE_*) */
+    int prev_joint;            /* the joint action that led to s; -1 at t = 0 */
+    int success, truncated;    /* s ends the episode */
+    double r[COV_MAX_DRONES];  /* the rewards of the step into s (0 at t = 0) */
+    double reward;             /* rewards summed over the drones and the steps */
+    uint32_t lp;               /* steps whose decision ran the LP */
+} cov_episodes;
+
+/* Phases with oracles, the start stream seeded from the configuration, at
+ * episode 0. A resumed run then sets starts, ep and total. */
+int cov_episodes_init(cov_episodes *E, const cov_config *c, cov_error *e);
+/* Draws the start of episode E->ep. -1 with e set if every start is already
+ * a success state. */
+int cov_episodes_begin(cov_episodes *E, cov_error *e);
+/* Applies the team's joint action (cov_world_step): s, r, success,
+ * truncation, the sums. used_lp: the decision ran the LP. */
+void cov_episodes_step(cov_episodes *E, int joint, int used_lp);
+static inline int cov_episodes_over(const cov_episodes *E)
+{
+    return E->success || E->truncated;
+}
+/* The summary of the episode just ended; the next begins at ep + 1. */
+void cov_episodes_end(cov_episodes *E, cov_episode_info *info);
+void cov_episodes_fini(cov_episodes *E);
 
 /* One env step of Algorithm 1 for a team of in-process drones, in the order
  * the multi-process system follows: every drone decides on its own copies
- * (they must agree: else -1 with e set), the world steps, the rewards, every
- * drone's TD error from its own theta before any update, then every drone
- * applies every error to its copies and ends the step. */
+ * (they must agree: else -1 with e set), the world steps, every drone's TD
+ * error before any update, then every drone applies every error to its
+ * copies and ends the step (cov_agent_learn_td). */
 typedef struct cov_team_step {
     double eps;                     /* epsilon the decision used */
     cov_decision d;                 /* drone 0's decision (all agree) */
-    cov_state s2;                   /* the state after the step */
-    int success;                    /* s2 is a success state */
-    double r[COV_MAX_DRONES];       /* each drone's reward */
     double delta[COV_MAX_DRONES];   /* each drone's TD error */
 } cov_team_step;
 
-int cov_team_step_run(const cov_config *c, const cov_world *w, cov_agent *team,
-                      const cov_state *s, cov_team_step *out, cov_error *e);
+int cov_team_step_run(cov_episodes *E, cov_agent *team, cov_team_step *out, cov_error *e);
+
+/* Every drone's digest of every copy must agree: dg[i][j] is drone i's
+ * digest of theta_j. 0, or -1 with e naming the first copy that differs. */
+int cov_check_digests(int n, uint64_t dg[][COV_MAX_DRONES], int episode, cov_error *e);
 
 /* Greedy episode from s (epsilon 0, ties from rng) on agent a's copies;
  * returns the steps to success, or -1 if cut at max_steps. Does not count
@@ -75,23 +127,13 @@ int cov_evaluate(const cov_config *c, cov_agent *a, const cov_world *w, cov_opti
 int cov_emit_eval(cov_sink *k, const cov_config *c, int ph, const cov_world *w, int episode,
                   uint64_t total_steps, int64_t seq, const cov_eval_result *r, cov_error *e);
 
-/* What one training episode did, as the simulator sees it. */
-typedef struct cov_episode_info {
-    int episode, phase, steps, optimal, success;
-    double reward;
-    uint64_t total_steps;   /* after the episode */
-    uint32_t lp_solves;
-    cov_state start, final;
-} cov_episode_info;
-
 /* Encodes and emits a cov.episode_t (sender -1) on COV_EPISODE. */
 int cov_emit_episode(cov_sink *k, const cov_config *c, const cov_world *w,
                      const cov_episode_info *ep, int64_t seq, cov_error *e);
 
 /* The simulator's start stream after `episodes` episodes (each draws one
  * start with cov_reset in the world of its phase). */
-void cov_starts_after(const cov_config *c, cov_world *const world[2], int episodes,
-                      cov_rng *r);
+void cov_starts_after(const cov_config *c, const cov_phases *P, int episodes, cov_rng *r);
 
 /* Writes the checkpoint of drone `a`'s copies of every theta (bit-identical
  * to every drone's own, when the replicas agree); seed: the experiment seed

@@ -3,6 +3,11 @@
 #define COV_METRICS_H
 
 /* ---- convergence (the paper's sense, on steps / optimal) ---- */
+#include <stddef.h>
+
+/* Median of v[0..n-1], sorting v in place; NaN if n is 0. */
+double cov_median(double *v, size_t n);
+
 #define COV_ROLLING_WINDOW 50
 /* Rolling median of v over the window ending at e, using entries >= lo that
  * are not NaN; NaN if none. */

@@ -1,16 +1,25 @@
 /* The LCM node layer around the cores: one process per drone (covagent) and
  * the simulator (covsim run), talking only over LCM. Channels:
- *   COV_STATE      simulator -> drones   the state each step (cov.state_t)
+ *   COV_STATE      simulator -> drones   the state and every drone's reward (cov.state_t)
  *   COV_ACTION     drones -> simulator   each drone's decision (cov.action_t)
- *   COV_TD         drone -> drones       TD errors for the replicas (cov.td_t)
  *   COV_DIGEST     drones -> simulator   theta digests per episode (cov.digest_t)
  *   COV_EPISODE    simulator             episode summaries (cov.episode_t)
  *   COV_EVAL       drone 0               greedy evaluations (cov.eval_t)
  *   COV_HEARTBEAT  everyone              liveness (cov.heartbeat_t)
  *   COV_THETA      drones                theta snapshots in parts (cov.theta_t)
- * Handling is keyed by (episode, step); duplicates are ignored; the latest
- * messages are retransmitted until answered, so the run survives loss with
- * the same result. */
+ * A step is two hops: the state (with every drone's reward), then every
+ * drone's action. Each drone holds every theta and learns every drone's TD
+ * error itself from the rewards (cov_agent_learn), so no TD error crosses
+ * the network. Handling is keyed by (episode, step); duplicates are
+ * ignored; the simulator resends a state until every drone answered it, and
+ * a drone answers a repeated state again, so the run survives loss with the
+ * same result.
+ *
+ * Each node is an object: init (the LCM handle and the clock passed in),
+ * handle (one received message, as raw bytes), poll (timeouts,
+ * retransmission, heartbeats at the time given), fini. The programs and the
+ * in-process protocol tests (LCM's memq:// provider, a simulated clock) are
+ * loops around them. */
 #ifndef COV_NODE_H
 #define COV_NODE_H
 
@@ -58,41 +67,135 @@ int cov_node_take_opt(cov_node_opts *o, int argc, char **argv, int i, cov_error 
 int cov_node_take_arg(cov_node_opts *o, cov_overrides *ov, int argc, char **argv, int *i,
                       cov_error *e);
 
-/* Common node state. */
+/* Opens LCM at o->lcm_url, else $LCM_DEFAULT_URL, else COV_DEFAULT_LCM_URL;
+ * NULL with e set. */
+lcm_t *cov_lcm_open(const cov_node_opts *o, cov_error *e);
+
+/* What every node shares: the LCM handle (the caller's), identity, the
+ * clock of the last poll, counters. */
+#define COV_NODE_SUBS 4
 typedef struct cov_node {
     lcm_t *lcm;
-    const char *name;        /* "covsim" or "covagent 1" for messages */
+    char name[32];           /* "covsim" or "covagent 1" for messages */
     int sender;              /* -1 simulator, else drone id */
     int64_t run;             /* this run's id */
+    int64_t now_us;          /* the clock, as the last init or poll gave it */
     cov_rng drop_rng;
     double drop_rate;
     int64_t ignored, dropped, resent;
     int64_t hb_seq;
     int64_t last_hb_us;
+    int hb_sent;
     int quiet;
+    lcm_subscription_t *subs[COV_NODE_SUBS];
+    int nsubs;
 } cov_node;
 
-int cov_node_open(cov_node *n, const cov_node_opts *o, const char *name, int sender,
-                  cov_error *e);
-void cov_node_close(cov_node *n);
+void cov_node_init(cov_node *n, lcm_t *lcm, const cov_node_opts *o, const char *name,
+                   int sender, int64_t now_us);
+/* Unsubscribes (the LCM handle stays the caller's). */
+void cov_node_fini(cov_node *n);
+/* The monotonic clock the programs pass to the nodes, in microseconds. */
 int64_t cov_now_us(void);
 /* 1 if the test-only loss drops this received message. */
 int cov_node_drop(cov_node *n);
-/* Publishes if a heartbeat is due (every 100 ms). */
+/* Publishes if a heartbeat is due (every 100 ms of the node's clock). */
 void cov_node_heartbeat(cov_node *n, int episode, int step, const char *status, int force);
 /* Publishes an encoded message. */
 int cov_node_publish(cov_node *n, const char *channel, const void *data, int len);
-/* Subscribes with a deep queue (LCM 1.3.1 drops the newest message when full). */
-lcm_subscription_t *cov_node_subscribe(cov_node *n, const char *channel,
-                                       lcm_msg_handler_t h, void *user);
+/* Subscribes with a deep queue (LCM 1.3.1 drops the newest message when
+ * full); the subscription is the node's until cov_node_fini. */
+int cov_node_subscribe(cov_node *n, const char *channel, lcm_msg_handler_t h, void *user);
 /* Set by SIGINT / SIGTERM. */
 extern volatile sig_atomic_t cov_node_stop;
 void cov_node_install_signals(void);
 
-/* The simulator node: returns 0 when every episode ran, 1 on failure (a
- * silent drone, diverged replicas), 130 when stopped by a signal. */
+/* A node's outcome: running, or its exit status. */
+#define COV_NODE_RUNNING (-1)
+
+/* ---- the simulator node ---- */
+enum cov_sim_phase { COV_SIM_START, COV_SIM_ACTIONS, COV_SIM_DIGESTS, COV_SIM_END,
+                     COV_SIM_OVER };
+
+typedef struct cov_simnode {
+    cov_node node;
+    const cov_config *c;
+    const cov_node_opts *o;
+    int n;
+    cov_episodes E;          /* the world side, as covtrain plays it */
+    enum cov_sim_phase phase;
+    int rc;                  /* COV_NODE_RUNNING, or the exit status */
+    /* the answers to the state of (E.ep, E.t) */
+    int have[COV_MAX_DRONES];
+    int joint[COV_MAX_DRONES];
+    int action[COV_MAX_DRONES];
+    int used_lp[COV_MAX_DRONES];
+    uint64_t digest[COV_MAX_DRONES][COV_MAX_DRONES];
+    /* liveness */
+    int64_t last_seen[COV_MAX_DRONES];
+    int started[COV_MAX_DRONES];
+    int finished[COV_MAX_DRONES];
+    int warned[COV_MAX_DRONES];
+    int foreign;             /* a simulator of another run was heard */
+    int64_t foreign_run;
+    /* times of the node's clock */
+    int64_t t_init, wait_t0, last_pub, run_t0, run_us, end_t0, t_over;
+    int64_t seq_state, seq_episode;
+    /* the state now awaiting answers, as sent (resent until answered) */
+    unsigned char out[512];
+    int outlen;
+    int state_size, action_size, digest_size; /* exact sizes of valid messages */
+} cov_simnode;
+
+/* Sets up the worlds and oracles and subscribes. -1 with e set on bad input
+ * (exit status 2). */
+int cov_simnode_init(cov_simnode *S, const cov_config *c, const cov_node_opts *o, lcm_t *lcm,
+                     int64_t now_us, cov_error *e);
+/* One received message, raw (COV_ACTION, COV_DIGEST, COV_HEARTBEAT; other
+ * channels are ignored). Never trusts the bytes. */
+void cov_simnode_handle(cov_simnode *S, const char *channel, const void *data, int len);
+/* Timeouts, retransmission and heartbeats at the time now_us. */
+void cov_simnode_poll(cov_simnode *S, int64_t now_us);
+void cov_simnode_fini(cov_simnode *S);
+
+/* ---- the drone node ---- */
+enum cov_drone_phase { COV_DRONE_RUN, COV_DRONE_END, COV_DRONE_OVER };
+
+typedef struct cov_dronenode {
+    cov_node node;
+    const cov_config *c;
+    const cov_node_opts *o;
+    int n, id;
+    cov_agent *ag;           /* this drone's learner: its theta and every replica */
+    cov_phases P;            /* the worlds (with oracles on drone 0, which evaluates) */
+    enum cov_drone_phase phase;
+    int rc;
+    int ep, t;               /* the next state expected */
+    cov_state s_prev;        /* s_{t-1} */
+    int a_prev;              /* A_{t-1} */
+    int ans_ep, ans_t;       /* the state last answered (-1: none) */
+    char out_ch[16];         /* ... and the answer, sent again on a repeat */
+    unsigned char out[512];
+    int outlen;
+    int64_t last_from_sim;
+    int warned;
+    int end_beats;
+    int64_t seq_action, seq_digest, seq_eval, seq_theta;
+    int state_size;
+    cov_error err;
+} cov_dronenode;
+
+int cov_dronenode_init(cov_dronenode *D, const cov_config *c, const cov_node_opts *o,
+                       lcm_t *lcm, int64_t now_us, cov_error *e);
+/* One received message, raw (COV_STATE; other channels are ignored). */
+void cov_dronenode_handle(cov_dronenode *D, const char *channel, const void *data, int len);
+void cov_dronenode_poll(cov_dronenode *D, int64_t now_us);
+void cov_dronenode_fini(cov_dronenode *D);
+
+/* The programs' loops around the nodes, on the real clock and LCM: return 0
+ * when every episode ran, 1 on failure (a silent drone, diverged replicas),
+ * 2 on bad input, 130 when stopped by a signal. */
 int cov_simnode_run(const cov_config *c, const cov_node_opts *o);
-/* The agent node of drone o->id. Same return values. */
 int cov_agentnode_run(const cov_config *c, const cov_node_opts *o);
 
 #endif

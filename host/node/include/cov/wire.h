@@ -1,0 +1,26 @@
+/* Exact sizes of valid received messages, checked before decoding. */
+#ifndef COV_WIRE_H
+#define COV_WIRE_H
+
+/* The longest heartbeat status, with its NUL. */
+#define COV_WIRE_STATUS_MAX 64
+
+/* Encoded sizes of a cov.state_t and a cov.digest_t for n drones, and of a
+ * cov.action_t. */
+int cov_wire_state_size(int n);
+int cov_wire_action_size(void);
+int cov_wire_digest_size(int n);
+
+/* 1 if len bytes can be a cov.heartbeat_t whose status string is at most
+ * COV_WIRE_STATUS_MAX bytes and ends with its NUL, and its crc matches. */
+int cov_wire_heartbeat_ok(const void *data, int len);
+
+/* Sets a message's crc field (its last 4 bytes) to the CRC-32 of the bytes
+ * before it: every node message is sealed after encoding. */
+void cov_wire_seal(unsigned char *buf, int len);
+/* 1 if the crc field matches. */
+int cov_wire_sealed(const void *data, int len);
+/* 1 if len is the message's exact size and its crc matches. */
+int cov_wire_ok(const void *data, int len, int size);
+
+#endif

@@ -1,0 +1,93 @@
+/* Received bytes are checked against the exact size of a valid message, and
+ * against the CRC-32 its sender put in its last field, before LCM's
+ * generated decoder sees them: the decoder allocates the arrays and strings
+ * whose lengths it reads from the packet, so a corrupted length must never
+ * reach it, and a corrupted value must never be learned from. */
+#include <stdint.h>
+#include <string.h>
+
+#include "cov/ckpt.h"
+#include "cov/types.h"
+#include "cov/wire.h"
+#include "cov_action_t.h"
+#include "cov_digest_t.h"
+#include "cov_heartbeat_t.h"
+#include "cov_state_t.h"
+
+int cov_wire_state_size(int n)
+{
+    int16_t xs[COV_MAX_DRONES] = {0};
+    double r[COV_MAX_DRONES] = {0};
+    cov_state_t m;
+    memset(&m, 0, sizeof m);
+    m.n_drones = (int8_t)n;
+    m.x = m.y = m.z = xs;
+    m.reward = r;
+    return cov_state_t_encoded_size(&m);
+}
+
+int cov_wire_action_size(void)
+{
+    cov_action_t m;
+    memset(&m, 0, sizeof m);
+    return cov_action_t_encoded_size(&m);
+}
+
+int cov_wire_digest_size(int n)
+{
+    int64_t d[COV_MAX_DRONES] = {0};
+    cov_digest_t m;
+    memset(&m, 0, sizeof m);
+    m.n_drones = (int8_t)n;
+    m.digest = d;
+    return cov_digest_t_encoded_size(&m);
+}
+
+/* heartbeat_t: fingerprint, utime, episode, step, sender, seq, run, then the
+ * status string (int32 length with its NUL, the bytes), then three int64. */
+#define HB_STRING_AT (8 + 8 + 4 + 4 + 4 + 8 + 8)
+#define HB_TAIL (3 * 8 + 4)
+
+int cov_wire_heartbeat_ok(const void *data, int len)
+{
+    if (len < HB_STRING_AT + 4 + 1 + HB_TAIL || len > HB_STRING_AT + 4 + COV_WIRE_STATUS_MAX + HB_TAIL)
+        return 0;
+    const unsigned char *b = (const unsigned char *)data + HB_STRING_AT;
+    uint32_t slen = ((uint32_t)b[0] << 24) | ((uint32_t)b[1] << 16) | ((uint32_t)b[2] << 8) | b[3];
+    if (slen < 1 || (int64_t)slen != (int64_t)len - HB_STRING_AT - 4 - HB_TAIL)
+        return 0;
+    return b[4 + slen - 1] == 0 && cov_wire_sealed(data, len); /* NUL-terminated, intact */
+}
+
+/* The crc field is every message's last: an int32, big-endian as LCM
+ * encodes it, over every byte before it. */
+static uint32_t crc_of(const unsigned char *b, int len)
+{
+    return cov_crc32(0, b, (size_t)(len - 4));
+}
+
+void cov_wire_seal(unsigned char *buf, int len)
+{
+    if (len < 4)
+        return;
+    uint32_t c = crc_of(buf, len);
+    buf[len - 4] = (unsigned char)(c >> 24);
+    buf[len - 3] = (unsigned char)(c >> 16);
+    buf[len - 2] = (unsigned char)(c >> 8);
+    buf[len - 1] = (unsigned char)c;
+}
+
+int cov_wire_sealed(const void *data, int len)
+{
+    if (len < 12)
+        return 0;
+    const unsigned char *b = data;
+    uint32_t got = ((uint32_t)b[len - 4] << 24) | ((uint32_t)b[len - 3] << 16) |
+                   ((uint32_t)b[len - 2] << 8) | b[len - 1];
+    return got == crc_of(b, len);
+}
+
+int cov_wire_ok(const void *data, int len, int size)
+{
+    return len == size && cov_wire_sealed(data, len);
+}

@@ -1,0 +1,501 @@
+/* The multi-process protocol in one process: the simulator node and the
+ * drone nodes as objects, each on its own LCM memq:// handle, joined by a
+ * bus this test controls, on a simulated clock. No root, no network, no
+ * sleeps: loss, duplicates, reordering, malformed messages and timeouts are
+ * all deterministic, and the run must equal covtrain's bit for bit. */
+#define _POSIX_C_SOURCE 200809L
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+#include <cmocka.h>
+#include <lcm/eventlog.h>
+#include <lcm/lcm.h>
+
+#include "cov/node.h"
+#include "cov/trainer.h"
+#include "cov/wire.h"
+#include "cov_heartbeat_t.h"
+
+#define NODES (1 + 2)           /* the simulator, then the drones */
+#define PENDING_MAX 4096
+#define MSG_MAX 1024
+
+typedef struct faults {
+    double loss;                /* fraction of deliveries dropped */
+    double dup;                 /* fraction delivered twice */
+    int64_t delay_max_us;       /* each delivery delayed uniformly up to this */
+    double garbage;             /* per delivery: also a corrupted copy */
+    int mute_drone;             /* this drone stops (no poll, no delivery) ... */
+    int mute_after_step;        /* ... once the run's env steps pass this; -1 never */
+    int absent_drone;           /* this drone never starts; -1 none */
+} faults;
+
+typedef struct pending {
+    int64_t at;
+    int dst;
+    char channel[24];
+    int len;
+    unsigned char data[MSG_MAX];
+} pending;
+
+typedef struct recorded {
+    char channel[24];
+    int len;
+    unsigned char *data;
+} recorded;
+
+typedef struct bus {
+    lcm_t *lcm[NODES];
+    int src;                    /* the node whose handle is being drained */
+    cov_rng rng;
+    faults f;
+    int64_t now;
+    pending *q;
+    int nq;
+    recorded *log;              /* COV_EPISODE and COV_EVAL as published, in order */
+    int nlog, caplog;
+    long garbage_sent;
+} bus;
+
+typedef struct world {
+    cov_config c;
+    cov_node_opts o[NODES];
+    char ckpt[2][256];
+    char dir[128];
+    cov_simnode S;
+    cov_dronenode D[2];
+    bus B;
+} world;
+
+static void enqueue(bus *b, int dst, const char *channel, const void *data, int len,
+                    int64_t at)
+{
+    if (b->nq >= PENDING_MAX || len > MSG_MAX || len < 0)
+        return;
+    pending *p = &b->q[b->nq++];
+    p->at = at;
+    p->dst = dst;
+    snprintf(p->channel, sizeof p->channel, "%s", channel);
+    p->len = len;
+    memcpy(p->data, data, (size_t)len);
+}
+
+/* Every publication of node b->src: recorded if it is a summary, then sent
+ * to every other node through the faults. */
+static void on_publish(const lcm_recv_buf_t *rb, const char *channel, void *user)
+{
+    bus *b = user;
+    int len = (int)rb->data_size;
+    if (!strcmp(channel, "COV_EPISODE") || !strcmp(channel, "COV_EVAL")) {
+        if (b->nlog == b->caplog) {
+            b->caplog = b->caplog ? 2 * b->caplog : 256;
+            b->log = realloc(b->log, (size_t)b->caplog * sizeof *b->log);
+            assert_non_null(b->log);
+        }
+        recorded *r = &b->log[b->nlog++];
+        snprintf(r->channel, sizeof r->channel, "%s", channel);
+        r->len = len;
+        r->data = malloc((size_t)len);
+        assert_non_null(r->data);
+        memcpy(r->data, rb->data, (size_t)len);
+    }
+    for (int d = 0; d < NODES; d++) {
+        if (d == b->src)
+            continue;
+        if (cov_rng_uniform(&b->rng) < b->f.loss)
+            continue;
+        int copies = cov_rng_uniform(&b->rng) < b->f.dup ? 2 : 1;
+        for (int k = 0; k < copies; k++) {
+            int64_t delay = b->f.delay_max_us > 0
+                                ? (int64_t)cov_rng_below(&b->rng, (uint32_t)b->f.delay_max_us + 1)
+                                : 0;
+            enqueue(b, d, channel, rb->data, len, b->now + delay);
+        }
+        if (b->f.garbage > 0 && cov_rng_uniform(&b->rng) < b->f.garbage && len > 0 &&
+            len + 64 <= MSG_MAX) {
+            /* a plausible copy: bit flips, or a random tail */
+            unsigned char g[MSG_MAX];
+            int glen = len;
+            memcpy(g, rb->data, (size_t)len);
+            if (cov_rng_below(&b->rng, 2) == 0) {
+                int flips = 1 + (int)cov_rng_below(&b->rng, 4);
+                for (int k = 0; k < flips; k++)
+                    g[cov_rng_below(&b->rng, (uint32_t)len)] ^=
+                        (unsigned char)(1u << cov_rng_below(&b->rng, 8));
+            } else {
+                int keep = (int)cov_rng_below(&b->rng, (uint32_t)len);
+                glen = keep + (int)cov_rng_below(&b->rng, 64);
+                for (int k = keep; k < glen; k++)
+                    g[k] = (unsigned char)cov_rng_next(&b->rng);
+            }
+            enqueue(b, d, channel, g, glen, b->now);
+            b->garbage_sent++;
+        }
+    }
+}
+
+static int muted(const world *W, int node)
+{
+    const faults *f = &W->B.f;
+    int drone = node - 1;
+    if (drone < 0)
+        return 0;
+    if (drone == f->absent_drone)
+        return 1;
+    return drone == f->mute_drone && f->mute_after_step >= 0 &&
+           W->S.E.total > (uint64_t)f->mute_after_step;
+}
+
+static void deliver(world *W, const pending *p)
+{
+    if (muted(W, p->dst))
+        return;
+    if (p->dst == 0)
+        cov_simnode_handle(&W->S, p->channel, p->data, p->len);
+    else
+        cov_dronenode_handle(&W->D[p->dst - 1], p->channel, p->data, p->len);
+}
+
+static int running(const world *W)
+{
+    if (W->S.rc == COV_NODE_RUNNING)
+        return 1;
+    for (int i = 0; i < 2; i++)
+        if (!muted(W, i + 1) && W->D[i].rc == COV_NODE_RUNNING)
+            return 1;
+    return 0;
+}
+
+/* Polls, drains and delivers until every live node has an outcome, or the
+ * simulated deadline. */
+static void run(world *W, int64_t deadline_us)
+{
+    bus *b = &W->B;
+    while (running(W) && b->now < deadline_us) {
+        for (int k = 0; k < NODES; k++) {
+            if (muted(W, k))
+                continue;
+            if (k == 0)
+                cov_simnode_poll(&W->S, b->now);
+            else
+                cov_dronenode_poll(&W->D[k - 1], b->now);
+        }
+        int moved = 1;
+        while (moved) {
+            moved = 0;
+            for (int k = 0; k < NODES; k++) {
+                b->src = k;
+                while (lcm_handle_timeout(b->lcm[k], 0) > 0)
+                    moved = 1;
+            }
+            /* deliveries that are due, in the order they were sent */
+            int w = 0;
+            for (int r = 0; r < b->nq; r++) {
+                if (b->q[r].at <= b->now) {
+                    pending p = b->q[r];
+                    deliver(W, &p);
+                    moved = 1;
+                } else {
+                    b->q[w++] = b->q[r];
+                }
+            }
+            b->nq = w;
+        }
+        b->now += 250; /* the clock moves when the bus is quiet */
+    }
+}
+
+static void setup_world(world *W, const faults *f, int episodes, const char *reward)
+{
+    memset(W, 0, sizeof *W);
+    cov_overrides ov;
+    memset(&ov, 0, sizeof ov);
+    cov_error e;
+    char eps[16];
+    snprintf(eps, sizeof eps, "%d", episodes);
+    assert_int_equal(cov_overrides_add(&ov, "experiment.episodes", eps, &e), 0);
+    assert_int_equal(cov_overrides_add(&ov, "change.episode", "6", &e), 0);
+    assert_int_equal(cov_overrides_add(&ov, "learning.reward", reward, &e), 0);
+    if (cov_config_load(&W->c, COV_SOURCE_DIR "/experiments/exp2-foi.ini", &ov, &e))
+        fail_msg("%s", e.msg);
+    snprintf(W->dir, sizeof W->dir, "/tmp/covtest-node-XXXXXX");
+    assert_non_null(mkdtemp(W->dir));
+    bus *b = &W->B;
+    b->f = *f;
+    cov_rng_seed(&b->rng, 99, 5);
+    b->q = malloc(PENDING_MAX * sizeof *b->q);
+    assert_non_null(b->q);
+    for (int k = 0; k < NODES; k++) {
+        b->lcm[k] = lcm_create("memq://");
+        assert_non_null(b->lcm[k]);
+        assert_non_null(lcm_subscribe(b->lcm[k], ".*", on_publish, b));
+        cov_node_default_opts(&W->o[k]);
+        W->o[k].run_id = 4242;
+        W->o[k].quiet = 1;
+        W->o[k].fail_s = 5.0;
+        W->o[k].start_s = 2.0;
+        W->o[k].warn_s = 1.0;
+    }
+    if (cov_simnode_init(&W->S, &W->c, &W->o[0], b->lcm[0], 0, &e))
+        fail_msg("%s", e.msg);
+    for (int i = 0; i < 2; i++) {
+        snprintf(W->ckpt[i], sizeof W->ckpt[i], "%s/drone%d.ckpt", W->dir, i);
+        W->o[i + 1].id = i;
+        W->o[i + 1].ckpt = W->ckpt[i];
+        W->o[i + 1].checkpoint_every = 0;
+        if (cov_dronenode_init(&W->D[i], &W->c, &W->o[i + 1], b->lcm[i + 1], 0, &e))
+            fail_msg("%s", e.msg);
+    }
+}
+
+static void teardown_world(world *W)
+{
+    cov_simnode_fini(&W->S);
+    for (int i = 0; i < 2; i++)
+        cov_dronenode_fini(&W->D[i]);
+    for (int k = 0; k < NODES; k++)
+        lcm_destroy(W->B.lcm[k]);
+    for (int k = 0; k < W->B.nlog; k++)
+        free(W->B.log[k].data);
+    free(W->B.log);
+    free(W->B.q);
+    char cmd[256];
+    snprintf(cmd, sizeof cmd, "rm -rf '%s'", W->dir);
+    assert_int_equal(system(cmd), 0);
+}
+
+static unsigned char *slurp(const char *path, long *len)
+{
+    FILE *f = fopen(path, "rb");
+    if (!f)
+        return NULL;
+    fseek(f, 0, SEEK_END);
+    *len = ftell(f);
+    fseek(f, 0, SEEK_SET);
+    unsigned char *d = malloc((size_t)*len + 1);
+    if (d && fread(d, 1, (size_t)*len, f) != (size_t)*len) {
+        free(d);
+        d = NULL;
+    }
+    fclose(f);
+    return d;
+}
+
+/* covtrain on the same configuration: its episode and evaluation messages
+ * and its checkpoint must be the nodes', byte for byte. */
+static void assert_equals_covtrain(world *W)
+{
+    cov_train_opts o;
+    memset(&o, 0, sizeof o);
+    char ref[160];
+    snprintf(ref, sizeof ref, "%s/ref", W->dir);
+    o.out_dir = ref;
+    o.quiet = 1;
+    cov_train_result res;
+    cov_error e;
+    if (cov_train(&W->c, &o, &res, &e))
+        fail_msg("%s", e.msg);
+    char path[200];
+    snprintf(path, sizeof path, "%s/log.lcm", ref);
+    /* per channel, in order (drone 0's evaluation may overtake the
+     * simulator's summary of the same episode on the network) */
+    static const char *const chans[2] = {"COV_EPISODE", "COV_EVAL"};
+    int total = 0;
+    for (int c = 0; c < 2; c++) {
+        lcm_eventlog_t *l = lcm_eventlog_create(path, "r");
+        assert_non_null(l);
+        int k = 0, mine = 0;
+        lcm_eventlog_event_t *ev;
+        while ((ev = lcm_eventlog_read_next_event(l)) != NULL) {
+            if (!strcmp(ev->channel, chans[c])) {
+                while (k < W->B.nlog && strcmp(W->B.log[k].channel, chans[c]))
+                    k++;
+                if (k >= W->B.nlog)
+                    fail_msg("the nodes published fewer %s than covtrain", chans[c]);
+                const recorded *r = &W->B.log[k++];
+                if (r->len != ev->datalen || memcmp(r->data, ev->data, (size_t)r->len))
+                    fail_msg("%s number %d differs from covtrain's", chans[c], mine);
+                mine++;
+            }
+            lcm_eventlog_free_event(ev);
+        }
+        lcm_eventlog_destroy(l);
+        total += mine;
+    }
+    assert_int_equal(total, W->B.nlog);
+    /* every episode, and every evaluation (the last one after the last episode) */
+    assert_int_equal(total, W->c.episodes + cov_evals_before(&W->c, W->c.episodes) + 1);
+    snprintf(path, sizeof path, "%s/theta.ckpt", ref);
+    long la, lb;
+    unsigned char *a = slurp(path, &la);
+    assert_non_null(a);
+    for (int i = 0; i < 2; i++) {
+        unsigned char *b = slurp(W->ckpt[i], &lb);
+        assert_non_null(b);
+        assert_int_equal(la, lb);
+        assert_memory_equal(a, b, (size_t)la);
+        free(b);
+    }
+    free(a);
+}
+
+static const faults CLEAN = {0, 0, 0, 0, -1, -1, -1};
+
+static void test_clean_equals_covtrain(void **state)
+{
+    (void)state;
+    static world W;
+    setup_world(&W, &CLEAN, 12, "global");
+    run(&W, 600LL * 1000000);
+    assert_int_equal(W.S.rc, 0);
+    assert_int_equal(W.D[0].rc, 0);
+    assert_int_equal(W.D[1].rc, 0);
+    assert_int_equal(W.S.node.resent, 0);
+    assert_equals_covtrain(&W);
+    teardown_world(&W);
+}
+
+static void test_loss_duplicates_reordering(void **state)
+{
+    (void)state;
+    static world W;
+    faults f = CLEAN;
+    f.loss = 0.2;
+    f.dup = 0.1;
+    f.delay_max_us = 3000; /* more than the 2 ms retransmission period */
+    setup_world(&W, &f, 12, "shaped");
+    run(&W, 3600LL * 1000000);
+    assert_int_equal(W.S.rc, 0);
+    assert_int_equal(W.D[0].rc, 0);
+    assert_int_equal(W.D[1].rc, 0);
+    assert_true(W.S.node.resent > 0);
+    assert_true(W.D[0].node.resent + W.D[1].node.resent > 0);
+    assert_equals_covtrain(&W);
+    teardown_world(&W);
+}
+
+static void test_malformed_messages_change_nothing(void **state)
+{
+    (void)state;
+    static world W;
+    faults f = CLEAN;
+    f.garbage = 0.5;
+    setup_world(&W, &f, 12, "global");
+    run(&W, 600LL * 1000000);
+    assert_int_equal(W.S.rc, 0);
+    assert_int_equal(W.D[0].rc, 0);
+    assert_int_equal(W.D[1].rc, 0);
+    assert_true(W.B.garbage_sent > 1000);
+    assert_true(W.S.node.ignored > 0);
+    assert_true(W.D[0].node.ignored > 0 && W.D[1].node.ignored > 0);
+    assert_equals_covtrain(&W);
+    teardown_world(&W);
+}
+
+static void test_silent_drone_fails_after_timeout(void **state)
+{
+    (void)state;
+    static world W;
+    faults f = CLEAN;
+    f.mute_drone = 1;
+    f.mute_after_step = 300;
+    setup_world(&W, &f, 12, "global");
+    run(&W, 60LL * 1000000);
+    assert_int_equal(W.S.rc, 1);
+    assert_true(W.S.warned[1]);
+    assert_false(W.S.warned[0]);
+    /* it gave up after the fail timeout of simulated time, not before */
+    assert_true(W.S.t_over - W.S.wait_t0 >= (int64_t)(W.o[0].fail_s * 1e6));
+    assert_true(W.S.t_over - W.S.wait_t0 < (int64_t)(W.o[0].fail_s * 1e6) + 100000);
+    assert_int_equal(W.S.E.ep, 0);
+    assert_int_equal(W.S.E.t, 301);
+    teardown_world(&W);
+}
+
+static void test_absent_drone_never_starts(void **state)
+{
+    (void)state;
+    static world W;
+    faults f = CLEAN;
+    f.absent_drone = 1;
+    setup_world(&W, &f, 12, "global");
+    run(&W, 60LL * 1000000);
+    assert_int_equal(W.S.rc, 1);
+    assert_int_equal(W.S.phase, COV_SIM_OVER);
+    assert_int_equal(W.S.E.total, 0);
+    assert_true(W.S.started[0]);
+    assert_false(W.S.started[1]);
+    assert_true(W.B.now >= (int64_t)(W.o[0].start_s * 1e6));
+    teardown_world(&W);
+}
+
+static void test_foreign_simulator_stops_the_run(void **state)
+{
+    (void)state;
+    static world W;
+    setup_world(&W, &CLEAN, 12, "global");
+    run(&W, 1); /* one round: the nodes are up */
+    assert_int_equal(W.S.rc, COV_NODE_RUNNING);
+    cov_heartbeat_t m;
+    memset(&m, 0, sizeof m);
+    m.sender = -1;
+    m.run = 777;
+    m.status = (char *)"waiting for drones";
+    unsigned char buf[256];
+    int len = cov_heartbeat_t_encode(buf, 0, sizeof buf, &m);
+    cov_wire_seal(buf, len);
+    cov_simnode_handle(&W.S, "COV_HEARTBEAT", buf, len);
+    run(&W, W.B.now + 1000);
+    assert_int_equal(W.S.rc, 1);
+    assert_int_equal(W.S.foreign_run, 777);
+    assert_int_equal(W.S.E.total, 0);
+    teardown_world(&W);
+}
+
+static void test_hostile_lengths_are_refused_before_decoding(void **state)
+{
+    (void)state;
+    static world W;
+    setup_world(&W, &CLEAN, 12, "global");
+    /* a heartbeat whose status length says 2 GB, an oversized state */
+    cov_heartbeat_t m;
+    memset(&m, 0, sizeof m);
+    m.sender = 0;
+    m.run = 4242;
+    m.status = (char *)"done";
+    unsigned char buf[256];
+    int len = cov_heartbeat_t_encode(buf, 0, sizeof buf, &m);
+    buf[44] = 0x7f;
+    cov_wire_seal(buf, len); /* a sender that means it */
+    cov_simnode_handle(&W.S, "COV_HEARTBEAT", buf, len);
+    assert_int_equal(W.S.node.ignored, 1);
+    assert_false(W.S.finished[0]);
+    unsigned char big[600];
+    memset(big, 0xff, sizeof big);
+    cov_dronenode_handle(&W.D[0], "COV_STATE", big, (int)sizeof big);
+    cov_simnode_handle(&W.S, "COV_ACTION", big, 3);
+    cov_simnode_handle(&W.S, "COV_DIGEST", big, W.S.digest_size);
+    assert_int_equal(W.D[0].node.ignored, 1);
+    assert_int_equal(W.S.node.ignored, 3);
+    teardown_world(&W);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_clean_equals_covtrain),
+        cmocka_unit_test(test_loss_duplicates_reordering),
+        cmocka_unit_test(test_malformed_messages_change_nothing),
+        cmocka_unit_test(test_silent_drone_fails_after_timeout),
+        cmocka_unit_test(test_absent_drone_never_starts),
+        cmocka_unit_test(test_foreign_simulator_stops_the_run),
+        cmocka_unit_test(test_hostile_lengths_are_refused_before_decoding),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
