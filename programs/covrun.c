@@ -584,7 +584,12 @@ int main(int argc, char **argv)
             fprintf(stderr, "covrun: %s %s; stopping the others\n", kids[failed].name,
                     describe(&kids[failed], b, sizeof b));
             stop_children(first_node, nkids, SIGTERM);
-            rc = 1;
+            /* the simulator's bad-input verdict (e.g. another run on this
+             * network) is the run's */
+            rc = failed == first_node && WIFEXITED(kids[failed].status) &&
+                         WEXITSTATUS(kids[failed].status) == 2
+                     ? 2
+                     : 1;
             break;
         }
         if (sim->exited) {

@@ -156,6 +156,7 @@ void cov_node_init(cov_node *n, lcm_t *lcm, const cov_node_opts *o, const char *
     n->run = o->run_id;
     n->quiet = o->quiet;
     n->now_us = now_us;
+    n->t0_us = now_us;
     /* the loss stream is the node's own: it never touches the learning streams */
     cov_rng_seed(&n->drop_rng, o->drop_seed, 100u + (uint64_t)(sender + 1));
 }
@@ -192,7 +193,7 @@ void cov_node_heartbeat(cov_node *n, int episode, int step, const char *status, 
     n->hb_sent = 1;
     cov_heartbeat_t m;
     memset(&m, 0, sizeof m);
-    m.utime = now; /* the sender's clock */
+    m.utime = now - n->t0_us; /* the sender's age: which of two runs started first */
     m.episode = episode;
     m.step = step;
     m.sender = n->sender;

@@ -230,10 +230,16 @@ static void on_heartbeat(cov_simnode *S, const void *data, int len)
     int i = m.sender;
     if (m.run != S->node.run) {
         S->node.ignored++;
-        /* another simulator on this network: the runs would mix */
-        if (i == -1 && !S->foreign) {
-            S->foreign = 1;
-            S->foreign_run = m.run;
+        /* another simulator on this network: which run was there first? */
+        if (i == -1 && m.utime >= 0 && (!S->foreign || m.run == S->foreign_run)) {
+            if (!S->foreign) {
+                S->foreign = 1;
+                S->foreign_run = m.run;
+                S->foreign_first_us = S->node.now_us;
+            }
+            S->foreign_last_us = S->node.now_us;
+            S->foreign_age_us = m.utime;
+            S->foreign_my_age_us = S->node.now_us - S->node.t0_us;
         }
     } else if (i >= 0 && i < S->n) {
         S->last_seen[i] = S->node.now_us;
@@ -406,12 +412,24 @@ void cov_simnode_poll(cov_simnode *S, int64_t now_us)
     S->node.now_us = now_us;
     if (S->phase == COV_SIM_OVER)
         return;
-    if (S->foreign) {
-        fprintf(stderr, "covsim: error: another simulator (run %lld) publishes on this LCM "
-                "network; give each run its own --lcm-url (this run is %lld)\n",
-                (long long)S->foreign_run, (long long)S->node.run);
-        finish(S, 1);
-        return;
+    if (S->foreign == 1 && S->foreign_last_us - S->foreign_first_us >= COV_FOREIGN_US) {
+        /* it keeps publishing: a configuration error for the younger run */
+        int64_t mine = S->foreign_my_age_us, theirs = S->foreign_age_us;
+        int younger = mine + COV_FOREIGN_TIE_US < theirs ||
+                      (mine <= theirs + COV_FOREIGN_TIE_US && S->node.run < S->foreign_run);
+        if (younger) {
+            const char *url = S->o->lcm_url ? S->o->lcm_url : getenv("LCM_DEFAULT_URL");
+            fprintf(stderr, "covsim: error: another run (run id %lld, its simulator up for "
+                    "%.1f s) is already using this LCM network (%s); this run (id %lld) "
+                    "stops. Give each run its own network with --lcm-url, e.g. "
+                    "--lcm-url 'udpm://239.255.76.68:7667?ttl=0'\n",
+                    (long long)S->foreign_run, (double)theirs * 1e-6,
+                    url && *url ? url : COV_DEFAULT_LCM_URL, (long long)S->node.run);
+            finish(S, 2);
+            return;
+        }
+        /* the other run is the younger: it stops; this one goes on */
+        S->foreign = 2;
     }
     switch (S->phase) {
     case COV_SIM_START:

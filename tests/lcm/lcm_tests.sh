@@ -105,23 +105,26 @@ sigint)
   grep -q "^undecodable_summaries: 0$" "$W/count.txt" || fail "a corrupt summary in the log"
   ;;
 tworuns)
-  # two runs on one LCM network must not mix: the simulators hear each other
-  # and stop with a clear error instead of exchanging messages
-  "$BIN/covrun" "$CFG" --out "$W/a" --quiet >"$W/a.txt" 2>&1 &
+  # a second run on the same LCM network is a configuration error for the
+  # run that started later: it refuses (exit 2, naming the other run and
+  # --lcm-url); the run that was there first goes on and equals covtrain
+  "$BIN/covrun" "$CFG" --out "$W/a" >"$W/a.txt" 2>&1 &
   RA=$!
-  "$BIN/covrun" "$CFG" --seed 2 --out "$W/b" --quiet >"$W/b.txt" 2>&1 &
-  RB=$!
-  wait $RA; ra=$?
-  wait $RB; rb=$?
-  cat "$W/a.txt" "$W/b.txt" | grep -q "another simulator (run" || { cat "$W/a.txt" "$W/b.txt"; fail "no message about the other run"; }
-  [ $ra -ne 0 ] || [ $rb -ne 0 ] || fail "both runs completed on one network"
-  # a run that did complete ignored the other's messages: it equals covtrain
-  for r in a b; do
-    [ $r = a ] && { rc=$ra; seed=1; } || { rc=$rb; seed=2; }
-    [ $rc -eq 0 ] || continue
-    "$BIN/covtrain" "$CFG" --seed $seed --out "$W/ref$r" --quiet >/dev/null || fail "covtrain"
-    cmp "$W/ref$r/theta.ckpt" "$W/$r/theta.ckpt" || fail "run $r completed with another result than covtrain"
+  deadline=$(( $(date +%s) + 60 ))
+  until grep -q "covsim: episode 50/" "$W/a.txt"; do
+    kill -0 $RA 2>/dev/null || { cat "$W/a.txt"; fail "run a ended before run b started"; }
+    [ $(date +%s) -lt $deadline ] || fail "run a made no progress"
+    sleep "${POLL:-0.05}"
   done
+  "$BIN/covrun" "$CFG" --seed 2 --out "$W/b" --quiet >"$W/b.txt" 2>&1
+  rb=$?
+  wait $RA; ra=$?
+  [ $rb -eq 2 ] || { cat "$W/b.txt"; fail "the later run exited $rb, expected 2"; }
+  grep -q "another run (run id [0-9]*, its simulator up for" "$W/b.txt" || { cat "$W/b.txt"; fail "no message naming the other run"; }
+  grep -q -- "--lcm-url" "$W/b.txt" || { cat "$W/b.txt"; fail "the message does not name --lcm-url"; }
+  [ $ra -eq 0 ] || { cat "$W/a.txt"; fail "the earlier run was disturbed (exit $ra)"; }
+  "$BIN/covtrain" "$CFG" --out "$W/refa" --quiet >/dev/null || fail "covtrain"
+  cmp "$W/refa/theta.ckpt" "$W/a/theta.ckpt" || fail "the earlier run's result differs from covtrain"
   ;;
 covrunkilled)
   # covrun killed outright: its children go with it

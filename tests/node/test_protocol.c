@@ -29,7 +29,8 @@
 typedef struct faults {
     double loss;                /* fraction of deliveries dropped */
     double dup;                 /* fraction delivered twice */
-    int64_t delay_max_us;       /* each delivery delayed uniformly up to this */
+    int64_t latency_us;         /* every delivery takes this long ... */
+    int64_t delay_max_us;       /* ... plus a uniform delay up to this */
     double garbage;             /* per delivery: also a corrupted copy */
     int mute_drone;             /* this drone stops (no poll, no delivery) ... */
     int mute_after_step;        /* ... once the run's env steps pass this; -1 never */
@@ -112,9 +113,9 @@ static void on_publish(const lcm_recv_buf_t *rb, const char *channel, void *user
             continue;
         int copies = cov_rng_uniform(&b->rng) < b->f.dup ? 2 : 1;
         for (int k = 0; k < copies; k++) {
-            int64_t delay = b->f.delay_max_us > 0
-                                ? (int64_t)cov_rng_below(&b->rng, (uint32_t)b->f.delay_max_us + 1)
-                                : 0;
+            int64_t delay = b->f.latency_us;
+            if (b->f.delay_max_us > 0)
+                delay += (int64_t)cov_rng_below(&b->rng, (uint32_t)b->f.delay_max_us + 1);
             enqueue(b, d, channel, rb->data, len, b->now + delay);
         }
         if (b->f.garbage > 0 && cov_rng_uniform(&b->rng) < b->f.garbage && len > 0 &&
@@ -134,7 +135,7 @@ static void on_publish(const lcm_recv_buf_t *rb, const char *channel, void *user
                 for (int k = keep; k < glen; k++)
                     g[k] = (unsigned char)cov_rng_next(&b->rng);
             }
-            enqueue(b, d, channel, g, glen, b->now);
+            enqueue(b, d, channel, g, glen, b->now + b->f.latency_us);
             b->garbage_sent++;
         }
     }
@@ -207,7 +208,13 @@ static void run(world *W, int64_t deadline_us)
             }
             b->nq = w;
         }
-        b->now += 250; /* the clock moves when the bus is quiet */
+        /* the clock moves when the bus is quiet: to the next delivery, or
+         * by a poll period */
+        int64_t next = b->now + 250;
+        for (int r = 0; r < b->nq; r++)
+            if (b->q[r].at < next)
+                next = b->q[r].at;
+        b->now = next;
     }
 }
 
@@ -345,7 +352,8 @@ static void assert_equals_covtrain(world *W)
     free(a);
 }
 
-static const faults CLEAN = {0, 0, 0, 0, -1, -1, -1};
+/* 50 us a hop: a step takes simulated time, as on a real network */
+static const faults CLEAN = {0, 0, 50, 0, 0, -1, -1, -1};
 
 static void test_clean_equals_covtrain(void **state)
 {
@@ -435,26 +443,74 @@ static void test_absent_drone_never_starts(void **state)
     teardown_world(&W);
 }
 
-static void test_foreign_simulator_stops_the_run(void **state)
+/* A heartbeat of another run's simulator, of the given age. */
+static int foreign_heartbeat(unsigned char *buf, int cap, int64_t run, int64_t age_us)
+{
+    cov_heartbeat_t m;
+    memset(&m, 0, sizeof m);
+    m.sender = -1;
+    m.run = run;
+    m.utime = age_us;
+    m.status = (char *)"waiting for drones";
+    int len = cov_heartbeat_t_encode(buf, 0, cap, &m);
+    cov_wire_seal(buf, len);
+    return len;
+}
+
+/* Another run's simulator that keeps publishing: t_first .. t_first + span,
+ * every 100 ms, its age `older` us more than ours. */
+static void hear_foreign(world *W, int64_t span_us, int64_t older_us)
+{
+    unsigned char buf[256];
+    int64_t t_end = W->B.now + span_us;
+    while (W->B.now <= t_end && W->S.rc == COV_NODE_RUNNING) {
+        int64_t age = W->B.now - W->S.node.t0_us + older_us;
+        int len = foreign_heartbeat(buf, sizeof buf, 777, age);
+        cov_simnode_handle(&W->S, "COV_HEARTBEAT", buf, len);
+        run(W, W->B.now + 100000);
+    }
+}
+
+static void test_younger_run_refuses_older_goes_on(void **state)
+{
+    (void)state;
+    static world W;
+    /* another run older by 3 s: this one stops with exit status 2 */
+    setup_world(&W, &CLEAN, 12, "global");
+    run(&W, 1);
+    hear_foreign(&W, 1000000, 3000000);
+    assert_int_equal(W.S.rc, 2);
+    assert_int_equal(W.S.foreign_run, 777);
+    /* not before the other run was heard for half a second */
+    assert_true(W.S.t_over - W.S.foreign_first_us >= COV_FOREIGN_US);
+    teardown_world(&W);
+
+    /* another run younger by 3 s: this run ignores it and equals covtrain */
+    setup_world(&W, &CLEAN, 20, "global");
+    W.S.node.t0_us -= 3000000; /* this simulator has been up for 3 s */
+    run(&W, 1);
+    hear_foreign(&W, 700000, -2900000);
+    assert_int_equal(W.S.rc, COV_NODE_RUNNING); /* heard long enough, and went on */
+    assert_true(W.S.foreign_last_us - W.S.foreign_first_us >= COV_FOREIGN_US);
+    assert_true(W.S.node.ignored >= 6);
+    run(&W, 600LL * 1000000);
+    assert_int_equal(W.S.rc, 0);
+    assert_equals_covtrain(&W);
+    teardown_world(&W);
+}
+
+static void test_a_stray_packet_of_another_run_is_ignored(void **state)
 {
     (void)state;
     static world W;
     setup_world(&W, &CLEAN, 12, "global");
-    run(&W, 1); /* one round: the nodes are up */
-    assert_int_equal(W.S.rc, COV_NODE_RUNNING);
-    cov_heartbeat_t m;
-    memset(&m, 0, sizeof m);
-    m.sender = -1;
-    m.run = 777;
-    m.status = (char *)"waiting for drones";
+    run(&W, 1);
     unsigned char buf[256];
-    int len = cov_heartbeat_t_encode(buf, 0, sizeof buf, &m);
-    cov_wire_seal(buf, len);
+    int len = foreign_heartbeat(buf, sizeof buf, 777, 99000000);
     cov_simnode_handle(&W.S, "COV_HEARTBEAT", buf, len);
-    run(&W, W.B.now + 1000);
-    assert_int_equal(W.S.rc, 1);
-    assert_int_equal(W.S.foreign_run, 777);
-    assert_int_equal(W.S.E.total, 0);
+    run(&W, 600LL * 1000000);
+    assert_int_equal(W.S.rc, 0);
+    assert_equals_covtrain(&W);
     teardown_world(&W);
 }
 
@@ -494,7 +550,8 @@ int main(void)
         cmocka_unit_test(test_malformed_messages_change_nothing),
         cmocka_unit_test(test_silent_drone_fails_after_timeout),
         cmocka_unit_test(test_absent_drone_never_starts),
-        cmocka_unit_test(test_foreign_simulator_stops_the_run),
+        cmocka_unit_test(test_younger_run_refuses_older_goes_on),
+        cmocka_unit_test(test_a_stray_packet_of_another_run_is_ignored),
         cmocka_unit_test(test_hostile_lengths_are_refused_before_decoding),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

@@ -80,6 +80,7 @@ typedef struct cov_node {
     int sender;              /* -1 simulator, else drone id */
     int64_t run;             /* this run's id */
     int64_t now_us;          /* the clock, as the last init or poll gave it */
+    int64_t t0_us;           /* the clock at init: heartbeats carry the node's age */
     cov_rng drop_rng;
     double drop_rate;
     int64_t ignored, dropped, resent;
@@ -114,6 +115,8 @@ void cov_node_install_signals(void);
 #define COV_NODE_RUNNING (-1)
 
 /* ---- the simulator node ---- */
+#define COV_FOREIGN_US 500000    /* another run must be heard this long to count */
+#define COV_FOREIGN_TIE_US 20000 /* ages closer than this: the lower run id yields */
 enum cov_sim_phase { COV_SIM_START, COV_SIM_ACTIONS, COV_SIM_DIGESTS, COV_SIM_END,
                      COV_SIM_OVER };
 
@@ -136,8 +139,14 @@ typedef struct cov_simnode {
     int started[COV_MAX_DRONES];
     int finished[COV_MAX_DRONES];
     int warned[COV_MAX_DRONES];
-    int foreign;             /* a simulator of another run was heard */
+    /* another run's simulator on this network: the run that started later
+     * (the younger simulator) refuses to go on once the other has been
+     * heard for COV_FOREIGN_US; the older one ignores it */
+    int foreign;             /* 1 heard, 2 heard long enough and found younger */
     int64_t foreign_run;
+    int64_t foreign_first_us, foreign_last_us; /* when heard first and last */
+    int64_t foreign_age_us;  /* its age when last heard, and ours then */
+    int64_t foreign_my_age_us;
     /* times of the node's clock */
     int64_t t_init, wait_t0, last_pub, run_t0, run_us, end_t0, t_over;
     int64_t seq_state, seq_episode;
