@@ -4,6 +4,7 @@
 #include <errno.h>
 #include <fcntl.h>
 #include <stdint.h>
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -261,6 +262,33 @@ int cov_ckpt_read(const char *path, cov_ckpt_state *st, cov_real *const theta[],
         for (int k = 0; k < st->theta_len; k++, p += sizeof(cov_real))
             theta[j][k] = get_real(p);
     free(buf);
+    /* a valid CRC proves the bytes, not the values: check what they say */
+    for (int j = 0; j < st->n; j++) {
+        for (int k = 0; k < st->theta_len; k++) {
+            if (!isfinite((double)theta[j][k])) {
+                cov_error_set(e, "%s: theta_%d[%d] is not finite (%g): the run it comes from "
+                              "diverged", path, j, k, (double)theta[j][k]);
+                return -1;
+            }
+        }
+    }
+    if (st->episodes_done < 0 || q->max_steps < 1 ||
+        st->steps > (uint64_t)st->episodes_done * q->max_steps) {
+        cov_error_set(e, "%s: %llu env steps in %d episodes of at most %u steps is impossible",
+                      path, (unsigned long long)st->steps, st->episodes_done, q->max_steps);
+        return -1;
+    }
+    if ((st->shared.inc & 1u) == 0 || (st->starts.inc & 1u) == 0) {
+        cov_error_set(e, "%s: a random stream's increment is even (PCG32 never makes one)",
+                      path);
+        return -1;
+    }
+    for (int k = 0; k < 8; k++) {
+        if (!isfinite(dv[k])) {
+            cov_error_set(e, "%s: a training parameter is not finite", path);
+            return -1;
+        }
+    }
     return 0;
 }
 

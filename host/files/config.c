@@ -250,13 +250,14 @@ static int apply(loader *L, const char *where, const char *dir, const char *sect
             c->eps_min = dv;
         break;
     case K_EPSDECAY:
-        if (!(dv > 0.0))
-            FAIL("%s: [%s] %s: %g must be positive (steps)", where, sec, key, dv);
+        if (!(dv > 0.0 && dv <= 1e15))
+            FAIL("%s: [%s] %s: %g is outside (0, 1e15] (steps)", where, sec, key, dv);
         c->eps_decay = dv;
         break;
     case K_SHAPING:
-        if (!(dv >= 0.0))
-            FAIL("%s: [%s] %s: %g must be >= 0", where, sec, key, dv);
+        /* bounded so that every reward, and so theta, stays finite */
+        if (!(dv >= 0.0 && dv <= COV_SHAPING_MAX))
+            FAIL("%s: [%s] %s: %g is outside [0, %g]", where, sec, key, dv, COV_SHAPING_MAX);
         c->shaping = dv;
         break;
     default:

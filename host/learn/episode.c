@@ -145,8 +145,23 @@ int cov_team_step_run(cov_episodes *E, cov_agent *team, cov_team_step *out, cov_
     /* every drone's TD error before any update (drone 0's copies equal every
      * drone's own), then every copy on every drone learns them */
     cov_agent_team_td(&team[0], &s, out->d.joint, E->r, &E->s, E->success, out->delta);
+    if (cov_td_check(n, out->delta, E->ep, E->t, e))
+        return -1;
     for (int i = 0; i < n; i++)
         cov_agent_learn_td(&team[i], &s, out->d.joint, out->delta);
+    return 0;
+}
+
+int cov_td_check(int n, const double delta[], int episode, int step, cov_error *e)
+{
+    for (int j = 0; j < n; j++) {
+        if (!isfinite(delta[j])) {
+            cov_error_set(e, "learning diverged: drone %d's TD error is not finite at episode "
+                          "%d step %d (lower learning.alpha or learning.shaping)", j, episode,
+                          step);
+            return -1;
+        }
+    }
     return 0;
 }
 

@@ -241,7 +241,12 @@ static void on_state(cov_dronenode *D, const void *data, int len)
         goto done;
     }
     /* every drone's TD error for (s_{t-1}, A_{t-1}, r, s_t), on every copy */
-    cov_agent_learn(D->ag, &D->s_prev, D->a_prev, m.reward, &s, m.terminal, NULL);
+    double delta[COV_MAX_DRONES];
+    cov_agent_learn(D->ag, &D->s_prev, D->a_prev, m.reward, &s, m.terminal, delta);
+    if (cov_td_check(D->n, delta, m.episode, m.step, &D->err)) {
+        fatal(D);
+        goto done;
+    }
     if (m.terminal || m.truncated) {
         end_episode(D);
     } else {

@@ -20,7 +20,11 @@ int cov_half_width(double fov_deg, int z)
 {
     const double pi = 3.14159265358979323846;
     double reach = (double)z * tan(fov_deg * pi / 180.0) + 1e-9;
-    return (int)floor(reach);
+    /* a half-angle near 90 degrees sees past any grid: the footprint is
+     * clipped to the grid anyway, so the width saturates (no int overflow) */
+    if (!(reach < (double)COV_HALF_MAX))
+        return COV_HALF_MAX;
+    return reach > 0.0 ? (int)floor(reach) : 0;
 }
 
 static inline void bits_set(cov_bits *b, int i)
@@ -64,8 +68,11 @@ cov_status cov_world_init(cov_world *w, int nx, int ny, int nz, int n,
     if (w->foi_cells == 0)
         return COV_E_FOI_EMPTY;
 
-    for (int z = 0; z < COV_MAX_Z; z++)
-        w->half[z] = (z >= 1 && z < nz) ? cov_half_width(fov_deg, z) : 0;
+    for (int z = 0; z < COV_MAX_Z; z++) {
+        int span = nx > ny ? nx : ny; /* wider than this sees the whole grid */
+        int h = (z >= 1 && z < nz) ? cov_half_width(fov_deg, z) : 0;
+        w->half[z] = h < span ? h : span;
+    }
 
     for (int x = 0; x < nx; x++) {
         for (int y = 0; y < ny; y++) {

@@ -168,6 +168,11 @@ static void test_bad_values(void **st)
                  NULL);
     expect_error(cat(WORLD, "[learning]\nepsilon_min = 0.9\nepsilon_max = 0.5\n"), NULL,
                  "bad.ini:9", "epsilon_min", NULL);
+    /* values a run cannot compute with: rewards and theta must stay finite */
+    expect_error(cat(WORLD, "[learning]\nshaping = 1e6\n"), NULL, "bad.ini:9", "shaping",
+                 "[0, 100]");
+    expect_error(cat(WORLD, "[learning]\nepsilon_decay = 1e300\n"), NULL, "bad.ini:9",
+                 "epsilon_decay", "1e15");
     cov_error e;
     cov_overrides o = {0};
     assert_int_equal(cov_overrides_add(&o, "world.fov_deg", "abc", &e), 0);

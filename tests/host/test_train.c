@@ -240,6 +240,13 @@ static void expect_resume_error(const char *ckpt, const char *needle)
         fail_msg("message '%s' lacks '%s' or the file name", e.msg, needle);
 }
 
+static void reseal(unsigned char *d, long n)
+{
+    uint32_t crc = cov_crc32(0, d, (size_t)n - 4);
+    for (int k = 0; k < 4; k++)
+        d[n - 4 + k] = (unsigned char)(crc >> (8 * k));
+}
+
 static void test_bad_checkpoints(void **st)
 {
     (void)st;
@@ -306,8 +313,45 @@ static void test_bad_checkpoints(void **st)
         d[n - 4 + k] = (unsigned char)(crc >> (8 * k));
     write_bytes(sub("count.ckpt"), d, n);
     expect_resume_error(sub("count.ckpt"), "out of range");
+    d[40] = 30;
+    d[41] = d[42] = d[43] = 0;
+    /* valid CRC, but values no run can produce: a non-finite theta entry,
+     * more env steps than the episodes can hold */
+    unsigned char keep[8];
+    memcpy(keep, d + n - 8, 4);
+    const float nan = NAN;
+    memcpy(d + n - 8, &nan, 4); /* the last theta entry (little-endian single) */
+    reseal(d, n);
+    write_bytes(sub("nan.ckpt"), d, n);
+    expect_resume_error(sub("nan.ckpt"), "is not finite");
+    memcpy(d + n - 8, keep, 4);
+    unsigned char steps[8];
+    memcpy(steps, d + 48, 8);
+    d[54] = 0x7f;
+    reseal(d, n);
+    write_bytes(sub("steps.ckpt"), d, n);
+    expect_resume_error(sub("steps.ckpt"), "is impossible");
+    memcpy(d + 48, steps, 8);
     free(big);
     free(d);
+}
+
+/* A configuration built by hand past the file's bounds: the trainer stops
+ * with a clear error at the first non-finite TD error, never writes NaN. */
+static void test_divergence_is_an_error(void **st)
+{
+    (void)st;
+    load("exp1-baseline", "5", "shaped");
+    C.shaping = 1e308;
+    cov_train_opts o;
+    memset(&o, 0, sizeof o);
+    o.out_dir = sub("diverged");
+    o.quiet = 1;
+    cov_error e = {{0}};
+    cov_train_result r;
+    assert_int_equal(cov_train(&C, &o, &r, &e), -1);
+    if (!strstr(e.msg, "not finite"))
+        fail_msg("message '%s'", e.msg);
 }
 
 static void test_refuses_to_overwrite(void **st)
@@ -364,6 +408,7 @@ int main(void)
         cmocka_unit_test(test_shaped_reward_runs_lp),
         cmocka_unit_test(test_log_contents),
         cmocka_unit_test(test_bad_checkpoints),
+        cmocka_unit_test(test_divergence_is_an_error),
         cmocka_unit_test(test_refuses_to_overwrite),
         cmocka_unit_test(test_convergence_metric),
     };

@@ -59,6 +59,21 @@ static void test_half_widths(void **st)
     assert_int_equal(cov_half_width(60.0, 3), 5);
 }
 
+/* A half-angle a hair below 90 degrees: the width saturates and the
+ * footprint is the whole grid, with no overflow and no long loop. */
+static void test_wide_camera_is_clipped(void **st)
+{
+    (void)st;
+    assert_int_equal(cov_half_width(89.999999999999, 3), COV_HALF_MAX);
+    assert_int_equal(cov_half_width(89.99999999999999, 1), COV_HALF_MAX);
+    assert_true(cov_half_width(60.0, 1) == 1);
+    make_world(7, 7, 4, 2, 89.99999999999999, FOI0);
+    for (int z = 1; z < 4; z++) {
+        assert_true(W.half[z] == 7);
+        assert_int_equal(fp_count(P(0, 0, z)), 49);
+    }
+}
+
 static void test_footprints(void **st)
 {
     (void)st;
@@ -327,6 +342,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_half_widths),
         cmocka_unit_test(test_footprints),
+        cmocka_unit_test(test_wide_camera_is_clipped),
         cmocka_unit_test(test_coverage_overlap_reward),
         cmocka_unit_test(test_moves_at_boundaries),
         cmocka_unit_test(test_priority_rule),

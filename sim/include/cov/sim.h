@@ -57,7 +57,7 @@ typedef struct cov_world {
     int max_steps;      /* episode cap */
     cov_reward_params reward; /* global by default (cov_world_init) */
     double fov_deg;     /* camera half-angle */
-    int half[COV_MAX_Z];/* footprint half-width (cells) at each altitude */
+    int half[COV_MAX_Z];/* footprint half-width (cells) at each altitude, at most max(nx, ny) */
     cov_bits foi;       /* the field of interest */
     int foi_cells;      /* |FOI|, the fb of Eq. 1 */
     /* footprint of a drone at each position, index cov_pos_index() */
@@ -72,7 +72,9 @@ cov_status cov_world_init(cov_world *w, int nx, int ny, int nz, int n,
  * reward). */
 void cov_world_set_reward(cov_world *w, const cov_reward_params *r);
 
-/* Footprint half-width in cells at altitude z for half-angle fov_deg. */
+/* Footprint half-width in cells at altitude z for half-angle fov_deg,
+ * saturated at COV_HALF_MAX (cov_world_init clips it to the grid). */
+#define COV_HALF_MAX 255
 int cov_half_width(double fov_deg, int z);
 
 static inline int cov_pos_index(const cov_world *w, cov_pos p)

@@ -18,6 +18,10 @@ typedef struct cov_error {
 void cov_error_set(cov_error *e, const char *fmt, ...)
     __attribute__((format(printf, 2, 3)));
 
+/* The largest [learning] shaping weight: rewards stay within
+ * COV_SHAPING_MAX (1 + gamma) + r of Eq. 1. */
+#define COV_SHAPING_MAX 100.0
+
 /* A field of interest as loaded from its CSV. */
 typedef struct cov_field {
     char path[COV_PATH_MAX];

@@ -98,6 +98,10 @@ typedef struct cov_team_step {
 
 int cov_team_step_run(cov_episodes *E, cov_agent *team, cov_team_step *out, cov_error *e);
 
+/* Every TD error of a step must be finite (else theta would fill with NaN):
+ * 0, or -1 with e naming the drone, episode and step. */
+int cov_td_check(int n, const double delta[], int episode, int step, cov_error *e);
+
 /* Every drone's digest of every copy must agree: dg[i][j] is drone i's
  * digest of theta_j. 0, or -1 with e naming the first copy that differs. */
 int cov_check_digests(int n, uint64_t dg[][COV_MAX_DRONES], int episode, cov_error *e);
