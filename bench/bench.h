@@ -6,6 +6,8 @@
 #include <stddef.h>
 #include <stdint.h>
 
+#include "cov/metrics.h" /* cov_median */
+
 int cov_bench_sim(int argc, char **argv);
 int cov_bench_ce(int argc, char **argv);
 int cov_bench_lcm(int argc, char **argv);
@@ -14,7 +16,5 @@ int cov_bench_decision(void);
 
 /* Monotonic clock in nanoseconds. */
 int64_t cov_bench_now_ns(void);
-/* Median of v[0..n-1] (sorts v in place). */
-double cov_bench_median(double *v, size_t n);
 
 #endif

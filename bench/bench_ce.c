@@ -95,25 +95,25 @@ static int bench_one(int n, int instances, const bench_args *args,
         deg_sum += info.degenerate;
         shortcut += info.pivots == 0;
         if (info.pivots > 0) {
-            own_lp[nlp] = cov_bench_median(own + t * args->repeats, (size_t)args->repeats);
+            own_lp[nlp] = cov_median(own + t * args->repeats, (size_t)args->repeats);
             glpk_lp[nlp++] = glpk[t];
         }
         bland += info.bland;
     }
-    double own_us = cov_bench_median(own, (size_t)instances * args->repeats);
-    double glpk_us = cov_bench_median(glpk, (size_t)instances);
+    double own_us = cov_median(own, (size_t)instances * args->repeats);
+    double glpk_us = cov_median(glpk, (size_t)instances);
     printf("ce%d_instances: %d\n", n, instances);
     printf("ce%d_own_us: %.2f\n", n, own_us);
     printf("ce%d_glpk_us: %.2f\n", n, glpk_us);
     printf("ce%d_speedup: %.1f\n", n, glpk_us / own_us);
     if (nlp > 0) {
-        double o = cov_bench_median(own_lp, (size_t)nlp), g = cov_bench_median(glpk_lp, (size_t)nlp);
+        double o = cov_median(own_lp, (size_t)nlp), g = cov_median(glpk_lp, (size_t)nlp);
         printf("ce%d_pivoting_instances: %d\n", n, nlp);
         printf("ce%d_pivoting_own_us: %.2f\n", n, o);
         printf("ce%d_pivoting_glpk_us: %.2f\n", n, g);
         printf("ce%d_pivoting_speedup: %.1f\n", n, g / o);
     }
-    printf("ce%d_pivots_median: %.0f\n", n, cov_bench_median(piv, (size_t)instances));
+    printf("ce%d_pivots_median: %.0f\n", n, cov_median(piv, (size_t)instances));
     printf("ce%d_pivots_max: %.0f\n", n, piv_max);
     printf("ce%d_degenerate_mean: %.2f\n", n, deg_sum / instances);
     printf("ce%d_bland_switches: %d\n", n, bland);

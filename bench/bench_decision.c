@@ -89,7 +89,7 @@ static double one(const char *reward, double *lp_share)
     free(a);
     if (sink == -1)
         printf("(never)\n");
-    return cov_bench_median(t, REPEATS);
+    return cov_median(t, REPEATS);
 }
 
 int cov_bench_decision(void)

@@ -108,12 +108,12 @@ int cov_bench_lcm(int argc, char **argv)
     snprintf(cmd, sizeof cmd, "rm -rf '%s'", out);
     if (system(cmd) != 0)
         fprintf(stderr, "covbench lcm: could not remove %s\n", out);
-    double w = cov_bench_median(wall, (size_t)repeats);
-    double lw = cov_bench_median(lwall, (size_t)repeats);
-    double tw = cov_bench_median(twall, (size_t)repeats);
+    double w = cov_median(wall, (size_t)repeats);
+    double lw = cov_median(lwall, (size_t)repeats);
+    double tw = cov_median(twall, (size_t)repeats);
     printf("lcm_repeats: %d\n", repeats);
-    printf("lcm_steps_per_s: %.0f\n", cov_bench_median(rate, (size_t)repeats));
-    printf("lcm_logged_steps_per_s: %.0f\n", cov_bench_median(lrate, (size_t)repeats));
+    printf("lcm_steps_per_s: %.0f\n", cov_median(rate, (size_t)repeats));
+    printf("lcm_logged_steps_per_s: %.0f\n", cov_median(lrate, (size_t)repeats));
     printf("exp1_covrun_wall_s: %.3f\n", w);
     printf("exp1_covrun_logged_wall_s: %.3f\n", lw);
     printf("exp1_covtrain_wall_s: %.3f\n", tw);

@@ -42,7 +42,7 @@ int cov_bench_sim(int argc, char **argv)
         int64_t t1 = cov_bench_now_ns();
         rate[r] = (double)STEPS / ((double)(t1 - t0) * 1e-9);
     }
-    printf("sim_steps_per_s: %.0f\n", cov_bench_median(rate, REPEATS));
+    printf("sim_steps_per_s: %.0f\n", cov_median(rate, REPEATS));
     printf("sim_repeats: %d\n", REPEATS);
     printf("sim_steps_per_repeat: %d\n", STEPS);
     printf("sim_random_walk_successes: %ld\n", successes);
