@@ -1,7 +1,8 @@
 # Host libraries, above the portable cores (common, sim, agent) and below the
 # programs: each folder is one library with its own include/ folder.
 #
-#   files  cov_files   configuration and field files, checkpoints, LCM logs
+#   files  cov_files   configuration and field files, checkpoints, LCM logs,
+#                      the command-line reader of every program (cli.c)
 #   learn  cov_learn   Algorithm 1's host side: the oracle, rewards, greedy
 #                      evaluation, episode messages, metrics, the in-process
 #                      trainer (covtrain)
@@ -9,8 +10,14 @@
 #   glpk   cov_glpk    GLPK's correlated-equilibrium LP, the reference the
 #                      agent's own LP is tested and benchmarked against
 
-add_library(cov_files STATIC files/config.c files/field.c files/ckpt.c files/evlog.c)
+# --version: cov/cov_version.h, included by files/cli.c only
+include(${PROJECT_SOURCE_DIR}/cmake/cov_version.cmake)
+cov_version_header(${CMAKE_BINARY_DIR}/generated-version)
+
+add_library(cov_files STATIC files/config.c files/field.c files/ckpt.c files/evlog.c
+                             files/cli.c)
 target_include_directories(cov_files PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/files/include)
+target_include_directories(cov_files PRIVATE ${CMAKE_BINARY_DIR}/generated-version)
 target_link_libraries(cov_files PUBLIC cov_sim cov_agent PkgConfig::INIH PkgConfig::LCM)
 
 add_library(cov_learn STATIC learn/optimal.c learn/metrics.c learn/episode.c

@@ -1,3 +1,6 @@
 add_test(NAME cli COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/cli_tests.sh
                           ${CMAKE_BINARY_DIR}/bin ${PROJECT_SOURCE_DIR})
 set_tests_properties(cli PROPERTIES LABELS integration TIMEOUT 300)
+
+# The command-line reader in process (label unit).
+cov_unit_test(test_cli SOURCES test_cli.c LIBS cov_files)
