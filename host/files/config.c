@@ -8,6 +8,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 
 #include <ini.h>
 
@@ -421,15 +422,25 @@ int cov_config_load(cov_config *c, const char *path, const cov_overrides *o, cov
     if (dotini && dotini[4] == '\0')
         *dotini = '\0';
 
+    struct stat sb;
+    if (stat(path, &sb) == 0 && S_ISDIR(sb.st_mode)) {
+        cov_error_set(e, "%s: is a directory, not a configuration file", path);
+        return -1;
+    }
     L.fp = fopen(path, "r");
     if (!L.fp) {
         cov_error_set(e, "%s: cannot open configuration: %s", path, strerror(errno));
         return -1;
     }
     int rc = ini_parse_stream(line_reader, &L, on_ini_entry, &L);
+    int read_errno = ferror(L.fp) ? errno : 0;
     fclose(L.fp);
     if (L.failed)
         return -1;
+    if (read_errno) {
+        cov_error_set(e, "%s: read error: %s", path, strerror(read_errno));
+        return -1;
+    }
     if (rc > 0) {
         cov_error_set(e, "%s:%d: syntax error: expected '[section]' or 'key = value'",
                       path, rc);
