@@ -25,7 +25,8 @@ add_library(cov_learn STATIC learn/optimal.c learn/metrics.c learn/episode.c
 target_include_directories(cov_learn PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/learn/include)
 target_link_libraries(cov_learn PUBLIC cov_files cov_lcmtypes)
 
-add_library(cov_node STATIC node/lcmnode.c node/simnode.c node/dronenode.c)
+add_library(cov_node STATIC node/lcmnode.c node/nodeopts.c node/simnode.c
+                            node/dronenode.c)
 target_include_directories(cov_node PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/node/include)
 target_link_libraries(cov_node PUBLIC cov_learn)
 

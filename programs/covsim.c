@@ -6,38 +6,62 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "cov/cli.h"
 #include "cov/config.h"
 #include "cov/node.h"
 #include "cov/sim.h"
 
-static void usage(FILE *f)
-{
-    fprintf(f,
-        "usage: covsim check CONFIG [--field CSV] [--fov DEG] [--drones N]\n"
-        "                           [--seed S] [--set section.key=value]... [--starts N]\n"
-        "       covsim run CONFIG [overrides] [--lcm-url URL] [node options]\n"
-        "\n"
-        "check  validates CONFIG and prints the world of each phase (before and\n"
-        "       after the change): the grid, the field of interest, the camera\n"
-        "       footprint per altitude, whether the field can be covered with no\n"
-        "       overlap, and the distribution of optimal episode lengths (exact\n"
-        "       BFS) over N random starts (default 1000; fewer for 3+ drones).\n"
-        "\n"
-        "run    the simulator node: publishes the state on COV_STATE, waits for\n"
-        "       every drone's action (covagent --id I), applies them with the\n"
-        "       priority rule and publishes COV_EPISODE summaries. Node options:\n"
-        "       --lcm-url URL (default $LCM_DEFAULT_URL or, on this host only,\n"
-        "       udpm://239.255.76.67:7667?ttl=0&recv_buf_size=4194304),\n"
-        "       --resend-ms N (2), --warn-timeout S (2), --fail-timeout S (30),\n"
-        "       --start-timeout S (20), --drop F and --drop-seed N (test only: drop\n"
-        "       that fraction of received messages), --quiet.\n"
-        "\n"
-        "Overrides: --field, --fov, --drones, --seed, --episodes, --reward set the\n"
-        "keys world.field, world.fov_deg, world.drones, experiment.seed,\n"
-        "experiment.episodes, learning.reward; --set sets any key.\n"
-        "Exit status: 0 ok, 1 a field cannot be covered or the run failed, 2 bad\n"
-        "input, 130 interrupted.\n");
-}
+static const cov_cli_spec top_spec = {
+    .prog = "covsim",
+    .synopsis = "covsim check CONFIG [overrides] [--starts N]\n"
+                "covsim run CONFIG [overrides] [--lcm-url URL] [node options]",
+    .about = "check  validates CONFIG and prints the world of each phase (before and\n"
+             "       after the change): the grid, the field of interest, the camera\n"
+             "       footprint per altitude, whether the field can be covered with no\n"
+             "       overlap, and the distribution of optimal episode lengths (exact\n"
+             "       BFS) over N random starts (default 1000; fewer for 3+ drones).\n"
+             "\n"
+             "run    the simulator node: publishes the state on COV_STATE, waits for\n"
+             "       every drone's action (covagent --id I), applies them with the\n"
+             "       priority rule and publishes COV_EPISODE summaries.\n"
+             "\n"
+             "The options of each: covsim check --help, covsim run --help.\n",
+    .footer = "Exit status: 0 ok, 1 a field cannot be covered or the run failed, 2 bad\n"
+              "input, 130 interrupted.\n",
+};
+
+enum { OPT_STARTS = 1 };
+
+static const cov_cli_opt check_opts[] = {
+    {"starts", COV_CLI_VALUE, OPT_STARTS, "N",
+     "random starts for the optimal lengths (default 1000;\nat most 20 without a distance table)"},
+    {0},
+};
+
+static const cov_cli_spec check_spec = {
+    .prog = "covsim check",
+    .synopsis = "covsim check CONFIG [overrides] [--starts N]",
+    .about = "Validates CONFIG and prints the world of each phase (before and after the\n"
+             "change): the grid, the field of interest, the camera footprint per\n"
+             "altitude, whether the field can be covered with no overlap, and the\n"
+             "distribution of optimal episode lengths (exact BFS) over N random starts.\n",
+    .opts = check_opts,
+    .overrides = 1,
+    .footer = "Exit status: 0 ok, 1 a field cannot be covered, 2 bad input.\n",
+};
+
+static const cov_cli_spec run_spec = {
+    .prog = "covsim run",
+    .synopsis = "covsim run CONFIG [overrides] [--lcm-url URL] [node options]",
+    .about = "The simulator node of a multi-process run (covrun starts it): publishes the\n"
+             "state on COV_STATE, waits for every drone's action (covagent --id I),\n"
+             "applies them with the priority rule and publishes COV_EPISODE summaries.\n"
+             "Every process of a run needs the same CONFIG and overrides.\n",
+    .shared = cov_node_cli_opts,
+    .shared_title = "node options",
+    .overrides = 1,
+    .footer = "Exit status: 0 ok, 1 the run failed, 2 bad input, 130 interrupted.\n",
+};
 
 static void print_field(const cov_world *w)
 {
@@ -157,38 +181,29 @@ static int check_phase(const cov_config *c, int p, int starts, cov_error *e, int
 static int cmd_check(int argc, char **argv)
 {
     const char *path = NULL;
+    char *v;
     static cov_overrides ov;
     cov_error e;
     long starts = 1000;
-    for (int i = 0; i < argc; i++) {
-        const char *a = argv[i];
-        int t = cov_take_override(argc, argv, &i, &ov, &e);
-        if (t < 0) {
-            fprintf(stderr, "covsim: %s\n", e.msg);
-            return 2;
-        }
-        if (t > 0)
-            continue;
-        if (!strcmp(a, "--starts")) {
-            if (i + 1 >= argc || cov_parse_int(argv[i + 1], 1, 1000000, &starts)) {
-                fprintf(stderr, "covsim: --starts needs an integer in 1 .. 1000000\n");
+    cov_cli cli;
+    cov_cli_init(&cli, &check_spec, argc, argv, &ov);
+    for (int id; (id = cov_cli_next(&cli, &v)) != COV_CLI_END;) {
+        switch (id) {
+        case COV_CLI_EXIT:
+            return cli.status;
+        case COV_CLI_ARG:
+            if (path)
+                return cov_cli_error(&cli, "unexpected argument '%s'", v);
+            path = v;
+            break;
+        case OPT_STARTS:
+            if (cov_cli_int(&cli, "--starts", v, 1, 1000000, NULL, &starts))
                 return 2;
-            }
-            i++;
-        } else if (a[0] == '-') {
-            fprintf(stderr, "covsim check: unknown option '%s' (see covsim --help)\n", a);
-            return 2;
-        } else if (!path) {
-            path = a;
-        } else {
-            fprintf(stderr, "covsim check: unexpected argument '%s'\n", a);
-            return 2;
+            break;
         }
     }
-    if (!path) {
-        fprintf(stderr, "covsim check: missing CONFIG (see covsim --help)\n");
-        return 2;
-    }
+    if (!path)
+        return cov_cli_usage_error(&cli, "missing CONFIG");
     static cov_config c;
     if (cov_config_load(&c, path, &ov, &e)) {
         fprintf(stderr, "covsim: %s\n", e.msg);
@@ -216,33 +231,31 @@ static int cmd_check(int argc, char **argv)
 static int cmd_run(int argc, char **argv)
 {
     const char *path = NULL;
+    char *v;
     static cov_overrides ov;
     static cov_config c;
     cov_error e;
     cov_node_opts o;
     cov_node_default_opts(&o);
-    for (int i = 0; i < argc; i++) {
-        int t = cov_node_take_arg(&o, &ov, argc, argv, &i, &e);
-        if (t < 0) {
-            fprintf(stderr, "covsim: %s\n", e.msg);
-            return 2;
+    cov_cli cli;
+    cov_cli_init(&cli, &run_spec, argc, argv, &ov);
+    for (int id; (id = cov_cli_next(&cli, &v)) != COV_CLI_END;) {
+        switch (id) {
+        case COV_CLI_EXIT:
+            return cli.status;
+        case COV_CLI_ARG:
+            if (path)
+                return cov_cli_error(&cli, "unexpected argument '%s'", v);
+            path = v;
+            break;
+        default:
+            if (cov_node_take_opt(&o, id, v, &e) < 0)
+                return cov_cli_error(&cli, "%s", e.msg);
+            break;
         }
-        if (t > 0)
-            continue;
-        if (argv[i][0] == '-') {
-            fprintf(stderr, "covsim run: unknown option '%s' (see covsim --help)\n", argv[i]);
-            return 2;
-        }
-        if (path) {
-            fprintf(stderr, "covsim run: unexpected argument '%s'\n", argv[i]);
-            return 2;
-        }
-        path = argv[i];
     }
-    if (!path) {
-        fprintf(stderr, "covsim run: missing CONFIG\n");
-        return 2;
-    }
+    if (!path)
+        return cov_cli_usage_error(&cli, "missing CONFIG");
     if (cov_config_load(&c, path, &ov, &e)) {
         fprintf(stderr, "covsim: %s\n", e.msg);
         return 2;
@@ -252,18 +265,24 @@ static int cmd_run(int argc, char **argv)
 
 int main(int argc, char **argv)
 {
-    if (argc < 2) {
-        usage(stderr);
-        return 2;
-    }
-    if (!strcmp(argv[1], "--help") || !strcmp(argv[1], "-h") || !strcmp(argv[1], "help")) {
-        usage(stdout);
+    char *cmd;
+    cov_cli cli;
+    cov_cli_init(&cli, &top_spec, argc, argv, NULL);
+    int id = cov_cli_next(&cli, &cmd);
+    if (id == COV_CLI_EXIT)
+        return cli.status;
+    if (id == COV_CLI_END)
+        return cov_cli_usage_error(&cli, "missing command: check or run");
+    int sub_argc;
+    char **sub_argv;
+    cov_cli_rest(&cli, &sub_argc, &sub_argv);
+    if (!strcmp(cmd, "help")) {
+        cov_cli_help(&top_spec, stdout);
         return 0;
     }
-    if (!strcmp(argv[1], "check"))
-        return cmd_check(argc - 2, argv + 2);
-    if (!strcmp(argv[1], "run"))
-        return cmd_run(argc - 2, argv + 2);
-    fprintf(stderr, "covsim: unknown command '%s' (see covsim --help)\n", argv[1]);
-    return 2;
+    if (!strcmp(cmd, "check"))
+        return cmd_check(sub_argc, sub_argv);
+    if (!strcmp(cmd, "run"))
+        return cmd_run(sub_argc, sub_argv);
+    return cov_cli_usage_error(&cli, "unknown command '%s'", cmd);
 }

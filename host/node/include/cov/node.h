@@ -19,6 +19,7 @@
 
 #include <lcm/lcm.h>
 
+#include "cov/cli.h"
 #include "cov/config.h"
 #include "cov/learn.h"
 
@@ -46,17 +47,21 @@ typedef struct cov_node_opts {
 
 void cov_node_default_opts(cov_node_opts *o);
 
-/* Parses the node options common to covsim run and covagent (--lcm-url,
- * --run-id, --drop, --drop-seed, --resend-ms, --warn-timeout,
- * --fail-timeout, --start-timeout, --quiet). Returns how many argv entries it used at argv[i]
- * (0 if argv[i] is not one of them, -1 on error with e set). */
-int cov_node_take_opt(cov_node_opts *o, int argc, char **argv, int i, cov_error *e);
+/* The node options of covsim run and covagent, a table for the command-line
+ * reader (cov/cli.h): --lcm-url, --run-id, --resend-ms, --warn-timeout,
+ * --fail-timeout, --start-timeout, --drop, --drop-seed, --quiet
+ * (host/node/nodeopts.c). */
+enum {
+    COV_NODE_OPT_LCM_URL = COV_CLI_ID_SHARED, COV_NODE_OPT_RUN_ID, COV_NODE_OPT_RESEND_MS,
+    COV_NODE_OPT_WARN_TIMEOUT, COV_NODE_OPT_FAIL_TIMEOUT, COV_NODE_OPT_START_TIMEOUT,
+    COV_NODE_OPT_DROP, COV_NODE_OPT_DROP_SEED, COV_NODE_OPT_QUIET
+};
+extern const cov_cli_opt cov_node_cli_opts[];
 
-/* Takes, at argv[*i], a configuration override (cov_take_override) or a
- * node option (cov_node_take_opt) with its value, advancing *i past it.
- * Returns 1 if taken, 0 if neither, -1 with e set on error. */
-int cov_node_take_arg(cov_node_opts *o, cov_overrides *ov, int argc, char **argv, int *i,
-                      cov_error *e);
+/* Applies node option id (a COV_NODE_OPT_*) with its value (NULL for
+ * --quiet). Returns 1 if taken, 0 if id is not a node option, -1 with e set
+ * ("--drop: '2' is not a fraction in [0, 1)") on a bad value. */
+int cov_node_take_opt(cov_node_opts *o, int id, const char *value, cov_error *e);
 
 /* Common node state. */
 typedef struct cov_node {
