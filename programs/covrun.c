@@ -1,5 +1,6 @@
-/* covrun: the launcher a user runs. Starts lcm-logger, the simulator node and
- * one agent process per drone on this host; stops every child cleanly on
+/* covrun: the launcher a user runs. Starts the recorder (covlog, or
+ * lcm-logger with --logger), the simulator node and one agent process per
+ * drone on this host; stops every child cleanly on
  * Ctrl-C or when any child fails; writes DIR/log.lcm (the full traffic),
  * DIR/theta.ckpt and DIR/summary.txt. */
 #define _GNU_SOURCE
@@ -19,6 +20,7 @@
 
 #include <lcm/eventlog.h>
 
+#include "cov/cli.h"
 #include "cov/node.h"
 #include "cov/trainer.h"
 #include "cov_episode_t.h"
@@ -42,35 +44,46 @@ static void on_signal(int sig)
     stop_sig = sig;
 }
 
-static void usage(FILE *f)
-{
-    fprintf(f,
-        "usage: covrun CONFIG [--seed S] [--episodes N] [--out DIR] [overrides]\n"
-        "             [--lcm-url URL] [--cpu N | --no-pin] [--no-logger] [--force]\n"
-        "             [--drop F] [--quiet]\n"
-        "\n"
-        "Runs the experiment of CONFIG as the real system: the simulator node\n"
-        "(covsim run), one agent process per drone (covagent --id I) and a logger,\n"
-        "talking only over LCM. Writes DIR/log.lcm (all traffic), DIR/theta.ckpt\n"
-        "and DIR/summary.txt; DIR defaults to runs/NAME-TIMESTAMP.\n"
-        "\n"
-        "  --lcm-url URL   LCM network (default $LCM_DEFAULT_URL, else\n"
-        "                  udpm://239.255.76.67:7667?ttl=0&recv_buf_size=4194304:\n"
-        "                  this host only)\n"
-        "  --cpu N         run every child on CPU N (default 0): LCM 1.3.1 hands each\n"
-        "                  packet to a receive thread in every process, and waking\n"
-        "                  those across CPUs costs ~100 us per hop here, ~10 us on one\n"
-        "                  (this is for one host; on drones each process has its own)\n"
-        "  --no-pin        leave CPU placement to the kernel\n"
-        "  --logger PROG   the recorder of DIR/log.lcm: covlog (default, next to\n"
-        "                  covrun) or lcm-logger (loses messages at full speed in\n"
-        "                  LCM 1.3.1: its subscription queue overflows)\n"
-        "  --no-logger     do not record (no DIR/log.lcm)\n"
-        "  --force         replace DIR/log.lcm and DIR/theta.ckpt if they exist\n"
-        "  --drop F        test only: every process drops F of the messages it receives\n"
-        "  overrides       as covtrain: --field --fov --drones --reward --set SEC.KEY=VAL\n"
-        "Exit status: 0 ok, 1 a process failed, 2 bad input, 130 interrupted.\n");
-}
+enum { OPT_OUT = 1, OPT_CPU, OPT_NO_PIN, OPT_LOGGER, OPT_NO_LOGGER, OPT_FORCE };
+
+static const cov_cli_opt opts[] = {
+    {"out", COV_CLI_VALUE, OPT_OUT, "DIR",
+     "where log.lcm, theta.ckpt and summary.txt go\n(default runs/NAME-TIMESTAMP)"},
+    {"lcm-url", COV_CLI_VALUE, COV_NODE_OPT_LCM_URL, "URL",
+     "the LCM network (default $LCM_DEFAULT_URL, else\n" COV_DEFAULT_LCM_URL ":\n"
+     "this host only)"},
+    {"cpu", COV_CLI_VALUE, OPT_CPU, "N",
+     "run every child on CPU N (default 0): LCM 1.3.1 hands\n"
+     "each packet to a receive thread in every process, and\n"
+     "waking those across CPUs costs ~100 us per hop here,\n"
+     "~10 us on one (this is for one host; on drones each\n"
+     "process has its own)"},
+    {"no-pin", COV_CLI_FLAG, OPT_NO_PIN, NULL, "leave CPU placement to the kernel"},
+    {"logger", COV_CLI_VALUE, OPT_LOGGER, "PROG",
+     "the recorder of DIR/log.lcm: covlog (default, next to\n"
+     "covrun) or lcm-logger (loses messages at full speed in\n"
+     "LCM 1.3.1: its subscription queue overflows)"},
+    {"no-logger", COV_CLI_FLAG, OPT_NO_LOGGER, NULL, "do not record (no DIR/log.lcm)"},
+    {"force", COV_CLI_FLAG, OPT_FORCE, NULL, "replace DIR/log.lcm and DIR/theta.ckpt if they exist"},
+    {"drop", COV_CLI_VALUE, COV_NODE_OPT_DROP, "F",
+     "test only: every process drops F of the messages it\nreceives"},
+    {"quiet", COV_CLI_FLAG, COV_NODE_OPT_QUIET, NULL, "no progress output, no summary on stdout"},
+    {0},
+};
+
+static const cov_cli_spec spec = {
+    .prog = "covrun",
+    .synopsis = "covrun CONFIG [--out DIR] [overrides] [--lcm-url URL]\n"
+                "       [--cpu N | --no-pin] [--logger PROG | --no-logger] [--force]\n"
+                "       [--drop F] [--quiet]",
+    .about = "Runs the experiment of CONFIG as the real system: the simulator node\n"
+             "(covsim run), one agent process per drone (covagent --id I) and a logger\n"
+             "(covlog), talking only over LCM. Writes DIR/log.lcm (all traffic),\n"
+             "DIR/theta.ckpt and DIR/summary.txt. The overrides go to every process.\n",
+    .opts = opts,
+    .overrides = 1,
+    .footer = "Exit status: 0 ok, 1 a process failed, 2 bad input, 130 interrupted.\n",
+};
 
 static void self_dir(char *out, size_t size)
 {
@@ -297,75 +310,66 @@ int main(int argc, char **argv)
     cov_error e;
     char *path = NULL, *url = NULL, *drop = NULL, *logger_bin = NULL;
     const char *out = NULL;
+    char *arg;
     int cpu = 0, logger = 1, force = 0, quiet = 0;
-    /* arguments passed through to the children */
-    char *pass[2 * COV_OVERRIDES_MAX + 8];
-    int npass = 0;
-    for (int i = 1; i < argc; i++) {
-        const char *a = argv[i];
-        if (!strcmp(a, "--help") || !strcmp(a, "-h")) {
-            usage(stdout);
-            return 0;
-        }
-        int first = i;
-        int t = cov_take_override(argc, argv, &i, &ov, &e);
-        if (t < 0) {
-            fprintf(stderr, "covrun: %s\n", e.msg);
-            return 2;
-        }
-        if (t > 0) {
-            for (int k = first; k <= i && npass < (int)(sizeof pass / sizeof pass[0]) - 1; k++)
-                pass[npass++] = argv[k];
-            continue;
-        }
-        if (!strcmp(a, "--no-pin")) {
+    cov_node_opts scratch; /* --lcm-url and --drop are checked as the nodes check them */
+    cov_node_default_opts(&scratch);
+    cov_cli cli;
+    cov_cli_init(&cli, &spec, argc, argv, &ov);
+    for (int id; (id = cov_cli_next(&cli, &arg)) != COV_CLI_END;) {
+        long l;
+        switch (id) {
+        case COV_CLI_EXIT:
+            return cli.status;
+        case COV_CLI_ARG:
+            if (path)
+                return cov_cli_error(&cli, "unexpected argument '%s'", arg);
+            path = arg;
+            break;
+        case OPT_OUT:
+            out = arg;
+            break;
+        case OPT_CPU:
+            if (cov_cli_int(&cli, "--cpu", arg, 0, CPU_SETSIZE - 1, "a CPU number", &l))
+                return 2;
+            cpu = (int)l;
+            break;
+        case OPT_NO_PIN:
             cpu = -1;
-        } else if (!strcmp(a, "--no-logger")) {
+            break;
+        case OPT_LOGGER:
+            logger_bin = arg;
+            break;
+        case OPT_NO_LOGGER:
             logger = 0;
-        } else if (!strcmp(a, "--force")) {
+            break;
+        case OPT_FORCE:
             force = 1;
-        } else if (!strcmp(a, "--quiet")) {
+            break;
+        case COV_NODE_OPT_QUIET:
             quiet = 1;
-        } else if (!strcmp(a, "--out") || !strcmp(a, "--lcm-url") || !strcmp(a, "--cpu") ||
-                   !strcmp(a, "--drop") || !strcmp(a, "--logger")) {
-            if (i + 1 >= argc) {
-                fprintf(stderr, "covrun: %s needs a value\n", a);
-                return 2;
-            }
-            char *v = argv[++i];
-            long l;
-            double d;
-            if (!strcmp(a, "--out")) {
-                out = v;
-            } else if (!strcmp(a, "--logger")) {
-                logger_bin = v;
-            } else if (!strcmp(a, "--lcm-url")) {
-                url = v;
-            } else if (!strcmp(a, "--drop")) {
-                if (cov_parse_double(v, &d) || d < 0.0 || d >= 1.0) {
-                    fprintf(stderr, "covrun: --drop: '%s' is not a fraction in [0, 1)\n", v);
-                    return 2;
-                }
-                drop = v;
-            } else if (cov_parse_int(v, 0, CPU_SETSIZE - 1, &l)) {
-                fprintf(stderr, "covrun: --cpu: '%s' is not a CPU number\n", v);
-                return 2;
-            } else {
-                cpu = (int)l;
-            }
-        } else if (a[0] == '-') {
-            fprintf(stderr, "covrun: unknown option '%s' (see covrun --help)\n", a);
-            return 2;
-        } else if (!path) {
-            path = argv[i];
-        } else {
-            fprintf(stderr, "covrun: unexpected argument '%s'\n", a);
-            return 2;
+            break;
+        case COV_NODE_OPT_LCM_URL:
+        case COV_NODE_OPT_DROP:
+            if (cov_node_take_opt(&scratch, id, arg, &e) < 0)
+                return cov_cli_error(&cli, "%s", e.msg);
+            if (id == COV_NODE_OPT_DROP)
+                drop = arg;
+            else
+                url = arg;
+            break;
         }
     }
-    if (!path) {
-        fprintf(stderr, "covrun: missing CONFIG (see covrun --help)\n");
+    if (!path)
+        return cov_cli_usage_error(&cli, "missing CONFIG");
+    if (out && cov_cli_out_dir(&cli, "--out", out))
         return 2;
+    /* the overrides, as every child reads them */
+    char *pass[2 * COV_OVERRIDES_MAX];
+    int npass = 0;
+    for (int k = 0; k < ov.n; k++) {
+        pass[npass++] = "--set";
+        pass[npass++] = ov.item[k];
     }
     if (cov_config_load(&c, path, &ov, &e)) {
         fprintf(stderr, "covrun: %s\n", e.msg);

@@ -5,35 +5,40 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "cov/cli.h"
 #include "cov/trainer.h"
 
-static void usage(FILE *f)
-{
-    fprintf(f,
-        "usage: covtrain CONFIG --out DIR [options]\n"
-        "\n"
-        "Trains the drones of CONFIG (an experiment file, see docs/config.md) with\n"
-        "Algorithm 1 and writes DIR/log.lcm (one cov.episode_t on COV_EPISODE per\n"
-        "episode, a cov.eval_t on COV_EVAL per greedy evaluation), DIR/theta.ckpt\n"
-        "(every theta, with CRC) and DIR/summary.txt.\n"
-        "\n"
-        "  --seed S            experiment.seed\n"
-        "  --episodes N        experiment.episodes (total, including resumed ones)\n"
-        "  --field CSV         world.field (path relative to the working directory)\n"
-        "  --fov DEG           world.fov_deg\n"
-        "  --drones N          world.drones\n"
-        "  --reward MODE       learning.reward: global (Eq. 1, default) or shaped\n"
-        "  --set SEC.KEY=VAL   any configuration key\n"
-        "  --resume CKPT       continue training from a checkpoint (same streams: the\n"
-        "                      result equals an uninterrupted run)\n"
-        "  --eval N            run N greedy (epsilon = 0) episodes of the checkpoint\n"
-        "                      given by --ckpt (default DIR/theta.ckpt) into DIR/eval.lcm\n"
-        "  --ckpt CKPT         checkpoint for --eval\n"
-        "  --checkpoint-every N  also checkpoint every N episodes (default 50, 0: end only)\n"
-        "  --force             replace an existing DIR/log.lcm and DIR/theta.ckpt\n"
-        "  --quiet             no progress line\n"
-        "Exit status: 0 ok, 1 run failed, 2 bad input.\n");
-}
+enum { OPT_OUT = 1, OPT_RESUME, OPT_EVAL, OPT_CKPT, OPT_CHECKPOINT_EVERY, OPT_FORCE, OPT_QUIET };
+
+static const cov_cli_opt opts[] = {
+    {"out", COV_CLI_VALUE, OPT_OUT, "DIR", "where log.lcm, theta.ckpt and summary.txt go (required)"},
+    {"resume", COV_CLI_VALUE, OPT_RESUME, "CKPT",
+     "continue training from a checkpoint (same streams: the\n"
+     "result equals an uninterrupted run; --episodes counts\n"
+     "the resumed episodes too)"},
+    {"eval", COV_CLI_VALUE, OPT_EVAL, "N",
+     "run N greedy (epsilon = 0) episodes of the checkpoint\n"
+     "given by --ckpt (default DIR/theta.ckpt) into\n"
+     "DIR/eval.lcm"},
+    {"ckpt", COV_CLI_VALUE, OPT_CKPT, "CKPT", "checkpoint for --eval"},
+    {"checkpoint-every", COV_CLI_VALUE, OPT_CHECKPOINT_EVERY, "N",
+     "also checkpoint every N episodes (default 50, 0: at\nthe end only)"},
+    {"force", COV_CLI_FLAG, OPT_FORCE, NULL, "replace an existing DIR/log.lcm and DIR/theta.ckpt"},
+    {"quiet", COV_CLI_FLAG, OPT_QUIET, NULL, "no progress line"},
+    {0},
+};
+
+static const cov_cli_spec spec = {
+    .prog = "covtrain",
+    .synopsis = "covtrain CONFIG --out DIR [options]",
+    .about = "Trains the drones of CONFIG (an experiment file, see docs/config.md) with\n"
+             "Algorithm 1 and writes DIR/log.lcm (one cov.episode_t on COV_EPISODE per\n"
+             "episode, a cov.eval_t on COV_EVAL per greedy evaluation), DIR/theta.ckpt\n"
+             "(every theta, with CRC) and DIR/summary.txt.\n",
+    .opts = opts,
+    .overrides = 1,
+    .footer = "Exit status: 0 ok, 1 run failed, 2 bad input.\n",
+};
 
 static void print_conv(FILE *f, const char *label, int v, const char *suffix)
 {
@@ -79,89 +84,54 @@ int main(int argc, char **argv)
     memset(&o, 0, sizeof o);
     o.checkpoint_every = 50;
     const char *path = NULL, *ckpt = NULL;
-    long v;
-    for (int i = 1; i < argc; i++) {
-        const char *a = argv[i];
-        if (!strcmp(a, "--help") || !strcmp(a, "-h")) {
-            usage(stdout);
-            return 0;
-        }
-        if (!strcmp(a, "--force")) {
+    char *v;
+    long n;
+    cov_cli cli;
+    cov_cli_init(&cli, &spec, argc, argv, &ov);
+    for (int id; (id = cov_cli_next(&cli, &v)) != COV_CLI_END;) {
+        switch (id) {
+        case COV_CLI_EXIT:
+            return cli.status;
+        case COV_CLI_ARG:
+            if (path)
+                return cov_cli_error(&cli, "unexpected argument '%s'", v);
+            path = v;
+            break;
+        case OPT_OUT:
+            o.out_dir = v;
+            break;
+        case OPT_RESUME:
+            o.resume = v;
+            break;
+        case OPT_CKPT:
+            ckpt = v;
+            break;
+        case OPT_EVAL:
+            if (cov_cli_int(&cli, "--eval", v, 1, 100000000, "a positive integer", &n))
+                return 2;
+            o.eval_episodes = (int)n;
+            break;
+        case OPT_CHECKPOINT_EVERY:
+            if (cov_cli_int(&cli, "--checkpoint-every", v, 0, 100000000, "an integer >= 0", &n))
+                return 2;
+            o.checkpoint_every = (int)n;
+            break;
+        case OPT_FORCE:
             o.force = 1;
-            continue;
-        }
-        if (!strcmp(a, "--quiet")) {
+            break;
+        case OPT_QUIET:
             o.quiet = 1;
-            continue;
-        }
-        if (a[0] == '-' && a[1] == '-') {
-            if (i + 1 >= argc) {
-                fprintf(stderr, "covtrain: %s needs a value\n", a);
-                return 2;
-            }
-            const char *val = argv[++i];
-            const char *key = cov_flag_key(a);
-            if (key) {
-                if (cov_overrides_add(&ov, key, val, &e)) {
-                    fprintf(stderr, "covtrain: %s\n", e.msg);
-                    return 2;
-                }
-            } else if (!strcmp(a, "--set")) {
-                const char *eq = strchr(val, '=');
-                char k2[256];
-                if (!eq || (size_t)(eq - val) >= sizeof k2) {
-                    fprintf(stderr, "covtrain: --set '%s': expected section.key=value\n", val);
-                    return 2;
-                }
-                memcpy(k2, val, (size_t)(eq - val));
-                k2[eq - val] = '\0';
-                if (cov_overrides_add(&ov, k2, eq + 1, &e)) {
-                    fprintf(stderr, "covtrain: %s\n", e.msg);
-                    return 2;
-                }
-            } else if (!strcmp(a, "--out")) {
-                o.out_dir = val;
-            } else if (!strcmp(a, "--resume")) {
-                o.resume = val;
-            } else if (!strcmp(a, "--ckpt")) {
-                ckpt = val;
-            } else if (!strcmp(a, "--eval")) {
-                if (cov_parse_int(val, 1, 100000000, &v)) {
-                    fprintf(stderr, "covtrain: --eval: '%s' is not a positive integer\n", val);
-                    return 2;
-                }
-                o.eval_episodes = (int)v;
-            } else if (!strcmp(a, "--checkpoint-every")) {
-                if (cov_parse_int(val, 0, 100000000, &v)) {
-                    fprintf(stderr, "covtrain: --checkpoint-every: '%s' is not an integer >= 0\n",
-                            val);
-                    return 2;
-                }
-                o.checkpoint_every = (int)v;
-            } else {
-                fprintf(stderr, "covtrain: unknown option '%s' (see covtrain --help)\n", a);
-                return 2;
-            }
-        } else if (!path) {
-            path = a;
-        } else {
-            fprintf(stderr, "covtrain: unexpected argument '%s'\n", a);
-            return 2;
+            break;
         }
     }
-    if (!path || !o.out_dir) {
-        fprintf(stderr, "covtrain: %s (see covtrain --help)\n",
-                !path ? "missing CONFIG" : "missing --out DIR");
+    if (!path || !o.out_dir)
+        return cov_cli_usage_error(&cli, "%s", !path ? "missing CONFIG" : "missing --out DIR");
+    if (o.eval_episodes && o.resume)
+        return cov_cli_error(&cli, "--eval and --resume do not go together");
+    if (ckpt && !o.eval_episodes)
+        return cov_cli_error(&cli, "--ckpt goes with --eval");
+    if (cov_cli_out_dir(&cli, "--out", o.out_dir))
         return 2;
-    }
-    if (o.eval_episodes && o.resume) {
-        fprintf(stderr, "covtrain: --eval and --resume do not go together\n");
-        return 2;
-    }
-    if (ckpt && !o.eval_episodes) {
-        fprintf(stderr, "covtrain: --ckpt goes with --eval\n");
-        return 2;
-    }
     char ckpt_buf[COV_PATH_MAX + 32];
     if (o.eval_episodes) {
         if (!ckpt) {

@@ -330,20 +330,6 @@ static void set_defaults(cov_config *c)
     c->phase[1].fov_deg = -1.0; /* unset: inherit */
 }
 
-const char *cov_flag_key(const char *flag)
-{
-    static const char *map[][2] = {
-        {"--seed", "experiment.seed"}, {"--episodes", "experiment.episodes"},
-        {"--field", "world.field"},    {"--fov", "world.fov_deg"},
-        {"--drones", "world.drones"},  {"--reward", "learning.reward"},
-    };
-    for (size_t i = 0; i < sizeof map / sizeof map[0]; i++) {
-        if (!strcmp(flag, map[i][0]))
-            return map[i][1];
-    }
-    return NULL;
-}
-
 int cov_overrides_add(cov_overrides *o, const char *key, const char *value, cov_error *e)
 {
     if (o->n >= COV_OVERRIDES_MAX) {
@@ -357,30 +343,6 @@ int cov_overrides_add(cov_overrides *o, const char *key, const char *value, cov_
     }
     o->n++;
     return 0;
-}
-
-int cov_take_override(int argc, char **argv, int *i, cov_overrides *o, cov_error *e)
-{
-    const char *a = argv[*i];
-    const char *key = cov_flag_key(a);
-    if (!key && strcmp(a, "--set") != 0)
-        return 0;
-    if (*i + 1 >= argc) {
-        cov_error_set(e, "%s needs a value", a);
-        return -1;
-    }
-    const char *v = argv[++*i];
-    if (key)
-        return cov_overrides_add(o, key, v, e) ? -1 : 1;
-    const char *eq = strchr(v, '=');
-    char k2[256];
-    if (!eq || (size_t)(eq - v) >= sizeof k2) {
-        cov_error_set(e, "--set '%s': expected section.key=value", v);
-        return -1;
-    }
-    memcpy(k2, v, (size_t)(eq - v));
-    k2[eq - v] = '\0';
-    return cov_overrides_add(o, k2, eq + 1, e) ? -1 : 1;
 }
 
 static int apply_override(loader *L, const char *item)

@@ -57,7 +57,9 @@ typedef struct cov_config {
     uint64_t eval_seed;
 } cov_config;
 
-/* Command-line overrides of configuration keys, "section.key=value". */
+/* Command-line overrides of configuration keys, "section.key=value" (read
+ * by cov/cli.h's reader: --seed, --episodes, --field, --fov, --drones,
+ * --reward, --set). */
 #define COV_OVERRIDES_MAX 32
 typedef struct cov_overrides {
     int n;
@@ -67,15 +69,6 @@ typedef struct cov_overrides {
 /* Appends "key=value"; -1 with e set if full or too long. */
 int cov_overrides_add(cov_overrides *o, const char *key, const char *value,
                       cov_error *e);
-
-/* The configuration key behind a common command-line flag (--seed,
- * --episodes, --field, --fov, --drones, --reward), or NULL. */
-const char *cov_flag_key(const char *flag);
-
-/* Takes a configuration override at argv[*i] (a flag of cov_flag_key, or
- * --set section.key=value) with its value, advancing *i past both. Returns 1
- * if taken, 0 if argv[*i] is not an override, -1 with e set on error. */
-int cov_take_override(int argc, char **argv, int *i, cov_overrides *o, cov_error *e);
 
 /* Loads a configuration file, then applies the overrides (paths in the file
  * are relative to the file's directory, paths in overrides to the working
