@@ -7,24 +7,34 @@
 #include <string.h>
 
 #include "cov/ce.h"
+#include "cov/cli.h"
+
+#define COV_STR_(x) #x
+#define COV_STR(x) COV_STR_(x)
 
 enum { EXIT_BAD_INPUT = 2, EXIT_NOT_OPTIMAL = 1, SHOW_MAX = 40 };
 
-static void usage(FILE *f)
-{
-    fprintf(f,
-            "usage: covce [--max-pivots N] [--bland-after N] < game\n"
-            "Reads one stage game on stdin: whitespace-separated numbers, first the\n"
-            "number of drones n (1..%d), then n*6^n payoffs: Q_0 for every joint\n"
-            "action, then Q_1, ... Joint action A = sum_i a_i 6^i (drone 0 fastest).\n"
-            "Prints the utilitarian correlated equilibrium: the optimal welfare on the\n"
-            "first line, then the 6^n probabilities P(A), one per line, in %%.17g.\n"
-            "  --max-pivots N   cap on simplex pivots (default 2000)\n"
-            "  --bland-after N  degenerate pivots before Bland's rule (default 50)\n"
-            "Exit status: 0 optimal, 1 solver did not reach a checked optimum or\n"
-            "output failed, 2 bad input or usage.\n",
-            COV_MAX_DRONES);
-}
+enum { OPT_MAX_PIVOTS = 1, OPT_BLAND_AFTER };
+
+static const cov_cli_opt opts[] = {
+    {"max-pivots", COV_CLI_VALUE, OPT_MAX_PIVOTS, "N", "cap on simplex pivots (default 2000)"},
+    {"bland-after", COV_CLI_VALUE, OPT_BLAND_AFTER, "N",
+     "degenerate pivots before Bland's rule (default 50)"},
+    {0},
+};
+
+static const cov_cli_spec spec = {
+    .prog = "covce",
+    .synopsis = "covce [--max-pivots N] [--bland-after N] < game",
+    .about = "Reads one stage game on stdin: whitespace-separated numbers, first the\n"
+             "number of drones n (1.." COV_STR(COV_MAX_DRONES) "), then n*6^n payoffs: Q_0 for every joint\n"
+             "action, then Q_1, ... Joint action A = sum_i a_i 6^i (drone 0 fastest).\n"
+             "Prints the utilitarian correlated equilibrium: the optimal welfare on the\n"
+             "first line, then the 6^n probabilities P(A), one per line, in %.17g.\n",
+    .opts = opts,
+    .footer = "Exit status: 0 optimal, 1 solver did not reach a checked optimum or\n"
+              "output failed, 2 bad input or usage.\n",
+};
 
 /* The whole of stdin, NUL-terminated (a NUL inside is then caught as a bad
  * token). NULL on a read error or out of memory, with the reason printed. */
@@ -80,14 +90,13 @@ static const char *shown(const char *tok, size_t len, char out[SHOW_MAX + 4])
     return out;
 }
 
-static int parse_option(const char *flag, const char *s, int *out)
+static int parse_option(cov_cli *cli, const char *flag, const char *s, int *out)
 {
     char *end;
     errno = 0;
-    long v = s ? strtol(s, &end, 10) : 0;
-    if (!s || end == s || *end || errno || v < 0 || v > 100000000) {
-        fprintf(stderr, "covce: %s: expected a non-negative integer, got '%s'\n",
-                flag, s ? s : "(nothing)");
+    long v = strtol(s, &end, 10);
+    if (end == s || *end || errno || v < 0 || v > 100000000) {
+        cov_cli_error(cli, "%s: expected a non-negative integer, got '%s'", flag, s);
         return 0;
     }
     *out = (int)v;
@@ -98,21 +107,24 @@ int main(int argc, char **argv)
 {
     cov_lp_options opt;
     cov_lp_default_options(&opt);
-    for (int k = 1; k < argc; k++) {
-        if (!strcmp(argv[k], "--help") || !strcmp(argv[k], "-h")) {
-            usage(stdout);
-            return 0;
-        } else if (!strcmp(argv[k], "--max-pivots")) {
-            if (!parse_option(argv[k], argv[k + 1], &opt.max_pivots))
+    char *arg;
+    cov_cli cli;
+    cov_cli_init(&cli, &spec, argc, argv, NULL);
+    for (int id; (id = cov_cli_next(&cli, &arg)) != COV_CLI_END;) {
+        switch (id) {
+        case COV_CLI_EXIT:
+            return cli.status;
+        case COV_CLI_ARG:
+            return cov_cli_usage_error(&cli, "unexpected argument '%s': the game comes on stdin",
+                                       arg);
+        case OPT_MAX_PIVOTS:
+            if (!parse_option(&cli, "--max-pivots", arg, &opt.max_pivots))
                 return EXIT_BAD_INPUT;
-            k++;
-        } else if (!strcmp(argv[k], "--bland-after")) {
-            if (!parse_option(argv[k], argv[k + 1], &opt.bland_after))
+            break;
+        case OPT_BLAND_AFTER:
+            if (!parse_option(&cli, "--bland-after", arg, &opt.bland_after))
                 return EXIT_BAD_INPUT;
-            k++;
-        } else {
-            fprintf(stderr, "covce: unknown argument '%s' (see covce --help)\n", argv[k]);
-            return EXIT_BAD_INPUT;
+            break;
         }
     }
 

@@ -15,6 +15,8 @@
 #include <lcm/eventlog.h>
 #include <lcm/lcm.h>
 
+#include "cov/cli.h"
+
 static volatile sig_atomic_t stop;
 static void on_signal(int sig)
 {
@@ -43,30 +45,49 @@ static void on_message(const lcm_recv_buf_t *rb, const char *channel, void *user
     r->events++;
 }
 
+enum { OPT_LCM_URL = 1 };
+
+static const cov_cli_opt opts[] = {
+    {"lcm-url", COV_CLI_VALUE, OPT_LCM_URL, "URL",
+     "the LCM network (default $LCM_DEFAULT_URL, else LCM's)"},
+    {0},
+};
+
+static const cov_cli_spec spec = {
+    .prog = "covlog",
+    .synopsis = "covlog [--lcm-url URL] FILE",
+    .about = "Records every message on the LCM network into FILE (an LCM log, replaced\n"
+             "if it exists) until SIGINT or SIGTERM.\n",
+    .opts = opts,
+    .footer = "Exit status: 0 ok, 1 LCM or the write failed, 2 bad input.\n",
+};
+
 int main(int argc, char **argv)
 {
     const char *url = NULL, *path = NULL;
-    for (int i = 1; i < argc; i++) {
-        if (!strcmp(argv[i], "--help") || !strcmp(argv[i], "-h")) {
-            printf("usage: covlog [--lcm-url URL] FILE\n"
-                   "Records every message on the LCM network into FILE (an LCM log)\n"
-                   "until SIGINT or SIGTERM.\n");
-            return 0;
+    char *v;
+    cov_cli cli;
+    cov_cli_init(&cli, &spec, argc, argv, NULL);
+    for (int id; (id = cov_cli_next(&cli, &v)) != COV_CLI_END;) {
+        switch (id) {
+        case COV_CLI_EXIT:
+            return cli.status;
+        case COV_CLI_ARG:
+            if (path)
+                return cov_cli_error(&cli, "unexpected argument '%s'", v);
+            path = v;
+            break;
+        case OPT_LCM_URL:
+            if (!v[0])
+                return cov_cli_error(&cli, "--lcm-url: empty URL");
+            url = v;
+            break;
         }
-        if (!strcmp(argv[i], "--lcm-url") && i + 1 < argc)
-            url = argv[++i];
-        else if (!strncmp(argv[i], "--lcm-url=", 10))
-            url = argv[i] + 10;
-        else if (argv[i][0] == '-') {
-            fprintf(stderr, "covlog: unknown option '%s'\n", argv[i]);
-            return 2;
-        } else
-            path = argv[i];
     }
-    if (!path) {
-        fprintf(stderr, "covlog: missing FILE\n");
+    if (!path)
+        return cov_cli_usage_error(&cli, "missing FILE");
+    if (cov_cli_out_file(&cli, NULL, path))
         return 2;
-    }
     struct sigaction sa;
     memset(&sa, 0, sizeof sa);
     sa.sa_handler = on_signal;

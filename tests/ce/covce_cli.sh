@@ -77,7 +77,7 @@ echo "1 1 2 nan 4 5 6" >"$tmp/in"; expect nan 2 "token 4: payoffs must be finite
 echo "1 1 2 3 inf 5 6" >"$tmp/in"; expect inf 2 "token 5: payoffs must be finite" <"$tmp/in"
 echo "1 1 2 3 4 1e999 6" >"$tmp/in"; expect overflow 2 "token 6: payoffs must be finite, got '1e999'" <"$tmp/in"
 echo "1 1 2 3 4 5 6x" >"$tmp/in"; expect suffix 2 "token 7: expected a number, got '6x'" <"$tmp/in"
-expect bad-option 2 "unknown argument '--frobnicate'" --frobnicate <"$tmp/chicken"
+expect bad-option 2 "^covce: unknown option '--frobnicate' (see covce --help)$" --frobnicate <"$tmp/chicken"
 expect bad-pivots 2 "--max-pivots: expected a non-negative integer" --max-pivots -3 <"$tmp/chicken"
 
 if [ "$failures" -ne 0 ]; then
