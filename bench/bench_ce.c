@@ -12,6 +12,7 @@
 
 #include "bench.h"
 #include "cov/ce.h"
+#include "cov/cli.h"
 #include "cov/glpk_ce.h"
 #include "cov/rng.h"
 
@@ -23,13 +24,11 @@ typedef struct bench_args {
     uint64_t seed;
 } bench_args;
 
-static int parse_count(const char *flag, const char *s, int lo, int *out)
+static int parse_count(cov_cli *cli, const char *flag, const char *s, int lo, int *out)
 {
-    char *end;
-    long v = strtol(s, &end, 10);
-    if (end == s || *end || v < lo || v > 1000000) {
-        fprintf(stderr, "covbench ce: %s: expected an integer >= %d, got '%s'\n",
-                flag, lo, s);
+    long v;
+    if (cov_parse_int(s, lo, 1000000, &v)) {
+        cov_cli_error(cli, "%s: expected an integer in %d .. 1000000, got '%s'", flag, lo, s);
         return 0;
     }
     *out = (int)v;
@@ -127,37 +126,51 @@ static int bench_one(int n, int instances, const bench_args *args,
 int cov_bench_ce(int argc, char **argv)
 {
     bench_args args = {{400, 100}, 5, 20240601u};
-    for (int k = 1; k < argc; k++) {
-        const char *a = argv[k];
-        int seed = 0;
-        if (!strcmp(a, "--help") || !strcmp(a, "-h")) {
-            printf("usage: covbench ce [--instances N] [--instances3 N] [--repeats R] [--seed S]\n"
-                   "  N random 2-drone (default 400) and 3-drone (default 100) general-sum\n"
-                   "  games, uniform payoffs; own solves timed R times each (default 5),\n"
-                   "  GLPK once each (its figure includes building the problem).\n");
-            return 0;
-        }
-        if (k + 1 >= argc) {
-            fprintf(stderr, "covbench ce: unknown or incomplete option '%s'\n", a);
-            return 2;
-        }
-        const char *v = argv[++k];
-        if (!strcmp(a, "--instances")) {
-            if (!parse_count(a, v, 1, &args.instances[0]))
+    enum { OPT_INSTANCES = 1, OPT_INSTANCES3, OPT_REPEATS, OPT_SEED };
+    static const cov_cli_opt opts[] = {
+        {"instances", COV_CLI_VALUE, OPT_INSTANCES, "N", "random 2-drone games (default 400)"},
+        {"instances3", COV_CLI_VALUE, OPT_INSTANCES3, "N",
+         "random 3-drone games (default 100, 0: none)"},
+        {"repeats", COV_CLI_VALUE, OPT_REPEATS, "R", "own solves timed per game (default 5)"},
+        {"seed", COV_CLI_VALUE, OPT_SEED, "S", "seed of the games (default 20240601)"},
+        {0},
+    };
+    static const cov_cli_spec spec = {
+        .prog = "covbench ce",
+        .synopsis = "covbench ce [--instances N] [--instances3 N] [--repeats R] [--seed S]",
+        .about = "N random 2-drone and 3-drone general-sum games, uniform payoffs in [0, 1):\n"
+                 "the own LP's solves timed R times each, GLPK's once each (its figure\n"
+                 "includes building the problem); then a whole training decision.\n",
+        .opts = opts,
+        .footer = "Exit status: 0 ok, 1 a solve disagreed with GLPK or failed, 2 bad input.\n",
+    };
+    cov_cli cli;
+    char *v;
+    int seed;
+    cov_cli_init(&cli, &spec, argc, argv, NULL);
+    for (int id; (id = cov_cli_next(&cli, &v)) != COV_CLI_END;) {
+        switch (id) {
+        case COV_CLI_EXIT:
+            return cli.status;
+        case COV_CLI_ARG:
+            return cov_cli_error(&cli, "unexpected argument '%s'", v);
+        case OPT_INSTANCES:
+            if (!parse_count(&cli, "--instances", v, 1, &args.instances[0]))
                 return 2;
-        } else if (!strcmp(a, "--instances3")) {
-            if (!parse_count(a, v, 0, &args.instances[1]))
+            break;
+        case OPT_INSTANCES3:
+            if (!parse_count(&cli, "--instances3", v, 0, &args.instances[1]))
                 return 2;
-        } else if (!strcmp(a, "--repeats")) {
-            if (!parse_count(a, v, 1, &args.repeats))
+            break;
+        case OPT_REPEATS:
+            if (!parse_count(&cli, "--repeats", v, 1, &args.repeats))
                 return 2;
-        } else if (!strcmp(a, "--seed")) {
-            if (!parse_count(a, v, 0, &seed))
+            break;
+        case OPT_SEED:
+            if (!parse_count(&cli, "--seed", v, 0, &seed))
                 return 2;
             args.seed = (uint64_t)seed;
-        } else {
-            fprintf(stderr, "covbench ce: unknown option '%s'\n", a);
-            return 2;
+            break;
         }
     }
     cov_ce_ws *ws = malloc(sizeof *ws);

@@ -10,6 +10,7 @@
 #include <unistd.h>
 
 #include "bench.h"
+#include "cov/cli.h"
 
 /* The published Python implementation of the paper, experiment 1, as
  * measured on this machine (the issue's figure): 6 min 51 s wall. */
@@ -70,17 +71,38 @@ static double run(const char *cmd, double *steps_s)
 
 int cov_bench_lcm(int argc, char **argv)
 {
-    int repeats = 5;
-    for (int i = 1; i < argc; i++) {
-        if (!strcmp(argv[i], "--repeats") && i + 1 < argc)
-            repeats = atoi(argv[++i]);
-        else {
-            fprintf(stderr, "usage: covbench lcm [--repeats N]\n");
-            return 2;
+    enum { OPT_REPEATS = 1 };
+    static const cov_cli_opt opts[] = {
+        {"repeats", COV_CLI_VALUE, OPT_REPEATS, "N", "runs of each kind (1 .. 50, default 5)"},
+        {0},
+    };
+    static const cov_cli_spec spec = {
+        .prog = "covbench lcm",
+        .synopsis = "covbench lcm [--repeats N]",
+        .about = "Env steps per second over LCM with 2 drones (covrun: 3 processes) in a\n"
+                 "private network namespace (needs root), with and without the logger, and\n"
+                 "experiment 1's wall time against covtrain and the published Python.\n",
+        .opts = opts,
+        .footer = "Exit status: 0 ok (covrun equals covtrain), 1 a run failed or differed,\n"
+                  "2 bad input.\n",
+    };
+    cov_cli cli;
+    char *v;
+    long nrep = 5;
+    cov_cli_init(&cli, &spec, argc, argv, NULL);
+    for (int id; (id = cov_cli_next(&cli, &v)) != COV_CLI_END;) {
+        switch (id) {
+        case COV_CLI_EXIT:
+            return cli.status;
+        case COV_CLI_ARG:
+            return cov_cli_error(&cli, "unexpected argument '%s'", v);
+        case OPT_REPEATS:
+            if (cov_cli_int(&cli, "--repeats", v, 1, 50, NULL, &nrep))
+                return 2;
+            break;
         }
     }
-    if (repeats < 1 || repeats > 50)
-        repeats = 5;
+    int repeats = (int)nrep;
     if (enter_netns())
         return 1;
     char dir[1024], cmd[4096], out[] = "/tmp/covbench-lcm-XXXXXX";

@@ -3,14 +3,28 @@
 #include <stdio.h>
 
 #include "bench.h"
+#include "cov/cli.h"
 #include "cov/sim.h"
 
 /* sim: env steps per second (cov_step + cov_look on random joint actions) for
  * 2 drones on the paper's 7x7x4 grid with foi-0 at 30 degrees, one core. */
 int cov_bench_sim(int argc, char **argv)
 {
-    (void)argc;
-    (void)argv;
+    static const cov_cli_spec spec = {
+        .prog = "covbench sim",
+        .synopsis = "covbench sim",
+        .about = "Env steps per second (cov_step + cov_look on random joint actions) for 2\n"
+                 "drones on the paper's 7x7x4 grid with foi-0 at 30 degrees, one core.\n",
+        .footer = "Exit status: 0 ok, 1 the benchmark failed, 2 bad input.\n",
+    };
+    cov_cli cli;
+    char *arg;
+    cov_cli_init(&cli, &spec, argc, argv, NULL);
+    for (int id; (id = cov_cli_next(&cli, &arg)) != COV_CLI_END;) {
+        if (id == COV_CLI_EXIT)
+            return cli.status;
+        return cov_cli_error(&cli, "unexpected argument '%s'", arg);
+    }
     static const char *foi0[7] = {"0000000", "0010000", "0011110", "0011110",
                                   "0000010", "0000000", "0000000"};
     uint8_t foi[49];

@@ -4,31 +4,38 @@
 #include <string.h>
 
 #include "bench.h"
+#include "cov/cli.h"
 
-static void usage(FILE *f)
-{
-    fprintf(f,
-            "usage: covbench SUBCOMMAND\n"
-            "Prints benchmark figures as `name: value` lines (medians of repeats).\n"
-            "  sim   env steps per second, 2 drones on 7x7x4 (sim_steps_per_s)\n"
-            "  ce    correlated-equilibrium solve, own LP vs GLPK, and a whole decision\n"
-            "  lcm   env steps per second over LCM (3 processes, private network\n"
-            "        namespace: needs root), experiment 1 against covtrain and Python\n");
-}
+static const cov_cli_spec spec = {
+    .prog = "covbench",
+    .synopsis = "covbench SUBCOMMAND [options]",
+    .about = "Prints benchmark figures as `name: value` lines (medians of repeats).\n"
+             "  sim   env steps per second, 2 drones on 7x7x4 (sim_steps_per_s)\n"
+             "  ce    correlated-equilibrium solve, own LP vs GLPK, and a whole decision\n"
+             "  lcm   env steps per second over LCM (3 processes, private network\n"
+             "        namespace: needs root), experiment 1 against covtrain and Python\n"
+             "The options of each: covbench SUBCOMMAND --help.\n",
+    .footer = "Exit status: 0 ok, 1 a benchmark failed, 2 bad input.\n",
+};
 
 int main(int argc, char **argv)
 {
-    if (argc < 2 || !strcmp(argv[1], "--help") || !strcmp(argv[1], "-h")) {
-        usage(argc < 2 ? stderr : stdout);
-        return argc < 2 ? 2 : 0;
-    }
-    if (!strcmp(argv[1], "sim"))
-        return cov_bench_sim(argc - 1, argv + 1);
-    if (!strcmp(argv[1], "ce"))
-        return cov_bench_ce(argc - 1, argv + 1);
-    if (!strcmp(argv[1], "lcm"))
-        return cov_bench_lcm(argc - 1, argv + 1);
-    fprintf(stderr, "covbench: unknown subcommand '%s'\n", argv[1]);
-    usage(stderr);
-    return 2;
+    char *cmd;
+    cov_cli cli;
+    cov_cli_init(&cli, &spec, argc, argv, NULL);
+    int id = cov_cli_next(&cli, &cmd);
+    if (id == COV_CLI_EXIT)
+        return cli.status;
+    if (id == COV_CLI_END)
+        return cov_cli_usage_error(&cli, "missing subcommand: sim, ce or lcm");
+    int sub_argc;
+    char **sub_argv;
+    cov_cli_rest(&cli, &sub_argc, &sub_argv);
+    if (!strcmp(cmd, "sim"))
+        return cov_bench_sim(sub_argc, sub_argv);
+    if (!strcmp(cmd, "ce"))
+        return cov_bench_ce(sub_argc, sub_argv);
+    if (!strcmp(cmd, "lcm"))
+        return cov_bench_lcm(sub_argc, sub_argv);
+    return cov_cli_usage_error(&cli, "unknown subcommand '%s'", cmd);
 }
