@@ -4,12 +4,16 @@
 # and two tests (label integration): the committed vectors (port/vectors/)
 # are exactly what the current code generates, with the real trainer as a
 # cross-check; covsize runs.
-add_executable(covvectors covvectors.c)
-target_link_libraries(covvectors PRIVATE cov_learn)
-target_include_directories(covvectors PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../include)
+# The vectors are of IEEE single theta, as on the target: no covvectors in a
+# COV_REAL_DOUBLE build.
+if(NOT COV_REAL_DOUBLE)
+  add_executable(covvectors covvectors.c)
+  target_link_libraries(covvectors PRIVATE cov_learn)
+  target_include_directories(covvectors PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../include)
+endif()
 
 add_executable(covsize covsize.c)
-target_link_libraries(covsize PRIVATE cov_agent)
+target_link_libraries(covsize PRIVATE cov_agent cov_files)
 
 if(NOT COV_REAL_DOUBLE)
   add_test(NAME port_vectors_current

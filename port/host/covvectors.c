@@ -1,9 +1,10 @@
 /* covvectors: test vectors of the agent core for the target (Cortex-M4F).
  *
  * Trains an experiment from scratch with the simulator core and n agent
- * cores in host/train.c's order of events (decide on every drone, step the
- * world, rewards, every drone's TD error from its own theta, every drone
- * applies every TD error to its copies, end the step), and records a window
+ * cores in the trainer's order of events (host/learn/trainer.c: decide on
+ * every drone, step the world, rewards, every drone's TD error from its own
+ * theta, every drone applies every TD error to its copies, end the step),
+ * and records a window
  * of steps as a C header (format: port/include/cov/vectors.h): theta and the
  * correlation device at the window's start, then per step the states,
  * rewards, epsilon, the decision, the correlation device after it, the TD
@@ -11,7 +12,7 @@
  * The firmware replays the window with the agent core alone and must match
  * every bit.
  *
- *   covvectors CONFIG --name NAME --skip K --steps W [--set SEC.KEY=VAL]...
+ *   covvectors CONFIG --name NAME --skip K --steps W [overrides]
  *              [--out FILE] [--check-trainer TMPDIR]
  *
  * --check-trainer also runs the real trainer (cov_train) for as many
@@ -24,6 +25,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "cov/cli.h"
 #include "cov/trainer.h"
 #include "cov/vectors.h"
 
@@ -85,7 +87,7 @@ static int run(gen *g)
                 g->rng_inc0 = g->ag[0].shared.inc;
                 g->lp0 = g->ag[0].lp_solves;
             }
-            /* the trainer's own step (host/learn.c), recorded */
+            /* the trainer's own step (host/learn/episode.c), recorded */
             cov_team_step ts;
             cov_error err;
             if (cov_team_step_run(c, w, g->ag, &s, &ts, &err))
@@ -188,7 +190,7 @@ static int check_trainer(const gen *g, const char *tmpdir)
     if (!ok) {
         fprintf(stderr, "covvectors: --check-trainer: cov_train after %d episodes (%" PRIu64
                 " steps) does not end in this program's state: its order of events changed; "
-                "update covvectors to match host/train.c\n", g->episodes, st.steps);
+                "update covvectors to match host/learn/trainer.c\n", g->episodes, st.steps);
         return -1;
     }
     fprintf(stderr, "covvectors: trainer check: cov_train for %d episodes (%" PRIu64
@@ -285,13 +287,30 @@ static void write_header(FILE *f, const gen *g, const char *name, const char *id
     fprintf(f, "},\n    %" PRIu64 ", cov_vec_%s_steps\n};\n\n#endif\n", g->nrec, ident);
 }
 
-static void usage(FILE *f)
-{
-    fprintf(f, "usage: covvectors CONFIG --name NAME --skip K --steps W [--set SEC.KEY=VAL]...\n"
-               "                  [--out FILE] [--check-trainer TMPDIR]\n"
-               "Writes the agent-core test vectors of a window of W training steps after the\n"
-               "first K as a C header (port/include/cov/vectors.h) to FILE or stdout.\n");
-}
+enum { OPT_NAME = 1, OPT_SKIP, OPT_STEPS, OPT_OUT, OPT_CHECK_TRAINER };
+
+static const cov_cli_opt opts[] = {
+    {"name", COV_CLI_VALUE, OPT_NAME, "NAME", "the vectors' name: symbols cov_vec_NAME_* (required)"},
+    {"skip", COV_CLI_VALUE, OPT_SKIP, "K", "training steps before the window (required)"},
+    {"steps", COV_CLI_VALUE, OPT_STEPS, "W", "steps in the window, 1 .. 100000 (required)"},
+    {"out", COV_CLI_VALUE, OPT_OUT, "FILE", "write the header there (default stdout)"},
+    {"check-trainer", COV_CLI_VALUE, OPT_CHECK_TRAINER, "TMPDIR",
+     "also run cov_train there for as many episodes and\n"
+     "require its checkpoint to equal this program's state\n"
+     "bit for bit"},
+    {0},
+};
+
+static const cov_cli_spec spec = {
+    .prog = "covvectors",
+    .synopsis = "covvectors CONFIG --name NAME --skip K --steps W [overrides]\n"
+                "           [--out FILE] [--check-trainer TMPDIR]",
+    .about = "Writes the agent-core test vectors of a window of W training steps after the\n"
+             "first K as a C header (port/include/cov/vectors.h) to FILE or stdout.\n",
+    .opts = opts,
+    .overrides = 1,
+    .footer = "Exit status: 0 ok, 1 the generation or the trainer check failed, 2 bad input.\n",
+};
 
 int main(int argc, char **argv)
 {
@@ -299,60 +318,54 @@ int main(int argc, char **argv)
     static cov_config c;
     cov_error e;
     const char *cfg = NULL, *name = NULL, *out = NULL, *tmpdir = NULL;
+    char *v;
     long skip = -1, want = -1;
     char source[2048];
     int sl = 0;
-    for (int i = 1; i < argc; i++) {
-        const char *a = argv[i];
-        if (!strcmp(a, "--help")) {
-            usage(stdout);
-            return 0;
-        }
-        if (a[0] != '-') {
-            cfg = a;
-            continue;
-        }
-        if (i + 1 >= argc) {
-            fprintf(stderr, "covvectors: %s needs a value\n", a);
-            return 2;
-        }
-        const char *val = argv[++i];
-        if (!strcmp(a, "--name")) {
-            name = val;
-        } else if (!strcmp(a, "--out")) {
-            out = val;
-        } else if (!strcmp(a, "--check-trainer")) {
-            tmpdir = val;
-        } else if (!strcmp(a, "--skip")) {
-            if (cov_parse_int(val, 0, 100000000, &skip))
-                skip = -2;
-        } else if (!strcmp(a, "--steps")) {
-            if (cov_parse_int(val, 1, 100000, &want))
-                want = -2;
-        } else if (!strcmp(a, "--set")) {
-            const char *eq = strchr(val, '=');
-            char key[256];
-            if (!eq || (size_t)(eq - val) >= sizeof key) {
-                fprintf(stderr, "covvectors: --set '%s': expected section.key=value\n", val);
+    cov_cli cli;
+    cov_cli_init(&cli, &spec, argc, argv, &ov);
+    for (int id; (id = cov_cli_next(&cli, &v)) != COV_CLI_END;) {
+        switch (id) {
+        case COV_CLI_EXIT:
+            return cli.status;
+        case COV_CLI_ARG:
+            if (cfg)
+                return cov_cli_error(&cli, "unexpected argument '%s'", v);
+            cfg = v;
+            break;
+        case OPT_NAME:
+            if (!v[0])
+                return cov_cli_error(&cli, "--name: empty name");
+            name = v;
+            break;
+        case OPT_OUT:
+            out = v;
+            break;
+        case OPT_CHECK_TRAINER:
+            tmpdir = v;
+            break;
+        case OPT_SKIP:
+            if (cov_cli_int(&cli, "--skip", v, 0, 100000000, NULL, &skip))
                 return 2;
-            }
-            memcpy(key, val, (size_t)(eq - val));
-            key[eq - val] = '\0';
-            if (cov_overrides_add(&ov, key, eq + 1, &e)) {
-                fprintf(stderr, "covvectors: %s\n", e.msg);
+            break;
+        case OPT_STEPS:
+            if (cov_cli_int(&cli, "--steps", v, 1, 100000, NULL, &want))
                 return 2;
-            }
-            sl += snprintf(source + sl, sizeof source - (size_t)sl, " %s", val);
-        } else {
-            fprintf(stderr, "covvectors: unknown option %s\n", a);
-            usage(stderr);
-            return 2;
+            break;
         }
     }
-    if (!cfg || !name || skip < 0 || want < 0) {
-        usage(stderr);
+    if (!cfg)
+        return cov_cli_usage_error(&cli, "missing CONFIG");
+    if (!name || skip < 0 || want < 0)
+        return cov_cli_usage_error(&cli, "missing %s", !name ? "--name NAME"
+                                                       : skip < 0 ? "--skip K" : "--steps W");
+    if (out && cov_cli_out_file(&cli, "--out", out))
         return 2;
-    }
+    if (tmpdir && cov_cli_out_dir(&cli, "--check-trainer", tmpdir))
+        return 2;
+    /* the overrides as given, for the header's source line */
+    for (int k = 0; k < ov.n && sl < (int)sizeof source; k++)
+        sl += snprintf(source + sl, sizeof source - (size_t)sl, " %s", ov.item[k]);
     if (cov_config_load(&c, cfg, &ov, &e)) {
         fprintf(stderr, "covvectors: %s\n", e.msg);
         return 2;
