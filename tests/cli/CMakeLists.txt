@@ -1,5 +1,6 @@
 add_test(NAME cli COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/cli_tests.sh
-                          ${CMAKE_BINARY_DIR}/bin ${PROJECT_SOURCE_DIR})
+                          ${CMAKE_BINARY_DIR}/bin ${PROJECT_SOURCE_DIR}
+                          ${PROJECT_VERSION})
 set_tests_properties(cli PROPERTIES LABELS integration TIMEOUT 300)
 
 # The command-line reader in process (label unit).
