@@ -27,8 +27,10 @@ function(cov_firmware name)
                       -Wl,-Map=$<TARGET_FILE:${name}>.map ${F_LINK_OPTIONS})
 endfunction()
 
-# newlib's libm (ldexp, frexp) after the cores; libc and libgcc follow.
-set(COV_PORT_CORE_LIBS cov_agent m)
+# The agent core needs no libm (its own cov_exp and power-of-two scaling,
+# agent/core/pow2.h; fabs is inlined), so none is linked: a libm call would
+# fail the link here. libc and libgcc follow the cores.
+set(COV_PORT_CORE_LIBS cov_agent)
 
 cov_firmware(covvectors-m4 SOURCES fw/fw_vectors.c LIBS ${COV_PORT_CORE_LIBS})
 target_include_directories(covvectors-m4 PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/vectors)
