@@ -318,8 +318,13 @@ void cov_agent_learn(cov_agent *a, const cov_state *s, int joint, const double r
 
 uint64_t cov_agent_digest(const cov_agent *a, int j)
 {
-    const unsigned char *b = (const unsigned char *)a->theta[j];
-    size_t len = (size_t)cov_agent_theta_len(a) * sizeof(cov_real);
+    return cov_theta_digest(a->theta[j], cov_agent_theta_len(a));
+}
+
+uint64_t cov_theta_digest(const cov_real *theta, int n)
+{
+    const unsigned char *b = (const unsigned char *)theta;
+    size_t len = (size_t)n * sizeof(cov_real);
     uint64_t h = 1469598103934665603ULL;
     for (size_t k = 0; k < len; k++) {
         h ^= b[k];

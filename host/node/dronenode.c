@@ -13,6 +13,8 @@
 #include "cov/wire.h"
 #include "cov_action_t.h"
 #include "cov_digest_t.h"
+#include "cov_heartbeat_t.h"
+#include "cov_recover_t.h"
 #include "cov_state_t.h"
 #include "cov_theta_t.h"
 
@@ -48,9 +50,19 @@ static void answer(cov_dronenode *D, const char *channel, unsigned char *buf, in
     cov_node_publish(&D->node, channel, buf, len);
 }
 
+/* The learning state before the decision at (ep, t): what a peer that
+ * rejoins continues from (theta does not change until the next state). */
+static void take_snapshot(cov_dronenode *D)
+{
+    cov_agent_get_learning(D->ag, &D->snap);
+    D->snap_ep = D->ep;
+    D->snap_t = D->t;
+}
+
 static void decide_and_publish(cov_dronenode *D, const cov_state *s)
 {
     cov_agent *a = D->ag;
+    take_snapshot(D);
     cov_decision d;
     double eps = cov_agent_epsilon(a);
     cov_agent_decide(a, s, eps, &a->shared, &d);
@@ -101,6 +113,7 @@ static int save_ckpt(cov_dronenode *D, int episodes_done)
 static void end_episode(cov_dronenode *D)
 {
     const cov_config *c = D->c;
+    take_snapshot(D);
     int64_t dg[COV_MAX_DRONES];
     for (int j = 0; j < D->n; j++)
         dg[j] = (int64_t)cov_agent_digest(D->ag, j);
@@ -139,16 +152,17 @@ static void end_episode(cov_dronenode *D)
     D->t = 0;
 }
 
-static void publish_theta(cov_dronenode *D)
+/* Copy j of theta on COV_THETA in parts: the end-of-run snapshot
+ * (purpose 0, for_drone -1), or the learning state for drone `to` that
+ * rejoins (purpose 1, with the snapshot's position and learning state). */
+static void publish_theta_copy(cov_dronenode *D, int j, int purpose, int to)
 {
     int total = cov_agent_theta_len(D->ag);
     int parts = (total + COV_THETA_PART - 1) / COV_THETA_PART;
     double *vals = malloc(COV_THETA_PART * sizeof *vals);
-    if (!vals)
-        return;
-    const int j = D->id;
+    unsigned char *buf = malloc((size_t)cov_wire_theta_size(COV_THETA_PART));
     const cov_real *th = cov_agent_theta(D->ag, j);
-    for (int p = 0; p < parts; p++) {
+    for (int p = 0; vals && buf && p < parts; p++) {
         int off = p * COV_THETA_PART;
         int cnt = total - off < COV_THETA_PART ? total - off : COV_THETA_PART;
         for (int k = 0; k < cnt; k++)
@@ -156,10 +170,18 @@ static void publish_theta(cov_dronenode *D)
         cov_theta_t m;
         memset(&m, 0, sizeof m);
         m.utime = utime_now(D);
-        m.episode = D->c->episodes;
+        m.episode = purpose ? D->snap_ep : D->c->episodes;
+        m.step = purpose ? D->snap_t : 0;
         m.sender = D->id;
         m.seq = D->seq_theta++;
         m.run = D->node.run;
+        m.purpose = (int8_t)purpose;
+        m.for_drone = purpose ? to : -1;
+        m.steps = (int64_t)D->snap.steps;
+        m.rng_state = (int64_t)D->snap.shared.state;
+        m.rng_inc = (int64_t)D->snap.shared.inc;
+        m.lp_solves = (int32_t)D->snap.lp_solves;
+        m.lp_failures = (int32_t)D->snap.lp_failures;
         m.drone = j;
         m.digest = (int64_t)cov_agent_digest(D->ag, j);
         m.total = total;
@@ -168,9 +190,193 @@ static void publish_theta(cov_dronenode *D)
         m.offset = off;
         m.count = cnt;
         m.values = vals;
-        cov_theta_t_publish(D->node.lcm, "COV_THETA", &m);
+        int len = cov_theta_t_encode(buf, 0, cov_wire_theta_size(COV_THETA_PART), &m);
+        if (len > 0) {
+            cov_wire_seal(buf, len);
+            cov_node_publish(&D->node, "COV_THETA", buf, len);
+        }
     }
     free(vals);
+    free(buf);
+}
+
+static void publish_theta(cov_dronenode *D)
+{
+    publish_theta_copy(D, D->id, 0, -1);
+}
+
+/* Drone j announced that it rejoins: the lowest live drone id sends it every
+ * copy with the learning state (at most every 50 ms). */
+static void maybe_serve(cov_dronenode *D, int j)
+{
+    if ((D->phase != COV_DRONE_RUN && D->phase != COV_DRONE_END) || j == D->id)
+        return;
+    const int64_t now = D->node.now_us;
+    for (int i = 0; i < D->n; i++) {
+        if (i == j)
+            continue;
+        int live = i == D->id || (D->peer_seen[i] >= 0 && now - D->peer_seen[i] < 1000000 &&
+                                  !D->peer_joining[i]);
+        if (!live)
+            continue;
+        if (i != D->id)
+            return; /* a lower id serves */
+        break;
+    }
+    if (D->served_at[j] >= 0 && now - D->served_at[j] < 50000)
+        return;
+    D->served_at[j] = now;
+    for (int k = 0; k < D->n; k++)
+        publish_theta_copy(D, k, 1, j);
+    if (!D->node.quiet)
+        fprintf(stderr, "%s: sent drone %d the learning state at episode %d step %d\n",
+                D->node.name, j, D->snap_ep, D->snap_t);
+}
+
+/* A restarted simulator asks for the last state: this drone's, as received. */
+static void send_recover(cov_dronenode *D)
+{
+    const int64_t now = D->node.now_us;
+    if (D->recover_sent >= 0 && now - D->recover_sent < 50000)
+        return;
+    D->recover_sent = now;
+    cov_recover_t m;
+    memset(&m, 0, sizeof m);
+    m.utime = utime_now(D);
+    m.episode = D->last_len ? D->last_ep : -1;
+    m.step = D->last_len ? D->last_t : -1;
+    m.sender = D->id;
+    m.run = D->node.run;
+    m.len = (int16_t)D->last_len;
+    m.state = D->last_state;
+    unsigned char buf[COV_WIRE_RECOVER_MAX + 64];
+    int len = cov_recover_t_encode(buf, 0, (int)sizeof buf, &m);
+    if (len > 0) {
+        cov_wire_seal(buf, len);
+        cov_node_publish(&D->node, "COV_RECOVER", buf, len);
+    }
+}
+
+static void on_heartbeat(cov_dronenode *D, const void *data, int len)
+{
+    cov_heartbeat_t m;
+    if (!cov_wire_heartbeat_ok(data, len) || cov_heartbeat_t_decode(data, 0, len, &m) < 0) {
+        D->node.ignored++;
+        return;
+    }
+    int i = m.sender;
+    if (m.run == D->node.run) {
+        if (i >= 0 && i < D->n && i != D->id) {
+            D->peer_seen[i] = D->node.now_us;
+            D->peer_joining[i] = !strcmp(m.status, "joining");
+            if (D->peer_joining[i])
+                maybe_serve(D, i);
+        } else if (i == -1 && !strcmp(m.status, "recovering") && D->phase != COV_DRONE_JOIN) {
+            send_recover(D);
+        }
+    }
+    cov_heartbeat_t_decode_cleanup(&m);
+}
+
+static void reset_stage(cov_dronenode *D)
+{
+    memset(D->got, 0, (size_t)D->n * (size_t)D->parts);
+    D->key_sender = -1;
+}
+
+/* Joining: one part of one copy of the learning state a peer sends. */
+static void on_theta(cov_dronenode *D, const void *data, int len)
+{
+    if (D->phase != COV_DRONE_JOIN)
+        return;
+    /* the count field precedes the values: check it against the size before
+     * the decoder allocates from it */
+    const int base = cov_wire_theta_size(0);
+    if (len < base || (len - base) % 8 != 0 || (len - base) / 8 > COV_THETA_PART ||
+        !cov_wire_sealed(data, len)) {
+        D->node.ignored++;
+        return;
+    }
+    int count = (len - base) / 8;
+    const unsigned char *cb = (const unsigned char *)data + len - 4 - 8 * count - 4;
+    int32_t declared = (int32_t)(((uint32_t)cb[0] << 24) | ((uint32_t)cb[1] << 16) |
+                                 ((uint32_t)cb[2] << 8) | cb[3]);
+    cov_theta_t m;
+    if (declared != count || cov_theta_t_decode(data, 0, len, &m) < 0) {
+        D->node.ignored++;
+        return;
+    }
+    const int total = cov_agent_theta_len(D->ag);
+    int ok = m.run == D->node.run && m.purpose == 1 && m.for_drone == D->id &&
+             m.sender >= 0 && m.sender < D->n && m.sender != D->id && m.drone >= 0 &&
+             m.drone < D->n && m.total == total && m.parts == D->parts && m.part >= 0 &&
+             m.part < m.parts && m.offset == m.part * COV_THETA_PART &&
+             m.count == (total - m.offset < COV_THETA_PART ? total - m.offset : COV_THETA_PART) &&
+             m.episode >= 0 && m.episode <= D->c->episodes && m.step >= 0 && m.steps >= 0 &&
+             (m.rng_inc & 1) == 1;
+    for (int k = 0; ok && k < m.count; k++)
+        ok = isfinite(m.values[k]);
+    if (!ok) {
+        if (m.for_drone == D->id)
+            D->node.ignored++;
+        cov_theta_t_decode_cleanup(&m);
+        return;
+    }
+    if (m.sender != D->key_sender || m.episode != D->key_ep || m.step != D->key_t ||
+        m.steps != D->key_steps) {
+        reset_stage(D); /* another snapshot: start again */
+        D->key_sender = m.sender;
+        D->key_ep = m.episode;
+        D->key_t = m.step;
+        D->key_steps = m.steps;
+    }
+    D->snap.steps = (uint64_t)m.steps;
+    D->snap.shared.state = (uint64_t)m.rng_state;
+    D->snap.shared.inc = (uint64_t)m.rng_inc;
+    D->snap.lp_solves = (uint32_t)m.lp_solves;
+    D->snap.lp_failures = (uint32_t)m.lp_failures;
+    cov_real *dst = D->stage + (size_t)m.drone * (size_t)total + (size_t)m.offset;
+    for (int k = 0; k < m.count; k++)
+        dst[k] = (cov_real)m.values[k];
+    D->got[m.drone * D->parts + m.part] = 1;
+    uint64_t digest = (uint64_t)m.digest;
+    int drone = m.drone;
+    cov_theta_t_decode_cleanup(&m);
+    /* a whole copy must have the digest its sender computed */
+    int whole = 1;
+    for (int p = 0; p < D->parts; p++)
+        whole &= D->got[drone * D->parts + p];
+    if (whole && cov_theta_digest(D->stage + (size_t)drone * (size_t)total, total) != digest) {
+        reset_stage(D);
+        D->node.ignored++;
+        return;
+    }
+    for (int k = 0; k < D->n * D->parts; k++)
+        if (!D->got[k])
+            return;
+    const cov_real *th[COV_MAX_DRONES] = {0};
+    for (int j = 0; j < D->n; j++)
+        th[j] = D->stage + (size_t)j * (size_t)total;
+    if (cov_agent_restore(D->ag, &D->snap, th) != COV_AGENT_OK) {
+        reset_stage(D);
+        D->node.ignored++;
+        return;
+    }
+    /* rejoined: the next state is (key_ep, key_t), its transition learned */
+    D->ep = D->key_ep;
+    D->t = D->key_t;
+    D->learned_ep = D->key_ep;
+    D->learned_t = D->key_t;
+    D->snap_ep = D->key_ep;
+    D->snap_t = D->key_t;
+    D->ans_ep = D->ans_t = -1;
+    D->seq_eval = cov_evals_before(D->c, D->ep);
+    D->seq_digest = D->ep;
+    D->seq_action = (int64_t)D->snap.steps;
+    D->last_from_sim = D->node.now_us;
+    D->phase = COV_DRONE_RUN;
+    fprintf(stderr, "%s: rejoined at episode %d step %d with the learning state of drone %lld\n",
+            D->node.name, D->ep, D->t, (long long)D->key_sender);
 }
 
 /* The run is over: the final checkpoint and a theta snapshot; then "done"
@@ -184,6 +390,7 @@ static void end_run(cov_dronenode *D)
     publish_theta(D);
     D->phase = COV_DRONE_END;
     D->end_beats = 0;
+    take_snapshot(D); /* a drone that rejoins now lands at the end */
 }
 
 static void on_state(cov_dronenode *D, const void *data, int len)
@@ -211,6 +418,17 @@ static void on_state(cov_dronenode *D, const void *data, int len)
         goto done;
     }
     D->last_from_sim = D->node.now_us;
+    {   /* the latest state, for a simulator that restarts */
+        int ep = m.done ? c->episodes : m.episode, t = m.done ? 0 : m.step;
+        if (D->last_len == 0 || ep > D->last_ep || (ep == D->last_ep && t >= D->last_t)) {
+            memcpy(D->last_state, data, (size_t)len);
+            D->last_len = len;
+            D->last_ep = ep;
+            D->last_t = t;
+        }
+    }
+    if (D->phase == COV_DRONE_JOIN)
+        goto done;
     if (m.done) {
         /* the end of the run, once this drone has seen every episode */
         if (D->phase == COV_DRONE_RUN && D->ep == c->episodes && m.episode == c->episodes)
@@ -232,6 +450,17 @@ static void on_state(cov_dronenode *D, const void *data, int len)
     if (m.step == 0) {
         decide_and_publish(D, &s);
         D->t = 1;
+        goto done;
+    }
+    if (m.episode == D->learned_ep && m.step == D->learned_t) {
+        /* rejoined here: the peer's learning state holds this transition */
+        D->learned_ep = D->learned_t = -1;
+        if (m.terminal || m.truncated) {
+            end_episode(D);
+        } else {
+            decide_and_publish(D, &s);
+            D->t++;
+        }
         goto done;
     }
     if (m.prev_joint != D->a_prev) {
@@ -263,6 +492,10 @@ void cov_dronenode_handle(cov_dronenode *D, const char *channel, const void *dat
         return;
     if (!strcmp(channel, "COV_STATE"))
         on_state(D, data, len);
+    else if (!strcmp(channel, "COV_HEARTBEAT"))
+        on_heartbeat(D, data, len);
+    else if (!strcmp(channel, "COV_THETA"))
+        on_theta(D, data, len);
 }
 
 static void on_lcm(const lcm_recv_buf_t *rb, const char *channel, void *user)
@@ -284,7 +517,15 @@ int cov_dronenode_init(cov_dronenode *D, const cov_config *c, const cov_node_opt
     D->rc = COV_NODE_RUNNING;
     D->phase = COV_DRONE_RUN;
     D->ans_ep = D->ans_t = -1;
+    D->learned_ep = D->learned_t = -1;
     D->last_from_sim = now_us;
+    D->recover_sent = -1;
+    D->key_sender = -1;
+    D->join_t0 = now_us;
+    for (int i = 0; i < COV_MAX_DRONES; i++) {
+        D->peer_seen[i] = -1;
+        D->served_at[i] = -1;
+    }
     char name[32];
     snprintf(name, sizeof name, "covagent %d", o->id);
     cov_node_init(&D->node, lcm, o, name, o->id, now_us);
@@ -307,8 +548,21 @@ int cov_dronenode_init(cov_dronenode *D, const cov_config *c, const cov_node_opt
         cov_error_set(e, "%s: agent parameters rejected", c->path);
         return -1;
     }
-    if (cov_node_subscribe(&D->node, "COV_STATE", on_lcm, D)) {
-        cov_error_set(e, "cannot subscribe to COV_STATE");
+    take_snapshot(D);
+    D->parts = (cov_agent_theta_len(D->ag) + COV_THETA_PART - 1) / COV_THETA_PART;
+    if (o->rejoin) {
+        D->phase = COV_DRONE_JOIN;
+        D->stage = malloc((size_t)D->n * (size_t)cov_agent_theta_len(D->ag) * sizeof(cov_real));
+        D->got = calloc((size_t)D->n * (size_t)D->parts, 1);
+        if (!D->stage || !D->got) {
+            cov_error_set(e, "out of memory");
+            return -1;
+        }
+    }
+    if (cov_node_subscribe(&D->node, "COV_STATE", on_lcm, D) ||
+        cov_node_subscribe(&D->node, "COV_HEARTBEAT", on_lcm, D) ||
+        cov_node_subscribe(&D->node, "COV_THETA", on_lcm, D)) {
+        cov_error_set(e, "cannot subscribe to the LCM channels");
         return -1;
     }
     return 0;
@@ -319,7 +573,11 @@ void cov_dronenode_fini(cov_dronenode *D)
     cov_node_fini(&D->node);
     cov_phases_fini(&D->P);
     free(D->ag);
+    free(D->stage);
+    free(D->got);
     D->ag = NULL;
+    D->stage = NULL;
+    D->got = NULL;
 }
 
 void cov_dronenode_poll(cov_dronenode *D, int64_t now_us)
@@ -342,6 +600,15 @@ void cov_dronenode_poll(cov_dronenode *D, int64_t now_us)
                             (long long)D->node.resent);
                 finish(D, 0);
             }
+        }
+        return;
+    }
+    if (D->phase == COV_DRONE_JOIN) {
+        cov_node_heartbeat(&D->node, 0, 0, "joining", 0);
+        if ((double)(now_us - D->join_t0) * 1e-6 > o->fail_s) {
+            fprintf(stderr, "%s: error: no peer sent the learning state within %.1f s; "
+                    "cannot rejoin\n", D->node.name, o->fail_s);
+            finish(D, 1);
         }
         return;
     }

@@ -23,6 +23,9 @@ const cov_cli_opt cov_node_cli_opts[] = {
     {"drop-seed", COV_CLI_VALUE, COV_NODE_OPT_DROP_SEED, "N",
      "test only: seed of that loss (default 1)"},
     {"quiet", COV_CLI_FLAG, COV_NODE_OPT_QUIET, NULL, "no progress output"},
+    {"rejoin", COV_CLI_FLAG, COV_NODE_OPT_REJOIN, NULL,
+     "a restarted node that rejoins a run under way: a drone\ntakes the learning state "
+     "from a peer, the simulator\nthe last state from the drones (covrun passes it)"},
     {0},
 };
 
@@ -86,6 +89,9 @@ int cov_node_take_opt(cov_node_opts *o, int id, const char *v, cov_error *e)
         return 1;
     case COV_NODE_OPT_QUIET:
         o->quiet = 1;
+        return 1;
+    case COV_NODE_OPT_REJOIN:
+        o->rejoin = 1;
         return 1;
     default:
         return 0;

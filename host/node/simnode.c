@@ -13,6 +13,7 @@
 #include "cov_action_t.h"
 #include "cov_digest_t.h"
 #include "cov_heartbeat_t.h"
+#include "cov_recover_t.h"
 #include "cov_state_t.h"
 
 static void finish(cov_simnode *S, int rc)
@@ -35,6 +36,7 @@ static void publish_state(cov_simnode *S, int done)
 {
     const cov_episodes *E = &S->E;
     int16_t x[COV_MAX_DRONES], y[COV_MAX_DRONES], z[COV_MAX_DRONES];
+    int16_t sx[COV_MAX_DRONES], sy[COV_MAX_DRONES], sz[COV_MAX_DRONES];
     double r[COV_MAX_DRONES];
     cov_view v = {0, 0, 0};
     for (int i = 0; i < S->n; i++) {
@@ -42,6 +44,9 @@ static void publish_state(cov_simnode *S, int done)
         x[i] = done ? (int16_t)i : E->s.p[i].x;
         y[i] = done ? 0 : E->s.p[i].y;
         z[i] = done ? 1 : E->s.p[i].z;
+        sx[i] = done ? (int16_t)i : E->start.p[i].x;
+        sy[i] = done ? 0 : E->start.p[i].y;
+        sz[i] = done ? 1 : E->start.p[i].z;
         r[i] = done ? 0.0 : E->r[i];
     }
     if (!done)
@@ -67,6 +72,13 @@ static void publish_state(cov_simnode *S, int done)
     m.coverage = v.coverage;
     m.overlap = v.overlap;
     m.done = (int8_t)done;
+    m.start_x = sx;
+    m.start_y = sy;
+    m.start_z = sz;
+    m.episode_reward = done ? 0.0 : E->reward;
+    m.episode_lp = done ? 0 : (int32_t)E->lp;
+    m.starts_state = (int64_t)E->starts.state;
+    m.starts_inc = (int64_t)E->starts.inc;
     S->outlen = cov_state_t_encode(S->out, 0, (int)sizeof S->out, &m);
     cov_wire_seal(S->out, S->outlen);
     if (S->outlen > 0)
@@ -252,6 +264,138 @@ static void on_heartbeat(cov_simnode *S, const void *data, int len)
     cov_heartbeat_t_decode_cleanup(&m);
 }
 
+/* A drone's last state, for a restarted simulator: the latest wins. */
+static void on_recover(cov_simnode *S, const void *data, int len)
+{
+    cov_recover_t m;
+    if (S->phase != COV_SIM_RECOVER)
+        return;
+    if (!cov_wire_recover_ok(data, len) || cov_recover_t_decode(data, 0, len, &m) < 0) {
+        S->node.ignored++;
+        return;
+    }
+    int i = m.sender;
+    if (m.run != S->node.run || i < 0 || i >= S->n) {
+        S->node.ignored++;
+    } else if (m.len == 0) {
+        S->recovered[i] = 1;
+    } else {
+        cov_state_t st;
+        if (!cov_wire_ok(m.state, m.len, S->state_size) ||
+            cov_state_t_decode(m.state, 0, m.len, &st) < 0) {
+            S->node.ignored++;
+        } else {
+            int ok = st.run == S->node.run && st.sender == -1 && st.n_drones == S->n;
+            int ep = st.done ? S->c->episodes : st.episode, t = st.done ? 0 : st.step;
+            if (!ok) {
+                S->node.ignored++;
+            } else {
+                S->recovered[i] = 1;
+                if (S->bestlen == 0 || ep > S->best_ep || (ep == S->best_ep && t > S->best_t)) {
+                    memcpy(S->best, m.state, (size_t)m.len);
+                    S->bestlen = m.len;
+                    S->best_ep = ep;
+                    S->best_t = t;
+                }
+            }
+            cov_state_t_decode_cleanup(&st);
+        }
+    }
+    cov_recover_t_decode_cleanup(&m);
+}
+
+/* Continues from the latest state a drone holds: the simulator's whole
+ * bookkeeping travels in every state. */
+static void restore(cov_simnode *S)
+{
+    cov_episodes *E = &S->E;
+    const cov_config *c = S->c;
+    cov_state_t m;
+    if (cov_state_t_decode(S->best, 0, S->bestlen, &m) < 0) {
+        fail(S, 1, "covsim: error: %s\n", "the recovered state does not decode");
+        return;
+    }
+    int ep = m.done ? c->episodes : m.episode;
+    int ok = ep >= 0 && ep <= c->episodes && m.total_steps >= 0 && (m.starts_inc & 1) == 1;
+    if (ok && !m.done) {
+        ok = m.phase == cov_config_phase_at(c, ep) && m.step >= 0 &&
+             m.prev_joint >= -1 && m.prev_joint < cov_joint_count(S->n);
+        for (int i = 0; ok && i < S->n; i++)
+            ok = m.x[i] >= 0 && m.x[i] < c->nx && m.y[i] >= 0 && m.y[i] < c->ny &&
+                 m.z[i] >= 1 && m.z[i] < c->nz && m.start_x[i] >= 0 && m.start_x[i] < c->nx &&
+                 m.start_y[i] >= 0 && m.start_y[i] < c->ny && m.start_z[i] >= 1 &&
+                 m.start_z[i] < c->nz && isfinite(m.reward[i]);
+    }
+    if (!ok) {
+        cov_state_t_decode_cleanup(&m);
+        fail(S, 1, "covsim: error: %s\n", "the recovered state is not one of this run's");
+        return;
+    }
+    E->ep = ep;
+    E->total = (uint64_t)m.total_steps;
+    E->starts.state = (uint64_t)m.starts_state;
+    E->starts.inc = (uint64_t)m.starts_inc;
+    S->seq_state = m.seq;
+    S->seq_episode = ep;
+    S->run_t0 = S->node.now_us;
+    if (m.done) {
+        cov_state_t_decode_cleanup(&m);
+        S->run_us = 0;
+        S->phase = COV_SIM_END;
+        S->end_t0 = S->node.now_us;
+        publish_state(S, 1);
+        return;
+    }
+    E->ph = m.phase;
+    E->w = E->P.world[E->ph];
+    E->t = m.step;
+    memset(&E->s, 0, sizeof E->s);
+    memset(&E->start, 0, sizeof E->start);
+    for (int i = 0; i < S->n; i++) {
+        E->s.p[i] = (cov_pos){(uint8_t)m.x[i], (uint8_t)m.y[i], (uint8_t)m.z[i]};
+        E->start.p[i] = (cov_pos){(uint8_t)m.start_x[i], (uint8_t)m.start_y[i],
+                                  (uint8_t)m.start_z[i]};
+        E->r[i] = m.reward[i];
+    }
+    E->optimal = cov_optimal_of(&E->P.opt[E->ph], &E->start);
+    E->prev_joint = m.prev_joint;
+    E->success = m.terminal != 0;
+    E->truncated = m.truncated != 0;
+    E->reward = m.episode_reward;
+    E->lp = (uint32_t)m.episode_lp;
+    cov_state_t_decode_cleanup(&m);
+    fprintf(stderr, "covsim: recovered at episode %d step %d from the drones' last state\n",
+            E->ep, E->t);
+    begin_step(S);
+}
+
+static void poll_recover(cov_simnode *S)
+{
+    cov_node_heartbeat(&S->node, 0, 0, "recovering", 0);
+    int all = 1;
+    for (int i = 0; i < S->n; i++)
+        all &= S->recovered[i];
+    if (all) {
+        if (S->bestlen > 0) {
+            restore(S);
+        } else { /* no drone has a state: the run had not begun */
+            S->phase = COV_SIM_START;
+            S->t_init = S->node.now_us;
+        }
+        return;
+    }
+    if ((double)(S->node.now_us - S->t_init) * 1e-6 > S->o->start_s) {
+        char list[128] = "";
+        for (int i = 0; i < S->n; i++) {
+            if (!S->recovered[i])
+                snprintf(list + strlen(list), sizeof list - strlen(list), " %d", i);
+        }
+        fprintf(stderr, "covsim: error: drone(s)%s did not answer the recovery within %.1f s\n",
+                list, S->o->start_s);
+        finish(S, 1);
+    }
+}
+
 void cov_simnode_handle(cov_simnode *S, const char *channel, const void *data, int len)
 {
     if (S->phase == COV_SIM_OVER || !data || len <= 0)
@@ -262,6 +406,8 @@ void cov_simnode_handle(cov_simnode *S, const char *channel, const void *data, i
         on_digest(S, data, len);
     else if (!strcmp(channel, "COV_HEARTBEAT"))
         on_heartbeat(S, data, len);
+    else if (!strcmp(channel, "COV_RECOVER"))
+        on_recover(S, data, len);
 }
 
 static void on_lcm(const lcm_recv_buf_t *rb, const char *channel, void *user)
@@ -280,7 +426,7 @@ int cov_simnode_init(cov_simnode *S, const cov_config *c, const cov_node_opts *o
     S->o = o;
     S->n = c->drones;
     S->rc = COV_NODE_RUNNING;
-    S->phase = COV_SIM_START;
+    S->phase = o->rejoin ? COV_SIM_RECOVER : COV_SIM_START;
     cov_node_init(&S->node, lcm, o, "covsim", -1, now_us);
     S->state_size = cov_wire_state_size(S->n);
     S->action_size = cov_wire_action_size();
@@ -292,7 +438,8 @@ int cov_simnode_init(cov_simnode *S, const cov_config *c, const cov_node_opts *o
         S->last_seen[i] = now_us;
     if (cov_node_subscribe(&S->node, "COV_ACTION", on_lcm, S) ||
         cov_node_subscribe(&S->node, "COV_DIGEST", on_lcm, S) ||
-        cov_node_subscribe(&S->node, "COV_HEARTBEAT", on_lcm, S)) {
+        cov_node_subscribe(&S->node, "COV_HEARTBEAT", on_lcm, S) ||
+        cov_node_subscribe(&S->node, "COV_RECOVER", on_lcm, S)) {
         cov_error_set(e, "cannot subscribe to the LCM channels");
         return -1;
     }
@@ -432,6 +579,9 @@ void cov_simnode_poll(cov_simnode *S, int64_t now_us)
         S->foreign = 2;
     }
     switch (S->phase) {
+    case COV_SIM_RECOVER:
+        poll_recover(S);
+        break;
     case COV_SIM_START:
         poll_start(S);
         break;

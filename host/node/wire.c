@@ -12,7 +12,9 @@
 #include "cov_action_t.h"
 #include "cov_digest_t.h"
 #include "cov_heartbeat_t.h"
+#include "cov_recover_t.h"
 #include "cov_state_t.h"
+#include "cov_theta_t.h"
 
 int cov_wire_state_size(int n)
 {
@@ -22,6 +24,7 @@ int cov_wire_state_size(int n)
     memset(&m, 0, sizeof m);
     m.n_drones = (int8_t)n;
     m.x = m.y = m.z = xs;
+    m.start_x = m.start_y = m.start_z = xs;
     m.reward = r;
     return cov_state_t_encoded_size(&m);
 }
@@ -41,6 +44,30 @@ int cov_wire_digest_size(int n)
     m.n_drones = (int8_t)n;
     m.digest = d;
     return cov_digest_t_encoded_size(&m);
+}
+
+int cov_wire_theta_size(int count)
+{
+    static const double zero[1] = {0};
+    cov_theta_t m;
+    memset(&m, 0, sizeof m);
+    m.count = 0;
+    m.values = (double *)(uintptr_t)zero;
+    return cov_theta_t_encoded_size(&m) + 8 * count;
+}
+
+/* recover_t: fingerprint, utime, episode, step, sender, seq, run, then an
+ * int16 length, the bytes, the crc. */
+#define RECOVER_LEN_AT (8 + 8 + 4 + 4 + 4 + 8 + 8)
+
+int cov_wire_recover_ok(const void *data, int len)
+{
+    if (len < RECOVER_LEN_AT + 2 + 4 || len > RECOVER_LEN_AT + 2 + COV_WIRE_RECOVER_MAX + 4)
+        return 0;
+    const unsigned char *b = (const unsigned char *)data + RECOVER_LEN_AT;
+    int n = (int)(int16_t)(((unsigned)b[0] << 8) | b[1]);
+    return n >= 0 && n <= COV_WIRE_RECOVER_MAX && len == RECOVER_LEN_AT + 2 + n + 4 &&
+           cov_wire_sealed(data, len);
 }
 
 /* heartbeat_t: fingerprint, utime, episode, step, sender, seq, run, then the

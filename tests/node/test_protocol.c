@@ -35,6 +35,11 @@ typedef struct faults {
     int mute_drone;             /* this drone stops (no poll, no delivery) ... */
     int mute_after_step;        /* ... once the run's env steps pass this; -1 never */
     int absent_drone;           /* this drone never starts; -1 none */
+    int nkill;                  /* restarts: node kill_who[k] (0 the simulator, 1.. the
+                                   drones) dies once the run passes kill_at[k] env steps,
+                                   and starts again at once with --rejoin */
+    uint64_t kill_at[16];
+    int kill_who[16];
 } faults;
 
 typedef struct pending {
@@ -42,7 +47,7 @@ typedef struct pending {
     int dst;
     char channel[24];
     int len;
-    unsigned char data[MSG_MAX];
+    unsigned char *data;        /* malloc'd: theta parts are 16 KB */
 } pending;
 
 typedef struct recorded {
@@ -53,6 +58,8 @@ typedef struct recorded {
 
 typedef struct bus {
     lcm_t *lcm[NODES];
+    int kills_done;
+    uint64_t max_total;         /* the furthest the run got */
     int src;                    /* the node whose handle is being drained */
     cov_rng rng;
     faults f;
@@ -77,13 +84,15 @@ typedef struct world {
 static void enqueue(bus *b, int dst, const char *channel, const void *data, int len,
                     int64_t at)
 {
-    if (b->nq >= PENDING_MAX || len > MSG_MAX || len < 0)
+    if (b->nq >= PENDING_MAX || len < 0)
         return;
     pending *p = &b->q[b->nq++];
     p->at = at;
     p->dst = dst;
     snprintf(p->channel, sizeof p->channel, "%s", channel);
     p->len = len;
+    p->data = malloc((size_t)len + 1);
+    assert_non_null(p->data);
     memcpy(p->data, data, (size_t)len);
 }
 
@@ -173,12 +182,37 @@ static int running(const world *W)
     return 0;
 }
 
+static void restart(world *W, int node)
+{
+    bus *b = &W->B;
+    cov_error e;
+    /* the process dies with its socket: a new handle, a fresh node */
+    if (node == 0)
+        cov_simnode_fini(&W->S);
+    else
+        cov_dronenode_fini(&W->D[node - 1]);
+    lcm_destroy(b->lcm[node]);
+    b->lcm[node] = lcm_create("memq://");
+    assert_non_null(b->lcm[node]);
+    assert_non_null(lcm_subscribe(b->lcm[node], ".*", on_publish, b));
+    W->o[node].rejoin = 1;
+    int rc = node == 0 ? cov_simnode_init(&W->S, &W->c, &W->o[0], b->lcm[0], b->now, &e)
+                       : cov_dronenode_init(&W->D[node - 1], &W->c, &W->o[node],
+                                            b->lcm[node], b->now, &e);
+    if (rc)
+        fail_msg("%s", e.msg);
+}
+
 /* Polls, drains and delivers until every live node has an outcome, or the
  * simulated deadline. */
 static void run(world *W, int64_t deadline_us)
 {
     bus *b = &W->B;
     while (running(W) && b->now < deadline_us) {
+        if (W->S.E.total > b->max_total)
+            b->max_total = W->S.E.total;
+        while (b->kills_done < b->f.nkill && b->max_total >= b->f.kill_at[b->kills_done])
+            restart(W, b->f.kill_who[b->kills_done++]);
         for (int k = 0; k < NODES; k++) {
             if (muted(W, k))
                 continue;
@@ -201,6 +235,7 @@ static void run(world *W, int64_t deadline_us)
                 if (b->q[r].at <= b->now) {
                     pending p = b->q[r];
                     deliver(W, &p);
+                    free(p.data);
                     moved = 1;
                 } else {
                     b->q[w++] = b->q[r];
@@ -271,6 +306,8 @@ static void teardown_world(world *W)
     for (int k = 0; k < W->B.nlog; k++)
         free(W->B.log[k].data);
     free(W->B.log);
+    for (int k = 0; k < W->B.nq; k++)
+        free(W->B.q[k].data);
     free(W->B.q);
     char cmd[256];
     snprintf(cmd, sizeof cmd, "rm -rf '%s'", W->dir);
@@ -292,6 +329,18 @@ static unsigned char *slurp(const char *path, long *len)
     }
     fclose(f);
     return d;
+}
+
+/* 1 if summary k repeats an earlier one byte for byte (a node that
+ * restarted may publish a summary again; readers keep one) */
+static int repeated(const bus *b, int k)
+{
+    for (int q = 0; q < k; q++) {
+        if (!strcmp(b->log[q].channel, b->log[k].channel) && b->log[q].len == b->log[k].len &&
+            !memcmp(b->log[q].data, b->log[k].data, (size_t)b->log[k].len))
+            return 1;
+    }
+    return 0;
 }
 
 /* covtrain on the same configuration: its episode and evaluation messages
@@ -321,7 +370,8 @@ static void assert_equals_covtrain(world *W)
         lcm_eventlog_event_t *ev;
         while ((ev = lcm_eventlog_read_next_event(l)) != NULL) {
             if (!strcmp(ev->channel, chans[c])) {
-                while (k < W->B.nlog && strcmp(W->B.log[k].channel, chans[c]))
+                while (k < W->B.nlog && (strcmp(W->B.log[k].channel, chans[c]) ||
+                                         repeated(&W->B, k)))
                     k++;
                 if (k >= W->B.nlog)
                     fail_msg("the nodes published fewer %s than covtrain", chans[c]);
@@ -335,7 +385,10 @@ static void assert_equals_covtrain(world *W)
         lcm_eventlog_destroy(l);
         total += mine;
     }
-    assert_int_equal(total, W->B.nlog);
+    int distinct = 0;
+    for (int q = 0; q < W->B.nlog; q++)
+        distinct += !repeated(&W->B, q);
+    assert_int_equal(total, distinct);
     /* every episode, and every evaluation (the last one after the last episode) */
     assert_int_equal(total, W->c.episodes + cov_evals_before(&W->c, W->c.episodes) + 1);
     snprintf(path, sizeof path, "%s/theta.ckpt", ref);
@@ -353,7 +406,7 @@ static void assert_equals_covtrain(world *W)
 }
 
 /* 50 us a hop: a step takes simulated time, as on a real network */
-static const faults CLEAN = {0, 0, 50, 0, 0, -1, -1, -1};
+static const faults CLEAN = {0, 0, 50, 0, 0, -1, -1, -1, 0, {0}, {0}};
 
 static void test_clean_equals_covtrain(void **state)
 {
@@ -542,6 +595,53 @@ static void test_hostile_lengths_are_refused_before_decoding(void **state)
     teardown_world(&W);
 }
 
+/* Restarts at moments drawn from a seeded stream: which node, at which
+ * env step; every run must still equal covtrain bit for bit. */
+static void restarts(void **state, int sim, int drones, uint64_t seed, double loss)
+{
+    (void)state;
+    static world W;
+    faults f = CLEAN;
+    f.loss = loss;
+    cov_rng r;
+    cov_rng_seed(&r, seed, 9);
+    uint64_t at = 0;
+    for (int k = 0; k < 6; k++) {
+        at += 200 + cov_rng_below(&r, 1400);
+        f.kill_at[f.nkill] = at;
+        int who = sim && !drones ? 0 : !sim ? 1 + (int)cov_rng_below(&r, 2)
+                                             : (int)cov_rng_below(&r, 3);
+        f.kill_who[f.nkill++] = who;
+    }
+    setup_world(&W, &f, 20, "shaped");
+    run(&W, 3600LL * 1000000);
+    if (W.B.kills_done != f.nkill)
+        fail_msg("only %d of %d restarts happened", W.B.kills_done, f.nkill);
+    assert_int_equal(W.S.rc, 0);
+    assert_int_equal(W.D[0].rc, 0);
+    assert_int_equal(W.D[1].rc, 0);
+    assert_equals_covtrain(&W);
+    teardown_world(&W);
+}
+
+static void test_drones_restart_and_rejoin(void **state)
+{
+    for (uint64_t seed = 1; seed <= 3; seed++)
+        restarts(state, 0, 1, seed, 0.0);
+}
+
+static void test_simulator_restarts_and_recovers(void **state)
+{
+    for (uint64_t seed = 1; seed <= 3; seed++)
+        restarts(state, 1, 0, seed, 0.0);
+}
+
+static void test_any_node_restarts_under_loss(void **state)
+{
+    for (uint64_t seed = 4; seed <= 6; seed++)
+        restarts(state, 1, 1, seed, 0.1);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -553,6 +653,9 @@ int main(void)
         cmocka_unit_test(test_younger_run_refuses_older_goes_on),
         cmocka_unit_test(test_a_stray_packet_of_another_run_is_ignored),
         cmocka_unit_test(test_hostile_lengths_are_refused_before_decoding),
+        cmocka_unit_test(test_drones_restart_and_rejoin),
+        cmocka_unit_test(test_simulator_restarts_and_recovers),
+        cmocka_unit_test(test_any_node_restarts_under_loss),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -163,5 +163,7 @@ void cov_agent_learn(cov_agent *a, const cov_state *s, int joint, const double r
 
 /* FNV-1a 64 digest of theta_j's bytes, to check replicas agree. */
 uint64_t cov_agent_digest(const cov_agent *a, int j);
+/* The same digest of len theta entries anywhere (a copy being received). */
+uint64_t cov_theta_digest(const cov_real *theta, int len);
 
 #endif

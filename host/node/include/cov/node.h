@@ -48,6 +48,8 @@ typedef struct cov_node_opts {
     double start_s;          /* the simulator waits this long for every drone (default 20) */
     int64_t run_id;          /* messages of other runs are ignored (covrun draws one) */
     int quiet;
+    int rejoin;              /* a restarted node: a drone asks a peer for the learning
+                                state, the simulator asks the drones for the last state */
     /* agent only */
     int id;
     const char *ckpt;        /* drone writes its checkpoint here (NULL: none) */
@@ -63,7 +65,7 @@ void cov_node_default_opts(cov_node_opts *o);
 enum {
     COV_NODE_OPT_LCM_URL = COV_CLI_ID_SHARED, COV_NODE_OPT_RUN_ID, COV_NODE_OPT_RESEND_MS,
     COV_NODE_OPT_WARN_TIMEOUT, COV_NODE_OPT_FAIL_TIMEOUT, COV_NODE_OPT_START_TIMEOUT,
-    COV_NODE_OPT_DROP, COV_NODE_OPT_DROP_SEED, COV_NODE_OPT_QUIET
+    COV_NODE_OPT_DROP, COV_NODE_OPT_DROP_SEED, COV_NODE_OPT_QUIET, COV_NODE_OPT_REJOIN
 };
 extern const cov_cli_opt cov_node_cli_opts[];
 
@@ -78,7 +80,7 @@ lcm_t *cov_lcm_open(const cov_node_opts *o, cov_error *e);
 
 /* What every node shares: the LCM handle (the caller's), identity, the
  * clock of the last poll, counters. */
-#define COV_NODE_SUBS 4
+#define COV_NODE_SUBS 8
 typedef struct cov_node {
     lcm_t *lcm;
     char name[32];           /* "covsim" or "covagent 1" for messages */
@@ -122,8 +124,8 @@ void cov_node_install_signals(void);
 /* ---- the simulator node ---- */
 #define COV_FOREIGN_US 500000    /* another run must be heard this long to count */
 #define COV_FOREIGN_TIE_US 20000 /* ages closer than this: the lower run id yields */
-enum cov_sim_phase { COV_SIM_START, COV_SIM_ACTIONS, COV_SIM_DIGESTS, COV_SIM_END,
-                     COV_SIM_OVER };
+enum cov_sim_phase { COV_SIM_RECOVER, COV_SIM_START, COV_SIM_ACTIONS, COV_SIM_DIGESTS,
+                     COV_SIM_END, COV_SIM_OVER };
 
 typedef struct cov_simnode {
     cov_node node;
@@ -159,6 +161,10 @@ typedef struct cov_simnode {
     unsigned char out[512];
     int outlen;
     int state_size, action_size, digest_size; /* exact sizes of valid messages */
+    /* a restarted simulator (COV_SIM_RECOVER): each drone's last state */
+    int recovered[COV_MAX_DRONES];
+    unsigned char best[512];
+    int bestlen, best_ep, best_t;
 } cov_simnode;
 
 /* Sets up the worlds and oracles and subscribes. -1 with e set on bad input
@@ -173,7 +179,7 @@ void cov_simnode_poll(cov_simnode *S, int64_t now_us);
 void cov_simnode_fini(cov_simnode *S);
 
 /* ---- the drone node ---- */
-enum cov_drone_phase { COV_DRONE_RUN, COV_DRONE_END, COV_DRONE_OVER };
+enum cov_drone_phase { COV_DRONE_JOIN, COV_DRONE_RUN, COV_DRONE_END, COV_DRONE_OVER };
 
 typedef struct cov_dronenode {
     cov_node node;
@@ -197,6 +203,26 @@ typedef struct cov_dronenode {
     int64_t seq_action, seq_digest, seq_eval, seq_theta;
     int state_size;
     cov_error err;
+    /* what a drone that rejoins needs: the learning state before the
+     * decision at (snap_ep, snap_t), theta being unchanged until the next
+     * state; served by the lowest live drone id */
+    cov_agent_learning snap;
+    int snap_ep, snap_t;
+    int64_t peer_seen[COV_MAX_DRONES];
+    int peer_joining[COV_MAX_DRONES];
+    int64_t served_at[COV_MAX_DRONES];
+    /* joining (COV_DRONE_JOIN): the copies as they arrive */
+    cov_real *stage;
+    unsigned char *got;      /* parts received, per copy */
+    int parts;
+    int64_t key_sender, key_steps;
+    int key_ep, key_t;
+    int64_t join_t0;
+    int learned_ep, learned_t; /* the state whose transition the snapshot holds */
+    /* the last state received, for a restarted simulator */
+    unsigned char last_state[512];
+    int last_len, last_ep, last_t;
+    int64_t recover_sent;
 } cov_dronenode;
 
 int cov_dronenode_init(cov_dronenode *D, const cov_config *c, const cov_node_opts *o,

@@ -11,6 +11,15 @@ int cov_wire_state_size(int n);
 int cov_wire_action_size(void);
 int cov_wire_digest_size(int n);
 
+/* Encoded size of a cov.theta_t with count values. */
+int cov_wire_theta_size(int count);
+
+/* The longest state a cov.recover_t carries. */
+#define COV_WIRE_RECOVER_MAX 512
+/* 1 if len bytes can be a cov.recover_t of at most COV_WIRE_RECOVER_MAX
+ * state bytes, and its crc matches. */
+int cov_wire_recover_ok(const void *data, int len);
+
 /* 1 if len bytes can be a cov.heartbeat_t whose status string is at most
  * COV_WIRE_STATUS_MAX bytes and ends with its NUL, and its crc matches. */
 int cov_wire_heartbeat_ok(const void *data, int len);
