@@ -27,12 +27,18 @@
 #include "cov_eval_t.h"
 
 #define MAX_CHILD (COV_MAX_DRONES + 2)
+#define MAX_ARGS (2 * COV_OVERRIDES_MAX + 32)
+#define RESTART_WINDOW_S 60.0
 
 typedef struct child {
     pid_t pid;
     char name[32];
     int status;
     int exited;
+    char *argv[MAX_ARGS];    /* its own copy, to start it again */
+    int cpu;
+    int restarts;            /* in all */
+    double restart_at[16];   /* when, the last ones (seconds of the run) */
 } child;
 
 static child kids[MAX_CHILD];
@@ -44,7 +50,8 @@ static void on_signal(int sig)
     stop_sig = sig;
 }
 
-enum { OPT_OUT = 1, OPT_CPU, OPT_NO_PIN, OPT_LOGGER, OPT_NO_LOGGER, OPT_FORCE };
+enum { OPT_OUT = 1, OPT_CPU, OPT_NO_PIN, OPT_LOGGER, OPT_NO_LOGGER, OPT_FORCE,
+       OPT_MAX_RESTARTS };
 
 static const cov_cli_opt opts[] = {
     {"out", COV_CLI_VALUE, OPT_OUT, "DIR",
@@ -65,6 +72,9 @@ static const cov_cli_opt opts[] = {
      "LCM 1.3.1: its subscription queue overflows)"},
     {"no-logger", COV_CLI_FLAG, OPT_NO_LOGGER, NULL, "do not record (no DIR/log.lcm)"},
     {"force", COV_CLI_FLAG, OPT_FORCE, NULL, "replace DIR/log.lcm and DIR/theta.ckpt if they exist"},
+    {"max-restarts", COV_CLI_VALUE, OPT_MAX_RESTARTS, "N",
+     "a process that dies is started again (it rejoins the\nrun) at most N times a "
+     "minute (default 5; 0: never)"},
     {"drop", COV_CLI_VALUE, COV_NODE_OPT_DROP, "F",
      "test only: every process drops F of the messages it\nreceives"},
     {"quiet", COV_CLI_FLAG, COV_NODE_OPT_QUIET, NULL, "no progress output, no summary on stdout"},
@@ -75,7 +85,7 @@ static const cov_cli_spec spec = {
     .prog = "covrun",
     .synopsis = "covrun CONFIG [--out DIR] [overrides] [--lcm-url URL]\n"
                 "       [--cpu N | --no-pin] [--logger PROG | --no-logger] [--force]\n"
-                "       [--drop F] [--quiet]",
+                "       [--max-restarts N] [--drop F] [--quiet]",
     .about = "Runs the experiment of CONFIG as the real system: the simulator node\n"
              "(covsim run), one agent process per drone (covagent --id I) and a logger\n"
              "(covlog), talking only over LCM. Writes DIR/log.lcm (all traffic),\n"
@@ -98,8 +108,32 @@ static void self_dir(char *out, size_t size)
         *slash = '\0';
 }
 
+static pid_t fork_child(child *k, pid_t pgid);
+
 static pid_t spawn(const char *name, char *const argv[], int cpu, pid_t pgid)
 {
+    child *k = &kids[nkids];
+    memset(k, 0, sizeof *k);
+    snprintf(k->name, sizeof k->name, "%s", name);
+    int n = 0;
+    for (; argv[n] && n + 2 < MAX_ARGS; n++) {
+        k->argv[n] = strdup(argv[n]);
+        if (!k->argv[n])
+            return -1;
+    }
+    k->argv[n] = NULL;
+    k->cpu = cpu;
+    pid_t pid = fork_child(k, pgid);
+    if (pid > 0)
+        nkids++;
+    return pid;
+}
+
+static pid_t fork_child(child *k, pid_t pgid)
+{
+    char *const *argv = k->argv;
+    const char *name = k->name;
+    int cpu = k->cpu;
     pid_t parent = getpid();
     pid_t pid = fork();
     if (pid < 0)
@@ -125,10 +159,37 @@ static pid_t spawn(const char *name, char *const argv[], int cpu, pid_t pgid)
         _exit(127);
     }
     setpgid(pid, pgid);
-    child *k = &kids[nkids++];
     k->pid = pid;
-    snprintf(k->name, sizeof k->name, "%s", name);
+    k->exited = 0;
+    k->status = 0;
     return pid;
+}
+
+/* Starts a child that died again, as one that rejoins the run under way
+ * (--rejoin; the recorder: into the next log segment). -1 once it has been
+ * restarted max_per_min times within a minute. */
+static int restart(child *k, pid_t pgid, double now_s, int max_per_min, int is_logger,
+                   const char *seg)
+{
+    int recent = 0;
+    int keep = (int)(sizeof k->restart_at / sizeof k->restart_at[0]);
+    for (int i = 0; i < k->restarts && i < keep; i++)
+        recent += now_s - k->restart_at[i] < RESTART_WINDOW_S;
+    if (recent >= max_per_min)
+        return -1;
+    k->restart_at[k->restarts % keep] = now_s;
+    k->restarts++;
+    int n = 0;
+    while (k->argv[n])
+        n++;
+    if (is_logger) {
+        free(k->argv[n - 1]);
+        k->argv[n - 1] = strdup(seg);
+    } else if (strcmp(k->argv[n - 1], "--rejoin")) {
+        k->argv[n] = strdup("--rejoin");
+        k->argv[n + 1] = NULL;
+    }
+    return fork_child(k, pgid) > 0 ? 0 : -1;
 }
 
 static child *find(pid_t pid)
@@ -202,38 +263,35 @@ static int file_exists(const char *p)
     return stat(p, &sb) == 0;
 }
 
-/* Reads the run's episode and evaluation messages back from the log. */
-static int summarise(const cov_config *c, const char *log, FILE *out, double wall)
+/* What the summary counts, over every log segment. */
+typedef struct tally {
+    double *ratio;          /* steps / optimal per episode, NaN unknown */
+    char *seen;
+    int episodes;
+    long long steps;
+    double eval_rate[2], eval_ratio[2];
+    int eval_ep[2];
+} tally;
+
+/* Adds one log segment's episode and evaluation messages; an episode
+ * recorded twice counts once. -1 if the file cannot be opened. */
+static int read_segment(const cov_config *c, const char *log, tally *t)
 {
     lcm_eventlog_t *l = lcm_eventlog_create(log, "r");
     if (!l)
         return -1;
-    double *ratio = malloc((size_t)c->episodes * sizeof *ratio);
-    char *seen = calloc((size_t)c->episodes, 1);
-    if (!ratio || !seen) {
-        free(ratio);
-        free(seen);
-        lcm_eventlog_destroy(l);
-        return -1;
-    }
-    for (int k = 0; k < c->episodes; k++)
-        ratio[k] = NAN;
-    int episodes = 0;
-    long long steps = 0;
-    double eval_rate[2] = {-1, -1}, eval_ratio[2] = {-1, -1};
-    int eval_ep[2] = {-1, -1};
     lcm_eventlog_event_t *ev;
     while ((ev = lcm_eventlog_read_next_event(l)) != NULL) {
         if (!strcmp(ev->channel, "COV_EPISODE")) {
             cov_episode_t m;
             if (cov_episode_t_decode(ev->data, 0, ev->datalen, &m) >= 0) {
                 if (m.sender == -1 && m.episode >= 0 && m.episode < c->episodes &&
-                    !seen[m.episode]) {
-                    seen[m.episode] = 1;
-                    ratio[m.episode] = m.optimal_steps > 0 ? (double)m.steps / m.optimal_steps
-                                                           : NAN;
-                    episodes++;
-                    steps += m.steps;
+                    !t->seen[m.episode]) {
+                    t->seen[m.episode] = 1;
+                    t->ratio[m.episode] =
+                        m.optimal_steps > 0 ? (double)m.steps / m.optimal_steps : NAN;
+                    t->episodes++;
+                    t->steps += m.steps;
                 }
                 cov_episode_t_decode_cleanup(&m);
             }
@@ -243,9 +301,9 @@ static int summarise(const cov_config *c, const char *log, FILE *out, double wal
                 int slot = m.episode == c->episodes ? 1
                            : (c->change_episode >= 0 && m.episode == c->change_episode) ? 0 : -1;
                 if (slot >= 0) {
-                    eval_rate[slot] = m.success_rate;
-                    eval_ratio[slot] = m.mean_ratio;
-                    eval_ep[slot] = m.episode;
+                    t->eval_rate[slot] = m.success_rate;
+                    t->eval_ratio[slot] = m.mean_ratio;
+                    t->eval_ep[slot] = m.episode;
                 }
                 cov_eval_t_decode_cleanup(&m);
             }
@@ -253,6 +311,44 @@ static int summarise(const cov_config *c, const char *log, FILE *out, double wal
         lcm_eventlog_free_event(ev);
     }
     lcm_eventlog_destroy(l);
+    return 0;
+}
+
+/* Reads the run's episode and evaluation messages back from the log, in
+ * its segments (log.lcm, then log.1.lcm ... after recorder restarts), and
+ * writes the summary. 0 if every episode is there, 1 if the log lacks some
+ * (listed in the summary), -1 if it cannot be read. */
+static int summarise(const cov_config *c, const char *dir, int segments, FILE *out,
+                     double wall)
+{
+    tally T = {malloc((size_t)c->episodes * sizeof(double)), calloc((size_t)c->episodes, 1),
+               0, 0, {-1, -1}, {-1, -1}, {-1, -1}};
+    double *ratio = T.ratio;
+    char *seen = T.seen;
+    if (!ratio || !seen) {
+        free(ratio);
+        free(seen);
+        return -1;
+    }
+    for (int k = 0; k < c->episodes; k++)
+        ratio[k] = NAN;
+    char log[COV_PATH_MAX + 32];
+    for (int sg = 0; sg < segments; sg++) {
+        if (sg == 0)
+            snprintf(log, sizeof log, "%s/log.lcm", dir);
+        else
+            snprintf(log, sizeof log, "%s/log.%d.lcm", dir, sg);
+        /* a later segment the recorder never got to open is no error */
+        if (read_segment(c, log, &T) && sg == 0) {
+            free(ratio);
+            free(seen);
+            return -1;
+        }
+    }
+    const int episodes = T.episodes;
+    const long long steps = T.steps;
+    const double *eval_rate = T.eval_rate, *eval_ratio = T.eval_ratio;
+    const int *eval_ep = T.eval_ep;
     int changes = c->change_episode >= 0 && c->change_episode < c->episodes;
     int hi0 = changes ? c->change_episode : c->episodes;
     fprintf(out, "experiment: %s\n", c->name);
@@ -286,17 +382,24 @@ static int summarise(const cov_config *c, const char *log, FILE *out, double wal
         fprintf(out, "greedy_success_%d: %.3f\n", eval_ep[k], eval_rate[k]);
         fprintf(out, "greedy_ratio_%d: %.3f\n", eval_ep[k], eval_ratio[k]);
     }
+    if (segments > 1)
+        fprintf(out, "log_segments: %d\n", segments);
     if (episodes != c->episodes) {
-        fprintf(stderr, "covrun: %s has %d of %d episode summaries; missing:", log, episodes,
-                c->episodes);
-        int shown = 0;
-        for (int k = 0; k < c->episodes && shown < 12; k++) {
-            if (!seen[k]) {
-                fprintf(stderr, " %d", k);
-                shown++;
-            }
+        /* which episodes, as ranges */
+        fprintf(out, "log_missing_episodes:");
+        for (int k = 0; k < c->episodes; k++) {
+            if (seen[k])
+                continue;
+            int e = k;
+            while (e + 1 < c->episodes && !seen[e + 1])
+                e++;
+            if (e > k)
+                fprintf(out, " %d-%d", k, e);
+            else
+                fprintf(out, " %d", k);
+            k = e;
         }
-        fprintf(stderr, "%s\n", shown == 12 ? " ..." : "");
+        fprintf(out, "\n");
     }
     free(ratio);
     free(seen);
@@ -311,7 +414,7 @@ int main(int argc, char **argv)
     char *path = NULL, *url = NULL, *drop = NULL, *logger_bin = NULL;
     const char *out = NULL;
     char *arg;
-    int cpu = 0, logger = 1, force = 0, quiet = 0;
+    int cpu = 0, logger = 1, force = 0, quiet = 0, max_restarts = 5;
     cov_node_opts scratch; /* --lcm-url and --drop are checked as the nodes check them */
     cov_node_default_opts(&scratch);
     cov_cli cli;
@@ -345,6 +448,11 @@ int main(int argc, char **argv)
             break;
         case OPT_FORCE:
             force = 1;
+            break;
+        case OPT_MAX_RESTARTS:
+            if (cov_cli_int(&cli, "--max-restarts", arg, 0, 16, "a count", &l))
+                return 2;
+            max_restarts = (int)l;
             break;
         case COV_NODE_OPT_QUIET:
             quiet = 1;
@@ -567,9 +675,13 @@ int main(int argc, char **argv)
         }
     }
 
-    /* wait: the simulator finishing is the end of the run */
+    /* supervise, as an init system does: a node that dies is started again
+     * and rejoins the run under way (at most max_restarts times a minute
+     * each); the recorder, into a new log segment; a node that exits with
+     * an error ends the run; the simulator finishing is its end */
     int rc = 0;
     child *sim = &kids[first_node];
+    int segments = 1, logger_stopped = 0;
     for (;;) {
         if (stop_sig) {
             fprintf(stderr, "\ncovrun: interrupted; stopping every process\n");
@@ -578,23 +690,66 @@ int main(int argc, char **argv)
             break;
         }
         reap(0);
+        struct timespec tn;
+        clock_gettime(CLOCK_MONOTONIC, &tn);
+        double now_s = (double)(tn.tv_sec - t0.tv_sec) + 1e-9 * (double)(tn.tv_nsec - t0.tv_nsec);
         int failed = -1;
-        for (int i = 0; i < nkids; i++) {
-            if (kids[i].exited && !(WIFEXITED(kids[i].status) && WEXITSTATUS(kids[i].status) == 0))
+        for (int i = 0; i < nkids && failed < 0; i++) {
+            child *k = &kids[i];
+            char b[64];
+            int clean = WIFEXITED(k->status) && WEXITSTATUS(k->status) == 0;
+            if (!k->exited || (clean && !(logger && i == 0)))
+                continue;
+            if (logger && i == 0) {
+                char seg[COV_PATH_MAX + 32];
+                snprintf(seg, sizeof seg, "%s/log.%d.lcm", out, segments);
+                fprintf(stderr, "covrun: the recorder %s; restarting it into %s (the log has "
+                        "a gap from here)\n", describe(k, b, sizeof b), seg);
+                if (restart(k, pgid, now_s, max_restarts, 1, seg) == 0) {
+                    segments++;
+                    continue;
+                }
+            } else if (WIFSIGNALED(k->status)) {
+                fprintf(stderr, "covrun: %s %s; restarting it (it rejoins the run)\n", k->name,
+                        describe(k, b, sizeof b));
+                if (restart(k, pgid, now_s, max_restarts, 0, NULL) == 0)
+                    continue;
+                fprintf(stderr, "covrun: %s died %d times within a minute; giving up\n",
+                        k->name, max_restarts + 1);
                 failed = i;
+                break;
+            }
+            fprintf(stderr, "covrun: %s %s; stopping the others\n", k->name,
+                    describe(k, b, sizeof b));
+            failed = i;
         }
         if (failed >= 0) {
-            char b[64];
-            fprintf(stderr, "covrun: %s %s; stopping the others\n", kids[failed].name,
-                    describe(&kids[failed], b, sizeof b));
             stop_children(first_node, nkids, SIGTERM);
-            /* the simulator's bad-input verdict (e.g. another run on this
-             * network) is the run's */
-            rc = failed == first_node && WIFEXITED(kids[failed].status) &&
-                         WEXITSTATUS(kids[failed].status) == 2
-                     ? 2
-                     : 1;
+            /* a node's bad-input verdict (e.g. another run on this network)
+             * is the run's */
+            rc = WIFEXITED(kids[failed].status) && WEXITSTATUS(kids[failed].status) == 2 ? 2 : 1;
             break;
+        }
+        if (logger && alive(&kids[0])) {
+            /* a recorder that is stopped falls behind: say so while it lasts */
+            char st[64], pathbuf[64];
+            snprintf(pathbuf, sizeof pathbuf, "/proc/%d/stat", (int)kids[0].pid);
+            FILE *f = fopen(pathbuf, "r");
+            char state = '?';
+            if (f && fgets(st, sizeof st, f)) {
+                char *rp = strrchr(st, ')');
+                if (rp && rp[1] == ' ')
+                    state = rp[2];
+            }
+            if (f)
+                fclose(f);
+            int stopped = state == 'T' || state == 't';
+            if (stopped && !logger_stopped)
+                fprintf(stderr, "covrun: warning: the recorder is stopped: the log lacks what "
+                        "is published meanwhile\n");
+            else if (!stopped && logger_stopped)
+                fprintf(stderr, "covrun: the recorder runs again\n");
+            logger_stopped = stopped;
         }
         if (sim->exited) {
             /* the drones finish right after the simulator */
@@ -637,15 +792,20 @@ int main(int argc, char **argv)
     }
     if (rc == 0 && logger) {
         FILE *f = fopen(sum, "w");
-        int s1 = f ? summarise(&c, log, f, wall) : -1;
-        if (f)
-            fclose(f);
-        if (s1 != 0) {
-            fprintf(stderr, "covrun: %s: the log lacks episodes (see %s)\n", log, sum);
+        int s1 = f ? summarise(&c, out, segments, f, wall) : -1;
+        if (f && fclose(f))
+            s1 = -1;
+        if (s1 < 0) {
+            fprintf(stderr, "covrun: %s: cannot read the log or write the summary\n", sum);
             rc = 1;
-        } else if (!quiet) {
-            printf("summary of %s (%s):\n", c.name, c.path);
-            summarise(&c, log, stdout, wall);
+        } else {
+            if (s1 > 0)
+                fprintf(stderr, "covrun: warning: the log lacks episodes (the recorder was "
+                        "down or stopped): log_missing_episodes in %s\n", sum);
+            if (!quiet) {
+                printf("summary of %s (%s):\n", c.name, c.path);
+                summarise(&c, out, segments, stdout, wall);
+            }
         }
     }
     if (rc == 0 || rc == 130)
