@@ -5,6 +5,7 @@
 #include <errno.h>
 #include <limits.h>
 #include <math.h>
+#include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -405,6 +406,8 @@ int cov_config_load(cov_config *c, const char *path, const cov_overrides *o, cov
     loader L;
     memset(&L, 0, sizeof L);
     set_defaults(c);
+    if (o)
+        c->overrides = *o; /* remembered as given, for the run's description */
     L.c = c;
     L.e = e;
     snprintf(c->path, sizeof c->path, "%s", path);
@@ -503,4 +506,107 @@ int cov_config_world(const cov_config *c, int p, cov_world *w, cov_error *e)
         return -1;
     }
     return 0;
+}
+
+/* ------------------------------------------------------------------------ */
+/* The configuration as INI text (the COV_RUN message's config_ini). */
+
+typedef struct text {
+    char *buf;
+    size_t size, len; /* len: the whole text so far, even past size */
+} text;
+
+static void put(text *t, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
+
+static void put(text *t, const char *fmt, ...)
+{
+    va_list ap;
+    va_start(ap, fmt);
+    size_t room = t->len < t->size ? t->size - t->len : 0;
+    int n = vsnprintf(room ? t->buf + t->len : NULL, room, fmt, ap);
+    va_end(ap);
+    if (n > 0)
+        t->len += (size_t)n;
+}
+
+/* A whole number as one ("30", "10000"), else the shortest %g form that
+ * reads back as the same double ("0.9", not 0.90000000000000002). */
+static void real_str(char *out, size_t size, double v)
+{
+    if (v == floor(v) && fabs(v) < 1e15) {
+        snprintf(out, size, "%.0f", v);
+        return;
+    }
+    for (int prec = 1; prec <= 17; prec++) {
+        snprintf(out, size, "%.*g", prec, v);
+        if (strtod(out, NULL) == v)
+            return;
+    }
+}
+
+static void put_key(text *t, int k, const char *value)
+{
+    put(t, "%s = %s\n", keys[k].key, value);
+}
+
+static void put_int(text *t, int k, long long v)
+{
+    char b[32];
+    snprintf(b, sizeof b, "%lld", v);
+    put_key(t, k, b);
+}
+
+static void put_u64(text *t, int k, uint64_t v)
+{
+    char b[32];
+    snprintf(b, sizeof b, "%llu", (unsigned long long)v);
+    put_key(t, k, b);
+}
+
+static void put_real(text *t, int k, double v)
+{
+    char b[40];
+    real_str(b, sizeof b, v);
+    put_key(t, k, b);
+}
+
+int cov_config_ini(const cov_config *c, char *buf, size_t size)
+{
+    text t = {buf, size, 0};
+    if (size)
+        buf[0] = '\0';
+    put(&t, "# %s after every override: every key, paths relative to the working "
+        "directory of the run\n", c->path);
+    put(&t, "[%s]\n", keys[K_NAME].section);
+    put_key(&t, K_NAME, c->name);
+    put_int(&t, K_EPISODES, c->episodes);
+    put_u64(&t, K_SEED, c->seed);
+    put(&t, "\n[%s]\n", keys[K_SX].section);
+    put_int(&t, K_SX, c->nx);
+    put_int(&t, K_SY, c->ny);
+    put_int(&t, K_SZ, c->nz);
+    put_int(&t, K_DRONES, c->drones);
+    put_real(&t, K_FOV, c->phase[0].fov_deg);
+    put_key(&t, K_FIELD, c->phase[0].field.path);
+    put_int(&t, K_MAXSTEPS, c->max_steps);
+    if (c->change_episode >= 0) {
+        put(&t, "\n[%s]\n", keys[K_CH_EPISODE].section);
+        put_int(&t, K_CH_EPISODE, c->change_episode);
+        put_key(&t, K_CH_FIELD, c->phase[1].field.path);
+        put_real(&t, K_CH_FOV, c->phase[1].fov_deg);
+    }
+    put(&t, "\n[%s]\n", keys[K_GAMMA].section);
+    put_real(&t, K_GAMMA, c->gamma);
+    put_real(&t, K_ALPHA, c->alpha);
+    put_real(&t, K_EPSMAX, c->eps_max);
+    put_real(&t, K_EPSMIN, c->eps_min);
+    put_real(&t, K_EPSDECAY, c->eps_decay);
+    put_key(&t, K_REWARD, c->reward == COV_REWARD_SHAPED ? "shaped" : "global");
+    put_real(&t, K_SHAPING, c->shaping);
+    put(&t, "\n[%s]\n", keys[K_EV_EVERY].section);
+    put_int(&t, K_EV_EVERY, c->eval_every);
+    put_int(&t, K_EV_STARTS, c->eval_starts);
+    put_int(&t, K_EV_MAXSTEPS, c->eval_max_steps);
+    put_u64(&t, K_EV_SEED, c->eval_seed);
+    return t.len > (size_t)INT_MAX ? INT_MAX : (int)t.len;
 }

@@ -37,6 +37,13 @@ typedef struct cov_phase {
     double fov_deg;
 } cov_phase;
 
+/* Command-line overrides of configuration keys, "section.key=value". */
+#define COV_OVERRIDES_MAX 32
+typedef struct cov_overrides {
+    int n;
+    char item[COV_OVERRIDES_MAX][COV_PATH_MAX + 64];
+} cov_overrides;
+
 typedef struct cov_config {
     char path[COV_PATH_MAX];     /* the configuration file */
     char name[COV_NAME_MAX];     /* [experiment] name */
@@ -55,14 +62,9 @@ typedef struct cov_config {
     /* [evaluation] */
     int eval_every, eval_starts, eval_max_steps;
     uint64_t eval_seed;
+    /* the command-line overrides it was loaded with, as given, in order */
+    cov_overrides overrides;
 } cov_config;
-
-/* Command-line overrides of configuration keys, "section.key=value". */
-#define COV_OVERRIDES_MAX 32
-typedef struct cov_overrides {
-    int n;
-    char item[COV_OVERRIDES_MAX][COV_PATH_MAX + 64];
-} cov_overrides;
 
 /* Appends "key=value"; -1 with e set if full or too long. */
 int cov_overrides_add(cov_overrides *o, const char *key, const char *value,
@@ -83,6 +85,13 @@ int cov_take_override(int argc, char **argv, int *i, cov_overrides *o, cov_error
  * -1 with e set to one message naming the file, line and key. */
 int cov_config_load(cov_config *c, const char *path, const cov_overrides *o,
                     cov_error *e);
+
+/* The configuration as INI text: every key of every section after every
+ * override ([change] only with a change), numbers in their shortest exact
+ * form, paths as resolved (relative to the working directory). Writes at
+ * most size bytes (NUL-terminated) and returns the length of the whole text,
+ * as snprintf does. */
+int cov_config_ini(const cov_config *c, char *buf, size_t size);
 
 /* Builds the world of phase p (0 or 1). 0 on success, -1 with e set. */
 int cov_config_world(const cov_config *c, int p, cov_world *w, cov_error *e);
