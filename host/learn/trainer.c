@@ -244,6 +244,10 @@ static int run_eval_only(trainer *t, cov_train_result *res, cov_error *e)
     t->log = cov_evlog_open(t->log_path, e);
     if (!t->log)
         return -1;
+    cov_run_info ri = {"eval", t->o->eval_ckpt, 0, done, t->o->eval_episodes, t->seed};
+    cov_sink rk = {log_sink, t->log};
+    if (cov_emit_run(&rk, c, &ri, e)) /* the log's first event: what it is a log of */
+        return -1;
     int ph = cov_config_phase_at(c, done > 0 ? done - 1 : 0);
     const cov_world *w = t->world[ph];
     cov_rng rng;
@@ -341,6 +345,13 @@ int cov_train(const cov_config *c, const cov_train_opts *o, cov_train_result *re
         cov_error_set(e, "%s: already %d episodes trained; experiment.episodes is %d "
                       "(raise it with --episodes)", o->resume, first, c->episodes);
         goto done;
+    }
+    {
+        /* the log's first event: the run it is a log of */
+        cov_run_info ri = {"train", o->resume, first, first, 0, T.seed};
+        cov_sink rk = {log_sink, T.log};
+        if (cov_emit_run(&rk, c, &ri, e))
+            goto done;
     }
     /* a resumed run continues the message sequence numbers */
     T.seq_episode = first;

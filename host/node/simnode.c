@@ -334,6 +334,10 @@ int cov_simnode_run(const cov_config *c, const cov_node_opts *o)
     int64_t run_t0 = cov_now_us();
     int64_t seq_state = 0, seq_episode = 0;
     cov_sink sink = {publish_sink, &S.node};
+    if (cov_emit_run(&sink, c, NULL, &e)) { /* the run, once, before the first state */
+        fprintf(stderr, "covsim: %s\n", e.msg);
+        goto out;
+    }
     for (int ep = 0; ep < c->episodes; ep++) {
         int ph = cov_config_phase_at(c, ep);
         const cov_world *w = world[ph];

@@ -16,6 +16,7 @@
 #include "cov/trainer.h"
 #include "cov_episode_t.h"
 #include "cov_eval_t.h"
+#include "cov_run_t.h"
 
 static char dir[256];
 static cov_config C;
@@ -96,6 +97,26 @@ static void assert_same_file(const char *a, const char *b)
     free(db);
 }
 
+/* The log's first event is its run message; *m receives it (clean up after). */
+static void first_run(const char *log, cov_run_t *m)
+{
+    lcm_eventlog_t *l = lcm_eventlog_create(log, "r");
+    assert_non_null(l);
+    lcm_eventlog_event_t *ev = lcm_eventlog_read_next_event(l);
+    assert_non_null(ev);
+    assert_string_equal(ev->channel, "COV_RUN");
+    assert_true(ev->timestamp == 0);
+    assert_int_equal(cov_run_t_decode(ev->data, 0, ev->datalen, m), ev->datalen);
+    int more = 0;
+    lcm_eventlog_free_event(ev);
+    while ((ev = lcm_eventlog_read_next_event(l)) != NULL) {
+        more += !strcmp(ev->channel, "COV_RUN");
+        lcm_eventlog_free_event(ev);
+    }
+    lcm_eventlog_destroy(l);
+    assert_int_equal(more, 0); /* exactly one */
+}
+
 static void test_bit_identical(void **st)
 {
     (void)st;
@@ -141,6 +162,34 @@ static void test_resume_equals_uninterrupted(void **st)
     snprintf(a, sizeof a, "%s/full/theta.ckpt", dir);
     snprintf(b, sizeof b, "%s/rest/theta.ckpt", dir);
     assert_same_file(a, b);
+    /* the resumed run's log says where it started */
+    cov_run_t m;
+    snprintf(a, sizeof a, "%s/rest/log.lcm", dir);
+    first_run(a, &m);
+    assert_string_equal(m.kind, "train");
+    assert_string_equal(m.checkpoint, ck);
+    assert_int_equal(m.episode, 180);
+    assert_int_equal(m.trained_episodes, 180);
+    assert_int_equal(m.episodes, 500);
+    cov_run_t_decode_cleanup(&m);
+    /* and a greedy evaluation of the checkpoint, what it ran */
+    cov_train_opts o;
+    memset(&o, 0, sizeof o);
+    o.out_dir = sub("rest");
+    o.eval_ckpt = b;
+    o.eval_episodes = 20;
+    o.force = 1;
+    o.quiet = 1;
+    cov_error e;
+    if (cov_train(&C, &o, &r, &e))
+        fail_msg("%s", e.msg);
+    snprintf(a, sizeof a, "%s/rest/eval.lcm", dir);
+    first_run(a, &m);
+    assert_string_equal(m.kind, "eval");
+    assert_string_equal(m.checkpoint, b);
+    assert_int_equal(m.trained_episodes, 500);
+    assert_int_equal(m.eval_episodes, 20);
+    cov_run_t_decode_cleanup(&m);
 }
 
 static void test_shaped_reward_runs_lp(void **st)
@@ -167,14 +216,27 @@ static void test_log_contents(void **st)
     snprintf(p, sizeof p, "%s/log/log.lcm", dir);
     lcm_eventlog_t *l = lcm_eventlog_create(p, "r");
     assert_non_null(l);
-    int episodes = 0, evals = 0;
+    int episodes = 0, evals = 0, runs = 0;
     long steps = 0;
     lcm_eventlog_event_t *ev;
     int64_t last_t = -1;
     while ((ev = lcm_eventlog_read_next_event(l)) != NULL) {
         assert_true(ev->timestamp >= last_t); /* simulated clock */
         last_t = ev->timestamp;
-        if (!strcmp(ev->channel, "COV_EPISODE")) {
+        if (!strcmp(ev->channel, "COV_RUN")) {
+            /* the first event, and the only run message */
+            assert_int_equal(episodes + evals + runs, 0);
+            cov_run_t m;
+            assert_int_equal(cov_run_t_decode(ev->data, 0, ev->datalen, &m), ev->datalen);
+            assert_string_equal(m.kind, "train");
+            assert_int_equal(m.episode, 0);
+            assert_int_equal(m.episodes, 300);
+            assert_int_equal(m.change_episode, 250);
+            assert_true(m.fov_deg[0] == 30.0 && m.fov_deg[1] == 45.0);
+            assert_string_equal(m.field_name[1], "foi-0");
+            cov_run_t_decode_cleanup(&m);
+            runs++;
+        } else if (!strcmp(ev->channel, "COV_EPISODE")) {
             cov_episode_t m;
             assert_true(cov_episode_t_decode(ev->data, 0, ev->datalen, &m) > 0);
             assert_int_equal(m.episode, episodes);
@@ -212,6 +274,7 @@ static void test_log_contents(void **st)
         lcm_eventlog_free_event(ev);
     }
     lcm_eventlog_destroy(l);
+    assert_int_equal(runs, 1);
     assert_int_equal(episodes, 300);
     assert_int_equal(evals, 12); /* every 25 of 300 */
     assert_int_equal(steps, (long)r.steps);
