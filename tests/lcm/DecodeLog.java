@@ -31,6 +31,13 @@ public class DecodeLog {
                     break;
                 }
                 case "COV_EVAL": new cov.eval_t(in); break;
+                case "COV_RUN": {
+                    cov.run_t m = new cov.run_t(in);
+                    if (m.nx < 1 || m.n_phases < 1 || m.field.length != m.n_phases
+                        || m.half[0].length != m.nz)
+                        throw new java.io.IOException("cov.run_t with an impossible grid");
+                    break;
+                }
                 case "COV_STATE": new cov.state_t(in); break;
                 case "COV_ACTION": new cov.action_t(in); break;
                 case "COV_TD": new cov.td_t(in); break;
@@ -52,6 +59,6 @@ public class DecodeLog {
                 bad++;
             }
         }
-        System.exit(bad == 0 && counts.size() == 8 ? 0 : 1);
+        System.exit(bad == 0 && counts.size() == 9 ? 0 : 1);
     }
 }

@@ -18,7 +18,9 @@
 #include "cov_td_t.h"
 
 static const char *channels[] = {"COV_STATE", "COV_ACTION", "COV_TD", "COV_DIGEST",
-                                 "COV_HEARTBEAT", "COV_EPISODE", "COV_EVAL", "COV_THETA"};
+                                 "COV_HEARTBEAT", "COV_EPISODE", "COV_EVAL", "COV_THETA",
+                                 "COV_RUN"};
+#define N_CHANNELS ((uint32_t)(sizeof channels / sizeof channels[0]))
 
 static int encode_some(cov_rng *r, int type, unsigned char *buf, int cap)
 {
@@ -90,7 +92,7 @@ int main(int argc, char **argv)
     struct timespec gap = {0, 1000000000L / (rate > 0 ? rate : 1)};
     unsigned char buf[512];
     for (long k = 0; k < total; k++) {
-        const char *ch = channels[cov_rng_below(&r, 8)];
+        const char *ch = channels[cov_rng_below(&r, N_CHANNELS)];
         int kind = (int)cov_rng_below(&r, 4), len;
         if (kind == 0) { /* random bytes */
             len = (int)cov_rng_below(&r, 300);

@@ -1,12 +1,16 @@
 /* covlogcmp: compares the learning results recorded in two LCM logs.
- *   covlogcmp A.lcm B.lcm   exit 0 if the COV_EPISODE and COV_EVAL payloads are
- *                           identical, message for message (deduplicated by
- *                           sequence number, in sequence order), else 1
- *   covlogcmp --count A.lcm prints the events per channel, and how many of
- *                           the project's messages fail to decode
- *   --garbage-ok            skip summaries that do not decode or come from a
- *                           stranger (a fuzzing test publishes such), instead
- *                           of failing
+ *   covlogcmp A.lcm B.lcm   exit 0 if both logs describe their run with a
+ *                           COV_RUN message (the first one; repeats ignored)
+ *                           and the two are identical byte for byte, and the
+ *                           COV_EPISODE and COV_EVAL payloads are identical,
+ *                           message for message (deduplicated by sequence
+ *                           number, in sequence order), else 1
+ *   covlogcmp --count A.lcm prints the events per channel, how many of the
+ *                           project's summaries fail to decode, and whether
+ *                           the run message is valid, invalid or missing
+ *   --garbage-ok            skip summaries (and run messages) that do not
+ *                           decode or come from a stranger (a fuzzing test
+ *                           publishes such), instead of failing
  * Test helper: the multi-process system must reproduce covtrain bit for bit. */
 #include <stdio.h>
 #include <stdlib.h>
@@ -14,8 +18,11 @@
 
 #include <lcm/eventlog.h>
 
+#include "cov/ckpt.h"
+#include "cov/learn.h"
 #include "cov_episode_t.h"
 #include "cov_eval_t.h"
+#include "cov_run_t.h"
 
 typedef struct msgs {
     int n, cap;
@@ -55,7 +62,32 @@ static int by_seq(const void *a, const void *b)
 
 static int garbage_ok;
 
-static int read_log(const char *path, msgs *ep, msgs *ev, int count)
+/* The first run message of a log, as recorded. */
+typedef struct run_msg {
+    int have;
+    unsigned char *data;
+    int len;
+} run_msg;
+
+/* A run message is whole: not too long, its CRC-32 matches (checked before
+ * the decoder sees it), it decodes, and the simulator (or trainer) sent it. */
+static int run_valid(const unsigned char *d, int len)
+{
+    if (len < 12 || len > COV_RUN_MAX_BYTES)
+        return 0;
+    uint32_t crc = cov_crc32(0, d, (size_t)len - 4);
+    const unsigned char *t = d + len - 4;
+    if (crc != ((uint32_t)t[0] << 24 | (uint32_t)t[1] << 16 | (uint32_t)t[2] << 8 | t[3]))
+        return 0;
+    cov_run_t m;
+    if (cov_run_t_decode(d, 0, len, &m) != len)
+        return 0;
+    int ok = m.sender == -1 && m.utime == 0;
+    cov_run_t_decode_cleanup(&m);
+    return ok;
+}
+
+static int read_log(const char *path, msgs *ep, msgs *ev, run_msg *run, int count)
 {
     lcm_eventlog_t *l = lcm_eventlog_create(path, "r");
     if (!l) {
@@ -82,7 +114,23 @@ static int read_log(const char *path, msgs *ep, msgs *ev, int count)
             if (k < 32)
                 counts[k]++;
         }
-        if (!strcmp(e->channel, "COV_EPISODE")) {
+        if (!strcmp(e->channel, "COV_RUN")) {
+            /* the first one counts; repeats are ignored */
+            if (!run->have) {
+                if (run_valid(e->data, e->datalen)) {
+                    run->have = 1;
+                    run->len = e->datalen;
+                    run->data = malloc((size_t)e->datalen);
+                    memcpy(run->data, e->data, (size_t)e->datalen);
+                } else if (!garbage_ok) {
+                    fprintf(stderr, "covlogcmp: %s: event %lld on COV_RUN is not a whole "
+                            "cov.run_t (bad length, CRC, encoding or sender)\n", path,
+                            (long long)e->eventnum);
+                    bad++;
+                    run->have = -1;
+                }
+            }
+        } else if (!strcmp(e->channel, "COV_EPISODE")) {
             cov_episode_t m;
             if (cov_episode_t_decode(e->data, 0, e->datalen, &m) < 0) {
                 bad += !garbage_ok;
@@ -109,6 +157,7 @@ static int read_log(const char *path, msgs *ep, msgs *ev, int count)
         for (int k = 0; k < nch; k++)
             printf("%s: %lld\n", chans[k], counts[k]);
         printf("undecodable_summaries: %d\n", bad);
+        printf("run_message: %s\n", run->have == 1 ? "valid" : run->have ? "invalid" : "missing");
     }
     return bad;
 }
@@ -158,18 +207,19 @@ static int compare(const char *what, msgs *a, msgs *b)
 int main(int argc, char **argv)
 {
     msgs ea = {0}, va = {0}, eb = {0}, vb = {0};
+    run_msg ra = {0}, rb = {0};
     if (argc > 1 && !strcmp(argv[1], "--garbage-ok")) {
         garbage_ok = 1;
         argc--;
         argv++;
     }
     if (argc == 3 && !strcmp(argv[1], "--count"))
-        return read_log(argv[2], &ea, &va, 1) ? 1 : 0;
+        return read_log(argv[2], &ea, &va, &ra, 1) ? 1 : 0;
     if (argc != 3) {
         fprintf(stderr, "usage: covlogcmp A.lcm B.lcm | covlogcmp --count A.lcm\n");
         return 2;
     }
-    int bad = read_log(argv[1], &ea, &va, 0) + read_log(argv[2], &eb, &vb, 0);
+    int bad = read_log(argv[1], &ea, &va, &ra, 0) + read_log(argv[2], &eb, &vb, &rb, 0);
     if (bad) {
         fprintf(stderr, "covlogcmp: %d summaries do not decode\n", bad);
         return 1;
@@ -178,5 +228,17 @@ int main(int argc, char **argv)
         fprintf(stderr, "covlogcmp: %s has no COV_EPISODE message\n", argv[1]);
         return 1;
     }
-    return compare("COV_EPISODE", &ea, &eb) | compare("COV_EVAL", &va, &vb);
+    for (int k = 0; k < 2; k++) {
+        if ((k ? rb : ra).have != 1) {
+            fprintf(stderr, "covlogcmp: %s has no COV_RUN message\n", argv[1 + k]);
+            return 1;
+        }
+    }
+    int run_differs = ra.len != rb.len || memcmp(ra.data, rb.data, (size_t)ra.len) != 0;
+    if (run_differs)
+        fprintf(stderr, "covlogcmp: COV_RUN: the run messages differ (%d and %d bytes)\n",
+                ra.len, rb.len);
+    else
+        printf("COV_RUN: identical (%d bytes)\n", ra.len);
+    return run_differs | compare("COV_EPISODE", &ea, &eb) | compare("COV_EVAL", &va, &vb);
 }

@@ -26,6 +26,9 @@ equal)
   "$BIN/covrun" "$CFG" $SHORT --out "$W/mp" --quiet >"$W/out.txt" 2>&1 || { cat "$W/out.txt"; fail "covrun"; }
   same_as_reference "$W/mp"
   "$BIN/covlogcmp" --count "$W/mp/log.lcm" >"$W/count.txt" || fail "log unreadable"
+  # the log describes its run: one COV_RUN from the simulator, the same as covtrain's
+  grep -q "^COV_RUN: 1$" "$W/count.txt" || fail "expected exactly one COV_RUN in the log"
+  grep -q "^run_message: valid$" "$W/count.txt" || fail "the COV_RUN message is not valid"
   for ch in COV_STATE COV_ACTION COV_TD COV_DIGEST COV_HEARTBEAT COV_THETA; do
     grep -q "^$ch: [1-9]" "$W/count.txt" || fail "no $ch traffic in the log"
   done
