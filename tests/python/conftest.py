@@ -22,8 +22,6 @@ SEEDS = (1, 2, 3)
 RUNS = {"exp1-baseline": 500, "exp2-foi": 500, "exp3-fov": 500}
 
 os.environ["COV_BUILD_DIR"] = str(BUILD)  # for the tools, in and out of process
-# the tools must not pick a field folder from the caller's environment
-os.environ.pop("COV_FIELDS_DIR", None)
 os.environ.pop("COV_LCMTYPES_PY", None)
 
 
@@ -68,6 +66,38 @@ def short_run(tmp_path_factory):
     out = tmp_path_factory.mktemp("short") / "run"
     covtrain(EXPERIMENTS / "exp2-foi.ini", out, "--episodes", 60, "--set", "change.episode=30",
              "--seed", 7)
+    return out
+
+
+def rewrite_log(src, dst, keep=lambda i, channel, data: data):
+    """Copies an LCM log event by event; keep(i, channel, data) gives the
+    event's new data, or None to leave it out."""
+    import lcm
+    out = lcm.EventLog(str(dst), "w", overwrite=True)
+    for i, ev in enumerate(lcm.EventLog(str(src), "r")):
+        data = keep(i, ev.channel, ev.data)
+        if data is not None:
+            out.write_event(ev.timestamp, ev.channel, data)
+    out.close()
+    return dst
+
+
+def strip_run(src, dst):
+    """The log as a version before COV_RUN would have written it."""
+    return rewrite_log(src, dst, lambda i, ch, d: None if ch == "COV_RUN" else d)
+
+
+@pytest.fixture(scope="session")
+def old_logs(runs, tmp_path_factory):
+    """exp2-foi and exp3-fov seed 1 and 3 logs without their COV_RUN:
+    {(experiment, seed): path}."""
+    d = tmp_path_factory.mktemp("old")
+    out = {}
+    for exp in ("exp2-foi", "exp3-fov"):
+        for s in (1, 3):
+            (d / exp / f"seed-{s:02d}").mkdir(parents=True)
+            out[exp, s] = strip_run(runs / exp / f"seed-{s:02d}" / "log.lcm",
+                                    d / exp / f"seed-{s:02d}" / "log.lcm")
     return out
 
 

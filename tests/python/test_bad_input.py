@@ -105,12 +105,17 @@ def test_covshow_bad_episode(runs, tmp_path, episode):
     ("covplot", ["-o", "fig.jpg"]),
     ("covshow", ["--episode", "3", "--grid", "7,7"]),
     ("covshow", ["--episode", "3", "--config", "/nonexistent.ini"]),
-    ("covshow", ["--episode", "3", "--fields", "/nonexistent"]),
-    ("covshow", ["--episode", "3", "--field", "/nonexistent.csv"]),
+    ("covshow", ["--episode", "3", "--fields", "/nonexistent"]),  # gone: the log has them
+    ("covshow", ["--episode", "3", "--field", "/nonexistent.csv", "--grid", "7,7,4"]),
+    ("covshow", ["--episode", "3", "--field", "foi.csv"]),  # no guessed grid
+    ("covshow", ["--episode", "3"]),  # an older log names its world explicitly
+    ("covshow", ["--episode", "3", "--config", "x.ini", "--field", "y.csv"]),
     ("covshow", ["--episode", "3", "--converged"]),
 ])
-def test_bad_options(runs, tmp_path, tool, args):
-    log = runs / "exp2-foi" / "seed-01" / "log.lcm"
+def test_bad_options(runs, old_logs, tmp_path, tool, args):
+    # covshow's world options are only read for a log without COV_RUN
+    log = old_logs["exp2-foi", 1] if tool == "covshow" else runs / "exp2-foi" / "seed-01" / \
+        "log.lcm"
     if "-o" not in args:
         args = args + ["-o", tmp_path / "f.png"]
     one_line_exit_2(run_tool(tool, log, *args))

@@ -9,7 +9,8 @@ import sys
 
 import pytest
 
-from conftest import BUILD, EXPERIMENTS, REPO, png_size, read_summary, run_tool, tool
+from conftest import (BUILD, EXPERIMENTS, REPO, covtrain, png_size, read_summary, run_tool,
+                      tool)
 
 COVRUN = BUILD / "bin" / "covrun"
 
@@ -61,14 +62,28 @@ def test_tools_read_the_covrun_log(covrun_dir, tmp_path):
         r = run_tool("covplot", run, "-o", tmp_path / "p.png", *args)
         assert r.returncode == 0, r.stderr
         assert png_size(tmp_path / "p.png") == (1000, 600)
-    r = run_tool("covshow", run, "--converged", "--config", EXPERIMENTS / "exp2-foi.ini",
-                 "-o", tmp_path / "s.png")
+    r = run_tool("covshow", run, "--converged", "-o", tmp_path / "s.png")
     # a 40-episode run may have no successful episode in a phase: then exit 2, one line
     if r.returncode == 2:
         assert "no successful episode" in r.stderr and len(r.stderr.splitlines()) == 1
     else:
         assert r.returncode == 0, r.stderr
         assert png_size(tmp_path / "s.png") == (1040, 620)
+
+
+def test_covrun_log_describes_the_run_as_covtrain(covrun_dir, tmp_path):
+    """covrun's log holds the simulator's COV_RUN, byte for byte covtrain's for
+    the same command line, and only one."""
+    import lcm
+    ref = covtrain(EXPERIMENTS / "exp2-foi.ini", tmp_path / "ref", "--episodes", 40, "--set",
+                   "change.episode=20", "--set", "evaluation.every=10", "--seed", 4)
+
+    def runs(log):
+        return [ev.data for ev in lcm.EventLog(str(log), "r") if ev.channel == "COV_RUN"]
+
+    mp, tr = runs(covrun_dir / "run" / "log.lcm"), runs(ref / "log.lcm")
+    assert len(mp) == 1 and len(tr) == 1
+    assert mp[0] == tr[0]
 
 
 if __name__ == "__main__":

@@ -63,35 +63,49 @@ def test_covshow_converged_one_panel_per_phase(runs, tmp_path):
     assert png_size(out) == (1040, 620)
 
 
-def test_covshow_field_sources(runs, tmp_path):
-    """--config (the phase's field from the INI), --field, --fields DIR and
-    --grid all give the same picture of a run on foi-0 -> foi-1."""
+def test_covshow_field_sources(runs, old_logs, tmp_path):
+    """The log's COV_RUN message gives the same picture as the experiment
+    file and field CSVs do for the same log recorded without it (--config,
+    or --field with --grid, the explicit fallback for older logs)."""
     log = runs / "exp2-foi" / "seed-03" / "log.lcm"
+    old = old_logs["exp2-foi", 3]
     outs = []
-    for i, extra in enumerate([[], ["--config", EXPERIMENTS / "exp2-foi.ini"],
-                               ["--fields", EXPERIMENTS / "fields", "--grid", "7,7,4"]]):
+    for i, (src, extra) in enumerate([(log, []),
+                                      (old, ["--config", EXPERIMENTS / "exp2-foi.ini"]),
+                                      (log, ["--config", EXPERIMENTS / "exp2-foi.ini"])]):
         out = tmp_path / f"s{i}.png"
-        ok(run_tool("covshow", log, "--episode", "100", "--episode", "400", "-o", out,
-                    "--title", "t", *extra))
+        r = ok(run_tool("covshow", src, "--episode", "100", "--episode", "400", "-o", out,
+                        "--title", "t", *extra))
         outs.append(out.read_bytes())
+        # with COV_RUN, the options are not read, and covshow says so
+        assert ("not read" in r.stderr) == (src == log and bool(extra)), r.stderr
     assert outs[0] == outs[1] == outs[2]
-    out = tmp_path / "f.png"
-    ok(run_tool("covshow", log, "--episode", "400", "--field",
-                EXPERIMENTS / "fields" / "foi-1.csv", "-o", out))
-    # a field change that is only the FOV: phase 1 keeps [world] field
-    ok(run_tool("covshow", runs / "exp3-fov" / "seed-01", "--converged", "--config",
-                EXPERIMENTS / "exp3-fov.ini", "-o", out))
+    for i, (src, extra) in enumerate([
+            (log, []), (old, ["--field", EXPERIMENTS / "fields" / "foi-1.csv",
+                              "--grid", "7,7,4"])]):
+        ok(run_tool("covshow", src, "--episode", "400", "-o", tmp_path / f"f{i}.png",
+                    "--title", "t", *extra))
+    assert (tmp_path / "f0.png").read_bytes() == (tmp_path / "f1.png").read_bytes()
+    # a change that is only the FOV: phase 1 keeps [world] field, footprints widen
+    ok(run_tool("covshow", runs / "exp3-fov" / "seed-01", "--converged", "-o", tmp_path / "a.png",
+                "--title", "t"))
+    ok(run_tool("covshow", old_logs["exp3-fov", 1], "--converged", "--config",
+                EXPERIMENTS / "exp3-fov.ini", "-o", tmp_path / "b.png", "--title", "t"))
+    assert (tmp_path / "a.png").read_bytes() == (tmp_path / "b.png").read_bytes()
 
 
-def test_covshow_rejects_the_wrong_field(runs, tmp_path):
-    log = runs / "exp2-foi" / "seed-01" / "log.lcm"
+def test_covshow_rejects_the_wrong_field(old_logs, tmp_path):
+    """An older log drawn with the wrong field or grid is refused."""
+    log = old_logs["exp2-foi", 1]
     eps, _ = read_raw(log)
     # an episode after the change ends on foi-1; foi-0 has the same cell count
     e = next(e for e in range(250, 500) if eps[e].success)
     r = run_tool("covshow", log, "--episode", e, "--field",
-                 EXPERIMENTS / "fields" / "foi-0.csv", "-o", tmp_path / "x.png")
+                 EXPERIMENTS / "fields" / "foi-0.csv", "--grid", "7,7,4", "-o", tmp_path / "x.png")
     assert r.returncode == 2
     assert len(r.stderr.strip().splitlines()) == 1 and "foi-0.csv" in r.stderr
     assert not (tmp_path / "x.png").exists()
-    r = run_tool("covshow", log, "--episode", "10", "--grid", "5,5,3", "-o", tmp_path / "x.png")
+    r = run_tool("covshow", log, "--episode", "10", "--field",
+                 EXPERIMENTS / "fields" / "foi-0.csv", "--grid", "5,5,3", "-o", tmp_path / "x.png")
     assert r.returncode == 2 and "Traceback" not in r.stderr
+    assert not (tmp_path / "x.png").exists()

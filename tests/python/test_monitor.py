@@ -67,10 +67,30 @@ def test_memq_once_and_timeout(short_run):
 
     out = io.StringIO()
     assert monitor.main(["--once"], lc=lc, on_ready=publish, out=out) == 0
-    assert out.getvalue().count("\n") == 1 and "1/500" in out.getvalue()
+    # the episodes of the run, from its COV_RUN message
+    assert out.getvalue().count("\n") == 1 and "1/60" in out.getvalue()
+    # without it (started after the run began), --episodes, else 500
+    out = io.StringIO()
+    assert monitor.main(["--once"], lc=lcm.LCM("memq://"), out=out,
+                        on_ready=lambda lc: [lc.publish(ch, d) for ch, d in data[1:10]]) == 0
+    assert "1/500" in out.getvalue()
     out = io.StringIO()
     assert monitor.main(["--timeout", "0.3"], lc=lcm.LCM("memq://"), out=out) == 1
     assert out.getvalue() == ""
+
+
+def test_run_message_sets_the_run(short_run, runs):
+    """The first COV_RUN gives the episodes and the change; a repeat is ignored,
+    a damaged one counted, another run's starts afresh."""
+    data = dict(events(short_run / "log.lcm"))["COV_RUN"]
+    other = dict(events(runs / "exp1-baseline" / "seed-01" / "log.lcm"))["COV_RUN"]
+    mon = monitor.Monitor(None)
+    assert mon.total == 500
+    assert mon.on_run(data).episodes == 60 and mon.total == 60 and mon.info.change == 30
+    assert mon.on_run(data) is None
+    assert mon.on_run(data[:-1]) is None and mon.bad == 1 and mon.total == 60
+    assert mon.on_run(other).episodes == 500 and mon.info.change is None
+    assert monitor.Monitor(40).total == 40  # --episodes wins
 
 
 PUBLISHER = textwrap.dedent("""

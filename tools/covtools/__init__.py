@@ -6,7 +6,8 @@ covreport  Markdown table of convergence over seeds, per experiment
 covmonitor live progress of a run from the COV_EPISODE messages on LCM
 
 Logs are read with lcm.EventLog; the message classes are the ones lcm-gen
-generates at build time (see covtools.lcmtypes).
+generates at build time (see covtools.lcmtypes). Every log describes its run
+in its first COV_RUN message (covtools.runinfo): the tools read nothing else.
 """
 
 __version__ = "0.1.0"

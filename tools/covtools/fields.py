@@ -1,29 +1,22 @@
-"""Fields of interest (CSV), experiment files (INI) and camera footprints,
-with the simulator's rules (host/files/field.c, host/files/config.c, sim/core/sim.c).
+"""Fields of interest (CSV) and experiment files (INI), for logs recorded
+before the COV_RUN message existed: only covshow's explicit --config /
+--field fallback reads them. A log with a COV_RUN message carries its grid,
+fields and footprints itself (covtools.runinfo).
 
 A field CSV holds rows of comma-separated 0/1 values; row r, column c is
 ground cell x = r, y = c; lines starting with '#' are comments; a field may
 be smaller than the grid (the rest is 0). Paths in an experiment file are
-relative to the file's folder.
+relative to the file's folder. The rules are the simulator's
+(host/files/field.c, host/files/config.c, sim/core/sim.c).
 """
 
 import configparser
 import math
-import os
 from pathlib import Path
 
 import numpy as np
 
 from .errors import BadInput
-from .lcmtypes import REPO
-
-DEFAULT_GRID = (7, 7, 4)
-
-
-def default_fields_dir():
-    """$COV_FIELDS_DIR, else <repo>/experiments/fields."""
-    env = os.environ.get("COV_FIELDS_DIR")
-    return Path(env) if env else REPO / "experiments" / "fields"
 
 
 def read_field(path, nx, ny):
@@ -91,10 +84,10 @@ class Experiment:
                 return default
 
         try:
-            self.grid = tuple(int(get("world", k, str(d)))
-                              for k, d in zip(("size_x", "size_y", "size_z"), DEFAULT_GRID))
+            self.grid = tuple(int(get("world", k, "")) for k in ("size_x", "size_y", "size_z"))
         except ValueError:
-            raise BadInput(f"{p}: [world] size_x/size_y/size_z must be integers") from None
+            raise BadInput(f"{p}: [world] size_x, size_y and size_z must be given as "
+                           "integers") from None
         f0 = get("world", "field")
         if not f0:
             raise BadInput(f"{p}: no [world] field")
@@ -102,25 +95,9 @@ class Experiment:
         self.field_paths = [p.parent / f0, p.parent / f1]
 
 
-def half_width(fov_deg, z):
-    """Footprint half-width in cells at altitude z: floor(z tan(fov) + 1e-9)."""
-    return int(math.floor(z * math.tan(fov_deg * math.pi / 180.0) + 1e-9))
-
-
-def footprint(nx, ny, x, y, z, fov_deg):
-    """Cells seen by a drone at (x, y, z): a closed square clipped to the grid."""
-    h = half_width(fov_deg, z)
-    m = np.zeros((nx, ny), dtype=bool)
-    m[max(0, x - h):min(nx, x + h + 1), max(0, y - h):min(ny, y + h + 1)] = True
-    return m
-
-
-def look(foi, drones, fov_deg):
-    """(seen-by-count array, coverage, overlap) for drones [(x, y, z), ...]."""
-    nx, ny = foi.shape
-    count = np.zeros((nx, ny), dtype=np.int64)
-    for x, y, z in drones:
-        count += footprint(nx, ny, x, y, z, fov_deg)
-    coverage = int(np.count_nonzero(foi & (count >= 1)))
-    overlap = int(np.count_nonzero(count >= 2))
-    return count, coverage, overlap
+def half_widths(fov_deg, nz):
+    """Footprint half-width in cells at each altitude z < nz, by the simulator's
+    rule floor(z tan(fov) + 1e-9): only for an older log without COV_RUN (a
+    log with one carries the simulator core's own half-widths)."""
+    t = math.tan(fov_deg * math.pi / 180.0)
+    return tuple(0 if z == 0 else int(math.floor(z * t + 1e-9)) for z in range(nz))

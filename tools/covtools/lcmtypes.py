@@ -62,3 +62,19 @@ def load():
         raise BadInput(f"{d}/cov: cannot import the generated LCM types: {e}") from None
     _types = (episode_t, eval_t)
     return _types
+
+
+_run_t = None
+
+
+def load_run():
+    """The class run_t of package cov (the COV_RUN message)."""
+    global _run_t
+    if _run_t is None:
+        load()
+        try:
+            _run_t = importlib.import_module("cov.run_t").run_t
+        except Exception as e:  # a build from before COV_RUN, or a stale file
+            raise BadInput(f"cannot import the generated LCM type cov/run_t.py ({e}): "
+                           "rebuild the types (ninja -C build cov_lcmtypes_py)") from None
+    return _run_t

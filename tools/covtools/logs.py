@@ -1,12 +1,19 @@
-"""Reads the COV_EPISODE and COV_EVAL messages of an LCM event log.
+"""Reads the COV_RUN, COV_EPISODE and COV_EVAL messages of an LCM event log.
 
 The file is read with lcm.EventLog. Every other channel (COV_STATE,
 COV_ACTION, COV_TD, COV_HEARTBEAT, COV_THETA, ...) is skipped, so a covtrain
-log and the recorded log of a multi-process run (covrun) read the same. Messages are
-keyed by their own `episode` field, not by their place in the file: events of
-different processes may interleave. Should an episode (or an evaluation)
-appear more than once, the message of the lowest sender wins, and among
-those the last one in the file.
+log and the recorded log of a multi-process run (covrun) read the same.
+
+The first COV_RUN message describes the run (covtools.runinfo): the grid,
+the fields, the footprints, the configuration. It is checked, then every
+episode is checked against it; repeats of COV_RUN are ignored. A log without
+one (recorded before COV_RUN existed) is refused unless the caller asks for
+the episodes alone (need_run=False).
+
+Messages are keyed by their own `episode` field, not by their place in the
+file: events of different processes may interleave. Should an episode (or an
+evaluation) appear more than once, the message of the lowest sender wins, and
+among those the last one in the file.
 """
 
 from dataclasses import dataclass, field
@@ -15,8 +22,9 @@ from pathlib import Path
 import lcm
 import numpy as np
 
-from . import lcmtypes
+from . import lcmtypes, runinfo
 from .errors import BadInput
+from .runinfo import CH_RUN
 
 CH_EPISODE = "COV_EPISODE"
 CH_EVAL = "COV_EVAL"
@@ -33,6 +41,7 @@ class Run:
     episodes: dict  # episode index -> cov.episode_t
     evals: dict  # training episodes completed -> cov.eval_t
     other_channels: dict = field(default_factory=dict)  # channel -> event count
+    info: object = None  # runinfo.RunInfo from the log's COV_RUN (None: an older log)
 
     def __post_init__(self):
         n = max(self.episodes) + 1
@@ -54,8 +63,14 @@ class Run:
         for e, m in self.episodes.items():
             if m.optimal_steps > 0:
                 self.ratio[e] = m.steps / m.optimal_steps
-        ph1 = [e for e, m in self.episodes.items() if m.phase == 1]
-        self.change = min(ph1) if ph1 else None
+        if self.info is None:  # an older log: the first episode of phase 1
+            ph1 = [e for e, m in self.episodes.items() if m.phase == 1]
+            self.change = min(ph1) if ph1 else None
+        elif self.info.kind == "train" and self.info.change is not None \
+                and self.info.change < n:
+            self.change = self.info.change
+        else:  # no change within the log, or greedy episodes (covtrain --eval)
+            self.change = None
 
     def phase_lo(self, e):
         """First episode of the phase window episode e belongs to."""
@@ -89,9 +104,42 @@ def _better(new, old):
     return old is None or new.sender <= old.sender
 
 
-def read_log(path):
+def check_episodes(p, info, episodes):
+    """Every episode message agrees with the run message."""
+    nx, ny, nz = info.grid
+    phases = {m.phase for m in episodes.values()}
+    for e in sorted(episodes):
+        m = episodes[e]
+        where = f"{p}: episode {e}"
+        if info.kind == "train":
+            want = info.phase_at(e)
+            if m.phase != want:
+                raise BadInput(f"{where} has phase {m.phase}, but the {CH_RUN} message puts "
+                               f"it in phase {want} (change at {info.change})")
+        elif len(phases) != 1 or not 0 <= m.phase < len(info.phases):
+            raise BadInput(f"{where}: greedy episodes of phases {sorted(phases)}, but the "
+                           f"{CH_RUN} message has {len(info.phases)} phase(s)")
+        ph = info.phases[m.phase]
+        if m.n_drones != info.drones:
+            raise BadInput(f"{where} has {m.n_drones} drones, the {CH_RUN} message "
+                           f"{info.drones}")
+        if (m.foi_name, m.foi_cells, m.fov_deg) != (ph.name, ph.foi_cells, ph.fov_deg):
+            raise BadInput(f"{where}: field {m.foi_name} ({m.foi_cells} cells) at "
+                           f"{m.fov_deg:g} degrees, but the {CH_RUN} message's phase "
+                           f"{m.phase} is {ph.name} ({ph.foi_cells} cells) at "
+                           f"{ph.fov_deg:g} degrees")
+        for which in ("start", "final"):
+            for i, (x, y, z) in enumerate(zip(*(getattr(m, f"{which}_{c}") for c in "xyz"))):
+                if not (0 <= x < nx and 0 <= y < ny and 1 <= z < nz):
+                    raise BadInput(f"{where}: drone {i}'s {which} position ({x},{y},{z}) is "
+                                   f"outside the grid {nx}x{ny}x{nz} of the {CH_RUN} message")
+
+
+def read_log(path, need_run=True):
     """Reads one log; BadInput (one line, naming the file) when it is missing,
-    not an LCM event log, truncated, or has no COV_EPISODE message."""
+    not an LCM event log, truncated, has no COV_EPISODE message, or (with
+    need_run) no valid COV_RUN message. need_run=False: a log without
+    COV_RUN gives a Run with info None (a damaged COV_RUN is still refused)."""
     episode_t, eval_t = lcmtypes.load()
     p = resolve(path)
     try:
@@ -102,13 +150,19 @@ def read_log(path):
     except OSError as e:
         raise BadInput(f"{p}: cannot open: {e.strerror or e}") from None
     episodes, evals, other = {}, {}, {}
+    info = None
+    runs = 0
     consumed = 0
     nevents = 0
     try:
         for ev in log:
             nevents += 1
             consumed += EVENT_HEADER_BYTES + len(ev.channel.encode()) + len(ev.data)
-            if ev.channel == CH_EPISODE:
+            if ev.channel == CH_RUN:
+                runs += 1
+                if runs == 1:  # the first one; repeats are ignored
+                    info = runinfo.decode(ev.data, f"{p}: event {ev.eventnum} on {CH_RUN}")
+            elif ev.channel == CH_EPISODE:
                 try:
                     m = episode_t.decode(ev.data)
                 except Exception:
@@ -146,7 +200,11 @@ def read_log(path):
     if not episodes:
         chans = ", ".join(sorted(other)) or "none"
         raise BadInput(f"{p}: an LCM log without any {CH_EPISODE} message (channels: {chans})")
-    return Run(path=p, episodes=episodes, evals=evals, other_channels=other)
+    if info is None and need_run:
+        raise BadInput(f"{p}: {runinfo.NO_RUN}")
+    if info is not None:
+        check_episodes(p, info, episodes)
+    return Run(path=p, episodes=episodes, evals=evals, other_channels=other, info=info)
 
 
 def seed_logs(folder):

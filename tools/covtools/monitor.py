@@ -3,17 +3,22 @@
   covmonitor [--url URL] [--episodes N] [--window W] [--every K]
              [--once] [--timeout S]
 
-Subscribes to COV_EPISODE (and COV_EVAL) and shows a progress bar with the
-rolling median episode length and steps/optimal (last W episodes of the
-current phase, as the trainer measures them), epsilon, the phase and the
+Subscribes to COV_EPISODE (and COV_EVAL, COV_RUN) and shows a progress bar
+with the rolling median episode length and steps/optimal (last W episodes of
+the current phase, as the trainer measures them), epsilon, the phase and the
 latest greedy success rate. Every other channel is ignored. The LCM URL is
 --url, else $LCM_DEFAULT_URL, else LCM's default (udpm multicast).
 
+The run's COV_RUN message (published once, when the run starts) gives the
+number of episodes and the change episode; a repeat is ignored, a different
+one is a new run. Started after it, the monitor counts to --episodes.
+
 On a terminal the line is redrawn in place; otherwise one line is printed
 every K episodes (and for the first and the last). It stops after episode
-N - 1 (N = --episodes, default 500; 0: never), after the first message with
---once, or when no message came for S seconds with --timeout. Exit status: 0,
-1 when --timeout passed without any COV_EPISODE message, 2 on bad input.
+N - 1 (N = --episodes, else the COV_RUN message's, else 500; 0: never),
+after the first message with --once, or when no message came for S seconds
+with --timeout. Exit status: 0, 1 when --timeout passed without any
+COV_EPISODE message, 2 on bad input.
 
 Replay a log to watch it: lcm-logplayer -s 100 runs/.../log.lcm
 """
@@ -24,9 +29,9 @@ import select
 import sys
 import time
 
-from . import lcmtypes, metrics
+from . import lcmtypes, metrics, runinfo
 from .errors import ArgParser, BadInput, cli
-from .logs import CH_EPISODE, CH_EVAL
+from .logs import CH_EPISODE, CH_EVAL, CH_RUN
 
 PROG = "covmonitor"
 BAR = 24
@@ -38,8 +43,9 @@ def parse(argv):
                    formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--url", default=None,
                     help="LCM URL (default $LCM_DEFAULT_URL, else LCM's udpm default)")
-    ap.add_argument("--episodes", type=int, default=500, metavar="N",
-                    help="episodes of the run, for the bar and to stop (default 500; 0: unknown)")
+    ap.add_argument("--episodes", type=int, default=None, metavar="N",
+                    help="episodes of the run, for the bar and to stop (default: the "
+                         "COV_RUN message's, else 500; 0: unknown)")
     ap.add_argument("--window", type=int, default=metrics.WINDOW, metavar="W",
                     help=f"rolling median window in episodes (default {metrics.WINDOW})")
     ap.add_argument("--every", type=int, default=25, metavar="K",
@@ -48,7 +54,7 @@ def parse(argv):
     ap.add_argument("--timeout", type=float, default=None, metavar="S",
                     help="stop when no message arrived for S seconds")
     a = ap.parse_args(argv)
-    if a.episodes < 0 or a.window < 1 or a.every < 1:
+    if (a.episodes is not None and a.episodes < 0) or a.window < 1 or a.every < 1:
         raise BadInput("--episodes must be >= 0, --window and --every >= 1")
     if a.timeout is not None and not (a.timeout > 0):
         raise BadInput(f"--timeout {a.timeout}: must be > 0 seconds")
@@ -58,12 +64,22 @@ def parse(argv):
 class Monitor:
     """Keeps the episodes seen so far and renders the status line."""
 
+    DEFAULT_TOTAL = 500
+
     def __init__(self, total, window=metrics.WINDOW):
         self.episode_t, self.eval_t = lcmtypes.load()
-        self.total = total
+        self.asked = total  # --episodes, or None: the run message's
         self.window = window
+        self.run_data = None
+        self.info = None
         self.reset()
         self.bad = 0
+
+    @property
+    def total(self):
+        if self.asked is not None:
+            return self.asked
+        return self.info.episodes if self.info is not None else self.DEFAULT_TOTAL
 
     def reset(self):
         self.steps, self.ratio, self.phase = {}, {}, {}
@@ -71,6 +87,20 @@ class Monitor:
         self.last = None
         self.greedy = None
         self.received = 0
+
+    def on_run(self, data):
+        """The run message: a repeat is ignored, another one starts a new run."""
+        if data == self.run_data:
+            return None
+        try:
+            info = runinfo.decode(data, CH_RUN)
+        except BadInput:
+            self.bad += 1
+            return None
+        if self.run_data is not None:
+            self.reset()
+        self.run_data, self.info = data, info
+        return info
 
     def on_episode(self, data):
         try:
@@ -85,7 +115,9 @@ class Monitor:
         self.steps[e] = m.steps
         self.ratio[e] = m.steps / m.optimal_steps if m.optimal_steps > 0 else math.nan
         self.phase[e] = m.phase
-        if m.phase == 1 and (self.change is None or e < self.change):
+        if self.info is not None and self.info.kind == "train":
+            self.change = self.info.change
+        elif m.phase == 1 and (self.change is None or e < self.change):
             self.change = e
         if self.last is None or e >= self.last.episode:
             self.last = m
@@ -187,7 +219,11 @@ def main(argv=None, lc=None, on_ready=None, out=None):
     def on_eval(channel, data):
         mon.on_eval(data)
 
-    subs = [lc.subscribe(CH_EPISODE, on_episode), lc.subscribe(CH_EVAL, on_eval)]
+    def on_run(channel, data):
+        mon.on_run(data)
+
+    subs = [lc.subscribe(CH_EPISODE, on_episode), lc.subscribe(CH_EVAL, on_eval),
+            lc.subscribe(CH_RUN, on_run)]
     if on_ready:
         on_ready(lc)
     fd = lc.fileno()
@@ -199,7 +235,7 @@ def main(argv=None, lc=None, on_ready=None, out=None):
                 break
             if mon.done():
                 # the final greedy evaluation follows the last episode
-                if mon.greedy is not None and mon.greedy.episode >= a.episodes:
+                if mon.greedy is not None and mon.greedy.episode >= mon.total:
                     break
                 if state.get("t_done") is None:
                     state["t_done"] = time.monotonic()

@@ -13,7 +13,8 @@ with that run's log (covtrain --out DIR/EXP/SEED):
 
 (A DIR whose own sub-folders hold log.lcm is read as one experiment.)
 
-Per experiment and threshold T, from the logs alone, with the trainer's
+Per experiment and threshold T, from the logs alone (each must describe
+its run with a COV_RUN message: its change episode is the run's), with the trainer's
 definitions (covtools.metrics, host/learn/metrics.c): the episode of convergence
 (rolling median of steps/optimal over 50 episodes <= T from then on, up to
 the change), and the re-convergence after the change (episodes after it).
@@ -129,7 +130,7 @@ def seed_numbers(run, thresholds, at, windows=()):
             }
     last = run.episodes[max(run.episodes)]
     return {
-        "log": str(run.path), "episodes": run.n, "change": run.change,
+        "log": str(run.path), "seed": run.info.seed, "episodes": run.n, "change": run.change,
         "conv": {str(t): v for t, v in m["conv"].items()},
         "reconv": None if m["reconv"] is None else {str(t): v for t, v in m["reconv"].items()},
         "greedy": {str(e): v for e, v in g.items()},

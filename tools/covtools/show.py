@@ -1,8 +1,8 @@
 """covshow: the field and the drones at one episode, like the paper's Figure 2.
 
   covshow LOG (--episode N [--episode M ...] | --converged) -o FIG.png
-          [--start] [--grid X,Y,Z | --config INI] [--field CSV | --fields DIR]
-          [--title T] [--width PX --height PX | --size WxH]
+          [--start] [--title T] [--width PX --height PX | --size WxH]
+          [--config INI | --field CSV --grid X,Y,Z]   (older logs only)
 
 One panel per episode: the field of interest (FOI), each drone's camera
 footprint at the episode's final state (--start: its start state), the cells
@@ -14,19 +14,18 @@ The picture is laid out as the field CSV reads: row = x (down), column = y
 --converged picks one episode per phase: among the phase's last 50 episodes,
 the successful one with the lowest steps/optimal (the latest on a tie).
 
-Where the grid and the FOI come from, first match wins:
-  1. --field CSV: that file, for every panel; grid from --grid (default 7,7,4)
-  2. --config INI: the experiment file: grid from [world] size_x/y/z, phase
-     0's FOI from [world] field, phase 1's from [change] field (or [world]
-     field when only the FOV changes), paths relative to the INI's folder
-  3. the FOI named in the message (foi_name) as DIR/NAME.csv, with DIR from
-     --fields, else $COV_FIELDS_DIR, else <repo>/experiments/fields;
-     grid from --grid (default 7,7,4)
-The field is checked against the log: its cell count must equal the
-message's foi_cells, and the coverage and overlap recomputed from the final
-state must equal the message's, else covshow refuses (exit 2).
-The footprint half-width at altitude z is floor(z tan(fov) + 1e-9) cells,
-with the FOV in force in that episode (the message's fov_deg).
+Everything comes from the log: its COV_RUN message gives the grid, the FOI
+of each phase and the footprint half-widths per altitude that the simulator
+used (no experiment file or field CSV is read; a log copied alone draws the
+same picture). A log recorded before COV_RUN existed needs the world named
+explicitly: --config INI (the experiment file: grid from [world]
+size_x/y/z, phase 0's FOI from [world] field, phase 1's from [change] field
+or [world] field) or --field CSV with --grid X,Y,Z; its footprints then
+follow the simulator's rule floor(z tan(fov) + 1e-9). With a COV_RUN
+message these options are not read (a note says so).
+Either way the picture is checked against the log: the FOI's cell count
+must equal the message's foi_cells, and the coverage and overlap recomputed
+from the final state must equal the message's, else covshow refuses (exit 2).
 """
 
 import re
@@ -34,8 +33,9 @@ import sys
 
 import numpy as np
 
-from . import fields, figs, logs
+from . import fields, figs, logs, runinfo
 from .errors import ArgParser, BadInput, cli
+from .runinfo import CH_RUN, NO_RUN
 
 PROG = "covshow"
 CONVERGED_WINDOW = 50
@@ -53,14 +53,13 @@ def parse(argv):
                        help="one panel per phase: a late, successful, near-optimal episode")
     ap.add_argument("-o", "--output", required=True, metavar="FIG.png")
     ap.add_argument("--start", action="store_true", help="draw the start state instead")
-    ap.add_argument("--grid", default=None, metavar="X,Y,Z",
-                    help="grid size (default 7,7,4, or the --config's)")
-    ap.add_argument("--config", default=None, metavar="INI", help="the experiment file")
-    src = ap.add_mutually_exclusive_group()
-    src.add_argument("--field", default=None, metavar="CSV", help="the FOI for every panel")
-    src.add_argument("--fields", default=None, metavar="DIR",
-                     help="folder of NAME.csv fields (default $COV_FIELDS_DIR or "
-                          "<repo>/experiments/fields)")
+    old = ap.add_argument_group("logs recorded before COV_RUN (else not read)")
+    src = old.add_mutually_exclusive_group()
+    src.add_argument("--config", default=None, metavar="INI", help="the experiment file")
+    src.add_argument("--field", default=None, metavar="CSV",
+                     help="the FOI for every panel (with --grid)")
+    old.add_argument("--grid", default=None, metavar="X,Y,Z",
+                     help="grid size, with --field (or to check the --config's)")
     ap.add_argument("--title", default=None)
     figs.add_size_args(ap, None, 620)
     return ap.parse_args(argv)
@@ -105,33 +104,32 @@ def converged_episodes(run):
 
 
 def world_for(args, run, m):
-    """(grid, foi array, where it came from) for message m."""
+    """(grid, foi array, half-width per altitude, where they came from) for
+    message m: from the log's COV_RUN, else (an older log) from the options."""
+    info = run.info
+    if info is not None:
+        ph = info.phases[m.phase]
+        return info.grid, ph.foi, ph.half, f"{run.path} ({CH_RUN}, phase {m.phase})"
     grid = parse_grid(args.grid) if args.grid else None
-    if args.field:
-        path = args.field
-        grid = grid or fields.DEFAULT_GRID
-    elif args.config:
+    if args.config:
         exp = fields.Experiment(args.config)
         if grid and grid != exp.grid:
             raise BadInput(f"--grid {args.grid} differs from {args.config}'s "
                            f"{','.join(map(str, exp.grid))}")
         grid = exp.grid
         path = exp.field_paths[1 if m.phase == 1 else 0]
+    elif args.field:
+        if grid is None:
+            raise BadInput(f"{run.path}: {NO_RUN}: --field needs --grid X,Y,Z")
+        path = args.field
     else:
-        d = fields.Path(args.fields) if args.fields else fields.default_fields_dir()
-        if not m.foi_name or "/" in m.foi_name or m.foi_name.startswith("."):
-            raise BadInput(f"{run.path}: episode {m.episode}: unusable foi_name "
-                           f"'{m.foi_name}': give --field or --config")
-        path = d / f"{m.foi_name}.csv"
-        if not path.is_file():
-            raise BadInput(f"{path}: no such field file for foi_name '{m.foi_name}' of "
-                           f"{run.path}: give --fields DIR, --field CSV or --config INI")
-        grid = grid or fields.DEFAULT_GRID
+        raise BadInput(f"{run.path}: {NO_RUN}: give --config INI, or --field CSV with "
+                       "--grid X,Y,Z")
     foi = fields.read_field(path, grid[0], grid[1])
-    return grid, foi, path
+    return grid, foi, fields.half_widths(m.fov_deg, grid[2]), path
 
 
-def check(run, m, grid, foi, path):
+def check(run, m, grid, foi, half, path):
     nx, ny, nz = grid
     n = m.n_drones
     for name in ("start", "final"):
@@ -146,19 +144,19 @@ def check(run, m, grid, foi, path):
         raise BadInput(f"{path}: {cells} FOI cells, but episode {m.episode} of {run.path} "
                        f"has {m.foi_cells} ({m.foi_name}): wrong field")
     final = list(zip(m.final_x, m.final_y, m.final_z))
-    _, cov, ovl = fields.look(foi, final, m.fov_deg)
+    _, cov, ovl = runinfo.look(foi, final, half)
     if (cov, ovl) != (m.coverage, m.overlap):
         raise BadInput(f"{path}: with this field and grid the final state of episode "
                        f"{m.episode} covers {cov} cells with overlap {ovl}, but the log says "
                        f"{m.coverage} and {m.overlap}: wrong field or grid")
 
 
-def draw(ax, run, m, foi, start, drone_colors):
+def draw(ax, run, m, foi, half, start, drone_colors):
     from matplotlib.patches import Rectangle
     nx, ny = foi.shape
     which = "start" if start else "final"
     drones = list(zip(*(getattr(m, f"{which}_{c}") for c in "xyz")))
-    count, cov, ovl = fields.look(foi, drones, m.fov_deg)
+    count, cov, ovl = runinfo.look(foi, drones, half)
     # cells: column = y across, row = x down (as the CSV reads)
     for x in range(nx):
         for y in range(ny):
@@ -168,7 +166,7 @@ def draw(ax, run, m, foi, start, drone_colors):
                 ax.add_patch(Rectangle((y, x), 1, 1, fill=False, hatch="..",
                                        edgecolor="#1b5e20", lw=0))
     for i, (x, y, z) in enumerate(drones):
-        h = fields.half_width(m.fov_deg, z)
+        h = half[z]
         x0, x1 = max(0, x - h), min(nx, x + h + 1)
         y0, y1 = max(0, y - h), min(ny, y + h + 1)
         c = drone_colors[i % len(drone_colors)]
@@ -213,14 +211,21 @@ def draw(ax, run, m, foi, start, drone_colors):
 @cli(PROG)
 def main(argv=None):
     a = parse(sys.argv[1:] if argv is None else argv)
-    run = logs.read_log(a.log)
+    if a.grid:
+        parse_grid(a.grid)  # a malformed --grid is an error whatever the log
+    run = logs.read_log(a.log, need_run=False)
     eps = converged_episodes(run) if a.converged else [parse_episode(s, run) for s in a.episode]
     panels = []
     for e in eps:
         m = run.episodes[e]
-        grid, foi, path = world_for(a, run, m)
-        check(run, m, grid, foi, path)
-        panels.append((m, foi))
+        grid, foi, half, path = world_for(a, run, m)
+        check(run, m, grid, foi, half, path)
+        panels.append((m, foi, half))
+    given = [o for o, v in (("--config", a.config), ("--field", a.field), ("--grid", a.grid))
+             if v]
+    if run.info is not None and given:
+        print(f"{PROG}: note: {run.path} describes its run ({CH_RUN}): "
+              f"{', '.join(given)} not read", file=sys.stderr)
     a._default_size = (max(1, len(panels)) * 520, a._default_size[1])
     size = figs.size_of(a)
     fig = figs.figure(size)
@@ -230,7 +235,7 @@ def main(argv=None):
     handles = [Patch(fc="#9fd89a", ec="#bbbbbb", label="field of interest"),
                Patch(fc="white", ec="#1b5e20", hatch="..", label="FOI not seen"),
                Patch(fc="#e53935", alpha=0.55, hatch="xx", ec="#b71c1c", label="overlap")]
-    n = max(m.n_drones for m, _ in panels)
+    n = max(m.n_drones for m, _, _ in panels)
     for i in range(n):
         c = colors[i % len(colors)]
         handles.append(Line2D([], [], marker="o", ls="", mfc=c, mec="black",
@@ -245,14 +250,14 @@ def main(argv=None):
     avail_w, avail_h = col_w - left_px - right_px, H - top_px - bottom_px
     if avail_w < 40 or avail_h < 40:
         raise BadInput(f"figure {W}x{H} px is too small for {len(panels)} panel(s)")
-    for k, (m, foi) in enumerate(panels):
+    for k, (m, foi, half) in enumerate(panels):
         nx, ny = foi.shape
         cell = min(avail_w / ny, avail_h / nx)
         w, h = cell * ny, cell * nx
         x0 = k * col_w + left_px + (avail_w - w) / 2
         y0 = bottom_px + (avail_h - h)  # top-aligned under the titles
         ax = fig.add_axes((x0 / W, y0 / H, w / W, h / H))
-        draw(ax, run, m, foi, a.start, colors)
+        draw(ax, run, m, foi, half, a.start, colors)
     fig.legend(handles=handles, loc="lower center", bbox_to_anchor=(0.5, 4 / H), ncol=ncol,
                fontsize=8.5, frameon=False)
     fig.suptitle(a.title if a.title is not None else str(run.label), fontsize=11,
