@@ -4,18 +4,19 @@
          [--times T0,T1,T2,T3] [--command CMD]
 
 Called by experiments/reproduce.sh after it trained RUNS_DIR/EXP/seed-NN and
-drew the figures; every number written comes from those runs (their logs,
-summary.txt files and the experiment files they were trained from). The
-wording that compares with the paper follows the numbers (thresholds below),
-so a rerun that comes out differently says so.
+drew the figures; every number written comes from the logs of those runs
+alone: their episodes and evaluations, and the COV_RUN message each log
+starts with (the configuration, the fields and footprints of each phase, the
+seed, the programs' version and git commit). No experiment file, field CSV,
+summary.txt or git is read. The wording that compares with the paper follows
+the numbers (thresholds below), so a rerun that comes out differently says
+so.
 """
 
-import configparser
 import datetime
 import math
 import os
 import platform
-import subprocess
 import sys
 import time
 import warnings
@@ -23,9 +24,8 @@ from pathlib import Path
 
 import numpy as np
 
-from . import fields, logs, metrics, report
+from . import logs, metrics, report, runinfo
 from .errors import ArgParser, BadInput, cli
-from .lcmtypes import REPO
 
 PROG = "covtools.results"
 THRESHOLDS = [3.0, 5.0]
@@ -48,40 +48,11 @@ def parse(argv):
     return ap.parse_args(argv)
 
 
-def summary(run_dir):
-    out = {}
-    for line in (Path(run_dir) / "summary.txt").read_text().splitlines():
-        k, _, v = line.partition(": ")
-        out[k] = v
-    return out
-
-
-def ini(path):
-    cp = configparser.ConfigParser(inline_comment_prefixes=("#", ";"), interpolation=None)
-    cp.read(path)
-    return cp
-
-
-def git_info():
-    def git(*a):
-        try:
-            r = subprocess.run(["git", "-C", str(REPO), *a], capture_output=True, text=True)
-        except OSError:
-            return ""
-        return r.stdout if r.returncode == 0 else ""
-    head = git("rev-parse", "--short=12", "HEAD").strip() or "unknown"
-    dirty = git("status", "--porcelain=v1", "--", "agent", "host", "sim", "common", "lcmtypes",
-                "experiments/*.ini", "experiments/fields", "CMakeLists.txt", "cmake")
-    files = sorted({l[3:].split(" -> ")[-1] for l in dirty.splitlines() if len(l) > 3})
-    return head, files
-
-
-def build_dir():
-    b = Path(os.environ.get("COV_BUILD_DIR", REPO / "build")).resolve()
-    try:
-        return str(b.relative_to(REPO.resolve()))
-    except ValueError:
-        return str(b)
+def build_of(all_runs):
+    """'version V at commit C' of the programs that wrote the logs, from their
+    COV_RUN messages (every distinct one, should they differ)."""
+    seen = sorted({(r.info.version, r.info.commit) for rs in all_runs.values() for r in rs})
+    return "; ".join(f"{v} at commit `{c[:12]}`" for v, c in seen)
 
 
 def med(values):
@@ -141,35 +112,34 @@ def extras(name, runs):
     out["peak_after"], out["peak_after_ep"] = float(curve[change + k]), change + k
     m1 = runs[0].episodes[change]
     out["fov1"], out["foi1"] = m1.fov_deg, m1.foi_name
-    # is the state the drones had learned to reach still a success after the change?
-    exp_ini = REPO / "experiments" / f"{name}.ini"
+    # is the state the drones had learned to reach still a success after the
+    # change? (each run's phase-1 field and footprints, from its COV_RUN)
     still, total = 0, 0
-    if exp_ini.is_file():
-        exp = fields.Experiment(exp_ini)
-        foi1 = fields.read_field(exp.field_paths[1], exp.grid[0], exp.grid[1])
-        for r in runs:
-            ok = [e for e in range(change) if e in r.episodes and r.success[e]]
-            if not ok:
-                continue
-            msg = r.episodes[ok[-1]]
-            drones = list(zip(msg.final_x, msg.final_y, msg.final_z))
-            _, cov, ovl = fields.look(foi1, drones, m1.fov_deg)
-            total += 1
-            still += int(cov == int(foi1.sum()) and ovl == 0)
-        out["still_success"] = (still, total)
+    for r in runs:
+        ok = [e for e in range(change) if e in r.episodes and r.success[e]]
+        if not ok:
+            continue
+        msg = r.episodes[ok[-1]]
+        ph1 = r.info.phases[1]
+        drones = list(zip(msg.final_x, msg.final_y, msg.final_z))
+        _, cov, ovl = runinfo.look(ph1.foi, drones, ph1.half)
+        total += 1
+        still += int(cov == ph1.foi_cells and ovl == 0)
+    out["still_success"] = (still, total)
     return out
 
 
-def describe_change(cp):
-    if not cp.has_section("change"):
+def describe_change(info):
+    """The change of a run, from its COV_RUN message."""
+    if info.change is None:
         return "none (static)"
+    p0, p1 = info.phases
     parts = []
-    if cp.has_option("change", "field"):
-        parts.append(f"FOI {Path(cp.get('world', 'field')).stem} -> "
-                     f"{Path(cp.get('change', 'field')).stem}")
-    if cp.has_option("change", "fov_deg"):
-        parts.append(f"FOV {cp.get('world', 'fov_deg')} -> {cp.get('change', 'fov_deg')} deg")
-    return f"at episode {cp.get('change', 'episode')}: " + ", ".join(parts)
+    if p0.name != p1.name or not np.array_equal(p0.foi, p1.foi):
+        parts.append(f"FOI {p0.name} -> {p1.name}")
+    if p0.fov_deg != p1.fov_deg:
+        parts.append(f"FOV {p0.fov_deg:g} -> {p1.fov_deg:g} deg")
+    return f"at episode {info.change}: " + ", ".join(parts)
 
 
 PAPER = {
@@ -254,12 +224,11 @@ def verdict(name, agg, ex, ref):
     return "-"
 
 
-def build_text(a, res, ex, walls, times):
+def build_text(a, res, ex, all_runs, times):
     names = list(res)
-    cps = {n: ini(REPO / "experiments" / f"{n}.ini") for n in names}
-    cp0 = cps[names[0]]
+    infos = {n: all_runs[n][0].info for n in names}
+    info0 = infos[names[0]]
     seeds = res[names[0]]["aggregate"]["seeds"]
-    head, dirty = git_info()
     now = time.time()
     L = []
     add = L.append
@@ -277,26 +246,24 @@ def build_text(a, res, ex, walls, times):
     add(a.command)
     add("```")
     add("")
-    ws = [w for v in walls.values() for w in v]
+    nruns = sum(len(v) for v in all_runs.values())
+    sd = [s["seed"] for s in res[names[0]]["seeds"]]
     add(f"- {len(names)} experiments x {seeds} seeds "
-        f"({', '.join(str(int(summary(Path(p['log']).parent)['seed'])) for p in res[names[0]]['seeds'][:3])}, ... "
-        f"{int(summary(Path(res[names[0]]['seeds'][-1]['log']).parent)['seed'])}), one `covtrain "
+        f"({', '.join(str(x) for x in sd[:3])}, ... {sd[-1]}), one `covtrain "
         f"experiments/EXP.ini --out {a.runs}/EXP/seed-NN --seed N` each, one after the other.")
     if times:
         t0, t1, t2, t3 = times
-        add(f"- Wall time: training {t2 - t1:.1f} s for the {len(ws)} runs (covtrain's own "
-            f"`wall_s`: {sum(ws):.2f} s in all, median {metrics.median(ws):.3f} s, longest "
-            f"{max(ws):.3f} s per run); figures {t3 - t2:.1f} s; the whole command "
-            f"{now - t0:.1f} s up to writing this file, on a {os.cpu_count()}-core machine.")
-    else:
-        add(f"- covtrain's own `wall_s`: {sum(ws):.2f} s for the {len(ws)} runs.")
-    add(f"- Source tree at commit `{head}`"
-        + (f" plus uncommitted changes in {', '.join(dirty)}" if dirty else "")
-        + f", covtrain built from it in `{build_dir()}`; "
+        add(f"- Wall time: training {t2 - t1:.1f} s for the {nruns} runs "
+            f"({(t2 - t1) / nruns:.3f} s per run on average); figures {t3 - t2:.1f} s; the "
+            f"whole command {now - t0:.1f} s up to writing this file, on a "
+            f"{os.cpu_count()}-core machine.")
+    add(f"- covtrain {build_of(all_runs)}, as the logs' COV_RUN messages record it (the "
+        "commit the build was configured at; uncommitted changes are not recorded); "
         f"Python {platform.python_version()}, the tools in `tools/` (covplot, covshow, "
         "covreport).")
-    add(f"- Settings (section 4.3, from `experiments/*.ini`): grid "
-        f"{cp0.get('world', 'size_x')}x{cp0.get('world', 'size_y')}x"
+    cp0 = info0.config
+    add(f"- Settings (section 4.3, the configuration as the logs' COV_RUN messages record "
+        f"it): grid {cp0.get('world', 'size_x')}x{cp0.get('world', 'size_y')}x"
         f"{cp0.get('world', 'size_z')}, {cp0.get('world', 'drones')} drones, "
         f"FOV {cp0.get('world', 'fov_deg')} deg, gamma {cp0.get('learning', 'gamma')}, alpha "
         f"{cp0.get('learning', 'alpha')}, epsilon {cp0.get('learning', 'epsilon_max')} -> "
@@ -311,7 +278,7 @@ def build_text(a, res, ex, walls, times):
     add("| experiment | change |")
     add("|---|---|")
     for n in names:
-        add(f"| {n} | {describe_change(cps[n])} |")
+        add(f"| {n} | {describe_change(infos[n])} |")
     add("")
     add("With the same seed, the five experiments are identical up to the change (same starts, "
         "same exploration), so their phase-0 columns below are the same numbers.")
@@ -370,20 +337,16 @@ def build_text(a, res, ex, walls, times):
         "episode with the lowest steps/optimal among its last 50; green = FOI, squares = the "
         "drones' camera footprints at the final state, red = overlap, dotted = FOI not seen.")
     add("")
-    add(differences(names, res, ex))
+    add(differences(names, res, ex, infos))
     return "\n".join(L) + "\n"
 
 
-def differences(names, res, ex):
+def differences(names, res, ex, infos):
     base = res[names[0]]["aggregate"]
     e0 = ex[names[0]]
     L = ["## Where we differ, and why", ""]
-    lam = None
-    try:
-        lam = float(ini(REPO / "experiments" / f"{names[0]}.ini").get("learning",
-                                                                     "epsilon_decay"))
-    except (configparser.Error, ValueError):
-        pass
+    info0 = infos[names[0]]
+    lam = float(info0.setting("learning", "epsilon_decay"))
     env = {n: res[n]["aggregate"]["env_steps"] for n in names}
     late0 = base["late"]["phase0"]
     changed = [n for n in names if ex[n]["change"] is not None]
@@ -391,9 +354,7 @@ def differences(names, res, ex):
     eps_end = [res[n]["aggregate"]["late"].get("phase1", res[n]["aggregate"]["late"]["phase0"])
                ["epsilon"] for n in names]
     q25, q75 = e0["opt_iqr"][0]
-    cpe = ini(REPO / "experiments" / f"{names[0]}.ini")
-    ev_starts = cpe.get("evaluation", "starts", fallback="?")
-    ev_steps = cpe.get("evaluation", "max_steps", fallback="?")
+    ev_starts, ev_steps = info0.eval_starts, info0.eval_max_steps
     c3x = res[changed[0]]["aggregate"]["conv"]["3.0"] if changed else None
     L.append(
         "1. **Our convergence criterion is stricter than reading a plot.** The paper judges "
@@ -446,12 +407,11 @@ def differences(names, res, ex):
         "not a greedy evaluation.")
     fov = [n for n in changed if ex[n]["fov1"] is not None and ex[n]["fov1"] != ex[n]["fov0"]]
     if fov:
-        f0, f1 = ex[fov[0]]["fov0"], ex[fov[0]]["fov1"]
-        nz = int(ini(REPO / "experiments" / f"{fov[0]}.ini").get("world", "size_z"))
-        hw = ", ".join(f"z={z}: {2 * fields.half_width(f0, z) + 1}x"
-                       f"{2 * fields.half_width(f0, z) + 1} -> "
-                       f"{2 * fields.half_width(f1, z) + 1}x{2 * fields.half_width(f1, z) + 1}"
-                       for z in range(1, nz))
+        f1 = ex[fov[0]]["fov1"]
+        # the footprints the simulator used, from the run message
+        h0, h1 = (p.half for p in infos[fov[0]].phases)
+        hw = ", ".join(f"z={z}: {2 * h0[z] + 1}x{2 * h0[z] + 1} -> "
+                       f"{2 * h1[z] + 1}x{2 * h1[z] + 1}" for z in range(1, len(h0)))
         still = "; ".join(
             f"{n}{'' if n in fov else ' (FOI moved only)'} "
             f"{ex[n]['still_success'][0]}/{ex[n]['still_success'][1]}"
@@ -507,12 +467,11 @@ def main(argv=None):
             raise BadInput(f"--times '{a.times}': expected four epoch times T0,T1,T2,T3") \
                 from None
     res = report.build(a.runs, THRESHOLDS, AT, WINDOWS)
-    ex, walls = {}, {}
+    ex, all_runs = {}, {}
     for name, paths in report.find_experiments(a.runs).items():
-        runs = [logs.read_log(p) for p in paths]
-        ex[name] = extras(name, runs)
-        walls[name] = [float(summary(p.parent)["wall_s"]) for p in paths]
-    text = build_text(a, res, ex, walls, times)
+        all_runs[name] = [logs.read_log(p) for p in paths]
+        ex[name] = extras(name, all_runs[name])
+    text = build_text(a, res, ex, all_runs, times)
     Path(a.output).write_text(text)
     return 0
 
