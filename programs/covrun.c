@@ -710,12 +710,14 @@ int main(int argc, char **argv)
                     continue;
                 }
             } else if (WIFSIGNALED(k->status)) {
-                fprintf(stderr, "covrun: %s %s; restarting it (it rejoins the run)\n", k->name,
-                        describe(k, b, sizeof b));
-                if (restart(k, pgid, now_s, max_restarts, 0, NULL) == 0)
+                describe(k, b, sizeof b);
+                if (restart(k, pgid, now_s, max_restarts, 0, NULL) == 0) {
+                    fprintf(stderr, "covrun: %s %s; restarting it (it rejoins the run)\n",
+                            k->name, b);
                     continue;
-                fprintf(stderr, "covrun: %s died %d times within a minute; giving up\n",
-                        k->name, max_restarts + 1);
+                }
+                fprintf(stderr, "covrun: %s %s, with no restart left (--max-restarts %d "
+                        "a minute); giving up\n", k->name, b, max_restarts);
                 failed = i;
                 break;
             }

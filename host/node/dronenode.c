@@ -284,6 +284,25 @@ static void reset_stage(cov_dronenode *D)
     D->key_sender = -1;
 }
 
+/* Asks the peers for the learning state (heartbeats "joining" from poll). */
+static int start_join(cov_dronenode *D)
+{
+    if (!D->stage)
+        D->stage = malloc((size_t)D->n * (size_t)cov_agent_theta_len(D->ag) * sizeof(cov_real));
+    if (!D->got)
+        D->got = calloc((size_t)D->n * (size_t)D->parts, 1);
+    if (!D->stage || !D->got) {
+        cov_error_set(&D->err, "out of memory");
+        fatal(D);
+        return -1;
+    }
+    reset_stage(D);
+    D->phase = COV_DRONE_JOIN;
+    D->join_t0 = D->node.now_us;
+    D->node.hb_sent = 0; /* announce it now */
+    return 0;
+}
+
 /* Joining: one part of one copy of the learning state a peer sends. */
 static void on_theta(cov_dronenode *D, const void *data, int len)
 {
@@ -433,6 +452,8 @@ static void on_state(cov_dronenode *D, const void *data, int len)
         /* the end of the run, once this drone has seen every episode */
         if (D->phase == COV_DRONE_RUN && D->ep == c->episodes && m.episode == c->episodes)
             end_run(D);
+        else if (D->phase == COV_DRONE_RUN && m.episode == c->episodes)
+            start_join(D); /* behind at the very end: join at the end */
         else if (D->phase != COV_DRONE_END)
             D->node.ignored++;
         goto done;
@@ -445,8 +466,17 @@ static void on_state(cov_dronenode *D, const void *data, int len)
         D->node.resent++;
         goto done;
     }
+    if (m.episode > D->ep || (m.episode == D->ep && m.step > D->t)) {
+        /* the run is past the state this drone expects: it fell behind (a
+         * peer served it a learning state older than the simulator's) and
+         * joins again */
+        if (start_join(D) == 0)
+            fprintf(stderr, "%s: the run is at episode %d step %d, this drone at episode %d "
+                    "step %d: joining again\n", D->node.name, m.episode, m.step, D->ep, D->t);
+        goto done;
+    }
     if (m.episode != D->ep || m.step != D->t || (m.step == 0) != (m.prev_joint == -1))
-        goto done; /* an older repeat, or not yet ours */
+        goto done; /* an older repeat */
     if (m.step == 0) {
         decide_and_publish(D, &s);
         D->t = 1;
@@ -550,14 +580,9 @@ int cov_dronenode_init(cov_dronenode *D, const cov_config *c, const cov_node_opt
     }
     take_snapshot(D);
     D->parts = (cov_agent_theta_len(D->ag) + COV_THETA_PART - 1) / COV_THETA_PART;
-    if (o->rejoin) {
-        D->phase = COV_DRONE_JOIN;
-        D->stage = malloc((size_t)D->n * (size_t)cov_agent_theta_len(D->ag) * sizeof(cov_real));
-        D->got = calloc((size_t)D->n * (size_t)D->parts, 1);
-        if (!D->stage || !D->got) {
-            cov_error_set(e, "out of memory");
-            return -1;
-        }
+    if (o->rejoin && start_join(D)) {
+        cov_error_set(e, "out of memory");
+        return -1;
     }
     if (cov_node_subscribe(&D->node, "COV_STATE", on_lcm, D) ||
         cov_node_subscribe(&D->node, "COV_HEARTBEAT", on_lcm, D) ||

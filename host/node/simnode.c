@@ -459,6 +459,13 @@ static void poll_start(cov_simnode *S)
     for (int i = 0; i < S->n; i++)
         up &= S->started[i];
     if (up) {
+        /* the run, once, before the first state: the log's first message */
+        cov_error e;
+        cov_sink sink = {publish_sink, &S->node};
+        if (cov_emit_run(&sink, S->c, NULL, &e)) {
+            fail(S, 2, "covsim: %s\n", e.msg);
+            return;
+        }
         S->run_t0 = S->node.now_us;
         begin_episode(S);
         return;

@@ -1,11 +1,11 @@
 # The multi-process system over real UDP multicast, each test inside a
 # private network namespace (netns.sh: loopback multicast, ttl=0).
 add_executable(covlogcmp covlogcmp.c)
-target_link_libraries(covlogcmp PRIVATE cov_lcmtypes)
+target_link_libraries(covlogcmp PRIVATE cov_learn)
 add_executable(covfuzz covfuzz.c)
 target_link_libraries(covfuzz PRIVATE cov_lcmtypes cov_common)
 
-foreach(case equal loss fuzz missing silent childdies sigint tworuns covrunkilled replay)
+foreach(case equal loss fuzz missing silent childdies killany sigint tworuns covrunkilled replay)
   add_test(NAME lcm_${case}
     COMMAND sh ${PROJECT_SOURCE_DIR}/scripts/netns.sh
             sh ${CMAKE_CURRENT_SOURCE_DIR}/lcm_tests.sh ${case}

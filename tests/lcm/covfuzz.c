@@ -17,7 +17,9 @@
 #include "cov_state_t.h"
 
 static const char *channels[] = {"COV_STATE", "COV_ACTION", "COV_DIGEST",
-                                 "COV_HEARTBEAT", "COV_EPISODE", "COV_EVAL", "COV_THETA"};
+                                 "COV_HEARTBEAT", "COV_EPISODE", "COV_EVAL", "COV_THETA",
+                                 "COV_RUN", "COV_RECOVER"};
+#define N_CHANNELS ((uint32_t)(sizeof channels / sizeof channels[0]))
 
 static int encode_some(cov_rng *r, int type, unsigned char *buf, int cap)
 {
@@ -34,6 +36,7 @@ static int encode_some(cov_rng *r, int type, unsigned char *buf, int cap)
         m.x = xs;
         m.y = xs;
         m.z = xs;
+        m.start_x = m.start_y = m.start_z = xs;
         m.reward = rw;
         return cov_state_t_encode(buf, 0, cap, &m);
     }
@@ -82,7 +85,7 @@ int main(int argc, char **argv)
     struct timespec gap = {0, 1000000000L / (rate > 0 ? rate : 1)};
     unsigned char buf[512];
     for (long k = 0; k < total; k++) {
-        const char *ch = channels[cov_rng_below(&r, (uint32_t)(sizeof channels / sizeof channels[0]))];
+        const char *ch = channels[cov_rng_below(&r, N_CHANNELS)];
         int kind = (int)cov_rng_below(&r, 4), len;
         if (kind == 0) { /* random bytes */
             len = (int)cov_rng_below(&r, 300);

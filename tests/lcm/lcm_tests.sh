@@ -11,6 +11,19 @@ SHORT="--episodes 80 --set change.episode=40"
 W=$(mktemp -d /tmp/covtest-lcm-XXXXXX)
 trap 'rm -rf "$W"' EXIT
 fail() { echo "FAIL ($CASE): $*" >&2; exit 1; }
+POLL=0.02
+# log_size DIR: the bytes of every log segment in DIR so far
+log_size() { cat "$1"/log*.lcm 2>/dev/null | wc -c; }
+# grow_past DIR BYTES PID: waits (60 s at most) until the log in DIR is past
+# BYTES; 1 if PID ended first or the deadline passed
+grow_past() {
+  deadline=$(( $(date +%s) + 60 ))
+  while [ "$(log_size "$1")" -lt "$2" ]; do
+    kill -0 "$3" 2>/dev/null || return 1
+    [ "$(date +%s)" -lt $deadline ] || return 1
+    sleep "$POLL"
+  done
+}
 
 reference() {
   "$BIN/covtrain" "$CFG" $SHORT --out "$W/ref" --quiet >/dev/null || fail "covtrain"
@@ -26,6 +39,9 @@ equal)
   "$BIN/covrun" "$CFG" $SHORT --out "$W/mp" --quiet >"$W/out.txt" 2>&1 || { cat "$W/out.txt"; fail "covrun"; }
   same_as_reference "$W/mp"
   "$BIN/covlogcmp" --count "$W/mp/log.lcm" >"$W/count.txt" || fail "log unreadable"
+  # the log describes its run: one COV_RUN from the simulator, the same as covtrain's
+  grep -q "^COV_RUN: 1$" "$W/count.txt" || fail "expected exactly one COV_RUN in the log"
+  grep -q "^run_message: valid$" "$W/count.txt" || fail "the COV_RUN message is not valid"
   for ch in COV_STATE COV_ACTION COV_DIGEST COV_HEARTBEAT COV_THETA; do
     grep -q "^$ch: [1-9]" "$W/count.txt" || fail "no $ch traffic in the log"
   done
@@ -77,17 +93,53 @@ silent)
   grep -q "error: drone 1 silent" "$W/err.txt" || { cat "$W/err.txt"; fail "no error naming drone 1"; }
   ;;
 childdies)
-  "$BIN/covrun" "$CFG" --out "$W/mp" --quiet >"$W/out.txt" 2>&1 &
+  # with no restarts allowed, a drone that dies ends the run: the others
+  # are stopped, exit status 1, no process left behind
+  "$BIN/covrun" "$CFG" --out "$W/mp" --quiet --max-restarts 0 >"$W/out.txt" 2>&1 &
   RUN=$!
-  sleep 0.7
+  grow_past "$W/mp" 200000 $RUN || { cat "$W/out.txt"; fail "the run made no progress"; }
   A1=$(pgrep -P $RUN -f "covagent --id 1") || fail "no covagent 1 child"
   kids=$(pgrep -P $RUN)
   kill -KILL $A1
   wait $RUN
   rc=$?
   [ $rc -eq 1 ] || { cat "$W/out.txt"; fail "covrun exit status $rc, expected 1"; }
-  grep -q "covagent 1 was killed by signal 9; stopping the others" "$W/out.txt" || { cat "$W/out.txt"; fail "message"; }
+  grep -q "covagent 1 was killed by signal 9; restarting it" "$W/out.txt" && { cat "$W/out.txt"; fail "restarted with --max-restarts 0"; }
+  grep -q "covagent 1 was killed by signal 9, with no restart left (--max-restarts 0 a minute); giving up" "$W/out.txt" || { cat "$W/out.txt"; fail "message"; }
   for p in $kids; do kill -0 $p 2>/dev/null && fail "process $p left behind"; done
+  ;;
+killany)
+  # kill -9 of any child of covrun (a drone, the simulator, the recorder),
+  # several times at moments drawn from a seed: every process is started
+  # again and rejoins; the result equals covtrain bit for bit
+  LONG="--episodes 300 --set change.episode=150"
+  "$BIN/covtrain" "$CFG" $LONG --out "$W/ref" --quiet >/dev/null || fail "covtrain"
+  "$BIN/covrun" "$CFG" $LONG --out "$W/mp" >"$W/out.txt" 2>&1 &
+  RUN=$!
+  seed=${COV_KILL_SEED:-$$}
+  echo "killany: seed $seed"
+  kills=0
+  for k in 1 2 3 4 5 6; do
+    seed=$(( (seed * 1103515245 + 12345) % 2147483648 ))
+    who=$(( seed / 65536 % 4 ))
+    step=$(( 100000 + seed / 8 % 400000 ))
+    size=$(log_size "$W/mp")
+    grow_past "$W/mp" $(( size + step )) $RUN || break
+    case $who in
+      0) victim="covagent --id 0" ;; 1) victim="covagent --id 1" ;;
+      2) victim="covsim run" ;; *) victim="covlog" ;;
+    esac
+    pid=$(pgrep -P $RUN -f "$victim" | head -n 1)
+    [ -n "$pid" ] || continue
+    kill -KILL "$pid" 2>/dev/null && kills=$((kills + 1))
+  done
+  wait $RUN
+  rc=$?
+  [ $rc -eq 0 ] || { cat "$W/out.txt"; fail "covrun exit status $rc after $kills kills, expected 0"; }
+  [ $kills -ge 3 ] || { cat "$W/out.txt"; fail "only $kills kills happened"; }
+  cmp "$W/ref/theta.ckpt" "$W/mp/theta.ckpt" || { cat "$W/out.txt"; fail "theta differs from covtrain after $kills kills"; }
+  grep -q "^episodes: 300$" "$W/mp/summary.txt" || grep -q "^log_missing_episodes:" "$W/mp/summary.txt" || fail "the summary neither has every episode nor names the missing ones"
+  echo "killany: $kills kills, result bit-identical"
   ;;
 sigint)
   "$BIN/covrun" "$CFG" --out "$W/mp" --quiet >"$W/out.txt" 2>&1 &
