@@ -52,6 +52,7 @@ static void on_signal(int sig)
 
 enum { OPT_OUT = 1, OPT_CPU, OPT_NO_PIN, OPT_LOGGER, OPT_NO_LOGGER, OPT_FORCE,
        OPT_MAX_RESTARTS };
+static int64_t the_run; /* this run's id: the summary keeps only its messages */
 
 static const cov_cli_opt opts[] = {
     {"out", COV_CLI_VALUE, OPT_OUT, "DIR",
@@ -75,6 +76,8 @@ static const cov_cli_opt opts[] = {
     {"max-restarts", COV_CLI_VALUE, OPT_MAX_RESTARTS, "N",
      "a process that dies is started again (it rejoins the\nrun) at most N times a "
      "minute (default 5; 0: never)"},
+    {"run-id", COV_CLI_VALUE, COV_NODE_OPT_RUN_ID, "ID",
+     "this run's id (default: drawn at random): every message\ncarries it, other runs' are ignored"},
     {"drop", COV_CLI_VALUE, COV_NODE_OPT_DROP, "F",
      "test only: every process drops F of the messages it\nreceives"},
     {"quiet", COV_CLI_FLAG, COV_NODE_OPT_QUIET, NULL, "no progress output, no summary on stdout"},
@@ -85,7 +88,7 @@ static const cov_cli_spec spec = {
     .prog = "covrun",
     .synopsis = "covrun CONFIG [--out DIR] [overrides] [--lcm-url URL]\n"
                 "       [--cpu N | --no-pin] [--logger PROG | --no-logger] [--force]\n"
-                "       [--max-restarts N] [--drop F] [--quiet]",
+                "       [--max-restarts N] [--run-id ID] [--drop F] [--quiet]",
     .about = "Runs the experiment of CONFIG as the real system: the simulator node\n"
              "(covsim run), one agent process per drone (covagent --id I) and a logger\n"
              "(covlog), talking only over LCM. Writes DIR/log.lcm (all traffic),\n"
@@ -285,8 +288,8 @@ static int read_segment(const cov_config *c, const char *log, tally *t)
         if (!strcmp(ev->channel, "COV_EPISODE")) {
             cov_episode_t m;
             if (cov_episode_t_decode(ev->data, 0, ev->datalen, &m) >= 0) {
-                if (m.sender == -1 && m.episode >= 0 && m.episode < c->episodes &&
-                    !t->seen[m.episode]) {
+                if (m.sender == -1 && m.run == the_run && m.episode >= 0 &&
+                    m.episode < c->episodes && !t->seen[m.episode]) {
                     t->seen[m.episode] = 1;
                     t->ratio[m.episode] =
                         m.optimal_steps > 0 ? (double)m.steps / m.optimal_steps : NAN;
@@ -300,7 +303,7 @@ static int read_segment(const cov_config *c, const char *log, tally *t)
             if (cov_eval_t_decode(ev->data, 0, ev->datalen, &m) >= 0) {
                 int slot = m.episode == c->episodes ? 1
                            : (c->change_episode >= 0 && m.episode == c->change_episode) ? 0 : -1;
-                if (slot >= 0) {
+                if (slot >= 0 && m.run == the_run) {
                     t->eval_rate[slot] = m.success_rate;
                     t->eval_ratio[slot] = m.mean_ratio;
                     t->eval_ep[slot] = m.episode;
@@ -411,7 +414,7 @@ int main(int argc, char **argv)
     static cov_overrides ov;
     static cov_config c;
     cov_error e;
-    char *path = NULL, *url = NULL, *drop = NULL, *logger_bin = NULL;
+    char *path = NULL, *url = NULL, *drop = NULL, *logger_bin = NULL, *fixed_run = NULL;
     const char *out = NULL;
     char *arg;
     int cpu = 0, logger = 1, force = 0, quiet = 0, max_restarts = 5;
@@ -456,6 +459,11 @@ int main(int argc, char **argv)
             break;
         case COV_NODE_OPT_QUIET:
             quiet = 1;
+            break;
+        case COV_NODE_OPT_RUN_ID:
+            if (cov_node_take_opt(&scratch, id, arg, &e) < 0)
+                return cov_cli_error(&cli, "%s", e.msg);
+            fixed_run = arg;
             break;
         case COV_NODE_OPT_LCM_URL:
         case COV_NODE_OPT_DROP:
@@ -603,6 +611,11 @@ int main(int argc, char **argv)
         if (u)
             fclose(u);
         snprintf(runid, sizeof runid, "%llu", (unsigned long long)(r >> 1 | 1));
+        if (fixed_run)
+            snprintf(runid, sizeof runid, "%s", fixed_run);
+        the_run = scratch.run_id;
+        if (!fixed_run)
+            the_run = (int64_t)(r >> 1 | 1);
     }
     char dropseed[COV_MAX_DRONES + 1][24];
     {

@@ -8,7 +8,8 @@
 #include "cov/cli.h"
 #include "cov/trainer.h"
 
-enum { OPT_OUT = 1, OPT_RESUME, OPT_EVAL, OPT_CKPT, OPT_CHECKPOINT_EVERY, OPT_FORCE, OPT_QUIET };
+enum { OPT_OUT = 1, OPT_RESUME, OPT_EVAL, OPT_CKPT, OPT_CHECKPOINT_EVERY, OPT_FORCE, OPT_QUIET,
+       OPT_RUN_ID };
 
 static const cov_cli_opt opts[] = {
     {"out", COV_CLI_VALUE, OPT_OUT, "DIR", "where log.lcm, theta.ckpt and summary.txt go (required)"},
@@ -25,6 +26,8 @@ static const cov_cli_opt opts[] = {
      "also checkpoint every N episodes (default 50, 0: at\nthe end only)"},
     {"force", COV_CLI_FLAG, OPT_FORCE, NULL, "replace an existing DIR/log.lcm and DIR/theta.ckpt"},
     {"quiet", COV_CLI_FLAG, OPT_QUIET, NULL, "no progress line"},
+    {"run-id", COV_CLI_VALUE, OPT_RUN_ID, "ID",
+     "the run id the log's messages carry (default 0; give\ncovrun's to compare the logs byte for byte)"},
     {0},
 };
 
@@ -122,6 +125,13 @@ int main(int argc, char **argv)
         case OPT_QUIET:
             o.quiet = 1;
             break;
+        case OPT_RUN_ID: {
+            uint64_t u;
+            if (cov_parse_u64(v, &u) || u > (uint64_t)INT64_MAX)
+                return cov_cli_error(&cli, "--run-id: '%s' is not an integer in 0 .. 2^63-1", v);
+            o.run_id = (int64_t)u;
+            break;
+        }
         }
     }
     if (!path || !o.out_dir)

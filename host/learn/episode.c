@@ -267,6 +267,7 @@ int cov_emit_eval(cov_sink *k, const cov_config *c, int ph, const cov_world *w, 
     m.step = 0;
     m.sender = 0;
     m.seq = seq;
+    m.run = k->run;
     m.phase = ph;
     m.foi_name = (char *)(uintptr_t)c->phase[ph].field.name;
     m.fov_deg = w->fov_deg;
@@ -312,6 +313,7 @@ int cov_emit_episode(cov_sink *k, const cov_config *c, const cov_world *w,
     m.step = ep->steps;
     m.sender = -1;
     m.seq = seq;
+    m.run = k->run;
     m.steps = ep->steps;
     m.optimal_steps = ep->optimal >= 0 ? ep->optimal : -1;
     m.success = (int8_t)ep->success;
@@ -430,6 +432,7 @@ int cov_emit_run(cov_sink *k, const cov_config *c, const cov_run_info *info, cov
     m.step = 0;
     m.sender = -1;
     m.seq = 0;
+    m.run = k->run;
     m.format = 1;
     m.version = (char *)(uintptr_t)COV_VERSION;
     m.commit = (char *)(uintptr_t)COV_GIT_COMMIT;

@@ -51,7 +51,7 @@ static int evaluate(trainer *t, int episode, int ph, double *rate, double *mean_
         return -1;
     *rate = r.rate;
     *mean_ratio = r.mean_ratio;
-    cov_sink k = {log_sink, t->log};
+    cov_sink k = {log_sink, t->log, t->o->run_id};
     return cov_emit_eval(&k, t->c, ph, t->E.P.world[ph], episode, t->ag[0].steps,
                          t->seq_eval++, &r, e);
 }
@@ -85,7 +85,7 @@ static int train_episode(trainer *t, cov_error *e)
     const cov_world *w = E->w;
     cov_episode_info info;
     cov_episodes_end(E, &info);
-    cov_sink k = {log_sink, t->log};
+    cov_sink k = {log_sink, t->log, t->o->run_id};
     return cov_emit_episode(&k, t->c, w, &info, t->seq_episode++, e);
 }
 
@@ -215,7 +215,7 @@ static int run_eval_only(trainer *t, cov_train_result *res, cov_error *e)
     if (!t->log)
         return -1;
     cov_run_info ri = {"eval", t->o->eval_ckpt, 0, done, t->o->eval_episodes, t->seed};
-    cov_sink rk = {log_sink, t->log};
+    cov_sink rk = {log_sink, t->log, t->o->run_id};
     if (cov_emit_run(&rk, c, &ri, e)) /* the log's first event: what it is a log of */
         return -1;
     int ph = cov_config_phase_at(c, done > 0 ? done - 1 : 0);
@@ -237,7 +237,7 @@ static int run_eval_only(trainer *t, cov_train_result *res, cov_error *e)
         cov_episode_info info = {k, ph, ok ? steps : w->max_steps, opt, ok,
                                  ok ? COV_REWARD_SUCCESS * c->drones : 0.0, t->ag[0].steps, 0,
                                  start, s};
-        cov_sink sk = {log_sink, t->log};
+        cov_sink sk = {log_sink, t->log, t->o->run_id};
         if (cov_emit_episode(&sk, c, w, &info, k, e))
             return -1;
     }
@@ -307,7 +307,7 @@ int cov_train(const cov_config *c, const cov_train_opts *o, cov_train_result *re
     {
         /* the log's first event: the run it is a log of */
         cov_run_info ri = {"train", o->resume, first, first, 0, T.seed};
-        cov_sink rk = {log_sink, T.log};
+        cov_sink rk = {log_sink, T.log, T.o->run_id};
         if (cov_emit_run(&rk, c, &ri, e))
             goto done;
     }

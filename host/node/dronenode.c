@@ -135,7 +135,7 @@ static void end_episode(cov_dronenode *D)
     int ph = cov_config_phase_at(c, D->ep);
     if (D->id == 0 && cov_eval_due(c, done_eps)) {
         cov_eval_result r;
-        cov_sink k = {emit_sink, &D->node};
+        cov_sink k = {emit_sink, &D->node, D->node.run};
         if (cov_evaluate(c, D->ag, D->P.world[ph], &D->P.opt[ph], &r, &D->err) ||
             cov_emit_eval(&k, c, ph, D->P.world[ph], done_eps, D->ag->steps, D->seq_eval++, &r,
                           &D->err)) {

@@ -155,7 +155,7 @@ static void advance(cov_simnode *S)
     const cov_world *w = E->w;
     cov_episode_info info;
     cov_episodes_end(E, &info);
-    cov_sink sink = {publish_sink, &S->node};
+    cov_sink sink = {publish_sink, &S->node, S->node.run};
     if (cov_emit_episode(&sink, c, w, &info, S->seq_episode++, &e)) {
         fail(S, 1, "covsim: %s\n", e.msg);
         return;
@@ -461,7 +461,7 @@ static void poll_start(cov_simnode *S)
     if (up) {
         /* the run, once, before the first state: the log's first message */
         cov_error e;
-        cov_sink sink = {publish_sink, &S->node};
+        cov_sink sink = {publish_sink, &S->node, S->node.run};
         if (cov_emit_run(&sink, S->c, NULL, &e)) {
             fail(S, 2, "covsim: %s\n", e.msg);
             return;

@@ -81,7 +81,7 @@ static capture cap1, cap2;
 static void emit(const cov_config *c, const cov_run_info *ri, capture *k)
 {
     memset(k, 0, sizeof *k);
-    cov_sink s = {capture_sink, k};
+    cov_sink s = {capture_sink, k, 0};
     cov_error e = {{0}};
     if (cov_emit_run(&s, c, ri, &e))
         fail_msg("%s", e.msg);
@@ -260,7 +260,7 @@ static void test_control_characters_refused(void **st)
     assert_int_equal(cov_overrides_add(&o, "experiment.name", "two\nlines", &e), 0);
     load(&C, experiment("exp1-baseline"), &o);
     memset(&cap1, 0, sizeof cap1);
-    cov_sink s = {capture_sink, &cap1};
+    cov_sink s = {capture_sink, &cap1, 0};
     assert_int_equal(cov_emit_run(&s, &C, NULL, &e), -1);
     assert_int_equal(cap1.n, 0);
     assert_non_null(strstr(e.msg, C.path));

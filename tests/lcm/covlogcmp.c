@@ -11,6 +11,10 @@
  *   --garbage-ok            skip summaries (and run messages) that do not
  *                           decode or come from a stranger (a fuzzing test
  *                           publishes such), instead of failing
+ * Summaries are compared with their run ids set to 0 (covtrain's and
+ * covrun's differ by design), and only those of the run the log's first
+ * COV_RUN names are kept (a replay or another run on the network may have
+ * been recorded too).
  * Test helper: the multi-process system must reproduce covtrain bit for bit. */
 #include <stdio.h>
 #include <stdlib.h>
@@ -65,9 +69,24 @@ static int garbage_ok;
 /* The first run message of a log, as recorded. */
 typedef struct run_msg {
     int have;
-    unsigned char *data;
+    unsigned char *data;        /* normalised: run id 0, crc 0 */
     int len;
+    long long id;               /* the run's id: other runs' summaries are skipped */
 } run_msg;
+
+/* The comparison is of learning results: covtrain's run id (0, or
+ * --run-id) and covrun's (drawn) may differ, so each summary is compared
+ * re-encoded with its run id set to 0. */
+static unsigned char *normal(int (*enc)(void *, int, int, const void *), const void *m,
+                             int len)
+{
+    unsigned char *b = malloc((size_t)len);
+    if (!b || enc(b, 0, len, m) != len) {
+        fprintf(stderr, "covlogcmp: cannot re-encode a message\n");
+        exit(2);
+    }
+    return b;
+}
 
 /* A run message is whole: not too long, its CRC-32 matches (checked before
  * the decoder sees it), it decodes, and the simulator (or trainer) sent it. */
@@ -118,10 +137,16 @@ static int read_log(const char *path, msgs *ep, msgs *ev, run_msg *run, int coun
             /* the first one counts; repeats are ignored */
             if (!run->have) {
                 if (run_valid(e->data, e->datalen)) {
+                    cov_run_t m;
+                    cov_run_t_decode(e->data, 0, e->datalen, &m);
                     run->have = 1;
                     run->len = e->datalen;
-                    run->data = malloc((size_t)e->datalen);
-                    memcpy(run->data, e->data, (size_t)e->datalen);
+                    run->id = m.run;
+                    m.run = 0;
+                    m.crc = 0;
+                    run->data = normal((int (*)(void *, int, int, const void *))cov_run_t_encode,
+                                       &m, e->datalen);
+                    cov_run_t_decode_cleanup(&m);
                 } else if (!garbage_ok) {
                     fprintf(stderr, "covlogcmp: %s: event %lld on COV_RUN is not a whole "
                             "cov.run_t (bad length, CRC, encoding or sender)\n", path,
@@ -135,8 +160,14 @@ static int read_log(const char *path, msgs *ep, msgs *ev, run_msg *run, int coun
             if (cov_episode_t_decode(e->data, 0, e->datalen, &m) < 0) {
                 bad += !garbage_ok;
             } else {
-                if (m.sender == -1 || !garbage_ok)
-                    add(ep, m.seq, e->data, e->datalen);
+                if ((m.sender == -1 || !garbage_ok) && (run->have != 1 || m.run == run->id)) {
+                    m.run = 0;
+                    unsigned char *b = normal(
+                        (int (*)(void *, int, int, const void *))cov_episode_t_encode, &m,
+                        e->datalen);
+                    add(ep, m.seq, b, e->datalen);
+                    free(b);
+                }
                 cov_episode_t_decode_cleanup(&m);
             }
         } else if (!strcmp(e->channel, "COV_EVAL")) {
@@ -144,8 +175,14 @@ static int read_log(const char *path, msgs *ep, msgs *ev, run_msg *run, int coun
             if (cov_eval_t_decode(e->data, 0, e->datalen, &m) < 0) {
                 bad += !garbage_ok;
             } else {
-                if (m.sender == 0 || !garbage_ok)
-                    add(ev, m.seq, e->data, e->datalen);
+                if ((m.sender == 0 || !garbage_ok) && (run->have != 1 || m.run == run->id)) {
+                    m.run = 0;
+                    unsigned char *b = normal(
+                        (int (*)(void *, int, int, const void *))cov_eval_t_encode, &m,
+                        e->datalen);
+                    add(ev, m.seq, b, e->datalen);
+                    free(b);
+                }
                 cov_eval_t_decode_cleanup(&m);
             }
         }

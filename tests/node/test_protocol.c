@@ -353,6 +353,7 @@ static void assert_equals_covtrain(world *W)
     snprintf(ref, sizeof ref, "%s/ref", W->dir);
     o.out_dir = ref;
     o.quiet = 1;
+    o.run_id = W->o[0].run_id; /* the nodes' summaries carry their run id */
     cov_train_result res;
     cov_error e;
     if (cov_train(&W->c, &o, &res, &e))

@@ -27,7 +27,7 @@ def covrun_dir(tmp_path_factory, request):
         "ip route add 224.0.0.0/4 dev lo; "
         f"{mon} --episodes 40 --every 20 --timeout 30 > '{d}/mon.out' 2> '{d}/mon.err' & m=$!; "
         f"'{COVRUN}' '{EXPERIMENTS}/exp2-foi.ini' --episodes 40 --set change.episode=20 "
-        f"--set evaluation.every=10 --seed 4 --out '{d}/run' --quiet; wait $m")
+        f"--set evaluation.every=10 --seed 4 --run-id 7 --out '{d}/run' --quiet; wait $m")
     r = subprocess.run(["unshare", "-n", "sh", "-c", script], capture_output=True, text=True,
                        timeout=240, cwd=REPO)
     assert r.returncode == 0, r.stdout + r.stderr + (d / "mon.err").read_text()
@@ -73,10 +73,11 @@ def test_tools_read_the_covrun_log(covrun_dir, tmp_path):
 
 def test_covrun_log_describes_the_run_as_covtrain(covrun_dir, tmp_path):
     """covrun's log holds the simulator's COV_RUN, byte for byte covtrain's for
-    the same command line, and only one."""
+    the same command line and run id, and only one."""
     import lcm
     ref = covtrain(EXPERIMENTS / "exp2-foi.ini", tmp_path / "ref", "--episodes", 40, "--set",
-                   "change.episode=20", "--set", "evaluation.every=10", "--seed", 4)
+                   "change.episode=20", "--set", "evaluation.every=10", "--seed", 4,
+                   "--run-id", 7)
 
     def runs(log):
         return [ev.data for ev in lcm.EventLog(str(log), "r") if ev.channel == "COV_RUN"]

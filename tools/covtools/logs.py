@@ -152,6 +152,7 @@ def read_log(path, need_run=True):
     episodes, evals, other = {}, {}, {}
     info = None
     runs = 0
+    foreign = 0  # summaries of other runs, skipped
     consumed = 0
     nevents = 0
     try:
@@ -169,6 +170,9 @@ def read_log(path, need_run=True):
                     raise BadInput(
                         f"{p}: event {ev.eventnum} on {CH_EPISODE} is not a cov.episode_t "
                         "(a log of other message types? rebuild the types?)") from None
+                if info is not None and m.run != info.run:
+                    foreign += 1  # another run on the network (a replay, a second run)
+                    continue
                 if m.episode < 0:
                     raise BadInput(f"{p}: event {ev.eventnum}: negative episode {m.episode}")
                 if _better(m, episodes.get(m.episode)):
@@ -179,6 +183,9 @@ def read_log(path, need_run=True):
                 except Exception:
                     raise BadInput(
                         f"{p}: event {ev.eventnum} on {CH_EVAL} is not a cov.eval_t") from None
+                if info is not None and m.run != info.run:
+                    foreign += 1
+                    continue
                 if _better(m, evals.get(m.episode)):
                     evals[m.episode] = m
             else:

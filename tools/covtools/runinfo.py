@@ -53,6 +53,7 @@ class RunInfo:
 
     version: str
     commit: str
+    run: int                # the run id: the log's summaries of other runs are skipped
     kind: str               # "train" or "eval"
     checkpoint: str         # resumed from (train) or run greedily (eval), "" none
     first_episode: int
@@ -209,7 +210,7 @@ def _check(m, where):
         if fov != phases[p].fov_deg:
             bad("config_ini", f"[{sec}] fov_deg disagrees with fov_deg[{p}]")
     return RunInfo(
-        version=m.version, commit=m.commit, kind=m.kind, checkpoint=m.checkpoint,
+        version=m.version, commit=m.commit, run=m.run, kind=m.kind, checkpoint=m.checkpoint,
         first_episode=m.episode, trained_episodes=m.trained_episodes,
         eval_episodes=m.eval_episodes, name=m.name, config_path=m.config_path,
         overrides=list(m.overrides), config_text=m.config_ini, config=cp, seed=_u64(m.seed),

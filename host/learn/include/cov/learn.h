@@ -21,6 +21,7 @@ typedef int (*cov_sink_fn)(void *ctx, const char *channel, int64_t utime, const 
 typedef struct cov_sink {
     cov_sink_fn fn;
     void *ctx;
+    int64_t run;            /* the run id the summaries carry */
 } cov_sink;
 
 /* The agent parameters of a configuration: the paper's preset

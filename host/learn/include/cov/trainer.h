@@ -23,6 +23,7 @@ typedef struct cov_train_opts {
     int force;                /* overwrite existing outputs in out_dir */
     int quiet;                /* no progress line */
     int checkpoint_every;     /* episodes between checkpoints (0: at the end only) */
+    int64_t run_id;           /* the run id the summaries carry (covrun's, to compare) */
 } cov_train_opts;
 
 typedef struct cov_train_result {
