@@ -32,3 +32,14 @@ if(TARGET cov_lcmtypes_java)
     SKIP_RETURN_CODE 77 RUN_SERIAL TRUE
     ENVIRONMENT "COV_JAVA=${Java_JAVA_EXECUTABLE};COV_JAVA_CP=${LCM_JAR}:${COV_LCM_JAR}:${java_out}")
 endif()
+
+# Several hosts: one network namespace per process joined by a bridge, LCM
+# multicast with ttl=1, the programs started by hand (multihost.sh creates
+# and removes its namespaces itself: no netns.sh)
+foreach(case cut rejoin)
+  add_test(NAME lcm_multihost_${case}
+    COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/multihost.sh ${case}
+            ${CMAKE_BINARY_DIR}/bin ${PROJECT_SOURCE_DIR})
+  set_tests_properties(lcm_multihost_${case} PROPERTIES LABELS integration TIMEOUT 300
+                       SKIP_RETURN_CODE 77 RUN_SERIAL TRUE)
+endforeach()
