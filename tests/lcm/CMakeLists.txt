@@ -36,7 +36,7 @@ endif()
 # Several hosts: one network namespace per process joined by a bridge, LCM
 # multicast with ttl=1, the programs started by hand (multihost.sh creates
 # and removes its namespaces itself: no netns.sh)
-foreach(case cut rejoin)
+foreach(case cut rejoin simrejoin)
   add_test(NAME lcm_multihost_${case}
     COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/multihost.sh ${case}
             ${CMAKE_BINARY_DIR}/bin ${PROJECT_SOURCE_DIR})

@@ -10,6 +10,7 @@
 #              misses the simulator, the run goes on and equals covtrain
 #       rejoin drone 1 is killed (SIGKILL) mid-run and started again in its
 #              namespace with --rejoin: the run equals covtrain
+#       simrejoin the same with the simulator
 # Exits 77 (ctest: skipped) without root or network namespaces. Every
 # namespace it creates is removed on exit (their names are unique per run).
 set -u -f
@@ -118,6 +119,12 @@ cut)
   ip -n "$BR" link set port-d1 up || fail "restoring drone 1's link"
   alive $SIM || fail "the run ended during the cut (not mid-run)"
   ;;
+simrejoin)
+  kill -KILL $SIM
+  wait $SIM 2>/dev/null
+  start_in sim "$BIN/covsim" run "$CFG" $SHORT $NODEOPTS --rejoin >/dev/null 2>"$W/covsim-rejoin.err" &
+  SIM=$!; PIDS="$PIDS $SIM"
+  ;;
 rejoin)
   kill -KILL $A1
   wait $A1 2>/dev/null
@@ -147,6 +154,10 @@ cut)
 rejoin)
   grep -q "^covagent 1: rejoined at episode [0-9]* step [0-9]* with the learning state of drone 0" \
     "$W/covagent1-rejoin.err" || fail "drone 1 did not rejoin"
+  ;;
+simrejoin)
+  grep -q "^covsim: recovered at episode [0-9]* step [0-9]* from the drones' last state" \
+    "$W/covsim-rejoin.err" || fail "the simulator did not recover the run"
   ;;
 esac
 "$BIN/covlogcmp" "$W/ref/log.lcm" "$W/mh/log.lcm" || fail "the log differs from covtrain's"
