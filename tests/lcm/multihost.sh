@@ -20,7 +20,7 @@ SHORT="--episodes 200 --set change.episode=100"
 GROUP=239.255.76.67; PORT=7667
 URL="udpm://$GROUP:$PORT?ttl=1&recv_buf_size=4194304"
 RUNID=4242
-NODEOPTS="--lcm-url $URL --run-id $RUNID --warn-timeout 1"
+NODEOPTS="--lcm-url $URL --run-id $RUNID --warn-timeout 1.5"
 CUT_CS=300                     # the cut, in hundredths of a second
 POLL=${POLL:-0.05}             # poll interval of every wait, in seconds
 LIMIT=${LIMIT:-240}            # every wait ends by then (seconds from the start;
