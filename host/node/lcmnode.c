@@ -97,7 +97,16 @@ int cov_node_drop(cov_node *n)
 
 int cov_node_publish(cov_node *n, const char *channel, const void *data, int len)
 {
-    return lcm_publish(n->lcm, channel, data, (unsigned int)len);
+    int rc = lcm_publish(n->lcm, channel, data, (unsigned int)len);
+    /* a link that is down (or lost its multicast route) is named on the
+     * node itself, once per outage */
+    if (rc < 0 && !n->send_failing)
+        fprintf(stderr, "%s: cannot send on %s (is the interface up, with a route to the "
+                "multicast group?); retrying\n", n->name, channel);
+    else if (rc >= 0 && n->send_failing)
+        fprintf(stderr, "%s: sending again\n", n->name);
+    n->send_failing = rc < 0;
+    return rc;
 }
 
 void cov_node_heartbeat(cov_node *n, int episode, int step, const char *status, int force)
@@ -123,7 +132,7 @@ void cov_node_heartbeat(cov_node *n, int episode, int step, const char *status, 
     int len = cov_heartbeat_t_encode(buf, 0, (int)sizeof buf, &m);
     if (len > 0) {
         cov_wire_seal(buf, len);
-        lcm_publish(n->lcm, "COV_HEARTBEAT", buf, (unsigned int)len);
+        cov_node_publish(n, "COV_HEARTBEAT", buf, len);
     }
 }
 

@@ -338,6 +338,9 @@ static void restore(cov_simnode *S)
     S->seq_state = m.seq;
     S->seq_episode = ep;
     S->run_t0 = S->node.now_us;
+    S->steps0 = E->total; /* the speed line counts the steps since here */
+    for (int i = 0; i < S->n; i++)
+        S->last_seen[i] = S->node.now_us; /* they answered the recovery just now */
     if (m.done) {
         cov_state_t_decode_cleanup(&m);
         S->run_us = 0;
@@ -528,11 +531,12 @@ static void report_end(cov_simnode *S)
     const cov_config *c = S->c;
     cov_node_heartbeat(&S->node, c->episodes, 0, "done", 1);
     double run_s = (double)S->run_us * 1e-6;
-    uint64_t total = S->E.total;
+    uint64_t total = S->E.total, mine = total - S->steps0;
     /* one line scripts read (covbench lcm), even with --quiet: from the
-     * first state to the last episode summary */
-    fprintf(stderr, "covsim: run: %llu steps in %.3f s (%.0f steps/s)\n",
-            (unsigned long long)total, run_s, run_s > 0 ? (double)total / run_s : 0.0);
+     * first state (or the recovery) to the last episode summary */
+    fprintf(stderr, "covsim: run: %llu steps in %.3f s (%.0f steps/s)%s\n",
+            (unsigned long long)mine, run_s, run_s > 0 ? (double)mine / run_s : 0.0,
+            S->steps0 ? " since the recovery" : "");
     if (!S->node.quiet)
         fprintf(stderr, "covsim: %d episodes, %llu steps; ignored %lld malformed or foreign "
                 "messages, dropped %lld on purpose, resent %lld\n", c->episodes,

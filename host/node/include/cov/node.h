@@ -94,6 +94,7 @@ typedef struct cov_node {
     int64_t hb_seq;
     int64_t last_hb_us;
     int hb_sent;
+    int send_failing;        /* the last publish failed */
     int quiet;
     lcm_subscription_t *subs[COV_NODE_SUBS];
     int nsubs;
@@ -157,6 +158,7 @@ typedef struct cov_simnode {
     /* times of the node's clock */
     int64_t t_init, wait_t0, last_pub, run_t0, run_us, end_t0, t_over;
     int64_t seq_state, seq_episode;
+    uint64_t steps0;         /* env steps before this process (a recovered simulator) */
     /* the state now awaiting answers, as sent (resent until answered) */
     unsigned char out[512];
     int outlen;
