@@ -5,6 +5,7 @@
  * DIR/theta.ckpt and DIR/summary.txt. */
 #define _GNU_SOURCE
 #include <errno.h>
+#include <limits.h>
 #include <math.h>
 #include <sched.h>
 #include <signal.h>
@@ -51,7 +52,7 @@ static void on_signal(int sig)
 }
 
 enum { OPT_OUT = 1, OPT_CPU, OPT_NO_PIN, OPT_LOGGER, OPT_NO_LOGGER, OPT_FORCE,
-       OPT_MAX_RESTARTS };
+       OPT_MAX_RESTARTS, OPT_RESUME, OPT_CHECKPOINT_EVERY };
 static int64_t the_run; /* this run's id: the summary keeps only its messages */
 
 static const cov_cli_opt opts[] = {
@@ -72,7 +73,14 @@ static const cov_cli_opt opts[] = {
      "covrun) or lcm-logger (loses messages at full speed in\n"
      "LCM 1.3.1: its subscription queue overflows)"},
     {"no-logger", COV_CLI_FLAG, OPT_NO_LOGGER, NULL, "do not record (no DIR/log.lcm)"},
-    {"force", COV_CLI_FLAG, OPT_FORCE, NULL, "replace DIR/log.lcm and DIR/theta.ckpt if they exist"},
+    {"force", COV_CLI_FLAG, OPT_FORCE, NULL,
+     "start again in a DIR that holds a run: its files move to\nDIR/replaced-TIMESTAMP/ (nothing is deleted)"},
+    {"resume", COV_CLI_VALUE, OPT_RESUME, "DIR",
+     "continue the run in DIR from its checkpoint (after Ctrl-C\nor a crash); CONFIG may be "
+     "left out: DIR/run.ini"},
+    {"checkpoint-every", COV_CLI_VALUE, OPT_CHECKPOINT_EVERY, "N",
+     "write DIR/theta.ckpt every N episodes (default 50), and\nat the last episode boundary "
+     "when stopped"},
     {"max-restarts", COV_CLI_VALUE, OPT_MAX_RESTARTS, "N",
      "a process that dies is started again (it rejoins the\nrun) at most N times a "
      "minute (default 5; 0: never)"},
@@ -266,6 +274,37 @@ static int file_exists(const char *p)
     return stat(p, &sb) == 0;
 }
 
+/* DIR/run.ini (the configuration after every override, the field files by
+ * absolute path, so that `covrun --resume DIR` needs nothing else) and
+ * DIR/run.id (a resumed run keeps its id). Storage errors: status 1. */
+static int write_run_files(const cov_config *c, const char *ini, const char *idf, int64_t run)
+{
+    static cov_config abs;
+    abs = *c;
+    for (int p = 0; p < 2; p++) {
+        char full[PATH_MAX];
+        if (abs.phase[p].field.path[0] && realpath(abs.phase[p].field.path, full) &&
+            strlen(full) < sizeof abs.phase[p].field.path)
+            memcpy(abs.phase[p].field.path, full, strlen(full) + 1);
+    }
+    static char text[1 << 16];
+    int n = cov_config_ini(&abs, text, sizeof text);
+    const char *what = ini;
+    FILE *f = n > 0 ? fopen(ini, "w") : NULL;
+    int ok = f && fwrite(text, 1, (size_t)n, f) == (size_t)n;
+    ok = f && !fclose(f) && ok;
+    if (ok) {
+        what = idf;
+        f = fopen(idf, "w");
+        ok = f && fprintf(f, "%lld\n", (long long)run) > 0;
+        ok = f && !fclose(f) && ok;
+    }
+    if (!ok)
+        fprintf(stderr, "covrun: %s: cannot write: %s\n", what,
+                n > 0 ? strerror(errno) : "the configuration does not fit");
+    return ok ? 0 : -1;
+}
+
 /* What the summary counts, over every log segment. */
 typedef struct tally {
     double *ratio;          /* steps / optimal per episode, NaN unknown */
@@ -418,6 +457,8 @@ int main(int argc, char **argv)
     const char *out = NULL;
     char *arg;
     int cpu = 0, logger = 1, force = 0, quiet = 0, max_restarts = 5;
+    const char *resume = NULL;
+    char every[24] = "50", runini[COV_PATH_MAX + 16], runidf[COV_PATH_MAX + 16];
     cov_node_opts scratch; /* --lcm-url and --drop are checked as the nodes check them */
     cov_node_default_opts(&scratch);
     cov_cli cli;
@@ -452,6 +493,15 @@ int main(int argc, char **argv)
         case OPT_FORCE:
             force = 1;
             break;
+        case OPT_RESUME:
+            resume = arg;
+            break;
+        case OPT_CHECKPOINT_EVERY:
+            if (cov_cli_int(&cli, "--checkpoint-every", arg, 1, 100000000, "a positive count",
+                            &l))
+                return 2;
+            snprintf(every, sizeof every, "%ld", l);
+            break;
         case OPT_MAX_RESTARTS:
             if (cov_cli_int(&cli, "--max-restarts", arg, 0, 16, "a count", &l))
                 return 2;
@@ -476,9 +526,17 @@ int main(int argc, char **argv)
             break;
         }
     }
+    if (resume) {
+        if (out || force)
+            return cov_cli_error(&cli, "--resume DIR continues in DIR: no --out, no --force");
+        out = resume;
+        snprintf(runini, sizeof runini, "%s/run.ini", resume);
+        if (!path && !ov.n)
+            path = runini; /* the run's own configuration, every override in it */
+    }
     if (!path)
         return cov_cli_usage_error(&cli, "missing CONFIG");
-    if (out && cov_cli_out_dir(&cli, "--out", out))
+    if (out && !resume && cov_cli_out_dir(&cli, "--out", out))
         return 2;
     /* the overrides, as every child reads them */
     char *pass[2 * COV_OVERRIDES_MAX];
@@ -522,20 +580,63 @@ int main(int argc, char **argv)
                 strerror(errno));
         return 2;
     }
-    char log[COV_PATH_MAX + 16], ckpt[COV_PATH_MAX + 16], sum[COV_PATH_MAX + 16];
+    char log[COV_PATH_MAX + 32], ckpt[COV_PATH_MAX + 16], sum[COV_PATH_MAX + 16];
     snprintf(log, sizeof log, "%s/log.lcm", out);
     snprintf(ckpt, sizeof ckpt, "%s/theta.ckpt", out);
     snprintf(sum, sizeof sum, "%s/summary.txt", out);
-    if (!force && (file_exists(log) || file_exists(ckpt))) {
-        fprintf(stderr, "covrun: %s exists: choose another --out or pass --force to replace "
-                "it\n", file_exists(log) ? log : ckpt);
-        return 2;
+    snprintf(runini, sizeof runini, "%s/run.ini", out);
+    snprintf(runidf, sizeof runidf, "%s/run.id", out);
+    int segments = 1; /* log.lcm, log.1.lcm, ...: the recorder's files of this run */
+    if (resume) {
+        if (!file_exists(ckpt)) {
+            fprintf(stderr, "covrun: --resume %s: no checkpoint %s (the run stopped before "
+                    "its first)\n", resume, ckpt);
+            return 2;
+        }
+        /* the recorder continues in the next free segment; the old ones stay */
+        if (file_exists(log)) {
+            for (;; segments++) {
+                snprintf(log, sizeof log, "%s/log.%d.lcm", out, segments);
+                if (!file_exists(log))
+                    break;
+            }
+            segments++;
+        }
+    } else if (file_exists(log) || file_exists(ckpt)) {
+        if (!force) {
+            fprintf(stderr, "covrun: %s exists: choose another --out, continue it with "
+                    "--resume %s, or pass --force to start again (its files are kept "
+                    "aside)\n", file_exists(log) ? log : ckpt, out);
+            return 2;
+        }
+        /* never delete a result: the previous run's files move aside */
+        char aside[COV_PATH_MAX + 64], stamp[32];
+        time_t now = time(NULL);
+        strftime(stamp, sizeof stamp, "%Y%m%dT%H%M%SZ", gmtime(&now));
+        snprintf(aside, sizeof aside, "%s/replaced-%s", out, stamp);
+        if (mkdir(aside, 0777) != 0 && errno != EEXIST) {
+            fprintf(stderr, "covrun: %s: cannot create: %s\n", aside, strerror(errno));
+            return 1;
+        }
+        static const char *const files[] = {"log.lcm", "theta.ckpt", "summary.txt", "run.ini",
+                                            "run.id"};
+        for (int k = 0; k < (int)(sizeof files / sizeof files[0]) + 64; k++) {
+            char from[COV_PATH_MAX + 32], to[COV_PATH_MAX + 96];
+            if (k < 5) {
+                snprintf(from, sizeof from, "%s/%s", out, files[k]);
+                snprintf(to, sizeof to, "%s/%s", aside, files[k]);
+            } else {
+                snprintf(from, sizeof from, "%s/log.%d.lcm", out, k - 4);
+                snprintf(to, sizeof to, "%s/log.%d.lcm", aside, k - 4);
+            }
+            if (file_exists(from) && rename(from, to) != 0) {
+                fprintf(stderr, "covrun: cannot move %s aside to %s: %s\n", from, to,
+                        strerror(errno));
+                return 1;
+            }
+        }
+        fprintf(stderr, "covrun: --force: the previous run's files are now in %s\n", aside);
     }
-    if (force) {
-        remove(log);
-        remove(ckpt);
-    }
-    remove(sum); /* a summary is only ever of the run that wrote it */
     char dir[COV_PATH_MAX], bin_sim[COV_PATH_MAX + 16], bin_agent[COV_PATH_MAX + 16];
     self_dir(dir, sizeof dir);
     snprintf(bin_sim, sizeof bin_sim, "%s/covsim", dir);
@@ -611,11 +712,30 @@ int main(int argc, char **argv)
         if (u)
             fclose(u);
         snprintf(runid, sizeof runid, "%llu", (unsigned long long)(r >> 1 | 1));
-        if (fixed_run)
+        the_run = (int64_t)(r >> 1 | 1);
+        uint64_t kept;
+        FILE *f = resume && !fixed_run ? fopen(runidf, "r") : NULL;
+        if (f) { /* a resumed run is the same run: its id */
+            char line[32] = "";
+            if (fgets(line, sizeof line, f))
+                line[strcspn(line, "\n")] = '\0';
+            fclose(f);
+            if (cov_parse_u64(line, &kept) || kept > (uint64_t)INT64_MAX) {
+                fprintf(stderr, "covrun: %s: '%s' is not a run id\n", runidf, line);
+                stop_children(0, nkids, SIGINT);
+                return 2;
+            }
+            the_run = (int64_t)kept;
+            snprintf(runid, sizeof runid, "%lld", (long long)the_run);
+        }
+        if (fixed_run) {
             snprintf(runid, sizeof runid, "%s", fixed_run);
-        the_run = scratch.run_id;
-        if (!fixed_run)
-            the_run = (int64_t)(r >> 1 | 1);
+            the_run = scratch.run_id;
+        }
+        if (!resume && write_run_files(&c, runini, runidf, the_run)) {
+            stop_children(0, nkids, SIGINT);
+            return 1;
+        }
     }
     char dropseed[COV_MAX_DRONES + 1][24];
     {
@@ -630,6 +750,10 @@ int main(int argc, char **argv)
         sargv[k++] = urlval;
         sargv[k++] = "--run-id";
         sargv[k++] = runid;
+        if (resume) {
+            sargv[k++] = "--resume";
+            sargv[k++] = ckpt;
+        }
         if (quiet)
             sargv[k++] = "--quiet";
         if (drop) {
@@ -670,6 +794,12 @@ int main(int argc, char **argv)
         if (i == 0) {
             aargv[k++] = "--ckpt";
             aargv[k++] = ckpt;
+            aargv[k++] = "--checkpoint-every";
+            aargv[k++] = every;
+        }
+        if (resume) {
+            aargv[k++] = "--resume";
+            aargv[k++] = ckpt;
         }
         if (drop) {
             aargv[k++] = "--drop";
@@ -694,7 +824,7 @@ int main(int argc, char **argv)
      * an error ends the run; the simulator finishing is its end */
     int rc = 0;
     child *sim = &kids[first_node];
-    int segments = 1, logger_stopped = 0;
+    int logger_stopped = 0;
     for (;;) {
         if (stop_sig) {
             fprintf(stderr, "\ncovrun: interrupted; stopping every process\n");

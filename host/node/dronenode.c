@@ -99,14 +99,42 @@ static int emit_sink(void *ctx, const char *channel, int64_t utime, const void *
     return 0;
 }
 
-static int save_ckpt(cov_dronenode *D, int episodes_done)
+static int save_agent(cov_dronenode *D, const cov_agent *a, int episodes_done)
 {
     if (!D->o->ckpt)
         return 0;
     cov_rng starts;
     cov_starts_after(D->c, &D->P, episodes_done, &starts);
-    return cov_save_agent_ckpt(D->o->ckpt, D->c, D->ag, episodes_done, &starts, D->c->seed,
-                               &D->err);
+    if (cov_save_agent_ckpt(D->o->ckpt, D->c, a, episodes_done, &starts, D->c->seed, &D->err))
+        return -1;
+    D->saved_ep = episodes_done;
+    return 0;
+}
+
+static int save_ckpt(cov_dronenode *D, int episodes_done)
+{
+    return save_agent(D, D->ag, episodes_done);
+}
+
+int cov_dronenode_save_boundary(cov_dronenode *D)
+{
+    if (!D->bound || D->bound_ep <= D->saved_ep || D->phase == COV_DRONE_JOIN)
+        return 0;
+    return save_agent(D, D->bound, D->bound_ep);
+}
+
+/* The learning state at an episode boundary, for the checkpoint a stop writes. */
+static void keep_boundary(cov_dronenode *D)
+{
+    if (!D->bound)
+        return;
+    cov_agent_learning l;
+    cov_agent_get_learning(D->ag, &l);
+    const cov_real *th[COV_MAX_DRONES] = {0};
+    for (int j = 0; j < D->n; j++)
+        th[j] = cov_agent_theta(D->ag, j);
+    if (cov_agent_restore(D->bound, &l, th) == COV_AGENT_OK)
+        D->bound_ep = D->ep;
 }
 
 /* The end of episode D->ep: digest, drone 0's evaluation, checkpoints. */
@@ -150,6 +178,7 @@ static void end_episode(cov_dronenode *D)
     }
     D->ep++;
     D->t = 0;
+    keep_boundary(D);
 }
 
 /* Copy j of theta on COV_THETA in parts: the end-of-run snapshot
@@ -578,6 +607,29 @@ int cov_dronenode_init(cov_dronenode *D, const cov_config *c, const cov_node_opt
         cov_error_set(e, "%s: agent parameters rejected", c->path);
         return -1;
     }
+    if (o->resume) {
+        cov_ckpt_state st;
+        if (cov_ckpt_load_agent(o->resume, c, D->ag, 1, &st, e))
+            return -1;
+        if (st.episodes_done >= c->episodes) {
+            cov_error_set(e, "%s: already %d episodes trained; experiment.episodes is %d "
+                          "(raise it with --episodes)", o->resume, st.episodes_done,
+                          c->episodes);
+            return -1;
+        }
+        D->ep = st.episodes_done;
+        D->seq_eval = cov_evals_before(c, D->ep);
+        D->seq_digest = D->ep;
+        D->saved_ep = D->ep;
+    }
+    if (o->ckpt) {
+        D->bound = calloc(1, sizeof(cov_agent));
+        if (!D->bound || cov_agent_init(D->bound, &p) != COV_AGENT_OK) {
+            cov_error_set(e, "out of memory");
+            return -1;
+        }
+        keep_boundary(D);
+    }
     take_snapshot(D);
     D->parts = (cov_agent_theta_len(D->ag) + COV_THETA_PART - 1) / COV_THETA_PART;
     if (o->rejoin && start_join(D)) {
@@ -598,9 +650,11 @@ void cov_dronenode_fini(cov_dronenode *D)
     cov_node_fini(&D->node);
     cov_phases_fini(&D->P);
     free(D->ag);
+    free(D->bound);
     free(D->stage);
     free(D->got);
     D->ag = NULL;
+    D->bound = NULL;
     D->stage = NULL;
     D->got = NULL;
 }

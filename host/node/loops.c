@@ -60,6 +60,15 @@ int cov_agentnode_run(const cov_config *c, const cov_node_opts *o)
             cov_dronenode_poll(D, cov_now_us());
         }
         rc = D->rc == COV_NODE_RUNNING ? 130 : D->rc;
+        /* stopped mid-run: the checkpoint of the last episode boundary, so
+         * that the run can be resumed from there */
+        if (rc == 130 && cov_dronenode_save_boundary(D)) {
+            fprintf(stderr, "%s: error: %s\n", name, D->err.msg);
+            rc = 1;
+        } else if (rc == 130 && D->bound && !o->quiet) {
+            fprintf(stderr, "%s: stopped; the checkpoint %s holds episodes 0 .. %d\n", name,
+                    o->ckpt, D->saved_ep - 1);
+        }
     }
     if (D)
         cov_dronenode_fini(D);

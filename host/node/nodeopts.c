@@ -23,6 +23,8 @@ const cov_cli_opt cov_node_cli_opts[] = {
     {"drop-seed", COV_CLI_VALUE, COV_NODE_OPT_DROP_SEED, "N",
      "test only: seed of that loss (default 1)"},
     {"quiet", COV_CLI_FLAG, COV_NODE_OPT_QUIET, NULL, "no progress output"},
+    {"resume", COV_CLI_VALUE, COV_NODE_OPT_RESUME, "CKPT",
+     "continue the run of this checkpoint (every node of the\nrun the same one; covrun --resume passes it)"},
     {"rejoin", COV_CLI_FLAG, COV_NODE_OPT_REJOIN, NULL,
      "a restarted node that rejoins a run under way: a drone\ntakes the learning state "
      "from a peer, the simulator\nthe last state from the drones (covrun passes it)"},
@@ -92,6 +94,13 @@ int cov_node_take_opt(cov_node_opts *o, int id, const char *v, cov_error *e)
         return 1;
     case COV_NODE_OPT_REJOIN:
         o->rejoin = 1;
+        return 1;
+    case COV_NODE_OPT_RESUME:
+        if (!v[0]) {
+            cov_error_set(e, "--resume: empty path");
+            return -1;
+        }
+        o->resume = v;
         return 1;
     default:
         return 0;

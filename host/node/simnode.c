@@ -436,6 +436,29 @@ int cov_simnode_init(cov_simnode *S, const cov_config *c, const cov_node_opts *o
     S->digest_size = cov_wire_digest_size(S->n);
     if (cov_episodes_init(&S->E, c, e))
         return -1;
+    if (o->resume) {
+        /* the streams and the count of the checkpoint's run */
+        cov_agent *a = calloc(1, sizeof *a);
+        cov_agent_params p;
+        cov_agent_params_from(c, 0, &p);
+        cov_ckpt_state st;
+        int bad = !a || cov_agent_init(a, &p) != COV_AGENT_OK ||
+                  cov_ckpt_load_agent(o->resume, c, a, 1, &st, e);
+        free(a);
+        if (bad)
+            return -1;
+        if (st.episodes_done >= c->episodes) {
+            cov_error_set(e, "%s: already %d episodes trained; experiment.episodes is %d "
+                          "(raise it with --episodes)", o->resume, st.episodes_done,
+                          c->episodes);
+            return -1;
+        }
+        S->E.ep = st.episodes_done;
+        S->E.starts = st.starts;
+        S->E.total = st.steps;
+        S->seq_episode = st.episodes_done;
+        S->resume_seed = st.seed;
+    }
     S->t_init = now_us;
     for (int i = 0; i < S->n; i++)
         S->last_seen[i] = now_us;
@@ -465,7 +488,9 @@ static void poll_start(cov_simnode *S)
         /* the run, once, before the first state: the log's first message */
         cov_error e;
         cov_sink sink = {publish_sink, &S->node, S->node.run};
-        if (cov_emit_run(&sink, S->c, NULL, &e)) {
+        cov_run_info info = {"train", S->o->resume, S->E.ep, S->E.ep, 0,
+                             S->o->resume ? S->resume_seed : S->c->seed};
+        if (cov_emit_run(&sink, S->c, &info, &e)) {
             fail(S, 2, "covsim: %s\n", e.msg);
             return;
         }

@@ -8,6 +8,7 @@
 #include <stdint.h>
 
 #include "cov/agent.h"
+#include "cov/ckpt.h"
 #include "cov/config.h"
 #include "cov/optimal.h"
 #include "cov/sim.h"
@@ -163,6 +164,14 @@ int cov_emit_run(cov_sink *k, const cov_config *c, const cov_run_info *info, cov
 /* The simulator's start stream after `episodes` episodes (each draws one
  * start with cov_reset in the world of its phase). */
 void cov_starts_after(const cov_config *c, const cov_phases *P, int episodes, cov_rng *r);
+
+/* Reads a checkpoint into agent a (every copy and the learning state),
+ * after checking that it fits the configuration: the dimensions, and the
+ * training parameters (learn = 1) or only the world (learn = 0: a greedy
+ * run). st receives the rest (episodes done, the start stream, the seed).
+ * -1 with e naming the file and the first difference. */
+int cov_ckpt_load_agent(const char *path, const cov_config *c, cov_agent *a, int learn,
+                        cov_ckpt_state *st, cov_error *e);
 
 /* Writes the checkpoint of drone `a`'s copies of every theta (bit-identical
  * to every drone's own, when the replicas agree); seed: the experiment seed

@@ -50,6 +50,7 @@ typedef struct cov_node_opts {
     int quiet;
     int rejoin;              /* a restarted node: a drone asks a peer for the learning
                                 state, the simulator asks the drones for the last state */
+    const char *resume;      /* a run that continues from this checkpoint (covrun --resume) */
     /* agent only */
     int id;
     const char *ckpt;        /* drone writes its checkpoint here (NULL: none) */
@@ -65,7 +66,8 @@ void cov_node_default_opts(cov_node_opts *o);
 enum {
     COV_NODE_OPT_LCM_URL = COV_CLI_ID_SHARED, COV_NODE_OPT_RUN_ID, COV_NODE_OPT_RESEND_MS,
     COV_NODE_OPT_WARN_TIMEOUT, COV_NODE_OPT_FAIL_TIMEOUT, COV_NODE_OPT_START_TIMEOUT,
-    COV_NODE_OPT_DROP, COV_NODE_OPT_DROP_SEED, COV_NODE_OPT_QUIET, COV_NODE_OPT_REJOIN
+    COV_NODE_OPT_DROP, COV_NODE_OPT_DROP_SEED, COV_NODE_OPT_QUIET, COV_NODE_OPT_REJOIN,
+    COV_NODE_OPT_RESUME
 };
 extern const cov_cli_opt cov_node_cli_opts[];
 
@@ -159,6 +161,7 @@ typedef struct cov_simnode {
     int64_t t_init, wait_t0, last_pub, run_t0, run_us, end_t0, t_over;
     int64_t seq_state, seq_episode;
     uint64_t steps0;         /* env steps before this process (a recovered simulator) */
+    uint64_t resume_seed;    /* the seed of the checkpoint's run (--resume) */
     /* the state now awaiting answers, as sent (resent until answered) */
     unsigned char out[512];
     int outlen;
@@ -221,6 +224,10 @@ typedef struct cov_dronenode {
     int key_ep, key_t;
     int64_t join_t0;
     int learned_ep, learned_t; /* the state whose transition the snapshot holds */
+    /* the checkpoint writer's copy at the last episode boundary, written
+     * when the node is stopped (Ctrl-C, covrun ending) */
+    cov_agent *bound;
+    int bound_ep, saved_ep;
     /* the last state received, for a restarted simulator */
     unsigned char last_state[512];
     int last_len, last_ep, last_t;
@@ -232,6 +239,10 @@ int cov_dronenode_init(cov_dronenode *D, const cov_config *c, const cov_node_opt
 /* One received message, raw (COV_STATE; other channels are ignored). */
 void cov_dronenode_handle(cov_dronenode *D, const char *channel, const void *data, int len);
 void cov_dronenode_poll(cov_dronenode *D, int64_t now_us);
+/* A drone that writes checkpoints, stopped mid-run: writes the checkpoint of
+ * the last episode boundary if it is newer than the last one written. 0, or
+ * -1 with D->err set. */
+int cov_dronenode_save_boundary(cov_dronenode *D);
 void cov_dronenode_fini(cov_dronenode *D);
 
 /* The programs' loops around the nodes, on the real clock and LCM: return 0
