@@ -9,8 +9,55 @@ CASE=$1; BIN=$2; SRC=$3
 CFG="$SRC/experiments/exp2-foi.ini"
 SHORT="--episodes 80 --set change.episode=40"
 W=$(mktemp -d /tmp/covtest-lcm-XXXXXX)
-trap 'rm -rf "$W"' EXIT
+BG=""  # background processes of this test: killed if it ends early
+BINDIR=$(cd "$BIN" && pwd -P)
+cleanup() {  # only what is still one of this build's programs (not a reused PID)
+  for p in $BG; do
+    case "$(readlink "/proc/$p/exe" 2>/dev/null)" in "$BINDIR"/*) kill -KILL "$p" 2>/dev/null ;; esac
+  done
+  rm -rf "$W"
+}
+trap cleanup EXIT
 fail() { echo "FAIL ($CASE): $*" >&2; exit 1; }
+
+# No fixed delays: every wait is a poll of a condition (a line in a log, a
+# file, a process state) under a deadline that only bounds a hang, generous
+# for a loaded machine; it does not pace the test.
+POLL=0.02     # seconds between two looks at a condition
+DEADLINE=60   # seconds before a wait gives up
+
+# state PID: the process's state letter (R, S, T, Z, ...), empty if it is gone
+state() { sed -n 's/^State:[[:space:]]*\([A-Za-z]\).*/\1/p' "/proc/$1/status" 2>/dev/null; }
+alive() { st=$(state "$1"); [ -n "$st" ] && [ "$st" != Z ] && [ "$st" != X ]; }
+none_alive() { for p in "$@"; do alive "$p" && return 1; done; return 0; }
+# wait_for [-p PID] WHAT CMD...: polls CMD every $POLL s until it succeeds.
+# Returns 1 with a message naming WHAT after $DEADLINE s, or as soon as the
+# process PID has ended without CMD succeeding.
+wait_for() {
+  watch=
+  if [ "$1" = -p ]; then watch=$2; shift 2; fi
+  what=$1; shift
+  end=$(( $(date +%s) + DEADLINE ))
+  until "$@"; do
+    if [ -n "$watch" ] && ! alive "$watch"; then
+      "$@" && return 0
+      echo "process $watch ended before $what" >&2; return 1
+    fi
+    [ "$(date +%s)" -lt "$end" ] || { echo "no $what within $DEADLINE s" >&2; return 1; }
+    sleep "$POLL"
+  done
+}
+# evidence that a run is in the middle: the simulator's progress line after
+# its 50th episode (covsim prints one every 50 episodes unless --quiet)
+mid_run() { grep -q "^covsim: episode 50/" "$1"; }
+# covrun_started RUN OUT: waits until the run of covrun RUN (output in OUT)
+# is in the middle; then sets kids to its children: the logger, the
+# simulator and the 2 drones
+covrun_started() {
+  wait_for -p "$1" "progress line of the simulator" mid_run "$2" || { cat "$2"; fail "the run did not get going"; }
+  kids=$(pgrep -P "$1")
+  [ "$(echo $kids | wc -w)" -eq 4 ] || { ps -o pid,stat,cmd --ppid "$1"; fail "expected 4 children of covrun, found: $kids"; }
+}
 
 reference() {
   "$BIN/covtrain" "$CFG" $SHORT --out "$W/ref" --quiet >/dev/null || fail "covtrain"
@@ -40,17 +87,19 @@ loss)
   ;;
 fuzz)
   reference
-  "$BIN/covfuzz" --seconds 2.5 --rate 3000 >"$W/fuzz.txt" 2>&1 &
-  FZ=$!
+  # fuzzing for as long as the run lasts (--seconds only bounds a hang)
+  "$BIN/covfuzz" --seconds 300 --rate 3000 >"$W/fuzz.txt" 2>&1 &
+  FZ=$!; BG="$BG $FZ"
   "$BIN/covrun" "$CFG" $SHORT --out "$W/mp" >"$W/out.txt" 2>&1 || { cat "$W/out.txt"; fail "covrun under fuzzing"; }
-  wait $FZ
+  alive $FZ || { cat "$W/fuzz.txt"; fail "covfuzz ended before the run"; }
+  kill $FZ; wait $FZ 2>/dev/null
   grep -q "ignored [1-9][0-9]* malformed" "$W/out.txt" || { cat "$W/out.txt"; fail "no malformed message was counted"; }
   same_as_reference "$W/mp" --garbage-ok
   ;;
 missing)
   # drone 1 never starts: the simulator names it and exits; no hang
   "$BIN/covagent" --id 0 "$CFG" --quiet --fail-timeout 20 >/dev/null 2>&1 &
-  A0=$!
+  A0=$!; BG="$BG $A0"
   start=$(date +%s)
   "$BIN/covsim" run "$CFG" --start-timeout 2 --quiet 2>"$W/err.txt"
   rc=$?
@@ -65,10 +114,12 @@ silent)
   A0=$!
   "$BIN/covagent" --id 1 "$CFG" --quiet --fail-timeout 20 >/dev/null 2>&1 &
   A1=$!
-  "$BIN/covsim" run "$CFG" --warn-timeout 0.5 --fail-timeout 2 --quiet 2>"$W/err.txt" &
-  SIM=$!
-  sleep 0.5
+  # not --quiet: its progress lines tell that the run is under way
+  "$BIN/covsim" run "$CFG" --warn-timeout 0.5 --fail-timeout 2 2>"$W/err.txt" &
+  SIM=$!; BG="$BG $A0 $A1 $SIM"
+  wait_for -p $SIM "progress line of the simulator" mid_run "$W/err.txt" || { cat "$W/err.txt"; fail "the run did not get going"; }
   kill -STOP $A1
+  wait_for "covagent 1 stopped (state T)" eval '[ "$(state $A1)" = T ]' || fail "SIGSTOP did not stop covagent 1"
   wait $SIM
   rc=$?
   kill -KILL $A0 $A1 2>/dev/null; wait 2>/dev/null
@@ -77,11 +128,10 @@ silent)
   grep -q "error: drone 1 silent" "$W/err.txt" || { cat "$W/err.txt"; fail "no error naming drone 1"; }
   ;;
 childdies)
-  "$BIN/covrun" "$CFG" --out "$W/mp" --quiet >"$W/out.txt" 2>&1 &
-  RUN=$!
-  sleep 0.7
+  "$BIN/covrun" "$CFG" --out "$W/mp" >"$W/out.txt" 2>&1 &
+  RUN=$!; BG="$BG $RUN"
+  covrun_started $RUN "$W/out.txt"
   A1=$(pgrep -P $RUN -f "covagent --id 1") || fail "no covagent 1 child"
-  kids=$(pgrep -P $RUN)
   kill -KILL $A1
   wait $RUN
   rc=$?
@@ -90,11 +140,9 @@ childdies)
   for p in $kids; do kill -0 $p 2>/dev/null && fail "process $p left behind"; done
   ;;
 sigint)
-  "$BIN/covrun" "$CFG" --out "$W/mp" --quiet >"$W/out.txt" 2>&1 &
-  RUN=$!
-  sleep 0.8
-  kids=$(pgrep -P $RUN)
-  [ -n "$kids" ] || fail "no children"
+  "$BIN/covrun" "$CFG" --out "$W/mp" >"$W/out.txt" 2>&1 &
+  RUN=$!; BG="$BG $RUN"
+  covrun_started $RUN "$W/out.txt"
   kill -INT $RUN
   wait $RUN
   rc=$?
@@ -110,7 +158,7 @@ tworuns)
   "$BIN/covrun" "$CFG" --out "$W/a" --quiet >"$W/a.txt" 2>&1 &
   RA=$!
   "$BIN/covrun" "$CFG" --seed 2 --out "$W/b" --quiet >"$W/b.txt" 2>&1 &
-  RB=$!
+  RB=$!; BG="$BG $RA $RB"
   wait $RA; ra=$?
   wait $RB; rb=$?
   cat "$W/a.txt" "$W/b.txt" | grep -q "another simulator (run" || { cat "$W/a.txt" "$W/b.txt"; fail "no message about the other run"; }
@@ -125,27 +173,26 @@ tworuns)
   ;;
 covrunkilled)
   # covrun killed outright: its children go with it
-  "$BIN/covrun" "$CFG" --out "$W/mp" --quiet >"$W/out.txt" 2>&1 &
-  RUN=$!
-  sleep 0.8
-  kids=$(pgrep -P $RUN)
-  [ -n "$kids" ] || fail "no children"
+  "$BIN/covrun" "$CFG" --out "$W/mp" >"$W/out.txt" 2>&1 &
+  RUN=$!; BG="$BG $RUN"
+  covrun_started $RUN "$W/out.txt"
   kill -KILL $RUN
   wait $RUN 2>/dev/null
-  sleep 1
-  for p in $kids; do
-    st=$(ps -o stat= -p $p 2>/dev/null)
-    case "$st" in ""|Z*) ;; *) ps -o pid,stat,cmd -p $p; fail "process $p left behind" ;; esac
-  done
+  BG="$BG $kids"
+  wait_for "end of every child of the killed covrun" none_alive $kids || { ps -o pid,stat,cmd -p "$(echo $kids | tr ' ' ,)"; fail "process(es) left behind"; }
   ;;
 replay)
   # lcm-logplayer replays covtrain's log; covlog records it; the same messages
   reference
   "$BIN/covlog" "$W/replayed.lcm" &
-  LG=$!
-  sleep 0.3
+  LG=$!; BG="$BG $LG"
+  # covlog creates its log once it listens
+  wait_for -p $LG "log file of covlog" test -e "$W/replayed.lcm" || fail "covlog did not start"
   lcm-logplayer -s 0 "$W/ref/log.lcm" || fail "lcm-logplayer"
-  sleep 0.5
+  # same events, same sizes: the log is complete when it is as long as the
+  # original (covlog flushes every 100 ms)
+  wait_for -p $LG "whole replay in covlog's log" eval '[ $(wc -c <"$W/replayed.lcm") -ge $(wc -c <"$W/ref/log.lcm") ]' \
+    || fail "covlog recorded $(wc -c <"$W/replayed.lcm") of $(wc -c <"$W/ref/log.lcm") bytes"
   kill -INT $LG; wait $LG || fail "covlog"
   "$BIN/covlogcmp" "$W/ref/log.lcm" "$W/replayed.lcm" || fail "the replay differs"
   ;;
