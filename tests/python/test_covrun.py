@@ -21,10 +21,19 @@ def covrun_dir(tmp_path_factory, request):
     request.getfixturevalue("have_unshare")
     d = tmp_path_factory.mktemp("covrun")
     mon = " ".join(f"'{a}'" for a in tool("covmonitor"))
+    # covrun starts once the monitor listens: it has joined a multicast group
+    # on lo (the namespace's only member; covmonitor prints nothing until the
+    # first episode). A poll under a deadline that bounds a hang, no delay.
     script = (
         "set -e; ip link set lo up; ip link set lo multicast on; "
         "ip route add 224.0.0.0/4 dev lo; "
         f"{mon} --episodes 40 --every 20 --timeout 30 > '{d}/mon.out' 2> '{d}/mon.err' & m=$!; "
+        "POLL=0.02; end=$(($(date +%s) + 60)); "
+        "until ip -4 maddr show dev lo | grep -v 224.0.0.1 | grep -q inet; do "
+        "  [ $(date +%s) -lt $end ] || { echo 'covmonitor joined no multicast group "
+        "within 60 s' >&2; kill $m; exit 1; }; "
+        "  sleep \"$POLL\"; "
+        "done; "
         f"'{COVRUN}' '{EXPERIMENTS}/exp2-foi.ini' --episodes 40 --set change.episode=20 "
         f"--set evaluation.every=10 --seed 4 --out '{d}/run' --quiet; wait $m")
     r = subprocess.run(["unshare", "-n", "sh", "-c", script], capture_output=True, text=True,

@@ -9,7 +9,7 @@ import textwrap
 
 import lcm
 
-from conftest import read_raw, tool
+from conftest import BUILD, read_raw, tool
 from covtools import monitor
 
 
@@ -73,13 +73,37 @@ def test_memq_once_and_timeout(short_run):
     assert out.getvalue() == ""
 
 
+# Publishes the log in step with the monitor, with no fixed delay: after each
+# COV_EPISODE it waits (polling, under a deadline) until the monitor printed
+# that episode's line (--every 1). The first episode is published again at each
+# poll until it shows: until then the monitor may not be listening yet.
 PUBLISHER = textwrap.dedent("""
     import sys, time, lcm
-    lc = lcm.LCM(sys.argv[2])
-    for ev in lcm.EventLog(sys.argv[1], "r"):
+    log, url, out, total, types = sys.argv[1:6]
+    total = int(total)
+    sys.path.insert(0, types)
+    from cov import episode_t
+    POLL, DEADLINE = 0.02, 60.0  # seconds between two looks; before giving up
+
+    def shown(e):
+        with open(out) as f:
+            return any(f"] {e + 1}/{total} " in line for line in f)
+
+    lc = lcm.LCM(url)
+    for ev in lcm.EventLog(log, "r"):
         lc.publish(ev.channel, ev.data)
         lc.publish("COV_TD", b"\\x00" * 16)
-        time.sleep(0.002)
+        if ev.channel != "COV_EPISODE":
+            continue
+        e = episode_t.decode(ev.data).episode
+        end = time.monotonic() + DEADLINE
+        while not shown(e):
+            if time.monotonic() > end:
+                sys.exit(f"publisher: covmonitor showed no line for episode {e} "
+                         f"within {DEADLINE:g} s")
+            time.sleep(POLL)
+            if e == 0:
+                lc.publish(ev.channel, ev.data)
 """)
 
 
@@ -88,19 +112,22 @@ def test_udpm_in_private_namespace(short_run, tmp_path, have_unshare):
     pub = tmp_path / "pub.py"
     pub.write_text(PUBLISHER)
     mon = " ".join(f"'{a}'" for a in tool("covmonitor"))
+    # --timeout bounds a hang (no message for that long), it does not pace
     script = (
         "set -e; ip link set lo up; ip link set lo multicast on; "
         "ip route add 224.0.0.0/4 dev lo; "
-        f"{mon} --url '{url}' --episodes 60 --every 30 --timeout 10 > '{tmp_path}/out' "
-        f"2> '{tmp_path}/err' & m=$!; sleep 1; "
-        f"'{sys.executable}' '{pub}' '{short_run}/log.lcm' '{url}'; wait $m")
+        f"{mon} --url '{url}' --episodes 60 --every 1 --timeout 60 > '{tmp_path}/out' "
+        f"2> '{tmp_path}/err' & m=$!; "
+        f"'{sys.executable}' '{pub}' '{short_run}/log.lcm' '{url}' '{tmp_path}/out' 60 "
+        f"'{BUILD}/python' || {{ kill $m; exit 1; }}; wait $m")
     r = subprocess.run(["unshare", "-n", "sh", "-c", script], capture_output=True, text=True,
-                       timeout=60)
+                       timeout=300)
     err = (tmp_path / "err").read_text()
     assert r.returncode == 0, r.stderr + err
     out = (tmp_path / "out").read_text().splitlines()
     eps, _ = read_raw(short_run / "log.lcm")
-    assert any("60/60" in l for l in out), out
+    # every episode once, in order: nothing was lost over udpm
+    assert [l.split("]")[1].split()[0] for l in out[:60]] == [f"{n}/60" for n in range(1, 61)]
     for want in expected_line_values(eps, 59):
         assert want in out[-1]
     assert "Traceback" not in err
