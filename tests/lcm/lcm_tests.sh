@@ -149,8 +149,8 @@ sigint)
   [ $rc -eq 130 ] || { cat "$W/out.txt"; fail "covrun exit status $rc, expected 130"; }
   for p in $kids; do kill -0 $p 2>/dev/null && fail "process $p left behind"; done
   "$BIN/covlogcmp" --count "$W/mp/log.lcm" >"$W/count.txt" || { cat "$W/count.txt"; fail "log not intact"; }
-  grep -q "^COV_EPISODE: [1-9]" "$W/count.txt" || fail "no episode in the log"
-  grep -q "^undecodable_summaries: 0$" "$W/count.txt" || fail "a corrupt summary in the log"
+  grep -q "^COV_EPISODE: [1-9]" "$W/count.txt" || { cat "$W/out.txt" "$W/count.txt"; fail "no episode in the log"; }
+  grep -q "^undecodable_summaries: 0$" "$W/count.txt" || { cat "$W/count.txt"; fail "a corrupt summary in the log"; }
   ;;
 tworuns)
   # two runs on one LCM network must not mix: the simulators hear each other
