@@ -35,16 +35,25 @@ def covrun_dir(tmp_path_factory, request):
         "  sleep \"$POLL\"; "
         "done; "
         f"'{COVRUN}' '{EXPERIMENTS}/exp2-foi.ini' --episodes 40 --set change.episode=20 "
-        f"--set evaluation.every=10 --seed 4 --out '{d}/run' --quiet; wait $m")
+        f"--set evaluation.every=10 --seed 4 --out '{d}/run' --quiet; wait $m; "
+        f"grep Udp: /proc/net/snmp > '{d}/udp.txt'")
     r = subprocess.run(["unshare", "-n", "sh", "-c", script], capture_output=True, text=True,
                        timeout=240, cwd=REPO)
     assert r.returncode == 0, r.stdout + r.stderr + (d / "mon.err").read_text()
     return d
 
 
+def udp_overflows(d):
+    """Datagrams the namespace's UDP sockets dropped for a full receive buffer
+    (/proc/net/snmp, RcvbufErrors): why a listener can miss a message."""
+    head, values = ((d / "udp.txt").read_text().splitlines() + ["", ""])[:2]
+    return dict(zip(head.split()[1:], values.split()[1:])).get("RcvbufErrors")
+
+
 def test_covmonitor_watched_covrun(covrun_dir):
     out = (covrun_dir / "mon.out").read_text().splitlines()
-    assert out and "40/40" in out[-1], out
+    assert out and "40/40" in out[-1], (
+        out, f"UDP receive-buffer overflows in the namespace: {udp_overflows(covrun_dir)}")
     assert "phase 1 foi-1" in out[-1]
     assert "Traceback" not in (covrun_dir / "mon.err").read_text()
 
