@@ -7,7 +7,8 @@ Subscribes to COV_EPISODE (and COV_EVAL, COV_RUN) and shows a progress bar
 with the rolling median episode length and steps/optimal (last W episodes of
 the current phase, as the trainer measures them), epsilon, the phase and the
 latest greedy success rate. Every other channel is ignored. The LCM URL is
---url, else $LCM_DEFAULT_URL, else LCM's default (udpm multicast).
+--url, else $LCM_DEFAULT_URL, else the nodes' default URL (udpm multicast on
+this host, with a 4 MB receive buffer).
 
 The run's COV_RUN message (published once, when the run starts) gives the
 number of episodes and the change episode; a repeat is ignored, a different
@@ -34,6 +35,9 @@ from .errors import ArgParser, BadInput, cli
 from .logs import CH_EPISODE, CH_EVAL, CH_RUN
 
 PROG = "covmonitor"
+# the nodes' default (host/node/include/cov/node.h): this host only, and a
+# 4 MB receive buffer so that a burst is not dropped by the kernel
+DEFAULT_URL = "udpm://239.255.76.67:7667?ttl=0&recv_buf_size=4194304"
 BAR = 24
 
 
@@ -42,7 +46,8 @@ def parse(argv):
     ap = ArgParser(prog=PROG, description=__doc__.split("\n\n", 1)[1],
                    formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--url", default=None,
-                    help="LCM URL (default $LCM_DEFAULT_URL, else LCM's udpm default)")
+                    help="LCM URL (default $LCM_DEFAULT_URL, else the nodes' default, "
+                         "this host only)")
     ap.add_argument("--episodes", type=int, default=None, metavar="N",
                     help="episodes of the run, for the bar and to stop (default: the "
                          "COV_RUN message's, else 500; 0: unknown)")
@@ -173,9 +178,9 @@ def open_lcm(url):
         os.dup2(devnull, 2)
         os.close(devnull)
         try:
-            return lcm.LCM(url) if url else lcm.LCM()
+            return lcm.LCM(url or os.environ.get("LCM_DEFAULT_URL") or DEFAULT_URL)
         except Exception:
-            shown = url or os.environ.get("LCM_DEFAULT_URL") or "the default udpm URL"
+            shown = url or os.environ.get("LCM_DEFAULT_URL") or DEFAULT_URL
             raise BadInput(f"cannot open LCM on {shown} (bad URL, or no multicast route?)") \
                 from None
     finally:
