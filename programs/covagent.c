@@ -73,8 +73,9 @@ int main(int argc, char **argv)
     }
     if (!path || id < 0)
         return cov_cli_usage_error(&cli, "%s", !path ? "missing CONFIG" : "missing --id I");
-    if (o.ckpt && cov_cli_out_file(&cli, "--ckpt", o.ckpt))
-        return 2;
+    int st;
+    if (o.ckpt && (st = cov_cli_out_file(&cli, "--ckpt", o.ckpt)))
+        return st;
     if (cov_config_load(&c, path, &ov, &e)) {
         fprintf(stderr, "covagent: %s\n", e.msg);
         return 2;

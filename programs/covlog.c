@@ -86,8 +86,9 @@ int main(int argc, char **argv)
     }
     if (!path)
         return cov_cli_usage_error(&cli, "missing FILE");
-    if (cov_cli_out_file(&cli, NULL, path))
-        return 2;
+    int st;
+    if ((st = cov_cli_out_file(&cli, NULL, path)))
+        return st;
     struct sigaction sa;
     memset(&sa, 0, sizeof sa);
     sa.sa_handler = on_signal;

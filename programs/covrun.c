@@ -23,6 +23,7 @@
 
 #include "cov/cli.h"
 #include "cov/node.h"
+#include "cov/outdir.h"
 #include "cov/trainer.h"
 #include "cov_episode_t.h"
 #include "cov_eval_t.h"
@@ -536,8 +537,9 @@ int main(int argc, char **argv)
     }
     if (!path)
         return cov_cli_usage_error(&cli, "missing CONFIG");
-    if (out && !resume && cov_cli_out_dir(&cli, "--out", out))
-        return 2;
+    int ost;
+    if (out && !resume && (ost = cov_cli_out_dir(&cli, "--out", out)))
+        return ost;
     /* the overrides, as every child reads them */
     char *pass[2 * COV_OVERRIDES_MAX];
     int npass = 0;
@@ -610,30 +612,10 @@ int main(int argc, char **argv)
             return 2;
         }
         /* never delete a result: the previous run's files move aside */
-        char aside[COV_PATH_MAX + 64], stamp[32];
-        time_t now = time(NULL);
-        strftime(stamp, sizeof stamp, "%Y%m%dT%H%M%SZ", gmtime(&now));
-        snprintf(aside, sizeof aside, "%s/replaced-%s", out, stamp);
-        if (mkdir(aside, 0777) != 0 && errno != EEXIST) {
-            fprintf(stderr, "covrun: %s: cannot create: %s\n", aside, strerror(errno));
+        char aside[COV_PATH_MAX + 64];
+        if (cov_out_move_aside(out, aside, sizeof aside, &e) < 0) {
+            fprintf(stderr, "covrun: %s\n", e.msg);
             return 1;
-        }
-        static const char *const files[] = {"log.lcm", "theta.ckpt", "summary.txt", "run.ini",
-                                            "run.id"};
-        for (int k = 0; k < (int)(sizeof files / sizeof files[0]) + 64; k++) {
-            char from[COV_PATH_MAX + 32], to[COV_PATH_MAX + 96];
-            if (k < 5) {
-                snprintf(from, sizeof from, "%s/%s", out, files[k]);
-                snprintf(to, sizeof to, "%s/%s", aside, files[k]);
-            } else {
-                snprintf(from, sizeof from, "%s/log.%d.lcm", out, k - 4);
-                snprintf(to, sizeof to, "%s/log.%d.lcm", aside, k - 4);
-            }
-            if (file_exists(from) && rename(from, to) != 0) {
-                fprintf(stderr, "covrun: cannot move %s aside to %s: %s\n", from, to,
-                        strerror(errno));
-                return 1;
-            }
         }
         fprintf(stderr, "covrun: --force: the previous run's files are now in %s\n", aside);
     }
@@ -843,7 +825,9 @@ int main(int argc, char **argv)
             int clean = WIFEXITED(k->status) && WEXITSTATUS(k->status) == 0;
             if (!k->exited || (clean && !(logger && i == 0)))
                 continue;
-            if (logger && i == 0) {
+            if (logger && i == 0 && WIFSIGNALED(k->status)) {
+                /* killed: started again into the next segment (a recorder that
+                 * exits by itself has failed, e.g. a full disk: the run stops) */
                 char seg[COV_PATH_MAX + 32];
                 snprintf(seg, sizeof seg, "%s/log.%d.lcm", out, segments);
                 fprintf(stderr, "covrun: the recorder %s; restarting it into %s (the log has "
@@ -874,6 +858,18 @@ int main(int argc, char **argv)
              * is the run's */
             rc = WIFEXITED(kids[failed].status) && WEXITSTATUS(kids[failed].status) == 2 ? 2 : 1;
             break;
+        }
+        {   /* the output folder deleted or moved: the run cannot be kept */
+            struct stat sb;
+            char dot[COV_PATH_MAX + 8];
+            snprintf(dot, sizeof dot, "%s/.", out);
+            if (stat(dot, &sb) != 0) {
+                fprintf(stderr, "covrun: %s: the output directory was deleted or moved (%s); "
+                        "stopping the run\n", out, strerror(errno));
+                stop_children(first_node, nkids, SIGTERM);
+                rc = 1;
+                break;
+            }
         }
         if (logger && alive(&kids[0])) {
             /* a recorder that is stopped falls behind: say so while it lasts */

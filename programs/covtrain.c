@@ -140,8 +140,9 @@ int main(int argc, char **argv)
         return cov_cli_error(&cli, "--eval and --resume do not go together");
     if (ckpt && !o.eval_episodes)
         return cov_cli_error(&cli, "--ckpt goes with --eval");
-    if (cov_cli_out_dir(&cli, "--out", o.out_dir))
-        return 2;
+    int st;
+    if ((st = cov_cli_out_dir(&cli, "--out", o.out_dir)))
+        return st;
     char ckpt_buf[COV_PATH_MAX + 32];
     if (o.eval_episodes) {
         if (!ckpt) {
@@ -157,9 +158,10 @@ int main(int argc, char **argv)
     cov_train_result r;
     if (cov_train(&c, &o, &r, &e)) {
         fprintf(stderr, "covtrain: %s\n", e.msg);
-        /* checkpoint problems are bad input; the rest a failed run */
-        return strstr(e.msg, "checkpoint") || strstr(e.msg, "exists") ||
-                       strstr(e.msg, "cannot be covered") || strstr(e.msg, "already")
+        /* storage failures and the rest are a failed run; checkpoint
+         * problems bad input */
+        return !e.storage && (strstr(e.msg, "checkpoint") || strstr(e.msg, "exists") ||
+                       strstr(e.msg, "cannot be covered") || strstr(e.msg, "already"))
                    ? 2 : 1;
     }
     if (o.eval_ckpt)

@@ -138,7 +138,7 @@ int cov_ckpt_write(const char *path, const cov_ckpt_state *st,
     if (!ok || rename(tmp, path) != 0) {
         if (ok)
             err = errno; /* the rename failed */
-        cov_error_set(e, "%s: cannot write checkpoint: %s", path, strerror(err));
+        cov_error_storage(e, "%s: cannot write checkpoint: %s", path, strerror(err));
         remove(tmp);
         return -1;
     }

@@ -360,10 +360,30 @@ static const char *named(char *buf, size_t size, const char *opt, const char *pa
 }
 
 /* path does not exist (errno after stat): may it be created? */
+/* A file system that cannot take the output (read-only, full, failing) is a
+ * storage failure, exit status 1, not bad input. */
+static int storage_errno(int err)
+{
+    return err == EROFS || err == ENOSPC || err == EDQUOT || err == EIO;
+}
+
+static int path_error(cov_cli *c, int err, const char *fmt, ...)
+    __attribute__((format(printf, 3, 4)));
+static int path_error(cov_cli *c, int err, const char *fmt, ...)
+{
+    va_list ap;
+    va_start(ap, fmt);
+    int r = vreport(c, 0, fmt, ap);
+    va_end(ap);
+    if (storage_errno(err))
+        r = c->status = 1;
+    return r;
+}
+
 static int creatable(cov_cli *c, const char *what, const char *path)
 {
     if (errno != ENOENT)
-        return cov_cli_error(c, "%s: %s", what, strerror(errno));
+        return path_error(c, errno, "%s: %s", what, strerror(errno));
     char parent[COV_PATH_MAX];
     parent_of(path, parent, sizeof parent);
     struct stat sb;
@@ -372,8 +392,8 @@ static int creatable(cov_cli *c, const char *what, const char *path)
     if (!S_ISDIR(sb.st_mode))
         return cov_cli_error(c, "%s: cannot be created: %s is not a directory", what, parent);
     if (access(parent, W_OK | X_OK) != 0)
-        return cov_cli_error(c, "%s: cannot be created in %s: %s", what, parent,
-                             strerror(errno));
+        return path_error(c, errno, "%s: cannot be created in %s: %s", what, parent,
+                          strerror(errno));
     return 0;
 }
 
@@ -389,7 +409,7 @@ int cov_cli_out_dir(cov_cli *c, const char *opt, const char *dir)
     if (!S_ISDIR(sb.st_mode))
         return cov_cli_error(c, "%s: exists and is not a directory", what);
     if (access(dir, W_OK | X_OK) != 0)
-        return cov_cli_error(c, "%s: cannot write there: %s", what, strerror(errno));
+        return path_error(c, errno, "%s: cannot write there: %s", what, strerror(errno));
     return 0;
 }
 

@@ -26,7 +26,7 @@ cov_evlog *cov_evlog_open(const char *path, cov_error *e)
     errno = 0;
     l->log = lcm_eventlog_create(path, "w");
     if (!l->log) {
-        cov_error_set(e, "%s: cannot create LCM log: %s", path,
+        cov_error_storage(e, "%s: cannot create LCM log: %s", path,
                       errno ? strerror(errno) : "lcm_eventlog_create failed");
         free(l);
         return NULL;
@@ -45,7 +45,7 @@ int cov_evlog_write(cov_evlog *l, const char *channel, int64_t utime, const void
     ev.channel = (char *)(uintptr_t)channel; /* the API takes a mutable pointer */
     ev.data = (void *)(uintptr_t)data;
     if (lcm_eventlog_write_event(l->log, &ev) != 0 || fflush(l->log->f) != 0) {
-        cov_error_set(e, "%s: write failed: %s", l->path, strerror(errno));
+        cov_error_storage(e, "%s: write failed: %s", l->path, strerror(errno));
         return -1;
     }
     return 0;
@@ -57,7 +57,7 @@ int cov_evlog_close(cov_evlog *l, cov_error *e)
         return 0;
     int rc = 0;
     if (fflush(l->log->f) != 0) {
-        cov_error_set(e, "%s: write failed: %s", l->path, strerror(errno));
+        cov_error_storage(e, "%s: write failed: %s", l->path, strerror(errno));
         rc = -1;
     }
     lcm_eventlog_destroy(l->log);

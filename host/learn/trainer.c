@@ -11,6 +11,7 @@
 #include <time.h>
 #include <unistd.h>
 
+#include "cov/outdir.h"
 #include "cov/trainer.h"
 
 typedef struct trainer {
@@ -161,25 +162,50 @@ static int file_exists(const char *p)
     return stat(p, &sb) == 0;
 }
 
+/* The output folder deleted or moved under a running run: found at the next
+ * episode, not at the next checkpoint hours later (the open log would go on
+ * writing into a file nobody can reach). */
+static int out_dir_gone(const trainer *t, cov_error *e)
+{
+    struct stat sb;
+    if (stat(t->ckpt_path, &sb) == 0 || errno != ENOENT)
+        return 0;
+    char dir[COV_PATH_MAX + 32];
+    snprintf(dir, sizeof dir, "%s/.", t->o->out_dir);
+    if (stat(dir, &sb) == 0)
+        return 0;
+    cov_error_storage(e, "%s: the output directory was deleted or moved: %s", t->o->out_dir,
+                      strerror(errno));
+    return -1;
+}
+
 static int prepare_out(trainer *t, cov_error *e)
 {
     const char *dir = t->o->out_dir;
     if (mkdir(dir, 0777) != 0 && errno != EEXIST) {
-        cov_error_set(e, "%s: cannot create output directory: %s", dir, strerror(errno));
+        cov_error_storage(e, "%s: cannot create output directory: %s", dir, strerror(errno));
         return -1;
     }
     snprintf(t->log_path, sizeof t->log_path, "%s/%s", dir,
              t->o->eval_ckpt ? "eval.lcm" : "log.lcm");
     snprintf(t->ckpt_path, sizeof t->ckpt_path, "%s/theta.ckpt", dir);
-    if (!t->o->force) {
-        const char *p = file_exists(t->log_path) ? t->log_path
-                        : (!t->o->eval_ckpt && file_exists(t->ckpt_path)) ? t->ckpt_path
-                        : NULL;
-        if (p && !(t->o->resume && !strcmp(p, t->ckpt_path))) {
-            cov_error_set(e, "%s exists: choose another --out or pass --force to replace it",
-                          p);
+    const char *p = file_exists(t->log_path) ? t->log_path
+                    : (!t->o->eval_ckpt && file_exists(t->ckpt_path)) ? t->ckpt_path
+                    : NULL;
+    if (p && !(t->o->resume && !strcmp(p, t->ckpt_path))) {
+        if (!t->o->force) {
+            cov_error_set(e, "%s exists: choose another --out or pass --force to start again "
+                          "(the files are kept aside)", p);
             return -1;
         }
+        /* never delete a result: the previous run's files move aside (a
+         * checkpoint being resumed stays where it is) */
+        if (t->o->resume || t->o->eval_ckpt)
+            return 0;
+        char aside[COV_PATH_MAX + 64];
+        if (cov_out_move_aside(dir, aside, sizeof aside, e) < 0)
+            return -1;
+        fprintf(stderr, "covtrain: --force: the previous run's files are now in %s\n", aside);
     }
     return 0;
 }
@@ -317,7 +343,7 @@ int cov_train(const cov_config *c, const cov_train_opts *o, cov_train_result *re
     T.E.ep = first;
     T.E.total = T.ag[0].steps;
     for (int ep = first; ep < c->episodes; ep++) {
-        if (train_episode(&T, e))
+        if (train_episode(&T, e) || out_dir_gone(&T, e))
             goto done;
         int done_eps = ep + 1;
         int ph = cov_config_phase_at(c, ep);
@@ -361,7 +387,7 @@ int cov_train(const cov_config *c, const cov_train_opts *o, cov_train_result *re
     rc = 0;
 done:
     res->wall_s = now_s() - t0;
-    if (T.log && cov_evlog_close(T.log, rc ? &(cov_error){{0}} : e))
+    if (T.log && cov_evlog_close(T.log, rc ? &(cov_error){{0}, 0} : e))
         rc = -1;
     cov_episodes_fini(&T.E);
     free(T.ag);

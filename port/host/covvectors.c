@@ -356,10 +356,11 @@ int main(int argc, char **argv)
     if (!name || skip < 0 || want < 0)
         return cov_cli_usage_error(&cli, "missing %s", !name ? "--name NAME"
                                                        : skip < 0 ? "--skip K" : "--steps W");
-    if (out && cov_cli_out_file(&cli, "--out", out))
-        return 2;
-    if (tmpdir && cov_cli_out_dir(&cli, "--check-trainer", tmpdir))
-        return 2;
+    int st;
+    if (out && (st = cov_cli_out_file(&cli, "--out", out)))
+        return st;
+    if (tmpdir && (st = cov_cli_out_dir(&cli, "--check-trainer", tmpdir)))
+        return st;
     /* the overrides as given, for the header's source line */
     for (int k = 0; k < ov.n && sl < (int)sizeof source; k++)
         sl += snprintf(source + sl, sizeof source - (size_t)sl, " %s", ov.item[k]);

@@ -59,7 +59,7 @@ static void expect_error(const char *text, const cov_overrides *o, const char *n
                          const char *n2, const char *n3)
 {
     const char *p = write_file("bad.ini", text);
-    cov_error e = {{0}};
+    cov_error e = {{0}, 0};
     int rc = cov_config_load(&C, p, o, &e);
     if (rc == 0)
         fail_msg("expected an error for:\n%s", text);

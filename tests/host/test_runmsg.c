@@ -48,7 +48,7 @@ static const char *experiment(const char *name)
 
 static void load(cov_config *c, const char *path, const cov_overrides *o)
 {
-    cov_error e = {{0}};
+    cov_error e = {{0}, 0};
     if (cov_config_load(c, path, o, &e))
         fail_msg("%s", e.msg);
 }
@@ -82,7 +82,7 @@ static void emit(const cov_config *c, const cov_run_info *ri, capture *k)
 {
     memset(k, 0, sizeof *k);
     cov_sink s = {capture_sink, k, 0};
-    cov_error e = {{0}};
+    cov_error e = {{0}, 0};
     if (cov_emit_run(&s, c, ri, &e))
         fail_msg("%s", e.msg);
     assert_int_equal(k->n, 1);
@@ -255,7 +255,7 @@ static void test_run_message(void **st)
 static void test_control_characters_refused(void **st)
 {
     (void)st;
-    cov_error e = {{0}};
+    cov_error e = {{0}, 0};
     cov_overrides o = {0};
     assert_int_equal(cov_overrides_add(&o, "experiment.name", "two\nlines", &e), 0);
     load(&C, experiment("exp1-baseline"), &o);

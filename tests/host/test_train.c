@@ -296,7 +296,7 @@ static void expect_resume_error(const char *ckpt, const char *needle)
     o.resume = ckpt;
     o.force = 1;
     o.quiet = 1;
-    cov_error e = {{0}};
+    cov_error e = {{0}, 0};
     cov_train_result r;
     assert_int_equal(cov_train(&C, &o, &r, &e), -1);
     if (!strstr(e.msg, needle) || !strstr(e.msg, ckpt))
@@ -410,7 +410,7 @@ static void test_divergence_is_an_error(void **st)
     memset(&o, 0, sizeof o);
     o.out_dir = sub("diverged");
     o.quiet = 1;
-    cov_error e = {{0}};
+    cov_error e = {{0}, 0};
     cov_train_result r;
     assert_int_equal(cov_train(&C, &o, &r, &e), -1);
     if (!strstr(e.msg, "not finite"))

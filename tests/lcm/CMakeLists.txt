@@ -43,3 +43,15 @@ foreach(case cut rejoin simrejoin)
   set_tests_properties(lcm_multihost_${case} PROPERTIES LABELS integration TIMEOUT 300
                        SKIP_RETURN_CODE 77 RUN_SERIAL TRUE)
 endforeach()
+
+# Storage failures on tiny tmpfs file systems (a private mount namespace):
+# a full disk, a disk that fills mid-run, a read-only one, an output folder
+# deleted under a running run; covtrain and covrun.
+foreach(case full keeps readonly deleted covrun_full covrun_deleted)
+  add_test(NAME storage_${case}
+    COMMAND sh ${PROJECT_SOURCE_DIR}/scripts/netns.sh
+            sh ${CMAKE_CURRENT_SOURCE_DIR}/storage_tests.sh ${case}
+            ${CMAKE_BINARY_DIR}/bin ${PROJECT_SOURCE_DIR})
+  set_tests_properties(storage_${case} PROPERTIES LABELS integration TIMEOUT 300
+                       SKIP_RETURN_CODE 77 RUN_SERIAL TRUE)
+endforeach()

@@ -114,6 +114,8 @@ const char *cov_cli_commit(void);         /* "abc1234" or "unknown" */
  * (not a directory, its directory exists). */
 int cov_cli_int(cov_cli *c, const char *opt, const char *value, long lo, long hi,
                 const char *what, long *out);
+/* Both return 0, or the exit status after one message: 2 for bad input, 1
+ * for a file system that cannot take the output (read-only, full). */
 int cov_cli_out_dir(cov_cli *c, const char *opt, const char *dir);
 int cov_cli_out_file(cov_cli *c, const char *opt, const char *file);
 

@@ -13,9 +13,14 @@
 /* One clear message naming the file, line and field. */
 typedef struct cov_error {
     char msg[COV_ERR_MAX];
+    int storage;        /* 1: a file could not be written (exit status 1, not 2) */
 } cov_error;
 
 void cov_error_set(cov_error *e, const char *fmt, ...)
+    __attribute__((format(printf, 2, 3)));
+/* The same for a storage failure (disk full, read-only, a folder deleted):
+ * the run fails (exit status 1); it is not bad input. */
+void cov_error_storage(cov_error *e, const char *fmt, ...)
     __attribute__((format(printf, 2, 3)));
 
 /* The largest [learning] shaping weight: rewards stay within
