@@ -324,7 +324,9 @@ static int read_segment(const cov_config *c, const char *log, tally *t)
     if (!l)
         return -1;
     lcm_eventlog_event_t *ev;
+    long good = 0; /* the end of the last complete event */
     while ((ev = lcm_eventlog_read_next_event(l)) != NULL) {
+        good = ftell(l->f);
         if (!strcmp(ev->channel, "COV_EPISODE")) {
             cov_episode_t m;
             if (cov_episode_t_decode(ev->data, 0, ev->datalen, &m) >= 0) {
@@ -353,6 +355,10 @@ static int read_segment(const cov_config *c, const char *log, tally *t)
         }
         lcm_eventlog_free_event(ev);
     }
+    /* a torn last event (the recorder killed during a write): cut off */
+    if (fseek(l->f, 0, SEEK_END) == 0 && ftell(l->f) > good)
+        fprintf(stderr, "covrun: warning: %s: the last event is torn (%ld bytes after the last "
+                "complete one): cut off\n", log, ftell(l->f) - good);
     lcm_eventlog_destroy(l);
     return 0;
 }

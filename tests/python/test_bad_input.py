@@ -39,8 +39,7 @@ def one_line_exit_2(r, *needles):
     return lines[0]
 
 
-LOGS = ["missing.lcm", "truncated.lcm", "empty.lcm", "random.lcm", "text.lcm", "other.lcm",
-        "garbled.lcm"]
+LOGS = ["missing.lcm", "empty.lcm", "random.lcm", "text.lcm", "other.lcm", "garbled.lcm"]
 
 
 @pytest.mark.parametrize("name", LOGS)
@@ -57,7 +56,7 @@ def test_covshow_bad_log(bad, tmp_path, name):
     assert not out.exists()
 
 
-@pytest.mark.parametrize("name", ["truncated.lcm", "random.lcm", "other.lcm"])
+@pytest.mark.parametrize("name", ["random.lcm", "other.lcm"])
 def test_covreport_bad_log(bad, tmp_path, name):
     d = tmp_path / "exp" / "seed-01"
     d.mkdir(parents=True)
@@ -69,12 +68,22 @@ def test_messages_say_what_is_wrong(bad, tmp_path):
     msg = {n: one_line_exit_2(run_tool("covplot", bad / n, "-o", tmp_path / "f.png"))
            for n in LOGS}
     assert "no such file" in msg["missing.lcm"]
-    assert "truncated" in msg["truncated.lcm"]
     assert "empty" in msg["empty.lcm"]
     assert "not an LCM event log" in msg["random.lcm"]
     assert "not an LCM event log" in msg["text.lcm"]
     assert "COV_EPISODE" in msg["other.lcm"] and "SOMETHING_ELSE" in msg["other.lcm"]
     assert "cov.episode_t" in msg["garbled.lcm"]
+
+
+def test_torn_last_event_is_cut_off(bad, tmp_path):
+    """A log whose last event is torn (its recorder killed during a write): every
+    reader warns, cuts it off and uses the rest."""
+    out = tmp_path / "f.png"
+    r = run_tool("covplot", bad / "truncated.lcm", "-o", out)
+    assert r.returncode == 0, r.stderr
+    assert "Traceback" not in r.stderr
+    assert "the last event is torn" in r.stderr and "cut off" in r.stderr
+    assert out.exists()
 
 
 def test_empty_folders(bad, tmp_path):

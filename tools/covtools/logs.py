@@ -16,6 +16,7 @@ evaluation) appear more than once, the message of the lowest sender wins, and
 among those the last one in the file.
 """
 
+import sys
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -26,6 +27,7 @@ from . import lcmtypes, runinfo
 from .errors import BadInput
 from .runinfo import CH_RUN
 
+PROG_NAME = "covtools"
 CH_EPISODE = "COV_EPISODE"
 CH_EVAL = "COV_EVAL"
 LOG_NAME = "log.lcm"
@@ -155,10 +157,12 @@ def read_log(path, need_run=True):
     foreign = 0  # summaries of other runs, skipped
     consumed = 0
     nevents = 0
+    contiguous = True  # every event right after the one before: no bytes skipped
     try:
         for ev in log:
             nevents += 1
             consumed += EVENT_HEADER_BYTES + len(ev.channel.encode()) + len(ev.data)
+            contiguous = contiguous and log.tell() == consumed
             if ev.channel == CH_RUN:
                 runs += 1
                 if runs == 1:  # the first one; repeats are ignored
@@ -200,10 +204,15 @@ def read_log(path, need_run=True):
         raise BadInput(f"{p}: empty file, not an LCM event log")
     if nevents == 0:
         raise BadInput(f"{p}: not an LCM event log (no event found in {size} bytes)")
-    if consumed != size:
+    if consumed != size and not contiguous:
         raise BadInput(
-            f"{p}: truncated or damaged LCM log: {nevents} complete events end at byte "
-            f"{consumed} of {size}")
+            f"{p}: damaged LCM log: {nevents} complete events end at byte "
+            f"{consumed} of {size}, with bytes skipped between them")
+    if consumed != size:
+        # a torn last event (the recorder killed during a write): cut off, the
+        # rest of the log is used
+        print(f"{PROG_NAME}: warning: {p}: the last event is torn ({size - consumed} bytes "
+              f"after the last complete one, at byte {consumed}): cut off", file=sys.stderr)
     if not episodes:
         chans = ", ".join(sorted(other)) or "none"
         raise BadInput(f"{p}: an LCM log without any {CH_EPISODE} message (channels: {chans})")
