@@ -1,7 +1,8 @@
 /* covbench lcm: env steps per second over LCM with 2 drones (3 processes:
  * covsim run and two covagent, launched by covrun) inside a private network
- * namespace, and experiment 1's wall time against covtrain and against the
- * published Python implementation. */
+ * namespace, the step latency (median, 99th percentile), the protocol's
+ * steps per second with 3 and 4 drones, and experiment 1's wall time against
+ * covtrain and against the published Python implementation. */
 #define _GNU_SOURCE
 #include <sched.h>
 #include <stdio.h>
@@ -41,9 +42,21 @@ static void self_dir(char *out, size_t size)
         *slash = '\0';
 }
 
+/* What the simulator reported of the protocol alone ("covsim: protocol: N
+ * round trips in S s (R steps/s); step latency median M us, p99 P us"). */
+typedef struct proto {
+    double rate, median_us, p99_us;
+} proto;
+
 /* Runs cmd; returns its wall seconds and, if steps_s is not NULL, the steps
  * per second the simulator reported ("covsim: run: N steps in S s"). */
+static double run_p(const char *cmd, double *steps_s, proto *pr);
 static double run(const char *cmd, double *steps_s)
+{
+    return run_p(cmd, steps_s, NULL);
+}
+
+static double run_p(const char *cmd, double *steps_s, proto *pr)
 {
     int64_t t0 = cov_bench_now_ns();
     FILE *p = popen(cmd, "r");
@@ -57,6 +70,15 @@ static double run(const char *cmd, double *steps_s)
         double s;
         if (k && sscanf(k, "covsim: run: %llu steps in %lf s", &n, &s) == 2 && s > 0)
             rate = (double)n / s;
+        const char *q = strstr(line, "covsim: protocol: ");
+        double r2, m, p99;
+        if (q && pr &&
+            sscanf(q, "covsim: protocol: %llu round trips in %lf s (%lf steps/s); step latency "
+                      "median %lf us, p99 %lf", &n, &s, &r2, &m, &p99) == 5) {
+            pr->rate = r2;
+            pr->median_us = m;
+            pr->p99_us = p99;
+        }
     }
     int rc = pclose(p);
     double wall = (double)(cov_bench_now_ns() - t0) * 1e-9;
@@ -111,10 +133,28 @@ int cov_bench_lcm(int argc, char **argv)
         return 1;
     const char *cfg = COV_SOURCE_DIR "/experiments/exp1-baseline.ini";
     double rate[50], wall[50], lrate[50], lwall[50], twall[50];
+    double med[50], p99[50], r3[50], r4[50];
     for (int r = 0; r < repeats; r++) {
+        proto pr = {-1, -1, -1}, p3 = {-1, -1, -1}, p4 = {-1, -1, -1};
         snprintf(cmd, sizeof cmd, "'%s/covrun' '%s' --out '%s/mp' --force --quiet --no-logger 2>&1",
                  dir, cfg, out);
-        wall[r] = run(cmd, &rate[r]);
+        wall[r] = run_p(cmd, &rate[r], &pr);
+        med[r] = pr.median_us;
+        p99[r] = pr.p99_us;
+        /* 3 and 4 drones: the protocol's round trips alone (the 3-drone
+         * oracle's per-start search and the evaluation are not in them) */
+        snprintf(cmd, sizeof cmd, "'%s/covrun' '%s' --drones 3 --episodes 3 --set "
+                 "evaluation.starts=1 --out '%s/mp3' --force --quiet --no-logger 2>&1",
+                 dir, cfg, out);
+        double w3 = run_p(cmd, NULL, &p3);
+        snprintf(cmd, sizeof cmd, "'%s/covrun' '%s' --drones 4 --episodes 2 --set "
+                 "evaluation.starts=1 --out '%s/mp4' --force --quiet --no-logger 2>&1",
+                 dir, cfg, out);
+        double w4 = run_p(cmd, NULL, &p4);
+        r3[r] = p3.rate;
+        r4[r] = p4.rate;
+        if (w3 < 0 || w4 < 0 || pr.rate < 0 || p3.rate < 0 || p4.rate < 0)
+            return 1;
         snprintf(cmd, sizeof cmd, "'%s/covrun' '%s' --out '%s/mpl' --force --quiet 2>&1", dir,
                  cfg, out);
         lwall[r] = run(cmd, &lrate[r]);
@@ -136,6 +176,10 @@ int cov_bench_lcm(int argc, char **argv)
     printf("lcm_repeats: %d\n", repeats);
     printf("lcm_steps_per_s: %.0f\n", cov_median(rate, (size_t)repeats));
     printf("lcm_logged_steps_per_s: %.0f\n", cov_median(lrate, (size_t)repeats));
+    printf("lcm_step_latency_median_us: %.0f\n", cov_median(med, (size_t)repeats));
+    printf("lcm_step_latency_p99_us: %.0f\n", cov_median(p99, (size_t)repeats));
+    printf("lcm_protocol_steps_per_s_n3: %.0f\n", cov_median(r3, (size_t)repeats));
+    printf("lcm_protocol_steps_per_s_n4: %.0f\n", cov_median(r4, (size_t)repeats));
     printf("exp1_covrun_wall_s: %.3f\n", w);
     printf("exp1_covrun_logged_wall_s: %.3f\n", lw);
     printf("exp1_covtrain_wall_s: %.3f\n", tw);

@@ -22,6 +22,7 @@ int cov_simnode_run(const cov_config *c, const cov_node_opts *o)
         fprintf(stderr, "covsim: %s\n", e.msg);
         rc = 2;
     } else {
+        S->clock = cov_now_us; /* latency on the real clock, not the poll's */
         cov_node_install_signals();
         while (S->rc == COV_NODE_RUNNING && !cov_node_stop) {
             lcm_handle_timeout(lcm, o->resend_ms);

@@ -86,9 +86,15 @@ static void publish_state(cov_simnode *S, int done)
     S->last_pub = S->node.now_us;
 }
 
+static int64_t clk(const cov_simnode *S)
+{
+    return S->clock ? S->clock() : S->node.now_us;
+}
+
 /* The state of (E.ep, E.t) goes out; its answers are awaited. */
 static void begin_step(cov_simnode *S)
 {
+    S->step_t0 = clk(S);
     S->phase = cov_episodes_over(&S->E) ? COV_SIM_DIGESTS : COV_SIM_ACTIONS;
     memset(S->have, 0, sizeof S->have);
     memset(S->warned, 0, sizeof S->warned);
@@ -132,6 +138,13 @@ static void advance(cov_simnode *S)
 {
     cov_episodes *E = &S->E;
     const cov_config *c = S->c;
+    {   /* the step's round trip: the state out, the last answer in */
+        int64_t us = clk(S) - S->step_t0;
+        S->proto_us += us;
+        S->proto_steps++;
+        int b = (int)(us / 5);
+        S->lat[b < 0 ? 0 : b > COV_LAT_BUCKETS ? COV_LAT_BUCKETS : b]++;
+    }
     if (S->phase == COV_SIM_ACTIONS) {
         for (int i = 1; i < S->n; i++) {
             if (S->joint[i] != S->joint[0]) {
@@ -562,6 +575,22 @@ static void report_end(cov_simnode *S)
     fprintf(stderr, "covsim: run: %llu steps in %.3f s (%.0f steps/s)%s\n",
             (unsigned long long)mine, run_s, run_s > 0 ? (double)mine / run_s : 0.0,
             S->steps0 ? " since the recovery" : "");
+    /* the protocol alone, even with --quiet (covbench lcm reads it) */
+    uint64_t below = 0, half = S->proto_steps / 2, p99 = S->proto_steps - S->proto_steps / 100;
+    int med = -1, q99 = -1;
+    for (int b = 0; b <= COV_LAT_BUCKETS; b++) {
+        below += S->lat[b];
+        if (med < 0 && below > half)
+            med = b;
+        if (q99 < 0 && below >= p99)
+            q99 = b;
+    }
+    if (S->proto_steps > 0)
+        fprintf(stderr, "covsim: protocol: %llu round trips in %.3f s (%.0f steps/s); step "
+                "latency median %d us, p99 %d%s us\n", (unsigned long long)S->proto_steps,
+                (double)S->proto_us * 1e-6,
+                S->proto_us > 0 ? (double)S->proto_steps / ((double)S->proto_us * 1e-6) : 0.0,
+                med * 5 + 5, q99 * 5 + 5, q99 == COV_LAT_BUCKETS ? "+" : "");
     if (!S->node.quiet)
         fprintf(stderr, "covsim: %d episodes, %llu steps; ignored %lld malformed or foreign "
                 "messages, dropped %lld on purpose, resent %lld\n", c->episodes,

@@ -162,6 +162,14 @@ typedef struct cov_simnode {
     int64_t seq_state, seq_episode;
     uint64_t steps0;         /* env steps before this process (a recovered simulator) */
     uint64_t resume_seed;    /* the seed of the checkpoint's run (--resume) */
+    /* step latency, from a state sent to its last answer (the protocol's own
+     * time, without the world's and the oracle's): a real clock if the
+     * program gives one, else the node's */
+    int64_t (*clock)(void);
+    int64_t step_t0, proto_us;
+    uint64_t proto_steps;
+#define COV_LAT_BUCKETS 2000     /* 5 us each: 0 .. 10 ms, then one more */
+    uint32_t lat[COV_LAT_BUCKETS + 1];
     /* the state now awaiting answers, as sent (resent until answered) */
     unsigned char out[512];
     int outlen;
