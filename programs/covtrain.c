@@ -55,9 +55,12 @@ static void summary(FILE *f, const cov_config *c, const cov_train_result *r,
                     const char *dir)
 {
     fprintf(f, "experiment: %s\n", c->name);
-    fprintf(f, "seed: %llu\n", (unsigned long long)c->seed);
+    fprintf(f, "seed: %llu\n", (unsigned long long)r->seed);
     fprintf(f, "reward: %s\n", c->reward == COV_REWARD_SHAPED ? "shaped" : "global");
     fprintf(f, "episodes: %d\n", r->episodes);
+    if (r->conv_from > 0)
+        fprintf(f, "convergence_counted_from: %d (no log of the earlier episodes next to the "
+                "checkpoint)\n", r->conv_from);
     fprintf(f, "env_steps: %llu\n", (unsigned long long)r->steps);
     fprintf(f, "wall_s: %.3f\n", r->wall_s);
     fprintf(f, "lp_solves: %u\n", r->lp_solves);

@@ -1,8 +1,9 @@
 /* The in-process trainer: the simulator core and n agent cores in one
  * process, in Algorithm 1's order of events. It is the reference the
  * multi-process system must match bit for bit. */
-#define _POSIX_C_SOURCE 200809L
+#define _XOPEN_SOURCE 700
 #include <errno.h>
+#include <limits.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -11,8 +12,13 @@
 #include <time.h>
 #include <unistd.h>
 
+#include <lcm/eventlog.h>
+
 #include "cov/outdir.h"
 #include "cov/trainer.h"
+#include "cov_episode_t.h"
+#include "cov_eval_t.h"
+#include "cov_run_t.h"
 
 typedef struct trainer {
     const cov_config *c;
@@ -27,6 +33,9 @@ typedef struct trainer {
     double *ratio;         /* steps / optimal per episode, NaN unknown */
     int *len;              /* steps per episode */
     char log_path[COV_PATH_MAX + 32], ckpt_path[COV_PATH_MAX + 32];
+    char part_path[COV_PATH_MAX + 48]; /* the joined log of a resumed run, until its rename */
+    int in_place;          /* resumed in the folder of its checkpoint */
+    int carried;           /* the earlier episodes were read from their log */
 } trainer;
 
 static double now_s(void)
@@ -90,8 +99,71 @@ static int train_episode(trainer *t, cov_error *e)
     return cov_emit_episode(&k, t->c, w, &info, t->seq_episode++, e);
 }
 
+/* Reads a log of this run's earlier episodes (before `first`): their
+ * ratios and lengths count for the convergence; with copy, its episodes and
+ * evaluations up to `first` are written to t->log (a resumed run in place).
+ * *run: 1 if the log had a run message (whose run's summaries are kept). A
+ * torn last event ends the reading (the episodes after the checkpoint are run
+ * again anyway). */
+static int carry_log(trainer *t, const char *path, int first, int copy, int *run,
+                     cov_error *e)
+{
+    lcm_eventlog_t *l = lcm_eventlog_create(path, "r");
+    if (!l) {
+        cov_error_set(e, "%s: cannot read the log of the earlier episodes", path);
+        return -1;
+    }
+    int rc = 0;
+    int64_t id = 0;
+    *run = 0;
+    lcm_eventlog_event_t *ev;
+    while (rc == 0 && (ev = lcm_eventlog_read_next_event(l)) != NULL) {
+        int keep = 0;
+        if (!strcmp(ev->channel, "COV_RUN")) {
+            cov_run_t m;
+            if (!*run && cov_run_t_decode(ev->data, 0, ev->datalen, &m) >= 0) {
+                id = m.run; /* the run whose summaries are kept */
+                *run = 1;
+                cov_run_t_decode_cleanup(&m);
+            }
+        } else if (!strcmp(ev->channel, "COV_EPISODE")) {
+            cov_episode_t m;
+            if (cov_episode_t_decode(ev->data, 0, ev->datalen, &m) >= 0) {
+                if (m.episode >= 0 && m.episode < first && (!*run || m.run == id)) {
+                    keep = 1;
+                    t->carried = 1;
+                    t->len[m.episode] = m.steps;
+                    t->ratio[m.episode] =
+                        m.optimal_steps > 0 ? (double)m.steps / m.optimal_steps : NAN;
+                }
+                cov_episode_t_decode_cleanup(&m);
+            }
+        } else if (!strcmp(ev->channel, "COV_EVAL")) {
+            cov_eval_t m;
+            if (cov_eval_t_decode(ev->data, 0, ev->datalen, &m) >= 0) {
+                keep = m.episode >= 0 && m.episode <= first && (!*run || m.run == id);
+                cov_eval_t_decode_cleanup(&m);
+            }
+        }
+        if (keep && copy)
+            rc = cov_evlog_write(t->log, ev->channel, ev->timestamp, ev->data, ev->datalen, e);
+        lcm_eventlog_free_event(ev);
+    }
+    lcm_eventlog_destroy(l);
+    return rc;
+}
+
 static int save_checkpoint(trainer *t, int episodes_done, cov_error *e)
 {
+    /* the joined log replaces the old one with the first new checkpoint */
+    if (t->part_path[0]) {
+        if (rename(t->part_path, t->log_path) != 0) {
+            cov_error_storage(e, "%s: cannot replace %s: %s", t->part_path, t->log_path,
+                              strerror(errno));
+            return -1;
+        }
+        t->part_path[0] = '\0';
+    }
     return cov_save_agent_ckpt(t->ckpt_path, t->c, &t->ag[0], episodes_done, &t->E.starts,
                                t->seed, e);
 }
@@ -189,6 +261,13 @@ static int prepare_out(trainer *t, cov_error *e)
     snprintf(t->log_path, sizeof t->log_path, "%s/%s", dir,
              t->o->eval_ckpt ? "eval.lcm" : "log.lcm");
     snprintf(t->ckpt_path, sizeof t->ckpt_path, "%s/theta.ckpt", dir);
+    if (t->o->resume && !t->o->eval_ckpt) {
+        char a[PATH_MAX], b[PATH_MAX];
+        t->in_place = realpath(t->o->resume, a) && realpath(t->ckpt_path, b) && !strcmp(a, b) &&
+                      file_exists(t->log_path);
+        if (t->in_place)
+            return 0;
+    }
     const char *p = file_exists(t->log_path) ? t->log_path
                     : (!t->o->eval_ckpt && file_exists(t->ckpt_path)) ? t->ckpt_path
                     : NULL;
@@ -322,21 +401,48 @@ int cov_train(const cov_config *c, const cov_train_opts *o, cov_train_result *re
     int first = 0;
     if (o->resume && load_checkpoint(&T, o->resume, 1, &first, e))
         goto done;
-    T.log = cov_evlog_open(T.log_path, e);
-    if (!T.log)
-        goto done;
+    /* refused before anything is written: a retry finds the folder as it was */
     if (first < 0 || first >= c->episodes) {
         cov_error_set(e, "%s: already %d episodes trained; experiment.episodes is %d "
                       "(raise it with --episodes)", o->resume, first, c->episodes);
         goto done;
     }
+    /* resumed in its own folder: the run goes on in the same log, written
+     * anew (the earlier episodes copied) into log.lcm.part, which replaces
+     * log.lcm only at the first checkpoint; resumed elsewhere: the earlier
+     * episodes of the log next to the checkpoint count for the convergence */
+    int carried_run = 0;
+    if (T.in_place) {
+        snprintf(T.part_path, sizeof T.part_path, "%s.part", T.log_path);
+        T.log = cov_evlog_open(T.part_path, e);
+        if (!T.log)
+            goto done;
+    } else {
+        T.log = cov_evlog_open(T.log_path, e);
+        if (!T.log)
+            goto done;
+        if (o->resume) {
+            char prev[COV_PATH_MAX + 32];
+            snprintf(prev, sizeof prev, "%s", o->resume);
+            char *slash = strrchr(prev, '/');
+            snprintf(slash ? slash + 1 : prev, sizeof prev - (size_t)(slash ? slash + 1 - prev : 0),
+                     "log.lcm");
+            if (file_exists(prev) && carry_log(&T, prev, first, 0, &carried_run, e))
+                goto done;
+        }
+    }
     {
-        /* the log's first event: the run it is a log of */
+        /* the log's first event: the run it is a log of; the joined log of a
+         * run resumed in place is the whole run, as if never interrupted */
         cov_run_info ri = {"train", o->resume, first, first, 0, T.seed};
+        cov_run_info whole = {"train", NULL, 0, 0, 0, T.seed};
         cov_sink rk = {log_sink, T.log, T.o->run_id};
-        if (cov_emit_run(&rk, c, &ri, e))
+        if (cov_emit_run(&rk, c, T.in_place ? &whole : &ri, e))
             goto done;
     }
+    /* then, in place, the earlier episodes and evaluations */
+    if (T.in_place && carry_log(&T, T.log_path, first, 1, &carried_run, e))
+        goto done;
     /* a resumed run continues the message sequence numbers */
     T.seq_episode = first;
     T.seq_eval = cov_evals_before(c, first);
@@ -373,9 +479,13 @@ int cov_train(const cov_config *c, const cov_train_opts *o, cov_train_result *re
     {
         int changes = c->change_episode >= 0 && c->change_episode < c->episodes;
         int hi0 = changes ? c->change_episode : c->episodes;
-        res->conv3 = cov_convergence(T.ratio, first, hi0, COV_ROLLING_WINDOW, 3.0);
-        res->conv5 = cov_convergence(T.ratio, first, hi0, COV_ROLLING_WINDOW, 5.0);
-        if (changes && first <= c->change_episode) {
+        /* over the whole run when the earlier episodes are known (the log
+         * of the resumed run), else from the resume point */
+        int lo = T.carried ? 0 : first;
+        res->conv3 = cov_convergence(T.ratio, lo, hi0, COV_ROLLING_WINDOW, 3.0);
+        res->conv5 = cov_convergence(T.ratio, lo, hi0, COV_ROLLING_WINDOW, 5.0);
+        res->conv_from = lo;
+        if (changes && (T.carried || first <= c->change_episode)) {
             int r3 = cov_convergence(T.ratio, c->change_episode, c->episodes,
                                      COV_ROLLING_WINDOW, 3.0);
             int r5 = cov_convergence(T.ratio, c->change_episode, c->episodes,
@@ -387,6 +497,7 @@ int cov_train(const cov_config *c, const cov_train_opts *o, cov_train_result *re
     rc = 0;
 done:
     res->wall_s = now_s() - t0;
+    res->seed = T.seed;
     if (T.log && cov_evlog_close(T.log, rc ? &(cov_error){{0}, 0} : e))
         rc = -1;
     cov_episodes_fini(&T.E);

@@ -192,6 +192,54 @@ static void test_resume_equals_uninterrupted(void **st)
     cov_run_t_decode_cleanup(&m);
 }
 
+/* covtrain --resume DIR/theta.ckpt --out DIR: the run goes on in its own
+ * log; the joined log equals an uninterrupted run's byte for byte, and so do
+ * the convergence figures and the seed. A refused resume writes nothing. */
+static void test_resume_in_place_joins_the_log(void **st)
+{
+    (void)st;
+    cov_train_result full, r;
+    load("exp2-foi", "400", NULL);
+    train(sub("whole"), NULL, &full);
+    load("exp2-foi", "150", NULL);
+    train(sub("inplace"), NULL, &r);
+    char ck[600], a[600], b[700];
+    snprintf(ck, sizeof ck, "%s/inplace/theta.ckpt", dir);
+    snprintf(a, sizeof a, "%s/inplace/log.lcm", dir);
+    unsigned char *before;
+    long nb = file_bytes(a, &before);
+    /* refused (nothing left to train): the folder stays as it was */
+    cov_train_opts o;
+    memset(&o, 0, sizeof o);
+    o.out_dir = sub("inplace");
+    o.resume = ck;
+    o.quiet = 1;
+    cov_error e = {{0}, 0};
+    assert_int_equal(cov_train(&C, &o, &r, &e), -1);
+    assert_non_null(strstr(e.msg, "already 150 episodes"));
+    unsigned char *after;
+    assert_int_equal(file_bytes(a, &after), nb);
+    assert_memory_equal(before, after, (size_t)nb);
+    free(after);
+    free(before);
+    snprintf(b, sizeof b, "%s.part", a);
+    assert_int_equal(access(b, F_OK), -1);
+    /* continued in place */
+    load("exp2-foi", "400", NULL);
+    train(sub("inplace"), ck, &r);
+    assert_int_equal(r.episodes, 250);
+    snprintf(b, sizeof b, "%s/whole/log.lcm", dir);
+    assert_same_file(a, b);
+    snprintf(a, sizeof a, "%s/whole/theta.ckpt", dir);
+    assert_same_file(ck, a);
+    assert_int_equal(r.conv3, full.conv3);
+    assert_int_equal(r.conv5, full.conv5);
+    assert_int_equal(r.reconv3, full.reconv3);
+    assert_int_equal(r.reconv5, full.reconv5);
+    assert_int_equal(r.conv_from, 0);
+    assert_true(r.seed == full.seed);
+}
+
 static void test_shaped_reward_runs_lp(void **st)
 {
     (void)st;
@@ -468,6 +516,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_bit_identical),
         cmocka_unit_test(test_resume_equals_uninterrupted),
+        cmocka_unit_test(test_resume_in_place_joins_the_log),
         cmocka_unit_test(test_shaped_reward_runs_lp),
         cmocka_unit_test(test_log_contents),
         cmocka_unit_test(test_bad_checkpoints),

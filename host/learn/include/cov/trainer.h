@@ -35,6 +35,9 @@ typedef struct cov_train_result {
     double eval_rate[2], eval_ratio[2]; /* greedy at the change and at the end */
     int eval_episode[2];
     uint32_t lp_solves;
+    uint64_t seed;            /* the seed the streams came from (a resumed run: its checkpoint's) */
+    int conv_from;            /* convergence counted from this episode (0 unless the earlier
+                                 episodes of a resumed run were not found) */
 } cov_train_result;
 
 /* Runs the experiment of c; 0 on success, -1 with e set. */
