@@ -12,6 +12,7 @@
 #include <lcm/lcm.h>
 
 #include "cov/rng.h"
+#include "cov/ckpt.h"
 #include "cov_action_t.h"
 #include "cov_digest_t.h"
 #include "cov_state_t.h"
@@ -58,13 +59,87 @@ static int encode_some(cov_rng *r, int type, unsigned char *buf, int cap)
     }
 }
 
+/* --mirror: the messages heard on the network, most recent last, whose
+ * corrupted copies are published */
+#define RING 64
+typedef struct heard {
+    char channel[32];
+    int len;
+    unsigned char data[1024];
+} heard;
+static heard ring[RING];
+static int nring, ring_next;
+
+static void on_any(const lcm_recv_buf_t *rb, const char *channel, void *user)
+{
+    (void)user;
+    if (rb->data_size > sizeof ring[0].data || strlen(channel) >= sizeof ring[0].channel)
+        return;
+    heard *h = &ring[ring_next];
+    ring_next = (ring_next + 1) % RING;
+    if (nring < RING)
+        nring++;
+    snprintf(h->channel, sizeof h->channel, "%s", channel);
+    h->len = (int)rb->data_size;
+    memcpy(h->data, rb->data, rb->data_size);
+}
+
+/* A corrupted copy of a real message: bits flipped, a random tail, cut
+ * short, or whole and re-sealed (a valid CRC-32) but with another run id: a
+ * foreign run's message. Returns its length. */
+static int corrupt(cov_rng *r, const heard *h, unsigned char *buf, int cap)
+{
+    int len = h->len;
+    memcpy(buf, h->data, (size_t)len);
+    switch (cov_rng_below(r, 4)) {
+    case 0: { /* bit flips (the CRC no longer matches) */
+        int flips = 1 + (int)cov_rng_below(r, 4);
+        for (int k = 0; k < flips && len > 0; k++)
+            buf[cov_rng_below(r, (uint32_t)len)] ^= (unsigned char)(1u << cov_rng_below(r, 8));
+        return len;
+    }
+    case 1: { /* a random tail */
+        int keep = len > 0 ? (int)cov_rng_below(r, (uint32_t)len) : 0;
+        int n = keep + (int)cov_rng_below(r, 64);
+        if (n > cap)
+            n = cap;
+        for (int k = keep; k < n; k++)
+            buf[k] = (unsigned char)cov_rng_next(r);
+        return n;
+    }
+    case 2: /* cut short */
+        return len > 1 ? (int)cov_rng_below(r, (uint32_t)len) : 0;
+    default: { /* another run's: the run id field (after utime, episode, step,
+                * sender, seq) changed, the CRC sealed again */
+        if (len < 8 + 36 + 4)
+            return len;
+        uint64_t other = cov_rng_next(r) | 1u;
+        for (int k = 0; k < 8; k++)
+            buf[36 + k] = (unsigned char)(other >> (56 - 8 * k));
+        uint32_t c = cov_crc32(0, buf, (size_t)len - 4);
+        buf[len - 4] = (unsigned char)(c >> 24);
+        buf[len - 3] = (unsigned char)(c >> 16);
+        buf[len - 2] = (unsigned char)(c >> 8);
+        buf[len - 1] = (unsigned char)c;
+        return len;
+    }
+    }
+}
+
 int main(int argc, char **argv)
 {
     const char *url = NULL;
     double seconds = 3.0;
     long rate = 2000;
     uint64_t seed = 1;
-    for (int i = 1; i + 1 < argc; i += 2) {
+    int mirror = 0;
+    for (int i = 1; i < argc; i++) {
+        if (!strcmp(argv[i], "--mirror")) {
+            mirror = 1;
+            continue;
+        }
+        if (i + 1 >= argc)
+            break;
         if (!strcmp(argv[i], "--lcm-url"))
             url = argv[i + 1];
         else if (!strcmp(argv[i], "--seconds"))
@@ -73,6 +148,7 @@ int main(int argc, char **argv)
             rate = atol(argv[i + 1]);
         else if (!strcmp(argv[i], "--seed"))
             seed = strtoull(argv[i + 1], NULL, 10);
+        i++;
     }
     lcm_t *lcm = lcm_create(url);
     if (!lcm) {
@@ -83,8 +159,24 @@ int main(int argc, char **argv)
     cov_rng_seed(&r, seed, 77);
     long sent = 0, total = (long)(seconds * (double)rate);
     struct timespec gap = {0, 1000000000L / (rate > 0 ? rate : 1)};
-    unsigned char buf[512];
+    unsigned char buf[1100];
+    if (mirror)
+        lcm_subscribe(lcm, ".*", on_any, NULL);
+    long mirrored = 0;
     for (long k = 0; k < total; k++) {
+        if (mirror) {
+            while (lcm_handle_timeout(lcm, 0) > 0)
+                ;
+            if (nring > 0 && (k & 1)) { /* every other one: a copy of a real message */
+                const heard *h = &ring[cov_rng_below(&r, (uint32_t)nring)];
+                int n = corrupt(&r, h, buf, (int)sizeof buf);
+                lcm_publish(lcm, h->channel, buf, (unsigned)n);
+                sent++;
+                mirrored++;
+                nanosleep(&gap, NULL);
+                continue;
+            }
+        }
         const char *ch = channels[cov_rng_below(&r, N_CHANNELS)];
         int kind = (int)cov_rng_below(&r, 4), len;
         if (kind == 0) { /* random bytes */
@@ -104,6 +196,7 @@ int main(int argc, char **argv)
         nanosleep(&gap, NULL);
     }
     lcm_destroy(lcm);
-    printf("covfuzz: published %ld malformed or foreign messages\n", sent);
+    printf("covfuzz: published %ld malformed or foreign messages (%ld corrupted copies of real "
+           "ones)\n", sent, mirrored);
     return 0;
 }

@@ -111,6 +111,36 @@ fuzz)
   grep -q "ignored [1-9][0-9]* malformed" "$W/out.txt" || { cat "$W/out.txt"; fail "no malformed message was counted"; }
   same_as_reference "$W/mp" --garbage-ok
   ;;
+inject)
+  # a whole run under a steady stream of corrupted copies of its own messages
+  # (bits flipped, random tails, cut short, re-sealed as another run's) and of
+  # malformed messages on every channel: the same episode log and theta as
+  # covtrain, and no process's memory grows
+  "$BIN/covtrain" "$CFG" --out "$W/ref" --quiet >/dev/null || fail "covtrain"
+  "$BIN/covfuzz" --mirror --seconds 300 --rate 3000 >"$W/fuzz.txt" 2>&1 &
+  FZ=$!; BG="$BG $FZ"
+  "$BIN/covrun" "$CFG" --out "$W/mp" >"$W/out.txt" 2>&1 &
+  RUN=$!; BG="$BG $RUN"
+  wait_for -p $RUN "episode 50" grep -q "covsim: episode 50/" "$W/out.txt" || { cat "$W/out.txt"; fail "no progress"; }
+  rss() { for p in $(pgrep -P $RUN -f "covsim run|covagent"); do echo "$p $(awk '/^VmRSS/ {print $2}' /proc/$p/status 2>/dev/null)"; done; }
+  rss >"$W/rss1.txt"
+  wait_for -p $RUN "episode 450" grep -q "covsim: episode 450/" "$W/out.txt" || { cat "$W/out.txt"; fail "no progress"; }
+  rss >"$W/rss2.txt"
+  wait $RUN
+  rc=$?
+  kill $FZ 2>/dev/null
+  [ $rc -eq 0 ] || { cat "$W/out.txt"; fail "covrun exit status $rc under injection"; }
+  grep -q "ignored [1-9][0-9]* malformed" "$W/out.txt" || { cat "$W/out.txt"; fail "no malformed message was counted"; }
+  same_as_reference "$W/mp" --garbage-ok
+  # memory: the same processes, none grown by more than 1 MB between the two samples
+  [ "$(wc -l <"$W/rss1.txt")" -ge 3 ] || { cat "$W/rss1.txt"; fail "not every process was sampled"; }
+  while read -r pid kb; do
+    kb2=$(awk -v p="$pid" '$1 == p {print $2}' "$W/rss2.txt")
+    [ -n "$kb2" ] || fail "process $pid gone before the second sample"
+    [ $((kb2 - kb)) -le 1024 ] || fail "process $pid grew from $kb kB to $kb2 kB under injection"
+    echo "inject: process $pid: $kb kB -> $kb2 kB"
+  done <"$W/rss1.txt"
+  ;;
 missing)
   # drone 1 never starts: the simulator names it and exits; no hang
   "$BIN/covagent" --id 0 "$CFG" --quiet --fail-timeout 20 >/dev/null 2>&1 &
