@@ -1,4 +1,6 @@
-/* Field-of-interest CSV files: rows of 0/1 values separated by commas. */
+/* Field-of-interest CSV files: rows of 0/1 values separated by commas. What
+ * spreadsheets write is read as the plain file: a UTF-8 byte-order mark at
+ * the start, CRLF line ends, a comma at the end of a line. */
 #include <ctype.h>
 #include <errno.h>
 #include <stdarg.h>
@@ -25,6 +27,40 @@ static void field_name(cov_field *f, const char *path)
         f->name[len - 4] = '\0';
 }
 
+#define LINE_MAX_CHARS 4094
+
+/* One line of fp into line (without its '\n'), its length in *len: 1, 0 at
+ * the end of the file, -1 if longer than LINE_MAX_CHARS. NUL bytes are kept
+ * (and refused by the parser). */
+static int read_line(FILE *fp, char *line, size_t *len)
+{
+    size_t n = 0;
+    int ch, any = 0;
+    while ((ch = getc(fp)) != EOF) {
+        any = 1;
+        if (ch == '\n')
+            break;
+        if (n == LINE_MAX_CHARS)
+            return -1;
+        line[n++] = (char)ch;
+    }
+    line[n] = '\0';
+    *len = n;
+    return any;
+}
+
+/* The bytes at p (at most 15, up to a separator), printable, for messages. */
+static void shown(const char *p, const char *end, char got[16])
+{
+    int k = 0;
+    while (p + k < end && p[k] != ',' && k < 15) {
+        unsigned char u = (unsigned char)p[k];
+        got[k] = (u >= 0x20 && u < 0x7f) ? (char)u : '?';
+        k++;
+    }
+    got[k] = '\0';
+}
+
 int cov_field_load(cov_field *f, const char *path, int nx, int ny, cov_error *e)
 {
     FILE *fp = fopen(path, "r");
@@ -36,24 +72,33 @@ int cov_field_load(cov_field *f, const char *path, int nx, int ny, cov_error *e)
     snprintf(f->path, sizeof f->path, "%s", path);
     field_name(f, path);
 
-    char line[4096];
-    int lineno = 0, rows = 0, cols = -1, rc = 0;
+    char line[LINE_MAX_CHARS + 1];
+    size_t len;
+    int lineno = 0, rows = 0, cols = -1, rc = 0, got_line;
     int blank_seen = 0;
-    while (fgets(line, sizeof line, fp)) {
+    while ((got_line = read_line(fp, line, &len)) != 0) {
         lineno++;
-        size_t len = strlen(line);
-        if (len == sizeof line - 1 && line[len - 1] != '\n') {
-            cov_error_set(e, "%s:%d: line longer than %zu characters", path, lineno,
-                          sizeof line - 2);
+        if (got_line < 0) {
+            cov_error_set(e, "%s:%d: line longer than %d characters", path, lineno,
+                          LINE_MAX_CHARS);
             rc = -1;
             break;
         }
-        char *p = line;
+        char *p = line, *end = line + len;
+        if (lineno == 1 && len >= 3 && !memcmp(p, "\xEF\xBB\xBF", 3))
+            p += 3; /* a UTF-8 byte-order mark */
+        if (end > p && end[-1] == '\r')
+            *--end = '\0'; /* CRLF */
+        if (memchr(p, '\0', (size_t)(end - p))) {
+            cov_error_set(e, "%s:%d: a NUL byte: not a text file", path, lineno);
+            rc = -1;
+            break;
+        }
         while (*p == ' ' || *p == '\t')
             p++;
         if (*p == '#')
             continue; /* comment line */
-        if (*p == '\n' || *p == '\r' || *p == '\0') {
+        if (p == end) {
             blank_seen = 1;
             continue;
         }
@@ -70,12 +115,7 @@ int cov_field_load(cov_field *f, const char *path, int nx, int ny, cov_error *e)
             char v = *p;
             if (v != '0' && v != '1') {
                 char got[16];
-                int k = 0;
-                while (p[k] && p[k] != ',' && p[k] != '\n' && p[k] != '\r' && k < 15) {
-                    got[k] = p[k];
-                    k++;
-                }
-                got[k] = '\0';
+                shown(p, end, got);
                 cov_error_set(e, "%s:%d: column %d: expected 0 or 1, got '%s'", path,
                               lineno, col + 1, got);
                 rc = -1;
@@ -84,18 +124,23 @@ int cov_field_load(cov_field *f, const char *path, int nx, int ny, cov_error *e)
             p++;
             while (*p == ' ' || *p == '\t')
                 p++;
-            if (*p != ',' && *p != '\n' && *p != '\r' && *p != '\0') {
+            if (*p != ',' && p != end) {
+                unsigned char u = (unsigned char)*p;
                 cov_error_set(e, "%s:%d: column %d: expected 0 or 1, got '%c%c...'",
-                              path, lineno, col + 1, v, *p);
+                              path, lineno, col + 1, v, (u >= 0x20 && u < 0x7f) ? u : '?');
                 rc = -1;
                 break;
             }
             if (rows < nx && col < ny)
                 f->cell[rows * ny + col] = (uint8_t)(v == '1');
             col++;
-            if (*p != ',')
+            if (p == end)
                 break;
-            p++;
+            p++; /* the comma */
+            while (*p == ' ' || *p == '\t')
+                p++;
+            if (p == end)
+                break; /* a comma at the end of the line, as spreadsheets write */
         }
         if (rc)
             break;
