@@ -11,6 +11,7 @@ set(COV_MAX_DRONES 4 CACHE STRING "Largest team size")
 option(COV_REAL_DOUBLE "Use double for theta and Q values (default: IEEE single)" OFF)
 option(COV_WERROR "Treat compiler warnings as errors" OFF)
 option(COV_CORE_ONLY "Build only the portable cores (cross builds)" OFF)
+option(COV_FUZZ "Build the libFuzzer targets of tests/fuzz (clang; preset fuzz)" OFF)
 
 foreach(v COV_MAX_X COV_MAX_Y COV_MAX_Z COV_MAX_DRONES)
   if(NOT ${v} MATCHES "^[0-9]+$")

@@ -27,3 +27,6 @@ cov_unit_test(test_train SOURCES host/test_train.c LIBS cov_learn)
 cov_unit_test(test_protocol SOURCES node/test_protocol.c LIBS cov_node)
 add_subdirectory(lcm)
 add_subdirectory(cli)
+# libFuzzer targets on every parser and handler of outside data (preset
+# fuzz); elsewhere their corpora replay as unit tests.
+add_subdirectory(fuzz)

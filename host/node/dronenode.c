@@ -189,7 +189,7 @@ static void end_run(cov_dronenode *D)
 static void on_state(cov_dronenode *D, const void *data, int len)
 {
     cov_state_t m;
-    if (!cov_wire_ok(data, len, D->state_size) || cov_state_t_decode(data, 0, len, &m) < 0) {
+    if (!cov_wire_state_ok(data, len, D->n) || cov_state_t_decode(data, 0, len, &m) < 0) {
         D->node.ignored++;
         return;
     }

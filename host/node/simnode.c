@@ -200,7 +200,7 @@ static void on_action(cov_simnode *S, const void *data, int len)
 static void on_digest(cov_simnode *S, const void *data, int len)
 {
     cov_digest_t m;
-    if (!cov_wire_ok(data, len, S->digest_size) || cov_digest_t_decode(data, 0, len, &m) < 0) {
+    if (!cov_wire_digest_ok(data, len, S->n) || cov_digest_t_decode(data, 0, len, &m) < 0) {
         S->node.ignored++;
         return;
     }

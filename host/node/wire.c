@@ -43,6 +43,62 @@ int cov_wire_digest_size(int n)
     return cov_digest_t_encoded_size(&m);
 }
 
+/* Where the n_drones byte of an encoded message is: the first byte in which
+ * the encodings for 1 and 2 drones differ (every field before it is the
+ * same), found once from the generated encoder rather than counted by hand. */
+static int count_at(int (*encode)(unsigned char *buf, int cap, int n))
+{
+    unsigned char a[512], b[512];
+    int la = encode(a, (int)sizeof a, 1), lb = encode(b, (int)sizeof b, 2);
+    for (int k = 0; k < la && k < lb; k++)
+        if (a[k] != b[k])
+            return k;
+    return -1;
+}
+
+static int encode_state(unsigned char *buf, int cap, int n)
+{
+    int16_t xs[COV_MAX_DRONES] = {0};
+    double r[COV_MAX_DRONES] = {0};
+    cov_state_t m;
+    memset(&m, 0, sizeof m);
+    m.n_drones = (int8_t)n;
+    m.x = m.y = m.z = xs;
+    m.reward = r;
+    return cov_state_t_encode(buf, 0, cap, &m);
+}
+
+static int encode_digest(unsigned char *buf, int cap, int n)
+{
+    int64_t d[COV_MAX_DRONES] = {0};
+    cov_digest_t m;
+    memset(&m, 0, sizeof m);
+    m.n_drones = (int8_t)n;
+    m.digest = d;
+    return cov_digest_t_encode(buf, 0, cap, &m);
+}
+
+static int count_ok(const void *data, int len, int n, int at)
+{
+    return at >= 0 && at < len && ((const signed char *)data)[at] == n;
+}
+
+int cov_wire_state_ok(const void *data, int len, int n)
+{
+    static int at = -2;
+    if (at == -2)
+        at = count_at(encode_state);
+    return cov_wire_ok(data, len, cov_wire_state_size(n)) && count_ok(data, len, n, at);
+}
+
+int cov_wire_digest_ok(const void *data, int len, int n)
+{
+    static int at = -2;
+    if (at == -2)
+        at = count_at(encode_digest);
+    return cov_wire_ok(data, len, cov_wire_digest_size(n)) && count_ok(data, len, n, at);
+}
+
 /* heartbeat_t: fingerprint, utime, episode, step, sender, seq, run, then the
  * status string (int32 length with its NUL, the bytes), then three int64. */
 #define HB_STRING_AT (8 + 8 + 4 + 4 + 4 + 8 + 8)

@@ -22,5 +22,12 @@ void cov_wire_seal(unsigned char *buf, int len);
 int cov_wire_sealed(const void *data, int len);
 /* 1 if len is the message's exact size and its crc matches. */
 int cov_wire_ok(const void *data, int len, int size);
+/* 1 if len bytes are a cov.state_t (a cov.digest_t) for n drones: the exact
+ * size, the crc, and its n_drones field is n. LCM's decoder allocates the
+ * arrays from n_drones before it finds the message too short, and leaks them
+ * then: a sealed message whose count disagrees with its size must not reach
+ * it. */
+int cov_wire_state_ok(const void *data, int len, int n);
+int cov_wire_digest_ok(const void *data, int len, int n);
 
 #endif

@@ -1,0 +1,59 @@
+/* The node targets' driver (fuzz_node.h). */
+#include <stdlib.h>
+#include <string.h>
+
+#include "fuzz_node.h"
+
+void fuzz_node_opts(cov_node_opts *o, int id, const char *ckpt)
+{
+    cov_node_default_opts(o);
+    o->run_id = FUZZ_RUN_ID;
+    o->quiet = 1;
+    o->warn_s = 1.0;
+    o->fail_s = 5.0;
+    o->start_s = 2.0;
+    o->id = id;
+    o->ckpt = ckpt;
+    o->checkpoint_every = 0;
+}
+
+void fuzz_node_play(const fuzz_node *f, fuzz_in *in)
+{
+    int64_t now = 0;
+    while (in->left && f->running(f->node)) {
+        unsigned op = fuzz_byte(in);
+        switch (op & 3) {
+        case FUZZ_OP_RAW:
+        case FUZZ_OP_SEALED: {
+            const char *ch = f->channels[(op >> 2) % (unsigned)f->nchannels];
+            size_t len = fuzz_u16(in) % (FUZZ_MSG_MAX + 1);
+            if (len > in->left)
+                len = in->left;
+            /* a buffer of exactly the message's size: ASan sees every read
+             * past its end */
+            uint8_t *msg = malloc(len ? len : 1);
+            if (!msg)
+                abort();
+            memcpy(msg, in->p, len);
+            in->p += len;
+            in->left -= len;
+            if ((op & 3) == FUZZ_OP_SEALED)
+                fuzz_seal_be(msg, len);
+            f->handle(f->node, ch, msg, (int)len);
+            free(msg);
+            break;
+        }
+        case FUZZ_OP_POLL:
+            now += (int64_t)(fuzz_byte(in) + 1) * 100;
+            f->poll(f->node, now);
+            break;
+        default:
+            now += (int64_t)fuzz_u16(in) * 10000;
+            f->poll(f->node, now);
+            break;
+        }
+        /* the node's own publications come back to it, as on a network */
+        while (lcm_handle_timeout(f->lcm, 0) > 0)
+            ;
+    }
+}
