@@ -14,7 +14,7 @@ target_include_directories(cov_files PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/files/in
 target_link_libraries(cov_files PUBLIC cov_sim cov_agent PkgConfig::INIH PkgConfig::LCM)
 
 add_library(cov_learn STATIC learn/optimal.c learn/metrics.c learn/episode.c
-                             learn/trainer.c)
+                             learn/trainer.c learn/runlog.c)
 target_include_directories(cov_learn PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/learn/include)
 target_link_libraries(cov_learn PUBLIC cov_files cov_lcmtypes)
 

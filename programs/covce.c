@@ -7,8 +7,9 @@
 #include <string.h>
 
 #include "cov/ce.h"
+#include "covce_game.h"
 
-enum { EXIT_BAD_INPUT = 2, EXIT_NOT_OPTIMAL = 1, SHOW_MAX = 40 };
+enum { EXIT_BAD_INPUT = 2, EXIT_NOT_OPTIMAL = 1 };
 
 static void usage(FILE *f)
 {
@@ -63,23 +64,6 @@ static char *read_all(FILE *in, size_t *len)
     return buf;
 }
 
-static int is_space(char c)
-{
-    return c == ' ' || c == '\t' || c == '\n' || c == '\r' || c == '\v' || c == '\f';
-}
-
-/* The token, shortened and with unprintable bytes as '?', for messages. */
-static const char *shown(const char *tok, size_t len, char out[SHOW_MAX + 4])
-{
-    size_t k = 0;
-    for (; k < len && k < SHOW_MAX; k++)
-        out[k] = (tok[k] >= 0x20 && tok[k] < 0x7f) ? tok[k] : '?';
-    if (len > SHOW_MAX)
-        out[k++] = '.', out[k++] = '.', out[k++] = '.';
-    out[k] = '\0';
-    return out;
-}
-
 static int parse_option(const char *flag, const char *s, int *out)
 {
     char *end;
@@ -121,75 +105,11 @@ int main(int argc, char **argv)
     if (!text)
         return EXIT_BAD_INPUT;
     int status = EXIT_BAD_INPUT, n = 0;
-    long ntok = 0, need = -1, got = 0;
+    long need = 0;
     double *payoff = NULL, *prob = NULL;
     cov_ce_ws *ws = NULL;
-    char show[SHOW_MAX + 4];
-    for (size_t pos = 0;;) {
-        while (pos < len && is_space(text[pos]))
-            pos++;
-        if (pos >= len)
-            break;
-        size_t start = pos;
-        while (pos < len && !is_space(text[pos]))
-            pos++;
-        char *tok = text + start, saved = text[pos];
-        size_t tlen = pos - start;
-        text[pos] = '\0'; /* the buffer has room: read_all NUL-terminates */
-        ntok++;
-        char *end;
-        errno = 0;
-        if (ntok == 1) {
-            long v = strtol(tok, &end, 10);
-            if (end != tok + tlen || errno || v < 1 || v > COV_MAX_DRONES) {
-                fprintf(stderr,
-                        "covce: stdin: token 1: expected the number of drones, an "
-                        "integer from 1 to %d, got '%s'\n",
-                        COV_MAX_DRONES, shown(tok, tlen, show));
-                goto done;
-            }
-            n = (int)v;
-            need = n;
-            for (int i = 0; i < n; i++)
-                need *= COV_NUM_ACTIONS;
-            payoff = malloc((size_t)need * sizeof *payoff);
-            if (!payoff) {
-                fprintf(stderr, "covce: out of memory\n");
-                goto done;
-            }
-        } else {
-            double v = strtod(tok, &end);
-            if (end == tok || end != tok + tlen) {
-                fprintf(stderr, "covce: stdin: token %ld: expected a number, got '%s'\n",
-                        ntok, shown(tok, tlen, show));
-                goto done;
-            }
-            if (!isfinite(v)) {
-                fprintf(stderr, "covce: stdin: token %ld: payoffs must be finite, got '%s'\n",
-                        ntok, shown(tok, tlen, show));
-                goto done;
-            }
-            if (got == need) {
-                fprintf(stderr,
-                        "covce: stdin: token %ld: extra number '%s' after the %ld payoffs "
-                        "of a %d-drone game\n",
-                        ntok, shown(tok, tlen, show), need, n);
-                goto done;
-            }
-            payoff[got++] = v;
-        }
-        text[pos] = saved;
-    }
-    if (ntok == 0) {
-        fprintf(stderr, "covce: stdin: empty input: expected n, then n*6^n payoffs\n");
+    if (covce_parse_game(text, len, stderr, &n, &need, &payoff))
         goto done;
-    }
-    if (got < need) {
-        fprintf(stderr,
-                "covce: stdin: a %d-drone game needs %ld payoffs after n, got %ld\n",
-                n, need, got);
-        goto done;
-    }
 
     ws = malloc(sizeof *ws);
     prob = malloc((size_t)(need / n) * sizeof *prob);

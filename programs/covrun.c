@@ -20,6 +20,7 @@
 #include <lcm/eventlog.h>
 
 #include "cov/node.h"
+#include "cov/runlog.h"
 #include "cov/trainer.h"
 #include "cov_episode_t.h"
 #include "cov_eval_t.h"
@@ -192,54 +193,15 @@ static int file_exists(const char *p)
 /* Reads the run's episode and evaluation messages back from the log. */
 static int summarise(const cov_config *c, const char *log, FILE *out, double wall)
 {
-    lcm_eventlog_t *l = lcm_eventlog_create(log, "r");
-    if (!l)
+    cov_runlog r;
+    if (cov_runlog_read(&r, c, log))
         return -1;
-    double *ratio = malloc((size_t)c->episodes * sizeof *ratio);
-    char *seen = calloc((size_t)c->episodes, 1);
-    if (!ratio || !seen) {
-        free(ratio);
-        free(seen);
-        lcm_eventlog_destroy(l);
-        return -1;
-    }
-    for (int k = 0; k < c->episodes; k++)
-        ratio[k] = NAN;
-    int episodes = 0;
-    long long steps = 0;
-    double eval_rate[2] = {-1, -1}, eval_ratio[2] = {-1, -1};
-    int eval_ep[2] = {-1, -1};
-    lcm_eventlog_event_t *ev;
-    while ((ev = lcm_eventlog_read_next_event(l)) != NULL) {
-        if (!strcmp(ev->channel, "COV_EPISODE")) {
-            cov_episode_t m;
-            if (cov_episode_t_decode(ev->data, 0, ev->datalen, &m) >= 0) {
-                if (m.sender == -1 && m.episode >= 0 && m.episode < c->episodes &&
-                    !seen[m.episode]) {
-                    seen[m.episode] = 1;
-                    ratio[m.episode] = m.optimal_steps > 0 ? (double)m.steps / m.optimal_steps
-                                                           : NAN;
-                    episodes++;
-                    steps += m.steps;
-                }
-                cov_episode_t_decode_cleanup(&m);
-            }
-        } else if (!strcmp(ev->channel, "COV_EVAL")) {
-            cov_eval_t m;
-            if (cov_eval_t_decode(ev->data, 0, ev->datalen, &m) >= 0) {
-                int slot = m.episode == c->episodes ? 1
-                           : (c->change_episode >= 0 && m.episode == c->change_episode) ? 0 : -1;
-                if (slot >= 0) {
-                    eval_rate[slot] = m.success_rate;
-                    eval_ratio[slot] = m.mean_ratio;
-                    eval_ep[slot] = m.episode;
-                }
-                cov_eval_t_decode_cleanup(&m);
-            }
-        }
-        lcm_eventlog_free_event(ev);
-    }
-    lcm_eventlog_destroy(l);
+    const double *ratio = r.ratio;
+    const char *seen = r.seen;
+    int episodes = r.episodes;
+    long long steps = r.steps;
+    const double *eval_rate = r.eval_rate, *eval_ratio = r.eval_ratio;
+    const int *eval_ep = r.eval_ep;
     int changes = c->change_episode >= 0 && c->change_episode < c->episodes;
     int hi0 = changes ? c->change_episode : c->episodes;
     fprintf(out, "experiment: %s\n", c->name);
@@ -285,8 +247,7 @@ static int summarise(const cov_config *c, const char *log, FILE *out, double wal
         }
         fprintf(stderr, "%s\n", shown == 12 ? " ..." : "");
     }
-    free(ratio);
-    free(seen);
+    cov_runlog_free(&r);
     return episodes == c->episodes ? 0 : 1;
 }
 

@@ -3,6 +3,7 @@
  * seed differ; writing the same format through lcm_eventlog with the
  * simulated clock keeps a log bit-identical from run to run. */
 #include <errno.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -63,4 +64,110 @@ int cov_evlog_close(cov_evlog *l, cov_error *e)
     lcm_eventlog_destroy(l->log);
     free(l);
     return rc;
+}
+
+/* ---- the reader ---- */
+#define EVLOG_MAGIC 0xEDA1DA01u
+#define EVLOG_HEADER (4 + 8 + 8 + 4 + 4)
+
+struct cov_evlog_reader {
+    FILE *f;
+    long long size, pos;       /* the file's size; bytes consumed */
+    long long skipped;
+    unsigned char *buf;        /* the channel, its NUL, the data */
+    size_t cap;
+};
+
+cov_evlog_reader *cov_evlog_reader_open(const char *path, cov_error *e)
+{
+    cov_evlog_reader *r = calloc(1, sizeof *r);
+    if (!r) {
+        cov_error_set(e, "%s: out of memory", path);
+        return NULL;
+    }
+    r->f = fopen(path, "rb");
+    if (!r->f || fseek(r->f, 0, SEEK_END) != 0 || (r->size = ftell(r->f)) < 0 ||
+        fseek(r->f, 0, SEEK_SET) != 0) {
+        cov_error_set(e, "%s: cannot open LCM log: %s", path, strerror(errno));
+        if (r->f)
+            fclose(r->f);
+        free(r);
+        return NULL;
+    }
+    return r;
+}
+
+static uint64_t be(const unsigned char *p, int n)
+{
+    uint64_t v = 0;
+    for (int k = 0; k < n; k++)
+        v = v << 8 | p[k];
+    return v;
+}
+
+int cov_evlog_next(cov_evlog_reader *r, cov_evlog_event *ev)
+{
+    unsigned char h[EVLOG_HEADER];
+    for (;;) {
+        /* the next magic, byte by byte past anything else */
+        uint32_t magic = 0;
+        int have = 0, ch;
+        while (have < 4 || magic != EVLOG_MAGIC) {
+            if ((ch = getc(r->f)) == EOF)
+                return 0;
+            magic = magic << 8 | (uint32_t)ch;
+            r->pos++;
+            if (have == 4)
+                r->skipped++;
+            else
+                have++;
+        }
+        long long at = r->pos; /* just after the magic */
+        if (fread(h + 4, 1, EVLOG_HEADER - 4, r->f) != EVLOG_HEADER - 4)
+            return 0; /* a truncated last header */
+        r->pos += EVLOG_HEADER - 4;
+        int64_t chlen = (int32_t)be(h + 20, 4), dlen = (int32_t)be(h + 24, 4);
+        long long left = r->size - r->pos;
+        if (chlen < 1 || chlen > COV_EVLOG_CHANNEL_MAX || dlen < 0 || chlen + dlen > left) {
+            /* not an event: look for the next magic just after this one */
+            if (fseek(r->f, (long)at, SEEK_SET) != 0)
+                return 0;
+            r->skipped += 4;
+            r->pos = at;
+            continue;
+        }
+        size_t need = (size_t)(chlen + 1 + dlen);
+        if (need > r->cap) {
+            unsigned char *b = realloc(r->buf, need);
+            if (!b)
+                return 0;
+            r->buf = b;
+            r->cap = need;
+        }
+        if (fread(r->buf, 1, (size_t)chlen, r->f) != (size_t)chlen ||
+            fread(r->buf + chlen + 1, 1, (size_t)dlen, r->f) != (size_t)dlen)
+            return 0; /* the file shrank under us */
+        r->pos += chlen + dlen;
+        r->buf[chlen] = '\0';
+        ev->eventnum = (int64_t)be(h + 4, 8);
+        ev->timestamp = (int64_t)be(h + 12, 8);
+        ev->channel = (const char *)r->buf;
+        ev->data = r->buf + chlen + 1;
+        ev->datalen = (int)dlen;
+        return 1;
+    }
+}
+
+long long cov_evlog_skipped(const cov_evlog_reader *r)
+{
+    return r->skipped;
+}
+
+void cov_evlog_reader_close(cov_evlog_reader *r)
+{
+    if (!r)
+        return;
+    fclose(r->f);
+    free(r->buf);
+    free(r);
 }

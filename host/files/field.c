@@ -155,7 +155,7 @@ int cov_field_load(cov_field *f, const char *path, int nx, int ny, cov_error *e)
         rows++;
     }
     if (!rc && ferror(fp)) {
-        cov_error_set(e, "%s: read error: %s", path, strerror(errno));
+        cov_error_set(e, "%s: cannot read field file: %s", path, strerror(errno));
         rc = -1;
     }
     fclose(fp);

@@ -35,3 +35,10 @@ cov_fuzzer(dronenode SOURCES fuzz_dronenode.c)
 # node's received messages and polls in the targets' input format.
 add_executable(fuzz_mkseeds mkseeds.c)
 target_link_libraries(fuzz_mkseeds PRIVATE cov_fuzz_common)
+
+cov_fuzzer(config SOURCES fuzz_config.c)
+cov_fuzzer(field SOURCES fuzz_field.c)
+cov_fuzzer(ckpt SOURCES fuzz_ckpt.c)
+cov_fuzzer(covce SOURCES fuzz_covce.c ${PROJECT_SOURCE_DIR}/programs/covce_game.c)
+target_include_directories(fuzz_covce PRIVATE ${PROJECT_SOURCE_DIR}/programs)
+cov_fuzzer(runlog SOURCES fuzz_runlog.c)

@@ -119,6 +119,13 @@ static void test_other_bad_input_names_file_and_line(void **st)
     /* unprintable bytes are shown as '?' */
     expect_error("ctl.csv", "0,\x01\x02\n", 5, "ctl.csv:1", "'\?\?'");
     expect_error("bomonly.csv", "\xEF\xBB\xBF", 3, "bomonly.csv", "no rows");
+    /* a folder where the field should be (found by fuzzing: the message did
+     * not say it was about the field file) */
+    cov_field f;
+    cov_error e = {{0}};
+    assert_int_equal(cov_field_load(&f, dir, 7, 7, &e), -1);
+    assert_non_null(strstr(e.msg, "cannot read field file"));
+    assert_non_null(strstr(e.msg, dir));
 }
 
 int main(void)

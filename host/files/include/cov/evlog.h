@@ -17,4 +17,28 @@ int cov_evlog_write(cov_evlog *l, const char *channel, int64_t utime, const void
                     int len, cov_error *e);
 int cov_evlog_close(cov_evlog *l, cov_error *e);
 
+/* ---- reading an LCM event log that may be damaged ----
+ * LCM 1.3.1's lcm_eventlog_read_next_event allocates what the event header
+ * says before reading it, and an event whose data length reads 2^31 - 1
+ * makes it write through a NULL pointer (a segmentation fault on one
+ * damaged header). This reader checks each header against the file first:
+ * a channel of 1 .. COV_EVLOG_CHANNEL_MAX bytes, data no longer than what
+ * is left of the file. Past a damaged header it looks for the next event
+ * (its magic), as LCM's reader does; a truncated last event ends the log. */
+#define COV_EVLOG_CHANNEL_MAX 255
+typedef struct cov_evlog_event {
+    int64_t eventnum, timestamp;
+    const char *channel;      /* NUL-terminated */
+    const void *data;
+    int datalen;
+} cov_evlog_event;
+typedef struct cov_evlog_reader cov_evlog_reader;
+/* NULL with e set if path cannot be opened. */
+cov_evlog_reader *cov_evlog_reader_open(const char *path, cov_error *e);
+/* 1 with *ev set (valid until the next call), 0 at the end of the log. */
+int cov_evlog_next(cov_evlog_reader *r, cov_evlog_event *ev);
+/* Bytes skipped over so far (damaged headers, garbage between events). */
+long long cov_evlog_skipped(const cov_evlog_reader *r);
+void cov_evlog_reader_close(cov_evlog_reader *r);
+
 #endif
