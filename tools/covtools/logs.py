@@ -23,6 +23,8 @@ CH_EVAL = "COV_EVAL"
 LOG_NAME = "log.lcm"
 # magic, event number, timestamp, channel length, data length
 EVENT_HEADER_BYTES = 4 + 8 + 8 + 4 + 4
+# the configuration's largest experiment.episodes (host/files/config.c)
+EPISODES_MAX = 100_000_000
 
 
 @dataclass
@@ -117,6 +119,12 @@ def read_log(path):
                         "(a log of other message types? rebuild the types?)") from None
                 if m.episode < 0:
                     raise BadInput(f"{p}: event {ev.eventnum}: negative episode {m.episode}")
+                # no CRC guards a summary: a bit error in its episode number
+                # must not size the run's arrays (an episode takes a step)
+                if m.episode >= EPISODES_MAX or m.episode >= m.total_steps:
+                    raise BadInput(
+                        f"{p}: event {ev.eventnum}: episode {m.episode} after "
+                        f"{m.total_steps} env steps: a damaged log")
                 if _better(m, episodes.get(m.episode)):
                     episodes[m.episode] = m
             elif ev.channel == CH_EVAL:
@@ -143,6 +151,12 @@ def read_log(path):
         raise BadInput(
             f"{p}: truncated or damaged LCM log: {nevents} complete events end at byte "
             f"{consumed} of {size}")
+    # a run's episodes follow one another from its first (or the one it
+    # resumed at), with gaps only where a message was lost
+    if episodes and max(episodes) - min(episodes) + 1 > 2 * len(episodes) + 1000:
+        raise BadInput(
+            f"{p}: damaged log: episode numbers {min(episodes)} .. {max(episodes)} for only "
+            f"{len(episodes)} episode summaries")
     if not episodes:
         chans = ", ".join(sorted(other)) or "none"
         raise BadInput(f"{p}: an LCM log without any {CH_EPISODE} message (channels: {chans})")
