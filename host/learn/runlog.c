@@ -96,7 +96,7 @@ static int lengths_ok(const layout *L, const void *data, int len)
     return (long)len == (long)L->base + (slen - 1) + (long)n * L->per_drone;
 }
 
-static int episode_ok(const void *data, int len)
+int cov_episode_msg_ok(const void *data, int len)
 {
     static layout L;
     static int ready;
@@ -107,7 +107,7 @@ static int episode_ok(const void *data, int len)
     return lengths_ok(&L, data, len);
 }
 
-static int eval_ok(const void *data, int len)
+int cov_eval_msg_ok(const void *data, int len)
 {
     static layout L;
     static int ready;
@@ -150,7 +150,7 @@ int cov_runlog_read(cov_runlog *r, const cov_config *c, const char *path)
     while (cov_evlog_next(l, ev) == 1) {
         if (!strcmp(ev->channel, "COV_EPISODE")) {
             cov_episode_t m;
-            if (episode_ok(ev->data, ev->datalen) &&
+            if (cov_episode_msg_ok(ev->data, ev->datalen) &&
                 cov_episode_t_decode(ev->data, 0, ev->datalen, &m) >= 0) {
                 if (m.sender == -1 && m.episode >= 0 && m.episode < c->episodes &&
                     !r->seen[m.episode]) {
@@ -164,7 +164,7 @@ int cov_runlog_read(cov_runlog *r, const cov_config *c, const char *path)
             }
         } else if (!strcmp(ev->channel, "COV_EVAL")) {
             cov_eval_t m;
-            if (eval_ok(ev->data, ev->datalen) &&
+            if (cov_eval_msg_ok(ev->data, ev->datalen) &&
                 cov_eval_t_decode(ev->data, 0, ev->datalen, &m) >= 0) {
                 int slot = m.episode == c->episodes ? 1
                            : (c->change_episode >= 0 && m.episode == c->change_episode) ? 0

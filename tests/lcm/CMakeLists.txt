@@ -1,7 +1,7 @@
 # The multi-process system over real UDP multicast, each test inside a
 # private network namespace (netns.sh: loopback multicast, ttl=0).
 add_executable(covlogcmp covlogcmp.c)
-target_link_libraries(covlogcmp PRIVATE cov_lcmtypes)
+target_link_libraries(covlogcmp PRIVATE cov_learn)
 add_executable(covfuzz covfuzz.c)
 target_link_libraries(covfuzz PRIVATE cov_lcmtypes cov_common)
 

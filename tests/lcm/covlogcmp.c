@@ -12,8 +12,8 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include <lcm/eventlog.h>
-
+#include "cov/evlog.h"
+#include "cov/runlog.h"
 #include "cov_episode_t.h"
 #include "cov_eval_t.h"
 
@@ -57,7 +57,8 @@ static int garbage_ok;
 
 static int read_log(const char *path, msgs *ep, msgs *ev, int count)
 {
-    lcm_eventlog_t *l = lcm_eventlog_create(path, "r");
+    cov_error err;
+    cov_evlog_reader *l = cov_evlog_reader_open(path, &err);
     if (!l) {
         fprintf(stderr, "covlogcmp: %s: cannot open\n", path);
         exit(2);
@@ -67,8 +68,8 @@ static int read_log(const char *path, msgs *ep, msgs *ev, int count)
     char chans[32][32];
     long long counts[32];
     int nch = 0;
-    lcm_eventlog_event_t *e;
-    while ((e = lcm_eventlog_read_next_event(l)) != NULL) {
+    cov_evlog_event event, *e = &event;
+    while (cov_evlog_next(l, e) == 1) {
         total++;
         if (count) {
             int k;
@@ -84,7 +85,8 @@ static int read_log(const char *path, msgs *ep, msgs *ev, int count)
         }
         if (!strcmp(e->channel, "COV_EPISODE")) {
             cov_episode_t m;
-            if (cov_episode_t_decode(e->data, 0, e->datalen, &m) < 0) {
+            if (!cov_episode_msg_ok(e->data, e->datalen) ||
+                cov_episode_t_decode(e->data, 0, e->datalen, &m) < 0) {
                 bad += !garbage_ok;
             } else {
                 if (m.sender == -1 || !garbage_ok)
@@ -93,7 +95,8 @@ static int read_log(const char *path, msgs *ep, msgs *ev, int count)
             }
         } else if (!strcmp(e->channel, "COV_EVAL")) {
             cov_eval_t m;
-            if (cov_eval_t_decode(e->data, 0, e->datalen, &m) < 0) {
+            if (!cov_eval_msg_ok(e->data, e->datalen) ||
+                cov_eval_t_decode(e->data, 0, e->datalen, &m) < 0) {
                 bad += !garbage_ok;
             } else {
                 if (m.sender == 0 || !garbage_ok)
@@ -101,9 +104,8 @@ static int read_log(const char *path, msgs *ep, msgs *ev, int count)
                 cov_eval_t_decode_cleanup(&m);
             }
         }
-        lcm_eventlog_free_event(e);
     }
-    lcm_eventlog_destroy(l);
+    cov_evlog_reader_close(l);
     if (count) {
         printf("events: %lld\n", total);
         for (int k = 0; k < nch; k++)

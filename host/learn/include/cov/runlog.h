@@ -22,4 +22,11 @@ typedef struct cov_runlog {
 int cov_runlog_read(cov_runlog *r, const cov_config *c, const char *path);
 void cov_runlog_free(cov_runlog *r);
 
+/* 1 if len bytes are exactly one cov.episode_t (cov.eval_t) whose string and
+ * drone count add up to len. LCM's decoders allocate from those lengths
+ * before they check them (and leak on failure): only such bytes may reach
+ * them. */
+int cov_episode_msg_ok(const void *data, int len);
+int cov_eval_msg_ok(const void *data, int len);
+
 #endif
