@@ -15,7 +15,7 @@ include(${PROJECT_SOURCE_DIR}/cmake/cov_version.cmake)
 cov_version_header(${CMAKE_BINARY_DIR}/generated-version)
 
 add_library(cov_files STATIC files/config.c files/field.c files/ckpt.c files/evlog.c
-                             files/outdir.c
+                             files/outdir.c files/seal.c
                              files/cli.c)
 target_include_directories(cov_files PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/files/include)
 target_include_directories(cov_files PRIVATE ${CMAKE_BINARY_DIR}/generated-version)
@@ -79,7 +79,7 @@ file(CONFIGURE OUTPUT ${COV_VERSION_DIR}/cov/version.h CONTENT
 " @ONLY)
 
 add_library(cov_learn STATIC learn/optimal.c learn/metrics.c learn/episode.c
-                             learn/trainer.c)
+                             learn/trainer.c learn/runlog.c)
 target_include_directories(cov_learn PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/learn/include)
 target_include_directories(cov_learn PRIVATE ${COV_VERSION_DIR})
 target_link_libraries(cov_learn PUBLIC cov_files cov_lcmtypes)

@@ -12,5 +12,5 @@ endforeach()
 # covlog and covce take cov_files for the command-line reader (cov/cli.h).
 add_executable(covlog covlog.c)
 target_link_libraries(covlog PRIVATE cov_files PkgConfig::LCM)
-add_executable(covce covce.c)
+add_executable(covce covce.c covce_game.c)
 target_link_libraries(covce PRIVATE cov_files cov_agent)

@@ -24,6 +24,7 @@
 #include "cov/cli.h"
 #include "cov/node.h"
 #include "cov/outdir.h"
+#include "cov/runlog.h"
 #include "cov/trainer.h"
 #include "cov_episode_t.h"
 #include "cov_eval_t.h"
@@ -306,98 +307,39 @@ static int write_run_files(const cov_config *c, const char *ini, const char *idf
     return ok ? 0 : -1;
 }
 
-/* What the summary counts, over every log segment. */
-typedef struct tally {
-    double *ratio;          /* steps / optimal per episode, NaN unknown */
-    char *seen;
-    int episodes;
-    long long steps;
-    double eval_rate[2], eval_ratio[2];
-    int eval_ep[2];
-} tally;
-
-/* Adds one log segment's episode and evaluation messages; an episode
- * recorded twice counts once. -1 if the file cannot be opened. */
-static int read_segment(const cov_config *c, const char *log, tally *t)
-{
-    lcm_eventlog_t *l = lcm_eventlog_create(log, "r");
-    if (!l)
-        return -1;
-    lcm_eventlog_event_t *ev;
-    long good = 0; /* the end of the last complete event */
-    while ((ev = lcm_eventlog_read_next_event(l)) != NULL) {
-        good = ftell(l->f);
-        if (!strcmp(ev->channel, "COV_EPISODE")) {
-            cov_episode_t m;
-            if (cov_episode_t_decode(ev->data, 0, ev->datalen, &m) >= 0) {
-                if (m.sender == -1 && m.run == the_run && m.episode >= 0 &&
-                    m.episode < c->episodes && !t->seen[m.episode]) {
-                    t->seen[m.episode] = 1;
-                    t->ratio[m.episode] =
-                        m.optimal_steps > 0 ? (double)m.steps / m.optimal_steps : NAN;
-                    t->episodes++;
-                    t->steps += m.steps;
-                }
-                cov_episode_t_decode_cleanup(&m);
-            }
-        } else if (!strcmp(ev->channel, "COV_EVAL")) {
-            cov_eval_t m;
-            if (cov_eval_t_decode(ev->data, 0, ev->datalen, &m) >= 0) {
-                int slot = m.episode == c->episodes ? 1
-                           : (c->change_episode >= 0 && m.episode == c->change_episode) ? 0 : -1;
-                if (slot >= 0 && m.run == the_run) {
-                    t->eval_rate[slot] = m.success_rate;
-                    t->eval_ratio[slot] = m.mean_ratio;
-                    t->eval_ep[slot] = m.episode;
-                }
-                cov_eval_t_decode_cleanup(&m);
-            }
-        }
-        lcm_eventlog_free_event(ev);
-    }
-    /* a torn last event (the recorder killed during a write): cut off */
-    if (fseek(l->f, 0, SEEK_END) == 0 && ftell(l->f) > good)
-        fprintf(stderr, "covrun: warning: %s: the last event is torn (%ld bytes after the last "
-                "complete one): cut off\n", log, ftell(l->f) - good);
-    lcm_eventlog_destroy(l);
-    return 0;
-}
-
 /* Reads the run's episode and evaluation messages back from the log, in
- * its segments (log.lcm, then log.1.lcm ... after recorder restarts), and
- * writes the summary. 0 if every episode is there, 1 if the log lacks some
- * (listed in the summary), -1 if it cannot be read. */
+ * its segments (log.lcm, then log.1.lcm ... after recorder restarts; only
+ * this run's, through the bounded reader of cov/runlog.h), and writes the
+ * summary. 0 if every episode is there, 1 if the log lacks some (listed in
+ * the summary), -1 if it cannot be read. */
 static int summarise(const cov_config *c, const char *dir, int segments, FILE *out,
                      double wall)
 {
-    tally T = {malloc((size_t)c->episodes * sizeof(double)), calloc((size_t)c->episodes, 1),
-               0, 0, {-1, -1}, {-1, -1}, {-1, -1}};
-    double *ratio = T.ratio;
-    char *seen = T.seen;
-    if (!ratio || !seen) {
-        free(ratio);
-        free(seen);
+    cov_runlog r;
+    if (cov_runlog_init(&r, c))
         return -1;
-    }
-    for (int k = 0; k < c->episodes; k++)
-        ratio[k] = NAN;
     char log[COV_PATH_MAX + 32];
     for (int sg = 0; sg < segments; sg++) {
         if (sg == 0)
             snprintf(log, sizeof log, "%s/log.lcm", dir);
         else
             snprintf(log, sizeof log, "%s/log.%d.lcm", dir, sg);
+        long long torn = r.torn;
         /* a later segment the recorder never got to open is no error */
-        if (read_segment(c, log, &T) && sg == 0) {
-            free(ratio);
-            free(seen);
+        if (cov_runlog_add(&r, c, log, the_run) && sg == 0) {
+            cov_runlog_free(&r);
             return -1;
         }
+        if (r.torn > torn && out != stdout) /* said once: for the file, not the copy */
+            fprintf(stderr, "covrun: warning: %s: the last event is torn (%lld bytes after the "
+                    "last complete one): cut off\n", log, r.torn - torn);
     }
-    const int episodes = T.episodes;
-    const long long steps = T.steps;
-    const double *eval_rate = T.eval_rate, *eval_ratio = T.eval_ratio;
-    const int *eval_ep = T.eval_ep;
+    const double *ratio = r.ratio;
+    const char *seen = r.seen;
+    int episodes = r.episodes;
+    long long steps = r.steps;
+    const double *eval_rate = r.eval_rate, *eval_ratio = r.eval_ratio;
+    const int *eval_ep = r.eval_ep;
     int changes = c->change_episode >= 0 && c->change_episode < c->episodes;
     int hi0 = changes ? c->change_episode : c->episodes;
     fprintf(out, "experiment: %s\n", c->name);
@@ -450,8 +392,7 @@ static int summarise(const cov_config *c, const char *dir, int segments, FILE *o
         }
         fprintf(out, "\n");
     }
-    free(ratio);
-    free(seen);
+    cov_runlog_free(&r);
     return episodes == c->episodes ? 0 : 1;
 }
 

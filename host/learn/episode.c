@@ -6,6 +6,7 @@
 #include "cov/learn.h"
 #include "cov/ckpt.h"
 #include "cov/metrics.h"
+#include "cov/seal.h"
 #include "cov/version.h"
 #include "cov_episode_t.h"
 #include "cov_eval_t.h"
@@ -284,6 +285,7 @@ int cov_emit_eval(cov_sink *k, const cov_config *c, int ph, const cov_world *w, 
         cov_error_set(e, "cannot encode cov.eval_t");
         return -1;
     }
+    cov_seal(buf, len);
     int rc = k->fn(k->ctx, "COV_EVAL", m.utime, buf, len, e);
     free(buf);
     return rc;
@@ -341,6 +343,7 @@ int cov_emit_episode(cov_sink *k, const cov_config *c, const cov_world *w,
         cov_error_set(e, "cannot encode cov.episode_t");
         return -1;
     }
+    cov_seal(buf, len);
     int rc = k->fn(k->ctx, "COV_EPISODE", m.utime, buf, len, e);
     free(buf);
     return rc;

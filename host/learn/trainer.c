@@ -15,6 +15,7 @@
 #include <lcm/eventlog.h>
 
 #include "cov/outdir.h"
+#include "cov/runlog.h"
 #include "cov/trainer.h"
 #include "cov_episode_t.h"
 #include "cov_eval_t.h"
@@ -128,7 +129,8 @@ static int carry_log(trainer *t, const char *path, int first, int copy, int *run
             }
         } else if (!strcmp(ev->channel, "COV_EPISODE")) {
             cov_episode_t m;
-            if (cov_episode_t_decode(ev->data, 0, ev->datalen, &m) >= 0) {
+            if (cov_episode_msg_ok(ev->data, ev->datalen) &&
+                cov_episode_t_decode(ev->data, 0, ev->datalen, &m) >= 0) {
                 if (m.episode >= 0 && m.episode < first && (!*run || m.run == id)) {
                     keep = 1;
                     t->carried = 1;
@@ -140,7 +142,8 @@ static int carry_log(trainer *t, const char *path, int first, int copy, int *run
             }
         } else if (!strcmp(ev->channel, "COV_EVAL")) {
             cov_eval_t m;
-            if (cov_eval_t_decode(ev->data, 0, ev->datalen, &m) >= 0) {
+            if (cov_eval_msg_ok(ev->data, ev->datalen) &&
+                cov_eval_t_decode(ev->data, 0, ev->datalen, &m) >= 0) {
                 keep = m.episode >= 0 && m.episode <= first && (!*run || m.run == id);
                 cov_eval_t_decode_cleanup(&m);
             }

@@ -225,7 +225,7 @@ static void on_action(cov_simnode *S, const void *data, int len)
 static void on_digest(cov_simnode *S, const void *data, int len)
 {
     cov_digest_t m;
-    if (!cov_wire_ok(data, len, S->digest_size) || cov_digest_t_decode(data, 0, len, &m) < 0) {
+    if (!cov_wire_digest_ok(data, len, S->n) || cov_digest_t_decode(data, 0, len, &m) < 0) {
         S->node.ignored++;
         return;
     }
@@ -294,7 +294,7 @@ static void on_recover(cov_simnode *S, const void *data, int len)
         S->recovered[i] = 1;
     } else {
         cov_state_t st;
-        if (!cov_wire_ok(m.state, m.len, S->state_size) ||
+        if (!cov_wire_state_ok(m.state, m.len, S->n) ||
             cov_state_t_decode(m.state, 0, m.len, &st) < 0) {
             S->node.ignored++;
         } else {

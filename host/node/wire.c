@@ -6,7 +6,7 @@
 #include <stdint.h>
 #include <string.h>
 
-#include "cov/ckpt.h"
+#include "cov/seal.h"
 #include "cov/types.h"
 #include "cov/wire.h"
 #include "cov_action_t.h"
@@ -70,6 +70,63 @@ int cov_wire_recover_ok(const void *data, int len)
            cov_wire_sealed(data, len);
 }
 
+/* Where the n_drones byte of an encoded message is: the first byte in which
+ * the encodings for 1 and 2 drones differ (every field before it is the
+ * same), found once from the generated encoder rather than counted by hand. */
+static int count_at(int (*encode)(unsigned char *buf, int cap, int n))
+{
+    unsigned char a[512], b[512];
+    int la = encode(a, (int)sizeof a, 1), lb = encode(b, (int)sizeof b, 2);
+    for (int k = 0; k < la && k < lb; k++)
+        if (a[k] != b[k])
+            return k;
+    return -1;
+}
+
+static int encode_state(unsigned char *buf, int cap, int n)
+{
+    int16_t xs[COV_MAX_DRONES] = {0};
+    double r[COV_MAX_DRONES] = {0};
+    cov_state_t m;
+    memset(&m, 0, sizeof m);
+    m.n_drones = (int8_t)n;
+    m.x = m.y = m.z = xs;
+    m.start_x = m.start_y = m.start_z = xs;
+    m.reward = r;
+    return cov_state_t_encode(buf, 0, cap, &m);
+}
+
+static int encode_digest(unsigned char *buf, int cap, int n)
+{
+    int64_t d[COV_MAX_DRONES] = {0};
+    cov_digest_t m;
+    memset(&m, 0, sizeof m);
+    m.n_drones = (int8_t)n;
+    m.digest = d;
+    return cov_digest_t_encode(buf, 0, cap, &m);
+}
+
+static int count_ok(const void *data, int len, int n, int at)
+{
+    return at >= 0 && at < len && ((const signed char *)data)[at] == n;
+}
+
+int cov_wire_state_ok(const void *data, int len, int n)
+{
+    static int at = -2;
+    if (at == -2)
+        at = count_at(encode_state);
+    return cov_wire_ok(data, len, cov_wire_state_size(n)) && count_ok(data, len, n, at);
+}
+
+int cov_wire_digest_ok(const void *data, int len, int n)
+{
+    static int at = -2;
+    if (at == -2)
+        at = count_at(encode_digest);
+    return cov_wire_ok(data, len, cov_wire_digest_size(n)) && count_ok(data, len, n, at);
+}
+
 /* heartbeat_t: fingerprint, utime, episode, step, sender, seq, run, then the
  * status string (int32 length with its NUL, the bytes), then three int64. */
 #define HB_STRING_AT (8 + 8 + 4 + 4 + 4 + 8 + 8)
@@ -86,32 +143,14 @@ int cov_wire_heartbeat_ok(const void *data, int len)
     return b[4 + slen - 1] == 0 && cov_wire_sealed(data, len); /* NUL-terminated, intact */
 }
 
-/* The crc field is every message's last: an int32, big-endian as LCM
- * encodes it, over every byte before it. */
-static uint32_t crc_of(const unsigned char *b, int len)
-{
-    return cov_crc32(0, b, (size_t)(len - 4));
-}
-
 void cov_wire_seal(unsigned char *buf, int len)
 {
-    if (len < 4)
-        return;
-    uint32_t c = crc_of(buf, len);
-    buf[len - 4] = (unsigned char)(c >> 24);
-    buf[len - 3] = (unsigned char)(c >> 16);
-    buf[len - 2] = (unsigned char)(c >> 8);
-    buf[len - 1] = (unsigned char)c;
+    cov_seal(buf, len);
 }
 
 int cov_wire_sealed(const void *data, int len)
 {
-    if (len < 12)
-        return 0;
-    const unsigned char *b = data;
-    uint32_t got = ((uint32_t)b[len - 4] << 24) | ((uint32_t)b[len - 3] << 16) |
-                   ((uint32_t)b[len - 2] << 8) | b[len - 1];
-    return got == crc_of(b, len);
+    return cov_sealed(data, len);
 }
 
 int cov_wire_ok(const void *data, int len, int size)

@@ -24,6 +24,8 @@
 
 #include "cov/ckpt.h"
 #include "cov/learn.h"
+#include "cov/evlog.h"
+#include "cov/runlog.h"
 #include "cov_episode_t.h"
 #include "cov_eval_t.h"
 #include "cov_run_t.h"
@@ -108,7 +110,8 @@ static int run_valid(const unsigned char *d, int len)
 
 static int read_log(const char *path, msgs *ep, msgs *ev, run_msg *run, int count)
 {
-    lcm_eventlog_t *l = lcm_eventlog_create(path, "r");
+    cov_error err;
+    cov_evlog_reader *l = cov_evlog_reader_open(path, &err);
     if (!l) {
         fprintf(stderr, "covlogcmp: %s: cannot open\n", path);
         exit(2);
@@ -118,8 +121,8 @@ static int read_log(const char *path, msgs *ep, msgs *ev, run_msg *run, int coun
     char chans[32][32];
     long long counts[32];
     int nch = 0;
-    lcm_eventlog_event_t *e;
-    while ((e = lcm_eventlog_read_next_event(l)) != NULL) {
+    cov_evlog_event event, *e = &event;
+    while (cov_evlog_next(l, e) == 1) {
         total++;
         if (count) {
             int k;
@@ -144,6 +147,7 @@ static int read_log(const char *path, msgs *ep, msgs *ev, run_msg *run, int coun
                     run->id = m.run;
                     m.run = 0;
                     m.crc = 0;
+                    m.crc = 0;
                     run->data = normal((int (*)(void *, int, int, const void *))cov_run_t_encode,
                                        &m, e->datalen);
                     cov_run_t_decode_cleanup(&m);
@@ -157,11 +161,13 @@ static int read_log(const char *path, msgs *ep, msgs *ev, run_msg *run, int coun
             }
         } else if (!strcmp(e->channel, "COV_EPISODE")) {
             cov_episode_t m;
-            if (cov_episode_t_decode(e->data, 0, e->datalen, &m) < 0) {
+            if (!cov_episode_msg_ok(e->data, e->datalen) ||
+                cov_episode_t_decode(e->data, 0, e->datalen, &m) < 0) {
                 bad += !garbage_ok;
             } else {
                 if ((m.sender == -1 || !garbage_ok) && (run->have != 1 || m.run == run->id)) {
                     m.run = 0;
+                    m.crc = 0;
                     unsigned char *b = normal(
                         (int (*)(void *, int, int, const void *))cov_episode_t_encode, &m,
                         e->datalen);
@@ -172,11 +178,13 @@ static int read_log(const char *path, msgs *ep, msgs *ev, run_msg *run, int coun
             }
         } else if (!strcmp(e->channel, "COV_EVAL")) {
             cov_eval_t m;
-            if (cov_eval_t_decode(e->data, 0, e->datalen, &m) < 0) {
+            if (!cov_eval_msg_ok(e->data, e->datalen) ||
+                cov_eval_t_decode(e->data, 0, e->datalen, &m) < 0) {
                 bad += !garbage_ok;
             } else {
                 if ((m.sender == 0 || !garbage_ok) && (run->have != 1 || m.run == run->id)) {
                     m.run = 0;
+                    m.crc = 0;
                     unsigned char *b = normal(
                         (int (*)(void *, int, int, const void *))cov_eval_t_encode, &m,
                         e->datalen);
@@ -186,9 +194,8 @@ static int read_log(const char *path, msgs *ep, msgs *ev, run_msg *run, int coun
                 cov_eval_t_decode_cleanup(&m);
             }
         }
-        lcm_eventlog_free_event(e);
     }
-    lcm_eventlog_destroy(l);
+    cov_evlog_reader_close(l);
     if (count) {
         printf("events: %lld\n", total);
         for (int k = 0; k < nch; k++)

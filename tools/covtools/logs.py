@@ -17,6 +17,7 @@ among those the last one in the file.
 """
 
 import sys
+import zlib
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -33,6 +34,8 @@ CH_EVAL = "COV_EVAL"
 LOG_NAME = "log.lcm"
 # magic, event number, timestamp, channel length, data length
 EVENT_HEADER_BYTES = 4 + 8 + 8 + 4 + 4
+# the configuration's largest experiment.episodes (host/files/config.c)
+EPISODES_MAX = 100_000_000
 
 
 @dataclass
@@ -137,6 +140,12 @@ def check_episodes(p, info, episodes):
                                    f"outside the grid {nx}x{ny}x{nz} of the {CH_RUN} message")
 
 
+def _sealed(data):
+    """The summary's last field is a CRC-32 of the bytes before it."""
+    return len(data) >= 12 and zlib.crc32(data[:-4]) & 0xFFFFFFFF == int.from_bytes(data[-4:],
+                                                                                    "big")
+
+
 def read_log(path, need_run=True):
     """Reads one log; BadInput (one line, naming the file) when it is missing,
     not an LCM event log, truncated, has no COV_EPISODE message, or (with
@@ -155,6 +164,7 @@ def read_log(path, need_run=True):
     info = None
     runs = 0
     foreign = 0  # summaries of other runs, skipped
+    damaged = 0  # summaries whose CRC-32 fails, skipped
     consumed = 0
     nevents = 0
     contiguous = True  # every event right after the one before: no bytes skipped
@@ -167,6 +177,9 @@ def read_log(path, need_run=True):
                 runs += 1
                 if runs == 1:  # the first one; repeats are ignored
                     info = runinfo.decode(ev.data, f"{p}: event {ev.eventnum} on {CH_RUN}")
+            elif ev.channel in (CH_EPISODE, CH_EVAL) and not _sealed(ev.data):
+                damaged += 1  # a corrupted copy (its CRC-32 fails): never trusted
+                continue
             elif ev.channel == CH_EPISODE:
                 try:
                     m = episode_t.decode(ev.data)
@@ -179,6 +192,12 @@ def read_log(path, need_run=True):
                     continue
                 if m.episode < 0:
                     raise BadInput(f"{p}: event {ev.eventnum}: negative episode {m.episode}")
+                # no CRC guards a summary: a bit error in its episode number
+                # must not size the run's arrays (an episode takes a step)
+                if m.episode >= EPISODES_MAX or m.episode >= m.total_steps:
+                    raise BadInput(
+                        f"{p}: event {ev.eventnum}: episode {m.episode} after "
+                        f"{m.total_steps} env steps: a damaged log")
                 if _better(m, episodes.get(m.episode)):
                     episodes[m.episode] = m
             elif ev.channel == CH_EVAL:
@@ -213,6 +232,18 @@ def read_log(path, need_run=True):
         # rest of the log is used
         print(f"{PROG_NAME}: warning: {p}: the last event is torn ({size - consumed} bytes "
               f"after the last complete one, at byte {consumed}): cut off", file=sys.stderr)
+    # a run's episodes follow one another from its first (or the one it
+    # resumed at), with gaps only where a message was lost
+    if episodes and max(episodes) - min(episodes) + 1 > 2 * len(episodes) + 1000:
+        raise BadInput(
+            f"{p}: damaged log: episode numbers {min(episodes)} .. {max(episodes)} for only "
+            f"{len(episodes)} episode summaries")
+    if not episodes and damaged:
+        raise BadInput(f"{p}: {damaged} COV_EPISODE/COV_EVAL messages fail their CRC-32 (not "
+                       "a whole cov.episode_t or cov.eval_t) and no valid episode remains")
+    if damaged:
+        print(f"{PROG_NAME}: warning: {p}: {damaged} damaged summaries (CRC-32) skipped",
+              file=sys.stderr)
     if not episodes:
         chans = ", ".join(sorted(other)) or "none"
         raise BadInput(f"{p}: an LCM log without any {CH_EPISODE} message (channels: {chans})")
