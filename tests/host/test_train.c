@@ -428,14 +428,16 @@ static void test_bad_checkpoints(void **st)
     d[41] = d[42] = d[43] = 0;
     /* valid CRC, but values no run can produce: a non-finite theta entry,
      * more env steps than the episodes can hold */
-    unsigned char keep[8];
-    memcpy(keep, d + n - 8, 4);
-    const float nan = NAN;
-    memcpy(d + n - 8, &nan, 4); /* the last theta entry (little-endian single) */
+    /* the last theta entry, every bit set: a NaN in single and double, in
+     * either byte order */
+    const size_t rs = sizeof(cov_real);
+    unsigned char keep[sizeof(cov_real)];
+    memcpy(keep, d + n - 4 - (long)rs, rs);
+    memset(d + n - 4 - (long)rs, 0xff, rs);
     reseal(d, n);
     write_bytes(sub("nan.ckpt"), d, n);
     expect_resume_error(sub("nan.ckpt"), "is not finite");
-    memcpy(d + n - 8, keep, 4);
+    memcpy(d + n - 4 - (long)rs, keep, rs);
     unsigned char steps[8];
     memcpy(steps, d + 48, 8);
     d[54] = 0x7f;

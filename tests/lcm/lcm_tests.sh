@@ -111,6 +111,31 @@ fuzz)
   grep -q "ignored [1-9][0-9]* malformed" "$W/out.txt" || { cat "$W/out.txt"; fail "no malformed message was counted"; }
   same_as_reference "$W/mp" --garbage-ok
   ;;
+resume_int|resume_kill)
+  # covrun stopped mid-run (Ctrl-C, or SIGKILL of covrun itself: its children
+  # get SIGTERM and drone 0 writes the checkpoint of the last episode
+  # boundary); covrun --resume DIR continues: theta, the joined log and the
+  # summary's figures equal an uninterrupted run
+  LONG="--episodes 400 --set change.episode=200"
+  "$BIN/covtrain" "$CFG" $LONG --out "$W/ref" --quiet >/dev/null || fail "covtrain"
+  "$BIN/covrun" "$CFG" $LONG --out "$W/mp" --checkpoint-every 20 >"$W/out1.txt" 2>&1 &
+  RUN=$!; BG="$BG $RUN"
+  wait_for -p $RUN "episode 50" grep -q "covsim: episode 50/" "$W/out1.txt" || { cat "$W/out1.txt"; fail "no progress"; }
+  if [ "$CASE" = resume_int ]; then kill -INT $RUN; else kill -KILL $RUN; fi
+  wait $RUN
+  # the children end too (SIGTERM from the kernel when covrun dies)
+  rid=$(cat "$W/mp/run.id") || fail "no run.id"
+  wait_for "the children to end" sh -c "! pgrep -f -- '--run-id $rid' >/dev/null" || fail "children left behind"
+  [ -s "$W/mp/theta.ckpt" ] || { cat "$W/out1.txt"; fail "no checkpoint to resume from"; }
+  "$BIN/covrun" --resume "$W/mp" >"$W/out2.txt" 2>&1 || { cat "$W/out2.txt"; fail "covrun --resume"; }
+  cmp "$W/ref/theta.ckpt" "$W/mp/theta.ckpt" || fail "the resumed run's theta differs from covtrain's"
+  cat "$W"/mp/log.lcm "$W"/mp/log.[0-9]*.lcm >"$W/joined.lcm"
+  "$BIN/covlogcmp" "$W/ref/log.lcm" "$W/joined.lcm" || fail "the joined log differs from covtrain's"
+  for k in episodes: convergence_5: reconvergence_5: greedy_success_400:; do
+    a=$(grep "^$k" "$W/ref/summary.txt"); b=$(grep "^$k" "$W/mp/summary.txt")
+    [ "$a" = "$b" ] || fail "summary: '$a' against '$b'"
+  done
+  ;;
 inject)
   # a whole run under a steady stream of corrupted copies of its own messages
   # (bits flipped, random tails, cut short, re-sealed as another run's) and of
