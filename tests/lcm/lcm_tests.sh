@@ -125,7 +125,8 @@ resume_int|resume_kill)
   wait $RUN
   # the children end too (SIGTERM from the kernel when covrun dies)
   rid=$(cat "$W/mp/run.id") || fail "no run.id"
-  wait_for "the children to end" sh -c "! pgrep -f -- '--run-id $rid' >/dev/null" || fail "children left behind"
+  # ([c] keeps pgrep from finding this very command line)
+  wait_for "the children to end" sh -c "! pgrep -f '[c]ov(agent|sim|log).*$rid' >/dev/null" || fail "children left behind"
   [ -s "$W/mp/theta.ckpt" ] || { cat "$W/out1.txt"; fail "no checkpoint to resume from"; }
   "$BIN/covrun" --resume "$W/mp" >"$W/out2.txt" 2>&1 || { cat "$W/out2.txt"; fail "covrun --resume"; }
   cmp "$W/ref/theta.ckpt" "$W/mp/theta.ckpt" || fail "the resumed run's theta differs from covtrain's"
