@@ -1,8 +1,57 @@
 /* The node targets' driver (fuzz_node.h). */
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
 #include "fuzz_node.h"
+
+/* Under AddressSanitizer (the fuzz build) every allocation made while a
+ * node handles a message is watched: none may be larger than
+ * FUZZ_HANDLE_ALLOC_MAX, so no length read from a packet (a string's int32
+ * length, an array's count) reaches malloc unchecked. What a handler
+ * legitimately allocates (decoded arrays of a few drones, a checkpoint of
+ * 10 KB, theta parts of 16 KB) is far below. */
+#define FUZZ_HANDLE_ALLOC_MAX (64 * 1024)
+#if defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#include <sanitizer/allocator_interface.h>
+#define FUZZ_WATCH_ALLOC 1
+#endif
+#endif
+static volatile int watching;
+static volatile size_t largest;
+#ifdef FUZZ_WATCH_ALLOC
+static void on_malloc(const volatile void *p, size_t size)
+{
+    (void)p;
+    if (watching && size > largest)
+        largest = size;
+}
+static void on_free(const volatile void *p)
+{
+    (void)p;
+}
+#endif
+
+static void handle_watched(const fuzz_node *f, const char *ch, const uint8_t *msg, size_t len)
+{
+#ifdef FUZZ_WATCH_ALLOC
+    static int hooked;
+    if (!hooked) {
+        __sanitizer_install_malloc_and_free_hooks(on_malloc, on_free);
+        hooked = 1;
+    }
+#endif
+    largest = 0;
+    watching = 1;
+    f->handle(f->node, ch, msg, (int)len);
+    watching = 0;
+    if (largest > FUZZ_HANDLE_ALLOC_MAX) {
+        fprintf(stderr, "fuzz: handling %zu bytes on %s allocated %zu bytes at once\n", len,
+                ch, (size_t)largest);
+        abort();
+    }
+}
 
 void fuzz_node_opts(cov_node_opts *o, int id, const char *ckpt)
 {
@@ -39,7 +88,7 @@ void fuzz_node_play(const fuzz_node *f, fuzz_in *in)
             in->left -= len;
             if ((op & 3) == FUZZ_OP_SEALED)
                 fuzz_seal_be(msg, len);
-            f->handle(f->node, ch, msg, (int)len);
+            handle_watched(f, ch, msg, len);
             free(msg);
             break;
         }
