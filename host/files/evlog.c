@@ -73,7 +73,6 @@ int cov_evlog_close(cov_evlog *l, cov_error *e)
 struct cov_evlog_reader {
     FILE *f;
     long long size, pos;       /* the file's size; bytes consumed */
-    long long end;             /* just past the last event returned */
     long long skipped;
     unsigned char *buf;        /* the channel, its NUL, the data */
     size_t cap;
@@ -149,7 +148,6 @@ int cov_evlog_next(cov_evlog_reader *r, cov_evlog_event *ev)
             fread(r->buf + chlen + 1, 1, (size_t)dlen, r->f) != (size_t)dlen)
             return 0; /* the file shrank under us */
         r->pos += chlen + dlen;
-        r->end = r->pos;
         r->buf[chlen] = '\0';
         ev->eventnum = (int64_t)be(h + 4, 8);
         ev->timestamp = (int64_t)be(h + 12, 8);
@@ -163,16 +161,6 @@ int cov_evlog_next(cov_evlog_reader *r, cov_evlog_event *ev)
 long long cov_evlog_skipped(const cov_evlog_reader *r)
 {
     return r->skipped;
-}
-
-long long cov_evlog_end(const cov_evlog_reader *r)
-{
-    return r->end;
-}
-
-long long cov_evlog_size(const cov_evlog_reader *r)
-{
-    return r->size;
 }
 
 void cov_evlog_reader_close(cov_evlog_reader *r)

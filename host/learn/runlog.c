@@ -179,7 +179,6 @@ int cov_runlog_read(cov_runlog *r, const cov_config *c, const char *path)
         }
     }
     r->skipped = cov_evlog_skipped(l);
-    r->torn = cov_evlog_size(l) - cov_evlog_end(l);
     cov_evlog_reader_close(l);
     return 0;
 }

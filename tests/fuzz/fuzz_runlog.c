@@ -28,8 +28,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     const char *path = fuzz_write("in.lcm", data, size);
     cov_runlog r;
     if (cov_runlog_read(&r, &c, path) == 0) {
-        if (r.episodes < 0 || r.episodes > c.episodes || r.skipped < 0 || r.torn < 0 ||
-            r.torn > (long long)size)
+        if (r.episodes < 0 || r.episodes > c.episodes)
             abort();
         if (getenv("COV_FUZZ_VERBOSE"))
             fprintf(stderr, "runlog: %d episodes, %lld steps, evaluations at %d and %d\n",

@@ -39,11 +39,6 @@ cov_evlog_reader *cov_evlog_reader_open(const char *path, cov_error *e);
 int cov_evlog_next(cov_evlog_reader *r, cov_evlog_event *ev);
 /* Bytes skipped over so far (damaged headers, garbage between events). */
 long long cov_evlog_skipped(const cov_evlog_reader *r);
-/* The file offset just past the last event returned (0 before the first),
- * and the file's size: bytes after that end at the end of the log are a
- * torn last event (or garbage). */
-long long cov_evlog_end(const cov_evlog_reader *r);
-long long cov_evlog_size(const cov_evlog_reader *r);
 void cov_evlog_reader_close(cov_evlog_reader *r);
 
 #endif

@@ -16,7 +16,6 @@ typedef struct cov_runlog {
     double eval_rate[2], eval_ratio[2];
     int eval_ep[2];           /* slot 0 at the change, 1 at the end; -1: none */
     long long skipped;        /* bytes of damaged events skipped over */
-    long long torn;           /* bytes after the last complete event */
 } cov_runlog;
 
 /* Reads path. 0, or -1 if it cannot be opened (or out of memory). */
