@@ -8,7 +8,8 @@
 #include "cov/cli.h"
 #include "cov/trainer.h"
 
-enum { OPT_OUT = 1, OPT_RESUME, OPT_EVAL, OPT_CKPT, OPT_CHECKPOINT_EVERY, OPT_FORCE, OPT_QUIET };
+enum { OPT_OUT = 1, OPT_RESUME, OPT_EVAL, OPT_CKPT, OPT_CHECKPOINT_EVERY, OPT_FORCE, OPT_QUIET,
+       OPT_CHECK_REPLICAS };
 
 static const cov_cli_opt opts[] = {
     {"out", COV_CLI_VALUE, OPT_OUT, "DIR", "where log.lcm, theta.ckpt and summary.txt go (required)"},
@@ -25,6 +26,9 @@ static const cov_cli_opt opts[] = {
      "also checkpoint every N episodes (default 50, 0: at\nthe end only)"},
     {"force", COV_CLI_FLAG, OPT_FORCE, NULL, "replace an existing DIR/log.lcm and DIR/theta.ckpt"},
     {"quiet", COV_CLI_FLAG, OPT_QUIET, NULL, "no progress line"},
+    {"check-replicas", COV_CLI_FLAG, OPT_CHECK_REPLICAS, NULL,
+     "compare every drone's digest of every theta after every\n"
+     "episode (default: at checkpoints and at the end)"},
     {0},
 };
 
@@ -54,10 +58,12 @@ static void summary(FILE *f, const cov_config *c, const cov_train_result *r,
     fprintf(f, "experiment: %s\n", c->name);
     fprintf(f, "seed: %llu\n", (unsigned long long)c->seed);
     fprintf(f, "reward: %s\n", c->reward == COV_REWARD_SHAPED ? "shaped" : "global");
+    fprintf(f, "method: %s\n", c->method == COV_METHOD_IMPROVED ? "improved" : "paper");
     fprintf(f, "episodes: %d\n", r->episodes);
     fprintf(f, "env_steps: %llu\n", (unsigned long long)r->steps);
     fprintf(f, "wall_s: %.3f\n", r->wall_s);
     fprintf(f, "lp_solves: %u\n", r->lp_solves);
+    fprintf(f, "lp_failures: %u\n", r->lp_failures);
     print_conv(f, "convergence_3", r->conv3, "");
     print_conv(f, "convergence_5", r->conv5, "");
     if (c->change_episode >= 0) {
@@ -115,6 +121,9 @@ int main(int argc, char **argv)
             if (cov_cli_int(&cli, "--checkpoint-every", v, 0, 100000000, "an integer >= 0", &n))
                 return 2;
             o.checkpoint_every = (int)n;
+            break;
+        case OPT_CHECK_REPLICAS:
+            o.check_replicas = 1;
             break;
         case OPT_FORCE:
             o.force = 1;

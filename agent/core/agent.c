@@ -55,6 +55,8 @@ void cov_agent_params_paper(cov_agent_params *p, int id, int n, int nx, int ny, 
     p->eps_max = 0.95;
     p->eps_min = 0.05;
     p->eps_decay = 10000.0;
+    p->method = COV_METHOD_PAPER;
+    p->eps_decay_episodes = 20.0;
     p->shared_seed = shared_seed;
     cov_lp_default_options(&p->lp);
 }
@@ -70,16 +72,29 @@ cov_agent_status cov_agent_init(cov_agent *a, const cov_agent_params *p)
         !(p->eps_min >= 0.0 && p->eps_min <= p->eps_max && p->eps_max <= 1.0) ||
         !(p->eps_decay > 0.0) || p->lp.max_pivots < 1)
         return COV_AGENT_E_PARAM;
+    if (p->method != COV_METHOD_PAPER && p->method != COV_METHOD_IMPROVED)
+        return COV_AGENT_E_PARAM;
+    if (p->method == COV_METHOD_IMPROVED && !(p->eps_decay_episodes > 0.0))
+        return COV_AGENT_E_PARAM;
     a->p = *p;
     a->nj = 1;
     for (int i = 0; i < p->n; i++)
         a->nj *= COV_NUM_ACTIONS;
     a->nf = (p->nx + p->ny + p->nz) * p->n;
+    a->ncell = p->nx * p->ny * p->nz;
+    a->rx = p->nx - 1 < COV_REL_MAX ? p->nx - 1 : COV_REL_MAX;
+    a->ry = p->ny - 1 < COV_REL_MAX ? p->ny - 1 : COV_REL_MAX;
+    a->noff = (2 * a->rx + 1) * (2 * a->ry + 1) * (2 * p->nz - 1);
+    a->npair = p->n * (p->n - 1) / 2;
+    a->ulen = p->n * a->ncell * COV_NUM_ACTIONS;
     a->steps = 0;
+    a->episodes = 0;
     a->lp_solves = 0;
     a->lp_failures = 0;
     cov_rng_seed(&a->shared, p->shared_seed, COV_STREAM_SHARED);
-    int len = a->nf * a->nj;
+    int len = cov_agent_theta_len(a);
+    if (len > COV_THETA_MAX)
+        return COV_AGENT_E_PARAM;
     for (int j = 0; j < COV_MAX_DRONES; j++)
         for (int k = 0; k < len; k++)
             a->theta[j][k] = (cov_real)0;
@@ -92,6 +107,7 @@ void cov_agent_get_learning(const cov_agent *a, cov_agent_learning *l)
     l->shared = a->shared;
     l->lp_solves = a->lp_solves;
     l->lp_failures = a->lp_failures;
+    l->episodes = a->episodes;
 }
 
 cov_agent_status cov_agent_restore(cov_agent *a, const cov_agent_learning *l,
@@ -119,11 +135,14 @@ cov_agent_status cov_agent_restore(cov_agent *a, const cov_agent_learning *l,
     a->shared = l->shared;
     a->lp_solves = l->lp_solves;
     a->lp_failures = l->lp_failures;
+    a->episodes = l->episodes;
     return COV_AGENT_OK;
 }
 
 int cov_agent_theta_len(const cov_agent *a)
 {
+    if (a->p.method == COV_METHOD_IMPROVED)
+        return a->ulen + a->npair * a->noff * COV_NUM_ACTIONS * COV_NUM_ACTIONS;
     return a->nf * a->nj;
 }
 
@@ -132,9 +151,22 @@ double cov_epsilon_at(const cov_agent_params *p, uint64_t steps)
     return p->eps_min + (p->eps_max - p->eps_min) * cov_exp(-(double)steps / p->eps_decay);
 }
 
+double cov_epsilon_of(const cov_agent_params *p, uint64_t steps, uint64_t episodes)
+{
+    if (p->method == COV_METHOD_IMPROVED)
+        return p->eps_min +
+               (p->eps_max - p->eps_min) * cov_exp(-(double)episodes / p->eps_decay_episodes);
+    return cov_epsilon_at(p, steps);
+}
+
 double cov_agent_epsilon(const cov_agent *a)
 {
-    return cov_epsilon_at(&a->p, a->steps);
+    return cov_epsilon_of(&a->p, a->steps, a->episodes);
+}
+
+void cov_agent_end_episode(cov_agent *a)
+{
+    a->episodes++;
 }
 
 /* Offsets of the 3n active features of state s within one joint action's
@@ -160,8 +192,237 @@ static inline cov_real q_at(const cov_agent *a, const cov_real *th, const int of
     return q;
 }
 
+/* ---- method = improved: the factored Q ---- */
+
+/* Base offsets of state s's active entries in theta: ub[d] of drone d's
+ * 6 own-action entries, pb[p] of pair p's 36 pair-action entries (pairs
+ * (0,1), (0,2) .. (0,n-1), (1,2) ..). */
+static void imp_active(const cov_agent *a, const cov_state *s, int ub[], int pb[])
+{
+    const int n = a->p.n, ny = a->p.ny, nz = a->p.nz;
+    for (int d = 0; d < n; d++) {
+        int cell = ((int)s->p[d].x * ny + (int)s->p[d].y) * nz + (int)s->p[d].z;
+        ub[d] = (d * a->ncell + cell) * COV_NUM_ACTIONS;
+    }
+    const int wy = 2 * a->ry + 1, wz = 2 * nz - 1;
+    int p = 0;
+    for (int d = 0; d < n; d++) {
+        for (int e = d + 1; e < n; e++, p++) {
+            int dx = (int)s->p[e].x - (int)s->p[d].x;
+            int dy = (int)s->p[e].y - (int)s->p[d].y;
+            int dz = (int)s->p[e].z - (int)s->p[d].z;
+            dx = dx < -a->rx ? -a->rx : dx > a->rx ? a->rx : dx;
+            dy = dy < -a->ry ? -a->ry : dy > a->ry ? a->ry : dy;
+            int off = ((dx + a->rx) * wy + (dy + a->ry)) * wz + (dz + nz - 1);
+            pb[p] = a->ulen + (p * a->noff + off) * COV_NUM_ACTIONS * COV_NUM_ACTIONS;
+        }
+    }
+}
+
+/* Drone j's tables at s: t[d 6 + a] then t[6 n + p 36 + a_d 6 + a_e]. */
+static void imp_tables(const cov_agent *a, const cov_real *th, const int ub[], const int pb[],
+                       double *t)
+{
+    const int n = a->p.n;
+    for (int d = 0; d < n; d++)
+        for (int k = 0; k < COV_NUM_ACTIONS; k++)
+            t[d * COV_NUM_ACTIONS + k] = (double)th[ub[d] + k];
+    double *pt = t + n * COV_NUM_ACTIONS;
+    for (int p = 0; p < a->npair; p++)
+        for (int k = 0; k < COV_NUM_ACTIONS * COV_NUM_ACTIONS; k++)
+            pt[p * COV_NUM_ACTIONS * COV_NUM_ACTIONS + k] = (double)th[pb[p] + k];
+}
+
+/* Index of pair (d, e), d < e, among n drones. */
+static inline int pair_index(int n, int d, int e)
+{
+    return d * n - d * (d + 1) / 2 + (e - d - 1);
+}
+
+/* The partial sum of drones d .. n-1 given the one of d+1 .. n-1:
+ * drone d's own term, then its pairs with e = d+1 .. n-1 in order. */
+static inline double imp_level(int n, const double *t, const int dig[], int d, double above)
+{
+    const double *pt = t + n * COV_NUM_ACTIONS;
+    double v = above + t[d * COV_NUM_ACTIONS + dig[d]];
+    for (int e = d + 1; e < n; e++)
+        v += pt[pair_index(n, d, e) * COV_NUM_ACTIONS * COV_NUM_ACTIONS +
+                dig[d] * COV_NUM_ACTIONS + dig[e]];
+    return v;
+}
+
+/* The value of the joint action with digits dig from tables t. */
+static double imp_value(int n, const double *t, const int dig[])
+{
+    double v = 0.0;
+    for (int d = n - 1; d >= 0; d--)
+        v = imp_level(n, t, dig, d, v);
+    return v;
+}
+
+/* Every joint action's value from tables t, in joint order (digit 0, the
+ * fastest, added last so only the changed levels are recomputed): out[A]
+ * if out is not NULL; returns the maximum. Each value has the same bits as
+ * imp_value's. */
+static double imp_enumerate(int n, int nj, const double *t, double *out)
+{
+    int dig[COV_MAX_DRONES] = {0};
+    double part[COV_MAX_DRONES + 1];
+    part[n] = 0.0;
+    for (int d = n - 1; d >= 0; d--)
+        part[d] = imp_level(n, t, dig, d, part[d + 1]);
+    double best = part[0];
+    for (int A = 0;;) {
+        if (out)
+            out[A] = part[0];
+        if (part[0] > best)
+            best = part[0];
+        if (++A == nj)
+            break;
+        int l = 0;
+        while (++dig[l] == COV_NUM_ACTIONS) {
+            dig[l] = 0;
+            l++;
+        }
+        for (int d = l; d >= 0; d--)
+            part[d] = imp_level(n, t, dig, d, part[d + 1]);
+    }
+    return best;
+}
+
+static void joint_digits(int n, int joint, int dig[])
+{
+    for (int d = 0; d < n; d++) {
+        dig[d] = joint % COV_NUM_ACTIONS;
+        joint /= COV_NUM_ACTIONS;
+    }
+}
+
+static cov_real imp_q(const cov_agent *a, int j, const cov_state *s, int joint)
+{
+    int ub[COV_MAX_DRONES], pb[COV_MAX_PAIRS + 1], dig[COV_MAX_DRONES];
+    double t[COV_IMP_TAB];
+    imp_active(a, s, ub, pb);
+    imp_tables(a, a->theta[j], ub, pb, t);
+    joint_digits(a->p.n, joint, dig);
+    return (cov_real)imp_value(a->p.n, t, dig);
+}
+
+static double imp_qmax(const cov_agent *a, int j, const cov_state *s)
+{
+    int ub[COV_MAX_DRONES], pb[COV_MAX_PAIRS + 1];
+    double t[COV_IMP_TAB];
+    imp_active(a, s, ub, pb);
+    imp_tables(a, a->theta[j], ub, pb, t);
+    return imp_enumerate(a->p.n, a->nj, t, NULL);
+}
+
+/* Pure joint action A is a correlated equilibrium of the stage game: no
+ * drone i gains by deviating alone, on its own tables (NaN fails). */
+static int imp_pure_ok(const cov_agent *a, int joint)
+{
+    const int n = a->p.n;
+    int dig[COV_MAX_DRONES];
+    joint_digits(n, joint, dig);
+    for (int i = 0; i < n; i++) {
+        const double *t = a->tab[i];
+        double q = imp_value(n, t, dig);
+        int own = dig[i];
+        for (int b = 0; b < COV_NUM_ACTIONS; b++) {
+            if (b == own)
+                continue;
+            dig[i] = b;
+            double qb = imp_value(n, t, dig);
+            if (!(qb <= q)) {
+                dig[i] = own;
+                return 0;
+            }
+        }
+        dig[i] = own;
+    }
+    return 1;
+}
+
+/* The greedy decision of the improved method: the welfare of every joint
+ * action from the summed tables (the identical-interest shortcut: with the
+ * global reward every welfare maximum is a pure equilibrium); the LP over
+ * the full stage game only when no welfare maximum is one. */
+static void imp_decide_greedy(cov_agent *a, const cov_state *s, cov_rng *rng, cov_decision *d)
+{
+    const int n = a->p.n, nj = a->nj, tl = n * COV_NUM_ACTIONS + a->npair * 36;
+    int ub[COV_MAX_DRONES], pb[COV_MAX_PAIRS + 1];
+    imp_active(a, s, ub, pb);
+    double *sum = a->tab[n];
+    for (int j = 0; j < n; j++) {
+        imp_tables(a, a->theta[j], ub, pb, a->tab[j]);
+        for (int k = 0; k < tl; k++)
+            sum[k] = j == 0 ? a->tab[0][k] : sum[k] + a->tab[j][k];
+    }
+    double best = imp_enumerate(n, nj, sum, a->prob);
+    int nc = 0;
+    for (int A = 0; A < nj; A++) {
+        if (a->prob[A] == best && imp_pure_ok(a, A))
+            a->cand[nc++] = A;
+    }
+    if (nc > 0) {
+        d->ties = nc;
+        d->joint = nc == 1 ? a->cand[0] : a->cand[cov_rng_below(rng, (uint32_t)nc)];
+        return;
+    }
+    for (int j = 0; j < n; j++)
+        imp_enumerate(n, nj, a->tab[j], a->payoff + (ptrdiff_t)j * nj);
+    cov_lp_info info;
+    cov_lp_status st = cov_ce_solve(&a->ce, n, a->payoff, &a->p.lp, a->prob, &info);
+    d->used_lp = 1;
+    d->lp_status = (uint8_t)st;
+    a->lp_solves++;
+    if (st != COV_LP_OPTIMAL)
+        a->lp_failures++;
+    if (st == COV_LP_BAD_INPUT || st == COV_LP_INFEASIBLE || st == COV_LP_UNBOUNDED) {
+        imp_enumerate(n, nj, sum, a->prob);
+        for (int A = 0; A < nj; A++) {
+            if (a->prob[A] == best) {
+                d->joint = A;
+                return;
+            }
+        }
+        d->joint = 0;
+        return;
+    }
+    double u = cov_rng_uniform(rng), cum = 0.0;
+    int last = 0;
+    for (int A = 0; A < nj; A++) {
+        if (a->prob[A] <= 0.0)
+            continue;
+        last = A;
+        cum += a->prob[A];
+        if (u < cum) {
+            d->joint = A;
+            return;
+        }
+    }
+    d->joint = last;
+}
+
+static void imp_apply_td(cov_agent *a, int j, const cov_state *s, int joint, double delta)
+{
+    int ub[COV_MAX_DRONES], pb[COV_MAX_PAIRS + 1], dig[COV_MAX_DRONES];
+    const int n = a->p.n;
+    imp_active(a, s, ub, pb);
+    joint_digits(n, joint, dig);
+    cov_real step = (cov_real)(a->p.alpha * delta);
+    cov_real *th = a->theta[j];
+    for (int d = 0; d < n; d++)
+        th[ub[d] + dig[d]] += step;
+    for (int d = 0, p = 0; d < n; d++)
+        for (int e = d + 1; e < n; e++, p++)
+            th[pb[p] + dig[d] * COV_NUM_ACTIONS + dig[e]] += step;
+}
+
 cov_real cov_agent_q(const cov_agent *a, int j, const cov_state *s, int joint)
 {
+    if (a->p.method == COV_METHOD_IMPROVED)
+        return imp_q(a, j, s, joint);
     int off[3 * COV_MAX_DRONES];
     active_features(a, s, off);
     return q_at(a, a->theta[j], off, joint);
@@ -169,6 +430,8 @@ cov_real cov_agent_q(const cov_agent *a, int j, const cov_state *s, int joint)
 
 cov_real cov_agent_qmax(const cov_agent *a, int j, const cov_state *s)
 {
+    if (a->p.method == COV_METHOD_IMPROVED)
+        return (cov_real)imp_qmax(a, j, s);
     int off[3 * COV_MAX_DRONES];
     active_features(a, s, off);
     cov_real best = q_at(a, a->theta[j], off, 0);
@@ -192,6 +455,10 @@ void cov_agent_decide(cov_agent *a, const cov_state *s, double eps, cov_rng *rng
     if (cov_rng_uniform(rng) < eps) {
         d->explored = 1;
         d->joint = (int)cov_rng_below(rng, (uint32_t)nj);
+        return;
+    }
+    if (a->p.method == COV_METHOD_IMPROVED) {
+        imp_decide_greedy(a, s, rng, d);
         return;
     }
 
@@ -282,6 +549,10 @@ double cov_agent_td_error(const cov_agent *a, const cov_state *s, int joint, dou
 
 void cov_agent_apply_td(cov_agent *a, int j, const cov_state *s, int joint, double delta)
 {
+    if (a->p.method == COV_METHOD_IMPROVED) {
+        imp_apply_td(a, j, s, joint, delta);
+        return;
+    }
     int off[3 * COV_MAX_DRONES];
     active_features(a, s, off);
     cov_real step = (cov_real)(a->p.alpha * delta);

@@ -18,7 +18,7 @@
 /* ids the reader answers itself */
 enum {
     ID_HELP = 0x7f00, ID_VERSION,
-    ID_SEED, ID_EPISODES, ID_FIELD, ID_FOV, ID_DRONES, ID_REWARD, ID_SET
+    ID_SEED, ID_EPISODES, ID_FIELD, ID_FOV, ID_DRONES, ID_REWARD, ID_METHOD, ID_SET
 };
 
 /* getopt_long's val of merged option k: above every character */
@@ -39,6 +39,8 @@ static const cov_cli_opt override_opts[] = {
     {"drones", COV_CLI_VALUE, ID_DRONES, "N", "world.drones"},
     {"reward", COV_CLI_VALUE, ID_REWARD, "MODE",
      "learning.reward: global (Eq. 1, the default) or shaped"},
+    {"method", COV_CLI_VALUE, ID_METHOD, "M",
+     "learning.method: paper (Algorithm 1, the default) or improved"},
     {"set", COV_CLI_VALUE, ID_SET, "SEC.KEY=VAL", "any configuration key (repeatable)"},
     {0},
 };
@@ -52,6 +54,7 @@ static const char *override_key(int id)
     case ID_FOV: return "world.fov_deg";
     case ID_DRONES: return "world.drones";
     case ID_REWARD: return "learning.reward";
+    case ID_METHOD: return "learning.method";
     default: return NULL;
     }
 }

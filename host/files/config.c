@@ -55,7 +55,7 @@ enum key_id {
     K_NAME, K_EPISODES, K_SEED,
     K_SX, K_SY, K_SZ, K_DRONES, K_FOV, K_FIELD, K_MAXSTEPS,
     K_CH_EPISODE, K_CH_FIELD, K_CH_FOV,
-    K_GAMMA, K_ALPHA, K_EPSMAX, K_EPSMIN, K_EPSDECAY, K_REWARD, K_SHAPING,
+    K_GAMMA, K_ALPHA, K_EPSMAX, K_EPSMIN, K_EPSDECAY, K_REWARD, K_SHAPING, K_METHOD, K_EPSDECAY_EP,
     K_EV_EVERY, K_EV_STARTS, K_EV_MAXSTEPS, K_EV_SEED,
     K_COUNT
 };
@@ -83,6 +83,8 @@ static const struct {
     [K_EPSDECAY] = {"learning", "epsilon_decay"},
     [K_REWARD] = {"learning", "reward"},
     [K_SHAPING] = {"learning", "shaping"},
+    [K_METHOD] = {"learning", "method"},
+    [K_EPSDECAY_EP] = {"learning", "epsilon_decay_episodes"},
     [K_EV_EVERY] = {"evaluation", "every"},
     [K_EV_STARTS] = {"evaluation", "starts"},
     [K_EV_MAXSTEPS] = {"evaluation", "max_steps"},
@@ -171,6 +173,14 @@ static int apply(loader *L, const char *where, const char *dir, const char *sect
         else
             FAIL("%s: [%s] %s: '%s' is not one of: global, shaped", where, sec, key, value);
         return 1;
+    case K_METHOD:
+        if (!strcmp(value, "paper"))
+            c->method = COV_METHOD_PAPER;
+        else if (!strcmp(value, "improved"))
+            c->method = COV_METHOD_IMPROVED;
+        else
+            FAIL("%s: [%s] %s: '%s' is not one of: paper, improved", where, sec, key, value);
+        return 1;
     default:
         break;
     }
@@ -255,6 +265,11 @@ static int apply(loader *L, const char *where, const char *dir, const char *sect
             FAIL("%s: [%s] %s: %g is outside (0, 1e15] (steps)", where, sec, key, dv);
         c->eps_decay = dv;
         break;
+    case K_EPSDECAY_EP:
+        if (!(dv > 0.0 && dv <= 1e15))
+            FAIL("%s: [%s] %s: %g is outside (0, 1e15] (episodes)", where, sec, key, dv);
+        c->eps_decay_episodes = dv;
+        break;
     case K_SHAPING:
         /* bounded so that every reward, and so theta, stays finite */
         if (!(dv >= 0.0 && dv <= COV_SHAPING_MAX))
@@ -324,6 +339,8 @@ static void set_defaults(cov_config *c)
     c->eps_decay = 10000.0;
     c->reward = COV_REWARD_GLOBAL;
     c->shaping = 0.01;
+    c->method = COV_METHOD_PAPER;
+    c->eps_decay_episodes = 20.0;
     c->eval_every = 25;
     c->eval_starts = 50;
     c->eval_max_steps = 100;

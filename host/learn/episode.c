@@ -18,6 +18,8 @@ void cov_agent_params_from(const cov_config *c, int id, cov_agent_params *p)
     p->eps_max = c->eps_max;
     p->eps_min = c->eps_min;
     p->eps_decay = c->eps_decay;
+    p->method = c->method;
+    p->eps_decay_episodes = c->eps_decay_episodes;
 }
 
 int cov_phases_init(cov_phases *P, const cov_config *c, int with_oracle, cov_error *e)
@@ -149,6 +151,9 @@ int cov_team_step_run(cov_episodes *E, cov_agent *team, cov_team_step *out, cov_
         return -1;
     for (int i = 0; i < n; i++)
         cov_agent_learn_td(&team[i], &s, out->d.joint, out->delta);
+    if (cov_episodes_over(E))
+        for (int i = 0; i < n; i++)
+            cov_agent_end_episode(&team[i]);
     return 0;
 }
 
@@ -313,7 +318,7 @@ int cov_emit_episode(cov_sink *k, const cov_config *c, const cov_world *w,
     m.steps = ep->steps;
     m.optimal_steps = ep->optimal >= 0 ? ep->optimal : -1;
     m.success = (int8_t)ep->success;
-    m.epsilon = cov_epsilon_at(&p, ep->total_steps);
+    m.epsilon = cov_epsilon_of(&p, ep->total_steps, (uint64_t)ep->episode + 1);
     m.reward = ep->reward;
     m.coverage = v.coverage;
     m.overlap = v.overlap;

@@ -56,11 +56,28 @@ static int evaluate(trainer *t, int episode, int ph, double *rate, double *mean_
                          t->seq_eval++, &r, e);
 }
 
-/* One training episode in Algorithm 1's order; every drone's digest of
- * every copy must agree at its end. */
-static int train_episode(trainer *t, cov_error *e)
+/* Every drone's digest of every copy must agree. */
+static int check_replicas(trainer *t, int episode, cov_error *e)
 {
     const int n = t->c->drones;
+    uint64_t dg[COV_MAX_DRONES][COV_MAX_DRONES];
+    for (int i = 0; i < n; i++)
+        for (int j = 0; j < n; j++)
+            dg[i][j] = cov_agent_digest(&t->ag[i], j);
+    cov_error why;
+    if (cov_check_digests(n, dg, episode, &why)) {
+        cov_error_set(e, "internal error: %.4000s", why.msg);
+        return -1;
+    }
+    return 0;
+}
+
+/* One training episode in Algorithm 1's order. Every drone's digest of
+ * every copy must agree at its end: checked after every episode with
+ * check_replicas (covtrain --check-replicas), else at checkpoints and at the
+ * end (every step compares every drone's joint action and stream anyway). */
+static int train_episode(trainer *t, cov_error *e)
+{
     cov_episodes *E = &t->E;
     const int episode = E->ep;
     if (cov_episodes_begin(E, e))
@@ -72,15 +89,14 @@ static int train_episode(trainer *t, cov_error *e)
     }
     t->run_steps += (uint64_t)E->t;
     t->len[episode] = E->t;
-    t->ratio[episode] = E->optimal > 0 ? (double)E->t / E->optimal : NAN;
-    uint64_t dg[COV_MAX_DRONES][COV_MAX_DRONES];
-    for (int i = 0; i < n; i++)
-        for (int j = 0; j < n; j++)
-            dg[i][j] = cov_agent_digest(&t->ag[i], j);
-    cov_error why;
-    if (cov_check_digests(n, dg, episode, &why)) {
-        cov_error_set(e, "internal error: %.4000s", why.msg);
-        return -1;
+    /* an episode that did not reach the goal has no steps/optimal below any
+     * threshold: +inf, so that it counts against convergence */
+    t->ratio[episode] = !E->success ? INFINITY : E->optimal > 0 ? (double)E->t / E->optimal : NAN;
+    if (t->o->check_replicas ||
+        (t->o->checkpoint_every > 0 && (episode + 1) % t->o->checkpoint_every == 0) ||
+        episode + 1 == t->c->episodes) {
+        if (check_replicas(t, episode, e))
+            return -1;
     }
     const cov_world *w = E->w;
     cov_episode_info info;
@@ -134,7 +150,7 @@ static int load_checkpoint(trainer *t, const char *path, int learn, int *episode
     }
     if (cov_ckpt_params_check(path, &st.params, &want, e))
         return -1;
-    cov_agent_learning l = {st.steps, st.shared, st.lp_solves, 0};
+    cov_agent_learning l = {st.steps, st.shared, st.lp_solves, 0, (uint64_t)st.episodes_done};
     const cov_real *th[COV_MAX_DRONES] = {0};
     for (int j = 0; j < c->drones; j++)
         th[j] = tmp[j];
@@ -333,6 +349,7 @@ int cov_train(const cov_config *c, const cov_train_opts *o, cov_train_result *re
     res->episodes = c->episodes - first;
     res->steps = T.run_steps;
     res->lp_solves = T.ag[0].lp_solves;
+    res->lp_failures = T.ag[0].lp_failures;
     {
         int changes = c->change_episode >= 0 && c->change_episode < c->episodes;
         int hi0 = changes ? c->change_episode : c->episodes;

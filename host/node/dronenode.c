@@ -135,6 +135,7 @@ static void end_episode(cov_dronenode *D)
         fatal(D);
         return;
     }
+    cov_agent_end_episode(D->ag); /* the improved method's epsilon counts episodes */
     D->ep++;
     D->t = 0;
 }

@@ -23,7 +23,29 @@
 #include "cov/ce.h"
 
 #define COV_FEAT_MAX ((COV_MAX_X + COV_MAX_Y + COV_MAX_Z) * COV_MAX_DRONES)
-#define COV_THETA_MAX (COV_FEAT_MAX * COV_MAX_JOINT)
+#define COV_THETA_MAX_PAPER (COV_FEAT_MAX * COV_MAX_JOINT)
+
+/* method = improved: a factored linear Q, its size growing with the number
+ * of drone pairs instead of 6^n. For drone j,
+ *   Q_j(S, A) = sum_d U_j[d][cell(s_d)][a_d]
+ *             + sum_{d<e} P_j[(d,e)][off(s_e - s_d)][a_d a_e]
+ * U: one-hot of drone d's own cell (x, y, z) per own action (6 entries,
+ * contiguous); P: one-hot of the relative offset of drone e from drone d
+ * (dx, dy clipped to +-COV_REL_MAX, dz exact) per pair of actions (36
+ * entries, contiguous). theta_j = U (n cells 6) then P (pairs offsets 36). */
+#ifndef COV_REL_MAX
+#define COV_REL_MAX 4
+#endif
+#define COV_REL_XY(m) (2 * ((m) - 1 < COV_REL_MAX ? (m) - 1 : COV_REL_MAX) + 1)
+#define COV_MAX_PAIRS (COV_MAX_DRONES * (COV_MAX_DRONES - 1) / 2)
+#define COV_IMP_CELLS (COV_MAX_X * COV_MAX_Y * COV_MAX_Z)
+#define COV_IMP_OFFS (COV_REL_XY(COV_MAX_X) * COV_REL_XY(COV_MAX_Y) * (2 * COV_MAX_Z - 1))
+#define COV_THETA_MAX_IMPROVED \
+    (COV_MAX_DRONES * COV_IMP_CELLS * 6 + COV_MAX_PAIRS * COV_IMP_OFFS * 36)
+#define COV_THETA_MAX \
+    (COV_THETA_MAX_PAPER > COV_THETA_MAX_IMPROVED ? COV_THETA_MAX_PAPER : COV_THETA_MAX_IMPROVED)
+/* the improved stage game's tables of one drone: U row per drone, P per pair */
+#define COV_IMP_TAB (COV_MAX_DRONES * 6 + COV_MAX_PAIRS * 36)
 
 typedef enum cov_agent_status {
     COV_AGENT_OK = 0,
@@ -37,6 +59,10 @@ typedef struct cov_agent_params {
     double gamma;       /* discount, [0, 1] */
     double alpha;       /* learning rate, (0, 1] */
     double eps_max, eps_min, eps_decay; /* Eq. 5: eps_k = min + (max-min) e^(-k/decay) */
+    int method;         /* COV_METHOD_PAPER or COV_METHOD_IMPROVED */
+    /* improved: eps_m = min + (max-min) e^(-m/eps_decay_episodes) after m
+     * episodes (cov_agent_end_episode), in place of Eq. 5's per step decay */
+    double eps_decay_episodes;
     uint64_t shared_seed;  /* seed of the correlation device, equal on every drone */
     cov_lp_options lp;
 } cov_agent_params;
@@ -59,12 +85,16 @@ typedef struct cov_agent {
     cov_rng shared;     /* the correlation device (identical on every drone) */
     uint32_t lp_solves; /* greedy decisions that needed the full LP */
     uint32_t lp_failures; /* of which did not return COV_LP_OPTIMAL */
+    uint64_t episodes;  /* episodes ended (cov_agent_end_episode) */
+    /* method = improved: the layout */
+    int ncell, rx, ry, noff, npair, ulen;
     /* theta[p.id] is this drone's own; the others are replicas */
     cov_real theta[COV_MAX_DRONES][COV_THETA_MAX];
     /* scratch of a decision */
     double payoff[COV_MAX_DRONES * COV_MAX_JOINT];
     double prob[COV_MAX_JOINT];
     int cand[COV_MAX_JOINT];
+    double tab[COV_MAX_DRONES + 1][COV_IMP_TAB]; /* improved: each drone's tables, their sum */
     cov_ce_ws ce;
 } cov_agent;
 
@@ -87,6 +117,7 @@ typedef struct cov_agent_learning {
     cov_rng shared;
     uint32_t lp_solves;
     uint32_t lp_failures;
+    uint64_t episodes;
 } cov_agent_learning;
 
 void cov_agent_get_learning(const cov_agent *a, cov_agent_learning *l);
@@ -105,13 +136,21 @@ static inline const cov_real *cov_agent_theta(const cov_agent *a, int j)
     return a->theta[j];
 }
 
-/* Number of theta entries per drone, (nx + ny + nz) n 6^n. */
+/* Number of theta entries per drone: (nx + ny + nz) n 6^n for the paper's
+ * method; n cells 6 + pairs offsets 36 for the improved one. */
 int cov_agent_theta_len(const cov_agent *a);
 
 /* Eq. 5 at the agent's current step count. */
 double cov_agent_epsilon(const cov_agent *a);
 /* Eq. 5 after `steps` env steps, for parties that hold no agent. */
 double cov_epsilon_at(const cov_agent_params *p, uint64_t steps);
+/* The epsilon of p's method after `steps` env steps and `episodes` ended
+ * episodes: Eq. 5 for the paper's, the per episode decay for the improved. */
+double cov_epsilon_of(const cov_agent_params *p, uint64_t steps, uint64_t episodes);
+
+/* The end of an episode (the improved method's epsilon counts them); every
+ * drone of a team calls it at the same point. */
+void cov_agent_end_episode(cov_agent *a);
 
 /* Portable, deterministic e^x (same bits on every IEEE-754 platform). */
 double cov_exp(double x);

@@ -36,4 +36,9 @@ typedef struct cov_state {
     cov_pos p[COV_MAX_DRONES];
 } cov_state;
 
+/* The learning methods ([learning] method): the paper's (Algorithm 1 as
+ * published, the default) and the improved one (cov/agent.h). */
+#define COV_METHOD_PAPER 0
+#define COV_METHOD_IMPROVED 1
+
 #endif

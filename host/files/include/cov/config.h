@@ -51,6 +51,8 @@ typedef struct cov_config {
     double gamma, alpha, eps_max, eps_min, eps_decay;
     cov_reward_mode reward;
     double shaping;
+    int method;                  /* COV_METHOD_PAPER (default) or COV_METHOD_IMPROVED */
+    double eps_decay_episodes;   /* improved: epsilon's decay in episodes */
     /* [evaluation] */
     int eval_every, eval_starts, eval_max_steps;
     uint64_t eval_seed;

@@ -23,6 +23,8 @@ typedef struct cov_train_opts {
     int force;                /* overwrite existing outputs in out_dir */
     int quiet;                /* no progress line */
     int checkpoint_every;     /* episodes between checkpoints (0: at the end only) */
+    int check_replicas;       /* compare every copy's digest after every episode
+                               * (else at checkpoints and at the end) */
 } cov_train_opts;
 
 typedef struct cov_train_result {
@@ -34,6 +36,7 @@ typedef struct cov_train_result {
     double eval_rate[2], eval_ratio[2]; /* greedy at the change and at the end */
     int eval_episode[2];
     uint32_t lp_solves;
+    uint32_t lp_failures;     /* of which did not return an optimal solution */
 } cov_train_result;
 
 /* Runs the experiment of c; 0 on success, -1 with e set. */
