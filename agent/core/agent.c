@@ -57,6 +57,9 @@ void cov_agent_params_paper(cov_agent_params *p, int id, int n, int nx, int ny, 
     p->eps_decay = 10000.0;
     p->method = COV_METHOD_PAPER;
     p->eps_decay_episodes = 20.0;
+    p->q_init = 0.0;
+    p->lambda = 0.0;
+    p->step_cost = 0.0;
     p->shared_seed = shared_seed;
     cov_lp_default_options(&p->lp);
 }
@@ -74,7 +77,10 @@ cov_agent_status cov_agent_init(cov_agent *a, const cov_agent_params *p)
         return COV_AGENT_E_PARAM;
     if (p->method != COV_METHOD_PAPER && p->method != COV_METHOD_IMPROVED)
         return COV_AGENT_E_PARAM;
-    if (p->method == COV_METHOD_IMPROVED && !(p->eps_decay_episodes > 0.0))
+    if (p->method == COV_METHOD_IMPROVED &&
+        (!(p->eps_decay_episodes > 0.0) || !(p->q_init >= -1e6 && p->q_init <= 1e6) ||
+         !(p->lambda >= 0.0 && p->lambda < 1.0) ||
+         !(p->step_cost >= 0.0 && p->step_cost <= 1e3)))
         return COV_AGENT_E_PARAM;
     a->p = *p;
     a->nj = 1;
@@ -87,6 +93,16 @@ cov_agent_status cov_agent_init(cov_agent *a, const cov_agent_params *p)
     a->noff = (2 * a->rx + 1) * (2 * a->ry + 1) * (2 * p->nz - 1);
     a->npair = p->n * (p->n - 1) / 2;
     a->ulen = p->n * a->ncell * COV_NUM_ACTIONS;
+    a->flen0 = a->ulen + a->npair * a->noff * COV_NUM_ACTIONS * COV_NUM_ACTIONS;
+    /* the trace: as long as (gamma lambda)^k >= 1e-3, at most COV_TRACE_MAX */
+    a->tlen = 1;
+    if (p->method == COV_METHOD_IMPROVED && p->lambda > 0.0) {
+        double w = 1.0, gl = p->gamma * p->lambda;
+        while (a->tlen < COV_TRACE_MAX && (w *= gl) >= 1e-3)
+            a->tlen++;
+    }
+    a->hlen = a->hpos = 0;
+    a->last_explored = 0;
     a->steps = 0;
     a->episodes = 0;
     a->lp_solves = 0;
@@ -98,6 +114,14 @@ cov_agent_status cov_agent_init(cov_agent *a, const cov_agent_params *p)
     for (int j = 0; j < COV_MAX_DRONES; j++)
         for (int k = 0; k < len; k++)
             a->theta[j][k] = (cov_real)0;
+    if (p->method == COV_METHOD_IMPROVED && p->q_init != 0.0) {
+        /* optimistic initial values: Q_j(S, A) = q_init for every S and A,
+         * spread over the n own-action terms */
+        cov_real u = (cov_real)(p->q_init / p->n);
+        for (int j = 0; j < COV_MAX_DRONES; j++)
+            for (int k = 0; k < a->ulen; k++)
+                a->theta[j][k] = u;
+    }
     return COV_AGENT_OK;
 }
 
@@ -142,7 +166,7 @@ cov_agent_status cov_agent_restore(cov_agent *a, const cov_agent_learning *l,
 int cov_agent_theta_len(const cov_agent *a)
 {
     if (a->p.method == COV_METHOD_IMPROVED)
-        return a->ulen + a->npair * a->noff * COV_NUM_ACTIONS * COV_NUM_ACTIONS;
+        return a->flen0 + a->npair * 2 * (a->p.nx + a->p.ny + a->p.nz) * 36;
     return a->nf * a->nj;
 }
 
@@ -167,6 +191,7 @@ double cov_agent_epsilon(const cov_agent *a)
 void cov_agent_end_episode(cov_agent *a)
 {
     a->episodes++;
+    a->hlen = 0;
 }
 
 /* Offsets of the 3n active features of state s within one joint action's
@@ -197,7 +222,7 @@ static inline cov_real q_at(const cov_agent *a, const cov_real *th, const int of
 /* Base offsets of state s's active entries in theta: ub[d] of drone d's
  * 6 own-action entries, pb[p] of pair p's 36 pair-action entries (pairs
  * (0,1), (0,2) .. (0,n-1), (1,2) ..). */
-static void imp_active(const cov_agent *a, const cov_state *s, int ub[], int pb[])
+static void imp_active(const cov_agent *a, const cov_state *s, int ub[], int pb[], int fb[])
 {
     const int n = a->p.n, ny = a->p.ny, nz = a->p.nz;
     for (int d = 0; d < n; d++) {
@@ -215,22 +240,37 @@ static void imp_active(const cov_agent *a, const cov_state *s, int ub[], int pb[
             dy = dy < -a->ry ? -a->ry : dy > a->ry ? a->ry : dy;
             int off = ((dx + a->rx) * wy + (dy + a->ry)) * wz + (dz + nz - 1);
             pb[p] = a->ulen + (p * a->noff + off) * COV_NUM_ACTIONS * COV_NUM_ACTIONS;
+            /* the pair's FSR: one-hots of x, y, z of d, then of e */
+            const int per = a->p.nx + a->p.ny + nz, fbase = a->flen0 + p * 2 * per * 36;
+            const cov_pos *q[2] = {&s->p[d], &s->p[e]};
+            for (int h = 0; h < 2; h++) {
+                fb[(p * 2 + h) * 3 + 0] = fbase + (h * per + q[h]->x) * 36;
+                fb[(p * 2 + h) * 3 + 1] = fbase + (h * per + a->p.nx + q[h]->y) * 36;
+                fb[(p * 2 + h) * 3 + 2] = fbase + (h * per + a->p.nx + a->p.ny + q[h]->z) * 36;
+            }
         }
     }
 }
 
 /* Drone j's tables at s: t[d 6 + a] then t[6 n + p 36 + a_d 6 + a_e]. */
 static void imp_tables(const cov_agent *a, const cov_real *th, const int ub[], const int pb[],
-                       double *t)
+                       const int fb[], double *t)
 {
     const int n = a->p.n;
     for (int d = 0; d < n; d++)
         for (int k = 0; k < COV_NUM_ACTIONS; k++)
             t[d * COV_NUM_ACTIONS + k] = (double)th[ub[d] + k];
     double *pt = t + n * COV_NUM_ACTIONS;
-    for (int p = 0; p < a->npair; p++)
+    for (int p = 0; p < a->npair; p++) {
+        const cov_real *o = th + pb[p];
+        const int *f = fb + p * 6;
+        const cov_real *f0 = th + f[0], *f1 = th + f[1], *f2 = th + f[2], *f3 = th + f[3],
+                       *f4 = th + f[4], *f5 = th + f[5];
+        double *row = pt + p * COV_NUM_ACTIONS * COV_NUM_ACTIONS;
         for (int k = 0; k < COV_NUM_ACTIONS * COV_NUM_ACTIONS; k++)
-            pt[p * COV_NUM_ACTIONS * COV_NUM_ACTIONS + k] = (double)th[pb[p] + k];
+            row[k] = (double)o[k] + (double)f0[k] + (double)f1[k] + (double)f2[k] +
+                     (double)f3[k] + (double)f4[k] + (double)f5[k];
+    }
 }
 
 /* Index of pair (d, e), d < e, among n drones. */
@@ -300,20 +340,20 @@ static void joint_digits(int n, int joint, int dig[])
 
 static cov_real imp_q(const cov_agent *a, int j, const cov_state *s, int joint)
 {
-    int ub[COV_MAX_DRONES], pb[COV_MAX_PAIRS + 1], dig[COV_MAX_DRONES];
+    int ub[COV_MAX_DRONES], pb[COV_MAX_PAIRS + 1], fb[6 * COV_MAX_PAIRS + 1], dig[COV_MAX_DRONES];
     double t[COV_IMP_TAB];
-    imp_active(a, s, ub, pb);
-    imp_tables(a, a->theta[j], ub, pb, t);
+    imp_active(a, s, ub, pb, fb);
+    imp_tables(a, a->theta[j], ub, pb, fb, t);
     joint_digits(a->p.n, joint, dig);
     return (cov_real)imp_value(a->p.n, t, dig);
 }
 
 static double imp_qmax(const cov_agent *a, int j, const cov_state *s)
 {
-    int ub[COV_MAX_DRONES], pb[COV_MAX_PAIRS + 1];
+    int ub[COV_MAX_DRONES], pb[COV_MAX_PAIRS + 1], fb[6 * COV_MAX_PAIRS + 1];
     double t[COV_IMP_TAB];
-    imp_active(a, s, ub, pb);
-    imp_tables(a, a->theta[j], ub, pb, t);
+    imp_active(a, s, ub, pb, fb);
+    imp_tables(a, a->theta[j], ub, pb, fb, t);
     return imp_enumerate(a->p.n, a->nj, t, NULL);
 }
 
@@ -350,11 +390,11 @@ static int imp_pure_ok(const cov_agent *a, int joint)
 static void imp_decide_greedy(cov_agent *a, const cov_state *s, cov_rng *rng, cov_decision *d)
 {
     const int n = a->p.n, nj = a->nj, tl = n * COV_NUM_ACTIONS + a->npair * 36;
-    int ub[COV_MAX_DRONES], pb[COV_MAX_PAIRS + 1];
-    imp_active(a, s, ub, pb);
+    int ub[COV_MAX_DRONES], pb[COV_MAX_PAIRS + 1], fb[6 * COV_MAX_PAIRS + 1];
+    imp_active(a, s, ub, pb, fb);
     double *sum = a->tab[n];
     for (int j = 0; j < n; j++) {
-        imp_tables(a, a->theta[j], ub, pb, a->tab[j]);
+        imp_tables(a, a->theta[j], ub, pb, fb, a->tab[j]);
         for (int k = 0; k < tl; k++)
             sum[k] = j == 0 ? a->tab[0][k] : sum[k] + a->tab[j][k];
     }
@@ -406,17 +446,24 @@ static void imp_decide_greedy(cov_agent *a, const cov_state *s, cov_rng *rng, co
 
 static void imp_apply_td(cov_agent *a, int j, const cov_state *s, int joint, double delta)
 {
-    int ub[COV_MAX_DRONES], pb[COV_MAX_PAIRS + 1], dig[COV_MAX_DRONES];
+    int ub[COV_MAX_DRONES], pb[COV_MAX_PAIRS + 1], fb[6 * COV_MAX_PAIRS + 1], dig[COV_MAX_DRONES];
     const int n = a->p.n;
-    imp_active(a, s, ub, pb);
+    imp_active(a, s, ub, pb, fb);
     joint_digits(n, joint, dig);
-    cov_real step = (cov_real)(a->p.alpha * delta);
+    /* normalised: Q_j(s, joint) moves by alpha delta in all (n own terms and
+     * 7 per pair active entries) */
+    cov_real step = (cov_real)(a->p.alpha * delta / (double)(n + 7 * a->npair));
     cov_real *th = a->theta[j];
     for (int d = 0; d < n; d++)
         th[ub[d] + dig[d]] += step;
-    for (int d = 0, p = 0; d < n; d++)
-        for (int e = d + 1; e < n; e++, p++)
-            th[pb[p] + dig[d] * COV_NUM_ACTIONS + dig[e]] += step;
+    for (int d = 0, p = 0; d < n; d++) {
+        for (int e = d + 1; e < n; e++, p++) {
+            int k = dig[d] * COV_NUM_ACTIONS + dig[e];
+            th[pb[p] + k] += step;
+            for (int f = 0; f < 6; f++)
+                th[fb[p * 6 + f] + k] += step;
+        }
+    }
 }
 
 cov_real cov_agent_q(const cov_agent *a, int j, const cov_state *s, int joint)
@@ -452,8 +499,10 @@ void cov_agent_decide(cov_agent *a, const cov_state *s, double eps, cov_rng *rng
     d->lp_status = COV_LP_OPTIMAL;
     d->pad = 0;
     d->ties = 0;
+    a->last_explored = 0;
     if (cov_rng_uniform(rng) < eps) {
         d->explored = 1;
+        a->last_explored = 1;
         d->joint = (int)cov_rng_below(rng, (uint32_t)nj);
         return;
     }
@@ -536,6 +585,8 @@ double cov_agent_td_error_of(const cov_agent *a, int j, const cov_state *s, int 
                              double r, const cov_state *s2, int terminal)
 {
     double target = r;
+    if (a->p.method == COV_METHOD_IMPROVED)
+        target -= a->p.step_cost;
     if (!terminal)
         target += a->p.gamma * (double)cov_agent_qmax(a, j, s2);
     return target - (double)cov_agent_q(a, j, s, joint);
@@ -561,8 +612,35 @@ void cov_agent_apply_td(cov_agent *a, int j, const cov_state *s, int joint, doub
         blk[off[k]] += step;
 }
 
+/* Watkins's Q(lambda) on the kept pairs: the trace is cut when the joint
+ * action at s was exploratory, then (s, joint) joins it and every kept pair
+ * k steps old learns delta (gamma lambda)^k. */
+static void imp_learn_trace(cov_agent *a, const cov_state *s, int joint, const double delta[])
+{
+    if (a->last_explored)
+        a->hlen = 0;
+    a->hist_s[a->hpos] = *s;
+    a->hist_a[a->hpos] = joint;
+    a->hpos = (a->hpos + 1) % a->tlen;
+    if (a->hlen < a->tlen)
+        a->hlen++;
+    const double gl = a->p.gamma * a->p.lambda;
+    for (int j = 0; j < a->p.n; j++) {
+        double w = 1.0;
+        for (int k = 0, at = a->hpos; k < a->hlen; k++, w *= gl) {
+            at = at == 0 ? a->tlen - 1 : at - 1;
+            imp_apply_td(a, j, &a->hist_s[at], a->hist_a[at], delta[j] * w);
+        }
+    }
+}
+
 void cov_agent_learn_td(cov_agent *a, const cov_state *s, int joint, const double delta[])
 {
+    if (a->p.method == COV_METHOD_IMPROVED && a->p.lambda > 0.0) {
+        imp_learn_trace(a, s, joint, delta);
+        a->steps++;
+        return;
+    }
     for (int j = 0; j < a->p.n; j++)
         cov_agent_apply_td(a, j, s, joint, delta[j]);
     a->steps++;

@@ -55,7 +55,8 @@ enum key_id {
     K_NAME, K_EPISODES, K_SEED,
     K_SX, K_SY, K_SZ, K_DRONES, K_FOV, K_FIELD, K_MAXSTEPS,
     K_CH_EPISODE, K_CH_FIELD, K_CH_FOV,
-    K_GAMMA, K_ALPHA, K_EPSMAX, K_EPSMIN, K_EPSDECAY, K_REWARD, K_SHAPING, K_METHOD, K_EPSDECAY_EP,
+    K_GAMMA, K_ALPHA, K_EPSMAX, K_EPSMIN, K_EPSDECAY, K_REWARD, K_SHAPING, K_METHOD,
+    K_IMP_ALPHA, K_IMP_EPSMIN, K_EPSDECAY_EP, K_QINIT, K_LAMBDA, K_STEPCOST,
     K_EV_EVERY, K_EV_STARTS, K_EV_MAXSTEPS, K_EV_SEED,
     K_COUNT
 };
@@ -84,7 +85,12 @@ static const struct {
     [K_REWARD] = {"learning", "reward"},
     [K_SHAPING] = {"learning", "shaping"},
     [K_METHOD] = {"learning", "method"},
-    [K_EPSDECAY_EP] = {"learning", "epsilon_decay_episodes"},
+    [K_IMP_ALPHA] = {"improved", "alpha"},
+    [K_IMP_EPSMIN] = {"improved", "epsilon_min"},
+    [K_EPSDECAY_EP] = {"improved", "epsilon_decay_episodes"},
+    [K_QINIT] = {"improved", "q_init"},
+    [K_LAMBDA] = {"improved", "lambda"},
+    [K_STEPCOST] = {"improved", "step_cost"},
     [K_EV_EVERY] = {"evaluation", "every"},
     [K_EV_STARTS] = {"evaluation", "starts"},
     [K_EV_MAXSTEPS] = {"evaluation", "max_steps"},
@@ -247,18 +253,25 @@ static int apply(loader *L, const char *where, const char *dir, const char *sect
         c->gamma = dv;
         break;
     case K_ALPHA:
+    case K_IMP_ALPHA:
         if (!(dv > 0.0 && dv <= 1.0))
             FAIL("%s: [%s] %s: %g is outside (0, 1]", where, sec, key, dv);
-        c->alpha = dv;
+        if (k == K_ALPHA)
+            c->alpha = dv;
+        else
+            c->imp_alpha = dv;
         break;
     case K_EPSMAX:
     case K_EPSMIN:
+    case K_IMP_EPSMIN:
         if (!(dv >= 0.0 && dv <= 1.0))
             FAIL("%s: [%s] %s: %g is outside [0, 1]", where, sec, key, dv);
         if (k == K_EPSMAX)
             c->eps_max = dv;
-        else
+        else if (k == K_EPSMIN)
             c->eps_min = dv;
+        else
+            c->imp_eps_min = dv;
         break;
     case K_EPSDECAY:
         if (!(dv > 0.0 && dv <= 1e15))
@@ -269,6 +282,21 @@ static int apply(loader *L, const char *where, const char *dir, const char *sect
         if (!(dv > 0.0 && dv <= 1e15))
             FAIL("%s: [%s] %s: %g is outside (0, 1e15] (episodes)", where, sec, key, dv);
         c->eps_decay_episodes = dv;
+        break;
+    case K_QINIT:
+        if (!(dv >= -1e6 && dv <= 1e6))
+            FAIL("%s: [%s] %s: %g is outside [-1e6, 1e6]", where, sec, key, dv);
+        c->q_init = dv;
+        break;
+    case K_LAMBDA:
+        if (!(dv >= 0.0 && dv < 1.0))
+            FAIL("%s: [%s] %s: %g is outside [0, 1)", where, sec, key, dv);
+        c->lambda = dv;
+        break;
+    case K_STEPCOST:
+        if (!(dv >= 0.0 && dv <= 1e3))
+            FAIL("%s: [%s] %s: %g is outside [0, 1000]", where, sec, key, dv);
+        c->step_cost = dv;
         break;
     case K_SHAPING:
         /* bounded so that every reward, and so theta, stays finite */
@@ -340,7 +368,13 @@ static void set_defaults(cov_config *c)
     c->reward = COV_REWARD_GLOBAL;
     c->shaping = 0.01;
     c->method = COV_METHOD_PAPER;
-    c->eps_decay_episodes = 20.0;
+    /* [improved]: the settings measured best (docs/results.md) */
+    c->imp_alpha = COV_IMPROVED_ALPHA;
+    c->imp_eps_min = COV_IMPROVED_EPS_MIN;
+    c->eps_decay_episodes = COV_IMPROVED_EPS_DECAY_EPISODES;
+    c->lambda = COV_IMPROVED_LAMBDA;
+    c->q_init = 0.0;
+    c->step_cost = 0.0;
     c->eval_every = 25;
     c->eval_starts = 50;
     c->eval_max_steps = 100;

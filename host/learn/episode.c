@@ -19,7 +19,14 @@ void cov_agent_params_from(const cov_config *c, int id, cov_agent_params *p)
     p->eps_min = c->eps_min;
     p->eps_decay = c->eps_decay;
     p->method = c->method;
+    if (c->method == COV_METHOD_IMPROVED) {
+        p->alpha = c->imp_alpha;
+        p->eps_min = c->imp_eps_min < c->eps_max ? c->imp_eps_min : c->eps_max;
+    }
     p->eps_decay_episodes = c->eps_decay_episodes;
+    p->q_init = c->q_init;
+    p->lambda = c->lambda;
+    p->step_cost = c->step_cost;
 }
 
 int cov_phases_init(cov_phases *P, const cov_config *c, int with_oracle, cov_error *e)

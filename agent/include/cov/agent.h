@@ -32,7 +32,10 @@
  * U: one-hot of drone d's own cell (x, y, z) per own action (6 entries,
  * contiguous); P: one-hot of the relative offset of drone e from drone d
  * (dx, dy clipped to +-COV_REL_MAX, dz exact) per pair of actions (36
- * entries, contiguous). theta_j = U (n cells 6) then P (pairs offsets 36). */
+ * entries, contiguous), plus the pair's FSR: one-hots of x, y, z of d and
+ * of e per pair of actions (the paper's features, per pair instead of per
+ * joint action). theta_j = U (n cells 6), P (pairs offsets 36), then the
+ * pairs' FSR (pairs 2 (nx + ny + nz) 36). */
 #ifndef COV_REL_MAX
 #define COV_REL_MAX 4
 #endif
@@ -40,10 +43,15 @@
 #define COV_MAX_PAIRS (COV_MAX_DRONES * (COV_MAX_DRONES - 1) / 2)
 #define COV_IMP_CELLS (COV_MAX_X * COV_MAX_Y * COV_MAX_Z)
 #define COV_IMP_OFFS (COV_REL_XY(COV_MAX_X) * COV_REL_XY(COV_MAX_Y) * (2 * COV_MAX_Z - 1))
-#define COV_THETA_MAX_IMPROVED \
-    (COV_MAX_DRONES * COV_IMP_CELLS * 6 + COV_MAX_PAIRS * COV_IMP_OFFS * 36)
+#define COV_THETA_MAX_IMPROVED                                              \
+    (COV_MAX_DRONES * COV_IMP_CELLS * 6 + COV_MAX_PAIRS * COV_IMP_OFFS * 36 + \
+     COV_MAX_PAIRS * 2 * (COV_MAX_X + COV_MAX_Y + COV_MAX_Z) * 36)
 #define COV_THETA_MAX \
     (COV_THETA_MAX_PAPER > COV_THETA_MAX_IMPROVED ? COV_THETA_MAX_PAPER : COV_THETA_MAX_IMPROVED)
+/* improved: the longest eligibility trace (pairs of the episode kept) */
+#ifndef COV_TRACE_MAX
+#define COV_TRACE_MAX 64
+#endif
 /* the improved stage game's tables of one drone: U row per drone, P per pair */
 #define COV_IMP_TAB (COV_MAX_DRONES * 6 + COV_MAX_PAIRS * 36)
 
@@ -63,6 +71,10 @@ typedef struct cov_agent_params {
     /* improved: eps_m = min + (max-min) e^(-m/eps_decay_episodes) after m
      * episodes (cov_agent_end_episode), in place of Eq. 5's per step decay */
     double eps_decay_episodes;
+    double q_init;      /* improved: every Q's initial value (optimism), |q_init| <= 1e6 */
+    double lambda;      /* improved: Watkins Q(lambda) trace decay, [0, 1) (0: one step) */
+    double step_cost;   /* improved: the learner's own cost of every step, [0, 1e3],
+                         * subtracted from the reward in its TD target */
     uint64_t shared_seed;  /* seed of the correlation device, equal on every drone */
     cov_lp_options lp;
 } cov_agent_params;
@@ -87,7 +99,14 @@ typedef struct cov_agent {
     uint32_t lp_failures; /* of which did not return COV_LP_OPTIMAL */
     uint64_t episodes;  /* episodes ended (cov_agent_end_episode) */
     /* method = improved: the layout */
-    int ncell, rx, ry, noff, npair, ulen;
+    int ncell, rx, ry, noff, npair, ulen, flen0;
+    /* improved, lambda > 0: the episode's last (state, joint action) pairs,
+     * newest at hist[(hpos - 1) mod tlen]; cut by an exploratory action and
+     * at the end of an episode */
+    int tlen, hlen, hpos;
+    uint8_t last_explored;  /* the last decision drew a random joint action */
+    cov_state hist_s[COV_TRACE_MAX];
+    int hist_a[COV_TRACE_MAX];
     /* theta[p.id] is this drone's own; the others are replicas */
     cov_real theta[COV_MAX_DRONES][COV_THETA_MAX];
     /* scratch of a decision */

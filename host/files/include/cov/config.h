@@ -52,11 +52,23 @@ typedef struct cov_config {
     cov_reward_mode reward;
     double shaping;
     int method;                  /* COV_METHOD_PAPER (default) or COV_METHOD_IMPROVED */
-    double eps_decay_episodes;   /* improved: epsilon's decay in episodes */
+    /* [improved]: used by method = improved only (in place of [learning]
+     * alpha, epsilon_min, epsilon_decay) */
+    double imp_alpha, imp_eps_min;
+    double eps_decay_episodes;   /* epsilon's decay in episodes */
+    double q_init;               /* initial value of every Q */
+    double lambda;               /* Q(lambda)'s trace decay */
+    double step_cost;            /* the learner's cost per step */
     /* [evaluation] */
     int eval_every, eval_starts, eval_max_steps;
     uint64_t eval_seed;
 } cov_config;
+
+/* The defaults of [improved] (measured: docs/results.md). */
+#define COV_IMPROVED_ALPHA 1.0
+#define COV_IMPROVED_EPS_MIN 0.01
+#define COV_IMPROVED_EPS_DECAY_EPISODES 50.0
+#define COV_IMPROVED_LAMBDA 0.5
 
 /* Command-line overrides of configuration keys, "section.key=value" (read
  * by cov/cli.h's reader: --seed, --episodes, --field, --fov, --drones,
