@@ -133,10 +133,13 @@ static int check_phase(const cov_config *c, int p, int starts, cov_error *e, int
         if (o.dist)
             printf("  oracle: distance table of %llu joint states, largest distance %d\n",
                    (unsigned long long)o.nstates, o.status);
+        else if (o.bound)
+            printf("  oracle: LOWER BOUND (not exact): min over %zu success states of the "
+                   "largest per-drone L1 distance\n", o.nsucc);
         else
             printf("  oracle: breadth-first search per start over %llu joint states\n",
                    (unsigned long long)o.nstates);
-        if (!o.dist && starts > 20)
+        if (!o.dist && !o.bound && starts > 20)
             starts = 20;
         int *d = malloc((size_t)starts * sizeof *d);
         cov_rng rng;

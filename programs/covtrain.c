@@ -27,8 +27,9 @@ static const cov_cli_opt opts[] = {
     {"force", COV_CLI_FLAG, OPT_FORCE, NULL, "replace an existing DIR/log.lcm and DIR/theta.ckpt"},
     {"quiet", COV_CLI_FLAG, OPT_QUIET, NULL, "no progress line"},
     {"check-replicas", COV_CLI_FLAG, OPT_CHECK_REPLICAS, NULL,
-     "compare every drone's digest of every theta after every\n"
-     "episode (default: at checkpoints and at the end)"},
+     "run every drone's agent (not only drone 0's, which holds\n"
+     "every theta): compare their joint actions every step and\n"
+     "their digests of every theta after every episode"},
     {0},
 };
 

@@ -357,6 +357,17 @@ static double imp_qmax(const cov_agent *a, int j, const cov_state *s)
     return imp_enumerate(a->p.n, a->nj, t, NULL);
 }
 
+/* The bytes of two tables agree (equal values could differ in the sign of
+ * a zero). */
+static int same_bytes(const double *x, const double *y, int count)
+{
+    const unsigned char *p = (const unsigned char *)x, *q = (const unsigned char *)y;
+    for (size_t k = 0; k < (size_t)count * sizeof(double); k++)
+        if (p[k] != q[k])
+            return 0;
+    return 1;
+}
+
 /* Pure joint action A is a correlated equilibrium of the stage game: no
  * drone i gains by deviating alone, on its own tables (NaN fails). */
 static int imp_pure_ok(const cov_agent *a, int joint)
@@ -393,16 +404,30 @@ static void imp_decide_greedy(cov_agent *a, const cov_state *s, cov_rng *rng, co
     int ub[COV_MAX_DRONES], pb[COV_MAX_PAIRS + 1], fb[6 * COV_MAX_PAIRS + 1];
     imp_active(a, s, ub, pb, fb);
     double *sum = a->tab[n];
+    int same = 1;
     for (int j = 0; j < n; j++) {
         imp_tables(a, a->theta[j], ub, pb, fb, a->tab[j]);
         for (int k = 0; k < tl; k++)
             sum[k] = j == 0 ? a->tab[0][k] : sum[k] + a->tab[j][k];
+        same &= same_bytes(a->tab[j], a->tab[0], tl);
     }
-    double best = imp_enumerate(n, nj, sum, a->prob);
     int nc = 0;
-    for (int A = 0; A < nj; A++) {
-        if (a->prob[A] == best && imp_pure_ok(a, A))
-            a->cand[nc++] = A;
+    double best;
+    if (same) {
+        /* identical interest (every drone's tables equal, as with the global
+         * reward): Q_j = Q_0 bit for bit, so every maximum of Q_0 maximises
+         * the welfare n Q_0 and no drone gains by deviating: a pure uCE */
+        best = imp_enumerate(n, nj, a->tab[0], a->prob);
+        for (int A = 0; A < nj; A++) {
+            if (a->prob[A] == best)
+                a->cand[nc++] = A;
+        }
+    } else {
+        best = imp_enumerate(n, nj, sum, a->prob);
+        for (int A = 0; A < nj; A++) {
+            if (a->prob[A] == best && imp_pure_ok(a, A))
+                a->cand[nc++] = A;
+        }
     }
     if (nc > 0) {
         d->ties = nc;
@@ -444,26 +469,42 @@ static void imp_decide_greedy(cov_agent *a, const cov_state *s, cov_rng *rng, co
     d->joint = last;
 }
 
-static void imp_apply_td(cov_agent *a, int j, const cov_state *s, int joint, double delta)
+/* The n + 7 pairs active theta entries of (s, joint); returns their count. */
+static int imp_entries(const cov_agent *a, const cov_state *s, int joint, int32_t idx[])
 {
     int ub[COV_MAX_DRONES], pb[COV_MAX_PAIRS + 1], fb[6 * COV_MAX_PAIRS + 1], dig[COV_MAX_DRONES];
     const int n = a->p.n;
     imp_active(a, s, ub, pb, fb);
     joint_digits(n, joint, dig);
-    /* normalised: Q_j(s, joint) moves by alpha delta in all (n own terms and
-     * 7 per pair active entries) */
-    cov_real step = (cov_real)(a->p.alpha * delta / (double)(n + 7 * a->npair));
-    cov_real *th = a->theta[j];
+    int m = 0;
     for (int d = 0; d < n; d++)
-        th[ub[d] + dig[d]] += step;
+        idx[m++] = ub[d] + dig[d];
     for (int d = 0, p = 0; d < n; d++) {
         for (int e = d + 1; e < n; e++, p++) {
             int k = dig[d] * COV_NUM_ACTIONS + dig[e];
-            th[pb[p] + k] += step;
+            idx[m++] = pb[p] + k;
             for (int f = 0; f < 6; f++)
-                th[fb[p * 6 + f] + k] += step;
+                idx[m++] = fb[p * 6 + f] + k;
         }
     }
+    return m;
+}
+
+/* theta_j at the m entries idx += alpha delta / m: Q_j of the pair moves
+ * by alpha delta in all (the step normalised by the active entries). */
+static void imp_add(cov_agent *a, int j, const int32_t idx[], int m, double delta)
+{
+    cov_real step = (cov_real)(a->p.alpha * delta / (double)m);
+    cov_real *th = a->theta[j];
+    for (int k = 0; k < m; k++)
+        th[idx[k]] += step;
+}
+
+static void imp_apply_td(cov_agent *a, int j, const cov_state *s, int joint, double delta)
+{
+    int32_t idx[COV_IMP_ACT];
+    int m = imp_entries(a, s, joint, idx);
+    imp_add(a, j, idx, m, delta);
 }
 
 cov_real cov_agent_q(const cov_agent *a, int j, const cov_state *s, int joint)
@@ -619,8 +660,8 @@ static void imp_learn_trace(cov_agent *a, const cov_state *s, int joint, const d
 {
     if (a->last_explored)
         a->hlen = 0;
-    a->hist_s[a->hpos] = *s;
-    a->hist_a[a->hpos] = joint;
+    const int m = a->p.n + 7 * a->npair;
+    imp_entries(a, s, joint, a->hist[a->hpos]);
     a->hpos = (a->hpos + 1) % a->tlen;
     if (a->hlen < a->tlen)
         a->hlen++;
@@ -629,7 +670,7 @@ static void imp_learn_trace(cov_agent *a, const cov_state *s, int joint, const d
         double w = 1.0;
         for (int k = 0, at = a->hpos; k < a->hlen; k++, w *= gl) {
             at = at == 0 ? a->tlen - 1 : at - 1;
-            imp_apply_td(a, j, &a->hist_s[at], a->hist_a[at], delta[j] * w);
+            imp_add(a, j, a->hist[at], m, delta[j] * w);
         }
     }
 }
@@ -646,9 +687,42 @@ void cov_agent_learn_td(cov_agent *a, const cov_state *s, int joint, const doubl
     a->steps++;
 }
 
+/* The improved method's team errors: each drone's max over A' at s2 from
+ * its tables, computed once for every drone whose tables have the same
+ * bytes as an earlier drone's (the same function of the same bytes: the
+ * same bits; with the global reward every drone's). */
+static void imp_team_td(const cov_agent *a, const cov_state *s, int joint, const double r[],
+                        const cov_state *s2, int terminal, double delta[])
+{
+    const int n = a->p.n, tl = n * COV_NUM_ACTIONS + a->npair * 36;
+    double t[COV_MAX_DRONES][COV_IMP_TAB];
+    double qm[COV_MAX_DRONES];
+    int ub[COV_MAX_DRONES], pb[COV_MAX_PAIRS + 1], fb[6 * COV_MAX_PAIRS + 1];
+    if (!terminal) {
+        imp_active(a, s2, ub, pb, fb);
+        for (int j = 0; j < n; j++) {
+            imp_tables(a, a->theta[j], ub, pb, fb, t[j]);
+            int k = 0;
+            while (k < j && !same_bytes(t[k], t[j], tl))
+                k++;
+            qm[j] = k < j ? qm[k] : (double)(cov_real)imp_enumerate(n, a->nj, t[j], NULL);
+        }
+    }
+    for (int j = 0; j < n; j++) {
+        double target = r[j] - a->p.step_cost;
+        if (!terminal)
+            target += a->p.gamma * qm[j];
+        delta[j] = target - (double)imp_q(a, j, s, joint);
+    }
+}
+
 void cov_agent_team_td(const cov_agent *a, const cov_state *s, int joint, const double r[],
                        const cov_state *s2, int terminal, double delta[])
 {
+    if (a->p.method == COV_METHOD_IMPROVED) {
+        imp_team_td(a, s, joint, r, s2, terminal, delta);
+        return;
+    }
     for (int j = 0; j < a->p.n; j++)
         delta[j] = cov_agent_td_error_of(a, j, s, joint, r[j], s2, terminal);
 }

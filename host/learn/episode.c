@@ -135,10 +135,10 @@ void cov_episodes_end(cov_episodes *E, cov_episode_info *info)
 
 int cov_team_step_run(cov_episodes *E, cov_agent *team, cov_team_step *out, cov_error *e)
 {
-    const int n = E->w->n;
+    const int n = E->w->n, m = E->team > 0 && E->team < n ? E->team : n;
     const cov_state s = E->s;
     out->eps = cov_agent_epsilon(&team[0]);
-    for (int i = 0; i < n; i++) {
+    for (int i = 0; i < m; i++) {
         cov_decision di;
         cov_agent_decide(&team[i], &s, out->eps, &team[i].shared, &di);
         if (i == 0) {
@@ -156,10 +156,10 @@ int cov_team_step_run(cov_episodes *E, cov_agent *team, cov_team_step *out, cov_
     cov_agent_team_td(&team[0], &s, out->d.joint, E->r, &E->s, E->success, out->delta);
     if (cov_td_check(n, out->delta, E->ep, E->t, e))
         return -1;
-    for (int i = 0; i < n; i++)
+    for (int i = 0; i < m; i++)
         cov_agent_learn_td(&team[i], &s, out->d.joint, out->delta);
     if (cov_episodes_over(E))
-        for (int i = 0; i < n; i++)
+        for (int i = 0; i < m; i++)
             cov_agent_end_episode(&team[i]);
     return 0;
 }

@@ -72,10 +72,12 @@ static int check_replicas(trainer *t, int episode, cov_error *e)
     return 0;
 }
 
-/* One training episode in Algorithm 1's order. Every drone's digest of
- * every copy must agree at its end: checked after every episode with
- * check_replicas (covtrain --check-replicas), else at checkpoints and at the
- * end (every step compares every drone's joint action and stream anyway). */
+/* One training episode in Algorithm 1's order. With check_replicas
+ * (covtrain --check-replicas) every drone runs, every step compares their
+ * joint actions and streams, and every drone's digest of every copy must
+ * agree at the end of every episode; without, drone 0 alone runs (it holds
+ * every theta: the same log and checkpoint, the replicas being the
+ * multi-process system's, checked there and by the integration tests). */
 static int train_episode(trainer *t, cov_error *e)
 {
     cov_episodes *E = &t->E;
@@ -92,12 +94,8 @@ static int train_episode(trainer *t, cov_error *e)
     /* an episode that did not reach the goal has no steps/optimal below any
      * threshold: +inf, so that it counts against convergence */
     t->ratio[episode] = !E->success ? INFINITY : E->optimal > 0 ? (double)E->t / E->optimal : NAN;
-    if (t->o->check_replicas ||
-        (t->o->checkpoint_every > 0 && (episode + 1) % t->o->checkpoint_every == 0) ||
-        episode + 1 == t->c->episodes) {
-        if (check_replicas(t, episode, e))
-            return -1;
-    }
+    if (t->o->check_replicas && check_replicas(t, episode, e))
+        return -1;
     const cov_world *w = E->w;
     cov_episode_info info;
     cov_episodes_end(E, &info);
@@ -288,6 +286,7 @@ int cov_train(const cov_config *c, const cov_train_opts *o, cov_train_result *re
         T.ratio[k] = NAN;
     if (cov_episodes_init(&T.E, c, e))
         goto done;
+    T.E.team = o->check_replicas ? 0 : 1;
     for (int i = 0; i < c->drones; i++) {
         cov_agent_params p;
         cov_agent_params_from(c, i, &p);

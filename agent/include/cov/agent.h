@@ -52,6 +52,8 @@
 #ifndef COV_TRACE_MAX
 #define COV_TRACE_MAX 64
 #endif
+/* improved: active theta entries of one (state, joint action) */
+#define COV_IMP_ACT (COV_MAX_DRONES + 7 * COV_MAX_PAIRS)
 /* the improved stage game's tables of one drone: U row per drone, P per pair */
 #define COV_IMP_TAB (COV_MAX_DRONES * 6 + COV_MAX_PAIRS * 36)
 
@@ -105,8 +107,7 @@ typedef struct cov_agent {
      * at the end of an episode */
     int tlen, hlen, hpos;
     uint8_t last_explored;  /* the last decision drew a random joint action */
-    cov_state hist_s[COV_TRACE_MAX];
-    int hist_a[COV_TRACE_MAX];
+    int32_t hist[COV_TRACE_MAX][COV_IMP_ACT]; /* the pairs' active theta entries */
     /* theta[p.id] is this drone's own; the others are replicas */
     cov_real theta[COV_MAX_DRONES][COV_THETA_MAX];
     /* scratch of a decision */

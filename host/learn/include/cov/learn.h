@@ -66,6 +66,7 @@ typedef struct cov_episodes {
     double r[COV_MAX_DRONES];  /* the rewards of the step into s (0 at t = 0) */
     double reward;             /* rewards summed over the drones and the steps */
     uint32_t lp;               /* steps whose decision ran the LP */
+    int team;                  /* cov_team_step_run: agents run (0: all n) */
 } cov_episodes;
 
 /* Phases with oracles, the start stream seeded from the configuration, at
@@ -89,7 +90,9 @@ void cov_episodes_fini(cov_episodes *E);
  * the multi-process system follows: every drone decides on its own copies
  * (they must agree: else -1 with e set), the world steps, every drone's TD
  * error before any update, then every drone applies every error to its
- * copies and ends the step (cov_agent_learn_td). */
+ * copies and ends the step (cov_agent_learn_td). With E->team = 1 only
+ * drone 0 runs (it holds every theta: the same messages and checkpoints,
+ * without the replicas' check). */
 typedef struct cov_team_step {
     double eps;                     /* epsilon the decision used */
     cov_decision d;                 /* drone 0's decision (all agree) */

@@ -18,16 +18,26 @@ typedef struct cov_optimal {
     int16_t *dist;      /* table mode */
     uint32_t *queue;    /* bfs mode */
     uint64_t *seen;
+    /* bound mode (4+ drones, no table): every success state; the value is
+     * an admissible lower bound, not the exact length */
+    cov_state *succ;
+    size_t nsucc;
+    int bound;          /* 1: cov_optimal_of returns a lower bound */
     int status;         /* >= 0: table built (its largest distance); else COV_ORACLE_* */
 } cov_optimal;
 
 /* Joint-state budgets: the table when states * joint actions fits the first,
  * per-start BFS when states fit the second. */
-#define COV_OPTIMAL_TABLE_WORK 80000000ull
+#define COV_OPTIMAL_TABLE_WORK 128000000ull
 #define COV_OPTIMAL_BFS_STATES 40000000ull
+/* 4+ drones with no table: at most this many success states are kept for
+ * the lower bound (min over success states of the largest per-drone L1
+ * distance: a drone moves one cell per step, blocking only delays) */
+#define COV_OPTIMAL_BOUND_SUCC 100000u
 
 int cov_optimal_init(cov_optimal *o, const cov_world *w, cov_error *e);
-/* Minimum joint steps from s to a success state, or a COV_ORACLE_* code. */
+/* Minimum joint steps from s to a success state (in bound mode a lower
+ * bound of it), or a COV_ORACLE_* code. */
 int cov_optimal_of(cov_optimal *o, const cov_state *s);
 void cov_optimal_free(cov_optimal *o);
 
