@@ -92,6 +92,103 @@ static double one(const char *reward, double *lp_share)
     return cov_median(t, REPEATS);
 }
 
+/* method = improved on experiment `ini` (n drones) after `episodes`
+ * training episodes: the median microseconds of a greedy decision over
+ * greedy states, and of a whole training env step as covtrain runs it
+ * (decision, world step, TD errors, traces) over `steps` steps. */
+static int improved(const char *ini, int episodes, int steps, double *dec_us, double *step_us)
+{
+    static cov_config c;
+    cov_error e;
+    cov_overrides o = {0};
+    char cfg[1200], ep[32];
+    snprintf(cfg, sizeof cfg, "%s/experiments/%s", COV_SOURCE_DIR, ini);
+    snprintf(ep, sizeof ep, "%d", episodes);
+    cov_overrides_add(&o, "learning.method", "improved", &e);
+    cov_overrides_add(&o, "experiment.episodes", ep, &e);
+    if (cov_config_load(&c, cfg, &o, &e)) {
+        fprintf(stderr, "covbench ce: %s\n", e.msg);
+        return -1;
+    }
+    cov_episodes *E = calloc(1, sizeof *E);
+    cov_agent *a = calloc(1, sizeof *a);
+    cov_agent_params p;
+    cov_agent_params_from(&c, 0, &p);
+    if (!E || !a || cov_agent_init(a, &p) != COV_AGENT_OK || cov_episodes_init(E, &c, &e)) {
+        fprintf(stderr, "covbench ce: %s: cannot set up\n", ini);
+        free(E);
+        free(a);
+        return -1;
+    }
+    E->team = 1;
+    /* train, as covtrain does (drone 0 alone) */
+    for (int k = 0; k < episodes; k++) {
+        cov_team_step st;
+        if (cov_episodes_begin(E, &e))
+            break;
+        while (!cov_episodes_over(E))
+            cov_team_step_run(E, a, &st, &e);
+        cov_episode_info info;
+        cov_episodes_end(E, &info);
+    }
+    enum { STATES = 2048, REPEATS = 9 };
+    cov_state *s = malloc(STATES * sizeof *s);
+    cov_rng r;
+    cov_rng_seed(&r, 99, COV_STREAM_EVAL);
+    const cov_world *w = E->P.world[0];
+    cov_state cur;
+    cov_reset(w, &cur, &r);
+    for (int k = 0; k < STATES; k++) {
+        if (k % 20 == 0)
+            cov_reset(w, &cur, &r);
+        s[k] = cur;
+        cov_decision d;
+        uint8_t act[COV_MAX_DRONES];
+        cov_agent_decide(a, &cur, 0.0, &r, &d);
+        cov_joint_decode(w->n, d.joint, act);
+        cov_step(w, &cur, act);
+    }
+    double t[REPEATS];
+    long sink = 0;
+    for (int rep = 0; rep < REPEATS; rep++) {
+        int64_t t0 = cov_bench_now_ns();
+        for (int k = 0; k < STATES; k++) {
+            cov_decision d;
+            cov_agent_decide(a, &s[k], 0.0, &r, &d);
+            sink += d.joint;
+        }
+        t[rep] = (double)(cov_bench_now_ns() - t0) * 1e-3 / STATES;
+    }
+    *dec_us = cov_median(t, REPEATS);
+    /* whole training steps, in chunks */
+    double ts[REPEATS];
+    for (int rep = 0; rep < REPEATS; rep++) {
+        int done = 0;
+        int64_t t0 = cov_bench_now_ns();
+        while (done < steps / REPEATS) {
+            cov_team_step st;
+            if (cov_episodes_over(E) || E->t == 0) {
+                if (E->t > 0) {
+                    cov_episode_info info;
+                    cov_episodes_end(E, &info);
+                }
+                cov_episodes_begin(E, &e);
+            }
+            cov_team_step_run(E, a, &st, &e);
+            done++;
+        }
+        ts[rep] = (double)(cov_bench_now_ns() - t0) * 1e-3 / done;
+    }
+    *step_us = cov_median(ts, REPEATS);
+    free(s);
+    cov_episodes_fini(E);
+    free(E);
+    free(a);
+    if (sink == -1)
+        printf("(never)\n");
+    return 0;
+}
+
 int cov_bench_decision(void)
 {
     double lp_g = 0, lp_s = 0;
@@ -103,5 +200,21 @@ int cov_bench_decision(void)
     printf("decision_lp_share: %.3f\n", lp_g);
     printf("decision_shaped_us: %.3f\n", sh);
     printf("decision_shaped_lp_share: %.3f\n", lp_s);
+    /* method = improved: 2 drones (experiment 1), 3 (exp6), 4 (exp7) */
+    static const struct {
+        const char *ini, *tag;
+        int episodes;
+    } imp[] = {{"exp1-baseline.ini", "", 500},
+               {"exp6-three-drones.ini", "_n3", 300},
+               {"exp7-four-drones.ini", "_n4", 20}};
+    for (size_t k = 0; k < sizeof imp / sizeof imp[0]; k++) {
+        double du, su;
+        if (COV_MAX_DRONES < 2 + (int)k)
+            break;
+        if (improved(imp[k].ini, imp[k].episodes, 18000, &du, &su))
+            return 0;
+        printf("decision_us%s%s: %.3f\n", imp[k].tag, k == 0 ? "_improved" : "", du);
+        printf("step_us%s%s: %.3f\n", imp[k].tag, k == 0 ? "_improved" : "", su);
+    }
     return 1;
 }
