@@ -6,7 +6,7 @@ import math
 import numpy as np
 import pytest
 
-from conftest import RUNS, SEEDS, read_raw, read_summary
+from conftest import RUNS, SEEDS, EXPERIMENTS, covtrain, read_raw, read_summary
 from covtools import logs, metrics
 
 
@@ -14,7 +14,9 @@ def ref_ratio(eps):
     n = max(eps) + 1
     r = np.full(n, np.nan)
     for e, m in eps.items():
-        if m.optimal_steps > 0:
+        if not m.success:
+            r[e] = math.inf  # a failed episode is below no threshold
+        elif m.optimal_steps > 0:
             r[e] = m.steps / m.optimal_steps
     return r
 
@@ -129,3 +131,24 @@ def test_phases_share_the_prefix(runs, name):
     b, _ = read_raw(runs / name / "seed-01" / "log.lcm")
     assert [a[e].steps for e in range(250)] == [b[e].steps for e in range(250)]
     assert [a[e].steps for e in range(250, 500)] != [b[e].steps for e in range(250, 500)]
+
+
+def test_failed_episodes_never_converge(tmp_path):
+    """With max_steps = 1 no episode can succeed: neither covtrain nor the
+    tools may report convergence (they once did, at episode 0)."""
+    out = tmp_path / "cut"
+    covtrain(EXPERIMENTS / "exp1-baseline.ini", out, "--episodes", 60,
+             "--set", "world.max_steps=1")
+    s = read_summary(out)
+    assert s["convergence_3"] == "never" and s["convergence_5"] == "never"
+    run = logs.read_log(out / "log.lcm")
+    assert not any(run.success)
+    assert np.all(np.isinf(run.ratio))
+    got = metrics.run_metrics(run)
+    assert got["conv"] == {3.0: None, 5.0: None}
+
+
+def test_episode_ratio():
+    assert metrics.episode_ratio(10, 5, True) == 2.0
+    assert metrics.episode_ratio(1, 5, False) == math.inf
+    assert math.isnan(metrics.episode_ratio(3, -1, True))

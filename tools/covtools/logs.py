@@ -17,6 +17,7 @@ import numpy as np
 
 from . import lcmtypes
 from .errors import BadInput
+from .metrics import episode_ratio
 
 CH_EPISODE = "COV_EPISODE"
 CH_EVAL = "COV_EVAL"
@@ -48,12 +49,13 @@ class Run:
             self.success[e] = bool(m.success)
             self.epsilon[e] = m.epsilon
             self.phase[e] = m.phase
-        # ratio = steps / optimal_steps, NaN when the optimum is unknown (or
-        # the episode is missing), exactly as host/learn/trainer.c computes it
+        # ratio = steps / optimal_steps, +inf for an episode that did not
+        # reach the goal (no ratio below any threshold), NaN when the optimum
+        # is unknown (or the episode is missing), exactly as
+        # host/learn/trainer.c computes it
         self.ratio = np.full(n, np.nan)
         for e, m in self.episodes.items():
-            if m.optimal_steps > 0:
-                self.ratio[e] = m.steps / m.optimal_steps
+            self.ratio[e] = episode_ratio(m.steps, m.optimal_steps, m.success)
         ph1 = [e for e, m in self.episodes.items() if m.phase == 1]
         self.change = min(ph1) if ph1 else None
 

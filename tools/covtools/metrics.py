@@ -1,8 +1,10 @@
 """Convergence in the paper's sense, with the trainer's definitions
 (host/learn/metrics.c, host/learn/trainer.c), so the numbers match covtrain's summary.txt.
 
-ratio[e] = steps / optimal_steps of episode e (NaN when the optimum is
-unknown). The rolling median at episode e is the median of the non-NaN
+ratio[e] = steps / optimal_steps of episode e (episode_ratio): +inf when
+the episode did not reach the goal (a failed episode has no steps/optimal
+below any threshold: it counts against convergence), NaN when the optimum
+is unknown. The rolling median at episode e is the median of the non-NaN
 ratios of episodes max(lo, e - 49) .. e, lo being the start of e's phase
 window (0 before the change, the change episode after it); NaN if there is
 none. Convergence with threshold T on [lo, hi): the first episode e such
@@ -15,6 +17,14 @@ import math
 
 WINDOW = 50
 THRESHOLDS = (3.0, 5.0)
+
+
+def episode_ratio(steps, optimal_steps, success):
+    """steps / optimal of one episode as the trainer computes it: +inf if it
+    failed, NaN if the optimum is unknown."""
+    if not success:
+        return math.inf
+    return steps / optimal_steps if optimal_steps > 0 else math.nan
 
 
 def median(values):

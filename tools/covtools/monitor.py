@@ -83,7 +83,7 @@ class Monitor:
         self.received += 1
         e = m.episode
         self.steps[e] = m.steps
-        self.ratio[e] = m.steps / m.optimal_steps if m.optimal_steps > 0 else math.nan
+        self.ratio[e] = metrics.episode_ratio(m.steps, m.optimal_steps, m.success)
         self.phase[e] = m.phase
         if m.phase == 1 and (self.change is None or e < self.change):
             self.change = e
