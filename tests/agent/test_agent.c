@@ -249,6 +249,251 @@ static void test_replicas_and_digest(void **state)
     assert_true(cov_agent_digest(&A0, 1) != cov_agent_digest(&A1, 1));
 }
 
+/* ---- method = improved ---- */
+
+static cov_agent_params improved_params(int id, int n)
+{
+    cov_agent_params p = paper_params(id);
+    p.n = n;
+    p.method = COV_METHOD_IMPROVED;
+    p.alpha = 1.0;
+    p.eps_min = 0.01;
+    p.eps_decay_episodes = 50.0;
+    return p;
+}
+
+/* a deterministic pseudo-random theta for every copy (equal copies: 1) */
+static void fill_theta(cov_agent *a, int equal, uint32_t seed)
+{
+    uint32_t x = seed;
+    for (int j = 0; j < a->p.n; j++) {
+        if (equal)
+            x = seed;
+        for (int k = 0; k < cov_agent_theta_len(a); k++) {
+            x = x * 1664525u + 1013904223u;
+            a->theta[j][k] = (cov_real)((double)(x >> 8) / 16777216.0 - 0.5);
+        }
+    }
+}
+
+static cov_state st3(const int v[])
+{
+    cov_state s;
+    memset(&s, 0, sizeof s);
+    for (int d = 0; d < 4; d++) {
+        s.p[d].x = (uint8_t)v[3 * d];
+        s.p[d].y = (uint8_t)v[3 * d + 1];
+        s.p[d].z = (uint8_t)v[3 * d + 2];
+    }
+    return s;
+}
+
+static void test_improved_sizes_and_params(void **state)
+{
+    (void)state;
+    cov_agent_params p = improved_params(0, 2);
+    assert_int_equal(cov_agent_init(&A0, &p), COV_AGENT_OK);
+    /* own: 2 drones 196 cells 6; pair offsets: (2 min(6, REL) + 1)^2 7 36;
+     * pair FSR: 2 (7 + 7 + 4) 36 */
+    int r = 6 < COV_REL_MAX ? 6 : COV_REL_MAX;
+    assert_int_equal(cov_agent_theta_len(&A0),
+                     2 * 196 * 6 + (2 * r + 1) * (2 * r + 1) * 7 * 36 + 2 * 18 * 36);
+    cov_agent_params bad = p;
+    bad.method = 7;
+    assert_int_equal(cov_agent_init(&A1, &bad), COV_AGENT_E_PARAM);
+    bad = p;
+    bad.eps_decay_episodes = 0.0;
+    assert_int_equal(cov_agent_init(&A1, &bad), COV_AGENT_E_PARAM);
+    bad = p;
+    bad.lambda = 1.0;
+    assert_int_equal(cov_agent_init(&A1, &bad), COV_AGENT_E_PARAM);
+    bad = p;
+    bad.step_cost = -1.0;
+    assert_int_equal(cov_agent_init(&A1, &bad), COV_AGENT_E_PARAM);
+    /* the paper's method ignores the improved keys */
+    bad = paper_params(0);
+    bad.eps_decay_episodes = 0.0;
+    assert_int_equal(cov_agent_init(&A1, &bad), COV_AGENT_OK);
+}
+
+/* The factored Q: the maximum the decision and the TD error use equals the
+ * brute-force maximum of cov_agent_q over every joint action, for 2, 3 and
+ * 4 drones. */
+static void test_improved_q_and_max(void **state)
+{
+    (void)state;
+    static const int pos[12] = {1, 2, 1, 5, 0, 3, 3, 3, 2, 6, 6, 1};
+    for (int n = 2; n <= COV_MAX_DRONES && n <= 4; n++) {
+        cov_agent_params p = improved_params(0, n);
+        assert_int_equal(cov_agent_init(&A0, &p), COV_AGENT_OK);
+        fill_theta(&A0, 0, 11u + (uint32_t)n);
+        cov_state s = st3(pos);
+        cov_real best = cov_agent_q(&A0, 1, &s, 0);
+        for (int A = 1; A < A0.nj; A++) {
+            cov_real q = cov_agent_q(&A0, 1, &s, A);
+            best = q > best ? q : best;
+        }
+        assert_true(cov_agent_qmax(&A0, 1, &s) == best);
+    }
+}
+
+/* A TD update moves Q_j(s, joint) by alpha delta exactly in all (the step
+ * is normalised by the active entries), touches only those entries, and
+ * another joint action that shares some of them moves by less. */
+static void test_improved_td_update(void **state)
+{
+    (void)state;
+    cov_agent_params p = improved_params(0, 2);
+    p.alpha = 0.5;
+    cov_agent_init(&A0, &p);
+    cov_state s = st(1, 1, 1, 4, 5, 2);
+    cov_agent_apply_td(&A0, 0, &s, 7, 0.9);
+    assert_int_equal(nonzeros(&A0, 0), 2 + 7); /* n own + 7 per pair */
+    assert_int_equal(nonzeros(&A0, 1), 0);
+    assert_float_equal(cov_agent_q(&A0, 0, &s, 7), 0.45, 1e-6);
+    /* joint 8 = (2, 1) shares drone 1's own term (action 1) with 7 = (1, 1) */
+    assert_float_equal(cov_agent_q(&A0, 0, &s, 8), 0.05, 1e-6);
+    assert_float_equal(cov_agent_q(&A0, 0, &s, 0), 0.0, 0.0);
+    /* the TD error of a terminal step is r - step_cost - Q */
+    p.step_cost = 0.25;
+    cov_agent_init(&A1, &p);
+    assert_float_equal(cov_agent_td_error(&A1, &s, 7, 1.0, &s, 1), 0.75, 1e-12);
+}
+
+/* Greedy decisions pick a welfare maximum (the brute-force argmax of
+ * sum_j Q_j over every joint action) when the drones' tables are equal
+ * (identical interest, no LP); with different tables a pure maximum that
+ * is an equilibrium, else the LP. */
+static void test_improved_decide(void **state)
+{
+    (void)state;
+    static const int pos[12] = {0, 1, 1, 3, 4, 2, 6, 2, 3, 2, 5, 1};
+    for (int n = 2; n <= COV_MAX_DRONES && n <= 4; n++) {
+        for (int equal = 0; equal < 2; equal++) {
+            cov_agent_params p = improved_params(0, n);
+            cov_agent_init(&A0, &p);
+            fill_theta(&A0, equal, 99u + (uint32_t)n);
+            cov_state s = st3(pos);
+            cov_decision d;
+            cov_agent_decide(&A0, &s, 0.0, &A0.shared, &d);
+            assert_false(d.explored);
+            if (equal) {
+                assert_false(d.used_lp);
+                double w = 0, wbest = -1e300;
+                for (int A = 0; A < A0.nj; A++) {
+                    double v = 0;
+                    for (int j = 0; j < n; j++)
+                        v += (double)cov_agent_q(&A0, j, &s, A);
+                    wbest = v > wbest ? v : wbest;
+                    if (A == d.joint)
+                        w = v;
+                }
+                assert_float_equal(w, wbest, 1e-5);
+            } else if (!d.used_lp) {
+                /* a pure equilibrium: nobody gains by deviating alone */
+                for (int i = 0, stp = 1; i < n; i++, stp *= 6) {
+                    int a = d.joint / stp % 6;
+                    for (int b = 0; b < 6; b++)
+                        assert_true(cov_agent_q(&A0, i, &s, d.joint + (b - a) * stp) <=
+                                    cov_agent_q(&A0, i, &s, d.joint) + 1e-6f);
+                }
+            } else {
+                assert_int_equal(d.lp_status, COV_LP_OPTIMAL);
+            }
+        }
+    }
+}
+
+/* Epsilon decays per ended episode under the improved method, per step
+ * under the paper's (which cov_agent_end_episode does not change). */
+static void test_improved_epsilon(void **state)
+{
+    (void)state;
+    cov_agent_params p = improved_params(0, 2);
+    cov_agent_init(&A0, &p);
+    assert_float_equal(cov_agent_epsilon(&A0), 0.95, 1e-12);
+    A0.steps = 100000; /* steps do not count */
+    assert_float_equal(cov_agent_epsilon(&A0), 0.95, 1e-12);
+    for (int k = 0; k < 50; k++)
+        cov_agent_end_episode(&A0);
+    assert_float_equal(cov_agent_epsilon(&A0), 0.01 + 0.94 * exp(-1.0), 1e-12);
+    assert_float_equal(cov_epsilon_of(&p, 0, 50), cov_agent_epsilon(&A0), 0.0);
+    cov_agent_params q = paper_params(0);
+    cov_agent_init(&A1, &q);
+    cov_agent_end_episode(&A1);
+    assert_float_equal(cov_agent_epsilon(&A1), 0.95, 1e-12);
+    assert_float_equal(cov_epsilon_of(&q, 10000, 3), 0.05 + 0.9 * exp(-1.0), 1e-12);
+    /* the episode count is part of the learning state */
+    cov_agent_learning l;
+    cov_agent_get_learning(&A0, &l);
+    assert_int_equal(l.episodes, 50);
+}
+
+/* Watkins's trace: a later TD error reaches the earlier pair of the episode
+ * by (gamma lambda); an exploratory decision cuts it, and so does the end
+ * of an episode. */
+static void test_improved_trace(void **state)
+{
+    (void)state;
+    cov_agent_params p = improved_params(0, 2);
+    p.lambda = 0.5;
+    cov_agent_init(&A0, &p);
+    cov_state s1 = st(1, 1, 1, 4, 4, 2), s2 = st(5, 5, 3, 0, 0, 1);
+    double d0[2] = {0.0, 0.0}, d1[2] = {1.0, 1.0};
+    A0.last_explored = 0;
+    cov_agent_learn_td(&A0, &s1, 3, d0);
+    cov_agent_learn_td(&A0, &s2, 4, d1);
+    assert_float_equal(cov_agent_q(&A0, 0, &s2, 4), 1.0, 1e-6);
+    assert_float_equal(cov_agent_q(&A0, 0, &s1, 3), 0.45, 1e-6); /* gamma lambda */
+    cov_agent_init(&A1, &p);
+    A1.last_explored = 0;
+    cov_agent_learn_td(&A1, &s1, 3, d0);
+    A1.last_explored = 1; /* the action at s2 was random: the trace is cut */
+    cov_agent_learn_td(&A1, &s2, 4, d1);
+    assert_float_equal(cov_agent_q(&A1, 0, &s1, 3), 0.0, 0.0);
+    cov_agent_init(&A1, &p);
+    A1.last_explored = 0;
+    cov_agent_learn_td(&A1, &s1, 3, d0);
+    cov_agent_end_episode(&A1);
+    cov_agent_learn_td(&A1, &s2, 4, d1);
+    assert_float_equal(cov_agent_q(&A1, 0, &s1, 3), 0.0, 0.0);
+}
+
+/* Two drones' agents fed the same rewards stay bit-identical (the replica
+ * scheme), with the general-sum stage games of per-drone rewards. */
+static void test_improved_replicas(void **state)
+{
+    (void)state;
+    cov_agent_params p0 = improved_params(0, 2), p1 = improved_params(1, 2);
+    p0.lambda = p1.lambda = 0.5;
+    cov_agent_init(&A0, &p0);
+    cov_agent_init(&A1, &p1);
+    cov_state s = st(0, 0, 1, 6, 6, 3);
+    cov_rng world;
+    cov_rng_seed(&world, 3, 9);
+    for (int k = 0; k < 400; k++) {
+        cov_decision a, b;
+        cov_agent_decide(&A0, &s, 0.3, &A0.shared, &a);
+        cov_agent_decide(&A1, &s, 0.3, &A1.shared, &b);
+        assert_int_equal(a.joint, b.joint);
+        cov_state s2 = s;
+        s2.p[0].x = (uint8_t)cov_rng_below(&world, 7);
+        s2.p[1].y = (uint8_t)cov_rng_below(&world, 7);
+        double r[2] = {cov_rng_uniform(&world), -cov_rng_uniform(&world)};
+        int term = k % 37 == 36;
+        cov_agent_learn(&A0, &s, a.joint, r, &s2, term, NULL);
+        cov_agent_learn(&A1, &s, a.joint, r, &s2, term, NULL);
+        if (term) {
+            cov_agent_end_episode(&A0);
+            cov_agent_end_episode(&A1);
+        }
+        s = s2;
+    }
+    for (int j = 0; j < 2; j++)
+        assert_true(cov_agent_digest(&A0, j) == cov_agent_digest(&A1, j));
+    assert_true(cov_agent_digest(&A0, 0) != cov_agent_digest(&A0, 1));
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -260,6 +505,13 @@ int main(void)
         cmocka_unit_test(test_greedy_ties_and_dominant),
         cmocka_unit_test(test_general_sum_uses_lp),
         cmocka_unit_test(test_replicas_and_digest),
+        cmocka_unit_test(test_improved_sizes_and_params),
+        cmocka_unit_test(test_improved_q_and_max),
+        cmocka_unit_test(test_improved_td_update),
+        cmocka_unit_test(test_improved_decide),
+        cmocka_unit_test(test_improved_epsilon),
+        cmocka_unit_test(test_improved_trace),
+        cmocka_unit_test(test_improved_replicas),
     };
     return cmocka_run_group_tests_name("agent", tests, NULL, NULL);
 }

@@ -118,17 +118,19 @@ static void test_overrides(void **state)
     memset(&ov, 0, sizeof ov);
     seen s;
     const char *args[] = {"--seed", "7", "--episodes=9", "--field", "f.csv", "--fov", "45",
-                          "--drones", "3", "--reward", "shaped", "--set", "learning.alpha=0.2",
-                          "--set=world.field=a=b.csv", "x.ini", NULL};
+                          "--drones", "3", "--reward", "shaped", "--method", "improved",
+                          "--set", "learning.alpha=0.2", "--set=world.field=a=b.csv", "x.ini",
+                          NULL};
     read_all(args, &ov, &s);
     assert_int_equal(s.status, -1);
     assert_int_equal(s.n, 1);
     assert_string_equal(s.value[0], "x.ini");
     const char *want[] = {"experiment.seed=7", "experiment.episodes=9", "world.field=f.csv",
                           "world.fov_deg=45", "world.drones=3", "learning.reward=shaped",
-                          "learning.alpha=0.2", "world.field=a=b.csv"};
-    assert_int_equal(ov.n, 8);
-    for (int k = 0; k < 8; k++)
+                          "learning.method=improved", "learning.alpha=0.2",
+                          "world.field=a=b.csv"};
+    assert_int_equal(ov.n, 9);
+    for (int k = 0; k < 9; k++)
         assert_string_equal(ov.item[k], want[k]);
 }
 

@@ -99,6 +99,8 @@ static void test_good_config(void **st)
     assert_int_equal(C.reward, COV_REWARD_SHAPED);
     assert_true(C.alpha == 0.2);
     assert_true(C.gamma == 0.9); /* documented default */
+    assert_int_equal(C.method, COV_METHOD_PAPER); /* the default method */
+    assert_true(C.imp_alpha == COV_IMPROVED_ALPHA && C.lambda == COV_IMPROVED_LAMBDA);
     assert_int_equal(cov_config_phase_at(&C, 19), 0);
     assert_int_equal(cov_config_phase_at(&C, 20), 1);
     static cov_world w;
@@ -155,6 +157,17 @@ static void test_bad_values(void **st)
     expect_error(cat(WORLD, "[experiment]\nseed = -3\n"), NULL, "bad.ini:9", "seed", NULL);
     expect_error(cat(WORLD, "[learning]\nreward = selfish\n"), NULL, "bad.ini:9", "reward",
                  "global, shaped");
+    expect_error(cat(WORLD, "[learning]\nmethod = better\n"), NULL, "bad.ini:9", "method",
+                 "paper, improved");
+    expect_error(cat(WORLD, "[improved]\nalpha = 2\n"), NULL, "bad.ini:9", "alpha", "(0, 1]");
+    expect_error(cat(WORLD, "[improved]\nlambda = 1\n"), NULL, "bad.ini:9", "lambda", "[0, 1)");
+    expect_error(cat(WORLD, "[improved]\nepsilon_decay_episodes = 0\n"), NULL, "bad.ini:9",
+                 "epsilon_decay_episodes", "(0, 1e15]");
+    expect_error(cat(WORLD, "[improved]\nstep_cost = -1\n"), NULL, "bad.ini:9", "step_cost",
+                 NULL);
+    expect_error(cat(WORLD, "[improved]\nq_init = 1e9\n"), NULL, "bad.ini:9", "q_init", NULL);
+    expect_error(cat(WORLD, "[improved]\nepsilon_min = 1.5\n"), NULL, "bad.ini:9",
+                 "epsilon_min", NULL);
     expect_error(cat(WORLD, "drones = 3\n"), NULL, "bad.ini:8", "given twice", "bad.ini:5");
     expect_error(cat(WORLD, "this line has no equals sign\n"), NULL, "bad.ini:8",
                  "syntax error", NULL);
@@ -177,6 +190,9 @@ static void test_bad_values(void **st)
     cov_overrides o = {0};
     assert_int_equal(cov_overrides_add(&o, "world.fov_deg", "abc", &e), 0);
     expect_error(WORLD, &o, "command line", "fov_deg", "'abc'");
+    cov_overrides om = {0};
+    assert_int_equal(cov_overrides_add(&om, "learning.method", "best", &e), 0);
+    expect_error(WORLD, &om, "command line", "method", "paper, improved");
     cov_overrides o2 = {0};
     assert_int_equal(cov_overrides_add(&o2, "world.nonsense", "1", &e), 0);
     expect_error(WORLD, &o2, "command line", "unknown key 'nonsense'", NULL);

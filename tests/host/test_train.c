@@ -400,6 +400,60 @@ static void test_convergence_metric(void **st)
     assert_true(cov_rolling_median(v, 0, 12, 50) == 20.0);
 }
 
+/* An episode that did not reach the goal counts against convergence: with
+ * max_steps = 1 no episode can succeed, and the summary once reported
+ * convergence at episode 0. */
+static void test_failed_episodes_do_not_converge(void **st)
+{
+    (void)st;
+    char path[512];
+    snprintf(path, sizeof path, "%s/experiments/exp1-baseline.ini", COV_SOURCE_DIR);
+    cov_overrides o = {0};
+    cov_error e;
+    assert_int_equal(cov_overrides_add(&o, "experiment.episodes", "80", &e), 0);
+    assert_int_equal(cov_overrides_add(&o, "world.max_steps", "1", &e), 0);
+    if (cov_config_load(&C, path, &o, &e))
+        fail_msg("%s", e.msg);
+    cov_train_result r;
+    train(sub("cut"), NULL, &r);
+    assert_int_equal(r.conv3, -1);
+    assert_int_equal(r.conv5, -1);
+    assert_int_equal(r.lp_failures, 0);
+    double v[60];
+    for (int k = 0; k < 60; k++)
+        v[k] = k % 3 ? INFINITY : 1.0; /* two in three failed */
+    assert_int_equal(cov_convergence(v, 0, 60, 50, 3.0), -1);
+}
+
+/* method = improved through the trainer: runs, a replica check passes, and
+ * --check-replicas (every drone's agent) gives the same log as drone 0
+ * alone. */
+static void test_improved_check_replicas(void **st)
+{
+    (void)st;
+    char path[512];
+    snprintf(path, sizeof path, "%s/experiments/exp1-baseline.ini", COV_SOURCE_DIR);
+    cov_overrides o = {0};
+    cov_error e;
+    assert_int_equal(cov_overrides_add(&o, "experiment.episodes", "60", &e), 0);
+    assert_int_equal(cov_overrides_add(&o, "learning.method", "improved", &e), 0);
+    if (cov_config_load(&C, path, &o, &e))
+        fail_msg("%s", e.msg);
+    assert_int_equal(C.method, COV_METHOD_IMPROVED);
+    cov_train_result r1, r2;
+    train(sub("imp1"), NULL, &r1);
+    cov_train_opts to;
+    memset(&to, 0, sizeof to);
+    to.out_dir = sub("imp2");
+    to.force = 1;
+    to.quiet = 1;
+    to.check_replicas = 1;
+    if (cov_train(&C, &to, &r2, &e))
+        fail_msg("%s", e.msg);
+    assert_same_file(sub("imp1/log.lcm"), sub("imp2/log.lcm"));
+    assert_same_file(sub("imp1/theta.ckpt"), sub("imp2/theta.ckpt"));
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -411,6 +465,8 @@ int main(void)
         cmocka_unit_test(test_divergence_is_an_error),
         cmocka_unit_test(test_refuses_to_overwrite),
         cmocka_unit_test(test_convergence_metric),
+        cmocka_unit_test(test_failed_episodes_do_not_converge),
+        cmocka_unit_test(test_improved_check_replicas),
     };
     return cmocka_run_group_tests_name("train", tests, setup, teardown);
 }
