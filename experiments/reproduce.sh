@@ -13,6 +13,9 @@
 #                  which this script then runs first)
 #   COV_VENV       the tools' virtual environment (default .venv)
 #   COV_SEEDS      seeds (default "1 2 ... 20")
+#   COV_IMPROVED   0 to skip step 4: method = paper beside method = improved
+#                  on experiments 1-5 and the 3- and 4-drone experiments 6-9
+#                  (experiments/improved.sh -> docs/results-improved.md)
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$ROOT"
@@ -87,3 +90,9 @@ tool results "$OUT" -o docs/results.md --figures "$FIG" \
   --times "$T0,$T1,$T2,$T3" --command "bash experiments/reproduce.sh${1:+ $1}"
 echo "reproduce: wrote docs/results.md, $FIG/*.png and $OUT/report.md" \
      "($("$PY" -c "import sys, time; print(f'{time.time() - float(sys.argv[1]):.1f}')" "$T0") s)"
+
+# 4. method = paper beside method = improved (its own seeds: see the script)
+if [ "${COV_IMPROVED:-1}" != 0 ]; then
+  COV_BUILD_DIR="$COV_BUILD_DIR" bash experiments/improved.sh "$OUT-improved"
+  printf '\n## method = improved\n\nThe paper'"'"'s method beside the improved one (issue 12), and 3 and 4 drones: [results-improved.md](results-improved.md) (`bash experiments/improved.sh`).\n' >> docs/results.md
+fi

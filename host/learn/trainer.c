@@ -291,7 +291,11 @@ int cov_train(const cov_config *c, const cov_train_opts *o, cov_train_result *re
         cov_agent_params p;
         cov_agent_params_from(c, i, &p);
         if (cov_agent_init(&T.ag[i], &p) != COV_AGENT_OK) {
-            cov_error_set(e, "%s: agent parameters rejected", c->path);
+            if (c->method == COV_METHOD_IMPROVED && !COV_IMPROVED_MAX)
+                cov_error_set(e, "%s: [learning] method = improved does not fit this build's "
+                              "theta (built with COV_IMPROVED_MAX=OFF)", c->path);
+            else
+                cov_error_set(e, "%s: agent parameters rejected", c->path);
             goto done;
         }
     }

@@ -251,6 +251,14 @@ static void test_replicas_and_digest(void **state)
 
 /* ---- method = improved ---- */
 
+/* A build whose theta is sized for the paper's method only (the Cortex-M4F
+ * presets: COV_IMPROVED_MAX=OFF) cannot hold the improved theta here. */
+#if COV_IMPROVED_MAX
+#define NEED_IMPROVED() ((void)0)
+#else
+#define NEED_IMPROVED() skip()
+#endif
+
 static cov_agent_params improved_params(int id, int n)
 {
     cov_agent_params p = paper_params(id);
@@ -280,7 +288,7 @@ static cov_state st3(const int v[])
 {
     cov_state s;
     memset(&s, 0, sizeof s);
-    for (int d = 0; d < 4; d++) {
+    for (int d = 0; d < 4 && d < COV_MAX_DRONES; d++) {
         s.p[d].x = (uint8_t)v[3 * d];
         s.p[d].y = (uint8_t)v[3 * d + 1];
         s.p[d].z = (uint8_t)v[3 * d + 2];
@@ -291,6 +299,7 @@ static cov_state st3(const int v[])
 static void test_improved_sizes_and_params(void **state)
 {
     (void)state;
+    NEED_IMPROVED();
     cov_agent_params p = improved_params(0, 2);
     assert_int_equal(cov_agent_init(&A0, &p), COV_AGENT_OK);
     /* own: 2 drones 196 cells 6; pair offsets: (2 min(6, REL) + 1)^2 7 36;
@@ -322,6 +331,7 @@ static void test_improved_sizes_and_params(void **state)
 static void test_improved_q_and_max(void **state)
 {
     (void)state;
+    NEED_IMPROVED();
     static const int pos[12] = {1, 2, 1, 5, 0, 3, 3, 3, 2, 6, 6, 1};
     for (int n = 2; n <= COV_MAX_DRONES && n <= 4; n++) {
         cov_agent_params p = improved_params(0, n);
@@ -343,6 +353,7 @@ static void test_improved_q_and_max(void **state)
 static void test_improved_td_update(void **state)
 {
     (void)state;
+    NEED_IMPROVED();
     cov_agent_params p = improved_params(0, 2);
     p.alpha = 0.5;
     cov_agent_init(&A0, &p);
@@ -367,6 +378,7 @@ static void test_improved_td_update(void **state)
 static void test_improved_decide(void **state)
 {
     (void)state;
+    NEED_IMPROVED();
     static const int pos[12] = {0, 1, 1, 3, 4, 2, 6, 2, 3, 2, 5, 1};
     for (int n = 2; n <= COV_MAX_DRONES && n <= 4; n++) {
         for (int equal = 0; equal < 2; equal++) {
@@ -409,6 +421,7 @@ static void test_improved_decide(void **state)
 static void test_improved_epsilon(void **state)
 {
     (void)state;
+    NEED_IMPROVED();
     cov_agent_params p = improved_params(0, 2);
     cov_agent_init(&A0, &p);
     assert_float_equal(cov_agent_epsilon(&A0), 0.95, 1e-12);
@@ -435,6 +448,7 @@ static void test_improved_epsilon(void **state)
 static void test_improved_trace(void **state)
 {
     (void)state;
+    NEED_IMPROVED();
     cov_agent_params p = improved_params(0, 2);
     p.lambda = 0.5;
     cov_agent_init(&A0, &p);
@@ -464,6 +478,7 @@ static void test_improved_trace(void **state)
 static void test_improved_replicas(void **state)
 {
     (void)state;
+    NEED_IMPROVED();
     cov_agent_params p0 = improved_params(0, 2), p1 = improved_params(1, 2);
     p0.lambda = p1.lambda = 0.5;
     cov_agent_init(&A0, &p0);

@@ -431,6 +431,9 @@ static void test_failed_episodes_do_not_converge(void **st)
 static void test_improved_check_replicas(void **st)
 {
     (void)st;
+#if !COV_IMPROVED_MAX
+    skip(); /* theta sized for the paper's method only */
+#endif
     char path[512];
     snprintf(path, sizeof path, "%s/experiments/exp1-baseline.ini", COV_SOURCE_DIR);
     cov_overrides o = {0};

@@ -46,8 +46,12 @@
 #define COV_THETA_MAX_IMPROVED                                              \
     (COV_MAX_DRONES * COV_IMP_CELLS * 6 + COV_MAX_PAIRS * COV_IMP_OFFS * 36 + \
      COV_MAX_PAIRS * 2 * (COV_MAX_X + COV_MAX_Y + COV_MAX_Z) * 36)
+#if COV_IMPROVED_MAX
 #define COV_THETA_MAX \
     (COV_THETA_MAX_PAPER > COV_THETA_MAX_IMPROVED ? COV_THETA_MAX_PAPER : COV_THETA_MAX_IMPROVED)
+#else
+#define COV_THETA_MAX COV_THETA_MAX_PAPER
+#endif
 /* improved: the longest eligibility trace (pairs of the episode kept) */
 #ifndef COV_TRACE_MAX
 #define COV_TRACE_MAX 64
