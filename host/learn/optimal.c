@@ -66,7 +66,14 @@ int cov_optimal_init(cov_optimal *o, const cov_world *w, cov_error *e)
             cov_error_set(e, "oracle: out of memory for %llu states", (unsigned long long)n);
             return -1;
         }
-        o->status = cov_oracle_table(w, o->dist, n);
+        /* successor codes once, when they fit COV_OPTIMAL_SUCC_BYTES: the
+         * same table, faster */
+        uint32_t *succ = n * joint * sizeof(uint32_t) <= COV_OPTIMAL_SUCC_BYTES
+                             ? malloc(n * joint * sizeof(uint32_t))
+                             : NULL;
+        o->status = succ ? cov_oracle_table_ws(w, o->dist, n, succ)
+                         : cov_oracle_table(w, o->dist, n);
+        free(succ);
         return 0;
     }
     if (w->n >= 4)

@@ -289,6 +289,11 @@ static void test_oracle_table_matches_bfs(void **st)
     assert_int_equal(n, 147 * 147);
     int maxd = cov_oracle_table(&W, DIST, n);
     assert_true(maxd >= 1);
+    /* the successor-workspace version computes the same table */
+    static int16_t DIST2[147 * 147];
+    static uint32_t SUCC[147 * 147 * 36];
+    assert_int_equal(cov_oracle_table_ws(&W, DIST2, n, SUCC), maxd);
+    assert_memory_equal(DIST, DIST2, sizeof DIST2);
     cov_rng r;
     cov_rng_seed(&r, 7, COV_STREAM_STARTS);
     for (int k = 0; k < 60; k++) {

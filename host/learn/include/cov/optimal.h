@@ -30,6 +30,8 @@ typedef struct cov_optimal {
  * per-start BFS when states fit the second. */
 #define COV_OPTIMAL_TABLE_WORK 128000000ull
 #define COV_OPTIMAL_BFS_STATES 40000000ull
+/* the table's successor workspace, when it fits (2 drones on 7x7x4: 5.5 MB) */
+#define COV_OPTIMAL_SUCC_BYTES (64ull << 20)
 /* 4+ drones with no table: at most this many success states are kept for
  * the lower bound (min over success states of the largest per-drone L1
  * distance: a drone moves one cell per step, blocking only delays) */
