@@ -5,7 +5,7 @@ target_link_libraries(covlogcmp PRIVATE cov_lcmtypes)
 add_executable(covfuzz covfuzz.c)
 target_link_libraries(covfuzz PRIVATE cov_lcmtypes cov_common)
 
-foreach(case equal loss fuzz missing silent childdies sigint tworuns covrunkilled replay)
+foreach(case equal improved loss fuzz missing silent childdies sigint tworuns covrunkilled replay)
   add_test(NAME lcm_${case}
     COMMAND sh ${PROJECT_SOURCE_DIR}/scripts/netns.sh
             sh ${CMAKE_CURRENT_SOURCE_DIR}/lcm_tests.sh ${case}

@@ -2,7 +2,7 @@
 # Integration tests of the multi-process system over UDP multicast, run by
 # ctest inside a private network namespace (netns.sh):
 #   lcm_tests.sh CASE BIN_DIR SOURCE_DIR
-# CASE: equal | loss | fuzz | missing | silent | childdies | sigint | tworuns |
+# CASE: equal | improved | loss | fuzz | missing | silent | childdies | sigint | tworuns |
 #       covrunkilled | replay | java
 set -u
 CASE=$1; BIN=$2; SRC=$3
@@ -31,6 +31,13 @@ equal)
   done
   # the theta snapshot parts (< 64 KB each) cover every drone
   grep -q "^COV_THETA: 2$" "$W/count.txt" || fail "expected 2 COV_THETA parts (one per drone)"
+  ;;
+improved)
+  # method = improved: the multi-process system matches covtrain bit for bit
+  SHORT="$SHORT --method improved"
+  reference
+  "$BIN/covrun" "$CFG" $SHORT --out "$W/mp" --quiet >"$W/out.txt" 2>&1 || { cat "$W/out.txt"; fail "covrun"; }
+  same_as_reference "$W/mp"
   ;;
 loss)
   reference
