@@ -61,6 +61,39 @@ for exp in exp7-four-drones exp9-four-heldout; do
   run "$exp" "$exp" "$EP4" improved $SEEDS4
 done
 
+# ablations: each choice of method = improved against the defaults, on
+# experiment 1 (500 episodes) and experiment 6 (3 drones, 2,000 episodes)
+# ablate NAME INI EPISODES SEEDS -- OVERRIDES...
+ablate() {
+  local name=$1 ini=$2 eps=$3 seeds=$4; shift 5
+  for s in $seeds; do
+    local d="$OUT/ablation/$name/seed-$(printf %02d "$s")"
+    mkdir -p "$d"
+    "$COVTRAIN" "experiments/$ini.ini" --out "$d" --seed "$s" --episodes "$eps" \
+      --method improved --quiet --force "$@" >/dev/null
+  done
+  echo "improved: ablation $name"
+}
+A1="${COV_SEEDS_ABL:-$SEEDS}"
+A6="${COV_SEEDS_ABL3:-1 2 3}"
+ablate exp1:defaults exp1-baseline 500 "$A1" --
+ablate exp1:lambda=0 exp1-baseline 500 "$A1" -- --set improved.lambda=0
+ablate exp1:epsilon-per-step exp1-baseline 500 "$A1" -- --set improved.epsilon_decay_episodes=0 \
+  --set improved.epsilon_min=0.05
+ablate exp1:epsilon_decay_episodes=20 exp1-baseline 500 "$A1" -- \
+  --set improved.epsilon_decay_episodes=20
+ablate exp1:epsilon_decay_episodes=100 exp1-baseline 500 "$A1" -- \
+  --set improved.epsilon_decay_episodes=100
+ablate exp1:epsilon_min=0.05 exp1-baseline 500 "$A1" -- --set improved.epsilon_min=0.05
+ablate exp1:alpha=0.5 exp1-baseline 500 "$A1" -- --set improved.alpha=0.5
+ablate exp1:q_init=0.1 exp1-baseline 500 "$A1" -- --set improved.q_init=0.1
+ablate exp1:step_cost=0.01,gamma=1,alpha=0.5 exp1-baseline 500 "$A1" -- \
+  --set improved.step_cost=0.01 --set learning.gamma=1 --set improved.alpha=0.5
+ablate exp6:defaults exp6-three-drones 2000 "$A6" --
+ablate exp6:lambda=0 exp6-three-drones 2000 "$A6" -- --set improved.lambda=0
+ablate exp6:epsilon-per-step exp6-three-drones 2000 "$A6" -- \
+  --set improved.epsilon_decay_episodes=0 --set improved.epsilon_min=0.05
+
 python3 - "$OUT" "$MD" "bash experiments/improved.sh${1:+ $1}" <<'EOF'
 import pathlib, statistics, sys
 out, md, cmd = pathlib.Path(sys.argv[1]), sys.argv[2], sys.argv[3]
@@ -81,8 +114,19 @@ def fmt(xs, worst, digits=3):
         return "-"
     return f"{statistics.median(xs):.{digits}f} ({worst(xs):.{digits}f})"
 
-rows = []
-for run in sorted(p for p in out.iterdir() if p.is_dir()):
+rows, abl = [], []
+adir = out / "ablation"
+if adir.is_dir():
+    for run in sorted(adir.iterdir()):
+        S = [summary(s / "summary.txt") for s in sorted(run.iterdir())]
+        eps = S[0]["episodes"]
+        succ = [num(s.get(f"greedy_success_{eps}")) for s in S]
+        ratio = [num(s.get(f"greedy_ratio_{eps}")) for s in S]
+        ratio = [r if r is not None and r >= 0 else None for r in ratio]
+        wall = [float(s["wall_s"]) for s in S]
+        abl.append(f"| {run.name} | {eps} | {len(S)} | {fmt(succ, min)} | {fmt(ratio, max)} | "
+                   f"{fmt(wall, max, 2)} |")
+for run in sorted(p for p in out.iterdir() if p.is_dir() and p.name != "ablation"):
     for method in ("paper", "improved"):
         d = run / method
         if not d.is_dir():
@@ -116,7 +160,18 @@ long). wall_s includes the oracle (for 3 drones its table: about 7 s).
 
 | run | method | episodes | seeds | greedy success | steps / optimal | reconv_3 | wall_s | lp_failures |
 |---|---|---|---|---|---|---|---|---|
-""" + "\n".join(rows) + "\n"
+""" + "\n".join(rows) + """
+
+## Ablations: each choice of method = improved, measured
+
+The defaults (`[improved]` alpha 1, epsilon_min 0.01, epsilon_decay_episodes
+50, lambda 0.5, q_init 0, step_cost 0) against one change at a time.
+"epsilon-per-step" is Eq. 5 (the paper's per step decay, lambda 10,000 steps,
+floor 0.05) with the improved features.
+
+| variant | episodes | seeds | greedy success | steps / optimal | wall_s |
+|---|---|---|---|---|---|
+""" + "\n".join(abl) + "\n"
 pathlib.Path(md).write_text(text)
 print(f"improved: wrote {md}")
 EOF

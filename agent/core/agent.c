@@ -78,7 +78,7 @@ cov_agent_status cov_agent_init(cov_agent *a, const cov_agent_params *p)
     if (p->method != COV_METHOD_PAPER && p->method != COV_METHOD_IMPROVED)
         return COV_AGENT_E_PARAM;
     if (p->method == COV_METHOD_IMPROVED &&
-        (!(p->eps_decay_episodes > 0.0) || !(p->q_init >= -1e6 && p->q_init <= 1e6) ||
+        (!(p->eps_decay_episodes >= 0.0) || !(p->q_init >= -1e6 && p->q_init <= 1e6) ||
          !(p->lambda >= 0.0 && p->lambda < 1.0) ||
          !(p->step_cost >= 0.0 && p->step_cost <= 1e3)))
         return COV_AGENT_E_PARAM;
@@ -177,7 +177,7 @@ double cov_epsilon_at(const cov_agent_params *p, uint64_t steps)
 
 double cov_epsilon_of(const cov_agent_params *p, uint64_t steps, uint64_t episodes)
 {
-    if (p->method == COV_METHOD_IMPROVED)
+    if (p->method == COV_METHOD_IMPROVED && p->eps_decay_episodes > 0.0)
         return p->eps_min +
                (p->eps_max - p->eps_min) * cov_exp(-(double)episodes / p->eps_decay_episodes);
     return cov_epsilon_at(p, steps);

@@ -279,8 +279,9 @@ static int apply(loader *L, const char *where, const char *dir, const char *sect
         c->eps_decay = dv;
         break;
     case K_EPSDECAY_EP:
-        if (!(dv > 0.0 && dv <= 1e15))
-            FAIL("%s: [%s] %s: %g is outside (0, 1e15] (episodes)", where, sec, key, dv);
+        if (!(dv >= 0.0 && dv <= 1e15))
+            FAIL("%s: [%s] %s: %g is outside [0, 1e15] (episodes; 0: per step, Eq. 5)",
+                 where, sec, key, dv);
         c->eps_decay_episodes = dv;
         break;
     case K_QINIT:

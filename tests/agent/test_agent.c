@@ -311,7 +311,7 @@ static void test_improved_sizes_and_params(void **state)
     bad.method = 7;
     assert_int_equal(cov_agent_init(&A1, &bad), COV_AGENT_E_PARAM);
     bad = p;
-    bad.eps_decay_episodes = 0.0;
+    bad.eps_decay_episodes = -1.0;
     assert_int_equal(cov_agent_init(&A1, &bad), COV_AGENT_E_PARAM);
     bad = p;
     bad.lambda = 1.0;
@@ -431,6 +431,10 @@ static void test_improved_epsilon(void **state)
         cov_agent_end_episode(&A0);
     assert_float_equal(cov_agent_epsilon(&A0), 0.01 + 0.94 * exp(-1.0), 1e-12);
     assert_float_equal(cov_epsilon_of(&p, 0, 50), cov_agent_epsilon(&A0), 0.0);
+    /* epsilon_decay_episodes = 0: Eq. 5 per step, for comparison */
+    cov_agent_params ps = p;
+    ps.eps_decay_episodes = 0.0;
+    assert_float_equal(cov_epsilon_of(&ps, 10000, 50), 0.01 + 0.94 * exp(-1.0), 1e-12);
     cov_agent_params q = paper_params(0);
     cov_agent_init(&A1, &q);
     cov_agent_end_episode(&A1);

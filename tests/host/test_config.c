@@ -161,8 +161,8 @@ static void test_bad_values(void **st)
                  "paper, improved");
     expect_error(cat(WORLD, "[improved]\nalpha = 2\n"), NULL, "bad.ini:9", "alpha", "(0, 1]");
     expect_error(cat(WORLD, "[improved]\nlambda = 1\n"), NULL, "bad.ini:9", "lambda", "[0, 1)");
-    expect_error(cat(WORLD, "[improved]\nepsilon_decay_episodes = 0\n"), NULL, "bad.ini:9",
-                 "epsilon_decay_episodes", "(0, 1e15]");
+    expect_error(cat(WORLD, "[improved]\nepsilon_decay_episodes = -1\n"), NULL, "bad.ini:9",
+                 "epsilon_decay_episodes", "[0, 1e15]");
     expect_error(cat(WORLD, "[improved]\nstep_cost = -1\n"), NULL, "bad.ini:9", "step_cost",
                  NULL);
     expect_error(cat(WORLD, "[improved]\nq_init = 1e9\n"), NULL, "bad.ini:9", "q_init", NULL);

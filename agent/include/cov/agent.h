@@ -75,7 +75,8 @@ typedef struct cov_agent_params {
     double eps_max, eps_min, eps_decay; /* Eq. 5: eps_k = min + (max-min) e^(-k/decay) */
     int method;         /* COV_METHOD_PAPER or COV_METHOD_IMPROVED */
     /* improved: eps_m = min + (max-min) e^(-m/eps_decay_episodes) after m
-     * episodes (cov_agent_end_episode), in place of Eq. 5's per step decay */
+     * episodes (cov_agent_end_episode), in place of Eq. 5's per step decay
+     * (0: Eq. 5 with eps_decay, for comparison) */
     double eps_decay_episodes;
     double q_init;      /* improved: every Q's initial value (optimism), |q_init| <= 1e6 */
     double lambda;      /* improved: Watkins Q(lambda) trace decay, [0, 1) (0: one step) */
