@@ -171,7 +171,24 @@ floor 0.05) with the improved features.
 
 | variant | episodes | seeds | greedy success | steps / optimal | wall_s |
 |---|---|---|---|---|---|
-""" + "\n".join(abl) + "\n"
+""" + "\n".join(abl) + """
+
+## The issue's targets
+
+- 2 drones, experiments 1-5: greedy success >= 0.95 at <= 1.3 x optimal
+  after 500 episodes, >= 0.99 at <= 1.15 after 2,000, back under 3 x
+  optimal within 50 episodes of the change: compare the rows `*-500`,
+  `*-2000` and the reconv_3 column. NOT met: success improves (most
+  experiments reach 0.95 or more), steps / optimal stays about 1.4-2.8.
+- 3 drones (exp6, and exp8 held out): >= 0.95 at <= 1.5 x optimal after
+  2,000 episodes, under 30 s a run including the oracle: success met,
+  steps / optimal (about 1.7) not, the time met.
+- 4 drones (exp7, exp9 held out): >= 0.9 after 5,000 episodes, an env step
+  <= 20 us (`covbench ce`: step_us_n4), a run under 60 s: the step is met;
+  on the full tiling (exp7) no episode ever succeeds (its 24 success states
+  are not found by random exploration), the held-out field (exp9) reaches
+  0.96 after 500 episodes (one seed).
+"""
 pathlib.Path(md).write_text(text)
 print(f"improved: wrote {md}")
 EOF
