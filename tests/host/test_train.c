@@ -143,6 +143,44 @@ static void test_resume_equals_uninterrupted(void **st)
     assert_same_file(a, b);
 }
 
+/* The same for method = improved: the episode count of its epsilon comes
+ * back from the checkpoint's episodes, its trace is empty at an episode's
+ * end. */
+static void load_improved(const char *episodes)
+{
+    char path[512];
+    snprintf(path, sizeof path, "%s/experiments/exp2-foi.ini", COV_SOURCE_DIR);
+    cov_overrides o = {0};
+    cov_error e;
+    assert_int_equal(cov_overrides_add(&o, "experiment.episodes", episodes, &e), 0);
+    assert_int_equal(cov_overrides_add(&o, "change.episode", "60", &e), 0);
+    assert_int_equal(cov_overrides_add(&o, "learning.method", "improved", &e), 0);
+    if (cov_config_load(&C, path, &o, &e))
+        fail_msg("%s", e.msg);
+}
+
+static void test_improved_resume_equals_uninterrupted(void **st)
+{
+    (void)st;
+#if !COV_IMPROVED_MAX
+    skip(); /* theta sized for the paper's method only */
+#endif
+    cov_train_result r;
+    load_improved("120");
+    train(sub("ifull"), NULL, &r);
+    load_improved("45");
+    train(sub("ipart"), NULL, &r);
+    load_improved("120");
+    char ck[600];
+    snprintf(ck, sizeof ck, "%s/ipart/theta.ckpt", dir);
+    train(sub("irest"), ck, &r);
+    assert_int_equal(r.episodes, 75);
+    char a[600], b[600];
+    snprintf(a, sizeof a, "%s/ifull/theta.ckpt", dir);
+    snprintf(b, sizeof b, "%s/irest/theta.ckpt", dir);
+    assert_same_file(a, b);
+}
+
 static void test_shaped_reward_runs_lp(void **st)
 {
     (void)st;
@@ -462,6 +500,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_bit_identical),
         cmocka_unit_test(test_resume_equals_uninterrupted),
+        cmocka_unit_test(test_improved_resume_equals_uninterrupted),
         cmocka_unit_test(test_shaped_reward_runs_lp),
         cmocka_unit_test(test_log_contents),
         cmocka_unit_test(test_bad_checkpoints),
