@@ -77,7 +77,7 @@ ablate() {
 A1="${COV_SEEDS_ABL:-$SEEDS}"
 A6="${COV_SEEDS_ABL3:-1 2 3}"
 ablate exp1:defaults exp1-baseline 500 "$A1" --
-ablate exp1:lambda=0 exp1-baseline 500 "$A1" -- --set improved.lambda=0
+ablate exp1:lambda=0.5 exp1-baseline 500 "$A1" -- --set improved.lambda=0.5
 ablate exp1:epsilon-per-step exp1-baseline 500 "$A1" -- --set improved.epsilon_decay_episodes=0 \
   --set improved.epsilon_min=0.05
 ablate exp1:epsilon_decay_episodes=20 exp1-baseline 500 "$A1" -- \
@@ -90,7 +90,7 @@ ablate exp1:q_init=0.1 exp1-baseline 500 "$A1" -- --set improved.q_init=0.1
 ablate exp1:step_cost=0.01,gamma=1,alpha=0.5 exp1-baseline 500 "$A1" -- \
   --set improved.step_cost=0.01 --set learning.gamma=1 --set improved.alpha=0.5
 ablate exp6:defaults exp6-three-drones 2000 "$A6" --
-ablate exp6:lambda=0 exp6-three-drones 2000 "$A6" -- --set improved.lambda=0
+ablate exp6:lambda=0.5 exp6-three-drones 2000 "$A6" -- --set improved.lambda=0.5
 ablate exp6:epsilon-per-step exp6-three-drones 2000 "$A6" -- \
   --set improved.epsilon_decay_episodes=0 --set improved.epsilon_min=0.05
 
@@ -165,7 +165,12 @@ long). wall_s includes the oracle (for 3 drones its table: about 7 s).
 ## Ablations: each choice of method = improved, measured
 
 The defaults (`[improved]` alpha 1, epsilon_min 0.01, epsilon_decay_episodes
-50, lambda 0.5, q_init 0, step_cost 0) against one change at a time.
+50, lambda 0, q_init 0, step_cost 0) against one change at a time. Watkins
+Q(lambda) (lambda 0.5) is implemented and tested but off by default: it
+measured within the seeds' spread of one-step Q-learning (an earlier run of
+this table, lambda 0.5 as the default: exp1 0.97 / 1.70 against 0.96 / 1.73
+with lambda 0; exp6 0.94 / 1.68 against 0.98 / 1.66) at up to 9 times the
+updates per step.
 "epsilon-per-step" is Eq. 5 (the paper's per step decay, lambda 10,000 steps,
 floor 0.05) with the improved features.
 

@@ -33,8 +33,9 @@ equal)
   grep -q "^COV_THETA: 2$" "$W/count.txt" || fail "expected 2 COV_THETA parts (one per drone)"
   ;;
 improved)
-  # method = improved: the multi-process system matches covtrain bit for bit
-  SHORT="$SHORT --method improved"
+  # method = improved (with its optional trace): the multi-process system
+  # matches covtrain bit for bit
+  SHORT="$SHORT --method improved --set improved.lambda=0.5"  # the trace too
   reference
   "$BIN/covrun" "$CFG" $SHORT --out "$W/mp" --quiet >"$W/out.txt" 2>&1 || { cat "$W/out.txt"; fail "covrun"; }
   same_as_reference "$W/mp"

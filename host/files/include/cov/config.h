@@ -68,7 +68,7 @@ typedef struct cov_config {
 #define COV_IMPROVED_ALPHA 1.0
 #define COV_IMPROVED_EPS_MIN 0.01
 #define COV_IMPROVED_EPS_DECAY_EPISODES 50.0
-#define COV_IMPROVED_LAMBDA 0.5
+#define COV_IMPROVED_LAMBDA 0.0
 
 /* Command-line overrides of configuration keys, "section.key=value" (read
  * by cov/cli.h's reader: --seed, --episodes, --field, --fov, --drones,
