@@ -14,6 +14,7 @@
 #   COV_EPISODES4  episodes of the 4-drone runs (default 500; the target is
 #                  5000, see docs/results-improved.md)
 #   COV_OUT_MD     where the table goes (default docs/results-improved.md)
+#   COV_TABLE_ONLY 1: no training, only the table from the runs in RUNS_DIR
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$ROOT"
@@ -26,6 +27,8 @@ SEEDS3="${COV_SEEDS3:-1 2 3 4 5}"
 SEEDS4="${COV_SEEDS4:-1}"
 EP4="${COV_EPISODES4:-500}"
 MD="${COV_OUT_MD:-docs/results-improved.md}"
+if [ "${COV_TABLE_ONLY:-0}" != 1 ]; then
+rm -rf "$OUT"
 mkdir -p "$OUT"
 
 # run NAME INI EPISODES METHOD SEEDS...
@@ -93,6 +96,7 @@ ablate exp6:defaults exp6-three-drones 2000 "$A6" --
 ablate exp6:lambda=0.5 exp6-three-drones 2000 "$A6" -- --set improved.lambda=0.5
 ablate exp6:epsilon-per-step exp6-three-drones 2000 "$A6" -- \
   --set improved.epsilon_decay_episodes=0 --set improved.epsilon_min=0.05
+fi
 
 python3 - "$OUT" "$MD" "bash experiments/improved.sh${1:+ $1}" <<'EOF'
 import pathlib, statistics, sys
@@ -169,8 +173,11 @@ The defaults (`[improved]` alpha 1, epsilon_min 0.01, epsilon_decay_episodes
 Q(lambda) (lambda 0.5) is implemented and tested but off by default: it
 measured within the seeds' spread of one-step Q-learning (an earlier run of
 this table, lambda 0.5 as the default: exp1 0.97 / 1.70 against 0.96 / 1.73
-with lambda 0; exp6 0.94 / 1.68 against 0.98 / 1.66) at up to 9 times the
-updates per step.
+with lambda 0; exp6 0.94 / 1.68 against 0.98 / 1.66; after 2,000 episodes
+of exp1, 1.00 / 1.48 against 0.99 / 1.59, of exp2 0.98 / 1.42 against
+0.99 / 1.44) at up to 9 times the updates per step. epsilon_decay_episodes
+100 measured better than 50 on exp1's steps / optimal (row above), not
+tried elsewhere: the default stays 50.
 "epsilon-per-step" is Eq. 5 (the paper's per step decay, lambda 10,000 steps,
 floor 0.05) with the improved features.
 
