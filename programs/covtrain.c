@@ -65,6 +65,8 @@ static void summary(FILE *f, const cov_config *c, const cov_train_result *r,
     fprintf(f, "wall_s: %.3f\n", r->wall_s);
     fprintf(f, "lp_solves: %u\n", r->lp_solves);
     fprintf(f, "lp_failures: %u\n", r->lp_failures);
+    if (r->oracle_bound) /* 4+ drones: ratios are against a lower bound */
+        fprintf(f, "optimal: lower_bound\n");
     print_conv(f, "convergence_3", r->conv3, "");
     print_conv(f, "convergence_5", r->conv5, "");
     if (c->change_episode >= 0) {

@@ -353,6 +353,7 @@ int cov_train(const cov_config *c, const cov_train_opts *o, cov_train_result *re
     res->steps = T.run_steps;
     res->lp_solves = T.ag[0].lp_solves;
     res->lp_failures = T.ag[0].lp_failures;
+    res->oracle_bound = T.E.P.opt[0].bound;
     {
         int changes = c->change_episode >= 0 && c->change_episode < c->episodes;
         int hi0 = changes ? c->change_episode : c->episodes;

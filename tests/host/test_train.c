@@ -466,6 +466,30 @@ static void test_failed_episodes_do_not_converge(void **st)
 /* method = improved through the trainer: runs, a replica check passes, and
  * --check-replicas (every drone's agent) gives the same log as drone 0
  * alone. */
+/* 4 drones: the oracle is a lower bound, and the result says so. */
+static void test_four_drones_lower_bound(void **st)
+{
+    (void)st;
+#if !COV_IMPROVED_MAX || COV_MAX_DRONES < 4
+    skip();
+#endif
+    char path[512];
+    snprintf(path, sizeof path, "%s/experiments/exp9-four-heldout.ini", COV_SOURCE_DIR);
+    cov_overrides o = {0};
+    cov_error e;
+    assert_int_equal(cov_overrides_add(&o, "experiment.episodes", "2", &e), 0);
+    assert_int_equal(cov_overrides_add(&o, "world.max_steps", "50", &e), 0);
+    assert_int_equal(cov_overrides_add(&o, "evaluation.starts", "3", &e), 0);
+    if (cov_config_load(&C, path, &o, &e))
+        fail_msg("%s", e.msg);
+    cov_train_result r;
+    train(sub("four"), NULL, &r);
+    assert_int_equal(r.oracle_bound, 1);
+    load("exp1-baseline", "2", NULL);
+    train(sub("two"), NULL, &r);
+    assert_int_equal(r.oracle_bound, 0);
+}
+
 static void test_improved_check_replicas(void **st)
 {
     (void)st;
@@ -509,6 +533,7 @@ int main(void)
         cmocka_unit_test(test_convergence_metric),
         cmocka_unit_test(test_failed_episodes_do_not_converge),
         cmocka_unit_test(test_improved_check_replicas),
+        cmocka_unit_test(test_four_drones_lower_bound),
     };
     return cmocka_run_group_tests_name("train", tests, setup, teardown);
 }

@@ -37,6 +37,7 @@ typedef struct cov_train_result {
     int eval_episode[2];
     uint32_t lp_solves;
     uint32_t lp_failures;     /* of which did not return an optimal solution */
+    int oracle_bound;         /* 1: "optimal" lengths are an admissible lower bound */
 } cov_train_result;
 
 /* Runs the experiment of c; 0 on success, -1 with e set. */
