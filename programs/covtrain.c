@@ -9,7 +9,7 @@
 #include "cov/trainer.h"
 
 enum { OPT_OUT = 1, OPT_RESUME, OPT_EVAL, OPT_CKPT, OPT_CHECKPOINT_EVERY, OPT_FORCE, OPT_QUIET,
-       OPT_RUN_ID };
+       OPT_RUN_ID, OPT_CHECK_REPLICAS };
 
 static const cov_cli_opt opts[] = {
     {"out", COV_CLI_VALUE, OPT_OUT, "DIR", "where log.lcm, theta.ckpt and summary.txt go (required)"},
@@ -28,6 +28,10 @@ static const cov_cli_opt opts[] = {
     {"quiet", COV_CLI_FLAG, OPT_QUIET, NULL, "no progress line"},
     {"run-id", COV_CLI_VALUE, OPT_RUN_ID, "ID",
      "the run id the log's messages carry (default 0; give\ncovrun's to compare the logs byte for byte)"},
+    {"check-replicas", COV_CLI_FLAG, OPT_CHECK_REPLICAS, NULL,
+     "run every drone's agent (not only drone 0's, which holds\n"
+     "every theta): compare their joint actions every step and\n"
+     "their digests of every theta after every episode"},
     {0},
 };
 
@@ -57,6 +61,7 @@ static void summary(FILE *f, const cov_config *c, const cov_train_result *r,
     fprintf(f, "experiment: %s\n", c->name);
     fprintf(f, "seed: %llu\n", (unsigned long long)r->seed);
     fprintf(f, "reward: %s\n", c->reward == COV_REWARD_SHAPED ? "shaped" : "global");
+    fprintf(f, "method: %s\n", c->method == COV_METHOD_IMPROVED ? "improved" : "paper");
     fprintf(f, "episodes: %d\n", r->episodes);
     if (r->conv_from > 0)
         fprintf(f, "convergence_counted_from: %d (no log of the earlier episodes next to the "
@@ -64,6 +69,9 @@ static void summary(FILE *f, const cov_config *c, const cov_train_result *r,
     fprintf(f, "env_steps: %llu\n", (unsigned long long)r->steps);
     fprintf(f, "wall_s: %.3f\n", r->wall_s);
     fprintf(f, "lp_solves: %u\n", r->lp_solves);
+    fprintf(f, "lp_failures: %u\n", r->lp_failures);
+    if (r->oracle_bound) /* 4+ drones: ratios are against a lower bound */
+        fprintf(f, "optimal: lower_bound\n");
     print_conv(f, "convergence_3", r->conv3, "");
     print_conv(f, "convergence_5", r->conv5, "");
     if (c->change_episode >= 0) {
@@ -121,6 +129,9 @@ int main(int argc, char **argv)
             if (cov_cli_int(&cli, "--checkpoint-every", v, 0, 100000000, "an integer >= 0", &n))
                 return 2;
             o.checkpoint_every = (int)n;
+            break;
+        case OPT_CHECK_REPLICAS:
+            o.check_replicas = 1;
             break;
         case OPT_FORCE:
             o.force = 1;

@@ -55,6 +55,11 @@ void cov_agent_params_paper(cov_agent_params *p, int id, int n, int nx, int ny, 
     p->eps_max = 0.95;
     p->eps_min = 0.05;
     p->eps_decay = 10000.0;
+    p->method = COV_METHOD_PAPER;
+    p->eps_decay_episodes = 20.0;
+    p->q_init = 0.0;
+    p->lambda = 0.0;
+    p->step_cost = 0.0;
     p->shared_seed = shared_seed;
     cov_lp_default_options(&p->lp);
 }
@@ -70,19 +75,53 @@ cov_agent_status cov_agent_init(cov_agent *a, const cov_agent_params *p)
         !(p->eps_min >= 0.0 && p->eps_min <= p->eps_max && p->eps_max <= 1.0) ||
         !(p->eps_decay > 0.0) || p->lp.max_pivots < 1)
         return COV_AGENT_E_PARAM;
+    if (p->method != COV_METHOD_PAPER && p->method != COV_METHOD_IMPROVED)
+        return COV_AGENT_E_PARAM;
+    if (p->method == COV_METHOD_IMPROVED &&
+        (!(p->eps_decay_episodes >= 0.0) || !(p->q_init >= -1e6 && p->q_init <= 1e6) ||
+         !(p->lambda >= 0.0 && p->lambda < 1.0) ||
+         !(p->step_cost >= 0.0 && p->step_cost <= 1e3)))
+        return COV_AGENT_E_PARAM;
     a->p = *p;
     a->nj = 1;
     for (int i = 0; i < p->n; i++)
         a->nj *= COV_NUM_ACTIONS;
     a->nf = (p->nx + p->ny + p->nz) * p->n;
+    a->ncell = p->nx * p->ny * p->nz;
+    a->rx = p->nx - 1 < COV_REL_MAX ? p->nx - 1 : COV_REL_MAX;
+    a->ry = p->ny - 1 < COV_REL_MAX ? p->ny - 1 : COV_REL_MAX;
+    a->noff = (2 * a->rx + 1) * (2 * a->ry + 1) * (2 * p->nz - 1);
+    a->npair = p->n * (p->n - 1) / 2;
+    a->ulen = p->n * a->ncell * COV_NUM_ACTIONS;
+    a->flen0 = a->ulen + a->npair * a->noff * COV_NUM_ACTIONS * COV_NUM_ACTIONS;
+    /* the trace: as long as (gamma lambda)^k >= 1e-3, at most COV_TRACE_MAX */
+    a->tlen = 1;
+    if (p->method == COV_METHOD_IMPROVED && p->lambda > 0.0) {
+        double w = 1.0, gl = p->gamma * p->lambda;
+        while (a->tlen < COV_TRACE_MAX && (w *= gl) >= 1e-3)
+            a->tlen++;
+    }
+    a->hlen = a->hpos = 0;
+    a->last_explored = 0;
     a->steps = 0;
+    a->episodes = 0;
     a->lp_solves = 0;
     a->lp_failures = 0;
     cov_rng_seed(&a->shared, p->shared_seed, COV_STREAM_SHARED);
-    int len = a->nf * a->nj;
+    int len = cov_agent_theta_len(a);
+    if (len > COV_THETA_MAX)
+        return COV_AGENT_E_PARAM;
     for (int j = 0; j < COV_MAX_DRONES; j++)
         for (int k = 0; k < len; k++)
             a->theta[j][k] = (cov_real)0;
+    if (p->method == COV_METHOD_IMPROVED && p->q_init != 0.0) {
+        /* optimistic initial values: Q_j(S, A) = q_init for every S and A,
+         * spread over the n own-action terms */
+        cov_real u = (cov_real)(p->q_init / p->n);
+        for (int j = 0; j < COV_MAX_DRONES; j++)
+            for (int k = 0; k < a->ulen; k++)
+                a->theta[j][k] = u;
+    }
     return COV_AGENT_OK;
 }
 
@@ -92,6 +131,7 @@ void cov_agent_get_learning(const cov_agent *a, cov_agent_learning *l)
     l->shared = a->shared;
     l->lp_solves = a->lp_solves;
     l->lp_failures = a->lp_failures;
+    l->episodes = a->episodes;
 }
 
 cov_agent_status cov_agent_restore(cov_agent *a, const cov_agent_learning *l,
@@ -119,11 +159,14 @@ cov_agent_status cov_agent_restore(cov_agent *a, const cov_agent_learning *l,
     a->shared = l->shared;
     a->lp_solves = l->lp_solves;
     a->lp_failures = l->lp_failures;
+    a->episodes = l->episodes;
     return COV_AGENT_OK;
 }
 
 int cov_agent_theta_len(const cov_agent *a)
 {
+    if (a->p.method == COV_METHOD_IMPROVED)
+        return a->flen0 + a->npair * 2 * (a->p.nx + a->p.ny + a->p.nz) * 36;
     return a->nf * a->nj;
 }
 
@@ -132,9 +175,23 @@ double cov_epsilon_at(const cov_agent_params *p, uint64_t steps)
     return p->eps_min + (p->eps_max - p->eps_min) * cov_exp(-(double)steps / p->eps_decay);
 }
 
+double cov_epsilon_of(const cov_agent_params *p, uint64_t steps, uint64_t episodes)
+{
+    if (p->method == COV_METHOD_IMPROVED && p->eps_decay_episodes > 0.0)
+        return p->eps_min +
+               (p->eps_max - p->eps_min) * cov_exp(-(double)episodes / p->eps_decay_episodes);
+    return cov_epsilon_at(p, steps);
+}
+
 double cov_agent_epsilon(const cov_agent *a)
 {
-    return cov_epsilon_at(&a->p, a->steps);
+    return cov_epsilon_of(&a->p, a->steps, a->episodes);
+}
+
+void cov_agent_end_episode(cov_agent *a)
+{
+    a->episodes++;
+    a->hlen = 0;
 }
 
 /* Offsets of the 3n active features of state s within one joint action's
@@ -160,8 +217,300 @@ static inline cov_real q_at(const cov_agent *a, const cov_real *th, const int of
     return q;
 }
 
+/* ---- method = improved: the factored Q ---- */
+
+/* Base offsets of state s's active entries in theta: ub[d] of drone d's
+ * 6 own-action entries, pb[p] of pair p's 36 pair-action entries (pairs
+ * (0,1), (0,2) .. (0,n-1), (1,2) ..). */
+static void imp_active(const cov_agent *a, const cov_state *s, int ub[], int pb[], int fb[])
+{
+    const int n = a->p.n, ny = a->p.ny, nz = a->p.nz;
+    for (int d = 0; d < n; d++) {
+        int cell = ((int)s->p[d].x * ny + (int)s->p[d].y) * nz + (int)s->p[d].z;
+        ub[d] = (d * a->ncell + cell) * COV_NUM_ACTIONS;
+    }
+    const int wy = 2 * a->ry + 1, wz = 2 * nz - 1;
+    int p = 0;
+    for (int d = 0; d < n; d++) {
+        for (int e = d + 1; e < n; e++, p++) {
+            int dx = (int)s->p[e].x - (int)s->p[d].x;
+            int dy = (int)s->p[e].y - (int)s->p[d].y;
+            int dz = (int)s->p[e].z - (int)s->p[d].z;
+            dx = dx < -a->rx ? -a->rx : dx > a->rx ? a->rx : dx;
+            dy = dy < -a->ry ? -a->ry : dy > a->ry ? a->ry : dy;
+            int off = ((dx + a->rx) * wy + (dy + a->ry)) * wz + (dz + nz - 1);
+            pb[p] = a->ulen + (p * a->noff + off) * COV_NUM_ACTIONS * COV_NUM_ACTIONS;
+            /* the pair's FSR: one-hots of x, y, z of d, then of e */
+            const int per = a->p.nx + a->p.ny + nz, fbase = a->flen0 + p * 2 * per * 36;
+            const cov_pos *q[2] = {&s->p[d], &s->p[e]};
+            for (int h = 0; h < 2; h++) {
+                fb[(p * 2 + h) * 3 + 0] = fbase + (h * per + q[h]->x) * 36;
+                fb[(p * 2 + h) * 3 + 1] = fbase + (h * per + a->p.nx + q[h]->y) * 36;
+                fb[(p * 2 + h) * 3 + 2] = fbase + (h * per + a->p.nx + a->p.ny + q[h]->z) * 36;
+            }
+        }
+    }
+}
+
+/* Drone j's tables at s: t[d 6 + a] then t[6 n + p 36 + a_d 6 + a_e]. */
+static void imp_tables(const cov_agent *a, const cov_real *th, const int ub[], const int pb[],
+                       const int fb[], double *t)
+{
+    const int n = a->p.n;
+    for (int d = 0; d < n; d++)
+        for (int k = 0; k < COV_NUM_ACTIONS; k++)
+            t[d * COV_NUM_ACTIONS + k] = (double)th[ub[d] + k];
+    double *pt = t + n * COV_NUM_ACTIONS;
+    for (int p = 0; p < a->npair; p++) {
+        const cov_real *o = th + pb[p];
+        const int *f = fb + p * 6;
+        const cov_real *f0 = th + f[0], *f1 = th + f[1], *f2 = th + f[2], *f3 = th + f[3],
+                       *f4 = th + f[4], *f5 = th + f[5];
+        double *row = pt + p * COV_NUM_ACTIONS * COV_NUM_ACTIONS;
+        for (int k = 0; k < COV_NUM_ACTIONS * COV_NUM_ACTIONS; k++)
+            row[k] = (double)o[k] + (double)f0[k] + (double)f1[k] + (double)f2[k] +
+                     (double)f3[k] + (double)f4[k] + (double)f5[k];
+    }
+}
+
+/* Index of pair (d, e), d < e, among n drones. */
+static inline int pair_index(int n, int d, int e)
+{
+    return d * n - d * (d + 1) / 2 + (e - d - 1);
+}
+
+/* The partial sum of drones d .. n-1 given the one of d+1 .. n-1:
+ * drone d's own term, then its pairs with e = d+1 .. n-1 in order. */
+static inline double imp_level(int n, const double *t, const int dig[], int d, double above)
+{
+    const double *pt = t + n * COV_NUM_ACTIONS;
+    double v = above + t[d * COV_NUM_ACTIONS + dig[d]];
+    for (int e = d + 1; e < n; e++)
+        v += pt[pair_index(n, d, e) * COV_NUM_ACTIONS * COV_NUM_ACTIONS +
+                dig[d] * COV_NUM_ACTIONS + dig[e]];
+    return v;
+}
+
+/* The value of the joint action with digits dig from tables t. */
+static double imp_value(int n, const double *t, const int dig[])
+{
+    double v = 0.0;
+    for (int d = n - 1; d >= 0; d--)
+        v = imp_level(n, t, dig, d, v);
+    return v;
+}
+
+/* Every joint action's value from tables t, in joint order (digit 0, the
+ * fastest, added last so only the changed levels are recomputed): out[A]
+ * if out is not NULL; returns the maximum. Each value has the same bits as
+ * imp_value's. */
+static double imp_enumerate(int n, int nj, const double *t, double *out)
+{
+    int dig[COV_MAX_DRONES] = {0};
+    double part[COV_MAX_DRONES + 1];
+    part[n] = 0.0;
+    for (int d = n - 1; d >= 0; d--)
+        part[d] = imp_level(n, t, dig, d, part[d + 1]);
+    double best = part[0];
+    for (int A = 0;;) {
+        if (out)
+            out[A] = part[0];
+        if (part[0] > best)
+            best = part[0];
+        if (++A == nj)
+            break;
+        int l = 0;
+        while (++dig[l] == COV_NUM_ACTIONS) {
+            dig[l] = 0;
+            l++;
+        }
+        for (int d = l; d >= 0; d--)
+            part[d] = imp_level(n, t, dig, d, part[d + 1]);
+    }
+    return best;
+}
+
+static void joint_digits(int n, int joint, int dig[])
+{
+    for (int d = 0; d < n; d++) {
+        dig[d] = joint % COV_NUM_ACTIONS;
+        joint /= COV_NUM_ACTIONS;
+    }
+}
+
+static cov_real imp_q(const cov_agent *a, int j, const cov_state *s, int joint)
+{
+    int ub[COV_MAX_DRONES], pb[COV_MAX_PAIRS + 1], fb[6 * COV_MAX_PAIRS + 1], dig[COV_MAX_DRONES];
+    double t[COV_IMP_TAB];
+    imp_active(a, s, ub, pb, fb);
+    imp_tables(a, a->theta[j], ub, pb, fb, t);
+    joint_digits(a->p.n, joint, dig);
+    return (cov_real)imp_value(a->p.n, t, dig);
+}
+
+static double imp_qmax(const cov_agent *a, int j, const cov_state *s)
+{
+    int ub[COV_MAX_DRONES], pb[COV_MAX_PAIRS + 1], fb[6 * COV_MAX_PAIRS + 1];
+    double t[COV_IMP_TAB];
+    imp_active(a, s, ub, pb, fb);
+    imp_tables(a, a->theta[j], ub, pb, fb, t);
+    return imp_enumerate(a->p.n, a->nj, t, NULL);
+}
+
+/* The bytes of two tables agree (equal values could differ in the sign of
+ * a zero). */
+static int same_bytes(const double *x, const double *y, int count)
+{
+    const unsigned char *p = (const unsigned char *)x, *q = (const unsigned char *)y;
+    for (size_t k = 0; k < (size_t)count * sizeof(double); k++)
+        if (p[k] != q[k])
+            return 0;
+    return 1;
+}
+
+/* Pure joint action A is a correlated equilibrium of the stage game: no
+ * drone i gains by deviating alone, on its own tables (NaN fails). */
+static int imp_pure_ok(const cov_agent *a, int joint)
+{
+    const int n = a->p.n;
+    int dig[COV_MAX_DRONES];
+    joint_digits(n, joint, dig);
+    for (int i = 0; i < n; i++) {
+        const double *t = a->tab[i];
+        double q = imp_value(n, t, dig);
+        int own = dig[i];
+        for (int b = 0; b < COV_NUM_ACTIONS; b++) {
+            if (b == own)
+                continue;
+            dig[i] = b;
+            double qb = imp_value(n, t, dig);
+            if (!(qb <= q)) {
+                dig[i] = own;
+                return 0;
+            }
+        }
+        dig[i] = own;
+    }
+    return 1;
+}
+
+/* The greedy decision of the improved method: the welfare of every joint
+ * action from the summed tables (the identical-interest shortcut: with the
+ * global reward every welfare maximum is a pure equilibrium); the LP over
+ * the full stage game only when no welfare maximum is one. */
+static void imp_decide_greedy(cov_agent *a, const cov_state *s, cov_rng *rng, cov_decision *d)
+{
+    const int n = a->p.n, nj = a->nj, tl = n * COV_NUM_ACTIONS + a->npair * 36;
+    int ub[COV_MAX_DRONES], pb[COV_MAX_PAIRS + 1], fb[6 * COV_MAX_PAIRS + 1];
+    imp_active(a, s, ub, pb, fb);
+    double *sum = a->tab[n];
+    int same = 1;
+    for (int j = 0; j < n; j++) {
+        imp_tables(a, a->theta[j], ub, pb, fb, a->tab[j]);
+        for (int k = 0; k < tl; k++)
+            sum[k] = j == 0 ? a->tab[0][k] : sum[k] + a->tab[j][k];
+        same &= same_bytes(a->tab[j], a->tab[0], tl);
+    }
+    int nc = 0;
+    double best;
+    if (same) {
+        /* identical interest (every drone's tables equal, as with the global
+         * reward): Q_j = Q_0 bit for bit, so every maximum of Q_0 maximises
+         * the welfare n Q_0 and no drone gains by deviating: a pure uCE */
+        best = imp_enumerate(n, nj, a->tab[0], a->prob);
+        for (int A = 0; A < nj; A++) {
+            if (a->prob[A] == best)
+                a->cand[nc++] = A;
+        }
+    } else {
+        best = imp_enumerate(n, nj, sum, a->prob);
+        for (int A = 0; A < nj; A++) {
+            if (a->prob[A] == best && imp_pure_ok(a, A))
+                a->cand[nc++] = A;
+        }
+    }
+    if (nc > 0) {
+        d->ties = nc;
+        d->joint = nc == 1 ? a->cand[0] : a->cand[cov_rng_below(rng, (uint32_t)nc)];
+        return;
+    }
+    for (int j = 0; j < n; j++)
+        imp_enumerate(n, nj, a->tab[j], a->payoff + (ptrdiff_t)j * nj);
+    cov_lp_info info;
+    cov_lp_status st = cov_ce_solve(&a->ce, n, a->payoff, &a->p.lp, a->prob, &info);
+    d->used_lp = 1;
+    d->lp_status = (uint8_t)st;
+    a->lp_solves++;
+    if (st != COV_LP_OPTIMAL)
+        a->lp_failures++;
+    if (st == COV_LP_BAD_INPUT || st == COV_LP_INFEASIBLE || st == COV_LP_UNBOUNDED) {
+        imp_enumerate(n, nj, sum, a->prob);
+        for (int A = 0; A < nj; A++) {
+            if (a->prob[A] == best) {
+                d->joint = A;
+                return;
+            }
+        }
+        d->joint = 0;
+        return;
+    }
+    double u = cov_rng_uniform(rng), cum = 0.0;
+    int last = 0;
+    for (int A = 0; A < nj; A++) {
+        if (a->prob[A] <= 0.0)
+            continue;
+        last = A;
+        cum += a->prob[A];
+        if (u < cum) {
+            d->joint = A;
+            return;
+        }
+    }
+    d->joint = last;
+}
+
+/* The n + 7 pairs active theta entries of (s, joint); returns their count. */
+static int imp_entries(const cov_agent *a, const cov_state *s, int joint, int32_t idx[])
+{
+    int ub[COV_MAX_DRONES], pb[COV_MAX_PAIRS + 1], fb[6 * COV_MAX_PAIRS + 1], dig[COV_MAX_DRONES];
+    const int n = a->p.n;
+    imp_active(a, s, ub, pb, fb);
+    joint_digits(n, joint, dig);
+    int m = 0;
+    for (int d = 0; d < n; d++)
+        idx[m++] = ub[d] + dig[d];
+    for (int d = 0, p = 0; d < n; d++) {
+        for (int e = d + 1; e < n; e++, p++) {
+            int k = dig[d] * COV_NUM_ACTIONS + dig[e];
+            idx[m++] = pb[p] + k;
+            for (int f = 0; f < 6; f++)
+                idx[m++] = fb[p * 6 + f] + k;
+        }
+    }
+    return m;
+}
+
+/* theta_j at the m entries idx += alpha delta / m: Q_j of the pair moves
+ * by alpha delta in all (the step normalised by the active entries). */
+static void imp_add(cov_agent *a, int j, const int32_t idx[], int m, double delta)
+{
+    cov_real step = (cov_real)(a->p.alpha * delta / (double)m);
+    cov_real *th = a->theta[j];
+    for (int k = 0; k < m; k++)
+        th[idx[k]] += step;
+}
+
+static void imp_apply_td(cov_agent *a, int j, const cov_state *s, int joint, double delta)
+{
+    int32_t idx[COV_IMP_ACT];
+    int m = imp_entries(a, s, joint, idx);
+    imp_add(a, j, idx, m, delta);
+}
+
 cov_real cov_agent_q(const cov_agent *a, int j, const cov_state *s, int joint)
 {
+    if (a->p.method == COV_METHOD_IMPROVED)
+        return imp_q(a, j, s, joint);
     int off[3 * COV_MAX_DRONES];
     active_features(a, s, off);
     return q_at(a, a->theta[j], off, joint);
@@ -169,6 +518,8 @@ cov_real cov_agent_q(const cov_agent *a, int j, const cov_state *s, int joint)
 
 cov_real cov_agent_qmax(const cov_agent *a, int j, const cov_state *s)
 {
+    if (a->p.method == COV_METHOD_IMPROVED)
+        return (cov_real)imp_qmax(a, j, s);
     int off[3 * COV_MAX_DRONES];
     active_features(a, s, off);
     cov_real best = q_at(a, a->theta[j], off, 0);
@@ -189,9 +540,15 @@ void cov_agent_decide(cov_agent *a, const cov_state *s, double eps, cov_rng *rng
     d->lp_status = COV_LP_OPTIMAL;
     d->pad = 0;
     d->ties = 0;
+    a->last_explored = 0;
     if (cov_rng_uniform(rng) < eps) {
         d->explored = 1;
+        a->last_explored = 1;
         d->joint = (int)cov_rng_below(rng, (uint32_t)nj);
+        return;
+    }
+    if (a->p.method == COV_METHOD_IMPROVED) {
+        imp_decide_greedy(a, s, rng, d);
         return;
     }
 
@@ -269,6 +626,8 @@ double cov_agent_td_error_of(const cov_agent *a, int j, const cov_state *s, int 
                              double r, const cov_state *s2, int terminal)
 {
     double target = r;
+    if (a->p.method == COV_METHOD_IMPROVED)
+        target -= a->p.step_cost;
     if (!terminal)
         target += a->p.gamma * (double)cov_agent_qmax(a, j, s2);
     return target - (double)cov_agent_q(a, j, s, joint);
@@ -282,6 +641,10 @@ double cov_agent_td_error(const cov_agent *a, const cov_state *s, int joint, dou
 
 void cov_agent_apply_td(cov_agent *a, int j, const cov_state *s, int joint, double delta)
 {
+    if (a->p.method == COV_METHOD_IMPROVED) {
+        imp_apply_td(a, j, s, joint, delta);
+        return;
+    }
     int off[3 * COV_MAX_DRONES];
     active_features(a, s, off);
     cov_real step = (cov_real)(a->p.alpha * delta);
@@ -290,16 +653,76 @@ void cov_agent_apply_td(cov_agent *a, int j, const cov_state *s, int joint, doub
         blk[off[k]] += step;
 }
 
+/* Watkins's Q(lambda) on the kept pairs: the trace is cut when the joint
+ * action at s was exploratory, then (s, joint) joins it and every kept pair
+ * k steps old learns delta (gamma lambda)^k. */
+static void imp_learn_trace(cov_agent *a, const cov_state *s, int joint, const double delta[])
+{
+    if (a->last_explored)
+        a->hlen = 0;
+    const int m = a->p.n + 7 * a->npair;
+    imp_entries(a, s, joint, a->hist[a->hpos]);
+    a->hpos = (a->hpos + 1) % a->tlen;
+    if (a->hlen < a->tlen)
+        a->hlen++;
+    const double gl = a->p.gamma * a->p.lambda;
+    for (int j = 0; j < a->p.n; j++) {
+        double w = 1.0;
+        for (int k = 0, at = a->hpos; k < a->hlen; k++, w *= gl) {
+            at = at == 0 ? a->tlen - 1 : at - 1;
+            imp_add(a, j, a->hist[at], m, delta[j] * w);
+        }
+    }
+}
+
 void cov_agent_learn_td(cov_agent *a, const cov_state *s, int joint, const double delta[])
 {
+    if (a->p.method == COV_METHOD_IMPROVED && a->p.lambda > 0.0) {
+        imp_learn_trace(a, s, joint, delta);
+        a->steps++;
+        return;
+    }
     for (int j = 0; j < a->p.n; j++)
         cov_agent_apply_td(a, j, s, joint, delta[j]);
     a->steps++;
 }
 
+/* The improved method's team errors: each drone's max over A' at s2 from
+ * its tables, computed once for every drone whose tables have the same
+ * bytes as an earlier drone's (the same function of the same bytes: the
+ * same bits; with the global reward every drone's). */
+static void imp_team_td(const cov_agent *a, const cov_state *s, int joint, const double r[],
+                        const cov_state *s2, int terminal, double delta[])
+{
+    const int n = a->p.n, tl = n * COV_NUM_ACTIONS + a->npair * 36;
+    double t[COV_MAX_DRONES][COV_IMP_TAB];
+    double qm[COV_MAX_DRONES];
+    int ub[COV_MAX_DRONES], pb[COV_MAX_PAIRS + 1], fb[6 * COV_MAX_PAIRS + 1];
+    if (!terminal) {
+        imp_active(a, s2, ub, pb, fb);
+        for (int j = 0; j < n; j++) {
+            imp_tables(a, a->theta[j], ub, pb, fb, t[j]);
+            int k = 0;
+            while (k < j && !same_bytes(t[k], t[j], tl))
+                k++;
+            qm[j] = k < j ? qm[k] : (double)(cov_real)imp_enumerate(n, a->nj, t[j], NULL);
+        }
+    }
+    for (int j = 0; j < n; j++) {
+        double target = r[j] - a->p.step_cost;
+        if (!terminal)
+            target += a->p.gamma * qm[j];
+        delta[j] = target - (double)imp_q(a, j, s, joint);
+    }
+}
+
 void cov_agent_team_td(const cov_agent *a, const cov_state *s, int joint, const double r[],
                        const cov_state *s2, int terminal, double delta[])
 {
+    if (a->p.method == COV_METHOD_IMPROVED) {
+        imp_team_td(a, s, joint, r, s2, terminal, delta);
+        return;
+    }
     for (int j = 0; j < a->p.n; j++)
         delta[j] = cov_agent_td_error_of(a, j, s, joint, r[j], s2, terminal);
 }

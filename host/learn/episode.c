@@ -21,6 +21,15 @@ void cov_agent_params_from(const cov_config *c, int id, cov_agent_params *p)
     p->eps_max = c->eps_max;
     p->eps_min = c->eps_min;
     p->eps_decay = c->eps_decay;
+    p->method = c->method;
+    if (c->method == COV_METHOD_IMPROVED) {
+        p->alpha = c->imp_alpha;
+        p->eps_min = c->imp_eps_min < c->eps_max ? c->imp_eps_min : c->eps_max;
+    }
+    p->eps_decay_episodes = c->eps_decay_episodes;
+    p->q_init = c->q_init;
+    p->lambda = c->lambda;
+    p->step_cost = c->step_cost;
 }
 
 int cov_phases_init(cov_phases *P, const cov_config *c, int with_oracle, cov_error *e)
@@ -129,10 +138,10 @@ void cov_episodes_end(cov_episodes *E, cov_episode_info *info)
 
 int cov_team_step_run(cov_episodes *E, cov_agent *team, cov_team_step *out, cov_error *e)
 {
-    const int n = E->w->n;
+    const int n = E->w->n, m = E->team > 0 && E->team < n ? E->team : n;
     const cov_state s = E->s;
     out->eps = cov_agent_epsilon(&team[0]);
-    for (int i = 0; i < n; i++) {
+    for (int i = 0; i < m; i++) {
         cov_decision di;
         cov_agent_decide(&team[i], &s, out->eps, &team[i].shared, &di);
         if (i == 0) {
@@ -150,8 +159,11 @@ int cov_team_step_run(cov_episodes *E, cov_agent *team, cov_team_step *out, cov_
     cov_agent_team_td(&team[0], &s, out->d.joint, E->r, &E->s, E->success, out->delta);
     if (cov_td_check(n, out->delta, E->ep, E->t, e))
         return -1;
-    for (int i = 0; i < n; i++)
+    for (int i = 0; i < m; i++)
         cov_agent_learn_td(&team[i], &s, out->d.joint, out->delta);
+    if (cov_episodes_over(E))
+        for (int i = 0; i < m; i++)
+            cov_agent_end_episode(&team[i]);
     return 0;
 }
 
@@ -319,7 +331,7 @@ int cov_emit_episode(cov_sink *k, const cov_config *c, const cov_world *w,
     m.steps = ep->steps;
     m.optimal_steps = ep->optimal >= 0 ? ep->optimal : -1;
     m.success = (int8_t)ep->success;
-    m.epsilon = cov_epsilon_at(&p, ep->total_steps);
+    m.epsilon = cov_epsilon_of(&p, ep->total_steps, (uint64_t)ep->episode + 1);
     m.reward = ep->reward;
     m.coverage = v.coverage;
     m.overlap = v.overlap;
@@ -546,7 +558,7 @@ int cov_ckpt_load_agent(const char *path, const cov_config *c, cov_agent *a, int
     }
     if (cov_ckpt_params_check(path, &st->params, &want, e))
         goto done;
-    cov_agent_learning l = {st->steps, st->shared, st->lp_solves, 0};
+    cov_agent_learning l = {st->steps, st->shared, st->lp_solves, 0, (uint64_t)st->episodes_done};
     const cov_real *th[COV_MAX_DRONES] = {0};
     for (int j = 0; j < c->drones; j++)
         th[j] = tmp[j];

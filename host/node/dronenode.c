@@ -176,6 +176,7 @@ static void end_episode(cov_dronenode *D)
         fatal(D);
         return;
     }
+    cov_agent_end_episode(D->ag); /* the improved method's epsilon counts episodes */
     D->ep++;
     D->t = 0;
     keep_boundary(D);
@@ -211,6 +212,7 @@ static void publish_theta_copy(cov_dronenode *D, int j, int purpose, int to)
         m.rng_inc = (int64_t)D->snap.shared.inc;
         m.lp_solves = (int32_t)D->snap.lp_solves;
         m.lp_failures = (int32_t)D->snap.lp_failures;
+        m.learn_episodes = (int64_t)D->snap.episodes;
         m.drone = j;
         m.digest = (int64_t)cov_agent_digest(D->ag, j);
         m.total = total;
@@ -383,6 +385,7 @@ static void on_theta(cov_dronenode *D, const void *data, int len)
     D->snap.shared.inc = (uint64_t)m.rng_inc;
     D->snap.lp_solves = (uint32_t)m.lp_solves;
     D->snap.lp_failures = (uint32_t)m.lp_failures;
+    D->snap.episodes = m.learn_episodes >= 0 ? (uint64_t)m.learn_episodes : 0;
     cov_real *dst = D->stage + (size_t)m.drone * (size_t)total + (size_t)m.offset;
     for (int k = 0; k < m.count; k++)
         dst[k] = (cov_real)m.values[k];

@@ -54,7 +54,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     if (cov_agent_init(&ag, &p) != COV_AGENT_OK)
         abort();
     if (st.n == c.drones && st.theta_len == cov_agent_theta_len(&ag)) {
-        cov_agent_learning l = {st.steps, st.shared, st.lp_solves, 0};
+        cov_agent_learning l = {st.steps, st.shared, st.lp_solves, 0, (uint64_t)st.episodes_done};
         const cov_real *cth[COV_MAX_DRONES] = {0};
         for (int j = 0; j < st.n; j++)
             cth[j] = theta[j];

@@ -118,7 +118,7 @@ class Monitor:
         self.received += 1
         e = m.episode
         self.steps[e] = m.steps
-        self.ratio[e] = m.steps / m.optimal_steps if m.optimal_steps > 0 else math.nan
+        self.ratio[e] = metrics.episode_ratio(m.steps, m.optimal_steps, m.success)
         self.phase[e] = m.phase
         if self.info is not None and self.info.kind == "train":
             self.change = self.info.change

@@ -65,12 +65,26 @@ typedef struct cov_config {
     double gamma, alpha, eps_max, eps_min, eps_decay;
     cov_reward_mode reward;
     double shaping;
+    int method;                  /* COV_METHOD_PAPER (default) or COV_METHOD_IMPROVED */
+    /* [improved]: used by method = improved only (in place of [learning]
+     * alpha, epsilon_min, epsilon_decay) */
+    double imp_alpha, imp_eps_min;
+    double eps_decay_episodes;   /* epsilon's decay in episodes */
+    double q_init;               /* initial value of every Q */
+    double lambda;               /* Q(lambda)'s trace decay */
+    double step_cost;            /* the learner's cost per step */
     /* [evaluation] */
     int eval_every, eval_starts, eval_max_steps;
     uint64_t eval_seed;
     /* the command-line overrides it was loaded with, as given, in order */
     cov_overrides overrides;
 } cov_config;
+
+/* The defaults of [improved] (measured: docs/results.md). */
+#define COV_IMPROVED_ALPHA 1.0
+#define COV_IMPROVED_EPS_MIN 0.01
+#define COV_IMPROVED_EPS_DECAY_EPISODES 50.0
+#define COV_IMPROVED_LAMBDA 0.0
 
 /* Appends "key=value"; -1 with e set if full or too long. */
 int cov_overrides_add(cov_overrides *o, const char *key, const char *value,

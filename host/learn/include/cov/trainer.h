@@ -24,6 +24,8 @@ typedef struct cov_train_opts {
     int quiet;                /* no progress line */
     int checkpoint_every;     /* episodes between checkpoints (0: at the end only) */
     int64_t run_id;           /* the run id the summaries carry (covrun's, to compare) */
+    int check_replicas;       /* compare every copy's digest after every episode
+                               * (else at checkpoints and at the end) */
 } cov_train_opts;
 
 typedef struct cov_train_result {
@@ -38,6 +40,8 @@ typedef struct cov_train_result {
     uint64_t seed;            /* the seed the streams came from (a resumed run: its checkpoint's) */
     int conv_from;            /* convergence counted from this episode (0 unless the earlier
                                  episodes of a resumed run were not found) */
+    uint32_t lp_failures;     /* of which did not return an optimal solution */
+    int oracle_bound;         /* 1: "optimal" lengths are an admissible lower bound */
 } cov_train_result;
 
 /* Runs the experiment of c; 0 on success, -1 with e set. */

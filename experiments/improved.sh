@@ -1,0 +1,206 @@
+#!/usr/bin/env bash
+# method = paper beside method = improved (issue 12): covtrain on the paper's
+# five experiments (2 drones) after 500 and 2,000 episodes, and on the 3- and
+# 4-drone experiments (exp6 .. exp9), several seeds each; writes the table
+# docs/results-improved.md from the runs' summary.txt files.
+#
+#   bash experiments/improved.sh [RUNS_DIR]      (default runs/improved)
+#
+# Environment:
+#   COV_BUILD_DIR  C build to use (default build/)
+#   COV_SEEDS      seeds of the 2-drone experiments (default "1 2 ... 10")
+#   COV_SEEDS3     seeds of the 3-drone experiments (default "1 2 3 4 5")
+#   COV_SEEDS4     seeds of the 4-drone experiments (default "1")
+#   COV_EPISODES4  episodes of the 4-drone runs (default 500; the target is
+#                  5000, see docs/results-improved.md)
+#   COV_OUT_MD     where the table goes (default docs/results-improved.md)
+#   COV_TABLE_ONLY 1: no training, only the table from the runs in RUNS_DIR
+set -euo pipefail
+ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+cd "$ROOT"
+BUILD="${COV_BUILD_DIR:-$ROOT/build}"
+COVTRAIN="$BUILD/bin/covtrain"
+[ -x "$COVTRAIN" ] || { echo "improved: $COVTRAIN is missing: build first" >&2; exit 1; }
+OUT="${1:-runs/improved}"
+SEEDS="${COV_SEEDS:-$(seq -s ' ' 1 10)}"
+SEEDS3="${COV_SEEDS3:-1 2 3 4 5}"
+SEEDS4="${COV_SEEDS4:-1}"
+EP4="${COV_EPISODES4:-500}"
+MD="${COV_OUT_MD:-docs/results-improved.md}"
+if [ "${COV_TABLE_ONLY:-0}" != 1 ]; then
+rm -rf "$OUT"
+mkdir -p "$OUT"
+
+# run NAME INI EPISODES METHOD SEEDS...
+run() {
+  local name=$1 ini=$2 eps=$3 method=$4; shift 4
+  for s in "$@"; do
+    local d="$OUT/$name/$method/seed-$(printf %02d "$s")"
+    mkdir -p "$d"
+    "$COVTRAIN" "experiments/$ini.ini" --out "$d" --seed "$s" --episodes "$eps" \
+      --method "$method" --quiet --force >/dev/null
+  done
+  echo "improved: $name $method (seeds $*)"
+}
+
+for exp in exp1-baseline exp2-foi exp3-fov exp4-fov-foi2 exp5-fov-foi3; do
+  for m in paper improved; do
+    # shellcheck disable=SC2086
+    run "$exp-500" "$exp" 500 "$m" $SEEDS
+    # the change (if any) stays at episode 250 of 2,000
+    # shellcheck disable=SC2086
+    run "$exp-2000" "$exp" 2000 "$m" $SEEDS
+  done
+done
+for exp in exp6-three-drones exp8-three-heldout; do
+  for m in paper improved; do
+    # shellcheck disable=SC2086
+    run "$exp" "$exp" 2000 "$m" $SEEDS3
+  done
+done
+for exp in exp7-four-drones exp9-four-heldout; do
+  # the paper's method at 4 drones: 6^4 blocks of theta, far too slow here
+  # shellcheck disable=SC2086
+  run "$exp" "$exp" "$EP4" improved $SEEDS4
+done
+
+# ablations: each choice of method = improved against the defaults, on
+# experiment 1 (500 episodes) and experiment 6 (3 drones, 2,000 episodes)
+# ablate NAME INI EPISODES SEEDS -- OVERRIDES...
+ablate() {
+  local name=$1 ini=$2 eps=$3 seeds=$4; shift 5
+  for s in $seeds; do
+    local d="$OUT/ablation/$name/seed-$(printf %02d "$s")"
+    mkdir -p "$d"
+    "$COVTRAIN" "experiments/$ini.ini" --out "$d" --seed "$s" --episodes "$eps" \
+      --method improved --quiet --force "$@" >/dev/null
+  done
+  echo "improved: ablation $name"
+}
+A1="${COV_SEEDS_ABL:-$SEEDS}"
+A6="${COV_SEEDS_ABL3:-1 2 3}"
+ablate exp1:defaults exp1-baseline 500 "$A1" --
+ablate exp1:lambda=0.5 exp1-baseline 500 "$A1" -- --set improved.lambda=0.5
+ablate exp1:epsilon-per-step exp1-baseline 500 "$A1" -- --set improved.epsilon_decay_episodes=0 \
+  --set improved.epsilon_min=0.05
+ablate exp1:epsilon_decay_episodes=20 exp1-baseline 500 "$A1" -- \
+  --set improved.epsilon_decay_episodes=20
+ablate exp1:epsilon_decay_episodes=100 exp1-baseline 500 "$A1" -- \
+  --set improved.epsilon_decay_episodes=100
+ablate exp1:epsilon_min=0.05 exp1-baseline 500 "$A1" -- --set improved.epsilon_min=0.05
+ablate exp1:alpha=0.5 exp1-baseline 500 "$A1" -- --set improved.alpha=0.5
+ablate exp1:q_init=0.1 exp1-baseline 500 "$A1" -- --set improved.q_init=0.1
+ablate exp1:step_cost=0.01,gamma=1,alpha=0.5 exp1-baseline 500 "$A1" -- \
+  --set improved.step_cost=0.01 --set learning.gamma=1 --set improved.alpha=0.5
+ablate exp6:defaults exp6-three-drones 2000 "$A6" --
+ablate exp6:lambda=0.5 exp6-three-drones 2000 "$A6" -- --set improved.lambda=0.5
+ablate exp6:epsilon-per-step exp6-three-drones 2000 "$A6" -- \
+  --set improved.epsilon_decay_episodes=0 --set improved.epsilon_min=0.05
+fi
+
+python3 - "$OUT" "$MD" "bash experiments/improved.sh${1:+ $1}" <<'EOF'
+import pathlib, statistics, sys
+out, md, cmd = pathlib.Path(sys.argv[1]), sys.argv[2], sys.argv[3]
+
+def summary(p):
+    d = {}
+    for line in p.read_text().splitlines():
+        k, _, v = line.partition(": ")
+        d[k] = v
+    return d
+
+def num(v):
+    return None if v in (None, "never") else float(v)
+
+def fmt(xs, worst, digits=3):
+    xs = [x for x in xs if x is not None]
+    if not xs:
+        return "-"
+    return f"{statistics.median(xs):.{digits}f} ({worst(xs):.{digits}f})"
+
+rows, abl = [], []
+adir = out / "ablation"
+if adir.is_dir():
+    for run in sorted(adir.iterdir()):
+        S = [summary(s / "summary.txt") for s in sorted(run.iterdir())]
+        eps = S[0]["episodes"]
+        succ = [num(s.get(f"greedy_success_{eps}")) for s in S]
+        ratio = [num(s.get(f"greedy_ratio_{eps}")) for s in S]
+        ratio = [r if r is not None and r >= 0 else None for r in ratio]
+        wall = [float(s["wall_s"]) for s in S]
+        abl.append(f"| {run.name} | {eps} | {len(S)} | {fmt(succ, min)} | {fmt(ratio, max)} | "
+                   f"{fmt(wall, max, 2)} |")
+for run in sorted(p for p in out.iterdir() if p.is_dir() and p.name != "ablation"):
+    for method in ("paper", "improved"):
+        d = run / method
+        if not d.is_dir():
+            continue
+        S = [summary(s / "summary.txt") for s in sorted(d.iterdir())]
+        eps = S[0]["episodes"]
+        succ = [num(s.get(f"greedy_success_{eps}")) for s in S]
+        ratio = [num(s.get(f"greedy_ratio_{eps}")) for s in S]
+        ratio = [r if r is not None and r >= 0 else None for r in ratio]
+        rec = [num(s.get("reconvergence_3")) if "reconvergence_3" in s else None for s in S]
+        never = sum(1 for s in S if s.get("reconvergence_3") == "never")
+        wall = [float(s["wall_s"]) for s in S]
+        lpf = sum(int(s.get("lp_failures", 0)) for s in S)
+        recs = fmt(rec, max, 0) if any("reconvergence_3" in s for s in S) else "n/a"
+        if never:
+            recs += f", {never} never"
+        rows.append(f"| {run.name} | {method} | {eps} | {len(S)} | {fmt(succ, min)} | "
+                    f"{fmt(ratio, max)} | {recs} | {fmt(wall, max, 2)} | {lpf} |")
+
+text = f"""# method = paper beside method = improved
+
+Generated by `{cmd}` from the runs' `summary.txt` (covtrain, one process).
+Each cell: the median over the seeds, the worst seed in brackets (lowest
+success, highest ratio, slowest re-convergence or run). Greedy success and
+ratio: the final greedy evaluation (50 fixed starts, at most 100 steps;
+ratio = mean steps / optimal of the successful starts; for 4 drones the
+"optimal" is an admissible LOWER BOUND, so the ratio is an upper bound of
+the true one). reconv_3: episodes after the change until the rolling median
+of steps / optimal stays under 3 (failed episodes count as infinitely
+long). wall_s includes the oracle (for 3 drones its table: about 7 s).
+
+| run | method | episodes | seeds | greedy success | steps / optimal | reconv_3 | wall_s | lp_failures |
+|---|---|---|---|---|---|---|---|---|
+""" + "\n".join(rows) + """
+
+## Ablations: each choice of method = improved, measured
+
+The defaults (`[improved]` alpha 1, epsilon_min 0.01, epsilon_decay_episodes
+50, lambda 0, q_init 0, step_cost 0) against one change at a time. Watkins
+Q(lambda) (lambda 0.5) is implemented and tested but off by default: it
+measured within the seeds' spread of one-step Q-learning (an earlier run of
+this table, lambda 0.5 as the default: exp1 0.97 / 1.70 against 0.96 / 1.73
+with lambda 0; exp6 0.94 / 1.68 against 0.98 / 1.66; after 2,000 episodes
+of exp1, 1.00 / 1.48 against 0.99 / 1.59, of exp2 0.98 / 1.42 against
+0.99 / 1.44) at up to 9 times the updates per step. epsilon_decay_episodes
+100 measured better than 50 on exp1's steps / optimal (row above), not
+tried elsewhere: the default stays 50.
+"epsilon-per-step" is Eq. 5 (the paper's per step decay, lambda 10,000 steps,
+floor 0.05) with the improved features.
+
+| variant | episodes | seeds | greedy success | steps / optimal | wall_s |
+|---|---|---|---|---|---|
+""" + "\n".join(abl) + """
+
+## The issue's targets
+
+- 2 drones, experiments 1-5: greedy success >= 0.95 at <= 1.3 x optimal
+  after 500 episodes, >= 0.99 at <= 1.15 after 2,000, back under 3 x
+  optimal within 50 episodes of the change: compare the rows `*-500`,
+  `*-2000` and the reconv_3 column. NOT met: success improves (most
+  experiments reach 0.95 or more), steps / optimal stays about 1.4-2.8.
+- 3 drones (exp6, and exp8 held out): >= 0.95 at <= 1.5 x optimal after
+  2,000 episodes, under 30 s a run including the oracle: success met,
+  steps / optimal (about 1.7) not, the time met.
+- 4 drones (exp7, exp9 held out): >= 0.9 after 5,000 episodes, an env step
+  <= 20 us (`covbench ce`: step_us_n4), a run under 60 s: the step is met;
+  on the full tiling (exp7) no episode ever succeeds (its 24 success states
+  are not found by random exploration), the held-out field (exp9) reaches
+  0.96 after 500 episodes (one seed).
+"""
+pathlib.Path(md).write_text(text)
+print(f"improved: wrote {md}")
+EOF
