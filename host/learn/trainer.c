@@ -192,46 +192,18 @@ static int load_checkpoint(trainer *t, const char *path, int learn, int *episode
 {
     const cov_config *c = t->c;
     cov_ckpt_state st;
-    /* read into drone 0's copies, validate, then copy to every drone */
-    cov_real *tmp[COV_MAX_DRONES];
-    for (int j = 0; j < COV_MAX_DRONES; j++)
-        tmp[j] = t->ag[0].theta[j];
-    if (cov_ckpt_read(path, &st, tmp, e))
+    /* into drone 0's agent, checked against the configuration; then every
+     * other drone's copies from it */
+    if (cov_ckpt_load_agent(path, c, &t->ag[0], learn, &st, e))
         return -1;
-    if (st.n != c->drones || st.nx != c->nx || st.ny != c->ny || st.nz != c->nz) {
-        cov_error_set(e, "%s: checkpoint is for %d drones on %d x %d x %d; the configuration "
-                      "%s has %d drones on %d x %d x %d", path, st.n, st.nx, st.ny, st.nz,
-                      c->path, c->drones, c->nx, c->ny, c->nz);
-        return -1;
-    }
-    if (st.theta_len != cov_agent_theta_len(&t->ag[0])) {
-        cov_error_set(e, "%s: %d theta entries per drone, expected %d", path, st.theta_len,
-                      cov_agent_theta_len(&t->ag[0]));
-        return -1;
-    }
-    cov_ckpt_params want;
-    cov_ckpt_params_of(c, &want);
-    if (!learn) { /* greedy runs do not learn: only the world must agree */
-        cov_ckpt_params p = st.params;
-        p.gamma = want.gamma;
-        p.alpha = want.alpha;
-        p.eps_max = want.eps_max;
-        p.eps_min = want.eps_min;
-        p.eps_decay = want.eps_decay;
-        p.shaping = want.shaping;
-        p.reward = want.reward;
-        st.params = p;
-    }
-    if (cov_ckpt_params_check(path, &st.params, &want, e))
-        return -1;
-    cov_agent_learning l = {st.steps, st.shared, st.lp_solves, 0, (uint64_t)st.episodes_done};
+    cov_agent_learning l;
+    cov_agent_get_learning(&t->ag[0], &l);
     const cov_real *th[COV_MAX_DRONES] = {0};
     for (int j = 0; j < c->drones; j++)
-        th[j] = tmp[j];
-    for (int i = 0; i < c->drones; i++) {
+        th[j] = cov_agent_theta(&t->ag[0], j);
+    for (int i = 1; i < c->drones; i++) {
         if (cov_agent_restore(&t->ag[i], &l, th) != COV_AGENT_OK) {
-            cov_error_set(e, "%s: the learning state is not valid (a theta entry is not "
-                          "finite, or the stream is corrupt)", path);
+            cov_error_set(e, "%s: the learning state is not valid", path);
             return -1;
         }
     }
