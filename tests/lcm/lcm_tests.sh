@@ -145,6 +145,30 @@ resume_int|resume_kill)
     [ "$a" = "$b" ] || fail "summary: '$a' against '$b'"
   done
   ;;
+replaylive)
+  # an lcm-logplayer replay of another run's log on the same network, during
+  # a live run: the live run's summary and log comparison only count its own
+  # messages (every summary carries the run id)
+  "$BIN/covtrain" "$CFG" --seed 5 --out "$W/other" --quiet >/dev/null || fail "covtrain"
+  reference
+  "$BIN/covrun" "$CFG" $SHORT --out "$W/mp" >"$W/out.txt" 2>&1 &
+  RUN=$!; BG="$BG $RUN"
+  wait_for -p $RUN "the recorder's log" test -s "$W/mp/log.lcm" || { cat "$W/out.txt"; fail "no log"; }
+  lcm-logplayer -s 0 "$W/other/log.lcm" >/dev/null 2>&1 &
+  LP=$!; BG="$BG $LP"
+  wait $RUN
+  rc=$?
+  kill $LP 2>/dev/null
+  [ $rc -eq 0 ] || { cat "$W/out.txt"; fail "covrun exit status $rc during a replay"; }
+  "$BIN/covlogcmp" --count "$W/mp/log.lcm" >"$W/count.txt"
+  grep -q "^COV_EPISODE: \(8[1-9]\|9[0-9]\|[1-9][0-9][0-9]\)" "$W/count.txt" || { cat "$W/count.txt"; fail "the replay did not reach the log (the test proves nothing)"; }
+  same_as_reference "$W/mp"
+  "$BIN/covtrain" "$CFG" $SHORT --out "$W/ref2" --quiet >/dev/null
+  for k in episodes: convergence_5: greedy_success_80:; do
+    a=$(grep "^$k" "$W/ref2/summary.txt"); b=$(grep "^$k" "$W/mp/summary.txt")
+    [ "$a" = "$b" ] || fail "summary: '$a' against '$b' (another run's messages counted)"
+  done
+  ;;
 inject)
   # a whole run under a steady stream of corrupted copies of its own messages
   # (bits flipped, random tails, cut short, re-sealed as another run's) and of
