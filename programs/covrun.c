@@ -479,8 +479,8 @@ int main(int argc, char **argv)
             return cov_cli_error(&cli, "--resume DIR continues in DIR: no --out, no --force");
         out = resume;
         snprintf(runini, sizeof runini, "%s/run.ini", resume);
-        if (!path && !ov.n)
-            path = runini; /* the run's own configuration, every override in it */
+        if (!path) /* the run's own configuration, every override in it (more may follow) */
+            path = runini;
     }
     if (!path)
         return cov_cli_usage_error(&cli, "missing CONFIG");
