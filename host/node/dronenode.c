@@ -171,15 +171,25 @@ static void end_episode(cov_dronenode *D)
             return;
         }
     }
-    if (D->o->checkpoint_every > 0 && done_eps % D->o->checkpoint_every == 0 &&
-        done_eps < c->episodes && save_ckpt(D, done_eps)) {
-        fatal(D);
-        return;
-    }
     cov_agent_end_episode(D->ag); /* the improved method's epsilon counts episodes */
     D->ep++;
     D->t = 0;
+}
+
+/* The first state of episode D->ep: the simulator has published the summary
+ * of the one before (it does so before this state), so the checkpoint of
+ * this boundary, periodic or when stopped, never holds an episode the log
+ * might lack. */
+static int episode_starts(cov_dronenode *D)
+{
+    const int done_eps = D->ep;
+    if (D->o->checkpoint_every > 0 && done_eps > 0 && done_eps % D->o->checkpoint_every == 0 &&
+        done_eps < D->c->episodes && D->saved_ep < done_eps && save_ckpt(D, done_eps)) {
+        fatal(D);
+        return -1;
+    }
     keep_boundary(D);
+    return 0;
 }
 
 /* Copy j of theta on COV_THETA in parts: the end-of-run snapshot
@@ -510,6 +520,8 @@ static void on_state(cov_dronenode *D, const void *data, int len)
     if (m.episode != D->ep || m.step != D->t || (m.step == 0) != (m.prev_joint == -1))
         goto done; /* an older repeat */
     if (m.step == 0) {
+        if (episode_starts(D))
+            goto done;
         decide_and_publish(D, &s);
         D->t = 1;
         goto done;
