@@ -108,8 +108,28 @@ static int run_valid(const unsigned char *d, int len)
     return ok;
 }
 
+/* covrun writes its run's id next to its log (run.id): the run message of
+ * that run is the log's, whatever else (a replay, another run) was recorded
+ * before it. -1 when there is none. */
+static long long sibling_run_id(const char *path)
+{
+    char p[4096];
+    snprintf(p, sizeof p, "%s", path);
+    char *slash = strrchr(p, '/');
+    snprintf(slash ? slash + 1 : p, sizeof p - (size_t)(slash ? slash + 1 - p : 0), "run.id");
+    FILE *f = fopen(p, "r");
+    long long id = -1;
+    if (f) {
+        if (fscanf(f, "%lld", &id) != 1)
+            id = -1;
+        fclose(f);
+    }
+    return id;
+}
+
 static int read_log(const char *path, msgs *ep, msgs *ev, run_msg *run, int count)
 {
+    const long long want = sibling_run_id(path);
     cov_error err;
     cov_evlog_reader *l = cov_evlog_reader_open(path, &err);
     if (!l) {
@@ -138,6 +158,14 @@ static int read_log(const char *path, msgs *ep, msgs *ev, run_msg *run, int coun
         }
         if (!strcmp(e->channel, "COV_RUN")) {
             /* the first one counts; repeats are ignored */
+            if (!run->have && want >= 0 && run_valid(e->data, e->datalen)) {
+                cov_run_t m;
+                cov_run_t_decode(e->data, 0, e->datalen, &m);
+                int other = m.run != want;
+                cov_run_t_decode_cleanup(&m);
+                if (other) /* another run's, recorded before this run's own */
+                    continue;
+            }
             if (!run->have) {
                 if (run_valid(e->data, e->datalen)) {
                     cov_run_t m;
@@ -146,7 +174,6 @@ static int read_log(const char *path, msgs *ep, msgs *ev, run_msg *run, int coun
                     run->len = e->datalen;
                     run->id = m.run;
                     m.run = 0;
-                    m.crc = 0;
                     m.crc = 0;
                     run->data = normal((int (*)(void *, int, int, const void *))cov_run_t_encode,
                                        &m, e->datalen);
@@ -165,7 +192,7 @@ static int read_log(const char *path, msgs *ep, msgs *ev, run_msg *run, int coun
                 cov_episode_t_decode(e->data, 0, e->datalen, &m) < 0) {
                 bad += !garbage_ok;
             } else {
-                if ((m.sender == -1 || !garbage_ok) && (run->have != 1 || m.run == run->id)) {
+                if ((m.sender == -1 || !garbage_ok) && (want >= 0 ? m.run == want : run->have != 1 || m.run == run->id)) {
                     m.run = 0;
                     m.crc = 0;
                     unsigned char *b = normal(
@@ -182,7 +209,7 @@ static int read_log(const char *path, msgs *ep, msgs *ev, run_msg *run, int coun
                 cov_eval_t_decode(e->data, 0, e->datalen, &m) < 0) {
                 bad += !garbage_ok;
             } else {
-                if ((m.sender == 0 || !garbage_ok) && (run->have != 1 || m.run == run->id)) {
+                if ((m.sender == 0 || !garbage_ok) && (want >= 0 ? m.run == want : run->have != 1 || m.run == run->id)) {
                     m.run = 0;
                     m.crc = 0;
                     unsigned char *b = normal(

@@ -142,6 +142,14 @@ def check_episodes(p, info, episodes):
                                    f"outside the grid {nx}x{ny}x{nz} of the {CH_RUN} message")
 
 
+def _sibling_run_id(p):
+    """The id in run.id next to the log (covrun writes it), or None."""
+    try:
+        return int((Path(p).parent / "run.id").read_text().split()[0])
+    except (OSError, ValueError, IndexError):
+        return None
+
+
 def _sealed(data):
     """The summary's last field is a CRC-32 of the bytes before it."""
     return len(data) >= 12 and zlib.crc32(data[:-4]) & 0xFFFFFFFF == int.from_bytes(data[-4:],
@@ -164,6 +172,7 @@ def read_log(path, need_run=True):
         raise BadInput(f"{p}: cannot open: {e.strerror or e}") from None
     episodes, evals, other = {}, {}, {}
     info = None
+    want = _sibling_run_id(p)  # covrun's run.id: that run's messages are the log's
     runs = 0
     foreign = 0  # summaries of other runs, skipped
     damaged = 0  # summaries whose CRC-32 fails, skipped
@@ -176,9 +185,11 @@ def read_log(path, need_run=True):
             consumed += EVENT_HEADER_BYTES + len(ev.channel.encode()) + len(ev.data)
             contiguous = contiguous and log.tell() == consumed
             if ev.channel == CH_RUN:
-                runs += 1
-                if runs == 1:  # the first one; repeats are ignored
-                    info = runinfo.decode(ev.data, f"{p}: event {ev.eventnum} on {CH_RUN}")
+                if info is None:  # the first (of this run); repeats are ignored
+                    cand = runinfo.decode(ev.data, f"{p}: event {ev.eventnum} on {CH_RUN}")
+                    if want is None or cand.run == want:
+                        info = cand
+                        runs += 1
             elif ev.channel in (CH_EPISODE, CH_EVAL) and not _sealed(ev.data):
                 damaged += 1  # a corrupted copy (its CRC-32 fails): never trusted
                 continue
@@ -189,7 +200,8 @@ def read_log(path, need_run=True):
                     raise BadInput(
                         f"{p}: event {ev.eventnum} on {CH_EPISODE} is not a cov.episode_t "
                         "(a log of other message types? rebuild the types?)") from None
-                if info is not None and m.run != info.run:
+                if (m.run != want) if want is not None else \
+                        (info is not None and m.run != info.run):
                     foreign += 1  # another run on the network (a replay, a second run)
                     continue
                 if m.episode < 0:
@@ -208,7 +220,8 @@ def read_log(path, need_run=True):
                 except Exception:
                     raise BadInput(
                         f"{p}: event {ev.eventnum} on {CH_EVAL} is not a cov.eval_t") from None
-                if info is not None and m.run != info.run:
+                if (m.run != want) if want is not None else \
+                        (info is not None and m.run != info.run):
                     foreign += 1
                     continue
                 if _better(m, evals.get(m.episode)):
