@@ -270,6 +270,22 @@ int cov_evaluate(const cov_config *c, cov_agent *a, const cov_world *w, cov_opti
     return 0;
 }
 
+/* A summary encoded into buf (len bytes; the encoder returned got): sealed
+ * with its CRC-32 and emitted; buf is freed. */
+static int emit_sealed(cov_sink *k, const char *channel, const char *type, int64_t utime,
+                       unsigned char *buf, int len, int got, cov_error *e)
+{
+    int rc = -1;
+    if (!buf || got != len) {
+        cov_error_set(e, "cannot encode %s", type);
+    } else {
+        cov_seal(buf, len);
+        rc = k->fn(k->ctx, channel, utime, buf, len, e);
+    }
+    free(buf);
+    return rc;
+}
+
 int cov_emit_eval(cov_sink *k, const cov_config *c, int ph, const cov_world *w, int episode,
                   uint64_t total_steps, int64_t seq, const cov_eval_result *r, cov_error *e)
 {
@@ -292,15 +308,8 @@ int cov_emit_eval(cov_sink *k, const cov_config *c, int ph, const cov_world *w, 
     m.median_ratio = r->median_ratio;
     int len = cov_eval_t_encoded_size(&m);
     unsigned char *buf = malloc((size_t)len);
-    if (!buf || cov_eval_t_encode(buf, 0, len, &m) != len) {
-        free(buf);
-        cov_error_set(e, "cannot encode cov.eval_t");
-        return -1;
-    }
-    cov_seal(buf, len);
-    int rc = k->fn(k->ctx, "COV_EVAL", m.utime, buf, len, e);
-    free(buf);
-    return rc;
+    int got = buf ? cov_eval_t_encode(buf, 0, len, &m) : -1;
+    return emit_sealed(k, "COV_EVAL", "cov.eval_t", m.utime, buf, len, got, e);
 }
 
 int cov_emit_episode(cov_sink *k, const cov_config *c, const cov_world *w,
@@ -350,15 +359,8 @@ int cov_emit_episode(cov_sink *k, const cov_config *c, const cov_world *w,
     m.final_z = xs[5];
     int len = cov_episode_t_encoded_size(&m);
     unsigned char *buf = malloc((size_t)len);
-    if (!buf || cov_episode_t_encode(buf, 0, len, &m) != len) {
-        free(buf);
-        cov_error_set(e, "cannot encode cov.episode_t");
-        return -1;
-    }
-    cov_seal(buf, len);
-    int rc = k->fn(k->ctx, "COV_EPISODE", m.utime, buf, len, e);
-    free(buf);
-    return rc;
+    int got = buf ? cov_episode_t_encode(buf, 0, len, &m) : -1;
+    return emit_sealed(k, "COV_EPISODE", "cov.episode_t", m.utime, buf, len, got, e);
 }
 
 /* A string of the run message must not hold control characters (the INI
