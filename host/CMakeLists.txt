@@ -7,6 +7,10 @@
 #                      evaluation, episode messages, metrics, the in-process
 #                      trainer (covtrain)
 #   node   cov_node    the LCM nodes: the simulator node and the drone node
+#   dronecore cov_dronecore  the drone's side of the protocol, the serial
+#                      link's framing and the messages' wire format, portable
+#                      (no malloc, no stdio): covagent's and the flight
+#                      computer's (port/pil/)
 #   glpk   cov_glpk    GLPK's correlated-equilibrium LP, the reference the
 #                      agent's own LP is tested and benchmarked against
 
@@ -84,10 +88,14 @@ target_include_directories(cov_learn PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/learn/in
 target_include_directories(cov_learn PRIVATE ${COV_VERSION_DIR})
 target_link_libraries(cov_learn PUBLIC cov_files cov_lcmtypes)
 
+add_library(cov_dronecore STATIC dronecore/dronecore.c dronecore/msgs.c dronecore/frame.c)
+target_include_directories(cov_dronecore PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/dronecore/include)
+target_link_libraries(cov_dronecore PUBLIC cov_agent cov_sim)
+
 add_library(cov_node STATIC node/lcmnode.c node/nodeopts.c node/wire.c node/simnode.c
                             node/dronenode.c node/loops.c)
 target_include_directories(cov_node PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/node/include)
-target_link_libraries(cov_node PUBLIC cov_learn)
+target_link_libraries(cov_node PUBLIC cov_learn cov_dronecore)
 
 add_library(cov_glpk STATIC glpk/glpk_ce.c)
 target_include_directories(cov_glpk PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/glpk/include)

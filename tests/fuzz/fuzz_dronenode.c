@@ -61,6 +61,6 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
         ;
     if (getenv("COV_FUZZ_VERBOSE"))
         fprintf(stderr, "dronenode %d: rc %d, phase %d, episode %d, step %d, ignored %lld\n",
-                id, D.rc, (int)D.phase, D.ep, D.t, (long long)D.node.ignored);
+                id, D.rc, (int)D.core.phase, D.core.ep, D.core.t, (long long)D.node.ignored);
     return 0;
 }

@@ -30,6 +30,7 @@
 
 #include "cov/cli.h"
 #include "cov/config.h"
+#include "cov/dronecore.h"
 #include "cov/learn.h"
 
 /* LCM's own default group, kept on this host (ttl=0), with a 4 MB socket
@@ -192,54 +193,34 @@ void cov_simnode_poll(cov_simnode *S, int64_t now_us);
 void cov_simnode_fini(cov_simnode *S);
 
 /* ---- the drone node ---- */
-enum cov_drone_phase { COV_DRONE_JOIN, COV_DRONE_RUN, COV_DRONE_END, COV_DRONE_OVER };
-
+/* The protocol itself is the portable core of cov/dronecore.h (the same
+ * code runs on the flight computer, port/pil/); the node adds LCM, the
+ * timeouts, checkpoints, drone 0's evaluations and rejoining. */
 typedef struct cov_dronenode {
     cov_node node;
     const cov_config *c;
     const cov_node_opts *o;
     int n, id;
     cov_agent *ag;           /* this drone's learner: its theta and every replica */
+    cov_dronecore core;      /* the protocol: phase, (ep, t), answers, snapshots */
     cov_phases P;            /* the worlds (with oracles on drone 0, which evaluates) */
-    enum cov_drone_phase phase;
     int rc;
-    int ep, t;               /* the next state expected */
-    cov_state s_prev;        /* s_{t-1} */
-    int a_prev;              /* A_{t-1} */
-    int ans_ep, ans_t;       /* the state last answered (-1: none) */
-    char out_ch[16];         /* ... and the answer, sent again on a repeat */
-    unsigned char out[512];
-    int outlen;
     int64_t last_from_sim;
     int warned;
     int end_beats;
-    int64_t seq_action, seq_digest, seq_eval, seq_theta;
-    int state_size;
+    int64_t seq_eval;
     cov_error err;
-    /* what a drone that rejoins needs: the learning state before the
-     * decision at (snap_ep, snap_t), theta being unchanged until the next
-     * state; served by the lowest live drone id */
-    cov_agent_learning snap;
-    int snap_ep, snap_t;
-    int64_t peer_seen[COV_MAX_DRONES];
-    int peer_joining[COV_MAX_DRONES];
-    int64_t served_at[COV_MAX_DRONES];
-    /* joining (COV_DRONE_JOIN): the copies as they arrive */
+    /* joining (COV_DC_JOIN): the copies as they arrive */
     cov_real *stage;
     unsigned char *got;      /* parts received, per copy */
     int parts;
     int64_t key_sender, key_steps;
     int key_ep, key_t;
     int64_t join_t0;
-    int learned_ep, learned_t; /* the state whose transition the snapshot holds */
     /* the checkpoint writer's copy at the last episode boundary, written
      * when the node is stopped (Ctrl-C, covrun ending) */
     cov_agent *bound;
     int bound_ep, saved_ep;
-    /* the last state received, for a restarted simulator */
-    unsigned char last_state[512];
-    int last_len, last_ep, last_t;
-    int64_t recover_sent;
 } cov_dronenode;
 
 int cov_dronenode_init(cov_dronenode *D, const cov_config *c, const cov_node_opts *o,

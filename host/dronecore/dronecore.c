@@ -1,0 +1,368 @@
+/* The drone's side of the protocol, portable (cov/dronecore.h). For each
+ * state: the transition that led to it is learned on every copy of theta
+ * from the rewards the state carries (cov_agent_learn: the same errors every
+ * drone computes), then the joint action is computed and the drone's own
+ * component sent. At the end of an episode: the digest of every copy. A
+ * repeated state is answered again (the answer was lost). */
+#include "cov/dronecore.h"
+
+#include <string.h>
+
+#include "cov/frame.h"
+#include "cov/sim.h"
+
+void cov_dronecore_init(cov_dronecore *D, cov_agent *ag, int episodes, int first_ep,
+                        int64_t run, const cov_dronecore_io *io, int64_t *ignored,
+                        int64_t *resent)
+{
+    memset(D, 0, sizeof *D);
+    D->ag = ag;
+    D->n = ag->p.n;
+    D->id = ag->p.id;
+    D->nx = ag->p.nx;
+    D->ny = ag->p.ny;
+    D->nz = ag->p.nz;
+    D->episodes = episodes;
+    D->run = run;
+    D->io = *io;
+    D->ignored = ignored;
+    D->resent = resent;
+    D->phase = COV_DC_RUN;
+    D->ep = first_ep;
+    D->seq_digest = first_ep;
+    D->ans_ep = D->ans_t = -1;
+    D->learned_ep = D->learned_t = -1;
+    D->recover_sent = -1;
+    for (int i = 0; i < COV_MAX_DRONES; i++) {
+        D->peer_seen[i] = -1;
+        D->served_at[i] = -1;
+    }
+    cov_dronecore_snapshot(D);
+}
+
+int64_t cov_dronecore_utime(const cov_dronecore *D)
+{
+    return (int64_t)D->ag->steps * COV_UTIME_STEP_US;
+}
+
+static void stop(cov_dronecore *D, enum cov_dronecore_error e)
+{
+    if (D->error == COV_DC_OK)
+        D->error = e;
+    D->phase = COV_DC_OVER;
+}
+
+static void head(const cov_dronecore *D, cov_msg_head *h, int64_t seq)
+{
+    h->utime = cov_dronecore_utime(D);
+    h->episode = D->ep;
+    h->step = D->t;
+    h->sender = D->id;
+    h->seq = seq;
+    h->run = D->run;
+}
+
+/* The answer to the state of (ep, t), kept to be sent again on a repeat. */
+static void answer(cov_dronecore *D, int channel, int len)
+{
+    if (len <= 0)
+        return;
+    D->out_ch = channel;
+    D->outlen = len;
+    D->ans_ep = D->ep;
+    D->ans_t = D->t;
+    D->io.send(D->io.ctx, channel, D->out, len);
+}
+
+void cov_dronecore_snapshot(cov_dronecore *D)
+{
+    cov_agent_get_learning(D->ag, &D->snap);
+    D->snap_ep = D->ep;
+    D->snap_t = D->t;
+}
+
+static void decide_and_send(cov_dronecore *D, const cov_state *s)
+{
+    cov_agent *a = D->ag;
+    cov_dronecore_snapshot(D);
+    cov_decision d;
+    double eps = cov_agent_epsilon(a);
+    cov_agent_decide(a, s, eps, &a->shared, &d);
+    uint8_t act[COV_MAX_DRONES];
+    cov_joint_decode(D->n, d.joint, act);
+    cov_msg_action m;
+    memset(&m, 0, sizeof m);
+    head(D, &m.h, D->seq_action++);
+    m.action = (int8_t)act[D->id];
+    m.joint = d.joint;
+    m.epsilon = eps;
+    m.explored = (int8_t)d.explored;
+    m.used_lp = (int8_t)d.used_lp;
+    m.lp_status = (int8_t)d.lp_status;
+    answer(D, COV_CH_ACTION, cov_msg_action_encode(D->out, (int)sizeof D->out, &m));
+    D->s_prev = *s;
+    D->a_prev = d.joint;
+    D->decided = 1;
+    D->last = d;
+}
+
+/* The end of episode D->ep: the digest of every copy, the caller's hook
+ * (drone 0's evaluation), the agent's own end of episode. */
+static void end_episode(cov_dronecore *D)
+{
+    cov_dronecore_snapshot(D);
+    cov_msg_digest m;
+    memset(&m, 0, sizeof m);
+    head(D, &m.h, D->seq_digest++);
+    m.total_steps = (int64_t)D->ag->steps;
+    m.n_drones = (int8_t)D->n;
+    for (int j = 0; j < D->n; j++)
+        m.digest[j] = (int64_t)cov_agent_digest(D->ag, j);
+    answer(D, COV_CH_DIGEST, cov_msg_digest_encode(D->out, (int)sizeof D->out, &m));
+    if (D->io.episode_ended && D->io.episode_ended(D->io.ctx, D->ep)) {
+        stop(D, COV_DC_HOOK);
+        return;
+    }
+    cov_agent_end_episode(D->ag); /* the improved method's epsilon counts episodes */
+    D->ep++;
+    D->t = 0;
+}
+
+static void end_run(cov_dronecore *D)
+{
+    if (D->io.run_ends && D->io.run_ends(D->io.ctx)) {
+        stop(D, COV_DC_HOOK);
+        return;
+    }
+    D->phase = COV_DC_END;
+    cov_dronecore_snapshot(D); /* a drone that rejoins now lands at the end */
+}
+
+static void join(cov_dronecore *D)
+{
+    if (!D->io.join) {
+        stop(D, COV_DC_CANNOT_JOIN);
+        return;
+    }
+    if (D->io.join(D->io.ctx))
+        stop(D, COV_DC_HOOK);
+}
+
+static int finite(double v)
+{
+    return v - v == 0.0; /* false for an infinity and a NaN */
+}
+
+int cov_dronecore_state(cov_dronecore *D, const uint8_t *data, int len)
+{
+    D->decided = 0;
+    if (D->phase == COV_DC_OVER)
+        return 0;
+    static const cov_msg_state zero;
+    cov_msg_state m = zero;
+    if (cov_msg_state_decode(data, len, D->n, &m)) {
+        (*D->ignored)++;
+        return 0;
+    }
+    int ok = m.h.run == D->run && m.h.sender == -1 && m.h.episode >= 0 &&
+             m.h.episode <= D->episodes && m.h.step >= 0 && m.total_steps >= 0 &&
+             m.prev_joint >= -1 && m.prev_joint < cov_joint_count(D->n);
+    cov_state s;
+    memset(&s, 0, sizeof s);
+    for (int i = 0; ok && i < D->n; i++) {
+        ok = m.x[i] >= 0 && m.x[i] < D->nx && m.y[i] >= 0 && m.y[i] < D->ny && m.z[i] >= 1 &&
+             m.z[i] < D->nz && finite(m.reward[i]);
+        s.p[i].x = (uint8_t)m.x[i];
+        s.p[i].y = (uint8_t)m.y[i];
+        s.p[i].z = (uint8_t)m.z[i];
+    }
+    if (!ok) {
+        (*D->ignored)++;
+        return 0;
+    }
+    {   /* the latest state, for a simulator that restarts */
+        int ep = m.done ? D->episodes : m.h.episode, t = m.done ? 0 : m.h.step;
+        if (len <= (int)sizeof D->last_state &&
+            (D->last_len == 0 || ep > D->last_ep || (ep == D->last_ep && t >= D->last_t))) {
+            memcpy(D->last_state, data, (size_t)len);
+            D->last_len = len;
+            D->last_ep = ep;
+            D->last_t = t;
+        }
+    }
+    if (D->phase == COV_DC_JOIN)
+        return 1;
+    if (m.done) {
+        /* the end of the run, once this drone has seen every episode */
+        if (D->phase == COV_DC_RUN && D->ep == D->episodes && m.h.episode == D->episodes)
+            end_run(D);
+        else if (D->phase == COV_DC_RUN && m.h.episode == D->episodes)
+            join(D); /* behind at the very end: join at the end */
+        else if (D->phase != COV_DC_END)
+            (*D->ignored)++;
+        return 1;
+    }
+    if (D->phase != COV_DC_RUN)
+        return 1;
+    if (m.h.episode == D->ans_ep && m.h.step == D->ans_t) {
+        /* a repeat of the state answered last: the answer was lost */
+        D->io.send(D->io.ctx, D->out_ch, D->out, D->outlen);
+        (*D->resent)++;
+        return 1;
+    }
+    if (m.h.episode > D->ep || (m.h.episode == D->ep && m.h.step > D->t)) {
+        /* the run is past the state this drone expects: it fell behind (a
+         * peer served it a learning state older than the simulator's) and
+         * joins again */
+        D->err_episode = m.h.episode;
+        D->err_step = m.h.step;
+        join(D);
+        return 1;
+    }
+    if (m.h.episode != D->ep || m.h.step != D->t || (m.h.step == 0) != (m.prev_joint == -1))
+        return 1; /* an older repeat */
+    if (m.h.step == 0) {
+        if (D->io.episode_starts && D->io.episode_starts(D->io.ctx, D->ep)) {
+            stop(D, COV_DC_HOOK);
+            return 1;
+        }
+        decide_and_send(D, &s);
+        D->t = 1;
+        return 1;
+    }
+    if (m.h.episode == D->learned_ep && m.h.step == D->learned_t) {
+        /* rejoined here: the peer's learning state holds this transition */
+        D->learned_ep = D->learned_t = -1;
+        if (m.terminal || m.truncated) {
+            end_episode(D);
+        } else {
+            decide_and_send(D, &s);
+            D->t++;
+        }
+        return 1;
+    }
+    if (m.prev_joint != D->a_prev) {
+        D->err_episode = m.h.episode;
+        D->err_step = m.h.step;
+        D->err_a = m.prev_joint;
+        D->err_b = D->a_prev;
+        stop(D, COV_DC_DIVERGED);
+        return 1;
+    }
+    /* every drone's TD error for (s_{t-1}, A_{t-1}, r, s_t), on every copy */
+    double delta[COV_MAX_DRONES];
+    cov_agent_learn(D->ag, &D->s_prev, D->a_prev, m.reward, &s, m.terminal, delta);
+    for (int j = 0; j < D->n; j++) {
+        if (!finite(delta[j])) {
+            D->err_episode = m.h.episode;
+            D->err_step = m.h.step;
+            D->err_a = j;
+            stop(D, COV_DC_TD_NOT_FINITE);
+            return 1;
+        }
+    }
+    if (m.terminal || m.truncated) {
+        end_episode(D);
+    } else {
+        decide_and_send(D, &s);
+        D->t++;
+    }
+    return 1;
+}
+
+/* A restarted simulator asks for the last state: this drone's, as received. */
+static void send_recover(cov_dronecore *D, int64_t now)
+{
+    if (D->recover_sent >= 0 && now - D->recover_sent < 50000)
+        return;
+    D->recover_sent = now;
+    cov_msg_head h;
+    head(D, &h, D->seq_recover++);
+    h.episode = D->last_len ? D->last_ep : -1;
+    h.step = D->last_len ? D->last_t : -1;
+    h.seq = 0;
+    uint8_t buf[COV_DRONECORE_MSG_MAX + 64];
+    int len = cov_msg_recover_encode(buf, (int)sizeof buf, &h, D->last_state, D->last_len);
+    if (len > 0)
+        D->io.send(D->io.ctx, COV_CH_RECOVER, buf, len);
+}
+
+int cov_dronecore_heartbeat(cov_dronecore *D, const uint8_t *data, int len, int64_t now_us,
+                            int *peer)
+{
+    cov_msg_heartbeat m;
+    if (cov_msg_heartbeat_decode(data, len, &m)) {
+        (*D->ignored)++;
+        return COV_DC_HB_NONE;
+    }
+    if (m.h.run != D->run || D->phase == COV_DC_OVER)
+        return COV_DC_HB_NONE;
+    int j = m.h.sender;
+    if (j == -1) {
+        if (!strcmp(m.status, "recovering") && D->phase != COV_DC_JOIN)
+            send_recover(D, now_us);
+        return COV_DC_HB_NONE;
+    }
+    if (j < 0 || j >= D->n || j == D->id)
+        return COV_DC_HB_NONE;
+    D->peer_seen[j] = now_us;
+    D->peer_joining[j] = !strcmp(m.status, "joining");
+    if (!D->peer_joining[j] || (D->phase != COV_DC_RUN && D->phase != COV_DC_END))
+        return COV_DC_HB_NONE;
+    /* the lowest live drone id serves it, at most every 50 ms */
+    for (int i = 0; i < D->n; i++) {
+        if (i == j)
+            continue;
+        int live = i == D->id || (D->peer_seen[i] >= 0 && now_us - D->peer_seen[i] < 1000000 &&
+                                  !D->peer_joining[i]);
+        if (!live)
+            continue;
+        if (i != D->id)
+            return COV_DC_HB_NONE; /* a lower id serves */
+        break;
+    }
+    if (D->served_at[j] >= 0 && now_us - D->served_at[j] < 50000)
+        return COV_DC_HB_NONE;
+    D->served_at[j] = now_us;
+    *peer = j;
+    return COV_DC_HB_SERVE;
+}
+
+int cov_dronecore_send_theta(cov_dronecore *D, int j, int purpose, int to, int part_max,
+                             uint8_t *buf, int cap)
+{
+    const int total = cov_agent_theta_len(D->ag);
+    const int parts = (total + part_max - 1) / part_max;
+    if (part_max < 1 || cap < cov_msg_theta_size(part_max < total ? part_max : total))
+        return -1;
+    const cov_real *th = cov_agent_theta(D->ag, j);
+    const uint64_t digest = cov_agent_digest(D->ag, j);
+    for (int p = 0; p < parts; p++) {
+        int off = p * part_max;
+        int cnt = total - off < part_max ? total - off : part_max;
+        cov_msg_theta m;
+        memset(&m, 0, sizeof m);
+        head(D, &m.h, D->seq_theta++);
+        m.h.episode = purpose ? D->snap_ep : D->episodes;
+        m.h.step = purpose ? D->snap_t : 0;
+        m.purpose = (int8_t)purpose;
+        m.for_drone = purpose ? to : -1;
+        m.steps = (int64_t)D->snap.steps;
+        m.rng_state = (int64_t)D->snap.shared.state;
+        m.rng_inc = (int64_t)D->snap.shared.inc;
+        m.lp_solves = (int32_t)D->snap.lp_solves;
+        m.lp_failures = (int32_t)D->snap.lp_failures;
+        m.learn_episodes = (int64_t)D->snap.episodes;
+        m.drone = j;
+        m.digest = (int64_t)digest;
+        m.total = total;
+        m.part = p;
+        m.parts = parts;
+        m.offset = off;
+        m.count = cnt;
+        int len = cov_msg_theta_encode(buf, cap, &m, th + off);
+        if (len > 0)
+            D->io.send(D->io.ctx, COV_CH_THETA, buf, len);
+    }
+    return 0;
+}

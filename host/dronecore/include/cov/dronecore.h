@@ -1,0 +1,118 @@
+/* The drone's side of the protocol (cov/node.h), portable: what a drone
+ * does with each COV_STATE and COV_HEARTBEAT it receives, and what it sends
+ * (COV_ACTION, COV_DIGEST, COV_THETA, COV_RECOVER). No malloc, no stdio, no
+ * OS headers, no clock: the same code is covagent's (host/node/dronenode.c,
+ * around it: LCM, checkpoints, drone 0's evaluations, rejoining) and the
+ * flight computer's (port/pil/, over a serial line). Messages are bytes in
+ * LCM's format (cov/msgs.h); the caller delivers them and sends what the
+ * core hands to io.send. Everything that is not the protocol goes through
+ * the hooks of cov_dronecore_io. */
+#ifndef COV_DRONECORE_H
+#define COV_DRONECORE_H
+
+#include <stdint.h>
+
+#include "cov/agent.h"
+#include "cov/msgs.h"
+
+#define COV_UTIME_STEP_US 100000 /* a message's utime: env steps x 100 ms */
+#define COV_DRONECORE_MSG_MAX 512 /* the longest state, action or digest */
+
+enum cov_dronecore_phase { COV_DC_JOIN, COV_DC_RUN, COV_DC_END, COV_DC_OVER };
+
+/* Why the core stopped the drone (phase COV_DC_OVER). */
+enum cov_dronecore_error {
+    COV_DC_OK = 0,
+    COV_DC_DIVERGED,     /* the simulator applied another joint action than this drone computed */
+    COV_DC_TD_NOT_FINITE,/* a TD error is not finite: learning diverged */
+    COV_DC_HOOK,         /* a hook failed (the caller knows why) */
+    COV_DC_CANNOT_JOIN   /* the drone fell behind and has no way to rejoin (no join hook) */
+};
+
+typedef struct cov_dronecore_io {
+    void *ctx;
+    /* one sealed message on channel (a COV_CH_* of cov/frame.h) */
+    void (*send)(void *ctx, int channel, const uint8_t *data, int len);
+    /* optional hooks; a non-zero return is fatal (COV_DC_HOOK) */
+    int (*episode_starts)(void *ctx, int episodes_done); /* before the decision at t = 0 */
+    int (*episode_ended)(void *ctx, int episode);        /* after its digest was sent */
+    /* the run is over: the final checkpoint and the theta snapshot
+     * (cov_dronecore_send_theta of this drone's copy, purpose 0) */
+    int (*run_ends)(void *ctx);
+    int (*join)(void *ctx);  /* behind the run: start rejoining (NULL: cannot) */
+} cov_dronecore_io;
+
+typedef struct cov_dronecore {
+    cov_agent *ag;           /* the caller's: theta and every replica */
+    int n, id, episodes;     /* team, this drone, episodes of the run */
+    int nx, ny, nz;
+    int64_t run;
+    cov_dronecore_io io;
+    int64_t *ignored, *resent; /* counters (the caller's, for its heartbeats) */
+    enum cov_dronecore_phase phase;
+    int ep, t;               /* the next state expected */
+    cov_state s_prev;        /* s_{t-1} */
+    int a_prev;              /* A_{t-1} */
+    int ans_ep, ans_t;       /* the state last answered (-1: none) */
+    int out_ch;              /* ... and the answer, sent again on a repeat */
+    uint8_t out[COV_DRONECORE_MSG_MAX];
+    int outlen;
+    int64_t seq_action, seq_digest, seq_theta, seq_recover;
+    /* the learning state before the decision at (snap_ep, snap_t): what a
+     * peer that rejoins continues from */
+    cov_agent_learning snap;
+    int snap_ep, snap_t;
+    int learned_ep, learned_t; /* rejoined: the state whose transition the snapshot holds */
+    /* the last state received, for a restarted simulator */
+    uint8_t last_state[COV_DRONECORE_MSG_MAX];
+    int last_len, last_ep, last_t;
+    /* peers, by their heartbeats (times of the caller's clock, us) */
+    int64_t peer_seen[COV_MAX_DRONES];
+    int peer_joining[COV_MAX_DRONES];
+    int64_t served_at[COV_MAX_DRONES];
+    int64_t recover_sent;
+    /* what stopped it */
+    enum cov_dronecore_error error;
+    int err_episode, err_step, err_a, err_b; /* the joint actions, or the drone */
+    /* the last decision (for the caller's figures) */
+    int decided;             /* 1 if the last cov_dronecore_state decided */
+    cov_decision last;
+} cov_dronecore;
+
+/* ag: an initialised agent (cov_agent_init, a checkpoint restored: the run
+ * continues at episode first_ep). counters: where ignored and resent
+ * messages are counted. */
+void cov_dronecore_init(cov_dronecore *D, cov_agent *ag, int episodes, int first_ep,
+                        int64_t run, const cov_dronecore_io *io, int64_t *ignored,
+                        int64_t *resent);
+
+/* One received COV_STATE, raw. Returns 1 if it was a valid state of this run
+ * from the simulator (the simulator is alive), else 0 (ignored, counted when
+ * malformed or foreign). */
+int cov_dronecore_state(cov_dronecore *D, const uint8_t *data, int len);
+
+/* What a received heartbeat asks of this drone. */
+enum { COV_DC_HB_NONE = 0, COV_DC_HB_SERVE = 1 };
+/* One received COV_HEARTBEAT at time now_us: tracks the peers, answers a
+ * recovering simulator (COV_RECOVER with the last state). Returns
+ * COV_DC_HB_SERVE with *peer set when this drone is the one to send a
+ * rejoining peer the learning state (cov_dronecore_send_theta for every
+ * copy), else COV_DC_HB_NONE. */
+int cov_dronecore_heartbeat(cov_dronecore *D, const uint8_t *data, int len, int64_t now_us,
+                            int *peer);
+
+/* Sends copy j of theta on COV_THETA in parts of at most part_max values,
+ * each encoded in buf (cap bytes, cov_msg_theta_size(part_max)): purpose 0
+ * the end-of-run snapshot (to = -1), purpose 1 the learning state for
+ * drone `to`. -1 if buf is too small. */
+int cov_dronecore_send_theta(cov_dronecore *D, int j, int purpose, int to, int part_max,
+                             uint8_t *buf, int cap);
+
+/* The learning state before the decision at (ep, t) (taken by the core at
+ * every decision and episode end). */
+void cov_dronecore_snapshot(cov_dronecore *D);
+
+/* The utime of the drone's messages: its env steps x 100 ms. */
+int64_t cov_dronecore_utime(const cov_dronecore *D);
+
+#endif
