@@ -88,7 +88,8 @@ target_include_directories(cov_learn PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/learn/in
 target_include_directories(cov_learn PRIVATE ${COV_VERSION_DIR})
 target_link_libraries(cov_learn PUBLIC cov_files cov_lcmtypes)
 
-add_library(cov_dronecore STATIC dronecore/dronecore.c dronecore/msgs.c dronecore/frame.c)
+add_library(cov_dronecore STATIC dronecore/dronecore.c dronecore/msgs.c dronecore/frame.c
+                                 dronecore/pilboot.c)
 target_include_directories(cov_dronecore PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/dronecore/include)
 target_link_libraries(cov_dronecore PUBLIC cov_agent cov_sim)
 

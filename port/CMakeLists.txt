@@ -75,3 +75,6 @@ add_test(NAME target_footprint_report
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/size_report.cmake)
 set_tests_properties(target_core_symbols target_core_symbols_negative
                      target_footprint_report PROPERTIES LABELS target TIMEOUT 60)
+
+# Processor-in-the-loop: a whole drone as firmware (port/pil/).
+add_subdirectory(pil)

@@ -3,9 +3,10 @@
 #   covtrain  the in-process trainer
 #   covagent  one drone's node
 #   covrun    the launcher: simulator, drones and recorder on this host
+#   covbridge a drone as firmware under QEMU, its UART bridged to LCM (covrun --pil)
 #   covlog    the recorder of an LCM network into a log
 #   covce     one stage game's correlated equilibrium (the agent's LP)
-foreach(prog covsim covtrain covagent covrun)
+foreach(prog covsim covtrain covagent covrun covbridge)
   add_executable(${prog} ${prog}.c)
   target_link_libraries(${prog} PRIVATE cov_node)
 endforeach()

@@ -87,7 +87,9 @@ static void decide_and_send(cov_dronecore *D, const cov_state *s)
     cov_dronecore_snapshot(D);
     cov_decision d;
     double eps = cov_agent_epsilon(a);
+    uint64_t c0 = D->io.counter ? D->io.counter(D->io.ctx) : 0;
     cov_agent_decide(a, s, eps, &a->shared, &d);
+    D->last_cost = D->io.counter ? D->io.counter(D->io.ctx) - c0 : 0;
     uint8_t act[COV_MAX_DRONES];
     cov_joint_decode(D->n, d.joint, act);
     cov_msg_action m;
@@ -148,6 +150,17 @@ static void join(cov_dronecore *D)
         stop(D, COV_DC_HOOK);
 }
 
+/* strcmp's equality, without the library (the core references only
+ * memset / memcpy, see port/check_symbols.cmake) */
+static int same(const char *a, const char *b)
+{
+    while (*a && *a == *b) {
+        a++;
+        b++;
+    }
+    return *a == *b;
+}
+
 static int finite(double v)
 {
     return v - v == 0.0; /* false for an infinity and a NaN */
@@ -158,8 +171,7 @@ int cov_dronecore_state(cov_dronecore *D, const uint8_t *data, int len)
     D->decided = 0;
     if (D->phase == COV_DC_OVER)
         return 0;
-    static const cov_msg_state zero;
-    cov_msg_state m = zero;
+    cov_msg_state m;
     if (cov_msg_state_decode(data, len, D->n, &m)) {
         (*D->ignored)++;
         return 0;
@@ -299,14 +311,14 @@ int cov_dronecore_heartbeat(cov_dronecore *D, const uint8_t *data, int len, int6
         return COV_DC_HB_NONE;
     int j = m.h.sender;
     if (j == -1) {
-        if (!strcmp(m.status, "recovering") && D->phase != COV_DC_JOIN)
+        if (same(m.status, "recovering") && D->phase != COV_DC_JOIN)
             send_recover(D, now_us);
         return COV_DC_HB_NONE;
     }
     if (j < 0 || j >= D->n || j == D->id)
         return COV_DC_HB_NONE;
     D->peer_seen[j] = now_us;
-    D->peer_joining[j] = !strcmp(m.status, "joining");
+    D->peer_joining[j] = same(m.status, "joining");
     if (!D->peer_joining[j] || (D->phase != COV_DC_RUN && D->phase != COV_DC_END))
         return COV_DC_HB_NONE;
     /* the lowest live drone id serves it, at most every 50 ms */

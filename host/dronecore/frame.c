@@ -14,9 +14,15 @@ const char *cov_channel_name(int id)
 
 int cov_channel_id(const char *name)
 {
-    for (int k = 1; name && k <= COV_CH_LCM_LAST; k++)
-        if (!strcmp(name, names[k]))
+    for (int k = 1; name && k <= COV_CH_LCM_LAST; k++) {
+        const char *a = name, *b = names[k];
+        while (*a && *a == *b) {
+            a++;
+            b++;
+        }
+        if (*a == *b)
             return k;
+    }
     return COV_CH_NONE;
 }
 

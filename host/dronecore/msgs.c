@@ -129,7 +129,10 @@ int cov_msg_digest_size(int n)
 
 int cov_msg_heartbeat_size(const char *status)
 {
-    return HEAD_SIZE + 4 + (int)strlen(status) + 1 + 3 * 8 + 4;
+    int n = 0;
+    while (status[n])
+        n++;
+    return HEAD_SIZE + 4 + n + 1 + 3 * 8 + 4;
 }
 
 int cov_msg_theta_size(int count)

@@ -384,7 +384,7 @@ int cov_dronenode_init(cov_dronenode *D, const cov_config *c, const cov_node_opt
         D->saved_ep = first_ep;
     }
     const cov_dronecore_io io = {D, send_msg, on_episode_starts, on_episode_ended,
-                                 on_run_ends, on_join};
+                                 on_run_ends, on_join, NULL};
     cov_dronecore_init(&D->core, D->ag, c->episodes, first_ep, D->node.run, &io,
                        &D->node.ignored, &D->node.resent);
     if (o->ckpt) {

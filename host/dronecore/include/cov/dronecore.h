@@ -40,6 +40,9 @@ typedef struct cov_dronecore_io {
      * (cov_dronecore_send_theta of this drone's copy, purpose 0) */
     int (*run_ends)(void *ctx);
     int (*join)(void *ctx);  /* behind the run: start rejoining (NULL: cannot) */
+    /* optional: a free-running counter (the firmware's instruction count),
+     * read around every cov_agent_decide into last_cost */
+    uint64_t (*counter)(void *ctx);
 } cov_dronecore_io;
 
 typedef struct cov_dronecore {
@@ -77,6 +80,7 @@ typedef struct cov_dronecore {
     /* the last decision (for the caller's figures) */
     int decided;             /* 1 if the last cov_dronecore_state decided */
     cov_decision last;
+    uint64_t last_cost;      /* counter ticks of that decision (io.counter) */
 } cov_dronecore;
 
 /* ag: an initialised agent (cov_agent_init, a checkpoint restored: the run

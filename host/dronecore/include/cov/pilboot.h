@@ -1,0 +1,44 @@
+/* The serial link's own messages between the bridge (programs/covbridge.c)
+ * and a drone's firmware (port/pil/): the boot record that tells the
+ * firmware which drone it is and how it learns (the host reads the
+ * configuration; the flight computer has no file system), its answer, and
+ * the figures it reports at the end of the run. Little-endian, fixed
+ * layouts; portable. */
+#ifndef COV_PILBOOT_H
+#define COV_PILBOOT_H
+
+#include <stdint.h>
+
+#include "cov/agent.h"
+
+#define COV_PILBOOT_MAGIC 0x424C4950u /* "PILB" */
+#define COV_PILBOOT_VERSION 1u
+#define COV_PILBOOT_SIZE 176
+
+typedef struct cov_pilboot {
+    cov_agent_params p;  /* cov_agent_params_from(config, id) */
+    int32_t episodes;    /* of the run */
+    int64_t run;         /* the run id */
+} cov_pilboot;
+
+/* COV_PILBOOT_SIZE bytes into buf; returns that size. */
+int cov_pilboot_encode(const cov_pilboot *b, uint8_t *buf);
+/* 0, or -1 if len bytes are not a boot record of this version. */
+int cov_pilboot_decode(const uint8_t *buf, int len, cov_pilboot *b);
+
+/* COV_CH_READY: status 0 (running) or a refusal, and a NUL-terminated reason. */
+enum { COV_PIL_READY = 0, COV_PIL_REFUSED = 1 };
+
+/* COV_CH_STATS: the firmware's figures at the end of the run, as
+ * little-endian uint64 in this order. */
+enum cov_pilstat {
+    COV_PS_DECISIONS, COV_PS_DECIDE_MEDIAN, COV_PS_DECIDE_MAX, COV_PS_DECIDE_MEAN,
+    COV_PS_LP_DECISIONS, COV_PS_LP_MEDIAN, COV_PS_LP_MAX,
+    COV_PS_STEPS, COV_PS_STEP_MEDIAN, COV_PS_STEP_MAX,
+    COV_PS_STACK_USED, COV_PS_STACK_SIZE, COV_PS_AGENT_BYTES,
+    COV_PS_RX_FRAMES, COV_PS_RX_CRC, COV_PS_RX_COBS, COV_PS_RX_SHORT, COV_PS_RX_OVERRUN,
+    COV_PS_RX_LOST, COV_PS_IGNORED, COV_PS_RESENT, COV_PS_TICKS_PER_MI,
+    COV_PS_COUNT
+};
+
+#endif

@@ -1,0 +1,107 @@
+/* The boot record of the serial link (cov/pilboot.h). */
+#include "cov/pilboot.h"
+
+#include <string.h>
+
+static void put(uint8_t *b, int *at, uint64_t v, int bytes)
+{
+    for (int k = 0; k < bytes; k++)
+        b[(*at)++] = (uint8_t)(v >> (8 * k));
+}
+
+static void put_f64(uint8_t *b, int *at, double d)
+{
+    uint64_t u;
+    memcpy(&u, &d, sizeof u);
+    put(b, at, u, 8);
+}
+
+static uint64_t get(const uint8_t *b, int *at, int bytes)
+{
+    uint64_t v = 0;
+    for (int k = 0; k < bytes; k++)
+        v |= (uint64_t)b[(*at)++] << (8 * k);
+    return v;
+}
+
+static int32_t get_i32(const uint8_t *b, int *at)
+{
+    return (int32_t)(uint32_t)get(b, at, 4);
+}
+
+static double get_f64(const uint8_t *b, int *at)
+{
+    uint64_t u = get(b, at, 8);
+    double d;
+    memcpy(&d, &u, sizeof d);
+    return d;
+}
+
+int cov_pilboot_encode(const cov_pilboot *B, uint8_t *buf)
+{
+    const cov_agent_params *p = &B->p;
+    int at = 0;
+    memset(buf, 0, COV_PILBOOT_SIZE);
+    put(buf, &at, COV_PILBOOT_MAGIC, 4);
+    put(buf, &at, COV_PILBOOT_VERSION, 4);
+    put(buf, &at, (uint32_t)p->id, 4);
+    put(buf, &at, (uint32_t)p->n, 4);
+    put(buf, &at, (uint32_t)p->nx, 4);
+    put(buf, &at, (uint32_t)p->ny, 4);
+    put(buf, &at, (uint32_t)p->nz, 4);
+    put(buf, &at, (uint32_t)p->method, 4);
+    put(buf, &at, (uint32_t)B->episodes, 4);
+    put(buf, &at, (uint32_t)p->lp.max_pivots, 4);
+    put(buf, &at, (uint32_t)p->lp.bland_after, 4);
+    put(buf, &at, 0, 4); /* reserved */
+    put_f64(buf, &at, p->gamma);
+    put_f64(buf, &at, p->alpha);
+    put_f64(buf, &at, p->eps_max);
+    put_f64(buf, &at, p->eps_min);
+    put_f64(buf, &at, p->eps_decay);
+    put_f64(buf, &at, p->eps_decay_episodes);
+    put_f64(buf, &at, p->q_init);
+    put_f64(buf, &at, p->lambda);
+    put_f64(buf, &at, p->step_cost);
+    put_f64(buf, &at, p->lp.abs_tol);
+    put_f64(buf, &at, p->lp.rel_tol);
+    put(buf, &at, p->shared_seed, 8);
+    put(buf, &at, (uint64_t)B->run, 8);
+    /* at == 48 + 11 * 8 + 16 = 152; the rest is reserved zeros */
+    return COV_PILBOOT_SIZE;
+}
+
+int cov_pilboot_decode(const uint8_t *buf, int len, cov_pilboot *B)
+{
+    if (len != COV_PILBOOT_SIZE)
+        return -1;
+    int at = 0;
+    if (get(buf, &at, 4) != COV_PILBOOT_MAGIC || get(buf, &at, 4) != COV_PILBOOT_VERSION)
+        return -1;
+    memset(B, 0, sizeof *B);
+    cov_agent_params *p = &B->p;
+    p->id = get_i32(buf, &at);
+    p->n = get_i32(buf, &at);
+    p->nx = get_i32(buf, &at);
+    p->ny = get_i32(buf, &at);
+    p->nz = get_i32(buf, &at);
+    p->method = get_i32(buf, &at);
+    B->episodes = get_i32(buf, &at);
+    p->lp.max_pivots = get_i32(buf, &at);
+    p->lp.bland_after = get_i32(buf, &at);
+    at += 4;
+    p->gamma = get_f64(buf, &at);
+    p->alpha = get_f64(buf, &at);
+    p->eps_max = get_f64(buf, &at);
+    p->eps_min = get_f64(buf, &at);
+    p->eps_decay = get_f64(buf, &at);
+    p->eps_decay_episodes = get_f64(buf, &at);
+    p->q_init = get_f64(buf, &at);
+    p->lambda = get_f64(buf, &at);
+    p->step_cost = get_f64(buf, &at);
+    p->lp.abs_tol = get_f64(buf, &at);
+    p->lp.rel_tol = get_f64(buf, &at);
+    p->shared_seed = get(buf, &at, 8);
+    B->run = (int64_t)get(buf, &at, 8);
+    return 0;
+}

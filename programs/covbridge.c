@@ -1,0 +1,515 @@
+/* covbridge --id I CONFIG --firmware FW.elf: drone I as firmware on an
+ * emulated flight computer (QEMU's mps2-an386, a Cortex-M4F), bridged to
+ * the run's LCM network. It starts QEMU with the board's UART0 on a unix
+ * socket of its own, boots the firmware with the drone's parameters (read
+ * from CONFIG and the overrides, as covagent reads them), then relays: the
+ * drone's LCM channels (COV_STATE, COV_HEARTBEAT) to the serial line as
+ * COBS frames with a CRC-32 (cov/frame.h), and every frame the firmware
+ * sends back to LCM. A corrupted or lost frame is counted and dropped; the
+ * protocol recovers from it as from a lost datagram. At the end it prints
+ * (and with --report writes) the target's figures: instructions per
+ * decision, the stack's high-water mark, the link's error counts. */
+#define _GNU_SOURCE
+#include <errno.h>
+#include <poll.h>
+#include <signal.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/prctl.h>
+#include <sys/socket.h>
+#include <sys/stat.h>
+#include <sys/un.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include "cov/cli.h"
+#include "cov/frame.h"
+#include "cov/node.h"
+#include "cov/pilboot.h"
+
+enum { OPT_ID = 1, OPT_FIRMWARE, OPT_QEMU, OPT_REPORT, OPT_CORRUPT, OPT_CORRUPT_SEED,
+       OPT_BOOT_TIMEOUT };
+
+static const cov_cli_opt opts[] = {
+    {"id", COV_CLI_VALUE, OPT_ID, "I", "this drone's id, 1 .. drones - 1 (required)"},
+    {"firmware", COV_CLI_VALUE, OPT_FIRMWARE, "ELF", "the drone firmware (covpil-m4.elf, required)"},
+    {"qemu", COV_CLI_VALUE, OPT_QEMU, "PROG", "the emulator (default qemu-system-arm)"},
+    {"report", COV_CLI_VALUE, OPT_REPORT, "FILE", "write the target's figures there at the end"},
+    {"serial-corrupt", COV_CLI_VALUE, OPT_CORRUPT, "P",
+     "test only: flip one bit in a fraction P of the frames,\nboth directions"},
+    {"serial-seed", COV_CLI_VALUE, OPT_CORRUPT_SEED, "S", "the seed of --serial-corrupt (default 1)"},
+    {"boot-timeout", COV_CLI_VALUE, OPT_BOOT_TIMEOUT, "S",
+     "seconds for the firmware to connect and boot (default 20)"},
+    {0},
+};
+
+static const cov_cli_spec spec = {
+    .prog = "covbridge",
+    .synopsis = "covbridge --id I CONFIG --firmware ELF [overrides] [--qemu PROG]\n"
+                "          [--report FILE] [--lcm-url URL] [node options]",
+    .about = "Runs drone I of a multi-process run (see covrun --pil) as firmware under\n"
+             "QEMU (mps2-an386), its UART0 bridged to LCM with COBS frames and a CRC-32.\n"
+             "Drone 0 (which evaluates and writes the checkpoints) stays on the host.\n",
+    .opts = opts,
+    .shared = cov_node_cli_opts,
+    .shared_title = "node options",
+    .overrides = 1,
+    .footer = "Exit status: 0 ok, 1 the run or the firmware failed, 2 bad input, 130\n"
+              "interrupted.\n",
+};
+
+static volatile sig_atomic_t stop_sig;
+static void on_signal(int sig)
+{
+    stop_sig = sig;
+}
+
+/* Bytes waiting for the serial line. The line is slower than LCM: the
+ * bridge never blocks on it (a blocked bridge stops reading the firmware,
+ * whose UART then stops, and both wait for ever); it queues at most
+ * QUEUE_STATES bytes of states and heartbeats and drops the newer ones
+ * beyond that, as a link that is busy loses them (the simulator resends a
+ * state until it is answered). */
+#define QUEUE_CAP (4 * COV_FRAME_ENCODED_MAX)
+#define QUEUE_STATES 2048
+
+typedef struct bridge {
+    cov_node node;
+    int fd;                  /* the UART's socket (non-blocking) */
+    uint8_t *q;              /* QUEUE_CAP */
+    int qhead, qlen;
+    uint64_t busy_drops;
+    uint8_t seq;             /* frames to the target */
+    uint64_t to_target, from_target, corrupted;
+    cov_rng corrupt_rng;
+    double corrupt;
+    uint8_t *tx;             /* COV_FRAME_ENCODED_MAX */
+    int failed;              /* the socket broke */
+} bridge;
+
+/* Writes what the socket takes from the queue now. */
+static void flush_queue(bridge *B)
+{
+    while (B->qlen > 0) {
+        int chunk = B->qhead + B->qlen <= QUEUE_CAP ? B->qlen : QUEUE_CAP - B->qhead;
+        ssize_t w = write(B->fd, B->q + B->qhead, (size_t)chunk);
+        if (w < 0 && errno == EINTR)
+            continue;
+        if (w < 0 && (errno == EAGAIN || errno == EWOULDBLOCK))
+            return;
+        if (w <= 0) {
+            B->failed = 1;
+            return;
+        }
+        B->qhead = (B->qhead + (int)w) % QUEUE_CAP;
+        B->qlen -= (int)w;
+    }
+    B->qhead = 0;
+}
+
+/* test only: one bit of a fraction of the frames flipped */
+static void maybe_corrupt(bridge *B, uint8_t *buf, int len)
+{
+    if (B->corrupt <= 0.0 || len <= 0 || cov_rng_uniform(&B->corrupt_rng) >= B->corrupt)
+        return;
+    uint32_t at = cov_rng_next(&B->corrupt_rng) % (uint32_t)len;
+    buf[at] ^= (uint8_t)(1u << (cov_rng_next(&B->corrupt_rng) % 8u));
+    B->corrupted++;
+}
+
+static void to_target(bridge *B, int channel, const void *data, int len)
+{
+    int n = cov_frame_encode(B->seq++, (uint8_t)channel, data, len, B->tx, COV_FRAME_ENCODED_MAX);
+    if (n < 0)
+        return;
+    if ((channel == COV_CH_STATE || channel == COV_CH_HEARTBEAT) && B->qlen + n > QUEUE_STATES) {
+        B->busy_drops++;
+        return;
+    }
+    if (B->qlen + n > QUEUE_CAP) {
+        B->busy_drops++;
+        return;
+    }
+    maybe_corrupt(B, B->tx, n);
+    for (int k = 0; k < n; k++)
+        B->q[(B->qhead + B->qlen + k) % QUEUE_CAP] = B->tx[k];
+    B->qlen += n;
+    B->to_target++;
+    flush_queue(B);
+}
+
+static void on_lcm(const lcm_recv_buf_t *rb, const char *channel, void *user)
+{
+    bridge *B = user;
+    int id = cov_channel_id(channel);
+    if (id == COV_CH_NONE || rb->data_size > COV_FRAME_PAYLOAD_MAX)
+        return;
+    to_target(B, id, rb->data, (int)rb->data_size);
+}
+
+static uint64_t get_u64(const uint8_t *b)
+{
+    uint64_t v = 0;
+    for (int k = 7; k >= 0; k--)
+        v = (v << 8) | b[k];
+    return v;
+}
+
+static void report(FILE *f, const uint64_t *s, int id, const cov_frame_stats *rx,
+                   const bridge *B)
+{
+    fprintf(f, "target: mps2-an386 (Cortex-M4F, QEMU -icount shift=6), drone %d\n", id);
+    fprintf(f, "target_decisions: %llu\n", (unsigned long long)s[COV_PS_DECISIONS]);
+    fprintf(f, "target_insn_per_decision_median: %llu\n",
+            (unsigned long long)s[COV_PS_DECIDE_MEDIAN]);
+    fprintf(f, "target_insn_per_decision_max: %llu\n", (unsigned long long)s[COV_PS_DECIDE_MAX]);
+    fprintf(f, "target_insn_per_decision_mean: %llu\n",
+            (unsigned long long)s[COV_PS_DECIDE_MEAN]);
+    fprintf(f, "target_lp_decisions: %llu\n", (unsigned long long)s[COV_PS_LP_DECISIONS]);
+    if (s[COV_PS_LP_DECISIONS]) {
+        fprintf(f, "target_insn_per_lp_decision_median: %llu\n",
+                (unsigned long long)s[COV_PS_LP_MEDIAN]);
+        fprintf(f, "target_insn_per_lp_decision_max: %llu\n",
+                (unsigned long long)s[COV_PS_LP_MAX]);
+    }
+    fprintf(f, "target_insn_per_step_median: %llu\n", (unsigned long long)s[COV_PS_STEP_MEDIAN]);
+    fprintf(f, "target_insn_per_step_max: %llu\n", (unsigned long long)s[COV_PS_STEP_MAX]);
+    fprintf(f, "target_stack_high_water: %llu\n", (unsigned long long)s[COV_PS_STACK_USED]);
+    fprintf(f, "target_stack_size: %llu\n", (unsigned long long)s[COV_PS_STACK_SIZE]);
+    fprintf(f, "target_agent_bytes: %llu\n", (unsigned long long)s[COV_PS_AGENT_BYTES]);
+    fprintf(f, "serial_frames_to_target: %llu (target received %llu good; %llu crc, %llu cobs, "
+            "%llu short, %llu overrun, %llu lost by sequence)\n",
+            (unsigned long long)B->to_target, (unsigned long long)s[COV_PS_RX_FRAMES],
+            (unsigned long long)s[COV_PS_RX_CRC], (unsigned long long)s[COV_PS_RX_COBS],
+            (unsigned long long)s[COV_PS_RX_SHORT], (unsigned long long)s[COV_PS_RX_OVERRUN],
+            (unsigned long long)s[COV_PS_RX_LOST]);
+    fprintf(f, "serial_frames_from_target: %llu good; %llu crc, %llu cobs, %llu short, %llu "
+            "overrun, %llu lost by sequence\n", (unsigned long long)rx->frames,
+            (unsigned long long)rx->crc_errors, (unsigned long long)rx->cobs_errors,
+            (unsigned long long)rx->short_frames, (unsigned long long)rx->overruns,
+            (unsigned long long)rx->lost);
+    fprintf(f, "serial_frames_corrupted_on_purpose: %llu\n", (unsigned long long)B->corrupted);
+    fprintf(f, "serial_frames_dropped_line_busy: %llu\n", (unsigned long long)B->busy_drops);
+    fprintf(f, "target_ignored_messages: %llu\n", (unsigned long long)s[COV_PS_IGNORED]);
+    fprintf(f, "target_resent_answers: %llu\n", (unsigned long long)s[COV_PS_RESENT]);
+}
+
+int main(int argc, char **argv)
+{
+    static cov_overrides ov;
+    static cov_config c;
+    cov_error e;
+    cov_node_opts o;
+    cov_node_default_opts(&o);
+    const char *path = NULL, *fw = NULL, *qemu = "qemu-system-arm", *report_path = NULL;
+    char *v;
+    long id = -1;
+    double corrupt = 0.0, boot_s = 20.0;
+    unsigned long long corrupt_seed = 1;
+    cov_cli cli;
+    cov_cli_init(&cli, &spec, argc, argv, &ov);
+    for (int k; (k = cov_cli_next(&cli, &v)) != COV_CLI_END;) {
+        char *end;
+        switch (k) {
+        case COV_CLI_EXIT:
+            return cli.status;
+        case COV_CLI_ARG:
+            if (path)
+                return cov_cli_error(&cli, "unexpected argument '%s'", v);
+            path = v;
+            break;
+        case OPT_ID:
+            if (cov_cli_int(&cli, "--id", v, 0, 100000000, "a non-negative integer", &id))
+                return 2;
+            break;
+        case OPT_FIRMWARE:
+            fw = v;
+            break;
+        case OPT_QEMU:
+            qemu = v;
+            break;
+        case OPT_REPORT:
+            report_path = v;
+            break;
+        case OPT_CORRUPT:
+            corrupt = strtod(v, &end);
+            if (*v == '\0' || *end != '\0' || !(corrupt >= 0.0 && corrupt < 1.0))
+                return cov_cli_error(&cli, "--serial-corrupt: '%s' is not a fraction in [0, 1)", v);
+            break;
+        case OPT_CORRUPT_SEED:
+            if (cov_parse_u64(v, (uint64_t *)&corrupt_seed))
+                return cov_cli_error(&cli, "--serial-seed: '%s' is not a non-negative integer", v);
+            break;
+        case OPT_BOOT_TIMEOUT:
+            boot_s = strtod(v, &end);
+            if (*v == '\0' || *end != '\0' || !(boot_s > 0.0 && boot_s <= 3600.0))
+                return cov_cli_error(&cli, "--boot-timeout: '%s' is not a time in (0, 3600] s", v);
+            break;
+        default:
+            if (cov_node_take_opt(&o, k, v, &e) < 0)
+                return cov_cli_error(&cli, "%s", e.msg);
+            break;
+        }
+    }
+    if (!path || id < 0 || !fw)
+        return cov_cli_usage_error(&cli, "%s", !path ? "missing CONFIG"
+                                               : id < 0 ? "missing --id I" : "missing --firmware ELF");
+    if (o.rejoin || o.resume)
+        return cov_cli_error(&cli, "the firmware cannot %s: its theta lives in RAM, it reads "
+                             "no checkpoint and receives no peer's learning state",
+                             o.rejoin ? "rejoin a run (--rejoin)" : "resume (--resume)");
+    if (access(fw, R_OK) != 0) {
+        fprintf(stderr, "covbridge: --firmware %s: %s\n", fw, strerror(errno));
+        return 2;
+    }
+    if (cov_config_load(&c, path, &ov, &e)) {
+        fprintf(stderr, "covbridge: %s\n", e.msg);
+        return 2;
+    }
+    if (id >= c.drones || id == 0) {
+        fprintf(stderr, "covbridge: --id %ld: %s\n", id,
+                id == 0 ? "drone 0 evaluates and writes the checkpoints: it runs on the host "
+                          "(covagent)"
+                        : "not a drone of this configuration");
+        return 2;
+    }
+    o.id = (int)id;
+    char name[32];
+    snprintf(name, sizeof name, "covbridge %ld", id);
+
+    /* the UART's socket, in a folder of our own */
+    char dir[] = "/tmp/covbridge-XXXXXX";
+    if (!mkdtemp(dir)) {
+        fprintf(stderr, "%s: cannot create a folder for the UART socket: %s\n", name,
+                strerror(errno));
+        return 1;
+    }
+    struct sockaddr_un sa;
+    memset(&sa, 0, sizeof sa);
+    sa.sun_family = AF_UNIX;
+    snprintf(sa.sun_path, sizeof sa.sun_path, "%s/uart0", dir);
+    int ls = socket(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC, 0);
+    if (ls < 0 || bind(ls, (struct sockaddr *)&sa, sizeof sa) || listen(ls, 1)) {
+        fprintf(stderr, "%s: %s: %s\n", name, sa.sun_path, strerror(errno));
+        rmdir(dir);
+        return 1;
+    }
+    struct sigaction sg;
+    memset(&sg, 0, sizeof sg);
+    sg.sa_handler = on_signal;
+    sigemptyset(&sg.sa_mask);
+    sigaction(SIGINT, &sg, NULL);
+    sigaction(SIGTERM, &sg, NULL);
+    signal(SIGPIPE, SIG_IGN);
+
+    char chardev[sizeof sa.sun_path + 64];
+    snprintf(chardev, sizeof chardev, "socket,id=uart0,path=%s", sa.sun_path);
+    char *qemu_w = strdup(qemu), *fw_w = strdup(fw);
+    char *qargv[] = {qemu_w, "-M", "mps2-an386", "-nographic", "-monitor", "none",
+                     "-semihosting-config", "enable=on,target=native", "-icount", "shift=6",
+                     "-chardev", chardev, "-serial", "chardev:uart0", "-kernel", fw_w, NULL};
+    pid_t parent = getpid();
+    pid_t qpid = fork();
+    if (qpid == 0) {
+        prctl(PR_SET_PDEATHSIG, SIGTERM);
+        if (getppid() != parent)
+            _exit(1);
+        dup2(2, 1); /* the firmware's semihosting output (faults) goes to stderr */
+        execvp(qargv[0], qargv);
+        fprintf(stderr, "%s: cannot start %s: %s\n", name, qemu, strerror(errno));
+        _exit(127);
+    }
+    int rc = 1, qstatus = 0, qdone = 0;
+    bridge B;
+    memset(&B, 0, sizeof B);
+    B.fd = -1;
+    B.corrupt = corrupt;
+    cov_rng_seed(&B.corrupt_rng, corrupt_seed, 77u + (uint64_t)id);
+    B.tx = malloc(COV_FRAME_ENCODED_MAX);
+    B.q = malloc(QUEUE_CAP);
+    uint8_t *rxm = malloc(COV_FRAME_ENCODED_MAX);
+    cov_frame_rx rx;
+    lcm_t *lcm = NULL;
+    uint64_t stats[COV_PS_COUNT];
+    int have_stats = 0, ready = 0;
+    free(qemu_w);
+    free(fw_w);
+    if (qpid < 0 || !B.tx || !B.q || !rxm) {
+        fprintf(stderr, "%s: cannot start the emulator: %s\n", name, strerror(errno));
+        goto out;
+    }
+    cov_frame_rx_init(&rx, rxm, COV_FRAME_ENCODED_MAX);
+    int64_t t0 = cov_now_us();
+    {   /* QEMU connects to the socket */
+        struct pollfd p = {ls, POLLIN, 0};
+        while (!stop_sig) {
+            int r = poll(&p, 1, 50);
+            if (r > 0) {
+                B.fd = accept4(ls, NULL, NULL, SOCK_CLOEXEC | SOCK_NONBLOCK);
+                break;
+            }
+            if (waitpid(qpid, &qstatus, WNOHANG) == qpid) {
+                qdone = 1;
+                fprintf(stderr, "%s: %s ended before it connected the UART\n", name, qemu);
+                goto out;
+            }
+            if ((double)(cov_now_us() - t0) * 1e-6 > boot_s) {
+                fprintf(stderr, "%s: %s did not connect the UART within %.0f s\n", name, qemu,
+                        boot_s);
+                goto out;
+            }
+        }
+        if (B.fd < 0)
+            goto out;
+    }
+    /* boot: the record until the firmware answers */
+    cov_pilboot boot;
+    memset(&boot, 0, sizeof boot);
+    cov_agent_params_from(&c, (int)id, &boot.p);
+    boot.episodes = c.episodes;
+    boot.run = o.run_id;
+    uint8_t brec[COV_PILBOOT_SIZE];
+    cov_pilboot_encode(&boot, brec);
+    int64_t last_boot = 0;
+    while (!ready && !stop_sig && !B.failed) {
+        int64_t now = cov_now_us();
+        if (now - last_boot > 200000) {
+            to_target(&B, COV_CH_BOOT, brec, (int)sizeof brec);
+            last_boot = now;
+        }
+        if ((double)(now - t0) * 1e-6 > boot_s) {
+            fprintf(stderr, "%s: the firmware did not answer its boot record within %.0f s\n",
+                    name, boot_s);
+            goto out;
+        }
+        struct pollfd p = {B.fd, (short)(POLLIN | (B.qlen ? POLLOUT : 0)), 0};
+        if (poll(&p, 1, 20) <= 0)
+            continue;
+        if (p.revents & POLLOUT)
+            flush_queue(&B);
+        if (!(p.revents & (POLLIN | POLLHUP | POLLERR)))
+            continue;
+        uint8_t buf[4096];
+        ssize_t n = read(B.fd, buf, sizeof buf);
+        if (n < 0 && (errno == EAGAIN || errno == EINTR))
+            continue;
+        if (n <= 0) {
+            fprintf(stderr, "%s: the firmware closed the UART while booting\n", name);
+            goto out;
+        }
+        for (ssize_t k = 0; k < n; k++) {
+            if (!cov_frame_rx_byte(&rx, buf[k]) || rx.channel != COV_CH_READY ||
+                rx.payload_len < 2)
+                continue;
+            const char *text = (const char *)rx.payload + 1;
+            if (rx.payload[0] != COV_PIL_READY) {
+                fprintf(stderr, "%s: the firmware refused drone %ld of %s: %.*s\n", name, id,
+                        c.path, rx.payload_len - 2, text);
+                rc = 2;
+                goto out;
+            }
+            if (!o.quiet)
+                fprintf(stderr, "%s: booted: %.*s\n", name, rx.payload_len - 2, text);
+            ready = 1;
+            break;
+        }
+    }
+    if (!ready)
+        goto out;
+    lcm = cov_lcm_open(&o, &e);
+    if (!lcm) {
+        fprintf(stderr, "%s: %s\n", name, e.msg);
+        goto out;
+    }
+    cov_node_init(&B.node, lcm, &o, name, (int)id, cov_now_us());
+    if (cov_node_subscribe(&B.node, "COV_STATE", on_lcm, &B) ||
+        cov_node_subscribe(&B.node, "COV_HEARTBEAT", on_lcm, &B)) {
+        fprintf(stderr, "%s: cannot subscribe to the LCM channels\n", name);
+        goto out;
+    }
+    /* relay until the firmware ends */
+    int lfd = lcm_get_fileno(lcm);
+    int64_t stats_wait = -1;
+    while (!stop_sig && !B.failed) {
+        struct pollfd p[2] = {{B.fd, (short)(POLLIN | (B.qlen ? POLLOUT : 0)), 0},
+                              {lfd, POLLIN, 0}};
+        if (poll(p, 2, 100) < 0 && errno != EINTR)
+            break;
+        if (p[1].revents & POLLIN)
+            lcm_handle(lcm);
+        if (p[0].revents & POLLOUT)
+            flush_queue(&B);
+        if (!(p[0].revents & (POLLIN | POLLHUP | POLLERR)))
+            continue;
+        uint8_t buf[4096];
+        ssize_t n = read(B.fd, buf, sizeof buf);
+        if (n < 0 && (errno == EAGAIN || errno == EINTR))
+            continue;
+        if (n <= 0)
+            break; /* the firmware exited */
+        maybe_corrupt(&B, buf, (int)n);
+        for (ssize_t k = 0; k < n; k++) {
+            if (!cov_frame_rx_byte(&rx, buf[k]))
+                continue;
+            B.from_target++;
+            const char *ch = cov_channel_name(rx.channel);
+            if (ch) {
+                cov_node_publish(&B.node, ch, rx.payload, rx.payload_len);
+            } else if (rx.channel == COV_CH_LOG) {
+                fprintf(stderr, "%s: firmware: %.*s\n", name, rx.payload_len,
+                        (const char *)rx.payload);
+            } else if (rx.channel == COV_CH_STATS && rx.payload_len == 8 * COV_PS_COUNT) {
+                for (int s = 0; s < COV_PS_COUNT; s++)
+                    stats[s] = get_u64(rx.payload + 8 * s);
+                have_stats = 1;
+                to_target(&B, COV_CH_STATS, NULL, 0); /* the acknowledgement */
+                stats_wait = cov_now_us();
+            }
+        }
+        (void)stats_wait;
+    }
+    if (stop_sig) {
+        rc = 130;
+        goto out;
+    }
+    /* the firmware's exit status is the drone's */
+    if (waitpid(qpid, &qstatus, 0) == qpid)
+        qdone = 1;
+    rc = qdone && WIFEXITED(qstatus) ? WEXITSTATUS(qstatus) : 1;
+    if (rc != 0)
+        fprintf(stderr, "%s: the firmware ended with status %d\n", name, rc);
+    if (have_stats) {
+        if (!o.quiet)
+            report(stderr, stats, (int)id, &rx.st, &B);
+        if (report_path) {
+            FILE *f = fopen(report_path, "w");
+            if (f)
+                report(f, stats, (int)id, &rx.st, &B);
+            if (!f || fclose(f)) {
+                fprintf(stderr, "%s: %s: cannot write: %s\n", name, report_path, strerror(errno));
+                rc = rc ? rc : 1;
+            }
+        }
+    } else if (rc == 0) {
+        fprintf(stderr, "%s: the firmware ended without its figures\n", name);
+    }
+out:
+    if (!qdone && qpid > 0) {
+        kill(qpid, SIGTERM);
+        waitpid(qpid, &qstatus, 0);
+    }
+    if (lcm) {
+        cov_node_fini(&B.node);
+        lcm_destroy(lcm);
+    }
+    if (B.fd >= 0)
+        close(B.fd);
+    close(ls);
+    unlink(sa.sun_path);
+    rmdir(dir);
+    free(B.tx);
+    free(B.q);
+    free(rxm);
+    return rc;
+}
