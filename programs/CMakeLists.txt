@@ -15,3 +15,5 @@ add_executable(covlog covlog.c)
 target_link_libraries(covlog PRIVATE cov_files PkgConfig::LCM)
 add_executable(covce covce.c covce_game.c)
 target_link_libraries(covce PRIVATE cov_files cov_agent)
+# covrun --pil's firmware, cross-built next to the programs (port/pil/).
+include(${PROJECT_SOURCE_DIR}/port/pil/firmware.cmake)

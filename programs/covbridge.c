@@ -142,6 +142,8 @@ static void to_target(bridge *B, int channel, const void *data, int len)
 static void on_lcm(const lcm_recv_buf_t *rb, const char *channel, void *user)
 {
     bridge *B = user;
+    if (cov_node_drop(&B->node)) /* test only: --drop */
+        return;
     int id = cov_channel_id(channel);
     if (id == COV_CH_NONE || rb->data_size > COV_FRAME_PAYLOAD_MAX)
         return;

@@ -54,7 +54,8 @@ static void on_signal(int sig)
 }
 
 enum { OPT_OUT = 1, OPT_CPU, OPT_NO_PIN, OPT_LOGGER, OPT_NO_LOGGER, OPT_FORCE,
-       OPT_MAX_RESTARTS, OPT_RESUME, OPT_CHECKPOINT_EVERY };
+       OPT_MAX_RESTARTS, OPT_RESUME, OPT_CHECKPOINT_EVERY, OPT_PIL, OPT_PIL_FIRMWARE,
+       OPT_PIL_CORRUPT };
 static int64_t the_run; /* this run's id: the summary keeps only its messages */
 
 static const cov_cli_opt opts[] = {
@@ -91,6 +92,14 @@ static const cov_cli_opt opts[] = {
     {"drop", COV_CLI_VALUE, COV_NODE_OPT_DROP, "F",
      "test only: every process drops F of the messages it\nreceives"},
     {"quiet", COV_CLI_FLAG, COV_NODE_OPT_QUIET, NULL, "no progress output, no summary on stdout"},
+    {"pil", COV_CLI_VALUE, OPT_PIL, "I",
+     "processor in the loop: drone I (1 .. drones - 1) is the\n"
+     "Cortex-M4F firmware under QEMU (covbridge, covpil-m4.elf);\n"
+     "its figures go to DIR/target.txt"},
+    {"pil-firmware", COV_CLI_VALUE, OPT_PIL_FIRMWARE, "ELF",
+     "the firmware of --pil (default covpil-m4.elf next to\ncovrun)"},
+    {"pil-corrupt", COV_CLI_VALUE, OPT_PIL_CORRUPT, "P",
+     "test only: flip a bit in a fraction P of the serial\nframes of --pil"},
     {0},
 };
 
@@ -98,7 +107,8 @@ static const cov_cli_spec spec = {
     .prog = "covrun",
     .synopsis = "covrun CONFIG [--out DIR] [overrides] [--lcm-url URL]\n"
                 "       [--cpu N | --no-pin] [--logger PROG | --no-logger] [--force]\n"
-                "       [--max-restarts N] [--run-id ID] [--drop F] [--quiet]",
+                "       [--max-restarts N] [--run-id ID] [--drop F] [--quiet]\n"
+                "       [--pil I [--pil-firmware ELF]]",
     .about = "Runs the experiment of CONFIG as the real system: the simulator node\n"
              "(covsim run), one agent process per drone (covagent --id I) and a logger\n"
              "(covlog), talking only over LCM. Writes DIR/log.lcm (all traffic),\n"
@@ -406,6 +416,9 @@ int main(int argc, char **argv)
     char *arg;
     int cpu = 0, logger = 1, force = 0, quiet = 0, max_restarts = 5;
     const char *resume = NULL;
+    long pil = -1;
+    char *pil_fw = NULL, *pil_corrupt = NULL;
+    int every_given = 0;
     char every[24] = "50", runini[COV_PATH_MAX + 16], runidf[COV_PATH_MAX + 16];
     cov_node_opts scratch; /* --lcm-url and --drop are checked as the nodes check them */
     cov_node_default_opts(&scratch);
@@ -449,7 +462,23 @@ int main(int argc, char **argv)
                             &l))
                 return 2;
             snprintf(every, sizeof every, "%ld", l);
+            every_given = 1;
             break;
+        case OPT_PIL:
+            if (cov_cli_int(&cli, "--pil", arg, 0, 100000000, "a drone id", &pil))
+                return 2;
+            break;
+        case OPT_PIL_FIRMWARE:
+            pil_fw = arg;
+            break;
+        case OPT_PIL_CORRUPT: {
+            char *end;
+            double pc = strtod(arg, &end);
+            if (*arg == '\0' || *end != '\0' || !(pc >= 0.0 && pc < 1.0))
+                return cov_cli_error(&cli, "--pil-corrupt: '%s' is not a fraction in [0, 1)", arg);
+            pil_corrupt = arg;
+            break;
+        }
         case OPT_MAX_RESTARTS:
             if (cov_cli_int(&cli, "--max-restarts", arg, 0, 16, "a count", &l))
                 return 2;
@@ -474,6 +503,16 @@ int main(int argc, char **argv)
             break;
         }
     }
+    if (pil >= 0 && resume)
+        return cov_cli_error(&cli, "--pil cannot --resume: the firmware's theta lives in its RAM "
+                             "and it reads no checkpoint (a --pil run is checkpointed by drone 0 "
+                             "on the host, but only a run without --pil can continue from it)");
+    if (pil == 0)
+        return cov_cli_error(&cli, "--pil 0: drone 0 evaluates and writes the checkpoints, so "
+                             "it stays on the host; choose another drone");
+    if ((pil_fw || pil_corrupt) && pil < 0)
+        return cov_cli_error(&cli, "--pil-firmware and --pil-corrupt need --pil I");
+    (void)every_given;
     if (resume) {
         if (out || force)
             return cov_cli_error(&cli, "--resume DIR continues in DIR: no --out, no --force");
@@ -496,6 +535,11 @@ int main(int argc, char **argv)
     }
     if (cov_config_load(&c, path, &ov, &e)) {
         fprintf(stderr, "covrun: %s\n", e.msg);
+        return 2;
+    }
+    if (pil >= c.drones) {
+        fprintf(stderr, "covrun: --pil %ld: %s has %d drones (ids 0 .. %d)\n", pil, c.path,
+                c.drones, c.drones - 1);
         return 2;
     }
     /* what the simulator would refuse, before starting anything */
@@ -570,6 +614,18 @@ int main(int argc, char **argv)
     self_dir(dir, sizeof dir);
     snprintf(bin_sim, sizeof bin_sim, "%s/covsim", dir);
     snprintf(bin_agent, sizeof bin_agent, "%s/covagent", dir);
+    char bin_bridge[COV_PATH_MAX + 16], fwbuf[COV_PATH_MAX + 16], target_txt[COV_PATH_MAX + 16];
+    snprintf(bin_bridge, sizeof bin_bridge, "%s/covbridge", dir);
+    snprintf(fwbuf, sizeof fwbuf, "%s/covpil-m4.elf", dir);
+    snprintf(target_txt, sizeof target_txt, "%s/target.txt", out);
+    if (pil > 0 && !pil_fw)
+        pil_fw = fwbuf;
+    if (pil > 0 && !file_exists(pil_fw)) {
+        fprintf(stderr, "covrun: --pil: no firmware %s (the host build makes it when "
+                "arm-none-eabi-gcc and qemu-system-arm are installed: scripts/setup.sh; or give "
+                "--pil-firmware ELF)\n", pil_fw);
+        return 2;
+    }
     char urlval[COV_PATH_MAX];
     snprintf(urlval, sizeof urlval, "%s",
              url ? url
@@ -685,6 +741,12 @@ int main(int argc, char **argv)
         }
         if (quiet)
             sargv[k++] = "--quiet";
+        if (pil > 0) {
+            /* a serial line is slower than LCM: a state is resent every 20 ms,
+             * not every 2 ms, so that resends do not fill the line */
+            sargv[k++] = "--resend-ms";
+            sargv[k++] = "20";
+        }
         if (drop) {
             sargv[k++] = "--drop";
             sargv[k++] = drop;
@@ -708,7 +770,9 @@ int main(int argc, char **argv)
         int k = 0;
         snprintf(idbuf, sizeof idbuf, "%d", i);
         snprintf(name, sizeof name, "covagent %d", i);
-        aargv[k++] = bin_agent;
+        aargv[k++] = i == pil ? bin_bridge : bin_agent;
+        if (i == pil)
+            snprintf(name, sizeof name, "covbridge %d", i);
         aargv[k++] = "--id";
         aargv[k++] = idbuf;
         aargv[k++] = path;
@@ -720,6 +784,16 @@ int main(int argc, char **argv)
         aargv[k++] = runid;
         if (quiet)
             aargv[k++] = "--quiet";
+        if (i == pil) {
+            aargv[k++] = "--firmware";
+            aargv[k++] = pil_fw;
+            aargv[k++] = "--report";
+            aargv[k++] = target_txt;
+            if (pil_corrupt) {
+                aargv[k++] = "--serial-corrupt";
+                aargv[k++] = pil_corrupt;
+            }
+        }
         if (i == 0) {
             aargv[k++] = "--ckpt";
             aargv[k++] = ckpt;
@@ -783,6 +857,12 @@ int main(int argc, char **argv)
                     segments++;
                     continue;
                 }
+            } else if (WIFSIGNALED(k->status) && !strncmp(k->name, "covbridge", 9)) {
+                /* the firmware cannot rejoin: its run ends */
+                fprintf(stderr, "covrun: %s %s; the firmware cannot rejoin a run; stopping the "
+                        "others\n", k->name, describe(k, b, sizeof b));
+                failed = i;
+                break;
             } else if (WIFSIGNALED(k->status)) {
                 describe(k, b, sizeof b);
                 if (restart(k, pgid, now_s, max_restarts, 0, NULL) == 0) {
@@ -894,6 +974,19 @@ int main(int argc, char **argv)
                 printf("summary of %s (%s):\n", c.name, c.path);
                 summarise(&c, out, segments, stdout, wall);
             }
+        }
+    }
+    if (rc == 0 && pil > 0 && !quiet) {
+        /* the target's figures, as its bridge wrote them */
+        FILE *f = fopen(target_txt, "r");
+        char line[512];
+        if (f) {
+            printf("target figures (%s):\n", target_txt);
+            while (fgets(line, sizeof line, f))
+                fputs(line, stdout);
+            fclose(f);
+        } else {
+            fprintf(stderr, "covrun: warning: no target figures (%s)\n", target_txt);
         }
     }
     if (rc == 0 || rc == 130)
