@@ -84,6 +84,7 @@ typedef struct bridge {
     uint64_t to_target, from_target, corrupted;
     cov_rng corrupt_rng;
     double corrupt;
+    int in_at, in_hit;       /* from the target: position in the frame, byte to corrupt (-1) */
     uint8_t *tx;             /* COV_FRAME_ENCODED_MAX */
     int failed;              /* the socket broke */
 } bridge;
@@ -116,6 +117,26 @@ static void maybe_corrupt(bridge *B, uint8_t *buf, int len)
     uint32_t at = cov_rng_next(&B->corrupt_rng) % (uint32_t)len;
     buf[at] ^= (uint8_t)(1u << (cov_rng_next(&B->corrupt_rng) % 8u));
     B->corrupted++;
+}
+
+/* test only, from the target: the bytes arrive in pieces of any size, so
+ * the choice is made per frame: at each frame's first byte, whether one of
+ * its first 64 bytes gets a flipped bit (every frame is longer than that). */
+static void maybe_corrupt_in(bridge *B, uint8_t *b)
+{
+    if (B->corrupt <= 0.0)
+        return;
+    if (*b == 0) {
+        B->in_at = 0;
+        B->in_hit = cov_rng_uniform(&B->corrupt_rng) < B->corrupt
+                        ? (int)(cov_rng_next(&B->corrupt_rng) % 64u) : -1;
+        return;
+    }
+    if (B->in_at++ == B->in_hit) {
+        uint8_t f = (uint8_t)(*b ^ (1u << (cov_rng_next(&B->corrupt_rng) % 8u)));
+        *b = f;
+        B->corrupted++;
+    }
 }
 
 static void to_target(bridge *B, int channel, const void *data, int len)
@@ -327,6 +348,7 @@ int main(int argc, char **argv)
     memset(&B, 0, sizeof B);
     B.fd = -1;
     B.corrupt = corrupt;
+    B.in_hit = -1;
     cov_rng_seed(&B.corrupt_rng, corrupt_seed, 77u + (uint64_t)id);
     B.tx = malloc(COV_FRAME_ENCODED_MAX);
     B.q = malloc(QUEUE_CAP);
@@ -432,7 +454,7 @@ int main(int argc, char **argv)
     }
     /* relay until the firmware ends */
     int lfd = lcm_get_fileno(lcm);
-    int64_t stats_wait = -1;
+    int64_t stats_wait = -1, last_theta_seq = -1;
     while (!stop_sig && !B.failed) {
         struct pollfd p[2] = {{B.fd, (short)(POLLIN | (B.qlen ? POLLOUT : 0)), 0},
                               {lfd, POLLIN, 0}};
@@ -450,12 +472,22 @@ int main(int argc, char **argv)
             continue;
         if (n <= 0)
             break; /* the firmware exited */
-        maybe_corrupt(&B, buf, (int)n);
         for (ssize_t k = 0; k < n; k++) {
+            maybe_corrupt_in(&B, &buf[k]);
             if (!cov_frame_rx_byte(&rx, buf[k]))
                 continue;
             B.from_target++;
             const char *ch = cov_channel_name(rx.channel);
+            if (rx.channel == COV_CH_THETA && rx.payload_len > 36) {
+                /* acknowledged; published once (a resend has the same seq) */
+                int64_t seq = 0;
+                for (int b = 28; b < 36; b++)
+                    seq = (int64_t)(((uint64_t)seq << 8) | rx.payload[b]);
+                to_target(&B, COV_CH_ACK, rx.payload + 28, 8);
+                if (seq <= last_theta_seq)
+                    continue;
+                last_theta_seq = seq;
+            }
             if (ch) {
                 cov_node_publish(&B.node, ch, rx.payload, rx.payload_len);
             } else if (rx.channel == COV_CH_LOG) {

@@ -27,6 +27,7 @@ cov_unit_test(test_train SOURCES host/test_train.c LIBS cov_learn)
 cov_unit_test(test_protocol SOURCES node/test_protocol.c LIBS cov_node)
 cov_unit_test(test_runmsg SOURCES host/test_runmsg.c LIBS cov_learn)
 add_subdirectory(lcm)
+add_subdirectory(pil)
 add_subdirectory(cli)
 # libFuzzer targets on every parser and handler of outside data (preset
 # fuzz); elsewhere their corpora replay as unit tests.

@@ -271,7 +271,8 @@ int main(void)
     series dec = {decide_v, 0, 0, 0, 0}, lp = {lp_v, 0, 0, 0, 0}, step = {step_v, 0, 0, 0, 0};
     const int64_t t0 = now_us();
     int64_t last_hb = t0 - (int64_t)HEARTBEAT_US;
-    int done_beats = 0, sent_theta = 0;
+    int done_beats = 0, sent_theta = 0, theta_acked = 0, theta_tries = 0;
+    int64_t theta_seq0 = 0, theta_at = 0;
     for (;;) {
         int b = cov_uart_getc();
         if (b >= 0) {
@@ -289,11 +290,20 @@ int main(void)
                 }
                 if (core.phase == COV_DC_END && !sent_theta) {
                     sent_theta = 1;
-                    /* the end-of-run snapshot of this drone's copy */
+                    /* the end-of-run snapshot of this drone's copy, resent (same
+                     * seq) until the bridge acknowledges its last part */
+                    theta_seq0 = core.seq_theta;
                     cov_dronecore_send_theta(&core, core.id, 0, -1, 2048, theta_mem,
                                              (int)sizeof theta_mem);
-                    last_hb = now_us() - (int64_t)HEARTBEAT_US;
+                    theta_at = now_us();
+                    last_hb = theta_at - (int64_t)HEARTBEAT_US;
                 }
+            } else if (rx.channel == COV_CH_ACK && rx.payload_len == 8) {
+                int64_t seq = 0;
+                for (int k = 0; k < 8; k++)
+                    seq = (int64_t)(((uint64_t)seq << 8) | rx.payload[k]);
+                if (sent_theta && seq == core.seq_theta - 1)
+                    theta_acked = 1;
             } else if (rx.channel == COV_CH_BOOT) {
                 send_frame(COV_CH_READY, ready_msg, ready_len); /* our answer was lost */
             } else if (rx.channel == COV_CH_HEARTBEAT) {
@@ -312,12 +322,21 @@ int main(void)
             continue;
         }
         int64_t now = now_us();
+        if (core.phase == COV_DC_END && !theta_acked && now - theta_at >= 100000 &&
+            theta_tries < 50) {
+            theta_tries++;
+            core.seq_theta = theta_seq0;
+            cov_dronecore_send_theta(&core, core.id, 0, -1, 2048, theta_mem, (int)sizeof theta_mem);
+            theta_at = now;
+        }
         if (core.phase == COV_DC_END) {
-            /* "done" every 10 ms, ten of them, then the figures */
-            if (now - last_hb >= 10000) {
-                heartbeat("done", t0);
+            /* "done" every 10 ms, ten of them (and the snapshot acknowledged),
+             * then the figures */
+            if (now - last_hb >= 10000 && (done_beats < 10 || theta_acked || theta_tries >= 50)) {
+                if (done_beats < 10)
+                    heartbeat("done", t0);
                 last_hb = now;
-                if (++done_beats >= 10) {
+                if (++done_beats >= 10 && (theta_acked || theta_tries >= 50)) {
                     send_stats(&dec, &lp, &step);
                     return 0;
                 }

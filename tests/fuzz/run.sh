@@ -19,7 +19,7 @@ cd "$ROOT"
 SECS="${1:-30}"
 shift || true
 TARGETS=("$@")
-[ ${#TARGETS[@]} -gt 0 ] || TARGETS=(simnode dronenode config field ckpt covce runlog)
+[ ${#TARGETS[@]} -gt 0 ] || TARGETS=(simnode dronenode config field ckpt covce runlog frame)
 case "$SECS" in ''|*[!0-9]*) echo "run.sh: SECONDS must be a whole number, got '$SECS'" >&2; exit 2;; esac
 
 if ! command -v clang >/dev/null; then

@@ -42,7 +42,11 @@ enum cov_channel {
     COV_CH_BOOT = 0x80,    /* bridge -> firmware: the drone's parameters (cov/pilboot.h) */
     COV_CH_READY = 0x81,   /* firmware -> bridge: booted, or refused (a reason) */
     COV_CH_STATS = 0x82,   /* firmware -> bridge: its figures at the end of the run */
-    COV_CH_LOG = 0x83      /* firmware -> bridge: one line of text */
+    COV_CH_LOG = 0x83,     /* firmware -> bridge: one line of text */
+    COV_CH_ACK = 0x84      /* bridge -> firmware: a COV_THETA frame arrived (its seq
+                              field, 8 bytes big-endian): the end-of-run snapshot is
+                              resent until acknowledged, the one message that the
+                              protocol does not resend itself */
 };
 /* The LCM channel name of an id (NULL for none or a link message), and the
  * id of a name (COV_CH_NONE if it is not one of the node's channels). */

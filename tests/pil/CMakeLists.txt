@@ -1,0 +1,25 @@
+# Processor in the loop (port/pil/, programs/covbridge.c, covrun --pil):
+# the serial link's framing and the portable wire format (unit), and PIL
+# runs of the firmware under QEMU against covtrain (label target).
+cov_unit_test(test_frame SOURCES test_frame.c LIBS cov_dronecore cov_files)
+cov_unit_test(test_msgs SOURCES test_msgs.c LIBS cov_dronecore cov_files cov_lcmtypes)
+add_executable(pilcheck pilcheck.c)
+target_link_libraries(pilcheck PRIVATE cov_node)
+
+# PIL runs: covrun --pil 1 inside a private network namespace (netns.sh),
+# against covtrain bit for bit: experiment 1 as the paper has it, with the
+# shaped reward (the LP runs on the target), and with corrupted serial
+# frames. They need the firmware (port/pil/firmware.cmake) and QEMU.
+find_program(COV_PIL_QEMU qemu-system-arm)
+if(TARGET covpil_firmware AND COV_PIL_QEMU)
+  foreach(case global shaped corrupt)
+    add_test(NAME target_pil_${case}
+      COMMAND sh ${PROJECT_SOURCE_DIR}/scripts/netns.sh
+              sh ${CMAKE_CURRENT_SOURCE_DIR}/pil_tests.sh ${case}
+              ${CMAKE_BINARY_DIR}/bin ${PROJECT_SOURCE_DIR})
+    set_tests_properties(target_pil_${case} PROPERTIES LABELS target TIMEOUT 600
+                         SKIP_RETURN_CODE 77 RUN_SERIAL TRUE)
+  endforeach()
+else()
+  message(STATUS "no arm-none-eabi-gcc or qemu-system-arm: no PIL tests (target_pil_*)")
+endif()

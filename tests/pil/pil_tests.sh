@@ -1,0 +1,57 @@
+#!/bin/sh
+# Processor-in-the-loop runs, by ctest inside a private network namespace
+# (netns.sh): covrun --pil 1 runs drone 1 as the Cortex-M4F firmware under
+# QEMU (covbridge), the simulator and drone 0 on the host; the episode log
+# and every checkpointed theta must equal covtrain's bit for bit, and so
+# must the final theta the firmware itself publishes (pilcheck).
+#   pil_tests.sh CASE BIN_DIR SOURCE_DIR
+# CASE: global (experiment 1 as the paper has it) | shaped (the shaped
+#       reward: the LP runs on the target) | corrupt (2% of the serial
+#       frames get a flipped bit, both directions: detected, dropped,
+#       recovered by the protocol's retransmission)
+set -u
+CASE=$1; BIN=$2; SRC=$3
+CFG="$SRC/experiments/exp1-baseline.ini"
+W=$(mktemp -d /tmp/covtest-pil-XXXXXX)
+trap 'rm -rf "$W"' EXIT
+fail() { echo "FAIL (pil $CASE): $*" >&2; exit 1; }
+[ -f "$BIN/covpil-m4.elf" ] || fail "no firmware $BIN/covpil-m4.elf"
+case "$CASE" in
+global)  ARGS="--episodes 3"; EXTRA="" ;;
+shaped)  ARGS="--episodes 5 --reward shaped"; EXTRA="" ;;
+corrupt) ARGS="--episodes 3"; EXTRA="--pil-corrupt 0.02" ;;
+*) fail "unknown case" ;;
+esac
+"$BIN/covtrain" "$CFG" $ARGS --out "$W/ref" --quiet >/dev/null || fail "covtrain"
+"$BIN/covrun" "$CFG" $ARGS --pil 1 $EXTRA --out "$W/pil" >"$W/out.txt" 2>&1 || { cat "$W/out.txt"; fail "covrun --pil 1"; }
+"$BIN/covlogcmp" "$W/ref/log.lcm" "$W/pil/log.lcm" || { cat "$W/out.txt"; fail "the PIL run's log differs from covtrain's"; }
+cmp "$W/ref/theta.ckpt" "$W/pil/theta.ckpt" || fail "the PIL run's checkpoint differs from covtrain's"
+"$BIN/pilcheck" "$W/pil/log.lcm" "$W/ref/theta.ckpt" 1 "$(cat "$W/pil/run.id")" || fail "the firmware's final theta differs"
+# the target's figures: one decision per env step, counted on the target
+T="$W/pil/target.txt"
+[ -s "$T" ] || { cat "$W/out.txt"; fail "no target figures"; }
+cat "$T"
+steps=$(sed -n 's/^env_steps: //p' "$W/ref/summary.txt")
+grep -q "^target_decisions: $steps$" "$T" || fail "target_decisions is not the run's $steps env steps"
+med=$(sed -n 's/^target_insn_per_decision_median: //p' "$T")
+max=$(sed -n 's/^target_insn_per_decision_max: //p' "$T")
+[ "${med:-0}" -gt 0 ] && [ "$max" -ge "$med" ] || fail "instruction counts missing or inconsistent"
+hw=$(sed -n 's/^target_stack_high_water: //p' "$T")
+[ "${hw:-0}" -gt 0 ] && [ "$hw" -lt "$(sed -n 's/^target_stack_size: //p' "$T")" ] || fail "stack high-water mark"
+grep -q "^target figures" "$W/out.txt" || fail "covrun did not report the target's figures"
+case "$CASE" in
+shaped)
+  lp=$(sed -n 's/^target_lp_decisions: //p' "$T")
+  want=$(sed -n 's/^lp_solves: //p' "$W/ref/summary.txt")
+  [ "$lp" = "$want" ] || fail "the target ran the LP $lp times, covtrain $want"
+  [ "$lp" -gt 0 ] || fail "no LP ran on the target (the test proves nothing)"
+  ;;
+corrupt)
+  n=$(sed -n 's/^serial_frames_corrupted_on_purpose: //p' "$T")
+  [ "${n:-0}" -gt 0 ] || fail "no frame was corrupted"
+  grep -Eq "^serial_frames_to_target: .*; [1-9][0-9]* crc|^serial_frames_to_target: .* [1-9][0-9]* cobs" "$T" \
+    || grep -Eq "^serial_frames_from_target: .* [1-9][0-9]* crc|^serial_frames_from_target: .* [1-9][0-9]* cobs" "$T" \
+    || fail "corrupted frames were not detected"
+  ;;
+esac
+echo "ok (pil $CASE)"
