@@ -129,8 +129,8 @@ int cov_msg_digest_size(int n)
 
 int cov_msg_heartbeat_size(const char *status)
 {
-    int n = 0;
-    while (status[n])
+    int n = 0; /* bounded: no strlen, the core references only memset / memcpy */
+    while (n < COV_MSG_STATUS_MAX && status[n])
         n++;
     return HEAD_SIZE + 4 + n + 1 + 3 * 8 + 4;
 }

@@ -15,6 +15,6 @@ cov_firmware(covpil-m4 SOURCES fw_pil.c uart.c LIBS cov_dronecore_m4)
 add_test(NAME target_pil_symbols
          COMMAND ${CMAKE_COMMAND} -DNM=${CMAKE_NM}
                  "-DIMAGES=$<TARGET_FILE:covpil-m4>"
-                 "-DARCHIVES=$<TARGET_FILE:cov_dronecore_m4>"
+                 "-DARCHIVES=$<TARGET_FILE:cov_dronecore_m4>;$<TARGET_FILE:cov_agent>;$<TARGET_FILE:cov_sim>"
                  -P ${PROJECT_SOURCE_DIR}/port/check_symbols.cmake)
 set_tests_properties(target_pil_symbols PROPERTIES LABELS target TIMEOUT 60)
