@@ -529,6 +529,13 @@ int main(int argc, char **argv)
         fprintf(stderr, "%s: the firmware ended without its figures\n", name);
     }
 out:
+    /* a firmware that refused to boot ends by itself: give it a moment */
+    for (int ms = 0; !qdone && qpid > 0 && rc == 2 && ms < 2000; ms += 10) {
+        if (waitpid(qpid, &qstatus, WNOHANG) == qpid)
+            qdone = 1;
+        else
+            usleep(10000);
+    }
     if (!qdone && qpid > 0) {
         kill(qpid, SIGTERM);
         waitpid(qpid, &qstatus, 0);

@@ -542,6 +542,18 @@ int main(int argc, char **argv)
                 c.drones, c.drones - 1);
         return 2;
     }
+    char fwbuf[COV_PATH_MAX + 16];
+    if (pil > 0 && !pil_fw) {
+        self_dir(fwbuf, sizeof fwbuf - 16);
+        strcat(fwbuf, "/covpil-m4.elf");
+        pil_fw = fwbuf;
+    }
+    if (pil > 0 && !file_exists(pil_fw)) {
+        fprintf(stderr, "covrun: --pil: no firmware %s (the host build makes it when "
+                "arm-none-eabi-gcc is installed: scripts/setup.sh; or give --pil-firmware ELF)\n",
+                pil_fw);
+        return 2;
+    }
     /* what the simulator would refuse, before starting anything */
     for (int p = 0; p < (c.change_episode >= 0 ? 2 : 1); p++) {
         static cov_world w;
@@ -614,18 +626,9 @@ int main(int argc, char **argv)
     self_dir(dir, sizeof dir);
     snprintf(bin_sim, sizeof bin_sim, "%s/covsim", dir);
     snprintf(bin_agent, sizeof bin_agent, "%s/covagent", dir);
-    char bin_bridge[COV_PATH_MAX + 16], fwbuf[COV_PATH_MAX + 16], target_txt[COV_PATH_MAX + 16];
+    char bin_bridge[COV_PATH_MAX + 16], target_txt[COV_PATH_MAX + 16];
     snprintf(bin_bridge, sizeof bin_bridge, "%s/covbridge", dir);
-    snprintf(fwbuf, sizeof fwbuf, "%s/covpil-m4.elf", dir);
     snprintf(target_txt, sizeof target_txt, "%s/target.txt", out);
-    if (pil > 0 && !pil_fw)
-        pil_fw = fwbuf;
-    if (pil > 0 && !file_exists(pil_fw)) {
-        fprintf(stderr, "covrun: --pil: no firmware %s (the host build makes it when "
-                "arm-none-eabi-gcc and qemu-system-arm are installed: scripts/setup.sh; or give "
-                "--pil-firmware ELF)\n", pil_fw);
-        return 2;
-    }
     char urlval[COV_PATH_MAX];
     snprintf(urlval, sizeof urlval, "%s",
              url ? url
