@@ -1,4 +1,4 @@
 # Agent core: portable (no malloc, no stdio, no globals, no OS headers).
-add_library(cov_agent STATIC core/ce.c core/agent.c)
+add_library(cov_agent STATIC core/ce.c core/ce_single.c core/agent.c)
 target_include_directories(cov_agent PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(cov_agent PUBLIC cov_common)

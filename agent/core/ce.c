@@ -47,6 +47,7 @@
  * Work. max_pivots caps it: at most max_pivots * (J + 1) * (30 n + 2)
  * multiply-adds, plus O(J * 30 n) for the set-up and the check. */
 #include "cov/ce.h"
+#include "ce_impl.h"
 #include "pow2.h"
 
 #include <math.h>
@@ -59,10 +60,7 @@ static inline double max_d(double a, double b)
     return a > b ? a : b;
 }
 
-enum {
-    NA = COV_NUM_ACTIONS,
-    PAIRS = NA * (NA - 1) /* incentive rows per drone: ordered pairs a != a' */
-};
+enum { NA = CE_NA, PAIRS = CE_PAIRS };
 
 /* Pricing accepts an optimum at this fraction of the tolerances the final
  * check enforces, so rounding in the independent check (and the clamping of
@@ -104,20 +102,18 @@ void cov_lp_default_options(cov_lp_options *opt)
     opt->rel_tol = 1e-9;
     opt->max_pivots = 2000;
     opt->bland_after = 50;
+    opt->single_abs_tol = 1e-5;
+    opt->single_rel_tol = 1e-5;
 }
 
 static int joint_count(int n)
 {
-    int j = 1;
-    for (int i = 0; i < n; i++)
-        j *= NA;
-    return j;
+    return ce_joint_count(n);
 }
 
-/* Incentive row of "drone i told a, deviating to b" (b != a). */
 static int pair_index(int i, int a, int b)
 {
-    return i * PAIRS + a * (NA - 1) + (b < a ? b : b - 1);
+    return ce_pair_index(i, a, b);
 }
 
 /* Largest incentive violation of prob for payoffs q (any scale), and the
@@ -184,8 +180,7 @@ int cov_ce_pure_ok(int n, const double *payoff, int joint)
 
 static int options_ok(const cov_lp_options *o)
 {
-    return o->abs_tol >= 0.0 && o->abs_tol < 1.0 && o->rel_tol >= 0.0 &&
-           o->rel_tol < 1.0 && o->max_pivots >= 0 && o->bland_after >= 0;
+    return ce_options_ok(o);
 }
 
 /* y -= f x over n entries. Separate so the two rows can be restrict. */
@@ -261,9 +256,9 @@ static int extract(const cov_ce_ws *ws, int nj, int K, int star, double tol,
     return ok;
 }
 
-cov_lp_status cov_ce_solve(cov_ce_ws *ws, int n, const double *payoff,
-                           const cov_lp_options *opt, double *prob,
-                           cov_lp_info *info)
+cov_lp_status cov_ce_solve_double(cov_ce_ws *ws, int n, const double *payoff,
+                                  const cov_lp_options *opt, double *prob,
+                                  cov_lp_info *info)
 {
     cov_lp_info out;
     memset(&out, 0, sizeof out);
@@ -442,9 +437,38 @@ cov_lp_status cov_ce_solve(cov_ce_ws *ws, int n, const double *payoff,
         z += prob[A] * cw[A];
     out.objective = cov_scale2(z, e);
     out.max_violation = cov_scale2(viol, e);
+    out.precision = 64;
     if (st == COV_LP_OPTIMAL && (viol > o.rel_tol * mant || sum_err > o.abs_tol))
         st = COV_LP_INACCURATE;
     if (info)
         *info = out;
     return st;
+}
+
+cov_lp_status cov_ce_solve(cov_ce_ws *ws, int n, const double *payoff,
+                           const cov_lp_options *opt, double *prob,
+                           cov_lp_info *info)
+{
+#if COV_LP_FLOAT
+    /* The single-precision LP first; its P is returned only if it passed its
+     * check (OPTIMAL). Anything else (INACCURATE, ITERATION_LIMIT, and
+     * UNBOUNDED, which on a CE LP only rounding can cause) runs the double
+     * LP on the same game, from scratch. */
+    cov_lp_info si;
+    cov_lp_status s = cov_ce_solve_single(ws, n, payoff, opt, prob, &si);
+    if (s == COV_LP_OPTIMAL || s == COV_LP_BAD_INPUT) {
+        if (info)
+            *info = si;
+        return s;
+    }
+    cov_lp_info di;
+    cov_lp_status d = cov_ce_solve_double(ws, n, payoff, opt, prob, &di);
+    di.fallback = 1;
+    di.single_status = (int)s;
+    if (info)
+        *info = di;
+    return d;
+#else
+    return cov_ce_solve_double(ws, n, payoff, opt, prob, info);
+#endif
 }

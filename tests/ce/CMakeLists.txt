@@ -7,6 +7,9 @@ target_link_libraries(cov_ce_check PUBLIC cov_agent cov_glpk m)
 cov_unit_test(ce_random_vs_glpk SOURCES test_ce_random.c LIBS cov_ce_check)
 # Hand-built games, options, statuses, determinism, the pure shortcut.
 cov_unit_test(ce_solver SOURCES test_ce.c LIBS cov_ce_check)
+# The single-precision LP on the same families: fallbacks, objective gap,
+# changed distributions (the figures of docs/porting.md); the build's LP.
+cov_unit_test(ce_single_vs_glpk SOURCES test_ce_single.c LIBS cov_ce_check)
 
 # covce: a known game's output, every bad-input case, the non-optimal exit.
 add_test(NAME covce_cli

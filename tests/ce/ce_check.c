@@ -107,7 +107,7 @@ int ce_versus_glpk(cov_ce_ws *ws, int n, const double *payoff,
 {
     double prob[COV_CE_MAX_JOINT], ref_prob[COV_CE_MAX_JOINT], ref = 0.0;
     cov_lp_info info;
-    cov_lp_status st = cov_ce_solve(ws, n, payoff, opt, prob, &info);
+    cov_lp_status st = cov_ce_solve_double(ws, n, payoff, opt, prob, &info);
     int rc = cov_glpk_ce_solve(n, payoff, ref_prob, &ref, NULL);
     double m = ce_max_abs(n, payoff);
     char why[160] = "";
@@ -174,5 +174,55 @@ void ce_fill_constsum(cov_rng *rng, int n, double *payoff, uint32_t levels)
         for (int i = 0; i < n - 1; i++)
             s += payoff[i * nj + A];
         payoff[(n - 1) * nj + A] = (double)(levels - 1) * (n - 1) - s;
+    }
+}
+
+void ce_generate(ce_gen g, cov_rng *rng, int n, double *q)
+{
+    int nj = ce_joint_count(n);
+    switch (g) {
+    case GEN_UNIFORM: ce_fill_uniform(rng, n, q, 0.0, 1.0); break;
+    case GEN_SIGNED: ce_fill_uniform(rng, n, q, -1.0, 1.0); break;
+    case GEN_TIED3: ce_fill_integers(rng, n, q, 3); break;
+    case GEN_CONSTSUM3: ce_fill_constsum(rng, n, q, 3); break;
+    case GEN_BINARY:
+        /* Otherwise a joint action paying everyone 1 is a pure equilibrium
+         * and the shortcut answers almost every game. */
+        ce_fill_integers(rng, n, q, 2);
+        for (int A = 0; A < nj; A++) {
+            int all = 1;
+            for (int i = 0; i < n; i++)
+                all &= q[i * nj + A] == 1.0;
+            if (all)
+                q[(int)cov_rng_below(rng, (uint32_t)n) * nj + A] = 0.0;
+        }
+        break;
+    case GEN_IDENTICAL:
+    case GEN_IDENTICAL_TIED:
+        if (g == GEN_IDENTICAL)
+            ce_fill_uniform(rng, 1, q, 0.0, 1.0);
+        else
+            ce_fill_integers(rng, 1, q, 3);
+        for (int i = 1; i < n; i++)
+            for (int A = 0; A < nj; A++)
+                q[i * nj + A] = q[A];
+        break;
+    case GEN_ZERO_SUM:
+        for (int t = 0; t < (n - 1) * nj; t++)
+            q[t] = -1.0 + 2.0 * cov_rng_uniform(rng);
+        for (int A = 0; A < nj; A++) {
+            double s = 0.0;
+            for (int i = 0; i < n - 1; i++)
+                s += q[i * nj + A];
+            q[(n - 1) * nj + A] = -s;
+        }
+        break;
+    case GEN_FLOAT:
+        ce_fill_uniform(rng, n, q, -10.0, 10.0);
+        for (int t = 0; t < n * nj; t++)
+            q[t] = (double)(float)q[t];
+        break;
+    case GEN_TINY: ce_fill_uniform(rng, n, q, 0.0, 1e-6); break;
+    case GEN_HUGE: ce_fill_uniform(rng, n, q, -1e6, 1e6); break;
     }
 }

@@ -60,7 +60,7 @@ typedef struct ce_tally {
  * cov_glpk_ce_solve_tol). */
 #define CE_GLPK_ARBITER_TOL 1e-10
 
-/* Solves one game with the project LP (options opt) and with GLPK and
+/* Solves one game with the double LP (cov_ce_solve_double, options opt), and with GLPK, and
  * checks: status OPTIMAL (INFEASIBLE/UNBOUNDED counted apart, as solver
  * bugs), the objectives agree (with GLPK at default settings, or failing
  * that with GLPK at CE_GLPK_ARBITER_TOL, counted in arbitrated), the
@@ -70,6 +70,25 @@ typedef struct ce_tally {
 int ce_versus_glpk(cov_ce_ws *ws, int n, const double *payoff,
                    const cov_lp_options *opt, const char *label, int index,
                    ce_tally *tally);
+
+/* The game families of the oracle tests. */
+typedef enum ce_gen {
+    GEN_UNIFORM,    /* [0, 1) */
+    GEN_SIGNED,     /* [-1, 1) */
+    GEN_TIED3,      /* {0, 1, 2}: ties everywhere */
+    GEN_CONSTSUM3,  /* {0, 1, 2} for all but the last drone, which gets the rest
+                       of 2 (n - 1): constant welfare, all ties, degenerate */
+    GEN_BINARY,     /* {0, 1}, but where all drones got 1 a random one gets 0 */
+    GEN_IDENTICAL,  /* every Q_i the same uniform table */
+    GEN_IDENTICAL_TIED,
+    GEN_ZERO_SUM,   /* Q_{n-1} = -(Q_0 + ... + Q_{n-2}): welfare 0 */
+    GEN_FLOAT,      /* [-10, 10) rounded to cov_real (float), as the agent's Q */
+    GEN_TINY,       /* [0, 1e-6) */
+    GEN_HUGE        /* [-1e6, 1e6) */
+} ce_gen;
+
+/* Fills payoff (n * 6^n) with a game of family g from the stream. */
+void ce_generate(ce_gen g, cov_rng *rng, int n, double *payoff);
 
 /* Fills payoff (n * 6^n) from the generator's stream. */
 void ce_fill_uniform(cov_rng *rng, int n, double *payoff, double lo, double hi);

@@ -108,11 +108,11 @@ static void default_options(void **state)
     /* NULL options mean the defaults. */
     chicken(q);
     cov_lp_info a, b;
-    assert_int_equal(cov_ce_solve(&ws, 2, q, NULL, p, &a), COV_LP_OPTIMAL);
-    assert_int_equal(cov_ce_solve(&ws, 2, q, &o, p2, &b), COV_LP_OPTIMAL);
+    assert_int_equal(cov_ce_solve_double(&ws, 2, q, NULL, p, &a), COV_LP_OPTIMAL);
+    assert_int_equal(cov_ce_solve_double(&ws, 2, q, &o, p2, &b), COV_LP_OPTIMAL);
     assert_memory_equal(p, p2, 36 * sizeof p[0]);
     /* info may be NULL. */
-    assert_int_equal(cov_ce_solve(&ws, 2, q, NULL, p2, NULL), COV_LP_OPTIMAL);
+    assert_int_equal(cov_ce_solve_double(&ws, 2, q, NULL, p2, NULL), COV_LP_OPTIMAL);
     assert_memory_equal(p, p2, 36 * sizeof p[0]);
 }
 
@@ -121,7 +121,7 @@ static void single_drone(void **state)
     (void)state;
     static const double g[6] = {1.0, 3.0, -2.0, 3.0, 0.5, 2.999};
     cov_lp_info info;
-    assert_int_equal(cov_ce_solve(&ws, 1, g, NULL, p, &info), COV_LP_OPTIMAL);
+    assert_int_equal(cov_ce_solve_double(&ws, 1, g, NULL, p, &info), COV_LP_OPTIMAL);
     /* Tied maxima: the first is taken. */
     for (int A = 0; A < 6; A++)
         assert_true(p[A] == (A == 1 ? 1.0 : 0.0));
@@ -136,7 +136,7 @@ static void chicken_known_value(void **state)
     (void)state;
     chicken(q);
     cov_lp_info info;
-    assert_int_equal(cov_ce_solve(&ws, 2, q, NULL, p, &info), COV_LP_OPTIMAL);
+    assert_int_equal(cov_ce_solve_double(&ws, 2, q, NULL, p, &info), COV_LP_OPTIMAL);
     assert_true(info.pivots > 1);
     assert_false(cov_ce_pure_ok(2, q, joint2(1, 1)));
     assert_float_equal(info.objective, 10.5, 1e-12);
@@ -157,7 +157,7 @@ static void dominant_strategy_games(void **state)
     for (int n = 2; n <= COV_MAX_DRONES && n <= 3; n++) {
         public_goods(n, q);
         cov_lp_info info;
-        assert_int_equal(cov_ce_solve(&ws, n, q, NULL, p, &info), COV_LP_OPTIMAL);
+        assert_int_equal(cov_ce_solve_double(&ws, n, q, NULL, p, &info), COV_LP_OPTIMAL);
         assert_true(info.pivots > 0);
         assert_float_equal(p[0], 1.0, 1e-12);
         assert_float_equal(info.objective, 0.0, 1e-12);
@@ -173,7 +173,7 @@ static void coordination_games(void **state)
     for (int n = 1; n <= COV_MAX_DRONES; n++) {
         coordination(n, q);
         cov_lp_info info;
-        assert_int_equal(cov_ce_solve(&ws, n, q, NULL, p, &info), COV_LP_OPTIMAL);
+        assert_int_equal(cov_ce_solve_double(&ws, n, q, NULL, p, &info), COV_LP_OPTIMAL);
         assert_int_equal(info.pivots, 0);
         assert_true(cov_ce_pure_ok(n, q, all_fives(n)));
         assert_true(p[all_fives(n)] == 1.0);
@@ -207,7 +207,7 @@ static void three_drone_chicken(void **state)
     int yyy = 1 + 6 + 36;
     assert_false(cov_ce_pure_ok(3, q, yyy));
     cov_lp_info info;
-    assert_int_equal(cov_ce_solve(&ws, 3, q, NULL, p, &info), COV_LP_OPTIMAL);
+    assert_int_equal(cov_ce_solve_double(&ws, 3, q, NULL, p, &info), COV_LP_OPTIMAL);
     double ref;
     assert_int_equal(cov_glpk_ce_solve(3, q, NULL, &ref, NULL), 0);
     assert_true(ce_objective_agrees(3, q, info.objective, ref));
@@ -225,7 +225,7 @@ static void all_zero_games(void **state)
     memset(q, 0, sizeof q);
     for (int n = 1; n <= COV_MAX_DRONES; n++) {
         cov_lp_info info;
-        assert_int_equal(cov_ce_solve(&ws, n, q, NULL, p, &info), COV_LP_OPTIMAL);
+        assert_int_equal(cov_ce_solve_double(&ws, n, q, NULL, p, &info), COV_LP_OPTIMAL);
         assert_int_equal(info.pivots, 0);
         assert_true(p[0] == 1.0 && info.objective == 0.0 && info.max_violation == 0.0);
         for (int A = 1; A < ce_joint_count(n); A++)
@@ -246,19 +246,19 @@ static void bad_input(void **state)
     int bad_n[] = {0, -1, COV_MAX_DRONES + 1, 1000};
     for (size_t k = 0; k < sizeof bad_n / sizeof bad_n[0]; k++) {
         info.pivots = 7;
-        assert_int_equal(cov_ce_solve(&ws, bad_n[k], q, &o, p, &info), COV_LP_BAD_INPUT);
+        assert_int_equal(cov_ce_solve_double(&ws, bad_n[k], q, &o, p, &info), COV_LP_BAD_INPUT);
         assert_int_equal(info.pivots, 0); /* info zeroed */
     }
     const double nonfinite[] = {NAN, INFINITY, -INFINITY};
     for (size_t k = 0; k < 3; k++) {
         chicken(q);
         q[36 + 17] = nonfinite[k];
-        assert_int_equal(cov_ce_solve(&ws, 2, q, &o, p, &info), COV_LP_BAD_INPUT);
+        assert_int_equal(cov_ce_solve_double(&ws, 2, q, &o, p, &info), COV_LP_BAD_INPUT);
     }
     chicken(q);
-    assert_int_equal(cov_ce_solve(NULL, 2, q, &o, p, &info), COV_LP_BAD_INPUT);
-    assert_int_equal(cov_ce_solve(&ws, 2, NULL, &o, p, &info), COV_LP_BAD_INPUT);
-    assert_int_equal(cov_ce_solve(&ws, 2, q, &o, NULL, &info), COV_LP_BAD_INPUT);
+    assert_int_equal(cov_ce_solve_double(NULL, 2, q, &o, p, &info), COV_LP_BAD_INPUT);
+    assert_int_equal(cov_ce_solve_double(&ws, 2, NULL, &o, p, &info), COV_LP_BAD_INPUT);
+    assert_int_equal(cov_ce_solve_double(&ws, 2, q, &o, NULL, &info), COV_LP_BAD_INPUT);
     cov_lp_options bad[5] = {o, o, o, o, o};
     bad[0].abs_tol = -1e-9;
     bad[1].rel_tol = NAN;
@@ -266,7 +266,7 @@ static void bad_input(void **state)
     bad[3].bland_after = -1;
     bad[4].abs_tol = 1.0;
     for (int k = 0; k < 5; k++)
-        assert_int_equal(cov_ce_solve(&ws, 2, q, &bad[k], p, &info), COV_LP_BAD_INPUT);
+        assert_int_equal(cov_ce_solve_double(&ws, 2, q, &bad[k], p, &info), COV_LP_BAD_INPUT);
     for (int A = 0; A < 36; A++)
         assert_true(p[A] == sentinel); /* never written */
 }
@@ -280,13 +280,13 @@ static void iteration_limit(void **state)
     cov_lp_info info;
     /* No pivots allowed: the pure welfare maximiser (Y,Y) comes back. */
     o.max_pivots = 0;
-    assert_int_equal(cov_ce_solve(&ws, 2, q, &o, p, &info), COV_LP_ITERATION_LIMIT);
+    assert_int_equal(cov_ce_solve_double(&ws, 2, q, &o, p, &info), COV_LP_ITERATION_LIMIT);
     assert_int_equal(info.pivots, 0);
     assert_true(p[joint2(1, 1)] == 1.0 && info.objective == 12.0);
     assert_float_equal(info.max_violation, 1.0, 1e-12); /* told Y, daring gains 7 - 6 */
     /* One pivot: a distribution, not yet an equilibrium, its violation reported. */
     o.max_pivots = 1;
-    assert_int_equal(cov_ce_solve(&ws, 2, q, &o, p, &info), COV_LP_ITERATION_LIMIT);
+    assert_int_equal(cov_ce_solve_double(&ws, 2, q, &o, p, &info), COV_LP_ITERATION_LIMIT);
     assert_int_equal(info.pivots, 1);
     ce_check c = ce_evaluate(2, q, p);
     assert_true(c.min_p >= 0.0);
@@ -296,7 +296,7 @@ static void iteration_limit(void **state)
     assert_float_equal(info.objective, c.objective, 1e-12);
     /* Enough pivots: optimal. */
     o.max_pivots = 100;
-    assert_int_equal(cov_ce_solve(&ws, 2, q, &o, p, &info), COV_LP_OPTIMAL);
+    assert_int_equal(cov_ce_solve_double(&ws, 2, q, &o, p, &info), COV_LP_OPTIMAL);
 }
 
 /* bland_after = 0: Bland's rule from the first pivot still finds the optimum. */
@@ -308,7 +308,7 @@ static void bland_from_start(void **state)
     o.bland_after = 0;
     chicken(q);
     cov_lp_info info;
-    assert_int_equal(cov_ce_solve(&ws, 2, q, &o, p, &info), COV_LP_OPTIMAL);
+    assert_int_equal(cov_ce_solve_double(&ws, 2, q, &o, p, &info), COV_LP_OPTIMAL);
     assert_int_equal(info.bland, 1);
     assert_float_equal(info.objective, 10.5, 1e-12);
     ce_tally tally = {0};
@@ -385,20 +385,20 @@ static void determinism(void **state)
                 ce_fill_integers(&rng, n, game, 3);
             else
                 ce_fill_uniform(&rng, n, game, -1.0, 1.0);
-            assert_int_equal(cov_ce_solve(&ws, n, game, &o, p, &i1), COV_LP_OPTIMAL);
+            assert_int_equal(cov_ce_solve_double(&ws, n, game, &o, p, &i1), COV_LP_OPTIMAL);
         } while (i1.pivots < 3);
-        assert_int_equal(cov_ce_solve(&ws, n, game, &o, p2, &i2), COV_LP_OPTIMAL);
+        assert_int_equal(cov_ce_solve_double(&ws, n, game, &o, p2, &i2), COV_LP_OPTIMAL);
         assert_memory_equal(p, p2, (size_t)nj * sizeof p[0]);
         assert_same_info(&i1, &i2);
         memset(&ws2, 0xff, sizeof ws2);
-        assert_int_equal(cov_ce_solve(&ws2, n, game, &o, p2, &i2), COV_LP_OPTIMAL);
+        assert_int_equal(cov_ce_solve_double(&ws2, n, game, &o, p2, &i2), COV_LP_OPTIMAL);
         assert_memory_equal(p, p2, (size_t)nj * sizeof p[0]);
         assert_same_info(&i1, &i2);
         for (int m = COV_MAX_DRONES; m >= 1; m--) {
             ce_fill_uniform(&rng, m, other, 0.0, 1.0);
-            (void)cov_ce_solve(&ws2, m, other, &o, p2, &i2);
+            (void)cov_ce_solve_double(&ws2, m, other, &o, p2, &i2);
         }
-        assert_int_equal(cov_ce_solve(&ws2, n, game, &o, p2, &i2), COV_LP_OPTIMAL);
+        assert_int_equal(cov_ce_solve_double(&ws2, n, game, &o, p2, &i2), COV_LP_OPTIMAL);
         assert_memory_equal(p, p2, (size_t)nj * sizeof p[0]);
         assert_same_info(&i1, &i2);
     }
@@ -416,12 +416,12 @@ static void scale_invariance(void **state)
     for (int t = 0; t < 50; t++) {
         ce_fill_uniform(&rng, n, q, -1.0, 1.0);
         cov_lp_info base, scaled;
-        assert_int_equal(cov_ce_solve(&ws, n, q, NULL, p, &base), COV_LP_OPTIMAL);
+        assert_int_equal(cov_ce_solve_double(&ws, n, q, NULL, p, &base), COV_LP_OPTIMAL);
         static const int ex[] = {-40, -20, 20, 60};
         for (int k = 0; k < 4; k++) {
             for (int s = 0; s < n * nj; s++)
                 g[s] = ldexp(q[s], ex[k]);
-            assert_int_equal(cov_ce_solve(&ws, n, g, NULL, p2, &scaled), COV_LP_OPTIMAL);
+            assert_int_equal(cov_ce_solve_double(&ws, n, g, NULL, p2, &scaled), COV_LP_OPTIMAL);
             assert_memory_equal(p, p2, (size_t)nj * sizeof p[0]);
             assert_true(scaled.objective == ldexp(base.objective, ex[k]));
             assert_int_equal(scaled.pivots, base.pivots);
@@ -483,7 +483,7 @@ static void shortcut_equals_lp(void **state)
                 if (ce_welfare(n, q, A) == cmax && cov_ce_pure_ok(n, q, A))
                     pure = A;
             cov_lp_info info;
-            assert_int_equal(cov_ce_solve(&ws, n, q, NULL, p, &info), COV_LP_OPTIMAL);
+            assert_int_equal(cov_ce_solve_double(&ws, n, q, NULL, p, &info), COV_LP_OPTIMAL);
             if (pure < 0) {
                 not_applied++;
                 assert_true(info.pivots > 0);
@@ -539,7 +539,7 @@ static void zero_tolerance_reports_inaccurate(void **state)
     for (int t = 0; t < 300; t++) {
         ce_fill_uniform(&rng, 2, q, 0.0, 1.0);
         cov_lp_info info;
-        cov_lp_status st = cov_ce_solve(&ws, 2, q, &o, p, &info);
+        cov_lp_status st = cov_ce_solve_double(&ws, 2, q, &o, p, &info);
         if (st != COV_LP_OPTIMAL && st != COV_LP_INACCURATE)
             fail_msg("game %d: status %s", t, cov_lp_status_str(st));
         ce_check c = ce_evaluate(2, q, p);

@@ -19,24 +19,9 @@
 
 #include "ce_check.h"
 
-typedef enum gen {
-    GEN_UNIFORM,    /* [0, 1) */
-    GEN_SIGNED,     /* [-1, 1) */
-    GEN_TIED3,      /* {0, 1, 2}: ties everywhere */
-    GEN_CONSTSUM3,  /* {0, 1, 2} for all but the last drone, which gets the rest
-                       of 2 (n - 1): constant welfare, all ties, degenerate */
-    GEN_BINARY,     /* {0, 1}, but where all drones got 1 a random one gets 0 */
-    GEN_IDENTICAL,  /* every Q_i the same uniform table */
-    GEN_IDENTICAL_TIED,
-    GEN_ZERO_SUM,   /* Q_{n-1} = -(Q_0 + ... + Q_{n-2}): welfare 0 */
-    GEN_FLOAT,      /* [-10, 10) rounded to cov_real (float), as the agent's Q */
-    GEN_TINY,       /* [0, 1e-6) */
-    GEN_HUGE        /* [-1e6, 1e6) */
-} gen;
-
 typedef struct kind {
     const char *name;
-    gen g;
+    ce_gen g;
     int n, count;
     ce_tally tally;
 } kind;
@@ -44,56 +29,6 @@ typedef struct kind {
 static long total_games;
 
 enum { STALL_GUARD = 1000 }; /* pivots: half the default cap */
-
-static void generate(gen g, cov_rng *rng, int n, double *q)
-{
-    int nj = ce_joint_count(n);
-    switch (g) {
-    case GEN_UNIFORM: ce_fill_uniform(rng, n, q, 0.0, 1.0); break;
-    case GEN_SIGNED: ce_fill_uniform(rng, n, q, -1.0, 1.0); break;
-    case GEN_TIED3: ce_fill_integers(rng, n, q, 3); break;
-    case GEN_CONSTSUM3: ce_fill_constsum(rng, n, q, 3); break;
-    case GEN_BINARY:
-        /* Otherwise a joint action paying everyone 1 is a pure equilibrium
-         * and the shortcut answers almost every game. */
-        ce_fill_integers(rng, n, q, 2);
-        for (int A = 0; A < nj; A++) {
-            int all = 1;
-            for (int i = 0; i < n; i++)
-                all &= q[i * nj + A] == 1.0;
-            if (all)
-                q[(int)cov_rng_below(rng, (uint32_t)n) * nj + A] = 0.0;
-        }
-        break;
-    case GEN_IDENTICAL:
-    case GEN_IDENTICAL_TIED:
-        if (g == GEN_IDENTICAL)
-            ce_fill_uniform(rng, 1, q, 0.0, 1.0);
-        else
-            ce_fill_integers(rng, 1, q, 3);
-        for (int i = 1; i < n; i++)
-            for (int A = 0; A < nj; A++)
-                q[i * nj + A] = q[A];
-        break;
-    case GEN_ZERO_SUM:
-        for (int t = 0; t < (n - 1) * nj; t++)
-            q[t] = -1.0 + 2.0 * cov_rng_uniform(rng);
-        for (int A = 0; A < nj; A++) {
-            double s = 0.0;
-            for (int i = 0; i < n - 1; i++)
-                s += q[i * nj + A];
-            q[(n - 1) * nj + A] = -s;
-        }
-        break;
-    case GEN_FLOAT:
-        ce_fill_uniform(rng, n, q, -10.0, 10.0);
-        for (int t = 0; t < n * nj; t++)
-            q[t] = (double)(float)q[t];
-        break;
-    case GEN_TINY: ce_fill_uniform(rng, n, q, 0.0, 1e-6); break;
-    case GEN_HUGE: ce_fill_uniform(rng, n, q, -1e6, 1e6); break;
-    }
-}
 
 static void run_kind(void **state)
 {
@@ -106,7 +41,7 @@ static void run_kind(void **state)
     /* A stream per kind: adding a kind does not change the others' games. */
     cov_rng_seed(&rng, 0x5eed0000u + (uint64_t)k->g * 16u + (uint64_t)k->n, 7);
     for (int t = 0; t < k->count; t++) {
-        generate(k->g, &rng, k->n, q);
+        ce_generate(k->g, &rng, k->n, q);
         (void)ce_versus_glpk(&ws, k->n, q, &opt, k->name, t, &k->tally);
     }
     total_games += k->tally.games;

@@ -28,6 +28,7 @@
 #define COV_CE_H
 
 #include <stdint.h>
+#include "cov/cov_config.h"
 #include "cov/types.h"
 
 #define COV_CE_MAX_JOINT COV_MAX_JOINT
@@ -53,7 +54,11 @@ const char *cov_lp_status_str(cov_lp_status s);
  * is then normalised). rel_tol is on payoffs, relative to the largest
  * |payoff| m: an OPTIMAL P violates no incentive constraint by more than
  * rel_tol * m. Pricing stops at half of each. Both must be in [0, 1); the
- * counts >= 0. (Pivot thresholds are internal constants, see ce.c.) */
+ * counts >= 0. (Pivot thresholds are internal constants, see ce.c and
+ * ce_single.c.) The single-precision LP holds its result to single_abs_tol
+ * and single_rel_tol instead (same meaning, same range; float carries 24
+ * bits, so 1e-9 is out of its reach), and shares max_pivots and
+ * bland_after. */
 typedef struct cov_lp_options {
     double abs_tol;   /* absolute tolerance on probabilities */
     double rel_tol;   /* incentive tolerance, times the largest |payoff| */
@@ -61,9 +66,12 @@ typedef struct cov_lp_options {
     int bland_after;  /* consecutive degenerate pivots before Bland's rule,
                          which then holds until a non-degenerate pivot
                          (0: Bland's rule throughout) */
+    double single_abs_tol; /* abs_tol of the single-precision LP */
+    double single_rel_tol; /* rel_tol of the single-precision LP */
 } cov_lp_options;
 
-/* Defaults: abs 1e-9, rel 1e-9, 2000 pivots, Bland after 50 degenerate pivots. */
+/* Defaults: abs 1e-9, rel 1e-9, 2000 pivots, Bland after 50 degenerate
+ * pivots; single precision: abs 1e-5, rel 1e-5. */
 void cov_lp_default_options(cov_lp_options *opt);
 
 typedef struct cov_lp_info {
@@ -73,15 +81,34 @@ typedef struct cov_lp_info {
     double objective;  /* sum_A P(A) sum_i Q_i(A) of the returned P */
     double max_violation; /* largest incentive-constraint violation of the
                              returned P, in payoff units */
+    int precision;     /* 32 or 64: the arithmetic of the LP that returned P
+                          (0 on COV_LP_BAD_INPUT) */
+    int fallback;      /* cov_ce_solve in a COV_LP_FLOAT build: 1 if the
+                          single-precision LP's result failed its check
+                          (its status in single_status) and the double LP
+                          gave the returned P */
+    int single_status; /* that single-precision status; COV_LP_OPTIMAL when
+                          no fallback happened */
 } cov_lp_info;
 
 /* Workspace of the solver, sized by the compiled maxima. Opaque to callers;
  * declare one (static, on a task stack, or inside the agent) and pass it. */
 typedef struct cov_ce_ws {
-    /* Condensed dual tableau, row-major: one row per joint action plus the
-     * reduced-cost row, 30 n + 1 nonbasic columns plus the right-hand side.
-     * Only the (6^n + 1) x (30 n + 2) corner is used. */
-    double tab[(COV_CE_MAX_JOINT + 1) * (COV_CE_MAX_ROWS + 1)];
+    union {
+        /* Condensed dual tableau, row-major: one row per joint action plus
+         * the reduced-cost row, 30 n + 1 nonbasic columns plus the
+         * right-hand side. Only the (6^n + 1) x (30 n + 2) corner is used. */
+        double tab[(COV_CE_MAX_JOINT + 1) * (COV_CE_MAX_ROWS + 1)];
+        /* The single-precision LP's: the same tableau in float, and the
+         * scaled payoffs and welfare rounded to float. Shares the double
+         * tableau's memory (it fits in half of it), so the workspace is no
+         * larger than the double LP alone needs. */
+        struct {
+            float tab[(COV_CE_MAX_JOINT + 1) * (COV_CE_MAX_ROWS + 1)];
+            float q[COV_MAX_DRONES * COV_CE_MAX_JOINT];
+            float welfare[COV_CE_MAX_JOINT];
+        } sp;
+    };
     double q[COV_MAX_DRONES * COV_CE_MAX_JOINT]; /* payoffs, scaled */
     double welfare[COV_CE_MAX_JOINT];            /* sum_i q_i(A) */
     int32_t basic[COV_CE_MAX_JOINT];             /* variable of each row */
@@ -89,7 +116,9 @@ typedef struct cov_ce_ws {
     int32_t nz[COV_CE_MAX_ROWS + 1];             /* pivot-row nonzeros */
 } cov_ce_ws;
 
-/* Solves the uCE LP. prob receives J probabilities (>= 0, summing to 1)
+/* Solves the uCE LP with the build's LP (see the top of the file): the
+ * double LP, or with COV_LP_FLOAT the single-precision one with the double
+ * LP as its fallback. prob receives J probabilities (>= 0, summing to 1)
  * unless the status is COV_LP_BAD_INPUT (n out of range, a non-finite payoff,
  * a NULL ws/payoff/prob, or bad options), which writes nothing but a zeroed
  * *info. opt NULL means the defaults; info may be NULL. On OPTIMAL the
@@ -99,6 +128,18 @@ typedef struct cov_ce_ws {
 cov_lp_status cov_ce_solve(cov_ce_ws *ws, int n, const double *payoff,
                            const cov_lp_options *opt, double *prob,
                            cov_lp_info *info);
+
+/* The two LPs alone, whatever the build (cov_ce_solve's contract, with
+ * abs_tol/rel_tol, or single_abs_tol/single_rel_tol for the single one;
+ * no fallback). The single LP works in float on the payoffs scaled as
+ * above and rounded to float; its P is normalised and checked in double,
+ * against the double payoffs. */
+cov_lp_status cov_ce_solve_double(cov_ce_ws *ws, int n, const double *payoff,
+                                  const cov_lp_options *opt, double *prob,
+                                  cov_lp_info *info);
+cov_lp_status cov_ce_solve_single(cov_ce_ws *ws, int n, const double *payoff,
+                                  const cov_lp_options *opt, double *prob,
+                                  cov_lp_info *info);
 
 /* 1 if the pure joint action `joint` satisfies every incentive constraint
  * exactly (no drone gains by a unilateral deviation): then, if it also
