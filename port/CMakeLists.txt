@@ -32,11 +32,19 @@ endfunction()
 # fail the link here. libc and libgcc follow the cores.
 set(COV_PORT_CORE_LIBS cov_agent)
 
+# The vectors the build replays: a COV_LP_FLOAT build decides with the
+# single-precision LP, so it replays the vectors of a host built alike.
+if(COV_LP_FLOAT)
+  set(COV_PORT_VECTORS ${CMAKE_CURRENT_SOURCE_DIR}/vectors/lp-float)
+else()
+  set(COV_PORT_VECTORS ${CMAKE_CURRENT_SOURCE_DIR}/vectors)
+endif()
+
 cov_firmware(covvectors-m4 SOURCES fw/fw_vectors.c LIBS ${COV_PORT_CORE_LIBS})
-target_include_directories(covvectors-m4 PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/vectors)
+target_include_directories(covvectors-m4 PRIVATE ${COV_PORT_VECTORS})
 
 cov_firmware(covbench-m4 SOURCES fw/fw_bench.c LIBS ${COV_PORT_CORE_LIBS})
-target_include_directories(covbench-m4 PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/vectors)
+target_include_directories(covbench-m4 PRIVATE ${COV_PORT_VECTORS})
 
 cov_firmware(covcore-m4 SOURCES fw/fw_core.c LIBS ${COV_PORT_CORE_LIBS})
 

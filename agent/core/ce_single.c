@@ -4,19 +4,23 @@
  * in float, so that a Cortex-M4F's FPv4-SP does the pivots in hardware.
  *
  * What is float and what is double.
- *  - The payoffs are scaled by 2^-e in double exactly as in ce.c (into
- *    ws->q, kept for the check), then rounded to float once (ws->sp.q): the
- *    LP solved is the float-rounded game, whose optimum differs from the
+ *  - The payoffs are scaled by 2^-e exactly as in ce.c, then rounded to
+ *    float once (ws->sp.q): the LP solved is the float-rounded game, whose optimum differs from the
  *    double game's by at most one float rounding of each payoff (2^-24 of
  *    max |Q| per entry).
  *  - Welfare, the tableau, the reduced costs, the ratio test and the
  *    extraction of P are float.
  *  - P is converted to double, normalised in double (one divide, then a
- *    multiply per nonzero entry), and checked in double against the double
- *    payoffs: the same distribution check as the double LP (no probability
- *    below -tol before clamping, sum within tol, no incentive violated by
- *    more than rel_tol * max |Q|), at the single tolerances. The check reads
- *    only P's support, so it stays cheap on a target without double FPU.
+ *    multiply per nonzero entry), and checked in double against the
+ *    caller's payoffs: the same distribution check as the double LP (no
+ *    probability below -tol before clamping, sum within tol, no incentive
+ *    violated by more than rel_tol * max |Q|), at the single tolerances.
+ *    The check reads only P's support, so it stays cheap on a target
+ *    without double FPU.
+ *  - One check more than the double LP: optimality, by the duality gap of
+ *    the final basis's dual solution (dual_bound), in float. Rounding can
+ *    leave a float tableau in a basis that is not optimal in exact
+ *    arithmetic; its P is then an equilibrium but not the best one.
  *
  * Constants. A float carries 24 bits (6e-8 relative), and the tableau's
  * entries are O(1), so each pivot adds rounding of about 1e-7: every
@@ -59,10 +63,32 @@ static inline float max_f(float a, float b)
     return a > b ? a : b;
 }
 
+/* cov_scale2(x, k) for |x 2^k| < 1: for a normal x and a normal result,
+ * the exponent field moves by k (exact, no double multiply, which is a
+ * libgcc call on an FPv4-SP); anything else goes through cov_scale2. */
+static inline double scale2_fast(double x, int k)
+{
+    uint64_t b;
+    memcpy(&b, &x, sizeof b);
+    int ex = (int)((b >> 52) & 0x7ff);
+    if (ex == 0 || ex == 0x7ff || ex + k < 1 || ex + k > 0x7fe)
+        return cov_scale2(x, k);
+    b += (uint64_t)(int64_t)k << 52;
+    memcpy(&x, &b, sizeof x);
+    return x;
+}
+
 /* y -= f x over n entries. */
 static void axpy_dense_f(float *restrict y, const float *restrict x, float f, int n)
 {
-    for (int c = 0; c < n; c++)
+    int c = 0;
+    for (; c + 4 <= n; c += 4) { /* unrolled: the loop's overhead was half its cost */
+        y[c] -= f * x[c];
+        y[c + 1] -= f * x[c + 1];
+        y[c + 2] -= f * x[c + 2];
+        y[c + 3] -= f * x[c + 3];
+    }
+    for (; c < n; c++)
         y[c] -= f * x[c];
 }
 
@@ -145,29 +171,24 @@ static int extract_f(const cov_ce_ws *ws, int nj, int K, int star, double tol,
 }
 
 /* Upper bound on the optimum from the dual solution of the final basis: the
- * y_k basic in the tableau (clamped to >= 0), and the smallest v that makes
- * them dual feasible, v = max_A [c_A + sum_k y_k (Q_i(A) - Q_i(A with i
- * playing b_k))] over the k = (i, a_k, b_k) with A's action a_k. Any y >= 0
- * gives a v >= the optimum (weak duality), in double on the double payoffs,
- * so v - c.P bounds how far P is from optimal, whatever the float tableau's
- * rounding did. Costs 6^(n-1) per nonzero y. Writes c_A + ... into acc. */
-static double dual_bound(const cov_ce_ws *ws, int n, int nj, int K, double *acc)
+ * y_k basic in the tableau (those > 0), and the smallest v that makes them
+ * dual feasible, v = max_A [c_A + sum_k y_k (Q_i(A) - Q_i(A with i playing
+ * b_k))] over the k = (i, a_k, b_k) with A's action a_k. Any y >= 0 gives a
+ * v >= the optimum (weak duality), so v - c.P bounds how far P is from
+ * optimal whatever the tableau's rounding did. On the float game, in float:
+ * its rounding (1e-6 of max |Q|) is far below the gap accepted. Costs
+ * 6^(n-1) per nonzero y. acc: nj floats of scratch. */
+static float dual_bound(const cov_ce_ws *ws, int nj, int K, float *restrict acc)
 {
-    const float *tab = ws->sp.tab;
+    const float *tab = ws->sp.tab, *q = ws->sp.q;
     const int w = K + 2;
-    const double *q = ws->q;
-    for (int A = 0; A < nj; A++) {
-        double c = 0.0;
-        for (int i = 0; i < n; i++)
-            c += q[(size_t)i * nj + A];
-        acc[A] = c;
-    }
+    memcpy(acc, ws->sp.welfare, (size_t)nj * sizeof acc[0]);
     for (int r = 0; r < nj; r++) {
         int var = ws->basic[r];
         if (var < 1 || var > K)
             continue;
-        double y = (double)tab[(size_t)r * w + K + 1];
-        if (!(y > 0.0))
+        float y = tab[(size_t)r * w + K + 1];
+        if (!(y > 0.0f))
             continue;
         int k = var - 1, i = k / CE_PAIRS, a = k % CE_PAIRS / (CE_NA - 1),
             b = k % (CE_NA - 1);
@@ -176,14 +197,14 @@ static double dual_bound(const cov_ce_ws *ws, int n, int nj, int K, double *acc)
         int st = 1;
         for (int t = 0; t < i; t++)
             st *= CE_NA;
-        const double *qi = q + (size_t)i * nj;
+        const float *qi = q + (size_t)i * nj;
         for (int A = 0; A < nj; A++) {
             if (A / st % CE_NA != a)
                 continue;
             acc[A] += y * (qi[A] - qi[A + (b - a) * st]);
         }
     }
-    double v = acc[0];
+    float v = acc[0];
     for (int A = 1; A < nj; A++)
         if (acc[A] > v)
             v = acc[A];
@@ -217,12 +238,9 @@ cov_lp_status cov_ce_solve_single(cov_ce_ws *ws, int n, const double *payoff,
     if (m > 0.0)
         e = cov_exponent2(m);
     const double mant = cov_scale2(m, -e);
-    double *q = ws->q;
     float *qf = ws->sp.q, *cw = ws->sp.welfare;
-    for (int t = 0; t < n * nj; t++) {
-        q[t] = cov_scale2(payoff[t], -e);
-        qf[t] = (float)q[t];
-    }
+    for (int t = 0; t < n * nj; t++)
+        qf[t] = (float)scale2_fast(payoff[t], -e);
 
     /* A*: as ce.c, on the float game. */
     int star = 0;
@@ -287,10 +305,18 @@ cov_lp_status cov_ce_solve_single(cov_ce_ws *ws, int n, const double *payoff,
             break;
         }
         if (!built) {
-            for (int A = 0; A < nj; A++) {
+            /* Every row starts as -obj (then its own incentive terms): the
+             * first is negated, the others copied from it (a block copy is
+             * a quarter of the element loop's instructions), last to first
+             * so that row 0 gets its own terms after every copy. Each row's
+             * values are those of ce.c's loop. */
+            float *row0 = tab;
+            for (int k = 0; k < K; k++)
+                row0[k] = -obj[k];
+            for (int A = nj - 1; A >= 0; A--) {
                 float *row = tab + (size_t)A * w;
-                for (int k = 0; k < K; k++)
-                    row[k] = -obj[k];
+                if (A > 0)
+                    memcpy(row, row0, (size_t)K * sizeof row[0]);
                 row[K] = -1.0f;
                 /* The Weyl fraction of ce.c: 24 bits, exact in float. */
                 float u = (float)(((uint32_t)A * 2654435769u) >> 8) * (1.0f / 16777216.0f);
@@ -356,29 +382,33 @@ cov_lp_status cov_ce_solve_single(cov_ce_ws *ws, int n, const double *payoff,
     } else if (!extract_f(ws, nj, K, star, o.single_abs_tol, prob) && st == COV_LP_OPTIMAL) {
         st = COV_LP_INACCURATE;
     }
-    /* The check, in double on the double payoffs (scaled). */
+    /* The check, in double on the caller's payoffs: the double LP's check
+     * (on payoffs scaled by 2^-e, which changes no comparison). */
     double sum_err, z = 0.0;
-    double viol = cov_ce_violation(n, q, prob, &sum_err);
+    float zf = 0.0f;
+    double viol = cov_ce_violation(n, payoff, prob, &sum_err);
     for (int A = 0; A < nj; A++) {
         if (prob[A] == 0.0)
             continue;
         double c = 0.0;
         for (int i = 0; i < n; i++)
-            c += q[(size_t)i * nj + A];
+            c += payoff[(size_t)i * nj + A];
         z += prob[A] * c;
+        zf += (float)prob[A] * cw[A];
     }
-    out.objective = cov_scale2(z, e);
-    out.max_violation = cov_scale2(viol, e);
+    out.objective = z;
+    out.max_violation = viol;
     out.precision = 32;
     if (st == COV_LP_OPTIMAL &&
-        (viol > o.single_rel_tol * mant || sum_err > o.single_abs_tol))
+        (viol > o.single_rel_tol * m || sum_err > o.single_abs_tol))
         st = COV_LP_INACCURATE;
     /* Optimality, certified: the float tableau can drift into a basis that
      * is not dual feasible in exact arithmetic, where the P it prices is a
      * correlated equilibrium but not the best one. The double LP has no
      * such check (its rounding is 2^29 times smaller). */
     if (st == COV_LP_OPTIMAL && out.pivots > 0 &&
-        !(dual_bound(ws, n, nj, K, ws->welfare) - z <= CE_SP_GAP_FACTOR * o.single_rel_tol * mant))
+        !(dual_bound(ws, nj, K, ws->sp.acc) - zf <=
+          (float)(CE_SP_GAP_FACTOR * o.single_rel_tol * mant)))
         st = COV_LP_INACCURATE;
     if (info)
         *info = out;

@@ -27,6 +27,7 @@
 
 static cov_agent agent;
 static uint32_t buf_pure[STATES], buf_lp[STATES], buf_all[STATES];
+static uint32_t buf_dp[STATES], buf_sp[STATES];
 
 static int setup(int n, const cov_vec_run *v)
 {
@@ -60,10 +61,13 @@ static void random_state(cov_rng *g, int n, cov_state *s)
 
 static int measure(const char *label, int n, int states, uint64_t seed)
 {
-    cov_samples sp, sl, sa;
+    cov_samples sp, sl, sa, sd, ss;
     cov_samples_init(&sp, buf_pure, STATES);
     cov_samples_init(&sl, buf_lp, STATES);
     cov_samples_init(&sa, buf_all, STATES);
+    cov_samples_init(&sd, buf_dp, STATES);
+    cov_samples_init(&ss, buf_sp, STATES);
+    int fallbacks = 0, single_failed = 0;
     cov_rng g, dev;
     cov_rng_seed(&g, seed, 11u);
     cov_rng_seed(&dev, seed, COV_STREAM_EVAL);
@@ -90,6 +94,19 @@ static int measure(const char *label, int n, int states, uint64_t seed)
             (void)cov_ce_solve(&agent.ce, n, agent.payoff, &agent.p.lp, agent.prob, &info);
             if ((uint32_t)info.pivots > pivots_max)
                 pivots_max = (uint32_t)info.pivots;
+            fallbacks += info.fallback;
+            /* both LPs alone on that game, side by side, whatever this
+             * build's cov_ce_solve is (the decision's cost is above) */
+            cov_lp_info id, is;
+            uint64_t u0 = cov_ticks_now();
+            (void)cov_ce_solve_double(&agent.ce, n, agent.payoff, &agent.p.lp, agent.prob, &id);
+            uint64_t u1 = cov_ticks_now();
+            cov_lp_status st1 = cov_ce_solve_single(&agent.ce, n, agent.payoff, &agent.p.lp,
+                                                    agent.prob, &is);
+            uint64_t u2 = cov_ticks_now();
+            cov_samples_add(&sd, (uint32_t)cov_ticks_to_insn(u1 - u0), k);
+            cov_samples_add(&ss, (uint32_t)cov_ticks_to_insn(u2 - u1), k);
+            single_failed += st1 != COV_LP_OPTIMAL;
         }
     }
     cov_line l;
@@ -109,6 +126,16 @@ static int measure(const char *label, int n, int states, uint64_t seed)
         l.len = 0;
         cov_line_str(&l, "  LP pivots: max ");
         cov_line_u64(&l, pivots_max);
+        cov_line_str(&l, "; this build's LP: ");
+        cov_line_str(&l, COV_LP_FLOAT ? "single precision, double fallback" : "double");
+        cov_line_str(&l, ", fallbacks ");
+        cov_line_i64(&l, fallbacks);
+        cov_line_flush(&l);
+        cov_samples_print(&sd, "  insn LP solve alone (double)");
+        cov_samples_print(&ss, "  insn LP solve alone (single)");
+        l.len = 0;
+        cov_line_str(&l, "  single-precision LP not optimal (would fall back): ");
+        cov_line_i64(&l, single_failed);
         cov_line_flush(&l);
     }
     if (bad) {

@@ -284,7 +284,7 @@ static void write_header(FILE *f, const gen *g, const char *name, const char *id
     fprintf(f, "},\n    %" PRIu64 ", cov_vec_%s_steps\n};\n\n#endif\n", g->nrec, ident);
 }
 
-enum { OPT_NAME = 1, OPT_SKIP, OPT_STEPS, OPT_OUT, OPT_CHECK_TRAINER };
+enum { OPT_NAME = 1, OPT_SKIP, OPT_STEPS, OPT_OUT, OPT_CHECK_TRAINER, OPT_LP };
 
 static const cov_cli_opt opts[] = {
     {"name", COV_CLI_VALUE, OPT_NAME, "NAME", "the vectors' name: symbols cov_vec_NAME_* (required)"},
@@ -295,6 +295,9 @@ static const cov_cli_opt opts[] = {
      "also run cov_train there for as many episodes and\n"
      "require its checkpoint to equal this program's state\n"
      "bit for bit"},
+    {"lp", COV_CLI_FLAG, OPT_LP, NULL,
+     "print this build's LP (double, or single with\n"
+     "COV_LP_FLOAT) and exit: its vectors differ"},
     {0},
 };
 
@@ -341,6 +344,9 @@ int main(int argc, char **argv)
         case OPT_CHECK_TRAINER:
             tmpdir = v;
             break;
+        case OPT_LP:
+            puts(COV_LP_FLOAT ? "single" : "double");
+            return 0;
         case OPT_SKIP:
             if (cov_cli_int(&cli, "--skip", v, 0, 100000000, NULL, &skip))
                 return 2;

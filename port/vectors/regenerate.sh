@@ -8,10 +8,14 @@
 #                    step 12000
 # Each generation also runs the real trainer (cov_train) for the same
 # episodes and requires it to end in the generator's exact state.
+# A host built with COV_LP_FLOAT=ON decides with the single-precision LP
+# (covvectors --lp says which): its vectors live in port/vectors/lp-float/,
+# replayed by the target builds with COV_LP_FLOAT=ON (preset cortex-m4-lpf).
 #
 #   port/vectors/regenerate.sh BUILD_DIR
-#       rewrites port/vectors/NAME.h with BUILD_DIR/bin/covvectors (a host build
-#       with port/host added, e.g. the release preset's build/)
+#       rewrites port/vectors/NAME.h (port/vectors/lp-float/NAME.h) with
+#       BUILD_DIR/bin/covvectors (a host build with port/host added, e.g. the
+#       release preset's build/)
 #   port/vectors/regenerate.sh --check COVVECTORS OUTDIR
 #       regenerates into OUTDIR and fails if a committed header differs (the
 #       host test port_vectors_current)
@@ -32,6 +36,13 @@ else
     CHECK=0
 fi
 [ -x "$GEN" ] || { echo "$0: $GEN: not an executable (build the covvectors target)" >&2; exit 2; }
+LP="$("$GEN" --lp)"
+case "$LP" in
+    double) REF="$HERE" ;;
+    single) REF="$HERE/lp-float" ;;
+    *) echo "$0: $GEN --lp: unexpected answer '$LP'" >&2; exit 2 ;;
+esac
+[ "$CHECK" -eq 1 ] || OUT="$REF"
 mkdir -p "$OUT"
 TMP="$(mktemp -d)"
 trap 'rm -rf "$TMP"' EXIT INT TERM
@@ -49,10 +60,13 @@ gen exp1_shaped 12000 200 --set learning.reward=shaped --set learning.shaping=0.
 if [ "$CHECK" -eq 1 ]; then
     status=0
     for h in exp1_baseline exp1_shaped; do
-        if cmp -s "$OUT/$h.h" "$HERE/$h.h"; then
-            echo "port/vectors/$h.h: current"
+        rel="port/vectors/${REF#"$HERE"}"
+        rel="${rel%/}/$h.h"
+        rel="$(echo "$rel" | sed 's#//*#/#g')"
+        if cmp -s "$OUT/$h.h" "$REF/$h.h"; then
+            echo "$rel: current ($LP LP)"
         else
-            echo "port/vectors/$h.h: DIFFERS from what the code generates now ($OUT/$h.h):" \
+            echo "$rel: DIFFERS from what the code generates now ($OUT/$h.h):" \
                  "the agent core, the simulator, the trainer or experiment 1 changed;" \
                  "if intended, run port/vectors/regenerate.sh BUILD_DIR and rerun the target tests" >&2
             status=1
@@ -60,4 +74,4 @@ if [ "$CHECK" -eq 1 ]; then
     done
     exit $status
 fi
-echo "wrote $OUT/exp1_baseline.h $OUT/exp1_shaped.h"
+echo "wrote $OUT/exp1_baseline.h $OUT/exp1_shaped.h ($LP LP)"

@@ -107,6 +107,7 @@ typedef struct cov_ce_ws {
             float tab[(COV_CE_MAX_JOINT + 1) * (COV_CE_MAX_ROWS + 1)];
             float q[COV_MAX_DRONES * COV_CE_MAX_JOINT];
             float welfare[COV_CE_MAX_JOINT];
+            float acc[COV_CE_MAX_JOINT]; /* the optimality check's scratch */
         } sp;
     };
     double q[COV_MAX_DRONES * COV_CE_MAX_JOINT]; /* payoffs, scaled */
