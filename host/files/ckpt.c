@@ -15,18 +15,6 @@
 static const char MAGIC[8] = {'C', 'O', 'V', 'C', 'K', 'P', 'T', '\0'};
 #define HEADER_BYTES 184
 
-uint32_t cov_crc32(uint32_t crc, const void *data, size_t len)
-{
-    /* CRC-32 (IEEE 802.3, reflected, polynomial 0xEDB88320) */
-    const unsigned char *p = data;
-    crc = ~crc;
-    for (size_t i = 0; i < len; i++) {
-        crc ^= p[i];
-        for (int k = 0; k < 8; k++)
-            crc = (crc >> 1) ^ (0xEDB88320u & (0u - (crc & 1u)));
-    }
-    return ~crc;
-}
 
 static void put32(unsigned char *b, uint32_t v)
 {
