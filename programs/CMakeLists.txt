@@ -9,8 +9,9 @@ foreach(prog covsim covtrain covagent covrun)
   add_executable(${prog} ${prog}.c)
   target_link_libraries(${prog} PRIVATE cov_node)
 endforeach()
-# covlog and covce take cov_files for the command-line reader (cov/cli.h).
+# covlog takes cov_node for the hot-path buses' URLs, covce cov_files for the
+# command-line reader (cov/cli.h).
 add_executable(covlog covlog.c)
-target_link_libraries(covlog PRIVATE cov_files PkgConfig::LCM)
+target_link_libraries(covlog PRIVATE cov_node cov_files PkgConfig::LCM)
 add_executable(covce covce.c covce_game.c)
 target_link_libraries(covce PRIVATE cov_files cov_agent)

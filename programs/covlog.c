@@ -10,12 +10,14 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/select.h>
 #include <time.h>
 
 #include <lcm/eventlog.h>
 #include <lcm/lcm.h>
 
 #include "cov/cli.h"
+#include "cov/node.h"
 
 static volatile sig_atomic_t stop;
 static void on_signal(int sig)
@@ -45,19 +47,23 @@ static void on_message(const lcm_recv_buf_t *rb, const char *channel, void *user
     r->events++;
 }
 
-enum { OPT_LCM_URL = 1 };
+enum { OPT_LCM_URL = 1, OPT_ONE_BUS };
 
 static const cov_cli_opt opts[] = {
     {"lcm-url", COV_CLI_VALUE, OPT_LCM_URL, "URL",
      "the LCM network (default $LCM_DEFAULT_URL, else LCM's)"},
+    {"one-bus", COV_CLI_FLAG, OPT_ONE_BUS, NULL,
+     "record URL only (default: also the run's hot-path buses,\nCOV_STATE on its port + 1 and "
+     "COV_ACTION on port + 2)"},
     {0},
 };
 
 static const cov_cli_spec spec = {
     .prog = "covlog",
-    .synopsis = "covlog [--lcm-url URL] FILE",
+    .synopsis = "covlog [--lcm-url URL] [--one-bus] FILE",
     .about = "Records every message on the LCM network into FILE (an LCM log, replaced\n"
-             "if it exists) until SIGINT or SIGTERM.\n",
+             "if it exists) until SIGINT or SIGTERM: the messages of a run's main bus and\n"
+             "of its two hot-path buses, in the order they are received.\n",
     .opts = opts,
     .footer = "Exit status: 0 ok, 1 LCM or the write failed, 2 bad input.\n",
 };
@@ -65,6 +71,7 @@ static const cov_cli_spec spec = {
 int main(int argc, char **argv)
 {
     const char *url = NULL, *path = NULL;
+    int one_bus = 0;
     char *v;
     cov_cli cli;
     cov_cli_init(&cli, &spec, argc, argv, NULL);
@@ -82,6 +89,9 @@ int main(int argc, char **argv)
                 return cov_cli_error(&cli, "--lcm-url: empty URL");
             url = v;
             break;
+        case OPT_ONE_BUS:
+            one_bus = 1;
+            break;
         }
     }
     if (!path)
@@ -95,26 +105,66 @@ int main(int argc, char **argv)
     sigemptyset(&sa.sa_mask);
     sigaction(SIGINT, &sa, NULL);
     sigaction(SIGTERM, &sa, NULL);
-    lcm_t *lcm = lcm_create(url);
-    if (!lcm) {
-        fprintf(stderr, "covlog: cannot open LCM at '%s'\n", url ? url : "(default)");
-        return 1;
+    /* the main bus, then the hot-path buses its URL gives */
+    const char *main_url = url ? url : getenv("LCM_DEFAULT_URL");
+    if (!main_url || !*main_url)
+        main_url = "udpm://239.255.76.67:7667?ttl=0"; /* LCM's own default */
+    char urls[3][1024];
+    int nb = 1;
+    snprintf(urls[0], sizeof urls[0], "%s", main_url);
+    if (!one_bus) {
+        cov_error e;
+        int hot = cov_lcm_bus_url(main_url, COV_BUS_STATE, urls[1], sizeof urls[1], &e);
+        if (hot > 0)
+            hot = cov_lcm_bus_url(main_url, COV_BUS_ACTION, urls[2], sizeof urls[2], &e);
+        if (hot < 0) {
+            fprintf(stderr, "covlog: %s\n", e.msg);
+            return 2;
+        }
+        nb = hot ? 3 : 1;
     }
+    lcm_t *lcm[3] = {NULL, NULL, NULL};
     rec r = {0};
-    /* subscribe first: the file appearing tells covrun the logger listens */
-    lcm_subscription_t *s = lcm_subscribe(lcm, ".*", on_message, &r);
-    lcm_subscription_set_queue_capacity(s, 1000000);
+    for (int b = 0; b < nb; b++) {
+        lcm[b] = lcm_create(urls[b]);
+        if (!lcm[b]) {
+            fprintf(stderr, "covlog: cannot open LCM at '%s'\n", urls[b]);
+            for (int k = 0; k < b; k++)
+                lcm_destroy(lcm[k]);
+            return 1;
+        }
+        /* subscribe first: the file appearing tells covrun the logger listens */
+        lcm_subscription_t *s = lcm_subscribe(lcm[b], ".*", on_message, &r);
+        lcm_subscription_set_queue_capacity(s, 1000000);
+    }
     r.log = lcm_eventlog_create(path, "w");
     if (!r.log) {
         fprintf(stderr, "covlog: %s: cannot create: %s\n", path, strerror(errno));
-        lcm_destroy(lcm);
+        for (int b = 0; b < nb; b++)
+            lcm_destroy(lcm[b]);
         return 1;
     }
     setvbuf(r.log->f, NULL, _IOFBF, 1 << 20);
     struct timespec last;
     clock_gettime(CLOCK_MONOTONIC, &last);
     while (!stop && !r.failed) {
-        lcm_handle_timeout(lcm, 50);
+        fd_set rd;
+        FD_ZERO(&rd);
+        int top = -1;
+        for (int b = 0; b < nb; b++) {
+            int fd = lcm_get_fileno(lcm[b]);
+            if (fd >= 0 && fd < FD_SETSIZE) {
+                FD_SET(fd, &rd);
+                top = fd > top ? fd : top;
+            }
+        }
+        struct timeval tv = {0, 50000};
+        if (top >= 0 && select(top + 1, &rd, NULL, NULL, &tv) > 0)
+            for (int b = 0; b < nb; b++) {
+                int fd = lcm_get_fileno(lcm[b]);
+                if (fd >= 0 && fd < FD_SETSIZE && FD_ISSET(fd, &rd))
+                    lcm_handle(lcm[b]);
+            }
         struct timespec now;
         clock_gettime(CLOCK_MONOTONIC, &now);
         if ((now.tv_sec - last.tv_sec) * 1000 + (now.tv_nsec - last.tv_nsec) / 1000000 >= 100) {
@@ -123,12 +173,14 @@ int main(int argc, char **argv)
         }
     }
     /* what is already queued still goes into the log */
-    while (!r.failed && lcm_handle_timeout(lcm, 0) > 0)
-        ;
+    for (int b = 0; b < nb; b++)
+        while (!r.failed && lcm_handle_timeout(lcm[b], 0) > 0)
+            ;
     int rc = r.failed || fflush(r.log->f) != 0;
     if (rc)
         fprintf(stderr, "covlog: %s: write failed: %s\n", path, strerror(errno));
     lcm_eventlog_destroy(r.log);
-    lcm_destroy(lcm);
+    for (int b = 0; b < nb; b++)
+        lcm_destroy(lcm[b]);
     return rc;
 }

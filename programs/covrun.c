@@ -63,6 +63,10 @@ static const cov_cli_opt opts[] = {
     {"lcm-url", COV_CLI_VALUE, COV_NODE_OPT_LCM_URL, "URL",
      "the LCM network (default $LCM_DEFAULT_URL, else\n" COV_DEFAULT_LCM_URL ":\n"
      "this host only)"},
+    {"one-bus", COV_CLI_FLAG, COV_NODE_OPT_ONE_BUS, NULL,
+     "every channel on the --lcm-url bus (default: COV_STATE\non its port + 1, COV_ACTION on "
+     "port + 2: each process\nreceives only what it reads; lcm-spy on the URL then\nsees every "
+     "message; implied by --logger lcm-logger)"},
     {"cpu", COV_CLI_VALUE, OPT_CPU, "N",
      "run every child on CPU N (default 0): LCM 1.3.1 hands\n"
      "each packet to a receive thread in every process, and\n"
@@ -96,7 +100,7 @@ static const cov_cli_opt opts[] = {
 
 static const cov_cli_spec spec = {
     .prog = "covrun",
-    .synopsis = "covrun CONFIG [--out DIR] [overrides] [--lcm-url URL]\n"
+    .synopsis = "covrun CONFIG [--out DIR] [overrides] [--lcm-url URL] [--one-bus]\n"
                 "       [--cpu N | --no-pin] [--logger PROG | --no-logger] [--force]\n"
                 "       [--max-restarts N] [--run-id ID] [--drop F] [--quiet]",
     .about = "Runs the experiment of CONFIG as the real system: the simulator node\n"
@@ -404,7 +408,7 @@ int main(int argc, char **argv)
     char *path = NULL, *url = NULL, *drop = NULL, *logger_bin = NULL, *fixed_run = NULL;
     const char *out = NULL;
     char *arg;
-    int cpu = 0, logger = 1, force = 0, quiet = 0, max_restarts = 5;
+    int cpu = 0, logger = 1, force = 0, quiet = 0, max_restarts = 5, one_bus = 0;
     const char *resume = NULL;
     char every[24] = "50", runini[COV_PATH_MAX + 16], runidf[COV_PATH_MAX + 16];
     cov_node_opts scratch; /* --lcm-url and --drop are checked as the nodes check them */
@@ -457,6 +461,9 @@ int main(int argc, char **argv)
             break;
         case COV_NODE_OPT_QUIET:
             quiet = 1;
+            break;
+        case COV_NODE_OPT_ONE_BUS:
+            one_bus = 1;
             break;
         case COV_NODE_OPT_RUN_ID:
             if (cov_node_take_opt(&scratch, id, arg, &e) < 0)
@@ -600,10 +607,16 @@ int main(int argc, char **argv)
         int is_lcm_logger = !strcmp(base, "lcm-logger");
         char *largv[6];
         if (is_lcm_logger) {
+            /* it records one bus: the run then has only one */
+            one_bus = 1;
             char *v[] = {logger_bin, "--quiet", "-f", lurl, log, NULL};
             memcpy(largv, v, sizeof v);
         } else {
             char *v[] = {logger_bin ? logger_bin : covlog, lurl, log, NULL, NULL, NULL};
+            if (one_bus) {
+                v[2] = "--one-bus";
+                v[3] = log;
+            }
             memcpy(largv, v, sizeof v);
         }
         /* on the nodes' CPU too: measured here, 7,700 steps/s and a complete
@@ -677,6 +690,8 @@ int main(int argc, char **argv)
             sargv[k++] = pass[j];
         sargv[k++] = "--lcm-url";
         sargv[k++] = urlval;
+        if (one_bus)
+            sargv[k++] = "--one-bus";
         sargv[k++] = "--run-id";
         sargv[k++] = runid;
         if (resume) {
@@ -716,6 +731,8 @@ int main(int argc, char **argv)
             aargv[k++] = pass[j];
         aargv[k++] = "--lcm-url";
         aargv[k++] = urlval;
+        if (one_bus)
+            aargv[k++] = "--one-bus";
         aargv[k++] = "--run-id";
         aargv[k++] = runid;
         if (quiet)

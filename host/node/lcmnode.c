@@ -7,6 +7,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/select.h>
 #include <time.h>
 
 #include "cov/node.h"
@@ -49,11 +50,14 @@ int64_t cov_now_us(void)
     return (int64_t)ts.tv_sec * 1000000 + ts.tv_nsec / 1000;
 }
 
-lcm_t *cov_lcm_open(const cov_node_opts *o, cov_error *e)
+const char *cov_lcm_url(const cov_node_opts *o)
 {
     const char *url = o->lcm_url ? o->lcm_url : getenv("LCM_DEFAULT_URL");
-    if (!url || !*url)
-        url = COV_DEFAULT_LCM_URL;
+    return url && *url ? url : COV_DEFAULT_LCM_URL;
+}
+
+static lcm_t *open_url(const char *url, cov_error *e)
+{
     lcm_t *l = lcm_create(url);
     if (!l)
         cov_error_set(e, "cannot open LCM at '%s' (is there a multicast route? see README)",
@@ -61,11 +65,81 @@ lcm_t *cov_lcm_open(const cov_node_opts *o, cov_error *e)
     return l;
 }
 
+lcm_t *cov_lcm_open(const cov_node_opts *o, cov_error *e)
+{
+    return open_url(cov_lcm_url(o), e);
+}
+
+int cov_lcm_bus_url(const char *url, int offset, char *out, size_t size, cov_error *e)
+{
+    static const char scheme[] = "udpm://";
+    if (strncmp(url, scheme, sizeof scheme - 1) != 0)
+        return 0;
+    const char *host = url + sizeof scheme - 1;
+    const char *query = strchr(host, '?');
+    size_t hostlen = query ? (size_t)(query - host) : strlen(host);
+    const char *colon = memchr(host, ':', hostlen);
+    long port = 7667;
+    size_t addrlen = hostlen;
+    if (colon) {
+        char *end;
+        addrlen = (size_t)(colon - host);
+        port = strtol(colon + 1, &end, 10);
+        if (end != host + hostlen || end == colon + 1 || port < 1 || port > 65535) {
+            cov_error_set(e, "LCM URL '%s': the port is not a number in 1 .. 65535", url);
+            return -1;
+        }
+    }
+    if (port + offset > 65535) {
+        cov_error_set(e, "LCM URL '%s': port %ld leaves no room for the hot-path buses on "
+                      "ports %ld and %ld (use a lower port, or --one-bus)", url, port, port + 1,
+                      port + 2);
+        return -1;
+    }
+    const char *addr = addrlen ? host : "239.255.76.67"; /* LCM's default group */
+    int alen = addrlen ? (int)addrlen : (int)strlen(addr);
+    int n = snprintf(out, size, "%s%.*s:%ld%s", scheme, alen, addr, port + offset,
+                     query ? query : "");
+    if (n < 0 || (size_t)n >= size) {
+        cov_error_set(e, "LCM URL '%s' is too long", url);
+        return -1;
+    }
+    return 1;
+}
+
+int cov_lcm_open_buses(const cov_node_opts *o, lcm_t **main_bus, lcm_t **state_bus,
+                       lcm_t **action_bus, cov_error *e)
+{
+    const char *url = cov_lcm_url(o);
+    char su[1024], au[1024];
+    int hot = 0;
+    *main_bus = *state_bus = *action_bus = NULL;
+    if (!o->one_bus) {
+        hot = cov_lcm_bus_url(url, COV_BUS_STATE, su, sizeof su, e);
+        if (hot > 0 && cov_lcm_bus_url(url, COV_BUS_ACTION, au, sizeof au, e) < 0)
+            hot = -1;
+        if (hot < 0)
+            return -1;
+    }
+    if (!(*main_bus = open_url(url, e)))
+        return -1;
+    if (hot && (!(*state_bus = open_url(su, e)) || !(*action_bus = open_url(au, e)))) {
+        if (*state_bus)
+            lcm_destroy(*state_bus);
+        lcm_destroy(*main_bus);
+        *main_bus = *state_bus = NULL;
+        return -1;
+    }
+    return 0;
+}
+
 void cov_node_init(cov_node *n, lcm_t *lcm, const cov_node_opts *o, const char *name,
                    int sender, int64_t now_us)
 {
     memset(n, 0, sizeof *n);
     n->lcm = lcm;
+    n->state_bus = o->state_bus ? o->state_bus : lcm;
+    n->action_bus = o->action_bus ? o->action_bus : lcm;
     snprintf(n->name, sizeof n->name, "%s", name);
     n->sender = sender;
     n->drop_rate = o->drop_rate;
@@ -77,10 +151,25 @@ void cov_node_init(cov_node *n, lcm_t *lcm, const cov_node_opts *o, const char *
     cov_rng_seed(&n->drop_rng, o->drop_seed, 100u + (uint64_t)(sender + 1));
 }
 
+/* The bus of a channel: 0 main, 1 state, 2 action. */
+static int bus_of(const char *channel)
+{
+    if (!strcmp(channel, "COV_STATE"))
+        return COV_BUS_STATE;
+    if (!strcmp(channel, "COV_ACTION"))
+        return COV_BUS_ACTION;
+    return 0;
+}
+
+static lcm_t *bus(cov_node *n, int b)
+{
+    return b == COV_BUS_STATE ? n->state_bus : b == COV_BUS_ACTION ? n->action_bus : n->lcm;
+}
+
 void cov_node_fini(cov_node *n)
 {
     for (int k = 0; k < n->nsubs; k++)
-        lcm_unsubscribe(n->lcm, n->subs[k]);
+        lcm_unsubscribe(bus(n, n->sub_bus[k]), n->subs[k]);
     n->nsubs = 0;
 }
 
@@ -97,7 +186,7 @@ int cov_node_drop(cov_node *n)
 
 int cov_node_publish(cov_node *n, const char *channel, const void *data, int len)
 {
-    int rc = lcm_publish(n->lcm, channel, data, (unsigned int)len);
+    int rc = lcm_publish(bus(n, bus_of(channel)), channel, data, (unsigned int)len);
     /* a link that is down (or lost its multicast route) is named on the
      * node itself, once per outage */
     if (rc < 0 && !n->send_failing)
@@ -140,10 +229,56 @@ int cov_node_subscribe(cov_node *n, const char *channel, lcm_msg_handler_t h, vo
 {
     if (n->nsubs >= COV_NODE_SUBS)
         return -1;
-    lcm_subscription_t *s = lcm_subscribe(n->lcm, channel, h, user);
+    int b = bus_of(channel);
+    lcm_subscription_t *s = lcm_subscribe(bus(n, b), channel, h, user);
     if (!s)
         return -1;
     lcm_subscription_set_queue_capacity(s, 10000);
+    n->sub_bus[n->nsubs] = b;
     n->subs[n->nsubs++] = s;
+    n->listens[b] = 1;
     return 0;
+}
+
+void cov_node_wait(cov_node *n, int timeout_ms)
+{
+    /* the distinct handles listened on (a bus without its own handle is the
+     * main one); only those: a handle asked for its descriptor starts
+     * receiving */
+    lcm_t *l[3];
+    int nl = 0;
+    for (int b = 0; b < 3; b++) {
+        if (!n->listens[b])
+            continue;
+        lcm_t *h = bus(n, b);
+        int dup = 0;
+        for (int k = 0; k < nl; k++)
+            dup |= l[k] == h;
+        if (!dup)
+            l[nl++] = h;
+    }
+    if (nl == 0)
+        l[nl++] = n->lcm;
+    if (nl == 1) {
+        lcm_handle_timeout(l[0], timeout_ms);
+        return;
+    }
+    fd_set rd;
+    FD_ZERO(&rd);
+    int top = -1;
+    for (int k = 0; k < nl; k++) {
+        int fd = lcm_get_fileno(l[k]);
+        if (fd < 0 || fd >= FD_SETSIZE)
+            continue;
+        FD_SET(fd, &rd);
+        top = fd > top ? fd : top;
+    }
+    struct timeval tv = {timeout_ms / 1000, (timeout_ms % 1000) * 1000};
+    if (top < 0 || select(top + 1, &rd, NULL, NULL, &tv) <= 0)
+        return;
+    for (int k = 0; k < nl; k++) {
+        int fd = lcm_get_fileno(l[k]);
+        if (fd >= 0 && fd < FD_SETSIZE && FD_ISSET(fd, &rd))
+            lcm_handle(l[k]);
+    }
 }

@@ -6,14 +6,42 @@
 
 #include "cov/node.h"
 
-int cov_simnode_run(const cov_config *c, const cov_node_opts *o)
+/* The buses of a run, put into a copy of the options the node keeps. */
+typedef struct buses {
+    cov_node_opts o;
+    lcm_t *main, *state, *action;
+} buses;
+
+static int open_buses(buses *b, const cov_node_opts *o, const char *name)
 {
     cov_error e;
-    lcm_t *lcm = cov_lcm_open(o, &e);
-    if (!lcm) {
-        fprintf(stderr, "covsim: %s\n", e.msg);
-        return 1;
+    b->o = *o;
+    if (cov_lcm_open_buses(o, &b->main, &b->state, &b->action, &e)) {
+        fprintf(stderr, "%s: %s\n", name, e.msg);
+        return -1;
     }
+    b->o.state_bus = b->state;
+    b->o.action_bus = b->action;
+    return 0;
+}
+
+static void close_buses(buses *b)
+{
+    if (b->action)
+        lcm_destroy(b->action);
+    if (b->state)
+        lcm_destroy(b->state);
+    lcm_destroy(b->main);
+}
+
+int cov_simnode_run(const cov_config *c, const cov_node_opts *opts)
+{
+    cov_error e;
+    static buses B; /* the node keeps a pointer to the options */
+    if (open_buses(&B, opts, "covsim"))
+        return 1;
+    const cov_node_opts *o = &B.o;
+    lcm_t *lcm = B.main;
     cov_simnode *S = malloc(sizeof *S);
     int rc = 1;
     if (!S) {
@@ -25,7 +53,7 @@ int cov_simnode_run(const cov_config *c, const cov_node_opts *o)
         S->clock = cov_now_us; /* latency on the real clock, not the poll's */
         cov_node_install_signals();
         while (S->rc == COV_NODE_RUNNING && !cov_node_stop) {
-            lcm_handle_timeout(lcm, o->resend_ms);
+            cov_node_wait(&S->node, o->resend_ms);
             cov_simnode_poll(S, cov_now_us());
         }
         rc = S->rc == COV_NODE_RUNNING ? 130 : S->rc;
@@ -33,20 +61,20 @@ int cov_simnode_run(const cov_config *c, const cov_node_opts *o)
     if (S)
         cov_simnode_fini(S);
     free(S);
-    lcm_destroy(lcm);
+    close_buses(&B);
     return rc;
 }
 
-int cov_agentnode_run(const cov_config *c, const cov_node_opts *o)
+int cov_agentnode_run(const cov_config *c, const cov_node_opts *opts)
 {
     cov_error e;
     char name[32];
-    snprintf(name, sizeof name, "covagent %d", o->id);
-    lcm_t *lcm = cov_lcm_open(o, &e);
-    if (!lcm) {
-        fprintf(stderr, "%s: %s\n", name, e.msg);
+    snprintf(name, sizeof name, "covagent %d", opts->id);
+    static buses B; /* the node keeps a pointer to the options */
+    if (open_buses(&B, opts, name))
         return 1;
-    }
+    const cov_node_opts *o = &B.o;
+    lcm_t *lcm = B.main;
     cov_dronenode *D = malloc(sizeof *D);
     int rc = 1;
     if (!D) {
@@ -57,7 +85,7 @@ int cov_agentnode_run(const cov_config *c, const cov_node_opts *o)
     } else {
         cov_node_install_signals();
         while (D->rc == COV_NODE_RUNNING && !cov_node_stop) {
-            lcm_handle_timeout(lcm, o->resend_ms);
+            cov_node_wait(&D->node, o->resend_ms);
             cov_dronenode_poll(D, cov_now_us());
         }
         rc = D->rc == COV_NODE_RUNNING ? 130 : D->rc;
@@ -74,6 +102,6 @@ int cov_agentnode_run(const cov_config *c, const cov_node_opts *o)
     if (D)
         cov_dronenode_fini(D);
     free(D);
-    lcm_destroy(lcm);
+    close_buses(&B);
     return rc;
 }

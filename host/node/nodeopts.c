@@ -28,6 +28,9 @@ const cov_cli_opt cov_node_cli_opts[] = {
     {"rejoin", COV_CLI_FLAG, COV_NODE_OPT_REJOIN, NULL,
      "a restarted node that rejoins a run under way: a drone\ntakes the learning state "
      "from a peer, the simulator\nthe last state from the drones (covrun passes it)"},
+    {"one-bus", COV_CLI_FLAG, COV_NODE_OPT_ONE_BUS, NULL,
+     "every channel on the --lcm-url bus (default: COV_STATE on\nits port + 1 and COV_ACTION on port + 2, so that each\n"
+     "process receives only what it reads)"},
     {0},
 };
 
@@ -91,6 +94,9 @@ int cov_node_take_opt(cov_node_opts *o, int id, const char *v, cov_error *e)
         return 1;
     case COV_NODE_OPT_QUIET:
         o->quiet = 1;
+        return 1;
+    case COV_NODE_OPT_ONE_BUS:
+        o->one_bus = 1;
         return 1;
     case COV_NODE_OPT_REJOIN:
         o->rejoin = 1;

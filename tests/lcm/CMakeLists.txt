@@ -3,7 +3,7 @@
 add_executable(covlogcmp covlogcmp.c)
 target_link_libraries(covlogcmp PRIVATE cov_learn)
 add_executable(covfuzz covfuzz.c)
-target_link_libraries(covfuzz PRIVATE cov_lcmtypes cov_files)
+target_link_libraries(covfuzz PRIVATE cov_node cov_lcmtypes cov_files)
 
 foreach(case equal improved loss fuzz inject replaylive resume_int resume_kill missing silent childdies killany sigint tworuns covrunkilled replay)
   add_test(NAME lcm_${case}

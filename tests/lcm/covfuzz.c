@@ -1,9 +1,12 @@
 /* covfuzz: publishes malformed traffic on every channel of the project for a
  * while: random bytes, truncated messages, messages of the wrong type, and
  * well-formed messages from senders that do not exist. Test helper: a run
- * must ignore (and count) all of it and give the same result.
- *   covfuzz [--lcm-url URL] [--seconds S] [--rate N] [--seed S] */
+ * must ignore (and count) all of it and give the same result. It sends on the
+ * run's main bus and its two hot-path buses (cov_lcm_open_buses), each
+ * channel mostly on its own bus, one in four on any.
+ *   covfuzz [--lcm-url URL] [--one-bus] [--mirror] [--seconds S] [--rate N] [--seed S] */
 #define _POSIX_C_SOURCE 200809L
+#include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -13,6 +16,7 @@
 
 #include "cov/rng.h"
 #include "cov/ckpt.h"
+#include "cov/node.h"
 #include "cov_action_t.h"
 #include "cov_digest_t.h"
 #include "cov_state_t.h"
@@ -63,6 +67,7 @@ static int encode_some(cov_rng *r, int type, unsigned char *buf, int cap)
  * corrupted copies are published */
 #define RING 64
 typedef struct heard {
+    int bus;
     char channel[32];
     int len;
     unsigned char data[1024];
@@ -72,10 +77,11 @@ static int nring, ring_next;
 
 static void on_any(const lcm_recv_buf_t *rb, const char *channel, void *user)
 {
-    (void)user;
+    int bus = (int)(intptr_t)user;
     if (rb->data_size > sizeof ring[0].data || strlen(channel) >= sizeof ring[0].channel)
         return;
     heard *h = &ring[ring_next];
+    h->bus = bus;
     ring_next = (ring_next + 1) % RING;
     if (nring < RING)
         nring++;
@@ -132,10 +138,14 @@ int main(int argc, char **argv)
     double seconds = 3.0;
     long rate = 2000;
     uint64_t seed = 1;
-    int mirror = 0;
+    int mirror = 0, one_bus = 0;
     for (int i = 1; i < argc; i++) {
         if (!strcmp(argv[i], "--mirror")) {
             mirror = 1;
+            continue;
+        }
+        if (!strcmp(argv[i], "--one-bus")) {
+            one_bus = 1;
             continue;
         }
         if (i + 1 >= argc)
@@ -150,27 +160,37 @@ int main(int argc, char **argv)
             seed = strtoull(argv[i + 1], NULL, 10);
         i++;
     }
-    lcm_t *lcm = lcm_create(url);
-    if (!lcm) {
-        fprintf(stderr, "covfuzz: cannot open LCM\n");
+    /* the run's buses: the main one and, unless --one-bus, the hot path's */
+    cov_node_opts o;
+    cov_node_default_opts(&o);
+    o.lcm_url = url;
+    o.one_bus = one_bus;
+    cov_error e;
+    lcm_t *bus[3];
+    if (cov_lcm_open_buses(&o, &bus[0], &bus[1], &bus[2], &e)) {
+        fprintf(stderr, "covfuzz: %s\n", e.msg);
         return 1;
     }
+    int nbus = bus[1] ? 3 : 1;
+    lcm_t *lcm = bus[0];
     cov_rng r;
     cov_rng_seed(&r, seed, 77);
     long sent = 0, total = (long)(seconds * (double)rate);
     struct timespec gap = {0, 1000000000L / (rate > 0 ? rate : 1)};
     unsigned char buf[1100];
     if (mirror)
-        lcm_subscribe(lcm, ".*", on_any, NULL);
+        for (int b = 0; b < nbus; b++)
+            lcm_subscribe(bus[b], ".*", on_any, (void *)(intptr_t)b);
     long mirrored = 0;
     for (long k = 0; k < total; k++) {
         if (mirror) {
-            while (lcm_handle_timeout(lcm, 0) > 0)
-                ;
+            for (int b = 0; b < nbus; b++)
+                while (lcm_handle_timeout(bus[b], 0) > 0)
+                    ;
             if (nring > 0 && (k & 1)) { /* every other one: a copy of a real message */
                 const heard *h = &ring[cov_rng_below(&r, (uint32_t)nring)];
                 int n = corrupt(&r, h, buf, (int)sizeof buf);
-                lcm_publish(lcm, h->channel, buf, (unsigned)n);
+                lcm_publish(bus[h->bus], h->channel, buf, (unsigned)n);
                 sent++;
                 mirrored++;
                 nanosleep(&gap, NULL);
@@ -191,11 +211,17 @@ int main(int argc, char **argv)
             if (kind == 1 && len > 1)
                 len = (int)cov_rng_below(&r, (uint32_t)len);
         }
-        lcm_publish(lcm, ch, buf, (unsigned)len);
+        /* on the bus of its channel, and one in four on any bus */
+        int b = !strcmp(ch, "COV_STATE") ? 1 : !strcmp(ch, "COV_ACTION") ? 2 : 0;
+        if (cov_rng_below(&r, 4) == 0)
+            b = (int)cov_rng_below(&r, 3);
+        lcm_publish(bus[b < nbus ? b : 0], ch, buf, (unsigned)len);
         sent++;
         nanosleep(&gap, NULL);
     }
-    lcm_destroy(lcm);
+    for (int b = 0; b < nbus; b++)
+        lcm_destroy(bus[b]);
+    (void)lcm;
     printf("covfuzz: published %ld malformed or foreign messages (%ld corrupted copies of real "
            "ones)\n", sent, mirrored);
     return 0;

@@ -643,9 +643,54 @@ static void test_any_node_restarts_under_loss(void **state)
         restarts(state, 1, 1, seed, 0.1);
 }
 
+/* The hot path's bus URLs: the main URL's address and options, its port +
+ * offset (LCM's defaults filled in); not udpm: one bus; bad ports refused. */
+static void test_hot_bus_urls(void **st)
+{
+    (void)st;
+    char u[256];
+    cov_error e;
+    assert_int_equal(cov_lcm_bus_url(COV_DEFAULT_LCM_URL, COV_BUS_STATE, u, sizeof u, &e), 1);
+    assert_string_equal(u, "udpm://239.255.76.67:7668?ttl=0&recv_buf_size=4194304");
+    assert_int_equal(cov_lcm_bus_url(COV_DEFAULT_LCM_URL, COV_BUS_ACTION, u, sizeof u, &e), 1);
+    assert_string_equal(u, "udpm://239.255.76.67:7669?ttl=0&recv_buf_size=4194304");
+    assert_int_equal(cov_lcm_bus_url("udpm://239.255.76.68", 2, u, sizeof u, &e), 1);
+    assert_string_equal(u, "udpm://239.255.76.68:7669");
+    assert_int_equal(cov_lcm_bus_url("udpm://", 1, u, sizeof u, &e), 1);
+    assert_string_equal(u, "udpm://239.255.76.67:7668");
+    assert_int_equal(cov_lcm_bus_url("udpm://:7000?ttl=1", 2, u, sizeof u, &e), 1);
+    assert_string_equal(u, "udpm://239.255.76.67:7002?ttl=1");
+    assert_int_equal(cov_lcm_bus_url("memq://", 1, u, sizeof u, &e), 0);
+    assert_int_equal(cov_lcm_bus_url("file:///tmp/x.lcm?mode=r", 1, u, sizeof u, &e), 0);
+    assert_int_equal(cov_lcm_bus_url("udpm://1.2.3.4:65534", 2, u, sizeof u, &e), -1);
+    assert_non_null(strstr(e.msg, "--one-bus"));
+    static const char *const bad[] = {"udpm://1.2.3.4:x", "udpm://1.2.3.4:", "udpm://h:0",
+                                      "udpm://h:70000?ttl=0", "udpm://h:12a"};
+    for (size_t k = 0; k < sizeof bad / sizeof bad[0]; k++) {
+        assert_int_equal(cov_lcm_bus_url(bad[k], 1, u, sizeof u, &e), -1);
+        assert_non_null(strstr(e.msg, bad[k]));
+    }
+    char small[12];
+    assert_int_equal(cov_lcm_bus_url(COV_DEFAULT_LCM_URL, 1, small, sizeof small, &e), -1);
+    /* --one-bus, or a provider without ports: no hot buses are opened */
+    cov_node_opts o;
+    cov_node_default_opts(&o);
+    o.lcm_url = "memq://";
+    lcm_t *m, *sb, *ab;
+    assert_int_equal(cov_lcm_open_buses(&o, &m, &sb, &ab, &e), 0);
+    assert_non_null(m);
+    assert_null(sb);
+    assert_null(ab);
+    lcm_destroy(m);
+    o.lcm_url = "udpm://239.255.76.67:65535";
+    assert_int_equal(cov_lcm_open_buses(&o, &m, &sb, &ab, &e), -1);
+    assert_null(m);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_hot_bus_urls),
         cmocka_unit_test(test_clean_equals_covtrain),
         cmocka_unit_test(test_loss_duplicates_reordering),
         cmocka_unit_test(test_malformed_messages_change_nothing),

@@ -24,6 +24,7 @@
 #define COV_NODE_H
 
 #include <signal.h>
+#include <stddef.h>
 #include <stdint.h>
 
 #include <lcm/lcm.h>
@@ -51,6 +52,10 @@ typedef struct cov_node_opts {
     int rejoin;              /* a restarted node: a drone asks a peer for the learning
                                 state, the simulator asks the drones for the last state */
     const char *resume;      /* a run that continues from this checkpoint (covrun --resume) */
+    int one_bus;             /* every channel on lcm_url (no hot-path buses) */
+    /* the hot path's buses (cov_lcm_open_buses): COV_STATE and COV_ACTION
+     * are published and subscribed there; NULL: on the main handle */
+    lcm_t *state_bus, *action_bus;
     /* agent only */
     int id;
     const char *ckpt;        /* drone writes its checkpoint here (NULL: none) */
@@ -67,7 +72,7 @@ enum {
     COV_NODE_OPT_LCM_URL = COV_CLI_ID_SHARED, COV_NODE_OPT_RUN_ID, COV_NODE_OPT_RESEND_MS,
     COV_NODE_OPT_WARN_TIMEOUT, COV_NODE_OPT_FAIL_TIMEOUT, COV_NODE_OPT_START_TIMEOUT,
     COV_NODE_OPT_DROP, COV_NODE_OPT_DROP_SEED, COV_NODE_OPT_QUIET, COV_NODE_OPT_REJOIN,
-    COV_NODE_OPT_RESUME
+    COV_NODE_OPT_RESUME, COV_NODE_OPT_ONE_BUS
 };
 extern const cov_cli_opt cov_node_cli_opts[];
 
@@ -79,12 +84,37 @@ int cov_node_take_opt(cov_node_opts *o, int id, const char *value, cov_error *e)
 /* Opens LCM at o->lcm_url, else $LCM_DEFAULT_URL, else COV_DEFAULT_LCM_URL;
  * NULL with e set. */
 lcm_t *cov_lcm_open(const cov_node_opts *o, cov_error *e);
+/* The URL of the run's main bus (o->lcm_url, else $LCM_DEFAULT_URL, else
+ * COV_DEFAULT_LCM_URL). */
+const char *cov_lcm_url(const cov_node_opts *o);
+
+/* The hot path's buses. A step is one COV_STATE and one COV_ACTION per
+ * drone; on one multicast bus every process would receive every one of
+ * them (its own too) and drop most in user space, each reception a thread
+ * wake-up. So COV_STATE has a bus of its own (the main URL's port + 1:
+ * the simulator only sends there, the drones only listen) and COV_ACTION
+ * another (port + 2: the drones send, the simulator listens); everything
+ * else stays on the main bus. A udpm URL "udpm://ADDR[:PORT][?OPTS]" gives
+ * the same ADDR and OPTS with the port + offset (LCM's default port 7667
+ * when none). Returns 1 with out set, 0 if url is not udpm (memq://,
+ * file://: one bus), -1 with e set if the port would pass 65535 or the URL
+ * does not fit. */
+#define COV_BUS_STATE 1
+#define COV_BUS_ACTION 2
+int cov_lcm_bus_url(const char *url, int offset, char *out, size_t size, cov_error *e);
+/* Opens the main bus and, unless o->one_bus or the URL is not udpm, the two
+ * hot-path buses (state and action: NULL when there are none). 0, or -1
+ * with e set (and nothing left open). */
+int cov_lcm_open_buses(const cov_node_opts *o, lcm_t **main_bus, lcm_t **state_bus,
+                       lcm_t **action_bus, cov_error *e);
 
 /* What every node shares: the LCM handle (the caller's), identity, the
  * clock of the last poll, counters. */
 #define COV_NODE_SUBS 8
 typedef struct cov_node {
-    lcm_t *lcm;
+    lcm_t *lcm;              /* the main bus */
+    lcm_t *state_bus, *action_bus; /* the hot path's (the main bus if none) */
+    int listens[3];          /* subscribed on: main, state, action bus */
     char name[32];           /* "covsim" or "covagent 1" for messages */
     int sender;              /* -1 simulator, else drone id */
     int64_t run;             /* this run's id */
@@ -99,6 +129,7 @@ typedef struct cov_node {
     int send_failing;        /* the last publish failed */
     int quiet;
     lcm_subscription_t *subs[COV_NODE_SUBS];
+    int sub_bus[COV_NODE_SUBS];
     int nsubs;
 } cov_node;
 
@@ -117,6 +148,9 @@ int cov_node_publish(cov_node *n, const char *channel, const void *data, int len
 /* Subscribes with a deep queue (LCM 1.3.1 drops the newest message when
  * full); the subscription is the node's until cov_node_fini. */
 int cov_node_subscribe(cov_node *n, const char *channel, lcm_msg_handler_t h, void *user);
+/* Waits up to timeout_ms for a message on any bus the node listens on and
+ * handles what arrived (the programs' loops). */
+void cov_node_wait(cov_node *n, int timeout_ms);
 /* Set by SIGINT / SIGTERM. */
 extern volatile sig_atomic_t cov_node_stop;
 void cov_node_install_signals(void);
