@@ -15,7 +15,7 @@ include(${PROJECT_SOURCE_DIR}/cmake/cov_version.cmake)
 cov_version_header(${CMAKE_BINARY_DIR}/generated-version)
 
 add_library(cov_files STATIC files/config.c files/field.c files/ckpt.c files/evlog.c
-                             files/outdir.c files/seal.c
+                             files/outdir.c files/seal.c files/crc32.c
                              files/cli.c)
 target_include_directories(cov_files PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/files/include)
 target_include_directories(cov_files PRIVATE ${CMAKE_BINARY_DIR}/generated-version)
