@@ -913,8 +913,10 @@ int main(int argc, char **argv)
             }
         }
     }
-    if (rc == 0 || rc == 130)
-        printf("covrun: %s%s%s%s\n", logger ? "log " : "", logger ? log : "",
-               file_exists(ckpt) ? ", checkpoint " : "", file_exists(ckpt) ? ckpt : "");
+    int has_ckpt = file_exists(ckpt);
+    if ((rc == 0 || rc == 130) && (logger || has_ckpt))
+        printf("covrun: %s%s%s%s%s\n", logger ? "log " : "", logger ? log : "",
+               logger && has_ckpt ? ", " : "", has_ckpt ? "checkpoint " : "",
+               has_ckpt ? ckpt : "");
     return rc;
 }
