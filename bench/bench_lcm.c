@@ -8,6 +8,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/resource.h>
 #include <unistd.h>
 
 #include "bench.h"
@@ -42,6 +43,28 @@ static void self_dir(char *out, size_t size)
         *slash = '\0';
 }
 
+/* CPU seconds (user + system) of every process waited for so far. */
+static double children_cpu_s(void)
+{
+    struct rusage ru;
+    getrusage(RUSAGE_CHILDREN, &ru);
+    return (double)ru.ru_utime.tv_sec + (double)ru.ru_stime.tv_sec +
+           1e-6 * (double)(ru.ru_utime.tv_usec + ru.ru_stime.tv_usec);
+}
+
+/* The 1-minute load average (the other jobs on this machine), -1 if unknown. */
+static double load_avg(void)
+{
+    double l = -1;
+    FILE *f = fopen("/proc/loadavg", "r");
+    if (f) {
+        if (fscanf(f, "%lf", &l) != 1)
+            l = -1;
+        fclose(f);
+    }
+    return l;
+}
+
 /* What the simulator reported of the protocol alone ("covsim: protocol: N
  * round trips in S s (R steps/s); step latency median M us, p99 P us"). */
 typedef struct proto {
@@ -56,6 +79,8 @@ static double run(const char *cmd, double *steps_s)
     return run_p(cmd, steps_s, NULL);
 }
 
+static double last_steps; /* the env steps the last run's simulator reported */
+
 static double run_p(const char *cmd, double *steps_s, proto *pr)
 {
     int64_t t0 = cov_bench_now_ns();
@@ -68,8 +93,10 @@ static double run_p(const char *cmd, double *steps_s, proto *pr)
         const char *k = strstr(line, "covsim: run: ");
         unsigned long long n;
         double s;
-        if (k && sscanf(k, "covsim: run: %llu steps in %lf s", &n, &s) == 2 && s > 0)
+        if (k && sscanf(k, "covsim: run: %llu steps in %lf s", &n, &s) == 2 && s > 0) {
             rate = (double)n / s;
+            last_steps = (double)n;
+        }
         const char *q = strstr(line, "covsim: protocol: ");
         double r2, m, p99;
         if (q && pr &&
@@ -133,12 +160,17 @@ int cov_bench_lcm(int argc, char **argv)
         return 1;
     const char *cfg = COV_SOURCE_DIR "/experiments/exp1-baseline.ini";
     double rate[50], wall[50], lrate[50], lwall[50], twall[50];
-    double med[50], p99[50], r3[50], r4[50];
+    double med[50], p99[50], r3[50], r4[50], cpu[50];
+    double load0 = load_avg();
     for (int r = 0; r < repeats; r++) {
         proto pr = {-1, -1, -1}, p3 = {-1, -1, -1}, p4 = {-1, -1, -1};
         snprintf(cmd, sizeof cmd, "'%s/covrun' '%s' --out '%s/mp' --force --quiet --no-logger 2>&1",
                  dir, cfg, out);
+        double cpu0 = children_cpu_s();
         wall[r] = run_p(cmd, &rate[r], &pr);
+        /* the whole covrun's CPU (start-up, oracle and evaluations too) per
+         * env step: what the other jobs on the machine change least */
+        cpu[r] = last_steps > 0 ? (children_cpu_s() - cpu0) * 1e6 / last_steps : -1;
         med[r] = pr.median_us;
         p99[r] = pr.p99_us;
         /* 3 and 4 drones: the protocol's round trips alone (the 3-drone
@@ -176,6 +208,8 @@ int cov_bench_lcm(int argc, char **argv)
     printf("lcm_repeats: %d\n", repeats);
     printf("lcm_steps_per_s: %.0f\n", cov_median(rate, (size_t)repeats));
     printf("lcm_logged_steps_per_s: %.0f\n", cov_median(lrate, (size_t)repeats));
+    printf("lcm_cpu_us_per_step: %.1f\n", cov_median(cpu, (size_t)repeats));
+    printf("lcm_load_avg: %.2f %.2f (before, after)\n", load0, load_avg());
     printf("lcm_step_latency_median_us: %.0f\n", cov_median(med, (size_t)repeats));
     printf("lcm_step_latency_p99_us: %.0f\n", cov_median(p99, (size_t)repeats));
     printf("lcm_protocol_steps_per_s_n3: %.0f\n", cov_median(r3, (size_t)repeats));
