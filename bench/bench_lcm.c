@@ -1,8 +1,11 @@
 /* covbench lcm: env steps per second over LCM with 2 drones (3 processes:
  * covsim run and two covagent, launched by covrun) inside a private network
  * namespace, the step latency (median, 99th percentile), the protocol's
- * steps per second with 3 and 4 drones, and experiment 1's wall time against
- * covtrain and against the published Python implementation. */
+ * steps per second with 3 and 4 drones, the CPU a run costs per env step
+ * (which other jobs on the machine change least) with the load average it ran
+ * under, and experiment 1's wall time against covtrain and against the
+ * published Python implementation. bench/lcm-profile.sh shows where the CPU
+ * goes. */
 #define _GNU_SOURCE
 #include <sched.h>
 #include <stdio.h>
