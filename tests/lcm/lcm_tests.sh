@@ -2,8 +2,8 @@
 # Integration tests of the multi-process system over UDP multicast, run by
 # ctest inside a private network namespace (netns.sh):
 #   lcm_tests.sh CASE BIN_DIR SOURCE_DIR
-# CASE: equal | improved | loss | fuzz | missing | silent | childdies | sigint | tworuns |
-#       covrunkilled | replay | java
+# CASE: equal | improved | loss | fuzz | inject | missing | silent | childdies | sigint |
+#       tworuns | covrunkilled | buses | replay | java | ...
 set -u
 CASE=$1; BIN=$2; SRC=$3
 CFG="$SRC/experiments/exp2-foi.ini"
@@ -322,6 +322,31 @@ covrunkilled)
   wait $RUN 2>/dev/null
   BG="$BG $kids"
   wait_for "end of every child of the killed covrun" none_alive $kids || { ps -o pid,stat,cmd -p "$(echo $kids | tr ' ' ,)"; fail "process(es) left behind"; }
+  ;;
+buses)
+  # the hot path is off the main bus: a one-bus recorder of the URL hears the
+  # heartbeats and summaries of a run but none of its states and actions;
+  # with --one-bus everything is on the URL and the run still equals covtrain
+  reference
+  "$BIN/covlog" --one-bus "$W/main.lcm" &
+  LG=$!; BG="$BG $LG"
+  wait_for -p $LG "the recorder's log file" test -f "$W/main.lcm" || fail "covlog did not start"
+  "$BIN/covrun" "$CFG" $SHORT --out "$W/mp" --quiet --no-logger >"$W/out.txt" 2>&1 || { cat "$W/out.txt"; fail "covrun"; }
+  kill -INT $LG; wait $LG || fail "covlog exit status"
+  "$BIN/covlogcmp" --count "$W/main.lcm" >"$W/count.txt" || fail "log unreadable"
+  for ch in COV_HEARTBEAT COV_EPISODE COV_DIGEST; do
+    grep -q "^$ch: [1-9]" "$W/count.txt" || { cat "$W/count.txt"; fail "no $ch on the main bus"; }
+  done
+  for ch in COV_STATE COV_ACTION; do
+    ! grep -q "^$ch: [1-9]" "$W/count.txt" || { cat "$W/count.txt"; fail "$ch on the main bus"; }
+  done
+  cmp "$W/ref/theta.ckpt" "$W/mp/theta.ckpt" || fail "checkpoints differ from covtrain"
+  "$BIN/covrun" "$CFG" $SHORT --out "$W/one" --quiet --one-bus >"$W/out.txt" 2>&1 || { cat "$W/out.txt"; fail "covrun --one-bus"; }
+  same_as_reference "$W/one"
+  "$BIN/covlogcmp" --count "$W/one/log.lcm" >"$W/count.txt" || fail "log unreadable"
+  for ch in COV_STATE COV_ACTION; do
+    grep -q "^$ch: [1-9]" "$W/count.txt" || fail "no $ch in the --one-bus log"
+  done
   ;;
 replay)
   # lcm-logplayer replays covtrain's log; covlog records it; the same messages
