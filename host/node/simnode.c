@@ -630,13 +630,22 @@ void cov_simnode_poll(cov_simnode *S, int64_t now_us)
         int younger = mine + COV_FOREIGN_TIE_US < theirs ||
                       (mine <= theirs + COV_FOREIGN_TIE_US && S->node.run < S->foreign_run);
         if (younger) {
-            const char *url = S->o->lcm_url ? S->o->lcm_url : getenv("LCM_DEFAULT_URL");
+            /* another port, not another group: LCM binds the port on every
+             * address, and Linux delivers every group joined on the host to
+             * every socket bound to that port; 10 ports up clears both runs'
+             * hot-path buses (port + 1, + 2) */
+            const char *url = cov_lcm_url(S->o);
+            char other[1024];
+            cov_error e;
+            if (cov_lcm_bus_url(url, 10, other, sizeof other, &e) <= 0)
+                snprintf(other, sizeof other, "udpm://239.255.76.67:7677?ttl=0");
             fprintf(stderr, "covsim: error: another run (run id %lld, its simulator up for "
                     "%.1f s) is already using this LCM network (%s); this run (id %lld) "
-                    "stops. Give each run its own network with --lcm-url, e.g. "
-                    "--lcm-url 'udpm://239.255.76.68:7667?ttl=0'\n",
-                    (long long)S->foreign_run, (double)theirs * 1e-6,
-                    url && *url ? url : COV_DEFAULT_LCM_URL, (long long)S->node.run);
+                    "stops. Give each run its own network with --lcm-url: another port at "
+                    "least 3 away (another group on the same port is not enough), e.g. "
+                    "--lcm-url '%s'\n",
+                    (long long)S->foreign_run, (double)theirs * 1e-6, url,
+                    (long long)S->node.run, other);
             finish(S, 2);
             return;
         }

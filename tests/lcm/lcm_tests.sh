@@ -294,8 +294,9 @@ sigint)
 tworuns)
   # a second run on the same LCM network is a configuration error for the
   # run that started later: it refuses (exit 2, naming the other run and
-  # --lcm-url); the run that was there first goes on and equals covtrain
-  "$BIN/covrun" "$CFG" --out "$W/a" >"$W/a.txt" 2>&1 &
+  # --lcm-url); the run that was there first goes on and equals covtrain;
+  # a third run on the URL the message suggests runs beside the first
+  "$BIN/covrun" "$CFG" --episodes 3000 --out "$W/a" >"$W/a.txt" 2>&1 &
   RA=$!; BG="$BG $RA"
   deadline=$(( $(date +%s) + 60 ))
   until grep -q "covsim: episode 50/" "$W/a.txt"; do
@@ -305,12 +306,18 @@ tworuns)
   done
   "$BIN/covrun" "$CFG" --seed 2 --out "$W/b" --quiet >"$W/b.txt" 2>&1
   rb=$?
-  wait $RA; ra=$?
   [ $rb -eq 2 ] || { cat "$W/b.txt"; fail "the later run exited $rb, expected 2"; }
   grep -q "another run (run id [0-9]*, its simulator up for" "$W/b.txt" || { cat "$W/b.txt"; fail "no message naming the other run"; }
   grep -q -- "--lcm-url" "$W/b.txt" || { cat "$W/b.txt"; fail "the message does not name --lcm-url"; }
+  url=$(sed -n "s/.*e\.g\. --lcm-url '\([^']*\)'.*/\1/p" "$W/b.txt")
+  [ -n "$url" ] || { cat "$W/b.txt"; fail "the message suggests no URL"; }
+  reference
+  "$BIN/covrun" "$CFG" $SHORT --lcm-url "$url" --out "$W/c" --quiet >"$W/c.txt" 2>&1 || { cat "$W/c.txt"; fail "the run on the suggested URL $url failed"; }
+  kill -0 $RA 2>/dev/null || fail "run a ended before run c did: they did not overlap"
+  same_as_reference "$W/c"
+  wait $RA; ra=$?
   [ $ra -eq 0 ] || { cat "$W/a.txt"; fail "the earlier run was disturbed (exit $ra)"; }
-  "$BIN/covtrain" "$CFG" --out "$W/refa" --quiet >/dev/null || fail "covtrain"
+  "$BIN/covtrain" "$CFG" --episodes 3000 --out "$W/refa" --quiet >/dev/null || fail "covtrain"
   cmp "$W/refa/theta.ckpt" "$W/a/theta.ckpt" || fail "the earlier run's result differs from covtrain"
   ;;
 covrunkilled)
