@@ -70,10 +70,16 @@ endif()
 # ---------------------------------------------------------------------------
 add_library(cov_common INTERFACE)
 target_include_directories(cov_common INTERFACE
-  ${CMAKE_CURRENT_SOURCE_DIR}/common/include ${COV_GENERATED_DIR})
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/common/include>
+  $<BUILD_INTERFACE:${COV_GENERATED_DIR}>
+  $<INSTALL_INTERFACE:include>)
 
 add_subdirectory(sim)
 add_subdirectory(agent)
+# The cores as a package for other projects (cmake/covswarm_install.cmake):
+# cmake --install BUILD --prefix P, then find_package(covswarm) or
+# pkg-config covswarm; in-tree, the same covswarm:: names.
+include(cmake/covswarm_install.cmake)
 
 if(COV_CORE_ONLY)
   if(CMAKE_CROSSCOMPILING)

@@ -1,4 +1,5 @@
 # Agent core: portable (no malloc, no stdio, no globals, no OS headers).
 add_library(cov_agent STATIC core/ce.c core/agent.c)
-target_include_directories(cov_agent PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_include_directories(cov_agent PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+                                    $<INSTALL_INTERFACE:include>)
 target_link_libraries(cov_agent PUBLIC cov_common)

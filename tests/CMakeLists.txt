@@ -31,3 +31,5 @@ add_subdirectory(cli)
 # libFuzzer targets on every parser and handler of outside data (preset
 # fuzz); elsewhere their corpora replay as unit tests.
 add_subdirectory(fuzz)
+# The cores as a package another project links (cmake --install, find_package).
+add_subdirectory(install)

@@ -23,4 +23,4 @@ set_target_properties(covswarm_c PROPERTIES
   C_VISIBILITY_PRESET hidden)
 # Only the covpy_ functions are exported (cov/capi.h; the static
 # libraries' symbols stay inside the library).
-target_link_options(covswarm_c PRIVATE -Wl,--exclude-libs,ALL -Wl,--no-undefined)
+target_link_options(covswarm_c PRIVATE -Wl,--exclude-libs,ALL)

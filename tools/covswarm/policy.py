@@ -63,6 +63,9 @@ class ThetaPolicy:
         self.method = c.method
         self._agent = None
         self.lp_decisions = 0
+        # the C reader's checks of a greedy run (covtrain --eval): the world
+        # it was trained in must be this one
+        self.agent  # noqa: B018
         if self.method == "paper":
             nf = c.nx + c.ny + c.nz
             self._nf = nf

@@ -23,12 +23,14 @@ def main(argv=None):
                     "(default: a uniformly random policy)")
     ap.add_argument("--episodes", type=int, default=3)
     ap.add_argument("--seed", type=int, default=1)
-    ap.add_argument("--max-steps", type=int, default=200, help="episode cap (world.max_steps)")
+    ap.add_argument("--max-steps", type=int, help="episode cap (world.max_steps; a "
+                    "checkpoint needs its own, the configuration's)")
     ap.add_argument("--render", action="store_true", help="print the grid at the end of each")
     a = ap.parse_args(argv)
     try:
-        env = covswarm.parallel_env(a.config, seed=a.seed, max_steps=a.max_steps,
-                                    render_mode="ansi" if a.render else None)
+        over = {} if a.max_steps is None else {"max_steps": a.max_steps}
+        env = covswarm.parallel_env(a.config, seed=a.seed,
+                                    render_mode="ansi" if a.render else None, **over)
         policy = covswarm.ThetaPolicy(a.ckpt, env) if a.ckpt else None
     except (covswarm.ConfigError, covswarm.CheckpointError) as e:
         print(f"covswarm_rollout: {e}", file=sys.stderr)
