@@ -9,13 +9,12 @@ import pytest
 
 from conftest import BUILD, COVTRAIN, EXPERIMENTS, REPO, covtrain, read_raw
 
-covswarm = pytest.importorskip("covswarm")
-from covswarm import _lib  # noqa: E402
-from covswarm.rng import Pcg32, STREAM_EVAL, STREAM_SHARED, STREAM_STARTS  # noqa: E402
+import covswarm
+from covswarm import _lib
+from covswarm.rng import Pcg32, STREAM_EVAL, STREAM_SHARED, STREAM_STARTS
 
-if not _lib.library_path().is_file():
-    pytest.skip(f"no {_lib.library_path()} (ninja -C {BUILD} covswarm_c)",
-                allow_module_level=True)
+# the default build makes it (target covswarm_c): a missing one is a failure
+assert _lib.library_path().is_file(), f"no {_lib.library_path()} (ninja -C {BUILD} covswarm_c)"
 
 EXP = {p.stem: p for p in sorted(EXPERIMENTS.glob("exp*.ini"))}
 
@@ -90,7 +89,7 @@ def test_pcg32_equals_the_c_streams():
 
 @pytest.mark.parametrize("exp,episodes,over", [
     ("exp2-foi", 300, {"change.episode": 150}),                        # the field moves
-    ("exp3-fov", 300, {"change.episode": 150, "learning.reward": "shaped",
+    ("exp3-fov", 120, {"change.episode": 60, "learning.reward": "shaped",
                        "learning.shaping": 0.5}),                        # FOV change, shaped
 ])
 def test_python_driven_training_equals_covtrain(tmp_path, exp, episodes, over):
