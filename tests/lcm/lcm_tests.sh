@@ -2,8 +2,8 @@
 # Integration tests of the multi-process system over UDP multicast, run by
 # ctest inside a private network namespace (netns.sh):
 #   lcm_tests.sh CASE BIN_DIR SOURCE_DIR
-# CASE: equal | improved | loss | fuzz | missing | silent | childdies | sigint | tworuns |
-#       covrunkilled | replay | java
+# CASE: equal | improved | loss | fuzz | inject | missing | silent | childdies | sigint |
+#       tworuns | covrunkilled | buses | replay | java | ...
 set -u
 CASE=$1; BIN=$2; SRC=$3
 CFG="$SRC/experiments/exp2-foi.ini"
@@ -294,8 +294,9 @@ sigint)
 tworuns)
   # a second run on the same LCM network is a configuration error for the
   # run that started later: it refuses (exit 2, naming the other run and
-  # --lcm-url); the run that was there first goes on and equals covtrain
-  "$BIN/covrun" "$CFG" --out "$W/a" >"$W/a.txt" 2>&1 &
+  # --lcm-url); the run that was there first goes on and equals covtrain;
+  # a third run on the URL the message suggests runs beside the first
+  "$BIN/covrun" "$CFG" --episodes 3000 --out "$W/a" >"$W/a.txt" 2>&1 &
   RA=$!; BG="$BG $RA"
   deadline=$(( $(date +%s) + 60 ))
   until grep -q "covsim: episode 50/" "$W/a.txt"; do
@@ -305,12 +306,18 @@ tworuns)
   done
   "$BIN/covrun" "$CFG" --seed 2 --out "$W/b" --quiet >"$W/b.txt" 2>&1
   rb=$?
-  wait $RA; ra=$?
   [ $rb -eq 2 ] || { cat "$W/b.txt"; fail "the later run exited $rb, expected 2"; }
   grep -q "another run (run id [0-9]*, its simulator up for" "$W/b.txt" || { cat "$W/b.txt"; fail "no message naming the other run"; }
   grep -q -- "--lcm-url" "$W/b.txt" || { cat "$W/b.txt"; fail "the message does not name --lcm-url"; }
+  url=$(sed -n "s/.*e\.g\. --lcm-url '\([^']*\)'.*/\1/p" "$W/b.txt")
+  [ -n "$url" ] || { cat "$W/b.txt"; fail "the message suggests no URL"; }
+  reference
+  "$BIN/covrun" "$CFG" $SHORT --lcm-url "$url" --out "$W/c" --quiet >"$W/c.txt" 2>&1 || { cat "$W/c.txt"; fail "the run on the suggested URL $url failed"; }
+  kill -0 $RA 2>/dev/null || fail "run a ended before run c did: they did not overlap"
+  same_as_reference "$W/c"
+  wait $RA; ra=$?
   [ $ra -eq 0 ] || { cat "$W/a.txt"; fail "the earlier run was disturbed (exit $ra)"; }
-  "$BIN/covtrain" "$CFG" --out "$W/refa" --quiet >/dev/null || fail "covtrain"
+  "$BIN/covtrain" "$CFG" --episodes 3000 --out "$W/refa" --quiet >/dev/null || fail "covtrain"
   cmp "$W/refa/theta.ckpt" "$W/a/theta.ckpt" || fail "the earlier run's result differs from covtrain"
   ;;
 covrunkilled)
@@ -322,6 +329,31 @@ covrunkilled)
   wait $RUN 2>/dev/null
   BG="$BG $kids"
   wait_for "end of every child of the killed covrun" none_alive $kids || { ps -o pid,stat,cmd -p "$(echo $kids | tr ' ' ,)"; fail "process(es) left behind"; }
+  ;;
+buses)
+  # the hot path is off the main bus: a one-bus recorder of the URL hears the
+  # heartbeats and summaries of a run but none of its states and actions;
+  # with --one-bus everything is on the URL and the run still equals covtrain
+  reference
+  "$BIN/covlog" --one-bus "$W/main.lcm" &
+  LG=$!; BG="$BG $LG"
+  wait_for -p $LG "the recorder's log file" test -f "$W/main.lcm" || fail "covlog did not start"
+  "$BIN/covrun" "$CFG" $SHORT --out "$W/mp" --quiet --no-logger >"$W/out.txt" 2>&1 || { cat "$W/out.txt"; fail "covrun"; }
+  kill -INT $LG; wait $LG || fail "covlog exit status"
+  "$BIN/covlogcmp" --count "$W/main.lcm" >"$W/count.txt" || fail "log unreadable"
+  for ch in COV_HEARTBEAT COV_EPISODE COV_DIGEST; do
+    grep -q "^$ch: [1-9]" "$W/count.txt" || { cat "$W/count.txt"; fail "no $ch on the main bus"; }
+  done
+  for ch in COV_STATE COV_ACTION; do
+    ! grep -q "^$ch: [1-9]" "$W/count.txt" || { cat "$W/count.txt"; fail "$ch on the main bus"; }
+  done
+  cmp "$W/ref/theta.ckpt" "$W/mp/theta.ckpt" || fail "checkpoints differ from covtrain"
+  "$BIN/covrun" "$CFG" $SHORT --out "$W/one" --quiet --one-bus >"$W/out.txt" 2>&1 || { cat "$W/out.txt"; fail "covrun --one-bus"; }
+  same_as_reference "$W/one"
+  "$BIN/covlogcmp" --count "$W/one/log.lcm" >"$W/count.txt" || fail "log unreadable"
+  for ch in COV_STATE COV_ACTION; do
+    grep -q "^$ch: [1-9]" "$W/count.txt" || fail "no $ch in the --one-bus log"
+  done
   ;;
 replay)
   # lcm-logplayer replays covtrain's log; covlog records it; the same messages
