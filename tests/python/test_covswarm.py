@@ -91,6 +91,8 @@ def test_pcg32_equals_the_c_streams():
     ("exp2-foi", 300, {"change.episode": 150}),                        # the field moves
     ("exp3-fov", 120, {"change.episode": 60, "learning.reward": "shaped",
                        "learning.shaping": 0.5}),                        # FOV change, shaped
+    ("exp7-four-drones", 12, {"world.max_steps": 100}),                 # improved, 4 drones
+    # (exp6's 3 drones: covtrain's oracle table alone takes 7 s of CPU)
 ])
 def test_python_driven_training_equals_covtrain(tmp_path, exp, episodes, over):
     """Every episode's start, final state, length, success and reward, and
@@ -107,7 +109,7 @@ def test_python_driven_training_equals_covtrain(tmp_path, exp, episodes, over):
         assert g[:4] == r[:4], f"episode {k}: python {g[:4]} != covtrain {r[:4]}"
         assert g[4] == pytest.approx(r[4], rel=1e-12, abs=1e-12), f"episode {k} reward"
         assert env.world.phase_at(k) == r[5]
-    assert {r[5] for r in ref} == {0, 1}
+    assert {r[5] for r in ref} == ({0, 1} if "change.episode" in over else {0})
     ck = covswarm.read_checkpoint(tmp_path / "theta.ckpt")
     assert ck.episodes_done == episodes and ck.n == env.n
     for j in range(env.n):
@@ -365,3 +367,35 @@ def test_theta_policy_lp_and_ties_paths(trained, tmp_path, kind):
         assert pol.lp_decisions > 0
     else:
         assert ties > 0
+
+
+def test_footprint_observation_is_the_c_view():
+    """The footprint map agrees with the C core's view of every state of a
+    random walk: cells seen twice or more are its overlap, seen cells of
+    interest its coverage, and each drone's own square is the half-width of
+    its altitude clipped to the grid."""
+    env = covswarm.parallel_env(EXP["exp3-fov"], footprint=True, max_steps=60,
+                                overrides={"change.episode": 1})
+    rnd = np.random.default_rng(2)
+    seen_phases = set()
+    for _ in range(2):
+        obs, infos = env.reset()
+        while True:
+            o, info = obs["drone_0"], infos["drone_0"]
+            fp, pos = o["footprint"], o["positions"]
+            assert env.observation_space("drone_0").contains(o)
+            foi = env.field()
+            assert int((fp >= 2).sum()) == info["overlap"]
+            assert int(((fp >= 1) & (foi == 1)).sum()) == info["coverage"]
+            half = env.world.half(env.phase)
+            want = np.zeros_like(fp)
+            for x, y, z in pos:
+                h = half[z]
+                want[max(0, x - h):x + h + 1, max(0, y - h):y + h + 1] += 1
+            np.testing.assert_array_equal(fp, want)
+            seen_phases.add(env.phase)
+            if not env.agents:
+                break
+            obs, _, _, _, infos = env.step({a: int(rnd.integers(6)) for a in env.agents})
+    assert seen_phases == {0, 1}  # 30 degrees, then 45: other half-widths
+    assert list(env.world.half(0)) != list(env.world.half(1))
