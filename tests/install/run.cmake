@@ -1,9 +1,11 @@
 # cmake -DBUILD=<build> -DSOURCE=<source> -DWORK=<dir> -DCC=<compiler>
-#       [-DGENERATOR=<gen>] -P run.cmake
+#       [-DGENERATOR=<gen>] [-DCFLAGS=<flags>] [-DLDFLAGS=<flags>] -P run.cmake
 # Installs the build's cores into WORK/prefix (cmake --install), then builds
 # and runs tests/install/consumer three ways: find_package(covswarm), plain
 # compiler with pkg-config --cflags --libs covswarm, and add_subdirectory with
 # COV_CORE_ONLY. Each must print the same "covswarm consumer: ... ok" line.
+# CFLAGS and LDFLAGS are the build's (a sanitizer build's objects need the
+# sanitizer at the consumer's link too).
 foreach(v BUILD SOURCE WORK CC)
   if(NOT DEFINED ${v})
     message(FATAL_ERROR "run.cmake: -D${v}=... missing")
@@ -47,6 +49,7 @@ endforeach()
 # 1. find_package(covswarm) from the installed prefix
 run("consumer (find_package): configure" ${CMAKE_COMMAND} -S ${CONSUMER}
     -B ${WORK}/package -G ${GENERATOR} -DCMAKE_C_COMPILER=${CC} -DCOVSWARM_VIA=package
+    "-DCMAKE_C_FLAGS=${CFLAGS}" "-DCMAKE_EXE_LINKER_FLAGS=${LDFLAGS}"
     -DCMAKE_PREFIX_PATH=${PREFIX} -DCMAKE_FIND_USE_PACKAGE_REGISTRY=OFF)
 run("consumer (find_package): build" ${CMAKE_COMMAND} --build ${WORK}/package)
 run("consumer (find_package): run" ${WORK}/package/consumer)
@@ -59,8 +62,10 @@ set(ENV{PKG_CONFIG_PATH} ${PREFIX}/lib/pkgconfig)
 run("pkg-config" ${PKG_CONFIG} --cflags --libs covswarm)
 string(STRIP "${OUT}" flags)
 separate_arguments(flags UNIX_COMMAND "${flags}")
-run("consumer (pkg-config): compile" ${CC} -std=c11 ${CONSUMER}/main.c -o
-    ${WORK}/consumer-pc ${flags})
+separate_arguments(cflags UNIX_COMMAND "${CFLAGS}")
+separate_arguments(ldflags UNIX_COMMAND "${LDFLAGS}")
+run("consumer (pkg-config): compile" ${CC} -std=c11 ${cflags} ${CONSUMER}/main.c -o
+    ${WORK}/consumer-pc ${flags} ${ldflags})
 run("consumer (pkg-config): run" ${WORK}/consumer-pc)
 check_line("pkg-config" "${OUT}")
 if(NOT LINE STREQUAL want)
@@ -70,6 +75,7 @@ endif()
 # 3. the sources with add_subdirectory and COV_CORE_ONLY
 run("consumer (add_subdirectory): configure" ${CMAKE_COMMAND} -S ${CONSUMER}
     -B ${WORK}/subdir -G ${GENERATOR} -DCMAKE_C_COMPILER=${CC} -DCOVSWARM_VIA=subdir
+    "-DCMAKE_C_FLAGS=${CFLAGS}" "-DCMAKE_EXE_LINKER_FLAGS=${LDFLAGS}"
     -DCOVSWARM_SOURCE_DIR=${SOURCE})
 run("consumer (add_subdirectory): build" ${CMAKE_COMMAND} --build ${WORK}/subdir)
 run("consumer (add_subdirectory): run" ${WORK}/subdir/consumer)
