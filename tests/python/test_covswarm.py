@@ -74,6 +74,20 @@ def test_pettingzoo_parallel_api_three_drones():
                       num_cycles=100)
 
 
+def test_pettingzoo_seed_aec_and_render_tests():
+    import functools
+    from pettingzoo.test import api_test, parallel_seed_test, render_test, seed_test
+    par = functools.partial(covswarm.parallel_env, EXP["exp2-foi"], max_steps=40)
+    parallel_seed_test(par, num_cycles=200)
+    aec = functools.partial(covswarm.env, EXP["exp1-baseline"], max_steps=40)
+    api_test(aec(), num_cycles=200)
+    seed_test(aec, num_cycles=100)
+    render_test(lambda render_mode=None: aec(render_mode=render_mode))
+    text = covswarm.parallel_env(EXP["exp1-baseline"], render_mode="ansi")
+    text.reset(seed=1)
+    assert text.render().splitlines()[-1].startswith("episode 0 step 0 phase 0: a=(2,3,2)")
+
+
 def test_pcg32_equals_the_c_streams():
     L = _lib.lib()
     for seed, stream in [(1, STREAM_STARTS), (7, STREAM_SHARED), (2**63 + 5, STREAM_EVAL)]:

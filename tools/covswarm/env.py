@@ -54,7 +54,7 @@ def _value(v):
 
 
 class CoverageEnv(ParallelEnv):
-    metadata = {"name": "covswarm_v0", "render_modes": ["ansi"], "is_parallelizable": True}
+    metadata = {"name": "covswarm_v0", "render_modes": ["ansi", "human"], "is_parallelizable": True}
 
     def __init__(self, config, overrides=(), footprint=False, render_mode=None, oracle=False):
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
@@ -165,7 +165,11 @@ class CoverageEnv(ParallelEnv):
         return self.positions.reshape(-1).copy()
 
     def render(self):
-        if self.render_mode is None:
+        """"ansi": the grid as text; "human": the same, printed."""
+        if self.render_mode is None or self.positions is None:
+            return None
+        if self.render_mode == "human":
+            print(self._ansi(), end="", flush=True)
             return None
         return self._ansi()
 
@@ -224,7 +228,9 @@ def parallel_env(config, *, footprint=False, render_mode=None, oracle=False, ove
     programs' --set: a dict overrides={"world.max_steps": 200} and/or
     keywords (seed=7, fov=40, drones=3, reward="shaped", field="f.csv",
     world__max_steps=200). footprint: observe the footprint map too.
-    oracle: build the exact optimal-length oracle (infos' optimal_steps)."""
+    oracle: build the exact optimal-length oracle (infos' optimal_steps).
+    render_mode: "ansi" (render() returns the grid as text) or "human"
+    (render() prints it)."""
     return CoverageEnv(config, override_items(overrides, **keys), footprint=footprint,
                        render_mode=render_mode, oracle=oracle)
 
