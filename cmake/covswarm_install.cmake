@@ -26,11 +26,11 @@ set(COV_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/covswarm)
 install(TARGETS cov_common cov_sim cov_agent EXPORT covswarmTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
         INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
-install(FILES common/include/cov/rng.h common/include/cov/types.h
-              sim/include/cov/sim.h
-              agent/include/cov/agent.h agent/include/cov/ce.h
-              ${COV_GENERATED_DIR}/cov/cov_config.h
-        DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/cov)
+# every public header of the cores (their include/ folders; the core/
+# folders' headers are private)
+install(DIRECTORY common/include/ sim/include/ agent/include/
+        DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} FILES_MATCHING PATTERN "*.h")
+install(FILES ${COV_GENERATED_DIR}/cov/cov_config.h DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/cov)
 install(EXPORT covswarmTargets NAMESPACE covswarm:: FILE covswarmTargets.cmake
         DESTINATION ${COV_CMAKE_DIR})
 
