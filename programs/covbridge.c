@@ -393,6 +393,7 @@ int main(int argc, char **argv)
     cov_agent_params_from(&c, (int)id, &boot.p);
     boot.episodes = c.episodes;
     boot.run = o.run_id;
+    boot.build = cov_pilboot_build_flags();
     uint8_t brec[COV_PILBOOT_SIZE];
     cov_pilboot_encode(&boot, brec);
     int64_t last_boot = 0;

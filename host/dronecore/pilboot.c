@@ -3,6 +3,14 @@
 
 #include <string.h>
 
+#include "cov/cov_config.h"
+
+uint32_t cov_pilboot_build_flags(void)
+{
+    return (COV_LP_FLOAT ? COV_PILBOOT_LP_FLOAT : 0u) |
+           (COV_REAL_DOUBLE ? COV_PILBOOT_REAL_DOUBLE : 0u);
+}
+
 static void put(uint8_t *b, int *at, uint64_t v, int bytes)
 {
     for (int k = 0; k < bytes; k++)
@@ -53,7 +61,7 @@ int cov_pilboot_encode(const cov_pilboot *B, uint8_t *buf)
     put(buf, &at, (uint32_t)B->episodes, 4);
     put(buf, &at, (uint32_t)p->lp.max_pivots, 4);
     put(buf, &at, (uint32_t)p->lp.bland_after, 4);
-    put(buf, &at, 0, 4); /* reserved */
+    put(buf, &at, B->build, 4);
     put_f64(buf, &at, p->gamma);
     put_f64(buf, &at, p->alpha);
     put_f64(buf, &at, p->eps_max);
@@ -67,7 +75,9 @@ int cov_pilboot_encode(const cov_pilboot *B, uint8_t *buf)
     put_f64(buf, &at, p->lp.rel_tol);
     put(buf, &at, p->shared_seed, 8);
     put(buf, &at, (uint64_t)B->run, 8);
-    /* at == 48 + 11 * 8 + 16 = 152; the rest is reserved zeros */
+    put_f64(buf, &at, p->lp.single_abs_tol);
+    put_f64(buf, &at, p->lp.single_rel_tol);
+    /* at == 48 + 11 * 8 + 16 + 16 = 168; the rest is reserved zeros */
     return COV_PILBOOT_SIZE;
 }
 
@@ -89,7 +99,7 @@ int cov_pilboot_decode(const uint8_t *buf, int len, cov_pilboot *B)
     B->episodes = get_i32(buf, &at);
     p->lp.max_pivots = get_i32(buf, &at);
     p->lp.bland_after = get_i32(buf, &at);
-    at += 4;
+    B->build = (uint32_t)get(buf, &at, 4);
     p->gamma = get_f64(buf, &at);
     p->alpha = get_f64(buf, &at);
     p->eps_max = get_f64(buf, &at);
@@ -103,5 +113,7 @@ int cov_pilboot_decode(const uint8_t *buf, int len, cov_pilboot *B)
     p->lp.rel_tol = get_f64(buf, &at);
     p->shared_seed = get(buf, &at, 8);
     B->run = (int64_t)get(buf, &at, 8);
+    p->lp.single_abs_tol = get_f64(buf, &at);
+    p->lp.single_rel_tol = get_f64(buf, &at);
     return 0;
 }

@@ -212,6 +212,10 @@ static const char *check_boot(const cov_pilboot *B)
         return "the drone id is not in the team";
     if (B->episodes < 1)
         return "no episodes";
+    if (B->build != cov_pilboot_build_flags())
+        return (B->build ^ cov_pilboot_build_flags()) & COV_PILBOOT_LP_FLOAT
+                   ? "the host and this firmware were built with different LPs (COV_LP_FLOAT)"
+                   : "the host's theta is double (COV_REAL_DOUBLE): this firmware's is float";
     return NULL;
 }
 

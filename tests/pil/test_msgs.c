@@ -278,12 +278,14 @@ static void test_boot(void **state)
     b.p.eps_decay_episodes = 50;
     b.episodes = 500;
     b.run = -12345678901234LL;
+    b.build = COV_PILBOOT_LP_FLOAT;
     uint8_t buf[COV_PILBOOT_SIZE];
     assert_int_equal(cov_pilboot_encode(&b, buf), COV_PILBOOT_SIZE);
     assert_int_equal(cov_pilboot_decode(buf, COV_PILBOOT_SIZE, &back), 0);
     assert_memory_equal(&back.p, &b.p, sizeof b.p);
     assert_int_equal(back.episodes, 500);
     assert_true(back.run == b.run);
+    assert_int_equal(back.build, COV_PILBOOT_LP_FLOAT);
     assert_int_equal(cov_pilboot_decode(buf, COV_PILBOOT_SIZE - 1, &back), -1);
     buf[4] = 9; /* another version */
     assert_int_equal(cov_pilboot_decode(buf, COV_PILBOOT_SIZE, &back), -1);

@@ -12,14 +12,23 @@
 #include "cov/agent.h"
 
 #define COV_PILBOOT_MAGIC 0x424C4950u /* "PILB" */
-#define COV_PILBOOT_VERSION 1u
+#define COV_PILBOOT_VERSION 2u
 #define COV_PILBOOT_SIZE 176
+
+/* What the host's build computes with: the firmware must compute alike
+ * (bit-identity), else it refuses to boot. */
+#define COV_PILBOOT_LP_FLOAT 0x1u    /* COV_LP_FLOAT: the single-precision LP */
+#define COV_PILBOOT_REAL_DOUBLE 0x2u /* COV_REAL_DOUBLE: theta in double */
 
 typedef struct cov_pilboot {
     cov_agent_params p;  /* cov_agent_params_from(config, id) */
     int32_t episodes;    /* of the run */
     int64_t run;         /* the run id */
+    uint32_t build;      /* COV_PILBOOT_* flags of the sender's build */
 } cov_pilboot;
+
+/* The flags of this build (cov/cov_config.h). */
+uint32_t cov_pilboot_build_flags(void);
 
 /* COV_PILBOOT_SIZE bytes into buf; returns that size. */
 int cov_pilboot_encode(const cov_pilboot *b, uint8_t *buf);
