@@ -354,7 +354,7 @@ int main(int argc, char **argv)
     B.q = malloc(QUEUE_CAP);
     uint8_t *rxm = malloc(COV_FRAME_ENCODED_MAX);
     cov_frame_rx rx;
-    lcm_t *lcm = NULL;
+    lcm_t *lcm = NULL, *state_bus = NULL, *action_bus = NULL;
     uint64_t stats[COV_PS_COUNT];
     int have_stats = 0, ready = 0;
     free(qemu_w);
@@ -442,11 +442,14 @@ int main(int argc, char **argv)
     }
     if (!ready)
         goto out;
-    lcm = cov_lcm_open(&o, &e);
-    if (!lcm) {
+    /* the run's buses, as covagent opens them (cov_lcm_open_buses) */
+    if (cov_lcm_open_buses(&o, &lcm, &state_bus, &action_bus, &e)) {
         fprintf(stderr, "%s: %s\n", name, e.msg);
+        lcm = NULL;
         goto out;
     }
+    o.state_bus = state_bus;
+    o.action_bus = action_bus;
     cov_node_init(&B.node, lcm, &o, name, (int)id, cov_now_us());
     if (cov_node_subscribe(&B.node, "COV_STATE", on_lcm, &B) ||
         cov_node_subscribe(&B.node, "COV_HEARTBEAT", on_lcm, &B)) {
@@ -454,15 +457,31 @@ int main(int argc, char **argv)
         goto out;
     }
     /* relay until the firmware ends */
-    int lfd = lcm_get_fileno(lcm);
+    /* the handles of the buses the node listens on (asking a handle for its
+     * descriptor makes it receive: only those) */
+    lcm_t *hs[3];
+    int nh = 0;
+    for (int b = 0; b < 3; b++) {
+        lcm_t *h = b == COV_BUS_STATE ? B.node.state_bus
+                   : b == COV_BUS_ACTION ? B.node.action_bus : B.node.lcm;
+        int dup = 0;
+        for (int k = 0; k < nh; k++)
+            dup |= hs[k] == h;
+        if (B.node.listens[b] && !dup)
+            hs[nh++] = h;
+    }
     int64_t stats_wait = -1, last_theta_seq = -1;
     while (!stop_sig && !B.failed) {
-        struct pollfd p[2] = {{B.fd, (short)(POLLIN | (B.qlen ? POLLOUT : 0)), 0},
-                              {lfd, POLLIN, 0}};
-        if (poll(p, 2, 100) < 0 && errno != EINTR)
+        struct pollfd p[4] = {{B.fd, (short)(POLLIN | (B.qlen ? POLLOUT : 0)), 0}};
+        for (int k = 0; k < nh; k++) {
+            p[1 + k].fd = lcm_get_fileno(hs[k]);
+            p[1 + k].events = POLLIN;
+        }
+        if (poll(p, (nfds_t)(1 + nh), 100) < 0 && errno != EINTR)
             break;
-        if (p[1].revents & POLLIN)
-            lcm_handle(lcm);
+        for (int k = 0; k < nh; k++)
+            if (p[1 + k].revents & POLLIN)
+                lcm_handle(hs[k]);
         if (p[0].revents & POLLOUT)
             flush_queue(&B);
         if (!(p[0].revents & (POLLIN | POLLHUP | POLLERR)))
@@ -543,6 +562,10 @@ out:
     }
     if (lcm) {
         cov_node_fini(&B.node);
+        if (action_bus)
+            lcm_destroy(action_bus);
+        if (state_bus)
+            lcm_destroy(state_bus);
         lcm_destroy(lcm);
     }
     if (B.fd >= 0)
