@@ -470,7 +470,7 @@ int main(int argc, char **argv)
         if (B.node.listens[b] && !dup)
             hs[nh++] = h;
     }
-    int64_t stats_wait = -1, last_theta_seq = -1;
+    int64_t last_theta_seq = -1;
     while (!stop_sig && !B.failed) {
         struct pollfd p[4] = {{B.fd, (short)(POLLIN | (B.qlen ? POLLOUT : 0)), 0}};
         for (int k = 0; k < nh; k++) {
@@ -518,10 +518,8 @@ int main(int argc, char **argv)
                     stats[s] = get_u64(rx.payload + 8 * s);
                 have_stats = 1;
                 to_target(&B, COV_CH_STATS, NULL, 0); /* the acknowledgement */
-                stats_wait = cov_now_us();
             }
         }
-        (void)stats_wait;
     }
     if (stop_sig) {
         rc = 130;

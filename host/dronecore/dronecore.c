@@ -289,10 +289,9 @@ static void send_recover(cov_dronecore *D, int64_t now)
         return;
     D->recover_sent = now;
     cov_msg_head h;
-    head(D, &h, D->seq_recover++);
+    head(D, &h, 0);
     h.episode = D->last_len ? D->last_ep : -1;
     h.step = D->last_len ? D->last_t : -1;
-    h.seq = 0;
     uint8_t buf[COV_DRONECORE_MSG_MAX + 64];
     int len = cov_msg_recover_encode(buf, (int)sizeof buf, &h, D->last_state, D->last_len);
     if (len > 0)

@@ -60,7 +60,7 @@ typedef struct cov_dronecore {
     int out_ch;              /* ... and the answer, sent again on a repeat */
     uint8_t out[COV_DRONECORE_MSG_MAX];
     int outlen;
-    int64_t seq_action, seq_digest, seq_theta, seq_recover;
+    int64_t seq_action, seq_digest, seq_theta;
     /* the learning state before the decision at (snap_ep, snap_t): what a
      * peer that rejoins continues from */
     cov_agent_learning snap;
@@ -77,6 +77,9 @@ typedef struct cov_dronecore {
     /* what stopped it */
     enum cov_dronecore_error error;
     int err_episode, err_step, err_a, err_b; /* the joint actions, or the drone */
+    /* (err_episode, err_step are also where the run was when this drone
+     * found itself behind it, before io.join; the caller may set them to -1
+     * before a state to tell that case apart) */
     /* the last decision (for the caller's figures) */
     int decided;             /* 1 if the last cov_dronecore_state decided */
     cov_decision last;
