@@ -386,6 +386,10 @@ int main(int argc, char **argv)
         }
         if (B.fd < 0)
             goto out;
+        /* connected: the socket's name is needed no more (nothing is left
+         * behind even if this process is killed) */
+        unlink(sa.sun_path);
+        rmdir(dir);
     }
     /* boot: the record until the firmware answers */
     cov_pilboot boot;

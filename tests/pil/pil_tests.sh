@@ -8,7 +8,9 @@
 # CASE: global (experiment 1 as the paper has it) | shaped (the shaped
 #       reward: the LP runs on the target) | corrupt (2% of the serial
 #       frames get a flipped bit, both directions: detected, dropped,
-#       recovered by the protocol's retransmission)
+#       recovered by the protocol's retransmission) | killed (the bridge
+#       killed mid-run: the firmware cannot rejoin, so the run ends with
+#       status 1 and a message, QEMU and every other process with it)
 set -u
 CASE=$1; BIN=$2; SRC=$3
 CFG="$SRC/experiments/exp1-baseline.ini"
@@ -16,6 +18,34 @@ W=$(mktemp -d /tmp/covtest-pil-XXXXXX)
 trap 'rm -rf "$W"' EXIT
 fail() { echo "FAIL (pil $CASE): $*" >&2; exit 1; }
 [ -f "$BIN/covpil-m4.elf" ] || fail "no firmware $BIN/covpil-m4.elf"
+if [ "$CASE" = killed ]; then
+  "$BIN/covrun" "$CFG" --episodes 3 --pil 1 --out "$W/pil" >"$W/out.txt" 2>&1 &
+  RUN=$!
+  # wait (60 s at most) until the firmware is booted and the log grows
+  end=$(( $(date +%s) + 60 ))
+  until grep -q "booted" "$W/out.txt" && [ "$(cat "$W"/pil/log.lcm 2>/dev/null | wc -c)" -gt 100000 ]; do
+    kill -0 $RUN 2>/dev/null || { cat "$W/out.txt"; fail "the run ended before the kill"; }
+    [ "$(date +%s)" -lt $end ] || { kill $RUN; fail "the run did not get going"; }
+    sleep 0.05
+  done
+  BR=$(pgrep -P $RUN -f covbridge) || fail "no covbridge child"
+  QE=$(pgrep -P "$BR") || fail "no QEMU under covbridge"
+  kids=$(pgrep -P $RUN)
+  kill -KILL "$BR"
+  wait $RUN
+  rc=$?
+  [ $rc -eq 1 ] || { cat "$W/out.txt"; fail "covrun exit status $rc, expected 1"; }
+  grep -q "covbridge 1 was killed by signal 9; the firmware cannot rejoin a run" "$W/out.txt" || { cat "$W/out.txt"; fail "message"; }
+  end=$(( $(date +%s) + 30 ))
+  for p in $QE $kids; do
+    while kill -0 "$p" 2>/dev/null && [ "$(sed -n 's/^State:[[:space:]]*\([A-Z]\).*/\1/p' /proc/$p/status 2>/dev/null)" != Z ]; do
+      [ "$(date +%s)" -lt $end ] || fail "process $p left behind"
+      sleep 0.05
+    done
+  done
+  echo "ok (pil $CASE)"
+  exit 0
+fi
 case "$CASE" in
 global)  ARGS="--episodes 3"; EXTRA="" ;;
 shaped)  ARGS="--episodes 5 --reward shaped"; EXTRA="" ;;
