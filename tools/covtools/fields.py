@@ -23,7 +23,9 @@ def read_field(path, nx, ny):
     """The FOI of a CSV as a bool array [nx, ny]."""
     p = Path(path)
     try:
-        text = p.read_text()
+        # utf-8-sig: a byte-order mark (a spreadsheet's "CSV UTF-8") is not
+        # part of the first value
+        text = p.read_text(encoding="utf-8-sig")
     except OSError as e:
         raise BadInput(f"{p}: cannot open field file: {e.strerror or e}") from None
     except UnicodeDecodeError:
@@ -42,7 +44,7 @@ def read_field(path, nx, ny):
         vals = [v.strip(" \t") for v in s.split(",")]
         bad = [v for v in vals if v not in ("0", "1")]
         if bad:
-            raise BadInput(f"{p}:{lineno}: expected 0 or 1, got '{bad[0]}'")
+            raise BadInput(f"{p}:{lineno}: expected 0 or 1, got {bad[0]!r}")
         if rows and len(vals) != len(rows[0]):
             raise BadInput(f"{p}:{lineno}: ragged row: {len(vals)} values, the first row has "
                            f"{len(rows[0])}")
@@ -68,7 +70,7 @@ class Experiment:
         cp = configparser.ConfigParser(inline_comment_prefixes=("#", ";"),
                                        comment_prefixes=("#", ";"), interpolation=None)
         try:
-            with open(p) as f:
+            with open(p, encoding="utf-8-sig") as f:
                 cp.read_file(f)
         except OSError as e:
             raise BadInput(f"{p}: cannot open: {e.strerror or e}") from None

@@ -4,6 +4,7 @@ import os
 import re
 from pathlib import Path
 
+from . import safeio
 from .errors import BadInput
 
 _plt = None
@@ -65,6 +66,7 @@ def save(fig, path):
         raise BadInput(f"{p}: the output must be a .png file")
     if p.parent and not p.parent.is_dir():
         raise BadInput(f"{p.parent}: no such folder for the output")
+    safeio.check_target(p, False, png=True)  # a PNG may be redrawn, nothing else
     tmp = p.with_name(f".{p.name}.{os.getpid()}.tmp.png")
     try:
         fig.savefig(tmp, dpi=DPI, format="png")

@@ -1,7 +1,8 @@
 """covplot: episode length per episode, as in the paper's Figures 3-7.
 
   covplot LOG... -o FIG.png [--log] [--ratio | --greedy] [--label L]...
-          [--smooth W] [--title T] [--width PX --height PX | --size WxH]
+          [--smooth W] [--optimal] [--beside-ratio] [--mixed] [--title T]
+          [--width PX --height PX | --size WxH]
 
 Each LOG is an LCM log (covtrain's DIR/log.lcm, or the recorded log of a
 multi-process run), a run folder holding log.lcm, or a folder of seed
@@ -13,6 +14,18 @@ first episode of phase 1) is marked.
   (default)  steps of each training episode (cut at max_steps when it fails)
   --ratio    steps / optimal steps of the episode's start (1 is optimal)
   --greedy   greedy success rate from COV_EVAL over training episodes
+
+--optimal draws the optimum (the exact minimum number of steps from each
+episode's start; the median over seeds) as a line beside the episode
+length; --beside-ratio adds a second panel with steps/optimal (1 = optimal)
+beside the raw length. Without --title, a single run's figure is titled
+with its experiment, overrides and seed.
+
+A folder of seed folders is aggregated only when its runs are seeds of one
+configuration (covtools.groups: the same resolved configuration but for the
+seed, from scratch); else covplot refuses, unless --mixed. Curves that are
+identical before a common change episode (the five experiments with the
+same seeds) are drawn once up to the change, with one legend entry.
 """
 
 import argparse
@@ -22,7 +35,7 @@ from pathlib import Path
 
 import numpy as np
 
-from . import figs, logs, metrics
+from . import figs, groups, logs, metrics
 from .errors import ArgParser, BadInput, cli
 
 PROG = "covplot"
@@ -46,6 +59,12 @@ def parse(argv):
     ap.add_argument("--smooth", type=int, default=1, metavar="W",
                     help="draw the rolling median over W episodes of each curve "
                          "(within each phase; default 1: raw)")
+    ap.add_argument("--optimal", action="store_true",
+                    help="draw the optimum (exact minimum steps from each episode's start)")
+    ap.add_argument("--beside-ratio", action="store_true",
+                    help="a second panel beside the raw length: steps/optimal")
+    ap.add_argument("--mixed", action="store_true",
+                    help="aggregate a folder's runs even when their configurations differ")
     ap.add_argument("--title", default=None)
     figs.add_size_args(ap, 1000, 600)
     return ap.parse_args(argv)
@@ -65,10 +84,11 @@ def _smooth(y, run, w):
     return np.array([metrics.rolling_median(y, run.phase_lo(e), e, w) for e in range(len(y))])
 
 
-def _load(spec, what, smooth):
+def _load(spec, what, smooth, mixed=False):
     """(x, median, q25, q75 or None, runs) for one LOG argument."""
     if logs.is_seed_folder(spec):
         runs = [logs.read_log(p) for p in logs.seed_logs(spec)]
+        groups.one_configuration(spec, runs, mixed, PROG)
     else:
         runs = [logs.read_log(spec)]
     curves = []
@@ -92,36 +112,89 @@ def _load(spec, what, smooth):
 
 
 def _default_label(spec, runs):
+    name = groups.one_configuration(spec, runs, True)[0]
     if len(runs) > 1 or logs.is_seed_folder(spec):
-        return f"{Path(spec).resolve().name} (median of {len(runs)} seeds, IQR)"
-    return runs[0].label
+        return f"{name} (median of {len(runs)} seeds, IQR)"
+    return f"{name}, seed {runs[0].info.seed}" if runs[0].info else runs[0].label
 
 
-@cli(PROG)
-def main(argv=None):
-    a = parse(sys.argv[1:] if argv is None else argv)
-    size = figs.size_of(a)
-    if a.label is not None and len(a.label) != len(a.logs):
-        raise BadInput(f"{len(a.label)} --label for {len(a.logs)} LOGs: give one per LOG")
-    if a.smooth < 1:
-        raise BadInput(f"--smooth {a.smooth}: must be at least 1")
-    what = "greedy" if a.greedy else "ratio" if a.ratio else "steps"
-    loaded = [_load(s, what, a.smooth) for s in a.logs]
+def _optimal(runs):
+    """(x, median over the runs of each episode's optimal steps)."""
+    n = max(r.n for r in runs)
+    m = np.full((len(runs), n), np.nan)
+    for i, r in enumerate(runs):
+        o = r.optimal.astype(float)
+        o[o < 0] = np.nan
+        m[i, :r.n] = o
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)
+        return np.arange(n, dtype=float), np.nanmedian(m, axis=0)
 
-    fig = figs.figure(size)
-    ax = fig.add_subplot(1, 1, 1)
+
+def shared_prefix(loaded):
+    """(change episode c, [indices]) of the curves that are the same before a
+    common change c (NaN = NaN), when two or more are; else (None, [])."""
+    changes = {r.change for *_, runs in loaded for r in runs if r.change is not None}
+    if len(changes) != 1 or len(loaded) < 2:
+        return None, []
+    c = changes.pop()
+    ref_x, ref_y = loaded[0][0], loaded[0][1]
+    same = [0]
+    for i, (x, y, *_rest) in enumerate(loaded[1:], 1):
+        a, b = ref_x < c, x < c
+        if a.sum() and np.array_equal(ref_x[a], x[b]) and \
+                np.array_equal(ref_y[a], y[b], equal_nan=True):
+            same.append(i)
+    return (c, same) if len(same) >= 2 else (None, [])
+
+
+def _title_of(runs, what):
+    """A single run's figure names its experiment (with overrides) and seed."""
+    if len(runs) != 1 or runs[0].info is None:
+        return None
+    info = runs[0].info
+    return f"{groups.label(info)}, seed {info.seed}: " + {
+        "steps": "episode length", "ratio": "steps / optimal",
+        "greedy": "greedy success rate"}[what]
+
+
+def draw(ax, a, what, loaded, labels):
+    c, same = shared_prefix(loaded)
     changes = set()
-    for i, (spec, (x, y, q25, q75, runs)) in enumerate(zip(a.logs, loaded)):
-        label = a.label[i] if a.label else _default_label(spec, runs)
+    for i, (x, y, q25, q75, runs) in enumerate(loaded):
+        label = labels[i]
         color = f"C{i % 10}"
         style = dict(marker="o", ms=3) if what == "greedy" else {}
+        if i in same:
+            # the shared part once (below), this curve from the change on
+            keep = x >= (c - 1 if what != "greedy" else c)
+            x, y = x[keep], y[keep]
+            if q25 is not None:
+                q25, q75 = q25[keep], q75[keep]
         ax.plot(x, y, color=color, lw=1.2, label=label, **style)
         if q25 is not None:
             ax.fill_between(x, q25, q75, color=color, alpha=0.22, lw=0)
         changes.update(r.change for r in runs if r.change is not None)
-    for c in sorted(changes):
-        ax.axvline(c, color="k", ls="--", lw=1)
-        ax.annotate(f"change at episode {c}", xy=(c, 1), xycoords=("data", "axes fraction"),
+    if same:
+        x, y, q25, q75, runs = loaded[same[0]]
+        keep = x < c
+        style = dict(marker="o", ms=3) if what == "greedy" else {}
+        names = ", ".join(labels[i].split(" (")[0] for i in same)
+        ax.plot(x[keep], y[keep], color="0.25", lw=1.2,
+                label=f"{names}: identical before episode {c}", **style)
+        if q25 is not None:
+            ax.fill_between(x[keep], q25[keep], q75[keep], color="0.25", alpha=0.18, lw=0)
+    if a.optimal and what == "steps":
+        runs = [r for *_, rs in loaded for r in rs]
+        ox, oy = _optimal(runs)
+        ax.plot(ox, oy, color="k", lw=0.8, alpha=0.75,
+                label="optimum (exact minimum from the start)"
+                + (", median" if len(runs) > 1 else ""))
+    if what == "ratio":
+        ax.axhline(1.0, color="k", lw=0.8, alpha=0.75, label="optimum (steps = optimal)")
+    for ch in sorted(changes):
+        ax.axvline(ch, color="k", ls="--", lw=1)
+        ax.annotate(f"change at episode {ch}", xy=(ch, 1), xycoords=("data", "axes fraction"),
                     xytext=(-3, -6), textcoords="offset points", fontsize=8.5,
                     rotation=90, ha="right", va="top")
     if a.log:
@@ -141,10 +214,43 @@ def main(argv=None):
                                                    if a.smooth > 1 else ""))
     ax.grid(True, which="both", alpha=0.3)
     ax.legend(loc="best", fontsize=9)
-    default_title = {"steps": "Episode length per episode",
-                     "ratio": "Steps / optimal per episode",
-                     "greedy": "Greedy success rate during training"}[what]
-    ax.set_title(a.title if a.title is not None else default_title)
+
+
+@cli(PROG)
+def main(argv=None):
+    a = parse(sys.argv[1:] if argv is None else argv)
+    size = figs.size_of(a)
+    if a.label is not None and len(a.label) != len(a.logs):
+        raise BadInput(f"{len(a.label)} --label for {len(a.logs)} LOGs: give one per LOG")
+    if a.smooth < 1:
+        raise BadInput(f"--smooth {a.smooth}: must be at least 1")
+    what = "greedy" if a.greedy else "ratio" if a.ratio else "steps"
+    if a.beside_ratio and what != "steps":
+        raise BadInput("--beside-ratio goes with the default view (episode length), "
+                       "not --ratio or --greedy")
+    loaded = [_load(s, what, a.smooth, a.mixed) for s in a.logs]
+    labels = [a.label[i] if a.label else _default_label(s, ld[4])
+              for i, (s, ld) in enumerate(zip(a.logs, loaded))]
+    fig = figs.figure(size)
+    views = [what] + (["ratio"] if a.beside_ratio else [])
+    for k, view in enumerate(views):
+        ax = fig.add_subplot(1, len(views), k + 1)
+        ld = loaded if view == what else [_load(s, view, a.smooth, a.mixed) for s in a.logs]
+        draw(ax, a, view, ld, labels)
+        if len(views) > 1:
+            ax.set_title({"steps": "episode length", "ratio": "steps / optimal"}[view],
+                         fontsize=10)
+    all_runs = [r for *_, rs in loaded for r in rs]
+    default_title = _title_of(all_runs, what) or {
+        "steps": "Episode length per episode", "ratio": "Steps / optimal per episode",
+        "greedy": "Greedy success rate during training"}[what]
+    if len(views) > 1:
+        default_title += " and steps / optimal"
+    title = a.title if a.title is not None else default_title
+    if len(views) > 1:
+        fig.suptitle(title, fontsize=11)
+    else:
+        fig.axes[0].set_title(title)
     fig.tight_layout()
     figs.save(fig, a.output)
     return 0

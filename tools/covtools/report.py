@@ -1,7 +1,7 @@
 """covreport: Markdown table of convergence per experiment, over seeds.
 
-  covreport DIR [-o FILE] [--at 250,500] [--thresholds 3,5] [--details]
-            [--per-seed] [--json]
+  covreport DIR [-o FILE [--force]] [--at 250,500] [--thresholds 3,5]
+            [--details] [--per-seed] [--json] [--split | --mixed]
 
 Layout of DIR: one folder per experiment, each holding one folder per seed
 with that run's log (covtrain --out DIR/EXP/SEED):
@@ -12,6 +12,18 @@ with that run's log (covtrain --out DIR/EXP/SEED):
   DIR/exp5-fov-foi3/seed-20/log.lcm
 
 (A DIR whose own sub-folders hold log.lcm is read as one experiment.)
+
+The runs of a folder are aggregated only when they are seeds of one
+configuration: the same resolved configuration in their COV_RUN messages
+but for the seed, the same fields, all trained from scratch
+(covtools.groups). A row is named by the experiment and its overrides
+(e.g. "exp1-baseline [learning.alpha=0.2]"). A folder holding runs of
+different configurations is refused, unless --split (one row per
+configuration) or --mixed (one row over them all, named "mixed: ...").
+
+-o FILE never replaces an existing file without --force, and never, even
+with --force, a training log or a checkpoint (*.lcm, *.ckpt, or a file
+that begins like one).
 
 Per experiment and threshold T, from the logs alone (each must describe
 its run with a COV_RUN message: its change episode is the run's), with the trainer's
@@ -34,7 +46,7 @@ from pathlib import Path
 
 import numpy as np
 
-from . import logs, metrics
+from . import groups, logs, metrics, safeio
 from .errors import ArgParser, BadInput, cli
 
 PROG = "covreport"
@@ -46,7 +58,16 @@ def parse(argv):
                    formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("dir", metavar="DIR", help="folder of experiment folders of seed folders")
     ap.add_argument("-o", "--output", default=None, metavar="FILE",
-                    help="write there instead of stdout")
+                    help="write there instead of stdout (an existing FILE only with --force; "
+                         "never over a log or a checkpoint)")
+    ap.add_argument("--force", action="store_true",
+                    help="with -o: replace an existing FILE (never a log or a checkpoint)")
+    grp = ap.add_mutually_exclusive_group()
+    grp.add_argument("--split", action="store_true",
+                     help="a folder with runs of several configurations: one row for each")
+    grp.add_argument("--mixed", action="store_true",
+                     help="a folder with runs of several configurations: aggregate them anyway "
+                          "(the row says mixed)")
     ap.add_argument("--at", default="250,500", metavar="E1,E2,...",
                     help="training episodes of the greedy columns (default 250,500)")
     ap.add_argument("--thresholds", default="3,5", metavar="T1,T2,...",
@@ -306,10 +327,28 @@ def parse_windows(s):
     return out
 
 
-def build(d, thresholds, at, windows=()):
+def collect(d, split=False, mixed=False):
+    """{row name: [Run]}: each experiment folder's runs, one configuration a
+    row (covtools.groups); BadInput for a folder of several configurations
+    unless split (a row each) or mixed (one row, named mixed)."""
+    out = {}
+    for folder, paths in find_experiments(d).items():
+        runs = [logs.read_log(p) for p in paths]
+        if split:
+            parts = groups.split(runs)
+        else:
+            parts = [groups.one_configuration(Path(paths[0]).parent.parent, runs, mixed)]
+        for name, rs in parts:
+            if name in out:  # the same configuration in two folders: keep them apart
+                name = f"{name} ({folder})"
+            out[name] = rs
+    return out
+
+
+def build(d, thresholds, at, windows=(), split=False, mixed=False, collected=None):
     res = {}
-    for name, paths in find_experiments(d).items():
-        seeds = [seed_numbers(logs.read_log(p), thresholds, at, windows) for p in paths]
+    for name, runs in (collected or collect(d, split, mixed)).items():
+        seeds = [seed_numbers(r, thresholds, at, windows) for r in runs]
         res[name] = {"seeds": seeds, "aggregate": aggregate(seeds, thresholds, at, windows)}
     return res
 
@@ -320,17 +359,16 @@ def main(argv=None):
     at = _numbers(a.at, "at", int)
     thresholds = _numbers(a.thresholds, "thresholds", float)
     windows = parse_windows(a.windows)
-    res = build(a.dir, thresholds, at, windows)
+    if a.output:
+        safeio.check_target(a.output, a.force)  # before the work, and again at the write
+    res = build(a.dir, thresholds, at, windows, a.split, a.mixed)
     if a.json:
         text = json.dumps({"thresholds": thresholds, "at": at, "experiments": res},
                           indent=1) + "\n"
     else:
         text = markdown(res, thresholds, at, a.details, a.per_seed, windows)
     if a.output:
-        try:
-            Path(a.output).write_text(text)
-        except OSError as e:
-            raise BadInput(f"{a.output}: cannot write: {e.strerror or e}") from None
+        safeio.write_text(a.output, text, a.force)
     else:
         sys.stdout.write(text)
     return 0

@@ -24,7 +24,7 @@ from pathlib import Path
 
 import numpy as np
 
-from . import logs, metrics, report, runinfo
+from . import metrics, report, runinfo, safeio
 from .errors import ArgParser, BadInput, cli
 
 PROG = "covtools.results"
@@ -45,6 +45,8 @@ def parse(argv):
     ap.add_argument("--times", default=None, metavar="T0,T1,T2,T3",
                     help="epoch seconds: start, training start, training end, figures end")
     ap.add_argument("--command", default="bash experiments/reproduce.sh")
+    ap.add_argument("--force", action="store_true",
+                    help="replace an existing output file (never a log or a checkpoint)")
     return ap.parse_args(argv)
 
 
@@ -250,7 +252,8 @@ def build_text(a, res, ex, all_runs, times):
     sd = [s["seed"] for s in res[names[0]]["seeds"]]
     add(f"- {len(names)} experiments x {seeds} seeds "
         f"({', '.join(str(x) for x in sd[:3])}, ... {sd[-1]}), one `covtrain "
-        f"experiments/EXP.ini --out {a.runs}/EXP/seed-NN --seed N` each, one after the other.")
+        f"experiments/EXP.ini --out {a.runs}/EXP/seed-NN --seed N` each, run by `covsweep` "
+        f"(tools/covtools/sweep.py) over the machine's cores.")
     if times:
         t0, t1, t2, t3 = times
         add(f"- Wall time: training {t2 - t1:.1f} s for the {nruns} runs "
@@ -466,13 +469,12 @@ def main(argv=None):
         except (ValueError, AssertionError):
             raise BadInput(f"--times '{a.times}': expected four epoch times T0,T1,T2,T3") \
                 from None
-    res = report.build(a.runs, THRESHOLDS, AT, WINDOWS)
-    ex, all_runs = {}, {}
-    for name, paths in report.find_experiments(a.runs).items():
-        all_runs[name] = [logs.read_log(p) for p in paths]
-        ex[name] = extras(name, all_runs[name])
+    safeio.check_target(a.output, a.force)
+    all_runs = report.collect(a.runs)
+    res = report.build(a.runs, THRESHOLDS, AT, WINDOWS, collected=all_runs)
+    ex = {name: extras(name, runs) for name, runs in all_runs.items()}
     text = build_text(a, res, ex, all_runs, times)
-    Path(a.output).write_text(text)
+    safeio.write_text(a.output, text, a.force)
     return 0
 
 

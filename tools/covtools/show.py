@@ -201,11 +201,18 @@ def draw(ax, run, m, foi, half, start, drone_colors):
     ax.set_ylabel("x")
     ax.tick_params(length=0, labelsize=8)
     opt = m.optimal_steps if m.optimal_steps >= 0 else "?"
-    outcome = "success" if m.success else "no success (cut)"
-    state = "start state" if start else "final state"
+    if start:
+        # the start state is not the outcome: say what the episode then did
+        state = "start state"
+        outcome = (f"then {m.steps} steps to a success (optimal {opt})" if m.success else
+                   f"then cut after {m.steps} steps without success (optimal {opt})")
+    else:
+        state = "final state"
+        outcome = (f"{m.steps} steps (optimal {opt}), success" if m.success else
+                   f"{m.steps} steps (optimal {opt}), no success (cut)")
     ax.set_title(f"episode {m.episode}, phase {m.phase}: {m.foi_name}, {m.fov_deg:g}\u00b0 FOV\n"
                  f"{state}: coverage {cov}/{int(foi.sum())}, overlap {ovl}\n"
-                 f"{m.steps} steps (optimal {opt}), {outcome}", fontsize=9.5)
+                 f"{outcome}", fontsize=9.5)
 
 
 @cli(PROG)

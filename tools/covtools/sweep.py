@@ -1,0 +1,420 @@
+"""covsweep: many covtrain runs (experiments x seeds x --grid values) in
+parallel, resumable, with a progress bar and a summary table.
+
+  covsweep OUT CONFIG... [--seeds 1-20] [--grid SEC.KEY=V1,V2,...]...
+           [--set SEC.KEY=VAL]... [--episodes N] [--jobs N] [--covtrain PATH]
+
+Every combination of CONFIG, --grid value and seed is one run of
+`covtrain CONFIG --out OUT/NAME/seed-NN --seed N --quiet [--set ...]`, in its
+own folder, NAME being the experiment file's name, followed by the run's
+grid values when there is a grid (exp1-baseline+learning.alpha=0.2): the
+layout covreport and covplot read, one configuration per folder. --set
+applies to every run.
+
+The plan (every run's folder, configuration, seed and overrides) goes into
+OUT/sweep.json, the sweep's marker. OUT must be new, empty, or a previous
+sweep's folder with the same plan: then the sweep continues where it
+stopped. A run is complete when its folder holds manifest.json, written
+(atomically) after covtrain succeeded, with the SHA-256 of log.lcm,
+summary.txt and theta.ckpt, and these files still match it. A run folder
+without a valid manifest (interrupted, failed) is moved aside into
+OUT/partial/TIMESTAMP/NAME/seed-NN and run again: nothing is deleted.
+
+Runs go --jobs at a time (default: the number of cores). Ctrl-C (SIGINT) or
+SIGTERM stops the running covtrains, leaves their folders as partial runs,
+and exits 130; the same command continues. The progress bar (tqdm, as wide
+as the terminal) counts runs over the whole sweep; off a terminal a line is
+printed every tenth of the sweep. At the end a Markdown table per
+configuration (runs done, medians of the runs' summary.txt: convergence,
+greedy success and steps/optimal at the end, wall time) goes to stdout and
+to OUT/sweep-summary.md.
+
+Exit status: 0 every run complete, 1 a run failed (its covtrain's output is
+in its folder's covtrain.out), 2 bad input, 130 interrupted.
+"""
+
+import argparse
+import datetime
+import hashlib
+import itertools
+import json
+import os
+import re
+import shutil
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+from . import metrics, safeio
+from .errors import ArgParser, BadInput, cli
+
+PROG = "covsweep"
+PLAN = "sweep.json"
+MANIFEST = "manifest.json"
+SUMMARY_MD = "sweep-summary.md"
+PARTIAL = "partial"
+FILES = ("log.lcm", "summary.txt", "theta.ckpt")
+FORMAT = 1
+KEY_RE = re.compile(r"^[a-z_]+\.[a-z_0-9]+$")
+
+
+def parse(argv):
+    ap = ArgParser(prog=PROG, description=__doc__.split("\n\n", 1)[1],
+                   formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("out", metavar="OUT", help="the sweep's folder (new, or this sweep's)")
+    ap.add_argument("configs", nargs="+", metavar="CONFIG", help="experiment files")
+    ap.add_argument("--seeds", default="1-20", metavar="LIST",
+                    help="seeds: 1-20, 1,2,5 or 1-5,9 (default 1-20)")
+    ap.add_argument("--grid", action="append", default=[], metavar="SEC.KEY=V1,V2",
+                    help="a grid axis: every run once per value (repeatable: every combination)")
+    ap.add_argument("--set", action="append", default=[], metavar="SEC.KEY=VAL",
+                    help="an override for every run (repeatable)")
+    ap.add_argument("--episodes", type=int, default=None, metavar="N",
+                    help="experiment.episodes for every run")
+    ap.add_argument("--jobs", "-j", type=int, default=None, metavar="N",
+                    help="runs at a time (default: the number of cores)")
+    ap.add_argument("--covtrain", default=None, metavar="PATH",
+                    help="the covtrain to run (default $COV_BUILD_DIR/bin/covtrain, else "
+                         "build/bin/covtrain of the repository)")
+    return ap.parse_args(argv)
+
+
+def parse_seeds(s):
+    out = []
+    for part in s.split(","):
+        part = part.strip()
+        m = re.fullmatch(r"(\d+)(?:-(\d+))?", part)
+        if not m:
+            raise BadInput(f"--seeds '{s}': expected e.g. 1-20 or 1,2,5")
+        lo, hi = int(m.group(1)), int(m.group(2) or m.group(1))
+        if hi < lo:
+            raise BadInput(f"--seeds '{part}': {hi} < {lo}")
+        out += [v for v in range(lo, hi + 1) if v not in out]
+    if not out:
+        raise BadInput(f"--seeds '{s}': no seed")
+    return out
+
+
+def parse_kv(s, what, many):
+    k, eq, v = s.partition("=")
+    k = k.strip()
+    if not eq or not KEY_RE.match(k) or not v.strip():
+        raise BadInput(f"--{what} '{s}': expected SECTION.KEY=" + ("V1,V2,..." if many else "VALUE"))
+    if k == "experiment.seed":
+        raise BadInput(f"--{what} '{s}': seeds are --seeds")
+    if not many:
+        return k, v.strip()
+    vals = [x.strip() for x in v.split(",")]
+    if any(not x for x in vals) or len(set(vals)) != len(vals):
+        raise BadInput(f"--{what} '{s}': empty or repeated value")
+    return k, vals
+
+
+def find_covtrain(given):
+    if given:
+        p = Path(given)
+    elif os.environ.get("COV_BUILD_DIR"):
+        p = Path(os.environ["COV_BUILD_DIR"]) / "bin" / "covtrain"
+    else:
+        p = Path(__file__).resolve().parents[2] / "build" / "bin" / "covtrain"
+    if not (p.is_file() and os.access(p, os.X_OK)):
+        raise BadInput(f"{p}: no covtrain there (build it, or give --covtrain / COV_BUILD_DIR)")
+    return p.resolve()
+
+
+def make_plan(a):
+    seeds = parse_seeds(a.seeds)
+    fixed = [parse_kv(s, "set", False) for s in a.set]
+    axes = [parse_kv(s, "grid", True) for s in a.grid]
+    if len({k for k, _ in axes}) != len(axes):
+        raise BadInput("--grid: the same key twice")
+    if a.episodes is not None:
+        if a.episodes < 1:
+            raise BadInput(f"--episodes {a.episodes}: must be >= 1")
+        fixed.append(("experiment.episodes", str(a.episodes)))
+    names = {}
+    runs = []
+    for c in a.configs:
+        p = Path(c)
+        if not p.is_file():
+            raise BadInput(f"{p}: no such experiment file")
+        if p.stem in names and names[p.stem] != p.resolve():
+            raise BadInput(f"{p}: another experiment file has the name {p.stem}")
+        names[p.stem] = p.resolve()
+        for combo in itertools.product(*[[(k, v) for v in vals] for k, vals in axes]):
+            name = p.stem + "".join(f"+{k}={v}" for k, v in combo)
+            if "/" in name or name.startswith("."):
+                raise BadInput(f"--grid: value makes the folder name '{name}'")
+            over = [f"{k}={v}" for k, v in fixed] + [f"{k}={v}" for k, v in combo]
+            for s in seeds:
+                runs.append({"dir": f"{name}/seed-{s:02d}", "config": str(p), "seed": s,
+                             "overrides": over})
+    return runs
+
+
+def command(covtrain, run, out):
+    cmd = [str(covtrain), run["config"], "--out", str(out / run["dir"]),
+           "--seed", str(run["seed"]), "--quiet"]
+    for o in run["overrides"]:
+        cmd += ["--set", o]
+    return cmd
+
+
+def sha256(p):
+    h = hashlib.sha256()
+    with open(p, "rb") as f:
+        for b in iter(lambda: f.read(1 << 20), b""):
+            h.update(b)
+    return h.hexdigest()
+
+
+def complete(rdir):
+    """The run's manifest when its files are there and match it, else None."""
+    try:
+        m = json.loads((rdir / MANIFEST).read_text())
+        if m.get("format") != FORMAT or m.get("exit") != 0:
+            return None
+        for f in FILES:
+            if sha256(rdir / f) != m["sha256"][f]:
+                return None
+        return m
+    except (OSError, ValueError, KeyError, TypeError, AttributeError):
+        return None
+
+
+def write_json(p, obj):
+    tmp = p.with_name(f".{p.name}.{os.getpid()}.tmp")
+    with open(tmp, "w") as f:
+        json.dump(obj, f, indent=1)
+        f.write("\n")
+        f.flush()
+        os.fsync(f.fileno())
+    os.replace(tmp, p)
+
+
+def claim(out, plan, covtrain):
+    """Checks OUT is new, empty, or this sweep's; writes the plan."""
+    want = {"format": FORMAT, "tool": PROG, "runs": plan}
+    pf = out / PLAN
+    if out.exists() and not out.is_dir():
+        raise BadInput(f"{out}: exists and is not a folder")
+    if out.is_dir() and any(out.iterdir()):
+        if not pf.is_file():
+            raise BadInput(f"{out}: a folder that is not a sweep's (no {PLAN}) and not empty: "
+                           "name a new folder")
+        try:
+            have = json.loads(pf.read_text())
+        except (OSError, ValueError) as e:
+            raise BadInput(f"{pf}: not a sweep plan ({e})") from None
+        if not isinstance(have, dict) or have.get("tool") != PROG:
+            raise BadInput(f"{pf}: not a {PROG} plan")
+        if have.get("runs") != plan:
+            raise BadInput(f"{out}: holds another sweep (its {PLAN} plans other runs): give "
+                           "the same command to continue it, or name a new folder")
+        return
+    out.mkdir(parents=True, exist_ok=True)
+    want["created"] = datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds")
+    want["covtrain"] = str(covtrain)
+    write_json(pf, want)
+
+
+def move_aside(out, rdir, stamp):
+    dest = out / PARTIAL / stamp / rdir.relative_to(out)
+    dest.parent.mkdir(parents=True, exist_ok=True)
+    os.replace(rdir, dest)
+    return dest
+
+
+def read_summary(p):
+    out = {}
+    try:
+        for line in p.read_text().splitlines():
+            k, _, v = line.partition(": ")
+            out[k.strip()] = v.strip()
+    except OSError:
+        pass
+    return out
+
+
+class Bar:
+    """tqdm on a terminal (as wide as it), plain lines elsewhere."""
+
+    def __init__(self, total, done, stream=sys.stderr):
+        self.total, self.n, self.stream = total, done, stream
+        self.tty = hasattr(stream, "isatty") and stream.isatty()
+        self.failed = 0
+        self.tq = None
+        if self.tty:
+            from tqdm import tqdm
+            self.tq = tqdm(total=total, initial=done, unit="run", dynamic_ncols=True,
+                           file=stream, desc=PROG, smoothing=0.1)
+        self.shown = -1
+        self.line()
+
+    def line(self):
+        if self.tq is not None:
+            return
+        tenth = self.n * 10 // max(1, self.total)
+        if tenth != self.shown or self.n == self.total:
+            self.shown = tenth
+            fail = f", {self.failed} failed" if self.failed else ""
+            print(f"{PROG}: {self.n}/{self.total} runs{fail}", file=self.stream, flush=True)
+
+    def update(self, running, ok):
+        self.n += 1
+        self.failed += not ok
+        if self.tq is not None:
+            self.tq.set_postfix_str(f"{running} running" + (f", {self.failed} failed"
+                                                            if self.failed else ""))
+            self.tq.update(1)
+        else:
+            self.line()
+
+    def close(self):
+        if self.tq is not None:
+            self.tq.close()
+
+
+def summary_table(out, plan):
+    """Markdown: per configuration folder, the runs and medians of their summaries."""
+    rows = {}
+    for r in plan:
+        name = r["dir"].split("/")[0]
+        rows.setdefault(name, []).append(r)
+    head = ["configuration", "runs done", "conv. T=3 (median)", "conv. T=5 (median)",
+            "greedy success at end", "greedy steps/opt at end", "wall s (median)"]
+    lines = ["| " + " | ".join(head) + " |", "|" + "|".join(["---"] * len(head)) + "|"]
+
+    def med(vals, conv=False):
+        v = [x for x in vals if x is not None]
+        if conv:  # "never" is later than any episode
+            v = sorted(float("inf") if x == "never" else float(x) for x in vals if x is not None)
+            if not v:
+                return "-"
+            m = metrics.median(v)
+            return "never" if m == float("inf") else f"{m:g}"
+        if not v:
+            return "-"
+        return f"{metrics.median([float(x) for x in v]):.3g}"
+
+    for name, rs in rows.items():
+        sums = [read_summary(out / r["dir"] / "summary.txt") for r in rs
+                if complete(out / r["dir"]) is not None]
+        end = [max((int(k.rsplit("_", 1)[1]) for k in s if k.startswith("greedy_success_")),
+                   default=None) for s in sums]
+        row = [name, f"{len(sums)}/{len(rs)}",
+               med([s.get("convergence_3") for s in sums], True),
+               med([s.get("convergence_5") for s in sums], True),
+               med([s.get(f"greedy_success_{e}") for s, e in zip(sums, end)]),
+               med([s.get(f"greedy_ratio_{e}") for s, e in zip(sums, end)]),
+               med([s.get("wall_s") for s in sums])]
+        lines.append("| " + " | ".join(row) + " |")
+    return "\n".join(lines) + "\n"
+
+
+def _stop(procs):
+    """SIGINT to every running covtrain, SIGKILL after 5 s."""
+    for p, _ in procs:
+        if p.poll() is None:
+            p.send_signal(signal.SIGINT)
+    deadline = time.monotonic() + 5
+    for p, _ in procs:
+        try:
+            p.wait(timeout=max(0.0, deadline - time.monotonic()))
+        except subprocess.TimeoutExpired:
+            p.kill()
+            p.wait()
+
+
+@cli(PROG)
+def main(argv=None):
+    a = parse(sys.argv[1:] if argv is None else argv)
+    jobs = a.jobs if a.jobs is not None else (os.cpu_count() or 1)
+    if jobs < 1:
+        raise BadInput(f"--jobs {jobs}: must be >= 1")
+    covtrain = find_covtrain(a.covtrain)
+    plan = make_plan(a)
+    out = Path(a.out)
+    claim(out, plan, covtrain)
+    stamp = datetime.datetime.now(datetime.timezone.utc).strftime("%Y%m%dT%H%M%S.%fZ")
+    todo, moved = [], []
+    for r in plan:
+        rdir = out / r["dir"]
+        if complete(rdir) is not None:
+            continue
+        if rdir.exists() or rdir.is_symlink():
+            moved.append(move_aside(out, rdir, stamp))
+        todo.append(r)
+    done0 = len(plan) - len(todo)
+    print(f"{PROG}: {len(plan)} runs in {out} ({done0} complete, {len(todo)} to run, "
+          f"{min(jobs, max(1, len(todo)))} at a time)"
+          + (f"; {len(moved)} partial run(s) moved to {out / PARTIAL / stamp}" if moved else ""),
+          file=sys.stderr, flush=True)
+
+    # SIGTERM ends the sweep like Ctrl-C
+    def on_term(signum, frame):
+        raise KeyboardInterrupt
+    old_term = signal.signal(signal.SIGTERM, on_term)
+    bar = Bar(len(plan), done0)
+    procs, failed = [], []
+    queue = list(todo)
+    interrupted = False
+    try:
+        while queue or procs:
+            while queue and len(procs) < jobs:
+                r = queue.pop(0)
+                rdir = out / r["dir"]
+                rdir.parent.mkdir(parents=True, exist_ok=True)
+                rdir.mkdir()
+                cmd = command(covtrain, r, out)
+                log = open(rdir / "covtrain.out", "wb")
+                # its own session: a terminal's Ctrl-C reaches the sweep, which stops it
+                p = subprocess.Popen(cmd, stdin=subprocess.DEVNULL, stdout=log,
+                                     stderr=subprocess.STDOUT, start_new_session=True)
+                log.close()
+                procs.append((p, (r, cmd, time.monotonic())))
+            try:
+                procs[0][0].wait(timeout=0.05)  # poll the running runs
+            except subprocess.TimeoutExpired:
+                pass
+            still = []
+            for p, (r, cmd, t0) in procs:
+                rc = p.poll()
+                if rc is None:
+                    still.append((p, (r, cmd, t0)))
+                    continue
+                rdir = out / r["dir"]
+                ok = rc == 0 and all((rdir / f).is_file() for f in FILES)
+                if ok:
+                    write_json(rdir / MANIFEST, {
+                        "format": FORMAT, "tool": PROG, "config": r["config"],
+                        "seed": r["seed"], "overrides": r["overrides"], "command": cmd,
+                        "exit": 0, "wall_s": round(time.monotonic() - t0, 3),
+                        "sha256": {f: sha256(rdir / f) for f in FILES}})
+                else:
+                    failed.append((r, rc))
+                bar.update(len(still), ok)
+            procs = still
+    except KeyboardInterrupt:
+        interrupted = True
+        _stop(procs)
+    finally:
+        bar.close()
+        signal.signal(signal.SIGTERM, old_term)
+    if interrupted:
+        print(f"{PROG}: interrupted: {len(procs)} running run(s) stopped (moved aside as "
+              "partial on the next start); the same command continues", file=sys.stderr)
+        return 130
+    table = summary_table(out, plan)
+    safeio.write_text(out / SUMMARY_MD, table, force=True)
+    sys.stdout.write(table)
+    for r, rc in failed:
+        print(f"{PROG}: {r['dir']} failed (exit {rc}): see {out / r['dir'] / 'covtrain.out'}",
+              file=sys.stderr)
+    return 1 if failed else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
