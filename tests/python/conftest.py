@@ -55,8 +55,10 @@ def runs(tmp_path_factory):
     for exp, episodes in RUNS.items():
         (root / exp).mkdir()
         for s in SEEDS:
-            covtrain(EXPERIMENTS / f"{exp}.ini", root / exp / f"seed-{s:02d}", "--seed", s,
-                     "--episodes", episodes)
+            # the experiment's own length: no --episodes override, so that the
+            # runs are the plain experiment (covtools.groups names them so)
+            assert f"episodes = {episodes}" in (EXPERIMENTS / f"{exp}.ini").read_text()
+            covtrain(EXPERIMENTS / f"{exp}.ini", root / exp / f"seed-{s:02d}", "--seed", s)
     return root
 
 
@@ -108,7 +110,8 @@ def tool(name):
     if exe.is_file():
         return [str(exe)]
     mod = {"covplot": "plot", "covshow": "show", "covreport": "report",
-           "covmonitor": "monitor"}[name]
+           "covmonitor": "monitor", "covsweep": "sweep", "covexport": "export",
+           "covanim": "anim"}[name]
     return [sys.executable, "-m", f"covtools.{mod}"]
 
 

@@ -66,7 +66,12 @@ def test_tools_read_the_covrun_log(covrun_dir, tmp_path):
     (exp / "seed-04").symlink_to(run)
     r = run_tool("covreport", tmp_path, "--json", "--at", "20,40")
     assert r.returncode == 0, r.stderr
-    seed = json.loads(r.stdout)["experiments"]["exp2-foi"]["seeds"][0]
+    exps = json.loads(r.stdout)["experiments"]
+    # named by its overrides (the seed left out), not as the plain experiment
+    [name] = exps
+    assert name.startswith("exp2-foi [") and "change.episode=20" in name \
+        and "experiment.seed" not in name, name
+    seed = exps[name]["seeds"][0]
     s = read_summary(run)  # covrun's own summary, computed from its log in C
     never = lambda v: "never" if v is None else str(v)  # noqa: E731
     assert never(seed["conv"]["3.0"]) == s["convergence_3"]

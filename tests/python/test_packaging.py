@@ -18,9 +18,16 @@ def test_requirements_are_exact_pins():
 
 def test_console_scripts():
     meta = tomllib.loads((REPO / "tools" / "pyproject.toml").read_text())
-    assert meta["project"]["scripts"] == {
+    assert meta["project"]["scripts"].items() >= {
         "covplot": "covtools.plot:main", "covshow": "covtools.show:main",
-        "covreport": "covtools.report:main", "covmonitor": "covtools.monitor:main"}
+        "covreport": "covtools.report:main", "covmonitor": "covtools.monitor:main",
+        "covsweep": "covtools.sweep:main", "covexport": "covtools.export:main",
+        "covanim": "covtools.anim:main"}.items()
+    import importlib
+    for target in meta["project"]["scripts"].values():
+        mod, _, fn = target.partition(":")
+        if mod.startswith("covtools."):
+            assert callable(getattr(importlib.import_module(mod), fn)), target
 
 
 def test_installed_versions_match_the_pins():

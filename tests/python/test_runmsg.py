@@ -284,6 +284,17 @@ def test_resumed_and_greedy_logs(tmp_path):
     assert {m.phase for m in ev.episodes.values()} == {1}
     ok(run_tool("covplot", rest / "eval.lcm", "-o", tmp_path / "e.png"))
     ok(run_tool("covshow", rest / "eval.lcm", "--episode", "0", "-o", tmp_path / "s.png"))
-    r = ok(run_tool("covreport", tmp_path, "--json", "--at", "500"))
-    seeds = json.loads(r.stdout)["experiments"][tmp_path.name]["seeds"]
-    assert {s["seed"] for s in seeds} == {5}
+    # the first 270 episodes and the resumed rest are not two seeds of one
+    # experiment: refused, unless asked to report them apart (or mixed)
+    r = run_tool("covreport", tmp_path, "--json", "--at", "500")
+    assert r.returncode == 2 and "2 different configurations" in r.stderr, r.stderr
+    assert "resumed at episode 270" in r.stderr
+    r = ok(run_tool("covreport", tmp_path, "--json", "--at", "500", "--split"))
+    exps = json.loads(r.stdout)["experiments"]
+    assert sorted(exps) == ["exp2-foi (resumed at episode 270)",
+                            "exp2-foi [experiment.episodes=270]"]
+    assert all(e["aggregate"]["seeds"] == 1 and e["seeds"][0]["seed"] == 5
+               for e in exps.values())
+    r = ok(run_tool("covreport", tmp_path, "--json", "--at", "500", "--mixed"))
+    [name] = json.loads(r.stdout)["experiments"]
+    assert name.startswith("mixed: ")

@@ -78,3 +78,13 @@ def load_run():
             raise BadInput(f"cannot import the generated LCM type cov/run_t.py ({e}): "
                            "rebuild the types (ninja -C build cov_lcmtypes_py)") from None
     return _run_t
+
+
+def load_type(name):
+    """Any generated class of package cov by its name (e.g. "state_t")."""
+    load()
+    try:
+        return getattr(importlib.import_module(f"cov.{name}"), name)
+    except Exception as e:
+        raise BadInput(f"cannot import the generated LCM type cov/{name}.py ({e}): "
+                       "rebuild the types (ninja -C build cov_lcmtypes_py)") from None

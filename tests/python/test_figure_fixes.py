@@ -1,0 +1,114 @@
+"""Figures people would rather look at (issue 14): the main job's convergence
+figure, one legend entry for identical phase-0 curves, covshow --start,
+a field CSV with a byte-order mark."""
+
+import numpy as np
+import pytest
+
+from conftest import EXPERIMENTS, png_size
+
+
+@pytest.fixture
+def capture(monkeypatch):
+    """Runs a tool's main in process and returns the figure it would save."""
+    from covtools import figs
+    got = {}
+
+    def save(fig, path):
+        got["fig"] = fig
+    monkeypatch.setattr(figs, "save", save)
+
+    def run(main, argv):
+        rc = main(argv)
+        assert rc == 0
+        return got.pop("fig")
+    return run
+
+
+def legend(ax):
+    return [t.get_text() for t in ax.get_legend().get_texts()]
+
+
+def test_main_figure_names_run_optimum_and_ratio(runs, capture, tmp_path):
+    from covtools import plot
+    fig = capture(plot.main, [str(runs / "exp2-foi" / "seed-03"), "--log", "--optimal",
+                              "--beside-ratio", "-o", str(tmp_path / "c.png")])
+    assert fig._suptitle.get_text() == \
+        "exp2-foi, seed 3: episode length and steps / optimal"
+    steps, ratio = fig.axes
+    assert steps.get_yscale() == "log" and ratio.get_ylabel().startswith("steps / optimal")
+    assert "optimum (exact minimum from the start)" in legend(steps)
+    assert "optimum (steps = optimal)" in legend(ratio)
+    # the optimum drawn is the log's optimal_steps, episode by episode
+    from covtools import logs
+    run = logs.read_log(runs / "exp2-foi" / "seed-03")
+    line = next(l for l in steps.get_lines() if l.get_label().startswith("optimum"))
+    assert np.array_equal(line.get_ydata(), run.optimal.astype(float))
+    one = next(l for l in ratio.get_lines() if l.get_label().startswith("optimum"))
+    assert set(one.get_ydata()) == {1.0}
+
+
+def test_main_figure_is_written(runs, tmp_path):
+    from conftest import run_tool
+    out = tmp_path / "c.png"
+    r = run_tool("covplot", runs / "exp1-baseline" / "seed-01", "--log", "--optimal",
+                 "--beside-ratio", "-o", out, "--size", "1400x560")
+    assert r.returncode == 0, r.stderr
+    assert png_size(out) == (1400, 560)
+
+
+def test_identical_phase0_curves_share_one_legend_entry(runs, capture, tmp_path):
+    from covtools import plot
+    exps = ["exp1-baseline", "exp2-foi", "exp3-fov"]
+    args = [str(runs / e) for e in exps]
+    for e in exps:
+        args += ["--label", e]
+    fig = capture(plot.main, args + ["-o", str(tmp_path / "a.png")])
+    labels = legend(fig.axes[0])
+    shared = [l for l in labels if "identical before episode 250" in l]
+    assert shared == ["exp1-baseline, exp2-foi, exp3-fov: identical before episode 250"]
+    assert [l for l in labels if l in exps] == exps
+    # each experiment's own line starts at the change
+    for l in fig.axes[0].get_lines():
+        if l.get_label() in exps:
+            assert min(l.get_xdata()) == 249
+    # curves that differ before the change keep their own entries
+    fig = capture(plot.main, [str(runs / "exp2-foi" / "seed-01"),
+                              str(runs / "exp3-fov" / "seed-02"), "-o", str(tmp_path / "b.png")])
+    assert not any("identical" in l for l in legend(fig.axes[0]))
+
+
+def test_covshow_start_is_not_labelled_success(runs, capture, tmp_path):
+    from covtools import show
+    d = runs / "exp1-baseline" / "seed-01"
+    fig = capture(show.main, [str(d), "--episode", "499", "--start", "-o",
+                              str(tmp_path / "s.png")])
+    title = fig.axes[0].get_title().splitlines()
+    assert title[1].startswith("start state: ")
+    assert title[2].startswith("then ") and not title[2].endswith("success"), title
+    fig = capture(show.main, [str(d), "--episode", "499", "-o", str(tmp_path / "f.png")])
+    title = fig.axes[0].get_title().splitlines()
+    assert title[1].startswith("final state: ")
+
+
+def test_field_csv_with_a_byte_order_mark(tmp_path):
+    from covtools import fields
+    from covtools.errors import BadInput
+    src = (EXPERIMENTS / "fields" / "foi-0.csv").read_text()
+    plain = fields.read_field(EXPERIMENTS / "fields" / "foi-0.csv", 7, 7)
+    bom = tmp_path / "bom.csv"
+    bom.write_bytes(b"\xef\xbb\xbf" + src.encode())
+    assert np.array_equal(fields.read_field(bom, 7, 7), plain)
+    # an invisible character elsewhere is named, visibly
+    odd = tmp_path / "odd.csv"
+    lines = src.splitlines()
+    i = next(k for k, l in enumerate(lines) if l and not l.startswith("#"))
+    lines[i] = "\u200b" + lines[i]
+    odd.write_text("\n".join(lines) + "\n")
+    with pytest.raises(BadInput, match=r"\\u200b"):
+        fields.read_field(odd, 7, 7)
+    # an experiment file saved with a byte-order mark reads too
+    ini = tmp_path / "e.ini"
+    ini.write_bytes(b"\xef\xbb\xbf" + (EXPERIMENTS / "exp2-foi.ini").read_bytes()
+                    .replace(b"fields/", str(EXPERIMENTS / "fields").encode() + b"/"))
+    assert fields.Experiment(ini).grid == (7, 7, 4)

@@ -1,0 +1,184 @@
+"""covsweep: a sweep interrupted with SIGINT and run again completes without
+redoing finished runs, moves partial runs aside, and ends with the same
+results as an uninterrupted sweep; a folder that is not a sweep's is refused."""
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+from conftest import COVTRAIN, EXPERIMENTS, REPO, read_summary
+
+# 2 experiments x 4 seeds; 3000 episodes make a run last a few tenths of a
+# second, so that the sweep is still running when it is interrupted
+ARGS = [str(EXPERIMENTS / "exp1-baseline.ini"), str(EXPERIMENTS / "exp2-foi.ini"),
+        "--seeds", "1-4", "--episodes", "3000", "--covtrain", str(COVTRAIN)]
+RUNS = [f"{e}/seed-{s:02d}" for e in ("exp1-baseline", "exp2-foi") for s in range(1, 5)]
+DEADLINE = 120
+
+
+def sweep_cmd(out, *extra):
+    return [sys.executable, "-m", "covtools.sweep", str(out), *ARGS, *extra]
+
+
+def sweep(out, *extra):
+    return subprocess.run(sweep_cmd(out, *extra), capture_output=True, text=True,
+                          timeout=DEADLINE, cwd=REPO)
+
+
+def wait_for(cond, what, deadline=DEADLINE):
+    t = time.monotonic() + deadline
+    while time.monotonic() < t:
+        if cond():
+            return
+        time.sleep(0.01)
+    raise AssertionError(f"timed out waiting for {what}")
+
+
+def stable(summary):
+    """summary.txt without what may differ between two equal runs."""
+    return {k: v for k, v in summary.items() if k not in ("wall_s", "log", "checkpoint")}
+
+
+def manifests(out):
+    return [r for r in RUNS if (out / r / "manifest.json").is_file()]
+
+
+@pytest.fixture(scope="module")
+def reference(tmp_path_factory):
+    out = tmp_path_factory.mktemp("sweep-ref") / "s"
+    r = sweep(out, "--jobs", "2")
+    assert r.returncode == 0, r.stderr
+    return out
+
+
+def test_interrupted_sweep_resumes_to_the_same_results(reference, tmp_path):
+    out = tmp_path / "s"
+    p = subprocess.Popen(sweep_cmd(out, "--jobs", "1"), cwd=REPO, stdout=subprocess.PIPE,
+                         stderr=subprocess.PIPE, text=True)
+    try:
+        wait_for(lambda: len(manifests(out)) >= 1 or p.poll() is not None, "a first run")
+        p.send_signal(signal.SIGINT)
+        _, err = p.communicate(timeout=DEADLINE)
+    finally:
+        if p.poll() is None:
+            p.kill()
+    assert p.returncode == 130, err
+    first = manifests(out)
+    assert 1 <= len(first) < len(RUNS), "interrupted too late: nothing left to resume"
+    assert "interrupted" in err
+    before = {r: (out / r / "log.lcm").stat() for r in first}
+    before_m = {r: (out / r / "manifest.json").read_bytes() for r in first}
+    # a partial run: started, never finished (as if killed with the machine)
+    left = [r for r in RUNS if r not in first]
+    fake = out / left[-1]
+    fake.mkdir(parents=True, exist_ok=True)
+    (fake / "notes.txt").write_text("a user's note in a cut-off run\n")
+
+    r = sweep(out, "--jobs", "2")
+    assert r.returncode == 0, r.stderr
+    assert f"{len(first)} complete, {len(RUNS) - len(first)} to run" in r.stderr
+    assert sorted(manifests(out)) == sorted(RUNS)
+    # finished runs were not redone
+    for run in first:
+        st = (out / run / "log.lcm").stat()
+        assert (st.st_ino, st.st_mtime_ns) == (before[run].st_ino, before[run].st_mtime_ns)
+        assert (out / run / "manifest.json").read_bytes() == before_m[run]
+    # the partial run was moved aside, not deleted
+    kept = list((out / "partial").glob(f"*/{left[-1]}/notes.txt"))
+    assert len(kept) == 1 and kept[0].read_text() == "a user's note in a cut-off run\n"
+    # the results equal the uninterrupted sweep's, bit for bit
+    for run in RUNS:
+        assert (out / run / "log.lcm").read_bytes() == \
+            (reference / run / "log.lcm").read_bytes(), run
+        assert (out / run / "theta.ckpt").read_bytes() == \
+            (reference / run / "theta.ckpt").read_bytes(), run
+        assert stable(read_summary(out / run)) == stable(read_summary(reference / run))
+    # the summary table: every configuration, every run done
+    table = (out / "sweep-summary.md").read_text()
+
+    def no_wall(t):  # the last column is the wall time
+        return [line.rsplit("|", 2)[0] for line in t.splitlines()]
+    assert no_wall(table) == no_wall((reference / "sweep-summary.md").read_text())
+    for exp in ("exp1-baseline", "exp2-foi"):
+        assert f"| {exp} | 4/4 |" in table
+        assert f"| {exp} | 4/4 |" in r.stdout
+
+
+def test_rerun_of_a_complete_sweep_runs_nothing(reference):
+    stamps = {r: (reference / r / "log.lcm").stat().st_mtime_ns for r in RUNS}
+    r = sweep(reference)
+    assert r.returncode == 0, r.stderr
+    assert f"{len(RUNS)} complete, 0 to run" in r.stderr
+    assert {r: (reference / r / "log.lcm").stat().st_mtime_ns for r in RUNS} == stamps
+
+
+def test_a_damaged_run_is_run_again(reference, tmp_path):
+    import shutil
+    out = tmp_path / "s"
+    shutil.copytree(reference, out)
+    run = RUNS[2]
+    with open(out / run / "log.lcm", "ab") as f:
+        f.write(b"\0")  # no longer what its manifest sealed
+    r = sweep(out)
+    assert r.returncode == 0, r.stderr
+    assert f"{len(RUNS) - 1} complete, 1 to run" in r.stderr
+    assert (out / run / "log.lcm").read_bytes() == (reference / run / "log.lcm").read_bytes()
+    moved = list((out / "partial").glob(f"*/{run}/log.lcm"))
+    assert len(moved) == 1 and moved[0].read_bytes()[-1:] == b"\0"
+
+
+def test_refuses_a_folder_that_is_not_its_own(reference, tmp_path):
+    mine = tmp_path / "mine"
+    mine.mkdir()
+    (mine / "thesis.tex").write_text("years of work\n")
+    r = sweep(mine)
+    assert r.returncode == 2 and "not a sweep's" in r.stderr, r.stderr
+    assert [p.name for p in mine.iterdir()] == ["thesis.tex"]
+    # the same folder, another sweep: refused too
+    r = subprocess.run([sys.executable, "-m", "covtools.sweep", str(reference),
+                        str(EXPERIMENTS / "exp1-baseline.ini"), "--seeds", "1-2",
+                        "--covtrain", str(COVTRAIN)], capture_output=True, text=True,
+                       timeout=DEADLINE, cwd=REPO)
+    assert r.returncode == 2 and "another sweep" in r.stderr, r.stderr
+
+
+def test_grid_runs_are_named_by_their_overrides(tmp_path):
+    out = tmp_path / "g"
+    r = subprocess.run([sys.executable, "-m", "covtools.sweep", str(out),
+                        str(EXPERIMENTS / "exp1-baseline.ini"), "--seeds", "1-2",
+                        "--grid", "learning.alpha=0.1,0.2", "--episodes", "100",
+                        "--covtrain", str(COVTRAIN)], capture_output=True, text=True,
+                       timeout=DEADLINE, cwd=REPO)
+    assert r.returncode == 0, r.stderr
+    dirs = sorted(p.name for p in out.iterdir() if p.is_dir())
+    assert dirs == ["exp1-baseline+learning.alpha=0.1", "exp1-baseline+learning.alpha=0.2"]
+    m = json.loads((out / dirs[1] / "seed-02" / "manifest.json").read_text())
+    assert m["seed"] == 2 and "learning.alpha=0.2" in m["overrides"]
+    assert "--set" in m["command"] and "learning.alpha=0.2" in m["command"]
+    # covreport names each configuration by its overrides
+    from conftest import run_tool
+    rep = run_tool("covreport", out)
+    assert rep.returncode == 0, rep.stderr
+    assert "| exp1-baseline [experiment.episodes=100 learning.alpha=0.2] | 2 |" in rep.stdout
+
+
+@pytest.mark.parametrize("args, msg", [
+    (["--seeds", "x"], "--seeds"),
+    (["--seeds", "5-1"], "--seeds"),
+    (["--grid", "alpha"], "--grid"),
+    (["--grid", "learning.alpha=0.1,0.1"], "repeated"),
+    (["--set", "experiment.seed=3"], "seeds are --seeds"),
+    (["--jobs", "0"], "--jobs"),
+])
+def test_bad_options(tmp_path, args, msg):
+    r = subprocess.run([sys.executable, "-m", "covtools.sweep", str(tmp_path / "x"),
+                        str(EXPERIMENTS / "exp1-baseline.ini"), "--covtrain", str(COVTRAIN),
+                        *args], capture_output=True, text=True, timeout=DEADLINE, cwd=REPO)
+    assert r.returncode == 2 and msg in r.stderr and len(r.stderr.splitlines()) == 1, r.stderr
+    assert not (tmp_path / "x").exists()

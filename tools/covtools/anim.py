@@ -1,0 +1,281 @@
+"""covanim: an animation of episodes, step by step: the field, the drones'
+camera footprints and their overlaps, side by side (e.g. before and after
+learning).
+
+  covanim LOG -o FILE.gif [--episode N]... [--max-frames F] [--fps R]
+          [--size WxH] [--title T]
+
+LOG is the recorded log of a multi-process run (covrun DIR: DIR/log.lcm, or
+the folder): it holds every state the simulator published (COV_STATE), which
+is what is drawn. covtrain's logs hold episode summaries only (start and
+final state): covanim says so and names the command that records the steps
+(scripts/run.sh, or covrun CONFIG --out DIR).
+
+Without --episode: episode 0 (before learning: epsilon near its maximum)
+beside the successful episode with the lowest steps/optimal among the last
+50 of the run's last phase (after learning), as covshow --converged picks
+it. One frame per step; an episode longer than --max-frames (default 100)
+is shown every k-th step (its title says so) and one that ends early stays
+on its last state. Each panel is checked against the log: the states of an
+episode follow one another from step 0, start and end where its COV_EPISODE
+summary says, and the coverage and overlap recomputed from the footprints
+(the simulator's half-widths, from the COV_RUN message) equal the ones the
+simulator published; else covanim refuses (exit 2).
+
+FILE.gif is written with Pillow; FILE.mp4 needs ffmpeg on the PATH. An
+existing FILE is replaced only with --force, and never a log or checkpoint.
+"""
+
+import argparse
+import os
+import shutil
+import sys
+from pathlib import Path
+
+import numpy as np
+
+from . import figs, lcmtypes, logs, runinfo, safeio
+from .errors import ArgParser, BadInput, cli
+
+PROG = "covanim"
+CH_STATE = "COV_STATE"
+COLORS = ["#1565c0", "#ef6c00", "#6a1b9a", "#00897b", "#c2185b"]
+
+
+def parse(argv):
+    ap = ArgParser(prog=PROG, description=__doc__.split("\n\n", 1)[1],
+                   formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("log", metavar="LOG", help="a covrun log, or its run folder")
+    ap.add_argument("-o", "--output", required=True, metavar="FILE.gif")
+    ap.add_argument("--force", action="store_true", help="replace an existing FILE")
+    ap.add_argument("--episode", action="append", default=None, metavar="N",
+                    help="episode to animate (repeat for panels side by side; default: "
+                         "the first and a late near-optimal one)")
+    ap.add_argument("--max-frames", type=int, default=100, metavar="F",
+                    help="frames at most (longer episodes are shown every k-th step)")
+    ap.add_argument("--fps", type=float, default=4.0, metavar="R", help="frames per second")
+    ap.add_argument("--title", default=None)
+    figs.add_size_args(ap, None, 420)
+    return ap.parse_args(argv)
+
+
+def read_states(path, run, wanted):
+    """{episode: [state_t by step]} for the wanted episodes: the simulator's
+    (sender -1) states of the log's run, CRC checked, repeats dropped."""
+    import lcm
+    state_t = lcmtypes.load_type("state_t")
+    want_run = logs._sibling_run_id(path)
+    if want_run is None:
+        want_run = run.info.run
+    got = {e: {} for e in wanted}
+    n = 0
+    log = lcm.EventLog(str(path), "r")
+    try:
+        for ev in log:
+            if ev.channel != CH_STATE:
+                continue
+            n += 1
+            if not logs._sealed(ev.data):
+                continue
+            try:
+                m = state_t.decode(ev.data)
+            except Exception:
+                continue
+            if m.sender != -1 or m.run != want_run or m.episode not in got:
+                continue
+            got[m.episode].setdefault(m.step, m)
+    except Exception as e:
+        raise BadInput(f"{path}: cannot read as an LCM event log: {e}") from None
+    finally:
+        log.close()
+    if n == 0:
+        raise BadInput(f"{path}: no {CH_STATE} message: a covtrain log holds episode summaries "
+                       "only; record the steps with covrun (bash scripts/run.sh, or "
+                       "covrun CONFIG --out DIR) and animate DIR/log.lcm")
+    return got
+
+
+def check_episode(path, run, e, steps):
+    """The episode's states in order, checked against its summary and the
+    run's world; BadInput naming what disagrees."""
+    m = run.episodes[e]
+    if not steps:
+        raise BadInput(f"{path}: episode {e}: no {CH_STATE} message of it in the log")
+    last = max(steps)
+    missing = [t for t in range(last + 1) if t not in steps]
+    if missing:
+        raise BadInput(f"{path}: episode {e}: states of steps {missing[:5]} missing "
+                       f"(of 0..{last}): a log with losses")
+    seq = [steps[t] for t in range(last + 1)]
+    if last != m.steps:
+        raise BadInput(f"{path}: episode {e}: states up to step {last}, but its summary has "
+                       f"{m.steps} steps")
+    first, end = seq[0], seq[-1]
+    if (list(first.x), list(first.y), list(first.z)) != \
+            (list(m.start_x), list(m.start_y), list(m.start_z)):
+        raise BadInput(f"{path}: episode {e}: the first state is not the summary's start")
+    if (list(end.x), list(end.y), list(end.z)) != \
+            (list(m.final_x), list(m.final_y), list(m.final_z)):
+        raise BadInput(f"{path}: episode {e}: the last state is not the summary's final state")
+    ph = run.info.phases[m.phase]
+    nx, ny, nz = run.info.grid
+    for s in seq:
+        drones = list(zip(s.x, s.y, s.z))
+        if any(not (0 <= x < nx and 0 <= y < ny and 1 <= z < nz) for x, y, z in drones):
+            raise BadInput(f"{path}: episode {e} step {s.step}: a drone outside the grid")
+        _, cov, ovl = runinfo.look(ph.foi, drones, ph.half)
+        if (cov, ovl) != (s.coverage, s.overlap):
+            raise BadInput(f"{path}: episode {e} step {s.step}: coverage {cov} and overlap "
+                           f"{ovl} from the footprints, but the simulator published "
+                           f"{s.coverage} and {s.overlap}")
+    return seq
+
+
+def default_episodes(run):
+    from .show import converged_episodes
+    return [min(run.episodes), converged_episodes(run)[-1]]
+
+
+def frame_image(foi, drones, half):
+    """RGB [nx, ny, 3] of the field: FOI green, unseen FOI pale, each
+    footprint tinted by its drone, overlap red."""
+    import matplotlib.colors as mc
+    nx, ny = foi.shape
+    img = np.ones((nx, ny, 3))
+    img[foi] = mc.to_rgb("#9fd89a")
+    count = np.zeros((nx, ny), dtype=int)
+    for i, (x, y, z) in enumerate(drones):
+        fp = runinfo.footprint(nx, ny, x, y, z, half)
+        count += fp
+        c = np.array(mc.to_rgb(COLORS[i % len(COLORS)]))
+        img[fp] = 0.6 * img[fp] + 0.4 * c
+    img[count >= 2] = mc.to_rgb("#e53935")
+    unseen = foi & (count == 0)
+    img[unseen] = 0.5 * img[unseen] + 0.5 * np.array(mc.to_rgb("#e8f5e9"))
+    return img
+
+
+@cli(PROG)
+def main(argv=None):
+    a = parse(sys.argv[1:] if argv is None else argv)
+    out = Path(a.output)
+    suffix = out.suffix.lower()
+    if suffix not in (".gif", ".mp4"):
+        raise BadInput(f"{out}: the output must be a .gif or .mp4 file")
+    if suffix == ".mp4" and shutil.which("ffmpeg") is None:
+        raise BadInput(f"{out}: an MP4 needs ffmpeg on the PATH (or write a .gif)")
+    if a.max_frames < 2 or not (0 < a.fps <= 60):
+        raise BadInput("--max-frames must be >= 2 and --fps in (0, 60]")
+    safeio.check_target(out, a.force)
+    run = logs.read_log(a.log)
+    if a.episode:
+        eps = []
+        for s in a.episode:
+            from .show import parse_episode
+            eps.append(parse_episode(s, run))
+    else:
+        eps = default_episodes(run)
+    states = read_states(run.path, run, eps)
+    panels = [(e, check_episode(run.path, run, e, states[e])) for e in eps]
+
+    n_frames = 0
+    views = []
+    for e, seq in panels:
+        stride = max(1, -(-(len(seq) - 1) // (a.max_frames - 1)))
+        shown = list(range(0, len(seq), stride))
+        if shown[-1] != len(seq) - 1:
+            shown.append(len(seq) - 1)
+        views.append((e, seq, shown, stride))
+        n_frames = max(n_frames, len(shown))
+
+    a._default_size = (max(1, len(panels)) * 400, a._default_size[1])
+    W, H = figs.size_of(a)
+    fig = figs.figure((W, H))
+    from matplotlib import animation
+    from matplotlib.lines import Line2D
+    from matplotlib.patches import Patch
+    info = run.info
+    artists = []
+    top, bottom = 70, 46
+    col_w = W / len(views)
+    for k, (e, seq, shown, stride) in enumerate(views):
+        m = run.episodes[e]
+        ph = info.phases[m.phase]
+        nx, ny = ph.foi.shape
+        cell = min((col_w - 40) / ny, (H - top - bottom) / nx)
+        w, h = cell * ny, cell * nx
+        ax = fig.add_axes(((k * col_w + 30 + (col_w - 40 - w) / 2) / W, (bottom + (H - top - bottom - h)) / H,
+                           w / W, h / H))
+        s0 = seq[0]
+        im = ax.imshow(frame_image(ph.foi, list(zip(s0.x, s0.y, s0.z)), ph.half),
+                       interpolation="nearest", extent=(0, ny, nx, 0))
+        ax.set_xticks(np.arange(ny + 1), minor=True)
+        ax.set_yticks(np.arange(nx + 1), minor=True)
+        ax.grid(which="minor", color="#bbbbbb", lw=0.6)
+        ax.set_xticks([])
+        ax.set_yticks([])
+        dots = [ax.plot([], [], marker="o", ms=11, mfc=COLORS[i % len(COLORS)], mec="black",
+                        mew=1.0, ls="")[0] for i in range(info.drones)]
+        labels = [ax.text(0, 0, "", ha="center", va="center", fontsize=7, color="white",
+                          fontweight="bold") for _ in range(info.drones)]
+        eps_txt = f"epsilon {m.epsilon:.2f}"
+        outcome = "success" if m.success else "cut, no success"
+        head = (f"episode {e}: {m.steps} steps (optimal {m.optimal_steps}), {outcome}\n"
+                f"{eps_txt}" + (f", 1 step in {stride} shown" if stride > 1 else ""))
+        ax.set_title(head, fontsize=8.5)
+        status = ax.text(0.5, -0.03, "", transform=ax.transAxes, ha="center", va="top",
+                         fontsize=8.5)
+        artists.append((ph, seq, shown, im, dots, labels, status))
+
+    def update(f):
+        changed = []
+        for ph, seq, shown, im, dots, labels, status in artists:
+            t = shown[min(f, len(shown) - 1)]
+            s = seq[t]
+            drones = list(zip(s.x, s.y, s.z))
+            im.set_data(frame_image(ph.foi, drones, ph.half))
+            for i, (x, y, z) in enumerate(drones):
+                dots[i].set_data([y + 0.5], [x + 0.5])
+                labels[i].set_position((y + 0.5, x + 0.5))
+                labels[i].set_text(f"{i}")
+            end = " (end)" if t == len(seq) - 1 else ""
+            status.set_text(f"step {t}/{len(seq) - 1}{end}: coverage {s.coverage}/"
+                            f"{ph.foi_cells}, overlap {s.overlap}, z "
+                            + ",".join(str(z) for _, _, z in drones))
+            changed += [im, status, *dots, *labels]
+        return changed
+
+    handles = [Patch(fc="#9fd89a", label="field of interest"),
+               Patch(fc="#e53935", label="overlap")]
+    handles += [Line2D([], [], marker="o", ls="", mfc=COLORS[i % len(COLORS)], mec="black",
+                       label=f"drone {i} and footprint") for i in range(info.drones)]
+    fig.legend(handles=handles, loc="lower center", ncol=len(handles), fontsize=8,
+               frameon=False, bbox_to_anchor=(0.5, 0.0))
+    from . import groups
+    fig.suptitle(a.title if a.title is not None else
+                 f"{groups.label(info)}, seed {info.seed}: before and after learning",
+                 fontsize=10.5, y=1 - 6 / H, va="top")
+    update(0)
+    ani = animation.FuncAnimation(fig, update, frames=n_frames + max(2, int(a.fps)),
+                                  interval=1000 / a.fps, blit=False)
+    tmp = out.with_name(f".{out.stem}.{os.getpid()}.tmp{suffix}")
+    try:
+        if suffix == ".gif":
+            writer = animation.PillowWriter(fps=a.fps)
+        else:
+            writer = animation.FFMpegWriter(fps=a.fps)
+        ani.save(str(tmp), writer=writer, dpi=figs.DPI)
+        os.replace(tmp, out)
+    except OSError as e:
+        raise BadInput(f"{out}: cannot write: {e.strerror or e}") from None
+    finally:
+        figs.pyplot().close(fig)
+        if tmp.exists():
+            tmp.unlink()
+    print(f"{PROG}: {out}: {n_frames} frames, episodes {', '.join(map(str, eps))} "
+          f"({out.stat().st_size} bytes)", file=sys.stderr)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
