@@ -8,6 +8,7 @@ import sys
 import textwrap
 
 import lcm
+import pytest
 
 from conftest import BUILD, read_raw, tool
 from covtools import monitor
@@ -171,3 +172,49 @@ def test_terminal_redraws_in_place(short_run):
     text = out.getvalue()
     assert text.startswith("\r[") and text.endswith("\n") and text.count("\n") == 1
     assert "60/60" in text.rsplit("\r", 1)[1]
+
+
+@pytest.mark.parametrize("columns", [40, 60, 80, 100, 200])
+def test_terminal_line_fits_the_terminal(short_run, monkeypatch, columns):
+    """On a terminal every redraw fits its width (the old line had 133
+    columns and wrapped on 80); the bar and the counts always stay."""
+    class Terminal(io.StringIO):
+        def isatty(self):
+            return True
+
+    monkeypatch.setenv("COLUMNS", str(columns))
+    lc = lcm.LCM("memq://")
+    data = events(short_run / "log.lcm")
+
+    def publish(lc):
+        for ch, d in data:
+            lc.publish(ch, d)
+
+    out = Terminal()
+    assert monitor.main(["--episodes", "60", "--timeout", "5"], lc=lc, on_ready=publish,
+                        out=out) == 0
+    draws = [d.replace("\x1b[K", "").rstrip("\n") for d in out.getvalue().split("\r") if d]
+    assert draws and all(len(d) <= columns - 1 for d in draws), max(map(len, draws))
+    assert all(d.startswith("[") and "/60 " in d for d in draws)
+    if columns >= 100:
+        assert "median steps" in draws[-1] and "steps/opt" in draws[-1]
+
+
+def test_worst_line_fits_80_columns(short_run):
+    """The longest line the monitor can make (a 6-digit run, greedy shown,
+    undecodable messages counted) still fits 79 columns, keeping the most
+    important parts; without a width nothing is left out."""
+    eps, evs = read_raw(short_run / "log.lcm")
+    mon = monitor.Monitor(100000)
+    for e in sorted(eps):
+        m = eps[e]
+        m.episode = e + 99940
+        mon.on_episode(m.encode())
+    mon.on_eval(evs[60].encode())
+    mon.bad = 12345
+    full = mon.line()
+    assert len(full) > 80 and "greedy" in full and "phase 1" in full
+    short = mon.line(79)
+    assert len(short) <= 79
+    assert short.startswith("[") and "100000/100000" in short and "eps " in short
+    assert "(12345 undecodable)" in short

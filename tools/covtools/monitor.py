@@ -14,7 +14,9 @@ The run's COV_RUN message (published once, when the run starts) gives the
 number of episodes and the change episode; a repeat is ignored, a different
 one is a new run. Started after it, the monitor counts to --episodes.
 
-On a terminal the line is redrawn in place; otherwise one line is printed
+On a terminal the line is redrawn in place, never wider than the terminal
+(on a narrow one the bar shrinks and the least important parts are left
+out: greedy, then phase, ...); otherwise one whole line is printed
 every K episodes (and for the first and the last). It stops after episode
 N - 1 (N = --episodes, else the COV_RUN message's, else 500; 0: never),
 after the first message with --once, or when no message came for S seconds
@@ -27,6 +29,7 @@ Replay a log to watch it: lcm-logplayer -s 100 runs/.../log.lcm
 import math
 import os
 import select
+import shutil
 import sys
 import time
 
@@ -39,6 +42,7 @@ PROG = "covmonitor"
 # 4 MB receive buffer so that a burst is not dropped by the kernel
 DEFAULT_URL = "udpm://239.255.76.67:7667?ttl=0&recv_buf_size=4194304"
 BAR = 24
+MIN_BAR = 10
 
 
 def parse(argv):
@@ -146,27 +150,43 @@ class Monitor:
     def done(self):
         return self.total > 0 and self.last is not None and self.last.episode >= self.total - 1
 
-    def line(self):
+    def line(self, width=None):
+        """The status line; with width, at most width characters: the bar
+        shrinks (down to MIN_BAR) and then the least important parts go."""
         if self.last is None:
-            return "waiting for COV_EPISODE ..."
+            return "waiting for COV_EPISODE ..."[:width]
         m = self.last
         n = m.episode + 1
-        if self.total > 0:
-            frac = min(1.0, n / self.total)
-            fill = int(round(frac * BAR))
-            bar = f"[{'#' * fill}{'.' * (BAR - fill)}] {n}/{self.total} {100 * frac:3.0f}%"
-        else:
-            bar = f"episode {n}"
         med = self.rolling({k: float(v) for k, v in self.steps.items()})
         rat = self.rolling(self.ratio)
-        s = (f"{bar}  eps {m.epsilon:.3f}  median steps {med:.0f}"
-             f" (steps/opt {rat:.2f}, last {self.window})  phase {m.phase}"
-             f" {m.foi_name} {m.fov_deg:g}deg")
+        parts = [f"eps {m.epsilon:.3f}", f"median steps {med:.0f}", f"steps/opt {rat:.2f}",
+                 f"phase {m.phase} {m.foi_name} {m.fov_deg:g}deg"]
         if self.greedy is not None:
-            s += f"  greedy {self.greedy.success_rate:.2f} @{self.greedy.episode}"
+            parts.append(f"greedy {self.greedy.success_rate:.2f} @{self.greedy.episode}")
         if self.bad:
-            s += f"  ({self.bad} undecodable)"
-        return s
+            parts.insert(0, f"({self.bad} undecodable)")
+        if self.total > 0:
+            frac = min(1.0, n / self.total)
+            count = f" {n}/{self.total} {100 * frac:3.0f}%"
+        else:
+            frac, count = None, f"episode {n}"
+
+        def render(bar_w, k):
+            if frac is None:
+                head = count
+            else:
+                fill = int(round(frac * bar_w))
+                head = f"[{'#' * fill}{'.' * (bar_w - fill)}]{count}"
+            return "  ".join([head] + parts[:k])
+
+        if width is None:
+            return render(BAR, len(parts))
+        for k in range(len(parts), -1, -1):
+            for bar_w in range(BAR, MIN_BAR - 1, -1):
+                text = render(bar_w, k)
+                if len(text) <= width:
+                    return text
+        return render(MIN_BAR, 0)[:width]
 
 
 def open_lcm(url):
@@ -206,7 +226,11 @@ def main(argv=None, lc=None, on_ready=None, out=None):
         if tty:
             now = time.monotonic()
             if final or now - state["t_draw"] >= 0.1:
-                out.write("\r" + mon.line() + "\x1b[K" + ("\n" if final else ""))
+                # one terminal line, never wrapped: the width of the terminal
+                # (less one column, where some terminals wrap at once)
+                cols = shutil.get_terminal_size((80, 24)).columns
+                text = mon.line(max(20, cols - 1))
+                out.write("\r" + text + "\x1b[K" + ("\n" if final else ""))
                 out.flush()
                 state["t_draw"] = now
         elif final or state["printed"] < 0 or n // a.every > state["printed"] // a.every:
