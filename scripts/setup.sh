@@ -1,10 +1,21 @@
 #!/usr/bin/env bash
 # Installs what is missing (Debian packages as root, the tools' Python virtual
 # environment), then configures and builds the release preset. Idempotent:
-# the README's two commands call it first. Sourced or run.
+# the README's two commands call it first. Sourced or run. Every step says
+# what it does (a fresh machine takes a minute or more).
+#   bash scripts/setup.sh [--spy]   (--spy: also ImageMagick, for
+#                                    scripts/spy-screenshot.sh)
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$ROOT"
+SPY=0
+for a in "$@"; do
+  case "$a" in
+    --spy) SPY=1 ;;
+    *) echo "setup: unknown option $a (only --spy)" >&2; exit 2 ;;
+  esac
+done
+step() { echo "setup: $*"; }
 
 # Debian 12 packages the build, the tests and the tools need.
 PKGS=(build-essential cmake ninja-build pkg-config git
@@ -14,7 +25,10 @@ PKGS=(build-essential cmake ninja-build pkg-config git
       iproute2 util-linux procps
       gcc-arm-none-eabi libnewlib-arm-none-eabi qemu-system-arm
       libjchart2d-java xvfb xauth)
+# scripts/spy-screenshot.sh also needs ImageMagick (import, convert)
+[ $SPY = 1 ] && PKGS+=(imagemagick)
 
+step "[1/3] Debian packages: checking ${#PKGS[@]}"
 missing=()
 for p in "${PKGS[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
@@ -26,8 +40,10 @@ if [ ${#missing[@]} -gt 0 ]; then
     exit 1
   fi
   export DEBIAN_FRONTEND=noninteractive
-  apt-get update -qq
-  apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
+  step "apt-get update"
+  apt-get update -q
+  step "apt-get install of ${#missing[@]} packages (a few minutes on a fresh machine)"
+  apt-get install -y -q --no-install-recommends "${missing[@]}"
 fi
 
 # The tools' virtual environment, from the pinned requirements.
@@ -37,18 +53,27 @@ STAMP="$VENV/.requirements.sha256"
 if [ -f "$REQ" ]; then
   want="$(sha256sum "$REQ" "$ROOT/tools/pyproject.toml" 2>/dev/null | sha256sum | cut -d' ' -f1)"
   if [ ! -x "$VENV/bin/python" ] || [ "$(cat "$STAMP" 2>/dev/null)" != "$want" ]; then
-    echo "setup: creating the tools' virtual environment in .venv"
+    n=$(grep -c '^[A-Za-z0-9]' "$REQ" || true)
+    step "[2/3] the tools' virtual environment .venv: $n pinned packages (20-40 s on a fresh machine)"
     /usr/bin/python3 -m venv "$VENV"
-    "$VENV/bin/pip" install -q --disable-pip-version-check -r "$REQ"
+    # one line per package as pip goes (no download bars)
+    "$VENV/bin/pip" install --disable-pip-version-check --progress-bar off -r "$REQ" |
+      { grep --line-buffered -E '^(Collecting|Installing|Successfully)' || true; } |
+      sed -u 's/^/setup:   /'
     if [ -f "$ROOT/tools/pyproject.toml" ]; then
+      step "installing the tools (tools/, editable)"
       "$VENV/bin/pip" install -q --disable-pip-version-check --no-deps -e "$ROOT/tools"
     fi
     echo "$want" > "$STAMP"
+  else
+    step "[2/3] the tools' virtual environment .venv: up to date"
   fi
 fi
 
 # Configure and build (release preset: build/, binaries in build/bin).
 if [ ! -f build/build.ninja ]; then
+  step "[3/3] configuring build/ (cmake --preset release)"
   cmake --preset release >/dev/null
 fi
+step "[3/3] building build/ (cmake --build --preset release)"
 cmake --build --preset release
