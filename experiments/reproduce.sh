@@ -127,9 +127,11 @@ echo "reproduce: wrote $MD, $FIG/*.png and $OUT/report.md" \
      "($("$PY" -c "import sys, time; print(f'{time.time() - float(sys.argv[1]):.1f}')" "$T0") s)"
 
 # 4. method = paper beside method = improved (its own seeds: see the script)
+if [ $PUBLISH = 1 ]; then IMD=docs/results-improved.md; else IMD="$OUT/results-improved.md"; fi
 if [ "${COV_IMPROVED:-$PUBLISH}" != 0 ]; then
-  if [ $PUBLISH = 1 ]; then IMD=docs/results-improved.md; else IMD="$OUT/results-improved.md"; fi
   COV_BUILD_DIR="$COV_BUILD_DIR" COV_OUT_MD="$IMD" bash experiments/improved.sh "$OUT/improved"
+fi
+if [ -f "$IMD" ]; then  # made now, or (published) before
   printf '\n## method = improved\n\nThe paper'"'"'s method beside the improved one (issue 12), and 3 and 4 drones: [%s](%s) (`bash experiments/improved.sh`).\n' \
     "$(basename "$IMD")" "$(basename "$IMD")" >> "$MD"
 fi

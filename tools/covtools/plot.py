@@ -132,20 +132,26 @@ def _optimal(runs):
 
 
 def shared_prefix(loaded):
-    """(change episode c, [indices]) of the curves that are the same before a
-    common change c (NaN = NaN), when two or more are; else (None, [])."""
+    """(c, [indices], p) for the curves that are the same (NaN = NaN) at
+    every point before a common change episode c, when two or more are: p is
+    the number of leading points they share (all those before c, and any
+    equal ones after); else (None, [], 0)."""
     changes = {r.change for *_, runs in loaded for r in runs if r.change is not None}
     if len(changes) != 1 or len(loaded) < 2:
-        return None, []
+        return None, [], 0
     c = changes.pop()
     ref_x, ref_y = loaded[0][0], loaded[0][1]
-    same = [0]
+    before = int(np.count_nonzero(ref_x < c))
+    same, p = [0], len(ref_x)
     for i, (x, y, *_rest) in enumerate(loaded[1:], 1):
-        a, b = ref_x < c, x < c
-        if a.sum() and np.array_equal(ref_x[a], x[b]) and \
-                np.array_equal(ref_y[a], y[b], equal_nan=True):
+        k = 0
+        while k < min(len(x), len(ref_x)) and x[k] == ref_x[k] and \
+                (y[k] == ref_y[k] or (np.isnan(y[k]) and np.isnan(ref_y[k]))):
+            k += 1
+        if before and k >= before:
             same.append(i)
-    return (c, same) if len(same) >= 2 else (None, [])
+            p = min(p, k)
+    return (c, same, p) if len(same) >= 2 else (None, [], 0)
 
 
 def _title_of(runs, what):
@@ -159,25 +165,24 @@ def _title_of(runs, what):
 
 
 def draw(ax, a, what, loaded, labels):
-    c, same = shared_prefix(loaded)
+    c, same, p = shared_prefix(loaded)
     changes = set()
     for i, (x, y, q25, q75, runs) in enumerate(loaded):
         label = labels[i]
         color = f"C{i % 10}"
         style = dict(marker="o", ms=3) if what == "greedy" else {}
         if i in same:
-            # the shared part once (below), this curve from the change on
-            keep = x >= (c - 1 if what != "greedy" else c)
-            x, y = x[keep], y[keep]
+            # the shared part once (below), this curve from its last point on
+            x, y = x[p - 1:], y[p - 1:]
             if q25 is not None:
-                q25, q75 = q25[keep], q75[keep]
+                q25, q75 = q25[p - 1:], q75[p - 1:]
         ax.plot(x, y, color=color, lw=1.2, label=label, **style)
         if q25 is not None:
             ax.fill_between(x, q25, q75, color=color, alpha=0.22, lw=0)
         changes.update(r.change for r in runs if r.change is not None)
     if same:
         x, y, q25, q75, runs = loaded[same[0]]
-        keep = x < c
+        keep = np.arange(len(x)) < p
         style = dict(marker="o", ms=3) if what == "greedy" else {}
         names = ", ".join(labels[i].split(" (")[0] for i in same)
         ax.plot(x[keep], y[keep], color="0.25", lw=1.2,
