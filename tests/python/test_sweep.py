@@ -4,6 +4,7 @@ results as an uninterrupted sweep; a folder that is not a sweep's is refused."""
 
 import json
 import os
+import select
 import signal
 import subprocess
 import sys
@@ -182,3 +183,41 @@ def test_bad_options(tmp_path, args, msg):
                         *args], capture_output=True, text=True, timeout=DEADLINE, cwd=REPO)
     assert r.returncode == 2 and msg in r.stderr and len(r.stderr.splitlines()) == 1, r.stderr
     assert not (tmp_path / "x").exists()
+
+
+@pytest.mark.parametrize("columns", [60, 80, 120])
+def test_progress_bar_fits_the_terminal(tmp_path, columns):
+    """On a terminal (a pty of the given width) the bar is redrawn in place
+    and never wider than the terminal; it ends at 100%."""
+    import fcntl
+    import pty
+    import struct
+    import termios
+    pid, fd = pty.fork()
+    if pid == 0:  # the child: the sweep, on the pty
+        os.chdir(REPO)
+        os.execv(sys.executable, [sys.executable, "-m", "covtools.sweep", str(tmp_path / "s"),
+                                  str(EXPERIMENTS / "exp1-baseline.ini"), "--seeds", "1-4",
+                                  "--episodes", "100", "--covtrain", str(COVTRAIN)])
+    fcntl.ioctl(fd, termios.TIOCSWINSZ, struct.pack("HHHH", 24, columns, 0, 0))
+    out = b""
+    end = time.monotonic() + DEADLINE
+    while time.monotonic() < end:
+        r, _, _ = select.select([fd], [], [], 1.0)
+        if not r:
+            continue
+        try:
+            data = os.read(fd, 4096)
+        except OSError:  # the child is gone
+            break
+        if not data:
+            break
+        out += data
+    _, status = os.waitpid(pid, 0)
+    assert os.waitstatus_to_exitcode(status) == 0, out.decode(errors="replace")
+    text = out.decode().replace("\r\n", "\n")
+    bars = [seg.split("\n")[0] for seg in text.split("\r") if seg.startswith("covsweep: ")
+            and "|" in seg.split("\n")[0]]
+    assert bars, text
+    assert all(len(b) <= columns for b in bars), max(bars, key=len)
+    assert "100%" in bars[-1] and "4/4" in bars[-1]

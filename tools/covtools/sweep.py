@@ -379,11 +379,10 @@ def main(argv=None):
                 procs[0][0].wait(timeout=0.05)  # poll the running runs
             except subprocess.TimeoutExpired:
                 pass
-            still = []
+            still = [(p, job) for p, job in procs if p.poll() is None]
             for p, (r, cmd, t0) in procs:
                 rc = p.poll()
-                if rc is None:
-                    still.append((p, (r, cmd, t0)))
+                if any(p is q for q, _ in still):
                     continue
                 rdir = out / r["dir"]
                 ok = rc == 0 and all((rdir / f).is_file() for f in FILES)
