@@ -13,6 +13,7 @@ option(COV_IMPROVED_MAX "Size theta for method = improved at the compiled maxima
 option(COV_WERROR "Treat compiler warnings as errors" OFF)
 option(COV_CORE_ONLY "Build only the portable cores (cross builds)" OFF)
 option(COV_FUZZ "Build the libFuzzer targets of tests/fuzz (clang; preset fuzz)" OFF)
+option(COV_LP_FLOAT "cov_ce_solve: the single-precision LP, the double one as its fallback (OFF: double only)" OFF)
 
 foreach(v COV_MAX_X COV_MAX_Y COV_MAX_Z COV_MAX_DRONES)
   if(NOT ${v} MATCHES "^[0-9]+$")
@@ -33,6 +34,11 @@ if(COV_IMPROVED_MAX)
   set(COV_IMPROVED_MAX_01 1)
 else()
   set(COV_IMPROVED_MAX_01 0)
+endif()
+if(COV_LP_FLOAT)
+  set(COV_LP_FLOAT_01 1)
+else()
+  set(COV_LP_FLOAT_01 0)
 endif()
 if(COV_REAL_DOUBLE)
   set(COV_REAL_DOUBLE_01 1)
@@ -70,10 +76,16 @@ endif()
 # ---------------------------------------------------------------------------
 add_library(cov_common INTERFACE)
 target_include_directories(cov_common INTERFACE
-  ${CMAKE_CURRENT_SOURCE_DIR}/common/include ${COV_GENERATED_DIR})
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/common/include>
+  $<BUILD_INTERFACE:${COV_GENERATED_DIR}>
+  $<INSTALL_INTERFACE:include>)
 
 add_subdirectory(sim)
 add_subdirectory(agent)
+# The cores as a package for other projects (cmake/covswarm_install.cmake):
+# cmake --install BUILD --prefix P, then find_package(covswarm) or
+# pkg-config covswarm; in-tree, the same covswarm:: names.
+include(cmake/covswarm_install.cmake)
 
 if(COV_CORE_ONLY)
   if(CMAKE_CROSSCOMPILING)
@@ -97,6 +109,10 @@ find_library(MATH_LIBRARY m)
 enable_testing()
 add_subdirectory(lcmtypes)
 add_subdirectory(host)
+option(COV_PYTHON "Build libcovswarm_c.so, the C API the Python package covswarm loads" ON)
+if(COV_PYTHON)
+  add_subdirectory(host/capi)
+endif()
 add_subdirectory(programs)
 add_subdirectory(bench)
 add_subdirectory(port/host)
