@@ -119,3 +119,30 @@ def test_covanim_checks_the_states(covrun_log, tmp_path):
 def test_covanim_on_a_covtrain_log_says_what_to_do(runs, tmp_path):
     r = run_tool("covanim", runs / "exp1-baseline" / "seed-01", "-o", tmp_path / "x.gif")
     assert r.returncode == 2 and "no COV_STATE" in r.stderr and "covrun" in r.stderr
+
+
+def test_covanim_greedy_after_learning(covrun_log, tmp_path):
+    """--greedy: episode 0 beside the greedy rollout of the run's final theta
+    from the same start (covswarm: the C cores), checked against the log's
+    world; a wrong configuration or a missing one is refused."""
+    from PIL import Image
+    out = tmp_path / "g.gif"
+    r = run_tool("covanim", covrun_log, "--greedy", "-o", out, "--max-frames", "20",
+                 timeout=600)
+    assert r.returncode == 0, r.stderr
+    import re
+    m = re.search(r"episodes 0 and the greedy rollout \((\d+) steps\)", r.stderr)
+    assert m and 1 <= int(m.group(1)) <= 100, r.stderr
+    assert Image.open(out).n_frames >= 2
+    # the rollout's configuration must be the run's
+    r = run_tool("covanim", covrun_log, "--greedy", "-o", tmp_path / "x.gif",
+                 "--config", EXPERIMENTS / "exp6-three-drones.ini")
+    assert r.returncode == 2 and "--greedy" in r.stderr, r.stderr
+    d = tmp_path / "bare"
+    d.mkdir()
+    (d / "log.lcm").symlink_to(covrun_log / "log.lcm")
+    (d / "run.id").symlink_to(covrun_log / "run.id")
+    (d / "theta.ckpt").symlink_to(covrun_log / "theta.ckpt")
+    r = run_tool("covanim", d, "--greedy", "-o", tmp_path / "y.gif")
+    assert r.returncode == 2 and "run.ini" in r.stderr, r.stderr
+    assert not (tmp_path / "x.gif").exists() and not (tmp_path / "y.gif").exists()

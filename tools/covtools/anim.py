@@ -2,8 +2,8 @@
 camera footprints and their overlaps, side by side (e.g. before and after
 learning).
 
-  covanim LOG -o FILE.gif [--episode N]... [--max-frames F] [--fps R]
-          [--size WxH] [--title T]
+  covanim LOG -o FILE.gif [--episode N]... [--greedy [--ckpt CKPT] [--config INI]]
+          [--max-frames F] [--fps R] [--size WxH] [--title T]
 
 LOG is the recorded log of a multi-process run (covrun DIR: DIR/log.lcm, or
 the folder): it holds every state the simulator published (COV_STATE), which
@@ -21,6 +21,14 @@ episode follow one another from step 0, start and end where its COV_EPISODE
 summary says, and the coverage and overlap recomputed from the footprints
 (the simulator's half-widths, from the COV_RUN message) equal the ones the
 simulator published; else covanim refuses (exit 2).
+
+--greedy adds the trained policy: the greedy (epsilon = 0) rollout of the
+run's final theta (DIR/theta.ckpt, or --ckpt) from the same start as the
+first panel's episode, in the world of the run's last phase, played by the
+C simulator and agent cores through covswarm (tools/covswarm), capped at
+the evaluation's max_steps; its configuration is DIR/run.ini (covrun writes
+it: every override), or --config. Without --episode, --greedy shows episode
+0 beside it: the same start before learning and after.
 
 FILE.gif is written with Pillow; FILE.mp4 needs ffmpeg on the PATH. An
 existing FILE is replaced only with --force, and never a log or checkpoint.
@@ -51,6 +59,13 @@ def parse(argv):
     ap.add_argument("--episode", action="append", default=None, metavar="N",
                     help="episode to animate (repeat for panels side by side; default: "
                          "the first and a late near-optimal one)")
+    ap.add_argument("--greedy", action="store_true",
+                    help="add the greedy rollout of the run's final theta from the same start")
+    ap.add_argument("--ckpt", default=None, metavar="CKPT",
+                    help="with --greedy: the checkpoint (default: the run folder's theta.ckpt)")
+    ap.add_argument("--config", default=None, metavar="INI",
+                    help="with --greedy: the run's configuration (default: the run folder's "
+                         "run.ini)")
     ap.add_argument("--max-frames", type=int, default=100, metavar="F",
                     help="frames at most (longer episodes are shown every k-th step)")
     ap.add_argument("--fps", type=float, default=4.0, metavar="R", help="frames per second")
@@ -131,6 +146,66 @@ def check_episode(path, run, e, steps):
     return seq
 
 
+class _State:
+    """A state of a rollout, with the fields the panels read of a state_t."""
+
+    def __init__(self, step, pos, coverage, overlap):
+        self.step = step
+        self.x, self.y, self.z = ([int(p[i]) for p in pos] for i in range(3))
+        self.coverage, self.overlap = coverage, overlap
+
+
+def greedy_rollout(a, run, start):
+    """(summary dict, [states]) of the greedy policy of the run's final
+    theta from `start` [(x, y, z)], in the world of its last phase."""
+    info = run.info
+    d = run.path.parent
+    ckpt = Path(a.ckpt) if a.ckpt else d / "theta.ckpt"
+    config = Path(a.config) if a.config else d / "run.ini"
+    if not ckpt.is_file():
+        raise BadInput(f"{ckpt}: no checkpoint for --greedy (give --ckpt)")
+    if not config.is_file():
+        raise BadInput(f"{config}: no configuration for --greedy (covrun writes DIR/run.ini; "
+                       "give --config INI, the run's experiment file with its overrides)")
+    try:
+        import covswarm
+    except Exception as e:
+        raise BadInput(f"--greedy needs covswarm (tools/covswarm and its C library): {e}") \
+            from None
+    last = max(run.episodes)
+    try:
+        env = covswarm.parallel_env(str(config), seed=info.seed, oracle=True)
+        policy = covswarm.ThetaPolicy(str(ckpt), env)
+        _, infos = env.reset(options={"episode": last, "start": start})
+    except Exception as e:  # the C readers' messages (ConfigError, CheckpointError)
+        raise BadInput(f"--greedy: {e}") from None
+    if (env.world.nx, env.world.ny, env.world.nz, env.n) != (*info.grid, info.drones):
+        raise BadInput(f"{config}: not the configuration of {run.path} (grid or drones differ)")
+    rng = covswarm.Pcg32.seeded(info.seed, 3)  # the greedy policy's tie draws
+    i0 = next(iter(infos.values()))
+    seq = [_State(0, env.positions, i0["coverage"], i0["overlap"])]
+    success = False
+    # capped as the greedy evaluations are (evaluation.max_steps)
+    while env.agents and env.t < info.eval_max_steps:
+        _, _, terms, _, infos = env.step(policy.actions(env, 0.0, rng))
+        i = next(iter(infos.values()))
+        seq.append(_State(env.t, env.positions, i["coverage"], i["overlap"]))
+        success = any(terms.values())
+    return {"phase": env.phase, "steps": env.t, "optimal": i0["optimal_steps"],
+            "success": success, "ckpt": ckpt}, seq
+
+
+def check_rollout(run, phase, seq):
+    """The rollout's coverage and overlap against the run message's world."""
+    ph = run.info.phases[phase]
+    for s in seq:
+        _, cov, ovl = runinfo.look(ph.foi, list(zip(s.x, s.y, s.z)), ph.half)
+        if (cov, ovl) != (s.coverage, s.overlap):
+            raise BadInput(f"--greedy: step {s.step}: coverage {cov} and overlap {ovl} from "
+                           f"the log's footprints, {s.coverage} and {s.overlap} from the "
+                           "simulator core: not this run's world")
+
+
 def default_episodes(run):
     from .show import converged_episodes
     return [min(run.episodes), converged_episodes(run)[-1]]
@@ -174,9 +249,17 @@ def main(argv=None):
             from .show import parse_episode
             eps.append(parse_episode(s, run))
     else:
-        eps = default_episodes(run)
+        eps = [min(run.episodes)] if a.greedy else default_episodes(run)
+    if (a.ckpt or a.config) and not a.greedy:
+        raise BadInput("--ckpt and --config go with --greedy")
     states = read_states(run.path, run, eps)
     panels = [(e, check_episode(run.path, run, e, states[e])) for e in eps]
+    greedy = None
+    if a.greedy:
+        m0 = run.episodes[eps[0]]
+        greedy = greedy_rollout(a, run, list(zip(m0.start_x, m0.start_y, m0.start_z)))
+        check_rollout(run, greedy[0]["phase"], greedy[1])
+        panels.append(("greedy", greedy[1]))
 
     n_frames = 0
     views = []
@@ -199,8 +282,16 @@ def main(argv=None):
     top, bottom = 70, 46
     col_w = W / len(views)
     for k, (e, seq, shown, stride) in enumerate(views):
-        m = run.episodes[e]
-        ph = info.phases[m.phase]
+        if e == "greedy":
+            g = greedy[0]
+            ph = info.phases[g["phase"]]
+            outcome = "success" if g["success"] else f"no success within {g['steps']} steps"
+            head = (f"greedy policy of {g['ckpt'].name} (after {max(run.episodes) + 1} "
+                    f"episodes),\nsame start: {g['steps']} steps (optimal {g['optimal']}), "
+                    f"{outcome}")
+        else:
+            m = run.episodes[e]
+            ph = info.phases[m.phase]
         nx, ny = ph.foi.shape
         cell = min((col_w - 40) / ny, (H - top - bottom) / nx)
         w, h = cell * ny, cell * nx
@@ -218,10 +309,12 @@ def main(argv=None):
                         mew=1.0, ls="")[0] for i in range(info.drones)]
         labels = [ax.text(0, 0, "", ha="center", va="center", fontsize=7, color="white",
                           fontweight="bold") for _ in range(info.drones)]
-        eps_txt = f"epsilon {m.epsilon:.2f}"
-        outcome = "success" if m.success else "cut, no success"
-        head = (f"episode {e}: {m.steps} steps (optimal {m.optimal_steps}), {outcome}\n"
-                f"{eps_txt}" + (f", 1 step in {stride} shown" if stride > 1 else ""))
+        if e != "greedy":
+            outcome = "success" if m.success else "cut, no success"
+            head = (f"episode {e}: {m.steps} steps (optimal {m.optimal_steps}), {outcome}\n"
+                    f"epsilon {m.epsilon:.2f}")
+        if stride > 1:
+            head += f", 1 step in {stride} shown"
         ax.set_title(head, fontsize=8.5)
         status = ax.text(0.5, -0.03, "", transform=ax.transAxes, ha="center", va="top",
                          fontsize=8.5)
@@ -272,7 +365,8 @@ def main(argv=None):
         figs.pyplot().close(fig)
         if tmp.exists():
             tmp.unlink()
-    print(f"{PROG}: {out}: {n_frames} frames, episodes {', '.join(map(str, eps))} "
+    print(f"{PROG}: {out}: {n_frames} frames, episodes {', '.join(map(str, eps))}"
+          + (f" and the greedy rollout ({greedy[0]['steps']} steps)" if greedy else "") + " "
           f"({out.stat().st_size} bytes)", file=sys.stderr)
     return 0
 
