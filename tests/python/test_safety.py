@@ -112,3 +112,19 @@ def test_covexport_refuses_to_overwrite(runs, tmp_path):
     assert out.read_text() == "a,b\n"
     one_line_2(run_tool("covexport", runs / "exp1-baseline", "-o",
                         runs / "exp1-baseline" / "seed-01" / "log.lcm", "--force"), "refusing")
+
+
+@pytest.mark.parametrize("tool_name, args, words", [
+    ("covanim", ["{run}", "-o", "{tmp}/a.jpg"], [".gif or .mp4"]),
+    ("covanim", ["{run}", "-o", "{tmp}/a.gif", "--max-frames", "1"], ["--max-frames"]),
+    ("covanim", ["{run}", "-o", "{tmp}/a.gif", "--ckpt", "x"], ["--greedy"]),
+    ("covanim", ["{tmp}/missing", "-o", "{tmp}/a.gif"], ["no such file"]),
+    ("covexport", ["{tmp}/missing"], ["no such file"]),
+    ("covexport", ["{run}", "--bogus"], ["--bogus"]),
+    ("covplot", ["{run}", "-o", "{tmp}/a.png", "--ratio", "--beside-ratio"], ["--beside-ratio"]),
+    ("covreport", ["{runs}", "--split", "--mixed"], ["not allowed"]),
+])
+def test_new_options_bad_input(runs, tmp_path, tool_name, args, words):
+    fill = {"run": runs / "exp1-baseline" / "seed-01", "runs": runs, "tmp": tmp_path}
+    one_line_2(run_tool(tool_name, *[a.format(**fill) for a in args]), *words)
+    assert not any(tmp_path.iterdir())

@@ -31,7 +31,6 @@ same seeds) are drawn once up to the change, with one legend entry.
 import argparse
 import sys
 import warnings
-from pathlib import Path
 
 import numpy as np
 
