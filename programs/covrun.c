@@ -627,8 +627,9 @@ int main(int argc, char **argv)
             return 1;
         }
         first_node = 1;
-        /* the logger must listen before the first message */
-        for (int ms = 0; ms < 3000 && !file_exists(log); ms += 10) {
+        /* the logger must listen before the first message; on a loaded
+         * machine its start can take seconds (it ends the wait if it dies) */
+        for (int ms = 0; ms < 30000 && !file_exists(log); ms += 10) {
             struct timespec ts = {0, 10000000};
             nanosleep(&ts, NULL);
             reap(0);
