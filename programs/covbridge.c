@@ -25,6 +25,7 @@
 
 #include "cov/cli.h"
 #include "cov/frame.h"
+#include "cov/msgs.h"
 #include "cov/node.h"
 #include "cov/pilboot.h"
 
@@ -80,6 +81,7 @@ typedef struct bridge {
     uint8_t *q;              /* QUEUE_CAP */
     int qhead, qlen;
     uint64_t busy_drops;
+    uint64_t hb_thinned;     /* the firmware's heartbeats not passed on */
     uint8_t seq;             /* frames to the target */
     uint64_t to_target, from_target, corrupted;
     cov_rng corrupt_rng;
@@ -214,6 +216,7 @@ static void report(FILE *f, const uint64_t *s, int id, const cov_frame_stats *rx
             (unsigned long long)rx->lost);
     fprintf(f, "serial_frames_corrupted_on_purpose: %llu\n", (unsigned long long)B->corrupted);
     fprintf(f, "serial_frames_dropped_line_busy: %llu\n", (unsigned long long)B->busy_drops);
+    fprintf(f, "target_heartbeats_thinned: %llu\n", (unsigned long long)B->hb_thinned);
     fprintf(f, "target_ignored_messages: %llu\n", (unsigned long long)s[COV_PS_IGNORED]);
     fprintf(f, "target_resent_answers: %llu\n", (unsigned long long)s[COV_PS_RESENT]);
 }
@@ -474,7 +477,8 @@ int main(int argc, char **argv)
         if (B.node.listens[b] && !dup)
             hs[nh++] = h;
     }
-    int64_t last_theta_seq = -1;
+    int64_t last_theta_seq = -1, last_hb_us = -1;
+    char last_hb_status[COV_MSG_STATUS_MAX] = "";
     while (!stop_sig && !B.failed) {
         struct pollfd p[4] = {{B.fd, (short)(POLLIN | (B.qlen ? POLLOUT : 0)), 0}};
         for (int k = 0; k < nh; k++) {
@@ -511,6 +515,25 @@ int main(int argc, char **argv)
                 if (seq <= last_theta_seq)
                     continue;
                 last_theta_seq = seq;
+            }
+            if (rx.channel == COV_CH_HEARTBEAT) {
+                /* The board's clock is QEMU's virtual time (-icount): it
+                 * runs ahead of real time while the firmware computes or
+                 * polls its UART, and so do its heartbeats (26 a second in
+                 * experiment 1 instead of 10). At most one a 100 ms passes,
+                 * unless its status changed; every "done" passes (the
+                 * simulator waits for one). */
+                cov_msg_heartbeat hb;
+                int64_t now = cov_now_us();
+                if (cov_msg_heartbeat_decode(rx.payload, rx.payload_len, &hb) == 0) {
+                    if (strcmp(hb.status, "done") && !strcmp(hb.status, last_hb_status) &&
+                        last_hb_us >= 0 && now - last_hb_us < 100000) {
+                        B.hb_thinned++;
+                        continue;
+                    }
+                    snprintf(last_hb_status, sizeof last_hb_status, "%s", hb.status);
+                    last_hb_us = now;
+                }
             }
             if (ch) {
                 cov_node_publish(&B.node, ch, rx.payload, rx.payload_len);
