@@ -285,6 +285,9 @@ int main(int argc, char **argv)
         return cov_cli_error(&cli, "the firmware cannot %s: its theta lives in RAM, it reads "
                              "no checkpoint and receives no peer's learning state",
                              o.rejoin ? "rejoin a run (--rejoin)" : "resume (--resume)");
+    int st;
+    if (report_path && (st = cov_cli_out_file(&cli, "--report", report_path)))
+        return st;
     if (access(fw, R_OK) != 0) {
         fprintf(stderr, "covbridge: --firmware %s: %s\n", fw, strerror(errno));
         return 2;
