@@ -10,7 +10,10 @@
 #       frames get a flipped bit, both directions: detected, dropped,
 #       recovered by the protocol's retransmission) | killed (the bridge
 #       killed mid-run: the firmware cannot rejoin, so the run ends with
-#       status 1 and a message, QEMU and every other process with it)
+#       status 1 and a message, QEMU and every other process with it) |
+#       rejoin (drone 0, on the host, killed mid-run: covrun restarts it and
+#       it rejoins with the learning state the firmware sends it over the
+#       serial line; the result is still covtrain's)
 set -u
 CASE=$1; BIN=$2; SRC=$3
 CFG="$SRC/experiments/exp1-baseline.ini"
@@ -18,16 +21,36 @@ W=$(mktemp -d /tmp/covtest-pil-XXXXXX)
 trap 'rm -rf "$W"' EXIT
 fail() { echo "FAIL (pil $CASE): $*" >&2; exit 1; }
 [ -f "$BIN/covpil-m4.elf" ] || fail "no firmware $BIN/covpil-m4.elf"
+# wait_going RUN: until the firmware is booted and the log grows (60 s at most)
+wait_going() {
+  end=$(( $(date +%s) + 60 ))
+  until grep -q "booted" "$W/out.txt" && [ "$(cat "$W"/pil/log.lcm 2>/dev/null | wc -c)" -gt 100000 ]; do
+    kill -0 "$1" 2>/dev/null || { cat "$W/out.txt"; fail "the run ended before the kill"; }
+    [ "$(date +%s)" -lt $end ] || { kill "$1"; fail "the run did not get going"; }
+    sleep 0.05
+  done
+}
+if [ "$CASE" = rejoin ]; then
+  "$BIN/covtrain" "$CFG" --episodes 3 --out "$W/ref" --quiet >/dev/null || fail "covtrain"
+  "$BIN/covrun" "$CFG" --episodes 3 --pil 1 --out "$W/pil" >"$W/out.txt" 2>&1 &
+  RUN=$!
+  wait_going $RUN
+  A0=$(pgrep -P $RUN -f "covagent --id 0") || fail "no covagent 0 child"
+  kill -KILL "$A0"
+  wait $RUN
+  rc=$?
+  [ $rc -eq 0 ] || { cat "$W/out.txt"; fail "covrun exit status $rc, expected 0"; }
+  grep -q "covagent 0: rejoined at episode [0-9]* step [0-9]* with the learning state of drone 1" "$W/out.txt" \
+    || { cat "$W/out.txt"; fail "drone 0 did not rejoin from the firmware's state"; }
+  "$BIN/covlogcmp" "$W/ref/log.lcm" "$W/pil/log.lcm" || fail "the log differs from covtrain's after the rejoin"
+  cmp "$W/ref/theta.ckpt" "$W/pil/theta.ckpt" || fail "the checkpoint differs from covtrain's after the rejoin"
+  echo "ok (pil $CASE)"
+  exit 0
+fi
 if [ "$CASE" = killed ]; then
   "$BIN/covrun" "$CFG" --episodes 3 --pil 1 --out "$W/pil" >"$W/out.txt" 2>&1 &
   RUN=$!
-  # wait (60 s at most) until the firmware is booted and the log grows
-  end=$(( $(date +%s) + 60 ))
-  until grep -q "booted" "$W/out.txt" && [ "$(cat "$W"/pil/log.lcm 2>/dev/null | wc -c)" -gt 100000 ]; do
-    kill -0 $RUN 2>/dev/null || { cat "$W/out.txt"; fail "the run ended before the kill"; }
-    [ "$(date +%s)" -lt $end ] || { kill $RUN; fail "the run did not get going"; }
-    sleep 0.05
-  done
+  wait_going $RUN
   BR=$(pgrep -P $RUN -f covbridge) || fail "no covbridge child"
   QE=$(pgrep -P "$BR") || fail "no QEMU under covbridge"
   kids=$(pgrep -P $RUN)
