@@ -33,6 +33,7 @@ void cov_dronecore_init(cov_dronecore *D, cov_agent *ag, int episodes, int first
     D->ans_ep = D->ans_t = -1;
     D->learned_ep = D->learned_t = -1;
     D->recover_sent = -1;
+    D->key_sender = -1;
     for (int i = 0; i < COV_MAX_DRONES; i++) {
         D->peer_seen[i] = -1;
         D->served_at[i] = -1;
@@ -376,4 +377,93 @@ int cov_dronecore_send_theta(cov_dronecore *D, int j, int purpose, int to, int p
             D->io.send(D->io.ctx, COV_CH_THETA, buf, len);
     }
     return 0;
+}
+
+void cov_dronecore_join(cov_dronecore *D, uint8_t *got, int parts)
+{
+    memset(got, 0, (size_t)D->n * (size_t)parts);
+    D->key_sender = -1;
+    D->phase = COV_DC_JOIN;
+}
+
+int cov_dronecore_theta(cov_dronecore *D, const uint8_t *data, int len, cov_real *stage,
+                        uint8_t *got, int part_max)
+{
+    if (D->phase != COV_DC_JOIN)
+        return 0;
+    cov_msg_theta m;
+    const uint8_t *vals;
+    if (cov_msg_theta_decode(data, len, part_max, &m, &vals)) {
+        (*D->ignored)++;
+        return 0;
+    }
+    const int total = cov_agent_theta_len(D->ag);
+    const int parts = (total + part_max - 1) / part_max;
+    int ok = m.h.run == D->run && m.purpose == 1 && m.for_drone == D->id &&
+             m.h.sender >= 0 && m.h.sender < D->n && m.h.sender != D->id && m.drone >= 0 &&
+             m.drone < D->n && m.total == total && m.parts == parts && m.part >= 0 &&
+             m.part < m.parts && m.offset == m.part * part_max &&
+             m.count == (total - m.offset < part_max ? total - m.offset : part_max) &&
+             m.h.episode >= 0 && m.h.episode <= D->episodes && m.h.step >= 0 && m.steps >= 0 &&
+             (m.rng_inc & 1) == 1;
+    for (int k = 0; ok && k < m.count; k++)
+        ok = finite(cov_msg_f64(vals + 8 * k));
+    if (!ok) {
+        if (m.for_drone == D->id)
+            (*D->ignored)++;
+        return 0;
+    }
+    if (m.h.sender != D->key_sender || m.h.episode != D->key_ep || m.h.step != D->key_t ||
+        m.steps != D->key_steps) {
+        memset(got, 0, (size_t)D->n * (size_t)parts); /* another snapshot: start again */
+        D->key_sender = m.h.sender;
+        D->key_ep = m.h.episode;
+        D->key_t = m.h.step;
+        D->key_steps = m.steps;
+    }
+    D->snap.steps = (uint64_t)m.steps;
+    D->snap.shared.state = (uint64_t)m.rng_state;
+    D->snap.shared.inc = (uint64_t)m.rng_inc;
+    D->snap.lp_solves = (uint32_t)m.lp_solves;
+    D->snap.lp_failures = (uint32_t)m.lp_failures;
+    D->snap.episodes = m.learn_episodes >= 0 ? (uint64_t)m.learn_episodes : 0;
+    cov_real *dst = stage + (size_t)m.drone * (size_t)total + (size_t)m.offset;
+    for (int k = 0; k < m.count; k++)
+        dst[k] = (cov_real)cov_msg_f64(vals + 8 * k);
+    got[m.drone * parts + m.part] = 1;
+    /* a whole copy must have the digest its sender computed */
+    int whole = 1;
+    for (int p = 0; p < parts; p++)
+        whole &= got[m.drone * parts + p];
+    if (whole &&
+        cov_theta_digest(stage + (size_t)m.drone * (size_t)total, total) != (uint64_t)m.digest) {
+        memset(got, 0, (size_t)D->n * (size_t)parts);
+        D->key_sender = -1;
+        (*D->ignored)++;
+        return 0;
+    }
+    for (int k = 0; k < D->n * parts; k++)
+        if (!got[k])
+            return 0;
+    const cov_real *th[COV_MAX_DRONES] = {0};
+    for (int j = 0; j < D->n; j++)
+        th[j] = stage + (size_t)j * (size_t)total;
+    if (cov_agent_restore(D->ag, &D->snap, th) != COV_AGENT_OK) {
+        memset(got, 0, (size_t)D->n * (size_t)parts);
+        D->key_sender = -1;
+        (*D->ignored)++;
+        return 0;
+    }
+    /* rejoined: the next state is (key_ep, key_t), its transition learned */
+    D->ep = D->key_ep;
+    D->t = D->key_t;
+    D->learned_ep = D->key_ep;
+    D->learned_t = D->key_t;
+    D->snap_ep = D->key_ep;
+    D->snap_t = D->key_t;
+    D->ans_ep = D->ans_t = -1;
+    D->seq_digest = D->ep;
+    D->seq_action = (int64_t)D->snap.steps;
+    D->phase = COV_DC_RUN;
+    return 1;
 }

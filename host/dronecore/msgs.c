@@ -293,3 +293,42 @@ int cov_msg_heartbeat_decode(const uint8_t *buf, int len, cov_msg_heartbeat *m)
     m->resent = get64(&r);
     return 0;
 }
+
+double cov_msg_f64(const uint8_t *be8)
+{
+    rd r = {be8, 8, 0};
+    return get_f64(&r);
+}
+
+int cov_msg_theta_decode(const uint8_t *buf, int len, int max_count, cov_msg_theta *m,
+                         const uint8_t **values)
+{
+    const int base = cov_msg_theta_size(0);
+    if (!buf || len < base || (len - base) % 8 != 0 || (len - base) / 8 > max_count ||
+        !cov_msg_sealed(buf, len))
+        return -1;
+    rd r = {buf, len, 0};
+    if (get(&r, 8) != COV_FP_THETA)
+        return -1;
+    memset(m, 0, sizeof *m);
+    get_head(&r, &m->h);
+    m->purpose = get8(&r);
+    m->for_drone = get32(&r);
+    m->steps = get64(&r);
+    m->rng_state = get64(&r);
+    m->rng_inc = get64(&r);
+    m->lp_solves = get32(&r);
+    m->lp_failures = get32(&r);
+    m->learn_episodes = get64(&r);
+    m->drone = get32(&r);
+    m->digest = get64(&r);
+    m->total = get32(&r);
+    m->part = get32(&r);
+    m->parts = get32(&r);
+    m->offset = get32(&r);
+    m->count = get32(&r);
+    if (m->count != (len - base) / 8)
+        return -1;
+    *values = buf + r.at;
+    return 0;
+}

@@ -12,7 +12,6 @@
 #include "cov/frame.h"
 #include "cov/node.h"
 #include "cov/wire.h"
-#include "cov_theta_t.h"
 
 static void finish(cov_dronenode *D, int rc)
 {
@@ -161,12 +160,6 @@ static int on_run_ends(void *ctx)
     return 0;
 }
 
-static void reset_stage(cov_dronenode *D)
-{
-    memset(D->got, 0, (size_t)D->n * (size_t)D->parts);
-    D->key_sender = -1;
-}
-
 /* Asks the peers for the learning state (heartbeats "joining" from poll). */
 static int start_join(cov_dronenode *D)
 {
@@ -178,8 +171,7 @@ static int start_join(cov_dronenode *D)
         cov_error_set(&D->err, "out of memory");
         return -1;
     }
-    reset_stage(D);
-    D->core.phase = COV_DC_JOIN;
+    cov_dronecore_join(&D->core, D->got, D->parts);
     D->join_t0 = D->node.now_us;
     D->node.hb_sent = 0; /* announce it now */
     return 0;
@@ -202,98 +194,13 @@ static int on_join(void *ctx)
 /* Joining: one part of one copy of the learning state a peer sends. */
 static void on_theta(cov_dronenode *D, const void *data, int len)
 {
-    if (D->core.phase != COV_DC_JOIN)
-        return;
-    /* the count field precedes the values: check it against the size before
-     * the decoder allocates from it */
-    const int base = cov_wire_theta_size(0);
-    if (len < base || (len - base) % 8 != 0 || (len - base) / 8 > COV_THETA_PART ||
-        !cov_wire_sealed(data, len)) {
-        D->node.ignored++;
-        return;
-    }
-    int count = (len - base) / 8;
-    const unsigned char *cb = (const unsigned char *)data + len - 4 - 8 * count - 4;
-    int32_t declared = (int32_t)(((uint32_t)cb[0] << 24) | ((uint32_t)cb[1] << 16) |
-                                 ((uint32_t)cb[2] << 8) | cb[3]);
-    cov_theta_t m;
-    if (declared != count || cov_theta_t_decode(data, 0, len, &m) < 0) {
-        D->node.ignored++;
-        return;
-    }
-    const int total = cov_agent_theta_len(D->ag);
-    int ok = m.run == D->node.run && m.purpose == 1 && m.for_drone == D->id &&
-             m.sender >= 0 && m.sender < D->n && m.sender != D->id && m.drone >= 0 &&
-             m.drone < D->n && m.total == total && m.parts == D->parts && m.part >= 0 &&
-             m.part < m.parts && m.offset == m.part * COV_THETA_PART &&
-             m.count == (total - m.offset < COV_THETA_PART ? total - m.offset : COV_THETA_PART) &&
-             m.episode >= 0 && m.episode <= D->c->episodes && m.step >= 0 && m.steps >= 0 &&
-             (m.rng_inc & 1) == 1;
-    for (int k = 0; ok && k < m.count; k++)
-        ok = isfinite(m.values[k]);
-    if (!ok) {
-        if (m.for_drone == D->id)
-            D->node.ignored++;
-        cov_theta_t_decode_cleanup(&m);
-        return;
-    }
     cov_dronecore *C = &D->core;
-    if (m.sender != D->key_sender || m.episode != D->key_ep || m.step != D->key_t ||
-        m.steps != D->key_steps) {
-        reset_stage(D); /* another snapshot: start again */
-        D->key_sender = m.sender;
-        D->key_ep = m.episode;
-        D->key_t = m.step;
-        D->key_steps = m.steps;
-    }
-    C->snap.steps = (uint64_t)m.steps;
-    C->snap.shared.state = (uint64_t)m.rng_state;
-    C->snap.shared.inc = (uint64_t)m.rng_inc;
-    C->snap.lp_solves = (uint32_t)m.lp_solves;
-    C->snap.lp_failures = (uint32_t)m.lp_failures;
-    C->snap.episodes = m.learn_episodes >= 0 ? (uint64_t)m.learn_episodes : 0;
-    cov_real *dst = D->stage + (size_t)m.drone * (size_t)total + (size_t)m.offset;
-    for (int k = 0; k < m.count; k++)
-        dst[k] = (cov_real)m.values[k];
-    D->got[m.drone * D->parts + m.part] = 1;
-    uint64_t digest = (uint64_t)m.digest;
-    int drone = m.drone;
-    cov_theta_t_decode_cleanup(&m);
-    /* a whole copy must have the digest its sender computed */
-    int whole = 1;
-    for (int p = 0; p < D->parts; p++)
-        whole &= D->got[drone * D->parts + p];
-    if (whole && cov_theta_digest(D->stage + (size_t)drone * (size_t)total, total) != digest) {
-        reset_stage(D);
-        D->node.ignored++;
+    if (!cov_dronecore_theta(C, data, len, D->stage, D->got, COV_THETA_PART))
         return;
-    }
-    for (int k = 0; k < D->n * D->parts; k++)
-        if (!D->got[k])
-            return;
-    const cov_real *th[COV_MAX_DRONES] = {0};
-    for (int j = 0; j < D->n; j++)
-        th[j] = D->stage + (size_t)j * (size_t)total;
-    if (cov_agent_restore(D->ag, &C->snap, th) != COV_AGENT_OK) {
-        reset_stage(D);
-        D->node.ignored++;
-        return;
-    }
-    /* rejoined: the next state is (key_ep, key_t), its transition learned */
-    C->ep = D->key_ep;
-    C->t = D->key_t;
-    C->learned_ep = D->key_ep;
-    C->learned_t = D->key_t;
-    C->snap_ep = D->key_ep;
-    C->snap_t = D->key_t;
-    C->ans_ep = C->ans_t = -1;
     D->seq_eval = cov_evals_before(D->c, C->ep);
-    C->seq_digest = C->ep;
-    C->seq_action = (int64_t)C->snap.steps;
     D->last_from_sim = D->node.now_us;
-    C->phase = COV_DC_RUN;
     fprintf(stderr, "%s: rejoined at episode %d step %d with the learning state of drone %lld\n",
-            D->node.name, C->ep, C->t, (long long)D->key_sender);
+            D->node.name, C->ep, C->t, (long long)C->key_sender);
 }
 
 static void on_heartbeat(cov_dronenode *D, const void *data, int len)
@@ -345,7 +252,6 @@ int cov_dronenode_init(cov_dronenode *D, const cov_config *c, const cov_node_opt
     D->rc = COV_NODE_RUNNING;
     D->core.phase = COV_DC_RUN;
     D->last_from_sim = now_us;
-    D->key_sender = -1;
     D->join_t0 = now_us;
     char name[32];
     snprintf(name, sizeof name, "covagent %d", o->id);

@@ -160,6 +160,25 @@ static void test_theta(void **state)
         assert_int_equal(lx, ly);
         assert_int_equal(ly, cov_msg_theta_size(count));
         assert_memory_equal(x, y, (size_t)lx);
+        /* and read back: every field, the values */
+        cov_msg_theta d;
+        const uint8_t *v;
+        assert_int_equal(cov_msg_theta_decode(x, lx, 700, &d, &v), 0);
+        assert_true(d.h.run == t.h.run && d.purpose == 1 && d.for_drone == t.for_drone &&
+                    d.steps == t.steps && d.rng_state == t.rng_state && d.rng_inc == t.rng_inc &&
+                    d.lp_solves == t.lp_solves && d.lp_failures == t.lp_failures &&
+                    d.learn_episodes == t.learn_episodes && d.drone == t.drone &&
+                    d.digest == t.digest && d.total == t.total && d.part == t.part &&
+                    d.parts == t.parts && d.offset == t.offset && d.count == count);
+        for (int k = 0; k < count; k++)
+            assert_true(cov_msg_f64(v + 8 * k) == dv[k]);
+        /* refused: more values than allowed, a count that disagrees (re-sealed) */
+        if (count > 0)
+            assert_int_equal(cov_msg_theta_decode(x, lx, count - 1, &d, &v), -1);
+        int at = lx - 4 - 8 * count - 4;
+        x[at + 3] ^= 1;
+        cov_seal(x, lx);
+        assert_int_equal(cov_msg_theta_decode(x, lx, 700, &d, &v), -1);
     }
 }
 

@@ -74,6 +74,9 @@ typedef struct cov_dronecore {
     int peer_joining[COV_MAX_DRONES];
     int64_t served_at[COV_MAX_DRONES];
     int64_t recover_sent;
+    /* joining (COV_DC_JOIN): the snapshot being received */
+    int64_t key_sender, key_steps;
+    int key_ep, key_t;
     /* what stopped it */
     enum cov_dronecore_error error;
     int err_episode, err_step, err_a, err_b; /* the joint actions, or the drone */
@@ -114,6 +117,18 @@ int cov_dronecore_heartbeat(cov_dronecore *D, const uint8_t *data, int len, int6
  * drone `to`. -1 if buf is too small. */
 int cov_dronecore_send_theta(cov_dronecore *D, int j, int purpose, int to, int part_max,
                              uint8_t *buf, int cap);
+
+/* Rejoining a run: the copies of theta a peer sends (cov_dronecore_theta)
+ * are staged in the caller's stage (n x theta_len reals) and got (n x
+ * parts bytes, parts = ceil(theta_len / part_max)). cov_dronecore_join
+ * enters COV_DC_JOIN with nothing received; a caller's io.join calls it. */
+void cov_dronecore_join(cov_dronecore *D, uint8_t *got, int parts);
+/* One received COV_THETA while joining: 1 when every copy has arrived whole
+ * (each with its sender's digest) and the agent holds the learning state:
+ * the drone is back in COV_DC_RUN at the next state; else 0 (ignored and
+ * counted when malformed or not for this drone). */
+int cov_dronecore_theta(cov_dronecore *D, const uint8_t *data, int len, cov_real *stage,
+                        uint8_t *got, int part_max);
 
 /* The learning state before the decision at (ep, t) (taken by the core at
  * every decision and episode end). */

@@ -102,6 +102,12 @@ int cov_msg_recover_encode(uint8_t *buf, int cap, const cov_msg_head *h, const u
  * (fingerprint, exact size, count fields, crc) with n drones. */
 int cov_msg_state_decode(const uint8_t *buf, int len, int n, cov_msg_state *m);
 int cov_msg_heartbeat_decode(const uint8_t *buf, int len, cov_msg_heartbeat *m);
+/* A cov.theta_t of at most max_count values: the fields into m, *values at
+ * its count big-endian doubles (read them with cov_msg_f64). -1 if the size
+ * does not match the count field, or the crc or fingerprint fail. */
+int cov_msg_theta_decode(const uint8_t *buf, int len, int max_count, cov_msg_theta *m,
+                         const uint8_t **values);
+double cov_msg_f64(const uint8_t *be8);
 
 /* The CRC-32 seal of a message's last 4 bytes (cov_seal), and its check. */
 void cov_msg_seal(uint8_t *buf, int len);

@@ -248,8 +248,6 @@ typedef struct cov_dronenode {
     cov_real *stage;
     unsigned char *got;      /* parts received, per copy */
     int parts;
-    int64_t key_sender, key_steps;
-    int key_ep, key_t;
     int64_t join_t0;
     /* the checkpoint writer's copy at the last episode boundary, written
      * when the node is stopped (Ctrl-C, covrun ending) */
