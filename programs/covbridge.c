@@ -170,6 +170,15 @@ static void on_lcm(const lcm_recv_buf_t *rb, const char *channel, void *user)
     int id = cov_channel_id(channel);
     if (id == COV_CH_NONE || rb->data_size > COV_FRAME_PAYLOAD_MAX)
         return;
+    if (id == COV_CH_THETA) {
+        /* only the learning state sent to this drone (purpose 1, for_drone
+         * = id), which it needs to rejoin: not the others' snapshots */
+        const uint8_t *b = rb->data;
+        if (rb->data_size < 49 || b[44] != 1 ||
+            (int32_t)(((uint32_t)b[45] << 24) | ((uint32_t)b[46] << 16) |
+                      ((uint32_t)b[47] << 8) | b[48]) != B->node.sender)
+            return;
+    }
     to_target(B, id, rb->data, (int)rb->data_size);
 }
 
@@ -281,10 +290,9 @@ int main(int argc, char **argv)
     if (!path || id < 0 || !fw)
         return cov_cli_usage_error(&cli, "%s", !path ? "missing CONFIG"
                                                : id < 0 ? "missing --id I" : "missing --firmware ELF");
-    if (o.rejoin || o.resume)
-        return cov_cli_error(&cli, "the firmware cannot %s: its theta lives in RAM, it reads "
-                             "no checkpoint and receives no peer's learning state",
-                             o.rejoin ? "rejoin a run (--rejoin)" : "resume (--resume)");
+    if (o.resume)
+        return cov_cli_error(&cli, "the firmware cannot resume (--resume): its theta lives in "
+                             "RAM and it reads no checkpoint");
     int st;
     if (report_path && (st = cov_cli_out_file(&cli, "--report", report_path)))
         return st;
@@ -404,6 +412,7 @@ int main(int argc, char **argv)
     boot.episodes = c.episodes;
     boot.run = o.run_id;
     boot.build = cov_pilboot_build_flags();
+    boot.rejoin = o.rejoin; /* restarted: it asks a peer for the learning state */
     uint8_t brec[COV_PILBOOT_SIZE];
     cov_pilboot_encode(&boot, brec);
     int64_t last_boot = 0;
@@ -462,7 +471,8 @@ int main(int argc, char **argv)
     o.action_bus = action_bus;
     cov_node_init(&B.node, lcm, &o, name, (int)id, cov_now_us());
     if (cov_node_subscribe(&B.node, "COV_STATE", on_lcm, &B) ||
-        cov_node_subscribe(&B.node, "COV_HEARTBEAT", on_lcm, &B)) {
+        cov_node_subscribe(&B.node, "COV_HEARTBEAT", on_lcm, &B) ||
+        cov_node_subscribe(&B.node, "COV_THETA", on_lcm, &B)) {
         fprintf(stderr, "%s: cannot subscribe to the LCM channels\n", name);
         goto out;
     }

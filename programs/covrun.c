@@ -878,12 +878,6 @@ int main(int argc, char **argv)
                     segments++;
                     continue;
                 }
-            } else if (WIFSIGNALED(k->status) && !strncmp(k->name, "covbridge", 9)) {
-                /* the firmware cannot rejoin: its run ends */
-                fprintf(stderr, "covrun: %s %s; the firmware cannot rejoin a run; stopping the "
-                        "others\n", k->name, describe(k, b, sizeof b));
-                failed = i;
-                break;
             } else if (WIFSIGNALED(k->status)) {
                 describe(k, b, sizeof b);
                 if (restart(k, pgid, now_s, max_restarts, 0, NULL) == 0) {

@@ -77,7 +77,8 @@ int cov_pilboot_encode(const cov_pilboot *B, uint8_t *buf)
     put(buf, &at, (uint64_t)B->run, 8);
     put_f64(buf, &at, p->lp.single_abs_tol);
     put_f64(buf, &at, p->lp.single_rel_tol);
-    /* at == 48 + 11 * 8 + 16 + 16 = 168; the rest is reserved zeros */
+    put(buf, &at, (uint32_t)B->rejoin, 4);
+    /* at == 48 + 11 * 8 + 16 + 16 + 4 = 172; the rest is reserved zeros */
     return COV_PILBOOT_SIZE;
 }
 
@@ -115,5 +116,6 @@ int cov_pilboot_decode(const uint8_t *buf, int len, cov_pilboot *B)
     B->run = (int64_t)get(buf, &at, 8);
     p->lp.single_abs_tol = get_f64(buf, &at);
     p->lp.single_rel_tol = get_f64(buf, &at);
+    B->rejoin = get_i32(buf, &at);
     return 0;
 }

@@ -16,8 +16,10 @@
  *          the stack's high-water mark; exit status 0
  *
  * theta lives in a static cov_agent: the firmware writes no checkpoint (the
- * host's drone 0 does) and cannot rejoin a run (a drone that falls behind
- * stops with status 1). Instructions are counted by SysTick under QEMU's
+ * host's drone 0 does). Restarted (the boot record says so), or behind the
+ * run, it rejoins: "joining" heartbeats until a peer sends every copy of
+ * theta with the learning state (COV_THETA), staged in static memory.
+ * Instructions are counted by SysTick under QEMU's
  * -icount shift=6 (cov/port.h); the stack is painted at reset. */
 #include <stdint.h>
 #include <string.h>
@@ -37,6 +39,10 @@ static cov_dronecore core;
 static uint8_t rx_mem[COV_FRAME_ENCODED_MAX];
 static uint8_t tx_mem[COV_FRAME_ENCODED_MAX];
 static uint8_t theta_mem[COV_FRAME_PAYLOAD_MAX];
+#define PART_MAX 2048 /* values per COV_THETA part (COV_THETA_PART of cov/node.h) */
+#define PARTS_MAX ((COV_THETA_MAX + PART_MAX - 1) / PART_MAX)
+static cov_real stage[COV_MAX_DRONES * COV_THETA_MAX];
+static uint8_t got[COV_MAX_DRONES * PARTS_MAX];
 static uint32_t decide_v[MAX_SAMPLES], step_v[MAX_SAMPLES], lp_v[MAX_SAMPLES];
 static cov_frame_rx rx;
 static uint8_t tx_seq;
@@ -67,6 +73,15 @@ static void send_log(const char *text)
     send_frame(COV_CH_LOG, (const uint8_t *)text, n);
 }
 
+static int join(void *ctx)
+{
+    (void)ctx;
+    int parts = (cov_agent_theta_len(&agent) + PART_MAX - 1) / PART_MAX;
+    cov_dronecore_join(&core, got, parts);
+    send_log(core.err_episode >= 0 ? "behind the run: joining again" : "joining the run");
+    return 0;
+}
+
 static uint64_t counter(void *ctx)
 {
     (void)ctx;
@@ -83,7 +98,7 @@ static void heartbeat(const char *status, int64_t t0)
     cov_msg_heartbeat m;
     memset(&m, 0, sizeof m);
     m.h.utime = now_us() - t0;
-    m.h.episode = core.ep;
+    m.h.episode = core.phase == COV_DC_JOIN ? 0 : core.ep;
     m.h.step = core.phase == COV_DC_RUN ? core.t : 0;
     m.h.sender = core.id;
     static int64_t seq;
@@ -245,8 +260,11 @@ static int boot(void)
         send_frame(COV_CH_READY, msg, n);
         if (why)
             return -1;
-        const cov_dronecore_io io = {NULL, send_msg, NULL, NULL, NULL, NULL, counter};
+        const cov_dronecore_io io = {NULL, send_msg, NULL, NULL, NULL, join, counter};
         cov_dronecore_init(&core, &agent, B.episodes, 0, B.run, &io, &ignored, &resent);
+        core.err_episode = -1;
+        if (B.rejoin)
+            join(NULL);
         return 0;
     }
 }
@@ -259,7 +277,7 @@ static const char *why_stopped(void)
     case COV_DC_TD_NOT_FINITE:
         return "learning diverged: a TD error is not finite";
     case COV_DC_CANNOT_JOIN:
-        return "this drone fell behind the run; the firmware cannot rejoin (no peer state)";
+        return "this drone fell behind the run and cannot rejoin";
     default:
         return "stopped";
     }
@@ -283,6 +301,7 @@ int main(void)
             if (!cov_frame_rx_byte(&rx, (uint8_t)b))
                 continue;
             if (rx.channel == COV_CH_STATE) {
+                core.err_episode = -1;
                 uint64_t s0 = cov_ticks_now();
                 cov_dronecore_state(&core, rx.payload, rx.payload_len);
                 uint64_t s1 = cov_ticks_now();
@@ -301,6 +320,19 @@ int main(void)
                                              (int)sizeof theta_mem);
                     theta_at = now_us();
                     last_hb = theta_at - (int64_t)HEARTBEAT_US;
+                }
+            } else if (rx.channel == COV_CH_THETA) {
+                if (cov_dronecore_theta(&core, rx.payload, rx.payload_len, stage, got, PART_MAX)) {
+                    cov_line l;
+                    l.len = 0;
+                    cov_line_str(&l, "rejoined at episode ");
+                    cov_line_i64(&l, core.ep);
+                    cov_line_str(&l, " step ");
+                    cov_line_i64(&l, core.t);
+                    cov_line_str(&l, " with the learning state of drone ");
+                    cov_line_i64(&l, core.key_sender);
+                    l.buf[l.len] = '\0';
+                    send_log(l.buf);
                 }
             } else if (rx.channel == COV_CH_ACK && rx.payload_len == 8) {
                 int64_t seq = 0;
@@ -346,7 +378,7 @@ int main(void)
                 }
             }
         } else if (now - last_hb >= (int64_t)HEARTBEAT_US) {
-            heartbeat("waiting for state", t0);
+            heartbeat(core.phase == COV_DC_JOIN ? "joining" : "waiting for state", t0);
             last_hb = now;
         }
     }

@@ -9,8 +9,11 @@
 #       reward: the LP runs on the target) | corrupt (2% of the serial
 #       frames get a flipped bit, both directions: detected, dropped,
 #       recovered by the protocol's retransmission) | killed (the bridge
-#       killed mid-run: the firmware cannot rejoin, so the run ends with
-#       status 1 and a message, QEMU and every other process with it) |
+#       killed mid-run with --max-restarts 0: the run ends with status 1 and
+#       a message, QEMU and every other process with it) | fwrejoin (the
+#       bridge killed mid-run: covrun starts it again, the new firmware
+#       rejoins with the learning state drone 0 sends it over the serial
+#       line; the result is still covtrain's) |
 #       rejoin (drone 0, on the host, killed mid-run: covrun restarts it and
 #       it rejoins with the learning state the firmware sends it over the
 #       serial line; the result is still covtrain's)
@@ -30,25 +33,38 @@ wait_going() {
     sleep 0.05
   done
 }
-if [ "$CASE" = rejoin ]; then
+if [ "$CASE" = rejoin ] || [ "$CASE" = fwrejoin ]; then
   "$BIN/covtrain" "$CFG" --episodes 3 --out "$W/ref" --quiet >/dev/null || fail "covtrain"
   "$BIN/covrun" "$CFG" --episodes 3 --pil 1 --out "$W/pil" >"$W/out.txt" 2>&1 &
   RUN=$!
   wait_going $RUN
-  A0=$(pgrep -P $RUN -f "covagent --id 0") || fail "no covagent 0 child"
-  kill -KILL "$A0"
+  if [ "$CASE" = rejoin ]; then
+    victim=$(pgrep -P $RUN -f "covagent --id 0") || fail "no covagent 0 child"
+  else
+    victim=$(pgrep -P $RUN -f covbridge) || fail "no covbridge child"
+    QE=$(pgrep -P "$victim") || fail "no QEMU under covbridge"
+  fi
+  kill -KILL "$victim"
   wait $RUN
   rc=$?
   [ $rc -eq 0 ] || { cat "$W/out.txt"; fail "covrun exit status $rc, expected 0"; }
-  grep -q "covagent 0: rejoined at episode [0-9]* step [0-9]* with the learning state of drone 1" "$W/out.txt" \
-    || { cat "$W/out.txt"; fail "drone 0 did not rejoin from the firmware's state"; }
+  if [ "$CASE" = rejoin ]; then
+    grep -q "covagent 0: rejoined at episode [0-9]* step [0-9]* with the learning state of drone 1" "$W/out.txt" \
+      || { cat "$W/out.txt"; fail "drone 0 did not rejoin from the firmware's state"; }
+  else
+    grep -q "covbridge 1 was killed by signal 9; restarting it" "$W/out.txt" || { cat "$W/out.txt"; fail "the bridge was not restarted"; }
+    grep -q "covbridge 1: firmware: rejoined at episode [0-9]* step [0-9]* with the learning state of drone 0" "$W/out.txt" \
+      || { cat "$W/out.txt"; fail "the firmware did not rejoin"; }
+    kill -0 "$QE" 2>/dev/null && [ "$(sed -n 's/^State:[[:space:]]*\([A-Z]\).*/\1/p' /proc/$QE/status 2>/dev/null)" != Z ] \
+      && fail "the first QEMU was left behind"
+  fi
   "$BIN/covlogcmp" "$W/ref/log.lcm" "$W/pil/log.lcm" || fail "the log differs from covtrain's after the rejoin"
   cmp "$W/ref/theta.ckpt" "$W/pil/theta.ckpt" || fail "the checkpoint differs from covtrain's after the rejoin"
   echo "ok (pil $CASE)"
   exit 0
 fi
 if [ "$CASE" = killed ]; then
-  "$BIN/covrun" "$CFG" --episodes 3 --pil 1 --out "$W/pil" >"$W/out.txt" 2>&1 &
+  "$BIN/covrun" "$CFG" --episodes 3 --pil 1 --max-restarts 0 --out "$W/pil" >"$W/out.txt" 2>&1 &
   RUN=$!
   wait_going $RUN
   BR=$(pgrep -P $RUN -f covbridge) || fail "no covbridge child"
@@ -58,7 +74,7 @@ if [ "$CASE" = killed ]; then
   wait $RUN
   rc=$?
   [ $rc -eq 1 ] || { cat "$W/out.txt"; fail "covrun exit status $rc, expected 1"; }
-  grep -q "covbridge 1 was killed by signal 9; the firmware cannot rejoin a run" "$W/out.txt" || { cat "$W/out.txt"; fail "message"; }
+  grep -q "covbridge 1 was killed by signal 9, with no restart left (--max-restarts 0 a minute); giving up" "$W/out.txt" || { cat "$W/out.txt"; fail "message"; }
   end=$(( $(date +%s) + 30 ))
   for p in $QE $kids; do
     while kill -0 "$p" 2>/dev/null && [ "$(sed -n 's/^State:[[:space:]]*\([A-Z]\).*/\1/p' /proc/$p/status 2>/dev/null)" != Z ]; do

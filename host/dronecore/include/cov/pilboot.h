@@ -25,6 +25,7 @@ typedef struct cov_pilboot {
     int32_t episodes;    /* of the run */
     int64_t run;         /* the run id */
     uint32_t build;      /* COV_PILBOOT_* flags of the sender's build */
+    int32_t rejoin;      /* 1: a restarted drone, which rejoins the run under way */
 } cov_pilboot;
 
 /* The flags of this build (cov/cov_config.h). */
