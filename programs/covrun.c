@@ -510,10 +510,6 @@ int main(int argc, char **argv)
             break;
         }
     }
-    if (pil >= 0 && resume)
-        return cov_cli_error(&cli, "--pil cannot --resume: the firmware's theta lives in its RAM "
-                             "and it reads no checkpoint (a --pil run is checkpointed by drone 0 "
-                             "on the host, but only a run without --pil can continue from it)");
     if (pil == 0)
         return cov_cli_error(&cli, "--pil 0: drone 0 evaluates and writes the checkpoints, so "
                              "it stays on the host; choose another drone");
@@ -821,7 +817,11 @@ int main(int argc, char **argv)
             aargv[k++] = "--checkpoint-every";
             aargv[k++] = every;
         }
-        if (resume) {
+        if (resume && i == pil) {
+            /* the firmware reads no checkpoint: it boots empty and rejoins
+             * with the learning state drone 0 resumed from */
+            aargv[k++] = "--rejoin";
+        } else if (resume) {
             aargv[k++] = "--resume";
             aargv[k++] = ckpt;
         }

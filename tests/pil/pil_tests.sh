@@ -16,7 +16,10 @@
 #       line; the result is still covtrain's) |
 #       rejoin (drone 0, on the host, killed mid-run: covrun restarts it and
 #       it rejoins with the learning state the firmware sends it over the
-#       serial line; the result is still covtrain's)
+#       serial line; the result is still covtrain's) | resume (covrun --pil
+#       stopped with Ctrl-C after a checkpoint, then covrun --resume DIR
+#       --pil 1: drone 0 resumes from the checkpoint, the firmware boots
+#       empty and rejoins from it; theta and the joined log are covtrain's)
 set -u
 CASE=$1; BIN=$2; SRC=$3
 CFG="$SRC/experiments/exp1-baseline.ini"
@@ -60,6 +63,29 @@ if [ "$CASE" = rejoin ] || [ "$CASE" = fwrejoin ]; then
   fi
   "$BIN/covlogcmp" "$W/ref/log.lcm" "$W/pil/log.lcm" || fail "the log differs from covtrain's after the rejoin"
   cmp "$W/ref/theta.ckpt" "$W/pil/theta.ckpt" || fail "the checkpoint differs from covtrain's after the rejoin"
+  echo "ok (pil $CASE)"
+  exit 0
+fi
+if [ "$CASE" = resume ]; then
+  "$BIN/covtrain" "$CFG" --episodes 12 --out "$W/ref" --quiet >/dev/null || fail "covtrain"
+  "$BIN/covrun" "$CFG" --episodes 12 --pil 1 --checkpoint-every 2 --out "$W/pil" >"$W/out.txt" 2>&1 &
+  RUN=$!
+  end=$(( $(date +%s) + 120 ))
+  until [ -s "$W/pil/theta.ckpt" ]; do
+    kill -0 $RUN 2>/dev/null || { cat "$W/out.txt"; fail "the run ended before its first checkpoint"; }
+    [ "$(date +%s)" -lt $end ] || { kill $RUN; fail "no checkpoint"; }
+    sleep 0.05
+  done
+  kill -INT $RUN
+  wait $RUN
+  rc=$?
+  [ $rc -eq 130 ] || { cat "$W/out.txt"; fail "covrun exit status $rc after Ctrl-C, expected 130"; }
+  "$BIN/covrun" --resume "$W/pil" --pil 1 >"$W/out2.txt" 2>&1 || { cat "$W/out2.txt"; fail "covrun --resume --pil 1"; }
+  grep -q "covbridge 1: firmware: rejoined at episode [1-9][0-9]* step 0 with the learning state of drone 0" "$W/out2.txt" \
+    || { cat "$W/out2.txt"; fail "the firmware did not rejoin at the checkpoint's episode"; }
+  cmp "$W/ref/theta.ckpt" "$W/pil/theta.ckpt" || fail "the resumed run's theta differs from covtrain's"
+  cat "$W"/pil/log.lcm "$W"/pil/log.[0-9]*.lcm >"$W/joined.lcm"
+  "$BIN/covlogcmp" "$W/ref/log.lcm" "$W/joined.lcm" || fail "the joined log differs from covtrain's"
   echo "ok (pil $CASE)"
   exit 0
 fi
