@@ -1,7 +1,7 @@
 /* libFuzzer target: the serial link's receive path as the firmware runs it
  * (port/pil/fw_pil.c): the COBS frame decoder (cov_frame_rx_byte) fed the
  * input a byte at a time, and every good frame handed on as the firmware
- * does (COV_STATE and COV_HEARTBEAT to the portable drone core,
+ * does (COV_STATE, COV_HEARTBEAT and COV_THETA to the portable drone core,
  * cov/dronecore.h, with a 2-drone agent of experiment 1; the boot record to
  * its decoder). First input byte: even, the rest is the raw serial stream;
  * odd, the rest is a list of (channel, length, payload) that the harness
@@ -26,6 +26,16 @@ static uint8_t enc[COV_FRAME_ENCODED_MAX];
 static uint8_t enc2[COV_FRAME_ENCODED_MAX];
 static uint8_t theta_buf[COV_FRAME_PAYLOAD_MAX];
 static int64_t ignored, resent;
+static cov_real stage[COV_MAX_DRONES * COV_THETA_MAX];
+static uint8_t got[COV_MAX_DRONES * (COV_THETA_MAX / 2048 + 1)];
+
+/* behind the run (or told to): join, as the firmware does */
+static int on_join(void *ctx)
+{
+    (void)ctx;
+    cov_dronecore_join(&core, got, (cov_agent_theta_len(&agent) + 2047) / 2048);
+    return 0;
+}
 static size_t sent;
 
 static void on_send(void *ctx, int channel, const uint8_t *data, int len)
@@ -43,7 +53,7 @@ static void reset_core(void)
     cov_agent_params_paper(&p, 1, 2, 7, 7, 4, 1);
     if (cov_agent_init(&agent, &p) != COV_AGENT_OK)
         abort();
-    const cov_dronecore_io io = {NULL, on_send, NULL, NULL, NULL, NULL, NULL};
+    const cov_dronecore_io io = {NULL, on_send, NULL, NULL, NULL, on_join, NULL};
     cov_dronecore_init(&core, &agent, 3, 0, RUN_ID, &io, &ignored, &resent);
 }
 
@@ -74,6 +84,11 @@ static void handle(const cov_frame_rx *rx, int64_t *now)
                 abort();
             cov_dronecore_send_theta(&core, peer, 1, peer, 2048, theta_buf, (int)sizeof theta_buf);
         }
+    } else if (rx->channel == COV_CH_THETA) {
+        /* a learning state for this drone (a part of COV_THETA): staged */
+        if (cov_dronecore_theta(&core, rx->payload, rx->payload_len, stage, got, 2048) &&
+            core.phase != COV_DC_RUN)
+            abort();
     } else if (rx->channel == COV_CH_BOOT) {
         cov_pilboot b;
         if (cov_pilboot_decode(rx->payload, rx->payload_len, &b) == 0 &&
