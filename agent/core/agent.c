@@ -92,8 +92,8 @@ cov_agent_status cov_agent_init(cov_agent *a, const cov_agent_params *p)
     a->ry = p->ny - 1 < COV_REL_MAX ? p->ny - 1 : COV_REL_MAX;
     a->noff = (2 * a->rx + 1) * (2 * a->ry + 1) * (2 * p->nz - 1);
     a->npair = p->n * (p->n - 1) / 2;
-    a->ulen = p->n * a->ncell * COV_NUM_ACTIONS;
-    a->flen0 = a->ulen + a->npair * a->noff * COV_NUM_ACTIONS * COV_NUM_ACTIONS;
+    a->ulen = p->n * a->ncell;
+    a->flen0 = a->ulen + a->npair * a->noff;
     /* the trace: as long as (gamma lambda)^k >= 1e-3, at most COV_TRACE_MAX */
     a->tlen = 1;
     if (p->method == COV_METHOD_IMPROVED && p->lambda > 0.0) {
@@ -166,7 +166,7 @@ cov_agent_status cov_agent_restore(cov_agent *a, const cov_agent_learning *l,
 int cov_agent_theta_len(const cov_agent *a)
 {
     if (a->p.method == COV_METHOD_IMPROVED)
-        return a->flen0 + a->npair * 2 * (a->p.nx + a->p.ny + a->p.nz) * 36;
+        return a->flen0;
     return a->nf * a->nj;
 }
 
@@ -217,60 +217,124 @@ static inline cov_real q_at(const cov_agent *a, const cov_real *th, const int of
     return q;
 }
 
-/* ---- method = improved: the factored Q ---- */
+/* ---- method = improved: the factored Q on the afterstate ---- */
 
-/* Base offsets of state s's active entries in theta: ub[d] of drone d's
- * 6 own-action entries, pb[p] of pair p's 36 pair-action entries (pairs
- * (0,1), (0,2) .. (0,n-1), (1,2) ..). */
-static void imp_active(const cov_agent *a, const cov_state *s, int ub[], int pb[], int fb[])
+static inline int same_pos(cov_pos u, cov_pos v)
 {
-    const int n = a->p.n, ny = a->p.ny, nz = a->p.nz;
-    for (int d = 0; d < n; d++) {
-        int cell = ((int)s->p[d].x * ny + (int)s->p[d].y) * nz + (int)s->p[d].z;
-        ub[d] = (d * a->ncell + cell) * COV_NUM_ACTIONS;
+    return u.x == v.x && u.y == v.y && u.z == v.z;
+}
+
+/* Position t after action k alone: one cell along an axis, clipped to the
+ * grid (altitudes 1 .. nz - 1), as the simulator moves a drone. */
+static cov_pos imp_move1(const cov_agent *a, cov_pos t, int k)
+{
+    switch (k) {
+    case COV_XM: if (t.x > 0) t.x--; break;
+    case COV_XP: if (t.x + 1 < a->p.nx) t.x++; break;
+    case COV_YM: if (t.y > 0) t.y--; break;
+    case COV_YP: if (t.y + 1 < a->p.ny) t.y++; break;
+    case COV_ZM: if (t.z > 1) t.z--; break;
+    case COV_ZP: if (t.z + 1 < a->p.nz) t.z++; break;
+    default: break;
     }
-    const int wy = 2 * a->ry + 1, wz = 2 * nz - 1;
-    int p = 0;
+    return t;
+}
+
+/* The geometry of one state: where each drone can be after one joint action
+ * (slot k < 6: after its own action k; slot 6: where it is), the U entry of
+ * each, and whether a move can be blocked at all (two drones within L1
+ * distance 2: a target cell can then hold the other drone). */
+typedef struct imp_local {
+    cov_pos at[COV_MAX_DRONES][COV_IMP_SLOTS];
+    int ub[COV_MAX_DRONES][COV_IMP_SLOTS];
+    int near;
+} imp_local;
+
+static inline int imp_cell(const cov_agent *a, cov_pos q)
+{
+    return ((int)q.x * a->p.ny + (int)q.y) * a->p.nz + (int)q.z;
+}
+
+/* P's entry of pair p (drones d < e) at positions u of d and v of e */
+static inline int imp_pair_entry(const cov_agent *a, int p, cov_pos u, cov_pos v)
+{
+    int dx = (int)v.x - (int)u.x, dy = (int)v.y - (int)u.y, dz = (int)v.z - (int)u.z;
+    dx = dx < -a->rx ? -a->rx : dx > a->rx ? a->rx : dx;
+    dy = dy < -a->ry ? -a->ry : dy > a->ry ? a->ry : dy;
+    int off = ((dx + a->rx) * (2 * a->ry + 1) + (dy + a->ry)) * (2 * a->p.nz - 1) +
+              (dz + a->p.nz - 1);
+    return a->ulen + p * a->noff + off;
+}
+
+static void imp_local_init(const cov_agent *a, const cov_state *s, imp_local *L)
+{
+    const int n = a->p.n;
+    L->near = 0;
     for (int d = 0; d < n; d++) {
-        for (int e = d + 1; e < n; e++, p++) {
-            int dx = (int)s->p[e].x - (int)s->p[d].x;
-            int dy = (int)s->p[e].y - (int)s->p[d].y;
-            int dz = (int)s->p[e].z - (int)s->p[d].z;
-            dx = dx < -a->rx ? -a->rx : dx > a->rx ? a->rx : dx;
-            dy = dy < -a->ry ? -a->ry : dy > a->ry ? a->ry : dy;
-            int off = ((dx + a->rx) * wy + (dy + a->ry)) * wz + (dz + nz - 1);
-            pb[p] = a->ulen + (p * a->noff + off) * COV_NUM_ACTIONS * COV_NUM_ACTIONS;
-            /* the pair's FSR: one-hots of x, y, z of d, then of e */
-            const int per = a->p.nx + a->p.ny + nz, fbase = a->flen0 + p * 2 * per * 36;
-            const cov_pos *q[2] = {&s->p[d], &s->p[e]};
-            for (int h = 0; h < 2; h++) {
-                fb[(p * 2 + h) * 3 + 0] = fbase + (h * per + q[h]->x) * 36;
-                fb[(p * 2 + h) * 3 + 1] = fbase + (h * per + a->p.nx + q[h]->y) * 36;
-                fb[(p * 2 + h) * 3 + 2] = fbase + (h * per + a->p.nx + a->p.ny + q[h]->z) * 36;
-            }
+        for (int k = 0; k < COV_IMP_SLOTS; k++) {
+            L->at[d][k] = k < COV_NUM_ACTIONS ? imp_move1(a, s->p[d], k) : s->p[d];
+            L->ub[d][k] = d * a->ncell + imp_cell(a, L->at[d][k]);
+        }
+        for (int e = 0; e < d; e++) {
+            int dx = (int)s->p[d].x - (int)s->p[e].x, dy = (int)s->p[d].y - (int)s->p[e].y,
+                dz = (int)s->p[d].z - (int)s->p[e].z;
+            int l1 = (dx < 0 ? -dx : dx) + (dy < 0 ? -dy : dy) + (dz < 0 ? -dz : dz);
+            L->near |= l1 <= 2;
         }
     }
 }
 
-/* Drone j's tables at s: t[d 6 + a] then t[6 n + p 36 + a_d 6 + a_e]. */
-static void imp_tables(const cov_agent *a, const cov_real *th, const int ub[], const int pb[],
-                       const int fb[], double *t)
+/* The slot of every drone after the joint action with digits dig: the
+ * simulator's rule (drones move in order; a drone whose target cell holds
+ * another drone, moved or not, stays). */
+static void imp_slots(const cov_agent *a, const imp_local *L, const int dig[], int slot[])
 {
     const int n = a->p.n;
-    for (int d = 0; d < n; d++)
-        for (int k = 0; k < COV_NUM_ACTIONS; k++)
-            t[d * COV_NUM_ACTIONS + k] = (double)th[ub[d] + k];
-    double *pt = t + n * COV_NUM_ACTIONS;
-    for (int p = 0; p < a->npair; p++) {
-        const cov_real *o = th + pb[p];
-        const int *f = fb + p * 6;
-        const cov_real *f0 = th + f[0], *f1 = th + f[1], *f2 = th + f[2], *f3 = th + f[3],
-                       *f4 = th + f[4], *f5 = th + f[5];
-        double *row = pt + p * COV_NUM_ACTIONS * COV_NUM_ACTIONS;
-        for (int k = 0; k < COV_NUM_ACTIONS * COV_NUM_ACTIONS; k++)
-            row[k] = (double)o[k] + (double)f0[k] + (double)f1[k] + (double)f2[k] +
-                     (double)f3[k] + (double)f4[k] + (double)f5[k];
+    if (!L->near) {
+        for (int d = 0; d < n; d++)
+            slot[d] = dig[d];
+        return;
     }
+    cov_pos cur[COV_MAX_DRONES];
+    for (int d = 0; d < n; d++)
+        cur[d] = L->at[d][COV_NUM_ACTIONS];
+    for (int i = 0; i < n; i++) {
+        cov_pos t = L->at[i][dig[i]];
+        int blocked = 0;
+        for (int j = 0; j < n; j++)
+            blocked |= j != i && same_pos(cur[j], t);
+        if (blocked) {
+            slot[i] = COV_NUM_ACTIONS;
+        } else {
+            cur[i] = t;
+            slot[i] = dig[i];
+        }
+    }
+}
+
+/* Drone j's tables at a state: t[d 7 + k] = U[d][cell of slot k], then
+ * t[7 n + p 49 + k_d 7 + k_e] = P[p][offset of slots k_d, k_e]. */
+static void imp_tables(const cov_agent *a, const cov_real *th, const imp_local *L, double *t)
+{
+    const int n = a->p.n, S = COV_IMP_SLOTS;
+    for (int d = 0; d < n; d++)
+        for (int k = 0; k < S; k++)
+            t[d * S + k] = (double)th[L->ub[d][k]];
+    double *pt = t + n * S;
+    for (int d = 0, p = 0; d < n; d++) {
+        for (int e = d + 1; e < n; e++, p++) {
+            double *row = pt + p * S * S;
+            for (int kd = 0; kd < S; kd++)
+                for (int ke = 0; ke < S; ke++)
+                    row[kd * S + ke] =
+                        (double)th[imp_pair_entry(a, p, L->at[d][kd], L->at[e][ke])];
+        }
+    }
+}
+
+static inline int imp_tab_len(const cov_agent *a)
+{
+    return a->p.n * COV_IMP_SLOTS + a->npair * COV_IMP_SLOTS * COV_IMP_SLOTS;
 }
 
 /* Index of pair (d, e), d < e, among n drones. */
@@ -281,31 +345,60 @@ static inline int pair_index(int n, int d, int e)
 
 /* The partial sum of drones d .. n-1 given the one of d+1 .. n-1:
  * drone d's own term, then its pairs with e = d+1 .. n-1 in order. */
-static inline double imp_level(int n, const double *t, const int dig[], int d, double above)
+static inline double imp_level(int n, const double *t, const int sl[], int d, double above)
 {
-    const double *pt = t + n * COV_NUM_ACTIONS;
-    double v = above + t[d * COV_NUM_ACTIONS + dig[d]];
+    const int S = COV_IMP_SLOTS;
+    const double *pt = t + n * S;
+    double v = above + t[d * S + sl[d]];
     for (int e = d + 1; e < n; e++)
-        v += pt[pair_index(n, d, e) * COV_NUM_ACTIONS * COV_NUM_ACTIONS +
-                dig[d] * COV_NUM_ACTIONS + dig[e]];
+        v += pt[pair_index(n, d, e) * S * S + sl[d] * S + sl[e]];
     return v;
 }
 
-/* The value of the joint action with digits dig from tables t. */
-static double imp_value(int n, const double *t, const int dig[])
+/* The value of the afterstate with slots sl from tables t. */
+static double imp_value(int n, const double *t, const int sl[])
 {
     double v = 0.0;
     for (int d = n - 1; d >= 0; d--)
-        v = imp_level(n, t, dig, d, v);
+        v = imp_level(n, t, sl, d, v);
     return v;
 }
 
-/* Every joint action's value from tables t, in joint order (digit 0, the
- * fastest, added last so only the changed levels are recomputed): out[A]
- * if out is not NULL; returns the maximum. Each value has the same bits as
- * imp_value's. */
-static double imp_enumerate(int n, int nj, const double *t, double *out)
+static void joint_digits(int n, int joint, int dig[])
 {
+    for (int d = 0; d < n; d++) {
+        dig[d] = joint % COV_NUM_ACTIONS;
+        joint /= COV_NUM_ACTIONS;
+    }
+}
+
+/* Q of one joint action from the tables of its state. */
+static double imp_joint_value(const cov_agent *a, const imp_local *L, const double *t, int joint)
+{
+    int dig[COV_MAX_DRONES] = {0}, sl[COV_MAX_DRONES];
+    joint_digits(a->p.n, joint, dig);
+    imp_slots(a, L, dig, sl);
+    return imp_value(a->p.n, t, sl);
+}
+
+/* Every joint action's value from tables t, in joint order: out[A] if out
+ * is not NULL; returns the maximum. With no move blocked (not near), digit
+ * 0, the fastest, is added last so only the changed levels are recomputed;
+ * each value has the same bits as imp_value's. */
+static double imp_enumerate(const cov_agent *a, const imp_local *L, const double *t, double *out)
+{
+    const int n = a->p.n, nj = a->nj;
+    if (L->near) {
+        double best = 0.0;
+        for (int A = 0; A < nj; A++) {
+            double v = imp_joint_value(a, L, t, A);
+            if (out)
+                out[A] = v;
+            if (A == 0 || v > best)
+                best = v;
+        }
+        return best;
+    }
     int dig[COV_MAX_DRONES] = {0};
     double part[COV_MAX_DRONES + 1];
     part[n] = 0.0;
@@ -330,31 +423,22 @@ static double imp_enumerate(int n, int nj, const double *t, double *out)
     return best;
 }
 
-static void joint_digits(int n, int joint, int dig[])
-{
-    for (int d = 0; d < n; d++) {
-        dig[d] = joint % COV_NUM_ACTIONS;
-        joint /= COV_NUM_ACTIONS;
-    }
-}
-
 static cov_real imp_q(const cov_agent *a, int j, const cov_state *s, int joint)
 {
-    int ub[COV_MAX_DRONES], pb[COV_MAX_PAIRS + 1], fb[6 * COV_MAX_PAIRS + 1], dig[COV_MAX_DRONES];
+    imp_local L;
     double t[COV_IMP_TAB];
-    imp_active(a, s, ub, pb, fb);
-    imp_tables(a, a->theta[j], ub, pb, fb, t);
-    joint_digits(a->p.n, joint, dig);
-    return (cov_real)imp_value(a->p.n, t, dig);
+    imp_local_init(a, s, &L);
+    imp_tables(a, a->theta[j], &L, t);
+    return (cov_real)imp_joint_value(a, &L, t, joint);
 }
 
 static double imp_qmax(const cov_agent *a, int j, const cov_state *s)
 {
-    int ub[COV_MAX_DRONES], pb[COV_MAX_PAIRS + 1], fb[6 * COV_MAX_PAIRS + 1];
+    imp_local L;
     double t[COV_IMP_TAB];
-    imp_active(a, s, ub, pb, fb);
-    imp_tables(a, a->theta[j], ub, pb, fb, t);
-    return imp_enumerate(a->p.n, a->nj, t, NULL);
+    imp_local_init(a, s, &L);
+    imp_tables(a, a->theta[j], &L, t);
+    return imp_enumerate(a, &L, t, NULL);
 }
 
 /* The bytes of two tables agree (equal values could differ in the sign of
@@ -370,26 +454,20 @@ static int same_bytes(const double *x, const double *y, int count)
 
 /* Pure joint action A is a correlated equilibrium of the stage game: no
  * drone i gains by deviating alone, on its own tables (NaN fails). */
-static int imp_pure_ok(const cov_agent *a, int joint)
+static int imp_pure_ok(const cov_agent *a, const imp_local *L, int joint)
 {
     const int n = a->p.n;
-    int dig[COV_MAX_DRONES];
-    joint_digits(n, joint, dig);
-    for (int i = 0; i < n; i++) {
+    for (int i = 0, stride = 1; i < n; i++, stride *= COV_NUM_ACTIONS) {
         const double *t = a->tab[i];
-        double q = imp_value(n, t, dig);
-        int own = dig[i];
+        double q = imp_joint_value(a, L, t, joint);
+        int own = joint / stride % COV_NUM_ACTIONS;
         for (int b = 0; b < COV_NUM_ACTIONS; b++) {
             if (b == own)
                 continue;
-            dig[i] = b;
-            double qb = imp_value(n, t, dig);
-            if (!(qb <= q)) {
-                dig[i] = own;
+            double qb = imp_joint_value(a, L, t, joint + (b - own) * stride);
+            if (!(qb <= q))
                 return 0;
-            }
         }
-        dig[i] = own;
     }
     return 1;
 }
@@ -400,13 +478,13 @@ static int imp_pure_ok(const cov_agent *a, int joint)
  * the full stage game only when no welfare maximum is one. */
 static void imp_decide_greedy(cov_agent *a, const cov_state *s, cov_rng *rng, cov_decision *d)
 {
-    const int n = a->p.n, nj = a->nj, tl = n * COV_NUM_ACTIONS + a->npair * 36;
-    int ub[COV_MAX_DRONES], pb[COV_MAX_PAIRS + 1], fb[6 * COV_MAX_PAIRS + 1];
-    imp_active(a, s, ub, pb, fb);
+    const int n = a->p.n, nj = a->nj, tl = imp_tab_len(a);
+    imp_local L;
+    imp_local_init(a, s, &L);
     double *sum = a->tab[n];
     int same = 1;
     for (int j = 0; j < n; j++) {
-        imp_tables(a, a->theta[j], ub, pb, fb, a->tab[j]);
+        imp_tables(a, a->theta[j], &L, a->tab[j]);
         for (int k = 0; k < tl; k++)
             sum[k] = j == 0 ? a->tab[0][k] : sum[k] + a->tab[j][k];
         same &= same_bytes(a->tab[j], a->tab[0], tl);
@@ -417,15 +495,15 @@ static void imp_decide_greedy(cov_agent *a, const cov_state *s, cov_rng *rng, co
         /* identical interest (every drone's tables equal, as with the global
          * reward): Q_j = Q_0 bit for bit, so every maximum of Q_0 maximises
          * the welfare n Q_0 and no drone gains by deviating: a pure uCE */
-        best = imp_enumerate(n, nj, a->tab[0], a->prob);
+        best = imp_enumerate(a, &L, a->tab[0], a->prob);
         for (int A = 0; A < nj; A++) {
             if (a->prob[A] == best)
                 a->cand[nc++] = A;
         }
     } else {
-        best = imp_enumerate(n, nj, sum, a->prob);
+        best = imp_enumerate(a, &L, sum, a->prob);
         for (int A = 0; A < nj; A++) {
-            if (a->prob[A] == best && imp_pure_ok(a, A))
+            if (a->prob[A] == best && imp_pure_ok(a, &L, A))
                 a->cand[nc++] = A;
         }
     }
@@ -435,7 +513,7 @@ static void imp_decide_greedy(cov_agent *a, const cov_state *s, cov_rng *rng, co
         return;
     }
     for (int j = 0; j < n; j++)
-        imp_enumerate(n, nj, a->tab[j], a->payoff + (ptrdiff_t)j * nj);
+        imp_enumerate(a, &L, a->tab[j], a->payoff + (ptrdiff_t)j * nj);
     cov_lp_info info;
     cov_lp_status st = cov_ce_solve(&a->ce, n, a->payoff, &a->p.lp, a->prob, &info);
     d->used_lp = 1;
@@ -444,7 +522,7 @@ static void imp_decide_greedy(cov_agent *a, const cov_state *s, cov_rng *rng, co
     if (st != COV_LP_OPTIMAL)
         a->lp_failures++;
     if (st == COV_LP_BAD_INPUT || st == COV_LP_INFEASIBLE || st == COV_LP_UNBOUNDED) {
-        imp_enumerate(n, nj, sum, a->prob);
+        imp_enumerate(a, &L, sum, a->prob);
         for (int A = 0; A < nj; A++) {
             if (a->prob[A] == best) {
                 d->joint = A;
@@ -469,24 +547,22 @@ static void imp_decide_greedy(cov_agent *a, const cov_state *s, cov_rng *rng, co
     d->joint = last;
 }
 
-/* The n + 7 pairs active theta entries of (s, joint); returns their count. */
+/* The n + pairs active theta entries of (s, joint): those of its
+ * afterstate; returns their count. */
 static int imp_entries(const cov_agent *a, const cov_state *s, int joint, int32_t idx[])
 {
-    int ub[COV_MAX_DRONES], pb[COV_MAX_PAIRS + 1], fb[6 * COV_MAX_PAIRS + 1], dig[COV_MAX_DRONES];
     const int n = a->p.n;
-    imp_active(a, s, ub, pb, fb);
+    imp_local L;
+    int dig[COV_MAX_DRONES] = {0}, sl[COV_MAX_DRONES];
+    imp_local_init(a, s, &L);
     joint_digits(n, joint, dig);
+    imp_slots(a, &L, dig, sl);
     int m = 0;
     for (int d = 0; d < n; d++)
-        idx[m++] = ub[d] + dig[d];
-    for (int d = 0, p = 0; d < n; d++) {
-        for (int e = d + 1; e < n; e++, p++) {
-            int k = dig[d] * COV_NUM_ACTIONS + dig[e];
-            idx[m++] = pb[p] + k;
-            for (int f = 0; f < 6; f++)
-                idx[m++] = fb[p * 6 + f] + k;
-        }
-    }
+        idx[m++] = L.ub[d][sl[d]];
+    for (int d = 0, p = 0; d < n; d++)
+        for (int e = d + 1; e < n; e++, p++)
+            idx[m++] = imp_pair_entry(a, p, L.at[d][sl[d]], L.at[e][sl[e]]);
     return m;
 }
 
@@ -660,7 +736,7 @@ static void imp_learn_trace(cov_agent *a, const cov_state *s, int joint, const d
 {
     if (a->last_explored)
         a->hlen = 0;
-    const int m = a->p.n + 7 * a->npair;
+    const int m = a->p.n + a->npair;
     imp_entries(a, s, joint, a->hist[a->hpos]);
     a->hpos = (a->hpos + 1) % a->tlen;
     if (a->hlen < a->tlen)
@@ -694,18 +770,18 @@ void cov_agent_learn_td(cov_agent *a, const cov_state *s, int joint, const doubl
 static void imp_team_td(const cov_agent *a, const cov_state *s, int joint, const double r[],
                         const cov_state *s2, int terminal, double delta[])
 {
-    const int n = a->p.n, tl = n * COV_NUM_ACTIONS + a->npair * 36;
+    const int n = a->p.n, tl = imp_tab_len(a);
     double t[COV_MAX_DRONES][COV_IMP_TAB];
     double qm[COV_MAX_DRONES];
-    int ub[COV_MAX_DRONES], pb[COV_MAX_PAIRS + 1], fb[6 * COV_MAX_PAIRS + 1];
     if (!terminal) {
-        imp_active(a, s2, ub, pb, fb);
+        imp_local L;
+        imp_local_init(a, s2, &L);
         for (int j = 0; j < n; j++) {
-            imp_tables(a, a->theta[j], ub, pb, fb, t[j]);
+            imp_tables(a, a->theta[j], &L, t[j]);
             int k = 0;
             while (k < j && !same_bytes(t[k], t[j], tl))
                 k++;
-            qm[j] = k < j ? qm[k] : (double)(cov_real)imp_enumerate(n, a->nj, t[j], NULL);
+            qm[j] = k < j ? qm[k] : (double)(cov_real)imp_enumerate(a, &L, t[j], NULL);
         }
     }
     for (int j = 0; j < n; j++) {

@@ -302,11 +302,9 @@ static void test_improved_sizes_and_params(void **state)
     NEED_IMPROVED();
     cov_agent_params p = improved_params(0, 2);
     assert_int_equal(cov_agent_init(&A0, &p), COV_AGENT_OK);
-    /* own: 2 drones 196 cells 6; pair offsets: (2 min(6, REL) + 1)^2 7 36;
-     * pair FSR: 2 (7 + 7 + 4) 36 */
+    /* own: 2 drones 196 cells; pair offsets: (2 min(6, REL) + 1)^2 7 */
     int r = 6 < COV_REL_MAX ? 6 : COV_REL_MAX;
-    assert_int_equal(cov_agent_theta_len(&A0),
-                     2 * 196 * 6 + (2 * r + 1) * (2 * r + 1) * 7 * 36 + 2 * 18 * 36);
+    assert_int_equal(cov_agent_theta_len(&A0), 2 * 196 + (2 * r + 1) * (2 * r + 1) * 7);
     cov_agent_params bad = p;
     bad.method = 7;
     assert_int_equal(cov_agent_init(&A1, &bad), COV_AGENT_E_PARAM);
@@ -359,12 +357,16 @@ static void test_improved_td_update(void **state)
     cov_agent_init(&A0, &p);
     cov_state s = st(1, 1, 1, 4, 5, 2);
     cov_agent_apply_td(&A0, 0, &s, 7, 0.9);
-    assert_int_equal(nonzeros(&A0, 0), 2 + 7); /* n own + 7 per pair */
+    assert_int_equal(nonzeros(&A0, 0), 2 + 1); /* n own + 1 per pair */
     assert_int_equal(nonzeros(&A0, 1), 0);
     assert_float_equal(cov_agent_q(&A0, 0, &s, 7), 0.45, 1e-6);
     /* joint 8 = (2, 1) shares drone 1's own term (action 1) with 7 = (1, 1) */
-    assert_float_equal(cov_agent_q(&A0, 0, &s, 8), 0.05, 1e-6);
-    assert_float_equal(cov_agent_q(&A0, 0, &s, 0), 0.0, 0.0);
+    assert_float_equal(cov_agent_q(&A0, 0, &s, 8), 0.15, 1e-6);
+    /* joint 0 = (0, 0) leads to the same offset of the pair as 7 */
+    assert_float_equal(cov_agent_q(&A0, 0, &s, 0), 0.15, 1e-6);
+    /* joint 34 = (4, 5): drone 0 stays (lowest altitude), drone 1 climbs:
+     * no entry in common */
+    assert_float_equal(cov_agent_q(&A0, 0, &s, 34), 0.0, 0.0);
     /* the TD error of a terminal step is r - step_cost - Q */
     p.step_cost = 0.25;
     cov_agent_init(&A1, &p);
@@ -412,6 +414,95 @@ static void test_improved_decide(void **state)
             } else {
                 assert_int_equal(d.lp_status, COV_LP_OPTIMAL);
             }
+        }
+    }
+}
+
+/* The simulator's moves, written again here: drones in order, one cell
+ * along an axis clipped to the grid (altitudes 1 .. nz - 1), a drone whose
+ * target cell holds another drone stays. */
+static cov_state model_step(const cov_agent_params *p, cov_state s, int joint)
+{
+    for (int i = 0; i < p->n; i++, joint /= 6) {
+        cov_pos t = s.p[i];
+        int a = joint % 6;
+        if (a == 0 && t.x > 0) t.x--;
+        if (a == 1 && t.x + 1 < p->nx) t.x++;
+        if (a == 2 && t.y > 0) t.y--;
+        if (a == 3 && t.y + 1 < p->ny) t.y++;
+        if (a == 4 && t.z > 1) t.z--;
+        if (a == 5 && t.z + 1 < p->nz) t.z++;
+        int blocked = 0;
+        for (int j = 0; j < p->n; j++)
+            blocked |= j != i && s.p[j].x == t.x && s.p[j].y == t.y && s.p[j].z == t.z;
+        if (!blocked)
+            s.p[i] = t;
+    }
+    return s;
+}
+
+static int same_state(int n, const cov_state *u, const cov_state *v)
+{
+    for (int d = 0; d < n; d++)
+        if (u->p[d].x != v->p[d].x || u->p[d].y != v->p[d].y || u->p[d].z != v->p[d].z)
+            return 0;
+    return 1;
+}
+
+/* Q of the improved method is a value of the afterstate: two joint actions
+ * that lead to the same state (walls, blocked moves) have the same Q bit
+ * for bit, two that lead to different ones almost surely not (random
+ * theta); a TD update of (s, A) moves every (s, B) with the same afterstate
+ * alike. Drones side by side (moves blocked) and apart, 2 to 4 drones. */
+static void test_improved_afterstate(void **state)
+{
+    (void)state;
+    NEED_IMPROVED();
+    static const int apart[12] = {0, 1, 1, 3, 4, 2, 6, 2, 3, 2, 6, 1};
+    static const int close[12] = {1, 1, 1, 2, 1, 1, 1, 2, 1, 2, 2, 2};
+    for (int n = 2; n <= COV_MAX_DRONES && n <= 4; n++) {
+        for (int c = 0; c < 2; c++) {
+            cov_agent_params p = improved_params(0, n);
+            cov_agent_init(&A0, &p);
+            fill_theta(&A0, 0, 5u + (uint32_t)n);
+            cov_state s = st3(c ? close : apart);
+            int shared = 0, blocked = 0;
+            for (int A = 0; A < A0.nj; A++) {
+                cov_state sa = model_step(&p, s, A);
+                /* a blocked move: the drone stays though its action moves it */
+                for (int d = 0, k = A; d < n; d++, k /= 6) {
+                    cov_agent_params one = p;
+                    one.n = 1;
+                    cov_state alone = s;
+                    alone.p[0] = s.p[d];
+                    cov_state moved = model_step(&one, alone, k % 6);
+                    blocked += !same_state(1, &moved, &(cov_state){{sa.p[d]}});
+                }
+                for (int B = A + 1; B < A0.nj; B++) {
+                    cov_state sb = model_step(&p, s, B);
+                    cov_real qa = cov_agent_q(&A0, 1, &s, A), qb = cov_agent_q(&A0, 1, &s, B);
+                    if (same_state(n, &sa, &sb)) {
+                        shared++;
+                        assert_true(memcmp(&qa, &qb, sizeof qa) == 0);
+                    } else {
+                        assert_true(qa != qb);
+                    }
+                }
+            }
+            assert_true(shared > 0);
+            if (c)
+                assert_true(blocked > 0);
+            /* one update, seen by every joint action with its afterstate */
+            cov_agent_init(&A1, &p);
+            const int A = 1 + 6 * 2; /* drone 0 x+1, drone 1 y-1, the rest x- */
+            cov_agent_apply_td(&A1, 0, &s, A, 1.0);
+            cov_state sa = model_step(&p, s, A);
+            for (int B = 0; B < A1.nj; B++) {
+                cov_state sb = model_step(&p, s, B);
+                if (same_state(n, &sa, &sb))
+                    assert_float_equal(cov_agent_q(&A1, 0, &s, B), 1.0, 1e-6);
+            }
+            assert_float_equal(cov_agent_qmax(&A1, 0, &s), 1.0, 1e-6);
         }
     }
 }
@@ -528,6 +619,7 @@ int main(void)
         cmocka_unit_test(test_improved_q_and_max),
         cmocka_unit_test(test_improved_td_update),
         cmocka_unit_test(test_improved_decide),
+        cmocka_unit_test(test_improved_afterstate),
         cmocka_unit_test(test_improved_epsilon),
         cmocka_unit_test(test_improved_trace),
         cmocka_unit_test(test_improved_replicas),

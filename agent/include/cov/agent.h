@@ -25,17 +25,19 @@
 #define COV_FEAT_MAX ((COV_MAX_X + COV_MAX_Y + COV_MAX_Z) * COV_MAX_DRONES)
 #define COV_THETA_MAX_PAPER (COV_FEAT_MAX * COV_MAX_JOINT)
 
-/* method = improved: a factored linear Q, its size growing with the number
- * of drone pairs instead of 6^n. For drone j,
- *   Q_j(S, A) = sum_d U_j[d][cell(s_d)][a_d]
- *             + sum_{d<e} P_j[(d,e)][off(s_e - s_d)][a_d a_e]
- * U: one-hot of drone d's own cell (x, y, z) per own action (6 entries,
- * contiguous); P: one-hot of the relative offset of drone e from drone d
- * (dx, dy clipped to +-COV_REL_MAX, dz exact) per pair of actions (36
- * entries, contiguous), plus the pair's FSR: one-hots of x, y, z of d and
- * of e per pair of actions (the paper's features, per pair instead of per
- * joint action). theta_j = U (n cells 6), P (pairs offsets 36), then the
- * pairs' FSR (pairs 2 (nx + ny + nz) 36). */
+/* method = improved: a factored linear Q on the joint afterstate, its size
+ * growing with the number of drone pairs instead of 6^n. The moves are
+ * deterministic and known to the drones (one cell along an axis, clipped
+ * to the grid, a drone whose target cell holds another drone stays: the
+ * simulator's rule), so joint action A from state S leads to the afterstate
+ * S' = move(S, A), and every (S, A) with the same S' shares its value:
+ *   Q_j(S, A) = V_j(S') = sum_d U_j[d][cell(s'_d)]
+ *                       + sum_{d<e} P_j[(d,e)][off(s'_e - s'_d)]
+ * U: one-hot of drone d's own cell after its own action; P: one-hot of the
+ * relative offset of drone e from drone d after both their actions (dx, dy
+ * clipped to +-COV_REL_MAX, dz exact). Per drone a term of its own action,
+ * per pair a term of the pair's actions, as the stage game needs them:
+ * theta_j = U (n cells), then P (pairs offsets). */
 #ifndef COV_REL_MAX
 #define COV_REL_MAX 4
 #endif
@@ -43,9 +45,7 @@
 #define COV_MAX_PAIRS (COV_MAX_DRONES * (COV_MAX_DRONES - 1) / 2)
 #define COV_IMP_CELLS (COV_MAX_X * COV_MAX_Y * COV_MAX_Z)
 #define COV_IMP_OFFS (COV_REL_XY(COV_MAX_X) * COV_REL_XY(COV_MAX_Y) * (2 * COV_MAX_Z - 1))
-#define COV_THETA_MAX_IMPROVED                                              \
-    (COV_MAX_DRONES * COV_IMP_CELLS * 6 + COV_MAX_PAIRS * COV_IMP_OFFS * 36 + \
-     COV_MAX_PAIRS * 2 * (COV_MAX_X + COV_MAX_Y + COV_MAX_Z) * 36)
+#define COV_THETA_MAX_IMPROVED (COV_MAX_DRONES * COV_IMP_CELLS + COV_MAX_PAIRS * COV_IMP_OFFS)
 #if COV_IMPROVED_MAX
 #define COV_THETA_MAX \
     (COV_THETA_MAX_PAPER > COV_THETA_MAX_IMPROVED ? COV_THETA_MAX_PAPER : COV_THETA_MAX_IMPROVED)
@@ -57,9 +57,13 @@
 #define COV_TRACE_MAX 64
 #endif
 /* improved: active theta entries of one (state, joint action) */
-#define COV_IMP_ACT (COV_MAX_DRONES + 7 * COV_MAX_PAIRS)
-/* the improved stage game's tables of one drone: U row per drone, P per pair */
-#define COV_IMP_TAB (COV_MAX_DRONES * 6 + COV_MAX_PAIRS * 36)
+#define COV_IMP_ACT (COV_MAX_DRONES + COV_MAX_PAIRS)
+/* where a drone can be after one joint action: after its own action 0 .. 5,
+ * or (6) where it was, when the target cell held another drone */
+#define COV_IMP_SLOTS 7
+/* the improved stage game's tables of one drone at a state: U per drone and
+ * slot, P per pair and pair of slots */
+#define COV_IMP_TAB (COV_MAX_DRONES * COV_IMP_SLOTS + COV_MAX_PAIRS * COV_IMP_SLOTS * COV_IMP_SLOTS)
 
 typedef enum cov_agent_status {
     COV_AGENT_OK = 0,
@@ -105,7 +109,7 @@ typedef struct cov_agent {
     uint32_t lp_solves; /* greedy decisions that needed the full LP */
     uint32_t lp_failures; /* of which did not return COV_LP_OPTIMAL */
     uint64_t episodes;  /* episodes ended (cov_agent_end_episode) */
-    /* method = improved: the layout */
+    /* method = improved: the layout (ulen U entries, then P: flen0 in all) */
     int ncell, rx, ry, noff, npair, ulen, flen0;
     /* improved, lambda > 0: the episode's last (state, joint action) pairs,
      * newest at hist[(hpos - 1) mod tlen]; cut by an exploratory action and
@@ -162,7 +166,7 @@ static inline const cov_real *cov_agent_theta(const cov_agent *a, int j)
 }
 
 /* Number of theta entries per drone: (nx + ny + nz) n 6^n for the paper's
- * method; n cells 6 + pairs offsets 36 for the improved one. */
+ * method; n cells + pairs offsets for the improved one. */
 int cov_agent_theta_len(const cov_agent *a);
 
 /* Eq. 5 at the agent's current step count. */

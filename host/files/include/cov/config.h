@@ -81,9 +81,9 @@ typedef struct cov_config {
 } cov_config;
 
 /* The defaults of [improved] (measured: docs/results.md). */
-#define COV_IMPROVED_ALPHA 1.0
-#define COV_IMPROVED_EPS_MIN 0.01
-#define COV_IMPROVED_EPS_DECAY_EPISODES 50.0
+#define COV_IMPROVED_ALPHA 0.5
+#define COV_IMPROVED_EPS_MIN 0.05
+#define COV_IMPROVED_EPS_DECAY_EPISODES 100.0
 #define COV_IMPROVED_LAMBDA 0.0
 
 /* Appends "key=value"; -1 with e set if full or too long. */
