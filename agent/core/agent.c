@@ -94,6 +94,8 @@ cov_agent_status cov_agent_init(cov_agent *a, const cov_agent_params *p)
     a->npair = p->n * (p->n - 1) / 2;
     a->ulen = p->n * a->ncell;
     a->flen0 = a->ulen + a->npair * a->noff;
+    /* the pairs' joint cells, when they fit the compiled budget */
+    a->pcell = a->npair * a->ncell * a->ncell <= COV_IMP_PCELL_MAX;
     /* the trace: as long as (gamma lambda)^k >= 1e-3, at most COV_TRACE_MAX */
     a->tlen = 1;
     if (p->method == COV_METHOD_IMPROVED && p->lambda > 0.0) {
@@ -166,7 +168,7 @@ cov_agent_status cov_agent_restore(cov_agent *a, const cov_agent_learning *l,
 int cov_agent_theta_len(const cov_agent *a)
 {
     if (a->p.method == COV_METHOD_IMPROVED)
-        return a->flen0;
+        return a->flen0 + (a->pcell ? a->npair * a->ncell * a->ncell : 0);
     return a->nf * a->nj;
 }
 
@@ -266,6 +268,12 @@ static inline int imp_pair_entry(const cov_agent *a, int p, cov_pos u, cov_pos v
     return a->ulen + p * a->noff + off;
 }
 
+/* The pair's joint-cell entry (a->pcell), after P */
+static inline int imp_pcell_entry(const cov_agent *a, int p, cov_pos u, cov_pos v)
+{
+    return a->flen0 + (p * a->ncell + imp_cell(a, u)) * a->ncell + imp_cell(a, v);
+}
+
 static void imp_local_init(const cov_agent *a, const cov_state *s, imp_local *L)
 {
     const int n = a->p.n;
@@ -325,9 +333,12 @@ static void imp_tables(const cov_agent *a, const cov_real *th, const imp_local *
         for (int e = d + 1; e < n; e++, p++) {
             double *row = pt + p * S * S;
             for (int kd = 0; kd < S; kd++)
-                for (int ke = 0; ke < S; ke++)
-                    row[kd * S + ke] =
-                        (double)th[imp_pair_entry(a, p, L->at[d][kd], L->at[e][ke])];
+                for (int ke = 0; ke < S; ke++) {
+                    double v = (double)th[imp_pair_entry(a, p, L->at[d][kd], L->at[e][ke])];
+                    if (a->pcell)
+                        v += (double)th[imp_pcell_entry(a, p, L->at[d][kd], L->at[e][ke])];
+                    row[kd * S + ke] = v;
+                }
         }
     }
 }
@@ -563,6 +574,10 @@ static int imp_entries(const cov_agent *a, const cov_state *s, int joint, int32_
     for (int d = 0, p = 0; d < n; d++)
         for (int e = d + 1; e < n; e++, p++)
             idx[m++] = imp_pair_entry(a, p, L.at[d][sl[d]], L.at[e][sl[e]]);
+    if (a->pcell)
+        for (int d = 0, p = 0; d < n; d++)
+            for (int e = d + 1; e < n; e++, p++)
+                idx[m++] = imp_pcell_entry(a, p, L.at[d][sl[d]], L.at[e][sl[e]]);
     return m;
 }
 
@@ -736,7 +751,7 @@ static void imp_learn_trace(cov_agent *a, const cov_state *s, int joint, const d
 {
     if (a->last_explored)
         a->hlen = 0;
-    const int m = a->p.n + a->npair;
+    const int m = a->p.n + a->npair * (1 + a->pcell);
     imp_entries(a, s, joint, a->hist[a->hpos]);
     a->hpos = (a->hpos + 1) % a->tlen;
     if (a->hlen < a->tlen)

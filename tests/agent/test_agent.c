@@ -302,9 +302,11 @@ static void test_improved_sizes_and_params(void **state)
     NEED_IMPROVED();
     cov_agent_params p = improved_params(0, 2);
     assert_int_equal(cov_agent_init(&A0, &p), COV_AGENT_OK);
-    /* own: 2 drones 196 cells; pair offsets: (2 min(6, REL) + 1)^2 7 */
+    /* own: 2 drones 196 cells; pair offsets: (2 min(6, REL) + 1)^2 7; the
+     * pair's joint cells 196^2 (within COV_IMP_PCELL_MAX) */
     int r = 6 < COV_REL_MAX ? 6 : COV_REL_MAX;
-    assert_int_equal(cov_agent_theta_len(&A0), 2 * 196 + (2 * r + 1) * (2 * r + 1) * 7);
+    assert_int_equal(cov_agent_theta_len(&A0),
+                     2 * 196 + (2 * r + 1) * (2 * r + 1) * 7 + 196 * 196);
     cov_agent_params bad = p;
     bad.method = 7;
     assert_int_equal(cov_agent_init(&A1, &bad), COV_AGENT_E_PARAM);
@@ -357,13 +359,13 @@ static void test_improved_td_update(void **state)
     cov_agent_init(&A0, &p);
     cov_state s = st(1, 1, 1, 4, 5, 2);
     cov_agent_apply_td(&A0, 0, &s, 7, 0.9);
-    assert_int_equal(nonzeros(&A0, 0), 2 + 1); /* n own + 1 per pair */
+    assert_int_equal(nonzeros(&A0, 0), 2 + 2); /* n own + offset and cells per pair */
     assert_int_equal(nonzeros(&A0, 1), 0);
     assert_float_equal(cov_agent_q(&A0, 0, &s, 7), 0.45, 1e-6);
     /* joint 8 = (2, 1) shares drone 1's own term (action 1) with 7 = (1, 1) */
-    assert_float_equal(cov_agent_q(&A0, 0, &s, 8), 0.15, 1e-6);
+    assert_float_equal(cov_agent_q(&A0, 0, &s, 8), 0.1125, 1e-6);
     /* joint 0 = (0, 0) leads to the same offset of the pair as 7 */
-    assert_float_equal(cov_agent_q(&A0, 0, &s, 0), 0.15, 1e-6);
+    assert_float_equal(cov_agent_q(&A0, 0, &s, 0), 0.1125, 1e-6);
     /* joint 34 = (4, 5): drone 0 stays (lowest altitude), drone 1 climbs:
      * no entry in common */
     assert_float_equal(cov_agent_q(&A0, 0, &s, 34), 0.0, 0.0);
@@ -467,8 +469,11 @@ static void test_improved_afterstate(void **state)
             fill_theta(&A0, 0, 5u + (uint32_t)n);
             cov_state s = st3(c ? close : apart);
             int shared = 0, blocked = 0;
+            static cov_state after[COV_MAX_JOINT];
+            static cov_real q[COV_MAX_JOINT];
             for (int A = 0; A < A0.nj; A++) {
-                cov_state sa = model_step(&p, s, A);
+                after[A] = model_step(&p, s, A);
+                q[A] = cov_agent_q(&A0, 1, &s, A);
                 /* a blocked move: the drone stays though its action moves it */
                 for (int d = 0, k = A; d < n; d++, k /= 6) {
                     cov_agent_params one = p;
@@ -476,16 +481,16 @@ static void test_improved_afterstate(void **state)
                     cov_state alone = s;
                     alone.p[0] = s.p[d];
                     cov_state moved = model_step(&one, alone, k % 6);
-                    blocked += !same_state(1, &moved, &(cov_state){{sa.p[d]}});
+                    blocked += !same_state(1, &moved, &(cov_state){{after[A].p[d]}});
                 }
+            }
+            for (int A = 0; A < A0.nj; A++) {
                 for (int B = A + 1; B < A0.nj; B++) {
-                    cov_state sb = model_step(&p, s, B);
-                    cov_real qa = cov_agent_q(&A0, 1, &s, A), qb = cov_agent_q(&A0, 1, &s, B);
-                    if (same_state(n, &sa, &sb)) {
+                    if (same_state(n, &after[A], &after[B])) {
                         shared++;
-                        assert_true(memcmp(&qa, &qb, sizeof qa) == 0);
+                        assert_true(memcmp(&q[A], &q[B], sizeof q[A]) == 0);
                     } else {
-                        assert_true(qa != qb);
+                        assert_true(q[A] != q[B]);
                     }
                 }
             }

@@ -45,7 +45,14 @@
 #define COV_MAX_PAIRS (COV_MAX_DRONES * (COV_MAX_DRONES - 1) / 2)
 #define COV_IMP_CELLS (COV_MAX_X * COV_MAX_Y * COV_MAX_Z)
 #define COV_IMP_OFFS (COV_REL_XY(COV_MAX_X) * COV_REL_XY(COV_MAX_Y) * (2 * COV_MAX_Z - 1))
-#define COV_THETA_MAX_IMPROVED (COV_MAX_DRONES * COV_IMP_CELLS + COV_MAX_PAIRS * COV_IMP_OFFS)
+/* Q: the pairs' joint cells, a one-hot of (cell of d, cell of e) after
+ * their actions, when pairs cells^2 fits this budget (2 drones on 7x7x4:
+ * 38,416; 4 drones on 6x6x3: 69,984) */
+#ifndef COV_IMP_PCELL_MAX
+#define COV_IMP_PCELL_MAX 300000
+#endif
+#define COV_THETA_MAX_IMPROVED \
+    (COV_MAX_DRONES * COV_IMP_CELLS + COV_MAX_PAIRS * COV_IMP_OFFS + COV_IMP_PCELL_MAX)
 #if COV_IMPROVED_MAX
 #define COV_THETA_MAX \
     (COV_THETA_MAX_PAPER > COV_THETA_MAX_IMPROVED ? COV_THETA_MAX_PAPER : COV_THETA_MAX_IMPROVED)
@@ -57,7 +64,7 @@
 #define COV_TRACE_MAX 64
 #endif
 /* improved: active theta entries of one (state, joint action) */
-#define COV_IMP_ACT (COV_MAX_DRONES + COV_MAX_PAIRS)
+#define COV_IMP_ACT (COV_MAX_DRONES + 2 * COV_MAX_PAIRS)
 /* where a drone can be after one joint action: after its own action 0 .. 5,
  * or (6) where it was, when the target cell held another drone */
 #define COV_IMP_SLOTS 7
@@ -111,6 +118,7 @@ typedef struct cov_agent {
     uint64_t episodes;  /* episodes ended (cov_agent_end_episode) */
     /* method = improved: the layout (ulen U entries, then P: flen0 in all) */
     int ncell, rx, ry, noff, npair, ulen, flen0;
+    int pcell;          /* 1: the pairs' joint cells follow (COV_IMP_PCELL_MAX) */
     /* improved, lambda > 0: the episode's last (state, joint action) pairs,
      * newest at hist[(hpos - 1) mod tlen]; cut by an exploratory action and
      * at the end of an episode */
