@@ -14,6 +14,12 @@
 
 static const char MAGIC[8] = {'C', 'O', 'V', 'C', 'K', 'P', 'T', '\0'};
 #define HEADER_BYTES 184
+/* method = improved: the method at 180, its six [improved] keys at 184 */
+#define HEADER_BYTES_IMPROVED 240
+static const char *const IMP_KEYS[6] = {"improved.alpha",  "improved.epsilon_min",
+                                        "improved.epsilon_decay_episodes",
+                                        "improved.q_init", "improved.lambda",
+                                        "improved.step_cost"};
 
 uint32_t cov_crc32(uint32_t crc, const void *data, size_t len)
 {
@@ -80,8 +86,10 @@ static cov_real get_real(const unsigned char *b)
 int cov_ckpt_write(const char *path, const cov_ckpt_state *st,
                    const cov_real *const theta[], cov_error *e)
 {
+    const int improved = st->params.method == COV_METHOD_IMPROVED;
+    const size_t hlen = improved ? HEADER_BYTES_IMPROVED : HEADER_BYTES;
     size_t body = (size_t)st->n * (size_t)st->theta_len * sizeof(cov_real);
-    size_t total = HEADER_BYTES + body + 4;
+    size_t total = hlen + body + 4;
     unsigned char *buf = calloc(1, total);
     if (!buf) {
         cov_error_set(e, "%s: out of memory", path);
@@ -89,7 +97,7 @@ int cov_ckpt_write(const char *path, const cov_ckpt_state *st,
     }
     memcpy(buf, MAGIC, 8);
     put32(buf + 8, COV_CKPT_VERSION);
-    put32(buf + 12, HEADER_BYTES);
+    put32(buf + 12, (uint32_t)hlen);
     put32(buf + 16, (uint32_t)sizeof(cov_real));
     put32(buf + 20, (uint32_t)st->n);
     put32(buf + 24, (uint32_t)st->nx);
@@ -117,8 +125,17 @@ int cov_ckpt_write(const char *path, const cov_ckpt_state *st,
     put32(buf + 168, (uint32_t)q->change_episode);
     put32(buf + 172, q->field_crc[0]);
     put32(buf + 176, q->field_crc[1]);
-    /* 180..183 reserved, zero */
-    unsigned char *p = buf + HEADER_BYTES;
+    /* 180..183: the method (zero, the paper's, in a 184-byte header) */
+    if (improved) {
+        put32(buf + 180, (uint32_t)q->method);
+        for (int k = 0; k < 6; k++) {
+            uint64_t u;
+            memcpy(&u, &q->imp[k], sizeof u);
+            put64(buf + 184 + 8 * k, u);
+        }
+        /* 232..239 reserved, zero */
+    }
+    unsigned char *p = buf + hlen;
     for (int j = 0; j < st->n; j++)
         for (int k = 0; k < st->theta_len; k++, p += sizeof(cov_real))
             put_real(p, theta[j][k]);
@@ -166,8 +183,8 @@ int cov_ckpt_read(const char *path, cov_ckpt_state *st, cov_real *const theta[],
         cov_error_set(e, "%s: cannot open checkpoint: %s", path, strerror(errno));
         return -1;
     }
-    unsigned char hdr[HEADER_BYTES];
-    size_t got = fread(hdr, 1, sizeof hdr, f);
+    unsigned char hdr[HEADER_BYTES_IMPROVED];
+    size_t got = fread(hdr, 1, HEADER_BYTES, f);
     if (got < 16 || memcmp(hdr, MAGIC, 8) != 0) {
         fclose(f);
         cov_error_set(e, "%s: not a checkpoint of this project (bad magic)", path);
@@ -179,9 +196,23 @@ int cov_ckpt_read(const char *path, cov_ckpt_state *st, cov_real *const theta[],
                       get32(hdr + 8), COV_CKPT_VERSION);
         return -1;
     }
-    if (got < sizeof hdr || get32(hdr + 12) != HEADER_BYTES) {
+    const size_t hlen = got == HEADER_BYTES ? get32(hdr + 12) : 0;
+    if (got < HEADER_BYTES || (hlen != HEADER_BYTES && hlen != HEADER_BYTES_IMPROVED)) {
         fclose(f);
         cov_error_set(e, "%s: truncated checkpoint header", path);
+        return -1;
+    }
+    if (hlen > HEADER_BYTES && fread(hdr + HEADER_BYTES, 1, hlen - HEADER_BYTES, f) !=
+                                   hlen - HEADER_BYTES) {
+        fclose(f);
+        cov_error_set(e, "%s: truncated checkpoint header", path);
+        return -1;
+    }
+    const uint32_t method = get32(hdr + 180);
+    if (hlen == HEADER_BYTES ? method != COV_METHOD_PAPER : method != COV_METHOD_IMPROVED) {
+        fclose(f);
+        cov_error_set(e, "%s: unknown learning method %u in a %zu-byte header", path, method,
+                      hlen);
         return -1;
     }
     if (get32(hdr + 16) != sizeof(cov_real)) {
@@ -222,6 +253,14 @@ int cov_ckpt_read(const char *path, cov_ckpt_state *st, cov_real *const theta[],
     q->change_episode = (int32_t)get32(hdr + 168);
     q->field_crc[0] = get32(hdr + 172);
     q->field_crc[1] = get32(hdr + 176);
+    q->method = (int32_t)method;
+    for (int k = 0; k < 6; k++) {
+        q->imp[k] = 0.0;
+        if (hlen == HEADER_BYTES_IMPROVED) {
+            uint64_t u = get64(hdr + 184 + 8 * k);
+            memcpy(&q->imp[k], &u, sizeof u);
+        }
+    }
     if (get32(hdr + 40) > INT32_MAX || get32(hdr + 20) > 1000 || get32(hdr + 36) > INT32_MAX) {
         fclose(f);
         cov_error_set(e, "%s: header field out of range (episodes done %u)", path,
@@ -236,20 +275,20 @@ int cov_ckpt_read(const char *path, cov_ckpt_state *st, cov_real *const theta[],
         return -1;
     }
     size_t body = (size_t)st->n * (size_t)st->theta_len * sizeof(cov_real);
-    size_t total = HEADER_BYTES + body + 4;
+    size_t total = hlen + body + 4;
     unsigned char *buf = malloc(total + 1);
     if (!buf) {
         fclose(f);
         cov_error_set(e, "%s: out of memory", path);
         return -1;
     }
-    memcpy(buf, hdr, HEADER_BYTES);
-    size_t rest = fread(buf + HEADER_BYTES, 1, body + 5, f);
+    memcpy(buf, hdr, hlen);
+    size_t rest = fread(buf + hlen, 1, body + 5, f);
     fclose(f);
     if (rest != body + 4) {
         free(buf);
         cov_error_set(e, "%s: checkpoint is %zu bytes, expected %zu (%s)", path,
-                      HEADER_BYTES + rest, total, rest < body + 4 ? "truncated" : "trailing data");
+                      hlen + rest, total, rest < body + 4 ? "truncated" : "trailing data");
         return -1;
     }
     if (get32(buf + total - 4) != cov_crc32(0, buf, total - 4)) {
@@ -257,7 +296,7 @@ int cov_ckpt_read(const char *path, cov_ckpt_state *st, cov_real *const theta[],
         cov_error_set(e, "%s: checkpoint CRC mismatch (corrupted)", path);
         return -1;
     }
-    const unsigned char *p = buf + HEADER_BYTES;
+    const unsigned char *p = buf + hlen;
     for (int j = 0; j < st->n; j++)
         for (int k = 0; k < st->theta_len; k++, p += sizeof(cov_real))
             theta[j][k] = get_real(p);
@@ -289,6 +328,12 @@ int cov_ckpt_read(const char *path, cov_ckpt_state *st, cov_real *const theta[],
             return -1;
         }
     }
+    for (int k = 0; k < 6; k++) {
+        if (!isfinite(q->imp[k])) {
+            cov_error_set(e, "%s: %s is not finite", path, IMP_KEYS[k]);
+            return -1;
+        }
+    }
     return 0;
 }
 
@@ -309,6 +354,29 @@ void cov_ckpt_params_of(const cov_config *c, cov_ckpt_params *p)
         p->fov_deg[k] = c->phase[k].fov_deg;
         p->field_crc[k] = cov_crc32(0, c->phase[k].field.cell, cells);
     }
+    p->method = c->method;
+    if (c->method == COV_METHOD_IMPROVED) {
+        const double v[6] = {c->imp_alpha, c->imp_eps_min, c->eps_decay_episodes,
+                             c->q_init,    c->lambda,      c->step_cost};
+        memcpy(p->imp, v, sizeof v);
+    }
+}
+
+static const char *method_name(int m)
+{
+    return m == COV_METHOD_PAPER ? "paper" : m == COV_METHOD_IMPROVED ? "improved" : "unknown";
+}
+
+int cov_ckpt_method_check(const char *path, const cov_ckpt_params *ckpt,
+                          const cov_ckpt_params *cfg, cov_error *e)
+{
+    if (ckpt->method != cfg->method) {
+        cov_error_set(e, "%s: a checkpoint of learning.method = %s; this run has method = %s "
+                      "(run it with --method %s)", path, method_name(ckpt->method),
+                      method_name(cfg->method), method_name(ckpt->method));
+        return -1;
+    }
+    return 0;
 }
 
 int cov_ckpt_params_check(const char *path, const cov_ckpt_params *a,
@@ -322,10 +390,19 @@ int cov_ckpt_params_check(const char *path, const cov_ckpt_params *a,
                           a->eps_decay, a->shaping, a->fov_deg[0], a->fov_deg[1]};
     const double vb[8] = {b->gamma, b->alpha, b->eps_max, b->eps_min,
                           b->eps_decay, b->shaping, b->fov_deg[0], b->fov_deg[1]};
+    if (cov_ckpt_method_check(path, a, b, e))
+        return -1;
     for (int k = 0; k < 8; k++) {
         if (va[k] != vb[k]) {
             cov_error_set(e, "%s: trained with %s = %.17g; the configuration has %.17g", path,
                           names[k], va[k], vb[k]);
+            return -1;
+        }
+    }
+    for (int k = 0; k < 6; k++) {
+        if (a->imp[k] != b->imp[k]) {
+            cov_error_set(e, "%s: trained with %s = %.17g; the configuration has %.17g", path,
+                          IMP_KEYS[k], a->imp[k], b->imp[k]);
             return -1;
         }
     }

@@ -540,13 +540,15 @@ int cov_ckpt_load_agent(const char *path, const cov_config *c, cov_agent *a, int
                       c->path, c->drones, c->nx, c->ny, c->nz);
         goto done;
     }
+    cov_ckpt_params want;
+    cov_ckpt_params_of(c, &want);
+    if (cov_ckpt_method_check(path, &st->params, &want, e))
+        goto done;
     if (st->theta_len != len) {
         cov_error_set(e, "%s: %d theta entries per drone, expected %d", path, st->theta_len,
                       len);
         goto done;
     }
-    cov_ckpt_params want;
-    cov_ckpt_params_of(c, &want);
     if (!learn) { /* greedy runs do not learn: only the world must agree */
         cov_ckpt_params p = st->params;
         p.gamma = want.gamma;
@@ -556,6 +558,7 @@ int cov_ckpt_load_agent(const char *path, const cov_config *c, cov_agent *a, int
         p.eps_decay = want.eps_decay;
         p.shaping = want.shaping;
         p.reward = want.reward;
+        memcpy(p.imp, want.imp, sizeof p.imp);
         st->params = p;
     }
     if (cov_ckpt_params_check(path, &st->params, &want, e))

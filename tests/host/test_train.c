@@ -487,6 +487,58 @@ static void test_bad_checkpoints(void **st)
     free(d);
 }
 
+/* A checkpoint records its learning method and, for method = improved, the
+ * [improved] keys: a run of the other method refuses it with a message that
+ * names both and how to run it, whichever way round; a paper checkpoint
+ * keeps the header of before (184 bytes, method 0 in its reserved bytes). */
+static void test_checkpoint_method(void **st)
+{
+    (void)st;
+#if !COV_IMPROVED_MAX
+    skip();
+#endif
+    cov_train_result r;
+    load("exp2-foi", "20", NULL);
+    train(sub("mpaper"), NULL, &r);
+    load_improved("20");
+    train(sub("mimp"), NULL, &r);
+    char pp[600], pi[600];
+    snprintf(pp, sizeof pp, "%s/mpaper/theta.ckpt", dir);
+    snprintf(pi, sizeof pi, "%s/mimp/theta.ckpt", dir);
+    unsigned char *d;
+    long n = file_bytes(pp, &d);
+    assert_true(n > 184);
+    assert_int_equal(d[12] | d[13] << 8, 184);
+    for (int k = 180; k < 184; k++)
+        assert_int_equal(d[k], 0);
+    free(d);
+    n = file_bytes(pi, &d);
+    assert_int_equal(d[12] | d[13] << 8, 240);
+    assert_int_equal(d[180], COV_METHOD_IMPROVED);
+    free(d);
+    load_improved("40");
+    expect_resume_error(pp, "method = paper; this run has method = improved (run it with "
+                            "--method paper)");
+    load("exp2-foi", "40", NULL);
+    expect_resume_error(pi, "method = improved; this run has method = paper (run it with "
+                            "--method improved)");
+    /* the same method with another [improved] key */
+    char path[512];
+    snprintf(path, sizeof path, "%s/experiments/exp2-foi.ini", COV_SOURCE_DIR);
+    cov_overrides o = {0};
+    cov_error e;
+    cov_overrides_add(&o, "experiment.episodes", "40", &e);
+    cov_overrides_add(&o, "change.episode", "60", &e);
+    cov_overrides_add(&o, "learning.method", "improved", &e);
+    cov_overrides_add(&o, "improved.lambda", "0.25", &e);
+    assert_int_equal(cov_config_load(&C, path, &o, &e), 0);
+    expect_resume_error(pi, "improved.lambda = 0; the configuration has 0.25");
+    /* the right method resumes */
+    load_improved("40");
+    train(sub("mimp2"), pi, &r);
+    assert_int_equal(r.episodes, 20);
+}
+
 /* A configuration built by hand past the file's bounds: the trainer stops
  * with a clear error at the first non-finite TD error, never writes NaN. */
 static void test_divergence_is_an_error(void **st)
@@ -642,6 +694,7 @@ int main(void)
         cmocka_unit_test(test_shaped_reward_runs_lp),
         cmocka_unit_test(test_log_contents),
         cmocka_unit_test(test_bad_checkpoints),
+        cmocka_unit_test(test_checkpoint_method),
         cmocka_unit_test(test_divergence_is_an_error),
         cmocka_unit_test(test_refuses_to_overwrite),
         cmocka_unit_test(test_convergence_metric),

@@ -18,6 +18,12 @@ typedef struct cov_ckpt_params {
     uint32_t reward, max_steps;
     int32_t change_episode;
     uint32_t field_crc[2];  /* CRC-32 of each phase's field cells */
+    /* the learning method; for method = improved its [improved] keys:
+     * alpha, epsilon_min, epsilon_decay_episodes, q_init, lambda, step_cost
+     * (a paper checkpoint has the 184-byte header of before, method 0; an
+     * improved one 240 bytes, the method and these after byte 180) */
+    int32_t method;
+    double imp[6];
 } cov_ckpt_params;
 
 typedef struct cov_ckpt_state {
@@ -33,7 +39,12 @@ typedef struct cov_ckpt_state {
 
 /* The parameters of a configuration as a checkpoint records them. */
 void cov_ckpt_params_of(const cov_config *c, cov_ckpt_params *p);
-/* 0 if a and b agree; else -1 with e naming the first difference. */
+/* 0 if the checkpoint's method is the configuration's; else -1 with e
+ * saying which it is and how to run it. */
+int cov_ckpt_method_check(const char *path, const cov_ckpt_params *ckpt,
+                          const cov_ckpt_params *cfg, cov_error *e);
+/* 0 if a and b agree (the method first); else -1 with e naming the first
+ * difference. */
 int cov_ckpt_params_check(const char *path, const cov_ckpt_params *ckpt,
                           const cov_ckpt_params *cfg, cov_error *e);
 
