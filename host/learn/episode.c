@@ -34,7 +34,15 @@ void cov_agent_params_from(const cov_config *c, int id, cov_agent_params *p)
 
 int cov_phases_init(cov_phases *P, const cov_config *c, int with_oracle, cov_error *e)
 {
+    return cov_phases_init_cache(P, c, with_oracle, NULL, NULL, e);
+}
+
+int cov_phases_init_cache(cov_phases *P, const cov_config *c, int with_oracle,
+                          const char *cache_dir, int *cached, cov_error *e)
+{
     memset(P, 0, sizeof *P);
+    if (cached)
+        *cached = 0;
     P->count = c->change_episode >= 0 ? 2 : 1;
     for (int p = 0; p < 2; p++) {
         P->world[p] = malloc(sizeof(cov_world));
@@ -50,8 +58,11 @@ int cov_phases_init(cov_phases *P, const cov_config *c, int with_oracle, cov_err
             return -1;
         if (p >= P->count || !with_oracle)
             continue;
-        if (cov_optimal_init(&P->opt[p], P->world[p], e))
+        int got = 0;
+        if (cov_optimal_init_cached(&P->opt[p], P->world[p], cache_dir, &got, e))
             return -1;
+        if (cached)
+            *cached += got;
         if (P->opt[p].status == COV_ORACLE_NO_SUCCESS) {
             cov_error_set(e, "%s: phase %d: field %s cannot be covered by %d drones at %g "
                           "degrees (no success state exists)", c->path, p,
@@ -73,10 +84,16 @@ void cov_phases_fini(cov_phases *P)
 
 int cov_episodes_init(cov_episodes *E, const cov_config *c, cov_error *e)
 {
+    return cov_episodes_init_cache(E, c, NULL, NULL, e);
+}
+
+int cov_episodes_init_cache(cov_episodes *E, const cov_config *c, const char *cache_dir,
+                            int *cached, cov_error *e)
+{
     memset(E, 0, sizeof *E);
     E->c = c;
     cov_rng_seed(&E->starts, c->seed, COV_STREAM_STARTS);
-    return cov_phases_init(&E->P, c, 1, e);
+    return cov_phases_init_cache(&E->P, c, 1, cache_dir, cached, e);
 }
 
 void cov_episodes_fini(cov_episodes *E)

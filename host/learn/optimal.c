@@ -1,7 +1,11 @@
 /* Optimal-length oracle for the programs: picks the table or per-start BFS. */
+#define _POSIX_C_SOURCE 200809L
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
+#include "cov/ckpt.h"
 #include "cov/optimal.h"
 
 /* Bound mode: every success state, by a scan of the joint states. */
@@ -113,4 +117,162 @@ void cov_optimal_free(cov_optimal *o)
     o->dist = NULL;
     o->queue = NULL;
     o->seen = NULL;
+}
+
+/* ---- the table's cache file ---- */
+
+static const char ORACLE_MAGIC[8] = {'C', 'O', 'V', 'O', 'R', 'C', 'L', '\0'};
+#define ORACLE_VERSION 1u
+#define ORACLE_ID_MAX (4 * (6 + COV_MAX_Z) + 8 * COV_GROUND_WORDS)
+
+static void le32(unsigned char *b, uint32_t v)
+{
+    for (int i = 0; i < 4; i++)
+        b[i] = (unsigned char)(v >> (8 * i));
+}
+static uint32_t rd32(const unsigned char *b)
+{
+    uint32_t v = 0;
+    for (int i = 0; i < 4; i++)
+        v |= (uint32_t)b[i] << (8 * i);
+    return v;
+}
+
+/* What the table depends on, as bytes: team, grid, footprint widths, field. */
+static size_t world_id(const cov_world *w, unsigned char *b)
+{
+    size_t k = 0;
+    const int head[6] = {w->n, w->nx, w->ny, w->nz, w->nwords, COV_MAX_Z};
+    for (int i = 0; i < 6; i++, k += 4)
+        le32(b + k, (uint32_t)head[i]);
+    for (int z = 0; z < COV_MAX_Z; z++, k += 4)
+        le32(b + k, (uint32_t)w->half[z]);
+    for (int i = 0; i < w->nwords; i++, k += 8) {
+        le32(b + k, (uint32_t)w->foi.w[i]);
+        le32(b + k + 4, (uint32_t)(w->foi.w[i] >> 32));
+    }
+    return k;
+}
+
+static uint64_t fnv64(const unsigned char *b, size_t n)
+{
+    uint64_t h = 1469598103934665603ULL;
+    for (size_t k = 0; k < n; k++) {
+        h ^= b[k];
+        h *= 1099511628211ULL;
+    }
+    return h;
+}
+
+/* Reads the table of world id into o->dist: 1 read, 0 not there or not
+ * this world's (*ours: the file is a table of this project), -1 memory. */
+static int cache_read(const char *path, const unsigned char *id, size_t idlen, cov_optimal *o,
+                      int *ours)
+{
+    *ours = 0;
+    FILE *f = fopen(path, "rb");
+    if (!f)
+        return 0;
+    const size_t head = 8 + 4 + 4 + 8 + 4;
+    const size_t total = head + idlen + 2 * o->nstates + 4;
+    unsigned char *b = malloc(total + 1);
+    if (!b) {
+        fclose(f);
+        return -1;
+    }
+    size_t got = fread(b, 1, total + 1, f);
+    fclose(f);
+    int ok = got >= 8 && memcmp(b, ORACLE_MAGIC, 8) == 0;
+    *ours = ok;
+    ok = ok && got == total && rd32(b + 8) == ORACLE_VERSION && rd32(b + 12) == idlen &&
+         rd32(b + 16) == (uint32_t)o->nstates && rd32(b + 20) == (uint32_t)(o->nstates >> 32) &&
+         memcmp(b + head, id, idlen) == 0 && rd32(b + total - 4) == cov_crc32(0, b, total - 4);
+    if (ok) {
+        const unsigned char *p = b + head + idlen;
+        int status = (int)rd32(b + 24), top = -1;
+        for (uint64_t k = 0; k < o->nstates; k++, p += 2) {
+            o->dist[k] = (int16_t)(uint16_t)(p[0] | p[1] << 8);
+            top = o->dist[k] > top ? o->dist[k] : top;
+        }
+        ok = status == top || (status == COV_ORACLE_NO_SUCCESS && top < 0);
+        if (ok)
+            o->status = status;
+    }
+    free(b);
+    return ok;
+}
+
+static void cache_write(const char *path, const unsigned char *id, size_t idlen,
+                        const cov_optimal *o)
+{
+    const size_t head = 8 + 4 + 4 + 8 + 4;
+    const size_t total = head + idlen + 2 * o->nstates + 4;
+    unsigned char *b = malloc(total);
+    if (!b)
+        return;
+    memcpy(b, ORACLE_MAGIC, 8);
+    le32(b + 8, ORACLE_VERSION);
+    le32(b + 12, (uint32_t)idlen);
+    le32(b + 16, (uint32_t)o->nstates);
+    le32(b + 20, (uint32_t)(o->nstates >> 32));
+    le32(b + 24, (uint32_t)o->status);
+    memcpy(b + head, id, idlen);
+    unsigned char *p = b + head + idlen;
+    for (uint64_t k = 0; k < o->nstates; k++, p += 2) {
+        uint16_t v = (uint16_t)o->dist[k];
+        p[0] = (unsigned char)v;
+        p[1] = (unsigned char)(v >> 8);
+    }
+    le32(p, cov_crc32(0, b, total - 4));
+    char tmp[COV_PATH_MAX + 96];
+    snprintf(tmp, sizeof tmp, "%s.%ld.tmp", path, (long)getpid());
+    FILE *f = fopen(tmp, "wb");
+    int ok = f && fwrite(b, 1, total, f) == total;
+    if (f)
+        ok &= fclose(f) == 0;
+    free(b);
+    if (!ok || rename(tmp, path) != 0)
+        remove(tmp);
+}
+
+int cov_optimal_init_cached(cov_optimal *o, const cov_world *w, const char *cache_dir,
+                            int *cached, cov_error *e)
+{
+    if (cached)
+        *cached = 0;
+    uint64_t joint = (uint64_t)cov_joint_count(w->n);
+    uint64_t n = cache_dir ? cov_oracle_states(w, COV_OPTIMAL_BFS_STATES) : 0;
+    if (!cache_dir || n == 0 || n * joint > COV_OPTIMAL_TABLE_WORK)
+        return cov_optimal_init(o, w, e);
+    unsigned char id[ORACLE_ID_MAX];
+    size_t idlen = world_id(w, id);
+    char path[COV_PATH_MAX + 64];
+    snprintf(path, sizeof path, "%s/oracle-%016llx.dist", cache_dir,
+             (unsigned long long)fnv64(id, idlen));
+    memset(o, 0, sizeof *o);
+    o->w = w;
+    o->nstates = n;
+    o->dist = malloc(n * sizeof *o->dist);
+    if (!o->dist) {
+        cov_error_set(e, "oracle: out of memory for %llu states", (unsigned long long)n);
+        return -1;
+    }
+    int ours = 0, rc = cache_read(path, id, idlen, o, &ours);
+    if (rc < 0) {
+        cov_optimal_free(o);
+        cov_error_set(e, "oracle: out of memory for %llu states", (unsigned long long)n);
+        return -1;
+    }
+    if (rc == 1) {
+        if (cached)
+            *cached = 1;
+        return 0;
+    }
+    cov_optimal_free(o);
+    if (cov_optimal_init(o, w, e))
+        return -1;
+    /* a file of that name that is not an oracle table is not ours to replace */
+    if (o->dist && (ours || access(path, F_OK) != 0))
+        cache_write(path, id, idlen, o);
+    return 0;
 }

@@ -368,7 +368,34 @@ int cov_train(const cov_config *c, const cov_train_opts *o, cov_train_result *re
     }
     for (int k = 0; k < c->episodes; k++)
         T.ratio[k] = NAN;
-    if (cov_episodes_init(&T.E, c, e))
+    /* the oracle's cache: next to the other runs, when its table is costly */
+    char cache[COV_PATH_MAX + 8];
+    const char *cache_dir = NULL;
+    {
+        uint64_t joint = (uint64_t)cov_joint_count(c->drones), cells = 1;
+        for (int d = 0; d < c->drones; d++)
+            cells *= (uint64_t)c->nx * (uint64_t)c->ny * (uint64_t)(c->nz - 1);
+        if (cells * joint > COV_ORACLE_CACHE_WORK && !(o->oracle_cache && !o->oracle_cache[0])) {
+            if (o->oracle_cache) {
+                snprintf(cache, sizeof cache, "%s", o->oracle_cache);
+            } else {
+                snprintf(cache, sizeof cache, "%s", o->out_dir);
+                size_t len = strlen(cache);
+                while (len > 1 && cache[len - 1] == '/')
+                    cache[--len] = '\0';
+                char *slash = strrchr(cache, '/');
+                if (!slash)
+                    snprintf(cache, sizeof cache, ".");
+                else if (slash == cache)
+                    cache[1] = '\0';
+                else
+                    *slash = '\0';
+            }
+            cache_dir = cache;
+        }
+    }
+    int cached = 0;
+    if (cov_episodes_init_cache(&T.E, c, cache_dir, &cached, e))
         goto done;
     T.E.team = o->check_replicas ? 0 : 1;
     for (int i = 0; i < c->drones; i++) {
@@ -471,6 +498,7 @@ int cov_train(const cov_config *c, const cov_train_opts *o, cov_train_result *re
     res->steps = T.run_steps;
     res->lp_solves = T.ag[0].lp_solves;
     res->lp_failures = T.ag[0].lp_failures;
+    res->oracle_cached = cached;
     res->oracle_bound = T.E.P.opt[0].bound;
     {
         int changes = c->change_episode >= 0 && c->change_episode < c->episodes;

@@ -8,6 +8,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 #include <unistd.h>
 #include <cmocka.h>
 
@@ -539,6 +540,104 @@ static void test_checkpoint_method(void **st)
     assert_int_equal(r.episodes, 20);
 }
 
+/* The oracle's table cache: a table read back equals the one computed, a
+ * damaged cache file is computed again and replaced, a foreign file of
+ * the cache's name is left alone. */
+static void test_oracle_cache_file(void **st)
+{
+    (void)st;
+    static uint8_t foi[4 * 4];
+    for (int k = 0; k < 16; k++)
+        foi[k] = 1;
+    cov_world *w = malloc(sizeof *w);
+    assert_int_equal(cov_world_init(w, 4, 4, 3, 3, 30.0, foi, 100), COV_OK);
+    char cdir[600];
+    snprintf(cdir, sizeof cdir, "%s/ocache", dir);
+    assert_int_equal(mkdir(cdir, 0755), 0);
+    cov_optimal fresh, a, b;
+    cov_error e;
+    int got = -1;
+    assert_int_equal(cov_optimal_init(&fresh, w, &e), 0);
+    assert_non_null(fresh.dist);
+    assert_int_equal(cov_optimal_init_cached(&a, w, cdir, &got, &e), 0);
+    assert_int_equal(got, 0);
+    assert_int_equal(cov_optimal_init_cached(&b, w, cdir, &got, &e), 0);
+    assert_int_equal(got, 1);
+    assert_int_equal(a.status, fresh.status);
+    assert_int_equal(b.status, fresh.status);
+    assert_memory_equal(b.dist, fresh.dist, fresh.nstates * sizeof *fresh.dist);
+    cov_optimal_free(&a);
+    cov_optimal_free(&b);
+    /* the file: one in the folder */
+    char cmd[800], name[700] = "";
+    snprintf(cmd, sizeof cmd, "ls '%s'", cdir);
+    FILE *ls = popen(cmd, "r");
+    assert_non_null(ls);
+    assert_non_null(fgets(name, sizeof name, ls));
+    name[strcspn(name, "\n")] = '\0';
+    assert_null(fgets(cmd, sizeof cmd, ls));
+    pclose(ls);
+    assert_non_null(strstr(name, "oracle-"));
+    char path[1400];
+    snprintf(path, sizeof path, "%s/%s", cdir, name);
+    unsigned char *d;
+    long n = file_bytes(path, &d);
+    /* a flipped distance: the CRC fails, the table is computed and replaced */
+    d[n / 2] ^= 1;
+    write_bytes(path, d, n);
+    assert_int_equal(cov_optimal_init_cached(&a, w, cdir, &got, &e), 0);
+    assert_int_equal(got, 0);
+    assert_memory_equal(a.dist, fresh.dist, fresh.nstates * sizeof *fresh.dist);
+    cov_optimal_free(&a);
+    assert_int_equal(cov_optimal_init_cached(&a, w, cdir, &got, &e), 0);
+    assert_int_equal(got, 1);
+    cov_optimal_free(&a);
+    /* a file not ours under that name: used for nothing, left as it was */
+    write_bytes(path, (const unsigned char *)"my notes\n", 9);
+    assert_int_equal(cov_optimal_init_cached(&a, w, cdir, &got, &e), 0);
+    assert_int_equal(got, 0);
+    assert_memory_equal(a.dist, fresh.dist, fresh.nstates * sizeof *fresh.dist);
+    cov_optimal_free(&a);
+    unsigned char *keep;
+    assert_int_equal(file_bytes(path, &keep), 9);
+    assert_memory_equal(keep, "my notes\n", 9);
+    free(keep);
+    free(d);
+    cov_optimal_free(&fresh);
+    free(w);
+}
+
+/* covtrain with 3 drones keeps the oracle's table next to its runs (the
+ * out folder's parent): the second run reads it and logs the same bytes. */
+static void test_oracle_cache_runs(void **st)
+{
+    (void)st;
+#if !COV_IMPROVED_MAX || COV_MAX_DRONES < 3
+    skip();
+#endif
+    char path[512];
+    snprintf(path, sizeof path, "%s/experiments/exp6-three-drones.ini", COV_SOURCE_DIR);
+    cov_overrides o = {0};
+    cov_error e;
+    assert_int_equal(cov_overrides_add(&o, "experiment.episodes", "3", &e), 0);
+    assert_int_equal(cov_overrides_add(&o, "world.max_steps", "40", &e), 0);
+    assert_int_equal(cov_overrides_add(&o, "evaluation.starts", "4", &e), 0);
+    if (cov_config_load(&C, path, &o, &e))
+        fail_msg("%s", e.msg);
+    char runs[600];
+    snprintf(runs, sizeof runs, "%s/runs3", dir);
+    assert_int_equal(mkdir(runs, 0755), 0);
+    cov_train_result r1, r2;
+    train(sub("runs3/seed-01"), NULL, &r1);
+    train(sub("runs3/seed-02"), NULL, &r2);
+    assert_int_equal(r1.oracle_cached, 0);
+    assert_int_equal(r2.oracle_cached, 1);
+    char la[700], lb[700];
+    snprintf(la, sizeof la, "%s/seed-01/log.lcm", runs);
+    snprintf(lb, sizeof lb, "%s/seed-02/log.lcm", runs);
+    assert_same_file(la, lb);
+}
+
 /* A configuration built by hand past the file's bounds: the trainer stops
  * with a clear error at the first non-finite TD error, never writes NaN. */
 static void test_divergence_is_an_error(void **st)
@@ -695,6 +794,8 @@ int main(void)
         cmocka_unit_test(test_log_contents),
         cmocka_unit_test(test_bad_checkpoints),
         cmocka_unit_test(test_checkpoint_method),
+        cmocka_unit_test(test_oracle_cache_file),
+        cmocka_unit_test(test_oracle_cache_runs),
         cmocka_unit_test(test_divergence_is_an_error),
         cmocka_unit_test(test_refuses_to_overwrite),
         cmocka_unit_test(test_convergence_metric),

@@ -40,6 +40,10 @@ typedef struct cov_phases {
 } cov_phases;
 
 int cov_phases_init(cov_phases *P, const cov_config *c, int with_oracle, cov_error *e);
+/* The same, the oracles' tables kept in cache_dir (cov_optimal_init_cached;
+ * NULL: none); *cached (may be NULL): how many were read from it. */
+int cov_phases_init_cache(cov_phases *P, const cov_config *c, int with_oracle,
+                          const char *cache_dir, int *cached, cov_error *e);
 void cov_phases_fini(cov_phases *P);
 
 /* What one training episode did, as the simulator sees it. */
@@ -74,6 +78,9 @@ typedef struct cov_episodes {
 /* Phases with oracles, the start stream seeded from the configuration, at
  * episode 0. A resumed run then sets starts, ep and total. */
 int cov_episodes_init(cov_episodes *E, const cov_config *c, cov_error *e);
+/* The same, the oracles' tables kept in cache_dir (NULL: none). */
+int cov_episodes_init_cache(cov_episodes *E, const cov_config *c, const char *cache_dir,
+                            int *cached, cov_error *e);
 /* Draws the start of episode E->ep. -1 with e set if every start is already
  * a success state. */
 int cov_episodes_begin(cov_episodes *E, cov_error *e);

@@ -38,6 +38,14 @@ typedef struct cov_optimal {
 #define COV_OPTIMAL_BOUND_SUCC 100000u
 
 int cov_optimal_init(cov_optimal *o, const cov_world *w, cov_error *e);
+/* The same, with a table kept in cache_dir (NULL: none): a file
+ * oracle-<world digest>.dist that holds the table of exactly this world (its
+ * grid, team, footprints and field, checked when read, with a CRC), read if
+ * there, else computed and written (atomically; a file of that name that is
+ * not such a table is left alone). *cached (may be NULL): 1 if the table
+ * was read. An unwritable cache costs only the time. */
+int cov_optimal_init_cached(cov_optimal *o, const cov_world *w, const char *cache_dir,
+                            int *cached, cov_error *e);
 /* Minimum joint steps from s to a success state (in bound mode a lower
  * bound of it), or a COV_ORACLE_* code. */
 int cov_optimal_of(cov_optimal *o, const cov_state *s);

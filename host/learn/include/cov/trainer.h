@@ -26,7 +26,14 @@ typedef struct cov_train_opts {
     int64_t run_id;           /* the run id the summaries carry (covrun's, to compare) */
     int check_replicas;       /* compare every copy's digest after every episode
                                * (else at checkpoints and at the end) */
+    const char *oracle_cache; /* folder of the oracle tables' cache (a table that costs
+                               * more than COV_ORACLE_CACHE_WORK): NULL, the out_dir's
+                               * parent (next to the other runs); "": none */
 } cov_train_opts;
+
+/* The oracle tables worth a cache file: states x joint actions above this
+ * (3 drones on 6x6x3: 80 million; 2 drones on 7x7x4: 0.8 million, in ms) */
+#define COV_ORACLE_CACHE_WORK 8000000ull
 
 typedef struct cov_train_result {
     int episodes;             /* episodes trained in this run */
@@ -41,6 +48,7 @@ typedef struct cov_train_result {
     int conv_from;            /* convergence counted from this episode (0 unless the earlier
                                  episodes of a resumed run were not found) */
     uint32_t lp_failures;     /* of which did not return an optimal solution */
+    int oracle_cached;        /* oracle tables read from the cache */
     int oracle_bound;         /* 1: "optimal" lengths are an admissible lower bound */
 } cov_train_result;
 
