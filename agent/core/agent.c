@@ -244,11 +244,15 @@ static cov_pos imp_move1(const cov_agent *a, cov_pos t, int k)
 
 /* The geometry of one state: where each drone can be after one joint action
  * (slot k < 6: after its own action k; slot 6: where it is), the U entry of
- * each, and whether a move can be blocked at all (two drones within L1
- * distance 2: a target cell can then hold the other drone). */
+ * each, the theta entries of the tables (imp_tables) and which pairs of
+ * actions can block a move (conf[p] bit a_d 6 + a_e: the target of one of
+ * the two is where the other is or goes; near: any bit set). */
 typedef struct imp_local {
     cov_pos at[COV_MAX_DRONES][COV_IMP_SLOTS];
     int ub[COV_MAX_DRONES][COV_IMP_SLOTS];
+    int32_t ix[COV_IMP_TAB];   /* the table's theta entry */
+    int32_t ix2[COV_IMP_TAB];  /* its second (the pairs' joint cells), or -1 */
+    uint64_t conf[COV_MAX_PAIRS + 1];
     int near;
 } imp_local;
 
@@ -276,21 +280,67 @@ static inline int imp_pcell_entry(const cov_agent *a, int p, cov_pos u, cov_pos 
 
 static void imp_local_init(const cov_agent *a, const cov_state *s, imp_local *L)
 {
-    const int n = a->p.n;
+    const int n = a->p.n, S = COV_IMP_SLOTS;
     L->near = 0;
     for (int d = 0; d < n; d++) {
-        for (int k = 0; k < COV_IMP_SLOTS; k++) {
+        for (int k = 0; k < S; k++) {
             L->at[d][k] = k < COV_NUM_ACTIONS ? imp_move1(a, s->p[d], k) : s->p[d];
             L->ub[d][k] = d * a->ncell + imp_cell(a, L->at[d][k]);
+            L->ix[d * S + k] = L->ub[d][k];
+            L->ix2[d * S + k] = -1;
         }
-        for (int e = 0; e < d; e++) {
-            int dx = (int)s->p[d].x - (int)s->p[e].x, dy = (int)s->p[d].y - (int)s->p[e].y,
-                dz = (int)s->p[d].z - (int)s->p[e].z;
-            int l1 = (dx < 0 ? -dx : dx) + (dy < 0 ? -dy : dy) + (dz < 0 ? -dz : dz);
-            L->near |= l1 <= 2;
+    }
+    int32_t *ix = L->ix + n * S, *ix2 = L->ix2 + n * S;
+    for (int d = 0, p = 0; d < n; d++) {
+        for (int e = d + 1; e < n; e++, p++) {
+            for (int kd = 0; kd < S; kd++) {
+                for (int ke = 0; ke < S; ke++) {
+                    const int k = (p * S + kd) * S + ke;
+                    ix[k] = imp_pair_entry(a, p, L->at[d][kd], L->at[e][ke]);
+                    ix2[k] = a->pcell ? imp_pcell_entry(a, p, L->at[d][kd], L->at[e][ke]) : -1;
+                }
+            }
+            /* the pair's blocking actions: a target on the other's cell
+             * before or after its move */
+            uint64_t m = 0;
+            const int dx = (int)s->p[d].x - (int)s->p[e].x, dy = (int)s->p[d].y - (int)s->p[e].y,
+                      dz = (int)s->p[d].z - (int)s->p[e].z;
+            const int l1 = (dx < 0 ? -dx : dx) + (dy < 0 ? -dy : dy) + (dz < 0 ? -dz : dz);
+            for (int ad = 0; l1 <= 2 && ad < COV_NUM_ACTIONS; ad++) {
+                for (int ae = 0; ae < COV_NUM_ACTIONS; ae++) {
+                    cov_pos td = L->at[d][ad], te = L->at[e][ae];
+                    if (same_pos(td, s->p[e]) || same_pos(td, te) || same_pos(te, s->p[d]))
+                        m |= (uint64_t)1 << (ad * COV_NUM_ACTIONS + ae);
+                }
+            }
+            L->conf[p] = m;
+            L->near |= m != 0;
         }
     }
 }
+
+/* A pair (d, e > d) of the joint action with digits dig can block a move. */
+static inline int imp_conflict_level(int n, const imp_local *L, const int dig[], int d)
+{
+    const int p0 = d * n - d * (d + 1) / 2 - d - 1; /* pair (d, e) is p0 + e */
+    int c = 0;
+    for (int e = d + 1; e < n; e++)
+        c |= (int)(L->conf[p0 + e] >> (dig[d] * COV_NUM_ACTIONS + dig[e]) & 1u);
+    return c;
+}
+
+/* A move of the joint action with digits dig can be blocked. */
+static inline int imp_conflict(int n, const imp_local *L, const int dig[])
+{
+    for (int d = 0, p = 0; d < n; d++)
+        for (int e = d + 1; e < n; e++, p++)
+            if (L->conf[p] >> (dig[d] * COV_NUM_ACTIONS + dig[e]) & 1u)
+                return 1;
+    return 0;
+}
+
+static void imp_slots_blocked(const cov_agent *a, const imp_local *L, const int dig[],
+                              int slot[]);
 
 /* The slot of every drone after the joint action with digits dig: the
  * simulator's rule (drones move in order; a drone whose target cell holds
@@ -298,11 +348,18 @@ static void imp_local_init(const cov_agent *a, const cov_state *s, imp_local *L)
 static void imp_slots(const cov_agent *a, const imp_local *L, const int dig[], int slot[])
 {
     const int n = a->p.n;
-    if (!L->near) {
+    if (!L->near || !imp_conflict(n, L, dig)) {
         for (int d = 0; d < n; d++)
             slot[d] = dig[d];
         return;
     }
+    imp_slots_blocked(a, L, dig, slot);
+}
+
+/* imp_slots of a joint action with a move that can be blocked. */
+static void imp_slots_blocked(const cov_agent *a, const imp_local *L, const int dig[], int slot[])
+{
+    const int n = a->p.n;
     cov_pos cur[COV_MAX_DRONES];
     for (int d = 0; d < n; d++)
         cur[d] = L->at[d][COV_NUM_ACTIONS];
@@ -321,25 +378,19 @@ static void imp_slots(const cov_agent *a, const imp_local *L, const int dig[], i
 }
 
 /* Drone j's tables at a state: t[d 7 + k] = U[d][cell of slot k], then
- * t[7 n + p 49 + k_d 7 + k_e] = P[p][offset of slots k_d, k_e]. */
+ * t[7 n + p 49 + k_d 7 + k_e] = P[p][offset of slots k_d, k_e] (+ the
+ * pair's joint cells). */
 static void imp_tables(const cov_agent *a, const cov_real *th, const imp_local *L, double *t)
 {
-    const int n = a->p.n, S = COV_IMP_SLOTS;
-    for (int d = 0; d < n; d++)
-        for (int k = 0; k < S; k++)
-            t[d * S + k] = (double)th[L->ub[d][k]];
-    double *pt = t + n * S;
-    for (int d = 0, p = 0; d < n; d++) {
-        for (int e = d + 1; e < n; e++, p++) {
-            double *row = pt + p * S * S;
-            for (int kd = 0; kd < S; kd++)
-                for (int ke = 0; ke < S; ke++) {
-                    double v = (double)th[imp_pair_entry(a, p, L->at[d][kd], L->at[e][ke])];
-                    if (a->pcell)
-                        v += (double)th[imp_pcell_entry(a, p, L->at[d][kd], L->at[e][ke])];
-                    row[kd * S + ke] = v;
-                }
-        }
+    const int nu = a->p.n * COV_IMP_SLOTS, tl = nu + a->npair * COV_IMP_SLOTS * COV_IMP_SLOTS;
+    for (int k = 0; k < nu; k++)
+        t[k] = (double)th[L->ix[k]];
+    if (a->pcell) {
+        for (int k = nu; k < tl; k++)
+            t[k] = (double)th[L->ix[k]] + (double)th[L->ix2[k]];
+    } else {
+        for (int k = nu; k < tl; k++)
+            t[k] = (double)th[L->ix[k]];
     }
 }
 
@@ -393,34 +444,36 @@ static double imp_joint_value(const cov_agent *a, const imp_local *L, const doub
 }
 
 /* Every joint action's value from tables t, in joint order: out[A] if out
- * is not NULL; returns the maximum. With no move blocked (not near), digit
- * 0, the fastest, is added last so only the changed levels are recomputed;
- * each value has the same bits as imp_value's. */
+ * is not NULL; returns the maximum. Digit 0, the fastest, is added last so
+ * only the changed levels are recomputed; a joint action with a move that
+ * can be blocked is valued on its own slots. Each value has the same bits
+ * as imp_value's. */
 static double imp_enumerate(const cov_agent *a, const imp_local *L, const double *t, double *out)
 {
     const int n = a->p.n, nj = a->nj;
-    if (L->near) {
-        double best = 0.0;
-        for (int A = 0; A < nj; A++) {
-            double v = imp_joint_value(a, L, t, A);
-            if (out)
-                out[A] = v;
-            if (A == 0 || v > best)
-                best = v;
-        }
-        return best;
-    }
     int dig[COV_MAX_DRONES] = {0};
     double part[COV_MAX_DRONES + 1];
+    /* cpart[d]: a pair (d', e), d <= d' < e, can block at these digits */
+    int cpart[COV_MAX_DRONES + 1];
     part[n] = 0.0;
-    for (int d = n - 1; d >= 0; d--)
+    cpart[n] = 0;
+    for (int d = n - 1; d >= 0; d--) {
         part[d] = imp_level(n, t, dig, d, part[d + 1]);
-    double best = part[0];
+        cpart[d] = cpart[d + 1] | imp_conflict_level(n, L, dig, d);
+    }
+    double best = 0.0;
     for (int A = 0;;) {
+        /* a joint action whose move can be blocked: its own afterstate */
+        double v = part[0];
+        if (cpart[0]) {
+            int sl[COV_MAX_DRONES];
+            imp_slots_blocked(a, L, dig, sl);
+            v = imp_value(n, t, sl);
+        }
         if (out)
-            out[A] = part[0];
-        if (part[0] > best)
-            best = part[0];
+            out[A] = v;
+        if (A == 0 || v > best)
+            best = v;
         if (++A == nj)
             break;
         int l = 0;
@@ -428,19 +481,50 @@ static double imp_enumerate(const cov_agent *a, const imp_local *L, const double
             dig[l] = 0;
             l++;
         }
-        for (int d = l; d >= 0; d--)
+        for (int d = l; d >= 0; d--) {
             part[d] = imp_level(n, t, dig, d, part[d + 1]);
+            cpart[d] = cpart[d + 1] | (L->near && imp_conflict_level(n, L, dig, d));
+        }
     }
     return best;
 }
 
+/* The afterstate of (s, joint) by the simulator's rule, without the tables. */
+static void imp_after(const cov_agent *a, const cov_state *s, int joint, cov_pos at[])
+{
+    const int n = a->p.n;
+    for (int d = 0; d < n; d++)
+        at[d] = s->p[d];
+    for (int i = 0; i < n; i++, joint /= COV_NUM_ACTIONS) {
+        cov_pos t = imp_move1(a, at[i], joint % COV_NUM_ACTIONS);
+        int blocked = 0;
+        for (int j = 0; j < n; j++)
+            blocked |= j != i && same_pos(at[j], t);
+        if (!blocked)
+            at[i] = t;
+    }
+}
+
+/* Q_j(s, joint) from its afterstate's entries, in imp_value's order of
+ * additions (the same bits as the value from the tables). */
 static cov_real imp_q(const cov_agent *a, int j, const cov_state *s, int joint)
 {
-    imp_local L;
-    double t[COV_IMP_TAB];
-    imp_local_init(a, s, &L);
-    imp_tables(a, a->theta[j], &L, t);
-    return (cov_real)imp_joint_value(a, &L, t, joint);
+    const int n = a->p.n;
+    const cov_real *th = a->theta[j];
+    cov_pos at[COV_MAX_DRONES];
+    imp_after(a, s, joint, at);
+    double v = 0.0;
+    for (int d = n - 1; d >= 0; d--) {
+        v = v + (double)th[d * a->ncell + imp_cell(a, at[d])];
+        for (int e = d + 1; e < n; e++) {
+            const int p = pair_index(n, d, e);
+            double w = (double)th[imp_pair_entry(a, p, at[d], at[e])];
+            if (a->pcell)
+                w += (double)th[imp_pcell_entry(a, p, at[d], at[e])];
+            v += w;
+        }
+    }
+    return (cov_real)v;
 }
 
 static double imp_qmax(const cov_agent *a, int j, const cov_state *s)
@@ -563,21 +647,18 @@ static void imp_decide_greedy(cov_agent *a, const cov_state *s, cov_rng *rng, co
 static int imp_entries(const cov_agent *a, const cov_state *s, int joint, int32_t idx[])
 {
     const int n = a->p.n;
-    imp_local L;
-    int dig[COV_MAX_DRONES] = {0}, sl[COV_MAX_DRONES];
-    imp_local_init(a, s, &L);
-    joint_digits(n, joint, dig);
-    imp_slots(a, &L, dig, sl);
+    cov_pos at[COV_MAX_DRONES];
+    imp_after(a, s, joint, at);
     int m = 0;
     for (int d = 0; d < n; d++)
-        idx[m++] = L.ub[d][sl[d]];
+        idx[m++] = d * a->ncell + imp_cell(a, at[d]);
     for (int d = 0, p = 0; d < n; d++)
         for (int e = d + 1; e < n; e++, p++)
-            idx[m++] = imp_pair_entry(a, p, L.at[d][sl[d]], L.at[e][sl[e]]);
+            idx[m++] = imp_pair_entry(a, p, at[d], at[e]);
     if (a->pcell)
         for (int d = 0, p = 0; d < n; d++)
             for (int e = d + 1; e < n; e++, p++)
-                idx[m++] = imp_pcell_entry(a, p, L.at[d][sl[d]], L.at[e][sl[e]]);
+                idx[m++] = imp_pcell_entry(a, p, at[d], at[e]);
     return m;
 }
 
