@@ -356,18 +356,19 @@ static void imp_slots(const cov_agent *a, const imp_local *L, const int dig[], i
     imp_slots_blocked(a, L, dig, slot);
 }
 
-/* imp_slots of a joint action with a move that can be blocked. */
+/* imp_slots of a joint action with a move that can be blocked (cells
+ * compared as their U entries less the drone's block: ub[d][k] - d ncell). */
 static void imp_slots_blocked(const cov_agent *a, const imp_local *L, const int dig[], int slot[])
 {
     const int n = a->p.n;
-    cov_pos cur[COV_MAX_DRONES];
+    int cur[COV_MAX_DRONES];
     for (int d = 0; d < n; d++)
-        cur[d] = L->at[d][COV_NUM_ACTIONS];
+        cur[d] = L->ub[d][COV_NUM_ACTIONS] - d * a->ncell;
     for (int i = 0; i < n; i++) {
-        cov_pos t = L->at[i][dig[i]];
+        const int t = L->ub[i][dig[i]] - i * a->ncell;
         int blocked = 0;
         for (int j = 0; j < n; j++)
-            blocked |= j != i && same_pos(cur[j], t);
+            blocked |= (j != i) & (cur[j] == t);
         if (blocked) {
             slot[i] = COV_NUM_ACTIONS;
         } else {
@@ -450,38 +451,55 @@ static double imp_joint_value(const cov_agent *a, const imp_local *L, const doub
  * as imp_value's. */
 static double imp_enumerate(const cov_agent *a, const imp_local *L, const double *t, double *out)
 {
-    const int n = a->p.n, nj = a->nj;
+    const int n = a->p.n, nj = a->nj, S = COV_IMP_SLOTS;
     int dig[COV_MAX_DRONES] = {0};
     double part[COV_MAX_DRONES + 1];
     /* cpart[d]: a pair (d', e), d <= d' < e, can block at these digits */
     int cpart[COV_MAX_DRONES + 1];
     part[n] = 0.0;
     cpart[n] = 0;
-    for (int d = n - 1; d >= 0; d--) {
+    for (int d = n - 1; d >= 1; d--) {
         part[d] = imp_level(n, t, dig, d, part[d + 1]);
         cpart[d] = cpart[d + 1] | imp_conflict_level(n, L, dig, d);
     }
+    const double *pt = t + n * S;
     double best = 0.0;
     for (int A = 0;;) {
-        /* a joint action whose move can be blocked: its own afterstate */
-        double v = part[0];
-        if (cpart[0]) {
-            int sl[COV_MAX_DRONES];
-            imp_slots_blocked(a, L, dig, sl);
-            v = imp_value(n, t, sl);
+        /* drone 0's six actions at the other drones' digits: level 0 of
+         * imp_level (its own term, then its pairs in order) */
+        const double *row[COV_MAX_DRONES];
+        unsigned c0 = 0;
+        for (int e = 1; e < n; e++) {
+            row[e] = pt + (e - 1) * S * S + dig[e]; /* pair (0, e) is e - 1 */
+            const uint64_t m = L->conf[e - 1] >> dig[e];
+            for (int a0 = 0; a0 < COV_NUM_ACTIONS; a0++)
+                c0 |= (unsigned)(m >> (a0 * COV_NUM_ACTIONS) & 1u) << a0;
         }
-        if (out)
-            out[A] = v;
-        if (A == 0 || v > best)
-            best = v;
-        if (++A == nj)
+        for (int a0 = 0; a0 < COV_NUM_ACTIONS; a0++, A++) {
+            double v = part[1 < n ? 1 : n] + t[a0];
+            for (int e = 1; e < n; e++)
+                v += row[e][a0 * S];
+            if (cpart[1 < n ? 1 : n] || (c0 >> a0 & 1u)) {
+                /* a joint action whose move can be blocked: its own afterstate */
+                int sl[COV_MAX_DRONES];
+                dig[0] = a0;
+                imp_slots_blocked(a, L, dig, sl);
+                v = imp_value(n, t, sl);
+            }
+            if (out)
+                out[A] = v;
+            if (A == 0 || v > best)
+                best = v;
+        }
+        dig[0] = 0;
+        if (A == nj)
             break;
-        int l = 0;
+        int l = 1;
         while (++dig[l] == COV_NUM_ACTIONS) {
             dig[l] = 0;
             l++;
         }
-        for (int d = l; d >= 0; d--) {
+        for (int d = l; d >= 1; d--) {
             part[d] = imp_level(n, t, dig, d, part[d + 1]);
             cpart[d] = cpart[d + 1] | (L->near && imp_conflict_level(n, L, dig, d));
         }
@@ -540,9 +558,10 @@ static double imp_qmax(const cov_agent *a, int j, const cov_state *s)
  * a zero). */
 static int same_bytes(const double *x, const double *y, int count)
 {
-    const unsigned char *p = (const unsigned char *)x, *q = (const unsigned char *)y;
-    for (size_t k = 0; k < (size_t)count * sizeof(double); k++)
-        if (p[k] != q[k])
+    /* equal values of the same sign have the same bytes (a NaN compares
+     * unequal: the tables are then taken as different, which is safe) */
+    for (int k = 0; k < count; k++)
+        if (!(x[k] == y[k]) || !signbit(x[k]) != !signbit(y[k]))
             return 0;
     return 1;
 }
