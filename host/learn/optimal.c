@@ -53,6 +53,102 @@ static int bound_of(const cov_optimal *o, const cov_state *s)
     return best;
 }
 
+int cov_optimal_table_fast(const cov_world *w, int16_t *dist, uint64_t nstates, uint32_t *succ)
+{
+    if (cov_oracle_states(w, nstates) != nstates || nstates > UINT32_MAX)
+        return COV_ORACLE_TOO_LARGE;
+    const int n = w->n, nj = cov_joint_count(n), zl = w->nz - 1;
+    const uint32_t P = (uint32_t)(w->nx * w->ny * zl);
+    /* mv[q 6 + a]: position index q after action a alone (cov_step's rule) */
+    uint32_t *mv = malloc((size_t)P * COV_NUM_ACTIONS * sizeof *mv);
+    if (!mv)
+        return cov_oracle_table_ws(w, dist, nstates, succ);
+    for (uint32_t q = 0; q < P; q++) {
+        int x = (int)(q / (uint32_t)zl) / w->ny, y = (int)(q / (uint32_t)zl) % w->ny,
+            z = (int)(q % (uint32_t)zl) + 1;
+        for (int a = 0; a < COV_NUM_ACTIONS; a++) {
+            int tx = x, ty = y, tz = z;
+            switch (a) {
+            case COV_XM: if (tx > 0) tx--; break;
+            case COV_XP: if (tx + 1 < w->nx) tx++; break;
+            case COV_YM: if (ty > 0) ty--; break;
+            case COV_YP: if (ty + 1 < w->ny) ty++; break;
+            case COV_ZM: if (tz > 1) tz--; break;
+            default: if (tz + 1 < w->nz) tz++; break;
+            }
+            mv[q * COV_NUM_ACTIONS + (uint32_t)a] = (uint32_t)((tx * w->ny + ty) * zl + tz - 1);
+        }
+    }
+    uint32_t pw[COV_MAX_DRONES];
+    pw[0] = 1;
+    for (int i = 1; i < n; i++)
+        pw[i] = pw[i - 1] * P;
+    int any = 0;
+    for (uint64_t c = 0; c < nstates; c++) {
+        uint32_t q[COV_MAX_DRONES], rest = (uint32_t)c;
+        int bad = 0;
+        for (int i = 0; i < n; i++) {
+            q[i] = rest % P;
+            rest /= P;
+            for (int j = 0; j < i; j++)
+                bad |= q[j] == q[i];
+        }
+        cov_state s;
+        cov_state_decode(w, (uint32_t)c, &s);
+        int goal = !bad && cov_is_success(w, &s);
+        dist[c] = goal ? 0 : -1;
+        any |= goal;
+        uint32_t *row = succ + c * (uint64_t)nj;
+        if (bad) {
+            for (int a = 0; a < nj; a++)
+                row[a] = (uint32_t)c; /* never assigned: its own distance is -1 */
+            continue;
+        }
+        /* the drones move in order; a target cell that holds another drone
+         * (moved or not) blocks */
+        for (int a = 0, k = 0; a < nj; a++) {
+            uint32_t cur[COV_MAX_DRONES];
+            for (int i = 0; i < n; i++)
+                cur[i] = q[i];
+            k = a;
+            uint32_t code = 0;
+            for (int i = 0; i < n; i++, k /= COV_NUM_ACTIONS) {
+                uint32_t t = mv[q[i] * COV_NUM_ACTIONS + (uint32_t)(k % COV_NUM_ACTIONS)];
+                int blocked = 0;
+                for (int j = 0; j < n; j++)
+                    blocked |= j != i && cur[j] == t;
+                if (!blocked)
+                    cur[i] = t;
+            }
+            for (int i = 0; i < n; i++)
+                code += cur[i] * pw[i];
+            row[a] = code;
+        }
+    }
+    free(mv);
+    if (!any)
+        return COV_ORACLE_NO_SUCCESS;
+    /* the sweeps of cov_oracle_table, on the successor codes */
+    int k = 0, changed = 1;
+    while (changed && k < INT16_MAX - 1) {
+        changed = 0;
+        k++;
+        for (uint64_t c = 0; c < nstates; c++) {
+            if (dist[c] >= 0)
+                continue;
+            const uint32_t *row = succ + c * (uint64_t)nj;
+            for (int a = 0; a < nj; a++) {
+                if (dist[row[a]] == k - 1) {
+                    dist[c] = (int16_t)k;
+                    changed = 1;
+                    break;
+                }
+            }
+        }
+    }
+    return k - 1;
+}
+
 int cov_optimal_init(cov_optimal *o, const cov_world *w, cov_error *e)
 {
     memset(o, 0, sizeof *o);
@@ -75,7 +171,7 @@ int cov_optimal_init(cov_optimal *o, const cov_world *w, cov_error *e)
         uint32_t *succ = n * joint * sizeof(uint32_t) <= COV_OPTIMAL_SUCC_BYTES
                              ? malloc(n * joint * sizeof(uint32_t))
                              : NULL;
-        o->status = succ ? cov_oracle_table_ws(w, o->dist, n, succ)
+        o->status = succ ? cov_optimal_table_fast(w, o->dist, n, succ)
                          : cov_oracle_table(w, o->dist, n);
         free(succ);
         return 0;

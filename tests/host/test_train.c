@@ -540,6 +540,40 @@ static void test_checkpoint_method(void **st)
     assert_int_equal(r.episodes, 20);
 }
 
+/* The oracle's fast table (successors from single moves) equals the sim
+ * core's (cov_step per joint action), distance for distance: 2 drones at
+ * two fields of view, 3 drones, 4 drones, fields with and without a
+ * success state (small grids: the successors of 3 and 4 drones take 12
+ * and 21 MB). */
+static void test_oracle_fast_table(void **st)
+{
+    (void)st;
+    static const struct { int nx, ny, nz, n; double fov; int full; } W[] = {
+        {7, 7, 4, 2, 30.0, 0}, {7, 7, 4, 2, 45.0, 0}, {4, 3, 3, 3, 30.0, 1},
+        {2, 2, 3, 4, 30.0, 1}, {4, 4, 3, 2, 30.0, 1}};
+    cov_world *w = malloc(sizeof *w);
+    for (size_t k = 0; k < sizeof W / sizeof W[0]; k++) {
+        uint8_t foi[COV_MAX_X * COV_MAX_Y] = {0};
+        for (int c = 0; c < W[k].nx * W[k].ny; c++)
+            foi[c] = W[k].full ? 1 : (uint8_t)(c % 5 == 1 || c == 17 || c == 18);
+        assert_int_equal(cov_world_init(w, W[k].nx, W[k].ny, W[k].nz, W[k].n, W[k].fov, foi, 50),
+                         COV_OK);
+        uint64_t n = cov_oracle_states(w, 40000000ull);
+        uint64_t nj = (uint64_t)cov_joint_count(W[k].n);
+        int16_t *a = malloc(n * sizeof *a), *b = malloc(n * sizeof *b);
+        uint32_t *succ = malloc(n * nj * sizeof *succ);
+        assert_true(a && b && succ);
+        int sa = cov_oracle_table_ws(w, a, n, succ), sb = cov_optimal_table_fast(w, b, n, succ);
+        assert_int_equal(sa, sb);
+        if (sa >= 0)
+            assert_memory_equal(a, b, n * sizeof *a);
+        free(a);
+        free(b);
+        free(succ);
+    }
+    free(w);
+}
+
 /* The oracle's table cache: a table read back equals the one computed, a
  * damaged cache file is computed again and replaced, a foreign file of
  * the cache's name is left alone. */
@@ -794,6 +828,7 @@ int main(void)
         cmocka_unit_test(test_log_contents),
         cmocka_unit_test(test_bad_checkpoints),
         cmocka_unit_test(test_checkpoint_method),
+        cmocka_unit_test(test_oracle_fast_table),
         cmocka_unit_test(test_oracle_cache_file),
         cmocka_unit_test(test_oracle_cache_runs),
         cmocka_unit_test(test_divergence_is_an_error),

@@ -38,6 +38,9 @@ typedef struct cov_optimal {
 #define COV_OPTIMAL_BOUND_SUCC 100000u
 
 int cov_optimal_init(cov_optimal *o, const cov_world *w, cov_error *e);
+/* cov_oracle_table_ws's table (the same distances, tested), its successors
+ * from a table of single moves instead of cov_step per joint action. */
+int cov_optimal_table_fast(const cov_world *w, int16_t *dist, uint64_t nstates, uint32_t *succ);
 /* The same, with a table kept in cache_dir (NULL: none): a file
  * oracle-<world digest>.dist that holds the table of exactly this world (its
  * grid, team, footprints and field, checked when read, with a CRC), read if
