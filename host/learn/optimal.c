@@ -106,23 +106,28 @@ int cov_optimal_table_fast(const cov_world *w, int16_t *dist, uint64_t nstates, 
         }
         /* the drones move in order; a target cell that holds another drone
          * (moved or not) blocks */
-        for (int a = 0, k = 0; a < nj; a++) {
+        const uint32_t *m[COV_MAX_DRONES];
+        for (int i = 0; i < n; i++)
+            m[i] = mv + q[i] * COV_NUM_ACTIONS;
+        int dig[COV_MAX_DRONES] = {0};
+        for (int a = 0; a < nj; a++) {
             uint32_t cur[COV_MAX_DRONES];
             for (int i = 0; i < n; i++)
                 cur[i] = q[i];
-            k = a;
             uint32_t code = 0;
-            for (int i = 0; i < n; i++, k /= COV_NUM_ACTIONS) {
-                uint32_t t = mv[q[i] * COV_NUM_ACTIONS + (uint32_t)(k % COV_NUM_ACTIONS)];
+            for (int i = 0; i < n; i++) {
+                uint32_t t = m[i][dig[i]];
                 int blocked = 0;
                 for (int j = 0; j < n; j++)
-                    blocked |= j != i && cur[j] == t;
+                    blocked |= (j != i) & (cur[j] == t);
                 if (!blocked)
                     cur[i] = t;
             }
             for (int i = 0; i < n; i++)
                 code += cur[i] * pw[i];
             row[a] = code;
+            for (int i = 0; i < n && ++dig[i] == COV_NUM_ACTIONS; i++)
+                dig[i] = 0; /* the next joint action: digit 0 fastest */
         }
     }
     free(mv);
