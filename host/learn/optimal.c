@@ -53,6 +53,37 @@ static int bound_of(const cov_optimal *o, const cov_state *s)
     return best;
 }
 
+/* The joint successor codes of state q (position indices) under every joint
+ * action, digit 0 fastest, by cov_step's rule: drones move in order; a
+ * target cell that holds another drone (moved or not) blocks. */
+static void successors(int n, int nj, const uint32_t *mv, const uint32_t *pw, const uint32_t q[],
+                       uint32_t *row)
+{
+    const uint32_t *m[COV_MAX_DRONES];
+    for (int i = 0; i < n; i++)
+        m[i] = mv + q[i] * COV_NUM_ACTIONS;
+    int dig[COV_MAX_DRONES] = {0};
+    for (int a = 0; a < nj; a++) {
+        uint32_t cur[COV_MAX_DRONES];
+        for (int i = 0; i < n; i++)
+            cur[i] = q[i];
+        uint32_t code = 0;
+        for (int i = 0; i < n; i++) {
+            uint32_t t = m[i][dig[i]];
+            int blocked = 0;
+            for (int j = 0; j < n; j++)
+                blocked |= (j != i) & (cur[j] == t);
+            if (!blocked)
+                cur[i] = t;
+        }
+        for (int i = 0; i < n; i++)
+            code += cur[i] * pw[i];
+        row[a] = code;
+        for (int i = 0; i < n && ++dig[i] == COV_NUM_ACTIONS; i++)
+            dig[i] = 0;
+    }
+}
+
 int cov_optimal_table_fast(const cov_world *w, int16_t *dist, uint64_t nstates, uint32_t *succ)
 {
     if (cov_oracle_states(w, nstates) != nstates || nstates > UINT32_MAX)
@@ -62,7 +93,8 @@ int cov_optimal_table_fast(const cov_world *w, int16_t *dist, uint64_t nstates, 
     /* mv[q 6 + a]: position index q after action a alone (cov_step's rule) */
     uint32_t *mv = malloc((size_t)P * COV_NUM_ACTIONS * sizeof *mv);
     if (!mv)
-        return cov_oracle_table_ws(w, dist, nstates, succ);
+        return succ ? cov_oracle_table_ws(w, dist, nstates, succ)
+                    : cov_oracle_table(w, dist, nstates);
     for (uint32_t q = 0; q < P; q++) {
         int x = (int)(q / (uint32_t)zl) / w->ny, y = (int)(q / (uint32_t)zl) % w->ny,
             z = (int)(q % (uint32_t)zl) + 1;
@@ -96,52 +128,43 @@ int cov_optimal_table_fast(const cov_world *w, int16_t *dist, uint64_t nstates, 
         cov_state s;
         cov_state_decode(w, (uint32_t)c, &s);
         int goal = !bad && cov_is_success(w, &s);
-        dist[c] = goal ? 0 : -1;
+        /* -2: invalid (two drones on one cell), never assigned, reported -1 */
+        dist[c] = goal ? 0 : bad ? -2 : -1;
         any |= goal;
+        if (!succ)
+            continue;
         uint32_t *row = succ + c * (uint64_t)nj;
         if (bad) {
             for (int a = 0; a < nj; a++)
-                row[a] = (uint32_t)c; /* never assigned: its own distance is -1 */
+                row[a] = (uint32_t)c;
             continue;
         }
-        /* the drones move in order; a target cell that holds another drone
-         * (moved or not) blocks */
-        const uint32_t *m[COV_MAX_DRONES];
-        for (int i = 0; i < n; i++)
-            m[i] = mv + q[i] * COV_NUM_ACTIONS;
-        int dig[COV_MAX_DRONES] = {0};
-        for (int a = 0; a < nj; a++) {
-            uint32_t cur[COV_MAX_DRONES];
-            for (int i = 0; i < n; i++)
-                cur[i] = q[i];
-            uint32_t code = 0;
-            for (int i = 0; i < n; i++) {
-                uint32_t t = m[i][dig[i]];
-                int blocked = 0;
-                for (int j = 0; j < n; j++)
-                    blocked |= (j != i) & (cur[j] == t);
-                if (!blocked)
-                    cur[i] = t;
-            }
-            for (int i = 0; i < n; i++)
-                code += cur[i] * pw[i];
-            row[a] = code;
-            for (int i = 0; i < n && ++dig[i] == COV_NUM_ACTIONS; i++)
-                dig[i] = 0; /* the next joint action: digit 0 fastest */
-        }
+        successors(n, nj, mv, pw, q, row);
     }
-    free(mv);
-    if (!any)
+    if (!any) {
+        free(mv);
         return COV_ORACLE_NO_SUCCESS;
-    /* the sweeps of cov_oracle_table, on the successor codes */
+    }
+    /* the sweeps of cov_oracle_table: dist[c] = k when a successor has k - 1
+     * (the successors from the workspace, or computed again each sweep) */
+    uint32_t local[COV_MAX_JOINT];
     int k = 0, changed = 1;
     while (changed && k < INT16_MAX - 1) {
         changed = 0;
         k++;
         for (uint64_t c = 0; c < nstates; c++) {
-            if (dist[c] >= 0)
+            if (dist[c] != -1)
                 continue;
             const uint32_t *row = succ + c * (uint64_t)nj;
+            if (!succ) {
+                uint32_t q[COV_MAX_DRONES], rest = (uint32_t)c;
+                for (int i = 0; i < n; i++) {
+                    q[i] = rest % P;
+                    rest /= P;
+                }
+                successors(n, nj, mv, pw, q, local);
+                row = local;
+            }
             for (int a = 0; a < nj; a++) {
                 if (dist[row[a]] == k - 1) {
                     dist[c] = (int16_t)k;
@@ -151,6 +174,10 @@ int cov_optimal_table_fast(const cov_world *w, int16_t *dist, uint64_t nstates, 
             }
         }
     }
+    for (uint64_t c = 0; c < nstates; c++)
+        if (dist[c] == -2)
+            dist[c] = -1;
+    free(mv);
     return k - 1;
 }
 
@@ -176,8 +203,7 @@ int cov_optimal_init(cov_optimal *o, const cov_world *w, cov_error *e)
         uint32_t *succ = n * joint * sizeof(uint32_t) <= COV_OPTIMAL_SUCC_BYTES
                              ? malloc(n * joint * sizeof(uint32_t))
                              : NULL;
-        o->status = succ ? cov_optimal_table_fast(w, o->dist, n, succ)
-                         : cov_oracle_table(w, o->dist, n);
+        o->status = cov_optimal_table_fast(w, o->dist, n, succ);
         free(succ);
         return 0;
     }

@@ -567,6 +567,11 @@ static void test_oracle_fast_table(void **st)
         assert_int_equal(sa, sb);
         if (sa >= 0)
             assert_memory_equal(a, b, n * sizeof *a);
+        /* without a workspace */
+        memset(b, 0x55, n * sizeof *b);
+        assert_int_equal(cov_optimal_table_fast(w, b, n, NULL), sa);
+        if (sa >= 0)
+            assert_memory_equal(a, b, n * sizeof *a);
         free(a);
         free(b);
         free(succ);

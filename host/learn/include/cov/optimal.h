@@ -39,7 +39,9 @@ typedef struct cov_optimal {
 
 int cov_optimal_init(cov_optimal *o, const cov_world *w, cov_error *e);
 /* cov_oracle_table_ws's table (the same distances, tested), its successors
- * from a table of single moves instead of cov_step per joint action. */
+ * from a table of single moves instead of cov_step per joint action; with
+ * succ NULL (no workspace) they are computed again in every sweep, as
+ * cov_oracle_table does. */
 int cov_optimal_table_fast(const cov_world *w, int16_t *dist, uint64_t nstates, uint32_t *succ);
 /* The same, with a table kept in cache_dir (NULL: none): a file
  * oracle-<world digest>.dist that holds the table of exactly this world (its
