@@ -9,10 +9,9 @@
 # Environment:
 #   COV_BUILD_DIR  C build to use (default build/)
 #   COV_SEEDS      seeds of the 2-drone experiments (default "1 2 ... 10")
-#   COV_SEEDS3     seeds of the 3-drone experiments (default "1 2 3 4 5")
-#   COV_SEEDS4     seeds of the 4-drone experiments (default "1")
-#   COV_EPISODES4  episodes of the 4-drone runs (default 500; the target is
-#                  5000, see docs/results-improved.md)
+#   COV_SEEDS3     seeds of the 3-drone experiments (default "1 2 ... 10")
+#   COV_SEEDS4     seeds of the 4-drone experiments (default "1 2 3")
+#   COV_EPISODES4  episodes of the 4-drone runs (default 5000, the target's)
 #   COV_OUT_MD     where the table goes (default docs/results-improved.md)
 #   COV_TABLE_ONLY 1: no training, only the table from the runs in RUNS_DIR
 set -euo pipefail
@@ -23,9 +22,9 @@ COVTRAIN="$BUILD/bin/covtrain"
 [ -x "$COVTRAIN" ] || { echo "improved: $COVTRAIN is missing: build first" >&2; exit 1; }
 OUT="${1:-runs/improved}"
 SEEDS="${COV_SEEDS:-$(seq -s ' ' 1 10)}"
-SEEDS3="${COV_SEEDS3:-1 2 3 4 5}"
-SEEDS4="${COV_SEEDS4:-1}"
-EP4="${COV_EPISODES4:-500}"
+SEEDS3="${COV_SEEDS3:-$(seq -s ' ' 1 10)}"
+SEEDS4="${COV_SEEDS4:-1 2 3}"
+EP4="${COV_EPISODES4:-5000}"
 MD="${COV_OUT_MD:-docs/results-improved.md}"
 if [ "${COV_TABLE_ONLY:-0}" != 1 ]; then
 rm -rf "$OUT"
@@ -43,7 +42,7 @@ run() {
   echo "improved: $name $method (seeds $*)"
 }
 
-for exp in exp1-baseline exp2-foi exp3-fov exp4-fov-foi2 exp5-fov-foi3; do
+for exp in exp1-baseline exp2-foi exp3-fov exp4-fov-foi2 exp5-fov-foi3 exp10-two-heldout; do
   for m in paper improved; do
     # shellcheck disable=SC2086
     run "$exp-500" "$exp" 500 "$m" $SEEDS
@@ -112,10 +111,13 @@ def fmt(xs, worst, digits=3):
     return f"{statistics.median(xs):.{digits}f} ({worst(xs):.{digits}f})"
 
 rows, abl = [], []
+stats = {}
 adir = out / "ablation"
 if adir.is_dir():
     for run in sorted(adir.iterdir()):
-        S = [summary(s / "summary.txt") for s in sorted(run.iterdir())]
+        S = [summary(s / "summary.txt") for s in sorted(run.iterdir()) if s.name.startswith("seed-") and (s / "summary.txt").is_file()]
+        if not S:
+            continue
         eps = S[0]["episodes"]
         succ = [num(s.get(f"greedy_success_{eps}")) for s in S]
         ratio = [num(s.get(f"greedy_ratio_{eps}")) for s in S]
@@ -128,7 +130,9 @@ for run in sorted(p for p in out.iterdir() if p.is_dir() and p.name != "ablation
         d = run / method
         if not d.is_dir():
             continue
-        S = [summary(s / "summary.txt") for s in sorted(d.iterdir())]
+        S = [summary(s / "summary.txt") for s in sorted(d.iterdir()) if s.name.startswith("seed-") and (s / "summary.txt").is_file()]
+        if not S:
+            continue
         eps = S[0]["episodes"]
         succ = [num(s.get(f"greedy_success_{eps}")) for s in S]
         ratio = [num(s.get(f"greedy_ratio_{eps}")) for s in S]
@@ -142,6 +146,51 @@ for run in sorted(p for p in out.iterdir() if p.is_dir() and p.name != "ablation
             recs += f", {never} never"
         rows.append(f"| {run.name} | {method} | {eps} | {len(S)} | {fmt(succ, min)} | "
                     f"{fmt(ratio, max)} | {recs} | {fmt(wall, max, 2)} | {lpf} |")
+        med = lambda xs: statistics.median([x for x in xs if x is not None]) \
+            if any(x is not None for x in xs) else None
+        stats[(run.name, method)] = dict(
+            eps=int(eps), succ=med(succ), ratio=med(ratio), wall=max(wall),
+            rec=med(rec) if any("reconvergence_3" in s for s in S) else None,
+            never=never, seeds=len(S))
+
+def verdicts():
+    out = ["| target | run | median | met |", "|---|---|---|---|"]
+    def row(target, run, ok, what):
+        out.append(f"| {target} | {run} | {what} | {'yes' if ok else 'NO'} |")
+    def get(run):
+        return stats.get((run, "improved"))
+    for exp in ("exp1-baseline", "exp2-foi", "exp3-fov", "exp4-fov-foi2", "exp5-fov-foi3",
+                "exp10-two-heldout"):
+        for eps, smin, rmax in ((500, 0.95, 1.3), (2000, 0.99, 1.15)):
+            st = get(f"{exp}-{eps}")
+            if not st:
+                continue
+            ok = st["succ"] is not None and st["succ"] >= smin and st["ratio"] is not None \
+                and st["ratio"] <= rmax
+            row(f"2 drones, {eps} episodes: success >= {smin}, <= {rmax} x optimal",
+                f"{exp}-{eps}", ok, f"{st['succ']:.3f} at {st['ratio'] or float('nan'):.3f}")
+        st = get(f"{exp}-2000")
+        if st and st["rec"] is not None:
+            ok = st["rec"] <= 50 and st["never"] == 0
+            row("back under 3 x optimal within 50 episodes of the change", f"{exp}-2000", ok,
+                f"{st['rec']:.0f} episodes" + (f", {st['never']} never" if st["never"] else ""))
+    for exp in ("exp6-three-drones", "exp8-three-heldout"):
+        st = get(exp)
+        if st:
+            ok = st["eps"] >= 2000 and st["succ"] >= 0.95 and st["ratio"] is not None \
+                and st["ratio"] <= 1.5
+            row("3 drones, 2,000 episodes: success >= 0.95, <= 1.5 x optimal", exp, ok,
+                f"{st['succ']:.3f} at {st['ratio'] or float('nan'):.3f}")
+            row("3 drones: a run under 30 s with the oracle (slowest seed)", exp,
+                st["wall"] < 30, f"{st['wall']:.1f} s")
+    for exp in ("exp7-four-drones", "exp9-four-heldout"):
+        st = get(exp)
+        if st:
+            row(f"4 drones, 5,000 episodes: success >= 0.9 (run: {st['eps']})", exp,
+                st["eps"] >= 5000 and st["succ"] >= 0.9, f"{st['succ']:.3f}")
+            row("4 drones: a run under 60 s (slowest seed)", exp, st["wall"] < 60,
+                f"{st['wall']:.1f} s")
+    return out
 
 text = f"""# method = paper beside method = improved
 
@@ -153,7 +202,9 @@ ratio = mean steps / optimal of the successful starts; for 4 drones the
 "optimal" is an admissible LOWER BOUND, so the ratio is an upper bound of
 the true one). reconv_3: episodes after the change until the rolling median
 of steps / optimal stays under 3 (failed episodes count as infinitely
-long). wall_s includes the oracle (for 3 drones its table: about 7 s).
+long). wall_s includes the oracle: for 3 drones the first seed of a run
+folder computes its table (about 7 s) and keeps it there
+(`oracle-<digest>.dist`), the other seeds read it.
 
 | run | method | episodes | seeds | greedy success | steps / optimal | reconv_3 | wall_s | lp_failures |
 |---|---|---|---|---|---|---|---|---|
@@ -183,17 +234,9 @@ re-learning after the change.
 
 ## The issue's targets
 
-- 2 drones, experiments 1-5: greedy success >= 0.95 at <= 1.3 x optimal
-  after 500 episodes, >= 0.99 at <= 1.15 after 2,000, back under 3 x
-  optimal within 50 episodes of the change: compare the rows `*-500`,
-  `*-2000` and the reconv_3 column. Met on experiments 1 and 2 (see the
-  rows); NOT met on experiments 3-5 (the field of view widens to 45
-  degrees): the 45-degree world itself is learnt slowly (row exp1-fov45).
-- 3 drones (exp6, and exp8 held out): >= 0.95 at <= 1.5 x optimal after
-  2,000 episodes, under 30 s a run including the oracle: see the rows.
-- 4 drones (exp7, exp9 held out): >= 0.9 after 5,000 episodes, an env step
-  <= 20 us (`covbench ce`: step_us_n4), a run under 60 s: see the rows
-  (COV_EPISODES4 episodes only).
+Computed from the medians of the rows above (method = improved):
+
+""" + "\n".join(verdicts()) + """
 """
 pathlib.Path(md).write_text(text)
 print(f"improved: wrote {md}")
