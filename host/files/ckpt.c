@@ -21,18 +21,6 @@ static const char *const IMP_KEYS[6] = {"improved.alpha",  "improved.epsilon_min
                                         "improved.q_init", "improved.lambda",
                                         "improved.step_cost"};
 
-uint32_t cov_crc32(uint32_t crc, const void *data, size_t len)
-{
-    /* CRC-32 (IEEE 802.3, reflected, polynomial 0xEDB88320) */
-    const unsigned char *p = data;
-    crc = ~crc;
-    for (size_t i = 0; i < len; i++) {
-        crc ^= p[i];
-        for (int k = 0; k < 8; k++)
-            crc = (crc >> 1) ^ (0xEDB88320u & (0u - (crc & 1u)));
-    }
-    return ~crc;
-}
 
 static void put32(unsigned char *b, uint32_t v)
 {
