@@ -1,8 +1,10 @@
 """covswarm, the PettingZoo environment over the C cores: PettingZoo's own
 API test, and runs that equal the C programs' (covtrain) bit for bit."""
 
+import struct
 import subprocess
 import sys
+import zlib
 
 import numpy as np
 import pytest
@@ -291,6 +293,30 @@ def test_checkpoint_reader_equals_the_c_reader(trained, tmp_path):
         with pytest.raises(covswarm.ConfigError) as c:
             ag.load(p)
         assert str(py.value) == str(c.value), what
+
+
+def test_checkpoint_method_record(tmp_path):
+    """An improved checkpoint (240-byte header) reads with its method and
+    [improved] keys, writes back byte for byte, and so does a paper one
+    (184 bytes); a header whose method does not fit its size is refused as
+    the C reader refuses it."""
+    for method, hbytes in (("improved", 240), ("paper", 184)):
+        d = tmp_path / method
+        d.mkdir()
+        covtrain(EXP["exp1-baseline"], d, "--episodes", 3, "--method", method)
+        data = (d / "theta.ckpt").read_bytes()
+        ck = covswarm.read_checkpoint(d / "theta.ckpt")
+        assert ck.method == method and struct.unpack_from("<I", data, 12)[0] == hbytes
+        if method == "improved":
+            assert ck.imp[:3] == (0.5, 0.05, 100.0)
+        covswarm.write_checkpoint(d / "again.ckpt", ck)
+        assert (d / "again.ckpt").read_bytes() == data
+        bad = bytearray(data)
+        bad[180] ^= 1
+        body = bytes(bad[:-4])
+        (d / "bad.ckpt").write_bytes(body + struct.pack("<I", zlib.crc32(body)))
+        with pytest.raises(covswarm.CheckpointError, match="unknown learning method"):
+            covswarm.read_checkpoint(d / "bad.ckpt")
 
 
 def test_theta_policy_decides_as_the_c_agent(trained):

@@ -6,9 +6,12 @@ done, LP solves (uint32 each); steps, the correlation device (state, inc),
 the start stream (state, inc), the seed (uint64 each); gamma, alpha,
 epsilon_max, epsilon_min, epsilon_decay, shaping, fov_deg of both phases
 (float64 each); reward, max_steps, change_episode, the fields' CRC-32s
-(uint32 each); 4 reserved bytes; then theta_0 .. theta_{n-1} (theta_len
-reals each); then a CRC-32 of every byte before it. Pure Python: it needs
-no build of the C code, and it makes the same checks as the C reader.
+(uint32 each); the method (uint32: 0 paper, 1 improved); for method =
+improved (a 240-byte header) its six [improved] keys (float64: alpha,
+epsilon_min, epsilon_decay_episodes, q_init, lambda, step_cost) and 8
+reserved bytes; then theta_0 .. theta_{n-1} (theta_len reals each); then a
+CRC-32 of every byte before it. Pure Python: it needs no build of the C
+code, and it makes the same checks as the C reader.
 """
 
 import struct
@@ -21,6 +24,8 @@ import numpy as np
 MAGIC = b"COVCKPT\0"
 VERSION = 2
 HEADER_BYTES = 184
+HEADER_BYTES_IMPROVED = 240
+METHODS = ("paper", "improved")
 
 
 class CheckpointError(ValueError):
@@ -53,13 +58,8 @@ class Checkpoint:
     change_episode: int
     field_crc: tuple
     theta: np.ndarray = field(repr=False)  # (n, theta_len), float32 or float64
-
-    @property
-    def method(self):
-        """'paper' when theta_len is the paper's (nx + ny + nz) n 6^n, else
-        'improved' (the factored Q of agent/include/cov/agent.h)."""
-        return "paper" if self.theta_len == paper_theta_len(self.n, self.nx, self.ny,
-                                                              self.nz) else "improved"
+    method: str = "paper"  # the header's: 'paper' or 'improved' (agent/include/cov/agent.h)
+    imp: tuple = (0.0,) * 6  # method = improved: its [improved] keys, in the header's order
 
     def q_tables(self):
         """The paper's Q as arrays: Q[j] of shape (6^n, n, nx + ny + nz),
@@ -89,8 +89,14 @@ def read_checkpoint(path):
     if version != VERSION:
         raise CheckpointError(f"{path}: checkpoint version {version}, this reader reads "
                               f"version {VERSION}")
-    if len(data) < HEADER_BYTES or hbytes != HEADER_BYTES:
+    if len(data) < HEADER_BYTES or hbytes not in (HEADER_BYTES, HEADER_BYTES_IMPROVED) or \
+            len(data) < hbytes:
         raise CheckpointError(f"{path}: truncated checkpoint header")
+    (method,) = struct.unpack_from("<I", data, 180)
+    if method != (0 if hbytes == HEADER_BYTES else 1):
+        raise CheckpointError(f"{path}: unknown learning method {method} in a {hbytes}-byte "
+                              f"header")
+    imp = struct.unpack_from("<6d", data, 184) if method else (0.0,) * 6
     (rsize, n, nx, ny, nz, tlen, done, lps) = struct.unpack_from("<8I", data, 16)
     steps, sh_s, sh_i, st_s, st_i, seed = struct.unpack_from("<6Q", data, 48)
     dv = struct.unpack_from("<8d", data, 96)
@@ -101,7 +107,7 @@ def read_checkpoint(path):
         raise CheckpointError(f"{path}: header field out of range ({n} drones, {tlen} theta "
                               f"entries, {done} episodes done)")
     body = n * tlen * rsize
-    total = HEADER_BYTES + body + 4
+    total = hbytes + body + 4
     if len(data) != total:
         raise CheckpointError(f"{path}: checkpoint is {len(data)} bytes, expected {total} "
                               f"({'truncated' if len(data) < total else 'trailing data'})")
@@ -109,7 +115,7 @@ def read_checkpoint(path):
     if crc != zlib.crc32(data[:total - 4]):
         raise CheckpointError(f"{path}: checkpoint CRC mismatch (corrupted)")
     dtype = np.dtype("<f4" if rsize == 4 else "<f8")
-    theta = np.frombuffer(data, dtype, n * tlen, HEADER_BYTES).reshape(n, tlen)
+    theta = np.frombuffer(data, dtype, n * tlen, hbytes).reshape(n, tlen)
     theta = theta.astype(dtype.newbyteorder("="))
     bad = np.argwhere(~np.isfinite(theta))
     if bad.size:
@@ -122,11 +128,11 @@ def read_checkpoint(path):
     if not (sh_i & 1 and st_i & 1):
         raise CheckpointError(f"{path}: a random stream's increment is even (PCG32 never "
                               f"makes one)")
-    if not all(np.isfinite(dv)):
+    if not all(np.isfinite(dv)) or not all(np.isfinite(imp)):
         raise CheckpointError(f"{path}: a training parameter is not finite")
     return Checkpoint(path, n, nx, ny, nz, tlen, done, lps, steps, (sh_s, sh_i), (st_s, st_i),
                       seed, dv[0], dv[1], dv[2], dv[3], dv[4], dv[5], (dv[6], dv[7]), reward,
-                      max_steps, change, (crc0, crc1), theta)
+                      max_steps, change, (crc0, crc1), theta, METHODS[method], tuple(imp))
 
 
 def write_checkpoint(path, ck, theta=None):
@@ -137,9 +143,11 @@ def write_checkpoint(path, ck, theta=None):
     if th.shape != (ck.n, ck.theta_len) or th.dtype not in (np.float32, np.float64):
         raise CheckpointError(f"{path}: theta must be float32 or float64 of shape "
                               f"({ck.n}, {ck.theta_len}), got {th.dtype} {th.shape}")
-    hdr = bytearray(HEADER_BYTES)
+    improved = ck.method == "improved"
+    hbytes = HEADER_BYTES_IMPROVED if improved else HEADER_BYTES
+    hdr = bytearray(hbytes)
     hdr[:8] = MAGIC
-    struct.pack_into("<8I", hdr, 8, VERSION, HEADER_BYTES, th.dtype.itemsize, ck.n, ck.nx,
+    struct.pack_into("<8I", hdr, 8, VERSION, hbytes, th.dtype.itemsize, ck.n, ck.nx,
                      ck.ny, ck.nz, ck.theta_len)
     struct.pack_into("<II", hdr, 40, ck.episodes_done, ck.lp_solves)
     struct.pack_into("<6Q", hdr, 48, ck.steps, *ck.shared, *ck.starts, ck.seed)
@@ -147,6 +155,8 @@ def write_checkpoint(path, ck, theta=None):
                      ck.shaping, *ck.fov_deg)
     struct.pack_into("<IIiII", hdr, 160, ck.reward, ck.max_steps, ck.change_episode,
                      *ck.field_crc)
+    if improved:
+        struct.pack_into("<I6d", hdr, 180, 1, *ck.imp)
     body = bytes(hdr) + th.astype(th.dtype.newbyteorder("<")).tobytes()
     with open(path, "xb") as f:
         f.write(body + struct.pack("<I", zlib.crc32(body)))
