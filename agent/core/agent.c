@@ -467,7 +467,7 @@ static double imp_enumerate(const cov_agent *a, const imp_local *L, const double
     for (int A = 0;;) {
         /* drone 0's six actions at the other drones' digits: level 0 of
          * imp_level (its own term, then its pairs in order) */
-        const double *row[COV_MAX_DRONES];
+        const double *row[COV_MAX_DRONES] = {0};
         unsigned c0 = 0;
         for (int e = 1; e < n; e++) {
             row[e] = pt + (e - 1) * S * S + dig[e]; /* pair (0, e) is e - 1 */
