@@ -9,10 +9,9 @@
 # Environment:
 #   COV_BUILD_DIR  C build to use (default build/)
 #   COV_SEEDS      seeds of the 2-drone experiments (default "1 2 ... 10")
-#   COV_SEEDS3     seeds of the 3-drone experiments (default "1 2 3 4 5")
-#   COV_SEEDS4     seeds of the 4-drone experiments (default "1")
-#   COV_EPISODES4  episodes of the 4-drone runs (default 500; the target is
-#                  5000, see docs/results-improved.md)
+#   COV_SEEDS3     seeds of the 3-drone experiments (default "1 2 ... 10")
+#   COV_SEEDS4     seeds of the 4-drone experiments (default "1 2 3")
+#   COV_EPISODES4  episodes of the 4-drone runs (default 5000, the target's)
 #   COV_OUT_MD     where the table goes (default docs/results-improved.md)
 #   COV_TABLE_ONLY 1: no training, only the table from the runs in RUNS_DIR
 set -euo pipefail
@@ -23,9 +22,9 @@ COVTRAIN="$BUILD/bin/covtrain"
 [ -x "$COVTRAIN" ] || { echo "improved: $COVTRAIN is missing: build first" >&2; exit 1; }
 OUT="${1:-runs/improved}"
 SEEDS="${COV_SEEDS:-$(seq -s ' ' 1 10)}"
-SEEDS3="${COV_SEEDS3:-1 2 3 4 5}"
-SEEDS4="${COV_SEEDS4:-1}"
-EP4="${COV_EPISODES4:-500}"
+SEEDS3="${COV_SEEDS3:-$(seq -s ' ' 1 10)}"
+SEEDS4="${COV_SEEDS4:-1 2 3}"
+EP4="${COV_EPISODES4:-5000}"
 MD="${COV_OUT_MD:-docs/results-improved.md}"
 if [ "${COV_TABLE_ONLY:-0}" != 1 ]; then
 rm -rf "$OUT"
@@ -43,7 +42,7 @@ run() {
   echo "improved: $name $method (seeds $*)"
 }
 
-for exp in exp1-baseline exp2-foi exp3-fov exp4-fov-foi2 exp5-fov-foi3; do
+for exp in exp1-baseline exp2-foi exp3-fov exp4-fov-foi2 exp5-fov-foi3 exp10-two-heldout; do
   for m in paper improved; do
     # shellcheck disable=SC2086
     run "$exp-500" "$exp" 500 "$m" $SEEDS
@@ -80,22 +79,15 @@ ablate() {
 A1="${COV_SEEDS_ABL:-$SEEDS}"
 A6="${COV_SEEDS_ABL3:-1 2 3}"
 ablate exp1:defaults exp1-baseline 500 "$A1" --
+ablate exp1:alpha=1 exp1-baseline 500 "$A1" -- --set improved.alpha=1
+ablate exp1:alpha=0.2 exp1-baseline 500 "$A1" -- --set improved.alpha=0.2
+ablate exp1:epsilon_min=0.01 exp1-baseline 500 "$A1" -- --set improved.epsilon_min=0.01
+ablate exp1:epsilon_decay_episodes=50 exp1-baseline 500 "$A1" -- \
+  --set improved.epsilon_decay_episodes=50
+ablate exp1:epsilon-per-step exp1-baseline 500 "$A1" -- --set improved.epsilon_decay_episodes=0
 ablate exp1:lambda=0.5 exp1-baseline 500 "$A1" -- --set improved.lambda=0.5
-ablate exp1:epsilon-per-step exp1-baseline 500 "$A1" -- --set improved.epsilon_decay_episodes=0 \
-  --set improved.epsilon_min=0.05
-ablate exp1:epsilon_decay_episodes=20 exp1-baseline 500 "$A1" -- \
-  --set improved.epsilon_decay_episodes=20
-ablate exp1:epsilon_decay_episodes=100 exp1-baseline 500 "$A1" -- \
-  --set improved.epsilon_decay_episodes=100
-ablate exp1:epsilon_min=0.05 exp1-baseline 500 "$A1" -- --set improved.epsilon_min=0.05
-ablate exp1:alpha=0.5 exp1-baseline 500 "$A1" -- --set improved.alpha=0.5
-ablate exp1:q_init=0.1 exp1-baseline 500 "$A1" -- --set improved.q_init=0.1
-ablate exp1:step_cost=0.01,gamma=1,alpha=0.5 exp1-baseline 500 "$A1" -- \
-  --set improved.step_cost=0.01 --set learning.gamma=1 --set improved.alpha=0.5
+ablate exp1-fov45:defaults exp1-baseline 500 "$A1" -- --set world.fov_deg=45
 ablate exp6:defaults exp6-three-drones 2000 "$A6" --
-ablate exp6:lambda=0.5 exp6-three-drones 2000 "$A6" -- --set improved.lambda=0.5
-ablate exp6:epsilon-per-step exp6-three-drones 2000 "$A6" -- \
-  --set improved.epsilon_decay_episodes=0 --set improved.epsilon_min=0.05
 fi
 
 python3 - "$OUT" "$MD" "bash experiments/improved.sh${1:+ $1}" <<'EOF'
@@ -119,10 +111,13 @@ def fmt(xs, worst, digits=3):
     return f"{statistics.median(xs):.{digits}f} ({worst(xs):.{digits}f})"
 
 rows, abl = [], []
+stats = {}
 adir = out / "ablation"
 if adir.is_dir():
     for run in sorted(adir.iterdir()):
-        S = [summary(s / "summary.txt") for s in sorted(run.iterdir())]
+        S = [summary(s / "summary.txt") for s in sorted(run.iterdir()) if s.name.startswith("seed-") and (s / "summary.txt").is_file()]
+        if not S:
+            continue
         eps = S[0]["episodes"]
         succ = [num(s.get(f"greedy_success_{eps}")) for s in S]
         ratio = [num(s.get(f"greedy_ratio_{eps}")) for s in S]
@@ -135,7 +130,9 @@ for run in sorted(p for p in out.iterdir() if p.is_dir() and p.name != "ablation
         d = run / method
         if not d.is_dir():
             continue
-        S = [summary(s / "summary.txt") for s in sorted(d.iterdir())]
+        S = [summary(s / "summary.txt") for s in sorted(d.iterdir()) if s.name.startswith("seed-") and (s / "summary.txt").is_file()]
+        if not S:
+            continue
         eps = S[0]["episodes"]
         succ = [num(s.get(f"greedy_success_{eps}")) for s in S]
         ratio = [num(s.get(f"greedy_ratio_{eps}")) for s in S]
@@ -149,6 +146,51 @@ for run in sorted(p for p in out.iterdir() if p.is_dir() and p.name != "ablation
             recs += f", {never} never"
         rows.append(f"| {run.name} | {method} | {eps} | {len(S)} | {fmt(succ, min)} | "
                     f"{fmt(ratio, max)} | {recs} | {fmt(wall, max, 2)} | {lpf} |")
+        med = lambda xs: statistics.median([x for x in xs if x is not None]) \
+            if any(x is not None for x in xs) else None
+        stats[(run.name, method)] = dict(
+            eps=int(eps), succ=med(succ), ratio=med(ratio), wall=max(wall),
+            rec=med(rec) if any("reconvergence_3" in s for s in S) else None,
+            never=never, seeds=len(S))
+
+def verdicts():
+    out = ["| target | run | median | met |", "|---|---|---|---|"]
+    def row(target, run, ok, what):
+        out.append(f"| {target} | {run} | {what} | {'yes' if ok else 'NO'} |")
+    def get(run):
+        return stats.get((run, "improved"))
+    for exp in ("exp1-baseline", "exp2-foi", "exp3-fov", "exp4-fov-foi2", "exp5-fov-foi3",
+                "exp10-two-heldout"):
+        for eps, smin, rmax in ((500, 0.95, 1.3), (2000, 0.99, 1.15)):
+            st = get(f"{exp}-{eps}")
+            if not st:
+                continue
+            ok = st["succ"] is not None and st["succ"] >= smin and st["ratio"] is not None \
+                and st["ratio"] <= rmax
+            row(f"2 drones, {eps} episodes: success >= {smin}, <= {rmax} x optimal",
+                f"{exp}-{eps}", ok, f"{st['succ']:.3f} at {st['ratio'] or float('nan'):.3f}")
+        st = get(f"{exp}-2000")
+        if st and st["rec"] is not None:
+            ok = st["rec"] <= 50 and st["never"] == 0
+            row("back under 3 x optimal within 50 episodes of the change", f"{exp}-2000", ok,
+                f"{st['rec']:.0f} episodes" + (f", {st['never']} never" if st["never"] else ""))
+    for exp in ("exp6-three-drones", "exp8-three-heldout"):
+        st = get(exp)
+        if st:
+            ok = st["eps"] >= 2000 and st["succ"] >= 0.95 and st["ratio"] is not None \
+                and st["ratio"] <= 1.5
+            row("3 drones, 2,000 episodes: success >= 0.95, <= 1.5 x optimal", exp, ok,
+                f"{st['succ']:.3f} at {st['ratio'] or float('nan'):.3f}")
+            row("3 drones: a run under 30 s with the oracle (slowest seed)", exp,
+                st["wall"] < 30, f"{st['wall']:.1f} s")
+    for exp in ("exp7-four-drones", "exp9-four-heldout"):
+        st = get(exp)
+        if st:
+            row(f"4 drones, 5,000 episodes: success >= 0.9 (run: {st['eps']})", exp,
+                st["eps"] >= 5000 and st["succ"] >= 0.9, f"{st['succ']:.3f}")
+            row("4 drones: a run under 60 s (slowest seed)", exp, st["wall"] < 60,
+                f"{st['wall']:.1f} s")
+    return out
 
 text = f"""# method = paper beside method = improved
 
@@ -160,7 +202,9 @@ ratio = mean steps / optimal of the successful starts; for 4 drones the
 "optimal" is an admissible LOWER BOUND, so the ratio is an upper bound of
 the true one). reconv_3: episodes after the change until the rolling median
 of steps / optimal stays under 3 (failed episodes count as infinitely
-long). wall_s includes the oracle (for 3 drones its table: about 7 s).
+long). wall_s includes the oracle: for 3 drones the first seed of a run
+folder computes its table (about 7 s) and keeps it there
+(`oracle-<digest>.dist`), the other seeds read it.
 
 | run | method | episodes | seeds | greedy success | steps / optimal | reconv_3 | wall_s | lp_failures |
 |---|---|---|---|---|---|---|---|---|
@@ -168,18 +212,21 @@ long). wall_s includes the oracle (for 3 drones its table: about 7 s).
 
 ## Ablations: each choice of method = improved, measured
 
-The defaults (`[improved]` alpha 1, epsilon_min 0.01, epsilon_decay_episodes
-50, lambda 0, q_init 0, step_cost 0) against one change at a time. Watkins
-Q(lambda) (lambda 0.5) is implemented and tested but off by default: it
-measured within the seeds' spread of one-step Q-learning (an earlier run of
-this table, lambda 0.5 as the default: exp1 0.97 / 1.70 against 0.96 / 1.73
-with lambda 0; exp6 0.94 / 1.68 against 0.98 / 1.66; after 2,000 episodes
-of exp1, 1.00 / 1.48 against 0.99 / 1.59, of exp2 0.98 / 1.42 against
-0.99 / 1.44) at up to 9 times the updates per step. epsilon_decay_episodes
-100 measured better than 50 on exp1's steps / optimal (row above), not
-tried elsewhere: the default stays 50.
-"epsilon-per-step" is Eq. 5 (the paper's per step decay, lambda 10,000 steps,
-floor 0.05) with the improved features.
+The defaults (`[improved]` alpha 0.5, epsilon_min 0.05,
+epsilon_decay_episodes 100, lambda 0, q_init 0, step_cost 0) against one
+change at a time. The features: Q is a factored value of the joint
+AFTERSTATE (own cell after the own action, the pair's offset and the pair's
+joint cells after both actions); the earlier features (own cell per own
+action, offset per pair of actions, the pair's FSR) are in the table of
+commit 7b15c3f (`git show 7b15c3f:docs/results-improved.md`: exp1 500
+episodes 0.96 at 1.73 x optimal, 2,000 episodes 0.99 at 1.59). A
+least-squares fit of those earlier features to the exact Q* solved 100 % of
+the evaluation starts at 1.04 x optimal, but Q-learning with them stayed at
+1.5-1.9 whatever alpha, epsilon, optimism or replay (measured during the
+change): the TD fixed point, not the features' reach, was the limit.
+"exp1-fov45" is experiment 1's world at 45 degrees from the start (the
+world experiments 3-5 change to), to separate learning the new world from
+re-learning after the change.
 
 | variant | episodes | seeds | greedy success | steps / optimal | wall_s |
 |---|---|---|---|---|---|
@@ -187,19 +234,9 @@ floor 0.05) with the improved features.
 
 ## The issue's targets
 
-- 2 drones, experiments 1-5: greedy success >= 0.95 at <= 1.3 x optimal
-  after 500 episodes, >= 0.99 at <= 1.15 after 2,000, back under 3 x
-  optimal within 50 episodes of the change: compare the rows `*-500`,
-  `*-2000` and the reconv_3 column. NOT met: success improves (most
-  experiments reach 0.95 or more), steps / optimal stays about 1.4-2.8.
-- 3 drones (exp6, and exp8 held out): >= 0.95 at <= 1.5 x optimal after
-  2,000 episodes, under 30 s a run including the oracle: success met,
-  steps / optimal (about 1.7) not, the time met.
-- 4 drones (exp7, exp9 held out): >= 0.9 after 5,000 episodes, an env step
-  <= 20 us (`covbench ce`: step_us_n4), a run under 60 s: the step is met;
-  on the full tiling (exp7) no episode ever succeeds (its 24 success states
-  are not found by random exploration), the held-out field (exp9) reaches
-  0.96 after 500 episodes (one seed).
+Computed from the medians of the rows above (method = improved):
+
+""" + "\n".join(verdicts()) + """
 """
 pathlib.Path(md).write_text(text)
 print(f"improved: wrote {md}")
