@@ -4,6 +4,7 @@ covanim (an episode, step by step) on a real covrun log, checked against it."""
 import csv
 import io
 import math
+import shutil
 import subprocess
 
 import pytest
@@ -88,6 +89,32 @@ def test_covanim_gif(covrun_log, tmp_path):
     # refuses to overwrite without --force
     r = run_tool("covanim", covrun_log, "-o", out, "--episode", "59")
     assert r.returncode == 2 and "--force" in r.stderr
+
+
+def test_covanim_over_log_segments(covrun_log, tmp_path):
+    """A run whose recorder went on in log.1.lcm (restarted, or covrun
+    --resume): the episodes of the later segment are animated too, the same
+    GIF as from the whole log."""
+    from cov import state_t
+    import lcm
+    seg = tmp_path / "run"
+    seg.mkdir()
+    for f in ("run.id", "run.ini", "theta.ckpt"):
+        shutil.copy(covrun_log / f, seg / f)
+    src = covrun_log / "log.lcm"
+    cut = next(i for i, ev in enumerate(lcm.EventLog(str(src), "r"))
+               if ev.channel == "COV_STATE" and state_t.decode(ev.data).episode == 30)
+    rewrite_log(src, seg / "log.lcm", lambda i, ch, d: d if i < cut else None)
+    rewrite_log(src, seg / "log.1.lcm",
+                lambda i, ch, d: d if i >= cut and ch != "COV_RUN" else None)
+    outs = []
+    for d in (covrun_log, seg):
+        outs.append(tmp_path / f"{d.name}-{len(outs)}.gif")
+        r = run_tool("covanim", d, "-o", outs[-1], "--episode", "0", "--episode", "59",
+                     "--max-frames", "10", "--size", "320x180", timeout=600)
+        assert r.returncode == 0, r.stderr
+        assert "episodes 0, 59" in r.stderr
+    assert outs[0].read_bytes() == outs[1].read_bytes()
 
 
 def test_covanim_checks_the_states(covrun_log, tmp_path):

@@ -76,14 +76,29 @@ def parse(argv):
 
 def read_states(path, run, wanted):
     """{episode: [state_t by step]} for the wanted episodes: the simulator's
-    (sender -1) states of the log's run, CRC checked, repeats dropped."""
-    import lcm
+    (sender -1) states of the log's run, CRC checked, repeats dropped, over
+    every segment of the run's log (logs.segments)."""
     state_t = lcmtypes.load_type("state_t")
     want_run = logs._sibling_run_id(path)
     if want_run is None:
         want_run = run.info.run
     got = {e: {} for e in wanted}
     n = 0
+    for seg in getattr(run, "segments", None) or [path]:
+        n += _read_states_of(seg, state_t, want_run, got)
+    if n == 0:
+        raise BadInput(f"{path}: no {CH_STATE} message: a covtrain log holds episode summaries "
+                       "only; record the steps with covrun (bash scripts/run.sh, or "
+                       "covrun CONFIG --out DIR) and animate DIR/log.lcm")
+    return got
+
+
+def _read_states_of(path, state_t, want_run, got):
+    """Adds the states of one log segment to got; the number of COV_STATE events."""
+    import lcm
+    n = 0
+    if path.stat().st_size == 0:
+        return 0
     log = lcm.EventLog(str(path), "r")
     try:
         for ev in log:
@@ -103,11 +118,7 @@ def read_states(path, run, wanted):
         raise BadInput(f"{path}: cannot read as an LCM event log: {e}") from None
     finally:
         log.close()
-    if n == 0:
-        raise BadInput(f"{path}: no {CH_STATE} message: a covtrain log holds episode summaries "
-                       "only; record the steps with covrun (bash scripts/run.sh, or "
-                       "covrun CONFIG --out DIR) and animate DIR/log.lcm")
-    return got
+    return n
 
 
 def check_episode(path, run, e, steps):

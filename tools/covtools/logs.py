@@ -24,7 +24,7 @@ from pathlib import Path
 import lcm
 import numpy as np
 
-from . import lcmtypes, runinfo
+from . import groups, lcmtypes, runinfo
 from .errors import BadInput
 from .runinfo import CH_RUN
 from .metrics import episode_ratio
@@ -48,6 +48,7 @@ class Run:
     evals: dict  # training episodes completed -> cov.eval_t
     other_channels: dict = field(default_factory=dict)  # channel -> event count
     info: object = None  # runinfo.RunInfo from the log's COV_RUN (None: an older log)
+    segments: list = field(default_factory=list)  # the files read: log.lcm, log.1.lcm, ...
 
     def __post_init__(self):
         n = max(self.episodes) + 1
@@ -106,6 +107,22 @@ def resolve(path):
     return p
 
 
+def segments(p):
+    """The files of one run's log: a covrun run folder's log.lcm is followed
+    by log.1.lcm, log.2.lcm, ... when the recorder was restarted or the run
+    resumed (covrun --resume); the run is all of them. Any other file (a
+    segment named by itself included) is read alone."""
+    p = Path(p)
+    out = [p]
+    if p.name != LOG_NAME:
+        return out
+    k = 1
+    while (p.parent / f"log.{k}.lcm").is_file():
+        out.append(p.parent / f"log.{k}.lcm")
+        k += 1
+    return out
+
+
 def _better(new, old):
     """True when message `new` should replace `old` for the same key."""
     return old is None or new.sender <= old.sender
@@ -157,12 +174,42 @@ def _sealed(data):
 
 
 def read_log(path, need_run=True):
-    """Reads one log; BadInput (one line, naming the file) when it is missing,
+    """Reads a log, with every later segment of a covrun run (segments()):
+    episodes and evaluations are keyed by their episode over all of them, the
+    run message is the first segment's, and a later segment must be of the
+    same run. BadInput as _read_one for any segment."""
+    p = resolve(path)
+    segs = segments(p)
+    episodes, evals, other, info = _read_one(segs[0], need_run)
+    for q in segs[1:]:
+        if q.stat().st_size == 0:
+            continue  # a segment the recorder opened and never wrote to
+        # a recorder restarted mid-run records no new COV_RUN (it is sent once)
+        ep2, ev2, ot2, info2 = _read_one(q, need_run=False)
+        if info is not None and info2 is not None and (
+                info2.run != info.run or info2.seed != info.seed
+                or groups.key(info2)[:3] != groups.key(info)[:3]):
+            raise BadInput(f"{q}: not a segment of the run of {p} (its {CH_RUN} message is "
+                           f"of run {info2.run}, {groups.label(info2)}, seed {info2.seed}; "
+                           f"{p}: run {info.run}, {groups.label(info)}, seed {info.seed})")
+        for src, dst in ((ep2, episodes), (ev2, evals)):
+            for e, m in src.items():
+                if _better(m, dst.get(e)):
+                    dst[e] = m
+        for ch, k in ot2.items():
+            other[ch] = other.get(ch, 0) + k
+    if info is not None and len(segs) > 1:
+        check_episodes(p, info, episodes)
+    return Run(path=p, episodes=episodes, evals=evals, other_channels=other, info=info,
+               segments=segs)
+
+
+def _read_one(p, need_run=True):
+    """Reads one log file; BadInput (one line, naming the file) when it is missing,
     not an LCM event log, truncated, has no COV_EPISODE message, or (with
     need_run) no valid COV_RUN message. need_run=False: a log without
     COV_RUN gives a Run with info None (a damaged COV_RUN is still refused)."""
     episode_t, eval_t = lcmtypes.load()
-    p = resolve(path)
     try:
         size = p.stat().st_size
         with open(p, "rb"):
@@ -266,7 +313,7 @@ def read_log(path, need_run=True):
         raise BadInput(f"{p}: {runinfo.NO_RUN}")
     if info is not None:
         check_episodes(p, info, episodes)
-    return Run(path=p, episodes=episodes, evals=evals, other_channels=other, info=info)
+    return episodes, evals, other, info
 
 
 def seed_logs(folder):
