@@ -74,3 +74,28 @@ def test_covmonitor_sees_a_run_in_a_namespace(tmp_path, have_unshare):
         except subprocess.TimeoutExpired:
             os.killpg(p.pid, signal.SIGKILL)
             p.wait()
+
+
+@pytest.mark.skipif(not (REPO / "build" / "bin" / "covrun").is_file()
+                    or not (REPO / ".venv" / "bin" / "covplot").is_file(),
+                    reason="needs the repository's build/ and .venv (bash scripts/setup.sh)")
+def test_run_sh_paths_are_the_callers(tmp_path):
+    """A user's own experiment file and --out, relative to the folder run.sh
+    is called from (before, run.sh changed into the repository first: the
+    file was not found there, and a relative --out would have landed in it)."""
+    work = tmp_path / "mine"
+    work.mkdir()
+    (work / "f.csv").write_text("1,1,0,0,0\n1,1,0,0,0\n0,0,0,0,0\n0,0,0,1,1\n0,0,0,1,1\n")
+    (work / "my.ini").write_text(
+        "[experiment]\nepisodes = 20\n[world]\nsize_x = 5\nsize_y = 5\nsize_z = 3\n"
+        "drones = 2\nfov_deg = 30\nfield = f.csv\nmax_steps = 300\n[evaluation]\n"
+        "every = 10\nstarts = 5\n")
+    r = subprocess.run(["bash", str(REPO / "scripts" / "run.sh"), "my.ini", "--quiet",
+                        "--out", "r1"], capture_output=True, text=True, timeout=600, cwd=work,
+                       env={k: v for k, v in os.environ.items() if k != "COV_BUILD_DIR"})
+    if r.returncode == 77:
+        pytest.skip("no multicast route and no network namespace here")
+    assert r.returncode == 0, r.stdout + r.stderr
+    assert (work / "r1" / "log.lcm").is_file() and (work / "r1" / "theta.ckpt").is_file()
+    assert png_size(work / "r1" / "convergence.png") == (1400, 560)
+    assert not (REPO / "r1").exists()
