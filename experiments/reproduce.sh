@@ -5,6 +5,9 @@
 #
 #   bash experiments/reproduce.sh [--publish] [RUNS_DIR]   (default runs/reproduce)
 #
+# RUNS_DIR (and COV_BUILD_DIR, COV_VENV) relative to the folder it is run
+# from; the default runs/reproduce is the repository's.
+#
 # Runs land in RUNS_DIR/EXPERIMENT/seed-NN/ (log.lcm, summary.txt,
 # theta.ckpt, manifest.json), the layout covreport reads, by covsweep
 # (tools/covtools/sweep.py). RUNS_DIR must be new, empty, or a previous
@@ -30,6 +33,11 @@
 #                  RUNS_DIR/results-improved.md). Default 1 with --publish, else 0.
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+CALLER="$PWD"
+# a path the caller gives is the caller's: relative to the folder it runs from
+mine() { case "$1" in /*|"") printf '%s' "$1" ;; *) printf '%s/%s' "$CALLER" "$1" ;; esac; }
+[ -n "${COV_BUILD_DIR:-}" ] && COV_BUILD_DIR="$(mine "$COV_BUILD_DIR")"
+[ -n "${COV_VENV:-}" ] && COV_VENV="$(mine "$COV_VENV")"
 cd "$ROOT"
 now() { date +%s.%N; }
 T0=$(now)
@@ -39,7 +47,8 @@ ARGS=()
 for a in "$@"; do
   case "$a" in
     --publish) PUBLISH=1 ;;
-    -h|--help) sed -n '2,32p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+    -h|--help) awk 'NR > 1 && !/^#/ {exit} NR > 1 {sub(/^# ?/, ""); print}' \
+                 "$ROOT/experiments/reproduce.sh"; exit 0 ;;
     -*) echo "reproduce: unknown option $a (see --help)" >&2; exit 2 ;;
     *) ARGS+=("$a") ;;
   esac
@@ -47,7 +56,8 @@ done
 if [ ${#ARGS[@]} -gt 1 ]; then
   echo "reproduce: one RUNS_DIR at most (see --help)" >&2; exit 2
 fi
-OUT="${ARGS[0]:-runs/reproduce}"
+OUT="${ARGS[0]:-runs/reproduce}"  # the default: in the repository
+if [ ${#ARGS[@]} -eq 1 ] && [ "$CALLER" != "$ROOT" ]; then OUT="$(mine "$OUT")"; fi
 
 if [ -z "${COV_BUILD_DIR:-}" ]; then
   bash scripts/setup.sh >&2

@@ -21,11 +21,11 @@ def docs_digest():
     return h.hexdigest()
 
 
-def reproduce(*args, seeds="1 2"):
+def reproduce(*args, seeds="1 2", cwd=REPO):
     env = dict(os.environ, COV_BUILD_DIR=str(BUILD), COV_SEEDS=seeds, COV_JOBS="2",
                COV_VENV=str(Path(sys.executable).parent.parent), COV_IMPROVED="0")
     return subprocess.run(["bash", str(SCRIPT), *map(str, args)], capture_output=True,
-                          text=True, env=env, timeout=900, cwd=REPO)
+                          text=True, env=env, timeout=900, cwd=cwd)
 
 
 def test_refuses_a_folder_of_other_files(tmp_path):
@@ -73,3 +73,13 @@ def test_bad_usage():
     assert r.returncode == 2 and "unknown option --bogus" in r.stderr
     r = reproduce("a", "b")
     assert r.returncode == 2 and "one RUNS_DIR" in r.stderr
+
+
+def test_relative_folder_is_the_callers(tmp_path):
+    """RUNS_DIR relative to the folder the script is run from (before, the
+    script changed into the repository first and the runs landed there)."""
+    r = reproduce("rel-out", seeds="1", cwd=tmp_path)
+    assert r.returncode == 0, r.stdout + r.stderr
+    assert (tmp_path / "rel-out" / "sweep.json").is_file()
+    assert (tmp_path / "rel-out" / "results.md").is_file()
+    assert not (REPO / "rel-out").exists()
