@@ -112,3 +112,31 @@ def test_field_csv_with_a_byte_order_mark(tmp_path):
     ini.write_bytes(b"\xef\xbb\xbf" + (EXPERIMENTS / "exp2-foi.ini").read_bytes()
                     .replace(b"fields/", str(EXPERIMENTS / "fields").encode() + b"/"))
     assert fields.Experiment(ini).grid == (7, 7, 4)
+
+
+def test_long_labels_fit_their_panels(tmp_path, monkeypatch):
+    """A run made with overrides is labelled with all of them; its legend
+    stays inside its panel (wrapped), and the panels keep their width (a
+    legend wider than its panel made tight_layout squeeze it, the legend
+    over the curves)."""
+    from conftest import covtrain
+    from covtools import figs, plot
+    d = covtrain(EXPERIMENTS / "exp1-baseline.ini", tmp_path / "run", "--episodes", 60,
+                 "--seed", 3, "--set", "learning.alpha=0.2", "--set", "learning.gamma=0.85")
+    got = {}
+    real_save = figs.save
+
+    def keep(fig, path):
+        r = fig.canvas.get_renderer()
+        got["axes"] = [(ax.get_window_extent(r).width, ax.get_legend().get_window_extent(r))
+                       for ax in fig.axes]
+        got["w"] = fig.bbox.width
+        real_save(fig, path)
+
+    monkeypatch.setattr(figs, "save", keep)
+    for args in (["--beside-ratio"], []):
+        assert plot.main([str(d), "--log", "--optimal", *args, "-o",
+                          str(tmp_path / "f.png")]) == 0
+        for aw, leg in got["axes"]:
+            assert leg.width <= aw, (leg.width, aw)
+            assert aw >= 0.3 * got["w"]

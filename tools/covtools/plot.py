@@ -217,7 +217,27 @@ def draw(ax, a, what, loaded, labels):
         ax.set_ylabel("episode length (steps)" + (f", rolling median of {a.smooth}"
                                                    if a.smooth > 1 else ""))
     ax.grid(True, which="both", alpha=0.3)
-    ax.legend(loc="best", fontsize=9)
+    fit_legend(ax)
+
+
+def fit_legend(ax, fontsize=9):
+    """A legend no wider than its axes: long labels (a configuration with
+    its overrides) are wrapped. A wider legend pushed tight_layout into
+    squeezing the panel and covered the curves."""
+    import textwrap
+    fig = ax.figure
+    handles, labels = ax.get_legend_handles_labels()
+    width = max(len(s) for s in labels) if labels else 0
+    leg = ax.legend(handles, labels, loc="best", fontsize=fontsize)
+    r = fig.canvas.get_renderer()
+    for _ in range(8):
+        lw, aw = leg.get_window_extent(r).width, ax.get_window_extent(r).width
+        if lw <= 0.95 * aw or width <= 12:
+            break
+        width = max(12, min(width - 1, int(width * 0.9 * aw / lw)))
+        wrapped = [textwrap.fill(s, width) for s in labels]
+        leg = ax.legend(handles, wrapped, loc="best", fontsize=fontsize)
+    return leg
 
 
 @cli(PROG)
