@@ -247,6 +247,13 @@ def test_bad_input_gives_the_c_programs_message(tmp_path):
         env.step({"drone_0": 6, "drone_1": 0})
     with pytest.raises(ValueError, match="no action for drone_1"):
         env.step({"drone_0": 1})
+    # an action for an agent that does not exist is an error, not ignored
+    t = env.t
+    with pytest.raises(ValueError, match="'drone_2': no such agent"):
+        env.step({"drone_0": 1, "drone_1": 0, "drone_2": 3})
+    assert env.t == t
+    with pytest.raises(ValueError, match=r"2 drones need one cell \(x, y, z\) each"):
+        env.reset(options={"start": [1, 2]})
     with pytest.raises(ValueError, match="invalid state"):
         env.reset(options={"start": [[1, 1, 1], [1, 1, 1]]})
 

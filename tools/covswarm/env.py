@@ -103,6 +103,11 @@ class CoverageEnv(ParallelEnv):
         run does); {"start": (n, 3) cells} starts there instead of drawing
         (the stream does not advance). Other keys are ignored."""
         options = dict(options or {})  # other keys are ignored (PettingZoo's convention)
+        if "start" in options:
+            shape = np.shape(options["start"])
+            if np.size(options["start"]) != self.n * 3:
+                raise ValueError(f"start of shape {shape}: {self.n} drones need one cell "
+                                 f"(x, y, z) each, shape ({self.n}, 3)")
         if seed is not None:
             self._seed = int(seed)
             self._starts = None
@@ -139,6 +144,10 @@ class CoverageEnv(ParallelEnv):
         missing = [a for a in self.agents if a not in actions]
         if missing:
             raise ValueError(f"no action for {', '.join(missing)}: every drone acts each step")
+        unknown = [repr(a) for a in actions if a not in self.possible_agents]
+        if unknown:
+            raise ValueError(f"action for {', '.join(unknown)}: no such agent (the agents are "
+                             f"{', '.join(self.possible_agents)})")
         acts = []
         for a in self.possible_agents:
             v = actions[a]
