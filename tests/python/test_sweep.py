@@ -106,8 +106,9 @@ def test_interrupted_sweep_resumes_to_the_same_results(reference, tmp_path):
         return [line.rsplit("|", 2)[0] for line in t.splitlines()]
     assert no_wall(table) == no_wall((reference / "sweep-summary.md").read_text())
     for exp in ("exp1-baseline", "exp2-foi"):
-        assert f"| {exp} | 4/4 |" in table
-        assert f"| {exp} | 4/4 |" in r.stdout
+        # made with --episodes 3000: never named as the plain experiment
+        assert f"| {exp} [experiment.episodes=3000] | 4/4 |" in table
+        assert f"| {exp} [experiment.episodes=3000] | 4/4 |" in r.stdout
 
 
 def test_rerun_of_a_complete_sweep_runs_nothing(reference):
@@ -166,6 +167,8 @@ def test_grid_runs_are_named_by_their_overrides(tmp_path):
     rep = run_tool("covreport", out)
     assert rep.returncode == 0, rep.stderr
     assert "| exp1-baseline [experiment.episodes=100 learning.alpha=0.2] | 2 |" in rep.stdout
+    table = (out / "sweep-summary.md").read_text()
+    assert "| exp1-baseline+learning.alpha=0.2 [experiment.episodes=100] | 2/2 |" in table
 
 
 @pytest.mark.parametrize("args, msg", [

@@ -277,7 +277,8 @@ class Bar:
 
 
 def summary_table(out, plan):
-    """Markdown: per configuration folder, the runs and medians of their summaries."""
+    """Markdown: per configuration folder (named with the --set overrides
+    its runs were made with), the runs and medians of their summaries."""
     rows = {}
     for r in plan:
         name = r["dir"].split("/")[0]
@@ -303,7 +304,11 @@ def summary_table(out, plan):
                 if complete(out / r["dir"]) is not None]
         end = [max((int(k.rsplit("_", 1)[1]) for k in s if k.startswith("greedy_success_")),
                    default=None) for s in sums]
-        row = [name, f"{len(sums)}/{len(rs)}",
+        # every override the runs were made with (not only the grid's, which
+        # the folder names): runs with --set are never the plain experiment
+        fixed = [o for o in rs[0]["overrides"] if f"+{o}" not in name]
+        label = name + (f" [{' '.join(fixed)}]" if fixed else "")
+        row = [label, f"{len(sums)}/{len(rs)}",
                med([s.get("convergence_3") for s in sums], True),
                med([s.get("convergence_5") for s in sums], True),
                med([s.get(f"greedy_success_{e}") for s, e in zip(sums, end)]),
