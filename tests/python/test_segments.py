@@ -76,3 +76,30 @@ def test_segment_of_another_run_refused(runs, tmp_path):
     r = run_tool("covexport", a)
     assert r.returncode == 2 and r.stdout == "", r.stdout[:300]
     assert "log.1.lcm: not a segment of the run of" in r.stderr and "seed 2" in r.stderr, r.stderr
+
+
+def test_short_run_among_seeds_is_named(runs, tmp_path):
+    """A run whose log ends before its planned episodes (killed between two
+    events: no torn event to warn of) aggregated with complete seeds: covreport
+    and covplot say so, once, naming the log and the episodes it has."""
+    d = tmp_path / "exp2-foi"
+    for s in (1, 2):
+        (d / f"seed-0{s}").mkdir(parents=True)
+        shutil.copy(runs / "exp2-foi" / f"seed-0{s}" / "log.lcm", d / f"seed-0{s}" / "log.lcm")
+    split_log(runs / "exp2-foi" / "seed-03" / "log.lcm", tmp_path / "cut", 120)
+    (d / "seed-03").mkdir()
+    shutil.copy(tmp_path / "cut" / "log.lcm", d / "seed-03" / "log.lcm")
+    want = f"{d / 'seed-03' / 'log.lcm'}: episodes 0 .. 119 of the 500 its run planned"
+    r = run_tool("covreport", d)
+    assert r.returncode == 0, r.stderr
+    assert f"covreport: warning: {want}" in r.stderr, r.stderr
+    assert r.stderr.count("warning") == 1
+    r = run_tool("covplot", d, "--beside-ratio", "-o", tmp_path / "f.png")
+    assert r.returncode == 0, r.stderr
+    assert f"covplot: warning: {want}" in r.stderr and r.stderr.count("warning") == 1, r.stderr
+    # a torn log: the warning names the command, once, though read twice
+    blob = (d / "seed-03" / "log.lcm").read_bytes()
+    (d / "seed-03" / "log.lcm").write_bytes(blob[:-5])
+    r = run_tool("covplot", d, "--beside-ratio", "-o", tmp_path / "f.png")
+    assert r.returncode == 0, r.stderr
+    assert r.stderr.count("covplot: warning:") == 2 and "torn" in r.stderr, r.stderr

@@ -12,6 +12,22 @@ class BadInput(Exception):
     """A problem with what the user gave: reported in one line, exit 2."""
 
 
+PROG = "covtools"  # the running command (set by cli), for warnings
+
+
+_SEEN = set()
+
+
+def warn(msg, once=None):
+    """A warning line on stderr naming the running command; with once (a
+    key), said only the first time in the command."""
+    if once is not None:
+        if once in _SEEN:
+            return
+        _SEEN.add(once)
+    print(f"{PROG}: warning: {msg}", file=sys.stderr)
+
+
 def cli(prog):
     """Decorates a main(argv) so that BadInput, a broken pipe and Ctrl-C end
     the program with one line and no traceback."""
@@ -19,6 +35,9 @@ def cli(prog):
     def wrap(fn):
         @functools.wraps(fn)
         def main(argv=None, **kw):
+            global PROG
+            PROG = prog  # warnings name the command that prints them
+            _SEEN.clear()
             try:
                 rc = fn(argv, **kw)
             except BadInput as e:

@@ -24,7 +24,7 @@ from pathlib import Path
 import lcm
 import numpy as np
 
-from . import groups, lcmtypes, runinfo
+from . import errors, groups, lcmtypes, runinfo
 from .errors import BadInput
 from .runinfo import CH_RUN
 from .metrics import episode_ratio
@@ -292,8 +292,8 @@ def _read_one(p, need_run=True):
     if consumed != size:
         # a torn last event (the recorder killed during a write): cut off, the
         # rest of the log is used
-        print(f"{PROG_NAME}: warning: {p}: the last event is torn ({size - consumed} bytes "
-              f"after the last complete one, at byte {consumed}): cut off", file=sys.stderr)
+        errors.warn(f"{p}: the last event is torn ({size - consumed} bytes after the last "
+                    f"complete one, at byte {consumed}): cut off", once=("torn", str(p)))
     # a run's episodes follow one another from its first (or the one it
     # resumed at), with gaps only where a message was lost
     if episodes and max(episodes) - min(episodes) + 1 > 2 * len(episodes) + 1000:
@@ -304,8 +304,8 @@ def _read_one(p, need_run=True):
         raise BadInput(f"{p}: {damaged} COV_EPISODE/COV_EVAL messages fail their CRC-32 (not "
                        "a whole cov.episode_t or cov.eval_t) and no valid episode remains")
     if damaged:
-        print(f"{PROG_NAME}: warning: {p}: {damaged} damaged summaries (CRC-32) skipped",
-              file=sys.stderr)
+        errors.warn(f"{p}: {damaged} damaged summaries (CRC-32) skipped",
+                    once=("damaged", str(p)))
     if not episodes:
         chans = ", ".join(sorted(other)) or "none"
         raise BadInput(f"{p}: an LCM log without any {CH_EPISODE} message (channels: {chans})")
@@ -314,6 +314,17 @@ def _read_one(p, need_run=True):
     if info is not None:
         check_episodes(p, info, episodes)
     return episodes, evals, other, info
+
+
+def warn_incomplete(runs):
+    """One warning on stderr per run whose log ends before the episodes its
+    run message plans (stopped early, killed, or still going): aggregated
+    with complete seeds, its convergence counts only the episodes it has."""
+    for r in runs:
+        if r.info is not None and r.info.kind == "train" and r.n < r.info.episodes:
+            errors.warn(f"{r.path}: episodes 0 .. {r.n - 1} of the {r.info.episodes} its run "
+                        "planned (stopped early, or still going): counted as it is",
+                        once=("short", str(r.path)))
 
 
 def seed_logs(folder):

@@ -88,6 +88,7 @@ def _load(spec, what, smooth, mixed=False):
     if logs.is_seed_folder(spec):
         runs = [logs.read_log(p) for p in logs.seed_logs(spec)]
         groups.one_configuration(spec, runs, mixed, PROG)
+        logs.warn_incomplete(runs)
     else:
         runs = [logs.read_log(spec)]
     curves = []

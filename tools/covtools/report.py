@@ -334,6 +334,7 @@ def collect(d, split=False, mixed=False):
     out = {}
     for folder, paths in find_experiments(d).items():
         runs = [logs.read_log(p) for p in paths]
+        logs.warn_incomplete(runs)
         if split:
             parts = groups.split(runs)
         else:
