@@ -173,3 +173,30 @@ def test_covanim_greedy_after_learning(covrun_log, tmp_path):
     r = run_tool("covanim", d, "--greedy", "-o", tmp_path / "y.gif")
     assert r.returncode == 2 and "run.ini" in r.stderr, r.stderr
     assert not (tmp_path / "x.gif").exists() and not (tmp_path / "y.gif").exists()
+
+
+def test_covanim_titles_fit_their_panels(covrun_log, tmp_path, monkeypatch):
+    """Every panel's title stays inside the picture (wrapped to its panel):
+    the greedy panel's, with '1 step in k shown', ran off the right edge."""
+    from covtools import anim, figs
+    plt = figs.pyplot()
+    real_close, seen = plt.close, []
+
+    def close(fig=None):
+        if fig is not None and hasattr(fig, "axes"):
+            r = fig.canvas.get_renderer()
+            seen.append([(ax.title.get_window_extent(r), ax.get_window_extent(r))
+                         for ax in fig.axes] + [fig.bbox.width])
+        return real_close(fig)
+
+    monkeypatch.setattr(plt, "close", close)
+    for size in ("640x360", "900x420"):
+        assert anim.main([str(covrun_log), "--greedy", "--max-frames", "10", "--size", size,
+                          "-o", str(tmp_path / f"t{size}.gif")]) == 0
+    assert len(seen) == 2
+    for *panels, width in seen:
+        titles = sorted((t for t, _ in panels), key=lambda t: t.x0)
+        for t in titles:
+            assert t.x0 >= 0 and t.x1 <= width, (t, width)
+        for a, b in zip(titles, titles[1:]):
+            assert a.x1 <= b.x0, (a, b)  # neighbours' titles never overlap

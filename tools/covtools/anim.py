@@ -222,6 +222,31 @@ def default_episodes(run):
     return [min(run.episodes), converged_episodes(run)[-1]]
 
 
+def wrap_title(fig, head, width_px, fontsize):
+    """head with its lines wrapped (measured: at ", " where it can) so that
+    none is wider than width_px, the panel's column of the picture."""
+    r = fig.canvas.get_renderer()
+    probe = fig.text(0, 0, "", fontsize=fontsize)
+
+    def fits(line):
+        probe.set_text(line)
+        return probe.get_window_extent(r).width <= width_px
+
+    out = []
+    for line in head.split("\n"):
+        cur = ""
+        for piece in line.split(", "):
+            cand = piece if not cur else f"{cur}, {piece}"
+            if cur and not fits(cand):
+                out.append(cur + ",")
+                cur = piece
+            else:
+                cur = cand
+        out.append(cur)
+    probe.remove()
+    return "\n".join(out)
+
+
 def frame_image(foi, drones, half):
     """RGB [nx, ny, 3] of the field: FOI green, unseen FOI pale, each
     footprint tinted by its drone, overlap red."""
@@ -290,16 +315,28 @@ def main(argv=None):
     from matplotlib.patches import Patch
     info = run.info
     artists = []
-    top, bottom = 70, 46
     col_w = W / len(views)
-    for k, (e, seq, shown, stride) in enumerate(views):
+    heads = []
+    for e, seq, shown, stride in views:
         if e == "greedy":
             g = greedy[0]
-            ph = info.phases[g["phase"]]
             outcome = "success" if g["success"] else f"no success within {g['steps']} steps"
             head = (f"greedy policy of {g['ckpt'].name} (after {max(run.episodes) + 1} "
                     f"episodes),\nsame start: {g['steps']} steps (optimal {g['optimal']}), "
                     f"{outcome}")
+        else:
+            m = run.episodes[e]
+            outcome = "success" if m.success else "cut, no success"
+            head = (f"episode {e}: {m.steps} steps (optimal {m.optimal_steps}), {outcome}\n"
+                    f"epsilon {m.epsilon:.2f}")
+        if stride > 1:
+            head += f", 1 step in {stride} shown"
+        heads.append(wrap_title(fig, head, col_w - 10, 8.5))
+    # room for the suptitle and the longest title (70 px held two lines)
+    top, bottom = 70 + 13 * max(0, max(h.count("\n") + 1 for h in heads) - 2), 46
+    for k, (e, seq, shown, stride) in enumerate(views):
+        if e == "greedy":
+            ph = info.phases[greedy[0]["phase"]]
         else:
             m = run.episodes[e]
             ph = info.phases[m.phase]
@@ -320,13 +357,7 @@ def main(argv=None):
                         mew=1.0, ls="")[0] for i in range(info.drones)]
         labels = [ax.text(0, 0, "", ha="center", va="center", fontsize=7, color="white",
                           fontweight="bold") for _ in range(info.drones)]
-        if e != "greedy":
-            outcome = "success" if m.success else "cut, no success"
-            head = (f"episode {e}: {m.steps} steps (optimal {m.optimal_steps}), {outcome}\n"
-                    f"epsilon {m.epsilon:.2f}")
-        if stride > 1:
-            head += f", 1 step in {stride} shown"
-        ax.set_title(head, fontsize=8.5)
+        ax.set_title(heads[k], fontsize=8.5)
         status = ax.text(0.5, -0.03, "", transform=ax.transAxes, ha="center", va="top",
                          fontsize=8.5)
         artists.append((ph, seq, shown, im, dots, labels, status))
