@@ -92,8 +92,10 @@ cov_agent_status cov_agent_init(cov_agent *a, const cov_agent_params *p)
     a->ry = p->ny - 1 < COV_REL_MAX ? p->ny - 1 : COV_REL_MAX;
     a->noff = (2 * a->rx + 1) * (2 * a->ry + 1) * (2 * p->nz - 1);
     a->npair = p->n * (p->n - 1) / 2;
-    a->ulen = p->n * a->ncell * COV_NUM_ACTIONS;
-    a->flen0 = a->ulen + a->npair * a->noff * COV_NUM_ACTIONS * COV_NUM_ACTIONS;
+    a->ulen = p->n * a->ncell;
+    a->flen0 = a->ulen + a->npair * a->noff;
+    /* the pairs' joint cells, when they fit the compiled budget */
+    a->pcell = a->npair * a->ncell * a->ncell <= COV_IMP_PCELL_MAX;
     /* the trace: as long as (gamma lambda)^k >= 1e-3, at most COV_TRACE_MAX */
     a->tlen = 1;
     if (p->method == COV_METHOD_IMPROVED && p->lambda > 0.0) {
@@ -166,7 +168,7 @@ cov_agent_status cov_agent_restore(cov_agent *a, const cov_agent_learning *l,
 int cov_agent_theta_len(const cov_agent *a)
 {
     if (a->p.method == COV_METHOD_IMPROVED)
-        return a->flen0 + a->npair * 2 * (a->p.nx + a->p.ny + a->p.nz) * 36;
+        return a->flen0 + (a->pcell ? a->npair * a->ncell * a->ncell : 0);
     return a->nf * a->nj;
 }
 
@@ -217,60 +219,185 @@ static inline cov_real q_at(const cov_agent *a, const cov_real *th, const int of
     return q;
 }
 
-/* ---- method = improved: the factored Q ---- */
+/* ---- method = improved: the factored Q on the afterstate ---- */
 
-/* Base offsets of state s's active entries in theta: ub[d] of drone d's
- * 6 own-action entries, pb[p] of pair p's 36 pair-action entries (pairs
- * (0,1), (0,2) .. (0,n-1), (1,2) ..). */
-static void imp_active(const cov_agent *a, const cov_state *s, int ub[], int pb[], int fb[])
+static inline int same_pos(cov_pos u, cov_pos v)
 {
-    const int n = a->p.n, ny = a->p.ny, nz = a->p.nz;
-    for (int d = 0; d < n; d++) {
-        int cell = ((int)s->p[d].x * ny + (int)s->p[d].y) * nz + (int)s->p[d].z;
-        ub[d] = (d * a->ncell + cell) * COV_NUM_ACTIONS;
+    return u.x == v.x && u.y == v.y && u.z == v.z;
+}
+
+/* Position t after action k alone: one cell along an axis, clipped to the
+ * grid (altitudes 1 .. nz - 1), as the simulator moves a drone. */
+static cov_pos imp_move1(const cov_agent *a, cov_pos t, int k)
+{
+    switch (k) {
+    case COV_XM: if (t.x > 0) t.x--; break;
+    case COV_XP: if (t.x + 1 < a->p.nx) t.x++; break;
+    case COV_YM: if (t.y > 0) t.y--; break;
+    case COV_YP: if (t.y + 1 < a->p.ny) t.y++; break;
+    case COV_ZM: if (t.z > 1) t.z--; break;
+    case COV_ZP: if (t.z + 1 < a->p.nz) t.z++; break;
+    default: break;
     }
-    const int wy = 2 * a->ry + 1, wz = 2 * nz - 1;
-    int p = 0;
+    return t;
+}
+
+/* The geometry of one state: where each drone can be after one joint action
+ * (slot k < 6: after its own action k; slot 6: where it is), the U entry of
+ * each, the theta entries of the tables (imp_tables) and which pairs of
+ * actions can block a move (conf[p] bit a_d 6 + a_e: the target of one of
+ * the two is where the other is or goes; near: any bit set). */
+typedef struct imp_local {
+    cov_pos at[COV_MAX_DRONES][COV_IMP_SLOTS];
+    int ub[COV_MAX_DRONES][COV_IMP_SLOTS];
+    int32_t ix[COV_IMP_TAB];   /* the table's theta entry */
+    int32_t ix2[COV_IMP_TAB];  /* its second (the pairs' joint cells), or -1 */
+    uint64_t conf[COV_MAX_PAIRS + 1];
+    int near;
+} imp_local;
+
+static inline int imp_cell(const cov_agent *a, cov_pos q)
+{
+    return ((int)q.x * a->p.ny + (int)q.y) * a->p.nz + (int)q.z;
+}
+
+/* P's entry of pair p (drones d < e) at positions u of d and v of e */
+static inline int imp_pair_entry(const cov_agent *a, int p, cov_pos u, cov_pos v)
+{
+    int dx = (int)v.x - (int)u.x, dy = (int)v.y - (int)u.y, dz = (int)v.z - (int)u.z;
+    dx = dx < -a->rx ? -a->rx : dx > a->rx ? a->rx : dx;
+    dy = dy < -a->ry ? -a->ry : dy > a->ry ? a->ry : dy;
+    int off = ((dx + a->rx) * (2 * a->ry + 1) + (dy + a->ry)) * (2 * a->p.nz - 1) +
+              (dz + a->p.nz - 1);
+    return a->ulen + p * a->noff + off;
+}
+
+/* The pair's joint-cell entry (a->pcell), after P */
+static inline int imp_pcell_entry(const cov_agent *a, int p, cov_pos u, cov_pos v)
+{
+    return a->flen0 + (p * a->ncell + imp_cell(a, u)) * a->ncell + imp_cell(a, v);
+}
+
+static void imp_local_init(const cov_agent *a, const cov_state *s, imp_local *L)
+{
+    const int n = a->p.n, S = COV_IMP_SLOTS;
+    L->near = 0;
     for (int d = 0; d < n; d++) {
+        for (int k = 0; k < S; k++) {
+            L->at[d][k] = k < COV_NUM_ACTIONS ? imp_move1(a, s->p[d], k) : s->p[d];
+            L->ub[d][k] = d * a->ncell + imp_cell(a, L->at[d][k]);
+            L->ix[d * S + k] = L->ub[d][k];
+            L->ix2[d * S + k] = -1;
+        }
+    }
+    int32_t *ix = L->ix + n * S, *ix2 = L->ix2 + n * S;
+    for (int d = 0, p = 0; d < n; d++) {
         for (int e = d + 1; e < n; e++, p++) {
-            int dx = (int)s->p[e].x - (int)s->p[d].x;
-            int dy = (int)s->p[e].y - (int)s->p[d].y;
-            int dz = (int)s->p[e].z - (int)s->p[d].z;
-            dx = dx < -a->rx ? -a->rx : dx > a->rx ? a->rx : dx;
-            dy = dy < -a->ry ? -a->ry : dy > a->ry ? a->ry : dy;
-            int off = ((dx + a->rx) * wy + (dy + a->ry)) * wz + (dz + nz - 1);
-            pb[p] = a->ulen + (p * a->noff + off) * COV_NUM_ACTIONS * COV_NUM_ACTIONS;
-            /* the pair's FSR: one-hots of x, y, z of d, then of e */
-            const int per = a->p.nx + a->p.ny + nz, fbase = a->flen0 + p * 2 * per * 36;
-            const cov_pos *q[2] = {&s->p[d], &s->p[e]};
-            for (int h = 0; h < 2; h++) {
-                fb[(p * 2 + h) * 3 + 0] = fbase + (h * per + q[h]->x) * 36;
-                fb[(p * 2 + h) * 3 + 1] = fbase + (h * per + a->p.nx + q[h]->y) * 36;
-                fb[(p * 2 + h) * 3 + 2] = fbase + (h * per + a->p.nx + a->p.ny + q[h]->z) * 36;
+            for (int kd = 0; kd < S; kd++) {
+                for (int ke = 0; ke < S; ke++) {
+                    const int k = (p * S + kd) * S + ke;
+                    ix[k] = imp_pair_entry(a, p, L->at[d][kd], L->at[e][ke]);
+                    ix2[k] = a->pcell ? imp_pcell_entry(a, p, L->at[d][kd], L->at[e][ke]) : -1;
+                }
             }
+            /* the pair's blocking actions: a target on the other's cell
+             * before or after its move */
+            uint64_t m = 0;
+            const int dx = (int)s->p[d].x - (int)s->p[e].x, dy = (int)s->p[d].y - (int)s->p[e].y,
+                      dz = (int)s->p[d].z - (int)s->p[e].z;
+            const int l1 = (dx < 0 ? -dx : dx) + (dy < 0 ? -dy : dy) + (dz < 0 ? -dz : dz);
+            for (int ad = 0; l1 <= 2 && ad < COV_NUM_ACTIONS; ad++) {
+                for (int ae = 0; ae < COV_NUM_ACTIONS; ae++) {
+                    cov_pos td = L->at[d][ad], te = L->at[e][ae];
+                    if (same_pos(td, s->p[e]) || same_pos(td, te) || same_pos(te, s->p[d]))
+                        m |= (uint64_t)1 << (ad * COV_NUM_ACTIONS + ae);
+                }
+            }
+            L->conf[p] = m;
+            L->near |= m != 0;
         }
     }
 }
 
-/* Drone j's tables at s: t[d 6 + a] then t[6 n + p 36 + a_d 6 + a_e]. */
-static void imp_tables(const cov_agent *a, const cov_real *th, const int ub[], const int pb[],
-                       const int fb[], double *t)
+/* A pair (d, e > d) of the joint action with digits dig can block a move. */
+static inline int imp_conflict_level(int n, const imp_local *L, const int dig[], int d)
+{
+    const int p0 = d * n - d * (d + 1) / 2 - d - 1; /* pair (d, e) is p0 + e */
+    int c = 0;
+    for (int e = d + 1; e < n; e++)
+        c |= (int)(L->conf[p0 + e] >> (dig[d] * COV_NUM_ACTIONS + dig[e]) & 1u);
+    return c;
+}
+
+/* A move of the joint action with digits dig can be blocked. */
+static inline int imp_conflict(int n, const imp_local *L, const int dig[])
+{
+    for (int d = 0, p = 0; d < n; d++)
+        for (int e = d + 1; e < n; e++, p++)
+            if (L->conf[p] >> (dig[d] * COV_NUM_ACTIONS + dig[e]) & 1u)
+                return 1;
+    return 0;
+}
+
+static void imp_slots_blocked(const cov_agent *a, const imp_local *L, const int dig[],
+                              int slot[]);
+
+/* The slot of every drone after the joint action with digits dig: the
+ * simulator's rule (drones move in order; a drone whose target cell holds
+ * another drone, moved or not, stays). */
+static void imp_slots(const cov_agent *a, const imp_local *L, const int dig[], int slot[])
 {
     const int n = a->p.n;
-    for (int d = 0; d < n; d++)
-        for (int k = 0; k < COV_NUM_ACTIONS; k++)
-            t[d * COV_NUM_ACTIONS + k] = (double)th[ub[d] + k];
-    double *pt = t + n * COV_NUM_ACTIONS;
-    for (int p = 0; p < a->npair; p++) {
-        const cov_real *o = th + pb[p];
-        const int *f = fb + p * 6;
-        const cov_real *f0 = th + f[0], *f1 = th + f[1], *f2 = th + f[2], *f3 = th + f[3],
-                       *f4 = th + f[4], *f5 = th + f[5];
-        double *row = pt + p * COV_NUM_ACTIONS * COV_NUM_ACTIONS;
-        for (int k = 0; k < COV_NUM_ACTIONS * COV_NUM_ACTIONS; k++)
-            row[k] = (double)o[k] + (double)f0[k] + (double)f1[k] + (double)f2[k] +
-                     (double)f3[k] + (double)f4[k] + (double)f5[k];
+    if (!L->near || !imp_conflict(n, L, dig)) {
+        for (int d = 0; d < n; d++)
+            slot[d] = dig[d];
+        return;
     }
+    imp_slots_blocked(a, L, dig, slot);
+}
+
+/* imp_slots of a joint action with a move that can be blocked (cells
+ * compared as their U entries less the drone's block: ub[d][k] - d ncell). */
+static void imp_slots_blocked(const cov_agent *a, const imp_local *L, const int dig[], int slot[])
+{
+    const int n = a->p.n;
+    int cur[COV_MAX_DRONES];
+    for (int d = 0; d < n; d++)
+        cur[d] = L->ub[d][COV_NUM_ACTIONS] - d * a->ncell;
+    for (int i = 0; i < n; i++) {
+        const int t = L->ub[i][dig[i]] - i * a->ncell;
+        int blocked = 0;
+        for (int j = 0; j < n; j++)
+            blocked |= (j != i) & (cur[j] == t);
+        if (blocked) {
+            slot[i] = COV_NUM_ACTIONS;
+        } else {
+            cur[i] = t;
+            slot[i] = dig[i];
+        }
+    }
+}
+
+/* Drone j's tables at a state: t[d 7 + k] = U[d][cell of slot k], then
+ * t[7 n + p 49 + k_d 7 + k_e] = P[p][offset of slots k_d, k_e] (+ the
+ * pair's joint cells). */
+static void imp_tables(const cov_agent *a, const cov_real *th, const imp_local *L, double *t)
+{
+    const int nu = a->p.n * COV_IMP_SLOTS, tl = nu + a->npair * COV_IMP_SLOTS * COV_IMP_SLOTS;
+    for (int k = 0; k < nu; k++)
+        t[k] = (double)th[L->ix[k]];
+    if (a->pcell) {
+        for (int k = nu; k < tl; k++)
+            t[k] = (double)th[L->ix[k]] + (double)th[L->ix2[k]];
+    } else {
+        for (int k = nu; k < tl; k++)
+            t[k] = (double)th[L->ix[k]];
+    }
+}
+
+static inline int imp_tab_len(const cov_agent *a)
+{
+    return a->p.n * COV_IMP_SLOTS + a->npair * COV_IMP_SLOTS * COV_IMP_SLOTS;
 }
 
 /* Index of pair (d, e), d < e, among n drones. */
@@ -281,53 +408,23 @@ static inline int pair_index(int n, int d, int e)
 
 /* The partial sum of drones d .. n-1 given the one of d+1 .. n-1:
  * drone d's own term, then its pairs with e = d+1 .. n-1 in order. */
-static inline double imp_level(int n, const double *t, const int dig[], int d, double above)
+static inline double imp_level(int n, const double *t, const int sl[], int d, double above)
 {
-    const double *pt = t + n * COV_NUM_ACTIONS;
-    double v = above + t[d * COV_NUM_ACTIONS + dig[d]];
+    const int S = COV_IMP_SLOTS;
+    const double *pt = t + n * S;
+    double v = above + t[d * S + sl[d]];
     for (int e = d + 1; e < n; e++)
-        v += pt[pair_index(n, d, e) * COV_NUM_ACTIONS * COV_NUM_ACTIONS +
-                dig[d] * COV_NUM_ACTIONS + dig[e]];
+        v += pt[pair_index(n, d, e) * S * S + sl[d] * S + sl[e]];
     return v;
 }
 
-/* The value of the joint action with digits dig from tables t. */
-static double imp_value(int n, const double *t, const int dig[])
+/* The value of the afterstate with slots sl from tables t. */
+static double imp_value(int n, const double *t, const int sl[])
 {
     double v = 0.0;
     for (int d = n - 1; d >= 0; d--)
-        v = imp_level(n, t, dig, d, v);
+        v = imp_level(n, t, sl, d, v);
     return v;
-}
-
-/* Every joint action's value from tables t, in joint order (digit 0, the
- * fastest, added last so only the changed levels are recomputed): out[A]
- * if out is not NULL; returns the maximum. Each value has the same bits as
- * imp_value's. */
-static double imp_enumerate(int n, int nj, const double *t, double *out)
-{
-    int dig[COV_MAX_DRONES] = {0};
-    double part[COV_MAX_DRONES + 1];
-    part[n] = 0.0;
-    for (int d = n - 1; d >= 0; d--)
-        part[d] = imp_level(n, t, dig, d, part[d + 1]);
-    double best = part[0];
-    for (int A = 0;;) {
-        if (out)
-            out[A] = part[0];
-        if (part[0] > best)
-            best = part[0];
-        if (++A == nj)
-            break;
-        int l = 0;
-        while (++dig[l] == COV_NUM_ACTIONS) {
-            dig[l] = 0;
-            l++;
-        }
-        for (int d = l; d >= 0; d--)
-            part[d] = imp_level(n, t, dig, d, part[d + 1]);
-    }
-    return best;
 }
 
 static void joint_digits(int n, int joint, int dig[])
@@ -338,58 +435,153 @@ static void joint_digits(int n, int joint, int dig[])
     }
 }
 
+/* Q of one joint action from the tables of its state. */
+static double imp_joint_value(const cov_agent *a, const imp_local *L, const double *t, int joint)
+{
+    int dig[COV_MAX_DRONES] = {0}, sl[COV_MAX_DRONES];
+    joint_digits(a->p.n, joint, dig);
+    imp_slots(a, L, dig, sl);
+    return imp_value(a->p.n, t, sl);
+}
+
+/* Every joint action's value from tables t, in joint order: out[A] if out
+ * is not NULL; returns the maximum. Digit 0, the fastest, is added last so
+ * only the changed levels are recomputed; a joint action with a move that
+ * can be blocked is valued on its own slots. Each value has the same bits
+ * as imp_value's. */
+static double imp_enumerate(const cov_agent *a, const imp_local *L, const double *t, double *out)
+{
+    const int n = a->p.n, nj = a->nj, S = COV_IMP_SLOTS;
+    int dig[COV_MAX_DRONES] = {0};
+    double part[COV_MAX_DRONES + 1];
+    /* cpart[d]: a pair (d', e), d <= d' < e, can block at these digits */
+    int cpart[COV_MAX_DRONES + 1];
+    part[n] = 0.0;
+    cpart[n] = 0;
+    for (int d = n - 1; d >= 1; d--) {
+        part[d] = imp_level(n, t, dig, d, part[d + 1]);
+        cpart[d] = cpart[d + 1] | imp_conflict_level(n, L, dig, d);
+    }
+    const double *pt = t + n * S;
+    double best = 0.0;
+    for (int A = 0;;) {
+        /* drone 0's six actions at the other drones' digits: level 0 of
+         * imp_level (its own term, then its pairs in order) */
+        const double *row[COV_MAX_DRONES] = {0};
+        unsigned c0 = 0;
+        for (int e = 1; e < n; e++) {
+            row[e] = pt + (e - 1) * S * S + dig[e]; /* pair (0, e) is e - 1 */
+            const uint64_t m = L->conf[e - 1] >> dig[e];
+            for (int a0 = 0; a0 < COV_NUM_ACTIONS; a0++)
+                c0 |= (unsigned)(m >> (a0 * COV_NUM_ACTIONS) & 1u) << a0;
+        }
+        for (int a0 = 0; a0 < COV_NUM_ACTIONS; a0++, A++) {
+            double v = part[1 < n ? 1 : n] + t[a0];
+            for (int e = 1; e < n; e++)
+                v += row[e][a0 * S];
+            if (cpart[1 < n ? 1 : n] || (c0 >> a0 & 1u)) {
+                /* a joint action whose move can be blocked: its own afterstate */
+                int sl[COV_MAX_DRONES];
+                dig[0] = a0;
+                imp_slots_blocked(a, L, dig, sl);
+                v = imp_value(n, t, sl);
+            }
+            if (out)
+                out[A] = v;
+            if (A == 0 || v > best)
+                best = v;
+        }
+        dig[0] = 0;
+        if (A == nj)
+            break;
+        int l = 1;
+        while (++dig[l] == COV_NUM_ACTIONS) {
+            dig[l] = 0;
+            l++;
+        }
+        for (int d = l; d >= 1; d--) {
+            part[d] = imp_level(n, t, dig, d, part[d + 1]);
+            cpart[d] = cpart[d + 1] | (L->near && imp_conflict_level(n, L, dig, d));
+        }
+    }
+    return best;
+}
+
+/* The afterstate of (s, joint) by the simulator's rule, without the tables. */
+static void imp_after(const cov_agent *a, const cov_state *s, int joint, cov_pos at[])
+{
+    const int n = a->p.n;
+    for (int d = 0; d < n; d++)
+        at[d] = s->p[d];
+    for (int i = 0; i < n; i++, joint /= COV_NUM_ACTIONS) {
+        cov_pos t = imp_move1(a, at[i], joint % COV_NUM_ACTIONS);
+        int blocked = 0;
+        for (int j = 0; j < n; j++)
+            blocked |= j != i && same_pos(at[j], t);
+        if (!blocked)
+            at[i] = t;
+    }
+}
+
+/* Q_j(s, joint) from its afterstate's entries, in imp_value's order of
+ * additions (the same bits as the value from the tables). */
 static cov_real imp_q(const cov_agent *a, int j, const cov_state *s, int joint)
 {
-    int ub[COV_MAX_DRONES], pb[COV_MAX_PAIRS + 1], fb[6 * COV_MAX_PAIRS + 1], dig[COV_MAX_DRONES];
-    double t[COV_IMP_TAB];
-    imp_active(a, s, ub, pb, fb);
-    imp_tables(a, a->theta[j], ub, pb, fb, t);
-    joint_digits(a->p.n, joint, dig);
-    return (cov_real)imp_value(a->p.n, t, dig);
+    const int n = a->p.n;
+    const cov_real *th = a->theta[j];
+    cov_pos at[COV_MAX_DRONES];
+    imp_after(a, s, joint, at);
+    double v = 0.0;
+    for (int d = n - 1; d >= 0; d--) {
+        v = v + (double)th[d * a->ncell + imp_cell(a, at[d])];
+        for (int e = d + 1; e < n; e++) {
+            const int p = pair_index(n, d, e);
+            double w = (double)th[imp_pair_entry(a, p, at[d], at[e])];
+            if (a->pcell)
+                w += (double)th[imp_pcell_entry(a, p, at[d], at[e])];
+            v += w;
+        }
+    }
+    return (cov_real)v;
 }
 
 static double imp_qmax(const cov_agent *a, int j, const cov_state *s)
 {
-    int ub[COV_MAX_DRONES], pb[COV_MAX_PAIRS + 1], fb[6 * COV_MAX_PAIRS + 1];
+    imp_local L;
     double t[COV_IMP_TAB];
-    imp_active(a, s, ub, pb, fb);
-    imp_tables(a, a->theta[j], ub, pb, fb, t);
-    return imp_enumerate(a->p.n, a->nj, t, NULL);
+    imp_local_init(a, s, &L);
+    imp_tables(a, a->theta[j], &L, t);
+    return imp_enumerate(a, &L, t, NULL);
 }
 
 /* The bytes of two tables agree (equal values could differ in the sign of
  * a zero). */
 static int same_bytes(const double *x, const double *y, int count)
 {
-    const unsigned char *p = (const unsigned char *)x, *q = (const unsigned char *)y;
-    for (size_t k = 0; k < (size_t)count * sizeof(double); k++)
-        if (p[k] != q[k])
+    /* equal values of the same sign have the same bytes (a NaN compares
+     * unequal: the tables are then taken as different, which is safe) */
+    for (int k = 0; k < count; k++)
+        if (!(x[k] == y[k]) || !signbit(x[k]) != !signbit(y[k]))
             return 0;
     return 1;
 }
 
 /* Pure joint action A is a correlated equilibrium of the stage game: no
  * drone i gains by deviating alone, on its own tables (NaN fails). */
-static int imp_pure_ok(const cov_agent *a, int joint)
+static int imp_pure_ok(const cov_agent *a, const imp_local *L, int joint)
 {
     const int n = a->p.n;
-    int dig[COV_MAX_DRONES];
-    joint_digits(n, joint, dig);
-    for (int i = 0; i < n; i++) {
+    for (int i = 0, stride = 1; i < n; i++, stride *= COV_NUM_ACTIONS) {
         const double *t = a->tab[i];
-        double q = imp_value(n, t, dig);
-        int own = dig[i];
+        double q = imp_joint_value(a, L, t, joint);
+        int own = joint / stride % COV_NUM_ACTIONS;
         for (int b = 0; b < COV_NUM_ACTIONS; b++) {
             if (b == own)
                 continue;
-            dig[i] = b;
-            double qb = imp_value(n, t, dig);
-            if (!(qb <= q)) {
-                dig[i] = own;
+            double qb = imp_joint_value(a, L, t, joint + (b - own) * stride);
+            if (!(qb <= q))
                 return 0;
-            }
         }
-        dig[i] = own;
     }
     return 1;
 }
@@ -400,13 +592,13 @@ static int imp_pure_ok(const cov_agent *a, int joint)
  * the full stage game only when no welfare maximum is one. */
 static void imp_decide_greedy(cov_agent *a, const cov_state *s, cov_rng *rng, cov_decision *d)
 {
-    const int n = a->p.n, nj = a->nj, tl = n * COV_NUM_ACTIONS + a->npair * 36;
-    int ub[COV_MAX_DRONES], pb[COV_MAX_PAIRS + 1], fb[6 * COV_MAX_PAIRS + 1];
-    imp_active(a, s, ub, pb, fb);
+    const int n = a->p.n, nj = a->nj, tl = imp_tab_len(a);
+    imp_local L;
+    imp_local_init(a, s, &L);
     double *sum = a->tab[n];
     int same = 1;
     for (int j = 0; j < n; j++) {
-        imp_tables(a, a->theta[j], ub, pb, fb, a->tab[j]);
+        imp_tables(a, a->theta[j], &L, a->tab[j]);
         for (int k = 0; k < tl; k++)
             sum[k] = j == 0 ? a->tab[0][k] : sum[k] + a->tab[j][k];
         same &= same_bytes(a->tab[j], a->tab[0], tl);
@@ -417,15 +609,15 @@ static void imp_decide_greedy(cov_agent *a, const cov_state *s, cov_rng *rng, co
         /* identical interest (every drone's tables equal, as with the global
          * reward): Q_j = Q_0 bit for bit, so every maximum of Q_0 maximises
          * the welfare n Q_0 and no drone gains by deviating: a pure uCE */
-        best = imp_enumerate(n, nj, a->tab[0], a->prob);
+        best = imp_enumerate(a, &L, a->tab[0], a->prob);
         for (int A = 0; A < nj; A++) {
             if (a->prob[A] == best)
                 a->cand[nc++] = A;
         }
     } else {
-        best = imp_enumerate(n, nj, sum, a->prob);
+        best = imp_enumerate(a, &L, sum, a->prob);
         for (int A = 0; A < nj; A++) {
-            if (a->prob[A] == best && imp_pure_ok(a, A))
+            if (a->prob[A] == best && imp_pure_ok(a, &L, A))
                 a->cand[nc++] = A;
         }
     }
@@ -435,7 +627,7 @@ static void imp_decide_greedy(cov_agent *a, const cov_state *s, cov_rng *rng, co
         return;
     }
     for (int j = 0; j < n; j++)
-        imp_enumerate(n, nj, a->tab[j], a->payoff + (ptrdiff_t)j * nj);
+        imp_enumerate(a, &L, a->tab[j], a->payoff + (ptrdiff_t)j * nj);
     cov_lp_info info;
     cov_lp_status st = cov_ce_solve(&a->ce, n, a->payoff, &a->p.lp, a->prob, &info);
     d->used_lp = 1;
@@ -444,7 +636,7 @@ static void imp_decide_greedy(cov_agent *a, const cov_state *s, cov_rng *rng, co
     if (st != COV_LP_OPTIMAL)
         a->lp_failures++;
     if (st == COV_LP_BAD_INPUT || st == COV_LP_INFEASIBLE || st == COV_LP_UNBOUNDED) {
-        imp_enumerate(n, nj, sum, a->prob);
+        imp_enumerate(a, &L, sum, a->prob);
         for (int A = 0; A < nj; A++) {
             if (a->prob[A] == best) {
                 d->joint = A;
@@ -469,24 +661,23 @@ static void imp_decide_greedy(cov_agent *a, const cov_state *s, cov_rng *rng, co
     d->joint = last;
 }
 
-/* The n + 7 pairs active theta entries of (s, joint); returns their count. */
+/* The n + pairs active theta entries of (s, joint): those of its
+ * afterstate; returns their count. */
 static int imp_entries(const cov_agent *a, const cov_state *s, int joint, int32_t idx[])
 {
-    int ub[COV_MAX_DRONES], pb[COV_MAX_PAIRS + 1], fb[6 * COV_MAX_PAIRS + 1], dig[COV_MAX_DRONES];
     const int n = a->p.n;
-    imp_active(a, s, ub, pb, fb);
-    joint_digits(n, joint, dig);
+    cov_pos at[COV_MAX_DRONES];
+    imp_after(a, s, joint, at);
     int m = 0;
     for (int d = 0; d < n; d++)
-        idx[m++] = ub[d] + dig[d];
-    for (int d = 0, p = 0; d < n; d++) {
-        for (int e = d + 1; e < n; e++, p++) {
-            int k = dig[d] * COV_NUM_ACTIONS + dig[e];
-            idx[m++] = pb[p] + k;
-            for (int f = 0; f < 6; f++)
-                idx[m++] = fb[p * 6 + f] + k;
-        }
-    }
+        idx[m++] = d * a->ncell + imp_cell(a, at[d]);
+    for (int d = 0, p = 0; d < n; d++)
+        for (int e = d + 1; e < n; e++, p++)
+            idx[m++] = imp_pair_entry(a, p, at[d], at[e]);
+    if (a->pcell)
+        for (int d = 0, p = 0; d < n; d++)
+            for (int e = d + 1; e < n; e++, p++)
+                idx[m++] = imp_pcell_entry(a, p, at[d], at[e]);
     return m;
 }
 
@@ -660,7 +851,7 @@ static void imp_learn_trace(cov_agent *a, const cov_state *s, int joint, const d
 {
     if (a->last_explored)
         a->hlen = 0;
-    const int m = a->p.n + 7 * a->npair;
+    const int m = a->p.n + a->npair * (1 + a->pcell);
     imp_entries(a, s, joint, a->hist[a->hpos]);
     a->hpos = (a->hpos + 1) % a->tlen;
     if (a->hlen < a->tlen)
@@ -694,18 +885,18 @@ void cov_agent_learn_td(cov_agent *a, const cov_state *s, int joint, const doubl
 static void imp_team_td(const cov_agent *a, const cov_state *s, int joint, const double r[],
                         const cov_state *s2, int terminal, double delta[])
 {
-    const int n = a->p.n, tl = n * COV_NUM_ACTIONS + a->npair * 36;
+    const int n = a->p.n, tl = imp_tab_len(a);
     double t[COV_MAX_DRONES][COV_IMP_TAB];
     double qm[COV_MAX_DRONES];
-    int ub[COV_MAX_DRONES], pb[COV_MAX_PAIRS + 1], fb[6 * COV_MAX_PAIRS + 1];
     if (!terminal) {
-        imp_active(a, s2, ub, pb, fb);
+        imp_local L;
+        imp_local_init(a, s2, &L);
         for (int j = 0; j < n; j++) {
-            imp_tables(a, a->theta[j], ub, pb, fb, t[j]);
+            imp_tables(a, a->theta[j], &L, t[j]);
             int k = 0;
             while (k < j && !same_bytes(t[k], t[j], tl))
                 k++;
-            qm[j] = k < j ? qm[k] : (double)(cov_real)imp_enumerate(n, a->nj, t[j], NULL);
+            qm[j] = k < j ? qm[k] : (double)(cov_real)imp_enumerate(a, &L, t[j], NULL);
         }
     }
     for (int j = 0; j < n; j++) {

@@ -38,6 +38,19 @@ typedef struct cov_optimal {
 #define COV_OPTIMAL_BOUND_SUCC 100000u
 
 int cov_optimal_init(cov_optimal *o, const cov_world *w, cov_error *e);
+/* cov_oracle_table_ws's table (the same distances, tested), its successors
+ * from a table of single moves instead of cov_step per joint action; with
+ * succ NULL (no workspace) they are computed again in every sweep, as
+ * cov_oracle_table does. */
+int cov_optimal_table_fast(const cov_world *w, int16_t *dist, uint64_t nstates, uint32_t *succ);
+/* The same, with a table kept in cache_dir (NULL: none): a file
+ * oracle-<world digest>.dist that holds the table of exactly this world (its
+ * grid, team, footprints and field, checked when read, with a CRC), read if
+ * there, else computed and written (atomically; a file of that name that is
+ * not such a table is left alone). *cached (may be NULL): 1 if the table
+ * was read. An unwritable cache costs only the time. */
+int cov_optimal_init_cached(cov_optimal *o, const cov_world *w, const char *cache_dir,
+                            int *cached, cov_error *e);
 /* Minimum joint steps from s to a success state (in bound mode a lower
  * bound of it), or a COV_ORACLE_* code. */
 int cov_optimal_of(cov_optimal *o, const cov_state *s);
