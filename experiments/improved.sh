@@ -2,9 +2,15 @@
 # method = paper beside method = improved (issue 12): covtrain on the paper's
 # five experiments (2 drones) after 500 and 2,000 episodes, and on the 3- and
 # 4-drone experiments (exp6 .. exp9), several seeds each; writes the table
-# docs/results-improved.md from the runs' summary.txt files.
+# results-improved.md from the runs' summary.txt files, into RUNS_DIR, or
+# with --publish into docs/.
 #
-#   bash experiments/improved.sh [RUNS_DIR]      (default runs/improved)
+#   bash experiments/improved.sh [--publish] [RUNS_DIR]   (default runs/improved)
+#
+# RUNS_DIR must be new, empty, or one this script made before (it holds its
+# marker file .improved-runs): a folder with anything else in it is refused,
+# and nothing in it is ever deleted (a run done again moves the previous
+# one's files aside: covtrain --force).
 #
 # Environment:
 #   COV_BUILD_DIR  C build to use (default build/)
@@ -12,23 +18,47 @@
 #   COV_SEEDS3     seeds of the 3-drone experiments (default "1 2 ... 10")
 #   COV_SEEDS4     seeds of the 4-drone experiments (default "1 2 3")
 #   COV_EPISODES4  episodes of the 4-drone runs (default 5000, the target's)
-#   COV_OUT_MD     where the table goes (default docs/results-improved.md)
+#   COV_OUT_MD     where the table goes (default RUNS_DIR/results-improved.md,
+#                  docs/results-improved.md with --publish)
 #   COV_TABLE_ONLY 1: no training, only the table from the runs in RUNS_DIR
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+PUBLISH=0
+ARGS=()
+for a in "$@"; do
+  case "$a" in
+    --publish) PUBLISH=1 ;;
+    -h|--help) sed -n '2,/^set -euo/p' "${BASH_SOURCE[0]}" | grep '^#' | sed 's/^# \{0,1\}//'; exit 0 ;;
+    -*) echo "improved: unknown option '$a' (usage: improved.sh [--publish] [RUNS_DIR])" >&2; exit 2 ;;
+    *) ARGS+=("$a") ;;
+  esac
+done
+[ ${#ARGS[@]} -le 1 ] || { echo "improved: one RUNS_DIR at most (usage: improved.sh [--publish] [RUNS_DIR])" >&2; exit 2; }
+# paths given are the caller's: made absolute before moving to the repository
+abspath() { case "$1" in /*) printf '%s\n' "$1" ;; *) printf '%s/%s\n' "$PWD" "$1" ;; esac; }
+OUT="$(abspath "${ARGS[0]:-$ROOT/runs/improved}")"
+[ -n "${COV_BUILD_DIR:-}" ] && COV_BUILD_DIR="$(abspath "$COV_BUILD_DIR")"
+[ -n "${COV_OUT_MD:-}" ] && COV_OUT_MD="$(abspath "$COV_OUT_MD")"
 cd "$ROOT"
 BUILD="${COV_BUILD_DIR:-$ROOT/build}"
 COVTRAIN="$BUILD/bin/covtrain"
 [ -x "$COVTRAIN" ] || { echo "improved: $COVTRAIN is missing: build first" >&2; exit 1; }
-OUT="${1:-runs/improved}"
+MARK="$OUT/.improved-runs"
+if [ -e "$OUT" ] && [ ! -d "$OUT" ]; then
+  echo "improved: $OUT is not a folder" >&2; exit 2
+fi
+if [ -d "$OUT" ] && [ ! -f "$MARK" ] && [ -n "$(ls -A "$OUT")" ]; then
+  echo "improved: $OUT holds files this script did not make: choose a new or empty folder" >&2
+  exit 2
+fi
 SEEDS="${COV_SEEDS:-$(seq -s ' ' 1 10)}"
 SEEDS3="${COV_SEEDS3:-$(seq -s ' ' 1 10)}"
 SEEDS4="${COV_SEEDS4:-1 2 3}"
 EP4="${COV_EPISODES4:-5000}"
-MD="${COV_OUT_MD:-docs/results-improved.md}"
+if [ $PUBLISH = 1 ]; then MD="${COV_OUT_MD:-$ROOT/docs/results-improved.md}"; else MD="${COV_OUT_MD:-$OUT/results-improved.md}"; fi
 if [ "${COV_TABLE_ONLY:-0}" != 1 ]; then
-rm -rf "$OUT"
 mkdir -p "$OUT"
+touch "$MARK"
 
 # run NAME INI EPISODES METHOD SEEDS...
 run() {

@@ -1,0 +1,64 @@
+"""experiments/improved.sh never deletes or reuses a folder it did not make,
+takes paths as the caller's, and writes its table into its runs folder
+unless asked to --publish (docs/ stays untouched)."""
+
+import os
+import subprocess
+
+from conftest import BUILD, REPO
+
+SCRIPT = REPO / "experiments" / "improved.sh"
+
+
+def improved(*args, cwd, **env):
+    e = dict(os.environ, COV_BUILD_DIR=str(BUILD), **env)
+    return subprocess.run(["bash", str(SCRIPT), *map(str, args)], capture_output=True,
+                          text=True, env=e, timeout=300, cwd=cwd)
+
+
+def test_a_users_folder_is_refused_and_kept(tmp_path):
+    mine = tmp_path / "results"
+    mine.mkdir()
+    (mine / "notes.txt").write_text("my notes\n")
+    r = improved("results", cwd=tmp_path)
+    assert r.returncode == 2, r.stderr
+    assert "did not make" in r.stderr and str(mine) in r.stderr
+    assert (mine / "notes.txt").read_text() == "my notes\n"
+    assert sorted(p.name for p in mine.iterdir()) == ["notes.txt"]
+
+
+def test_a_file_in_place_of_the_folder_is_refused(tmp_path):
+    f = tmp_path / "out"
+    f.write_text("x")
+    r = improved(f, cwd=tmp_path)
+    assert r.returncode == 2 and "not a folder" in r.stderr
+    assert f.read_text() == "x"
+
+
+def test_bad_usage(tmp_path):
+    r = improved("--bogus", cwd=tmp_path)
+    assert r.returncode == 2 and "unknown option '--bogus'" in r.stderr
+    r = improved("a", "b", cwd=tmp_path)
+    assert r.returncode == 2 and "one RUNS_DIR at most" in r.stderr
+    r = improved("--help", cwd=tmp_path)
+    assert r.returncode == 0 and "--publish" in r.stdout and "RUNS_DIR" in r.stdout
+
+
+def test_table_goes_into_its_own_folder(tmp_path):
+    # a folder of its own (its marker) with the runs' summaries of one cell:
+    # the table is written there, docs/results-improved.md is not touched
+    out = tmp_path / "imp"
+    seed = out / "exp1-baseline-500" / "improved" / "seed-01"
+    seed.mkdir(parents=True)
+    (out / ".improved-runs").touch()
+    r = subprocess.run([str(BUILD / "bin" / "covtrain"), str(REPO / "experiments/exp1-baseline.ini"),
+                        "--out", str(seed), "--episodes", "20", "--method", "improved",
+                        "--quiet", "--force"], capture_output=True, text=True, timeout=120)
+    assert r.returncode == 0, r.stderr
+    docs = REPO / "docs" / "results-improved.md"
+    before = docs.read_bytes()
+    r = improved("imp", cwd=tmp_path, COV_TABLE_ONLY="1")
+    assert docs.read_bytes() == before
+    assert r.returncode == 0, r.stderr
+    assert (out / "results-improved.md").is_file()
+    assert "exp1-baseline-500" in (out / "results-improved.md").read_text()
