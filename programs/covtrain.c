@@ -62,11 +62,17 @@ static void summary(FILE *f, const cov_config *c, const cov_train_result *r,
     fprintf(f, "seed: %llu\n", (unsigned long long)r->seed);
     fprintf(f, "reward: %s\n", c->reward == COV_REWARD_SHAPED ? "shaped" : "global");
     fprintf(f, "method: %s\n", c->method == COV_METHOD_IMPROVED ? "improved" : "paper");
-    fprintf(f, "episodes: %d\n", r->episodes);
+    /* the whole run's, as if never interrupted (covrun --resume says the
+     * same), and where a resumed one was taken up */
+    fprintf(f, "episodes: %d\n", r->resumed_at + r->episodes);
+    if (r->resumed_at > 0)
+        fprintf(f, "resumed_at_episode: %d (this process: %d episodes, %llu env steps)\n",
+                r->resumed_at, r->episodes, (unsigned long long)r->steps);
     if (r->conv_from > 0)
         fprintf(f, "convergence_counted_from: %d (no log of the earlier episodes next to the "
                 "checkpoint)\n", r->conv_from);
-    fprintf(f, "env_steps: %llu\n", (unsigned long long)r->steps);
+    fprintf(f, "env_steps: %llu\n",
+            (unsigned long long)(r->resumed_at > 0 ? r->total_steps : r->steps));
     fprintf(f, "wall_s: %.3f\n", r->wall_s);
     fprintf(f, "lp_solves: %u\n", r->lp_solves);
     fprintf(f, "lp_failures: %u\n", r->lp_failures);

@@ -496,6 +496,8 @@ int cov_train(const cov_config *c, const cov_train_opts *o, cov_train_result *re
         goto done;
     res->episodes = c->episodes - first;
     res->steps = T.run_steps;
+    res->resumed_at = first;
+    res->total_steps = T.E.total;
     res->lp_solves = T.ag[0].lp_solves;
     res->lp_failures = T.ag[0].lp_failures;
     res->oracle_cached = cached;

@@ -248,4 +248,15 @@ usage_error "covrun: $NOPE_MSG" "$BIN/covrun" "$NOPE"
   fail "covtrain with --option=value"
 grep -qx "seed: 4" "$W/eq/summary.txt" || fail "--set=experiment.seed=4 was not applied"
 grep -qx "episodes: 3" "$W/eq/summary.txt" || fail "--episodes=3 was not applied"
+
+# a run resumed in its folder sums up the whole run, as an uninterrupted one
+"$BIN/covtrain" "$E1" --episodes 40 --out "$W/res" --quiet >/dev/null || fail "covtrain 40"
+"$BIN/covtrain" "$E1" --episodes 80 --resume "$W/res/theta.ckpt" --out "$W/res" --quiet >/dev/null ||
+  fail "covtrain --resume"
+"$BIN/covtrain" "$E1" --episodes 80 --out "$W/whole" --quiet >/dev/null || fail "covtrain 80"
+for k in episodes env_steps convergence_3 convergence_5 greedy_success_80 greedy_ratio_80; do
+  a=$(grep "^$k:" "$W/whole/summary.txt"); b=$(grep "^$k:" "$W/res/summary.txt")
+  [ -n "$a" ] && [ "$a" = "$b" ] || fail "resumed summary: '$b' against the whole run's '$a'"
+done
+grep -q "^resumed_at_episode: 40 " "$W/res/summary.txt" || fail "the resumed summary does not say where it was taken up"
 echo "ok (cli)"

@@ -48,6 +48,8 @@ typedef struct cov_train_result {
     int conv_from;            /* convergence counted from this episode (0 unless the earlier
                                  episodes of a resumed run were not found) */
     uint32_t lp_failures;     /* of which did not return an optimal solution */
+    int resumed_at;           /* a resumed run: the episodes its checkpoint held, else 0 */
+    uint64_t total_steps;     /* env steps of the whole run, the resumed part included */
     int oracle_cached;        /* oracle tables read from the cache */
     int oracle_bound;         /* 1: "optimal" lengths are an admissible lower bound */
 } cov_train_result;
