@@ -4,6 +4,7 @@ covanim (an episode, step by step) on a real covrun log, checked against it."""
 import csv
 import io
 import math
+import shutil
 import subprocess
 
 import pytest
@@ -90,6 +91,32 @@ def test_covanim_gif(covrun_log, tmp_path):
     assert r.returncode == 2 and "--force" in r.stderr
 
 
+def test_covanim_over_log_segments(covrun_log, tmp_path):
+    """A run whose recorder went on in log.1.lcm (restarted, or covrun
+    --resume): the episodes of the later segment are animated too, the same
+    GIF as from the whole log."""
+    from cov import state_t
+    import lcm
+    seg = tmp_path / "run"
+    seg.mkdir()
+    for f in ("run.id", "run.ini", "theta.ckpt"):
+        shutil.copy(covrun_log / f, seg / f)
+    src = covrun_log / "log.lcm"
+    cut = next(i for i, ev in enumerate(lcm.EventLog(str(src), "r"))
+               if ev.channel == "COV_STATE" and state_t.decode(ev.data).episode == 30)
+    rewrite_log(src, seg / "log.lcm", lambda i, ch, d: d if i < cut else None)
+    rewrite_log(src, seg / "log.1.lcm",
+                lambda i, ch, d: d if i >= cut and ch != "COV_RUN" else None)
+    outs = []
+    for d in (covrun_log, seg):
+        outs.append(tmp_path / f"{d.name}-{len(outs)}.gif")
+        r = run_tool("covanim", d, "-o", outs[-1], "--episode", "0", "--episode", "59",
+                     "--max-frames", "10", "--size", "320x180", timeout=600)
+        assert r.returncode == 0, r.stderr
+        assert "episodes 0, 59" in r.stderr
+    assert outs[0].read_bytes() == outs[1].read_bytes()
+
+
 def test_covanim_checks_the_states(covrun_log, tmp_path):
     """A state whose coverage disagrees with the footprints (re-sealed, so its
     CRC passes) is refused, naming the episode and step."""
@@ -146,3 +173,30 @@ def test_covanim_greedy_after_learning(covrun_log, tmp_path):
     r = run_tool("covanim", d, "--greedy", "-o", tmp_path / "y.gif")
     assert r.returncode == 2 and "run.ini" in r.stderr, r.stderr
     assert not (tmp_path / "x.gif").exists() and not (tmp_path / "y.gif").exists()
+
+
+def test_covanim_titles_fit_their_panels(covrun_log, tmp_path, monkeypatch):
+    """Every panel's title stays inside the picture (wrapped to its panel):
+    the greedy panel's, with '1 step in k shown', ran off the right edge."""
+    from covtools import anim, figs
+    plt = figs.pyplot()
+    real_close, seen = plt.close, []
+
+    def close(fig=None):
+        if fig is not None and hasattr(fig, "axes"):
+            r = fig.canvas.get_renderer()
+            seen.append([(ax.title.get_window_extent(r), ax.get_window_extent(r))
+                         for ax in fig.axes] + [fig.bbox.width])
+        return real_close(fig)
+
+    monkeypatch.setattr(plt, "close", close)
+    for size in ("640x360", "900x420"):
+        assert anim.main([str(covrun_log), "--greedy", "--max-frames", "10", "--size", size,
+                          "-o", str(tmp_path / f"t{size}.gif")]) == 0
+    assert len(seen) == 2
+    for *panels, width in seen:
+        titles = sorted((t for t, _ in panels), key=lambda t: t.x0)
+        for t in titles:
+            assert t.x0 >= 0 and t.x1 <= width, (t, width)
+        for a, b in zip(titles, titles[1:]):
+            assert a.x1 <= b.x0, (a, b)  # neighbours' titles never overlap
