@@ -445,6 +445,13 @@ int cov_dronecore_theta(cov_dronecore *D, const uint8_t *data, int len, cov_real
     for (int k = 0; k < D->n * parts; k++)
         if (!got[k])
             return 0;
+    /* Watkins's trace lives within an episode and is not in the snapshot:
+     * mid-episode, a copy without it would learn other bits than its peers
+     * (at a start, t = 0, every trace is empty). Refused loudly. */
+    if (D->key_t > 0 && D->ag->p.method == COV_METHOD_IMPROVED && D->ag->p.lambda > 0.0) {
+        stop(D, COV_DC_TRACE_JOIN);
+        return 0;
+    }
     const cov_real *th[COV_MAX_DRONES] = {0};
     for (int j = 0; j < D->n; j++)
         th[j] = stage + (size_t)j * (size_t)total;

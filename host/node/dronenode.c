@@ -45,6 +45,12 @@ static void core_stopped(cov_dronenode *D)
     case COV_DC_CANNOT_JOIN:
         cov_error_set(&D->err, "behind the run and unable to rejoin");
         break;
+    case COV_DC_TRACE_JOIN:
+        cov_error_set(&D->err, "cannot rejoin in the middle of episode %d: improved.lambda > 0 "
+                      "keeps an eligibility trace, which a rejoining drone cannot get "
+                      "(restart the run with --resume, or use improved.lambda = 0)",
+                      D->core.key_ep);
+        break;
     default: /* COV_DC_HOOK: the hook set D->err */
         break;
     }

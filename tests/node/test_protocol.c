@@ -253,6 +253,10 @@ static void run(world *W, int64_t deadline_us)
     }
 }
 
+/* set by a test for the next setup_world: method = improved with Watkins's
+ * trace (improved.lambda) */
+static const char *with_lambda;
+
 static void setup_world(world *W, const faults *f, int episodes, const char *reward)
 {
     memset(W, 0, sizeof *W);
@@ -264,6 +268,10 @@ static void setup_world(world *W, const faults *f, int episodes, const char *rew
     assert_int_equal(cov_overrides_add(&ov, "experiment.episodes", eps, &e), 0);
     assert_int_equal(cov_overrides_add(&ov, "change.episode", "6", &e), 0);
     assert_int_equal(cov_overrides_add(&ov, "learning.reward", reward, &e), 0);
+    if (with_lambda) {
+        assert_int_equal(cov_overrides_add(&ov, "learning.method", "improved", &e), 0);
+        assert_int_equal(cov_overrides_add(&ov, "improved.lambda", with_lambda, &e), 0);
+    }
     if (cov_config_load(&W->c, COV_SOURCE_DIR "/experiments/exp2-foi.ini", &ov, &e))
         fail_msg("%s", e.msg);
     snprintf(W->dir, sizeof W->dir, "/tmp/covtest-node-XXXXXX");
@@ -643,6 +651,38 @@ static void test_any_node_restarts_under_loss(void **state)
         restarts(state, 1, 1, seed, 0.1);
 }
 
+/* A drone that rejoins mid-episode cannot get the eligibility trace of
+ * method = improved with lambda > 0 (it is not in the snapshot): it stops
+ * with a message naming it, instead of learning other bits than its peers.
+ * Killed at a step inside an episode; a kill that lands on an episode's
+ * start may rejoin and must then equal covtrain. */
+static void test_rejoin_mid_episode_with_a_trace_is_refused(void **state)
+{
+    (void)state;
+    static world W;
+    int refused = 0;
+    for (uint64_t at = 301; at <= 901; at += 300) {
+        faults f = CLEAN;
+        f.kill_at[0] = at;
+        f.kill_who[0] = 2; /* drone 1 */
+        f.nkill = 1;
+        with_lambda = "0.5";
+        setup_world(&W, &f, 20, "global");
+        with_lambda = NULL;
+        run(&W, 3600LL * 1000000);
+        assert_int_equal(W.B.kills_done, 1);
+        if (W.D[1].rc == 1) {
+            assert_non_null(strstr(W.D[1].err.msg, "eligibility trace"));
+            refused++;
+        } else {
+            assert_int_equal(W.S.rc, 0);
+            assert_equals_covtrain(&W);
+        }
+        teardown_world(&W);
+    }
+    assert_true(refused > 0);
+}
+
 /* The hot path's bus URLs: the main URL's address and options, its port +
  * offset (LCM's defaults filled in); not udpm: one bus; bad ports refused. */
 static void test_hot_bus_urls(void **st)
@@ -702,6 +742,7 @@ int main(void)
         cmocka_unit_test(test_drones_restart_and_rejoin),
         cmocka_unit_test(test_simulator_restarts_and_recovers),
         cmocka_unit_test(test_any_node_restarts_under_loss),
+        cmocka_unit_test(test_rejoin_mid_episode_with_a_trace_is_refused),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -26,7 +26,10 @@ enum cov_dronecore_error {
     COV_DC_DIVERGED,     /* the simulator applied another joint action than this drone computed */
     COV_DC_TD_NOT_FINITE,/* a TD error is not finite: learning diverged */
     COV_DC_HOOK,         /* a hook failed (the caller knows why) */
-    COV_DC_CANNOT_JOIN   /* the drone fell behind and has no way to rejoin (no join hook) */
+    COV_DC_CANNOT_JOIN,  /* the drone fell behind and has no way to rejoin (no join hook) */
+    COV_DC_TRACE_JOIN    /* a rejoin mid-episode with an eligibility trace (improved,
+                            lambda > 0): the trace is not in the snapshot, so this
+                            drone's updates would differ from its peers' */
 };
 
 typedef struct cov_dronecore_io {
