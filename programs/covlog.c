@@ -51,7 +51,7 @@ enum { OPT_LCM_URL = 1, OPT_ONE_BUS };
 
 static const cov_cli_opt opts[] = {
     {"lcm-url", COV_CLI_VALUE, OPT_LCM_URL, "URL",
-     "the LCM network (default $LCM_DEFAULT_URL, else LCM's)"},
+     "the LCM network (default $LCM_DEFAULT_URL, else\n" COV_DEFAULT_LCM_URL ")"},
     {"one-bus", COV_CLI_FLAG, OPT_ONE_BUS, NULL,
      "record URL only (default: also the run's hot-path buses,\nCOV_STATE on its port + 1 and "
      "COV_ACTION on port + 2)"},
@@ -108,7 +108,7 @@ int main(int argc, char **argv)
     /* the main bus, then the hot-path buses its URL gives */
     const char *main_url = url ? url : getenv("LCM_DEFAULT_URL");
     if (!main_url || !*main_url)
-        main_url = "udpm://239.255.76.67:7667?ttl=0"; /* LCM's own default */
+        main_url = COV_DEFAULT_LCM_URL; /* the nodes' default, with their socket buffer */
     char urls[3][1024];
     int nb = 1;
     snprintf(urls[0], sizeof urls[0], "%s", main_url);

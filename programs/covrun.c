@@ -67,7 +67,7 @@ static const cov_cli_opt opts[] = {
     {"one-bus", COV_CLI_FLAG, COV_NODE_OPT_ONE_BUS, NULL,
      "every channel on the --lcm-url bus (default: COV_STATE\non its port + 1, COV_ACTION on "
      "port + 2: each process\nreceives only what it reads; lcm-spy on the URL then\nsees every "
-     "message; implied by --logger lcm-logger)"},
+     "message; implied by a --logger other than covlog)"},
     {"cpu", COV_CLI_VALUE, OPT_CPU, "N",
      "run every child on CPU N (default 0): LCM 1.3.1 hands\n"
      "each packet to a receive thread in every process, and\n"
@@ -660,15 +660,16 @@ int main(int argc, char **argv)
         const char *base = strrchr(logger_bin ? logger_bin : "", '/');
         base = base ? base + 1 : (logger_bin ? logger_bin : "");
         int is_lcm_logger = !strcmp(base, "lcm-logger");
+        /* a recorder other than covlog records one bus: the run then has one */
+        if (logger_bin && strcmp(base, "covlog"))
+            one_bus = 1;
         char *largv[6];
         if (is_lcm_logger) {
-            /* it records one bus: the run then has only one */
-            one_bus = 1;
             char *v[] = {logger_bin, "--quiet", "-f", lurl, log, NULL};
             memcpy(largv, v, sizeof v);
         } else {
             char *v[] = {logger_bin ? logger_bin : covlog, lurl, log, NULL, NULL, NULL};
-            if (one_bus) {
+            if (one_bus && (!logger_bin || !strcmp(base, "covlog"))) {
                 v[2] = "--one-bus";
                 v[3] = log;
             }

@@ -95,7 +95,8 @@ cov_agent_status cov_agent_init(cov_agent *a, const cov_agent_params *p)
     a->ulen = p->n * a->ncell;
     a->flen0 = a->ulen + a->npair * a->noff;
     /* the pairs' joint cells, when they fit the compiled budget */
-    a->pcell = a->npair * a->ncell * a->ncell <= COV_IMP_PCELL_MAX;
+    a->pcell = (uint64_t)a->npair * (uint64_t)a->ncell * (uint64_t)a->ncell <=
+               (uint64_t)COV_IMP_PCELL_MAX; /* in 64 bits: 255^3 cells squared overflow int */
     /* the trace: as long as (gamma lambda)^k >= 1e-3, at most COV_TRACE_MAX */
     a->tlen = 1;
     if (p->method == COV_METHOD_IMPROVED && p->lambda > 0.0) {

@@ -232,7 +232,11 @@ int cov_dronecore_state(cov_dronecore *D, const uint8_t *data, int len)
         join(D);
         return 1;
     }
-    if (m.h.episode != D->ep || m.h.step != D->t || (m.h.step == 0) != (m.prev_joint == -1))
+    if ((m.h.step == 0) != (m.prev_joint == -1)) {
+        (*D->ignored)++; /* decodes, but contradicts the protocol: counted */
+        return 1;
+    }
+    if (m.h.episode != D->ep || m.h.step != D->t)
         return 1; /* an older repeat */
     if (m.h.step == 0) {
         if (D->io.episode_starts && D->io.episode_starts(D->io.ctx, D->ep)) {
@@ -343,9 +347,11 @@ int cov_dronecore_heartbeat(cov_dronecore *D, const uint8_t *data, int len, int6
 int cov_dronecore_send_theta(cov_dronecore *D, int j, int purpose, int to, int part_max,
                              uint8_t *buf, int cap)
 {
+    if (part_max < 1)
+        return -1;
     const int total = cov_agent_theta_len(D->ag);
     const int parts = (total + part_max - 1) / part_max;
-    if (part_max < 1 || cap < cov_msg_theta_size(part_max < total ? part_max : total))
+    if (cap < cov_msg_theta_size(part_max < total ? part_max : total))
         return -1;
     const cov_real *th = cov_agent_theta(D->ag, j);
     const uint64_t digest = cov_agent_digest(D->ag, j);
@@ -389,7 +395,7 @@ void cov_dronecore_join(cov_dronecore *D, uint8_t *got, int parts)
 int cov_dronecore_theta(cov_dronecore *D, const uint8_t *data, int len, cov_real *stage,
                         uint8_t *got, int part_max)
 {
-    if (D->phase != COV_DC_JOIN)
+    if (D->phase != COV_DC_JOIN || part_max < 1)
         return 0;
     cov_msg_theta m;
     const uint8_t *vals;
