@@ -149,8 +149,11 @@ static void publish_theta_copy(cov_dronenode *D, int j, int purpose, int to)
 {
     int cap = cov_msg_theta_size(COV_THETA_PART);
     uint8_t *buf = malloc((size_t)cap);
-    if (buf)
-        cov_dronecore_send_theta(&D->core, j, purpose, to, COV_THETA_PART, buf, cap);
+    /* not fatal (a snapshot is resent on request, the final one is for
+     * watchers), but never silent */
+    if (!buf || cov_dronecore_send_theta(&D->core, j, purpose, to, COV_THETA_PART, buf, cap) < 0)
+        fprintf(stderr, "%s: could not send theta %d (%s)\n", D->node.name, j,
+                buf ? "encoding failed" : "out of memory");
     free(buf);
 }
 

@@ -39,7 +39,7 @@ static cov_dronecore core;
 static uint8_t rx_mem[COV_FRAME_ENCODED_MAX];
 static uint8_t tx_mem[COV_FRAME_ENCODED_MAX];
 static uint8_t theta_mem[COV_FRAME_PAYLOAD_MAX];
-#define PART_MAX 2048 /* values per COV_THETA part (COV_THETA_PART of cov/node.h) */
+#define PART_MAX COV_THETA_PART /* values per COV_THETA part, as the host's (cov/dronecore.h) */
 #define PARTS_MAX ((COV_THETA_MAX + PART_MAX - 1) / PART_MAX)
 static cov_real stage[COV_MAX_DRONES * COV_THETA_MAX];
 static uint8_t got[COV_MAX_DRONES * PARTS_MAX];

@@ -38,7 +38,6 @@
  * receive buffer so that bursts are not dropped by the kernel (it is capped
  * by net.core.rmem_max). */
 #define COV_DEFAULT_LCM_URL "udpm://239.255.76.67:7667?ttl=0&recv_buf_size=4194304"
-#define COV_THETA_PART 2048 /* doubles per COV_THETA part: 16 KB */
 
 typedef struct cov_node_opts {
     const char *lcm_url;     /* NULL: $LCM_DEFAULT_URL, else COV_DEFAULT_LCM_URL */
