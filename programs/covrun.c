@@ -99,7 +99,7 @@ static const cov_cli_opt opts[] = {
     {"pil", COV_CLI_VALUE, OPT_PIL, "I",
      "processor in the loop: drone I (1 .. drones - 1) is the\n"
      "Cortex-M4F firmware under QEMU (covbridge, covpil-m4.elf);\n"
-     "its figures go to DIR/target.txt"},
+     "its figures go to DIR/target.txt (a resumed run's to\nDIR/target.N.txt)"},
     {"pil-firmware", COV_CLI_VALUE, OPT_PIL_FIRMWARE, "ELF",
      "the firmware of --pil (default covpil-m4.elf next to\ncovrun)"},
     {"pil-corrupt", COV_CLI_VALUE, OPT_PIL_CORRUPT, "P",
@@ -631,7 +631,11 @@ int main(int argc, char **argv)
     snprintf(bin_agent, sizeof bin_agent, "%s/covagent", dir);
     char bin_bridge[COV_PATH_MAX + 16], target_txt[COV_PATH_MAX + 16];
     snprintf(bin_bridge, sizeof bin_bridge, "%s/covbridge", dir);
+    /* the target's figures of this process: target.txt, then (a resumed
+     * run) target.1.txt, ...: an earlier part's figures are never replaced */
     snprintf(target_txt, sizeof target_txt, "%s/target.txt", out);
+    for (int k = 1; resume && file_exists(target_txt) && k < 10000; k++)
+        snprintf(target_txt, sizeof target_txt, "%s/target.%d.txt", out, k);
     char urlval[COV_PATH_MAX];
     snprintf(urlval, sizeof urlval, "%s",
              url ? url

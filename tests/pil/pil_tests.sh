@@ -80,7 +80,13 @@ if [ "$CASE" = resume ]; then
   wait $RUN
   rc=$?
   [ $rc -eq 130 ] || { cat "$W/out.txt"; fail "covrun exit status $rc after Ctrl-C, expected 130"; }
+  first_fig=$(cat "$W/pil/target.txt" 2>/dev/null || true)
   "$BIN/covrun" --resume "$W/pil" --pil 1 >"$W/out2.txt" 2>&1 || { cat "$W/out2.txt"; fail "covrun --resume --pil 1"; }
+  # the first part's target figures stay; the resumed part's go beside them
+  if [ -n "$first_fig" ]; then
+    [ "$(cat "$W/pil/target.txt")" = "$first_fig" ] || fail "the resumed run replaced the first part's target.txt"
+    [ -s "$W/pil/target.1.txt" ] || fail "no target.1.txt for the resumed part"
+  fi
   grep -q "covbridge 1: firmware: rejoined at episode [1-9][0-9]* step 0 with the learning state of drone 0" "$W/out2.txt" \
     || { cat "$W/out2.txt"; fail "the firmware did not rejoin at the checkpoint's episode"; }
   cmp "$W/ref/theta.ckpt" "$W/pil/theta.ckpt" || fail "the resumed run's theta differs from covtrain's"
