@@ -490,7 +490,13 @@ int main(int argc, char **argv)
         if (B.node.listens[b] && !dup)
             hs[nh++] = h;
     }
-    int64_t last_theta_seq = -1, last_hb_us = -1;
+    int64_t last_hb_us = -1;
+    /* the theta parts' seqs published lately (every part of a snapshot) */
+#define THETA_SEEN 512
+    static int64_t theta_seen[THETA_SEEN];
+    int theta_seen_next = 0;
+    for (int q = 0; q < THETA_SEEN; q++)
+        theta_seen[q] = -1;
     char last_hb_status[COV_MSG_STATUS_MAX] = "";
     while (!stop_sig && !B.failed) {
         struct pollfd p[4] = {{B.fd, (short)(POLLIN | (B.qlen ? POLLOUT : 0)), 0}};
@@ -525,9 +531,14 @@ int main(int argc, char **argv)
                 for (int b = 28; b < 36; b++)
                     seq = (int64_t)(((uint64_t)seq << 8) | rx.payload[b]);
                 to_target(&B, COV_CH_ACK, rx.payload + 28, 8);
-                if (seq <= last_theta_seq)
+                /* each part once: a part lost on the line comes again among
+                 * resends of parts already through, so not "seq <= last" */
+                int dup = 0;
+                for (int q = 0; q < THETA_SEEN; q++)
+                    dup |= theta_seen[q] == seq;
+                if (dup)
                     continue;
-                last_theta_seq = seq;
+                theta_seen[theta_seen_next++ % THETA_SEEN] = seq;
             }
             if (rx.channel == COV_CH_HEARTBEAT) {
                 /* The board's clock is QEMU's virtual time (-icount): it

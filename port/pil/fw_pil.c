@@ -294,6 +294,9 @@ int main(void)
     const int64_t t0 = now_us();
     int64_t last_hb = t0 - (int64_t)HEARTBEAT_US;
     int done_beats = 0, sent_theta = 0, theta_acked = 0, theta_tries = 0;
+    /* the end-of-run snapshot's parts the bridge acknowledged: every one must be */
+    uint8_t part_acked[PARTS_MAX] = {0};
+    int theta_parts = 0, parts_acked = 0;
     int64_t theta_seq0 = 0, theta_at = 0;
     for (;;) {
         int b = cov_uart_getc();
@@ -314,9 +317,12 @@ int main(void)
                 if (core.phase == COV_DC_END && !sent_theta) {
                     sent_theta = 1;
                     /* the end-of-run snapshot of this drone's copy, resent (same
-                     * seq) until the bridge acknowledges its last part */
+                     * seqs) until the bridge acknowledges every part */
                     theta_seq0 = core.seq_theta;
-                    cov_dronecore_send_theta(&core, core.id, 0, -1, 2048, theta_mem,
+                    theta_parts = (cov_agent_theta_len(&agent) + PART_MAX - 1) / PART_MAX;
+                    memset(part_acked, 0, sizeof part_acked);
+                    parts_acked = 0;
+                    cov_dronecore_send_theta(&core, core.id, 0, -1, PART_MAX, theta_mem,
                                              (int)sizeof theta_mem);
                     theta_at = now_us();
                     last_hb = theta_at - (int64_t)HEARTBEAT_US;
@@ -338,8 +344,12 @@ int main(void)
                 int64_t seq = 0;
                 for (int k = 0; k < 8; k++)
                     seq = (int64_t)(((uint64_t)seq << 8) | rx.payload[k]);
-                if (sent_theta && seq == core.seq_theta - 1)
-                    theta_acked = 1;
+                int64_t part = seq - theta_seq0;
+                if (sent_theta && part >= 0 && part < theta_parts && part < PARTS_MAX &&
+                    !part_acked[part]) {
+                    part_acked[part] = 1;
+                    theta_acked = ++parts_acked == theta_parts;
+                }
             } else if (rx.channel == COV_CH_BOOT) {
                 send_frame(COV_CH_READY, ready_msg, ready_len); /* our answer was lost */
             } else if (rx.channel == COV_CH_HEARTBEAT) {
@@ -347,7 +357,7 @@ int main(void)
                 if (cov_dronecore_heartbeat(&core, rx.payload, rx.payload_len, now_us(), &peer) ==
                     COV_DC_HB_SERVE)
                     for (int j = 0; j < core.n; j++)
-                        cov_dronecore_send_theta(&core, j, 1, peer, 2048, theta_mem,
+                        cov_dronecore_send_theta(&core, j, 1, peer, PART_MAX, theta_mem,
                                                  (int)sizeof theta_mem);
             }
             if (core.phase == COV_DC_OVER) {
@@ -362,7 +372,8 @@ int main(void)
             theta_tries < 50) {
             theta_tries++;
             core.seq_theta = theta_seq0;
-            cov_dronecore_send_theta(&core, core.id, 0, -1, 2048, theta_mem, (int)sizeof theta_mem);
+            cov_dronecore_send_theta(&core, core.id, 0, -1, PART_MAX, theta_mem,
+                                     (int)sizeof theta_mem);
             theta_at = now;
         }
         if (core.phase == COV_DC_END) {
