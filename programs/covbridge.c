@@ -371,6 +371,8 @@ int main(int argc, char **argv)
     lcm_t *lcm = NULL, *state_bus = NULL, *action_bus = NULL;
     uint64_t stats[COV_PS_COUNT];
     int have_stats = 0, ready = 0;
+    static uint8_t leftover[4096]; /* bytes read after READY in its read */
+    size_t left = 0;
     free(qemu_w);
     free(fw_w);
     if (qpid < 0 || !B.tx || !B.q || !rxm) {
@@ -456,6 +458,9 @@ int main(int argc, char **argv)
             if (!o.quiet)
                 fprintf(stderr, "%s: booted: %.*s\n", name, rx.payload_len - 2, text);
             ready = 1;
+            /* what followed READY in the same read is the run's first bytes */
+            left = (size_t)(n - k - 1);
+            memcpy(leftover, buf + k + 1, left);
             break;
         }
     }
@@ -511,14 +516,21 @@ int main(int argc, char **argv)
                 lcm_handle(hs[k]);
         if (p[0].revents & POLLOUT)
             flush_queue(&B);
-        if (!(p[0].revents & (POLLIN | POLLHUP | POLLERR)))
-            continue;
         uint8_t buf[4096];
-        ssize_t n = read(B.fd, buf, sizeof buf);
-        if (n < 0 && (errno == EAGAIN || errno == EINTR))
-            continue;
-        if (n <= 0)
-            break; /* the firmware exited */
+        ssize_t n;
+        if (left) { /* the bytes read with READY, first */
+            memcpy(buf, leftover, left);
+            n = (ssize_t)left;
+            left = 0;
+        } else {
+            if (!(p[0].revents & (POLLIN | POLLHUP | POLLERR)))
+                continue;
+            n = read(B.fd, buf, sizeof buf);
+            if (n < 0 && (errno == EAGAIN || errno == EINTR))
+                continue;
+            if (n <= 0)
+                break; /* the firmware exited */
+        }
         for (ssize_t k = 0; k < n; k++) {
             maybe_corrupt_in(&B, &buf[k]);
             if (!cov_frame_rx_byte(&rx, buf[k]))
