@@ -390,6 +390,13 @@ int cov_train(const cov_config *c, const cov_train_opts *o, cov_train_result *re
                     cache[1] = '\0';
                 else
                     *slash = '\0';
+                /* never into the folder the command runs in (--out x): a
+                 * file the user did not ask for; then inside DIR itself */
+                char rp[PATH_MAX], cwd[PATH_MAX];
+                if (realpath(cache, rp) && getcwd(cwd, sizeof cwd) && !strcmp(rp, cwd)) {
+                    snprintf(cache, sizeof cache, "%s", o->out_dir);
+                    (void)mkdir(o->out_dir, 0777); /* as prepare_out will, just before */
+                }
             }
             cache_dir = cache;
         }

@@ -259,4 +259,15 @@ for k in episodes env_steps convergence_3 convergence_5 greedy_success_80 greedy
   [ -n "$a" ] && [ "$a" = "$b" ] || fail "resumed summary: '$b' against the whole run's '$a'"
 done
 grep -q "^resumed_at_episode: 40 " "$W/res/summary.txt" || fail "the resumed summary does not say where it was taken up"
+
+# the 3-drone oracle's cache never lands in the folder the command runs in
+mkdir "$W/here" "$W/runs3"
+E6="$(dirname "$E1")/exp6-three-drones.ini"
+( cd "$W/here" && "$BIN/covtrain" "$E6" --episodes 1 --set world.max_steps=5 \
+    --set evaluation.starts=1 --out x --quiet >/dev/null ) || fail "covtrain exp6 --out x"
+! ls "$W/here"/oracle-*.dist >/dev/null 2>&1 || fail "the oracle cache was written into the working folder"
+ls "$W/here/x"/oracle-*.dist >/dev/null 2>&1 || fail "no oracle cache in DIR for --out x"
+"$BIN/covtrain" "$E6" --episodes 1 --set world.max_steps=5 --set evaluation.starts=1 \
+  --out "$W/runs3/s1" --quiet >/dev/null || fail "covtrain exp6 --out runs3/s1"
+ls "$W/runs3"/oracle-*.dist >/dev/null 2>&1 || fail "no oracle cache next to the runs"
 echo "ok (cli)"

@@ -28,7 +28,8 @@ typedef struct cov_train_opts {
                                * (else at checkpoints and at the end) */
     const char *oracle_cache; /* folder of the oracle tables' cache (a table that costs
                                * more than COV_ORACLE_CACHE_WORK): NULL, the out_dir's
-                               * parent (next to the other runs); "": none */
+                               * parent (next to the other runs), or out_dir itself
+                               * when that parent is the working folder; "": none */
 } cov_train_opts;
 
 /* The oracle tables worth a cache file: states x joint actions above this
