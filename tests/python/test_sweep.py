@@ -223,3 +223,134 @@ def test_progress_bar_fits_the_terminal(tmp_path, columns):
     assert bars, text
     assert all(len(b) <= columns for b in bars), max(bars, key=len)
     assert "100%" in bars[-1] and "4/4" in bars[-1]
+
+
+def test_the_same_experiment_twice_is_refused(tmp_path):
+    """The same file twice, or two paths to it: one line, exit 2, nothing made
+    (not a FileExistsError traceback at the second run folder)."""
+    ini = EXPERIMENTS / "exp1-baseline.ini"
+    link = tmp_path / "link"
+    link.mkdir()
+    (link / "exp1-baseline.ini").symlink_to(ini)
+    for twice in ([str(ini), str(ini)], [str(ini), "experiments/exp1-baseline.ini"],
+                  [str(ini), str(link / "exp1-baseline.ini")]):
+        r = subprocess.run([sys.executable, "-m", "covtools.sweep", str(tmp_path / "x"), *twice,
+                            "--seeds", "1", "--episodes", "20", "--covtrain", str(COVTRAIN)],
+                           capture_output=True, text=True, timeout=DEADLINE, cwd=REPO)
+        assert r.returncode == 2 and "given twice" in r.stderr, r.stderr
+        assert len(r.stderr.splitlines()) == 1 and "Traceback" not in r.stderr, r.stderr
+        assert not (tmp_path / "x").exists()
+
+
+FAKE_COVTRAIN = """#!{python}
+# seed 1 finishes at once; any other seed runs until it is stopped
+import os, sys, time
+out = sys.argv[sys.argv.index("--out") + 1]
+seed = int(sys.argv[sys.argv.index("--seed") + 1])
+if seed == 1:
+    for f in ("log.lcm", "summary.txt", "theta.ckpt"):
+        open(os.path.join(out, f), "w").write("x\\n")
+    sys.exit(0)
+open(os.path.join(out, "pid"), "w").write(str(os.getpid()))
+while True:
+    time.sleep(0.05)
+"""
+
+
+def test_any_failure_stops_the_running_covtrains(tmp_path, monkeypatch, capsys):
+    """An OSError in the sweep (here: writing a run's manifest, as on a full
+    disk) stops every running covtrain and ends with exit 1 and one clear
+    line, not a traceback with covtrains left running in their sessions."""
+    import errno
+    from covtools import sweep as sw
+    fake = tmp_path / "covtrain"
+    fake.write_text(FAKE_COVTRAIN.format(python=sys.executable))
+    fake.chmod(0o755)
+    started = []
+    real_popen, real_write = sw.subprocess.Popen, sw.write_json
+
+    def popen(*a, **kw):
+        p = real_popen(*a, **kw)
+        started.append(p)
+        return p
+
+    def write_json(p, obj):
+        if p.name == sw.MANIFEST:
+            raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC), str(p))
+        real_write(p, obj)
+    monkeypatch.setattr(sw.subprocess, "Popen", popen)
+    monkeypatch.setattr(sw, "write_json", write_json)
+    out = tmp_path / "s"
+    try:
+        rc = sw.main([str(out), str(EXPERIMENTS / "exp1-baseline.ini"), "--seeds", "1-2",
+                      "--jobs", "2", "--covtrain", str(fake)])
+        err = capsys.readouterr().err
+        assert rc == 1, err
+        assert "stopped on OSError" in err and "No space left" in err, err
+        assert len(started) == 2
+        # seed 2 was running (it wrote its pid) and is gone, reaped
+        assert (out / "exp1-baseline" / "seed-02" / "pid").is_file()
+        assert all(p.returncode is not None for p in started)
+    finally:
+        for p in started:
+            if p.poll() is None:
+                p.kill()
+                p.wait()
+
+
+def test_resume_refuses_changed_inputs(tmp_path):
+    """A resumed sweep is made from the same experiment file, field file and
+    covtrain binary as its first part (their SHA-256 are in sweep.json),
+    whatever the working directory; else it is refused naming what changed,
+    unless --allow-changed."""
+    import shutil
+    exp = tmp_path / "exp"
+    (exp / "fields").mkdir(parents=True)
+    shutil.copy(EXPERIMENTS / "exp1-baseline.ini", exp)
+    shutil.copy(EXPERIMENTS / "fields" / "foi-0.csv", exp / "fields")
+    ini, field = exp / "exp1-baseline.ini", exp / "fields" / "foi-0.csv"
+    out = tmp_path / "s"
+
+    def go(config, cwd, *extra, covtrain=COVTRAIN):
+        return subprocess.run([sys.executable, "-m", "covtools.sweep", str(out), str(config),
+                               "--seeds", "1", "--episodes", "20", "--covtrain", str(covtrain),
+                               *extra], capture_output=True, text=True, timeout=DEADLINE,
+                              cwd=cwd, env=dict(os.environ, PYTHONPATH=str(REPO / "tools")))
+    r = go(ini, REPO)
+    assert r.returncode == 0, r.stderr
+    plan = json.loads((out / "sweep.json").read_text())
+    import hashlib
+    assert plan["inputs"]["files"] == {
+        str(ini.resolve()): hashlib.sha256(ini.read_bytes()).hexdigest(),
+        str(field.resolve()): hashlib.sha256(field.read_bytes()).hexdigest()}
+    assert plan["inputs"]["covtrain"]["sha256"] == \
+        hashlib.sha256(COVTRAIN.read_bytes()).hexdigest()
+    # the same sweep from another working directory, the file named relatively
+    r = go("exp1-baseline.ini", exp)
+    assert r.returncode == 0 and "1 complete, 0 to run" in r.stderr, r.stderr
+    # the experiment file edited
+    text = ini.read_text()
+    ini.write_text(text + "# edited\n")
+    r = go(ini, REPO)
+    assert r.returncode == 2 and len(r.stderr.splitlines()) == 1, r.stderr
+    assert f"{ini.resolve()} (contents changed)" in r.stderr and "--allow-changed" in r.stderr
+    r = go(ini, REPO, "--allow-changed")
+    assert r.returncode == 0 and "changed inputs" in r.stderr, r.stderr
+    ini.write_text(text)
+    # a field file it names edited
+    field.write_text(field.read_text() + "\n")
+    r = go(ini, REPO)
+    assert r.returncode == 2 and f"{field.resolve()} (contents changed)" in r.stderr, r.stderr
+    field.write_text(field.read_text()[:-1])
+    assert go(ini, REPO).returncode == 0
+    # another covtrain binary
+    other = tmp_path / "bin" / "covtrain"
+    other.parent.mkdir()
+    shutil.copy(COVTRAIN, other)
+    with open(other, "ab") as f:
+        f.write(b"\0")
+    r = go(ini, REPO, covtrain=other)
+    assert r.returncode == 2 and f"the covtrain {other}" in r.stderr, r.stderr
+    # the same binary elsewhere (another build folder, same bytes) is the same
+    shutil.copy(COVTRAIN, other)
+    assert go(ini, REPO, covtrain=other).returncode == 0

@@ -3,18 +3,22 @@ parallel, resumable, with a progress bar and a summary table.
 
   covsweep OUT CONFIG... [--seeds 1-20] [--grid SEC.KEY=V1,V2,...]...
            [--set SEC.KEY=VAL]... [--episodes N] [--jobs N] [--covtrain PATH]
+           [--allow-changed]
 
 Every combination of CONFIG, --grid value and seed is one run of
 `covtrain CONFIG --out OUT/NAME/seed-NN --seed N --quiet [--set ...]`, in its
 own folder, NAME being the experiment file's name, followed by the run's
 grid values when there is a grid (exp1-baseline+learning.alpha=0.2): the
-layout covreport and covplot read, one configuration per folder. --set
-applies to every run.
+layout covreport and covplot read, one configuration per folder (an
+experiment file given twice is refused). --set applies to every run.
 
 The plan (every run's folder, configuration, seed and overrides) goes into
 OUT/sweep.json, the sweep's marker. OUT must be new, empty, or a previous
 sweep's folder with the same plan: then the sweep continues where it
-stopped. A run is complete when its folder holds manifest.json, written
+stopped, from any working directory. The plan records the SHA-256 of every
+experiment file (by its resolved path), of every field file it names and of
+the covtrain binary; a sweep continued with any of them changed would mix
+results and is refused, naming what changed, unless --allow-changed. A run is complete when its folder holds manifest.json, written
 (atomically) after covtrain succeeded, with the SHA-256 of log.lcm,
 summary.txt and theta.ckpt, and these files still match it. A run folder
 without a valid manifest (interrupted, failed) is moved aside into
@@ -22,7 +26,8 @@ OUT/partial/TIMESTAMP/NAME/seed-NN and run again: nothing is deleted.
 
 Runs go --jobs at a time (default: the number of cores). Ctrl-C (SIGINT) or
 SIGTERM stops the running covtrains, leaves their folders as partial runs,
-and exits 130; the same command continues. The progress bar (tqdm, as wide
+and exits 130; the same command continues. Any other failure of the sweep
+(e.g. a full disk) stops them too, and exits 1. The progress bar (tqdm, as wide
 as the terminal) counts runs over the whole sweep; off a terminal a line is
 printed every tenth of the sweep. At the end a Markdown table per
 configuration (runs done, medians of the runs' summary.txt: convergence,
@@ -74,6 +79,9 @@ def parse(argv):
                     help="experiment.episodes for every run")
     ap.add_argument("--jobs", "-j", type=int, default=None, metavar="N",
                     help="runs at a time (default: the number of cores)")
+    ap.add_argument("--allow-changed", action="store_true",
+                    help="resume even though an experiment file, a field file or the covtrain "
+                         "differs from the ones the sweep was started with")
     ap.add_argument("--covtrain", default=None, metavar="PATH",
                     help="the covtrain to run (default $COV_BUILD_DIR/bin/covtrain, else "
                          "build/bin/covtrain of the repository)")
@@ -139,7 +147,9 @@ def make_plan(a):
         p = Path(c)
         if not p.is_file():
             raise BadInput(f"{p}: no such experiment file")
-        if p.stem in names and names[p.stem] != p.resolve():
+        if p.stem in names:
+            if names[p.stem] == p.resolve():
+                raise BadInput(f"{p}: the experiment file {names[p.stem]} is given twice")
             raise BadInput(f"{p}: another experiment file has the name {p.stem}")
         names[p.stem] = p.resolve()
         for combo in itertools.product(*[[(k, v) for v in vals] for k, vals in axes]):
@@ -148,7 +158,7 @@ def make_plan(a):
                 raise BadInput(f"--grid: value makes the folder name '{name}'")
             over = [f"{k}={v}" for k, v in fixed] + [f"{k}={v}" for k, v in combo]
             for s in seeds:
-                runs.append({"dir": f"{name}/seed-{s:02d}", "config": str(p), "seed": s,
+                runs.append({"dir": f"{name}/seed-{s:02d}", "config": str(p.resolve()), "seed": s,
                              "overrides": over})
     return runs
 
@@ -193,9 +203,56 @@ def write_json(p, obj):
     os.replace(tmp, p)
 
 
-def claim(out, plan, covtrain):
-    """Checks OUT is new, empty, or this sweep's; writes the plan."""
-    want = {"format": FORMAT, "tool": PROG, "runs": plan}
+FIELD_RE = re.compile(r"^\s*field\s*=\s*(.*?)\s*$")
+
+
+def inputs(plan, covtrain):
+    """What the runs are made from, path -> SHA-256: every experiment file,
+    every field file it names (relative to its folder), the covtrain."""
+    files = {}
+    for c in dict.fromkeys(r["config"] for r in plan):
+        files[c] = sha256(c)
+        with open(c, errors="replace") as f:
+            for line in f:
+                m = FIELD_RE.match(line.split("#", 1)[0].split(";", 1)[0])
+                if m and m.group(1):
+                    fp = (Path(c).parent / m.group(1)).resolve()
+                    if fp.is_file():
+                        files.setdefault(str(fp), sha256(fp))
+    return {"files": files, "covtrain": {"path": str(covtrain), "sha256": sha256(covtrain)}}
+
+
+def changed(have, now):
+    """What differs between the recorded inputs and today's, in words."""
+    out = []
+    hf, nf = have.get("files", {}), now["files"]
+    for f, h in nf.items():
+        if f not in hf:
+            out.append(f"{f} (not recorded)")
+        elif hf[f] != h:
+            out.append(f"{f} (contents changed)")
+    out += [f"{f} (no longer read)" for f in hf if f not in nf]
+    hc = have.get("covtrain", {})
+    if hc.get("sha256") != now["covtrain"]["sha256"]:
+        out.append(f"the covtrain {now['covtrain']['path']} (not the binary of the started "
+                   f"sweep, {hc.get('path', '?')})")
+    return out
+
+
+def _absolute(runs):
+    """A plan's runs with their experiment files' paths absolute: plans
+    written before the paths were stored resolved hold them as typed."""
+    try:
+        return [dict(r, config=str(Path(r["config"]).resolve())) for r in runs]
+    except (TypeError, KeyError, ValueError):
+        return runs
+
+
+def claim(out, plan, covtrain, allow_changed=False):
+    """Checks OUT is new, empty, or this sweep's made from the same inputs;
+    writes the plan."""
+    now = inputs(plan, covtrain)
+    want = {"format": FORMAT, "tool": PROG, "runs": plan, "inputs": now}
     pf = out / PLAN
     if out.exists() and not out.is_dir():
         raise BadInput(f"{out}: exists and is not a folder")
@@ -209,9 +266,20 @@ def claim(out, plan, covtrain):
             raise BadInput(f"{pf}: not a sweep plan ({e})") from None
         if not isinstance(have, dict) or have.get("tool") != PROG:
             raise BadInput(f"{pf}: not a {PROG} plan")
-        if have.get("runs") != plan:
+        if _absolute(have.get("runs")) != plan:
             raise BadInput(f"{out}: holds another sweep (its {PLAN} plans other runs): give "
                            "the same command to continue it, or name a new folder")
+        rec = have.get("inputs")
+        diff = changed(rec, now) if isinstance(rec, dict) else \
+            [f"{PLAN} records no inputs to compare with"]
+        if diff:
+            what = "; ".join(diff)
+            if not allow_changed:
+                raise BadInput(f"{out}: its runs were made from other inputs than today's: "
+                               f"{what}: resuming would mix results; name a new folder, or "
+                               "give --allow-changed to resume anyway")
+            print(f"{PROG}: warning: resuming with changed inputs (--allow-changed): {what}",
+                  file=sys.stderr)
         return
     out.mkdir(parents=True, exist_ok=True)
     want["created"] = datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds")
@@ -341,7 +409,7 @@ def main(argv=None):
     covtrain = find_covtrain(a.covtrain)
     plan = make_plan(a)
     out = Path(a.out)
-    claim(out, plan, covtrain)
+    claim(out, plan, covtrain, a.allow_changed)
     stamp = datetime.datetime.now(datetime.timezone.utc).strftime("%Y%m%dT%H%M%S.%fZ")
     todo, moved = [], []
     for r in plan:
@@ -403,6 +471,15 @@ def main(argv=None):
     except KeyboardInterrupt:
         interrupted = True
         _stop(procs)
+    except BaseException as e:
+        # any other failure (a full disk, ...): no covtrain keeps running
+        # in its own session after the sweep is gone
+        _stop(procs)
+        print(f"{PROG}: stopped on {type(e).__name__}: {e}: {len(procs)} running run(s) "
+              "stopped (moved aside as partial on the next start)", file=sys.stderr)
+        if isinstance(e, OSError):
+            return 1
+        raise
     finally:
         bar.close()
         signal.signal(signal.SIGTERM, old_term)
