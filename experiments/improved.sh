@@ -56,6 +56,9 @@ SEEDS3="${COV_SEEDS3:-$(seq -s ' ' 1 10)}"
 SEEDS4="${COV_SEEDS4:-1 2 3}"
 EP4="${COV_EPISODES4:-5000}"
 if [ $PUBLISH = 1 ]; then MD="${COV_OUT_MD:-$ROOT/docs/results-improved.md}"; else MD="${COV_OUT_MD:-$OUT/results-improved.md}"; fi
+if [ "${COV_TABLE_ONLY:-0}" = 1 ] && [ ! -d "$OUT" ]; then
+  echo "improved: COV_TABLE_ONLY=1: no runs folder $OUT (make the runs first)" >&2; exit 2
+fi
 if [ "${COV_TABLE_ONLY:-0}" != 1 ]; then
 mkdir -p "$OUT"
 touch "$MARK"
@@ -134,6 +137,10 @@ def summary(p):
 def num(v):
     return None if v in (None, "never") else float(v)
 
+def f(x, digits=3):
+    """A median for the targets' table: "-" when no seed has it."""
+    return "-" if x is None else f"{x:.{digits}f}"
+
 def fmt(xs, worst, digits=3):
     xs = [x for x in xs if x is not None]
     if not xs:
@@ -148,11 +155,11 @@ if adir.is_dir():
         S = [summary(s / "summary.txt") for s in sorted(run.iterdir()) if s.name.startswith("seed-") and (s / "summary.txt").is_file()]
         if not S:
             continue
-        eps = S[0]["episodes"]
+        eps = S[0].get("episodes", "?")
         succ = [num(s.get(f"greedy_success_{eps}")) for s in S]
         ratio = [num(s.get(f"greedy_ratio_{eps}")) for s in S]
         ratio = [r if r is not None and r >= 0 else None for r in ratio]
-        wall = [float(s["wall_s"]) for s in S]
+        wall = [num(s.get("wall_s")) for s in S]
         abl.append(f"| {run.name} | {eps} | {len(S)} | {fmt(succ, min)} | {fmt(ratio, max)} | "
                    f"{fmt(wall, max, 2)} |")
 for run in sorted(p for p in out.iterdir() if p.is_dir() and p.name != "ablation"):
@@ -163,13 +170,13 @@ for run in sorted(p for p in out.iterdir() if p.is_dir() and p.name != "ablation
         S = [summary(s / "summary.txt") for s in sorted(d.iterdir()) if s.name.startswith("seed-") and (s / "summary.txt").is_file()]
         if not S:
             continue
-        eps = S[0]["episodes"]
+        eps = S[0].get("episodes", "?")
         succ = [num(s.get(f"greedy_success_{eps}")) for s in S]
         ratio = [num(s.get(f"greedy_ratio_{eps}")) for s in S]
         ratio = [r if r is not None and r >= 0 else None for r in ratio]
         rec = [num(s.get("reconvergence_3")) if "reconvergence_3" in s else None for s in S]
         never = sum(1 for s in S if s.get("reconvergence_3") == "never")
-        wall = [float(s["wall_s"]) for s in S]
+        wall = [num(s.get("wall_s")) for s in S]
         lpf = sum(int(s.get("lp_failures", 0)) for s in S)
         recs = fmt(rec, max, 0) if any("reconvergence_3" in s for s in S) else "n/a"
         if never:
@@ -179,14 +186,19 @@ for run in sorted(p for p in out.iterdir() if p.is_dir() and p.name != "ablation
         med = lambda xs: statistics.median([x for x in xs if x is not None]) \
             if any(x is not None for x in xs) else None
         stats[(run.name, method)] = dict(
-            eps=int(eps), succ=med(succ), ratio=med(ratio), wall=max(wall),
+            eps=int(eps) if eps.isdigit() else None, succ=med(succ), ratio=med(ratio),
+            wall=max((w for w in wall if w is not None), default=None),
             rec=med(rec) if any("reconvergence_3" in s for s in S) else None,
             never=never, seeds=len(S))
 
 def verdicts():
     out = ["| target | run | median | met |", "|---|---|---|---|"]
-    def row(target, run, ok, what):
-        out.append(f"| {target} | {run} | {what} | {'yes' if ok else 'NO'} |")
+    def row(target, run, ok, what, *need):
+        # a target whose figures no seed has is "no data", not met or missed
+        if any(x is None for x in need):
+            ok = None
+        met = "no data" if ok is None else "yes" if ok else "NO"
+        out.append(f"| {target} | {run} | {what} | {met} |")
     def get(run):
         return stats.get((run, "improved"))
     for exp in ("exp1-baseline", "exp2-foi", "exp3-fov", "exp4-fov-foi2", "exp5-fov-foi3",
@@ -198,28 +210,29 @@ def verdicts():
             ok = st["succ"] is not None and st["succ"] >= smin and st["ratio"] is not None \
                 and st["ratio"] <= rmax
             row(f"2 drones, {eps} episodes: success >= {smin}, <= {rmax} x optimal",
-                f"{exp}-{eps}", ok, f"{st['succ']:.3f} at {st['ratio'] or float('nan'):.3f}")
+                f"{exp}-{eps}", ok, f"{f(st['succ'])} at {f(st['ratio'])}", st["succ"])
         st = get(f"{exp}-2000")
-        if st and st["rec"] is not None:
-            ok = st["rec"] <= 50 and st["never"] == 0
+        if st and (st["rec"] is not None or st["never"]):
+            ok = st["rec"] is not None and st["rec"] <= 50 and st["never"] == 0
             row("back under 3 x optimal within 50 episodes of the change", f"{exp}-2000", ok,
-                f"{st['rec']:.0f} episodes" + (f", {st['never']} never" if st["never"] else ""))
+                f"{f(st['rec'], 0)} episodes" + (f", {st['never']} never" if st["never"] else ""))
     for exp in ("exp6-three-drones", "exp8-three-heldout"):
         st = get(exp)
         if st:
-            ok = st["eps"] >= 2000 and st["succ"] >= 0.95 and st["ratio"] is not None \
-                and st["ratio"] <= 1.5
+            ok = st["eps"] is not None and st["eps"] >= 2000 and st["succ"] is not None \
+                and st["succ"] >= 0.95 and st["ratio"] is not None and st["ratio"] <= 1.5
             row("3 drones, 2,000 episodes: success >= 0.95, <= 1.5 x optimal", exp, ok,
-                f"{st['succ']:.3f} at {st['ratio'] or float('nan'):.3f}")
+                f"{f(st['succ'])} at {f(st['ratio'])}", st["succ"])
             row("3 drones: a run under 30 s with the oracle (slowest seed)", exp,
-                st["wall"] < 30, f"{st['wall']:.1f} s")
+                st["wall"] is not None and st["wall"] < 30, f"{f(st['wall'], 1)} s", st["wall"])
     for exp in ("exp7-four-drones", "exp9-four-heldout"):
         st = get(exp)
         if st:
             row(f"4 drones, 5,000 episodes: success >= 0.9 (run: {st['eps']})", exp,
-                st["eps"] >= 5000 and st["succ"] >= 0.9, f"{st['succ']:.3f}")
-            row("4 drones: a run under 60 s (slowest seed)", exp, st["wall"] < 60,
-                f"{st['wall']:.1f} s")
+                st["eps"] is not None and st["eps"] >= 5000 and st["succ"] is not None
+                and st["succ"] >= 0.9, f(st["succ"]), st["succ"])
+            row("4 drones: a run under 60 s (slowest seed)", exp,
+                st["wall"] is not None and st["wall"] < 60, f"{f(st['wall'], 1)} s", st["wall"])
     return out
 
 text = f"""# method = paper beside method = improved

@@ -62,3 +62,41 @@ def test_table_goes_into_its_own_folder(tmp_path):
     assert r.returncode == 0, r.stderr
     assert (out / "results-improved.md").is_file()
     assert "exp1-baseline-500" in (out / "results-improved.md").read_text()
+
+
+def test_table_only_without_the_runs_folder(tmp_path):
+    r = improved("nothing-here", cwd=tmp_path, COV_TABLE_ONLY="1")
+    assert r.returncode == 2, r.stderr
+    assert len(r.stderr.splitlines()) == 1 and "Traceback" not in r.stderr, r.stderr
+    assert str(tmp_path / "nothing-here") in r.stderr
+    assert not (tmp_path / "nothing-here").exists()
+
+
+def test_targets_without_data_say_so(tmp_path):
+    # every seed's summary lacks the greedy evaluation (and, for one, the
+    # wall time): the cells show "-", the targets "no data", no traceback
+    out = tmp_path / "imp"
+    out.mkdir()
+    (out / ".improved-runs").touch()
+    cells = {"exp1-baseline-500": 500, "exp6-three-drones": 2000, "exp7-four-drones": 5000}
+    for run, eps in cells.items():
+        for s in (1, 2):
+            d = out / run / "improved" / f"seed-{s:02d}"
+            d.mkdir(parents=True)
+            wall = "" if run == "exp7-four-drones" else "wall_s: 1.5\n"
+            (d / "summary.txt").write_text(f"episodes: {eps}\n{wall}lp_failures: 0\n")
+    r = improved("imp", cwd=tmp_path, COV_TABLE_ONLY="1")
+    assert r.returncode == 0, r.stderr
+    assert "Traceback" not in r.stderr
+    text = (out / "results-improved.md").read_text()
+    assert "| exp1-baseline-500 | improved | 500 | 2 | - | - | n/a | 1.50 (1.50) | 0 |" in text
+    targets = [l for l in text.split("## The issue's targets")[1].splitlines()
+               if l.startswith("| ") and not l.startswith("| target")]
+    assert len(targets) == 5, targets
+    judged = "| 3 drones: a run under 30 s with the oracle (slowest seed) | exp6-three-drones " \
+        "| 1.5 s | yes |"
+    # the 3-drone runs' wall time is known: that target alone is judged
+    assert judged in targets, targets
+    assert all(l.endswith("| no data |") for l in targets if l != judged), targets
+    assert "| exp1-baseline-500 | - at - | no data |" in text
+    assert "| exp7-four-drones | - s | no data |" in text
