@@ -17,6 +17,7 @@
 
 #define COV_UTIME_STEP_US 100000 /* a message's utime: env steps x 100 ms */
 #define COV_DRONECORE_MSG_MAX 512 /* the longest state, action or digest */
+#define COV_THETA_PART 2048 /* doubles per COV_THETA part (16 KB): host and firmware */
 
 enum cov_dronecore_phase { COV_DC_JOIN, COV_DC_RUN, COV_DC_END, COV_DC_OVER };
 
@@ -26,7 +27,10 @@ enum cov_dronecore_error {
     COV_DC_DIVERGED,     /* the simulator applied another joint action than this drone computed */
     COV_DC_TD_NOT_FINITE,/* a TD error is not finite: learning diverged */
     COV_DC_HOOK,         /* a hook failed (the caller knows why) */
-    COV_DC_CANNOT_JOIN   /* the drone fell behind and has no way to rejoin (no join hook) */
+    COV_DC_CANNOT_JOIN,  /* the drone fell behind and has no way to rejoin (no join hook) */
+    COV_DC_TRACE_JOIN    /* a rejoin mid-episode with an eligibility trace (improved,
+                            lambda > 0): the trace is not in the snapshot, so this
+                            drone's updates would differ from its peers' */
 };
 
 typedef struct cov_dronecore_io {
