@@ -234,8 +234,8 @@ def changed(have, now):
     out += [f"{f} (no longer read)" for f in hf if f not in nf]
     hc = have.get("covtrain", {})
     if hc.get("sha256") != now["covtrain"]["sha256"]:
-        out.append(f"the covtrain {now['covtrain']['path']} (not the binary of the started "
-                   f"sweep, {hc.get('path', '?')})")
+        out.append(f"the covtrain {now['covtrain']['path']} (rebuilt or another one: not the "
+                   f"binary the sweep was started with, {hc.get('path', '?')})")
     return out
 
 
