@@ -629,7 +629,7 @@ int main(int argc, char **argv)
     self_dir(dir, sizeof dir);
     snprintf(bin_sim, sizeof bin_sim, "%s/covsim", dir);
     snprintf(bin_agent, sizeof bin_agent, "%s/covagent", dir);
-    char bin_bridge[COV_PATH_MAX + 16], target_txt[COV_PATH_MAX + 16];
+    char bin_bridge[COV_PATH_MAX + 16], target_txt[COV_PATH_MAX + 32];
     snprintf(bin_bridge, sizeof bin_bridge, "%s/covbridge", dir);
     /* the target's figures of this process: target.txt, then (a resumed
      * run) target.1.txt, ...: an earlier part's figures are never replaced */
