@@ -26,6 +26,9 @@ CFG="$SRC/experiments/exp1-baseline.ini"
 W=$(mktemp -d /tmp/covtest-pil-XXXXXX)
 trap 'rm -rf "$W"' EXIT
 fail() { echo "FAIL (pil $CASE): $*" >&2; exit 1; }
+# Every wait below polls a condition every $POLL seconds under a deadline
+# that only bounds a hang (as in tests/lcm/lcm_tests.sh): no fixed delays.
+POLL=0.05
 [ -f "$BIN/covpil-m4.elf" ] || fail "no firmware $BIN/covpil-m4.elf"
 # wait_going RUN: until the firmware is booted and the log grows (60 s at most)
 wait_going() {
@@ -33,7 +36,7 @@ wait_going() {
   until grep -q "booted" "$W/out.txt" && [ "$(cat "$W"/pil/log.lcm 2>/dev/null | wc -c)" -gt 100000 ]; do
     kill -0 "$1" 2>/dev/null || { cat "$W/out.txt"; fail "the run ended before the kill"; }
     [ "$(date +%s)" -lt $end ] || { kill "$1"; fail "the run did not get going"; }
-    sleep 0.05
+    sleep "$POLL"
   done
 }
 if [ "$CASE" = rejoin ] || [ "$CASE" = fwrejoin ]; then
@@ -74,7 +77,7 @@ if [ "$CASE" = resume ]; then
   until [ -s "$W/pil/theta.ckpt" ]; do
     kill -0 $RUN 2>/dev/null || { cat "$W/out.txt"; fail "the run ended before its first checkpoint"; }
     [ "$(date +%s)" -lt $end ] || { kill $RUN; fail "no checkpoint"; }
-    sleep 0.05
+    sleep "$POLL"
   done
   kill -INT $RUN
   wait $RUN
@@ -111,7 +114,7 @@ if [ "$CASE" = killed ]; then
   for p in $QE $kids; do
     while kill -0 "$p" 2>/dev/null && [ "$(sed -n 's/^State:[[:space:]]*\([A-Z]\).*/\1/p' /proc/$p/status 2>/dev/null)" != Z ]; do
       [ "$(date +%s)" -lt $end ] || fail "process $p left behind"
-      sleep 0.05
+      sleep "$POLL"
     done
   done
   echo "ok (pil $CASE)"
