@@ -16,8 +16,11 @@
 #   COV_BUILD_DIR  C build to use (default build/)
 #   COV_SEEDS      seeds of the 2-drone experiments (default "1 2 ... 10")
 #   COV_SEEDS3     seeds of the 3-drone experiments (default "1 2 ... 10")
-#   COV_SEEDS4     seeds of the 4-drone experiments (default "1 2 3")
+#   COV_SEEDS4     seeds of the 4-drone experiments (default "1 2 ... 10")
 #   COV_EPISODES4  episodes of the 4-drone runs (default 5000, the target's)
+#   COV_SEEDS_ABL, COV_SEEDS_ABL3, COV_SEEDS_ABL4
+#                  seeds of the ablations on 2, 3 and 4 drones (default: the
+#                  2-drone seeds, "1 2 3", "1 2 3")
 #   COV_OUT_MD     where the table goes (default RUNS_DIR/results-improved.md,
 #                  docs/results-improved.md with --publish)
 #   COV_TABLE_ONLY 1: no training, only the table from the runs in RUNS_DIR
@@ -53,7 +56,7 @@ if [ -d "$OUT" ] && [ ! -f "$MARK" ] && [ -n "$(ls -A "$OUT")" ]; then
 fi
 SEEDS="${COV_SEEDS:-$(seq -s ' ' 1 10)}"
 SEEDS3="${COV_SEEDS3:-$(seq -s ' ' 1 10)}"
-SEEDS4="${COV_SEEDS4:-1 2 3}"
+SEEDS4="${COV_SEEDS4:-$(seq -s ' ' 1 10)}"
 EP4="${COV_EPISODES4:-5000}"
 if [ $PUBLISH = 1 ]; then MD="${COV_OUT_MD:-$ROOT/docs/results-improved.md}"; else MD="${COV_OUT_MD:-$OUT/results-improved.md}"; fi
 if [ "${COV_TABLE_ONLY:-0}" = 1 ] && [ ! -d "$OUT" ]; then
@@ -119,8 +122,25 @@ ablate exp1:epsilon_decay_episodes=50 exp1-baseline 500 "$A1" -- \
   --set improved.epsilon_decay_episodes=50
 ablate exp1:epsilon-per-step exp1-baseline 500 "$A1" -- --set improved.epsilon_decay_episodes=0
 ablate exp1:lambda=0.5 exp1-baseline 500 "$A1" -- --set improved.lambda=0.5
+ablate exp1:share=0 exp1-baseline 500 "$A1" -- --set improved.share=0
+ablate exp1:avoid_stay=0 exp1-baseline 500 "$A1" -- --set improved.avoid_stay=0
+ablate exp1:step_cost=0 exp1-baseline 500 "$A1" -- --set improved.step_cost=0
 ablate exp1-fov45:defaults exp1-baseline 500 "$A1" -- --set world.fov_deg=45
+ablate exp1-fov45:2000 exp1-baseline 2000 "$A1" -- --set world.fov_deg=45
+ablate exp1-fov45:share=0 exp1-baseline 500 "$A1" -- --set world.fov_deg=45 \
+  --set improved.share=0
+ablate exp1-fov45:step_cost=0 exp1-baseline 500 "$A1" -- --set world.fov_deg=45 \
+  --set improved.step_cost=0
 ablate exp6:defaults exp6-three-drones 2000 "$A6" --
+ablate exp6:share=0 exp6-three-drones 2000 "$A6" -- --set improved.share=0
+ablate exp6:avoid_stay=0 exp6-three-drones 2000 "$A6" -- --set improved.avoid_stay=0
+ablate exp6:step_cost=0 exp6-three-drones 2000 "$A6" -- --set improved.step_cost=0
+# 4 drones: without the step cost the first success can take over 1,000
+# episodes of 2,000 steps (minutes a run): 3 seeds
+A7="${COV_SEEDS_ABL4:-1 2 3}"
+ablate exp7:defaults exp7-four-drones "$EP4" "$A7" --
+ablate exp7:step_cost=0 exp7-four-drones "$EP4" "$A7" -- --set improved.step_cost=0
+ablate exp7:share=0 exp7-four-drones "$EP4" "$A7" -- --set improved.share=0
 fi
 
 python3 - "$OUT" "$MD" "bash experiments/improved.sh${1:+ $1}" <<'EOF'

@@ -3,6 +3,7 @@
 #include "cov/agent.h"
 #include "pow2.h"
 
+#include <float.h>
 #include <math.h>
 #include <stddef.h>
 
@@ -59,6 +60,8 @@ void cov_agent_params_paper(cov_agent_params *p, int id, int n, int nx, int ny, 
     p->eps_decay_episodes = 20.0;
     p->q_init = 0.0;
     p->lambda = 0.0;
+    p->share = 0;
+    p->avoid_stay = 0;
     p->step_cost = 0.0;
     p->shared_seed = shared_seed;
     cov_lp_default_options(&p->lp);
@@ -80,7 +83,8 @@ cov_agent_status cov_agent_init(cov_agent *a, const cov_agent_params *p)
     if (p->method == COV_METHOD_IMPROVED &&
         (!(p->eps_decay_episodes >= 0.0) || !(p->q_init >= -1e6 && p->q_init <= 1e6) ||
          !(p->lambda >= 0.0 && p->lambda < 1.0) ||
-         !(p->step_cost >= 0.0 && p->step_cost <= 1e3)))
+         !(p->step_cost >= 0.0 && p->step_cost <= 1e3) || (p->share != 0 && p->share != 1) ||
+         (p->avoid_stay != 0 && p->avoid_stay != 1)))
         return COV_AGENT_E_PARAM;
     a->p = *p;
     a->nj = 1;
@@ -92,10 +96,12 @@ cov_agent_status cov_agent_init(cov_agent *a, const cov_agent_params *p)
     a->ry = p->ny - 1 < COV_REL_MAX ? p->ny - 1 : COV_REL_MAX;
     a->noff = (2 * a->rx + 1) * (2 * a->ry + 1) * (2 * p->nz - 1);
     a->npair = p->n * (p->n - 1) / 2;
-    a->ulen = p->n * a->ncell;
-    a->flen0 = a->ulen + a->npair * a->noff;
+    a->share = p->method == COV_METHOD_IMPROVED && p->share;
+    a->ulen = (a->share ? 1 : p->n) * a->ncell;
+    a->npt = a->share ? (a->npair > 0) : a->npair;
+    a->flen0 = a->ulen + a->npt * a->noff;
     /* the pairs' joint cells, when they fit the compiled budget */
-    a->pcell = (uint64_t)a->npair * (uint64_t)a->ncell * (uint64_t)a->ncell <=
+    a->pcell = (uint64_t)a->npt * (uint64_t)a->ncell * (uint64_t)a->ncell <=
                (uint64_t)COV_IMP_PCELL_MAX; /* in 64 bits: 255^3 cells squared overflow int */
     /* the trace: as long as (gamma lambda)^k >= 1e-3, at most COV_TRACE_MAX */
     a->tlen = 1;
@@ -169,7 +175,7 @@ cov_agent_status cov_agent_restore(cov_agent *a, const cov_agent_learning *l,
 int cov_agent_theta_len(const cov_agent *a)
 {
     if (a->p.method == COV_METHOD_IMPROVED)
-        return a->flen0 + (a->pcell ? a->npair * a->ncell * a->ncell : 0);
+        return a->flen0 + (a->pcell ? a->npt * a->ncell * a->ncell : 0);
     return a->nf * a->nj;
 }
 
@@ -270,13 +276,27 @@ static inline int imp_pair_entry(const cov_agent *a, int p, cov_pos u, cov_pos v
     dy = dy < -a->ry ? -a->ry : dy > a->ry ? a->ry : dy;
     int off = ((dx + a->rx) * (2 * a->ry + 1) + (dy + a->ry)) * (2 * a->p.nz - 1) +
               (dz + a->p.nz - 1);
+    if (a->share) {
+        /* the pair's other order has the offset's negation: noff - 1 - off */
+        const int neg = a->noff - 1 - off;
+        return a->ulen + (off < neg ? off : neg);
+    }
     return a->ulen + p * a->noff + off;
 }
 
 /* The pair's joint-cell entry (a->pcell), after P */
 static inline int imp_pcell_entry(const cov_agent *a, int p, cov_pos u, cov_pos v)
 {
-    return a->flen0 + (p * a->ncell + imp_cell(a, u)) * a->ncell + imp_cell(a, v);
+    const int cu = imp_cell(a, u), cv = imp_cell(a, v);
+    if (a->share)
+        return a->flen0 + (cu < cv ? cu * a->ncell + cv : cv * a->ncell + cu);
+    return a->flen0 + (p * a->ncell + cu) * a->ncell + cv;
+}
+
+/* U's entry of drone d at cell c */
+static inline int imp_u_entry(const cov_agent *a, int d, int c)
+{
+    return a->share ? c : d * a->ncell + c;
 }
 
 static void imp_local_init(const cov_agent *a, const cov_state *s, imp_local *L)
@@ -286,8 +306,8 @@ static void imp_local_init(const cov_agent *a, const cov_state *s, imp_local *L)
     for (int d = 0; d < n; d++) {
         for (int k = 0; k < S; k++) {
             L->at[d][k] = k < COV_NUM_ACTIONS ? imp_move1(a, s->p[d], k) : s->p[d];
-            L->ub[d][k] = d * a->ncell + imp_cell(a, L->at[d][k]);
-            L->ix[d * S + k] = L->ub[d][k];
+            L->ub[d][k] = imp_cell(a, L->at[d][k]);
+            L->ix[d * S + k] = imp_u_entry(a, d, L->ub[d][k]);
             L->ix2[d * S + k] = -1;
         }
     }
@@ -358,15 +378,15 @@ static void imp_slots(const cov_agent *a, const imp_local *L, const int dig[], i
 }
 
 /* imp_slots of a joint action with a move that can be blocked (cells
- * compared as their U entries less the drone's block: ub[d][k] - d ncell). */
+ * compared as their cells ub[d][k]). */
 static void imp_slots_blocked(const cov_agent *a, const imp_local *L, const int dig[], int slot[])
 {
     const int n = a->p.n;
     int cur[COV_MAX_DRONES];
     for (int d = 0; d < n; d++)
-        cur[d] = L->ub[d][COV_NUM_ACTIONS] - d * a->ncell;
+        cur[d] = L->ub[d][COV_NUM_ACTIONS];
     for (int i = 0; i < n; i++) {
-        const int t = L->ub[i][dig[i]] - i * a->ncell;
+        const int t = L->ub[i][dig[i]];
         int blocked = 0;
         for (int j = 0; j < n; j++)
             blocked |= (j != i) & (cur[j] == t);
@@ -534,7 +554,7 @@ static cov_real imp_q(const cov_agent *a, int j, const cov_state *s, int joint)
     imp_after(a, s, joint, at);
     double v = 0.0;
     for (int d = n - 1; d >= 0; d--) {
-        v = v + (double)th[d * a->ncell + imp_cell(a, at[d])];
+        v = v + (double)th[imp_u_entry(a, d, imp_cell(a, at[d]))];
         for (int e = d + 1; e < n; e++) {
             const int p = pair_index(n, d, e);
             double w = (double)th[imp_pair_entry(a, p, at[d], at[e])];
@@ -591,6 +611,92 @@ static int imp_pure_ok(const cov_agent *a, const imp_local *L, int joint)
  * action from the summed tables (the identical-interest shortcut: with the
  * global reward every welfare maximum is a pure equilibrium); the LP over
  * the full stage game only when no welfare maximum is one. */
+/* The joint action with digits dig leaves every drone where it is (each
+ * move clipped at the grid's edge or blocked). */
+static int imp_stays(const cov_agent *a, const imp_local *L, const cov_state *s, const int dig[])
+{
+    int sl[COV_MAX_DRONES];
+    imp_slots(a, L, dig, sl);
+    for (int d = 0; d < a->p.n; d++)
+        if (!same_pos(L->at[d][sl[d]], s->p[d]))
+            return 0;
+    return 1;
+}
+
+/* avoid_stay: the values v[A] of the joint actions that leave every drone
+ * where it is become -DBL_MAX, unless every joint action does; returns the
+ * new maximum (best if no maximum was dropped). A stay can only come from
+ * moves that are clipped (noop) or can be blocked (near), so only the
+ * product of those actions is searched. */
+static double imp_drop_stays(cov_agent *a, const imp_local *L, const cov_state *s, double *v,
+                             double best)
+{
+    const int n = a->p.n;
+    unsigned cand[COV_MAX_DRONES];
+    for (int d = 0; d < n; d++) {
+        cand[d] = 0;
+        for (int k = 0; k < COV_NUM_ACTIONS; k++)
+            cand[d] |= (unsigned)same_pos(L->at[d][k], s->p[d]) << k;
+    }
+    if (L->near) {
+        for (int d = 0, p = 0; d < n; d++) {
+            for (int e = d + 1; e < n; e++, p++) {
+                for (int k = 0; k < COV_NUM_ACTIONS * COV_NUM_ACTIONS; k++) {
+                    if (L->conf[p] >> k & 1u) {
+                        cand[d] |= 1u << (k / COV_NUM_ACTIONS);
+                        cand[e] |= 1u << (k % COV_NUM_ACTIONS);
+                    }
+                }
+            }
+        }
+    }
+    for (int d = 0; d < n; d++)
+        if (cand[d] == 0)
+            return best; /* drone d moves whatever it does */
+    /* every joint action of the candidates' product, as an odometer */
+    int dig[COV_MAX_DRONES], nst = 0;
+    for (int d = 0; d < n; d++) {
+        dig[d] = 0;
+        while (!(cand[d] >> dig[d] & 1u))
+            dig[d]++;
+    }
+    for (;;) {
+        if (imp_stays(a, L, s, dig)) {
+            int A = 0;
+            for (int d = n - 1; d >= 0; d--)
+                A = A * COV_NUM_ACTIONS + dig[d];
+            a->cand[nst++] = A;
+        }
+        int d = 0;
+        for (; d < n; d++) {
+            do
+                dig[d]++;
+            while (dig[d] < COV_NUM_ACTIONS && !(cand[d] >> dig[d] & 1u));
+            if (dig[d] < COV_NUM_ACTIONS)
+                break;
+            dig[d] = 0;
+            while (!(cand[d] >> dig[d] & 1u))
+                dig[d]++;
+        }
+        if (d == n)
+            break;
+    }
+    if (nst == 0 || nst == a->nj)
+        return best;
+    int dropped_best = 0;
+    for (int k = 0; k < nst; k++) {
+        dropped_best |= v[a->cand[k]] == best;
+        v[a->cand[k]] = -DBL_MAX;
+    }
+    if (!dropped_best)
+        return best;
+    double b = -DBL_MAX;
+    for (int A = 0; A < a->nj; A++)
+        if (v[A] > b)
+            b = v[A];
+    return b;
+}
+
 static void imp_decide_greedy(cov_agent *a, const cov_state *s, cov_rng *rng, cov_decision *d)
 {
     const int n = a->p.n, nj = a->nj, tl = imp_tab_len(a);
@@ -611,12 +717,16 @@ static void imp_decide_greedy(cov_agent *a, const cov_state *s, cov_rng *rng, co
          * reward): Q_j = Q_0 bit for bit, so every maximum of Q_0 maximises
          * the welfare n Q_0 and no drone gains by deviating: a pure uCE */
         best = imp_enumerate(a, &L, a->tab[0], a->prob);
+        if (a->p.avoid_stay)
+            best = imp_drop_stays(a, &L, s, a->prob, best);
         for (int A = 0; A < nj; A++) {
             if (a->prob[A] == best)
                 a->cand[nc++] = A;
         }
     } else {
         best = imp_enumerate(a, &L, sum, a->prob);
+        if (a->p.avoid_stay)
+            best = imp_drop_stays(a, &L, s, a->prob, best);
         for (int A = 0; A < nj; A++) {
             if (a->prob[A] == best && imp_pure_ok(a, &L, A))
                 a->cand[nc++] = A;
@@ -671,7 +781,7 @@ static int imp_entries(const cov_agent *a, const cov_state *s, int joint, int32_
     imp_after(a, s, joint, at);
     int m = 0;
     for (int d = 0; d < n; d++)
-        idx[m++] = d * a->ncell + imp_cell(a, at[d]);
+        idx[m++] = imp_u_entry(a, d, imp_cell(a, at[d]));
     for (int d = 0, p = 0; d < n; d++)
         for (int e = d + 1; e < n; e++, p++)
             idx[m++] = imp_pair_entry(a, p, at[d], at[e]);
@@ -682,11 +792,25 @@ static int imp_entries(const cov_agent *a, const cov_state *s, int joint, int32_
     return m;
 }
 
-/* theta_j at the m entries idx += alpha delta / m: Q_j of the pair moves
- * by alpha delta in all (the step normalised by the active entries). */
+/* theta_j at the m entries idx += alpha delta / |grad|^2: Q_j of the pair
+ * moves by alpha delta in all (the step normalised by the active entries;
+ * with shared tables two pairs can have the same offset entry, which then
+ * counts twice in Q and four times in |grad|^2 = sum of the squared
+ * multiplicities). */
+static double imp_norm(const cov_agent *a, const int32_t idx[], int m)
+{
+    if (!a->share)
+        return (double)m; /* every entry in its own block: no repeats */
+    int sq = 0;
+    for (int i = 0; i < m; i++)
+        for (int k = 0; k < m; k++)
+            sq += idx[i] == idx[k];
+    return (double)sq;
+}
+
 static void imp_add(cov_agent *a, int j, const int32_t idx[], int m, double delta)
 {
-    cov_real step = (cov_real)(a->p.alpha * delta / (double)m);
+    cov_real step = (cov_real)(a->p.alpha * delta / imp_norm(a, idx, m));
     cov_real *th = a->theta[j];
     for (int k = 0; k < m; k++)
         th[idx[k]] += step;

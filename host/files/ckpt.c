@@ -121,7 +121,9 @@ int cov_ckpt_write(const char *path, const cov_ckpt_state *st,
             memcpy(&u, &q->imp[k], sizeof u);
             put64(buf + 184 + 8 * k, u);
         }
-        /* 232..239 reserved, zero */
+        /* 232..235: improved.share (bit 0), improved.avoid_stay (bit 1);
+         * 236..239 reserved, zero */
+        put32(buf + 232, q->imp_flags);
     }
     unsigned char *p = buf + hlen;
     for (int j = 0; j < st->n; j++)
@@ -242,6 +244,7 @@ int cov_ckpt_read(const char *path, cov_ckpt_state *st, cov_real *const theta[],
     q->field_crc[0] = get32(hdr + 172);
     q->field_crc[1] = get32(hdr + 176);
     q->method = (int32_t)method;
+    q->imp_flags = hlen == HEADER_BYTES_IMPROVED ? get32(hdr + 232) : 0;
     for (int k = 0; k < 6; k++) {
         q->imp[k] = 0.0;
         if (hlen == HEADER_BYTES_IMPROVED) {
@@ -322,6 +325,11 @@ int cov_ckpt_read(const char *path, cov_ckpt_state *st, cov_real *const theta[],
             return -1;
         }
     }
+    if (q->imp_flags & ~(uint32_t)COV_CKPT_IMP_FLAGS) {
+        cov_error_set(e, "%s: unknown [improved] flags 0x%x in the header", path,
+                      (unsigned)q->imp_flags);
+        return -1;
+    }
     return 0;
 }
 
@@ -347,6 +355,8 @@ void cov_ckpt_params_of(const cov_config *c, cov_ckpt_params *p)
         const double v[6] = {c->imp_alpha, c->imp_eps_min, c->eps_decay_episodes,
                              c->q_init,    c->lambda,      c->step_cost};
         memcpy(p->imp, v, sizeof v);
+        p->imp_flags = (uint32_t)(c->imp_share ? COV_CKPT_IMP_SHARE : 0) |
+                       (uint32_t)(c->imp_avoid_stay ? COV_CKPT_IMP_AVOID_STAY : 0);
     }
 }
 
@@ -363,6 +373,20 @@ int cov_ckpt_method_check(const char *path, const cov_ckpt_params *ckpt,
                       "(run it with --method %s)", path, method_name(ckpt->method),
                       method_name(cfg->method), method_name(ckpt->method));
         return -1;
+    }
+    /* the improved method's layout and decision rule */
+    static const struct {
+        uint32_t bit;
+        const char *name;
+    } flags[2] = {{COV_CKPT_IMP_SHARE, "improved.share"},
+                  {COV_CKPT_IMP_AVOID_STAY, "improved.avoid_stay"}};
+    for (int k = 0; k < 2; k++) {
+        if ((ckpt->imp_flags ^ cfg->imp_flags) & flags[k].bit) {
+            cov_error_set(e, "%s: trained with %s = %d; the configuration has %d", path,
+                          flags[k].name, (ckpt->imp_flags & flags[k].bit) != 0,
+                          (cfg->imp_flags & flags[k].bit) != 0);
+            return -1;
+        }
     }
     return 0;
 }

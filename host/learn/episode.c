@@ -30,6 +30,8 @@ void cov_agent_params_from(const cov_config *c, int id, cov_agent_params *p)
     p->q_init = c->q_init;
     p->lambda = c->lambda;
     p->step_cost = c->step_cost;
+    p->share = c->imp_share;
+    p->avoid_stay = c->imp_avoid_stay;
 }
 
 int cov_phases_init(cov_phases *P, const cov_config *c, int with_oracle, cov_error *e)
@@ -118,10 +120,11 @@ int cov_episodes_begin(cov_episodes *E, cov_error *e)
     memset(E->r, 0, sizeof E->r);
     E->reward = 0.0;
     E->lp = 0;
+    E->lp_fail = 0;
     return 0;
 }
 
-void cov_episodes_step(cov_episodes *E, int joint, int used_lp)
+void cov_episodes_step(cov_episodes *E, int joint, int used_lp, int lp_status)
 {
     cov_transition tr;
     cov_world_step(E->w, &E->s, joint, E->t, &tr);
@@ -134,6 +137,7 @@ void cov_episodes_step(cov_episodes *E, int joint, int used_lp)
     }
     E->prev_joint = joint;
     E->lp += (uint32_t)(used_lp != 0);
+    E->lp_fail += (uint32_t)(used_lp != 0 && lp_status != COV_LP_OPTIMAL);
     E->t++;
     E->total++;
 }
@@ -148,6 +152,7 @@ void cov_episodes_end(cov_episodes *E, cov_episode_info *info)
     info->reward = E->reward;
     info->total_steps = E->total;
     info->lp_solves = E->lp;
+    info->lp_failures = E->lp_fail;
     info->start = E->start;
     info->final = E->s;
     E->ep++;
@@ -170,7 +175,7 @@ int cov_team_step_run(cov_episodes *E, cov_agent *team, cov_team_step *out, cov_
             return -1;
         }
     }
-    cov_episodes_step(E, out->d.joint, out->d.used_lp);
+    cov_episodes_step(E, out->d.joint, out->d.used_lp, out->d.lp_status);
     /* every drone's TD error before any update (drone 0's copies equal every
      * drone's own), then every copy on every drone learns them */
     cov_agent_team_td(&team[0], &s, out->d.joint, E->r, &E->s, E->success, out->delta);
@@ -212,12 +217,30 @@ int cov_check_digests(int n, uint64_t dg[][COV_MAX_DRONES], int episode, cov_err
     return 0;
 }
 
+static int same_state(int n, const cov_state *u, const cov_state *v)
+{
+    for (int d = 0; d < n; d++)
+        if (u->p[d].x != v->p[d].x || u->p[d].y != v->p[d].y || u->p[d].z != v->p[d].z)
+            return 0;
+    return 1;
+}
+
 int cov_greedy_episode(cov_agent *a, const cov_world *w, cov_state *s, cov_rng *rng,
                        int max_steps)
 {
     cov_agent_learning before;
     cov_agent_get_learning(a, &before);
     int steps = -1;
+    /* A greedy episode caught in a cycle: theta does not change, so from a
+     * state it has been in, with every decision since then forced (one
+     * candidate, no LP: each drew exactly the one uniform of the epsilon
+     * test and chose without the stream), it goes round the same cycle
+     * until max_steps. Brent's search finds the cycle (a state kept at
+     * steps 1, 2, 4, 8, ...); the whole laps left are skipped with their
+     * draws, and the rest is played, so the final state, the result and
+     * the stream are those of the full episode. */
+    cov_state kept = *s;
+    int kept_at = 0, lap = 1, forced = 1, skipped = 0;
     for (int k = 1; k <= max_steps; k++) {
         cov_decision d;
         uint8_t act[COV_MAX_DRONES];
@@ -227,6 +250,21 @@ int cov_greedy_episode(cov_agent *a, const cov_world *w, cov_state *s, cov_rng *
         if (cov_is_success(w, s)) {
             steps = k;
             break;
+        }
+        if (skipped)
+            continue;
+        forced &= d.ties <= 1 && !d.used_lp && !d.explored;
+        if (forced && same_state(w->n, s, &kept)) {
+            const int len = k - kept_at, laps = (max_steps - k) / len;
+            for (long i = 0; i < (long)laps * len; i++)
+                (void)cov_rng_uniform(rng);
+            k += laps * len;
+            skipped = 1;
+        } else if (k - kept_at == lap) {
+            kept = *s;
+            kept_at = k;
+            lap *= 2;
+            forced = 1;
         }
     }
     /* greedy decisions do not count towards the LP statistics */
@@ -367,6 +405,7 @@ int cov_emit_episode(cov_sink *k, const cov_config *c, const cov_world *w,
     m.phase = ep->phase;
     m.total_steps = (int64_t)ep->total_steps;
     m.lp_solves = (int32_t)ep->lp_solves;
+    m.lp_failures = (int32_t)ep->lp_failures;
     m.n_drones = (int8_t)n;
     m.start_x = xs[0];
     m.start_y = xs[1];

@@ -329,7 +329,7 @@ static int run_eval_only(trainer *t, cov_train_result *res, cov_error *e)
         if (ok && opt > 0)
             sum_ratio += (double)steps / opt;
         cov_episode_info info = {k, ph, ok ? steps : w->max_steps, opt, ok,
-                                 ok ? COV_REWARD_SUCCESS * c->drones : 0.0, t->ag[0].steps, 0,
+                                 ok ? COV_REWARD_SUCCESS * c->drones : 0.0, t->ag[0].steps, 0, 0,
                                  start, s};
         cov_sink sk = {log_sink, t->log, t->o->run_id};
         if (cov_emit_episode(&sk, c, w, &info, k, e))

@@ -155,7 +155,7 @@ static void advance(cov_simnode *S)
                 return;
             }
         }
-        cov_episodes_step(E, S->joint[0], S->used_lp[0]);
+        cov_episodes_step(E, S->joint[0], S->used_lp[0], S->lp_status[0]);
         begin_step(S);
         return;
     }
@@ -205,7 +205,9 @@ static void on_action(cov_simnode *S, const void *data, int len)
     int i = m.sender;
     if (m.run != S->node.run || i < 0 || i >= S->n || m.action < 0 ||
         m.action >= COV_NUM_ACTIONS || m.joint < 0 || m.joint >= cov_joint_count(S->n) ||
-        m.episode < 0 || m.step < 0 || own_action(S->n, m.joint, i) != m.action) {
+        m.episode < 0 || m.step < 0 || own_action(S->n, m.joint, i) != m.action ||
+        m.used_lp < 0 || m.used_lp > 1 || m.lp_status < COV_LP_OPTIMAL ||
+        m.lp_status > COV_LP_BAD_INPUT || (!m.used_lp && m.lp_status != COV_LP_OPTIMAL)) {
         S->node.ignored++;
     } else {
         S->last_seen[i] = S->node.now_us;
@@ -215,6 +217,7 @@ static void on_action(cov_simnode *S, const void *data, int len)
             S->joint[i] = m.joint;
             S->action[i] = m.action;
             S->used_lp[i] = m.used_lp != 0;
+            S->lp_status[i] = m.lp_status;
             if (all_have(S))
                 advance(S);
         }

@@ -333,8 +333,10 @@ static void test_improved_q_and_max(void **state)
     (void)state;
     NEED_IMPROVED();
     static const int pos[12] = {1, 2, 1, 5, 0, 3, 3, 3, 2, 6, 6, 1};
-    for (int n = 2; n <= COV_MAX_DRONES && n <= 4; n++) {
+    for (int m = 4; m <= 2 * COV_MAX_DRONES + 1 && m <= 9; m++) {
+        const int n = m / 2;
         cov_agent_params p = improved_params(0, n);
+        p.share = m % 2; /* the shared tables too */
         assert_int_equal(cov_agent_init(&A0, &p), COV_AGENT_OK);
         fill_theta(&A0, 0, 11u + (uint32_t)n);
         cov_state s = st3(pos);
@@ -451,6 +453,19 @@ static int same_state(int n, const cov_state *u, const cov_state *v)
     return 1;
 }
 
+/* u and v hold the same cells, in any order of the drones */
+static int same_cells(int n, const cov_state *u, const cov_state *v)
+{
+    for (int d = 0; d < n; d++) {
+        int found = 0;
+        for (int e = 0; e < n; e++)
+            found |= same_state(1, &(cov_state){{u->p[d]}}, &(cov_state){{v->p[e]}});
+        if (!found)
+            return 0;
+    }
+    return 1;
+}
+
 /* Q of the improved method is a value of the afterstate: two joint actions
  * that lead to the same state (walls, blocked moves) have the same Q bit
  * for bit, two that lead to different ones almost surely not (random
@@ -463,11 +478,12 @@ static void test_improved_afterstate(void **state)
     static const int apart[12] = {0, 1, 1, 3, 4, 2, 6, 2, 3, 2, 6, 1};
     static const int close[12] = {1, 1, 1, 2, 1, 1, 1, 2, 1, 2, 2, 2};
     for (int n = 2; n <= COV_MAX_DRONES && n <= 4; n++) {
-        for (int c = 0; c < 2; c++) {
+        for (int c = 0; c < 4; c++) {
             cov_agent_params p = improved_params(0, n);
+            p.share = c / 2; /* the shared tables too */
             cov_agent_init(&A0, &p);
             fill_theta(&A0, 0, 5u + (uint32_t)n);
-            cov_state s = st3(c ? close : apart);
+            cov_state s = st3(c % 2 ? close : apart);
             int shared = 0, blocked = 0;
             static cov_state after[COV_MAX_JOINT];
             static cov_real q[COV_MAX_JOINT];
@@ -489,13 +505,15 @@ static void test_improved_afterstate(void **state)
                     if (same_state(n, &after[A], &after[B])) {
                         shared++;
                         assert_true(memcmp(&q[A], &q[B], sizeof q[A]) == 0);
-                    } else {
+                    } else if (!p.share || !same_cells(n, &after[A], &after[B])) {
+                        /* (shared tables: the same cells in another order
+                         * have the same value) */
                         assert_true(q[A] != q[B]);
                     }
                 }
             }
             assert_true(shared > 0);
-            if (c)
+            if (c % 2)
                 assert_true(blocked > 0);
             /* one update, seen by every joint action with its afterstate */
             cov_agent_init(&A1, &p);
@@ -510,6 +528,122 @@ static void test_improved_afterstate(void **state)
             assert_float_equal(cov_agent_qmax(&A1, 0, &s), 1.0, 1e-6);
         }
     }
+}
+
+/* share = 1: one U table for every drone and one pair table for every pair,
+ * the same entry for the pair's two orders. theta is smaller (2 drones:
+ * 196 + offsets + 196^2), Q is symmetric under any permutation of the
+ * drones (to rounding: the sum's order changes), and one update moves the
+ * permuted state's Q as much. */
+static void test_improved_shared(void **state)
+{
+    (void)state;
+    NEED_IMPROVED();
+    cov_agent_params p = improved_params(0, 2);
+    p.share = 1;
+    assert_int_equal(cov_agent_init(&A0, &p), COV_AGENT_OK);
+    int r = 6 < COV_REL_MAX ? 6 : COV_REL_MAX;
+    const int noff = (2 * r + 1) * (2 * r + 1) * 7;
+    assert_int_equal(cov_agent_theta_len(&A0), 196 + noff + 196 * 196);
+    cov_agent_params bad = p;
+    bad.share = 2;
+    assert_int_equal(cov_agent_init(&A1, &bad), COV_AGENT_E_PARAM);
+    bad = p;
+    bad.avoid_stay = -1;
+    assert_int_equal(cov_agent_init(&A1, &bad), COV_AGENT_E_PARAM);
+    /* drones far apart (no move can be blocked): permuting the drones and
+     * their actions alike keeps Q */
+    static const int apart[12] = {0, 1, 1, 3, 4, 2, 6, 2, 3, 2, 6, 1};
+    static const int perm[3][4] = {{1, 0, 2, 3}, {2, 0, 3, 1}, {3, 2, 1, 0}};
+    for (int n = 2; n <= COV_MAX_DRONES && n <= 4; n++) {
+        p = improved_params(0, n);
+        p.share = 1;
+        assert_int_equal(cov_agent_init(&A0, &p), COV_AGENT_OK);
+        fill_theta(&A0, 0, 3u + (uint32_t)n);
+        cov_state s = st3(apart);
+        for (int k = 0; k < 3; k++) {
+            int pi[4], used = 0;
+            for (int d = 0; d < 4; d++)
+                if (perm[k][d] < n)
+                    pi[used++] = perm[k][d]; /* a permutation of 0 .. n-1 */
+            cov_state t = s;
+            for (int d = 0; d < n; d++)
+                t.p[pi[d]] = s.p[d];
+            for (int A = 0; A < A0.nj; A += 7) {
+                int B = 0, dig[4] = {0};
+                for (int d = 0, x = A; d < n; d++, x /= 6)
+                    dig[pi[d]] = x % 6;
+                for (int d = n - 1; d >= 0; d--)
+                    B = B * 6 + dig[d];
+                assert_float_equal(cov_agent_q(&A0, 0, &s, A), cov_agent_q(&A0, 0, &t, B), 1e-5);
+            }
+        }
+    }
+    /* an update of one order is the other order's too */
+    p = improved_params(0, 2);
+    p.share = 1;
+    cov_agent_init(&A1, &p);
+    cov_state s = st(1, 1, 1, 4, 5, 2), t = st(4, 5, 2, 1, 1, 1);
+    cov_agent_apply_td(&A1, 0, &s, 7, 0.9); /* (1, 1): both x+1 */
+    assert_float_equal(cov_agent_q(&A1, 0, &s, 7), 0.9, 1e-6);
+    assert_float_equal(cov_agent_q(&A1, 0, &t, 7), 0.9, 1e-6);
+    assert_int_equal(nonzeros(&A1, 0), 2 + 2); /* two U cells, one offset, one pair cell */
+}
+
+/* A joint action is a stay when every drone's move is clipped at the grid
+ * or blocked by another drone; avoid_stay = 1 never picks one, even when
+ * its value is the largest, and picks the best of the others; without it
+ * the stay is picked. Every joint action a stay (a 1 x 1 x 2 grid): a
+ * decision still. */
+static void test_improved_avoid_stay(void **state)
+{
+    (void)state;
+    NEED_IMPROVED();
+    for (int sh = 0; sh < 2; sh++) {
+        for (int c = 0; c < 2; c++) {
+            /* c 0: corners, moves clipped; c 1: side by side, drone 0's
+             * x+1 blocked by drone 1, whose x-1 is then blocked too */
+            cov_state s = c ? st(0, 0, 1, 1, 0, 1) : st(0, 0, 1, 6, 6, 3);
+            const int stay = c ? 1 + 6 * 0 : COV_XM + 6 * COV_ZP;
+            for (int avoid = 0; avoid < 2; avoid++) {
+                cov_agent_params p = improved_params(0, 2);
+                p.share = sh;
+                p.avoid_stay = avoid;
+                assert_int_equal(cov_agent_init(&A0, &p), COV_AGENT_OK);
+                fill_theta(&A0, 1, 17u);
+                /* the stay's afterstate (the state itself) the best by far */
+                for (int j = 0; j < 2; j++)
+                    cov_agent_apply_td(&A0, j, &s, stay, 100.0);
+                cov_decision d;
+                cov_agent_decide(&A0, &s, 0.0, &A0.shared, &d);
+                cov_state after = model_step(&p, s, d.joint);
+                if (!avoid) {
+                    assert_true(same_state(2, &after, &s));
+                    continue;
+                }
+                assert_false(same_state(2, &after, &s));
+                double best = -1e300;
+                for (int A = 0; A < A0.nj; A++) {
+                    cov_state a2 = model_step(&p, s, A);
+                    if (!same_state(2, &a2, &s) && (double)cov_agent_q(&A0, 0, &s, A) > best)
+                        best = (double)cov_agent_q(&A0, 0, &s, A);
+                }
+                assert_float_equal((double)cov_agent_q(&A0, 0, &s, d.joint), best, 1e-9);
+            }
+        }
+    }
+    cov_agent_params p = improved_params(0, 1);
+    p.nx = 1;
+    p.ny = 1;
+    p.nz = 2;
+    p.avoid_stay = 1;
+    assert_int_equal(cov_agent_init(&A0, &p), COV_AGENT_OK);
+    cov_state s;
+    memset(&s, 0, sizeof s);
+    s.p[0].z = 1;
+    cov_decision d;
+    cov_agent_decide(&A0, &s, 0.0, &A0.shared, &d);
+    assert_true(d.joint >= 0 && d.joint < 6);
 }
 
 /* Epsilon decays per ended episode under the improved method, per step
@@ -625,6 +759,8 @@ int main(void)
         cmocka_unit_test(test_improved_td_update),
         cmocka_unit_test(test_improved_decide),
         cmocka_unit_test(test_improved_afterstate),
+        cmocka_unit_test(test_improved_shared),
+        cmocka_unit_test(test_improved_avoid_stay),
         cmocka_unit_test(test_improved_epsilon),
         cmocka_unit_test(test_improved_trace),
         cmocka_unit_test(test_improved_replicas),

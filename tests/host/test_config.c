@@ -166,6 +166,9 @@ static void test_bad_values(void **st)
     expect_error(cat(WORLD, "[improved]\nstep_cost = -1\n"), NULL, "bad.ini:9", "step_cost",
                  NULL);
     expect_error(cat(WORLD, "[improved]\nq_init = 1e9\n"), NULL, "bad.ini:9", "q_init", NULL);
+    expect_error(cat(WORLD, "[improved]\nshare = 2\n"), NULL, "bad.ini:9", "share", "0 .. 1");
+    expect_error(cat(WORLD, "[improved]\navoid_stay = yes\n"), NULL, "bad.ini:9", "avoid_stay",
+                 "not an integer");
     expect_error(cat(WORLD, "[improved]\nepsilon_min = 1.5\n"), NULL, "bad.ini:9",
                  "epsilon_min", NULL);
     expect_error(cat(WORLD, "drones = 3\n"), NULL, "bad.ini:8", "given twice", "bad.ini:5");

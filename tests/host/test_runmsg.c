@@ -16,7 +16,9 @@
 #include "cov/ckpt.h"
 #include "cov/config.h"
 #include "cov/learn.h"
+#include "cov_episode_t.h"
 #include "cov_run_t.h"
+#include "cov/ce.h"
 
 static char dir[256];
 static cov_config C, C2;
@@ -90,6 +92,39 @@ static void emit(const cov_config *c, const cov_run_info *ri, capture *k)
     assert_true(k->utime == 0);
 }
 
+/* The LP's failures reach COV_EPISODE: of an episode's decisions that ran
+ * the LP, those that did not end optimal (an iteration limit, an
+ * inaccurate optimum, bad input) are counted apart from the solves. */
+static void test_episode_lp_failures(void **st)
+{
+    (void)st;
+    load(&C, experiment("exp1-baseline"), NULL);
+    static cov_episodes E;
+    cov_error e = {{0}, 0};
+    if (cov_episodes_init(&E, &C, &e) || cov_episodes_begin(&E, &e))
+        fail_msg("%s", e.msg);
+    static const int used[6] = {0, 1, 1, 1, 1, 0};
+    static const int status[6] = {COV_LP_OPTIMAL, COV_LP_OPTIMAL, COV_LP_ITERATION_LIMIT,
+                                  COV_LP_INACCURATE, COV_LP_BAD_INPUT, COV_LP_OPTIMAL};
+    for (int k = 0; k < 6 && !cov_episodes_over(&E); k++)
+        cov_episodes_step(&E, 0, used[k], status[k]);
+    cov_episode_info info;
+    cov_episodes_end(&E, &info);
+    assert_true(info.steps >= 5); /* joint action 0 from a random start: no success so soon */
+    assert_int_equal(info.lp_solves, 4);
+    assert_int_equal(info.lp_failures, 3);
+    memset(&cap1, 0, sizeof cap1);
+    cov_sink s = {capture_sink, &cap1, 0};
+    if (cov_emit_episode(&s, &C, E.w, &info, 0, &e))
+        fail_msg("%s", e.msg);
+    cov_episode_t m;
+    assert_int_equal(cov_episode_t_decode(cap1.data, 0, cap1.len, &m), cap1.len);
+    assert_int_equal(m.lp_solves, 4);
+    assert_int_equal(m.lp_failures, 3);
+    cov_episode_t_decode_cleanup(&m);
+    cov_episodes_fini(&E);
+}
+
 static void test_overrides_remembered(void **st)
 {
     (void)st;
@@ -133,6 +168,15 @@ static void same_config(const cov_config *a, const cov_config *b)
     assert_int_equal(a->eval_starts, b->eval_starts);
     assert_int_equal(a->eval_max_steps, b->eval_max_steps);
     assert_true(a->eval_seed == b->eval_seed);
+    assert_int_equal(a->method, b->method);
+    assert_true(a->imp_alpha == b->imp_alpha);
+    assert_true(a->imp_eps_min == b->imp_eps_min);
+    assert_true(a->eps_decay_episodes == b->eps_decay_episodes);
+    assert_true(a->q_init == b->q_init);
+    assert_true(a->lambda == b->lambda);
+    assert_true(a->step_cost == b->step_cost);
+    assert_int_equal(a->imp_share, b->imp_share);
+    assert_int_equal(a->imp_avoid_stay, b->imp_avoid_stay);
 }
 
 static void roundtrip(const char *name, const cov_overrides *o)
@@ -172,6 +216,18 @@ static void test_ini_roundtrip(void **st)
     roundtrip("exp2-foi", &o);        /* the field changes */
     roundtrip("exp3-fov", NULL);      /* only the FOV changes */
     roundtrip("exp4-fov-foi2", NULL);
+    /* the method and every [improved] key (covrun --resume DIR reads them
+     * back from DIR/run.ini) */
+    cov_overrides oi = {0};
+    assert_int_equal(cov_overrides_add(&oi, "learning.method", "improved", &e), 0);
+    assert_int_equal(cov_overrides_add(&oi, "improved.alpha", "0.3", &e), 0);
+    assert_int_equal(cov_overrides_add(&oi, "improved.q_init", "0.125", &e), 0);
+    assert_int_equal(cov_overrides_add(&oi, "improved.lambda", "0.5", &e), 0);
+    assert_int_equal(cov_overrides_add(&oi, "improved.step_cost", "0.001", &e), 0);
+    assert_int_equal(cov_overrides_add(&oi, "improved.share", "0", &e), 0);
+    assert_int_equal(cov_overrides_add(&oi, "improved.avoid_stay", "0", &e), 0);
+    roundtrip("exp1-baseline", &oi);
+    roundtrip("exp6-three-drones", NULL);
     load(&C, experiment("exp3-fov"), NULL);
     char text[4096];
     cov_config_ini(&C, text, sizeof text);
@@ -273,6 +329,7 @@ int main(void)
         cmocka_unit_test(test_overrides_remembered),
         cmocka_unit_test(test_ini_roundtrip),
         cmocka_unit_test(test_run_message),
+        cmocka_unit_test(test_episode_lp_failures),
         cmocka_unit_test(test_control_characters_refused),
     };
     return cmocka_run_group_tests_name("runmsg", tests, setup, teardown);

@@ -277,6 +277,105 @@ static void test_improved_resume_equals_uninterrupted(void **st)
     snprintf(a, sizeof a, "%s/ifull/theta.ckpt", dir);
     snprintf(b, sizeof b, "%s/irest/theta.ckpt", dir);
     assert_same_file(a, b);
+    /* another layout or decision rule than the checkpoint's: refused, named */
+    static const char *const flag[2] = {"improved.share", "improved.avoid_stay"};
+    for (int k = 0; k < 2; k++) {
+        char path[512];
+        snprintf(path, sizeof path, "%s/experiments/exp2-foi.ini", COV_SOURCE_DIR);
+        cov_overrides o = {0};
+        cov_error e;
+        assert_int_equal(cov_overrides_add(&o, "experiment.episodes", "120", &e), 0);
+        assert_int_equal(cov_overrides_add(&o, "change.episode", "60", &e), 0);
+        assert_int_equal(cov_overrides_add(&o, "learning.method", "improved", &e), 0);
+        assert_int_equal(cov_overrides_add(&o, flag[k], "0", &e), 0);
+        if (cov_config_load(&C, path, &o, &e))
+            fail_msg("%s", e.msg);
+        cov_train_opts to;
+        memset(&to, 0, sizeof to);
+        to.out_dir = sub("iflag");
+        to.resume = ck;
+        to.force = 1;
+        to.quiet = 1;
+        cov_error te = {{0}, 0};
+        assert_int_equal(cov_train(&C, &to, &r, &te), -1);
+        if (!strstr(te.msg, flag[k]) || !strstr(te.msg, ck))
+            fail_msg("message '%s' lacks '%s' or the file name", te.msg, flag[k]);
+    }
+}
+
+/* cov_greedy_episode skips the laps of a cycle it proves: the result, the
+ * final state and the stream equal those of the plain loop, for both
+ * methods, on theta that makes cycles (random, coarse: ties too) and, with
+ * unequal copies, the LP, for several step caps. */
+static int plain_greedy(cov_agent *a, const cov_world *w, cov_state *s, cov_rng *rng, int max)
+{
+    for (int k = 1; k <= max; k++) {
+        cov_decision d;
+        uint8_t act[COV_MAX_DRONES];
+        cov_agent_decide(a, s, 0.0, rng, &d);
+        cov_joint_decode(w->n, d.joint, act);
+        cov_step(w, s, act);
+        if (cov_is_success(w, s))
+            return k;
+    }
+    return -1;
+}
+
+static void test_greedy_cycles_skipped_exactly(void **st)
+{
+    (void)st;
+    static cov_episodes E;
+    static cov_agent a;
+    int cut = 0, both = 0;
+    for (int m = 0; m < 4; m++) {
+        load("exp1-baseline", "10", m % 2 ? "shaped" : NULL);
+        cov_error e = {{0}, 0};
+        if (m >= 2) {
+            cov_overrides o = {0};
+            assert_int_equal(cov_overrides_add(&o, "learning.method", "improved", &e), 0);
+            char path[512];
+            snprintf(path, sizeof path, "%s/experiments/exp1-baseline.ini", COV_SOURCE_DIR);
+            if (cov_config_load(&C, path, &o, &e))
+                fail_msg("%s", e.msg);
+        }
+        if (cov_episodes_init(&E, &C, &e))
+            fail_msg("%s", e.msg);
+        cov_agent_params p;
+        cov_agent_params_from(&C, 0, &p);
+        assert_int_equal(cov_agent_init(&a, &p), COV_AGENT_OK);
+        uint32_t x = 7u + (uint32_t)m;
+        for (int j = 0; j < C.drones; j++) {
+            if (m % 2 == 0)
+                x = 7u; /* equal copies: ties and shortcuts; else the LP */
+            for (int k = 0; k < cov_agent_theta_len(&a); k++) {
+                x = x * 1664525u + 1013904223u;
+                /* coarse values: ties */
+                a.theta[j][k] = (cov_real)((double)(x >> 29) / 8.0 - 0.5);
+            }
+        }
+        const cov_world *w = E.P.world[0];
+        cov_rng r1, r2, starts;
+        cov_rng_seed(&r1, 5, COV_STREAM_EVAL);
+        r2 = r1;
+        cov_rng_seed(&starts, 9, COV_STREAM_EVAL);
+        static const int caps[3] = {100, 37, 1000};
+        for (int k = 0; k < 60; k++) {
+            cov_state s;
+            cov_reset(w, &s, &starts);
+            cov_state s1 = s, s2 = s;
+            const int cap = caps[k % 3];
+            int a1 = cov_greedy_episode(&a, w, &s1, &r1, cap);
+            int a2 = plain_greedy(&a, w, &s2, &r2, cap);
+            assert_int_equal(a1, a2);
+            assert_memory_equal(&s1, &s2, sizeof s1);
+            assert_true(r1.state == r2.state && r1.inc == r2.inc);
+            cut += a1 < 0;
+            both += a1 > 0;
+        }
+        cov_episodes_fini(&E);
+    }
+    print_message("greedy episodes: %d cut at the cap, %d successes\n", cut, both);
+    assert_true(cut > 60); /* of 240: random theta makes cycles */
 }
 
 static void test_shaped_reward_runs_lp(void **st)
@@ -826,6 +925,7 @@ int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_bit_identical),
+        cmocka_unit_test(test_greedy_cycles_skipped_exactly),
         cmocka_unit_test(test_resume_equals_uninterrupted),
         cmocka_unit_test(test_resume_in_place_joins_the_log),
         cmocka_unit_test(test_improved_resume_equals_uninterrupted),

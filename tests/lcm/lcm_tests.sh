@@ -123,8 +123,11 @@ resume_int|resume_kill)
   # covrun stopped mid-run (Ctrl-C, or SIGKILL of covrun itself: its children
   # get SIGTERM and drone 0 writes the checkpoint of the last episode
   # boundary); covrun --resume DIR continues: theta, the joined log and the
-  # summary's figures equal an uninterrupted run
+  # summary's figures equal an uninterrupted run. resume_kill runs method =
+  # improved with non-default [improved] keys: --resume DIR reads them back
+  # from DIR/run.ini alone
   LONG="--episodes 400 --set change.episode=200"
+  [ "$CASE" = resume_kill ] && LONG="$LONG --method improved --set improved.alpha=0.4 --set improved.share=0"
   "$BIN/covtrain" "$CFG" $LONG --out "$W/ref" --quiet >/dev/null || fail "covtrain"
   "$BIN/covrun" "$CFG" $LONG --out "$W/mp" --checkpoint-every 20 >"$W/out1.txt" 2>&1 &
   RUN=$!; BG="$BG $RUN"

@@ -295,6 +295,8 @@ static void test_boot(void **state)
     b.p.lambda = 0.5;
     b.p.step_cost = 0.125;
     b.p.eps_decay_episodes = 50;
+    b.p.share = 1;
+    b.p.avoid_stay = 1;
     b.episodes = 500;
     b.run = -12345678901234LL;
     b.build = COV_PILBOOT_LP_FLOAT;
@@ -306,6 +308,15 @@ static void test_boot(void **state)
     assert_true(back.run == b.run);
     assert_int_equal(back.build, COV_PILBOOT_LP_FLOAT);
     assert_int_equal(cov_pilboot_decode(buf, COV_PILBOOT_SIZE - 1, &back), -1);
+    /* the flags (share, avoid_stay) at 172: one this version does not know */
+    b.p.share = 0;
+    cov_pilboot_encode(&b, buf);
+    assert_int_equal(cov_pilboot_decode(buf, COV_PILBOOT_SIZE, &back), 0);
+    assert_int_equal(back.p.share, 0);
+    assert_int_equal(back.p.avoid_stay, 1);
+    buf[172] |= 4;
+    assert_int_equal(cov_pilboot_decode(buf, COV_PILBOOT_SIZE, &back), -1);
+    buf[172] &= (uint8_t)~4u;
     buf[4] = 9; /* another version */
     assert_int_equal(cov_pilboot_decode(buf, COV_PILBOOT_SIZE, &back), -1);
 }

@@ -316,8 +316,16 @@ def test_checkpoint_method_record(tmp_path):
         assert ck.method == method and struct.unpack_from("<I", data, 12)[0] == hbytes
         if method == "improved":
             assert ck.imp[:3] == (0.5, 0.05, 100.0)
+            assert ck.imp_flags == 3  # improved.share and improved.avoid_stay, the defaults
         covswarm.write_checkpoint(d / "again.ckpt", ck)
         assert (d / "again.ckpt").read_bytes() == data
+        if method == "improved":
+            flags = bytearray(data)
+            flags[232] = 4  # a flag this version does not know
+            body = bytes(flags[:-4])
+            (d / "flags.ckpt").write_bytes(body + struct.pack("<I", zlib.crc32(body)))
+            with pytest.raises(covswarm.CheckpointError, match="unknown .improved. flags"):
+                covswarm.read_checkpoint(d / "flags.ckpt")
         bad = bytearray(data)
         bad[180] ^= 1
         body = bytes(bad[:-4])

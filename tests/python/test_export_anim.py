@@ -34,6 +34,7 @@ def test_covexport_episodes_are_the_log(runs):
             assert int(row["phase"]) == m.phase and row["foi_name"] == m.foi_name
             assert int(row["total_steps"]) == m.total_steps
             assert int(row["lp_solves"]) == m.lp_solves
+            assert int(row["lp_failures"]) == m.lp_failures <= m.lp_solves
             want = (m.steps / m.optimal_steps if m.success else math.inf)
             assert float(row["steps_per_optimal"]) == want
 

@@ -8,8 +8,9 @@ epsilon_max, epsilon_min, epsilon_decay, shaping, fov_deg of both phases
 (float64 each); reward, max_steps, change_episode, the fields' CRC-32s
 (uint32 each); the method (uint32: 0 paper, 1 improved); for method =
 improved (a 240-byte header) its six [improved] keys (float64: alpha,
-epsilon_min, epsilon_decay_episodes, q_init, lambda, step_cost) and 8
-reserved bytes; then theta_0 .. theta_{n-1} (theta_len reals each); then a
+epsilon_min, epsilon_decay_episodes, q_init, lambda, step_cost), a uint32 of
+flags (bit 0 improved.share, bit 1 improved.avoid_stay; zero in checkpoints
+written before them) and 4 reserved bytes; then theta_0 .. theta_{n-1} (theta_len reals each); then a
 CRC-32 of every byte before it. Pure Python: it needs no build of the C
 code, and it makes the same checks as the C reader.
 """
@@ -60,6 +61,7 @@ class Checkpoint:
     theta: np.ndarray = field(repr=False)  # (n, theta_len), float32 or float64
     method: str = "paper"  # the header's: 'paper' or 'improved' (agent/include/cov/agent.h)
     imp: tuple = (0.0,) * 6  # method = improved: its [improved] keys, in the header's order
+    imp_flags: int = 0     # method = improved: bit 0 improved.share, bit 1 improved.avoid_stay
 
     def q_tables(self):
         """The paper's Q as arrays: Q[j] of shape (6^n, n, nx + ny + nz),
@@ -97,6 +99,9 @@ def read_checkpoint(path):
         raise CheckpointError(f"{path}: unknown learning method {method} in a {hbytes}-byte "
                               f"header")
     imp = struct.unpack_from("<6d", data, 184) if method else (0.0,) * 6
+    (imp_flags,) = struct.unpack_from("<I", data, 232) if method else (0,)
+    if imp_flags & ~3:
+        raise CheckpointError(f"{path}: unknown [improved] flags {imp_flags:#x} in the header")
     (rsize, n, nx, ny, nz, tlen, done, lps) = struct.unpack_from("<8I", data, 16)
     steps, sh_s, sh_i, st_s, st_i, seed = struct.unpack_from("<6Q", data, 48)
     dv = struct.unpack_from("<8d", data, 96)
@@ -132,7 +137,8 @@ def read_checkpoint(path):
         raise CheckpointError(f"{path}: a training parameter is not finite")
     return Checkpoint(path, n, nx, ny, nz, tlen, done, lps, steps, (sh_s, sh_i), (st_s, st_i),
                       seed, dv[0], dv[1], dv[2], dv[3], dv[4], dv[5], (dv[6], dv[7]), reward,
-                      max_steps, change, (crc0, crc1), theta, METHODS[method], tuple(imp))
+                      max_steps, change, (crc0, crc1), theta, METHODS[method], tuple(imp),
+                      imp_flags)
 
 
 def write_checkpoint(path, ck, theta=None):
@@ -156,7 +162,7 @@ def write_checkpoint(path, ck, theta=None):
     struct.pack_into("<IIiII", hdr, 160, ck.reward, ck.max_steps, ck.change_episode,
                      *ck.field_crc)
     if improved:
-        struct.pack_into("<I6d", hdr, 180, 1, *ck.imp)
+        struct.pack_into("<I6dI", hdr, 180, 1, *ck.imp, ck.imp_flags)
     body = bytes(hdr) + th.astype(th.dtype.newbyteorder("<")).tobytes()
     with open(path, "xb") as f:
         f.write(body + struct.pack("<I", zlib.crc32(body)))

@@ -8,14 +8,15 @@ ordered by run then episode:
 
   run, config, seed, episode, phase, steps, optimal_steps, steps_per_optimal,
   success, epsilon, reward, coverage, overlap, foi_cells, fov_deg, foi_name,
-  total_steps, lp_solves
+  total_steps, lp_solves, lp_failures
 
 run is the log's path, config the run's configuration named by its
 experiment and overrides (covtools.groups), seed the run's seed (both from
 its COV_RUN message). steps_per_optimal is the trainer's ratio: steps /
 optimal_steps, "inf" for an episode cut without success, empty when the
 optimum is unknown. lp_solves counts the episode's greedy decisions that
-needed the full LP (LP failures are per run, in summary.txt).
+needed the full LP, lp_failures those of them whose LP did not end optimal
+(the run's totals are in summary.txt).
 
 --evals writes the greedy evaluations (COV_EVAL) instead, one row each:
 
@@ -41,7 +42,8 @@ from .errors import ArgParser, BadInput, cli
 PROG = "covexport"
 EPISODE_COLS = ["run", "config", "seed", "episode", "phase", "steps", "optimal_steps",
                 "steps_per_optimal", "success", "epsilon", "reward", "coverage", "overlap",
-                "foi_cells", "fov_deg", "foi_name", "total_steps", "lp_solves"]
+                "foi_cells", "fov_deg", "foi_name", "total_steps", "lp_solves",
+                "lp_failures"]
 EVAL_COLS = ["run", "config", "seed", "episode", "phase", "foi_name", "fov_deg", "starts",
              "max_steps", "successes", "success_rate", "mean_ratio", "median_ratio"]
 
@@ -87,7 +89,7 @@ def rows(run, evals=False):
                       _num(float(run.ratio[e])), "1" if m.success else "0",
                       _num(float(m.epsilon)), _num(float(m.reward)), str(m.coverage),
                       str(m.overlap), str(m.foi_cells), _num(float(m.fov_deg)), m.foi_name,
-                      str(m.total_steps), str(m.lp_solves)]
+                      str(m.total_steps), str(m.lp_solves), str(m.lp_failures)]
 
 
 def to_csv(runs, evals=False):

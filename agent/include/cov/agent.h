@@ -90,6 +90,14 @@ typedef struct cov_agent_params {
      * (0: Eq. 5 with eps_decay, for comparison) */
     double eps_decay_episodes;
     double q_init;      /* improved: every Q's initial value (optimism), |q_init| <= 1e6 */
+    int share;          /* improved: 1: the drones are alike, so one U table for every
+                         * drone and one P (and joint-cell) table for every pair, the
+                         * same value for the pair's two orders: Q is symmetric under
+                         * any permutation of the drones */
+    int avoid_stay;     /* improved: 1: a greedy decision never picks a joint action that
+                         * leaves every drone where it is (its afterstate is the state,
+                         * which is not a success: in a deterministic world that only
+                         * loses a step), unless every joint action does */
     double lambda;      /* improved: Watkins Q(lambda) trace decay, [0, 1) (0: one step) */
     double step_cost;   /* improved: the learner's own cost of every step, [0, 1e3],
                          * subtracted from the reward in its TD target */
@@ -118,7 +126,9 @@ typedef struct cov_agent {
     uint64_t episodes;  /* episodes ended (cov_agent_end_episode) */
     /* method = improved: the layout (ulen U entries, then P: flen0 in all) */
     int ncell, rx, ry, noff, npair, ulen, flen0;
+    int npt;            /* P tables: npair, or 1 when shared */
     int pcell;          /* 1: the pairs' joint cells follow (COV_IMP_PCELL_MAX) */
+    int share;          /* improved: p.share (the tables shared by the drones and the pairs) */
     /* improved, lambda > 0: the episode's last (state, joint action) pairs,
      * newest at hist[(hpos - 1) mod tlen]; cut by an exploratory action and
      * at the end of an episode */

@@ -52,6 +52,7 @@ typedef struct cov_episode_info {
     double reward;
     uint64_t total_steps;   /* after the episode */
     uint32_t lp_solves;
+    uint32_t lp_failures;   /* of which the LP did not end COV_LP_OPTIMAL */
     cov_state start, final;
 } cov_episode_info;
 
@@ -72,6 +73,7 @@ typedef struct cov_episodes {
     double r[COV_MAX_DRONES];  /* the rewards of the step into s (0 at t = 0) */
     double reward;             /* rewards summed over the drones and the steps */
     uint32_t lp;               /* steps whose decision ran the LP */
+    uint32_t lp_fail;          /* of which the LP did not end COV_LP_OPTIMAL */
     int team;                  /* cov_team_step_run: agents run (0: all n) */
 } cov_episodes;
 
@@ -86,7 +88,7 @@ int cov_episodes_init_cache(cov_episodes *E, const cov_config *c, const char *ca
 int cov_episodes_begin(cov_episodes *E, cov_error *e);
 /* Applies the team's joint action (cov_world_step): s, r, success,
  * truncation, the sums. used_lp: the decision ran the LP. */
-void cov_episodes_step(cov_episodes *E, int joint, int used_lp);
+void cov_episodes_step(cov_episodes *E, int joint, int used_lp, int lp_status);
 static inline int cov_episodes_over(const cov_episodes *E)
 {
     return E->success || E->truncated;

@@ -177,6 +177,7 @@ typedef struct cov_simnode {
     int joint[COV_MAX_DRONES];
     int action[COV_MAX_DRONES];
     int used_lp[COV_MAX_DRONES];
+    int lp_status[COV_MAX_DRONES]; /* the answers' cov_lp_status (used_lp) */
     uint64_t digest[COV_MAX_DRONES][COV_MAX_DRONES];
     /* liveness */
     int64_t last_seen[COV_MAX_DRONES];
