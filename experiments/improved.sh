@@ -131,6 +131,8 @@ ablate exp1-fov45:share=0 exp1-baseline 500 "$A1" -- --set world.fov_deg=45 \
   --set improved.share=0
 ablate exp1-fov45:step_cost=0 exp1-baseline 500 "$A1" -- --set world.fov_deg=45 \
   --set improved.step_cost=0
+ablate exp1-fov45:avoid_stay=0 exp1-baseline 500 "$A1" -- --set world.fov_deg=45 \
+  --set improved.avoid_stay=0
 ablate exp6:defaults exp6-three-drones 2000 "$A6" --
 ablate exp6:share=0 exp6-three-drones 2000 "$A6" -- --set improved.share=0
 ablate exp6:avoid_stay=0 exp6-three-drones 2000 "$A6" -- --set improved.avoid_stay=0
@@ -276,8 +278,11 @@ folder computes its table (about 7 s) and keeps it there
 ## Ablations: each choice of method = improved, measured
 
 The defaults (`[improved]` alpha 0.5, epsilon_min 0.05,
-epsilon_decay_episodes 100, lambda 0, q_init 0, step_cost 0) against one
-change at a time. The features: Q is a factored value of the joint
+epsilon_decay_episodes 100, lambda 0, q_init 0, step_cost 0.01, share 1,
+avoid_stay 1) against one change at a time. share = 0 gives every drone and
+every pair tables of their own (the layout before sharing); avoid_stay = 0
+lets a greedy decision stand still; step_cost = 0 drops the cost per step.
+The features: Q is a factored value of the joint
 AFTERSTATE (own cell after the own action, the pair's offset and the pair's
 joint cells after both actions); the earlier features (own cell per own
 action, offset per pair of actions, the pair's FSR) are in the table of
@@ -289,7 +294,11 @@ the evaluation starts at 1.04 x optimal, but Q-learning with them stayed at
 change): the TD fixed point, not the features' reach, was the limit.
 "exp1-fov45" is experiment 1's world at 45 degrees from the start (the
 world experiments 3-5 change to), to separate learning the new world from
-re-learning after the change.
+re-learning after the change. Experiments 3-5 stay above the 2-drone
+ratio targets for that reason: in the 45-degree world most starts are 1-3
+steps from one of many goal placements (median 2; `covsim check`), a goal
+is known only once visited, and every extra step counts double; more
+episodes keep helping (exp1-fov45:2000 against :defaults).
 
 | variant | episodes | seeds | greedy success | steps / optimal | wall_s |
 |---|---|---|---|---|---|
