@@ -244,7 +244,7 @@ static void test_resume_in_place_joins_the_log(void **st)
 /* The same for method = improved: the episode count of its epsilon comes
  * back from the checkpoint's episodes, its trace is empty at an episode's
  * end. */
-static void load_improved(const char *episodes)
+static void load_improved_with(const char *episodes, const char *key, const char *value)
 {
     char path[512];
     snprintf(path, sizeof path, "%s/experiments/exp2-foi.ini", COV_SOURCE_DIR);
@@ -253,8 +253,15 @@ static void load_improved(const char *episodes)
     assert_int_equal(cov_overrides_add(&o, "experiment.episodes", episodes, &e), 0);
     assert_int_equal(cov_overrides_add(&o, "change.episode", "60", &e), 0);
     assert_int_equal(cov_overrides_add(&o, "learning.method", "improved", &e), 0);
+    if (key)
+        assert_int_equal(cov_overrides_add(&o, key, value, &e), 0);
     if (cov_config_load(&C, path, &o, &e))
         fail_msg("%s", e.msg);
+}
+
+static void load_improved(const char *episodes)
+{
+    load_improved_with(episodes, NULL, NULL);
 }
 
 static void test_improved_resume_equals_uninterrupted(void **st)
@@ -277,30 +284,6 @@ static void test_improved_resume_equals_uninterrupted(void **st)
     snprintf(a, sizeof a, "%s/ifull/theta.ckpt", dir);
     snprintf(b, sizeof b, "%s/irest/theta.ckpt", dir);
     assert_same_file(a, b);
-    /* another layout or decision rule than the checkpoint's: refused, named */
-    static const char *const flag[2] = {"improved.share", "improved.avoid_stay"};
-    for (int k = 0; k < 2; k++) {
-        char path[512];
-        snprintf(path, sizeof path, "%s/experiments/exp2-foi.ini", COV_SOURCE_DIR);
-        cov_overrides o = {0};
-        cov_error e;
-        assert_int_equal(cov_overrides_add(&o, "experiment.episodes", "120", &e), 0);
-        assert_int_equal(cov_overrides_add(&o, "change.episode", "60", &e), 0);
-        assert_int_equal(cov_overrides_add(&o, "learning.method", "improved", &e), 0);
-        assert_int_equal(cov_overrides_add(&o, flag[k], "0", &e), 0);
-        if (cov_config_load(&C, path, &o, &e))
-            fail_msg("%s", e.msg);
-        cov_train_opts to;
-        memset(&to, 0, sizeof to);
-        to.out_dir = sub("iflag");
-        to.resume = ck;
-        to.force = 1;
-        to.quiet = 1;
-        cov_error te = {{0}, 0};
-        assert_int_equal(cov_train(&C, &to, &r, &te), -1);
-        if (!strstr(te.msg, flag[k]) || !strstr(te.msg, ck))
-            fail_msg("message '%s' lacks '%s' or the file name", te.msg, flag[k]);
-    }
 }
 
 /* cov_greedy_episode skips the laps of a cycle it proves: the result, the
@@ -487,6 +470,25 @@ static void expect_resume_error(const char *ckpt, const char *needle)
     assert_int_equal(cov_train(&C, &o, &r, &e), -1);
     if (!strstr(e.msg, needle) || !strstr(e.msg, ckpt))
         fail_msg("message '%s' lacks '%s' or the file name", e.msg, needle);
+}
+
+/* A checkpoint of another layout or decision rule ([improved] share,
+ * avoid_stay) than the configuration's: refused, the flag named. */
+static void test_improved_flags_refused(void **st)
+{
+    (void)st;
+#if !COV_IMPROVED_MAX
+    skip();
+#endif
+    cov_train_result r;
+    load_improved("20");
+    train(sub("iflags"), NULL, &r);
+    char ck[600];
+    snprintf(ck, sizeof ck, "%s/iflags/theta.ckpt", dir);
+    load_improved_with("40", "improved.share", "0");
+    expect_resume_error(ck, "improved.share");
+    load_improved_with("40", "improved.avoid_stay", "0");
+    expect_resume_error(ck, "improved.avoid_stay");
 }
 
 static void reseal(unsigned char *d, long n)
@@ -926,6 +928,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_bit_identical),
         cmocka_unit_test(test_greedy_cycles_skipped_exactly),
+        cmocka_unit_test(test_improved_flags_refused),
         cmocka_unit_test(test_resume_equals_uninterrupted),
         cmocka_unit_test(test_resume_in_place_joins_the_log),
         cmocka_unit_test(test_improved_resume_equals_uninterrupted),
