@@ -607,10 +607,6 @@ static int imp_pure_ok(const cov_agent *a, const imp_local *L, int joint)
     return 1;
 }
 
-/* The greedy decision of the improved method: the welfare of every joint
- * action from the summed tables (the identical-interest shortcut: with the
- * global reward every welfare maximum is a pure equilibrium); the LP over
- * the full stage game only when no welfare maximum is one. */
 /* The joint action with digits dig leaves every drone where it is (each
  * move clipped at the grid's edge or blocked). */
 static int imp_stays(const cov_agent *a, const imp_local *L, const cov_state *s, const int dig[])
@@ -623,13 +619,11 @@ static int imp_stays(const cov_agent *a, const imp_local *L, const cov_state *s,
     return 1;
 }
 
-/* avoid_stay: the values v[A] of the joint actions that leave every drone
- * where it is become -DBL_MAX, unless every joint action does; returns the
- * new maximum (best if no maximum was dropped). A stay can only come from
- * moves that are clipped (noop) or can be blocked (near), so only the
- * product of those actions is searched. */
-static double imp_drop_stays(cov_agent *a, const imp_local *L, const cov_state *s, double *v,
-                             double best)
+/* The joint actions that leave every drone where it is, into a->cand;
+ * returns their count, 0 when every joint action does (then none is
+ * avoided). A stay can only come from moves that are clipped or can be
+ * blocked (near), so only the product of those actions is searched. */
+static int imp_find_stays(cov_agent *a, const imp_local *L, const cov_state *s)
 {
     const int n = a->p.n;
     unsigned cand[COV_MAX_DRONES];
@@ -652,7 +646,7 @@ static double imp_drop_stays(cov_agent *a, const imp_local *L, const cov_state *
     }
     for (int d = 0; d < n; d++)
         if (cand[d] == 0)
-            return best; /* drone d moves whatever it does */
+            return 0; /* drone d moves whatever it does */
     /* every joint action of the candidates' product, as an odometer */
     int dig[COV_MAX_DRONES], nst = 0;
     for (int d = 0; d < n; d++) {
@@ -681,7 +675,19 @@ static double imp_drop_stays(cov_agent *a, const imp_local *L, const cov_state *
         if (d == n)
             break;
     }
-    if (nst == 0 || nst == a->nj)
+    return nst == a->nj ? 0 : nst;
+}
+
+/* avoid_stay: the values v[A] of the joint actions that leave every drone
+ * where it is become -DBL_MAX, unless every joint action does; returns the
+ * new maximum (best if no maximum was dropped). The stays stay in a->cand
+ * (their count in *count). */
+static double imp_drop_stays(cov_agent *a, const imp_local *L, const cov_state *s, double *v,
+                             double best, int *count)
+{
+    const int nst = imp_find_stays(a, L, s);
+    *count = nst;
+    if (nst == 0)
         return best;
     int dropped_best = 0;
     for (int k = 0; k < nst; k++) {
@@ -710,15 +716,16 @@ static void imp_decide_greedy(cov_agent *a, const cov_state *s, cov_rng *rng, co
             sum[k] = j == 0 ? a->tab[0][k] : sum[k] + a->tab[j][k];
         same &= same_bytes(a->tab[j], a->tab[0], tl);
     }
-    int nc = 0;
+    int nc = 0, nst = 0;
     double best;
     if (same) {
         /* identical interest (every drone's tables equal, as with the global
          * reward): Q_j = Q_0 bit for bit, so every maximum of Q_0 maximises
-         * the welfare n Q_0 and no drone gains by deviating: a pure uCE */
+         * the welfare n Q_0 and no drone gains by deviating: a pure uCE
+         * (with avoid_stay: of the game without the stays) */
         best = imp_enumerate(a, &L, a->tab[0], a->prob);
         if (a->p.avoid_stay)
-            best = imp_drop_stays(a, &L, s, a->prob, best);
+            best = imp_drop_stays(a, &L, s, a->prob, best, &nst);
         for (int A = 0; A < nj; A++) {
             if (a->prob[A] == best)
                 a->cand[nc++] = A;
@@ -726,7 +733,7 @@ static void imp_decide_greedy(cov_agent *a, const cov_state *s, cov_rng *rng, co
     } else {
         best = imp_enumerate(a, &L, sum, a->prob);
         if (a->p.avoid_stay)
-            best = imp_drop_stays(a, &L, s, a->prob, best);
+            best = imp_drop_stays(a, &L, s, a->prob, best, &nst);
         for (int A = 0; A < nj; A++) {
             if (a->prob[A] == best && imp_pure_ok(a, &L, A))
                 a->cand[nc++] = A;
@@ -746,8 +753,24 @@ static void imp_decide_greedy(cov_agent *a, const cov_state *s, cov_rng *rng, co
     a->lp_solves++;
     if (st != COV_LP_OPTIMAL)
         a->lp_failures++;
-    if (st == COV_LP_BAD_INPUT || st == COV_LP_INFEASIBLE || st == COV_LP_UNBOUNDED) {
+    /* avoid_stay: the LP's distribution without the stays (their
+     * probability taken out, the rest drawn from in proportion) */
+    double total = 1.0;
+    if (nst > 0 && st != COV_LP_BAD_INPUT && st != COV_LP_INFEASIBLE &&
+        st != COV_LP_UNBOUNDED) {
+        for (int k = 0; k < nst; k++)
+            a->prob[a->cand[k]] = 0.0;
+        total = 0.0;
+        for (int A = 0; A < nj; A++)
+            if (a->prob[A] > 0.0)
+                total += a->prob[A];
+    }
+    if (st == COV_LP_BAD_INPUT || st == COV_LP_INFEASIBLE || st == COV_LP_UNBOUNDED ||
+        !(total > 0.0)) {
+        /* no usable distribution: the first welfare maximum (that moves) */
         imp_enumerate(a, &L, sum, a->prob);
+        for (int k = 0; k < nst; k++)
+            a->prob[a->cand[k]] = -DBL_MAX;
         for (int A = 0; A < nj; A++) {
             if (a->prob[A] == best) {
                 d->joint = A;
@@ -757,7 +780,7 @@ static void imp_decide_greedy(cov_agent *a, const cov_state *s, cov_rng *rng, co
         d->joint = 0;
         return;
     }
-    double u = cov_rng_uniform(rng), cum = 0.0;
+    double u = cov_rng_uniform(rng) * total, cum = 0.0;
     int last = 0;
     for (int A = 0; A < nj; A++) {
         if (a->prob[A] <= 0.0)

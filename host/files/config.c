@@ -501,6 +501,16 @@ int cov_config_load(cov_config *c, const char *path, const cov_overrides *o, cov
                       L.where[K_EPSMIN][0] ? L.where[K_EPSMIN] : path, c->eps_min, c->eps_max);
         return -1;
     }
+    /* [improved] share: the drones' tables are one only when the reward
+     * does not tell the drones apart (the global one); the default follows */
+    if (L.where[K_SHARE][0] == '\0') {
+        c->imp_share = c->reward == COV_REWARD_GLOBAL ? COV_IMPROVED_SHARE : 0;
+    } else if (c->imp_share && c->reward != COV_REWARD_GLOBAL) {
+        cov_error_set(e, "%s: [improved] share = 1 needs [learning] reward = global (with the "
+                      "shaped reward each drone's reward is its own; share = 0)",
+                      L.where[K_SHARE]);
+        return -1;
+    }
     int has_change_key = L.where[K_CH_FIELD][0] || L.where[K_CH_FOV][0];
     if (L.where[K_CH_EPISODE][0] == '\0' && has_change_key) {
         cov_error_set(e, "%s: [change] needs 'episode' (the first episode of the change)", path);

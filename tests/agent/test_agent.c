@@ -593,8 +593,8 @@ static void test_improved_shared(void **state)
 /* A joint action is a stay when every drone's move is clipped at the grid
  * or blocked by another drone; avoid_stay = 1 never picks one, even when
  * its value is the largest, and picks the best of the others; without it
- * the stay is picked. Every joint action a stay (a 1 x 1 x 2 grid): a
- * decision still. */
+ * the stay is picked; nor does the LP's draw when the tables differ. Every
+ * joint action a stay (a 1 x 1 x 2 grid): a decision still. */
 static void test_improved_avoid_stay(void **state)
 {
     (void)state;
@@ -631,6 +631,28 @@ static void test_improved_avoid_stay(void **state)
                 assert_float_equal((double)cov_agent_q(&A0, 0, &s, d.joint), best, 1e-9);
             }
         }
+    }
+    /* unequal tables: the pure shortcut often fails and the LP decides; a
+     * draw never lands on a stay with avoid_stay, and does without */
+    for (int avoid = 0; avoid < 2; avoid++) {
+        int lp = 0, stays = 0;
+        for (uint32_t seed = 1; seed <= 300; seed++) {
+            cov_agent_params p = improved_params(0, 2);
+            p.avoid_stay = avoid;
+            cov_agent_init(&A0, &p);
+            fill_theta(&A0, 0, seed);
+            cov_state s = seed % 2 ? st(0, 0, 1, 6, 6, 3) : st(0, 0, 1, 1, 0, 1);
+            cov_decision d;
+            cov_agent_decide(&A0, &s, 0.0, &A0.shared, &d);
+            cov_state after = model_step(&p, s, d.joint);
+            lp += d.used_lp;
+            stays += same_state(2, &after, &s);
+        }
+        assert_true(lp > 30);
+        if (avoid)
+            assert_int_equal(stays, 0);
+        else
+            assert_true(stays > 0);
     }
     cov_agent_params p = improved_params(0, 1);
     p.nx = 1;

@@ -101,6 +101,16 @@ static void test_good_config(void **st)
     assert_true(C.gamma == 0.9); /* documented default */
     assert_int_equal(C.method, COV_METHOD_PAPER); /* the default method */
     assert_true(C.imp_alpha == COV_IMPROVED_ALPHA && C.lambda == COV_IMPROVED_LAMBDA);
+    assert_true(C.step_cost == COV_IMPROVED_STEP_COST);
+    assert_int_equal(C.imp_avoid_stay, COV_IMPROVED_AVOID_STAY);
+    assert_int_equal(C.imp_share, 0); /* the shaped reward tells the drones apart */
+    cov_overrides og = {0};
+    assert_int_equal(cov_overrides_add(&og, "learning.reward", "global", &e), 0);
+    assert_int_equal(cov_config_load(&C, p, &og, &e), 0);
+    assert_int_equal(C.imp_share, COV_IMPROVED_SHARE); /* the global one does not */
+    assert_int_equal(cov_overrides_add(&o, "improved.share", "0", &e), 0);
+    assert_int_equal(cov_config_load(&C, p, &o, &e), 0);
+    assert_int_equal(C.imp_share, 0);
     assert_int_equal(cov_config_phase_at(&C, 19), 0);
     assert_int_equal(cov_config_phase_at(&C, 20), 1);
     static cov_world w;
@@ -167,6 +177,8 @@ static void test_bad_values(void **st)
                  NULL);
     expect_error(cat(WORLD, "[improved]\nq_init = 1e9\n"), NULL, "bad.ini:9", "q_init", NULL);
     expect_error(cat(WORLD, "[improved]\nshare = 2\n"), NULL, "bad.ini:9", "share", "0 .. 1");
+    expect_error(cat(WORLD, "[learning]\nreward = shaped\n[improved]\nshare = 1\n"), NULL,
+                 "bad.ini:11", "share = 1", "reward = global");
     expect_error(cat(WORLD, "[improved]\navoid_stay = yes\n"), NULL, "bad.ini:9", "avoid_stay",
                  "not an integer");
     expect_error(cat(WORLD, "[improved]\nepsilon_min = 1.5\n"), NULL, "bad.ini:9",

@@ -26,11 +26,19 @@ def pids(name):
     return set(r.stdout.split())
 
 
+def own_covruns(where):
+    """covrun processes whose command line names a path under where (the
+    script's run folder is there: TMPDIR); another job's covrun on the same
+    machine is not this test's business."""
+    r = subprocess.run(["pgrep", "-f", f"covrun .*{where}/"], capture_output=True, text=True)
+    return set(r.stdout.split())
+
+
 def test_spy_screenshot_of_a_live_run(tmp_path):
-    before = {n: pids(n) for n in ("Xvfb", "java", "covrun")}
+    before = {n: pids(n) for n in ("Xvfb", "java")}
     out = tmp_path / "spy.png"
     r = subprocess.run(["bash", str(SCRIPT), str(out)], capture_output=True, text=True,
-                       timeout=300, cwd=tmp_path)
+                       timeout=300, cwd=tmp_path, env=dict(os.environ, TMPDIR=str(tmp_path)))
     if r.returncode == 77:
         pytest.skip("no network namespace")
     assert r.returncode == 0, r.stdout + r.stderr
@@ -40,6 +48,7 @@ def test_spy_screenshot_of_a_live_run(tmp_path):
     assert png_size(out) == (800, 600)
     for n, had in before.items():
         assert pids(n) <= had, f"{n} left running"
+    assert not own_covruns(tmp_path), "covrun left running"
     # an existing file is never replaced; only a PNG is written
     stamp = out.stat().st_mtime_ns
     r = subprocess.run(["bash", str(SCRIPT), str(out)], capture_output=True, text=True,

@@ -100,8 +100,6 @@ def read_checkpoint(path):
                               f"header")
     imp = struct.unpack_from("<6d", data, 184) if method else (0.0,) * 6
     (imp_flags,) = struct.unpack_from("<I", data, 232) if method else (0,)
-    if imp_flags & ~3:
-        raise CheckpointError(f"{path}: unknown [improved] flags {imp_flags:#x} in the header")
     (rsize, n, nx, ny, nz, tlen, done, lps) = struct.unpack_from("<8I", data, 16)
     steps, sh_s, sh_i, st_s, st_i, seed = struct.unpack_from("<6Q", data, 48)
     dv = struct.unpack_from("<8d", data, 96)
@@ -135,6 +133,8 @@ def read_checkpoint(path):
                               f"makes one)")
     if not all(np.isfinite(dv)) or not all(np.isfinite(imp)):
         raise CheckpointError(f"{path}: a training parameter is not finite")
+    if imp_flags & ~3:
+        raise CheckpointError(f"{path}: unknown [improved] flags {imp_flags:#x} in the header")
     return Checkpoint(path, n, nx, ny, nz, tlen, done, lps, steps, (sh_s, sh_i), (st_s, st_i),
                       seed, dv[0], dv[1], dv[2], dv[3], dv[4], dv[5], (dv[6], dv[7]), reward,
                       max_steps, change, (crc0, crc1), theta, METHODS[method], tuple(imp),

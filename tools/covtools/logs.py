@@ -245,8 +245,9 @@ def _read_one(p, need_run=True):
                     m = episode_t.decode(ev.data)
                 except Exception:
                     raise BadInput(
-                        f"{p}: event {ev.eventnum} on {CH_EPISODE} is not a cov.episode_t "
-                        "(a log of other message types? rebuild the types?)") from None
+                        f"{p}: event {ev.eventnum} on {CH_EPISODE} is not a cov.episode_t of "
+                        "this version (a log recorded by an older version, before the message "
+                        "gained a field such as lp_failures, or of other message types)") from None
                 if (m.run != want) if want is not None else \
                         (info is not None and m.run != info.run):
                     foreign += 1  # another run on the network (a replay, a second run)

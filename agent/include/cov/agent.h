@@ -46,8 +46,9 @@
 #define COV_IMP_CELLS (COV_MAX_X * COV_MAX_Y * COV_MAX_Z)
 #define COV_IMP_OFFS (COV_REL_XY(COV_MAX_X) * COV_REL_XY(COV_MAX_Y) * (2 * COV_MAX_Z - 1))
 /* Q: the pairs' joint cells, a one-hot of (cell of d, cell of e) after
- * their actions, when pairs cells^2 fits this budget (2 drones on 7x7x4:
- * 38,416; 4 drones on 6x6x3: 69,984) */
+ * their actions, when tables x cells^2 fits this budget (a table per pair,
+ * or one shared by every pair: 2 drones on 7x7x4: 38,416; 4 drones on
+ * 6x6x3: 69,984, shared 11,664) */
 #ifndef COV_IMP_PCELL_MAX
 #define COV_IMP_PCELL_MAX 300000
 #endif
