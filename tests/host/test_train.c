@@ -61,6 +61,19 @@ static void load(const char *exp, const char *episodes, const char *reward)
         fail_msg("%s", e.msg);
 }
 
+/* experiments/EXP.ini with the overrides kv: key, value, ..., NULL */
+static void load_kv(const char *exp, const char *const kv[])
+{
+    char path[512];
+    snprintf(path, sizeof path, "%s/experiments/%s.ini", COV_SOURCE_DIR, exp);
+    cov_overrides o = {0};
+    cov_error e;
+    for (int k = 0; kv[k]; k += 2)
+        assert_int_equal(cov_overrides_add(&o, kv[k], kv[k + 1], &e), 0);
+    if (cov_config_load(&C, path, &o, &e))
+        fail_msg("%s", e.msg);
+}
+
 static void train(const char *out, const char *resume, cov_train_result *r)
 {
     cov_train_opts o;
@@ -246,17 +259,9 @@ static void test_resume_in_place_joins_the_log(void **st)
  * end. */
 static void load_improved_with(const char *episodes, const char *key, const char *value)
 {
-    char path[512];
-    snprintf(path, sizeof path, "%s/experiments/exp2-foi.ini", COV_SOURCE_DIR);
-    cov_overrides o = {0};
-    cov_error e;
-    assert_int_equal(cov_overrides_add(&o, "experiment.episodes", episodes, &e), 0);
-    assert_int_equal(cov_overrides_add(&o, "change.episode", "60", &e), 0);
-    assert_int_equal(cov_overrides_add(&o, "learning.method", "improved", &e), 0);
-    if (key)
-        assert_int_equal(cov_overrides_add(&o, key, value, &e), 0);
-    if (cov_config_load(&C, path, &o, &e))
-        fail_msg("%s", e.msg);
+    load_kv("exp2-foi", (const char *const[]){"experiment.episodes", episodes, "change.episode",
+                                              "60", "learning.method", "improved", key, value,
+                                              NULL});
 }
 
 static void load_improved(const char *episodes)
@@ -311,16 +316,11 @@ static void test_greedy_cycles_skipped_exactly(void **st)
     static cov_agent a;
     int cut = 0, both = 0;
     for (int m = 0; m < 4; m++) {
-        load("exp1-baseline", "10", m % 2 ? "shaped" : NULL);
+        load_kv("exp1-baseline",
+                (const char *const[]){"experiment.episodes", "10", "learning.reward",
+                                      m % 2 ? "shaped" : "global", "learning.method",
+                                      m >= 2 ? "improved" : "paper", NULL});
         cov_error e = {{0}, 0};
-        if (m >= 2) {
-            cov_overrides o = {0};
-            assert_int_equal(cov_overrides_add(&o, "learning.method", "improved", &e), 0);
-            char path[512];
-            snprintf(path, sizeof path, "%s/experiments/exp1-baseline.ini", COV_SOURCE_DIR);
-            if (cov_config_load(&C, path, &o, &e))
-                fail_msg("%s", e.msg);
-        }
         if (cov_episodes_init(&E, &C, &e))
             fail_msg("%s", e.msg);
         cov_agent_params p;
@@ -755,15 +755,9 @@ static void test_oracle_cache_runs(void **st)
 #if !COV_IMPROVED_MAX || COV_MAX_DRONES < 3
     skip();
 #endif
-    char path[512];
-    snprintf(path, sizeof path, "%s/experiments/exp6-three-drones.ini", COV_SOURCE_DIR);
-    cov_overrides o = {0};
-    cov_error e;
-    assert_int_equal(cov_overrides_add(&o, "experiment.episodes", "3", &e), 0);
-    assert_int_equal(cov_overrides_add(&o, "world.max_steps", "40", &e), 0);
-    assert_int_equal(cov_overrides_add(&o, "evaluation.starts", "4", &e), 0);
-    if (cov_config_load(&C, path, &o, &e))
-        fail_msg("%s", e.msg);
+    load_kv("exp6-three-drones", (const char *const[]){"experiment.episodes", "3",
+                                                       "world.max_steps", "40",
+                                                       "evaluation.starts", "4", NULL});
     char runs[600];
     snprintf(runs, sizeof runs, "%s/runs3", dir);
     assert_int_equal(mkdir(runs, 0755), 0);
@@ -877,15 +871,9 @@ static void test_four_drones_lower_bound(void **st)
 #if !COV_IMPROVED_MAX || COV_MAX_DRONES < 4
     skip();
 #endif
-    char path[512];
-    snprintf(path, sizeof path, "%s/experiments/exp9-four-heldout.ini", COV_SOURCE_DIR);
-    cov_overrides o = {0};
-    cov_error e;
-    assert_int_equal(cov_overrides_add(&o, "experiment.episodes", "2", &e), 0);
-    assert_int_equal(cov_overrides_add(&o, "world.max_steps", "50", &e), 0);
-    assert_int_equal(cov_overrides_add(&o, "evaluation.starts", "3", &e), 0);
-    if (cov_config_load(&C, path, &o, &e))
-        fail_msg("%s", e.msg);
+    load_kv("exp9-four-heldout", (const char *const[]){"experiment.episodes", "2",
+                                                       "world.max_steps", "50",
+                                                       "evaluation.starts", "3", NULL});
     cov_train_result r;
     train(sub("four"), NULL, &r);
     assert_int_equal(r.oracle_bound, 1);
