@@ -831,19 +831,26 @@ static double imp_norm(const cov_agent *a, const int32_t idx[], int m)
     return (double)sq;
 }
 
-static void imp_add(cov_agent *a, int j, const int32_t idx[], int m, double delta)
+/* theta_j at idx += alpha delta / norm (norm: imp_norm of idx, the same
+ * for every copy) */
+static void imp_add(cov_agent *a, int j, const int32_t idx[], int m, double norm, double delta)
 {
-    cov_real step = (cov_real)(a->p.alpha * delta / imp_norm(a, idx, m));
+    cov_real step = (cov_real)(a->p.alpha * delta / norm);
     cov_real *th = a->theta[j];
     for (int k = 0; k < m; k++)
         th[idx[k]] += step;
 }
 
-static void imp_apply_td(cov_agent *a, int j, const cov_state *s, int joint, double delta)
+/* Copies j0 .. j1-1 learn delta[j] at (s, joint): its entries and their
+ * norm found once for all of them. */
+static void imp_apply_td(cov_agent *a, int j0, int j1, const cov_state *s, int joint,
+                         const double delta[])
 {
     int32_t idx[COV_IMP_ACT];
-    int m = imp_entries(a, s, joint, idx);
-    imp_add(a, j, idx, m, delta);
+    const int m = imp_entries(a, s, joint, idx);
+    const double norm = imp_norm(a, idx, m);
+    for (int j = j0; j < j1; j++)
+        imp_add(a, j, idx, m, norm, delta[j - j0]);
 }
 
 cov_real cov_agent_q(const cov_agent *a, int j, const cov_state *s, int joint)
@@ -981,7 +988,7 @@ double cov_agent_td_error(const cov_agent *a, const cov_state *s, int joint, dou
 void cov_agent_apply_td(cov_agent *a, int j, const cov_state *s, int joint, double delta)
 {
     if (a->p.method == COV_METHOD_IMPROVED) {
-        imp_apply_td(a, j, s, joint, delta);
+        imp_apply_td(a, j, j + 1, s, joint, &delta);
         return;
     }
     int off[3 * COV_MAX_DRONES];
@@ -1005,12 +1012,14 @@ static void imp_learn_trace(cov_agent *a, const cov_state *s, int joint, const d
     if (a->hlen < a->tlen)
         a->hlen++;
     const double gl = a->p.gamma * a->p.lambda;
-    for (int j = 0; j < a->p.n; j++) {
-        double w = 1.0;
-        for (int k = 0, at = a->hpos; k < a->hlen; k++, w *= gl) {
-            at = at == 0 ? a->tlen - 1 : at - 1;
-            imp_add(a, j, a->hist[at], m, delta[j] * w);
-        }
+    /* pair by pair (each copy's entries get the pairs' steps in the same
+     * order as copy by copy), so each pair's norm is found once */
+    double w = 1.0;
+    for (int k = 0, at = a->hpos; k < a->hlen; k++, w *= gl) {
+        at = at == 0 ? a->tlen - 1 : at - 1;
+        const double norm = imp_norm(a, a->hist[at], m);
+        for (int j = 0; j < a->p.n; j++)
+            imp_add(a, j, a->hist[at], m, norm, delta[j] * w);
     }
 }
 
@@ -1018,6 +1027,11 @@ void cov_agent_learn_td(cov_agent *a, const cov_state *s, int joint, const doubl
 {
     if (a->p.method == COV_METHOD_IMPROVED && a->p.lambda > 0.0) {
         imp_learn_trace(a, s, joint, delta);
+        a->steps++;
+        return;
+    }
+    if (a->p.method == COV_METHOD_IMPROVED) {
+        imp_apply_td(a, 0, a->p.n, s, joint, delta);
         a->steps++;
         return;
     }
