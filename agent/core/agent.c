@@ -84,7 +84,7 @@ cov_agent_status cov_agent_init(cov_agent *a, const cov_agent_params *p)
         (!(p->eps_decay_episodes >= 0.0) || !(p->q_init >= -1e6 && p->q_init <= 1e6) ||
          !(p->lambda >= 0.0 && p->lambda < 1.0) ||
          !(p->step_cost >= 0.0 && p->step_cost <= 1e3) || (p->share != 0 && p->share != 1) ||
-         (p->avoid_stay != 0 && p->avoid_stay != 1)))
+         (p->avoid_stay != 0 && p->avoid_stay != 1) || (p->view != 0 && p->view != 1)))
         return COV_AGENT_E_PARAM;
     a->p = *p;
     a->nj = 1;
@@ -103,6 +103,16 @@ cov_agent_status cov_agent_init(cov_agent *a, const cov_agent_params *p)
     /* the pairs' joint cells, when they fit the compiled budget */
     a->pcell = (uint64_t)a->npt * (uint64_t)a->ncell * (uint64_t)a->ncell <=
                (uint64_t)COV_IMP_PCELL_MAX; /* in 64 bits: 255^3 cells squared overflow int */
+    a->view = p->method == COV_METHOD_IMPROVED && p->view;
+    a->wbase = a->flen0 + (a->pcell ? a->npt * a->ncell * a->ncell : 0);
+    a->mbase = a->wbase + COV_IMP_GAP;
+    for (int k = 0; k < COV_MAP_WORDS; k++)
+        a->map_seen[k] = a->map_foi[k] = 0;
+    for (int z = 0; z < COV_MAX_Z; z++)
+        a->vhalf[z] = 0;
+    a->map_cells = 0;
+    for (int k = 0; k < COV_IMP_CELLS; k++)
+        a->vcell[k] = 0;
     /* the trace: as long as (gamma lambda)^k >= 1e-3, at most COV_TRACE_MAX */
     a->tlen = 1;
     if (p->method == COV_METHOD_IMPROVED && p->lambda > 0.0) {
@@ -143,6 +153,8 @@ void cov_agent_get_learning(const cov_agent *a, cov_agent_learning *l)
     l->episodes = a->episodes;
 }
 
+static void view_from_theta(cov_agent *a);
+
 cov_agent_status cov_agent_restore(cov_agent *a, const cov_agent_learning *l,
                                    const cov_real *const theta[])
 {
@@ -157,6 +169,11 @@ cov_agent_status cov_agent_restore(cov_agent *a, const cov_agent_learning *l,
             if (v != v || v - v != (cov_real)0) /* NaN or infinite */
                 return COV_AGENT_E_PARAM;
         }
+        if (a->view)
+            for (int k = a->mbase; k < len; k++)
+                if (theta[j][k] != (cov_real)0 && theta[j][k] != (cov_real)1 &&
+                    theta[j][k] != (cov_real)2)
+                    return COV_AGENT_E_PARAM; /* a map cell is 0, 1 or 2 */
     }
     for (int j = 0; j < a->p.n; j++) {
         if (theta[j] && theta[j] != a->theta[j]) {
@@ -169,13 +186,15 @@ cov_agent_status cov_agent_restore(cov_agent *a, const cov_agent_learning *l,
     a->lp_solves = l->lp_solves;
     a->lp_failures = l->lp_failures;
     a->episodes = l->episodes;
+    if (a->view)
+        view_from_theta(a);
     return COV_AGENT_OK;
 }
 
 int cov_agent_theta_len(const cov_agent *a)
 {
     if (a->p.method == COV_METHOD_IMPROVED)
-        return a->flen0 + (a->pcell ? a->npt * a->ncell * a->ncell : 0);
+        return a->wbase + (a->view ? COV_IMP_GAP + a->p.nx * a->p.ny : 0);
     return a->nf * a->nj;
 }
 
@@ -226,6 +245,130 @@ static inline cov_real q_at(const cov_agent *a, const cov_real *th, const int of
     return q;
 }
 
+/* ---- view: the drones' map of the field ---- */
+
+static inline int popcount64(uint64_t v)
+{
+    int c = 0;
+    while (v) {
+        v &= v - 1;
+        c++;
+    }
+    return c;
+}
+
+/* The footprint of a drone at q: cells x0 .. x1, y0 .. y1. */
+static inline void view_rect(const cov_agent *a, cov_pos q, int r[4])
+{
+    const int h = a->vhalf[q.z < COV_MAX_Z ? q.z : 0];
+    r[0] = (int)q.x - h < 0 ? 0 : (int)q.x - h;
+    r[1] = (int)q.x + h > a->p.nx - 1 ? a->p.nx - 1 : (int)q.x + h;
+    r[2] = (int)q.y - h < 0 ? 0 : (int)q.y - h;
+    r[3] = (int)q.y + h > a->p.ny - 1 ? a->p.ny - 1 : (int)q.y + h;
+}
+
+/* The mapped field cells in every footprint (vcell) and their count. */
+static void view_update(cov_agent *a)
+{
+    const int nx = a->p.nx, ny = a->p.ny, nz = a->p.nz;
+    a->map_cells = 0;
+    for (int k = 0; k < COV_MAP_WORDS; k++)
+        a->map_cells += popcount64(a->map_foi[k]);
+    for (int x = 0; x < nx; x++) {
+        for (int y = 0; y < ny; y++) {
+            for (int z = 1; z < nz; z++) {
+                cov_pos q = {(uint8_t)x, (uint8_t)y, (uint8_t)z};
+                int r[4], c = 0;
+                view_rect(a, q, r);
+                for (int cx = r[0]; cx <= r[1]; cx++)
+                    for (int cy = r[2]; cy <= r[3]; cy++)
+                        c += (int)(a->map_foi[(cx * ny + cy) >> 6] >> ((cx * ny + cy) & 63) & 1u);
+                a->vcell[(x * ny + y) * nz + z] = (int16_t)c;
+            }
+        }
+    }
+}
+
+/* The map's bits from theta_id's M (cov_agent_restore). */
+static void view_from_theta(cov_agent *a)
+{
+    const cov_real *m = a->theta[a->p.id] + a->mbase;
+    for (int k = 0; k < COV_MAP_WORDS; k++)
+        a->map_seen[k] = a->map_foi[k] = 0;
+    for (int b = 0; b < a->p.nx * a->p.ny; b++) {
+        const uint64_t bit = (uint64_t)1 << (b & 63);
+        if (m[b] != (cov_real)0)
+            a->map_seen[b >> 6] |= bit;
+        if (m[b] == (cov_real)2)
+            a->map_foi[b >> 6] |= bit;
+    }
+    view_update(a);
+}
+
+int cov_agent_set_camera(cov_agent *a, const int half[])
+{
+    if (!a->view)
+        return 0;
+    const int span = a->p.nx > a->p.ny ? a->p.nx : a->p.ny;
+    int changed = 0;
+    for (int z = 1; z < a->p.nz; z++) {
+        const int h = half[z] < 0 ? 0 : half[z] > span ? span : half[z];
+        changed |= h != a->vhalf[z];
+        a->vhalf[z] = h;
+    }
+    if (changed)
+        view_update(a);
+    return changed;
+}
+
+int cov_agent_observe(cov_agent *a, const cov_state *s, const uint64_t seen_foi[])
+{
+    if (!a->view)
+        return 0;
+    const int ny = a->p.ny;
+    int changed = 0;
+    for (int d = 0; d < a->p.n; d++) {
+        int r[4];
+        view_rect(a, s->p[d], r);
+        for (int cx = r[0]; cx <= r[1]; cx++) {
+            for (int cy = r[2]; cy <= r[3]; cy++) {
+                const int b = cx * ny + cy, w = b >> 6;
+                const uint64_t bit = (uint64_t)1 << (b & 63);
+                const uint64_t f = seen_foi[w] & bit;
+                if (!(a->map_seen[w] & bit) || (a->map_foi[w] & bit) != f) {
+                    a->map_seen[w] |= bit;
+                    a->map_foi[w] = (a->map_foi[w] & ~bit) | f;
+                    for (int j = 0; j < a->p.n; j++)
+                        a->theta[j][a->mbase + b] = (cov_real)(f ? 2 : 1);
+                    changed = 1;
+                }
+            }
+        }
+    }
+    if (changed)
+        view_update(a);
+    return changed;
+}
+
+/* Ground cells both footprints see (at u and v). */
+static inline int view_overlap(const cov_agent *a, cov_pos u, cov_pos v)
+{
+    int r[4], q[4];
+    view_rect(a, u, r);
+    view_rect(a, v, q);
+    const int wx = (r[1] < q[1] ? r[1] : q[1]) - (r[0] > q[0] ? r[0] : q[0]) + 1;
+    const int wy = (r[3] < q[3] ? r[3] : q[3]) - (r[2] > q[2] ? r[2] : q[2]) + 1;
+    return wx > 0 && wy > 0 ? wx * wy : 0;
+}
+
+/* W's index of a gap g: the mapped field cells no footprint covers, plus
+ * twice the cells two footprints share; 0 exactly when the footprints
+ * cover the mapped field without overlap. */
+static inline int view_gap_index(int g)
+{
+    return g < 0 ? 0 : g > COV_IMP_GAP - 1 ? COV_IMP_GAP - 1 : g;
+}
+
 /* ---- method = improved: the factored Q on the afterstate ---- */
 
 static inline int same_pos(cov_pos u, cov_pos v)
@@ -261,6 +404,10 @@ typedef struct imp_local {
     int32_t ix2[COV_IMP_TAB];  /* its second (the pairs' joint cells), or -1 */
     uint64_t conf[COV_MAX_PAIRS + 1];
     int near;
+    /* view: the mapped field cells in each slot's footprint, twice the
+     * cells each pair's footprints share at each pair of slots */
+    int16_t gm[COV_MAX_DRONES][COV_IMP_SLOTS];
+    int16_t go[COV_MAX_PAIRS][COV_IMP_SLOTS][COV_IMP_SLOTS];
 } imp_local;
 
 static inline int imp_cell(const cov_agent *a, cov_pos q)
@@ -309,6 +456,7 @@ static void imp_local_init(const cov_agent *a, const cov_state *s, imp_local *L)
             L->ub[d][k] = imp_cell(a, L->at[d][k]);
             L->ix[d * S + k] = imp_u_entry(a, d, L->ub[d][k]);
             L->ix2[d * S + k] = -1;
+            L->gm[d][k] = a->view ? a->vcell[L->ub[d][k]] : 0;
         }
     }
     int32_t *ix = L->ix + n * S, *ix2 = L->ix2 + n * S;
@@ -319,6 +467,8 @@ static void imp_local_init(const cov_agent *a, const cov_state *s, imp_local *L)
                     const int k = (p * S + kd) * S + ke;
                     ix[k] = imp_pair_entry(a, p, L->at[d][kd], L->at[e][ke]);
                     ix2[k] = a->pcell ? imp_pcell_entry(a, p, L->at[d][kd], L->at[e][ke]) : -1;
+                    L->go[p][kd][ke] =
+                        a->view ? (int16_t)(2 * view_overlap(a, L->at[d][kd], L->at[e][ke])) : 0;
                 }
             }
             /* the pair's blocking actions: a target on the other's cell
@@ -414,11 +564,20 @@ static void imp_tables(const cov_agent *a, const cov_real *th, const imp_local *
         for (int k = nu; k < tl; k++)
             t[k] = (double)th[L->ix[k]];
     }
+    if (a->view)
+        for (int k = 0; k < COV_IMP_GAP; k++)
+            t[tl + k] = (double)th[a->wbase + k];
+}
+
+/* W's place in the tables (after U and P) */
+static inline int imp_w_at(const cov_agent *a)
+{
+    return a->p.n * COV_IMP_SLOTS + a->npair * COV_IMP_SLOTS * COV_IMP_SLOTS;
 }
 
 static inline int imp_tab_len(const cov_agent *a)
 {
-    return a->p.n * COV_IMP_SLOTS + a->npair * COV_IMP_SLOTS * COV_IMP_SLOTS;
+    return imp_w_at(a) + (a->view ? COV_IMP_GAP : 0);
 }
 
 /* Index of pair (d, e), d < e, among n drones. */
@@ -439,13 +598,40 @@ static inline double imp_level(int n, const double *t, const int sl[], int d, do
     return v;
 }
 
-/* The value of the afterstate with slots sl from tables t. */
-static double imp_value(int n, const double *t, const int sl[])
+/* The gap of the afterstate with slots sl (view). */
+static inline int imp_gap(const cov_agent *a, const imp_local *L, const int sl[])
 {
+    const int n = a->p.n;
+    int g = a->map_cells;
+    for (int d = 0, p = 0; d < n; d++) {
+        g -= L->gm[d][sl[d]];
+        for (int e = d + 1; e < n; e++, p++)
+            g += L->go[p][sl[d]][sl[e]];
+    }
+    return view_gap_index(g);
+}
+
+/* The value of the afterstate with slots sl from tables t: the levels,
+ * then (view) W's entry of its gap. */
+static double imp_value(const cov_agent *a, const imp_local *L, const double *t, const int sl[])
+{
+    const int n = a->p.n;
     double v = 0.0;
     for (int d = n - 1; d >= 0; d--)
         v = imp_level(n, t, sl, d, v);
+    if (a->view)
+        v += t[imp_w_at(a) + imp_gap(a, L, sl)];
     return v;
+}
+
+/* The gap's terms of drone d and its pairs with e > d, added to those of
+ * d+1 .. n-1 */
+static inline int imp_gap_level(int n, const imp_local *L, const int dig[], int d, int above)
+{
+    int g = above - L->gm[d][dig[d]];
+    for (int e = d + 1; e < n; e++)
+        g += L->go[pair_index(n, d, e)][dig[d]][dig[e]];
+    return g;
 }
 
 static void joint_digits(int n, int joint, int dig[])
@@ -462,7 +648,7 @@ static double imp_joint_value(const cov_agent *a, const imp_local *L, const doub
     int dig[COV_MAX_DRONES] = {0}, sl[COV_MAX_DRONES];
     joint_digits(a->p.n, joint, dig);
     imp_slots(a, L, dig, sl);
-    return imp_value(a->p.n, t, sl);
+    return imp_value(a, L, t, sl);
 }
 
 /* Every joint action's value from tables t, in joint order: out[A] if out
@@ -477,11 +663,17 @@ static double imp_enumerate(const cov_agent *a, const imp_local *L, const double
     double part[COV_MAX_DRONES + 1];
     /* cpart[d]: a pair (d', e), d <= d' < e, can block at these digits */
     int cpart[COV_MAX_DRONES + 1];
+    /* gpart[d]: the gap's terms of drones d .. n-1 (view) */
+    int gpart[COV_MAX_DRONES + 1];
+    const int view = a->view;
+    const double *wt = t + imp_w_at(a);
     part[n] = 0.0;
     cpart[n] = 0;
+    gpart[n] = a->map_cells;
     for (int d = n - 1; d >= 1; d--) {
         part[d] = imp_level(n, t, dig, d, part[d + 1]);
         cpart[d] = cpart[d + 1] | imp_conflict_level(n, L, dig, d);
+        gpart[d] = imp_gap_level(n, L, dig, d, gpart[d + 1]);
     }
     const double *pt = t + n * S;
     double best = 0.0;
@@ -505,7 +697,12 @@ static double imp_enumerate(const cov_agent *a, const imp_local *L, const double
                 int sl[COV_MAX_DRONES];
                 dig[0] = a0;
                 imp_slots_blocked(a, L, dig, sl);
-                v = imp_value(n, t, sl);
+                v = imp_value(a, L, t, sl);
+            } else if (view) {
+                int g = gpart[1 < n ? 1 : n] - L->gm[0][a0];
+                for (int e = 1; e < n; e++)
+                    g += L->go[e - 1][a0][dig[e]];
+                v += wt[view_gap_index(g)];
             }
             if (out)
                 out[A] = v;
@@ -523,6 +720,7 @@ static double imp_enumerate(const cov_agent *a, const imp_local *L, const double
         for (int d = l; d >= 1; d--) {
             part[d] = imp_level(n, t, dig, d, part[d + 1]);
             cpart[d] = cpart[d + 1] | (L->near && imp_conflict_level(n, L, dig, d));
+            gpart[d] = imp_gap_level(n, L, dig, d, gpart[d + 1]);
         }
     }
     return best;
@@ -544,6 +742,19 @@ static void imp_after(const cov_agent *a, const cov_state *s, int joint, cov_pos
     }
 }
 
+/* The gap's W index of the afterstate at[] (as imp_gap). */
+static int imp_gap_at(const cov_agent *a, const cov_pos at[])
+{
+    const int n = a->p.n, ny = a->p.ny, nz = a->p.nz;
+    int g = a->map_cells;
+    for (int d = 0; d < n; d++) {
+        g -= a->vcell[((int)at[d].x * ny + (int)at[d].y) * nz + (int)at[d].z];
+        for (int e = d + 1; e < n; e++)
+            g += 2 * view_overlap(a, at[d], at[e]);
+    }
+    return view_gap_index(g);
+}
+
 /* Q_j(s, joint) from its afterstate's entries, in imp_value's order of
  * additions (the same bits as the value from the tables). */
 static cov_real imp_q(const cov_agent *a, int j, const cov_state *s, int joint)
@@ -563,6 +774,8 @@ static cov_real imp_q(const cov_agent *a, int j, const cov_state *s, int joint)
             v += w;
         }
     }
+    if (a->view)
+        v += (double)th[a->wbase + imp_gap_at(a, at)];
     return (cov_real)v;
 }
 
@@ -812,6 +1025,8 @@ static int imp_entries(const cov_agent *a, const cov_state *s, int joint, int32_
         for (int d = 0, p = 0; d < n; d++)
             for (int e = d + 1; e < n; e++, p++)
                 idx[m++] = imp_pcell_entry(a, p, at[d], at[e]);
+    if (a->view)
+        idx[m++] = a->wbase + imp_gap_at(a, at);
     return m;
 }
 
@@ -1006,7 +1221,7 @@ static void imp_learn_trace(cov_agent *a, const cov_state *s, int joint, const d
 {
     if (a->last_explored)
         a->hlen = 0;
-    const int m = a->p.n + a->npair * (1 + a->pcell);
+    const int m = a->p.n + a->npair * (1 + a->pcell) + a->view;
     imp_entries(a, s, joint, a->hist[a->hpos]);
     a->hpos = (a->hpos + 1) % a->tlen;
     if (a->hlen < a->tlen)

@@ -575,3 +575,16 @@ void covpy_agent_end_episode(covpy_agent *a)
 {
     cov_agent_end_episode(&a->a);
 }
+
+int covpy_agent_see(covpy_agent *a, int phase, const uint8_t *state)
+{
+    if (phase < 0 || phase > 1)
+        return -1;
+    const cov_world *w = world_of(a->env, phase);
+    cov_state s;
+    state_in(w, state, &s);
+    if (cov_state_invalid(w, &s))
+        return -1;
+    cov_agent_see(&a->a, w, &s);
+    return 0;
+}

@@ -173,13 +173,23 @@ int cov_dronecore_state(cov_dronecore *D, const uint8_t *data, int len)
     if (D->phase == COV_DC_OVER)
         return 0;
     cov_msg_state m;
-    if (cov_msg_state_decode(data, len, D->n, &m)) {
+    const int words = (D->nx * D->ny + 63) / 64;
+    if (cov_msg_state_decode(data, len, D->n, D->nz, words, &m)) {
         (*D->ignored)++;
         return 0;
     }
     int ok = m.h.run == D->run && m.h.sender == -1 && m.h.episode >= 0 &&
              m.h.episode <= D->episodes && m.h.step >= 0 && m.total_steps >= 0 &&
              m.prev_joint >= -1 && m.prev_joint < cov_joint_count(D->n);
+    /* the camera: half-widths within the grid; the images: no bit past it */
+    int half[COV_MAX_Z];
+    const int span = D->nx > D->ny ? D->nx : D->ny;
+    for (int k = 0; ok && k < D->nz; k++) {
+        ok = m.half[k] >= 0 && m.half[k] <= span;
+        half[k] = m.half[k];
+    }
+    for (int b = D->nx * D->ny; ok && b < 64 * words; b++)
+        ok = !(m.seen_foi[b >> 6] >> (b & 63) & 1u);
     cov_state s;
     memset(&s, 0, sizeof s);
     for (int i = 0; ok && i < D->n; i++) {
@@ -243,10 +253,19 @@ int cov_dronecore_state(cov_dronecore *D, const uint8_t *data, int len)
             stop(D, COV_DC_HOOK);
             return 1;
         }
+        /* what the cameras see of s_0, after the boundary's checkpoint (as
+         * covtrain's), before the decision */
+        cov_agent_set_camera(D->ag, half);
+        cov_agent_observe(D->ag, &s, m.seen_foi);
         decide_and_send(D, &s);
         D->t = 1;
         return 1;
     }
+    /* what the cameras see of s_t, before anything learns or decides
+     * (observing a state again changes nothing: a drone that rejoined here
+     * has it in its peer's map already) */
+    cov_agent_set_camera(D->ag, half);
+    cov_agent_observe(D->ag, &s, m.seen_foi);
     if (m.h.episode == D->learned_ep && m.h.step == D->learned_t) {
         /* rejoined here: the peer's learning state holds this transition */
         D->learned_ep = D->learned_t = -1;

@@ -108,13 +108,14 @@ int cov_msg_sealed(const uint8_t *buf, int len)
 }
 
 /* ---- sizes ---- */
-int cov_msg_state_size(int n)
+int cov_msg_state_size(int n, int levels, int words)
 {
     /* phase, total_steps, n_drones, x y z, prev_joint, reward, terminal,
      * truncated, coverage, overlap, done, start x y z, episode_reward,
-     * episode_lp, starts_state, starts_inc, crc */
+     * episode_lp, starts_state, starts_inc, n_levels, half, n_words,
+     * seen_foi, crc */
     return HEAD_SIZE + 4 + 8 + 1 + 6 * n + 4 + 8 * n + 1 + 1 + 4 + 4 + 1 + 6 * n + 8 + 4 + 8 +
-           8 + 4;
+           8 + 2 + 2 * levels + 2 + 8 * words + 4;
 }
 
 int cov_msg_action_size(void)
@@ -230,9 +231,11 @@ int cov_msg_recover_encode(uint8_t *buf, int cap, const cov_msg_head *h, const u
 }
 
 /* ---- decoders ---- */
-int cov_msg_state_decode(const uint8_t *buf, int len, int n, cov_msg_state *m)
+int cov_msg_state_decode(const uint8_t *buf, int len, int n, int levels, int words,
+                         cov_msg_state *m)
 {
-    if (!buf || n < 1 || n > COV_MAX_DRONES || len != cov_msg_state_size(n) ||
+    if (!buf || n < 1 || n > COV_MAX_DRONES || levels < 0 || levels > COV_MAX_Z || words < 0 ||
+        words > COV_MSG_WORDS || len != cov_msg_state_size(n, levels, words) ||
         !cov_msg_sealed(buf, len))
         return -1;
     rd r = {buf, len, 0};
@@ -269,6 +272,16 @@ int cov_msg_state_decode(const uint8_t *buf, int len, int n, cov_msg_state *m)
     m->episode_lp = get32(&r);
     m->starts_state = get64(&r);
     m->starts_inc = get64(&r);
+    m->n_levels = get16(&r);
+    if (m->n_levels != levels)
+        return -1;
+    for (int k = 0; k < levels; k++)
+        m->half[k] = get16(&r);
+    m->n_words = get16(&r);
+    if (m->n_words != words)
+        return -1;
+    for (int k = 0; k < words; k++)
+        m->seen_foi[k] = (uint64_t)get64(&r);
     return 0;
 }
 

@@ -121,7 +121,8 @@ int cov_ckpt_write(const char *path, const cov_ckpt_state *st,
             memcpy(&u, &q->imp[k], sizeof u);
             put64(buf + 184 + 8 * k, u);
         }
-        /* 232..235: improved.share (bit 0), improved.avoid_stay (bit 1);
+        /* 232..235: improved.share (bit 0), improved.avoid_stay (bit 1),
+         * improved.view (bit 2);
          * 236..239 reserved, zero */
         put32(buf + 232, q->imp_flags);
     }
@@ -356,7 +357,8 @@ void cov_ckpt_params_of(const cov_config *c, cov_ckpt_params *p)
                              c->q_init,    c->lambda,      c->step_cost};
         memcpy(p->imp, v, sizeof v);
         p->imp_flags = (uint32_t)(c->imp_share ? COV_CKPT_IMP_SHARE : 0) |
-                       (uint32_t)(c->imp_avoid_stay ? COV_CKPT_IMP_AVOID_STAY : 0);
+                       (uint32_t)(c->imp_avoid_stay ? COV_CKPT_IMP_AVOID_STAY : 0) |
+                       (uint32_t)(c->imp_view ? COV_CKPT_IMP_VIEW : 0);
     }
 }
 
@@ -378,9 +380,10 @@ int cov_ckpt_method_check(const char *path, const cov_ckpt_params *ckpt,
     static const struct {
         uint32_t bit;
         const char *name;
-    } flags[2] = {{COV_CKPT_IMP_SHARE, "improved.share"},
-                  {COV_CKPT_IMP_AVOID_STAY, "improved.avoid_stay"}};
-    for (int k = 0; k < 2; k++) {
+    } flags[3] = {{COV_CKPT_IMP_SHARE, "improved.share"},
+                  {COV_CKPT_IMP_AVOID_STAY, "improved.avoid_stay"},
+                  {COV_CKPT_IMP_VIEW, "improved.view"}};
+    for (int k = 0; k < 3; k++) {
         if ((ckpt->imp_flags ^ cfg->imp_flags) & flags[k].bit) {
             cov_error_set(e, "%s: trained with %s = %d; the configuration has %d", path,
                           flags[k].name, (ckpt->imp_flags & flags[k].bit) != 0,

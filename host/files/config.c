@@ -57,7 +57,7 @@ enum key_id {
     K_SX, K_SY, K_SZ, K_DRONES, K_FOV, K_FIELD, K_MAXSTEPS,
     K_CH_EPISODE, K_CH_FIELD, K_CH_FOV,
     K_GAMMA, K_ALPHA, K_EPSMAX, K_EPSMIN, K_EPSDECAY, K_REWARD, K_SHAPING, K_METHOD,
-    K_IMP_ALPHA, K_IMP_EPSMIN, K_EPSDECAY_EP, K_QINIT, K_LAMBDA, K_STEPCOST, K_SHARE, K_AVOIDSTAY,
+    K_IMP_ALPHA, K_IMP_EPSMIN, K_EPSDECAY_EP, K_QINIT, K_LAMBDA, K_STEPCOST, K_SHARE, K_AVOIDSTAY, K_VIEW,
     K_EV_EVERY, K_EV_STARTS, K_EV_MAXSTEPS, K_EV_SEED,
     K_COUNT
 };
@@ -94,6 +94,7 @@ static const struct {
     [K_STEPCOST] = {"improved", "step_cost"},
     [K_SHARE] = {"improved", "share"},
     [K_AVOIDSTAY] = {"improved", "avoid_stay"},
+    [K_VIEW] = {"improved", "view"},
     [K_EV_EVERY] = {"evaluation", "every"},
     [K_EV_STARTS] = {"evaluation", "starts"},
     [K_EV_MAXSTEPS] = {"evaluation", "max_steps"},
@@ -203,7 +204,7 @@ static int apply(loader *L, const char *where, const char *dir, const char *sect
         {K_SZ, 2, COV_MAX_Z}, {K_DRONES, 1, COV_MAX_DRONES}, {K_MAXSTEPS, 1, 100000000},
         {K_CH_EPISODE, 1, 100000000}, {K_EV_EVERY, 0, 100000000},
         {K_EV_STARTS, 1, 100000}, {K_EV_MAXSTEPS, 1, 100000000},
-        {K_SHARE, 0, 1}, {K_AVOIDSTAY, 0, 1},
+        {K_SHARE, 0, 1}, {K_AVOIDSTAY, 0, 1}, {K_VIEW, 0, 1},
     };
     for (size_t j = 0; j < sizeof ints / sizeof ints[0]; j++) {
         if (ints[j].k != k)
@@ -238,6 +239,7 @@ static int apply(loader *L, const char *where, const char *dir, const char *sect
         case K_EV_MAXSTEPS: c->eval_max_steps = v; break;
         case K_SHARE: c->imp_share = v; break;
         case K_AVOIDSTAY: c->imp_avoid_stay = v; break;
+        case K_VIEW: c->imp_view = v; break;
         default: break;
         }
         return 1;
@@ -384,6 +386,7 @@ static void set_defaults(cov_config *c)
     c->step_cost = COV_IMPROVED_STEP_COST;
     c->imp_share = COV_IMPROVED_SHARE;
     c->imp_avoid_stay = COV_IMPROVED_AVOID_STAY;
+    c->imp_view = COV_IMPROVED_VIEW;
     c->eval_every = 25;
     c->eval_starts = 50;
     c->eval_max_steps = 100;
@@ -658,6 +661,7 @@ int cov_config_ini(const cov_config *c, char *buf, size_t size)
     put_real(&t, K_STEPCOST, c->step_cost);
     put_int(&t, K_SHARE, c->imp_share);
     put_int(&t, K_AVOIDSTAY, c->imp_avoid_stay);
+    put_int(&t, K_VIEW, c->imp_view);
     put(&t, "\n[%s]\n", keys[K_EV_EVERY].section);
     put_int(&t, K_EV_EVERY, c->eval_every);
     put_int(&t, K_EV_STARTS, c->eval_starts);

@@ -32,6 +32,7 @@ void cov_agent_params_from(const cov_config *c, int id, cov_agent_params *p)
     p->step_cost = c->step_cost;
     p->share = c->imp_share;
     p->avoid_stay = c->imp_avoid_stay;
+    p->view = c->imp_view;
 }
 
 int cov_phases_init(cov_phases *P, const cov_config *c, int with_oracle, cov_error *e)
@@ -158,10 +159,22 @@ void cov_episodes_end(cov_episodes *E, cov_episode_info *info)
     E->ep++;
 }
 
+void cov_agent_see(cov_agent *a, const cov_world *w, const cov_state *s)
+{
+    if (!a->view)
+        return;
+    cov_bits seen;
+    cov_agent_set_camera(a, w->half);
+    cov_seen_foi(w, s, &seen);
+    cov_agent_observe(a, s, seen.w);
+}
+
 int cov_team_step_run(cov_episodes *E, cov_agent *team, cov_team_step *out, cov_error *e)
 {
     const int n = E->w->n, m = E->team > 0 && E->team < n ? E->team : n;
     const cov_state s = E->s;
+    for (int i = 0; i < m; i++)
+        cov_agent_see(&team[i], E->w, &s);
     out->eps = cov_agent_epsilon(&team[0]);
     for (int i = 0; i < m; i++) {
         cov_decision di;
@@ -176,6 +189,8 @@ int cov_team_step_run(cov_episodes *E, cov_agent *team, cov_team_step *out, cov_
         }
     }
     cov_episodes_step(E, out->d.joint, out->d.used_lp, out->d.lp_status);
+    for (int i = 0; i < m; i++)
+        cov_agent_see(&team[i], E->w, &E->s);
     /* every drone's TD error before any update (drone 0's copies equal every
      * drone's own), then every copy on every drone learns them */
     cov_agent_team_td(&team[0], &s, out->d.joint, E->r, &E->s, E->success, out->delta);
@@ -230,6 +245,7 @@ int cov_greedy_episode(cov_agent *a, const cov_world *w, cov_state *s, cov_rng *
 {
     cov_agent_learning before;
     cov_agent_get_learning(a, &before);
+    cov_agent_set_camera(a, w->half);
     int steps = -1;
     /* A greedy episode caught in a cycle: theta does not change, so from a
      * state it has been in, with every decision since then forced (one

@@ -49,8 +49,18 @@ static void publish_state(cov_simnode *S, int done)
         sz[i] = done ? 1 : E->start.p[i].z;
         r[i] = done ? 0.0 : E->r[i];
     }
-    if (!done)
+    /* the camera in force and its images (none in the end-of-run message) */
+    int16_t half[COV_MAX_Z] = {0};
+    int64_t seen[COV_GROUND_WORDS] = {0};
+    if (!done) {
         cov_look(E->w, &E->s, &v);
+        cov_bits b;
+        cov_seen_foi(E->w, &E->s, &b);
+        for (int k = 0; k < S->words; k++)
+            seen[k] = (int64_t)b.w[k];
+        for (int k = 0; k < E->w->nz; k++)
+            half[k] = (int16_t)E->w->half[k];
+    }
     cov_state_t m;
     memset(&m, 0, sizeof m);
     m.utime = (int64_t)E->total * COV_UTIME_PER_STEP;
@@ -79,6 +89,10 @@ static void publish_state(cov_simnode *S, int done)
     m.episode_lp = done ? 0 : (int32_t)E->lp;
     m.starts_state = (int64_t)E->starts.state;
     m.starts_inc = (int64_t)E->starts.inc;
+    m.n_levels = (int16_t)S->c->nz;
+    m.half = half;
+    m.n_words = (int16_t)S->words;
+    m.seen_foi = seen;
     S->outlen = cov_state_t_encode(S->out, 0, (int)sizeof S->out, &m);
     cov_wire_seal(S->out, S->outlen);
     if (S->outlen > 0)
@@ -297,7 +311,7 @@ static void on_recover(cov_simnode *S, const void *data, int len)
         S->recovered[i] = 1;
     } else {
         cov_state_t st;
-        if (!cov_wire_state_ok(m.state, m.len, S->n) ||
+        if (!cov_wire_state_ok(m.state, m.len, S->n, S->c->nz, S->words) ||
             cov_state_t_decode(m.state, 0, m.len, &st) < 0) {
             S->node.ignored++;
         } else {
@@ -447,7 +461,8 @@ int cov_simnode_init(cov_simnode *S, const cov_config *c, const cov_node_opts *o
     S->rc = COV_NODE_RUNNING;
     S->phase = o->rejoin ? COV_SIM_RECOVER : COV_SIM_START;
     cov_node_init(&S->node, lcm, o, "covsim", -1, now_us);
-    S->state_size = cov_wire_state_size(S->n);
+    S->words = (c->nx * c->ny + 63) / 64;
+    S->state_size = cov_wire_state_size(S->n, c->nz, S->words);
     S->action_size = cov_wire_action_size();
     S->digest_size = cov_wire_digest_size(S->n);
     if (cov_episodes_init(&S->E, c, e))

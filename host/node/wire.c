@@ -16,7 +16,7 @@
 #include "cov_state_t.h"
 #include "cov_theta_t.h"
 
-int cov_wire_state_size(int n)
+int cov_wire_state_size(int n, int levels, int words)
 {
     int16_t xs[COV_MAX_DRONES] = {0};
     double r[COV_MAX_DRONES] = {0};
@@ -26,7 +26,8 @@ int cov_wire_state_size(int n)
     m.x = m.y = m.z = xs;
     m.start_x = m.start_y = m.start_z = xs;
     m.reward = r;
-    return cov_state_t_encoded_size(&m);
+    /* the arrays' contents do not change the size: the counts do */
+    return cov_state_t_encoded_size(&m) + 2 * levels + 8 * words;
 }
 
 int cov_wire_action_size(void)
@@ -111,12 +112,24 @@ static int count_ok(const void *data, int len, int n, int at)
     return at >= 0 && at < len && ((const signed char *)data)[at] == n;
 }
 
-int cov_wire_state_ok(const void *data, int len, int n)
+static int be16_at(const void *data, int at)
+{
+    const unsigned char *b = (const unsigned char *)data + at;
+    return (int)(int16_t)(((unsigned)b[0] << 8) | b[1]);
+}
+
+int cov_wire_state_ok(const void *data, int len, int n, int levels, int words)
 {
     static int at = -2;
     if (at == -2)
         at = count_at(encode_state);
-    return cov_wire_ok(data, len, cov_wire_state_size(n)) && count_ok(data, len, n, at);
+    if (levels < 0 || words < 0 || !cov_wire_ok(data, len, cov_wire_state_size(n, levels, words)) ||
+        !count_ok(data, len, n, at))
+        return 0;
+    /* the camera's counts, after starts_inc: n_levels, half, n_words, the
+     * images, the crc */
+    const int base = cov_wire_state_size(n, 0, 0);
+    return be16_at(data, base - 8) == levels && be16_at(data, base - 6 + 2 * levels) == words;
 }
 
 int cov_wire_digest_ok(const void *data, int len, int n)

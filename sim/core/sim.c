@@ -132,6 +132,19 @@ void cov_look(const cov_world *w, const cov_state *s, cov_view *v)
     v->success = (cov == w->foi_cells && ovl == 0);
 }
 
+void cov_seen_foi(const cov_world *w, const cov_state *s, cov_bits *out)
+{
+    for (int i = 0; i < COV_GROUND_WORDS; i++)
+        out->w[i] = 0;
+    for (int d = 0; d < w->n; d++) {
+        const cov_bits *f = &w->fp[cov_pos_index(w, s->p[d])];
+        for (int i = 0; i < w->nwords; i++)
+            out->w[i] |= f->w[i];
+    }
+    for (int i = 0; i < w->nwords; i++)
+        out->w[i] &= w->foi.w[i];
+}
+
 int cov_is_success(const cov_world *w, const cov_state *s)
 {
     uint64_t seen1[COV_GROUND_WORDS], seen2[COV_GROUND_WORDS];

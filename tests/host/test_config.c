@@ -103,6 +103,7 @@ static void test_good_config(void **st)
     assert_true(C.imp_alpha == COV_IMPROVED_ALPHA && C.lambda == COV_IMPROVED_LAMBDA);
     assert_true(C.step_cost == COV_IMPROVED_STEP_COST);
     assert_int_equal(C.imp_avoid_stay, COV_IMPROVED_AVOID_STAY);
+    assert_int_equal(C.imp_view, COV_IMPROVED_VIEW);
     assert_int_equal(C.imp_share, 0); /* the shaped reward tells the drones apart */
     cov_overrides og = {0};
     assert_int_equal(cov_overrides_add(&og, "learning.reward", "global", &e), 0);
@@ -181,6 +182,7 @@ static void test_bad_values(void **st)
                  "bad.ini:11", "share = 1", "reward = global");
     expect_error(cat(WORLD, "[improved]\navoid_stay = yes\n"), NULL, "bad.ini:9", "avoid_stay",
                  "not an integer");
+    expect_error(cat(WORLD, "[improved]\nview = 2\n"), NULL, "bad.ini:9", "view", "0 .. 1");
     expect_error(cat(WORLD, "[improved]\nepsilon_min = 1.5\n"), NULL, "bad.ini:9",
                  "epsilon_min", NULL);
     expect_error(cat(WORLD, "drones = 3\n"), NULL, "bad.ini:8", "given twice", "bad.ini:5");

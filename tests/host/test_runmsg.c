@@ -177,6 +177,7 @@ static void same_config(const cov_config *a, const cov_config *b)
     assert_true(a->step_cost == b->step_cost);
     assert_int_equal(a->imp_share, b->imp_share);
     assert_int_equal(a->imp_avoid_stay, b->imp_avoid_stay);
+    assert_int_equal(a->imp_view, b->imp_view);
 }
 
 static void roundtrip(const char *name, const cov_overrides *o)
@@ -226,6 +227,7 @@ static void test_ini_roundtrip(void **st)
     assert_int_equal(cov_overrides_add(&oi, "improved.step_cost", "0.001", &e), 0);
     assert_int_equal(cov_overrides_add(&oi, "improved.share", "0", &e), 0);
     assert_int_equal(cov_overrides_add(&oi, "improved.avoid_stay", "0", &e), 0);
+    assert_int_equal(cov_overrides_add(&oi, "improved.view", "0", &e), 0);
     roundtrip("exp1-baseline", &oi);
     roundtrip("exp6-three-drones", NULL);
     load(&C, experiment("exp3-fov"), NULL);

@@ -489,6 +489,8 @@ static void test_improved_flags_refused(void **st)
     expect_resume_error(ck, "improved.share");
     load_improved_with("40", "improved.avoid_stay", "0");
     expect_resume_error(ck, "improved.avoid_stay");
+    load_improved_with("40", "improved.view", "0");
+    expect_resume_error(ck, "improved.view");
 }
 
 static void reseal(unsigned char *d, long n)

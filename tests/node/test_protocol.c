@@ -21,6 +21,7 @@
 #include "cov/trainer.h"
 #include "cov/wire.h"
 #include "cov_heartbeat_t.h"
+#include "cov_state_t.h"
 
 #define NODES (1 + 2)           /* the simulator, then the drones */
 #define PENDING_MAX 4096
@@ -604,6 +605,20 @@ static void test_hostile_lengths_are_refused_before_decoding(void **state)
     teardown_world(&W);
 }
 
+/* Runs a world set up with restarts f to its end: every restart happened,
+ * every node ended well, the run equals covtrain. */
+static void run_restarts(world *W, const faults *f)
+{
+    run(W, 3600LL * 1000000);
+    if (W->B.kills_done != f->nkill)
+        fail_msg("only %d of %d restarts happened", W->B.kills_done, f->nkill);
+    assert_int_equal(W->S.rc, 0);
+    assert_int_equal(W->D[0].rc, 0);
+    assert_int_equal(W->D[1].rc, 0);
+    assert_equals_covtrain(W);
+    teardown_world(W);
+}
+
 /* Restarts at moments drawn from a seeded stream: which node, at which
  * env step; every run must still equal covtrain bit for bit. */
 static void restarts(void **state, int sim, int drones, uint64_t seed, double loss)
@@ -623,14 +638,7 @@ static void restarts(void **state, int sim, int drones, uint64_t seed, double lo
         f.kill_who[f.nkill++] = who;
     }
     setup_world(&W, &f, 20, "shaped");
-    run(&W, 3600LL * 1000000);
-    if (W.B.kills_done != f.nkill)
-        fail_msg("only %d of %d restarts happened", W.B.kills_done, f.nkill);
-    assert_int_equal(W.S.rc, 0);
-    assert_int_equal(W.D[0].rc, 0);
-    assert_int_equal(W.D[1].rc, 0);
-    assert_equals_covtrain(&W);
-    teardown_world(&W);
+    run_restarts(&W, &f);
 }
 
 static void test_drones_restart_and_rejoin(void **state)
@@ -681,6 +689,93 @@ static void test_rejoin_mid_episode_with_a_trace_is_refused(void **state)
         teardown_world(&W);
     }
     assert_true(refused > 0);
+}
+
+/* method = improved with its map of the field (improved.view, the
+ * default): the map lives in theta, so a drone that restarts and rejoins
+ * gets it from a peer and a restarted simulator's drones keep theirs; the
+ * field moves at episode 6. Restarts of every node, loss and garbage: the
+ * run still equals covtrain bit for bit. */
+static void test_improved_map_survives_restarts(void **state)
+{
+    (void)state;
+    static world W;
+    faults f = CLEAN;
+    f.loss = 0.05;
+    f.garbage = 0.2;
+    static const uint64_t at[4] = {150, 700, 1300, 2100};
+    static const int who[4] = {2, 0, 1, 2};
+    for (int k = 0; k < 4; k++) {
+        f.kill_at[f.nkill] = at[k];
+        f.kill_who[f.nkill++] = who[k];
+    }
+    with_lambda = "0";
+    setup_world(&W, &f, 16, "global");
+    with_lambda = NULL;
+    assert_int_equal(W.c.method, COV_METHOD_IMPROVED);
+    assert_int_equal(W.c.imp_view, 1);
+    run_restarts(&W, &f);
+}
+
+/* A state whose camera or images contradict the grid (a half-width wider
+ * than the grid, a negative one, a field bit past the last cell) decodes
+ * but is ignored and counted: never learned from. */
+static void test_state_camera_is_range_checked(void **state)
+{
+    (void)state;
+    static world W;
+    setup_world(&W, &CLEAN, 12, "global");
+    /* a valid first state of this run, as the simulator encodes it */
+    const cov_world *w = W.S.E.P.world[0];
+    int16_t x[2] = {0, 4}, y[2] = {0, 4}, z[2] = {1, 2}, half[COV_MAX_Z] = {0};
+    double rw[2] = {0.0, 0.0};
+    int64_t seen[COV_GROUND_WORDS] = {0};
+    for (int k = 0; k < w->nz; k++)
+        half[k] = (int16_t)w->half[k];
+    cov_state_t m;
+    memset(&m, 0, sizeof m);
+    m.sender = -1;
+    m.run = 4242;
+    m.n_drones = 2;
+    m.x = m.start_x = x;
+    m.y = m.start_y = y;
+    m.z = m.start_z = z;
+    m.prev_joint = -1;
+    m.reward = rw;
+    m.starts_inc = 1;
+    m.n_levels = (int16_t)w->nz;
+    m.half = half;
+    m.n_words = (int16_t)W.S.words;
+    m.seen_foi = seen;
+    unsigned char good[sizeof W.S.out];
+    int len = cov_state_t_encode(good, 0, (int)sizeof good, &m);
+    assert_int_equal(len, W.S.state_size);
+    cov_wire_seal(good, len);
+    const int words = W.S.words, nz = W.c.nz;
+    const int half_at = len - 4 - 8 * words - 2 - 2 * nz; /* half[0] */
+    const int bits_at = len - 4 - 8 * words;              /* seen_foi[0], big-endian */
+    for (int k = 0; k < 3; k++) {
+        unsigned char bad[sizeof W.S.out];
+        memcpy(bad, good, (size_t)len);
+        if (k == 0)
+            bad[half_at + 2 * (nz - 1) + 1] = 99; /* half[nz-1] = 99 > 7 */
+        else if (k == 1)
+            bad[half_at + 2] = 0xff; /* half[1] < 0 */
+        else
+            bad[bits_at + 8 * words - 8] |= 0x80; /* bit 63 of the last word: past 49 */
+        cov_wire_seal(bad, len);
+        const int64_t before = W.D[0].node.ignored;
+        cov_dronenode_handle(&W.D[0], "COV_STATE", bad, len);
+        assert_int_equal(W.D[0].node.ignored, before + 1);
+        assert_int_equal(W.D[0].core.ep, 0);
+        assert_int_equal(W.D[0].core.t, 0);
+    }
+    /* the good one is taken */
+    const int64_t before = W.D[0].node.ignored;
+    cov_dronenode_handle(&W.D[0], "COV_STATE", good, len);
+    assert_int_equal(W.D[0].node.ignored, before);
+    assert_int_equal(W.D[0].core.t, 1);
+    teardown_world(&W);
 }
 
 /* The hot path's bus URLs: the main URL's address and options, its port +
@@ -738,6 +833,8 @@ int main(void)
         cmocka_unit_test(test_absent_drone_never_starts),
         cmocka_unit_test(test_younger_run_refuses_older_goes_on),
         cmocka_unit_test(test_a_stray_packet_of_another_run_is_ignored),
+        cmocka_unit_test(test_improved_map_survives_restarts),
+        cmocka_unit_test(test_state_camera_is_range_checked),
         cmocka_unit_test(test_hostile_lengths_are_refused_before_decoding),
         cmocka_unit_test(test_drones_restart_and_rejoin),
         cmocka_unit_test(test_simulator_restarts_and_recovers),

@@ -207,7 +207,8 @@ static void test_state(void **state)
 {
     (void)state;
     for (int n = 1; n <= COV_MAX_DRONES; n++) {
-        int16_t xs[3][COV_MAX_DRONES], ss[3][COV_MAX_DRONES];
+        int16_t xs[3][COV_MAX_DRONES], ss[3][COV_MAX_DRONES], half[COV_MAX_Z];
+        int64_t seen[COV_MSG_WORDS];
         double rw[COV_MAX_DRONES];
         for (int i = 0; i < n; i++) {
             for (int a = 0; a < 3; a++) {
@@ -216,6 +217,12 @@ static void test_state(void **state)
             }
             rw[i] = rd();
         }
+        /* the grid's levels and words: some of the maxima's, n of them */
+        const int levels = 2 + (n - 1) % (COV_MAX_Z - 1), words = 1 + (n - 1) % COV_MSG_WORDS;
+        for (int k = 0; k < levels; k++)
+            half[k] = (int16_t)r32();
+        for (int k = 0; k < words; k++)
+            seen[k] = r64();
         cov_state_t m;
         memset(&m, 0, sizeof m);
         m.utime = r64();
@@ -244,12 +251,16 @@ static void test_state(void **state)
         m.episode_lp = r32();
         m.starts_state = r64();
         m.starts_inc = r64();
-        uint8_t x[512];
+        m.n_levels = (int16_t)levels;
+        m.half = half;
+        m.n_words = (int16_t)words;
+        m.seen_foi = seen;
+        uint8_t x[COV_MSG_STATE_MAX];
         int lx = cov_state_t_encode(x, 0, sizeof x, &m);
         cov_seal(x, lx);
-        assert_int_equal(lx, cov_msg_state_size(n));
+        assert_int_equal(lx, cov_msg_state_size(n, levels, words));
         cov_msg_state d;
-        assert_int_equal(cov_msg_state_decode(x, lx, n, &d), 0);
+        assert_int_equal(cov_msg_state_decode(x, lx, n, levels, words, &d), 0);
         assert_true(d.h.utime == m.utime && d.h.episode == m.episode && d.h.step == m.step &&
                     d.h.sender == m.sender && d.h.seq == m.seq && d.h.run == m.run);
         assert_true(d.phase == m.phase && d.total_steps == m.total_steps && d.n_drones == n &&
@@ -264,24 +275,44 @@ static void test_state(void **state)
         assert_memory_equal(&d.episode_reward, &m.episode_reward, sizeof(double));
         assert_true(d.episode_lp == m.episode_lp && d.starts_state == m.starts_state &&
                     d.starts_inc == m.starts_inc);
-        /* refused: another team size, a flipped bit, a short message, another type */
+        assert_true(d.n_levels == levels && d.n_words == words);
+        for (int k = 0; k < levels; k++)
+            assert_int_equal(d.half[k], half[k]);
+        for (int k = 0; k < words; k++)
+            assert_true(d.seen_foi[k] == (uint64_t)seen[k]);
+        /* refused: another team size or grid, a flipped bit, a short
+         * message, another type */
         if (n > 1)
-            assert_int_equal(cov_msg_state_decode(x, lx, n - 1, &d), -1);
+            assert_int_equal(cov_msg_state_decode(x, lx, n - 1, levels, words, &d), -1);
+        assert_int_equal(cov_msg_state_decode(x, lx, n, levels - 1, words, &d), -1);
+        assert_int_equal(cov_msg_state_decode(x, lx, n, levels, words + 1, &d), -1);
         for (int k = 0; k < lx; k += 13) {
             x[k] ^= 0x10;
-            assert_int_equal(cov_msg_state_decode(x, lx, n, &d), -1);
+            assert_int_equal(cov_msg_state_decode(x, lx, n, levels, words, &d), -1);
             x[k] ^= 0x10;
         }
-        assert_int_equal(cov_msg_state_decode(x, lx - 1, n, &d), -1);
+        assert_int_equal(cov_msg_state_decode(x, lx - 1, n, levels, words, &d), -1);
         x[0] ^= 1; /* the fingerprint, re-sealed */
         cov_seal(x, lx);
-        assert_int_equal(cov_msg_state_decode(x, lx, n, &d), -1);
-        /* a count that disagrees with the size, re-sealed */
+        assert_int_equal(cov_msg_state_decode(x, lx, n, levels, words, &d), -1);
         x[0] ^= 1;
+        /* counts that disagree with the size, re-sealed: n_levels and
+         * n_words traded (the same size), then n_drones */
+        if (levels != words) {
+            const int la = lx - 4 - 8 * words - 2 - 2 * levels - 2;
+            const int wa = lx - 4 - 8 * words - 2;
+            x[la + 1] = (uint8_t)words;
+            x[wa + 1] = (uint8_t)levels;
+            cov_seal(x, lx);
+            assert_int_equal(cov_msg_state_decode(x, lx, n, levels, words, &d), -1);
+            x[la + 1] = (uint8_t)levels;
+            x[wa + 1] = (uint8_t)words;
+        }
         int at = 8 + 8 + 4 + 4 + 4 + 8 + 8 + 4 + 8;
         x[at] = (uint8_t)(n % COV_MAX_DRONES + 1);
         cov_seal(x, lx);
-        assert_int_equal(cov_msg_state_decode(x, lx, n, &d), n % COV_MAX_DRONES + 1 == n ? 0 : -1);
+        assert_int_equal(cov_msg_state_decode(x, lx, n, levels, words, &d),
+                         n % COV_MAX_DRONES + 1 == n ? 0 : -1);
     }
 }
 
@@ -297,6 +328,7 @@ static void test_boot(void **state)
     b.p.eps_decay_episodes = 50;
     b.p.share = 1;
     b.p.avoid_stay = 1;
+    b.p.view = 1;
     b.episodes = 500;
     b.run = -12345678901234LL;
     b.build = COV_PILBOOT_LP_FLOAT;
@@ -308,15 +340,17 @@ static void test_boot(void **state)
     assert_true(back.run == b.run);
     assert_int_equal(back.build, COV_PILBOOT_LP_FLOAT);
     assert_int_equal(cov_pilboot_decode(buf, COV_PILBOOT_SIZE - 1, &back), -1);
-    /* the flags (share, avoid_stay) at 172: one this version does not know */
+    /* the flags (share, avoid_stay, view) at 172: one this version does not know */
     b.p.share = 0;
+    b.p.view = 0;
     cov_pilboot_encode(&b, buf);
     assert_int_equal(cov_pilboot_decode(buf, COV_PILBOOT_SIZE, &back), 0);
     assert_int_equal(back.p.share, 0);
     assert_int_equal(back.p.avoid_stay, 1);
-    buf[172] |= 4;
+    assert_int_equal(back.p.view, 0);
+    buf[172] |= 8;
     assert_int_equal(cov_pilboot_decode(buf, COV_PILBOOT_SIZE, &back), -1);
-    buf[172] &= (uint8_t)~4u;
+    buf[172] &= (uint8_t)~8u;
     buf[4] = 9; /* another version */
     assert_int_equal(cov_pilboot_decode(buf, COV_PILBOOT_SIZE, &back), -1);
 }

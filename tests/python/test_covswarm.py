@@ -38,12 +38,14 @@ def train_in_python(config, episodes, overrides):
         total, term = 0.0, False
         while env.agents:
             s = env.positions
+            ag.see(s, env.phase)
             d = ag.decide(s, ag.epsilon())
             acts = covswarm.joint_decode(env.n, d["joint"])
             _, r, te, _, _ = env.step({a: acts[i] for i, a in enumerate(names(env))})
             rr = [r[a] for a in names(env)]
             total += sum(rr)
             term = te["drone_0"]
+            ag.see(env.positions, env.phase)
             ag.learn(s, d["joint"], rr, env.positions, term)
             if not env.agents:
                 ag.end_episode()
@@ -316,12 +318,12 @@ def test_checkpoint_method_record(tmp_path):
         assert ck.method == method and struct.unpack_from("<I", data, 12)[0] == hbytes
         if method == "improved":
             assert ck.imp[:3] == (0.5, 0.05, 100.0)
-            assert ck.imp_flags == 3  # improved.share and improved.avoid_stay, the defaults
+            assert ck.imp_flags == 7  # improved.share, .avoid_stay and .view, the defaults
         covswarm.write_checkpoint(d / "again.ckpt", ck)
         assert (d / "again.ckpt").read_bytes() == data
         if method == "improved":
             flags = bytearray(data)
-            flags[232] = 4  # a flag this version does not know
+            flags[232] = 8  # a flag this version does not know
             body = bytes(flags[:-4])
             (d / "flags.ckpt").write_bytes(body + struct.pack("<I", zlib.crc32(body)))
             with pytest.raises(covswarm.CheckpointError, match="unknown .improved. flags"):

@@ -13,7 +13,7 @@ from pathlib import Path
 
 import numpy as np
 
-ABI = 1
+ABI = 2
 ERR_LEN = 4096
 REPO = Path(__file__).resolve().parents[2]
 
@@ -106,6 +106,7 @@ _SIGS = {
     "covpy_agent_learn": (C.c_int, [_agent, _u8p, C.c_int, _f64p, _u8p, C.c_int, _f64p, _err,
                                     C.c_size_t]),
     "covpy_agent_end_episode": (None, [_agent]),
+    "covpy_agent_see": (C.c_int, [_agent, C.c_int, _u8p]),
 }
 
 _lib = None
@@ -387,3 +388,12 @@ class Agent:
 
     def end_episode(self):
         lib().covpy_agent_end_episode(self._h)
+
+    def see(self, state, phase=0):
+        """method = improved (view): the cameras' images of state in the
+        world of phase, into the agent's map of the field, as covtrain's
+        agents take them: at every state before deciding, and at the state a
+        step led to before learning from it."""
+        s = self.world._state_in(state)
+        if lib().covpy_agent_see(self._h, int(phase), _u8(s)):
+            raise ValueError(f"invalid state {np.asarray(state).tolist()} or phase {phase}")

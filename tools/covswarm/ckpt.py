@@ -9,8 +9,8 @@ epsilon_max, epsilon_min, epsilon_decay, shaping, fov_deg of both phases
 (uint32 each); the method (uint32: 0 paper, 1 improved); for method =
 improved (a 240-byte header) its six [improved] keys (float64: alpha,
 epsilon_min, epsilon_decay_episodes, q_init, lambda, step_cost), a uint32 of
-flags (bit 0 improved.share, bit 1 improved.avoid_stay; zero in checkpoints
-written before them) and 4 reserved bytes; then theta_0 .. theta_{n-1} (theta_len reals each); then a
+flags (bit 0 improved.share, bit 1 improved.avoid_stay, bit 2 improved.view;
+zero in checkpoints written before them) and 4 reserved bytes; then theta_0 .. theta_{n-1} (theta_len reals each); then a
 CRC-32 of every byte before it. Pure Python: it needs no build of the C
 code, and it makes the same checks as the C reader.
 """
@@ -61,7 +61,7 @@ class Checkpoint:
     theta: np.ndarray = field(repr=False)  # (n, theta_len), float32 or float64
     method: str = "paper"  # the header's: 'paper' or 'improved' (agent/include/cov/agent.h)
     imp: tuple = (0.0,) * 6  # method = improved: its [improved] keys, in the header's order
-    imp_flags: int = 0     # method = improved: bit 0 improved.share, bit 1 improved.avoid_stay
+    imp_flags: int = 0     # method = improved: bit 0 improved.share, 1 .avoid_stay, 2 .view
 
     def q_tables(self):
         """The paper's Q as arrays: Q[j] of shape (6^n, n, nx + ny + nz),
@@ -133,7 +133,7 @@ def read_checkpoint(path):
                               f"makes one)")
     if not all(np.isfinite(dv)) or not all(np.isfinite(imp)):
         raise CheckpointError(f"{path}: a training parameter is not finite")
-    if imp_flags & ~3:
+    if imp_flags & ~7:
         raise CheckpointError(f"{path}: unknown [improved] flags {imp_flags:#x} in the header")
     return Checkpoint(path, n, nx, ny, nz, tlen, done, lps, steps, (sh_s, sh_i), (st_s, st_i),
                       seed, dv[0], dv[1], dv[2], dv[3], dv[4], dv[5], (dv[6], dv[7]), reward,

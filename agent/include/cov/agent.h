@@ -52,8 +52,19 @@
 #ifndef COV_IMP_PCELL_MAX
 #define COV_IMP_PCELL_MAX 300000
 #endif
+/* view: the learned value of an afterstate's gap, how far its footprints
+ * are from covering the drones' map of the field without overlap: W[min(g,
+ * COV_IMP_GAP - 1)], one table; then the map itself, M[x ny + y] = 0 cell
+ * never seen, 1 seen and not of the field, 2 of the field (as last seen;
+ * cov_agent_observe writes it in every copy alike, learning never does):
+ * kept in theta, it is checkpointed, digested and sent to a drone that
+ * rejoins with everything else the drones learned */
+#ifndef COV_IMP_GAP
+#define COV_IMP_GAP 8
+#endif
 #define COV_THETA_MAX_IMPROVED \
-    (COV_MAX_DRONES * COV_IMP_CELLS + COV_MAX_PAIRS * COV_IMP_OFFS + COV_IMP_PCELL_MAX)
+    (COV_MAX_DRONES * COV_IMP_CELLS + COV_MAX_PAIRS * COV_IMP_OFFS + COV_IMP_PCELL_MAX + \
+     COV_IMP_GAP + COV_MAX_X * COV_MAX_Y)
 #if COV_IMPROVED_MAX
 #define COV_THETA_MAX \
     (COV_THETA_MAX_PAPER > COV_THETA_MAX_IMPROVED ? COV_THETA_MAX_PAPER : COV_THETA_MAX_IMPROVED)
@@ -65,13 +76,16 @@
 #define COV_TRACE_MAX 64
 #endif
 /* improved: active theta entries of one (state, joint action) */
-#define COV_IMP_ACT (COV_MAX_DRONES + 2 * COV_MAX_PAIRS)
+#define COV_IMP_ACT (COV_MAX_DRONES + 2 * COV_MAX_PAIRS + 1)
 /* where a drone can be after one joint action: after its own action 0 .. 5,
  * or (6) where it was, when the target cell held another drone */
 #define COV_IMP_SLOTS 7
 /* the improved stage game's tables of one drone at a state: U per drone and
  * slot, P per pair and pair of slots */
-#define COV_IMP_TAB (COV_MAX_DRONES * COV_IMP_SLOTS + COV_MAX_PAIRS * COV_IMP_SLOTS * COV_IMP_SLOTS)
+#define COV_IMP_TAB \
+    (COV_MAX_DRONES * COV_IMP_SLOTS + COV_MAX_PAIRS * COV_IMP_SLOTS * COV_IMP_SLOTS + COV_IMP_GAP)
+/* the ground cells' map (view): a bit per cell x ny + y */
+#define COV_MAP_WORDS ((COV_MAX_X * COV_MAX_Y + 63) / 64)
 
 typedef enum cov_agent_status {
     COV_AGENT_OK = 0,
@@ -100,6 +114,10 @@ typedef struct cov_agent_params {
                          * which is not a success: in a deterministic world that only
                          * loses a step), unless every joint action does */
     double lambda;      /* improved: Watkins Q(lambda) trace decay, [0, 1) (0: one step) */
+    int view;           /* improved: 1: the drones map the field from what their cameras
+                         * see (cov_agent_observe) and Q has a term of how far the
+                         * afterstate's footprints are from covering the mapped field
+                         * without overlap */
     double step_cost;   /* improved: the learner's own cost of every step, [0, 1e3],
                          * subtracted from the reward in its TD target */
     uint64_t shared_seed;  /* seed of the correlation device, equal on every drone */
@@ -130,6 +148,15 @@ typedef struct cov_agent {
     int npt;            /* P tables: npair, or 1 when shared */
     int pcell;          /* 1: the pairs' joint cells follow (COV_IMP_PCELL_MAX) */
     int share;          /* improved: p.share (the tables shared by the drones and the pairs) */
+    int view;           /* improved: p.view; W's entries follow the joint cells at wbase, */
+    int wbase, mbase;   /* then the map M at mbase */
+    /* view: the map as bits (cells seen, of which the field: M's), the
+     * camera's footprint half-widths, the field cells mapped in each
+     * position's footprint and in all */
+    uint64_t map_seen[COV_MAP_WORDS], map_foi[COV_MAP_WORDS];
+    int vhalf[COV_MAX_Z];
+    int map_cells;
+    int16_t vcell[COV_IMP_CELLS];
     /* improved, lambda > 0: the episode's last (state, joint action) pairs,
      * newest at hist[(hpos - 1) mod tlen]; cut by an exploratory action and
      * at the end of an episode */
@@ -199,6 +226,20 @@ double cov_epsilon_of(const cov_agent_params *p, uint64_t steps, uint64_t episod
 /* The end of an episode (the improved method's epsilon counts them); every
  * drone of a team calls it at the same point. */
 void cov_agent_end_episode(cov_agent *a);
+
+/* improved, view: the camera, half[z] (z < nz) its footprint half-width at
+ * altitude z in cells (the world's, clipped to the grid). A drone sees
+ * ground cell (cx, cy) from (x, y, z) iff |cx - x| <= half[z] and |cy - y|
+ * <= half[z]. Returns 1 if it changed. */
+int cov_agent_set_camera(cov_agent *a, const int half[]);
+
+/* improved, view: what the cameras saw at state s: seen_foi holds the
+ * field's cells inside the footprints at s (bit x ny + y; bits outside them
+ * are ignored). The map takes them: every cell in a footprint is seen, and
+ * of the field as given. Every drone of a team calls it at the same points
+ * with the same view: at the start state of an episode, and at the state
+ * after each step before its learning. Returns 1 if the map changed. */
+int cov_agent_observe(cov_agent *a, const cov_state *s, const uint64_t seen_foi[]);
 
 /* Portable, deterministic e^x (same bits on every IEEE-754 platform). */
 double cov_exp(double x);

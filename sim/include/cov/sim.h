@@ -90,6 +90,10 @@ typedef struct cov_view {
 } cov_view;
 
 void cov_look(const cov_world *w, const cov_state *s, cov_view *v);
+
+/* The camera images of state s: the field's cells inside some drone's
+ * footprint (what the drones see of the field). */
+void cov_seen_foi(const cov_world *w, const cov_state *s, cov_bits *out);
 int cov_is_success(const cov_world *w, const cov_state *s);
 
 /* Per-drone terms for shaped rewards: fov_foi[i] = FOI cells in drone i's

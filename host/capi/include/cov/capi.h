@@ -25,7 +25,7 @@ extern "C" {
 #pragma GCC visibility push(default)
 
 /* Raised whenever a function, a struct or a meaning below changes. */
-#define COVPY_ABI 1
+#define COVPY_ABI 2 /* 2: covpy_agent_see */
 
 typedef struct covpy_env covpy_env;
 typedef struct covpy_agent covpy_agent;
@@ -157,6 +157,11 @@ int covpy_agent_learn(covpy_agent *a, const uint8_t *state, int joint, const dou
                       const uint8_t *next, int terminal, double *delta, char *err,
                       size_t errlen);
 void covpy_agent_end_episode(covpy_agent *a);
+/* method = improved, view: the agent's camera is the world's of `phase`
+ * and it sees state (the field's cells in its footprints), as covtrain's
+ * agents do at every state before deciding and before learning from the
+ * step that led to it. -1 on an invalid state or phase. */
+int covpy_agent_see(covpy_agent *a, int phase, const uint8_t *state);
 
 #pragma GCC visibility pop
 

@@ -16,7 +16,8 @@
 #include "cov/msgs.h"
 
 #define COV_UTIME_STEP_US 100000 /* a message's utime: env steps x 100 ms */
-#define COV_DRONECORE_MSG_MAX 512 /* the longest state, action or digest */
+/* the longest state, action or digest */
+#define COV_DRONECORE_MSG_MAX (COV_MSG_STATE_MAX > 512 ? COV_MSG_STATE_MAX : 512)
 #define COV_THETA_PART 2048 /* doubles per COV_THETA part (16 KB): host and firmware */
 
 enum cov_dronecore_phase { COV_DC_JOIN, COV_DC_RUN, COV_DC_END, COV_DC_OVER };

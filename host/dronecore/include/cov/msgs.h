@@ -16,7 +16,7 @@
 #include "cov/types.h"
 
 /* The fingerprints lcm-gen computes (rotated hash constants). */
-#define COV_FP_STATE 0xd1b12042883f003aull
+#define COV_FP_STATE 0xf39f360e83bb25e3ull
 #define COV_FP_ACTION 0x584d2ca8684d04ebull
 #define COV_FP_DIGEST 0x35dc2eaeebc14ba0ull
 #define COV_FP_HEARTBEAT 0x59c14d1520473babull
@@ -29,6 +29,15 @@ typedef struct cov_msg_head {
     int32_t episode, step, sender;
     int64_t seq, run;
 } cov_msg_head;
+
+/* The camera images' words of a state: a bit per ground cell. */
+#define COV_MSG_WORDS ((COV_MAX_X * COV_MAX_Y + 63) / 64)
+/* The longest cov.state_t this build can receive (every count at its
+ * maximum), and the longest of the other messages a drone receives or
+ * sends but a theta part. */
+#define COV_MSG_STATE_MAX                                                                 \
+    (44 + 4 + 8 + 1 + 6 * COV_MAX_DRONES + 4 + 8 * COV_MAX_DRONES + 1 + 1 + 4 + 4 + 1 + \
+     6 * COV_MAX_DRONES + 8 + 4 + 8 + 8 + 2 + 2 * COV_MAX_Z + 2 + 8 * COV_MSG_WORDS + 4)
 
 typedef struct cov_msg_state {
     cov_msg_head h;
@@ -45,6 +54,10 @@ typedef struct cov_msg_state {
     double episode_reward;
     int32_t episode_lp;
     int64_t starts_state, starts_inc;
+    int16_t n_levels;                 /* nz */
+    int16_t half[COV_MAX_Z];          /* the camera's footprint half-width at each level */
+    int16_t n_words;                  /* ceil(nx ny / 64) */
+    uint64_t seen_foi[COV_MSG_WORDS]; /* the camera images */
 } cov_msg_state;
 
 typedef struct cov_msg_action {
@@ -82,8 +95,9 @@ typedef struct cov_msg_theta {
     int32_t total, part, parts, offset, count;
 } cov_msg_theta;
 
-/* Encoded sizes. */
-int cov_msg_state_size(int n);
+/* Encoded sizes (a state of n drones on a grid of `levels` levels and
+ * `words` words of ground cells). */
+int cov_msg_state_size(int n, int levels, int words);
 int cov_msg_action_size(void);
 int cov_msg_digest_size(int n);
 int cov_msg_heartbeat_size(const char *status);
@@ -99,8 +113,11 @@ int cov_msg_theta_encode(uint8_t *buf, int cap, const cov_msg_theta *m, const co
 int cov_msg_recover_encode(uint8_t *buf, int cap, const cov_msg_head *h, const uint8_t *state,
                            int len);
 /* Decoders: 0, or -1 if len bytes are not a sealed message of the type
- * (fingerprint, exact size, count fields, crc) with n drones. */
-int cov_msg_state_decode(const uint8_t *buf, int len, int n, cov_msg_state *m);
+ * (fingerprint, exact size, count fields, crc) with n drones (and for a
+ * state, `levels` levels and `words` words: at most COV_MAX_Z and
+ * COV_MSG_WORDS). */
+int cov_msg_state_decode(const uint8_t *buf, int len, int n, int levels, int words,
+                         cov_msg_state *m);
 int cov_msg_heartbeat_decode(const uint8_t *buf, int len, cov_msg_heartbeat *m);
 /* A cov.theta_t of at most max_count values: the fields into m, *values at
  * its count big-endian doubles (read them with cov_msg_f64). -1 if the size

@@ -12,7 +12,7 @@
 #include "cov/agent.h"
 
 #define COV_PILBOOT_MAGIC 0x424C4950u /* "PILB" */
-#define COV_PILBOOT_VERSION 3u /* 3: the improved method's flags at byte 172 */
+#define COV_PILBOOT_VERSION 4u /* 3: the improved method's flags at byte 172; 4: view */
 #define COV_PILBOOT_SIZE 176
 
 /* What the host's build computes with: the firmware must compute alike

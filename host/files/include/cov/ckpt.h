@@ -24,13 +24,14 @@ typedef struct cov_ckpt_params {
      * improved one 240 bytes, the method and these after byte 180) */
     int32_t method;
     double imp[6];
-    uint32_t imp_flags;     /* improved: COV_CKPT_IMP_SHARE | COV_CKPT_IMP_AVOID_STAY (at
+    uint32_t imp_flags;     /* improved: COV_CKPT_IMP_SHARE | _AVOID_STAY | _VIEW (at
                              * byte 232; zero in a checkpoint written before them) */
 } cov_ckpt_params;
 
 #define COV_CKPT_IMP_SHARE 1u
 #define COV_CKPT_IMP_AVOID_STAY 2u
-#define COV_CKPT_IMP_FLAGS (COV_CKPT_IMP_SHARE | COV_CKPT_IMP_AVOID_STAY)
+#define COV_CKPT_IMP_VIEW 4u
+#define COV_CKPT_IMP_FLAGS (COV_CKPT_IMP_SHARE | COV_CKPT_IMP_AVOID_STAY | COV_CKPT_IMP_VIEW)
 
 typedef struct cov_ckpt_state {
     int n, nx, ny, nz, theta_len;

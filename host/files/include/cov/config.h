@@ -75,6 +75,7 @@ typedef struct cov_config {
     double step_cost;            /* the learner's cost per step */
     int imp_share;               /* 1: the drones share U, the pairs P (cov_agent_params.share) */
     int imp_avoid_stay;          /* 1: greedy decisions avoid staying (.avoid_stay) */
+    int imp_view;                /* 1: the drones map the field they see (.view) */
     /* [evaluation] */
     int eval_every, eval_starts, eval_max_steps;
     uint64_t eval_seed;
@@ -90,6 +91,7 @@ typedef struct cov_config {
 #define COV_IMPROVED_STEP_COST 0.01
 #define COV_IMPROVED_SHARE 1
 #define COV_IMPROVED_AVOID_STAY 1
+#define COV_IMPROVED_VIEW 1
 
 /* Appends "key=value"; -1 with e set if full or too long. */
 int cov_overrides_add(cov_overrides *o, const char *key, const char *value,

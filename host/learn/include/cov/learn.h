@@ -110,6 +110,10 @@ typedef struct cov_team_step {
     double delta[COV_MAX_DRONES];   /* each drone's TD error */
 } cov_team_step;
 
+/* improved, view: agent a's camera is world w's, and it sees state s (the
+ * camera images of cov_seen_foi). */
+void cov_agent_see(cov_agent *a, const cov_world *w, const cov_state *s);
+
 int cov_team_step_run(cov_episodes *E, cov_agent *team, cov_team_step *out, cov_error *e);
 
 /* Every TD error of a step must be finite (else theta would fill with NaN):

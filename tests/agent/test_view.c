@@ -1,0 +1,265 @@
+/* Agent core, method = improved with view = 1: the drones' map of the field
+ * (cov_agent_observe), the camera (cov_agent_set_camera), the gap term of
+ * Q, checked against the simulator's own footprints and success test. */
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <math.h>
+#include <string.h>
+#include <cmocka.h>
+
+#include "cov/agent.h"
+#include "cov/sim.h"
+
+static cov_agent A0, A1; /* large: keep off the stack */
+static cov_world W;
+
+/* (a build sized for the paper's method only cannot hold it: skipped) */
+#if COV_IMPROVED_MAX
+#define NEED_IMPROVED() ((void)0)
+#else
+#define NEED_IMPROVED() skip()
+#endif
+
+static cov_agent_params view_params(int id, int n, int nx, int ny, int nz)
+{
+    cov_agent_params p;
+    memset(&p, 0, sizeof p);
+    cov_agent_params_paper(&p, id, n, nx, ny, nz, 5);
+    p.method = COV_METHOD_IMPROVED;
+    p.alpha = 0.5;
+    p.eps_min = 0.05;
+    p.eps_decay_episodes = 100.0;
+    p.step_cost = 0.01;
+    p.share = 1;
+    p.avoid_stay = 1;
+    p.view = 1;
+    return p;
+}
+
+/* A world of n drones with a random field (about half the cells). */
+static void random_world(int nx, int ny, int nz, int n, double fov, cov_rng *r)
+{
+    uint8_t foi[COV_MAX_X * COV_MAX_Y];
+    int cells = 0;
+    for (int c = 0; c < nx * ny; c++)
+        cells += foi[c] = (uint8_t)cov_rng_below(r, 2);
+    if (cells == 0)
+        foi[0] = 1;
+    assert_int_equal(cov_world_init(&W, nx, ny, nz, n, fov, foi, 100), COV_OK);
+}
+
+static cov_state random_state(int n, cov_rng *r)
+{
+    cov_state s;
+    assert_true(cov_reset(&W, &s, r) >= -1);
+    (void)n;
+    return s;
+}
+
+/* Observes states until every ground cell has been seen. */
+static void map_everything(cov_agent *a, cov_rng *r)
+{
+    for (int x = 0; x < W.nx; x++) {
+        for (int y = 0; y < W.ny; y++) {
+            cov_state s = random_state(W.n, r);
+            /* drone 0 over (x, y) if that cell is free */
+            cov_pos q = {(uint8_t)x, (uint8_t)y, 1};
+            int taken = 0;
+            for (int d = 1; d < W.n; d++)
+                taken |= s.p[d].x == q.x && s.p[d].y == q.y && s.p[d].z == q.z;
+            if (!taken)
+                s.p[0] = q;
+            cov_bits seen;
+            cov_seen_foi(&W, &s, &seen);
+            cov_agent_observe(a, &s, seen.w);
+        }
+    }
+}
+
+/* The map: the cells inside the footprints are seen, of the field as the
+ * images say, in every copy of theta alike; bits outside the footprints
+ * are ignored; the same view again changes nothing; learning never writes
+ * the map. */
+static void test_view_map(void **state)
+{
+    (void)state;
+    NEED_IMPROVED();
+    cov_rng r;
+    cov_rng_seed(&r, 11, 3);
+    random_world(7, 7, 4, 2, 30.0, &r);
+    cov_agent_params p = view_params(0, 2, 7, 7, 4);
+    assert_int_equal(cov_agent_init(&A0, &p), COV_AGENT_OK);
+    /* theta: U, P, the joint cells, then W and the map M (one per cell) */
+    p.view = 0;
+    assert_int_equal(cov_agent_init(&A1, &p), COV_AGENT_OK);
+    const int mb = cov_agent_theta_len(&A1) + COV_IMP_GAP;
+    assert_int_equal(cov_agent_theta_len(&A0), mb + 49);
+    assert_int_equal(cov_agent_set_camera(&A0, W.half), 1);
+    assert_int_equal(cov_agent_set_camera(&A0, W.half), 0);
+    cov_state s = random_state(2, &r);
+    cov_bits seen, all;
+    cov_seen_foi(&W, &s, &seen);
+    for (int k = 0; k < COV_GROUND_WORDS; k++)
+        all.w[k] = ~(uint64_t)0;
+    assert_int_equal(cov_agent_observe(&A0, &s, seen.w), 1);
+    assert_int_equal(cov_agent_observe(&A0, &s, seen.w), 0);
+    for (int c = 0; c < 49; c++) {
+        int in = 0;
+        for (int d = 0; d < 2; d++)
+            in |= (int)(W.fp[cov_pos_index(&W, s.p[d])].w[c >> 6] >> (c & 63) & 1u);
+        const int foi = (int)(W.foi.w[c >> 6] >> (c & 63) & 1u);
+        for (int j = 0; j < 2; j++)
+            assert_int_equal((int)A0.theta[j][mb + c], in ? 1 + foi : 0);
+    }
+    /* every bit set: only the cells in the footprints change (to field) */
+    assert_int_equal(cov_agent_observe(&A0, &s, all.w), 1);
+    for (int c = 0; c < 49; c++) {
+        int in = 0;
+        for (int d = 0; d < 2; d++)
+            in |= (int)(W.fp[cov_pos_index(&W, s.p[d])].w[c >> 6] >> (c & 63) & 1u);
+        assert_int_equal((int)A0.theta[0][mb + c], in ? 2 : 0);
+    }
+    /* view = 0 takes nothing */
+    assert_int_equal(cov_agent_set_camera(&A1, W.half), 0);
+    assert_int_equal(cov_agent_observe(&A1, &s, seen.w), 0);
+    /* learning writes U, P, the joint cells and W, never the map */
+    cov_real keep[49];
+    for (int c = 0; c < 49; c++)
+        keep[c] = A0.theta[1][mb + c];
+    for (int k = 0; k < 300; k++) {
+        cov_state a = random_state(2, &r), b = random_state(2, &r);
+        double rw[2] = {0.1, 0.1};
+        cov_agent_learn(&A0, &a, (int)cov_rng_below(&r, 36), rw, &b, k % 7 == 0, NULL);
+    }
+    for (int c = 0; c < 49; c++)
+        assert_true(A0.theta[1][mb + c] == keep[c]);
+}
+
+/* The gap is 0 exactly at the simulator's success states, once the whole
+ * field is mapped: W[0]'s term is in Q of exactly the joint actions whose
+ * afterstate (by the simulator's rule) covers the field without overlap.
+ * The decision's tables give the same values (the max over A). 2 and 3
+ * drones, several cameras, random fields. */
+static void test_view_gap_is_success(void **state)
+{
+    (void)state;
+    NEED_IMPROVED();
+    cov_rng r;
+    cov_rng_seed(&r, 12, 3);
+    static const double fovs[3] = {30.0, 45.0, 60.0};
+    int successes = 0;
+    for (int n = 2; n <= 3 && n <= COV_MAX_DRONES; n++) {
+        for (int f = 0; f < 3; f++) {
+            const int nx = n == 2 ? 7 : 6, ny = n == 2 ? 7 : 5, nz = n == 2 ? 4 : 3;
+            random_world(nx, ny, nz, n, fovs[f], &r);
+            cov_agent_params p = view_params(0, n, nx, ny, nz);
+            assert_int_equal(cov_agent_init(&A0, &p), COV_AGENT_OK);
+            cov_agent_set_camera(&A0, W.half);
+            map_everything(&A0, &r);
+            /* theta: W[k] = k + 1, the rest 0 (the map kept) */
+            const int len = cov_agent_theta_len(&A0), wb = len - nx * ny - COV_IMP_GAP;
+            for (int j = 0; j < n; j++) {
+                for (int k = 0; k < wb; k++)
+                    A0.theta[j][k] = (cov_real)0;
+                for (int k = 0; k < COV_IMP_GAP; k++)
+                    A0.theta[j][wb + k] = (cov_real)(k + 1);
+            }
+            for (int it = 0; it < 300; it++) {
+                cov_state s = random_state(n, &r);
+                double best = -1e300;
+                for (int A = 0; A < A0.nj; A++) {
+                    uint8_t act[COV_MAX_DRONES];
+                    cov_joint_decode(n, A, act);
+                    cov_state t = s;
+                    cov_step(&W, &t, act);
+                    const double q = (double)cov_agent_q(&A0, 0, &s, A);
+                    const int ok = cov_is_success(&W, &t);
+                    successes += ok;
+                    assert_int_equal(q == 1.0, ok);
+                    assert_true(q >= 1.0 && q <= (double)COV_IMP_GAP);
+                    best = q > best ? q : best;
+                }
+                assert_true((double)cov_agent_qmax(&A0, 0, &s) == best);
+            }
+        }
+    }
+    assert_true(successes > 0); /* the test saw success states */
+}
+
+/* A camera that changes (the field of view of experiments 3-5) changes the
+ * gap; restoring a learning state rebuilds the map from theta, and a map
+ * cell other than 0, 1 or 2 is refused (nothing changed). */
+static void test_view_camera_and_restore(void **state)
+{
+    (void)state;
+    NEED_IMPROVED();
+    cov_rng r;
+    cov_rng_seed(&r, 13, 3);
+    /* a 3 x 3 field: one drone at altitude 2 or 3 covers it at 30 degrees */
+    uint8_t foi[49] = {0};
+    for (int x = 2; x <= 4; x++)
+        for (int y = 2; y <= 4; y++)
+            foi[x * 7 + y] = 1;
+    assert_int_equal(cov_world_init(&W, 7, 7, 4, 2, 30.0, foi, 100), COV_OK);
+    cov_agent_params p = view_params(0, 2, 7, 7, 4);
+    assert_int_equal(cov_agent_init(&A0, &p), COV_AGENT_OK);
+    cov_agent_set_camera(&A0, W.half);
+    map_everything(&A0, &r);
+    const int len = cov_agent_theta_len(&A0), wb = len - 49 - COV_IMP_GAP;
+    for (int j = 0; j < 2; j++)
+        for (int k = 0; k < COV_IMP_GAP; k++)
+            A0.theta[j][wb + k] = (cov_real)(1000 * (k + 1));
+    /* a wider camera: the values change for some state */
+    int wide[COV_MAX_Z] = {0};
+    for (int z = 1; z < 4; z++)
+        wide[z] = W.half[z] + 1;
+    cov_state s0[40];
+    static double q30[40][36];
+    for (int k = 0; k < 40; k++) {
+        s0[k] = random_state(2, &r);
+        for (int A = 0; A < 36; A++)
+            q30[k][A] = (double)cov_agent_q(&A0, 0, &s0[k], A);
+    }
+    assert_int_equal(cov_agent_set_camera(&A0, wide), 1);
+    int differ = 0;
+    for (int k = 0; k < 40; k++)
+        for (int A = 0; A < 36; A++)
+            differ += (double)cov_agent_q(&A0, 0, &s0[k], A) != q30[k][A];
+    assert_true(differ > 0);
+    cov_agent_set_camera(&A0, W.half);
+    /* restore into a fresh agent: the same Q */
+    cov_agent_learning l;
+    cov_agent_get_learning(&A0, &l);
+    const cov_real *th[COV_MAX_DRONES] = {A0.theta[0], A0.theta[1]};
+    assert_int_equal(cov_agent_init(&A1, &p), COV_AGENT_OK);
+    cov_agent_set_camera(&A1, W.half);
+    assert_int_equal(cov_agent_restore(&A1, &l, th), COV_AGENT_OK);
+    for (int k = 0; k < 40; k++)
+        for (int A = 0; A < 36; A += 5)
+            assert_true(cov_agent_q(&A1, 0, &s0[k], A) == cov_agent_q(&A0, 0, &s0[k], A));
+    /* a map cell of 3 or 0.5: refused, the agent unchanged */
+    static cov_real bad[COV_THETA_MAX];
+    for (int v = 0; v < 2; v++) {
+        memcpy(bad, A0.theta[1], sizeof(cov_real) * (size_t)len);
+        bad[len - 1 - v] = v ? (cov_real)0.5 : (cov_real)3;
+        const cov_real *tb[COV_MAX_DRONES] = {A0.theta[0], bad};
+        assert_int_equal(cov_agent_init(&A1, &p), COV_AGENT_OK);
+        assert_int_equal(cov_agent_restore(&A1, &l, tb), COV_AGENT_E_PARAM);
+        assert_true(A1.theta[1][len - 1 - v] == (cov_real)0);
+    }
+    /* view must be 0 or 1 */
+    p.view = 2;
+    assert_int_equal(cov_agent_init(&A1, &p), COV_AGENT_E_PARAM);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_view_map),
+        cmocka_unit_test(test_view_gap_is_success),
+        cmocka_unit_test(test_view_camera_and_restore),
+    };
+    return cmocka_run_group_tests_name("view", tests, NULL, NULL);
+}
