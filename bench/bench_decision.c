@@ -94,9 +94,12 @@ static double one(const char *reward, double *lp_share)
 
 /* method = improved on experiment `ini` (n drones) after `episodes`
  * training episodes: the median microseconds of a greedy decision over
- * greedy states, and of a whole training env step as covtrain runs it
- * (decision, world step, TD errors, traces) over `steps` steps. */
-static int improved(const char *ini, int episodes, int steps, double *dec_us, double *step_us)
+ * greedy states, of a whole training env step as covtrain runs it
+ * (observation, decision, world step, TD errors, traces) over `steps`
+ * steps, and of an episode's end and the next one's start (with the
+ * start's optimal-length oracle). */
+static int improved(const char *ini, int episodes, int steps, double *dec_us, double *step_us,
+                    double *start_us)
 {
     static cov_config c;
     cov_error e;
@@ -160,25 +163,35 @@ static int improved(const char *ini, int episodes, int steps, double *dec_us, do
         t[rep] = (double)(cov_bench_now_ns() - t0) * 1e-3 / STATES;
     }
     *dec_us = cov_median(t, REPEATS);
-    /* whole training steps, in chunks */
-    double ts[REPEATS];
+    /* whole training steps, in chunks; an episode's end and the next one's
+     * start (its summary, a new start and its oracle: the metric, not the
+     * learning) are timed apart and left out, so that the figure is the
+     * env step's whatever the episodes' lengths (a team that has learned
+     * ends an episode every few steps) */
+    double ts[REPEATS], tb[REPEATS];
     for (int rep = 0; rep < REPEATS; rep++) {
-        int done = 0;
+        int done = 0, starts = 0;
+        int64_t between = 0;
         int64_t t0 = cov_bench_now_ns();
         while (done < steps / REPEATS) {
             cov_team_step st;
             if (cov_episodes_over(E) || E->t == 0) {
+                int64_t b0 = cov_bench_now_ns();
                 if (E->t > 0) {
                     cov_episode_info info;
                     cov_episodes_end(E, &info);
                 }
                 cov_episodes_begin(E, &e);
+                between += cov_bench_now_ns() - b0;
+                starts++;
             }
             cov_team_step_run(E, a, &st, &e);
             done++;
         }
-        ts[rep] = (double)(cov_bench_now_ns() - t0) * 1e-3 / done;
+        ts[rep] = (double)(cov_bench_now_ns() - t0 - between) * 1e-3 / done;
+        tb[rep] = starts ? (double)between * 1e-3 / starts : 0.0;
     }
+    *start_us = cov_median(tb, REPEATS);
     *step_us = cov_median(ts, REPEATS);
     free(s);
     cov_episodes_fini(E);
@@ -204,17 +217,23 @@ int cov_bench_decision(void)
     static const struct {
         const char *ini, *tag;
         int episodes;
-    } imp[] = {{"exp1-baseline.ini", "", 500},
-               {"exp6-three-drones.ini", "_n3", 300},
-               {"exp7-four-drones.ini", "_n4", 20}};
+        int drones;
+    } imp[] = {{"exp1-baseline.ini", "", 500, 2},
+               {"exp6-three-drones.ini", "_n3", 300, 3},
+               /* 4 drones after 3,000 episodes (epsilon at its floor: most
+                * decisions greedy, the regime of most of a 5,000-episode
+                * run), and after 20 (epsilon 0.79: most decisions random) */
+               {"exp7-four-drones.ini", "_n4", 3000, 4},
+               {"exp7-four-drones.ini", "_n4_explore", 20, 4}};
     for (size_t k = 0; k < sizeof imp / sizeof imp[0]; k++) {
-        double du, su;
-        if (COV_MAX_DRONES < 2 + (int)k)
+        double du, su, bu;
+        if (COV_MAX_DRONES < imp[k].drones)
             break;
-        if (improved(imp[k].ini, imp[k].episodes, 18000, &du, &su))
+        if (improved(imp[k].ini, imp[k].episodes, 18000, &du, &su, &bu))
             return 0;
         printf("decision_us%s%s: %.3f\n", imp[k].tag, k == 0 ? "_improved" : "", du);
         printf("step_us%s%s: %.3f\n", imp[k].tag, k == 0 ? "_improved" : "", su);
+        printf("episode_start_us%s%s: %.3f\n", imp[k].tag, k == 0 ? "_improved" : "", bu);
     }
     return 1;
 }

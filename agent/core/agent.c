@@ -121,6 +121,7 @@ cov_agent_status cov_agent_init(cov_agent *a, const cov_agent_params *p)
             a->tlen++;
     }
     a->hlen = a->hpos = 0;
+    a->lc_valid = 0;
     a->last_explored = 0;
     a->steps = 0;
     a->episodes = 0;
@@ -247,6 +248,8 @@ static inline cov_real q_at(const cov_agent *a, const cov_real *th, const int of
 
 /* ---- view: the drones' map of the field ---- */
 
+static const cov_imp_local *imp_local_cached(cov_agent *a, const cov_state *s);
+
 static inline int popcount64(uint64_t v)
 {
     int c = 0;
@@ -271,6 +274,7 @@ static inline void view_rect(const cov_agent *a, cov_pos q, int r[4])
 static void view_update(cov_agent *a)
 {
     const int nx = a->p.nx, ny = a->p.ny, nz = a->p.nz;
+    a->lc_valid = 0; /* the cached geometry's gap terms are stale */
     a->map_cells = 0;
     for (int k = 0; k < COV_MAP_WORDS; k++)
         a->map_cells += popcount64(a->map_foi[k]);
@@ -323,11 +327,9 @@ int cov_agent_set_camera(cov_agent *a, const int half[])
 
 int cov_agent_observe(cov_agent *a, const cov_state *s, const uint64_t seen_foi[])
 {
-    if (!a->view)
-        return 0;
-    const int ny = a->p.ny;
     int changed = 0;
-    for (int d = 0; d < a->p.n; d++) {
+    const int ny = a->p.ny;
+    for (int d = 0; a->view && d < a->p.n; d++) {
         int r[4];
         view_rect(a, s->p[d], r);
         for (int cx = r[0]; cx <= r[1]; cx++) {
@@ -347,6 +349,8 @@ int cov_agent_observe(cov_agent *a, const cov_state *s, const uint64_t seen_foi[
     }
     if (changed)
         view_update(a);
+    if (a->p.method == COV_METHOD_IMPROVED)
+        (void)imp_local_cached(a, s); /* for the TD errors and the decision at s */
     return changed;
 }
 
@@ -392,23 +396,7 @@ static cov_pos imp_move1(const cov_agent *a, cov_pos t, int k)
     return t;
 }
 
-/* The geometry of one state: where each drone can be after one joint action
- * (slot k < 6: after its own action k; slot 6: where it is), the U entry of
- * each, the theta entries of the tables (imp_tables) and which pairs of
- * actions can block a move (conf[p] bit a_d 6 + a_e: the target of one of
- * the two is where the other is or goes; near: any bit set). */
-typedef struct imp_local {
-    cov_pos at[COV_MAX_DRONES][COV_IMP_SLOTS];
-    int ub[COV_MAX_DRONES][COV_IMP_SLOTS];
-    int32_t ix[COV_IMP_TAB];   /* the table's theta entry */
-    int32_t ix2[COV_IMP_TAB];  /* its second (the pairs' joint cells), or -1 */
-    uint64_t conf[COV_MAX_PAIRS + 1];
-    int near;
-    /* view: the mapped field cells in each slot's footprint, twice the
-     * cells each pair's footprints share at each pair of slots */
-    int16_t gm[COV_MAX_DRONES][COV_IMP_SLOTS];
-    int16_t go[COV_MAX_PAIRS][COV_IMP_SLOTS][COV_IMP_SLOTS];
-} imp_local;
+typedef cov_imp_local imp_local;
 
 static inline int imp_cell(const cov_agent *a, cov_pos q)
 {
@@ -446,9 +434,25 @@ static inline int imp_u_entry(const cov_agent *a, int d, int c)
     return a->share ? c : d * a->ncell + c;
 }
 
+/* Twice the ground cells two footprints share, for every pair of slots:
+ * go[ke][kd] for the footprints ru[kd] of drone d and rv[ke] of drone e. */
+static void view_pair_overlaps(int ru[][4], int rv[][4], int16_t go[COV_IMP_SLOTS][COV_IMP_SLOTS])
+{
+    for (int ke = 0; ke < COV_IMP_SLOTS; ke++) {
+        const int *q = rv[ke];
+        for (int kd = 0; kd < COV_IMP_SLOTS; kd++) {
+            const int *r = ru[kd];
+            const int wx = (r[1] < q[1] ? r[1] : q[1]) - (r[0] > q[0] ? r[0] : q[0]) + 1;
+            const int wy = (r[3] < q[3] ? r[3] : q[3]) - (r[2] > q[2] ? r[2] : q[2]) + 1;
+            go[ke][kd] = (int16_t)(wx > 0 && wy > 0 ? 2 * wx * wy : 0);
+        }
+    }
+}
+
 static void imp_local_init(const cov_agent *a, const cov_state *s, imp_local *L)
 {
     const int n = a->p.n, S = COV_IMP_SLOTS;
+    int rect[COV_MAX_DRONES][COV_IMP_SLOTS][4]; /* view: each slot's footprint */
     L->near = 0;
     for (int d = 0; d < n; d++) {
         for (int k = 0; k < S; k++) {
@@ -457,6 +461,8 @@ static void imp_local_init(const cov_agent *a, const cov_state *s, imp_local *L)
             L->ix[d * S + k] = imp_u_entry(a, d, L->ub[d][k]);
             L->ix2[d * S + k] = -1;
             L->gm[d][k] = a->view ? a->vcell[L->ub[d][k]] : 0;
+            if (a->view)
+                view_rect(a, L->at[d][k], rect[d][k]);
         }
     }
     int32_t *ix = L->ix + n * S, *ix2 = L->ix2 + n * S;
@@ -464,13 +470,13 @@ static void imp_local_init(const cov_agent *a, const cov_state *s, imp_local *L)
         for (int e = d + 1; e < n; e++, p++) {
             for (int kd = 0; kd < S; kd++) {
                 for (int ke = 0; ke < S; ke++) {
-                    const int k = (p * S + kd) * S + ke;
+                    const int k = (p * S + ke) * S + kd; /* d's slot fastest */
                     ix[k] = imp_pair_entry(a, p, L->at[d][kd], L->at[e][ke]);
                     ix2[k] = a->pcell ? imp_pcell_entry(a, p, L->at[d][kd], L->at[e][ke]) : -1;
-                    L->go[p][kd][ke] =
-                        a->view ? (int16_t)(2 * view_overlap(a, L->at[d][kd], L->at[e][ke])) : 0;
                 }
             }
+            if (a->view)
+                view_pair_overlaps(rect[d], rect[e], L->go[p]);
             /* the pair's blocking actions: a target on the other's cell
              * before or after its move */
             uint64_t m = 0;
@@ -486,8 +492,46 @@ static void imp_local_init(const cov_agent *a, const cov_state *s, imp_local *L)
             }
             L->conf[p] = m;
             L->near |= m != 0;
+            /* the same by e's action: bit a_d of cm[p][a_e] */
+            for (int ae = 0; ae < COV_NUM_ACTIONS; ae++) {
+                uint8_t b = 0;
+                for (int ad = 0; ad < COV_NUM_ACTIONS; ad++)
+                    b |= (uint8_t)((m >> (ad * COV_NUM_ACTIONS + ae) & 1u) << ad);
+                L->cm[p][ae] = b;
+            }
         }
     }
+}
+
+/* The geometry of s is the cached one (a->lc). */
+static int imp_local_is(const cov_agent *a, const cov_state *s)
+{
+    if (!a->lc_valid)
+        return 0;
+    for (int d = 0; d < a->p.n; d++)
+        if (!same_pos(a->lc_state.p[d], s->p[d]))
+            return 0;
+    return 1;
+}
+
+/* The geometry of s: the cached one, else computed into tmp. */
+static const imp_local *imp_local_of(const cov_agent *a, const cov_state *s, imp_local *tmp)
+{
+    if (imp_local_is(a, s))
+        return &a->lc;
+    imp_local_init(a, s, tmp);
+    return tmp;
+}
+
+/* The geometry of s, cached (computed once per state, map and camera). */
+static const cov_imp_local *imp_local_cached(cov_agent *a, const cov_state *s)
+{
+    if (!imp_local_is(a, s)) {
+        imp_local_init(a, s, &a->lc);
+        a->lc_state = *s;
+        a->lc_valid = 1;
+    }
+    return &a->lc;
 }
 
 /* A pair (d, e > d) of the joint action with digits dig can block a move. */
@@ -594,7 +638,7 @@ static inline double imp_level(int n, const double *t, const int sl[], int d, do
     const double *pt = t + n * S;
     double v = above + t[d * S + sl[d]];
     for (int e = d + 1; e < n; e++)
-        v += pt[pair_index(n, d, e) * S * S + sl[d] * S + sl[e]];
+        v += pt[pair_index(n, d, e) * S * S + sl[e] * S + sl[d]];
     return v;
 }
 
@@ -606,7 +650,7 @@ static inline int imp_gap(const cov_agent *a, const imp_local *L, const int sl[]
     for (int d = 0, p = 0; d < n; d++) {
         g -= L->gm[d][sl[d]];
         for (int e = d + 1; e < n; e++, p++)
-            g += L->go[p][sl[d]][sl[e]];
+            g += L->go[p][sl[e]][sl[d]];
     }
     return view_gap_index(g);
 }
@@ -630,7 +674,7 @@ static inline int imp_gap_level(int n, const imp_local *L, const int dig[], int 
 {
     int g = above - L->gm[d][dig[d]];
     for (int e = d + 1; e < n; e++)
-        g += L->go[pair_index(n, d, e)][dig[d]][dig[e]];
+        g += L->go[pair_index(n, d, e)][dig[e]][dig[d]];
     return g;
 }
 
@@ -681,33 +725,54 @@ static double imp_enumerate(const cov_agent *a, const imp_local *L, const double
         /* drone 0's six actions at the other drones' digits: level 0 of
          * imp_level (its own term, then its pairs in order) */
         const double *row[COV_MAX_DRONES] = {0};
+        const int16_t *grow[COV_MAX_DRONES] = {0};
         unsigned c0 = 0;
         for (int e = 1; e < n; e++) {
-            row[e] = pt + (e - 1) * S * S + dig[e]; /* pair (0, e) is e - 1 */
-            const uint64_t m = L->conf[e - 1] >> dig[e];
+            /* pair (0, e) is e - 1; drone 0's slot is the fastest index */
+            row[e] = pt + (e - 1) * S * S + dig[e] * S;
+            grow[e] = L->go[e - 1][dig[e]];
+            c0 |= L->cm[e - 1][dig[e]];
+        }
+        /* the six values side by side (each summed in imp_value's order) */
+        const double p1 = part[1 < n ? 1 : n];
+        double v[COV_NUM_ACTIONS];
+        for (int a0 = 0; a0 < COV_NUM_ACTIONS; a0++)
+            v[a0] = p1 + t[a0];
+        for (int e = 1; e < n; e++)
             for (int a0 = 0; a0 < COV_NUM_ACTIONS; a0++)
-                c0 |= (unsigned)(m >> (a0 * COV_NUM_ACTIONS) & 1u) << a0;
+                v[a0] += row[e][a0];
+        if (view) {
+            int g[COV_NUM_ACTIONS];
+            const int g1 = gpart[1 < n ? 1 : n];
+            for (int a0 = 0; a0 < COV_NUM_ACTIONS; a0++)
+                g[a0] = g1 - L->gm[0][a0];
+            for (int e = 1; e < n; e++)
+                for (int a0 = 0; a0 < COV_NUM_ACTIONS; a0++)
+                    g[a0] += grow[e][a0];
+            for (int a0 = 0; a0 < COV_NUM_ACTIONS; a0++)
+                v[a0] += wt[view_gap_index(g[a0])];
+        }
+        if (cpart[1 < n ? 1 : n] || c0) {
+            for (int a0 = 0; a0 < COV_NUM_ACTIONS; a0++) {
+                if (cpart[1 < n ? 1 : n] || (c0 >> a0 & 1u)) {
+                    /* a joint action whose move can be blocked: its own
+                     * afterstate, when a move is blocked indeed (else the
+                     * value above, which has the same bits) */
+                    int sl[COV_MAX_DRONES], blocked = 0;
+                    dig[0] = a0;
+                    imp_slots_blocked(a, L, dig, sl);
+                    for (int d = 0; d < n; d++)
+                        blocked |= sl[d] != dig[d];
+                    if (blocked)
+                        v[a0] = imp_value(a, L, t, sl);
+                }
+            }
         }
         for (int a0 = 0; a0 < COV_NUM_ACTIONS; a0++, A++) {
-            double v = part[1 < n ? 1 : n] + t[a0];
-            for (int e = 1; e < n; e++)
-                v += row[e][a0 * S];
-            if (cpart[1 < n ? 1 : n] || (c0 >> a0 & 1u)) {
-                /* a joint action whose move can be blocked: its own afterstate */
-                int sl[COV_MAX_DRONES];
-                dig[0] = a0;
-                imp_slots_blocked(a, L, dig, sl);
-                v = imp_value(a, L, t, sl);
-            } else if (view) {
-                int g = gpart[1 < n ? 1 : n] - L->gm[0][a0];
-                for (int e = 1; e < n; e++)
-                    g += L->go[e - 1][a0][dig[e]];
-                v += wt[view_gap_index(g)];
-            }
             if (out)
-                out[A] = v;
-            if (A == 0 || v > best)
-                best = v;
+                out[A] = v[a0];
+            if (A == 0 || v[a0] > best)
+                best = v[a0];
         }
         dig[0] = 0;
         if (A == nj)
@@ -781,11 +846,11 @@ static cov_real imp_q(const cov_agent *a, int j, const cov_state *s, int joint)
 
 static double imp_qmax(const cov_agent *a, int j, const cov_state *s)
 {
-    imp_local L;
+    imp_local tmp;
     double t[COV_IMP_TAB];
-    imp_local_init(a, s, &L);
-    imp_tables(a, a->theta[j], &L, t);
-    return imp_enumerate(a, &L, t, NULL);
+    const imp_local *L = imp_local_of(a, s, &tmp);
+    imp_tables(a, a->theta[j], L, t);
+    return imp_enumerate(a, L, t, NULL);
 }
 
 /* The bytes of two tables agree (equal values could differ in the sign of
@@ -916,19 +981,31 @@ static double imp_drop_stays(cov_agent *a, const imp_local *L, const cov_state *
     return b;
 }
 
+/* a->tab[n] = the sum of the n drones' tables a->tab[0 .. n-1], in order */
+static void imp_sum_tables(cov_agent *a, int tl)
+{
+    const int n = a->p.n;
+    double *sum = a->tab[n];
+    for (int k = 0; k < tl; k++) {
+        sum[k] = a->tab[0][k];
+        for (int j = 1; j < n; j++)
+            sum[k] += a->tab[j][k];
+    }
+}
+
 static void imp_decide_greedy(cov_agent *a, const cov_state *s, cov_rng *rng, cov_decision *d)
 {
     const int n = a->p.n, nj = a->nj, tl = imp_tab_len(a);
-    imp_local L;
-    imp_local_init(a, s, &L);
+    const imp_local *L = imp_local_cached(a, s);
     double *sum = a->tab[n];
     int same = 1;
     for (int j = 0; j < n; j++) {
-        imp_tables(a, a->theta[j], &L, a->tab[j]);
-        for (int k = 0; k < tl; k++)
-            sum[k] = j == 0 ? a->tab[0][k] : sum[k] + a->tab[j][k];
-        same &= same_bytes(a->tab[j], a->tab[0], tl);
+        imp_tables(a, a->theta[j], L, a->tab[j]);
+        same = same && same_bytes(a->tab[j], a->tab[0], tl);
     }
+    /* the summed tables (the welfare), needed unless every drone's are the same */
+    if (!same)
+        imp_sum_tables(a, tl);
     int nc = 0, nst = 0;
     double best;
     if (same) {
@@ -936,19 +1013,19 @@ static void imp_decide_greedy(cov_agent *a, const cov_state *s, cov_rng *rng, co
          * reward): Q_j = Q_0 bit for bit, so every maximum of Q_0 maximises
          * the welfare n Q_0 and no drone gains by deviating: a pure uCE
          * (with avoid_stay: of the game without the stays) */
-        best = imp_enumerate(a, &L, a->tab[0], a->prob);
+        best = imp_enumerate(a, L, a->tab[0], a->prob);
         if (a->p.avoid_stay)
-            best = imp_drop_stays(a, &L, s, a->prob, best, &nst);
+            best = imp_drop_stays(a, L, s, a->prob, best, &nst);
         for (int A = 0; A < nj; A++) {
             if (a->prob[A] == best)
                 a->cand[nc++] = A;
         }
     } else {
-        best = imp_enumerate(a, &L, sum, a->prob);
+        best = imp_enumerate(a, L, sum, a->prob);
         if (a->p.avoid_stay)
-            best = imp_drop_stays(a, &L, s, a->prob, best, &nst);
+            best = imp_drop_stays(a, L, s, a->prob, best, &nst);
         for (int A = 0; A < nj; A++) {
-            if (a->prob[A] == best && imp_pure_ok(a, &L, A))
+            if (a->prob[A] == best && imp_pure_ok(a, L, A))
                 a->cand[nc++] = A;
         }
     }
@@ -958,7 +1035,7 @@ static void imp_decide_greedy(cov_agent *a, const cov_state *s, cov_rng *rng, co
         return;
     }
     for (int j = 0; j < n; j++)
-        imp_enumerate(a, &L, a->tab[j], a->payoff + (ptrdiff_t)j * nj);
+        imp_enumerate(a, L, a->tab[j], a->payoff + (ptrdiff_t)j * nj);
     cov_lp_info info;
     cov_lp_status st = cov_ce_solve(&a->ce, n, a->payoff, &a->p.lp, a->prob, &info);
     d->used_lp = 1;
@@ -981,7 +1058,9 @@ static void imp_decide_greedy(cov_agent *a, const cov_state *s, cov_rng *rng, co
     if (st == COV_LP_BAD_INPUT || st == COV_LP_INFEASIBLE || st == COV_LP_UNBOUNDED ||
         !(total > 0.0)) {
         /* no usable distribution: the first welfare maximum (that moves) */
-        imp_enumerate(a, &L, sum, a->prob);
+        if (same)
+            imp_sum_tables(a, tl);
+        imp_enumerate(a, L, sum, a->prob);
         for (int k = 0; k < nst; k++)
             a->prob[a->cand[k]] = -DBL_MAX;
         for (int A = 0; A < nj; A++) {
@@ -1266,14 +1345,14 @@ static void imp_team_td(const cov_agent *a, const cov_state *s, int joint, const
     double t[COV_MAX_DRONES][COV_IMP_TAB];
     double qm[COV_MAX_DRONES];
     if (!terminal) {
-        imp_local L;
-        imp_local_init(a, s2, &L);
+        imp_local tmp;
+        const imp_local *L = imp_local_of(a, s2, &tmp);
         for (int j = 0; j < n; j++) {
-            imp_tables(a, a->theta[j], &L, t[j]);
+            imp_tables(a, a->theta[j], L, t[j]);
             int k = 0;
             while (k < j && !same_bytes(t[k], t[j], tl))
                 k++;
-            qm[j] = k < j ? qm[k] : (double)(cov_real)imp_enumerate(a, &L, t[j], NULL);
+            qm[j] = k < j ? qm[k] : (double)(cov_real)imp_enumerate(a, L, t[j], NULL);
         }
     }
     for (int j = 0; j < n; j++) {

@@ -161,12 +161,12 @@ void cov_episodes_end(cov_episodes *E, cov_episode_info *info)
 
 void cov_agent_see(cov_agent *a, const cov_world *w, const cov_state *s)
 {
-    if (!a->view)
-        return;
-    cov_bits seen;
-    cov_agent_set_camera(a, w->half);
-    cov_seen_foi(w, s, &seen);
-    cov_agent_observe(a, s, seen.w);
+    cov_bits seen = {{0}};
+    if (a->view) {
+        cov_agent_set_camera(a, w->half);
+        cov_seen_foi(w, s, &seen);
+    }
+    cov_agent_observe(a, s, seen.w); /* (without view: the state's geometry, cached) */
 }
 
 int cov_team_step_run(cov_episodes *E, cov_agent *team, cov_team_step *out, cov_error *e)

@@ -87,6 +87,27 @@
 /* the ground cells' map (view): a bit per cell x ny + y */
 #define COV_MAP_WORDS ((COV_MAX_X * COV_MAX_Y + 63) / 64)
 
+/* method = improved, internal: the geometry of one state (agent.c): where
+ * each drone can be after one joint action (slot k < 6: after its own action
+ * k; slot 6: where it is), the U entry of each, the theta entries of the
+ * tables and which pairs of actions can block a move (conf[p] bit a_d 6 +
+ * a_e: the target of one of the two is where the other is or goes; near: any
+ * bit set); with view, the mapped field cells in each slot's footprint and
+ * twice the cells each pair's footprints share at each pair of slots
+ * (go[p][slot of e][slot of d]). It depends on the state, the map and the
+ * camera, never on theta. */
+typedef struct cov_imp_local {
+    cov_pos at[COV_MAX_DRONES][COV_IMP_SLOTS];
+    int ub[COV_MAX_DRONES][COV_IMP_SLOTS];
+    int32_t ix[COV_IMP_TAB];   /* the table's theta entry */
+    int32_t ix2[COV_IMP_TAB];  /* its second (the pairs' joint cells), or -1 */
+    uint64_t conf[COV_MAX_PAIRS + 1];
+    uint8_t cm[COV_MAX_PAIRS + 1][COV_NUM_ACTIONS]; /* conf by e's action: bit a_d */
+    int near;
+    int16_t gm[COV_MAX_DRONES][COV_IMP_SLOTS];
+    int16_t go[COV_MAX_PAIRS][COV_IMP_SLOTS][COV_IMP_SLOTS];
+} cov_imp_local;
+
 typedef enum cov_agent_status {
     COV_AGENT_OK = 0,
     COV_AGENT_E_PARAM  /* a parameter outside its range (see cov_agent_init) */
@@ -170,6 +191,12 @@ typedef struct cov_agent {
     double prob[COV_MAX_JOINT];
     int cand[COV_MAX_JOINT];
     double tab[COV_MAX_DRONES + 1][COV_IMP_TAB]; /* improved: each drone's tables, their sum */
+    /* improved: the geometry of state lc_state (valid while lc_valid: the
+     * state the drones observed last, which the TD errors and then the
+     * decision both need) */
+    cov_imp_local lc;
+    cov_state lc_state;
+    int lc_valid;
     cov_ce_ws ce;
 } cov_agent;
 
@@ -235,10 +262,13 @@ int cov_agent_set_camera(cov_agent *a, const int half[]);
 
 /* improved, view: what the cameras saw at state s: seen_foi holds the
  * field's cells inside the footprints at s (bit x ny + y; bits outside them
- * are ignored). The map takes them: every cell in a footprint is seen, and
- * of the field as given. Every drone of a team calls it at the same points
- * with the same view: at the start state of an episode, and at the state
- * after each step before its learning. Returns 1 if the map changed. */
+ * are ignored; not read without view). The map takes them: every cell in a
+ * footprint is seen, and of the field as given. Every drone of a team calls
+ * it at the same points with the same view: at the start state of an
+ * episode, and at the state after each step before its learning. Returns 1
+ * if the map changed. (For either improved method it also keeps the
+ * geometry of s that the TD errors and the decision at s need: calling it
+ * saves their computing it twice, and changes no result.) */
 int cov_agent_observe(cov_agent *a, const cov_state *s, const uint64_t seen_foi[]);
 
 /* Portable, deterministic e^x (same bits on every IEEE-754 platform). */
