@@ -133,16 +133,25 @@ ablate exp1-fov45:step_cost=0 exp1-baseline 500 "$A1" -- --set world.fov_deg=45 
   --set improved.step_cost=0
 ablate exp1-fov45:avoid_stay=0 exp1-baseline 500 "$A1" -- --set world.fov_deg=45 \
   --set improved.avoid_stay=0
+ablate exp1-fov45:view=0 exp1-baseline 500 "$A1" -- --set world.fov_deg=45 \
+  --set improved.view=0
+ablate exp1-fov45:view=0,2000 exp1-baseline 2000 "$A1" -- --set world.fov_deg=45 \
+  --set improved.view=0
+ablate exp3:view=0 exp3-fov 500 "$A1" -- --set improved.view=0
+ablate exp5:view=0 exp5-fov-foi3 500 "$A1" -- --set improved.view=0
+ablate exp1:view=0 exp1-baseline 500 "$A1" -- --set improved.view=0
 ablate exp6:defaults exp6-three-drones 2000 "$A6" --
 ablate exp6:share=0 exp6-three-drones 2000 "$A6" -- --set improved.share=0
 ablate exp6:avoid_stay=0 exp6-three-drones 2000 "$A6" -- --set improved.avoid_stay=0
 ablate exp6:step_cost=0 exp6-three-drones 2000 "$A6" -- --set improved.step_cost=0
+ablate exp6:view=0 exp6-three-drones 2000 "$A6" -- --set improved.view=0
 # 4 drones: without the step cost the first success can take over 1,000
 # episodes of 2,000 steps (minutes a run): 3 seeds
 A7="${COV_SEEDS_ABL4:-1 2 3}"
 ablate exp7:defaults exp7-four-drones "$EP4" "$A7" --
 ablate exp7:step_cost=0 exp7-four-drones "$EP4" "$A7" -- --set improved.step_cost=0
 ablate exp7:share=0 exp7-four-drones "$EP4" "$A7" -- --set improved.share=0
+ablate exp7:view=0 exp7-four-drones "$EP4" "$A7" -- --set improved.view=0
 fi
 
 python3 - "$OUT" "$MD" "bash experiments/improved.sh${1:+ $1}" <<'EOF'
@@ -279,12 +288,28 @@ folder computes its table (about 7 s) and keeps it there
 
 The defaults (`[improved]` alpha 0.5, epsilon_min 0.05,
 epsilon_decay_episodes 100, lambda 0, q_init 0, step_cost 0.01, share 1,
-avoid_stay 1) against one change at a time. share = 0 gives every drone and
-every pair tables of their own (the layout before sharing); avoid_stay = 0
-lets a greedy decision stand still; step_cost = 0 drops the cost per step.
-The features: Q is a factored value of the joint
-AFTERSTATE (own cell after the own action, the pair's offset and the pair's
-joint cells after both actions); the earlier features (own cell per own
+avoid_stay 1, view 1) against one change at a time. share = 0 gives every
+drone and every pair tables of their own (the layout before sharing);
+avoid_stay = 0 lets a greedy decision stand still; step_cost = 0 drops the
+cost per step; view = 0 drops the map of the field and its gap term. The
+features: Q is a factored value of the joint AFTERSTATE (own cell after the
+own action, the pair's offset and the pair's joint cells after both
+actions) plus, with view, a learned value of the afterstate's GAP: the
+cells of the drones' map of the field (built from the camera images every
+state carries) that no footprint covers, plus twice the cells two
+footprints share; 0 exactly when the footprints would cover the mapped
+field without overlap, one value per gap 0 .. 6 and one for 7 or more. The
+gap tells the drones where goals are before they have visited them: the
+many goal placements of the 45-degree world of experiments 3-5 (starts a
+median 2 steps from one), which without it are learned one visit at a time
+(exp1-fov45:view=0: 1.46 x optimal after 500 episodes, 1.36 after 2,000).
+Measured while choosing the number of gap values (10 seeds, covtrain): 16
+values gave the 2-drone runs 1.12-1.17 x optimal after 500 episodes but let
+Q-learning diverge on 5 of 10 seeds of experiment 6 (theta past 1e12 within
+10 episodes of the first success); 2 or 4 values were stable but weaker
+(experiment 5 after 500 episodes: 1.36 and 1.29); a gap term fixed rather
+than learned (-0.003 or -0.01 per cell) 1.27-1.34; 8 values are stable on
+every seed of every experiment here. The earlier features (own cell per own
 action, offset per pair of actions, the pair's FSR) are in the table of
 commit 7b15c3f (`git show 7b15c3f:docs/results-improved.md`: exp1 500
 episodes 0.96 at 1.73 x optimal, 2,000 episodes 0.99 at 1.59). A
@@ -294,11 +319,7 @@ the evaluation starts at 1.04 x optimal, but Q-learning with them stayed at
 change): the TD fixed point, not the features' reach, was the limit.
 "exp1-fov45" is experiment 1's world at 45 degrees from the start (the
 world experiments 3-5 change to), to separate learning the new world from
-re-learning after the change. Experiments 3-5 stay above the 2-drone
-ratio targets for that reason: in the 45-degree world most starts are 1-3
-steps from one of many goal placements (median 2; `covsim check`), a goal
-is known only once visited, and every extra step counts double; more
-episodes keep helping (exp1-fov45:2000 against :defaults).
+re-learning after the change.
 
 | variant | episodes | seeds | greedy success | steps / optimal | wall_s |
 |---|---|---|---|---|---|
