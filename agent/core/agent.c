@@ -62,6 +62,7 @@ void cov_agent_params_paper(cov_agent_params *p, int id, int n, int nx, int ny, 
     p->lambda = 0.0;
     p->share = 0;
     p->avoid_stay = 0;
+    p->view = 0;
     p->step_cost = 0.0;
     p->shared_seed = shared_seed;
     cov_lp_default_options(&p->lp);
@@ -170,11 +171,16 @@ cov_agent_status cov_agent_restore(cov_agent *a, const cov_agent_learning *l,
             if (v != v || v - v != (cov_real)0) /* NaN or infinite */
                 return COV_AGENT_E_PARAM;
         }
-        if (a->view)
+        if (a->view) {
+            /* a map cell is 0, 1 or 2, and every copy holds the same map
+             * (this drone's, as restored or as it is) */
+            const cov_real *ref = theta[a->p.id] ? theta[a->p.id] : a->theta[a->p.id];
             for (int k = a->mbase; k < len; k++)
-                if (theta[j][k] != (cov_real)0 && theta[j][k] != (cov_real)1 &&
-                    theta[j][k] != (cov_real)2)
-                    return COV_AGENT_E_PARAM; /* a map cell is 0, 1 or 2 */
+                if ((theta[j][k] != (cov_real)0 && theta[j][k] != (cov_real)1 &&
+                     theta[j][k] != (cov_real)2) ||
+                    theta[j][k] != ref[k])
+                    return COV_AGENT_E_PARAM;
+        }
     }
     for (int j = 0; j < a->p.n; j++) {
         if (theta[j] && theta[j] != a->theta[j]) {
@@ -187,8 +193,11 @@ cov_agent_status cov_agent_restore(cov_agent *a, const cov_agent_learning *l,
     a->lp_solves = l->lp_solves;
     a->lp_failures = l->lp_failures;
     a->episodes = l->episodes;
-    if (a->view)
-        view_from_theta(a);
+    int any = 0;
+    for (int j = 0; j < a->p.n; j++)
+        any |= theta[j] != NULL;
+    if (a->view && any)
+        view_from_theta(a); /* (a learning state alone leaves the map as it is) */
     return COV_AGENT_OK;
 }
 
@@ -287,7 +296,7 @@ static void view_update(cov_agent *a)
                 for (int cx = r[0]; cx <= r[1]; cx++)
                     for (int cy = r[2]; cy <= r[3]; cy++)
                         c += (int)(a->map_foi[(cx * ny + cy) >> 6] >> ((cx * ny + cy) & 63) & 1u);
-                a->vcell[(x * ny + y) * nz + z] = (int16_t)c;
+                a->vcell[(x * ny + y) * nz + z] = c;
             }
         }
     }
@@ -436,7 +445,7 @@ static inline int imp_u_entry(const cov_agent *a, int d, int c)
 
 /* Twice the ground cells two footprints share, for every pair of slots:
  * go[ke][kd] for the footprints ru[kd] of drone d and rv[ke] of drone e. */
-static void view_pair_overlaps(int ru[][4], int rv[][4], int16_t go[COV_IMP_SLOTS][COV_IMP_SLOTS])
+static void view_pair_overlaps(int ru[][4], int rv[][4], int32_t go[COV_IMP_SLOTS][COV_IMP_SLOTS])
 {
     for (int ke = 0; ke < COV_IMP_SLOTS; ke++) {
         const int *q = rv[ke];
@@ -444,7 +453,7 @@ static void view_pair_overlaps(int ru[][4], int rv[][4], int16_t go[COV_IMP_SLOT
             const int *r = ru[kd];
             const int wx = (r[1] < q[1] ? r[1] : q[1]) - (r[0] > q[0] ? r[0] : q[0]) + 1;
             const int wy = (r[3] < q[3] ? r[3] : q[3]) - (r[2] > q[2] ? r[2] : q[2]) + 1;
-            go[ke][kd] = (int16_t)(wx > 0 && wy > 0 ? 2 * wx * wy : 0);
+            go[ke][kd] = wx > 0 && wy > 0 ? 2 * wx * wy : 0;
         }
     }
 }
@@ -725,7 +734,7 @@ static double imp_enumerate(const cov_agent *a, const imp_local *L, const double
         /* drone 0's six actions at the other drones' digits: level 0 of
          * imp_level (its own term, then its pairs in order) */
         const double *row[COV_MAX_DRONES] = {0};
-        const int16_t *grow[COV_MAX_DRONES] = {0};
+        const int32_t *grow[COV_MAX_DRONES] = {0};
         unsigned c0 = 0;
         for (int e = 1; e < n; e++) {
             /* pair (0, e) is e - 1; drone 0's slot is the fastest index */
@@ -785,7 +794,7 @@ static double imp_enumerate(const cov_agent *a, const imp_local *L, const double
         for (int d = l; d >= 1; d--) {
             part[d] = imp_level(n, t, dig, d, part[d + 1]);
             cpart[d] = cpart[d + 1] | (L->near && imp_conflict_level(n, L, dig, d));
-            gpart[d] = imp_gap_level(n, L, dig, d, gpart[d + 1]);
+            gpart[d] = view ? imp_gap_level(n, L, dig, d, gpart[d + 1]) : 0;
         }
     }
     return best;

@@ -249,6 +249,12 @@ static void test_view_camera_and_restore(void **state)
         assert_int_equal(cov_agent_restore(&A1, &l, tb), COV_AGENT_E_PARAM);
         assert_true(A1.theta[1][len - 1 - v] == (cov_real)0);
     }
+    /* copies whose maps disagree (each cell valid): refused */
+    memcpy(bad, A0.theta[1], sizeof(cov_real) * (size_t)len);
+    bad[len - 1] = bad[len - 1] == (cov_real)2 ? (cov_real)1 : (cov_real)2;
+    const cov_real *tm[COV_MAX_DRONES] = {A0.theta[0], bad};
+    assert_int_equal(cov_agent_init(&A1, &p), COV_AGENT_OK);
+    assert_int_equal(cov_agent_restore(&A1, &l, tm), COV_AGENT_E_PARAM);
     /* view must be 0 or 1 */
     p.view = 2;
     assert_int_equal(cov_agent_init(&A1, &p), COV_AGENT_E_PARAM);

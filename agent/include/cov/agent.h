@@ -104,8 +104,8 @@ typedef struct cov_imp_local {
     uint64_t conf[COV_MAX_PAIRS + 1];
     uint8_t cm[COV_MAX_PAIRS + 1][COV_NUM_ACTIONS]; /* conf by e's action: bit a_d */
     int near;
-    int16_t gm[COV_MAX_DRONES][COV_IMP_SLOTS];
-    int16_t go[COV_MAX_PAIRS][COV_IMP_SLOTS][COV_IMP_SLOTS];
+    int32_t gm[COV_MAX_DRONES][COV_IMP_SLOTS];
+    int32_t go[COV_MAX_PAIRS + 1][COV_IMP_SLOTS][COV_IMP_SLOTS];
 } cov_imp_local;
 
 typedef enum cov_agent_status {
@@ -177,7 +177,7 @@ typedef struct cov_agent {
     uint64_t map_seen[COV_MAP_WORDS], map_foi[COV_MAP_WORDS];
     int vhalf[COV_MAX_Z];
     int map_cells;
-    int16_t vcell[COV_IMP_CELLS];
+    int32_t vcell[COV_IMP_CELLS];
     /* improved, lambda > 0: the episode's last (state, joint action) pairs,
      * newest at hist[(hpos - 1) mod tlen]; cut by an exploratory action and
      * at the end of an episode */
