@@ -364,14 +364,19 @@ int cov_agent_observe(cov_agent *a, const cov_state *s, const uint64_t seen_foi[
 }
 
 /* Ground cells both footprints see (at u and v). */
+static inline int rect_overlap(const int r[4], const int q[4])
+{
+    const int wx = (r[1] < q[1] ? r[1] : q[1]) - (r[0] > q[0] ? r[0] : q[0]) + 1;
+    const int wy = (r[3] < q[3] ? r[3] : q[3]) - (r[2] > q[2] ? r[2] : q[2]) + 1;
+    return wx > 0 && wy > 0 ? wx * wy : 0;
+}
+
 static inline int view_overlap(const cov_agent *a, cov_pos u, cov_pos v)
 {
     int r[4], q[4];
     view_rect(a, u, r);
     view_rect(a, v, q);
-    const int wx = (r[1] < q[1] ? r[1] : q[1]) - (r[0] > q[0] ? r[0] : q[0]) + 1;
-    const int wy = (r[3] < q[3] ? r[3] : q[3]) - (r[2] > q[2] ? r[2] : q[2]) + 1;
-    return wx > 0 && wy > 0 ? wx * wy : 0;
+    return rect_overlap(r, q);
 }
 
 /* W's index of a gap g: the mapped field cells no footprint covers, plus
@@ -447,15 +452,9 @@ static inline int imp_u_entry(const cov_agent *a, int d, int c)
  * go[ke][kd] for the footprints ru[kd] of drone d and rv[ke] of drone e. */
 static void view_pair_overlaps(int ru[][4], int rv[][4], int32_t go[COV_IMP_SLOTS][COV_IMP_SLOTS])
 {
-    for (int ke = 0; ke < COV_IMP_SLOTS; ke++) {
-        const int *q = rv[ke];
-        for (int kd = 0; kd < COV_IMP_SLOTS; kd++) {
-            const int *r = ru[kd];
-            const int wx = (r[1] < q[1] ? r[1] : q[1]) - (r[0] > q[0] ? r[0] : q[0]) + 1;
-            const int wy = (r[3] < q[3] ? r[3] : q[3]) - (r[2] > q[2] ? r[2] : q[2]) + 1;
-            go[ke][kd] = wx > 0 && wy > 0 ? 2 * wx * wy : 0;
-        }
-    }
+    for (int ke = 0; ke < COV_IMP_SLOTS; ke++)
+        for (int kd = 0; kd < COV_IMP_SLOTS; kd++)
+            go[ke][kd] = 2 * rect_overlap(ru[kd], rv[ke]);
 }
 
 static void imp_local_init(const cov_agent *a, const cov_state *s, imp_local *L)

@@ -167,6 +167,14 @@ static int finite(double v)
     return v - v == 0.0; /* false for an infinity and a NaN */
 }
 
+/* What the cameras see of state s (the improved method's map): the camera
+ * in force, then its images. */
+static void see(cov_dronecore *D, const int half[], const cov_state *s, const uint64_t seen[])
+{
+    cov_agent_set_camera(D->ag, half);
+    cov_agent_observe(D->ag, s, seen);
+}
+
 int cov_dronecore_state(cov_dronecore *D, const uint8_t *data, int len)
 {
     D->decided = 0;
@@ -253,19 +261,15 @@ int cov_dronecore_state(cov_dronecore *D, const uint8_t *data, int len)
             stop(D, COV_DC_HOOK);
             return 1;
         }
-        /* what the cameras see of s_0, after the boundary's checkpoint (as
-         * covtrain's), before the decision */
-        cov_agent_set_camera(D->ag, half);
-        cov_agent_observe(D->ag, &s, m.seen_foi);
+        /* after the boundary's checkpoint (as covtrain's), before the decision */
+        see(D, half, &s, m.seen_foi);
         decide_and_send(D, &s);
         D->t = 1;
         return 1;
     }
-    /* what the cameras see of s_t, before anything learns or decides
-     * (observing a state again changes nothing: a drone that rejoined here
-     * has it in its peer's map already) */
-    cov_agent_set_camera(D->ag, half);
-    cov_agent_observe(D->ag, &s, m.seen_foi);
+    /* before anything learns or decides (observing a state again changes
+     * nothing: a drone that rejoined here has it in its peer's map already) */
+    see(D, half, &s, m.seen_foi);
     if (m.h.episode == D->learned_ep && m.h.step == D->learned_t) {
         /* rejoined here: the peer's learning state holds this transition */
         D->learned_ep = D->learned_t = -1;

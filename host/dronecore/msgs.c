@@ -86,6 +86,7 @@ static void get_head(rd *r, cov_msg_head *h)
 }
 
 #define HEAD_SIZE (8 + 8 + 4 + 4 + 4 + 8 + 8)
+_Static_assert(HEAD_SIZE == 44, "COV_MSG_STATE_SIZE counts the fingerprint and header as 44 bytes");
 
 void cov_msg_seal(uint8_t *buf, int len)
 {
@@ -110,12 +111,7 @@ int cov_msg_sealed(const uint8_t *buf, int len)
 /* ---- sizes ---- */
 int cov_msg_state_size(int n, int levels, int words)
 {
-    /* phase, total_steps, n_drones, x y z, prev_joint, reward, terminal,
-     * truncated, coverage, overlap, done, start x y z, episode_reward,
-     * episode_lp, starts_state, starts_inc, n_levels, half, n_words,
-     * seen_foi, crc */
-    return HEAD_SIZE + 4 + 8 + 1 + 6 * n + 4 + 8 * n + 1 + 1 + 4 + 4 + 1 + 6 * n + 8 + 4 + 8 +
-           8 + 2 + 2 * levels + 2 + 8 * words + 4;
+    return COV_MSG_STATE_SIZE(n, levels, words);
 }
 
 int cov_msg_action_size(void)

@@ -32,12 +32,16 @@ typedef struct cov_msg_head {
 
 /* The camera images' words of a state: a bit per ground cell. */
 #define COV_MSG_WORDS ((COV_MAX_X * COV_MAX_Y + 63) / 64)
-/* The longest cov.state_t this build can receive (every count at its
- * maximum), and the longest of the other messages a drone receives or
- * sends but a theta part. */
-#define COV_MSG_STATE_MAX                                                                 \
-    (44 + 4 + 8 + 1 + 6 * COV_MAX_DRONES + 4 + 8 * COV_MAX_DRONES + 1 + 1 + 4 + 4 + 1 + \
-     6 * COV_MAX_DRONES + 8 + 4 + 8 + 8 + 2 + 2 * COV_MAX_Z + 2 + 8 * COV_MSG_WORDS + 4)
+/* The encoded size of a cov.state_t of n drones, `levels` levels and
+ * `words` words (cov_msg_state_size): the fingerprint and header (44),
+ * phase, total_steps, n_drones, x y z, prev_joint, reward, terminal,
+ * truncated, coverage, overlap, done, start x y z, episode_reward,
+ * episode_lp, starts_state, starts_inc, n_levels, half, n_words, seen_foi,
+ * crc; and the longest this build can receive (every count at its maximum). */
+#define COV_MSG_STATE_SIZE(n, levels, words)                                                \
+    (44 + 4 + 8 + 1 + 6 * (n) + 4 + 8 * (n) + 1 + 1 + 4 + 4 + 1 + 6 * (n) + 8 + 4 + 8 + 8 + \
+     2 + 2 * (levels) + 2 + 8 * (words) + 4)
+#define COV_MSG_STATE_MAX COV_MSG_STATE_SIZE(COV_MAX_DRONES, COV_MAX_Z, COV_MSG_WORDS)
 
 typedef struct cov_msg_state {
     cov_msg_head h;

@@ -206,7 +206,7 @@ typedef struct cov_simnode {
 #define COV_LAT_BUCKETS 2000     /* 5 us each: 0 .. 10 ms, then one more */
     uint32_t lat[COV_LAT_BUCKETS + 1];
     /* the state now awaiting answers, as sent (resent until answered) */
-    unsigned char out[COV_MSG_STATE_MAX > 512 ? COV_MSG_STATE_MAX : 512];
+    unsigned char out[COV_DRONECORE_MSG_MAX];
     int outlen;
     int state_size, action_size, digest_size; /* exact sizes of valid messages */
     int words;          /* the camera images' words, ceil(nx ny / 64) */
