@@ -177,10 +177,12 @@ inject)
   # (bits flipped, random tails, cut short, re-sealed as another run's) and of
   # malformed messages on every channel: the same episode log and theta as
   # covtrain, and no process's memory grows
-  "$BIN/covtrain" "$CFG" --out "$W/ref" --quiet >/dev/null || fail "covtrain"
+  # (1,500 episodes: the run goes on well after the second memory sample at
+  # episode 450, so every process is still there to be sampled)
+  "$BIN/covtrain" "$CFG" --episodes 1500 --out "$W/ref" --quiet >/dev/null || fail "covtrain"
   "$BIN/covfuzz" --mirror --seconds 300 --rate 3000 >"$W/fuzz.txt" 2>&1 &
   FZ=$!; BG="$BG $FZ"
-  "$BIN/covrun" "$CFG" --out "$W/mp" >"$W/out.txt" 2>&1 &
+  "$BIN/covrun" "$CFG" --episodes 1500 --out "$W/mp" >"$W/out.txt" 2>&1 &
   RUN=$!; BG="$BG $RUN"
   wait_for -p $RUN "episode 50" grep -q "covsim: episode 50/" "$W/out.txt" || { cat "$W/out.txt"; fail "no progress"; }
   rss() { for p in $(pgrep -P $RUN -f "covsim run|covagent"); do echo "$p $(awk '/^VmRSS/ {print $2}' /proc/$p/status 2>/dev/null)"; done; }
