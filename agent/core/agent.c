@@ -725,7 +725,7 @@ static double imp_enumerate(const cov_agent *a, const imp_local *L, const double
     for (int d = n - 1; d >= 1; d--) {
         part[d] = imp_level(n, t, dig, d, part[d + 1]);
         cpart[d] = cpart[d + 1] | imp_conflict_level(n, L, dig, d);
-        gpart[d] = imp_gap_level(n, L, dig, d, gpart[d + 1]);
+        gpart[d] = view ? imp_gap_level(n, L, dig, d, gpart[d + 1]) : 0;
     }
     const double *pt = t + n * S;
     double best = 0.0;
