@@ -6,6 +6,7 @@
 #include <float.h>
 #include <math.h>
 #include <stddef.h>
+#include <string.h>
 
 double cov_exp(double x)
 {
@@ -457,6 +458,8 @@ static void view_pair_overlaps(int ru[][4], int rv[][4], int32_t go[COV_IMP_SLOT
             go[ke][kd] = 2 * rect_overlap(ru[kd], rv[ke]);
 }
 
+static void imp_joint_geometry(const cov_agent *a, imp_local *L);
+
 static void imp_local_init(const cov_agent *a, const cov_state *s, imp_local *L)
 {
     const int n = a->p.n, S = COV_IMP_SLOTS;
@@ -509,6 +512,7 @@ static void imp_local_init(const cov_agent *a, const cov_state *s, imp_local *L)
             }
         }
     }
+    imp_joint_geometry(a, L);
 }
 
 /* The geometry of s is the cached one (a->lc). */
@@ -562,8 +566,8 @@ static inline int imp_conflict(int n, const imp_local *L, const int dig[])
     return 0;
 }
 
-static void imp_slots_blocked(const cov_agent *a, const imp_local *L, const int dig[],
-                              int slot[]);
+static int imp_slots_blocked(const cov_agent *a, const imp_local *L, const int dig[],
+                             int slot[]);
 
 /* The slot of every drone after the joint action with digits dig: the
  * simulator's rule (drones move in order; a drone whose target cell holds
@@ -580,11 +584,12 @@ static void imp_slots(const cov_agent *a, const imp_local *L, const int dig[], i
 }
 
 /* imp_slots of a joint action with a move that can be blocked (cells
- * compared as their cells ub[d][k]). */
-static void imp_slots_blocked(const cov_agent *a, const imp_local *L, const int dig[], int slot[])
+ * compared as their cells ub[d][k]); returns whether a move is blocked
+ * indeed. */
+static int imp_slots_blocked(const cov_agent *a, const imp_local *L, const int dig[], int slot[])
 {
     const int n = a->p.n;
-    int cur[COV_MAX_DRONES];
+    int cur[COV_MAX_DRONES], any = 0;
     for (int d = 0; d < n; d++)
         cur[d] = L->ub[d][COV_NUM_ACTIONS];
     for (int i = 0; i < n; i++) {
@@ -592,6 +597,7 @@ static void imp_slots_blocked(const cov_agent *a, const imp_local *L, const int 
         int blocked = 0;
         for (int j = 0; j < n; j++)
             blocked |= (j != i) & (cur[j] == t);
+        any |= blocked;
         if (blocked) {
             slot[i] = COV_NUM_ACTIONS;
         } else {
@@ -599,6 +605,7 @@ static void imp_slots_blocked(const cov_agent *a, const imp_local *L, const int 
             slot[i] = dig[i];
         }
     }
+    return any;
 }
 
 /* Drone j's tables at a state: t[d 7 + k] = U[d][cell of slot k], then
@@ -703,52 +710,24 @@ static double imp_joint_value(const cov_agent *a, const imp_local *L, const doub
     return imp_value(a, L, t, sl);
 }
 
-/* Every joint action's value from tables t, in joint order: out[A] if out
- * is not NULL; returns the maximum. Digit 0, the fastest, is added last so
- * only the changed levels are recomputed; a joint action with a move that
- * can be blocked is valued on its own slots. Each value has the same bits
- * as imp_value's. */
-static double imp_enumerate(const cov_agent *a, const imp_local *L, const double *t, double *out)
+/* The geometry's per-joint-action part (gidx, blk), in joint order: digit
+ * 0, the fastest, is added last so only the changed levels are recomputed. */
+static void imp_joint_geometry(const cov_agent *a, imp_local *L)
 {
-    const int n = a->p.n, nj = a->nj, S = COV_IMP_SLOTS;
+    const int n = a->p.n, nj = a->nj, view = a->view;
     int dig[COV_MAX_DRONES] = {0};
-    double part[COV_MAX_DRONES + 1];
     /* cpart[d]: a pair (d', e), d <= d' < e, can block at these digits */
     int cpart[COV_MAX_DRONES + 1];
     /* gpart[d]: the gap's terms of drones d .. n-1 (view) */
     int gpart[COV_MAX_DRONES + 1];
-    const int view = a->view;
-    const double *wt = t + imp_w_at(a);
-    part[n] = 0.0;
     cpart[n] = 0;
     gpart[n] = a->map_cells;
     for (int d = n - 1; d >= 1; d--) {
-        part[d] = imp_level(n, t, dig, d, part[d + 1]);
-        cpart[d] = cpart[d + 1] | imp_conflict_level(n, L, dig, d);
+        cpart[d] = cpart[d + 1] | (L->near && imp_conflict_level(n, L, dig, d));
         gpart[d] = view ? imp_gap_level(n, L, dig, d, gpart[d + 1]) : 0;
     }
-    const double *pt = t + n * S;
-    double best = 0.0;
-    for (int A = 0;;) {
-        /* drone 0's six actions at the other drones' digits: level 0 of
-         * imp_level (its own term, then its pairs in order) */
-        const double *row[COV_MAX_DRONES] = {0};
-        const int32_t *grow[COV_MAX_DRONES] = {0};
-        unsigned c0 = 0;
-        for (int e = 1; e < n; e++) {
-            /* pair (0, e) is e - 1; drone 0's slot is the fastest index */
-            row[e] = pt + (e - 1) * S * S + dig[e] * S;
-            grow[e] = L->go[e - 1][dig[e]];
-            c0 |= L->cm[e - 1][dig[e]];
-        }
-        /* the six values side by side (each summed in imp_value's order) */
-        const double p1 = part[1 < n ? 1 : n];
-        double v[COV_NUM_ACTIONS];
-        for (int a0 = 0; a0 < COV_NUM_ACTIONS; a0++)
-            v[a0] = p1 + t[a0];
-        for (int e = 1; e < n; e++)
-            for (int a0 = 0; a0 < COV_NUM_ACTIONS; a0++)
-                v[a0] += row[e][a0];
+    for (int A = 0, grp = 0;; grp++) {
+        const int c1 = cpart[1 < n ? 1 : n];
         if (view) {
             int g[COV_NUM_ACTIONS];
             const int g1 = gpart[1 < n ? 1 : n];
@@ -756,24 +735,87 @@ static double imp_enumerate(const cov_agent *a, const imp_local *L, const double
                 g[a0] = g1 - L->gm[0][a0];
             for (int e = 1; e < n; e++)
                 for (int a0 = 0; a0 < COV_NUM_ACTIONS; a0++)
-                    g[a0] += grow[e][a0];
+                    g[a0] += L->go[e - 1][dig[e]][a0];
             for (int a0 = 0; a0 < COV_NUM_ACTIONS; a0++)
-                v[a0] += wt[view_gap_index(g[a0])];
+                L->gidx[A + a0] = (uint8_t)view_gap_index(g[a0]);
+        } else {
+            for (int a0 = 0; a0 < COV_NUM_ACTIONS; a0++)
+                L->gidx[A + a0] = 0;
         }
-        if (cpart[1 < n ? 1 : n] || c0) {
+        unsigned c0 = 0, m = 0;
+        for (int e = 1; e < n; e++)
+            c0 |= L->cm[e - 1][dig[e]];
+        if (c1 || c0) {
             for (int a0 = 0; a0 < COV_NUM_ACTIONS; a0++) {
-                if (cpart[1 < n ? 1 : n] || (c0 >> a0 & 1u)) {
-                    /* a joint action whose move can be blocked: its own
-                     * afterstate, when a move is blocked indeed (else the
-                     * value above, which has the same bits) */
-                    int sl[COV_MAX_DRONES], blocked = 0;
+                if (c1 || (c0 >> a0 & 1u)) {
+                    /* a joint action whose move can be blocked: is it? */
+                    int sl[COV_MAX_DRONES];
                     dig[0] = a0;
-                    imp_slots_blocked(a, L, dig, sl);
-                    for (int d = 0; d < n; d++)
-                        blocked |= sl[d] != dig[d];
-                    if (blocked)
-                        v[a0] = imp_value(a, L, t, sl);
+                    if (imp_slots_blocked(a, L, dig, sl))
+                        m |= 1u << a0;
                 }
+            }
+            dig[0] = 0;
+        }
+        L->blk[grp] = (uint8_t)m;
+        A += COV_NUM_ACTIONS;
+        if (A >= nj)
+            break;
+        int l = 1;
+        while (++dig[l] == COV_NUM_ACTIONS) {
+            dig[l] = 0;
+            l++;
+        }
+        for (int d = l; d >= 1; d--) {
+            cpart[d] = cpart[d + 1] | (L->near && imp_conflict_level(n, L, dig, d));
+            gpart[d] = view ? imp_gap_level(n, L, dig, d, gpart[d + 1]) : 0;
+        }
+    }
+}
+
+/* Every joint action's value from tables t, in joint order: out[A] if out
+ * is not NULL; returns the maximum. Digit 0, the fastest, is added last so
+ * only the changed levels are recomputed; a joint action with a move that
+ * is blocked (the geometry's blk) is valued on its own slots. Each value has
+ * the same bits as imp_value's. */
+static double imp_enumerate(const cov_agent *a, const imp_local *L, const double *t, double *out)
+{
+    const int n = a->p.n, nj = a->nj, S = COV_IMP_SLOTS;
+    int dig[COV_MAX_DRONES] = {0};
+    double part[COV_MAX_DRONES + 1];
+    const int view = a->view;
+    const double *wt = t + imp_w_at(a);
+    part[n] = 0.0;
+    for (int d = n - 1; d >= 1; d--)
+        part[d] = imp_level(n, t, dig, d, part[d + 1]);
+    const double *pt = t + n * S;
+    double best = 0.0;
+    for (int A = 0, grp = 0;; grp++) {
+        /* drone 0's six actions at the other drones' digits: level 0 of
+         * imp_level (its own term, then its pairs in order), side by side */
+        const double p1 = part[1 < n ? 1 : n];
+        double v[COV_NUM_ACTIONS];
+        for (int a0 = 0; a0 < COV_NUM_ACTIONS; a0++)
+            v[a0] = p1 + t[a0];
+        for (int e = 1; e < n; e++) {
+            /* pair (0, e) is e - 1; drone 0's slot is the fastest index */
+            const double *row = pt + (e - 1) * S * S + dig[e] * S;
+            for (int a0 = 0; a0 < COV_NUM_ACTIONS; a0++)
+                v[a0] += row[a0];
+        }
+        if (view) {
+            const uint8_t *gi = L->gidx + A;
+            for (int a0 = 0; a0 < COV_NUM_ACTIONS; a0++)
+                v[a0] += wt[gi[a0]];
+        }
+        const unsigned m = L->blk[grp];
+        for (int a0 = 0; m && a0 < COV_NUM_ACTIONS; a0++) {
+            if (m >> a0 & 1u) {
+                /* a move blocked indeed: the value of its own afterstate */
+                int sl[COV_MAX_DRONES];
+                dig[0] = a0;
+                imp_slots_blocked(a, L, dig, sl);
+                v[a0] = imp_value(a, L, t, sl);
             }
         }
         for (int a0 = 0; a0 < COV_NUM_ACTIONS; a0++, A++) {
@@ -783,18 +825,15 @@ static double imp_enumerate(const cov_agent *a, const imp_local *L, const double
                 best = v[a0];
         }
         dig[0] = 0;
-        if (A == nj)
+        if (A >= nj)
             break;
         int l = 1;
         while (++dig[l] == COV_NUM_ACTIONS) {
             dig[l] = 0;
             l++;
         }
-        for (int d = l; d >= 1; d--) {
+        for (int d = l; d >= 1; d--)
             part[d] = imp_level(n, t, dig, d, part[d + 1]);
-            cpart[d] = cpart[d + 1] | (L->near && imp_conflict_level(n, L, dig, d));
-            gpart[d] = view ? imp_gap_level(n, L, dig, d, gpart[d + 1]) : 0;
-        }
     }
     return best;
 }
@@ -861,16 +900,22 @@ static double imp_qmax(const cov_agent *a, int j, const cov_state *s)
     return imp_enumerate(a, L, t, NULL);
 }
 
+/* No entry of a table is a NaN. */
+static int no_nan(const double *x, int count)
+{
+    int real = 1;
+    for (int k = 0; k < count; k++)
+        real &= x[k] == x[k];
+    return real;
+}
+
 /* The bytes of two tables agree (equal values could differ in the sign of
- * a zero). */
+ * a zero). Tables that hold a NaN are taken as different (which is safe):
+ * two tables are the same when their bytes agree and x has no NaN, which
+ * the caller checks once (no_nan). */
 static int same_bytes(const double *x, const double *y, int count)
 {
-    /* equal values of the same sign have the same bytes (a NaN compares
-     * unequal: the tables are then taken as different, which is safe) */
-    for (int k = 0; k < count; k++)
-        if (!(x[k] == y[k]) || !signbit(x[k]) != !signbit(y[k]))
-            return 0;
-    return 1;
+    return memcmp(x, y, (size_t)count * sizeof *x) == 0;
 }
 
 /* Pure joint action A is a correlated equilibrium of the stage game: no
@@ -1006,8 +1051,9 @@ static void imp_decide_greedy(cov_agent *a, const cov_state *s, cov_rng *rng, co
     const int n = a->p.n, nj = a->nj, tl = imp_tab_len(a);
     const imp_local *L = imp_local_cached(a, s);
     double *sum = a->tab[n];
-    int same = 1;
-    for (int j = 0; j < n; j++) {
+    imp_tables(a, a->theta[0], L, a->tab[0]);
+    int same = no_nan(a->tab[0], tl);
+    for (int j = 1; j < n; j++) {
         imp_tables(a, a->theta[j], L, a->tab[j]);
         same = same && same_bytes(a->tab[j], a->tab[0], tl);
     }
@@ -1355,11 +1401,19 @@ static void imp_team_td(const cov_agent *a, const cov_state *s, int joint, const
     if (!terminal) {
         imp_local tmp;
         const imp_local *L = imp_local_of(a, s2, &tmp);
+        int real[COV_MAX_DRONES]; /* t[k] has no NaN: 1, 0, or -1 not known yet */
         for (int j = 0; j < n; j++) {
             imp_tables(a, a->theta[j], L, t[j]);
+            real[j] = -1;
             int k = 0;
-            while (k < j && !same_bytes(t[k], t[j], tl))
-                k++;
+            for (; k < j; k++) {
+                if (!same_bytes(t[k], t[j], tl))
+                    continue;
+                if (real[k] < 0)
+                    real[k] = no_nan(t[k], tl);
+                if (real[k])
+                    break;
+            }
             qm[j] = k < j ? qm[k] : (double)(cov_real)imp_enumerate(a, L, t[j], NULL);
         }
     }

@@ -94,8 +94,10 @@
  * a_e: the target of one of the two is where the other is or goes; near: any
  * bit set); with view, the mapped field cells in each slot's footprint and
  * twice the cells each pair's footprints share at each pair of slots
- * (go[p][slot of e][slot of d]). It depends on the state, the map and the
- * camera, never on theta. */
+ * (go[p][slot of e][slot of d]); and for every joint action, the W index of
+ * its gap as if no move were blocked (gidx) and, six joint actions at a time
+ * (drone 0's actions), which have a move that is blocked indeed (blk bit
+ * a_0). It depends on the state, the map and the camera, never on theta. */
 typedef struct cov_imp_local {
     cov_pos at[COV_MAX_DRONES][COV_IMP_SLOTS];
     int ub[COV_MAX_DRONES][COV_IMP_SLOTS];
@@ -106,6 +108,8 @@ typedef struct cov_imp_local {
     int near;
     int32_t gm[COV_MAX_DRONES][COV_IMP_SLOTS];
     int32_t go[COV_MAX_PAIRS + 1][COV_IMP_SLOTS][COV_IMP_SLOTS];
+    uint8_t gidx[COV_MAX_JOINT];
+    uint8_t blk[COV_MAX_JOINT / COV_NUM_ACTIONS];
 } cov_imp_local;
 
 typedef enum cov_agent_status {
