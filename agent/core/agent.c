@@ -479,12 +479,26 @@ static void imp_local_init(const cov_agent *a, const cov_state *s, imp_local *L)
     int32_t *ix = L->ix + n * S, *ix2 = L->ix2 + n * S;
     for (int d = 0, p = 0; d < n; d++) {
         for (int e = d + 1; e < n; e++, p++) {
-            for (int kd = 0; kd < S; kd++) {
-                for (int ke = 0; ke < S; ke++) {
-                    const int k = (p * S + ke) * S + kd; /* d's slot fastest */
-                    ix[k] = imp_pair_entry(a, p, L->at[d][kd], L->at[e][ke]);
-                    ix2[k] = a->pcell ? imp_pcell_entry(a, p, L->at[d][kd], L->at[e][ke]) : -1;
+            /* into local arrays first: a store into L could change a's
+             * layout as far as the compiler knows, which would then be read
+             * again for every entry */
+            int32_t pe[COV_IMP_SLOTS * COV_IMP_SLOTS], pc[COV_IMP_SLOTS * COV_IMP_SLOTS];
+            cov_pos ud[COV_IMP_SLOTS], ve[COV_IMP_SLOTS];
+            for (int k = 0; k < S; k++) {
+                ud[k] = L->at[d][k];
+                ve[k] = L->at[e][k];
+            }
+            const int pcell = a->pcell;
+            for (int ke = 0; ke < S; ke++) {
+                for (int kd = 0; kd < S; kd++) {
+                    const int k = ke * S + kd; /* d's slot fastest */
+                    pe[k] = imp_pair_entry(a, p, ud[kd], ve[ke]);
+                    pc[k] = pcell ? imp_pcell_entry(a, p, ud[kd], ve[ke]) : -1;
                 }
+            }
+            for (int k = 0; k < S * S; k++) {
+                ix[p * S * S + k] = pe[k];
+                ix2[p * S * S + k] = pc[k];
             }
             if (a->view)
                 view_pair_overlaps(rect[d], rect[e], L->go[p]);
@@ -746,14 +760,28 @@ static void imp_joint_geometry(const cov_agent *a, imp_local *L)
         for (int e = 1; e < n; e++)
             c0 |= L->cm[e - 1][dig[e]];
         if (c1 || c0) {
+            /* a joint action whose move can be blocked: is it? Drone 0
+             * moves first, so with no pair (0, e) that can block at a_0 it
+             * moves, and blocks no one: then only the other drones can be
+             * blocked, by each other, the same for every such a_0 (found
+             * once, at the first) */
+            int free_done = 0, free_blocked = 0;
             for (int a0 = 0; a0 < COV_NUM_ACTIONS; a0++) {
-                if (c1 || (c0 >> a0 & 1u)) {
-                    /* a joint action whose move can be blocked: is it? */
-                    int sl[COV_MAX_DRONES];
+                int sl[COV_MAX_DRONES], b;
+                if (c0 >> a0 & 1u) {
                     dig[0] = a0;
-                    if (imp_slots_blocked(a, L, dig, sl))
-                        m |= 1u << a0;
+                    b = imp_slots_blocked(a, L, dig, sl);
+                } else if (c1) {
+                    if (!free_done) {
+                        dig[0] = a0;
+                        free_blocked = imp_slots_blocked(a, L, dig, sl);
+                        free_done = 1;
+                    }
+                    b = free_blocked;
+                } else {
+                    b = 0;
                 }
+                m |= (unsigned)b << a0;
             }
             dig[0] = 0;
         }
