@@ -724,6 +724,20 @@ static double imp_joint_value(const cov_agent *a, const imp_local *L, const doub
     return imp_value(a, L, t, sl);
 }
 
+/* The odometer of joint actions whose digit 0 (drone 0's action) is
+ * enumerated apart: the next digits 1 .. n-1 (the caller stops at the last
+ * joint action); returns the highest digit that changed (every digit from
+ * it down to 1 did). */
+static inline int imp_next_digits(int dig[])
+{
+    int l = 1;
+    while (++dig[l] == COV_NUM_ACTIONS) {
+        dig[l] = 0;
+        l++;
+    }
+    return l;
+}
+
 /* The geometry's per-joint-action part (gidx, blk), in joint order: digit
  * 0, the fastest, is added last so only the changed levels are recomputed. */
 static void imp_joint_geometry(const cov_agent *a, imp_local *L)
@@ -789,11 +803,7 @@ static void imp_joint_geometry(const cov_agent *a, imp_local *L)
         A += COV_NUM_ACTIONS;
         if (A >= nj)
             break;
-        int l = 1;
-        while (++dig[l] == COV_NUM_ACTIONS) {
-            dig[l] = 0;
-            l++;
-        }
+        const int l = imp_next_digits(dig);
         for (int d = l; d >= 1; d--) {
             cpart[d] = cpart[d + 1] | (L->near && imp_conflict_level(n, L, dig, d));
             gpart[d] = view ? imp_gap_level(n, L, dig, d, gpart[d + 1]) : 0;
@@ -855,11 +865,7 @@ static double imp_enumerate(const cov_agent *a, const imp_local *L, const double
         dig[0] = 0;
         if (A >= nj)
             break;
-        int l = 1;
-        while (++dig[l] == COV_NUM_ACTIONS) {
-            dig[l] = 0;
-            l++;
-        }
+        const int l = imp_next_digits(dig);
         for (int d = l; d >= 1; d--)
             part[d] = imp_level(n, t, dig, d, part[d + 1]);
     }
