@@ -325,6 +325,66 @@ static void test_improved_sizes_and_params(void **state)
     assert_int_equal(cov_agent_init(&A1, &bad), COV_AGENT_OK);
 }
 
+/* Every value the greedy decision enumerates (its per-state geometry: the
+ * gap index of every joint action, which moves are blocked indeed) equals
+ * cov_agent_q of the same joint action, which follows the simulator's rule
+ * on its own, bit for bit; and the maximum is cov_agent_qmax. Drones packed
+ * in a 3 x 3 x 3 box (most joint actions have a move that can be blocked,
+ * many one that is), with a map of the field and a camera, 2 to 4 drones,
+ * random theta (the same in every copy: the decision's values are then
+ * drone 0's Q). */
+static void test_improved_enumeration_exact(void **state)
+{
+    (void)state;
+    NEED_IMPROVED();
+    uint32_t x = 12345u;
+#define NEXT() (x = x * 1664525u + 1013904223u, x >> 8)
+    for (int n = 2; n <= COV_MAX_DRONES && n <= 4; n++) {
+        for (int c = 0; c < 4; c++) {
+            cov_agent_params p = improved_params(0, n);
+            p.share = c % 2;
+            p.view = 1;
+            p.avoid_stay = 0; /* every joint action's value stays in prob */
+            assert_int_equal(cov_agent_init(&A0, &p), COV_AGENT_OK);
+            int half[COV_MAX_Z] = {0};
+            for (int z = 1; z < p.nz; z++)
+                half[z] = c / 2 ? z - 1 : (z + 1) / 2;
+            cov_agent_set_camera(&A0, half);
+            fill_theta(&A0, 1, 77u + (uint32_t)(4 * n + c));
+            uint64_t seen[COV_MAP_WORDS];
+            for (int k = 0; k < COV_MAP_WORDS; k++)
+                seen[k] = ((uint64_t)NEXT() << 40) ^ ((uint64_t)NEXT() << 16) ^ NEXT();
+            for (int trial = 0; trial < 40; trial++) {
+                cov_state s;
+                memset(&s, 0, sizeof s);
+                for (int d = 0; d < n; d++) {
+                    int again;
+                    do {
+                        s.p[d].x = (uint8_t)(2 + NEXT() % 3);
+                        s.p[d].y = (uint8_t)(2 + NEXT() % 3);
+                        s.p[d].z = (uint8_t)(1 + NEXT() % 3);
+                        again = 0;
+                        for (int e = 0; e < d; e++)
+                            again |= s.p[e].x == s.p[d].x && s.p[e].y == s.p[d].y &&
+                                     s.p[e].z == s.p[d].z;
+                    } while (again);
+                }
+                cov_agent_observe(&A0, &s, seen); /* the map grows (every copy alike) */
+                cov_decision d;
+                cov_agent_decide(&A0, &s, 0.0, &A0.shared, &d);
+                cov_real best = cov_agent_q(&A0, 0, &s, 0);
+                for (int A = 0; A < A0.nj; A++) {
+                    const cov_real q = cov_agent_q(&A0, 0, &s, A);
+                    assert_true((cov_real)A0.prob[A] == q);
+                    best = q > best ? q : best;
+                }
+                assert_true(cov_agent_qmax(&A0, 0, &s) == best);
+            }
+        }
+    }
+#undef NEXT
+}
+
 /* The factored Q: the maximum the decision and the TD error use equals the
  * brute-force maximum of cov_agent_q over every joint action, for 2, 3 and
  * 4 drones. */
@@ -778,6 +838,7 @@ int main(void)
         cmocka_unit_test(test_replicas_and_digest),
         cmocka_unit_test(test_improved_sizes_and_params),
         cmocka_unit_test(test_improved_q_and_max),
+        cmocka_unit_test(test_improved_enumeration_exact),
         cmocka_unit_test(test_improved_td_update),
         cmocka_unit_test(test_improved_decide),
         cmocka_unit_test(test_improved_afterstate),
