@@ -66,6 +66,17 @@ if [ "${COV_TABLE_ONLY:-0}" != 1 ]; then
 mkdir -p "$OUT"
 touch "$MARK"
 
+# the step cost first, on a machine the runs do not load yet: covbench ce
+# three times (its decision_us_* and step_us_* lines), for the table
+COVBENCH="$BUILD/bin/covbench"
+if [ -x "$COVBENCH" ]; then
+  [ -f "$OUT/covbench-ce.txt" ] && mv "$OUT/covbench-ce.txt" "$OUT/covbench-ce.txt.~$(date +%Y%m%dT%H%M%S)~"
+  for _ in 1 2 3; do
+    "$COVBENCH" ce | grep -E '^(decision|step)_us' >> "$OUT/covbench-ce.txt"
+  done
+  echo "improved: covbench ce (3 runs)"
+fi
+
 # run NAME INI EPISODES METHOD SEEDS...
 run() {
   local name=$1 ini=$2 eps=$3 method=$4; shift 4
@@ -264,7 +275,25 @@ def verdicts():
                 and st["succ"] >= 0.9, f(st["succ"]), st["succ"])
             row("4 drones: a run under 60 s (slowest seed)", exp,
                 st["wall"] is not None and st["wall"] < 60, f"{f(st['wall'], 1)} s", st["wall"])
+    st = bench.get("step_us_n4")
+    row(f"4 drones: one env step <= 20 us (covbench ce step_us_n4, median of {len(st or [])} runs)",
+        "exp7-four-drones", st is not None and statistics.median(st) <= 20,
+        f"{statistics.median(st):.2f} us" if st else "-", st)
     return out
+
+# covbench ce's figures (name -> the values of its runs)
+bench = {}
+bf = out / "covbench-ce.txt"
+if bf.is_file():
+    for line in bf.read_text().splitlines():
+        k, _, v = line.partition(": ")
+        try:
+            bench.setdefault(k, []).append(float(v))
+        except ValueError:
+            pass
+steps = ["| figure | median | runs |", "|---|---|---|"] + [
+    f"| `{k}` | {statistics.median(v):.3f} us | {', '.join(f'{x:.3f}' for x in v)} |"
+    for k, v in sorted(bench.items())]
 
 text = f"""# method = paper beside method = improved
 
@@ -324,6 +353,19 @@ re-learning after the change.
 | variant | episodes | seeds | greedy success | steps / optimal | wall_s |
 |---|---|---|---|---|---|
 """ + "\n".join(abl) + """
+
+## The step cost
+
+`covbench ce`, run three times before the trainings (`covbench-ce.txt` in
+the runs folder): the greedy decision (`decision_us_*`) and one whole
+training env step as covtrain runs it (`step_us_*`: observation, decision,
+world step, TD errors; an episode's end and the next start left out), for
+2 drones (experiment 1, after 500 episodes), 3 (`_n3`, experiment 6, after
+300), 4 (`_n4`, experiment 7 after 3,000 episodes, epsilon at its floor;
+`_n4_explore` after 20). Microseconds on this machine, which other jobs
+share.
+
+""" + "\n".join(steps) + """
 
 ## The issue's targets
 
