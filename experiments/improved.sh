@@ -276,9 +276,9 @@ def verdicts():
             row("4 drones: a run under 60 s (slowest seed)", exp,
                 st["wall"] is not None and st["wall"] < 60, f"{f(st['wall'], 1)} s", st["wall"])
     st = bench.get("step_us_n4")
-    row(f"4 drones: one env step <= 20 us (covbench ce step_us_n4, median of {len(st or [])} runs)",
+    row("4 drones: one env step <= 20 us (covbench ce step_us_n4)",
         "exp7-four-drones", st is not None and statistics.median(st) <= 20,
-        f"{statistics.median(st):.2f} us" if st else "-", st)
+        f"{statistics.median(st):.2f} us ({len(st)} runs)" if st else "-", st)
     return out
 
 # covbench ce's figures (name -> the values of its runs)
@@ -288,9 +288,10 @@ if bf.is_file():
     for line in bf.read_text().splitlines():
         k, _, v = line.partition(": ")
         try:
-            bench.setdefault(k, []).append(float(v))
+            x = float(v)
         except ValueError:
-            pass
+            continue  # not a figure
+        bench.setdefault(k, []).append(x)
 steps = ["| figure | median | runs |", "|---|---|---|"] + [
     f"| `{k}` | {statistics.median(v):.3f} us | {', '.join(f'{x:.3f}' for x in v)} |"
     for k, v in sorted(bench.items())]

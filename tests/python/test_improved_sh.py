@@ -92,7 +92,7 @@ def test_targets_without_data_say_so(tmp_path):
     assert "| exp1-baseline-500 | improved | 500 | 2 | - | - | n/a | 1.50 (1.50) | 0 |" in text
     targets = [l for l in text.split("## The issue's targets")[1].splitlines()
                if l.startswith("| ") and not l.startswith("| target")]
-    assert len(targets) == 5, targets
+    assert len(targets) == 6, targets
     judged = "| 3 drones: a run under 30 s with the oracle (slowest seed) | exp6-three-drones " \
         "| 1.5 s | yes |"
     # the 3-drone runs' wall time is known: that target alone is judged
@@ -100,3 +100,25 @@ def test_targets_without_data_say_so(tmp_path):
     assert all(l.endswith("| no data |") for l in targets if l != judged), targets
     assert "| exp1-baseline-500 | - at - | no data |" in text
     assert "| exp7-four-drones | - s | no data |" in text
+    # no covbench ce figures in the folder: the step target has no data
+    assert "| 4 drones: one env step <= 20 us (covbench ce step_us_n4) | exp7-four-drones | - " \
+        "| no data |" in text
+
+
+def test_step_target_from_the_bench_figures(tmp_path):
+    # the step cost comes from covbench-ce.txt (three runs' lines): the
+    # median against 20 us, met or not; the figures in their own table
+    for values, met in (("17.2 25.0 18.1", "yes"), ("19.0 21.5 20.5", "NO")):
+        out = tmp_path / f"imp-{met}"
+        out.mkdir()
+        (out / ".improved-runs").touch()
+        lines = "".join(f"step_us_n4: {v}\ndecision_us_n4: 9.5\n" for v in values.split())
+        (out / "covbench-ce.txt").write_text(lines + "not a figure\n")
+        r = improved(out.name, cwd=tmp_path, COV_TABLE_ONLY="1")
+        assert r.returncode == 0, r.stderr
+        text = (out / "results-improved.md").read_text()
+        med = sorted(float(v) for v in values.split())[1]
+        assert (f"| 4 drones: one env step <= 20 us (covbench ce step_us_n4) | exp7-four-drones "
+                f"| {med:.2f} us (3 runs) | {met} |") in text, text
+        assert f"| `step_us_n4` | {med:.3f} us | " in text, text
+        assert "| `decision_us_n4` | 9.500 us | 9.500, 9.500, 9.500 |" in text, text
