@@ -67,12 +67,13 @@ mkdir -p "$OUT"
 touch "$MARK"
 
 # the step cost first, on a machine the runs do not load yet: covbench ce
-# three times (its decision_us_* and step_us_* lines), for the table
+# three times (its decision_us_* and step_us_* lines: method = improved),
+# for the table
 COVBENCH="$BUILD/bin/covbench"
 if [ -x "$COVBENCH" ]; then
   [ -f "$OUT/covbench-ce.txt" ] && mv "$OUT/covbench-ce.txt" "$OUT/covbench-ce.txt.~$(date +%Y%m%dT%H%M%S)~"
   for _ in 1 2 3; do
-    "$COVBENCH" ce | grep -E '^(decision|step)_us' >> "$OUT/covbench-ce.txt"
+    "$COVBENCH" ce | grep -E '^(decision|step)_us_' >> "$OUT/covbench-ce.txt"
   done
   echo "improved: covbench ce (3 runs)"
 fi
@@ -287,6 +288,8 @@ bf = out / "covbench-ce.txt"
 if bf.is_file():
     for line in bf.read_text().splitlines():
         k, _, v = line.partition(": ")
+        if not k.startswith(("decision_us_", "step_us_")):
+            continue  # (decision_us alone is the paper's method's)
         try:
             x = float(v)
         except ValueError:

@@ -460,6 +460,8 @@ static void view_pair_overlaps(int ru[][4], int rv[][4], int32_t go[COV_IMP_SLOT
 
 static void imp_joint_geometry(const cov_agent *a, imp_local *L);
 
+_Static_assert(COV_IMP_GAP <= 256, "the geometry keeps a gap's W index in a byte (gidx)");
+
 static void imp_local_init(const cov_agent *a, const cov_state *s, imp_local *L)
 {
     const int n = a->p.n, S = COV_IMP_SLOTS;

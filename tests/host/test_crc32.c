@@ -37,7 +37,7 @@ static void equals_bitwise(void **st)
         buf[i] = (unsigned char)x;
     }
     for (size_t off = 0; off < 8; off++)
-        for (size_t len = 0; off + len <= sizeof buf; len += 1 + len / 3)
+        for (size_t len = 0; off + len <= sizeof buf; len++)
             assert_int_equal(cov_crc32(0, buf + off, len), crc_bitwise(0, buf + off, len));
 }
 

@@ -1,7 +1,7 @@
 /* The serial link's framing (cov/frame.h): COBS with a CRC-32. Round trips
  * of every length class, every single-bit error in a frame, truncated
  * frames, garbage and idle zeros between frames, overlong frames, sequence
- * gaps; the CRC against the bitwise rule and the checkpoints' cov_crc32. */
+ * gaps; the CRC (and the checkpoints' cov_crc32) against the bitwise rule. */
 #include <setjmp.h>
 #include <stdarg.h>
 #include <stddef.h>
@@ -34,6 +34,18 @@ static int feed(cov_frame_rx *rx, const uint8_t *b, int n)
     return good;
 }
 
+/* CRC-32 by its definition, bit by bit */
+static uint32_t crc_bitwise(uint32_t crc, const uint8_t *p, size_t len)
+{
+    crc = ~crc;
+    for (size_t i = 0; i < len; i++) {
+        crc ^= p[i];
+        for (int k = 0; k < 8; k++)
+            crc = (crc >> 1) ^ (0xEDB88320u & (0u - (crc & 1u)));
+    }
+    return ~crc;
+}
+
 static void test_crc(void **state)
 {
     (void)state;
@@ -45,7 +57,8 @@ static void test_crc(void **state)
         int len = (int)(cov_rng_next(&r) % 600u);
         fill(&r, payload, len, 1);
         assert_int_equal(cov_frame_crc32(0, payload, (size_t)len),
-                         cov_crc32(0, payload, (size_t)len));
+                         crc_bitwise(0, payload, (size_t)len));
+        assert_int_equal(cov_crc32(0, payload, (size_t)len), crc_bitwise(0, payload, (size_t)len));
         /* chaining is the same as one call */
         int cut = len ? (int)(cov_rng_next(&r) % (uint32_t)len) : 0;
         assert_int_equal(cov_frame_crc32(cov_frame_crc32(0, payload, (size_t)cut), payload + cut,

@@ -6,9 +6,10 @@
  *
  * The tables: t[0][n] is the CRC register after the eight bit steps of byte
  * n, t[k][n] = (t[k-1][n] >> 8) ^ t[0][t[k-1][n] & 0xff] (the same byte k
- * bytes earlier). tests/host/test_crc32.c checks it against the bit-by-bit
- * definition on every length and alignment; tests/pil/test_frame.c the
- * standard check value and chaining through cov_frame_crc32. */
+ * bytes earlier). tests/host/test_crc32.c checks cov_crc32 against the
+ * bit-by-bit definition on every length up to 1,031 bytes at 8 alignments,
+ * tests/pil/test_frame.c cov_frame_crc32 on random lengths, the standard
+ * check value and chaining. */
 #ifndef COV_CRC32_IMPL_H
 #define COV_CRC32_IMPL_H
 
