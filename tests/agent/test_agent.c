@@ -325,6 +325,13 @@ static void test_improved_sizes_and_params(void **state)
     assert_int_equal(cov_agent_init(&A1, &bad), COV_AGENT_OK);
 }
 
+/* The next 24 bits of a linear congruential sequence */
+static uint32_t lcg_next(uint32_t *x)
+{
+    *x = *x * 1664525u + 1013904223u;
+    return *x >> 8;
+}
+
 /* Every value the greedy decision enumerates (its per-state geometry: the
  * gap index of every joint action, which moves are blocked indeed) equals
  * cov_agent_q of the same joint action, which follows the simulator's rule
@@ -338,7 +345,7 @@ static void test_improved_enumeration_exact(void **state)
     (void)state;
     NEED_IMPROVED();
     uint32_t x = 12345u;
-#define NEXT() (x = x * 1664525u + 1013904223u, x >> 8)
+#define NEXT() lcg_next(&x)
     for (int n = 2; n <= COV_MAX_DRONES && n <= 4; n++) {
         for (int c = 0; c < 4; c++) {
             cov_agent_params p = improved_params(0, n);
@@ -352,8 +359,10 @@ static void test_improved_enumeration_exact(void **state)
             cov_agent_set_camera(&A0, half);
             fill_theta(&A0, 1, 77u + (uint32_t)(4 * n + c));
             uint64_t seen[COV_MAP_WORDS];
-            for (int k = 0; k < COV_MAP_WORDS; k++)
-                seen[k] = ((uint64_t)NEXT() << 40) ^ ((uint64_t)NEXT() << 16) ^ NEXT();
+            for (int k = 0; k < COV_MAP_WORDS; k++) {
+                const uint64_t hi = NEXT(), mid = NEXT(), lo = NEXT();
+                seen[k] = hi << 40 ^ mid << 16 ^ lo;
+            }
             for (int trial = 0; trial < 40; trial++) {
                 cov_state s;
                 memset(&s, 0, sizeof s);
