@@ -7,18 +7,8 @@
 #include <stdint.h>
 #include <cmocka.h>
 
+#include "../crc_bitwise.h"
 #include "cov/ckpt.h"
-
-static uint32_t crc_bitwise(uint32_t crc, const unsigned char *p, size_t len)
-{
-    crc = ~crc;
-    for (size_t i = 0; i < len; i++) {
-        crc ^= p[i];
-        for (int k = 0; k < 8; k++)
-            crc = (crc >> 1) ^ (0xEDB88320u & (0u - (crc & 1u)));
-    }
-    return ~crc;
-}
 
 static void check_value(void **st)
 {

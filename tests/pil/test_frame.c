@@ -11,6 +11,7 @@
 
 #include <cmocka.h>
 
+#include "../crc_bitwise.h"
 #include "cov/ckpt.h"
 #include "cov/frame.h"
 #include "cov/rng.h"
@@ -32,18 +33,6 @@ static int feed(cov_frame_rx *rx, const uint8_t *b, int n)
     for (int k = 0; k < n; k++)
         good += cov_frame_rx_byte(rx, b[k]);
     return good;
-}
-
-/* CRC-32 by its definition, bit by bit */
-static uint32_t crc_bitwise(uint32_t crc, const uint8_t *p, size_t len)
-{
-    crc = ~crc;
-    for (size_t i = 0; i < len; i++) {
-        crc ^= p[i];
-        for (int k = 0; k < 8; k++)
-            crc = (crc >> 1) ^ (0xEDB88320u & (0u - (crc & 1u)));
-    }
-    return ~crc;
 }
 
 static void test_crc(void **state)
