@@ -74,14 +74,19 @@ endif()
 # ---------------------------------------------------------------------------
 # Portable cores: no malloc, no stdio, no OS headers.
 # ---------------------------------------------------------------------------
-add_library(cov_common INTERFACE)
-target_include_directories(cov_common INTERFACE
+# common: types, PCG32, the move rule and joint-action codec (header-only),
+# the CRC-32 and the messages' seal.
+add_library(cov_common STATIC common/core/crc32.c common/core/seal.c)
+target_include_directories(cov_common PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/common/include>
   $<BUILD_INTERFACE:${COV_GENERATED_DIR}>
   $<INSTALL_INTERFACE:include>)
 
 add_subdirectory(sim)
 add_subdirectory(agent)
+# the drone's side of the protocol, its wire format and serial framing
+# (covagent and the flight computer's firmware)
+add_subdirectory(proto)
 # The cores as a package for other projects (cmake/covswarm_install.cmake):
 # cmake --install BUILD --prefix P, then find_package(covswarm) or
 # pkg-config covswarm; in-tree, the same covswarm:: names.

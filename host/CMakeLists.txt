@@ -7,10 +7,6 @@
 #                      evaluation, episode messages, metrics, the in-process
 #                      trainer (covtrain)
 #   node   cov_node    the LCM nodes: the simulator node and the drone node
-#   dronecore cov_dronecore  the drone's side of the protocol, the serial
-#                      link's framing and the messages' wire format, portable
-#                      (no malloc, no stdio): covagent's and the flight
-#                      computer's (port/pil/)
 #   glpk   cov_glpk    GLPK's correlated-equilibrium LP, the reference the
 #                      agent's own LP is tested and benchmarked against
 
@@ -19,8 +15,7 @@ include(${PROJECT_SOURCE_DIR}/cmake/cov_version.cmake)
 cov_version_header(${CMAKE_BINARY_DIR}/generated-version)
 
 add_library(cov_files STATIC files/config.c files/field.c files/ckpt.c files/evlog.c
-                             files/outdir.c files/seal.c files/crc32.c
-                             files/cli.c)
+                             files/outdir.c files/cli.c)
 target_include_directories(cov_files PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/files/include)
 target_include_directories(cov_files PRIVATE ${CMAKE_BINARY_DIR}/generated-version)
 target_link_libraries(cov_files PUBLIC cov_sim cov_agent PkgConfig::INIH PkgConfig::LCM)
@@ -88,15 +83,10 @@ target_include_directories(cov_learn PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/learn/in
 target_include_directories(cov_learn PRIVATE ${COV_VERSION_DIR})
 target_link_libraries(cov_learn PUBLIC cov_files cov_lcmtypes)
 
-add_library(cov_dronecore STATIC dronecore/dronecore.c dronecore/msgs.c dronecore/frame.c
-                                 dronecore/pilboot.c)
-target_include_directories(cov_dronecore PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/dronecore/include)
-target_link_libraries(cov_dronecore PUBLIC cov_agent cov_sim)
-
 add_library(cov_node STATIC node/lcmnode.c node/nodeopts.c node/wire.c node/simnode.c
                             node/dronenode.c node/loops.c)
 target_include_directories(cov_node PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/node/include)
-target_link_libraries(cov_node PUBLIC cov_learn cov_dronecore)
+target_link_libraries(cov_node PUBLIC cov_learn cov_proto)
 
 add_library(cov_glpk STATIC glpk/glpk_ce.c)
 target_include_directories(cov_glpk PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/glpk/include)

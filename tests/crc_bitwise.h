@@ -1,5 +1,5 @@
 /* CRC-32 by its definition, bit by bit (reflected, polynomial 0xEDB88320):
- * the reference the tests check cov_crc32 and cov_frame_crc32 against. */
+ * the reference the tests check cov_crc32 against. */
 #ifndef COV_TESTS_CRC_BITWISE_H
 #define COV_TESTS_CRC_BITWISE_H
 

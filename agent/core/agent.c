@@ -1,6 +1,8 @@
 /* Algorithm 1 for one drone: FSR features, epsilon-greedy over the uCE of the
  * stage game, sparse TD updates of the own theta and of the replicas. */
 #include "cov/agent.h"
+#include "cov/bits.h"
+#include "cov/moves.h"
 #include "pow2.h"
 
 #include <float.h>
@@ -260,16 +262,6 @@ static inline cov_real q_at(const cov_agent *a, const cov_real *th, const int of
 
 static const cov_imp_local *imp_local_cached(cov_agent *a, const cov_state *s);
 
-static inline int popcount64(uint64_t v)
-{
-    int c = 0;
-    while (v) {
-        v &= v - 1;
-        c++;
-    }
-    return c;
-}
-
 /* The footprint of a drone at q: cells x0 .. x1, y0 .. y1. */
 static inline void view_rect(const cov_agent *a, cov_pos q, int r[4])
 {
@@ -287,7 +279,7 @@ static void view_update(cov_agent *a)
     a->lc_valid = 0; /* the cached geometry's gap terms are stale */
     a->map_cells = 0;
     for (int k = 0; k < COV_MAP_WORDS; k++)
-        a->map_cells += popcount64(a->map_foi[k]);
+        a->map_cells += cov_popcount64(a->map_foi[k]);
     for (int x = 0; x < nx; x++) {
         for (int y = 0; y < ny; y++) {
             for (int z = 1; z < nz; z++) {
@@ -390,25 +382,10 @@ static inline int view_gap_index(int g)
 
 /* ---- method = improved: the factored Q on the afterstate ---- */
 
-static inline int same_pos(cov_pos u, cov_pos v)
+/* Position t after action k alone (cov/moves.h: the simulator's rule). */
+static inline cov_pos imp_move1(const cov_agent *a, cov_pos t, int k)
 {
-    return u.x == v.x && u.y == v.y && u.z == v.z;
-}
-
-/* Position t after action k alone: one cell along an axis, clipped to the
- * grid (altitudes 1 .. nz - 1), as the simulator moves a drone. */
-static cov_pos imp_move1(const cov_agent *a, cov_pos t, int k)
-{
-    switch (k) {
-    case COV_XM: if (t.x > 0) t.x--; break;
-    case COV_XP: if (t.x + 1 < a->p.nx) t.x++; break;
-    case COV_YM: if (t.y > 0) t.y--; break;
-    case COV_YP: if (t.y + 1 < a->p.ny) t.y++; break;
-    case COV_ZM: if (t.z > 1) t.z--; break;
-    case COV_ZP: if (t.z + 1 < a->p.nz) t.z++; break;
-    default: break;
-    }
-    return t;
+    return cov_move1(t, k, a->p.nx, a->p.ny, a->p.nz);
 }
 
 typedef cov_imp_local imp_local;
@@ -513,7 +490,7 @@ static void imp_local_init(const cov_agent *a, const cov_state *s, imp_local *L)
             for (int ad = 0; l1 <= 2 && ad < COV_NUM_ACTIONS; ad++) {
                 for (int ae = 0; ae < COV_NUM_ACTIONS; ae++) {
                     cov_pos td = L->at[d][ad], te = L->at[e][ae];
-                    if (same_pos(td, s->p[e]) || same_pos(td, te) || same_pos(te, s->p[d]))
+                    if (cov_same_pos(td, s->p[e]) || cov_same_pos(td, te) || cov_same_pos(te, s->p[d]))
                         m |= (uint64_t)1 << (ad * COV_NUM_ACTIONS + ae);
                 }
             }
@@ -537,7 +514,7 @@ static int imp_local_is(const cov_agent *a, const cov_state *s)
     if (!a->lc_valid)
         return 0;
     for (int d = 0; d < a->p.n; d++)
-        if (!same_pos(a->lc_state.p[d], s->p[d]))
+        if (!cov_same_pos(a->lc_state.p[d], s->p[d]))
             return 0;
     return 1;
 }
@@ -711,10 +688,10 @@ static inline int imp_gap_level(int n, const imp_local *L, const int dig[], int 
 
 static void joint_digits(int n, int joint, int dig[])
 {
-    for (int d = 0; d < n; d++) {
-        dig[d] = joint % COV_NUM_ACTIONS;
-        joint /= COV_NUM_ACTIONS;
-    }
+    uint8_t act[COV_MAX_DRONES];
+    cov_joint_decode(n, joint, act);
+    for (int d = 0; d < n; d++)
+        dig[d] = act[d];
 }
 
 /* Q of one joint action from the tables of its state. */
@@ -878,16 +855,11 @@ static double imp_enumerate(const cov_agent *a, const imp_local *L, const double
 static void imp_after(const cov_agent *a, const cov_state *s, int joint, cov_pos at[])
 {
     const int n = a->p.n;
+    uint8_t act[COV_MAX_DRONES];
     for (int d = 0; d < n; d++)
         at[d] = s->p[d];
-    for (int i = 0; i < n; i++, joint /= COV_NUM_ACTIONS) {
-        cov_pos t = imp_move1(a, at[i], joint % COV_NUM_ACTIONS);
-        int blocked = 0;
-        for (int j = 0; j < n; j++)
-            blocked |= j != i && same_pos(at[j], t);
-        if (!blocked)
-            at[i] = t;
-    }
+    cov_joint_decode(n, joint, act);
+    cov_moves_apply(n, a->p.nx, a->p.ny, a->p.nz, at, act);
 }
 
 /* The gap's W index of the afterstate at[] (as imp_gap). */
@@ -981,7 +953,7 @@ static int imp_stays(const cov_agent *a, const imp_local *L, const cov_state *s,
     int sl[COV_MAX_DRONES];
     imp_slots(a, L, dig, sl);
     for (int d = 0; d < a->p.n; d++)
-        if (!same_pos(L->at[d][sl[d]], s->p[d]))
+        if (!cov_same_pos(L->at[d][sl[d]], s->p[d]))
             return 0;
     return 1;
 }
@@ -997,7 +969,7 @@ static int imp_find_stays(cov_agent *a, const imp_local *L, const cov_state *s)
     for (int d = 0; d < n; d++) {
         cand[d] = 0;
         for (int k = 0; k < COV_NUM_ACTIONS; k++)
-            cand[d] |= (unsigned)same_pos(L->at[d][k], s->p[d]) << k;
+            cand[d] |= (unsigned)cov_same_pos(L->at[d][k], s->p[d]) << k;
     }
     if (L->near) {
         for (int d = 0, p = 0; d < n; d++) {
@@ -1023,10 +995,10 @@ static int imp_find_stays(cov_agent *a, const imp_local *L, const cov_state *s)
     }
     for (;;) {
         if (imp_stays(a, L, s, dig)) {
-            int A = 0;
-            for (int d = n - 1; d >= 0; d--)
-                A = A * COV_NUM_ACTIONS + dig[d];
-            a->cand[nst++] = A;
+            uint8_t act[COV_MAX_DRONES];
+            for (int d = 0; d < n; d++)
+                act[d] = (uint8_t)dig[d];
+            a->cand[nst++] = cov_joint_encode(n, act);
         }
         int d = 0;
         for (; d < n; d++) {

@@ -96,20 +96,12 @@ int cov_optimal_table_fast(const cov_world *w, int16_t *dist, uint64_t nstates, 
         return succ ? cov_oracle_table_ws(w, dist, nstates, succ)
                     : cov_oracle_table(w, dist, nstates);
     for (uint32_t q = 0; q < P; q++) {
-        int x = (int)(q / (uint32_t)zl) / w->ny, y = (int)(q / (uint32_t)zl) % w->ny,
-            z = (int)(q % (uint32_t)zl) + 1;
-        for (int a = 0; a < COV_NUM_ACTIONS; a++) {
-            int tx = x, ty = y, tz = z;
-            switch (a) {
-            case COV_XM: if (tx > 0) tx--; break;
-            case COV_XP: if (tx + 1 < w->nx) tx++; break;
-            case COV_YM: if (ty > 0) ty--; break;
-            case COV_YP: if (ty + 1 < w->ny) ty++; break;
-            case COV_ZM: if (tz > 1) tz--; break;
-            default: if (tz + 1 < w->nz) tz++; break;
-            }
-            mv[q * COV_NUM_ACTIONS + (uint32_t)a] = (uint32_t)((tx * w->ny + ty) * zl + tz - 1);
-        }
+        const cov_pos p = {(uint8_t)((q / (uint32_t)zl) / (uint32_t)w->ny),
+                           (uint8_t)((q / (uint32_t)zl) % (uint32_t)w->ny),
+                           (uint8_t)(q % (uint32_t)zl + 1)};
+        for (int a = 0; a < COV_NUM_ACTIONS; a++)
+            mv[q * COV_NUM_ACTIONS + (uint32_t)a] =
+                (uint32_t)cov_pos_index(w, cov_move1(p, a, w->nx, w->ny, w->nz));
     }
     uint32_t pw[COV_MAX_DRONES];
     pw[0] = 1;

@@ -11,6 +11,7 @@
 #include <time.h>
 
 #include "cov/node.h"
+#include "cov/seal.h"
 #include "cov/wire.h"
 #include "cov_heartbeat_t.h"
 
@@ -220,7 +221,7 @@ void cov_node_heartbeat(cov_node *n, int episode, int step, const char *status, 
     unsigned char buf[256];
     int len = cov_heartbeat_t_encode(buf, 0, (int)sizeof buf, &m);
     if (len > 0) {
-        cov_wire_seal(buf, len);
+        cov_seal(buf, len);
         cov_node_publish(n, "COV_HEARTBEAT", buf, len);
     }
 }

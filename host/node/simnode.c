@@ -9,6 +9,7 @@
 #include <string.h>
 
 #include "cov/node.h"
+#include "cov/seal.h"
 #include "cov/wire.h"
 #include "cov_action_t.h"
 #include "cov_digest_t.h"
@@ -94,7 +95,7 @@ static void publish_state(cov_simnode *S, int done)
     m.n_words = (int16_t)S->words;
     m.seen_foi = seen;
     S->outlen = cov_state_t_encode(S->out, 0, (int)sizeof S->out, &m);
-    cov_wire_seal(S->out, S->outlen);
+    cov_seal(S->out, S->outlen);
     if (S->outlen > 0)
         cov_node_publish(&S->node, "COV_STATE", S->out, S->outlen);
     S->last_pub = S->node.now_us;

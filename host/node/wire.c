@@ -68,7 +68,7 @@ int cov_wire_recover_ok(const void *data, int len)
     const unsigned char *b = (const unsigned char *)data + RECOVER_LEN_AT;
     int n = (int)(int16_t)(((unsigned)b[0] << 8) | b[1]);
     return n >= 0 && n <= COV_WIRE_RECOVER_MAX && len == RECOVER_LEN_AT + 2 + n + 4 &&
-           cov_wire_sealed(data, len);
+           cov_sealed(data, len);
 }
 
 /* Where the n_drones byte of an encoded message is: the first byte in which
@@ -153,20 +153,10 @@ int cov_wire_heartbeat_ok(const void *data, int len)
     uint32_t slen = ((uint32_t)b[0] << 24) | ((uint32_t)b[1] << 16) | ((uint32_t)b[2] << 8) | b[3];
     if (slen < 1 || (int64_t)slen != (int64_t)len - HB_STRING_AT - 4 - HB_TAIL)
         return 0;
-    return b[4 + slen - 1] == 0 && cov_wire_sealed(data, len); /* NUL-terminated, intact */
-}
-
-void cov_wire_seal(unsigned char *buf, int len)
-{
-    cov_seal(buf, len);
-}
-
-int cov_wire_sealed(const void *data, int len)
-{
-    return cov_sealed(data, len);
+    return b[4 + slen - 1] == 0 && cov_sealed(data, len); /* NUL-terminated, intact */
 }
 
 int cov_wire_ok(const void *data, int len, int size)
 {
-    return len == size && cov_wire_sealed(data, len);
+    return len == size && cov_sealed(data, len);
 }

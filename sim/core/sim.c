@@ -3,6 +3,8 @@
 
 #include <math.h>
 
+#include "cov/bits.h"
+
 const char *cov_status_str(cov_status s)
 {
     switch (s) {
@@ -96,11 +98,6 @@ cov_status cov_world_init(cov_world *w, int nx, int ny, int nz, int n,
     return COV_OK;
 }
 
-static inline int popcount64(uint64_t v)
-{
-    return __builtin_popcountll(v);
-}
-
 /* seen1: cells seen by >= 1 drone; seen2: cells seen by >= 2 drones. */
 static inline void union_views(const cov_world *w, const cov_state *s,
                                uint64_t seen1[], uint64_t seen2[])
@@ -124,8 +121,8 @@ void cov_look(const cov_world *w, const cov_state *s, cov_view *v)
     union_views(w, s, seen1, seen2);
     int cov = 0, ovl = 0;
     for (int k = 0; k < w->nwords; k++) {
-        cov += popcount64(seen1[k] & w->foi.w[k]);
-        ovl += popcount64(seen2[k]);
+        cov += cov_popcount64(seen1[k] & w->foi.w[k]);
+        ovl += cov_popcount64(seen2[k]);
     }
     v->coverage = cov;
     v->overlap = ovl;
@@ -167,66 +164,17 @@ void cov_drone_terms(const cov_world *w, const cov_state *s,
                 if (j != i)
                     others |= w->fp[cov_pos_index(w, s->p[j])].w[k];
             }
-            f += popcount64(fi->w[k] & w->foi.w[k]);
-            o += popcount64(fi->w[k] & others);
+            f += cov_popcount64(fi->w[k] & w->foi.w[k]);
+            o += cov_popcount64(fi->w[k] & others);
         }
         fov_foi[i] = f;
         shared[i] = o;
     }
 }
 
-int cov_joint_count(int n)
-{
-    int c = 1;
-    for (int i = 0; i < n; i++)
-        c *= COV_NUM_ACTIONS;
-    return c;
-}
-
-void cov_joint_decode(int n, int joint, uint8_t act[])
-{
-    for (int i = 0; i < n; i++) {
-        act[i] = (uint8_t)(joint % COV_NUM_ACTIONS);
-        joint /= COV_NUM_ACTIONS;
-    }
-}
-
-int cov_joint_encode(int n, const uint8_t act[])
-{
-    int j = 0;
-    for (int i = n - 1; i >= 0; i--)
-        j = j * COV_NUM_ACTIONS + act[i];
-    return j;
-}
-
-static inline int same_cell(cov_pos a, cov_pos b)
-{
-    return a.x == b.x && a.y == b.y && a.z == b.z;
-}
-
 void cov_step(const cov_world *w, cov_state *s, const uint8_t act[])
 {
-    for (int i = 0; i < w->n; i++) {
-        cov_pos t = s->p[i];
-        switch (act[i]) {
-        case COV_XM: if (t.x > 0) t.x--; break;
-        case COV_XP: if (t.x + 1 < w->nx) t.x++; break;
-        case COV_YM: if (t.y > 0) t.y--; break;
-        case COV_YP: if (t.y + 1 < w->ny) t.y++; break;
-        case COV_ZM: if (t.z > 1) t.z--; break;
-        case COV_ZP: if (t.z + 1 < w->nz) t.z++; break;
-        default: break; /* not an action: stay */
-        }
-        int blocked = 0;
-        for (int j = 0; j < w->n; j++) {
-            if (j != i && same_cell(s->p[j], t)) {
-                blocked = 1;
-                break;
-            }
-        }
-        if (!blocked)
-            s->p[i] = t;
-    }
+    cov_moves_apply(w->n, w->nx, w->ny, w->nz, s->p, act);
 }
 
 int cov_state_invalid(const cov_world *w, const cov_state *s)
@@ -236,7 +184,7 @@ int cov_state_invalid(const cov_world *w, const cov_state *s)
         if (p.x >= w->nx || p.y >= w->ny || p.z < 1 || p.z >= w->nz)
             return 1;
         for (int j = 0; j < i; j++) {
-            if (same_cell(s->p[j], p))
+            if (cov_same_pos(s->p[j], p))
                 return 1;
         }
     }
@@ -253,7 +201,7 @@ static void draw_distinct(const cov_world *w, cov_state *s, cov_rng *rng)
             p.z = (uint8_t)(1u + cov_rng_below(rng, (uint32_t)(w->nz - 1)));
             int taken = 0;
             for (int j = 0; j < i; j++)
-                taken |= same_cell(s->p[j], p);
+                taken |= cov_same_pos(s->p[j], p);
             if (!taken) {
                 s->p[i] = p;
                 break;

@@ -43,4 +43,4 @@ cov_fuzzer(covce SOURCES fuzz_covce.c ${PROJECT_SOURCE_DIR}/programs/covce_game.
 target_include_directories(fuzz_covce PRIVATE ${PROJECT_SOURCE_DIR}/programs)
 cov_fuzzer(runlog SOURCES fuzz_runlog.c)
 # the serial link of covrun --pil, as the firmware receives it
-cov_fuzzer(frame SOURCES fuzz_frame.c LIBS cov_dronecore)
+cov_fuzzer(frame SOURCES fuzz_frame.c LIBS cov_proto)

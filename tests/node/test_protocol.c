@@ -19,6 +19,7 @@
 
 #include "cov/node.h"
 #include "cov/trainer.h"
+#include "cov/seal.h"
 #include "cov/wire.h"
 #include "cov_heartbeat_t.h"
 #include "cov_state_t.h"
@@ -516,7 +517,7 @@ static int foreign_heartbeat(unsigned char *buf, int cap, int64_t run, int64_t a
     m.utime = age_us;
     m.status = (char *)"waiting for drones";
     int len = cov_heartbeat_t_encode(buf, 0, cap, &m);
-    cov_wire_seal(buf, len);
+    cov_seal(buf, len);
     return len;
 }
 
@@ -591,7 +592,7 @@ static void test_hostile_lengths_are_refused_before_decoding(void **state)
     unsigned char buf[256];
     int len = cov_heartbeat_t_encode(buf, 0, sizeof buf, &m);
     buf[44] = 0x7f;
-    cov_wire_seal(buf, len); /* a sender that means it */
+    cov_seal(buf, len); /* a sender that means it */
     cov_simnode_handle(&W.S, "COV_HEARTBEAT", buf, len);
     assert_int_equal(W.S.node.ignored, 1);
     assert_false(W.S.finished[0]);
@@ -750,7 +751,7 @@ static void test_state_camera_is_range_checked(void **state)
     unsigned char good[sizeof W.S.out];
     int len = cov_state_t_encode(good, 0, (int)sizeof good, &m);
     assert_int_equal(len, W.S.state_size);
-    cov_wire_seal(good, len);
+    cov_seal(good, len);
     const int words = W.S.words, nz = W.c.nz;
     const int half_at = len - 4 - 8 * words - 2 - 2 * nz; /* half[0] */
     const int bits_at = len - 4 - 8 * words;              /* seen_foi[0], big-endian */
@@ -763,7 +764,7 @@ static void test_state_camera_is_range_checked(void **state)
             bad[half_at + 2] = 0xff; /* half[1] < 0 */
         else
             bad[bits_at + 8 * words - 8] |= 0x80; /* bit 63 of the last word: past 49 */
-        cov_wire_seal(bad, len);
+        cov_seal(bad, len);
         const int64_t before = W.D[0].node.ignored;
         cov_dronenode_handle(&W.D[0], "COV_STATE", bad, len);
         assert_int_equal(W.D[0].node.ignored, before + 1);

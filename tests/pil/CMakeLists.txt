@@ -1,8 +1,8 @@
 # Processor in the loop (port/pil/, programs/covbridge.c, covrun --pil):
 # the serial link's framing and the portable wire format (unit), and PIL
 # runs of the firmware under QEMU against covtrain (label target).
-cov_unit_test(test_frame SOURCES test_frame.c LIBS cov_dronecore cov_files)
-cov_unit_test(test_msgs SOURCES test_msgs.c LIBS cov_dronecore cov_files cov_lcmtypes)
+cov_unit_test(test_frame SOURCES test_frame.c LIBS cov_proto cov_files)
+cov_unit_test(test_msgs SOURCES test_msgs.c LIBS cov_proto cov_files cov_lcmtypes)
 add_executable(pilcheck pilcheck.c)
 target_link_libraries(pilcheck PRIVATE cov_node)
 

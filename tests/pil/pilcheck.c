@@ -9,6 +9,7 @@
 
 #include "cov/ckpt.h"
 #include "cov/evlog.h"
+#include "cov/seal.h"
 #include "cov/wire.h"
 #include "cov_theta_t.h"
 
@@ -47,7 +48,7 @@ int main(int argc, char **argv)
     uint64_t digest = 0;
     cov_evlog_event ev;
     while (cov_evlog_next(r, &ev)) {
-        if (strcmp(ev.channel, "COV_THETA") || !cov_wire_sealed(ev.data, ev.datalen))
+        if (strcmp(ev.channel, "COV_THETA") || !cov_sealed(ev.data, ev.datalen))
             continue;
         cov_theta_t m;
         if (cov_theta_t_decode(ev.data, 0, ev.datalen, &m) < 0)

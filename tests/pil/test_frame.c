@@ -39,20 +39,20 @@ static void test_crc(void **state)
 {
     (void)state;
     /* the standard check value of CRC-32 */
-    assert_int_equal(cov_frame_crc32(0, "123456789", 9), 0xCBF43926u);
+    assert_int_equal(cov_crc32(0, "123456789", 9), 0xCBF43926u);
     cov_rng r;
     cov_rng_seed(&r, 1, 1);
     for (int t = 0; t < 200; t++) {
         int len = (int)(cov_rng_next(&r) % 600u);
         fill(&r, payload, len, 1);
-        assert_int_equal(cov_frame_crc32(0, payload, (size_t)len),
+        assert_int_equal(cov_crc32(0, payload, (size_t)len),
                          crc_bitwise(0, payload, (size_t)len));
         assert_int_equal(cov_crc32(0, payload, (size_t)len), crc_bitwise(0, payload, (size_t)len));
         /* chaining is the same as one call */
         int cut = len ? (int)(cov_rng_next(&r) % (uint32_t)len) : 0;
-        assert_int_equal(cov_frame_crc32(cov_frame_crc32(0, payload, (size_t)cut), payload + cut,
+        assert_int_equal(cov_crc32(cov_crc32(0, payload, (size_t)cut), payload + cut,
                                          (size_t)(len - cut)),
-                         cov_frame_crc32(0, payload, (size_t)len));
+                         cov_crc32(0, payload, (size_t)len));
     }
 }
 

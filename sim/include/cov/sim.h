@@ -11,8 +11,9 @@
 
 #include <stddef.h>
 #include <stdint.h>
-#include "cov/types.h"
+#include "cov/moves.h"
 #include "cov/rng.h"
+#include "cov/types.h"
 
 #define COV_GROUND_CELLS_MAX (COV_MAX_X * COV_MAX_Y)
 #define COV_GROUND_WORDS ((COV_GROUND_CELLS_MAX + 63) / 64)
@@ -101,15 +102,11 @@ int cov_is_success(const cov_world *w, const cov_state *s);
 void cov_drone_terms(const cov_world *w, const cov_state *s,
                      int fov_foi[], int shared[]);
 
-/* Joint action index: A = sum_i a_i * 6^i (drone 0 varies fastest). */
-int cov_joint_count(int n);
-void cov_joint_decode(int n, int joint, uint8_t act[]);
-int cov_joint_encode(int n, const uint8_t act[]);
-
-/* Applies one individual action per drone with the social convention:
- * drones move one at a time, drone 0 first; a move that leaves the grid (or
- * the altitudes 1 .. nz-1) is clipped, i.e. the drone stays; a drone whose
- * target cell is occupied at that moment stays where it is. */
+/* Applies one individual action per drone with the social convention
+ * (cov/moves.h: the joint-action codec and the move rule): drones move one
+ * at a time, drone 0 first; a move that leaves the grid (or the altitudes
+ * 1 .. nz-1) is clipped, i.e. the drone stays; a drone whose target cell is
+ * occupied at that moment stays where it is. */
 void cov_step(const cov_world *w, cov_state *s, const uint8_t act[]);
 
 /* One env step as the world plays it: the joint action applied (cov_step),

@@ -8,6 +8,7 @@
 
 #include "cov/agent.h"
 #include "cov/config.h"
+#include "cov/crc32.h"
 
 /* ---- checkpoint of every theta (versioned header, dimensions, CRC) ---- */
 #define COV_CKPT_VERSION 2
@@ -63,6 +64,5 @@ int cov_ckpt_write(const char *path, const cov_ckpt_state *st,
  * receives theta_len values each (capacity COV_THETA_MAX). */
 int cov_ckpt_read(const char *path, cov_ckpt_state *st, cov_real *const theta[],
                   cov_error *e);
-uint32_t cov_crc32(uint32_t crc, const void *data, size_t len);
 
 #endif

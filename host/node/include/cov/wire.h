@@ -28,11 +28,6 @@ int cov_wire_recover_ok(const void *data, int len);
  * COV_WIRE_STATUS_MAX bytes and ends with its NUL, and its crc matches. */
 int cov_wire_heartbeat_ok(const void *data, int len);
 
-/* Sets a message's crc field (its last 4 bytes) to the CRC-32 of the bytes
- * before it: every node message is sealed after encoding. */
-void cov_wire_seal(unsigned char *buf, int len);
-/* 1 if the crc field matches. */
-int cov_wire_sealed(const void *data, int len);
 /* 1 if len is the message's exact size and its crc matches. */
 int cov_wire_ok(const void *data, int len, int size);
 /* 1 if len bytes are a cov.state_t (a cov.digest_t) for n drones: the exact

@@ -1,20 +1,15 @@
 /* CRC-32 (IEEE 802.3: reflected, polynomial 0xEDB88320, as zlib and PNG),
- * four bytes per step ("slicing by 4"): the one implementation behind
- * cov_crc32 (host/files) and cov_frame_crc32 (host/dronecore), which seal
- * every message of the protocol and every file, on the hot path of a covrun.
+ * four bytes per step ("slicing by 4"): the one implementation (cov/crc32.h)
+ * behind every file's CRC, the serial frames' and the messages' seal, on the
+ * hot path of a covrun.
  * Portable: the bytes are read one by one (any alignment, any byte order).
  *
  * The tables: t[0][n] is the CRC register after the eight bit steps of byte
  * n, t[k][n] = (t[k-1][n] >> 8) ^ t[0][t[k-1][n] & 0xff] (the same byte k
  * bytes earlier). tests/host/test_crc32.c checks cov_crc32 against the
  * bit-by-bit definition on every length up to 1,031 bytes at 8 alignments,
- * tests/pil/test_frame.c cov_frame_crc32 on random lengths, the standard
- * check value and chaining. */
-#ifndef COV_CRC32_IMPL_H
-#define COV_CRC32_IMPL_H
-
-#include <stddef.h>
-#include <stdint.h>
+ * the standard check value and chaining. */
+#include "cov/crc32.h"
 
 static const uint32_t cov_crc32_t[4][256] = {
     {
@@ -199,7 +194,7 @@ static const uint32_t cov_crc32_t[4][256] = {
     },
 };
 
-static inline uint32_t cov_crc32_update(uint32_t crc, const void *data, size_t len)
+uint32_t cov_crc32(uint32_t crc, const void *data, size_t len)
 {
     const uint8_t *p = (const uint8_t *)data;
     crc = ~crc;
@@ -212,5 +207,3 @@ static inline uint32_t cov_crc32_update(uint32_t crc, const void *data, size_t l
         crc = cov_crc32_t[0][(crc ^ *p) & 0xffu] ^ (crc >> 8);
     return ~crc;
 }
-
-#endif

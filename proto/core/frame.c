@@ -1,7 +1,7 @@
 /* COBS framing with a CRC-32 for the serial link (cov/frame.h). */
 #include "cov/frame.h"
 
-#include "cov/crc32_impl.h"
+#include "cov/crc32.h"
 
 #include <string.h>
 
@@ -26,13 +26,6 @@ int cov_channel_id(const char *name)
             return k;
     }
     return COV_CH_NONE;
-}
-
-/* The CRC-32 of the frames and the messages: cov/crc32_impl.h (four bytes
- * per step), the same function as the host's cov_crc32. */
-uint32_t cov_frame_crc32(uint32_t crc, const void *data, size_t len)
-{
-    return cov_crc32_update(crc, data, len);
 }
 
 /* COBS encoding of the body seq | channel | payload | crc, read through
@@ -63,8 +56,8 @@ int cov_frame_encode(uint8_t seq, uint8_t channel, const void *payload, int len,
     b.head[1] = channel;
     b.payload = payload;
     b.len = len;
-    uint32_t c = cov_frame_crc32(0, b.head, 2);
-    c = cov_frame_crc32(c, payload, (size_t)len);
+    uint32_t c = cov_crc32(0, b.head, 2);
+    c = cov_crc32(c, payload, (size_t)len);
     for (int k = 0; k < 4; k++)
         b.crc[k] = (uint8_t)(c >> (8 * k));
     const int n = len + 6;
@@ -153,7 +146,7 @@ int cov_frame_rx_byte(cov_frame_rx *r, uint8_t byte)
     }
     uint32_t got = (uint32_t)r->buf[n - 4] | ((uint32_t)r->buf[n - 3] << 8) |
                    ((uint32_t)r->buf[n - 2] << 16) | ((uint32_t)r->buf[n - 1] << 24);
-    if (cov_frame_crc32(0, r->buf, (size_t)(n - 4)) != got) {
+    if (cov_crc32(0, r->buf, (size_t)(n - 4)) != got) {
         r->st.crc_errors++;
         return 0;
     }

@@ -9,7 +9,7 @@
 #include <string.h>
 
 #include "cov/frame.h"
-#include "cov/sim.h"
+#include "cov/moves.h"
 
 void cov_dronecore_init(cov_dronecore *D, cov_agent *ag, int episodes, int first_ep,
                         int64_t run, const cov_dronecore_io *io, int64_t *ignored,

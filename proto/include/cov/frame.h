@@ -53,10 +53,6 @@ enum cov_channel {
 const char *cov_channel_name(int id);
 int cov_channel_id(const char *name);
 
-/* CRC-32 (IEEE 802.3, reflected, polynomial 0xEDB88320), table-driven; the
- * same function as the messages' own crc field (cov_crc32). */
-uint32_t cov_frame_crc32(uint32_t crc, const void *data, size_t len);
-
 /* Encodes one frame into out (cap bytes; COV_FRAME_ENCODED_MAX always
  * suffices): the leading and the trailing zero included. Returns its
  * length, or -1 if len > COV_FRAME_PAYLOAD_MAX or cap is too small. */

@@ -4,6 +4,7 @@
 #include <string.h>
 
 #include "cov/frame.h"
+#include "cov/seal.h"
 
 /* ---- a cursor over a buffer ---- */
 typedef struct wr {
@@ -45,7 +46,7 @@ static int finish(wr *w)
     put(w, 0, 4);
     if (w->bad)
         return -1;
-    cov_msg_seal(w->b, w->n);
+    cov_seal(w->b, w->n);
     return w->n;
 }
 
@@ -87,26 +88,6 @@ static void get_head(rd *r, cov_msg_head *h)
 
 #define HEAD_SIZE (8 + 8 + 4 + 4 + 4 + 8 + 8)
 _Static_assert(HEAD_SIZE == 44, "COV_MSG_STATE_SIZE counts the fingerprint and header as 44 bytes");
-
-void cov_msg_seal(uint8_t *buf, int len)
-{
-    if (len < 4)
-        return;
-    uint32_t c = cov_frame_crc32(0, buf, (size_t)(len - 4));
-    buf[len - 4] = (uint8_t)(c >> 24);
-    buf[len - 3] = (uint8_t)(c >> 16);
-    buf[len - 2] = (uint8_t)(c >> 8);
-    buf[len - 1] = (uint8_t)c;
-}
-
-int cov_msg_sealed(const uint8_t *buf, int len)
-{
-    if (len < 12)
-        return 0;
-    uint32_t got = ((uint32_t)buf[len - 4] << 24) | ((uint32_t)buf[len - 3] << 16) |
-                   ((uint32_t)buf[len - 2] << 8) | buf[len - 1];
-    return got == cov_frame_crc32(0, buf, (size_t)(len - 4));
-}
 
 /* ---- sizes ---- */
 int cov_msg_state_size(int n, int levels, int words)
@@ -232,7 +213,7 @@ int cov_msg_state_decode(const uint8_t *buf, int len, int n, int levels, int wor
 {
     if (!buf || n < 1 || n > COV_MAX_DRONES || levels < 0 || levels > COV_MAX_Z || words < 0 ||
         words > COV_MSG_WORDS || len != cov_msg_state_size(n, levels, words) ||
-        !cov_msg_sealed(buf, len))
+        !cov_sealed(buf, len))
         return -1;
     rd r = {buf, len, 0};
     if (get(&r, 8) != COV_FP_STATE)
@@ -284,7 +265,7 @@ int cov_msg_state_decode(const uint8_t *buf, int len, int n, int levels, int wor
 int cov_msg_heartbeat_decode(const uint8_t *buf, int len, cov_msg_heartbeat *m)
 {
     if (!buf || len < HEAD_SIZE + 4 + 1 + 3 * 8 + 4 ||
-        len > HEAD_SIZE + 4 + COV_MSG_STATUS_MAX + 3 * 8 + 4 || !cov_msg_sealed(buf, len))
+        len > HEAD_SIZE + 4 + COV_MSG_STATUS_MAX + 3 * 8 + 4 || !cov_sealed(buf, len))
         return -1;
     rd r = {buf, len, 0};
     if (get(&r, 8) != COV_FP_HEARTBEAT)
@@ -314,7 +295,7 @@ int cov_msg_theta_decode(const uint8_t *buf, int len, int max_count, cov_msg_the
 {
     const int base = cov_msg_theta_size(0);
     if (!buf || len < base || (len - base) % 8 != 0 || (len - base) / 8 > max_count ||
-        !cov_msg_sealed(buf, len))
+        !cov_sealed(buf, len))
         return -1;
     rd r = {buf, len, 0};
     if (get(&r, 8) != COV_FP_THETA)

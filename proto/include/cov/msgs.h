@@ -130,8 +130,4 @@ int cov_msg_theta_decode(const uint8_t *buf, int len, int max_count, cov_msg_the
                          const uint8_t **values);
 double cov_msg_f64(const uint8_t *be8);
 
-/* The CRC-32 seal of a message's last 4 bytes (cov_seal), and its check. */
-void cov_msg_seal(uint8_t *buf, int len);
-int cov_msg_sealed(const uint8_t *buf, int len);
-
 #endif
