@@ -1444,18 +1444,6 @@ void cov_agent_team_td(const cov_agent *a, const cov_state *s, int joint, const 
         delta[j] = cov_agent_td_error_of(a, j, s, joint, r[j], s2, terminal);
 }
 
-void cov_agent_learn(cov_agent *a, const cov_state *s, int joint, const double r[],
-                     const cov_state *s2, int terminal, double delta[])
-{
-    double d[COV_MAX_DRONES];
-    cov_agent_team_td(a, s, joint, r, s2, terminal, d);
-    cov_agent_learn_td(a, s, joint, d);
-    if (delta) {
-        for (int j = 0; j < a->p.n; j++)
-            delta[j] = d[j];
-    }
-}
-
 uint64_t cov_agent_digest(const cov_agent *a, int j)
 {
     return cov_theta_digest(a->theta[j], cov_agent_theta_len(a));

@@ -12,6 +12,7 @@
 #include "cov/config.h"
 #include "cov/learn.h"
 #include "cov/optimal.h"
+#include "cov/team.h"
 #include "cov/sim.h"
 
 struct covpy_env {
@@ -555,16 +556,16 @@ int covpy_agent_learn(covpy_agent *a, const uint8_t *state, int joint, const dou
     double r[COV_MAX_DRONES], dl[COV_MAX_DRONES];
     for (int i = 0; i < w->n; i++)
         r[i] = reward[i];
-    cov_agent_team_td(&a->a, &s, joint, r, &s2, terminal != 0, dl);
-    cov_error e;
-    memset(&e, 0, sizeof e);
-    uint64_t k[6];
-    covpy_agent_learning(a, k);
-    if (cov_td_check(w->n, dl, (int)k[1], (int)(k[0] & 0x7fffffff), &e)) {
+    int bad = -1;
+    if (cov_team_learn(&a->a, &s, joint, r, &s2, terminal != 0, dl, &bad)) {
+        cov_error e;
+        memset(&e, 0, sizeof e);
+        uint64_t k[6];
+        covpy_agent_learning(a, k);
+        cov_td_fault(&e, bad, (int)k[1], (int)(k[0] & 0x7fffffff));
         put_err(err, errlen, e.msg);
         return -1;
     }
-    cov_agent_learn_td(&a->a, &s, joint, dl);
     if (delta)
         for (int i = 0; i < w->n; i++)
             delta[i] = dl[i];

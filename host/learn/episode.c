@@ -7,6 +7,7 @@
 #include "cov/ckpt.h"
 #include "cov/metrics.h"
 #include "cov/seal.h"
+#include "cov/team.h"
 #include "cov/version.h"
 #include "cov_episode_t.h"
 #include "cov_eval_t.h"
@@ -122,6 +123,7 @@ int cov_episodes_begin(cov_episodes *E, cov_error *e)
     E->reward = 0.0;
     E->lp = 0;
     E->lp_fail = 0;
+    E->decided = 0;
     return 0;
 }
 
@@ -159,62 +161,99 @@ void cov_episodes_end(cov_episodes *E, cov_episode_info *info)
     E->ep++;
 }
 
+/* The camera images of s in world w, when the agent maps the field. */
+static void images(const cov_agent *a, const cov_world *w, const cov_state *s, cov_bits *seen)
+{
+    memset(seen, 0, sizeof *seen);
+    if (a->view)
+        cov_seen_foi(w, s, seen);
+}
+
 void cov_agent_see(cov_agent *a, const cov_world *w, const cov_state *s)
 {
-    cov_bits seen = {{0}};
-    if (a->view) {
-        cov_agent_set_camera(a, w->half);
-        cov_seen_foi(w, s, &seen);
+    cov_bits seen;
+    images(a, w, s, &seen);
+    cov_team_see(a, w->half, s, seen.w);
+}
+
+/* Every in-process drone's step at E->s (cov_team_on_state); they must
+ * agree (the same decision, the same stream), and no TD error may be
+ * infinite. o: drone 0's. */
+static int team_on_state(cov_episodes *E, cov_agent *team, int m, cov_team_in *in,
+                         cov_team_out *o, cov_error *e)
+{
+    for (int i = 0; i < m; i++) {
+        cov_team_out oi;
+        cov_team_on_state(&team[i], in, i == 0 ? o : &oi);
+        const cov_team_out *r = i == 0 ? o : &oi;
+        if (r->status == COV_TEAM_TD_NOT_FINITE) {
+            cov_td_fault(e, r->bad, E->ep, E->t);
+            return -1;
+        }
+        if (i > 0 && r->status == COV_TEAM_DECIDED &&
+            (oi.d.joint != o->d.joint || team[i].shared.state != team[0].shared.state)) {
+            cov_error_set(e, "internal error: drone %d chose joint action %d, drone 0 chose %d "
+                          "at step %llu (replicas diverged)", i, oi.d.joint, o->d.joint,
+                          (unsigned long long)team[0].steps);
+            return -1;
+        }
     }
-    cov_agent_observe(a, s, seen.w); /* (without view: the state's geometry, cached) */
+    return 0;
 }
 
 int cov_team_step_run(cov_episodes *E, cov_agent *team, cov_team_step *out, cov_error *e)
 {
     const int n = E->w->n, m = E->team > 0 && E->team < n ? E->team : n;
-    const cov_state s = E->s;
-    for (int i = 0; i < m; i++)
-        cov_agent_see(&team[i], E->w, &s);
-    out->eps = cov_agent_epsilon(&team[0]);
-    for (int i = 0; i < m; i++) {
-        cov_decision di;
-        cov_agent_decide(&team[i], &s, out->eps, &team[i].shared, &di);
-        if (i == 0) {
-            out->d = di;
-        } else if (di.joint != out->d.joint || team[i].shared.state != team[0].shared.state) {
-            cov_error_set(e, "internal error: drone %d chose joint action %d, drone 0 chose %d "
-                          "at step %llu (replicas diverged)", i, di.joint, out->d.joint,
-                          (unsigned long long)team[0].steps);
+    cov_bits seen;
+    cov_team_in in;
+    cov_team_out o;
+    memset(&in, 0, sizeof in);
+    in.half = E->w->half;
+    in.seen = seen.w;
+    if (!E->decided) {
+        /* the episode's first state: the decision */
+        images(&team[0], E->w, &E->s, &seen);
+        in.s = &E->s;
+        in.first = 1;
+        if (team_on_state(E, team, m, &in, &o, e))
             return -1;
-        }
+        E->d = o.d;
+        E->eps = o.eps;
+        E->before = o.before;
+        cov_agent_get_learning(&team[0], &E->after);
+        E->decided = 1;
     }
+    out->eps = E->eps;
+    out->d = E->d;
+    out->before = E->before;
+    out->after = E->after;
+    const cov_state s = E->s;
     cov_episodes_step(E, out->d.joint, out->d.used_lp, out->d.lp_status);
-    for (int i = 0; i < m; i++)
-        cov_agent_see(&team[i], E->w, &E->s);
-    /* every drone's TD error before any update (drone 0's copies equal every
-     * drone's own), then every copy on every drone learns them */
-    cov_agent_team_td(&team[0], &s, out->d.joint, E->r, &E->s, E->success, out->delta);
-    if (cov_td_check(n, out->delta, E->ep, E->t, e))
+    /* the next state: every drone learns the transition into it, then ends
+     * the episode or decides there */
+    images(&team[0], E->w, &E->s, &seen);
+    in.s = &E->s;
+    in.first = 0;
+    in.s_prev = &s;
+    in.joint_prev = out->d.joint;
+    in.r = E->r;
+    in.terminal = E->success;
+    in.over = cov_episodes_over(E);
+    if (team_on_state(E, team, m, &in, &o, e))
         return -1;
-    for (int i = 0; i < m; i++)
-        cov_agent_learn_td(&team[i], &s, out->d.joint, out->delta);
-    if (cov_episodes_over(E))
-        for (int i = 0; i < m; i++)
-            cov_agent_end_episode(&team[i]);
+    for (int j = 0; j < n; j++)
+        out->delta[j] = o.delta[j];
+    E->d = o.d;
+    E->eps = o.eps;
+    E->before = o.before;
+    cov_agent_get_learning(&team[0], &E->after);
     return 0;
 }
 
-int cov_td_check(int n, const double delta[], int episode, int step, cov_error *e)
+void cov_td_fault(cov_error *e, int drone, int episode, int step)
 {
-    for (int j = 0; j < n; j++) {
-        if (!isfinite(delta[j])) {
-            cov_error_set(e, "learning diverged: drone %d's TD error is not finite at episode "
-                          "%d step %d (lower learning.alpha or learning.shaping)", j, episode,
-                          step);
-            return -1;
-        }
-    }
-    return 0;
+    cov_error_set(e, "learning diverged: drone %d's TD error is not finite at episode %d step "
+                  "%d (lower learning.alpha or learning.shaping)", drone, episode, step);
 }
 
 int cov_check_digests(int n, uint64_t dg[][COV_MAX_DRONES], int episode, cov_error *e)
@@ -303,27 +342,31 @@ int cov_evals_before(const cov_config *c, int first)
     return n;
 }
 
-int cov_evaluate(const cov_config *c, cov_agent *a, const cov_world *w, cov_optimal *opt,
-                 cov_eval_result *r, cov_error *e)
+int cov_greedy_runs(const cov_config *c, cov_agent *a, const cov_world *w, cov_optimal *opt,
+                    int count, int max_steps, cov_greedy_fn fn, void *ctx, cov_eval_result *r,
+                    cov_error *e)
 {
     cov_rng rng;
     cov_rng_seed(&rng, c->eval_seed, COV_STREAM_EVAL);
-    double *ratios = malloc((size_t)c->eval_starts * sizeof *ratios);
+    double *ratios = malloc((size_t)(count > 0 ? count : 1) * sizeof *ratios);
     if (!ratios) {
         cov_error_set(e, "out of memory");
         return -1;
     }
-    int succ = 0, known = 0;
-    for (int k = 0; k < c->eval_starts; k++) {
-        cov_state s;
+    int succ = 0, known = 0, rc = 0;
+    for (int k = 0; k < count; k++) {
+        cov_state s, start;
         cov_reset(w, &s, &rng);
+        start = s;
         int best = cov_optimal_of(opt, &s);
-        int steps = cov_greedy_episode(a, w, &s, &rng, c->eval_max_steps);
+        int steps = cov_greedy_episode(a, w, &s, &rng, max_steps);
         if (steps > 0) {
             succ++;
             if (best > 0)
                 ratios[known++] = (double)steps / best;
         }
+        if (fn && (rc = fn(ctx, k, &start, &s, steps, best, e)) != 0)
+            break;
     }
     double mean = -1.0, median = -1.0;
     if (known > 0) {
@@ -335,10 +378,16 @@ int cov_evaluate(const cov_config *c, cov_agent *a, const cov_world *w, cov_opti
     }
     free(ratios);
     r->successes = succ;
-    r->rate = (double)succ / c->eval_starts;
+    r->rate = count > 0 ? (double)succ / count : 0.0;
     r->mean_ratio = mean;
     r->median_ratio = median;
-    return 0;
+    return rc ? -1 : 0;
+}
+
+int cov_evaluate(const cov_config *c, cov_agent *a, const cov_world *w, cov_optimal *opt,
+                 cov_eval_result *r, cov_error *e)
+{
+    return cov_greedy_runs(c, a, w, opt, c->eval_starts, c->eval_max_steps, NULL, NULL, r, e);
 }
 
 /* A summary encoded into buf (len bytes; the encoder returned got): sealed

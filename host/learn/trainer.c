@@ -298,6 +298,26 @@ static void progress(trainer *t, int ep, int last, double t0)
             m ? cov_median(lens, m) : 0.0, med, now - t0, tty ? (last ? "\n" : "   ") : "\n");
 }
 
+/* covtrain --eval: every greedy run is one COV_EPISODE of eval.lcm */
+typedef struct eval_ctx {
+    trainer *t;
+    int ph;
+    const cov_world *w;
+} eval_ctx;
+
+static int eval_episode(void *ctx, int k, const cov_state *start, const cov_state *final,
+                        int steps, int opt, cov_error *e)
+{
+    const eval_ctx *x = ctx;
+    trainer *t = x->t;
+    const int ok = steps > 0;
+    cov_episode_info info = {k, x->ph, ok ? steps : x->w->max_steps, opt, ok,
+                             ok ? COV_REWARD_SUCCESS * t->c->drones : 0.0, t->ag[0].steps, 0, 0,
+                             *start, *final};
+    cov_sink sk = {log_sink, t->log, t->o->run_id};
+    return cov_emit_episode(&sk, t->c, x->w, &info, k, e);
+}
+
 static int run_eval_only(trainer *t, cov_train_result *res, cov_error *e)
 {
     const cov_config *c = t->c;
@@ -314,30 +334,14 @@ static int run_eval_only(trainer *t, cov_train_result *res, cov_error *e)
         return -1;
     int ph = cov_config_phase_at(c, done > 0 ? done - 1 : 0);
     const cov_world *w = t->E.P.world[ph];
-    cov_rng rng;
-    cov_rng_seed(&rng, c->eval_seed, COV_STREAM_EVAL);
-    int succ = 0;
-    double sum_ratio = 0;
-    for (int k = 0; k < t->o->eval_episodes; k++) {
-        cov_state s, start;
-        cov_reset(w, &s, &rng);
-        start = s;
-        int opt = cov_optimal_of(&t->E.P.opt[ph], &s);
-        int steps = cov_greedy_episode(&t->ag[0], w, &s, &rng, w->max_steps);
-        int ok = steps > 0;
-        succ += ok;
-        if (ok && opt > 0)
-            sum_ratio += (double)steps / opt;
-        cov_episode_info info = {k, ph, ok ? steps : w->max_steps, opt, ok,
-                                 ok ? COV_REWARD_SUCCESS * c->drones : 0.0, t->ag[0].steps, 0, 0,
-                                 start, s};
-        cov_sink sk = {log_sink, t->log, t->o->run_id};
-        if (cov_emit_episode(&sk, c, w, &info, k, e))
-            return -1;
-    }
+    eval_ctx ec = {t, ph, w};
+    cov_eval_result r;
+    if (cov_greedy_runs(c, &t->ag[0], w, &t->E.P.opt[ph], t->o->eval_episodes, w->max_steps,
+                        eval_episode, &ec, &r, e))
+        return -1;
     res->episodes = t->o->eval_episodes;
-    res->eval_rate[1] = (double)succ / t->o->eval_episodes;
-    res->eval_ratio[1] = succ ? sum_ratio / succ : -1.0;
+    res->eval_rate[1] = r.rate;
+    res->eval_ratio[1] = r.mean_ratio;
     res->eval_episode[1] = done;
     printf("eval: %s after %d training episodes, phase %d (%s, %g deg): %d greedy episodes, "
            "success %.1f%%, mean steps/optimal of successes %.3f\n",

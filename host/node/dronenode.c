@@ -36,12 +36,9 @@ static void core_stopped(cov_dronenode *D)
                       "this drone computed %d", C->err_episode, C->err_step, C->err_a,
                       C->err_b);
         break;
-    case COV_DC_TD_NOT_FINITE: {
-        double bad[COV_MAX_DRONES] = {0};
-        bad[C->err_a] = NAN;
-        cov_td_check(D->n, bad, C->err_episode, C->err_step, &D->err); /* its message */
+    case COV_DC_TD_NOT_FINITE:
+        cov_td_fault(&D->err, C->err_a, C->err_episode, C->err_step);
         break;
-    }
     case COV_DC_CANNOT_JOIN:
         cov_error_set(&D->err, "behind the run and unable to rejoin");
         break;

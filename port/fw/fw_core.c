@@ -14,6 +14,7 @@
 #include <string.h>
 
 #include "cov/agent.h"
+#include "cov/team.h"
 #include "cov/port.h"
 
 #define TEAM COV_MAX_DRONES
@@ -49,7 +50,7 @@ int main(void)
         cov_agent_decide(&agent, &s, 0.0, &agent.shared, &d); /* greedy: the LP path */
         lp += d.used_lp;
         const double r[TEAM] = {0};
-        cov_agent_learn(&agent, &s, d.joint, r, &s, 0, NULL);
+        cov_team_learn(&agent, &s, d.joint, r, &s, 0, NULL, NULL);
     }
     uint32_t stack = cov_stack_used();
     uint32_t ram = (uint32_t)sizeof(cov_agent) + stack;

@@ -6,7 +6,7 @@
  * and replicas), step count, correlation device and LP counter. Each step,
  * in host/learn/trainer.c's order: epsilon; every drone decides on its own copies
  * (joint action, explored / LP / status / ties, the device's state after);
- * then every drone learns the step from the rewards (cov_agent_learn: every
+ * then every drone learns the step from the rewards (cov_team_learn: every
  * drone's TD error on its own copies, all applied, end of step), each error
  * equal to the host's; then the digest of every copy on every drone. At the end theta is compared entry by entry and the LP counter.
  * The first step that differs is reported field by field and ends the run.
@@ -14,12 +14,13 @@
  * replayed in this build (maxima too small).
  *
  * It also counts the instructions of each decision of drone 0 (by kind) and
- * of one drone's whole control step (decide, then cov_agent_learn: n TD
+ * of one drone's whole control step (decide, then cov_team_learn: n TD
  * errors, n updates, end step), and reports the agent's size and the stack's high-water mark. */
 #include <stdint.h>
 #include <string.h>
 
 #include "cov/agent.h"
+#include "cov/team.h"
 #include "cov/port.h"
 #include "cov/vectors.h"
 
@@ -162,14 +163,14 @@ static int replay(const cov_vec_run *v, cov_samples *sx, cov_samples *sp, cov_sa
             bad |= diff64(t, "correlation device state", i, agents[i].shared.state, e->rng_after);
         }
         /* every drone learns every drone's TD error on its own copies
-         * (cov_agent_learn, as the drone node does): each must be the host's */
+         * (cov_team_learn, as the drone node does): each must be the host's */
         double r[COV_VEC_MAX_DRONES];
         for (int i = 0; i < n; i++)
             r[i] = cov_vec_dbl(e->reward[i]);
         for (int i = 0; i < n; i++) {
             double delta[COV_MAX_DRONES];
             uint64_t t0 = cov_ticks_now();
-            cov_agent_learn(&agents[i], &s, e->joint, r, &s2, e->terminal, delta);
+            cov_team_learn(&agents[i], &s, e->joint, r, &s2, e->terminal, delta, NULL);
             if (i == 0)
                 t_rest += cov_ticks_now() - t0;
             for (int j = 0; j < n; j++)

@@ -80,15 +80,18 @@ static int run(gen *g)
                 snapshot(g, g->theta0);
                 for (int j = 0; j < n; j++)
                     g->digest0[j] = cov_agent_digest(&g->ag[0], j);
-                g->k0 = g->ag[0].steps;
-                g->rng_state0 = g->ag[0].shared.state;
-                g->rng_inc0 = g->ag[0].shared.inc;
-                g->lp0 = g->ag[0].lp_solves;
             }
             /* the trainer's own step (host/learn/episode.c), recorded */
             cov_team_step ts;
             if (cov_team_step_run(&g->E, g->ag, &ts, &err))
                 return fail(err.msg, k);
+            if (k == g->skip) {
+                /* the learning state before the window's first decision */
+                g->k0 = ts.before.steps;
+                g->rng_state0 = ts.before.shared.state;
+                g->rng_inc0 = ts.before.shared.inc;
+                g->lp0 = ts.before.lp_solves;
+            }
             const double eps = ts.eps;
             const cov_decision d = ts.d;
             const cov_state s2 = g->E.s;
@@ -114,7 +117,7 @@ static int run(gen *g)
                 v->joint = (int16_t)d.joint;
                 v->ties = (int16_t)d.ties;
                 v->eps = cov_vec_bits64(eps);
-                v->rng_after = g->ag[0].shared.state; /* before the TD updates: they draw nothing */
+                v->rng_after = ts.after.shared.state; /* the TD updates draw nothing */
                 for (int j = 0; j < n; j++) {
                     uint64_t h = cov_agent_digest(&g->ag[0], j);
                     for (int i = 1; i < n; i++)
@@ -130,7 +133,7 @@ static int run(gen *g)
             k++;
             if (k == g->skip + g->want) {
                 snapshot(g, g->theta_end);
-                g->lp_end = g->ag[0].lp_solves;
+                g->lp_end = ts.after.lp_solves;
             }
         }
         cov_episode_info info;

@@ -1,8 +1,8 @@
 /* The drone's side of the protocol, portable (cov/dronecore.h). For each
- * state: the transition that led to it is learned on every copy of theta
- * from the rewards the state carries (cov_agent_learn: the same errors every
- * drone computes), then the joint action is computed and the drone's own
- * component sent. At the end of an episode: the digest of every copy. A
+ * state, Algorithm 1's step (cov/team.h): what the cameras see, the
+ * transition that led to it learned on every copy of theta from the rewards
+ * the state carries (the same errors every drone computes), then the joint
+ * action computed and the drone's own component sent. At the end of an episode: the digest of every copy. A
  * repeated state is answered again (the answer was lost). */
 #include "cov/dronecore.h"
 
@@ -10,6 +10,7 @@
 
 #include "cov/frame.h"
 #include "cov/moves.h"
+#include "cov/team.h"
 
 void cov_dronecore_init(cov_dronecore *D, cov_agent *ag, int episodes, int first_ep,
                         int64_t run, const cov_dronecore_io *io, int64_t *ignored,
@@ -82,38 +83,33 @@ void cov_dronecore_snapshot(cov_dronecore *D)
     D->snap_t = D->t;
 }
 
-static void decide_and_send(cov_dronecore *D, const cov_state *s)
+/* The decision at (ep, t) was taken (cov_team_on_state): this drone's
+ * component sent, the joint action kept for the next state's check. */
+static void send_action(cov_dronecore *D, const cov_state *s, const cov_team_out *o)
 {
-    cov_agent *a = D->ag;
-    cov_dronecore_snapshot(D);
-    cov_decision d;
-    double eps = cov_agent_epsilon(a);
-    uint64_t c0 = D->io.counter ? D->io.counter(D->io.ctx) : 0;
-    cov_agent_decide(a, s, eps, &a->shared, &d);
-    D->last_cost = D->io.counter ? D->io.counter(D->io.ctx) - c0 : 0;
     uint8_t act[COV_MAX_DRONES];
-    cov_joint_decode(D->n, d.joint, act);
+    cov_joint_decode(D->n, o->d.joint, act);
     cov_msg_action m;
     memset(&m, 0, sizeof m);
     head(D, &m.h, D->seq_action++);
     m.action = (int8_t)act[D->id];
-    m.joint = d.joint;
-    m.epsilon = eps;
-    m.explored = (int8_t)d.explored;
-    m.used_lp = (int8_t)d.used_lp;
-    m.lp_status = (int8_t)d.lp_status;
+    m.joint = o->d.joint;
+    m.epsilon = o->eps;
+    m.explored = (int8_t)o->d.explored;
+    m.used_lp = (int8_t)o->d.used_lp;
+    m.lp_status = (int8_t)o->d.lp_status;
     answer(D, COV_CH_ACTION, cov_msg_action_encode(D->out, (int)sizeof D->out, &m));
     D->s_prev = *s;
-    D->a_prev = d.joint;
+    D->a_prev = o->d.joint;
     D->decided = 1;
-    D->last = d;
+    D->last = o->d;
+    D->last_cost = o->cost;
 }
 
-/* The end of episode D->ep: the digest of every copy, the caller's hook
- * (drone 0's evaluation), the agent's own end of episode. */
-static void end_episode(cov_dronecore *D)
+/* The end of episode D->ep (the agent's own end of it is cov_team_on_state's):
+ * the digest of every copy, the caller's hook (drone 0's evaluation). */
+static void send_digest(cov_dronecore *D)
 {
-    cov_dronecore_snapshot(D);
     cov_msg_digest m;
     memset(&m, 0, sizeof m);
     head(D, &m.h, D->seq_digest++);
@@ -126,9 +122,35 @@ static void end_episode(cov_dronecore *D)
         stop(D, COV_DC_HOOK);
         return;
     }
-    cov_agent_end_episode(D->ag); /* the improved method's epsilon counts episodes */
     D->ep++;
     D->t = 0;
+}
+
+/* Algorithm 1's step at the state (D->ep, D->t) (cov_team_on_state), then
+ * its answer: the action, or at the end of an episode the digest. */
+static void step(cov_dronecore *D, cov_team_in *in)
+{
+    cov_team_out o;
+    in->counter = D->io.counter;
+    in->counter_ctx = D->io.ctx;
+    cov_team_on_state(D->ag, in, &o);
+    if (o.status == COV_TEAM_TD_NOT_FINITE) {
+        D->err_episode = D->ep;
+        D->err_step = D->t;
+        D->err_a = o.bad;
+        stop(D, COV_DC_TD_NOT_FINITE);
+        return;
+    }
+    /* what a peer that rejoins here continues from */
+    D->snap = o.before;
+    D->snap_ep = D->ep;
+    D->snap_t = D->t;
+    if (o.status == COV_TEAM_ENDED) {
+        send_digest(D);
+        return;
+    }
+    send_action(D, in->s, &o);
+    D->t++;
 }
 
 static void end_run(cov_dronecore *D)
@@ -165,14 +187,6 @@ static int same(const char *a, const char *b)
 static int finite(double v)
 {
     return v - v == 0.0; /* false for an infinity and a NaN */
-}
-
-/* What the cameras see of state s (the improved method's map): the camera
- * in force, then its images. */
-static void see(cov_dronecore *D, const int half[], const cov_state *s, const uint64_t seen[])
-{
-    cov_agent_set_camera(D->ag, half);
-    cov_agent_observe(D->ag, s, seen);
 }
 
 int cov_dronecore_state(cov_dronecore *D, const uint8_t *data, int len)
@@ -256,29 +270,33 @@ int cov_dronecore_state(cov_dronecore *D, const uint8_t *data, int len)
     }
     if (m.h.episode != D->ep || m.h.step != D->t)
         return 1; /* an older repeat */
+    cov_team_in in;
+    memset(&in, 0, sizeof in);
+    in.s = &s;
+    in.half = half;
+    in.seen = m.seen_foi;
     if (m.h.step == 0) {
         if (D->io.episode_starts && D->io.episode_starts(D->io.ctx, D->ep)) {
             stop(D, COV_DC_HOOK);
             return 1;
         }
         /* after the boundary's checkpoint (as covtrain's), before the decision */
-        see(D, half, &s, m.seen_foi);
-        decide_and_send(D, &s);
-        D->t = 1;
+        in.first = 1;
+        step(D, &in);
         return 1;
     }
-    /* before anything learns or decides (observing a state again changes
-     * nothing: a drone that rejoined here has it in its peer's map already) */
-    see(D, half, &s, m.seen_foi);
+    in.s_prev = &D->s_prev;
+    in.joint_prev = D->a_prev;
+    in.r = m.reward;
+    in.terminal = m.terminal;
+    in.over = m.terminal || m.truncated;
     if (m.h.episode == D->learned_ep && m.h.step == D->learned_t) {
-        /* rejoined here: the peer's learning state holds this transition */
+        /* rejoined here: the peer's learning state holds this transition
+         * (observing the state again changes nothing: a drone that rejoined
+         * here has it in its peer's map already) */
         D->learned_ep = D->learned_t = -1;
-        if (m.terminal || m.truncated) {
-            end_episode(D);
-        } else {
-            decide_and_send(D, &s);
-            D->t++;
-        }
+        in.learned = 1;
+        step(D, &in);
         return 1;
     }
     if (m.prev_joint != D->a_prev) {
@@ -290,23 +308,7 @@ int cov_dronecore_state(cov_dronecore *D, const uint8_t *data, int len)
         return 1;
     }
     /* every drone's TD error for (s_{t-1}, A_{t-1}, r, s_t), on every copy */
-    double delta[COV_MAX_DRONES];
-    cov_agent_learn(D->ag, &D->s_prev, D->a_prev, m.reward, &s, m.terminal, delta);
-    for (int j = 0; j < D->n; j++) {
-        if (!finite(delta[j])) {
-            D->err_episode = m.h.episode;
-            D->err_step = m.h.step;
-            D->err_a = j;
-            stop(D, COV_DC_TD_NOT_FINITE);
-            return 1;
-        }
-    }
-    if (m.terminal || m.truncated) {
-        end_episode(D);
-    } else {
-        decide_and_send(D, &s);
-        D->t++;
-    }
+    step(D, &in);
     return 1;
 }
 

@@ -8,6 +8,7 @@
 #include <cmocka.h>
 
 #include "cov/agent.h"
+#include "cov/team.h"
 
 static cov_agent A0, A1; /* large: keep off the stack */
 
@@ -821,8 +822,8 @@ static void test_improved_replicas(void **state)
         s2.p[1].y = (uint8_t)cov_rng_below(&world, 7);
         double r[2] = {cov_rng_uniform(&world), -cov_rng_uniform(&world)};
         int term = k % 37 == 36;
-        cov_agent_learn(&A0, &s, a.joint, r, &s2, term, NULL);
-        cov_agent_learn(&A1, &s, a.joint, r, &s2, term, NULL);
+        cov_team_learn(&A0, &s, a.joint, r, &s2, term, NULL, NULL);
+        cov_team_learn(&A1, &s, a.joint, r, &s2, term, NULL, NULL);
         if (term) {
             cov_agent_end_episode(&A0);
             cov_agent_end_episode(&A1);

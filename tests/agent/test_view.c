@@ -10,6 +10,7 @@
 #include <cmocka.h>
 
 #include "cov/agent.h"
+#include "cov/team.h"
 #include "cov/sim.h"
 
 static cov_agent A0, A1; /* large: keep off the stack */
@@ -131,7 +132,7 @@ static void test_view_map(void **state)
     for (int k = 0; k < 300; k++) {
         cov_state a = random_state(2, &r), b = random_state(2, &r);
         double rw[2] = {0.1, 0.1};
-        cov_agent_learn(&A0, &a, (int)cov_rng_below(&r, 36), rw, &b, k % 7 == 0, NULL);
+        cov_team_learn(&A0, &a, (int)cov_rng_below(&r, 36), rw, &b, k % 7 == 0, NULL, NULL);
     }
     for (int c = 0; c < 49; c++)
         assert_true(A0.theta[1][mb + c] == keep[c]);

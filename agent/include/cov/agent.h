@@ -317,12 +317,6 @@ void cov_agent_learn_td(cov_agent *a, const cov_state *s, int joint, const doubl
 void cov_agent_team_td(const cov_agent *a, const cov_state *s, int joint, const double r[],
                        const cov_state *s2, int terminal, double delta[]);
 
-/* The whole learning step from the team's rewards: cov_agent_team_td, then
- * cov_agent_learn_td. A drone that holds every theta needs nothing but the
- * rewards from the others; delta (may be NULL) receives the errors. */
-void cov_agent_learn(cov_agent *a, const cov_state *s, int joint, const double r[],
-                     const cov_state *s2, int terminal, double delta[]);
-
 /* FNV-1a 64 digest of theta_j's bytes, to check replicas agree. */
 uint64_t cov_agent_digest(const cov_agent *a, int j);
 /* The same digest of len theta entries anywhere (a copy being received). */

@@ -6,6 +6,7 @@
 #include <string.h>
 
 #include "cov/agent.h"
+#include "cov/team.h"
 #include "cov/cov_config.h"
 #include "cov/sim.h"
 
@@ -62,9 +63,8 @@ int main(void)
     cov_transition tr;
     cov_world_step(&w, &s, d.joint, 0, &tr);
     double r[N];
-    cov_agent_learn(&a, &s, d.joint, tr.r, &tr.s2, tr.success, r);
-    if (a.steps != 1)
-        return fail("cov_agent_learn");
+    if (cov_team_learn(&a, &s, d.joint, tr.r, &tr.s2, tr.success, r, NULL) || a.steps != 1)
+        return fail("cov_team_learn");
     printf("covswarm consumer: start (%d,%d,%d) (%d,%d,%d) joint %d -> (%d,%d,%d) (%d,%d,%d) "
            "theta %d ok\n", s0.p[0].x, s0.p[0].y, s0.p[0].z, s0.p[1].x, s0.p[1].y, s0.p[1].z,
            d.joint, tr.s2.p[0].x, tr.s2.p[0].y, tr.s2.p[0].z, tr.s2.p[1].x, tr.s2.p[1].y,

@@ -150,7 +150,7 @@ void covpy_agent_learning(const covpy_agent *a, uint64_t out[6]);
  * the LP's status, out[4] ties drawn among. -1 on an invalid state. */
 int covpy_agent_decide(covpy_agent *a, const uint8_t *state, double eps, uint64_t rng[2],
                        int32_t out[5]);
-/* Algorithm 1's learning step from the team's rewards (cov_agent_learn):
+/* Algorithm 1's learning step from the team's rewards (cov_team_learn):
  * every drone's TD error into delta (may be NULL), every copy updated,
  * k += 1. -1 (err set) on a bad state or a non-finite TD error. */
 int covpy_agent_learn(covpy_agent *a, const uint8_t *state, int joint, const double *reward,

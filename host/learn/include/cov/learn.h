@@ -75,6 +75,12 @@ typedef struct cov_episodes {
     uint32_t lp;               /* steps whose decision ran the LP */
     uint32_t lp_fail;          /* of which the LP did not end COV_LP_OPTIMAL */
     int team;                  /* cov_team_step_run: agents run (0: all n) */
+    /* the team's decision at s, taken when s arrived (cov_team_step_run),
+     * and drone 0's learning state just before and after it */
+    int decided;
+    double eps;
+    cov_decision d;
+    cov_agent_learning before, after;
 } cov_episodes;
 
 /* Phases with oracles, the start stream seeded from the configuration, at
@@ -97,16 +103,18 @@ static inline int cov_episodes_over(const cov_episodes *E)
 void cov_episodes_end(cov_episodes *E, cov_episode_info *info);
 void cov_episodes_fini(cov_episodes *E);
 
-/* One env step of Algorithm 1 for a team of in-process drones, in the order
- * the multi-process system follows: every drone decides on its own copies
- * (they must agree: else -1 with e set), the world steps, every drone's TD
- * error before any update, then every drone applies every error to its
- * copies and ends the step (cov_agent_learn_td). With E->team = 1 only
- * drone 0 runs (it holds every theta: the same messages and checkpoints,
- * without the replicas' check). */
+/* One env step of Algorithm 1 for a team of in-process drones, composed as
+ * the drones compose it (cov/team.h, cov_team_on_state): the team's
+ * decision at s (taken when s arrived; every drone on its own copies, they
+ * must agree: else -1 with e set), the world steps, then at s' every drone
+ * learns the transition (every TD error, checked finite, before any update)
+ * and ends the episode or decides at s'. With E->team = 1 only drone 0
+ * runs (it holds every theta: the same messages and checkpoints, without
+ * the replicas' check). */
 typedef struct cov_team_step {
     double eps;                     /* epsilon the decision used */
     cov_decision d;                 /* drone 0's decision (all agree) */
+    cov_agent_learning before, after; /* drone 0's learning state around the decision */
     double delta[COV_MAX_DRONES];   /* each drone's TD error */
 } cov_team_step;
 
@@ -116,9 +124,9 @@ void cov_agent_see(cov_agent *a, const cov_world *w, const cov_state *s);
 
 int cov_team_step_run(cov_episodes *E, cov_agent *team, cov_team_step *out, cov_error *e);
 
-/* Every TD error of a step must be finite (else theta would fill with NaN):
- * 0, or -1 with e naming the drone, episode and step. */
-int cov_td_check(int n, const double delta[], int episode, int step, cov_error *e);
+/* The error of a TD error that is not finite (cov_team_learn refused it):
+ * e names the drone, episode and step. */
+void cov_td_fault(cov_error *e, int drone, int episode, int step);
 
 /* Every drone's digest of every copy must agree: dg[i][j] is drone i's
  * digest of theta_j. 0, or -1 with e naming the first copy that differs. */
@@ -141,7 +149,21 @@ typedef struct cov_eval_result {
     double rate, mean_ratio, median_ratio; /* ratios -1 if no success */
 } cov_eval_result;
 
-/* Runs the fixed evaluation starts (eval_seed, COV_STREAM_EVAL) on a. */
+/* What one greedy run from start did: its final state, steps to success
+ * (-1: cut at the cap) and the start's optimum (or COV_ORACLE_*); non-zero
+ * stops the runs (e set). */
+typedef int (*cov_greedy_fn)(void *ctx, int k, const cov_state *start, const cov_state *final,
+                             int steps, int optimal, cov_error *e);
+
+/* count greedy episodes on a (cov_greedy_episode, cut at max_steps) from
+ * the evaluation stream's starts (eval_seed, COV_STREAM_EVAL) in world w,
+ * each run's result to fn (may be NULL); r: the successes and the ratios
+ * steps/optimal of those whose optimum is known. */
+int cov_greedy_runs(const cov_config *c, cov_agent *a, const cov_world *w, cov_optimal *opt,
+                    int count, int max_steps, cov_greedy_fn fn, void *ctx, cov_eval_result *r,
+                    cov_error *e);
+
+/* The fixed evaluation: c's eval_starts runs, cut at eval_max_steps. */
 int cov_evaluate(const cov_config *c, cov_agent *a, const cov_world *w, cov_optimal *opt,
                  cov_eval_result *r, cov_error *e);
 

@@ -9,7 +9,7 @@
  *   COV_THETA      drones                theta snapshots in parts (cov.theta_t)
  * A step is two hops: the state (with every drone's reward), then every
  * drone's action. Each drone holds every theta and learns every drone's TD
- * error itself from the rewards (cov_agent_learn), so no TD error crosses
+ * error itself from the rewards (cov_team_learn), so no TD error crosses
  * the network. Handling is keyed by (episode, step); duplicates are
  * ignored; the simulator resends a state until every drone answered it, and
  * a drone answers a repeated state again, so the run survives loss with the

@@ -1,0 +1,84 @@
+/* Algorithm 1's step, composed once (cov/team.h). */
+#include "cov/team.h"
+
+#include <stddef.h>
+
+void cov_team_see(cov_agent *a, const int half[], const cov_state *s, const uint64_t seen[])
+{
+    if (half)
+        (void)cov_agent_set_camera(a, half);
+    /* (without view: the state's geometry, kept for the errors and the
+     * decision at s) */
+    (void)cov_agent_observe(a, s, seen);
+}
+
+static int finite(double v)
+{
+    return v - v == 0.0; /* false for an infinity and a NaN */
+}
+
+int cov_team_learn(cov_agent *a, const cov_state *s, int joint, const double r[],
+                   const cov_state *s2, int terminal, double delta[], int *bad)
+{
+    double d[COV_MAX_DRONES];
+    cov_agent_team_td(a, s, joint, r, s2, terminal, d);
+    for (int j = 0; j < a->p.n; j++) {
+        if (!finite(d[j])) {
+            if (bad)
+                *bad = j;
+            return -1;
+        }
+    }
+    cov_agent_learn_td(a, s, joint, d);
+    if (delta)
+        for (int j = 0; j < a->p.n; j++)
+            delta[j] = d[j];
+    return 0;
+}
+
+void cov_team_end_episode(cov_agent *a)
+{
+    cov_agent_end_episode(a);
+}
+
+/* The decision at s; *cost: the counter's ticks around cov_agent_decide
+ * alone (its figure is the decision's, not the epsilon's) */
+static double decide(cov_agent *a, const cov_state *s, cov_decision *d,
+                     uint64_t (*counter)(void *), void *ctx, uint64_t *cost)
+{
+    const double eps = cov_agent_epsilon(a);
+    const uint64_t c0 = counter ? counter(ctx) : 0;
+    cov_agent_decide(a, s, eps, &a->shared, d);
+    *cost = counter ? counter(ctx) - c0 : 0;
+    return eps;
+}
+
+double cov_team_decide(cov_agent *a, const cov_state *s, cov_decision *d)
+{
+    uint64_t cost;
+    return decide(a, s, d, NULL, NULL, &cost);
+}
+
+void cov_team_on_state(cov_agent *a, const cov_team_in *in, cov_team_out *out)
+{
+    out->bad = -1;
+    out->eps = 0.0;
+    out->cost = 0;
+    for (int j = 0; j < COV_MAX_DRONES; j++)
+        out->delta[j] = 0.0;
+    cov_team_see(a, in->half, in->s, in->seen);
+    if (!in->first && !in->learned &&
+        cov_team_learn(a, in->s_prev, in->joint_prev, in->r, in->s, in->terminal, out->delta,
+                       &out->bad)) {
+        out->status = COV_TEAM_TD_NOT_FINITE;
+        return;
+    }
+    cov_agent_get_learning(a, &out->before);
+    if (!in->first && in->over) {
+        cov_team_end_episode(a);
+        out->status = COV_TEAM_ENDED;
+        return;
+    }
+    out->eps = decide(a, in->s, &out->d, in->counter, in->counter_ctx, &out->cost);
+    out->status = COV_TEAM_DECIDED;
+}
