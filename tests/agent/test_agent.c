@@ -297,6 +297,34 @@ static cov_state st3(const int v[])
     return s;
 }
 
+/* cov_team_learn checks every TD error before any update: a transition
+ * whose error is not finite (here drone 1's reward is infinite) changes no
+ * copy and no step count, names the drone, and a finite one learns. Both
+ * methods; the paper's and the improved one's copies alike. */
+static void test_team_learn_checks_first(void **state)
+{
+    (void)state;
+    for (int method = COV_METHOD_PAPER; method <= COV_METHOD_IMPROVED; method++) {
+        cov_agent_params p = paper_params(0);
+        p.method = method;
+        assert_int_equal(cov_agent_init(&A0, &p), COV_AGENT_OK);
+        cov_state s = st(1, 1, 1, 4, 4, 2), s2 = st(2, 1, 1, 4, 4, 2);
+        double r[2] = {0.5, INFINITY}, delta[2] = {7.0, 7.0};
+        const uint64_t d0 = cov_agent_digest(&A0, 0), d1 = cov_agent_digest(&A0, 1);
+        int bad = -1;
+        assert_int_equal(cov_team_learn(&A0, &s, 1, r, &s2, 0, delta, &bad), -1);
+        assert_int_equal(bad, 1);
+        assert_true(cov_agent_digest(&A0, 0) == d0 && cov_agent_digest(&A0, 1) == d1);
+        assert_int_equal((int)A0.steps, 0);
+        assert_true(delta[0] == 7.0 && delta[1] == 7.0); /* untouched */
+        r[1] = 0.5;
+        assert_int_equal(cov_team_learn(&A0, &s, 1, r, &s2, 0, delta, &bad), 0);
+        assert_int_equal((int)A0.steps, 1);
+        assert_true(cov_agent_digest(&A0, 0) != d0 && cov_agent_digest(&A0, 1) != d1);
+        assert_true(delta[0] == 0.5 - (method == COV_METHOD_IMPROVED ? p.step_cost : 0.0));
+    }
+}
+
 static void test_improved_sizes_and_params(void **state)
 {
     (void)state;
@@ -846,6 +874,7 @@ int main(void)
         cmocka_unit_test(test_greedy_ties_and_dominant),
         cmocka_unit_test(test_general_sum_uses_lp),
         cmocka_unit_test(test_replicas_and_digest),
+        cmocka_unit_test(test_team_learn_checks_first),
         cmocka_unit_test(test_improved_sizes_and_params),
         cmocka_unit_test(test_improved_q_and_max),
         cmocka_unit_test(test_improved_enumeration_exact),
