@@ -1,5 +1,5 @@
 /* Internal to the agent core: what the double LP (ce.c) and the
- * single-precision LP (ce_single.c) share. */
+ * single-precision LP (simplex.c, compiled once for each) share. */
 #ifndef COV_CE_IMPL_H
 #define COV_CE_IMPL_H
 

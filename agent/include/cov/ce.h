@@ -54,8 +54,7 @@ const char *cov_lp_status_str(cov_lp_status s);
  * is then normalised). rel_tol is on payoffs, relative to the largest
  * |payoff| m: an OPTIMAL P violates no incentive constraint by more than
  * rel_tol * m. Pricing stops at half of each. Both must be in [0, 1); the
- * counts >= 0. (Pivot thresholds are internal constants, see ce.c and
- * ce_single.c.) The single-precision LP holds its result to single_abs_tol
+ * counts >= 0. (Pivot thresholds are internal constants, see simplex.c.) The single-precision LP holds its result to single_abs_tol
  * and single_rel_tol instead (same meaning, same range; float carries 24
  * bits, so 1e-9 is out of its reach), and shares max_pivots and
  * bland_after. */
