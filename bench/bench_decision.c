@@ -39,7 +39,8 @@ static double one(const char *reward, double *lp_share)
     cov_agent *a = calloc(1, sizeof *a);
     cov_agent_params p;
     cov_agent_params_from(&c, 0, &p);
-    cov_agent_init(a, &p);
+    if (cov_agent_new(a, &p) != COV_AGENT_OK)
+        return -1;
     char ck[1200];
     snprintf(ck, sizeof ck, "%s/theta.ckpt", dir);
     cov_ckpt_state st;
@@ -50,7 +51,9 @@ static double one(const char *reward, double *lp_share)
     char cmd[1300];
     snprintf(cmd, sizeof cmd, "rm -rf '%s'", dir);
     if (system(cmd) != 0 || rc) {
-        free(a);
+        cov_agent_free(a);
+        cov_agent_free(a);
+    free(a);
         return -1;
     }
     static cov_world w;
@@ -86,6 +89,7 @@ static double one(const char *reward, double *lp_share)
     }
     *lp_share = (double)(a->lp_solves - lp0) / ((double)STATES * REPEATS);
     free(s);
+    cov_agent_free(a);
     free(a);
     if (sink == -1)
         printf("(never)\n");
@@ -117,10 +121,12 @@ static int improved(const char *ini, int episodes, int steps, double *dec_us, do
     cov_agent *a = calloc(1, sizeof *a);
     cov_agent_params p;
     cov_agent_params_from(&c, 0, &p);
-    if (!E || !a || cov_agent_init(a, &p) != COV_AGENT_OK || cov_episodes_init(E, &c, &e)) {
+    if (!E || !a || cov_agent_new(a, &p) != COV_AGENT_OK || cov_episodes_init(E, &c, &e)) {
         fprintf(stderr, "covbench ce: %s: cannot set up\n", ini);
         free(E);
-        free(a);
+        cov_agent_free(a);
+        cov_agent_free(a);
+    free(a);
         return -1;
     }
     E->team = 1;
@@ -196,6 +202,7 @@ static int improved(const char *ini, int episodes, int steps, double *dec_us, do
     free(s);
     cov_episodes_fini(E);
     free(E);
+    cov_agent_free(a);
     free(a);
     if (sink == -1)
         printf("(never)\n");

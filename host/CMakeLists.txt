@@ -77,7 +77,7 @@ file(CONFIGURE OUTPUT ${COV_VERSION_DIR}/cov/version.h CONTENT
 #endif
 " @ONLY)
 
-add_library(cov_learn STATIC learn/optimal.c learn/metrics.c learn/episode.c
+add_library(cov_learn STATIC learn/agents.c learn/optimal.c learn/metrics.c learn/episode.c
                              learn/trainer.c learn/runlog.c)
 target_include_directories(cov_learn PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/learn/include)
 target_include_directories(cov_learn PRIVATE ${COV_VERSION_DIR})

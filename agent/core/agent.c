@@ -1,14 +1,16 @@
-/* Algorithm 1 for one drone: FSR features, epsilon-greedy over the uCE of the
- * stage game, sparse TD updates of the own theta and of the replicas. */
-#include "cov/agent.h"
-#include "cov/bits.h"
+/* The agent's API (cov/agent.h): parameters, the workspace, the learning
+ * state, epsilon, and each call dispatched to the paper's method (paper.c)
+ * or the improved one (improved.c); the map is map.c's. */
+#include "agent_impl.h"
 #include "cov/moves.h"
 #include "pow2.h"
 
 #include <float.h>
-#include <math.h>
 #include <stddef.h>
 #include <string.h>
+
+_Static_assert(sizeof(struct cov_agent_ws) <= COV_AGENT_WS_FIXED,
+               "COV_AGENT_WS_FIXED (cov/agent.h) bounds the workspace's fixed part");
 
 double cov_exp(double x)
 {
@@ -71,81 +73,174 @@ void cov_agent_params_paper(cov_agent_params *p, int id, int n, int nx, int ny, 
     cov_lp_default_options(&p->lp);
 }
 
-cov_agent_status cov_agent_init(cov_agent *a, const cov_agent_params *p)
+static int params_ok(const cov_agent_params *p)
 {
     if (p->n < 1 || p->n > COV_MAX_DRONES || p->id < 0 || p->id >= p->n)
-        return COV_AGENT_E_PARAM;
+        return 0;
     if (p->nx < 1 || p->nx > COV_MAX_X || p->ny < 1 || p->ny > COV_MAX_Y || p->nz < 2 ||
         p->nz > COV_MAX_Z)
-        return COV_AGENT_E_PARAM;
+        return 0;
     if (!(p->gamma >= 0.0 && p->gamma <= 1.0) || !(p->alpha > 0.0 && p->alpha <= 1.0) ||
         !(p->eps_min >= 0.0 && p->eps_min <= p->eps_max && p->eps_max <= 1.0) ||
         !(p->eps_decay > 0.0) || p->lp.max_pivots < 1)
-        return COV_AGENT_E_PARAM;
+        return 0;
     if (p->method != COV_METHOD_PAPER && p->method != COV_METHOD_IMPROVED)
-        return COV_AGENT_E_PARAM;
+        return 0;
     if (p->method == COV_METHOD_IMPROVED &&
         (!(p->eps_decay_episodes >= 0.0) || !(p->q_init >= -1e6 && p->q_init <= 1e6) ||
          !(p->lambda >= 0.0 && p->lambda < 1.0) ||
          !(p->step_cost >= 0.0 && p->step_cost <= 1e3) || (p->share != 0 && p->share != 1) ||
          (p->avoid_stay != 0 && p->avoid_stay != 1) || (p->view != 0 && p->view != 1)))
-        return COV_AGENT_E_PARAM;
-    a->p = *p;
-    a->nj = 1;
-    for (int i = 0; i < p->n; i++)
-        a->nj *= COV_NUM_ACTIONS;
-    a->nf = (p->nx + p->ny + p->nz) * p->n;
-    a->ncell = p->nx * p->ny * p->nz;
-    a->rx = p->nx - 1 < COV_REL_MAX ? p->nx - 1 : COV_REL_MAX;
-    a->ry = p->ny - 1 < COV_REL_MAX ? p->ny - 1 : COV_REL_MAX;
-    a->noff = (2 * a->rx + 1) * (2 * a->ry + 1) * (2 * p->nz - 1);
-    a->npair = p->n * (p->n - 1) / 2;
-    a->share = p->method == COV_METHOD_IMPROVED && p->share;
-    a->ulen = (a->share ? 1 : p->n) * a->ncell;
-    a->npt = a->share ? (a->npair > 0) : a->npair;
-    a->flen0 = a->ulen + a->npt * a->noff;
-    /* the pairs' joint cells, when they fit the compiled budget */
-    a->pcell = (uint64_t)a->npt * (uint64_t)a->ncell * (uint64_t)a->ncell <=
-               (uint64_t)COV_IMP_PCELL_MAX; /* in 64 bits: 255^3 cells squared overflow int */
-    a->view = p->method == COV_METHOD_IMPROVED && p->view;
-    a->wbase = a->flen0 + (a->pcell ? a->npt * a->ncell * a->ncell : 0);
-    a->mbase = a->wbase + COV_IMP_GAP;
-    for (int k = 0; k < COV_MAP_WORDS; k++)
-        a->map_seen[k] = a->map_foi[k] = 0;
-    for (int z = 0; z < COV_MAX_Z; z++)
-        a->vhalf[z] = 0;
-    a->map_cells = 0;
-    for (int k = 0; k < COV_IMP_CELLS; k++)
-        a->vcell[k] = 0;
+        return 0;
+    return 1;
+}
+
+/* The layout of p's theta and tables into w (its fixed part), and the
+ * length of the trace. */
+static void layout(struct cov_agent_ws *w, const cov_agent_params *p, int nj)
+{
+    memset(w, 0, sizeof *w);
+    w->nf = (p->nx + p->ny + p->nz) * p->n;
+    imp_layout(w, p);
+    if (p->method == COV_METHOD_IMPROVED)
+        w->theta_len = w->wbase + (p->view ? COV_IMP_GAP + p->nx * p->ny : 0);
+    else
+        w->theta_len = w->nf * nj;
     /* the trace: as long as (gamma lambda)^k >= 1e-3, at most COV_TRACE_MAX */
-    a->tlen = 1;
+    w->tlen = 1;
     if (p->method == COV_METHOD_IMPROVED && p->lambda > 0.0) {
-        double w = 1.0, gl = p->gamma * p->lambda;
-        while (a->tlen < COV_TRACE_MAX && (w *= gl) >= 1e-3)
-            a->tlen++;
+        double g = 1.0, gl = p->gamma * p->lambda;
+        while (w->tlen < COV_TRACE_MAX && (g *= gl) >= 1e-3)
+            w->tlen++;
     }
-    a->hlen = a->hpos = 0;
-    a->lc_valid = 0;
-    a->last_explored = 0;
+    w->tabw = p->n * COV_IMP_SLOTS + w->npair * COV_IMP_SLOTS * COV_IMP_SLOTS + COV_IMP_GAP;
+}
+
+/* Where the workspace's parts are, from its start. */
+typedef struct ws_plan {
+    size_t lc, lt, theta, vcell, hist, payoff, prob, cand, tab, ttab, gidx, blk, ce, total;
+} ws_plan;
+
+static size_t place(size_t *at, size_t bytes)
+{
+    const size_t where = (*at + 7u) & ~(size_t)7u;
+    *at = where + bytes;
+    return where;
+}
+
+static void plan(const struct cov_agent_ws *w, const cov_agent_params *p, int nj, ws_plan *P)
+{
+    const int imp = p->method == COV_METHOD_IMPROVED, n = p->n;
+    size_t at = 0;
+    (void)place(&at, sizeof(struct cov_agent_ws));
+    P->lc = place(&at, imp ? sizeof(imp_local) : 0);
+    P->lt = place(&at, imp ? sizeof(imp_local) : 0);
+    P->theta = place(&at, (size_t)n * (size_t)w->theta_len * sizeof(cov_real));
+    P->vcell = place(&at, imp && p->view ? (size_t)w->ncell * sizeof(int32_t) : 0);
+    P->hist = place(&at, imp && p->lambda > 0.0 ? (size_t)w->tlen * sizeof(int32_t[COV_IMP_ACT]) : 0);
+    P->payoff = place(&at, (size_t)n * (size_t)nj * sizeof(double));
+    P->prob = place(&at, (size_t)nj * sizeof(double));
+    P->cand = place(&at, (size_t)nj * sizeof(int));
+    P->tab = place(&at, imp ? (size_t)(n + 1) * (size_t)w->tabw * sizeof(double) : 0);
+    P->ttab = place(&at, imp ? (size_t)n * (size_t)w->tabw * sizeof(double) : 0);
+    P->gidx = place(&at, imp ? 2 * (size_t)nj : 0);
+    P->blk = place(&at, imp ? 2 * (size_t)(nj / COV_NUM_ACTIONS) : 0);
+    P->ce = place(&at, n > 1 ? sizeof(cov_ce_ws) : 0);
+    P->total = at;
+}
+
+size_t cov_agent_mem_size(const cov_agent_params *p)
+{
+    if (!p || !params_ok(p))
+        return 0;
+    const int nj = cov_joint_count(p->n);
+    struct cov_agent_ws w;
+    layout(&w, p, nj);
+    if (w.theta_len > COV_THETA_MAX)
+        return 0;
+    ws_plan P;
+    plan(&w, p, nj, &P);
+    return P.total;
+}
+
+cov_agent_status cov_agent_init(cov_agent *a, const cov_agent_params *p, void *mem, size_t size)
+{
+    if (!params_ok(p))
+        return COV_AGENT_E_PARAM;
+    const int nj = cov_joint_count(p->n);
+    const size_t need = cov_agent_mem_size(p);
+    if (need == 0)
+        return COV_AGENT_E_PARAM;
+    if (!mem || ((uintptr_t)mem & 7u) != 0 || size < need)
+        return COV_AGENT_E_MEMORY;
+    unsigned char *m = mem;
+    memset(a, 0, sizeof *a);
+    struct cov_agent_ws *w = (struct cov_agent_ws *)(void *)m;
+    layout(w, p, nj);
+    ws_plan P;
+    plan(w, p, nj, &P);
+    memset(m + sizeof *w, 0, P.total - sizeof *w);
+    const int imp = p->method == COV_METHOD_IMPROVED;
+    w->lc = imp ? (imp_local *)(void *)(m + P.lc) : NULL;
+    w->lt = imp ? (imp_local *)(void *)(m + P.lt) : NULL;
+    w->vcell = (int32_t *)(void *)(m + P.vcell);
+    w->hist = (int32_t(*)[COV_IMP_ACT])(void *)(m + P.hist);
+    w->payoff = (double *)(void *)(m + P.payoff);
+    w->prob = (double *)(void *)(m + P.prob);
+    w->cand = (int *)(void *)(m + P.cand);
+    w->tab = (double *)(void *)(m + P.tab);
+    w->ttab = (double *)(void *)(m + P.ttab);
+    if (imp) {
+        w->lc->gidx = m + P.gidx;
+        w->lt->gidx = m + P.gidx + nj;
+        w->lc->blk = m + P.blk;
+        w->lt->blk = m + P.blk + nj / COV_NUM_ACTIONS;
+    }
+    w->ce = p->n > 1 ? (cov_ce_ws *)(void *)(m + P.ce) : NULL;
+    a->p = *p;
+    a->nj = nj;
+    a->view = imp && p->view;
+    a->ws = w;
+    for (int j = 0; j < p->n; j++)
+        a->theta[j] = (cov_real *)(void *)(m + P.theta) + (size_t)j * (size_t)w->theta_len;
     a->steps = 0;
     a->episodes = 0;
     a->lp_solves = 0;
     a->lp_failures = 0;
     cov_rng_seed(&a->shared, p->shared_seed, COV_STREAM_SHARED);
-    int len = cov_agent_theta_len(a);
-    if (len > COV_THETA_MAX)
-        return COV_AGENT_E_PARAM;
-    for (int j = 0; j < COV_MAX_DRONES; j++)
-        for (int k = 0; k < len; k++)
-            a->theta[j][k] = (cov_real)0;
-    if (p->method == COV_METHOD_IMPROVED && p->q_init != 0.0) {
+    if (imp && p->q_init != 0.0) {
         /* optimistic initial values: Q_j(S, A) = q_init for every S and A,
          * spread over the n own-action terms */
         cov_real u = (cov_real)(p->q_init / p->n);
-        for (int j = 0; j < COV_MAX_DRONES; j++)
-            for (int k = 0; k < a->ulen; k++)
+        for (int j = 0; j < p->n; j++)
+            for (int k = 0; k < w->ulen; k++)
                 a->theta[j][k] = u;
     }
+    return COV_AGENT_OK;
+}
+
+cov_agent_status cov_agent_copy(cov_agent *dst, const cov_agent *src)
+{
+    if (!dst->ws || !src->ws || dst->p.n != src->p.n || dst->p.method != src->p.method ||
+        dst->ws->theta_len != src->ws->theta_len || dst->p.id != src->p.id)
+        return COV_AGENT_E_PARAM;
+    struct cov_agent_ws *d = dst->ws;
+    const struct cov_agent_ws *s = src->ws;
+    cov_agent_learning l;
+    cov_agent_get_learning(src, &l);
+    const cov_real *th[COV_MAX_DRONES] = {0};
+    for (int j = 0; j < src->p.n; j++)
+        th[j] = src->theta[j];
+    memcpy(d->vhalf, s->vhalf, sizeof d->vhalf); /* the camera, before the map */
+    cov_agent_status st = cov_agent_restore(dst, &l, th);
+    if (st != COV_AGENT_OK)
+        return st;
+    d->hlen = s->hlen;
+    d->hpos = s->hpos;
+    d->last_explored = s->last_explored;
+    if (s->hlen > 0)
+        memcpy(d->hist, s->hist, (size_t)d->tlen * sizeof d->hist[0]);
+    d->lc_valid = 0;
     return COV_AGENT_OK;
 }
 
@@ -157,8 +252,6 @@ void cov_agent_get_learning(const cov_agent *a, cov_agent_learning *l)
     l->lp_failures = a->lp_failures;
     l->episodes = a->episodes;
 }
-
-static void view_from_theta(cov_agent *a);
 
 cov_agent_status cov_agent_restore(cov_agent *a, const cov_agent_learning *l,
                                    const cov_real *const theta[])
@@ -178,7 +271,7 @@ cov_agent_status cov_agent_restore(cov_agent *a, const cov_agent_learning *l,
             /* a map cell is 0, 1 or 2, and every copy holds the same map
              * (this drone's, as restored or as it is) */
             const cov_real *ref = theta[a->p.id] ? theta[a->p.id] : a->theta[a->p.id];
-            for (int k = a->mbase; k < len; k++)
+            for (int k = a->ws->mbase; k < len; k++)
                 if ((theta[j][k] != (cov_real)0 && theta[j][k] != (cov_real)1 &&
                      theta[j][k] != (cov_real)2) ||
                     theta[j][k] != ref[k])
@@ -200,15 +293,13 @@ cov_agent_status cov_agent_restore(cov_agent *a, const cov_agent_learning *l,
     for (int j = 0; j < a->p.n; j++)
         any |= theta[j] != NULL;
     if (a->view && any)
-        view_from_theta(a); /* (a learning state alone leaves the map as it is) */
+        map_from_theta(a); /* (a learning state alone leaves the map as it is) */
     return COV_AGENT_OK;
 }
 
 int cov_agent_theta_len(const cov_agent *a)
 {
-    if (a->p.method == COV_METHOD_IMPROVED)
-        return a->wbase + (a->view ? COV_IMP_GAP + a->p.nx * a->p.ny : 0);
-    return a->nf * a->nj;
+    return a->ws->theta_len;
 }
 
 double cov_epsilon_at(const cov_agent_params *p, uint64_t steps)
@@ -232,1096 +323,57 @@ double cov_agent_epsilon(const cov_agent *a)
 void cov_agent_end_episode(cov_agent *a)
 {
     a->episodes++;
-    a->hlen = 0;
+    a->ws->hlen = 0;
 }
 
-/* Offsets of the 3n active features of state s within one joint action's
- * block of nf entries. */
-static void active_features(const cov_agent *a, const cov_state *s, int off[])
+int agent_draw(const double *prob, int nj, double total, cov_rng *rng)
 {
-    int per = a->p.nx + a->p.ny + a->p.nz;
-    for (int d = 0; d < a->p.n; d++) {
-        int base = d * per;
-        off[3 * d + 0] = base + s->p[d].x;
-        off[3 * d + 1] = base + a->p.nx + s->p[d].y;
-        off[3 * d + 2] = base + a->p.nx + a->p.ny + s->p[d].z;
-    }
-}
-
-static inline cov_real q_at(const cov_agent *a, const cov_real *th, const int off[],
-                            int joint)
-{
-    const cov_real *blk = th + (ptrdiff_t)joint * a->nf;
-    cov_real q = (cov_real)0;
-    for (int k = 0; k < 3 * a->p.n; k++)
-        q += blk[off[k]];
-    return q;
-}
-
-/* ---- view: the drones' map of the field ---- */
-
-static const cov_imp_local *imp_local_cached(cov_agent *a, const cov_state *s);
-
-/* The footprint of a drone at q: cells x0 .. x1, y0 .. y1. */
-static inline void view_rect(const cov_agent *a, cov_pos q, int r[4])
-{
-    const int h = a->vhalf[q.z < COV_MAX_Z ? q.z : 0];
-    r[0] = (int)q.x - h < 0 ? 0 : (int)q.x - h;
-    r[1] = (int)q.x + h > a->p.nx - 1 ? a->p.nx - 1 : (int)q.x + h;
-    r[2] = (int)q.y - h < 0 ? 0 : (int)q.y - h;
-    r[3] = (int)q.y + h > a->p.ny - 1 ? a->p.ny - 1 : (int)q.y + h;
-}
-
-/* The mapped field cells in every footprint (vcell) and their count. */
-static void view_update(cov_agent *a)
-{
-    const int nx = a->p.nx, ny = a->p.ny, nz = a->p.nz;
-    a->lc_valid = 0; /* the cached geometry's gap terms are stale */
-    a->map_cells = 0;
-    for (int k = 0; k < COV_MAP_WORDS; k++)
-        a->map_cells += cov_popcount64(a->map_foi[k]);
-    for (int x = 0; x < nx; x++) {
-        for (int y = 0; y < ny; y++) {
-            for (int z = 1; z < nz; z++) {
-                cov_pos q = {(uint8_t)x, (uint8_t)y, (uint8_t)z};
-                int r[4], c = 0;
-                view_rect(a, q, r);
-                for (int cx = r[0]; cx <= r[1]; cx++)
-                    for (int cy = r[2]; cy <= r[3]; cy++)
-                        c += (int)(a->map_foi[(cx * ny + cy) >> 6] >> ((cx * ny + cy) & 63) & 1u);
-                a->vcell[(x * ny + y) * nz + z] = c;
-            }
-        }
-    }
-}
-
-/* The map's bits from theta_id's M (cov_agent_restore). */
-static void view_from_theta(cov_agent *a)
-{
-    const cov_real *m = a->theta[a->p.id] + a->mbase;
-    for (int k = 0; k < COV_MAP_WORDS; k++)
-        a->map_seen[k] = a->map_foi[k] = 0;
-    for (int b = 0; b < a->p.nx * a->p.ny; b++) {
-        const uint64_t bit = (uint64_t)1 << (b & 63);
-        if (m[b] != (cov_real)0)
-            a->map_seen[b >> 6] |= bit;
-        if (m[b] == (cov_real)2)
-            a->map_foi[b >> 6] |= bit;
-    }
-    view_update(a);
-}
-
-int cov_agent_set_camera(cov_agent *a, const int half[])
-{
-    if (!a->view)
-        return 0;
-    const int span = a->p.nx > a->p.ny ? a->p.nx : a->p.ny;
-    int changed = 0;
-    for (int z = 1; z < a->p.nz; z++) {
-        const int h = half[z] < 0 ? 0 : half[z] > span ? span : half[z];
-        changed |= h != a->vhalf[z];
-        a->vhalf[z] = h;
-    }
-    if (changed)
-        view_update(a);
-    return changed;
-}
-
-int cov_agent_observe(cov_agent *a, const cov_state *s, const uint64_t seen_foi[])
-{
-    int changed = 0;
-    const int ny = a->p.ny;
-    for (int d = 0; a->view && d < a->p.n; d++) {
-        int r[4];
-        view_rect(a, s->p[d], r);
-        for (int cx = r[0]; cx <= r[1]; cx++) {
-            for (int cy = r[2]; cy <= r[3]; cy++) {
-                const int b = cx * ny + cy, w = b >> 6;
-                const uint64_t bit = (uint64_t)1 << (b & 63);
-                const uint64_t f = seen_foi[w] & bit;
-                if (!(a->map_seen[w] & bit) || (a->map_foi[w] & bit) != f) {
-                    a->map_seen[w] |= bit;
-                    a->map_foi[w] = (a->map_foi[w] & ~bit) | f;
-                    for (int j = 0; j < a->p.n; j++)
-                        a->theta[j][a->mbase + b] = (cov_real)(f ? 2 : 1);
-                    changed = 1;
-                }
-            }
-        }
-    }
-    if (changed)
-        view_update(a);
-    if (a->p.method == COV_METHOD_IMPROVED)
-        (void)imp_local_cached(a, s); /* for the TD errors and the decision at s */
-    return changed;
-}
-
-/* Ground cells both footprints see (at u and v). */
-static inline int rect_overlap(const int r[4], const int q[4])
-{
-    const int wx = (r[1] < q[1] ? r[1] : q[1]) - (r[0] > q[0] ? r[0] : q[0]) + 1;
-    const int wy = (r[3] < q[3] ? r[3] : q[3]) - (r[2] > q[2] ? r[2] : q[2]) + 1;
-    return wx > 0 && wy > 0 ? wx * wy : 0;
-}
-
-static inline int view_overlap(const cov_agent *a, cov_pos u, cov_pos v)
-{
-    int r[4], q[4];
-    view_rect(a, u, r);
-    view_rect(a, v, q);
-    return rect_overlap(r, q);
-}
-
-/* W's index of a gap g: the mapped field cells no footprint covers, plus
- * twice the cells two footprints share; 0 exactly when the footprints
- * cover the mapped field without overlap. */
-static inline int view_gap_index(int g)
-{
-    return g < 0 ? 0 : g > COV_IMP_GAP - 1 ? COV_IMP_GAP - 1 : g;
-}
-
-/* ---- method = improved: the factored Q on the afterstate ---- */
-
-/* Position t after action k alone (cov/moves.h: the simulator's rule). */
-static inline cov_pos imp_move1(const cov_agent *a, cov_pos t, int k)
-{
-    return cov_move1(t, k, a->p.nx, a->p.ny, a->p.nz);
-}
-
-typedef cov_imp_local imp_local;
-
-static inline int imp_cell(const cov_agent *a, cov_pos q)
-{
-    return ((int)q.x * a->p.ny + (int)q.y) * a->p.nz + (int)q.z;
-}
-
-/* P's entry of pair p (drones d < e) at positions u of d and v of e */
-static inline int imp_pair_entry(const cov_agent *a, int p, cov_pos u, cov_pos v)
-{
-    int dx = (int)v.x - (int)u.x, dy = (int)v.y - (int)u.y, dz = (int)v.z - (int)u.z;
-    dx = dx < -a->rx ? -a->rx : dx > a->rx ? a->rx : dx;
-    dy = dy < -a->ry ? -a->ry : dy > a->ry ? a->ry : dy;
-    int off = ((dx + a->rx) * (2 * a->ry + 1) + (dy + a->ry)) * (2 * a->p.nz - 1) +
-              (dz + a->p.nz - 1);
-    if (a->share) {
-        /* the pair's other order has the offset's negation: noff - 1 - off */
-        const int neg = a->noff - 1 - off;
-        return a->ulen + (off < neg ? off : neg);
-    }
-    return a->ulen + p * a->noff + off;
-}
-
-/* The pair's joint-cell entry (a->pcell), after P */
-static inline int imp_pcell_entry(const cov_agent *a, int p, cov_pos u, cov_pos v)
-{
-    const int cu = imp_cell(a, u), cv = imp_cell(a, v);
-    if (a->share)
-        return a->flen0 + (cu < cv ? cu * a->ncell + cv : cv * a->ncell + cu);
-    return a->flen0 + (p * a->ncell + cu) * a->ncell + cv;
-}
-
-/* U's entry of drone d at cell c */
-static inline int imp_u_entry(const cov_agent *a, int d, int c)
-{
-    return a->share ? c : d * a->ncell + c;
-}
-
-/* Twice the ground cells two footprints share, for every pair of slots:
- * go[ke][kd] for the footprints ru[kd] of drone d and rv[ke] of drone e. */
-static void view_pair_overlaps(int ru[][4], int rv[][4], int32_t go[COV_IMP_SLOTS][COV_IMP_SLOTS])
-{
-    for (int ke = 0; ke < COV_IMP_SLOTS; ke++)
-        for (int kd = 0; kd < COV_IMP_SLOTS; kd++)
-            go[ke][kd] = 2 * rect_overlap(ru[kd], rv[ke]);
-}
-
-static void imp_joint_geometry(const cov_agent *a, imp_local *L);
-
-_Static_assert(COV_IMP_GAP <= 256, "the geometry keeps a gap's W index in a byte (gidx)");
-
-static void imp_local_init(const cov_agent *a, const cov_state *s, imp_local *L)
-{
-    const int n = a->p.n, S = COV_IMP_SLOTS;
-    int rect[COV_MAX_DRONES][COV_IMP_SLOTS][4]; /* view: each slot's footprint */
-    L->near = 0;
-    for (int d = 0; d < n; d++) {
-        for (int k = 0; k < S; k++) {
-            L->at[d][k] = k < COV_NUM_ACTIONS ? imp_move1(a, s->p[d], k) : s->p[d];
-            L->ub[d][k] = imp_cell(a, L->at[d][k]);
-            L->ix[d * S + k] = imp_u_entry(a, d, L->ub[d][k]);
-            L->ix2[d * S + k] = -1;
-            L->gm[d][k] = a->view ? a->vcell[L->ub[d][k]] : 0;
-            if (a->view)
-                view_rect(a, L->at[d][k], rect[d][k]);
-        }
-    }
-    int32_t *ix = L->ix + n * S, *ix2 = L->ix2 + n * S;
-    for (int d = 0, p = 0; d < n; d++) {
-        for (int e = d + 1; e < n; e++, p++) {
-            /* into local arrays first: a store into L could change a's
-             * layout as far as the compiler knows, which would then be read
-             * again for every entry */
-            int32_t pe[COV_IMP_SLOTS * COV_IMP_SLOTS], pc[COV_IMP_SLOTS * COV_IMP_SLOTS];
-            cov_pos ud[COV_IMP_SLOTS], ve[COV_IMP_SLOTS];
-            for (int k = 0; k < S; k++) {
-                ud[k] = L->at[d][k];
-                ve[k] = L->at[e][k];
-            }
-            const int pcell = a->pcell;
-            for (int ke = 0; ke < S; ke++) {
-                for (int kd = 0; kd < S; kd++) {
-                    const int k = ke * S + kd; /* d's slot fastest */
-                    pe[k] = imp_pair_entry(a, p, ud[kd], ve[ke]);
-                    pc[k] = pcell ? imp_pcell_entry(a, p, ud[kd], ve[ke]) : -1;
-                }
-            }
-            for (int k = 0; k < S * S; k++) {
-                ix[p * S * S + k] = pe[k];
-                ix2[p * S * S + k] = pc[k];
-            }
-            if (a->view)
-                view_pair_overlaps(rect[d], rect[e], L->go[p]);
-            /* the pair's blocking actions: a target on the other's cell
-             * before or after its move */
-            uint64_t m = 0;
-            const int dx = (int)s->p[d].x - (int)s->p[e].x, dy = (int)s->p[d].y - (int)s->p[e].y,
-                      dz = (int)s->p[d].z - (int)s->p[e].z;
-            const int l1 = (dx < 0 ? -dx : dx) + (dy < 0 ? -dy : dy) + (dz < 0 ? -dz : dz);
-            for (int ad = 0; l1 <= 2 && ad < COV_NUM_ACTIONS; ad++) {
-                for (int ae = 0; ae < COV_NUM_ACTIONS; ae++) {
-                    cov_pos td = L->at[d][ad], te = L->at[e][ae];
-                    if (cov_same_pos(td, s->p[e]) || cov_same_pos(td, te) || cov_same_pos(te, s->p[d]))
-                        m |= (uint64_t)1 << (ad * COV_NUM_ACTIONS + ae);
-                }
-            }
-            L->conf[p] = m;
-            L->near |= m != 0;
-            /* the same by e's action: bit a_d of cm[p][a_e] */
-            for (int ae = 0; ae < COV_NUM_ACTIONS; ae++) {
-                uint8_t b = 0;
-                for (int ad = 0; ad < COV_NUM_ACTIONS; ad++)
-                    b |= (uint8_t)((m >> (ad * COV_NUM_ACTIONS + ae) & 1u) << ad);
-                L->cm[p][ae] = b;
-            }
-        }
-    }
-    imp_joint_geometry(a, L);
-}
-
-/* The geometry of s is the cached one (a->lc). */
-static int imp_local_is(const cov_agent *a, const cov_state *s)
-{
-    if (!a->lc_valid)
-        return 0;
-    for (int d = 0; d < a->p.n; d++)
-        if (!cov_same_pos(a->lc_state.p[d], s->p[d]))
-            return 0;
-    return 1;
-}
-
-/* The geometry of s: the cached one, else computed into tmp. */
-static const imp_local *imp_local_of(const cov_agent *a, const cov_state *s, imp_local *tmp)
-{
-    if (imp_local_is(a, s))
-        return &a->lc;
-    imp_local_init(a, s, tmp);
-    return tmp;
-}
-
-/* The geometry of s, cached (computed once per state, map and camera). */
-static const cov_imp_local *imp_local_cached(cov_agent *a, const cov_state *s)
-{
-    if (!imp_local_is(a, s)) {
-        imp_local_init(a, s, &a->lc);
-        a->lc_state = *s;
-        a->lc_valid = 1;
-    }
-    return &a->lc;
-}
-
-/* A pair (d, e > d) of the joint action with digits dig can block a move. */
-static inline int imp_conflict_level(int n, const imp_local *L, const int dig[], int d)
-{
-    const int p0 = d * n - d * (d + 1) / 2 - d - 1; /* pair (d, e) is p0 + e */
-    int c = 0;
-    for (int e = d + 1; e < n; e++)
-        c |= (int)(L->conf[p0 + e] >> (dig[d] * COV_NUM_ACTIONS + dig[e]) & 1u);
-    return c;
-}
-
-/* A move of the joint action with digits dig can be blocked. */
-static inline int imp_conflict(int n, const imp_local *L, const int dig[])
-{
-    for (int d = 0, p = 0; d < n; d++)
-        for (int e = d + 1; e < n; e++, p++)
-            if (L->conf[p] >> (dig[d] * COV_NUM_ACTIONS + dig[e]) & 1u)
-                return 1;
-    return 0;
-}
-
-static int imp_slots_blocked(const cov_agent *a, const imp_local *L, const int dig[],
-                             int slot[]);
-
-/* The slot of every drone after the joint action with digits dig: the
- * simulator's rule (drones move in order; a drone whose target cell holds
- * another drone, moved or not, stays). */
-static void imp_slots(const cov_agent *a, const imp_local *L, const int dig[], int slot[])
-{
-    const int n = a->p.n;
-    if (!L->near || !imp_conflict(n, L, dig)) {
-        for (int d = 0; d < n; d++)
-            slot[d] = dig[d];
-        return;
-    }
-    imp_slots_blocked(a, L, dig, slot);
-}
-
-/* imp_slots of a joint action with a move that can be blocked (cells
- * compared as their cells ub[d][k]); returns whether a move is blocked
- * indeed. */
-static int imp_slots_blocked(const cov_agent *a, const imp_local *L, const int dig[], int slot[])
-{
-    const int n = a->p.n;
-    int cur[COV_MAX_DRONES], any = 0;
-    for (int d = 0; d < n; d++)
-        cur[d] = L->ub[d][COV_NUM_ACTIONS];
-    for (int i = 0; i < n; i++) {
-        const int t = L->ub[i][dig[i]];
-        int blocked = 0;
-        for (int j = 0; j < n; j++)
-            blocked |= (j != i) & (cur[j] == t);
-        any |= blocked;
-        if (blocked) {
-            slot[i] = COV_NUM_ACTIONS;
-        } else {
-            cur[i] = t;
-            slot[i] = dig[i];
-        }
-    }
-    return any;
-}
-
-/* Drone j's tables at a state: t[d 7 + k] = U[d][cell of slot k], then
- * t[7 n + p 49 + k_d 7 + k_e] = P[p][offset of slots k_d, k_e] (+ the
- * pair's joint cells). */
-static void imp_tables(const cov_agent *a, const cov_real *th, const imp_local *L, double *t)
-{
-    const int nu = a->p.n * COV_IMP_SLOTS, tl = nu + a->npair * COV_IMP_SLOTS * COV_IMP_SLOTS;
-    for (int k = 0; k < nu; k++)
-        t[k] = (double)th[L->ix[k]];
-    if (a->pcell) {
-        for (int k = nu; k < tl; k++)
-            t[k] = (double)th[L->ix[k]] + (double)th[L->ix2[k]];
-    } else {
-        for (int k = nu; k < tl; k++)
-            t[k] = (double)th[L->ix[k]];
-    }
-    if (a->view)
-        for (int k = 0; k < COV_IMP_GAP; k++)
-            t[tl + k] = (double)th[a->wbase + k];
-}
-
-/* W's place in the tables (after U and P) */
-static inline int imp_w_at(const cov_agent *a)
-{
-    return a->p.n * COV_IMP_SLOTS + a->npair * COV_IMP_SLOTS * COV_IMP_SLOTS;
-}
-
-static inline int imp_tab_len(const cov_agent *a)
-{
-    return imp_w_at(a) + (a->view ? COV_IMP_GAP : 0);
-}
-
-/* Index of pair (d, e), d < e, among n drones. */
-static inline int pair_index(int n, int d, int e)
-{
-    return d * n - d * (d + 1) / 2 + (e - d - 1);
-}
-
-/* The partial sum of drones d .. n-1 given the one of d+1 .. n-1:
- * drone d's own term, then its pairs with e = d+1 .. n-1 in order. */
-static inline double imp_level(int n, const double *t, const int sl[], int d, double above)
-{
-    const int S = COV_IMP_SLOTS;
-    const double *pt = t + n * S;
-    double v = above + t[d * S + sl[d]];
-    for (int e = d + 1; e < n; e++)
-        v += pt[pair_index(n, d, e) * S * S + sl[e] * S + sl[d]];
-    return v;
-}
-
-/* The gap of the afterstate with slots sl (view). */
-static inline int imp_gap(const cov_agent *a, const imp_local *L, const int sl[])
-{
-    const int n = a->p.n;
-    int g = a->map_cells;
-    for (int d = 0, p = 0; d < n; d++) {
-        g -= L->gm[d][sl[d]];
-        for (int e = d + 1; e < n; e++, p++)
-            g += L->go[p][sl[e]][sl[d]];
-    }
-    return view_gap_index(g);
-}
-
-/* The value of the afterstate with slots sl from tables t: the levels,
- * then (view) W's entry of its gap. */
-static double imp_value(const cov_agent *a, const imp_local *L, const double *t, const int sl[])
-{
-    const int n = a->p.n;
-    double v = 0.0;
-    for (int d = n - 1; d >= 0; d--)
-        v = imp_level(n, t, sl, d, v);
-    if (a->view)
-        v += t[imp_w_at(a) + imp_gap(a, L, sl)];
-    return v;
-}
-
-/* The gap's terms of drone d and its pairs with e > d, added to those of
- * d+1 .. n-1 */
-static inline int imp_gap_level(int n, const imp_local *L, const int dig[], int d, int above)
-{
-    int g = above - L->gm[d][dig[d]];
-    for (int e = d + 1; e < n; e++)
-        g += L->go[pair_index(n, d, e)][dig[e]][dig[d]];
-    return g;
-}
-
-static void joint_digits(int n, int joint, int dig[])
-{
-    uint8_t act[COV_MAX_DRONES];
-    cov_joint_decode(n, joint, act);
-    for (int d = 0; d < n; d++)
-        dig[d] = act[d];
-}
-
-/* Q of one joint action from the tables of its state. */
-static double imp_joint_value(const cov_agent *a, const imp_local *L, const double *t, int joint)
-{
-    int dig[COV_MAX_DRONES] = {0}, sl[COV_MAX_DRONES];
-    joint_digits(a->p.n, joint, dig);
-    imp_slots(a, L, dig, sl);
-    return imp_value(a, L, t, sl);
-}
-
-/* The odometer of joint actions whose digit 0 (drone 0's action) is
- * enumerated apart: the next digits 1 .. n-1 (the caller stops at the last
- * joint action); returns the highest digit that changed (every digit from
- * it down to 1 did). */
-static inline int imp_next_digits(int dig[])
-{
-    int l = 1;
-    while (++dig[l] == COV_NUM_ACTIONS) {
-        dig[l] = 0;
-        l++;
-    }
-    return l;
-}
-
-/* The geometry's per-joint-action part (gidx, blk), in joint order: digit
- * 0, the fastest, is added last so only the changed levels are recomputed. */
-static void imp_joint_geometry(const cov_agent *a, imp_local *L)
-{
-    const int n = a->p.n, nj = a->nj, view = a->view;
-    int dig[COV_MAX_DRONES] = {0};
-    /* cpart[d]: a pair (d', e), d <= d' < e, can block at these digits */
-    int cpart[COV_MAX_DRONES + 1];
-    /* gpart[d]: the gap's terms of drones d .. n-1 (view) */
-    int gpart[COV_MAX_DRONES + 1];
-    cpart[n] = 0;
-    gpart[n] = a->map_cells;
-    for (int d = n - 1; d >= 1; d--) {
-        cpart[d] = cpart[d + 1] | (L->near && imp_conflict_level(n, L, dig, d));
-        gpart[d] = view ? imp_gap_level(n, L, dig, d, gpart[d + 1]) : 0;
-    }
-    for (int A = 0, grp = 0;; grp++) {
-        const int c1 = cpart[1 < n ? 1 : n];
-        if (view) {
-            int g[COV_NUM_ACTIONS];
-            const int g1 = gpart[1 < n ? 1 : n];
-            for (int a0 = 0; a0 < COV_NUM_ACTIONS; a0++)
-                g[a0] = g1 - L->gm[0][a0];
-            for (int e = 1; e < n; e++)
-                for (int a0 = 0; a0 < COV_NUM_ACTIONS; a0++)
-                    g[a0] += L->go[e - 1][dig[e]][a0];
-            for (int a0 = 0; a0 < COV_NUM_ACTIONS; a0++)
-                L->gidx[A + a0] = (uint8_t)view_gap_index(g[a0]);
-        } else {
-            for (int a0 = 0; a0 < COV_NUM_ACTIONS; a0++)
-                L->gidx[A + a0] = 0;
-        }
-        unsigned c0 = 0, m = 0;
-        for (int e = 1; e < n; e++)
-            c0 |= L->cm[e - 1][dig[e]];
-        if (c1 || c0) {
-            /* a joint action whose move can be blocked: is it? Drone 0
-             * moves first, so with no pair (0, e) that can block at a_0 it
-             * moves, and blocks no one: then only the other drones can be
-             * blocked, by each other, the same for every such a_0 (found
-             * once, at the first) */
-            int free_done = 0, free_blocked = 0;
-            for (int a0 = 0; a0 < COV_NUM_ACTIONS; a0++) {
-                int sl[COV_MAX_DRONES], b;
-                if (c0 >> a0 & 1u) {
-                    dig[0] = a0;
-                    b = imp_slots_blocked(a, L, dig, sl);
-                } else if (c1) {
-                    if (!free_done) {
-                        dig[0] = a0;
-                        free_blocked = imp_slots_blocked(a, L, dig, sl);
-                        free_done = 1;
-                    }
-                    b = free_blocked;
-                } else {
-                    b = 0;
-                }
-                m |= (unsigned)b << a0;
-            }
-            dig[0] = 0;
-        }
-        L->blk[grp] = (uint8_t)m;
-        A += COV_NUM_ACTIONS;
-        if (A >= nj)
-            break;
-        const int l = imp_next_digits(dig);
-        for (int d = l; d >= 1; d--) {
-            cpart[d] = cpart[d + 1] | (L->near && imp_conflict_level(n, L, dig, d));
-            gpart[d] = view ? imp_gap_level(n, L, dig, d, gpart[d + 1]) : 0;
-        }
-    }
-}
-
-/* Every joint action's value from tables t, in joint order: out[A] if out
- * is not NULL; returns the maximum. Digit 0, the fastest, is added last so
- * only the changed levels are recomputed; a joint action with a move that
- * is blocked (the geometry's blk) is valued on its own slots. Each value has
- * the same bits as imp_value's. */
-static double imp_enumerate(const cov_agent *a, const imp_local *L, const double *t, double *out)
-{
-    const int n = a->p.n, nj = a->nj, S = COV_IMP_SLOTS;
-    int dig[COV_MAX_DRONES] = {0};
-    double part[COV_MAX_DRONES + 1];
-    const int view = a->view;
-    const double *wt = t + imp_w_at(a);
-    part[n] = 0.0;
-    for (int d = n - 1; d >= 1; d--)
-        part[d] = imp_level(n, t, dig, d, part[d + 1]);
-    const double *pt = t + n * S;
-    double best = 0.0;
-    for (int A = 0, grp = 0;; grp++) {
-        /* drone 0's six actions at the other drones' digits: level 0 of
-         * imp_level (its own term, then its pairs in order), side by side */
-        const double p1 = part[1 < n ? 1 : n];
-        double v[COV_NUM_ACTIONS];
-        for (int a0 = 0; a0 < COV_NUM_ACTIONS; a0++)
-            v[a0] = p1 + t[a0];
-        for (int e = 1; e < n; e++) {
-            /* pair (0, e) is e - 1; drone 0's slot is the fastest index */
-            const double *row = pt + (e - 1) * S * S + dig[e] * S;
-            for (int a0 = 0; a0 < COV_NUM_ACTIONS; a0++)
-                v[a0] += row[a0];
-        }
-        if (view) {
-            const uint8_t *gi = L->gidx + A;
-            for (int a0 = 0; a0 < COV_NUM_ACTIONS; a0++)
-                v[a0] += wt[gi[a0]];
-        }
-        const unsigned m = L->blk[grp];
-        for (int a0 = 0; m && a0 < COV_NUM_ACTIONS; a0++) {
-            if (m >> a0 & 1u) {
-                /* a move blocked indeed: the value of its own afterstate */
-                int sl[COV_MAX_DRONES];
-                dig[0] = a0;
-                imp_slots_blocked(a, L, dig, sl);
-                v[a0] = imp_value(a, L, t, sl);
-            }
-        }
-        for (int a0 = 0; a0 < COV_NUM_ACTIONS; a0++, A++) {
-            if (out)
-                out[A] = v[a0];
-            if (A == 0 || v[a0] > best)
-                best = v[a0];
-        }
-        dig[0] = 0;
-        if (A >= nj)
-            break;
-        const int l = imp_next_digits(dig);
-        for (int d = l; d >= 1; d--)
-            part[d] = imp_level(n, t, dig, d, part[d + 1]);
-    }
-    return best;
-}
-
-/* The afterstate of (s, joint) by the simulator's rule, without the tables. */
-static void imp_after(const cov_agent *a, const cov_state *s, int joint, cov_pos at[])
-{
-    const int n = a->p.n;
-    uint8_t act[COV_MAX_DRONES];
-    for (int d = 0; d < n; d++)
-        at[d] = s->p[d];
-    cov_joint_decode(n, joint, act);
-    cov_moves_apply(n, a->p.nx, a->p.ny, a->p.nz, at, act);
-}
-
-/* The gap's W index of the afterstate at[] (as imp_gap). */
-static int imp_gap_at(const cov_agent *a, const cov_pos at[])
-{
-    const int n = a->p.n, ny = a->p.ny, nz = a->p.nz;
-    int g = a->map_cells;
-    for (int d = 0; d < n; d++) {
-        g -= a->vcell[((int)at[d].x * ny + (int)at[d].y) * nz + (int)at[d].z];
-        for (int e = d + 1; e < n; e++)
-            g += 2 * view_overlap(a, at[d], at[e]);
-    }
-    return view_gap_index(g);
-}
-
-/* Q_j(s, joint) from its afterstate's entries, in imp_value's order of
- * additions (the same bits as the value from the tables). */
-static cov_real imp_q(const cov_agent *a, int j, const cov_state *s, int joint)
-{
-    const int n = a->p.n;
-    const cov_real *th = a->theta[j];
-    cov_pos at[COV_MAX_DRONES];
-    imp_after(a, s, joint, at);
-    double v = 0.0;
-    for (int d = n - 1; d >= 0; d--) {
-        v = v + (double)th[imp_u_entry(a, d, imp_cell(a, at[d]))];
-        for (int e = d + 1; e < n; e++) {
-            const int p = pair_index(n, d, e);
-            double w = (double)th[imp_pair_entry(a, p, at[d], at[e])];
-            if (a->pcell)
-                w += (double)th[imp_pcell_entry(a, p, at[d], at[e])];
-            v += w;
-        }
-    }
-    if (a->view)
-        v += (double)th[a->wbase + imp_gap_at(a, at)];
-    return (cov_real)v;
-}
-
-static double imp_qmax(const cov_agent *a, int j, const cov_state *s)
-{
-    imp_local tmp;
-    double t[COV_IMP_TAB];
-    const imp_local *L = imp_local_of(a, s, &tmp);
-    imp_tables(a, a->theta[j], L, t);
-    return imp_enumerate(a, L, t, NULL);
-}
-
-/* No entry of a table is a NaN. */
-static int no_nan(const double *x, int count)
-{
-    int real = 1;
-    for (int k = 0; k < count; k++)
-        real &= x[k] == x[k];
-    return real;
-}
-
-/* The bytes of two tables agree (equal values could differ in the sign of
- * a zero). Tables that hold a NaN are taken as different (which is safe):
- * two tables are the same when their bytes agree and x has no NaN, which
- * the caller checks once (no_nan). */
-static int same_bytes(const double *x, const double *y, int count)
-{
-    return memcmp(x, y, (size_t)count * sizeof *x) == 0;
-}
-
-/* Pure joint action A is a correlated equilibrium of the stage game: no
- * drone i gains by deviating alone, on its own tables (NaN fails). */
-static int imp_pure_ok(const cov_agent *a, const imp_local *L, int joint)
-{
-    const int n = a->p.n;
-    for (int i = 0, stride = 1; i < n; i++, stride *= COV_NUM_ACTIONS) {
-        const double *t = a->tab[i];
-        double q = imp_joint_value(a, L, t, joint);
-        int own = joint / stride % COV_NUM_ACTIONS;
-        for (int b = 0; b < COV_NUM_ACTIONS; b++) {
-            if (b == own)
-                continue;
-            double qb = imp_joint_value(a, L, t, joint + (b - own) * stride);
-            if (!(qb <= q))
-                return 0;
-        }
-    }
-    return 1;
-}
-
-/* The joint action with digits dig leaves every drone where it is (each
- * move clipped at the grid's edge or blocked). */
-static int imp_stays(const cov_agent *a, const imp_local *L, const cov_state *s, const int dig[])
-{
-    int sl[COV_MAX_DRONES];
-    imp_slots(a, L, dig, sl);
-    for (int d = 0; d < a->p.n; d++)
-        if (!cov_same_pos(L->at[d][sl[d]], s->p[d]))
-            return 0;
-    return 1;
-}
-
-/* The joint actions that leave every drone where it is, into a->cand;
- * returns their count, 0 when every joint action does (then none is
- * avoided). A stay can only come from moves that are clipped or can be
- * blocked (near), so only the product of those actions is searched. */
-static int imp_find_stays(cov_agent *a, const imp_local *L, const cov_state *s)
-{
-    const int n = a->p.n;
-    unsigned cand[COV_MAX_DRONES];
-    for (int d = 0; d < n; d++) {
-        cand[d] = 0;
-        for (int k = 0; k < COV_NUM_ACTIONS; k++)
-            cand[d] |= (unsigned)cov_same_pos(L->at[d][k], s->p[d]) << k;
-    }
-    if (L->near) {
-        for (int d = 0, p = 0; d < n; d++) {
-            for (int e = d + 1; e < n; e++, p++) {
-                for (int k = 0; k < COV_NUM_ACTIONS * COV_NUM_ACTIONS; k++) {
-                    if (L->conf[p] >> k & 1u) {
-                        cand[d] |= 1u << (k / COV_NUM_ACTIONS);
-                        cand[e] |= 1u << (k % COV_NUM_ACTIONS);
-                    }
-                }
-            }
-        }
-    }
-    for (int d = 0; d < n; d++)
-        if (cand[d] == 0)
-            return 0; /* drone d moves whatever it does */
-    /* every joint action of the candidates' product, as an odometer */
-    int dig[COV_MAX_DRONES], nst = 0;
-    for (int d = 0; d < n; d++) {
-        dig[d] = 0;
-        while (!(cand[d] >> dig[d] & 1u))
-            dig[d]++;
-    }
-    for (;;) {
-        if (imp_stays(a, L, s, dig)) {
-            uint8_t act[COV_MAX_DRONES];
-            for (int d = 0; d < n; d++)
-                act[d] = (uint8_t)dig[d];
-            a->cand[nst++] = cov_joint_encode(n, act);
-        }
-        int d = 0;
-        for (; d < n; d++) {
-            do
-                dig[d]++;
-            while (dig[d] < COV_NUM_ACTIONS && !(cand[d] >> dig[d] & 1u));
-            if (dig[d] < COV_NUM_ACTIONS)
-                break;
-            dig[d] = 0;
-            while (!(cand[d] >> dig[d] & 1u))
-                dig[d]++;
-        }
-        if (d == n)
-            break;
-    }
-    return nst == a->nj ? 0 : nst;
-}
-
-/* avoid_stay: the values v[A] of the joint actions that leave every drone
- * where it is become -DBL_MAX, unless every joint action does; returns the
- * new maximum (best if no maximum was dropped). The stays stay in a->cand
- * (their count in *count). */
-static double imp_drop_stays(cov_agent *a, const imp_local *L, const cov_state *s, double *v,
-                             double best, int *count)
-{
-    const int nst = imp_find_stays(a, L, s);
-    *count = nst;
-    if (nst == 0)
-        return best;
-    int dropped_best = 0;
-    for (int k = 0; k < nst; k++) {
-        dropped_best |= v[a->cand[k]] == best;
-        v[a->cand[k]] = -DBL_MAX;
-    }
-    if (!dropped_best)
-        return best;
-    double b = -DBL_MAX;
-    for (int A = 0; A < a->nj; A++)
-        if (v[A] > b)
-            b = v[A];
-    return b;
-}
-
-/* a->tab[n] = the sum of the n drones' tables a->tab[0 .. n-1], in order */
-static void imp_sum_tables(cov_agent *a, int tl)
-{
-    const int n = a->p.n;
-    double *sum = a->tab[n];
-    for (int k = 0; k < tl; k++) {
-        sum[k] = a->tab[0][k];
-        for (int j = 1; j < n; j++)
-            sum[k] += a->tab[j][k];
-    }
-}
-
-static void imp_decide_greedy(cov_agent *a, const cov_state *s, cov_rng *rng, cov_decision *d)
-{
-    const int n = a->p.n, nj = a->nj, tl = imp_tab_len(a);
-    const imp_local *L = imp_local_cached(a, s);
-    double *sum = a->tab[n];
-    imp_tables(a, a->theta[0], L, a->tab[0]);
-    int same = no_nan(a->tab[0], tl);
-    for (int j = 1; j < n; j++) {
-        imp_tables(a, a->theta[j], L, a->tab[j]);
-        same = same && same_bytes(a->tab[j], a->tab[0], tl);
-    }
-    /* the summed tables (the welfare), needed unless every drone's are the same */
-    if (!same)
-        imp_sum_tables(a, tl);
-    int nc = 0, nst = 0;
-    double best;
-    if (same) {
-        /* identical interest (every drone's tables equal, as with the global
-         * reward): Q_j = Q_0 bit for bit, so every maximum of Q_0 maximises
-         * the welfare n Q_0 and no drone gains by deviating: a pure uCE
-         * (with avoid_stay: of the game without the stays) */
-        best = imp_enumerate(a, L, a->tab[0], a->prob);
-        if (a->p.avoid_stay)
-            best = imp_drop_stays(a, L, s, a->prob, best, &nst);
-        for (int A = 0; A < nj; A++) {
-            if (a->prob[A] == best)
-                a->cand[nc++] = A;
-        }
-    } else {
-        best = imp_enumerate(a, L, sum, a->prob);
-        if (a->p.avoid_stay)
-            best = imp_drop_stays(a, L, s, a->prob, best, &nst);
-        for (int A = 0; A < nj; A++) {
-            if (a->prob[A] == best && imp_pure_ok(a, L, A))
-                a->cand[nc++] = A;
-        }
-    }
-    if (nc > 0) {
-        d->ties = nc;
-        d->joint = nc == 1 ? a->cand[0] : a->cand[cov_rng_below(rng, (uint32_t)nc)];
-        return;
-    }
-    for (int j = 0; j < n; j++)
-        imp_enumerate(a, L, a->tab[j], a->payoff + (ptrdiff_t)j * nj);
-    cov_lp_info info;
-    cov_lp_status st = cov_ce_solve(&a->ce, n, a->payoff, &a->p.lp, a->prob, &info);
-    d->used_lp = 1;
-    d->lp_status = (uint8_t)st;
-    a->lp_solves++;
-    if (st != COV_LP_OPTIMAL)
-        a->lp_failures++;
-    /* avoid_stay: the LP's distribution without the stays (their
-     * probability taken out, the rest drawn from in proportion) */
-    double total = 1.0;
-    if (nst > 0 && st != COV_LP_BAD_INPUT && st != COV_LP_INFEASIBLE &&
-        st != COV_LP_UNBOUNDED) {
-        for (int k = 0; k < nst; k++)
-            a->prob[a->cand[k]] = 0.0;
-        total = 0.0;
-        for (int A = 0; A < nj; A++)
-            if (a->prob[A] > 0.0)
-                total += a->prob[A];
-    }
-    if (st == COV_LP_BAD_INPUT || st == COV_LP_INFEASIBLE || st == COV_LP_UNBOUNDED ||
-        !(total > 0.0)) {
-        /* no usable distribution: the first welfare maximum (that moves) */
-        if (same)
-            imp_sum_tables(a, tl);
-        imp_enumerate(a, L, sum, a->prob);
-        for (int k = 0; k < nst; k++)
-            a->prob[a->cand[k]] = -DBL_MAX;
-        for (int A = 0; A < nj; A++) {
-            if (a->prob[A] == best) {
-                d->joint = A;
-                return;
-            }
-        }
-        d->joint = 0;
-        return;
-    }
     double u = cov_rng_uniform(rng) * total, cum = 0.0;
     int last = 0;
     for (int A = 0; A < nj; A++) {
-        if (a->prob[A] <= 0.0)
+        if (prob[A] <= 0.0)
             continue;
         last = A;
-        cum += a->prob[A];
-        if (u < cum) {
-            d->joint = A;
-            return;
-        }
+        cum += prob[A];
+        if (u < cum)
+            return A;
     }
-    d->joint = last;
-}
-
-/* The n + pairs active theta entries of (s, joint): those of its
- * afterstate; returns their count. */
-static int imp_entries(const cov_agent *a, const cov_state *s, int joint, int32_t idx[])
-{
-    const int n = a->p.n;
-    cov_pos at[COV_MAX_DRONES];
-    imp_after(a, s, joint, at);
-    int m = 0;
-    for (int d = 0; d < n; d++)
-        idx[m++] = imp_u_entry(a, d, imp_cell(a, at[d]));
-    for (int d = 0, p = 0; d < n; d++)
-        for (int e = d + 1; e < n; e++, p++)
-            idx[m++] = imp_pair_entry(a, p, at[d], at[e]);
-    if (a->pcell)
-        for (int d = 0, p = 0; d < n; d++)
-            for (int e = d + 1; e < n; e++, p++)
-                idx[m++] = imp_pcell_entry(a, p, at[d], at[e]);
-    if (a->view)
-        idx[m++] = a->wbase + imp_gap_at(a, at);
-    return m;
-}
-
-/* theta_j at the m entries idx += alpha delta / |grad|^2: Q_j of the pair
- * moves by alpha delta in all (the step normalised by the active entries;
- * with shared tables two pairs can have the same offset entry, which then
- * counts twice in Q and four times in |grad|^2 = sum of the squared
- * multiplicities). */
-static double imp_norm(const cov_agent *a, const int32_t idx[], int m)
-{
-    if (!a->share)
-        return (double)m; /* every entry in its own block: no repeats */
-    int sq = 0;
-    for (int i = 0; i < m; i++)
-        for (int k = 0; k < m; k++)
-            sq += idx[i] == idx[k];
-    return (double)sq;
-}
-
-/* theta_j at idx += alpha delta / norm (norm: imp_norm of idx, the same
- * for every copy) */
-static void imp_add(cov_agent *a, int j, const int32_t idx[], int m, double norm, double delta)
-{
-    cov_real step = (cov_real)(a->p.alpha * delta / norm);
-    cov_real *th = a->theta[j];
-    for (int k = 0; k < m; k++)
-        th[idx[k]] += step;
-}
-
-/* Copies j0 .. j1-1 learn delta[j] at (s, joint): its entries and their
- * norm found once for all of them. */
-static void imp_apply_td(cov_agent *a, int j0, int j1, const cov_state *s, int joint,
-                         const double delta[])
-{
-    int32_t idx[COV_IMP_ACT];
-    const int m = imp_entries(a, s, joint, idx);
-    const double norm = imp_norm(a, idx, m);
-    for (int j = j0; j < j1; j++)
-        imp_add(a, j, idx, m, norm, delta[j - j0]);
+    return last; /* u beyond a sum a rounding below the total */
 }
 
 cov_real cov_agent_q(const cov_agent *a, int j, const cov_state *s, int joint)
 {
     if (a->p.method == COV_METHOD_IMPROVED)
         return imp_q(a, j, s, joint);
-    int off[3 * COV_MAX_DRONES];
-    active_features(a, s, off);
-    return q_at(a, a->theta[j], off, joint);
+    return paper_q(a, j, s, joint);
 }
 
 cov_real cov_agent_qmax(const cov_agent *a, int j, const cov_state *s)
 {
     if (a->p.method == COV_METHOD_IMPROVED)
         return (cov_real)imp_qmax(a, j, s);
-    int off[3 * COV_MAX_DRONES];
-    active_features(a, s, off);
-    cov_real best = q_at(a, a->theta[j], off, 0);
-    for (int A = 1; A < a->nj; A++) {
-        cov_real q = q_at(a, a->theta[j], off, A);
-        if (q > best)
-            best = q;
-    }
-    return best;
+    return paper_qmax(a, j, s);
 }
 
 void cov_agent_decide(cov_agent *a, const cov_state *s, double eps, cov_rng *rng,
                       cov_decision *d)
 {
-    const int n = a->p.n, nj = a->nj;
     d->explored = 0;
     d->used_lp = 0;
     d->lp_status = COV_LP_OPTIMAL;
     d->pad = 0;
     d->ties = 0;
-    a->last_explored = 0;
+    a->ws->last_explored = 0;
     if (cov_rng_uniform(rng) < eps) {
         d->explored = 1;
-        a->last_explored = 1;
-        d->joint = (int)cov_rng_below(rng, (uint32_t)nj);
+        a->ws->last_explored = 1;
+        d->joint = (int)cov_rng_below(rng, (uint32_t)a->nj);
         return;
     }
-    if (a->p.method == COV_METHOD_IMPROVED) {
+    if (a->p.method == COV_METHOD_IMPROVED)
         imp_decide_greedy(a, s, rng, d);
-        return;
-    }
-
-    /* The stage game: payoff[j nj + A] = Q_j(s, A), and the welfare maximum. */
-    int off[3 * COV_MAX_DRONES];
-    active_features(a, s, off);
-    for (int j = 0; j < n; j++) {
-        double *row = a->payoff + (ptrdiff_t)j * nj;
-        for (int A = 0; A < nj; A++)
-            row[A] = (double)q_at(a, a->theta[j], off, A);
-    }
-    double best = 0.0;
-    for (int A = 0; A < nj; A++) {
-        double w = 0.0;
-        for (int j = 0; j < n; j++)
-            w += a->payoff[(ptrdiff_t)j * nj + A];
-        a->prob[A] = w; /* welfare, reused as scratch */
-        if (A == 0 || w > best)
-            best = w;
-    }
-
-    /* Exact shortcut: a welfare-maximising pure joint action that satisfies
-     * every incentive constraint is an optimal correlated equilibrium (its
-     * welfare is the largest any distribution can reach). Ties among such
-     * actions are broken uniformly from the same stream. */
-    int nc = 0;
-    for (int A = 0; A < nj; A++) {
-        if (a->prob[A] == best && cov_ce_pure_ok(n, a->payoff, A))
-            a->cand[nc++] = A;
-    }
-    if (nc > 0) {
-        d->ties = nc;
-        d->joint = nc == 1 ? a->cand[0] : a->cand[cov_rng_below(rng, (uint32_t)nc)];
-        return;
-    }
-
-    /* The full LP, then a draw from its distribution by inverse CDF. */
-    cov_lp_info info;
-    cov_lp_status st = cov_ce_solve(&a->ce, n, a->payoff, &a->p.lp, a->prob, &info);
-    d->used_lp = 1;
-    d->lp_status = (uint8_t)st;
-    a->lp_solves++;
-    if (st != COV_LP_OPTIMAL)
-        a->lp_failures++;
-    if (st == COV_LP_BAD_INPUT || st == COV_LP_INFEASIBLE || st == COV_LP_UNBOUNDED) {
-        /* no usable distribution (non-finite theta): the first welfare maximum */
-        for (int A = 0; A < nj; A++) {
-            double w = 0.0;
-            for (int j = 0; j < n; j++)
-                w += a->payoff[(ptrdiff_t)j * nj + A];
-            if (w == best) {
-                d->joint = A;
-                return;
-            }
-        }
-        d->joint = 0;
-        return;
-    }
-    double u = cov_rng_uniform(rng), cum = 0.0;
-    int last = 0;
-    for (int A = 0; A < nj; A++) {
-        if (a->prob[A] <= 0.0)
-            continue;
-        last = A;
-        cum += a->prob[A];
-        if (u < cum) {
-            d->joint = A;
-            return;
-        }
-    }
-    d->joint = last; /* u beyond a sum a rounding below 1 */
+    else
+        paper_decide_greedy(a, s, rng, d);
 }
 
 double cov_agent_td_error_of(const cov_agent *a, int j, const cov_state *s, int joint,
@@ -1343,94 +395,22 @@ double cov_agent_td_error(const cov_agent *a, const cov_state *s, int joint, dou
 
 void cov_agent_apply_td(cov_agent *a, int j, const cov_state *s, int joint, double delta)
 {
-    if (a->p.method == COV_METHOD_IMPROVED) {
+    if (a->p.method == COV_METHOD_IMPROVED)
         imp_apply_td(a, j, j + 1, s, joint, &delta);
-        return;
-    }
-    int off[3 * COV_MAX_DRONES];
-    active_features(a, s, off);
-    cov_real step = (cov_real)(a->p.alpha * delta);
-    cov_real *blk = a->theta[j] + (ptrdiff_t)joint * a->nf;
-    for (int k = 0; k < 3 * a->p.n; k++)
-        blk[off[k]] += step;
-}
-
-/* Watkins's Q(lambda) on the kept pairs: the trace is cut when the joint
- * action at s was exploratory, then (s, joint) joins it and every kept pair
- * k steps old learns delta (gamma lambda)^k. */
-static void imp_learn_trace(cov_agent *a, const cov_state *s, int joint, const double delta[])
-{
-    if (a->last_explored)
-        a->hlen = 0;
-    const int m = a->p.n + a->npair * (1 + a->pcell) + a->view;
-    imp_entries(a, s, joint, a->hist[a->hpos]);
-    a->hpos = (a->hpos + 1) % a->tlen;
-    if (a->hlen < a->tlen)
-        a->hlen++;
-    const double gl = a->p.gamma * a->p.lambda;
-    /* pair by pair (each copy's entries get the pairs' steps in the same
-     * order as copy by copy), so each pair's norm is found once */
-    double w = 1.0;
-    for (int k = 0, at = a->hpos; k < a->hlen; k++, w *= gl) {
-        at = at == 0 ? a->tlen - 1 : at - 1;
-        const double norm = imp_norm(a, a->hist[at], m);
-        for (int j = 0; j < a->p.n; j++)
-            imp_add(a, j, a->hist[at], m, norm, delta[j] * w);
-    }
+    else
+        paper_apply_td(a, j, s, joint, delta);
 }
 
 void cov_agent_learn_td(cov_agent *a, const cov_state *s, int joint, const double delta[])
 {
-    if (a->p.method == COV_METHOD_IMPROVED && a->p.lambda > 0.0) {
+    if (a->p.method == COV_METHOD_IMPROVED && a->p.lambda > 0.0)
         imp_learn_trace(a, s, joint, delta);
-        a->steps++;
-        return;
-    }
-    if (a->p.method == COV_METHOD_IMPROVED) {
+    else if (a->p.method == COV_METHOD_IMPROVED)
         imp_apply_td(a, 0, a->p.n, s, joint, delta);
-        a->steps++;
-        return;
-    }
-    for (int j = 0; j < a->p.n; j++)
-        cov_agent_apply_td(a, j, s, joint, delta[j]);
+    else
+        for (int j = 0; j < a->p.n; j++)
+            paper_apply_td(a, j, s, joint, delta[j]);
     a->steps++;
-}
-
-/* The improved method's team errors: each drone's max over A' at s2 from
- * its tables, computed once for every drone whose tables have the same
- * bytes as an earlier drone's (the same function of the same bytes: the
- * same bits; with the global reward every drone's). */
-static void imp_team_td(const cov_agent *a, const cov_state *s, int joint, const double r[],
-                        const cov_state *s2, int terminal, double delta[])
-{
-    const int n = a->p.n, tl = imp_tab_len(a);
-    double t[COV_MAX_DRONES][COV_IMP_TAB];
-    double qm[COV_MAX_DRONES];
-    if (!terminal) {
-        imp_local tmp;
-        const imp_local *L = imp_local_of(a, s2, &tmp);
-        int real[COV_MAX_DRONES]; /* t[k] has no NaN: 1, 0, or -1 not known yet */
-        for (int j = 0; j < n; j++) {
-            imp_tables(a, a->theta[j], L, t[j]);
-            real[j] = -1;
-            int k = 0;
-            for (; k < j; k++) {
-                if (!same_bytes(t[k], t[j], tl))
-                    continue;
-                if (real[k] < 0)
-                    real[k] = no_nan(t[k], tl);
-                if (real[k])
-                    break;
-            }
-            qm[j] = k < j ? qm[k] : (double)(cov_real)imp_enumerate(a, L, t[j], NULL);
-        }
-    }
-    for (int j = 0; j < n; j++) {
-        double target = r[j] - a->p.step_cost;
-        if (!terminal)
-            target += a->p.gamma * qm[j];
-        delta[j] = target - (double)imp_q(a, j, s, joint);
-    }
 }
 
 void cov_agent_team_td(const cov_agent *a, const cov_state *s, int joint, const double r[],

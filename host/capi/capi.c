@@ -410,7 +410,7 @@ covpy_agent *covpy_agent_open(const covpy_env *env, int id, char *err, size_t er
     a->env = env;
     cov_agent_params p;
     cov_agent_params_from(&env->c, id, &p);
-    if (cov_agent_init(&a->a, &p) != COV_AGENT_OK) {
+    if (cov_agent_new(&a->a, &p) != COV_AGENT_OK) {
         put_errf(err, errlen, "%s: the agent refused its parameters (method %d on %d x %d x "
                  "%d with %d drones does not fit this build's maxima)", env->c.path,
                  env->c.method, env->c.nx, env->c.ny, env->c.nz, env->c.drones);
@@ -422,6 +422,8 @@ covpy_agent *covpy_agent_open(const covpy_env *env, int id, char *err, size_t er
 
 void covpy_agent_close(covpy_agent *a)
 {
+    if (a)
+        cov_agent_free(&a->a);
     free(a);
 }
 

@@ -13,29 +13,6 @@
 #include "cov_eval_t.h"
 #include "cov_run_t.h"
 
-void cov_agent_params_from(const cov_config *c, int id, cov_agent_params *p)
-{
-    memset(p, 0, sizeof *p);
-    cov_agent_params_paper(p, id, c->drones, c->nx, c->ny, c->nz, c->seed);
-    p->gamma = c->gamma;
-    p->alpha = c->alpha;
-    p->eps_max = c->eps_max;
-    p->eps_min = c->eps_min;
-    p->eps_decay = c->eps_decay;
-    p->method = c->method;
-    if (c->method == COV_METHOD_IMPROVED) {
-        p->alpha = c->imp_alpha;
-        p->eps_min = c->imp_eps_min < c->eps_max ? c->imp_eps_min : c->eps_max;
-    }
-    p->eps_decay_episodes = c->eps_decay_episodes;
-    p->q_init = c->q_init;
-    p->lambda = c->lambda;
-    p->step_cost = c->step_cost;
-    p->share = c->imp_share;
-    p->avoid_stay = c->imp_avoid_stay;
-    p->view = c->imp_view;
-}
-
 int cov_phases_init(cov_phases *P, const cov_config *c, int with_oracle, cov_error *e)
 {
     return cov_phases_init_cache(P, c, with_oracle, NULL, NULL, e);

@@ -412,7 +412,7 @@ int cov_train(const cov_config *c, const cov_train_opts *o, cov_train_result *re
     for (int i = 0; i < c->drones; i++) {
         cov_agent_params p;
         cov_agent_params_from(c, i, &p);
-        if (cov_agent_init(&T.ag[i], &p) != COV_AGENT_OK) {
+        if (cov_agent_new(&T.ag[i], &p) != COV_AGENT_OK) {
             if (c->method == COV_METHOD_IMPROVED && !COV_IMPROVED_MAX)
                 cov_error_set(e, "%s: [learning] method = improved does not fit this build's "
                               "theta (built with COV_IMPROVED_MAX=OFF)", c->path);
@@ -538,6 +538,8 @@ done:
     if (T.log && cov_evlog_close(T.log, rc ? &(cov_error){{0}, 0} : e))
         rc = -1;
     cov_episodes_fini(&T.E);
+    for (int i = 0; T.ag && i < c->drones; i++)
+        cov_agent_free(&T.ag[i]);
     free(T.ag);
     free(T.ratio);
     free(T.len);

@@ -276,7 +276,7 @@ int cov_dronenode_init(cov_dronenode *D, const cov_config *c, const cov_node_opt
         return -1;
     cov_agent_params p;
     cov_agent_params_from(c, o->id, &p);
-    if (cov_agent_init(D->ag, &p) != COV_AGENT_OK) {
+    if (cov_agent_new(D->ag, &p) != COV_AGENT_OK) {
         cov_error_set(e, "%s: agent parameters rejected", c->path);
         return -1;
     }
@@ -301,7 +301,7 @@ int cov_dronenode_init(cov_dronenode *D, const cov_config *c, const cov_node_opt
                        &D->node.ignored, &D->node.resent);
     if (o->ckpt) {
         D->bound = calloc(1, sizeof(cov_agent));
-        if (!D->bound || cov_agent_init(D->bound, &p) != COV_AGENT_OK) {
+        if (!D->bound || cov_agent_new(D->bound, &p) != COV_AGENT_OK) {
             cov_error_set(e, "out of memory");
             return -1;
         }
@@ -325,6 +325,8 @@ void cov_dronenode_fini(cov_dronenode *D)
 {
     cov_node_fini(&D->node);
     cov_phases_fini(&D->P);
+    cov_agent_free(D->ag);
+    cov_agent_free(D->bound);
     free(D->ag);
     free(D->bound);
     free(D->stage);

@@ -474,8 +474,9 @@ int cov_simnode_init(cov_simnode *S, const cov_config *c, const cov_node_opts *o
         cov_agent_params p;
         cov_agent_params_from(c, 0, &p);
         cov_ckpt_state st;
-        int bad = !a || cov_agent_init(a, &p) != COV_AGENT_OK ||
+        int bad = !a || cov_agent_new(a, &p) != COV_AGENT_OK ||
                   cov_ckpt_load_agent(o->resume, c, a, 1, &st, e);
+        cov_agent_free(a);
         free(a);
         if (bad)
             return -1;

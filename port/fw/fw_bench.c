@@ -15,6 +15,7 @@
 #include <string.h>
 
 #include "cov/agent.h"
+#include "../../agent/core/agent_impl.h" /* white-box: the stage game the LP solved */
 #include "cov/port.h"
 #include "cov/vectors.h"
 
@@ -25,7 +26,8 @@
 #define STATES_RANDOM 200
 #define STATES_3D 6
 
-static cov_agent agent;
+static cov_agent_static agent_store; /* the agent with its workspace */
+#define agent (agent_store.a)
 static uint32_t buf_pure[STATES], buf_lp[STATES], buf_all[STATES];
 static uint32_t buf_dp[STATES], buf_sp[STATES];
 
@@ -37,7 +39,7 @@ static int setup(int n, const cov_vec_run *v)
         p.gamma = cov_vec_dbl(v->gamma);
         p.alpha = cov_vec_dbl(v->alpha);
     }
-    return cov_agent_init(&agent, &p) == COV_AGENT_OK ? 0 : -1;
+    return cov_agent_init_static(&agent_store, &p) == COV_AGENT_OK ? 0 : -1;
 }
 
 /* A uniformly random valid joint state: distinct cells, z in 1 .. nz-1. */
@@ -91,7 +93,7 @@ static int measure(const char *label, int n, int states, uint64_t seed)
         if (d.used_lp) {
             /* the same game again, untimed, for the solver's pivot count */
             cov_lp_info info;
-            (void)cov_ce_solve(&agent.ce, n, agent.payoff, &agent.p.lp, agent.prob, &info);
+            (void)cov_ce_solve(agent.ws->ce, n, agent.ws->payoff, &agent.p.lp, agent.ws->prob, &info);
             if ((uint32_t)info.pivots > pivots_max)
                 pivots_max = (uint32_t)info.pivots;
             fallbacks += info.fallback;
@@ -99,10 +101,10 @@ static int measure(const char *label, int n, int states, uint64_t seed)
              * build's cov_ce_solve is (the decision's cost is above) */
             cov_lp_info id, is;
             uint64_t u0 = cov_ticks_now();
-            (void)cov_ce_solve_double(&agent.ce, n, agent.payoff, &agent.p.lp, agent.prob, &id);
+            (void)cov_ce_solve_double(agent.ws->ce, n, agent.ws->payoff, &agent.p.lp, agent.ws->prob, &id);
             uint64_t u1 = cov_ticks_now();
-            cov_lp_status st1 = cov_ce_solve_single(&agent.ce, n, agent.payoff, &agent.p.lp,
-                                                    agent.prob, &is);
+            cov_lp_status st1 = cov_ce_solve_single(agent.ws->ce, n, agent.ws->payoff, &agent.p.lp,
+                                                    agent.ws->prob, &is);
             uint64_t u2 = cov_ticks_now();
             cov_samples_add(&sd, (uint32_t)cov_ticks_to_insn(u1 - u0), k);
             cov_samples_add(&ss, (uint32_t)cov_ticks_to_insn(u2 - u1), k);

@@ -20,13 +20,15 @@
 #define TEAM COV_MAX_DRONES
 #define RAM_BUDGET (64u * 1024u)
 
-static cov_agent agent; /* the whole learner: theta, replicas, scratch, LP workspace */
+/* the whole learner: theta, replicas, scratch, LP workspace */
+static cov_agent_static agent_store;
+#define agent (agent_store.a)
 
 int main(void)
 {
     cov_agent_params p;
     cov_agent_params_paper(&p, 0, TEAM, COV_MAX_X, COV_MAX_Y, COV_MAX_Z, 1u);
-    if (cov_agent_init(&agent, &p) != COV_AGENT_OK) {
+    if (cov_agent_init_static(&agent_store, &p) != COV_AGENT_OK) {
         cov_sh_puts("fw_core: cov_agent_init failed\n");
         return 1;
     }
@@ -53,7 +55,7 @@ int main(void)
         cov_team_learn(&agent, &s, d.joint, r, &s, 0, NULL, NULL);
     }
     uint32_t stack = cov_stack_used();
-    uint32_t ram = (uint32_t)sizeof(cov_agent) + stack;
+    uint32_t ram = (uint32_t)sizeof agent_store + stack;
     cov_line l;
     l.len = 0;
     cov_line_str(&l, "footprint: maxima ");
@@ -65,9 +67,9 @@ int main(void)
     cov_line_str(&l, " ");
     cov_line_i64(&l, COV_MAX_DRONES);
     cov_line_str(&l, " drones: sizeof(cov_agent)=");
-    cov_line_u64(&l, sizeof(cov_agent));
-    cov_line_str(&l, " (theta+replicas ");
-    cov_line_u64(&l, sizeof agent.theta);
+    cov_line_u64(&l, sizeof agent_store);
+    cov_line_str(&l, " (the agent with its workspace; this run's theta+replicas ");
+    cov_line_u64(&l, (uint64_t)TEAM * (uint64_t)cov_agent_theta_len(&agent) * sizeof(cov_real));
     cov_line_str(&l, ", cov_ce_ws ");
     cov_line_u64(&l, sizeof(cov_ce_ws));
     cov_line_str(&l, ") stack=");

@@ -29,7 +29,9 @@
 
 _Static_assert(sizeof(cov_real) == 4, "the vectors hold IEEE single theta: COV_REAL_DOUBLE=OFF");
 
-static cov_agent agents[COV_VEC_MAX_DRONES < COV_MAX_DRONES ? COV_VEC_MAX_DRONES : COV_MAX_DRONES];
+static cov_agent_static
+    agent_store[COV_VEC_MAX_DRONES < COV_MAX_DRONES ? COV_VEC_MAX_DRONES : COV_MAX_DRONES];
+#define agents(i) (agent_store[i].a)
 
 #define MAX_SAMPLES 512
 static uint32_t st_explored[MAX_SAMPLES], st_pure[MAX_SAMPLES], st_lp[MAX_SAMPLES],
@@ -108,8 +110,8 @@ static int replay(const cov_vec_run *v, cov_samples *sx, cov_samples *sp, cov_sa
             say("  MISMATCH: ", "cov_lp_default_options differs from the host's");
             return 1;
         }
-        cov_agent *a = &agents[i];
-        if (cov_agent_init(a, &p) != COV_AGENT_OK) {
+        cov_agent *a = &agents(i);
+        if (cov_agent_init_static(&agent_store[i], &p) != COV_AGENT_OK) {
             say("  ERROR: ", "cov_agent_init rejected the run's parameters");
             return 1;
         }
@@ -134,7 +136,7 @@ static int replay(const cov_vec_run *v, cov_samples *sx, cov_samples *sp, cov_sa
     }
     int bad = 0;
     for (int j = 0; j < n; j++)
-        bad |= diff64(-1, "digest of the starting theta", j, cov_agent_digest(&agents[0], j),
+        bad |= diff64(-1, "digest of the starting theta", j, cov_agent_digest(&agents(0), j),
                       v->digest0[j]);
     if (bad)
         return 1;
@@ -145,13 +147,13 @@ static int replay(const cov_vec_run *v, cov_samples *sx, cov_samples *sp, cov_sa
         cov_state s, s2;
         set_state(&s, e->s, n);
         set_state(&s2, e->s2, n);
-        double eps = cov_agent_epsilon(&agents[0]);
+        double eps = cov_agent_epsilon(&agents(0));
         bad |= diff64(t, "epsilon", -1, cov_vec_bits64(eps), e->eps);
         cov_decision d[COV_VEC_MAX_DRONES];
         uint64_t t_dec = 0, t_rest = 0;
         for (int i = 0; i < n; i++) {
             uint64_t t0 = cov_ticks_now();
-            cov_agent_decide(&agents[i], &s, eps, &agents[i].shared, &d[i]);
+            cov_agent_decide(&agents(i), &s, eps, &agents(i).shared, &d[i]);
             uint64_t t1 = cov_ticks_now();
             if (i == 0)
                 t_dec = t1 - t0;
@@ -160,7 +162,7 @@ static int replay(const cov_vec_run *v, cov_samples *sx, cov_samples *sp, cov_sa
             bad |= diff64(t, "used_lp", i, d[i].used_lp, e->used_lp);
             bad |= diff64(t, "lp_status", i, d[i].lp_status, e->lp_status);
             bad |= diff64(t, "ties", i, (uint64_t)d[i].ties, (uint64_t)(int64_t)e->ties);
-            bad |= diff64(t, "correlation device state", i, agents[i].shared.state, e->rng_after);
+            bad |= diff64(t, "correlation device state", i, agents(i).shared.state, e->rng_after);
         }
         /* every drone learns every drone's TD error on its own copies
          * (cov_team_learn, as the drone node does): each must be the host's */
@@ -170,7 +172,7 @@ static int replay(const cov_vec_run *v, cov_samples *sx, cov_samples *sp, cov_sa
         for (int i = 0; i < n; i++) {
             double delta[COV_MAX_DRONES];
             uint64_t t0 = cov_ticks_now();
-            cov_team_learn(&agents[i], &s, e->joint, r, &s2, e->terminal, delta, NULL);
+            cov_team_learn(&agents(i), &s, e->joint, r, &s2, e->terminal, delta, NULL);
             if (i == 0)
                 t_rest += cov_ticks_now() - t0;
             for (int j = 0; j < n; j++)
@@ -179,7 +181,7 @@ static int replay(const cov_vec_run *v, cov_samples *sx, cov_samples *sp, cov_sa
         for (int i = 0; i < n; i++)
             for (int j = 0; j < n; j++)
                 bad |= diff64(t, i == j ? "theta digest" : "replica digest", i * 10 + j,
-                              cov_agent_digest(&agents[i], j), e->digest[j]);
+                              cov_agent_digest(&agents(i), j), e->digest[j]);
         uint32_t ins = (uint32_t)cov_ticks_to_insn(t_dec);
         int tag = t; /* the window step of the largest sample */
         if (d[0].explored)
@@ -208,7 +210,7 @@ static int replay(const cov_vec_run *v, cov_samples *sx, cov_samples *sp, cov_sa
     for (int i = 0; i < n; i++) {
         for (int j = 0; j < n; j++) {
             for (int k = 0; k < v->theta_len; k++) {
-                uint32_t got = cov_vec_bits32(cov_agent_theta(&agents[i], j)[k]);
+                uint32_t got = cov_vec_bits32(cov_agent_theta(&agents(i), j)[k]);
                 uint32_t want = v->theta_end[(size_t)j * (size_t)v->theta_len + (size_t)k];
                 if (got != want) {
                     if (differ < 8) {
@@ -232,7 +234,7 @@ static int replay(const cov_vec_run *v, cov_samples *sx, cov_samples *sp, cov_sa
     }
     if (differ)
         return 1;
-    if (diff64(v->nsteps, "lp_solves at the end", -1, agents[0].lp_solves, v->lp_solves_end))
+    if (diff64(v->nsteps, "lp_solves at the end", -1, agents(0).lp_solves, v->lp_solves_end))
         return 1;
     l.len = 0;
     cov_line_str(&l, "  final theta: all ");
@@ -242,7 +244,7 @@ static int replay(const cov_vec_run *v, cov_samples *sx, cov_samples *sp, cov_sa
     cov_line_str(&l, " drones x ");
     cov_line_i64(&l, n);
     cov_line_str(&l, " copies) bit-identical; LP solves in the window: ");
-    cov_line_u64(&l, agents[0].lp_solves - v->lp_solves0);
+    cov_line_u64(&l, agents(0).lp_solves - v->lp_solves0);
     cov_line_flush(&l);
     return 0;
 }
@@ -261,7 +263,7 @@ int main(void)
     cov_line_str(&l, ", ");
     cov_line_i64(&l, COV_MAX_DRONES);
     cov_line_str(&l, " drones; sizeof(cov_agent) ");
-    cov_line_u64(&l, sizeof(cov_agent));
+    cov_line_u64(&l, sizeof agent_store[0]);
     cov_line_str(&l, ", sizeof(cov_ce_ws) ");
     cov_line_u64(&l, sizeof(cov_ce_ws));
     cov_line_flush(&l);

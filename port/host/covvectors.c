@@ -414,7 +414,7 @@ int main(int argc, char **argv)
     for (int i = 0; i < c.drones; i++) {
         cov_agent_params p;
         cov_agent_params_from(&c, i, &p); /* as cov_train sets them */
-        if (cov_agent_init(&g.ag[i], &p) != COV_AGENT_OK) {
+        if (cov_agent_new(&g.ag[i], &p) != COV_AGENT_OK) {
             fprintf(stderr, "covvectors: agent parameters rejected\n");
             return 2;
         }

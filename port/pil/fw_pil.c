@@ -34,7 +34,8 @@
 #define HEARTBEAT_US 100000u
 #define MAX_SAMPLES 65536
 
-static cov_agent agent;
+static cov_agent_static agent_store; /* the agent with its workspace */
+#define agent (agent_store.a)
 static cov_dronecore core;
 static uint8_t rx_mem[COV_FRAME_ENCODED_MAX];
 static uint8_t tx_mem[COV_FRAME_ENCODED_MAX];
@@ -185,7 +186,7 @@ static void send_stats(series *dec, series *lp, series *step)
     st[COV_PS_STEP_MAX] = step->max;
     st[COV_PS_STACK_USED] = cov_stack_used();
     st[COV_PS_STACK_SIZE] = cov_stack_size();
-    st[COV_PS_AGENT_BYTES] = sizeof(cov_agent);
+    st[COV_PS_AGENT_BYTES] = sizeof agent_store;
     st[COV_PS_RX_FRAMES] = rx.st.frames;
     st[COV_PS_RX_CRC] = rx.st.crc_errors;
     st[COV_PS_RX_COBS] = rx.st.cobs_errors;
@@ -246,7 +247,7 @@ static int boot(void)
             why = "not a boot record of this version";
         else
             why = check_boot(&B);
-        if (!why && cov_agent_init(&agent, &B.p) != COV_AGENT_OK)
+        if (!why && cov_agent_init_static(&agent_store, &B.p) != COV_AGENT_OK)
             why = "the agent parameters are rejected (or theta does not fit the compiled maxima)";
         uint8_t *msg = ready_msg;
         msg[0] = why ? COV_PIL_REFUSED : COV_PIL_READY;

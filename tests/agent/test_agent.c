@@ -8,6 +8,8 @@
 #include <cmocka.h>
 
 #include "cov/agent.h"
+#include "../agent_mem.h"
+#include "../../agent/core/agent_impl.h" /* white-box: the enumerated values, the trace */
 #include "cov/team.h"
 
 static cov_agent A0, A1; /* large: keep off the stack */
@@ -48,24 +50,24 @@ static void test_init_and_sizes(void **state)
 {
     (void)state;
     cov_agent_params p = paper_params(0);
-    assert_int_equal(cov_agent_init(&A0, &p), COV_AGENT_OK);
+    assert_int_equal(test_agent_init(&A0, &p), COV_AGENT_OK);
     assert_int_equal(cov_agent_theta_len(&A0), 1296); /* (7+7+4) * 2 * 36 */
     assert_int_equal(A0.nj, 36);
     cov_agent_params bad = p;
     bad.id = 2;
-    assert_int_equal(cov_agent_init(&A1, &bad), COV_AGENT_E_PARAM);
+    assert_int_equal(test_agent_init(&A1, &bad), COV_AGENT_E_PARAM);
     bad = p;
     bad.n = COV_MAX_DRONES + 1;
-    assert_int_equal(cov_agent_init(&A1, &bad), COV_AGENT_E_PARAM);
+    assert_int_equal(test_agent_init(&A1, &bad), COV_AGENT_E_PARAM);
     bad = p;
     bad.alpha = 0.0;
-    assert_int_equal(cov_agent_init(&A1, &bad), COV_AGENT_E_PARAM);
+    assert_int_equal(test_agent_init(&A1, &bad), COV_AGENT_E_PARAM);
     bad = p;
     bad.eps_min = 0.99;
-    assert_int_equal(cov_agent_init(&A1, &bad), COV_AGENT_E_PARAM);
+    assert_int_equal(test_agent_init(&A1, &bad), COV_AGENT_E_PARAM);
     bad = p;
     bad.nz = COV_MAX_Z + 1;
-    assert_int_equal(cov_agent_init(&A1, &bad), COV_AGENT_E_PARAM);
+    assert_int_equal(test_agent_init(&A1, &bad), COV_AGENT_E_PARAM);
 }
 
 static int nonzeros(const cov_agent *a, int j)
@@ -80,7 +82,7 @@ static void test_sparse_td_update(void **state)
 {
     (void)state;
     cov_agent_params p = paper_params(0);
-    cov_agent_init(&A0, &p);
+    test_agent_init(&A0, &p);
     cov_state s = st(1, 2, 3, 4, 5, 1);
     int joint = 17;
     cov_agent_apply_td(&A0, 0, &s, joint, 0.5);
@@ -108,7 +110,7 @@ static void test_td_error(void **state)
 {
     (void)state;
     cov_agent_params p = paper_params(0);
-    cov_agent_init(&A0, &p);
+    test_agent_init(&A0, &p);
     cov_state s = st(1, 1, 1, 5, 5, 2), s2 = st(1, 2, 1, 5, 5, 3);
     /* make max_A' Q(s2, A') = 0.6 via joint action 3 */
     cov_agent_apply_td(&A0, 0, &s2, 3, 1.0); /* 6 entries * 0.1 */
@@ -131,7 +133,7 @@ static void test_epsilon_schedule(void **state)
 {
     (void)state;
     cov_agent_params p = paper_params(0);
-    cov_agent_init(&A0, &p);
+    test_agent_init(&A0, &p);
     assert_float_equal(cov_agent_epsilon(&A0), 0.95, 1e-15);
     A0.steps = 10000;
     assert_float_equal(cov_agent_epsilon(&A0), 0.05 + 0.9 * exp(-1.0), 1e-15);
@@ -150,8 +152,8 @@ static void test_explore_is_shared(void **state)
 {
     (void)state;
     cov_agent_params p0 = paper_params(0), p1 = paper_params(1);
-    cov_agent_init(&A0, &p0);
-    cov_agent_init(&A1, &p1);
+    test_agent_init(&A0, &p0);
+    test_agent_init(&A1, &p1);
     cov_state s = st(0, 0, 1, 6, 6, 3);
     int seen[36] = {0};
     for (int k = 0; k < 3600; k++) {
@@ -170,7 +172,7 @@ static void test_greedy_ties_and_dominant(void **state)
 {
     (void)state;
     cov_agent_params p0 = paper_params(0);
-    cov_agent_init(&A0, &p0);
+    test_agent_init(&A0, &p0);
     cov_state s = st(2, 2, 2, 4, 4, 2);
     /* theta = 0: every joint action ties and is a pure equilibrium: drawn
      * uniformly from the stream, without the LP */
@@ -205,7 +207,7 @@ static void test_general_sum_uses_lp(void **state)
      * by deviating from the joint action both prefer. Then the LP runs and
      * the drawn joint action has positive probability in its solution. */
     cov_agent_params p0 = paper_params(0);
-    cov_agent_init(&A0, &p0);
+    test_agent_init(&A0, &p0);
     cov_state s = st(2, 2, 2, 4, 4, 2);
     /* joint 0 = (0,0): welfare 2 for both; joint 1 = (1,0): drone 0 gets 1.5
      * alone (deviation gain), drone 1 gets -1 */
@@ -234,8 +236,8 @@ static void test_replicas_and_digest(void **state)
 {
     (void)state;
     cov_agent_params p0 = paper_params(0), p1 = paper_params(1);
-    cov_agent_init(&A0, &p0);
-    cov_agent_init(&A1, &p1);
+    test_agent_init(&A0, &p0);
+    test_agent_init(&A1, &p1);
     cov_state s = st(3, 3, 1, 0, 6, 2);
     /* each drone applies both reported errors to its copies */
     double delta[2] = {0.25, -0.125};
@@ -307,7 +309,7 @@ static void test_team_learn_checks_first(void **state)
     for (int method = COV_METHOD_PAPER; method <= COV_METHOD_IMPROVED; method++) {
         cov_agent_params p = paper_params(0);
         p.method = method;
-        assert_int_equal(cov_agent_init(&A0, &p), COV_AGENT_OK);
+        assert_int_equal(test_agent_init(&A0, &p), COV_AGENT_OK);
         cov_state s = st(1, 1, 1, 4, 4, 2), s2 = st(2, 1, 1, 4, 4, 2);
         double r[2] = {0.5, INFINITY}, delta[2] = {7.0, 7.0};
         const uint64_t d0 = cov_agent_digest(&A0, 0), d1 = cov_agent_digest(&A0, 1);
@@ -325,12 +327,64 @@ static void test_team_learn_checks_first(void **state)
     }
 }
 
+/* The workspace: its size bounds every parameter set at this build's
+ * maxima (COV_AGENT_MEM_MAX, for static placement), a workspace too small,
+ * missing or misaligned is refused, and cov_agent_copy makes an agent that
+ * decides and learns as its source does. */
+static void test_memory(void **state)
+{
+    (void)state;
+    static _Alignas(8) unsigned char mem[COV_AGENT_MEM_MAX + 8];
+    for (int method = COV_METHOD_PAPER; method <= COV_METHOD_IMPROVED; method++) {
+        for (int n = 1; n <= COV_MAX_DRONES; n++) {
+            cov_agent_params p;
+            cov_agent_params_paper(&p, 0, n, COV_MAX_X, COV_MAX_Y, COV_MAX_Z, 3);
+            p.method = method;
+            p.view = method == COV_METHOD_IMPROVED;
+            p.lambda = method == COV_METHOD_IMPROVED ? 0.99 : 0.0;
+            const size_t need = cov_agent_mem_size(&p);
+            if (need == 0) /* theta does not fit this build (COV_IMPROVED_MAX=OFF) */
+                continue;
+            assert_true(need <= COV_AGENT_MEM_MAX);
+            cov_agent a;
+            assert_int_equal(cov_agent_init(&a, &p, mem, need - 1), COV_AGENT_E_MEMORY);
+            assert_int_equal(cov_agent_init(&a, &p, NULL, need), COV_AGENT_E_MEMORY);
+            assert_int_equal(cov_agent_init(&a, &p, mem + 4, need), COV_AGENT_E_MEMORY);
+            assert_int_equal(cov_agent_init(&a, &p, mem, need), COV_AGENT_OK);
+        }
+    }
+    cov_agent_params bad = paper_params(0);
+    bad.n = 0;
+    assert_int_equal(cov_agent_mem_size(&bad), 0);
+    /* a copy decides and learns as its source */
+    cov_agent_params p = paper_params(0);
+    assert_int_equal(test_agent_init(&A0, &p), COV_AGENT_OK);
+    assert_int_equal(test_agent_init(&A1, &p), COV_AGENT_OK);
+    cov_rng g;
+    cov_rng_seed(&g, 4, 4);
+    for (int j = 0; j < 2; j++)
+        for (int k = 0; k < cov_agent_theta_len(&A0); k++)
+            A0.theta[j][k] = (cov_real)((double)cov_rng_below(&g, 1000) / 1000.0);
+    A0.steps = 77;
+    assert_int_equal(cov_agent_copy(&A1, &A0), COV_AGENT_OK);
+    assert_true(A1.steps == 77 && cov_agent_digest(&A1, 1) == cov_agent_digest(&A0, 1));
+    cov_state s = st(1, 1, 1, 4, 4, 2);
+    cov_decision d0, d1;
+    cov_team_decide(&A0, &s, &d0);
+    cov_team_decide(&A1, &s, &d1);
+    assert_int_equal(d0.joint, d1.joint);
+    cov_agent_params other = paper_params(0);
+    other.n = 1;
+    assert_int_equal(test_agent_init(&A1, &other), COV_AGENT_OK);
+    assert_int_equal(cov_agent_copy(&A1, &A0), COV_AGENT_E_PARAM);
+}
+
 static void test_improved_sizes_and_params(void **state)
 {
     (void)state;
     NEED_IMPROVED();
     cov_agent_params p = improved_params(0, 2);
-    assert_int_equal(cov_agent_init(&A0, &p), COV_AGENT_OK);
+    assert_int_equal(test_agent_init(&A0, &p), COV_AGENT_OK);
     /* own: 2 drones 196 cells; pair offsets: (2 min(6, REL) + 1)^2 7; the
      * pair's joint cells 196^2 (within COV_IMP_PCELL_MAX) */
     int r = 6 < COV_REL_MAX ? 6 : COV_REL_MAX;
@@ -338,20 +392,20 @@ static void test_improved_sizes_and_params(void **state)
                      2 * 196 + (2 * r + 1) * (2 * r + 1) * 7 + 196 * 196);
     cov_agent_params bad = p;
     bad.method = 7;
-    assert_int_equal(cov_agent_init(&A1, &bad), COV_AGENT_E_PARAM);
+    assert_int_equal(test_agent_init(&A1, &bad), COV_AGENT_E_PARAM);
     bad = p;
     bad.eps_decay_episodes = -1.0;
-    assert_int_equal(cov_agent_init(&A1, &bad), COV_AGENT_E_PARAM);
+    assert_int_equal(test_agent_init(&A1, &bad), COV_AGENT_E_PARAM);
     bad = p;
     bad.lambda = 1.0;
-    assert_int_equal(cov_agent_init(&A1, &bad), COV_AGENT_E_PARAM);
+    assert_int_equal(test_agent_init(&A1, &bad), COV_AGENT_E_PARAM);
     bad = p;
     bad.step_cost = -1.0;
-    assert_int_equal(cov_agent_init(&A1, &bad), COV_AGENT_E_PARAM);
+    assert_int_equal(test_agent_init(&A1, &bad), COV_AGENT_E_PARAM);
     /* the paper's method ignores the improved keys */
     bad = paper_params(0);
     bad.eps_decay_episodes = 0.0;
-    assert_int_equal(cov_agent_init(&A1, &bad), COV_AGENT_OK);
+    assert_int_equal(test_agent_init(&A1, &bad), COV_AGENT_OK);
 }
 
 /* The next 24 bits of a linear congruential sequence */
@@ -381,7 +435,7 @@ static void test_improved_enumeration_exact(void **state)
             p.share = c % 2;
             p.view = 1;
             p.avoid_stay = 0; /* every joint action's value stays in prob */
-            assert_int_equal(cov_agent_init(&A0, &p), COV_AGENT_OK);
+            assert_int_equal(test_agent_init(&A0, &p), COV_AGENT_OK);
             int half[COV_MAX_Z] = {0};
             for (int z = 1; z < p.nz; z++)
                 half[z] = c / 2 ? z - 1 : (z + 1) / 2;
@@ -413,7 +467,7 @@ static void test_improved_enumeration_exact(void **state)
                 cov_real best = cov_agent_q(&A0, 0, &s, 0);
                 for (int A = 0; A < A0.nj; A++) {
                     const cov_real q = cov_agent_q(&A0, 0, &s, A);
-                    assert_true((cov_real)A0.prob[A] == q);
+                    assert_true((cov_real)A0.ws->prob[A] == q);
                     best = q > best ? q : best;
                 }
                 assert_true(cov_agent_qmax(&A0, 0, &s) == best);
@@ -435,7 +489,7 @@ static void test_improved_q_and_max(void **state)
         const int n = m / 2;
         cov_agent_params p = improved_params(0, n);
         p.share = m % 2; /* the shared tables too */
-        assert_int_equal(cov_agent_init(&A0, &p), COV_AGENT_OK);
+        assert_int_equal(test_agent_init(&A0, &p), COV_AGENT_OK);
         fill_theta(&A0, 0, 11u + (uint32_t)n);
         cov_state s = st3(pos);
         cov_real best = cov_agent_q(&A0, 1, &s, 0);
@@ -456,7 +510,7 @@ static void test_improved_td_update(void **state)
     NEED_IMPROVED();
     cov_agent_params p = improved_params(0, 2);
     p.alpha = 0.5;
-    cov_agent_init(&A0, &p);
+    test_agent_init(&A0, &p);
     cov_state s = st(1, 1, 1, 4, 5, 2);
     cov_agent_apply_td(&A0, 0, &s, 7, 0.9);
     assert_int_equal(nonzeros(&A0, 0), 2 + 2); /* n own + offset and cells per pair */
@@ -471,7 +525,7 @@ static void test_improved_td_update(void **state)
     assert_float_equal(cov_agent_q(&A0, 0, &s, 34), 0.0, 0.0);
     /* the TD error of a terminal step is r - step_cost - Q */
     p.step_cost = 0.25;
-    cov_agent_init(&A1, &p);
+    test_agent_init(&A1, &p);
     assert_float_equal(cov_agent_td_error(&A1, &s, 7, 1.0, &s, 1), 0.75, 1e-12);
 }
 
@@ -487,7 +541,7 @@ static void test_improved_decide(void **state)
     for (int n = 2; n <= COV_MAX_DRONES && n <= 4; n++) {
         for (int equal = 0; equal < 2; equal++) {
             cov_agent_params p = improved_params(0, n);
-            cov_agent_init(&A0, &p);
+            test_agent_init(&A0, &p);
             fill_theta(&A0, equal, 99u + (uint32_t)n);
             cov_state s = st3(pos);
             cov_decision d;
@@ -579,7 +633,7 @@ static void test_improved_afterstate(void **state)
         for (int c = 0; c < 4; c++) {
             cov_agent_params p = improved_params(0, n);
             p.share = c / 2; /* the shared tables too */
-            cov_agent_init(&A0, &p);
+            test_agent_init(&A0, &p);
             fill_theta(&A0, 0, 5u + (uint32_t)n);
             cov_state s = st3(c % 2 ? close : apart);
             int shared = 0, blocked = 0;
@@ -614,7 +668,7 @@ static void test_improved_afterstate(void **state)
             if (c % 2)
                 assert_true(blocked > 0);
             /* one update, seen by every joint action with its afterstate */
-            cov_agent_init(&A1, &p);
+            test_agent_init(&A1, &p);
             const int A = 1 + 6 * 2; /* drone 0 x+1, drone 1 y-1, the rest x- */
             cov_agent_apply_td(&A1, 0, &s, A, 1.0);
             cov_state sa = model_step(&p, s, A);
@@ -639,16 +693,16 @@ static void test_improved_shared(void **state)
     NEED_IMPROVED();
     cov_agent_params p = improved_params(0, 2);
     p.share = 1;
-    assert_int_equal(cov_agent_init(&A0, &p), COV_AGENT_OK);
+    assert_int_equal(test_agent_init(&A0, &p), COV_AGENT_OK);
     int r = 6 < COV_REL_MAX ? 6 : COV_REL_MAX;
     const int noff = (2 * r + 1) * (2 * r + 1) * 7;
     assert_int_equal(cov_agent_theta_len(&A0), 196 + noff + 196 * 196);
     cov_agent_params bad = p;
     bad.share = 2;
-    assert_int_equal(cov_agent_init(&A1, &bad), COV_AGENT_E_PARAM);
+    assert_int_equal(test_agent_init(&A1, &bad), COV_AGENT_E_PARAM);
     bad = p;
     bad.avoid_stay = -1;
-    assert_int_equal(cov_agent_init(&A1, &bad), COV_AGENT_E_PARAM);
+    assert_int_equal(test_agent_init(&A1, &bad), COV_AGENT_E_PARAM);
     /* drones far apart (no move can be blocked): permuting the drones and
      * their actions alike keeps Q */
     static const int apart[12] = {0, 1, 1, 3, 4, 2, 6, 2, 3, 2, 6, 1};
@@ -656,7 +710,7 @@ static void test_improved_shared(void **state)
     for (int n = 2; n <= COV_MAX_DRONES && n <= 4; n++) {
         p = improved_params(0, n);
         p.share = 1;
-        assert_int_equal(cov_agent_init(&A0, &p), COV_AGENT_OK);
+        assert_int_equal(test_agent_init(&A0, &p), COV_AGENT_OK);
         fill_theta(&A0, 0, 3u + (uint32_t)n);
         cov_state s = st3(apart);
         for (int k = 0; k < 3; k++) {
@@ -680,7 +734,7 @@ static void test_improved_shared(void **state)
     /* an update of one order is the other order's too */
     p = improved_params(0, 2);
     p.share = 1;
-    cov_agent_init(&A1, &p);
+    test_agent_init(&A1, &p);
     cov_state s = st(1, 1, 1, 4, 5, 2), t = st(4, 5, 2, 1, 1, 1);
     cov_agent_apply_td(&A1, 0, &s, 7, 0.9); /* (1, 1): both x+1 */
     assert_float_equal(cov_agent_q(&A1, 0, &s, 7), 0.9, 1e-6);
@@ -707,7 +761,7 @@ static void test_improved_avoid_stay(void **state)
                 cov_agent_params p = improved_params(0, 2);
                 p.share = sh;
                 p.avoid_stay = avoid;
-                assert_int_equal(cov_agent_init(&A0, &p), COV_AGENT_OK);
+                assert_int_equal(test_agent_init(&A0, &p), COV_AGENT_OK);
                 fill_theta(&A0, 1, 17u);
                 /* the stay's afterstate (the state itself) the best by far */
                 for (int j = 0; j < 2; j++)
@@ -737,7 +791,7 @@ static void test_improved_avoid_stay(void **state)
         for (uint32_t seed = 1; seed <= 300; seed++) {
             cov_agent_params p = improved_params(0, 2);
             p.avoid_stay = avoid;
-            cov_agent_init(&A0, &p);
+            test_agent_init(&A0, &p);
             fill_theta(&A0, 0, seed);
             cov_state s = seed % 2 ? st(0, 0, 1, 6, 6, 3) : st(0, 0, 1, 1, 0, 1);
             cov_decision d;
@@ -757,7 +811,7 @@ static void test_improved_avoid_stay(void **state)
     p.ny = 1;
     p.nz = 2;
     p.avoid_stay = 1;
-    assert_int_equal(cov_agent_init(&A0, &p), COV_AGENT_OK);
+    assert_int_equal(test_agent_init(&A0, &p), COV_AGENT_OK);
     cov_state s;
     memset(&s, 0, sizeof s);
     s.p[0].z = 1;
@@ -773,7 +827,7 @@ static void test_improved_epsilon(void **state)
     (void)state;
     NEED_IMPROVED();
     cov_agent_params p = improved_params(0, 2);
-    cov_agent_init(&A0, &p);
+    test_agent_init(&A0, &p);
     assert_float_equal(cov_agent_epsilon(&A0), 0.95, 1e-12);
     A0.steps = 100000; /* steps do not count */
     assert_float_equal(cov_agent_epsilon(&A0), 0.95, 1e-12);
@@ -786,7 +840,7 @@ static void test_improved_epsilon(void **state)
     ps.eps_decay_episodes = 0.0;
     assert_float_equal(cov_epsilon_of(&ps, 10000, 50), 0.01 + 0.94 * exp(-1.0), 1e-12);
     cov_agent_params q = paper_params(0);
-    cov_agent_init(&A1, &q);
+    test_agent_init(&A1, &q);
     cov_agent_end_episode(&A1);
     assert_float_equal(cov_agent_epsilon(&A1), 0.95, 1e-12);
     assert_float_equal(cov_epsilon_of(&q, 10000, 3), 0.05 + 0.9 * exp(-1.0), 1e-12);
@@ -805,22 +859,22 @@ static void test_improved_trace(void **state)
     NEED_IMPROVED();
     cov_agent_params p = improved_params(0, 2);
     p.lambda = 0.5;
-    cov_agent_init(&A0, &p);
+    test_agent_init(&A0, &p);
     cov_state s1 = st(1, 1, 1, 4, 4, 2), s2 = st(5, 5, 3, 0, 0, 1);
     double d0[2] = {0.0, 0.0}, d1[2] = {1.0, 1.0};
-    A0.last_explored = 0;
+    A0.ws->last_explored = 0;
     cov_agent_learn_td(&A0, &s1, 3, d0);
     cov_agent_learn_td(&A0, &s2, 4, d1);
     assert_float_equal(cov_agent_q(&A0, 0, &s2, 4), 1.0, 1e-6);
     assert_float_equal(cov_agent_q(&A0, 0, &s1, 3), 0.45, 1e-6); /* gamma lambda */
-    cov_agent_init(&A1, &p);
-    A1.last_explored = 0;
+    test_agent_init(&A1, &p);
+    A1.ws->last_explored = 0;
     cov_agent_learn_td(&A1, &s1, 3, d0);
-    A1.last_explored = 1; /* the action at s2 was random: the trace is cut */
+    A1.ws->last_explored = 1; /* the action at s2 was random: the trace is cut */
     cov_agent_learn_td(&A1, &s2, 4, d1);
     assert_float_equal(cov_agent_q(&A1, 0, &s1, 3), 0.0, 0.0);
-    cov_agent_init(&A1, &p);
-    A1.last_explored = 0;
+    test_agent_init(&A1, &p);
+    A1.ws->last_explored = 0;
     cov_agent_learn_td(&A1, &s1, 3, d0);
     cov_agent_end_episode(&A1);
     cov_agent_learn_td(&A1, &s2, 4, d1);
@@ -835,8 +889,8 @@ static void test_improved_replicas(void **state)
     NEED_IMPROVED();
     cov_agent_params p0 = improved_params(0, 2), p1 = improved_params(1, 2);
     p0.lambda = p1.lambda = 0.5;
-    cov_agent_init(&A0, &p0);
-    cov_agent_init(&A1, &p1);
+    test_agent_init(&A0, &p0);
+    test_agent_init(&A1, &p1);
     cov_state s = st(0, 0, 1, 6, 6, 3);
     cov_rng world;
     cov_rng_seed(&world, 3, 9);
@@ -875,6 +929,7 @@ int main(void)
         cmocka_unit_test(test_general_sum_uses_lp),
         cmocka_unit_test(test_replicas_and_digest),
         cmocka_unit_test(test_team_learn_checks_first),
+        cmocka_unit_test(test_memory),
         cmocka_unit_test(test_improved_sizes_and_params),
         cmocka_unit_test(test_improved_q_and_max),
         cmocka_unit_test(test_improved_enumeration_exact),

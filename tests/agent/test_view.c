@@ -10,6 +10,7 @@
 #include <cmocka.h>
 
 #include "cov/agent.h"
+#include "../agent_mem.h"
 #include "cov/team.h"
 #include "cov/sim.h"
 
@@ -91,10 +92,10 @@ static void test_view_map(void **state)
     cov_rng_seed(&r, 11, 3);
     random_world(7, 7, 4, 2, 30.0, &r);
     cov_agent_params p = view_params(0, 2, 7, 7, 4);
-    assert_int_equal(cov_agent_init(&A0, &p), COV_AGENT_OK);
+    assert_int_equal(test_agent_init(&A0, &p), COV_AGENT_OK);
     /* theta: U, P, the joint cells, then W and the map M (one per cell) */
     p.view = 0;
-    assert_int_equal(cov_agent_init(&A1, &p), COV_AGENT_OK);
+    assert_int_equal(test_agent_init(&A1, &p), COV_AGENT_OK);
     const int mb = cov_agent_theta_len(&A1) + COV_IMP_GAP;
     assert_int_equal(cov_agent_theta_len(&A0), mb + 49);
     assert_int_equal(cov_agent_set_camera(&A0, W.half), 1);
@@ -156,7 +157,7 @@ static void test_view_gap_is_success(void **state)
             const int nx = n == 2 ? 7 : 6, ny = n == 2 ? 7 : 5, nz = n == 2 ? 4 : 3;
             random_world(nx, ny, nz, n, fovs[f], &r);
             cov_agent_params p = view_params(0, n, nx, ny, nz);
-            assert_int_equal(cov_agent_init(&A0, &p), COV_AGENT_OK);
+            assert_int_equal(test_agent_init(&A0, &p), COV_AGENT_OK);
             cov_agent_set_camera(&A0, W.half);
             map_everything(&A0, &r);
             /* theta: W[k] = k + 1, the rest 0 (the map kept) */
@@ -205,7 +206,7 @@ static void test_view_camera_and_restore(void **state)
             foi[x * 7 + y] = 1;
     assert_int_equal(cov_world_init(&W, 7, 7, 4, 2, 30.0, foi, 100), COV_OK);
     cov_agent_params p = view_params(0, 2, 7, 7, 4);
-    assert_int_equal(cov_agent_init(&A0, &p), COV_AGENT_OK);
+    assert_int_equal(test_agent_init(&A0, &p), COV_AGENT_OK);
     cov_agent_set_camera(&A0, W.half);
     map_everything(&A0, &r);
     const int len = cov_agent_theta_len(&A0), wb = len - 49 - COV_IMP_GAP;
@@ -234,7 +235,7 @@ static void test_view_camera_and_restore(void **state)
     cov_agent_learning l;
     cov_agent_get_learning(&A0, &l);
     const cov_real *th[COV_MAX_DRONES] = {A0.theta[0], A0.theta[1]};
-    assert_int_equal(cov_agent_init(&A1, &p), COV_AGENT_OK);
+    assert_int_equal(test_agent_init(&A1, &p), COV_AGENT_OK);
     cov_agent_set_camera(&A1, W.half);
     assert_int_equal(cov_agent_restore(&A1, &l, th), COV_AGENT_OK);
     for (int k = 0; k < 40; k++)
@@ -246,7 +247,7 @@ static void test_view_camera_and_restore(void **state)
         memcpy(bad, A0.theta[1], sizeof(cov_real) * (size_t)len);
         bad[len - 1 - v] = v ? (cov_real)0.5 : (cov_real)3;
         const cov_real *tb[COV_MAX_DRONES] = {A0.theta[0], bad};
-        assert_int_equal(cov_agent_init(&A1, &p), COV_AGENT_OK);
+        assert_int_equal(test_agent_init(&A1, &p), COV_AGENT_OK);
         assert_int_equal(cov_agent_restore(&A1, &l, tb), COV_AGENT_E_PARAM);
         assert_true(A1.theta[1][len - 1 - v] == (cov_real)0);
     }
@@ -254,11 +255,11 @@ static void test_view_camera_and_restore(void **state)
     memcpy(bad, A0.theta[1], sizeof(cov_real) * (size_t)len);
     bad[len - 1] = bad[len - 1] == (cov_real)2 ? (cov_real)1 : (cov_real)2;
     const cov_real *tm[COV_MAX_DRONES] = {A0.theta[0], bad};
-    assert_int_equal(cov_agent_init(&A1, &p), COV_AGENT_OK);
+    assert_int_equal(test_agent_init(&A1, &p), COV_AGENT_OK);
     assert_int_equal(cov_agent_restore(&A1, &l, tm), COV_AGENT_E_PARAM);
     /* view must be 0 or 1 */
     p.view = 2;
-    assert_int_equal(cov_agent_init(&A1, &p), COV_AGENT_E_PARAM);
+    assert_int_equal(test_agent_init(&A1, &p), COV_AGENT_E_PARAM);
 }
 
 int main(void)

@@ -10,6 +10,7 @@
 #include "cov/ckpt.h"
 #include "cov/learn.h"
 #include "fuzz.h"
+#include "../agent_mem.h"
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 {
@@ -51,7 +52,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     cov_ckpt_params_check(path, &st.params, &want, &e);
     cov_agent_params p;
     cov_agent_params_from(&c, 0, &p);
-    if (cov_agent_init(&ag, &p) != COV_AGENT_OK)
+    if (test_agent_init(&ag, &p) != COV_AGENT_OK)
         abort();
     if (st.n == c.drones && st.theta_len == cov_agent_theta_len(&ag)) {
         cov_agent_learning l = {st.steps, st.shared, st.lp_solves, 0, (uint64_t)st.episodes_done};

@@ -16,6 +16,7 @@
 #include "cov/frame.h"
 #include "cov/pilboot.h"
 #include "fuzz.h"
+#include "../agent_mem.h"
 
 #define RUN_ID 77 /* the run of the seeds (tests/fuzz/corpus/frame) */
 
@@ -51,7 +52,7 @@ static void reset_core(void)
 {
     cov_agent_params p;
     cov_agent_params_paper(&p, 1, 2, 7, 7, 4, 1);
-    if (cov_agent_init(&agent, &p) != COV_AGENT_OK)
+    if (test_agent_init(&agent, &p) != COV_AGENT_OK)
         abort();
     const cov_dronecore_io io = {NULL, on_send, NULL, NULL, NULL, on_join, NULL};
     cov_dronecore_init(&core, &agent, 3, 0, RUN_ID, &io, &ignored, &resent);

@@ -1,7 +1,9 @@
 /* Outside the fuzz build, each target is this program: it feeds every file
  * of the folders (or the files) it is given to the target once, so that the
  * normal test suite (and its AddressSanitizer build) replays every seed and
- * every regression input of tests/fuzz/corpus. */
+ * every regression input of tests/fuzz/corpus. A target that describes the
+ * outcome of its last input (fuzz_outcome) gets every input twice, and the
+ * two outcomes must agree: no state leaks from one input into the next. */
 #define _POSIX_C_SOURCE 200809L
 #include <dirent.h>
 #include <stdio.h>
@@ -10,6 +12,9 @@
 #include <sys/stat.h>
 
 #include "fuzz.h"
+
+/* optional: the target's description of its last input's outcome */
+const char *fuzz_outcome(void) __attribute__((weak));
 
 static int run_file(const char *path)
 {
@@ -43,8 +48,19 @@ static int run_file(const char *path)
     memcpy(exact, buf, n);
     free(buf);
     LLVMFuzzerTestOneInput(exact, n);
+    int rc = 0;
+    if (fuzz_outcome) {
+        char first[512];
+        snprintf(first, sizeof first, "%s", fuzz_outcome());
+        LLVMFuzzerTestOneInput(exact, n);
+        if (strcmp(first, fuzz_outcome()) != 0) {
+            fprintf(stderr, "%s: the same input gave two outcomes:\n  %s\n  %s\n", path, first,
+                    fuzz_outcome());
+            rc = -1;
+        }
+    }
     free(exact);
-    return 0;
+    return rc;
 }
 
 static int by_name(const void *a, const void *b)

@@ -15,6 +15,7 @@
 #include <lcm/eventlog.h>
 
 #include "cov/trainer.h"
+#include "../agent_mem.h"
 #include "cov_episode_t.h"
 #include "cov_eval_t.h"
 #include "cov_run_t.h"
@@ -325,7 +326,7 @@ static void test_greedy_cycles_skipped_exactly(void **st)
             fail_msg("%s", e.msg);
         cov_agent_params p;
         cov_agent_params_from(&C, 0, &p);
-        assert_int_equal(cov_agent_init(&a, &p), COV_AGENT_OK);
+        assert_int_equal(test_agent_init(&a, &p), COV_AGENT_OK);
         uint32_t x = 7u + (uint32_t)m;
         for (int j = 0; j < C.drones; j++) {
             if (m % 2 == 0)

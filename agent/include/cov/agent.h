@@ -1,8 +1,12 @@
 /* The learner of drone i of n: Multi-Agent Approximated Equilibrium-Based
  * Q-Learning (Algorithm 1 of the paper) with a fixed sparse representation.
  *
- * Portable core: the whole state is this one caller-owned struct, sized by
- * the compiled maxima; no malloc, no stdio, no globals, no OS headers.
+ * Portable core: no malloc, no stdio, no globals, no OS headers. The agent is
+ * a small struct and a workspace in the caller's memory, sized by the
+ * method's tables (cov_agent_mem_size: theta and its replicas, the map, the
+ * decision's scratch), at most COV_AGENT_MEM_MAX bytes at this build's
+ * maxima: static on a flight computer, from the heap on a host. What the
+ * workspace holds is private to the core (agent/core/agent_impl.h).
  *
  * Features (Eq. 2-3): for each drone d a one-hot of x (nx values), y (ny) and
  * z (nz values), concatenated over the drones: F = (nx + ny + nz) n features
@@ -17,6 +21,7 @@
 #ifndef COV_AGENT_H
 #define COV_AGENT_H
 
+#include <stddef.h>
 #include <stdint.h>
 #include "cov/types.h"
 #include "cov/rng.h"
@@ -87,34 +92,27 @@
 /* the ground cells' map (view): a bit per cell x ny + y */
 #define COV_MAP_WORDS ((COV_MAX_X * COV_MAX_Y + 63) / 64)
 
-/* method = improved, internal: the geometry of one state (agent.c): where
- * each drone can be after one joint action (slot k < 6: after its own action
- * k; slot 6: where it is), the U entry of each, the theta entries of the
- * tables and which pairs of actions can block a move (conf[p] bit a_d 6 +
- * a_e: the target of one of the two is where the other is or goes; near: any
- * bit set); with view, the mapped field cells in each slot's footprint and
- * twice the cells each pair's footprints share at each pair of slots
- * (go[p][slot of e][slot of d]); and for every joint action, the W index of
- * its gap as if no move were blocked (gidx) and, six joint actions at a time
- * (drone 0's actions), which have a move that is blocked indeed (blk bit
- * a_0). It depends on the state, the map and the camera, never on theta. */
-typedef struct cov_imp_local {
-    cov_pos at[COV_MAX_DRONES][COV_IMP_SLOTS];
-    int ub[COV_MAX_DRONES][COV_IMP_SLOTS];
-    int32_t ix[COV_IMP_TAB];   /* the table's theta entry */
-    int32_t ix2[COV_IMP_TAB];  /* its second (the pairs' joint cells), or -1 */
-    uint64_t conf[COV_MAX_PAIRS + 1];
-    uint8_t cm[COV_MAX_PAIRS + 1][COV_NUM_ACTIONS]; /* conf by e's action: bit a_d */
-    int near;
-    int32_t gm[COV_MAX_DRONES][COV_IMP_SLOTS];
-    int32_t go[COV_MAX_PAIRS + 1][COV_IMP_SLOTS][COV_IMP_SLOTS];
-    uint8_t gidx[COV_MAX_JOINT];
-    uint8_t blk[COV_MAX_JOINT / COV_NUM_ACTIONS];
-} cov_imp_local;
+/* Bounds of the workspace's parts at this build's maxima (the core checks
+ * them): its fixed part, one state's geometry (method = improved), and the
+ * whole workspace of any valid parameters (cov_agent_mem_size), for
+ * placing it statically. */
+#define COV_AGENT_WS_FIXED (512 + 16 * COV_MAP_WORDS + 4 * COV_MAX_Z)
+#define COV_IMP_LOCAL_BYTES                                                                   \
+    (COV_MAX_DRONES * COV_IMP_SLOTS * 12 + 8 * COV_IMP_TAB +                                  \
+     (COV_MAX_PAIRS + 1) * (8 + COV_NUM_ACTIONS + 4 * COV_IMP_SLOTS * COV_IMP_SLOTS) + 64)
+#define COV_AGENT_MEM_MAX (((COV_AGENT_MEM_BOUND) + 7) / 8 * 8) /* a multiple of 8 */
+#define COV_AGENT_MEM_BOUND                                                                   \
+    (COV_AGENT_WS_FIXED + 2 * COV_IMP_LOCAL_BYTES +                                           \
+     (size_t)COV_MAX_DRONES * COV_THETA_MAX * sizeof(cov_real) +                              \
+     (size_t)(COV_MAX_DRONES + 1) * COV_MAX_JOINT * 8 + (size_t)COV_MAX_JOINT * 4 +           \
+     sizeof(cov_ce_ws) + (size_t)(2 * COV_MAX_DRONES + 1) * COV_IMP_TAB * 8 +                 \
+     2 * ((size_t)COV_MAX_JOINT + COV_MAX_JOINT / COV_NUM_ACTIONS) + 4 * (size_t)COV_IMP_CELLS + \
+     4 * (size_t)COV_TRACE_MAX * COV_IMP_ACT + 16 * 8)
 
 typedef enum cov_agent_status {
     COV_AGENT_OK = 0,
-    COV_AGENT_E_PARAM  /* a parameter outside its range (see cov_agent_init) */
+    COV_AGENT_E_PARAM,  /* a parameter outside its range (see cov_agent_init) */
+    COV_AGENT_E_MEMORY  /* the workspace is missing, misaligned or too small */
 } cov_agent_status;
 
 typedef struct cov_agent_params {
@@ -159,49 +157,22 @@ typedef struct cov_decision {
     int ties;           /* welfare-maximising pure equilibria drawn among */
 } cov_decision;
 
+/* One drone's agent. Read-only for callers: the parameters, the learning
+ * state and the copies of theta (in the workspace). */
 typedef struct cov_agent {
     cov_agent_params p;
     int nj;             /* joint actions 6^n */
-    int nf;             /* features per joint action (nx + ny + nz) n */
+    int view;           /* improved with view: the agent maps the field (cov_agent_observe
+                         * reads the camera's images) */
     uint64_t steps;     /* k of Eq. 5: env steps since training started */
     cov_rng shared;     /* the correlation device (identical on every drone) */
     uint32_t lp_solves; /* greedy decisions that needed the full LP */
     uint32_t lp_failures; /* of which did not return COV_LP_OPTIMAL */
     uint64_t episodes;  /* episodes ended (cov_agent_end_episode) */
-    /* method = improved: the layout (ulen U entries, then P: flen0 in all) */
-    int ncell, rx, ry, noff, npair, ulen, flen0;
-    int npt;            /* P tables: npair, or 1 when shared */
-    int pcell;          /* 1: the pairs' joint cells follow (COV_IMP_PCELL_MAX) */
-    int share;          /* improved: p.share (the tables shared by the drones and the pairs) */
-    int view;           /* improved: p.view; W's entries follow the joint cells at wbase, */
-    int wbase, mbase;   /* then the map M at mbase */
-    /* view: the map as bits (cells seen, of which the field: M's), the
-     * camera's footprint half-widths, the field cells mapped in each
-     * position's footprint and in all */
-    uint64_t map_seen[COV_MAP_WORDS], map_foi[COV_MAP_WORDS];
-    int vhalf[COV_MAX_Z];
-    int map_cells;
-    int32_t vcell[COV_IMP_CELLS];
-    /* improved, lambda > 0: the episode's last (state, joint action) pairs,
-     * newest at hist[(hpos - 1) mod tlen]; cut by an exploratory action and
-     * at the end of an episode */
-    int tlen, hlen, hpos;
-    uint8_t last_explored;  /* the last decision drew a random joint action */
-    int32_t hist[COV_TRACE_MAX][COV_IMP_ACT]; /* the pairs' active theta entries */
-    /* theta[p.id] is this drone's own; the others are replicas */
-    cov_real theta[COV_MAX_DRONES][COV_THETA_MAX];
-    /* scratch of a decision */
-    double payoff[COV_MAX_DRONES * COV_MAX_JOINT];
-    double prob[COV_MAX_JOINT];
-    int cand[COV_MAX_JOINT];
-    double tab[COV_MAX_DRONES + 1][COV_IMP_TAB]; /* improved: each drone's tables, their sum */
-    /* improved: the geometry of state lc_state (valid while lc_valid: the
-     * state the drones observed last, which the TD errors and then the
-     * decision both need) */
-    cov_imp_local lc;
-    cov_state lc_state;
-    int lc_valid;
-    cov_ce_ws ce;
+    /* theta[p.id] is this drone's own; the others are replicas
+     * (cov_agent_theta_len entries each) */
+    cov_real *theta[COV_MAX_DRONES];
+    struct cov_agent_ws *ws; /* the method's layout, map, trace and scratch (private) */
 } cov_agent;
 
 /* The paper's settings (section 4.3) for drone id of n on an nx x ny x nz
@@ -210,9 +181,44 @@ typedef struct cov_agent {
 void cov_agent_params_paper(cov_agent_params *p, int id, int n, int nx, int ny, int nz,
                             uint64_t shared_seed);
 
+/* The bytes of workspace an agent of p needs (0 if p is not valid):
+ *   a fixed part (the layout, the map's bits, two states' geometry),
+ *   + n theta_len reals (theta and the replicas),
+ *   + the decision's scratch: (n + 1) 6^n doubles and 6^n ints (the stage
+ *     game, its distribution, the candidates), the LP's workspace
+ *     (cov_ce_ws, at this build's maxima); for method = improved also
+ *     (2 n + 1) per-state tables of n 7 + 49 n(n-1)/2 + 8 doubles and two
+ *     6^n-entry geometries; with view one int per grid cell; with lambda the
+ *     trace (its length x (3 n(n-1)/2 + n + 1) ints),
+ * each part aligned to 8 bytes. docs/design.md, "Memory", gives the figures
+ * of the shipped configurations (covsize prints them). */
+size_t cov_agent_mem_size(const cov_agent_params *p);
+
 /* Sets theta_j = 0 for all j, steps = 0, seeds the correlation device with
- * (shared_seed, COV_STREAM_SHARED). */
-cov_agent_status cov_agent_init(cov_agent *a, const cov_agent_params *p);
+ * (shared_seed, COV_STREAM_SHARED), the workspace in mem (size bytes, at
+ * least cov_agent_mem_size(p), 8-byte aligned; the caller's until the agent
+ * is no longer used). COV_AGENT_E_PARAM: p is not valid; COV_AGENT_E_MEMORY:
+ * mem is NULL, misaligned or too small. */
+cov_agent_status cov_agent_init(cov_agent *a, const cov_agent_params *p, void *mem,
+                                size_t size);
+
+/* An agent with its workspace at this build's maxima, for static placement
+ * (a flight computer's RAM, a test): sizeof(cov_agent_static) is one
+ * drone's agent, everything included. */
+typedef struct cov_agent_static {
+    cov_agent a;
+    _Alignas(8) unsigned char mem[COV_AGENT_MEM_MAX];
+} cov_agent_static;
+
+static inline cov_agent_status cov_agent_init_static(cov_agent_static *s,
+                                                     const cov_agent_params *p)
+{
+    return cov_agent_init(&s->a, p, s->mem, sizeof s->mem);
+}
+
+/* dst = src: the learning state and every copy of theta (the map too);
+ * dst initialised with the same parameters. COV_AGENT_E_PARAM if not. */
+cov_agent_status cov_agent_copy(cov_agent *dst, const cov_agent *src);
 
 /* What an agent has learned besides theta: the step count k of Eq. 5, the
  * correlation device, the LP counters. Saved with every theta, it is the

@@ -52,9 +52,10 @@ int main(void)
     /* one decision of a fresh agent: every Q is 0, so all 36 joint actions
      * are tied pure equilibria and the draw is uniform among them */
     static cov_agent a;
+    static _Alignas(8) unsigned char mem[COV_AGENT_MEM_MAX];
     cov_agent_params p;
     cov_agent_params_paper(&p, 0, N, NX, NY, NZ, 1);
-    if (cov_agent_init(&a, &p) != COV_AGENT_OK)
+    if (cov_agent_init(&a, &p, mem, sizeof mem) != COV_AGENT_OK)
         return fail("cov_agent_init");
     cov_decision d;
     cov_agent_decide(&a, &s, 0.0, &a.shared, &d);

@@ -29,6 +29,12 @@ typedef struct cov_sink {
  * (cov_agent_params_paper) with the configuration's learning keys. */
 void cov_agent_params_from(const cov_config *c, int id, cov_agent_params *p);
 
+/* cov_agent_init with a workspace of cov_agent_mem_size(p) bytes from the
+ * heap (COV_AGENT_E_MEMORY: none left); cov_agent_free releases it (a
+ * zeroed or freed agent: nothing). */
+cov_agent_status cov_agent_new(cov_agent *a, const cov_agent_params *p);
+void cov_agent_free(cov_agent *a);
+
 /* The worlds of a run's phases (0: from episode 0; 1: from the change) and,
  * if asked, their optimal-length oracles. A phase whose field cannot be
  * covered is refused here, once for every program. Without a change both
