@@ -363,7 +363,7 @@ int main(int argc, char **argv)
     B.fd = -1;
     B.corrupt = corrupt;
     B.in_hit = -1;
-    cov_rng_seed(&B.corrupt_rng, corrupt_seed, 77u + (uint64_t)id);
+    cov_rng_seed(&B.corrupt_rng, corrupt_seed, COV_STREAM_SERIAL + (uint64_t)id);
     B.tx = malloc(COV_FRAME_ENCODED_MAX);
     B.q = malloc(QUEUE_CAP);
     uint8_t *rxm = malloc(COV_FRAME_ENCODED_MAX);

@@ -149,7 +149,7 @@ void cov_node_init(cov_node *n, lcm_t *lcm, const cov_node_opts *o, const char *
     n->now_us = now_us;
     n->t0_us = now_us;
     /* the loss stream is the node's own: it never touches the learning streams */
-    cov_rng_seed(&n->drop_rng, o->drop_seed, 100u + (uint64_t)(sender + 1));
+    cov_rng_seed(&n->drop_rng, o->drop_seed, COV_STREAM_DROP + (uint64_t)(sender + 1));
 }
 
 /* The bus of a channel: 0 main, 1 state, 2 action. */

@@ -71,7 +71,7 @@ static int measure(const char *label, int n, int states, uint64_t seed)
     cov_samples_init(&ss, buf_sp, STATES);
     int fallbacks = 0, single_failed = 0;
     cov_rng g, dev;
-    cov_rng_seed(&g, seed, 11u);
+    cov_rng_seed(&g, seed, COV_STREAM_BENCH_STATES);
     cov_rng_seed(&dev, seed, COV_STREAM_EVAL);
     int bad = 0;
     uint32_t pivots_max = 0;
@@ -159,7 +159,7 @@ static void load_theta(const cov_vec_run *v)
 static void random_theta(int n, uint64_t seed)
 {
     cov_rng g;
-    cov_rng_seed(&g, seed, 13u);
+    cov_rng_seed(&g, seed, COV_STREAM_BENCH_3D);
     int len = cov_agent_theta_len(&agent);
     for (int j = 0; j < n; j++)
         for (int k = 0; k < len; k++)

@@ -34,7 +34,7 @@ int main(void)
     }
     /* theta of every copy uniform in [-1, 1): general-sum stage games */
     cov_rng g;
-    cov_rng_seed(&g, 12345u, 7u);
+    cov_rng_seed(&g, 12345u, COV_STREAM_BENCH_THETA);
     int len = cov_agent_theta_len(&agent);
     for (int j = 0; j < TEAM; j++)
         for (int k = 0; k < len; k++)

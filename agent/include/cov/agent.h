@@ -43,9 +43,6 @@
  * clipped to +-COV_REL_MAX, dz exact). Per drone a term of its own action,
  * per pair a term of the pair's actions, as the stage game needs them:
  * theta_j = U (n cells), then P (pairs offsets). */
-#ifndef COV_REL_MAX
-#define COV_REL_MAX 4
-#endif
 #define COV_REL_XY(m) (2 * ((m) - 1 < COV_REL_MAX ? (m) - 1 : COV_REL_MAX) + 1)
 #define COV_MAX_PAIRS (COV_MAX_DRONES * (COV_MAX_DRONES - 1) / 2)
 #define COV_IMP_CELLS (COV_MAX_X * COV_MAX_Y * COV_MAX_Z)
@@ -54,9 +51,6 @@
  * their actions, when tables x cells^2 fits this budget (a table per pair,
  * or one shared by every pair: 2 drones on 7x7x4: 38,416; 4 drones on
  * 6x6x3: 69,984, shared 11,664) */
-#ifndef COV_IMP_PCELL_MAX
-#define COV_IMP_PCELL_MAX 300000
-#endif
 /* view: the learned value of an afterstate's gap, how far its footprints
  * are from covering the drones' map of the field without overlap: W[min(g,
  * COV_IMP_GAP - 1)], one table; then the map itself, M[x ny + y] = 0 cell
@@ -64,9 +58,6 @@
  * cov_agent_observe writes it in every copy alike, learning never does):
  * kept in theta, it is checkpointed, digested and sent to a drone that
  * rejoins with everything else the drones learned */
-#ifndef COV_IMP_GAP
-#define COV_IMP_GAP 8
-#endif
 #define COV_THETA_MAX_IMPROVED \
     (COV_MAX_DRONES * COV_IMP_CELLS + COV_MAX_PAIRS * COV_IMP_OFFS + COV_IMP_PCELL_MAX + \
      COV_IMP_GAP + COV_MAX_X * COV_MAX_Y)
@@ -77,9 +68,6 @@
 #define COV_THETA_MAX COV_THETA_MAX_PAPER
 #endif
 /* improved: the longest eligibility trace (pairs of the episode kept) */
-#ifndef COV_TRACE_MAX
-#define COV_TRACE_MAX 64
-#endif
 /* improved: active theta entries of one (state, joint action) */
 #define COV_IMP_ACT (COV_MAX_DRONES + 2 * COV_MAX_PAIRS + 1)
 /* where a drone can be after one joint action: after its own action 0 .. 5,

@@ -4,10 +4,17 @@
  * only 64-bit integer arithmetic, so a seed gives the same stream on every
  * platform. Header-only, no globals.
  *
- * Streams used by the project (the second argument of cov_rng_seed):
+ * Every stream of the project (the second argument of cov_rng_seed) is
+ * named here, so that no two uses share one by accident:
  *   COV_STREAM_STARTS  episode start positions drawn by the simulator
  *   COV_STREAM_SHARED  the correlation device every drone holds a copy of
  *   COV_STREAM_EVAL    greedy evaluation (starts and tie-breaks)
+ *   COV_STREAM_BENCH_THETA, COV_STREAM_BENCH_STATES, COV_STREAM_BENCH_3D
+ *                      the target benchmarks' random theta and states
+ *   COV_STREAM_DROP + (sender + 1)  the test-only message loss of a node
+ *                      (--drop; sender -1 is the simulator)
+ *   COV_STREAM_SERIAL + id  the test-only corruption of drone id's serial
+ *                      frames (covbridge --serial-corrupt)
  */
 #ifndef COV_RNG_H
 #define COV_RNG_H
@@ -17,7 +24,12 @@
 enum {
     COV_STREAM_STARTS = 1,
     COV_STREAM_SHARED = 2,
-    COV_STREAM_EVAL = 3
+    COV_STREAM_EVAL = 3,
+    COV_STREAM_BENCH_THETA = 7,
+    COV_STREAM_BENCH_STATES = 11,
+    COV_STREAM_BENCH_3D = 13,
+    COV_STREAM_SERIAL = 77,  /* + the drone's id */
+    COV_STREAM_DROP = 100    /* + the sender + 1 */
 };
 
 typedef struct cov_rng {
