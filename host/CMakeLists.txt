@@ -1,8 +1,9 @@
 # Host libraries, above the portable cores (common, sim, agent) and below the
 # programs: each folder is one library with its own include/ folder.
 #
-#   files  cov_files   configuration and field files, checkpoints, LCM logs,
-#                      the command-line reader of every program (cli.c)
+#   cli    cov_cli     the error type and the exit-code rule, the command-line
+#                      reader of every program and its overrides
+#   files  cov_files   configuration and field files, checkpoints, LCM logs
 #   learn  cov_learn   Algorithm 1's host side: the oracle, rewards, greedy
 #                      evaluation, episode messages, metrics, the in-process
 #                      trainer (covtrain)
@@ -14,11 +15,16 @@
 include(${PROJECT_SOURCE_DIR}/cmake/cov_version.cmake)
 cov_version_header(${CMAKE_BINARY_DIR}/generated-version)
 
+# The error type, the exit-code rule, the command-line reader of every
+# program and the overrides it collects.
+add_library(cov_cli STATIC cli/error.c cli/parse.c cli/cli.c)
+target_include_directories(cov_cli PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/cli/include)
+target_include_directories(cov_cli PRIVATE ${CMAKE_BINARY_DIR}/generated-version)
+
 add_library(cov_files STATIC files/config.c files/field.c files/ckpt.c files/evlog.c
-                             files/outdir.c files/cli.c)
+                             files/outdir.c)
 target_include_directories(cov_files PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/files/include)
-target_include_directories(cov_files PRIVATE ${CMAKE_BINARY_DIR}/generated-version)
-target_link_libraries(cov_files PUBLIC cov_sim cov_agent PkgConfig::INIH PkgConfig::LCM)
+target_link_libraries(cov_files PUBLIC cov_cli cov_sim cov_agent PkgConfig::INIH PkgConfig::LCM)
 
 # The programs' version and the source tree's git commit when CMake ran
 # ("unknown" outside a git checkout of this tree), for the COV_RUN message
@@ -77,7 +83,8 @@ file(CONFIGURE OUTPUT ${COV_VERSION_DIR}/cov/version.h CONTENT
 #endif
 " @ONLY)
 
-add_library(cov_learn STATIC learn/agents.c learn/optimal.c learn/metrics.c learn/episode.c
+add_library(cov_learn STATIC learn/agents.c learn/episodes.c learn/team.c learn/eval.c
+                             learn/messages.c learn/optimal.c learn/metrics.c
                              learn/trainer.c learn/runlog.c)
 target_include_directories(cov_learn PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/learn/include)
 target_include_directories(cov_learn PRIVATE ${COV_VERSION_DIR})

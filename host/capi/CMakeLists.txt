@@ -4,7 +4,7 @@
 # with ctypes from <build>/lib). The static libraries it is made of are
 # compiled position-independent for it; -fno-semantic-interposition keeps
 # their code what it is without (every call inside them stays direct).
-set(cov_pic_libs cov_common cov_sim cov_agent cov_simplex_double cov_simplex_single cov_files
+set(cov_pic_libs cov_common cov_sim cov_agent cov_simplex_double cov_simplex_single cov_cli cov_files
                  cov_learn cov_lcmtypes)
 set_property(TARGET ${cov_pic_libs} PROPERTY POSITION_INDEPENDENT_CODE ON)
 include(CheckCCompilerFlag)

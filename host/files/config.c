@@ -15,41 +15,6 @@
 
 #include "cov/config.h"
 
-int cov_parse_int(const char *s, long lo, long hi, long *out)
-{
-    char *end;
-    errno = 0;
-    long v = strtol(s, &end, 10);
-    if (end == s || *end != '\0' || errno == ERANGE || v < lo || v > hi)
-        return -1;
-    *out = v;
-    return 0;
-}
-
-int cov_parse_double(const char *s, double *out)
-{
-    char *end;
-    errno = 0;
-    double v = strtod(s, &end);
-    if (end == s || *end != '\0' || errno == ERANGE || !isfinite(v))
-        return -1;
-    *out = v;
-    return 0;
-}
-
-int cov_parse_u64(const char *s, uint64_t *out)
-{
-    char *end;
-    if (*s == '-' || *s == '\0')
-        return -1;
-    errno = 0;
-    unsigned long long v = strtoull(s, &end, 10);
-    if (end == s || *end != '\0' || errno == ERANGE)
-        return -1;
-    *out = (uint64_t)v;
-    return 0;
-}
-
 /* ------------------------------------------------------------------------ */
 
 enum key_id {
@@ -392,21 +357,6 @@ static void set_defaults(cov_config *c)
     c->eval_max_steps = 100;
     c->eval_seed = 12345;
     c->phase[1].fov_deg = -1.0; /* unset: inherit */
-}
-
-int cov_overrides_add(cov_overrides *o, const char *key, const char *value, cov_error *e)
-{
-    if (o->n >= COV_OVERRIDES_MAX) {
-        cov_error_set(e, "command line: more than %d overrides", COV_OVERRIDES_MAX);
-        return -1;
-    }
-    int len = snprintf(o->item[o->n], sizeof o->item[0], "%s=%s", key, value);
-    if (len < 0 || (size_t)len >= sizeof o->item[0]) {
-        cov_error_set(e, "command line: override '%s' too long", key);
-        return -1;
-    }
-    o->n++;
-    return 0;
 }
 
 static int apply_override(loader *L, const char *item)

@@ -9,24 +9,6 @@
 
 #include "cov/config.h"
 
-void cov_error_set(cov_error *e, const char *fmt, ...)
-{
-    va_list ap;
-    va_start(ap, fmt);
-    vsnprintf(e->msg, sizeof e->msg, fmt, ap);
-    va_end(ap);
-    e->storage = 0;
-}
-
-void cov_error_storage(cov_error *e, const char *fmt, ...)
-{
-    va_list ap;
-    va_start(ap, fmt);
-    vsnprintf(e->msg, sizeof e->msg, fmt, ap);
-    va_end(ap);
-    e->storage = 1;
-}
-
 static void field_name(cov_field *f, const char *path)
 {
     const char *base = strrchr(path, '/');

@@ -1,5 +1,6 @@
 /* The agents of a run on a host: their parameters from a configuration,
- * their workspace from the heap (the agent core itself never allocates). */
+ * their workspace from the heap (the agent core itself never allocates),
+ * their checkpoints. */
 #include <stdlib.h>
 #include <string.h>
 
@@ -51,4 +52,88 @@ void cov_agent_free(cov_agent *a)
         return;
     free(a->ws); /* the workspace begins with its fixed part */
     memset(a, 0, sizeof *a);
+}
+
+int cov_ckpt_load_agent(const char *path, const cov_config *c, cov_agent *a, int learn,
+                        cov_ckpt_state *st, cov_error *e)
+{
+    const int len = cov_agent_theta_len(a);
+    cov_real *buf = malloc((size_t)COV_MAX_DRONES * COV_THETA_MAX * sizeof(cov_real));
+    if (!buf) {
+        cov_error_set(e, "%s: out of memory", path);
+        return -1;
+    }
+    cov_real *tmp[COV_MAX_DRONES];
+    for (int j = 0; j < COV_MAX_DRONES; j++)
+        tmp[j] = buf + (size_t)j * COV_THETA_MAX;
+    int rc = -1;
+    if (cov_ckpt_read(path, st, tmp, e))
+        goto done;
+    if (st->n != c->drones || st->nx != c->nx || st->ny != c->ny || st->nz != c->nz) {
+        cov_error_set(e, "%s: checkpoint is for %d drones on %d x %d x %d; the configuration "
+                      "%s has %d drones on %d x %d x %d", path, st->n, st->nx, st->ny, st->nz,
+                      c->path, c->drones, c->nx, c->ny, c->nz);
+        goto done;
+    }
+    cov_ckpt_params want;
+    cov_ckpt_params_of(c, &want);
+    if (cov_ckpt_method_check(path, &st->params, &want, e))
+        goto done;
+    if (st->theta_len != len) {
+        cov_error_set(e, "%s: %d theta entries per drone, expected %d", path, st->theta_len,
+                      len);
+        goto done;
+    }
+    if (!learn) { /* greedy runs do not learn: only the world must agree */
+        cov_ckpt_params p = st->params;
+        p.gamma = want.gamma;
+        p.alpha = want.alpha;
+        p.eps_max = want.eps_max;
+        p.eps_min = want.eps_min;
+        p.eps_decay = want.eps_decay;
+        p.shaping = want.shaping;
+        p.reward = want.reward;
+        memcpy(p.imp, want.imp, sizeof p.imp);
+        st->params = p;
+    }
+    if (cov_ckpt_params_check(path, &st->params, &want, e))
+        goto done;
+    cov_agent_learning l = {st->steps, st->shared, st->lp_solves, 0, (uint64_t)st->episodes_done};
+    const cov_real *th[COV_MAX_DRONES] = {0};
+    for (int j = 0; j < c->drones; j++)
+        th[j] = tmp[j];
+    if (cov_agent_restore(a, &l, th) != COV_AGENT_OK) {
+        cov_error_set(e, "%s: the learning state is not valid (a theta entry is not finite, "
+                      "or the stream is corrupt)", path);
+        goto done;
+    }
+    rc = 0;
+done:
+    free(buf);
+    return rc;
+}
+
+int cov_save_agent_ckpt(const char *path, const cov_config *c, const cov_agent *a,
+                        int episodes_done, const cov_rng *starts, uint64_t seed, cov_error *e)
+{
+    cov_ckpt_state st;
+    memset(&st, 0, sizeof st);
+    st.n = c->drones;
+    st.nx = c->nx;
+    st.ny = c->ny;
+    st.nz = c->nz;
+    st.theta_len = cov_agent_theta_len(a);
+    st.episodes_done = episodes_done;
+    cov_agent_learning l;
+    cov_agent_get_learning(a, &l);
+    st.steps = l.steps;
+    st.seed = seed;
+    st.shared = l.shared;
+    st.starts = *starts;
+    st.lp_solves = l.lp_solves;
+    cov_ckpt_params_of(c, &st.params);
+    const cov_real *th[COV_MAX_DRONES];
+    for (int j = 0; j < c->drones; j++)
+        th[j] = cov_agent_theta(a, j);
+    return cov_ckpt_write(path, &st, th, e);
 }

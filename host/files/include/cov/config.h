@@ -1,27 +1,15 @@
-/* Configuration and field files, command-line overrides and the one error
- * message every host program reports (file, line, key). Host only: stdio. */
+/* Configuration and field files (file, line and key in every error, the
+ * error type of cov/error.h). Host only: stdio. */
 #ifndef COV_CONFIG_H
 #define COV_CONFIG_H
 
 #include <stdint.h>
+#include "cov/error.h"
+#include "cov/overrides.h"
+#include "cov/parse.h"
 #include "cov/sim.h"
 
-#define COV_PATH_MAX 1024
 #define COV_NAME_MAX 64
-#define COV_ERR_MAX 4096
-
-/* One clear message naming the file, line and field. */
-typedef struct cov_error {
-    char msg[COV_ERR_MAX];
-    int storage;        /* 1: a file could not be written (exit status 1, not 2) */
-} cov_error;
-
-void cov_error_set(cov_error *e, const char *fmt, ...)
-    __attribute__((format(printf, 2, 3)));
-/* The same for a storage failure (disk full, read-only, a folder deleted):
- * the run fails (exit status 1); it is not bad input. */
-void cov_error_storage(cov_error *e, const char *fmt, ...)
-    __attribute__((format(printf, 2, 3)));
 
 /* The largest [learning] shaping weight: rewards stay within
  * COV_SHAPING_MAX (1 + gamma) + r of Eq. 1. */
@@ -41,14 +29,6 @@ typedef struct cov_phase {
     double fov_deg;
 } cov_phase;
 
-/* Command-line overrides of configuration keys, "section.key=value" (read
- * by cov/cli.h's reader: --seed, --episodes, --field, --fov, --drones,
- * --reward, --set). */
-#define COV_OVERRIDES_MAX 32
-typedef struct cov_overrides {
-    int n;
-    char item[COV_OVERRIDES_MAX][COV_PATH_MAX + 64];
-} cov_overrides;
 
 typedef struct cov_config {
     char path[COV_PATH_MAX];     /* the configuration file */
@@ -93,9 +73,6 @@ typedef struct cov_config {
 #define COV_IMPROVED_AVOID_STAY 1
 #define COV_IMPROVED_VIEW 1
 
-/* Appends "key=value"; -1 with e set if full or too long. */
-int cov_overrides_add(cov_overrides *o, const char *key, const char *value,
-                      cov_error *e);
 
 /* Loads a configuration file, then applies the overrides (paths in the file
  * are relative to the file's directory, paths in overrides to the working
@@ -125,9 +102,5 @@ static inline int cov_config_phase_at(const cov_config *c, int episode)
  * rows/columns than the grid (nx, ny). 0 on success, -1 with e set. */
 int cov_field_load(cov_field *f, const char *path, int nx, int ny, cov_error *e);
 
-/* Parses a whole string as a number; 0 on success. */
-int cov_parse_int(const char *s, long lo, long hi, long *out);
-int cov_parse_double(const char *s, double *out);
-int cov_parse_u64(const char *s, uint64_t *out);
 
 #endif

@@ -13,6 +13,7 @@
 #include <unistd.h>
 
 #include "cov/cli.h"
+#include "cov/parse.h"
 #include "cov/cov_version.h"
 
 /* ids the reader answers itself */
@@ -427,5 +428,20 @@ int cov_cli_out_file(cov_cli *c, const char *opt, const char *file)
         return creatable(c, what, file);
     if (S_ISDIR(sb.st_mode))
         return cov_cli_error(c, "%s: is a directory", what);
+    return 0;
+}
+
+int cov_overrides_add(cov_overrides *o, const char *key, const char *value, cov_error *e)
+{
+    if (o->n >= COV_OVERRIDES_MAX) {
+        cov_error_set(e, "command line: more than %d overrides", COV_OVERRIDES_MAX);
+        return -1;
+    }
+    int len = snprintf(o->item[o->n], sizeof o->item[0], "%s=%s", key, value);
+    if (len < 0 || (size_t)len >= sizeof o->item[0]) {
+        cov_error_set(e, "command line: override '%s' too long", key);
+        return -1;
+    }
+    o->n++;
     return 0;
 }

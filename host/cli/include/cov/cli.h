@@ -28,7 +28,9 @@
 
 #include <stdio.h>
 
-#include "cov/config.h"
+#include "cov/error.h"
+#include "cov/overrides.h"
+#include "cov/parse.h"
 
 enum { COV_CLI_FLAG = 0, COV_CLI_VALUE = 1 };
 

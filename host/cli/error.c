@@ -1,0 +1,28 @@
+/* The error of every host library and program (cov/error.h). */
+#include <stdarg.h>
+#include <stdio.h>
+
+#include "cov/error.h"
+
+void cov_error_set(cov_error *e, const char *fmt, ...)
+{
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(e->msg, sizeof e->msg, fmt, ap);
+    va_end(ap);
+    e->storage = 0;
+}
+
+void cov_error_storage(cov_error *e, const char *fmt, ...)
+{
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(e->msg, sizeof e->msg, fmt, ap);
+    va_end(ap);
+    e->storage = 1;
+}
+
+int cov_exit_of(const cov_error *e)
+{
+    return e->storage ? COV_EXIT_FAILED : COV_EXIT_REFUSED;
+}

@@ -1,0 +1,141 @@
+/* The world side of a run, as the in-process trainer and the simulator node
+ * both play it (cov/learn.h): the worlds of its phases and their oracles,
+ * the start stream, the episode under way. */
+#include <stdlib.h>
+#include <string.h>
+
+#include "cov/learn.h"
+
+int cov_phases_init(cov_phases *P, const cov_config *c, int with_oracle, cov_error *e)
+{
+    return cov_phases_init_cache(P, c, with_oracle, NULL, NULL, e);
+}
+
+int cov_phases_init_cache(cov_phases *P, const cov_config *c, int with_oracle,
+                          const char *cache_dir, int *cached, cov_error *e)
+{
+    memset(P, 0, sizeof *P);
+    if (cached)
+        *cached = 0;
+    P->count = c->change_episode >= 0 ? 2 : 1;
+    for (int p = 0; p < 2; p++) {
+        P->world[p] = malloc(sizeof(cov_world));
+        P->opt[p].status = COV_ORACLE_TOO_LARGE;
+        if (!P->world[p]) {
+            cov_error_set(e, "out of memory");
+            return -1;
+        }
+    }
+    for (int p = 0; p < 2; p++) {
+        int q = p < P->count ? p : 0;
+        if (cov_config_world(c, q, P->world[p], e))
+            return -1;
+        if (p >= P->count || !with_oracle)
+            continue;
+        int got = 0;
+        if (cov_optimal_init_cached(&P->opt[p], P->world[p], cache_dir, &got, e))
+            return -1;
+        if (cached)
+            *cached += got;
+        if (P->opt[p].status == COV_ORACLE_NO_SUCCESS) {
+            cov_error_set(e, "%s: phase %d: field %s cannot be covered by %d drones at %g "
+                          "degrees (no success state exists)", c->path, p,
+                          c->phase[p].field.name, c->drones, c->phase[p].fov_deg);
+            return -1;
+        }
+    }
+    return 0;
+}
+
+void cov_phases_fini(cov_phases *P)
+{
+    for (int p = 0; p < 2; p++) {
+        cov_optimal_free(&P->opt[p]);
+        free(P->world[p]);
+        P->world[p] = NULL;
+    }
+}
+
+int cov_episodes_init(cov_episodes *E, const cov_config *c, cov_error *e)
+{
+    return cov_episodes_init_cache(E, c, NULL, NULL, e);
+}
+
+int cov_episodes_init_cache(cov_episodes *E, const cov_config *c, const char *cache_dir,
+                            int *cached, cov_error *e)
+{
+    memset(E, 0, sizeof *E);
+    E->c = c;
+    cov_rng_seed(&E->starts, c->seed, COV_STREAM_STARTS);
+    return cov_phases_init_cache(&E->P, c, 1, cache_dir, cached, e);
+}
+
+void cov_episodes_fini(cov_episodes *E)
+{
+    cov_phases_fini(&E->P);
+}
+
+int cov_episodes_begin(cov_episodes *E, cov_error *e)
+{
+    E->ph = cov_config_phase_at(E->c, E->ep);
+    E->w = E->P.world[E->ph];
+    if (cov_reset(E->w, &E->s, &E->starts) < 0) {
+        cov_error_set(e, "%s: every start is already a success state: nothing to learn",
+                      E->c->path);
+        return -1;
+    }
+    E->start = E->s;
+    E->optimal = cov_optimal_of(&E->P.opt[E->ph], &E->s);
+    E->t = 0;
+    E->prev_joint = -1;
+    E->success = E->truncated = 0;
+    memset(E->r, 0, sizeof E->r);
+    E->reward = 0.0;
+    E->lp = 0;
+    E->lp_fail = 0;
+    E->decided = 0;
+    return 0;
+}
+
+void cov_episodes_step(cov_episodes *E, int joint, int used_lp, int lp_status)
+{
+    cov_transition tr;
+    cov_world_step(E->w, &E->s, joint, E->t, &tr);
+    E->s = tr.s2;
+    E->success = tr.success;
+    E->truncated = tr.truncated;
+    for (int i = 0; i < E->w->n; i++) {
+        E->r[i] = tr.r[i];
+        E->reward += tr.r[i];
+    }
+    E->prev_joint = joint;
+    E->lp += (uint32_t)(used_lp != 0);
+    E->lp_fail += (uint32_t)(used_lp != 0 && lp_status != COV_LP_OPTIMAL);
+    E->t++;
+    E->total++;
+}
+
+void cov_episodes_end(cov_episodes *E, cov_episode_info *info)
+{
+    info->episode = E->ep;
+    info->phase = E->ph;
+    info->steps = E->t;
+    info->optimal = E->optimal;
+    info->success = E->success;
+    info->reward = E->reward;
+    info->total_steps = E->total;
+    info->lp_solves = E->lp;
+    info->lp_failures = E->lp_fail;
+    info->start = E->start;
+    info->final = E->s;
+    E->ep++;
+}
+
+void cov_starts_after(const cov_config *c, const cov_phases *P, int episodes, cov_rng *r)
+{
+    cov_rng_seed(r, c->seed, COV_STREAM_STARTS);
+    for (int ep = 0; ep < episodes; ep++) {
+        cov_state s;
+        cov_reset(P->world[cov_config_phase_at(c, ep)], &s, r);
+    }
+}

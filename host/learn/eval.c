@@ -1,0 +1,126 @@
+/* Greedy runs of a trained theta: the evaluation every eval_every episodes
+ * (COV_EVAL) and covtrain --eval. */
+#include <stdlib.h>
+#include <string.h>
+
+#include "cov/learn.h"
+#include "cov/metrics.h"
+
+static int same_state(int n, const cov_state *u, const cov_state *v)
+{
+    for (int d = 0; d < n; d++)
+        if (u->p[d].x != v->p[d].x || u->p[d].y != v->p[d].y || u->p[d].z != v->p[d].z)
+            return 0;
+    return 1;
+}
+
+int cov_greedy_episode(cov_agent *a, const cov_world *w, cov_state *s, cov_rng *rng,
+                       int max_steps)
+{
+    cov_agent_learning before;
+    cov_agent_get_learning(a, &before);
+    cov_agent_set_camera(a, w->half);
+    int steps = -1;
+    /* A greedy episode caught in a cycle: theta does not change, so from a
+     * state it has been in, with every decision since then forced (one
+     * candidate, no LP: each drew exactly the one uniform of the epsilon
+     * test and chose without the stream), it goes round the same cycle
+     * until max_steps. Brent's search finds the cycle (a state kept at
+     * steps 1, 2, 4, 8, ...); the whole laps left are skipped with their
+     * draws, and the rest is played, so the final state, the result and
+     * the stream are those of the full episode. */
+    cov_state kept = *s;
+    int kept_at = 0, lap = 1, forced = 1, skipped = 0;
+    for (int k = 1; k <= max_steps; k++) {
+        cov_decision d;
+        uint8_t act[COV_MAX_DRONES];
+        cov_agent_decide(a, s, 0.0, rng, &d);
+        cov_joint_decode(w->n, d.joint, act);
+        cov_step(w, s, act);
+        if (cov_is_success(w, s)) {
+            steps = k;
+            break;
+        }
+        if (skipped)
+            continue;
+        forced &= d.ties <= 1 && !d.used_lp && !d.explored;
+        if (forced && same_state(w->n, s, &kept)) {
+            const int len = k - kept_at, laps = (max_steps - k) / len;
+            for (long i = 0; i < (long)laps * len; i++)
+                (void)cov_rng_uniform(rng);
+            k += laps * len;
+            skipped = 1;
+        } else if (k - kept_at == lap) {
+            kept = *s;
+            kept_at = k;
+            lap *= 2;
+            forced = 1;
+        }
+    }
+    /* greedy decisions do not count towards the LP statistics */
+    const cov_real *keep[COV_MAX_DRONES] = {0};
+    cov_agent_restore(a, &before, keep);
+    return steps;
+}
+
+int cov_eval_due(const cov_config *c, int done_eps)
+{
+    return (c->eval_every > 0 && done_eps % c->eval_every == 0) || done_eps == c->episodes ||
+           (c->change_episode >= 0 && done_eps == c->change_episode);
+}
+
+int cov_evals_before(const cov_config *c, int first)
+{
+    int n = 0;
+    for (int k = 1; k <= first; k++)
+        n += cov_eval_due(c, k) && k < c->episodes;
+    return n;
+}
+
+int cov_greedy_runs(const cov_config *c, cov_agent *a, const cov_world *w, cov_optimal *opt,
+                    int count, int max_steps, cov_greedy_fn fn, void *ctx, cov_eval_result *r,
+                    cov_error *e)
+{
+    cov_rng rng;
+    cov_rng_seed(&rng, c->eval_seed, COV_STREAM_EVAL);
+    double *ratios = malloc((size_t)(count > 0 ? count : 1) * sizeof *ratios);
+    if (!ratios) {
+        cov_error_set(e, "out of memory");
+        return -1;
+    }
+    int succ = 0, known = 0, rc = 0;
+    for (int k = 0; k < count; k++) {
+        cov_state s, start;
+        cov_reset(w, &s, &rng);
+        start = s;
+        int best = cov_optimal_of(opt, &s);
+        int steps = cov_greedy_episode(a, w, &s, &rng, max_steps);
+        if (steps > 0) {
+            succ++;
+            if (best > 0)
+                ratios[known++] = (double)steps / best;
+        }
+        if (fn && (rc = fn(ctx, k, &start, &s, steps, best, e)) != 0)
+            break;
+    }
+    double mean = -1.0, median = -1.0;
+    if (known > 0) {
+        mean = 0.0;
+        for (int k = 0; k < known; k++)
+            mean += ratios[k];
+        mean /= known;
+        median = cov_median(ratios, (size_t)known);
+    }
+    free(ratios);
+    r->successes = succ;
+    r->rate = count > 0 ? (double)succ / count : 0.0;
+    r->mean_ratio = mean;
+    r->median_ratio = median;
+    return rc ? -1 : 0;
+}
+
+int cov_evaluate(const cov_config *c, cov_agent *a, const cov_world *w, cov_optimal *opt,
+                 cov_eval_result *r, cov_error *e)
+{
+    return cov_greedy_runs(c, a, w, opt, c->eval_starts, c->eval_max_steps, NULL, NULL, r, e);
+}

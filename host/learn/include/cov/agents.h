@@ -1,0 +1,34 @@
+/* The agents of a run on a host: their parameters from a configuration,
+ * their workspace from the heap, their checkpoints (host/learn/agents.c). */
+#ifndef COV_AGENTS_H
+#define COV_AGENTS_H
+
+#include "cov/agent.h"
+#include "cov/ckpt.h"
+#include "cov/config.h"
+
+/* The agent parameters of a configuration: the paper's preset
+ * (cov_agent_params_paper) with the configuration's learning keys. */
+void cov_agent_params_from(const cov_config *c, int id, cov_agent_params *p);
+
+/* cov_agent_init with a workspace of cov_agent_mem_size(p) bytes from the
+ * heap (COV_AGENT_E_MEMORY: none left); cov_agent_free releases it (a
+ * zeroed or freed agent: nothing). */
+cov_agent_status cov_agent_new(cov_agent *a, const cov_agent_params *p);
+void cov_agent_free(cov_agent *a);
+
+/* Reads a checkpoint into agent a (every copy and the learning state),
+ * after checking that it fits the configuration: the dimensions, and the
+ * training parameters (learn = 1) or only the world (learn = 0: a greedy
+ * run). st receives the rest (episodes done, the start stream, the seed).
+ * -1 with e naming the file and the first difference. */
+int cov_ckpt_load_agent(const char *path, const cov_config *c, cov_agent *a, int learn,
+                        cov_ckpt_state *st, cov_error *e);
+
+/* Writes the checkpoint of drone `a`'s copies of every theta (bit-identical
+ * to every drone's own, when the replicas agree); seed: the experiment seed
+ * the streams came from. */
+int cov_save_agent_ckpt(const char *path, const cov_config *c, const cov_agent *a,
+                        int episodes_done, const cov_rng *starts, uint64_t seed, cov_error *e);
+
+#endif
