@@ -588,3 +588,57 @@ int covpy_agent_see(covpy_agent *a, int phase, const uint8_t *state)
     cov_agent_see(&a->a, w, &s);
     return 0;
 }
+
+
+/* ==== Additions for the Python environment (tools/covswarm) ====
+ * Built on the simulator core alone (cov/sim.h) and the helpers above;
+ * nothing above this block is changed by them. */
+
+int covpy_ext(void)
+{
+    return COVPY_EXT;
+}
+
+int covpy_action_mask(const covpy_env *env, int phase, const uint8_t *state, uint8_t *mask)
+{
+    const cov_world *w = world_of(env, phase);
+    cov_state s;
+    state_in(w, state, &s);
+    if (cov_state_invalid(w, &s))
+        return -1;
+    int stuck = 0;
+    for (int i = 0; i < w->n; i++) {
+        int any = 0;
+        int before = cov_joint_count(i); /* the choices of drones 0 .. i-1 */
+        for (int a = 0; a < COV_NUM_ACTIONS; a++) {
+            int moves = 0;
+            for (int c = 0; c < before && !moves; c++) {
+                uint8_t act[COV_MAX_DRONES];
+                memset(act, a, sizeof act); /* drones after i: move after it */
+                cov_joint_decode(i, c, act);
+                act[i] = (uint8_t)a;
+                cov_state t = s;
+                cov_step(w, &t, act);
+                moves = t.p[i].x != s.p[i].x || t.p[i].y != s.p[i].y || t.p[i].z != s.p[i].z;
+            }
+            mask[COV_NUM_ACTIONS * i + a] = (uint8_t)moves;
+            any |= moves;
+        }
+        stuck += !any;
+    }
+    return stuck;
+}
+
+int covpy_drone_footprint(const covpy_env *env, int phase, const uint8_t *state, int drone,
+                          uint8_t *cell)
+{
+    const cov_world *w = world_of(env, phase);
+    cov_state s;
+    state_in(w, state, &s);
+    if (cov_state_invalid(w, &s) || drone < 0 || drone >= w->n)
+        return -1;
+    const cov_bits *fp = &w->fp[cov_pos_index(w, s.p[drone])];
+    for (int b = 0; b < w->nx * w->ny; b++)
+        cell[b] = (uint8_t)((fp->w[b / 64] >> (b % 64)) & 1u);
+    return 0;
+}

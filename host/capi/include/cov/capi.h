@@ -163,6 +163,34 @@ void covpy_agent_end_episode(covpy_agent *a);
  * step that led to it. -1 on an invalid state or phase. */
 int covpy_agent_see(covpy_agent *a, int phase, const uint8_t *state);
 
+/* ==== Additions for the Python environment (tools/covswarm) ====
+ * Appended functions, each a thin use of the simulator core (cov/sim.h);
+ * nothing above this block changes meaning. covpy_ext() says which of them
+ * the library has (COVPY_EXT: 1 covpy_action_mask, covpy_drone_footprint). */
+#define COVPY_EXT 1
+int covpy_ext(void);
+
+/* Every drone's action mask in state, from the simulator's own step
+ * (cov_step: drones move one at a time, drone 0 first; a move off the grid
+ * or the altitudes 1 .. nz-1 is clipped, i.e. the drone stays; a drone whose
+ * target cell is occupied at its turn stays). mask[6 i + a] (n * 6 bytes) is
+ * 1 when drone i's move a changes its cell for at least one choice of moves
+ * of the drones before it (0 .. i-1; those after it move later and cannot
+ * change its outcome), 0 when the move leaves it where it is whatever they
+ * do: clipped, or into a cell held by a drone that is still there at its
+ * turn (a drone after it, or one before it that cannot leave). For drone 0,
+ * which moves first, 1 is exactly "this move changes its cell"; a drone
+ * after it may still be blocked by what the drones before it do in the same
+ * step. Returns the number of drones with no move left (every entry 0), or
+ * -1 on an invalid state. */
+int covpy_action_mask(const covpy_env *env, int phase, const uint8_t *state, uint8_t *mask);
+
+/* The ground cells drone `drone` sees in state (nx ny bytes, 0/1,
+ * cell[x ny + y]): its footprint at its altitude, clipped to the grid. -1 on
+ * an invalid state or drone. */
+int covpy_drone_footprint(const covpy_env *env, int phase, const uint8_t *state, int drone,
+                          uint8_t *cell);
+
 #pragma GCC visibility pop
 
 #ifdef __cplusplus
