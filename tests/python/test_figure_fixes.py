@@ -140,3 +140,30 @@ def test_long_labels_fit_their_panels(tmp_path, monkeypatch):
         for aw, leg in got["axes"]:
             assert leg.width <= aw, (leg.width, aw)
             assert aw >= 0.3 * got["w"]
+
+
+@pytest.mark.parametrize("k", [2, 3])
+def test_drones_sharing_a_cell_are_drawn_side_by_side(k):
+    """covanim's panel (and the environment's picture): drones on one ground
+    cell at different altitudes are discs side by side within the cell, none
+    over another; a drone alone stays at its cell's centre."""
+    from covtools import figs, panel
+    foi = np.zeros((7, 7), bool)
+    foi[2:5, 2:5] = True
+    fig = figs.figure((400, 420))
+    ax = fig.add_axes((0.1, 0.15, 0.8, 0.8 * 400 / 420))
+    p = panel.FieldPanel(ax, foi, k + 1)
+    drones = [(3, 4, z) for z in range(1, k + 1)] + [(0, 0, 2)]
+    fps = [np.zeros((7, 7), bool) for _ in drones]
+    p.show(drones, fps, "status")
+    fig.canvas.draw()
+    r = fig.canvas.get_renderer()
+    boxes = [d.get_window_extent(r) for d in p.dots]
+    for i in range(k):
+        col, row = p.dots[i].get_xydata()[0]
+        assert 4 < col < 5 and 3 < row < 4  # inside cell (x 3, y 4)
+        for j in range(i):
+            assert not boxes[i].overlaps(boxes[j]), (i, j)
+        assert p.labels[i].get_text() == str(i)
+    assert tuple(p.dots[k].get_xydata()[0]) == (0.5, 0.5)
+    figs.pyplot().close(fig)

@@ -42,12 +42,12 @@ from pathlib import Path
 
 import numpy as np
 
-from . import figs, lcmtypes, logs, runinfo, safeio
+from . import figs, lcmtypes, logs, panel, runinfo, safeio
 from .errors import ArgParser, BadInput, cli
 
 PROG = "covanim"
 CH_STATE = "COV_STATE"
-COLORS = ["#1565c0", "#ef6c00", "#6a1b9a", "#00897b", "#c2185b"]
+COLORS = panel.COLORS
 
 
 def parse(argv):
@@ -247,23 +247,19 @@ def wrap_title(fig, head, width_px, fontsize):
     return "\n".join(out)
 
 
+def footprints(ph, drones):
+    """Each drone's footprint in phase ph's world (the run message's
+    half-widths), in drone order."""
+    nx, ny = ph.foi.shape
+    return [runinfo.footprint(nx, ny, x, y, z, ph.half) for x, y, z in drones]
+
+
 def frame_image(foi, drones, half):
-    """RGB [nx, ny, 3] of the field: FOI green, unseen FOI pale, each
-    footprint tinted by its drone, overlap red."""
-    import matplotlib.colors as mc
+    """RGB [nx, ny, 3] of the field with the drones' footprints
+    (covtools.panel.frame_image)."""
     nx, ny = foi.shape
-    img = np.ones((nx, ny, 3))
-    img[foi] = mc.to_rgb("#9fd89a")
-    count = np.zeros((nx, ny), dtype=int)
-    for i, (x, y, z) in enumerate(drones):
-        fp = runinfo.footprint(nx, ny, x, y, z, half)
-        count += fp
-        c = np.array(mc.to_rgb(COLORS[i % len(COLORS)]))
-        img[fp] = 0.6 * img[fp] + 0.4 * c
-    img[count >= 2] = mc.to_rgb("#e53935")
-    unseen = foi & (count == 0)
-    img[unseen] = 0.5 * img[unseen] + 0.5 * np.array(mc.to_rgb("#e8f5e9"))
-    return img
+    return panel.frame_image(foi, [runinfo.footprint(nx, ny, x, y, z, half)
+                                   for x, y, z in drones])
 
 
 @cli(PROG)
@@ -345,44 +341,25 @@ def main(argv=None):
         w, h = cell * ny, cell * nx
         ax = fig.add_axes(((k * col_w + 30 + (col_w - 40 - w) / 2) / W, (bottom + (H - top - bottom - h)) / H,
                            w / W, h / H))
-        s0 = seq[0]
-        im = ax.imshow(frame_image(ph.foi, list(zip(s0.x, s0.y, s0.z)), ph.half),
-                       interpolation="nearest", extent=(0, ny, nx, 0))
-        ax.set_xticks(np.arange(ny + 1), minor=True)
-        ax.set_yticks(np.arange(nx + 1), minor=True)
-        ax.grid(which="minor", color="#bbbbbb", lw=0.6)
-        ax.set_xticks([])
-        ax.set_yticks([])
-        dots = [ax.plot([], [], marker="o", ms=11, mfc=COLORS[i % len(COLORS)], mec="black",
-                        mew=1.0, ls="")[0] for i in range(info.drones)]
-        labels = [ax.text(0, 0, "", ha="center", va="center", fontsize=7, color="white",
-                          fontweight="bold") for _ in range(info.drones)]
         ax.set_title(heads[k], fontsize=8.5)
-        status = ax.text(0.5, -0.03, "", transform=ax.transAxes, ha="center", va="top",
-                         fontsize=8.5)
-        artists.append((ph, seq, shown, im, dots, labels, status))
+        artists.append((ph, seq, shown, panel.FieldPanel(ax, ph.foi, info.drones)))
 
     def update(f):
         changed = []
-        for ph, seq, shown, im, dots, labels, status in artists:
+        for ph, seq, shown, fp in artists:
             t = shown[min(f, len(shown) - 1)]
             s = seq[t]
             drones = list(zip(s.x, s.y, s.z))
-            im.set_data(frame_image(ph.foi, drones, ph.half))
-            for i, (x, y, z) in enumerate(drones):
-                dots[i].set_data([y + 0.5], [x + 0.5])
-                labels[i].set_position((y + 0.5, x + 0.5))
-                labels[i].set_text(f"{i}")
             end = " (end)" if t == len(seq) - 1 else ""
-            status.set_text(f"step {t}/{len(seq) - 1}{end}: coverage {s.coverage}/"
-                            f"{ph.foi_cells}, overlap {s.overlap}, z "
-                            + ",".join(str(z) for _, _, z in drones))
-            changed += [im, status, *dots, *labels]
+            changed += fp.show(drones, footprints(ph, drones),
+                               f"step {t}/{len(seq) - 1}{end}: coverage {s.coverage}/"
+                               f"{ph.foi_cells}, overlap {s.overlap}, z "
+                               + ",".join(str(z) for _, _, z in drones))
         return changed
 
-    handles = [Patch(fc="#9fd89a", label="field of interest"),
-               Patch(fc="#e53935", label="overlap")]
-    handles += [Line2D([], [], marker="o", ls="", mfc=COLORS[i % len(COLORS)], mec="black",
+    handles = [Patch(fc=panel.FOI_COLOR, label="field of interest"),
+               Patch(fc=panel.OVERLAP_COLOR, label="overlap")]
+    handles += [Line2D([], [], marker="o", ls="", mfc=panel.color(i), mec="black",
                        label=f"drone {i} and footprint") for i in range(info.drones)]
     fig.legend(handles=handles, loc="lower center", ncol=len(handles), fontsize=8,
                frameon=False, bbox_to_anchor=(0.5, 0.0))
