@@ -78,8 +78,9 @@ def test_pettingzoo_parallel_api_three_drones():
                       num_cycles=100)
 
 
-def test_pettingzoo_seed_aec_and_render_tests():
+def test_pettingzoo_seed_aec_and_render_tests(monkeypatch):
     import functools
+    monkeypatch.setenv("SDL_VIDEODRIVER", "dummy")  # render_mode "human": no display here
     from pettingzoo.test import api_test, parallel_seed_test, render_test, seed_test
     par = functools.partial(covswarm.parallel_env, EXP["exp2-foi"], max_steps=40)
     parallel_seed_test(par, num_cycles=200)

@@ -4,11 +4,18 @@ The library is found as $COVSWARM_LIB (a file), else
 $COV_BUILD_DIR/lib/libcovswarm_c.so, else <repo>/build/lib/libcovswarm_c.so
 (the build of scripts/setup.sh). Every function of the C API is declared
 here with its argument types, so a wrong call is a Python TypeError, never
-a crash. The classes World and Agent own their C handles.
+a crash. The classes World and Agent own their C handles: close() frees a
+handle (once; a second close does nothing) and a finalizer frees it when the
+object is collected. A World can be copied (copy.deepcopy) and pickled: the
+copy opens its own C world from the same configuration file and overrides
+and checks that it is the same configuration (same keys after every
+override, same fields, footprints and camera). An Agent cannot (save a
+checkpoint instead): copying its handle would free it twice.
 """
 
 import ctypes as C
 import os
+import weakref
 from pathlib import Path
 
 import numpy as np
@@ -109,6 +116,15 @@ _SIGS = {
     "covpy_agent_see": (C.c_int, [_agent, C.c_int, _u8p]),
 }
 
+# Appended to the C API (host/capi's block "Additions for the Python
+# environment"): checked by covpy_ext(), not by the ABI number above.
+EXT = 1
+_SIGS_EXT = {
+    "covpy_ext": (C.c_int, []),
+    "covpy_action_mask": (C.c_int, [_env, C.c_int, _u8p, _u8p]),
+    "covpy_drone_footprint": (C.c_int, [_env, C.c_int, _u8p, C.c_int, _u8p]),
+}
+
 _lib = None
 
 
@@ -127,6 +143,16 @@ def lib():
         f = getattr(L, name)
         f.restype = res
         f.argtypes = args
+    for name, (res, args) in _SIGS_EXT.items():
+        f = getattr(L, name, None)
+        if f is None:
+            raise CovError(f"{path}: no {name} (a library older than this package): rebuild "
+                           f"it from the same tree (cmake --build build --target covswarm_c)")
+        f.restype = res
+        f.argtypes = args
+    if L.covpy_ext() < EXT:
+        raise CovError(f"{path}: C API additions version {L.covpy_ext()}, this package needs "
+                       f"{EXT}: rebuild the library from the same tree")
     if L.covpy_abi() != ABI:
         raise CovError(f"{path}: C API version {L.covpy_abi()}, this package speaks {ABI}: "
                        f"rebuild the library from the same tree")
@@ -164,6 +190,39 @@ def real_dtype():
     return np.float32 if lib().covpy_real_size() == 4 else np.float64
 
 
+PATH_KEYS = ("world.field", "change.field")
+
+
+def _absolute_paths(overrides):
+    """The overrides with a relative field path made absolute (the C reader
+    reads it relative to the working directory)."""
+    out = []
+    for o in overrides:
+        k, eq, v = o.partition("=")
+        if eq and k.strip() in PATH_KEYS and v.strip() and not os.path.isabs(v.strip()):
+            o = f"{k}={os.path.abspath(v.strip())}"
+        out.append(o)
+    return out
+
+
+def _reopen(args, fingerprint):
+    """A World opened again from (path, overrides, oracle), refused unless
+    it is the configuration the original had (fingerprint)."""
+    path, overrides, oracle = args
+    try:
+        w = World(path, overrides, oracle=oracle)
+    except CovError as e:
+        raise ConfigError(f"{path}: cannot open the copy's world again: {e}") from None
+    have = w.fingerprint()
+    if have != fingerprint:
+        what = "its fields or footprints" if have[0] == fingerprint[0] else "its keys"
+        w.close()
+        raise ConfigError(f"{path}: the configuration changed since the world was copied "
+                          f"({what} differ): the copy would not continue as the original; "
+                          "copy it from a world opened now")
+    return w
+
+
 class World:
     """The worlds (one per phase) of an experiment file, as the C programs
     load it: path and overrides ("section.key=value") through the C
@@ -171,7 +230,13 @@ class World:
 
     def __init__(self, path, overrides=(), oracle=False):
         L = lib()
-        over = [str(o).encode() for o in overrides]
+        overrides = [str(o) for o in overrides]
+        # what a copy re-opens: the file and the overrides' field paths made
+        # absolute now (the C reader takes them relative to the working
+        # directory, which may differ where the copy is made)
+        self._open_args = (os.path.abspath(str(path)), tuple(_absolute_paths(overrides)),
+                           bool(oracle))
+        over = [o.encode() for o in overrides]
         arr = (C.c_char_p * max(1, len(over)))(*over)
         err = C.create_string_buffer(ERR_LEN)
         bad = C.c_int(0)
@@ -180,6 +245,7 @@ class World:
         if not self._h:
             msg = err.value.decode(errors="replace")
             raise (ConfigError if bad.value else CovError)(msg)
+        self._free = weakref.finalize(self, L.covpy_env_close, self._h)
         info = Info()
         L.covpy_env_info(self._h, C.byref(info))
         self.info = info
@@ -197,18 +263,40 @@ class World:
         self._err = C.create_string_buffer(ERR_LEN)
 
     def close(self):
-        if getattr(self, "_h", None):
-            lib().covpy_env_close(self._h)
-            self._h = None
+        """Frees the C world (once: a second close does nothing). The
+        World's functions then raise CovError."""
+        free = getattr(self, "_free", None)
+        self._h = None
+        if free is not None:
+            free()
 
-    def __del__(self):
-        self.close()
+    @property
+    def closed(self):
+        return not getattr(self, "_h", None)
 
     @property
     def handle(self):
-        if not self._h:
+        if not getattr(self, "_h", None):
             raise CovError("the world is closed")
         return self._h
+
+    # ---- copies: a new C world from the same files, checked equal ----
+    def fingerprint(self):
+        """What makes two worlds the same configuration: the INI text after
+        every override without its paths (the comment and the field lines),
+        and each phase's field cells, footprint half-widths and camera."""
+        lines = [ln for ln in self.ini().splitlines()
+                 if not ln.startswith("#") and not ln.replace(" ", "").startswith("field=")]
+        phases = [(self.field(p).tobytes(), self.half(p).tolist(), self.fov_deg(p))
+                  for p in range(self.phases)]
+        return "\n".join(lines), phases
+
+    def __reduce__(self):
+        self.handle  # noqa: B018  (a closed world is not copied)
+        return _reopen, (self._open_args, self.fingerprint())
+
+    def __deepcopy__(self, memo):
+        return _reopen(self._open_args, self.fingerprint())
 
     def ini(self):
         """The configuration after every override, as INI text (what the
@@ -295,6 +383,25 @@ class World:
     def optimal_is_bound(self, phase):
         return bool(lib().covpy_optimal_is_bound(self.handle, phase))
 
+    def action_mask(self, phase, state):
+        """(mask (n, 6) int8, stuck): the C core's action mask of every
+        drone in state (covpy_action_mask: 1 where the move changes the
+        drone's cell for some moves of the drones before it, 0 where it
+        stays whatever they do) and the number of drones with no move left."""
+        out = np.zeros(6 * self.n, np.uint8)
+        k = lib().covpy_action_mask(self.handle, phase, _u8(self._state_in(state)), _u8(out))
+        if k < 0:
+            raise ValueError(f"invalid state {np.asarray(state).tolist()}")
+        return out.reshape(self.n, 6).astype(np.int8), int(k)
+
+    def drone_footprint(self, phase, state, drone):
+        """The ground cells drone `drone` sees, (nx, ny) uint8 0/1."""
+        out = np.zeros(self.nx * self.ny, np.uint8)
+        if lib().covpy_drone_footprint(self.handle, phase, _u8(self._state_in(state)),
+                                       int(drone), _u8(out)):
+            raise ValueError(f"invalid state {np.asarray(state).tolist()} or drone {drone}")
+        return out.reshape(self.nx, self.ny)
+
 
 class Agent:
     """The C agent core of drone `drone` of a World's configuration (it
@@ -306,25 +413,41 @@ class Agent:
         self._h = lib().covpy_agent_open(world.handle, int(drone), err, ERR_LEN)
         if not self._h:
             raise ConfigError(err.value.decode())
+        self._free = weakref.finalize(self, lib().covpy_agent_close, self._h)
         self.n = world.n
         self.joint_count = world.joint_count
         self._err = C.create_string_buffer(ERR_LEN)
         self._out = np.zeros(5, np.int32)
 
     def close(self):
-        if getattr(self, "_h", None):
-            lib().covpy_agent_close(self._h)
-            self._h = None
+        """Frees the C agent (once: a second close does nothing)."""
+        free = getattr(self, "_free", None)
+        self._h = None
+        if free is not None:
+            free()
 
-    def __del__(self):
-        self.close()
+    @property
+    def handle(self):
+        if not getattr(self, "_h", None):
+            raise CovError("the agent is closed")
+        if self.world.closed:  # the C agent reads its world's configuration
+            raise CovError("the agent's world is closed")
+        return self._h
+
+    def __reduce__(self):
+        raise TypeError("a covswarm.Agent cannot be copied or pickled (two copies would free "
+                        "one C agent): save a checkpoint (Agent.save) and load it into a new "
+                        "Agent (Agent.load)")
+
+    def __deepcopy__(self, memo):
+        self.__reduce__()
 
     def load(self, path, learn=False):
         """Reads a checkpoint into every copy (the C reader and its checks);
         returns what the checkpoint says besides theta."""
         info = CkptInfo()
         bad = C.c_int(0)
-        if lib().covpy_agent_load(self._h, str(path).encode(), int(bool(learn)), C.byref(info),
+        if lib().covpy_agent_load(self.handle, str(path).encode(), int(bool(learn)), C.byref(info),
                                   self._err, ERR_LEN, C.byref(bad)):
             raise (ConfigError if bad.value else CovError)(self._err.value.decode())
         return {"n": info.n, "nx": info.nx, "ny": info.ny, "nz": info.nz,
@@ -334,32 +457,32 @@ class Agent:
 
     def save(self, path, episodes_done, starts, seed):
         r = Rng(*starts)
-        if lib().covpy_agent_save(self._h, str(path).encode(), int(episodes_done), r,
+        if lib().covpy_agent_save(self.handle, str(path).encode(), int(episodes_done), r,
                                   C.c_uint64(seed), self._err, ERR_LEN):
             raise CovError(self._err.value.decode())
 
     @property
     def theta_len(self):
-        return int(lib().covpy_agent_theta_len(self._h))
+        return int(lib().covpy_agent_theta_len(self.handle))
 
     def theta(self, j):
         out = np.zeros(self.theta_len, np.float64)
-        lib().covpy_agent_theta(self._h, int(j), _f64(out))
+        lib().covpy_agent_theta(self.handle, int(j), _f64(out))
         return out
 
     def q(self, j, state):
         """Q_j(state, A) for every joint action A (the C core's)."""
         out = np.zeros(self.joint_count, np.float64)
-        if lib().covpy_agent_q(self._h, int(j), _u8(self.world._state_in(state)), _f64(out)):
+        if lib().covpy_agent_q(self.handle, int(j), _u8(self.world._state_in(state)), _f64(out)):
             raise ValueError(f"drone {j} or state {np.asarray(state).tolist()} invalid")
         return out
 
     def epsilon(self):
-        return float(lib().covpy_agent_epsilon(self._h))
+        return float(lib().covpy_agent_epsilon(self.handle))
 
     def learning(self):
         out = (C.c_uint64 * 6)()
-        lib().covpy_agent_learning(self._h, out)
+        lib().covpy_agent_learning(self.handle, out)
         return {"steps": out[0], "episodes": out[1], "shared": (out[2], out[3]),
                 "lp_solves": out[4], "lp_failures": out[5]}
 
@@ -369,7 +492,7 @@ class Agent:
         correlation device, as in training): dict joint, explored, used_lp,
         lp_status, ties."""
         s = self.world._state_in(state)
-        if lib().covpy_agent_decide(self._h, _u8(s), float(eps), rng, _i32(self._out)):
+        if lib().covpy_agent_decide(self.handle, _u8(s), float(eps), rng, _i32(self._out)):
             raise ValueError(f"invalid state {np.asarray(state).tolist()}")
         o = self._out
         return {"joint": int(o[0]), "explored": bool(o[1]), "used_lp": bool(o[2]),
@@ -381,13 +504,13 @@ class Agent:
         s2 = self.world._state_in(next_state)
         r = np.ascontiguousarray(rewards, dtype=np.float64)
         delta = np.zeros(self.n, np.float64)
-        if lib().covpy_agent_learn(self._h, _u8(s), int(joint), _f64(r), _u8(s2),
+        if lib().covpy_agent_learn(self.handle, _u8(s), int(joint), _f64(r), _u8(s2),
                                    int(bool(terminal)), _f64(delta), self._err, ERR_LEN):
             raise CovError(self._err.value.decode())
         return delta
 
     def end_episode(self):
-        lib().covpy_agent_end_episode(self._h)
+        lib().covpy_agent_end_episode(self.handle)
 
     def see(self, state, phase=0):
         """method = improved (view): the cameras' images of state in the
@@ -395,5 +518,5 @@ class Agent:
         agents take them: at every state before deciding, and at the state a
         step led to before learning from it."""
         s = self.world._state_in(state)
-        if lib().covpy_agent_see(self._h, int(phase), _u8(s)):
+        if lib().covpy_agent_see(self.handle, int(phase), _u8(s)):
             raise ValueError(f"invalid state {np.asarray(state).tolist()} or phase {phase}")

@@ -72,6 +72,10 @@ class ThetaPolicy:
             # theta_j as blocks per joint action: blk[j][A, d nf + f]
             self._blk = c.theta.reshape(c.n, self.nj, c.n * nf)
 
+    def __getstate__(self):
+        # the C agent is made again on first use (an Agent is not copied)
+        return dict(self.__dict__, _agent=None)
+
     @property
     def agent(self):
         """The C agent with this checkpoint loaded (made on first use)."""
