@@ -118,7 +118,7 @@ for exp in "${EXPS[@]}"; do
 done
 dirs=(); for exp in "${EXPS[@]}"; do dirs+=("$OUT/$exp"); done
 labels=(); for exp in "${EXPS[@]}"; do labels+=(--label "$exp"); done
-tool plot "${dirs[@]}" "${labels[@]}" -o "$FIG/all-linear.png" --size 1000x560 \
+tool plot "${dirs[@]}" "${labels[@]}" --linear -o "$FIG/all-linear.png" --size 1000x560 \
   --title "All experiments, linear scale as in the paper's figures (median over seeds)"
 tool plot "${dirs[@]}" "${labels[@]}" --ratio --log --smooth 10 -o "$FIG/all-ratio.png" \
   --size 1000x560 --title "Steps / optimal, rolling median of 10 episodes (median over seeds)"

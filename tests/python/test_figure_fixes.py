@@ -167,3 +167,120 @@ def test_drones_sharing_a_cell_are_drawn_side_by_side(k):
         assert p.labels[i].get_text() == str(i)
     assert tuple(p.dots[k].get_xydata()[0]) == (0.5, 0.5)
     figs.pyplot().close(fig)
+
+
+def data_points(ax):
+    """Every drawn point of the panel's curves, markers and lines, in pixels."""
+    out = []
+    for line in ax.get_lines():
+        xy = np.asarray(line.get_xydata(), float)
+        if len(xy):
+            xy = line.get_transform().transform(xy)
+            out.append((line, xy[np.isfinite(xy).all(axis=1)]))
+    return out
+
+
+def all_ratio(runs, capture, tmp_path, *extra):
+    """The figure reproduce.sh draws as all-ratio.png, of the test runs."""
+    from covtools import plot
+    exps = ["exp1-baseline", "exp2-foi", "exp3-fov"]
+    args = [str(runs / e) for e in exps]
+    for e in exps:
+        args += ["--label", e]
+    return capture(plot.main, args + ["--ratio", "--log", "--smooth", "10", "--size", "1000x560",
+                                      "-o", str(tmp_path / "r.png"), *extra])
+
+
+def test_legend_covers_no_curve_marker_or_spike(runs, capture, tmp_path):
+    """all-ratio.png's legend covered the change marker and the spike after
+    it: no point of any line (curves, the change marks, the optimum) lies in
+    the legend's box, nor does the change's label."""
+    for extra in ([], ["--size", "700x420"]):
+        fig = all_ratio(runs, capture, tmp_path, *extra)
+        ax = fig.axes[0]
+        r = fig.canvas.get_renderer()
+        box = ax.get_legend().get_window_extent(r)
+        for line, xy in data_points(ax):
+            inside = ((xy[:, 0] > box.x0) & (xy[:, 0] < box.x1) & (xy[:, 1] > box.y0)
+                      & (xy[:, 1] < box.y1))
+            assert not inside.any(), (line.get_label(), xy[inside][:3])
+        for text in ax.texts:
+            assert not text.get_window_extent(r).overlaps(box), text.get_text()
+        marks = [l for l in ax.get_lines() if l.get_gid() == "change-mark"]
+        assert len(marks) == 2  # exp2-foi and exp3-fov, not exp1-baseline
+
+
+def test_optimum_and_curves_have_their_own_colours(runs, capture, tmp_path):
+    """The optimum line and the shared curve were both dark grey: every
+    legend entry now differs from every other in colour or line style, and
+    no curve is grey or black like the optimum."""
+    import matplotlib.colors as mc
+    fig = all_ratio(runs, capture, tmp_path)
+    ax = fig.axes[0]
+    leg = ax.get_legend()
+    entries = []
+    for h, t in zip(leg.legend_handles, leg.get_texts()):
+        c = h.get_color() if h.get_linestyle() not in ("None", "") else h.get_markerfacecolor()
+        entries.append((t.get_text(), np.array(mc.to_rgb(c)), h.get_linestyle()))
+    opt = [e for e in entries if e[0].startswith("optimum")]
+    assert len(opt) == 1
+    for name, rgb, ls in entries:
+        if name.startswith("optimum") or name.startswith("change"):
+            continue
+        assert ls != opt[0][2] or np.linalg.norm(rgb - opt[0][1]) > 0.3, name
+        assert np.ptp(rgb) > 0.15, f"{name}: a grey curve"
+    curves = [e for e in entries if not e[0].startswith(("optimum", "change"))]
+    for i in range(len(curves)):
+        for j in range(i):
+            assert np.linalg.norm(curves[i][1] - curves[j][1]) > 0.15, \
+                (curves[i][0], curves[j][0])
+
+
+def test_change_line_only_where_every_curve_changes(runs, capture, tmp_path):
+    from covtools import logs, plot
+    fig = capture(plot.main, [str(runs / "exp1-baseline"), str(runs / "exp2-foi"),
+                              "-o", str(tmp_path / "m.png")])
+    ax = fig.axes[0]
+    assert not [l for l in ax.get_lines() if l.get_gid() == "change-line"]
+    marks = [l for l in ax.get_lines() if l.get_gid() == "change-mark"]
+    assert len(marks) == 1
+    x, y = marks[0].get_xydata()[0]
+    exp2 = [logs.read_log(p) for p in logs.seed_logs(runs / "exp2-foi")]
+    assert x == 250 and y == np.median([r.steps[250] for r in exp2])
+    assert "change at episode 250 (exp2-foi)" in legend(ax)
+    fig = capture(plot.main, [str(runs / "exp2-foi"), str(runs / "exp3-fov"),
+                              "-o", str(tmp_path / "c.png")])
+    ax = fig.axes[0]
+    lines = [l for l in ax.get_lines() if l.get_gid() == "change-line"]
+    assert len(lines) == 1 and set(lines[0].get_xdata()) == {250}
+    assert not [l for l in ax.get_lines() if l.get_gid() == "change-mark"]
+
+
+def test_y_axis_is_logarithmic_when_curves_span_decades(runs, capture, tmp_path):
+    """The README's example (logs overlaid, no --log) drew a linear axis that
+    squashed every late curve: the axis is now logarithmic when the curves
+    span more than a factor of 20; --linear and --log force it."""
+    from covtools import plot
+    logs_ = [str(runs / "exp1-baseline" / f"seed-0{s}" / "log.lcm") for s in (1, 2)]
+    out = str(tmp_path / "f.png")
+    assert capture(plot.main, logs_ + ["-o", out]).axes[0].get_yscale() == "log"
+    assert capture(plot.main, logs_ + ["--linear", "-o", out]).axes[0].get_yscale() == "linear"
+    assert capture(plot.main, logs_ + ["--greedy", "-o", out]).axes[0].get_yscale() == "linear"
+    # late episodes only vary little: linear
+    fig = capture(plot.main, logs_ + ["--smooth", "50", "--ratio", "-o", out])
+    ys = np.concatenate([l.get_ydata() for l in fig.axes[0].get_lines()
+                         if l.get_label().startswith("exp1")])
+    ys = ys[np.isfinite(ys) & (ys > 0)]
+    assert (fig.axes[0].get_yscale() == "log") == (ys.max() / ys.min() > plot.AUTO_LOG)
+
+
+def test_titles_say_what_and_of_which_runs(runs, capture, tmp_path):
+    from covtools import plot
+    out = str(tmp_path / "t.png")
+    t = capture(plot.main, [str(runs / "exp2-foi"), "-o", out]).axes[0].get_title()
+    assert t == "exp2-foi: episode length (median of 3 seeds per episode, interquartile band)"
+    t = capture(plot.main, [str(runs / "exp1-baseline"), str(runs / "exp3-fov"), "--ratio",
+                            "--smooth", "10", "-o", out]).axes[0].get_title()
+    assert t.startswith("exp1-baseline, exp3-fov: steps / optimal (median of 3 seeds")
+    assert t.endswith("rolling median of 10)")
+    assert "per episode" not in t.split(":")[1].split("(")[0]

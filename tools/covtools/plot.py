@@ -1,6 +1,6 @@
 """covplot: episode length per episode, as in the paper's Figures 3-7.
 
-  covplot LOG... -o FIG.png [--log] [--ratio | --greedy] [--label L]...
+  covplot LOG... -o FIG.png [--log | --linear] [--ratio | --greedy] [--label L]...
           [--smooth W] [--optimal] [--beside-ratio] [--mixed] [--title T]
           [--width PX --height PX | --size WxH]
 
@@ -9,7 +9,15 @@ multi-process run), a run folder holding log.lcm, or a folder of seed
 folders (FOLDER/SEED/log.lcm): then the median over the seeds is drawn with
 the interquartile band (25th to 75th percentile, episode by episode). Several
 LOGs are overlaid, with labels. The episode at which the world changes (the
-first episode of phase 1) is marked.
+first episode of phase 1) is marked: a dashed line across the panel when
+every curve has that change, else a marker on each curve that has it (a
+curve without a change is never crossed by one).
+
+The y axis is logarithmic when the curves span more than a factor of
+20 (episode lengths from 2,000 steps down to 5 would squash every late
+curve onto the axis), else linear; --log or --linear forces it. The
+greedy success rate is linear. The legend sits where it covers no curve,
+band, marker or label, else below the panel.
 
   (default)  steps of each training episode (cut at max_steps when it fails)
   --ratio    steps / optimal steps of the episode's start (1 is optimal)
@@ -38,6 +46,9 @@ from . import figs, groups, logs, metrics
 from .errors import ArgParser, BadInput, cli
 
 PROG = "covplot"
+AUTO_LOG = 20.0     # the y axis is logarithmic when max / min of the curves exceeds this
+OPTIMUM_STYLE = dict(color="k", ls=":", lw=1.4)
+CHANGE_STYLE = dict(color="0.35", ls="--", lw=1)
 
 
 def parse(argv):
@@ -52,7 +63,11 @@ def parse(argv):
                       help="plot steps/optimal instead of steps")
     kind.add_argument("--greedy", action="store_true",
                       help="plot the greedy success rate (COV_EVAL) instead")
-    ap.add_argument("--log", action="store_true", help="logarithmic y axis")
+    scale = ap.add_mutually_exclusive_group()
+    scale.add_argument("--log", action="store_true",
+                       help="logarithmic y axis (default: when the curves span more than "
+                            f"a factor of {AUTO_LOG:g})")
+    scale.add_argument("--linear", action="store_true", help="linear y axis")
     ap.add_argument("--label", action="append", default=None,
                     help="legend label, once per LOG in order (default: folder or file name)")
     ap.add_argument("--smooth", type=int, default=1, metavar="W",
@@ -164,13 +179,52 @@ def _title_of(runs, what):
         "greedy": "greedy success rate"}[what]
 
 
+def log_scale(a, what, loaded):
+    """Whether the panel's y axis is logarithmic: --log, --linear, else when
+    the curves' positive values span more than AUTO_LOG (never for the
+    greedy success rate)."""
+    if a.log or a.linear:
+        return bool(a.log)
+    if what == "greedy":
+        return False
+    vals = np.concatenate([np.asarray(y, float) for _, y, *_ in loaded])
+    vals = vals[np.isfinite(vals) & (vals > 0)]
+    return vals.size > 0 and vals.max() / vals.min() > AUTO_LOG
+
+
+WHAT = {"steps": "episode length", "ratio": "steps / optimal", "greedy": "greedy success rate"}
+
+
+def _title_of_many(loaded, labels, what, a):
+    """Several curves, or a median over seeds: what is drawn, of which
+    configurations, over how many seeds."""
+    names = []
+    for i, (*_, runs) in enumerate(loaded):
+        name = groups.one_configuration("", runs, True)[0] if runs[0].info else labels[i]
+        if name not in names:
+            names.append(name)
+    shown = ", ".join(names[:3]) + (f" and {len(names) - 3} more" if len(names) > 3 else "")
+    seeds = sorted({len(runs) for *_, runs in loaded})
+    per = (f"median of {seeds[0]} seeds" if len(seeds) == 1 else
+           f"median of {seeds[0]}-{seeds[-1]} seeds") + " per episode, interquartile band"
+    if seeds == [1]:
+        per = "one run each"
+    smooth = f", rolling median of {a.smooth}" if a.smooth > 1 and what != "greedy" else ""
+    return f"{shown}: {WHAT[what]} ({per}{smooth})"
+
+
 def draw(ax, a, what, loaded, labels):
     c, same, p = shared_prefix(loaded)
-    changes = set()
+    n_colors = len(loaded)
+    marks = []  # (change, x, y, color) of curves with a change
+    changes = []
     for i, (x, y, q25, q75, runs) in enumerate(loaded):
         label = labels[i]
         color = f"C{i % 10}"
         style = dict(marker="o", ms=3) if what == "greedy" else {}
+        ch = sorted({r.change for r in runs if r.change is not None})
+        changes.append(ch)
+        x0, y0 = x, y
         if i in same:
             # the shared part once (below), this curve from its last point on
             x, y = x[p - 1:], y[p - 1:]
@@ -179,37 +233,53 @@ def draw(ax, a, what, loaded, labels):
         ax.plot(x, y, color=color, lw=1.2, label=label, **style)
         if q25 is not None:
             ax.fill_between(x, q25, q75, color=color, alpha=0.22, lw=0)
-        changes.update(r.change for r in runs if r.change is not None)
+        for e in ch:
+            k = np.flatnonzero(x0 >= e)
+            if k.size and np.isfinite(y0[k[0]]):
+                marks.append((e, x0[k[0]], y0[k[0]], color, label))
     if same:
         x, y, q25, q75, runs = loaded[same[0]]
         keep = np.arange(len(x)) < p
         style = dict(marker="o", ms=3) if what == "greedy" else {}
         names = ", ".join(labels[i].split(" (")[0] for i in same)
-        ax.plot(x[keep], y[keep], color="0.25", lw=1.2,
+        # a colour of its own: never the optimum's black nor another curve's
+        color = f"C{n_colors % 10}"
+        ax.plot(x[keep], y[keep], color=color, lw=1.2,
                 label=f"{names}: identical before episode {c}", **style)
         if q25 is not None:
-            ax.fill_between(x[keep], q25[keep], q75[keep], color="0.25", alpha=0.18, lw=0)
+            ax.fill_between(x[keep], q25[keep], q75[keep], color=color, alpha=0.18, lw=0)
     if a.optimal and what == "steps":
         runs = [r for *_, rs in loaded for r in rs]
         ox, oy = _optimal(runs)
-        ax.plot(ox, oy, color="k", lw=0.8, alpha=0.75,
-                label="optimum (exact minimum from the start)"
-                + (", median" if len(runs) > 1 else ""))
+        ax.plot(ox, oy, label="optimum (exact minimum from the start)"
+                + (", median" if len(runs) > 1 else ""), **OPTIMUM_STYLE)
     if what == "ratio":
-        ax.axhline(1.0, color="k", lw=0.8, alpha=0.75, label="optimum (steps = optimal)")
-    for ch in sorted(changes):
-        ax.axvline(ch, color="k", ls="--", lw=1)
-        ax.annotate(f"change at episode {ch}", xy=(ch, 1), xycoords=("data", "axes fraction"),
-                    xytext=(-3, -6), textcoords="offset points", fontsize=8.5,
-                    rotation=90, ha="right", va="top")
-    if a.log:
+        ax.axhline(1.0, label="optimum (steps = optimal)", **OPTIMUM_STYLE)
+    every = set.intersection(*(set(ch) for ch in changes)) if changes else set()
+    for ch in sorted(set().union(*changes) if changes else ()):
+        if ch in every:  # every curve changes there: one line across the panel
+            ax.axvline(ch, gid="change-line", **CHANGE_STYLE)
+            ax.annotate(f"change at episode {ch}", xy=(ch, 1),
+                        xycoords=("data", "axes fraction"), xytext=(-3, -6),
+                        textcoords="offset points", fontsize=8.5, rotation=90, ha="right",
+                        va="top")
+            continue
+        # some curves have no change: mark it on those that have it
+        at = [m for m in marks if m[0] == ch]
+        for m in at:
+            ax.plot([m[1]], [m[2]], ls="", marker="v", ms=8, mfc=m[3], mec="k", mew=0.8,
+                    zorder=6, gid="change-mark")
+        names = ", ".join(m[4].split(" (")[0] for m in at)
+        ax.plot([], [], ls="", marker="v", ms=8, mfc="white", mec="k",
+                label=f"change at episode {ch} ({names})")
+    if log_scale(a, what, loaded):
         ax.set_yscale("log")
     ax.set_xlabel("episode" if what != "greedy" else "training episodes completed")
     if what == "greedy":
         cap = {m.max_steps for *_, runs in loaded for r in runs for m in r.evals.values()}
         within = f" within {cap.pop()} steps" if len(cap) == 1 else ""
         ax.set_ylabel(f"greedy success rate{within}")
-        if not a.log:
+        if ax.get_yscale() != "log":
             ax.set_ylim(-0.02, 1.02)
     elif what == "ratio":
         ax.set_ylabel("steps / optimal steps" + (f" (rolling median of {a.smooth})"
@@ -241,6 +311,74 @@ def fit_legend(ax, fontsize=9):
     return leg
 
 
+LEGEND_SPOTS = ("upper right", "upper left", "lower left", "lower right", "center right",
+                "center left", "upper center", "lower center")
+
+
+def legend_hits(ax, leg, renderer):
+    """What the legend covers: the lines (curves, the optimum, the change
+    line and markers), the bands and the texts of its axes that its box
+    meets, as a list of artists."""
+    box = leg.get_window_extent(renderer)
+    hits = []
+    for line in ax.get_lines():
+        if not line.get_visible():
+            continue
+        xy = line.get_transform().transform(np.asarray(line.get_xydata(), float))
+        ok = np.isfinite(xy).all(axis=1)
+        if not ok.any():
+            continue
+        inside = ((xy[:, 0] >= box.x0) & (xy[:, 0] <= box.x1) & (xy[:, 1] >= box.y0)
+                  & (xy[:, 1] <= box.y1) & ok)
+        if inside.any():
+            hits.append(line)
+            continue
+        if line.get_linestyle() not in ("None", "", " "):
+            from matplotlib.path import Path as MPath
+            # the segments between the points (a straight line, a sparse curve)
+            for seg in np.split(xy, np.flatnonzero(~ok)):
+                seg = seg[np.isfinite(seg).all(axis=1)]
+                if len(seg) >= 2 and MPath(seg).intersects_bbox(box, filled=False):
+                    hits.append(line)
+                    break
+    for coll in ax.collections:
+        for path in coll.get_paths():
+            if coll.get_transform().transform_path(path).intersects_bbox(box, filled=True):
+                hits.append(coll)
+                break
+    for text in ax.texts:
+        if text.get_text() and text.get_window_extent(renderer).overlaps(box):
+            hits.append(text)
+    return hits
+
+
+def place_legends(fig, layout):
+    """Moves each panel's legend where it covers nothing it should show (the
+    first free spot of LEGEND_SPOTS), else below the panel; layout() lays
+    the figure out again after a move."""
+    for _ in range(3):
+        moved = False
+        r = fig.canvas.get_renderer()
+        for ax in fig.axes:
+            leg = ax.get_legend()
+            if leg is None or not legend_hits(ax, leg, r):
+                continue
+            handles = ax.get_legend_handles_labels()[0]
+            labels = [t.get_text() for t in leg.get_texts()]
+            size = leg.get_texts()[0].get_fontsize() if labels else 9
+            for spot in LEGEND_SPOTS:
+                new = ax.legend(handles, labels, loc=spot, fontsize=size)
+                if not legend_hits(ax, new, r):
+                    break
+            else:
+                ax.legend(handles, labels, loc="upper center", bbox_to_anchor=(0.5, -0.13),
+                          fontsize=size, ncol=2 if len(labels) > 3 else 1, frameon=False)
+            moved = True
+        if not moved:
+            return
+        layout()
+
+
 @cli(PROG)
 def main(argv=None):
     a = parse(sys.argv[1:] if argv is None else argv)
@@ -266,9 +404,7 @@ def main(argv=None):
             ax.set_title({"steps": "episode length", "ratio": "steps / optimal"}[view],
                          fontsize=10)
     all_runs = [r for *_, rs in loaded for r in rs]
-    default_title = _title_of(all_runs, what) or {
-        "steps": "Episode length per episode", "ratio": "Steps / optimal per episode",
-        "greedy": "Greedy success rate during training"}[what]
+    default_title = _title_of(all_runs, what) or _title_of_many(loaded, labels, what, a)
     if len(views) > 1:
         default_title += " and steps / optimal"
     title = a.title if a.title is not None else default_title
@@ -277,6 +413,7 @@ def main(argv=None):
     else:
         fig.axes[0].set_title(title)
     fig.tight_layout()
+    place_legends(fig, fig.tight_layout)
     figs.save(fig, a.output)
     return 0
 
