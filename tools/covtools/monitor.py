@@ -14,9 +14,10 @@ The run's COV_RUN message (published once, when the run starts) gives the
 number of episodes and the change episode; a repeat is ignored, a different
 one is a new run. Started after it, the monitor counts to --episodes.
 
-On a terminal the line is redrawn in place, never wider than the terminal
-(on a narrow one the bar shrinks and the least important parts are left
-out: greedy, then phase, ...); otherwise one whole line is printed
+On a terminal the line is a tqdm bar redrawn in place, never wider than
+the terminal (on a narrow one the bar shrinks and the least important parts
+are left out: greedy, then phase, ...); otherwise one whole line (the same,
+drawn by tqdm's format_meter) is printed
 every K episodes (and for the first and the last). It stops after episode
 N - 1 (N = --episodes, else the COV_RUN message's, else 500; 0: never),
 after the first message with --once, or when no message came for S seconds
@@ -33,6 +34,8 @@ import shutil
 import sys
 import time
 
+from tqdm import tqdm
+
 from . import lcmtypes, metrics, runinfo
 from .errors import ArgParser, BadInput, cli
 from .logs import CH_EPISODE, CH_EVAL, CH_RUN
@@ -43,6 +46,7 @@ PROG = "covmonitor"
 DEFAULT_URL = "udpm://239.255.76.67:7667?ttl=0&recv_buf_size=4194304"
 BAR = 24
 MIN_BAR = 10
+BAR_CHARS = ".#"  # tqdm's bar: '.' to go, '#' done
 
 
 def parse(argv):
@@ -150,13 +154,9 @@ class Monitor:
     def done(self):
         return self.total > 0 and self.last is not None and self.last.episode >= self.total - 1
 
-    def line(self, width=None):
-        """The status line; with width, at most width characters: the bar
-        shrinks (down to MIN_BAR) and then the least important parts go."""
-        if self.last is None:
-            return "waiting for COV_EPISODE ..."[:width]
+    def parts(self):
+        """The status after the bar, most important first."""
         m = self.last
-        n = m.episode + 1
         med = self.rolling({k: float(v) for k, v in self.steps.items()})
         rat = self.rolling(self.ratio)
         parts = [f"eps {m.epsilon:.3f}", f"median steps {med:.0f}", f"steps/opt {rat:.2f}",
@@ -165,28 +165,77 @@ class Monitor:
             parts.append(f"greedy {self.greedy.success_rate:.2f} @{self.greedy.episode}")
         if self.bad:
             parts.insert(0, f"({self.bad} undecodable)")
-        if self.total > 0:
-            frac = min(1.0, n / self.total)
-            count = f" {n}/{self.total} {100 * frac:3.0f}%"
-        else:
-            frac, count = None, f"episode {n}"
+        return parts
 
-        def render(bar_w, k):
-            if frac is None:
-                head = count
-            else:
-                fill = int(round(frac * bar_w))
-                head = f"[{'#' * fill}{'.' * (bar_w - fill)}]{count}"
-            return "  ".join([head] + parts[:k])
+    def counts(self):
+        """(episodes seen, the bar's total or None when unknown)."""
+        n = self.last.episode + 1
+        return n, (max(self.total, n) if self.total > 0 else None)
 
-        if width is None:
-            return render(BAR, len(parts))
-        for k in range(len(parts), -1, -1):
+    @staticmethod
+    def bar_format(bar_w, known=True):
+        """tqdm's format of the line: the bar, the count and the status."""
+        if not known:
+            return "episode {n_fmt}{postfix}"
+        return "[{bar:%d}] {n_fmt}/{total_fmt} {percentage:3.0f}%%{postfix}" % bar_w
+
+    def render(self, bar_w, k):
+        """The line with a bar of bar_w characters and the first k parts
+        (drawn by tqdm's format_meter, as the terminal's bar)."""
+        n, total = self.counts()
+        return tqdm.format_meter(n, total, 0, bar_format=self.bar_format(bar_w, total),
+                                 ascii=BAR_CHARS, postfix=", ".join(self.parts()[:k]) or None)
+
+    def fit(self, width):
+        """(bar width, parts) of the longest line within width characters:
+        the bar shrinks (down to MIN_BAR), then the least important parts go."""
+        parts = len(self.parts())
+        for k in range(parts, -1, -1):
             for bar_w in range(BAR, MIN_BAR - 1, -1):
-                text = render(bar_w, k)
-                if len(text) <= width:
-                    return text
-        return render(MIN_BAR, 0)[:width]
+                if len(self.render(bar_w, k)) <= width:
+                    return bar_w, k
+        return MIN_BAR, 0
+
+    def line(self, width=None):
+        """The status line; with width, at most width characters."""
+        if self.last is None:
+            return "waiting for COV_EPISODE ..."[:width]
+        if width is None:
+            return self.render(BAR, len(self.parts()))
+        bar_w, k = self.fit(width)
+        return self.render(bar_w, k)[:width]
+
+
+class TerminalBar:
+    """The line on a terminal: a tqdm bar redrawn in place (at most every
+    0.1 s, and at the end), as wide as the terminal less one column."""
+
+    def __init__(self, out):
+        self.out = out
+        self.tq = None
+
+    def draw(self, mon, final=False):
+        cols = shutil.get_terminal_size((80, 24)).columns
+        width = max(20, cols - 1)
+        bar_w, k = mon.fit(width)
+        n, total = mon.counts()
+        if self.tq is None:
+            self.tq = tqdm(total=total, file=self.out, ascii=BAR_CHARS, mininterval=0.1,
+                           miniters=1, leave=True, dynamic_ncols=False, smoothing=0,
+                           bar_format=mon.bar_format(bar_w, total), ncols=width, delay=0)
+        tq = self.tq
+        tq.total, tq.ncols = total, width
+        tq.bar_format = mon.bar_format(bar_w, total)
+        tq.set_postfix_str(", ".join(mon.parts()[:k]), refresh=False)
+        if final:
+            tq.n = n
+            tq.refresh()
+        else:
+            tq.update(n - tq.n)
+
+    def close(self):
+        if self.tq is not None:
+            self.tq.close()
 
 
 def open_lcm(url):
@@ -217,22 +266,15 @@ def main(argv=None, lc=None, on_ready=None, out=None):
     if lc is None:
         lc = open_lcm(a.url if a.url else None)
     tty = hasattr(out, "isatty") and out.isatty()
-    state = {"printed": -1, "t_draw": 0.0}
+    term = TerminalBar(out) if tty else None
+    state = {"printed": -1}
 
     def show(final=False):
         if mon.last is None:
             return
         n = mon.last.episode + 1
-        if tty:
-            now = time.monotonic()
-            if final or now - state["t_draw"] >= 0.1:
-                # one terminal line, never wrapped: the width of the terminal
-                # (less one column, where some terminals wrap at once)
-                cols = shutil.get_terminal_size((80, 24)).columns
-                text = mon.line(max(20, cols - 1))
-                out.write("\r" + text + "\x1b[K" + ("\n" if final else ""))
-                out.flush()
-                state["t_draw"] = now
+        if term is not None:
+            term.draw(mon, final)
         elif final or state["printed"] < 0 or n // a.every > state["printed"] // a.every:
             text = mon.line()
             if final and text == state.get("text"):
@@ -289,6 +331,8 @@ def main(argv=None, lc=None, on_ready=None, out=None):
                     last_msg = time.monotonic()
     finally:
         show(final=True)
+        if term is not None:
+            term.close()
         for s in subs:
             lc.unsubscribe(s)
     return rc
