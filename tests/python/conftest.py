@@ -41,11 +41,26 @@ def covtrain(config, out, *args):
 
 
 def read_summary(run_dir):
-    out = {}
-    for line in (Path(run_dir) / "summary.txt").read_text().splitlines():
-        k, _, v = line.partition(": ")
-        out[k] = v
-    return out
+    from covtools import summary
+    return summary.read(Path(run_dir) / "summary.txt")
+
+
+def md_rows(text, first=None):
+    """The rows of a Markdown table (covtools.mdtable.rows), cells stripped."""
+    from covtools import mdtable
+    return mdtable.rows(text, first)
+
+
+def md_has_row(text, *cells):
+    """Whether some row of a Markdown table in text begins with these cells
+    (stripped of the padding that aligns the columns)."""
+    for line in text.splitlines():
+        s = line.strip()
+        if s.startswith("|") and s.endswith("|"):
+            row = [c.strip() for c in s[1:-1].split("|")]
+            if row[:len(cells)] == list(cells):
+                return True
+    return False
 
 
 @pytest.fixture(scope="session")

@@ -8,14 +8,16 @@ import statistics
 import lcm
 import pytest
 
-from conftest import RUNS, SEEDS, read_raw, read_summary, run_tool
+from conftest import RUNS, SEEDS, md_has_row, read_raw, read_summary, run_tool
 
 
 def table(text, first_col):
     """Rows {first cell: [cells]} of the Markdown table whose header starts
     with first_col."""
     lines = text.splitlines()
-    start = next(i for i, l in enumerate(lines) if l.startswith(f"| {first_col} |"))
+    want = [c.strip() for c in first_col.split("|")]
+    start = next(i for i, l in enumerate(lines) if l.startswith("|") and
+                 [c.strip() for c in l.strip("|").split("|")][:len(want)] == want)
     head = [c.strip() for c in lines[start].strip("|").split("|")]
     rows = {}
     for l in lines[start + 2:]:
@@ -135,7 +137,7 @@ def test_one_experiment_folder(runs):
     """DIR may also be one experiment's folder of seed folders."""
     r = run_tool("covreport", runs / "exp2-foi")
     assert r.returncode == 0, r.stderr
-    assert "| exp2-foi | 3 | 250 |" in r.stdout
+    assert md_has_row(r.stdout, "exp2-foi", "3", "250")
 
 
 def test_multiprocess_style_log_reads_the_same(runs, tmp_path):
@@ -191,5 +193,27 @@ def test_results_page(runs, tmp_path):
                      "0-50,50-100,100-150,200-250,250-300,300-350,450-500").stdout
     assert table.strip() in text
     for exp in RUNS:
-        assert f"| {exp} |" in text
+        assert md_has_row(text, exp)
     assert "## Side by side with the paper" in text and "## Where we differ" in text
+
+
+def test_tables_are_tabulates_and_summaries_configparsers(tmp_path):
+    """The Markdown tables come from tabulate (columns padded to one width,
+    cells as formatted: 0.240 stays 0.240), summary.txt is read by a parser
+    that refuses a malformed or repeated line with the file and line."""
+    from covtools import mdtable, summary
+    from covtools.errors import BadInput
+    text = mdtable.table(["a", "long header"], [["x", "0.240"], ["never", "1e3"]])
+    lines = text.splitlines()
+    assert len({len(l) for l in lines}) == 1 and lines[1].startswith("|--")
+    assert mdtable.rows(text, "a") == [["a", "long header"], ["x", "0.240"], ["never", "1e3"]]
+    p = tmp_path / "summary.txt"
+    p.write_text("experiment: e\nlog: /a path: with a colon/log.lcm\nwall_s: 0.5\n")
+    assert summary.read(p) == {"experiment": "e", "log": "/a path: with a colon/log.lcm",
+                               "wall_s": "0.5"}
+    for bad, msg in (("seed: 1\nseed: 2\n", "line 2: 'seed' given twice"),
+                     ("seed: 1\nno colon\n", "line 2: not 'key: value': 'no colon'")):
+        p.write_text(bad)
+        with pytest.raises(BadInput, match=msg):
+            summary.read(p)
+    assert summary.read(tmp_path / "none.txt", missing_ok=True) == {}

@@ -7,7 +7,7 @@ import shutil
 
 import pytest
 
-from conftest import EXPERIMENTS, covtrain, run_tool
+from conftest import EXPERIMENTS, covtrain, md_has_row, run_tool
 
 
 def one_line_2(r, *words):
@@ -83,8 +83,8 @@ def test_covreport_refuses_mixed_configurations(mixed):
         "exp1-baseline": 3, "exp1-baseline [learning.alpha=0.2]": 1}
     r = run_tool("covreport", mixed, "--mixed")
     assert r.returncode == 0, r.stderr
-    assert "| mixed: exp1-baseline (3 runs); exp1-baseline [learning.alpha=0.2] (1 runs) | 4 |" \
-        in r.stdout
+    assert md_has_row(r.stdout, "mixed: exp1-baseline (3 runs); exp1-baseline "
+                      "[learning.alpha=0.2] (1 runs)", "4")
 
 
 def test_a_run_with_overrides_is_named_by_them(mixed, tmp_path):
@@ -93,8 +93,8 @@ def test_a_run_with_overrides_is_named_by_them(mixed, tmp_path):
     (d / "seed-04").symlink_to(mixed / "seed-04")
     r = run_tool("covreport", d)
     assert r.returncode == 0, r.stderr
-    assert "| exp1-baseline [learning.alpha=0.2] | 1 |" in r.stdout
-    assert "| exp1-baseline | " not in r.stdout
+    assert md_has_row(r.stdout, "exp1-baseline [learning.alpha=0.2]", "1")
+    assert not md_has_row(r.stdout, "exp1-baseline")
 
 
 def test_covplot_refuses_mixed_configurations(mixed, tmp_path):

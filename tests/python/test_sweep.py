@@ -12,7 +12,7 @@ import time
 
 import pytest
 
-from conftest import COVTRAIN, EXPERIMENTS, REPO, read_summary
+from conftest import COVTRAIN, EXPERIMENTS, REPO, md_has_row, read_summary
 
 # 2 experiments x 4 seeds; 3000 episodes make a run last a few tenths of a
 # second, so that the sweep is still running when it is interrupted
@@ -107,8 +107,8 @@ def test_interrupted_sweep_resumes_to_the_same_results(reference, tmp_path):
     assert no_wall(table) == no_wall((reference / "sweep-summary.md").read_text())
     for exp in ("exp1-baseline", "exp2-foi"):
         # made with --episodes 3000: never named as the plain experiment
-        assert f"| {exp} [experiment.episodes=3000] | 4/4 |" in table
-        assert f"| {exp} [experiment.episodes=3000] | 4/4 |" in r.stdout
+        assert md_has_row(table, f"{exp} [experiment.episodes=3000]", "4/4")
+        assert md_has_row(r.stdout, f"{exp} [experiment.episodes=3000]", "4/4")
 
 
 def test_rerun_of_a_complete_sweep_runs_nothing(reference):
@@ -166,9 +166,10 @@ def test_grid_runs_are_named_by_their_overrides(tmp_path):
     from conftest import run_tool
     rep = run_tool("covreport", out)
     assert rep.returncode == 0, rep.stderr
-    assert "| exp1-baseline [experiment.episodes=100 learning.alpha=0.2] | 2 |" in rep.stdout
+    assert md_has_row(rep.stdout, "exp1-baseline [experiment.episodes=100 learning.alpha=0.2]",
+                      "2")
     table = (out / "sweep-summary.md").read_text()
-    assert "| exp1-baseline+learning.alpha=0.2 [experiment.episodes=100] | 2/2 |" in table
+    assert md_has_row(table, "exp1-baseline+learning.alpha=0.2 [experiment.episodes=100]", "2/2")
 
 
 @pytest.mark.parametrize("args, msg", [

@@ -46,7 +46,7 @@ from pathlib import Path
 
 import numpy as np
 
-from . import groups, logs, metrics, safeio
+from . import groups, logs, mdtable, metrics, safeio
 from .errors import ArgParser, BadInput, cli
 
 PROG = "covreport"
@@ -233,7 +233,7 @@ def markdown(res, thresholds, at, details, per_seed, windows=()):
     head = (["experiment", "seeds", "change"]
             + [f"conv. T={t}" for t in ts] + [f"re-conv. T={t}" for t in ts]
             + [f"greedy success @{e}" for e in at] + [f"greedy steps/opt @{e}" for e in at])
-    lines = ["| " + " | ".join(head) + " |", "|" + "|".join(["---"] * len(head)) + "|"]
+    rows = []
     for name, r in res.items():
         a = r["aggregate"]
         change = ", ".join("-" if c is None else str(c) for c in a["change"])
@@ -249,7 +249,8 @@ def markdown(res, thresholds, at, details, per_seed, windows=()):
                 if short < a["seeds"] and g[key] is not None:
                     cell += f" ({short} runs)"
                 row.append(cell)
-        lines.append("| " + " | ".join(row) + " |")
+        rows.append(row)
+    lines = [mdtable.table(head, rows)]
     lines.append("")
     lines.append("Cells \"m / w (k/n)\": median episode over the seeds / worst seed "
                  "(k of n seeds converge; \"never\" counts as later than any episode). "
@@ -259,10 +260,11 @@ def markdown(res, thresholds, at, details, per_seed, windows=()):
                  "of the COV_EVAL success rate and mean steps/optimal over solved starts, "
                  "after that many training episodes.")
     if details:
-        lines += ["", "| experiment | env steps (median) | " + " | ".join(
-            f"{p}: eps at end | {p}: median steps, last 50 | {p}: median steps/opt, last 50 | "
-            f"{p}: success, last 50" for p in ("phase 0", "phase 1")) + " |",
-            "|" + "|".join(["---"] * 10) + "|"]
+        head = ["experiment", "env steps (median)"] + [
+            f"{p}: {what}" for p in ("phase 0", "phase 1")
+            for what in ("eps at end", "median steps, last 50", "median steps/opt, last 50",
+                         "success, last 50")]
+        rows = []
         for name, r in res.items():
             a = r["aggregate"]
             row = [name, _ep(a["env_steps"])]
@@ -273,23 +275,21 @@ def markdown(res, thresholds, at, details, per_seed, windows=()):
                 else:
                     row += [_f(L["epsilon"], 3), _ep(L["median_steps"]),
                             _f(L["median_ratio"]), _f(L["success"])]
-            lines.append("| " + " | ".join(row) + " |")
-        lines.append("")
+            rows.append(row)
+        lines += ["", mdtable.table(head, rows), ""]
         lines.append("Medians over seeds. Phase 0 ends at the change (or the end); "
                      "\"last 50\" = the phase's last 50 training episodes (epsilon-greedy, "
                      "so exploration is included); success = fraction of them that reached "
                      "full coverage without overlap within max_steps.")
     if windows:
         keys = [f"{lo}-{hi}" for lo, hi in windows]
-        lines += ["", "| experiment | " + " | ".join(f"episodes {lo}-{hi - 1}"
-                                                     for lo, hi in windows) + " |",
-                  "|" + "|".join(["---"] * (len(keys) + 1)) + "|"]
+        head = ["experiment"] + [f"episodes {lo}-{hi - 1}" for lo, hi in windows]
+        rows = []
         for name, r in res.items():
             w = r["aggregate"]["windows"]
-            lines.append("| " + name + " | " + " | ".join(
-                f"{_ep(w[k]['median_steps'])} ({_f(w[k]['median_ratio'])})"
-                if w[k]["median_steps"] is not None else "-" for k in keys) + " |")
-        lines.append("")
+            rows.append([name] + [f"{_ep(w[k]['median_steps'])} ({_f(w[k]['median_ratio'])})"
+                                  if w[k]["median_steps"] is not None else "-" for k in keys])
+        lines += ["", mdtable.table(head, rows), ""]
         lines.append("Episode length in training episodes (epsilon-greedy): the median over "
                      "seeds of each seed's median steps in the window, and in brackets the "
                      "same for steps/optimal.")
@@ -297,7 +297,7 @@ def markdown(res, thresholds, at, details, per_seed, windows=()):
         head = (["experiment", "log"] + [f"conv T={t}" for t in ts]
                 + [f"re-conv T={t}" for t in ts]
                 + [f"success @{e}" for e in at] + [f"steps/opt @{e}" for e in at])
-        lines += ["", "| " + " | ".join(head) + " |", "|" + "|".join(["---"] * len(head)) + "|"]
+        rows = []
         for name, r in res.items():
             for s in r["seeds"]:
                 row = [name, Path(s["log"]).parent.name]
@@ -308,7 +308,8 @@ def markdown(res, thresholds, at, details, per_seed, windows=()):
                     for e in at:
                         g = s["greedy"][str(e)]
                         row.append("-" if g is None else _f(g[key], 3))
-                lines.append("| " + " | ".join(row) + " |")
+                rows.append(row)
+        lines += ["", mdtable.table(head, rows)]
     return "\n".join(lines) + "\n"
 
 

@@ -24,7 +24,7 @@ from pathlib import Path
 
 import numpy as np
 
-from . import metrics, report, runinfo, safeio
+from . import mdtable, metrics, report, runinfo, safeio
 from .errors import ArgParser, BadInput, cli
 
 PROG = "covtools.results"
@@ -278,10 +278,7 @@ def build_text(a, res, ex, all_runs, times):
         f"{cp0.get('evaluation', 'every')} episodes from {cp0.get('evaluation', 'starts')} "
         f"fixed starts, {cp0.get('evaluation', 'max_steps')} steps each.")
     add("")
-    add("| experiment | change |")
-    add("|---|---|")
-    for n in names:
-        add(f"| {n} | {describe_change(infos[n])} |")
+    add(mdtable.table(["experiment", "change"], [[n, describe_change(infos[n])] for n in names]))
     add("")
     add("With the same seed, the five experiments are identical up to the change (same starts, "
         "same exploration), so their phase-0 columns below are the same numbers.")
@@ -300,12 +297,11 @@ def build_text(a, res, ex, all_runs, times):
     add("")
     add("## Side by side with the paper (section 5)")
     add("")
-    add("| experiment | the paper | this reproduction (medians over seeds) | verdict |")
-    add("|---|---|---|---|")
     ref = ex.get("exp2-foi")
-    for n in names:
-        add(f"| {n} | {PAPER.get(n, '-')} | {ours(n, res[n]['aggregate'], ex[n], names[0])} | "
-            f"{verdict(n, res[n]['aggregate'], ex[n], ref)} |")
+    add(mdtable.table(["experiment", "the paper", "this reproduction (medians over seeds)",
+                       "verdict"],
+                      [[n, PAPER.get(n, "-"), ours(n, res[n]["aggregate"], ex[n], names[0]),
+                        verdict(n, res[n]["aggregate"], ex[n], ref)] for n in names]))
     add("")
     add(f"\"Settles\": the first episode from which the 10-episode rolling median of the "
         f"median curve (the line in the figures) stays within {SETTLE:g} x its level in the "

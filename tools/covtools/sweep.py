@@ -51,7 +51,7 @@ import sys
 import time
 from pathlib import Path
 
-from . import metrics, safeio
+from . import mdtable, metrics, safeio, summary
 from .errors import ArgParser, BadInput, cli
 
 PROG = "covsweep"
@@ -295,14 +295,8 @@ def move_aside(out, rdir, stamp):
 
 
 def read_summary(p):
-    out = {}
-    try:
-        for line in p.read_text().splitlines():
-            k, _, v = line.partition(": ")
-            out[k.strip()] = v.strip()
-    except OSError:
-        pass
-    return out
+    """A run's summary.txt (covtools.summary); {} when it is missing."""
+    return summary.read(p, missing_ok=True)
 
 
 class Bar:
@@ -353,7 +347,7 @@ def summary_table(out, plan):
         rows.setdefault(name, []).append(r)
     head = ["configuration", "runs done", "conv. T=3 (median)", "conv. T=5 (median)",
             "greedy success at end", "greedy steps/opt at end", "wall s (median)"]
-    lines = ["| " + " | ".join(head) + " |", "|" + "|".join(["---"] * len(head)) + "|"]
+    table = []
 
     def med(vals, conv=False):
         v = [x for x in vals if x is not None]
@@ -382,8 +376,8 @@ def summary_table(out, plan):
                med([s.get(f"greedy_success_{e}") for s, e in zip(sums, end)]),
                med([s.get(f"greedy_ratio_{e}") for s, e in zip(sums, end)]),
                med([s.get("wall_s") for s in sums])]
-        lines.append("| " + " | ".join(row) + " |")
-    return "\n".join(lines) + "\n"
+        table.append(row)
+    return mdtable.table(head, table) + "\n"
 
 
 def _stop(procs):
