@@ -46,8 +46,10 @@ import json
 import os
 import re
 import signal
+import socket
 import subprocess
 import sys
+import threading
 import time
 from pathlib import Path
 
@@ -58,6 +60,7 @@ PROG = "covsweep"
 PLAN = "sweep.json"
 MANIFEST = "manifest.json"
 SUMMARY_MD = "sweep-summary.md"
+FIGURE = "sweep.png"
 PARTIAL = "partial"
 FILES = ("log.lcm", "summary.txt", "theta.ckpt")
 FORMAT = 1
@@ -85,6 +88,17 @@ def parse(argv):
     ap.add_argument("--covtrain", default=None, metavar="PATH",
                     help="the covtrain to run (default $COV_BUILD_DIR/bin/covtrain, else "
                          "build/bin/covtrain of the repository)")
+    ap.add_argument("--dask", default=None, metavar="ADDRESS",
+                    help="run on a Dask cluster: its scheduler's address (tcp://HOST:8786) "
+                         "or scheduler file")
+    ap.add_argument("--worker-covtrain", default=None, metavar="PATH",
+                    help="with --dask: the covtrain on the workers (default "
+                         "$COV_WORKER_COVTRAIN on each worker, else --covtrain's path)")
+    ap.add_argument("--worker-prefix", default=None, metavar="PREFIX",
+                    help="with --dask: an installed tree on the workers (PREFIX/bin/covtrain; "
+                         "default $COV_WORKER_PREFIX on each worker)")
+    ap.add_argument("--no-figure", action="store_true",
+                    help=f"do not draw OUT/{FIGURE} at the end")
     return ap.parse_args(argv)
 
 
@@ -248,11 +262,13 @@ def _absolute(runs):
         return runs
 
 
-def claim(out, plan, covtrain, allow_changed=False):
+def claim(out, plan, covtrain, allow_changed=False, grid=()):
     """Checks OUT is new, empty, or this sweep's made from the same inputs;
     writes the plan."""
     now = inputs(plan, covtrain)
     want = {"format": FORMAT, "tool": PROG, "runs": plan, "inputs": now}
+    if grid:
+        want["grid"] = [[k, list(vals)] for k, vals in grid]
     pf = out / PLAN
     if out.exists() and not out.is_dir():
         raise BadInput(f"{out}: exists and is not a folder")
@@ -394,17 +410,279 @@ def _stop(procs):
             p.wait()
 
 
+def seal(rdir, r, cmd, wall, extra=None):
+    """The manifest of a run whose covtrain succeeded."""
+    m = {"format": FORMAT, "tool": PROG, "config": r["config"], "seed": r["seed"],
+         "overrides": r["overrides"], "command": cmd, "exit": 0, "wall_s": round(wall, 3),
+         "sha256": {f: sha256(rdir / f) for f in FILES}}
+    if extra:
+        m.update(extra)
+    write_json(rdir / MANIFEST, m)
+
+
+class Local:
+    """covtrain processes on this machine, --jobs at a time."""
+
+    def __init__(self, covtrain, out, jobs):
+        self.covtrain, self.out, self.jobs = covtrain, out, jobs
+        self.procs = []
+
+    def room(self):
+        return self.jobs - len(self.procs)
+
+    def running(self):
+        return len(self.procs)
+
+    def start(self, r):
+        rdir = self.out / r["dir"]
+        rdir.parent.mkdir(parents=True, exist_ok=True)
+        rdir.mkdir()
+        cmd = command(self.covtrain, r, self.out)
+        with open(rdir / "covtrain.out", "wb") as log:
+            # its own session: a terminal's Ctrl-C reaches the sweep, which stops it
+            p = subprocess.Popen(cmd, stdin=subprocess.DEVNULL, stdout=log,
+                                 stderr=subprocess.STDOUT, start_new_session=True)
+        self.procs.append((p, (r, cmd, time.monotonic())))
+
+    def poll(self):
+        """[(run, ok, exit status)] of the runs that ended (sealed when ok)."""
+        try:
+            self.procs[0][0].wait(timeout=0.05)  # poll the running runs
+        except subprocess.TimeoutExpired:
+            pass
+        done, still = [], []
+        for p, job in self.procs:
+            if p.poll() is None:
+                still.append((p, job))
+                continue
+            r, cmd, t0 = job
+            rdir = self.out / r["dir"]
+            ok = p.returncode == 0 and all((rdir / f).is_file() for f in FILES)
+            if ok:
+                try:
+                    seal(rdir, r, cmd, time.monotonic() - t0)
+                except BaseException:
+                    self.procs = still + [q for q in self.procs if q[0] is not p and
+                                          q not in still]
+                    raise
+            done.append((r, ok, p.returncode))
+        self.procs = still
+        return done
+
+    def stop(self):
+        _stop(self.procs)
+        n = len(self.procs)
+        self.procs = []
+        return n
+
+
+class Refused(Exception):
+    """A Dask worker refused a run (another covtrain or inputs)."""
+
+    def __init__(self, kind, why):
+        super().__init__(why)
+        self.kind = kind
+
+
+ADDRESS_RE = re.compile(r"(tcp|tls)://(\[[^\]]+\]|[^:/\s]+):(\d+)/?")
+
+
+def scheduler_address(spec):
+    """The scheduler's address of --dask ADDRESS (tcp://HOST:PORT) or of a
+    scheduler file (dask scheduler --scheduler-file), checked to answer (a
+    TCP connection), else BadInput."""
+    addr = spec
+    if os.path.isfile(spec):
+        try:
+            addr = json.loads(Path(spec).read_text())["address"]
+        except (OSError, ValueError, KeyError, TypeError) as e:
+            raise BadInput(f"--dask {spec}: not a Dask scheduler file ({e})") from None
+    m = ADDRESS_RE.fullmatch(str(addr))
+    if not m:
+        raise BadInput(f"--dask {spec}: neither a scheduler address (tcp://HOST:PORT) nor a "
+                       "scheduler file")
+    host, port = m.group(2).strip("[]"), int(m.group(3))
+    try:
+        socket.create_connection((host, port), timeout=10).close()
+    except OSError as e:
+        raise BadInput(f"--dask {spec}: cannot reach the Dask scheduler at {addr} "
+                       f"({e.strerror or e})") from None
+    return addr
+
+
+class Dask:
+    """The runs on a Dask cluster: each worker runs covtrain in a scratch
+    folder (covtools.remote) and sends the files back; only this process
+    writes into OUT."""
+
+    def __init__(self, address, covtrain, out, plan_inputs, a):
+        try:
+            import cloudpickle
+            from distributed import Client
+        except ImportError as e:
+            raise BadInput(f"--dask needs dask.distributed (tools/requirements.txt): {e}") \
+                from None
+        from . import remote
+        cloudpickle.register_pickle_by_value(remote)  # the workers need no covtools
+        self.remote = remote
+        self.address, self.out = address, out
+        where = scheduler_address(address)
+        try:
+            self.client = Client(where, timeout="20s", set_as_default=False)
+        except (OSError, ValueError, TimeoutError) as e:
+            raise BadInput(f"--dask {address}: cannot connect to the Dask scheduler at {where} "
+                           f"({type(e).__name__}: {e})") from None
+        self.token = f"{socket.gethostname()}-{os.getpid()}-{time.time_ns()}"
+        self.jobs = a.jobs
+        self.futures = {}
+        spec = {"path": a.worker_covtrain, "prefix": a.worker_prefix,
+                "default": str(covtrain), "sha256": plan_inputs["covtrain"]["sha256"]}
+        self.base = {"covtrain": spec, "files": plan_inputs["files"],
+                     "allow_changed": a.allow_changed, "cwd": os.getcwd(), "token": self.token}
+        self.covtrain = covtrain
+
+    def workers(self):
+        return len(self.client.scheduler_info().get("workers", {}))
+
+    def room(self):
+        return (self.jobs or 1 << 30) - len(self.futures)
+
+    def running(self):
+        return len(self.futures)
+
+    def start(self, r):
+        job = dict(self.base, config=r["config"], seed=r["seed"], overrides=r["overrides"],
+                   cwd_needed=any(o.split("=", 1)[0] in ("world.field", "change.field")
+                                  and not os.path.isabs(o.split("=", 1)[1])
+                                  for o in r["overrides"]))
+        f = self.client.submit(self.remote.run, job, pure=False,
+                               key=f"covsweep-{r['dir']}-{self.token}")
+        self.futures[f] = r
+
+    def poll(self):
+        from distributed import wait
+        try:
+            with self.client.as_current():
+                done = wait(list(self.futures), timeout=0.2, return_when="FIRST_COMPLETED").done
+        except TimeoutError:
+            return []
+        out = []
+        for f in done:
+            r = self.futures.pop(f)
+            try:
+                res = f.result()
+            except Exception as e:  # the worker died (KilledWorker) or the task failed
+                rdir = self.out / r["dir"]
+                rdir.mkdir(parents=True, exist_ok=True)
+                (rdir / "covtrain.out").write_text(f"covsweep: the Dask task failed: "
+                                                   f"{type(e).__name__}: {e}\n")
+                out.append((r, False, None))
+                continue
+            if "refused" in res:
+                raise Refused(res["refused"], res["why"])
+            out.append((r, self.keep(r, res), res["rc"]))
+        return out
+
+    def keep(self, r, res):
+        """Writes a run's files into OUT (the summary's log and checkpoint
+        lines naming where they are, as a local covtrain writes them) and
+        seals it; False for a failed run (its output kept)."""
+        rdir = self.out / r["dir"]
+        if rdir.exists() or rdir.is_symlink():  # not ours: keep it aside
+            move_aside(self.out, rdir, _stamp())
+        rdir.mkdir(parents=True)
+        (rdir / "covtrain.out").write_bytes(res["output"])
+        ok = res["rc"] == 0 and all(f in res["files"] for f in FILES)
+        if not ok:
+            return False
+        here = str(self.out / r["dir"])
+        files = dict(res["files"])
+        text = files["summary.txt"].decode()
+        lines = text.split("\n")
+        for i, line in enumerate(lines):
+            for key, name in (("log", "log.lcm"), ("checkpoint", "theta.ckpt")):
+                if line == f"{key}: {res['out']}/{name}":
+                    lines[i] = f"{key}: {here}/{name}"
+        files["summary.txt"] = "\n".join(lines).encode()
+        for name, data in files.items():
+            tmp = rdir / f".{name}.{os.getpid()}.tmp"
+            with open(tmp, "wb") as f:
+                f.write(data)
+                f.flush()
+                os.fsync(f.fileno())
+            os.replace(tmp, rdir / name)
+        seal(rdir, r, command(self.covtrain, r, self.out), res["wall_s"],
+             {"ran_on": {"dask": self.address, "worker": res.get("worker"),
+                         "host": res["host"], "command": res["command"], "cwd": res["cwd"]}})
+        return True
+
+    def stop(self):
+        n = len(self.futures)
+        try:
+            self.client.cancel(list(self.futures))
+            self.client.run(self.remote.stop, self.token)
+        except Exception:  # the cluster is gone: nothing left to stop
+            pass
+        self.futures = {}
+        return n
+
+    def close(self):
+        try:
+            self.client.close()
+        except Exception:
+            pass
+
+
+def _stamp():
+    return datetime.datetime.now(datetime.timezone.utc).strftime("%Y%m%dT%H%M%S.%fZ")
+
+
+def draw_figure(out):
+    """OUT/sweep.png: covplot of the sweep (a curve per configuration,
+    rolling median of 10 episodes, steps/optimal beside); a warning, not a
+    failure, when it cannot be drawn."""
+    from . import errors, plot
+    target = out / FIGURE
+    import contextlib
+    import io
+    err = io.StringIO()
+    with contextlib.redirect_stderr(err):
+        rc = plot.main([str(out), "-o", str(target), "--smooth", "10", "--beside-ratio",
+                        "--size", "1400x620"])
+    errors.PROG = PROG
+    if rc != 0:
+        msg = " ".join(err.getvalue().split())
+        print(f"{PROG}: warning: the sweep's figure was not drawn: {msg}", file=sys.stderr)
+        return None
+    return target
+
+
 @cli(PROG)
 def main(argv=None):
     a = parse(sys.argv[1:] if argv is None else argv)
-    jobs = a.jobs if a.jobs is not None else (os.cpu_count() or 1)
-    if jobs < 1:
+    jobs = a.jobs if a.jobs is not None else (None if a.dask else os.cpu_count() or 1)
+    if jobs is not None and jobs < 1:
         raise BadInput(f"--jobs {jobs}: must be >= 1")
+    if (a.worker_covtrain or a.worker_prefix) and not a.dask:
+        raise BadInput("--worker-covtrain and --worker-prefix go with --dask")
+    if a.worker_covtrain and a.worker_prefix:
+        raise BadInput("give --worker-covtrain or --worker-prefix, not both")
+    a.jobs = jobs
     covtrain = find_covtrain(a.covtrain)
     plan = make_plan(a)
     out = Path(a.out)
-    claim(out, plan, covtrain, a.allow_changed)
-    stamp = datetime.datetime.now(datetime.timezone.utc).strftime("%Y%m%dT%H%M%S.%fZ")
+    grid = [parse_kv(s, "grid", True) for s in a.grid]
+    backend = Dask(a.dask, covtrain, out, inputs(plan, covtrain), a) if a.dask else None
+    try:
+        claim(out, plan, covtrain, a.allow_changed, grid)
+        return _sweep(a, out, plan, covtrain, backend or Local(covtrain, out, jobs))
+    finally:
+        if backend is not None:
+            backend.close()
+
+
+def _sweep(a, out, plan, covtrain, backend):
+    stamp = _stamp()
     todo, moved = [], []
     for r in plan:
         rdir = out / r["dir"]
@@ -414,76 +692,75 @@ def main(argv=None):
             moved.append(move_aside(out, rdir, stamp))
         todo.append(r)
     done0 = len(plan) - len(todo)
-    print(f"{PROG}: {len(plan)} runs in {out} ({done0} complete, {len(todo)} to run, "
-          f"{min(jobs, max(1, len(todo)))} at a time)"
+    where = (f"on the Dask cluster {a.dask} ({backend.workers()} workers now)"
+             if isinstance(backend, Dask) else
+             f"{min(a.jobs, max(1, len(todo)))} at a time")
+    print(f"{PROG}: {len(plan)} runs in {out} ({done0} complete, {len(todo)} to run, {where})"
           + (f"; {len(moved)} partial run(s) moved to {out / PARTIAL / stamp}" if moved else ""),
           file=sys.stderr, flush=True)
 
-    # SIGTERM ends the sweep like Ctrl-C
-    def on_term(signum, frame):
-        raise KeyboardInterrupt
-    old_term = signal.signal(signal.SIGTERM, on_term)
+    # Ctrl-C and SIGTERM only set a flag, which the loop reads: no exception
+    # can come between starting a covtrain and recording it
+    stop = {}
+
+    def on_signal(signum, frame):
+        stop["sig"] = signum
+    old = {}
+    if threading.current_thread() is threading.main_thread():
+        for s in (signal.SIGINT, signal.SIGTERM):
+            old[s] = signal.signal(s, on_signal)
     bar = Bar(len(plan), done0)
-    procs, failed = [], []
+    failed = []
     queue = list(todo)
     interrupted = False
     try:
-        while queue or procs:
-            while queue and len(procs) < jobs:
-                r = queue.pop(0)
-                rdir = out / r["dir"]
-                rdir.parent.mkdir(parents=True, exist_ok=True)
-                rdir.mkdir()
-                cmd = command(covtrain, r, out)
-                log = open(rdir / "covtrain.out", "wb")
-                # its own session: a terminal's Ctrl-C reaches the sweep, which stops it
-                p = subprocess.Popen(cmd, stdin=subprocess.DEVNULL, stdout=log,
-                                     stderr=subprocess.STDOUT, start_new_session=True)
-                log.close()
-                procs.append((p, (r, cmd, time.monotonic())))
-            try:
-                procs[0][0].wait(timeout=0.05)  # poll the running runs
-            except subprocess.TimeoutExpired:
-                pass
-            still = [(p, job) for p, job in procs if p.poll() is None]
-            for p, (r, cmd, t0) in procs:
-                rc = p.poll()
-                if any(p is q for q, _ in still):
-                    continue
-                rdir = out / r["dir"]
-                ok = rc == 0 and all((rdir / f).is_file() for f in FILES)
-                if ok:
-                    write_json(rdir / MANIFEST, {
-                        "format": FORMAT, "tool": PROG, "config": r["config"],
-                        "seed": r["seed"], "overrides": r["overrides"], "command": cmd,
-                        "exit": 0, "wall_s": round(time.monotonic() - t0, 3),
-                        "sha256": {f: sha256(rdir / f) for f in FILES}})
-                else:
+        while queue or backend.running():
+            if stop:
+                break
+            while queue and backend.room() > 0 and not stop:
+                backend.start(queue.pop(0))
+            for r, ok, rc in backend.poll():
+                if not ok:
                     failed.append((r, rc))
-                bar.update(len(still), ok)
-            procs = still
-    except KeyboardInterrupt:
+                bar.update(backend.running(), ok)
+        interrupted = bool(stop)
+        if interrupted:
+            n = backend.stop()
+    except KeyboardInterrupt:  # not the main thread: no handler of ours
         interrupted = True
-        _stop(procs)
+        n = backend.stop()
+    except Refused as e:
+        n = backend.stop()
+        bar.close()
+        raise BadInput(f"{e}: {n} run(s) stopped; "
+                       + ("resuming would mix results; give --allow-changed to run anyway"
+                          if e.kind == "changed" else
+                          "give --worker-covtrain PATH or --worker-prefix PREFIX (or set "
+                          "$COV_WORKER_COVTRAIN / $COV_WORKER_PREFIX on the workers)")) from None
     except BaseException as e:
         # any other failure (a full disk, ...): no covtrain keeps running
         # in its own session after the sweep is gone
-        _stop(procs)
-        print(f"{PROG}: stopped on {type(e).__name__}: {e}: {len(procs)} running run(s) "
+        n = backend.stop()
+        print(f"{PROG}: stopped on {type(e).__name__}: {e}: {n} running run(s) "
               "stopped (moved aside as partial on the next start)", file=sys.stderr)
         if isinstance(e, OSError):
             return 1
         raise
     finally:
         bar.close()
-        signal.signal(signal.SIGTERM, old_term)
+        for s, h in old.items():
+            signal.signal(s, h)
     if interrupted:
-        print(f"{PROG}: interrupted: {len(procs)} running run(s) stopped (moved aside as "
+        print(f"{PROG}: interrupted: {n} running run(s) stopped (moved aside as "
               "partial on the next start); the same command continues", file=sys.stderr)
         return 130
     table = summary_table(out, plan)
     safeio.write_text(out / SUMMARY_MD, table, force=True)
     sys.stdout.write(table)
+    if not a.no_figure and any(complete(out / r["dir"]) is not None for r in plan):
+        fig = draw_figure(out)
+        if fig is not None:
+            print(f"{PROG}: the sweep's figure: {fig}", file=sys.stderr)
     for r, rc in failed:
         print(f"{PROG}: {r['dir']} failed (exit {rc}): see {out / r['dir'] / 'covtrain.out'}",
               file=sys.stderr)
