@@ -2,9 +2,12 @@
 
   covexport LOG... [-o FILE.csv [--force]] [--evals]
 
-Each LOG is a log file, a run folder holding log.lcm, or a folder of seed
-folders (every seed's run). One row per training episode (COV_EPISODE),
-ordered by run then episode:
+Each LOG is a log file, a run folder holding log.lcm, a folder of seed
+folders (every seed's run), or a sweep's folder (covsweep's OUT, or any
+FOLDER/CONFIG/SEED/log.lcm: every complete run of every configuration, each
+grid key of the sweep a column of its own after config, holding the run's
+value). One row per training episode (COV_EPISODE), ordered by run then
+episode:
 
   run, config, seed, episode, phase, steps, optimal_steps, steps_per_optimal,
   success, epsilon, reward, coverage, overlap, foi_cells, fov_deg, foi_name,
@@ -36,7 +39,7 @@ import io
 import math
 import sys
 
-from . import groups, logs, safeio
+from . import groups, logs, safeio, sweepdir
 from .errors import ArgParser, BadInput, cli
 
 PROG = "covexport"
@@ -71,9 +74,11 @@ def _num(x):
     return str(x)
 
 
-def rows(run, evals=False):
+def rows(run, evals=False, grid=()):
+    """The CSV rows of a run; grid: its values of the sweep's grid keys
+    (columns after config)."""
     info = run.info
-    head = [str(run.path), groups.label(info), str(info.seed)]
+    head = [str(run.path), groups.label(info), *grid, str(info.seed)]
     if evals:
         for e in sorted(run.evals):
             m = run.evals[e]
@@ -92,12 +97,15 @@ def rows(run, evals=False):
                       str(m.total_steps), str(m.lp_solves), str(m.lp_failures)]
 
 
-def to_csv(runs, evals=False):
+def to_csv(runs, evals=False, keys=(), grids=None):
+    """The CSV of runs; keys: grid columns (after config), grids[i] the
+    values of run i."""
     buf = io.StringIO()
     w = csv.writer(buf, lineterminator="\n")
-    w.writerow(EVAL_COLS if evals else EPISODE_COLS)
-    for r in runs:
-        w.writerows(rows(r, evals))
+    cols = list(EVAL_COLS if evals else EPISODE_COLS)
+    w.writerow(cols[:2] + list(keys) + cols[2:])
+    for i, r in enumerate(runs):
+        w.writerows(rows(r, evals, grids[i] if grids else ()))
     return buf.getvalue()
 
 
@@ -106,13 +114,24 @@ def main(argv=None):
     a = parse(sys.argv[1:] if argv is None else argv)
     if a.output:
         safeio.check_target(a.output, a.force)
-    runs = []
+    runs, keys, grid_of = [], [], []
     for spec in a.logs:
+        if sweepdir.is_sweep(spec):
+            by_config = [(name, [logs.read_log(p) for p in paths])
+                         for name, paths in sweepdir.configurations(spec)]
+            ks = sweepdir.grid_keys(spec, by_config)
+            keys += [k for k in ks if k not in keys]
+            for _, rs in by_config:
+                runs += rs
+                grid_of += [dict(zip(ks, sweepdir.grid_values(r.info, ks))) for r in rs]
+            continue
         paths = logs.seed_logs(spec) if logs.is_seed_folder(spec) else [spec]
-        runs += [logs.read_log(p) for p in paths]
+        got = [logs.read_log(p) for p in paths]
+        runs += got
+        grid_of += [{} for _ in got]
     if a.evals and not any(r.evals for r in runs):
         raise BadInput(f"{a.logs[0]}: no COV_EVAL message to export")
-    text = to_csv(runs, a.evals)
+    text = to_csv(runs, a.evals, keys, [[g.get(k, "") for k in keys] for g in grid_of])
     if a.output:
         safeio.write_text(a.output, text, a.force)
     else:

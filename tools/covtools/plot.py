@@ -5,10 +5,13 @@
           [--width PX --height PX | --size WxH]
 
 Each LOG is an LCM log (covtrain's DIR/log.lcm, or the recorded log of a
-multi-process run), a run folder holding log.lcm, or a folder of seed
-folders (FOLDER/SEED/log.lcm): then the median over the seeds is drawn with
-the interquartile band (25th to 75th percentile, episode by episode). Several
-LOGs are overlaid, with labels. The episode at which the world changes (the
+multi-process run), a run folder holding log.lcm, a folder of seed folders
+(FOLDER/SEED/log.lcm): then the median over the seeds is drawn with the
+interquartile band (25th to 75th percentile, episode by episode), or a
+sweep's folder (covsweep's OUT, or any FOLDER/CONFIG/SEED/log.lcm): one such
+curve per configuration, labelled with its grid values (only the sweep's
+complete runs). Several LOGs are overlaid, with labels (--label: one per
+curve). The episode at which the world changes (the
 first episode of phase 1) is marked: a dashed line across the panel when
 every curve has that change, else a marker on each curve that has it (a
 curve without a change is never crossed by one).
@@ -39,10 +42,11 @@ same seeds) are drawn once up to the change, with one legend entry.
 import argparse
 import sys
 import warnings
+from pathlib import Path
 
 import numpy as np
 
-from . import figs, groups, logs, metrics
+from . import figs, groups, logs, metrics, sweepdir
 from .errors import ArgParser, BadInput, cli
 
 PROG = "covplot"
@@ -98,9 +102,14 @@ def _smooth(y, run, w):
     return np.array([metrics.rolling_median(y, run.phase_lo(e), e, w) for e in range(len(y))])
 
 
-def _load(spec, what, smooth, mixed=False):
-    """(x, median, q25, q75 or None, runs) for one LOG argument."""
-    if logs.is_seed_folder(spec):
+def _load(spec, what, smooth, mixed=False, paths=None):
+    """(x, median, q25, q75 or None, runs) for one LOG argument (or one
+    configuration of a sweep: its folder and its runs' logs)."""
+    if paths is not None:
+        runs = [logs.read_log(p) for p in paths]
+        groups.one_configuration(spec, runs, mixed, PROG)
+        logs.warn_incomplete(runs)
+    elif logs.is_seed_folder(spec):
         runs = [logs.read_log(p) for p in logs.seed_logs(spec)]
         groups.one_configuration(spec, runs, mixed, PROG)
         logs.warn_incomplete(runs)
@@ -195,15 +204,18 @@ def log_scale(a, what, loaded):
 WHAT = {"steps": "episode length", "ratio": "steps / optimal", "greedy": "greedy success rate"}
 
 
-def _title_of_many(loaded, labels, what, a):
+def _title_of_many(loaded, labels, what, a, sweeps=()):
     """Several curves, or a median over seeds: what is drawn, of which
-    configurations, over how many seeds."""
+    configurations (or of which sweep's), over how many seeds."""
     names = []
     for i, (*_, runs) in enumerate(loaded):
         name = groups.one_configuration("", runs, True)[0] if runs[0].info else labels[i]
         if name not in names:
             names.append(name)
     shown = ", ".join(names[:3]) + (f" and {len(names) - 3} more" if len(names) > 3 else "")
+    if sweeps:
+        shown = (", ".join(sweeps) + f": {len(loaded)} configurations"
+                 if len(sweeps) == len(set(sweeps)) else shown)
     seeds = sorted({len(runs) for *_, runs in loaded})
     per = (f"median of {seeds[0]} seeds" if len(seeds) == 1 else
            f"median of {seeds[0]}-{seeds[-1]} seeds") + " per episode, interquartile band"
@@ -383,28 +395,41 @@ def place_legends(fig, layout):
 def main(argv=None):
     a = parse(sys.argv[1:] if argv is None else argv)
     size = figs.size_of(a)
-    if a.label is not None and len(a.label) != len(a.logs):
-        raise BadInput(f"{len(a.label)} --label for {len(a.logs)} LOGs: give one per LOG")
     if a.smooth < 1:
         raise BadInput(f"--smooth {a.smooth}: must be at least 1")
     what = "greedy" if a.greedy else "ratio" if a.ratio else "steps"
     if a.beside_ratio and what != "steps":
         raise BadInput("--beside-ratio goes with the default view (episode length), "
                        "not --ratio or --greedy")
-    loaded = [_load(s, what, a.smooth, a.mixed) for s in a.logs]
-    labels = [a.label[i] if a.label else _default_label(s, ld[4])
-              for i, (s, ld) in enumerate(zip(a.logs, loaded))]
+    # a sweep's folder is one curve per configuration
+    items, sweeps = [], []
+    for s in a.logs:
+        if sweepdir.is_sweep(s):
+            sweeps.append(Path(s).resolve().name)
+            items += [(Path(s) / name, paths, name) for name, paths in sweepdir.configurations(s)]
+        else:
+            items.append((s, None, None))
+    if a.label is not None and len(a.label) != len(items):
+        raise BadInput(f"{len(a.label)} --label for {len(items)} curves (a sweep's folder "
+                       "gives one curve per configuration): give one per curve")
+    loaded = [_load(s, what, a.smooth, a.mixed, paths) for s, paths, _ in items]
+    labels = [a.label[i] if a.label else
+              (f"{name.replace('+', ', ')} (median of {len(ld[4])} seeds, IQR)" if name
+               else _default_label(s, ld[4]))
+              for i, ((s, _, name), ld) in enumerate(zip(items, loaded))]
     fig = figs.figure(size)
     views = [what] + (["ratio"] if a.beside_ratio else [])
     for k, view in enumerate(views):
         ax = fig.add_subplot(1, len(views), k + 1)
-        ld = loaded if view == what else [_load(s, view, a.smooth, a.mixed) for s in a.logs]
+        ld = loaded if view == what else [_load(s, view, a.smooth, a.mixed, paths)
+                                          for s, paths, _ in items]
         draw(ax, a, view, ld, labels)
         if len(views) > 1:
             ax.set_title({"steps": "episode length", "ratio": "steps / optimal"}[view],
                          fontsize=10)
     all_runs = [r for *_, rs in loaded for r in rs]
-    default_title = _title_of(all_runs, what) or _title_of_many(loaded, labels, what, a)
+    default_title = (None if sweeps else _title_of(all_runs, what)) or \
+        _title_of_many(loaded, labels, what, a, sweeps)
     if len(views) > 1:
         default_title += " and steps / optimal"
     title = a.title if a.title is not None else default_title
