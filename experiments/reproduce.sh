@@ -88,7 +88,7 @@ T1=$(now)
 inis=(); for exp in "${EXPS[@]}"; do inis+=("experiments/$exp.ini"); done
 set +e
 tool sweep "$OUT" "${inis[@]}" --seeds "$(echo $SEEDS | tr ' ' ,)" \
-  --covtrain "$COVTRAIN" "${JOBS[@]}" > /dev/null
+  --covtrain "$COVTRAIN" --no-figure "${JOBS[@]}" > /dev/null
 rc=$?
 set -e
 if [ $rc -ne 0 ]; then

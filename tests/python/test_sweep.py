@@ -17,7 +17,7 @@ from conftest import COVTRAIN, EXPERIMENTS, REPO, md_has_row, read_summary
 # 2 experiments x 4 seeds; 3000 episodes make a run last a few tenths of a
 # second, so that the sweep is still running when it is interrupted
 ARGS = [str(EXPERIMENTS / "exp1-baseline.ini"), str(EXPERIMENTS / "exp2-foi.ini"),
-        "--seeds", "1-4", "--episodes", "3000", "--covtrain", str(COVTRAIN)]
+        "--seeds", "1-4", "--episodes", "3000", "--covtrain", str(COVTRAIN), "--no-figure"]
 RUNS = [f"{e}/seed-{s:02d}" for e in ("exp1-baseline", "exp2-foi") for s in range(1, 5)]
 DEADLINE = 120
 

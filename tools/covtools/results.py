@@ -331,7 +331,9 @@ def build_text(a, res, ex, all_runs, times):
     add(f"![greedy success]({figrel}/all-greedy.png)")
     add("")
     add("Episode-length figures: median over the seeds per episode (line) and 25th-75th "
-        "percentile (band), log scale; the dashed line is the change. Field figures: "
+        "percentile (band), log scale; the dashed line is the change (in the figures of "
+        "all experiments, where experiment 1 has none, a triangle marks it on each curve "
+        "that changes). Field figures: "
         "`covshow --converged` on seed 1, one panel per phase, each the phase's successful "
         "episode with the lowest steps/optimal among its last 50; green = FOI, squares = the "
         "drones' camera footprints at the final state, red = overlap, dotted = FOI not seen.")
