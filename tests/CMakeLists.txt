@@ -1,5 +1,9 @@
 # Tests, organised by what they prove. Labels: unit (CMocka, in-process),
 # integration (real programs), target (cross-built, under an emulator).
+# Their programs (the tests, the fuzz targets, covlogcmp, covfuzz, pilcheck)
+# go to <build>/tests/bin: <build>/bin holds only the user's programs. The
+# shell tests, given <build>/bin, find them in ../tests/bin.
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests/bin)
 add_library(cov_cmocka INTERFACE)
 target_include_directories(cov_cmocka INTERFACE ${CMOCKA_INCLUDE_DIR})
 target_link_libraries(cov_cmocka INTERFACE ${CMOCKA_LIBRARY})

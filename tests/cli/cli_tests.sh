@@ -42,16 +42,35 @@ exact_error() {
   [ "$(cat "$W/err")" = "$line" ] || fail "'$*': stderr '$(cat "$W/err")', expected '$line'"
 }
 
-# Every program and subcommand: --help (and -h) on stdout, --version, one
-# message for an unknown option.
-VECTORS=""
-[ -x "$BIN/covvectors" ] && VECTORS=covvectors # not in a COV_REAL_DOUBLE build
 VERSION_RE=$(printf '%s' "$VERSION" | sed 's/\./\\./g')
-for p in covsim "covsim check" "covsim run" covtrain covagent covrun covlog covce covbench \
-         "covbench sim" "covbench ce" "covbench lcm" $VECTORS covsize; do
-  name=${p%% *}
+# build/bin holds the user's programs only: the tests, the fuzz targets and
+# the tests' helpers are in <build>/tests/bin.
+TBIN="$(dirname "$BIN")/tests/bin"
+for f in "$BIN"/*; do
+  case "$(basename "$f")" in
+    test_*|fuzz_*|ce_*|covlogcmp|covfuzz|pilcheck) fail "$f: a test program in the programs' folder" ;;
+  esac
+done
+[ -x "$TBIN/covlogcmp" ] || fail "no $TBIN/covlogcmp"
+
+# Every program (each of BIN, the tests' helpers) and subcommand: --help
+# (and -h) on stdout, --version, one message for an unknown option.
+progs=""
+for f in "$BIN"/*; do
+  case "$f" in *.elf|*.map) continue ;; esac
+  [ -x "$f" ] && progs="$progs $(basename "$f")"
+done
+[ -n "$progs" ] || fail "no program in $BIN"
+echo "$progs" | grep -qw covrun || fail "no covrun in $BIN"
+for p in $progs "covsim check" "covsim run" "covbench sim" "covbench ce" "covbench lcm" \
+         tests/covfuzz tests/covlogcmp tests/fuzz_mkseeds tests/pilcheck; do
   set -- $p
-  cmd="$BIN/$1"; shift
+  case "$1" in
+    tests/*) cmd="$TBIN/${1#tests/}"; p="${p#tests/}" ;;
+    *) cmd="$BIN/$1" ;;
+  esac
+  name=${p%% *}
+  shift
   "$cmd" "$@" --help >"$W/help" 2>"$W/err" </dev/null || fail "$p --help exited $?"
   [ ! -s "$W/err" ] || { cat "$W/err"; fail "$p --help wrote to stderr"; }
   head -n 1 "$W/help" | grep -q "^usage: $p" || fail "$p --help: no 'usage: $p' line first"
@@ -68,6 +87,8 @@ for p in covsim "covsim check" "covsim run" covtrain covagent covrun covlog covc
   exact_error "$p: unknown option '-x' (see $p --help)" "$cmd" "$@" -x
   exact_error "$p: --help takes no value (see $p --help)" "$cmd" "$@" --help=1
 done
+# covfuzz publishes nothing without a URL of the caller's
+usage_error "missing --lcm-url" "$TBIN/covfuzz" --seconds 1
 for p in "covsim run" covagent; do
   set -- $p
   "$BIN/$1" ${2:-} --help >"$W/help" || fail "$p --help"
@@ -134,7 +155,7 @@ exact_error "covlog: --lcm-url needs a value" "$BIN/covlog" --lcm-url
 exact_error "covce: --max-pivots needs a value" "$BIN/covce" --max-pivots
 exact_error "covbench ce: --repeats needs a value" "$BIN/covbench" ce --repeats
 exact_error "covbench lcm: --repeats needs a value" "$BIN/covbench" lcm --repeats
-[ -z "$VECTORS" ] || exact_error "covvectors: --name needs a value" "$BIN/covvectors" "$E1" --name
+[ ! -x "$BIN/covvectors" ] || exact_error "covvectors: --name needs a value" "$BIN/covvectors" "$E1" --name
 
 # a bad value: the option and the value named, nothing started or written
 exact_error "covsim check: --starts: '0' is not an integer in 1 .. 1000000" \
@@ -167,7 +188,7 @@ exact_error "covbench ce: --repeats: expected an integer in 1 .. 1000000, got '0
   "$BIN/covbench" ce --repeats 0
 exact_error "covbench lcm: --repeats: '99' is not an integer in 1 .. 50" \
   "$BIN/covbench" lcm --repeats 99
-[ -z "$VECTORS" ] || exact_error "covvectors: --skip: 'x' is not an integer in 0 .. 100000000" \
+[ ! -x "$BIN/covvectors" ] || exact_error "covvectors: --skip: 'x' is not an integer in 0 .. 100000000" \
   "$BIN/covvectors" "$E1" --name n --skip x --steps 1
 [ ! -e "$W/o" ] || fail "a refused command line created $W/o"
 [ ! -e "$W/log.lcm" ] || fail "a refused command line created $W/log.lcm"
@@ -194,9 +215,9 @@ exact_error "covagent: missing CONFIG (see covagent --help)" "$BIN/covagent" --i
 exact_error "covagent: missing --id I (see covagent --help)" "$BIN/covagent" "$E1"
 exact_error "covrun: missing CONFIG (see covrun --help)" "$BIN/covrun" --no-logger
 exact_error "covlog: missing FILE (see covlog --help)" "$BIN/covlog"
-[ -z "$VECTORS" ] || exact_error "covvectors: missing CONFIG (see covvectors --help)" \
+[ ! -x "$BIN/covvectors" ] || exact_error "covvectors: missing CONFIG (see covvectors --help)" \
   "$BIN/covvectors" --name n --skip 0 --steps 1
-[ -z "$VECTORS" ] || exact_error "covvectors: missing --steps W (see covvectors --help)" \
+[ ! -x "$BIN/covvectors" ] || exact_error "covvectors: missing --steps W (see covvectors --help)" \
   "$BIN/covvectors" "$E1" --name n --skip 0
 exact_error "covsim: missing command: check or run (see covsim --help)" "$BIN/covsim"
 exact_error "covsim: unknown command 'frob' (see covsim --help)" "$BIN/covsim" frob
@@ -219,9 +240,9 @@ exact_error "covrun: --out $W/afile/o: Not a directory" "$BIN/covrun" "$E1" --ou
 exact_error "covagent: --ckpt $W/outdir: is a directory" \
   "$BIN/covagent" --id 0 "$E1" --ckpt "$W/outdir"
 exact_error "covlog: $W/outdir: is a directory" "$BIN/covlog" "$W/outdir"
-[ -z "$VECTORS" ] || exact_error "covvectors: --out $W/outdir: is a directory" \
+[ ! -x "$BIN/covvectors" ] || exact_error "covvectors: --out $W/outdir: is a directory" \
   "$BIN/covvectors" "$E1" --name n --skip 0 --steps 1 --out "$W/outdir"
-[ -z "$VECTORS" ] || exact_error "covvectors: --check-trainer $W/afile: exists and is not a directory" \
+[ ! -x "$BIN/covvectors" ] || exact_error "covvectors: --check-trainer $W/afile: exists and is not a directory" \
   "$BIN/covvectors" "$E1" --name n --skip 0 --steps 1 --check-trainer "$W/afile"
 cmp -s "$W/afile" "$W/afile.before" || fail "$W/afile was changed"
 
@@ -231,14 +252,14 @@ usage_error "covsim: $DIR_MSG" "$BIN/covsim" run "$W/cfgdir"
 usage_error "covtrain: $DIR_MSG" "$BIN/covtrain" "$W/cfgdir" --out "$W/o"
 usage_error "covagent: $DIR_MSG" "$BIN/covagent" --id 0 "$W/cfgdir"
 usage_error "covrun: $DIR_MSG" "$BIN/covrun" "$W/cfgdir"
-[ -z "$VECTORS" ] || usage_error "covvectors: $DIR_MSG" \
+[ ! -x "$BIN/covvectors" ] || usage_error "covvectors: $DIR_MSG" \
   "$BIN/covvectors" "$W/cfgdir" --name n --skip 0 --steps 1
 usage_error "covsim: $NOPE_MSG" "$BIN/covsim" check "$NOPE"
 usage_error "covsim: $NOPE_MSG" "$BIN/covsim" run "$NOPE"
 usage_error "covtrain: $NOPE_MSG" "$BIN/covtrain" "$NOPE" --out "$W/o"
 usage_error "covagent: $NOPE_MSG" "$BIN/covagent" --id 0 "$NOPE"
 usage_error "covrun: $NOPE_MSG" "$BIN/covrun" "$NOPE"
-[ -z "$VECTORS" ] || usage_error "covvectors: $NOPE_MSG" \
+[ ! -x "$BIN/covvectors" ] || usage_error "covvectors: $NOPE_MSG" \
   "$BIN/covvectors" "$NOPE" --name n --skip 0 --steps 1
 [ ! -e "$W/o" ] || fail "a refused command line created $W/o"
 [ ! -e "$W/runs" ] || fail "a refused command line created $W/runs"

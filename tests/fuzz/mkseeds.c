@@ -12,6 +12,7 @@
 #include <string.h>
 #include <sys/stat.h>
 
+#include "cov/cli.h"
 #include "fuzz_node.h"
 
 #define NODES 3
@@ -97,12 +98,33 @@ static void save(const char *dir, const char *sub, const char *name, const strea
     printf("%s: %zu bytes\n", path, nfirst + s->n);
 }
 
+static const cov_cli_opt opts[] = {{0}};
+
+static const cov_cli_spec spec = {
+    .prog = "fuzz_mkseeds",
+    .synopsis = "fuzz_mkseeds DIR",
+    .about = "Writes the node fuzz targets' seeds into DIR (created): a short run of the\n"
+             "simulator and two drones over memq://, each node's input recorded.\n",
+    .opts = opts,
+    .footer = "Exit status: 0 written, 1 failed, 2 bad usage.\n",
+};
+
 int main(int argc, char **argv)
 {
-    if (argc != 2) {
-        fprintf(stderr, "usage: fuzz_mkseeds DIR\n");
-        return 2;
+    cov_cli cli;
+    cov_cli_init(&cli, &spec, argc, argv, NULL);
+    char *arg, *dir = NULL;
+    for (int id; (id = cov_cli_next(&cli, &arg)) != COV_CLI_END;) {
+        if (id == COV_CLI_EXIT)
+            return cli.status;
+        if (id == COV_CLI_ARG) {
+            if (dir)
+                return cov_cli_error(&cli, "unexpected argument '%s'", arg);
+            dir = arg;
+        }
     }
+    if (!dir)
+        return cov_cli_usage_error(&cli, "missing DIR");
     const cov_config *c = fuzz_node_config();
     static cov_node_opts o[NODES];
     cov_error e;
@@ -142,10 +164,10 @@ int main(int argc, char **argv)
         fprintf(stderr, "fuzz_mkseeds: the run failed (%d %d %d)\n", S.rc, D[0].rc, D[1].rc);
         return 1;
     }
-    save(argv[1], "simnode", "run", &out[0], NULL, 0);
+    save(dir, "simnode", "run", &out[0], NULL, 0);
     for (int i = 0; i < 2; i++) {
         uint8_t id = (uint8_t)i;
-        save(argv[1], "dronenode", i ? "drone1" : "drone0", &out[i + 1], &id, 1);
+        save(dir, "dronenode", i ? "drone1" : "drone0", &out[i + 1], &id, 1);
     }
     cov_simnode_fini(&S);
     for (int i = 0; i < 2; i++)

@@ -11,7 +11,7 @@
 # longer campaign is the same with a larger SECONDS (e.g. 3600). What a run
 # leaves is in build-fuzz/fuzz-runs/TARGET/: log, the corpus it grew, and
 # the input of a failure (crash-*, leak-*, timeout-*, oom-*), which
-# reproduces with build-fuzz/bin/fuzz_TARGET FILE; add it to the seed corpus
+# reproduces with build-fuzz/tests/bin/fuzz_TARGET FILE; add it to the seed corpus
 # as a regression once fixed.
 set -uo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
@@ -36,7 +36,7 @@ OUT="$ROOT/build-fuzz/fuzz-runs"
 failed=0
 printf '%-10s %12s  %s\n' target inputs result
 for t in "${TARGETS[@]}"; do
-  bin="$ROOT/build-fuzz/bin/fuzz_$t"
+  bin="$ROOT/build-fuzz/tests/bin/fuzz_$t"
   seeds="$ROOT/tests/fuzz/corpus/$t"
   if [ ! -x "$bin" ] || [ ! -d "$seeds" ]; then
     echo "run.sh: no target '$t' (or no tests/fuzz/corpus/$t)" >&2

@@ -3,8 +3,10 @@
  * well-formed messages from senders that do not exist. Test helper: a run
  * must ignore (and count) all of it and give the same result. It sends on the
  * run's main bus and its two hot-path buses (cov_lcm_open_buses), each
- * channel mostly on its own bus, one in four on any.
- *   covfuzz [--lcm-url URL] [--one-bus] [--mirror] [--seconds S] [--rate N] [--seed S] */
+ * channel mostly on its own bus, one in four on any. It never publishes on
+ * a default network: the URL is required (tests give the private
+ * namespace's).
+ *   covfuzz --lcm-url URL [--one-bus] [--mirror] [--seconds S] [--rate N] [--seed S] */
 #define _POSIX_C_SOURCE 200809L
 #include <stdint.h>
 #include <stdio.h>
@@ -16,6 +18,7 @@
 
 #include "cov/rng.h"
 #include "cov/ckpt.h"
+#include "cov/cli.h"
 #include "cov/node.h"
 #include "cov_action_t.h"
 #include "cov_digest_t.h"
@@ -132,6 +135,29 @@ static int corrupt(cov_rng *r, const heard *h, unsigned char *buf, int cap)
     }
 }
 
+enum { OPT_URL = 1, OPT_ONE_BUS, OPT_MIRROR, OPT_SECONDS, OPT_RATE, OPT_SEED };
+
+static const cov_cli_opt opts[] = {
+    {"lcm-url", COV_CLI_VALUE, OPT_URL, "URL", "the LCM network to disturb (required)"},
+    {"one-bus", COV_CLI_FLAG, OPT_ONE_BUS, NULL, "only the URL's bus (not the hot path's)"},
+    {"mirror", COV_CLI_FLAG, OPT_MIRROR, NULL,
+     "also send corrupted copies of the real messages it hears"},
+    {"seconds", COV_CLI_VALUE, OPT_SECONDS, "S", "for how long (default 3)"},
+    {"rate", COV_CLI_VALUE, OPT_RATE, "N", "messages a second (default 2000)"},
+    {"seed", COV_CLI_VALUE, OPT_SEED, "S", "the random bytes' seed (default 1)"},
+    {0},
+};
+
+static const cov_cli_spec spec = {
+    .prog = "covfuzz",
+    .synopsis = "covfuzz --lcm-url URL [--one-bus] [--mirror] [--seconds S] [--rate N]\n"
+                "        [--seed S]",
+    .about = "Test only: publishes malformed and foreign messages on every channel of a\n"
+             "run's network (the URL's bus and the hot path's), which the run must ignore.\n",
+    .opts = opts,
+    .footer = "Exit status: 0 done, 1 LCM failed, 2 bad usage.\n",
+};
+
 int main(int argc, char **argv)
 {
     const char *url = NULL;
@@ -139,27 +165,44 @@ int main(int argc, char **argv)
     long rate = 2000;
     uint64_t seed = 1;
     int mirror = 0, one_bus = 0;
-    for (int i = 1; i < argc; i++) {
-        if (!strcmp(argv[i], "--mirror")) {
-            mirror = 1;
-            continue;
-        }
-        if (!strcmp(argv[i], "--one-bus")) {
-            one_bus = 1;
-            continue;
-        }
-        if (i + 1 >= argc)
+    cov_cli cli;
+    cov_cli_init(&cli, &spec, argc, argv, NULL);
+    char *arg;
+    for (int id; (id = cov_cli_next(&cli, &arg)) != COV_CLI_END;) {
+        long l;
+        switch (id) {
+        case COV_CLI_EXIT:
+            return cli.status;
+        case COV_CLI_ARG:
+            return cov_cli_error(&cli, "unexpected argument '%s'", arg);
+        case OPT_URL:
+            url = arg;
             break;
-        if (!strcmp(argv[i], "--lcm-url"))
-            url = argv[i + 1];
-        else if (!strcmp(argv[i], "--seconds"))
-            seconds = atof(argv[i + 1]);
-        else if (!strcmp(argv[i], "--rate"))
-            rate = atol(argv[i + 1]);
-        else if (!strcmp(argv[i], "--seed"))
-            seed = strtoull(argv[i + 1], NULL, 10);
-        i++;
+        case OPT_ONE_BUS:
+            one_bus = 1;
+            break;
+        case OPT_MIRROR:
+            mirror = 1;
+            break;
+        case OPT_SECONDS:
+            if (cov_cli_int(&cli, "--seconds", arg, 1, 100000, "seconds", &l))
+                return COV_EXIT_REFUSED;
+            seconds = (double)l;
+            break;
+        case OPT_RATE:
+            if (cov_cli_int(&cli, "--rate", arg, 1, 1000000, "a rate", &l))
+                return COV_EXIT_REFUSED;
+            rate = l;
+            break;
+        case OPT_SEED:
+            if (cov_parse_u64(arg, &seed))
+                return cov_cli_error(&cli, "--seed: '%s' is not a seed (0 .. 2^64-1)", arg);
+            break;
+        }
     }
+    if (!url)
+        return cov_cli_usage_error(&cli, "missing --lcm-url (covfuzz never disturbs a default "
+                                   "network)");
     /* the run's buses: the main one and, unless --one-bus, the hot path's */
     cov_node_opts o;
     cov_node_default_opts(&o);

@@ -23,6 +23,7 @@
 #include <lcm/eventlog.h>
 
 #include "cov/ckpt.h"
+#include "cov/cli.h"
 #include "cov/learn.h"
 #include "cov/evlog.h"
 #include "cov/runlog.h"
@@ -275,33 +276,68 @@ static int compare(const char *what, msgs *a, msgs *b)
     return 0;
 }
 
+enum { OPT_COUNT = 1, OPT_GARBAGE_OK };
+
+static const cov_cli_opt opts[] = {
+    {"count", COV_CLI_FLAG, OPT_COUNT, NULL,
+     "print one log's events per channel, its summaries that do\nnot decode and whether its run "
+     "message is valid"},
+    {"garbage-ok", COV_CLI_FLAG, OPT_GARBAGE_OK, NULL,
+     "skip summaries and run messages that do not decode or\ncome from a stranger"},
+    {0},
+};
+
+static const cov_cli_spec spec = {
+    .prog = "covlogcmp",
+    .synopsis = "covlogcmp [--garbage-ok] A.lcm B.lcm | covlogcmp --count A.lcm",
+    .about = "Test helper: compares the learning results two LCM logs recorded (their\n"
+             "COV_RUN, COV_EPISODE and COV_EVAL messages, the run ids set to 0).\n",
+    .opts = opts,
+    .footer = "Exit status: 0 the same (or --count: readable), 1 they differ or a log is\n"
+              "damaged, 2 bad usage.\n",
+};
+
 int main(int argc, char **argv)
 {
     msgs ea = {0}, va = {0}, eb = {0}, vb = {0};
     run_msg ra = {0}, rb = {0};
-    if (argc > 1 && !strcmp(argv[1], "--garbage-ok")) {
-        garbage_ok = 1;
-        argc--;
-        argv++;
+    cov_cli cli;
+    cov_cli_init(&cli, &spec, argc, argv, NULL);
+    char *arg, *path[2] = {NULL, NULL};
+    int count = 0, npath = 0;
+    for (int id; (id = cov_cli_next(&cli, &arg)) != COV_CLI_END;) {
+        switch (id) {
+        case COV_CLI_EXIT:
+            return cli.status;
+        case COV_CLI_ARG:
+            if (npath == 2)
+                return cov_cli_error(&cli, "unexpected argument '%s'", arg);
+            path[npath++] = arg;
+            break;
+        case OPT_COUNT:
+            count = 1;
+            break;
+        case OPT_GARBAGE_OK:
+            garbage_ok = 1;
+            break;
+        }
     }
-    if (argc == 3 && !strcmp(argv[1], "--count"))
-        return read_log(argv[2], &ea, &va, &ra, 1) ? 1 : 0;
-    if (argc != 3) {
-        fprintf(stderr, "usage: covlogcmp A.lcm B.lcm | covlogcmp --count A.lcm\n");
-        return 2;
-    }
-    int bad = read_log(argv[1], &ea, &va, &ra, 0) + read_log(argv[2], &eb, &vb, &rb, 0);
+    if (count && npath == 1)
+        return read_log(path[0], &ea, &va, &ra, 1) ? 1 : 0;
+    if (count || npath != 2)
+        return cov_cli_usage_error(&cli, count ? "--count reads one log" : "two logs are compared");
+    int bad = read_log(path[0], &ea, &va, &ra, 0) + read_log(path[1], &eb, &vb, &rb, 0);
     if (bad) {
         fprintf(stderr, "covlogcmp: %d summaries do not decode\n", bad);
         return 1;
     }
     if (ea.n == 0) {
-        fprintf(stderr, "covlogcmp: %s has no COV_EPISODE message\n", argv[1]);
+        fprintf(stderr, "covlogcmp: %s has no COV_EPISODE message\n", path[0]);
         return 1;
     }
     for (int k = 0; k < 2; k++) {
         if ((k ? rb : ra).have != 1) {
-            fprintf(stderr, "covlogcmp: %s has no COV_RUN message\n", argv[1 + k]);
+            fprintf(stderr, "covlogcmp: %s has no COV_RUN message\n", path[k]);
             return 1;
         }
     }

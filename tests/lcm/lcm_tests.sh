@@ -6,6 +6,11 @@
 #       tworuns | covrunkilled | buses | replay | java | ...
 set -u
 CASE=$1; BIN=$2; SRC=$3
+# the tests' own programs (covlogcmp, covfuzz, pilcheck): <build>/tests/bin
+TBIN="$(dirname "$BIN")/tests/bin"
+# the network of the fuzzing cases, given to the run and to covfuzz alike
+# (covfuzz never publishes on a default network)
+URL="udpm://239.255.76.67:7671?ttl=0&recv_buf_size=4194304"
 CFG="$SRC/experiments/exp2-foi.ini"
 SHORT="--episodes 80 --set change.episode=40"
 W=$(mktemp -d /tmp/covtest-lcm-XXXXXX)
@@ -75,7 +80,7 @@ reference() {
   "$BIN/covtrain" "$CFG" $SHORT --out "$W/ref" --quiet >/dev/null || fail "covtrain"
 }
 same_as_reference() { # DIR [covlogcmp option]
-  "$BIN/covlogcmp" ${2:-} "$W/ref/log.lcm" "$1/log.lcm" || fail "logs differ from covtrain"
+  "$TBIN/covlogcmp" ${2:-} "$W/ref/log.lcm" "$1/log.lcm" || fail "logs differ from covtrain"
   cmp "$W/ref/theta.ckpt" "$1/theta.ckpt" || fail "checkpoints differ from covtrain"
 }
 
@@ -84,7 +89,7 @@ equal)
   reference
   "$BIN/covrun" "$CFG" $SHORT --out "$W/mp" --quiet >"$W/out.txt" 2>&1 || { cat "$W/out.txt"; fail "covrun"; }
   same_as_reference "$W/mp"
-  "$BIN/covlogcmp" --count "$W/mp/log.lcm" >"$W/count.txt" || fail "log unreadable"
+  "$TBIN/covlogcmp" --count "$W/mp/log.lcm" >"$W/count.txt" || fail "log unreadable"
   # the log describes its run: one COV_RUN from the simulator, the same as covtrain's
   grep -q "^COV_RUN: 1$" "$W/count.txt" || fail "expected exactly one COV_RUN in the log"
   grep -q "^run_message: valid$" "$W/count.txt" || fail "the COV_RUN message is not valid"
@@ -111,9 +116,9 @@ loss)
 fuzz)
   reference
   # fuzzing for as long as the run lasts (--seconds only bounds a hang)
-  "$BIN/covfuzz" --seconds 300 --rate 3000 >"$W/fuzz.txt" 2>&1 &
+  "$TBIN/covfuzz" --lcm-url "$URL" --seconds 300 --rate 3000 >"$W/fuzz.txt" 2>&1 &
   FZ=$!; BG="$BG $FZ"
-  "$BIN/covrun" "$CFG" $SHORT --out "$W/mp" >"$W/out.txt" 2>&1 || { cat "$W/out.txt"; fail "covrun under fuzzing"; }
+  "$BIN/covrun" "$CFG" $SHORT --lcm-url "$URL" --out "$W/mp" >"$W/out.txt" 2>&1 || { cat "$W/out.txt"; fail "covrun under fuzzing"; }
   alive $FZ || { cat "$W/fuzz.txt"; fail "covfuzz ended before the run"; }
   kill $FZ; wait $FZ 2>/dev/null
   grep -q "ignored [1-9][0-9]* malformed" "$W/out.txt" || { cat "$W/out.txt"; fail "no malformed message was counted"; }
@@ -142,7 +147,7 @@ resume_int|resume_kill)
   "$BIN/covrun" --resume "$W/mp" >"$W/out2.txt" 2>&1 || { cat "$W/out2.txt"; fail "covrun --resume"; }
   cmp "$W/ref/theta.ckpt" "$W/mp/theta.ckpt" || fail "the resumed run's theta differs from covtrain's"
   cat "$W"/mp/log.lcm "$W"/mp/log.[0-9]*.lcm >"$W/joined.lcm"
-  "$BIN/covlogcmp" "$W/ref/log.lcm" "$W/joined.lcm" || fail "the joined log differs from covtrain's"
+  "$TBIN/covlogcmp" "$W/ref/log.lcm" "$W/joined.lcm" || fail "the joined log differs from covtrain's"
   for k in episodes: convergence_5: reconvergence_5: greedy_success_400:; do
     a=$(grep "^$k" "$W/ref/summary.txt"); b=$(grep "^$k" "$W/mp/summary.txt")
     [ "$a" = "$b" ] || fail "summary: '$a' against '$b'"
@@ -163,7 +168,7 @@ replaylive)
   rc=$?
   kill $LP 2>/dev/null
   [ $rc -eq 0 ] || { cat "$W/out.txt"; fail "covrun exit status $rc during a replay"; }
-  "$BIN/covlogcmp" --count "$W/mp/log.lcm" >"$W/count.txt"
+  "$TBIN/covlogcmp" --count "$W/mp/log.lcm" >"$W/count.txt"
   grep -q "^COV_EPISODE: \(8[1-9]\|9[0-9]\|[1-9][0-9][0-9]\)" "$W/count.txt" || { cat "$W/count.txt"; fail "the replay did not reach the log (the test proves nothing)"; }
   same_as_reference "$W/mp"
   "$BIN/covtrain" "$CFG" $SHORT --out "$W/ref2" --quiet >/dev/null
@@ -180,9 +185,9 @@ inject)
   # (1,500 episodes: the run goes on well after the second memory sample at
   # episode 450, so every process is still there to be sampled)
   "$BIN/covtrain" "$CFG" --episodes 1500 --out "$W/ref" --quiet >/dev/null || fail "covtrain"
-  "$BIN/covfuzz" --mirror --seconds 300 --rate 3000 >"$W/fuzz.txt" 2>&1 &
+  "$TBIN/covfuzz" --lcm-url "$URL" --mirror --seconds 300 --rate 3000 >"$W/fuzz.txt" 2>&1 &
   FZ=$!; BG="$BG $FZ"
-  "$BIN/covrun" "$CFG" --episodes 1500 --out "$W/mp" >"$W/out.txt" 2>&1 &
+  "$BIN/covrun" "$CFG" --episodes 1500 --lcm-url "$URL" --out "$W/mp" >"$W/out.txt" 2>&1 &
   RUN=$!; BG="$BG $RUN"
   wait_for -p $RUN "episode 50" grep -q "covsim: episode 50/" "$W/out.txt" || { cat "$W/out.txt"; fail "no progress"; }
   rss() { for p in $(pgrep -P $RUN -f "covsim run|covagent"); do echo "$p $(awk '/^VmRSS/ {print $2}' /proc/$p/status 2>/dev/null)"; done; }
@@ -292,7 +297,7 @@ sigint)
   rc=$?
   [ $rc -eq 130 ] || { cat "$W/out.txt"; fail "covrun exit status $rc, expected 130"; }
   for p in $kids; do kill -0 $p 2>/dev/null && fail "process $p left behind"; done
-  "$BIN/covlogcmp" --count "$W/mp/log.lcm" >"$W/count.txt" || { cat "$W/count.txt"; fail "log not intact"; }
+  "$TBIN/covlogcmp" --count "$W/mp/log.lcm" >"$W/count.txt" || { cat "$W/count.txt"; fail "log not intact"; }
   grep -q "^COV_EPISODE: [1-9]" "$W/count.txt" || { cat "$W/out.txt" "$W/count.txt"; fail "no episode in the log"; }
   grep -q "^undecodable_summaries: 0$" "$W/count.txt" || { cat "$W/count.txt"; fail "a corrupt summary in the log"; }
   ;;
@@ -345,7 +350,7 @@ buses)
   wait_for -p $LG "the recorder's log file" test -f "$W/main.lcm" || fail "covlog did not start"
   "$BIN/covrun" "$CFG" $SHORT --out "$W/mp" --quiet --no-logger >"$W/out.txt" 2>&1 || { cat "$W/out.txt"; fail "covrun"; }
   kill -INT $LG; wait $LG || fail "covlog exit status"
-  "$BIN/covlogcmp" --count "$W/main.lcm" >"$W/count.txt" || fail "log unreadable"
+  "$TBIN/covlogcmp" --count "$W/main.lcm" >"$W/count.txt" || fail "log unreadable"
   for ch in COV_HEARTBEAT COV_EPISODE COV_DIGEST; do
     grep -q "^$ch: [1-9]" "$W/count.txt" || { cat "$W/count.txt"; fail "no $ch on the main bus"; }
   done
@@ -355,7 +360,7 @@ buses)
   cmp "$W/ref/theta.ckpt" "$W/mp/theta.ckpt" || fail "checkpoints differ from covtrain"
   "$BIN/covrun" "$CFG" $SHORT --out "$W/one" --quiet --one-bus >"$W/out.txt" 2>&1 || { cat "$W/out.txt"; fail "covrun --one-bus"; }
   same_as_reference "$W/one"
-  "$BIN/covlogcmp" --count "$W/one/log.lcm" >"$W/count.txt" || fail "log unreadable"
+  "$TBIN/covlogcmp" --count "$W/one/log.lcm" >"$W/count.txt" || fail "log unreadable"
   for ch in COV_STATE COV_ACTION; do
     grep -q "^$ch: [1-9]" "$W/count.txt" || fail "no $ch in the --one-bus log"
   done
@@ -373,7 +378,7 @@ replay)
   wait_for -p $LG "whole replay in covlog's log" eval '[ $(wc -c <"$W/replayed.lcm") -ge $(wc -c <"$W/ref/log.lcm") ]' \
     || fail "covlog recorded $(wc -c <"$W/replayed.lcm") of $(wc -c <"$W/ref/log.lcm") bytes"
   kill -INT $LG; wait $LG || fail "covlog"
-  "$BIN/covlogcmp" "$W/ref/log.lcm" "$W/replayed.lcm" || fail "the replay differs"
+  "$TBIN/covlogcmp" "$W/ref/log.lcm" "$W/replayed.lcm" || fail "the replay differs"
   ;;
 java)
   "$BIN/covrun" "$CFG" $SHORT --out "$W/mp" --quiet >"$W/out.txt" 2>&1 || { cat "$W/out.txt"; fail "covrun"; }

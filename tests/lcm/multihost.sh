@@ -15,6 +15,8 @@
 # namespace it creates is removed on exit (their names are unique per run).
 set -u -f
 CASE=$1; BIN=$2; SRC=$3
+# the tests' own programs (covlogcmp, covfuzz, pilcheck): <build>/tests/bin
+TBIN="$(dirname "$BIN")/tests/bin"
 CFG="$SRC/experiments/exp2-foi.ini"
 SHORT="--episodes 200 --set change.episode=100"
 GROUP=239.255.76.67; PORT=7667
@@ -160,7 +162,7 @@ simrejoin)
     "$W/covsim-rejoin.err" || fail "the simulator did not recover the run"
   ;;
 esac
-"$BIN/covlogcmp" "$W/ref/log.lcm" "$W/mh/log.lcm" || fail "the log differs from covtrain's"
+"$TBIN/covlogcmp" "$W/ref/log.lcm" "$W/mh/log.lcm" || fail "the log differs from covtrain's"
 cmp "$W/ref/theta.ckpt" "$W/mh/theta.ckpt" || fail "theta differs from covtrain's"
 [ "${VERBOSE:-0}" = 1 ] && show
 echo "ok (multihost $CASE)"

@@ -22,6 +22,8 @@
 #       empty and rejoins from it; theta and the joined log are covtrain's)
 set -u
 CASE=$1; BIN=$2; SRC=$3
+# the tests' own programs (covlogcmp, covfuzz, pilcheck): <build>/tests/bin
+TBIN="$(dirname "$BIN")/tests/bin"
 CFG="$SRC/experiments/exp1-baseline.ini"
 W=$(mktemp -d /tmp/covtest-pil-XXXXXX)
 trap 'rm -rf "$W"' EXIT
@@ -64,7 +66,7 @@ if [ "$CASE" = rejoin ] || [ "$CASE" = fwrejoin ]; then
     kill -0 "$QE" 2>/dev/null && [ "$(sed -n 's/^State:[[:space:]]*\([A-Z]\).*/\1/p' /proc/$QE/status 2>/dev/null)" != Z ] \
       && fail "the first QEMU was left behind"
   fi
-  "$BIN/covlogcmp" "$W/ref/log.lcm" "$W/pil/log.lcm" || fail "the log differs from covtrain's after the rejoin"
+  "$TBIN/covlogcmp" "$W/ref/log.lcm" "$W/pil/log.lcm" || fail "the log differs from covtrain's after the rejoin"
   cmp "$W/ref/theta.ckpt" "$W/pil/theta.ckpt" || fail "the checkpoint differs from covtrain's after the rejoin"
   echo "ok (pil $CASE)"
   exit 0
@@ -94,7 +96,7 @@ if [ "$CASE" = resume ]; then
     || { cat "$W/out2.txt"; fail "the firmware did not rejoin at the checkpoint's episode"; }
   cmp "$W/ref/theta.ckpt" "$W/pil/theta.ckpt" || fail "the resumed run's theta differs from covtrain's"
   cat "$W"/pil/log.lcm "$W"/pil/log.[0-9]*.lcm >"$W/joined.lcm"
-  "$BIN/covlogcmp" "$W/ref/log.lcm" "$W/joined.lcm" || fail "the joined log differs from covtrain's"
+  "$TBIN/covlogcmp" "$W/ref/log.lcm" "$W/joined.lcm" || fail "the joined log differs from covtrain's"
   echo "ok (pil $CASE)"
   exit 0
 fi
@@ -128,9 +130,9 @@ corrupt) ARGS="--episodes 3"; EXTRA="--pil-corrupt 0.02" ;;
 esac
 "$BIN/covtrain" "$CFG" $ARGS --out "$W/ref" --quiet >/dev/null || fail "covtrain"
 "$BIN/covrun" "$CFG" $ARGS --pil 1 $EXTRA --out "$W/pil" >"$W/out.txt" 2>&1 || { cat "$W/out.txt"; fail "covrun --pil 1"; }
-"$BIN/covlogcmp" "$W/ref/log.lcm" "$W/pil/log.lcm" || { cat "$W/out.txt"; fail "the PIL run's log differs from covtrain's"; }
+"$TBIN/covlogcmp" "$W/ref/log.lcm" "$W/pil/log.lcm" || { cat "$W/out.txt"; fail "the PIL run's log differs from covtrain's"; }
 cmp "$W/ref/theta.ckpt" "$W/pil/theta.ckpt" || fail "the PIL run's checkpoint differs from covtrain's"
-"$BIN/pilcheck" "$W/pil/log.lcm" "$W/ref/theta.ckpt" 1 "$(cat "$W/pil/run.id")" || fail "the firmware's final theta differs"
+"$TBIN/pilcheck" "$W/pil/log.lcm" "$W/ref/theta.ckpt" 1 "$(cat "$W/pil/run.id")" || fail "the firmware's final theta differs"
 # the target's figures: one decision per env step, counted on the target
 T="$W/pil/target.txt"
 [ -s "$T" ] || { cat "$W/out.txt"; fail "no target figures"; }

@@ -8,36 +8,61 @@
 #include <string.h>
 
 #include "cov/ckpt.h"
+#include "cov/cli.h"
 #include "cov/evlog.h"
 #include "cov/seal.h"
 #include "cov/wire.h"
 #include "cov_theta_t.h"
 
+static const cov_cli_opt opts[] = {{0}};
+
+static const cov_cli_spec spec = {
+    .prog = "pilcheck",
+    .synopsis = "pilcheck LOG CKPT DRONE RUN",
+    .about = "Test helper: the final theta drone DRONE published on COV_THETA in LOG (run\n"
+             "id RUN) must equal its copy in the checkpoint CKPT, bit for bit.\n",
+    .opts = opts,
+    .footer = "Exit status: 0 equal, 1 they differ or a file is damaged, 2 bad usage.\n",
+};
+
 int main(int argc, char **argv)
 {
-    if (argc != 5) {
-        fprintf(stderr, "usage: pilcheck LOG CKPT DRONE RUN\n");
-        return 2;
+    cov_cli cli;
+    cov_cli_init(&cli, &spec, argc, argv, NULL);
+    char *arg, *pos[4];
+    int npos = 0;
+    for (int id; (id = cov_cli_next(&cli, &arg)) != COV_CLI_END;) {
+        if (id == COV_CLI_EXIT)
+            return cli.status;
+        if (id == COV_CLI_ARG) {
+            if (npos == 4)
+                return cov_cli_error(&cli, "unexpected argument '%s'", arg);
+            pos[npos++] = arg;
+        }
     }
-    int drone = atoi(argv[3]);
-    long long run = strtoll(argv[4], NULL, 10);
-    if (drone < 0 || drone >= COV_MAX_DRONES)
-        return 2;
+    if (npos != 4)
+        return cov_cli_usage_error(&cli, "LOG CKPT DRONE RUN: %d of the 4 given", npos);
+    long drone_l, run_l;
+    if (cov_cli_int(&cli, "DRONE", pos[2], 0, COV_MAX_DRONES - 1, "a drone id", &drone_l) ||
+        cov_cli_int(&cli, "RUN", pos[3], 0, INT64_MAX, "a run id", &run_l))
+        return COV_EXIT_REFUSED;
+    int drone = (int)drone_l;
+    long long run = run_l;
     static cov_real th[COV_MAX_DRONES][COV_THETA_MAX];
     cov_real *tp[COV_MAX_DRONES];
     for (int j = 0; j < COV_MAX_DRONES; j++)
         tp[j] = th[j];
     cov_ckpt_state st;
     cov_error e;
-    if (cov_ckpt_read(argv[2], &st, tp, &e)) {
+    if (cov_ckpt_read(pos[1], &st, tp, &e)) {
         fprintf(stderr, "pilcheck: %s\n", e.msg);
         return 2;
     }
     if (drone >= st.n) {
-        fprintf(stderr, "pilcheck: %s has %d drones\n", argv[2], st.n);
+        fprintf(stderr, "pilcheck: %s has %d drones\n", pos[1], st.n);
         return 2;
     }
-    cov_evlog_reader *r = cov_evlog_reader_open(argv[1], &e);
+    cov_evlog_reader *r = cov_evlog_reader_open(pos[0], &e);
     if (!r) {
         fprintf(stderr, "pilcheck: %s\n", e.msg);
         return 2;
@@ -68,7 +93,7 @@ int main(int argc, char **argv)
     }
     cov_evlog_reader_close(r);
     if (parts < 0) {
-        fprintf(stderr, "pilcheck: %s: no final COV_THETA of drone %d in run %lld\n", argv[1],
+        fprintf(stderr, "pilcheck: %s: no final COV_THETA of drone %d in run %lld\n", pos[0],
                 drone, run);
         return 1;
     }
@@ -79,7 +104,7 @@ int main(int argc, char **argv)
         }
         if (memcmp(&got[k], &th[drone][k], sizeof(cov_real))) {
             fprintf(stderr, "pilcheck: theta_%d[%d]: %.9g published, %.9g in %s\n", drone, k,
-                    (double)got[k], (double)th[drone][k], argv[2]);
+                    (double)got[k], (double)th[drone][k], pos[1]);
             return 1;
         }
     }
@@ -88,6 +113,6 @@ int main(int argc, char **argv)
         return 1;
     }
     printf("pilcheck: drone %d's final theta (%d entries, %d part(s) of %d seen) equals %s "
-           "bit for bit\n", drone, st.theta_len, seen, parts, argv[2]);
+           "bit for bit\n", drone, st.theta_len, seen, parts, pos[1]);
     return 0;
 }
