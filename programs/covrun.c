@@ -95,7 +95,8 @@ static const cov_cli_opt opts[] = {
      "this run's id (default: drawn at random): every message\ncarries it, other runs' are ignored"},
     {"drop", COV_CLI_VALUE, COV_NODE_OPT_DROP, "F",
      "test only: every process drops F of the messages it\nreceives"},
-    {"quiet", COV_CLI_FLAG, COV_NODE_OPT_QUIET, NULL, "no progress output, no summary on stdout"},
+    {"quiet", COV_CLI_FLAG, COV_NODE_OPT_QUIET, NULL,
+     "no progress output (the closing summary is still printed)"},
     {"pil", COV_CLI_VALUE, OPT_PIL, "I",
      "processor in the loop: drone I (1 .. drones - 1) is the\n"
      "Cortex-M4F firmware under QEMU (covbridge, covpil-m4.elf);\n"
@@ -990,13 +991,11 @@ int main(int argc, char **argv)
             if (s1 > 0)
                 fprintf(stderr, "covrun: warning: the log lacks episodes (the recorder was "
                         "down or stopped): log_missing_episodes in %s\n", sum);
-            if (!quiet) {
-                printf("summary of %s (%s):\n", c.name, c.path);
-                summarise(&c, out, segments, stdout, wall);
-            }
+            printf("summary of %s (%s):\n", c.name, c.path);
+            summarise(&c, out, segments, stdout, wall);
         }
     }
-    if (rc == 0 && pil > 0 && !quiet) {
+    if (rc == 0 && pil > 0) {
         /* the target's figures, as its bridge wrote them */
         FILE *f = fopen(target_txt, "r");
         char line[512];
