@@ -149,18 +149,34 @@ static void plan(const struct cov_agent_ws *w, const cov_agent_params *p, int nj
     P->total = at;
 }
 
-size_t cov_agent_mem_size(const cov_agent_params *p)
+int cov_agent_mem_parts(const cov_agent_params *p, cov_agent_mem *m)
 {
+    memset(m, 0, sizeof *m);
     if (!p || !params_ok(p))
-        return 0;
+        return -1;
     const int nj = cov_joint_count(p->n);
     struct cov_agent_ws w;
     layout(&w, p, nj);
     if (w.theta_len > COV_THETA_MAX)
-        return 0;
+        return -1;
     ws_plan P;
     plan(&w, p, nj, &P);
-    return P.total;
+    m->total = P.total;
+    m->fixed = P.lc;
+    m->geometry = (P.theta - P.lc) + (P.ce - P.gidx);
+    m->theta = P.vcell - P.theta;
+    m->map = P.hist - P.vcell;
+    m->trace = P.payoff - P.hist;
+    m->decision = P.tab - P.payoff;
+    m->tables = P.gidx - P.tab;
+    m->lp = P.total - P.ce;
+    return 0;
+}
+
+size_t cov_agent_mem_size(const cov_agent_params *p)
+{
+    cov_agent_mem m;
+    return cov_agent_mem_parts(p, &m) ? 0 : m.total;
 }
 
 cov_agent_status cov_agent_init(cov_agent *a, const cov_agent_params *p, void *mem, size_t size)

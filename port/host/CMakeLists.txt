@@ -13,7 +13,7 @@ if(NOT COV_REAL_DOUBLE)
 endif()
 
 add_executable(covsize covsize.c)
-target_link_libraries(covsize PRIVATE cov_agent cov_files)
+target_link_libraries(covsize PRIVATE cov_learn)
 
 if(NOT COV_REAL_DOUBLE)
   add_test(NAME port_vectors_current

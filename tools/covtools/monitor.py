@@ -51,7 +51,7 @@ BAR_CHARS = ".#"  # tqdm's bar: '.' to go, '#' done
 
 def parse(argv):
     import argparse
-    ap = ArgParser(prog=PROG, description=__doc__.split("\n\n", 1)[1],
+    ap = ArgParser(prog=PROG, description=__doc__.split("\n\n", 2)[2],
                    formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--url", default=None,
                     help="LCM URL (default $LCM_DEFAULT_URL, else the nodes' default, "

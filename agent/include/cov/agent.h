@@ -182,6 +182,21 @@ void cov_agent_params_paper(cov_agent_params *p, int id, int n, int nx, int ny, 
  * of the shipped configurations (covsize prints them). */
 size_t cov_agent_mem_size(const cov_agent_params *p);
 
+/* The workspace's parts (bytes; total as cov_agent_mem_size, alignment
+ * included); 0, or -1 if p is not valid. */
+typedef struct cov_agent_mem {
+    size_t total;
+    size_t fixed;      /* the layout, the map's bits */
+    size_t geometry;   /* improved: two states' geometry (and their 6^n parts) */
+    size_t theta;      /* theta and the replicas */
+    size_t map;        /* view: the mapped field cells per position */
+    size_t trace;      /* lambda: the eligibility trace */
+    size_t decision;   /* the stage game, its distribution, the candidates */
+    size_t tables;     /* improved: the per-state tables */
+    size_t lp;         /* the LP's workspace (cov_ce_ws) */
+} cov_agent_mem;
+int cov_agent_mem_parts(const cov_agent_params *p, cov_agent_mem *m);
+
 /* Sets theta_j = 0 for all j, steps = 0, seeds the correlation device with
  * (shared_seed, COV_STREAM_SHARED), the workspace in mem (size bytes, at
  * least cov_agent_mem_size(p), 8-byte aligned; the caller's until the agent
