@@ -206,7 +206,10 @@ exact_error "covrun: unexpected argument 'extra'" "$BIN/covrun" "$E1" extra
 exact_error "covlog: unexpected argument 'b.lcm'" "$BIN/covlog" a.lcm b.lcm
 usage_error "covce: unexpected argument 'game.txt'" "$BIN/covce" game.txt
 exact_error "covbench sim: unexpected argument 'extra'" "$BIN/covbench" sim extra
-exact_error "covsize: unexpected argument 'extra'" "$BIN/covsize" extra
+exact_error "covsize: unexpected argument 'extra'" "$BIN/covsize" "$E1" extra
+expect 2 "extra: cannot open configuration" "$BIN/covsize" extra
+"$BIN/covsize" "$E1" --method improved >"$W/size" || fail "covsize CONFIG"
+grep -q "one drone's agent: [0-9]* bytes" "$W/size" || { cat "$W/size"; fail "covsize CONFIG: no agent size"; }
 exact_error "covsim check: missing CONFIG (see covsim check --help)" "$BIN/covsim" check
 exact_error "covsim run: missing CONFIG (see covsim run --help)" "$BIN/covsim" run --quiet
 exact_error "covtrain: missing CONFIG (see covtrain --help)" "$BIN/covtrain" --out "$W/o"
