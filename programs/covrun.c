@@ -285,6 +285,23 @@ static const char *describe(const child *k, char *buf, size_t size)
     return buf;
 }
 
+/* No other run in the folder while this one lives: a second covrun --resume
+ * DIR, covrun --force, covtrain --out DIR refuse at once (cov_out_lock). 0,
+ * or the exit status. */
+static int take_lock(const char *out, int *lock)
+{
+    cov_error e;
+    long stale;
+    if (cov_out_lock(out, "covrun", lock, &stale, &e)) {
+        fprintf(stderr, "covrun: %s\n", e.msg);
+        return cov_exit_of(&e);
+    }
+    if (stale)
+        fprintf(stderr, "covrun: note: %s/.lock named process %ld, which is gone: taking the "
+                "folder over\n", out, stale);
+    return 0;
+}
+
 static int file_exists(const char *p)
 {
     struct stat sb;
@@ -587,7 +604,7 @@ int main(int argc, char **argv)
     if (mkdir(out, 0777) != 0 && errno != EEXIST) {
         fprintf(stderr, "covrun: %s: cannot create output directory: %s\n", out,
                 strerror(errno));
-        return 2;
+        return COV_EXIT_FAILED;
     }
     char log[COV_PATH_MAX + 32], ckpt[COV_PATH_MAX + 16], sum[COV_PATH_MAX + 16];
     snprintf(log, sizeof log, "%s/log.lcm", out);
@@ -595,6 +612,7 @@ int main(int argc, char **argv)
     snprintf(sum, sizeof sum, "%s/summary.txt", out);
     snprintf(runini, sizeof runini, "%s/run.ini", out);
     snprintf(runidf, sizeof runidf, "%s/run.id", out);
+    int lock = -1; /* the folder's (take_lock) */
     int segments = 1; /* log.lcm, log.1.lcm, ...: the recorder's files of this run */
     if (resume) {
         if (!file_exists(ckpt)) {
@@ -602,6 +620,31 @@ int main(int argc, char **argv)
                     "its first)\n", resume, ckpt);
             return 2;
         }
+        /* the checkpoint checked as the nodes will check it, before anything
+         * starts or is written: a refused resume leaves no file behind */
+        cov_agent a;
+        cov_agent_params ap;
+        cov_agent_params_from(&c, 0, &ap);
+        cov_ckpt_state st;
+        if (cov_agent_new(&a, &ap) != COV_AGENT_OK) {
+            fprintf(stderr, "covrun: out of memory\n");
+            return COV_EXIT_FAILED;
+        }
+        int bad = cov_ckpt_load_agent(ckpt, &c, &a, 1, &st, &e);
+        cov_agent_free(&a);
+        if (bad) {
+            fprintf(stderr, "covrun: --resume %s: %s\n", resume, e.msg);
+            return cov_exit_of(&e);
+        }
+        if (st.episodes_done >= c.episodes) {
+            fprintf(stderr, "covrun: --resume %s: already %d episodes trained; "
+                    "experiment.episodes is %d (raise it with --episodes)\n", resume,
+                    st.episodes_done, c.episodes);
+            return COV_EXIT_REFUSED;
+        }
+        /* (checked before the lock: a refused resume leaves no file behind) */
+        if ((ost = take_lock(out, &lock)) != 0)
+            return ost;
         /* the recorder continues in the next free segment; the old ones stay */
         if (file_exists(log)) {
             for (;; segments++) {
@@ -611,6 +654,8 @@ int main(int argc, char **argv)
             }
             segments++;
         }
+    } else if ((ost = take_lock(out, &lock)) != 0) {
+        return ost;
     } else if (file_exists(log) || file_exists(ckpt)) {
         if (!force) {
             fprintf(stderr, "covrun: %s exists: choose another --out, continue it with "

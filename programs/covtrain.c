@@ -179,11 +179,7 @@ int main(int argc, char **argv)
     cov_train_result r;
     if (cov_train(&c, &o, &r, &e)) {
         fprintf(stderr, "covtrain: %s\n", e.msg);
-        /* storage failures and the rest are a failed run; checkpoint
-         * problems bad input */
-        return !e.storage && (strstr(e.msg, "checkpoint") || strstr(e.msg, "exists") ||
-                       strstr(e.msg, "cannot be covered") || strstr(e.msg, "already"))
-                   ? 2 : 1;
+        return cov_exit_of(&e); /* 2: an input refused; 1: the run failed */
     }
     if (o.eval_ckpt)
         return 0;

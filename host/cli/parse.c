@@ -8,6 +8,8 @@
 
 int cov_parse_int(const char *s, long lo, long hi, long *out)
 {
+    if (*s == ' ' || *s == '\t')
+        return -1;
     char *end;
     errno = 0;
     long v = strtol(s, &end, 10);
@@ -17,8 +19,36 @@ int cov_parse_int(const char *s, long lo, long hi, long *out)
     return 0;
 }
 
+/* A decimal number: [+-] digits [. digits] [e [+-] digits], a digit in the
+ * mantissa (no hexadecimal, no inf or nan, no spaces: strtod takes them) */
+static int decimal(const char *s)
+{
+    int digits = 0;
+    if (*s == '+' || *s == '-')
+        s++;
+    for (; *s >= '0' && *s <= '9'; s++)
+        digits++;
+    if (*s == '.')
+        for (s++; *s >= '0' && *s <= '9'; s++)
+            digits++;
+    if (!digits)
+        return 0;
+    if (*s == 'e' || *s == 'E') {
+        s++;
+        if (*s == '+' || *s == '-')
+            s++;
+        if (!(*s >= '0' && *s <= '9'))
+            return 0;
+        while (*s >= '0' && *s <= '9')
+            s++;
+    }
+    return *s == '\0';
+}
+
 int cov_parse_double(const char *s, double *out)
 {
+    if (!decimal(s))
+        return -1;
     char *end;
     errno = 0;
     double v = strtod(s, &end);

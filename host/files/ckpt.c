@@ -80,7 +80,7 @@ int cov_ckpt_write(const char *path, const cov_ckpt_state *st,
     size_t total = hlen + body + 4;
     unsigned char *buf = calloc(1, total);
     if (!buf) {
-        cov_error_set(e, "%s: out of memory", path);
+        cov_error_fail(e, "%s: out of memory", path);
         return -1;
     }
     memcpy(buf, MAGIC, 8);
@@ -271,7 +271,7 @@ int cov_ckpt_read(const char *path, cov_ckpt_state *st, cov_real *const theta[],
     unsigned char *buf = malloc(total + 1);
     if (!buf) {
         fclose(f);
-        cov_error_set(e, "%s: out of memory", path);
+        cov_error_fail(e, "%s: out of memory", path);
         return -1;
     }
     memcpy(buf, hdr, hlen);

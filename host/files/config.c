@@ -13,6 +13,7 @@
 
 #include <ini.h>
 
+#include "cov/agent.h"
 #include "cov/config.h"
 
 /* ------------------------------------------------------------------------ */
@@ -77,6 +78,7 @@ typedef struct loader {
     /* line counting for the stream reader */
     FILE *fp;
     int lineno;
+    int nul_line;           /* the first line holding a NUL byte (0: none) */
     char dir[COV_PATH_MAX]; /* directory of the file being read */
 } loader;
 
@@ -311,20 +313,29 @@ static int on_ini_entry(void *user, const char *section, const char *name,
 }
 
 /* fgets that counts lines, so the handler knows where it is; lines longer
- * than inih's buffer are refused rather than split. */
+ * than inih's buffer are refused rather than split, and a NUL byte (which
+ * would end a value silently where it stands) is refused, naming the line. */
 static char *line_reader(char *str, int num, void *stream)
 {
     loader *L = stream;
-    char *r = fgets(str, num, L->fp);
-    if (r) {
-        L->lineno++;
-        size_t len = strlen(str);
-        if (len == (size_t)num - 1 && str[len - 1] != '\n' && !feof(L->fp)) {
-            /* make inih report a syntax error on this line */
-            snprintf(str, (size_t)num, "%s", "\x01 line too long\n");
-        }
+    int len = 0, ch = EOF, nul = 0;
+    while (len < num - 1 && (ch = getc(L->fp)) != EOF) {
+        nul |= ch == '\0';
+        str[len++] = (char)ch;
+        if (ch == '\n')
+            break;
     }
-    return r;
+    if (len == 0)
+        return NULL;
+    str[len] = '\0';
+    L->lineno++;
+    if (nul && !L->nul_line)
+        L->nul_line = L->lineno;
+    if ((len == num - 1 && str[len - 1] != '\n' && !feof(L->fp)) || nul) {
+        /* make inih report a syntax error on this line */
+        snprintf(str, (size_t)num, "%s", "\x01 line too long\n");
+    }
+    return str;
 }
 
 static void set_defaults(cov_config *c)
@@ -334,11 +345,14 @@ static void set_defaults(cov_config *c)
     c->seed = 1;
     c->max_steps = COV_DEFAULT_MAX_STEPS;
     c->change_episode = -1;
-    c->gamma = 0.9;
-    c->alpha = 0.1;
-    c->eps_max = 0.95;
-    c->eps_min = 0.05;
-    c->eps_decay = 10000.0;
+    /* the paper's learning settings (section 4.3): the agent's preset */
+    cov_agent_params paper;
+    cov_agent_params_paper(&paper, 0, 1, 1, 1, 2, 0);
+    c->gamma = paper.gamma;
+    c->alpha = paper.alpha;
+    c->eps_max = paper.eps_max;
+    c->eps_min = paper.eps_min;
+    c->eps_decay = paper.eps_decay;
     c->reward = COV_REWARD_GLOBAL;
     c->shaping = 0.01;
     c->method = COV_METHOD_PAPER;
@@ -417,6 +431,10 @@ int cov_config_load(cov_config *c, const char *path, const cov_overrides *o, cov
         return -1;
     if (read_errno) {
         cov_error_set(e, "%s: read error: %s", path, strerror(read_errno));
+        return -1;
+    }
+    if (L.nul_line) {
+        cov_error_set(e, "%s:%d: a NUL byte: a configuration is text", path, L.nul_line);
         return -1;
     }
     if (rc > 0) {

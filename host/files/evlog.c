@@ -20,7 +20,7 @@ cov_evlog *cov_evlog_open(const char *path, cov_error *e)
 {
     cov_evlog *l = calloc(1, sizeof *l);
     if (!l) {
-        cov_error_set(e, "%s: out of memory", path);
+        cov_error_fail(e, "%s: out of memory", path);
         return NULL;
     }
     snprintf(l->path, sizeof l->path, "%s", path);
@@ -83,7 +83,7 @@ cov_evlog_reader *cov_evlog_reader_open(const char *path, cov_error *e)
 {
     cov_evlog_reader *r = calloc(1, sizeof *r);
     if (!r) {
-        cov_error_set(e, "%s: out of memory", path);
+        cov_error_fail(e, "%s: out of memory", path);
         return NULL;
     }
     r->f = fopen(path, "rb");

@@ -60,7 +60,7 @@ int cov_ckpt_load_agent(const char *path, const cov_config *c, cov_agent *a, int
     const int len = cov_agent_theta_len(a);
     cov_real *buf = malloc((size_t)COV_MAX_DRONES * COV_THETA_MAX * sizeof(cov_real));
     if (!buf) {
-        cov_error_set(e, "%s: out of memory", path);
+        cov_error_fail(e, "%s: out of memory", path);
         return -1;
     }
     cov_real *tmp[COV_MAX_DRONES];

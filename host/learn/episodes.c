@@ -22,7 +22,7 @@ int cov_phases_init_cache(cov_phases *P, const cov_config *c, int with_oracle,
         P->world[p] = malloc(sizeof(cov_world));
         P->opt[p].status = COV_ORACLE_TOO_LARGE;
         if (!P->world[p]) {
-            cov_error_set(e, "out of memory");
+            cov_error_fail(e, "out of memory");
             return -1;
         }
     }

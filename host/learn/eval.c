@@ -85,7 +85,7 @@ int cov_greedy_runs(const cov_config *c, cov_agent *a, const cov_world *w, cov_o
     cov_rng_seed(&rng, c->eval_seed, COV_STREAM_EVAL);
     double *ratios = malloc((size_t)(count > 0 ? count : 1) * sizeof *ratios);
     if (!ratios) {
-        cov_error_set(e, "out of memory");
+        cov_error_fail(e, "out of memory");
         return -1;
     }
     int succ = 0, known = 0, rc = 0;

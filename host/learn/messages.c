@@ -18,7 +18,7 @@ static int emit_sealed(cov_sink *k, const char *channel, const char *type, int64
 {
     int rc = -1;
     if (!buf || got != len) {
-        cov_error_set(e, "cannot encode %s", type);
+        cov_error_fail(e, "cannot encode %s", type);
     } else {
         cov_seal(buf, len);
         rc = k->fn(k->ctx, channel, utime, buf, len, e);
@@ -132,7 +132,7 @@ int cov_emit_run(cov_sink *k, const cov_config *c, const cov_run_info *info, cov
     char *ini = NULL;
     unsigned char *buf = NULL;
     if (!w) {
-        cov_error_set(e, "%s: COV_RUN: out of memory", c->path);
+        cov_error_fail(e, "%s: COV_RUN: out of memory", c->path);
         return -1;
     }
     int8_t cells[2][COV_MAX_X][COV_MAX_Y];
@@ -167,7 +167,7 @@ int cov_emit_run(cov_sink *k, const cov_config *c, const cov_run_info *info, cov
     int len = cov_config_ini(c, NULL, 0);
     ini = malloc((size_t)len + 1);
     if (!ini) {
-        cov_error_set(e, "%s: COV_RUN: out of memory", c->path);
+        cov_error_fail(e, "%s: COV_RUN: out of memory", c->path);
         goto done;
     }
     cov_config_ini(c, ini, (size_t)len + 1);
@@ -234,14 +234,14 @@ int cov_emit_run(cov_sink *k, const cov_config *c, const cov_run_info *info, cov
     }
     buf = malloc((size_t)size);
     if (!buf || cov_run_t_encode(buf, 0, size, &m) != size) {
-        cov_error_set(e, "%s: cannot encode cov.run_t", c->path);
+        cov_error_fail(e, "%s: cannot encode cov.run_t", c->path);
         goto done;
     }
     /* the CRC of every byte before it, then encoded again in place */
     uint32_t crc = cov_crc32(0, buf, (size_t)size - 4);
     m.crc = crc <= INT32_MAX ? (int32_t)crc : -(int32_t)~crc - 1;
     if (cov_run_t_encode(buf, 0, size, &m) != size) {
-        cov_error_set(e, "%s: cannot encode cov.run_t", c->path);
+        cov_error_fail(e, "%s: cannot encode cov.run_t", c->path);
         goto done;
     }
     rc = k->fn(k->ctx, "COV_RUN", m.utime, buf, size, e);

@@ -14,7 +14,7 @@ static int bound_init(cov_optimal *o, const cov_world *w, uint64_t n, cov_error 
     o->bound = 1;
     o->succ = malloc(COV_OPTIMAL_BOUND_SUCC * sizeof *o->succ);
     if (!o->succ) {
-        cov_error_set(e, "oracle: out of memory");
+        cov_error_fail(e, "oracle: out of memory");
         return -1;
     }
     for (uint64_t c = 0; c < n; c++) {
@@ -187,7 +187,7 @@ int cov_optimal_init(cov_optimal *o, const cov_world *w, cov_error *e)
     if (n * joint <= COV_OPTIMAL_TABLE_WORK) {
         o->dist = malloc(n * sizeof *o->dist);
         if (!o->dist) {
-            cov_error_set(e, "oracle: out of memory for %llu states", (unsigned long long)n);
+            cov_error_fail(e, "oracle: out of memory for %llu states", (unsigned long long)n);
             return -1;
         }
         /* successor codes once, when they fit COV_OPTIMAL_SUCC_BYTES: the
@@ -205,7 +205,7 @@ int cov_optimal_init(cov_optimal *o, const cov_world *w, cov_error *e)
     o->seen = malloc(((n + 63) / 64) * sizeof *o->seen);
     if (!o->queue || !o->seen) {
         cov_optimal_free(o);
-        cov_error_set(e, "oracle: out of memory for %llu states", (unsigned long long)n);
+        cov_error_fail(e, "oracle: out of memory for %llu states", (unsigned long long)n);
         return -1;
     }
     o->status = cov_any_success(w) == 0 ? COV_ORACLE_NO_SUCCESS : 0;
@@ -373,13 +373,13 @@ int cov_optimal_init_cached(cov_optimal *o, const cov_world *w, const char *cach
     o->nstates = n;
     o->dist = malloc(n * sizeof *o->dist);
     if (!o->dist) {
-        cov_error_set(e, "oracle: out of memory for %llu states", (unsigned long long)n);
+        cov_error_fail(e, "oracle: out of memory for %llu states", (unsigned long long)n);
         return -1;
     }
     int ours = 0, rc = cache_read(path, id, idlen, o, &ours);
     if (rc < 0) {
         cov_optimal_free(o);
-        cov_error_set(e, "oracle: out of memory for %llu states", (unsigned long long)n);
+        cov_error_fail(e, "oracle: out of memory for %llu states", (unsigned long long)n);
         return -1;
     }
     if (rc == 1) {

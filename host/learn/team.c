@@ -37,7 +37,7 @@ static int team_on_state(cov_episodes *E, cov_agent *team, int m, cov_team_in *i
         }
         if (i > 0 && r->status == COV_TEAM_DECIDED &&
             (oi.d.joint != o->d.joint || team[i].shared.state != team[0].shared.state)) {
-            cov_error_set(e, "internal error: drone %d chose joint action %d, drone 0 chose %d "
+            cov_error_fail(e, "internal error: drone %d chose joint action %d, drone 0 chose %d "
                           "at step %llu (replicas diverged)", i, oi.d.joint, o->d.joint,
                           (unsigned long long)team[0].steps);
             return -1;
@@ -97,7 +97,7 @@ int cov_team_step_run(cov_episodes *E, cov_agent *team, cov_team_step *out, cov_
 
 void cov_td_fault(cov_error *e, int drone, int episode, int step)
 {
-    cov_error_set(e, "learning diverged: drone %d's TD error is not finite at episode %d step "
+    cov_error_fail(e, "learning diverged: drone %d's TD error is not finite at episode %d step "
                   "%d (lower learning.alpha or learning.shaping)", drone, episode, step);
 }
 
@@ -106,7 +106,7 @@ int cov_check_digests(int n, uint64_t dg[][COV_MAX_DRONES], int episode, cov_err
     for (int i = 1; i < n; i++) {
         for (int j = 0; j < n; j++) {
             if (dg[i][j] != dg[0][j]) {
-                cov_error_set(e, "REPLICAS DIVERGED after episode %d: drone %d's copy of "
+                cov_error_fail(e, "REPLICAS DIVERGED after episode %d: drone %d's copy of "
                               "theta_%d has digest %016llx, drone 0's %016llx", episode, i, j,
                               (unsigned long long)dg[i][j], (unsigned long long)dg[0][j]);
                 return -1;

@@ -36,6 +36,7 @@ typedef struct trainer {
     char log_path[COV_PATH_MAX + 32], ckpt_path[COV_PATH_MAX + 32];
     char part_path[COV_PATH_MAX + 48]; /* the joined log of a resumed run, until its rename */
     int in_place;          /* resumed in the folder of its checkpoint */
+    int lock;              /* the output folder's lock (cov_out_lock), -1: none */
     int carried;           /* the earlier episodes were read from their log */
 } trainer;
 
@@ -77,7 +78,7 @@ static int check_replicas(trainer *t, int episode, cov_error *e)
             dg[i][j] = cov_agent_digest(&t->ag[i], j);
     cov_error why;
     if (cov_check_digests(n, dg, episode, &why)) {
-        cov_error_set(e, "internal error: %.4000s", why.msg);
+        cov_error_fail(e, "internal error: %.4000s", why.msg);
         return -1;
     }
     return 0;
@@ -247,6 +248,13 @@ static int prepare_out(trainer *t, cov_error *e)
         cov_error_storage(e, "%s: cannot create output directory: %s", dir, strerror(errno));
         return -1;
     }
+    /* no other run in this folder while this one lives (covrun, covtrain) */
+    long stale;
+    if (cov_out_lock(dir, "covtrain", &t->lock, &stale, e))
+        return -1;
+    if (stale)
+        fprintf(stderr, "covtrain: note: %s/.lock named process %ld, which is gone: taking "
+                "the folder over\n", dir, stale);
     snprintf(t->log_path, sizeof t->log_path, "%s/%s", dir,
              t->o->eval_ckpt ? "eval.lcm" : "log.lcm");
     snprintf(t->ckpt_path, sizeof t->ckpt_path, "%s/theta.ckpt", dir);
@@ -355,6 +363,7 @@ int cov_train(const cov_config *c, const cov_train_opts *o, cov_train_result *re
 {
     trainer T;
     memset(&T, 0, sizeof T);
+    T.lock = -1;
     memset(res, 0, sizeof *res);
     res->conv3 = res->conv5 = res->reconv3 = res->reconv5 = -1;
     res->eval_episode[0] = res->eval_episode[1] = -1;
@@ -367,7 +376,7 @@ int cov_train(const cov_config *c, const cov_train_opts *o, cov_train_result *re
     T.ratio = malloc((size_t)c->episodes * sizeof(double));
     T.len = calloc((size_t)c->episodes, sizeof(int));
     if (!T.ag || !T.ratio || !T.len) {
-        cov_error_set(e, "out of memory");
+        cov_error_fail(e, "out of memory");
         goto done;
     }
     for (int k = 0; k < c->episodes; k++)
@@ -537,6 +546,7 @@ done:
     res->seed = T.seed;
     if (T.log && cov_evlog_close(T.log, rc ? &(cov_error){{0}, 0} : e))
         rc = -1;
+    cov_out_unlock(T.lock);
     cov_episodes_fini(&T.E);
     for (int i = 0; T.ag && i < c->drones; i++)
         cov_agent_free(&T.ag[i]);

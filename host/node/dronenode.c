@@ -65,7 +65,7 @@ static int emit_sink(void *ctx, const char *channel, int64_t utime, const void *
 {
     (void)utime;
     if (cov_node_publish(ctx, channel, data, len) != 0) {
-        cov_error_set(e, "lcm_publish on %s failed", channel);
+        cov_error_fail(e, "lcm_publish on %s failed", channel);
         return -1;
     }
     return 0;
@@ -174,7 +174,7 @@ static int start_join(cov_dronenode *D)
     if (!D->got)
         D->got = calloc((size_t)D->n * (size_t)D->parts, 1);
     if (!D->stage || !D->got) {
-        cov_error_set(&D->err, "out of memory");
+        cov_error_fail(&D->err, "out of memory");
         return -1;
     }
     cov_dronecore_join(&D->core, D->got, D->parts);
@@ -268,7 +268,7 @@ int cov_dronenode_init(cov_dronenode *D, const cov_config *c, const cov_node_opt
     }
     D->ag = calloc(1, sizeof(cov_agent));
     if (!D->ag) {
-        cov_error_set(e, "out of memory");
+        cov_error_fail(e, "out of memory");
         return -1;
     }
     /* drone 0 evaluates, so it needs the oracles */
@@ -302,14 +302,14 @@ int cov_dronenode_init(cov_dronenode *D, const cov_config *c, const cov_node_opt
     if (o->ckpt) {
         D->bound = calloc(1, sizeof(cov_agent));
         if (!D->bound || cov_agent_new(D->bound, &p) != COV_AGENT_OK) {
-            cov_error_set(e, "out of memory");
+            cov_error_fail(e, "out of memory");
             return -1;
         }
         keep_boundary(D);
     }
     D->parts = (cov_agent_theta_len(D->ag) + COV_THETA_PART - 1) / COV_THETA_PART;
     if (o->rejoin && start_join(D)) {
-        cov_error_set(e, "out of memory");
+        cov_error_fail(e, "out of memory");
         return -1;
     }
     if (cov_node_subscribe(&D->node, "COV_STATE", on_lcm, D) ||

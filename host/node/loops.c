@@ -48,7 +48,7 @@ int cov_simnode_run(const cov_config *c, const cov_node_opts *opts)
         fprintf(stderr, "covsim: out of memory\n");
     } else if (cov_simnode_init(S, c, o, lcm, cov_now_us(), &e)) {
         fprintf(stderr, "covsim: %s\n", e.msg);
-        rc = 2;
+        rc = cov_exit_of(&e);
     } else {
         S->clock = cov_now_us; /* latency on the real clock, not the poll's */
         cov_node_install_signals();
@@ -81,7 +81,7 @@ int cov_agentnode_run(const cov_config *c, const cov_node_opts *opts)
         fprintf(stderr, "%s: out of memory\n", name);
     } else if (cov_dronenode_init(D, c, o, lcm, cov_now_us(), &e)) {
         fprintf(stderr, "%s: %s\n", name, e.msg);
-        rc = 2;
+        rc = cov_exit_of(&e);
     } else {
         cov_node_install_signals();
         while (D->rc == COV_NODE_RUNNING && !cov_node_stop) {

@@ -133,7 +133,7 @@ static int publish_sink(void *ctx, const char *channel, int64_t utime, const voi
 {
     (void)utime;
     if (cov_node_publish(ctx, channel, data, len) != 0) {
-        cov_error_set(e, "lcm_publish on %s failed", channel);
+        cov_error_fail(e, "lcm_publish on %s failed", channel);
         return -1;
     }
     return 0;

@@ -380,6 +380,81 @@ replay)
   kill -INT $LG; wait $LG || fail "covlog"
   "$TBIN/covlogcmp" "$W/ref/log.lcm" "$W/replayed.lcm" || fail "the replay differs"
   ;;
+lock)
+  # a run folder is locked while its run lives: covrun --resume DIR, covrun
+  # DIR --force and covtrain into DIR refuse at once (exit 2, naming the live
+  # process) and leave the folder as it was; once the run is gone (kill -9:
+  # its lock file names a dead process) the next command takes it over with
+  # a note
+  "$BIN/covrun" "$CFG" --episodes 100000 --out "$W/live" >"$W/out.txt" 2>&1 &
+  RUN=$!; BG="$BG $RUN"
+  covrun_started $RUN "$W/out.txt"
+  BG="$BG $kids"
+  ls -A "$W/live" >"$W/before.txt"
+  for cmd in "$BIN/covrun --resume $W/live" "$BIN/covrun $CFG --out $W/live --force" \
+             "$BIN/covtrain $CFG --out $W/live --force" "$BIN/covtrain $CFG --episodes 90 --out $W/live --resume $W/live/theta.ckpt"; do
+    $cmd >"$W/o.txt" 2>"$W/e.txt"; rc=$?
+    [ $rc -eq 2 ] || { cat "$W/e.txt"; fail "'$cmd' on a live run exited $rc, expected 2"; }
+    grep -q "in use by a live run (covrun, process $RUN)" "$W/e.txt" || { cat "$W/e.txt"; fail "'$cmd': the live process is not named"; }
+  done
+  ls -A "$W/live" | grep -v '^log' >"$W/after.txt"
+  grep -v '^log' "$W/before.txt" | diff - "$W/after.txt" || fail "a refused command changed the live folder"
+  alive $RUN || fail "the live run ended"
+  kill -KILL $RUN; wait $RUN 2>/dev/null
+  wait_for "end of every child of the killed covrun" none_alive $kids || fail "process(es) left behind"
+  grep -q "^covrun $RUN$" "$W/live/.lock" || { cat "$W/live/.lock"; fail "the lock does not name covrun $RUN"; }
+  "$BIN/covrun" "$CFG" $SHORT --out "$W/live" --force >"$W/o.txt" 2>"$W/e.txt" || { cat "$W/e.txt"; fail "covrun after the dead run"; }
+  grep -q "lock named process $RUN, which is gone: taking the folder over" "$W/e.txt" || { cat "$W/e.txt"; fail "no note of the stale lock"; }
+  ;;
+exitcodes)
+  # one exit-code rule for every program: 2 when an input is refused (a
+  # checkpoint of another configuration, of another real size or with a NaN
+  # theta; a run name with a control character; a NUL byte or a hexadecimal
+  # number in the configuration); a refused covrun --resume leaves no file
+  # behind
+  "$BIN/covrun" "$CFG" --episodes 20 --out "$W/r" --quiet >"$W/o.txt" 2>&1 || { cat "$W/o.txt"; fail "covrun"; }
+  patch_ckpt() { # SRC DST what: a copy of checkpoint SRC with one change, its CRC made good
+    /usr/bin/python3 - "$1" "$2" "$3" <<'PY'
+import struct, sys, zlib
+src, dst, what = sys.argv[1:]
+d = bytearray(open(src, "rb").read())
+hbytes = struct.unpack_from("<I", d, 12)[0]
+if what == "nan":
+    struct.pack_into("<I", d, hbytes, 0x7fc00000)
+elif what == "real":
+    struct.pack_into("<I", d, 16, 8)
+struct.pack_into("<I", d, len(d) - 4, zlib.crc32(bytes(d[:-4])))
+open(dst, "wb").write(bytes(d))
+PY
+  }
+  refused() { # WHAT CMD...: exit status 2, one message
+    what=$1; shift
+    "$@" >"$W/o.txt" 2>"$W/e.txt" </dev/null; rc=$?
+    [ $rc -eq 2 ] || { cat "$W/o.txt" "$W/e.txt"; fail "$what: '$*' exited $rc, expected 2"; }
+  }
+  OTHER="$SRC/experiments/exp6-three-drones.ini"
+  for kind in other nan real; do
+    mkdir -p "$W/$kind"; cp "$W/r/run.ini" "$W/r/run.id" "$W/r/log.lcm" "$W/$kind/"
+    if [ $kind = other ]; then cp "$W/r/theta.ckpt" "$W/$kind/"; C="$OTHER"; else patch_ckpt "$W/r/theta.ckpt" "$W/$kind/theta.ckpt" $kind; C="$CFG"; fi
+    ls -A "$W/$kind" >"$W/before.txt"
+    refused "checkpoint ($kind)" "$BIN/covtrain" "$C" --episodes 30 --resume "$W/$kind/theta.ckpt" --out "$W/t-$kind"
+    refused "checkpoint ($kind)" "$BIN/covrun" "$C" --episodes 30 --resume "$W/$kind"
+    ls -A "$W/$kind" | diff "$W/before.txt" - || fail "the refused covrun --resume ($kind) left a file behind"
+  done
+  tab=$(printf 'a\tb')
+  refused "name with a tab" "$BIN/covtrain" "$CFG" --episodes 5 --set "experiment.name=$tab" --out "$W/tab1"
+  refused "name with a tab" "$BIN/covrun" "$CFG" --episodes 5 --set "experiment.name=$tab" --out "$W/tab2"
+  printf '[experiment]\nname = hex\n[world]\nfov_deg = 0x10\n' >"$W/hex.ini"
+  printf '[experiment]\nname = nul\0x\n' >"$W/nul.ini"
+  for bad in hex nul; do
+    for prog in covtrain covrun; do
+      refused "$bad.ini" "$BIN/$prog" "$W/$bad.ini" --out "$W/$prog-$bad"
+    done
+    refused "$bad.ini" "$BIN/covsim" check "$W/$bad.ini"
+  done
+  # (a run that fails exits 1: the storage_* tests, a full or read-only disk,
+  # and childdies, a drone that exits with an error)
+  ;;
 java)
   "$BIN/covrun" "$CFG" $SHORT --out "$W/mp" --quiet >"$W/out.txt" 2>&1 || { cat "$W/out.txt"; fail "covrun"; }
   "$COV_JAVA" -cp "$COV_JAVA_CP" DecodeLog "$W/mp/log.lcm" 80 || fail "the Java types do not decode the log"

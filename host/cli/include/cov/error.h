@@ -20,18 +20,24 @@ enum {
 
 typedef struct cov_error {
     char msg[COV_ERR_MAX];
-    int storage;        /* 1: a file could not be written (the run failed, exit 1) */
+    int failed;         /* 1: the run failed (exit 1); 0: an input was refused (exit 2) */
 } cov_error;
 
+/* An input refused: a usage, a configuration, a field, a checkpoint that
+ * does not fit (exit status 2). */
 void cov_error_set(cov_error *e, const char *fmt, ...)
     __attribute__((format(printf, 2, 3)));
-/* The same for a storage failure (disk full, read-only, a folder deleted):
- * the run fails (exit status 1); it is not bad input. */
+/* The run failed: no memory, diverged replicas, a process that died, an
+ * internal error (exit status 1). */
+void cov_error_fail(cov_error *e, const char *fmt, ...)
+    __attribute__((format(printf, 2, 3)));
+/* A storage failure (disk full, read-only, a folder deleted): the run
+ * failed (exit status 1); it is not bad input. */
 void cov_error_storage(cov_error *e, const char *fmt, ...)
     __attribute__((format(printf, 2, 3)));
 
-/* The exit status of a program that stops on e: COV_EXIT_FAILED for a
- * storage failure, else COV_EXIT_REFUSED. */
+/* The exit status of a program that stops on e: COV_EXIT_FAILED or
+ * COV_EXIT_REFUSED. */
 int cov_exit_of(const cov_error *e);
 
 #endif
