@@ -1022,7 +1022,17 @@ int main(int argc, char **argv)
         /* let the logger write what is in flight, then close it cleanly */
         struct timespec ts = {0, 200000000};
         nanosleep(&ts, NULL);
+        const int was_alive = alive(&kids[0]);
         stop_children(0, 1, SIGINT);
+        /* a recorder that died at the end (or does not stop cleanly) may have
+         * lost what came last (the final theta): the run's error */
+        const int clean = WIFEXITED(kids[0].status) && WEXITSTATUS(kids[0].status) == 0;
+        if (rc == 0 && (!was_alive || !clean)) {
+            char b[64];
+            fprintf(stderr, "covrun: the recorder %s at the end of the run: %s may lack its "
+                    "last messages (the final theta)\n", describe(&kids[0], b, sizeof b), log);
+            rc = COV_EXIT_FAILED;
+        }
     }
     if (rc == 0 && logger) {
         FILE *f = fopen(sum, "w");

@@ -6,7 +6,7 @@ add_executable(covfuzz covfuzz.c)
 target_link_libraries(covfuzz PRIVATE cov_node cov_lcmtypes cov_files)
 
 foreach(case equal improved loss fuzz inject replaylive resume_int resume_kill missing silent childdies killany sigint tworuns covrunkilled buses replay
-             lock exitcodes)
+             lock exitcodes recorder_end)
   add_test(NAME lcm_${case}
     COMMAND sh ${PROJECT_SOURCE_DIR}/scripts/netns.sh
             sh ${CMAKE_CURRENT_SOURCE_DIR}/lcm_tests.sh ${case}

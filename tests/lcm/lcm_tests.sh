@@ -272,6 +272,9 @@ killany)
     step=$(( 100000 + seed / 8 % 400000 ))
     size=$(log_size "$W/mp")
     grow_past "$W/mp" $(( size + step )) $RUN || break
+    # not in the run's last episodes: a recorder that dies after the run's
+    # end loses its last messages, which is the run's error (test recorder_end)
+    grep -q "^covsim: episode 250/" "$W/out.txt" && break
     case $who in
       0) victim="covagent --id 0" ;; 1) victim="covagent --id 1" ;;
       2) victim="covsim run" ;; *) victim="covlog" ;;
@@ -287,6 +290,21 @@ killany)
   cmp "$W/ref/theta.ckpt" "$W/mp/theta.ckpt" || { cat "$W/out.txt"; fail "theta differs from covtrain after $kills kills"; }
   grep -q "^episodes: 300$" "$W/mp/summary.txt" || grep -q "^log_missing_episodes:" "$W/mp/summary.txt" || fail "the summary neither has every episode nor names the missing ones"
   echo "killany: $kills kills, result bit-identical"
+  ;;
+recorder_end)
+  # a recorder that cannot record the run's end (stopped from mid-run, so
+  # that covrun can neither stop nor restart it cleanly) is the run's error:
+  # exit status 1, said
+  "$BIN/covrun" "$CFG" --episodes 300 --out "$W/mp" >"$W/out.txt" 2>&1 &
+  RUN=$!; BG="$BG $RUN"
+  covrun_started $RUN "$W/out.txt"
+  BG="$BG $kids"
+  lg=$(pgrep -P $RUN -f covlog) || fail "no covlog child"
+  kill -STOP "$lg"
+  wait $RUN
+  rc=$?
+  [ $rc -eq 1 ] || { cat "$W/out.txt"; fail "covrun exit status $rc with a stopped recorder at the end, expected 1"; }
+  grep -q "the recorder .* at the end of the run: .* may lack its last messages" "$W/out.txt" || { cat "$W/out.txt"; fail "no message about the recorder"; }
   ;;
 sigint)
   "$BIN/covrun" "$CFG" --out "$W/mp" >"$W/out.txt" 2>&1 &
