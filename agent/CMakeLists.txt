@@ -9,7 +9,8 @@ foreach(t cov_simplex_double cov_simplex_single)
   target_include_directories(${t} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/include)
   target_link_libraries(${t} PRIVATE cov_common)
 endforeach()
-add_library(cov_agent STATIC core/ce.c core/agent.c core/paper.c core/improved.c core/map.c core/team.c
+add_library(cov_agent STATIC core/ce.c core/agent.c core/paper.c core/improved.c core/graph.c
+            core/map.c core/team.c
             $<TARGET_OBJECTS:cov_simplex_double> $<TARGET_OBJECTS:cov_simplex_single>)
 target_include_directories(cov_agent PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
                                     $<INSTALL_INTERFACE:include>)

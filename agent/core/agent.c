@@ -3,6 +3,7 @@
  * or the improved one (improved.c); the map is map.c's. */
 #include "agent_impl.h"
 #include "cov/moves.h"
+#include "graph.h"
 #include "pow2.h"
 
 #include <float.h>
@@ -11,6 +12,9 @@
 
 _Static_assert(sizeof(struct cov_agent_ws) <= COV_AGENT_WS_FIXED,
                "COV_AGENT_WS_FIXED (cov/agent.h) bounds the workspace's fixed part");
+_Static_assert(sizeof(graph_ws) <= COV_GRAPH_WS_BYTES,
+               "COV_GRAPH_WS_BYTES (cov/agent.h) bounds the graph solver's workspace");
+_Static_assert(COV_GRAPH_FACTORS == GRAPH_FACTORS_MAX, "the graph's factors, counted alike");
 
 double cov_exp(double x)
 {
@@ -69,6 +73,9 @@ void cov_agent_params_paper(cov_agent_params *p, int id, int n, int nx, int ny, 
     p->avoid_stay = 0;
     p->view = 0;
     p->step_cost = 0.0;
+    p->cells = 1;
+    p->identical = 0;
+    p->success_reward = 0.1; /* Eq. 1's r */
     p->shared_seed = shared_seed;
     cov_lp_default_options(&p->lp);
 }
@@ -86,26 +93,31 @@ static int params_ok(const cov_agent_params *p)
         return 0;
     if (p->method != COV_METHOD_PAPER && p->method != COV_METHOD_IMPROVED)
         return 0;
+    /* 6^n joint actions: the paper's theta, the LP */
+    if ((p->method == COV_METHOD_PAPER || !p->identical) && p->n > COV_LP_MAX_DRONES)
+        return 0;
     if (p->method == COV_METHOD_IMPROVED &&
         (!(p->eps_decay_episodes >= 0.0) || !(p->q_init >= -1e6 && p->q_init <= 1e6) ||
          !(p->lambda >= 0.0 && p->lambda < 1.0) ||
          !(p->step_cost >= 0.0 && p->step_cost <= 1e3) || (p->share != 0 && p->share != 1) ||
-         (p->avoid_stay != 0 && p->avoid_stay != 1) || (p->view != 0 && p->view != 1)))
+         (p->avoid_stay != 0 && p->avoid_stay != 1) || (p->view != 0 && p->view != 1) ||
+         (p->cells != 0 && p->cells != 1) || (p->identical != 0 && p->identical != 1) ||
+         !(p->success_reward >= -1e6 && p->success_reward <= 1e6)))
         return 0;
     return 1;
 }
 
 /* The layout of p's theta and tables into w (its fixed part), and the
  * length of the trace. */
-static void layout(struct cov_agent_ws *w, const cov_agent_params *p, int nj)
+static void layout(struct cov_agent_ws *w, const cov_agent_params *p, cov_joint nj)
 {
     memset(w, 0, sizeof *w);
     w->nf = (p->nx + p->ny + p->nz) * p->n;
     imp_layout(w, p);
     if (p->method == COV_METHOD_IMPROVED)
-        w->theta_len = w->wbase + (p->view ? COV_IMP_GAP + p->nx * p->ny : 0);
+        w->theta_len = w->mbase + (p->view ? p->nx * p->ny : 0);
     else
-        w->theta_len = w->nf * nj;
+        w->theta_len = w->nf * (int)nj;
     /* the trace: as long as (gamma lambda)^k >= 1e-3, at most COV_TRACE_MAX */
     w->tlen = 1;
     if (p->method == COV_METHOD_IMPROVED && p->lambda > 0.0) {
@@ -113,12 +125,14 @@ static void layout(struct cov_agent_ws *w, const cov_agent_params *p, int nj)
         while (w->tlen < COV_TRACE_MAX && (g *= gl) >= 1e-3)
             w->tlen++;
     }
-    w->tabw = p->n * COV_IMP_SLOTS + w->npair * COV_IMP_SLOTS * COV_IMP_SLOTS + COV_IMP_GAP;
+    w->tabw = p->n * COV_IMP_SLOTS + w->npair * COV_IMP_SLOTS * COV_IMP_SLOTS + 1;
+    w->pool_len = COV_GRAPH_POOL;
+    w->fscratch = COV_GRAPH_POOL;
 }
 
 /* Where the workspace's parts are, from its start. */
 typedef struct ws_plan {
-    size_t lc, lt, theta, vcell, hist, payoff, prob, cand, tab, ttab, gidx, blk, ce, total;
+    size_t lc, theta, vcell, hist, payoff, prob, cand, tab, gw, pool, fbuf, ce, total;
 } ws_plan;
 
 static size_t place(size_t *at, size_t bytes)
@@ -128,24 +142,27 @@ static size_t place(size_t *at, size_t bytes)
     return where;
 }
 
-static void plan(const struct cov_agent_ws *w, const cov_agent_params *p, int nj, ws_plan *P)
+static void plan(const struct cov_agent_ws *w, const cov_agent_params *p, cov_joint nj,
+                 ws_plan *P)
 {
     const int imp = p->method == COV_METHOD_IMPROVED, n = p->n;
+    const int copies = imp && p->identical ? 1 : n;
+    /* the stage game over the joint actions: the paper's, and the LP's */
+    const int stage = !imp || !p->identical;
     size_t at = 0;
     (void)place(&at, sizeof(struct cov_agent_ws));
-    P->lc = place(&at, imp ? sizeof(imp_local) : 0);
-    P->lt = place(&at, imp ? sizeof(imp_local) : 0);
-    P->theta = place(&at, (size_t)n * (size_t)w->theta_len * sizeof(cov_real));
-    P->vcell = place(&at, imp && p->view ? (size_t)w->ncell * sizeof(int32_t) : 0);
-    P->hist = place(&at, imp && p->lambda > 0.0 ? (size_t)w->tlen * sizeof(int32_t[COV_IMP_ACT]) : 0);
-    P->payoff = place(&at, (size_t)n * (size_t)nj * sizeof(double));
-    P->prob = place(&at, (size_t)nj * sizeof(double));
-    P->cand = place(&at, (size_t)nj * sizeof(int));
-    P->tab = place(&at, imp ? (size_t)(n + 1) * (size_t)w->tabw * sizeof(double) : 0);
-    P->ttab = place(&at, imp ? (size_t)n * (size_t)w->tabw * sizeof(double) : 0);
-    P->gidx = place(&at, imp ? 2 * (size_t)nj : 0);
-    P->blk = place(&at, imp ? 2 * (size_t)(nj / COV_NUM_ACTIONS) : 0);
-    P->ce = place(&at, n > 1 ? sizeof(cov_ce_ws) : 0);
+    P->lc = place(&at, imp ? 2 * sizeof(imp_local) : 0);
+    P->theta = place(&at, (size_t)copies * (size_t)w->theta_len * sizeof(cov_real));
+    P->vcell = place(&at, imp && p->view ? 2 * (size_t)w->ncell * sizeof(int32_t) : 0);
+    P->hist = place(&at, imp && p->lambda > 0.0 ? (size_t)w->tlen * sizeof(imp_act) : 0);
+    P->payoff = place(&at, stage ? (size_t)n * (size_t)nj * sizeof(double) : 0);
+    P->prob = place(&at, stage ? (size_t)nj * sizeof(double) : 0);
+    P->cand = place(&at, stage ? (size_t)nj * sizeof(int) : 0);
+    P->tab = place(&at, imp ? (size_t)(copies + 2) * (size_t)w->tabw * sizeof(int64_t) : 0);
+    P->gw = place(&at, imp ? sizeof(graph_ws) : 0);
+    P->pool = place(&at, imp ? 2 * (size_t)w->pool_len * sizeof(int64_t) : 0);
+    P->fbuf = place(&at, imp ? 2 * (size_t)w->fscratch * sizeof(int64_t) : 0);
+    P->ce = place(&at, stage && n > 1 ? sizeof(cov_ce_ws) : 0);
     P->total = at;
 }
 
@@ -154,7 +171,7 @@ int cov_agent_mem_parts(const cov_agent_params *p, cov_agent_mem *m)
     memset(m, 0, sizeof *m);
     if (!p || !params_ok(p))
         return -1;
-    const int nj = cov_joint_count(p->n);
+    const cov_joint nj = cov_joint_count(p->n);
     struct cov_agent_ws w;
     layout(&w, p, nj);
     if (w.theta_len > COV_THETA_MAX)
@@ -163,12 +180,13 @@ int cov_agent_mem_parts(const cov_agent_params *p, cov_agent_mem *m)
     plan(&w, p, nj, &P);
     m->total = P.total;
     m->fixed = P.lc;
-    m->geometry = (P.theta - P.lc) + (P.ce - P.gidx);
+    m->geometry = P.theta - P.lc;
     m->theta = P.vcell - P.theta;
     m->map = P.hist - P.vcell;
     m->trace = P.payoff - P.hist;
     m->decision = P.tab - P.payoff;
-    m->tables = P.gidx - P.tab;
+    m->tables = P.gw - P.tab;
+    m->graph = P.ce - P.gw;
     m->lp = P.total - P.ce;
     return 0;
 }
@@ -183,7 +201,7 @@ cov_agent_status cov_agent_init(cov_agent *a, const cov_agent_params *p, void *m
 {
     if (!params_ok(p))
         return COV_AGENT_E_PARAM;
-    const int nj = cov_joint_count(p->n);
+    const cov_joint nj = cov_joint_count(p->n);
     const size_t need = cov_agent_mem_size(p);
     if (need == 0)
         return COV_AGENT_E_PARAM;
@@ -197,28 +215,27 @@ cov_agent_status cov_agent_init(cov_agent *a, const cov_agent_params *p, void *m
     plan(w, p, nj, &P);
     memset(m + sizeof *w, 0, P.total - sizeof *w);
     const int imp = p->method == COV_METHOD_IMPROVED;
-    w->lc = imp ? (imp_local *)(void *)(m + P.lc) : NULL;
-    w->lt = imp ? (imp_local *)(void *)(m + P.lt) : NULL;
+    w->lg[0] = imp ? (imp_local *)(void *)(m + P.lc) : NULL;
+    w->lg[1] = imp ? w->lg[0] + 1 : NULL;
     w->vcell = (int32_t *)(void *)(m + P.vcell);
-    w->hist = (int32_t(*)[COV_IMP_ACT])(void *)(m + P.hist);
+    w->vunm = w->vcell + w->ncell;
+    w->hist = (imp_act *)(void *)(m + P.hist);
     w->payoff = (double *)(void *)(m + P.payoff);
     w->prob = (double *)(void *)(m + P.prob);
     w->cand = (int *)(void *)(m + P.cand);
-    w->tab = (double *)(void *)(m + P.tab);
-    w->ttab = (double *)(void *)(m + P.ttab);
-    if (imp) {
-        w->lc->gidx = m + P.gidx;
-        w->lt->gidx = m + P.gidx + nj;
-        w->lc->blk = m + P.blk;
-        w->lt->blk = m + P.blk + nj / COV_NUM_ACTIONS;
-    }
-    w->ce = p->n > 1 ? (cov_ce_ws *)(void *)(m + P.ce) : NULL;
+    w->tab = (int64_t *)(void *)(m + P.tab);
+    w->gw = imp ? (graph_ws *)(void *)(m + P.gw) : NULL;
+    w->pool = (int64_t *)(void *)(m + P.pool);
+    w->fbuf = (int64_t *)(void *)(m + P.fbuf);
+    w->ce = P.total > P.ce ? (cov_ce_ws *)(void *)(m + P.ce) : NULL;
     a->p = *p;
     a->nj = nj;
     a->view = imp && p->view;
     a->ws = w;
+    /* with identical rewards every copy learns the same errors: one array */
+    cov_real *th = (cov_real *)(void *)(m + P.theta);
     for (int j = 0; j < p->n; j++)
-        a->theta[j] = (cov_real *)(void *)(m + P.theta) + (size_t)j * (size_t)w->theta_len;
+        a->theta[j] = w->alias ? th : th + (size_t)j * (size_t)w->theta_len;
     a->steps = 0;
     a->episodes = 0;
     a->lp_solves = 0;
@@ -226,12 +243,19 @@ cov_agent_status cov_agent_init(cov_agent *a, const cov_agent_params *p, void *m
     cov_rng_seed(&a->shared, p->shared_seed, COV_STREAM_SHARED);
     if (imp && p->q_init != 0.0) {
         /* optimistic initial values: Q_j(S, A) = q_init for every S and A,
-         * spread over the n own-action terms */
-        cov_real u = (cov_real)(p->q_init / p->n);
-        for (int j = 0; j < p->n; j++)
-            for (int k = 0; k < w->ulen; k++)
-                a->theta[j][k] = u;
+         * spread over the n own-action terms (or the bias, without cells) */
+        if (w->cells) {
+            cov_real u = (cov_real)(p->q_init / p->n);
+            for (int j = 0; j < (w->alias ? 1 : p->n); j++)
+                for (int k = 0; k < w->ulen; k++)
+                    a->theta[j][w->ubase + k] = u;
+        } else {
+            for (int j = 0; j < (w->alias ? 1 : p->n); j++)
+                a->theta[j][w->wbase + IMP_W_BIAS] = (cov_real)p->q_init;
+        }
     }
+    if (a->view)
+        map_update(a); /* nothing seen yet: every cell never seen */
     return COV_AGENT_OK;
 }
 
@@ -256,7 +280,8 @@ cov_agent_status cov_agent_copy(cov_agent *dst, const cov_agent *src)
     d->last_explored = s->last_explored;
     if (s->hlen > 0)
         memcpy(d->hist, s->hist, (size_t)d->tlen * sizeof d->hist[0]);
-    d->lc_valid = 0;
+    d->graph_overflows = s->graph_overflows;
+    d->lg_valid[0] = d->lg_valid[1] = 0;
     return COV_AGENT_OK;
 }
 
@@ -292,6 +317,17 @@ cov_agent_status cov_agent_restore(cov_agent *a, const cov_agent_learning *l,
                      theta[j][k] != (cov_real)2) ||
                     theta[j][k] != ref[k])
                     return COV_AGENT_E_PARAM;
+        }
+    }
+    if (a->ws->alias) {
+        /* one array: every copy given must be the same */
+        const cov_real *one = NULL;
+        for (int j = 0; j < a->p.n; j++) {
+            if (!theta[j])
+                continue;
+            if (one && memcmp(one, theta[j], (size_t)len * sizeof(cov_real)) != 0)
+                return COV_AGENT_E_PARAM;
+            one = one ? one : theta[j];
         }
     }
     for (int j = 0; j < a->p.n; j++) {
@@ -357,7 +393,7 @@ int agent_draw(const double *prob, int nj, double total, cov_rng *rng)
     return last; /* u beyond a sum a rounding below the total */
 }
 
-cov_real cov_agent_q(const cov_agent *a, int j, const cov_state *s, int joint)
+cov_real cov_agent_q(const cov_agent *a, int j, const cov_state *s, cov_joint joint)
 {
     if (a->p.method == COV_METHOD_IMPROVED)
         return imp_q(a, j, s, joint);
@@ -383,7 +419,15 @@ void cov_agent_decide(cov_agent *a, const cov_state *s, double eps, cov_rng *rng
     if (cov_rng_uniform(rng) < eps) {
         d->explored = 1;
         a->ws->last_explored = 1;
-        d->joint = (int)cov_rng_below(rng, (uint32_t)a->nj);
+        if (a->nj <= (cov_joint)UINT32_MAX) {
+            d->joint = (cov_joint)cov_rng_below(rng, (uint32_t)a->nj);
+        } else {
+            /* every drone's action from the stream in turn: uniform too */
+            uint8_t act[COV_MAX_DRONES];
+            for (int i = 0; i < a->p.n; i++)
+                act[i] = (uint8_t)cov_rng_below(rng, COV_NUM_ACTIONS);
+            d->joint = cov_joint_encode(a->p.n, act);
+        }
         return;
     }
     if (a->p.method == COV_METHOD_IMPROVED)
@@ -392,7 +436,7 @@ void cov_agent_decide(cov_agent *a, const cov_state *s, double eps, cov_rng *rng
         paper_decide_greedy(a, s, rng, d);
 }
 
-double cov_agent_td_error_of(const cov_agent *a, int j, const cov_state *s, int joint,
+double cov_agent_td_error_of(const cov_agent *a, int j, const cov_state *s, cov_joint joint,
                              double r, const cov_state *s2, int terminal)
 {
     double target = r;
@@ -403,13 +447,13 @@ double cov_agent_td_error_of(const cov_agent *a, int j, const cov_state *s, int 
     return target - (double)cov_agent_q(a, j, s, joint);
 }
 
-double cov_agent_td_error(const cov_agent *a, const cov_state *s, int joint, double r,
+double cov_agent_td_error(const cov_agent *a, const cov_state *s, cov_joint joint, double r,
                           const cov_state *s2, int terminal)
 {
     return cov_agent_td_error_of(a, a->p.id, s, joint, r, s2, terminal);
 }
 
-void cov_agent_apply_td(cov_agent *a, int j, const cov_state *s, int joint, double delta)
+void cov_agent_apply_td(cov_agent *a, int j, const cov_state *s, cov_joint joint, double delta)
 {
     if (a->p.method == COV_METHOD_IMPROVED)
         imp_apply_td(a, j, j + 1, s, joint, &delta);
@@ -417,7 +461,7 @@ void cov_agent_apply_td(cov_agent *a, int j, const cov_state *s, int joint, doub
         paper_apply_td(a, j, s, joint, delta);
 }
 
-void cov_agent_learn_td(cov_agent *a, const cov_state *s, int joint, const double delta[])
+void cov_agent_learn_td(cov_agent *a, const cov_state *s, cov_joint joint, const double delta[])
 {
     if (a->p.method == COV_METHOD_IMPROVED && a->p.lambda > 0.0)
         imp_learn_trace(a, s, joint, delta);
@@ -429,7 +473,7 @@ void cov_agent_learn_td(cov_agent *a, const cov_state *s, int joint, const doubl
     a->steps++;
 }
 
-void cov_agent_team_td(const cov_agent *a, const cov_state *s, int joint, const double r[],
+void cov_agent_team_td(const cov_agent *a, const cov_state *s, cov_joint joint, const double r[],
                        const cov_state *s2, int terminal, double delta[])
 {
     if (a->p.method == COV_METHOD_IMPROVED) {

@@ -11,29 +11,52 @@
 #include "cov/ce.h"
 
 /* method = improved: the geometry of one state (improved.c): where each
- * drone can be after one joint action (slot k < 6: after its own action k;
- * slot 6: where it is), the U entry of each, the theta entries of the
- * tables and which pairs of actions can block a move (conf[p] bit a_d 6 +
- * a_e: the target of one of the two is where the other is or goes; near: any
- * bit set); with view, the mapped field cells in each slot's footprint and
- * twice the cells each pair's footprints share at each pair of slots
- * (go[p][slot of e][slot of d]); and for every joint action, the W index of
- * its gap as if no move were blocked (gidx) and, six joint actions at a time
- * (drone 0's actions), which have a move that is blocked indeed (blk bit
- * a_0). It depends on the state, the map and the camera, never on theta. */
+ * drone can be after one joint action (slot k < 6: after its own action k,
+ * clipped to the grid; slot 6: where it is, when a move is blocked), the
+ * theta entry of its cell (U, or -1), with view the mapped field cells and
+ * the cells never seen in each slot's footprint; for every pair (d, e) and
+ * every pair of slots (e's slot major: [k_e 7 + k_d]) its entries (the
+ * offset, or -1 beyond the offsets; the pair's two cells, or -1)
+ * and with view the field cells both footprints see and the cells they
+ * share; whether the pair's terms are the same for every pair of slots
+ * (then it is no edge of the decision's graph); and the blocking clusters:
+ * drones within L1 distance 2 of one another (chained), the only ones whose
+ * moves can block each other. It depends on the state, the map and the
+ * camera, never on theta. */
+#define IMP_S COV_IMP_SLOTS
+#define IMP_SS (COV_IMP_SLOTS * COV_IMP_SLOTS)
 typedef struct imp_local {
-    cov_pos at[COV_MAX_DRONES][COV_IMP_SLOTS];
-    int ub[COV_MAX_DRONES][COV_IMP_SLOTS];
-    int32_t ix[COV_IMP_TAB];   /* the table's theta entry */
-    int32_t ix2[COV_IMP_TAB];  /* its second (the pairs' joint cells), or -1 */
-    uint64_t conf[COV_MAX_PAIRS + 1];
-    uint8_t cm[COV_MAX_PAIRS + 1][COV_NUM_ACTIONS]; /* conf by e's action: bit a_d */
-    int near;
-    int32_t gm[COV_MAX_DRONES][COV_IMP_SLOTS];
-    int32_t go[COV_MAX_PAIRS + 1][COV_IMP_SLOTS][COV_IMP_SLOTS];
-    uint8_t *gidx;             /* 6^n, in the workspace */
-    uint8_t *blk;              /* 6^(n-1) */
+    cov_pos at[COV_MAX_DRONES][IMP_S];
+    int32_t ue[COV_MAX_DRONES][IMP_S];
+    int16_t cov[COV_MAX_DRONES][IMP_S];  /* view: mapped field cells in the footprint */
+    int16_t unm[COV_MAX_DRONES][IMP_S];  /* view: cells never seen in the footprint */
+    int32_t po[COV_MAX_PAIRS + 1][IMP_SS]; /* the offset's entry */
+    int32_t pc[COV_MAX_PAIRS + 1][IMP_SS]; /* the pair cells' entry, or -1 */
+    int16_t sf[COV_MAX_PAIRS + 1][IMP_SS]; /* view: mapped field cells both see */
+    int16_t ov[COV_MAX_PAIRS + 1][IMP_SS]; /* view: cells both see */
+    uint8_t pconst[COV_MAX_PAIRS + 1];     /* the F terms constant over the slots */
+    uint8_t oconst[COV_MAX_PAIRS + 1];     /* view: the footprints never meet */
+    int ncl;                               /* blocking clusters */
+    int cl_of[COV_MAX_DRONES];
+    int cl_n[COV_MAX_DRONES];
+    int cl_mem[COV_MAX_DRONES][COV_MAX_DRONES]; /* members, ascending */
 } imp_local;
+
+/* method = improved's scalars, at wbase: the uncovered share of the mapped
+ * field and the share of cells two footprints see (view), a bias (without
+ * cells) */
+enum { IMP_W_UNC = 0, IMP_W_OVL = 1, IMP_W_BIAS = 2, IMP_W_COUNT = 3 };
+
+/* The active features of one (state, joint action) (method = improved):
+ * m one-hot entries (repeated when shared tables make two terms one
+ * entry), the scalars' values x (IMP_W_*), and whether the afterstate is a
+ * success by the map (its value is exact then: nothing to learn). */
+typedef struct imp_act {
+    int32_t idx[COV_IMP_ACT];
+    int m;
+    double x[IMP_W_COUNT];
+    int success;
+} imp_act;
 
 _Static_assert(sizeof(imp_local) <= COV_IMP_LOCAL_BYTES,
                "COV_IMP_LOCAL_BYTES (cov/agent.h) bounds a state's geometry");
@@ -42,46 +65,61 @@ _Static_assert(sizeof(imp_local) <= COV_IMP_LOCAL_BYTES,
 struct cov_agent_ws {
     /* the paper's method: features per joint action (nx + ny + nz) n */
     int nf;
-    /* method = improved: the layout (ulen U entries, then P: flen0 in all) */
-    int ncell, rx, ry, noff, npair, ulen, flen0;
-    int npt;            /* P tables: npair, or 1 when shared */
-    int pcell;          /* 1: the pairs' joint cells follow (COV_IMP_PCELL_MAX) */
+    /* method = improved: the layout of theta: U (ulen entries at ubase: a
+     * drone's cell, if cells), P (npt tables of noff offsets, at pbase), C (npt tables of ncell^2 pair cells at cbase, when
+     * pcell), the scalars at wbase (IMP_W_*), then with view the map M at
+     * mbase */
+    int ncell, rx, ry, noff, npair, ulen, npt;
+    int ubase, pbase, cbase, wbase, mbase;
+    int pcell;          /* 1: the pairs' joint cells are in (COV_IMP_PCELL_MAX) */
+    int cells;          /* p.cells */
     int share;          /* improved: p.share (the tables shared by the drones and the pairs) */
-    int wbase, mbase;   /* view: W's entries follow the joint cells at wbase, then the map M */
+    int alias;          /* the copies of theta are one array (identical rewards) */
     int theta_len;
     /* view: the map as bits (cells seen, of which the field: M's), the
      * camera's footprint half-widths, the field cells mapped in each
      * position's footprint (vcell, ncell entries) and in all */
     uint64_t map_seen[COV_MAP_WORDS], map_foi[COV_MAP_WORDS];
     int vhalf[COV_MAX_Z];
-    int map_cells;
-    int32_t *vcell;
+    int map_cells, unmapped;
+    int32_t *vcell;     /* ... and the cells never seen in it (vunm) */
+    int32_t *vunm;
     /* improved, lambda > 0: the episode's last (state, joint action) pairs,
      * newest at hist[(hpos - 1) mod tlen]; cut by an exploratory action and
      * at the end of an episode */
     int tlen, hlen, hpos;
     uint8_t last_explored;  /* the last decision drew a random joint action */
-    int32_t (*hist)[COV_IMP_ACT]; /* tlen pairs' active theta entries */
+    struct imp_act *hist; /* tlen pairs' active theta entries */
     /* scratch of a decision: the stage game payoff[j nj + A], a
      * distribution or values over the joint actions, candidates */
     double *payoff;
     double *prob;
     int *cand;
-    /* improved: each drone's tables at a state and their sum (n + 1 of
-     * tabw), and the TD errors' tables at s' (n of tabw) */
+    /* improved: each copy's tables at a state (tabw: n 7 unary, npair 49
+     * pair values, a constant; fixed point) and their sum (the welfare):
+     * n + 1 of them; the graph solver's workspace and pool */
     int tabw;
-    double *tab, *ttab;
-    /* improved: the geometry of state lc_state (valid while lc_valid: the
-     * state the drones observed last, which the TD errors and then the
-     * decision both need), and one more for any other state */
-    imp_local *lc, *lt;
-    cov_state lc_state;
-    int lc_valid;
+    int64_t *tab;
+    struct graph_ws *gw;
+    int64_t *pool;
+    int64_t pool_len;
+    int64_t *fbuf;       /* one factor's table (values, keys) being built */
+    int64_t fscratch;
+    int enumerate;       /* tests: every question by enumeration, not the graph */
+    uint32_t graph_overflows; /* decisions the graph could not take (counted) */
+    /* improved: the geometry of two states (lg_state[k], while lg_valid[k];
+     * lg_mru the one used last): the state the drones observed and the
+     * next one (improved.c's imp_local_of) */
+    imp_local *lg[2];
+    cov_state lg_state[2];
+    int lg_valid[2];
+    int lg_mru;
     cov_ce_ws *ce;
 };
 
-/* drone j's table k of the current state (improved) */
+/* copy j's tables at the current state (improved; j = n: their sum) */
 #define AG_TAB(a, j) ((a)->ws->tab + (size_t)(j) * (size_t)(a)->ws->tabw)
+
 
 /* Draws a joint action from the distribution prob[0 .. nj-1] (the entries
  * <= 0 skipped) whose positive entries sum to total, by inverse CDF on one
@@ -89,23 +127,23 @@ struct cov_agent_ws {
 int agent_draw(const double *prob, int nj, double total, cov_rng *rng);
 
 /* ---- the paper's method (paper.c) ---- */
-cov_real paper_q(const cov_agent *a, int j, const cov_state *s, int joint);
+cov_real paper_q(const cov_agent *a, int j, const cov_state *s, cov_joint joint);
 cov_real paper_qmax(const cov_agent *a, int j, const cov_state *s);
 void paper_decide_greedy(cov_agent *a, const cov_state *s, cov_rng *rng, cov_decision *d);
-void paper_apply_td(cov_agent *a, int j, const cov_state *s, int joint, double delta);
+void paper_apply_td(cov_agent *a, int j, const cov_state *s, cov_joint joint, double delta);
 
 /* ---- method = improved (improved.c) ---- */
 /* the layout of theta: U, P, the pairs' joint cells, W, the map */
 void imp_layout(struct cov_agent_ws *w, const cov_agent_params *p);
 /* the geometry of s, cached for the errors and the decision at s */
 void imp_local_keep(cov_agent *a, const cov_state *s);
-cov_real imp_q(const cov_agent *a, int j, const cov_state *s, int joint);
+cov_real imp_q(const cov_agent *a, int j, const cov_state *s, cov_joint joint);
 double imp_qmax(const cov_agent *a, int j, const cov_state *s);
 void imp_decide_greedy(cov_agent *a, const cov_state *s, cov_rng *rng, cov_decision *d);
-void imp_apply_td(cov_agent *a, int j0, int j1, const cov_state *s, int joint,
+void imp_apply_td(cov_agent *a, int j0, int j1, const cov_state *s, cov_joint joint,
                   const double delta[]);
-void imp_learn_trace(cov_agent *a, const cov_state *s, int joint, const double delta[]);
-void imp_team_td(const cov_agent *a, const cov_state *s, int joint, const double r[],
+void imp_learn_trace(cov_agent *a, const cov_state *s, cov_joint joint, const double delta[]);
+void imp_team_td(const cov_agent *a, const cov_state *s, cov_joint joint, const double r[],
                  const cov_state *s2, int terminal, double delta[]);
 
 /* ---- the map of the field, method = improved with view (map.c) ---- */
@@ -135,13 +173,8 @@ static inline int map_overlap(const cov_agent *a, cov_pos u, cov_pos v)
     return map_rect_overlap(r, q);
 }
 
-/* W's index of a gap g: the mapped field cells no footprint covers, plus
- * twice the cells two footprints share; 0 exactly when the footprints
- * cover the mapped field without overlap. */
-static inline int map_gap_index(int g)
-{
-    return g < 0 ? 0 : g > COV_IMP_GAP - 1 ? COV_IMP_GAP - 1 : g;
-}
+/* Mapped field cells inside the overlap of footprints r and q. */
+int map_field_in_overlap(const cov_agent *a, const int r[4], const int q[4]);
 
 /* the map's bits from theta_id's M (cov_agent_restore) */
 void map_from_theta(cov_agent *a);

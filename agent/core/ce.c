@@ -40,7 +40,7 @@ void cov_lp_default_options(cov_lp_options *opt)
 static double violation(int n, int nj, const double *q, const double *prob,
                         double *sum_err)
 {
-    double gain[COV_MAX_DRONES][NA][NA];
+    double gain[COV_LP_MAX_DRONES][NA][NA];
     memset(gain, 0, sizeof gain);
     double sum = 0.0;
     for (int A = 0; A < nj; A++) {
@@ -69,7 +69,7 @@ static double violation(int n, int nj, const double *q, const double *prob,
 double cov_ce_violation(int n, const double *payoff, const double *prob,
                         double *sum_err)
 {
-    if (n < 1 || n > COV_MAX_DRONES || !payoff || !prob) {
+    if (n < 1 || n > COV_LP_MAX_DRONES || !payoff || !prob) {
         if (sum_err)
             *sum_err = HUGE_VAL;
         return HUGE_VAL;
@@ -79,7 +79,7 @@ double cov_ce_violation(int n, const double *payoff, const double *prob,
 
 int cov_ce_pure_ok(int n, const double *payoff, int joint)
 {
-    if (n < 1 || n > COV_MAX_DRONES || !payoff)
+    if (n < 1 || n > COV_LP_MAX_DRONES || !payoff)
         return 0;
     int nj = ce_joint_count(n);
     if (joint < 0 || joint >= nj)

@@ -1,18 +1,41 @@
-/* method = improved: a factored linear Q on the joint afterstate, its size
- * growing with the number of drone pairs instead of 6^n (docs/design.md,
- * "The improved method"). The moves are deterministic and known to the
- * drones (cov/moves.h), so joint action A from state S leads to the
- * afterstate S' = move(S, A), and every (S, A) with the same S' shares its
- * value:
- *   Q_j(S, A) = V_j(S') = sum_d U_j[d][cell(s'_d)]
- *                       + sum_{d<e} P_j[(d,e)][off(s'_e - s'_d)]
- *                       (+ C_j[(d,e)][cell(s'_d), cell(s'_e)])
- *                       (+ W_j[gap(S')], view: the map's gap, map.c)
- * U: one-hot of drone d's own cell after its own action; P: one-hot of the
- * relative offset of drone e from drone d after both their actions (dx, dy
- * clipped to +-COV_REL_MAX, dz exact); C: the pair's two cells, when they
- * fit COV_IMP_PCELL_MAX. */
+/* method = improved: a factored linear Q on the joint afterstate, decided
+ * exactly on a coordination graph (docs/design.md, "The improved method").
+ * The moves are deterministic and known to the drones (cov/moves.h), so
+ * joint action A from state S leads to the afterstate S' = move(S, A), and
+ * every (S, A) with the same S' shares its value:
+ *
+ *   Q_j(S, A) = R - step_cost                      if S' is a success by the map
+ *             = F_j(S')                            otherwise,
+ *   F_j(S') = sum_d U_j[d][cell(s'_d)]
+ *           + sum_{d<e} ( P_j[(d,e)][off(s'_e - s'_d)] + C_j[(d,e)][cell(s'_d), cell(s'_e)] )
+ *           + w_unc x_unc(S') + w_ovl x_ovl(S') (+ bias)
+ *
+ * U: one-hot of a drone's cell (with cells); P: one-hot of the pair's offset
+ * (dx, dy within +-COV_REL_MAX, dz exact; none farther apart); C: the pair's two cells, when pairs x cells^2
+ * fits COV_IMP_PCELL_MAX (with cells); with view, x_unc: the share of the
+ * mapped field no footprint covers, (M - sum_d cov_d + sum_{d<e} sf_de) / M,
+ * and x_ovl: the cells two footprints share, sum_{d<e} ov_de / M. Each
+ * term is a drone's or a pair's: F is a sum of unary and pairwise factors.
+ * An afterstate is a success by the map when its footprints cover every
+ * mapped field cell, share no cell and every cell never seen lies inside
+ * one: then it is a success whatever the unseen cells hold (a static
+ * field), and its value is exact, the success reward R less the step cost.
+ *
+ * The decision: with identical interests (the team's rewards are equal, so
+ * every copy of theta is the same) the greedy joint action maximises Q_0.
+ * It is found exactly by variable elimination (graph.h) over the graph of
+ * the drones' blocking clusters (drones within L1 distance 2, whose moves
+ * can block one another: each cluster one variable over its joint actions,
+ * the simulator's rule played inside it) and the pairs whose terms are not
+ * constant; values in fixed point (int64), so that the maximum does not
+ * depend on the order of the additions. Ties: the number of maximisers is
+ * counted; among several, the one with the largest key sum_d pi_d(a_d) 6^d
+ * for per-drone random permutations pi_d of the six actions drawn from the
+ * shared stream (every drone draws alike). Without identical interests the
+ * stage game of every drone's Q over the 6^n joint actions and its LP, for
+ * teams of at most COV_LP_MAX_DRONES. */
 #include "agent_impl.h"
+#include "graph.h"
 
 #include <float.h>
 #include <stddef.h>
@@ -20,276 +43,36 @@
 
 #include "cov/moves.h"
 
+/* ---- the layout ---- */
+
 void imp_layout(struct cov_agent_ws *w, const cov_agent_params *p)
 {
+    const int imp = p->method == COV_METHOD_IMPROVED;
     w->ncell = p->nx * p->ny * p->nz;
     w->rx = p->nx - 1 < COV_REL_MAX ? p->nx - 1 : COV_REL_MAX;
     w->ry = p->ny - 1 < COV_REL_MAX ? p->ny - 1 : COV_REL_MAX;
     w->noff = (2 * w->rx + 1) * (2 * w->ry + 1) * (2 * p->nz - 1);
     w->npair = p->n * (p->n - 1) / 2;
-    w->share = p->method == COV_METHOD_IMPROVED && p->share;
-    w->ulen = (w->share ? 1 : p->n) * w->ncell;
+    w->share = imp && p->share;
+    w->cells = imp && p->cells;
+    w->alias = imp && p->identical;
     w->npt = w->share ? (w->npair > 0) : w->npair;
-    w->flen0 = w->ulen + w->npt * w->noff;
-    /* the pairs' joint cells, when they fit the compiled budget */
-    w->pcell = (uint64_t)w->npt * (uint64_t)w->ncell * (uint64_t)w->ncell <=
-               (uint64_t)COV_IMP_PCELL_MAX; /* in 64 bits: 255^3 cells squared overflow int */
-    w->wbase = w->flen0 + (w->pcell ? w->npt * w->ncell * w->ncell : 0);
-    w->mbase = w->wbase + COV_IMP_GAP;
-}
-
-/* Position t after action k alone (cov/moves.h: the simulator's rule). */
-static inline cov_pos imp_move1(const cov_agent *a, cov_pos t, int k)
-{
-    return cov_move1(t, k, a->p.nx, a->p.ny, a->p.nz);
+    w->ulen = w->cells ? (w->share ? 1 : p->n) * w->ncell : 0;
+    w->ubase = 0;
+    w->pbase = w->ulen;
+    /* the pairs' joint cells, when they fit the compiled budget (64 bits:
+     * 255^3 cells squared overflow int) */
+    w->pcell = w->cells &&
+               (uint64_t)w->npt * (uint64_t)w->ncell * (uint64_t)w->ncell <=
+                   (uint64_t)COV_IMP_PCELL_MAX;
+    w->cbase = w->pbase + w->npt * w->noff;
+    w->wbase = w->cbase + (w->pcell ? w->npt * w->ncell * w->ncell : 0);
+    w->mbase = w->wbase + IMP_W_COUNT;
 }
 
 static inline int imp_cell(const cov_agent *a, cov_pos q)
 {
     return ((int)q.x * a->p.ny + (int)q.y) * a->p.nz + (int)q.z;
-}
-
-/* P's entry of pair p (drones d < e) at positions u of d and v of e */
-static inline int imp_pair_entry(const cov_agent *a, int p, cov_pos u, cov_pos v)
-{
-    int dx = (int)v.x - (int)u.x, dy = (int)v.y - (int)u.y, dz = (int)v.z - (int)u.z;
-    dx = dx < -a->ws->rx ? -a->ws->rx : dx > a->ws->rx ? a->ws->rx : dx;
-    dy = dy < -a->ws->ry ? -a->ws->ry : dy > a->ws->ry ? a->ws->ry : dy;
-    int off = ((dx + a->ws->rx) * (2 * a->ws->ry + 1) + (dy + a->ws->ry)) * (2 * a->p.nz - 1) +
-              (dz + a->p.nz - 1);
-    if (a->ws->share) {
-        /* the pair's other order has the offset's negation: noff - 1 - off */
-        const int neg = a->ws->noff - 1 - off;
-        return a->ws->ulen + (off < neg ? off : neg);
-    }
-    return a->ws->ulen + p * a->ws->noff + off;
-}
-
-/* The pair's joint-cell entry (a->ws->pcell), after P */
-static inline int imp_pcell_entry(const cov_agent *a, int p, cov_pos u, cov_pos v)
-{
-    const int cu = imp_cell(a, u), cv = imp_cell(a, v);
-    if (a->ws->share)
-        return a->ws->flen0 + (cu < cv ? cu * a->ws->ncell + cv : cv * a->ws->ncell + cu);
-    return a->ws->flen0 + (p * a->ws->ncell + cu) * a->ws->ncell + cv;
-}
-
-/* U's entry of drone d at cell c */
-static inline int imp_u_entry(const cov_agent *a, int d, int c)
-{
-    return a->ws->share ? c : d * a->ws->ncell + c;
-}
-
-/* Twice the ground cells two footprints share, for every pair of slots:
- * go[ke][kd] for the footprints ru[kd] of drone d and rv[ke] of drone e. */
-static void view_pair_overlaps(int ru[][4], int rv[][4], int32_t go[COV_IMP_SLOTS][COV_IMP_SLOTS])
-{
-    for (int ke = 0; ke < COV_IMP_SLOTS; ke++)
-        for (int kd = 0; kd < COV_IMP_SLOTS; kd++)
-            go[ke][kd] = 2 * map_rect_overlap(ru[kd], rv[ke]);
-}
-
-static void imp_joint_geometry(const cov_agent *a, imp_local *L);
-
-_Static_assert(COV_IMP_GAP <= 256, "the geometry keeps a gap's W index in a byte (gidx)");
-
-static void imp_local_init(const cov_agent *a, const cov_state *s, imp_local *L)
-{
-    const int n = a->p.n, S = COV_IMP_SLOTS;
-    int rect[COV_MAX_DRONES][COV_IMP_SLOTS][4]; /* view: each slot's footprint */
-    L->near = 0;
-    for (int d = 0; d < n; d++) {
-        for (int k = 0; k < S; k++) {
-            L->at[d][k] = k < COV_NUM_ACTIONS ? imp_move1(a, s->p[d], k) : s->p[d];
-            L->ub[d][k] = imp_cell(a, L->at[d][k]);
-            L->ix[d * S + k] = imp_u_entry(a, d, L->ub[d][k]);
-            L->ix2[d * S + k] = -1;
-            L->gm[d][k] = a->view ? a->ws->vcell[L->ub[d][k]] : 0;
-            if (a->view)
-                map_rect(a, L->at[d][k], rect[d][k]);
-        }
-    }
-    int32_t *ix = L->ix + n * S, *ix2 = L->ix2 + n * S;
-    for (int d = 0, p = 0; d < n; d++) {
-        for (int e = d + 1; e < n; e++, p++) {
-            /* into local arrays first: a store into L could change a's
-             * layout as far as the compiler knows, which would then be read
-             * again for every entry */
-            int32_t pe[COV_IMP_SLOTS * COV_IMP_SLOTS], pc[COV_IMP_SLOTS * COV_IMP_SLOTS];
-            cov_pos ud[COV_IMP_SLOTS], ve[COV_IMP_SLOTS];
-            for (int k = 0; k < S; k++) {
-                ud[k] = L->at[d][k];
-                ve[k] = L->at[e][k];
-            }
-            const int pcell = a->ws->pcell;
-            for (int ke = 0; ke < S; ke++) {
-                for (int kd = 0; kd < S; kd++) {
-                    const int k = ke * S + kd; /* d's slot fastest */
-                    pe[k] = imp_pair_entry(a, p, ud[kd], ve[ke]);
-                    pc[k] = pcell ? imp_pcell_entry(a, p, ud[kd], ve[ke]) : -1;
-                }
-            }
-            for (int k = 0; k < S * S; k++) {
-                ix[p * S * S + k] = pe[k];
-                ix2[p * S * S + k] = pc[k];
-            }
-            if (a->view)
-                view_pair_overlaps(rect[d], rect[e], L->go[p]);
-            /* the pair's blocking actions: a target on the other's cell
-             * before or after its move */
-            uint64_t m = 0;
-            const int dx = (int)s->p[d].x - (int)s->p[e].x, dy = (int)s->p[d].y - (int)s->p[e].y,
-                      dz = (int)s->p[d].z - (int)s->p[e].z;
-            const int l1 = (dx < 0 ? -dx : dx) + (dy < 0 ? -dy : dy) + (dz < 0 ? -dz : dz);
-            for (int ad = 0; l1 <= 2 && ad < COV_NUM_ACTIONS; ad++) {
-                for (int ae = 0; ae < COV_NUM_ACTIONS; ae++) {
-                    cov_pos td = L->at[d][ad], te = L->at[e][ae];
-                    if (cov_same_pos(td, s->p[e]) || cov_same_pos(td, te) || cov_same_pos(te, s->p[d]))
-                        m |= (uint64_t)1 << (ad * COV_NUM_ACTIONS + ae);
-                }
-            }
-            L->conf[p] = m;
-            L->near |= m != 0;
-            /* the same by e's action: bit a_d of cm[p][a_e] */
-            for (int ae = 0; ae < COV_NUM_ACTIONS; ae++) {
-                uint8_t b = 0;
-                for (int ad = 0; ad < COV_NUM_ACTIONS; ad++)
-                    b |= (uint8_t)((m >> (ad * COV_NUM_ACTIONS + ae) & 1u) << ad);
-                L->cm[p][ae] = b;
-            }
-        }
-    }
-    imp_joint_geometry(a, L);
-}
-
-/* The geometry of s is the cached one (a->ws->lc). */
-static int imp_local_is(const cov_agent *a, const cov_state *s)
-{
-    if (!a->ws->lc_valid)
-        return 0;
-    for (int d = 0; d < a->p.n; d++)
-        if (!cov_same_pos(a->ws->lc_state.p[d], s->p[d]))
-            return 0;
-    return 1;
-}
-
-/* The geometry of s: the cached one, else computed into the workspace's
- * other (scratch: a const agent's workspace is still writable). */
-static const imp_local *imp_local_of(const cov_agent *a, const cov_state *s)
-{
-    if (imp_local_is(a, s))
-        return a->ws->lc;
-    imp_local_init(a, s, a->ws->lt);
-    return a->ws->lt;
-}
-
-/* The geometry of s, cached (computed once per state, map and camera). */
-static const imp_local *imp_local_cached(cov_agent *a, const cov_state *s)
-{
-    if (!imp_local_is(a, s)) {
-        imp_local_init(a, s, a->ws->lc);
-        a->ws->lc_state = *s;
-        a->ws->lc_valid = 1;
-    }
-    return a->ws->lc;
-}
-
-void imp_local_keep(cov_agent *a, const cov_state *s)
-{
-    (void)imp_local_cached(a, s);
-}
-
-/* A pair (d, e > d) of the joint action with digits dig can block a move. */
-static inline int imp_conflict_level(int n, const imp_local *L, const int dig[], int d)
-{
-    const int p0 = d * n - d * (d + 1) / 2 - d - 1; /* pair (d, e) is p0 + e */
-    int c = 0;
-    for (int e = d + 1; e < n; e++)
-        c |= (int)(L->conf[p0 + e] >> (dig[d] * COV_NUM_ACTIONS + dig[e]) & 1u);
-    return c;
-}
-
-/* A move of the joint action with digits dig can be blocked. */
-static inline int imp_conflict(int n, const imp_local *L, const int dig[])
-{
-    for (int d = 0, p = 0; d < n; d++)
-        for (int e = d + 1; e < n; e++, p++)
-            if (L->conf[p] >> (dig[d] * COV_NUM_ACTIONS + dig[e]) & 1u)
-                return 1;
-    return 0;
-}
-
-static int imp_slots_blocked(const cov_agent *a, const imp_local *L, const int dig[],
-                             int slot[]);
-
-/* The slot of every drone after the joint action with digits dig: the
- * simulator's rule (drones move in order; a drone whose target cell holds
- * another drone, moved or not, stays). */
-static void imp_slots(const cov_agent *a, const imp_local *L, const int dig[], int slot[])
-{
-    const int n = a->p.n;
-    if (!L->near || !imp_conflict(n, L, dig)) {
-        for (int d = 0; d < n; d++)
-            slot[d] = dig[d];
-        return;
-    }
-    imp_slots_blocked(a, L, dig, slot);
-}
-
-/* imp_slots of a joint action with a move that can be blocked (cells
- * compared as their cells ub[d][k]); returns whether a move is blocked
- * indeed. */
-static int imp_slots_blocked(const cov_agent *a, const imp_local *L, const int dig[], int slot[])
-{
-    const int n = a->p.n;
-    int cur[COV_MAX_DRONES], any = 0;
-    for (int d = 0; d < n; d++)
-        cur[d] = L->ub[d][COV_NUM_ACTIONS];
-    for (int i = 0; i < n; i++) {
-        const int t = L->ub[i][dig[i]];
-        int blocked = 0;
-        for (int j = 0; j < n; j++)
-            blocked |= (j != i) & (cur[j] == t);
-        any |= blocked;
-        if (blocked) {
-            slot[i] = COV_NUM_ACTIONS;
-        } else {
-            cur[i] = t;
-            slot[i] = dig[i];
-        }
-    }
-    return any;
-}
-
-/* Drone j's tables at a state: t[d 7 + k] = U[d][cell of slot k], then
- * t[7 n + p 49 + k_d 7 + k_e] = P[p][offset of slots k_d, k_e] (+ the
- * pair's joint cells). */
-static void imp_tables(const cov_agent *a, const cov_real *th, const imp_local *L, double *t)
-{
-    const int nu = a->p.n * COV_IMP_SLOTS, tl = nu + a->ws->npair * COV_IMP_SLOTS * COV_IMP_SLOTS;
-    for (int k = 0; k < nu; k++)
-        t[k] = (double)th[L->ix[k]];
-    if (a->ws->pcell) {
-        for (int k = nu; k < tl; k++)
-            t[k] = (double)th[L->ix[k]] + (double)th[L->ix2[k]];
-    } else {
-        for (int k = nu; k < tl; k++)
-            t[k] = (double)th[L->ix[k]];
-    }
-    if (a->view)
-        for (int k = 0; k < COV_IMP_GAP; k++)
-            t[tl + k] = (double)th[a->ws->wbase + k];
-}
-
-/* W's place in the tables (after U and P) */
-static inline int imp_w_at(const cov_agent *a)
-{
-    return a->p.n * COV_IMP_SLOTS + a->ws->npair * COV_IMP_SLOTS * COV_IMP_SLOTS;
-}
-
-static inline int imp_tab_len(const cov_agent *a)
-{
-    return imp_w_at(a) + (a->view ? COV_IMP_GAP : 0);
 }
 
 /* Index of pair (d, e), d < e, among n drones. */
@@ -298,494 +81,804 @@ static inline int pair_index(int n, int d, int e)
     return d * n - d * (d + 1) / 2 + (e - d - 1);
 }
 
-/* The partial sum of drones d .. n-1 given the one of d+1 .. n-1:
- * drone d's own term, then its pairs with e = d+1 .. n-1 in order. */
-static inline double imp_level(int n, const double *t, const int sl[], int d, double above)
+/* P's entry of pair p (drones d < e) at positions u of d and v of e: the
+ * offset, or -1 beyond the offsets' reach (a pair that far apart has no
+ * term: one entry for every far pair would be learned with the pairs'
+ * number as its multiplicity, which the max of the TD target inflates) */
+static inline int32_t off_entry(const cov_agent *a, int p, cov_pos u, cov_pos v)
 {
-    const int S = COV_IMP_SLOTS;
-    const double *pt = t + n * S;
-    double v = above + t[d * S + sl[d]];
-    for (int e = d + 1; e < n; e++)
-        v += pt[pair_index(n, d, e) * S * S + sl[e] * S + sl[d]];
-    return v;
+    const struct cov_agent_ws *w = a->ws;
+    const int dx = (int)v.x - (int)u.x, dy = (int)v.y - (int)u.y, dz = (int)v.z - (int)u.z;
+    const int base = w->pbase + (w->share ? 0 : p * w->noff);
+    if (dx < -w->rx || dx > w->rx || dy < -w->ry || dy > w->ry)
+        return -1;
+    int off = ((dx + w->rx) * (2 * w->ry + 1) + (dy + w->ry)) * (2 * a->p.nz - 1) +
+              (dz + a->p.nz - 1);
+    if (w->share) {
+        /* the pair's other order has the offset's negation: noff - 1 - off */
+        const int neg = w->noff - 1 - off;
+        off = off < neg ? off : neg;
+    }
+    return base + off;
 }
 
-/* The gap of the afterstate with slots sl (view). */
-static inline int imp_gap(const cov_agent *a, const imp_local *L, const int sl[])
+/* C's entry of pair p at positions u, v (pcell) */
+static inline int32_t cell_entry(const cov_agent *a, int p, cov_pos u, cov_pos v)
 {
-    const int n = a->p.n;
-    int g = a->ws->map_cells;
+    const struct cov_agent_ws *w = a->ws;
+    const int cu = imp_cell(a, u), cv = imp_cell(a, v);
+    if (w->share)
+        return w->cbase + (cu < cv ? cu * w->ncell + cv : cv * w->ncell + cu);
+    return w->cbase + (p * w->ncell + cu) * w->ncell + cv;
+}
+
+/* U's entry of drone d at cell c (cells), or -1 */
+static inline int32_t u_entry(const cov_agent *a, int d, int c)
+{
+    const struct cov_agent_ws *w = a->ws;
+    if (!w->cells)
+        return -1;
+    return w->ubase + (w->share ? c : d * w->ncell + c);
+}
+
+/* ---- the geometry of a state ---- */
+
+static void imp_local_init(const cov_agent *a, const cov_state *s, imp_local *L)
+{
+    const struct cov_agent_ws *w = a->ws;
+    const int n = a->p.n, view = a->view;
+    int rect[COV_MAX_DRONES][IMP_S][4]; /* view: each slot's footprint */
+    for (int d = 0; d < n; d++) {
+        for (int k = 0; k < IMP_S; k++) {
+            const cov_pos q =
+                k < COV_NUM_ACTIONS ? cov_move1(s->p[d], k, a->p.nx, a->p.ny, a->p.nz) : s->p[d];
+            const int c = imp_cell(a, q);
+            L->at[d][k] = q;
+            L->ue[d][k] = u_entry(a, d, c);
+            L->cov[d][k] = (int16_t)(view ? w->vcell[c] : 0);
+            L->unm[d][k] = (int16_t)(view ? w->vunm[c] : 0);
+            if (view)
+                map_rect(a, q, rect[d][k]);
+        }
+    }
     for (int d = 0, p = 0; d < n; d++) {
-        g -= L->gm[d][sl[d]];
-        for (int e = d + 1; e < n; e++, p++)
-            g += L->go[p][sl[e]][sl[d]];
+        for (int e = d + 1; e < n; e++, p++) {
+            int same = 1, never = 1;
+            for (int ke = 0; ke < IMP_S; ke++) {
+                for (int kd = 0; kd < IMP_S; kd++) {
+                    const int k = ke * IMP_S + kd;
+                    const cov_pos u = L->at[d][kd], v = L->at[e][ke];
+                    L->po[p][k] = off_entry(a, p, u, v);
+                    L->pc[p][k] = w->pcell ? cell_entry(a, p, u, v) : -1;
+                    int ov = 0, sf = 0;
+                    if (view) {
+                        ov = map_rect_overlap(rect[d][kd], rect[e][ke]);
+                        sf = ov ? map_field_in_overlap(a, rect[d][kd], rect[e][ke]) : 0;
+                    }
+                    L->ov[p][k] = (int16_t)ov;
+                    L->sf[p][k] = (int16_t)sf;
+                    never &= ov == 0;
+                    same &= L->po[p][k] == L->po[p][0] && L->pc[p][k] == L->pc[p][0] &&
+                            ov == L->ov[p][0] && sf == L->sf[p][0];
+                }
+            }
+            L->pconst[p] = (uint8_t)same;
+            L->oconst[p] = (uint8_t)never;
+        }
     }
-    return map_gap_index(g);
+    /* the blocking clusters: drones within L1 distance 2, chained (a drone
+     * blocks only one whose target is its cell before or after its move) */
+    int lab[COV_MAX_DRONES];
+    for (int d = 0; d < n; d++)
+        lab[d] = d;
+    for (int d = 0; d < n; d++) {
+        for (int e = d + 1; e < n; e++) {
+            const int dx = (int)s->p[d].x - (int)s->p[e].x, dy = (int)s->p[d].y - (int)s->p[e].y,
+                      dz = (int)s->p[d].z - (int)s->p[e].z;
+            const int l1 = (dx < 0 ? -dx : dx) + (dy < 0 ? -dy : dy) + (dz < 0 ? -dz : dz);
+            if (l1 > 2)
+                continue;
+            int ld = d, le = e;
+            while (lab[ld] != ld)
+                ld = lab[ld];
+            while (lab[le] != le)
+                le = lab[le];
+            if (ld != le)
+                lab[ld > le ? ld : le] = ld < le ? ld : le;
+        }
+    }
+    L->ncl = 0;
+    for (int d = 0; d < n; d++) {
+        int r = d;
+        while (lab[r] != r)
+            r = lab[r];
+        if (r == d) {
+            L->cl_n[L->ncl] = 0;
+            L->cl_of[d] = L->ncl++;
+        } else {
+            L->cl_of[d] = L->cl_of[r];
+        }
+        const int c = L->cl_of[d];
+        L->cl_mem[c][L->cl_n[c]++] = d;
+    }
 }
 
-/* The value of the afterstate with slots sl from tables t: the levels,
- * then (view) W's entry of its gap. */
-static double imp_value(const cov_agent *a, const imp_local *L, const double *t, const int sl[])
+/* The geometry of s: from the workspace's two-entry cache (the state the
+ * drones observed and the next one, which a step's TD errors, its trace
+ * and the next decision all ask for), else computed into the entry used
+ * least recently. A pointer returned stays valid across one more miss. A
+ * const agent's workspace is still writable: the cache is no part of the
+ * agent's value. */
+static const imp_local *imp_local_of(const cov_agent *a, const cov_state *s)
+{
+    struct cov_agent_ws *w = a->ws;
+    for (int k = 0; k < 2; k++) {
+        if (!w->lg_valid[k])
+            continue;
+        int same = 1;
+        for (int d = 0; d < a->p.n && same; d++)
+            same = cov_same_pos(w->lg_state[k].p[d], s->p[d]);
+        if (same) {
+            w->lg_mru = k;
+            return w->lg[k];
+        }
+    }
+    const int k = 1 - w->lg_mru;
+    imp_local_init(a, s, w->lg[k]);
+    w->lg_state[k] = *s;
+    w->lg_valid[k] = 1;
+    w->lg_mru = k;
+    return w->lg[k];
+}
+
+void imp_local_keep(cov_agent *a, const cov_state *s)
+{
+    (void)imp_local_of(a, s);
+}
+
+/* ---- the tables: F's terms per drone and slot, per pair and slots ---- */
+
+/* The map's size for the scalars: M, at least 1. */
+static inline double map_norm(const cov_agent *a)
+{
+    return a->ws->map_cells > 0 ? (double)a->ws->map_cells : 1.0;
+}
+
+/* F's unary term of drone d at slot k, copy th */
+static inline int64_t term_u(const cov_agent *a, const cov_real *th, const imp_local *L, int d,
+                             int k)
+{
+    double v = L->ue[d][k] >= 0 ? (double)th[L->ue[d][k]] : 0.0;
+    if (a->view)
+        v -= (double)th[a->ws->wbase + IMP_W_UNC] * (double)L->cov[d][k] / map_norm(a);
+    return graph_fix(v);
+}
+
+/* F's term of pair p at slots k = k_e 7 + k_d, copy th */
+static inline int64_t term_p(const cov_agent *a, const cov_real *th, const imp_local *L, int p,
+                             int k)
+{
+    double v = L->po[p][k] >= 0 ? (double)th[L->po[p][k]] : 0.0;
+    if (L->pc[p][k] >= 0)
+        v += (double)th[L->pc[p][k]];
+    if (a->view) {
+        const double m = map_norm(a);
+        v += (double)th[a->ws->wbase + IMP_W_UNC] * (double)L->sf[p][k] / m;
+        v += (double)th[a->ws->wbase + IMP_W_OVL] * (double)L->ov[p][k] / m;
+    }
+    return graph_fix(v);
+}
+
+/* F's constant term, copy th */
+static inline int64_t term_c(const cov_agent *a, const cov_real *th)
+{
+    double v = 0.0;
+    if (a->view && a->ws->map_cells > 0)
+        v += (double)th[a->ws->wbase + IMP_W_UNC];
+    if (!a->ws->cells)
+        v += (double)th[a->ws->wbase + IMP_W_BIAS];
+    return graph_fix(v);
+}
+
+/* Copy th's tables at state geometry L into t: t[d 7 + k], then t[n 7 + p
+ * 49 + k], then the constant. */
+static void imp_tables(const cov_agent *a, const cov_real *th, const imp_local *L, int64_t *t)
+{
+    const int n = a->p.n, np = a->ws->npair;
+    for (int d = 0; d < n; d++)
+        for (int k = 0; k < IMP_S; k++)
+            t[d * IMP_S + k] = term_u(a, th, L, d, k);
+    int64_t *tp = t + n * IMP_S;
+    for (int p = 0; p < np; p++)
+        for (int k = 0; k < IMP_SS; k++)
+            tp[p * IMP_SS + k] = term_p(a, th, L, p, k);
+    tp[np * IMP_SS] = term_c(a, th);
+}
+
+static inline int imp_tab_len(const cov_agent *a)
+{
+    return a->p.n * IMP_S + a->ws->npair * IMP_SS + 1;
+}
+
+/* The tables' scratch row, after the copies' and their sum (agent.c's plan) */
+static inline int64_t *tab_scratch(const cov_agent *a)
+{
+    const int copies = a->ws->alias ? 1 : a->p.n;
+    return a->ws->tab + (size_t)(copies + 1) * (size_t)a->ws->tabw;
+}
+
+/* ---- joint actions, slots and values ---- */
+
+/* The slot of every drone after the joint action with the actions act[]:
+ * the simulator's rule (drones move in order; a drone whose target cell
+ * holds another drone, moved or not, stays). */
+static void slots_full(const cov_agent *a, const imp_local *L, const uint8_t act[], int sl[])
 {
     const int n = a->p.n;
-    double v = 0.0;
-    for (int d = n - 1; d >= 0; d--)
-        v = imp_level(n, t, sl, d, v);
-    if (a->view)
-        v += t[imp_w_at(a) + imp_gap(a, L, sl)];
+    cov_pos cur[COV_MAX_DRONES];
+    for (int d = 0; d < n; d++)
+        cur[d] = L->at[d][COV_NUM_ACTIONS];
+    for (int i = 0; i < n; i++) {
+        const cov_pos t = L->at[i][act[i]];
+        int blocked = 0;
+        for (int j = 0; j < n; j++)
+            blocked |= j != i && cov_same_pos(cur[j], t);
+        if (blocked) {
+            sl[i] = COV_NUM_ACTIONS;
+        } else {
+            cur[i] = t;
+            sl[i] = act[i];
+        }
+    }
+}
+
+/* The slots of cluster c's members (their actions act[], in the members'
+ * order) by the same rule inside the cluster. */
+static void slots_cluster(const imp_local *L, int c, const uint8_t act[], int sl[])
+{
+    const int k = L->cl_n[c];
+    cov_pos cur[COV_MAX_DRONES];
+    for (int i = 0; i < k; i++)
+        cur[i] = L->at[L->cl_mem[c][i]][COV_NUM_ACTIONS];
+    for (int i = 0; i < k; i++) {
+        const int d = L->cl_mem[c][i];
+        const cov_pos t = L->at[d][act[i]];
+        int blocked = 0;
+        for (int j = 0; j < k; j++)
+            blocked |= j != i && cov_same_pos(cur[j], t);
+        if (blocked) {
+            sl[i] = COV_NUM_ACTIONS;
+        } else {
+            cur[i] = t;
+            sl[i] = act[i];
+        }
+    }
+}
+
+/* F of the afterstate with slots sl from tables t (fixed point) */
+static int64_t value_of(const cov_agent *a, const int64_t *t, const int sl[])
+{
+    const int n = a->p.n, np = a->ws->npair;
+    const int64_t *tp = t + n * IMP_S;
+    int64_t v = tp[np * IMP_SS];
+    for (int d = 0; d < n; d++)
+        v += t[d * IMP_S + sl[d]];
+    for (int d = 0, p = 0; d < n; d++)
+        for (int e = d + 1; e < n; e++, p++)
+            v += tp[p * IMP_SS + sl[e] * IMP_S + sl[d]];
     return v;
 }
 
-/* The gap's terms of drone d and its pairs with e > d, added to those of
- * d+1 .. n-1 */
-static inline int imp_gap_level(int n, const imp_local *L, const int dig[], int d, int above)
+/* The success test's target: every mapped field cell and every cell never
+ * seen inside the footprints (with no cell shared: H's penalty) */
+static inline int64_t success_target(const cov_agent *a)
 {
-    int g = above - L->gm[d][dig[d]];
-    for (int e = d + 1; e < n; e++)
-        g += L->go[pair_index(n, d, e)][dig[e]][dig[d]];
-    return g;
+    return (int64_t)a->ws->map_cells + (int64_t)a->ws->unmapped;
 }
 
-static void joint_digits(int n, int joint, int dig[])
+/* H of the afterstate with slots sl: sum_d (cov + unm) less a penalty per
+ * pair that shares a cell; the afterstate is a success by the map iff H is
+ * the target. */
+static int64_t success_of(const cov_agent *a, const imp_local *L, const int sl[])
 {
-    uint8_t act[COV_MAX_DRONES];
-    cov_joint_decode(n, joint, act);
+    const int n = a->p.n;
+    const int64_t big = success_target(a) + 1;
+    int64_t h = 0;
     for (int d = 0; d < n; d++)
-        dig[d] = act[d];
+        h += L->cov[d][sl[d]] + L->unm[d][sl[d]];
+    for (int d = 0, p = 0; d < n; d++)
+        for (int e = d + 1; e < n; e++, p++)
+            if (L->ov[p][sl[e] * IMP_S + sl[d]] > 0)
+                h -= big;
+    return h;
 }
 
-/* Q of one joint action from the tables of its state. */
-static double imp_joint_value(const cov_agent *a, const imp_local *L, const double *t, int joint)
+/* The success branch applies: view with identical interests */
+static inline int success_branch(const cov_agent *a)
 {
-    int dig[COV_MAX_DRONES] = {0}, sl[COV_MAX_DRONES];
-    joint_digits(a->p.n, joint, dig);
-    imp_slots(a, L, dig, sl);
-    return imp_value(a, L, t, sl);
+    return a->view && a->ws->alias;
 }
 
-/* The odometer of joint actions whose digit 0 (drone 0's action) is
- * enumerated apart: the next digits 1 .. n-1 (the caller stops at the last
- * joint action); returns the highest digit that changed (every digit from
- * it down to 1 did). */
-static inline int imp_next_digits(int dig[])
+/* Q's exact value of a success afterstate, fixed point */
+static inline int64_t success_value(const cov_agent *a)
 {
-    int l = 1;
-    while (++dig[l] == COV_NUM_ACTIONS) {
-        dig[l] = 0;
-        l++;
-    }
-    return l;
+    return graph_fix(a->p.success_reward - a->p.step_cost);
 }
 
-/* The geometry's per-joint-action part (gidx, blk), in joint order: digit
- * 0, the fastest, is added last so only the changed levels are recomputed. */
-static void imp_joint_geometry(const cov_agent *a, imp_local *L)
+static void act_of(int n, cov_joint joint, uint8_t act[])
 {
-    const int n = a->p.n, nj = a->nj, view = a->view;
-    int dig[COV_MAX_DRONES] = {0};
-    /* cpart[d]: a pair (d', e), d <= d' < e, can block at these digits */
-    int cpart[COV_MAX_DRONES + 1];
-    /* gpart[d]: the gap's terms of drones d .. n-1 (view) */
-    int gpart[COV_MAX_DRONES + 1];
-    cpart[n] = 0;
-    gpart[n] = a->ws->map_cells;
-    for (int d = n - 1; d >= 1; d--) {
-        cpart[d] = cpart[d + 1] | (L->near && imp_conflict_level(n, L, dig, d));
-        gpart[d] = view ? imp_gap_level(n, L, dig, d, gpart[d + 1]) : 0;
-    }
-    for (int A = 0, grp = 0;; grp++) {
-        const int c1 = cpart[1 < n ? 1 : n];
-        if (view) {
-            int g[COV_NUM_ACTIONS];
-            const int g1 = gpart[1 < n ? 1 : n];
-            for (int a0 = 0; a0 < COV_NUM_ACTIONS; a0++)
-                g[a0] = g1 - L->gm[0][a0];
-            for (int e = 1; e < n; e++)
-                for (int a0 = 0; a0 < COV_NUM_ACTIONS; a0++)
-                    g[a0] += L->go[e - 1][dig[e]][a0];
-            for (int a0 = 0; a0 < COV_NUM_ACTIONS; a0++)
-                L->gidx[A + a0] = (uint8_t)map_gap_index(g[a0]);
-        } else {
-            for (int a0 = 0; a0 < COV_NUM_ACTIONS; a0++)
-                L->gidx[A + a0] = 0;
-        }
-        unsigned c0 = 0, m = 0;
-        for (int e = 1; e < n; e++)
-            c0 |= L->cm[e - 1][dig[e]];
-        if (c1 || c0) {
-            /* a joint action whose move can be blocked: is it? Drone 0
-             * moves first, so with no pair (0, e) that can block at a_0 it
-             * moves, and blocks no one: then only the other drones can be
-             * blocked, by each other, the same for every such a_0 (found
-             * once, at the first) */
-            int free_done = 0, free_blocked = 0;
-            for (int a0 = 0; a0 < COV_NUM_ACTIONS; a0++) {
-                int sl[COV_MAX_DRONES], b;
-                if (c0 >> a0 & 1u) {
-                    dig[0] = a0;
-                    b = imp_slots_blocked(a, L, dig, sl);
-                } else if (c1) {
-                    if (!free_done) {
-                        dig[0] = a0;
-                        free_blocked = imp_slots_blocked(a, L, dig, sl);
-                        free_done = 1;
-                    }
-                    b = free_blocked;
-                } else {
-                    b = 0;
-                }
-                m |= (unsigned)b << a0;
-            }
-            dig[0] = 0;
-        }
-        L->blk[grp] = (uint8_t)m;
-        A += COV_NUM_ACTIONS;
-        if (A >= nj)
-            break;
-        const int l = imp_next_digits(dig);
-        for (int d = l; d >= 1; d--) {
-            cpart[d] = cpart[d + 1] | (L->near && imp_conflict_level(n, L, dig, d));
-            gpart[d] = view ? imp_gap_level(n, L, dig, d, gpart[d + 1]) : 0;
-        }
+    cov_joint_decode(n < COV_MAX_DRONES ? n : COV_MAX_DRONES, joint, act);
+}
+
+/* ---- exact maximisation over the coordination graph ---- */
+
+/* A cluster's joint action x (its members' actions, the first fastest). */
+static void cluster_act(const imp_local *L, int c, int64_t x, uint8_t act[])
+{
+    for (int i = 0; i < L->cl_n[c]; i++) {
+        act[i] = (uint8_t)(x % COV_NUM_ACTIONS);
+        x /= COV_NUM_ACTIONS;
     }
 }
 
-/* Every joint action's value from tables t, in joint order: out[A] if out
- * is not NULL; returns the maximum. Digit 0, the fastest, is added last so
- * only the changed levels are recomputed; a joint action with a move that
- * is blocked (the geometry's blk) is valued on its own slots. Each value has
- * the same bits as imp_value's. */
-static double imp_enumerate(const cov_agent *a, const imp_local *L, const double *t, double *out)
+static inline int64_t pow6(int k)
 {
-    const int n = a->p.n, nj = a->nj, S = COV_IMP_SLOTS;
-    int dig[COV_MAX_DRONES] = {0};
-    double part[COV_MAX_DRONES + 1];
-    const int view = a->view;
-    const double *wt = t + imp_w_at(a);
-    part[n] = 0.0;
-    for (int d = n - 1; d >= 1; d--)
-        part[d] = imp_level(n, t, dig, d, part[d + 1]);
-    const double *pt = t + n * S;
-    double best = 0.0;
-    for (int A = 0, grp = 0;; grp++) {
-        /* drone 0's six actions at the other drones' digits: level 0 of
-         * imp_level (its own term, then its pairs in order), side by side */
-        const double p1 = part[1 < n ? 1 : n];
-        double v[COV_NUM_ACTIONS];
-        for (int a0 = 0; a0 < COV_NUM_ACTIONS; a0++)
-            v[a0] = p1 + t[a0];
-        for (int e = 1; e < n; e++) {
-            /* pair (0, e) is e - 1; drone 0's slot is the fastest index */
-            const double *row = pt + (e - 1) * S * S + dig[e] * S;
-            for (int a0 = 0; a0 < COV_NUM_ACTIONS; a0++)
-                v[a0] += row[a0];
-        }
-        if (view) {
-            const uint8_t *gi = L->gidx + A;
-            for (int a0 = 0; a0 < COV_NUM_ACTIONS; a0++)
-                v[a0] += wt[gi[a0]];
-        }
-        const unsigned m = L->blk[grp];
-        for (int a0 = 0; m && a0 < COV_NUM_ACTIONS; a0++) {
-            if (m >> a0 & 1u) {
-                /* a move blocked indeed: the value of its own afterstate */
-                int sl[COV_MAX_DRONES];
-                dig[0] = a0;
-                imp_slots_blocked(a, L, dig, sl);
-                v[a0] = imp_value(a, L, t, sl);
-            }
-        }
-        for (int a0 = 0; a0 < COV_NUM_ACTIONS; a0++, A++) {
-            if (out)
-                out[A] = v[a0];
-            if (A == 0 || v[a0] > best)
-                best = v[a0];
-        }
-        dig[0] = 0;
-        if (A >= nj)
-            break;
-        const int l = imp_next_digits(dig);
-        for (int d = l; d >= 1; d--)
-            part[d] = imp_level(n, t, dig, d, part[d + 1]);
-    }
-    return best;
+    int64_t v = 1;
+    for (int i = 0; i < k; i++)
+        v *= COV_NUM_ACTIONS;
+    return v;
 }
 
-/* The afterstate of (s, joint) by the simulator's rule, without the tables. */
-static void imp_after(const cov_agent *a, const cov_state *s, int joint, cov_pos at[])
-{
-    const int n = a->p.n;
-    uint8_t act[COV_MAX_DRONES];
-    for (int d = 0; d < n; d++)
-        at[d] = s->p[d];
-    cov_joint_decode(n, joint, act);
-    cov_moves_apply(n, a->p.nx, a->p.ny, a->p.nz, at, act);
-}
+/* The largest cluster the graph takes as one variable (6^k values). */
+#define IMP_CLUSTER_MAX 7
 
-/* The gap's W index of the afterstate at[] (as imp_gap). */
-static int imp_gap_at(const cov_agent *a, const cov_pos at[])
-{
-    const int n = a->p.n, ny = a->p.ny, nz = a->p.nz;
-    int g = a->ws->map_cells;
-    for (int d = 0; d < n; d++) {
-        g -= a->ws->vcell[((int)at[d].x * ny + (int)at[d].y) * nz + (int)at[d].z];
-        for (int e = d + 1; e < n; e++)
-            g += 2 * map_overlap(a, at[d], at[e]);
-    }
-    return map_gap_index(g);
-}
+enum { OBJ_F = 0, OBJ_H = 1 };
 
-/* Q_j(s, joint) from its afterstate's entries, in imp_value's order of
- * additions (the same bits as the value from the tables). */
-cov_real imp_q(const cov_agent *a, int j, const cov_state *s, int joint)
-{
-    const int n = a->p.n;
-    const cov_real *th = a->theta[j];
-    cov_pos at[COV_MAX_DRONES];
-    imp_after(a, s, joint, at);
-    double v = 0.0;
-    for (int d = n - 1; d >= 0; d--) {
-        v = v + (double)th[imp_u_entry(a, d, imp_cell(a, at[d]))];
-        for (int e = d + 1; e < n; e++) {
-            const int p = pair_index(n, d, e);
-            double w = (double)th[imp_pair_entry(a, p, at[d], at[e])];
-            if (a->ws->pcell)
-                w += (double)th[imp_pcell_entry(a, p, at[d], at[e])];
-            v += w;
-        }
-    }
-    if (a->view)
-        v += (double)th[a->ws->wbase + imp_gap_at(a, at)];
-    return (cov_real)v;
-}
+/* What the solver is asked: objective F (tables t) or H (success), the
+ * keys (NULL: count), a cluster whose all-stay joint actions are excluded
+ * (-1: none). */
+typedef struct imp_ask {
+    int obj;
+    const int64_t *t;
+    const int *perm;     /* n x 6, or NULL */
+    int no_stay;
+} imp_ask;
 
-double imp_qmax(const cov_agent *a, int j, const cov_state *s)
+/* A cluster action's slots leave every member where it is. */
+static int cluster_stays(const imp_local *L, int c, const int sl[])
 {
-    double *t = a->ws->ttab; /* scratch */
-    const imp_local *L = imp_local_of(a, s);
-    imp_tables(a, a->theta[j], L, t);
-    return imp_enumerate(a, L, t, NULL);
-}
-
-/* No entry of a table is a NaN. */
-static int no_nan(const double *x, int count)
-{
-    int real = 1;
-    for (int k = 0; k < count; k++)
-        real &= x[k] == x[k];
-    return real;
-}
-
-/* The bytes of two tables agree (equal values could differ in the sign of
- * a zero). Tables that hold a NaN are taken as different (which is safe):
- * two tables are the same when their bytes agree and x has no NaN, which
- * the caller checks once (no_nan). */
-static int same_bytes(const double *x, const double *y, int count)
-{
-    return memcmp(x, y, (size_t)count * sizeof *x) == 0;
-}
-
-/* Pure joint action A is a correlated equilibrium of the stage game: no
- * drone i gains by deviating alone, on its own tables (NaN fails). */
-static int imp_pure_ok(const cov_agent *a, const imp_local *L, int joint)
-{
-    const int n = a->p.n;
-    for (int i = 0, stride = 1; i < n; i++, stride *= COV_NUM_ACTIONS) {
-        const double *t = AG_TAB(a, i);
-        double q = imp_joint_value(a, L, t, joint);
-        int own = joint / stride % COV_NUM_ACTIONS;
-        for (int b = 0; b < COV_NUM_ACTIONS; b++) {
-            if (b == own)
-                continue;
-            double qb = imp_joint_value(a, L, t, joint + (b - own) * stride);
-            if (!(qb <= q))
-                return 0;
-        }
-    }
-    return 1;
-}
-
-/* The joint action with digits dig leaves every drone where it is (each
- * move clipped at the grid's edge or blocked). */
-static int imp_stays(const cov_agent *a, const imp_local *L, const cov_state *s, const int dig[])
-{
-    int sl[COV_MAX_DRONES];
-    imp_slots(a, L, dig, sl);
-    for (int d = 0; d < a->p.n; d++)
-        if (!cov_same_pos(L->at[d][sl[d]], s->p[d]))
+    for (int i = 0; i < L->cl_n[c]; i++) {
+        const int d = L->cl_mem[c][i];
+        if (!cov_same_pos(L->at[d][sl[i]], L->at[d][COV_NUM_ACTIONS]))
             return 0;
+    }
     return 1;
 }
 
-/* The joint actions that leave every drone where it is, into a->ws->cand;
- * returns their count, 0 when every joint action does (then none is
- * avoided). A stay can only come from moves that are clipped or can be
- * blocked (near), so only the product of those actions is searched. */
-static int imp_find_stays(cov_agent *a, const imp_local *L, const cov_state *s)
+/* Builds the graph of s (geometry L) for the question q and solves it:
+ * *best, *aux (the count, or the key), act[] the maximiser's actions.
+ * GRAPH_OK or GRAPH_E_SPACE. */
+static int graph_ask(const cov_agent *a, const imp_local *L, const imp_ask *q, int64_t *best,
+                     int64_t *aux, uint8_t act[])
+{
+    const int n = a->p.n, ncl = L->ncl;
+    struct cov_agent_ws *w = a->ws;
+    graph_ws *g = w->gw;
+    int dom[COV_MAX_DRONES];
+    for (int c = 0; c < ncl; c++) {
+        if (L->cl_n[c] > IMP_CLUSTER_MAX)
+            return GRAPH_E_SPACE;
+        dom[c] = (int)pow6(L->cl_n[c]);
+    }
+    graph_begin(g, ncl, dom, w->pool, w->pool_len);
+    const int64_t *t = q->t, *tp = t ? t + n * IMP_S : NULL;
+    const int64_t big = success_target(a) + 1;
+    int64_t *val = w->fbuf, *key = w->fbuf + w->fscratch;
+    /* the constant: F's, and every pair between clusters whose terms are
+     * the same for every pair of slots */
+    int64_t c0 = q->obj == OBJ_F ? tp[w->npair * IMP_SS] : 0;
+    for (int d = 0, p = 0; d < n; d++)
+        for (int e = d + 1; e < n; e++, p++)
+            if (L->cl_of[d] != L->cl_of[e] && (q->obj == OBJ_F ? L->pconst[p] : L->oconst[p]))
+                c0 += q->obj == OBJ_F ? tp[p * IMP_SS] : (L->ov[p][0] > 0 ? -big : 0);
+    {
+        int rc = graph_add(g, 0, NULL, &c0, NULL);
+        if (rc)
+            return rc;
+    }
+    /* unary: each cluster's members and the pairs inside it */
+    for (int c = 0; c < ncl; c++) {
+        const int k = L->cl_n[c];
+        if ((int64_t)dom[c] > w->fscratch)
+            return GRAPH_E_SPACE;
+        for (int64_t x = 0; x < dom[c]; x++) {
+            uint8_t ca[COV_MAX_DRONES];
+            int sl[COV_MAX_DRONES];
+            cluster_act(L, c, x, ca);
+            slots_cluster(L, c, ca, sl);
+            int64_t v = 0, kk = 0;
+            for (int i = 0; i < k; i++) {
+                const int d = L->cl_mem[c][i];
+                if (q->obj == OBJ_F)
+                    v += t[d * IMP_S + sl[i]];
+                else
+                    v += L->cov[d][sl[i]] + L->unm[d][sl[i]];
+                if (q->perm)
+                    kk += (int64_t)q->perm[d * COV_NUM_ACTIONS + ca[i]] * pow6(d);
+                for (int j = i + 1; j < k; j++) {
+                    const int e = L->cl_mem[c][j], p = pair_index(n, d, e);
+                    const int sk = sl[j] * IMP_S + sl[i];
+                    if (q->obj == OBJ_F)
+                        v += tp[p * IMP_SS + sk];
+                    else if (L->ov[p][sk] > 0)
+                        v -= big;
+                }
+            }
+            if (c == q->no_stay && cluster_stays(L, c, sl))
+                v = GRAPH_NEG;
+            val[x] = v;
+            key[x] = kk;
+        }
+        const int vars[1] = {c};
+        int rc = graph_add(g, 1, vars, val, q->perm ? key : NULL);
+        if (rc)
+            return rc;
+    }
+    /* binary: the pairs between two clusters whose terms vary */
+    for (int c1 = 0; c1 < ncl; c1++) {
+        for (int c2 = c1 + 1; c2 < ncl; c2++) {
+            int any = 0;
+            for (int i = 0; i < L->cl_n[c1] && !any; i++)
+                for (int j = 0; j < L->cl_n[c2] && !any; j++) {
+                    const int d = L->cl_mem[c1][i], e = L->cl_mem[c2][j];
+                    const int p = d < e ? pair_index(n, d, e) : pair_index(n, e, d);
+                    any = !(q->obj == OBJ_F ? L->pconst[p] : L->oconst[p]);
+                }
+            if (!any)
+                continue;
+            const int64_t d1 = dom[c1], d2 = dom[c2];
+            if (d1 * d2 > w->fscratch)
+                return GRAPH_E_SPACE;
+            for (int64_t x1 = 0; x1 < d1; x1++) {
+                uint8_t a1[COV_MAX_DRONES];
+                int s1[COV_MAX_DRONES];
+                cluster_act(L, c1, x1, a1);
+                slots_cluster(L, c1, a1, s1);
+                for (int64_t x2 = 0; x2 < d2; x2++) {
+                    uint8_t a2[COV_MAX_DRONES];
+                    int s2[COV_MAX_DRONES];
+                    cluster_act(L, c2, x2, a2);
+                    slots_cluster(L, c2, a2, s2);
+                    int64_t v = 0;
+                    for (int i = 0; i < L->cl_n[c1]; i++) {
+                        for (int j = 0; j < L->cl_n[c2]; j++) {
+                            const int d = L->cl_mem[c1][i], e = L->cl_mem[c2][j];
+                            const int lo = d < e, p = lo ? pair_index(n, d, e) : pair_index(n, e, d);
+                            if (q->obj == OBJ_F ? L->pconst[p] : L->oconst[p])
+                                continue;
+                            /* slot of the lower drone minor */
+                            const int sk = lo ? s2[j] * IMP_S + s1[i] : s1[i] * IMP_S + s2[j];
+                            if (q->obj == OBJ_F)
+                                v += tp[p * IMP_SS + sk];
+                            else if (L->ov[p][sk] > 0)
+                                v -= big;
+                        }
+                    }
+                    val[x1 * d2 + x2] = v;
+                }
+            }
+            const int vars[2] = {c1, c2};
+            int rc = graph_add(g, 2, vars, val, NULL);
+            if (rc)
+                return rc;
+        }
+    }
+    int x[COV_MAX_DRONES];
+    int rc = graph_solve(g, q->perm ? GRAPH_KEY : GRAPH_COUNT, best, aux, x);
+    if (rc)
+        return rc;
+    for (int c = 0; c < ncl; c++) {
+        uint8_t ca[COV_MAX_DRONES];
+        cluster_act(L, c, x[c], ca);
+        for (int i = 0; i < L->cl_n[c]; i++)
+            act[L->cl_mem[c][i]] = ca[i];
+    }
+    return GRAPH_OK;
+}
+
+/* The same question by enumerating every joint action (the reference the
+ * graph is tested against, and where the graph does not fit): the same
+ * values, counts and keys. */
+static void enum_ask(const cov_agent *a, const imp_local *L, const imp_ask *q, int64_t *best,
+                     int64_t *aux, uint8_t act[])
 {
     const int n = a->p.n;
-    unsigned cand[COV_MAX_DRONES];
-    for (int d = 0; d < n; d++) {
-        cand[d] = 0;
-        for (int k = 0; k < COV_NUM_ACTIONS; k++)
-            cand[d] |= (unsigned)cov_same_pos(L->at[d][k], s->p[d]) << k;
-    }
-    if (L->near) {
-        for (int d = 0, p = 0; d < n; d++) {
-            for (int e = d + 1; e < n; e++, p++) {
-                for (int k = 0; k < COV_NUM_ACTIONS * COV_NUM_ACTIONS; k++) {
-                    if (L->conf[p] >> k & 1u) {
-                        cand[d] |= 1u << (k / COV_NUM_ACTIONS);
-                        cand[e] |= 1u << (k % COV_NUM_ACTIONS);
-                    }
-                }
+    const cov_joint nj = cov_joint_count(n);
+    int64_t bv = GRAPH_NEG, ba = 0;
+    cov_joint bj = 0;
+    for (cov_joint A = 0; A < nj; A++) {
+        uint8_t ac[COV_MAX_DRONES];
+        int sl[COV_MAX_DRONES];
+        act_of(n, A, ac);
+        slots_full(a, L, ac, sl);
+        int64_t v = q->obj == OBJ_F ? value_of(a, q->t, sl) : success_of(a, L, sl);
+        if (q->no_stay >= 0) {
+            /* the cluster's members all stay */
+            int stay = 1;
+            for (int i = 0; i < L->cl_n[q->no_stay] && stay; i++) {
+                const int d = L->cl_mem[q->no_stay][i];
+                stay = cov_same_pos(L->at[d][sl[d]], L->at[d][COV_NUM_ACTIONS]);
+            }
+            if (stay)
+                v = GRAPH_NEG;
+        }
+        if (v <= GRAPH_NEG)
+            continue;
+        int64_t k = 0;
+        if (q->perm)
+            for (int d = 0; d < n; d++)
+                k += (int64_t)q->perm[d * COV_NUM_ACTIONS + ac[d]] * pow6(d);
+        if (v > bv) {
+            bv = v;
+            ba = q->perm ? k : 1;
+            bj = A;
+        } else if (v == bv) {
+            if (!q->perm) {
+                ba = ba < GRAPH_COUNT_MAX ? ba + 1 : ba;
+            } else if (k > ba) {
+                ba = k;
+                bj = A;
             }
         }
     }
-    for (int d = 0; d < n; d++)
-        if (cand[d] == 0)
-            return 0; /* drone d moves whatever it does */
-    /* every joint action of the candidates' product, as an odometer */
-    int dig[COV_MAX_DRONES], nst = 0;
-    for (int d = 0; d < n; d++) {
-        dig[d] = 0;
-        while (!(cand[d] >> dig[d] & 1u))
-            dig[d]++;
-    }
-    for (;;) {
-        if (imp_stays(a, L, s, dig)) {
-            uint8_t act[COV_MAX_DRONES];
-            for (int d = 0; d < n; d++)
-                act[d] = (uint8_t)dig[d];
-            a->ws->cand[nst++] = cov_joint_encode(n, act);
-        }
-        int d = 0;
-        for (; d < n; d++) {
-            do
-                dig[d]++;
-            while (dig[d] < COV_NUM_ACTIONS && !(cand[d] >> dig[d] & 1u));
-            if (dig[d] < COV_NUM_ACTIONS)
-                break;
-            dig[d] = 0;
-            while (!(cand[d] >> dig[d] & 1u))
-                dig[d]++;
-        }
-        if (d == n)
-            break;
-    }
-    return nst == a->nj ? 0 : nst;
+    *best = bv;
+    *aux = bv <= GRAPH_NEG ? 0 : ba;
+    act_of(n, bj, act);
 }
 
-/* avoid_stay: the values v[A] of the joint actions that leave every drone
- * where it is become -DBL_MAX, unless every joint action does; returns the
- * new maximum (best if no maximum was dropped). The stays stay in a->ws->cand
- * (their count in *count). */
-static double imp_drop_stays(cov_agent *a, const imp_local *L, const cov_state *s, double *v,
-                             double best, int *count)
+/* Asks the graph, or enumerates (IMP_ENUMERATE, a team small enough to
+ * enumerate when the graph does not fit). 0, or -1 if neither can. */
+static int ask(const cov_agent *a, const imp_local *L, const imp_ask *q, int64_t *best,
+               int64_t *aux, uint8_t act[])
 {
-    const int nst = imp_find_stays(a, L, s);
-    *count = nst;
-    if (nst == 0)
-        return best;
-    int dropped_best = 0;
-    for (int k = 0; k < nst; k++) {
-        dropped_best |= v[a->ws->cand[k]] == best;
-        v[a->ws->cand[k]] = -DBL_MAX;
-    }
-    if (!dropped_best)
-        return best;
-    double b = -DBL_MAX;
-    for (int A = 0; A < a->nj; A++)
-        if (v[A] > b)
-            b = v[A];
-    return b;
+    if (!a->ws->enumerate && graph_ask(a, L, q, best, aux, act) == GRAPH_OK)
+        return 0;
+    if (a->p.n > COV_LP_MAX_DRONES)
+        return -1;
+    enum_ask(a, L, q, best, aux, act);
+    return 0;
 }
 
-/* AG_TAB(a, n) = the sum of the n drones' tables AG_TAB(a, 0 .. n-1), in order */
-static void imp_sum_tables(cov_agent *a, int tl)
+/* The tie-break's keys: a random permutation of the six actions per drone,
+ * from rng (every drone draws alike). */
+static void draw_perms(int n, cov_rng *rng, int perm[])
+{
+    for (int d = 0; d < n; d++) {
+        int *pd = perm + d * COV_NUM_ACTIONS;
+        for (int k = 0; k < COV_NUM_ACTIONS; k++)
+            pd[k] = k;
+        for (int k = COV_NUM_ACTIONS - 1; k > 0; k--) {
+            const int j = (int)cov_rng_below(rng, (uint32_t)(k + 1));
+            const int tmp = pd[k];
+            pd[k] = pd[j];
+            pd[j] = tmp;
+        }
+    }
+}
+
+/* The maximiser of objective obj by the tie rule: the count, and among
+ * several the largest key. ties: the number of maximisers (0: not counted,
+ * avoid_stay). -1: the graph does not fit (counted by the caller). */
+static int best_joint(const cov_agent *a, const imp_local *L, int obj, const int64_t *t,
+                      int avoid, cov_rng *rng, int64_t *best, uint8_t act[], int64_t *ties)
+{
+    imp_ask q = {obj, t, NULL, -1};
+    int64_t aux;
+    if (ask(a, L, &q, best, &aux, act))
+        return -1;
+    *ties = aux;
+    if (avoid) {
+        /* avoid_stay: a joint action that leaves every drone where it is
+         * has the state itself as afterstate: its F is the value of the
+         * slots 6; if the maximum is that value, the best that moves is
+         * the best of those where some cluster moves */
+        int stay[COV_MAX_DRONES];
+        for (int d = 0; d < a->p.n; d++)
+            stay[d] = COV_NUM_ACTIONS;
+        int can_stay = 1; /* every drone can stay: clipped or blocked */
+        int64_t vs = value_of(a, t, stay);
+        if (*best == vs && can_stay) {
+            int perm[COV_MAX_DRONES * COV_NUM_ACTIONS];
+            draw_perms(a->p.n, rng, perm);
+            int64_t bv = GRAPH_NEG, bk = 0;
+            uint8_t bact[COV_MAX_DRONES];
+            for (int c = 0; c < L->ncl; c++) {
+                imp_ask r = {obj, t, perm, c};
+                int64_t v, k;
+                uint8_t ra[COV_MAX_DRONES];
+                if (ask(a, L, &r, &v, &k, ra))
+                    return -1;
+                if (v > bv || (v == bv && v > GRAPH_NEG && k > bk)) {
+                    bv = v;
+                    bk = k;
+                    memcpy(bact, ra, (size_t)a->p.n);
+                }
+            }
+            if (bv > GRAPH_NEG) {
+                *best = bv;
+                memcpy(act, bact, (size_t)a->p.n);
+                *ties = 0;
+                return 0;
+            }
+            /* every joint action stays (a 1 x 1 x 2 grid): none avoided */
+        }
+    }
+    if (aux > 1) {
+        int perm[COV_MAX_DRONES * COV_NUM_ACTIONS];
+        draw_perms(a->p.n, rng, perm);
+        imp_ask k = {obj, t, perm, -1};
+        int64_t key;
+        if (ask(a, L, &k, best, &key, act))
+            return -1;
+    }
+    return 0;
+}
+
+/* ---- the decision ---- */
+
+static cov_joint joint_of(int n, const uint8_t act[])
+{
+    return cov_joint_encode(n, act);
+}
+
+/* Every drone's tables at L into AG_TAB(a, j); 1 if they are all the same
+ * bytes and hold no NaN (identical interest), which aliased copies are. */
+static int tables_all(cov_agent *a, const imp_local *L)
+{
+    const int n = a->p.n, tl = imp_tab_len(a);
+    imp_tables(a, a->theta[0], L, AG_TAB(a, 0));
+    if (a->ws->alias)
+        return 1;
+    int same = 1;
+    for (int j = 1; j < n; j++) {
+        imp_tables(a, a->theta[j], L, AG_TAB(a, j));
+        same = same && memcmp(AG_TAB(a, j), AG_TAB(a, 0), (size_t)tl * sizeof(int64_t)) == 0;
+    }
+    return same;
+}
+
+/* The joint action by identical interest: the success branch, else F's
+ * maximum (avoid_stay), by the tie rule. 0, or -1 (the graph does not fit
+ * a team too large to enumerate). */
+static int decide_identical(cov_agent *a, const imp_local *L, cov_rng *rng, cov_decision *d)
 {
     const int n = a->p.n;
-    double *sum = AG_TAB(a, n);
-    for (int k = 0; k < tl; k++) {
-        sum[k] = AG_TAB(a, 0)[k];
-        for (int j = 1; j < n; j++)
-            sum[k] += AG_TAB(a, j)[k];
+    uint8_t act[COV_MAX_DRONES];
+    int64_t best, ties;
+    if (success_branch(a)) {
+        /* a success in reach: the successes by the tie rule (keys drawn
+         * only then, and only among several) */
+        imp_ask h = {OBJ_H, NULL, NULL, -1};
+        if (ask(a, L, &h, &best, &ties, act))
+            return -1;
+        if (best == success_target(a)) {
+            if (ties > 1) {
+                int perm[COV_MAX_DRONES * COV_NUM_ACTIONS];
+                draw_perms(n, rng, perm);
+                imp_ask k = {OBJ_H, NULL, perm, -1};
+                int64_t key;
+                if (ask(a, L, &k, &best, &key, act))
+                    return -1;
+            }
+            d->joint = joint_of(n, act);
+            d->ties = ties > 0x7fffffff ? 0x7fffffff : (int)ties;
+            return 0;
+        }
     }
+    if (best_joint(a, L, OBJ_F, AG_TAB(a, 0), a->p.avoid_stay, rng, &best, act, &ties))
+        return -1;
+    d->joint = joint_of(n, act);
+    d->ties = ties == 0 ? 2 : ties > 0x7fffffff ? 0x7fffffff : (int)ties;
+    return 0;
+}
+
+/* The stage game of every drone's Q over the joint actions (n <= the LP's
+ * team): w->payoff[j nj + A]; the stays into cand[0 .. *nst - 1]. */
+static void stage_game(cov_agent *a, const imp_local *L, int *nst)
+{
+    const int n = a->p.n;
+    struct cov_agent_ws *w = a->ws;
+    const cov_joint nj = a->nj;
+    *nst = 0;
+    int all = 1;
+    for (cov_joint A = 0; A < nj; A++) {
+        uint8_t ac[COV_MAX_DRONES];
+        int sl[COV_MAX_DRONES];
+        act_of(n, A, ac);
+        slots_full(a, L, ac, sl);
+        int stays = 1;
+        for (int dd = 0; dd < n && stays; dd++)
+            stays = cov_same_pos(L->at[dd][sl[dd]], L->at[dd][COV_NUM_ACTIONS]);
+        if (stays)
+            w->cand[(*nst)++] = (int)A;
+        else
+            all = 0;
+        for (int j = 0; j < n; j++)
+            w->payoff[(size_t)j * (size_t)nj + (size_t)A] =
+                graph_unfix(value_of(a, AG_TAB(a, j), sl));
+    }
+    if (all || !a->p.avoid_stay)
+        *nst = 0;
 }
 
 void imp_decide_greedy(cov_agent *a, const cov_state *s, cov_rng *rng, cov_decision *d)
 {
-    const int n = a->p.n, nj = a->nj, tl = imp_tab_len(a);
-    const imp_local *L = imp_local_cached(a, s);
-    double *sum = AG_TAB(a, n);
-    imp_tables(a, a->theta[0], L, AG_TAB(a, 0));
-    int same = no_nan(AG_TAB(a, 0), tl);
-    for (int j = 1; j < n; j++) {
-        imp_tables(a, a->theta[j], L, AG_TAB(a, j));
-        same = same && same_bytes(AG_TAB(a, j), AG_TAB(a, 0), tl);
-    }
-    /* the summed tables (the welfare), needed unless every drone's are the same */
-    if (!same)
-        imp_sum_tables(a, tl);
-    int nc = 0, nst = 0;
-    double best;
-    if (same) {
-        /* identical interest (every drone's tables equal, as with the global
-         * reward): Q_j = Q_0 bit for bit, so every maximum of Q_0 maximises
-         * the welfare n Q_0 and no drone gains by deviating: a pure uCE
-         * (with avoid_stay: of the game without the stays) */
-        best = imp_enumerate(a, L, AG_TAB(a, 0), a->ws->prob);
-        if (a->p.avoid_stay)
-            best = imp_drop_stays(a, L, s, a->ws->prob, best, &nst);
-        for (int A = 0; A < nj; A++) {
-            if (a->ws->prob[A] == best)
-                a->ws->cand[nc++] = A;
-        }
-    } else {
-        best = imp_enumerate(a, L, sum, a->ws->prob);
-        if (a->p.avoid_stay)
-            best = imp_drop_stays(a, L, s, a->ws->prob, best, &nst);
-        for (int A = 0; A < nj; A++) {
-            if (a->ws->prob[A] == best && imp_pure_ok(a, L, A))
-                a->ws->cand[nc++] = A;
-        }
-    }
-    if (nc > 0) {
-        d->ties = nc;
-        d->joint = nc == 1 ? a->ws->cand[0] : a->ws->cand[cov_rng_below(rng, (uint32_t)nc)];
+    const int n = a->p.n;
+    struct cov_agent_ws *w = a->ws;
+    const imp_local *L = imp_local_of(a, s);
+    if (tables_all(a, L)) {
+        if (decide_identical(a, L, rng, d) == 0)
+            return;
+        w->graph_overflows++;
+        d->joint = 0; /* no decision fits: counted, the first joint action */
         return;
     }
-    for (int j = 0; j < n; j++)
-        imp_enumerate(a, L, AG_TAB(a, j), a->ws->payoff + (ptrdiff_t)j * nj);
+    /* different tables (the shaped reward): the stage game and its
+     * utilitarian correlated equilibrium, as the paper's method (the team
+     * is small enough: cov_agent_init) */
+    const cov_joint nj = a->nj;
+    int nst;
+    stage_game(a, L, &nst);
+    /* the welfare; a welfare maximum that is a pure equilibrium is the uCE */
+    double best = -DBL_MAX;
+    for (cov_joint A = 0; A < nj; A++) {
+        double v = 0.0;
+        for (int j = 0; j < n; j++)
+            v += w->payoff[(size_t)j * (size_t)nj + (size_t)A];
+        w->prob[A] = v;
+    }
+    for (int k = 0; k < nst; k++)
+        w->prob[w->cand[k]] = -DBL_MAX;
+    for (cov_joint A = 0; A < nj; A++)
+        if (w->prob[A] > best)
+            best = w->prob[A];
+    int nc = 0;
+    int *cand = w->cand + nst;
+    for (cov_joint A = 0; A < nj; A++)
+        if (w->prob[A] == best && cov_ce_pure_ok(n, w->payoff, (int)A))
+            cand[nc++] = (int)A;
+    if (nc > 0) {
+        d->ties = nc;
+        d->joint = nc == 1 ? cand[0] : cand[cov_rng_below(rng, (uint32_t)nc)];
+        return;
+    }
     cov_lp_info info;
-    cov_lp_status st = cov_ce_solve(a->ws->ce, n, a->ws->payoff, &a->p.lp, a->ws->prob, &info);
+    cov_lp_status st = cov_ce_solve(w->ce, n, w->payoff, &a->p.lp, w->prob, &info);
     d->used_lp = 1;
     d->lp_status = (uint8_t)st;
     a->lp_solves++;
     if (st != COV_LP_OPTIMAL)
         a->lp_failures++;
-    /* avoid_stay: the LP's distribution without the stays (their
-     * probability taken out, the rest drawn from in proportion) */
     double total = 1.0;
-    if (nst > 0 && st != COV_LP_BAD_INPUT && st != COV_LP_INFEASIBLE &&
-        st != COV_LP_UNBOUNDED) {
+    if (nst > 0 && st != COV_LP_BAD_INPUT && st != COV_LP_INFEASIBLE && st != COV_LP_UNBOUNDED) {
         for (int k = 0; k < nst; k++)
-            a->ws->prob[a->ws->cand[k]] = 0.0;
+            w->prob[w->cand[k]] = 0.0;
         total = 0.0;
-        for (int A = 0; A < nj; A++)
-            if (a->ws->prob[A] > 0.0)
-                total += a->ws->prob[A];
+        for (cov_joint A = 0; A < nj; A++)
+            if (w->prob[A] > 0.0)
+                total += w->prob[A];
     }
     if (st == COV_LP_BAD_INPUT || st == COV_LP_INFEASIBLE || st == COV_LP_UNBOUNDED ||
         !(total > 0.0)) {
         /* no usable distribution: the first welfare maximum (that moves) */
-        if (same)
-            imp_sum_tables(a, tl);
-        imp_enumerate(a, L, sum, a->ws->prob);
-        for (int k = 0; k < nst; k++)
-            a->ws->prob[a->ws->cand[k]] = -DBL_MAX;
-        for (int A = 0; A < nj; A++) {
-            if (a->ws->prob[A] == best) {
+        for (cov_joint A = 0; A < nj; A++) {
+            double v = 0.0;
+            for (int j = 0; j < n; j++)
+                v += w->payoff[(size_t)j * (size_t)nj + (size_t)A];
+            int stay = 0;
+            for (int k = 0; k < nst; k++)
+                stay |= w->cand[k] == (int)A;
+            if (v == best && !stay) {
                 d->joint = A;
                 return;
             }
@@ -793,128 +886,208 @@ void imp_decide_greedy(cov_agent *a, const cov_state *s, cov_rng *rng, cov_decis
         d->joint = 0;
         return;
     }
-    d->joint = agent_draw(a->ws->prob, nj, total, rng);
+    d->joint = agent_draw(w->prob, (int)nj, total, rng);
 }
 
-/* The n + pairs active theta entries of (s, joint): those of its
- * afterstate; returns their count. */
-static int imp_entries(const cov_agent *a, const cov_state *s, int joint, int32_t idx[])
+/* ---- Q, its maximum, learning ---- */
+
+/* The afterstate of (s, joint) at geometry L: its slots; 1 if it is a
+ * success by the map (the success branch). */
+static int after(const cov_agent *a, const imp_local *L, cov_joint joint, int sl[])
+{
+    uint8_t ac[COV_MAX_DRONES] = {0};
+    act_of(a->p.n, joint, ac);
+    slots_full(a, L, ac, sl);
+    return success_branch(a) && success_of(a, L, sl) == success_target(a);
+}
+
+cov_real imp_q(const cov_agent *a, int j, const cov_state *s, cov_joint joint)
+{
+    const imp_local *L = imp_local_of(a, s);
+    int sl[COV_MAX_DRONES];
+    if (after(a, L, joint, sl))
+        return (cov_real)graph_unfix(success_value(a));
+    /* only the afterstate's terms (the same fixed-point values as the
+     * tables': the decision's maximum is one of these sums) */
+    const cov_real *th = a->theta[j];
+    int64_t v = term_c(a, th);
+    for (int d = 0; d < a->p.n; d++)
+        v += term_u(a, th, L, d, sl[d]);
+    for (int d = 0, p = 0; d < a->p.n; d++)
+        for (int e = d + 1; e < a->p.n; e++, p++)
+            v += term_p(a, th, L, p, sl[e] * IMP_S + sl[d]);
+    return (cov_real)graph_unfix(v);
+}
+
+/* max over A of Q_j at geometry L (tables t of copy j): the success value if
+ * a success is in reach, else F's maximum. */
+static double qmax_at(const cov_agent *a, const imp_local *L, const int64_t *t)
+{
+    uint8_t act[COV_MAX_DRONES];
+    int64_t best, aux;
+    if (success_branch(a)) {
+        imp_ask h = {OBJ_H, NULL, NULL, -1};
+        if (ask(a, L, &h, &best, &aux, act) == 0 && best == success_target(a))
+            return graph_unfix(success_value(a));
+    }
+    imp_ask f = {OBJ_F, t, NULL, -1};
+    if (ask(a, L, &f, &best, &aux, act))
+        return 0.0; /* cannot happen in a valid run: counted by the decision */
+    return graph_unfix(best);
+}
+
+double imp_qmax(const cov_agent *a, int j, const cov_state *s)
+{
+    const imp_local *L = imp_local_of(a, s);
+    int64_t *t = tab_scratch(a);
+    imp_tables(a, a->theta[j], L, t);
+    return (double)(cov_real)qmax_at(a, L, t);
+}
+
+/* The active features of (s, joint) (geometry L) into act. */
+static void imp_entries(const cov_agent *a, const imp_local *L, cov_joint joint, imp_act *ac)
 {
     const int n = a->p.n;
-    cov_pos at[COV_MAX_DRONES];
-    imp_after(a, s, joint, at);
-    int m = 0;
+    int sl[COV_MAX_DRONES];
+    ac->m = 0;
+    for (int k = 0; k < IMP_W_COUNT; k++)
+        ac->x[k] = 0.0;
+    ac->success = after(a, L, joint, sl);
+    if (ac->success)
+        return;
     for (int d = 0; d < n; d++)
-        idx[m++] = imp_u_entry(a, d, imp_cell(a, at[d]));
-    for (int d = 0, p = 0; d < n; d++)
-        for (int e = d + 1; e < n; e++, p++)
-            idx[m++] = imp_pair_entry(a, p, at[d], at[e]);
-    if (a->ws->pcell)
+        if (L->ue[d][sl[d]] >= 0)
+            ac->idx[ac->m++] = L->ue[d][sl[d]];
+    for (int d = 0, p = 0; d < n; d++) {
+        for (int e = d + 1; e < n; e++, p++) {
+            const int k = sl[e] * IMP_S + sl[d];
+            if (L->po[p][k] >= 0)
+                ac->idx[ac->m++] = L->po[p][k];
+            if (L->pc[p][k] >= 0)
+                ac->idx[ac->m++] = L->pc[p][k];
+        }
+    }
+    if (a->view) {
+        const double m = map_norm(a);
+        double unc = a->ws->map_cells > 0 ? (double)a->ws->map_cells : 0.0, ov = 0.0;
+        for (int d = 0; d < n; d++)
+            unc -= (double)L->cov[d][sl[d]];
         for (int d = 0, p = 0; d < n; d++)
-            for (int e = d + 1; e < n; e++, p++)
-                idx[m++] = imp_pcell_entry(a, p, at[d], at[e]);
-    if (a->view)
-        idx[m++] = a->ws->wbase + imp_gap_at(a, at);
-    return m;
+            for (int e = d + 1; e < n; e++, p++) {
+                const int k = sl[e] * IMP_S + sl[d];
+                unc += (double)L->sf[p][k];
+                ov += (double)L->ov[p][k];
+            }
+        ac->x[IMP_W_UNC] = unc / m;
+        ac->x[IMP_W_OVL] = ov / m;
+    }
+    if (!a->ws->cells)
+        ac->x[IMP_W_BIAS] = 1.0;
 }
 
-/* theta_j at the m entries idx += alpha delta / |grad|^2: Q_j of the pair
- * moves by alpha delta in all (the step normalised by the active entries;
- * with shared tables two pairs can have the same offset entry, which then
- * counts twice in Q and four times in |grad|^2 = sum of the squared
- * multiplicities). */
-static double imp_norm(const cov_agent *a, const int32_t idx[], int m)
+/* |grad|^2 of the features: the sum of the entries' squared multiplicities
+ * (shared tables can make two terms one entry) and of the scalars' squares */
+static double imp_norm(const cov_agent *a, const imp_act *ac)
 {
-    if (!a->ws->share)
-        return (double)m; /* every entry in its own block: no repeats */
-    int sq = 0;
-    for (int i = 0; i < m; i++)
-        for (int k = 0; k < m; k++)
-            sq += idx[i] == idx[k];
-    return (double)sq;
+    double sq = 0.0;
+    if (!a->ws->share) {
+        sq = (double)ac->m; /* every entry in its own block: no repeats */
+    } else {
+        int c = 0;
+        for (int i = 0; i < ac->m; i++)
+            for (int k = 0; k < ac->m; k++)
+                c += ac->idx[i] == ac->idx[k];
+        sq = (double)c;
+    }
+    for (int k = 0; k < IMP_W_COUNT; k++)
+        sq += ac->x[k] * ac->x[k];
+    return sq;
 }
 
-/* theta_j at idx += alpha delta / norm (norm: imp_norm of idx, the same
- * for every copy) */
-static void imp_add(cov_agent *a, int j, const int32_t idx[], int m, double norm, double delta)
+/* copy j += alpha delta grad / |grad|^2 (Q of the pair moves by alpha delta) */
+static void imp_add(cov_agent *a, int j, const imp_act *ac, double norm, double delta)
 {
-    cov_real step = (cov_real)(a->p.alpha * delta / norm);
+    if (ac->success || !(norm > 0.0))
+        return;
+    const double step = a->p.alpha * delta / norm;
     cov_real *th = a->theta[j];
-    for (int k = 0; k < m; k++)
-        th[idx[k]] += step;
+    const cov_real st = (cov_real)step;
+    for (int k = 0; k < ac->m; k++)
+        th[ac->idx[k]] += st;
+    for (int k = 0; k < IMP_W_COUNT; k++)
+        if (ac->x[k] != 0.0)
+            th[a->ws->wbase + k] += (cov_real)(step * ac->x[k]);
 }
 
-/* Copies j0 .. j1-1 learn delta[j] at (s, joint): its entries and their
- * norm found once for all of them. */
-void imp_apply_td(cov_agent *a, int j0, int j1, const cov_state *s, int joint,
+/* The copies that learn: every drone's, or the one array of aliased copies */
+static inline int copies(const cov_agent *a)
+{
+    return a->ws->alias ? 1 : a->p.n;
+}
+
+void imp_apply_td(cov_agent *a, int j0, int j1, const cov_state *s, cov_joint joint,
                   const double delta[])
 {
-    int32_t idx[COV_IMP_ACT];
-    const int m = imp_entries(a, s, joint, idx);
-    const double norm = imp_norm(a, idx, m);
+    const imp_local *L = imp_local_of(a, s);
+    imp_act ac;
+    imp_entries(a, L, joint, &ac);
+    const double norm = imp_norm(a, &ac);
+    if (a->ws->alias) {
+        /* one array for every copy: learned once (every drone's error is
+         * the same with identical rewards) */
+        imp_add(a, 0, &ac, norm, delta[0]);
+        return;
+    }
     for (int j = j0; j < j1; j++)
-        imp_add(a, j, idx, m, norm, delta[j - j0]);
+        imp_add(a, j, &ac, norm, delta[j - j0]);
 }
 
-/* Watkins's Q(lambda) on the kept pairs: the trace is cut when the joint
- * action at s was exploratory, then (s, joint) joins it and every kept pair
- * k steps old learns delta (gamma lambda)^k. */
-void imp_learn_trace(cov_agent *a, const cov_state *s, int joint, const double delta[])
+void imp_learn_trace(cov_agent *a, const cov_state *s, cov_joint joint, const double delta[])
 {
-    if (a->ws->last_explored)
-        a->ws->hlen = 0;
-    const int m = a->p.n + a->ws->npair * (1 + a->ws->pcell) + a->view;
-    imp_entries(a, s, joint, a->ws->hist[a->ws->hpos]);
-    a->ws->hpos = (a->ws->hpos + 1) % a->ws->tlen;
-    if (a->ws->hlen < a->ws->tlen)
-        a->ws->hlen++;
+    struct cov_agent_ws *w = a->ws;
+    if (w->last_explored)
+        w->hlen = 0;
+    imp_entries(a, imp_local_of(a, s), joint, &w->hist[w->hpos]);
+    w->hpos = (w->hpos + 1) % w->tlen;
+    if (w->hlen < w->tlen)
+        w->hlen++;
     const double gl = a->p.gamma * a->p.lambda;
-    /* pair by pair (each copy's entries get the pairs' steps in the same
-     * order as copy by copy), so each pair's norm is found once */
-    double w = 1.0;
-    for (int k = 0, at = a->ws->hpos; k < a->ws->hlen; k++, w *= gl) {
-        at = at == 0 ? a->ws->tlen - 1 : at - 1;
-        const double norm = imp_norm(a, a->ws->hist[at], m);
-        for (int j = 0; j < a->p.n; j++)
-            imp_add(a, j, a->ws->hist[at], m, norm, delta[j] * w);
+    double g = 1.0;
+    for (int k = 0, at = w->hpos; k < w->hlen; k++, g *= gl) {
+        at = at == 0 ? w->tlen - 1 : at - 1;
+        const double norm = imp_norm(a, &w->hist[at]);
+        for (int j = 0; j < copies(a); j++)
+            imp_add(a, j, &w->hist[at], norm, delta[j] * g);
     }
 }
 
-/* The improved method's team errors: each drone's max over A' at s2 from
- * its tables, computed once for every drone whose tables have the same
- * bytes as an earlier drone's (the same function of the same bytes: the
- * same bits; with the global reward every drone's). */
-void imp_team_td(const cov_agent *a, const cov_state *s, int joint, const double r[],
+/* The team's errors: each drone's max over A' at s2 from its tables,
+ * computed once for every drone whose tables are the same bytes as an
+ * earlier drone's (with identical rewards: once). */
+void imp_team_td(const cov_agent *a, const cov_state *s, cov_joint joint, const double r[],
                  const cov_state *s2, int terminal, double delta[])
 {
     const int n = a->p.n, tl = imp_tab_len(a);
-    double *t[COV_MAX_DRONES];
-    double qm[COV_MAX_DRONES];
-    for (int j = 0; j < n; j++)
-        t[j] = a->ws->ttab + (size_t)j * (size_t)a->ws->tabw;
+    double qm[COV_MAX_DRONES] = {0};
     if (!terminal) {
-        const imp_local *L = imp_local_of(a, s2);
-        int real[COV_MAX_DRONES]; /* t[k] has no NaN: 1, 0, or -1 not known yet */
-        for (int j = 0; j < n; j++) {
-            imp_tables(a, a->theta[j], L, t[j]);
-            real[j] = -1;
+        const imp_local *L2 = imp_local_of(a, s2);
+        int64_t *t[COV_MAX_DRONES];
+        for (int j = 0; j < copies(a); j++) {
+            t[j] = AG_TAB(a, j);
+            imp_tables(a, a->theta[j], L2, t[j]);
             int k = 0;
-            for (; k < j; k++) {
-                if (!same_bytes(t[k], t[j], tl))
-                    continue;
-                if (real[k] < 0)
-                    real[k] = no_nan(t[k], tl);
-                if (real[k])
+            for (; k < j; k++)
+                if (memcmp(t[k], t[j], (size_t)tl * sizeof(int64_t)) == 0)
                     break;
-            }
-            qm[j] = k < j ? qm[k] : (double)(cov_real)imp_enumerate(a, L, t[j], NULL);
+            qm[j] = k < j ? qm[k] : (double)(cov_real)qmax_at(a, L2, t[j]);
         }
+        for (int j = copies(a); j < n; j++)
+            qm[j] = qm[0];
     }
     for (int j = 0; j < n; j++) {
         double target = r[j] - a->p.step_cost;
         if (!terminal)
             target += a->p.gamma * qm[j];
-        delta[j] = target - (double)imp_q(a, j, s, joint);
+        delta[j] = target - (double)imp_q(a, a->ws->alias ? 0 : j, s, joint);
     }
 }
-

@@ -1,32 +1,57 @@
 /* The drones' map of the field (method = improved with view): what the
- * cameras saw, kept in every copy of theta alike (M, after W) and as bits,
- * and the mapped field cells in each position's footprint, which the gap
- * term of the improved Q reads (improved.c). */
+ * cameras saw, kept in every copy of theta alike (M, after the scalars)
+ * and as bits, and the mapped field cells and the cells never seen in each
+ * position's footprint, which the improved Q's coverage terms and its
+ * success test read (improved.c). */
 #include "agent_impl.h"
 
 #include "cov/bits.h"
+
+static inline int bit(const uint64_t *b, int i)
+{
+    return (int)(b[i >> 6] >> (i & 63) & 1u);
+}
 
 void map_update(cov_agent *a)
 {
     struct cov_agent_ws *w = a->ws;
     const int nx = a->p.nx, ny = a->p.ny, nz = a->p.nz;
-    w->lc_valid = 0; /* the cached geometry's gap terms are stale */
+    w->lg_valid[0] = w->lg_valid[1] = 0; /* the cached geometries' map terms are stale */
     w->map_cells = 0;
-    for (int k = 0; k < COV_MAP_WORDS; k++)
+    int seen = 0;
+    for (int k = 0; k < COV_MAP_WORDS; k++) {
         w->map_cells += cov_popcount64(w->map_foi[k]);
+        seen += cov_popcount64(w->map_seen[k]);
+    }
+    w->unmapped = nx * ny - seen;
     for (int x = 0; x < nx; x++) {
         for (int y = 0; y < ny; y++) {
             for (int z = 1; z < nz; z++) {
                 cov_pos q = {(uint8_t)x, (uint8_t)y, (uint8_t)z};
-                int r[4], c = 0;
+                int r[4], c = 0, u = 0;
                 map_rect(a, q, r);
-                for (int cx = r[0]; cx <= r[1]; cx++)
-                    for (int cy = r[2]; cy <= r[3]; cy++)
-                        c += (int)(w->map_foi[(cx * ny + cy) >> 6] >> ((cx * ny + cy) & 63) & 1u);
+                for (int cx = r[0]; cx <= r[1]; cx++) {
+                    for (int cy = r[2]; cy <= r[3]; cy++) {
+                        c += bit(w->map_foi, cx * ny + cy);
+                        u += !bit(w->map_seen, cx * ny + cy);
+                    }
+                }
                 w->vcell[(x * ny + y) * nz + z] = c;
+                w->vunm[(x * ny + y) * nz + z] = u;
             }
         }
     }
+}
+
+int map_field_in_overlap(const cov_agent *a, const int r[4], const int q[4])
+{
+    const int x0 = r[0] > q[0] ? r[0] : q[0], x1 = r[1] < q[1] ? r[1] : q[1];
+    const int y0 = r[2] > q[2] ? r[2] : q[2], y1 = r[3] < q[3] ? r[3] : q[3];
+    int c = 0;
+    for (int cx = x0; cx <= x1; cx++)
+        for (int cy = y0; cy <= y1; cy++)
+            c += bit(a->ws->map_foi, cx * a->p.ny + cy);
+    return c;
 }
 
 void map_from_theta(cov_agent *a)

@@ -25,7 +25,7 @@ static void active_features(const cov_agent *a, const cov_state *s, int off[])
     }
 }
 
-static inline cov_real q_at(const cov_agent *a, const cov_real *th, const int off[], int joint)
+static inline cov_real q_at(const cov_agent *a, const cov_real *th, const int off[], cov_joint joint)
 {
     const cov_real *blk = th + (ptrdiff_t)joint * a->ws->nf;
     cov_real q = (cov_real)0;
@@ -34,7 +34,7 @@ static inline cov_real q_at(const cov_agent *a, const cov_real *th, const int of
     return q;
 }
 
-cov_real paper_q(const cov_agent *a, int j, const cov_state *s, int joint)
+cov_real paper_q(const cov_agent *a, int j, const cov_state *s, cov_joint joint)
 {
     int off[3 * COV_MAX_DRONES];
     active_features(a, s, off);
@@ -116,7 +116,7 @@ void paper_decide_greedy(cov_agent *a, const cov_state *s, cov_rng *rng, cov_dec
     d->joint = agent_draw(w->prob, nj, 1.0, rng);
 }
 
-void paper_apply_td(cov_agent *a, int j, const cov_state *s, int joint, double delta)
+void paper_apply_td(cov_agent *a, int j, const cov_state *s, cov_joint joint, double delta)
 {
     int off[3 * COV_MAX_DRONES];
     active_features(a, s, off);

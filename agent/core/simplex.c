@@ -337,7 +337,7 @@ cov_lp_status CE_SOLVE(cov_ce_ws *ws, int n, const double *payoff, const cov_lp_
         o = *opt;
     else
         cov_lp_default_options(&o);
-    if (!ws || !payoff || !prob || n < 1 || n > COV_MAX_DRONES || !ce_options_ok(&o))
+    if (!ws || !payoff || !prob || n < 1 || n > COV_LP_MAX_DRONES || !ce_options_ok(&o))
         return COV_LP_BAD_INPUT;
     const int nj = ce_joint_count(n), K = CE_PAIRS * n, w = K + 2;
     double m = 0.0;

@@ -17,7 +17,7 @@ static int finite(double v)
     return v - v == 0.0; /* false for an infinity and a NaN */
 }
 
-int cov_team_learn(cov_agent *a, const cov_state *s, int joint, const double r[],
+int cov_team_learn(cov_agent *a, const cov_state *s, cov_joint joint, const double r[],
                    const cov_state *s2, int terminal, double delta[], int *bad)
 {
     double d[COV_MAX_DRONES];

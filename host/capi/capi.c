@@ -326,8 +326,8 @@ int covpy_step(const covpy_env *env, int phase, const uint8_t *state, int joint,
         return -1;
     }
     if (joint < 0 || joint >= cov_joint_count(w->n)) {
-        put_errf(err, errlen, "joint action %d outside 0 .. %d", joint,
-                 cov_joint_count(w->n) - 1);
+        put_errf(err, errlen, "joint action %lld outside 0 .. %lld", (long long)joint,
+                 (long long)(cov_joint_count(w->n) - 1));
         return -1;
     }
     if (t < 0) {
@@ -552,7 +552,8 @@ int covpy_agent_learn(covpy_agent *a, const uint8_t *state, int joint, const dou
         return -1;
     }
     if (joint < 0 || joint >= a->a.nj) {
-        put_errf(err, errlen, "joint action %d outside 0 .. %d", joint, a->a.nj - 1);
+        put_errf(err, errlen, "joint action %lld outside 0 .. %lld", (long long)joint,
+                 (long long)(a->a.nj - 1));
         return -1;
     }
     double r[COV_MAX_DRONES], dl[COV_MAX_DRONES];

@@ -358,7 +358,8 @@ void cov_ckpt_params_of(const cov_config *c, cov_ckpt_params *p)
         memcpy(p->imp, v, sizeof v);
         p->imp_flags = (uint32_t)(c->imp_share ? COV_CKPT_IMP_SHARE : 0) |
                        (uint32_t)(c->imp_avoid_stay ? COV_CKPT_IMP_AVOID_STAY : 0) |
-                       (uint32_t)(c->imp_view ? COV_CKPT_IMP_VIEW : 0);
+                       (uint32_t)(c->imp_view ? COV_CKPT_IMP_VIEW : 0) |
+                       (uint32_t)(c->imp_cells ? 0 : COV_CKPT_IMP_NO_CELLS);
     }
 }
 
@@ -380,14 +381,17 @@ int cov_ckpt_method_check(const char *path, const cov_ckpt_params *ckpt,
     static const struct {
         uint32_t bit;
         const char *name;
-    } flags[3] = {{COV_CKPT_IMP_SHARE, "improved.share"},
+    } flags[4] = {{COV_CKPT_IMP_SHARE, "improved.share"},
                   {COV_CKPT_IMP_AVOID_STAY, "improved.avoid_stay"},
-                  {COV_CKPT_IMP_VIEW, "improved.view"}};
-    for (int k = 0; k < 3; k++) {
+                  {COV_CKPT_IMP_VIEW, "improved.view"},
+                  {COV_CKPT_IMP_NO_CELLS, "improved.cells"}};
+    for (int k = 0; k < 4; k++) {
         if ((ckpt->imp_flags ^ cfg->imp_flags) & flags[k].bit) {
+            /* NO_CELLS is stored negated: a checkpoint before it has cells */
+            const int neg = flags[k].bit == COV_CKPT_IMP_NO_CELLS;
             cov_error_set(e, "%s: trained with %s = %d; the configuration has %d", path,
-                          flags[k].name, (ckpt->imp_flags & flags[k].bit) != 0,
-                          (cfg->imp_flags & flags[k].bit) != 0);
+                          flags[k].name, ((ckpt->imp_flags & flags[k].bit) != 0) ^ neg,
+                          ((cfg->imp_flags & flags[k].bit) != 0) ^ neg);
             return -1;
         }
     }

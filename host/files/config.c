@@ -24,6 +24,7 @@ enum key_id {
     K_CH_EPISODE, K_CH_FIELD, K_CH_FOV,
     K_GAMMA, K_ALPHA, K_EPSMAX, K_EPSMIN, K_EPSDECAY, K_REWARD, K_SHAPING, K_METHOD,
     K_IMP_ALPHA, K_IMP_EPSMIN, K_EPSDECAY_EP, K_QINIT, K_LAMBDA, K_STEPCOST, K_SHARE, K_AVOIDSTAY, K_VIEW,
+    K_CELLS,
     K_EV_EVERY, K_EV_STARTS, K_EV_MAXSTEPS, K_EV_SEED,
     K_COUNT
 };
@@ -61,6 +62,7 @@ static const struct {
     [K_SHARE] = {"improved", "share"},
     [K_AVOIDSTAY] = {"improved", "avoid_stay"},
     [K_VIEW] = {"improved", "view"},
+    [K_CELLS] = {"improved", "cells"},
     [K_EV_EVERY] = {"evaluation", "every"},
     [K_EV_STARTS] = {"evaluation", "starts"},
     [K_EV_MAXSTEPS] = {"evaluation", "max_steps"},
@@ -172,6 +174,7 @@ static int apply(loader *L, const char *where, const char *dir, const char *sect
         {K_CH_EPISODE, 1, 100000000}, {K_EV_EVERY, 0, 100000000},
         {K_EV_STARTS, 1, 100000}, {K_EV_MAXSTEPS, 1, 100000000},
         {K_SHARE, 0, 1}, {K_AVOIDSTAY, 0, 1}, {K_VIEW, 0, 1},
+        {K_CELLS, 0, 1},
     };
     for (size_t j = 0; j < sizeof ints / sizeof ints[0]; j++) {
         if (ints[j].k != k)
@@ -207,6 +210,7 @@ static int apply(loader *L, const char *where, const char *dir, const char *sect
         case K_SHARE: c->imp_share = v; break;
         case K_AVOIDSTAY: c->imp_avoid_stay = v; break;
         case K_VIEW: c->imp_view = v; break;
+        case K_CELLS: c->imp_cells = v; break;
         default: break;
         }
         return 1;
@@ -366,6 +370,7 @@ static void set_defaults(cov_config *c)
     c->imp_share = COV_IMPROVED_SHARE;
     c->imp_avoid_stay = COV_IMPROVED_AVOID_STAY;
     c->imp_view = COV_IMPROVED_VIEW;
+    c->imp_cells = 1;
     c->eval_every = 25;
     c->eval_starts = 50;
     c->eval_max_steps = 100;
@@ -465,6 +470,19 @@ int cov_config_load(cov_config *c, const char *path, const cov_overrides *o, cov
         cov_error_set(e, "%s: [world] drones: %d drones but only %d cells (%d x %d x %d altitudes)",
                       L.where[K_DRONES], c->drones, c->nx * c->ny * (c->nz - 1), c->nx,
                       c->ny, c->nz - 1);
+        return -1;
+    }
+    if (c->drones > COV_LP_MAX_DRONES &&
+        (c->method == COV_METHOD_PAPER || c->reward != COV_REWARD_GLOBAL)) {
+        /* a stage game of 6^n joint actions per step: the paper's theta has a
+         * block per joint action, the LP a row per pair of actions */
+        cov_error_set(e, "%s: [world] drones: %d drones need [learning] method = improved with "
+                      "reward = global (the %s solves a stage game of 6^%d joint actions: "
+                      "at most %d drones, the build's COV_LP_MAX_DRONES)",
+                      L.where[K_DRONES], c->drones,
+                      c->method == COV_METHOD_PAPER ? "paper's method"
+                                                    : "shaped reward's equilibrium",
+                      c->drones, COV_LP_MAX_DRONES);
         return -1;
     }
     if (c->eps_min > c->eps_max) {
@@ -630,6 +648,7 @@ int cov_config_ini(const cov_config *c, char *buf, size_t size)
     put_int(&t, K_SHARE, c->imp_share);
     put_int(&t, K_AVOIDSTAY, c->imp_avoid_stay);
     put_int(&t, K_VIEW, c->imp_view);
+    put_int(&t, K_CELLS, c->imp_cells);
     put(&t, "\n[%s]\n", keys[K_EV_EVERY].section);
     put_int(&t, K_EV_EVERY, c->eval_every);
     put_int(&t, K_EV_STARTS, c->eval_starts);

@@ -27,6 +27,10 @@ void cov_agent_params_from(const cov_config *c, int id, cov_agent_params *p)
     p->share = c->imp_share;
     p->avoid_stay = c->imp_avoid_stay;
     p->view = c->imp_view;
+    p->cells = c->imp_cells;
+    /* the global reward: every drone's the same, every copy of theta too */
+    p->identical = c->reward == COV_REWARD_GLOBAL;
+    p->success_reward = COV_REWARD_SUCCESS;
 }
 
 cov_agent_status cov_agent_new(cov_agent *a, const cov_agent_params *p)

@@ -97,7 +97,7 @@ int cov_episodes_begin(cov_episodes *E, cov_error *e)
     return 0;
 }
 
-void cov_episodes_step(cov_episodes *E, int joint, int used_lp, int lp_status)
+void cov_episodes_step(cov_episodes *E, cov_joint joint, int used_lp, int lp_status)
 {
     cov_transition tr;
     cov_world_step(E->w, &E->s, joint, E->t, &tr);

@@ -37,8 +37,9 @@ static int team_on_state(cov_episodes *E, cov_agent *team, int m, cov_team_in *i
         }
         if (i > 0 && r->status == COV_TEAM_DECIDED &&
             (oi.d.joint != o->d.joint || team[i].shared.state != team[0].shared.state)) {
-            cov_error_fail(e, "internal error: drone %d chose joint action %d, drone 0 chose %d "
-                          "at step %llu (replicas diverged)", i, oi.d.joint, o->d.joint,
+            cov_error_fail(e, "internal error: drone %d chose joint action %lld, drone 0 chose "
+                          "%lld at step %llu (replicas diverged)", i, (long long)oi.d.joint,
+                          (long long)o->d.joint,
                           (unsigned long long)team[0].steps);
             return -1;
         }

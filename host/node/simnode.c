@@ -164,8 +164,8 @@ static void advance(cov_simnode *S)
         for (int i = 1; i < S->n; i++) {
             if (S->joint[i] != S->joint[0]) {
                 fprintf(stderr, "covsim: error: JOINT ACTIONS DISAGREE at episode %d step %d: "
-                        "drone 0 computed %d, drone %d computed %d (replicas diverged)\n",
-                        E->ep, E->t, S->joint[0], i, S->joint[i]);
+                        "drone 0 computed %lld, drone %d computed %lld (replicas diverged)\n",
+                        E->ep, E->t, (long long)S->joint[0], i, (long long)S->joint[i]);
                 finish(S, 1);
                 return;
             }
@@ -203,7 +203,7 @@ static void advance(cov_simnode *S)
 }
 
 /* Drone i's component of a joint action. */
-static int own_action(int n, int joint, int i)
+static int own_action(int n, cov_joint joint, int i)
 {
     uint8_t a[COV_MAX_DRONES];
     cov_joint_decode(n, joint, a);

@@ -253,7 +253,7 @@ void cov_world_rewards(const cov_world *w, const cov_state *s, const cov_state *
     }
 }
 
-void cov_world_step(const cov_world *w, const cov_state *s, int joint, int t,
+void cov_world_step(const cov_world *w, const cov_state *s, cov_joint joint, int t,
                     cov_transition *out)
 {
     uint8_t act[COV_MAX_DRONES];

@@ -11,6 +11,7 @@
 #include "../agent_mem.h"
 #include "../../agent/core/agent_impl.h" /* white-box: the enumerated values, the trace */
 #include "cov/team.h"
+#include "cov/moves.h"
 
 static cov_agent A0, A1; /* large: keep off the stack */
 
@@ -270,6 +271,8 @@ static cov_agent_params improved_params(int id, int n)
     p.alpha = 1.0;
     p.eps_min = 0.01;
     p.eps_decay_episodes = 50.0;
+    p.cells = 1;
+    p.success_reward = 0.1;
     return p;
 }
 
@@ -385,11 +388,19 @@ static void test_improved_sizes_and_params(void **state)
     NEED_IMPROVED();
     cov_agent_params p = improved_params(0, 2);
     assert_int_equal(test_agent_init(&A0, &p), COV_AGENT_OK);
-    /* own: 2 drones 196 cells; pair offsets: (2 min(6, REL) + 1)^2 7; the
-     * pair's joint cells 196^2 (within COV_IMP_PCELL_MAX) */
-    int r = 6 < COV_REL_MAX ? 6 : COV_REL_MAX;
-    assert_int_equal(cov_agent_theta_len(&A0),
-                     2 * 196 + (2 * r + 1) * (2 * r + 1) * 7 + 196 * 196);
+    /* own cells: 2 drones 196 cells; pair offsets: (2 min(6, REL) + 1)^2 7;
+     * the pair's joint cells 196^2 (within COV_IMP_PCELL_MAX); the scalars */
+    const int r = 6 < COV_REL_MAX ? 6 : COV_REL_MAX, noff = (2 * r + 1) * (2 * r + 1) * 7;
+    const int pc = 196 * 196 <= COV_IMP_PCELL_MAX ? 196 * 196 : 0;
+    assert_int_equal(cov_agent_theta_len(&A0), 2 * 196 + noff + pc + IMP_W_COUNT);
+    /* without cells: the offsets and the scalars only, whatever the grid */
+    p.cells = 0;
+    assert_int_equal(test_agent_init(&A0, &p), COV_AGENT_OK);
+    assert_int_equal(cov_agent_theta_len(&A0), noff + IMP_W_COUNT);
+    p.view = 1; /* and the map */
+    assert_int_equal(test_agent_init(&A0, &p), COV_AGENT_OK);
+    assert_int_equal(cov_agent_theta_len(&A0), noff + IMP_W_COUNT + 49);
+    p = improved_params(0, 2);
     cov_agent_params bad = p;
     bad.method = 7;
     assert_int_equal(test_agent_init(&A1, &bad), COV_AGENT_E_PARAM);
@@ -402,10 +413,28 @@ static void test_improved_sizes_and_params(void **state)
     bad = p;
     bad.step_cost = -1.0;
     assert_int_equal(test_agent_init(&A1, &bad), COV_AGENT_E_PARAM);
+    bad = p;
+    bad.cells = 2;
+    assert_int_equal(test_agent_init(&A1, &bad), COV_AGENT_E_PARAM);
+    bad = p;
+    bad.identical = -1;
+    assert_int_equal(test_agent_init(&A1, &bad), COV_AGENT_E_PARAM);
+    bad = p;
+    bad.success_reward = NAN;
+    assert_int_equal(test_agent_init(&A1, &bad), COV_AGENT_E_PARAM);
     /* the paper's method ignores the improved keys */
     bad = paper_params(0);
     bad.eps_decay_episodes = 0.0;
     assert_int_equal(test_agent_init(&A1, &bad), COV_AGENT_OK);
+    /* a team larger than the LP's: identical rewards only (no stage game of
+     * 6^n joint actions to solve); with them, the build's largest team */
+    bad = improved_params(0, COV_MAX_DRONES);
+    bad.cells = 0;
+    bad.identical = 1;
+    assert_int_equal(test_agent_init(&A1, &bad), COV_AGENT_OK);
+    bad.identical = 0;
+    assert_int_equal(test_agent_init(&A1, &bad),
+                     COV_MAX_DRONES > COV_LP_MAX_DRONES ? COV_AGENT_E_PARAM : COV_AGENT_OK);
 }
 
 /* The next 24 bits of a linear congruential sequence */
@@ -415,66 +444,186 @@ static uint32_t lcg_next(uint32_t *x)
     return *x >> 8;
 }
 
-/* Every value the greedy decision enumerates (its per-state geometry: the
- * gap index of every joint action, which moves are blocked indeed) equals
- * cov_agent_q of the same joint action, which follows the simulator's rule
- * on its own, bit for bit; and the maximum is cov_agent_qmax. Drones packed
- * in a 3 x 3 x 3 box (most joint actions have a move that can be blocked,
- * many one that is), with a map of the field and a camera, 2 to 4 drones,
- * random theta (the same in every copy: the decision's values are then
- * drone 0's Q). */
+/* n drones packed at random in a box of side b at (x0, y0, z0 = 1) */
+static cov_state packed_state(int n, int x0, int y0, int b, int bz, uint32_t *x)
+{
+    cov_state s;
+    memset(&s, 0, sizeof s);
+    for (int d = 0; d < n; d++) {
+        int again;
+        do {
+            s.p[d].x = (uint8_t)(x0 + (int)(lcg_next(x) % (uint32_t)b));
+            s.p[d].y = (uint8_t)(y0 + (int)(lcg_next(x) % (uint32_t)b));
+            s.p[d].z = (uint8_t)(1 + lcg_next(x) % (uint32_t)bz);
+            again = 0;
+            for (int e = 0; e < d; e++)
+                again |= cov_same_pos(s.p[e], s.p[d]);
+        } while (again);
+    }
+    return s;
+}
+
+/* The afterstate of joint action A leaves every drone where it is */
+static int is_stay(int n, int nx, int ny, int nz, const cov_state *s, cov_joint A);
+
+/* The decision of identical interests against brute force: its value is
+ * the maximum of cov_agent_q over every joint action (which follows the
+ * simulator's rule on its own), the number of maximisers it reports is the
+ * brute-force count, and with avoid_stay the value is the maximum over the
+ * joint actions that move some drone; the coordination graph and the
+ * enumeration of every joint action (ws->enumerate) give the same joint
+ * action from the same shared stream, ties included (theta on a coarse
+ * grid of values: many ties). Drones packed in a 3 x 3 x 3 box (clusters
+ * whose moves block one another) and spread out, with and without cells,
+ * a map and a camera, shared tables, 2 to 6 drones (brute force over 6^6
+ * joint actions; the enumeration up to the LP's team). */
 static void test_improved_enumeration_exact(void **state)
 {
     (void)state;
     NEED_IMPROVED();
     uint32_t x = 12345u;
-#define NEXT() lcg_next(&x)
-    for (int n = 2; n <= COV_MAX_DRONES && n <= 4; n++) {
-        for (int c = 0; c < 4; c++) {
+    int tied = 0, checked = 0;
+    static cov_agent_static E;
+    for (int n = 2; n <= COV_MAX_DRONES && n <= 6; n++) {
+        const int trials = n <= 4 ? 24 : n == 5 ? 4 : 1;
+        for (int c = 0; c < 8; c++) {
             cov_agent_params p = improved_params(0, n);
+            p.nx = p.ny = 6;
+            p.nz = 4;
+            p.identical = 1;
             p.share = c % 2;
-            p.view = 1;
-            p.avoid_stay = 0; /* every joint action's value stays in prob */
+            p.cells = c / 2 % 2;
+            p.view = c / 4;
+            p.avoid_stay = 0;
+            p.step_cost = 0.01;
+            p.success_reward = 100.0; /* above any F: a success in reach is the maximum */
             assert_int_equal(test_agent_init(&A0, &p), COV_AGENT_OK);
-            int half[COV_MAX_Z] = {0};
-            for (int z = 1; z < p.nz; z++)
-                half[z] = c / 2 ? z - 1 : (z + 1) / 2;
-            cov_agent_set_camera(&A0, half);
-            fill_theta(&A0, 1, 77u + (uint32_t)(4 * n + c));
-            uint64_t seen[COV_MAP_WORDS];
-            for (int k = 0; k < COV_MAP_WORDS; k++) {
-                const uint64_t hi = NEXT(), mid = NEXT(), lo = NEXT();
-                seen[k] = hi << 40 ^ mid << 16 ^ lo;
+            const double win = (double)(cov_real)(100.0 - 0.01);
+            const int len = cov_agent_theta_len(&A0);
+            for (int k = 0; k < len; k++) /* values k/32: ties among sums */
+                A0.theta[0][k] = (cov_real)((double)(lcg_next(&x) % 9u) / 32.0 - 0.125);
+            if (p.view) {
+                for (int k = A0.ws->mbase; k < len; k++)
+                    A0.theta[0][k] = (cov_real)0;
+                int half[COV_MAX_Z] = {0};
+                for (int z = 1; z < p.nz; z++)
+                    half[z] = (z + 1) / 2;
+                cov_agent_set_camera(&A0, half);
             }
-            for (int trial = 0; trial < 40; trial++) {
-                cov_state s;
-                memset(&s, 0, sizeof s);
-                for (int d = 0; d < n; d++) {
-                    int again;
-                    do {
-                        s.p[d].x = (uint8_t)(2 + NEXT() % 3);
-                        s.p[d].y = (uint8_t)(2 + NEXT() % 3);
-                        s.p[d].z = (uint8_t)(1 + NEXT() % 3);
-                        again = 0;
-                        for (int e = 0; e < d; e++)
-                            again |= s.p[e].x == s.p[d].x && s.p[e].y == s.p[d].y &&
-                                     s.p[e].z == s.p[d].z;
-                    } while (again);
+            for (int trial = 0; trial < trials; trial++) {
+                const int box = trial % 2 ? 3 : 6;
+                cov_state s = packed_state(n, box == 3 ? 1 : 0, box == 3 ? 1 : 0, box,
+                                           box == 3 ? 3 : 3, &x);
+                if (p.view) {
+                    uint64_t seen[COV_MAP_WORDS];
+                    for (int k = 0; k < COV_MAP_WORDS; k++)
+                        seen[k] = (uint64_t)lcg_next(&x) << 40 ^ (uint64_t)lcg_next(&x) << 16 ^
+                                  lcg_next(&x);
+                    cov_agent_observe(&A0, &s, seen);
                 }
-                cov_agent_observe(&A0, &s, seen); /* the map grows (every copy alike) */
-                cov_decision d;
-                cov_agent_decide(&A0, &s, 0.0, &A0.shared, &d);
-                cov_real best = cov_agent_q(&A0, 0, &s, 0);
-                for (int A = 0; A < A0.nj; A++) {
-                    const cov_real q = cov_agent_q(&A0, 0, &s, A);
-                    assert_true((cov_real)A0.ws->prob[A] == q);
-                    best = q > best ? q : best;
+                /* brute force (the state's geometry kept, as a decision does) */
+                imp_local_keep(&A0, &s);
+                static double qa[46656];
+                double best = -1e300, bestmove = -1e300;
+                int64_t count = 0;
+                int moves = 0;
+                for (cov_joint A = 0; A < A0.nj; A++) {
+                    const double q = qa[A] = (double)cov_agent_q(&A0, 0, &s, A);
+                    if (q > best) {
+                        best = q;
+                        count = 0;
+                    }
+                    count += q == best;
+                    if (!is_stay(n, p.nx, p.ny, p.nz, &s, A)) {
+                        moves = 1;
+                        bestmove = q > bestmove ? q : bestmove;
+                    }
                 }
-                assert_true(cov_agent_qmax(&A0, 0, &s) == best);
+                for (int avoid = 0; avoid < 2; avoid++) {
+                    A0.p.avoid_stay = avoid;
+                    cov_rng keep = A0.shared;
+                    cov_decision d;
+                    cov_agent_decide(&A0, &s, 0.0, &A0.shared, &d);
+                    assert_int_equal(A0.ws->graph_overflows, 0);
+                    const double qd = qa[d.joint];
+                    assert_true(cov_agent_qmax(&A0, 0, &s) == (cov_real)best);
+                    if (!avoid) {
+                        assert_true(qd == best);
+                        /* the count (with view the scalars' fractions can
+                         * round to one float from several fixed-point values:
+                         * the brute force may count more) */
+                        if (!p.view)
+                            assert_int_equal(d.ties, count);
+                        else
+                            assert_true(d.ties >= 1 && d.ties <= count);
+                        tied += count > 1;
+                    } else if (moves && !(p.view && best == win)) {
+                        assert_true(qd == bestmove);
+                        assert_false(is_stay(n, p.nx, p.ny, p.nz, &s, d.joint));
+                    }
+                    checked++;
+                    if (n > COV_LP_MAX_DRONES)
+                        continue;
+                    /* the enumeration: the same joint action, the same draws */
+                    assert_int_equal(cov_agent_init_static(&E, &p), COV_AGENT_OK);
+                    E.a.p.avoid_stay = avoid;
+                    memcpy(E.a.theta[0], A0.theta[0], (size_t)len * sizeof(cov_real));
+                    if (p.view) {
+                        cov_agent_learning l;
+                        cov_agent_get_learning(&A0, &l);
+                        const cov_real *th[COV_MAX_DRONES] = {A0.theta[0]};
+                        memcpy(E.a.ws->vhalf, A0.ws->vhalf, sizeof E.a.ws->vhalf);
+                        assert_int_equal(cov_agent_restore(&E.a, &l, th), COV_AGENT_OK);
+                    }
+                    E.a.ws->enumerate = 1;
+                    E.a.shared = keep;
+                    cov_decision e;
+                    cov_agent_decide(&E.a, &s, 0.0, &E.a.shared, &e);
+                    assert_int_equal(e.joint, d.joint);
+                    assert_int_equal(e.ties, d.ties);
+                    assert_true(E.a.shared.state == A0.shared.state);
+                }
             }
         }
     }
-#undef NEXT
+    assert_true(tied > 20); /* the ties were exercised */
+    assert_true(checked > 300);
+}
+
+static int is_stay(int n, int nx, int ny, int nz, const cov_state *s, cov_joint A)
+{
+    uint8_t act[COV_MAX_DRONES];
+    cov_joint_decode(n, A, act);
+    cov_state t = *s;
+    cov_moves_apply(n, nx, ny, nz, t.p, act);
+    for (int d = 0; d < n; d++)
+        if (!cov_same_pos(t.p[d], s->p[d]))
+            return 0;
+    return 1;
+}
+
+/* Among tied maxima the shared stream picks: over many draws every
+ * maximiser of a state with several (and only maximisers) is picked, and
+ * two agents with the same stream pick alike. */
+static void test_improved_ties_spread(void **state)
+{
+    (void)state;
+    NEED_IMPROVED();
+    cov_agent_params p = improved_params(0, 3);
+    p.identical = 1;
+    p.cells = 0;
+    assert_int_equal(test_agent_init(&A0, &p), COV_AGENT_OK);
+    /* theta 0: every joint action ties (6^3 maximisers) */
+    cov_state s = st3((const int[]){1, 1, 1, 4, 4, 2, 1, 5, 3});
+    int picked[216] = {0}, distinct = 0;
+    for (int k = 0; k < 2000; k++) {
+        cov_decision d;
+        cov_agent_decide(&A0, &s, 0.0, &A0.shared, &d);
+        assert_int_equal(d.ties, 216);
+        assert_true(d.joint >= 0 && d.joint < 216);
+        distinct += picked[d.joint]++ == 0;
+    }
+    assert_true(distinct > 150); /* 2000 draws of 216: about 216 (1 - e^-9.3) */
 }
 
 /* The factored Q: the maximum the decision and the TD error use equals the
@@ -696,7 +845,7 @@ static void test_improved_shared(void **state)
     assert_int_equal(test_agent_init(&A0, &p), COV_AGENT_OK);
     int r = 6 < COV_REL_MAX ? 6 : COV_REL_MAX;
     const int noff = (2 * r + 1) * (2 * r + 1) * 7;
-    assert_int_equal(cov_agent_theta_len(&A0), 196 + noff + 196 * 196);
+    assert_int_equal(cov_agent_theta_len(&A0), 196 + noff + 196 * 196 + IMP_W_COUNT);
     cov_agent_params bad = p;
     bad.share = 2;
     assert_int_equal(test_agent_init(&A1, &bad), COV_AGENT_E_PARAM);
@@ -933,6 +1082,7 @@ int main(void)
         cmocka_unit_test(test_improved_sizes_and_params),
         cmocka_unit_test(test_improved_q_and_max),
         cmocka_unit_test(test_improved_enumeration_exact),
+        cmocka_unit_test(test_improved_ties_spread),
         cmocka_unit_test(test_improved_td_update),
         cmocka_unit_test(test_improved_decide),
         cmocka_unit_test(test_improved_afterstate),

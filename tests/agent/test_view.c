@@ -1,6 +1,7 @@
 /* Agent core, method = improved with view = 1: the drones' map of the field
- * (cov_agent_observe), the camera (cov_agent_set_camera), the gap term of
- * Q, checked against the simulator's own footprints and success test. */
+ * (cov_agent_observe), the camera (cov_agent_set_camera), Q's coverage
+ * scalars and its exact value of a success, checked against the
+ * simulator's own footprints and success test. */
 #include <setjmp.h>
 #include <stdarg.h>
 #include <stddef.h>
@@ -13,6 +14,7 @@
 #include "../agent_mem.h"
 #include "cov/team.h"
 #include "cov/sim.h"
+#include "../../agent/core/agent_impl.h" /* white-box: the scalars' place */
 
 static cov_agent A0, A1; /* large: keep off the stack */
 static cov_world W;
@@ -93,10 +95,10 @@ static void test_view_map(void **state)
     random_world(7, 7, 4, 2, 30.0, &r);
     cov_agent_params p = view_params(0, 2, 7, 7, 4);
     assert_int_equal(test_agent_init(&A0, &p), COV_AGENT_OK);
-    /* theta: U, P, the joint cells, then W and the map M (one per cell) */
+    /* theta: U, P, the joint cells, the scalars, then the map M (one per cell) */
     p.view = 0;
     assert_int_equal(test_agent_init(&A1, &p), COV_AGENT_OK);
-    const int mb = cov_agent_theta_len(&A1) + COV_IMP_GAP;
+    const int mb = cov_agent_theta_len(&A1);
     assert_int_equal(cov_agent_theta_len(&A0), mb + 49);
     assert_int_equal(cov_agent_set_camera(&A0, W.half), 1);
     assert_int_equal(cov_agent_set_camera(&A0, W.half), 0);
@@ -139,38 +141,51 @@ static void test_view_map(void **state)
         assert_true(A0.theta[1][mb + c] == keep[c]);
 }
 
-/* The gap is 0 exactly at the simulator's success states, once the whole
- * field is mapped: W[0]'s term is in Q of exactly the joint actions whose
- * afterstate (by the simulator's rule) covers the field without overlap.
- * The decision's tables give the same values (the max over A). 2 and 3
- * drones, several cameras, random fields. */
-static void test_view_gap_is_success(void **state)
+/* Once the whole field is mapped, Q of a joint action whose afterstate (by
+ * the simulator's rule) is a success is exactly the success reward less
+ * the step cost (identical rewards), and every other Q is F: here its two
+ * coverage scalars alone, w_unc (M - sum_d cov_d + sum_{d<e} sf_de) / M +
+ * w_ovl sum_{d<e} ov_de / M, as the simulator's footprints give them (M
+ * the field's cells, cov_d the field cells drone d sees, sf_de those two
+ * drones see, ov_de the cells two drones see). The maximum over A (the
+ * decision's) is the brute-force one, and a greedy decision with a
+ * success in reach takes one. Without identical rewards no value is
+ * exact: Q is F everywhere. 2 to 4 drones, several cameras, random fields. */
+static void test_view_success_exact(void **state)
 {
     (void)state;
     NEED_IMPROVED();
     cov_rng r;
     cov_rng_seed(&r, 12, 3);
     static const double fovs[3] = {30.0, 45.0, 60.0};
-    int successes = 0;
-    for (int n = 2; n <= 3 && n <= COV_MAX_DRONES; n++) {
-        for (int f = 0; f < 3; f++) {
-            const int nx = n == 2 ? 7 : 6, ny = n == 2 ? 7 : 5, nz = n == 2 ? 4 : 3;
-            random_world(nx, ny, nz, n, fovs[f], &r);
+    int successes = 0, decided = 0;
+    for (int n = 2; n <= 4 && n <= COV_MAX_DRONES; n++) {
+        for (int f = 0; f < 6; f++) {
+            const int nx = n == 2 ? 7 : 6, ny = n == 2 ? 7 : 5, nz = n == 4 ? 3 : 4;
+            random_world(nx, ny, nz, n, fovs[f % 3], &r);
             cov_agent_params p = view_params(0, n, nx, ny, nz);
+            p.identical = f < 3;
+            p.cells = 0;
+            p.share = f % 2;
             assert_int_equal(test_agent_init(&A0, &p), COV_AGENT_OK);
             cov_agent_set_camera(&A0, W.half);
             map_everything(&A0, &r);
-            /* theta: W[k] = k + 1, the rest 0 (the map kept) */
-            const int len = cov_agent_theta_len(&A0), wb = len - nx * ny - COV_IMP_GAP;
-            for (int j = 0; j < n; j++) {
-                for (int k = 0; k < wb; k++)
+            /* theta: the scalars w_unc = -1, w_ovl = -2, the rest 0 (the map kept) */
+            const int wb = A0.ws->wbase;
+            for (int j = 0; j < (p.identical ? 1 : n); j++) {
+                for (int k = 0; k < wb + IMP_W_COUNT; k++)
                     A0.theta[j][k] = (cov_real)0;
-                for (int k = 0; k < COV_IMP_GAP; k++)
-                    A0.theta[j][wb + k] = (cov_real)(k + 1);
+                A0.theta[j][wb + IMP_W_UNC] = (cov_real)-1;
+                A0.theta[j][wb + IMP_W_OVL] = (cov_real)-2;
             }
-            for (int it = 0; it < 300; it++) {
+            const double win = (double)(cov_real)(p.success_reward - p.step_cost);
+            int m = 0;
+            for (int c = 0; c < nx * ny; c++)
+                m += (int)(W.foi.w[c >> 6] >> (c & 63) & 1u);
+            for (int it = 0; it < 150; it++) {
                 cov_state s = random_state(n, &r);
                 double best = -1e300;
+                int reach = 0;
                 for (int A = 0; A < A0.nj; A++) {
                     uint8_t act[COV_MAX_DRONES];
                     cov_joint_decode(n, A, act);
@@ -179,19 +194,51 @@ static void test_view_gap_is_success(void **state)
                     const double q = (double)cov_agent_q(&A0, 0, &s, A);
                     const int ok = cov_is_success(&W, &t);
                     successes += ok;
-                    assert_int_equal(q == 1.0, ok);
-                    assert_true(q >= 1.0 && q <= (double)COV_IMP_GAP);
+                    reach |= ok;
+                    if (ok && p.identical) {
+                        assert_true(q == win);
+                    } else {
+                        /* F from the simulator's footprints */
+                        int unc = m, ov = 0;
+                        for (int d = 0; d < n; d++) {
+                            const cov_bits *fd = &W.fp[cov_pos_index(&W, t.p[d])];
+                            for (int c = 0; c < nx * ny; c++)
+                                unc -= (int)((fd->w[c >> 6] & W.foi.w[c >> 6]) >> (c & 63) & 1u);
+                            for (int e = d + 1; e < n; e++) {
+                                const cov_bits *fe = &W.fp[cov_pos_index(&W, t.p[e])];
+                                for (int c = 0; c < nx * ny; c++) {
+                                    const uint64_t both = fd->w[c >> 6] & fe->w[c >> 6];
+                                    ov += (int)(both >> (c & 63) & 1u);
+                                    unc += (int)((both & W.foi.w[c >> 6]) >> (c & 63) & 1u);
+                                }
+                            }
+                        }
+                        const double f_sim = -(double)unc / m - 2.0 * ov / m;
+                        assert_float_equal(q, f_sim, 1e-6);
+                        if (ok) /* no exact value: F's, which is 0 at a success */
+                            assert_float_equal(q, 0.0, 1e-6);
+                    }
                     best = q > best ? q : best;
                 }
                 assert_true((double)cov_agent_qmax(&A0, 0, &s) == best);
+                if (reach && p.identical) {
+                    cov_decision d;
+                    cov_agent_decide(&A0, &s, 0.0, &A0.shared, &d);
+                    uint8_t act[COV_MAX_DRONES];
+                    cov_joint_decode(n, d.joint, act);
+                    cov_state t = s;
+                    cov_step(&W, &t, act);
+                    assert_true(cov_is_success(&W, &t));
+                    decided++;
+                }
             }
         }
     }
-    assert_true(successes > 0); /* the test saw success states */
+    assert_true(successes > 0 && decided > 0); /* the test saw success states */
 }
 
 /* A camera that changes (the field of view of experiments 3-5) changes the
- * gap; restoring a learning state rebuilds the map from theta, and a map
+ * coverage scalars; restoring a learning state rebuilds the map from theta, and a map
  * cell other than 0, 1 or 2 is refused (nothing changed). */
 static void test_view_camera_and_restore(void **state)
 {
@@ -209,9 +256,9 @@ static void test_view_camera_and_restore(void **state)
     assert_int_equal(test_agent_init(&A0, &p), COV_AGENT_OK);
     cov_agent_set_camera(&A0, W.half);
     map_everything(&A0, &r);
-    const int len = cov_agent_theta_len(&A0), wb = len - 49 - COV_IMP_GAP;
+    const int len = cov_agent_theta_len(&A0), wb = A0.ws->wbase;
     for (int j = 0; j < 2; j++)
-        for (int k = 0; k < COV_IMP_GAP; k++)
+        for (int k = 0; k < IMP_W_COUNT; k++)
             A0.theta[j][wb + k] = (cov_real)(1000 * (k + 1));
     /* a wider camera: the values change for some state */
     int wide[COV_MAX_Z] = {0};
@@ -266,7 +313,7 @@ int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_view_map),
-        cmocka_unit_test(test_view_gap_is_success),
+        cmocka_unit_test(test_view_success_exact),
         cmocka_unit_test(test_view_camera_and_restore),
     };
     return cmocka_run_group_tests_name("view", tests, NULL, NULL);

@@ -49,7 +49,7 @@ ce_check ce_evaluate(int n, const double *payoff, const double *prob)
         c.min_p = fmin(c.min_p, prob[A]);
         c.objective += prob[A] * ce_welfare(n, payoff, A);
     }
-    int act[COV_MAX_DRONES];
+    int act[COV_LP_MAX_DRONES];
     for (int i = 0; i < n; i++) {
         for (int a = 0; a < CE_NA; a++) {
             for (int b = 0; b < CE_NA; b++) {

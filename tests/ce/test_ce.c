@@ -14,7 +14,7 @@
 #include "cov/glpk_ce.h"
 
 static cov_ce_ws ws, ws2;
-static double q[COV_MAX_DRONES * COV_CE_MAX_JOINT];
+static double q[COV_LP_MAX_DRONES * COV_CE_MAX_JOINT];
 static double p[COV_CE_MAX_JOINT], p2[COV_CE_MAX_JOINT];
 
 static int joint2(int a0, int a1) { return a0 + CE_NA * a1; }
@@ -44,7 +44,7 @@ static void public_goods(int n, double *g)
 {
     int nj = ce_joint_count(n);
     for (int A = 0; A < nj; A++) {
-        double x[COV_MAX_DRONES], total = 0.0;
+        double x[COV_LP_MAX_DRONES], total = 0.0;
         for (int i = 0, r = A; i < n; i++, r /= CE_NA)
             total += x[i] = (r % CE_NA) / 5.0;
         for (int i = 0; i < n; i++)
@@ -154,7 +154,7 @@ static void chicken_known_value(void **state)
 static void dominant_strategy_games(void **state)
 {
     (void)state;
-    for (int n = 2; n <= COV_MAX_DRONES && n <= 3; n++) {
+    for (int n = 2; n <= COV_LP_MAX_DRONES && n <= 3; n++) {
         public_goods(n, q);
         cov_lp_info info;
         assert_int_equal(cov_ce_solve_double(&ws, n, q, NULL, p, &info), COV_LP_OPTIMAL);
@@ -170,7 +170,7 @@ static void dominant_strategy_games(void **state)
 static void coordination_games(void **state)
 {
     (void)state;
-    for (int n = 1; n <= COV_MAX_DRONES; n++) {
+    for (int n = 1; n <= COV_LP_MAX_DRONES; n++) {
         coordination(n, q);
         cov_lp_info info;
         assert_int_equal(cov_ce_solve_double(&ws, n, q, NULL, p, &info), COV_LP_OPTIMAL);
@@ -189,7 +189,7 @@ static void coordination_games(void **state)
 static void three_drone_chicken(void **state)
 {
     (void)state;
-    if (COV_MAX_DRONES < 3)
+    if (COV_LP_MAX_DRONES < 3)
         skip();
     int nj = ce_joint_count(3);
     for (int A = 0; A < nj; A++) {
@@ -223,7 +223,7 @@ static void all_zero_games(void **state)
 {
     (void)state;
     memset(q, 0, sizeof q);
-    for (int n = 1; n <= COV_MAX_DRONES; n++) {
+    for (int n = 1; n <= COV_LP_MAX_DRONES; n++) {
         cov_lp_info info;
         assert_int_equal(cov_ce_solve_double(&ws, n, q, NULL, p, &info), COV_LP_OPTIMAL);
         assert_int_equal(info.pivots, 0);
@@ -243,7 +243,7 @@ static void bad_input(void **state)
     const double sentinel = 12345.0;
     for (int A = 0; A < 36; A++)
         p[A] = sentinel;
-    int bad_n[] = {0, -1, COV_MAX_DRONES + 1, 1000};
+    int bad_n[] = {0, -1, COV_LP_MAX_DRONES + 1, 1000};
     for (size_t k = 0; k < sizeof bad_n / sizeof bad_n[0]; k++) {
         info.pivots = 7;
         assert_int_equal(cov_ce_solve_double(&ws, bad_n[k], q, &o, p, &info), COV_LP_BAD_INPUT);
@@ -314,7 +314,7 @@ static void bland_from_start(void **state)
     ce_tally tally = {0};
     cov_rng rng;
     cov_rng_seed(&rng, 11, 7);
-    for (int n = 2; n <= 3 && n <= COV_MAX_DRONES; n++) {
+    for (int n = 2; n <= 3 && n <= COV_LP_MAX_DRONES; n++) {
         for (int t = 0; t < (n == 2 ? 600 : 100); t++) {
             if (t % 2)
                 ce_fill_integers(&rng, n, q, 3);
@@ -340,7 +340,7 @@ static void bland_switch_on_degeneracy(void **state)
     ce_tally tally = {0};
     cov_rng rng;
     cov_rng_seed(&rng, 12, 7);
-    for (int n = 2; n <= 3 && n <= COV_MAX_DRONES; n++)
+    for (int n = 2; n <= 3 && n <= COV_LP_MAX_DRONES; n++)
         for (int t = 0; t < (n == 2 ? 400 : 60); t++) {
             ce_fill_constsum(&rng, n, q, t % 3 ? 3 : 2);
             (void)ce_versus_glpk(&ws, n, q, &o, "bland_after=1", t, &tally);
@@ -367,8 +367,8 @@ static void assert_same_info(const cov_lp_info *a, const cov_lp_info *b)
 static void determinism(void **state)
 {
     (void)state;
-    int n = COV_MAX_DRONES >= 3 ? 3 : 2, nj = ce_joint_count(n);
-    static double game[COV_MAX_DRONES * COV_CE_MAX_JOINT], other[COV_MAX_DRONES * COV_CE_MAX_JOINT];
+    int n = COV_LP_MAX_DRONES >= 3 ? 3 : 2, nj = ce_joint_count(n);
+    static double game[COV_LP_MAX_DRONES * COV_CE_MAX_JOINT], other[COV_LP_MAX_DRONES * COV_CE_MAX_JOINT];
     cov_rng rng;
     cov_rng_seed(&rng, 13, 7);
     for (int variant = 0; variant < 3; variant++) {
@@ -394,7 +394,7 @@ static void determinism(void **state)
         assert_int_equal(cov_ce_solve_double(&ws2, n, game, &o, p2, &i2), COV_LP_OPTIMAL);
         assert_memory_equal(p, p2, (size_t)nj * sizeof p[0]);
         assert_same_info(&i1, &i2);
-        for (int m = COV_MAX_DRONES; m >= 1; m--) {
+        for (int m = COV_LP_MAX_DRONES; m >= 1; m--) {
             ce_fill_uniform(&rng, m, other, 0.0, 1.0);
             (void)cov_ce_solve_double(&ws2, m, other, &o, p2, &i2);
         }
@@ -455,7 +455,7 @@ static void pure_ok_cases(void **state)
     assert_false(cov_ce_pure_ok(2, q, -1));
     assert_false(cov_ce_pure_ok(2, q, 36));
     assert_false(cov_ce_pure_ok(0, q, 0));
-    assert_false(cov_ce_pure_ok(COV_MAX_DRONES + 1, q, 0));
+    assert_false(cov_ce_pure_ok(COV_LP_MAX_DRONES + 1, q, 0));
     assert_false(cov_ce_pure_ok(2, NULL, 0));
 }
 
@@ -468,7 +468,7 @@ static void shortcut_equals_lp(void **state)
     cov_rng rng;
     cov_rng_seed(&rng, 15, 7);
     int applied = 0, not_applied = 0;
-    for (int n = 2; n <= 3 && n <= COV_MAX_DRONES; n++) {
+    for (int n = 2; n <= 3 && n <= COV_LP_MAX_DRONES; n++) {
         int nj = ce_joint_count(n);
         for (int t = 0; t < (n == 2 ? 1000 : 200); t++) {
             if (t % 2)

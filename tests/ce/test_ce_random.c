@@ -34,7 +34,7 @@ static void run_kind(void **state)
 {
     kind *k = *state;
     static cov_ce_ws ws;
-    static double q[COV_MAX_DRONES * COV_CE_MAX_JOINT];
+    static double q[COV_LP_MAX_DRONES * COV_CE_MAX_JOINT];
     cov_lp_options opt;
     cov_lp_default_options(&opt);
     cov_rng rng;
@@ -81,7 +81,7 @@ static kind kinds[] = {
     {"float/2", GEN_FLOAT, 2, 500, {0}},
     {"tiny/2", GEN_TINY, 2, 300, {0}},
     {"huge/2", GEN_HUGE, 2, 300, {0}},
-#if COV_MAX_DRONES >= 3
+#if COV_LP_MAX_DRONES >= 3
     {"uniform/3", GEN_UNIFORM, 3, 600, {0}},
     {"signed/3", GEN_SIGNED, 3, 250, {0}},
     {"tied012/3", GEN_TIED3, 3, 200, {0}},
@@ -93,7 +93,7 @@ static kind kinds[] = {
     {"tiny/3", GEN_TINY, 3, 60, {0}},
     {"huge/3", GEN_HUGE, 3, 60, {0}},
 #endif
-#if COV_MAX_DRONES >= 4
+#if COV_LP_MAX_DRONES >= 4
     {"uniform/4", GEN_UNIFORM, 4, 3, {0}},
     {"constsum012/4", GEN_CONSTSUM3, 4, 2, {0}},
 #endif

@@ -52,7 +52,7 @@ typedef struct sp_kind {
 } sp_kind;
 
 static cov_ce_ws ws;
-static double q[COV_MAX_DRONES * COV_CE_MAX_JOINT];
+static double q[COV_LP_MAX_DRONES * COV_CE_MAX_JOINT];
 static double ps[COV_CE_MAX_JOINT], pd[COV_CE_MAX_JOINT], pb[COV_CE_MAX_JOINT],
     pg[COV_CE_MAX_JOINT];
 
@@ -200,7 +200,7 @@ static sp_kind kinds[] = {
     KIND("float/2", GEN_FLOAT, 2, 500),
     KIND("tiny/2", GEN_TINY, 2, 300),
     KIND("huge/2", GEN_HUGE, 2, 300),
-#if COV_MAX_DRONES >= 3
+#if COV_LP_MAX_DRONES >= 3
     KIND("uniform/3", GEN_UNIFORM, 3, 600),
     KIND("signed/3", GEN_SIGNED, 3, 250),
     KIND("tied012/3", GEN_TIED3, 3, 200),
@@ -301,7 +301,7 @@ static void bad_input_single(void **state)
     cov_lp_info info;
     assert_int_equal(cov_ce_solve_single(NULL, 2, q, NULL, ps, &info), COV_LP_BAD_INPUT);
     assert_int_equal(cov_ce_solve_single(&ws, 0, q, NULL, ps, &info), COV_LP_BAD_INPUT);
-    assert_int_equal(cov_ce_solve_single(&ws, COV_MAX_DRONES + 1, q, NULL, ps, &info),
+    assert_int_equal(cov_ce_solve_single(&ws, COV_LP_MAX_DRONES + 1, q, NULL, ps, &info),
                      COV_LP_BAD_INPUT);
     opt.single_rel_tol = 1.0;
     assert_int_equal(cov_ce_solve_single(&ws, 2, q, &opt, ps, &info), COV_LP_BAD_INPUT);

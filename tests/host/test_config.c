@@ -154,7 +154,7 @@ static void test_bad_values(void **st)
                  NULL, "bad.ini:6", "fov_deg", NULL);
     expect_error("[world]\nsize_x = 99\n", NULL, "bad.ini:2", "size_x", "COV_MAX_X");
     expect_error("[world]\nsize_z = 1\n", NULL, "bad.ini:2", "size_z", NULL);
-    expect_error("[world]\ndrones = 9\n", NULL, "bad.ini:2", "drones", "COV_MAX_DRONES");
+    expect_error("[world]\ndrones = 99\n", NULL, "bad.ini:2", "drones", "COV_MAX_DRONES");
     expect_error("[world]\nsize_x = 1\nsize_y = 1\nsize_z = 2\ndrones = 2\nfov_deg = 30\n"
                  "field = f.csv\n", NULL, "bad.ini:5", "drones", "only 1 cells");
     expect_error(cat(WORLD, "colour = red\n"), NULL, "bad.ini:8", "unknown key 'colour'",

@@ -27,22 +27,29 @@
 #include "cov/rng.h"
 #include "cov/ce.h"
 
-#define COV_FEAT_MAX ((COV_MAX_X + COV_MAX_Y + COV_MAX_Z) * COV_MAX_DRONES)
+/* the paper's method: teams of at most COV_LP_MAX_DRONES (its theta has a
+ * block per joint action) */
+#define COV_FEAT_MAX ((COV_MAX_X + COV_MAX_Y + COV_MAX_Z) * COV_LP_MAX_DRONES)
 #define COV_THETA_MAX_PAPER (COV_FEAT_MAX * COV_MAX_JOINT)
 
 /* method = improved: a factored linear Q on the joint afterstate, its size
- * growing with the number of drone pairs instead of 6^n. The moves are
- * deterministic and known to the drones (one cell along an axis, clipped
- * to the grid, a drone whose target cell holds another drone stays: the
- * simulator's rule), so joint action A from state S leads to the afterstate
+ * growing with the number of drone pairs instead of 6^n (improved.c has
+ * the whole of it). The moves are deterministic and known to the drones
+ * (cov/moves.h), so joint action A from state S leads to the afterstate
  * S' = move(S, A), and every (S, A) with the same S' shares its value:
- *   Q_j(S, A) = V_j(S') = sum_d U_j[d][cell(s'_d)]
- *                       + sum_{d<e} P_j[(d,e)][off(s'_e - s'_d)]
- * U: one-hot of drone d's own cell after its own action; P: one-hot of the
- * relative offset of drone e from drone d after both their actions (dx, dy
- * clipped to +-COV_REL_MAX, dz exact). Per drone a term of its own action,
- * per pair a term of the pair's actions, as the stage game needs them:
- * theta_j = U (n cells), then P (pairs offsets). */
+ *   Q_j(S, A) = R - step_cost                 S' a success by the map (view,
+ *                                             identical rewards: exact)
+ *             = sum_d U_j[d][cell(s'_d)]
+ *             + sum_{d<e} P_j[(d,e)][off(s'_e - s'_d)] + C_j[(d,e)][cell d, cell e]
+ *             + w_unc x_unc(S') + w_ovl x_ovl(S') + bias     otherwise
+ * U: one-hot of drone d's own cell (cells = 1); P: one-hot of the pair's
+ * relative offset (dx, dy within +-COV_REL_MAX, dz exact; no term for a
+ * pair farther apart); C: the pair's two cells, when they fit
+ * COV_IMP_PCELL_MAX (cells = 1); with view x_unc, the share of the mapped
+ * field no footprint covers, and x_ovl, the cells two footprints share;
+ * the bias without cells. theta_j = U, P, C, the three scalars, then with
+ * view the map. Each term a drone's or a pair's: the decision maximises
+ * it exactly on the graph of the drones that interact. */
 #define COV_REL_XY(m) (2 * ((m) - 1 < COV_REL_MAX ? (m) - 1 : COV_REL_MAX) + 1)
 #define COV_MAX_PAIRS (COV_MAX_DRONES * (COV_MAX_DRONES - 1) / 2)
 #define COV_IMP_CELLS (COV_MAX_X * COV_MAX_Y * COV_MAX_Z)
@@ -51,16 +58,14 @@
  * their actions, when tables x cells^2 fits this budget (a table per pair,
  * or one shared by every pair: 2 drones on 7x7x4: 38,416; 4 drones on
  * 6x6x3: 69,984, shared 11,664) */
-/* view: the learned value of an afterstate's gap, how far its footprints
- * are from covering the drones' map of the field without overlap: W[min(g,
- * COV_IMP_GAP - 1)], one table; then the map itself, M[x ny + y] = 0 cell
- * never seen, 1 seen and not of the field, 2 of the field (as last seen;
+/* view: after the scalars the map itself, M[x ny + y] = 0 cell never
+ * seen, 1 seen and not of the field, 2 of the field (as last seen;
  * cov_agent_observe writes it in every copy alike, learning never does):
  * kept in theta, it is checkpointed, digested and sent to a drone that
  * rejoins with everything else the drones learned */
 #define COV_THETA_MAX_IMPROVED \
     (COV_MAX_DRONES * COV_IMP_CELLS + COV_MAX_PAIRS * COV_IMP_OFFS + COV_IMP_PCELL_MAX + \
-     COV_IMP_GAP + COV_MAX_X * COV_MAX_Y)
+     8 + COV_MAX_X * COV_MAX_Y)
 #if COV_IMPROVED_MAX
 #define COV_THETA_MAX \
     (COV_THETA_MAX_PAPER > COV_THETA_MAX_IMPROVED ? COV_THETA_MAX_PAPER : COV_THETA_MAX_IMPROVED)
@@ -69,33 +74,38 @@
 #endif
 /* improved: the longest eligibility trace (pairs of the episode kept) */
 /* improved: active theta entries of one (state, joint action) */
-#define COV_IMP_ACT (COV_MAX_DRONES + 2 * COV_MAX_PAIRS + 1)
+#define COV_IMP_ACT (COV_MAX_DRONES + 2 * COV_MAX_PAIRS + 2)
 /* where a drone can be after one joint action: after its own action 0 .. 5,
  * or (6) where it was, when the target cell held another drone */
 #define COV_IMP_SLOTS 7
 /* the improved stage game's tables of one drone at a state: U per drone and
  * slot, P per pair and pair of slots */
-#define COV_IMP_TAB \
-    (COV_MAX_DRONES * COV_IMP_SLOTS + COV_MAX_PAIRS * COV_IMP_SLOTS * COV_IMP_SLOTS + COV_IMP_GAP)
 /* the ground cells' map (view): a bit per cell x ny + y */
 #define COV_MAP_WORDS ((COV_MAX_X * COV_MAX_Y + 63) / 64)
 
 /* Bounds of the workspace's parts at this build's maxima (the core checks
- * them): its fixed part, one state's geometry (method = improved), and the
- * whole workspace of any valid parameters (cov_agent_mem_size), for
- * placing it statically. */
-#define COV_AGENT_WS_FIXED (512 + 16 * COV_MAP_WORDS + 4 * COV_MAX_Z)
+ * them): its fixed part, one state's geometry (method = improved), the
+ * coordination graph's solver, and the whole workspace of any valid
+ * parameters (cov_agent_mem_size), for placing it statically. */
+#define COV_AGENT_WS_FIXED (640 + 16 * COV_MAP_WORDS + 4 * COV_MAX_Z)
 #define COV_IMP_LOCAL_BYTES                                                                   \
-    (COV_MAX_DRONES * COV_IMP_SLOTS * 12 + 8 * COV_IMP_TAB +                                  \
-     (COV_MAX_PAIRS + 1) * (8 + COV_NUM_ACTIONS + 4 * COV_IMP_SLOTS * COV_IMP_SLOTS) + 64)
+    (COV_MAX_DRONES * COV_IMP_SLOTS * 12 +                                                    \
+     (COV_MAX_PAIRS + 1) * (2 + 12 * COV_IMP_SLOTS * COV_IMP_SLOTS) +                         \
+     4 * COV_MAX_DRONES * (COV_MAX_DRONES + 3) + 64)
+#define COV_GRAPH_FACTORS (3 * COV_MAX_DRONES + COV_MAX_PAIRS + 4)
+#define COV_GRAPH_WS_BYTES                                                                    \
+    ((size_t)COV_GRAPH_FACTORS * (64 + 16 * COV_MAX_DRONES) + 80 * COV_MAX_DRONES + 256)
+#define COV_IMP_TABW (COV_MAX_DRONES * COV_IMP_SLOTS + COV_MAX_PAIRS * COV_IMP_SLOTS * COV_IMP_SLOTS + 1)
+#define COV_AGENT_THETA_BOUND                                                                 \
+    ((size_t)COV_LP_MAX_DRONES *                                                              \
+     (COV_THETA_MAX_PAPER > COV_THETA_MAX_IMPROVED ? COV_THETA_MAX_PAPER : COV_THETA_MAX_IMPROVED))
 #define COV_AGENT_MEM_MAX (((COV_AGENT_MEM_BOUND) + 7) / 8 * 8) /* a multiple of 8 */
 #define COV_AGENT_MEM_BOUND                                                                   \
-    (COV_AGENT_WS_FIXED + 2 * COV_IMP_LOCAL_BYTES +                                           \
-     (size_t)COV_MAX_DRONES * COV_THETA_MAX * sizeof(cov_real) +                              \
-     (size_t)(COV_MAX_DRONES + 1) * COV_MAX_JOINT * 8 + (size_t)COV_MAX_JOINT * 4 +           \
-     sizeof(cov_ce_ws) + (size_t)(2 * COV_MAX_DRONES + 1) * COV_IMP_TAB * 8 +                 \
-     2 * ((size_t)COV_MAX_JOINT + COV_MAX_JOINT / COV_NUM_ACTIONS) + 4 * (size_t)COV_IMP_CELLS + \
-     4 * (size_t)COV_TRACE_MAX * COV_IMP_ACT + 16 * 8)
+    (COV_AGENT_WS_FIXED + 2 * COV_IMP_LOCAL_BYTES + COV_AGENT_THETA_BOUND * sizeof(cov_real) +  \
+     8 * (size_t)COV_IMP_CELLS + (size_t)COV_TRACE_MAX * (4 * COV_IMP_ACT + 40) +              \
+     (size_t)(COV_LP_MAX_DRONES + 1) * COV_MAX_JOINT * 8 + (size_t)COV_MAX_JOINT * 4 +         \
+     (size_t)(COV_MAX_DRONES + 2) * COV_IMP_TABW * 8 + COV_GRAPH_WS_BYTES +                    \
+     32 * (size_t)COV_GRAPH_POOL + sizeof(cov_ce_ws) + 24 * 8)
 
 typedef enum cov_agent_status {
     COV_AGENT_OK = 0,
@@ -126,18 +136,29 @@ typedef struct cov_agent_params {
                          * loses a step), unless every joint action does */
     double lambda;      /* improved: Watkins Q(lambda) trace decay, [0, 1) (0: one step) */
     int view;           /* improved: 1: the drones map the field from what their cameras
-                         * see (cov_agent_observe) and Q has a term of how far the
-                         * afterstate's footprints are from covering the mapped field
-                         * without overlap */
+                         * see (cov_agent_observe) and Q has terms of how much of the
+                         * mapped field the afterstate's footprints leave uncovered and
+                         * how much they overlap */
     double step_cost;   /* improved: the learner's own cost of every step, [0, 1e3],
                          * subtracted from the reward in its TD target */
+    int cells;          /* improved: 1: Q has terms of the drones' own cells (U) and the
+                         * pairs' cells (C, where they fit): it learns where this
+                         * field's parts are; 0: only terms relative to the drones and
+                         * their map (the offsets, the coverage scalars), and a bias */
+    int identical;      /* improved: 1: every drone's reward is the same (the global
+                         * reward): every copy of theta stays the same, so they are one
+                         * array, and the decision maximises Q_0 on the coordination
+                         * graph (any team); 0: the LP over the 6^n joint actions (at most
+                         * COV_LP_MAX_DRONES drones) */
+    double success_reward; /* improved, view, identical: the reward of a success (Eq. 1's
+                         * r, 0.1): a success afterstate's exact value, less step_cost */
     uint64_t shared_seed;  /* seed of the correlation device, equal on every drone */
     cov_lp_options lp;
 } cov_agent_params;
 
 /* What one decision did. */
 typedef struct cov_decision {
-    int joint;          /* the joint action A, sum_i a_i 6^i */
+    cov_joint joint;          /* the joint action A, sum_i a_i 6^i */
     uint8_t explored;   /* 1: random joint action (probability epsilon) */
     uint8_t used_lp;    /* 1: the pure shortcut did not apply; the LP ran */
     uint8_t lp_status;  /* cov_lp_status of the LP when used_lp */
@@ -149,7 +170,7 @@ typedef struct cov_decision {
  * state and the copies of theta (in the workspace). */
 typedef struct cov_agent {
     cov_agent_params p;
-    int nj;             /* joint actions 6^n */
+    cov_joint nj;       /* joint actions 6^n */
     int view;           /* improved with view: the agent maps the field (cov_agent_observe
                          * reads the camera's images) */
     uint64_t steps;     /* k of Eq. 5: env steps since training started */
@@ -193,6 +214,7 @@ typedef struct cov_agent_mem {
     size_t trace;      /* lambda: the eligibility trace */
     size_t decision;   /* the stage game, its distribution, the candidates */
     size_t tables;     /* improved: the per-state tables */
+    size_t graph;      /* improved: the coordination graph's solver and its tables */
     size_t lp;         /* the LP's workspace (cov_ce_ws) */
 } cov_agent_mem;
 int cov_agent_mem_parts(const cov_agent_params *p, cov_agent_mem *m);
@@ -288,7 +310,7 @@ int cov_agent_observe(cov_agent *a, const cov_state *s, const uint64_t seen_foi[
 double cov_exp(double x);
 
 /* Q_j(S, A) from theta_j. */
-cov_real cov_agent_q(const cov_agent *a, int j, const cov_state *s, int joint);
+cov_real cov_agent_q(const cov_agent *a, int j, const cov_state *s, cov_joint joint);
 
 /* max over A' of Q_j(S, A'). */
 cov_real cov_agent_qmax(const cov_agent *a, int j, const cov_state *s);
@@ -304,26 +326,26 @@ void cov_agent_decide(cov_agent *a, const cov_state *s, double eps, cov_rng *rng
 /* This drone's TD error for the transition (s, joint, r, s2):
  * delta = r + gamma max_A' Q_i(s2, A') - Q_i(s, joint), or r - Q_i(s, joint)
  * when s2 is terminal (a success state). */
-double cov_agent_td_error(const cov_agent *a, const cov_state *s, int joint, double r,
+double cov_agent_td_error(const cov_agent *a, const cov_state *s, cov_joint joint, double r,
                           const cov_state *s2, int terminal);
 
 /* Drone j's TD error computed on this agent's copy of theta_j (equal to
  * drone j's own while the replicas agree). */
-double cov_agent_td_error_of(const cov_agent *a, int j, const cov_state *s, int joint,
+double cov_agent_td_error_of(const cov_agent *a, int j, const cov_state *s, cov_joint joint,
                              double r, const cov_state *s2, int terminal);
 
 /* theta_j += alpha delta phi(s, joint): the 3n active entries, for the own
  * theta (j == id) and for the replicas alike. */
-void cov_agent_apply_td(cov_agent *a, int j, const cov_state *s, int joint, double delta);
+void cov_agent_apply_td(cov_agent *a, int j, const cov_state *s, cov_joint joint, double delta);
 
 /* The end of an env step of Algorithm 1, given the whole team's TD errors:
  * every drone's error delta[j], in drone order, to every copy theta_j, then
  * k += 1. Every drone of a team calls it with the same errors. */
-void cov_agent_learn_td(cov_agent *a, const cov_state *s, int joint, const double delta[]);
+void cov_agent_learn_td(cov_agent *a, const cov_state *s, cov_joint joint, const double delta[]);
 
 /* Every drone's TD error for the transition (s, joint, r[], s2), each on
  * this agent's copy of that drone's theta, all before any update. */
-void cov_agent_team_td(const cov_agent *a, const cov_state *s, int joint, const double r[],
+void cov_agent_team_td(const cov_agent *a, const cov_state *s, cov_joint joint, const double r[],
                        const cov_state *s2, int terminal, double delta[]);
 
 /* FNV-1a 64 digest of theta_j's bytes, to check replicas agree. */

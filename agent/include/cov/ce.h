@@ -32,7 +32,7 @@
 #include "cov/types.h"
 
 #define COV_CE_MAX_JOINT COV_MAX_JOINT
-#define COV_CE_MAX_ROWS (30 * COV_MAX_DRONES + 1)
+#define COV_CE_MAX_ROWS (30 * COV_LP_MAX_DRONES + 1)
 
 typedef enum cov_lp_status {
     COV_LP_OPTIMAL = 0,         /* optimal within tolerances, checked */
@@ -43,7 +43,7 @@ typedef enum cov_lp_status {
                                    after 0 pivots, the pure action A* */
     COV_LP_INFEASIBLE,          /* never on a CE LP: a bug if seen */
     COV_LP_UNBOUNDED,           /* never on a CE LP: a bug if seen (prob: A*) */
-    COV_LP_BAD_INPUT            /* n outside 1 .. COV_MAX_DRONES, a non-finite payoff,
+    COV_LP_BAD_INPUT            /* n outside 1 .. COV_LP_MAX_DRONES, a non-finite payoff,
                                    a NULL pointer or bad options */
 } cov_lp_status;
 
@@ -104,12 +104,12 @@ typedef struct cov_ce_ws {
          * larger than the double LP alone needs. */
         struct {
             float tab[(COV_CE_MAX_JOINT + 1) * (COV_CE_MAX_ROWS + 1)];
-            float q[COV_MAX_DRONES * COV_CE_MAX_JOINT];
+            float q[COV_LP_MAX_DRONES * COV_CE_MAX_JOINT];
             float welfare[COV_CE_MAX_JOINT];
             float acc[COV_CE_MAX_JOINT]; /* the optimality check's scratch */
         } sp;
     };
-    double q[COV_MAX_DRONES * COV_CE_MAX_JOINT]; /* payoffs, scaled */
+    double q[COV_LP_MAX_DRONES * COV_CE_MAX_JOINT]; /* payoffs, scaled */
     double welfare[COV_CE_MAX_JOINT];            /* sum_i q_i(A) */
     int32_t basic[COV_CE_MAX_JOINT];             /* variable of each row */
     int32_t nonbasic[COV_CE_MAX_ROWS];           /* variable of each column */

@@ -34,7 +34,7 @@ void cov_team_see(cov_agent *a, const int half[], const cov_state *s, const uint
  * every drone's TD error into delta[] (may be NULL), each checked finite
  * before any copy is updated. 0, or -1 when drone *bad's error is not
  * finite: then nothing was updated (theta never fills with NaN). */
-int cov_team_learn(cov_agent *a, const cov_state *s, int joint, const double r[],
+int cov_team_learn(cov_agent *a, const cov_state *s, cov_joint joint, const double r[],
                    const cov_state *s2, int terminal, double delta[], int *bad);
 
 /* 3. The end of an episode (the improved method's epsilon counts them, its
@@ -54,7 +54,7 @@ typedef struct cov_team_in {
     int learned;              /* 1: the transition into s_t is learned already (a
                                * drone that rejoined with a peer's learning state) */
     const cov_state *s_prev;  /* the transition: s_{t-1}, A_{t-1}, every drone's r_{t-1} */
-    int joint_prev;
+    cov_joint joint_prev;
     const double *r;
     int terminal;             /* s_t is a success */
     int over;                 /* s_t ends the episode (a success, or the step cap) */

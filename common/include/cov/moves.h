@@ -40,15 +40,15 @@ static inline cov_pos cov_move1(cov_pos t, int k, int nx, int ny, int nz)
 }
 
 /* 6^n joint actions of n drones. */
-static inline int cov_joint_count(int n)
+static inline cov_joint cov_joint_count(int n)
 {
-    int c = 1;
+    cov_joint c = 1;
     for (int i = 0; i < n; i++)
         c *= COV_NUM_ACTIONS;
     return c;
 }
 
-static inline void cov_joint_decode(int n, int joint, uint8_t act[])
+static inline void cov_joint_decode(int n, cov_joint joint, uint8_t act[])
 {
     for (int i = 0; i < n; i++) {
         act[i] = (uint8_t)(joint % COV_NUM_ACTIONS);
@@ -56,9 +56,9 @@ static inline void cov_joint_decode(int n, int joint, uint8_t act[])
     }
 }
 
-static inline int cov_joint_encode(int n, const uint8_t act[])
+static inline cov_joint cov_joint_encode(int n, const uint8_t act[])
 {
-    int j = 0;
+    cov_joint j = 0;
     for (int i = n - 1; i >= 0; i--)
         j = j * COV_NUM_ACTIONS + act[i];
     return j;

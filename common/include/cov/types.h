@@ -26,6 +26,10 @@ enum cov_action {
     COV_NUM_ACTIONS = 6
 };
 
+/* A joint action A = sum_i a_i 6^i (drone 0's action fastest): 64 bits, so
+ * that a team of up to 24 drones has one index per joint action. */
+typedef int64_t cov_joint;
+
 /* A drone's cell. Altitude z is 1 .. nz-1; z = 0 is the ground. */
 typedef struct cov_pos {
     uint8_t x, y, z;

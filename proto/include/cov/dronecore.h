@@ -60,7 +60,7 @@ typedef struct cov_dronecore {
     enum cov_dronecore_phase phase;
     int ep, t;               /* the next state expected */
     cov_state s_prev;        /* s_{t-1} */
-    int a_prev;              /* A_{t-1} */
+    cov_joint a_prev;              /* A_{t-1} */
     int ans_ep, ans_t;       /* the state last answered (-1: none) */
     int out_ch;              /* ... and the answer, sent again on a repeat */
     uint8_t out[COV_DRONECORE_MSG_MAX];

@@ -12,8 +12,9 @@
 #include "cov/agent.h"
 
 #define COV_PILBOOT_MAGIC 0x424C4950u /* "PILB" */
-#define COV_PILBOOT_VERSION 4u /* 3: the improved method's flags at byte 172; 4: view */
-#define COV_PILBOOT_SIZE 176
+#define COV_PILBOOT_VERSION 5u /* 3: the improved method's flags at byte 172; 4: view;
+                                * 5: cells, identical and the success reward */
+#define COV_PILBOOT_SIZE 184
 
 /* What the host's build computes with: the firmware must compute alike
  * (bit-identity), else it refuses to boot. */

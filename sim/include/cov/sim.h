@@ -123,7 +123,7 @@ typedef struct cov_transition {
  * gamma phi_i(s2) - phi_i(s) with the potential phi_i = shaping (own FOI
  * cells - own cells another drone also sees) / |FOI|, and phi = 0 after a
  * success (potential-based shaping keeps Eq. 1's optimal policies). */
-void cov_world_step(const cov_world *w, const cov_state *s, int joint, int t,
+void cov_world_step(const cov_world *w, const cov_state *s, cov_joint joint, int t,
                     cov_transition *out);
 
 /* The rewards of the transition s -> s2 alone (as cov_world_step). */

@@ -32,7 +32,9 @@ typedef struct cov_ckpt_params {
 #define COV_CKPT_IMP_SHARE 1u
 #define COV_CKPT_IMP_AVOID_STAY 2u
 #define COV_CKPT_IMP_VIEW 4u
-#define COV_CKPT_IMP_FLAGS (COV_CKPT_IMP_SHARE | COV_CKPT_IMP_AVOID_STAY | COV_CKPT_IMP_VIEW)
+#define COV_CKPT_IMP_NO_CELLS 8u /* improved.cells = 0 (a checkpoint before it: cells) */
+#define COV_CKPT_IMP_FLAGS                                                                    \
+    (COV_CKPT_IMP_SHARE | COV_CKPT_IMP_AVOID_STAY | COV_CKPT_IMP_VIEW | COV_CKPT_IMP_NO_CELLS)
 
 typedef struct cov_ckpt_state {
     int n, nx, ny, nz, theta_len;

@@ -56,6 +56,7 @@ typedef struct cov_config {
     int imp_share;               /* 1: the drones share U, the pairs P (cov_agent_params.share) */
     int imp_avoid_stay;          /* 1: greedy decisions avoid staying (.avoid_stay) */
     int imp_view;                /* 1: the drones map the field they see (.view) */
+    int imp_cells;               /* 1: Q has the drones' and pairs' cells (.cells) */
     /* [evaluation] */
     int eval_every, eval_starts, eval_max_steps;
     uint64_t eval_seed;

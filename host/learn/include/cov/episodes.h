@@ -51,7 +51,7 @@ typedef struct cov_episodes {
     const cov_world *w;
     cov_state s, start;        /* the state now, the start */
     int optimal;               /* the oracle's length of the start (or COV_ORACLE_*) */
-    int prev_joint;            /* the joint action that led to s; -1 at t = 0 */
+    cov_joint prev_joint;            /* the joint action that led to s; -1 at t = 0 */
     int success, truncated;    /* s ends the episode */
     double r[COV_MAX_DRONES];  /* the rewards of the step into s (0 at t = 0) */
     double reward;             /* rewards summed over the drones and the steps */
@@ -77,7 +77,7 @@ int cov_episodes_init_cache(cov_episodes *E, const cov_config *c, const char *ca
 int cov_episodes_begin(cov_episodes *E, cov_error *e);
 /* Applies the team's joint action (cov_world_step): s, r, success,
  * truncation, the sums. used_lp: the decision ran the LP. */
-void cov_episodes_step(cov_episodes *E, int joint, int used_lp, int lp_status);
+void cov_episodes_step(cov_episodes *E, cov_joint joint, int used_lp, int lp_status);
 static inline int cov_episodes_over(const cov_episodes *E)
 {
     return E->success || E->truncated;

@@ -174,7 +174,7 @@ typedef struct cov_simnode {
     int rc;                  /* COV_NODE_RUNNING, or the exit status */
     /* the answers to the state of (E.ep, E.t) */
     int have[COV_MAX_DRONES];
-    int joint[COV_MAX_DRONES];
+    cov_joint joint[COV_MAX_DRONES];
     int action[COV_MAX_DRONES];
     int used_lp[COV_MAX_DRONES];
     int lp_status[COV_MAX_DRONES]; /* the answers' cov_lp_status (used_lp) */
