@@ -74,6 +74,7 @@ void cov_agent_params_paper(cov_agent_params *p, int id, int n, int nx, int ny, 
     p->view = 0;
     p->step_cost = 0.0;
     p->cells = 1;
+    p->tiles = 0;
     p->identical = 0;
     p->success_reward = 0.1; /* Eq. 1's r */
     p->shared_seed = shared_seed;
@@ -101,7 +102,7 @@ static int params_ok(const cov_agent_params *p)
          !(p->lambda >= 0.0 && p->lambda < 1.0) ||
          !(p->step_cost >= 0.0 && p->step_cost <= 1e3) || (p->share != 0 && p->share != 1) ||
          (p->avoid_stay != 0 && p->avoid_stay != 1) || (p->view != 0 && p->view != 1) ||
-         (p->cells != 0 && p->cells != 1) || (p->identical != 0 && p->identical != 1) ||
+         (p->cells != 0 && p->cells != 1) || p->tiles < 0 || p->tiles >= COV_IMP_LEVELS || (p->identical != 0 && p->identical != 1) ||
          !(p->success_reward >= -1e6 && p->success_reward <= 1e6)))
         return 0;
     return 1;
@@ -132,7 +133,7 @@ static void layout(struct cov_agent_ws *w, const cov_agent_params *p, cov_joint 
 
 /* Where the workspace's parts are, from its start. */
 typedef struct ws_plan {
-    size_t lc, theta, vcell, hist, payoff, prob, cand, tab, gw, pool, fbuf, ce, total;
+    size_t lc, theta, vcell, hist, payoff, prob, cand, tab, gw, pool, fbuf, sbuf, sortbuf, ce, total;
 } ws_plan;
 
 static size_t place(size_t *at, size_t bytes)
@@ -162,6 +163,8 @@ static void plan(const struct cov_agent_ws *w, const cov_agent_params *p, cov_jo
     P->gw = place(&at, imp ? sizeof(graph_ws) : 0);
     P->pool = place(&at, imp ? 2 * (size_t)w->pool_len * sizeof(int64_t) : 0);
     P->fbuf = place(&at, imp ? 2 * (size_t)w->fscratch * sizeof(int64_t) : 0);
+    P->sbuf = place(&at, imp ? (size_t)w->fscratch : 0);
+    P->sortbuf = place(&at, imp && p->share ? (size_t)COV_IMP_ACT * sizeof(int32_t) : 0);
     P->ce = place(&at, stage && n > 1 ? sizeof(cov_ce_ws) : 0);
     P->total = at;
 }
@@ -227,6 +230,8 @@ cov_agent_status cov_agent_init(cov_agent *a, const cov_agent_params *p, void *m
     w->gw = imp ? (graph_ws *)(void *)(m + P.gw) : NULL;
     w->pool = (int64_t *)(void *)(m + P.pool);
     w->fbuf = (int64_t *)(void *)(m + P.fbuf);
+    w->sbuf = imp ? m + P.sbuf : NULL;
+    w->sortbuf = (int32_t *)(void *)(m + P.sortbuf);
     w->ce = P.total > P.ce ? (cov_ce_ws *)(void *)(m + P.ce) : NULL;
     a->p = *p;
     a->nj = nj;
@@ -245,10 +250,10 @@ cov_agent_status cov_agent_init(cov_agent *a, const cov_agent_params *p, void *m
         /* optimistic initial values: Q_j(S, A) = q_init for every S and A,
          * spread over the n own-action terms (or the bias, without cells) */
         if (w->cells) {
-            cov_real u = (cov_real)(p->q_init / p->n);
+            cov_real u = (cov_real)(p->q_init / (p->n * w->nlev));
             for (int j = 0; j < (w->alias ? 1 : p->n); j++)
                 for (int k = 0; k < w->ulen; k++)
-                    a->theta[j][w->ubase + k] = u;
+                    a->theta[j][k] = u; /* U first */
         } else {
             for (int j = 0; j < (w->alias ? 1 : p->n); j++)
                 a->theta[j][w->wbase + IMP_W_BIAS] = (cov_real)p->q_init;

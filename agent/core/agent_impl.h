@@ -27,11 +27,11 @@
 #define IMP_SS (COV_IMP_SLOTS * COV_IMP_SLOTS)
 typedef struct imp_local {
     cov_pos at[COV_MAX_DRONES][IMP_S];
-    int32_t ue[COV_MAX_DRONES][IMP_S];
+    int32_t ue[COV_MAX_DRONES][IMP_S][COV_IMP_LEVELS]; /* U's entry per level */
     int16_t cov[COV_MAX_DRONES][IMP_S];  /* view: mapped field cells in the footprint */
     int16_t unm[COV_MAX_DRONES][IMP_S];  /* view: cells never seen in the footprint */
     int32_t po[COV_MAX_PAIRS + 1][IMP_SS]; /* the offset's entry */
-    int32_t pc[COV_MAX_PAIRS + 1][IMP_SS]; /* the pair cells' entry, or -1 */
+    int32_t pc[COV_MAX_PAIRS + 1][IMP_SS][COV_IMP_LEVELS]; /* the pair cells' entry per level, or -1 */
     int16_t sf[COV_MAX_PAIRS + 1][IMP_SS]; /* view: mapped field cells both see */
     int16_t ov[COV_MAX_PAIRS + 1][IMP_SS]; /* view: cells both see */
     uint8_t pconst[COV_MAX_PAIRS + 1];     /* the F terms constant over the slots */
@@ -70,8 +70,15 @@ struct cov_agent_ws {
      * pcell), the scalars at wbase (IMP_W_*), then with view the map M at
      * mbase */
     int ncell, rx, ry, noff, npair, ulen, npt;
-    int ubase, pbase, cbase, wbase, mbase;
-    int pcell;          /* 1: the pairs' joint cells are in (COV_IMP_PCELL_MAX) */
+    int nlev;                          /* levels of the cells' tables (0: no cells) */
+    int lev_b[COV_IMP_LEVELS];         /* a level's block: b x b ground cells */
+    int lev_gy[COV_IMP_LEVELS];        /* its blocks along y */
+    int lev_n[COV_IMP_LEVELS];         /* its cells (blocks x altitudes) */
+    int ubase[COV_IMP_LEVELS];         /* U at each level */
+    int cbase[COV_IMP_LEVELS];         /* C at each level, or -1: it does not fit */
+    unsigned pc_mask;                  /* the levels C has */
+    int pbase, wbase, mbase;
+    int32_t *sortbuf;                  /* shared tables: a step's entries sorted */
     int cells;          /* p.cells */
     int share;          /* improved: p.share (the tables shared by the drones and the pairs) */
     int alias;          /* the copies of theta are one array (identical rewards) */
@@ -104,6 +111,7 @@ struct cov_agent_ws {
     int64_t *pool;
     int64_t pool_len;
     int64_t *fbuf;       /* one factor's table (values, keys) being built */
+    uint8_t *sbuf;       /* the clusters' slots per joint action (fscratch bytes) */
     int64_t fscratch;
     int enumerate;       /* tests: every question by enumeration, not the graph */
     uint32_t graph_overflows; /* decisions the graph could not take (counted) */

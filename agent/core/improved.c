@@ -57,22 +57,59 @@ void imp_layout(struct cov_agent_ws *w, const cov_agent_params *p)
     w->cells = imp && p->cells;
     w->alias = imp && p->identical;
     w->npt = w->share ? (w->npair > 0) : w->npair;
-    w->ulen = w->cells ? (w->share ? 1 : p->n) * w->ncell : 0;
-    w->ubase = 0;
-    w->pbase = w->ulen;
-    /* the pairs' joint cells, when they fit the compiled budget (64 bits:
-     * 255^3 cells squared overflow int) */
-    w->pcell = w->cells &&
-               (uint64_t)w->npt * (uint64_t)w->ncell * (uint64_t)w->ncell <=
-                   (uint64_t)COV_IMP_PCELL_MAX;
-    w->cbase = w->pbase + w->npt * w->noff;
-    w->wbase = w->cbase + (w->pcell ? w->npt * w->ncell * w->ncell : 0);
+    /* the levels of the cells' tables: the grid's cells, then blocks of 2^l
+     * x 2^l cells (every altitude its own), as long as a level has more
+     * than one block across the ground and tiles allows */
+    w->nlev = 0;
+    if (w->cells) {
+        for (int l = 0; l < COV_IMP_LEVELS && l <= p->tiles; l++) {
+            const int b = 1 << l, gx = (p->nx + b - 1) / b, gy = (p->ny + b - 1) / b;
+            if (l > 0 && gx * gy <= 1)
+                break;
+            w->lev_b[w->nlev] = b;
+            w->lev_gy[w->nlev] = gy;
+            w->lev_n[w->nlev] = gx * gy * p->nz;
+            w->nlev++;
+        }
+    }
+    int at = 0;
+    for (int l = 0; l < w->nlev; l++) {
+        w->ubase[l] = at;
+        at += (w->share ? 1 : p->n) * w->lev_n[l];
+    }
+    w->ulen = at;
+    w->pbase = at;
+    at += w->npt * w->noff;
+    /* the pairs' joint cells at each level whose tables fit the compiled
+     * budget with the finer ones (64 bits: 255^3 cells squared overflow
+     * int); a level that does not fit is left out (cov_agent_layout says) */
+    uint64_t budget = (uint64_t)COV_IMP_PCELL_MAX;
+    w->pc_mask = 0;
+    for (int l = 0; l < w->nlev; l++) {
+        const uint64_t need =
+            (uint64_t)w->npt * (uint64_t)w->lev_n[l] * (uint64_t)w->lev_n[l];
+        w->cbase[l] = -1;
+        if (w->npt == 0 || need > budget)
+            continue;
+        w->cbase[l] = at;
+        at += (int)need;
+        budget -= need;
+        w->pc_mask |= 1u << l;
+    }
+    w->wbase = at;
     w->mbase = w->wbase + IMP_W_COUNT;
 }
 
 static inline int imp_cell(const cov_agent *a, cov_pos q)
 {
     return ((int)q.x * a->p.ny + (int)q.y) * a->p.nz + (int)q.z;
+}
+
+/* The cell of position q at level l */
+static inline int lev_cell(const struct cov_agent_ws *w, int l, int nz, cov_pos q)
+{
+    const int b = w->lev_b[l];
+    return (((int)q.x / b) * w->lev_gy[l] + (int)q.y / b) * nz + (int)q.z;
 }
 
 /* Index of pair (d, e), d < e, among n drones. */
@@ -102,23 +139,25 @@ static inline int32_t off_entry(const cov_agent *a, int p, cov_pos u, cov_pos v)
     return base + off;
 }
 
-/* C's entry of pair p at positions u, v (pcell) */
-static inline int32_t cell_entry(const cov_agent *a, int p, cov_pos u, cov_pos v)
+/* C's entry of pair p at positions u, v at level l, or -1 (not in) */
+static inline int32_t cell_entry(const cov_agent *a, int p, int l, cov_pos u, cov_pos v)
 {
     const struct cov_agent_ws *w = a->ws;
-    const int cu = imp_cell(a, u), cv = imp_cell(a, v);
+    if (w->cbase[l] < 0)
+        return -1;
+    const int nc = w->lev_n[l];
+    const int cu = lev_cell(w, l, a->p.nz, u), cv = lev_cell(w, l, a->p.nz, v);
     if (w->share)
-        return w->cbase + (cu < cv ? cu * w->ncell + cv : cv * w->ncell + cu);
-    return w->cbase + (p * w->ncell + cu) * w->ncell + cv;
+        return w->cbase[l] + (cu < cv ? cu * nc + cv : cv * nc + cu);
+    return w->cbase[l] + (p * nc + cu) * nc + cv;
 }
 
-/* U's entry of drone d at cell c (cells), or -1 */
-static inline int32_t u_entry(const cov_agent *a, int d, int c)
+/* U's entry of drone d at position q at level l */
+static inline int32_t u_entry(const cov_agent *a, int d, int l, cov_pos q)
 {
     const struct cov_agent_ws *w = a->ws;
-    if (!w->cells)
-        return -1;
-    return w->ubase + (w->share ? c : d * w->ncell + c);
+    const int c = lev_cell(w, l, a->p.nz, q);
+    return w->ubase[l] + (w->share ? c : d * w->lev_n[l] + c);
 }
 
 /* ---- the geometry of a state ---- */
@@ -134,7 +173,8 @@ static void imp_local_init(const cov_agent *a, const cov_state *s, imp_local *L)
                 k < COV_NUM_ACTIONS ? cov_move1(s->p[d], k, a->p.nx, a->p.ny, a->p.nz) : s->p[d];
             const int c = imp_cell(a, q);
             L->at[d][k] = q;
-            L->ue[d][k] = u_entry(a, d, c);
+            for (int l = 0; l < w->nlev; l++)
+                L->ue[d][k][l] = u_entry(a, d, l, q);
             L->cov[d][k] = (int16_t)(view ? w->vcell[c] : 0);
             L->unm[d][k] = (int16_t)(view ? w->vunm[c] : 0);
             if (view)
@@ -149,7 +189,8 @@ static void imp_local_init(const cov_agent *a, const cov_state *s, imp_local *L)
                     const int k = ke * IMP_S + kd;
                     const cov_pos u = L->at[d][kd], v = L->at[e][ke];
                     L->po[p][k] = off_entry(a, p, u, v);
-                    L->pc[p][k] = w->pcell ? cell_entry(a, p, u, v) : -1;
+                    for (int l = 0; l < w->nlev; l++)
+                        L->pc[p][k][l] = cell_entry(a, p, l, u, v);
                     int ov = 0, sf = 0;
                     if (view) {
                         ov = map_rect_overlap(rect[d][kd], rect[e][ke]);
@@ -158,8 +199,11 @@ static void imp_local_init(const cov_agent *a, const cov_state *s, imp_local *L)
                     L->ov[p][k] = (int16_t)ov;
                     L->sf[p][k] = (int16_t)sf;
                     never &= ov == 0;
-                    same &= L->po[p][k] == L->po[p][0] && L->pc[p][k] == L->pc[p][0] &&
-                            ov == L->ov[p][0] && sf == L->sf[p][0];
+                    int pcs = 1;
+                    for (int l = 0; l < w->nlev; l++)
+                        pcs &= L->pc[p][k][l] == L->pc[p][0][l];
+                    same &= L->po[p][k] == L->po[p][0] && pcs && ov == L->ov[p][0] &&
+                            sf == L->sf[p][0];
                 }
             }
             L->pconst[p] = (uint8_t)same;
@@ -248,7 +292,9 @@ static inline double map_norm(const cov_agent *a)
 static inline int64_t term_u(const cov_agent *a, const cov_real *th, const imp_local *L, int d,
                              int k)
 {
-    double v = L->ue[d][k] >= 0 ? (double)th[L->ue[d][k]] : 0.0;
+    double v = 0.0;
+    for (int l = 0; l < a->ws->nlev; l++)
+        v += (double)th[L->ue[d][k][l]];
     if (a->view)
         v -= (double)th[a->ws->wbase + IMP_W_UNC] * (double)L->cov[d][k] / map_norm(a);
     return graph_fix(v);
@@ -259,8 +305,9 @@ static inline int64_t term_p(const cov_agent *a, const cov_real *th, const imp_l
                              int k)
 {
     double v = L->po[p][k] >= 0 ? (double)th[L->po[p][k]] : 0.0;
-    if (L->pc[p][k] >= 0)
-        v += (double)th[L->pc[p][k]];
+    for (int l = 0; l < a->ws->nlev; l++)
+        if (L->pc[p][k][l] >= 0)
+            v += (double)th[L->pc[p][k][l]];
     if (a->view) {
         const double m = map_norm(a);
         v += (double)th[a->ws->wbase + IMP_W_UNC] * (double)L->sf[p][k] / m;
@@ -444,8 +491,54 @@ typedef struct imp_ask {
     int no_stay;
 } imp_ask;
 
+/* The clusters' slots for each of their joint actions, tabled once per
+ * question in the workspace (as many as fit; the others computed when
+ * asked): at[c] the table's offset, or -1. */
+typedef struct imp_slots {
+    int64_t at[COV_MAX_DRONES];
+} imp_slots;
+
+static void slots_table(const cov_agent *a, const imp_local *L, const int dom[], imp_slots *S)
+{
+    size_t used = 0;
+    const size_t cap = (size_t)a->ws->fscratch;
+    for (int c = 0; c < L->ncl; c++) {
+        const size_t k = (size_t)L->cl_n[c], need = (size_t)dom[c] * k;
+        S->at[c] = -1;
+        if (need > cap - used)
+            continue;
+        uint8_t *tb = a->ws->sbuf + used;
+        for (int64_t x = 0; x < dom[c]; x++) {
+            uint8_t ca[COV_MAX_DRONES];
+            int sl[COV_MAX_DRONES];
+            cluster_act(L, c, x, ca);
+            slots_cluster(L, c, ca, sl);
+            for (size_t i = 0; i < k; i++)
+                tb[(size_t)x * k + i] = (uint8_t)sl[i];
+        }
+        S->at[c] = (int64_t)used;
+        used += need;
+    }
+}
+
+/* Cluster c's slots at its joint action x: from the table, else into buf */
+static inline const uint8_t *slots_at(const cov_agent *a, const imp_local *L, const imp_slots *S,
+                                      int c, int64_t x, uint8_t buf[])
+{
+    const int k = L->cl_n[c];
+    if (S->at[c] >= 0)
+        return a->ws->sbuf + S->at[c] + (size_t)x * (size_t)k;
+    uint8_t ca[COV_MAX_DRONES];
+    int sl[COV_MAX_DRONES];
+    cluster_act(L, c, x, ca);
+    slots_cluster(L, c, ca, sl);
+    for (int i = 0; i < k; i++)
+        buf[i] = (uint8_t)sl[i];
+    return buf;
+}
+
 /* A cluster action's slots leave every member where it is. */
-static int cluster_stays(const imp_local *L, int c, const int sl[])
+static int cluster_stays(const imp_local *L, int c, const uint8_t sl[])
 {
     for (int i = 0; i < L->cl_n[c]; i++) {
         const int d = L->cl_mem[c][i];
@@ -471,6 +564,8 @@ static int graph_ask(const cov_agent *a, const imp_local *L, const imp_ask *q, i
         dom[c] = (int)pow6(L->cl_n[c]);
     }
     graph_begin(g, ncl, dom, w->pool, w->pool_len);
+    imp_slots S;
+    slots_table(a, L, dom, &S);
     const int64_t *t = q->t, *tp = t ? t + n * IMP_S : NULL;
     const int64_t big = success_target(a) + 1;
     int64_t *val = w->fbuf, *key = w->fbuf + w->fscratch;
@@ -492,10 +587,10 @@ static int graph_ask(const cov_agent *a, const imp_local *L, const imp_ask *q, i
         if ((int64_t)dom[c] > w->fscratch)
             return GRAPH_E_SPACE;
         for (int64_t x = 0; x < dom[c]; x++) {
-            uint8_t ca[COV_MAX_DRONES];
-            int sl[COV_MAX_DRONES];
-            cluster_act(L, c, x, ca);
-            slots_cluster(L, c, ca, sl);
+            uint8_t ca[COV_MAX_DRONES], sb[COV_MAX_DRONES];
+            const uint8_t *sl = slots_at(a, L, &S, c, x, sb);
+            if (q->perm)
+                cluster_act(L, c, x, ca);
             int64_t v = 0, kk = 0;
             for (int i = 0; i < k; i++) {
                 const int d = L->cl_mem[c][i];
@@ -540,15 +635,11 @@ static int graph_ask(const cov_agent *a, const imp_local *L, const imp_ask *q, i
             if (d1 * d2 > w->fscratch)
                 return GRAPH_E_SPACE;
             for (int64_t x1 = 0; x1 < d1; x1++) {
-                uint8_t a1[COV_MAX_DRONES];
-                int s1[COV_MAX_DRONES];
-                cluster_act(L, c1, x1, a1);
-                slots_cluster(L, c1, a1, s1);
+                uint8_t b1[COV_MAX_DRONES];
+                const uint8_t *s1 = slots_at(a, L, &S, c1, x1, b1);
                 for (int64_t x2 = 0; x2 < d2; x2++) {
-                    uint8_t a2[COV_MAX_DRONES];
-                    int s2[COV_MAX_DRONES];
-                    cluster_act(L, c2, x2, a2);
-                    slots_cluster(L, c2, a2, s2);
+                    uint8_t b2[COV_MAX_DRONES];
+                    const uint8_t *s2 = slots_at(a, L, &S, c2, x2, b2);
                     int64_t v = 0;
                     for (int i = 0; i < L->cl_n[c1]; i++) {
                         for (int j = 0; j < L->cl_n[c2]; j++) {
@@ -956,15 +1047,16 @@ static void imp_entries(const cov_agent *a, const imp_local *L, cov_joint joint,
     if (ac->success)
         return;
     for (int d = 0; d < n; d++)
-        if (L->ue[d][sl[d]] >= 0)
-            ac->idx[ac->m++] = L->ue[d][sl[d]];
+        for (int l = 0; l < a->ws->nlev; l++)
+            ac->idx[ac->m++] = L->ue[d][sl[d]][l];
     for (int d = 0, p = 0; d < n; d++) {
         for (int e = d + 1; e < n; e++, p++) {
             const int k = sl[e] * IMP_S + sl[d];
             if (L->po[p][k] >= 0)
                 ac->idx[ac->m++] = L->po[p][k];
-            if (L->pc[p][k] >= 0)
-                ac->idx[ac->m++] = L->pc[p][k];
+            for (int l = 0; l < a->ws->nlev; l++)
+                if (L->pc[p][k][l] >= 0)
+                    ac->idx[ac->m++] = L->pc[p][k][l];
         }
     }
     if (a->view) {
@@ -993,11 +1085,29 @@ static double imp_norm(const cov_agent *a, const imp_act *ac)
     if (!a->ws->share) {
         sq = (double)ac->m; /* every entry in its own block: no repeats */
     } else {
-        int c = 0;
-        for (int i = 0; i < ac->m; i++)
-            for (int k = 0; k < ac->m; k++)
-                c += ac->idx[i] == ac->idx[k];
-        sq = (double)c;
+        /* sum over the distinct entries of their multiplicity squared: the
+         * entries sorted (a shell sort in place of a copy) */
+        int32_t *v = a->ws->sortbuf;
+        const int m = ac->m;
+        memcpy(v, ac->idx, (size_t)m * sizeof *v);
+        static const int gaps[] = {701, 301, 132, 57, 23, 10, 4, 1};
+        for (size_t g = 0; g < sizeof gaps / sizeof gaps[0]; g++) {
+            const int h = gaps[g];
+            for (int i = h; i < m; i++) {
+                const int32_t x = v[i];
+                int j = i;
+                for (; j >= h && v[j - h] > x; j -= h)
+                    v[j] = v[j - h];
+                v[j] = x;
+            }
+        }
+        for (int i = 0; i < m;) {
+            int k = i + 1;
+            while (k < m && v[k] == v[i])
+                k++;
+            sq += (double)(k - i) * (double)(k - i);
+            i = k;
+        }
     }
     for (int k = 0; k < IMP_W_COUNT; k++)
         sq += ac->x[k] * ac->x[k];

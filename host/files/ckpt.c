@@ -359,7 +359,8 @@ void cov_ckpt_params_of(const cov_config *c, cov_ckpt_params *p)
         p->imp_flags = (uint32_t)(c->imp_share ? COV_CKPT_IMP_SHARE : 0) |
                        (uint32_t)(c->imp_avoid_stay ? COV_CKPT_IMP_AVOID_STAY : 0) |
                        (uint32_t)(c->imp_view ? COV_CKPT_IMP_VIEW : 0) |
-                       (uint32_t)(c->imp_cells ? 0 : COV_CKPT_IMP_NO_CELLS);
+                       (uint32_t)(c->imp_cells ? 0 : COV_CKPT_IMP_NO_CELLS) |
+                       (uint32_t)c->imp_tiles << COV_CKPT_IMP_TILES_SHIFT;
     }
 }
 
@@ -394,6 +395,13 @@ int cov_ckpt_method_check(const char *path, const cov_ckpt_params *ckpt,
                           ((cfg->imp_flags & flags[k].bit) != 0) ^ neg);
             return -1;
         }
+    }
+    const uint32_t tk = (ckpt->imp_flags & COV_CKPT_IMP_TILES) >> COV_CKPT_IMP_TILES_SHIFT,
+                   tc = (cfg->imp_flags & COV_CKPT_IMP_TILES) >> COV_CKPT_IMP_TILES_SHIFT;
+    if (tk != tc) {
+        cov_error_set(e, "%s: trained with improved.tiles = %u; the configuration has %u", path,
+                      tk, tc);
+        return -1;
     }
     return 0;
 }

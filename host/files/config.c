@@ -24,7 +24,7 @@ enum key_id {
     K_CH_EPISODE, K_CH_FIELD, K_CH_FOV,
     K_GAMMA, K_ALPHA, K_EPSMAX, K_EPSMIN, K_EPSDECAY, K_REWARD, K_SHAPING, K_METHOD,
     K_IMP_ALPHA, K_IMP_EPSMIN, K_EPSDECAY_EP, K_QINIT, K_LAMBDA, K_STEPCOST, K_SHARE, K_AVOIDSTAY, K_VIEW,
-    K_CELLS,
+    K_CELLS, K_TILES,
     K_EV_EVERY, K_EV_STARTS, K_EV_MAXSTEPS, K_EV_SEED,
     K_COUNT
 };
@@ -63,6 +63,7 @@ static const struct {
     [K_AVOIDSTAY] = {"improved", "avoid_stay"},
     [K_VIEW] = {"improved", "view"},
     [K_CELLS] = {"improved", "cells"},
+    [K_TILES] = {"improved", "tiles"},
     [K_EV_EVERY] = {"evaluation", "every"},
     [K_EV_STARTS] = {"evaluation", "starts"},
     [K_EV_MAXSTEPS] = {"evaluation", "max_steps"},
@@ -174,7 +175,7 @@ static int apply(loader *L, const char *where, const char *dir, const char *sect
         {K_CH_EPISODE, 1, 100000000}, {K_EV_EVERY, 0, 100000000},
         {K_EV_STARTS, 1, 100000}, {K_EV_MAXSTEPS, 1, 100000000},
         {K_SHARE, 0, 1}, {K_AVOIDSTAY, 0, 1}, {K_VIEW, 0, 1},
-        {K_CELLS, 0, 1},
+        {K_CELLS, 0, 1}, {K_TILES, 0, COV_IMP_LEVELS - 1},
     };
     for (size_t j = 0; j < sizeof ints / sizeof ints[0]; j++) {
         if (ints[j].k != k)
@@ -211,6 +212,7 @@ static int apply(loader *L, const char *where, const char *dir, const char *sect
         case K_AVOIDSTAY: c->imp_avoid_stay = v; break;
         case K_VIEW: c->imp_view = v; break;
         case K_CELLS: c->imp_cells = v; break;
+        case K_TILES: c->imp_tiles = v; break;
         default: break;
         }
         return 1;
@@ -371,6 +373,7 @@ static void set_defaults(cov_config *c)
     c->imp_avoid_stay = COV_IMPROVED_AVOID_STAY;
     c->imp_view = COV_IMPROVED_VIEW;
     c->imp_cells = 1;
+    c->imp_tiles = COV_IMPROVED_TILES < COV_IMP_LEVELS ? COV_IMPROVED_TILES : COV_IMP_LEVELS - 1;
     c->eval_every = 25;
     c->eval_starts = 50;
     c->eval_max_steps = 100;
@@ -649,6 +652,7 @@ int cov_config_ini(const cov_config *c, char *buf, size_t size)
     put_int(&t, K_AVOIDSTAY, c->imp_avoid_stay);
     put_int(&t, K_VIEW, c->imp_view);
     put_int(&t, K_CELLS, c->imp_cells);
+    put_int(&t, K_TILES, c->imp_tiles);
     put(&t, "\n[%s]\n", keys[K_EV_EVERY].section);
     put_int(&t, K_EV_EVERY, c->eval_every);
     put_int(&t, K_EV_STARTS, c->eval_starts);

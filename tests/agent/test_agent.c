@@ -400,6 +400,18 @@ static void test_improved_sizes_and_params(void **state)
     p.view = 1; /* and the map */
     assert_int_equal(test_agent_init(&A0, &p), COV_AGENT_OK);
     assert_int_equal(cov_agent_theta_len(&A0), noff + IMP_W_COUNT + 49);
+    /* tiles: blocks of 2 x 2 (4 x 4 x 4 cells) and 4 x 4 (2 x 2 x 4) for each
+     * drone, and for the pair every level whose joint cells fit */
+    p = improved_params(0, 2);
+    p.tiles = 2;
+    if (COV_IMP_LEVELS >= 3) {
+        assert_int_equal(test_agent_init(&A0, &p), COV_AGENT_OK);
+        const int u = 2 * (196 + 64 + 16), c0 = 196 * 196 <= COV_IMP_PCELL_MAX ? 196 * 196 : 0;
+        assert_int_equal(cov_agent_theta_len(&A0),
+                         u + noff + c0 + 64 * 64 + 16 * 16 + IMP_W_COUNT);
+    }
+    p.tiles = COV_IMP_LEVELS; /* beyond the build's levels */
+    assert_int_equal(test_agent_init(&A1, &p), COV_AGENT_E_PARAM);
     p = improved_params(0, 2);
     cov_agent_params bad = p;
     bad.method = 7;
@@ -493,6 +505,7 @@ static void test_improved_enumeration_exact(void **state)
             p.identical = 1;
             p.share = c % 2;
             p.cells = c / 2 % 2;
+            p.tiles = p.cells ? (c + n) % 3 : 0; /* coarser levels too */
             p.view = c / 4;
             p.avoid_stay = 0;
             p.step_cost = 0.01;

@@ -331,6 +331,7 @@ static void test_boot(void **state)
     b.p.view = 1;
     b.p.cells = 0;
     b.p.identical = 1;
+    b.p.tiles = 3;
     b.p.success_reward = 0.375;
     b.episodes = 500;
     b.run = -12345678901234LL;
@@ -343,12 +344,13 @@ static void test_boot(void **state)
     assert_true(back.run == b.run);
     assert_int_equal(back.build, COV_PILBOOT_LP_FLOAT);
     assert_int_equal(cov_pilboot_decode(buf, COV_PILBOOT_SIZE - 1, &back), -1);
-    /* the flags (share, avoid_stay, view, cells, identical) at 172: one
-     * this version does not know */
+    /* the flags (share, avoid_stay, view, cells, identical, tiles) at 172:
+     * one this version does not know */
     b.p.share = 0;
     b.p.view = 0;
     b.p.cells = 1;
     b.p.identical = 0;
+    b.p.tiles = 1;
     cov_pilboot_encode(&b, buf);
     assert_int_equal(cov_pilboot_decode(buf, COV_PILBOOT_SIZE, &back), 0);
     assert_int_equal(back.p.share, 0);
@@ -356,9 +358,10 @@ static void test_boot(void **state)
     assert_int_equal(back.p.view, 0);
     assert_int_equal(back.p.cells, 1);
     assert_int_equal(back.p.identical, 0);
-    buf[172] |= 32;
+    assert_int_equal(back.p.tiles, 1);
+    buf[172] |= 128;
     assert_int_equal(cov_pilboot_decode(buf, COV_PILBOOT_SIZE, &back), -1);
-    buf[172] &= (uint8_t)~32u;
+    buf[172] &= (uint8_t)~128u;
     buf[4] = 9; /* another version */
     assert_int_equal(cov_pilboot_decode(buf, COV_PILBOOT_SIZE, &back), -1);
 }

@@ -63,8 +63,16 @@
  * cov_agent_observe writes it in every copy alike, learning never does):
  * kept in theta, it is checkpointed, digested and sent to a drone that
  * rejoins with everything else the drones learned */
+/* the cells of level l's tables (blocks of 2^l x 2^l ground cells, every
+ * altitude), at the maxima; and of every level the build keeps */
+#define COV_IMP_LEV_CELLS(l)                                                                  \
+    ((l) < COV_IMP_LEVELS ? ((COV_MAX_X + (1 << (l)) - 1) >> (l)) *                            \
+                                ((COV_MAX_Y + (1 << (l)) - 1) >> (l)) * COV_MAX_Z              \
+                          : 0)
+#define COV_IMP_UCELLS                                                                        \
+    (COV_IMP_LEV_CELLS(0) + COV_IMP_LEV_CELLS(1) + COV_IMP_LEV_CELLS(2) + COV_IMP_LEV_CELLS(3))
 #define COV_THETA_MAX_IMPROVED \
-    (COV_MAX_DRONES * COV_IMP_CELLS + COV_MAX_PAIRS * COV_IMP_OFFS + COV_IMP_PCELL_MAX + \
+    (COV_MAX_DRONES * COV_IMP_UCELLS + COV_MAX_PAIRS * COV_IMP_OFFS + COV_IMP_PCELL_MAX + \
      8 + COV_MAX_X * COV_MAX_Y)
 #if COV_IMPROVED_MAX
 #define COV_THETA_MAX \
@@ -74,7 +82,7 @@
 #endif
 /* improved: the longest eligibility trace (pairs of the episode kept) */
 /* improved: active theta entries of one (state, joint action) */
-#define COV_IMP_ACT (COV_MAX_DRONES + 2 * COV_MAX_PAIRS + 2)
+#define COV_IMP_ACT (COV_MAX_DRONES * COV_IMP_LEVELS + COV_MAX_PAIRS * (1 + COV_IMP_LEVELS) + 2)
 /* where a drone can be after one joint action: after its own action 0 .. 5,
  * or (6) where it was, when the target cell held another drone */
 #define COV_IMP_SLOTS 7
@@ -89,8 +97,8 @@
  * parameters (cov_agent_mem_size), for placing it statically. */
 #define COV_AGENT_WS_FIXED (640 + 16 * COV_MAP_WORDS + 4 * COV_MAX_Z)
 #define COV_IMP_LOCAL_BYTES                                                                   \
-    (COV_MAX_DRONES * COV_IMP_SLOTS * 12 +                                                    \
-     (COV_MAX_PAIRS + 1) * (2 + 12 * COV_IMP_SLOTS * COV_IMP_SLOTS) +                         \
+    (COV_MAX_DRONES * COV_IMP_SLOTS * (8 + 4 * COV_IMP_LEVELS) +                              \
+     (COV_MAX_PAIRS + 1) * (2 + (8 + 4 * COV_IMP_LEVELS) * COV_IMP_SLOTS * COV_IMP_SLOTS) +    \
      4 * COV_MAX_DRONES * (COV_MAX_DRONES + 3) + 64)
 #define COV_GRAPH_FACTORS (3 * COV_MAX_DRONES + COV_MAX_PAIRS + 4)
 #define COV_GRAPH_WS_BYTES                                                                    \
@@ -105,7 +113,7 @@
      8 * (size_t)COV_IMP_CELLS + (size_t)COV_TRACE_MAX * (4 * COV_IMP_ACT + 40) +              \
      (size_t)(COV_LP_MAX_DRONES + 1) * COV_MAX_JOINT * 8 + (size_t)COV_MAX_JOINT * 4 +         \
      (size_t)(COV_MAX_DRONES + 2) * COV_IMP_TABW * 8 + COV_GRAPH_WS_BYTES +                    \
-     32 * (size_t)COV_GRAPH_POOL + sizeof(cov_ce_ws) + 24 * 8)
+     33 * (size_t)COV_GRAPH_POOL + 4 * (size_t)COV_IMP_ACT + sizeof(cov_ce_ws) + 26 * 8)
 
 typedef enum cov_agent_status {
     COV_AGENT_OK = 0,
@@ -141,6 +149,10 @@ typedef struct cov_agent_params {
                          * how much they overlap */
     double step_cost;   /* improved: the learner's own cost of every step, [0, 1e3],
                          * subtracted from the reward in its TD target */
+    int tiles;          /* improved, cells: coarser levels of the cells' tables, 0 ..
+                         * COV_IMP_LEVELS - 1: blocks of 2 x 2, 4 x 4, ... ground cells
+                         * (each altitude its own), which learn a value for a region at
+                         * once and the fine cells refine it */
     int cells;          /* improved: 1: Q has terms of the drones' own cells (U) and the
                          * pairs' cells (C, where they fit): it learns where this
                          * field's parts are; 0: only terms relative to the drones and

@@ -57,6 +57,7 @@ typedef struct cov_config {
     int imp_avoid_stay;          /* 1: greedy decisions avoid staying (.avoid_stay) */
     int imp_view;                /* 1: the drones map the field they see (.view) */
     int imp_cells;               /* 1: Q has the drones' and pairs' cells (.cells) */
+    int imp_tiles;               /* coarser levels of the cells' tables (.tiles) */
     /* [evaluation] */
     int eval_every, eval_starts, eval_max_steps;
     uint64_t eval_seed;
@@ -73,6 +74,7 @@ typedef struct cov_config {
 #define COV_IMPROVED_SHARE 1
 #define COV_IMPROVED_AVOID_STAY 1
 #define COV_IMPROVED_VIEW 1
+#define COV_IMPROVED_TILES 0
 
 
 /* Loads a configuration file, then applies the overrides (paths in the file
