@@ -89,6 +89,7 @@ struct cov_agent_ws {
     uint64_t map_seen[COV_MAP_WORDS], map_foi[COV_MAP_WORDS];
     int vhalf[COV_MAX_Z];
     int map_cells, unmapped;
+    double ovl_norm;    /* the largest footprint's cells: x_ovl's scale (a pair's at most 1) */
     int32_t *vcell;     /* ... and the cells never seen in it (vunm) */
     int32_t *vunm;
     /* improved, lambda > 0: the episode's last (state, joint action) pairs,

@@ -14,7 +14,8 @@
  * (dx, dy within +-COV_REL_MAX, dz exact; none farther apart); C: the pair's two cells, when pairs x cells^2
  * fits COV_IMP_PCELL_MAX (with cells); with view, x_unc: the share of the
  * mapped field no footprint covers, (M - sum_d cov_d + sum_{d<e} sf_de) / M,
- * and x_ovl: the cells two footprints share, sum_{d<e} ov_de / M. Each
+ * and x_ovl: the cells two footprints share, sum_{d<e} ov_de / A (A: the top
+ * altitude's footprint, a fixed scale). Each
  * term is a drone's or a pair's: F is a sum of unary and pairwise factors.
  * An afterstate is a success by the map when its footprints cover every
  * mapped field cell, share no cell and every cell never seen lies inside
@@ -311,7 +312,7 @@ static inline int64_t term_p(const cov_agent *a, const cov_real *th, const imp_l
     if (a->view) {
         const double m = map_norm(a);
         v += (double)th[a->ws->wbase + IMP_W_UNC] * (double)L->sf[p][k] / m;
-        v += (double)th[a->ws->wbase + IMP_W_OVL] * (double)L->ov[p][k] / m;
+        v += (double)th[a->ws->wbase + IMP_W_OVL] * (double)L->ov[p][k] / a->ws->ovl_norm;
     }
     return graph_fix(v);
 }
@@ -1071,7 +1072,7 @@ static void imp_entries(const cov_agent *a, const imp_local *L, cov_joint joint,
                 ov += (double)L->ov[p][k];
             }
         ac->x[IMP_W_UNC] = unc / m;
-        ac->x[IMP_W_OVL] = ov / m;
+        ac->x[IMP_W_OVL] = ov / a->ws->ovl_norm;
     }
     if (!a->ws->cells)
         ac->x[IMP_W_BIAS] = 1.0;

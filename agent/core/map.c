@@ -23,6 +23,14 @@ void map_update(cov_agent *a)
         w->map_cells += cov_popcount64(w->map_foi[k]);
         seen += cov_popcount64(w->map_seen[k]);
     }
+    {
+        /* x_ovl's scale: a fixed one (the top altitude's footprint), never
+         * the map's size, which a few cells make tiny: a pair's overlap
+         * then weighs up to 81 and the max of the TD target diverges */
+        const int h = w->vhalf[nz - 1], fx = 2 * h + 1 < nx ? 2 * h + 1 : nx,
+                  fy = 2 * h + 1 < ny ? 2 * h + 1 : ny;
+        w->ovl_norm = (double)(fx * fy > 0 ? fx * fy : 1);
+    }
     w->unmapped = nx * ny - seen;
     for (int x = 0; x < nx; x++) {
         for (int y = 0; y < ny; y++) {

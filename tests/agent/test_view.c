@@ -145,9 +145,10 @@ static void test_view_map(void **state)
  * the simulator's rule) is a success is exactly the success reward less
  * the step cost (identical rewards), and every other Q is F: here its two
  * coverage scalars alone, w_unc (M - sum_d cov_d + sum_{d<e} sf_de) / M +
- * w_ovl sum_{d<e} ov_de / M, as the simulator's footprints give them (M
+ * w_ovl sum_{d<e} ov_de / A, as the simulator's footprints give them (M
  * the field's cells, cov_d the field cells drone d sees, sf_de those two
- * drones see, ov_de the cells two drones see). The maximum over A (the
+ * drones see, ov_de the cells two drones see, A the top altitude's
+ * footprint, clipped to the grid). The maximum over A (the
  * decision's) is the brute-force one, and a greedy decision with a
  * success in reach takes one. Without identical rewards no value is
  * exact: Q is F everywhere. 2 to 4 drones, several cameras, random fields. */
@@ -213,7 +214,10 @@ static void test_view_success_exact(void **state)
                                 }
                             }
                         }
-                        const double f_sim = -(double)unc / m - 2.0 * ov / m;
+                        /* (x_ovl's scale: the top altitude's footprint) */
+                        const int h = W.half[nz - 1], fx = 2 * h + 1 < nx ? 2 * h + 1 : nx,
+                                  fy = 2 * h + 1 < ny ? 2 * h + 1 : ny;
+                        const double f_sim = -(double)unc / m - 2.0 * ov / (fx * fy);
                         assert_float_equal(q, f_sim, 1e-6);
                         if (ok) /* no exact value: F's, which is 0 at a success */
                             assert_float_equal(q, 0.0, 1e-6);
