@@ -75,6 +75,7 @@ void cov_agent_params_paper(cov_agent_params *p, int id, int n, int nx, int ny, 
     p->step_cost = 0.0;
     p->cells = 1;
     p->tiles = 0;
+    p->relative = 0;
     p->identical = 0;
     p->success_reward = 0.1; /* Eq. 1's r */
     p->shared_seed = shared_seed;
@@ -102,7 +103,8 @@ static int params_ok(const cov_agent_params *p)
          !(p->lambda >= 0.0 && p->lambda < 1.0) ||
          !(p->step_cost >= 0.0 && p->step_cost <= 1e3) || (p->share != 0 && p->share != 1) ||
          (p->avoid_stay != 0 && p->avoid_stay != 1) || (p->view != 0 && p->view != 1) ||
-         (p->cells != 0 && p->cells != 1) || p->tiles < 0 || p->tiles >= COV_IMP_LEVELS || (p->identical != 0 && p->identical != 1) ||
+         (p->cells != 0 && p->cells != 1) || p->tiles < 0 || p->tiles >= COV_IMP_LEVELS || (p->relative != 0 && p->relative != 1) ||
+         (p->relative && !p->view) || (p->identical != 0 && p->identical != 1) ||
          !(p->success_reward >= -1e6 && p->success_reward <= 1e6)))
         return 0;
     return 1;
@@ -154,7 +156,14 @@ static void plan(const struct cov_agent_ws *w, const cov_agent_params *p, cov_jo
     (void)place(&at, sizeof(struct cov_agent_ws));
     P->lc = place(&at, imp ? 2 * sizeof(imp_local) : 0);
     P->theta = place(&at, (size_t)copies * (size_t)w->theta_len * sizeof(cov_real));
-    P->vcell = place(&at, imp && p->view ? 2 * (size_t)w->ncell * sizeof(int32_t) : 0);
+    {
+        /* view: every position's mapped field and cells never seen, the
+         * prefix sums, the nearest cells' search and offsets */
+        const size_t g = (size_t)p->nx * (size_t)p->ny, g1 = (size_t)(p->nx + 1) * (p->ny + 1);
+        P->vcell = place(&at, imp && p->view ? (2 * (size_t)w->ncell + 2 * g1 + g) * sizeof(int32_t) +
+                                                   g * sizeof(int16_t) + 4 * g
+                                             : 0);
+    }
     P->hist = place(&at, imp && p->lambda > 0.0 ? (size_t)w->tlen * sizeof(imp_act) : 0);
     P->payoff = place(&at, stage ? (size_t)n * (size_t)nj * sizeof(double) : 0);
     P->prob = place(&at, stage ? (size_t)nj * sizeof(double) : 0);
@@ -222,6 +231,13 @@ cov_agent_status cov_agent_init(cov_agent *a, const cov_agent_params *p, void *m
     w->lg[1] = imp ? w->lg[0] + 1 : NULL;
     w->vcell = (int32_t *)(void *)(m + P.vcell);
     w->vunm = w->vcell + w->ncell;
+    w->psum = w->vunm + w->ncell;
+    {
+        const size_t g = (size_t)p->nx * (size_t)p->ny, g1 = (size_t)(p->nx + 1) * (p->ny + 1);
+        int8_t *o = (int8_t *)(void *)((char *)(w->psum + 2 * g1 + g) + g * sizeof(int16_t));
+        w->near_f = o;
+        w->near_u = o + 2 * g;
+    }
     w->hist = (imp_act *)(void *)(m + P.hist);
     w->payoff = (double *)(void *)(m + P.payoff);
     w->prob = (double *)(void *)(m + P.prob);

@@ -28,6 +28,7 @@
 typedef struct imp_local {
     cov_pos at[COV_MAX_DRONES][IMP_S];
     int32_t ue[COV_MAX_DRONES][IMP_S][COV_IMP_LEVELS]; /* U's entry per level */
+    int32_t re[COV_MAX_DRONES][IMP_S][2]; /* the relative tables' entries, or -1 */
     int16_t cov[COV_MAX_DRONES][IMP_S];  /* view: mapped field cells in the footprint */
     int16_t unm[COV_MAX_DRONES][IMP_S];  /* view: cells never seen in the footprint */
     int32_t po[COV_MAX_PAIRS + 1][IMP_SS]; /* the offset's entry */
@@ -92,6 +93,16 @@ struct cov_agent_ws {
     double ovl_norm;    /* the largest footprint's cells: x_ovl's scale (a pair's at most 1) */
     int32_t *vcell;     /* ... and the cells never seen in it (vunm) */
     int32_t *vunm;
+    int32_t *psum;      /* prefix sums of the mapped field and the cells never seen,
+                         * (nx + 1) (ny + 1) each, then the nearest cells' search */
+    int rel;            /* p.relative: the tables relative to the map */
+    int rbase;          /* their entries: the nearest field cell's, the nearest cell
+                         * never seen's offset, each (2 R + 3)^2 nz (R = COV_REL_MAX),
+                         * one table shared or one per drone */
+    int rlen;           /* a table's entries */
+    int8_t *near_f;     /* per ground cell the offset (dx, dy) to the nearest mapped
+                         * field cell, clipped to +-(R + 1), or MAP_NONE */
+    int8_t *near_u;     /* ... to the nearest cell never seen */
     /* improved, lambda > 0: the episode's last (state, joint action) pairs,
      * newest at hist[(hpos - 1) mod tlen]; cut by an exploratory action and
      * at the end of an episode */
@@ -181,6 +192,9 @@ static inline int map_overlap(const cov_agent *a, cov_pos u, cov_pos v)
     map_rect(a, v, q);
     return map_rect_overlap(r, q);
 }
+
+/* no such cell (the map has none) */
+#define MAP_NONE ((int8_t)-128)
 
 /* Mapped field cells inside the overlap of footprints r and q. */
 int map_field_in_overlap(const cov_agent *a, const int r[4], const int q[4]);

@@ -81,6 +81,13 @@ void imp_layout(struct cov_agent_ws *w, const cov_agent_params *p)
     w->ulen = at;
     w->pbase = at;
     at += w->npt * w->noff;
+    /* the tables relative to the map: the offset to the nearest mapped field
+     * cell and to the nearest cell never seen, clipped to +-(R + 1), and a
+     * bucket for none, per altitude */
+    w->rel = imp && p->relative && p->view;
+    w->rlen = w->rel ? ((2 * COV_REL_MAX + 3) * (2 * COV_REL_MAX + 3) + 1) * p->nz : 0;
+    w->rbase = at;
+    at += (w->share ? 1 : p->n) * 2 * w->rlen;
     /* the pairs' joint cells at each level whose tables fit the compiled
      * budget with the finer ones (64 bits: 255^3 cells squared overflow
      * int); a level that does not fit is left out (cov_agent_layout says) */
@@ -161,6 +168,18 @@ static inline int32_t u_entry(const cov_agent *a, int d, int l, cov_pos q)
     return w->ubase[l] + (w->share ? c : d * w->lev_n[l] + c);
 }
 
+/* The relative tables' entries of drone d at position q: t = 0 the nearest
+ * field cell's, t = 1 the nearest cell never seen's */
+static inline int32_t rel_entry(const cov_agent *a, int d, int t, cov_pos q)
+{
+    const struct cov_agent_ws *w = a->ws;
+    const int8_t *o = (t ? w->near_u : w->near_f) + 2 * ((int)q.x * a->p.ny + (int)q.y);
+    const int span = 2 * COV_REL_MAX + 3;
+    const int b = o[0] == MAP_NONE ? span * span
+                                   : (o[0] + COV_REL_MAX + 1) * span + (o[1] + COV_REL_MAX + 1);
+    return w->rbase + ((w->share ? 0 : d) * 2 + t) * w->rlen + b * a->p.nz + (int)q.z;
+}
+
 /* ---- the geometry of a state ---- */
 
 static void imp_local_init(const cov_agent *a, const cov_state *s, imp_local *L)
@@ -176,6 +195,8 @@ static void imp_local_init(const cov_agent *a, const cov_state *s, imp_local *L)
             L->at[d][k] = q;
             for (int l = 0; l < w->nlev; l++)
                 L->ue[d][k][l] = u_entry(a, d, l, q);
+            L->re[d][k][0] = w->rel ? rel_entry(a, d, 0, q) : -1;
+            L->re[d][k][1] = w->rel ? rel_entry(a, d, 1, q) : -1;
             L->cov[d][k] = (int16_t)(view ? w->vcell[c] : 0);
             L->unm[d][k] = (int16_t)(view ? w->vunm[c] : 0);
             if (view)
@@ -296,6 +317,8 @@ static inline int64_t term_u(const cov_agent *a, const cov_real *th, const imp_l
     double v = 0.0;
     for (int l = 0; l < a->ws->nlev; l++)
         v += (double)th[L->ue[d][k][l]];
+    if (a->ws->rel)
+        v += (double)th[L->re[d][k][0]] + (double)th[L->re[d][k][1]];
     if (a->view)
         v -= (double)th[a->ws->wbase + IMP_W_UNC] * (double)L->cov[d][k] / map_norm(a);
     return graph_fix(v);
@@ -1047,9 +1070,14 @@ static void imp_entries(const cov_agent *a, const imp_local *L, cov_joint joint,
     ac->success = after(a, L, joint, sl);
     if (ac->success)
         return;
-    for (int d = 0; d < n; d++)
+    for (int d = 0; d < n; d++) {
         for (int l = 0; l < a->ws->nlev; l++)
             ac->idx[ac->m++] = L->ue[d][sl[d]][l];
+        if (a->ws->rel) {
+            ac->idx[ac->m++] = L->re[d][sl[d]][0];
+            ac->idx[ac->m++] = L->re[d][sl[d]][1];
+        }
+    }
     for (int d = 0, p = 0; d < n; d++) {
         for (int e = d + 1; e < n; e++, p++) {
             const int k = sl[e] * IMP_S + sl[d];

@@ -12,10 +12,59 @@ static inline int bit(const uint64_t *b, int i)
     return (int)(b[i >> 6] >> (i & 63) & 1u);
 }
 
+/* Sum of prefix table t ((nx + 1) x (ny + 1)) over cells x0..x1, y0..y1 */
+static inline int rect_sum(const int32_t *t, int ny1, int x0, int x1, int y0, int y1)
+{
+    if (x0 > x1 || y0 > y1)
+        return 0;
+    return t[(x1 + 1) * ny1 + (y1 + 1)] - t[x0 * ny1 + (y1 + 1)] - t[(x1 + 1) * ny1 + y0] +
+           t[x0 * ny1 + y0];
+}
+
+/* The nearest cell of a set (bits src) to every ground cell, in steps of the
+ * eight neighbours (Chebyshev distance), as the offset to it clipped to
+ * +-(COV_REL_MAX + 1) (MAP_NONE: the set is empty): a breadth-first search
+ * from every cell of the set at once, in cell order (deterministic). */
+static void nearest(const cov_agent *a, const uint64_t *src, int negate, int8_t *off,
+                    int32_t *queue, int16_t *from)
+{
+    const int nx = a->p.nx, ny = a->p.ny, cells = nx * ny, lim = COV_REL_MAX + 1;
+    int head = 0, tail = 0;
+    for (int c = 0; c < cells; c++) {
+        const int in = bit(src, c) ^ negate;
+        from[c] = in ? (int16_t)c : (int16_t)-1;
+        if (in)
+            queue[tail++] = c;
+    }
+    while (head < tail) {
+        const int c = queue[head++], cx = c / ny, cy = c % ny;
+        for (int dx = -1; dx <= 1; dx++) {
+            for (int dy = -1; dy <= 1; dy++) {
+                const int x = cx + dx, y = cy + dy;
+                if ((dx || dy) && x >= 0 && x < nx && y >= 0 && y < ny && from[x * ny + y] < 0) {
+                    from[x * ny + y] = from[c];
+                    queue[tail++] = x * ny + y;
+                }
+            }
+        }
+    }
+    for (int c = 0; c < cells; c++) {
+        if (from[c] < 0) {
+            off[2 * c] = off[2 * c + 1] = MAP_NONE;
+            continue;
+        }
+        int dx = from[c] / ny - c / ny, dy = from[c] % ny - c % ny;
+        dx = dx < -lim ? -lim : dx > lim ? lim : dx;
+        dy = dy < -lim ? -lim : dy > lim ? lim : dy;
+        off[2 * c] = (int8_t)dx;
+        off[2 * c + 1] = (int8_t)dy;
+    }
+}
+
 void map_update(cov_agent *a)
 {
     struct cov_agent_ws *w = a->ws;
-    const int nx = a->p.nx, ny = a->p.ny, nz = a->p.nz;
+    const int nx = a->p.nx, ny = a->p.ny, nz = a->p.nz, ny1 = ny + 1;
     w->lg_valid[0] = w->lg_valid[1] = 0; /* the cached geometries' map terms are stale */
     w->map_cells = 0;
     int seen = 0;
@@ -32,22 +81,36 @@ void map_update(cov_agent *a)
         w->ovl_norm = (double)(fx * fy > 0 ? fx * fy : 1);
     }
     w->unmapped = nx * ny - seen;
+    /* prefix sums of the mapped field and of the cells never seen */
+    int32_t *pf = w->psum, *pu = w->psum + (nx + 1) * ny1;
+    for (int i = 0; i < (nx + 1) * ny1; i++)
+        pf[i] = pu[i] = 0;
+    for (int x = 0; x < nx; x++) {
+        for (int y = 0; y < ny; y++) {
+            const int c = x * ny + y, at = (x + 1) * ny1 + (y + 1);
+            pf[at] = bit(w->map_foi, c) + pf[x * ny1 + (y + 1)] + pf[(x + 1) * ny1 + y] -
+                     pf[x * ny1 + y];
+            pu[at] = !bit(w->map_seen, c) + pu[x * ny1 + (y + 1)] + pu[(x + 1) * ny1 + y] -
+                     pu[x * ny1 + y];
+        }
+    }
     for (int x = 0; x < nx; x++) {
         for (int y = 0; y < ny; y++) {
             for (int z = 1; z < nz; z++) {
                 cov_pos q = {(uint8_t)x, (uint8_t)y, (uint8_t)z};
-                int r[4], c = 0, u = 0;
+                int r[4];
                 map_rect(a, q, r);
-                for (int cx = r[0]; cx <= r[1]; cx++) {
-                    for (int cy = r[2]; cy <= r[3]; cy++) {
-                        c += bit(w->map_foi, cx * ny + cy);
-                        u += !bit(w->map_seen, cx * ny + cy);
-                    }
-                }
-                w->vcell[(x * ny + y) * nz + z] = c;
-                w->vunm[(x * ny + y) * nz + z] = u;
+                w->vcell[(x * ny + y) * nz + z] = rect_sum(pf, ny1, r[0], r[1], r[2], r[3]);
+                w->vunm[(x * ny + y) * nz + z] = rect_sum(pu, ny1, r[0], r[1], r[2], r[3]);
             }
         }
+    }
+    if (w->rel) {
+        /* the nearest mapped field cell and the nearest cell never seen */
+        int32_t *queue = w->psum + 2 * (nx + 1) * ny1;
+        int16_t *from = (int16_t *)(void *)(queue + nx * ny);
+        nearest(a, w->map_foi, 0, w->near_f, queue, from);
+        nearest(a, w->map_seen, 1, w->near_u, queue, from);
     }
 }
 
@@ -55,11 +118,7 @@ int map_field_in_overlap(const cov_agent *a, const int r[4], const int q[4])
 {
     const int x0 = r[0] > q[0] ? r[0] : q[0], x1 = r[1] < q[1] ? r[1] : q[1];
     const int y0 = r[2] > q[2] ? r[2] : q[2], y1 = r[3] < q[3] ? r[3] : q[3];
-    int c = 0;
-    for (int cx = x0; cx <= x1; cx++)
-        for (int cy = y0; cy <= y1; cy++)
-            c += bit(a->ws->map_foi, cx * a->p.ny + cy);
-    return c;
+    return rect_sum(a->ws->psum, a->p.ny + 1, x0, x1, y0, y1);
 }
 
 void map_from_theta(cov_agent *a)

@@ -360,7 +360,8 @@ void cov_ckpt_params_of(const cov_config *c, cov_ckpt_params *p)
                        (uint32_t)(c->imp_avoid_stay ? COV_CKPT_IMP_AVOID_STAY : 0) |
                        (uint32_t)(c->imp_view ? COV_CKPT_IMP_VIEW : 0) |
                        (uint32_t)(c->imp_cells ? 0 : COV_CKPT_IMP_NO_CELLS) |
-                       (uint32_t)c->imp_tiles << COV_CKPT_IMP_TILES_SHIFT;
+                       (uint32_t)c->imp_tiles << COV_CKPT_IMP_TILES_SHIFT |
+                       (uint32_t)(c->imp_relative ? COV_CKPT_IMP_RELATIVE : 0);
     }
 }
 
@@ -382,11 +383,12 @@ int cov_ckpt_method_check(const char *path, const cov_ckpt_params *ckpt,
     static const struct {
         uint32_t bit;
         const char *name;
-    } flags[4] = {{COV_CKPT_IMP_SHARE, "improved.share"},
+    } flags[5] = {{COV_CKPT_IMP_SHARE, "improved.share"},
                   {COV_CKPT_IMP_AVOID_STAY, "improved.avoid_stay"},
                   {COV_CKPT_IMP_VIEW, "improved.view"},
-                  {COV_CKPT_IMP_NO_CELLS, "improved.cells"}};
-    for (int k = 0; k < 4; k++) {
+                  {COV_CKPT_IMP_NO_CELLS, "improved.cells"},
+                  {COV_CKPT_IMP_RELATIVE, "improved.relative"}};
+    for (int k = 0; k < 5; k++) {
         if ((ckpt->imp_flags ^ cfg->imp_flags) & flags[k].bit) {
             /* NO_CELLS is stored negated: a checkpoint before it has cells */
             const int neg = flags[k].bit == COV_CKPT_IMP_NO_CELLS;

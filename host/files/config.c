@@ -24,7 +24,7 @@ enum key_id {
     K_CH_EPISODE, K_CH_FIELD, K_CH_FOV,
     K_GAMMA, K_ALPHA, K_EPSMAX, K_EPSMIN, K_EPSDECAY, K_REWARD, K_SHAPING, K_METHOD,
     K_IMP_ALPHA, K_IMP_EPSMIN, K_EPSDECAY_EP, K_QINIT, K_LAMBDA, K_STEPCOST, K_SHARE, K_AVOIDSTAY, K_VIEW,
-    K_CELLS, K_TILES,
+    K_CELLS, K_TILES, K_RELATIVE,
     K_EV_EVERY, K_EV_STARTS, K_EV_MAXSTEPS, K_EV_SEED,
     K_COUNT
 };
@@ -64,6 +64,7 @@ static const struct {
     [K_VIEW] = {"improved", "view"},
     [K_CELLS] = {"improved", "cells"},
     [K_TILES] = {"improved", "tiles"},
+    [K_RELATIVE] = {"improved", "relative"},
     [K_EV_EVERY] = {"evaluation", "every"},
     [K_EV_STARTS] = {"evaluation", "starts"},
     [K_EV_MAXSTEPS] = {"evaluation", "max_steps"},
@@ -175,7 +176,7 @@ static int apply(loader *L, const char *where, const char *dir, const char *sect
         {K_CH_EPISODE, 1, 100000000}, {K_EV_EVERY, 0, 100000000},
         {K_EV_STARTS, 1, 100000}, {K_EV_MAXSTEPS, 1, 100000000},
         {K_SHARE, 0, 1}, {K_AVOIDSTAY, 0, 1}, {K_VIEW, 0, 1},
-        {K_CELLS, 0, 1}, {K_TILES, 0, COV_IMP_LEVELS - 1},
+        {K_CELLS, 0, 1}, {K_TILES, 0, COV_IMP_LEVELS - 1}, {K_RELATIVE, 0, 1},
     };
     for (size_t j = 0; j < sizeof ints / sizeof ints[0]; j++) {
         if (ints[j].k != k)
@@ -213,6 +214,7 @@ static int apply(loader *L, const char *where, const char *dir, const char *sect
         case K_VIEW: c->imp_view = v; break;
         case K_CELLS: c->imp_cells = v; break;
         case K_TILES: c->imp_tiles = v; break;
+        case K_RELATIVE: c->imp_relative = v; break;
         default: break;
         }
         return 1;
@@ -503,6 +505,11 @@ int cov_config_load(cov_config *c, const char *path, const cov_overrides *o, cov
                       L.where[K_SHARE]);
         return -1;
     }
+    if (c->imp_relative && !c->imp_view) {
+        cov_error_set(e, "%s: [improved] relative = 1 needs view = 1 (its tables are of the "
+                      "drones' map)", L.where[K_RELATIVE][0] ? L.where[K_RELATIVE] : path);
+        return -1;
+    }
     int has_change_key = L.where[K_CH_FIELD][0] || L.where[K_CH_FOV][0];
     if (L.where[K_CH_EPISODE][0] == '\0' && has_change_key) {
         cov_error_set(e, "%s: [change] needs 'episode' (the first episode of the change)", path);
@@ -653,6 +660,7 @@ int cov_config_ini(const cov_config *c, char *buf, size_t size)
     put_int(&t, K_VIEW, c->imp_view);
     put_int(&t, K_CELLS, c->imp_cells);
     put_int(&t, K_TILES, c->imp_tiles);
+    put_int(&t, K_RELATIVE, c->imp_relative);
     put(&t, "\n[%s]\n", keys[K_EV_EVERY].section);
     put_int(&t, K_EV_EVERY, c->eval_every);
     put_int(&t, K_EV_STARTS, c->eval_starts);

@@ -29,6 +29,7 @@ void cov_agent_params_from(const cov_config *c, int id, cov_agent_params *p)
     p->view = c->imp_view;
     p->cells = c->imp_cells;
     p->tiles = c->imp_tiles;
+    p->relative = c->imp_relative;
     /* the global reward: every drone's the same, every copy of theta too */
     p->identical = c->reward == COV_REWARD_GLOBAL;
     p->success_reward = COV_REWARD_SUCCESS;

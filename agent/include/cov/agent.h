@@ -71,9 +71,11 @@
                           : 0)
 #define COV_IMP_UCELLS                                                                        \
     (COV_IMP_LEV_CELLS(0) + COV_IMP_LEV_CELLS(1) + COV_IMP_LEV_CELLS(2) + COV_IMP_LEV_CELLS(3))
+/* the tables relative to the map (relative): two per drone */
+#define COV_IMP_RLEN (((2 * COV_REL_MAX + 3) * (2 * COV_REL_MAX + 3) + 1) * COV_MAX_Z)
 #define COV_THETA_MAX_IMPROVED \
-    (COV_MAX_DRONES * COV_IMP_UCELLS + COV_MAX_PAIRS * COV_IMP_OFFS + COV_IMP_PCELL_MAX + \
-     8 + COV_MAX_X * COV_MAX_Y)
+    (COV_MAX_DRONES * (COV_IMP_UCELLS + 2 * COV_IMP_RLEN) + COV_MAX_PAIRS * COV_IMP_OFFS + \
+     COV_IMP_PCELL_MAX + 8 + COV_MAX_X * COV_MAX_Y)
 #if COV_IMPROVED_MAX
 #define COV_THETA_MAX \
     (COV_THETA_MAX_PAPER > COV_THETA_MAX_IMPROVED ? COV_THETA_MAX_PAPER : COV_THETA_MAX_IMPROVED)
@@ -82,7 +84,7 @@
 #endif
 /* improved: the longest eligibility trace (pairs of the episode kept) */
 /* improved: active theta entries of one (state, joint action) */
-#define COV_IMP_ACT (COV_MAX_DRONES * COV_IMP_LEVELS + COV_MAX_PAIRS * (1 + COV_IMP_LEVELS) + 2)
+#define COV_IMP_ACT (COV_MAX_DRONES * (COV_IMP_LEVELS + 2) + COV_MAX_PAIRS * (1 + COV_IMP_LEVELS) + 2)
 /* where a drone can be after one joint action: after its own action 0 .. 5,
  * or (6) where it was, when the target cell held another drone */
 #define COV_IMP_SLOTS 7
@@ -97,7 +99,7 @@
  * parameters (cov_agent_mem_size), for placing it statically. */
 #define COV_AGENT_WS_FIXED (640 + 16 * COV_MAP_WORDS + 4 * COV_MAX_Z)
 #define COV_IMP_LOCAL_BYTES                                                                   \
-    (COV_MAX_DRONES * COV_IMP_SLOTS * (8 + 4 * COV_IMP_LEVELS) +                              \
+    (COV_MAX_DRONES * COV_IMP_SLOTS * (16 + 4 * COV_IMP_LEVELS) +                             \
      (COV_MAX_PAIRS + 1) * (2 + (8 + 4 * COV_IMP_LEVELS) * COV_IMP_SLOTS * COV_IMP_SLOTS) +    \
      4 * COV_MAX_DRONES * (COV_MAX_DRONES + 3) + 64)
 #define COV_GRAPH_FACTORS (3 * COV_MAX_DRONES + COV_MAX_PAIRS + 4)
@@ -110,7 +112,8 @@
 #define COV_AGENT_MEM_MAX (((COV_AGENT_MEM_BOUND) + 7) / 8 * 8) /* a multiple of 8 */
 #define COV_AGENT_MEM_BOUND                                                                   \
     (COV_AGENT_WS_FIXED + 2 * COV_IMP_LOCAL_BYTES + COV_AGENT_THETA_BOUND * sizeof(cov_real) +  \
-     8 * (size_t)COV_IMP_CELLS + (size_t)COV_TRACE_MAX * (4 * COV_IMP_ACT + 40) +              \
+     8 * (size_t)COV_IMP_CELLS + 22 * (size_t)(COV_MAX_X + 1) * (COV_MAX_Y + 1) +             \
+     (size_t)COV_TRACE_MAX * (4 * COV_IMP_ACT + 40) +              \
      (size_t)(COV_LP_MAX_DRONES + 1) * COV_MAX_JOINT * 8 + (size_t)COV_MAX_JOINT * 4 +         \
      (size_t)(COV_MAX_DRONES + 2) * COV_IMP_TABW * 8 + COV_GRAPH_WS_BYTES +                    \
      33 * (size_t)COV_GRAPH_POOL + 4 * (size_t)COV_IMP_ACT + sizeof(cov_ce_ws) + 26 * 8)
@@ -153,6 +156,10 @@ typedef struct cov_agent_params {
                          * COV_IMP_LEVELS - 1: blocks of 2 x 2, 4 x 4, ... ground cells
                          * (each altitude its own), which learn a value for a region at
                          * once and the fine cells refine it */
+    int relative;       /* improved, view: 1: Q has per-drone tables of the offset to
+                         * the nearest mapped field cell and to the nearest cell never
+                         * seen (within +-COV_REL_MAX, and which way beyond): terms
+                         * of the map relative to each drone, for any field */
     int cells;          /* improved: 1: Q has terms of the drones' own cells (U) and the
                          * pairs' cells (C, where they fit): it learns where this
                          * field's parts are; 0: only terms relative to the drones and

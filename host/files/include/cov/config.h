@@ -58,6 +58,7 @@ typedef struct cov_config {
     int imp_view;                /* 1: the drones map the field they see (.view) */
     int imp_cells;               /* 1: Q has the drones' and pairs' cells (.cells) */
     int imp_tiles;               /* coarser levels of the cells' tables (.tiles) */
+    int imp_relative;            /* 1: the tables relative to the map (.relative) */
     /* [evaluation] */
     int eval_every, eval_starts, eval_max_steps;
     uint64_t eval_seed;
