@@ -1,5 +1,8 @@
-/* Optimal-length oracle: exact BFS over the joint state space. */
+/* Optimal-length oracle: exact BFS and distance tables over the joint state
+ * space (the success sets and the lower bound: bound.c). */
 #include "cov/sim.h"
+
+#include "cov/bits.h"
 
 static uint64_t positions(const cov_world *w)
 {
@@ -37,43 +40,6 @@ void cov_state_decode(const cov_world *w, uint32_t code, cov_state *s)
         s->p[i].y = (uint8_t)(q % (uint32_t)w->ny);
         s->p[i].x = (uint8_t)(q / (uint32_t)w->ny);
     }
-}
-
-/* Walks the placements of distinct cells until one is a success or the
- * budget of placements runs out (*budget < 0 then). */
-static int any_success_rec(const cov_world *w, cov_state *s, int i, int64_t *budget)
-{
-    if (i >= w->n || i >= COV_MAX_DRONES) {
-        --*budget;
-        return cov_is_success(w, s);
-    }
-    for (int x = 0; x < w->nx; x++) {
-        for (int y = 0; y < w->ny; y++) {
-            for (int z = 1; z < w->nz; z++) {
-                if (*budget < 0)
-                    return 0;
-                cov_pos p = {(uint8_t)x, (uint8_t)y, (uint8_t)z};
-                int taken = 0;
-                for (int j = 0; j < i; j++)
-                    taken |= (s->p[j].x == p.x && s->p[j].y == p.y && s->p[j].z == p.z);
-                if (taken)
-                    continue;
-                s->p[i] = p;
-                if (any_success_rec(w, s, i + 1, budget))
-                    return 1;
-            }
-        }
-    }
-    return 0;
-}
-
-int cov_any_success(const cov_world *w)
-{
-    cov_state s = {{{0, 0, 0}}};
-    int64_t budget = COV_ANY_SUCCESS_BUDGET;
-    if (any_success_rec(w, &s, 0, &budget))
-        return 1;
-    return budget < 0 ? -1 : 0;
 }
 
 int cov_oracle_bfs(const cov_world *w, const cov_state *start,
@@ -206,4 +172,143 @@ int cov_oracle_table_ws(const cov_world *w, int16_t *dist, uint64_t nstates, uin
         }
     }
     return k - 1;
+}
+
+/* ---- the table by a backward search ----
+ *
+ * The joint step is n single moves in a row (drone 0 first), each applied to
+ * the positions of that moment. So the states one step before a set R of
+ * states are found one drone at a time, the last mover first: R_n = R,
+ * R_i = the states from which drone i's move (any of its 6 actions, the
+ * others where they are) lands in R_{i+1}; R_0 is the set of states from
+ * which some joint action leads into R. Drone i's move ends at v in R_{i+1}
+ * from
+ *   - v itself, if some action leaves it there: the move clipped at the
+ *     grid's edge (or altitudes 1 .. nz-1), or a target cell holding another
+ *     drone;
+ *   - v with drone i one cell away, at a free cell p next to its cell in v:
+ *     the action from p towards that cell (free: no other drone on it).
+ * Every state of each R_i is valid (distinct cells). With R = the states at
+ * distance k - 1 (k = 1, 2, ...), the states of R_0 that have no distance yet
+ * are exactly those at distance k: the table of cov_oracle_table, state for
+ * state, in time about n x 7 x (the states each sweep touches) instead of
+ * 6^n successors of every state in every sweep. */
+
+typedef struct bw_ctx {
+    uint32_t P;                   /* positions */
+    int n, nx, ny, zl;
+    uint32_t pw[COV_MAX_DRONES];  /* P^i */
+} bw_ctx;
+
+/* Sets in out the states R_i of drone i from R_{i+1} = in (see above). */
+static void bw_layer(const bw_ctx *c, int i, const uint64_t *in, uint64_t *out, uint64_t words)
+{
+    const uint32_t P = c->P, zl = (uint32_t)c->zl, ny = (uint32_t)c->ny;
+    const int n = c->n;
+    for (uint64_t k = 0; k < words; k++)
+        out[k] = 0;
+    for (uint64_t k = 0; k < words; k++) {
+        for (uint64_t bits = in[k]; bits; bits &= bits - 1) {
+            const uint32_t v = (uint32_t)(k * 64 + (uint64_t)cov_ctz64(bits));
+            uint32_t q[COV_MAX_DRONES], rest = v;
+            for (int j = 0; j < n; j++) {
+                q[j] = rest % P;
+                rest /= P;
+            }
+            const uint32_t qi = q[i];
+            const uint32_t z = qi % zl, y = (qi / zl) % ny, x = qi / zl / ny;
+            /* the six neighbours of drone i's cell; 0: clipped */
+            const int in_grid[6] = {x > 0, x + 1 < (uint32_t)c->nx, y > 0, y + 1 < ny, z > 0,
+                                    z + 1 < zl};
+            const int64_t step[6] = {-(int64_t)(zl * ny), (int64_t)(zl * ny), -(int64_t)zl,
+                                     (int64_t)zl, -1, 1};
+            int stay = 0;
+            for (int b = 0; b < 6; b++) {
+                if (!in_grid[b]) {
+                    stay = 1;
+                    continue;
+                }
+                const uint32_t p = (uint32_t)((int64_t)qi + step[b]);
+                int taken = 0;
+                for (int j = 0; j < n; j++)
+                    taken |= (j != i) & (q[j] == p);
+                if (taken) {
+                    stay = 1;
+                    continue;
+                }
+                const uint32_t u = (uint32_t)((int64_t)v + step[b] * (int64_t)c->pw[i]);
+                out[u >> 6] |= (uint64_t)1 << (u & 63);
+            }
+            if (stay)
+                out[k] |= (uint64_t)1 << (v & 63);
+        }
+    }
+}
+
+int cov_oracle_table_bw(const cov_world *w, int16_t *dist, uint64_t nstates, uint64_t *ws)
+{
+    if (cov_oracle_states(w, nstates) != nstates || nstates > UINT32_MAX)
+        return COV_ORACLE_TOO_LARGE;
+    for (uint64_t s = 0; s < nstates; s++) {
+        cov_state st;
+        cov_state_decode(w, (uint32_t)s, &st);
+        dist[s] = !cov_state_invalid(w, &st) && cov_is_success(w, &st) ? 0 : -1;
+    }
+    return cov_oracle_table_bw_from(w, dist, nstates, ws);
+}
+
+int cov_oracle_table_bw_from(const cov_world *w, int16_t *dist, uint64_t nstates, uint64_t *ws)
+{
+    if (cov_oracle_states(w, nstates) != nstates || nstates > UINT32_MAX)
+        return COV_ORACLE_TOO_LARGE;
+    bw_ctx c;
+    c.n = w->n;
+    c.nx = w->nx;
+    c.ny = w->ny;
+    c.zl = w->nz - 1;
+    c.P = (uint32_t)positions(w);
+    c.pw[0] = 1;
+    for (int i = 1; i < c.n; i++)
+        c.pw[i] = c.pw[i - 1] * c.P;
+    const uint64_t words = COV_ORACLE_BW_WORDS(nstates);
+    uint64_t *cur = ws, *other = ws + words;
+    int any = 0;
+    for (uint64_t j = 0; j < words; j++) {
+        uint64_t goals = 0;
+        for (uint64_t b = 0; b < 64 && j * 64 + b < nstates; b++)
+            goals |= (uint64_t)(dist[j * 64 + b] == 0) << b;
+        cur[j] = goals;
+        any |= goals != 0;
+    }
+    if (!any)
+        return COV_ORACLE_NO_SUCCESS;
+    int k = 0;
+    for (;;) {
+        if (k + 1 >= INT16_MAX - 1)
+            return k;
+        for (int i = c.n - 1; i >= 0; i--) {
+            bw_layer(&c, i, cur, other, words);
+            uint64_t *t = cur;
+            cur = other;
+            other = t;
+        }
+        /* R_0 without the states that have a distance: distance k + 1 */
+        int more = 0;
+        for (uint64_t j = 0; j < words; j++) {
+            uint64_t keep = 0;
+            for (uint64_t bits = cur[j]; bits; bits &= bits - 1) {
+                const int b = cov_ctz64(bits);
+                const uint64_t s = j * 64 + (uint64_t)b;
+                if (dist[s] < 0) {
+                    dist[s] = (int16_t)(k + 1);
+                    keep |= (uint64_t)1 << b;
+                }
+            }
+            cur[j] = keep;
+            more |= keep != 0;
+        }
+        if (!more)
+            return k;
+        k++;
+    }
 }

@@ -289,10 +289,10 @@ static void test_oracle_table_matches_bfs(void **st)
     assert_int_equal(n, 147 * 147);
     int maxd = cov_oracle_table(&W, DIST, n);
     assert_true(maxd >= 1);
-    /* the successor-workspace version computes the same table */
+    /* the backward search computes the same table */
     static int16_t DIST2[147 * 147];
-    static uint32_t SUCC[147 * 147 * 36];
-    assert_int_equal(cov_oracle_table_ws(&W, DIST2, n, SUCC), maxd);
+    static uint64_t BW[2 * COV_ORACLE_BW_WORDS(147 * 147)];
+    assert_int_equal(cov_oracle_table_bw(&W, DIST2, n, BW), maxd);
     assert_memory_equal(DIST, DIST2, sizeof DIST2);
     cov_rng r;
     cov_rng_seed(&r, 7, COV_STREAM_STARTS);
@@ -322,6 +322,305 @@ static void test_oracle_table_matches_bfs(void **st)
         }
         assert_true(cov_is_success(&W, &s));
     }
+}
+
+
+/* ---- the backward table, the success sets and the lower bound, on many
+ * small worlds: random grids, teams of 1-3 (4) drones, fields and cameras,
+ * and crowded ones where drones block each other all the time ---- */
+
+typedef struct small_world {
+    int nx, ny, nz, n;
+    double fov;
+    uint32_t field_seed; /* 0: every cell */
+    int density;         /* percent of the cells in the field */
+} small_world;
+
+static int small_worlds(small_world *out, int max)
+{
+    static const small_world fixed[] = {
+        {7, 7, 4, 2, 30.0, 0, 0},    /* foi-0 below */
+        {7, 7, 4, 2, 45.0, 0, 0},
+        {2, 2, 2, 3, 30.0, 0, 0},    /* 3 drones on 4 cells */
+        {3, 1, 3, 3, 30.0, 11, 60},  /* a corridor */
+        {1, 3, 3, 2, 45.0, 12, 60},
+        {2, 2, 3, 3, 45.0, 13, 50},
+        {4, 3, 3, 3, 30.0, 0, 0},
+        {2, 2, 3, 4, 30.0, 0, 0},    /* 4 drones on 8 cells */
+    };
+    int k = 0;
+    for (size_t i = 0; i < sizeof fixed / sizeof fixed[0] && k < max; i++)
+        if (fixed[i].n <= COV_MAX_DRONES)
+            out[k++] = fixed[i];
+    cov_rng r;
+    cov_rng_seed(&r, 2024, 7);
+    static const double fovs[3] = {30.0, 45.0, 60.0};
+    while (k < max) {
+        small_world v;
+        v.nx = 1 + (int)cov_rng_below(&r, 5);
+        v.ny = 1 + (int)cov_rng_below(&r, 5);
+        v.nz = 2 + (int)cov_rng_below(&r, 3);
+        v.n = 1 + (int)cov_rng_below(&r, 3);
+        v.fov = fovs[cov_rng_below(&r, 3)];
+        v.field_seed = 100u + (uint32_t)k;
+        v.density = 10 + (int)cov_rng_below(&r, 60);
+        const uint64_t P = (uint64_t)v.nx * (uint64_t)v.ny * (uint64_t)(v.nz - 1);
+        uint64_t N = 1;
+        for (int i = 0; i < v.n; i++)
+            N *= P;
+        if (v.n > COV_MAX_DRONES || (uint64_t)v.n > P || N > 20000)
+            continue;
+        out[k++] = v;
+    }
+    return k;
+}
+
+static void build_small(const small_world *v)
+{
+    uint8_t foi[COV_MAX_X * COV_MAX_Y] = {0};
+    const int cells = v->nx * v->ny;
+    if (v->nx == 7 && v->ny == 7 && v->field_seed == 0) {
+        make_world(7, 7, v->nz, v->n, v->fov, FOI0);
+        return;
+    }
+    cov_rng r;
+    cov_rng_seed(&r, v->field_seed, 3);
+    int any = 0;
+    for (int c = 0; c < cells; c++) {
+        foi[c] = v->field_seed == 0 || (int)cov_rng_below(&r, 100) < v->density;
+        any |= foi[c];
+    }
+    if (!any)
+        foi[cov_rng_below(&r, (uint32_t)cells)] = 1;
+    assert_int_equal(cov_world_init(&W, v->nx, v->ny, v->nz, v->n, v->fov, foi, 100), COV_OK);
+}
+
+static uint64_t BWS[2 * COV_ORACLE_BW_WORDS(1u << 22)];
+static uint32_t SETS[1u << 16];
+
+/* The backward search's table equals cov_oracle_table's, state for state,
+ * and cov_oracle_bfs's from random starts; seeded with the success sets'
+ * assignments (cov_oracle_table_bw_from) too. */
+static void test_oracle_table_bw(void **st)
+{
+    (void)st;
+    static small_world v[48];
+    static int16_t D2[1u << 22];
+    const int nw = small_worlds(v, 48);
+    int solvable = 0, blocked_worlds = 0;
+    for (int k = 0; k < nw; k++) {
+        build_small(&v[k]);
+        const uint64_t n = cov_oracle_states(&W, 1u << 22);
+        assert_true(n > 0);
+        const int ref = cov_oracle_table(&W, DIST, n);
+        assert_int_equal(cov_oracle_table_bw(&W, D2, n, BWS), ref);
+        assert_memory_equal(DIST, D2, n * sizeof *D2);
+        solvable += ref >= 0;
+        /* crowded: at most 3 cells a drone */
+        blocked_worlds += (uint64_t)v[k].n * 3 >= (uint64_t)(W.nx * W.ny * (W.nz - 1));
+        /* from the success sets' assignments */
+        int64_t count;
+        const int rc = cov_success_sets(&W, SETS, (int64_t)(sizeof SETS / sizeof SETS[0]) / W.n,
+                                        100000000, &count);
+        assert_true(rc == COV_SETS_ALL || rc == COV_SETS_NONE);
+        for (uint64_t c = 0; c < n; c++)
+            D2[c] = -1;
+        for (int64_t s = 0; s < count; s++) {
+            /* every assignment of the set's cells: the drones' permutations */
+            int perm[COV_MAX_DRONES];
+            for (int i = 0; i < W.n; i++)
+                perm[i] = i;
+            for (;;) {
+                cov_state g;
+                for (int i = 0; i < W.n; i++) {
+                    const uint32_t q = SETS[s * W.n + perm[i]];
+                    const int zl = W.nz - 1;
+                    g.p[i] = P((int)(q / (uint32_t)zl / (uint32_t)W.ny),
+                               (int)(q / (uint32_t)zl % (uint32_t)W.ny), (int)(q % (uint32_t)zl) + 1);
+                }
+                assert_true(cov_is_success(&W, &g));
+                D2[cov_state_encode(&W, &g)] = 0;
+                /* next permutation (lexicographic) */
+                int i = W.n - 2;
+                while (i >= 0 && perm[i] > perm[i + 1])
+                    i--;
+                if (i < 0)
+                    break;
+                int j = W.n - 1;
+                while (perm[j] < perm[i])
+                    j--;
+                int t = perm[i];
+                perm[i] = perm[j];
+                perm[j] = t;
+                for (int a = i + 1, b = W.n - 1; a < b; a++, b--) {
+                    t = perm[a];
+                    perm[a] = perm[b];
+                    perm[b] = t;
+                }
+            }
+        }
+        assert_int_equal(cov_oracle_table_bw_from(&W, D2, n, BWS), ref);
+        assert_memory_equal(DIST, D2, n * sizeof *D2);
+        /* random starts: the forward BFS agrees */
+        cov_rng r;
+        cov_rng_seed(&r, 5u + (uint64_t)k, COV_STREAM_STARTS);
+        for (int t = 0; t < 20 && ref >= 0; t++) {
+            cov_state s;
+            if (cov_reset(&W, &s, &r) < 0)
+                break;
+            const int d = DIST[cov_state_encode(&W, &s)];
+            assert_int_equal(cov_oracle_bfs(&W, &s, Q, SEEN, n),
+                             d >= 0 ? d : COV_ORACLE_UNREACHABLE);
+        }
+    }
+    /* the list has worlds with and without success states, and crowded ones */
+    assert_true(solvable >= 10);
+    assert_true(solvable < nw);
+    assert_true(blocked_worlds >= 2);
+}
+
+/* The success sets: each set once, every assignment of its cells a success
+ * state and every success state an assignment of one (count x n! = the
+ * success states of a scan); a cap and a budget are said. */
+static void test_success_sets(void **st)
+{
+    (void)st;
+    static small_world v[48];
+    const int nw = small_worlds(v, 48);
+    int saw_more = 0;
+    for (int k = 0; k < nw; k++) {
+        build_small(&v[k]);
+        const uint64_t n = cov_oracle_states(&W, 1u << 22);
+        uint64_t goals = 0;
+        for (uint64_t c = 0; c < n; c++) {
+            cov_state s;
+            cov_state_decode(&W, (uint32_t)c, &s);
+            goals += !cov_state_invalid(&W, &s) && cov_is_success(&W, &s);
+        }
+        int64_t count;
+        const int rc = cov_success_sets(&W, SETS, (int64_t)(sizeof SETS / sizeof SETS[0]) / W.n,
+                                        100000000, &count);
+        uint64_t fact = 1;
+        for (int i = 2; i <= W.n; i++)
+            fact *= (uint64_t)i;
+        assert_int_equal(rc, goals ? COV_SETS_ALL : COV_SETS_NONE);
+        assert_int_equal((uint64_t)count * fact, goals);
+        assert_int_equal(cov_any_success(&W), goals > 0);
+        /* no set twice (as sets of cells) */
+        for (int64_t a = 0; a < count; a++) {
+            for (int64_t b = a + 1; b < count; b++) {
+                int same = 1;
+                for (int i = 0; i < W.n && same; i++) {
+                    int in = 0;
+                    for (int j = 0; j < W.n; j++)
+                        in |= SETS[a * W.n + i] == SETS[b * W.n + j];
+                    same = in;
+                }
+                assert_false(same);
+            }
+        }
+        if (count >= 2) {
+            int64_t c1;
+            assert_int_equal(cov_success_sets(&W, SETS, 1, 100000000, &c1), COV_SETS_MORE);
+            assert_int_equal(c1, 1);
+            saw_more = 1;
+        }
+        if (goals) {
+            int64_t c0;
+            assert_int_equal(cov_success_sets(&W, SETS, 1000, 0, &c0), COV_SETS_BUDGET);
+            assert_int_equal(c0, 0);
+        }
+    }
+    assert_true(saw_more);
+}
+
+/* The lower bound never exceeds the exact distance (every state of every
+ * small world), changes by at most 1 a step (consistent), and within a step
+ * under way bounds the steps left from there; the keys prove worlds that
+ * cannot be covered; a case worked by hand. */
+static void test_lower_bound(void **st)
+{
+    (void)st;
+    static small_world v[48];
+    static cov_lb LB;
+    const int nw = small_worlds(v, 48);
+    long states = 0, tight = 0, sum_lb = 0, sum_d = 0;
+    for (int k = 0; k < nw; k++) {
+        build_small(&v[k]);
+        const uint64_t n = cov_oracle_states(&W, 1u << 22);
+        const int ref = cov_oracle_table_bw(&W, DIST, n, BWS);
+        cov_lb_init(&LB, &W);
+        if (cov_lb_separated(&LB))
+            assert_int_equal(ref, COV_ORACLE_NO_SUCCESS);
+        if (ref < 0)
+            continue;
+        const int nj = cov_joint_count(W.n);
+        for (uint64_t c = 0; c < n; c++) {
+            if (DIST[c] < 0)
+                continue;
+            cov_state s;
+            cov_state_decode(&W, (uint32_t)c, &s);
+            const int h = cov_lb_eval(&LB, s.p, 0);
+            assert_true(h <= DIST[c]);
+            assert_true(DIST[c] > 0 || h == 0);
+            states++;
+            tight += h == DIST[c];
+            sum_lb += h;
+            sum_d += DIST[c];
+            if (DIST[c] == 0)
+                continue;
+            for (int a = 0; a < nj; a++) {
+                uint8_t act[COV_MAX_DRONES];
+                cov_joint_decode(W.n, a, act);
+                cov_state t = s;
+                cov_step(&W, &t, act);
+                assert_true(h <= 1 + cov_lb_eval(&LB, t.p, 0));
+                const int after = DIST[cov_state_encode(&W, &t)];
+                if (after < 0)
+                    continue;
+                /* the step under way, drones 0 .. m-1 moved by this joint
+                 * action: the node's bound never exceeds 1 + the distance
+                 * of where this step ends (so nor of any ending) */
+                cov_state u = s;
+                for (int m = 1; m < W.n; m++) {
+                    const int i = m - 1;
+                    const cov_pos to = cov_move1(u.p[i], act[i], W.nx, W.ny, W.nz);
+                    int blocked = 0;
+                    for (int j = 0; j < W.n; j++)
+                        blocked |= j != i && cov_same_pos(u.p[j], to);
+                    if (!blocked)
+                        u.p[i] = to;
+                    assert_true(cov_lb_eval(&LB, u.p, m) <= 1 + after);
+                    assert_true(cov_lb_eval(&LB, u.p, m) >= 1);
+                }
+            }
+        }
+    }
+    /* the bound means something: it is exact on some states, not on all */
+    assert_true(tight > 0);
+    assert_true(tight < states);
+    assert_true(sum_lb < sum_d);
+
+    /* by hand: 7x7x4 at 30 degrees (half-widths 0, 1, 1), the field cells
+     * (0, 0) and (6, 6); drone 0 at (3, 3, 3) is 4 moves from seeing either,
+     * drone 1 at (0, 6, 1) 6 from each. Some drone must see each cell: 4;
+     * but no footprint sees both, so they need a drone each: 6. */
+    static const char *const two[7] = {"1000000", "0000000", "0000000", "0000000",
+                                       "0000000", "0000000", "0000001"};
+    make_world(7, 7, 4, 2, 30.0, two);
+    cov_lb_init(&LB, &W);
+    assert_int_equal(LB.nkeys, 2);
+    assert_false(cov_lb_separated(&LB));
+    cov_pos p[2] = {P(3, 3, 3), P(0, 6, 1)};
+    assert_int_equal(cov_lb_eval(&LB, p, 0), 6);
+    assert_int_equal(cov_lb_eval(&LB, p, 1), 6); /* drone 0 has moved: still 6 by drone 1 */
+    assert_int_equal(cov_lb_eval(&LB, p, 2), 7); /* both have moved */
+    const uint64_t n = cov_oracle_states(&W, 1u << 22);
+    assert_true(cov_oracle_table_bw(&W, DIST, n, BWS) >= 6);
+    cov_state s;
+    s.p[0] = p[0];
+    s.p[1] = p[1];
+    assert_true(DIST[cov_state_encode(&W, &s)] >= 6);
 }
 
 static void test_world_bad_input(void **st)
@@ -355,6 +654,9 @@ int main(void)
         cmocka_unit_test(test_reproducible_starts),
         cmocka_unit_test(test_oracle_known),
         cmocka_unit_test(test_oracle_table_matches_bfs),
+        cmocka_unit_test(test_oracle_table_bw),
+        cmocka_unit_test(test_success_sets),
+        cmocka_unit_test(test_lower_bound),
         cmocka_unit_test(test_world_bad_input),
     };
     return cmocka_run_group_tests_name("sim", tests, NULL, NULL);

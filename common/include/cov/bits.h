@@ -14,4 +14,10 @@ static inline int cov_popcount64(uint64_t v)
     return (int)((v * 0x0101010101010101ULL) >> 56);
 }
 
+/* The index of the lowest bit set in v (v != 0): the bits below it. */
+static inline int cov_ctz64(uint64_t v)
+{
+    return cov_popcount64((v & (~v + 1)) - 1);
+}
+
 #endif

@@ -155,8 +155,28 @@ uint64_t cov_oracle_states(const cov_world *w, uint64_t limit);
 uint32_t cov_state_encode(const cov_world *w, const cov_state *s);
 void cov_state_decode(const cov_world *w, uint32_t code, cov_state *s);
 
+/* The success states as sets of cells, by an exact-cover search: the first
+ * field cell no footprint sees yet is seen by exactly one drone, at one of
+ * the positions whose footprint holds it and overlaps none placed; once the
+ * field is covered, the other drones' footprints see no cell seen already
+ * (positions in increasing order). Each set once, as n position indices
+ * (cov_pos_index), into sets[count * n ..] while count < cap; sets NULL (or
+ * cap 0): stops at the first. budget bounds the search's steps. Returns
+ * COV_SETS_ALL (every set is in sets, *count of them), COV_SETS_NONE (no
+ * success state exists), COV_SETS_MORE (more than cap exist: the first cap
+ * are in sets) or COV_SETS_BUDGET (the budget ran out: *count found so far,
+ * maybe more). A success state is any assignment of a set's cells to the
+ * drones. */
+#define COV_SETS_ALL 1
+#define COV_SETS_NONE 0
+#define COV_SETS_MORE (-1)
+#define COV_SETS_BUDGET (-2)
+int cov_success_sets(const cov_world *w, uint32_t *sets, int64_t cap, int64_t budget,
+                     int64_t *count);
+
 /* 1 if some placement of the drones is a success state, 0 if none is, -1 if
- * the search gave up after COV_ANY_SUCCESS_BUDGET placements (unknown). */
+ * the search (cov_success_sets) gave up after COV_ANY_SUCCESS_BUDGET steps
+ * (unknown). */
 #define COV_ANY_SUCCESS_BUDGET 200000000LL
 int cov_any_success(const cov_world *w);
 
@@ -175,5 +195,51 @@ int cov_oracle_table(const cov_world *w, int16_t *dist, uint64_t nstates);
  * codes (computed once instead of once per sweep): the same distances,
  * faster. */
 int cov_oracle_table_ws(const cov_world *w, int16_t *dist, uint64_t nstates, uint32_t *succ);
+/* The same table by a backward search from the success states, one drone's
+ * move at a time (oracle.c): the same distances, in time about n x 7 x the
+ * states each sweep reaches instead of 6^n successors per state and sweep.
+ * Workspace ws: two bitsets, 2 * COV_ORACLE_BW_WORDS(nstates) words. */
+#define COV_ORACLE_BW_WORDS(nstates) (((nstates) + 63) / 64)
+int cov_oracle_table_bw(const cov_world *w, int16_t *dist, uint64_t nstates, uint64_t *ws);
+/* The same from the caller's success states: dist holds 0 at every success
+ * state (all of them) and -1 elsewhere (cov_success_sets finds them faster
+ * than a scan of every state). */
+int cov_oracle_table_bw_from(const cov_world *w, int16_t *dist, uint64_t nstates, uint64_t *ws);
+
+/* ---------------------------------------------------------------------------
+ * An admissible lower bound of the optimal episode length, for any team and
+ * grid, in microseconds (bound.c). reach(d, c): the fewest moves that bring
+ * drone d to a position whose footprint holds field cell c (over the
+ * altitudes z', the altitude difference plus the x and y distance beyond
+ * z''s half-width). Each step moves each drone at most one cell along one
+ * axis, and blocking only keeps a drone where it is, so a drone needs at
+ * least reach(d, c) steps to see c; a success state sees every field cell.
+ * The bound is the larger of
+ *   - max over field cells c of min over drones d of reach(d, c): some drone
+ *     must see c at the end;
+ *   - over the keys, field cells pairwise more than 2 x the widest
+ *     half-width apart along x or y (no footprint holds two of them, so
+ *     each needs a drone of its own): the least T such that the keys can be
+ *     given distinct drones with reach <= T (a bottleneck assignment).
+ * Both change by at most 1 per step (every reach does), so the bound is
+ * consistent as well as admissible: an A* heuristic. In a joint step under
+ * way (drones 0 .. moved-1 have moved, the others not yet), a drone that has
+ * moved has one move fewer left: its reach counts one more, and the bound is
+ * at least 1 (the step must end).
+ * ------------------------------------------------------------------------- */
+typedef struct cov_lb {
+    int n, nx, ny, nz;
+    int ncells;                   /* field cells, the keys first */
+    int nkeys;                    /* keys found (n + 1: no success state exists) */
+    uint8_t cx[COV_GROUND_CELLS_MAX], cy[COV_GROUND_CELLS_MAX];
+    uint16_t reach[(COV_MAX_Z - 1) * COV_MAX_X * COV_MAX_Y]; /* [(z - 1, |dx|, |dy|)] */
+} cov_lb;
+
+void cov_lb_init(cov_lb *b, const cov_world *w);
+/* The bound from positions p (drones 0 .. moved-1 moved in the step under
+ * way; 0 for a state). */
+int cov_lb_eval(const cov_lb *b, const cov_pos p[], int moved);
+/* 1 if the keys prove that no success state exists (n + 1 of them). */
+int cov_lb_separated(const cov_lb *b);
 
 #endif
