@@ -84,7 +84,7 @@ file(CONFIGURE OUTPUT ${COV_VERSION_DIR}/cov/version.h CONTENT
 " @ONLY)
 
 add_library(cov_learn STATIC learn/agents.c learn/episodes.c learn/team.c learn/eval.c
-                             learn/messages.c learn/optimal.c learn/metrics.c
+                             learn/messages.c learn/optimal.c learn/search.c learn/metrics.c
                              learn/trainer.c learn/runlog.c)
 target_include_directories(cov_learn PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/learn/include)
 target_include_directories(cov_learn PRIVATE ${COV_VERSION_DIR})

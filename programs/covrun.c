@@ -344,8 +344,14 @@ static int write_run_files(const cov_config *c, const char *ini, const char *idf
  * this run's, through the bounded reader of cov/runlog.h), and writes the
  * summary. 0 if every episode is there, 1 if the log lacks some (listed in
  * the summary), -1 if it cannot be read. */
+/* The optima's kinds (cov_optimal_kinds), found once for the file and the
+ * copy on stdout. */
+typedef struct optimal_kinds {
+    int done, failed, tables, exact, bounds;
+} optimal_kinds;
+
 static int summarise(const cov_config *c, const char *dir, int segments, FILE *out,
-                     double wall)
+                     double wall, optimal_kinds *ok)
 {
     cov_runlog r;
     if (cov_runlog_init(&r, c))
@@ -405,6 +411,18 @@ static int summarise(const cov_config *c, const char *dir, int segments, FILE *o
         fprintf(out, "greedy_success_%d: %.3f\n", eval_ep[k], eval_rate[k]);
         fprintf(out, "greedy_ratio_%d: %.3f\n", eval_ep[k], eval_ratio[k]);
     }
+    /* where some ratios may be against a lower bound, how many (the
+     * oracle's values from the episodes' starts, as covtrain says) */
+    if (!ok->done) {
+        cov_error e;
+        ok->done = 1;
+        ok->failed = cov_optimal_kinds(c, r.start, r.start_ok, r.optimal, &ok->tables,
+                                       &ok->exact, &ok->bounds, &e) != 0;
+        if (ok->failed)
+            fprintf(stderr, "covrun: the summary's optima: %s\n", e.msg);
+    }
+    if (!ok->failed)
+        cov_optimal_summary(out, ok->tables, ok->exact, ok->bounds);
     if (segments > 1)
         fprintf(out, "log_segments: %d\n", segments);
     if (episodes != c->episodes) {
@@ -578,13 +596,12 @@ int main(int argc, char **argv)
     /* what the simulator would refuse, before starting anything */
     for (int p = 0; p < (c.change_episode >= 0 ? 2 : 1); p++) {
         static cov_world w;
-        cov_optimal o;
-        if (cov_config_world(&c, p, &w, &e) || cov_optimal_init(&o, &w, &e)) {
+        int got;
+        if (cov_config_world(&c, p, &w, &e) || (got = cov_optimal_coverable(&w, &e)) == -1) {
             fprintf(stderr, "covrun: %s\n", e.msg);
-            return 2;
+            return cov_exit_of(&e);
         }
-        int none = o.status == COV_ORACLE_NO_SUCCESS;
-        cov_optimal_free(&o);
+        int none = got == COV_ORACLE_NO_SUCCESS;
         if (none) {
             fprintf(stderr, "covrun: %s: phase %d: field %s cannot be covered by %d drones at "
                     "%g degrees (no success state exists)\n", c.path, p,
@@ -1036,7 +1053,8 @@ int main(int argc, char **argv)
     }
     if (rc == 0 && logger) {
         FILE *f = fopen(sum, "w");
-        int s1 = f ? summarise(&c, out, segments, f, wall) : -1;
+        optimal_kinds kinds = {0, 0, 0, 0, 0};
+        int s1 = f ? summarise(&c, out, segments, f, wall, &kinds) : -1;
         if (f && fclose(f))
             s1 = -1;
         if (s1 < 0) {
@@ -1047,7 +1065,7 @@ int main(int argc, char **argv)
                 fprintf(stderr, "covrun: warning: the log lacks episodes (the recorder was "
                         "down or stopped): log_missing_episodes in %s\n", sum);
             printf("summary of %s (%s):\n", c.name, c.path);
-            summarise(&c, out, segments, stdout, wall);
+            summarise(&c, out, segments, stdout, wall, &kinds);
         }
     }
     if (rc == 0 && pil > 0) {

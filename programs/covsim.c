@@ -18,8 +18,9 @@ static const cov_cli_spec top_spec = {
     .about = "check  validates CONFIG and prints the world of each phase (before and\n"
              "       after the change): the grid, the field of interest, the camera\n"
              "       footprint per altitude, whether the field can be covered with no\n"
-             "       overlap, and the distribution of optimal episode lengths (exact\n"
-             "       BFS) over N random starts (default 1000; fewer for 3+ drones).\n"
+             "       overlap, the oracle (an exact table, a search per start, or a\n"
+             "       lower bound) and the distribution of optimal episode lengths over\n"
+             "       N random starts (default 1000).\n"
              "\n"
              "run    the simulator node: publishes the state on COV_STATE, waits for\n"
              "       every drone's action (covagent --id I), applies them with the\n"
@@ -34,7 +35,7 @@ enum { OPT_STARTS = 1 };
 
 static const cov_cli_opt check_opts[] = {
     {"starts", COV_CLI_VALUE, OPT_STARTS, "N",
-     "random starts for the optimal lengths (default 1000;\nat most 20 without a distance table)"},
+     "random starts for the optimal lengths (default 1000)"},
     {0},
 };
 
@@ -43,8 +44,10 @@ static const cov_cli_spec check_spec = {
     .synopsis = "covsim check CONFIG [overrides] [--starts N]",
     .about = "Validates CONFIG and prints the world of each phase (before and after the\n"
              "change): the grid, the field of interest, the camera footprint per\n"
-             "altitude, whether the field can be covered with no overlap, and the\n"
-             "distribution of optimal episode lengths (exact BFS) over N random starts.\n",
+             "altitude, whether the field can be covered with no overlap, the oracle (an\n"
+             "exact table, a search per start exact within its budget, or a lower bound\n"
+             "for every start) and the distribution of optimal episode lengths over N\n"
+             "random starts (how many exact, how many lower bounds).\n",
     .opts = check_opts,
     .overrides = 1,
     .footer = "Exit status: 0 ok, 1 a field cannot be covered, 2 bad input.\n",
@@ -123,36 +126,44 @@ static int check_phase(const cov_config *c, int p, int starts, cov_error *e, int
         printf("  coverable: NO: no placement of %d drones sees every cell of interest "
                "without overlap\n", w.n);
         coverable = 0;
-    } else if (o.status == COV_ORACLE_TOO_LARGE) {
-        int any = cov_any_success(&w);
-        printf("  coverable: %s (joint state space too large for the exact oracle)\n",
-               any > 0 ? "yes" : any == 0 ? "NO" : "unknown (search budget exhausted)");
-        coverable = any != 0;
     } else {
-        printf("  coverable: yes\n");
-        if (o.dist)
-            printf("  oracle: distance table of %llu joint states, largest distance %d\n",
-                   (unsigned long long)o.nstates, o.status);
-        else if (o.bound)
-            printf("  oracle: LOWER BOUND (not exact): min over %zu success states of the "
-                   "largest per-drone L1 distance\n", o.nsucc);
+        if (o.mode == COV_OPTIMAL_TABLE || o.nsets > 0)
+            printf("  coverable: yes\n");
         else
-            printf("  oracle: breadth-first search per start over %llu joint states\n",
-                   (unsigned long long)o.nstates);
-        if (!o.dist && !o.bound && starts > 20)
-            starts = 20;
+            printf("  coverable: unknown (the search for a success state gave up after %lld "
+                   "steps)\n", (long long)COV_OPTIMAL_SETS_BUDGET);
+        if (o.mode == COV_OPTIMAL_TABLE)
+            printf("  oracle: exact: distance table of %llu joint states, largest distance %d\n",
+                   (unsigned long long)o.nstates, o.status);
+        else if (o.mode == COV_OPTIMAL_SEARCH)
+            printf("  oracle: A* per start over the move rule, at most %d expansions (%lld "
+                   "success sets): exact within them, else an admissible LOWER BOUND\n",
+                   COV_OPTIMAL_EXPANSIONS, (long long)o.nsets);
+        else if (o.sets_status == COV_SETS_MORE)
+            printf("  oracle: LOWER BOUND (not exact) for every start: more than %d success "
+                   "sets, so no search per start; the drones' reach of every field cell and "
+                   "of %d cells that need drones of their own\n", COV_OPTIMAL_SETS_MAX,
+                   o.lb->nkeys);
+        else
+            printf("  oracle: LOWER BOUND (not exact) for every start: the success sets not "
+                   "listed within %lld steps, so no search per start; the drones' reach of "
+                   "every field cell and of %d cells that need drones of their own\n",
+                   (long long)COV_OPTIMAL_SETS_BUDGET, o.lb->nkeys);
         int *d = malloc((size_t)starts * sizeof *d);
         cov_rng rng;
         cov_rng_seed(&rng, c->seed, COV_STREAM_STARTS);
-        int unreachable = 0, nd = 0;
+        int unreachable = 0, nd = 0, bounds = 0;
         for (int k = 0; k < starts; k++) {
             cov_state s;
             cov_reset(&w, &s, &rng);
-            int v = cov_optimal_of(&o, &s);
-            if (v < 0)
+            int exact;
+            int v = cov_optimal_get(&o, &s, &exact);
+            if (v < 0) {
                 unreachable++;
-            else
+            } else {
                 d[nd++] = v;
+                bounds += !exact;
+            }
         }
         if (nd > 0) {
             qsort(d, (size_t)nd, sizeof *d, cmp_int);
@@ -172,6 +183,8 @@ static int check_phase(const cov_config *c, int p, int starts, cov_error *e, int
                 k = j;
             }
             printf("\n");
+            if (o.mode != COV_OPTIMAL_TABLE)
+                printf("  of which exact: %d, lower bounds: %d\n", nd - bounds, bounds);
         }
         if (unreachable)
             printf("  starts from which no success state is reachable: %d\n", unreachable);

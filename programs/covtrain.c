@@ -77,8 +77,8 @@ static void summary(FILE *f, const cov_config *c, const cov_train_result *r,
     fprintf(f, "wall_s: %.3f\n", r->wall_s);
     fprintf(f, "lp_solves: %u\n", r->lp_solves);
     fprintf(f, "lp_failures: %u\n", r->lp_failures);
-    if (r->oracle_bound) /* 4+ drones: ratios are against a lower bound */
-        fprintf(f, "optimal: lower_bound\n");
+    /* where some ratios may be against a lower bound, how many */
+    cov_optimal_summary(f, r->oracle_tables, r->optimal_exact, r->optimal_bounds);
     print_conv(f, "convergence_3", r->conv3, "");
     print_conv(f, "convergence_5", r->conv5, "");
     if (c->change_episode >= 0) {

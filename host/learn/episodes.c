@@ -85,7 +85,7 @@ int cov_episodes_begin(cov_episodes *E, cov_error *e)
         return -1;
     }
     E->start = E->s;
-    E->optimal = cov_optimal_of(&E->P.opt[E->ph], &E->s);
+    E->optimal = cov_optimal_get(&E->P.opt[E->ph], &E->s, &E->optimal_exact);
     E->t = 0;
     E->prev_joint = -1;
     E->success = E->truncated = 0;
@@ -121,6 +121,7 @@ void cov_episodes_end(cov_episodes *E, cov_episode_info *info)
     info->phase = E->ph;
     info->steps = E->t;
     info->optimal = E->optimal;
+    info->optimal_exact = E->optimal_exact;
     info->success = E->success;
     info->reward = E->reward;
     info->total_steps = E->total;

@@ -1,4 +1,5 @@
-/* Optimal-length oracle for the programs: picks the table or per-start BFS. */
+/* Optimal-length oracle for the programs (cov/optimal.h): the table, the
+ * search per start or the lower bound, by what the world affords. */
 #define _POSIX_C_SOURCE 200809L
 #include <stdio.h>
 #include <stdlib.h>
@@ -8,234 +9,261 @@
 #include "cov/ckpt.h"
 #include "cov/optimal.h"
 
-/* Bound mode: every success state, by a scan of the joint states. */
-static int bound_init(cov_optimal *o, const cov_world *w, uint64_t n, cov_error *e)
+const char *cov_optimal_mode_str(cov_optimal_mode m)
 {
-    o->bound = 1;
-    o->succ = malloc(COV_OPTIMAL_BOUND_SUCC * sizeof *o->succ);
-    if (!o->succ) {
+    switch (m) {
+    case COV_OPTIMAL_TABLE: return "table";
+    case COV_OPTIMAL_SEARCH: return "search";
+    case COV_OPTIMAL_BOUND: return "bound";
+    }
+    return "?";
+}
+
+/* The success sets, at most COV_OPTIMAL_SETS_MAX; -1 out of memory. */
+static int sets_init(cov_optimal *o, const cov_world *w, cov_error *e)
+{
+    o->sets = malloc((size_t)COV_OPTIMAL_SETS_MAX * (size_t)w->n * sizeof *o->sets);
+    if (!o->sets) {
         cov_error_fail(e, "oracle: out of memory");
         return -1;
     }
-    for (uint64_t c = 0; c < n; c++) {
-        cov_state s;
-        cov_state_decode(w, (uint32_t)c, &s);
-        if (cov_state_invalid(w, &s) || !cov_is_success(w, &s))
-            continue;
-        if (o->nsucc == COV_OPTIMAL_BOUND_SUCC) {
-            o->status = COV_ORACLE_TOO_LARGE; /* too many to keep: no bound */
-            return 0;
-        }
-        o->succ[o->nsucc++] = s;
-    }
-    o->status = o->nsucc ? 0 : COV_ORACLE_NO_SUCCESS;
+    o->sets_status = cov_success_sets(w, o->sets, COV_OPTIMAL_SETS_MAX, COV_OPTIMAL_SETS_BUDGET,
+                                      &o->nsets);
     return 0;
 }
 
-static int l1(cov_pos a, cov_pos b)
+static uint64_t table_states(const cov_world *w)
 {
-    int dx = a.x - b.x, dy = a.y - b.y, dz = a.z - b.z;
-    return (dx < 0 ? -dx : dx) + (dy < 0 ? -dy : dy) + (dz < 0 ? -dz : dz);
+    return cov_oracle_states(w, COV_OPTIMAL_TABLE_STATES);
 }
 
-static int bound_of(const cov_optimal *o, const cov_state *s)
+cov_optimal_mode cov_optimal_mode_of(const cov_world *w)
 {
-    int best = -1;
-    for (size_t k = 0; k < o->nsucc; k++) {
-        int m = 0;
-        for (int d = 0; d < o->w->n; d++) {
-            int v = l1(s->p[d], o->succ[k].p[d]);
-            m = v > m ? v : m;
-        }
-        if (best < 0 || m < best)
-            best = m;
-    }
-    return best;
+    if (table_states(w))
+        return COV_OPTIMAL_TABLE;
+    int64_t count;
+    uint32_t *sets = malloc((size_t)COV_OPTIMAL_SETS_MAX * (size_t)w->n * sizeof *sets);
+    int rc = sets ? cov_success_sets(w, sets, COV_OPTIMAL_SETS_MAX, COV_OPTIMAL_SETS_BUDGET,
+                                     &count)
+                  : COV_SETS_BUDGET;
+    free(sets);
+    return rc == COV_SETS_ALL ? COV_OPTIMAL_SEARCH : COV_OPTIMAL_BOUND;
 }
 
-/* The joint successor codes of state q (position indices) under every joint
- * action, digit 0 fastest, by cov_step's rule: drones move in order; a
- * target cell that holds another drone (moved or not) blocks. */
-static void successors(int n, int nj, const uint32_t *mv, const uint32_t *pw, const uint32_t q[],
-                       uint32_t *row)
+/* Marks in dist every success state, every assignment of each set's cells
+ * to the drones (Heap's permutations), 0; the others -1. */
+static void seed_goals(const cov_world *w, const uint32_t *sets, int64_t nsets, int16_t *dist,
+                       uint64_t nstates)
 {
-    const uint32_t *m[COV_MAX_DRONES];
-    for (int i = 0; i < n; i++)
-        m[i] = mv + q[i] * COV_NUM_ACTIONS;
-    int dig[COV_MAX_DRONES] = {0};
-    for (int a = 0; a < nj; a++) {
-        uint32_t cur[COV_MAX_DRONES];
-        for (int i = 0; i < n; i++)
-            cur[i] = q[i];
-        uint32_t code = 0;
-        for (int i = 0; i < n; i++) {
-            uint32_t t = m[i][dig[i]];
-            int blocked = 0;
-            for (int j = 0; j < n; j++)
-                blocked |= (j != i) & (cur[j] == t);
-            if (!blocked)
-                cur[i] = t;
-        }
-        for (int i = 0; i < n; i++)
-            code += cur[i] * pw[i];
-        row[a] = code;
-        for (int i = 0; i < n && ++dig[i] == COV_NUM_ACTIONS; i++)
-            dig[i] = 0;
-    }
-}
-
-int cov_optimal_table_fast(const cov_world *w, int16_t *dist, uint64_t nstates, uint32_t *succ)
-{
-    if (cov_oracle_states(w, nstates) != nstates || nstates > UINT32_MAX)
-        return COV_ORACLE_TOO_LARGE;
-    const int n = w->n, nj = cov_joint_count(n), zl = w->nz - 1;
-    const uint32_t P = (uint32_t)(w->nx * w->ny * zl);
-    /* mv[q 6 + a]: position index q after action a alone (cov_step's rule) */
-    uint32_t *mv = malloc((size_t)P * COV_NUM_ACTIONS * sizeof *mv);
-    if (!mv)
-        return succ ? cov_oracle_table_ws(w, dist, nstates, succ)
-                    : cov_oracle_table(w, dist, nstates);
-    for (uint32_t q = 0; q < P; q++) {
-        const cov_pos p = {(uint8_t)((q / (uint32_t)zl) / (uint32_t)w->ny),
-                           (uint8_t)((q / (uint32_t)zl) % (uint32_t)w->ny),
-                           (uint8_t)(q % (uint32_t)zl + 1)};
-        for (int a = 0; a < COV_NUM_ACTIONS; a++)
-            mv[q * COV_NUM_ACTIONS + (uint32_t)a] =
-                (uint32_t)cov_pos_index(w, cov_move1(p, a, w->nx, w->ny, w->nz));
-    }
-    uint32_t pw[COV_MAX_DRONES];
-    pw[0] = 1;
-    for (int i = 1; i < n; i++)
-        pw[i] = pw[i - 1] * P;
-    int any = 0;
-    for (uint64_t c = 0; c < nstates; c++) {
-        uint32_t q[COV_MAX_DRONES], rest = (uint32_t)c;
-        int bad = 0;
-        for (int i = 0; i < n; i++) {
-            q[i] = rest % P;
-            rest /= P;
-            for (int j = 0; j < i; j++)
-                bad |= q[j] == q[i];
-        }
-        cov_state s;
-        cov_state_decode(w, (uint32_t)c, &s);
-        int goal = !bad && cov_is_success(w, &s);
-        /* -2: invalid (two drones on one cell), never assigned, reported -1 */
-        dist[c] = goal ? 0 : bad ? -2 : -1;
-        any |= goal;
-        if (!succ)
-            continue;
-        uint32_t *row = succ + c * (uint64_t)nj;
-        if (bad) {
-            for (int a = 0; a < nj; a++)
-                row[a] = (uint32_t)c;
-            continue;
-        }
-        successors(n, nj, mv, pw, q, row);
-    }
-    if (!any) {
-        free(mv);
-        return COV_ORACLE_NO_SUCCESS;
-    }
-    /* the sweeps of cov_oracle_table: dist[c] = k when a successor has k - 1
-     * (the successors from the workspace, or computed again each sweep) */
-    uint32_t local[COV_MAX_JOINT];
-    int k = 0, changed = 1;
-    while (changed && k < INT16_MAX - 1) {
-        changed = 0;
-        k++;
-        for (uint64_t c = 0; c < nstates; c++) {
-            if (dist[c] != -1)
-                continue;
-            const uint32_t *row = succ + c * (uint64_t)nj;
-            if (!succ) {
-                uint32_t q[COV_MAX_DRONES], rest = (uint32_t)c;
-                for (int i = 0; i < n; i++) {
-                    q[i] = rest % P;
-                    rest /= P;
-                }
-                successors(n, nj, mv, pw, q, local);
-                row = local;
-            }
-            for (int a = 0; a < nj; a++) {
-                if (dist[row[a]] == k - 1) {
-                    dist[c] = (int16_t)k;
-                    changed = 1;
-                    break;
-                }
-            }
-        }
-    }
     for (uint64_t c = 0; c < nstates; c++)
-        if (dist[c] == -2)
-            dist[c] = -1;
-    free(mv);
-    return k - 1;
+        dist[c] = -1;
+    const int n = w->n;
+    const uint64_t P = (uint64_t)w->nx * (uint64_t)w->ny * (uint64_t)(w->nz - 1);
+    for (int64_t s = 0; s < nsets; s++) {
+        uint32_t q[COV_MAX_DRONES];
+        int c[COV_MAX_DRONES] = {0};
+        for (int i = 0; i < n; i++)
+            q[i] = sets[s * n + i];
+        for (int i = 0;;) {
+            uint64_t code = 0;
+            for (int d = n - 1; d >= 0; d--)
+                code = code * P + q[d];
+            dist[code] = 0;
+            /* the next permutation (Heap's algorithm, iterative) */
+            while (i < n && c[i] >= i) {
+                c[i] = 0;
+                i++;
+            }
+            if (i >= n)
+                break;
+            const int j = i % 2 ? c[i] : 0;
+            const uint32_t t = q[j];
+            q[j] = q[i];
+            q[i] = t;
+            c[i]++;
+            i = 0;
+        }
+    }
+}
+
+static int table_init(cov_optimal *o, const cov_world *w, uint64_t n, cov_error *e)
+{
+    o->mode = COV_OPTIMAL_TABLE;
+    o->nstates = n;
+    o->dist = malloc(n * sizeof *o->dist);
+    uint64_t *ws = malloc(2 * COV_ORACLE_BW_WORDS(n) * sizeof *ws);
+    if (!o->dist || !ws) {
+        free(ws);
+        cov_optimal_free(o);
+        cov_error_fail(e, "oracle: out of memory for %llu states", (unsigned long long)n);
+        return -1;
+    }
+    if (o->sets_status == COV_SETS_ALL) {
+        seed_goals(w, o->sets, o->nsets, o->dist, n);
+        o->status = cov_oracle_table_bw_from(w, o->dist, n, ws);
+    } else if (o->sets_status == COV_SETS_NONE) {
+        for (uint64_t c = 0; c < n; c++)
+            o->dist[c] = -1;
+        o->status = COV_ORACLE_NO_SUCCESS;
+    } else {
+        o->status = cov_oracle_table_bw(w, o->dist, n, ws);
+    }
+    free(ws);
+    return 0;
 }
 
 int cov_optimal_init(cov_optimal *o, const cov_world *w, cov_error *e)
 {
     memset(o, 0, sizeof *o);
     o->w = w;
-    uint64_t joint = (uint64_t)cov_joint_count(w->n);
-    uint64_t n = cov_oracle_states(w, COV_OPTIMAL_BFS_STATES);
-    if (n == 0) {
-        o->status = COV_ORACLE_TOO_LARGE;
-        return 0;
-    }
-    o->nstates = n;
-    if (n * joint <= COV_OPTIMAL_TABLE_WORK) {
-        o->dist = malloc(n * sizeof *o->dist);
-        if (!o->dist) {
-            cov_error_fail(e, "oracle: out of memory for %llu states", (unsigned long long)n);
-            return -1;
-        }
-        /* successor codes once, when they fit COV_OPTIMAL_SUCC_BYTES: the
-         * same table, faster */
-        uint32_t *succ = n * joint * sizeof(uint32_t) <= COV_OPTIMAL_SUCC_BYTES
-                             ? malloc(n * joint * sizeof(uint32_t))
-                             : NULL;
-        o->status = cov_optimal_table_fast(w, o->dist, n, succ);
-        free(succ);
-        return 0;
-    }
-    if (w->n >= 4)
-        return bound_init(o, w, n, e);
-    o->queue = malloc(n * sizeof *o->queue);
-    o->seen = malloc(((n + 63) / 64) * sizeof *o->seen);
-    if (!o->queue || !o->seen) {
-        cov_optimal_free(o);
-        cov_error_fail(e, "oracle: out of memory for %llu states", (unsigned long long)n);
+    o->lb = malloc(sizeof *o->lb);
+    if (!o->lb) {
+        cov_error_fail(e, "oracle: out of memory");
         return -1;
     }
-    o->status = cov_any_success(w) == 0 ? COV_ORACLE_NO_SUCCESS : 0;
+    cov_lb_init(o->lb, w);
+    if (sets_init(o, w, e)) {
+        cov_optimal_free(o);
+        return -1;
+    }
+    /* no success state: the exact cover search found none, or more field
+     * cells need drones of their own than there are drones */
+    const int none = o->sets_status == COV_SETS_NONE || cov_lb_separated(o->lb);
+    const uint64_t n = table_states(w);
+    if (n) {
+        if (none)
+            o->sets_status = COV_SETS_NONE;
+        return table_init(o, w, n, e);
+    }
+    o->bound = 1;
+    if (o->sets_status == COV_SETS_ALL && !none) {
+        o->mode = COV_OPTIMAL_SEARCH;
+        if (cov_search_init(&o->search, w, o->lb, o->sets, o->nsets, COV_OPTIMAL_EXPANSIONS, e)) {
+            cov_optimal_free(o);
+            return -1;
+        }
+        o->status = 0;
+        return 0;
+    }
+    o->mode = COV_OPTIMAL_BOUND;
+    o->status = none ? COV_ORACLE_NO_SUCCESS : 0;
     return 0;
+}
+
+int cov_optimal_get(cov_optimal *o, const cov_state *s, int *exact)
+{
+    int ex = 1, v;
+    if (o->status < 0) {
+        v = o->status;
+    } else if (o->mode == COV_OPTIMAL_TABLE) {
+        v = o->dist[cov_state_encode(o->w, s)];
+        v = v >= 0 ? v : COV_ORACLE_UNREACHABLE;
+    } else if (o->mode == COV_OPTIMAL_SEARCH) {
+        v = cov_search_run(&o->search, s, &ex);
+    } else if (cov_is_success(o->w, s)) {
+        v = 0;
+    } else {
+        /* not a success: at least one step */
+        v = cov_lb_eval(o->lb, s->p, 0);
+        v = v > 1 ? v : 1;
+        ex = 0;
+    }
+    if (exact)
+        *exact = ex;
+    return v;
 }
 
 int cov_optimal_of(cov_optimal *o, const cov_state *s)
 {
-    if (o->status < 0)
-        return o->status;
-    if (o->dist) {
-        int d = o->dist[cov_state_encode(o->w, s)];
-        return d >= 0 ? d : COV_ORACLE_UNREACHABLE;
-    }
-    if (o->bound)
-        return bound_of(o, s);
-    return cov_oracle_bfs(o->w, s, o->queue, o->seen, o->nstates);
+    return cov_optimal_get(o, s, NULL);
 }
 
 void cov_optimal_free(cov_optimal *o)
 {
     free(o->dist);
-    free(o->queue);
-    free(o->seen);
-    free(o->succ);
-    o->succ = NULL;
-    o->nsucc = 0;
+    free(o->lb);
+    free(o->sets);
+    cov_search_free(&o->search);
     o->dist = NULL;
-    o->queue = NULL;
-    o->seen = NULL;
+    o->lb = NULL;
+    o->sets = NULL;
+    o->nsets = 0;
+}
+
+int cov_optimal_coverable(const cov_world *w, cov_error *e)
+{
+    cov_lb *lb = malloc(sizeof *lb);
+    if (!lb) {
+        cov_error_fail(e, "oracle: out of memory");
+        return -1;
+    }
+    cov_lb_init(lb, w);
+    const int separated = cov_lb_separated(lb);
+    free(lb);
+    if (separated)
+        return COV_ORACLE_NO_SUCCESS;
+    int64_t count;
+    const int rc = cov_success_sets(w, NULL, 0, COV_OPTIMAL_SETS_BUDGET, &count);
+    if (rc == COV_SETS_NONE)
+        return COV_ORACLE_NO_SUCCESS;
+    if (rc != COV_SETS_BUDGET || !table_states(w))
+        return 0; /* one found; or not known, and no table to say more */
+    /* the table's own scan decides */
+    cov_optimal o;
+    if (cov_optimal_init(&o, w, e))
+        return -1;
+    const int none = o.status == COV_ORACLE_NO_SUCCESS;
+    cov_optimal_free(&o);
+    return none ? COV_ORACLE_NO_SUCCESS : 0;
+}
+
+int cov_optimal_kinds(const cov_config *c, const cov_state *start, const char *ok,
+                      const int *optimal, int *tables, int *exact, int *bounds, cov_error *e)
+{
+    *tables = 1;
+    *exact = *bounds = 0;
+    const int phases = c->change_episode >= 0 ? 2 : 1;
+    cov_world *w[2] = {NULL, NULL};
+    cov_optimal o[2];
+    int have[2] = {0, 0}, rc = 0;
+    memset(o, 0, sizeof o);
+    for (int p = 0; p < phases && rc == 0; p++) {
+        w[p] = malloc(sizeof *w[p]);
+        if (!w[p]) {
+            cov_error_fail(e, "out of memory");
+            rc = -1;
+        } else if (cov_config_world(c, p, w[p], e)) {
+            rc = -1;
+        } else if (cov_optimal_mode_of(w[p]) != COV_OPTIMAL_TABLE) {
+            *tables = 0;
+            rc = cov_optimal_init(&o[p], w[p], e);
+            have[p] = rc == 0;
+        }
+    }
+    for (int k = 0; k < c->episodes && rc == 0 && !*tables; k++) {
+        if (!ok[k] || optimal[k] < 0)
+            continue;
+        const int p = cov_config_phase_at(c, k);
+        int ex = 1;
+        if (have[p] && cov_optimal_get(&o[p], &start[k], &ex) < 0)
+            continue;
+        *exact += ex;
+        *bounds += !ex;
+    }
+    for (int p = 0; p < 2; p++) {
+        if (have[p])
+            cov_optimal_free(&o[p]);
+        free(w[p]);
+    }
+    return rc;
+}
+
+void cov_optimal_summary(FILE *f, int tables, int exact, int bounds)
+{
+    if (tables)
+        return;
+    fprintf(f, "optimal: %s\n", bounds == 0 ? "exact" : exact == 0 ? "lower_bound" : "mixed");
+    fprintf(f, "optimal_lower_bounds: %d\n", bounds);
 }
 
 /* ---- the table's cache file ---- */
@@ -359,9 +387,8 @@ int cov_optimal_init_cached(cov_optimal *o, const cov_world *w, const char *cach
 {
     if (cached)
         *cached = 0;
-    uint64_t joint = (uint64_t)cov_joint_count(w->n);
-    uint64_t n = cache_dir ? cov_oracle_states(w, COV_OPTIMAL_BFS_STATES) : 0;
-    if (!cache_dir || n == 0 || n * joint > COV_OPTIMAL_TABLE_WORK)
+    const uint64_t n = cache_dir ? table_states(w) : 0;
+    if (!n)
         return cov_optimal_init(o, w, e);
     unsigned char id[ORACLE_ID_MAX];
     size_t idlen = world_id(w, id);
@@ -370,6 +397,7 @@ int cov_optimal_init_cached(cov_optimal *o, const cov_world *w, const char *cach
              (unsigned long long)fnv64(id, idlen));
     memset(o, 0, sizeof *o);
     o->w = w;
+    o->mode = COV_OPTIMAL_TABLE;
     o->nstates = n;
     o->dist = malloc(n * sizeof *o->dist);
     if (!o->dist) {

@@ -127,8 +127,33 @@ void cov_runlog_free(cov_runlog *r)
 {
     free(r->ratio);
     free(r->seen);
+    free(r->start);
+    free(r->start_ok);
+    free(r->optimal);
+    r->optimal = NULL;
     r->ratio = NULL;
     r->seen = NULL;
+    r->start = NULL;
+    r->start_ok = NULL;
+}
+
+int cov_episode_start(const cov_config *c, const cov_episode_t *m, cov_state *s)
+{
+    memset(s, 0, sizeof *s);
+    if (m->n_drones != c->drones || m->episode < 0 || m->episode >= c->episodes ||
+        m->phase != cov_config_phase_at(c, m->episode))
+        return 0;
+    for (int i = 0; i < c->drones; i++) {
+        if (m->start_x[i] < 0 || m->start_x[i] >= c->nx || m->start_y[i] < 0 ||
+            m->start_y[i] >= c->ny || m->start_z[i] < 1 || m->start_z[i] >= c->nz)
+            return 0;
+        s->p[i] = (cov_pos){(uint8_t)m->start_x[i], (uint8_t)m->start_y[i],
+                            (uint8_t)m->start_z[i]};
+        for (int j = 0; j < i; j++)
+            if (cov_same_pos(s->p[j], s->p[i]))
+                return 0;
+    }
+    return 1;
 }
 
 int cov_runlog_init(cov_runlog *r, const cov_config *c)
@@ -140,12 +165,17 @@ int cov_runlog_init(cov_runlog *r, const cov_config *c)
     }
     r->ratio = malloc((size_t)c->episodes * sizeof *r->ratio);
     r->seen = calloc((size_t)c->episodes, 1);
-    if (!r->ratio || !r->seen) {
+    r->start = calloc((size_t)c->episodes, sizeof *r->start);
+    r->start_ok = calloc((size_t)c->episodes, 1);
+    r->optimal = malloc((size_t)c->episodes * sizeof *r->optimal);
+    if (!r->ratio || !r->seen || !r->start || !r->start_ok || !r->optimal) {
         cov_runlog_free(r);
         return -1;
     }
-    for (int k = 0; k < c->episodes; k++)
+    for (int k = 0; k < c->episodes; k++) {
         r->ratio[k] = NAN;
+        r->optimal[k] = -1;
+    }
     return 0;
 }
 
@@ -166,6 +196,9 @@ int cov_runlog_add(cov_runlog *r, const cov_config *c, const char *path, int64_t
                     r->seen[m.episode] = 1;
                     r->ratio[m.episode] =
                         m.optimal_steps > 0 ? (double)m.steps / m.optimal_steps : NAN;
+                    r->start_ok[m.episode] =
+                        (char)cov_episode_start(c, &m, &r->start[m.episode]);
+                    r->optimal[m.episode] = m.optimal_steps;
                     r->episodes++;
                     r->steps += m.steps;
                 }

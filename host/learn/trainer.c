@@ -33,6 +33,7 @@ typedef struct trainer {
     uint64_t run_steps;
     double *ratio;         /* steps / optimal per episode, NaN unknown */
     int *len;              /* steps per episode */
+    signed char *kind;     /* its optimum: 0 exact, 1 a lower bound, -1 unknown */
     char log_path[COV_PATH_MAX + 32], ckpt_path[COV_PATH_MAX + 32];
     char part_path[COV_PATH_MAX + 48]; /* the joined log of a resumed run, until its rename */
     int in_place;          /* resumed in the folder of its checkpoint */
@@ -106,6 +107,7 @@ static int train_episode(trainer *t, cov_error *e)
     /* an episode that did not reach the goal has no steps/optimal below any
      * threshold: +inf, so that it counts against convergence */
     t->ratio[episode] = !E->success ? INFINITY : E->optimal > 0 ? (double)E->t / E->optimal : NAN;
+    t->kind[episode] = (signed char)(E->optimal >= 0 ? !E->optimal_exact : -1);
     if (t->o->check_replicas && check_replicas(t, episode, e))
         return -1;
     const cov_world *w = E->w;
@@ -152,6 +154,13 @@ static int carry_log(trainer *t, const char *path, int first, int copy, int *run
                     t->len[m.episode] = m.steps;
                     t->ratio[m.episode] =
                         m.optimal_steps > 0 ? (double)m.steps / m.optimal_steps : NAN;
+                    /* whether its optimum is exact: the oracle's, again */
+                    cov_state s0;
+                    int ex;
+                    t->kind[m.episode] = -1;
+                    if (m.optimal_steps >= 0 && cov_episode_start(t->c, &m, &s0) &&
+                        cov_optimal_get(&t->E.P.opt[m.phase], &s0, &ex) >= 0)
+                        t->kind[m.episode] = (signed char)!ex;
                 }
                 cov_episode_t_decode_cleanup(&m);
             }
@@ -321,7 +330,7 @@ static int eval_episode(void *ctx, int k, const cov_state *start, const cov_stat
     const int ok = steps > 0;
     cov_episode_info info = {k, x->ph, ok ? steps : x->w->max_steps, opt, ok,
                              ok ? COV_REWARD_SUCCESS * t->c->drones : 0.0, t->ag[0].steps, 0, 0,
-                             *start, *final};
+                             *start, *final, -1};
     cov_sink sk = {log_sink, t->log, t->o->run_id};
     return cov_emit_episode(&sk, t->c, x->w, &info, k, e);
 }
@@ -375,20 +384,25 @@ int cov_train(const cov_config *c, const cov_train_opts *o, cov_train_result *re
     T.ag = calloc((size_t)c->drones, sizeof(cov_agent));
     T.ratio = malloc((size_t)c->episodes * sizeof(double));
     T.len = calloc((size_t)c->episodes, sizeof(int));
-    if (!T.ag || !T.ratio || !T.len) {
+    T.kind = malloc((size_t)c->episodes);
+    if (!T.ag || !T.ratio || !T.len || !T.kind) {
         cov_error_fail(e, "out of memory");
         goto done;
     }
-    for (int k = 0; k < c->episodes; k++)
+    for (int k = 0; k < c->episodes; k++) {
         T.ratio[k] = NAN;
+        T.kind[k] = -1;
+    }
     /* the oracle's cache: next to the other runs, when its table is costly */
     char cache[COV_PATH_MAX + 8];
     const char *cache_dir = NULL;
     {
-        uint64_t joint = (uint64_t)cov_joint_count(c->drones), cells = 1;
-        for (int d = 0; d < c->drones; d++)
-            cells *= (uint64_t)c->nx * (uint64_t)c->ny * (uint64_t)(c->nz - 1);
-        if (cells * joint > COV_ORACLE_CACHE_WORK && !(o->oracle_cache && !o->oracle_cache[0])) {
+        /* the table's states (0: no table) */
+        uint64_t states = 1, P = (uint64_t)c->nx * (uint64_t)c->ny * (uint64_t)(c->nz - 1);
+        for (int d = 0; d < c->drones && states; d++)
+            states = states <= COV_OPTIMAL_TABLE_STATES / P ? states * P : 0;
+        if (states * (uint64_t)c->drones > COV_ORACLE_CACHE_WORK &&
+            !(o->oracle_cache && !o->oracle_cache[0])) {
             if (o->oracle_cache) {
                 snprintf(cache, sizeof cache, "%s", o->oracle_cache);
             } else {
@@ -521,7 +535,13 @@ int cov_train(const cov_config *c, const cov_train_opts *o, cov_train_result *re
     res->lp_solves = T.ag[0].lp_solves;
     res->lp_failures = T.ag[0].lp_failures;
     res->oracle_cached = cached;
-    res->oracle_bound = T.E.P.opt[0].bound;
+    res->oracle_tables = 1;
+    for (int p = 0; p < T.E.P.count; p++)
+        res->oracle_tables &= T.E.P.opt[p].mode == COV_OPTIMAL_TABLE;
+    for (int k = 0; k < c->episodes; k++) {
+        res->optimal_exact += T.kind[k] == 0;
+        res->optimal_bounds += T.kind[k] == 1;
+    }
     {
         int changes = c->change_episode >= 0 && c->change_episode < c->episodes;
         int hi0 = changes ? c->change_episode : c->episodes;
@@ -553,5 +573,6 @@ done:
     free(T.ag);
     free(T.ratio);
     free(T.len);
+    free(T.kind);
     return rc;
 }

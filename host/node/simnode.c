@@ -391,7 +391,7 @@ static void restore(cov_simnode *S)
                                   (uint8_t)m.start_z[i]};
         E->r[i] = m.reward[i];
     }
-    E->optimal = cov_optimal_of(&E->P.opt[E->ph], &E->start);
+    E->optimal = cov_optimal_get(&E->P.opt[E->ph], &E->start, &E->optimal_exact);
     E->prev_joint = m.prev_joint;
     E->success = m.terminal != 0;
     E->truncated = m.truncated != 0;

@@ -125,55 +125,6 @@ int cov_oracle_table(const cov_world *w, int16_t *dist, uint64_t nstates)
     return k - 1;
 }
 
-int cov_oracle_table_ws(const cov_world *w, int16_t *dist, uint64_t nstates, uint32_t *succ)
-{
-    if (cov_oracle_states(w, nstates) != nstates || nstates > UINT32_MAX)
-        return COV_ORACLE_TOO_LARGE;
-    const int nj = cov_joint_count(w->n);
-    int any = 0;
-    for (uint64_t c = 0; c < nstates; c++) {
-        cov_state s;
-        cov_state_decode(w, (uint32_t)c, &s);
-        int bad = cov_state_invalid(w, &s);
-        int goal = !bad && cov_is_success(w, &s);
-        dist[c] = goal ? 0 : -1;
-        any |= goal;
-        uint32_t *row = succ + c * (uint64_t)nj;
-        for (int a = 0; a < nj; a++) {
-            if (bad) {
-                row[a] = (uint32_t)c; /* never assigned: its own distance is -1 */
-                continue;
-            }
-            uint8_t act[COV_MAX_DRONES];
-            cov_state t = s;
-            cov_joint_decode(w->n, a, act);
-            cov_step(w, &t, act);
-            row[a] = cov_state_encode(w, &t);
-        }
-    }
-    if (!any)
-        return COV_ORACLE_NO_SUCCESS;
-    /* the sweeps of cov_oracle_table, on the successor codes */
-    int k = 0, changed = 1;
-    while (changed && k < INT16_MAX - 1) {
-        changed = 0;
-        k++;
-        for (uint64_t c = 0; c < nstates; c++) {
-            if (dist[c] >= 0)
-                continue;
-            const uint32_t *row = succ + c * (uint64_t)nj;
-            for (int a = 0; a < nj; a++) {
-                if (dist[row[a]] == k - 1) {
-                    dist[c] = (int16_t)k;
-                    changed = 1;
-                    break;
-                }
-            }
-        }
-    }
-    return k - 1;
-}
-
 /* ---- the table by a backward search ----
  *
  * The joint step is n single moves in a row (drone 0 first), each applied to

@@ -644,43 +644,232 @@ static void test_checkpoint_method(void **st)
     assert_int_equal(r.episodes, 20);
 }
 
-/* The oracle's fast table (successors from single moves) equals the sim
- * core's (cov_step per joint action), distance for distance: 2 drones at
- * two fields of view, 3 drones, 4 drones, fields with and without a
- * success state (small grids: the successors of 3 and 4 drones take 12
- * and 21 MB). */
-static void test_oracle_fast_table(void **st)
+/* The host's oracle in table mode equals the sim core's forward table
+ * (cov_oracle_table), distance for distance: 2 drones at two fields of view,
+ * 3 drones, 4 drones, fields with and without a success state. */
+static void test_oracle_table_mode(void **st)
 {
     (void)st;
     static const struct { int nx, ny, nz, n; double fov; int full; } W[] = {
         {7, 7, 4, 2, 30.0, 0}, {7, 7, 4, 2, 45.0, 0}, {4, 3, 3, 3, 30.0, 1},
-        {2, 2, 3, 4, 30.0, 1}, {4, 4, 3, 2, 30.0, 1}};
+        {2, 2, 3, 4, 30.0, 1}, {4, 4, 3, 2, 30.0, 1}, {3, 3, 2, 3, 30.0, 0}};
     cov_world *w = malloc(sizeof *w);
+    int none = 0;
     for (size_t k = 0; k < sizeof W / sizeof W[0]; k++) {
+        if (W[k].n > COV_MAX_DRONES)
+            continue;
         uint8_t foi[COV_MAX_X * COV_MAX_Y] = {0};
         for (int c = 0; c < W[k].nx * W[k].ny; c++)
             foi[c] = W[k].full ? 1 : (uint8_t)(c % 5 == 1 || c == 17 || c == 18);
         assert_int_equal(cov_world_init(w, W[k].nx, W[k].ny, W[k].nz, W[k].n, W[k].fov, foi, 50),
                          COV_OK);
         uint64_t n = cov_oracle_states(w, 40000000ull);
-        uint64_t nj = (uint64_t)cov_joint_count(W[k].n);
-        int16_t *a = malloc(n * sizeof *a), *b = malloc(n * sizeof *b);
-        uint32_t *succ = malloc(n * nj * sizeof *succ);
-        assert_true(a && b && succ);
-        int sa = cov_oracle_table_ws(w, a, n, succ), sb = cov_optimal_table_fast(w, b, n, succ);
-        assert_int_equal(sa, sb);
-        if (sa >= 0)
-            assert_memory_equal(a, b, n * sizeof *a);
-        /* without a workspace */
-        memset(b, 0x55, n * sizeof *b);
-        assert_int_equal(cov_optimal_table_fast(w, b, n, NULL), sa);
-        if (sa >= 0)
-            assert_memory_equal(a, b, n * sizeof *a);
+        int16_t *a = malloc(n * sizeof *a);
+        assert_non_null(a);
+        const int sa = cov_oracle_table(w, a, n);
+        cov_optimal o;
+        cov_error e;
+        assert_int_equal(cov_optimal_init(&o, w, &e), 0);
+        assert_int_equal(o.mode, COV_OPTIMAL_TABLE);
+        assert_int_equal(o.bound, 0);
+        assert_int_equal(o.status, sa);
+        none += sa == COV_ORACLE_NO_SUCCESS;
+        assert_int_equal(o.nstates, n);
+        if (sa >= 0) {
+            assert_memory_equal(a, o.dist, n * sizeof *a);
+            for (uint64_t c = 0; c < n; c += 7) {
+                cov_state s;
+                cov_state_decode(w, (uint32_t)c, &s);
+                if (cov_state_invalid(w, &s))
+                    continue;
+                int ex = -1;
+                const int v = cov_optimal_get(&o, &s, &ex);
+                assert_int_equal(ex, 1);
+                assert_int_equal(v, a[c] >= 0 ? a[c] : COV_ORACLE_UNREACHABLE);
+            }
+        }
+        cov_optimal_free(&o);
         free(a);
-        free(b);
-        free(succ);
     }
+    assert_true(none >= 1);
     free(w);
+}
+
+/* Small worlds for the search: random grids, fields and cameras, 1 to 3
+ * drones (4 on 8 cells), crowded ones where drones block each other. */
+static int search_world(cov_world *w, int k)
+{
+    static const struct { int nx, ny, nz, n; double fov; } F[] = {
+        {7, 7, 4, 2, 30.0}, {7, 7, 4, 2, 45.0}, {2, 2, 2, 3, 30.0}, {3, 1, 3, 3, 30.0},
+        {2, 2, 3, 3, 45.0}, {4, 3, 3, 3, 30.0}, {2, 2, 3, 4, 30.0}, {5, 4, 3, 3, 45.0}};
+    static const double fovs[3] = {30.0, 45.0, 60.0};
+    cov_rng r;
+    cov_rng_seed(&r, 77u + (uint64_t)k, 5);
+    int nx, ny, nz, n;
+    double fov;
+    if (k < (int)(sizeof F / sizeof F[0])) {
+        nx = F[k].nx, ny = F[k].ny, nz = F[k].nz, n = F[k].n, fov = F[k].fov;
+    } else {
+        nx = 1 + (int)cov_rng_below(&r, 5);
+        ny = 1 + (int)cov_rng_below(&r, 5);
+        nz = 2 + (int)cov_rng_below(&r, 3);
+        n = 1 + (int)cov_rng_below(&r, 3);
+        fov = fovs[cov_rng_below(&r, 3)];
+    }
+    if (n > COV_MAX_DRONES || n > nx * ny * (nz - 1))
+        return 0;
+    uint8_t foi[COV_MAX_X * COV_MAX_Y] = {0};
+    const int dens = 15 + (int)cov_rng_below(&r, 50);
+    int any = 0;
+    for (int c = 0; c < nx * ny; c++)
+        any |= foi[c] = (int)cov_rng_below(&r, 100) < dens;
+    if (!any)
+        foi[0] = 1;
+    assert_int_equal(cov_world_init(w, nx, ny, nz, n, fov, foi, 50), COV_OK);
+    return 1;
+}
+
+/* The search per start (A* one drone's move at a time) equals the exact
+ * table from every state of many small worlds, with the goal bound and
+ * with the cell bound alone as heuristic; every heuristic is admissible
+ * and the goal bound is at least the cell bound; with a budget of one
+ * expansion a value said to be exact is, and one said to be a bound is
+ * one. */
+static void test_oracle_search_exact(void **st)
+{
+    (void)st;
+    cov_world *w = malloc(sizeof *w);
+    cov_lb *lb = malloc(sizeof *lb);
+    uint32_t *sets = malloc(4096 * COV_MAX_DRONES * sizeof *sets);
+    assert_true(w && lb && sets);
+    long checked = 0, cut = 0, cut_exact = 0, worlds = 0;
+    for (int k = 0; k < 40; k++) {
+        if (!search_world(w, k))
+            continue;
+        const uint64_t n = cov_oracle_states(w, 1u << 20);
+        if (!n)
+            continue;
+        int16_t *d = malloc(n * sizeof *d);
+        uint64_t *ws = malloc(2 * COV_ORACLE_BW_WORDS(n) * sizeof *ws);
+        assert_true(d && ws);
+        const int top = cov_oracle_table_bw(w, d, n, ws);
+        free(ws);
+        int64_t nsets;
+        const int rc = cov_success_sets(w, sets, 4096, 100000000, &nsets);
+        assert_int_equal(rc, top >= 0 ? COV_SETS_ALL : COV_SETS_NONE);
+        if (top < 0) {
+            free(d);
+            continue;
+        }
+        worlds++;
+        cov_lb_init(lb, w);
+        cov_search full, plain, tiny;
+        cov_error e;
+        assert_int_equal(cov_search_init(&full, w, lb, sets, nsets, 1000000, &e), 0);
+        assert_int_equal(cov_search_init(&plain, w, lb, NULL, 0, 1000000, &e), 0);
+        assert_int_equal(cov_search_init(&tiny, w, lb, sets, nsets, 1, &e), 0);
+        /* every state, or a stride through the larger spaces */
+        const uint64_t stride = n / 3000 + 1;
+        for (uint64_t c = 0; c < n; c += stride) {
+            cov_state s;
+            cov_state_decode(w, (uint32_t)c, &s);
+            if (cov_state_invalid(w, &s))
+                continue;
+            const int want = d[c] >= 0 ? d[c] : COV_ORACLE_UNREACHABLE;
+            int ex;
+            assert_int_equal(cov_search_run(&full, &s, &ex), want);
+            assert_int_equal(ex, 1);
+            if (c % (7 * stride) == 0) { /* the weak heuristic expands more */
+                assert_int_equal(cov_search_run(&plain, &s, &ex), want);
+                assert_int_equal(ex, 1);
+            }
+            if (d[c] >= 0) {
+                const int hc = cov_lb_eval(lb, s.p, 0);
+                const int hg = cov_goal_bound(w, sets, nsets, s.p, 0);
+                assert_true(hc <= d[c]);
+                assert_true(hg <= d[c]);
+                assert_true(hc <= hg);
+                const int v = cov_search_run(&tiny, &s, &ex);
+                if (ex) {
+                    assert_int_equal(v, d[c]);
+                    cut_exact++;
+                } else {
+                    assert_true(v >= hg && v <= d[c]);
+                    cut++;
+                }
+            }
+            checked++;
+        }
+        cov_search_free(&full);
+        cov_search_free(&plain);
+        cov_search_free(&tiny);
+        free(d);
+    }
+    assert_true(worlds >= 10);
+    assert_true(checked > 10000);
+    assert_true(cut > 0 && cut_exact > 0); /* the budget of 1 cut some searches, not all */
+    free(sets);
+    free(lb);
+    free(w);
+}
+
+/* The mode each world gets: a table where the states fit, the search where
+ * the success sets are few (4 drones on 6x6x3: every start exact), the
+ * bound where they are not (3 drones on 16x16x8, a field one drone sees:
+ * the others anywhere). */
+static void test_oracle_modes(void **st)
+{
+    (void)st;
+    cov_error e;
+    cov_phases P;
+    load("exp1-baseline", "2", NULL);
+    assert_int_equal(cov_phases_init(&P, &C, 1, &e), 0);
+    assert_int_equal(P.opt[0].mode, COV_OPTIMAL_TABLE);
+    assert_int_equal(cov_optimal_mode_of(P.world[0]), COV_OPTIMAL_TABLE);
+    cov_phases_fini(&P);
+#if COV_MAX_DRONES >= 4 && COV_MAX_X >= 16 && COV_MAX_Y >= 16 && COV_MAX_Z >= 8
+    load_kv("exp7-four-drones", (const char *const[]){"experiment.episodes", "2", NULL});
+    assert_int_equal(cov_phases_init(&P, &C, 1, &e), 0);
+    cov_optimal *o = &P.opt[0];
+    assert_int_equal(o->mode, COV_OPTIMAL_SEARCH);
+    assert_int_equal(cov_optimal_mode_of(P.world[0]), COV_OPTIMAL_SEARCH);
+    assert_int_equal(o->bound, 1);
+    assert_true(o->nsets == 1); /* foi-full4: one tiling by four 3x3 footprints */
+    cov_rng r;
+    cov_rng_seed(&r, 9, COV_STREAM_STARTS);
+    for (int k = 0; k < 300; k++) {
+        cov_state s;
+        cov_reset(P.world[0], &s, &r);
+        int ex;
+        const int v = cov_optimal_get(o, &s, &ex);
+        assert_int_equal(ex, 1);
+        /* at least the bound of before (the least over the success states
+         * of the largest L1 distance of a drone) */
+        assert_true(v >= cov_goal_bound(P.world[0], o->sets, o->nsets, s.p, 0));
+        assert_true(o->search.expanded <= COV_OPTIMAL_EXPANSIONS);
+    }
+    cov_phases_fini(&P);
+    /* 3 drones on 16 x 16 x 8 and foi-0 (2 drones cover it) */
+    load_kv("exp1-baseline", (const char *const[]){"experiment.episodes", "2", "world.drones",
+                                                   "3", "world.size_x", "16", "world.size_y",
+                                                   "16", "world.size_z", "8", NULL});
+    assert_int_equal(cov_phases_init(&P, &C, 1, &e), 0);
+    o = &P.opt[0];
+    assert_int_equal(o->mode, COV_OPTIMAL_BOUND);
+    assert_int_equal(o->sets_status, COV_SETS_MORE);
+    assert_int_equal(o->status, 0);
+    cov_rng_seed(&r, 9, COV_STREAM_STARTS);
+    for (int k = 0; k < 300; k++) {
+        cov_state s;
+        cov_reset(P.world[0], &s, &r);
+        int ex;
+        const int v = cov_optimal_get(o, &s, &ex);
+        assert_int_equal(ex, 0);
+        const int h = cov_lb_eval(o->lb, s.p, 0);
+        assert_int_equal(v, h > 1 ? h : 1); /* not a success: one step at least */
+    }
+    cov_phases_fini(&P);
+#endif
 }
 
 /* The oracle's table cache: a table read back equals the one computed, a
@@ -750,8 +939,9 @@ static void test_oracle_cache_file(void **st)
     free(w);
 }
 
-/* covtrain with 3 drones keeps the oracle's table next to its runs (the
- * out folder's parent): the second run reads it and logs the same bytes. */
+/* covtrain with 3 drones on 7x7x4 keeps the oracle's table next to its runs
+ * (the out folder's parent): the second run reads it and logs the same
+ * bytes. */
 static void test_oracle_cache_runs(void **st)
 {
     (void)st;
@@ -760,7 +950,9 @@ static void test_oracle_cache_runs(void **st)
 #endif
     load_kv("exp6-three-drones", (const char *const[]){"experiment.episodes", "3",
                                                        "world.max_steps", "40",
-                                                       "evaluation.starts", "4", NULL});
+                                                       "evaluation.starts", "4",
+                                                       "world.size_x", "7", "world.size_y", "7",
+                                                       "world.size_z", "4", NULL});
     char runs[600];
     snprintf(runs, sizeof runs, "%s/runs3", dir);
     assert_int_equal(mkdir(runs, 0755), 0);
@@ -867,22 +1059,57 @@ static void test_failed_episodes_do_not_converge(void **st)
 /* method = improved through the trainer: runs, a replica check passes, and
  * --check-replicas (every drone's agent) gives the same log as drone 0
  * alone. */
-/* 4 drones: the oracle is a lower bound, and the result says so. */
-static void test_four_drones_lower_bound(void **st)
+/* The run counts its episodes whose optimum is exact and those whose
+ * optimum is a lower bound, and summary.txt says so: the paper's table
+ * (nothing said, as before), 4 drones by the search (every one exact), 3
+ * drones on 16x16x8 by the bound (every one a bound). */
+static void test_optimal_kinds_counted(void **st)
 {
     (void)st;
-#if !COV_IMPROVED_MAX || COV_MAX_DRONES < 4
+    cov_train_result r;
+    load("exp1-baseline", "6", NULL);
+    train(sub("two"), NULL, &r);
+    assert_int_equal(r.oracle_tables, 1);
+    assert_int_equal(r.optimal_exact, 6);
+    assert_int_equal(r.optimal_bounds, 0);
+#if !COV_IMPROVED_MAX || COV_MAX_DRONES < 4 || COV_MAX_X < 16 || COV_MAX_Y < 16 || COV_MAX_Z < 8
     skip();
 #endif
-    load_kv("exp9-four-heldout", (const char *const[]){"experiment.episodes", "2",
+    load_kv("exp9-four-heldout", (const char *const[]){"experiment.episodes", "3",
                                                        "world.max_steps", "50",
                                                        "evaluation.starts", "3", NULL});
-    cov_train_result r;
     train(sub("four"), NULL, &r);
-    assert_int_equal(r.oracle_bound, 1);
-    load("exp1-baseline", "2", NULL);
-    train(sub("two"), NULL, &r);
-    assert_int_equal(r.oracle_bound, 0);
+    assert_int_equal(r.oracle_tables, 0);
+    assert_int_equal(r.optimal_exact, 3);
+    assert_int_equal(r.optimal_bounds, 0);
+    load_kv("exp6-three-drones",
+            (const char *const[]){"experiment.episodes", "4", "world.max_steps", "30",
+                                  "evaluation.starts", "3", "world.size_x", "16", "world.size_y",
+                                  "16", "world.size_z", "8", "world.field",
+                                  COV_SOURCE_DIR "/experiments/fields/foi-0.csv", NULL});
+    train(sub("bounded"), NULL, &r);
+    assert_int_equal(r.oracle_tables, 0);
+    assert_int_equal(r.optimal_exact, 0);
+    assert_int_equal(r.optimal_bounds, 4);
+    /* what summary.txt writes of them */
+    char text[256];
+    FILE *f = fmemopen(text, sizeof text, "w");
+    cov_optimal_summary(f, 0, 0, 4);
+    fclose(f);
+    assert_string_equal(text, "optimal: lower_bound\noptimal_lower_bounds: 4\n");
+    f = fmemopen(text, sizeof text, "w");
+    cov_optimal_summary(f, 0, 3, 0);
+    fclose(f);
+    assert_string_equal(text, "optimal: exact\noptimal_lower_bounds: 0\n");
+    f = fmemopen(text, sizeof text, "w");
+    cov_optimal_summary(f, 0, 3, 2);
+    fclose(f);
+    assert_string_equal(text, "optimal: mixed\noptimal_lower_bounds: 2\n");
+    f = fmemopen(text, sizeof text, "w");
+    fputs("-", f);
+    cov_optimal_summary(f, 1, 5, 0);
+    fclose(f);
+    assert_string_equal(text, "-");
 }
 
 static void test_improved_check_replicas(void **st)
@@ -927,7 +1154,9 @@ int main(void)
         cmocka_unit_test(test_log_contents),
         cmocka_unit_test(test_bad_checkpoints),
         cmocka_unit_test(test_checkpoint_method),
-        cmocka_unit_test(test_oracle_fast_table),
+        cmocka_unit_test(test_oracle_table_mode),
+        cmocka_unit_test(test_oracle_search_exact),
+        cmocka_unit_test(test_oracle_modes),
         cmocka_unit_test(test_oracle_cache_file),
         cmocka_unit_test(test_oracle_cache_runs),
         cmocka_unit_test(test_divergence_is_an_error),
@@ -935,7 +1164,7 @@ int main(void)
         cmocka_unit_test(test_convergence_metric),
         cmocka_unit_test(test_failed_episodes_do_not_converge),
         cmocka_unit_test(test_improved_check_replicas),
-        cmocka_unit_test(test_four_drones_lower_bound),
+        cmocka_unit_test(test_optimal_kinds_counted),
     };
     return cmocka_run_group_tests_name("train", tests, setup, teardown);
 }

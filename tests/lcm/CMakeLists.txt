@@ -5,7 +5,7 @@ target_link_libraries(covlogcmp PRIVATE cov_learn)
 add_executable(covfuzz covfuzz.c)
 target_link_libraries(covfuzz PRIVATE cov_node cov_lcmtypes cov_files)
 
-foreach(case equal improved loss fuzz inject replaylive resume_int resume_kill missing silent childdies killany sigint tworuns covrunkilled buses replay
+foreach(case equal improved oracle loss fuzz inject replaylive resume_int resume_kill missing silent childdies killany sigint tworuns covrunkilled buses replay
              lock exitcodes recorder_end)
   add_test(NAME lcm_${case}
     COMMAND sh ${PROJECT_SOURCE_DIR}/scripts/netns.sh

@@ -2,7 +2,7 @@
 # Integration tests of the multi-process system over UDP multicast, run by
 # ctest inside a private network namespace (netns.sh):
 #   lcm_tests.sh CASE BIN_DIR SOURCE_DIR
-# CASE: equal | improved | loss | fuzz | inject | missing | silent | childdies | sigint |
+# CASE: equal | improved | oracle | loss | fuzz | inject | missing | silent | childdies | sigint |
 #       tworuns | covrunkilled | buses | replay | java | ...
 set -u
 CASE=$1; BIN=$2; SRC=$3
@@ -106,6 +106,30 @@ improved)
   reference
   "$BIN/covrun" "$CFG" $SHORT --out "$W/mp" --quiet >"$W/out.txt" 2>&1 || { cat "$W/out.txt"; fail "covrun"; }
   same_as_reference "$W/mp"
+  ;;
+oracle)
+  # the oracles that are not a table: the simulator node computes the same
+  # optima as covtrain (the same logs, bit for bit) and covrun's summary
+  # counts the same lower bounds: 4 drones by the search per start (every
+  # optimum exact), 3 drones on 16x16x8 by the bound (every one a bound)
+  for k in four bound; do
+    if [ $k = four ]; then
+      C="$SRC/experiments/exp7-four-drones.ini"; A="--episodes 30"; want="optimal: exact"
+    else
+      C="$SRC/experiments/exp6-three-drones.ini"
+      A="--episodes 30 --set world.size_x=16 --set world.size_y=16 --set world.size_z=8"
+      A="$A --field $SRC/experiments/fields/foi-0.csv --set world.max_steps=200"
+      want="optimal: lower_bound"
+    fi
+    "$BIN/covtrain" "$C" $A --out "$W/ref-$k" --quiet >/dev/null || fail "covtrain ($k)"
+    "$BIN/covrun" "$C" $A --out "$W/mp-$k" --quiet >"$W/out.txt" 2>&1 || { cat "$W/out.txt"; fail "covrun ($k)"; }
+    "$TBIN/covlogcmp" "$W/ref-$k/log.lcm" "$W/mp-$k/log.lcm" || fail "logs differ from covtrain ($k)"
+    grep -qx "$want" "$W/ref-$k/summary.txt" || { cat "$W/ref-$k/summary.txt"; fail "covtrain's summary lacks '$want'"; }
+    for key in optimal: optimal_lower_bounds:; do
+      a=$(grep "^$key" "$W/ref-$k/summary.txt"); b=$(grep "^$key" "$W/mp-$k/summary.txt")
+      [ -n "$a" ] && [ "$a" = "$b" ] || fail "summary ($k): '$a' against '$b'"
+    done
+  done
   ;;
 loss)
   reference

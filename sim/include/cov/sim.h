@@ -191,10 +191,6 @@ int cov_oracle_bfs(const cov_world *w, const cov_state *start,
  * entries; invalid and unreachable states get -1. Returns the largest finite
  * distance, or a COV_ORACLE_* code. */
 int cov_oracle_table(const cov_world *w, int16_t *dist, uint64_t nstates);
-/* The same table, with a caller's workspace of nstates * 6^n successor
- * codes (computed once instead of once per sweep): the same distances,
- * faster. */
-int cov_oracle_table_ws(const cov_world *w, int16_t *dist, uint64_t nstates, uint32_t *succ);
 /* The same table by a backward search from the success states, one drone's
  * move at a time (oracle.c): the same distances, in time about n x 7 x the
  * states each sweep reaches instead of 6^n successors per state and sweep.

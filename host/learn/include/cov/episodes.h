@@ -37,6 +37,7 @@ typedef struct cov_episode_info {
     uint32_t lp_solves;
     uint32_t lp_failures;   /* of which the LP did not end COV_LP_OPTIMAL */
     cov_state start, final;
+    int optimal_exact;      /* 1: optimal is exact; 0: an admissible lower bound; -1 unknown */
 } cov_episode_info;
 
 /* The world side of a run, as the in-process trainer and the simulator node
@@ -51,6 +52,7 @@ typedef struct cov_episodes {
     const cov_world *w;
     cov_state s, start;        /* the state now, the start */
     int optimal;               /* the oracle's length of the start (or COV_ORACLE_*) */
+    int optimal_exact;         /* 1: exact; 0: a lower bound (cov_optimal_get) */
     int prev_joint;            /* the joint action that led to s; -1 at t = 0 */
     int success, truncated;    /* s ends the episode */
     double r[COV_MAX_DRONES];  /* the rewards of the step into s (0 at t = 0) */

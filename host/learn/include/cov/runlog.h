@@ -9,12 +9,18 @@
 #include <stdint.h>
 
 #include "cov/config.h"
+#include "cov/sim.h"
+
+struct _cov_episode_t;
 
 typedef struct cov_runlog {
     int episodes;             /* distinct episodes 0 .. c->episodes - 1 found */
     long long steps;          /* their steps, summed */
     double *ratio;            /* [c->episodes]: steps / optimal steps, NaN if unknown */
     char *seen;               /* [c->episodes]: 1 where the episode was found */
+    cov_state *start;         /* [c->episodes]: its start, where start_ok */
+    char *start_ok;           /* [c->episodes]: 1 where the start is one of the run's */
+    int *optimal;             /* [c->episodes]: its optimal_steps (-1 unknown) */
     double eval_rate[2], eval_ratio[2];
     int eval_ep[2];           /* slot 0 at the change, 1 at the end; -1: none */
     long long skipped;        /* bytes of damaged events skipped over */
@@ -32,6 +38,11 @@ int cov_runlog_add(cov_runlog *r, const cov_config *c, const char *path, int64_t
 /* Reads path. 0, or -1 if it cannot be opened (or out of memory). */
 int cov_runlog_read(cov_runlog *r, const cov_config *c, const char *path);
 void cov_runlog_free(cov_runlog *r);
+
+/* The start of episode message m of a run of c into *s: 1 if it is a state
+ * of c's grid and team (the drone count, every cell inside the grid, no two
+ * drones on one cell) and m's phase is its episode's, else 0. */
+int cov_episode_start(const cov_config *c, const struct _cov_episode_t *m, cov_state *s);
 
 /* 1 if len bytes are exactly one cov.episode_t (cov.eval_t) whose string and
  * drone count add up to len. LCM's decoders allocate from those lengths

@@ -32,9 +32,10 @@ typedef struct cov_train_opts {
                                * when that parent is the working folder; "": none */
 } cov_train_opts;
 
-/* The oracle tables worth a cache file: states x joint actions above this
- * (3 drones on 6x6x3: 80 million; 2 drones on 7x7x4: 0.8 million, in ms) */
-#define COV_ORACLE_CACHE_WORK 8000000ull
+/* The oracle tables worth a cache file: states x drones above this (the
+ * backward search's time goes with it: 3 drones on 7x7x4, 9.5 million,
+ * about 0.7 s; 3 drones on 6x6x3, 1.1 million, 0.09 s, are computed) */
+#define COV_ORACLE_CACHE_WORK 4000000ull
 
 typedef struct cov_train_result {
     int episodes;             /* episodes trained in this run */
@@ -52,7 +53,9 @@ typedef struct cov_train_result {
     int resumed_at;           /* a resumed run: the episodes its checkpoint held, else 0 */
     uint64_t total_steps;     /* env steps of the whole run, the resumed part included */
     int oracle_cached;        /* oracle tables read from the cache */
-    int oracle_bound;         /* 1: "optimal" lengths are an admissible lower bound */
+    int oracle_tables;        /* 1: every phase's oracle is a table (every optimum exact) */
+    int optimal_exact;        /* the run's episodes whose optimum is exact */
+    int optimal_bounds;       /* ... an admissible lower bound (cov_optimal_get) */
 } cov_train_result;
 
 /* Runs the experiment of c; 0 on success, -1 with e set. */
