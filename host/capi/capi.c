@@ -394,6 +394,21 @@ int covpy_optimal_is_bound(const covpy_env *env, int phase)
     return env->oracle && env->P.opt[p].bound;
 }
 
+int covpy_optimal_exact(covpy_env *env, int phase, const uint8_t *state)
+{
+    int p = phase == 1 && env->P.count == 2 ? 1 : 0;
+    if (!env->oracle)
+        return COV_ORACLE_TOO_LARGE;
+    const cov_world *w = world_of(env, p);
+    cov_state s;
+    state_in(w, state, &s);
+    if (cov_state_invalid(w, &s))
+        return COV_ORACLE_TOO_LARGE;
+    int exact;
+    const int v = cov_optimal_get(&env->P.opt[p], &s, &exact);
+    return v < 0 ? v : exact;
+}
+
 /* ---- the agent ---- */
 
 covpy_agent *covpy_agent_open(const covpy_env *env, int id, char *err, size_t errlen)

@@ -174,6 +174,30 @@ def test_step_is_the_c_world_step():
     assert infos["drone_0"]["joint"] == 3 + 2 * 6
 
 
+def test_optimal_exact_or_bound():
+    """Each optimum says whether it is exact: a table (2 drones), the search
+    per start (4 drones on 6x6x3: exact), the lower bound (3 drones on
+    16x16x8 with a field one drone covers: a bound), as covtrain counts."""
+    field0 = str(EXPERIMENTS / "fields" / "foi-0.csv")
+    cases = [("exp1-baseline", {}, False, True),
+             ("exp7-four-drones", {}, True, True),
+             ("exp6-three-drones", {"world.size_x": 16, "world.size_y": 16, "world.size_z": 8,
+                                    "world.field": field0}, True, False)]
+    for name, over, may_bound, exact in cases:
+        env = covswarm.parallel_env(EXP[name], oracle=True, overrides=over)
+        w = env.world
+        assert w.optimal_is_bound(0) == may_bound
+        rng = _lib.rng_seed(3, STREAM_STARTS)
+        for _ in range(20):
+            s, _ = w.reset(0, rng)
+            assert w.optimal(0, s) >= 1
+            assert w.optimal_exact(0, s) == exact
+        env.reset()
+        _, infos = env.reset()
+        assert infos["drone_0"]["optimal_exact"] == exact
+        env.close()
+
+
 def test_success_terminates_and_max_steps_truncates():
     env = covswarm.parallel_env(EXP["exp1-baseline"], max_steps=3, oracle=True)
     # find a start one step from success with the oracle, then take that step

@@ -98,6 +98,7 @@ _SIGS = {
     "covpy_footprint": (C.c_int, [_env, C.c_int, _u8p, _u8p]),
     "covpy_optimal": (C.c_int, [_env, C.c_int, _u8p]),
     "covpy_optimal_is_bound": (C.c_int, [_env, C.c_int]),
+    "covpy_optimal_exact": (C.c_int, [_env, C.c_int, _u8p]),
     "covpy_agent_open": (_agent, [_env, C.c_int, _err, C.c_size_t]),
     "covpy_agent_close": (None, [_agent]),
     "covpy_agent_load": (C.c_int, [_agent, C.c_char_p, C.c_int, C.POINTER(CkptInfo), _err,
@@ -375,13 +376,22 @@ class World:
         return out.reshape(self.nx, self.ny)
 
     def optimal(self, phase, state):
-        """The exact minimum number of steps to a success state (a lower
-        bound where optimal_is_bound), or None without oracles."""
+        """The minimum number of steps to a success state: exact, or an
+        admissible lower bound where optimal_exact says so; None without
+        oracles."""
         k = lib().covpy_optimal(self.handle, phase, _u8(self._state_in(state)))
         return None if k < 0 else int(k)
 
     def optimal_is_bound(self, phase):
+        """True if the oracle of phase may give lower bounds (a search per
+        start or the bound, not a table)."""
         return bool(lib().covpy_optimal_is_bound(self.handle, phase))
+
+    def optimal_exact(self, phase, state):
+        """True if optimal(phase, state) is exact, False if it is an
+        admissible lower bound; None without oracles or when unknown."""
+        k = lib().covpy_optimal_exact(self.handle, phase, _u8(self._state_in(state)))
+        return None if k < 0 else bool(k)
 
     def action_mask(self, phase, state):
         """(mask (n, 6) int8, stuck): the C core's action mask of every

@@ -149,6 +149,7 @@ class CoverageEnv(ParallelEnv):
         self.positions = None
         self.start = None
         self.optimal = None
+        self.optimal_exact = False
         self.agents = []
         self._renderer = None
 
@@ -182,7 +183,7 @@ class CoverageEnv(ParallelEnv):
     # ---- copies and pickles ----
     _STATE = ("config", "render_mode", "metadata", "render_size", "footprint", "action_mask",
               "mask_info", "per_agent", "_seed", "episode", "phase", "t", "positions", "start",
-              "optimal", "agents")
+              "optimal", "optimal_exact", "agents")
 
     def __getstate__(self):
         if self.world.closed:
@@ -247,6 +248,8 @@ class CoverageEnv(ParallelEnv):
         self.start = self.positions.copy()
         self.optimal = self.world.optimal(self.phase, self.positions) if self.world.oracle \
             else None
+        self.optimal_exact = bool(self.optimal is not None and
+                                  self.world.optimal_exact(self.phase, self.positions))
         self.t = 0
         self.agents = self.possible_agents[:]
         obs, infos = self._observe(None)
@@ -370,7 +373,8 @@ class CoverageEnv(ParallelEnv):
                 "coverage": cov, "overlap": ovl, "success": ok,
                 "foi_cells": int(self.world.info.foi_cells[self.phase]),
                 "joint": -1 if joint is None else joint,
-                "optimal_steps": -1 if self.optimal is None else self.optimal}
+                "optimal_steps": -1 if self.optimal is None else self.optimal,
+                "optimal_exact": self.optimal_exact}
 
     def field(self, phase=None):
         """The field of interest in force (or of a phase), (nx, ny) 0/1."""
@@ -421,7 +425,8 @@ def parallel_env(config, *, footprint=False, render_mode=None, oracle=False, ove
     programs' --set: a dict overrides={"world.max_steps": 200} and/or
     keywords (seed=7, fov=40, drones=3, reward="shaped", field="f.csv",
     world__max_steps=200). footprint: observe the footprint map too.
-    oracle: build the exact optimal-length oracle (infos' optimal_steps).
+    oracle: build the optimal-length oracle (infos' optimal_steps: exact, or
+    an admissible lower bound where infos' optimal_exact is False).
     action_mask: observations {"observation", "action_mask"}; mask_info: the
     mask in infos too. per_agent: each drone observes its id and own map.
     render_mode: "ansi" (render() returns the grid as text), "rgb_array"

@@ -117,8 +117,14 @@ int covpy_footprint(const covpy_env *env, int phase, const uint8_t *state, uint8
 /* The optimal episode length from state (a COV_ORACLE_* code < 0 when
  * unknown; -3 also without oracles). */
 int covpy_optimal(covpy_env *env, int phase, const uint8_t *state);
-/* 1 if the oracle of phase p gives a lower bound, not the exact length. */
+/* 1 if the oracle of phase p may give a lower bound, not the exact length
+ * (its mode is a search per start or the bound: cov/optimal.h); 0 if every
+ * value is exact (a table). */
 int covpy_optimal_is_bound(const covpy_env *env, int phase);
+/* 1 if covpy_optimal's value from state is exact, 0 if it is an admissible
+ * lower bound; a COV_ORACLE_* code < 0 when unknown (-3 also without
+ * oracles). */
+int covpy_optimal_exact(covpy_env *env, int phase, const uint8_t *state);
 
 /* ---- the agent core (drone `id`'s learner; it holds every theta) ---- */
 
