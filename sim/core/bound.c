@@ -41,8 +41,32 @@ typedef struct cover_search {
     uint32_t *sets;
     int64_t cap, count, budget;
     int area;                       /* the most field cells one footprint sees */
+    int span;                       /* 2 x the widest half-width */
     int stop;                       /* more than cap found, or the budget ran out */
 } cover_search;
+
+/* A lower bound of the drones that the field cells no footprint sees yet
+ * need: cells pairwise more than span apart along x or y (greedily, in
+ * order) need a drone each; stops past limit. */
+static int drones_needed(const cover_search *S, int limit)
+{
+    const cov_world *w = S->w;
+    int kx[COV_MAX_DRONES + 1], ky[COV_MAX_DRONES + 1], nk = 0;
+    for (int j = 0; j < w->nwords && nk <= limit; j++) {
+        for (uint64_t open = w->foi.w[j] & ~S->u[j]; open && nk <= limit; open &= open - 1) {
+            const int c = j * 64 + cov_ctz64(open), x = c / w->ny, y = c % w->ny;
+            int apart = 1;
+            for (int k = 0; k < nk && apart; k++)
+                apart = imax(iabs(x - kx[k]), iabs(y - ky[k])) > S->span;
+            if (apart) {
+                kx[nk] = x;
+                ky[nk] = y;
+                nk++;
+            }
+        }
+    }
+    return nk;
+}
 
 static void cover_emit(cover_search *S)
 {
@@ -99,10 +123,12 @@ static void cover_rec(cover_search *S, int k)
         cover_rest(S, k, 0);
         return;
     }
-    if (k == w->n || left > (w->n - k) * S->area)
+    if (k == w->n || left > (w->n - k) * S->area || drones_needed(S, w->n - k) > w->n - k)
         return;
+    /* the widest footprints first: they find a cover soonest (the sets are
+     * the same in any order) */
     const int cx = first / w->ny, cy = first % w->ny;
-    for (int z = 1; z < w->nz && !S->stop; z++) {
+    for (int z = w->nz - 1; z >= 1 && !S->stop; z--) {
         const int h = w->half[z];
         for (int x = imax(cx - h, 0); x <= cx + h && x < w->nx && !S->stop; x++) {
             for (int y = imax(cy - h, 0); y <= cy + h && y < w->ny && !S->stop; y++) {
@@ -132,9 +158,11 @@ int cov_success_sets(const cov_world *w, uint32_t *sets, int64_t cap, int64_t bu
     S.budget = budget;
     S.stop = 0;
     S.area = 0;
+    S.span = 0;
     for (int z = 1; z < w->nz; z++) {
         const int side = 2 * w->half[z] + 1;
         S.area = imax(S.area, side * side);
+        S.span = imax(S.span, 2 * w->half[z]);
     }
     cover_rec(&S, 0);
     *count = S.count;

@@ -159,7 +159,9 @@ void cov_state_decode(const cov_world *w, uint32_t code, cov_state *s);
  * field cell no footprint sees yet is seen by exactly one drone, at one of
  * the positions whose footprint holds it and overlaps none placed; once the
  * field is covered, the other drones' footprints see no cell seen already
- * (positions in increasing order). Each set once, as n position indices
+ * (positions in increasing order). A branch ends where the field cells left
+ * need more drones than are left (cells no footprint can share need one
+ * each). Each set once, as n position indices
  * (cov_pos_index), into sets[count * n ..] while count < cap; sets NULL (or
  * cap 0): stops at the first. budget bounds the search's steps. Returns
  * COV_SETS_ALL (every set is in sets, *count of them), COV_SETS_NONE (no
