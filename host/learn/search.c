@@ -54,9 +54,7 @@ static cov_pos pos_of(const cov_world *w, uint32_t q)
 static int augment(const uint32_t adj[], int k, int match[], uint32_t *seen)
 {
     for (uint32_t a = adj[k] & ~*seen; a; a &= a - 1) {
-        int d = 0;
-        while (!((a >> d) & 1u))
-            d++;
+        const int d = __builtin_ctz(a);
         *seen |= (uint32_t)1 << d;
         if (match[d] < 0 || augment(adj, match[d], match, seen)) {
             match[d] = k;
@@ -67,22 +65,28 @@ static int augment(const uint32_t adj[], int k, int match[], uint32_t *seen)
 }
 
 /* The least t >= lo at which cost[k][d] <= t matches every k to a drone of
- * its own. */
+ * its own. The matching of one t stays one at the next (edges are only
+ * added): only the keys left unmatched are augmented again. */
 static int bottleneck(int n, int cost[][COV_MAX_DRONES], int lo)
 {
+    int match[COV_MAX_DRONES];
+    char done[COV_MAX_DRONES] = {0};
+    for (int d = 0; d < n; d++)
+        match[d] = -1;
     for (int t = lo;; t++) {
         uint32_t adj[COV_MAX_DRONES];
         for (int k = 0; k < n; k++) {
-            adj[k] = 0;
+            uint32_t a = 0;
             for (int d = 0; d < n; d++)
-                adj[k] |= (uint32_t)(cost[k][d] <= t) << d;
+                a |= (uint32_t)(cost[k][d] <= t) << d;
+            adj[k] = a;
         }
-        int match[COV_MAX_DRONES], ok = 1;
-        for (int d = 0; d < n; d++)
-            match[d] = -1;
+        int ok = 1;
         for (int k = 0; k < n && ok; k++) {
+            if (done[k])
+                continue;
             uint32_t seen = 0;
-            ok = augment(adj, k, match, &seen);
+            ok = done[k] = (char)augment(adj, k, match, &seen);
         }
         if (ok)
             return t;
@@ -91,11 +95,12 @@ static int bottleneck(int n, int cost[][COV_MAX_DRONES], int lo)
 
 /* The value of one set (cells g[0 .. n-1]) from p, or best if it is not
  * smaller. */
-static int set_value(int n, const cov_pos g[], const cov_pos p[], int moved, int best)
+static int set_value(int n, const cov_pos g[], const cov_pos p[], int moved, int floor,
+                     int best)
 {
     int cost[COV_MAX_DRONES][COV_MAX_DRONES];
     /* each cell needs some drone: a first lower bound of the set's value */
-    int lo = moved > 0;
+    int lo = imax(moved > 0, floor);
     for (int k = 0; k < n; k++) {
         int near = 1 << 30;
         for (int d = 0; d < n; d++) {
@@ -119,12 +124,12 @@ int cov_goal_bound(const cov_world *w, const uint32_t *sets, int64_t nsets,
         cov_pos g[COV_MAX_DRONES];
         for (int k = 0; k < n; k++)
             g[k] = pos_of(w, sets[s * n + k]);
-        best = set_value(n, g, p, moved, best);
+        best = set_value(n, g, p, moved, 0, best);
     }
     return best < 0 ? 0 : best;
 }
 
-int cov_search_h(cov_search *S, const cov_pos p[], int moved)
+int cov_search_h(cov_search *S, const cov_pos p[], int moved, int floor)
 {
     /* the goal bound, when there are sets, is at least the cell bound (each
      * field cell is seen from a cell of the set, and the drone given that
@@ -133,14 +138,15 @@ int cov_search_h(cov_search *S, const cov_pos p[], int moved)
     if (!S->nsets)
         return cov_lb_eval(S->lb, p, moved);
     /* cov_goal_bound, the sets as cells, the last least set first (the
-     * least over the sets whatever the order: the order only prunes) */
+     * least over the sets whatever the order: the order only prunes); no
+     * set's value is below floor */
     const int n = S->w->n;
     const int64_t at = S->last;
-    int best = set_value(n, S->cells + at * n, p, moved, -1);
-    for (int64_t s = 0; s < S->nsets && best > (moved > 0); s++) {
+    int best = set_value(n, S->cells + at * n, p, moved, floor, -1);
+    for (int64_t s = 0; s < S->nsets && best > imax(moved > 0, floor); s++) {
         if (s == at)
             continue;
-        const int v = set_value(n, S->cells + s * n, p, moved, best);
+        const int v = set_value(n, S->cells + s * n, p, moved, floor, best);
         if (v < best) {
             best = v;
             S->last = s;
@@ -318,7 +324,7 @@ int cov_search_run(cov_search *S, const cov_state *s, int *exact)
     uint64_t slot;
     (void)find(S, s->p, 0, &slot);
     memcpy(S->pos, s->p, (size_t)n * sizeof *s->p);
-    S->node[0] = (cov_search_node){0, cov_search_h(S, s->p, 0), 0, 0, -1};
+    S->node[0] = (cov_search_node){0, cov_search_h(S, s->p, 0, 0), 0, 0, -1};
     S->expanded = 0;
     S->hash[slot] = 0;
     S->nnodes = 1;
@@ -365,7 +371,10 @@ int cov_search_run(cov_search *S, const cov_state *s, int *exact)
             }
             const int64_t c = S->nnodes++;
             memcpy(S->pos + c * n, t.p, (size_t)n * sizeof t.p[0]);
-            const int h = goal ? 0 : cov_search_h(S, t.p, m2);
+            /* f never drops along an edge: h is at least the parent's
+             * within a step, one less where the step ends (g + 1) */
+            const int floor = imax(0, cur.f - g2);
+            const int h = goal ? 0 : cov_search_h(S, t.p, m2, floor);
             S->node[c] = (cov_search_node){g2, g2 + h, m2, goal, -1};
             S->hash[slot] = c;
             S->heap[S->nheap] = c;

@@ -54,8 +54,10 @@ int cov_search_init(cov_search *S, const cov_world *w, const cov_lb *lb, const u
  * h of the open list when the budget ran out. Deterministic. */
 int cov_search_run(cov_search *S, const cov_state *s, int *exact);
 /* The heuristic of the search: cov_goal_bound with the success sets (it is
- * at least cov_lb_eval's bound), else cov_lb_eval. */
-int cov_search_h(cov_search *S, const cov_pos p[], int moved);
+ * at least cov_lb_eval's bound), else cov_lb_eval. floor: a value it is
+ * known not to be below (the search's parent's f - g: the bound is
+ * consistent), which only saves work. */
+int cov_search_h(cov_search *S, const cov_pos p[], int moved, int floor);
 void cov_search_free(cov_search *S);
 
 #endif
