@@ -601,7 +601,7 @@ int main(int argc, char **argv)
             fprintf(stderr, "covrun: %s\n", e.msg);
             return cov_exit_of(&e);
         }
-        int none = got == COV_ORACLE_NO_SUCCESS;
+        int none = got == 0;
         if (none) {
             fprintf(stderr, "covrun: %s: phase %d: field %s cannot be covered by %d drones at "
                     "%g degrees (no success state exists)\n", c.path, p,

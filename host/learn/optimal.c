@@ -201,20 +201,20 @@ int cov_optimal_coverable(const cov_world *w, cov_error *e)
     const int separated = cov_lb_separated(lb);
     free(lb);
     if (separated)
-        return COV_ORACLE_NO_SUCCESS;
+        return 0;
     int64_t count;
     const int rc = cov_success_sets(w, NULL, 0, COV_OPTIMAL_SETS_BUDGET, &count);
     if (rc == COV_SETS_NONE)
-        return COV_ORACLE_NO_SUCCESS;
+        return 0;
     if (rc != COV_SETS_BUDGET || !table_states(w))
-        return 0; /* one found; or not known, and no table to say more */
+        return 1; /* one found; or not known, and no table to say more */
     /* the table's own scan decides */
     cov_optimal o;
     if (cov_optimal_init(&o, w, e))
         return -1;
     const int none = o.status == COV_ORACLE_NO_SUCCESS;
     cov_optimal_free(&o);
-    return none ? COV_ORACLE_NO_SUCCESS : 0;
+    return !none;
 }
 
 int cov_optimal_kinds(const cov_config *c, const cov_state *start, const char *ok,

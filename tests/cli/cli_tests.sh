@@ -62,7 +62,7 @@ for f in "$BIN"/*; do
 done
 [ -n "$progs" ] || fail "no program in $BIN"
 echo "$progs" | grep -qw covrun || fail "no covrun in $BIN"
-for p in $progs "covsim check" "covsim run" "covbench sim" "covbench ce" "covbench lcm" \
+for p in $progs "covsim check" "covsim run" "covbench sim" "covbench ce" "covbench lcm" "covbench oracle" \
          tests/covfuzz tests/covlogcmp tests/fuzz_mkseeds tests/pilcheck; do
   set -- $p
   case "$1" in
@@ -206,6 +206,8 @@ exact_error "covrun: unexpected argument 'extra'" "$BIN/covrun" "$E1" extra
 exact_error "covlog: unexpected argument 'b.lcm'" "$BIN/covlog" a.lcm b.lcm
 usage_error "covce: unexpected argument 'game.txt'" "$BIN/covce" game.txt
 exact_error "covbench sim: unexpected argument 'extra'" "$BIN/covbench" sim extra
+exact_error "covbench oracle: --only nowhere: no such world" "$BIN/covbench" oracle --only nowhere --runs 0
+exact_error "covbench oracle: --starts: '0' is not an integer in 1 .. 1000000" "$BIN/covbench" oracle --starts 0
 exact_error "covsize: unexpected argument 'extra'" "$BIN/covsize" "$E1" extra
 expect 2 "extra: cannot open configuration" "$BIN/covsize" extra
 "$BIN/covsize" "$E1" --method improved >"$W/size" || fail "covsize CONFIG"
@@ -224,7 +226,7 @@ exact_error "covlog: missing FILE (see covlog --help)" "$BIN/covlog"
   "$BIN/covvectors" "$E1" --name n --skip 0
 exact_error "covsim: missing command: check or run (see covsim --help)" "$BIN/covsim"
 exact_error "covsim: unknown command 'frob' (see covsim --help)" "$BIN/covsim" frob
-exact_error "covbench: missing subcommand: sim, ce or lcm (see covbench --help)" "$BIN/covbench"
+exact_error "covbench: missing subcommand: sim, ce, lcm or oracle (see covbench --help)" "$BIN/covbench"
 exact_error "covbench: unknown subcommand 'frob' (see covbench --help)" "$BIN/covbench" frob
 # "--" ends the options; options and operands in any order, whatever
 # POSIXLY_CORRECT says
@@ -284,14 +286,16 @@ for k in episodes env_steps convergence_3 convergence_5 greedy_success_80 greedy
 done
 grep -q "^resumed_at_episode: 40 " "$W/res/summary.txt" || fail "the resumed summary does not say where it was taken up"
 
-# the 3-drone oracle's cache never lands in the folder the command runs in
+# the 3-drone oracle's cache (a table worth a file: 3 drones on 7x7x4) never
+# lands in the folder the command runs in
 mkdir "$W/here" "$W/runs3"
 E6="$(dirname "$E1")/exp6-three-drones.ini"
-( cd "$W/here" && "$BIN/covtrain" "$E6" --episodes 1 --set world.max_steps=5 \
+G744="--set world.size_x=7 --set world.size_y=7 --set world.size_z=4"
+( cd "$W/here" && "$BIN/covtrain" "$E6" $G744 --episodes 1 --set world.max_steps=5 \
     --set evaluation.starts=1 --out x --quiet >/dev/null ) || fail "covtrain exp6 --out x"
 ! ls "$W/here"/oracle-*.dist >/dev/null 2>&1 || fail "the oracle cache was written into the working folder"
 ls "$W/here/x"/oracle-*.dist >/dev/null 2>&1 || fail "no oracle cache in DIR for --out x"
-"$BIN/covtrain" "$E6" --episodes 1 --set world.max_steps=5 --set evaluation.starts=1 \
+"$BIN/covtrain" "$E6" $G744 --episodes 1 --set world.max_steps=5 --set evaluation.starts=1 \
   --out "$W/runs3/s1" --quiet >/dev/null || fail "covtrain exp6 --out runs3/s1"
 ls "$W/runs3"/oracle-*.dist >/dev/null 2>&1 || fail "no oracle cache next to the runs"
 echo "ok (cli)"

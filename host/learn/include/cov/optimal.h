@@ -79,9 +79,9 @@ int cov_optimal_of(cov_optimal *o, const cov_state *s);
 const char *cov_optimal_mode_str(cov_optimal_mode m);
 void cov_optimal_free(cov_optimal *o);
 
-/* COV_ORACLE_NO_SUCCESS if world w has no success state (cov_optimal_init
- * would say so), else 0; without a table where the success sets or the
- * keys decide it. -1 with e set if out of memory. */
+/* 0 if world w has no success state (cov_optimal_init would say so), 1 if
+ * it has one or it is not known; without a table where the success sets or
+ * the keys decide it. -1 with e set if out of memory. */
 int cov_optimal_coverable(const cov_world *w, cov_error *e);
 
 /* How many of a run's episodes have an exact optimum and how many a lower
