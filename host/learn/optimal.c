@@ -91,7 +91,8 @@ static int table_init(cov_optimal *o, const cov_world *w, uint64_t n, cov_error 
     o->mode = COV_OPTIMAL_TABLE;
     o->nstates = n;
     o->dist = malloc(n * sizeof *o->dist);
-    uint64_t *ws = malloc(2 * COV_ORACLE_BW_WORDS(n) * sizeof *ws);
+    const uint64_t P = (uint64_t)w->nx * (uint64_t)w->ny * (uint64_t)(w->nz - 1);
+    uint64_t *ws = malloc(COV_ORACLE_BW_WORDS(n, P, w->n) * sizeof *ws);
     if (!o->dist || !ws) {
         free(ws);
         cov_optimal_free(o);

@@ -147,51 +147,65 @@ int cov_oracle_table(const cov_world *w, int16_t *dist, uint64_t nstates)
 
 typedef struct bw_ctx {
     uint32_t P;                   /* positions */
-    int n, nx, ny, zl;
+    int n;
+    int64_t step[6];              /* the position index change of each action */
     uint32_t pw[COV_MAX_DRONES];  /* P^i */
+    const uint8_t *inside;        /* [P]: bit a set when action a stays in the grid */
 } bw_ctx;
 
-/* Sets in out the states R_i of drone i from R_{i+1} = in (see above). */
+/* Sets in out the states R_i of drone i from R_{i+1} = in (see above). The
+ * drones' positions of each state: those of its word's first state
+ * (divisions once a word), plus its offset in the word (carries). */
 static void bw_layer(const bw_ctx *c, int i, const uint64_t *in, uint64_t *out, uint64_t words)
 {
-    const uint32_t P = c->P, zl = (uint32_t)c->zl, ny = (uint32_t)c->ny;
+    const uint32_t P = c->P;
     const int n = c->n;
     for (uint64_t k = 0; k < words; k++)
         out[k] = 0;
     for (uint64_t k = 0; k < words; k++) {
-        for (uint64_t bits = in[k]; bits; bits &= bits - 1) {
-            const uint32_t v = (uint32_t)(k * 64 + (uint64_t)cov_ctz64(bits));
-            uint32_t q[COV_MAX_DRONES], rest = v;
-            for (int j = 0; j < n; j++) {
-                q[j] = rest % P;
-                rest /= P;
+        uint64_t bits = in[k];
+        if (!bits)
+            continue;
+        uint32_t base[COV_MAX_DRONES], rest = (uint32_t)(k * 64);
+        for (int j = 0; j < n; j++) {
+            base[j] = rest % P;
+            rest /= P;
+        }
+        for (; bits; bits &= bits - 1) {
+            const int off = cov_ctz64(bits);
+            const uint32_t v = (uint32_t)(k * 64) + (uint32_t)off;
+            uint32_t q[COV_MAX_DRONES];
+            for (int j = 0; j < n; j++)
+                q[j] = base[j];
+            q[0] += (uint32_t)off;
+            for (int j = 0; j + 1 < n && q[j] >= P; j++) {
+                while (q[j] >= P) {
+                    q[j] -= P;
+                    q[j + 1]++;
+                }
             }
             const uint32_t qi = q[i];
-            const uint32_t z = qi % zl, y = (qi / zl) % ny, x = qi / zl / ny;
-            /* the six neighbours of drone i's cell; 0: clipped */
-            const int in_grid[6] = {x > 0, x + 1 < (uint32_t)c->nx, y > 0, y + 1 < ny, z > 0,
-                                    z + 1 < zl};
-            const int64_t step[6] = {-(int64_t)(zl * ny), (int64_t)(zl * ny), -(int64_t)zl,
-                                     (int64_t)zl, -1, 1};
+            const unsigned inside = c->inside[qi];
             int stay = 0;
-            for (int b = 0; b < 6; b++) {
-                if (!in_grid[b]) {
-                    stay = 1;
+            for (int a = 0; a < 6; a++) {
+                if (!((inside >> a) & 1u)) {
+                    stay = 1; /* clipped at the edge */
                     continue;
                 }
-                const uint32_t p = (uint32_t)((int64_t)qi + step[b]);
+                const uint32_t p = (uint32_t)((int64_t)qi + c->step[a]);
                 int taken = 0;
                 for (int j = 0; j < n; j++)
                     taken |= (j != i) & (q[j] == p);
                 if (taken) {
-                    stay = 1;
+                    stay = 1; /* blocked */
                     continue;
                 }
-                const uint32_t u = (uint32_t)((int64_t)v + step[b] * (int64_t)c->pw[i]);
+                /* from p, the opposite action moves drone i to qi */
+                const uint32_t u = (uint32_t)((int64_t)v + c->step[a] * (int64_t)c->pw[i]);
                 out[u >> 6] |= (uint64_t)1 << (u & 63);
             }
             if (stay)
-                out[k] |= (uint64_t)1 << (v & 63);
+                out[k] |= (uint64_t)1 << off;
         }
     }
 }
@@ -214,15 +228,32 @@ int cov_oracle_table_bw_from(const cov_world *w, int16_t *dist, uint64_t nstates
         return COV_ORACLE_TOO_LARGE;
     bw_ctx c;
     c.n = w->n;
-    c.nx = w->nx;
-    c.ny = w->ny;
-    c.zl = w->nz - 1;
     c.P = (uint32_t)positions(w);
     c.pw[0] = 1;
     for (int i = 1; i < c.n; i++)
         c.pw[i] = c.pw[i - 1] * c.P;
-    const uint64_t words = COV_ORACLE_BW_WORDS(nstates);
+    const int zl = w->nz - 1;
+    const int64_t sx = (int64_t)zl * w->ny, sy = zl;
+    const int64_t step[6] = {-sx, sx, -sy, sy, -1, 1}; /* COV_XM .. COV_ZP */
+    for (int a = 0; a < 6; a++)
+        c.step[a] = step[a];
+    const uint64_t words = (nstates + 63) / 64;
     uint64_t *cur = ws, *other = ws + words;
+    /* seen[i - 1]: the states of every R_i so far (i = 1 .. n-1) */
+    uint64_t *seen = ws + 2 * words;
+    uint8_t *inside = (uint8_t *)(ws + (uint64_t)(c.n + 1) * words);
+    for (uint64_t j = 0; j < (uint64_t)(c.n - 1) * words; j++)
+        seen[j] = 0;
+    for (uint32_t q = 0; q < c.P; q++) {
+        const cov_pos p = {(uint8_t)(q / (uint32_t)zl / (uint32_t)w->ny),
+                           (uint8_t)(q / (uint32_t)zl % (uint32_t)w->ny),
+                           (uint8_t)(q % (uint32_t)zl + 1)};
+        unsigned m = 0;
+        for (int a = 0; a < 6; a++)
+            m |= (unsigned)!cov_same_pos(cov_move1(p, a, w->nx, w->ny, w->nz), p) << a;
+        inside[q] = (uint8_t)m;
+    }
+    c.inside = inside;
     int any = 0;
     for (uint64_t j = 0; j < words; j++) {
         uint64_t goals = 0;
@@ -242,6 +273,17 @@ int cov_oracle_table_bw_from(const cov_world *w, int16_t *dist, uint64_t nstates
             uint64_t *t = cur;
             cur = other;
             other = t;
+            if (i == 0)
+                break;
+            /* a state of R_i in an earlier sweep had its predecessors
+             * then, and every state of R_0 they led to has a distance:
+             * only the new ones go on */
+            uint64_t *sn = seen + (uint64_t)(i - 1) * words;
+            for (uint64_t j = 0; j < words; j++) {
+                const uint64_t fresh = cur[j] & ~sn[j];
+                sn[j] |= fresh;
+                cur[j] = fresh;
+            }
         }
         /* R_0 without the states that have a distance: distance k + 1 */
         int more = 0;

@@ -750,7 +750,8 @@ static void test_oracle_search_exact(void **st)
         if (!n)
             continue;
         int16_t *d = malloc(n * sizeof *d);
-        uint64_t *ws = malloc(2 * COV_ORACLE_BW_WORDS(n) * sizeof *ws);
+        const uint64_t P = (uint64_t)w->nx * (uint64_t)w->ny * (uint64_t)(w->nz - 1);
+        uint64_t *ws = malloc(COV_ORACLE_BW_WORDS(n, P, w->n) * sizeof *ws);
         assert_true(d && ws);
         const int top = cov_oracle_table_bw(w, d, n, ws);
         free(ws);

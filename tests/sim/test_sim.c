@@ -291,7 +291,7 @@ static void test_oracle_table_matches_bfs(void **st)
     assert_true(maxd >= 1);
     /* the backward search computes the same table */
     static int16_t DIST2[147 * 147];
-    static uint64_t BW[2 * COV_ORACLE_BW_WORDS(147 * 147)];
+    static uint64_t BW[COV_ORACLE_BW_WORDS(147 * 147, 147, 2)];
     assert_int_equal(cov_oracle_table_bw(&W, DIST2, n, BW), maxd);
     assert_memory_equal(DIST, DIST2, sizeof DIST2);
     cov_rng r;
@@ -395,7 +395,7 @@ static void build_small(const small_world *v)
     assert_int_equal(cov_world_init(&W, v->nx, v->ny, v->nz, v->n, v->fov, foi, 100), COV_OK);
 }
 
-static uint64_t BWS[2 * COV_ORACLE_BW_WORDS(1u << 22)];
+static uint64_t BWS[COV_ORACLE_BW_WORDS(1u << 22, COV_POSITIONS_MAX, COV_MAX_DRONES)];
 static uint32_t SETS[1u << 16];
 
 /* The backward search's table equals cov_oracle_table's, state for state,
