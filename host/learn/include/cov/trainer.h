@@ -34,8 +34,9 @@ typedef struct cov_train_opts {
 
 /* The oracle tables worth a cache file: states x drones above this (the
  * backward search's time goes with it: 3 drones on 7x7x4, 9.5 million,
- * about 0.7 s; 3 drones on 6x6x3, 1.1 million, 0.09 s, are computed) */
-#define COV_ORACLE_CACHE_WORK 4000000ull
+ * about 0.3 s; 3 drones on 6x6x3, 1.1 million, 0.05 s, read back in about
+ * 2 ms; 2 drones on 7x7x4, 43 thousand, are computed) */
+#define COV_ORACLE_CACHE_WORK 1000000ull
 
 typedef struct cov_train_result {
     int episodes;             /* episodes trained in this run */
