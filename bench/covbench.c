@@ -14,6 +14,8 @@ static const cov_cli_spec spec = {
              "  ce    correlated-equilibrium solve, own LP vs GLPK, and a whole decision\n"
              "  lcm   env steps per second over LCM (3 processes, private network\n"
              "        namespace: needs root), experiment 1 against covtrain and Python\n"
+             "  oracle the optimal-length oracle per world: mode, set-up, cost per start,\n"
+             "        exact starts, the lower bound's closeness, share of a run's time\n"
              "The options of each: covbench SUBCOMMAND --help.\n",
     .footer = "Exit status: 0 ok, 1 a benchmark failed, 2 bad input.\n",
 };
@@ -27,7 +29,7 @@ int main(int argc, char **argv)
     if (id == COV_CLI_EXIT)
         return cli.status;
     if (id == COV_CLI_END)
-        return cov_cli_usage_error(&cli, "missing subcommand: sim, ce or lcm");
+        return cov_cli_usage_error(&cli, "missing subcommand: sim, ce, lcm or oracle");
     int sub_argc;
     char **sub_argv;
     cov_cli_rest(&cli, &sub_argc, &sub_argv);
@@ -37,5 +39,7 @@ int main(int argc, char **argv)
         return cov_bench_ce(sub_argc, sub_argv);
     if (!strcmp(cmd, "lcm"))
         return cov_bench_lcm(sub_argc, sub_argv);
+    if (!strcmp(cmd, "oracle"))
+        return cov_bench_oracle(sub_argc, sub_argv);
     return cov_cli_usage_error(&cli, "unknown subcommand '%s'", cmd);
 }
