@@ -344,23 +344,27 @@ int cov_search_run(cov_search *S, const cov_state *s, int *exact)
         const int m = cur.m;
         const int m2 = m + 1 == n ? 0 : m + 1;
         const int32_t g2 = m + 1 == n ? cur.g + 1 : cur.g;
+        int stayed = 0;
         for (int a = 0; a < COV_NUM_ACTIONS; a++) {
             cov_state t;
             memcpy(t.p, S->pos + u * n, (size_t)n * sizeof t.p[0]);
             const cov_pos to = cov_move1(t.p[m], a, w->nx, w->ny, w->nz);
-            int blocked = 0;
+            int blocked = cov_same_pos(t.p[m], to); /* clipped */
             for (int j = 0; j < n; j++)
                 blocked |= j != m && cov_same_pos(t.p[j], to);
+            if (blocked && stayed++)
+                continue; /* the same child as the first stay */
             if (!blocked)
                 t.p[m] = to;
-            const int goal = m2 == 0 && cov_is_success(w, &t);
-            /* f = g2: optimal when no open node has a smaller f (f never
-             * drops, so none can do better than cur.f) */
-            if (goal && g2 <= cur.f)
-                return g2;
             const int64_t v = find(S, t.p, m2, &slot);
             if (v >= 0 && S->node[v].g <= g2)
                 continue;
+            /* f = g2: optimal when no open node has a smaller f (f never
+             * drops, so none can do better than cur.f); a success state
+             * already found has f > cur.f, and g2 is no less */
+            const int goal = m2 == 0 && cov_is_success(w, &t);
+            if (goal && g2 <= cur.f)
+                return g2;
             if (v >= 0) {
                 /* a shorter way to an open node (a closed one has its least g) */
                 S->node[v].f -= S->node[v].g - g2;
