@@ -35,6 +35,7 @@ static const oracle_world WORLDS[] = {
     {"d3_7x7x3", "experiments/exp6-three-drones.ini", d3_743, 1, 1},
     {"exp6", "experiments/exp6-three-drones.ini", none, 1, 0},
     {"exp7", "experiments/exp7-four-drones.ini", none, 1, 0},
+    {"d3_hotspots_16x16x4", "bench/worlds/d3-hotspots.ini", none, 0, 0},
     {"d8_spill_32x32x4", "bench/worlds/d8-spill.ini", none, 0, 0},
     {"d8_hotspots_32x32x4", "bench/worlds/d8-hotspots.ini", none, 0, 0},
     {"d16_spill_64x64x8", "bench/worlds/d16-spill.ini", none, 0, 0},
@@ -160,18 +161,30 @@ static int bench_world(const oracle_world *ow, const bench_opts *o)
     cov_rng_seed(&rng, c.seed, COV_STREAM_STARTS);
     for (int k = 0; k < S; k++)
         cov_reset(&w, &st[k], &rng);
-    double sum_us = 0, expansions = 0;
+    double expansions = 0, total[3];
     int exact = 0;
     for (int k = 0; k < S; k++) {
         int64_t t0 = cov_bench_now_ns();
         val[k] = cov_optimal_get(&opt, &st[k], &ex[k]);
         us[k] = ms_since(t0) * 1e3;
-        sum_us += us[k];
         exact += ex[k] && val[k] >= 0;
         if (opt.mode == COV_OPTIMAL_SEARCH)
             expansions += (double)opt.search.expanded;
     }
-    const double mean_us = sum_us / S;
+    /* the mean: every start in a row, the median of 3 such totals (a
+     * machine shared with other work stretches some of them) */
+    for (int r = 0; r < 3; r++) {
+        int64_t t0 = cov_bench_now_ns();
+        for (int k = 0; k < S; k++) {
+            int x;
+            if (cov_optimal_get(&opt, &st[k], &x) != val[k] || x != ex[k]) {
+                fprintf(stderr, "covbench oracle: %s: start %d: another value\n", n, k);
+                return 0;
+            }
+        }
+        total[r] = ms_since(t0) * 1e3;
+    }
+    const double mean_us = cov_median(total, 3) / S;
     printf("oracle_%s_us_per_start: %.2f\n", n, cov_median(us, (size_t)S));
     printf("oracle_%s_us_per_start_mean: %.2f\n", n, mean_us);
     printf("oracle_%s_exact_starts: %d of %d\n", n, exact, S);
