@@ -151,61 +151,127 @@ typedef struct bw_ctx {
     int64_t step[6];              /* the position index change of each action */
     uint32_t pw[COV_MAX_DRONES];  /* P^i */
     const uint8_t *inside;        /* [P]: bit a set when action a stays in the grid */
+    const uint64_t *in_a[6];      /* bitsets over the positions: action a stays in the grid */
+    const uint64_t *edge;         /* ... some action is clipped */
 } bw_ctx;
 
-/* Sets in out the states R_i of drone i from R_{i+1} = in (see above). The
- * drones' positions of each state: those of its word's first state
- * (divisions once a word), plus its offset in the word (carries). */
-static void bw_layer(const bw_ctx *c, int i, const uint64_t *in, uint64_t *out, uint64_t words)
+/* Bits s .. s+len-1 (len 1 .. 64) of bitset B (one word of padding). */
+static uint64_t bits_at(const uint64_t *B, uint32_t s, int len)
+{
+    const uint32_t w = s >> 6, o = s & 63;
+    uint64_t v = B[w] >> o;
+    if (o && (int)o + len > 64)
+        v |= B[w + 1] << (64 - o);
+    return len == 64 ? v : v & (((uint64_t)1 << len) - 1);
+}
+
+/* out |= m with bit t of m the state base + t (every bit of m a state). */
+static void or_at(uint64_t *out, int64_t base, uint64_t m)
+{
+    if (!m)
+        return;
+    if (base < 0) { /* only bits of valid states are set, so -base < 64 */
+        m >>= -base;
+        base = 0;
+    }
+    const uint64_t w = (uint64_t)base >> 6;
+    const int o = (int)(base & 63);
+    out[w] |= m << o;
+    if (o && (m >> (64 - o)))
+        out[w + 1] |= m >> (64 - o);
+}
+
+/* R_i from R_{i+1} (see above) on a run of states c0 .. c0+len-1 in which
+ * only drone 0's position changes (s0 .. s0+len-1; the others' in q), those
+ * of R_{i+1} in bits: 64 states at a time. */
+static void bw_run(const bw_ctx *c, int i, const uint32_t q[], int64_t c0, uint32_t s0, int len,
+                   uint64_t bits, uint64_t *out)
+{
+    const int n = c->n;
+    const uint64_t all = len == 64 ? ~(uint64_t)0 : (((uint64_t)1 << len) - 1);
+    if (i == 0) {
+        /* drone 0 moves: from s0 + t + step, a cell in the grid no other
+         * drone holds; stays where some action is clipped or blocked */
+        uint64_t stay = bits_at(c->edge, s0, len);
+        for (int a = 0; a < 6; a++) {
+            uint64_t m = bits & bits_at(c->in_a[a], s0, len);
+            for (int j = 1; j < n; j++) {
+                const int64_t t = (int64_t)q[j] - c->step[a] - (int64_t)s0;
+                if (t >= 0 && t < len && ((c->inside[s0 + (uint32_t)t] >> a) & 1u)) {
+                    m &= ~((uint64_t)1 << t);     /* that cell holds drone j */
+                    stay |= (uint64_t)1 << t;     /* ... so this action is blocked */
+                }
+            }
+            or_at(out, c0 + c->step[a], m);
+        }
+        or_at(out, c0, bits & stay & all);
+        return;
+    }
+    /* drone i moves (its cell q[i] the same over the run): from qi + step, a
+     * cell in the grid that drones j >= 1 do not hold (the bit where drone 0
+     * holds it left out); stays where clipped or blocked */
+    const uint32_t qi = q[i];
+    const unsigned ins = c->inside[qi];
+    uint64_t stay = ins != 0x3fu ? all : 0;
+    for (int a = 0; a < 6; a++) {
+        if (!((ins >> a) & 1u))
+            continue;
+        const uint32_t p = (uint32_t)((int64_t)qi + c->step[a]);
+        int held = 0;
+        for (int j = 1; j < n; j++)
+            held |= (j != i) & (q[j] == p);
+        if (held) {
+            stay = all;
+            continue;
+        }
+        uint64_t m = bits;
+        const int64_t t = (int64_t)p - (int64_t)s0;
+        if (t >= 0 && t < len) {
+            m &= ~((uint64_t)1 << t);
+            stay |= (uint64_t)1 << t;
+        }
+        or_at(out, c0 + c->step[a] * (int64_t)c->pw[i], m);
+    }
+    or_at(out, c0, bits & stay);
+}
+
+/* Sets in out the states R_i of drone i from R_{i+1} = in (see above), a
+ * word at a time, split where drone 0's position wraps round (the others'
+ * positions change there). */
+static void bw_layer(const bw_ctx *c, int i, const uint64_t *in, uint64_t *out, uint64_t words,
+                     uint64_t nstates)
 {
     const uint32_t P = c->P;
     const int n = c->n;
     for (uint64_t k = 0; k < words; k++)
         out[k] = 0;
     for (uint64_t k = 0; k < words; k++) {
-        uint64_t bits = in[k];
-        if (!bits)
+        const uint64_t word = in[k];
+        if (!word)
             continue;
-        uint32_t base[COV_MAX_DRONES], rest = (uint32_t)(k * 64);
+        uint32_t q[COV_MAX_DRONES], rest = (uint32_t)(k * 64);
         for (int j = 0; j < n; j++) {
-            base[j] = rest % P;
+            q[j] = rest % P;
             rest /= P;
         }
-        for (; bits; bits &= bits - 1) {
-            const int off = cov_ctz64(bits);
-            const uint32_t v = (uint32_t)(k * 64) + (uint32_t)off;
-            uint32_t q[COV_MAX_DRONES];
-            for (int j = 0; j < n; j++)
-                q[j] = base[j];
-            q[0] += (uint32_t)off;
+        uint64_t c0 = k * 64;
+        const uint64_t end = c0 + 64 < nstates ? c0 + 64 : nstates;
+        while (c0 < end) {
+            const uint64_t room = P - q[0];
+            const int len = (int)(end - c0 < room ? end - c0 : room);
+            const int off = (int)(c0 - k * 64);
+            uint64_t bits = word >> off;
+            if (len < 64)
+                bits &= ((uint64_t)1 << len) - 1;
+            if (bits)
+                bw_run(c, i, q, (int64_t)c0, q[0], len, bits, out);
+            c0 += (uint64_t)len;
+            /* the next run: drone 0 back at 0, the carry up */
+            q[0] += (uint32_t)len;
             for (int j = 0; j + 1 < n && q[j] >= P; j++) {
-                while (q[j] >= P) {
-                    q[j] -= P;
-                    q[j + 1]++;
-                }
+                q[j] -= P;
+                q[j + 1]++;
             }
-            const uint32_t qi = q[i];
-            const unsigned inside = c->inside[qi];
-            int stay = 0;
-            for (int a = 0; a < 6; a++) {
-                if (!((inside >> a) & 1u)) {
-                    stay = 1; /* clipped at the edge */
-                    continue;
-                }
-                const uint32_t p = (uint32_t)((int64_t)qi + c->step[a]);
-                int taken = 0;
-                for (int j = 0; j < n; j++)
-                    taken |= (j != i) & (q[j] == p);
-                if (taken) {
-                    stay = 1; /* blocked */
-                    continue;
-                }
-                /* from p, the opposite action moves drone i to qi */
-                const uint32_t u = (uint32_t)((int64_t)v + c->step[a] * (int64_t)c->pw[i]);
-                out[u >> 6] |= (uint64_t)1 << (u & 63);
-            }
-            if (stay)
-                out[k] |= (uint64_t)1 << off;
         }
     }
 }
@@ -241,9 +307,14 @@ int cov_oracle_table_bw_from(const cov_world *w, int16_t *dist, uint64_t nstates
     uint64_t *cur = ws, *other = ws + words;
     /* seen[i - 1]: the states of every R_i so far (i = 1 .. n-1) */
     uint64_t *seen = ws + 2 * words;
-    uint8_t *inside = (uint8_t *)(ws + (uint64_t)(c.n + 1) * words);
+    /* per position: 7 bitsets (each with a word of padding), a byte */
+    const uint64_t pwords = c.P / 64 + 2;
+    uint64_t *pbits = ws + (uint64_t)(c.n + 1) * words;
+    uint8_t *inside = (uint8_t *)(pbits + 7 * pwords);
     for (uint64_t j = 0; j < (uint64_t)(c.n - 1) * words; j++)
         seen[j] = 0;
+    for (uint64_t j = 0; j < 7 * pwords; j++)
+        pbits[j] = 0;
     for (uint32_t q = 0; q < c.P; q++) {
         const cov_pos p = {(uint8_t)(q / (uint32_t)zl / (uint32_t)w->ny),
                            (uint8_t)(q / (uint32_t)zl % (uint32_t)w->ny),
@@ -252,8 +323,14 @@ int cov_oracle_table_bw_from(const cov_world *w, int16_t *dist, uint64_t nstates
         for (int a = 0; a < 6; a++)
             m |= (unsigned)!cov_same_pos(cov_move1(p, a, w->nx, w->ny, w->nz), p) << a;
         inside[q] = (uint8_t)m;
+        for (int a = 0; a < 6; a++)
+            pbits[a * pwords + q / 64] |= (uint64_t)((m >> a) & 1u) << (q % 64);
+        pbits[6 * pwords + q / 64] |= (uint64_t)(m != 0x3fu) << (q % 64);
     }
     c.inside = inside;
+    for (int a = 0; a < 6; a++)
+        c.in_a[a] = pbits + (uint64_t)a * pwords;
+    c.edge = pbits + 6 * pwords;
     int any = 0;
     for (uint64_t j = 0; j < words; j++) {
         uint64_t goals = 0;
@@ -269,7 +346,7 @@ int cov_oracle_table_bw_from(const cov_world *w, int16_t *dist, uint64_t nstates
         if (k + 1 >= INT16_MAX - 1)
             return k;
         for (int i = c.n - 1; i >= 0; i--) {
-            bw_layer(&c, i, cur, other, words);
+            bw_layer(&c, i, cur, other, words, nstates);
             uint64_t *t = cur;
             cur = other;
             other = t;

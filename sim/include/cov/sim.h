@@ -197,10 +197,11 @@ int cov_oracle_table(const cov_world *w, int16_t *dist, uint64_t nstates);
  * move at a time (oracle.c): the same distances, in time about n x 7 x the
  * states each sweep reaches instead of 6^n successors per state and sweep.
  * Workspace ws: COV_ORACLE_BW_WORDS(nstates, positions, n) words (n + 1
- * bitsets of the states and a byte per position, positions = nx * ny *
- * (nz - 1)). */
-#define COV_ORACLE_BW_WORDS(nstates, positions, n) \
-    (((uint64_t)(n) + 1) * (((nstates) + 63) / 64) + ((positions) + 7) / 8)
+ * bitsets of the states, 7 bitsets and a byte per position, positions = nx
+ * ny (nz - 1)). */
+#define COV_ORACLE_BW_WORDS(nstates, positions, n)                                   \
+    (((uint64_t)(n) + 1) * (((nstates) + 63) / 64) + 7 * ((positions) / 64 + 2) + \
+     ((positions) + 7) / 8)
 int cov_oracle_table_bw(const cov_world *w, int16_t *dist, uint64_t nstates, uint64_t *ws);
 /* The same from the caller's success states: dist holds 0 at every success
  * state (all of them) and -1 elsewhere (cov_success_sets finds them faster
