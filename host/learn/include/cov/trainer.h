@@ -34,9 +34,9 @@ typedef struct cov_train_opts {
 
 /* The oracle tables worth a cache file: states x drones above this (the
  * backward search's time goes with it: 3 drones on 7x7x4, 9.5 million,
- * about 0.3 s; 3 drones on 6x6x3, 1.1 million, 0.05 s, read back in about
- * 2 ms; 2 drones on 7x7x4, 43 thousand, are computed) */
-#define COV_ORACLE_CACHE_WORK 1000000ull
+ * about 60 ms, read back in about 7; 3 drones on 6x6x3 and 7x7x3, 1.1 and
+ * 2.8 million, 6 and 17 ms, are computed) */
+#define COV_ORACLE_CACHE_WORK 8000000ull
 
 typedef struct cov_train_result {
     int episodes;             /* episodes trained in this run */
