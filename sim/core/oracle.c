@@ -295,9 +295,8 @@ int cov_oracle_table_bw_from(const cov_world *w, int16_t *dist, uint64_t nstates
     bw_ctx c;
     c.n = w->n;
     c.P = (uint32_t)positions(w);
-    c.pw[0] = 1;
-    for (int i = 1; i < c.n; i++)
-        c.pw[i] = c.pw[i - 1] * c.P;
+    for (int i = 0; i < COV_MAX_DRONES; i++)
+        c.pw[i] = i == 0 ? 1 : i < c.n ? c.pw[i - 1] * c.P : 0;
     const int zl = w->nz - 1;
     const int64_t sx = (int64_t)zl * w->ny, sy = zl;
     const int64_t step[6] = {-sx, sx, -sy, sy, -1, 1}; /* COV_XM .. COV_ZP */
