@@ -730,7 +730,8 @@ static int search_world(cov_world *w, int k)
 }
 
 /* The search per start (A* one drone's move at a time) equals the exact
- * table from every state of many small worlds, with the goal bound and
+ * table from every state of many small worlds (and the sim core's BFS from
+ * random starts of each), with the goal bound and
  * with the cell bound alone as heuristic; every heuristic is admissible
  * and the goal bound is at least the cell bound; with a budget of one
  * expansion a value said to be exact is, and one said to be a bound is
@@ -742,7 +743,7 @@ static void test_oracle_search_exact(void **st)
     cov_lb *lb = malloc(sizeof *lb);
     uint32_t *sets = malloc(4096 * COV_MAX_DRONES * sizeof *sets);
     assert_true(w && lb && sets);
-    long checked = 0, cut = 0, cut_exact = 0, worlds = 0;
+    long checked = 0, cut = 0, cut_exact = 0, worlds = 0, bfs_checked = 0;
     for (int k = 0; k < 40; k++) {
         if (!search_world(w, k))
             continue;
@@ -801,6 +802,23 @@ static void test_oracle_search_exact(void **st)
             }
             checked++;
         }
+        /* and against the sim core's BFS directly, from random starts */
+        uint32_t *queue = malloc(n * sizeof *queue);
+        uint64_t *seen = malloc(((n + 63) / 64) * sizeof *seen);
+        assert_true(queue && seen);
+        cov_rng r;
+        cov_rng_seed(&r, 31u + (uint64_t)k, COV_STREAM_STARTS);
+        for (int t = 0; t < 10; t++) {
+            cov_state s;
+            if (cov_reset(w, &s, &r) < 0)
+                break;
+            int ex;
+            assert_int_equal(cov_search_run(&full, &s, &ex), cov_oracle_bfs(w, &s, queue, seen, n));
+            assert_int_equal(ex, 1);
+            bfs_checked++;
+        }
+        free(queue);
+        free(seen);
         cov_search_free(&full);
         cov_search_free(&plain);
         cov_search_free(&tiny);
@@ -808,6 +826,7 @@ static void test_oracle_search_exact(void **st)
     }
     assert_true(worlds >= 10);
     assert_true(checked > 10000);
+    assert_true(bfs_checked >= 100);
     assert_true(cut > 0 && cut_exact > 0); /* the budget of 1 cut some searches, not all */
     free(sets);
     free(lb);
