@@ -306,12 +306,14 @@ Each cell: the median over the seeds, the worst seed in brackets (lowest
 success, highest ratio, slowest re-convergence or run). Greedy success and
 ratio: the final greedy evaluation (50 fixed starts, at most 100 steps;
 ratio = mean steps / optimal of the successful starts; for 4 drones the
-"optimal" is an admissible LOWER BOUND, so the ratio is an upper bound of
-the true one). reconv_3: episodes after the change until the rolling median
-of steps / optimal stays under 3 (failed episodes count as infinitely
-long). wall_s includes the oracle: for 3 drones the first seed of a run
-folder computes its table (about 7 s) and keeps it there
-(`oracle-<digest>.dist`), the other seeds read it.
+"optimal" was an admissible lower bound when these runs were made; the
+exact optimum of today's search per start is the same on all but 4 of the
+100,000 training starts of experiments 7 and 9, one step more there, and on
+every evaluation start). reconv_3: episodes after the change
+until the rolling median of steps / optimal stays under 3 (failed episodes
+count as infinitely long). wall_s includes the oracle: for 3 drones the
+first seed of a run folder computed its table (about 7 s then, 0.05 s
+now) and kept it there (`oracle-<digest>.dist`), the other seeds read it.
 
 | run | method | episodes | seeds | greedy success | steps / optimal | reconv_3 | wall_s | lp_failures |
 |---|---|---|---|---|---|---|---|---|
