@@ -142,8 +142,10 @@ int cov_oracle_table(const cov_world *w, int16_t *dist, uint64_t nstates)
  * Every state of each R_i is valid (distinct cells). With R = the states at
  * distance k - 1 (k = 1, 2, ...), the states of R_0 that have no distance yet
  * are exactly those at distance k: the table of cov_oracle_table, state for
- * state, in time about n x 7 x (the states each sweep touches) instead of
- * 6^n successors of every state in every sweep. */
+ * state. A state of R_i (i >= 1) met in an earlier sweep is not expanded
+ * again (its predecessors were, and every state of R_0 they led to has its
+ * distance), so each state of each layer is expanded once, 64 at a time
+ * (bw_run), instead of 6^n successors of every state in every sweep. */
 
 typedef struct bw_ctx {
     uint32_t P;                   /* positions */

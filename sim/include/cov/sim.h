@@ -194,8 +194,9 @@ int cov_oracle_bfs(const cov_world *w, const cov_state *start,
  * distance, or a COV_ORACLE_* code. */
 int cov_oracle_table(const cov_world *w, int16_t *dist, uint64_t nstates);
 /* The same table by a backward search from the success states, one drone's
- * move at a time (oracle.c): the same distances, in time about n x 7 x the
- * states each sweep reaches instead of 6^n successors per state and sweep.
+ * move at a time, 64 states at a time (oracle.c): the same distances, each
+ * state of each drone's layer expanded once instead of 6^n successors per
+ * state and sweep (3 drones on 7x7x4: 60 ms instead of a minute).
  * Workspace ws: COV_ORACLE_BW_WORDS(nstates, positions, n) words (n + 1
  * bitsets of the states, 7 bitsets and a byte per position, positions = nx
  * ny (nz - 1)). */

@@ -33,14 +33,15 @@ typedef enum cov_optimal_mode {
 } cov_optimal_mode;
 
 /* The table when the joint states fit (3 drones on 7x7x4: 3.2 million, 6 MB,
- * under a second) */
+ * about 60 ms) */
 #define COV_OPTIMAL_TABLE_STATES (1ull << 22)
 /* the search's goal bound lists at most this many success sets, found in at
  * most this many steps of cov_success_sets */
 #define COV_OPTIMAL_SETS_MAX 1024
 #define COV_OPTIMAL_SETS_BUDGET 20000000LL
 /* A* expansions per start (with the goal bound the searches of 3 and 4
- * drones on the paper's grids take 8-15 on average, at most 24 measured) */
+ * drones on the paper's grids take 8-15 on average, at most 24 measured; 16
+ * drones over a 36 x 36 spill on 64x64x8 about 530, a few milliseconds) */
 #define COV_OPTIMAL_EXPANSIONS 2000
 
 typedef struct cov_optimal {
