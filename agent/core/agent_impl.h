@@ -27,12 +27,12 @@
 #define IMP_SS (COV_IMP_SLOTS * COV_IMP_SLOTS)
 typedef struct imp_local {
     cov_pos at[COV_MAX_DRONES][IMP_S];
-    int32_t ue[COV_MAX_DRONES][IMP_S][COV_IMP_LEVELS]; /* U's entry per level */
+    int32_t ue[COV_MAX_DRONES][IMP_S][COV_IMP_TILINGS]; /* U's entry per level */
     int32_t re[COV_MAX_DRONES][IMP_S][2]; /* the relative tables' entries, or -1 */
     int16_t cov[COV_MAX_DRONES][IMP_S];  /* view: mapped field cells in the footprint */
     int16_t unm[COV_MAX_DRONES][IMP_S];  /* view: cells never seen in the footprint */
     int32_t po[COV_MAX_PAIRS + 1][IMP_SS]; /* the offset's entry */
-    int32_t pc[COV_MAX_PAIRS + 1][IMP_SS][COV_IMP_LEVELS]; /* the pair cells' entry per level, or -1 */
+    int32_t pc[COV_MAX_PAIRS + 1][IMP_SS][COV_IMP_TILINGS]; /* the pair cells' entry per level, or -1 */
     int16_t sf[COV_MAX_PAIRS + 1][IMP_SS]; /* view: mapped field cells both see */
     int16_t ov[COV_MAX_PAIRS + 1][IMP_SS]; /* view: cells both see */
     uint8_t pconst[COV_MAX_PAIRS + 1];     /* the F terms constant over the slots */
@@ -72,11 +72,12 @@ struct cov_agent_ws {
      * mbase */
     int ncell, rx, ry, noff, npair, ulen, npt;
     int nlev;                          /* levels of the cells' tables (0: no cells) */
-    int lev_b[COV_IMP_LEVELS];         /* a level's block: b x b ground cells */
-    int lev_gy[COV_IMP_LEVELS];        /* its blocks along y */
-    int lev_n[COV_IMP_LEVELS];         /* its cells (blocks x altitudes) */
-    int ubase[COV_IMP_LEVELS];         /* U at each level */
-    int cbase[COV_IMP_LEVELS];         /* C at each level, or -1: it does not fit */
+    int lev_b[COV_IMP_TILINGS];         /* a tiling's block: b x b ground cells */
+    int lev_o[COV_IMP_TILINGS];         /* and its shift (0 or b / 2) */
+    int lev_gy[COV_IMP_TILINGS];        /* its blocks along y */
+    int lev_n[COV_IMP_TILINGS];         /* its cells (blocks x altitudes) */
+    int ubase[COV_IMP_TILINGS];         /* U at each level */
+    int cbase[COV_IMP_TILINGS];         /* C at each level, or -1: it does not fit */
     unsigned pc_mask;                  /* the levels C has */
     int pbase, wbase, mbase;
     int32_t *sortbuf;                  /* shared tables: a step's entries sorted */

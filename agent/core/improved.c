@@ -64,13 +64,21 @@ void imp_layout(struct cov_agent_ws *w, const cov_agent_params *p)
     w->nlev = 0;
     if (w->cells) {
         for (int l = 0; l < COV_IMP_LEVELS && l <= p->tiles; l++) {
-            const int b = 1 << l, gx = (p->nx + b - 1) / b, gy = (p->ny + b - 1) / b;
-            if (l > 0 && gx * gy <= 1)
+            const int b = 1 << l;
+            if (l > 0 && (p->nx + b - 1) / b * ((p->ny + b - 1) / b) <= 1)
                 break;
-            w->lev_b[w->nlev] = b;
-            w->lev_gy[w->nlev] = gy;
-            w->lev_n[w->nlev] = gx * gy * p->nz;
-            w->nlev++;
+            /* a coarse level's two tilings: blocks from the grid's corner,
+             * and shifted by half a block (a value changes across either's
+             * boundaries: no plateau a block wide) */
+            for (int t = 0; t < (l > 0 ? 2 : 1); t++) {
+                const int o = t ? b / 2 : 0, gx = (p->nx + o + b - 1) / b,
+                          gy = (p->ny + o + b - 1) / b;
+                w->lev_b[w->nlev] = b;
+                w->lev_o[w->nlev] = o;
+                w->lev_gy[w->nlev] = gy;
+                w->lev_n[w->nlev] = gx * gy * p->nz;
+                w->nlev++;
+            }
         }
     }
     int at = 0;
@@ -116,8 +124,8 @@ static inline int imp_cell(const cov_agent *a, cov_pos q)
 /* The cell of position q at level l */
 static inline int lev_cell(const struct cov_agent_ws *w, int l, int nz, cov_pos q)
 {
-    const int b = w->lev_b[l];
-    return (((int)q.x / b) * w->lev_gy[l] + (int)q.y / b) * nz + (int)q.z;
+    const int b = w->lev_b[l], o = w->lev_o[l];
+    return ((((int)q.x + o) / b) * w->lev_gy[l] + ((int)q.y + o) / b) * nz + (int)q.z;
 }
 
 /* Index of pair (d, e), d < e, among n drones. */

@@ -400,15 +400,24 @@ static void test_improved_sizes_and_params(void **state)
     p.view = 1; /* and the map */
     assert_int_equal(test_agent_init(&A0, &p), COV_AGENT_OK);
     assert_int_equal(cov_agent_theta_len(&A0), noff + IMP_W_COUNT + 49);
-    /* tiles: blocks of 2 x 2 (4 x 4 x 4 cells) and 4 x 4 (2 x 2 x 4) for each
-     * drone, and for the pair every level whose joint cells fit */
+    /* tiles: blocks of 2 x 2 (4 x 4 x 4 cells, and shifted by one cell 4 x 4 x 4
+     * too) and 4 x 4 (2 x 2 x 4, shifted 3 x 3 x 4) for each drone, and for the
+     * pair every tiling whose joint cells fit, finest first */
     p = improved_params(0, 2);
     p.tiles = 2;
     if (COV_IMP_LEVELS >= 3) {
         assert_int_equal(test_agent_init(&A0, &p), COV_AGENT_OK);
-        const int u = 2 * (196 + 64 + 16), c0 = 196 * 196 <= COV_IMP_PCELL_MAX ? 196 * 196 : 0;
-        assert_int_equal(cov_agent_theta_len(&A0),
-                         u + noff + c0 + 64 * 64 + 16 * 16 + IMP_W_COUNT);
+        const int t[5] = {196, 64, 64, 16, 36};
+        int u = 0, c = 0;
+        long budget = COV_IMP_PCELL_MAX;
+        for (int k = 0; k < 5; k++) {
+            u += 2 * t[k];
+            if ((long)t[k] * t[k] <= budget) {
+                c += t[k] * t[k];
+                budget -= (long)t[k] * t[k];
+            }
+        }
+        assert_int_equal(cov_agent_theta_len(&A0), u + noff + c + IMP_W_COUNT);
     }
     p.tiles = COV_IMP_LEVELS; /* beyond the build's levels */
     assert_int_equal(test_agent_init(&A1, &p), COV_AGENT_E_PARAM);

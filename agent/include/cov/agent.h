@@ -69,8 +69,16 @@
     ((l) < COV_IMP_LEVELS ? ((COV_MAX_X + (1 << (l)) - 1) >> (l)) *                            \
                                 ((COV_MAX_Y + (1 << (l)) - 1) >> (l)) * COV_MAX_Z              \
                           : 0)
+/* the tilings: the cells, then two per coarser level (the second shifted by
+ * half a block: one block more along x and y) */
+#define COV_IMP_TILINGS (2 * COV_IMP_LEVELS - 1)
+#define COV_IMP_LEV_CELLS2(l)                                                                 \
+    ((l) < COV_IMP_LEVELS ? (((COV_MAX_X + (1 << (l)) - 1) >> (l)) + 1) *                      \
+                                (((COV_MAX_Y + (1 << (l)) - 1) >> (l)) + 1) * COV_MAX_Z        \
+                          : 0)
 #define COV_IMP_UCELLS                                                                        \
-    (COV_IMP_LEV_CELLS(0) + COV_IMP_LEV_CELLS(1) + COV_IMP_LEV_CELLS(2) + COV_IMP_LEV_CELLS(3))
+    (COV_IMP_LEV_CELLS(0) + COV_IMP_LEV_CELLS(1) + COV_IMP_LEV_CELLS2(1) +                     \
+     COV_IMP_LEV_CELLS(2) + COV_IMP_LEV_CELLS2(2) + COV_IMP_LEV_CELLS(3) + COV_IMP_LEV_CELLS2(3))
 /* the tables relative to the map (relative): two per drone */
 #define COV_IMP_RLEN (((2 * COV_REL_MAX + 3) * (2 * COV_REL_MAX + 3) + 1) * COV_MAX_Z)
 #define COV_THETA_MAX_IMPROVED \
@@ -84,7 +92,7 @@
 #endif
 /* improved: the longest eligibility trace (pairs of the episode kept) */
 /* improved: active theta entries of one (state, joint action) */
-#define COV_IMP_ACT (COV_MAX_DRONES * (COV_IMP_LEVELS + 2) + COV_MAX_PAIRS * (1 + COV_IMP_LEVELS) + 2)
+#define COV_IMP_ACT (COV_MAX_DRONES * (COV_IMP_TILINGS + 2) + COV_MAX_PAIRS * (1 + COV_IMP_TILINGS) + 2)
 /* where a drone can be after one joint action: after its own action 0 .. 5,
  * or (6) where it was, when the target cell held another drone */
 #define COV_IMP_SLOTS 7
@@ -99,8 +107,8 @@
  * parameters (cov_agent_mem_size), for placing it statically. */
 #define COV_AGENT_WS_FIXED (640 + 16 * COV_MAP_WORDS + 4 * COV_MAX_Z)
 #define COV_IMP_LOCAL_BYTES                                                                   \
-    (COV_MAX_DRONES * COV_IMP_SLOTS * (16 + 4 * COV_IMP_LEVELS) +                             \
-     (COV_MAX_PAIRS + 1) * (2 + (8 + 4 * COV_IMP_LEVELS) * COV_IMP_SLOTS * COV_IMP_SLOTS) +    \
+    (COV_MAX_DRONES * COV_IMP_SLOTS * (16 + 4 * COV_IMP_TILINGS) +                            \
+     (COV_MAX_PAIRS + 1) * (2 + (8 + 4 * COV_IMP_TILINGS) * COV_IMP_SLOTS * COV_IMP_SLOTS) +   \
      4 * COV_MAX_DRONES * (COV_MAX_DRONES + 3) + 64)
 #define COV_GRAPH_FACTORS (3 * COV_MAX_DRONES + COV_MAX_PAIRS + 4)
 #define COV_GRAPH_WS_BYTES                                                                    \
