@@ -99,7 +99,33 @@ endif()
 # Host side: dependencies, message types, programs, tests.
 # ---------------------------------------------------------------------------
 find_package(PkgConfig REQUIRED)
-pkg_check_modules(LCM REQUIRED IMPORTED_TARGET lcm)
+# LCM: built from its pinned source with the project's patch to its receive
+# path (third_party/lcm/: build.sh, which scripts/setup.sh runs), never a
+# system LCM: the library, headers, lcm-gen and lcm.jar all come from this
+# prefix (a Debian liblcm-dev beside it is not used).
+set(COV_LCM_PREFIX "${PROJECT_SOURCE_DIR}/build-deps/lcm/prefix" CACHE PATH
+    "Prefix of the patched LCM (bash third_party/lcm/build.sh)")
+set(COV_LCM_SOURCE_DIR "${COV_LCM_PREFIX}/../src/lcm-1.3.1")  # the patched tree (tests/fuzz)
+if(NOT EXISTS "${COV_LCM_PREFIX}/share/lcm/covswarm-build.stamp"
+   OR NOT EXISTS "${COV_LCM_PREFIX}/lib/liblcm.so.1")
+  message(FATAL_ERROR "No patched LCM in ${COV_LCM_PREFIX}: run "
+                      "'bash third_party/lcm/build.sh' (scripts/setup.sh does) first")
+endif()
+pkg_check_modules(GLIB REQUIRED IMPORTED_TARGET glib-2.0 gthread-2.0)
+add_library(cov_lcm SHARED IMPORTED GLOBAL)
+set_target_properties(cov_lcm PROPERTIES
+  IMPORTED_LOCATION "${COV_LCM_PREFIX}/lib/liblcm.so.1"
+  IMPORTED_SONAME "liblcm.so.1"
+  INTERFACE_INCLUDE_DIRECTORIES "${COV_LCM_PREFIX}/include"
+  INTERFACE_LINK_LIBRARIES PkgConfig::GLIB)
+set(LCM_GEN "${COV_LCM_PREFIX}/bin/lcm-gen")
+set(LCM_JAR "${COV_LCM_PREFIX}/share/java/lcm.jar")
+# its programs beside the project's, in <build>/bin (lcm-logplayer replays a
+# log; the links keep them in the prefix, next to their liblcm)
+file(MAKE_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+foreach(p lcm-logplayer lcm-logger lcm-gen)
+  file(CREATE_LINK "${COV_LCM_PREFIX}/bin/${p}" "${CMAKE_BINARY_DIR}/bin/${p}" SYMBOLIC)
+endforeach()
 pkg_check_modules(INIH REQUIRED IMPORTED_TARGET inih)
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 find_package(GLPK REQUIRED)

@@ -23,7 +23,7 @@ add_library(cov_files STATIC files/config.c files/field.c files/ckpt.c files/evl
                              files/cli.c)
 target_include_directories(cov_files PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/files/include)
 target_include_directories(cov_files PRIVATE ${CMAKE_BINARY_DIR}/generated-version)
-target_link_libraries(cov_files PUBLIC cov_sim cov_agent PkgConfig::INIH PkgConfig::LCM)
+target_link_libraries(cov_files PUBLIC cov_sim cov_agent PkgConfig::INIH cov_lcm)
 
 # The programs' version and the source tree's git commit when CMake ran
 # ("unknown" outside a git checkout of this tree), for the COV_RUN message

@@ -1,6 +1,6 @@
 # LCM message types: lcm-gen runs at build time for C (the processes), Python
 # (the tools) and Java (lcm-spy). Generated code is never committed.
-find_program(LCM_GEN lcm-gen REQUIRED)
+# LCM_GEN and LCM_JAR: the patched LCM's (top-level CMakeLists.txt)
 file(GLOB COV_LCM_FILES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.lcm)
 set(COV_LCM_C_DIR ${CMAKE_CURRENT_BINARY_DIR}/c)
 set(COV_LCM_PY_DIR ${CMAKE_BINARY_DIR}/python)
@@ -21,7 +21,7 @@ add_custom_command(OUTPUT ${c_srcs}
   DEPENDS ${COV_LCM_FILES} COMMENT "lcm-gen: C types")
 add_library(cov_lcmtypes STATIC ${c_srcs})
 target_include_directories(cov_lcmtypes SYSTEM PUBLIC ${COV_LCM_C_DIR})
-target_link_libraries(cov_lcmtypes PUBLIC PkgConfig::LCM)
+target_link_libraries(cov_lcmtypes PUBLIC cov_lcm)
 target_compile_options(cov_lcmtypes PRIVATE -w) # generated code
 
 add_custom_command(OUTPUT ${py_srcs}
@@ -31,8 +31,7 @@ add_custom_command(OUTPUT ${py_srcs}
 add_custom_target(cov_lcmtypes_py ALL DEPENDS ${py_srcs})
 
 find_package(Java COMPONENTS Runtime Development)
-find_file(LCM_JAR lcm.jar PATHS /usr/share/java /usr/local/share/java)
-if(Java_FOUND AND LCM_JAR)
+if(Java_FOUND AND EXISTS "${LCM_JAR}")
   set(COV_LCM_JAR ${CMAKE_BINARY_DIR}/share/java/lcmtypes_cov.jar CACHE INTERNAL "")
   add_custom_command(OUTPUT ${COV_LCM_JAR}
     COMMAND ${CMAKE_COMMAND} -E rm -rf ${COV_LCM_JAVA_DIR} ${COV_LCM_JAVA_DIR}-classes

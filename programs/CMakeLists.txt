@@ -13,7 +13,7 @@ endforeach()
 # covlog takes cov_node for the hot-path buses' URLs, covce cov_files for the
 # command-line reader (cov/cli.h).
 add_executable(covlog covlog.c)
-target_link_libraries(covlog PRIVATE cov_node cov_files PkgConfig::LCM)
+target_link_libraries(covlog PRIVATE cov_node cov_files cov_lcm)
 add_executable(covce covce.c covce_game.c)
 target_link_libraries(covce PRIVATE cov_files cov_agent)
 # covrun --pil's firmware, cross-built next to the programs (port/pil/).

@@ -157,7 +157,7 @@ replaylive)
   "$BIN/covrun" "$CFG" $SHORT --out "$W/mp" >"$W/out.txt" 2>&1 &
   RUN=$!; BG="$BG $RUN"
   wait_for -p $RUN "the recorder's log" test -s "$W/mp/log.lcm" || { cat "$W/out.txt"; fail "no log"; }
-  lcm-logplayer -s 0 "$W/other/log.lcm" >/dev/null 2>&1 &
+  "$BIN/lcm-logplayer" -s 0 "$W/other/log.lcm" >/dev/null 2>&1 &
   LP=$!; BG="$BG $LP"
   wait $RUN
   rc=$?
@@ -367,7 +367,7 @@ replay)
   LG=$!; BG="$BG $LG"
   # covlog creates its log once it listens
   wait_for -p $LG "log file of covlog" test -e "$W/replayed.lcm" || fail "covlog did not start"
-  lcm-logplayer -s 0 "$W/ref/log.lcm" || fail "lcm-logplayer"
+  "$BIN/lcm-logplayer" -s 0 "$W/ref/log.lcm" || fail "lcm-logplayer"
   # same events, same sizes: the log is complete when it is as long as the
   # original (covlog flushes every 100 ms)
   wait_for -p $LG "whole replay in covlog's log" eval '[ $(wc -c <"$W/replayed.lcm") -ge $(wc -c <"$W/ref/log.lcm") ]' \

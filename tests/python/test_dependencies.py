@@ -6,12 +6,16 @@ import ast
 import re
 import sys
 import tomllib
+from pathlib import Path
 from importlib.metadata import packages_distributions
 
 from conftest import REPO
 
 TOOLS = REPO / "tools"
 OURS = {"covtools", "covswarm", "cov"}  # cov: the LCM types lcm-gen makes
+# built from a pinned source instead of pinned in requirements.txt: the
+# module's distribution, and the script that pins and builds it
+FROM_SOURCE = {"lcm": REPO / "third_party" / "lcm" / "build.sh"}
 
 
 def imported_top_modules():
@@ -47,4 +51,20 @@ def test_every_imported_package_is_declared_and_pinned():
     for mod, where in mods.items():
         names = {norm(d) for d in dists.get(mod, [mod])}
         assert names & declared, f"{where} imports {mod}: not in pyproject's dependencies"
+        if mod in FROM_SOURCE:
+            continue  # test_lcm_is_the_patched_build
         assert names & pins, f"{where} imports {mod}: not pinned in requirements.txt"
+
+
+def test_lcm_is_the_patched_build():
+    """The lcm module the tools import is LCM's own, built by
+    third_party/lcm/build.sh from the version it pins (not PyPI's lcm, whose
+    receive path has the bugs the patch fixes)."""
+    from importlib.metadata import version
+    pins = (TOOLS / "requirements.txt").read_text()
+    assert not re.search(r"^lcm\b", pins, re.M), "lcm must not come from PyPI"
+    script = FROM_SOURCE["lcm"].read_text()
+    tree = re.search(r'^TREE="lcm-([0-9.]+)"', script, re.M).group(1)
+    assert version("lcm") == tree
+    venv = Path(sys.prefix)
+    assert (venv / ".lcm-python.stamp").is_file(), "lcm was not built by build.sh --python"
