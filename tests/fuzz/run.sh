@@ -19,13 +19,15 @@ cd "$ROOT"
 SECS="${1:-30}"
 shift || true
 TARGETS=("$@")
-[ ${#TARGETS[@]} -gt 0 ] || TARGETS=(simnode dronenode config field ckpt covce runlog frame)
+[ ${#TARGETS[@]} -gt 0 ] || TARGETS=(simnode dronenode config field ckpt covce runlog frame lcmudpm)
 case "$SECS" in ''|*[!0-9]*) echo "run.sh: SECONDS must be a whole number, got '$SECS'" >&2; exit 2;; esac
 
 if ! command -v clang >/dev/null; then
-  echo "run.sh: clang is missing (Debian: apt-get install clang)" >&2
+  echo "run.sh: clang is missing (Debian: apt-get install clang libclang-rt-14-dev)" >&2
   exit 2
 fi
+# the patched LCM (its prefix and its source tree, which lcmudpm compiles)
+bash "$ROOT/third_party/lcm/build.sh" || { echo "run.sh: LCM's build failed" >&2; exit 2; }
 echo "== fuzz: building the fuzz preset (build-fuzz)"
 if ! { cmake --preset fuzz >/dev/null && cmake --build --preset fuzz; }; then
   echo "run.sh: the fuzz build failed" >&2

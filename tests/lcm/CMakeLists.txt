@@ -4,6 +4,9 @@ add_executable(covlogcmp covlogcmp.c)
 target_link_libraries(covlogcmp PRIVATE cov_learn)
 add_executable(covfuzz covfuzz.c)
 target_link_libraries(covfuzz PRIVATE cov_node cov_lcmtypes cov_files)
+# malformed raw datagrams on a run's three buses (and the lcmudpm fuzz seeds)
+add_executable(covdgram covdgram.c)
+target_link_libraries(covdgram PRIVATE cov_node)
 
 foreach(case equal improved loss fuzz inject replaylive resume_int resume_kill missing silent childdies killany sigint tworuns covrunkilled buses replay)
   add_test(NAME lcm_${case}
