@@ -3,7 +3,12 @@
  * receiving thread's hands only as a buffered append. Measured here, Debian's
  * lcm-logger 1.3.1 (and 1.5.3 from PyPI) lose 2-10% of the messages of a
  * covrun at ~35,000 messages per second; covlog loses none. Timestamps are
- * receive times, as with lcm-logger; SIGINT or SIGTERM closes the log. */
+ * receive times, as with lcm-logger; SIGINT or SIGTERM closes the log.
+ * Only well-formed events are recorded (cov_evlog_event_invalid: a channel
+ * of 1 .. 63 printable ASCII bytes, a sane size): anything else that a
+ * network delivers is counted and named once on stderr, and never reaches
+ * the log, where it would stop a reader (an event with a channel of length
+ * 0 ended Python's lcm.EventLog). */
 #define _POSIX_C_SOURCE 200809L
 #include <errno.h>
 #include <signal.h>
@@ -17,6 +22,7 @@
 #include <lcm/lcm.h>
 
 #include "cov/cli.h"
+#include "cov/evlog.h"
 #include "cov/node.h"
 
 static volatile sig_atomic_t stop;
@@ -29,12 +35,37 @@ static void on_signal(int sig)
 typedef struct rec {
     lcm_eventlog_t *log;
     long long events;
+    long long ignored; /* malformed messages, not recorded */
     int failed;
 } rec;
+
+/* the channel for a message: printable bytes as they are, others as \ooo */
+static void print_channel(FILE *f, const char *channel)
+{
+    for (size_t i = 0; channel[i] && i < 2 * COV_LCM_CHANNEL_MAX; i++) {
+        unsigned char c = (unsigned char)channel[i];
+        if (c >= 0x20 && c <= 0x7e && c != '\\' && c != '"')
+            fputc(c, f);
+        else
+            fprintf(f, "\\%03o", c);
+    }
+}
 
 static void on_message(const lcm_recv_buf_t *rb, const char *channel, void *user)
 {
     rec *r = user;
+    const char *why = cov_evlog_event_invalid(channel, (long long)rb->data_size);
+    if (!why && rb->data_size && !rb->data)
+        why = "without its data";
+    if (why) {
+        if (!r->ignored++) {
+            fprintf(stderr, "covlog: ignored a malformed message %s (channel \"", why);
+            print_channel(stderr, channel);
+            fprintf(stderr, "\", %u bytes): not recorded; any more are counted\n",
+                    (unsigned)rb->data_size);
+        }
+        return;
+    }
     lcm_eventlog_event_t ev;
     memset(&ev, 0, sizeof ev);
     ev.timestamp = rb->recv_utime;
@@ -179,6 +210,9 @@ int main(int argc, char **argv)
     int rc = r.failed || fflush(r.log->f) != 0;
     if (rc)
         fprintf(stderr, "covlog: %s: write failed: %s\n", path, strerror(errno));
+    if (r.ignored)
+        fprintf(stderr, "covlog: ignored %lld malformed message(s) (not recorded in %s)\n",
+                r.ignored, path);
     lcm_eventlog_destroy(r.log);
     for (int b = 0; b < nb; b++)
         lcm_destroy(lcm[b]);

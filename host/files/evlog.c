@@ -98,6 +98,25 @@ cov_evlog_reader *cov_evlog_reader_open(const char *path, cov_error *e)
     return r;
 }
 
+const char *cov_evlog_event_invalid(const char *channel, long long datalen)
+{
+    if (!channel || !channel[0])
+        return "on an empty channel name";
+    size_t n = 0;
+    for (; channel[n]; n++) {
+        if (n >= COV_LCM_CHANNEL_MAX)
+            return "on a channel name longer than 63 bytes";
+        unsigned char c = (unsigned char)channel[n];
+        if (c < 0x20 || c > 0x7e)
+            return "on a channel name that is not printable ASCII";
+    }
+    if (datalen < 0)
+        return "of a negative size";
+    if (datalen > COV_LCM_DATA_MAX)
+        return "larger than LCM's largest message (2^28 bytes)";
+    return NULL;
+}
+
 static uint64_t be(const unsigned char *p, int n)
 {
     uint64_t v = 0;

@@ -8,7 +8,8 @@ target_link_libraries(covfuzz PRIVATE cov_node cov_lcmtypes cov_files)
 add_executable(covdgram covdgram.c)
 target_link_libraries(covdgram PRIVATE cov_node)
 
-foreach(case equal improved loss fuzz inject replaylive resume_int resume_kill missing silent childdies killany sigint tworuns covrunkilled buses replay)
+foreach(case equal improved loss fuzz inject replaylive resume_int resume_kill missing silent childdies killany sigint tworuns covrunkilled buses replay
+             malformed covlog_invalid)
   add_test(NAME lcm_${case}
     COMMAND sh ${PROJECT_SOURCE_DIR}/scripts/netns.sh
             sh ${CMAKE_CURRENT_SOURCE_DIR}/lcm_tests.sh ${case}

@@ -158,9 +158,12 @@ static void make_kinds(void)
               65, "x", 1);
     /* well-formed for LCM, not for a log: covlog records none of them */
     k = add("channel-control-char", "a short message on the channel 'COV\\001HEARTBEAT'");
-    short_msg(&k->d[k->n++], 22, "COV\001HEARTBEAT", 15, "data", 4);
-    k = add("channel-not-text", "a short message on the channel '\\377\\376' (not ASCII)");
-    short_msg(&k->d[k->n++], 23, "\377\376", 3, "data", 4);
+    short_msg(&k->d[k->n++], 22, "COV\001HEARTBEAT", 14, "data", 4);
+    k = add("channel-not-ascii",
+            "a short message on the channel 'COV_\\303\\251T' (UTF-8, not ASCII)");
+    short_msg(&k->d[k->n++], 23, "COV_\303\251T", 8, "data", 4);
+    k = add("channel-not-utf8", "a short message on the channel '\\377\\376' (not UTF-8)");
+    short_msg(&k->d[k->n++], 30, "\377\376", 3, "data", 4);
     /* seeds only: what LCM must deliver */
     k = add("ok-short", "a short message on COV_HEARTBEAT");
     short_msg(&k->d[k->n++], 24, "COV_HEARTBEAT", 14, "0123456789", 10);

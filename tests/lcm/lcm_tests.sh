@@ -3,7 +3,7 @@
 # ctest inside a private network namespace (netns.sh):
 #   lcm_tests.sh CASE BIN_DIR SOURCE_DIR
 # CASE: equal | improved | loss | fuzz | inject | missing | silent | childdies | sigint |
-#       tworuns | covrunkilled | buses | replay | java | ...
+#       tworuns | covrunkilled | buses | replay | malformed | covlog_invalid | java | ...
 set -u
 CASE=$1; BIN=$2; SRC=$3
 CFG="$SRC/experiments/exp2-foi.ini"
@@ -374,6 +374,55 @@ replay)
     || fail "covlog recorded $(wc -c <"$W/replayed.lcm") of $(wc -c <"$W/ref/log.lcm") bytes"
   kill -INT $LG; wait $LG || fail "covlog"
   "$BIN/covlogcmp" "$W/ref/log.lcm" "$W/replayed.lcm" || fail "the replay differs"
+  ;;
+malformed)
+  # the datagrams that killed every process of a run on LCM 1.3.1 (a
+  # fragment whose offset wraps past the bounds check, a fragment 0 with no
+  # channel, a short message whose channel has no NUL, an empty channel
+  # name) and the rest of their family (covdgram --list), raw, on the run's
+  # three buses for as long as it lasts. Measured against Debian's liblcm
+  # 1.3.1 (third_party/lcm/README.md, docs/design.md): its lcm-logger dies
+  # of SIGSEGV (exit 139) on the first two, records the empty channel as an
+  # event of channel length 0, and got data_size -5 for the third. Here every
+  # process lives (nothing restarted, one log segment), covlog names what it
+  # did not record, and the log and checkpoint equal covtrain's bit for bit
+  reference
+  "$BIN/covdgram" --seconds 300 --interval-ms 2 >"$W/dg.txt" 2>&1 &
+  DG=$!; BG="$BG $DG"
+  wait_for -p $DG "covdgram's first round" grep -q "^covdgram: round 1 sent" "$W/dg.txt" || { cat "$W/dg.txt"; fail "covdgram sent nothing"; }
+  "$BIN/covrun" "$CFG" $SHORT --out "$W/mp" >"$W/out.txt" 2>&1 || { cat "$W/out.txt"; fail "covrun under malformed datagrams"; }
+  alive $DG || { cat "$W/dg.txt"; fail "covdgram ended before the run did"; }
+  kill $DG; wait $DG 2>/dev/null
+  cat "$W/dg.txt"
+  ! grep -q "was killed by signal\|restarting\|exited with" "$W/out.txt" || { cat "$W/out.txt"; fail "a process of the run died"; }
+  [ ! -e "$W/mp/log.1.lcm" ] || { cat "$W/out.txt"; fail "the recorder was restarted (a second log segment)"; }
+  # the channels LCM delivers but no log may hold reached covlog, which kept them out
+  grep -q "^covlog: ignored [1-9][0-9]* malformed message(s)" "$W/out.txt" || { cat "$W/out.txt"; fail "covlog ignored nothing: did the datagrams arrive?"; }
+  same_as_reference "$W/mp"
+  ;;
+covlog_invalid)
+  # covlog records only well-formed events: messages on a channel with a
+  # control character or with UTF-8 that is not ASCII (LCM delivers them)
+  # are counted and named, never written; well-formed ones after them are.
+  # (A channel that is not UTF-8 matches no subscription in LCM: it never
+  # reaches covlog; the empty one the patched LCM drops.)
+  "$BIN/covlog" "$W/log.lcm" 2>"$W/err.txt" &
+  LG=$!; BG="$BG $LG"
+  wait_for -p $LG "covlog's log file" test -e "$W/log.lcm" || fail "covlog did not start"
+  "$BIN/covdgram" --once --kind channel-control-char --kind channel-not-ascii \
+    --kind channel-not-utf8 --kind short-empty-channel --kind ok-short >"$W/dg.txt" 2>&1 || { cat "$W/dg.txt"; fail "covdgram"; }
+  # ok-short goes last on each of the three buses: once the three are in
+  # the log, covlog has handled everything before them
+  hb3() { "$BIN/covlogcmp" --count "$W/log.lcm" 2>/dev/null | grep -q "^COV_HEARTBEAT: 3$"; }
+  wait_for -p $LG "the 3 well-formed messages in the log" hb3 || { "$BIN/covlogcmp" --count "$W/log.lcm"; cat "$W/err.txt"; fail "covlog did not record them"; }
+  kill -INT $LG; wait $LG || { cat "$W/err.txt"; fail "covlog exit status"; }
+  "$BIN/covlogcmp" --count "$W/log.lcm" >"$W/count.txt" || fail "log unreadable"
+  grep -q "^events: 3$" "$W/count.txt" || { cat "$W/count.txt"; fail "the log holds more than the 3 well-formed messages"; }
+  grep -q '^covlog: ignored a malformed message on a channel name that is not printable ASCII (channel "\(COV\\001HEARTBEAT\|COV_\\303\\251T\)", 4 bytes): not recorded' "$W/err.txt" ||
+    { cat "$W/err.txt"; fail "covlog did not name the first malformed message"; }
+  grep -q "^covlog: ignored 6 malformed message(s) (not recorded in $W/log.lcm)$" "$W/err.txt" || { cat "$W/err.txt"; fail "expected 6 ignored (2 kinds on 3 buses)"; }
+  # exactly the 3 events, back to back: header, channel, data
+  [ "$(wc -c <"$W/log.lcm")" -eq $((3 * (28 + 13 + 10))) ] || fail "log of $(wc -c <"$W/log.lcm") bytes, expected 3 events of 51"
   ;;
 java)
   "$BIN/covrun" "$CFG" $SHORT --out "$W/mp" --quiet >"$W/out.txt" 2>&1 || { cat "$W/out.txt"; fail "covrun"; }

@@ -17,6 +17,17 @@ int cov_evlog_write(cov_evlog *l, const char *channel, int64_t utime, const void
                     int len, cov_error *e);
 int cov_evlog_close(cov_evlog *l, cov_error *e);
 
+/* ---- what a log may hold ----
+ * An event is well-formed when its channel is 1 .. COV_LCM_CHANNEL_MAX
+ * bytes of printable ASCII (0x20 .. 0x7e: LCM's channel names, and every
+ * one of this project's) and its data 0 .. COV_LCM_DATA_MAX bytes (LCM's
+ * LCM_MAX_MESSAGE_SIZE). covlog records nothing else, and the Python tools
+ * skip anything else in a log (tools/covtools/evlog.py, the same rule).
+ * NULL when it is, else what is wrong (a static string). */
+#define COV_LCM_CHANNEL_MAX 63
+#define COV_LCM_DATA_MAX (1 << 28)
+const char *cov_evlog_event_invalid(const char *channel, long long datalen);
+
 /* ---- reading an LCM event log that may be damaged ----
  * LCM 1.3.1's lcm_eventlog_read_next_event allocates what the event header
  * says before reading it, and an event whose data length reads 2^31 - 1
