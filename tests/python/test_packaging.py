@@ -12,7 +12,9 @@ def test_requirements_are_exact_pins():
     pins = dict(l.split("==") for l in lines if l)
     assert all(re.fullmatch(r"[A-Za-z0-9_.-]+==[0-9][0-9A-Za-z.]*", f"{k}=={v}")
                for k, v in pins.items())
-    assert pins["lcm"] == "1.5.3"
+    # lcm is built from the pinned, patched LCM source (third_party/lcm), not
+    # PyPI's (test_dependencies.test_lcm_is_the_patched_build)
+    assert "lcm" not in pins
     assert {"numpy", "matplotlib", "pytest"} <= set(pins)
 
 

@@ -25,7 +25,8 @@ def test_run_sh_out_dir(tmp_path):
     assert (out / "log.lcm").is_file() and (out / "theta.ckpt").is_file()
     assert png_size(out / "convergence.png") == (1400, 560)
     assert f"run: convergence figure {out}/convergence.png" in r.stdout
-    assert "setup: [1/3]" in r.stderr and "setup: [3/3]" in r.stderr
+    assert "setup: [1/4]" in r.stderr and "setup: [4/4]" in r.stderr
+    assert "setup: [2/4] LCM from source" in r.stderr
     # how to watch it, in or out of a network namespace
     assert "covmonitor" in r.stdout
     if "private network namespace" in r.stdout:

@@ -42,7 +42,7 @@ from pathlib import Path
 
 import numpy as np
 
-from . import figs, lcmtypes, logs, runinfo, safeio
+from . import evlog, figs, lcmtypes, logs, runinfo, safeio
 from .errors import ArgParser, BadInput, cli
 
 PROG = "covanim"
@@ -95,11 +95,10 @@ def read_states(path, run, wanted):
 
 def _read_states_of(path, state_t, want_run, got):
     """Adds the states of one log segment to got; the number of COV_STATE events."""
-    import lcm
     n = 0
     if path.stat().st_size == 0:
         return 0
-    log = lcm.EventLog(str(path), "r")
+    log = evlog.Reader(path)  # on past invalid events, as logs.read_log
     try:
         for ev in log:
             if ev.channel != CH_STATE:
@@ -114,10 +113,8 @@ def _read_states_of(path, state_t, want_run, got):
             if m.sender != -1 or m.run != want_run or m.episode not in got:
                 continue
             got[m.episode].setdefault(m.step, m)
-    except Exception as e:
+    except (OSError, ValueError) as e:
         raise BadInput(f"{path}: cannot read as an LCM event log: {e}") from None
-    finally:
-        log.close()
     return n
 
 

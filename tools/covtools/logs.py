@@ -1,6 +1,9 @@
 """Reads the COV_RUN, COV_EPISODE and COV_EVAL messages of an LCM event log.
 
-The file is read with lcm.EventLog. Every other channel (COV_STATE,
+The file is read with covtools.evlog (not lcm.EventLog, which stops at the
+first event that is not well-formed): invalid events inside a log are
+skipped with a warning and the rest is read; only a torn tail is cut off.
+Every other channel (COV_STATE,
 COV_ACTION, COV_TD, COV_HEARTBEAT, COV_THETA, ...) is skipped, so a covtrain
 log and the recorded log of a multi-process run (covrun) read the same.
 
@@ -21,10 +24,9 @@ import zlib
 from dataclasses import dataclass, field
 from pathlib import Path
 
-import lcm
 import numpy as np
 
-from . import errors, groups, lcmtypes, runinfo
+from . import errors, evlog, groups, lcmtypes, runinfo
 from .errors import BadInput
 from .runinfo import CH_RUN
 from .metrics import episode_ratio
@@ -33,8 +35,6 @@ PROG_NAME = "covtools"
 CH_EPISODE = "COV_EPISODE"
 CH_EVAL = "COV_EVAL"
 LOG_NAME = "log.lcm"
-# magic, event number, timestamp, channel length, data length
-EVENT_HEADER_BYTES = 4 + 8 + 8 + 4 + 4
 # the configuration's largest experiment.episodes (host/files/config.c)
 EPISODES_MAX = 100_000_000
 
@@ -212,9 +212,7 @@ def _read_one(p, need_run=True):
     episode_t, eval_t = lcmtypes.load()
     try:
         size = p.stat().st_size
-        with open(p, "rb"):
-            pass
-        log = lcm.EventLog(str(p), "r")
+        log = evlog.Reader(p)
     except OSError as e:
         raise BadInput(f"{p}: cannot open: {e.strerror or e}") from None
     episodes, evals, other = {}, {}, {}
@@ -223,14 +221,10 @@ def _read_one(p, need_run=True):
     runs = 0
     foreign = 0  # summaries of other runs, skipped
     damaged = 0  # summaries whose CRC-32 fails, skipped
-    consumed = 0
     nevents = 0
-    contiguous = True  # every event right after the one before: no bytes skipped
     try:
         for ev in log:
             nevents += 1
-            consumed += EVENT_HEADER_BYTES + len(ev.channel.encode()) + len(ev.data)
-            contiguous = contiguous and log.tell() == consumed
             if ev.channel == CH_RUN:
                 if info is None:  # the first (of this run); repeats are ignored
                     cand = runinfo.decode(ev.data, f"{p}: event {ev.eventnum} on {CH_RUN}")
@@ -278,23 +272,24 @@ def _read_one(p, need_run=True):
                 other[ev.channel] = other.get(ev.channel, 0) + 1
     except BadInput:
         raise
-    except Exception as e:  # the library's own read errors
+    except (OSError, ValueError) as e:  # the file changed or vanished under us
         raise BadInput(f"{p}: cannot read as an LCM event log: {e}") from None
-    finally:
-        log.close()
     if size == 0:
         raise BadInput(f"{p}: empty file, not an LCM event log")
     if nevents == 0:
         raise BadInput(f"{p}: not an LCM event log (no event found in {size} bytes)")
-    if consumed != size and not contiguous:
-        raise BadInput(
-            f"{p}: damaged LCM log: {nevents} complete events end at byte "
-            f"{consumed} of {size}, with bytes skipped between them")
-    if consumed != size:
+    if log.skipped:
+        # an invalid event (or damaged bytes) inside the log: skipped, the
+        # rest is read (a reader that stopped there lost every later episode)
+        at, why = log.first_skip
+        errors.warn(f"{p}: {log.skipped} invalid event(s) or damaged stretch(es) inside the "
+                    f"log skipped (the first at byte {at}: {why}); the {nevents} well-formed "
+                    "events around them are read", once=("skipped", str(p)))
+    if log.torn:
         # a torn last event (the recorder killed during a write): cut off, the
         # rest of the log is used
-        errors.warn(f"{p}: the last event is torn ({size - consumed} bytes after the last "
-                    f"complete one, at byte {consumed}): cut off", once=("torn", str(p)))
+        errors.warn(f"{p}: the last event is torn ({log.torn} bytes after the last "
+                    f"complete one, at byte {log.end}): cut off", once=("torn", str(p)))
     # a run's episodes follow one another from its first (or the one it
     # resumed at), with gaps only where a message was lost
     if episodes and max(episodes) - min(episodes) + 1 > 2 * len(episodes) + 1000:
