@@ -27,7 +27,13 @@ if(TARGET cov_lcmtypes_java)
     COMMAND ${Java_JAVAC_EXECUTABLE} -nowarn -cp ${LCM_JAR}:${COV_LCM_JAR}
             -d ${java_out} ${CMAKE_CURRENT_SOURCE_DIR}/DecodeLog.java
     DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/DecodeLog.java cov_lcmtypes_java)
-  add_custom_target(cov_decodelog_java ALL DEPENDS ${java_out}/DecodeLog.class)
+  add_custom_command(OUTPUT ${java_out}/JavaListen.class
+    COMMAND ${CMAKE_COMMAND} -E make_directory ${java_out}
+    COMMAND ${Java_JAVAC_EXECUTABLE} -nowarn -cp ${LCM_JAR} -d ${java_out}
+            ${CMAKE_CURRENT_SOURCE_DIR}/JavaListen.java
+    DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/JavaListen.java)
+  add_custom_target(cov_decodelog_java ALL DEPENDS ${java_out}/DecodeLog.class
+                                                   ${java_out}/JavaListen.class)
   add_test(NAME lcm_java_decode
     COMMAND sh ${PROJECT_SOURCE_DIR}/scripts/netns.sh
             sh ${CMAKE_CURRENT_SOURCE_DIR}/lcm_tests.sh java
@@ -35,6 +41,14 @@ if(TARGET cov_lcmtypes_java)
   set_tests_properties(lcm_java_decode PROPERTIES LABELS integration TIMEOUT 300
     SKIP_RETURN_CODE 77 RUN_SERIAL TRUE
     ENVIRONMENT "COV_JAVA=${Java_JAVA_EXECUTABLE};COV_JAVA_CP=${LCM_JAR}:${COV_LCM_JAR}:${java_out}")
+  # the malformed datagrams against the Java bindings' receive path (lcm-spy's)
+  add_test(NAME lcm_java_malformed
+    COMMAND sh ${PROJECT_SOURCE_DIR}/scripts/netns.sh
+            sh ${CMAKE_CURRENT_SOURCE_DIR}/lcm_tests.sh java_malformed
+            ${CMAKE_BINARY_DIR}/bin ${PROJECT_SOURCE_DIR})
+  set_tests_properties(lcm_java_malformed PROPERTIES LABELS integration TIMEOUT 300
+    SKIP_RETURN_CODE 77 RUN_SERIAL TRUE
+    ENVIRONMENT "COV_JAVA=${Java_JAVA_EXECUTABLE};COV_JAVA_CP=${LCM_JAR}:${java_out}")
 endif()
 
 # Several hosts: one network namespace per process joined by a bridge, LCM

@@ -424,6 +424,19 @@ covlog_invalid)
   # exactly the 3 events, back to back: header, channel, data
   [ "$(wc -c <"$W/log.lcm")" -eq $((3 * (28 + 13 + 10))) ] || fail "log of $(wc -c <"$W/log.lcm") bytes, expected 3 events of 51"
   ;;
+java_malformed)
+  # LCM's Java bindings (lcm.jar, lcm-spy's receive path) hear every
+  # malformed kind on the URL, then a well-formed message: they must still
+  # receive it (LCM 1.3.1's reader thread ended at the first bad fragment)
+  url='udpm://239.255.76.67:7667?ttl=0'
+  "$COV_JAVA" -Djava.net.preferIPv4Stack=true -cp "$COV_JAVA_CP" JavaListen "$url" 60 >"$W/java.txt" 2>&1 &
+  JV=$!; BG="$BG $JV"
+  wait_for -p $JV "the Java listener" grep -q "^java: listening" "$W/java.txt" || { cat "$W/java.txt"; fail "JavaListen did not start"; }
+  "$BIN/covdgram" --lcm-url "$url" --once >"$W/dg.txt" 2>&1 || { cat "$W/dg.txt"; fail "covdgram"; }
+  "$BIN/covdgram" --lcm-url "$url" --once --kind ok-short >>"$W/dg.txt" 2>&1 || { cat "$W/dg.txt"; fail "covdgram ok-short"; }
+  wait $JV || { cat "$W/java.txt"; fail "the Java bindings received nothing after the malformed datagrams"; }
+  cat "$W/java.txt"
+  ;;
 java)
   "$BIN/covrun" "$CFG" $SHORT --out "$W/mp" --quiet >"$W/out.txt" 2>&1 || { cat "$W/out.txt"; fail "covrun"; }
   "$COV_JAVA" -cp "$COV_JAVA_CP" DecodeLog "$W/mp/log.lcm" 80 || fail "the Java types do not decode the log"
