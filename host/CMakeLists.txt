@@ -24,7 +24,7 @@ target_include_directories(cov_cli PRIVATE ${CMAKE_BINARY_DIR}/generated-version
 add_library(cov_files STATIC files/config.c files/field.c files/ckpt.c files/evlog.c
                              files/outdir.c)
 target_include_directories(cov_files PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/files/include)
-target_link_libraries(cov_files PUBLIC cov_cli cov_sim cov_agent PkgConfig::INIH PkgConfig::LCM)
+target_link_libraries(cov_files PUBLIC cov_cli cov_sim cov_agent PkgConfig::INIH cov_lcm)
 
 # The programs' version and the source tree's git commit when CMake ran
 # ("unknown" outside a git checkout of this tree), for the COV_RUN message
