@@ -1,18 +1,23 @@
 /* libFuzzer target: the serial link's receive path as the firmware runs it
  * (port/pil/fw_pil.c): the COBS frame decoder (cov_frame_rx_byte) fed the
- * input a byte at a time, and every good frame handed on as the firmware
+ * input a byte at a time, every good frame through the delta decoder
+ * (cov_delta_unpack: a delta frame rebuilt from its channel's base, which
+ * must then pass its seal), and handed on as the firmware
  * does (COV_STATE, COV_HEARTBEAT and COV_THETA to the portable drone core,
  * cov/dronecore.h, with a 2-drone agent of experiment 1; the boot record to
  * its decoder). First input byte: even, the rest is the raw serial stream;
  * odd, the rest is a list of (channel, length, payload) that the harness
- * frames itself (messages re-sealed, frame CRCs computed), so that
- * mutations reach the message decoders and the protocol behind the two
- * CRCs. Every good frame must re-encode to itself. */
+ * frames itself (messages re-sealed, frame CRCs computed; with the channel's
+ * bit 0x20, through a sender's cov_delta_pack as the bridge frames states),
+ * so that mutations reach the message decoders and the protocol behind the
+ * two CRCs. Every good frame must re-encode to itself. */
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
+#include "cov/delta.h"
 #include "cov/dronecore.h"
+#include "cov/seal.h"
 #include "cov/frame.h"
 #include "cov/pilboot.h"
 #include "fuzz.h"
@@ -21,6 +26,7 @@
 
 static cov_agent agent;
 static cov_dronecore core;
+static cov_delta link_rx, link_tx;
 static uint8_t rxbuf[COV_FRAME_ENCODED_MAX];
 static uint8_t enc[COV_FRAME_ENCODED_MAX];
 static uint8_t enc2[COV_FRAME_ENCODED_MAX];
@@ -74,25 +80,33 @@ static void handle(const cov_frame_rx *rx, int64_t *now)
         memcmp(back.payload, rx->payload, (size_t)rx->payload_len))
         abort();
     *now += 1000;
-    if (rx->channel == COV_CH_STATE) {
-        cov_dronecore_state(&core, rx->payload, rx->payload_len);
-    } else if (rx->channel == COV_CH_HEARTBEAT) {
+    const uint8_t *msg;
+    int ch;
+    const int len = cov_delta_unpack(&link_rx, rx->channel, rx->payload,
+                                     rx->payload_len, &msg, &ch);
+    if (len < 0)
+        return;
+    /* a rebuilt message is sealed, and within the bases' bound */
+    if ((rx->channel & COV_CH_DELTA) && !(rx->channel & 0x80) &&
+        (len > COV_DELTA_MSG_MAX || !cov_sealed(msg, len)))
+        abort();
+    if (ch == COV_CH_STATE) {
+        cov_dronecore_state(&core, msg, len);
+    } else if (ch == COV_CH_HEARTBEAT) {
         int peer = -1;
-        if (cov_dronecore_heartbeat(&core, rx->payload, rx->payload_len, *now, &peer) ==
+        if (cov_dronecore_heartbeat(&core, msg, len, *now, &peer) ==
             COV_DC_HB_SERVE) {
             if (peer < 0 || peer >= core.n || peer == core.id)
                 abort();
             cov_dronecore_send_theta(&core, peer, 1, peer, 2048, theta_buf, (int)sizeof theta_buf);
         }
-    } else if (rx->channel == COV_CH_THETA) {
+    } else if (ch == COV_CH_THETA) {
         /* a learning state for this drone (a part of COV_THETA): staged */
-        if (cov_dronecore_theta(&core, rx->payload, rx->payload_len, stage, got, 2048) &&
-            core.phase != COV_DC_RUN)
+        if (cov_dronecore_theta(&core, msg, len, stage, got, 2048) && core.phase != COV_DC_RUN)
             abort();
-    } else if (rx->channel == COV_CH_BOOT) {
+    } else if (ch == COV_CH_BOOT) {
         cov_pilboot b;
-        if (cov_pilboot_decode(rx->payload, rx->payload_len, &b) == 0 &&
-            rx->payload_len != COV_PILBOOT_SIZE)
+        if (cov_pilboot_decode(msg, len, &b) == 0 && len != COV_PILBOOT_SIZE)
             abort();
     }
     if (core.phase == COV_DC_OVER)
@@ -102,6 +116,8 @@ static void handle(const cov_frame_rx *rx, int64_t *now)
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 {
     reset_core();
+    cov_delta_init(&link_rx);
+    cov_delta_init(&link_tx);
     if (size == 0)
         return 0;
     /* a small receive buffer too, so that overlong frames happen */
@@ -128,8 +144,11 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
         in.left -= (size_t)len;
         if (ch & 0x40)
             fuzz_seal_be(payload, (size_t)len); /* past the message's own crc */
-        ch &= 0x8F;
-        int n = cov_frame_encode(seq++, ch, payload, len, enc, (int)sizeof enc);
+        const uint8_t *p = payload;
+        int plen = len, fch = ch & 0x8F;
+        if (ch & 0x20)
+            plen = cov_delta_pack(&link_tx, ch & 0x8F, payload, len, &p, &fch);
+        int n = cov_frame_encode(seq++, (uint8_t)fch, p, plen, enc, (int)sizeof enc);
         if (n < 0)
             abort();
         for (int k = 0; k < n; k++)

@@ -2,6 +2,7 @@
 # the serial link's framing and the portable wire format (unit), and PIL
 # runs of the firmware under QEMU against covtrain (label target).
 cov_unit_test(test_frame SOURCES test_frame.c LIBS cov_proto cov_files)
+cov_unit_test(test_delta SOURCES test_delta.c LIBS cov_proto)
 cov_unit_test(test_msgs SOURCES test_msgs.c LIBS cov_proto cov_files cov_lcmtypes)
 add_executable(pilcheck pilcheck.c)
 target_link_libraries(pilcheck PRIVATE cov_node)

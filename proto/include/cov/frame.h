@@ -29,7 +29,9 @@
 #define COV_FRAME_ENCODED_MAX (COV_FRAME_BODY_MAX + COV_FRAME_BODY_MAX / 254 + 3)
 
 /* Channel ids on the serial line: the LCM channels of cov/node.h, and the
- * link's own messages between the bridge and the firmware. */
+ * link's own messages between the bridge and the firmware. An LCM channel's
+ * id with COV_CH_DELTA (0x40) set carries the message as its difference
+ * from the previous one on that channel (cov/delta.h). */
 enum cov_channel {
     COV_CH_NONE = 0,
     COV_CH_STATE = 1,      /* COV_STATE */
