@@ -3,12 +3,13 @@
  * the run's LCM network. It starts QEMU with the board's UART0 on a unix
  * socket of its own, boots the firmware with the drone's parameters (read
  * from CONFIG and the overrides, as covagent reads them), then relays: the
- * drone's LCM channels (COV_STATE, COV_HEARTBEAT) to the serial line as
- * COBS frames with a CRC-32 (cov/frame.h), and every frame the firmware
- * sends back to LCM. A corrupted or lost frame is counted and dropped; the
- * protocol recovers from it as from a lost datagram. At the end it prints
- * (and with --report writes) the target's figures: instructions per
- * decision, the stack's high-water mark, the link's error counts. */
+ * drone's LCM channels (COV_STATE, COV_HEARTBEAT, the learning state sent
+ * to it on COV_THETA) to the serial line as COBS frames with a CRC-32
+ * (cov/frame.h), and every frame the firmware sends back to LCM. A
+ * corrupted or lost frame is counted and dropped; the protocol recovers
+ * from it as from a lost datagram. At the end it prints (and with
+ * --report writes) the target's figures: instructions per decision, the
+ * stack's high-water mark, the link's bytes and error counts. */
 #define _GNU_SOURCE
 #include <errno.h>
 #include <poll.h>
@@ -16,6 +17,8 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <linux/sockios.h>
+#include <sys/ioctl.h>
 #include <sys/prctl.h>
 #include <sys/socket.h>
 #include <sys/stat.h>
@@ -71,9 +74,46 @@ static void on_signal(int sig)
  * whose UART then stops, and both wait for ever); it queues at most
  * QUEUE_STATES bytes of states and heartbeats and drops the newer ones
  * beyond that, as a link that is busy loses them (the simulator resends a
- * state until it is answered). */
+ * state until it is answered). A resent state goes on the line only once
+ * the line has taken every byte before it (the socket's queue is empty):
+ * the firmware reads the first copy first, and a copy queued behind it
+ * would only make it answer twice (under load the resends came faster than
+ * the line took them, and filled it). */
 #define QUEUE_CAP (4 * COV_FRAME_ENCODED_MAX)
 #define QUEUE_STATES 2048
+
+/* bytes and frames on the line, per kind (to the target, or from it) */
+enum { K_STATE, K_HEARTBEAT, K_THETA, K_ANSWER, K_OTHER, K_COUNT };
+static const char *const kind_name[K_COUNT] = {"states", "heartbeats", "theta", "answers",
+                                               "link"};
+typedef struct traffic {
+    uint64_t bytes[K_COUNT], frames[K_COUNT];
+} traffic;
+
+static int kind_of(int channel)
+{
+    switch (channel) {
+    case COV_CH_STATE:
+        return K_STATE;
+    case COV_CH_HEARTBEAT:
+        return K_HEARTBEAT;
+    case COV_CH_THETA:
+        return K_THETA;
+    case COV_CH_ACTION:
+    case COV_CH_DIGEST:
+        return K_ANSWER;
+    default:
+        return K_OTHER;
+    }
+}
+
+static uint64_t total(const uint64_t *v)
+{
+    uint64_t t = 0;
+    for (int k = 0; k < K_COUNT; k++)
+        t += v[k];
+    return t;
+}
 
 typedef struct bridge {
     cov_node node;
@@ -82,6 +122,12 @@ typedef struct bridge {
     int qhead, qlen;
     uint64_t busy_drops;
     uint64_t hb_thinned;     /* the firmware's heartbeats not passed on */
+    uint64_t repeats_sent, repeats_held; /* resent states: on the line, or held back */
+    int have_state;
+    int32_t state_ep, state_t; /* the last state on the line */
+    traffic out, in;
+    uint64_t in_bad_bytes;   /* from the target, in frames that were dropped */
+    int in_frame_bytes;      /* ... since the last zero */
     uint8_t seq;             /* frames to the target */
     uint64_t to_target, from_target, corrupted;
     cov_rng corrupt_rng;
@@ -141,8 +187,38 @@ static void maybe_corrupt_in(bridge *B, uint8_t *b)
     }
 }
 
+/* 1 while the line has bytes to take: in the queue, or in the socket
+ * (written, not yet read by QEMU's UART) */
+static int line_busy(const bridge *B)
+{
+    int unread = 0;
+    return B->qlen > 0 || (ioctl(B->fd, SIOCOUTQ, &unread) == 0 && unread > 0);
+}
+
+static int32_t be32(const uint8_t *b)
+{
+    return (int32_t)(((uint32_t)b[0] << 24) | ((uint32_t)b[1] << 16) | ((uint32_t)b[2] << 8) |
+                     b[3]);
+}
+
 static void to_target(bridge *B, int channel, const void *data, int len)
 {
+    if (channel == COV_CH_STATE && len >= 44) {
+        /* a resend (the same episode and step as the last state on the
+         * line): only on an idle line */
+        const uint8_t *b = data;
+        int32_t ep = be32(b + 16), t = be32(b + 20);
+        if (B->have_state && ep == B->state_ep && t == B->state_t) {
+            if (line_busy(B)) {
+                B->repeats_held++;
+                return;
+            }
+            B->repeats_sent++;
+        }
+        B->have_state = 1;
+        B->state_ep = ep;
+        B->state_t = t;
+    }
     int n = cov_frame_encode(B->seq++, (uint8_t)channel, data, len, B->tx, COV_FRAME_ENCODED_MAX);
     if (n < 0)
         return;
@@ -154,6 +230,9 @@ static void to_target(bridge *B, int channel, const void *data, int len)
         B->busy_drops++;
         return;
     }
+    const int kind = kind_of(channel);
+    B->out.bytes[kind] += (uint64_t)n;
+    B->out.frames[kind]++;
     maybe_corrupt(B, B->tx, n);
     for (int k = 0; k < n; k++)
         B->q[(B->qhead + B->qlen + k) % QUEUE_CAP] = B->tx[k];
@@ -174,9 +253,7 @@ static void on_lcm(const lcm_recv_buf_t *rb, const char *channel, void *user)
         /* only the learning state sent to this drone (purpose 1, for_drone
          * = id), which it needs to rejoin: not the others' snapshots */
         const uint8_t *b = rb->data;
-        if (rb->data_size < 49 || b[44] != 1 ||
-            (int32_t)(((uint32_t)b[45] << 24) | ((uint32_t)b[46] << 16) |
-                      ((uint32_t)b[47] << 8) | b[48]) != B->node.sender)
+        if (rb->data_size < 49 || b[44] != 1 || be32(b + 45) != B->node.sender)
             return;
     }
     to_target(B, id, rb->data, (int)rb->data_size);
@@ -188,6 +265,22 @@ static uint64_t get_u64(const uint8_t *b)
     for (int k = 7; k >= 0; k--)
         v = (v << 8) | b[k];
     return v;
+}
+
+static void print_traffic(FILE *f, const char *what, const traffic *t, uint64_t steps)
+{
+    uint64_t all = total(t->bytes);
+    fprintf(f, "%s: %llu bytes, %.1f per env step (", what, (unsigned long long)all,
+            steps ? (double)all / (double)steps : 0.0);
+    int first = 1;
+    for (int k = 0; k < K_COUNT; k++) {
+        if (!t->frames[k])
+            continue;
+        fprintf(f, "%s%s %llu in %llu frames", first ? "" : "; ", kind_name[k],
+                (unsigned long long)t->bytes[k], (unsigned long long)t->frames[k]);
+        first = 0;
+    }
+    fprintf(f, ")\n");
 }
 
 static void report(FILE *f, const uint64_t *s, int id, const cov_frame_stats *rx,
@@ -225,6 +318,11 @@ static void report(FILE *f, const uint64_t *s, int id, const cov_frame_stats *rx
             (unsigned long long)rx->lost);
     fprintf(f, "serial_frames_corrupted_on_purpose: %llu\n", (unsigned long long)B->corrupted);
     fprintf(f, "serial_frames_dropped_line_busy: %llu\n", (unsigned long long)B->busy_drops);
+    print_traffic(f, "serial_bytes_to_target", &B->out, s[COV_PS_DECISIONS]);
+    print_traffic(f, "serial_bytes_from_target", &B->in, s[COV_PS_DECISIONS]);
+    fprintf(f, "serial_bytes_from_target_dropped: %llu\n", (unsigned long long)B->in_bad_bytes);
+    fprintf(f, "serial_state_resends: %llu on the line, %llu held back (the line still had a "
+            "copy)\n", (unsigned long long)B->repeats_sent, (unsigned long long)B->repeats_held);
     fprintf(f, "target_heartbeats_thinned: %llu\n", (unsigned long long)B->hb_thinned);
     fprintf(f, "target_ignored_messages: %llu\n", (unsigned long long)s[COV_PS_IGNORED]);
     fprintf(f, "target_resent_answers: %llu\n", (unsigned long long)s[COV_PS_RESENT]);
@@ -533,16 +631,32 @@ int main(int argc, char **argv)
         }
         for (ssize_t k = 0; k < n; k++) {
             maybe_corrupt_in(&B, &buf[k]);
-            if (!cov_frame_rx_byte(&rx, buf[k]))
+            const int good = cov_frame_rx_byte(&rx, buf[k]);
+            /* a frame's bytes: its body and its two zeros */
+            const int fbytes = B.in_frame_bytes + 2;
+            if (buf[k] != 0) {
+                B.in_frame_bytes++;
                 continue;
+            }
+            B.in_frame_bytes = 0;
+            if (!good) {
+                if (fbytes > 2)
+                    B.in_bad_bytes += (uint64_t)fbytes;
+                continue;
+            }
+            const uint8_t *msg = rx.payload;
+            const int mch = rx.channel, mlen = rx.payload_len;
+            const int kind = kind_of(mch);
+            B.in.bytes[kind] += (uint64_t)fbytes;
+            B.in.frames[kind]++;
             B.from_target++;
-            const char *ch = cov_channel_name(rx.channel);
-            if (rx.channel == COV_CH_THETA && rx.payload_len > 36) {
+            const char *ch = cov_channel_name(mch);
+            if (mch == COV_CH_THETA && mlen > 36) {
                 /* acknowledged; published once (a resend has the same seq) */
                 int64_t seq = 0;
                 for (int b = 28; b < 36; b++)
-                    seq = (int64_t)(((uint64_t)seq << 8) | rx.payload[b]);
-                to_target(&B, COV_CH_ACK, rx.payload + 28, 8);
+                    seq = (int64_t)(((uint64_t)seq << 8) | msg[b]);
+                to_target(&B, COV_CH_ACK, msg + 28, 8);
                 /* each part once: a part lost on the line comes again among
                  * resends of parts already through, so not "seq <= last" */
                 int dup = 0;
@@ -552,7 +666,7 @@ int main(int argc, char **argv)
                     continue;
                 theta_seen[theta_seen_next++ % THETA_SEEN] = seq;
             }
-            if (rx.channel == COV_CH_HEARTBEAT) {
+            if (mch == COV_CH_HEARTBEAT) {
                 /* The board's clock is QEMU's virtual time (-icount): it
                  * runs ahead of real time while the firmware computes or
                  * polls its UART, and so do its heartbeats (26 a second in
@@ -561,7 +675,7 @@ int main(int argc, char **argv)
                  * simulator waits for one). */
                 cov_msg_heartbeat hb;
                 int64_t now = cov_now_us();
-                if (cov_msg_heartbeat_decode(rx.payload, rx.payload_len, &hb) == 0) {
+                if (cov_msg_heartbeat_decode(msg, mlen, &hb) == 0) {
                     if (strcmp(hb.status, "done") && !strcmp(hb.status, last_hb_status) &&
                         last_hb_us >= 0 && now - last_hb_us < 100000) {
                         B.hb_thinned++;
@@ -572,13 +686,12 @@ int main(int argc, char **argv)
                 }
             }
             if (ch) {
-                cov_node_publish(&B.node, ch, rx.payload, rx.payload_len);
-            } else if (rx.channel == COV_CH_LOG) {
-                fprintf(stderr, "%s: firmware: %.*s\n", name, rx.payload_len,
-                        (const char *)rx.payload);
-            } else if (rx.channel == COV_CH_STATS && rx.payload_len == 8 * COV_PS_COUNT) {
+                cov_node_publish(&B.node, ch, msg, mlen);
+            } else if (mch == COV_CH_LOG) {
+                fprintf(stderr, "%s: firmware: %.*s\n", name, mlen, (const char *)msg);
+            } else if (mch == COV_CH_STATS && mlen == 8 * COV_PS_COUNT) {
                 for (int s = 0; s < COV_PS_COUNT; s++)
-                    stats[s] = get_u64(rx.payload + 8 * s);
+                    stats[s] = get_u64(msg + 8 * s);
                 have_stats = 1;
                 to_target(&B, COV_CH_STATS, NULL, 0); /* the acknowledgement */
             }
