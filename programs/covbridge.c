@@ -5,7 +5,8 @@
  * from CONFIG and the overrides, as covagent reads them), then relays: the
  * drone's LCM channels (COV_STATE, COV_HEARTBEAT, the learning state sent
  * to it on COV_THETA) to the serial line as COBS frames with a CRC-32
- * (cov/frame.h), and every frame the firmware sends back to LCM. A
+ * (cov/frame.h), states as their difference from the previous one
+ * (cov/delta.h), and every frame the firmware sends back to LCM. A
  * corrupted or lost frame is counted and dropped; the protocol recovers
  * from it as from a lost datagram. At the end it prints (and with
  * --report writes) the target's figures: instructions per decision, the
@@ -27,6 +28,7 @@
 #include <unistd.h>
 
 #include "cov/cli.h"
+#include "cov/delta.h"
 #include "cov/frame.h"
 #include "cov/msgs.h"
 #include "cov/node.h"
@@ -87,7 +89,7 @@ enum { K_STATE, K_HEARTBEAT, K_THETA, K_ANSWER, K_OTHER, K_COUNT };
 static const char *const kind_name[K_COUNT] = {"states", "heartbeats", "theta", "answers",
                                                "link"};
 typedef struct traffic {
-    uint64_t bytes[K_COUNT], frames[K_COUNT];
+    uint64_t bytes[K_COUNT], frames[K_COUNT], deltas[K_COUNT];
 } traffic;
 
 static int kind_of(int channel)
@@ -125,6 +127,7 @@ typedef struct bridge {
     uint64_t repeats_sent, repeats_held; /* resent states: on the line, or held back */
     int have_state;
     int32_t state_ep, state_t; /* the last state on the line */
+    cov_delta dtx, drx;      /* delta frames: to the target, from it */
     traffic out, in;
     uint64_t in_bad_bytes;   /* from the target, in frames that were dropped */
     int in_frame_bytes;      /* ... since the last zero */
@@ -169,7 +172,8 @@ static void maybe_corrupt(bridge *B, uint8_t *buf, int len)
 
 /* test only, from the target: the bytes arrive in pieces of any size, so
  * the choice is made per frame: at each frame's first byte, whether one of
- * its first 64 bytes gets a flipped bit (every frame is longer than that). */
+ * its first 24 bytes gets a flipped bit (an answer's delta frame is about
+ * 40 bytes, the shortest frame 9). */
 static void maybe_corrupt_in(bridge *B, uint8_t *b)
 {
     if (B->corrupt <= 0.0)
@@ -177,7 +181,7 @@ static void maybe_corrupt_in(bridge *B, uint8_t *b)
     if (*b == 0) {
         B->in_at = 0;
         B->in_hit = cov_rng_uniform(&B->corrupt_rng) < B->corrupt
-                        ? (int)(cov_rng_next(&B->corrupt_rng) % 64u) : -1;
+                        ? (int)(cov_rng_next(&B->corrupt_rng) % 24u) : -1;
         return;
     }
     if (B->in_at++ == B->in_hit) {
@@ -205,7 +209,7 @@ static void to_target(bridge *B, int channel, const void *data, int len)
 {
     if (channel == COV_CH_STATE && len >= 44) {
         /* a resend (the same episode and step as the last state on the
-         * line): only on an idle line */
+         * line): only on an idle line, and whole */
         const uint8_t *b = data;
         int32_t ep = be32(b + 16), t = be32(b + 20);
         if (B->have_state && ep == B->state_ep && t == B->state_t) {
@@ -214,25 +218,33 @@ static void to_target(bridge *B, int channel, const void *data, int len)
                 return;
             }
             B->repeats_sent++;
+            cov_delta_forget(&B->dtx, COV_CH_STATE);
         }
         B->have_state = 1;
         B->state_ep = ep;
         B->state_t = t;
     }
-    int n = cov_frame_encode(B->seq++, (uint8_t)channel, data, len, B->tx, COV_FRAME_ENCODED_MAX);
+    /* room for the frame whole (a delta is shorter), before its base is kept */
+    const int most = len + 6 + (len + 6) / 254 + 3;
+    if ((channel == COV_CH_STATE || channel == COV_CH_HEARTBEAT) && B->qlen + most > QUEUE_STATES) {
+        B->busy_drops++;
+        return;
+    }
+    if (B->qlen + most > QUEUE_CAP) {
+        B->busy_drops++;
+        return;
+    }
+    const uint8_t *p;
+    int ch;
+    int m = cov_delta_pack(&B->dtx, channel, data, len, &p, &ch);
+    int n = cov_frame_encode(B->seq++, (uint8_t)ch, p, m, B->tx, COV_FRAME_ENCODED_MAX);
     if (n < 0)
         return;
-    if ((channel == COV_CH_STATE || channel == COV_CH_HEARTBEAT) && B->qlen + n > QUEUE_STATES) {
-        B->busy_drops++;
-        return;
-    }
-    if (B->qlen + n > QUEUE_CAP) {
-        B->busy_drops++;
-        return;
-    }
     const int kind = kind_of(channel);
     B->out.bytes[kind] += (uint64_t)n;
     B->out.frames[kind]++;
+    if (ch & COV_CH_DELTA)
+        B->out.deltas[kind]++;
     maybe_corrupt(B, B->tx, n);
     for (int k = 0; k < n; k++)
         B->q[(B->qhead + B->qlen + k) % QUEUE_CAP] = B->tx[k];
@@ -278,6 +290,8 @@ static void print_traffic(FILE *f, const char *what, const traffic *t, uint64_t 
             continue;
         fprintf(f, "%s%s %llu in %llu frames", first ? "" : "; ", kind_name[k],
                 (unsigned long long)t->bytes[k], (unsigned long long)t->frames[k]);
+        if (t->deltas[k])
+            fprintf(f, ", %llu deltas", (unsigned long long)t->deltas[k]);
         first = 0;
     }
     fprintf(f, ")\n");
@@ -321,6 +335,11 @@ static void report(FILE *f, const uint64_t *s, int id, const cov_frame_stats *rx
     print_traffic(f, "serial_bytes_to_target", &B->out, s[COV_PS_DECISIONS]);
     print_traffic(f, "serial_bytes_from_target", &B->in, s[COV_PS_DECISIONS]);
     fprintf(f, "serial_bytes_from_target_dropped: %llu\n", (unsigned long long)B->in_bad_bytes);
+    fprintf(f, "serial_deltas_rebuilt: %llu by the target, %llu by the bridge; dropped without "
+            "their base or broken: %llu by the target, %llu by the bridge\n",
+            (unsigned long long)s[COV_PS_RX_DELTAS], (unsigned long long)B->drx.st.deltas,
+            (unsigned long long)s[COV_PS_RX_DELTA_DROPPED],
+            (unsigned long long)(B->drx.st.no_base + B->drx.st.broken));
     fprintf(f, "serial_state_resends: %llu on the line, %llu held back (the line still had a "
             "copy)\n", (unsigned long long)B->repeats_sent, (unsigned long long)B->repeats_held);
     fprintf(f, "target_heartbeats_thinned: %llu\n", (unsigned long long)B->hb_thinned);
@@ -461,6 +480,8 @@ int main(int argc, char **argv)
     B.fd = -1;
     B.corrupt = corrupt;
     B.in_hit = -1;
+    cov_delta_init(&B.dtx);
+    cov_delta_init(&B.drx);
     cov_rng_seed(&B.corrupt_rng, corrupt_seed, 77u + (uint64_t)id);
     B.tx = malloc(COV_FRAME_ENCODED_MAX);
     B.q = malloc(QUEUE_CAP);
@@ -644,11 +665,19 @@ int main(int argc, char **argv)
                     B.in_bad_bytes += (uint64_t)fbytes;
                 continue;
             }
-            const uint8_t *msg = rx.payload;
-            const int mch = rx.channel, mlen = rx.payload_len;
+            const uint8_t *msg;
+            int mch;
+            const int mlen = cov_delta_unpack(&B.drx, rx.channel, rx.payload,
+                                              rx.payload_len, &msg, &mch);
+            if (mlen < 0) {
+                B.in_bad_bytes += (uint64_t)fbytes;
+                continue; /* a delta without its base: as a lost frame */
+            }
             const int kind = kind_of(mch);
             B.in.bytes[kind] += (uint64_t)fbytes;
             B.in.frames[kind]++;
+            if (rx.channel & COV_CH_DELTA)
+                B.in.deltas[kind]++;
             B.from_target++;
             const char *ch = cov_channel_name(mch);
             if (mch == COV_CH_THETA && mlen > 36) {

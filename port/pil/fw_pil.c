@@ -2,7 +2,8 @@
  * runs (covrun --pil I). The agent core and the drone's side of the
  * protocol (cov/dronecore.h: the same code as covagent's) behind UART0,
  * which carries the LCM messages as COBS frames with a CRC-32 (cov/frame.h)
- * to covbridge on the host, which puts them on LCM.
+ * to covbridge on the host, which puts them on LCM; a state and an answer
+ * travel as their difference from the previous one (cov/delta.h).
  *
  *   boot:  the bridge sends the boot record (cov/pilboot.h: which drone,
  *          the learning parameters, the run id) until the firmware answers
@@ -24,6 +25,7 @@
 #include <stdint.h>
 #include <string.h>
 
+#include "cov/delta.h"
 #include "cov/dronecore.h"
 #include "cov/frame.h"
 #include "cov/pilboot.h"
@@ -45,6 +47,9 @@ static cov_real stage[COV_MAX_DRONES * COV_THETA_MAX];
 static uint8_t got[COV_MAX_DRONES * PARTS_MAX];
 static uint32_t decide_v[MAX_SAMPLES], step_v[MAX_SAMPLES], lp_v[MAX_SAMPLES];
 static cov_frame_rx rx;
+/* the link's delta frames (cov/delta.h): the bases of what is sent (actions,
+ * digests) and of what arrives (states) */
+static cov_delta link_tx, link_rx;
 static uint8_t tx_seq;
 static int64_t ignored, resent;
 static uint8_t ready_msg[200];
@@ -52,7 +57,10 @@ static int ready_len;
 
 static void send_frame(int channel, const uint8_t *data, int len)
 {
-    int n = cov_frame_encode(tx_seq, (uint8_t)channel, data, len, tx_mem, (int)sizeof tx_mem);
+    const uint8_t *p;
+    int ch;
+    int m = cov_delta_pack(&link_tx, channel, data, len, &p, &ch);
+    int n = cov_frame_encode(tx_seq, (uint8_t)ch, p, m, tx_mem, (int)sizeof tx_mem);
     if (n > 0) {
         tx_seq++;
         cov_uart_write(tx_mem, n);
@@ -195,6 +203,8 @@ static void send_stats(series *dec, series *lp, series *step)
     st[COV_PS_IGNORED] = (uint64_t)ignored;
     st[COV_PS_RESENT] = (uint64_t)resent;
     st[COV_PS_TICKS_PER_MI] = cov_ticks_per_mi();
+    st[COV_PS_RX_DELTAS] = link_rx.st.deltas;
+    st[COV_PS_RX_DELTA_DROPPED] = link_rx.st.no_base + link_rx.st.broken;
     uint8_t buf[8 * COV_PS_COUNT];
     for (int k = 0; k < COV_PS_COUNT; k++)
         for (int b = 0; b < 8; b++)
@@ -288,6 +298,8 @@ int main(void)
     cov_uart_init();
     cov_insn_init();
     cov_frame_rx_init(&rx, rx_mem, (int)sizeof rx_mem);
+    cov_delta_init(&link_tx);
+    cov_delta_init(&link_rx);
     if (boot())
         return 2;
     series dec = {decide_v, 0, 0, 0, 0}, lp = {lp_v, 0, 0, 0, 0}, step = {step_v, 0, 0, 0, 0};
@@ -303,10 +315,17 @@ int main(void)
         if (b >= 0) {
             if (!cov_frame_rx_byte(&rx, (uint8_t)b))
                 continue;
-            if (rx.channel == COV_CH_STATE) {
+            /* the message, rebuilt if it came as a delta */
+            const uint8_t *msg;
+            int ch;
+            const int len = cov_delta_unpack(&link_rx, rx.channel, rx.payload,
+                                              rx.payload_len, &msg, &ch);
+            if (len < 0)
+                continue; /* a delta without its base: as a lost frame */
+            if (ch == COV_CH_STATE) {
                 core.err_episode = -1;
                 uint64_t s0 = cov_ticks_now();
-                cov_dronecore_state(&core, rx.payload, rx.payload_len);
+                cov_dronecore_state(&core, msg, len);
                 uint64_t s1 = cov_ticks_now();
                 if (core.decided) {
                     add(&dec, cov_ticks_to_insn(core.last_cost));
@@ -327,8 +346,8 @@ int main(void)
                     theta_at = now_us();
                     last_hb = theta_at - (int64_t)HEARTBEAT_US;
                 }
-            } else if (rx.channel == COV_CH_THETA) {
-                if (cov_dronecore_theta(&core, rx.payload, rx.payload_len, stage, got, PART_MAX)) {
+            } else if (ch == COV_CH_THETA) {
+                if (cov_dronecore_theta(&core, msg, len, stage, got, PART_MAX)) {
                     cov_line l;
                     l.len = 0;
                     cov_line_str(&l, "rejoined at episode ");
@@ -340,21 +359,21 @@ int main(void)
                     l.buf[l.len] = '\0';
                     send_log(l.buf);
                 }
-            } else if (rx.channel == COV_CH_ACK && rx.payload_len == 8) {
+            } else if (ch == COV_CH_ACK && len == 8) {
                 int64_t seq = 0;
                 for (int k = 0; k < 8; k++)
-                    seq = (int64_t)(((uint64_t)seq << 8) | rx.payload[k]);
+                    seq = (int64_t)(((uint64_t)seq << 8) | msg[k]);
                 int64_t part = seq - theta_seq0;
                 if (sent_theta && part >= 0 && part < theta_parts && part < PARTS_MAX &&
                     !part_acked[part]) {
                     part_acked[part] = 1;
                     theta_acked = ++parts_acked == theta_parts;
                 }
-            } else if (rx.channel == COV_CH_BOOT) {
+            } else if (ch == COV_CH_BOOT) {
                 send_frame(COV_CH_READY, ready_msg, ready_len); /* our answer was lost */
-            } else if (rx.channel == COV_CH_HEARTBEAT) {
+            } else if (ch == COV_CH_HEARTBEAT) {
                 int peer = -1;
-                if (cov_dronecore_heartbeat(&core, rx.payload, rx.payload_len, now_us(), &peer) ==
+                if (cov_dronecore_heartbeat(&core, msg, len, now_us(), &peer) ==
                     COV_DC_HB_SERVE)
                     for (int j = 0; j < core.n; j++)
                         cov_dronecore_send_theta(&core, j, 1, peer, PART_MAX, theta_mem,
