@@ -3,12 +3,12 @@
  * the run's LCM network. It starts QEMU with the board's UART0 on a unix
  * socket of its own, boots the firmware with the drone's parameters (read
  * from CONFIG and the overrides, as covagent reads them), then relays: the
- * drone's LCM channels (COV_STATE, COV_HEARTBEAT, the learning state sent
- * to it on COV_THETA) to the serial line as COBS frames with a CRC-32
- * (cov/frame.h), states as their difference from the previous one
- * (cov/delta.h), and every frame the firmware sends back to LCM. A
- * corrupted or lost frame is counted and dropped; the protocol recovers
- * from it as from a lost datagram. At the end it prints (and with
+ * drone's LCM channels (COV_STATE, the COV_HEARTBEATs the drone acts on,
+ * the learning state sent to it on COV_THETA) to the serial line as COBS
+ * frames with a CRC-32 (cov/frame.h), states as their difference from the
+ * previous one (cov/delta.h), and every frame the firmware sends back to
+ * LCM. A corrupted or lost frame is counted and dropped; the protocol
+ * recovers from it as from a lost datagram. At the end it prints (and with
  * --report writes) the target's figures: instructions per decision, the
  * stack's high-water mark, the link's bytes and error counts. */
 #define _GNU_SOURCE
@@ -83,6 +83,9 @@ static void on_signal(int sig)
  * the line took them, and filled it). */
 #define QUEUE_CAP (4 * COV_FRAME_ENCODED_MAX)
 #define QUEUE_STATES 2048
+/* a peer's heartbeat with nothing new passes at most this often (its
+ * liveness: the firmware's rule for who serves a rejoining drone) */
+#define PEER_HB_US 250000
 
 /* bytes and frames on the line, per kind (to the target, or from it) */
 enum { K_STATE, K_HEARTBEAT, K_THETA, K_ANSWER, K_OTHER, K_COUNT };
@@ -124,9 +127,12 @@ typedef struct bridge {
     int qhead, qlen;
     uint64_t busy_drops;
     uint64_t hb_thinned;     /* the firmware's heartbeats not passed on */
+    uint64_t hb_not_relayed; /* heartbeats the firmware would not act on */
     uint64_t repeats_sent, repeats_held; /* resent states: on the line, or held back */
     int have_state;
     int32_t state_ep, state_t; /* the last state on the line */
+    int64_t peer_hb_us[COV_MAX_DRONES]; /* the last heartbeat relayed per peer */
+    char peer_status[COV_MAX_DRONES][COV_MSG_STATUS_MAX];
     cov_delta dtx, drx;      /* delta frames: to the target, from it */
     traffic out, in;
     uint64_t in_bad_bytes;   /* from the target, in frames that were dropped */
@@ -268,6 +274,33 @@ static void on_lcm(const lcm_recv_buf_t *rb, const char *channel, void *user)
         if (rb->data_size < 49 || b[44] != 1 || be32(b + 45) != B->node.sender)
             return;
     }
+    if (id == COV_CH_HEARTBEAT) {
+        /* only what the drone acts on (cov_dronecore_heartbeat): a
+         * recovering simulator; a peer that joins, or whose status
+         * changed; a peer's liveness, at most every PEER_HB_US. The others
+         * (the simulator's "waiting for drones", 10 a second; its own)
+         * would only take the line's time. */
+        cov_msg_heartbeat hb;
+        int j = -2, pass = 0;
+        if (cov_msg_heartbeat_decode(rb->data, (int)rb->data_size, &hb) == 0 &&
+            hb.h.run == B->node.run)
+            j = hb.h.sender;
+        if (j == -1) {
+            pass = !strcmp(hb.status, "recovering");
+        } else if (j >= 0 && j < COV_MAX_DRONES && j != B->node.sender) {
+            int64_t now = cov_now_us();
+            pass = !strcmp(hb.status, "joining") || strcmp(hb.status, B->peer_status[j]) ||
+                   B->peer_hb_us[j] < 0 || now - B->peer_hb_us[j] >= PEER_HB_US;
+            if (pass) {
+                B->peer_hb_us[j] = now;
+                snprintf(B->peer_status[j], sizeof B->peer_status[j], "%s", hb.status);
+            }
+        }
+        if (!pass) {
+            B->hb_not_relayed++;
+            return;
+        }
+    }
     to_target(B, id, rb->data, (int)rb->data_size);
 }
 
@@ -343,6 +376,7 @@ static void report(FILE *f, const uint64_t *s, int id, const cov_frame_stats *rx
     fprintf(f, "serial_state_resends: %llu on the line, %llu held back (the line still had a "
             "copy)\n", (unsigned long long)B->repeats_sent, (unsigned long long)B->repeats_held);
     fprintf(f, "target_heartbeats_thinned: %llu\n", (unsigned long long)B->hb_thinned);
+    fprintf(f, "heartbeats_not_relayed: %llu\n", (unsigned long long)B->hb_not_relayed);
     fprintf(f, "target_ignored_messages: %llu\n", (unsigned long long)s[COV_PS_IGNORED]);
     fprintf(f, "target_resent_answers: %llu\n", (unsigned long long)s[COV_PS_RESENT]);
 }
@@ -482,6 +516,8 @@ int main(int argc, char **argv)
     B.in_hit = -1;
     cov_delta_init(&B.dtx);
     cov_delta_init(&B.drx);
+    for (int j = 0; j < COV_MAX_DRONES; j++)
+        B.peer_hb_us[j] = -1;
     cov_rng_seed(&B.corrupt_rng, corrupt_seed, 77u + (uint64_t)id);
     B.tx = malloc(COV_FRAME_ENCODED_MAX);
     B.q = malloc(QUEUE_CAP);
