@@ -13,6 +13,7 @@
  * stack's high-water mark, the link's bytes and error counts. */
 #define _GNU_SOURCE
 #include <errno.h>
+#include <sched.h>
 #include <poll.h>
 #include <signal.h>
 #include <stdio.h>
@@ -381,6 +382,26 @@ static void report(FILE *f, const uint64_t *s, int id, const cov_frame_stats *rx
     fprintf(f, "target_resent_answers: %llu\n", (unsigned long long)s[COV_PS_RESENT]);
 }
 
+/* QEMU's CPUs (in its child, before the exec). covrun pins the run's
+ * processes to one CPU (--cpu), for LCM's sake, and the bridge's child
+ * would inherit it: the emulator's vCPU thread, which polls the UART and
+ * never sleeps, and its I/O thread, which hands the UART every byte, would
+ * share that CPU with the simulator, drone 0, the recorder and the bridge.
+ * Pinned to one CPU, the emulator goes on the others (2 cores, exp1: 96-112
+ * env steps/s on the run's CPU, 265 on the other, 230-263 on both). */
+static void qemu_cpus(void)
+{
+    cpu_set_t mine, others;
+    long ncpu = sysconf(_SC_NPROCESSORS_ONLN);
+    if (ncpu < 2 || sched_getaffinity(0, sizeof mine, &mine) || CPU_COUNT(&mine) != 1)
+        return;
+    CPU_ZERO(&others);
+    for (int c = 0; c < ncpu && c < CPU_SETSIZE; c++)
+        if (!CPU_ISSET(c, &mine))
+            CPU_SET(c, &others);
+    sched_setaffinity(0, sizeof others, &others); /* none allowed: it stays */
+}
+
 int main(int argc, char **argv)
 {
     static cov_overrides ov;
@@ -503,6 +524,7 @@ int main(int argc, char **argv)
         prctl(PR_SET_PDEATHSIG, SIGTERM);
         if (getppid() != parent)
             _exit(1);
+        qemu_cpus();
         dup2(2, 1); /* the firmware's semihosting output (faults) goes to stderr */
         execvp(qargv[0], qargv);
         fprintf(stderr, "%s: cannot start %s: %s\n", name, qemu, strerror(errno));
