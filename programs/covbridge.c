@@ -29,6 +29,7 @@
 #include <unistd.h>
 
 #include "cov/cli.h"
+#include "cov/crc32.h"
 #include "cov/delta.h"
 #include "cov/frame.h"
 #include "cov/msgs.h"
@@ -87,6 +88,8 @@ static void on_signal(int sig)
 /* a peer's heartbeat with nothing new passes at most this often (its
  * liveness: the firmware's rule for who serves a rejoining drone) */
 #define PEER_HB_US 250000
+/* the learning-state parts on the line at a time (a few copies' worth) */
+#define THETA_ON_LINE 64
 
 /* bytes and frames on the line, per kind (to the target, or from it) */
 enum { K_STATE, K_HEARTBEAT, K_THETA, K_ANSWER, K_OTHER, K_COUNT };
@@ -135,6 +138,9 @@ typedef struct bridge {
     int64_t peer_hb_us[COV_MAX_DRONES]; /* the last heartbeat relayed per peer */
     char peer_status[COV_MAX_DRONES][COV_MSG_STATUS_MAX];
     cov_delta dtx, drx;      /* delta frames: to the target, from it */
+    uint32_t theta_on_line[THETA_ON_LINE]; /* the COV_THETA parts on the line */
+    int theta_on_line_n;
+    uint64_t theta_held;     /* ... and of the copies held back */
     traffic out, in;
     uint64_t in_bad_bytes;   /* from the target, in frames that were dropped */
     int in_frame_bytes;      /* ... since the last zero */
@@ -274,6 +280,25 @@ static void on_lcm(const lcm_recv_buf_t *rb, const char *channel, void *user)
         const uint8_t *b = rb->data;
         if (rb->data_size < 49 || b[44] != 1 || be32(b + 45) != B->node.sender)
             return;
+        /* A peer sends it again for every "joining" heartbeat (every
+         * 100 ms): 21 KB for 2 drones, which the line takes in 1-2 s. A
+         * part already on the line goes again only once the line has
+         * taken everything (it may have been lost); else the copies queue
+         * up behind it and the firmware, rejoined by the first, reads the
+         * others for seconds. A part is known by all it holds but its
+         * seq and utime (which each sending draws anew) and its seal. */
+        if (!line_busy(B))
+            B->theta_on_line_n = 0;
+        uint32_t seal = cov_crc32(0, b + 16, 12); /* episode, step, sender */
+        seal = cov_crc32(seal, b + 44, rb->data_size - 48);
+        for (int k = 0; k < B->theta_on_line_n; k++) {
+            if (B->theta_on_line[k] == seal) {
+                B->theta_held++;
+                return;
+            }
+        }
+        if (B->theta_on_line_n < THETA_ON_LINE)
+            B->theta_on_line[B->theta_on_line_n++] = seal;
     }
     if (id == COV_CH_HEARTBEAT) {
         /* only what the drone acts on (cov_dronecore_heartbeat): a
@@ -376,6 +401,8 @@ static void report(FILE *f, const uint64_t *s, int id, const cov_frame_stats *rx
             (unsigned long long)(B->drx.st.no_base + B->drx.st.broken));
     fprintf(f, "serial_state_resends: %llu on the line, %llu held back (the line still had a "
             "copy)\n", (unsigned long long)B->repeats_sent, (unsigned long long)B->repeats_held);
+    fprintf(f, "serial_theta_parts_held: %llu (a copy was still on the line)\n",
+            (unsigned long long)B->theta_held);
     fprintf(f, "target_heartbeats_thinned: %llu\n", (unsigned long long)B->hb_thinned);
     fprintf(f, "heartbeats_not_relayed: %llu\n", (unsigned long long)B->hb_not_relayed);
     fprintf(f, "target_ignored_messages: %llu\n", (unsigned long long)s[COV_PS_IGNORED]);
