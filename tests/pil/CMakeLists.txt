@@ -8,9 +8,12 @@ add_executable(pilcheck pilcheck.c)
 target_link_libraries(pilcheck PRIVATE cov_node)
 
 # PIL runs: covrun --pil 1 inside a private network namespace (netns.sh),
-# against covtrain bit for bit: experiment 1 as the paper has it, with the
-# shaped reward (the LP runs on the target), and with corrupted serial
-# frames. They need the firmware (port/pil/firmware.cmake) and QEMU.
+# against covtrain bit for bit: experiment 1 (short runs: pil_tests.sh), with
+# the shaped reward (the LP runs on the target), with corrupted serial
+# frames, with the bridge or drone 0 killed, and resumed. They need the
+# firmware (port/pil/firmware.cmake) and QEMU. Label target; the long runs
+# (the whole of experiment 1, ...) are long_pil_* with the label long, which
+# scripts/test.sh leaves out (the release test preset) and CI runs.
 find_program(COV_PIL_QEMU qemu-system-arm)
 if(TARGET covpil_firmware AND COV_PIL_QEMU)
   foreach(case global shaped corrupt killed rejoin fwrejoin resume)
@@ -19,6 +22,14 @@ if(TARGET covpil_firmware AND COV_PIL_QEMU)
               sh ${CMAKE_CURRENT_SOURCE_DIR}/pil_tests.sh ${case}
               ${CMAKE_BINARY_DIR}/bin ${PROJECT_SOURCE_DIR})
     set_tests_properties(target_pil_${case} PROPERTIES LABELS target TIMEOUT 600
+                         SKIP_RETURN_CODE 77 RUN_SERIAL TRUE)
+  endforeach()
+  foreach(case global shaped corrupt resume)
+    add_test(NAME long_pil_${case}
+      COMMAND sh ${PROJECT_SOURCE_DIR}/scripts/netns.sh
+              sh ${CMAKE_CURRENT_SOURCE_DIR}/pil_tests.sh long-${case}
+              ${CMAKE_BINARY_DIR}/bin ${PROJECT_SOURCE_DIR})
+    set_tests_properties(long_pil_${case} PROPERTIES LABELS long TIMEOUT 1800
                          SKIP_RETURN_CODE 77 RUN_SERIAL TRUE)
   endforeach()
 else()

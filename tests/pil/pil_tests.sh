@@ -5,8 +5,14 @@
 # and every checkpointed theta must equal covtrain's bit for bit, and so
 # must the final theta the firmware itself publishes (pilcheck).
 #   pil_tests.sh CASE BIN_DIR SOURCE_DIR
-# CASE: global (experiment 1 as the paper has it) | shaped (the shaped
-#       reward: the LP runs on the target) | corrupt (2% of the serial
+# The runs are as short as what they prove allows: experiment 1 with its
+# episodes capped at 400 steps (--set world.max_steps=400: some end capped,
+# some by success), 3 episodes (about 700 env steps), unless said otherwise;
+# the long-* cases (ctest label long, run by CI) are the long runs.
+# CASE: global (3 episodes: capped and successful ones, the episode
+#       boundaries, the end of the run) | shaped (the shaped
+#       reward, 5 episodes uncapped: the LP runs on the target 13 times) |
+#       corrupt (2% of the serial
 #       frames get a flipped bit, both directions: detected, dropped,
 #       recovered by the protocol's retransmission) | killed (the bridge
 #       killed mid-run with --max-restarts 0: the run ends with status 1 and
@@ -19,10 +25,16 @@
 #       serial line; the result is still covtrain's) | resume (covrun --pil
 #       stopped with Ctrl-C after a checkpoint, then covrun --resume DIR
 #       --pil 1: drone 0 resumes from the checkpoint, the firmware boots
-#       empty and rejoins from it; theta and the joined log are covtrain's)
+#       empty and rejoins from it; theta and the joined log are covtrain's;
+#       4 episodes, a checkpoint after each) |
+#       long-global, long-shaped (the whole of experiment 1, 500 episodes
+#       uncapped, as the paper has it: the figures of docs/porting.md) |
+#       long-corrupt (50 episodes uncapped, 2% corrupted) | long-resume (12
+#       episodes uncapped, a checkpoint every 2)
 set -u
 CASE=$1; BIN=$2; SRC=$3
 CFG="$SRC/experiments/exp1-baseline.ini"
+SHORT="--episodes 3 --set world.max_steps=400"
 W=$(mktemp -d /tmp/covtest-pil-XXXXXX)
 trap 'rm -rf "$W"' EXIT
 fail() { echo "FAIL (pil $CASE): $*" >&2; exit 1; }
@@ -39,9 +51,17 @@ wait_going() {
     sleep "$POLL"
   done
 }
+# link_clean: on a link nothing corrupts, both ends rebuilt their deltas
+# and none was dropped (the delta frames are in use, and sound)
+link_clean() {
+  grep -Eq "^serial_deltas_rebuilt: [1-9][0-9]* by the target, [1-9][0-9]* by the bridge; dropped without their base or broken: 0 by the target, 0 by the bridge$" "$1" \
+    || { grep serial "$1"; fail "the delta frames were not used on both sides, or some were dropped"; }
+}
 if [ "$CASE" = rejoin ] || [ "$CASE" = fwrejoin ]; then
-  "$BIN/covtrain" "$CFG" --episodes 3 --out "$W/ref" --quiet >/dev/null || fail "covtrain"
-  "$BIN/covrun" "$CFG" --episodes 3 --pil 1 --out "$W/pil" >"$W/out.txt" 2>&1 &
+  # shellcheck disable=SC2086  # SHORT holds several arguments
+  "$BIN/covtrain" "$CFG" $SHORT --out "$W/ref" --quiet >/dev/null || fail "covtrain"
+  # shellcheck disable=SC2086
+  "$BIN/covrun" "$CFG" $SHORT --pil 1 --out "$W/pil" >"$W/out.txt" 2>&1 &
   RUN=$!
   wait_going $RUN
   if [ "$CASE" = rejoin ]; then
@@ -69,9 +89,16 @@ if [ "$CASE" = rejoin ] || [ "$CASE" = fwrejoin ]; then
   echo "ok (pil $CASE)"
   exit 0
 fi
-if [ "$CASE" = resume ]; then
-  "$BIN/covtrain" "$CFG" --episodes 12 --out "$W/ref" --quiet >/dev/null || fail "covtrain"
-  "$BIN/covrun" "$CFG" --episodes 12 --pil 1 --checkpoint-every 2 --out "$W/pil" >"$W/out.txt" 2>&1 &
+if [ "$CASE" = resume ] || [ "$CASE" = long-resume ]; then
+  if [ "$CASE" = resume ]; then
+    RARGS="--episodes 4 --set world.max_steps=400"; EVERY=1
+  else
+    RARGS="--episodes 12"; EVERY=2
+  fi
+  # shellcheck disable=SC2086  # RARGS holds several arguments
+  "$BIN/covtrain" "$CFG" $RARGS --out "$W/ref" --quiet >/dev/null || fail "covtrain"
+  # shellcheck disable=SC2086
+  "$BIN/covrun" "$CFG" $RARGS --pil 1 --checkpoint-every $EVERY --out "$W/pil" >"$W/out.txt" 2>&1 &
   RUN=$!
   end=$(( $(date +%s) + 120 ))
   until [ -s "$W/pil/theta.ckpt" ]; do
@@ -99,7 +126,8 @@ if [ "$CASE" = resume ]; then
   exit 0
 fi
 if [ "$CASE" = killed ]; then
-  "$BIN/covrun" "$CFG" --episodes 3 --pil 1 --max-restarts 0 --out "$W/pil" >"$W/out.txt" 2>&1 &
+  # shellcheck disable=SC2086
+  "$BIN/covrun" "$CFG" $SHORT --pil 1 --max-restarts 0 --out "$W/pil" >"$W/out.txt" 2>&1 &
   RUN=$!
   wait_going $RUN
   BR=$(pgrep -P $RUN -f covbridge) || fail "no covbridge child"
@@ -121,9 +149,12 @@ if [ "$CASE" = killed ]; then
   exit 0
 fi
 case "$CASE" in
-global)  ARGS="--episodes 3"; EXTRA="" ;;
-shaped)  ARGS="--episodes 5 --reward shaped"; EXTRA="" ;;
-corrupt) ARGS="--episodes 3"; EXTRA="--pil-corrupt 0.02" ;;
+global)       ARGS="$SHORT"; EXTRA="" ;;
+shaped)       ARGS="--episodes 5 --reward shaped"; EXTRA="" ;;
+corrupt)      ARGS="$SHORT"; EXTRA="--pil-corrupt 0.02" ;;
+long-global)  ARGS="--episodes 500"; EXTRA="" ;;
+long-shaped)  ARGS="--episodes 500 --reward shaped"; EXTRA="" ;;
+long-corrupt) ARGS="--episodes 50"; EXTRA="--pil-corrupt 0.02" ;;
 *) fail "unknown case" ;;
 esac
 "$BIN/covtrain" "$CFG" $ARGS --out "$W/ref" --quiet >/dev/null || fail "covtrain"
@@ -144,18 +175,24 @@ hw=$(sed -n 's/^target_stack_high_water: //p' "$T")
 [ "${hw:-0}" -gt 0 ] && [ "$hw" -lt "$(sed -n 's/^target_stack_size: //p' "$T")" ] || fail "stack high-water mark"
 grep -q "^target figures" "$W/out.txt" || fail "covrun did not report the target's figures"
 case "$CASE" in
-shaped)
+*corrupt) ;;
+*) link_clean "$T" ;;
+esac
+case "$CASE" in
+*shaped)
   lp=$(sed -n 's/^target_lp_decisions: //p' "$T")
   want=$(sed -n 's/^lp_solves: //p' "$W/ref/summary.txt")
   [ "$lp" = "$want" ] || fail "the target ran the LP $lp times, covtrain $want"
   [ "$lp" -gt 0 ] || fail "no LP ran on the target (the test proves nothing)"
   ;;
-corrupt)
+*corrupt)
   n=$(sed -n 's/^serial_frames_corrupted_on_purpose: //p' "$T")
   [ "${n:-0}" -gt 0 ] || fail "no frame was corrupted"
+  # detected in both directions: by the target and by the bridge
   grep -Eq "^serial_frames_to_target: .*; [1-9][0-9]* crc|^serial_frames_to_target: .* [1-9][0-9]* cobs" "$T" \
-    || grep -Eq "^serial_frames_from_target: .* [1-9][0-9]* crc|^serial_frames_from_target: .* [1-9][0-9]* cobs" "$T" \
-    || fail "corrupted frames were not detected"
+    || fail "no corrupted frame to the target was detected"
+  grep -Eq "^serial_frames_from_target: .* [1-9][0-9]* crc|^serial_frames_from_target: .* [1-9][0-9]* cobs" "$T" \
+    || fail "no corrupted frame from the target was detected"
   ;;
 esac
 echo "ok (pil $CASE)"
