@@ -3,6 +3,8 @@
 # covbridge under QEMU (covrun --pil I). Added from port/CMakeLists.txt; the
 # host build builds it too (tests/pil/). It links no simulator.
 cov_firmware(covpil-m4 SOURCES fw_pil.c uart.c LIBS cov_proto)
+# what the serial line costs under QEMU (bench/pil-uart.py)
+cov_firmware(covuart-m4 SOURCES fw_uartbench.c)
 
 # The portable protocol is held to the agent core's rules: no malloc, no
 # stdio, no writable globals in its archive, only allowlisted references.

@@ -1,6 +1,7 @@
 # The host build's copy of the PIL firmware (included from
 # programs/CMakeLists.txt): covpil-m4.elf next to covrun, so that
-# `covrun CONFIG --pil 1` works from the host build. It is the port's own
+# `covrun CONFIG --pil 1` works from the host build (and covuart-m4.elf, for
+# bench/pil-uart.py). It is the port's own
 # cross build (the cortex-m4 preset's settings: arm-none-eabi-gcc, 7 x 7 x 4,
 # 2 drones; the host build's LP, COV_LP_FLOAT) run as an external project in
 # <build>/pil-m4. Without
@@ -26,8 +27,10 @@ ExternalProject_Add(covpil_firmware
              -DCMAKE_BUILD_TYPE=Release -DCOV_WERROR=${COV_WERROR} -DCOV_CORE_ONLY=ON
              -DCOV_REAL_DOUBLE=OFF -DCOV_MAX_X=7 -DCOV_MAX_Y=7 -DCOV_MAX_Z=4
              -DCOV_MAX_DRONES=2 -DCOV_IMPROVED_MAX=OFF -DCOV_LP_FLOAT=${COV_LP_FLOAT}
-  BUILD_COMMAND ${CMAKE_COMMAND} --build <BINARY_DIR> --target covpil-m4
+  BUILD_COMMAND ${CMAKE_COMMAND} --build <BINARY_DIR> --target covpil-m4 covuart-m4
   INSTALL_COMMAND ${CMAKE_COMMAND} -E copy <BINARY_DIR>/bin/covpil-m4.elf ${COV_PIL_FIRMWARE}
+          COMMAND ${CMAKE_COMMAND} -E copy <BINARY_DIR>/bin/covuart-m4.elf
+                  ${CMAKE_BINARY_DIR}/bin/covuart-m4.elf
   BUILD_ALWAYS ON
-  BUILD_BYPRODUCTS ${COV_PIL_FIRMWARE}
+  BUILD_BYPRODUCTS ${COV_PIL_FIRMWARE} ${CMAKE_BINARY_DIR}/bin/covuart-m4.elf
   USES_TERMINAL_BUILD ON)
