@@ -13,13 +13,13 @@
  * stack's high-water mark, the link's bytes and error counts. */
 #define _GNU_SOURCE
 #include <errno.h>
-#include <sched.h>
+#include <linux/sockios.h>
 #include <poll.h>
+#include <sched.h>
 #include <signal.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <linux/sockios.h>
 #include <sys/ioctl.h>
 #include <sys/prctl.h>
 #include <sys/socket.h>
@@ -138,9 +138,9 @@ typedef struct bridge {
     int64_t peer_hb_us[COV_MAX_DRONES]; /* the last heartbeat relayed per peer */
     char peer_status[COV_MAX_DRONES][COV_MSG_STATUS_MAX];
     cov_delta dtx, drx;      /* delta frames: to the target, from it */
-    uint32_t theta_on_line[THETA_ON_LINE]; /* the COV_THETA parts on the line */
+    uint32_t theta_on_line[THETA_ON_LINE]; /* the COV_THETA parts on the line (their keys) */
     int theta_on_line_n;
-    uint64_t theta_held;     /* ... and of the copies held back */
+    uint64_t theta_held;     /* copies of them held back */
     traffic out, in;
     uint64_t in_bad_bytes;   /* from the target, in frames that were dropped */
     int in_frame_bytes;      /* ... since the last zero */
@@ -186,7 +186,7 @@ static void maybe_corrupt(bridge *B, uint8_t *buf, int len)
 /* test only, from the target: the bytes arrive in pieces of any size, so
  * the choice is made per frame: at each frame's first byte, whether one of
  * its first 24 bytes gets a flipped bit (an answer's delta frame is about
- * 40 bytes, the shortest frame 9). */
+ * 43 bytes, the shortest frame 9). */
 static void maybe_corrupt_in(bridge *B, uint8_t *b)
 {
     if (B->corrupt <= 0.0)
@@ -289,16 +289,16 @@ static void on_lcm(const lcm_recv_buf_t *rb, const char *channel, void *user)
          * seq and utime (which each sending draws anew) and its seal. */
         if (!line_busy(B))
             B->theta_on_line_n = 0;
-        uint32_t seal = cov_crc32(0, b + 16, 12); /* episode, step, sender */
-        seal = cov_crc32(seal, b + 44, rb->data_size - 48);
+        uint32_t key = cov_crc32(0, b + 16, 12); /* episode, step, sender */
+        key = cov_crc32(key, b + 44, rb->data_size - 48);
         for (int k = 0; k < B->theta_on_line_n; k++) {
-            if (B->theta_on_line[k] == seal) {
+            if (B->theta_on_line[k] == key) {
                 B->theta_held++;
                 return;
             }
         }
         if (B->theta_on_line_n < THETA_ON_LINE)
-            B->theta_on_line[B->theta_on_line_n++] = seal;
+            B->theta_on_line[B->theta_on_line_n++] = key;
     }
     if (id == COV_CH_HEARTBEAT) {
         /* only what the drone acts on (cov_dronecore_heartbeat): a

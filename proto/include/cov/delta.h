@@ -4,7 +4,8 @@
  * sender may frame one as its difference from that previous message, the
  * channel's base, on channel id | COV_CH_DELTA. A state of 2 drones on
  * 7 x 7 x 4 is 164 bytes; from one step to the next about 20 of them
- * change, and its delta frame is about 40 bytes on the line instead of 175.
+ * change, and its delta frame is about 48 bytes on the line instead of 173
+ * (experiment 1; an action's, 43 instead of 73).
  *
  *   delta payload:  base_tag | len (2 bytes, little-endian) | ops ...
  *   op:             skip | count | count literal bytes
