@@ -3,19 +3,24 @@
  * the run's LCM network. It starts QEMU with the board's UART0 on a unix
  * socket of its own, boots the firmware with the drone's parameters (read
  * from CONFIG and the overrides, as covagent reads them), then relays: the
- * drone's LCM channels (COV_STATE, COV_HEARTBEAT) to the serial line as
- * COBS frames with a CRC-32 (cov/frame.h), and every frame the firmware
- * sends back to LCM. A corrupted or lost frame is counted and dropped; the
- * protocol recovers from it as from a lost datagram. At the end it prints
- * (and with --report writes) the target's figures: instructions per
- * decision, the stack's high-water mark, the link's error counts. */
+ * drone's LCM channels (COV_STATE, the COV_HEARTBEATs the drone acts on,
+ * the learning state sent to it on COV_THETA) to the serial line as COBS
+ * frames with a CRC-32 (cov/frame.h), states as their difference from the
+ * previous one (cov/delta.h), and every frame the firmware sends back to
+ * LCM. A corrupted or lost frame is counted and dropped; the protocol
+ * recovers from it as from a lost datagram. At the end it prints (and with
+ * --report writes) the target's figures: instructions per decision, the
+ * stack's high-water mark, the link's bytes and error counts. */
 #define _GNU_SOURCE
 #include <errno.h>
+#include <linux/sockios.h>
 #include <poll.h>
+#include <sched.h>
 #include <signal.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/ioctl.h>
 #include <sys/prctl.h>
 #include <sys/socket.h>
 #include <sys/stat.h>
@@ -24,6 +29,8 @@
 #include <unistd.h>
 
 #include "cov/cli.h"
+#include "cov/crc32.h"
+#include "cov/delta.h"
 #include "cov/frame.h"
 #include "cov/msgs.h"
 #include "cov/node.h"
@@ -71,9 +78,51 @@ static void on_signal(int sig)
  * whose UART then stops, and both wait for ever); it queues at most
  * QUEUE_STATES bytes of states and heartbeats and drops the newer ones
  * beyond that, as a link that is busy loses them (the simulator resends a
- * state until it is answered). */
+ * state until it is answered). A resent state goes on the line only once
+ * the line has taken every byte before it (the socket's queue is empty):
+ * the firmware reads the first copy first, and a copy queued behind it
+ * would only make it answer twice (under load the resends came faster than
+ * the line took them, and filled it). */
 #define QUEUE_CAP (4 * COV_FRAME_ENCODED_MAX)
 #define QUEUE_STATES 2048
+/* a peer's heartbeat with nothing new passes at most this often (its
+ * liveness: the firmware's rule for who serves a rejoining drone) */
+#define PEER_HB_US 250000
+/* the learning-state parts on the line at a time (a few copies' worth) */
+#define THETA_ON_LINE 64
+
+/* bytes and frames on the line, per kind (to the target, or from it) */
+enum { K_STATE, K_HEARTBEAT, K_THETA, K_ANSWER, K_OTHER, K_COUNT };
+static const char *const kind_name[K_COUNT] = {"states", "heartbeats", "theta", "answers",
+                                               "link"};
+typedef struct traffic {
+    uint64_t bytes[K_COUNT], frames[K_COUNT], deltas[K_COUNT];
+} traffic;
+
+static int kind_of(int channel)
+{
+    switch (channel) {
+    case COV_CH_STATE:
+        return K_STATE;
+    case COV_CH_HEARTBEAT:
+        return K_HEARTBEAT;
+    case COV_CH_THETA:
+        return K_THETA;
+    case COV_CH_ACTION:
+    case COV_CH_DIGEST:
+        return K_ANSWER;
+    default:
+        return K_OTHER;
+    }
+}
+
+static uint64_t total(const uint64_t *v)
+{
+    uint64_t t = 0;
+    for (int k = 0; k < K_COUNT; k++)
+        t += v[k];
+    return t;
+}
 
 typedef struct bridge {
     cov_node node;
@@ -82,6 +131,19 @@ typedef struct bridge {
     int qhead, qlen;
     uint64_t busy_drops;
     uint64_t hb_thinned;     /* the firmware's heartbeats not passed on */
+    uint64_t hb_not_relayed; /* heartbeats the firmware would not act on */
+    uint64_t repeats_sent, repeats_held; /* resent states: on the line, or held back */
+    int have_state;
+    int32_t state_ep, state_t; /* the last state on the line */
+    int64_t peer_hb_us[COV_MAX_DRONES]; /* the last heartbeat relayed per peer */
+    char peer_status[COV_MAX_DRONES][COV_MSG_STATUS_MAX];
+    cov_delta dtx, drx;      /* delta frames: to the target, from it */
+    uint32_t theta_on_line[THETA_ON_LINE]; /* the COV_THETA parts on the line (their keys) */
+    int theta_on_line_n;
+    uint64_t theta_held;     /* copies of them held back */
+    traffic out, in;
+    uint64_t in_bad_bytes;   /* from the target, in frames that were dropped */
+    int in_frame_bytes;      /* ... since the last zero */
     uint8_t seq;             /* frames to the target */
     uint64_t to_target, from_target, corrupted;
     cov_rng corrupt_rng;
@@ -123,7 +185,8 @@ static void maybe_corrupt(bridge *B, uint8_t *buf, int len)
 
 /* test only, from the target: the bytes arrive in pieces of any size, so
  * the choice is made per frame: at each frame's first byte, whether one of
- * its first 64 bytes gets a flipped bit (every frame is longer than that). */
+ * its first 24 bytes gets a flipped bit (an answer's delta frame is about
+ * 43 bytes, the shortest frame 9). */
 static void maybe_corrupt_in(bridge *B, uint8_t *b)
 {
     if (B->corrupt <= 0.0)
@@ -131,7 +194,7 @@ static void maybe_corrupt_in(bridge *B, uint8_t *b)
     if (*b == 0) {
         B->in_at = 0;
         B->in_hit = cov_rng_uniform(&B->corrupt_rng) < B->corrupt
-                        ? (int)(cov_rng_next(&B->corrupt_rng) % 64u) : -1;
+                        ? (int)(cov_rng_next(&B->corrupt_rng) % 24u) : -1;
         return;
     }
     if (B->in_at++ == B->in_hit) {
@@ -141,19 +204,60 @@ static void maybe_corrupt_in(bridge *B, uint8_t *b)
     }
 }
 
+/* 1 while the line has bytes to take: in the queue, or in the socket
+ * (written, not yet read by QEMU's UART) */
+static int line_busy(const bridge *B)
+{
+    int unread = 0;
+    return B->qlen > 0 || (ioctl(B->fd, SIOCOUTQ, &unread) == 0 && unread > 0);
+}
+
+static int32_t be32(const uint8_t *b)
+{
+    return (int32_t)(((uint32_t)b[0] << 24) | ((uint32_t)b[1] << 16) | ((uint32_t)b[2] << 8) |
+                     b[3]);
+}
+
 static void to_target(bridge *B, int channel, const void *data, int len)
 {
-    int n = cov_frame_encode(B->seq++, (uint8_t)channel, data, len, B->tx, COV_FRAME_ENCODED_MAX);
+    if (channel == COV_CH_STATE && len >= 44) {
+        /* a resend (the same episode and step as the last state on the
+         * line): only on an idle line, and whole */
+        const uint8_t *b = data;
+        int32_t ep = be32(b + 16), t = be32(b + 20);
+        if (B->have_state && ep == B->state_ep && t == B->state_t) {
+            if (line_busy(B)) {
+                B->repeats_held++;
+                return;
+            }
+            B->repeats_sent++;
+            cov_delta_forget(&B->dtx, COV_CH_STATE);
+        }
+        B->have_state = 1;
+        B->state_ep = ep;
+        B->state_t = t;
+    }
+    /* room for the frame whole (a delta is shorter), before its base is kept */
+    const int most = len + 6 + (len + 6) / 254 + 3;
+    if ((channel == COV_CH_STATE || channel == COV_CH_HEARTBEAT) && B->qlen + most > QUEUE_STATES) {
+        B->busy_drops++;
+        return;
+    }
+    if (B->qlen + most > QUEUE_CAP) {
+        B->busy_drops++;
+        return;
+    }
+    const uint8_t *p;
+    int ch;
+    int m = cov_delta_pack(&B->dtx, channel, data, len, &p, &ch);
+    int n = cov_frame_encode(B->seq++, (uint8_t)ch, p, m, B->tx, COV_FRAME_ENCODED_MAX);
     if (n < 0)
         return;
-    if ((channel == COV_CH_STATE || channel == COV_CH_HEARTBEAT) && B->qlen + n > QUEUE_STATES) {
-        B->busy_drops++;
-        return;
-    }
-    if (B->qlen + n > QUEUE_CAP) {
-        B->busy_drops++;
-        return;
-    }
+    const int kind = kind_of(channel);
+    B->out.bytes[kind] += (uint64_t)n;
+    B->out.frames[kind]++;
+    if (ch & COV_CH_DELTA)
+        B->out.deltas[kind]++;
     maybe_corrupt(B, B->tx, n);
     for (int k = 0; k < n; k++)
         B->q[(B->qhead + B->qlen + k) % QUEUE_CAP] = B->tx[k];
@@ -174,10 +278,54 @@ static void on_lcm(const lcm_recv_buf_t *rb, const char *channel, void *user)
         /* only the learning state sent to this drone (purpose 1, for_drone
          * = id), which it needs to rejoin: not the others' snapshots */
         const uint8_t *b = rb->data;
-        if (rb->data_size < 49 || b[44] != 1 ||
-            (int32_t)(((uint32_t)b[45] << 24) | ((uint32_t)b[46] << 16) |
-                      ((uint32_t)b[47] << 8) | b[48]) != B->node.sender)
+        if (rb->data_size < 49 || b[44] != 1 || be32(b + 45) != B->node.sender)
             return;
+        /* A peer sends it again for every "joining" heartbeat (every
+         * 100 ms): 21 KB for 2 drones, which the line takes in 1-2 s. A
+         * part already on the line goes again only once the line has
+         * taken everything (it may have been lost); else the copies queue
+         * up behind it and the firmware, rejoined by the first, reads the
+         * others for seconds. A part is known by all it holds but its
+         * seq and utime (which each sending draws anew) and its seal. */
+        if (!line_busy(B))
+            B->theta_on_line_n = 0;
+        uint32_t key = cov_crc32(0, b + 16, 12); /* episode, step, sender */
+        key = cov_crc32(key, b + 44, rb->data_size - 48);
+        for (int k = 0; k < B->theta_on_line_n; k++) {
+            if (B->theta_on_line[k] == key) {
+                B->theta_held++;
+                return;
+            }
+        }
+        if (B->theta_on_line_n < THETA_ON_LINE)
+            B->theta_on_line[B->theta_on_line_n++] = key;
+    }
+    if (id == COV_CH_HEARTBEAT) {
+        /* only what the drone acts on (cov_dronecore_heartbeat): a
+         * recovering simulator; a peer that joins, or whose status
+         * changed; a peer's liveness, at most every PEER_HB_US. The others
+         * (the simulator's "waiting for drones", 10 a second; its own)
+         * would only take the line's time. */
+        cov_msg_heartbeat hb;
+        int j = -2, pass = 0;
+        if (cov_msg_heartbeat_decode(rb->data, (int)rb->data_size, &hb) == 0 &&
+            hb.h.run == B->node.run)
+            j = hb.h.sender;
+        if (j == -1) {
+            pass = !strcmp(hb.status, "recovering");
+        } else if (j >= 0 && j < COV_MAX_DRONES && j != B->node.sender) {
+            int64_t now = cov_now_us();
+            pass = !strcmp(hb.status, "joining") || strcmp(hb.status, B->peer_status[j]) ||
+                   B->peer_hb_us[j] < 0 || now - B->peer_hb_us[j] >= PEER_HB_US;
+            if (pass) {
+                B->peer_hb_us[j] = now;
+                snprintf(B->peer_status[j], sizeof B->peer_status[j], "%s", hb.status);
+            }
+        }
+        if (!pass) {
+            B->hb_not_relayed++;
+            return;
+        }
     }
     to_target(B, id, rb->data, (int)rb->data_size);
 }
@@ -188,6 +336,24 @@ static uint64_t get_u64(const uint8_t *b)
     for (int k = 7; k >= 0; k--)
         v = (v << 8) | b[k];
     return v;
+}
+
+static void print_traffic(FILE *f, const char *what, const traffic *t, uint64_t steps)
+{
+    uint64_t all = total(t->bytes);
+    fprintf(f, "%s: %llu bytes, %.1f per env step (", what, (unsigned long long)all,
+            steps ? (double)all / (double)steps : 0.0);
+    int first = 1;
+    for (int k = 0; k < K_COUNT; k++) {
+        if (!t->frames[k])
+            continue;
+        fprintf(f, "%s%s %llu in %llu frames", first ? "" : "; ", kind_name[k],
+                (unsigned long long)t->bytes[k], (unsigned long long)t->frames[k]);
+        if (t->deltas[k])
+            fprintf(f, ", %llu deltas", (unsigned long long)t->deltas[k]);
+        first = 0;
+    }
+    fprintf(f, ")\n");
 }
 
 static void report(FILE *f, const uint64_t *s, int id, const cov_frame_stats *rx,
@@ -225,9 +391,42 @@ static void report(FILE *f, const uint64_t *s, int id, const cov_frame_stats *rx
             (unsigned long long)rx->lost);
     fprintf(f, "serial_frames_corrupted_on_purpose: %llu\n", (unsigned long long)B->corrupted);
     fprintf(f, "serial_frames_dropped_line_busy: %llu\n", (unsigned long long)B->busy_drops);
+    print_traffic(f, "serial_bytes_to_target", &B->out, s[COV_PS_DECISIONS]);
+    print_traffic(f, "serial_bytes_from_target", &B->in, s[COV_PS_DECISIONS]);
+    fprintf(f, "serial_bytes_from_target_dropped: %llu\n", (unsigned long long)B->in_bad_bytes);
+    fprintf(f, "serial_deltas_rebuilt: %llu by the target, %llu by the bridge; dropped without "
+            "their base or broken: %llu by the target, %llu by the bridge\n",
+            (unsigned long long)s[COV_PS_RX_DELTAS], (unsigned long long)B->drx.st.deltas,
+            (unsigned long long)s[COV_PS_RX_DELTA_DROPPED],
+            (unsigned long long)(B->drx.st.no_base + B->drx.st.broken));
+    fprintf(f, "serial_state_resends: %llu on the line, %llu held back (the line still had a "
+            "copy)\n", (unsigned long long)B->repeats_sent, (unsigned long long)B->repeats_held);
+    fprintf(f, "serial_theta_parts_held: %llu (a copy was still on the line)\n",
+            (unsigned long long)B->theta_held);
     fprintf(f, "target_heartbeats_thinned: %llu\n", (unsigned long long)B->hb_thinned);
+    fprintf(f, "heartbeats_not_relayed: %llu\n", (unsigned long long)B->hb_not_relayed);
     fprintf(f, "target_ignored_messages: %llu\n", (unsigned long long)s[COV_PS_IGNORED]);
     fprintf(f, "target_resent_answers: %llu\n", (unsigned long long)s[COV_PS_RESENT]);
+}
+
+/* QEMU's CPUs (in its child, before the exec). covrun pins the run's
+ * processes to one CPU (--cpu), for LCM's sake, and the bridge's child
+ * would inherit it: the emulator's vCPU thread, which polls the UART and
+ * never sleeps, and its I/O thread, which hands the UART every byte, would
+ * share that CPU with the simulator, drone 0, the recorder and the bridge.
+ * Pinned to one CPU, the emulator goes on the others (2 cores, exp1: 96-112
+ * env steps/s on the run's CPU, 265 on the other, 230-263 on both). */
+static void qemu_cpus(void)
+{
+    cpu_set_t mine, others;
+    long ncpu = sysconf(_SC_NPROCESSORS_ONLN);
+    if (ncpu < 2 || sched_getaffinity(0, sizeof mine, &mine) || CPU_COUNT(&mine) != 1)
+        return;
+    CPU_ZERO(&others);
+    for (int c = 0; c < ncpu && c < CPU_SETSIZE; c++)
+        if (!CPU_ISSET(c, &mine))
+            CPU_SET(c, &others);
+    sched_setaffinity(0, sizeof others, &others); /* none allowed: it stays */
 }
 
 int main(int argc, char **argv)
@@ -352,6 +551,7 @@ int main(int argc, char **argv)
         prctl(PR_SET_PDEATHSIG, SIGTERM);
         if (getppid() != parent)
             _exit(1);
+        qemu_cpus();
         dup2(2, 1); /* the firmware's semihosting output (faults) goes to stderr */
         execvp(qargv[0], qargv);
         fprintf(stderr, "%s: cannot start %s: %s\n", name, qemu, strerror(errno));
@@ -363,6 +563,10 @@ int main(int argc, char **argv)
     B.fd = -1;
     B.corrupt = corrupt;
     B.in_hit = -1;
+    cov_delta_init(&B.dtx);
+    cov_delta_init(&B.drx);
+    for (int j = 0; j < COV_MAX_DRONES; j++)
+        B.peer_hb_us[j] = -1;
     cov_rng_seed(&B.corrupt_rng, corrupt_seed, COV_STREAM_SERIAL + (uint64_t)id);
     B.tx = malloc(COV_FRAME_ENCODED_MAX);
     B.q = malloc(QUEUE_CAP);
@@ -533,16 +737,40 @@ int main(int argc, char **argv)
         }
         for (ssize_t k = 0; k < n; k++) {
             maybe_corrupt_in(&B, &buf[k]);
-            if (!cov_frame_rx_byte(&rx, buf[k]))
+            const int good = cov_frame_rx_byte(&rx, buf[k]);
+            /* a frame's bytes: its body and its two zeros */
+            const int fbytes = B.in_frame_bytes + 2;
+            if (buf[k] != 0) {
+                B.in_frame_bytes++;
                 continue;
+            }
+            B.in_frame_bytes = 0;
+            if (!good) {
+                if (fbytes > 2)
+                    B.in_bad_bytes += (uint64_t)fbytes;
+                continue;
+            }
+            const uint8_t *msg;
+            int mch;
+            const int mlen = cov_delta_unpack(&B.drx, rx.channel, rx.payload,
+                                              rx.payload_len, &msg, &mch);
+            if (mlen < 0) {
+                B.in_bad_bytes += (uint64_t)fbytes;
+                continue; /* a delta without its base: as a lost frame */
+            }
+            const int kind = kind_of(mch);
+            B.in.bytes[kind] += (uint64_t)fbytes;
+            B.in.frames[kind]++;
+            if (rx.channel & COV_CH_DELTA)
+                B.in.deltas[kind]++;
             B.from_target++;
-            const char *ch = cov_channel_name(rx.channel);
-            if (rx.channel == COV_CH_THETA && rx.payload_len > 36) {
+            const char *ch = cov_channel_name(mch);
+            if (mch == COV_CH_THETA && mlen > 36) {
                 /* acknowledged; published once (a resend has the same seq) */
                 int64_t seq = 0;
                 for (int b = 28; b < 36; b++)
-                    seq = (int64_t)(((uint64_t)seq << 8) | rx.payload[b]);
-                to_target(&B, COV_CH_ACK, rx.payload + 28, 8);
+                    seq = (int64_t)(((uint64_t)seq << 8) | msg[b]);
+                to_target(&B, COV_CH_ACK, msg + 28, 8);
                 /* each part once: a part lost on the line comes again among
                  * resends of parts already through, so not "seq <= last" */
                 int dup = 0;
@@ -552,7 +780,7 @@ int main(int argc, char **argv)
                     continue;
                 theta_seen[theta_seen_next++ % THETA_SEEN] = seq;
             }
-            if (rx.channel == COV_CH_HEARTBEAT) {
+            if (mch == COV_CH_HEARTBEAT) {
                 /* The board's clock is QEMU's virtual time (-icount): it
                  * runs ahead of real time while the firmware computes or
                  * polls its UART, and so do its heartbeats (26 a second in
@@ -561,7 +789,7 @@ int main(int argc, char **argv)
                  * simulator waits for one). */
                 cov_msg_heartbeat hb;
                 int64_t now = cov_now_us();
-                if (cov_msg_heartbeat_decode(rx.payload, rx.payload_len, &hb) == 0) {
+                if (cov_msg_heartbeat_decode(msg, mlen, &hb) == 0) {
                     if (strcmp(hb.status, "done") && !strcmp(hb.status, last_hb_status) &&
                         last_hb_us >= 0 && now - last_hb_us < 100000) {
                         B.hb_thinned++;
@@ -572,13 +800,12 @@ int main(int argc, char **argv)
                 }
             }
             if (ch) {
-                cov_node_publish(&B.node, ch, rx.payload, rx.payload_len);
-            } else if (rx.channel == COV_CH_LOG) {
-                fprintf(stderr, "%s: firmware: %.*s\n", name, rx.payload_len,
-                        (const char *)rx.payload);
-            } else if (rx.channel == COV_CH_STATS && rx.payload_len == 8 * COV_PS_COUNT) {
+                cov_node_publish(&B.node, ch, msg, mlen);
+            } else if (mch == COV_CH_LOG) {
+                fprintf(stderr, "%s: firmware: %.*s\n", name, mlen, (const char *)msg);
+            } else if (mch == COV_CH_STATS && mlen == 8 * COV_PS_COUNT) {
                 for (int s = 0; s < COV_PS_COUNT; s++)
-                    stats[s] = get_u64(rx.payload + 8 * s);
+                    stats[s] = get_u64(msg + 8 * s);
                 have_stats = 1;
                 to_target(&B, COV_CH_STATS, NULL, 0); /* the acknowledgement */
             }
