@@ -48,7 +48,7 @@ VERSION_RE=$(printf '%s' "$VERSION" | sed 's/\./\\./g')
 TBIN="$(dirname "$BIN")/tests/bin"
 for f in "$BIN"/*; do
   case "$(basename "$f")" in
-    test_*|fuzz_*|ce_*|covlogcmp|covfuzz|pilcheck) fail "$f: a test program in the programs' folder" ;;
+    test_*|fuzz_*|ce_*|covlogcmp|covfuzz|covdgram|pilcheck) fail "$f: a test program in the programs' folder" ;;
   esac
 done
 [ -x "$TBIN/covlogcmp" ] || fail "no $TBIN/covlogcmp"
@@ -57,7 +57,8 @@ done
 # (and -h) on stdout, --version, one message for an unknown option.
 progs=""
 for f in "$BIN"/*; do
-  case "$f" in *.elf|*.map) continue ;; esac
+  # LCM's own programs (links into the patched LCM's prefix) keep LCM's conventions
+  case "$f" in *.elf|*.map|*/lcm-*) continue ;; esac
   [ -x "$f" ] && progs="$progs $(basename "$f")"
 done
 [ -n "$progs" ] || fail "no program in $BIN"

@@ -509,7 +509,7 @@ malformed)
   # process lives (nothing restarted, one log segment), covlog names what it
   # did not record, and the log and checkpoint equal covtrain's bit for bit
   reference
-  "$BIN/covdgram" --seconds 300 --interval-ms 2 >"$W/dg.txt" 2>&1 &
+  "$TBIN/covdgram" --seconds 300 --interval-ms 2 >"$W/dg.txt" 2>&1 &
   DG=$!; BG="$BG $DG"
   wait_for -p $DG "covdgram's first round" grep -q "^covdgram: round 1 sent" "$W/dg.txt" || { cat "$W/dg.txt"; fail "covdgram sent nothing"; }
   "$BIN/covrun" "$CFG" $SHORT --out "$W/mp" >"$W/out.txt" 2>&1 || { cat "$W/out.txt"; fail "covrun under malformed datagrams"; }
@@ -531,14 +531,14 @@ covlog_invalid)
   "$BIN/covlog" "$W/log.lcm" 2>"$W/err.txt" &
   LG=$!; BG="$BG $LG"
   wait_for -p $LG "covlog's log file" test -e "$W/log.lcm" || fail "covlog did not start"
-  "$BIN/covdgram" --once --kind channel-control-char --kind channel-not-ascii \
+  "$TBIN/covdgram" --once --kind channel-control-char --kind channel-not-ascii \
     --kind channel-not-utf8 --kind short-empty-channel --kind ok-short >"$W/dg.txt" 2>&1 || { cat "$W/dg.txt"; fail "covdgram"; }
   # ok-short goes last on each of the three buses: once the three are in
   # the log, covlog has handled everything before them
-  hb3() { "$BIN/covlogcmp" --count "$W/log.lcm" 2>/dev/null | grep -q "^COV_HEARTBEAT: 3$"; }
-  wait_for -p $LG "the 3 well-formed messages in the log" hb3 || { "$BIN/covlogcmp" --count "$W/log.lcm"; cat "$W/err.txt"; fail "covlog did not record them"; }
+  hb3() { "$TBIN/covlogcmp" --count "$W/log.lcm" 2>/dev/null | grep -q "^COV_HEARTBEAT: 3$"; }
+  wait_for -p $LG "the 3 well-formed messages in the log" hb3 || { "$TBIN/covlogcmp" --count "$W/log.lcm"; cat "$W/err.txt"; fail "covlog did not record them"; }
   kill -INT $LG; wait $LG || { cat "$W/err.txt"; fail "covlog exit status"; }
-  "$BIN/covlogcmp" --count "$W/log.lcm" >"$W/count.txt" || fail "log unreadable"
+  "$TBIN/covlogcmp" --count "$W/log.lcm" >"$W/count.txt" || fail "log unreadable"
   grep -q "^events: 3$" "$W/count.txt" || { cat "$W/count.txt"; fail "the log holds more than the 3 well-formed messages"; }
   grep -q '^covlog: ignored a malformed message on a channel name that is not printable ASCII (channel "\(COV\\001HEARTBEAT\|COV_\\303\\251T\)", 4 bytes): not recorded' "$W/err.txt" ||
     { cat "$W/err.txt"; fail "covlog did not name the first malformed message"; }
@@ -554,8 +554,8 @@ java_malformed)
   "$COV_JAVA" -Djava.net.preferIPv4Stack=true -cp "$COV_JAVA_CP" JavaListen "$url" 60 >"$W/java.txt" 2>&1 &
   JV=$!; BG="$BG $JV"
   wait_for -p $JV "the Java listener" grep -q "^java: listening" "$W/java.txt" || { cat "$W/java.txt"; fail "JavaListen did not start"; }
-  "$BIN/covdgram" --lcm-url "$url" --once >"$W/dg.txt" 2>&1 || { cat "$W/dg.txt"; fail "covdgram"; }
-  "$BIN/covdgram" --lcm-url "$url" --once --kind ok-short >>"$W/dg.txt" 2>&1 || { cat "$W/dg.txt"; fail "covdgram ok-short"; }
+  "$TBIN/covdgram" --lcm-url "$url" --once >"$W/dg.txt" 2>&1 || { cat "$W/dg.txt"; fail "covdgram"; }
+  "$TBIN/covdgram" --lcm-url "$url" --once --kind ok-short >>"$W/dg.txt" 2>&1 || { cat "$W/dg.txt"; fail "covdgram ok-short"; }
   wait $JV || { cat "$W/java.txt"; fail "the Java bindings received nothing after the malformed datagrams"; }
   cat "$W/java.txt"
   ;;
