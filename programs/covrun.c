@@ -1086,5 +1086,6 @@ int main(int argc, char **argv)
         printf("covrun: %s%s%s%s%s\n", logger ? "log " : "", logger ? log : "",
                logger && has_ckpt ? ", " : "", has_ckpt ? "checkpoint " : "",
                has_ckpt ? ckpt : "");
+    cov_out_unlock(lock); /* every child has ended: the folder is free */
     return rc;
 }

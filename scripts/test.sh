@@ -11,5 +11,6 @@ ctest --preset release -j2
 
 if [ -d tests/python ] && ls tests/python/test_*.py >/dev/null 2>&1; then
   echo "== pytest: the Python tools"
-  COV_BUILD_DIR="$ROOT/build" .venv/bin/python -m pytest -q tests/python
+  # two workers (pytest-xdist): most of these tests wait on a program they run
+  COV_BUILD_DIR="$ROOT/build" .venv/bin/python -m pytest -q -n 2 tests/python
 fi

@@ -114,6 +114,14 @@ int cov_out_lock(const char *dir, const char *prog, int *fd, long *stale, cov_er
 
 void cov_out_unlock(int fd)
 {
-    if (fd >= 0)
-        close(fd); /* the lock ends with the descriptor; the file stays (harmless) */
+    if (fd < 0)
+        return;
+    /* a clean end empties the file (the next run finds no holder to warn
+       about); the lock itself ends with the descriptor, the file stays:
+       removing it would let a run that opened it a moment ago lock a file
+       nobody else can see */
+    if (ftruncate(fd, 0) != 0) {
+        /* the next run names this process as a stale holder: harmless */
+    }
+    close(fd);
 }

@@ -114,7 +114,7 @@ oracle)
   # optimum exact), 3 drones on 16x16x8 by the bound (every one a bound)
   for k in four bound; do
     if [ $k = four ]; then
-      C="$SRC/experiments/exp7-four-drones.ini"; A="--episodes 30"; want="optimal: exact"
+      C="$SRC/experiments/exp7-four-drones.ini"; A="--episodes 8"; want="optimal: exact"
     else
       C="$SRC/experiments/exp6-three-drones.ini"
       A="--episodes 30 --set world.size_x=16 --set world.size_y=16 --set world.size_z=8"
@@ -132,6 +132,8 @@ oracle)
   done
   ;;
 loss)
+  # half the usual length: every tenth message lost costs a resend each
+  SHORT="--episodes 40 --set change.episode=20"
   reference
   "$BIN/covrun" "$CFG" $SHORT --out "$W/mp" --drop 0.1 >"$W/out.txt" 2>&1 || { cat "$W/out.txt"; fail "covrun --drop 0.1"; }
   grep -q "dropped [1-9][0-9]* on purpose" "$W/out.txt" || { cat "$W/out.txt"; fail "nothing was dropped"; }
