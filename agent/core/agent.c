@@ -421,6 +421,11 @@ cov_real cov_agent_q(const cov_agent *a, int j, const cov_state *s, cov_joint jo
     return paper_q(a, j, s, joint);
 }
 
+int cov_agent_graph_edges(const cov_agent *a, const cov_state *s)
+{
+    return a->p.method == COV_METHOD_IMPROVED ? imp_graph_edges(a, s) : 0;
+}
+
 cov_real cov_agent_qmax(const cov_agent *a, int j, const cov_state *s)
 {
     if (a->p.method == COV_METHOD_IMPROVED)

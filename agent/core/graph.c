@@ -13,6 +13,8 @@ static inline int64_t add_val(int64_t a, int64_t b)
 
 static inline int64_t mul_count(int64_t a, int64_t b)
 {
+    if (a == 1 || b == 1) /* the common case: one maximiser (no division) */
+        return a == 1 ? b : a;
     if (a == 0 || b == 0)
         return 0;
     if (a > GRAPH_COUNT_MAX / b)
@@ -139,35 +141,38 @@ static inline void sum_at(const graph_ws *g, int mode, const int fs[], int nfs, 
     *a = sa;
 }
 
-/* The scope (ascending) a variable's elimination leaves, and its size. */
-static int64_t merged_scope(const graph_ws *g, int v, int scope[], int *ns)
+/* The variables' adjacency as bit masks (bit u of nb[v]: u and v share a
+ * live factor). */
+typedef uint64_t graph_mask;
+_Static_assert(GRAPH_VARS_MAX <= 64, "graph_mask holds one bit per variable");
+
+/* The cost of eliminating v: the product of its and its neighbours' domains
+ * (saturating past 2^40 as the tables cannot be that large anyway). */
+static int64_t elim_cost(const graph_ws *g, int v, graph_mask nb)
 {
-    int in[GRAPH_VARS_MAX] = {0};
-    for (int k = 0; k < g->nf; k++) {
-        const graph_factor *f = &g->f[k];
-        int has = 0;
-        for (int j = 0; j < f->nv && f->alive; j++)
-            has |= f->var[j] == v;
-        for (int j = 0; has && j < f->nv; j++)
-            in[f->var[j]] = 1;
-    }
-    in[v] = 0;
     int64_t size = 1;
-    *ns = 0;
-    for (int i = 0; i < g->nv; i++) {
-        if (in[i]) {
-            scope[(*ns)++] = i;
+    for (int i = 0; i < g->nv; i++)
+        if (nb >> i & 1u)
             size = size > ((int64_t)1 << 40) ? size : size * g->dom[i];
-        }
-    }
     return size * g->dom[v];
 }
 
 int graph_solve(graph_ws *g, int mode, int64_t *best, int64_t *aux, int x[])
 {
     int done[GRAPH_VARS_MAX] = {0};
+    graph_mask nb[GRAPH_VARS_MAX] = {0};
     for (int i = 0; i < g->nv; i++)
         x[i] = 0;
+    for (int k = 0; k < g->nf; k++) {
+        const graph_factor *f = &g->f[k];
+        if (!f->alive)
+            continue;
+        graph_mask m = 0;
+        for (int j = 0; j < f->nv; j++)
+            m |= (graph_mask)1 << f->var[j];
+        for (int j = 0; j < f->nv; j++)
+            nb[f->var[j]] |= m & ~((graph_mask)1 << f->var[j]);
+    }
     /* eliminate the variable whose step costs least (dom of it and its
      * neighbours; the lowest index among equals) */
     for (int step = 0; step < g->nv; step++) {
@@ -176,14 +181,22 @@ int graph_solve(graph_ws *g, int mode, int64_t *best, int64_t *aux, int x[])
         for (int i = 0; i < g->nv; i++) {
             if (done[i])
                 continue;
-            int s[GRAPH_VARS_MAX], n;
-            const int64_t c = merged_scope(g, i, s, &n);
+            const int64_t c = elim_cost(g, i, nb[i]);
             if (v < 0 || c < cost) {
                 v = i;
                 cost = c;
             }
         }
-        merged_scope(g, v, scope, &ns);
+        /* the scope its elimination leaves (ascending); its neighbours
+         * become one another's */
+        const graph_mask nv_mask = nb[v];
+        for (int i = 0; i < g->nv; i++) {
+            if (nv_mask >> i & 1u) {
+                scope[ns++] = i;
+                nb[i] = (nb[i] | nv_mask) & ~((graph_mask)1 << i) & ~((graph_mask)1 << v);
+            }
+        }
+        nb[v] = 0;
         int fs[GRAPH_FACTORS_MAX], nfs = 0;
         for (int k = 0; k < g->nf; k++) {
             const graph_factor *f = &g->f[k];

@@ -211,16 +211,56 @@ static void imp_local_init(const cov_agent *a, const cov_state *s, imp_local *L)
                 map_rect(a, q, rect[d][k]);
         }
     }
+    /* each drone's reach this step: its slots' positions and footprints */
+    int box[COV_MAX_DRONES][8];
+    for (int d = 0; d < n; d++) {
+        int *b = box[d];
+        b[0] = b[2] = b[4] = b[6] = 1 << 20;
+        b[1] = b[3] = b[5] = b[7] = -(1 << 20);
+        for (int k = 0; k < IMP_S; k++) {
+            const int x = L->at[d][k].x, y = L->at[d][k].y;
+            b[0] = x < b[0] ? x : b[0], b[1] = x > b[1] ? x : b[1];
+            b[2] = y < b[2] ? y : b[2], b[3] = y > b[3] ? y : b[3];
+            if (view) {
+                const int *r = rect[d][k];
+                b[4] = r[0] < b[4] ? r[0] : b[4], b[5] = r[1] > b[5] ? r[1] : b[5];
+                b[6] = r[2] < b[6] ? r[2] : b[6], b[7] = r[3] > b[7] ? r[3] : b[7];
+            }
+        }
+    }
+    const int allpc = n <= COV_IMP_ALLPAIRS_MAX;
     for (int d = 0, p = 0; d < n; d++) {
         for (int e = d + 1; e < n; e++, p++) {
             int same = 1, never = 1;
+            const int *bd = box[d], *be = box[e];
+            if (!allpc && (be[0] - bd[1] > w->rx || bd[0] - be[1] > w->rx ||
+                           be[2] - bd[3] > w->ry || bd[2] - be[3] > w->ry) &&
+                (!view || be[4] > bd[5] || bd[4] > be[5] || be[6] > bd[7] || bd[6] > be[7])) {
+                /* a pair beyond each other's reach whatever they do: no
+                 * offset, no joint cells, no overlap (what the loop below
+                 * would find, without the loop) */
+                for (int k = 0; k < IMP_S * IMP_S; k++) {
+                    L->po[p][k] = -1;
+                    for (int l = 0; l < w->nlev; l++)
+                        L->pc[p][k][l] = -1;
+                    L->ov[p][k] = 0;
+                    L->sf[p][k] = 0;
+                }
+                L->pconst[p] = 1;
+                L->oconst[p] = 1;
+                continue;
+            }
             for (int ke = 0; ke < IMP_S; ke++) {
                 for (int kd = 0; kd < IMP_S; kd++) {
                     const int k = ke * IMP_S + kd;
                     const cov_pos u = L->at[d][kd], v = L->at[e][ke];
                     L->po[p][k] = off_entry(a, p, u, v);
+                    /* a big team's pairs have joint-cell terms only within
+                     * the offsets' reach (else every pair would be an edge
+                     * of the coordination graph, whatever their distance) */
+                    const int pcin = allpc || L->po[p][k] >= 0;
                     for (int l = 0; l < w->nlev; l++)
-                        L->pc[p][k][l] = cell_entry(a, p, l, u, v);
+                        L->pc[p][k][l] = pcin ? cell_entry(a, p, l, u, v) : -1;
                     int ov = 0, sf = 0;
                     if (view) {
                         ov = map_rect_overlap(rect[d][kd], rect[e][ke]);
@@ -1237,4 +1277,14 @@ void imp_team_td(const cov_agent *a, const cov_state *s, cov_joint joint, const 
             target += a->p.gamma * qm[j];
         delta[j] = target - (double)imp_q(a, a->ws->alias ? 0 : j, s, joint);
     }
+}
+
+int imp_graph_edges(const cov_agent *a, const cov_state *s)
+{
+    const imp_local *L = imp_local_of(a, s);
+    int edges = 0;
+    for (int d = 0, p = 0; d < a->p.n; d++)
+        for (int e = d + 1; e < a->p.n; e++, p++)
+            edges += L->cl_of[d] == L->cl_of[e] || !L->pconst[p] || !L->oconst[p];
+    return edges;
 }

@@ -88,13 +88,18 @@ int cov_greedy_runs(const cov_config *c, cov_agent *a, const cov_world *w, cov_o
         cov_error_fail(e, "out of memory");
         return -1;
     }
-    int succ = 0, known = 0, rc = 0;
+    int succ = 0, known = 0, rc = 0, nknown = 0;
+    double capped = 0.0;
     for (int k = 0; k < count; k++) {
         cov_state s, start;
         cov_reset(w, &s, &rng);
         start = s;
         int best = cov_optimal_of(opt, &s);
         int steps = cov_greedy_episode(a, w, &s, &rng, max_steps);
+        if (best > 0) {
+            capped += (double)(steps > 0 ? steps : max_steps) / best;
+            nknown++;
+        }
         if (steps > 0) {
             succ++;
             if (best > 0)
@@ -116,6 +121,7 @@ int cov_greedy_runs(const cov_config *c, cov_agent *a, const cov_world *w, cov_o
     r->rate = count > 0 ? (double)succ / count : 0.0;
     r->mean_ratio = mean;
     r->median_ratio = median;
+    r->capped_ratio = nknown > 0 ? capped / nknown : -1.0;
     return rc ? -1 : 0;
 }
 

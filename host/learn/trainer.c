@@ -361,9 +361,11 @@ static int run_eval_only(trainer *t, cov_train_result *res, cov_error *e)
     res->eval_ratio[1] = r.mean_ratio;
     res->eval_episode[1] = done;
     printf("eval: %s after %d training episodes, phase %d (%s, %g deg): %d greedy episodes, "
-           "success %.1f%%, mean steps/optimal of successes %.3f\n",
+           "success %.1f%%, mean steps/optimal of successes %.3f, of every start (a failure "
+           "at the cap of %d steps) %.3f\n",
            t->o->eval_ckpt, done, ph, c->phase[ph].field.name, w->fov_deg,
-           t->o->eval_episodes, 100.0 * res->eval_rate[1], res->eval_ratio[1]);
+           t->o->eval_episodes, 100.0 * res->eval_rate[1], res->eval_ratio[1], w->max_steps,
+           r.capped_ratio);
     return 0;
 }
 

@@ -75,6 +75,7 @@ int main(int argc, char **argv)
     part("the trace", m.trace);
     part("the stage game", m.decision);
     part("the per-state tables", m.tables);
+    part("the coordination graph", m.graph);
     part("the LP's workspace", m.lp);
     return 0;
 }

@@ -339,6 +339,12 @@ double cov_exp(double x);
 /* Q_j(S, A) from theta_j. */
 cov_real cov_agent_q(const cov_agent *a, int j, const cov_state *s, cov_joint joint);
 
+/* method = improved: the edges of the coordination graph of state s, the
+ * pairs of drones whose terms depend on both their actions (or that share a
+ * blocking cluster); 0 for the paper's method. What a decision costs grows
+ * with these, not with 6^n (covbench scale prints their mean). */
+int cov_agent_graph_edges(const cov_agent *a, const cov_state *s);
+
 /* max over A' of Q_j(S, A'). */
 cov_real cov_agent_qmax(const cov_agent *a, int j, const cov_state *s);
 

@@ -23,6 +23,9 @@ int cov_evals_before(const cov_config *c, int first);
 typedef struct cov_eval_result {
     int successes;
     double rate, mean_ratio, median_ratio; /* ratios -1 if no success */
+    /* every start whose optimum is known, a failure counted at the cap:
+     * the mean of steps/optimal (-1: none known) */
+    double capped_ratio;
 } cov_eval_result;
 
 /* What one greedy run from start did: its final state, steps to success
