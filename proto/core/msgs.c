@@ -97,7 +97,7 @@ int cov_msg_state_size(int n, int levels, int words)
 
 int cov_msg_action_size(void)
 {
-    return HEAD_SIZE + 1 + 4 + 8 + 1 + 1 + 1 + 4;
+    return HEAD_SIZE + 1 + 8 + 8 + 1 + 1 + 1 + 4;
 }
 
 int cov_msg_digest_size(int n)
@@ -129,7 +129,7 @@ int cov_msg_action_encode(uint8_t *buf, int cap, const cov_msg_action *m)
     wr w = {buf, cap, 0, 0};
     put_head(&w, COV_FP_ACTION, &m->h);
     put(&w, (uint8_t)m->action, 1);
-    put(&w, (uint32_t)m->joint, 4);
+    put(&w, (uint64_t)m->joint, 8);
     put_f64(&w, m->epsilon);
     put(&w, (uint8_t)m->explored, 1);
     put(&w, (uint8_t)m->used_lp, 1);
@@ -231,7 +231,7 @@ int cov_msg_state_decode(const uint8_t *buf, int len, int n, int levels, int wor
         m->y[i] = get16(&r);
     for (int i = 0; i < n; i++)
         m->z[i] = get16(&r);
-    m->prev_joint = get32(&r);
+    m->prev_joint = get64(&r);
     for (int i = 0; i < n; i++)
         m->reward[i] = get_f64(&r);
     m->terminal = get8(&r);

@@ -131,6 +131,25 @@ oracle)
     done
   done
   ;;
+scale)
+  # big teams over LCM: 5, 8 and 16 drone processes (method = improved on
+  # the coordination graph; 6^16 joint actions need the 64-bit joint of
+  # cov.action_t and cov.state_t) equal covtrain bit for bit
+  for spec in "5 12 12 3 30 rand5-12x12x3" "8 32 32 4 45 rand8-32x32x4" "16 32 32 4 45 rand16-32x32x4"; do
+    set -- $spec
+    printf '%s\n' "[experiment]" "name = lcm-big$1" "episodes = 4" "seed = 3" \
+      "[world]" "size_x = $2" "size_y = $3" "size_z = $4" "drones = $1" "fov_deg = $5" \
+      "field = $SRC/experiments/fields/$6.csv" "max_steps = 40" \
+      "[learning]" "method = improved" "gamma = 0.95" "reward = global" \
+      "[improved]" "alpha = 0.2" "tiles = 3" \
+      "[evaluation]" "every = 2" "starts = 3" "max_steps = 20" >"$W/big$1.ini"
+    "$BIN/covtrain" "$W/big$1.ini" --out "$W/ref-$1" --quiet >/dev/null || fail "covtrain ($1 drones)"
+    "$BIN/covrun" "$W/big$1.ini" --out "$W/mp-$1" --quiet >"$W/out.txt" 2>&1 || { cat "$W/out.txt"; fail "covrun ($1 drones)"; }
+    "$TBIN/covlogcmp" "$W/ref-$1/log.lcm" "$W/mp-$1/log.lcm" || fail "logs differ from covtrain ($1 drones)"
+    cmp "$W/ref-$1/theta.ckpt" "$W/mp-$1/theta.ckpt" || fail "checkpoints differ from covtrain ($1 drones)"
+    grep -q "^episodes: 4$" "$W/mp-$1/summary.txt" || { cat "$W/mp-$1/summary.txt"; fail "summary ($1 drones)"; }
+  done
+  ;;
 loss)
   # half the usual length: every tenth message lost costs a resend each
   SHORT="--episodes 40 --set change.episode=20"

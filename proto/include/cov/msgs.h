@@ -16,8 +16,8 @@
 #include "cov/types.h"
 
 /* The fingerprints lcm-gen computes (rotated hash constants). */
-#define COV_FP_STATE 0xf39f360e83bb25e3ull
-#define COV_FP_ACTION 0x584d2ca8684d04ebull
+#define COV_FP_STATE 0x5e5c9fdf1ee28e1full
+#define COV_FP_ACTION 0x3782f792ed40caebull
 #define COV_FP_DIGEST 0x35dc2eaeebc14ba0ull
 #define COV_FP_HEARTBEAT 0x59c14d1520473babull
 #define COV_FP_THETA 0x9605b45efc750294ull
@@ -39,7 +39,7 @@ typedef struct cov_msg_head {
  * episode_lp, starts_state, starts_inc, n_levels, half, n_words, seen_foi,
  * crc; and the longest this build can receive (every count at its maximum). */
 #define COV_MSG_STATE_SIZE(n, levels, words)                                                \
-    (44 + 4 + 8 + 1 + 6 * (n) + 4 + 8 * (n) + 1 + 1 + 4 + 4 + 1 + 6 * (n) + 8 + 4 + 8 + 8 + \
+    (44 + 4 + 8 + 1 + 6 * (n) + 8 + 8 * (n) + 1 + 1 + 4 + 4 + 1 + 6 * (n) + 8 + 4 + 8 + 8 + \
      2 + 2 * (levels) + 2 + 8 * (words) + 4)
 #define COV_MSG_STATE_MAX COV_MSG_STATE_SIZE(COV_MAX_DRONES, COV_MAX_Z, COV_MSG_WORDS)
 
@@ -49,7 +49,7 @@ typedef struct cov_msg_state {
     int64_t total_steps;
     int8_t n_drones;
     int16_t x[COV_MAX_DRONES], y[COV_MAX_DRONES], z[COV_MAX_DRONES];
-    int32_t prev_joint;
+    int64_t prev_joint;
     double reward[COV_MAX_DRONES];
     int8_t terminal, truncated;
     int32_t coverage, overlap;
@@ -67,7 +67,7 @@ typedef struct cov_msg_state {
 typedef struct cov_msg_action {
     cov_msg_head h;
     int8_t action;
-    int32_t joint;
+    int64_t joint;
     double epsilon;
     int8_t explored, used_lp, lp_status;
 } cov_msg_action;
