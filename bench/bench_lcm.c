@@ -11,7 +11,10 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <lcm/lcm.h>
+#include <signal.h>
 #include <sys/resource.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include "bench.h"
@@ -121,6 +124,92 @@ static double run_p(const char *cmd, double *steps_s, proto *pr)
     return wall;
 }
 
+/* ---- the floor: a bare LCM round trip between two processes ---- */
+#define BARE_URL "udpm://239.255.76.91:7691?ttl=0"
+static void on_ping(const lcm_recv_buf_t *rb, const char *ch, void *u)
+{
+    (void)ch;
+    lcm_publish((lcm_t *)u, "COVBENCH_PONG", rb->data, rb->data_size);
+}
+static void on_count(const lcm_recv_buf_t *rb, const char *ch, void *u)
+{
+    (void)rb;
+    (void)ch;
+    (*(int *)u)++;
+}
+
+/* Round trips per second of a 200-byte message: this process publishes a
+ * ping, a child process answers each with a pong (what one protocol step
+ * of one drone needs at least: a state out, an action back). -1 on failure. */
+static double bare_round_trips(int count)
+{
+    const pid_t pid = fork();
+    if (pid < 0)
+        return -1;
+    if (pid == 0) {
+        lcm_t *l = lcm_create(BARE_URL);
+        if (!l)
+            _exit(1);
+        int stop = 0;
+        lcm_subscribe(l, "COVBENCH_PING", on_ping, l);
+        lcm_subscribe(l, "COVBENCH_STOP", on_count, &stop);
+        for (int idle = 0; !stop && idle < 10;) /* 10 s without a message: gone */
+            idle = lcm_handle_timeout(l, 1000) > 0 ? 0 : idle + 1;
+        lcm_destroy(l);
+        _exit(0);
+    }
+    double rate = -1;
+    lcm_t *l = lcm_create(BARE_URL);
+    uint8_t msg[200];
+    memset(msg, 0x5a, sizeof msg);
+    int got = 0;
+    if (l) {
+        lcm_subscribe(l, "COVBENCH_PONG", on_count, &got);
+        /* until the child answers (it may still be subscribing) */
+        for (int k = 0; k < 500 && got == 0; k++) {
+            lcm_publish(l, "COVBENCH_PING", msg, sizeof msg);
+            lcm_handle_timeout(l, 10);
+        }
+        while (lcm_handle_timeout(l, 50) > 0) /* answers still in flight */
+            ;
+        if (got > 0) {
+            const int64_t t0 = cov_bench_now_ns();
+            int ok = 1;
+            for (int k = 0; k < count && ok; k++) {
+                const int want = got + 1;
+                lcm_publish(l, "COVBENCH_PING", msg, sizeof msg);
+                while (got < want && ok)
+                    ok = lcm_handle_timeout(l, 1000) > 0;
+            }
+            if (ok)
+                rate = (double)count / ((double)(cov_bench_now_ns() - t0) * 1e-9);
+        }
+        lcm_publish(l, "COVBENCH_STOP", msg, 1);
+        lcm_destroy(l);
+    }
+    int st;
+    if (rate < 0)
+        kill(pid, SIGKILL);
+    waitpid(pid, &st, 0);
+    return rate;
+}
+
+/* A configuration of n drones on 32 x 32 x 4 at 45 degrees (method =
+ * improved), its field one of experiments/fields, into path. */
+static int write_big(const char *path, int n)
+{
+    FILE *f = fopen(path, "w");
+    if (!f)
+        return -1;
+    fprintf(f, "[experiment]\nname = bench-lcm-n%d\nepisodes = 2\nseed = 1\n"
+               "[world]\nsize_x = 32\nsize_y = 32\nsize_z = 4\ndrones = %d\nfov_deg = 45\n"
+               "field = %s/experiments/fields/rand%d-32x32x4.csv\nmax_steps = 200\n"
+               "[learning]\nmethod = improved\ngamma = 0.95\nreward = global\n"
+               "[improved]\nalpha = 0.2\ntiles = 3\n[evaluation]\nevery = 2\nstarts = 1\n"
+               "max_steps = 10\n", n, n, COV_SOURCE_DIR, n);
+    return fclose(f) ? -1 : 0;
+}
+
 int cov_bench_lcm(int argc, char **argv)
 {
     enum { OPT_REPEATS = 1 };
@@ -133,7 +222,10 @@ int cov_bench_lcm(int argc, char **argv)
         .synopsis = "covbench lcm [--repeats N]",
         .about = "Env steps per second over LCM with 2 drones (covrun: 3 processes) in a\n"
                  "private network namespace (needs root), with and without the logger, and\n"
-                 "experiment 1's wall time against covtrain and the published Python.\n",
+                 "experiment 1's wall time against covtrain and the published Python; the\n"
+                 "protocol's steps per second with 2, 3, 4, 8 and 16 drone processes (8 and 16:\n"
+                 "method = improved on 32 x 32 x 4) and, in the same run, a bare LCM round trip\n"
+                 "between two processes (the floor) and the ratios to it.\n",
         .opts = opts,
         .footer = "Exit status: 0 ok (covrun equals covtrain), 1 a run failed or differed,\n"
                   "2 bad input.\n",
@@ -163,7 +255,12 @@ int cov_bench_lcm(int argc, char **argv)
         return 1;
     const char *cfg = COV_SOURCE_DIR "/experiments/exp1-baseline.ini";
     double rate[50], wall[50], lrate[50], lwall[50], twall[50];
-    double med[50], p99[50], r3[50], r4[50], cpu[50];
+    double med[50], p99[50], r3[50], r4[50], r8[50], r16[50], bare[50], pr2[50], cpu[50];
+    char big8[1200], big16[1200];
+    snprintf(big8, sizeof big8, "%s/big8.ini", out);
+    snprintf(big16, sizeof big16, "%s/big16.ini", out);
+    if (write_big(big8, 8) || write_big(big16, 16))
+        return 1;
     double load0 = load_avg();
     for (int r = 0; r < repeats; r++) {
         proto pr = {-1, -1, -1}, p3 = {-1, -1, -1}, p4 = {-1, -1, -1};
@@ -175,6 +272,7 @@ int cov_bench_lcm(int argc, char **argv)
          * env step: what the other jobs on the machine change least */
         cpu[r] = last_steps > 0 ? (children_cpu_s() - cpu0) * 1e6 / last_steps : -1;
         med[r] = pr.median_us;
+        pr2[r] = pr.rate;
         p99[r] = pr.p99_us;
         /* 3 and 4 drones: the protocol's round trips alone (the 3-drone
          * oracle's per-start search and the evaluation are not in them) */
@@ -190,6 +288,21 @@ int cov_bench_lcm(int argc, char **argv)
         r4[r] = p4.rate;
         if (w3 < 0 || w4 < 0 || pr.rate < 0 || p3.rate < 0 || p4.rate < 0)
             return 1;
+        /* 8 and 16 drone processes, method = improved (2 episodes each) */
+        proto p8 = {-1, -1, -1}, p16 = {-1, -1, -1};
+        snprintf(cmd, sizeof cmd, "'%s/covrun' '%s' --out '%s/mp8' --force --quiet --no-logger 2>&1",
+                 dir, big8, out);
+        double w8 = run_p(cmd, NULL, &p8);
+        snprintf(cmd, sizeof cmd, "'%s/covrun' '%s' --out '%s/mp16' --force --quiet --no-logger 2>&1",
+                 dir, big16, out);
+        double w16 = run_p(cmd, NULL, &p16);
+        r8[r] = p8.rate;
+        r16[r] = p16.rate;
+        bare[r] = bare_round_trips(2000);
+        if (w8 < 0 || w16 < 0 || p8.rate < 0 || p16.rate < 0 || bare[r] < 0) {
+            fprintf(stderr, "covbench lcm: the 8- or 16-drone run or the bare round trip failed\n");
+            return 1;
+        }
         snprintf(cmd, sizeof cmd, "'%s/covrun' '%s' --out '%s/mpl' --force --quiet 2>&1", dir,
                  cfg, out);
         lwall[r] = run(cmd, &lrate[r]);
@@ -217,6 +330,13 @@ int cov_bench_lcm(int argc, char **argv)
     printf("lcm_step_latency_p99_us: %.0f\n", cov_median(p99, (size_t)repeats));
     printf("lcm_protocol_steps_per_s_n3: %.0f\n", cov_median(r3, (size_t)repeats));
     printf("lcm_protocol_steps_per_s_n4: %.0f\n", cov_median(r4, (size_t)repeats));
+    printf("lcm_protocol_steps_per_s_n8: %.0f\n", cov_median(r8, (size_t)repeats));
+    printf("lcm_protocol_steps_per_s_n16: %.0f\n", cov_median(r16, (size_t)repeats));
+    const double rb = cov_median(bare, (size_t)repeats);
+    printf("lcm_bare_round_trips_per_s: %.0f\n", rb);
+    printf("lcm_protocol_steps_per_s_n2: %.0f\n", cov_median(pr2, (size_t)repeats));
+    printf("lcm_protocol_n2_over_bare: %.3f\n", cov_median(pr2, (size_t)repeats) / rb);
+    printf("lcm_protocol_n16_over_bare: %.3f\n", cov_median(r16, (size_t)repeats) / rb);
     printf("exp1_covrun_wall_s: %.3f\n", w);
     printf("exp1_covrun_logged_wall_s: %.3f\n", lw);
     printf("exp1_covtrain_wall_s: %.3f\n", tw);
