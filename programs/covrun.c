@@ -423,6 +423,7 @@ static int summarise(const cov_config *c, const char *dir, int segments, FILE *o
     }
     if (!ok->failed)
         cov_optimal_summary(out, ok->tables, ok->exact, ok->bounds);
+    cov_layout_summary(out, c);
     if (segments > 1)
         fprintf(out, "log_segments: %d\n", segments);
     if (episodes != c->episodes) {
@@ -576,6 +577,7 @@ int main(int argc, char **argv)
         fprintf(stderr, "covrun: %s\n", e.msg);
         return 2;
     }
+    cov_layout_note("covrun", &c); /* a table left out is said */
     if (pil >= c.drones) {
         fprintf(stderr, "covrun: --pil %ld: %s has %d drones (ids 0 .. %d)\n", pil, c.path,
                 c.drones, c.drones - 1);

@@ -79,6 +79,7 @@ static void summary(FILE *f, const cov_config *c, const cov_train_result *r,
     fprintf(f, "lp_failures: %u\n", r->lp_failures);
     /* where some ratios may be against a lower bound, how many */
     cov_optimal_summary(f, r->oracle_tables, r->optimal_exact, r->optimal_bounds);
+    cov_layout_summary(f, c);
     print_conv(f, "convergence_3", r->conv3, "");
     print_conv(f, "convergence_5", r->conv5, "");
     if (c->change_episode >= 0) {
@@ -176,6 +177,8 @@ int main(int argc, char **argv)
         fprintf(stderr, "covtrain: %s\n", e.msg);
         return 2;
     }
+    if (!o.eval_ckpt)
+        cov_layout_note("covtrain", &c); /* a table left out is said */
     cov_train_result r;
     if (cov_train(&c, &o, &r, &e)) {
         fprintf(stderr, "covtrain: %s\n", e.msg);

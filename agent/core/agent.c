@@ -421,6 +421,13 @@ cov_real cov_agent_q(const cov_agent *a, int j, const cov_state *s, cov_joint jo
     return paper_q(a, j, s, joint);
 }
 
+void cov_agent_layout_of(const cov_agent *a, cov_agent_layout *L)
+{
+    memset(L, 0, sizeof *L);
+    if (a->p.method == COV_METHOD_IMPROVED)
+        imp_layout_info(a, L);
+}
+
 int cov_agent_graph_edges(const cov_agent *a, const cov_state *s)
 {
     return a->p.method == COV_METHOD_IMPROVED ? imp_graph_edges(a, s) : 0;

@@ -161,6 +161,7 @@ void imp_local_keep(cov_agent *a, const cov_state *s);
 cov_real imp_q(const cov_agent *a, int j, const cov_state *s, cov_joint joint);
 double imp_qmax(const cov_agent *a, int j, const cov_state *s);
 int imp_graph_edges(const cov_agent *a, const cov_state *s);
+void imp_layout_info(const cov_agent *a, cov_agent_layout *L);
 void imp_decide_greedy(cov_agent *a, const cov_state *s, cov_rng *rng, cov_decision *d);
 void imp_apply_td(cov_agent *a, int j0, int j1, const cov_state *s, cov_joint joint,
                   const double delta[]);

@@ -1288,3 +1288,17 @@ int imp_graph_edges(const cov_agent *a, const cov_state *s)
             edges += L->cl_of[d] == L->cl_of[e] || !L->pconst[p] || !L->oconst[p];
     return edges;
 }
+
+void imp_layout_info(const cov_agent *a, cov_agent_layout *L)
+{
+    const struct cov_agent_ws *w = a->ws;
+    L->tilings = w->nlev;
+    for (int l = 0; l < w->nlev; l++) {
+        L->block[l] = w->lev_b[l];
+        L->shifted[l] = w->lev_o[l] != 0;
+        L->pair_kept[l] = w->cbase[l] >= 0;
+        L->pair_entries[l] = (uint64_t)w->npt * (uint64_t)w->lev_n[l] * (uint64_t)w->lev_n[l];
+        L->pair_dropped += w->npt > 0 && w->cbase[l] < 0;
+    }
+    L->far_pair_cells = a->p.n > COV_IMP_ALLPAIRS_MAX;
+}

@@ -1,6 +1,7 @@
 /* The agents of a run on a host: their parameters from a configuration,
  * their workspace from the heap (the agent core itself never allocates),
  * their checkpoints. */
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -142,4 +143,63 @@ int cov_save_agent_ckpt(const char *path, const cov_config *c, const cov_agent *
     for (int j = 0; j < c->drones; j++)
         th[j] = cov_agent_theta(a, j);
     return cov_ckpt_write(path, &st, th, e);
+}
+
+/* The layout of c's agents (method = improved): into *L, 0; -1 if none. */
+static int layout_of(const cov_config *c, cov_agent_layout *L)
+{
+    if (c->method != COV_METHOD_IMPROVED)
+        return -1;
+    cov_agent a;
+    cov_agent_params p;
+    cov_agent_params_from(c, 0, &p);
+    if (cov_agent_new(&a, &p) != COV_AGENT_OK)
+        return -1;
+    cov_agent_layout_of(&a, L);
+    cov_agent_free(&a);
+    return 0;
+}
+
+static void tiling_name(const cov_agent_layout *L, int l, char *buf, size_t size)
+{
+    snprintf(buf, size, "%d x %d%s", L->block[l], L->block[l], L->shifted[l] ? " shifted" : "");
+}
+
+void cov_layout_summary(FILE *f, const cov_config *c)
+{
+    cov_agent_layout L;
+    if (layout_of(c, &L) || L.tilings == 0)
+        return;
+    int kept = 0;
+    for (int l = 0; l < L.tilings; l++)
+        kept += L.pair_kept[l];
+    fprintf(f, "improved_tilings: %d\n", L.tilings);
+    fprintf(f, "improved_pair_cells_kept: %d of %d\n", kept, L.tilings);
+    fprintf(f, "improved_pair_cells_left_out:");
+    if (L.pair_dropped == 0)
+        fprintf(f, " none");
+    for (int l = 0, k = 0; l < L.tilings; l++) {
+        if (L.pair_kept[l] || L.pair_entries[l] == 0)
+            continue;
+        char t[48];
+        tiling_name(&L, l, t, sizeof t);
+        fprintf(f, "%s %s (%llu entries)", k++ ? "," : "", t,
+                (unsigned long long)L.pair_entries[l]);
+    }
+    if (L.pair_dropped)
+        fprintf(f, "; over COV_IMP_PCELL_MAX = %llu", (unsigned long long)COV_IMP_PCELL_MAX);
+    fprintf(f, "\n");
+    if (L.far_pair_cells)
+        fprintf(f, "improved_pair_cells_reach: +-%d cells (a team over %d drones)\n", COV_REL_MAX,
+                COV_IMP_ALLPAIRS_MAX);
+}
+
+void cov_layout_note(const char *prog, const cov_config *c)
+{
+    cov_agent_layout L;
+    if (layout_of(c, &L) || L.pair_dropped == 0)
+        return;
+    fprintf(stderr, "%s: note: %s: the pairs' joint-cell tables of %d of %d tilings do not fit "
+            "COV_IMP_PCELL_MAX = %llu entries and are left out (the summary names them)\n",
+            prog, c->path, L.pair_dropped, L.tilings, (unsigned long long)COV_IMP_PCELL_MAX);
 }

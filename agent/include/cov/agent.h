@@ -339,6 +339,24 @@ double cov_exp(double x);
 /* Q_j(S, A) from theta_j. */
 cov_real cov_agent_q(const cov_agent *a, int j, const cov_state *s, cov_joint joint);
 
+/* method = improved: what its representation holds. The cells' tables have
+ * `tilings` tilings (the grid's cells, then blocks of 2^l x 2^l cells, each
+ * coarser level twice: from the corner and shifted by half a block); the
+ * pairs' joint-cell table of a tiling is in theta only while the finer
+ * ones and it fit COV_IMP_PCELL_MAX entries: the others are left out, and
+ * said (covtrain and covrun print them; their summaries name them). */
+typedef struct cov_agent_layout {
+    int tilings;                         /* 0: the paper's method, or cells = 0 */
+    int block[COV_IMP_TILINGS];          /* a tiling's block side, cells */
+    int shifted[COV_IMP_TILINGS];        /* 1: shifted by half a block */
+    int pair_kept[COV_IMP_TILINGS];      /* 1: its pairs' joint-cell table is in theta */
+    uint64_t pair_entries[COV_IMP_TILINGS]; /* that table's entries, kept or not */
+    int pair_dropped;                    /* tilings whose pairs' table was left out */
+    int far_pair_cells;                  /* 1: a team over COV_IMP_ALLPAIRS_MAX drones: a
+                                          * pair's joint cells only within the offsets' reach */
+} cov_agent_layout;
+void cov_agent_layout_of(const cov_agent *a, cov_agent_layout *L);
+
 /* method = improved: the edges of the coordination graph of state s, the
  * pairs of drones whose terms depend on both their actions (or that share a
  * blocking cluster); 0 for the paper's method. What a decision costs grows

@@ -3,6 +3,8 @@
 #ifndef COV_AGENTS_H
 #define COV_AGENTS_H
 
+#include <stdio.h>
+
 #include "cov/agent.h"
 #include "cov/ckpt.h"
 #include "cov/config.h"
@@ -30,5 +32,13 @@ int cov_ckpt_load_agent(const char *path, const cov_config *c, cov_agent *a, int
  * the streams came from. */
 int cov_save_agent_ckpt(const char *path, const cov_config *c, const cov_agent *a,
                         int episodes_done, const cov_rng *starts, uint64_t seed, cov_error *e);
+
+/* method = improved: its representation's tables as summary lines
+ * (improved_tilings, improved_pair_cells_kept, improved_pair_cells_left_out
+ * and, for a team over COV_IMP_ALLPAIRS_MAX drones, improved_pair_cells_reach);
+ * nothing for the paper's method. */
+void cov_layout_summary(FILE *f, const cov_config *c);
+/* A note on stderr, "PROG: note: ...", when a table is left out. */
+void cov_layout_note(const char *prog, const cov_config *c);
 
 #endif
