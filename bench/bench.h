@@ -16,6 +16,9 @@ int cov_bench_scale(int argc, char **argv);
 /* decision_us lines: a whole training decision on trained theta; 1 if ok. */
 int cov_bench_decision(void);
 
+/* The 1-minute load average (the other jobs on this machine), -1 if unknown. */
+double cov_bench_load_avg(void);
+
 /* Monotonic clock in nanoseconds. */
 int64_t cov_bench_now_ns(void);
 

@@ -58,19 +58,6 @@ static double children_cpu_s(void)
            1e-6 * (double)(ru.ru_utime.tv_usec + ru.ru_stime.tv_usec);
 }
 
-/* The 1-minute load average (the other jobs on this machine), -1 if unknown. */
-static double load_avg(void)
-{
-    double l = -1;
-    FILE *f = fopen("/proc/loadavg", "r");
-    if (f) {
-        if (fscanf(f, "%lf", &l) != 1)
-            l = -1;
-        fclose(f);
-    }
-    return l;
-}
-
 /* What the simulator reported of the protocol alone ("covsim: protocol: N
  * round trips in S s (R steps/s); step latency median M us, p99 P us"). */
 typedef struct proto {
@@ -261,7 +248,7 @@ int cov_bench_lcm(int argc, char **argv)
     snprintf(big16, sizeof big16, "%s/big16.ini", out);
     if (write_big(big8, 8) || write_big(big16, 16))
         return 1;
-    double load0 = load_avg();
+    double load0 = cov_bench_load_avg();
     for (int r = 0; r < repeats; r++) {
         proto pr = {-1, -1, -1}, p3 = {-1, -1, -1}, p4 = {-1, -1, -1};
         snprintf(cmd, sizeof cmd, "'%s/covrun' '%s' --out '%s/mp' --force --quiet --no-logger 2>&1",
@@ -325,7 +312,7 @@ int cov_bench_lcm(int argc, char **argv)
     printf("lcm_steps_per_s: %.0f\n", cov_median(rate, (size_t)repeats));
     printf("lcm_logged_steps_per_s: %.0f\n", cov_median(lrate, (size_t)repeats));
     printf("lcm_cpu_us_per_step: %.1f\n", cov_median(cpu, (size_t)repeats));
-    printf("lcm_load_avg: %.2f %.2f (before, after)\n", load0, load_avg());
+    printf("lcm_load_avg: %.2f %.2f (before, after)\n", load0, cov_bench_load_avg());
     printf("lcm_step_latency_median_us: %.0f\n", cov_median(med, (size_t)repeats));
     printf("lcm_step_latency_p99_us: %.0f\n", cov_median(p99, (size_t)repeats));
     printf("lcm_protocol_steps_per_s_n3: %.0f\n", cov_median(r3, (size_t)repeats));

@@ -246,6 +246,7 @@ int cov_bench_scale(int argc, char **argv)
         fprintf(stderr, "covbench scale: cannot make a temporary folder\n");
         return 1;
     }
+    const double load0 = cov_bench_load_avg();
     scale_result res[SCALE_MAX_TEAMS];
     static scale_team team[SCALE_MAX_TEAMS];
     memset(res, 0, sizeof res);
@@ -287,6 +288,7 @@ int cov_bench_scale(int argc, char **argv)
             if (teams[i] == 4 && teams[j] == 16 && res[i].ok && res[j].ok)
                 printf("scale_step_ratio_n16_over_n4: %.2f\n", res[j].step_us / res[i].step_us);
     printf("scale_steps_per_repeat: %d\nscale_repeats: %d\n", steps, repeats);
+    printf("scale_load_avg: %.2f %.2f (before, after)\n", load0, cov_bench_load_avg());
     for (int i = 0; i < nteams; i++) {
         char p[1200];
         snprintf(p, sizeof p, "%s/field-%d.csv", dir, teams[i]);
