@@ -799,15 +799,85 @@ static void enum_ask(const cov_agent *a, const imp_local *L, const imp_ask *q, i
     act_of(n, bj, act);
 }
 
+/* The question's value of one joint action (as enum_ask values it), and
+ * its key with perm. */
+static int64_t ask_value(const cov_agent *a, const imp_local *L, const imp_ask *q,
+                         const uint8_t ac[], int64_t *key)
+{
+    const int n = a->p.n;
+    int sl[COV_MAX_DRONES];
+    slots_full(a, L, ac, sl);
+    int64_t v = q->obj == OBJ_F ? value_of(a, q->t, sl) : success_of(a, L, sl);
+    if (q->no_stay >= 0) {
+        int stay = 1;
+        for (int i = 0; i < L->cl_n[q->no_stay] && stay; i++) {
+            const int d = L->cl_mem[q->no_stay][i];
+            stay = cov_same_pos(L->at[d][sl[d]], L->at[d][COV_NUM_ACTIONS]);
+        }
+        if (stay)
+            v = GRAPH_NEG;
+    }
+    int64_t k = 0;
+    if (q->perm)
+        for (int d = 0; d < n; d++)
+            k += (int64_t)q->perm[d * COV_NUM_ACTIONS + ac[d]] * pow6(d);
+    *key = k;
+    return v;
+}
+
+/* Where the graph does not fit a team too large to enumerate (its
+ * clusters' tables exceed the pool: a team bunched into one cluster):
+ * iterated best responses, each drone in turn taking the action that
+ * maximises the question given the others' (then its key), from every
+ * drone's first action, until no drone changes (at most 16 rounds). Not
+ * exact: a local maximum, counted in graph_overflows; deterministic, so
+ * every drone's copy finds the same. *aux 1 (one maximiser, as far as it
+ * knows) or the key. */
+static void local_ask(const cov_agent *a, const imp_local *L, const imp_ask *q, int64_t *best,
+                      int64_t *aux, uint8_t act[])
+{
+    const int n = a->p.n;
+    uint8_t ac[COV_MAX_DRONES];
+    memset(ac, 0, sizeof ac);
+    int64_t bk, bv = ask_value(a, L, q, ac, &bk);
+    for (int round = 0, changed = 1; changed && round < 16; round++) {
+        changed = 0;
+        for (int d = 0; d < n; d++) {
+            const uint8_t keep = ac[d];
+            uint8_t bd = keep;
+            for (uint8_t k = 0; k < COV_NUM_ACTIONS; k++) {
+                if (k == keep)
+                    continue;
+                ac[d] = k;
+                int64_t key, v = ask_value(a, L, q, ac, &key);
+                if (v > GRAPH_NEG && (v > bv || (q->perm && v == bv && key > bk))) {
+                    bv = v;
+                    bk = key;
+                    bd = k;
+                }
+            }
+            ac[d] = bd;
+            changed |= bd != keep;
+        }
+    }
+    *best = bv;
+    *aux = bv <= GRAPH_NEG ? 0 : q->perm ? bk : 1;
+    memcpy(act, ac, (size_t)n);
+}
+
 /* Asks the graph, or enumerates (IMP_ENUMERATE, a team small enough to
- * enumerate when the graph does not fit). 0, or -1 if neither can. */
+ * enumerate when the graph does not fit), or, a bigger team whose graph
+ * does not fit, its local maximum (local_ask, counted). */
 static int ask(const cov_agent *a, const imp_local *L, const imp_ask *q, int64_t *best,
                int64_t *aux, uint8_t act[])
 {
     if (!a->ws->enumerate && graph_ask(a, L, q, best, aux, act) == GRAPH_OK)
         return 0;
-    if (a->p.n > COV_LP_MAX_DRONES)
-        return -1;
+    if (a->p.n > COV_LP_MAX_DRONES) {
+        a->ws->graph_overflows++;
+        local_ask(a, L, q, best, aux, act);
+        return 0;
+    }
     enum_ask(a, L, q, best, aux, act);
     return 0;
 }
@@ -982,8 +1052,7 @@ void imp_decide_greedy(cov_agent *a, const cov_state *s, cov_rng *rng, cov_decis
     if (tables_all(a, L)) {
         if (decide_identical(a, L, rng, d) == 0)
             return;
-        w->graph_overflows++;
-        d->joint = 0; /* no decision fits: counted, the first joint action */
+        d->joint = 0; /* unreachable: ask() always answers */
         return;
     }
     /* different tables (the shaped reward): the stage game and its

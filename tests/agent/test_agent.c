@@ -612,6 +612,59 @@ static void test_improved_enumeration_exact(void **state)
     assert_true(checked > 300);
 }
 
+/* A big team whose graph does not fit the pool (here a pool of 16
+ * entries; on a host, a team bunched into one cluster of 6^k joint moves):
+ * the decision is a local maximum by iterated best responses, counted,
+ * the same on two copies; no drone alone can raise Q by changing its
+ * action; never worse than every drone's first action (the joint action 0
+ * it used to fall back to). */
+static void test_improved_graph_overflow_local(void **state)
+{
+    (void)state;
+    NEED_IMPROVED();
+    if (COV_MAX_DRONES < 6)
+        skip();
+    uint32_t x = 777u;
+    for (int trial = 0; trial < 6; trial++) {
+        const int n = 5 + trial % 2;
+        cov_agent_params p = improved_params(0, n);
+        p.nx = p.ny = 6;
+        p.nz = 4;
+        p.identical = 1;
+        p.share = 1;
+        p.view = 0;
+        p.avoid_stay = 0;
+        assert_int_equal(test_agent_init(&A0, &p), COV_AGENT_OK);
+        const int len = cov_agent_theta_len(&A0);
+        for (int k = 0; k < len; k++)
+            A0.theta[0][k] = (cov_real)((double)(lcg_next(&x) % 97u) / 64.0 - 0.75);
+        cov_state s = packed_state(n, 1, 1, 3, 3, &x);
+        A0.ws->pool_len = 16; /* nothing fits */
+        const uint32_t before = A0.ws->graph_overflows;
+        cov_decision d, d2;
+        cov_rng r1 = A0.shared, r2 = A0.shared;
+        cov_agent_decide(&A0, &s, 0.0, &r1, &d);
+        assert_true(A0.ws->graph_overflows > before);
+        cov_agent_decide(&A0, &s, 0.0, &r2, &d2);
+        assert_int_equal(d.joint, d2.joint);
+        assert_true(d.joint >= 0 && d.joint < cov_joint_count(n));
+        const double q = (double)cov_agent_q(&A0, 0, &s, d.joint);
+        assert_true(q >= (double)cov_agent_q(&A0, 0, &s, 0));
+        uint8_t act[COV_MAX_DRONES];
+        cov_joint_decode(n, d.joint, act);
+        for (int dr = 0; dr < n; dr++) {
+            for (uint8_t k = 0; k < COV_NUM_ACTIONS; k++) {
+                uint8_t b[COV_MAX_DRONES];
+                memcpy(b, act, sizeof b);
+                b[dr] = k;
+                assert_true((double)cov_agent_q(&A0, 0, &s, cov_joint_encode(n, b)) <= q);
+            }
+        }
+        /* the TD target's maximum is that local maximum's value */
+        assert_true(cov_agent_qmax(&A0, 0, &s) == (cov_real)q);
+    }
+}
+
 static int is_stay(int n, int nx, int ny, int nz, const cov_state *s, cov_joint A)
 {
     uint8_t act[COV_MAX_DRONES];
@@ -1105,6 +1158,7 @@ int main(void)
         cmocka_unit_test(test_improved_q_and_max),
         cmocka_unit_test(test_improved_enumeration_exact),
         cmocka_unit_test(test_improved_ties_spread),
+        cmocka_unit_test(test_improved_graph_overflow_local),
         cmocka_unit_test(test_improved_td_update),
         cmocka_unit_test(test_improved_decide),
         cmocka_unit_test(test_improved_afterstate),
