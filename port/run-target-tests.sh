@@ -1,11 +1,11 @@
 #!/usr/bin/env bash
 # The port's target tests: configures, builds and runs ctest (label target)
 # for each preset, under QEMU with semihosting (mps2-an386 for the Cortex-M4F
-# presets, mps2-an500 for the Cortex-M7), then prints the figures (footprint,
+# presets, mps2-an500 for the Cortex-M7 ones), then prints the figures (footprint,
 # instructions per decision).
 #
 #   port/run-target-tests.sh [PRESET ...]
-#       (default: cortex-m4 cortex-m4-3d cortex-m4-lpf cortex-m7)
+#       (default: cortex-m4 cortex-m4-3d cortex-m4-lpf cortex-m7 cortex-m7-swarm)
 #
 # Needs cmake, ninja, gcc-arm-none-eabi, libnewlib-arm-none-eabi and
 # qemu-system-arm (Debian 12 packages); installs the missing ones when run
@@ -15,7 +15,7 @@ ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$ROOT"
 
 PRESETS=("$@")
-[ ${#PRESETS[@]} -gt 0 ] || PRESETS=(cortex-m4 cortex-m4-3d cortex-m4-lpf cortex-m7)
+[ ${#PRESETS[@]} -gt 0 ] || PRESETS=(cortex-m4 cortex-m4-3d cortex-m4-lpf cortex-m7 cortex-m7-swarm)
 
 PKGS=(cmake ninja-build gcc-arm-none-eabi libnewlib-arm-none-eabi qemu-system-arm)
 missing=()
@@ -57,12 +57,13 @@ for preset in "${PRESETS[@]}"; do
     cortex-m4-3d) dir="$ROOT/build-m4-3d" ;;
     cortex-m4-lpf) dir="$ROOT/build-m4-lpf" ;;
     cortex-m7) dir="$ROOT/build-m7" ;;
+    cortex-m7-swarm) dir="$ROOT/build-m7-swarm" ;;
     *) dir="" ;;
   esac
   log="$dir/Testing/Temporary/LastTest.log"
   if [ -f "$log" ]; then
     echo "== $preset: figures"
-    grep -E '^(footprint|covvectors-m4:|run |  (steps|final|insn|result|LP|single)|bench|counter|arithmetic|stack high)' "$log" \
+    grep -E '^(footprint|covvectors-m4:|covswarm-m7:|sizeof\(cov_agent\) |run |  (steps|final|insn|result|LP|single|arrivals|memory|  bytes|one drone|build maxima)|bench|counter|arithmetic|stack high)' "$log" \
       | grep -v '^footprint.*(text data bss' || true
   fi
 done
