@@ -114,9 +114,9 @@
 #define COV_GRAPH_WS_BYTES                                                                    \
     ((size_t)COV_GRAPH_FACTORS * (64 + 16 * COV_MAX_DRONES) + 80 * COV_MAX_DRONES + 256)
 #define COV_IMP_TABW (COV_MAX_DRONES * COV_IMP_SLOTS + COV_MAX_PAIRS * COV_IMP_SLOTS * COV_IMP_SLOTS + 1)
-#define COV_AGENT_THETA_BOUND                                                                 \
-    ((size_t)COV_LP_MAX_DRONES *                                                              \
-     (COV_THETA_MAX_PAPER > COV_THETA_MAX_IMPROVED ? COV_THETA_MAX_PAPER : COV_THETA_MAX_IMPROVED))
+/* theta and its replicas: COV_THETA_MAX (with COV_IMPROVED_MAX=OFF the
+ * paper's size: the improved method runs only where its theta fits that) */
+#define COV_AGENT_THETA_BOUND ((size_t)COV_LP_MAX_DRONES * (size_t)COV_THETA_MAX)
 #define COV_AGENT_MEM_MAX (((COV_AGENT_MEM_BOUND) + 7) / 8 * 8) /* a multiple of 8 */
 #define COV_AGENT_MEM_BOUND                                                                   \
     (COV_AGENT_WS_FIXED + 2 * COV_IMP_LOCAL_BYTES + COV_AGENT_THETA_BOUND * sizeof(cov_real) +  \
