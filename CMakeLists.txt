@@ -112,7 +112,8 @@ endif()
 # ---------------------------------------------------------------------------
 # common: types, PCG32, the move rule and joint-action codec (header-only),
 # the CRC-32 and the messages' seal.
-add_library(cov_common STATIC common/core/crc32.c common/core/seal.c)
+add_library(cov_common STATIC common/core/crc32.c common/core/seal.c common/core/siphash.c
+            common/core/auth.c)
 target_include_directories(cov_common PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/common/include>
   $<BUILD_INTERFACE:${COV_GENERATED_DIR}>
@@ -171,6 +172,8 @@ pkg_check_modules(INIH REQUIRED IMPORTED_TARGET inih)
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 find_package(GLPK REQUIRED)
 find_package(cmocka CONFIG REQUIRED)
+# libsodium: only the tests, as the reference the own SipHash is checked against
+pkg_check_modules(SODIUM REQUIRED IMPORTED_TARGET libsodium)
 find_library(MATH_LIBRARY m)
 
 enable_testing()

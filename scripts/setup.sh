@@ -23,7 +23,7 @@ step() { echo "setup: $*"; }
 # (no liblcm-dev: LCM is built from source below; patch applies its patch)
 PKGS=(build-essential cmake ninja-build pkg-config git patch
       libglib2.0-dev
-      libglpk-dev libcmocka-dev libinih-dev
+      libglpk-dev libcmocka-dev libinih-dev libsodium-dev
       python3 python3-venv python3-dev default-jdk-headless
       iproute2 util-linux procps
       gcc-arm-none-eabi libnewlib-arm-none-eabi qemu-system-arm

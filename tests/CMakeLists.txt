@@ -25,6 +25,8 @@ cov_unit_test(test_sim SOURCES sim/test_sim.c LIBS cov_sim)
 cov_unit_test(test_config SOURCES host/test_config.c LIBS cov_files cov_learn)
 cov_unit_test(test_field SOURCES host/test_field.c LIBS cov_files)
 cov_unit_test(test_crc32 SOURCES host/test_crc32.c LIBS cov_files)
+# SipHash-2-4 against its published vectors and libsodium; the replay window
+cov_unit_test(test_auth SOURCES host/test_auth.c LIBS cov_common PkgConfig::SODIUM)
 cov_unit_test(test_evlog SOURCES host/test_evlog.c LIBS cov_files)
 cov_unit_test(test_agent SOURCES agent/test_agent.c LIBS cov_agent m)
 cov_unit_test(test_view SOURCES agent/test_view.c LIBS cov_agent cov_sim m)
