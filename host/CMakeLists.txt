@@ -91,7 +91,7 @@ target_include_directories(cov_learn PRIVATE ${COV_VERSION_DIR})
 target_link_libraries(cov_learn PUBLIC cov_files cov_lcmtypes)
 
 add_library(cov_node STATIC node/lcmnode.c node/nodeopts.c node/wire.c node/simnode.c
-                            node/dronenode.c node/loops.c)
+                            node/dronenode.c node/loops.c node/key.c)
 target_include_directories(cov_node PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/node/include)
 target_link_libraries(cov_node PUBLIC cov_learn cov_proto)
 

@@ -8,7 +8,13 @@
  * of 1 .. 63 printable ASCII bytes, a sane size): anything else that a
  * network delivers is counted and named once on stderr, and never reaches
  * the log, where it would stop a reader (an event with a channel of length
- * 0 ended Python's lcm.EventLog). */
+ * 0 ended Python's lcm.EventLog).
+ * With --key FILE (covrun passes the run's), a message is recorded only if
+ * it is authenticated (cov/auth.h: a valid MAC, a stamp newer than its
+ * sender's last on the channel), and without its trailer: the log holds
+ * the messages as the nodes encode them, sealed by their CRC, the same
+ * bytes as covtrain's log, whatever the run's key; forged and replayed
+ * messages are counted and never reach it. */
 #define _POSIX_C_SOURCE 200809L
 #include <errno.h>
 #include <signal.h>
@@ -21,8 +27,10 @@
 #include <lcm/eventlog.h>
 #include <lcm/lcm.h>
 
+#include "cov/auth.h"
 #include "cov/cli.h"
 #include "cov/evlog.h"
+#include "cov/key.h"
 #include "cov/node.h"
 
 static volatile sig_atomic_t stop;
@@ -37,6 +45,8 @@ typedef struct rec {
     long long events;
     long long ignored; /* malformed messages, not recorded */
     int failed;
+    int authed;        /* --key: only authenticated messages, without their trailer */
+    cov_auth auth;     /* rejected ones counted in auth.bad and auth.replayed */
 } rec;
 
 /* the channel for a message: printable bytes as they are, others as \ooo */
@@ -66,11 +76,19 @@ static void on_message(const lcm_recv_buf_t *rb, const char *channel, void *user
         }
         return;
     }
+    int32_t len = (int32_t)rb->data_size;
+    if (r->authed && (len = cov_auth_accept(&r->auth, channel, rb->data, len)) < 0) {
+        if (r->auth.bad + r->auth.replayed == 1)
+            fprintf(stderr, "covlog: rejected a message on %s: %s: not recorded; any more are "
+                    "counted\n", channel, len == COV_AUTH_REPLAY ? "a replay"
+                                              : "no valid MAC (forged, altered or another key's)");
+        return;
+    }
     lcm_eventlog_event_t ev;
     memset(&ev, 0, sizeof ev);
     ev.timestamp = rb->recv_utime;
     ev.channellen = (int32_t)strlen(channel);
-    ev.datalen = (int32_t)rb->data_size;
+    ev.datalen = len;
     ev.channel = (char *)(uintptr_t)channel;
     ev.data = rb->data;
     if (lcm_eventlog_write_event(r->log, &ev) != 0)
@@ -78,7 +96,7 @@ static void on_message(const lcm_recv_buf_t *rb, const char *channel, void *user
     r->events++;
 }
 
-enum { OPT_LCM_URL = 1, OPT_ONE_BUS };
+enum { OPT_LCM_URL = 1, OPT_ONE_BUS, OPT_KEY };
 
 static const cov_cli_opt opts[] = {
     {"lcm-url", COV_CLI_VALUE, OPT_LCM_URL, "URL",
@@ -86,12 +104,15 @@ static const cov_cli_opt opts[] = {
     {"one-bus", COV_CLI_FLAG, OPT_ONE_BUS, NULL,
      "record URL only (default: also the run's hot-path buses,\nCOV_STATE on its port + 1 and "
      "COV_ACTION on port + 2)"},
+    {"key", COV_CLI_VALUE, OPT_KEY, "FILE",
+     "record only the messages authenticated with the key in\nFILE, without their trailer "
+     "(covrun passes the run's)"},
     {0},
 };
 
 static const cov_cli_spec spec = {
     .prog = "covlog",
-    .synopsis = "covlog [--lcm-url URL] [--one-bus] FILE",
+    .synopsis = "covlog [--lcm-url URL] [--one-bus] [--key KEYFILE] FILE",
     .about = "Records every message on the LCM network into FILE (an LCM log, replaced\n"
              "if it exists) until SIGINT or SIGTERM: the messages of a run's main bus and\n"
              "of its two hot-path buses, in the order they are received.\n",
@@ -104,6 +125,7 @@ int main(int argc, char **argv)
     const char *url = NULL, *path = NULL;
     int one_bus = 0;
     char *v;
+    static rec r; /* its window of every sender (cov/auth.h) */
     cov_cli cli;
     cov_cli_init(&cli, &spec, argc, argv, NULL);
     for (int id; (id = cov_cli_next(&cli, &v)) != COV_CLI_END;) {
@@ -123,6 +145,15 @@ int main(int argc, char **argv)
         case OPT_ONE_BUS:
             one_bus = 1;
             break;
+        case OPT_KEY: {
+            cov_error e;
+            uint8_t key[COV_AUTH_KEY_SIZE];
+            if (cov_key_load(v, key, &e))
+                return cov_cli_error(&cli, "--key: %s", e.msg);
+            cov_auth_init(&r.auth, key, 0);
+            r.authed = 1;
+            break;
+        }
         }
     }
     if (!path)
@@ -155,7 +186,6 @@ int main(int argc, char **argv)
         nb = hot ? 3 : 1;
     }
     lcm_t *lcm[3] = {NULL, NULL, NULL};
-    rec r = {0};
     for (int b = 0; b < nb; b++) {
         lcm[b] = lcm_create(urls[b]);
         if (!lcm[b]) {
@@ -213,6 +243,10 @@ int main(int argc, char **argv)
     if (r.ignored)
         fprintf(stderr, "covlog: ignored %lld malformed message(s) (not recorded in %s)\n",
                 r.ignored, path);
+    if (r.auth.bad || r.auth.replayed)
+        fprintf(stderr, "covlog: rejected %lld message(s) without a valid MAC and %lld "
+                "replayed (not recorded in %s)\n", (long long)r.auth.bad,
+                (long long)r.auth.replayed, path);
     lcm_eventlog_destroy(r.log);
     for (int b = 0; b < nb; b++)
         lcm_destroy(lcm[b]);

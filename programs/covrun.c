@@ -22,6 +22,7 @@
 #include <lcm/eventlog.h>
 
 #include "cov/cli.h"
+#include "cov/key.h"
 #include "cov/node.h"
 #include "cov/outdir.h"
 #include "cov/runlog.h"
@@ -105,6 +106,9 @@ static const cov_cli_opt opts[] = {
      "the firmware of --pil (default covpil-m4.elf next to\ncovrun)"},
     {"pil-corrupt", COV_CLI_VALUE, OPT_PIL_CORRUPT, "P",
      "test only: flip a bit in a fraction P of the serial\nframes of --pil"},
+    {"key", COV_CLI_VALUE, COV_NODE_OPT_KEY, "FILE",
+     "sign every message with the key in FILE (16 bytes,\nmode 0600; default: a fresh key "
+     "for this run, in a\nprivate folder, removed at the end): README,\nAuthenticated messages"},
     {0},
 };
 
@@ -446,6 +450,28 @@ static int summarise(const cov_config *c, const char *dir, int segments, FILE *o
     return episodes == c->episodes ? 0 : 1;
 }
 
+/* The run's key (README: Authenticated messages): --key FILE, else a fresh
+ * one in a private folder, removed when covrun ends. Every child gets its
+ * path (--key), never the key. NULL if it cannot be made. */
+static char key_made[COV_PATH_MAX];
+static void remove_key(void)
+{
+    cov_key_remove(key_made);
+}
+
+static const char *run_key(const char *given)
+{
+    cov_error e;
+    if (given)
+        return given;
+    if (cov_key_make(key_made, sizeof key_made, &e)) {
+        fprintf(stderr, "covrun: %s\n", e.msg);
+        return NULL;
+    }
+    atexit(remove_key);
+    return key_made;
+}
+
 int main(int argc, char **argv)
 {
     static cov_overrides ov;
@@ -534,6 +560,10 @@ int main(int argc, char **argv)
             if (cov_node_take_opt(&scratch, id, arg, &e) < 0)
                 return cov_cli_error(&cli, "%s", e.msg);
             fixed_run = arg;
+            break;
+        case COV_NODE_OPT_KEY: /* checked now: a bad key file refuses the run (exit 2) */
+            if (cov_node_take_opt(&scratch, id, arg, &e) < 0)
+                return cov_cli_error(&cli, "%s", e.msg);
             break;
         case COV_NODE_OPT_LCM_URL:
         case COV_NODE_OPT_DROP:
@@ -713,6 +743,9 @@ int main(int argc, char **argv)
     sigaction(SIGTERM, &sa, NULL);
     sigaction(SIGHUP, &sa, NULL);
 
+    const char *key = run_key(scratch.key_path);
+    if (!key)
+        return COV_EXIT_FAILED;
     struct timespec t0;
     clock_gettime(CLOCK_MONOTONIC, &t0);
     pid_t pgid = 0;
@@ -730,16 +763,21 @@ int main(int argc, char **argv)
         /* a recorder other than covlog records one bus: the run then has one */
         if (logger_bin && strcmp(base, "covlog"))
             one_bus = 1;
-        char *largv[6];
+        char *largv[8];
         if (is_lcm_logger) {
-            char *v[] = {logger_bin, "--quiet", "-f", lurl, log, NULL};
+            char *v[] = {logger_bin, "--quiet", "-f", lurl, log, NULL, NULL, NULL};
             memcpy(largv, v, sizeof v);
         } else {
-            char *v[] = {logger_bin ? logger_bin : covlog, lurl, log, NULL, NULL, NULL};
-            if (one_bus && (!logger_bin || !strcmp(base, "covlog"))) {
-                v[2] = "--one-bus";
-                v[3] = log;
+            char *v[] = {logger_bin ? logger_bin : covlog, lurl, log, NULL, NULL, NULL, NULL,
+                         NULL};
+            int k = 2;
+            if (one_bus && (!logger_bin || !strcmp(base, "covlog")))
+                v[k++] = "--one-bus";
+            if (!logger_bin || !strcmp(base, "covlog")) { /* it records what it authenticates */
+                v[k++] = "--key";
+                v[k++] = (char *)(uintptr_t)key;
             }
+            v[k] = log;
             memcpy(largv, v, sizeof v);
         }
         /* on the nodes' CPU too: measured here, 7,700 steps/s and a complete
@@ -818,6 +856,8 @@ int main(int argc, char **argv)
             sargv[k++] = "--one-bus";
         sargv[k++] = "--run-id";
         sargv[k++] = runid;
+        sargv[k++] = "--key";
+        sargv[k++] = (char *)(uintptr_t)key;
         if (resume) {
             sargv[k++] = "--resume";
             sargv[k++] = ckpt;
@@ -867,6 +907,8 @@ int main(int argc, char **argv)
             aargv[k++] = "--one-bus";
         aargv[k++] = "--run-id";
         aargv[k++] = runid;
+        aargv[k++] = "--key";
+        aargv[k++] = (char *)(uintptr_t)key;
         if (quiet)
             aargv[k++] = "--quiet";
         if (i == pil) {

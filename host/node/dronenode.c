@@ -353,10 +353,11 @@ void cov_dronenode_poll(cov_dronenode *D, int64_t now_us)
             if (++D->end_beats >= 10) {
                 if (!D->node.quiet)
                     fprintf(stderr, "%s: done after %llu steps; ignored %lld malformed or "
-                            "foreign messages, dropped %lld on purpose, resent %lld\n",
+                            "foreign messages, dropped %lld on purpose, resent %lld; rejected "
+                            "%lld without a valid MAC or replayed\n",
                             D->node.name, (unsigned long long)D->ag->steps,
                             (long long)D->node.ignored, (long long)D->node.dropped,
-                            (long long)D->node.resent);
+                            (long long)D->node.resent, (long long)D->node.rejected);
                 finish(D, 0);
             }
         }

@@ -148,6 +148,9 @@ void cov_node_init(cov_node *n, lcm_t *lcm, const cov_node_opts *o, const char *
     n->quiet = o->quiet;
     n->now_us = now_us;
     n->t0_us = now_us;
+    n->authed = o->has_key;
+    if (n->authed)
+        cov_auth_init(&n->auth, o->key, cov_auth_link(sender));
     /* the loss stream is the node's own: it never touches the learning streams */
     cov_rng_seed(&n->drop_rng, o->drop_seed, COV_STREAM_DROP + (uint64_t)(sender + 1));
 }
@@ -185,7 +188,31 @@ int cov_node_drop(cov_node *n)
     return 0;
 }
 
+/* The stamps of signed messages: wall time, in microseconds (a restarted
+ * sender continues above the stamps it signed before). */
+static uint64_t wall_us(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_REALTIME, &ts);
+    return (uint64_t)ts.tv_sec * 1000000u + (uint64_t)ts.tv_nsec / 1000u;
+}
+
 int cov_node_publish(cov_node *n, const char *channel, const void *data, int len)
+{
+    if (!n->authed)
+        return cov_node_publish_raw(n, channel, data, len);
+    static unsigned char buf[COV_NODE_MSG_MAX]; /* one thread per process publishes */
+    if (len < 0 || len > (int)sizeof buf - COV_AUTH_TRAILER) {
+        fprintf(stderr, "%s: a message of %d bytes on %s is too long to sign\n", n->name, len,
+                channel);
+        return -1;
+    }
+    memcpy(buf, data, (size_t)len);
+    int slen = cov_auth_sign(&n->auth, channel, buf, len, (int)sizeof buf, wall_us());
+    return cov_node_publish_raw(n, channel, buf, slen);
+}
+
+int cov_node_publish_raw(cov_node *n, const char *channel, const void *data, int len)
 {
     int rc = lcm_publish(bus(n, bus_of(channel)), channel, data, (unsigned int)len);
     /* a link that is down (or lost its multicast route) is named on the
@@ -218,6 +245,7 @@ void cov_node_heartbeat(cov_node *n, int episode, int step, const char *status, 
     m.ignored = n->ignored;
     m.dropped = n->dropped;
     m.resent = n->resent;
+    m.rejected = n->rejected;
     unsigned char buf[256];
     int len = cov_heartbeat_t_encode(buf, 0, (int)sizeof buf, &m);
     if (len > 0) {
@@ -226,12 +254,45 @@ void cov_node_heartbeat(cov_node *n, int episode, int step, const char *status, 
     }
 }
 
+/* With a key: the trailer checked (the tag, then the stamp against the
+ * sender's last on the channel) and cut off before the handler sees the
+ * message. */
+static void on_signed(const lcm_recv_buf_t *rb, const char *channel, void *user)
+{
+    cov_node_sub *s = user;
+    cov_node *n = s->node;
+    int len = rb->data && rb->data_size <= (uint32_t)INT32_MAX
+                  ? cov_auth_accept(&n->auth, channel, rb->data, (int)rb->data_size)
+                  : COV_AUTH_BAD;
+    if (len < 0) {
+        n->rejected++;
+        if (!n->rejected_said && !n->quiet) {
+            n->rejected_said = 1;
+            fprintf(stderr, "%s: rejected a message on %s: %s; any more are counted\n", n->name,
+                    channel, len == COV_AUTH_REPLAY
+                                 ? "a replay (its stamp is not newer than its sender's last)"
+                                 : "no valid MAC (forged, altered, or another run's key)");
+        }
+        if (n->unauthed && len == COV_AUTH_BAD && rb->data)
+            n->unauthed(n->unauthed_user, channel, rb->data, (int)rb->data_size);
+        return;
+    }
+    lcm_recv_buf_t r = *rb;
+    r.data_size = (uint32_t)len;
+    s->handler(&r, channel, s->user);
+}
+
 int cov_node_subscribe(cov_node *n, const char *channel, lcm_msg_handler_t h, void *user)
 {
     if (n->nsubs >= COV_NODE_SUBS)
         return -1;
     int b = bus_of(channel);
-    lcm_subscription_t *s = lcm_subscribe(bus(n, b), channel, h, user);
+    cov_node_sub *ctx = &n->sub_ctx[n->nsubs];
+    ctx->node = n;
+    ctx->handler = h;
+    ctx->user = user;
+    lcm_subscription_t *s = n->authed ? lcm_subscribe(bus(n, b), channel, on_signed, ctx)
+                                      : lcm_subscribe(bus(n, b), channel, h, user);
     if (!s)
         return -1;
     lcm_subscription_set_queue_capacity(s, 10000);

@@ -2,6 +2,7 @@
  * command-line reader (cov/cli.h) and their values, each checked. */
 #include <stdint.h>
 
+#include "cov/key.h"
 #include "cov/node.h"
 
 const cov_cli_opt cov_node_cli_opts[] = {
@@ -31,6 +32,9 @@ const cov_cli_opt cov_node_cli_opts[] = {
     {"one-bus", COV_CLI_FLAG, COV_NODE_OPT_ONE_BUS, NULL,
      "every channel on the --lcm-url bus (default: COV_STATE on\nits port + 1 and COV_ACTION on port + 2, so that each\n"
      "process receives only what it reads)"},
+    {"key", COV_CLI_VALUE, COV_NODE_OPT_KEY, "FILE",
+     "sign and check every message with the key in FILE (16\nbytes, mode 0600; covrun makes one "
+     "per run and passes\nit): see README, Authenticated messages"},
     {0},
 };
 
@@ -100,6 +104,16 @@ int cov_node_take_opt(cov_node_opts *o, int id, const char *v, cov_error *e)
         return 1;
     case COV_NODE_OPT_REJOIN:
         o->rejoin = 1;
+        return 1;
+    case COV_NODE_OPT_KEY:
+        if (!v[0]) {
+            cov_error_set(e, "--key: empty path");
+            return -1;
+        }
+        if (cov_key_load(v, o->key, e))
+            return -1;
+        o->key_path = v;
+        o->has_key = 1;
         return 1;
     case COV_NODE_OPT_RESUME:
         if (!v[0]) {

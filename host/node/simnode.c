@@ -263,6 +263,44 @@ static void on_digest(cov_simnode *S, const void *data, int len)
     cov_digest_t_decode_cleanup(&m);
 }
 
+/* Another simulator on this network: which run was there first? */
+static void note_foreign(cov_simnode *S, const cov_heartbeat_t *m)
+{
+    if (m->sender == -1 && m->utime >= 0 && (!S->foreign || m->run == S->foreign_run)) {
+        if (!S->foreign) {
+            S->foreign = 1;
+            S->foreign_run = m->run;
+            S->foreign_first_us = S->node.now_us;
+        }
+        S->foreign_last_us = S->node.now_us;
+        S->foreign_age_us = m->utime;
+        S->foreign_my_age_us = S->node.now_us - S->node.t0_us;
+    }
+}
+
+/* With a key, another run's messages fail the check (its key is another):
+ * a heartbeat of its simulator, signed or not, still tells this simulator
+ * that another run uses the network, but only in this run's first
+ * COV_FOREIGN_UNAUTH_US: after that nothing unauthenticated can stop it (a
+ * forged heartbeat could otherwise end any run). */
+static void on_unauthed(void *user, const char *channel, const void *data, int len)
+{
+    cov_simnode *S = user;
+    if (S->phase == COV_SIM_OVER || strcmp(channel, "COV_HEARTBEAT") ||
+        S->node.now_us - S->node.t0_us > COV_FOREIGN_UNAUTH_US)
+        return;
+    for (int k = 0; k < 2; k++) { /* signed by another key, or not signed */
+        int l = len - (k == 0 ? COV_AUTH_TRAILER : 0);
+        cov_heartbeat_t m;
+        if (l <= 0 || !cov_wire_heartbeat_ok(data, l) || cov_heartbeat_t_decode(data, 0, l, &m) < 0)
+            continue;
+        if (m.run != S->node.run)
+            note_foreign(S, &m);
+        cov_heartbeat_t_decode_cleanup(&m);
+        return;
+    }
+}
+
 static void on_heartbeat(cov_simnode *S, const void *data, int len)
 {
     cov_heartbeat_t m;
@@ -273,17 +311,7 @@ static void on_heartbeat(cov_simnode *S, const void *data, int len)
     int i = m.sender;
     if (m.run != S->node.run) {
         S->node.ignored++;
-        /* another simulator on this network: which run was there first? */
-        if (i == -1 && m.utime >= 0 && (!S->foreign || m.run == S->foreign_run)) {
-            if (!S->foreign) {
-                S->foreign = 1;
-                S->foreign_run = m.run;
-                S->foreign_first_us = S->node.now_us;
-            }
-            S->foreign_last_us = S->node.now_us;
-            S->foreign_age_us = m.utime;
-            S->foreign_my_age_us = S->node.now_us - S->node.t0_us;
-        }
+        note_foreign(S, &m);
     } else if (i >= 0 && i < S->n) {
         S->last_seen[i] = S->node.now_us;
         S->started[i] = 1;
@@ -462,6 +490,8 @@ int cov_simnode_init(cov_simnode *S, const cov_config *c, const cov_node_opts *o
     S->rc = COV_NODE_RUNNING;
     S->phase = o->rejoin ? COV_SIM_RECOVER : COV_SIM_START;
     cov_node_init(&S->node, lcm, o, "covsim", -1, now_us);
+    S->node.unauthed = on_unauthed;
+    S->node.unauthed_user = S;
     S->words = (c->nx * c->ny + 63) / 64;
     S->state_size = cov_wire_state_size(S->n, c->nz, S->words);
     S->action_size = cov_wire_action_size();
@@ -613,9 +643,11 @@ static void report_end(cov_simnode *S)
                 med * 5 + 5, q99 * 5 + 5, q99 == COV_LAT_BUCKETS ? "+" : "");
     if (!S->node.quiet)
         fprintf(stderr, "covsim: %d episodes, %llu steps; ignored %lld malformed or foreign "
-                "messages, dropped %lld on purpose, resent %lld\n", c->episodes,
+                "messages, dropped %lld on purpose, resent %lld; rejected %lld without a valid "
+                "MAC or replayed\n", c->episodes,
                 (unsigned long long)total, (long long)S->node.ignored,
-                (long long)S->node.dropped, (long long)S->node.resent);
+                (long long)S->node.dropped, (long long)S->node.resent,
+                (long long)S->node.rejected);
     finish(S, 0);
 }
 

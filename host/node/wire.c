@@ -141,9 +141,9 @@ int cov_wire_digest_ok(const void *data, int len, int n)
 }
 
 /* heartbeat_t: fingerprint, utime, episode, step, sender, seq, run, then the
- * status string (int32 length with its NUL, the bytes), then three int64. */
+ * status string (int32 length with its NUL, the bytes), then four int64. */
 #define HB_STRING_AT (8 + 8 + 4 + 4 + 4 + 8 + 8)
-#define HB_TAIL (3 * 8 + 4)
+#define HB_TAIL (4 * 8 + 4)
 
 int cov_wire_heartbeat_ok(const void *data, int len)
 {

@@ -110,7 +110,7 @@ int cov_msg_heartbeat_size(const char *status)
     int n = 0; /* bounded: no strlen, the core references only memset / memcpy */
     while (n < COV_MSG_STATUS_MAX && status[n])
         n++;
-    return HEAD_SIZE + 4 + n + 1 + 3 * 8 + 4;
+    return HEAD_SIZE + 4 + n + 1 + 4 * 8 + 4;
 }
 
 int cov_msg_theta_size(int count)
@@ -165,6 +165,7 @@ int cov_msg_heartbeat_encode(uint8_t *buf, int cap, const cov_msg_heartbeat *m)
     put(&w, (uint64_t)m->ignored, 8);
     put(&w, (uint64_t)m->dropped, 8);
     put(&w, (uint64_t)m->resent, 8);
+    put(&w, (uint64_t)m->rejected, 8);
     return finish(&w);
 }
 
@@ -264,8 +265,8 @@ int cov_msg_state_decode(const uint8_t *buf, int len, int n, int levels, int wor
 
 int cov_msg_heartbeat_decode(const uint8_t *buf, int len, cov_msg_heartbeat *m)
 {
-    if (!buf || len < HEAD_SIZE + 4 + 1 + 3 * 8 + 4 ||
-        len > HEAD_SIZE + 4 + COV_MSG_STATUS_MAX + 3 * 8 + 4 || !cov_sealed(buf, len))
+    if (!buf || len < HEAD_SIZE + 4 + 1 + 4 * 8 + 4 ||
+        len > HEAD_SIZE + 4 + COV_MSG_STATUS_MAX + 4 * 8 + 4 || !cov_sealed(buf, len))
         return -1;
     rd r = {buf, len, 0};
     if (get(&r, 8) != COV_FP_HEARTBEAT)
@@ -273,7 +274,7 @@ int cov_msg_heartbeat_decode(const uint8_t *buf, int len, cov_msg_heartbeat *m)
     memset(m, 0, sizeof *m);
     get_head(&r, &m->h);
     int32_t slen = get32(&r);
-    if (slen < 1 || slen > COV_MSG_STATUS_MAX || len != HEAD_SIZE + 4 + slen + 3 * 8 + 4 ||
+    if (slen < 1 || slen > COV_MSG_STATUS_MAX || len != HEAD_SIZE + 4 + slen + 4 * 8 + 4 ||
         buf[r.at + slen - 1] != 0)
         return -1;
     for (int k = 0; k < slen; k++)
@@ -281,6 +282,7 @@ int cov_msg_heartbeat_decode(const uint8_t *buf, int len, cov_msg_heartbeat *m)
     m->ignored = get64(&r);
     m->dropped = get64(&r);
     m->resent = get64(&r);
+    m->rejected = get64(&r);
     return 0;
 }
 

@@ -100,8 +100,9 @@ static void test_heartbeat(void **state)
         h.ignored = r64();
         h.dropped = r64();
         h.resent = r64();
+        h.rejected = r64();
         cov_heartbeat_t m = {h.h.utime, h.h.episode, h.h.step, h.h.sender, h.h.seq, h.h.run,
-                             h.status, h.ignored, h.dropped, h.resent, 0};
+                             h.status, h.ignored, h.dropped, h.resent, h.rejected, 0};
         uint8_t x[256], y[256];
         int lx = cov_heartbeat_t_encode(x, 0, sizeof x, &m);
         cov_seal(x, lx);
@@ -113,7 +114,8 @@ static void test_heartbeat(void **state)
         assert_int_equal(cov_msg_heartbeat_decode(x, lx, &back), 0);
         assert_string_equal(back.status, h.status);
         assert_true(back.h.run == h.h.run && back.h.sender == h.h.sender &&
-                    back.ignored == h.ignored && back.resent == h.resent);
+                    back.ignored == h.ignored && back.resent == h.resent &&
+                    back.rejected == h.rejected);
         x[lx / 2] ^= 1; /* the crc catches it */
         assert_int_equal(cov_msg_heartbeat_decode(x, lx, &back), -1);
         x[lx / 2] ^= 1;

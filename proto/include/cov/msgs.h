@@ -19,7 +19,7 @@
 #define COV_FP_STATE 0xf39f360e83bb25e3ull
 #define COV_FP_ACTION 0x584d2ca8684d04ebull
 #define COV_FP_DIGEST 0x35dc2eaeebc14ba0ull
-#define COV_FP_HEARTBEAT 0x59c14d1520473babull
+#define COV_FP_HEARTBEAT 0x931e02d6421cbf1dull
 #define COV_FP_THETA 0x9605b45efc750294ull
 #define COV_FP_RECOVER 0x7b291fd97008012eull
 
@@ -83,7 +83,7 @@ typedef struct cov_msg_digest {
 typedef struct cov_msg_heartbeat {
     cov_msg_head h;
     char status[COV_MSG_STATUS_MAX];
-    int64_t ignored, dropped, resent;
+    int64_t ignored, dropped, resent, rejected;
 } cov_msg_heartbeat;
 
 /* A cov.theta_t part: values[k] = (double)theta[offset + k]. */

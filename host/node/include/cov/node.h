@@ -29,6 +29,7 @@
 
 #include <lcm/lcm.h>
 
+#include "cov/auth.h"
 #include "cov/cli.h"
 #include "cov/config.h"
 #include "cov/dronecore.h"
@@ -53,6 +54,12 @@ typedef struct cov_node_opts {
                                 state, the simulator asks the drones for the last state */
     const char *resume;      /* a run that continues from this checkpoint (covrun --resume) */
     int one_bus;             /* every channel on lcm_url (no hot-path buses) */
+    /* --key FILE: every message is signed and checked under this key
+     * (cov/auth.h); without one, none is (in-process tests, a node run by
+     * hand without --key) */
+    const char *key_path;
+    int has_key;
+    uint8_t key[COV_AUTH_KEY_SIZE];
     /* the hot path's buses (cov_lcm_open_buses): COV_STATE and COV_ACTION
      * are published and subscribed there; NULL: on the main handle */
     lcm_t *state_bus, *action_bus;
@@ -66,13 +73,13 @@ void cov_node_default_opts(cov_node_opts *o);
 
 /* The node options of covsim run and covagent, a table for the command-line
  * reader (cov/cli.h): --lcm-url, --run-id, --resend-ms, --warn-timeout,
- * --fail-timeout, --start-timeout, --drop, --drop-seed, --quiet
- * (host/node/nodeopts.c). */
+ * --fail-timeout, --start-timeout, --drop, --drop-seed, --quiet, --key
+ * (host/node/nodeopts.c; --key reads and checks the key file at once). */
 enum {
     COV_NODE_OPT_LCM_URL = COV_CLI_ID_SHARED, COV_NODE_OPT_RUN_ID, COV_NODE_OPT_RESEND_MS,
     COV_NODE_OPT_WARN_TIMEOUT, COV_NODE_OPT_FAIL_TIMEOUT, COV_NODE_OPT_START_TIMEOUT,
     COV_NODE_OPT_DROP, COV_NODE_OPT_DROP_SEED, COV_NODE_OPT_QUIET, COV_NODE_OPT_REJOIN,
-    COV_NODE_OPT_RESUME, COV_NODE_OPT_ONE_BUS
+    COV_NODE_OPT_RESUME, COV_NODE_OPT_ONE_BUS, COV_NODE_OPT_KEY
 };
 extern const cov_cli_opt cov_node_cli_opts[];
 
@@ -111,6 +118,13 @@ int cov_lcm_open_buses(const cov_node_opts *o, lcm_t **main_bus, lcm_t **state_b
 /* What every node shares: the LCM handle (the caller's), identity, the
  * clock of the last poll, counters. */
 #define COV_NODE_SUBS 8
+struct cov_node;
+/* A subscription's handler and its user, behind the check of the trailer. */
+typedef struct cov_node_sub {
+    struct cov_node *node;
+    lcm_msg_handler_t handler;
+    void *user;
+} cov_node_sub;
 typedef struct cov_node {
     lcm_t *lcm;              /* the main bus */
     lcm_t *state_bus, *action_bus; /* the hot path's (the main bus if none) */
@@ -130,7 +144,19 @@ typedef struct cov_node {
     int quiet;
     lcm_subscription_t *subs[COV_NODE_SUBS];
     int sub_bus[COV_NODE_SUBS];
+    cov_node_sub sub_ctx[COV_NODE_SUBS];
     int nsubs;
+    /* authentication (cov/auth.h), with a key: what is published is signed,
+     * what arrives reaches the handlers only with a valid tag and a newer
+     * stamp, without its trailer; the others are counted in rejected */
+    int authed;
+    cov_auth auth;
+    int64_t rejected;
+    int rejected_said;       /* the first rejection is named on stderr */
+    /* optional: a received message that failed the check (the simulator
+     * watches for another run's simulator on the network) */
+    void (*unauthed)(void *user, const char *channel, const void *data, int len);
+    void *unauthed_user;
 } cov_node;
 
 void cov_node_init(cov_node *n, lcm_t *lcm, const cov_node_opts *o, const char *name,
@@ -143,10 +169,17 @@ int64_t cov_now_us(void);
 int cov_node_drop(cov_node *n);
 /* Publishes if a heartbeat is due (every 100 ms of the node's clock). */
 void cov_node_heartbeat(cov_node *n, int episode, int step, const char *status, int force);
-/* Publishes an encoded message. */
+/* Publishes an encoded message (signed, with a key). */
 int cov_node_publish(cov_node *n, const char *channel, const void *data, int len);
+/* Publishes bytes as they are (a relay of messages signed elsewhere). */
+int cov_node_publish_raw(cov_node *n, const char *channel, const void *data, int len);
+/* The largest message a node signs (a COV_THETA part of COV_THETA_PART
+ * values, with room to spare). */
+#define COV_NODE_MSG_MAX 20000
 /* Subscribes with a deep queue (LCM 1.3.1 drops the newest message when
- * full); the subscription is the node's until cov_node_fini. */
+ * full); the subscription is the node's until cov_node_fini. With a key,
+ * the handler sees only authenticated messages, their trailer cut off
+ * (rb->data_size without it). */
 int cov_node_subscribe(cov_node *n, const char *channel, lcm_msg_handler_t h, void *user);
 /* Waits up to timeout_ms for a message on any bus the node listens on and
  * handles what arrived (the programs' loops). */
@@ -161,6 +194,8 @@ void cov_node_install_signals(void);
 /* ---- the simulator node ---- */
 #define COV_FOREIGN_US 500000    /* another run must be heard this long to count */
 #define COV_FOREIGN_TIE_US 20000 /* ages closer than this: the lower run id yields */
+#define COV_FOREIGN_UNAUTH_US 5000000 /* with a key, another run (whose messages fail the
+                                          check) is noticed only in this run's first 5 s */
 enum cov_sim_phase { COV_SIM_RECOVER, COV_SIM_START, COV_SIM_ACTIONS, COV_SIM_DIGESTS,
                      COV_SIM_END, COV_SIM_OVER };
 
