@@ -88,7 +88,7 @@ add_library(cov_learn STATIC learn/agents.c learn/episodes.c learn/team.c learn/
                              learn/trainer.c learn/runlog.c)
 target_include_directories(cov_learn PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/learn/include)
 target_include_directories(cov_learn PRIVATE ${COV_VERSION_DIR})
-target_link_libraries(cov_learn PUBLIC cov_files cov_lcmtypes)
+target_link_libraries(cov_learn PUBLIC cov_files cov_lcmtypes cov_proto)
 
 add_library(cov_node STATIC node/lcmnode.c node/nodeopts.c node/wire.c node/simnode.c
                             node/dronenode.c node/loops.c node/key.c)

@@ -429,6 +429,8 @@ static int summarise(const cov_config *c, const char *dir, int segments, FILE *o
         cov_optimal_summary(out, ok->tables, ok->exact, ok->bounds);
     if (segments > 1)
         fprintf(out, "log_segments: %d\n", segments);
+    /* forged, altered, replayed or another key's: what the nodes' last heartbeats counted */
+    fprintf(out, "rejected_messages: %lld\n", r.rejected);
     if (episodes != c->episodes) {
         /* which episodes, as ranges */
         fprintf(out, "log_missing_episodes:");

@@ -5,6 +5,7 @@
 #include <string.h>
 
 #include "cov/evlog.h"
+#include "cov/msgs.h"
 #include "cov/runlog.h"
 #include "cov/seal.h"
 #include "cov_episode_t.h"
@@ -203,6 +204,20 @@ int cov_runlog_add(cov_runlog *r, const cov_config *c, const char *path, int64_t
                     r->steps += m.steps;
                 }
                 cov_episode_t_decode_cleanup(&m);
+            }
+        } else if (!strcmp(ev->channel, "COV_HEARTBEAT")) {
+            cov_msg_heartbeat m;
+            if (cov_msg_heartbeat_decode(ev->data, ev->datalen, &m) == 0 &&
+                (run < 0 || m.h.run == run) && m.h.sender >= -1 &&
+                m.h.sender < COV_MAX_DRONES && m.rejected >= 0) {
+                const int s = m.h.sender + 1;
+                if (m.rejected < r->hb_rejected[s])
+                    r->hb_rejected_before[s] += r->hb_rejected[s];
+                r->hb_rejected[s] = m.rejected;
+                long long sum = 0;
+                for (int k = 0; k <= COV_MAX_DRONES; k++)
+                    sum += r->hb_rejected_before[k] + r->hb_rejected[k];
+                r->rejected = sum;
             }
         } else if (!strcmp(ev->channel, "COV_EVAL")) {
             cov_eval_t m;

@@ -6,7 +6,13 @@
  * channel mostly on its own bus, one in four on any. It never publishes on
  * a default network: the URL is required (tests give the private
  * namespace's).
- *   covfuzz --lcm-url URL [--one-bus] [--mirror] [--seconds S] [--rate N] [--seed S] */
+ * --forge attacks an authenticated run (cov/auth.h) with what it hears:
+ * replays of its messages as they were, and forged ones: a COV_STATE with
+ * its episode + 5 and its CRC recomputed (sent without a trailer, with the
+ * old one, or with a fresh stamp and a random tag), any message with a
+ * random tag, or with a newer stamp under its old tag.
+ *   covfuzz --lcm-url URL [--one-bus] [--mirror | --forge] [--seconds S] [--rate N]
+ *           [--seed S] */
 #define _POSIX_C_SOURCE 200809L
 #include <stdint.h>
 #include <stdio.h>
@@ -16,6 +22,7 @@
 
 #include <lcm/lcm.h>
 
+#include "cov/auth.h"
 #include "cov/rng.h"
 #include "cov/ckpt.h"
 #include "cov/cli.h"
@@ -135,13 +142,81 @@ static int corrupt(cov_rng *r, const heard *h, unsigned char *buf, int cap)
     }
 }
 
-enum { OPT_URL = 1, OPT_ONE_BUS, OPT_MIRROR, OPT_SECONDS, OPT_RATE, OPT_SEED };
+static void reseal(unsigned char *buf, int len)
+{
+    uint32_t c = cov_crc32(0, buf, (size_t)len - 4);
+    buf[len - 4] = (unsigned char)(c >> 24);
+    buf[len - 3] = (unsigned char)(c >> 16);
+    buf[len - 2] = (unsigned char)(c >> 8);
+    buf[len - 1] = (unsigned char)c;
+}
+
+/* --forge: counts of what was sent */
+enum { F_REPLAY, F_STATE_BARE, F_STATE_OLD_TAG, F_STATE_RANDOM_TAG, F_RANDOM_TAG, F_NEWER_STAMP,
+       F_KINDS };
+static const char *forge_names[F_KINDS] = {
+    "replays", "states +5 without a trailer", "states +5 under their old tag",
+    "states +5 with a fresh stamp and a random tag", "messages with a random tag",
+    "messages with a newer stamp under their old tag"};
+
+/* A forged or replayed copy of a heard (signed) message into buf; its
+ * length, or -1 if h cannot carry that attack. */
+static int forge(cov_rng *r, const heard *h, unsigned char *buf, int *kind)
+{
+    int len = h->len, mlen = h->len - COV_AUTH_TRAILER;
+    if (mlen < 48)
+        return -1;
+    memcpy(buf, h->data, (size_t)len);
+    int k = (int)cov_rng_below(r, F_KINDS);
+    if (k >= F_STATE_BARE && k <= F_STATE_RANDOM_TAG && strcmp(h->channel, "COV_STATE"))
+        k = F_RANDOM_TAG;
+    *kind = k;
+    unsigned char *t = buf + mlen;
+    switch (k) {
+    case F_REPLAY:
+        return len;
+    case F_STATE_BARE:
+    case F_STATE_OLD_TAG:
+    case F_STATE_RANDOM_TAG: { /* the episode field (after the fingerprint and utime) + 5 */
+        uint32_t ep = ((uint32_t)buf[16] << 24 | (uint32_t)buf[17] << 16 |
+                       (uint32_t)buf[18] << 8 | buf[19]) + 5u;
+        for (int b = 0; b < 4; b++)
+            buf[16 + b] = (unsigned char)(ep >> (24 - 8 * b));
+        reseal(buf, mlen);
+        if (k == F_STATE_BARE)
+            return mlen;
+        if (k == F_STATE_OLD_TAG)
+            return len;
+        /* then a fresh stamp, a random tag */
+    }
+    /* fall through */
+    case F_NEWER_STAMP: { /* the stamp ahead by up to an hour */
+        uint64_t st = 0;
+        for (int b = 0; b < 7; b++)
+            st = st << 8 | t[1 + b];
+        st += 1 + cov_rng_below(r, 1u << 31) % 3600000000u;
+        for (int b = 0; b < 7; b++)
+            t[1 + b] = (unsigned char)(st >> (8 * (6 - b)));
+        if (k == F_NEWER_STAMP)
+            return len;
+    }
+    /* fall through */
+    default:
+        for (int b = 8; b < 16; b++)
+            t[b] = (unsigned char)cov_rng_next(r);
+        return len;
+    }
+}
+
+enum { OPT_URL = 1, OPT_ONE_BUS, OPT_MIRROR, OPT_SECONDS, OPT_RATE, OPT_SEED, OPT_FORGE };
 
 static const cov_cli_opt opts[] = {
     {"lcm-url", COV_CLI_VALUE, OPT_URL, "URL", "the LCM network to disturb (required)"},
     {"one-bus", COV_CLI_FLAG, OPT_ONE_BUS, NULL, "only the URL's bus (not the hot path's)"},
     {"mirror", COV_CLI_FLAG, OPT_MIRROR, NULL,
      "also send corrupted copies of the real messages it hears"},
+    {"forge", COV_CLI_FLAG, OPT_FORGE, NULL,
+     "send only forged and replayed copies of the signed\nmessages it hears"},
     {"seconds", COV_CLI_VALUE, OPT_SECONDS, "S", "for how long (default 3)"},
     {"rate", COV_CLI_VALUE, OPT_RATE, "N", "messages a second (default 2000)"},
     {"seed", COV_CLI_VALUE, OPT_SEED, "S", "the random bytes' seed (default 1)"},
@@ -164,7 +239,8 @@ int main(int argc, char **argv)
     double seconds = 3.0;
     long rate = 2000;
     uint64_t seed = 1;
-    int mirror = 0, one_bus = 0;
+    int mirror = 0, one_bus = 0, forging = 0;
+    long forged[F_KINDS] = {0};
     cov_cli cli;
     cov_cli_init(&cli, &spec, argc, argv, NULL);
     char *arg;
@@ -183,6 +259,9 @@ int main(int argc, char **argv)
             break;
         case OPT_MIRROR:
             mirror = 1;
+            break;
+        case OPT_FORGE:
+            forging = 1;
             break;
         case OPT_SECONDS:
             if (cov_cli_int(&cli, "--seconds", arg, 1, 100000, "seconds", &l))
@@ -221,11 +300,29 @@ int main(int argc, char **argv)
     long sent = 0, total = (long)(seconds * (double)rate);
     struct timespec gap = {0, 1000000000L / (rate > 0 ? rate : 1)};
     unsigned char buf[1100];
-    if (mirror)
+    if (mirror || forging)
         for (int b = 0; b < nbus; b++)
             lcm_subscribe(bus[b], ".*", on_any, (void *)(intptr_t)b);
     long mirrored = 0;
     for (long k = 0; k < total; k++) {
+        if (forging) {
+            for (int b = 0; b < nbus; b++)
+                while (lcm_handle_timeout(bus[b], 0) > 0)
+                    ;
+            int kind, n = -1;
+            const heard *h = NULL;
+            for (int tries = 0; nring > 0 && n < 0 && tries < 8; tries++) {
+                h = &ring[cov_rng_below(&r, (uint32_t)nring)];
+                n = forge(&r, h, buf, &kind);
+            }
+            if (n >= 0) {
+                lcm_publish(bus[h->bus], h->channel, buf, (unsigned)n);
+                forged[kind]++;
+                sent++;
+            }
+            nanosleep(&gap, NULL);
+            continue;
+        }
         if (mirror) {
             for (int b = 0; b < nbus; b++)
                 while (lcm_handle_timeout(bus[b], 0) > 0)
@@ -265,6 +362,13 @@ int main(int argc, char **argv)
     for (int b = 0; b < nbus; b++)
         lcm_destroy(bus[b]);
     (void)lcm;
+    if (forging) {
+        printf("covfuzz: published %ld forged or replayed messages:", sent);
+        for (int k = 0; k < F_KINDS; k++)
+            printf("%s %ld %s", k ? "," : "", forged[k], forge_names[k]);
+        printf("\n");
+        return 0;
+    }
     printf("covfuzz: published %ld malformed or foreign messages (%ld corrupted copies of real "
            "ones)\n", sent, mirrored);
     return 0;

@@ -203,6 +203,37 @@ replaylive)
     [ "$a" = "$b" ] || fail "summary: '$a' against '$b' (another run's messages counted)"
   done
   ;;
+forged)
+  # issue 22's attack and its kin during a live run, on every bus: a live
+  # COV_STATE with its episode + 5 and its CRC recomputed (bare, under its
+  # old MAC, under a random one with a fresh stamp), replays of captured
+  # valid messages, random MACs, newer stamps under old MACs (covfuzz
+  # --forge). Every process stays alive (no restart), the run ends by itself
+  # with exit 0, equals covtrain bit for bit, and the summary counts what
+  # the nodes rejected
+  SHORT="--episodes 300 --set change.episode=150"
+  reference
+  "$TBIN/covfuzz" --lcm-url "$URL" --forge --seconds 600 --rate 2000 >"$W/fuzz.txt" 2>&1 &
+  FZ=$!; BG="$BG $FZ"
+  "$BIN/covrun" "$CFG" $SHORT --lcm-url "$URL" --out "$W/mp" >"$W/out.txt" 2>&1 &
+  RUN=$!; BG="$BG $RUN"
+  wait $RUN
+  rc=$?
+  kill -INT $FZ 2>/dev/null
+  [ $rc -eq 0 ] || { cat "$W/out.txt"; fail "covrun exit status $rc under forged messages"; }
+  if grep -q "restarting\|killed by\|did not finish" "$W/out.txt"; then cat "$W/out.txt"; fail "a process died or stalled under forged messages"; fi
+  same_as_reference "$W/mp"
+  n=$(sed -n 's/^rejected_messages: //p' "$W/mp/summary.txt")
+  [ -n "$n" ] && [ "$n" -gt 100 ] || { cat "$W/mp/summary.txt"; fail "the summary counts $n rejected messages"; }
+  grep -q "covsim: .*rejected [1-9][0-9]* without a valid MAC or replayed" "$W/out.txt" || { cat "$W/out.txt"; fail "covsim's figures count no rejected message"; }
+  grep -q "covagent 1: done .*rejected [1-9][0-9]* without a valid MAC or replayed" "$W/out.txt" || { cat "$W/out.txt"; fail "a drone's figures count no rejected message"; }
+  grep -q "covlog: rejected [0-9]* message(s) without a valid MAC and [1-9][0-9]* replayed" "$W/out.txt" || { cat "$W/out.txt"; fail "the recorder rejected no replay"; }
+  for k in episodes: convergence_5: reconvergence_5: greedy_success_150: greedy_success_300:; do
+    a=$(grep "^$k" "$W/ref/summary.txt"); b=$(grep "^$k" "$W/mp/summary.txt")
+    [ "$a" = "$b" ] || fail "summary: '$a' against '$b'"
+  done
+  echo "forged: $n rejected messages in the summary"
+  ;;
 inject)
   # a whole run under a steady stream of corrupted copies of its own messages
   # (bits flipped, random tails, cut short, re-sealed as another run's) and of

@@ -26,6 +26,11 @@ typedef struct cov_runlog {
     long long skipped;        /* bytes of damaged events skipped over */
     long long torn;           /* bytes of a torn last event cut off (a recorder killed
                                  during a write) */
+    /* the messages the nodes rejected (no valid MAC, or replayed: cov/auth.h), as
+     * their heartbeats of this run tell: each sender's last count, plus those of
+     * its earlier processes (a count that went down: the node was restarted) */
+    long long rejected;
+    long long hb_rejected[COV_MAX_DRONES + 1], hb_rejected_before[COV_MAX_DRONES + 1];
 } cov_runlog;
 
 /* A run's log in segments (log.lcm, log.1.lcm ...): init, then add each;
