@@ -26,6 +26,7 @@
 #include <sys/stat.h>
 #include <sys/un.h>
 #include <sys/wait.h>
+#include <time.h>
 #include <unistd.h>
 
 #include "cov/cli.h"
@@ -218,7 +219,11 @@ static int32_t be32(const uint8_t *b)
                      b[3]);
 }
 
-static void to_target(bridge *B, int channel, const void *data, int len)
+/* A message to the firmware; an LCM message signed by its sender comes
+ * with its trailer (cov/auth.h), which the frame carries after the
+ * message's bytes or delta: the firmware checks it itself. */
+static void to_target_signed(bridge *B, int channel, const void *data, int len,
+                             const uint8_t *trailer)
 {
     if (channel == COV_CH_STATE && len >= 44) {
         /* a resend (the same episode and step as the last state on the
@@ -238,7 +243,8 @@ static void to_target(bridge *B, int channel, const void *data, int len)
         B->state_t = t;
     }
     /* room for the frame whole (a delta is shorter), before its base is kept */
-    const int most = len + 6 + (len + 6) / 254 + 3;
+    const int tlen = trailer ? COV_AUTH_TRAILER : 0;
+    const int most = len + tlen + 6 + (len + tlen + 6) / 254 + 3;
     if ((channel == COV_CH_STATE || channel == COV_CH_HEARTBEAT) && B->qlen + most > QUEUE_STATES) {
         B->busy_drops++;
         return;
@@ -250,6 +256,15 @@ static void to_target(bridge *B, int channel, const void *data, int len)
     const uint8_t *p;
     int ch;
     int m = cov_delta_pack(&B->dtx, channel, data, len, &p, &ch);
+    if (trailer) {
+        static uint8_t body[COV_FRAME_PAYLOAD_MAX];
+        if (m + COV_AUTH_TRAILER > (int)sizeof body)
+            return;
+        memcpy(body, p, (size_t)m);
+        memcpy(body + m, trailer, COV_AUTH_TRAILER);
+        p = body;
+        m += COV_AUTH_TRAILER;
+    }
     int n = cov_frame_encode(B->seq++, (uint8_t)ch, p, m, B->tx, COV_FRAME_ENCODED_MAX);
     if (n < 0)
         return;
@@ -264,6 +279,11 @@ static void to_target(bridge *B, int channel, const void *data, int len)
     B->qlen += n;
     B->to_target++;
     flush_queue(B);
+}
+
+static void to_target(bridge *B, int channel, const void *data, int len)
+{
+    to_target_signed(B, channel, data, len, NULL);
 }
 
 static void on_lcm(const lcm_recv_buf_t *rb, const char *channel, void *user)
@@ -327,7 +347,9 @@ static void on_lcm(const lcm_recv_buf_t *rb, const char *channel, void *user)
             return;
         }
     }
-    to_target(B, id, rb->data, (int)rb->data_size);
+    /* authenticated by the node (cov_node_subscribe): its trailer follows */
+    to_target_signed(B, id, rb->data, (int)rb->data_size,
+                     B->node.authed ? (const uint8_t *)rb->data + rb->data_size : NULL);
 }
 
 static uint64_t get_u64(const uint8_t *b)
@@ -407,6 +429,7 @@ static void report(FILE *f, const uint64_t *s, int id, const cov_frame_stats *rx
     fprintf(f, "heartbeats_not_relayed: %llu\n", (unsigned long long)B->hb_not_relayed);
     fprintf(f, "target_ignored_messages: %llu\n", (unsigned long long)s[COV_PS_IGNORED]);
     fprintf(f, "target_resent_answers: %llu\n", (unsigned long long)s[COV_PS_RESENT]);
+    fprintf(f, "target_rejected_messages: %llu\n", (unsigned long long)s[COV_PS_REJECTED]);
 }
 
 /* QEMU's CPUs (in its child, before the exec). covrun pins the run's
@@ -619,6 +642,16 @@ int main(int argc, char **argv)
     boot.run = o.run_id;
     boot.build = cov_pilboot_build_flags();
     boot.rejoin = o.rejoin; /* restarted: it asks a peer for the learning state */
+    /* the run's key: the firmware signs and checks its messages itself, its
+     * stamps above the wall clock now (a restarted firmware's above its
+     * earlier ones) */
+    boot.authed = o.has_key;
+    memcpy(boot.key, o.key, sizeof boot.key);
+    {
+        struct timespec ts;
+        clock_gettime(CLOCK_REALTIME, &ts);
+        boot.stamp_base = (uint64_t)ts.tv_sec * 1000000u + (uint64_t)ts.tv_nsec / 1000u;
+    }
     uint8_t brec[COV_PILBOOT_SIZE];
     cov_pilboot_encode(&boot, brec);
     int64_t last_boot = 0;
@@ -752,8 +785,19 @@ int main(int argc, char **argv)
             }
             const uint8_t *msg;
             int mch;
-            const int mlen = cov_delta_unpack(&B.drx, rx.channel, rx.payload,
-                                              rx.payload_len, &msg, &mch);
+            /* a signed LCM message: its trailer after the bytes (or delta) */
+            int plen = rx.payload_len;
+            const uint8_t *trailer = NULL;
+            const int lch = rx.channel & ~COV_CH_DELTA;
+            if (B.node.authed && lch >= 1 && lch <= COV_CH_LCM_LAST) {
+                if (plen < COV_AUTH_TRAILER) {
+                    B.in_bad_bytes += (uint64_t)fbytes;
+                    continue;
+                }
+                plen -= COV_AUTH_TRAILER;
+                trailer = rx.payload + plen;
+            }
+            const int mlen = cov_delta_unpack(&B.drx, rx.channel, rx.payload, plen, &msg, &mch);
             if (mlen < 0) {
                 B.in_bad_bytes += (uint64_t)fbytes;
                 continue; /* a delta without its base: as a lost frame */
@@ -799,7 +843,13 @@ int main(int argc, char **argv)
                     last_hb_us = now;
                 }
             }
-            if (ch) {
+            if (ch && trailer) {
+                /* signed by the firmware: published as it signed it */
+                static uint8_t whole[COV_FRAME_PAYLOAD_MAX + COV_AUTH_TRAILER];
+                memcpy(whole, msg, (size_t)mlen);
+                memcpy(whole + mlen, trailer, COV_AUTH_TRAILER);
+                cov_node_publish_raw(&B.node, ch, whole, mlen + COV_AUTH_TRAILER);
+            } else if (ch) {
                 cov_node_publish(&B.node, ch, msg, mlen);
             } else if (mch == COV_CH_LOG) {
                 fprintf(stderr, "%s: firmware: %.*s\n", name, mlen, (const char *)msg);

@@ -78,6 +78,10 @@ static void on_message(const lcm_recv_buf_t *rb, const char *channel, void *user
     }
     int32_t len = (int32_t)rb->data_size;
     if (r->authed && (len = cov_auth_accept(&r->auth, channel, rb->data, len)) < 0) {
+        if (!strcmp(channel, "LCM_SELF_TEST")) { /* LCM's own, at start: not the run's */
+            r->auth.bad--;
+            return;
+        }
         if (r->auth.bad + r->auth.replayed == 1)
             fprintf(stderr, "covlog: rejected a message on %s: %s: not recorded; any more are "
                     "counted\n", channel, len == COV_AUTH_REPLAY ? "a replay"

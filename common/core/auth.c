@@ -47,22 +47,47 @@ static uint64_t tag_of(const uint8_t key[COV_AUTH_KEY_SIZE], const char *channel
     return cov_siphash_final(&s);
 }
 
-int cov_auth_sign(cov_auth *a, const char *channel, uint8_t *buf, int len, int cap,
-                  uint64_t now_us)
+int cov_auth_sign_apart(cov_auth *a, const char *channel, const uint8_t *msg, int len,
+                        uint8_t *t, uint64_t now_us)
 {
-    if (len < 0 || cap - len < COV_AUTH_TRAILER || a->link < 0 || a->link > 255)
+    if (len < 0 || a->link < 0 || a->link > 255)
         return -1;
     uint64_t stamp = now_us > a->last_sent ? now_us : a->last_sent + 1;
     stamp &= COV_AUTH_STAMP_MAX;
     a->last_sent = stamp;
-    uint8_t *t = buf + len;
     t[0] = (uint8_t)a->link;
     for (int k = 0; k < 7; k++)
         t[1 + k] = (uint8_t)(stamp >> (8 * (6 - k)));
-    uint64_t tag = tag_of(a->key, channel, buf, len, t);
+    uint64_t tag = tag_of(a->key, channel, msg, len, t);
     for (int k = 0; k < 8; k++)
         t[8 + k] = (uint8_t)(tag >> (8 * k));
+    return 0;
+}
+
+int cov_auth_sign(cov_auth *a, const char *channel, uint8_t *buf, int len, int cap,
+                  uint64_t now_us)
+{
+    if (len < 0 || cap - len < COV_AUTH_TRAILER ||
+        cov_auth_sign_apart(a, channel, buf, len, buf + len, now_us))
+        return -1;
     return len + COV_AUTH_TRAILER;
+}
+
+/* 0 with *link and *stamp if the tag of msg and trailer t is right, else -1 */
+static int check(const uint8_t key[COV_AUTH_KEY_SIZE], const char *channel, const uint8_t *msg,
+                 int mlen, const uint8_t *t, int *link, uint64_t *stamp)
+{
+    uint64_t tag = tag_of(key, channel, msg, mlen, t), got = 0;
+    for (int k = 0; k < 8; k++)
+        got |= (uint64_t)t[8 + k] << (8 * k);
+    if (tag != got) /* no constant-time compare needed: a tag is public once sent */
+        return -1;
+    uint64_t st = 0;
+    for (int k = 0; k < 7; k++)
+        st = st << 8 | t[1 + k];
+    *link = t[0];
+    *stamp = st;
+    return 0;
 }
 
 int cov_auth_verify(const uint8_t key[COV_AUTH_KEY_SIZE], const char *channel,
@@ -71,26 +96,16 @@ int cov_auth_verify(const uint8_t key[COV_AUTH_KEY_SIZE], const char *channel,
     if (!data || len < COV_AUTH_TRAILER)
         return -1;
     const int mlen = len - COV_AUTH_TRAILER;
-    const uint8_t *t = data + mlen;
-    uint64_t tag = tag_of(key, channel, data, mlen, t), got = 0;
-    for (int k = 0; k < 8; k++)
-        got |= (uint64_t)t[8 + k] << (8 * k);
-    if (tag != got) /* not secret-dependent timing worth hiding: the tag is public once sent */
-        return -1;
-    uint64_t st = 0;
-    for (int k = 0; k < 7; k++)
-        st = st << 8 | t[1 + k];
-    *link = t[0];
-    *stamp = st;
-    return mlen;
+    return check(key, channel, data, mlen, data + mlen, link, stamp) ? -1 : mlen;
 }
 
-int cov_auth_accept(cov_auth *a, const char *channel, const uint8_t *data, int len)
+int cov_auth_accept_apart(cov_auth *a, const char *channel, const uint8_t *msg, int len,
+                          const uint8_t *trailer)
 {
     int link;
     uint64_t stamp;
-    int mlen = cov_auth_verify(a->key, channel, data, len, &link, &stamp);
-    if (mlen < 0 || link >= COV_AUTH_LINKS) {
+    if (!msg || !trailer || len < 0 || check(a->key, channel, msg, len, trailer, &link, &stamp) ||
+        link >= COV_AUTH_LINKS) {
         a->bad++;
         return COV_AUTH_BAD;
     }
@@ -100,5 +115,16 @@ int cov_auth_accept(cov_auth *a, const char *channel, const uint8_t *data, int l
         return COV_AUTH_REPLAY;
     }
     *last = stamp;
-    return mlen;
+    return COV_AUTH_OK;
+}
+
+int cov_auth_accept(cov_auth *a, const char *channel, const uint8_t *data, int len)
+{
+    if (!data || len < COV_AUTH_TRAILER) {
+        a->bad++;
+        return COV_AUTH_BAD;
+    }
+    const int mlen = len - COV_AUTH_TRAILER;
+    int rc = cov_auth_accept_apart(a, channel, data, mlen, data + mlen);
+    return rc == COV_AUTH_OK ? mlen : rc;
 }

@@ -53,6 +53,13 @@ static cov_frame_rx rx;
 static cov_delta link_tx, link_rx;
 static uint8_t tx_seq;
 static int64_t ignored, resent;
+/* authenticated messages (cov/auth.h), when the boot record brings the key:
+ * what the firmware sends on an LCM channel is signed here, what it
+ * receives is checked here (the bridge forwards the trailers) */
+static cov_auth auth;
+static int authed;
+static int64_t rejected;
+static uint8_t signed_mem[COV_FRAME_PAYLOAD_MAX];
 static uint8_t ready_msg[200];
 static int ready_len;
 
@@ -60,7 +67,20 @@ static void send_frame(int channel, const uint8_t *data, int len)
 {
     const uint8_t *p;
     int ch;
+    uint8_t trailer[COV_AUTH_TRAILER];
+    const int lcm = authed && channel >= 1 && channel <= COV_CH_LCM_LAST;
+    /* stamps: one more than the last, from the bridge's clock at boot */
+    if (lcm && cov_auth_sign_apart(&auth, cov_channel_name(channel), data, len, trailer, 0))
+        return;
     int m = cov_delta_pack(&link_tx, channel, data, len, &p, &ch);
+    if (lcm) { /* the trailer after the message (or its delta) */
+        if (m + COV_AUTH_TRAILER > (int)sizeof signed_mem)
+            return;
+        memcpy(signed_mem, p, (size_t)m);
+        memcpy(signed_mem + m, trailer, COV_AUTH_TRAILER);
+        p = signed_mem;
+        m += COV_AUTH_TRAILER;
+    }
     int n = cov_frame_encode(tx_seq, (uint8_t)ch, p, m, tx_mem, (int)sizeof tx_mem);
     if (n > 0) {
         tx_seq++;
@@ -119,6 +139,7 @@ static void heartbeat(const char *status, int64_t t0)
     m.status[k] = '\0';
     m.ignored = ignored;
     m.resent = resent;
+    m.rejected = rejected;
     uint8_t buf[160];
     int len = cov_msg_heartbeat_encode(buf, (int)sizeof buf, &m);
     if (len > 0)
@@ -206,6 +227,7 @@ static void send_stats(series *dec, series *lp, series *step)
     st[COV_PS_TICKS_PER_MI] = cov_ticks_per_mi();
     st[COV_PS_RX_DELTAS] = link_rx.st.deltas;
     st[COV_PS_RX_DELTA_DROPPED] = link_rx.st.no_base + link_rx.st.broken;
+    st[COV_PS_REJECTED] = (uint64_t)rejected;
     uint8_t buf[8 * COV_PS_COUNT];
     for (int k = 0; k < COV_PS_COUNT; k++)
         for (int b = 0; b < 8; b++)
@@ -271,6 +293,11 @@ static int boot(void)
         send_frame(COV_CH_READY, msg, n);
         if (why)
             return -1;
+        authed = B.authed;
+        if (authed) {
+            cov_auth_init(&auth, B.key, cov_auth_link(B.p.id));
+            auth.last_sent = B.stamp_base;
+        }
         const cov_dronecore_io io = {NULL, send_msg, NULL, NULL, NULL, join, counter};
         cov_dronecore_init(&core, &agent, B.episodes, 0, B.run, &io, &ignored, &resent);
         core.err_episode = -1;
@@ -316,13 +343,28 @@ int main(void)
         if (b >= 0) {
             if (!cov_frame_rx_byte(&rx, (uint8_t)b))
                 continue;
-            /* the message, rebuilt if it came as a delta */
-            const uint8_t *msg;
-            int ch;
-            const int len = cov_delta_unpack(&link_rx, rx.channel, rx.payload,
-                                              rx.payload_len, &msg, &ch);
+            /* the message, rebuilt if it came as a delta; a signed one's
+             * trailer after it */
+            const uint8_t *msg, *trailer = NULL;
+            int ch, plen = rx.payload_len;
+            const int lch = rx.channel & ~COV_CH_DELTA;
+            if (authed && lch >= 1 && lch <= COV_CH_LCM_LAST) {
+                if (plen < COV_AUTH_TRAILER) {
+                    rejected++;
+                    continue;
+                }
+                plen -= COV_AUTH_TRAILER;
+                trailer = rx.payload + plen;
+            }
+            const int len = cov_delta_unpack(&link_rx, rx.channel, rx.payload, plen, &msg, &ch);
             if (len < 0)
                 continue; /* a delta without its base: as a lost frame */
+            /* forged, altered, replayed: ignored, counted */
+            if (trailer && cov_auth_accept_apart(&auth, cov_channel_name(ch), msg, len,
+                                                 trailer) != COV_AUTH_OK) {
+                rejected++;
+                continue;
+            }
             if (ch == COV_CH_STATE) {
                 core.err_episode = -1;
                 uint64_t s0 = cov_ticks_now();

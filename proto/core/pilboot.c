@@ -88,6 +88,11 @@ int cov_pilboot_encode(const cov_pilboot *B, uint8_t *buf)
                    ((uint32_t)p->tiles & 3u) << 5 | (p->relative ? 128u : 0u)),
         4);
     put_f64(buf, &at, p->success_reward);
+    /* 184: the key, 212 */
+    put(buf, &at, (uint32_t)B->authed, 4);
+    for (int k = 0; k < COV_AUTH_KEY_SIZE; k++)
+        buf[at++] = B->key[k];
+    put(buf, &at, B->stamp_base, 8);
     return COV_PILBOOT_SIZE;
 }
 
@@ -137,5 +142,11 @@ int cov_pilboot_decode(const uint8_t *buf, int len, cov_pilboot *B)
     p->tiles = (int)(flags >> 5 & 3u);
     p->relative = (int)(flags >> 7 & 1u);
     p->success_reward = get_f64(buf, &at);
+    B->authed = get_i32(buf, &at);
+    if (B->authed != 0 && B->authed != 1)
+        return -1;
+    for (int k = 0; k < COV_AUTH_KEY_SIZE; k++)
+        B->key[k] = buf[at++];
+    B->stamp_base = get(buf, &at, 8);
     return 0;
 }

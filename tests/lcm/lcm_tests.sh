@@ -147,7 +147,8 @@ fuzz)
   "$BIN/covrun" "$CFG" $SHORT --lcm-url "$URL" --out "$W/mp" >"$W/out.txt" 2>&1 || { cat "$W/out.txt"; fail "covrun under fuzzing"; }
   alive $FZ || { cat "$W/fuzz.txt"; fail "covfuzz ended before the run"; }
   kill $FZ; wait $FZ 2>/dev/null
-  grep -q "ignored [1-9][0-9]* malformed" "$W/out.txt" || { cat "$W/out.txt"; fail "no malformed message was counted"; }
+  # (counted as ignored, or, failing the MAC check before any decoding, as rejected)
+  grep -q "ignored [1-9][0-9]* malformed\|rejected [1-9][0-9]* without a valid MAC" "$W/out.txt" || { cat "$W/out.txt"; fail "no malformed message was counted"; }
   same_as_reference "$W/mp" --garbage-ok
   ;;
 resume_int|resume_kill)
@@ -195,7 +196,10 @@ replaylive)
   kill $LP 2>/dev/null
   [ $rc -eq 0 ] || { cat "$W/out.txt"; fail "covrun exit status $rc during a replay"; }
   "$TBIN/covlogcmp" --count "$W/mp/log.lcm" >"$W/count.txt"
-  grep -q "^COV_EPISODE: \(8[1-9]\|9[0-9]\|[1-9][0-9][0-9]\)" "$W/count.txt" || { cat "$W/count.txt"; fail "the replay did not reach the log (the test proves nothing)"; }
+  # the replay reached the recorder: recorded (a run without a key), or
+  # rejected by the recorder for want of the run's MAC
+  grep -q "^COV_EPISODE: \(8[1-9]\|9[0-9]\|[1-9][0-9][0-9]\)" "$W/count.txt" ||
+    grep -q "^covlog: rejected [1-9][0-9]* message(s) without a valid MAC" "$W/out.txt" || { cat "$W/count.txt" "$W/out.txt"; fail "the replay did not reach the log (the test proves nothing)"; }
   same_as_reference "$W/mp"
   "$BIN/covtrain" "$CFG" $SHORT --out "$W/ref2" --quiet >/dev/null
   for k in episodes: convergence_5: greedy_success_80:; do
@@ -219,7 +223,7 @@ forged)
   RUN=$!; BG="$BG $RUN"
   wait $RUN
   rc=$?
-  kill -INT $FZ 2>/dev/null
+  kill $FZ 2>/dev/null
   [ $rc -eq 0 ] || { cat "$W/out.txt"; fail "covrun exit status $rc under forged messages"; }
   if grep -q "restarting\|killed by\|did not finish" "$W/out.txt"; then cat "$W/out.txt"; fail "a process died or stalled under forged messages"; fi
   same_as_reference "$W/mp"
@@ -255,7 +259,8 @@ inject)
   rc=$?
   kill $FZ 2>/dev/null
   [ $rc -eq 0 ] || { cat "$W/out.txt"; fail "covrun exit status $rc under injection"; }
-  grep -q "ignored [1-9][0-9]* malformed" "$W/out.txt" || { cat "$W/out.txt"; fail "no malformed message was counted"; }
+  # (counted as ignored, or, failing the MAC check before any decoding, as rejected)
+  grep -q "ignored [1-9][0-9]* malformed\|rejected [1-9][0-9]* without a valid MAC" "$W/out.txt" || { cat "$W/out.txt"; fail "no malformed message was counted"; }
   same_as_reference "$W/mp" --garbage-ok
   # memory: the same processes, none grown by more than 1 MB between the two samples
   [ "$(wc -l <"$W/rss1.txt")" -ge 3 ] || { cat "$W/rss1.txt"; fail "not every process was sampled"; }

@@ -339,10 +339,20 @@ static void test_boot(void **state)
     b.episodes = 500;
     b.run = -12345678901234LL;
     b.build = COV_PILBOOT_LP_FLOAT;
+    b.authed = 1;
+    for (int k = 0; k < COV_AUTH_KEY_SIZE; k++)
+        b.key[k] = (uint8_t)(0xa0 + k);
+    b.stamp_base = 0x0123456789abcdefull;
     uint8_t buf[COV_PILBOOT_SIZE];
     assert_int_equal(cov_pilboot_encode(&b, buf), COV_PILBOOT_SIZE);
     assert_int_equal(cov_pilboot_decode(buf, COV_PILBOOT_SIZE, &back), 0);
     assert_memory_equal(&back.p, &b.p, sizeof b.p);
+    assert_int_equal(back.authed, 1);
+    assert_memory_equal(back.key, b.key, COV_AUTH_KEY_SIZE);
+    assert_true(back.stamp_base == b.stamp_base);
+    buf[184] = 2; /* authed is 0 or 1 */
+    assert_int_equal(cov_pilboot_decode(buf, COV_PILBOOT_SIZE, &back), -1);
+    buf[184] = 1;
     assert_int_equal(back.episodes, 500);
     assert_true(back.run == b.run);
     assert_int_equal(back.build, COV_PILBOOT_LP_FLOAT);

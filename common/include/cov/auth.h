@@ -70,6 +70,15 @@ int cov_auth_verify(const uint8_t key[COV_AUTH_KEY_SIZE], const char *channel,
  * window. */
 int cov_auth_accept(cov_auth *a, const char *channel, const uint8_t *data, int len);
 
+/* The same with the trailer apart from the message (a serial link carries
+ * the message as a delta and its trailer after it, cov/frame.h): sign
+ * writes the COV_AUTH_TRAILER bytes of msg into trailer (0, or -1);
+ * accept returns COV_AUTH_OK, COV_AUTH_BAD or COV_AUTH_REPLAY. */
+int cov_auth_sign_apart(cov_auth *a, const char *channel, const uint8_t *msg, int len,
+                        uint8_t *trailer, uint64_t now_us);
+int cov_auth_accept_apart(cov_auth *a, const char *channel, const uint8_t *msg, int len,
+                          const uint8_t *trailer);
+
 /* The window slot of a channel (0: not one of the node's channels). */
 int cov_auth_slot(const char *channel);
 

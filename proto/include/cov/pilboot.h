@@ -10,11 +10,13 @@
 #include <stdint.h>
 
 #include "cov/agent.h"
+#include "cov/auth.h"
 
 #define COV_PILBOOT_MAGIC 0x424C4950u /* "PILB" */
-#define COV_PILBOOT_VERSION 5u /* 3: the improved method's flags at byte 172; 4: view;
-                                * 5: cells, identical and the success reward */
-#define COV_PILBOOT_SIZE 184
+#define COV_PILBOOT_VERSION 6u /* 3: the improved method's flags at byte 172; 4: view;
+                                * 5: cells, identical and the success reward;
+                                * 6: the run's key (authenticated messages) */
+#define COV_PILBOOT_SIZE 212
 
 /* What the host's build computes with: the firmware must compute alike
  * (bit-identity), else it refuses to boot. */
@@ -27,6 +29,15 @@ typedef struct cov_pilboot {
     int64_t run;         /* the run id */
     uint32_t build;      /* COV_PILBOOT_* flags of the sender's build */
     int32_t rejoin;      /* 1: a restarted drone, which rejoins the run under way */
+    /* authenticated messages (cov/auth.h): the firmware signs what it sends
+     * and checks what it receives under the run's key; its stamps start
+     * above stamp_base (the bridge's wall clock at boot, us), so that a
+     * restarted firmware's stamps are newer than its earlier ones. The
+     * serial line is the bridge's and the board's alone: the key crosses
+     * it in this record. */
+    int32_t authed;      /* 1: signed messages; 0: none (a bridge run without a key) */
+    uint8_t key[COV_AUTH_KEY_SIZE];
+    uint64_t stamp_base;
 } cov_pilboot;
 
 /* The flags of this build (cov/cov_config.h). */
@@ -49,7 +60,7 @@ enum cov_pilstat {
     COV_PS_STACK_USED, COV_PS_STACK_SIZE, COV_PS_AGENT_BYTES,
     COV_PS_RX_FRAMES, COV_PS_RX_CRC, COV_PS_RX_COBS, COV_PS_RX_SHORT, COV_PS_RX_OVERRUN,
     COV_PS_RX_LOST, COV_PS_IGNORED, COV_PS_RESENT, COV_PS_TICKS_PER_MI,
-    COV_PS_RX_DELTAS, COV_PS_RX_DELTA_DROPPED,
+    COV_PS_RX_DELTAS, COV_PS_RX_DELTA_DROPPED, COV_PS_REJECTED,
     COV_PS_COUNT
 };
 
