@@ -14,7 +14,8 @@
  * sender's last on the channel), and without its trailer: the log holds
  * the messages as the nodes encode them, sealed by their CRC, the same
  * bytes as covtrain's log, whatever the run's key; forged and replayed
- * messages are counted and never reach it. */
+ * messages are counted and never reach it. Without --key nothing is
+ * checked; a signed message is still recorded without its trailer. */
 #define _POSIX_C_SOURCE 200809L
 #include <errno.h>
 #include <signal.h>
@@ -32,6 +33,7 @@
 #include "cov/evlog.h"
 #include "cov/key.h"
 #include "cov/node.h"
+#include "cov/seal.h"
 
 static volatile sig_atomic_t stop;
 static void on_signal(int sig)
@@ -88,6 +90,12 @@ static void on_message(const lcm_recv_buf_t *rb, const char *channel, void *user
                                               : "no valid MAC (forged, altered or another key's)");
         return;
     }
+    /* without a key nothing is checked, but a signed message is recorded
+     * without its trailer all the same (where that is what makes its CRC
+     * hold): the log reads as a run's, whoever recorded it */
+    if (!r->authed && len > COV_AUTH_TRAILER && !cov_sealed(rb->data, len) &&
+        cov_sealed(rb->data, len - COV_AUTH_TRAILER))
+        len -= COV_AUTH_TRAILER;
     lcm_eventlog_event_t ev;
     memset(&ev, 0, sizeof ev);
     ev.timestamp = rb->recv_utime;
@@ -109,8 +117,8 @@ static const cov_cli_opt opts[] = {
      "record URL only (default: also the run's hot-path buses,\nCOV_STATE on its port + 1 and "
      "COV_ACTION on port + 2)"},
     {"key", COV_CLI_VALUE, OPT_KEY, "FILE",
-     "record only the messages authenticated with the key in\nFILE, without their trailer "
-     "(covrun passes the run's)"},
+     "record only the messages authenticated with the key in\nFILE (covrun passes the run's; "
+     "without: every message,\nunchecked); either way without their trailer"},
     {0},
 };
 

@@ -4,6 +4,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "cov/auth.h"
 #include "cov/evlog.h"
 #include "cov/msgs.h"
 #include "cov/runlog.h"
@@ -188,6 +189,11 @@ int cov_runlog_add(cov_runlog *r, const cov_config *c, const char *path, int64_t
         return -1;
     cov_evlog_event event, *ev = &event;
     while (cov_evlog_next(l, ev) == 1) {
+        /* a recorder other than covlog (lcm-logger) kept the messages'
+         * authentication trailers (cov/auth.h): read them without */
+        if (ev->datalen > COV_AUTH_TRAILER && !cov_sealed(ev->data, ev->datalen) &&
+            cov_sealed(ev->data, ev->datalen - COV_AUTH_TRAILER))
+            ev->datalen -= COV_AUTH_TRAILER;
         if (!strcmp(ev->channel, "COV_EPISODE")) {
             cov_episode_t m;
             if (cov_episode_msg_ok(ev->data, ev->datalen) &&

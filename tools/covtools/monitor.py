@@ -25,6 +25,11 @@ with --timeout. Exit status: 0, 1 when --timeout passed without any
 COV_EPISODE message, 2 on bad input.
 
 Replay a log to watch it: lcm-logplayer -s 100 runs/.../log.lcm
+
+covrun's nodes sign every message (README: Authenticated messages): the
+monitor holds no key, so it checks no MAC; it takes a message with its
+16-byte trailer cut off when that is what makes its CRC-32 hold. It only
+shows a run: nothing it reads steers one.
 """
 
 import math
@@ -33,6 +38,7 @@ import select
 import shutil
 import sys
 import time
+import zlib
 
 from tqdm import tqdm
 
@@ -72,6 +78,22 @@ def parse(argv):
     if a.timeout is not None and not (a.timeout > 0):
         raise BadInput(f"--timeout {a.timeout}: must be > 0 seconds")
     return a
+
+
+AUTH_TRAILER = 16  # link, stamp, MAC (common/include/cov/auth.h)
+
+
+def _sealed(data):
+    return len(data) >= 12 and zlib.crc32(data[:-4]) & 0xFFFFFFFF == int.from_bytes(data[-4:], "big")
+
+
+def unsigned(data):
+    """A received message without its authentication trailer, if it has one:
+    the bytes whose CRC-32 seal holds (no MAC is checked: no key here)."""
+    data = bytes(data)
+    if not _sealed(data) and len(data) > AUTH_TRAILER and _sealed(data[:-AUTH_TRAILER]):
+        return data[:-AUTH_TRAILER]
+    return data
 
 
 class Monitor:
@@ -284,14 +306,14 @@ def main(argv=None, lc=None, on_ready=None, out=None):
             state["printed"], state["text"] = n, text
 
     def on_episode(channel, data):
-        if mon.on_episode(data) is not None:
+        if mon.on_episode(unsigned(data)) is not None:
             show()
 
     def on_eval(channel, data):
-        mon.on_eval(data)
+        mon.on_eval(unsigned(data))
 
     def on_run(channel, data):
-        mon.on_run(data)
+        mon.on_run(unsigned(data))
 
     subs = [lc.subscribe(CH_EPISODE, on_episode), lc.subscribe(CH_EVAL, on_eval),
             lc.subscribe(CH_RUN, on_run)]
