@@ -429,7 +429,10 @@ static void report(FILE *f, const uint64_t *s, int id, const cov_frame_stats *rx
     fprintf(f, "heartbeats_not_relayed: %llu\n", (unsigned long long)B->hb_not_relayed);
     fprintf(f, "target_ignored_messages: %llu\n", (unsigned long long)s[COV_PS_IGNORED]);
     fprintf(f, "target_resent_answers: %llu\n", (unsigned long long)s[COV_PS_RESENT]);
+    /* no valid MAC or replayed: what the firmware rejected on the line, and
+     * what the bridge rejected on LCM (and never put on the line) */
     fprintf(f, "target_rejected_messages: %llu\n", (unsigned long long)s[COV_PS_REJECTED]);
+    fprintf(f, "bridge_rejected_messages: %lld\n", (long long)B->node.rejected);
 }
 
 /* QEMU's CPUs (in its child, before the exec). covrun pins the run's

@@ -13,21 +13,25 @@ static uint64_t le64(const uint8_t *p)
            (uint64_t)p[7] << 56;
 }
 
-#define SIPROUND(s)                                                                        \
-    do {                                                                                   \
-        s->v0 += s->v1; s->v1 = rotl(s->v1, 13); s->v1 ^= s->v0; s->v0 = rotl(s->v0, 32); \
-        s->v2 += s->v3; s->v3 = rotl(s->v3, 16); s->v3 ^= s->v2;                          \
-        s->v0 += s->v3; s->v3 = rotl(s->v3, 21); s->v3 ^= s->v0;                          \
-        s->v2 += s->v1; s->v1 = rotl(s->v1, 17); s->v1 ^= s->v2; s->v2 = rotl(s->v2, 32); \
+/* One SipRound on the four words held in locals v0 .. v3 (not through the
+ * state's pointer: the message bytes are read through a uint8_t pointer,
+ * which may alias it, and the compiler would reload the state each time). */
+#define SIPROUND                                                            \
+    do {                                                                    \
+        v0 += v1; v1 = rotl(v1, 13); v1 ^= v0; v0 = rotl(v0, 32);          \
+        v2 += v3; v3 = rotl(v3, 16); v3 ^= v2;                             \
+        v0 += v3; v3 = rotl(v3, 21); v3 ^= v0;                             \
+        v2 += v1; v1 = rotl(v1, 17); v1 ^= v2; v2 = rotl(v2, 32);          \
     } while (0)
-
-static void compress(cov_siphash *s, uint64_t m)
-{
-    s->v3 ^= m;
-    SIPROUND(s); /* c = 2 */
-    SIPROUND(s);
-    s->v0 ^= m;
-}
+/* c = 2 rounds per message word */
+#define COMPRESS(m)                                                         \
+    do {                                                                    \
+        const uint64_t m_ = (m);                                            \
+        v3 ^= m_;                                                           \
+        SIPROUND;                                                           \
+        SIPROUND;                                                           \
+        v0 ^= m_;                                                           \
+    } while (0)
 
 void cov_siphash_init(cov_siphash *s, const uint8_t key[COV_SIPHASH_KEY_SIZE])
 {
@@ -43,35 +47,44 @@ void cov_siphash_init(cov_siphash *s, const uint8_t key[COV_SIPHASH_KEY_SIZE])
 void cov_siphash_update(cov_siphash *s, const void *data, size_t len)
 {
     const uint8_t *p = (const uint8_t *)data;
+    uint64_t v0 = s->v0, v1 = s->v1, v2 = s->v2, v3 = s->v3;
+    uint64_t tail = s->tail, total = s->total;
     /* complete a pending word first */
-    while (len > 0 && (s->total & 7u) != 0) {
-        s->tail |= (uint64_t)*p++ << (8 * (s->total & 7u));
-        s->total++;
+    while (len > 0 && (total & 7u) != 0) {
+        tail |= (uint64_t)*p++ << (8 * (total & 7u));
+        total++;
         len--;
-        if ((s->total & 7u) == 0) {
-            compress(s, s->tail);
-            s->tail = 0;
+        if ((total & 7u) == 0) {
+            COMPRESS(tail);
+            tail = 0;
         }
     }
     for (; len >= 8; len -= 8, p += 8) {
-        compress(s, le64(p));
-        s->total += 8;
+        COMPRESS(le64(p));
+        total += 8;
     }
     for (; len > 0; len--) {
-        s->tail |= (uint64_t)*p++ << (8 * (s->total & 7u));
-        s->total++;
+        tail |= (uint64_t)*p++ << (8 * (total & 7u));
+        total++;
     }
+    s->v0 = v0;
+    s->v1 = v1;
+    s->v2 = v2;
+    s->v3 = v3;
+    s->tail = tail;
+    s->total = total;
 }
 
 uint64_t cov_siphash_final(cov_siphash *s)
 {
-    compress(s, s->tail | (s->total & 0xffu) << 56);
-    s->v2 ^= 0xff;
-    SIPROUND(s); /* d = 4 */
-    SIPROUND(s);
-    SIPROUND(s);
-    SIPROUND(s);
-    return s->v0 ^ s->v1 ^ s->v2 ^ s->v3;
+    uint64_t v0 = s->v0, v1 = s->v1, v2 = s->v2, v3 = s->v3;
+    COMPRESS(s->tail | (s->total & 0xffu) << 56);
+    v2 ^= 0xff;
+    SIPROUND; /* d = 4 */
+    SIPROUND;
+    SIPROUND;
+    SIPROUND;
+    return v0 ^ v1 ^ v2 ^ v3;
 }
 
 uint64_t cov_siphash24(const uint8_t key[COV_SIPHASH_KEY_SIZE], const void *data, size_t len)

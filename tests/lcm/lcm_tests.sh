@@ -3,7 +3,8 @@
 # ctest inside a private network namespace (netns.sh):
 #   lcm_tests.sh CASE BIN_DIR SOURCE_DIR
 # CASE: equal | improved | oracle | loss | fuzz | inject | missing | silent | childdies | sigint |
-#       tworuns | covrunkilled | buses | replay | malformed | covlog_invalid | java | ...
+#       tworuns | covrunkilled | buses | replay | malformed | covlog_invalid | forged | key |
+#       java | ...
 set -u
 CASE=$1; BIN=$2; SRC=$3
 # the tests' own programs (covlogcmp, covfuzz, pilcheck): <build>/tests/bin
@@ -237,6 +238,53 @@ forged)
     [ "$a" = "$b" ] || fail "summary: '$a' against '$b'"
   done
   echo "forged: $n rejected messages in the summary"
+  ;;
+key)
+  # the run's key file: made fresh and private by covrun (mode 0600 in a
+  # 0700 folder), only its path on the children's command lines, removed at
+  # the end; --key FILE refused (exit 2, naming the file) when its group or
+  # others may read it, when it has another size or is missing, by covrun
+  # and by every node program; a run on a key made by hand equals covtrain
+  reference
+  "$BIN/covrun" "$CFG" --episodes 3000 --out "$W/live" --quiet >"$W/live.txt" 2>&1 &
+  RUN=$!; BG="$BG $RUN"
+  wait_for -p $RUN "the simulator" pgrep -P $RUN -f "covsim run" >/dev/null || { cat "$W/live.txt"; fail "no simulator"; }
+  sim=$(pgrep -P $RUN -f "covsim run")
+  kf=$(tr '\0' '\n' </proc/$sim/cmdline | sed -n '/^--key$/{n;p}')
+  [ -n "$kf" ] && [ -f "$kf" ] || fail "the simulator has no --key FILE"
+  [ "$(stat -c %a "$kf")" = 600 ] || fail "key file mode $(stat -c %a "$kf")"
+  [ "$(stat -c %a "$(dirname "$kf")")" = 700 ] || fail "key folder mode $(stat -c %a "$(dirname "$kf")")"
+  [ "$(stat -c %s "$kf")" = 16 ] || fail "key file of $(stat -c %s "$kf") bytes"
+  hex=$(od -An -tx1 "$kf" | tr -d ' \n')
+  for p in $RUN $(pgrep -P $RUN); do
+    tr '\0' ' ' </proc/$p/cmdline | od -An -tx1 | tr -d ' \n' | grep -q "$hex" && fail "the key's bytes on the command line of $p"
+    tr '\0' ' ' </proc/$p/environ | od -An -tx1 | tr -d ' \n' | grep -q "$hex" && fail "the key's bytes in the environment of $p"
+  done
+  kill -INT $RUN; wait $RUN
+  [ -e "$kf" ] && fail "covrun left its key file $kf behind"
+  [ -e "$(dirname "$kf")" ] && fail "covrun left its key folder behind"
+  # refused key files
+  (umask 077; head -c 16 /dev/urandom >"$W/good.key"; head -c 32 /dev/urandom >"$W/long.key")
+  cp "$W/good.key" "$W/open.key"; chmod 644 "$W/open.key"
+  for bad in open long none; do
+    for prog in "covrun $CFG --out $W/k" "covsim run $CFG" "covagent --id 0 $CFG" "covlog $W/k.lcm"; do
+      set -- $prog
+      b=$1; shift
+      "$BIN/$b" "$@" --key "$W/$bad.key" >"$W/k.txt" 2>&1
+      rc=$?
+      [ $rc -eq 2 ] || { cat "$W/k.txt"; fail "$b --key $bad.key: exit status $rc, expected 2"; }
+      grep -q "$W/$bad.key" "$W/k.txt" || { cat "$W/k.txt"; fail "$b: the message does not name the key file"; }
+    done
+  done
+  "$BIN/covrun" "$CFG" --key "$W/open.key" --out "$W/k" >"$W/k.txt" 2>&1
+  grep -q "group or others" "$W/k.txt" || { cat "$W/k.txt"; fail "no reason for the open key file"; }
+  "$BIN/covrun" "$CFG" --key "$W/long.key" --out "$W/k" >"$W/k.txt" 2>&1
+  grep -q "32 bytes, a key is exactly 16" "$W/k.txt" || { cat "$W/k.txt"; fail "no reason for the long key file"; }
+  [ -e "$W/k" ] && fail "a refused covrun made its output folder"
+  # a key made by hand (several hosts): the run equals covtrain, and the key stays
+  "$BIN/covrun" "$CFG" $SHORT --key "$W/good.key" --out "$W/mp" --quiet >"$W/out.txt" 2>&1 || { cat "$W/out.txt"; fail "covrun --key"; }
+  same_as_reference "$W/mp"
+  [ -f "$W/good.key" ] || fail "covrun removed a key file it was given"
   ;;
 inject)
   # a whole run under a steady stream of corrupted copies of its own messages

@@ -33,6 +33,9 @@ skip() { echo "multihost.sh: $*: skipped" >&2; exit 77; }
 command -v ip >/dev/null 2>&1 || skip "no ip (iproute2)"
 
 W=$(mktemp -d /tmp/covtest-mh-XXXXXX) || exit 1
+# the run's key, made and shared as README says (every host the same file)
+(umask 077; head -c 16 /dev/urandom >"$W/run.key") || exit 1
+NODEOPTS="$NODEOPTS --key $W/run.key"
 TAG=$(basename "$W")
 BR="$TAG-br"
 NODES="sim d0 d1 rec"
@@ -94,7 +97,7 @@ start_in() { ns="$TAG-$1"; shift; exec ip netns exec "$ns" "$@"; }
 # --- the reference, then the run as deployed
 "$BIN/covtrain" "$CFG" $SHORT --out "$W/ref" --quiet >/dev/null || fail "covtrain"
 mkdir "$W/mh"
-start_in rec "$BIN/covlog" --lcm-url "$URL" "$W/mh/log.lcm" 2>"$W/covlog.err" &
+start_in rec "$BIN/covlog" --lcm-url "$URL" --key "$W/run.key" "$W/mh/log.lcm" 2>"$W/covlog.err" &
 LOG=$!; PIDS="$PIDS $LOG"
 wait_for '[ -e "$W/mh/log.lcm" ] || ! alive $LOG' "the recorder to listen"
 alive $LOG || fail "covlog did not start"
