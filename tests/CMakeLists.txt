@@ -34,6 +34,8 @@ cov_unit_test(test_pow2 SOURCES agent/test_pow2.c LIBS cov_common m)
 cov_unit_test(test_train SOURCES host/test_train.c LIBS cov_learn)
 # The LCM protocol in one process over memq://, on a simulated clock.
 cov_unit_test(test_protocol SOURCES node/test_protocol.c LIBS cov_node)
+# the nodes' signing and checking over memq://, and the foreign-run window
+cov_unit_test(test_nodeauth SOURCES node/test_nodeauth.c LIBS cov_node)
 cov_unit_test(test_runmsg SOURCES host/test_runmsg.c LIBS cov_learn)
 add_subdirectory(lcm)
 add_subdirectory(pil)
