@@ -37,6 +37,8 @@ CASE=$1; BIN=$2; SRC=$3
 TBIN="$(dirname "$BIN")/tests/bin"
 CFG="$SRC/experiments/exp1-baseline.ini"
 SHORT="--episodes 3 --set world.max_steps=400"
+# the network of the forged case, given to the run and to covfuzz alike
+URL="udpm://239.255.76.67:7671?ttl=0&recv_buf_size=4194304"
 W=$(mktemp -d /tmp/covtest-pil-XXXXXX)
 trap 'rm -rf "$W"' EXIT
 fail() { echo "FAIL (pil $CASE): $*" >&2; exit 1; }
@@ -154,13 +156,24 @@ case "$CASE" in
 global)       ARGS="$SHORT"; EXTRA="" ;;
 shaped)       ARGS="--episodes 5 --reward shaped"; EXTRA="" ;;
 corrupt)      ARGS="$SHORT"; EXTRA="--pil-corrupt 0.02" ;;
+# forged and replayed messages on the run's buses (covfuzz --forge): the
+# bridge rejects them before the serial line, the run equals covtrain
+forged)       ARGS="$SHORT"; EXTRA="--lcm-url $URL" ;;
 long-global)  ARGS="--episodes 500"; EXTRA="" ;;
 long-shaped)  ARGS="--episodes 500 --reward shaped"; EXTRA="" ;;
 long-corrupt) ARGS="--episodes 50"; EXTRA="--pil-corrupt 0.02" ;;
 *) fail "unknown case" ;;
 esac
 "$BIN/covtrain" "$CFG" $ARGS --out "$W/ref" --quiet >/dev/null || fail "covtrain"
-"$BIN/covrun" "$CFG" $ARGS --pil 1 $EXTRA --out "$W/pil" >"$W/out.txt" 2>&1 || { cat "$W/out.txt"; fail "covrun --pil 1"; }
+FZ=
+if [ "$CASE" = forged ]; then
+  "$TBIN/covfuzz" --lcm-url "$URL" --forge --seconds 600 --rate 1000 >"$W/fuzz.txt" 2>&1 &
+  FZ=$!
+fi
+"$BIN/covrun" "$CFG" $ARGS --pil 1 $EXTRA --out "$W/pil" >"$W/out.txt" 2>&1
+rc=$?
+[ -n "$FZ" ] && kill $FZ 2>/dev/null
+[ $rc -eq 0 ] || { cat "$W/out.txt"; fail "covrun --pil 1"; }
 "$TBIN/covlogcmp" "$W/ref/log.lcm" "$W/pil/log.lcm" || { cat "$W/out.txt"; fail "the PIL run's log differs from covtrain's"; }
 cmp "$W/ref/theta.ckpt" "$W/pil/theta.ckpt" || fail "the PIL run's checkpoint differs from covtrain's"
 "$TBIN/pilcheck" "$W/pil/log.lcm" "$W/ref/theta.ckpt" 1 "$(cat "$W/pil/run.id")" || fail "the firmware's final theta differs"
@@ -186,6 +199,12 @@ case "$CASE" in
   want=$(sed -n 's/^lp_solves: //p' "$W/ref/summary.txt")
   [ "$lp" = "$want" ] || fail "the target ran the LP $lp times, covtrain $want"
   [ "$lp" -gt 0 ] || fail "no LP ran on the target (the test proves nothing)"
+  ;;
+forged)
+  n=$(sed -n 's/^bridge_rejected_messages: //p' "$T")
+  [ "${n:-0}" -gt 0 ] || fail "the bridge rejected no forged message (the test proves nothing)"
+  n=$(sed -n 's/^rejected_messages: //p' "$W/pil/summary.txt")
+  [ "${n:-0}" -gt 0 ] || fail "the summary counts no rejected message"
   ;;
 *corrupt)
   n=$(sed -n 's/^serial_frames_corrupted_on_purpose: //p' "$T")
