@@ -2,8 +2,10 @@
 #define _GNU_SOURCE
 #include "cov/key.h"
 
+#include <dirent.h>
 #include <errno.h>
 #include <fcntl.h>
+#include <signal.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -47,6 +49,45 @@ int cov_key_load(const char *path, uint8_t key[COV_AUTH_KEY_SIZE], cov_error *e)
     return 0;
 }
 
+/* This process's PID namespace (its inode number; 0 if unknown): a PID is
+ * looked up only among the covruns of the same namespace. */
+static unsigned long pid_ns(void)
+{
+    struct stat st;
+    return stat("/proc/self/ns/pid", &st) == 0 ? (unsigned long)st.st_ino : 0ul;
+}
+
+/* The key folders of covruns that are gone (killed with SIGKILL: nothing
+ * removed theirs), named covrun-key-NS-PID-XXXXXX by cov_key_make: this
+ * user's, of this PID namespace, whose PID no longer runs. */
+static void sweep(const char *tmp)
+{
+    const unsigned long ns = pid_ns();
+    if (!ns)
+        return;
+    DIR *d = opendir(tmp);
+    if (!d)
+        return;
+    struct dirent *de;
+    while ((de = readdir(d))) {
+        long pid;
+        unsigned long their_ns;
+        char tail[16];
+        if (sscanf(de->d_name, "covrun-key-%lu-%ld-%15s", &their_ns, &pid, tail) != 3 ||
+            their_ns != ns || pid <= 0 || kill((pid_t)pid, 0) == 0 || errno != ESRCH)
+            continue;
+        char dir[COV_PATH_MAX], file[COV_PATH_MAX + 8];
+        struct stat st;
+        snprintf(dir, sizeof dir, "%s/%s", tmp, de->d_name);
+        if (lstat(dir, &st) != 0 || !S_ISDIR(st.st_mode) || st.st_uid != geteuid())
+            continue;
+        snprintf(file, sizeof file, "%s/key", dir);
+        unlink(file);
+        rmdir(dir);
+    }
+    closedir(d);
+}
+
 int cov_key_make(char *path, size_t size, cov_error *e)
 {
     uint8_t key[COV_AUTH_KEY_SIZE];
@@ -64,8 +105,10 @@ int cov_key_make(char *path, size_t size, cov_error *e)
     const char *tmp = getenv("TMPDIR");
     if (!tmp || !*tmp)
         tmp = "/tmp";
+    sweep(tmp);
     char dir[COV_PATH_MAX];
-    int w = snprintf(dir, sizeof dir, "%s/covrun-key-XXXXXX", tmp);
+    int w = snprintf(dir, sizeof dir, "%s/covrun-key-%lu-%ld-XXXXXX", tmp, pid_ns(),
+                     (long)getpid());
     if (w < 0 || (size_t)w >= sizeof dir || !mkdtemp(dir)) { /* mkdtemp: mode 0700 */
         cov_error_fail(e, "cannot make a private folder for the run's key in %s: %s", tmp,
                        w < 0 || (size_t)w >= sizeof dir ? "path too long" : strerror(errno));

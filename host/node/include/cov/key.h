@@ -19,8 +19,11 @@
 int cov_key_load(const char *path, uint8_t key[COV_AUTH_KEY_SIZE], cov_error *e);
 
 /* A fresh key from the kernel's random generator (getrandom) in a new
- * private folder (mode 0700, in $TMPDIR or /tmp) as the file "key" (mode
- * 0600): its path into path (size bytes). 0, or -1 with e set (exit 1). */
+ * private folder (mode 0700, covrun-key-NS-PID-XXXXXX in $TMPDIR or /tmp) as
+ * the file "key" (mode 0600): its path into path (size bytes). 0, or -1
+ * with e set (exit 1). First removes the folders of this user's earlier
+ * ones whose process is gone (a covrun killed with SIGKILL; NS, the PID
+ * namespace, keeps another namespace's covruns out of the check). */
 int cov_key_make(char *path, size_t size, cov_error *e);
 
 /* Removes the file and its folder made by cov_key_make. */
