@@ -3,7 +3,8 @@
 # ctest inside a private network namespace (netns.sh):
 #   lcm_tests.sh CASE BIN_DIR SOURCE_DIR
 # CASE: equal | improved | oracle | loss | fuzz | inject | missing | silent | childdies | sigint |
-#       tworuns | covrunkilled | buses | replay | malformed | covlog_invalid | java | ...
+#       tworuns | covrunkilled | buses | replay | malformed | covlog_invalid | forged | key |
+#       java | ...
 set -u
 CASE=$1; BIN=$2; SRC=$3
 # the tests' own programs (covlogcmp, covfuzz, pilcheck): <build>/tests/bin
@@ -166,7 +167,8 @@ fuzz)
   "$BIN/covrun" "$CFG" $SHORT --lcm-url "$URL" --out "$W/mp" >"$W/out.txt" 2>&1 || { cat "$W/out.txt"; fail "covrun under fuzzing"; }
   alive $FZ || { cat "$W/fuzz.txt"; fail "covfuzz ended before the run"; }
   kill $FZ; wait $FZ 2>/dev/null
-  grep -q "ignored [1-9][0-9]* malformed" "$W/out.txt" || { cat "$W/out.txt"; fail "no malformed message was counted"; }
+  # (counted as ignored, or, failing the MAC check before any decoding, as rejected)
+  grep -q "ignored [1-9][0-9]* malformed\|rejected [1-9][0-9]* without a valid MAC" "$W/out.txt" || { cat "$W/out.txt"; fail "no malformed message was counted"; }
   same_as_reference "$W/mp" --garbage-ok
   ;;
 resume_int|resume_kill)
@@ -214,13 +216,94 @@ replaylive)
   kill $LP 2>/dev/null
   [ $rc -eq 0 ] || { cat "$W/out.txt"; fail "covrun exit status $rc during a replay"; }
   "$TBIN/covlogcmp" --count "$W/mp/log.lcm" >"$W/count.txt"
-  grep -q "^COV_EPISODE: \(8[1-9]\|9[0-9]\|[1-9][0-9][0-9]\)" "$W/count.txt" || { cat "$W/count.txt"; fail "the replay did not reach the log (the test proves nothing)"; }
+  # the replay reached the recorder: recorded (a run without a key), or
+  # rejected by the recorder for want of the run's MAC
+  grep -q "^COV_EPISODE: \(8[1-9]\|9[0-9]\|[1-9][0-9][0-9]\)" "$W/count.txt" ||
+    grep -q "^covlog: rejected [1-9][0-9]* message(s) without a valid MAC" "$W/out.txt" || { cat "$W/count.txt" "$W/out.txt"; fail "the replay did not reach the log (the test proves nothing)"; }
   same_as_reference "$W/mp"
   "$BIN/covtrain" "$CFG" $SHORT --out "$W/ref2" --quiet >/dev/null
   for k in episodes: convergence_5: greedy_success_80:; do
     a=$(grep "^$k" "$W/ref2/summary.txt"); b=$(grep "^$k" "$W/mp/summary.txt")
     [ "$a" = "$b" ] || fail "summary: '$a' against '$b' (another run's messages counted)"
   done
+  ;;
+forged)
+  # issue 22's attack and its kin during a live run, on every bus: a live
+  # COV_STATE with its episode + 5 and its CRC recomputed (bare, under its
+  # old MAC, under a random one with a fresh stamp), replays of captured
+  # valid messages, random MACs, newer stamps under old MACs (covfuzz
+  # --forge). Every process stays alive (no restart), the run ends by itself
+  # with exit 0, equals covtrain bit for bit, and the summary counts what
+  # the nodes rejected
+  SHORT="--episodes 300 --set change.episode=150"
+  reference
+  "$TBIN/covfuzz" --lcm-url "$URL" --forge --seconds 600 --rate 2000 >"$W/fuzz.txt" 2>&1 &
+  FZ=$!; BG="$BG $FZ"
+  "$BIN/covrun" "$CFG" $SHORT --lcm-url "$URL" --out "$W/mp" >"$W/out.txt" 2>&1 &
+  RUN=$!; BG="$BG $RUN"
+  wait $RUN
+  rc=$?
+  kill $FZ 2>/dev/null
+  [ $rc -eq 0 ] || { cat "$W/out.txt"; fail "covrun exit status $rc under forged messages"; }
+  if grep -q "restarting\|killed by\|did not finish" "$W/out.txt"; then cat "$W/out.txt"; fail "a process died or stalled under forged messages"; fi
+  same_as_reference "$W/mp"
+  n=$(sed -n 's/^rejected_messages: //p' "$W/mp/summary.txt")
+  [ -n "$n" ] && [ "$n" -gt 100 ] || { cat "$W/mp/summary.txt"; fail "the summary counts $n rejected messages"; }
+  grep -q "covsim: .*rejected [1-9][0-9]* without a valid MAC or replayed" "$W/out.txt" || { cat "$W/out.txt"; fail "covsim's figures count no rejected message"; }
+  grep -q "covagent 1: done .*rejected [1-9][0-9]* without a valid MAC or replayed" "$W/out.txt" || { cat "$W/out.txt"; fail "a drone's figures count no rejected message"; }
+  grep -q "covlog: rejected [0-9]* message(s) without a valid MAC and [1-9][0-9]* replayed" "$W/out.txt" || { cat "$W/out.txt"; fail "the recorder rejected no replay"; }
+  for k in episodes: convergence_5: reconvergence_5: greedy_success_150: greedy_success_300:; do
+    a=$(grep "^$k" "$W/ref/summary.txt"); b=$(grep "^$k" "$W/mp/summary.txt")
+    [ "$a" = "$b" ] || fail "summary: '$a' against '$b'"
+  done
+  echo "forged: $n rejected messages in the summary"
+  ;;
+key)
+  # the run's key file: made fresh and private by covrun (mode 0600 in a
+  # 0700 folder), only its path on the children's command lines, removed at
+  # the end; --key FILE refused (exit 2, naming the file) when its group or
+  # others may read it, when it has another size or is missing, by covrun
+  # and by every node program; a run on a key made by hand equals covtrain
+  reference
+  "$BIN/covrun" "$CFG" --episodes 3000 --out "$W/live" --quiet >"$W/live.txt" 2>&1 &
+  RUN=$!; BG="$BG $RUN"
+  wait_for -p $RUN "the simulator" pgrep -P $RUN -f "covsim run" >/dev/null || { cat "$W/live.txt"; fail "no simulator"; }
+  sim=$(pgrep -P $RUN -f "covsim run")
+  kf=$(tr '\0' '\n' </proc/$sim/cmdline | sed -n '/^--key$/{n;p}')
+  [ -n "$kf" ] && [ -f "$kf" ] || fail "the simulator has no --key FILE"
+  [ "$(stat -c %a "$kf")" = 600 ] || fail "key file mode $(stat -c %a "$kf")"
+  [ "$(stat -c %a "$(dirname "$kf")")" = 700 ] || fail "key folder mode $(stat -c %a "$(dirname "$kf")")"
+  [ "$(stat -c %s "$kf")" = 16 ] || fail "key file of $(stat -c %s "$kf") bytes"
+  hex=$(od -An -tx1 "$kf" | tr -d ' \n')
+  for p in $RUN $(pgrep -P $RUN); do
+    tr '\0' ' ' </proc/$p/cmdline | od -An -tx1 | tr -d ' \n' | grep -q "$hex" && fail "the key's bytes on the command line of $p"
+    tr '\0' ' ' </proc/$p/environ | od -An -tx1 | tr -d ' \n' | grep -q "$hex" && fail "the key's bytes in the environment of $p"
+  done
+  kill -INT $RUN; wait $RUN
+  [ -e "$kf" ] && fail "covrun left its key file $kf behind"
+  [ -e "$(dirname "$kf")" ] && fail "covrun left its key folder behind"
+  # refused key files
+  (umask 077; head -c 16 /dev/urandom >"$W/good.key"; head -c 32 /dev/urandom >"$W/long.key")
+  cp "$W/good.key" "$W/open.key"; chmod 644 "$W/open.key"
+  for bad in open long none; do
+    for prog in "covrun $CFG --out $W/k" "covsim run $CFG" "covagent --id 0 $CFG" "covlog $W/k.lcm"; do
+      set -- $prog
+      b=$1; shift
+      "$BIN/$b" "$@" --key "$W/$bad.key" >"$W/k.txt" 2>&1
+      rc=$?
+      [ $rc -eq 2 ] || { cat "$W/k.txt"; fail "$b --key $bad.key: exit status $rc, expected 2"; }
+      grep -q "$W/$bad.key" "$W/k.txt" || { cat "$W/k.txt"; fail "$b: the message does not name the key file"; }
+    done
+  done
+  "$BIN/covrun" "$CFG" --key "$W/open.key" --out "$W/k" >"$W/k.txt" 2>&1
+  grep -q "group or others" "$W/k.txt" || { cat "$W/k.txt"; fail "no reason for the open key file"; }
+  "$BIN/covrun" "$CFG" --key "$W/long.key" --out "$W/k" >"$W/k.txt" 2>&1
+  grep -q "32 bytes, a key is exactly 16" "$W/k.txt" || { cat "$W/k.txt"; fail "no reason for the long key file"; }
+  [ -e "$W/k" ] && fail "a refused covrun made its output folder"
+  # a key made by hand (several hosts): the run equals covtrain, and the key stays
+  "$BIN/covrun" "$CFG" $SHORT --key "$W/good.key" --out "$W/mp" --quiet >"$W/out.txt" 2>&1 || { cat "$W/out.txt"; fail "covrun --key"; }
+  same_as_reference "$W/mp"
+  [ -f "$W/good.key" ] || fail "covrun removed a key file it was given"
   ;;
 inject)
   # a whole run under a steady stream of corrupted copies of its own messages
@@ -243,7 +326,8 @@ inject)
   rc=$?
   kill $FZ 2>/dev/null
   [ $rc -eq 0 ] || { cat "$W/out.txt"; fail "covrun exit status $rc under injection"; }
-  grep -q "ignored [1-9][0-9]* malformed" "$W/out.txt" || { cat "$W/out.txt"; fail "no malformed message was counted"; }
+  # (counted as ignored, or, failing the MAC check before any decoding, as rejected)
+  grep -q "ignored [1-9][0-9]* malformed\|rejected [1-9][0-9]* without a valid MAC" "$W/out.txt" || { cat "$W/out.txt"; fail "no malformed message was counted"; }
   same_as_reference "$W/mp" --garbage-ok
   # memory: the same processes, none grown by more than 1 MB between the two samples
   [ "$(wc -l <"$W/rss1.txt")" -ge 3 ] || { cat "$W/rss1.txt"; fail "not every process was sampled"; }

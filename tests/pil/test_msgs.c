@@ -100,8 +100,9 @@ static void test_heartbeat(void **state)
         h.ignored = r64();
         h.dropped = r64();
         h.resent = r64();
+        h.rejected = r64();
         cov_heartbeat_t m = {h.h.utime, h.h.episode, h.h.step, h.h.sender, h.h.seq, h.h.run,
-                             h.status, h.ignored, h.dropped, h.resent, 0};
+                             h.status, h.ignored, h.dropped, h.resent, h.rejected, 0};
         uint8_t x[256], y[256];
         int lx = cov_heartbeat_t_encode(x, 0, sizeof x, &m);
         cov_seal(x, lx);
@@ -113,7 +114,8 @@ static void test_heartbeat(void **state)
         assert_int_equal(cov_msg_heartbeat_decode(x, lx, &back), 0);
         assert_string_equal(back.status, h.status);
         assert_true(back.h.run == h.h.run && back.h.sender == h.h.sender &&
-                    back.ignored == h.ignored && back.resent == h.resent);
+                    back.ignored == h.ignored && back.resent == h.resent &&
+                    back.rejected == h.rejected);
         x[lx / 2] ^= 1; /* the crc catches it */
         assert_int_equal(cov_msg_heartbeat_decode(x, lx, &back), -1);
         x[lx / 2] ^= 1;
@@ -337,10 +339,20 @@ static void test_boot(void **state)
     b.episodes = 500;
     b.run = -12345678901234LL;
     b.build = COV_PILBOOT_LP_FLOAT;
+    b.authed = 1;
+    for (int k = 0; k < COV_AUTH_KEY_SIZE; k++)
+        b.key[k] = (uint8_t)(0xa0 + k);
+    b.stamp_base = 0x0123456789abcdefull;
     uint8_t buf[COV_PILBOOT_SIZE];
     assert_int_equal(cov_pilboot_encode(&b, buf), COV_PILBOOT_SIZE);
     assert_int_equal(cov_pilboot_decode(buf, COV_PILBOOT_SIZE, &back), 0);
     assert_memory_equal(&back.p, &b.p, sizeof b.p);
+    assert_int_equal(back.authed, 1);
+    assert_memory_equal(back.key, b.key, COV_AUTH_KEY_SIZE);
+    assert_true(back.stamp_base == b.stamp_base);
+    buf[184] = 2; /* authed is 0 or 1 */
+    assert_int_equal(cov_pilboot_decode(buf, COV_PILBOOT_SIZE, &back), -1);
+    buf[184] = 1;
     assert_int_equal(back.episodes, 500);
     assert_true(back.run == b.run);
     assert_int_equal(back.build, COV_PILBOOT_LP_FLOAT);
