@@ -6,10 +6,14 @@
 #   covbridge a drone as firmware under QEMU, its UART bridged to LCM (covrun --pil)
 #   covlog    the recorder of an LCM network into a log
 #   covce     one stage game's correlated equilibrium (the agent's LP)
-foreach(prog covsim covtrain covagent covrun covbridge)
+foreach(prog covsim covtrain covagent covbridge)
   add_executable(${prog} ${prog}.c)
   target_link_libraries(${prog} PRIVATE cov_node)
 endforeach()
+# covrun's rooms (programs/covrun/covrun.h)
+add_executable(covrun covrun/main.c covrun/options.c covrun/runfiles.c covrun/launch.c
+               covrun/pil.c covrun/supervisor.c covrun/summary.c)
+target_link_libraries(covrun PRIVATE cov_node)
 # covlog takes cov_node for the hot-path buses' URLs, covce cov_files for the
 # command-line reader (cov/cli.h).
 add_executable(covlog covlog.c)

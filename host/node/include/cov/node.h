@@ -151,7 +151,8 @@ int cov_node_subscribe(cov_node *n, const char *channel, lcm_msg_handler_t h, vo
 /* Waits up to timeout_ms for a message on any bus the node listens on and
  * handles what arrived (the programs' loops). */
 void cov_node_wait(cov_node *n, int timeout_ms);
-/* Set by SIGINT / SIGTERM. */
+/* Set by SIGINT, SIGTERM and SIGHUP (Ctrl-C, kill, a closed terminal):
+ * the nodes, covrun, covlog and covbridge stop cleanly on it. */
 extern volatile sig_atomic_t cov_node_stop;
 void cov_node_install_signals(void);
 
