@@ -14,6 +14,7 @@
 #include "cov/ce.h"
 #include "cov/cli.h"
 #include "cov/glpk_ce.h"
+#include "cov/moves.h"
 #include "cov/rng.h"
 
 #define BENCH_OBJ_TOL 1e-6 /* relative to max(|objective|, 1): payoffs are in [0, 1) */
@@ -38,9 +39,7 @@ static int parse_count(cov_cli *cli, const char *flag, const char *s, int lo, in
 static int bench_one(int n, int instances, const bench_args *args,
                      cov_ce_ws *ws)
 {
-    int nj = 1;
-    for (int i = 0; i < n; i++)
-        nj *= COV_NUM_ACTIONS;
+    int nj = (int)cov_joint_count(n);
     double *q = malloc((size_t)n * nj * sizeof *q);
     double *p = malloc((size_t)nj * sizeof *p);
     double *own = malloc((size_t)instances * args->repeats * sizeof *own);

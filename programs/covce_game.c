@@ -4,6 +4,7 @@
 #include <stdlib.h>
 
 #include "cov/ce.h"
+#include "cov/moves.h"
 #include "covce_game.h"
 
 enum { SHOW_MAX = 40 };
@@ -57,9 +58,7 @@ int covce_parse_game(char *text, size_t len, FILE *err, int *n_out, long *need_o
                 goto bad;
             }
             n = (int)v;
-            need = n;
-            for (int i = 0; i < n; i++)
-                need *= COV_NUM_ACTIONS;
+            need = n * (long)cov_joint_count(n);
             payoff = malloc((size_t)need * sizeof *payoff);
             if (!payoff) {
                 fprintf(err, "covce: out of memory\n");

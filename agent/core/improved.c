@@ -494,18 +494,12 @@ static void act_of(int n, cov_joint joint, uint8_t act[])
 /* A cluster's joint action x (its members' actions, the first fastest). */
 static void cluster_act(const imp_local *L, int c, int64_t x, uint8_t act[])
 {
-    for (int i = 0; i < L->cl_n[c]; i++) {
-        act[i] = (uint8_t)(x % COV_NUM_ACTIONS);
-        x /= COV_NUM_ACTIONS;
-    }
+    cov_joint_decode(L->cl_n[c], x, act);
 }
 
 static inline int64_t pow6(int k)
 {
-    int64_t v = 1;
-    for (int i = 0; i < k; i++)
-        v *= COV_NUM_ACTIONS;
-    return v;
+    return cov_joint_count(k);
 }
 
 /* The largest cluster the graph takes as one variable (6^k values). */
