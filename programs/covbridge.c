@@ -67,11 +67,6 @@ static const cov_cli_spec spec = {
               "interrupted.\n",
 };
 
-static volatile sig_atomic_t stop_sig;
-static void on_signal(int sig)
-{
-    stop_sig = sig;
-}
 
 /* Bytes waiting for the serial line. The line is slower than LCM: the
  * bridge never blocks on it (a blocked bridge stops reading the firmware,
@@ -531,12 +526,7 @@ int main(int argc, char **argv)
         rmdir(dir);
         return 1;
     }
-    struct sigaction sg;
-    memset(&sg, 0, sizeof sg);
-    sg.sa_handler = on_signal;
-    sigemptyset(&sg.sa_mask);
-    sigaction(SIGINT, &sg, NULL);
-    sigaction(SIGTERM, &sg, NULL);
+    cov_node_install_signals();
     signal(SIGPIPE, SIG_IGN);
 
     char chardev[sizeof sa.sun_path + 64];
@@ -587,7 +577,7 @@ int main(int argc, char **argv)
     int64_t t0 = cov_now_us();
     {   /* QEMU connects to the socket */
         struct pollfd p = {ls, POLLIN, 0};
-        while (!stop_sig) {
+        while (!cov_node_stop) {
             int r = poll(&p, 1, 50);
             if (r > 0) {
                 B.fd = accept4(ls, NULL, NULL, SOCK_CLOEXEC | SOCK_NONBLOCK);
@@ -622,7 +612,7 @@ int main(int argc, char **argv)
     uint8_t brec[COV_PILBOOT_SIZE];
     cov_pilboot_encode(&boot, brec);
     int64_t last_boot = 0;
-    while (!ready && !stop_sig && !B.failed) {
+    while (!ready && !cov_node_stop && !B.failed) {
         int64_t now = cov_now_us();
         if (now - last_boot > 200000) {
             to_target(&B, COV_CH_BOOT, brec, (int)sizeof brec);
@@ -707,7 +697,7 @@ int main(int argc, char **argv)
     for (int q = 0; q < THETA_SEEN; q++)
         theta_seen[q] = -1;
     char last_hb_status[COV_MSG_STATUS_MAX] = "";
-    while (!stop_sig && !B.failed) {
+    while (!cov_node_stop && !B.failed) {
         struct pollfd p[4] = {{B.fd, (short)(POLLIN | (B.qlen ? POLLOUT : 0)), 0}};
         for (int k = 0; k < nh; k++) {
             p[1 + k].fd = lcm_get_fileno(hs[k]);
@@ -811,7 +801,7 @@ int main(int argc, char **argv)
             }
         }
     }
-    if (stop_sig) {
+    if (cov_node_stop) {
         rc = 130;
         goto out;
     }

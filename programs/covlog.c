@@ -25,12 +25,6 @@
 #include "cov/evlog.h"
 #include "cov/node.h"
 
-static volatile sig_atomic_t stop;
-static void on_signal(int sig)
-{
-    (void)sig;
-    stop = 1;
-}
 
 typedef struct rec {
     lcm_eventlog_t *log;
@@ -130,16 +124,13 @@ int main(int argc, char **argv)
     int st;
     if ((st = cov_cli_out_file(&cli, NULL, path)))
         return st;
-    struct sigaction sa;
-    memset(&sa, 0, sizeof sa);
-    sa.sa_handler = on_signal;
-    sigemptyset(&sa.sa_mask);
-    sigaction(SIGINT, &sa, NULL);
-    sigaction(SIGTERM, &sa, NULL);
-    /* the main bus, then the hot-path buses its URL gives */
-    const char *main_url = url ? url : getenv("LCM_DEFAULT_URL");
-    if (!main_url || !*main_url)
-        main_url = COV_DEFAULT_LCM_URL; /* the nodes' default, with their socket buffer */
+    cov_node_install_signals();
+    /* the main bus (the nodes' default, with their socket buffer), then the
+     * hot-path buses its URL gives */
+    cov_node_opts no;
+    cov_node_default_opts(&no);
+    no.lcm_url = url;
+    const char *main_url = cov_lcm_url(&no);
     char urls[3][1024];
     int nb = 1;
     snprintf(urls[0], sizeof urls[0], "%s", main_url);
@@ -178,7 +169,7 @@ int main(int argc, char **argv)
     setvbuf(r.log->f, NULL, _IOFBF, 1 << 20);
     struct timespec last;
     clock_gettime(CLOCK_MONOTONIC, &last);
-    while (!stop && !r.failed) {
+    while (!cov_node_stop && !r.failed) {
         fd_set rd;
         FD_ZERO(&rd);
         int top = -1;

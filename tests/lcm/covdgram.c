@@ -30,6 +30,7 @@
 #include <time.h>
 #include <unistd.h>
 
+#include "cov/cli.h"
 #include "cov/node.h"
 
 #define MAX_DG 4
@@ -247,6 +248,10 @@ static int private_netns(void)
     return a.st_ino != b.st_ino || a.st_dev != b.st_dev;
 }
 
+static const char usage[] =
+    "usage: covdgram [--lcm-url URL] [--kind NAME]... [--seconds S] "
+    "[--interval-ms N] [--once] | --list | --seeds DIR\n";
+
 int main(int argc, char **argv)
 {
     make_kinds();
@@ -256,7 +261,13 @@ int main(int argc, char **argv)
     for (int i = 1; i < argc; i++) {
         const char *a = argv[i];
         const char *v = i + 1 < argc ? argv[i + 1] : NULL;
-        if (!strcmp(a, "--list")) {
+        if (!strcmp(a, "--help") || !strcmp(a, "-h")) {
+            printf("%s", usage);
+            return 0;
+        } else if (!strcmp(a, "--version")) {
+            cov_cli_version("covdgram", stdout);
+            return 0;
+        } else if (!strcmp(a, "--list")) {
             for (int k = 0; k < n_kinds; k++)
                 printf("%-28s %s%s\n", kinds[k].name, kinds[k].what,
                        kinds[k].wellformed ? " (a fuzz seed only)" : "");
@@ -274,8 +285,7 @@ int main(int argc, char **argv)
         } else if (!strcmp(a, "--once")) {
             once = 1;
         } else {
-            fprintf(stderr, "usage: covdgram [--lcm-url URL] [--kind NAME]... [--seconds S] "
-                            "[--interval-ms N] [--once] | --list | --seeds DIR\n");
+            fprintf(stderr, "%s", usage);
             return 2;
         }
     }
