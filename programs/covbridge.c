@@ -548,6 +548,7 @@ int main(int argc, char **argv)
         _exit(127);
     }
     int rc = 1, qstatus = 0, qdone = 0;
+    int uart_closed = 0; /* the firmware's end of the UART closed: QEMU ended */
     bridge B;
     memset(&B, 0, sizeof B);
     B.fd = -1;
@@ -636,6 +637,7 @@ int main(int argc, char **argv)
             continue;
         if (n <= 0) {
             fprintf(stderr, "%s: the firmware closed the UART while booting\n", name);
+            uart_closed = 1;
             goto out;
         }
         for (ssize_t k = 0; k < n; k++) {
@@ -722,8 +724,10 @@ int main(int argc, char **argv)
             n = read(B.fd, buf, sizeof buf);
             if (n < 0 && (errno == EAGAIN || errno == EINTR))
                 continue;
-            if (n <= 0)
+            if (n <= 0) {
+                uart_closed = 1;
                 break; /* the firmware exited */
+            }
         }
         for (ssize_t k = 0; k < n; k++) {
             maybe_corrupt_in(&B, &buf[k]);
@@ -808,6 +812,8 @@ int main(int argc, char **argv)
     /* the firmware's exit status is the drone's */
     if (waitpid(qpid, &qstatus, 0) == qpid)
         qdone = 1;
+    if (qdone && WIFSIGNALED(qstatus))
+        goto out; /* the drone's death (below) */
     rc = qdone && WIFEXITED(qstatus) ? WEXITSTATUS(qstatus) : 1;
     if (rc != 0)
         fprintf(stderr, "%s: the firmware ended with status %d\n", name, rc);
@@ -827,6 +833,23 @@ int main(int argc, char **argv)
         fprintf(stderr, "%s: the firmware ended without its figures\n", name);
     }
 out:
+    /* the UART closed: QEMU is ending (its files close just before it
+     * becomes a zombie) */
+    for (int ms = 0; !qdone && qpid > 0 && uart_closed && ms < 2000; ms += 10) {
+        if (waitpid(qpid, &qstatus, WNOHANG) == qpid)
+            qdone = 1;
+        else
+            usleep(10000);
+    }
+    /* QEMU killed by a signal (not ours: we stop it only below) is the
+     * drone's death, as a flight computer losing power: the bridge dies of
+     * the same signal once its files are cleaned up, so that covrun
+     * restarts it as it restarts any drone killed (--max-restarts) and the
+     * new firmware rejoins with a peer's learning state */
+    const int lost = qdone && WIFSIGNALED(qstatus) && !cov_node_stop ? WTERMSIG(qstatus) : 0;
+    if (lost)
+        fprintf(stderr, "%s: QEMU was killed by signal %d: the drone is down (it dies with "
+                "it, to be restarted)\n", name, lost);
     /* a firmware that refused to boot ends by itself: give it a moment */
     for (int ms = 0; !qdone && qpid > 0 && rc == 2 && ms < 2000; ms += 10) {
         if (waitpid(qpid, &qstatus, WNOHANG) == qpid)
@@ -854,5 +877,10 @@ out:
     free(B.tx);
     free(B.q);
     free(rxm);
+    if (lost) {
+        fflush(stderr);
+        signal(lost, SIG_DFL);
+        raise(lost);
+    }
     return rc;
 }

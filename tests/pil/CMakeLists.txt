@@ -10,7 +10,7 @@ target_link_libraries(pilcheck PRIVATE cov_node)
 # PIL runs: covrun --pil 1 inside a private network namespace (netns.sh),
 # against covtrain bit for bit: experiment 1 (short runs: pil_tests.sh), with
 # the shaped reward (the LP runs on the target), with corrupted serial
-# frames, with the bridge or drone 0 killed, and resumed. They need the
+# frames, with the bridge (then QEMU) or drone 0 killed, and resumed. They need the
 # firmware (port/pil/firmware.cmake) and QEMU. Label target; the long runs
 # (the whole of experiment 1, ...) are long_pil_* with the label long, which
 # scripts/test.sh leaves out (the release test preset) and CI runs.

@@ -19,7 +19,9 @@
 #       a message, QEMU and every other process with it) | fwrejoin (the
 #       bridge killed mid-run: covrun starts it again, the new firmware
 #       rejoins with the learning state drone 0 sends it over the serial
-#       line; the result is still covtrain's) |
+#       line; then, once it has, its QEMU killed, as a flight computer
+#       losing power: the bridge dies with it, is started again, and a
+#       third firmware rejoins; the result is still covtrain's) |
 #       rejoin (drone 0, on the host, killed mid-run: covrun restarts it and
 #       it rejoins with the learning state the firmware sends it over the
 #       serial line; the result is still covtrain's) | resume (covrun --pil
@@ -73,6 +75,24 @@ if [ "$CASE" = rejoin ] || [ "$CASE" = fwrejoin ]; then
     QE=$(pgrep -P "$victim") || fail "no QEMU under covbridge"
   fi
   kill -KILL "$victim"
+  if [ "$CASE" = fwrejoin ]; then
+    # the new firmware rejoined and the run went on: now its QEMU dies
+    end=$(( $(date +%s) + 60 ))
+    until grep -q "covbridge 1: firmware: rejoined at episode" "$W/out.txt"; do
+      kill -0 $RUN 2>/dev/null || { cat "$W/out.txt"; fail "the run ended before the firmware rejoined"; }
+      [ "$(date +%s)" -lt $end ] || { kill $RUN; fail "the firmware did not rejoin"; }
+      sleep "$POLL"
+    done
+    grown=$(( $(cat "$W"/pil/log.lcm | wc -c) + 20000 ))
+    until [ "$(cat "$W"/pil/log.lcm | wc -c)" -gt $grown ]; do
+      kill -0 $RUN 2>/dev/null || { cat "$W/out.txt"; fail "the run ended before QEMU's kill"; }
+      [ "$(date +%s)" -lt $end ] || { kill $RUN; fail "the run did not go on after the rejoin"; }
+      sleep "$POLL"
+    done
+    BR2=$(pgrep -P $RUN -f covbridge) || fail "no second covbridge child"
+    QE2=$(pgrep -P "$BR2") || fail "no QEMU under the second covbridge"
+    kill -KILL "$QE2"
+  fi
   wait $RUN
   rc=$?
   [ $rc -eq 0 ] || { cat "$W/out.txt"; fail "covrun exit status $rc, expected 0"; }
@@ -80,9 +100,12 @@ if [ "$CASE" = rejoin ] || [ "$CASE" = fwrejoin ]; then
     grep -q "covagent 0: rejoined at episode [0-9]* step [0-9]* with the learning state of drone 1" "$W/out.txt" \
       || { cat "$W/out.txt"; fail "drone 0 did not rejoin from the firmware's state"; }
   else
-    grep -q "covbridge 1 was killed by signal 9; restarting it" "$W/out.txt" || { cat "$W/out.txt"; fail "the bridge was not restarted"; }
-    grep -q "covbridge 1: firmware: rejoined at episode [0-9]* step [0-9]* with the learning state of drone 0" "$W/out.txt" \
-      || { cat "$W/out.txt"; fail "the firmware did not rejoin"; }
+    grep -q "covbridge 1: QEMU was killed by signal 9: the drone is down" "$W/out.txt" \
+      || { cat "$W/out.txt"; fail "the bridge did not take QEMU's death for the drone's"; }
+    [ "$(grep -c "covbridge 1 was killed by signal 9; restarting it" "$W/out.txt")" -eq 2 ] \
+      || { cat "$W/out.txt"; fail "the bridge was not restarted twice (its kill, QEMU's)"; }
+    [ "$(grep -c "covbridge 1: firmware: rejoined at episode [0-9]* step [0-9]* with the learning state of drone 0" "$W/out.txt")" -eq 2 ] \
+      || { cat "$W/out.txt"; fail "the firmware did not rejoin twice"; }
     kill -0 "$QE" 2>/dev/null && [ "$(sed -n 's/^State:[[:space:]]*\([A-Z]\).*/\1/p' /proc/$QE/status 2>/dev/null)" != Z ] \
       && fail "the first QEMU was left behind"
   fi
