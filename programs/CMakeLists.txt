@@ -12,7 +12,7 @@ foreach(prog covsim covtrain covagent covbridge)
 endforeach()
 # covrun's rooms (programs/covrun/covrun.h)
 add_executable(covrun covrun/main.c covrun/options.c covrun/runfiles.c covrun/launch.c
-               covrun/pil.c covrun/supervisor.c covrun/summary.c)
+               covrun/pil.c covrun/supervisor.c covrun/summary.c covrun/journal.c)
 target_link_libraries(covrun PRIVATE cov_node)
 # covlog takes cov_node for the hot-path buses' URLs, covce cov_files for the
 # command-line reader (cov/cli.h).

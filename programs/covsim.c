@@ -53,13 +53,27 @@ static const cov_cli_spec check_spec = {
     .footer = "Exit status: 0 ok, 1 a field cannot be covered, 2 bad input.\n",
 };
 
+enum { OPT_JOURNAL = 1, OPT_CHECKPOINT_EVERY };
+
+static const cov_cli_opt run_opts[] = {
+    {"journal", COV_CLI_VALUE, OPT_JOURNAL, "FILE",
+     "append every episode summary to the LCM log FILE before\npublishing it (covrun: "
+     "DIR/episodes.lcm, from which\ncovrun --resume publishes again what its log lacks)"},
+    {"checkpoint-every", COV_CLI_VALUE, OPT_CHECKPOINT_EVERY, "N",
+     "drone 0's checkpoint period: the journal is made\ndurable (fsync) at those boundaries "
+     "and at the end\n(default 50; 0: at the end only)"},
+    {0},
+};
+
 static const cov_cli_spec run_spec = {
     .prog = "covsim run",
-    .synopsis = "covsim run CONFIG [overrides] [--lcm-url URL] [node options]",
+    .synopsis = "covsim run CONFIG [overrides] [--journal FILE [--checkpoint-every N]]\n"
+                "       [--lcm-url URL] [node options]",
     .about = "The simulator node of a multi-process run (covrun starts it): publishes the\n"
              "state on COV_STATE, waits for every drone's action (covagent --id I),\n"
              "applies them with the priority rule and publishes COV_EPISODE summaries.\n"
              "Every process of a run needs the same CONFIG and overrides.\n",
+    .opts = run_opts,
     .shared = cov_node_cli_opts,
     .shared_title = "node options",
     .overrides = 1,
@@ -264,6 +278,16 @@ static int cmd_run(int argc, char **argv)
                 return cov_cli_error(&cli, "unexpected argument '%s'", v);
             path = v;
             break;
+        case OPT_JOURNAL:
+            o.journal = v;
+            break;
+        case OPT_CHECKPOINT_EVERY: {
+            long l;
+            if (cov_cli_int(&cli, "--checkpoint-every", v, 0, 100000000, "an integer >= 0", &l))
+                return 2;
+            o.checkpoint_every = (int)l;
+            break;
+        }
         default:
             if (cov_node_take_opt(&o, id, v, &e) < 0)
                 return cov_cli_error(&cli, "%s", e.msg);

@@ -2,10 +2,12 @@
  * would stamp each event with the wall clock, which makes two runs of the same
  * seed differ; writing the same format through lcm_eventlog with the
  * simulated clock keeps a log bit-identical from run to run. */
+#define _POSIX_C_SOURCE 200809L
 #include <errno.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 #include <lcm/eventlog.h>
 
@@ -16,7 +18,7 @@ struct cov_evlog {
     char path[COV_PATH_MAX];
 };
 
-cov_evlog *cov_evlog_open(const char *path, cov_error *e)
+static cov_evlog *open_mode(const char *path, const char *mode, cov_error *e)
 {
     cov_evlog *l = calloc(1, sizeof *l);
     if (!l) {
@@ -25,7 +27,7 @@ cov_evlog *cov_evlog_open(const char *path, cov_error *e)
     }
     snprintf(l->path, sizeof l->path, "%s", path);
     errno = 0;
-    l->log = lcm_eventlog_create(path, "w");
+    l->log = lcm_eventlog_create(path, mode);
     if (!l->log) {
         cov_error_storage(e, "%s: cannot create LCM log: %s", path,
                       errno ? strerror(errno) : "lcm_eventlog_create failed");
@@ -33,6 +35,25 @@ cov_evlog *cov_evlog_open(const char *path, cov_error *e)
         return NULL;
     }
     return l;
+}
+
+cov_evlog *cov_evlog_open(const char *path, cov_error *e)
+{
+    return open_mode(path, "w", e);
+}
+
+cov_evlog *cov_evlog_append(const char *path, cov_error *e)
+{
+    return open_mode(path, "a", e);
+}
+
+int cov_evlog_sync(cov_evlog *l, cov_error *e)
+{
+    if (fflush(l->log->f) != 0 || fsync(fileno(l->log->f)) != 0) {
+        cov_error_storage(e, "%s: write failed: %s", l->path, strerror(errno));
+        return -1;
+    }
+    return 0;
 }
 
 int cov_evlog_write(cov_evlog *l, const char *channel, int64_t utime, const void *data,

@@ -22,7 +22,7 @@ static int exists(const char *p)
 int cov_out_move_aside(const char *dir, char *aside, size_t size, cov_error *e)
 {
     static const char *const files[] = {"log.lcm", "eval.lcm", "theta.ckpt", "summary.txt",
-                                        "run.ini", "run.id", "target.txt"};
+                                        "run.ini", "run.id", "target.txt", "episodes.lcm"};
     const int nfiles = (int)(sizeof files / sizeof files[0]);
     char stamp[32];
     time_t now = time(NULL);

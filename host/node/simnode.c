@@ -8,6 +8,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "cov/evlog.h"
 #include "cov/node.h"
 #include "cov/seal.h"
 #include "cov/wire.h"
@@ -139,6 +140,17 @@ static int publish_sink(void *ctx, const char *channel, int64_t utime, const voi
     return 0;
 }
 
+/* An episode summary: into the journal first (when there is one), then
+ * onto the network. */
+static int episode_sink(void *ctx, const char *channel, int64_t utime, const void *data,
+                        int len, cov_error *e)
+{
+    cov_simnode *S = ctx;
+    if (S->journal && cov_evlog_write(S->journal, channel, utime, data, len, e))
+        return -1;
+    return publish_sink(&S->node, channel, utime, data, len, e);
+}
+
 static int all_have(const cov_simnode *S)
 {
     for (int i = 0; i < S->n; i++)
@@ -183,8 +195,16 @@ static void advance(cov_simnode *S)
     const cov_world *w = E->w;
     cov_episode_info info;
     cov_episodes_end(E, &info);
-    cov_sink sink = {publish_sink, &S->node, S->node.run};
+    cov_sink sink = {episode_sink, S, S->node.run};
     if (cov_emit_episode(&sink, c, w, &info, S->seq_episode++, &e)) {
+        fail(S, 1, "covsim: %s\n", e.msg);
+        return;
+    }
+    /* durable before drone 0 can write the checkpoint of this boundary (it
+     * does on the next episode's first state, sent below) */
+    const int every = S->o->checkpoint_every;
+    if (S->journal && ((every > 0 && E->ep % every == 0) || E->ep == c->episodes) &&
+        cov_evlog_sync(S->journal, &e)) {
         fail(S, 1, "covsim: %s\n", e.msg);
         return;
     }
@@ -468,6 +488,8 @@ int cov_simnode_init(cov_simnode *S, const cov_config *c, const cov_node_opts *o
     S->digest_size = cov_wire_digest_size(S->n);
     if (cov_episodes_init(&S->E, c, e))
         return -1;
+    if (o->journal && !(S->journal = cov_evlog_append(o->journal, e)))
+        return -1;
     if (o->resume) {
         /* the streams and the count of the checkpoint's run */
         cov_agent *a = calloc(1, sizeof *a);
@@ -507,6 +529,10 @@ int cov_simnode_init(cov_simnode *S, const cov_config *c, const cov_node_opts *o
 
 void cov_simnode_fini(cov_simnode *S)
 {
+    cov_error e;
+    if (S->journal && cov_evlog_close(S->journal, &e))
+        fprintf(stderr, "covsim: %s\n", e.msg);
+    S->journal = NULL;
     cov_node_fini(&S->node);
     cov_episodes_fini(&S->E);
 }

@@ -9,7 +9,9 @@
  *   pil.c         processor in the loop: the firmware, the bridge's
  *                 options, the target's figures
  *   supervisor.c  the children: started, watched, restarted, stopped
- *   summary.c     DIR/summary.txt from the run's log */
+ *   summary.c     DIR/summary.txt from the run's log
+ *   journal.c     DIR/episodes.lcm, the simulator's journal of the episode
+ *                 summaries: what a resumed run publishes again */
 #ifndef COVRUN_H
 #define COVRUN_H
 
@@ -54,6 +56,8 @@ typedef struct covrun {
     char log[COV_PATH_MAX + 32];        /* the recorder's current segment */
     char ckpt[COV_PATH_MAX + 16], sum[COV_PATH_MAX + 16];
     char runini[COV_PATH_MAX + 16], runidf[COV_PATH_MAX + 16];
+    char journal[COV_PATH_MAX + 16];    /* DIR/episodes.lcm */
+    int resume_done;                    /* --resume: the checkpoint's episodes done */
     char target_txt[COV_PATH_MAX + 32]; /* --pil: the bridge's figures */
     char fwbuf[COV_PATH_MAX + 16];
     char url[COV_PATH_MAX];             /* the run's LCM URL */
@@ -135,6 +139,11 @@ int covrun_supervise(covrun *r);
 /* Stops the recorder after what is in flight; rc, or 1 if the recorder
  * died or did not stop cleanly at the end. */
 int covrun_stop_recorder(covrun *r, int rc);
+
+/* journal.c: a resumed run's missing episode summaries (those before the
+ * checkpoint that no earlier segment holds) published again from the
+ * journal, once the recorder listens. 0, or -1 (said). */
+int covrun_republish(covrun *r);
 
 /* summary.c: DIR/summary.txt and its copy on stdout. rc, or 1 if the log
  * cannot be read or the summary cannot be written. */

@@ -112,6 +112,10 @@ int covrun_start_nodes(covrun *r)
         sargv[k++] = bin_sim;
         sargv[k++] = "run";
         k = common_args(r, sargv, k);
+        sargv[k++] = "--journal";
+        sargv[k++] = r->journal;
+        sargv[k++] = "--checkpoint-every";
+        sargv[k++] = r->o.every;
         if (r->o.resume) {
             sargv[k++] = "--resume";
             sargv[k++] = r->ckpt;

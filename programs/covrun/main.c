@@ -3,6 +3,7 @@
  * drone on this host; stops every child cleanly on Ctrl-C or when any
  * child fails; writes DIR/log.lcm (the full traffic), DIR/theta.ckpt and
  * DIR/summary.txt. The rooms: covrun.h. */
+#include <signal.h>
 #include <stdio.h>
 #include <string.h>
 
@@ -69,6 +70,10 @@ int main(int argc, char **argv)
     if ((st = covrun_run_id(r)) != 0) {
         covrun_stop_children(0, covrun_children.n, SIGINT);
         return st;
+    }
+    if (covrun_republish(r)) {
+        covrun_stop_children(0, covrun_children.n, SIGINT);
+        return COV_EXIT_FAILED;
     }
     if ((st = covrun_start_nodes(r)) != 0)
         return st;

@@ -100,6 +100,7 @@ static int check_resume(covrun *r)
         fprintf(stderr, "covrun: --resume %s: %s\n", resume, e.msg);
         return cov_exit_of(&e);
     }
+    r->resume_done = st.episodes_done;
     if (st.episodes_done >= c->episodes) {
         fprintf(stderr, "covrun: --resume %s: already %d episodes trained; "
                 "experiment.episodes is %d (raise it with --episodes)\n", resume,
@@ -132,6 +133,7 @@ int covrun_prepare_dir(covrun *r)
     snprintf(r->sum, sizeof r->sum, "%s/summary.txt", out);
     snprintf(r->runini, sizeof r->runini, "%s/run.ini", out);
     snprintf(r->runidf, sizeof r->runidf, "%s/run.id", out);
+    snprintf(r->journal, sizeof r->journal, "%s/episodes.lcm", out);
     r->lock = -1;
     r->segments = 1;
     if (r->o.resume) {

@@ -8,6 +8,12 @@
  *   covlogcmp --count A.lcm prints the events per channel, how many of the
  *                           project's summaries fail to decode, and whether
  *                           the run message is valid, invalid or missing
+ *   --segments              a run folder's log.lcm is read with its later
+ *                           segments (log.1.lcm, log.2.lcm ...: a recorder
+ *                           restarted, a run resumed), each file on its own
+ *                           (a torn last event stays in its file); --count
+ *                           then also prints how many distinct episode
+ *                           summaries there are and how many repeats
  *   --garbage-ok            skip summaries (and run messages) that do not
  *                           decode or come from a stranger (a fuzzing test
  *                           publishes such), instead of failing
@@ -33,6 +39,7 @@
 
 typedef struct msgs {
     int n, cap;
+    int repeats;             /* duplicates seen (and dropped) */
     long long *seq;
     unsigned char **data;
     int *len;
@@ -46,6 +53,7 @@ static void add(msgs *m, long long seq, const void *data, int len)
                 fprintf(stderr, "covlogcmp: two different messages with seq %lld\n", seq);
                 exit(1);
             }
+            m->repeats++;
             return; /* a duplicate */
         }
     if (m->n == m->cap) {
@@ -241,7 +249,7 @@ static void sort_msgs(msgs *m)
     for (int i = 0; i < m->n; i++)
         idx[i] = &m->seq[i];
     qsort(idx, (size_t)m->n, sizeof *idx, by_seq);
-    msgs s = {m->n, m->n, malloc((size_t)m->n * sizeof(long long)),
+    msgs s = {m->n, m->n, m->repeats, malloc((size_t)m->n * sizeof(long long)),
               malloc((size_t)m->n * sizeof(unsigned char *)), malloc((size_t)m->n * sizeof(int))};
     for (int i = 0; i < m->n; i++) {
         int k = (int)(idx[i] - m->seq);
@@ -276,7 +284,33 @@ static int compare(const char *what, msgs *a, msgs *b)
     return 0;
 }
 
-enum { OPT_COUNT = 1, OPT_GARBAGE_OK };
+enum { OPT_COUNT = 1, OPT_GARBAGE_OK, OPT_SEGMENTS };
+
+static int segments;
+
+/* read_log of path and, with --segments and a path ending in log.lcm, of
+ * every later segment beside it */
+static int read_run(const char *path, msgs *ep, msgs *ev, run_msg *run, int count)
+{
+    int bad = read_log(path, ep, ev, run, count);
+    size_t len = strlen(path);
+    if (!segments || len < 7 || strcmp(path + len - 7, "log.lcm") ||
+        (len > 7 && path[len - 8] != '/'))
+        return bad;
+    char *seg = malloc(len + 32);
+    for (int k = 1;; k++) {
+        snprintf(seg, len + 32, "%.*slog.%d.lcm", (int)(len - 7), path, k);
+        FILE *f = fopen(seg, "rb");
+        if (!f)
+            break;
+        fclose(f);
+        bad += read_log(seg, ep, ev, run, count);
+    }
+    free(seg);
+    if (count)
+        printf("COV_EPISODE_distinct: %d\nCOV_EPISODE_repeated: %d\n", ep->n, ep->repeats);
+    return bad;
+}
 
 static const cov_cli_opt opts[] = {
     {"count", COV_CLI_FLAG, OPT_COUNT, NULL,
@@ -284,12 +318,16 @@ static const cov_cli_opt opts[] = {
      "message is valid"},
     {"garbage-ok", COV_CLI_FLAG, OPT_GARBAGE_OK, NULL,
      "skip summaries and run messages that do not decode or\ncome from a stranger"},
+    {"segments", COV_CLI_FLAG, OPT_SEGMENTS, NULL,
+     "a run folder's log.lcm with its later segments\n(log.1.lcm ...), each read on its own; "
+     "--count then\nalso prints the distinct and repeated episode summaries"},
     {0},
 };
 
 static const cov_cli_spec spec = {
     .prog = "covlogcmp",
-    .synopsis = "covlogcmp [--garbage-ok] A.lcm B.lcm | covlogcmp --count A.lcm",
+    .synopsis = "covlogcmp [--garbage-ok] [--segments] A.lcm B.lcm |\n"
+                "       covlogcmp --count [--segments] A.lcm",
     .about = "Test helper: compares the learning results two LCM logs recorded (their\n"
              "COV_RUN, COV_EPISODE and COV_EVAL messages, the run ids set to 0).\n",
     .opts = opts,
@@ -320,13 +358,16 @@ int main(int argc, char **argv)
         case OPT_GARBAGE_OK:
             garbage_ok = 1;
             break;
+        case OPT_SEGMENTS:
+            segments = 1;
+            break;
         }
     }
     if (count && npath == 1)
-        return read_log(path[0], &ea, &va, &ra, 1) ? 1 : 0;
+        return read_run(path[0], &ea, &va, &ra, 1) ? 1 : 0;
     if (count || npath != 2)
         return cov_cli_usage_error(&cli, count ? "--count reads one log" : "two logs are compared");
-    int bad = read_log(path[0], &ea, &va, &ra, 0) + read_log(path[1], &eb, &vb, &rb, 0);
+    int bad = read_run(path[0], &ea, &va, &ra, 0) + read_run(path[1], &eb, &vb, &rb, 0);
     if (bad) {
         fprintf(stderr, "covlogcmp: %d summaries do not decode\n", bad);
         return 1;

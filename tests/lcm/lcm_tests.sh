@@ -3,6 +3,7 @@
 # ctest inside a private network namespace (netns.sh):
 #   lcm_tests.sh CASE BIN_DIR SOURCE_DIR
 # CASE: equal | improved | oracle | loss | fuzz | inject | missing | silent | childdies | sigint |
+#       resume_int | resume_kill | powerloss |
 #       tworuns | covrunkilled | buses | replay | malformed | covlog_invalid | java | ...
 set -u
 CASE=$1; BIN=$2; SRC=$3
@@ -178,6 +179,61 @@ resume_int|resume_kill)
     a=$(grep "^$k" "$W/ref/summary.txt"); b=$(grep "^$k" "$W/mp/summary.txt")
     [ "$a" = "$b" ] || fail "summary: '$a' against '$b'"
   done
+  ;;
+powerloss)
+  # Power loss: covrun and every child stopped at once (SIGSTOP), then
+  # killed (SIGKILL), a checkpoint every episode, at three moments (once
+  # the simulator's journal, DIR/episodes.lcm, holds 30, 65 and 90
+  # episodes), each followed by covrun --resume DIR. At the second the
+  # recorder has been stopped since episode 60 (descheduled, behind: what
+  # was sent to it meanwhile dies with it), so the checkpoint passes
+  # episodes the log lacks. Those are published again from the journal:
+  # the log holds every episode summary, once (a repeat only where a cut
+  # came between an episode's summary and the checkpoint after it: at most
+  # one a cut), the summary lacks none, theta and the log equal covtrain's.
+  P="--episodes 120 --set change.episode=60 --set world.max_steps=100"
+  "$BIN/covtrain" "$CFG" $P --out "$W/ref" --quiet >/dev/null || fail "covtrain"
+  "$BIN/covrun" "$CFG" $P --out "$W/mp" --checkpoint-every 1 --quiet >"$W/out0.txt" 2>&1 &
+  RUN=$!; BG="$BG $RUN"
+  EPB=187  # bytes of one episode's event in the journal (about)
+  journal_past() { [ "$(cat "$W/mp/episodes.lcm" 2>/dev/null | wc -c)" -gt "$1" ]; }
+  for k in 1 2 3; do
+    at=$((30 * k))
+    if [ $k = 2 ]; then
+      wait_for -p $RUN "the journal past 60 episodes" journal_past $((60 * EPB)) \
+        || { cat "$W/out1.txt"; fail "the run did not get to episode 60"; }
+      kill -STOP "$(pgrep -P $RUN -f "[c]ovlog")" || fail "no recorder to stop"
+      at=65
+    fi
+    wait_for -p $RUN "the journal past $at episodes" journal_past $((at * EPB)) \
+      || { cat "$W/out$((k - 1)).txt"; fail "the run did not get to cut $k"; }
+    # covrun first (it must not see a child go), the children killed before
+    # it: a stopped child outliving it would be an orphaned process group's
+    # and be continued by the kernel (SIGCONT), as no power loss does
+    kids=$(pgrep -P $RUN | tr '\n' ' ')
+    pids="$RUN $kids"
+    # shellcheck disable=SC2086  # pids holds several
+    kill -STOP $pids 2>/dev/null
+    # shellcheck disable=SC2086
+    kill -KILL $kids $RUN 2>/dev/null
+    wait $RUN 2>/dev/null
+    # shellcheck disable=SC2086
+    wait_for "the processes of cut $k to end" none_alive $pids || fail "processes left after cut $k"
+    [ -s "$W/mp/theta.ckpt" ] || fail "no checkpoint at cut $k"
+    "$BIN/covrun" --resume "$W/mp" --checkpoint-every 1 --quiet >"$W/out$k.txt" 2>&1 &
+    RUN=$!; BG="$BG $RUN"
+  done
+  wait $RUN || { cat "$W/out3.txt"; fail "the last covrun --resume"; }
+  grep -q "log lacks" "$W/out3.txt" && { cat "$W/out3.txt"; fail "the resumed run's log lacks episodes"; }
+  grep -q "^episodes: 120$" "$W/mp/summary.txt" || { cat "$W/mp/summary.txt"; fail "the summary does not count 120 episodes"; }
+  grep -q "^log_missing_episodes" "$W/mp/summary.txt" && fail "the summary lists missing episodes"
+  cmp "$W/ref/theta.ckpt" "$W/mp/theta.ckpt" || fail "the resumed run's theta differs from covtrain's"
+  "$TBIN/covlogcmp" --segments "$W/ref/log.lcm" "$W/mp/log.lcm" || fail "the log's segments differ from covtrain's log"
+  "$TBIN/covlogcmp" --count --segments "$W/mp/log.lcm" >"$W/count.txt" || fail "a segment is unreadable"
+  grep -q "^COV_EPISODE_distinct: 120$" "$W/count.txt" || { cat "$W/count.txt"; fail "not every episode summary is in the log"; }
+  rep=$(sed -n 's/^COV_EPISODE_repeated: //p' "$W/count.txt")
+  [ "${rep:-9}" -le 3 ] || fail "$rep episode summaries repeated (at most one a cut)"
+  grep "published again" "$W/out2.txt" || { cat "$W/out2.txt" "$W/count.txt"; fail "nothing published again after the cut with the recorder behind (the test proves nothing)"; }
   ;;
 replaylive)
   # an lcm-logplayer replay of another run's log on the same network, during

@@ -12,9 +12,14 @@
 typedef struct cov_evlog cov_evlog;
 /* Opens path for writing; NULL with e set on failure. */
 cov_evlog *cov_evlog_open(const char *path, cov_error *e);
+/* Opens path for appending (created if need be): a log several processes
+ * write one after the other; NULL with e set on failure. */
+cov_evlog *cov_evlog_append(const char *path, cov_error *e);
 /* Appends one event (flushed, so a crash leaves a valid log prefix). */
 int cov_evlog_write(cov_evlog *l, const char *channel, int64_t utime, const void *data,
                     int len, cov_error *e);
+/* What was written so far made durable (fsync): it survives a power loss. */
+int cov_evlog_sync(cov_evlog *l, cov_error *e);
 int cov_evlog_close(cov_evlog *l, cov_error *e);
 
 /* ---- what a log may hold ----

@@ -56,10 +56,16 @@ typedef struct cov_node_opts {
     /* the hot path's buses (cov_lcm_open_buses): COV_STATE and COV_ACTION
      * are published and subscribed there; NULL: on the main handle */
     lcm_t *state_bus, *action_bus;
+    /* simulator only: every episode summary is appended to this LCM log
+     * before it is published (covrun: DIR/episodes.lcm), made durable at
+     * every checkpoint_every-th boundary (drone 0's checkpoints), so that no
+     * checkpoint passes an episode the run's files lack: covrun --resume
+     * publishes again what the recorder's log lacks */
+    const char *journal;
     /* agent only */
     int id;
     const char *ckpt;        /* drone writes its checkpoint here (NULL: none) */
-    int checkpoint_every;
+    int checkpoint_every;    /* (the simulator: when its journal is made durable) */
 } cov_node_opts;
 
 void cov_node_default_opts(cov_node_opts *o);
@@ -215,6 +221,7 @@ typedef struct cov_simnode {
     int recovered[COV_MAX_DRONES];
     unsigned char best[COV_MSG_STATE_MAX];
     int bestlen, best_ep, best_t;
+    struct cov_evlog *journal;   /* o->journal, open (NULL: none) */
 } cov_simnode;
 
 /* Sets up the worlds and oracles and subscribes. -1 with e set on bad input
