@@ -226,11 +226,11 @@ static int look_at_deaths(covrun *r, double now_s)
     return -1;
 }
 
-/* A recorder that is stopped falls behind: said while it lasts. */
-static void watch_recorder(int *was_stopped)
+/* 1 if process pid is stopped (SIGSTOP, a debugger) */
+static int is_stopped(pid_t pid)
 {
     char st[64], pathbuf[64];
-    snprintf(pathbuf, sizeof pathbuf, "/proc/%d/stat", (int)kids[0].pid);
+    snprintf(pathbuf, sizeof pathbuf, "/proc/%d/stat", (int)pid);
     FILE *f = fopen(pathbuf, "r");
     char state = '?';
     if (f && fgets(st, sizeof st, f)) {
@@ -240,7 +240,13 @@ static void watch_recorder(int *was_stopped)
     }
     if (f)
         fclose(f);
-    int stopped = state == 'T' || state == 't';
+    return state == 'T' || state == 't';
+}
+
+/* A recorder that is stopped falls behind: said while it lasts. */
+static void watch_recorder(int *was_stopped)
+{
+    int stopped = is_stopped(kids[0].pid);
     if (stopped && !*was_stopped)
         fprintf(stderr, "covrun: warning: the recorder is stopped: the log lacks what "
                 "is published meanwhile\n");
@@ -325,7 +331,8 @@ int covrun_stop_recorder(covrun *r, int rc)
     /* let the logger write what is in flight, then close it cleanly */
     pause_ms(200);
     const int was_alive = covrun_alive(&kids[0]);
-    covrun_stop_children(0, 1, SIGINT);
+    /* a stopped recorder cannot close its log: not waited for */
+    covrun_stop_children(0, 1, was_alive && is_stopped(kids[0].pid) ? SIGKILL : SIGINT);
     /* a recorder that died at the end (or does not stop cleanly) may have
      * lost what came last (the final theta): the run's error */
     const int clean = WIFEXITED(kids[0].status) && WEXITSTATUS(kids[0].status) == 0;

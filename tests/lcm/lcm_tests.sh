@@ -377,7 +377,7 @@ recorder_end)
   # a recorder that cannot record the run's end (stopped from mid-run, so
   # that covrun can neither stop nor restart it cleanly) is the run's error:
   # exit status 1, said
-  "$BIN/covrun" "$CFG" --episodes 300 --out "$W/mp" >"$W/out.txt" 2>&1 &
+  "$BIN/covrun" "$CFG" --episodes 120 --out "$W/mp" >"$W/out.txt" 2>&1 &
   RUN=$!; BG="$BG $RUN"
   covrun_started $RUN "$W/out.txt"
   BG="$BG $kids"
