@@ -68,11 +68,6 @@ static const cov_cli_spec spec = {
               "interrupted.\n",
 };
 
-static volatile sig_atomic_t stop_sig;
-static void on_signal(int sig)
-{
-    stop_sig = sig;
-}
 
 /* Bytes waiting for the serial line. The line is slower than LCM: the
  * bridge never blocks on it (a blocked bridge stops reading the firmware,
@@ -557,12 +552,7 @@ int main(int argc, char **argv)
         rmdir(dir);
         return 1;
     }
-    struct sigaction sg;
-    memset(&sg, 0, sizeof sg);
-    sg.sa_handler = on_signal;
-    sigemptyset(&sg.sa_mask);
-    sigaction(SIGINT, &sg, NULL);
-    sigaction(SIGTERM, &sg, NULL);
+    cov_node_install_signals();
     signal(SIGPIPE, SIG_IGN);
 
     char chardev[sizeof sa.sun_path + 64];
@@ -584,6 +574,7 @@ int main(int argc, char **argv)
         _exit(127);
     }
     int rc = 1, qstatus = 0, qdone = 0;
+    int uart_closed = 0; /* the firmware's end of the UART closed: QEMU ended */
     bridge B;
     memset(&B, 0, sizeof B);
     B.fd = -1;
@@ -613,7 +604,7 @@ int main(int argc, char **argv)
     int64_t t0 = cov_now_us();
     {   /* QEMU connects to the socket */
         struct pollfd p = {ls, POLLIN, 0};
-        while (!stop_sig) {
+        while (!cov_node_stop) {
             int r = poll(&p, 1, 50);
             if (r > 0) {
                 B.fd = accept4(ls, NULL, NULL, SOCK_CLOEXEC | SOCK_NONBLOCK);
@@ -658,7 +649,7 @@ int main(int argc, char **argv)
     uint8_t brec[COV_PILBOOT_SIZE];
     cov_pilboot_encode(&boot, brec);
     int64_t last_boot = 0;
-    while (!ready && !stop_sig && !B.failed) {
+    while (!ready && !cov_node_stop && !B.failed) {
         int64_t now = cov_now_us();
         if (now - last_boot > 200000) {
             to_target(&B, COV_CH_BOOT, brec, (int)sizeof brec);
@@ -682,6 +673,7 @@ int main(int argc, char **argv)
             continue;
         if (n <= 0) {
             fprintf(stderr, "%s: the firmware closed the UART while booting\n", name);
+            uart_closed = 1;
             goto out;
         }
         for (ssize_t k = 0; k < n; k++) {
@@ -743,7 +735,7 @@ int main(int argc, char **argv)
     for (int q = 0; q < THETA_SEEN; q++)
         theta_seen[q] = -1;
     char last_hb_status[COV_MSG_STATUS_MAX] = "";
-    while (!stop_sig && !B.failed) {
+    while (!cov_node_stop && !B.failed) {
         struct pollfd p[4] = {{B.fd, (short)(POLLIN | (B.qlen ? POLLOUT : 0)), 0}};
         for (int k = 0; k < nh; k++) {
             p[1 + k].fd = lcm_get_fileno(hs[k]);
@@ -768,8 +760,10 @@ int main(int argc, char **argv)
             n = read(B.fd, buf, sizeof buf);
             if (n < 0 && (errno == EAGAIN || errno == EINTR))
                 continue;
-            if (n <= 0)
+            if (n <= 0) {
+                uart_closed = 1;
                 break; /* the firmware exited */
+            }
         }
         for (ssize_t k = 0; k < n; k++) {
             maybe_corrupt_in(&B, &buf[k]);
@@ -864,13 +858,15 @@ int main(int argc, char **argv)
             }
         }
     }
-    if (stop_sig) {
+    if (cov_node_stop) {
         rc = 130;
         goto out;
     }
     /* the firmware's exit status is the drone's */
     if (waitpid(qpid, &qstatus, 0) == qpid)
         qdone = 1;
+    if (qdone && WIFSIGNALED(qstatus))
+        goto out; /* the drone's death (below) */
     rc = qdone && WIFEXITED(qstatus) ? WEXITSTATUS(qstatus) : 1;
     if (rc != 0)
         fprintf(stderr, "%s: the firmware ended with status %d\n", name, rc);
@@ -890,6 +886,23 @@ int main(int argc, char **argv)
         fprintf(stderr, "%s: the firmware ended without its figures\n", name);
     }
 out:
+    /* the UART closed: QEMU is ending (its files close just before it
+     * becomes a zombie) */
+    for (int ms = 0; !qdone && qpid > 0 && uart_closed && ms < 2000; ms += 10) {
+        if (waitpid(qpid, &qstatus, WNOHANG) == qpid)
+            qdone = 1;
+        else
+            usleep(10000);
+    }
+    /* QEMU killed by a signal (not ours: we stop it only below) is the
+     * drone's death, as a flight computer losing power: the bridge dies of
+     * the same signal once its files are cleaned up, so that covrun
+     * restarts it as it restarts any drone killed (--max-restarts) and the
+     * new firmware rejoins with a peer's learning state */
+    const int lost = qdone && WIFSIGNALED(qstatus) && !cov_node_stop ? WTERMSIG(qstatus) : 0;
+    if (lost)
+        fprintf(stderr, "%s: QEMU was killed by signal %d: the drone is down (it dies with "
+                "it, to be restarted)\n", name, lost);
     /* a firmware that refused to boot ends by itself: give it a moment */
     for (int ms = 0; !qdone && qpid > 0 && rc == 2 && ms < 2000; ms += 10) {
         if (waitpid(qpid, &qstatus, WNOHANG) == qpid)
@@ -917,5 +930,10 @@ out:
     free(B.tx);
     free(B.q);
     free(rxm);
+    if (lost) {
+        fflush(stderr);
+        signal(lost, SIG_DFL);
+        raise(lost);
+    }
     return rc;
 }
