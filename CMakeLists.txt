@@ -184,6 +184,9 @@ if(COV_PYTHON)
   add_subdirectory(host/capi)
 endif()
 add_subdirectory(programs)
+# cmake --install: the programs, libcovswarm_c.so, the patched liblcm and the
+# generated Python types too
+include(cmake/covswarm_install_host.cmake)
 add_subdirectory(bench)
 add_subdirectory(port/host)
 add_subdirectory(tests)

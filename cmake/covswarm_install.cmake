@@ -1,12 +1,14 @@
-# The portable cores (common, sim, agent) as a package another project links.
+# The portable cores (common, sim, agent) and the protocol core (proto) as a
+# package another project links.
 #
 #   cmake --install BUILD --prefix P   installs
 #     P/include/cov/*.h                the cores' headers and the generated
 #                                      cov_config.h (this build's maxima)
-#     P/lib/libcov_sim.a, libcov_agent.a
+#     P/lib/libcov_common.a, libcov_sim.a, libcov_agent.a, libcov_proto.a
 #     P/lib/cmake/covswarm/            covswarmConfig.cmake (+ Version, Targets):
 #                                      find_package(covswarm) gives covswarm::agent,
-#                                      covswarm::sim and covswarm::common
+#                                      covswarm::sim, covswarm::proto and
+#                                      covswarm::common, one COMPONENT each
 #     P/lib/pkgconfig/covswarm.pc      pkg-config --cflags --libs covswarm
 #
 # A project that takes the sources instead (add_subdirectory with
@@ -18,17 +20,19 @@ include(CMakePackageConfigHelpers)
 add_library(covswarm::common ALIAS cov_common)
 add_library(covswarm::sim ALIAS cov_sim)
 add_library(covswarm::agent ALIAS cov_agent)
+add_library(covswarm::proto ALIAS cov_proto)
 set_target_properties(cov_common PROPERTIES EXPORT_NAME common)
 set_target_properties(cov_sim PROPERTIES EXPORT_NAME sim)
 set_target_properties(cov_agent PROPERTIES EXPORT_NAME agent)
+set_target_properties(cov_proto PROPERTIES EXPORT_NAME proto)
 
 set(COV_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/covswarm)
-install(TARGETS cov_common cov_sim cov_agent EXPORT covswarmTargets
+install(TARGETS cov_common cov_sim cov_agent cov_proto EXPORT covswarmTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
         INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 # every public header of the cores (their include/ folders; the core/
 # folders' headers are private)
-install(DIRECTORY common/include/ sim/include/ agent/include/
+install(DIRECTORY common/include/ sim/include/ agent/include/ proto/include/
         DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} FILES_MATCHING PATTERN "*.h")
 install(FILES ${COV_GENERATED_DIR}/cov/cov_config.h DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/cov)
 install(EXPORT covswarmTargets NAMESPACE covswarm:: FILE covswarmTargets.cmake

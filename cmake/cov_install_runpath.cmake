@@ -1,0 +1,36 @@
+# Part of `cmake --install` (cmake/covswarm_install_host.cmake): rewrites the
+# run path of the installed copies of the programs and libcovswarm_c.so.
+# COV_RUNPATH_FILES: a list of FILE=DIR, FILE relative to the prefix, DIR the
+# folder of the libraries relative to FILE's ("." or "../lib"): the new run
+# path is $ORIGIN/DIR.
+foreach(entry IN LISTS COV_RUNPATH_FILES)
+  string(FIND "${entry}" "=" eq)
+  string(SUBSTRING "${entry}" 0 ${eq} rel)
+  math(EXPR eq "${eq} + 1")
+  string(SUBSTRING "${entry}" ${eq} -1 dir)
+  if(dir STREQUAL ".")
+    set(new "$ORIGIN")
+  else()
+    set(new "$ORIGIN/${dir}")
+  endif()
+  set(f "$ENV{DESTDIR}${CMAKE_INSTALL_PREFIX}/${rel}")
+  file(READ_ELF "${f}" RUNPATH old_runpath RPATH old_rpath CAPTURE_ERROR err)
+  if(err)
+    message(FATAL_ERROR "${f}: cannot read its ELF header: ${err}")
+  endif()
+  set(old "${old_runpath}")
+  if(NOT old)
+    set(old "${old_rpath}")
+  endif()
+  if(NOT old)
+    message(FATAL_ERROR "${f}: no run path to rewrite to ${new}")
+  endif()
+  string(LENGTH "${old}" n_old)
+  string(LENGTH "${new}" n_new)
+  if(n_new GREATER n_old)
+    message(FATAL_ERROR "${f}: its run path ${old} is shorter than ${new}: "
+                        "cannot rewrite it (a longer COV_LCM_PREFIX would do)")
+  endif()
+  file(RPATH_CHANGE FILE "${f}" OLD_RPATH "${old}" NEW_RPATH "${new}")
+  message(STATUS "Run path: ${f}: ${new}")
+endforeach()
