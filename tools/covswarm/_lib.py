@@ -1,8 +1,10 @@
 """ctypes binding of libcovswarm_c.so (host/capi/include/cov/capi.h).
 
 The library is found as $COVSWARM_LIB (a file), else
-$COV_BUILD_DIR/lib/libcovswarm_c.so, else <repo>/build/lib/libcovswarm_c.so
-(the build of scripts/setup.sh). Every function of the C API is declared
+$COV_BUILD_DIR/lib/libcovswarm_c.so, else in an installed prefix
+(cmake --install BUILD --prefix PREFIX): $COV_PREFIX/lib/libcovswarm_c.so,
+else <repo>/build/lib/libcovswarm_c.so (the build of scripts/setup.sh) if it
+is there, else the prefix whose bin/ holds the covtrain on $PATH. Every function of the C API is declared
 here with its argument types, so a wrong call is a Python TypeError, never
 a crash. The classes World and Agent own their C handles: close() frees a
 handle (once; a second close does nothing) and a finalizer frees it when the
@@ -15,6 +17,7 @@ checkpoint instead): copying its handle would free it twice.
 
 import ctypes as C
 import os
+import shutil
 import weakref
 from pathlib import Path
 
@@ -34,10 +37,40 @@ class ConfigError(CovError, ValueError):
     refused. The message is the C programs' (file, line, key)."""
 
 
+LIB_NAME = "libcovswarm_c.so"
+
+
+def prefix_library(prefix):
+    """libcovswarm_c.so in an installed prefix: PREFIX/lib, lib64 or a
+    multiarch lib/<triplet> (GNUInstallDirs' CMAKE_INSTALL_LIBDIR)."""
+    prefix = Path(prefix)
+    for d in ("lib", "lib64"):
+        if (prefix / d / LIB_NAME).is_file():
+            return prefix / d / LIB_NAME
+    found = sorted(prefix.glob(f"lib/*/{LIB_NAME}"))
+    return found[0] if found else prefix / "lib" / LIB_NAME
+
+
+def path_prefix():
+    """The installed prefix of the covtrain on $PATH (PREFIX/bin/covtrain
+    beside PREFIX/lib/libcovswarm_c.so), else None."""
+    exe = shutil.which("covtrain")
+    if not exe:
+        return None
+    prefix = Path(exe).resolve().parent.parent
+    return prefix if prefix_library(prefix).is_file() else None
+
+
 def library_path():
     p = os.environ.get("COVSWARM_LIB")
     if p:
         return Path(p)
+    if os.environ.get("COV_BUILD_DIR") is None:
+        if os.environ.get("COV_PREFIX"):
+            return prefix_library(os.environ["COV_PREFIX"])
+        own = REPO / "build" / "lib" / LIB_NAME
+        if not own.is_file() and path_prefix() is not None:
+            return prefix_library(path_prefix())
     build = Path(os.environ.get("COV_BUILD_DIR", REPO / "build"))
     return build / "lib" / "libcovswarm_c.so"
 
@@ -137,8 +170,9 @@ def lib():
     path = library_path()
     if not path.is_file():
         raise CovError(f"{path}: no libcovswarm_c.so: build it first (cmake --build build "
-                       f"--target covswarm_c), or point COV_BUILD_DIR at the build folder "
-                       f"or COVSWARM_LIB at the library")
+                       f"--target covswarm_c), or point COV_BUILD_DIR at the build folder, "
+                       f"COV_PREFIX at an installed prefix (cmake --install BUILD --prefix "
+                       f"PREFIX) or COVSWARM_LIB at the library")
     L = C.CDLL(str(path))
     for name, (res, args) in _SIGS.items():
         f = getattr(L, name)

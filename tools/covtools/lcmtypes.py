@@ -5,11 +5,16 @@ Generated code is never committed: CMake writes it to <build>/python/cov/
 
   1. $COV_LCMTYPES_PY   a folder holding cov/episode_t.py
   2. $COV_BUILD_DIR/python
-  3. <repo>/build/python, <repo> being the checkout this package lives in
+  3. $COV_PREFIX/share/covswarm/python, an installed prefix (cmake --install
+     BUILD --prefix PREFIX installs them there)
+  4. <repo>/build/python, <repo> being the checkout this package lives in,
+     if it is there, else the installed prefix whose bin/ holds the
+     covtrain on $PATH
 """
 
 import importlib
 import os
+import shutil
 import sys
 from pathlib import Path
 
@@ -20,14 +25,31 @@ REPO = Path(__file__).resolve().parents[2]
 _types = None
 
 
+PREFIX_PYTHON = Path("share") / "covswarm" / "python"  # cmake/covswarm_install_host.cmake
+
+
+def path_prefix():
+    """The installed prefix of the covtrain on $PATH (PREFIX/bin/covtrain
+    beside PREFIX/share/covswarm/python), else None."""
+    exe = shutil.which("covtrain")
+    if not exe:
+        return None
+    prefix = Path(exe).resolve().parent.parent
+    return prefix if (prefix / PREFIX_PYTHON / "cov").is_dir() else None
+
+
 def candidates():
     out = []
     if os.environ.get("COV_LCMTYPES_PY"):
         out.append(Path(os.environ["COV_LCMTYPES_PY"]))
     elif os.environ.get("COV_BUILD_DIR"):
         out.append(Path(os.environ["COV_BUILD_DIR"]) / "python")
+    elif os.environ.get("COV_PREFIX"):
+        out.append(Path(os.environ["COV_PREFIX"]) / PREFIX_PYTHON)
     else:
         out.append(REPO / "build" / "python")
+        if not (out[0] / "cov").is_dir() and path_prefix() is not None:
+            out.append(path_prefix() / PREFIX_PYTHON)
     return out
 
 
@@ -44,8 +66,8 @@ def load():
         where = ", ".join(str(d) for d in tried)
         raise BadInput(
             f"cannot find the generated LCM Python types (cov/episode_t.py) in {where}: "
-            "build them (ninja -C build cov_lcmtypes_py) or set COV_BUILD_DIR=<build dir> "
-            "or COV_LCMTYPES_PY=<folder holding cov/>")
+            "build them (ninja -C build cov_lcmtypes_py) or set COV_BUILD_DIR=<build dir>, "
+            "COV_PREFIX=<installed prefix> or COV_LCMTYPES_PY=<folder holding cov/>")
     path = str(d)
     if path not in sys.path:
         sys.path.insert(0, path)

@@ -45,6 +45,7 @@ import itertools
 import json
 import os
 import re
+import shutil
 import signal
 import socket
 import subprocess
@@ -87,7 +88,8 @@ def parse(argv):
                          "differs from the ones the sweep was started with")
     ap.add_argument("--covtrain", default=None, metavar="PATH",
                     help="the covtrain to run (default $COV_BUILD_DIR/bin/covtrain, else "
-                         "build/bin/covtrain of the repository)")
+                         "$COV_PREFIX/bin/covtrain of an installed prefix, else "
+                         "build/bin/covtrain of the repository, else covtrain on $PATH)")
     ap.add_argument("--dask", default=None, metavar="ADDRESS",
                     help="run on a Dask cluster: its scheduler's address (tcp://HOST:8786) "
                          "or scheduler file")
@@ -138,10 +140,15 @@ def find_covtrain(given):
         p = Path(given)
     elif os.environ.get("COV_BUILD_DIR"):
         p = Path(os.environ["COV_BUILD_DIR"]) / "bin" / "covtrain"
+    elif os.environ.get("COV_PREFIX"):  # an installed prefix
+        p = Path(os.environ["COV_PREFIX"]) / "bin" / "covtrain"
     else:
         p = Path(__file__).resolve().parents[2] / "build" / "bin" / "covtrain"
+        if not p.is_file() and shutil.which("covtrain"):  # an installed prefix on $PATH
+            p = Path(shutil.which("covtrain"))
     if not (p.is_file() and os.access(p, os.X_OK)):
-        raise BadInput(f"{p}: no covtrain there (build it, or give --covtrain / COV_BUILD_DIR)")
+        raise BadInput(f"{p}: no covtrain there (build it, or give --covtrain / COV_BUILD_DIR / "
+                       "COV_PREFIX)")
     return p.resolve()
 
 
