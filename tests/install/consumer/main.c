@@ -8,6 +8,8 @@
 #include "cov/agent.h"
 #include "cov/team.h"
 #include "cov/cov_config.h"
+#include "cov/dronecore.h" /* the protocol core's headers are installed too */
+#include "cov/msgs.h"
 #include "cov/sim.h"
 
 static int fail(const char *what)
