@@ -19,7 +19,8 @@ def inside(p, d):
     return Path(p).resolve().is_relative_to(d)
 
 
-assert inside(covswarm.__file__, site), f"covswarm imported from {covswarm.__file__}, not {site}"
+for mod in (covswarm, lcmtypes):
+    assert inside(mod.__file__, site), f"{mod.__name__} imported from {mod.__file__}, not {site}"
 lib = covswarm.library_path()
 assert inside(lib, prefix), f"libcovswarm_c.so from {lib}, not {prefix}"
 episode_t, _ = lcmtypes.load()
