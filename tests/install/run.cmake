@@ -13,7 +13,8 @@
 # build's covtrain's. CAPI: libcovswarm_c.so and the generated Python types
 # are installed too. PYTHON (an interpreter with the tools' dependencies):
 # tools/ is installed with pip into WORK/site and the environment steps
-# against the moved prefix, COV_BUILD_DIR unset (tests/install/prefix.py).
+# against the moved prefix, COV_BUILD_DIR unset (tests/install/prefix.py;
+# not in a sanitizer build).
 # CFLAGS and LDFLAGS are the build's (a sanitizer build's objects need the
 # sanitizer at the consumer's link too).
 foreach(v BUILD SOURCE WORK CC)
@@ -162,6 +163,11 @@ if(NOT CAPI OR NOT PYTHON)
   if(CAPI)
     message(STATUS "no Python for the tools (COV_TEST_PYTHON): the Python part is skipped")
   endif()
+  return()
+endif()
+if("${CFLAGS} ${LDFLAGS}" MATCHES "-fsanitize")
+  # a sanitizer's libcovswarm_c.so cannot load into an interpreter without it
+  message(STATUS "a sanitizer build: the Python part is skipped")
   return()
 endif()
 
