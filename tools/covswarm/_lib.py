@@ -3,10 +3,10 @@
 The library is found as $COVSWARM_LIB (a file), else
 $COV_BUILD_DIR/lib/libcovswarm_c.so, else in an installed prefix
 (cmake --install BUILD --prefix PREFIX): $COV_PREFIX/lib/libcovswarm_c.so,
-else <repo>/build/lib/libcovswarm_c.so (the build of scripts/setup.sh) if it
-is there, else the prefix whose bin/ holds the covtrain on $PATH. Every function of the C API is declared
-here with its argument types, so a wrong call is a Python TypeError, never
-a crash. The classes World and Agent own their C handles: close() frees a
+else <repo>/build/lib/libcovswarm_c.so (the build of scripts/setup.sh) if
+it is there, else the prefix whose bin/ holds the covtrain on $PATH. Every
+function of the C API is declared here with its argument types, so a wrong
+call is a Python TypeError, never a crash. The classes World and Agent own their C handles: close() frees a
 handle (once; a second close does nothing) and a finalizer frees it when the
 object is collected. A World can be copied (copy.deepcopy) and pickled: the
 copy opens its own C world from the same configuration file and overrides
