@@ -244,11 +244,16 @@ def test_the_same_experiment_twice_is_refused(tmp_path):
 
 
 FAKE_COVTRAIN = """#!{python}
-# seed 1 finishes at once; any other seed runs until it is stopped
+# seed 1 finishes once seed 2 runs (its pid written: under load its start
+# can take seconds; at most 60 s); any other seed runs until it is stopped
 import os, sys, time
 out = sys.argv[sys.argv.index("--out") + 1]
 seed = int(sys.argv[sys.argv.index("--seed") + 1])
 if seed == 1:
+    other = os.path.join(os.path.dirname(out), "seed-02", "pid")
+    end = time.monotonic() + 60
+    while not os.path.exists(other) and time.monotonic() < end:
+        time.sleep(0.02)
     for f in ("log.lcm", "summary.txt", "theta.ckpt"):
         open(os.path.join(out, f), "w").write("x\\n")
     sys.exit(0)
