@@ -179,7 +179,10 @@ static void test_view_success_exact(void **state)
                 A0.theta[j][wb + IMP_W_UNC] = (cov_real)-1;
                 A0.theta[j][wb + IMP_W_OVL] = (cov_real)-2;
             }
-            const double win = (double)(cov_real)(p.success_reward - p.step_cost);
+            /* the success's value as the decision holds it: the graph's
+             * fixed point (2^-32), then the real type */
+            const double win = (double)(cov_real)(
+                nearbyint((p.success_reward - p.step_cost) * 4294967296.0) / 4294967296.0);
             int m = 0;
             for (int c = 0; c < nx * ny; c++)
                 m += (int)(W.foi.w[c >> 6] >> (c & 63) & 1u);
