@@ -63,7 +63,7 @@ for s in $SEEDS; do case "$s" in ''|*[!0-9]*) echo "scale: seed '$s': expected a
 spec() {
   case "$1" in
     two)     echo "2 16 16 5 30 2000 2000 200 100 0.95 0.2 3 $NF" ;;
-    three)   echo "3 7 7 4 30 2000 2000 100 100 0.9 0.5 0 $NF" ;;
+    three)   echo "3 7 7 4 30 2000 2000 100 100 0.95 0.2 3 $NF" ;;
     eight)   echo "8 32 32 4 45 ${COV_EPISODES8:-5000} 500 300 250 0.95 0.2 3 $NFB" ;;
     sixteen) echo "16 64 64 6 45 ${COV_EPISODES16:-1000} 500 400 250 0.95 0.2 3 $NFB" ;;
     *) echo "scale: unknown set '$1' (two, three, eight, sixteen)" >&2; return 2 ;;
