@@ -622,8 +622,9 @@ static void test_improved_graph_overflow_local(void **state)
 {
     (void)state;
     NEED_IMPROVED();
-    if (COV_MAX_DRONES < 6)
-        skip();
+#if COV_MAX_DRONES < 6
+    skip(); /* a build for smaller teams */
+#else
     uint32_t x = 777u;
     for (int trial = 0; trial < 6; trial++) {
         const int n = 5 + trial % 2;
@@ -663,10 +664,13 @@ static void test_improved_graph_overflow_local(void **state)
         /* the TD target's maximum is that local maximum's value */
         assert_true(cov_agent_qmax(&A0, 0, &s) == (cov_real)q);
     }
+#endif
 }
 
 static int is_stay(int n, int nx, int ny, int nz, const cov_state *s, cov_joint A)
 {
+    if (n < 1 || n > COV_MAX_DRONES)
+        return 0;
     uint8_t act[COV_MAX_DRONES];
     cov_joint_decode(n, A, act);
     cov_state t = *s;
