@@ -693,7 +693,7 @@ static void test_improved_ties_spread(void **state)
     p.cells = 0;
     assert_int_equal(test_agent_init(&A0, &p), COV_AGENT_OK);
     /* theta 0: every joint action ties (6^3 maximisers) */
-    cov_state s = st3((const int[]){1, 1, 1, 4, 4, 2, 1, 5, 3});
+    cov_state s = st3((const int[12]){1, 1, 1, 4, 4, 2, 1, 5, 3}); /* a 4th drone unused: 0, 0, 0 */
     int picked[216] = {0}, distinct = 0;
     for (int k = 0; k < 2000; k++) {
         cov_decision d;
