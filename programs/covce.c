@@ -28,7 +28,7 @@ static const cov_cli_spec spec = {
     .prog = "covce",
     .synopsis = "covce [--max-pivots N] [--bland-after N] < game",
     .about = "Reads one stage game on stdin: whitespace-separated numbers, first the\n"
-             "number of drones n (1.." COV_STR(COV_MAX_DRONES) "), then n*6^n payoffs: Q_0 for every joint\n"
+             "number of drones n (1.." COV_STR(COV_LP_MAX_DRONES) ": the LP's team), then n*6^n payoffs: Q_0 for every joint\n"
              "action, then Q_1, ... Joint action A = sum_i a_i 6^i (drone 0 fastest).\n"
              "Prints the utilitarian correlated equilibrium: the optimal welfare on the\n"
              "first line, then the 6^n probabilities P(A), one per line, in %.17g.\n",

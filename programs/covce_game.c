@@ -50,11 +50,11 @@ int covce_parse_game(char *text, size_t len, FILE *err, int *n_out, long *need_o
         errno = 0;
         if (ntok == 1) {
             long v = strtol(tok, &end, 10);
-            if (end != tok + tlen || errno || v < 1 || v > COV_MAX_DRONES) {
+            if (end != tok + tlen || errno || v < 1 || v > COV_LP_MAX_DRONES) {
                 fprintf(err,
                         "covce: stdin: token 1: expected the number of drones, an "
                         "integer from 1 to %d, got '%s'\n",
-                        COV_MAX_DRONES, shown(tok, tlen, show));
+                        COV_LP_MAX_DRONES, shown(tok, tlen, show));
                 goto bad;
             }
             n = (int)v;
