@@ -743,57 +743,8 @@ static int graph_ask(const cov_agent *a, const imp_local *L, const imp_ask *q, i
     return GRAPH_OK;
 }
 
-/* The same question by enumerating every joint action (the reference the
- * graph is tested against, and where the graph does not fit): the same
- * values, counts and keys. */
-static void enum_ask(const cov_agent *a, const imp_local *L, const imp_ask *q, int64_t *best,
-                     int64_t *aux, uint8_t act[])
-{
-    const int n = a->p.n;
-    const cov_joint nj = cov_joint_count(n);
-    int64_t bv = GRAPH_NEG, ba = 0;
-    cov_joint bj = 0;
-    for (cov_joint A = 0; A < nj; A++) {
-        uint8_t ac[COV_MAX_DRONES];
-        int sl[COV_MAX_DRONES];
-        act_of(n, A, ac);
-        slots_full(a, L, ac, sl);
-        int64_t v = q->obj == OBJ_F ? value_of(a, q->t, sl) : success_of(a, L, sl);
-        if (q->no_stay >= 0) {
-            /* the cluster's members all stay */
-            int stay = 1;
-            for (int i = 0; i < L->cl_n[q->no_stay] && stay; i++) {
-                const int d = L->cl_mem[q->no_stay][i];
-                stay = cov_same_pos(L->at[d][sl[d]], L->at[d][COV_NUM_ACTIONS]);
-            }
-            if (stay)
-                v = GRAPH_NEG;
-        }
-        if (v <= GRAPH_NEG)
-            continue;
-        int64_t k = 0;
-        if (q->perm)
-            for (int d = 0; d < n; d++)
-                k += (int64_t)q->perm[d * COV_NUM_ACTIONS + ac[d]] * pow6(d);
-        if (v > bv) {
-            bv = v;
-            ba = q->perm ? k : 1;
-            bj = A;
-        } else if (v == bv) {
-            if (!q->perm) {
-                ba = ba < GRAPH_COUNT_MAX ? ba + 1 : ba;
-            } else if (k > ba) {
-                ba = k;
-                bj = A;
-            }
-        }
-    }
-    *best = bv;
-    *aux = bv <= GRAPH_NEG ? 0 : ba;
-    act_of(n, bj, act);
-}
-
-/* The question's value of one joint action (as enum_ask values it), and
+/* The question's value of one joint action (the enumeration's and the
+ * local maximum's), and
  * its key with perm. */
 static int64_t ask_value(const cov_agent *a, const imp_local *L, const imp_ask *q,
                          const uint8_t ac[], int64_t *key)
@@ -817,6 +768,41 @@ static int64_t ask_value(const cov_agent *a, const imp_local *L, const imp_ask *
             k += (int64_t)q->perm[d * COV_NUM_ACTIONS + ac[d]] * pow6(d);
     *key = k;
     return v;
+}
+
+/* The same question by enumerating every joint action (the reference the
+ * graph is tested against, and where the graph does not fit): the same
+ * values, counts and keys. */
+static void enum_ask(const cov_agent *a, const imp_local *L, const imp_ask *q, int64_t *best,
+                     int64_t *aux, uint8_t act[])
+{
+    const int n = a->p.n;
+    const cov_joint nj = cov_joint_count(n);
+    int64_t bv = GRAPH_NEG, ba = 0;
+    cov_joint bj = 0;
+    for (cov_joint A = 0; A < nj; A++) {
+        uint8_t ac[COV_MAX_DRONES];
+        act_of(n, A, ac);
+        int64_t k;
+        const int64_t v = ask_value(a, L, q, ac, &k);
+        if (v <= GRAPH_NEG)
+            continue;
+        if (v > bv) {
+            bv = v;
+            ba = q->perm ? k : 1;
+            bj = A;
+        } else if (v == bv) {
+            if (!q->perm) {
+                ba = ba < GRAPH_COUNT_MAX ? ba + 1 : ba;
+            } else if (k > ba) {
+                ba = k;
+                bj = A;
+            }
+        }
+    }
+    *best = bv;
+    *aux = bv <= GRAPH_NEG ? 0 : ba;
+    act_of(n, bj, act);
 }
 
 /* Where the graph does not fit a team too large to enumerate (its
