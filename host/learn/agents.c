@@ -34,6 +34,7 @@ void cov_agent_params_from(const cov_config *c, int id, cov_agent_params *p)
     /* the global reward: every drone's the same, every copy of theta too */
     p->identical = c->reward == COV_REWARD_GLOBAL;
     p->success_reward = COV_REWARD_SUCCESS;
+    p->field_random = c->field_random;
 }
 
 cov_agent_status cov_agent_new(cov_agent *a, const cov_agent_params *p)

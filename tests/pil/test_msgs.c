@@ -357,7 +357,8 @@ static void test_boot(void **state)
     assert_true(back.run == b.run);
     assert_int_equal(back.build, COV_PILBOOT_LP_FLOAT);
     assert_int_equal(cov_pilboot_decode(buf, COV_PILBOOT_SIZE - 1, &back), -1);
-    /* the flags (share, avoid_stay, view, cells, identical, tiles) at 172:
+    /* the flags (share, avoid_stay, view, cells, identical, tiles, relative,
+     * field_random) at 172:
      * one this version does not know */
     b.p.share = 0;
     b.p.view = 0;
@@ -372,9 +373,17 @@ static void test_boot(void **state)
     assert_int_equal(back.p.cells, 1);
     assert_int_equal(back.p.identical, 0);
     assert_int_equal(back.p.tiles, 1);
-    buf[173] |= 1;
+    assert_int_equal(back.p.field_random, 0);
+    /* bit 8: field_random */
+    b.p.field_random = 1;
+    cov_pilboot_encode(&b, buf);
+    assert_int_equal(buf[173] & 1, 1);
+    assert_int_equal(cov_pilboot_decode(buf, COV_PILBOOT_SIZE, &back), 0);
+    assert_int_equal(back.p.field_random, 1);
+    assert_int_equal(back.p.cells, 1);
+    buf[173] |= 2;
     assert_int_equal(cov_pilboot_decode(buf, COV_PILBOOT_SIZE, &back), -1);
-    buf[173] &= (uint8_t)~1u;
+    buf[173] &= (uint8_t)~2u;
     buf[4] = 9; /* another version */
     assert_int_equal(cov_pilboot_decode(buf, COV_PILBOOT_SIZE, &back), -1);
 }

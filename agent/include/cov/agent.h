@@ -179,6 +179,9 @@ typedef struct cov_agent_params {
                          * COV_LP_MAX_DRONES drones) */
     double success_reward; /* improved, view, identical: the reward of a success (Eq. 1's
                          * r, 0.1): a success afterstate's exact value, less step_cost */
+    int field_random;   /* 1: the run draws a new field of interest for every episode
+                         * (field = random): what the drones mapped of one episode's
+                         * field says nothing of the next one's; 0: one field per phase */
     uint64_t shared_seed;  /* seed of the correlation device, equal on every drone */
     cov_lp_options lp;
 } cov_agent_params;
