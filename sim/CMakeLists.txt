@@ -1,5 +1,5 @@
 # Simulator core: portable (no I/O, no malloc).
-add_library(cov_sim STATIC core/sim.c core/oracle.c core/bound.c)
+add_library(cov_sim STATIC core/sim.c core/oracle.c core/bound.c core/fieldgen.c)
 target_include_directories(cov_sim PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
                                   $<INSTALL_INTERFACE:include>)
 target_link_libraries(cov_sim PUBLIC cov_common)

@@ -22,6 +22,7 @@ endfunction()
 add_subdirectory(ce)
 
 cov_unit_test(test_sim SOURCES sim/test_sim.c LIBS cov_sim)
+cov_unit_test(test_fieldgen SOURCES sim/test_fieldgen.c LIBS cov_sim)
 cov_unit_test(test_config SOURCES host/test_config.c LIBS cov_files cov_learn)
 cov_unit_test(test_field SOURCES host/test_field.c LIBS cov_files)
 cov_unit_test(test_crc32 SOURCES host/test_crc32.c LIBS cov_files)
