@@ -63,6 +63,7 @@ static void summary(FILE *f, const cov_config *c, const cov_train_result *r,
     fprintf(f, "seed: %llu\n", (unsigned long long)r->seed);
     fprintf(f, "reward: %s\n", c->reward == COV_REWARD_SHAPED ? "shaped" : "global");
     fprintf(f, "method: %s\n", c->method == COV_METHOD_IMPROVED ? "improved" : "paper");
+    cov_fields_summary(f, c);
     /* the whole run's, as if never interrupted (covrun --resume says the
      * same), and where a resumed one was taken up */
     fprintf(f, "episodes: %d\n", r->resumed_at + r->episodes);

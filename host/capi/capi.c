@@ -195,6 +195,12 @@ covpy_env *covpy_env_open(const char *path, int nover, const char *const over[],
         return NULL;
     }
     env->oracle = oracle != 0;
+    if (env->c.field_random) { /* its episodes would need a field each: not here yet */
+        put_errf(err, errlen, "%s: field = random: not supported by this interface (covtrain, "
+                 "covsim and covrun run it)", env->c.path);
+        free(env);
+        return NULL;
+    }
     if (cov_phases_init(&env->P, &env->c, env->oracle, &e)) {
         put_err(err, errlen, e.msg);
         cov_phases_fini(&env->P);

@@ -35,7 +35,8 @@ static const cov_cli_opt override_opts[] = {
     {"seed", COV_CLI_VALUE, ID_SEED, "S", "experiment.seed"},
     {"episodes", COV_CLI_VALUE, ID_EPISODES, "N", "experiment.episodes"},
     {"field", COV_CLI_VALUE, ID_FIELD, "CSV",
-     "world.field (a path relative to the working directory)"},
+     "world.field (a path relative to the working directory; random: a new field every "
+     "episode)"},
     {"fov", COV_CLI_VALUE, ID_FOV, "DEG", "world.fov_deg"},
     {"drones", COV_CLI_VALUE, ID_DRONES, "N", "world.drones"},
     {"reward", COV_CLI_VALUE, ID_REWARD, "MODE",

@@ -334,6 +334,34 @@ int cov_ckpt_read(const char *path, cov_ckpt_state *st, cov_real *const theta[],
     return 0;
 }
 
+/* A random field's stand-in for its cells' CRC: the CRC-32 of "random"
+ * and the [fields] keys (parts_min, parts_max, altitude_min, altitude_max,
+ * a byte each), so that a run resumes only with the same kind of field. */
+static uint32_t random_crc(const cov_fieldgen_spec *s)
+{
+    const unsigned char b[10] = {'r', 'a', 'n', 'd', 'o', 'm', (unsigned char)s->parts_min,
+                                 (unsigned char)s->parts_max, (unsigned char)s->alt_min,
+                                 (unsigned char)s->alt_max};
+    return cov_crc32(0, b, sizeof b);
+}
+
+/* The field a checkpoint's CRC stands for, when it is a random one's. */
+static void field_str(uint32_t crc, char *out, size_t size)
+{
+    for (int a = 1; a <= COV_MAX_DRONES; a++)
+        for (int b = a; b <= COV_MAX_DRONES; b++)
+            for (int lo = 1; lo < COV_MAX_Z; lo++)
+                for (int hi = lo; hi < COV_MAX_Z; hi++) {
+                    const cov_fieldgen_spec s = {a, b, lo, hi};
+                    if (random_crc(&s) == crc) {
+                        snprintf(out, size, "field = random, parts %d .. %d, altitudes %d .. %d",
+                                 a, b, lo, hi);
+                        return;
+                    }
+                }
+    snprintf(out, size, "a field file's cells, CRC-32 %08x", (unsigned)crc);
+}
+
 void cov_ckpt_params_of(const cov_config *c, cov_ckpt_params *p)
 {
     memset(p, 0, sizeof *p);
@@ -349,7 +377,8 @@ void cov_ckpt_params_of(const cov_config *c, cov_ckpt_params *p)
     size_t cells = (size_t)c->nx * (size_t)c->ny;
     for (int k = 0; k < 2; k++) {
         p->fov_deg[k] = c->phase[k].fov_deg;
-        p->field_crc[k] = cov_crc32(0, c->phase[k].field.cell, cells);
+        p->field_crc[k] = c->phase[k].random ? random_crc(&c->fields)
+                                             : cov_crc32(0, c->phase[k].field.cell, cells);
     }
     p->method = c->method;
     if (c->method == COV_METHOD_IMPROVED) {
@@ -445,8 +474,12 @@ int cov_ckpt_params_check(const char *path, const cov_ckpt_params *a,
     }
     for (int k = 0; k < 2; k++) {
         if (a->field_crc[k] != b->field_crc[k]) {
-            cov_error_set(e, "%s: trained on another field of interest (%s)", path,
-                          k ? "change.field" : "world.field");
+            char fa[96], fb[96];
+            field_str(a->field_crc[k], fa, sizeof fa);
+            field_str(b->field_crc[k], fb, sizeof fb);
+            cov_error_set(e, "%s: trained on another field of interest (%s): the checkpoint's "
+                          "is %s; the configuration's is %s", path,
+                          k ? "change.field" : "world.field", fa, fb);
             return -1;
         }
     }

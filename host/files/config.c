@@ -26,6 +26,7 @@ enum key_id {
     K_IMP_ALPHA, K_IMP_EPSMIN, K_EPSDECAY_EP, K_QINIT, K_LAMBDA, K_STEPCOST, K_SHARE, K_AVOIDSTAY, K_VIEW,
     K_CELLS, K_TILES, K_RELATIVE,
     K_EV_EVERY, K_EV_STARTS, K_EV_MAXSTEPS, K_EV_SEED,
+    K_FL_PARTS_MIN, K_FL_PARTS_MAX, K_FL_ALT_MIN, K_FL_ALT_MAX,
     K_COUNT
 };
 
@@ -69,6 +70,10 @@ static const struct {
     [K_EV_STARTS] = {"evaluation", "starts"},
     [K_EV_MAXSTEPS] = {"evaluation", "max_steps"},
     [K_EV_SEED] = {"evaluation", "seed"},
+    [K_FL_PARTS_MIN] = {"fields", "parts_min"},
+    [K_FL_PARTS_MAX] = {"fields", "parts_max"},
+    [K_FL_ALT_MIN] = {"fields", "altitude_min"},
+    [K_FL_ALT_MAX] = {"fields", "altitude_max"},
 };
 
 typedef struct loader {
@@ -79,6 +84,7 @@ typedef struct loader {
     char where[K_COUNT][COV_PATH_MAX + 32];
     int set_in_file[K_COUNT];
     char field_path[2][COV_PATH_MAX];
+    int field_random[2];    /* field = random in [world], [change] */
     /* line counting for the stream reader */
     FILE *fp;
     int lineno;
@@ -144,7 +150,12 @@ static int apply(loader *L, const char *where, const char *dir, const char *sect
     case K_CH_FIELD:
         if (strlen(value) == 0)
             FAIL("%s: [%s] %s: empty path", where, sec, key);
-        resolve_path(L->field_path[k == K_CH_FIELD], sizeof L->field_path[0], dir, value);
+        /* "random": a new field every episode (a file of that name: ./random) */
+        L->field_random[k == K_CH_FIELD] = !strcmp(value, COV_FIELD_RANDOM);
+        if (L->field_random[k == K_CH_FIELD])
+            snprintf(L->field_path[k == K_CH_FIELD], sizeof L->field_path[0], "%s", value);
+        else
+            resolve_path(L->field_path[k == K_CH_FIELD], sizeof L->field_path[0], dir, value);
         return 1;
     case K_REWARD:
         if (!strcmp(value, "global"))
@@ -177,6 +188,8 @@ static int apply(loader *L, const char *where, const char *dir, const char *sect
         {K_EV_STARTS, 1, 100000}, {K_EV_MAXSTEPS, 1, 100000000},
         {K_SHARE, 0, 1}, {K_AVOIDSTAY, 0, 1}, {K_VIEW, 0, 1},
         {K_CELLS, 0, 1}, {K_TILES, 0, COV_IMP_LEVELS - 1}, {K_RELATIVE, 0, 1},
+        {K_FL_PARTS_MIN, 1, COV_MAX_DRONES}, {K_FL_PARTS_MAX, 1, COV_MAX_DRONES},
+        {K_FL_ALT_MIN, 1, COV_MAX_Z - 1}, {K_FL_ALT_MAX, 1, COV_MAX_Z - 1},
     };
     for (size_t j = 0; j < sizeof ints / sizeof ints[0]; j++) {
         if (ints[j].k != k)
@@ -215,6 +228,10 @@ static int apply(loader *L, const char *where, const char *dir, const char *sect
         case K_CELLS: c->imp_cells = v; break;
         case K_TILES: c->imp_tiles = v; break;
         case K_RELATIVE: c->imp_relative = v; break;
+        case K_FL_PARTS_MIN: c->fields.parts_min = v; break;
+        case K_FL_PARTS_MAX: c->fields.parts_max = v; break;
+        case K_FL_ALT_MIN: c->fields.alt_min = v; break;
+        case K_FL_ALT_MAX: c->fields.alt_max = v; break;
         default: break;
         }
         return 1;
@@ -401,6 +418,9 @@ static int apply_override(loader *L, const char *item)
     return apply(L, where, "", buf, dot + 1, eq + 1);
 }
 
+static void random_field(cov_phase *ph);
+static int fields_check(loader *L, cov_error *e);
+
 int cov_config_load(cov_config *c, const char *path, const cov_overrides *o, cov_error *e)
 {
     loader L;
@@ -524,24 +544,128 @@ int cov_config_load(cov_config *c, const char *path, const cov_overrides *o, cov
     }
 
     /* fields */
-    if (cov_field_load(&c->phase[0].field, L.field_path[0], c->nx, c->ny, e))
+    if (L.field_random[0])
+        random_field(&c->phase[0]);
+    else if (cov_field_load(&c->phase[0].field, L.field_path[0], c->nx, c->ny, e))
         return -1;
     if (c->change_episode >= 0 && L.field_path[1][0]) {
-        if (cov_field_load(&c->phase[1].field, L.field_path[1], c->nx, c->ny, e))
+        if (L.field_random[1])
+            random_field(&c->phase[1]);
+        else if (cov_field_load(&c->phase[1].field, L.field_path[1], c->nx, c->ny, e))
             return -1;
     } else {
         c->phase[1].field = c->phase[0].field;
+        c->phase[1].random = c->phase[0].random;
     }
     if (c->phase[1].fov_deg < 0 || c->change_episode < 0)
         c->phase[1].fov_deg = c->phase[0].fov_deg;
-    return 0;
+    return fields_check(&L, e);
+}
+
+/* A phase whose field is drawn every episode: named "random", no cells. */
+static void random_field(cov_phase *ph)
+{
+    memset(&ph->field, 0, sizeof ph->field);
+    snprintf(ph->field.path, sizeof ph->field.path, "%s", COV_FIELD_RANDOM);
+    snprintf(ph->field.name, sizeof ph->field.name, "%s", COV_FIELD_RANDOM);
+    ph->random = 1;
+}
+
+/* [fields]: given only with a random field, its ranges within the team and
+ * the altitudes, and a field the team covers drawable in every random
+ * phase (cov_fieldgen_check). */
+static int fields_check(loader *L, cov_error *e)
+{
+    cov_config *c = L->c;
+    const int phases = c->change_episode >= 0 ? 2 : 1;
+    c->field_random = c->phase[0].random || (phases == 2 && c->phase[1].random);
+    const int fk[4] = {K_FL_PARTS_MIN, K_FL_PARTS_MAX, K_FL_ALT_MIN, K_FL_ALT_MAX};
+    if (!c->field_random) {
+        for (int i = 0; i < 4; i++)
+            if (L->where[fk[i]][0]) {
+                cov_error_set(e, "%s: [fields] %s: no field is random (give [world] field = "
+                              "random or [change] field = random)", L->where[fk[i]],
+                              keys[fk[i]].key);
+                return -1;
+            }
+        memset(&c->fields, 0, sizeof c->fields);
+        return 0;
+    }
+    cov_fieldgen_spec *s = &c->fields;
+    if (!L->where[K_FL_PARTS_MIN][0])
+        s->parts_min = 1;
+    if (!L->where[K_FL_PARTS_MAX][0])
+        s->parts_max = c->drones;
+    if (!L->where[K_FL_ALT_MIN][0])
+        s->alt_min = 1;
+    if (!L->where[K_FL_ALT_MAX][0])
+        s->alt_max = c->nz - 1;
+    const char *pmax = L->where[K_FL_PARTS_MAX][0] ? L->where[K_FL_PARTS_MAX] : c->path;
+    const char *amax = L->where[K_FL_ALT_MAX][0] ? L->where[K_FL_ALT_MAX] : c->path;
+    if (s->parts_max > c->drones) {
+        cov_error_set(e, "%s: [fields] parts_max: %d is above [world] drones = %d (a part is "
+                      "one drone's footprint)", pmax, s->parts_max, c->drones);
+        return -1;
+    }
+    if (s->parts_min > s->parts_max) {
+        cov_error_set(e, "%s: [fields] parts_min: %d is above parts_max = %d",
+                      L->where[K_FL_PARTS_MIN][0] ? L->where[K_FL_PARTS_MIN] : pmax,
+                      s->parts_min, s->parts_max);
+        return -1;
+    }
+    if (s->alt_max > c->nz - 1) {
+        cov_error_set(e, "%s: [fields] altitude_max: %d is above the highest altitude, "
+                      "[world] size_z - 1 = %d", amax, s->alt_max, c->nz - 1);
+        return -1;
+    }
+    if (s->alt_min > s->alt_max) {
+        cov_error_set(e, "%s: [fields] altitude_min: %d is above altitude_max = %d",
+                      L->where[K_FL_ALT_MIN][0] ? L->where[K_FL_ALT_MIN] : amax, s->alt_min,
+                      s->alt_max);
+        return -1;
+    }
+    cov_world *w = malloc(sizeof *w);
+    if (!w) {
+        cov_error_fail(e, "%s: out of memory", c->path);
+        return -1;
+    }
+    uint8_t all[COV_MAX_X * COV_MAX_Y];
+    memset(all, 1, sizeof all);
+    int rc = 0;
+    for (int p = 0; p < phases && rc == 0; p++) {
+        if (!c->phase[p].random)
+            continue;
+        cov_status st = cov_world_init(w, c->nx, c->ny, c->nz, c->drones, c->phase[p].fov_deg,
+                                       all, c->max_steps);
+        if (st != COV_OK) {
+            cov_error_set(e, "%s: %s", c->path, cov_status_str(st));
+            rc = -1;
+        } else if (cov_fieldgen_check(w, s, NULL) != COV_FIELDGEN_OK) {
+            const char *at = L->where[K_FL_PARTS_MIN][0]   ? L->where[K_FL_PARTS_MIN]
+                             : L->where[K_FL_ALT_MIN][0]   ? L->where[K_FL_ALT_MIN]
+                             : L->where[K_DRONES];
+            cov_error_set(e, "%s: [fields] parts_min: no random field for %d drones on %d x %d "
+                          "at %g degrees (%s field): %d footprints at altitude_min = %d "
+                          "(half-width %d) and the other drones at altitude 1 (half-width %d) "
+                          "do not fit on the grid without overlap", at, c->drones, c->nx,
+                          c->ny, c->phase[p].fov_deg, p ? "[change]" : "[world]",
+                          s->parts_min, s->alt_min, w->half[s->alt_min], w->half[1]);
+            rc = -1;
+        }
+    }
+    free(w);
+    return rc;
 }
 
 int cov_config_world(const cov_config *c, int p, cov_world *w, cov_error *e)
 {
     const cov_phase *ph = &c->phase[p];
+    /* a random field: every cell until an episode's field is drawn */
+    uint8_t all[COV_MAX_X * COV_MAX_Y];
+    if (ph->random)
+        memset(all, 1, sizeof all);
     cov_status st = cov_world_init(w, c->nx, c->ny, c->nz, c->drones, ph->fov_deg,
-                                   ph->field.cell, c->max_steps);
+                                   ph->random ? all : ph->field.cell, c->max_steps);
     if (st != COV_OK) {
         cov_error_set(e, "%s: %s", st == COV_E_FOI_EMPTY ? ph->field.path : c->path,
                       cov_status_str(st));
@@ -666,5 +790,12 @@ int cov_config_ini(const cov_config *c, char *buf, size_t size)
     put_int(&t, K_EV_STARTS, c->eval_starts);
     put_int(&t, K_EV_MAXSTEPS, c->eval_max_steps);
     put_u64(&t, K_EV_SEED, c->eval_seed);
+    if (c->field_random) {
+        put(&t, "\n[%s]\n", keys[K_FL_PARTS_MIN].section);
+        put_int(&t, K_FL_PARTS_MIN, c->fields.parts_min);
+        put_int(&t, K_FL_PARTS_MAX, c->fields.parts_max);
+        put_int(&t, K_FL_ALT_MIN, c->fields.alt_min);
+        put_int(&t, K_FL_ALT_MAX, c->fields.alt_max);
+    }
     return t.len > (size_t)INT_MAX ? INT_MAX : (int)t.len;
 }

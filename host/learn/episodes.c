@@ -4,6 +4,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "cov/crc32.h"
 #include "cov/learn.h"
 
 int cov_phases_init(cov_phases *P, const cov_config *c, int with_oracle, cov_error *e)
@@ -18,6 +19,7 @@ int cov_phases_init_cache(cov_phases *P, const cov_config *c, int with_oracle,
     if (cached)
         *cached = 0;
     P->count = c->change_episode >= 0 ? 2 : 1;
+    P->with_oracle = with_oracle;
     for (int p = 0; p < 2; p++) {
         P->world[p] = malloc(sizeof(cov_world));
         P->opt[p].status = COV_ORACLE_TOO_LARGE;
@@ -30,7 +32,8 @@ int cov_phases_init_cache(cov_phases *P, const cov_config *c, int with_oracle,
         int q = p < P->count ? p : 0;
         if (cov_config_world(c, q, P->world[p], e))
             return -1;
-        if (p >= P->count || !with_oracle)
+        /* a random field's oracle follows each episode's field */
+        if (p >= P->count || !with_oracle || c->phase[p].random)
             continue;
         int got = 0;
         if (cov_optimal_init_cached(&P->opt[p], P->world[p], cache_dir, &got, e))
@@ -45,6 +48,35 @@ int cov_phases_init_cache(cov_phases *P, const cov_config *c, int with_oracle,
         }
     }
     return 0;
+}
+
+int cov_phases_draw(cov_phases *P, const cov_config *c, int ph, cov_rng *r, cov_fieldgen_out *f,
+                    cov_error *e)
+{
+    cov_world *w = P->world[ph];
+    const cov_fieldgen_status st = cov_fieldgen_draw(w, &c->fields, r, f);
+    if (st != COV_FIELDGEN_OK) { /* cov_config_load checked it */
+        cov_error_set(e, "%s: [fields]: %s", c->path, cov_fieldgen_status_str(st));
+        return -1;
+    }
+    (void)cov_world_set_foi(w, f->cell);
+    if (!P->with_oracle)
+        return 0;
+    cov_optimal_free(&P->opt[ph]);
+    return cov_optimal_init_field(&P->opt[ph], w, e);
+}
+
+uint32_t cov_field_crc(const uint8_t *cell, int nx, int ny)
+{
+    return cov_crc32(0, cell, (size_t)nx * (size_t)ny);
+}
+
+uint32_t cov_world_field_crc(const cov_world *w)
+{
+    uint8_t cell[COV_GROUND_CELLS_MAX];
+    for (int i = 0; i < w->nx * w->ny; i++)
+        cell[i] = (uint8_t)(w->foi.w[i >> 6] >> (i & 63) & 1);
+    return cov_field_crc(cell, w->nx, w->ny);
 }
 
 void cov_phases_fini(cov_phases *P)
@@ -79,6 +111,10 @@ int cov_episodes_begin(cov_episodes *E, cov_error *e)
 {
     E->ph = cov_config_phase_at(E->c, E->ep);
     E->w = E->P.world[E->ph];
+    /* a random field: drawn from the start stream before the start */
+    if (E->c->phase[E->ph].random &&
+        cov_phases_draw(&E->P, E->c, E->ph, &E->starts, &E->field, e))
+        return -1;
     if (cov_reset(E->w, &E->s, &E->starts) < 0) {
         cov_error_set(e, "%s: every start is already a success state: nothing to learn",
                       E->c->path);
@@ -129,14 +165,71 @@ void cov_episodes_end(cov_episodes *E, cov_episode_info *info)
     info->lp_failures = E->lp_fail;
     info->start = E->start;
     info->final = E->s;
+    info->field_crc = E->c->phase[E->ph].random ? cov_field_crc(E->field.cell, E->c->nx, E->c->ny)
+                                                : 0;
     E->ep++;
 }
 
-void cov_starts_after(const cov_config *c, const cov_phases *P, int episodes, cov_rng *r)
+/* The stream replayed: episodes 0 .. episodes-1's fields (into scratch, a
+ * copy of their phase's world) and starts; with f, the field of episode
+ * `episodes` too (when its phase's is random). */
+static int replay(const cov_config *c, const cov_phases *P, int episodes, cov_rng *r,
+                  cov_fieldgen_out *f)
 {
     cov_rng_seed(r, c->seed, COV_STREAM_STARTS);
-    for (int ep = 0; ep < episodes; ep++) {
+    cov_world *scratch = NULL;
+    int copied = -1, rc = 0;
+    cov_fieldgen_out g;
+    for (int ep = 0; ep <= episodes; ep++) {
+        const int ph = cov_config_phase_at(c, ep);
+        if (ep == episodes && (!f || !c->phase[ph].random))
+            break;
+        const cov_world *w = P->world[ph];
+        if (c->phase[ph].random) {
+            if (!scratch && !(scratch = malloc(sizeof *scratch))) {
+                rc = -1;
+                break;
+            }
+            if (copied != ph) {
+                *scratch = *P->world[ph];
+                copied = ph;
+            }
+            cov_fieldgen_out *out = ep == episodes ? f : &g;
+            if (cov_fieldgen_draw(scratch, &c->fields, r, out) != COV_FIELDGEN_OK) {
+                rc = -1;
+                break;
+            }
+            (void)cov_world_set_foi(scratch, out->cell);
+            w = scratch;
+        }
+        if (ep == episodes)
+            break;
         cov_state s;
-        cov_reset(P->world[cov_config_phase_at(c, ep)], &s, r);
+        cov_reset(w, &s, r);
     }
+    free(scratch);
+    return rc;
+}
+
+int cov_starts_after(const cov_config *c, const cov_phases *P, int episodes, cov_rng *r)
+{
+    return replay(c, P, episodes, r, NULL);
+}
+
+int cov_episodes_field_of(cov_episodes *E, int ep, cov_error *e)
+{
+    const int ph = cov_config_phase_at(E->c, ep);
+    if (!E->c->phase[ph].random)
+        return 0;
+    cov_rng r;
+    if (replay(E->c, &E->P, ep, &r, &E->field)) {
+        cov_error_fail(e, "%s: out of memory", E->c->path);
+        return -1;
+    }
+    cov_world *w = E->P.world[ph];
+    (void)cov_world_set_foi(w, E->field.cell);
+    if (!E->P.with_oracle)
+        return 0;
+    cov_optimal_free(&E->P.opt[ph]);
+    return cov_optimal_init_field(&E->P.opt[ph], w, e);
 }

@@ -77,12 +77,75 @@ int cov_evals_before(const cov_config *c, int first)
     return n;
 }
 
+/* field = random: the (field, start) pairs of the runs, all drawn first
+ * from the evaluation stream (a field, then its start), so that they are
+ * the same whatever the greedy episodes draw after them. */
+typedef struct pairs {
+    cov_bits *field;
+    cov_state *start;
+} pairs;
+
+static int pairs_draw(const cov_config *c, cov_world *w, int count, cov_rng *rng, pairs *q,
+                      cov_error *e)
+{
+    q->field = malloc((size_t)(count > 0 ? count : 1) * sizeof *q->field);
+    q->start = malloc((size_t)(count > 0 ? count : 1) * sizeof *q->start);
+    if (!q->field || !q->start) {
+        cov_error_fail(e, "out of memory");
+        return -1;
+    }
+    for (int k = 0; k < count; k++) {
+        cov_fieldgen_out f;
+        const cov_fieldgen_status st = cov_fieldgen_draw(w, &c->fields, rng, &f);
+        if (st != COV_FIELDGEN_OK) {
+            cov_error_set(e, "%s: [fields]: %s", c->path, cov_fieldgen_status_str(st));
+            return -1;
+        }
+        (void)cov_world_set_foi(w, f.cell);
+        q->field[k] = w->foi;
+        cov_reset(w, &q->start[k], rng);
+    }
+    return 0;
+}
+
+/* The runs; with q (field = random) each from its pair, w's field set to
+ * the pair's and the optimum that field's (cov_optimal_init_field). */
+static int runs(const cov_config *c, cov_agent *a, cov_world *w, cov_optimal *opt,
+                const pairs *q, cov_rng *rngp, int count, int max_steps, cov_greedy_fn fn,
+                void *ctx, cov_eval_result *r, cov_error *e);
+
 int cov_greedy_runs(const cov_config *c, cov_agent *a, const cov_world *w, cov_optimal *opt,
                     int count, int max_steps, cov_greedy_fn fn, void *ctx, cov_eval_result *r,
                     cov_error *e)
 {
     cov_rng rng;
     cov_rng_seed(&rng, c->eval_seed, COV_STREAM_EVAL);
+    /* w is only read without pairs */
+    return runs(c, a, (cov_world *)(uintptr_t)w, opt, NULL, &rng, count, max_steps, fn, ctx, r,
+                e);
+}
+
+int cov_greedy_runs_fields(const cov_config *c, cov_agent *a, cov_world *w, int count,
+                           int max_steps, cov_greedy_fn fn, void *ctx, cov_eval_result *r,
+                           cov_error *e)
+{
+    cov_rng rng;
+    cov_rng_seed(&rng, c->eval_seed, COV_STREAM_EVAL);
+    pairs q = {NULL, NULL};
+    int rc = pairs_draw(c, w, count, &rng, &q, e);
+    if (rc == 0)
+        rc = runs(c, a, w, NULL, &q, &rng, count, max_steps, fn, ctx, r, e);
+    free(q.field);
+    free(q.start);
+    return rc;
+}
+
+static int runs(const cov_config *c, cov_agent *a, cov_world *w, cov_optimal *opt,
+                const pairs *q, cov_rng *rngp, int count, int max_steps, cov_greedy_fn fn,
+                void *ctx, cov_eval_result *r, cov_error *e)
+{
+    (void)c;
+    cov_rng rng = *rngp;
     double *ratios = malloc((size_t)(count > 0 ? count : 1) * sizeof *ratios);
     if (!ratios) {
         cov_error_fail(e, "out of memory");
@@ -92,9 +155,25 @@ int cov_greedy_runs(const cov_config *c, cov_agent *a, const cov_world *w, cov_o
     double capped = 0.0;
     for (int k = 0; k < count; k++) {
         cov_state s, start;
-        cov_reset(w, &s, &rng);
+        int best;
+        if (q) {
+            uint8_t cell[COV_GROUND_CELLS_MAX];
+            for (int i = 0; i < w->nx * w->ny; i++)
+                cell[i] = (uint8_t)(q->field[k].w[i >> 6] >> (i & 63) & 1);
+            (void)cov_world_set_foi(w, cell);
+            s = q->start[k];
+            cov_optimal o;
+            if (cov_optimal_init_field(&o, w, e)) {
+                rc = -1;
+                break;
+            }
+            best = cov_optimal_of(&o, &s);
+            cov_optimal_free(&o);
+        } else {
+            cov_reset(w, &s, &rng);
+            best = cov_optimal_of(opt, &s);
+        }
         start = s;
-        int best = cov_optimal_of(opt, &s);
         int steps = cov_greedy_episode(a, w, &s, &rng, max_steps);
         if (best > 0) {
             capped += (double)(steps > 0 ? steps : max_steps) / best;
@@ -129,4 +208,13 @@ int cov_evaluate(const cov_config *c, cov_agent *a, const cov_world *w, cov_opti
                  cov_eval_result *r, cov_error *e)
 {
     return cov_greedy_runs(c, a, w, opt, c->eval_starts, c->eval_max_steps, NULL, NULL, r, e);
+}
+
+int cov_evaluate_phase(const cov_config *c, cov_agent *a, cov_phases *P, int ph,
+                       cov_eval_result *r, cov_error *e)
+{
+    if (c->phase[ph].random)
+        return cov_greedy_runs_fields(c, a, P->world[ph], c->eval_starts, c->eval_max_steps,
+                                      NULL, NULL, r, e);
+    return cov_evaluate(c, a, P->world[ph], &P->opt[ph], r, e);
 }

@@ -1,5 +1,6 @@
 /* The summaries a run publishes and logs (cov/learn.h): COV_EVAL,
  * COV_EPISODE and the run's description COV_RUN, encoded and sealed. */
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -87,7 +88,11 @@ int cov_emit_episode(cov_sink *k, const cov_config *c, const cov_world *w,
     m.overlap = v.overlap;
     m.foi_cells = w->foi_cells;
     m.fov_deg = w->fov_deg;
-    m.foi_name = (char *)(uintptr_t)c->phase[ep->phase].field.name;
+    /* a random field: "random-" and its cells' CRC-32 (cov_field_crc) */
+    char rname[COV_NAME_MAX];
+    snprintf(rname, sizeof rname, "%s-%08x", COV_FIELD_RANDOM, (unsigned)ep->field_crc);
+    m.foi_name = (char *)(uintptr_t)(c->phase[ep->phase].random ? rname
+                                                                 : c->phase[ep->phase].field.name);
     m.phase = ep->phase;
     m.total_steps = (int64_t)ep->total_steps;
     m.lp_solves = (int32_t)ep->lp_solves;
@@ -160,7 +165,7 @@ int cov_emit_run(cov_sink *k, const cov_config *c, const cov_run_info *info, cov
         names[p] = (char *)(uintptr_t)f->name;
         paths[p] = (char *)(uintptr_t)f->path;
         fov[p] = w->fov_deg;
-        foi_cells[p] = w->foi_cells;
+        foi_cells[p] = c->phase[p].random ? 0 : w->foi_cells; /* random: none of its own */
         if (plain_text(c, p ? "[change] field" : "[world] field", f->path, 0, e))
             goto done;
     }

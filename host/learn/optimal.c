@@ -151,6 +151,24 @@ int cov_optimal_init(cov_optimal *o, const cov_world *w, cov_error *e)
     return 0;
 }
 
+int cov_optimal_init_field(cov_optimal *o, const cov_world *w, cov_error *e)
+{
+    if (cov_oracle_states(w, COV_OPTIMAL_FIELD_STATES))
+        return cov_optimal_init(o, w, e);
+    memset(o, 0, sizeof *o);
+    o->w = w;
+    o->lb = malloc(sizeof *o->lb);
+    if (!o->lb) {
+        cov_error_fail(e, "oracle: out of memory");
+        return -1;
+    }
+    cov_lb_init(o->lb, w);
+    o->bound = 1;
+    o->mode = COV_OPTIMAL_BOUND;
+    o->status = 0; /* a drawn field has a success state (its witness) */
+    return 0;
+}
+
 int cov_optimal_get(cov_optimal *o, const cov_state *s, int *exact)
 {
     int ex = 1, v;
@@ -226,7 +244,7 @@ int cov_optimal_kinds(const cov_config *c, const cov_state *start, const char *o
     const int phases = c->change_episode >= 0 ? 2 : 1;
     cov_world *w[2] = {NULL, NULL};
     cov_optimal o[2];
-    int have[2] = {0, 0}, rc = 0;
+    int have[2] = {0, 0}, rc = 0, bound_only[2] = {0, 0};
     memset(o, 0, sizeof o);
     for (int p = 0; p < phases && rc == 0; p++) {
         w[p] = malloc(sizeof *w[p]);
@@ -235,6 +253,10 @@ int cov_optimal_kinds(const cov_config *c, const cov_state *start, const char *o
             rc = -1;
         } else if (cov_config_world(c, p, w[p], e)) {
             rc = -1;
+        } else if (c->phase[p].random) {
+            /* cov_optimal_init_field: every field's table, or the bound for every one */
+            bound_only[p] = !cov_oracle_states(w[p], COV_OPTIMAL_FIELD_STATES);
+            *tables &= !bound_only[p];
         } else if (cov_optimal_mode_of(w[p]) != COV_OPTIMAL_TABLE) {
             *tables = 0;
             rc = cov_optimal_init(&o[p], w[p], e);
@@ -245,7 +267,7 @@ int cov_optimal_kinds(const cov_config *c, const cov_state *start, const char *o
         if (!ok[k] || optimal[k] < 0)
             continue;
         const int p = cov_config_phase_at(c, k);
-        int ex = 1;
+        int ex = !bound_only[p];
         if (have[p] && cov_optimal_get(&o[p], &start[k], &ex) < 0)
             continue;
         *exact += ex;
@@ -265,6 +287,19 @@ void cov_optimal_summary(FILE *f, int tables, int exact, int bounds)
         return;
     fprintf(f, "optimal: %s\n", bounds == 0 ? "exact" : exact == 0 ? "lower_bound" : "mixed");
     fprintf(f, "optimal_lower_bounds: %d\n", bounds);
+}
+
+void cov_fields_summary(FILE *f, const cov_config *c)
+{
+    if (!c->field_random)
+        return;
+    const int two = c->change_episode >= 0;
+    fprintf(f, "field: random (%s; parts %d .. %d, altitudes %d .. %d: a new field every "
+            "episode)\n", !two ? "every phase" : c->phase[0].random && c->phase[1].random
+                                                ? "both phases"
+                                                : c->phase[0].random ? "before the change"
+                                                                     : "after the change",
+            c->fields.parts_min, c->fields.parts_max, c->fields.alt_min, c->fields.alt_max);
 }
 
 /* ---- the table's cache file ---- */

@@ -60,7 +60,7 @@ static int evaluate(trainer *t, int episode, int ph, double *rate, double *mean_
                     cov_error *e)
 {
     cov_eval_result r;
-    if (cov_evaluate(t->c, &t->ag[0], t->E.P.world[ph], &t->E.P.opt[ph], &r, e))
+    if (cov_evaluate_phase(t->c, &t->ag[0], &t->E.P, ph, &r, e))
         return -1;
     *rate = r.rate;
     *mean_ratio = r.mean_ratio;
@@ -330,7 +330,9 @@ static int eval_episode(void *ctx, int k, const cov_state *start, const cov_stat
     const int ok = steps > 0;
     cov_episode_info info = {k, x->ph, ok ? steps : x->w->max_steps, opt, ok,
                              ok ? COV_REWARD_SUCCESS * t->c->drones : 0.0, t->ag[0].steps, 0, 0,
-                             *start, *final, -1};
+                             *start, *final, -1, 0};
+    if (t->c->phase[x->ph].random) /* the run's field, as a training episode names it */
+        info.field_crc = cov_world_field_crc(x->w);
     cov_sink sk = {log_sink, t->log, t->o->run_id};
     return cov_emit_episode(&sk, t->c, x->w, &info, k, e);
 }
@@ -353,8 +355,11 @@ static int run_eval_only(trainer *t, cov_train_result *res, cov_error *e)
     const cov_world *w = t->E.P.world[ph];
     eval_ctx ec = {t, ph, w};
     cov_eval_result r;
-    if (cov_greedy_runs(c, &t->ag[0], w, &t->E.P.opt[ph], t->o->eval_episodes, w->max_steps,
-                        eval_episode, &ec, &r, e))
+    if (c->phase[ph].random
+            ? cov_greedy_runs_fields(c, &t->ag[0], t->E.P.world[ph], t->o->eval_episodes,
+                                     w->max_steps, eval_episode, &ec, &r, e)
+            : cov_greedy_runs(c, &t->ag[0], w, &t->E.P.opt[ph], t->o->eval_episodes,
+                              w->max_steps, eval_episode, &ec, &r, e))
         return -1;
     res->episodes = t->o->eval_episodes;
     res->eval_rate[1] = r.rate;

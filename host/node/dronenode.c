@@ -119,7 +119,7 @@ static int on_episode_ended(void *ctx, int ep)
     if (D->id == 0 && cov_eval_due(c, done_eps)) {
         cov_eval_result r;
         cov_sink k = {emit_sink, &D->node, D->node.run};
-        if (cov_evaluate(c, D->ag, D->P.world[ph], &D->P.opt[ph], &r, &D->err) ||
+        if (cov_evaluate_phase(c, D->ag, &D->P, ph, &r, &D->err) ||
             cov_emit_eval(&k, c, ph, D->P.world[ph], done_eps, D->ag->steps, D->seq_eval++, &r,
                           &D->err))
             return -1;

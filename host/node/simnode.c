@@ -430,6 +430,13 @@ static void restore(cov_simnode *S)
     }
     E->ph = m.phase;
     E->w = E->P.world[E->ph];
+    /* a random field: the episode's own, replayed from the seed */
+    cov_error fe;
+    if (cov_episodes_field_of(E, ep, &fe)) {
+        cov_state_t_decode_cleanup(&m);
+        fail(S, 1, "covsim: error: %s\n", fe.msg);
+        return;
+    }
     E->t = m.step;
     memset(&E->s, 0, sizeof E->s);
     memset(&E->start, 0, sizeof E->start);

@@ -16,6 +16,8 @@ static int check_fields(const cov_config *c)
     cov_error e;
     for (int p = 0; p < (c->change_episode >= 0 ? 2 : 1); p++) {
         static cov_world w;
+        if (c->phase[p].random) /* every drawn field is coverable (cov/fieldgen.h) */
+            continue;
         int got;
         if (cov_config_world(c, p, &w, &e) || (got = cov_optimal_coverable(&w, &e)) == -1) {
             fprintf(stderr, "covrun: %s\n", e.msg);

@@ -53,7 +53,8 @@ static int write_run_files(const cov_config *c, const char *ini, const char *idf
     abs = *c;
     for (int p = 0; p < 2; p++) {
         char full[PATH_MAX];
-        if (abs.phase[p].field.path[0] && realpath(abs.phase[p].field.path, full) &&
+        if (abs.phase[p].field.path[0] && !abs.phase[p].random &&
+            realpath(abs.phase[p].field.path, full) &&
             strlen(full) < sizeof abs.phase[p].field.path)
             memcpy(abs.phase[p].field.path, full, strlen(full) + 1);
     }

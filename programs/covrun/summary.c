@@ -50,6 +50,7 @@ static int summarise(const cov_config *c, const char *dir, int segments, int64_t
     fprintf(out, "experiment: %s\n", c->name);
     fprintf(out, "seed: %llu\n", (unsigned long long)c->seed);
     fprintf(out, "reward: %s\n", c->reward == COV_REWARD_SHAPED ? "shaped" : "global");
+    cov_fields_summary(out, c);
     fprintf(out, "episodes: %d\n", episodes);
     fprintf(out, "env_steps: %lld\n", steps);
     fprintf(out, "wall_s: %.3f\n", wall);

@@ -8,6 +8,7 @@
 #include "cov/overrides.h"
 #include "cov/parse.h"
 #include "cov/sim.h"
+#include "cov/fieldgen.h"
 
 #define COV_NAME_MAX 64
 
@@ -23,10 +24,15 @@ typedef struct cov_field {
     uint8_t cell[COV_MAX_X * COV_MAX_Y]; /* cell[x * ny + y], padded to the grid */
 } cov_field;
 
+/* field = random: the value of [world] field or [change] field that draws
+ * a new field every episode (cov/fieldgen.h) instead of reading a file */
+#define COV_FIELD_RANDOM "random"
+
 /* World parameters before and after the change. */
 typedef struct cov_phase {
-    cov_field field;
+    cov_field field;             /* random: path and name "random", no cell */
     double fov_deg;
+    int random;                  /* 1: field = random, a new field every episode */
 } cov_phase;
 
 
@@ -63,6 +69,8 @@ typedef struct cov_config {
      * drawn for every episode of a phase whose field is random; 1 if any
      * phase's is (cov_agent_params.field_random) */
     int field_random;
+    /* [fields]: what a random field is made of (zero without one) */
+    cov_fieldgen_spec fields;
     /* [evaluation] */
     int eval_every, eval_starts, eval_max_steps;
     uint64_t eval_seed;

@@ -20,6 +20,9 @@ typedef struct cov_phases {
     int count;              /* 1, or 2 with a change */
     cov_world *world[2];
     cov_optimal opt[2];     /* status COV_ORACLE_TOO_LARGE and no memory without oracles */
+    /* field = random: a phase's world and oracle hold the field of the
+     * episode under way (cov_phases_draw), every cell before the first */
+    int with_oracle;
 } cov_phases;
 
 int cov_phases_init(cov_phases *P, const cov_config *c, int with_oracle, cov_error *e);
@@ -28,6 +31,13 @@ int cov_phases_init(cov_phases *P, const cov_config *c, int with_oracle, cov_err
 int cov_phases_init_cache(cov_phases *P, const cov_config *c, int with_oracle,
                           const char *cache_dir, int *cached, cov_error *e);
 void cov_phases_fini(cov_phases *P);
+
+/* field = random: draws phase ph's next field from r (cov_fieldgen_draw
+ * with the configuration's [fields]) into f and P->world[ph], and, with
+ * oracles, rebuilds P->opt[ph] for it (cov_optimal_init_field). 0, or -1
+ * with e set. */
+int cov_phases_draw(cov_phases *P, const cov_config *c, int ph, cov_rng *r, cov_fieldgen_out *f,
+                    cov_error *e);
 
 /* What one training episode did, as the simulator sees it. */
 typedef struct cov_episode_info {
@@ -38,6 +48,8 @@ typedef struct cov_episode_info {
     uint32_t lp_failures;   /* of which the LP did not end COV_LP_OPTIMAL */
     cov_state start, final;
     int optimal_exact;      /* 1: optimal is exact; 0: an admissible lower bound; -1 unknown */
+    uint32_t field_crc;     /* field = random: CRC-32 of the episode's field cells (nx ny
+                             * bytes 0/1, x-major), its name "random-%08x"; else 0 */
 } cov_episode_info;
 
 /* The world side of a run, as the in-process trainer and the simulator node
@@ -66,6 +78,9 @@ typedef struct cov_episodes {
     double eps;
     cov_decision d;
     cov_agent_learning before, after;
+    /* field = random: the episode's field, drawn from the start stream just
+     * before its start (cov_episodes_begin) */
+    cov_fieldgen_out field;
 } cov_episodes;
 
 /* Phases with oracles, the start stream seeded from the configuration, at
@@ -89,7 +104,15 @@ void cov_episodes_end(cov_episodes *E, cov_episode_info *info);
 void cov_episodes_fini(cov_episodes *E);
 
 /* The simulator's start stream after `episodes` episodes (each draws one
- * start with cov_reset in the world of its phase). */
-void cov_starts_after(const cov_config *c, const cov_phases *P, int episodes, cov_rng *r);
+ * start with cov_reset in the world of its phase, a phase with field =
+ * random its field first). 0, or -1 out of memory. */
+int cov_starts_after(const cov_config *c, const cov_phases *P, int episodes, cov_rng *r);
+/* field = random: the field of episode ep (the start stream replayed from
+ * the seed) into E->field, its phase's world and oracle: for a simulator
+ * that recovers in the middle of an episode. */
+int cov_episodes_field_of(cov_episodes *E, int ep, cov_error *e);
+/* The CRC-32 of a field's nx ny cells (0/1 bytes, x-major); of world w's. */
+uint32_t cov_field_crc(const uint8_t *cell, int nx, int ny);
+uint32_t cov_world_field_crc(const cov_world *w);
 
 #endif

@@ -42,8 +42,25 @@ int cov_greedy_runs(const cov_config *c, cov_agent *a, const cov_world *w, cov_o
                     int count, int max_steps, cov_greedy_fn fn, void *ctx, cov_eval_result *r,
                     cov_error *e);
 
+/* field = random: count greedy runs from (field, start) pairs, all drawn
+ * first from the evaluation stream (a field by cov_fieldgen_draw with c's
+ * [fields], then its start by cov_reset), so the same fixed set every time;
+ * then the runs, their tie-breaks from the same stream after the pairs.
+ * w (the phase's world: its grid, team and camera) holds each run's field
+ * while it runs and fn sees it; each optimum is its field's
+ * (cov_optimal_init_field). */
+int cov_greedy_runs_fields(const cov_config *c, cov_agent *a, cov_world *w, int count,
+                           int max_steps, cov_greedy_fn fn, void *ctx, cov_eval_result *r,
+                           cov_error *e);
+
 /* The fixed evaluation: c's eval_starts runs, cut at eval_max_steps. */
 int cov_evaluate(const cov_config *c, cov_agent *a, const cov_world *w, cov_optimal *opt,
                  cov_eval_result *r, cov_error *e);
+
+/* The evaluation in phase ph of P (a random field's: cov_greedy_runs_fields,
+ * P->world[ph]'s field then the last pair's; else cov_evaluate). */
+struct cov_phases;
+int cov_evaluate_phase(const cov_config *c, cov_agent *a, struct cov_phases *P, int ph,
+                       cov_eval_result *r, cov_error *e);
 
 #endif

@@ -70,6 +70,13 @@ int cov_optimal_init_cached(cov_optimal *o, const cov_world *w, const char *cach
                             int *cached, cov_error *e);
 /* The mode world w gets, without building anything (cheap). */
 cov_optimal_mode cov_optimal_mode_of(const cov_world *w);
+/* The oracle of one random field (field = random: one per episode and per
+ * evaluation start): cov_optimal_init's table where it has at most
+ * COV_OPTIMAL_FIELD_STATES states (exact, and cheap: 2 drones on 7 x 7 x 4,
+ * 21,609 states), else the admissible bound alone (cov_lb, each value a
+ * lower bound, cov_optimal_get's exact = 0). */
+#define COV_OPTIMAL_FIELD_STATES 250000u
+int cov_optimal_init_field(cov_optimal *o, const cov_world *w, cov_error *e);
 /* The fewest joint steps from s to a success state, or a COV_ORACLE_* code;
  * *exact (may be NULL): 1 if it is exact, 0 if it is an admissible lower
  * bound. */
@@ -101,5 +108,7 @@ int cov_optimal_kinds(const cov_config *c, const cov_state *start, const char *o
  * optimum is a bound), "lower_bound" (every known one is) or "mixed", and
  * "optimal_lower_bounds: K", the episodes whose optimum is a lower bound. */
 void cov_optimal_summary(FILE *f, int tables, int exact, int bounds);
+/* field = random: the summary's "field: random ..." line (nothing without). */
+void cov_fields_summary(FILE *f, const cov_config *c);
 
 #endif
