@@ -173,8 +173,24 @@ void cov_episodes_end(cov_episodes *E, cov_episode_info *info)
 /* The stream replayed: episodes 0 .. episodes-1's fields (into scratch, a
  * copy of their phase's world) and starts; with f, the field of episode
  * `episodes` too (when its phase's is random). */
+static int replay_fn(const cov_config *c, const cov_phases *P, int episodes, cov_rng *r,
+                     cov_fieldgen_out *f, cov_field_fn fn, void *ctx);
+
 static int replay(const cov_config *c, const cov_phases *P, int episodes, cov_rng *r,
                   cov_fieldgen_out *f)
+{
+    return replay_fn(c, P, episodes, r, f, NULL, NULL);
+}
+
+int cov_fields_each(const cov_config *c, const cov_phases *P, int episodes, cov_field_fn fn,
+                    void *ctx)
+{
+    cov_rng r;
+    return replay_fn(c, P, episodes, &r, NULL, fn, ctx);
+}
+
+static int replay_fn(const cov_config *c, const cov_phases *P, int episodes, cov_rng *r,
+                     cov_fieldgen_out *f, cov_field_fn fn, void *ctx)
 {
     cov_rng_seed(r, c->seed, COV_STREAM_STARTS);
     cov_world *scratch = NULL;
@@ -201,6 +217,8 @@ static int replay(const cov_config *c, const cov_phases *P, int episodes, cov_rn
             }
             (void)cov_world_set_foi(scratch, out->cell);
             w = scratch;
+            if (fn && ep < episodes && (rc = fn(ctx, ep, out)) != 0)
+                break;
         }
         if (ep == episodes)
             break;

@@ -111,6 +111,12 @@ int cov_starts_after(const cov_config *c, const cov_phases *P, int episodes, cov
  * the seed) into E->field, its phase's world and oracle: for a simulator
  * that recovers in the middle of an episode. */
 int cov_episodes_field_of(cov_episodes *E, int ep, cov_error *e);
+/* field = random: the stream of episodes 0 .. episodes-1 replayed from the
+ * seed (as cov_starts_after), fn called with each random field drawn (in
+ * episode order; non-zero stops, and is returned). -1 out of memory. */
+typedef int (*cov_field_fn)(void *ctx, int ep, const cov_fieldgen_out *f);
+int cov_fields_each(const cov_config *c, const cov_phases *P, int episodes, cov_field_fn fn,
+                    void *ctx);
 /* The CRC-32 of a field's nx ny cells (0/1 bytes, x-major); of world w's. */
 uint32_t cov_field_crc(const uint8_t *cell, int nx, int ny);
 uint32_t cov_world_field_crc(const cov_world *w);
