@@ -3,7 +3,7 @@
 # ctest inside a private network namespace (netns.sh):
 #   lcm_tests.sh CASE BIN_DIR SOURCE_DIR
 # CASE: equal | improved | oracle | loss | fuzz | inject | missing | silent | childdies | sigint |
-#       resume_int | resume_kill | powerloss | scale |
+#       resume_int | resume_kill | powerloss | scale | fields |
 #       tworuns | covrunkilled | buses | replay | malformed | covlog_invalid | forged | key |
 #       java | ...
 set -u
@@ -132,6 +132,37 @@ oracle)
       [ -n "$a" ] && [ "$a" = "$b" ] || fail "summary ($k): '$a' against '$b'"
     done
   done
+  ;;
+fields)
+  # field = random: a new field every episode from the start stream, drawn
+  # by the simulator node as by covtrain (the same logs and checkpoints, bit
+  # for bit): before the change (the change to foi-1), after it (from
+  # foi-0), and a run stopped and resumed (covrun --resume)
+  for k in before after; do
+    if [ $k = before ]; then A="--field random"; else A="--set change.field=random"; fi
+    A="$SHORT $A --method improved --set world.max_steps=300 --set evaluation.every=10"
+    "$BIN/covtrain" "$CFG" $A --out "$W/ref-$k" --quiet >/dev/null || fail "covtrain ($k)"
+    "$BIN/covrun" "$CFG" $A --out "$W/mp-$k" --quiet >"$W/out.txt" 2>&1 || { cat "$W/out.txt"; fail "covrun ($k)"; }
+    "$TBIN/covlogcmp" "$W/ref-$k/log.lcm" "$W/mp-$k/log.lcm" || fail "logs differ from covtrain ($k)"
+    cmp "$W/ref-$k/theta.ckpt" "$W/mp-$k/theta.ckpt" || fail "checkpoints differ from covtrain ($k)"
+    grep -q "^field: random" "$W/mp-$k/summary.txt" || { cat "$W/mp-$k/summary.txt"; fail "covrun's summary lacks field: random ($k)"; }
+    grep -q "^field: random" "$W/ref-$k/summary.txt" || fail "covtrain's summary lacks field: random ($k)"
+  done
+  LONG="--episodes 300 --field random --method improved --set world.max_steps=300"
+  "$BIN/covtrain" "$CFG" $LONG --out "$W/ref" --quiet >/dev/null || fail "covtrain (resume)"
+  "$BIN/covrun" "$CFG" $LONG --out "$W/mp" --checkpoint-every 20 >"$W/out1.txt" 2>&1 &
+  RUN=$!; BG="$BG $RUN"
+  wait_for -p $RUN "episode 50" grep -q "covsim: episode 50/" "$W/out1.txt" || { cat "$W/out1.txt"; fail "no progress"; }
+  kill -INT $RUN
+  wait $RUN
+  rid=$(cat "$W/mp/run.id") || fail "no run.id"
+  wait_for "the children to end" sh -c "! pgrep -f '[c]ov(agent|sim|log).*$rid' >/dev/null" || fail "children left behind"
+  [ -s "$W/mp/theta.ckpt" ] || { cat "$W/out1.txt"; fail "no checkpoint to resume from"; }
+  grep -q "^field = random$" "$W/mp/run.ini" || fail "run.ini lacks field = random"
+  "$BIN/covrun" --resume "$W/mp" >"$W/out2.txt" 2>&1 || { cat "$W/out2.txt"; fail "covrun --resume"; }
+  cmp "$W/ref/theta.ckpt" "$W/mp/theta.ckpt" || fail "the resumed run's theta differs from covtrain's"
+  cat "$W"/mp/log.lcm "$W"/mp/log.[0-9]*.lcm >"$W/joined.lcm"
+  "$TBIN/covlogcmp" "$W/ref/log.lcm" "$W/joined.lcm" || fail "the joined log differs from covtrain's"
   ;;
 scale)
   # big teams over LCM: 5, 8 and 16 drone processes (method = improved on
