@@ -13,6 +13,7 @@ int cov_bench_ce(int argc, char **argv);
 int cov_bench_lcm(int argc, char **argv);
 int cov_bench_oracle(int argc, char **argv);
 int cov_bench_scale(int argc, char **argv);
+int cov_bench_fields(int argc, char **argv);
 /* decision_us lines: a whole training decision on trained theta; 1 if ok. */
 int cov_bench_decision(void);
 

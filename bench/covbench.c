@@ -18,6 +18,8 @@ static const cov_cli_spec spec = {
              "        exact starts, the lower bound's closeness, share of a run's time\n"
              "  scale method = improved as the team grows (2, 4, 8, 16 drones on 32x32x4):\n"
              "        one env step, the decision, the graph's edges, a drone's memory\n"
+             "  fields field = random on 2 drones on 7x7x4: a field's draw and oracle, and\n"
+             "        their share of a covtrain run\n"
              "The options of each: covbench SUBCOMMAND --help.\n",
     .footer = "Exit status: 0 ok, 1 a benchmark failed, 2 bad input.\n",
 };
@@ -31,7 +33,7 @@ int main(int argc, char **argv)
     if (id == COV_CLI_EXIT)
         return cli.status;
     if (id == COV_CLI_END)
-        return cov_cli_usage_error(&cli, "missing subcommand: sim, ce, lcm, oracle or scale");
+        return cov_cli_usage_error(&cli, "missing subcommand: sim, ce, lcm, oracle, scale or fields");
     int sub_argc;
     char **sub_argv;
     cov_cli_rest(&cli, &sub_argc, &sub_argv);
@@ -45,5 +47,7 @@ int main(int argc, char **argv)
         return cov_bench_oracle(sub_argc, sub_argv);
     if (!strcmp(cmd, "scale"))
         return cov_bench_scale(sub_argc, sub_argv);
+    if (!strcmp(cmd, "fields"))
+        return cov_bench_fields(sub_argc, sub_argv);
     return cov_cli_usage_error(&cli, "unknown subcommand '%s'", cmd);
 }

@@ -83,14 +83,78 @@ int cov_evals_before(const cov_config *c, int first)
 typedef struct pairs {
     cov_bits *field;
     cov_state *start;
+    int *best;      /* each pair's optimum (or COV_ORACLE_*) */
 } pairs;
+
+/* The optima of the last pairs evaluated: every evaluation of a run draws
+ * the same pairs, so their oracles are built once (the key: the world's
+ * geometry and every pair's field and start). */
+static struct {
+    uint64_t key;
+    int count;
+    int *best;
+} pairs_cache;
+
+static uint64_t fnv(uint64_t h, const void *p, size_t n)
+{
+    const unsigned char *b = p;
+    for (size_t k = 0; k < n; k++) {
+        h ^= b[k];
+        h *= 1099511628211ULL;
+    }
+    return h;
+}
+
+static uint64_t pairs_key(const cov_world *w, const pairs *q, int count)
+{
+    const int head[5] = {w->n, w->nx, w->ny, w->nz, w->nwords};
+    uint64_t h = fnv(1469598103934665603ULL, head, sizeof head);
+    h = fnv(h, w->half, sizeof w->half);
+    for (int k = 0; k < count; k++) {
+        h = fnv(h, q->field[k].w, (size_t)w->nwords * sizeof(uint64_t));
+        for (int d = 0; d < w->n; d++)
+            h = fnv(h, &q->start[k].p[d], sizeof(cov_pos));
+    }
+    return h;
+}
+
+/* q->best: from the last evaluation's when they are the same pairs */
+static int pairs_best(cov_world *w, int count, pairs *q, cov_error *e)
+{
+    const uint64_t key = pairs_key(w, q, count);
+    if (pairs_cache.best && pairs_cache.count == count && pairs_cache.key == key) {
+        memcpy(q->best, pairs_cache.best, (size_t)count * sizeof *q->best);
+        return 0;
+    }
+    for (int k = 0; k < count; k++) {
+        uint8_t cell[COV_GROUND_CELLS_MAX];
+        for (int i = 0; i < w->nx * w->ny; i++)
+            cell[i] = (uint8_t)(q->field[k].w[i >> 6] >> (i & 63) & 1);
+        (void)cov_world_set_foi(w, cell);
+        cov_optimal o;
+        if (cov_optimal_init_field(&o, w, e))
+            return -1;
+        q->best[k] = cov_optimal_of(&o, &q->start[k]);
+        cov_optimal_free(&o);
+    }
+    int *keep = malloc((size_t)(count > 0 ? count : 1) * sizeof *keep);
+    if (keep) {
+        memcpy(keep, q->best, (size_t)count * sizeof *keep);
+        free(pairs_cache.best);
+        pairs_cache.best = keep;
+        pairs_cache.count = count;
+        pairs_cache.key = key;
+    }
+    return 0;
+}
 
 static int pairs_draw(const cov_config *c, cov_world *w, int count, cov_rng *rng, pairs *q,
                       cov_error *e)
 {
     q->field = malloc((size_t)(count > 0 ? count : 1) * sizeof *q->field);
     q->start = malloc((size_t)(count > 0 ? count : 1) * sizeof *q->start);
-    if (!q->field || !q->start) {
+    q->best = malloc((size_t)(count > 0 ? count : 1) * sizeof *q->best);
+    if (!q->field || !q->start || !q->best) {
         cov_error_fail(e, "out of memory");
         return -1;
     }
@@ -105,7 +169,7 @@ static int pairs_draw(const cov_config *c, cov_world *w, int count, cov_rng *rng
         q->field[k] = w->foi;
         cov_reset(w, &q->start[k], rng);
     }
-    return 0;
+    return pairs_best(w, count, q, e);
 }
 
 /* The runs; with q (field = random) each from its pair, w's field set to
@@ -131,12 +195,13 @@ int cov_greedy_runs_fields(const cov_config *c, cov_agent *a, cov_world *w, int 
 {
     cov_rng rng;
     cov_rng_seed(&rng, c->eval_seed, COV_STREAM_EVAL);
-    pairs q = {NULL, NULL};
+    pairs q = {NULL, NULL, NULL};
     int rc = pairs_draw(c, w, count, &rng, &q, e);
     if (rc == 0)
         rc = runs(c, a, w, NULL, &q, &rng, count, max_steps, fn, ctx, r, e);
     free(q.field);
     free(q.start);
+    free(q.best);
     return rc;
 }
 
@@ -162,13 +227,7 @@ static int runs(const cov_config *c, cov_agent *a, cov_world *w, cov_optimal *op
                 cell[i] = (uint8_t)(q->field[k].w[i >> 6] >> (i & 63) & 1);
             (void)cov_world_set_foi(w, cell);
             s = q->start[k];
-            cov_optimal o;
-            if (cov_optimal_init_field(&o, w, e)) {
-                rc = -1;
-                break;
-            }
-            best = cov_optimal_of(&o, &s);
-            cov_optimal_free(&o);
+            best = q->best[k];
         } else {
             cov_reset(w, &s, &rng);
             best = cov_optimal_of(opt, &s);

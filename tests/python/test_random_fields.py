@@ -152,3 +152,32 @@ def test_check_random(tmp_path):
     assert r.returncode == 0, r.stderr
     assert "field: random" in r.stdout and "oracle: per field, an exact distance table" \
         in r.stdout
+
+
+def test_resume_and_mismatch(tmp_path):
+    """covtrain --resume of a random-field run equals the uninterrupted run;
+    a checkpoint of another kind of field is refused, saying which."""
+    ini = random_ini(tmp_path)
+    whole = covtrain(ini, tmp_path / "whole", "--episodes", 60, "--checkpoint-every", 0)
+    half = covtrain(ini, tmp_path / "half", "--episodes", 30, "--checkpoint-every", 0)
+    rest = covtrain(ini, tmp_path / "rest", "--episodes", 60, "--resume",
+                    half / "theta.ckpt")
+    assert (rest / "theta.ckpt").read_bytes() == (whole / "theta.ckpt").read_bytes()
+    eps_w, _ = read_raw(whole / "log.lcm")
+    eps_r, _ = read_raw(rest / "log.lcm")
+    for k in range(30, 60):
+        assert eps_r[k].foi_name == eps_w[k].foi_name
+        assert eps_r[k].encode() == eps_w[k].encode()
+    # resumed on a field file, or with other [fields]: refused, naming both
+    for args, want in [(("--field", EXPERIMENTS / "fields" / "foi-0.csv"),
+                        "the checkpoint's is field = random, parts 1 .. 2, altitudes 1 .. 3; "
+                        "the configuration's is a field file's cells"),
+                       (("--set", "fields.parts_max=1"),
+                        "the configuration's is field = random, parts 1 .. 1")]:
+        r = subprocess.run([str(BUILD / "bin" / "covtrain"), str(ini), "--out",
+                            str(tmp_path / "bad"), "--quiet", "--force", "--episodes", "60",
+                            "--resume", str(half / "theta.ckpt"), *map(str, args)],
+                           cwd=REPO, capture_output=True, text=True, timeout=60)
+        assert r.returncode != 0
+        assert "trained on another field of interest (world.field)" in r.stderr, r.stderr
+        assert want in r.stderr, r.stderr
