@@ -63,7 +63,7 @@ for f in "$BIN"/*; do
 done
 [ -n "$progs" ] || fail "no program in $BIN"
 echo "$progs" | grep -qw covrun || fail "no covrun in $BIN"
-for p in $progs "covsim check" "covsim run" "covbench sim" "covbench ce" "covbench lcm" "covbench oracle" "covbench scale" \
+for p in $progs "covsim check" "covsim run" "covsim fields" "covbench sim" "covbench ce" "covbench lcm" "covbench oracle" "covbench scale" "covbench fields" \
          tests/covfuzz tests/covlogcmp tests/fuzz_mkseeds tests/pilcheck; do
   set -- $p
   case "$1" in
@@ -228,9 +228,9 @@ exact_error "covlog: missing FILE (see covlog --help)" "$BIN/covlog"
   "$BIN/covvectors" --name n --skip 0 --steps 1
 [ ! -x "$BIN/covvectors" ] || exact_error "covvectors: missing --steps W (see covvectors --help)" \
   "$BIN/covvectors" "$E1" --name n --skip 0
-exact_error "covsim: missing command: check or run (see covsim --help)" "$BIN/covsim"
+exact_error "covsim: missing command: check, run or fields (see covsim --help)" "$BIN/covsim"
 exact_error "covsim: unknown command 'frob' (see covsim --help)" "$BIN/covsim" frob
-exact_error "covbench: missing subcommand: sim, ce, lcm, oracle or scale (see covbench --help)" "$BIN/covbench"
+exact_error "covbench: missing subcommand: sim, ce, lcm, oracle, scale or fields (see covbench --help)" "$BIN/covbench"
 usage_error "team sizes 1 .. " "$BIN/covbench" scale --drones 0
 usage_error "team sizes 1 .. " "$BIN/covbench" scale --drones 2,x
 usage_error "not an integer in 10 .. " "$BIN/covbench" scale --steps 5
