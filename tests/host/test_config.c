@@ -218,12 +218,70 @@ static void test_bad_values(void **st)
     assert_non_null(strstr(e2.msg, "/nonexistent/dir/x.ini"));
 }
 
+/* field = random: the flag, the [fields] defaults and keys, the phases, the
+ * INI text that reads back the same; errors name the key */
+static void test_random_field(void **st)
+{
+    (void)st;
+    cov_error e;
+    const char *RND = "[world]\nsize_x = 7\nsize_y = 7\nsize_z = 4\ndrones = 2\nfov_deg = 30\n"
+                      "field = random\n";
+    const char *p = write_file("r.ini", RND);
+    assert_int_equal(cov_config_load(&C, p, NULL, &e), 0);
+    assert_int_equal(C.field_random, 1);
+    assert_int_equal(C.phase[0].random, 1);
+    assert_int_equal(C.phase[1].random, 1);
+    assert_string_equal(C.phase[0].field.name, "random");
+    assert_int_equal(C.fields.parts_min, 1);
+    assert_int_equal(C.fields.parts_max, 2);
+    assert_int_equal(C.fields.alt_min, 1);
+    assert_int_equal(C.fields.alt_max, 3);
+    /* the INI text reads back the same (a file named random is ./random) */
+    static char text[1 << 14];
+    assert_true(cov_config_ini(&C, text, sizeof text) > 0);
+    assert_non_null(strstr(text, "field = random\n"));
+    assert_non_null(strstr(text, "[fields]\nparts_min = 1\nparts_max = 2\naltitude_min = 1\n"
+                                 "altitude_max = 3\n"));
+    p = write_file("back.ini", text);
+    static cov_config B;
+    assert_int_equal(cov_config_load(&B, p, NULL, &e), 0);
+    assert_int_equal(B.field_random, 1);
+    assert_memory_equal(&B.fields, &C.fields, sizeof B.fields);
+    /* [change] field = random only: the flag, phase 0 a file */
+    p = write_file("c.ini", cat(WORLD, "[change]\nepisode = 10\nfield = random\n"
+                                       "[fields]\nparts_max = 1\naltitude_min = 2\n"));
+    assert_int_equal(cov_config_load(&C, p, NULL, &e), 0);
+    assert_int_equal(C.field_random, 1);
+    assert_int_equal(C.phase[0].random, 0);
+    assert_int_equal(C.phase[1].random, 1);
+    assert_int_equal(C.fields.parts_max, 1);
+    assert_int_equal(C.fields.alt_min, 2);
+    /* a field file: no flag, and [fields] refused */
+    p = write_file("f.ini", WORLD);
+    assert_int_equal(cov_config_load(&C, p, NULL, &e), 0);
+    assert_int_equal(C.field_random, 0);
+    expect_error(cat(WORLD, "[fields]\nparts_max = 1\n"), NULL, "bad.ini:9", "[fields] parts_max",
+                 "no field is random");
+    /* the overrides: --field random, and a key out of range */
+    cov_overrides o = {0};
+    assert_int_equal(cov_overrides_add(&o, "world.field", "random", &e), 0);
+    assert_int_equal(cov_overrides_add(&o, "fields.altitude_max", "9", &e), 0);
+    expect_error(WORLD, &o, "command line (fields.altitude_max)", "outside 1 ..", NULL);
+    expect_error(cat(RND, "[fields]\nparts_min = 2\nparts_max = 1\n"), NULL, "bad.ini:9",
+                 "[fields] parts_min: 2 is above parts_max = 1", NULL);
+    /* footprints that cannot fit: 2 drones on 2 x 2 at 60 degrees */
+    expect_error("[world]\nsize_x = 2\nsize_y = 2\nsize_z = 2\ndrones = 2\nfov_deg = 60\n"
+                 "field = random\n", NULL, "bad.ini:5", "[fields] parts_min: no random field",
+                 "do not fit");
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_good_config),
         cmocka_unit_test(test_bad_csv),
         cmocka_unit_test(test_bad_values),
+        cmocka_unit_test(test_random_field),
     };
     return cmocka_run_group_tests_name("config", tests, setup, teardown);
 }
