@@ -158,7 +158,12 @@ static int carry_log(trainer *t, const char *path, int first, int copy, int *run
                     cov_state s0;
                     int ex;
                     t->kind[m.episode] = -1;
-                    if (m.optimal_steps >= 0 && cov_episode_start(t->c, &m, &s0) &&
+                    /* a random field's: its table, or the bound (cov_optimal_init_field) */
+                    if (m.optimal_steps >= 0 && m.phase >= 0 && m.phase < 2 &&
+                        t->c->phase[m.phase].random)
+                        t->kind[m.episode] = (signed char)!cov_oracle_states(
+                            t->E.P.world[m.phase], COV_OPTIMAL_FIELD_STATES);
+                    else if (m.optimal_steps >= 0 && cov_episode_start(t->c, &m, &s0) &&
                         cov_optimal_get(&t->E.P.opt[m.phase], &s0, &ex) >= 0)
                         t->kind[m.episode] = (signed char)!ex;
                 }
