@@ -57,6 +57,15 @@ def test_fields_are_the_training_episodes(tmp_path):
         assert eps[k].foi_cells == sum(map(sum, cells))
         distinct.add(eps[k].foi_name)
     assert len(distinct) > 30
+    # the run message (the log's first event) says the field is random
+    import lcm
+    from cov import run_t
+    runs = [run_t.decode(ev.data) for ev in lcm.EventLog(str(run / "log.lcm"), "r")
+            if ev.channel == "COV_RUN"]
+    assert len(runs) == 1
+    assert "\nfield = random\n" in runs[0].config_ini
+    assert "\n[fields]\nparts_min = 1\nparts_max = 2\n" in runs[0].config_ini
+    assert list(runs[0].field_name) == ["random"] and list(runs[0].foi_cells) == [0]
     # another seed, other fields; the same seed, the same files
     again = tmp_path / "again"
     assert covsim("fields", ini, "--count", 40, "--seed", 7, "--out", again).returncode == 0
