@@ -145,12 +145,33 @@ int cov_bench_fields(int argc, char **argv)
             fprintf(stderr, "covbench fields: %s\n", e.msg);
         return 1;
     }
-    const double spent = (double)fields * (draw_med + orc_med) * 1e-6;
+    /* the run's own fields again, as its episodes drew them (the cache of
+     * recent fields' tables included), and the evaluation's pairs once */
+    static cov_phases P;
+    if (cov_phases_init(&P, &c, 1, &e)) {
+        fprintf(stderr, "covbench fields: %s\n", e.msg);
+        return 1;
+    }
+    cov_rng starts;
+    cov_rng_seed(&starts, c.seed, COV_STREAM_STARTS);
+    int64_t t0 = cov_bench_now_ns();
+    for (int k = 0; k < c.episodes; k++) {
+        cov_fieldgen_out f;
+        cov_state s;
+        if (cov_phases_draw(&P, &c, 0, &starts, &f, &e)) {
+            fprintf(stderr, "covbench fields: %s\n", e.msg);
+            return 1;
+        }
+        cov_reset(P.world[0], &s, &starts);
+    }
+    const double spent = (double)(cov_bench_now_ns() - t0) * 1e-9 +
+                         (double)c.eval_starts * (draw_med + orc_med) * 1e-6;
+    cov_phases_fini(&P);
     printf("fields_run_wall_s: %.2f (%d episodes, %.0f%% greedy success at the end)\n",
            res.wall_s, c.episodes, 100.0 * res.eval_rate[1]);
     printf("fields_run_fields: %ld (%d training episodes, %d evaluation pairs; %ld "
            "evaluations)\n", fields, c.episodes, c.eval_starts, evals);
-    printf("fields_run_share: %.1f%% (%.2f s at the medians)\n",
+    printf("fields_run_share: %.1f%% (%.2f s: the run's fields drawn and solved again)\n",
            res.wall_s > 0 ? 100.0 * spent / res.wall_s : 0.0, spent);
     return 0;
 }

@@ -50,6 +50,72 @@ int cov_phases_init_cache(cov_phases *P, const cov_config *c, int with_oracle,
     return 0;
 }
 
+/* The tables of the last fields of a random phase, direct-mapped by the
+ * field's CRC: at most COV_FIELD_CACHE_SLOTS and COV_FIELD_CACHE_BYTES.
+ * Only speed: a table found is the one cov_optimal_init_field would build. */
+#define COV_FIELD_CACHE_SLOTS 1024
+#define COV_FIELD_CACHE_BYTES (32u << 20)
+typedef struct cov_field_cache {
+    uint64_t nstates;
+    int slots;
+    int used[COV_FIELD_CACHE_SLOTS];
+    int status[COV_FIELD_CACHE_SLOTS];
+    cov_bits foi[COV_FIELD_CACHE_SLOTS];
+    int16_t *dist; /* slots x nstates */
+} cov_field_cache;
+
+/* P->opt[ph] for the field in P->world[ph] */
+static int field_oracle(cov_phases *P, int ph, cov_error *e)
+{
+    cov_world *w = P->world[ph];
+    cov_optimal *o = &P->opt[ph];
+    cov_optimal_free(o);
+    const uint64_t n = cov_oracle_states(w, COV_OPTIMAL_FIELD_STATES);
+    cov_field_cache *fc = P->cache[ph];
+    if (n && !fc && n * sizeof(int16_t) * 2 <= COV_FIELD_CACHE_BYTES) {
+        fc = calloc(1, sizeof *fc);
+        if (fc) {
+            fc->nstates = n;
+            fc->slots = (int)(COV_FIELD_CACHE_BYTES / (n * sizeof(int16_t)));
+            fc->slots = fc->slots < COV_FIELD_CACHE_SLOTS ? fc->slots : COV_FIELD_CACHE_SLOTS;
+            fc->dist = malloc((size_t)fc->slots * (size_t)n * sizeof(int16_t));
+            if (!fc->dist) {
+                free(fc);
+                fc = NULL;
+            }
+        }
+        P->cache[ph] = fc;
+    }
+    const size_t words = (size_t)w->nwords * sizeof(uint64_t);
+    int slot = -1;
+    if (fc) {
+        slot = (int)(cov_crc32(0, w->foi.w, words) % (uint32_t)fc->slots);
+        if (fc->used[slot] && !memcmp(fc->foi[slot].w, w->foi.w, words)) {
+            memset(o, 0, sizeof *o);
+            o->w = w;
+            o->mode = COV_OPTIMAL_TABLE;
+            o->nstates = n;
+            o->dist = malloc((size_t)n * sizeof *o->dist);
+            if (!o->dist) {
+                cov_error_fail(e, "oracle: out of memory for %llu states", (unsigned long long)n);
+                return -1;
+            }
+            memcpy(o->dist, fc->dist + (size_t)slot * n, (size_t)n * sizeof *o->dist);
+            o->status = fc->status[slot];
+            return 0;
+        }
+    }
+    if (cov_optimal_init_field(o, w, e))
+        return -1;
+    if (fc && o->mode == COV_OPTIMAL_TABLE && o->dist && o->nstates == n) {
+        memcpy(fc->dist + (size_t)slot * n, o->dist, (size_t)n * sizeof *o->dist);
+        fc->foi[slot] = w->foi;
+        fc->status[slot] = o->status;
+        fc->used[slot] = 1;
+    }
+    return 0;
+}
+
 int cov_phases_draw(cov_phases *P, const cov_config *c, int ph, cov_rng *r, cov_fieldgen_out *f,
                     cov_error *e)
 {
@@ -62,8 +128,7 @@ int cov_phases_draw(cov_phases *P, const cov_config *c, int ph, cov_rng *r, cov_
     (void)cov_world_set_foi(w, f->cell);
     if (!P->with_oracle)
         return 0;
-    cov_optimal_free(&P->opt[ph]);
-    return cov_optimal_init_field(&P->opt[ph], w, e);
+    return field_oracle(P, ph, e);
 }
 
 uint32_t cov_field_crc(const uint8_t *cell, int nx, int ny)
@@ -82,6 +147,10 @@ uint32_t cov_world_field_crc(const cov_world *w)
 void cov_phases_fini(cov_phases *P)
 {
     for (int p = 0; p < 2; p++) {
+        if (P->cache[p])
+            free(P->cache[p]->dist);
+        free(P->cache[p]);
+        P->cache[p] = NULL;
         cov_optimal_free(&P->opt[p]);
         free(P->world[p]);
         P->world[p] = NULL;
@@ -248,6 +317,5 @@ int cov_episodes_field_of(cov_episodes *E, int ep, cov_error *e)
     (void)cov_world_set_foi(w, E->field.cell);
     if (!E->P.with_oracle)
         return 0;
-    cov_optimal_free(&E->P.opt[ph]);
-    return cov_optimal_init_field(&E->P.opt[ph], w, e);
+    return field_oracle(&E->P, ph, e);
 }

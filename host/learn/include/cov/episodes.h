@@ -23,6 +23,9 @@ typedef struct cov_phases {
     /* field = random: a phase's world and oracle hold the field of the
      * episode under way (cov_phases_draw), every cell before the first */
     int with_oracle;
+    /* field = random: the tables of recent fields (a field drawn again, as
+     * small ones often are, is not solved again; host/learn/episodes.c) */
+    struct cov_field_cache *cache[2];
 } cov_phases;
 
 int cov_phases_init(cov_phases *P, const cov_config *c, int with_oracle, cov_error *e);
