@@ -163,6 +163,25 @@ fields)
   cmp "$W/ref/theta.ckpt" "$W/mp/theta.ckpt" || fail "the resumed run's theta differs from covtrain's"
   cat "$W"/mp/log.lcm "$W"/mp/log.[0-9]*.lcm >"$W/joined.lcm"
   "$TBIN/covlogcmp" "$W/ref/log.lcm" "$W/joined.lcm" || fail "the joined log differs from covtrain's"
+  # the simulator killed mid-run: started again, it recovers the episode
+  # under way, its field replayed from the seed; the result equals covtrain's
+  LONG="--episodes 200 --field random --method improved --set world.max_steps=300"
+  "$BIN/covtrain" "$CFG" $LONG --out "$W/ref2" --quiet >/dev/null || fail "covtrain (kill)"
+  "$BIN/covrun" "$CFG" $LONG --out "$W/mp2" >"$W/out3.txt" 2>&1 &
+  RUN=$!; BG="$BG $RUN"
+  kills=0
+  for k in 1 2; do
+    size=$(log_size "$W/mp2")
+    grow_past "$W/mp2" $(( size + 150000 )) $RUN || break
+    grep -q "^covsim: episode 150/" "$W/out3.txt" && break
+    pid=$(pgrep -P $RUN -f "covsim run" | head -n 1)
+    [ -n "$pid" ] || continue
+    kill -KILL "$pid" 2>/dev/null && kills=$((kills + 1))
+  done
+  wait $RUN || { cat "$W/out3.txt"; fail "covrun after $kills kills of the simulator"; }
+  [ $kills -ge 1 ] || { cat "$W/out3.txt"; fail "the simulator was never killed"; }
+  grep -q "covsim: recovered at episode" "$W/out3.txt" || { cat "$W/out3.txt"; fail "the simulator did not recover an episode"; }
+  cmp "$W/ref2/theta.ckpt" "$W/mp2/theta.ckpt" || { cat "$W/out3.txt"; fail "theta differs from covtrain after $kills kills of the simulator"; }
   ;;
 scale)
   # big teams over LCM: 5, 8 and 16 drone processes (method = improved on
