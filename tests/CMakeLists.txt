@@ -30,6 +30,7 @@ cov_unit_test(test_auth SOURCES host/test_auth.c LIBS cov_common PkgConfig::SODI
 cov_unit_test(test_evlog SOURCES host/test_evlog.c LIBS cov_files)
 cov_unit_test(test_agent SOURCES agent/test_agent.c LIBS cov_agent m)
 cov_unit_test(test_view SOURCES agent/test_view.c LIBS cov_agent cov_sim m)
+cov_unit_test(test_resize SOURCES agent/test_resize.c LIBS cov_agent cov_sim m)
 cov_unit_test(test_pow2 SOURCES agent/test_pow2.c LIBS cov_common m)
 cov_unit_test(test_train SOURCES host/test_train.c LIBS cov_learn)
 # The LCM protocol in one process over memq://, on a simulated clock.

@@ -306,6 +306,37 @@ cov_agent_status cov_agent_copy(cov_agent *dst, const cov_agent *src)
     return COV_AGENT_OK;
 }
 
+cov_agent_status cov_agent_resize(cov_agent *dst, const cov_agent *src)
+{
+    if (!dst->ws || !src->ws || dst->p.method != COV_METHOD_IMPROVED ||
+        src->p.method != COV_METHOD_IMPROVED)
+        return COV_AGENT_E_PARAM;
+    const cov_agent_params *a = &dst->p, *b = &src->p;
+    /* the same learner in every respect but the team's size */
+    if (a->nx != b->nx || a->ny != b->ny || a->nz != b->nz || a->share != b->share ||
+        a->view != b->view || a->cells != b->cells || a->tiles != b->tiles ||
+        a->relative != b->relative || a->identical != b->identical ||
+        a->shared_seed != b->shared_seed || dst->ws->nlev != src->ws->nlev ||
+        dst->ws->noff != src->ws->noff || dst->ws->rlen != src->ws->rlen ||
+        dst->ws->theta_len - dst->ws->mbase != src->ws->theta_len - src->ws->mbase)
+        return COV_AGENT_E_PARAM;
+    imp_resize(dst, src);
+    struct cov_agent_ws *d = dst->ws;
+    memcpy(d->vhalf, src->ws->vhalf, sizeof d->vhalf); /* the camera, before the map */
+    dst->steps = src->steps;
+    dst->shared = src->shared;
+    dst->lp_solves = src->lp_solves;
+    dst->lp_failures = src->lp_failures;
+    dst->episodes = src->episodes;
+    d->hlen = 0; /* no trace across the change: it ends an episode */
+    d->hpos = 0;
+    d->last_explored = 0;
+    d->lg_valid[0] = d->lg_valid[1] = 0;
+    if (dst->view)
+        map_from_theta(dst);
+    return COV_AGENT_OK;
+}
+
 void cov_agent_get_learning(const cov_agent *a, cov_agent_learning *l)
 {
     l->steps = a->steps;

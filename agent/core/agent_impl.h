@@ -168,6 +168,8 @@ void imp_apply_td(cov_agent *a, int j0, int j1, const cov_state *s, cov_joint jo
 void imp_learn_trace(cov_agent *a, const cov_state *s, cov_joint joint, const double delta[]);
 void imp_team_td(const cov_agent *a, const cov_state *s, cov_joint joint, const double r[],
                  const cov_state *s2, int terminal, double delta[]);
+/* dst's copies of theta from src's, a team of another size (cov_agent_resize) */
+void imp_resize(cov_agent *dst, const cov_agent *src);
 
 /* ---- the map of the field, method = improved with view (map.c) ---- */
 /* the footprint of a drone at q: cells r[0] .. r[1] along x, r[2] .. r[3] along y */

@@ -1351,3 +1351,78 @@ void imp_layout_info(const cov_agent *a, cov_agent_layout *L)
     }
     L->far_pair_cells = a->p.n > COV_IMP_ALLPAIRS_MAX;
 }
+
+/* ---- a team that changes: the estimates into another team's layout ---- */
+
+/* The old team's drone whose tables drone d of the new team takes: itself
+ * while it was in the old team, else the old team's last drone */
+static inline int resize_from(int d, int n_src)
+{
+    return d < n_src ? d : n_src - 1;
+}
+
+/* The old team's pair whose tables pair (d, e), d < e, of the new team
+ * takes: the pair of the drones they take, in the same order; two drones
+ * that take the same one (new drones, or a new one and the old team's
+ * last) take the old team's last pair. -1: the old team had no pair. */
+static inline int resize_pair(int d, int e, int n_src)
+{
+    if (n_src < 2)
+        return -1;
+    int a = resize_from(d, n_src), b = resize_from(e, n_src);
+    if (a == b)
+        a = n_src - 2, b = n_src - 1;
+    return pair_index(n_src, a, b);
+}
+
+void imp_resize(cov_agent *dst, const cov_agent *src)
+{
+    const struct cov_agent_ws *dw = dst->ws, *sw = src->ws;
+    const int nd = dst->p.n, ns = src->p.n, share = dw->share;
+    const int copies = dw->alias ? 1 : nd;
+    for (int jd = 0; jd < copies; jd++) {
+        cov_real *T = dst->theta[jd];
+        const cov_real *S = src->theta[sw->alias ? 0 : resize_from(jd, ns)];
+        for (int k = 0; k < dw->theta_len; k++)
+            T[k] = (cov_real)0;
+        /* U: per level, one table shared, or one per drone */
+        for (int l = 0; l < dw->nlev; l++) {
+            const int nc = dw->lev_n[l];
+            for (int d = 0; d < (share ? 1 : nd); d++) {
+                const int from = share ? 0 : resize_from(d, ns);
+                for (int c = 0; c < nc; c++)
+                    T[dw->ubase[l] + d * nc + c] = S[sw->ubase[l] + from * nc + c];
+            }
+        }
+        /* the tables relative to the map: two per drone, or two shared */
+        for (int d = 0; dw->rel && d < (share ? 1 : nd); d++) {
+            const int from = share ? 0 : resize_from(d, ns);
+            for (int k = 0; k < 2 * dw->rlen; k++)
+                T[dw->rbase + d * 2 * dw->rlen + k] = S[sw->rbase + from * 2 * sw->rlen + k];
+        }
+        /* P and C: per pair, or one table for every pair */
+        for (int d = 0, p = 0; d < nd; d++) {
+            for (int e = d + 1; e < nd; e++, p++) {
+                if (share && p > 0)
+                    break;
+                const int q = share ? (sw->npt > 0 ? 0 : -1) : resize_pair(d, e, ns);
+                if (q < 0)
+                    continue;
+                for (int k = 0; k < dw->noff; k++)
+                    T[dw->pbase + p * dw->noff + k] = S[sw->pbase + q * sw->noff + k];
+                for (int l = 0; l < dw->nlev; l++) {
+                    if (dw->cbase[l] < 0 || sw->cbase[l] < 0)
+                        continue;
+                    const int64_t nn = (int64_t)dw->lev_n[l] * dw->lev_n[l];
+                    for (int64_t k = 0; k < nn; k++)
+                        T[dw->cbase[l] + p * nn + k] = S[sw->cbase[l] + q * nn + k];
+                }
+            }
+        }
+        /* the scalars, then the map */
+        for (int k = 0; k < IMP_W_COUNT; k++)
+            T[dw->wbase + k] = S[sw->wbase + k];
+        for (int k = dw->mbase; k < dw->theta_len; k++)
+            T[k] = S[sw->mbase + (k - dw->mbase)];
+    }
+}

@@ -272,6 +272,21 @@ static inline cov_agent_status cov_agent_init_static(cov_agent_static *s,
  * dst initialised with the same parameters. COV_AGENT_E_PARAM if not. */
 cov_agent_status cov_agent_copy(cov_agent *dst, const cov_agent *src);
 
+/* A team that changes (method = improved): dst, initialised for a team of
+ * another size with src's parameters otherwise (its id any), takes src's
+ * learning state (steps, episodes, the correlation device, the counters),
+ * its camera and map, and its estimates copied into dst's layout. Shared
+ * tables (share = 1) are the same tables in both layouts and are copied as
+ * they are; per-drone tables (share = 0): drone d keeps its own while it
+ * was in the old team, a new drone takes the old team's last drone's; pair
+ * (d, e) takes the pair of the drones d and e take, and two drones that
+ * take the same one take the old team's last pair (a team of one had none:
+ * zero); with a copy of theta per drone, copy j takes copy j's, or the last
+ * drone's likewise. A smaller team keeps its drones' and pairs' tables. The
+ * trace is dropped (the change is between episodes). COV_AGENT_E_PARAM: a
+ * method other than improved, or parameters that differ in more. */
+cov_agent_status cov_agent_resize(cov_agent *dst, const cov_agent *src);
+
 /* What an agent has learned besides theta: the step count k of Eq. 5, the
  * correlation device, the LP counters. Saved with every theta, it is the
  * whole learning state (checkpoints, resume, greedy evaluation, a drone that
