@@ -84,6 +84,8 @@ static void summary(FILE *f, const cov_config *c, const cov_train_result *r,
     print_conv(f, "convergence_5", r->conv5, "");
     if (c->change_episode >= 0) {
         fprintf(f, "change_episode: %d\n", c->change_episode);
+        if (cov_config_team_changes(c))
+            fprintf(f, "change_drones: %d -> %d\n", c->phase[0].drones, c->phase[1].drones);
         print_conv(f, "reconvergence_3", r->reconv3, "");
         print_conv(f, "reconvergence_5", r->reconv5, "");
     }

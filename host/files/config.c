@@ -21,7 +21,7 @@
 enum key_id {
     K_NAME, K_EPISODES, K_SEED,
     K_SX, K_SY, K_SZ, K_DRONES, K_FOV, K_FIELD, K_MAXSTEPS,
-    K_CH_EPISODE, K_CH_FIELD, K_CH_FOV,
+    K_CH_EPISODE, K_CH_FIELD, K_CH_FOV, K_CH_DRONES,
     K_GAMMA, K_ALPHA, K_EPSMAX, K_EPSMIN, K_EPSDECAY, K_REWARD, K_SHAPING, K_METHOD,
     K_IMP_ALPHA, K_IMP_EPSMIN, K_EPSDECAY_EP, K_QINIT, K_LAMBDA, K_STEPCOST, K_SHARE, K_AVOIDSTAY, K_VIEW,
     K_CELLS, K_TILES, K_RELATIVE,
@@ -45,6 +45,7 @@ static const struct {
     [K_CH_EPISODE] = {"change", "episode"},
     [K_CH_FIELD] = {"change", "field"},
     [K_CH_FOV] = {"change", "fov_deg"},
+    [K_CH_DRONES] = {"change", "drones"},
     [K_GAMMA] = {"learning", "gamma"},
     [K_ALPHA] = {"learning", "alpha"},
     [K_EPSMAX] = {"learning", "epsilon_max"},
@@ -172,7 +173,7 @@ static int apply(loader *L, const char *where, const char *dir, const char *sect
         long lo, hi;
     } ints[] = {
         {K_EPISODES, 1, 100000000}, {K_SX, 1, COV_MAX_X}, {K_SY, 1, COV_MAX_Y},
-        {K_SZ, 2, COV_MAX_Z}, {K_DRONES, 1, COV_MAX_DRONES}, {K_MAXSTEPS, 1, 100000000},
+        {K_SZ, 2, COV_MAX_Z}, {K_DRONES, 1, COV_MAX_DRONES}, {K_CH_DRONES, 1, COV_MAX_DRONES}, {K_MAXSTEPS, 1, 100000000},
         {K_CH_EPISODE, 1, 100000000}, {K_EV_EVERY, 0, 100000000},
         {K_EV_STARTS, 1, 100000}, {K_EV_MAXSTEPS, 1, 100000000},
         {K_SHARE, 0, 1}, {K_AVOIDSTAY, 0, 1}, {K_VIEW, 0, 1},
@@ -192,7 +193,7 @@ static int apply(loader *L, const char *where, const char *dir, const char *sect
                 why = " (the compiled maximum COV_MAX_Y; rebuild with -DCOV_MAX_Y=N)";
             else if (k == K_SZ)
                 why = " (the compiled maximum COV_MAX_Z; rebuild with -DCOV_MAX_Z=N)";
-            else if (k == K_DRONES)
+            else if (k == K_DRONES || k == K_CH_DRONES)
                 why = " (the compiled maximum COV_MAX_DRONES; rebuild with -DCOV_MAX_DRONES=N)";
             FAIL("%s: [%s] %s: %ld is outside %ld .. %ld%s", where, sec, key, iv,
                  ints[j].lo, lim, iv > lim ? why : "");
@@ -204,6 +205,7 @@ static int apply(loader *L, const char *where, const char *dir, const char *sect
         case K_SY: c->ny = v; break;
         case K_SZ: c->nz = v; break;
         case K_DRONES: c->drones = v; break;
+        case K_CH_DRONES: c->phase[1].drones = v; break;
         case K_MAXSTEPS: c->max_steps = v; break;
         case K_CH_EPISODE: c->change_episode = v; break;
         case K_EV_EVERY: c->eval_every = v; break;
@@ -381,6 +383,7 @@ static void set_defaults(cov_config *c)
     c->eval_max_steps = 100;
     c->eval_seed = 12345;
     c->phase[1].fov_deg = -1.0; /* unset: inherit */
+    c->phase[1].drones = -1;    /* unset: inherit */
 }
 
 static int apply_override(loader *L, const char *item)
@@ -471,23 +474,39 @@ int cov_config_load(cov_config *c, const char *path, const cov_overrides *o, cov
             return -1;
         }
     }
-    if (c->drones > c->nx * c->ny * (c->nz - 1)) {
-        cov_error_set(e, "%s: [world] drones: %d drones but only %d cells (%d x %d x %d altitudes)",
-                      L.where[K_DRONES], c->drones, c->nx * c->ny * (c->nz - 1), c->nx,
-                      c->ny, c->nz - 1);
-        return -1;
+    /* a team that changes: every check of the team holds for both phases */
+    const int team_change = L.where[K_CH_DRONES][0] != '\0';
+    for (int ph = 0; ph < 1 + team_change; ph++) {
+        const int n = ph ? c->phase[1].drones : c->drones;
+        const int kd = ph ? K_CH_DRONES : K_DRONES;
+        const char *sec = ph ? "change" : "world";
+        if (n > c->nx * c->ny * (c->nz - 1)) {
+            cov_error_set(e, "%s: [%s] drones: %d drones but only %d cells (%d x %d x %d "
+                          "altitudes)", L.where[kd], sec, n, c->nx * c->ny * (c->nz - 1), c->nx,
+                          c->ny, c->nz - 1);
+            return -1;
+        }
+        if (n > COV_LP_MAX_DRONES &&
+            (c->method == COV_METHOD_PAPER || c->reward != COV_REWARD_GLOBAL)) {
+            /* a stage game of 6^n joint actions per step: the paper's theta has a
+             * block per joint action, the LP a row per pair of actions */
+            cov_error_set(e, "%s: [%s] drones: %d drones need [learning] method = improved with "
+                          "reward = global (the %s solves a stage game of 6^%d joint actions: "
+                          "at most %d drones, the build's COV_LP_MAX_DRONES)",
+                          L.where[kd], sec, n,
+                          c->method == COV_METHOD_PAPER ? "paper's method"
+                                                        : "shaped reward's equilibrium",
+                          n, COV_LP_MAX_DRONES);
+            return -1;
+        }
     }
-    if (c->drones > COV_LP_MAX_DRONES &&
-        (c->method == COV_METHOD_PAPER || c->reward != COV_REWARD_GLOBAL)) {
-        /* a stage game of 6^n joint actions per step: the paper's theta has a
-         * block per joint action, the LP a row per pair of actions */
-        cov_error_set(e, "%s: [world] drones: %d drones need [learning] method = improved with "
-                      "reward = global (the %s solves a stage game of 6^%d joint actions: "
-                      "at most %d drones, the build's COV_LP_MAX_DRONES)",
-                      L.where[K_DRONES], c->drones,
-                      c->method == COV_METHOD_PAPER ? "paper's method"
-                                                    : "shaped reward's equilibrium",
-                      c->drones, COV_LP_MAX_DRONES);
+    if (team_change && c->phase[1].drones != c->drones && c->method != COV_METHOD_IMPROVED) {
+        /* the paper's theta has a block of features per joint action of
+         * the whole team: no block of one team is another's */
+        cov_error_set(e, "%s: [change] drones: the team changes from %d to %d drones, which "
+                      "needs [learning] method = improved (the paper's method has a block of "
+                      "theta per joint action of the whole team: nothing to carry over)",
+                      L.where[K_CH_DRONES], c->drones, c->phase[1].drones);
         return -1;
     }
     if (c->eps_min > c->eps_max) {
@@ -510,14 +529,15 @@ int cov_config_load(cov_config *c, const char *path, const cov_overrides *o, cov
                       "drones' map)", L.where[K_RELATIVE][0] ? L.where[K_RELATIVE] : path);
         return -1;
     }
-    int has_change_key = L.where[K_CH_FIELD][0] || L.where[K_CH_FOV][0];
+    int has_change_key = L.where[K_CH_FIELD][0] || L.where[K_CH_FOV][0] || L.where[K_CH_DRONES][0];
     if (L.where[K_CH_EPISODE][0] == '\0' && has_change_key) {
         cov_error_set(e, "%s: [change] needs 'episode' (the first episode of the change)", path);
         return -1;
     }
     if (L.where[K_CH_EPISODE][0]) {
         if (!has_change_key) {
-            cov_error_set(e, "%s: [change] episode: nothing changes: give 'field' and/or 'fov_deg'",
+            cov_error_set(e, "%s: [change] episode: nothing changes: give 'field', 'fov_deg' "
+                          "and/or 'drones'",
                           L.where[K_CH_EPISODE]);
             return -1;
         }
@@ -534,13 +554,16 @@ int cov_config_load(cov_config *c, const char *path, const cov_overrides *o, cov
     }
     if (c->phase[1].fov_deg < 0 || c->change_episode < 0)
         c->phase[1].fov_deg = c->phase[0].fov_deg;
+    c->phase[0].drones = c->drones;
+    if (c->phase[1].drones < 0 || c->change_episode < 0)
+        c->phase[1].drones = c->drones;
     return 0;
 }
 
 int cov_config_world(const cov_config *c, int p, cov_world *w, cov_error *e)
 {
     const cov_phase *ph = &c->phase[p];
-    cov_status st = cov_world_init(w, c->nx, c->ny, c->nz, c->drones, ph->fov_deg,
+    cov_status st = cov_world_init(w, c->nx, c->ny, c->nz, ph->drones, ph->fov_deg,
                                    ph->field.cell, c->max_steps);
     if (st != COV_OK) {
         cov_error_set(e, "%s: %s", st == COV_E_FOI_EMPTY ? ph->field.path : c->path,
@@ -638,6 +661,8 @@ int cov_config_ini(const cov_config *c, char *buf, size_t size)
         put_int(&t, K_CH_EPISODE, c->change_episode);
         put_key(&t, K_CH_FIELD, c->phase[1].field.path);
         put_real(&t, K_CH_FOV, c->phase[1].fov_deg);
+        if (c->phase[1].drones != c->drones) /* (a run without the key: its text as before) */
+            put_int(&t, K_CH_DRONES, c->phase[1].drones);
     }
     put(&t, "\n[%s]\n", keys[K_GAMMA].section);
     put_real(&t, K_GAMMA, c->gamma);

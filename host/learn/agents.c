@@ -9,8 +9,13 @@
 
 void cov_agent_params_from(const cov_config *c, int id, cov_agent_params *p)
 {
+    cov_agent_params_team(c, id, c->drones, p);
+}
+
+void cov_agent_params_team(const cov_config *c, int id, int n, cov_agent_params *p)
+{
     memset(p, 0, sizeof *p);
-    cov_agent_params_paper(p, id, c->drones, c->nx, c->ny, c->nz, c->seed);
+    cov_agent_params_paper(p, id, n, c->nx, c->ny, c->nz, c->seed);
     p->gamma = c->gamma;
     p->alpha = c->alpha;
     p->eps_max = c->eps_max;
@@ -64,7 +69,6 @@ void cov_agent_free(cov_agent *a)
 int cov_ckpt_load_agent(const char *path, const cov_config *c, cov_agent *a, int learn,
                         cov_ckpt_state *st, cov_error *e)
 {
-    const int len = cov_agent_theta_len(a);
     cov_real *buf = malloc((size_t)COV_MAX_DRONES * COV_THETA_MAX * sizeof(cov_real));
     if (!buf) {
         cov_error_fail(e, "%s: out of memory", path);
@@ -76,12 +80,32 @@ int cov_ckpt_load_agent(const char *path, const cov_config *c, cov_agent *a, int
     int rc = -1;
     if (cov_ckpt_read(path, st, tmp, e))
         goto done;
-    if (st->n != c->drones || st->nx != c->nx || st->ny != c->ny || st->nz != c->nz) {
+    const int change = cov_config_team_changes(c);
+    if (change && st->n != a->p.n &&
+        (st->n == c->phase[0].drones || st->n == c->phase[1].drones)) {
+        /* a team that changes: the agent of the checkpoint's team */
+        cov_agent_params p;
+        cov_agent_params_team(c, a->p.id < st->n ? a->p.id : 0, st->n, &p);
+        cov_agent_free(a);
+        if (cov_agent_new(a, &p) != COV_AGENT_OK) {
+            cov_error_fail(e, "%s: out of memory", path);
+            goto done;
+        }
+    }
+    if (st->n != a->p.n || st->nx != c->nx || st->ny != c->ny || st->nz != c->nz) {
         cov_error_set(e, "%s: checkpoint is for %d drones on %d x %d x %d; the configuration "
                       "%s has %d drones on %d x %d x %d", path, st->n, st->nx, st->ny, st->nz,
-                      c->path, c->drones, c->nx, c->ny, c->nz);
+                      c->path, a->p.n, c->nx, c->ny, c->nz);
         goto done;
     }
+    if (change && st->n != cov_config_drones_at(c, st->episodes_done)) {
+        cov_error_set(e, "%s: checkpoint after %d episodes holds %d drones; the configuration "
+                      "%s has %d drones from episode %d (its [change] episode = %d)", path,
+                      st->episodes_done, st->n, c->path, cov_config_drones_at(c, st->episodes_done),
+                      st->episodes_done, c->change_episode);
+        goto done;
+    }
+    const int len = cov_agent_theta_len(a);
     cov_ckpt_params want;
     cov_ckpt_params_of(c, &want);
     if (cov_ckpt_method_check(path, &st->params, &want, e))
@@ -107,7 +131,7 @@ int cov_ckpt_load_agent(const char *path, const cov_config *c, cov_agent *a, int
         goto done;
     cov_agent_learning l = {st->steps, st->shared, st->lp_solves, 0, (uint64_t)st->episodes_done};
     const cov_real *th[COV_MAX_DRONES] = {0};
-    for (int j = 0; j < c->drones; j++)
+    for (int j = 0; j < st->n; j++)
         th[j] = tmp[j];
     if (cov_agent_restore(a, &l, th) != COV_AGENT_OK) {
         cov_error_set(e, "%s: the learning state is not valid (a theta entry is not finite, "
@@ -125,7 +149,7 @@ int cov_save_agent_ckpt(const char *path, const cov_config *c, const cov_agent *
 {
     cov_ckpt_state st;
     memset(&st, 0, sizeof st);
-    st.n = c->drones;
+    st.n = a->p.n; /* the team of the next episode */
     st.nx = c->nx;
     st.ny = c->ny;
     st.nz = c->nz;
@@ -140,7 +164,7 @@ int cov_save_agent_ckpt(const char *path, const cov_config *c, const cov_agent *
     st.lp_solves = l.lp_solves;
     cov_ckpt_params_of(c, &st.params);
     const cov_real *th[COV_MAX_DRONES];
-    for (int j = 0; j < c->drones; j++)
+    for (int j = 0; j < a->p.n; j++)
         th[j] = cov_agent_theta(a, j);
     return cov_ckpt_write(path, &st, th, e);
 }

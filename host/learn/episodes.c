@@ -40,7 +40,7 @@ int cov_phases_init_cache(cov_phases *P, const cov_config *c, int with_oracle,
         if (P->opt[p].status == COV_ORACLE_NO_SUCCESS) {
             cov_error_set(e, "%s: phase %d: field %s cannot be covered by %d drones at %g "
                           "degrees (no success state exists)", c->path, p,
-                          c->phase[p].field.name, c->drones, c->phase[p].fov_deg);
+                          c->phase[p].field.name, c->phase[p].drones, c->phase[p].fov_deg);
             return -1;
         }
     }

@@ -56,7 +56,7 @@ int cov_emit_eval(cov_sink *k, const cov_config *c, int ph, const cov_world *w, 
 int cov_emit_episode(cov_sink *k, const cov_config *c, const cov_world *w,
                      const cov_episode_info *ep, int64_t seq, cov_error *e)
 {
-    int n = c->drones;
+    int n = w->n; /* the team of the episode's phase */
     int16_t xs[6][COV_MAX_DRONES];
     for (int i = 0; i < n; i++) {
         xs[0][i] = ep->start.p[i].x;

@@ -142,10 +142,11 @@ void cov_runlog_free(cov_runlog *r)
 int cov_episode_start(const cov_config *c, const cov_episode_t *m, cov_state *s)
 {
     memset(s, 0, sizeof *s);
-    if (m->n_drones != c->drones || m->episode < 0 || m->episode >= c->episodes ||
+    if (m->episode < 0 || m->episode >= c->episodes ||
+        m->n_drones != cov_config_drones_at(c, m->episode) ||
         m->phase != cov_config_phase_at(c, m->episode))
         return 0;
-    for (int i = 0; i < c->drones; i++) {
+    for (int i = 0; i < m->n_drones; i++) {
         if (m->start_x[i] < 0 || m->start_x[i] >= c->nx || m->start_y[i] < 0 ||
             m->start_y[i] >= c->ny || m->start_z[i] < 1 || m->start_z[i] >= c->nz)
             return 0;

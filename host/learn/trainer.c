@@ -25,7 +25,8 @@ typedef struct trainer {
     const cov_config *c;
     const cov_train_opts *o;
     cov_episodes E;        /* the world side: phases, oracles, the start stream */
-    cov_agent *ag;         /* n agents, one per drone */
+    cov_agent *ag;         /* n agents, one per drone (room for either phase's team) */
+    int n;                 /* the team now: the phase's of the next episode */
     cov_evlog *log;
     int64_t seq_episode;   /* COV_EPISODE: sender -1 (the simulator) */
     int64_t seq_eval;      /* COV_EVAL: sender 0 (drone 0 evaluates its copies) */
@@ -72,7 +73,7 @@ static int evaluate(trainer *t, int episode, int ph, double *rate, double *mean_
 /* Every drone's digest of every copy must agree. */
 static int check_replicas(trainer *t, int episode, cov_error *e)
 {
-    const int n = t->c->drones;
+    const int n = t->n;
     uint64_t dg[COV_MAX_DRONES][COV_MAX_DRONES];
     for (int i = 0; i < n; i++)
         for (int j = 0; j < n; j++)
@@ -206,12 +207,25 @@ static int load_checkpoint(trainer *t, const char *path, int learn, int *episode
      * other drone's copies from it */
     if (cov_ckpt_load_agent(path, c, &t->ag[0], learn, &st, e))
         return -1;
+    if (st.n != t->n) {
+        /* a team that changes: the checkpoint's is the other phase's */
+        for (int i = 1; i < (st.n > t->n ? st.n : t->n); i++) {
+            cov_agent_free(&t->ag[i]);
+            cov_agent_params p;
+            cov_agent_params_team(c, i, st.n, &p);
+            if (i < st.n && cov_agent_new(&t->ag[i], &p) != COV_AGENT_OK) {
+                cov_error_fail(e, "out of memory");
+                return -1;
+            }
+        }
+        t->n = st.n;
+    }
     cov_agent_learning l;
     cov_agent_get_learning(&t->ag[0], &l);
     const cov_real *th[COV_MAX_DRONES] = {0};
-    for (int j = 0; j < c->drones; j++)
+    for (int j = 0; j < t->n; j++)
         th[j] = cov_agent_theta(&t->ag[0], j);
-    for (int i = 1; i < c->drones; i++) {
+    for (int i = 1; i < t->n; i++) {
         if (cov_agent_restore(&t->ag[i], &l, th) != COV_AGENT_OK) {
             cov_error_set(e, "%s: the learning state is not valid", path);
             return -1;
@@ -224,6 +238,41 @@ static int load_checkpoint(trainer *t, const char *path, int learn, int *episode
         fprintf(stderr, "covtrain: note: %s was trained with seed %llu; continuing its "
                 "streams (the configuration's seed %llu is not used)\n", path,
                 (unsigned long long)st.seed, (unsigned long long)c->seed);
+    return 0;
+}
+
+/* [change] drones: the team of the change, its agents made anew, each with
+ * the old team's learning state and estimates in its own layout
+ * (cov_agent_resize: drone 0 holds every copy) */
+static int change_team(trainer *t, int n, cov_error *e)
+{
+    const cov_config *c = t->c;
+    cov_agent *now = calloc((size_t)n, sizeof(cov_agent));
+    if (!now) {
+        cov_error_fail(e, "out of memory");
+        return -1;
+    }
+    for (int i = 0; i < n; i++) {
+        cov_agent_params p;
+        cov_agent_params_team(c, i, n, &p);
+        cov_agent_status st = cov_agent_new(&now[i], &p);
+        if (st == COV_AGENT_OK)
+            st = cov_agent_resize(&now[i], &t->ag[0]);
+        if (st != COV_AGENT_OK) {
+            cov_error_fail(e, "%s: [change] drones: the agents of %d drones: %s", c->path, n,
+                           st == COV_AGENT_E_MEMORY ? "out of memory" : "parameters rejected");
+            for (int k = 0; k <= i; k++)
+                cov_agent_free(&now[k]);
+            free(now);
+            return -1;
+        }
+    }
+    for (int i = 0; i < t->n; i++)
+        cov_agent_free(&t->ag[i]);
+    for (int i = 0; i < n; i++)
+        t->ag[i] = now[i];
+    free(now);
+    t->n = n;
     return 0;
 }
 
@@ -329,7 +378,7 @@ static int eval_episode(void *ctx, int k, const cov_state *start, const cov_stat
     trainer *t = x->t;
     const int ok = steps > 0;
     cov_episode_info info = {k, x->ph, ok ? steps : x->w->max_steps, opt, ok,
-                             ok ? COV_REWARD_SUCCESS * t->c->drones : 0.0, t->ag[0].steps, 0, 0,
+                             ok ? COV_REWARD_SUCCESS * x->w->n : 0.0, t->ag[0].steps, 0, 0,
                              *start, *final, -1};
     cov_sink sk = {log_sink, t->log, t->o->run_id};
     return cov_emit_episode(&sk, t->c, x->w, &info, k, e);
@@ -350,6 +399,8 @@ static int run_eval_only(trainer *t, cov_train_result *res, cov_error *e)
     if (cov_emit_run(&rk, c, &ri, e)) /* the log's first event: what it is a log of */
         return -1;
     int ph = cov_config_phase_at(c, done > 0 ? done - 1 : 0);
+    if (cov_config_team_changes(c))
+        ph = cov_config_phase_at(c, done); /* the checkpoint's team: its next episode's */
     const cov_world *w = t->E.P.world[ph];
     eval_ctx ec = {t, ph, w};
     cov_eval_result r;
@@ -383,7 +434,9 @@ int cov_train(const cov_config *c, const cov_train_opts *o, cov_train_result *re
     int rc = -1;
     double t0 = now_s();
 
-    T.ag = calloc((size_t)c->drones, sizeof(cov_agent));
+    const int nmax = c->phase[1].drones > c->drones ? c->phase[1].drones : c->drones;
+    T.n = c->drones;
+    T.ag = calloc((size_t)nmax, sizeof(cov_agent));
     T.ratio = malloc((size_t)c->episodes * sizeof(double));
     T.len = calloc((size_t)c->episodes, sizeof(int));
     T.kind = malloc((size_t)c->episodes);
@@ -522,6 +575,11 @@ int cov_train(const cov_config *c, const cov_train_opts *o, cov_train_result *re
                 res->eval_episode[slot] = done_eps;
             }
         }
+        /* the team of the change, after the old one's evaluation: the
+         * checkpoint at the change holds the new team */
+        if (at_change && cov_config_team_changes(c) &&
+            change_team(&T, c->phase[1].drones, e))
+            goto done;
         if ((o->checkpoint_every > 0 && done_eps % o->checkpoint_every == 0 &&
              done_eps < c->episodes) && save_checkpoint(&T, done_eps, e))
             goto done;
@@ -570,7 +628,7 @@ done:
         rc = -1;
     cov_out_unlock(T.lock);
     cov_episodes_fini(&T.E);
-    for (int i = 0; T.ag && i < c->drones; i++)
+    for (int i = 0; T.ag && i < nmax; i++)
         cov_agent_free(&T.ag[i]);
     free(T.ag);
     free(T.ratio);

@@ -27,6 +27,7 @@ typedef struct cov_field {
 typedef struct cov_phase {
     cov_field field;
     double fov_deg;
+    int drones;                  /* the team (phase 1: [change] drones, else the same) */
 } cov_phase;
 
 
@@ -95,10 +96,21 @@ int cov_config_ini(const cov_config *c, char *buf, size_t size);
 /* Builds the world of phase p (0 or 1). 0 on success, -1 with e set. */
 int cov_config_world(const cov_config *c, int p, cov_world *w, cov_error *e);
 
+/* The team of the phase in force at an episode. */
+static inline int cov_config_drones_at(const cov_config *c, int episode);
 /* The phase in force at an episode. */
 static inline int cov_config_phase_at(const cov_config *c, int episode)
 {
     return (c->change_episode >= 0 && episode >= c->change_episode) ? 1 : 0;
+}
+static inline int cov_config_drones_at(const cov_config *c, int episode)
+{
+    return c->phase[cov_config_phase_at(c, episode)].drones;
+}
+/* 1: the team changes at the change ([change] drones) */
+static inline int cov_config_team_changes(const cov_config *c)
+{
+    return c->change_episode >= 0 && c->phase[1].drones != c->phase[0].drones;
 }
 
 /* Reads a CSV of 0/1 values: row r, column c is ground cell x = r, y = c.

@@ -12,6 +12,8 @@
 /* The agent parameters of a configuration: the paper's preset
  * (cov_agent_params_paper) with the configuration's learning keys. */
 void cov_agent_params_from(const cov_config *c, int id, cov_agent_params *p);
+/* The same for a team of n drones (a phase's: [change] drones). */
+void cov_agent_params_team(const cov_config *c, int id, int n, cov_agent_params *p);
 
 /* cov_agent_init with a workspace of cov_agent_mem_size(p) bytes from the
  * heap (COV_AGENT_E_MEMORY: none left); cov_agent_free releases it (a
@@ -20,7 +22,9 @@ cov_agent_status cov_agent_new(cov_agent *a, const cov_agent_params *p);
 void cov_agent_free(cov_agent *a);
 
 /* Reads a checkpoint into agent a (every copy and the learning state),
- * after checking that it fits the configuration: the dimensions, and the
+ * after checking that it fits the configuration: the dimensions (a team
+ * that changes: the checkpoint holds the team of its next episode, and a
+ * is made again for that team when it was made for the other), and the
  * training parameters (learn = 1) or only the world (learn = 0: a greedy
  * run). st receives the rest (episodes done, the start stream, the seed).
  * -1 with e naming the file and the first difference. */
