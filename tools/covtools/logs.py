@@ -144,9 +144,9 @@ def check_episodes(p, info, episodes):
             raise BadInput(f"{where}: greedy episodes of phases {sorted(phases)}, but the "
                            f"{CH_RUN} message has {len(info.phases)} phase(s)")
         ph = info.phases[m.phase]
-        if m.n_drones != info.drones:
+        if m.n_drones != (ph.drones or info.drones):
             raise BadInput(f"{where} has {m.n_drones} drones, the {CH_RUN} message "
-                           f"{info.drones}")
+                           f"{ph.drones or info.drones} in phase {m.phase}")
         if (m.foi_name, m.foi_cells, m.fov_deg) != (ph.name, ph.foi_cells, ph.fov_deg):
             raise BadInput(f"{where}: field {m.foi_name} ({m.foi_cells} cells) at "
                            f"{m.fov_deg:g} degrees, but the {CH_RUN} message's phase "

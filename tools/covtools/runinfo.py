@@ -41,6 +41,8 @@ class Phase:
     fov_deg: float      # camera half-angle
     foi: np.ndarray     # bool [nx, ny]
     half: tuple         # footprint half-width in cells at each altitude z (half[0] = 0)
+    drones: int = 0     # the phase's team (phase 1: [change] drones of config_ini, else
+                        # the message's drones: a log written before the key reads the same)
 
     @property
     def foi_cells(self):
@@ -209,6 +211,12 @@ def _check(m, where):
             fov = None
         if fov != phases[p].fov_deg:
             bad("config_ini", f"[{sec}] fov_deg disagrees with fov_deg[{p}]")
+        phases[p].drones = m.drones
+        if p == 1 and cp.has_option("change", "drones"):
+            n = cp.get("change", "drones")
+            if not n.isdigit() or not 1 <= int(n) <= min(MAX_DRONES, nx * ny * (nz - 1)):
+                bad("config_ini", f"[change] drones = {n}: not a team on {nx} x {ny} x {nz}")
+            phases[p].drones = int(n)
     return RunInfo(
         version=m.version, commit=m.commit, run=m.run, kind=m.kind, checkpoint=m.checkpoint,
         first_episode=m.episode, trained_episodes=m.trained_episodes,
