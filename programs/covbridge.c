@@ -524,6 +524,11 @@ int main(int argc, char **argv)
         fprintf(stderr, "covbridge: %s\n", e.msg);
         return 2;
     }
+    if (cov_config_team_changes(&c)) {
+        fprintf(stderr, "covbridge: " "%s: [change] drones: a team that changes (%d -> %d drones) is played by covtrain; "
+                "the multi-process system (covrun, covsim run, covagent) keeps one team\n", c.path, c.phase[0].drones, c.phase[1].drones);
+        return 2;
+    }
     if (id >= c.drones || id == 0) {
         fprintf(stderr, "covbridge: --id %ld: %s\n", id,
                 id == 0 ? "drone 0 evaluates and writes the checkpoints: it runs on the host "

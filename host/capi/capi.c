@@ -194,6 +194,14 @@ covpy_env *covpy_env_open(const char *path, int nover, const char *const over[],
         free(env);
         return NULL;
     }
+    if (cov_config_team_changes(&env->c)) {
+        /* the environment's agents are one team for the whole run */
+        put_errf(err, errlen, "%s: [change] drones: a team that changes (%d -> %d drones) is "
+                 "played by covtrain; the environment keeps one team", env->c.path,
+                 env->c.phase[0].drones, env->c.phase[1].drones);
+        free(env);
+        return NULL;
+    }
     env->oracle = oracle != 0;
     if (cov_phases_init(&env->P, &env->c, env->oracle, &e)) {
         put_err(err, errlen, e.msg);

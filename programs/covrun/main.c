@@ -51,6 +51,11 @@ int main(int argc, char **argv)
         fprintf(stderr, "covrun: %s\n", e.msg);
         return 2;
     }
+    if (cov_config_team_changes(&r->c)) {
+        fprintf(stderr, "covrun: " "%s: [change] drones: a team that changes (%d -> %d drones) is played by covtrain; "
+                "the multi-process system (covrun, covsim run, covagent) keeps one team\n", r->c.path, r->c.phase[0].drones, r->c.phase[1].drones);
+        return 2;
+    }
     cov_layout_note("covrun", &r->c); /* a table left out is said */
     if (r->o.pil >= r->c.drones) {
         fprintf(stderr, "covrun: --pil %ld: %s has %d drones (ids 0 .. %d)\n", r->o.pil,

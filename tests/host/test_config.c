@@ -218,12 +218,68 @@ static void test_bad_values(void **st)
     assert_non_null(strstr(e2.msg, "/nonexistent/dir/x.ini"));
 }
 
+/* [change] drones: a team that changes, checked for both phases */
+static void test_team_change(void **st)
+{
+    (void)st;
+    static const char *IMP = "[learning]\nmethod = improved\n";
+    cov_error e;
+    char text[1024];
+    snprintf(text, sizeof text, "%s[change]\nepisode = 20\ndrones = 3\n%s", WORLD, IMP);
+    const char *p = write_file("team.ini", text);
+    assert_int_equal(cov_config_load(&C, p, NULL, &e), 0);
+    assert_int_equal(C.drones, 2);
+    assert_int_equal(C.phase[0].drones, 2);
+    assert_int_equal(C.phase[1].drones, 3);
+    assert_true(cov_config_team_changes(&C));
+    assert_int_equal(cov_config_drones_at(&C, 19), 2);
+    assert_int_equal(cov_config_drones_at(&C, 20), 3);
+    static cov_world w;
+    assert_int_equal(cov_config_world(&C, 0, &w, &e), 0);
+    assert_int_equal(w.n, 2);
+    assert_int_equal(cov_config_world(&C, 1, &w, &e), 0);
+    assert_int_equal(w.n, 3);
+    /* the run's text names the new team; without the key, the text as before */
+    static char ini[16384];
+    assert_true(cov_config_ini(&C, ini, sizeof ini) < (int)sizeof ini);
+    assert_non_null(strstr(ini, "[change]\nepisode = 20\nfield = "));
+    assert_non_null(strstr(ini, "fov_deg = 30\ndrones = 3\n"));
+    snprintf(text, sizeof text, "%s[change]\nepisode = 20\nfov_deg = 45\n", WORLD);
+    p = write_file("fov.ini", text);
+    assert_int_equal(cov_config_load(&C, p, NULL, &e), 0);
+    assert_int_equal(C.phase[1].drones, 2);
+    assert_false(cov_config_team_changes(&C));
+    assert_true(cov_config_ini(&C, ini, sizeof ini) < (int)sizeof ini);
+    assert_null(strstr(strstr(ini, "[change]"), "drones"));
+    /* the paper's method has no layout to carry over: refused, naming the key */
+    snprintf(text, sizeof text, "%s[change]\nepisode = 20\ndrones = 3\n", WORLD);
+    expect_error(text, NULL, "bad.ini:10", "[change] drones", "method = improved");
+    /* range, cells, the LP's team, and the key alone is a change */
+    snprintf(text, sizeof text, "%s[change]\nepisode = 20\ndrones = 0\n%s", WORLD, IMP);
+    expect_error(text, NULL, "bad.ini:10", "[change] drones", "outside 1 ..");
+    snprintf(text, sizeof text, "%s[change]\nepisode = 20\ndrones = 99\n%s", WORLD, IMP);
+    expect_error(text, NULL, "bad.ini:10", "drones", "COV_MAX_DRONES");
+    snprintf(text, sizeof text,
+             "[world]\nsize_x = 2\nsize_y = 1\nsize_z = 2\ndrones = 2\nfov_deg = 30\n"
+             "field = f1.csv\n[change]\nepisode = 5\ndrones = 3\n%s", IMP);
+    write_file("f1.csv", "1,1\n");
+    expect_error(text, NULL, "bad.ini:10", "[change] drones", "only 2 cells");
+#if COV_MAX_DRONES > COV_LP_MAX_DRONES
+    snprintf(text, sizeof text, "%s[change]\nepisode = 20\ndrones = %d\n%s"
+             "reward = shaped\n", WORLD, COV_LP_MAX_DRONES + 1, IMP);
+    expect_error(text, NULL, "bad.ini:10", "[change] drones", "COV_LP_MAX_DRONES");
+#endif
+    snprintf(text, sizeof text, "%s[change]\ndrones = 3\n%s", WORLD, IMP);
+    expect_error(text, NULL, "bad.ini", "needs 'episode'", NULL);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_good_config),
         cmocka_unit_test(test_bad_csv),
         cmocka_unit_test(test_bad_values),
+        cmocka_unit_test(test_team_change),
     };
     return cmocka_run_group_tests_name("config", tests, setup, teardown);
 }
