@@ -1161,6 +1161,93 @@ static void test_improved_check_replicas(void **st)
     assert_same_file(sub("imp1/theta.ckpt"), sub("imp2/theta.ckpt"));
 }
 
+/* [change] drones: experiment 11 (2 -> 3) and 12 (3 -> 2) shortened, the
+ * change at episode 60 of 120. The log's episodes carry each phase's team;
+ * a run resumed before, at or after the change, and one that runs every
+ * drone's agent, end with the uninterrupted run's checkpoint (and the same
+ * log); a checkpoint whose team is not the configuration's at its episode
+ * is refused, naming both. */
+static void load_team(const char *exp, const char *episodes, const char *change)
+{
+    load_kv(exp, (const char *const[]){"experiment.episodes", episodes, "change.episode", change,
+                                       "evaluation.every", "20", NULL});
+}
+
+static void test_team_change_resume(void **st)
+{
+    (void)st;
+#if !COV_IMPROVED_MAX
+    skip(); /* theta sized for the paper's method only */
+#endif
+    static const char *exps[2] = {"exp11-join", "exp12-loss"};
+    static const int before[2] = {2, 3}, after[2] = {3, 2};
+    for (int x = 0; x < 2; x++) {
+        cov_train_result r;
+        char full[512], part[768], ck[800], a[800], b[800];
+        load_team(exps[x], "120", "60");
+        assert_true(cov_config_team_changes(&C));
+        snprintf(full, sizeof full, "%s", sub(exps[x]));
+        train(full, NULL, &r);
+        /* each episode's team, as the log has it */
+        snprintf(a, sizeof a, "%s/log.lcm", full);
+        lcm_eventlog_t *l = lcm_eventlog_create(a, "r");
+        assert_non_null(l);
+        lcm_eventlog_event_t *ev;
+        int seen = 0;
+        while ((ev = lcm_eventlog_read_next_event(l)) != NULL) {
+            if (!strcmp(ev->channel, "COV_EPISODE")) {
+                cov_episode_t m;
+                assert_true(cov_episode_t_decode(ev->data, 0, ev->datalen, &m) > 0);
+                assert_int_equal(m.n_drones, m.episode < 60 ? before[x] : after[x]);
+                assert_int_equal(m.phase, m.episode >= 60);
+                seen++;
+                cov_episode_t_decode_cleanup(&m);
+            }
+            lcm_eventlog_free_event(ev);
+        }
+        lcm_eventlog_destroy(l);
+        assert_int_equal(seen, 120);
+        snprintf(a, sizeof a, "%s/theta.ckpt", full);
+        static const char *stops[3] = {"40", "60", "80"};
+        for (int k = 0; k < 3; k++) {
+            load_team(exps[x], stops[k], "60");
+            snprintf(part, sizeof part, "%s-part%s", full, stops[k]);
+            train(part, NULL, &r);
+            load_team(exps[x], "120", "60");
+            snprintf(ck, sizeof ck, "%s/theta.ckpt", part);
+            train(part, ck, &r); /* in place: the log joined too */
+            assert_int_equal(r.resumed_at, atoi(stops[k]));
+            snprintf(b, sizeof b, "%s/theta.ckpt", part);
+            assert_same_file(a, b);
+        }
+        /* every drone's agent run: the same bytes */
+        cov_train_opts to;
+        memset(&to, 0, sizeof to);
+        snprintf(part, sizeof part, "%s-replicas", full);
+        to.out_dir = part;
+        to.force = 1;
+        to.quiet = 1;
+        to.check_replicas = 1;
+        cov_error e;
+        if (cov_train(&C, &to, &r, &e))
+            fail_msg("%s", e.msg);
+        snprintf(b, sizeof b, "%s/theta.ckpt", part);
+        assert_same_file(a, b);
+        char la[800], lb[800];
+        snprintf(la, sizeof la, "%s/log.lcm", full);
+        snprintf(lb, sizeof lb, "%s/log.lcm", part);
+        assert_same_file(la, lb);
+        /* the checkpoint after 40 episodes holds the old team: with the
+         * change moved to 30 its team would be the new one */
+        load_team(exps[x], "40", "60");
+        snprintf(part, sizeof part, "%s-again40", full);
+        train(part, NULL, &r);
+        load_team(exps[x], "120", "30");
+        snprintf(ck, sizeof ck, "%s/theta.ckpt", part);
+        expect_resume_error(ck, "drones from episode 40");
+    }
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -1170,6 +1257,7 @@ int main(void)
         cmocka_unit_test(test_resume_equals_uninterrupted),
         cmocka_unit_test(test_resume_in_place_joins_the_log),
         cmocka_unit_test(test_improved_resume_equals_uninterrupted),
+        cmocka_unit_test(test_team_change_resume),
         cmocka_unit_test(test_shaped_reward_runs_lp),
         cmocka_unit_test(test_log_contents),
         cmocka_unit_test(test_bad_checkpoints),
