@@ -80,14 +80,11 @@ int main(int argc, char **argv)
         fprintf(stderr, "covagent: %s\n", e.msg);
         return 2;
     }
-    if (cov_config_team_changes(&c)) {
-        fprintf(stderr, "covagent: " "%s: [change] drones: a team that changes (%d -> %d drones) is played by covtrain; "
-                "the multi-process system (covrun, covsim run, covagent) keeps one team\n", c.path, c.phase[0].drones, c.phase[1].drones);
-        return 2;
-    }
-    if (id >= c.drones) {
+    /* a team that changes: a drone of either team */
+    const int nmax = c.phase[1].drones > c.drones ? c.phase[1].drones : c.drones;
+    if (id >= nmax) {
         fprintf(stderr, "covagent: --id %ld: the configuration has %d drones (ids 0 .. %d)\n",
-                id, c.drones, c.drones - 1);
+                id, nmax, nmax - 1);
         return 2;
     }
     o.id = (int)id;

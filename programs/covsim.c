@@ -300,11 +300,6 @@ static int cmd_run(int argc, char **argv)
         fprintf(stderr, "covsim: %s\n", e.msg);
         return 2;
     }
-    if (cov_config_team_changes(&c)) {
-        fprintf(stderr, "covsim: " "%s: [change] drones: a team that changes (%d -> %d drones) is played by covtrain; "
-                "the multi-process system (covrun, covsim run, covagent) keeps one team\n", c.path, c.phase[0].drones, c.phase[1].drones);
-        return 2;
-    }
     return cov_simnode_run(&c, &o);
 }
 

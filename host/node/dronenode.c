@@ -42,6 +42,10 @@ static void core_stopped(cov_dronenode *D)
     case COV_DC_CANNOT_JOIN:
         cov_error_set(&D->err, "behind the run and unable to rejoin");
         break;
+    case COV_DC_TEAM:
+        cov_error_set(&D->err, "episode %d: the team changed to %d drones and this drone's "
+                      "agent has %d", C->err_episode, C->err_b, C->err_a);
+        break;
     case COV_DC_TRACE_JOIN:
         cov_error_set(&D->err, "cannot rejoin in the middle of episode %d: improved.lambda > 0 "
                       "keeps an eligibility trace, which a rejoining drone cannot get "
@@ -127,13 +131,56 @@ static int on_episode_ended(void *ctx, int ep)
     return 0;
 }
 
+/* This drone's agent made anew for a team of n (its id the same): fresh,
+ * or with the old agent's learning state and estimates (keep: the team
+ * changes, cov_agent_resize); the boundary's copy and the staging of a
+ * rejoin follow. */
+static int new_team(cov_dronenode *D, int n, int keep)
+{
+    cov_agent *a = calloc(1, sizeof *a), *b = D->bound ? calloc(1, sizeof *b) : NULL;
+    cov_agent_params p;
+    cov_agent_params_team(D->c, D->id, n, &p);
+    int ok = a && (!D->bound || b) && cov_agent_new(a, &p) == COV_AGENT_OK &&
+             (!keep || cov_agent_resize(a, D->ag) == COV_AGENT_OK) &&
+             (!b || cov_agent_new(b, &p) == COV_AGENT_OK);
+    if (!ok) {
+        cov_agent_free(a);
+        cov_agent_free(b);
+        free(a);
+        free(b);
+        cov_error_fail(&D->err, "the agent of a team of %d drones: out of memory", n);
+        return -1;
+    }
+    cov_agent_free(D->ag);
+    free(D->ag);
+    D->ag = a;
+    if (b) {
+        cov_agent_free(D->bound);
+        free(D->bound);
+        D->bound = b;
+        D->bound_ep = 0;
+    }
+    D->n = n;
+    cov_dronecore_set_agent(&D->core, a);
+    free(D->stage);
+    free(D->got);
+    D->stage = NULL;
+    D->got = NULL;
+    D->parts = (cov_agent_theta_len(a) + COV_THETA_PART - 1) / COV_THETA_PART;
+    return 0;
+}
+
 /* Hook: the first state of an episode. The simulator has published the
  * summary of the one before (it does so before this state), so the
  * checkpoint of this boundary, periodic or when stopped, never holds an
- * episode the log might lack. */
+ * episode the log might lack. At a team's change, first the agent of the
+ * new team (as covtrain: the checkpoint of the change holds it). */
 static int on_episode_starts(void *ctx, int done_eps)
 {
     cov_dronenode *D = ctx;
+    const int nt = cov_config_drones_at(D->c, done_eps);
+    if (nt != D->n && new_team(D, nt, 1))
+        return -1;
     if (D->o->checkpoint_every > 0 && done_eps > 0 && done_eps % D->o->checkpoint_every == 0 &&
         done_eps < D->c->episodes && D->saved_ep < done_eps && save_ckpt(D, done_eps))
         return -1;
@@ -201,6 +248,20 @@ static int on_join(void *ctx)
 static void on_theta(cov_dronenode *D, const void *data, int len)
 {
     cov_dronecore *C = &D->core;
+    if (C->phase == COV_DC_JOIN && cov_config_team_changes(D->c)) {
+        /* a drone restarted on the other side of a team's change: its
+         * agent for the snapshot's team, then the snapshot */
+        cov_msg_theta m;
+        const uint8_t *vals;
+        if (!cov_msg_theta_decode(data, len, COV_THETA_PART, &m, &vals) && m.purpose == 1 &&
+            m.for_drone == D->id && m.h.episode >= 0 && m.h.episode <= D->c->episodes) {
+            const int nt = cov_config_drones_at(D->c, m.h.episode);
+            if (nt != D->n && D->id < nt && (new_team(D, nt, 0) || start_join(D))) {
+                fatal(D);
+                return;
+            }
+        }
+    }
     if (!cov_dronecore_theta(C, data, len, D->stage, D->got, COV_THETA_PART))
         return;
     D->seq_eval = cov_evals_before(D->c, C->ep);
@@ -262,8 +323,10 @@ int cov_dronenode_init(cov_dronenode *D, const cov_config *c, const cov_node_opt
     char name[32];
     snprintf(name, sizeof name, "covagent %d", o->id);
     cov_node_init(&D->node, lcm, o, name, o->id, now_us);
-    if (o->id < 0 || o->id >= c->drones) {
-        cov_error_set(e, "drone id %d: the configuration has %d drones", o->id, c->drones);
+    /* a team that changes: a drone of either team */
+    const int nmax = c->phase[1].drones > c->drones ? c->phase[1].drones : c->drones;
+    if (o->id < 0 || o->id >= nmax) {
+        cov_error_set(e, "drone id %d: the configuration has %d drones", o->id, nmax);
         return -1;
     }
     D->ag = calloc(1, sizeof(cov_agent));
@@ -274,14 +337,38 @@ int cov_dronenode_init(cov_dronenode *D, const cov_config *c, const cov_node_opt
     /* drone 0 evaluates, so it needs the oracles */
     if (cov_phases_init(&D->P, c, o->id == 0, e))
         return -1;
+    /* the team of the first episode (a resumed run: its checkpoint's) */
+    int first_ep = 0, n_first = c->drones;
+    if (o->resume && cov_config_team_changes(c)) {
+        cov_agent probe;
+        cov_agent_params pp;
+        cov_agent_params_from(c, 0, &pp);
+        cov_ckpt_state st;
+        int bad = cov_agent_new(&probe, &pp) != COV_AGENT_OK ||
+                  cov_ckpt_load_agent(o->resume, c, &probe, 1, &st, e);
+        cov_agent_free(&probe);
+        if (bad)
+            return -1;
+        first_ep = st.episodes_done;
+        n_first = st.n;
+    }
+    const int joins = o->id >= n_first; /* not in the first episode's team */
+    if (joins && (first_ep >= c->change_episode || o->id >= c->phase[1].drones)) {
+        /* lost at the change, which the checkpoint is past: nothing to do */
+        fprintf(stderr, "%s: not in the team of %d drones from episode %d: nothing to do\n",
+                D->node.name, n_first, first_ep);
+        D->rc = 0;
+        D->core.phase = COV_DC_OVER;
+        return 0;
+    }
     cov_agent_params p;
-    cov_agent_params_from(c, o->id, &p);
+    cov_agent_params_team(c, o->id, joins ? c->phase[1].drones : n_first, &p);
     if (cov_agent_new(D->ag, &p) != COV_AGENT_OK) {
         cov_error_set(e, "%s: agent parameters rejected", c->path);
         return -1;
     }
-    int first_ep = 0;
-    if (o->resume) {
+    D->n = D->ag->p.n;
+    if (o->resume && !joins) {
         cov_ckpt_state st;
         if (cov_ckpt_load_agent(o->resume, c, D->ag, 1, &st, e))
             return -1;
@@ -299,6 +386,8 @@ int cov_dronenode_init(cov_dronenode *D, const cov_config *c, const cov_node_opt
                                  on_run_ends, on_join, NULL};
     cov_dronecore_init(&D->core, D->ag, c->episodes, first_ep, D->node.run, &io,
                        &D->node.ignored, &D->node.resent);
+    if (cov_config_team_changes(c)) /* a joining drone waits for the change */
+        cov_dronecore_team_change(&D->core, c->change_episode, c->drones, c->phase[1].drones);
     if (o->ckpt) {
         D->bound = calloc(1, sizeof(cov_agent));
         if (!D->bound || cov_agent_new(D->bound, &p) != COV_AGENT_OK) {

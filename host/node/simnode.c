@@ -102,6 +102,20 @@ static void publish_state(cov_simnode *S, int done)
     S->last_pub = S->node.now_us;
 }
 
+/* The team of the episode under way ([change] drones: each phase's). */
+static void set_team(cov_simnode *S, int n)
+{
+    S->n = n;
+    S->state_size = cov_wire_state_size(n, S->c->nz, S->words);
+    S->digest_size = cov_wire_digest_size(n);
+}
+
+/* The largest team of the run: every drone process there may be. */
+static int team_max(const cov_simnode *S)
+{
+    return S->c->phase[1].drones > S->c->drones ? S->c->phase[1].drones : S->c->drones;
+}
+
 static int64_t clk(const cov_simnode *S)
 {
     return S->clock ? S->clock() : S->node.now_us;
@@ -125,6 +139,7 @@ static int begin_episode(cov_simnode *S)
         fail(S, 2, "covsim: %s\n", e.msg);
         return -1;
     }
+    set_team(S, S->E.w->n); /* the episode's team: its phase's */
     begin_step(S);
     return 0;
 }
@@ -332,7 +347,8 @@ static void on_heartbeat(cov_simnode *S, const void *data, int len)
     if (m.run != S->node.run) {
         S->node.ignored++;
         note_foreign(S, &m);
-    } else if (i >= 0 && i < S->n) {
+    } else if (i >= 0 && i < team_max(S)) {
+        /* (a drone that joins at a team's change is heard before it) */
         S->last_seen[i] = S->node.now_us;
         S->started[i] = 1;
         if (!strcmp(m.status, "done"))
@@ -354,18 +370,21 @@ static void on_recover(cov_simnode *S, const void *data, int len)
         return;
     }
     int i = m.sender;
-    if (m.run != S->node.run || i < 0 || i >= S->n) {
+    if (m.run != S->node.run || i < 0 || i >= team_max(S)) {
         S->node.ignored++;
     } else if (m.len == 0) {
         S->recovered[i] = 1;
     } else {
         cov_state_t st;
-        if (!cov_wire_state_ok(m.state, m.len, S->n, S->c->nz, S->words) ||
+        /* either team's state (a team that changes), then its episode's */
+        if (!(cov_wire_state_ok(m.state, m.len, S->c->phase[0].drones, S->c->nz, S->words) ||
+              cov_wire_state_ok(m.state, m.len, S->c->phase[1].drones, S->c->nz, S->words)) ||
             cov_state_t_decode(m.state, 0, m.len, &st) < 0) {
             S->node.ignored++;
         } else {
-            int ok = st.run == S->node.run && st.sender == -1 && st.n_drones == S->n;
             int ep = st.done ? S->c->episodes : st.episode, t = st.done ? 0 : st.step;
+            int ok = st.run == S->node.run && st.sender == -1 && ep >= 0 &&
+                     ep <= S->c->episodes && st.n_drones == cov_config_drones_at(S->c, ep);
             if (!ok) {
                 S->node.ignored++;
             } else {
@@ -396,6 +415,8 @@ static void restore(cov_simnode *S)
     }
     int ep = m.done ? c->episodes : m.episode;
     int ok = ep >= 0 && ep <= c->episodes && m.total_steps >= 0 && (m.starts_inc & 1) == 1;
+    if (ok)
+        set_team(S, cov_config_drones_at(c, ep));
     if (ok && !m.done) {
         ok = m.phase == cov_config_phase_at(c, ep) && m.step >= 0 &&
              m.prev_joint >= -1 && m.prev_joint < cov_joint_count(S->n);
@@ -454,8 +475,13 @@ static void restore(cov_simnode *S)
 static void poll_recover(cov_simnode *S)
 {
     cov_node_heartbeat(&S->node, 0, 0, "recovering", 0);
+    /* every drone of the team of the latest state heard of (a team that
+     * changes: a lost drone has ended, a joining one may not have begun),
+     * and the drones of both teams at least */
+    const int both = S->c->phase[1].drones < S->c->drones ? S->c->phase[1].drones : S->c->drones;
+    const int need = S->bestlen > 0 ? cov_config_drones_at(S->c, S->best_ep) : S->c->drones;
     int all = 1;
-    for (int i = 0; i < S->n; i++)
+    for (int i = 0; i < (need > both ? need : both); i++)
         all &= S->recovered[i];
     if (all) {
         if (S->bestlen > 0) {
@@ -544,8 +570,9 @@ int cov_simnode_init(cov_simnode *S, const cov_config *c, const cov_node_opts *o
         S->seq_episode = st.episodes_done;
         S->resume_seed = st.seed;
     }
+    set_team(S, cov_config_drones_at(c, S->E.ep)); /* the first episode's team */
     S->t_init = now_us;
-    for (int i = 0; i < S->n; i++)
+    for (int i = 0; i < team_max(S); i++)
         S->last_seen[i] = now_us;
     if (cov_node_subscribe(&S->node, "COV_ACTION", on_lcm, S) ||
         cov_node_subscribe(&S->node, "COV_DIGEST", on_lcm, S) ||

@@ -150,7 +150,11 @@ int covrun_start_nodes(covrun *r)
             return 1;
         }
     }
-    for (int i = 0; i < r->c.drones; i++) {
+    /* every drone of either team ([change] drones): one that joins at the
+     * change waits for it and joins as a drone that rejoins; one that is
+     * lost ends there */
+    const int nmax = r->c.phase[1].drones > r->c.drones ? r->c.phase[1].drones : r->c.drones;
+    for (int i = 0; i < nmax; i++) {
         char *aargv[COVRUN_MAX_ARGS];
         char idbuf[16], name[32];
         int k = 0;

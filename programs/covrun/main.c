@@ -24,7 +24,7 @@ static int check_fields(const cov_config *c)
         if (got == 0) {
             fprintf(stderr, "covrun: %s: phase %d: field %s cannot be covered by %d drones at "
                     "%g degrees (no success state exists)\n", c->path, p,
-                    c->phase[p].field.name, c->drones, c->phase[p].fov_deg);
+                    c->phase[p].field.name, c->phase[p].drones, c->phase[p].fov_deg);
             return 2;
         }
     }
@@ -51,9 +51,10 @@ int main(int argc, char **argv)
         fprintf(stderr, "covrun: %s\n", e.msg);
         return 2;
     }
-    if (cov_config_team_changes(&r->c)) {
-        fprintf(stderr, "covrun: " "%s: [change] drones: a team that changes (%d -> %d drones) is played by covtrain; "
-                "the multi-process system (covrun, covsim run, covagent) keeps one team\n", r->c.path, r->c.phase[0].drones, r->c.phase[1].drones);
+    if (cov_config_team_changes(&r->c) && r->o.pil >= 0) {
+        fprintf(stderr, "covrun: --pil %ld: %s: [change] drones: the firmware keeps one team "
+                "(a team that changes runs on the host's drone processes)\n", r->o.pil,
+                r->c.path);
         return 2;
     }
     cov_layout_note("covrun", &r->c); /* a table left out is said */

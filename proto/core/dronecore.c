@@ -35,11 +35,27 @@ void cov_dronecore_init(cov_dronecore *D, cov_agent *ag, int episodes, int first
     D->learned_ep = D->learned_t = -1;
     D->recover_sent = -1;
     D->key_sender = -1;
+    D->change_ep = -1;
+    D->team[0] = D->team[1] = D->n;
     for (int i = 0; i < COV_MAX_DRONES; i++) {
         D->peer_seen[i] = -1;
         D->served_at[i] = -1;
     }
     cov_dronecore_snapshot(D);
+}
+
+void cov_dronecore_team_change(cov_dronecore *D, int change_ep, int n_before, int n_after)
+{
+    D->change_ep = change_ep;
+    D->team[0] = n_before;
+    D->team[1] = n_after;
+    D->waiting = D->id >= cov_dronecore_team_at(D, D->ep);
+}
+
+void cov_dronecore_set_agent(cov_dronecore *D, cov_agent *ag)
+{
+    D->ag = ag;
+    D->n = ag->p.n;
 }
 
 int64_t cov_dronecore_utime(const cov_dronecore *D)
@@ -196,13 +212,21 @@ int cov_dronecore_state(cov_dronecore *D, const uint8_t *data, int len)
         return 0;
     cov_msg_state m;
     const int words = (D->nx * D->ny + 63) / 64;
-    if (cov_msg_state_decode(data, len, D->n, D->nz, words, &m)) {
-        (*D->ignored)++;
-        return 0;
+    /* the team of the episode this drone expects, else (a team that
+     * changes) the other one: the state's own must be its episode's */
+    int mn = cov_dronecore_team_at(D, D->ep);
+    if (cov_msg_state_decode(data, len, mn, D->nz, words, &m)) {
+        const int other = D->change_ep < 0 ? mn : mn == D->team[0] ? D->team[1] : D->team[0];
+        if (other == mn || cov_msg_state_decode(data, len, other, D->nz, words, &m)) {
+            (*D->ignored)++;
+            return 0;
+        }
+        mn = other;
     }
     int ok = m.h.run == D->run && m.h.sender == -1 && m.h.episode >= 0 &&
              m.h.episode <= D->episodes && m.h.step >= 0 && m.total_steps >= 0 &&
-             m.prev_joint >= -1 && m.prev_joint < cov_joint_count(D->n);
+             m.prev_joint >= -1 && m.prev_joint < cov_joint_count(mn) &&
+             (m.done || cov_dronecore_team_at(D, m.h.episode) == mn);
     /* the camera: half-widths within the grid; the images: no bit past it */
     int half[COV_MAX_Z];
     const int span = D->nx > D->ny ? D->nx : D->ny;
@@ -214,7 +238,7 @@ int cov_dronecore_state(cov_dronecore *D, const uint8_t *data, int len)
         ok = !(m.seen_foi[b >> 6] >> (b & 63) & 1u);
     cov_state s;
     memset(&s, 0, sizeof s);
-    for (int i = 0; ok && i < D->n; i++) {
+    for (int i = 0; ok && i < mn; i++) {
         ok = m.x[i] >= 0 && m.x[i] < D->nx && m.y[i] >= 0 && m.y[i] < D->ny && m.z[i] >= 1 &&
              m.z[i] < D->nz && finite(m.reward[i]);
         s.p[i].x = (uint8_t)m.x[i];
@@ -235,8 +259,29 @@ int cov_dronecore_state(cov_dronecore *D, const uint8_t *data, int len)
             D->last_t = t;
         }
     }
+    if (D->phase == COV_DC_JOIN && D->id >= cov_dronecore_team_at(D, m.h.episode) && !m.done) {
+        /* restarted before the change that brings it in: it waits */
+        D->phase = COV_DC_RUN;
+        D->waiting = 1;
+        return 1;
+    }
     if (D->phase == COV_DC_JOIN)
         return 1;
+    if (D->waiting) {
+        /* not in the team yet: the change brings it in as a drone that
+         * rejoins; a run that ends first ends it too */
+        if (m.done) {
+            D->waiting = 0;
+            D->left = 1;
+            D->phase = COV_DC_END;
+        } else if (D->id < cov_dronecore_team_at(D, m.h.episode)) {
+            D->waiting = 0;
+            D->err_episode = m.h.episode;
+            D->err_step = m.h.step;
+            join(D);
+        }
+        return 1;
+    }
     if (m.done) {
         /* the end of the run, once this drone has seen every episode */
         if (D->phase == COV_DC_RUN && D->ep == D->episodes && m.h.episode == D->episodes)
@@ -270,6 +315,12 @@ int cov_dronecore_state(cov_dronecore *D, const uint8_t *data, int len)
     }
     if (m.h.episode != D->ep || m.h.step != D->t)
         return 1; /* an older repeat */
+    if (m.h.step == 0 && D->id >= mn) {
+        /* the team changed without this drone: it leaves the run */
+        D->left = 1;
+        D->phase = COV_DC_END;
+        return 1;
+    }
     cov_team_in in;
     memset(&in, 0, sizeof in);
     in.s = &s;
@@ -280,9 +331,20 @@ int cov_dronecore_state(cov_dronecore *D, const uint8_t *data, int len)
             stop(D, COV_DC_HOOK);
             return 1;
         }
+        if (D->n != mn) { /* a team that changed: the agent must be the new team's */
+            D->err_episode = D->ep;
+            D->err_a = D->n;
+            D->err_b = mn;
+            stop(D, COV_DC_TEAM);
+            return 1;
+        }
         /* after the boundary's checkpoint (as covtrain's), before the decision */
         in.first = 1;
         step(D, &in);
+        return 1;
+    }
+    if (D->n != mn) {
+        (*D->ignored)++; /* another team's state within the episode */
         return 1;
     }
     in.s_prev = &D->s_prev;
@@ -336,7 +398,7 @@ int cov_dronecore_heartbeat(cov_dronecore *D, const uint8_t *data, int len, int6
         (*D->ignored)++;
         return COV_DC_HB_NONE;
     }
-    if (m.h.run != D->run || D->phase == COV_DC_OVER)
+    if (m.h.run != D->run || D->phase == COV_DC_OVER || D->left)
         return COV_DC_HB_NONE;
     int j = m.h.sender;
     if (j == -1) {
@@ -348,7 +410,8 @@ int cov_dronecore_heartbeat(cov_dronecore *D, const uint8_t *data, int len, int6
         return COV_DC_HB_NONE;
     D->peer_seen[j] = now_us;
     D->peer_joining[j] = same(m.status, "joining");
-    if (!D->peer_joining[j] || (D->phase != COV_DC_RUN && D->phase != COV_DC_END))
+    if (!D->peer_joining[j] || (D->phase != COV_DC_RUN && D->phase != COV_DC_END) ||
+        D->waiting)
         return COV_DC_HB_NONE;
     /* the lowest live drone id serves it, at most every 50 ms */
     for (int i = 0; i < D->n; i++) {

@@ -24,7 +24,7 @@
 #include "cov_heartbeat_t.h"
 #include "cov_state_t.h"
 
-#define NODES (1 + 2)           /* the simulator, then the drones */
+#define NODES_MAX (1 + 3)       /* the simulator, then the drones (a team that changes: 3) */
 #define PENDING_MAX 4096
 #define MSG_MAX 1024
 
@@ -59,7 +59,8 @@ typedef struct recorded {
 } recorded;
 
 typedef struct bus {
-    lcm_t *lcm[NODES];
+    lcm_t *lcm[NODES_MAX];
+    int nodes;                  /* the simulator and the drone processes: 1 + 2, or 1 + 3 */
     int kills_done;
     uint64_t max_total;         /* the furthest the run got */
     int src;                    /* the node whose handle is being drained */
@@ -75,11 +76,12 @@ typedef struct bus {
 
 typedef struct world {
     cov_config c;
-    cov_node_opts o[NODES];
-    char ckpt[2][256];
+    cov_node_opts o[NODES_MAX];
+    char ckpt[3][256];
     char dir[128];
     cov_simnode S;
-    cov_dronenode D[2];
+    cov_dronenode D[3];
+    int nd;                     /* drone processes */
     bus B;
 } world;
 
@@ -117,7 +119,7 @@ static void on_publish(const lcm_recv_buf_t *rb, const char *channel, void *user
         assert_non_null(r->data);
         memcpy(r->data, rb->data, (size_t)len);
     }
-    for (int d = 0; d < NODES; d++) {
+    for (int d = 0; d < b->nodes; d++) {
         if (d == b->src)
             continue;
         if (cov_rng_uniform(&b->rng) < b->f.loss)
@@ -178,7 +180,7 @@ static int running(const world *W)
 {
     if (W->S.rc == COV_NODE_RUNNING)
         return 1;
-    for (int i = 0; i < 2; i++)
+    for (int i = 0; i < W->nd; i++)
         if (!muted(W, i + 1) && W->D[i].rc == COV_NODE_RUNNING)
             return 1;
     return 0;
@@ -215,7 +217,7 @@ static void run(world *W, int64_t deadline_us)
             b->max_total = W->S.E.total;
         while (b->kills_done < b->f.nkill && b->max_total >= b->f.kill_at[b->kills_done])
             restart(W, b->f.kill_who[b->kills_done++]);
-        for (int k = 0; k < NODES; k++) {
+        for (int k = 0; k < b->nodes; k++) {
             if (muted(W, k))
                 continue;
             if (k == 0)
@@ -226,7 +228,7 @@ static void run(world *W, int64_t deadline_us)
         int moved = 1;
         while (moved) {
             moved = 0;
-            for (int k = 0; k < NODES; k++) {
+            for (int k = 0; k < b->nodes; k++) {
                 b->src = k;
                 while (lcm_handle_timeout(b->lcm[k], 0) > 0)
                     moved = 1;
@@ -258,6 +260,9 @@ static void run(world *W, int64_t deadline_us)
 /* set by a test for the next setup_world: method = improved with Watkins's
  * trace (improved.lambda) */
 static const char *with_lambda;
+/* set by a test for the next setup_world: a team that changes, the
+ * experiment experiments/EXP.ini with its change at half the episodes */
+static const char *team_exp;
 
 static void setup_world(world *W, const faults *f, int episodes, const char *reward)
 {
@@ -265,17 +270,24 @@ static void setup_world(world *W, const faults *f, int episodes, const char *rew
     cov_overrides ov;
     memset(&ov, 0, sizeof ov);
     cov_error e;
-    char eps[16];
+    char eps[16], half[16], path[256];
     snprintf(eps, sizeof eps, "%d", episodes);
+    snprintf(half, sizeof half, "%d", episodes / 2);
     assert_int_equal(cov_overrides_add(&ov, "experiment.episodes", eps, &e), 0);
-    assert_int_equal(cov_overrides_add(&ov, "change.episode", "6", &e), 0);
+    assert_int_equal(cov_overrides_add(&ov, "change.episode", team_exp ? half : "6", &e), 0);
     assert_int_equal(cov_overrides_add(&ov, "learning.reward", reward, &e), 0);
+    if (team_exp)
+        assert_int_equal(cov_overrides_add(&ov, "evaluation.every", "4", &e), 0);
     if (with_lambda) {
         assert_int_equal(cov_overrides_add(&ov, "learning.method", "improved", &e), 0);
         assert_int_equal(cov_overrides_add(&ov, "improved.lambda", with_lambda, &e), 0);
     }
-    if (cov_config_load(&W->c, COV_SOURCE_DIR "/experiments/exp2-foi.ini", &ov, &e))
+    snprintf(path, sizeof path, "%s/experiments/%s.ini", COV_SOURCE_DIR,
+             team_exp ? team_exp : "exp2-foi");
+    if (cov_config_load(&W->c, path, &ov, &e))
         fail_msg("%s", e.msg);
+    W->nd = W->c.phase[1].drones > W->c.drones ? W->c.phase[1].drones : W->c.drones;
+    W->B.nodes = 1 + W->nd;
     snprintf(W->dir, sizeof W->dir, "/tmp/covtest-node-XXXXXX");
     assert_non_null(mkdtemp(W->dir));
     bus *b = &W->B;
@@ -283,7 +295,7 @@ static void setup_world(world *W, const faults *f, int episodes, const char *rew
     cov_rng_seed(&b->rng, 99, 5);
     b->q = malloc(PENDING_MAX * sizeof *b->q);
     assert_non_null(b->q);
-    for (int k = 0; k < NODES; k++) {
+    for (int k = 0; k < b->nodes; k++) {
         b->lcm[k] = lcm_create("memq://");
         assert_non_null(b->lcm[k]);
         assert_non_null(lcm_subscribe(b->lcm[k], ".*", on_publish, b));
@@ -296,7 +308,7 @@ static void setup_world(world *W, const faults *f, int episodes, const char *rew
     }
     if (cov_simnode_init(&W->S, &W->c, &W->o[0], b->lcm[0], 0, &e))
         fail_msg("%s", e.msg);
-    for (int i = 0; i < 2; i++) {
+    for (int i = 0; i < W->nd; i++) {
         snprintf(W->ckpt[i], sizeof W->ckpt[i], "%s/drone%d.ckpt", W->dir, i);
         W->o[i + 1].id = i;
         W->o[i + 1].ckpt = W->ckpt[i];
@@ -309,9 +321,9 @@ static void setup_world(world *W, const faults *f, int episodes, const char *rew
 static void teardown_world(world *W)
 {
     cov_simnode_fini(&W->S);
-    for (int i = 0; i < 2; i++)
+    for (int i = 0; i < W->nd; i++)
         cov_dronenode_fini(&W->D[i]);
-    for (int k = 0; k < NODES; k++)
+    for (int k = 0; k < W->B.nodes; k++)
         lcm_destroy(W->B.lcm[k]);
     for (int k = 0; k < W->B.nlog; k++)
         free(W->B.log[k].data);
@@ -406,7 +418,8 @@ static void assert_equals_covtrain(world *W)
     long la, lb;
     unsigned char *a = slurp(path, &la);
     assert_non_null(a);
-    for (int i = 0; i < 2; i++) {
+    /* every drone of the last episode's team */
+    for (int i = 0; i < cov_config_drones_at(&W->c, W->c.episodes); i++) {
         unsigned char *b = slurp(W->ckpt[i], &lb);
         assert_non_null(b);
         assert_int_equal(la, lb);
@@ -823,11 +836,105 @@ static void test_hot_bus_urls(void **st)
     assert_null(m);
 }
 
+/* [change] drones over the protocol: a drone joins (experiment 11, 2 -> 3:
+ * the third drone process waits, then joins at the change with its
+ * teammates' learning state) and one is lost (experiment 12, 3 -> 2: the
+ * third process ends at the change), clean, under loss, and with a drone
+ * killed and restarted on either side of the change: the episodes, the
+ * evaluations and every final checkpoint are covtrain's, bit for bit. */
+static void team_run(const char *exp, const faults *f, int expect_resent)
+{
+    static world W;
+    team_exp = exp;
+    setup_world(&W, f, 24, "global");
+    team_exp = NULL;
+    assert_true(cov_config_team_changes(&W.c));
+    assert_int_equal(W.nd, 3);
+    run(&W, 600LL * 1000000);
+    assert_int_equal(W.S.rc, 0);
+    for (int i = 0; i < W.nd; i++)
+        assert_int_equal(W.D[i].rc, 0);
+    if (expect_resent)
+        assert_true(W.S.node.resent > 0);
+    assert_equals_covtrain(&W);
+    teardown_world(&W);
+}
+
+static void test_team_changes_equal_covtrain(void **state)
+{
+    (void)state;
+#if !COV_IMPROVED_MAX
+    skip();
+#endif
+    team_run("exp11-join", &CLEAN, 0);
+    team_run("exp12-loss", &CLEAN, 0);
+    faults f = CLEAN;
+    f.loss = 0.1;
+    f.dup = 0.05;
+    f.delay_max_us = 300;
+    team_run("exp11-join", &f, 1);
+    team_run("exp12-loss", &f, 1);
+}
+
+static void test_team_changes_survive_restarts(void **state)
+{
+    (void)state;
+#if !COV_IMPROVED_MAX
+    skip();
+#endif
+    /* a drone of both teams killed before and after the change, the
+     * joining one after it, the simulator across it */
+    for (int x = 0; x < 2; x++) {
+        const char *exp = x ? "exp12-loss" : "exp11-join";
+        static world W;
+        team_exp = exp;
+        setup_world(&W, &CLEAN, 24, "global");
+        team_exp = NULL;
+        /* the run's env steps at the change: where to kill, from covtrain */
+        cov_train_opts o;
+        memset(&o, 0, sizeof o);
+        char ref[200];
+        snprintf(ref, sizeof ref, "%s/steps", W.dir);
+        o.out_dir = ref;
+        o.quiet = 1;
+        o.run_id = W.o[0].run_id;
+        W.c.episodes = 12; /* the episodes before the change */
+        cov_train_result r;
+        cov_error e;
+        if (cov_train(&W.c, &o, &r, &e))
+            fail_msg("%s", e.msg);
+        W.c.episodes = 24;
+        const uint64_t at = r.steps;
+        teardown_world(&W);
+        faults f = CLEAN;
+        f.nkill = 4;
+        f.kill_at[0] = at > 3 ? at - 3 : 0; /* drone 1, before the change */
+        f.kill_who[0] = 2;
+        f.kill_at[1] = at + 2; /* drone 1 again, after it */
+        f.kill_who[1] = 2;
+        f.kill_at[2] = at + 5; /* drone 2 (the new one, or the one that was lost) */
+        f.kill_who[2] = 3;
+        f.kill_at[3] = at + 8; /* the simulator */
+        f.kill_who[3] = 0;
+        team_exp = exp;
+        setup_world(&W, &f, 24, "global");
+        team_exp = NULL;
+        run(&W, 600LL * 1000000);
+        assert_int_equal(W.S.rc, 0);
+        for (int i = 0; i < W.nd; i++)
+            assert_int_equal(W.D[i].rc, 0);
+        assert_equals_covtrain(&W);
+        teardown_world(&W);
+    }
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_hot_bus_urls),
         cmocka_unit_test(test_clean_equals_covtrain),
+        cmocka_unit_test(test_team_changes_equal_covtrain),
+        cmocka_unit_test(test_team_changes_survive_restarts),
         cmocka_unit_test(test_loss_duplicates_reordering),
         cmocka_unit_test(test_malformed_messages_change_nothing),
         cmocka_unit_test(test_silent_drone_fails_after_timeout),

@@ -29,9 +29,11 @@ enum cov_dronecore_error {
     COV_DC_TD_NOT_FINITE,/* a TD error is not finite: learning diverged */
     COV_DC_HOOK,         /* a hook failed (the caller knows why) */
     COV_DC_CANNOT_JOIN,  /* the drone fell behind and has no way to rejoin (no join hook) */
-    COV_DC_TRACE_JOIN    /* a rejoin mid-episode with an eligibility trace (improved,
+    COV_DC_TRACE_JOIN,   /* a rejoin mid-episode with an eligibility trace (improved,
                             lambda > 0): the trace is not in the snapshot, so this
                             drone's updates would differ from its peers' */
+    COV_DC_TEAM          /* the team changed and the agent is not the new team's (the
+                            caller's episode_starts did not make it anew) */
 };
 
 typedef struct cov_dronecore_io {
@@ -52,7 +54,12 @@ typedef struct cov_dronecore_io {
 
 typedef struct cov_dronecore {
     cov_agent *ag;           /* the caller's: theta and every replica */
-    int n, id, episodes;     /* team, this drone, episodes of the run */
+    int n, id, episodes;     /* team (the agent's), this drone, episodes of the run */
+    /* a team that changes (cov_dronecore_team_change): team[0] drones before
+     * episode change_ep, team[1] from it (change_ep -1: one team) */
+    int change_ep, team[2];
+    int waiting;             /* not in the team yet: waits for the change, then joins */
+    int left;                /* not in the new team: left the run at the change */
     int nx, ny, nz;
     int64_t run;
     cov_dronecore_io io;
@@ -100,6 +107,24 @@ typedef struct cov_dronecore {
 void cov_dronecore_init(cov_dronecore *D, cov_agent *ag, int episodes, int first_ep,
                         int64_t run, const cov_dronecore_io *io, int64_t *ignored,
                         int64_t *resent);
+
+/* A team that changes at episode change_ep: n_before drones before it,
+ * n_after from it. The states of each episode carry its team. A drone that
+ * is not in the team of the episode it expects waits (COV_DC_RUN, waiting:
+ * it answers nothing) and joins at the change as a drone that rejoins
+ * (io.join, its agent the new team's); at the change a drone that is not in
+ * the new team leaves (COV_DC_END, left: it serves no peer); one that stays
+ * gets its agent for the new team from io.episode_starts (the caller makes
+ * it anew, cov_agent_resize, and calls cov_dronecore_set_agent), else it
+ * stops with COV_DC_TEAM. */
+void cov_dronecore_team_change(cov_dronecore *D, int change_ep, int n_before, int n_after);
+/* The agent from now on (its team: D->n). */
+void cov_dronecore_set_agent(cov_dronecore *D, cov_agent *ag);
+/* The team of episode ep. */
+static inline int cov_dronecore_team_at(const cov_dronecore *D, int ep)
+{
+    return D->change_ep >= 0 && ep >= D->change_ep ? D->team[1] : D->team[0];
+}
 
 /* One received COV_STATE, raw. Returns 1 if it was a valid state of this run
  * from the simulator (the simulator is alive), else 0 (ignored, counted when
