@@ -2,7 +2,8 @@
 # Integration tests of the multi-process system over UDP multicast, run by
 # ctest inside a private network namespace (netns.sh):
 #   lcm_tests.sh CASE BIN_DIR SOURCE_DIR
-# CASE: equal | improved | oracle | loss | fuzz | inject | missing | silent | childdies | sigint |
+# CASE: equal | improved | oracle | loss | team_join | team_loss | fuzz | inject |
+#       missing | silent | childdies | sigint |
 #       resume_int | resume_kill | powerloss | scale |
 #       tworuns | covrunkilled | buses | replay | malformed | covlog_invalid | forged | key |
 #       java | ...
@@ -171,6 +172,49 @@ fuzz)
   # (counted as ignored, or, failing the MAC check before any decoding, as rejected)
   grep -q "ignored [1-9][0-9]* malformed\|rejected [1-9][0-9]* without a valid MAC" "$W/out.txt" || { cat "$W/out.txt"; fail "no malformed message was counted"; }
   same_as_reference "$W/mp" --garbage-ok
+  ;;
+team_join|team_loss)
+  # [change] drones: a drone joins (experiment 11, 2 -> 3: the third drone
+  # process waits, then joins at the change with its teammates' learning
+  # state) or is lost (experiment 12, 3 -> 2: the third process ends at the
+  # change). covrun equals covtrain (log and checkpoint): plainly; with a
+  # drone killed after the change (it rejoins with the new team's learning
+  # state); and stopped (Ctrl-C) before and after the change, then resumed
+  if [ "$CASE" = team_join ]; then TC="$SRC/experiments/exp11-join.ini"; else TC="$SRC/experiments/exp12-loss.ini"; fi
+  T="--episodes 200 --set change.episode=100 --set evaluation.every=50"
+  "$BIN/covtrain" "$TC" $T --out "$W/ref" --quiet >/dev/null || fail "covtrain"
+  grep -q "^change_drones: " "$W/ref/summary.txt" || fail "covtrain's summary lacks change_drones"
+  "$BIN/covrun" "$TC" $T --out "$W/mp" >"$W/out.txt" 2>&1 || { cat "$W/out.txt"; fail "covrun"; }
+  same_as_reference "$W/mp"
+  if [ "$CASE" = team_join ]; then
+    grep -q "covagent 2: rejoined at episode 100 step 0" "$W/out.txt" || { cat "$W/out.txt"; fail "drone 2 did not join at the change"; }
+  else
+    grep -q "covagent 2: done after" "$W/out.txt" || { cat "$W/out.txt"; fail "drone 2 did not end at the change"; }
+  fi
+  # a drone killed after the change rejoins the new team
+  "$BIN/covrun" "$TC" $T --out "$W/mk" >"$W/outk.txt" 2>&1 &
+  RUN=$!; BG="$BG $RUN"
+  wait_for -p $RUN "episode 150" grep -q "covsim: episode 150/" "$W/outk.txt" || { cat "$W/outk.txt"; fail "no progress"; }
+  A1=$(pgrep -P $RUN -f "covagent --id 1") || fail "no covagent 1 child"
+  kill -KILL $A1
+  wait $RUN || { cat "$W/outk.txt"; fail "covrun with a drone killed after the change"; }
+  grep -q "covagent 1 was killed by signal 9; restarting it" "$W/outk.txt" || { cat "$W/outk.txt"; fail "drone 1 was not restarted"; }
+  same_as_reference "$W/mk"
+  # stopped before (episode 50) and after (episode 150) the change, resumed
+  for at in 50 150; do
+    "$BIN/covrun" "$TC" $T --out "$W/mr$at" --checkpoint-every 10 >"$W/outr.txt" 2>&1 &
+    RUN=$!; BG="$BG $RUN"
+    wait_for -p $RUN "episode $at" grep -q "covsim: episode $at/" "$W/outr.txt" || { cat "$W/outr.txt"; fail "no progress"; }
+    kill -INT $RUN
+    wait $RUN
+    rid=$(cat "$W/mr$at/run.id") || fail "no run.id"
+    wait_for "the children to end" sh -c "! pgrep -f '[c]ov(agent|sim|log).*$rid' >/dev/null" || fail "children left behind"
+    [ -s "$W/mr$at/theta.ckpt" ] || { cat "$W/outr.txt"; fail "no checkpoint to resume from ($at)"; }
+    "$BIN/covrun" --resume "$W/mr$at" >"$W/outr2.txt" 2>&1 || { cat "$W/outr2.txt"; fail "covrun --resume ($at)"; }
+    cmp "$W/ref/theta.ckpt" "$W/mr$at/theta.ckpt" || fail "the run resumed after episode $at: theta differs from covtrain's"
+    cat "$W"/mr$at/log.lcm "$W"/mr$at/log.[0-9]*.lcm >"$W/joined.lcm"
+    "$TBIN/covlogcmp" "$W/ref/log.lcm" "$W/joined.lcm" || fail "the run resumed after episode $at: the joined log differs"
+  done
   ;;
 resume_int|resume_kill)
   # covrun stopped mid-run (Ctrl-C, or SIGKILL of covrun itself: its children
