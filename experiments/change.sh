@@ -8,9 +8,10 @@
 # the new phase's team trained from scratch on its field for the 2,000
 # episodes after the change (what the copied estimates save), and the
 # checks that a run is the same across the change: resumed before, at and
-# after it, and with every drone's agent run (--check-replicas), each
-# compared with the uninterrupted run (cmp of the checkpoints, covlogcmp of
-# the logs). Writes results-change.md into RUNS_DIR, or with --publish
+# after it, with every drone's agent run (--check-replicas), and played by
+# covrun (a process per drone over LCM, in a private network namespace:
+# scripts/netns.sh, needs root), each compared with the uninterrupted run
+# (cmp of the checkpoints, covlogcmp of the logs). Writes results-change.md into RUNS_DIR, or with --publish
 # into docs/.
 #
 #   bash experiments/change.sh [--publish] [RUNS_DIR]   (default runs/change)
@@ -95,7 +96,11 @@ SAME="$OUT/same.txt"
 : >"$SAME.new"
 s1=${SEEDS%% *}
 for e in exp11-join exp12-loss; do
-  ref="$OUT/$e/seed-$s1"
+  # the reference made again here, by the build of the runs it is compared
+  # with (the run message names the build's commit)
+  ref="$OUT/same/$e-ref"
+  mkdir -p "$OUT/same"
+  "$COVTRAIN" "$EXP/$e.ini" --seed "$s1" --out "$ref" --force --quiet >"$ref.txt" 2>&1
   for k in 900 1000 1100; do
     run="$OUT/same/$e-resume-$k"
     mkdir -p "$OUT/same"
@@ -105,6 +110,20 @@ for e in exp11-join exp12-loss; do
     lg=$("$LOGCMP" "$run/log.lcm" "$ref/log.lcm" 2>&1 | tr '\n' ';' | sed 's/;$//') || lg="DIFFERENT: $lg"
     echo "$e|resumed after $k episodes|$ck|$lg" >>"$SAME.new"
   done
+  # the multi-process system (one process per drone over LCM, in a private
+  # network namespace: scripts/netns.sh, root): the same run
+  run="$OUT/same/$e-covrun"
+  rc=0
+  sh "$ROOT/scripts/netns.sh" "$BUILD/bin/covrun" "$EXP/$e.ini" --seed "$s1" --out "$run" --force \
+    --quiet >"$run.txt" 2>&1 || rc=$?
+  if [ $rc = 77 ]; then
+    echo "$e|covrun, a process per drone over LCM|not run|no network namespace here (needs root)" >>"$SAME.new"
+  else
+    [ $rc = 0 ] || { cat "$run.txt" >&2; echo "change: covrun ($e) failed: $run.txt" >&2; exit 1; }
+    ck=different; cmp -s "$run/theta.ckpt" "$ref/theta.ckpt" && ck=identical
+    lg=$("$LOGCMP" "$ref/log.lcm" "$run/log.lcm" 2>&1 | tr '\n' ';' | sed 's/;$//') || lg="DIFFERENT: $lg"
+    echo "$e|covrun, a process per drone over LCM|$ck|$lg" >>"$SAME.new"
+  fi
   run="$OUT/same/$e-replicas"
   "$COVTRAIN" "$EXP/$e.ini" --seed "$s1" --out "$run" --check-replicas --force --quiet >"$run.txt" 2>&1
   ck=different; cmp -s "$run/theta.ckpt" "$ref/theta.ckpt" && ck=identical
@@ -186,18 +205,17 @@ tail = f"""
 ## The same run across the change
 
 Seed {s1}: the run shortened to the given episodes with `--episodes K`, then resumed from its
-checkpoint (`covtrain CONFIG --out DIR --resume DIR/theta.ckpt`), and the run with every
-drone's agent (`--check-replicas`), each against the uninterrupted run: the final
-checkpoints compared with `cmp`, the logs with `build/tests/bin/covlogcmp`.
+checkpoint (`covtrain CONFIG --out DIR --resume DIR/theta.ckpt`); the run with every
+drone's agent (`--check-replicas`); and the multi-process system, a process per drone over
+LCM (`covrun CONFIG --seed {s1} --out DIR`, in a private network namespace:
+`sh scripts/netns.sh build/bin/covrun ...`; the joining drone's process waits and joins at
+the change with its teammates' learning state, the lost one's ends there), each against the
+uninterrupted covtrain run: the final checkpoints compared with `cmp`, the logs with
+`build/tests/bin/covlogcmp`.
 
 | experiment | run | final checkpoint | log |
 |---|---|---|---|
-""" + "\n".join(same) + """
-
-The multi-process system does not play a team that changes yet: `covrun`, `covsim run`,
-`covagent` and `covbridge` refuse `[change] drones` with a message naming it (README,
-"Teams that change").
-"""
+""" + "\n".join(same) + "\n"
 md.write_text(head + "\n".join(rows) + tail)
 print(f"change: wrote {md}")
 PY

@@ -525,8 +525,9 @@ int main(int argc, char **argv)
         return 2;
     }
     if (cov_config_team_changes(&c)) {
-        fprintf(stderr, "covbridge: " "%s: [change] drones: a team that changes (%d -> %d drones) is played by covtrain; "
-                "the multi-process system (covrun, covsim run, covagent) keeps one team\n", c.path, c.phase[0].drones, c.phase[1].drones);
+        fprintf(stderr, "covbridge: %s: [change] drones: the firmware keeps one team (%d -> %d "
+                "drones runs on the host's drone processes, covagent)\n", c.path,
+                c.phase[0].drones, c.phase[1].drones);
         return 2;
     }
     if (id >= c.drones || id == 0) {

@@ -197,7 +197,7 @@ covpy_env *covpy_env_open(const char *path, int nover, const char *const over[],
     if (cov_config_team_changes(&env->c)) {
         /* the environment's agents are one team for the whole run */
         put_errf(err, errlen, "%s: [change] drones: a team that changes (%d -> %d drones) is "
-                 "played by covtrain; the environment keeps one team", env->c.path,
+                 "played by covtrain and covrun; the environment keeps one team", env->c.path,
                  env->c.phase[0].drones, env->c.phase[1].drones);
         free(env);
         return NULL;
