@@ -67,6 +67,8 @@ static int summarise(const cov_config *c, const char *dir, int segments, int64_t
     for (int k = 0; k < (changes ? 4 : 2); k++) {
         if (k == 2)
             fprintf(out, "change_episode: %d\n", c->change_episode);
+        if (k == 2 && cov_config_team_changes(c))
+            fprintf(out, "change_drones: %d -> %d\n", c->phase[0].drones, c->phase[1].drones);
         if (v[k] >= 0)
             fprintf(out, "%s: %d\n", names[k], v[k]);
         else

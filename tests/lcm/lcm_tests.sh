@@ -186,6 +186,8 @@ team_join|team_loss)
   grep -q "^change_drones: " "$W/ref/summary.txt" || fail "covtrain's summary lacks change_drones"
   "$BIN/covrun" "$TC" $T --out "$W/mp" >"$W/out.txt" 2>&1 || { cat "$W/out.txt"; fail "covrun"; }
   same_as_reference "$W/mp"
+  a=$(grep "^change_drones: " "$W/ref/summary.txt"); b=$(grep "^change_drones: " "$W/mp/summary.txt")
+  [ "$a" = "$b" ] || fail "summary: '$a' against '$b'"
   if [ "$CASE" = team_join ]; then
     grep -q "covagent 2: rejoined at episode 100 step 0" "$W/out.txt" || { cat "$W/out.txt"; fail "drone 2 did not join at the change"; }
   else

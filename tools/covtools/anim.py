@@ -339,7 +339,7 @@ def main(argv=None):
         ax = fig.add_axes(((k * col_w + 30 + (col_w - 40 - w) / 2) / W, (bottom + (H - top - bottom - h)) / H,
                            w / W, h / H))
         ax.set_title(heads[k], fontsize=8.5)
-        artists.append((ph, seq, shown, panel.FieldPanel(ax, ph.foi, info.drones)))
+        artists.append((ph, seq, shown, panel.FieldPanel(ax, ph.foi, ph.drones or info.drones)))
 
     def update(f):
         changed = []
@@ -357,7 +357,8 @@ def main(argv=None):
     handles = [Patch(fc=panel.FOI_COLOR, label="field of interest"),
                Patch(fc=panel.OVERLAP_COLOR, label="overlap")]
     handles += [Line2D([], [], marker="o", ls="", mfc=panel.color(i), mec="black",
-                       label=f"drone {i} and footprint") for i in range(info.drones)]
+                       label=f"drone {i} and footprint")
+                for i in range(max(p.drones or info.drones for p in info.phases))]
     fig.legend(handles=handles, loc="lower center", ncol=len(handles), fontsize=8,
                frameon=False, bbox_to_anchor=(0.5, 0.0))
     from . import groups
