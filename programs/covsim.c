@@ -243,6 +243,9 @@ static int cmd_check(int argc, char **argv)
     printf("grid: %d x %d x %d (ground z = 0, altitudes 1 .. %d), drones: %d, "
            "max steps: %d, episodes: %d\n",
            c.nx, c.ny, c.nz, c.nz - 1, c.drones, c.max_steps, c.episodes);
+    if (cov_config_team_changes(&c))
+        printf("team: %d drones from episode %d ([change] drones)\n", c.phase[1].drones,
+               c.change_episode);
     int ok = 1, bad = 0;
     int phases = c.change_episode >= 0 ? 2 : 1;
     for (int p = 0; p < phases && !bad; p++)
