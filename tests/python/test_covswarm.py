@@ -234,6 +234,12 @@ def test_success_terminates_and_max_steps_truncates():
 
 def test_every_experiment_loads_as_the_c_reader_does():
     for name, path in EXP.items():
+        if "\n[change]" in path.read_text() and "\ndrones = " in path.read_text().split(
+                "[change]")[1].split("\n[")[0]:
+            # a team that changes: the environment keeps one team, and says so
+            with pytest.raises(covswarm.ConfigError, match=r"\[change\] drones"):
+                covswarm.parallel_env(path)
+            continue
         env = covswarm.parallel_env(path)
         w = env.world
         assert w.name == name
