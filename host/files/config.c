@@ -173,7 +173,8 @@ static int apply(loader *L, const char *where, const char *dir, const char *sect
         long lo, hi;
     } ints[] = {
         {K_EPISODES, 1, 100000000}, {K_SX, 1, COV_MAX_X}, {K_SY, 1, COV_MAX_Y},
-        {K_SZ, 2, COV_MAX_Z}, {K_DRONES, 1, COV_MAX_DRONES}, {K_CH_DRONES, 1, COV_MAX_DRONES}, {K_MAXSTEPS, 1, 100000000},
+        {K_SZ, 2, COV_MAX_Z}, {K_DRONES, 1, COV_MAX_DRONES}, {K_CH_DRONES, 1, COV_MAX_DRONES},
+        {K_MAXSTEPS, 1, 100000000},
         {K_CH_EPISODE, 1, 100000000}, {K_EV_EVERY, 0, 100000000},
         {K_EV_STARTS, 1, 100000}, {K_EV_MAXSTEPS, 1, 100000000},
         {K_SHARE, 0, 1}, {K_AVOIDSTAY, 0, 1}, {K_VIEW, 0, 1},

@@ -186,7 +186,8 @@ static void test_resize_from_one(void **state)
     const cov_real *T = cov_agent_theta(&B, 0);
     for (int k = 0; k < B.ws->noff; k++)
         assert_true(T[B.ws->pbase + k] == (cov_real)0);
-    assert_memory_equal(T + B.ws->ubase[0] + B.ws->lev_n[0], cov_agent_theta(&A, 0) + A.ws->ubase[0],
+    assert_memory_equal(T + B.ws->ubase[0] + B.ws->lev_n[0],
+                        cov_agent_theta(&A, 0) + A.ws->ubase[0],
                         (size_t)B.ws->lev_n[0] * sizeof(cov_real));
 }
 
