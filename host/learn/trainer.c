@@ -454,9 +454,10 @@ int cov_train(const cov_config *c, const cov_train_opts *o, cov_train_result *re
     {
         /* the table's states (0: no table) */
         uint64_t states = 1, P = (uint64_t)c->nx * (uint64_t)c->ny * (uint64_t)(c->nz - 1);
-        for (int d = 0; d < c->drones && states; d++)
+        /* (the larger team's, when the team changes) */
+        for (int d = 0; d < nmax && states; d++)
             states = states <= COV_OPTIMAL_TABLE_STATES / P ? states * P : 0;
-        if (states * (uint64_t)c->drones > COV_ORACLE_CACHE_WORK &&
+        if (states * (uint64_t)nmax > COV_ORACLE_CACHE_WORK &&
             !(o->oracle_cache && !o->oracle_cache[0])) {
             if (o->oracle_cache) {
                 snprintf(cache, sizeof cache, "%s", o->oracle_cache);
