@@ -26,7 +26,7 @@ static int check_fields(const cov_config *c)
         if (got == 0) {
             fprintf(stderr, "covrun: %s: phase %d: field %s cannot be covered by %d drones at "
                     "%g degrees (no success state exists)\n", c->path, p,
-                    c->phase[p].field.name, c->drones, c->phase[p].fov_deg);
+                    c->phase[p].field.name, c->phase[p].drones, c->phase[p].fov_deg);
             return 2;
         }
     }
@@ -51,6 +51,12 @@ int main(int argc, char **argv)
     }
     if (cov_config_load(&r->c, r->o.path, &r->o.ov, &e)) {
         fprintf(stderr, "covrun: %s\n", e.msg);
+        return 2;
+    }
+    if (cov_config_team_changes(&r->c) && r->o.pil >= 0) {
+        fprintf(stderr, "covrun: --pil %ld: %s: [change] drones: the firmware keeps one team "
+                "(a team that changes runs on the host's drone processes)\n", r->o.pil,
+                r->c.path);
         return 2;
     }
     cov_layout_note("covrun", &r->c); /* a table left out is said */
