@@ -78,6 +78,8 @@ void cov_agent_params_paper(cov_agent_params *p, int id, int n, int nx, int ny, 
     p->relative = 0;
     p->identical = 0;
     p->success_reward = 0.1; /* Eq. 1's r */
+    p->field_random = 0;
+    p->unseen = 0;
     p->shared_seed = shared_seed;
     cov_lp_default_options(&p->lp);
 }
@@ -95,6 +97,8 @@ static int params_ok(const cov_agent_params *p)
         return 0;
     if (p->method != COV_METHOD_PAPER && p->method != COV_METHOD_IMPROVED)
         return 0;
+    if (p->field_random != 0 && p->field_random != 1)
+        return 0;
     /* 6^n joint actions: the paper's theta, the LP */
     if ((p->method == COV_METHOD_PAPER || !p->identical) && p->n > COV_LP_MAX_DRONES)
         return 0;
@@ -105,6 +109,7 @@ static int params_ok(const cov_agent_params *p)
          (p->avoid_stay != 0 && p->avoid_stay != 1) || (p->view != 0 && p->view != 1) ||
          (p->cells != 0 && p->cells != 1) || p->tiles < 0 || p->tiles >= COV_IMP_LEVELS || (p->relative != 0 && p->relative != 1) ||
          (p->relative && !p->view) || (p->identical != 0 && p->identical != 1) ||
+         (p->unseen != 0 && p->unseen != 1) || (p->unseen && !p->view) ||
          !(p->success_reward >= -1e6 && p->success_reward <= 1e6)))
         return 0;
     return 1;
@@ -397,6 +402,10 @@ void cov_agent_end_episode(cov_agent *a)
 {
     a->episodes++;
     a->ws->hlen = 0;
+    /* a new field every episode: the next one starts with an empty map (so
+     * does the checkpoint at the boundary) */
+    if (a->view && a->p.field_random)
+        cov_agent_forget(a);
 }
 
 int agent_draw(const double *prob, int nj, double total, cov_rng *rng)

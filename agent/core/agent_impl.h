@@ -47,6 +47,9 @@ typedef struct imp_local {
  * field and the share of cells two footprints see (view), a bias (without
  * cells) */
 enum { IMP_W_UNC = 0, IMP_W_OVL = 1, IMP_W_BIAS = 2, IMP_W_COUNT = 3 };
+/* ... and with unseen the share of the ground left never seen (a fourth
+ * scalar: theta of the layouts without it is as before) */
+enum { IMP_W_UNS = 3, IMP_W_MAX = 4 };
 
 /* The active features of one (state, joint action) (method = improved):
  * m one-hot entries (repeated when shared tables make two terms one
@@ -55,7 +58,7 @@ enum { IMP_W_UNC = 0, IMP_W_OVL = 1, IMP_W_BIAS = 2, IMP_W_COUNT = 3 };
 typedef struct imp_act {
     int32_t idx[COV_IMP_ACT];
     int m;
-    double x[IMP_W_COUNT];
+    double x[IMP_W_MAX];
     int success;
 } imp_act;
 
@@ -101,6 +104,8 @@ struct cov_agent_ws {
                          * never seen's offset, each (2 R + 3)^2 nz (R = COV_REL_MAX),
                          * one table shared or one per drone */
     int rlen;           /* a table's entries */
+    int nw;             /* the scalars at wbase: IMP_W_COUNT, or IMP_W_MAX with unseen */
+    int uns;            /* p.unseen (with view): the scalar of the ground never seen */
     int8_t *near_f;     /* per ground cell the offset (dx, dy) to the nearest mapped
                          * field cell, clipped to +-(R + 1), or MAP_NONE */
     int8_t *near_u;     /* ... to the nearest cell never seen */

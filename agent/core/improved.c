@@ -113,7 +113,9 @@ void imp_layout(struct cov_agent_ws *w, const cov_agent_params *p)
         w->pc_mask |= 1u << l;
     }
     w->wbase = at;
-    w->mbase = w->wbase + IMP_W_COUNT;
+    w->uns = imp && p->unseen && p->view;
+    w->nw = w->uns ? IMP_W_MAX : IMP_W_COUNT;
+    w->mbase = w->wbase + w->nw;
 }
 
 static inline int imp_cell(const cov_agent *a, cov_pos q)
@@ -352,6 +354,12 @@ void imp_local_keep(cov_agent *a, const cov_state *s)
 
 /* ---- the tables: F's terms per drone and slot, per pair and slots ---- */
 
+/* The ground's cells: x_uns's scale. */
+static inline double ground(const cov_agent *a)
+{
+    return (double)(a->p.nx * a->p.ny);
+}
+
 /* The map's size for the scalars: M, at least 1. */
 static inline double map_norm(const cov_agent *a)
 {
@@ -369,6 +377,8 @@ static inline int64_t term_u(const cov_agent *a, const cov_real *th, const imp_l
         v += (double)th[L->re[d][k][0]] + (double)th[L->re[d][k][1]];
     if (a->view)
         v -= (double)th[a->ws->wbase + IMP_W_UNC] * (double)L->cov[d][k] / map_norm(a);
+    if (a->ws->uns)
+        v -= (double)th[a->ws->wbase + IMP_W_UNS] * (double)L->unm[d][k] / ground(a);
     return graph_fix(v);
 }
 
@@ -396,6 +406,8 @@ static inline int64_t term_c(const cov_agent *a, const cov_real *th)
         v += (double)th[a->ws->wbase + IMP_W_UNC];
     if (!a->ws->cells)
         v += (double)th[a->ws->wbase + IMP_W_BIAS];
+    if (a->ws->uns)
+        v += (double)th[a->ws->wbase + IMP_W_UNS] * (double)a->ws->unmapped / ground(a);
     return graph_fix(v);
 }
 
@@ -1162,7 +1174,7 @@ static void imp_entries(const cov_agent *a, const imp_local *L, cov_joint joint,
     const int n = a->p.n;
     int sl[COV_MAX_DRONES];
     ac->m = 0;
-    for (int k = 0; k < IMP_W_COUNT; k++)
+    for (int k = 0; k < IMP_W_MAX; k++)
         ac->x[k] = 0.0;
     ac->success = after(a, L, joint, sl);
     if (ac->success)
@@ -1198,6 +1210,15 @@ static void imp_entries(const cov_agent *a, const imp_local *L, cov_joint joint,
             }
         ac->x[IMP_W_UNC] = unc / m;
         ac->x[IMP_W_OVL] = ov / a->ws->ovl_norm;
+    }
+    if (a->ws->uns) {
+        /* the cells never seen less what each footprint would reveal (two
+         * footprints that share never-seen cells count them twice: the
+         * overlap's own term says what sharing costs) */
+        double u = (double)a->ws->unmapped;
+        for (int d = 0; d < n; d++)
+            u -= (double)L->unm[d][sl[d]];
+        ac->x[IMP_W_UNS] = u / ground(a);
     }
     if (!a->ws->cells)
         ac->x[IMP_W_BIAS] = 1.0;
@@ -1235,7 +1256,7 @@ static double imp_norm(const cov_agent *a, const imp_act *ac)
             i = k;
         }
     }
-    for (int k = 0; k < IMP_W_COUNT; k++)
+    for (int k = 0; k < a->ws->nw; k++)
         sq += ac->x[k] * ac->x[k];
     return sq;
 }
@@ -1250,7 +1271,7 @@ static void imp_add(cov_agent *a, int j, const imp_act *ac, double norm, double 
     const cov_real st = (cov_real)step;
     for (int k = 0; k < ac->m; k++)
         th[ac->idx[k]] += st;
-    for (int k = 0; k < IMP_W_COUNT; k++)
+    for (int k = 0; k < a->ws->nw; k++)
         if (ac->x[k] != 0.0)
             th[a->ws->wbase + k] += (cov_real)(step * ac->x[k]);
 }

@@ -183,3 +183,35 @@ int cov_agent_observe(cov_agent *a, const cov_state *s, const uint64_t seen_foi[
         imp_local_keep(a, s); /* for the TD errors and the decision at s */
     return changed;
 }
+
+void cov_agent_map_put(cov_agent *a, const cov_real *m)
+{
+    if (!a->view)
+        return;
+    struct cov_agent_ws *w = a->ws;
+    const int cells = a->p.nx * a->p.ny;
+    for (int j = 0; j < a->p.n; j++) {
+        cov_real *t = a->theta[j] + w->mbase;
+        for (int b = 0; b < cells; b++) {
+            const cov_real v = m ? m[b] : (cov_real)0;
+            t[b] = v == (cov_real)1 || v == (cov_real)2 ? v : (cov_real)0;
+        }
+    }
+    map_from_theta(a);
+}
+
+void cov_agent_forget(cov_agent *a)
+{
+    cov_agent_map_put(a, NULL);
+}
+
+int cov_agent_map_get(const cov_agent *a, cov_real *m)
+{
+    if (!a->view)
+        return 0;
+    const int cells = a->p.nx * a->p.ny;
+    const cov_real *t = a->theta[a->p.id] + a->ws->mbase;
+    for (int b = 0; b < cells; b++)
+        m[b] = t[b];
+    return cells;
+}

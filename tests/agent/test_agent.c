@@ -507,15 +507,21 @@ static void test_improved_enumeration_exact(void **state)
     static cov_agent_static E;
     for (int n = 2; n <= COV_MAX_DRONES && n <= 6; n++) {
         const int trials = n <= 4 ? 24 : n == 5 ? 4 : 1;
-        for (int c = 0; c < 8; c++) {
+        for (int c = 0; c < 10; c++) {
+            /* c = 8, 9: a field never seen (no cells: the tables relative
+             * to the map and the term of the ground never seen) */
+            const int blind = c >= 8;
             cov_agent_params p = improved_params(0, n);
             p.nx = p.ny = 6;
             p.nz = 4;
             p.identical = 1;
             p.share = c % 2;
-            p.cells = c / 2 % 2;
+            p.cells = blind ? 0 : c / 2 % 2;
             p.tiles = p.cells ? (c + n) % 3 : 0; /* coarser levels too */
-            p.view = c / 4;
+            p.view = blind ? 1 : c / 4;
+            p.relative = blind;
+            p.unseen = blind;
+            p.field_random = blind;
             p.avoid_stay = 0;
             p.step_cost = 0.01;
             p.success_reward = 100.0; /* above any F: a success in reach is the maximum */
@@ -609,7 +615,7 @@ static void test_improved_enumeration_exact(void **state)
         }
     }
     assert_true(tied > 20); /* the ties were exercised */
-    assert_true(checked > 300);
+    assert_true(checked > 380);
 }
 
 /* A big team whose graph does not fit the pool (here a pool of 16
@@ -1145,6 +1151,115 @@ static void test_improved_replicas(void **state)
     assert_true(cov_agent_digest(&A0, 0) != cov_agent_digest(&A0, 1));
 }
 
+/* The term of the ground never seen (unseen): a fourth scalar, after the
+ * three (the map after it); its feature is the share of the ground never
+ * seen less what each footprint would reveal, and a TD step moves Q by
+ * exactly alpha delta with it. A layout without it is as before. */
+static void test_improved_unseen(void **state)
+{
+    (void)state;
+    NEED_IMPROVED();
+    cov_agent_params p = improved_params(0, 2);
+    p.view = 1;
+    p.cells = 0;
+    p.relative = 1;
+    p.identical = 1;
+    p.share = 1;
+    p.alpha = 0.5;
+    assert_int_equal(test_agent_init(&A0, &p), COV_AGENT_OK);
+    p.unseen = 1;
+    assert_int_equal(test_agent_init(&A1, &p), COV_AGENT_OK);
+    assert_int_equal(cov_agent_theta_len(&A1), cov_agent_theta_len(&A0) + 1);
+    assert_int_equal(A1.ws->mbase, A0.ws->mbase + 1);
+    int half[COV_MAX_Z] = {0, 0, 1, 1};
+    cov_agent_set_camera(&A1, half);
+    cov_state s = st(1, 1, 2, 5, 5, 1);
+    uint64_t seen[COV_MAP_WORDS] = {0};
+    cov_agent_observe(&A1, &s, seen); /* a 3 x 3 footprint and one cell seen: no field */
+    assert_int_equal(A1.ws->unmapped, 49 - 10);
+    /* only the scalar: Q = w x_uns, x_uns = (39 - the cells never seen in
+     * each footprint after the move) / 49 (the drones far apart: no move
+     * blocked) */
+    cov_real *th = A1.theta[0];
+    th[A1.ws->wbase + IMP_W_UNS] = (cov_real)-1.0;
+    for (cov_joint A = 0; A < A1.nj; A++) {
+        uint8_t act[2];
+        cov_joint_decode(2, A, act);
+        int unm = 0;
+        for (int d = 0; d < 2; d++) {
+            const cov_pos q = cov_move1(s.p[d], act[d], 7, 7, 4);
+            const int h = half[q.z];
+            for (int x = q.x - h; x <= q.x + h; x++)
+                for (int y = q.y - h; y <= q.y + h; y++)
+                    unm += x >= 0 && x < 7 && y >= 0 && y < 7 &&
+                           !(A1.ws->map_seen[0] >> (x * 7 + y) & 1u);
+        }
+        const double want = -(double)(39 - unm) / 49.0;
+        assert_float_equal((double)cov_agent_q(&A1, 0, &s, A), want, 1e-6);
+    }
+    /* a TD step moves Q by alpha delta */
+    const double q0 = (double)cov_agent_q(&A1, 0, &s, 3);
+    const double dl[2] = {0.3, 0.3};
+    cov_agent_learn_td(&A1, &s, 3, dl);
+    assert_float_equal((double)cov_agent_q(&A1, 0, &s, 3), q0 + 0.5 * 0.3, 1e-6);
+    /* unseen needs view */
+    p.view = 0;
+    p.relative = 0;
+    assert_int_equal(test_agent_init(&A0, &p), COV_AGENT_E_PARAM);
+}
+
+/* Random fields: the map is forgotten at every episode's end (so every
+ * episode starts with an empty map, and so does the checkpoint at the
+ * boundary), in every copy; with one field it is kept. map_get/put carry
+ * a map out and back (a greedy evaluation's). */
+static void test_improved_forget(void **state)
+{
+    (void)state;
+    NEED_IMPROVED();
+    for (int fr = 0; fr < 2; fr++) {
+        cov_agent_params p = improved_params(0, 2);
+        p.view = 1;
+        p.identical = 0; /* two copies of theta: both forget */
+        p.field_random = fr;
+        assert_int_equal(test_agent_init(&A0, &p), COV_AGENT_OK);
+        int half[COV_MAX_Z] = {0, 0, 1, 1};
+        cov_agent_set_camera(&A0, half);
+        cov_state s = st(1, 1, 2, 5, 5, 2);
+        uint64_t seen[COV_MAP_WORDS] = {0};
+        seen[0] = (uint64_t)1 << (1 * 7 + 1) | (uint64_t)1 << (5 * 7 + 5);
+        assert_int_equal(cov_agent_observe(&A0, &s, seen), 1);
+        assert_int_equal(A0.ws->map_cells, 2);
+        assert_int_equal(A0.ws->unmapped, 49 - 18);
+        cov_real m[COV_MAX_X * COV_MAX_Y];
+        assert_int_equal(cov_agent_map_get(&A0, m), 49);
+        assert_true(m[1 * 7 + 1] == (cov_real)2 && m[0] == (cov_real)1 && m[3 * 7 + 3] == 0);
+        const uint64_t d0 = cov_agent_digest(&A0, 0), d1 = cov_agent_digest(&A0, 1);
+        cov_agent_end_episode(&A0);
+        assert_int_equal(A0.episodes, 1);
+        for (int j = 0; j < 2; j++) {
+            const cov_real *t = cov_agent_theta(&A0, j) + A0.ws->mbase;
+            int nz = 0;
+            for (int b = 0; b < 49; b++)
+                nz += t[b] != (cov_real)0;
+            assert_int_equal(nz, fr ? 0 : 18);
+        }
+        assert_int_equal(A0.ws->map_cells, fr ? 0 : 2);
+        assert_int_equal(A0.ws->unmapped, fr ? 49 : 49 - 18);
+        assert_int_equal(cov_agent_digest(&A0, 0) == d0, !fr);
+        /* the map put back: the agent as before the end of the episode */
+        cov_agent_map_put(&A0, m);
+        assert_true(cov_agent_digest(&A0, 0) == d0 && cov_agent_digest(&A0, 1) == d1);
+        assert_int_equal(A0.ws->map_cells, 2);
+        cov_agent_forget(&A0);
+        assert_int_equal(A0.ws->map_cells, 0);
+        assert_int_equal(A0.ws->unmapped, 49);
+    }
+    /* field_random is 0 or 1 */
+    cov_agent_params p = improved_params(0, 2);
+    p.field_random = 2;
+    assert_int_equal(test_agent_init(&A0, &p), COV_AGENT_E_PARAM);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -1171,6 +1286,8 @@ int main(void)
         cmocka_unit_test(test_improved_epsilon),
         cmocka_unit_test(test_improved_trace),
         cmocka_unit_test(test_improved_replicas),
+        cmocka_unit_test(test_improved_unseen),
+        cmocka_unit_test(test_improved_forget),
     };
     return cmocka_run_group_tests_name("agent", tests, NULL, NULL);
 }

@@ -335,6 +335,8 @@ static void test_boot(void **state)
     b.p.identical = 1;
     b.p.tiles = 3;
     b.p.relative = 1;
+    b.p.field_random = 1;
+    b.p.unseen = 1;
     b.p.success_reward = 0.375;
     b.episodes = 500;
     b.run = -12345678901234LL;
@@ -372,9 +374,9 @@ static void test_boot(void **state)
     assert_int_equal(back.p.cells, 1);
     assert_int_equal(back.p.identical, 0);
     assert_int_equal(back.p.tiles, 1);
-    buf[173] |= 1;
+    buf[173] |= 4; /* bit 10: not a flag of this version */
     assert_int_equal(cov_pilboot_decode(buf, COV_PILBOOT_SIZE, &back), -1);
-    buf[173] &= (uint8_t)~1u;
+    buf[173] &= (uint8_t)~4u;
     buf[4] = 9; /* another version */
     assert_int_equal(cov_pilboot_decode(buf, COV_PILBOOT_SIZE, &back), -1);
 }

@@ -121,7 +121,7 @@
 #define COV_AGENT_MEM_BOUND                                                                   \
     (COV_AGENT_WS_FIXED + 2 * COV_IMP_LOCAL_BYTES + COV_AGENT_THETA_BOUND * sizeof(cov_real) +  \
      8 * (size_t)COV_IMP_CELLS + 22 * (size_t)(COV_MAX_X + 1) * (COV_MAX_Y + 1) +             \
-     (size_t)COV_TRACE_MAX * (4 * COV_IMP_ACT + 40) +              \
+     (size_t)COV_TRACE_MAX * (4 * COV_IMP_ACT + 48) +              \
      (size_t)(COV_LP_MAX_DRONES + 1) * COV_MAX_JOINT * 8 + (size_t)COV_MAX_JOINT * 4 +         \
      (size_t)(COV_MAX_DRONES + 2) * COV_IMP_TABW * 8 + COV_GRAPH_WS_BYTES +                    \
      33 * (size_t)COV_GRAPH_POOL + 4 * (size_t)COV_IMP_ACT + sizeof(cov_ce_ws) + 26 * 8)
@@ -179,6 +179,13 @@ typedef struct cov_agent_params {
                          * COV_LP_MAX_DRONES drones) */
     double success_reward; /* improved, view, identical: the reward of a success (Eq. 1's
                          * r, 0.1): a success afterstate's exact value, less step_cost */
+    int field_random;   /* 1: the run draws a new field of interest for every episode
+                         * (field = random): what the drones mapped of one episode's
+                         * field says nothing of the next one's; 0: one field per phase */
+    int unseen;         /* improved, view: 1: Q has a term of the share of the ground the
+                         * afterstate's footprints leave never seen (each drone's cells
+                         * never seen in its footprint: a per-drone factor), the value
+                         * of searching a field the drones do not know */
     uint64_t shared_seed;  /* seed of the correlation device, equal on every drone */
     cov_lp_options lp;
 } cov_agent_params;
@@ -332,6 +339,16 @@ int cov_agent_set_camera(cov_agent *a, const int half[]);
  * geometry of s that the TD errors and the decision at s need: calling it
  * saves their computing it twice, and changes no result.) */
 int cov_agent_observe(cov_agent *a, const cov_state *s, const uint64_t seen_foi[]);
+
+/* improved, view: the map forgotten, every ground cell never seen again, in
+ * every copy of theta (cov_agent_end_episode does it when the fields are
+ * random, so that every episode starts with an empty map). */
+void cov_agent_forget(cov_agent *a);
+/* improved, view: the map as theta holds it (nx ny reals, 0 never seen, 1
+ * seen, 2 of the field; 0 entries without view), and a map put back into
+ * every copy (cells not 0, 1 or 2 are taken as never seen). */
+int cov_agent_map_get(const cov_agent *a, cov_real *m);
+void cov_agent_map_put(cov_agent *a, const cov_real *m);
 
 /* Portable, deterministic e^x (same bits on every IEEE-754 platform). */
 double cov_exp(double x);
