@@ -361,7 +361,9 @@ void cov_ckpt_params_of(const cov_config *c, cov_ckpt_params *p)
                        (uint32_t)(c->imp_view ? COV_CKPT_IMP_VIEW : 0) |
                        (uint32_t)(c->imp_cells ? 0 : COV_CKPT_IMP_NO_CELLS) |
                        (uint32_t)c->imp_tiles << COV_CKPT_IMP_TILES_SHIFT |
-                       (uint32_t)(c->imp_relative ? COV_CKPT_IMP_RELATIVE : 0);
+                       (uint32_t)(c->imp_relative ? COV_CKPT_IMP_RELATIVE : 0) |
+                       (uint32_t)(c->imp_unseen ? COV_CKPT_IMP_UNSEEN : 0) |
+                       (uint32_t)(c->field_random ? COV_CKPT_IMP_RANDOM : 0);
     }
 }
 
@@ -383,12 +385,13 @@ int cov_ckpt_method_check(const char *path, const cov_ckpt_params *ckpt,
     static const struct {
         uint32_t bit;
         const char *name;
-    } flags[5] = {{COV_CKPT_IMP_SHARE, "improved.share"},
+    } flags[6] = {{COV_CKPT_IMP_SHARE, "improved.share"},
                   {COV_CKPT_IMP_AVOID_STAY, "improved.avoid_stay"},
                   {COV_CKPT_IMP_VIEW, "improved.view"},
                   {COV_CKPT_IMP_NO_CELLS, "improved.cells"},
-                  {COV_CKPT_IMP_RELATIVE, "improved.relative"}};
-    for (int k = 0; k < 5; k++) {
+                  {COV_CKPT_IMP_RELATIVE, "improved.relative"},
+                  {COV_CKPT_IMP_UNSEEN, "improved.unseen"}};
+    for (int k = 0; k < 6; k++) {
         if ((ckpt->imp_flags ^ cfg->imp_flags) & flags[k].bit) {
             /* NO_CELLS is stored negated: a checkpoint before it has cells */
             const int neg = flags[k].bit == COV_CKPT_IMP_NO_CELLS;
@@ -443,10 +446,18 @@ int cov_ckpt_params_check(const char *path, const cov_ckpt_params *a,
                       b->change_episode);
         return -1;
     }
+    if ((a->imp_flags ^ b->imp_flags) & COV_CKPT_IMP_RANDOM) {
+        cov_error_set(e, "%s: trained %s; the configuration has %s (world.field)", path,
+                      a->imp_flags & COV_CKPT_IMP_RANDOM ? "on random fields (field = random)"
+                                                         : "on one field of interest",
+                      b->imp_flags & COV_CKPT_IMP_RANDOM ? "field = random" : "a field file");
+        return -1;
+    }
     for (int k = 0; k < 2; k++) {
         if (a->field_crc[k] != b->field_crc[k]) {
-            cov_error_set(e, "%s: trained on another field of interest (%s)", path,
-                          k ? "change.field" : "world.field");
+            cov_error_set(e, "%s: trained on another field of interest (%s; only a checkpoint "
+                          "trained on random fields, field = random, evaluates on a field it "
+                          "never saw)", path, k ? "change.field" : "world.field");
             return -1;
         }
     }

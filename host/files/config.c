@@ -24,7 +24,7 @@ enum key_id {
     K_CH_EPISODE, K_CH_FIELD, K_CH_FOV,
     K_GAMMA, K_ALPHA, K_EPSMAX, K_EPSMIN, K_EPSDECAY, K_REWARD, K_SHAPING, K_METHOD,
     K_IMP_ALPHA, K_IMP_EPSMIN, K_EPSDECAY_EP, K_QINIT, K_LAMBDA, K_STEPCOST, K_SHARE, K_AVOIDSTAY, K_VIEW,
-    K_CELLS, K_TILES, K_RELATIVE,
+    K_CELLS, K_TILES, K_RELATIVE, K_UNSEEN,
     K_EV_EVERY, K_EV_STARTS, K_EV_MAXSTEPS, K_EV_SEED,
     K_COUNT
 };
@@ -65,6 +65,7 @@ static const struct {
     [K_CELLS] = {"improved", "cells"},
     [K_TILES] = {"improved", "tiles"},
     [K_RELATIVE] = {"improved", "relative"},
+    [K_UNSEEN] = {"improved", "unseen"},
     [K_EV_EVERY] = {"evaluation", "every"},
     [K_EV_STARTS] = {"evaluation", "starts"},
     [K_EV_MAXSTEPS] = {"evaluation", "max_steps"},
@@ -177,6 +178,7 @@ static int apply(loader *L, const char *where, const char *dir, const char *sect
         {K_EV_STARTS, 1, 100000}, {K_EV_MAXSTEPS, 1, 100000000},
         {K_SHARE, 0, 1}, {K_AVOIDSTAY, 0, 1}, {K_VIEW, 0, 1},
         {K_CELLS, 0, 1}, {K_TILES, 0, COV_IMP_LEVELS - 1}, {K_RELATIVE, 0, 1},
+        {K_UNSEEN, 0, 1},
     };
     for (size_t j = 0; j < sizeof ints / sizeof ints[0]; j++) {
         if (ints[j].k != k)
@@ -215,6 +217,7 @@ static int apply(loader *L, const char *where, const char *dir, const char *sect
         case K_CELLS: c->imp_cells = v; break;
         case K_TILES: c->imp_tiles = v; break;
         case K_RELATIVE: c->imp_relative = v; break;
+        case K_UNSEEN: c->imp_unseen = v; break;
         default: break;
         }
         return 1;
@@ -510,6 +513,11 @@ int cov_config_load(cov_config *c, const char *path, const cov_overrides *o, cov
                       "drones' map)", L.where[K_RELATIVE][0] ? L.where[K_RELATIVE] : path);
         return -1;
     }
+    if (c->imp_unseen && !c->imp_view) {
+        cov_error_set(e, "%s: [improved] unseen = 1 needs view = 1 (its term is of the "
+                      "drones' map)", L.where[K_UNSEEN][0] ? L.where[K_UNSEEN] : path);
+        return -1;
+    }
     int has_change_key = L.where[K_CH_FIELD][0] || L.where[K_CH_FOV][0];
     if (L.where[K_CH_EPISODE][0] == '\0' && has_change_key) {
         cov_error_set(e, "%s: [change] needs 'episode' (the first episode of the change)", path);
@@ -661,6 +669,7 @@ int cov_config_ini(const cov_config *c, char *buf, size_t size)
     put_int(&t, K_CELLS, c->imp_cells);
     put_int(&t, K_TILES, c->imp_tiles);
     put_int(&t, K_RELATIVE, c->imp_relative);
+    put_int(&t, K_UNSEEN, c->imp_unseen);
     put(&t, "\n[%s]\n", keys[K_EV_EVERY].section);
     put_int(&t, K_EV_EVERY, c->eval_every);
     put_int(&t, K_EV_STARTS, c->eval_starts);

@@ -34,6 +34,8 @@ void cov_agent_params_from(const cov_config *c, int id, cov_agent_params *p)
     /* the global reward: every drone's the same, every copy of theta too */
     p->identical = c->reward == COV_REWARD_GLOBAL;
     p->success_reward = COV_REWARD_SUCCESS;
+    p->field_random = c->field_random;
+    p->unseen = c->imp_unseen;
 }
 
 cov_agent_status cov_agent_new(cov_agent *a, const cov_agent_params *p)
@@ -101,6 +103,25 @@ int cov_ckpt_load_agent(const char *path, const cov_config *c, cov_agent *a, int
         p.shaping = want.shaping;
         p.reward = want.reward;
         memcpy(p.imp, want.imp, sizeof p.imp);
+        if ((p.imp_flags & COV_CKPT_IMP_RANDOM) && !(want.imp_flags & COV_CKPT_IMP_RANDOM)) {
+            /* trained on random fields, evaluated on a field it never saw
+             * (zero-shot): any field of its grid and team; the drones start
+             * every greedy episode with an empty map, as in training */
+            for (int k = 0; k < 2; k++)
+                p.field_crc[k] = want.field_crc[k];
+            p.change_episode = want.change_episode;
+            p.fov_deg[1] = want.fov_deg[1];
+            p.imp_flags &= ~COV_CKPT_IMP_RANDOM;
+            if (!a->p.field_random) {
+                cov_agent_params q = a->p;
+                q.field_random = 1;
+                if (cov_agent_init(a, &q, a->ws, cov_agent_mem_size(&q)) != COV_AGENT_OK) {
+                    cov_error_fail(e, "%s: internal error: the agent of a zero-shot "
+                                   "evaluation", path);
+                    goto done;
+                }
+            }
+        }
         st->params = p;
     }
     if (cov_ckpt_params_check(path, &st->params, &want, e))

@@ -14,12 +14,30 @@ static int same_state(int n, const cov_state *u, const cov_state *v)
     return 1;
 }
 
+/* The images at s into the agent's map; 1 if it changed. */
+static int look(cov_agent *a, const cov_world *w, const cov_state *s)
+{
+    cov_bits seen;
+    memset(&seen, 0, sizeof seen);
+    cov_seen_foi(w, s, &seen);
+    return cov_agent_observe(a, s, seen.w);
+}
+
 int cov_greedy_episode(cov_agent *a, const cov_world *w, cov_state *s, cov_rng *rng,
                        int max_steps)
 {
     cov_agent_learning before;
     cov_agent_get_learning(a, &before);
     cov_agent_set_camera(a, w->half);
+    /* random fields: the drones do not know this one; they start with an
+     * empty map and map it as they go (the map they had is put back after) */
+    const int forget = a->view && a->p.field_random;
+    cov_real kept_map[COV_MAX_X * COV_MAX_Y];
+    if (forget) {
+        cov_agent_map_get(a, kept_map);
+        cov_agent_forget(a);
+        look(a, w, s);
+    }
     int steps = -1;
     /* A greedy episode caught in a cycle: theta does not change, so from a
      * state it has been in, with every decision since then forced (one
@@ -41,9 +59,11 @@ int cov_greedy_episode(cov_agent *a, const cov_world *w, cov_state *s, cov_rng *
             steps = k;
             break;
         }
+        /* a map that changed: the decisions from a state kept before may differ */
+        const int mapped = forget && look(a, w, s);
         if (skipped)
             continue;
-        forced &= d.ties <= 1 && !d.used_lp && !d.explored;
+        forced &= d.ties <= 1 && !d.used_lp && !d.explored && !mapped;
         if (forced && same_state(w->n, s, &kept)) {
             const int len = k - kept_at, laps = (max_steps - k) / len;
             for (long i = 0; i < (long)laps * len; i++)
@@ -60,6 +80,8 @@ int cov_greedy_episode(cov_agent *a, const cov_world *w, cov_state *s, cov_rng *
     /* greedy decisions do not count towards the LP statistics */
     const cov_real *keep[COV_MAX_DRONES] = {0};
     cov_agent_restore(a, &before, keep);
+    if (forget)
+        cov_agent_map_put(a, kept_map);
     return steps;
 }
 

@@ -36,9 +36,13 @@ typedef struct cov_ckpt_params {
 #define COV_CKPT_IMP_TILES_SHIFT 4 /* improved.tiles, bits 4-5 (0 before it) */
 #define COV_CKPT_IMP_TILES (3u << COV_CKPT_IMP_TILES_SHIFT)
 #define COV_CKPT_IMP_RELATIVE 64u /* improved.relative = 1 */
+#define COV_CKPT_IMP_UNSEEN 128u  /* improved.unseen = 1 */
+#define COV_CKPT_IMP_RANDOM 256u  /* trained on random fields (world.field = random): the
+                                   * drones forgot their map at every episode, so the
+                                   * theta evaluates on any field of its grid and team */
 #define COV_CKPT_IMP_FLAGS                                                                    \
     (COV_CKPT_IMP_SHARE | COV_CKPT_IMP_AVOID_STAY | COV_CKPT_IMP_VIEW | COV_CKPT_IMP_NO_CELLS | \
-     COV_CKPT_IMP_TILES | COV_CKPT_IMP_RELATIVE)
+     COV_CKPT_IMP_TILES | COV_CKPT_IMP_RELATIVE | COV_CKPT_IMP_UNSEEN | COV_CKPT_IMP_RANDOM)
 
 typedef struct cov_ckpt_state {
     int n, nx, ny, nz, theta_len;

@@ -59,6 +59,11 @@ typedef struct cov_config {
     int imp_cells;               /* 1: Q has the drones' and pairs' cells (.cells) */
     int imp_tiles;               /* coarser levels of the cells' tables (.tiles) */
     int imp_relative;            /* 1: the tables relative to the map (.relative) */
+    /* field = random (in [world] or [change]): a new field of interest is
+     * drawn for every episode of a phase whose field is random; 1 if any
+     * phase's is (cov_agent_params.field_random) */
+    int field_random;
+    int imp_unseen;              /* 1: Q has the share of the ground never seen (.unseen) */
     /* [evaluation] */
     int eval_every, eval_starts, eval_max_steps;
     uint64_t eval_seed;
