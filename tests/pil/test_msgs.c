@@ -359,7 +359,8 @@ static void test_boot(void **state)
     assert_true(back.run == b.run);
     assert_int_equal(back.build, COV_PILBOOT_LP_FLOAT);
     assert_int_equal(cov_pilboot_decode(buf, COV_PILBOOT_SIZE - 1, &back), -1);
-    /* the flags (share, avoid_stay, view, cells, identical, tiles) at 172:
+    /* the flags (share, avoid_stay, view, cells, identical, tiles, relative,
+     * field_random) at 172:
      * one this version does not know */
     b.p.share = 0;
     b.p.view = 0;
@@ -374,6 +375,20 @@ static void test_boot(void **state)
     assert_int_equal(back.p.cells, 1);
     assert_int_equal(back.p.identical, 0);
     assert_int_equal(back.p.tiles, 1);
+    assert_int_equal(back.p.field_random, 1);
+    assert_int_equal(back.p.unseen, 1);
+    /* bit 8: field_random, bit 9: unseen */
+    b.p.field_random = 0;
+    b.p.unseen = 0;
+    cov_pilboot_encode(&b, buf);
+    assert_int_equal(buf[173] & 3, 0);
+    b.p.field_random = 1;
+    cov_pilboot_encode(&b, buf);
+    assert_int_equal(buf[173] & 3, 1);
+    assert_int_equal(cov_pilboot_decode(buf, COV_PILBOOT_SIZE, &back), 0);
+    assert_int_equal(back.p.field_random, 1);
+    assert_int_equal(back.p.unseen, 0);
+    assert_int_equal(back.p.cells, 1);
     buf[173] |= 4; /* bit 10: not a flag of this version */
     assert_int_equal(cov_pilboot_decode(buf, COV_PILBOOT_SIZE, &back), -1);
     buf[173] &= (uint8_t)~4u;
