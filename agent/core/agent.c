@@ -140,7 +140,8 @@ static void layout(struct cov_agent_ws *w, const cov_agent_params *p, cov_joint 
 
 /* Where the workspace's parts are, from its start. */
 typedef struct ws_plan {
-    size_t lc, theta, vcell, hist, payoff, prob, cand, tab, gw, pool, fbuf, sbuf, sortbuf, ce, total;
+    size_t lc, theta, vcell, hist, payoff, prob, cand, tab, gw, pool, fbuf, sbuf, sortbuf, held, ce,
+        total;
 } ws_plan;
 
 static size_t place(size_t *at, size_t bytes)
@@ -166,7 +167,8 @@ static void plan(const struct cov_agent_ws *w, const cov_agent_params *p, cov_jo
          * prefix sums, the nearest cells' search and offsets */
         const size_t g = (size_t)p->nx * (size_t)p->ny, g1 = (size_t)(p->nx + 1) * (p->ny + 1);
         P->vcell = place(&at, imp && p->view ? (2 * (size_t)w->ncell + 2 * g1 + g) * sizeof(int32_t) +
-                                                   g * sizeof(int16_t) + 4 * g
+                                                   g * sizeof(int16_t) + 4 * g +
+                                                   (p->unseen ? 4 + g1 * sizeof(int32_t) : 0)
                                              : 0);
     }
     P->hist = place(&at, imp && p->lambda > 0.0 ? (size_t)w->tlen * sizeof(imp_act) : 0);
@@ -179,6 +181,9 @@ static void plan(const struct cov_agent_ws *w, const cov_agent_params *p, cov_jo
     P->fbuf = place(&at, imp ? 2 * (size_t)w->fscratch * sizeof(int64_t) : 0);
     P->sbuf = place(&at, imp ? (size_t)w->fscratch : 0);
     P->sortbuf = place(&at, imp && p->share ? (size_t)COV_IMP_ACT * sizeof(int32_t) : 0);
+    P->held = place(&at, imp && p->view && (p->field_random || p->unseen)
+                             ? sizeof(imp_act) + (size_t)COV_MAX_DRONES * sizeof(double)
+                             : 0);
     P->ce = place(&at, stage && n > 1 ? sizeof(cov_ce_ws) : 0);
     P->total = at;
 }
@@ -242,6 +247,9 @@ cov_agent_status cov_agent_init(cov_agent *a, const cov_agent_params *p, void *m
         int8_t *o = (int8_t *)(void *)((char *)(w->psum + 2 * g1 + g) + g * sizeof(int16_t));
         w->near_f = o;
         w->near_u = o + 2 * g;
+        /* unseen: after them, 4-byte aligned */
+        const size_t end = (size_t)((o + 4 * g) - (int8_t *)(void *)m);
+        w->open = imp && p->view && p->unseen ? (int32_t *)(void *)(m + (end + 3) / 4 * 4) : NULL;
     }
     w->hist = (imp_act *)(void *)(m + P.hist);
     w->payoff = (double *)(void *)(m + P.payoff);
@@ -253,6 +261,10 @@ cov_agent_status cov_agent_init(cov_agent *a, const cov_agent_params *p, void *m
     w->fbuf = (int64_t *)(void *)(m + P.fbuf);
     w->sbuf = imp ? m + P.sbuf : NULL;
     w->sortbuf = (int32_t *)(void *)(m + P.sortbuf);
+    if (imp && p->view && (p->field_random || p->unseen)) {
+        w->held = (imp_act *)(void *)(m + P.held);
+        w->held_q = (double *)(void *)(m + P.held + sizeof(imp_act));
+    }
     w->ce = P.total > P.ce ? (cov_ce_ws *)(void *)(m + P.ce) : NULL;
     a->p = *p;
     a->nj = nj;
@@ -362,6 +374,7 @@ cov_agent_status cov_agent_restore(cov_agent *a, const cov_agent_learning *l,
                 a->theta[j][k] = theta[j][k];
         }
     }
+    a->ws->held_valid = 0;
     a->steps = l->steps;
     a->shared = l->shared;
     a->lp_solves = l->lp_solves;
@@ -402,6 +415,7 @@ void cov_agent_end_episode(cov_agent *a)
 {
     a->episodes++;
     a->ws->hlen = 0;
+    a->ws->held_valid = 0;
     /* a new field every episode: the next one starts with an empty map (so
      * does the checkpoint at the boundary) */
     if (a->view && a->p.field_random)
@@ -458,6 +472,7 @@ void cov_agent_decide(cov_agent *a, const cov_state *s, double eps, cov_rng *rng
     d->pad = 0;
     d->ties = 0;
     a->ws->last_explored = 0;
+    a->ws->held_valid = 0;
     if (cov_rng_uniform(rng) < eps) {
         d->explored = 1;
         a->ws->last_explored = 1;
@@ -513,6 +528,13 @@ void cov_agent_learn_td(cov_agent *a, const cov_state *s, cov_joint joint, const
         for (int j = 0; j < a->p.n; j++)
             paper_apply_td(a, j, s, joint, delta[j]);
     a->steps++;
+    a->ws->held_valid = 0;
+}
+
+void cov_agent_hold(cov_agent *a, const cov_state *s, cov_joint joint)
+{
+    if (a->p.method == COV_METHOD_IMPROVED)
+        imp_hold(a, s, joint);
 }
 
 void cov_agent_team_td(const cov_agent *a, const cov_state *s, cov_joint joint, const double r[],

@@ -29,6 +29,7 @@ typedef struct imp_local {
     cov_pos at[COV_MAX_DRONES][IMP_S];
     int32_t ue[COV_MAX_DRONES][IMP_S][COV_IMP_TILINGS]; /* U's entry per level */
     int32_t re[COV_MAX_DRONES][IMP_S][2]; /* the relative tables' entries, or -1 */
+    int32_t fe[COV_MAX_DRONES][IMP_S];    /* unseen: the footprints' table's entry, or -1 */
     int16_t cov[COV_MAX_DRONES][IMP_S];  /* view: mapped field cells in the footprint */
     int16_t unm[COV_MAX_DRONES][IMP_S];  /* view: cells never seen in the footprint */
     int32_t po[COV_MAX_PAIRS + 1][IMP_SS]; /* the offset's entry */
@@ -105,7 +106,21 @@ struct cov_agent_ws {
                          * one table shared or one per drone */
     int rlen;           /* a table's entries */
     int nw;             /* the scalars at wbase: IMP_W_COUNT, or IMP_W_MAX with unseen */
-    int uns;            /* p.unseen (with view): the scalar of the ground never seen */
+    int uns;            /* p.unseen (with view): the scalar of the ground never seen, and
+                         * the footprints' table (flen entries at fbase, shared or per
+                         * drone) */
+    int fbase, flen;
+    /* random fields (view with field_random or unseen): the step being
+     * learned as the decision saw it, with the map of its state (held
+     * before the next state's images change the map): its active entries
+     * and every copy's Q */
+    struct imp_act *held;
+    double *held_q;
+    int held_valid;
+    cov_joint held_joint;
+    cov_state held_s;
+    int32_t *open;      /* unseen: the prefix sums of the field cells open to one drone
+                         * (mapped, outside the others' footprints), (nx + 1) (ny + 1) */
     int8_t *near_f;     /* per ground cell the offset (dx, dy) to the nearest mapped
                          * field cell, clipped to +-(R + 1), or MAP_NONE */
     int8_t *near_u;     /* ... to the nearest cell never seen */
@@ -163,6 +178,7 @@ void paper_apply_td(cov_agent *a, int j, const cov_state *s, cov_joint joint, do
 void imp_layout(struct cov_agent_ws *w, const cov_agent_params *p);
 /* the geometry of s, cached for the errors and the decision at s */
 void imp_local_keep(cov_agent *a, const cov_state *s);
+void imp_hold(cov_agent *a, const cov_state *s, cov_joint joint);
 cov_real imp_q(const cov_agent *a, int j, const cov_state *s, cov_joint joint);
 double imp_qmax(const cov_agent *a, int j, const cov_state *s);
 int imp_graph_edges(const cov_agent *a, const cov_state *s);
@@ -209,6 +225,14 @@ int map_field_in_overlap(const cov_agent *a, const int r[4], const int q[4]);
 
 /* the map's bits from theta_id's M (cov_agent_restore) */
 void map_from_theta(cov_agent *a);
+/* unseen: the field cells open to drone d at s (mapped, outside every
+ * other drone's footprint at s) into open's prefix sums; with relative
+ * also near_f := the offsets to the nearest of them (drone d's target) */
+void map_open(const cov_agent *a, const cov_state *s, int d);
+/* unseen, after map_open: at position q the open field cells in the
+ * footprint, its cells, the open field cells in the ring of cells around
+ * it, the ring's cells (each clipped to the grid) */
+void map_open_counts(const cov_agent *a, cov_pos q, int out[4]);
 /* a new map: the mapped field cells in every footprint (vcell), their count */
 void map_update(cov_agent *a);
 

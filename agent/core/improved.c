@@ -93,9 +93,14 @@ void imp_layout(struct cov_agent_ws *w, const cov_agent_params *p)
      * cell and to the nearest cell never seen, clipped to +-(R + 1), and a
      * bucket for none, per altitude */
     w->rel = imp && p->relative && p->view;
+    w->uns = imp && p->unseen && p->view;
     w->rlen = w->rel ? ((2 * COV_REL_MAX + 3) * (2 * COV_REL_MAX + 3) + 1) * p->nz : 0;
     w->rbase = at;
     at += (w->share ? 1 : p->n) * 2 * w->rlen;
+    /* the footprints' table */
+    w->flen = w->uns ? COV_IMP_FB * COV_IMP_FB * COV_IMP_FB * p->nz : 0;
+    w->fbase = at;
+    at += (w->share ? 1 : p->n) * w->flen;
     /* the pairs' joint cells at each level whose tables fit the compiled
      * budget with the finer ones (64 bits: 255^3 cells squared overflow
      * int); a level that does not fit is left out (cov_agent_layout says) */
@@ -113,7 +118,6 @@ void imp_layout(struct cov_agent_ws *w, const cov_agent_params *p)
         w->pc_mask |= 1u << l;
     }
     w->wbase = at;
-    w->uns = imp && p->unseen && p->view;
     w->nw = w->uns ? IMP_W_MAX : IMP_W_COUNT;
     w->mbase = w->wbase + w->nw;
 }
@@ -190,6 +194,31 @@ static inline int32_t rel_entry(const cov_agent *a, int d, int t, cov_pos q)
     return w->rbase + ((w->share ? 0 : d) * 2 + t) * w->rlen + b * a->p.nz + (int)q.z;
 }
 
+/* A count c of n cells in COV_IMP_FB buckets: none, four of a part, all */
+static inline int foot_bucket(int c, int n)
+{
+    if (c <= 0 || n <= 0)
+        return 0;
+    if (c >= n)
+        return COV_IMP_FB - 1;
+    const int b = 1 + c * (COV_IMP_FB - 2) / n;
+    return b < COV_IMP_FB - 2 ? b : COV_IMP_FB - 2;
+}
+
+/* The footprints' table's entry of drone d at position q (after map_open
+ * for d): altitude, open field in the footprint, in the ring around it,
+ * cells never seen in it */
+static inline int32_t foot_entry(const cov_agent *a, int d, cov_pos q)
+{
+    const struct cov_agent_ws *w = a->ws;
+    int o[4];
+    map_open_counts(a, q, o);
+    const int unm = w->vunm[imp_cell(a, q)];
+    const int b = (foot_bucket(o[0], o[1]) * COV_IMP_FB + foot_bucket(o[2], o[3])) * COV_IMP_FB +
+                  foot_bucket(unm, o[1]);
+    return w->fbase + (w->share ? 0 : d) * w->flen + b * a->p.nz + (int)q.z;
+}
+
 /* ---- the geometry of a state ---- */
 
 static void imp_local_init(const cov_agent *a, const cov_state *s, imp_local *L)
@@ -198,6 +227,8 @@ static void imp_local_init(const cov_agent *a, const cov_state *s, imp_local *L)
     const int n = a->p.n, view = a->view;
     int rect[COV_MAX_DRONES][IMP_S][4]; /* view: each slot's footprint */
     for (int d = 0; d < n; d++) {
+        if (w->uns)
+            map_open(a, s, d);
         for (int k = 0; k < IMP_S; k++) {
             const cov_pos q =
                 k < COV_NUM_ACTIONS ? cov_move1(s->p[d], k, a->p.nx, a->p.ny, a->p.nz) : s->p[d];
@@ -207,6 +238,7 @@ static void imp_local_init(const cov_agent *a, const cov_state *s, imp_local *L)
                 L->ue[d][k][l] = u_entry(a, d, l, q);
             L->re[d][k][0] = w->rel ? rel_entry(a, d, 0, q) : -1;
             L->re[d][k][1] = w->rel ? rel_entry(a, d, 1, q) : -1;
+            L->fe[d][k] = w->uns ? foot_entry(a, d, q) : -1;
             L->cov[d][k] = (int16_t)(view ? w->vcell[c] : 0);
             L->unm[d][k] = (int16_t)(view ? w->vunm[c] : 0);
             if (view)
@@ -352,6 +384,20 @@ void imp_local_keep(cov_agent *a, const cov_state *s)
     (void)imp_local_of(a, s);
 }
 
+static void imp_entries(const cov_agent *a, const imp_local *L, cov_joint joint, imp_act *ac);
+
+/* The step (s, joint) held with the map of its decision, or NULL */
+static const imp_act *held_for(const cov_agent *a, const cov_state *s, cov_joint joint)
+{
+    const struct cov_agent_ws *w = a->ws;
+    if (!w->held_valid || w->held_joint != joint)
+        return NULL;
+    for (int d = 0; d < a->p.n; d++)
+        if (!cov_same_pos(w->held_s.p[d], s->p[d]))
+            return NULL;
+    return w->held;
+}
+
 /* ---- the tables: F's terms per drone and slot, per pair and slots ---- */
 
 /* The ground's cells: x_uns's scale. */
@@ -375,6 +421,8 @@ static inline int64_t term_u(const cov_agent *a, const cov_real *th, const imp_l
         v += (double)th[L->ue[d][k][l]];
     if (a->ws->rel)
         v += (double)th[L->re[d][k][0]] + (double)th[L->re[d][k][1]];
+    if (a->ws->uns)
+        v += (double)th[L->fe[d][k]];
     if (a->view)
         v -= (double)th[a->ws->wbase + IMP_W_UNC] * (double)L->cov[d][k] / map_norm(a);
     if (a->ws->uns)
@@ -1115,6 +1163,11 @@ void imp_decide_greedy(cov_agent *a, const cov_state *s, cov_rng *rng, cov_decis
 
 /* ---- Q, its maximum, learning ---- */
 
+static inline int copies_of(const cov_agent *a)
+{
+    return a->ws->alias ? 1 : a->p.n;
+}
+
 /* The afterstate of (s, joint) at geometry L: its slots; 1 if it is a
  * success by the map (the success branch). */
 static int after(const cov_agent *a, const imp_local *L, cov_joint joint, int sl[])
@@ -1123,6 +1176,20 @@ static int after(const cov_agent *a, const imp_local *L, cov_joint joint, int sl
     act_of(a->p.n, joint, ac);
     slots_full(a, L, ac, sl);
     return success_branch(a) && success_of(a, L, sl) == success_target(a);
+}
+
+void imp_hold(cov_agent *a, const cov_state *s, cov_joint joint)
+{
+    struct cov_agent_ws *w = a->ws;
+    if (!w->held)
+        return;
+    w->held_valid = 0;
+    imp_entries(a, imp_local_of(a, s), joint, w->held);
+    for (int j = 0; j < copies_of(a); j++)
+        w->held_q[j] = (double)imp_q(a, j, s, joint);
+    w->held_s = *s;
+    w->held_joint = joint;
+    w->held_valid = 1;
 }
 
 cov_real imp_q(const cov_agent *a, int j, const cov_state *s, cov_joint joint)
@@ -1186,6 +1253,8 @@ static void imp_entries(const cov_agent *a, const imp_local *L, cov_joint joint,
             ac->idx[ac->m++] = L->re[d][sl[d]][0];
             ac->idx[ac->m++] = L->re[d][sl[d]][1];
         }
+        if (a->ws->uns)
+            ac->idx[ac->m++] = L->fe[d][sl[d]];
     }
     for (int d = 0, p = 0; d < n; d++) {
         for (int e = d + 1; e < n; e++, p++) {
@@ -1285,9 +1354,12 @@ static inline int copies(const cov_agent *a)
 void imp_apply_td(cov_agent *a, int j0, int j1, const cov_state *s, cov_joint joint,
                   const double delta[])
 {
-    const imp_local *L = imp_local_of(a, s);
     imp_act ac;
-    imp_entries(a, L, joint, &ac);
+    const imp_act *h = held_for(a, s, joint);
+    if (h)
+        ac = *h;
+    else
+        imp_entries(a, imp_local_of(a, s), joint, &ac);
     const double norm = imp_norm(a, &ac);
     if (a->ws->alias) {
         /* one array for every copy: learned once (every drone's error is
@@ -1304,7 +1376,11 @@ void imp_learn_trace(cov_agent *a, const cov_state *s, cov_joint joint, const do
     struct cov_agent_ws *w = a->ws;
     if (w->last_explored)
         w->hlen = 0;
-    imp_entries(a, imp_local_of(a, s), joint, &w->hist[w->hpos]);
+    const imp_act *h = held_for(a, s, joint);
+    if (h)
+        w->hist[w->hpos] = *h;
+    else
+        imp_entries(a, imp_local_of(a, s), joint, &w->hist[w->hpos]);
     w->hpos = (w->hpos + 1) % w->tlen;
     if (w->hlen < w->tlen)
         w->hlen++;
@@ -1341,11 +1417,13 @@ void imp_team_td(const cov_agent *a, const cov_state *s, cov_joint joint, const 
         for (int j = copies(a); j < n; j++)
             qm[j] = qm[0];
     }
+    const int held = held_for(a, s, joint) != NULL;
     for (int j = 0; j < n; j++) {
         double target = r[j] - a->p.step_cost;
         if (!terminal)
             target += a->p.gamma * qm[j];
-        delta[j] = target - (double)imp_q(a, a->ws->alias ? 0 : j, s, joint);
+        const int c = a->ws->alias ? 0 : j;
+        delta[j] = target - (held ? a->ws->held_q[c] : (double)imp_q(a, c, s, joint));
     }
 }
 

@@ -109,9 +109,56 @@ void map_update(cov_agent *a)
         /* the nearest mapped field cell and the nearest cell never seen */
         int32_t *queue = w->psum + 2 * (nx + 1) * ny1;
         int16_t *from = (int16_t *)(void *)(queue + nx * ny);
-        nearest(a, w->map_foi, 0, w->near_f, queue, from);
+        if (!w->uns) /* (with unseen: per state and drone, map_nearest_open) */
+            nearest(a, w->map_foi, 0, w->near_f, queue, from);
         nearest(a, w->map_seen, 1, w->near_u, queue, from);
     }
+}
+
+void map_open(const cov_agent *a, const cov_state *s, int d)
+{
+    struct cov_agent_ws *w = a->ws;
+    const int nx = a->p.nx, ny = a->p.ny, ny1 = ny + 1;
+    uint64_t open[COV_MAP_WORDS];
+    for (int k = 0; k < COV_MAP_WORDS; k++)
+        open[k] = w->map_foi[k];
+    for (int e = 0; e < a->p.n; e++) {
+        if (e == d)
+            continue;
+        int r[4];
+        map_rect(a, s->p[e], r);
+        for (int cx = r[0]; cx <= r[1]; cx++)
+            for (int cy = r[2]; cy <= r[3]; cy++)
+                open[(cx * ny + cy) >> 6] &= ~((uint64_t)1 << ((cx * ny + cy) & 63));
+    }
+    /* their prefix sums */
+    int32_t *po = w->open;
+    for (int i = 0; i < (nx + 1) * ny1; i++)
+        po[i] = 0;
+    for (int x = 0; x < nx; x++)
+        for (int y = 0; y < ny; y++)
+            po[(x + 1) * ny1 + (y + 1)] = bit(open, x * ny + y) + po[x * ny1 + (y + 1)] +
+                                          po[(x + 1) * ny1 + y] - po[x * ny1 + y];
+    if (w->rel) {
+        int32_t *queue = w->psum + 2 * (nx + 1) * ny1;
+        int16_t *from = (int16_t *)(void *)(queue + nx * ny);
+        nearest(a, open, 0, w->near_f, queue, from);
+    }
+}
+
+void map_open_counts(const cov_agent *a, cov_pos q, int out[4])
+{
+    const int nx = a->p.nx, ny = a->p.ny;
+    int r[4];
+    map_rect(a, q, r);
+    const int e0 = r[0] > 0 ? r[0] - 1 : 0, e1 = r[1] < nx - 1 ? r[1] + 1 : nx - 1;
+    const int f0 = r[2] > 0 ? r[2] - 1 : 0, f1 = r[3] < ny - 1 ? r[3] + 1 : ny - 1;
+    const int in = rect_sum(a->ws->open, ny + 1, r[0], r[1], r[2], r[3]);
+    const int area = (r[1] - r[0] + 1) * (r[3] - r[2] + 1);
+    out[0] = in;
+    out[1] = area;
+    out[2] = rect_sum(a->ws->open, ny + 1, e0, e1, f0, f1) - in;
+    out[3] = (e1 - e0 + 1) * (f1 - f0 + 1) - area;
 }
 
 int map_field_in_overlap(const cov_agent *a, const int r[4], const int q[4])
@@ -190,6 +237,7 @@ void cov_agent_map_put(cov_agent *a, const cov_real *m)
         return;
     struct cov_agent_ws *w = a->ws;
     const int cells = a->p.nx * a->p.ny;
+    w->held_valid = 0;
     for (int j = 0; j < a->p.n; j++) {
         cov_real *t = a->theta[j] + w->mbase;
         for (int b = 0; b < cells; b++) {

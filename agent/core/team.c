@@ -66,6 +66,10 @@ void cov_team_on_state(cov_agent *a, const cov_team_in *in, cov_team_out *out)
     out->cost = 0;
     for (int j = 0; j < COV_MAX_DRONES; j++)
         out->delta[j] = 0.0;
+    /* random fields: the step into s_t learned with the map of its
+     * decision (held before s_t's images change it) */
+    if (!in->first && !in->learned)
+        cov_agent_hold(a, in->s_prev, in->joint_prev);
     cov_team_see(a, in->half, in->s, in->seen);
     if (!in->first && !in->learned &&
         cov_team_learn(a, in->s_prev, in->joint_prev, in->r, in->s, in->terminal, out->delta,

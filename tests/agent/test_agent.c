@@ -1169,8 +1169,9 @@ static void test_improved_unseen(void **state)
     assert_int_equal(test_agent_init(&A0, &p), COV_AGENT_OK);
     p.unseen = 1;
     assert_int_equal(test_agent_init(&A1, &p), COV_AGENT_OK);
-    assert_int_equal(cov_agent_theta_len(&A1), cov_agent_theta_len(&A0) + 1);
-    assert_int_equal(A1.ws->mbase, A0.ws->mbase + 1);
+    /* the footprints' table (shared: 6^3 buckets x 4 altitudes), the scalar */
+    assert_int_equal(cov_agent_theta_len(&A1), cov_agent_theta_len(&A0) + 864 + 1);
+    assert_int_equal(A1.ws->mbase, A0.ws->mbase + 864 + 1);
     int half[COV_MAX_Z] = {0, 0, 1, 1};
     cov_agent_set_camera(&A1, half);
     cov_state s = st(1, 1, 2, 5, 5, 1);

@@ -81,8 +81,14 @@
      COV_IMP_LEV_CELLS(2) + COV_IMP_LEV_CELLS2(2) + COV_IMP_LEV_CELLS(3) + COV_IMP_LEV_CELLS2(3))
 /* the tables relative to the map (relative): two per drone */
 #define COV_IMP_RLEN (((2 * COV_REL_MAX + 3) * (2 * COV_REL_MAX + 3) + 1) * COV_MAX_Z)
+/* the footprints' table (unseen): per drone a one-hot of (altitude, the
+ * field cells open to it in its footprint, in the ring around it, the
+ * cells never seen in it), each count in COV_IMP_FB buckets */
+#define COV_IMP_FB 6
+#define COV_IMP_FLEN (COV_IMP_FB * COV_IMP_FB * COV_IMP_FB * COV_MAX_Z)
 #define COV_THETA_MAX_IMPROVED \
-    (COV_MAX_DRONES * (COV_IMP_UCELLS + 2 * COV_IMP_RLEN) + COV_MAX_PAIRS * COV_IMP_OFFS + \
+    (COV_MAX_DRONES * (COV_IMP_UCELLS + 2 * COV_IMP_RLEN + COV_IMP_FLEN) +                 \
+     COV_MAX_PAIRS * COV_IMP_OFFS +                                                          \
      COV_IMP_PCELL_MAX + 8 + COV_MAX_X * COV_MAX_Y)
 #if COV_IMPROVED_MAX
 #define COV_THETA_MAX \
@@ -92,7 +98,7 @@
 #endif
 /* improved: the longest eligibility trace (pairs of the episode kept) */
 /* improved: active theta entries of one (state, joint action) */
-#define COV_IMP_ACT (COV_MAX_DRONES * (COV_IMP_TILINGS + 2) + COV_MAX_PAIRS * (1 + COV_IMP_TILINGS) + 2)
+#define COV_IMP_ACT (COV_MAX_DRONES * (COV_IMP_TILINGS + 3) + COV_MAX_PAIRS * (1 + COV_IMP_TILINGS) + 2)
 /* where a drone can be after one joint action: after its own action 0 .. 5,
  * or (6) where it was, when the target cell held another drone */
 #define COV_IMP_SLOTS 7
@@ -105,9 +111,9 @@
  * them): its fixed part, one state's geometry (method = improved), the
  * coordination graph's solver, and the whole workspace of any valid
  * parameters (cov_agent_mem_size), for placing it statically. */
-#define COV_AGENT_WS_FIXED (640 + 16 * COV_MAP_WORDS + 4 * COV_MAX_Z)
+#define COV_AGENT_WS_FIXED (768 + 16 * COV_MAP_WORDS + 4 * COV_MAX_Z)
 #define COV_IMP_LOCAL_BYTES                                                                   \
-    (COV_MAX_DRONES * COV_IMP_SLOTS * (16 + 4 * COV_IMP_TILINGS) +                            \
+    (COV_MAX_DRONES * COV_IMP_SLOTS * (20 + 4 * COV_IMP_TILINGS) +                            \
      (COV_MAX_PAIRS + 1) * (2 + (8 + 4 * COV_IMP_TILINGS) * COV_IMP_SLOTS * COV_IMP_SLOTS) +   \
      4 * COV_MAX_DRONES * (COV_MAX_DRONES + 3) + 64)
 #define COV_GRAPH_FACTORS (3 * COV_MAX_DRONES + COV_MAX_PAIRS + 4)
@@ -124,7 +130,8 @@
      (size_t)COV_TRACE_MAX * (4 * COV_IMP_ACT + 48) +              \
      (size_t)(COV_LP_MAX_DRONES + 1) * COV_MAX_JOINT * 8 + (size_t)COV_MAX_JOINT * 4 +         \
      (size_t)(COV_MAX_DRONES + 2) * COV_IMP_TABW * 8 + COV_GRAPH_WS_BYTES +                    \
-     33 * (size_t)COV_GRAPH_POOL + 4 * (size_t)COV_IMP_ACT + sizeof(cov_ce_ws) + 26 * 8)
+     33 * (size_t)COV_GRAPH_POOL + 4 * (size_t)COV_IMP_ACT + sizeof(cov_ce_ws) + 26 * 8 +     \
+     (4 * (size_t)COV_IMP_ACT + 48 + 8 * (size_t)COV_MAX_DRONES) + 8)
 
 typedef enum cov_agent_status {
     COV_AGENT_OK = 0,
@@ -339,6 +346,13 @@ int cov_agent_set_camera(cov_agent *a, const int half[]);
  * geometry of s that the TD errors and the decision at s need: calling it
  * saves their computing it twice, and changes no result.) */
 int cov_agent_observe(cov_agent *a, const cov_state *s, const uint64_t seen_foi[]);
+
+/* improved, view, with field_random or unseen: the step (s, joint) about to
+ * be learned, held with the map of its decision before the images of the
+ * next state change the map (cov_team_on_state does it): the TD error's
+ * Q(s, joint) and the entries it updates are then the decision's own. A
+ * no-op otherwise. */
+void cov_agent_hold(cov_agent *a, const cov_state *s, cov_joint joint);
 
 /* improved, view: the map forgotten, every ground cell never seen again, in
  * every copy of theta (cov_agent_end_episode does it when the fields are
