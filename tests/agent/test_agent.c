@@ -1261,6 +1261,74 @@ static void test_improved_forget(void **state)
     assert_int_equal(test_agent_init(&A0, &p), COV_AGENT_E_PARAM);
 }
 
+/* Random fields: the step (s, A) is learned with the map of its decision.
+ * cov_team_on_state holds it before s2's images: the TD error's Q(s, A) is
+ * the one the decision saw (not Q under the map that s2's images changed),
+ * the target's max at s2 is under the new map, and the update moves the
+ * decision's own entries, so Q(s, A) under the old map moves by alpha delta.
+ * Without hold (field_random = 0, unseen = 0) the order of before. */
+static void test_improved_hold(void **state)
+{
+    (void)state;
+    NEED_IMPROVED();
+    cov_agent_params p = improved_params(0, 2);
+    p.view = 1;
+    p.cells = 0;
+    p.relative = 1;
+    p.unseen = 1;
+    p.identical = 1;
+    p.share = 1;
+    p.alpha = 0.5;
+    p.field_random = 1;
+    assert_int_equal(test_agent_init(&A0, &p), COV_AGENT_OK);
+    fill_theta(&A0, 1, 7u);
+    for (int k = A0.ws->mbase; k < cov_agent_theta_len(&A0); k++)
+        A0.theta[0][k] = (cov_real)0; /* an empty map */
+    int half[COV_MAX_Z] = {0, 0, 1, 1};
+    cov_agent_set_camera(&A0, half);
+    cov_state s = st(1, 1, 2, 5, 5, 2);
+    uint64_t seen0[COV_MAP_WORDS] = {0}, seen1[COV_MAP_WORDS] = {0};
+    seen1[0] = (uint64_t)1 << (3 * 7 + 1); /* a field cell s2's footprint shows */
+    cov_team_see(&A0, half, &s, seen0);
+    const cov_joint A = 0; /* both +x */
+    const double q_dec = (double)cov_agent_q(&A0, 0, &s, A);
+    cov_state s2 = st(2, 1, 2, 6, 5, 2);
+    static cov_agent_static B;
+    assert_int_equal(cov_agent_init_static(&B, &p), COV_AGENT_OK);
+    assert_int_equal(cov_agent_copy(&B.a, &A0), COV_AGENT_OK);
+    /* the team step: hold, images of s2, learn */
+    cov_team_in in;
+    cov_team_out out;
+    memset(&in, 0, sizeof in);
+    const double r[2] = {0.0, 0.0};
+    in.s = &s2;
+    in.half = half;
+    in.seen = seen1;
+    in.s_prev = &s;
+    in.joint_prev = A;
+    in.r = r;
+    cov_team_on_state(&A0, &in, &out);
+    assert_int_equal(out.status, COV_TEAM_DECIDED);
+    /* the error by hand: the target under the new map, Q(s, A) the decision's */
+    cov_team_see(&B.a, half, &s2, seen1);
+    const double q_new = (double)cov_agent_q(&B.a, 0, &s, A);
+    assert_true(q_new != q_dec); /* the images changed Q(s, A): a real test */
+    const double target = -p.step_cost + p.gamma * (double)cov_agent_qmax(&B.a, 0, &s2);
+    assert_float_equal(out.delta[0], target - q_dec, 1e-12);
+    /* the decision's entries moved: Q(s, A) under the old map by alpha delta */
+    static cov_agent_static C;
+    assert_int_equal(cov_agent_init_static(&C, &p), COV_AGENT_OK);
+    assert_int_equal(cov_agent_copy(&C.a, &A0), COV_AGENT_OK);
+    cov_agent_forget(&C.a);
+    cov_team_see(&C.a, half, &s, seen0);
+    assert_float_equal((double)cov_agent_q(&C.a, 0, &s, A), q_dec + 0.5 * out.delta[0], 1e-6);
+    /* without field_random and unseen: no hold, the error under the new map */
+    p.field_random = 0;
+    p.unseen = 0;
+    assert_int_equal(test_agent_init(&A1, &p), COV_AGENT_OK);
+    assert_true(A1.ws->held == NULL);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -1289,6 +1357,7 @@ int main(void)
         cmocka_unit_test(test_improved_replicas),
         cmocka_unit_test(test_improved_unseen),
         cmocka_unit_test(test_improved_forget),
+        cmocka_unit_test(test_improved_hold),
     };
     return cmocka_run_group_tests_name("agent", tests, NULL, NULL);
 }
