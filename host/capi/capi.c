@@ -614,6 +614,16 @@ int covpy_agent_see(covpy_agent *a, int phase, const uint8_t *state)
     return 0;
 }
 
+int covpy_agent_hold(covpy_agent *a, const uint8_t *state, int joint)
+{
+    const cov_world *w = world_of(a->env, 0);
+    cov_state s;
+    state_in(w, state, &s);
+    if (cov_state_invalid(w, &s) || joint < 0 || joint >= a->a.nj)
+        return -1;
+    cov_agent_hold(&a->a, &s, joint);
+    return 0;
+}
 
 /* ==== Additions for the Python environment (tools/covswarm) ====
  * Built on the simulator core alone (cov/sim.h) and the helpers above;

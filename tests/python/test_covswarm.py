@@ -45,6 +45,7 @@ def train_in_python(config, episodes, overrides):
             rr = [r[a] for a in names(env)]
             total += sum(rr)
             term = te["drone_0"]
+            ag.hold(s, d["joint"])  # covtrain's order: hold, see, learn
             ag.see(env.positions, env.phase)
             ag.learn(s, d["joint"], rr, env.positions, term)
             if not env.agents:

@@ -148,6 +148,7 @@ _SIGS = {
                                     C.c_size_t]),
     "covpy_agent_end_episode": (None, [_agent]),
     "covpy_agent_see": (C.c_int, [_agent, C.c_int, _u8p]),
+    "covpy_agent_hold": (C.c_int, [_agent, _u8p, C.c_int]),
 }
 
 # Appended to the C API (host/capi's block "Additions for the Python
@@ -555,6 +556,14 @@ class Agent:
 
     def end_episode(self):
         lib().covpy_agent_end_episode(self.handle)
+
+    def hold(self, state, joint):
+        """method = improved with improved.unseen: the step (state, joint)
+        held with the map of its decision, before see() of the state it led
+        to (covtrain's order: hold, see, learn). A no-op otherwise."""
+        s = self.world._state_in(state)
+        if lib().covpy_agent_hold(self.handle, _u8(s), int(joint)):
+            raise ValueError(f"invalid state {np.asarray(state).tolist()} or joint {joint}")
 
     def see(self, state, phase=0):
         """method = improved (view): the cameras' images of state in the

@@ -168,6 +168,11 @@ void covpy_agent_end_episode(covpy_agent *a);
  * agents do at every state before deciding and before learning from the
  * step that led to it. -1 on an invalid state or phase. */
 int covpy_agent_see(covpy_agent *a, int phase, const uint8_t *state);
+/* method = improved with unseen (or random fields): the step (state, joint)
+ * about to be learned, held with the map of its decision (cov_agent_hold):
+ * call it before seeing the state the step led to, as covtrain's agents do.
+ * A no-op for the other methods. -1 on an invalid state or joint action. */
+int covpy_agent_hold(covpy_agent *a, const uint8_t *state, int joint);
 
 /* ==== Additions for the Python environment (tools/covswarm) ====
  * Appended functions, each a thin use of the simulator core (cov/sim.h);
