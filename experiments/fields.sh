@@ -19,9 +19,10 @@
 # summary present) is not trained again, an evaluation already made not
 # made again.
 # Environment: COV_BUILD_DIR (default build/), COV_SEEDS (default "1 2 3"),
-# COV_SETS (default "two two45 four16"), COV_HELDOUT (held-out fields per
-# set, default 20), COV_STARTS (greedy episodes per field, default 100),
-# COV_JOBS (runs at a time, default 2).
+# COV_SEEDS_BIG (of four16, default the first of COV_SEEDS), COV_SETS
+# (default "two two45 four16"), COV_HELDOUT (held-out fields per set,
+# default 20), COV_STARTS (greedy episodes per field, default 100; four16
+# half of it), COV_JOBS (runs at a time, default 2).
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 PUBLISH=0
@@ -48,6 +49,9 @@ fi
 mkdir -p "$OUT"
 touch "$OUT/.fields-runs"
 SEEDS="${COV_SEEDS:-1 2 3}"
+SEEDS_BIG="${COV_SEEDS_BIG:-${SEEDS%% *}}"
+seeds_of() { if [ "$1" = four16 ]; then echo "$SEEDS_BIG"; else echo "$SEEDS"; fi; }
+starts_of() { if [ "$1" = four16 ]; then echo $(( (STARTS + 1) / 2 )); else echo "$STARTS"; fi; }
 SETS="${COV_SETS:-two two45 four16}"
 NH="${COV_HELDOUT:-20}"
 STARTS="${COV_STARTS:-100}"
@@ -56,7 +60,7 @@ HELDOUT_SEED=1000003
 for v in "$NH" "$STARTS" "$JOBS"; do
   case "$v" in ''|*[!0-9]*|0) echo "fields: '$v': expected a positive integer" >&2; exit 2 ;; esac
 done
-for s in $SEEDS; do
+for s in $SEEDS $SEEDS_BIG; do
   case "$s" in ''|*[!0-9]*) echo "fields: seed '$s': expected an integer" >&2; exit 2 ;; esac
   [ "$s" != "$HELDOUT_SEED" ] || { echo "fields: seed $s is the held-out fields' seed" >&2; exit 2; }
 done
@@ -77,7 +81,7 @@ JOBFILE="$OUT/jobs.txt"
 : >"$JOBFILE"
 for set in $SETS; do
   read -r ini _ <<<"$(spec "$set")"
-  for s in $SEEDS; do
+  for s in $(seeds_of "$set"); do
     run="$OUT/$set/seed-$s"
     [ -f "$run/summary.txt" ] && [ -f "$run/seconds.txt" ] && continue
     mkdir -p "$OUT/$set" "$OUT/jobs"
@@ -101,14 +105,14 @@ for set in $SETS; do
   read -r ini papers <<<"$(spec "$set")"
   cfg="$ROOT/experiments/$ini"
   episodes=$(sed -n 's/^episodes = //p' "$cfg")
-  for s in $SEEDS; do
+  for s in $(seeds_of "$set"); do
     d="$OUT/$set/train-fields-$s"
     [ -f "$d/.done" ] || { "$COVSIM" fields "$cfg" --seed "$s" --count "$episodes" --out "$d" >/dev/null && touch "$d/.done"; }
   done
   seen="$OUT/$set/train-crcs.txt"
-  for s in $SEEDS; do for f in "$OUT/$set/train-fields-$s"/field-*.csv; do crc_of "$f"; done; done | sort -u >"$seen"
+  for s in $(seeds_of "$set"); do for f in "$OUT/$set/train-fields-$s"/field-*.csv; do crc_of "$f"; done; done | sort -u >"$seen"
   all="$OUT/$set/heldout-drawn"
-  [ -f "$all/.done" ] || { "$COVSIM" fields "$cfg" --seed $HELDOUT_SEED --count $((NH * 5)) --out "$all" >/dev/null && touch "$all/.done"; }
+  [ -f "$all/.done" ] || { "$COVSIM" fields "$cfg" --seed $HELDOUT_SEED --count $((NH * 100)) --out "$all" >/dev/null && touch "$all/.done"; }
   mkdir -p "$OUT/$set/heldout"
   k=0
   : >"$OUT/$set/heldout-left-out.txt"
@@ -119,9 +123,11 @@ for set in $SETS; do
     k=$((k + 1))
     cp -n "$f" "$OUT/$set/heldout/held-$(printf '%02d' $k).csv"
   done
-  [ $k -eq "$NH" ] || { echo "fields: set $set: only $k fields of $((NH * 5)) drawn were never seen in training" >&2; exit 1; }
+  [ $k -eq "$NH" ] || { echo "fields: set $set: only $k fields of $((NH * 100)) drawn were never seen in training" >&2; exit 1; }
+  # how many distinct fields training drew, and how many drawn were left out
+  echo "$(wc -l <"$seen") $(wc -l <"$OUT/$set/heldout-left-out.txt") $((k + $(wc -l <"$OUT/$set/heldout-left-out.txt")))" >"$OUT/$set/heldout-counts.txt"
   # 3. every seed's theta on every field never seen
-  for s in $SEEDS; do
+  for s in $(seeds_of "$set"); do
     run="$OUT/$set/seed-$s"
     targets=""
     for f in "$OUT/$set/heldout"/held-*.csv; do targets="$targets $f"; done
@@ -130,7 +136,7 @@ for set in $SETS; do
       name=$(basename "$f" .csv)
       res="$run/eval-$name.txt"
       [ -f "$res" ] && continue
-      printf '%s\n' "'$COVTRAIN' '$cfg' --seed $s --eval $STARTS --ckpt '$run/theta.ckpt' --field '$f' --out '$run/eval-$name' --force >'$res.tmp' 2>&1 && mv '$res.tmp' '$res' || { echo 'fields: evaluation $set seed $s on $name failed: $res.tmp'; exit 1; }" >>"$JOBFILE"
+      printf '%s\n' "'$COVTRAIN' '$cfg' --seed $s --eval $(starts_of "$set") --ckpt '$run/theta.ckpt' --field '$f' --out '$run/eval-$name' --force >'$res.tmp' 2>&1 && mv '$res.tmp' '$res' || { echo 'fields: evaluation $set seed $s on $name failed: $res.tmp'; exit 1; }" >>"$JOBFILE"
     done
   done
 done
@@ -138,7 +144,7 @@ done
 
 if [ $PUBLISH = 1 ]; then MD="$ROOT/docs/results-fields.md"; else MD="$OUT/results-fields.md"; fi
 SPECS=""
-for set in $SETS; do SPECS="$SPECS$set:$(spec "$set" | tr ' ' ',');"; done
+for set in $SETS; do SPECS="$SPECS$set:$(seeds_of "$set" | tr ' ' '+'):$(starts_of "$set"):$(spec "$set" | tr ' ' ',');"; done
 python3 - "$OUT" "$MD" "$SPECS" "$SEEDS" "$NH" "$STARTS" <<'PY'
 import re, statistics, sys
 from pathlib import Path
@@ -171,16 +177,20 @@ A("`covsim fields` names: the same fields the training runs drew). Success: the 
 A(f"{starts} greedy episodes (random starts, at most [evaluation] max_steps steps) that cover the")
 A("field without overlap; steps/optimal: the mean over the successes of steps over the")
 A("field-aware optimum. Medians over fields and seeds, the worst beside (in parentheses).")
+A("On 16 x 16 x 4 with 4 drones the optimum is the oracle's admissible lower bound (no table")
+A("fits), so steps/optimal there is an upper bound of the true ratio.")
 A("")
-A("| set | drones, grid, camera | episodes | training s, median (worst) | held-out fields: success, median (worst field) | steps/optimal, median (worst) |")
-A("|---|---|---:|---:|---:|---:|")
+A("| set | drones, grid, camera | episodes | seeds | starts per field | training s, median (worst) | held-out fields: success, median (worst field) | steps/optimal, median (worst) |")
+A("|---|---|---:|---|---:|---:|---:|---:|")
 paper_rows = []
+counts = []
 for item in specs.strip(";").split(";"):
-    name, rest = item.split(":")
+    name, sseeds, sstarts, rest = item.split(":")
     parts = rest.split(",")
+    set_seeds = sseeds.split("+")
     papers = parts[1:]
     secs, succ, ratio = [], [], []
-    for s in seeds:
+    for s in set_seeds:
         run = root / name / f"seed-{s}"
         secs.append(float((run / "seconds.txt").read_text()))
         for f in sorted((root / name / "heldout").glob("held-*.csv")):
@@ -188,17 +198,20 @@ for item in specs.strip(";").split(";"):
             succ.append(r)
             if q is not None:
                 ratio.append(q)
-    summ = (root / name / f"seed-{seeds[0]}" / "summary.txt").read_text()
+    summ = (root / name / f"seed-{set_seeds[0]}" / "summary.txt").read_text()
     eps = re.search(r"^episodes: (\d+)", summ, re.M)
     eps = eps.group(1) if eps else "?"
     world = {"two": "2, 7 x 7 x 4, 30 deg", "two45": "2, 7 x 7 x 4, 45 deg",
              "four16": "4, 16 x 16 x 4, 30 deg"}.get(name, name)
-    A(f"| {name} | {world} | {eps} | {statistics.median(secs):.1f} ({max(secs):.1f}) | "
+    seen, left, drawn = (root / name / "heldout-counts.txt").read_text().split()
+    counts.append(f"{name}: training drew {seen} distinct fields; of the first {drawn} held-out "
+                  f"candidates {left} had been drawn in training and were left out")
+    A(f"| {name} | {world} | {eps} | {' '.join(set_seeds)} | {sstarts} | {statistics.median(secs):.1f} ({max(secs):.1f}) | "
       f"{statistics.median(succ):.2f} ({min(succ):.2f}) | "
       f"{fmt(statistics.median(ratio) if ratio else None)} ({fmt(max(ratio) if ratio else None)}) |")
     for p in papers:
         ps, pq = [], []
-        for s in seeds:
+        for s in set_seeds:
             r, q = ev(root / name / f"seed-{s}" / f"eval-{p}.txt")
             ps.append(r)
             if q is not None:
@@ -218,12 +231,15 @@ A("")
 A("```")
 A("covtrain CONFIG --seed S --out RUN --quiet                     # training, timed")
 A("covsim fields CONFIG --seed S --count EPISODES --out TRAIN     # the training episodes' fields")
-A(f"covsim fields CONFIG --seed 1000003 --count {int(nh) * 5} --out DRAWN   # held-out candidates")
+A(f"covsim fields CONFIG --seed 1000003 --count {int(nh) * 100} --out DRAWN  # held-out candidates")
 A(f"covtrain CONFIG --seed S --eval {starts} --ckpt RUN/theta.ckpt --field F --out RUN/eval-F")
 A("```")
 A("")
-A(f"Seeds: {' '.join(seeds)}; held-out fields left out because a training episode drew them: see")
-A("RUNS_DIR/SET/heldout-left-out.txt.")
+A("The held-out fields are those of the held-out stream that no training episode drew (the")
+A("small grids have few fields: most draws repeat one a training run met):")
+A("")
+for c in counts:
+    A(f"- {c}.")
 Path(md).write_text("\n".join(lines) + "\n")
 print(f"fields: wrote {md}")
 PY
