@@ -9,13 +9,19 @@
  *   F_j(S') = sum_d U_j[d][cell(s'_d)]
  *           + sum_{d<e} ( P_j[(d,e)][off(s'_e - s'_d)] + C_j[(d,e)][cell(s'_d), cell(s'_e)] )
  *           + w_unc x_unc(S') + w_ovl x_ovl(S') (+ bias)
+ *           (+ with unseen: sum_d G_j[foot_d(S')] + w_uns x_uns(S'))
  *
  * U: one-hot of a drone's cell (with cells); P: one-hot of the pair's offset
  * (dx, dy within +-COV_REL_MAX, dz exact; none farther apart); C: the pair's two cells, when pairs x cells^2
  * fits COV_IMP_PCELL_MAX (with cells); with view, x_unc: the share of the
  * mapped field no footprint covers, (M - sum_d cov_d + sum_{d<e} sf_de) / M,
  * and x_ovl: the cells two footprints share, sum_{d<e} ov_de / A (A: the top
- * altitude's footprint, a fixed scale). Each
+ * altitude's footprint, a fixed scale); with unseen, G: a one-hot of drone
+ * d's footprint after the move (its altitude; bucketed, the field cells
+ * open to it, i.e. mapped and outside the other drones' footprints at S,
+ * inside it and in the ring around it, and the cells never seen inside
+ * it), x_uns: (cells never seen - sum_d those in d's footprint) / cells.
+ * Each
  * term is a drone's or a pair's: F is a sum of unary and pairwise factors.
  * An afterstate is a success by the map when its footprints cover every
  * mapped field cell, share no cell and every cell never seen lies inside

@@ -47,8 +47,11 @@
  * pair farther apart); C: the pair's two cells, when they fit
  * COV_IMP_PCELL_MAX (cells = 1); with view x_unc, the share of the mapped
  * field no footprint covers, and x_ovl, the cells two footprints share;
- * the bias without cells. theta_j = U, P, C, the three scalars, then with
- * view the map. Each term a drone's or a pair's: the decision maximises
+ * the bias without cells; with unseen (fields never seen) per drone a
+ * footprints' table (its altitude, the open field cells in and around its
+ * footprint, the cells never seen in it) and a fourth scalar, the share of
+ * the ground left never seen. theta_j = U, P, the relative tables, the
+ * footprints' table, C, the scalars, then with view the map. Each term a drone's or a pair's: the decision maximises
  * it exactly on the graph of the drones that interact. */
 #define COV_REL_XY(m) (2 * ((m) - 1 < COV_REL_MAX ? (m) - 1 : COV_REL_MAX) + 1)
 #define COV_MAX_PAIRS (COV_MAX_DRONES * (COV_MAX_DRONES - 1) / 2)
