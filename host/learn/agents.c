@@ -113,9 +113,11 @@ int cov_ckpt_load_agent(const char *path, const cov_config *c, cov_agent *a, int
             p.fov_deg[1] = want.fov_deg[1];
             p.imp_flags &= ~COV_CKPT_IMP_RANDOM;
             if (!a->p.field_random) {
+                /* (a new workspace: random fields may need more of it) */
                 cov_agent_params q = a->p;
                 q.field_random = 1;
-                if (cov_agent_init(a, &q, a->ws, cov_agent_mem_size(&q)) != COV_AGENT_OK) {
+                cov_agent_free(a);
+                if (cov_agent_new(a, &q) != COV_AGENT_OK) {
                     cov_error_fail(e, "%s: internal error: the agent of a zero-shot "
                                    "evaluation", path);
                     goto done;

@@ -36,6 +36,16 @@ done
 sed 's/z-again/X/' "$W/out2" >"$W/a"; sed 's/z-foi-0/X/' "$W/out1" >"$W/b"
 cmp -s "$W/a" "$W/b" || { diff "$W/a" "$W/b"; fail "zero-shot evaluations differ"; }
 
+# the method's default representation (cells, no unseen) trained on random
+# fields evaluates zero-shot too (its agent gets the workspace random
+# fields need)
+"$BIN/covtrain" "$E1" --method improved --field random --episodes 50 --out "$W/d" \
+  >"$W/out" 2>"$W/err" || { cat "$W/err"; fail "covtrain --field random (defaults)"; }
+"$BIN/covtrain" "$E1" --method improved --field "$F/foi-0.csv" --eval 10 --ckpt "$W/d/theta.ckpt" \
+  --out "$W/zd" >"$W/out" 2>"$W/err" || { cat "$W/err"; fail "zero-shot eval (defaults)"; }
+grep -q "^eval: .*(foi-0, 30 deg): 10 greedy episodes, success" "$W/out" ||
+  { cat "$W/out"; fail "no zero-shot result (defaults)"; }
+
 # refused: a checkpoint of one field on another (exit 2, one message)
 "$BIN/covtrain" "$E1" $BLIND --episodes 20 --out "$W/f" >"$W/out" 2>"$W/err" ||
   { cat "$W/err"; fail "covtrain on foi-0"; }
