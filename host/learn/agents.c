@@ -40,6 +40,7 @@ void cov_agent_params_team(const cov_config *c, int id, int n, cov_agent_params 
     p->identical = c->reward == COV_REWARD_GLOBAL;
     p->success_reward = COV_REWARD_SUCCESS;
     p->field_random = c->field_random;
+    p->unseen = c->imp_unseen;
 }
 
 cov_agent_status cov_agent_new(cov_agent *a, const cov_agent_params *p)
@@ -126,6 +127,27 @@ int cov_ckpt_load_agent(const char *path, const cov_config *c, cov_agent *a, int
         p.shaping = want.shaping;
         p.reward = want.reward;
         memcpy(p.imp, want.imp, sizeof p.imp);
+        if ((p.imp_flags & COV_CKPT_IMP_RANDOM) && !(want.imp_flags & COV_CKPT_IMP_RANDOM)) {
+            /* trained on random fields, evaluated on a field it never saw
+             * (zero-shot): any field of its grid and team; the drones start
+             * every greedy episode with an empty map, as in training */
+            for (int k = 0; k < 2; k++)
+                p.field_crc[k] = want.field_crc[k];
+            p.change_episode = want.change_episode;
+            p.fov_deg[1] = want.fov_deg[1];
+            p.imp_flags &= ~COV_CKPT_IMP_RANDOM;
+            if (!a->p.field_random) {
+                /* (a new workspace: random fields may need more of it) */
+                cov_agent_params q = a->p;
+                q.field_random = 1;
+                cov_agent_free(a);
+                if (cov_agent_new(a, &q) != COV_AGENT_OK) {
+                    cov_error_fail(e, "%s: internal error: the agent of a zero-shot "
+                                   "evaluation", path);
+                    goto done;
+                }
+            }
+        }
         st->params = p;
     }
     if (cov_ckpt_params_check(path, &st->params, &want, e))

@@ -39,6 +39,7 @@ static cov_agent_params imp_params(int n, int share, int identical)
     p.avoid_stay = 1;
     p.view = 1;
     p.relative = 1;
+    p.unseen = 1; /* the footprints' table too (fields never seen) */
     return p;
 }
 
@@ -209,6 +210,11 @@ static void test_resize_refused(void **state)
     q = p3;
     q.view = 0;
     q.relative = 0;
+    q.unseen = 0;
+    assert_int_equal(test_agent_init(&B, &q), COV_AGENT_OK);
+    assert_int_equal(cov_agent_resize(&B, &A), COV_AGENT_E_PARAM);
+    q = p3;
+    q.unseen = 0;
     assert_int_equal(test_agent_init(&B, &q), COV_AGENT_OK);
     assert_int_equal(cov_agent_resize(&B, &A), COV_AGENT_E_PARAM);
     cov_agent_params pp = p3;

@@ -335,6 +335,8 @@ static void test_boot(void **state)
     b.p.identical = 1;
     b.p.tiles = 3;
     b.p.relative = 1;
+    b.p.field_random = 1;
+    b.p.unseen = 1;
     b.p.success_reward = 0.375;
     b.episodes = 500;
     b.run = -12345678901234LL;
@@ -373,17 +375,23 @@ static void test_boot(void **state)
     assert_int_equal(back.p.cells, 1);
     assert_int_equal(back.p.identical, 0);
     assert_int_equal(back.p.tiles, 1);
-    assert_int_equal(back.p.field_random, 0);
-    /* bit 8: field_random */
+    assert_int_equal(back.p.field_random, 1);
+    assert_int_equal(back.p.unseen, 1);
+    /* bit 8: field_random, bit 9: unseen */
+    b.p.field_random = 0;
+    b.p.unseen = 0;
+    cov_pilboot_encode(&b, buf);
+    assert_int_equal(buf[173] & 3, 0);
     b.p.field_random = 1;
     cov_pilboot_encode(&b, buf);
-    assert_int_equal(buf[173] & 1, 1);
+    assert_int_equal(buf[173] & 3, 1);
     assert_int_equal(cov_pilboot_decode(buf, COV_PILBOOT_SIZE, &back), 0);
     assert_int_equal(back.p.field_random, 1);
+    assert_int_equal(back.p.unseen, 0);
     assert_int_equal(back.p.cells, 1);
-    buf[173] |= 2;
+    buf[173] |= 4; /* bit 10: not a flag of this version */
     assert_int_equal(cov_pilboot_decode(buf, COV_PILBOOT_SIZE, &back), -1);
-    buf[173] &= (uint8_t)~2u;
+    buf[173] &= (uint8_t)~4u;
     buf[4] = 9; /* another version */
     assert_int_equal(cov_pilboot_decode(buf, COV_PILBOOT_SIZE, &back), -1);
 }

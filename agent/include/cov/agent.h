@@ -47,8 +47,11 @@
  * pair farther apart); C: the pair's two cells, when they fit
  * COV_IMP_PCELL_MAX (cells = 1); with view x_unc, the share of the mapped
  * field no footprint covers, and x_ovl, the cells two footprints share;
- * the bias without cells. theta_j = U, P, C, the three scalars, then with
- * view the map. Each term a drone's or a pair's: the decision maximises
+ * the bias without cells; with unseen (fields never seen) per drone a
+ * footprints' table (its altitude, the open field cells in and around its
+ * footprint, the cells never seen in it) and a fourth scalar, the share of
+ * the ground left never seen. theta_j = U, P, the relative tables, the
+ * footprints' table, C, the scalars, then with view the map. Each term a drone's or a pair's: the decision maximises
  * it exactly on the graph of the drones that interact. */
 #define COV_REL_XY(m) (2 * ((m) - 1 < COV_REL_MAX ? (m) - 1 : COV_REL_MAX) + 1)
 #define COV_MAX_PAIRS (COV_MAX_DRONES * (COV_MAX_DRONES - 1) / 2)
@@ -81,8 +84,14 @@
      COV_IMP_LEV_CELLS(2) + COV_IMP_LEV_CELLS2(2) + COV_IMP_LEV_CELLS(3) + COV_IMP_LEV_CELLS2(3))
 /* the tables relative to the map (relative): two per drone */
 #define COV_IMP_RLEN (((2 * COV_REL_MAX + 3) * (2 * COV_REL_MAX + 3) + 1) * COV_MAX_Z)
+/* the footprints' table (unseen): per drone a one-hot of (altitude, the
+ * field cells open to it in its footprint, in the ring around it, the
+ * cells never seen in it), each count in COV_IMP_FB buckets */
+#define COV_IMP_FB 6
+#define COV_IMP_FLEN (COV_IMP_FB * COV_IMP_FB * COV_IMP_FB * COV_MAX_Z)
 #define COV_THETA_MAX_IMPROVED \
-    (COV_MAX_DRONES * (COV_IMP_UCELLS + 2 * COV_IMP_RLEN) + COV_MAX_PAIRS * COV_IMP_OFFS + \
+    (COV_MAX_DRONES * (COV_IMP_UCELLS + 2 * COV_IMP_RLEN + COV_IMP_FLEN) +                 \
+     COV_MAX_PAIRS * COV_IMP_OFFS +                                                          \
      COV_IMP_PCELL_MAX + 8 + COV_MAX_X * COV_MAX_Y)
 #if COV_IMPROVED_MAX
 #define COV_THETA_MAX \
@@ -92,7 +101,7 @@
 #endif
 /* improved: the longest eligibility trace (pairs of the episode kept) */
 /* improved: active theta entries of one (state, joint action) */
-#define COV_IMP_ACT (COV_MAX_DRONES * (COV_IMP_TILINGS + 2) + COV_MAX_PAIRS * (1 + COV_IMP_TILINGS) + 2)
+#define COV_IMP_ACT (COV_MAX_DRONES * (COV_IMP_TILINGS + 3) + COV_MAX_PAIRS * (1 + COV_IMP_TILINGS) + 2)
 /* where a drone can be after one joint action: after its own action 0 .. 5,
  * or (6) where it was, when the target cell held another drone */
 #define COV_IMP_SLOTS 7
@@ -105,9 +114,9 @@
  * them): its fixed part, one state's geometry (method = improved), the
  * coordination graph's solver, and the whole workspace of any valid
  * parameters (cov_agent_mem_size), for placing it statically. */
-#define COV_AGENT_WS_FIXED (640 + 16 * COV_MAP_WORDS + 4 * COV_MAX_Z)
+#define COV_AGENT_WS_FIXED (768 + 16 * COV_MAP_WORDS + 4 * COV_MAX_Z)
 #define COV_IMP_LOCAL_BYTES                                                                   \
-    (COV_MAX_DRONES * COV_IMP_SLOTS * (16 + 4 * COV_IMP_TILINGS) +                            \
+    (COV_MAX_DRONES * COV_IMP_SLOTS * (20 + 4 * COV_IMP_TILINGS) +                            \
      (COV_MAX_PAIRS + 1) * (2 + (8 + 4 * COV_IMP_TILINGS) * COV_IMP_SLOTS * COV_IMP_SLOTS) +   \
      4 * COV_MAX_DRONES * (COV_MAX_DRONES + 3) + 64)
 #define COV_GRAPH_FACTORS (3 * COV_MAX_DRONES + COV_MAX_PAIRS + 4)
@@ -121,10 +130,11 @@
 #define COV_AGENT_MEM_BOUND                                                                   \
     (COV_AGENT_WS_FIXED + 2 * COV_IMP_LOCAL_BYTES + COV_AGENT_THETA_BOUND * sizeof(cov_real) +  \
      8 * (size_t)COV_IMP_CELLS + 22 * (size_t)(COV_MAX_X + 1) * (COV_MAX_Y + 1) +             \
-     (size_t)COV_TRACE_MAX * (4 * COV_IMP_ACT + 40) +              \
+     (size_t)COV_TRACE_MAX * (4 * COV_IMP_ACT + 48) +              \
      (size_t)(COV_LP_MAX_DRONES + 1) * COV_MAX_JOINT * 8 + (size_t)COV_MAX_JOINT * 4 +         \
      (size_t)(COV_MAX_DRONES + 2) * COV_IMP_TABW * 8 + COV_GRAPH_WS_BYTES +                    \
-     33 * (size_t)COV_GRAPH_POOL + 4 * (size_t)COV_IMP_ACT + sizeof(cov_ce_ws) + 26 * 8)
+     33 * (size_t)COV_GRAPH_POOL + 4 * (size_t)COV_IMP_ACT + sizeof(cov_ce_ws) + 26 * 8 +     \
+     (4 * (size_t)COV_IMP_ACT + 48 + 8 * (size_t)COV_MAX_DRONES) + 8)
 
 typedef enum cov_agent_status {
     COV_AGENT_OK = 0,
@@ -182,6 +192,10 @@ typedef struct cov_agent_params {
     int field_random;   /* 1: the run draws a new field of interest for every episode
                          * (field = random): what the drones mapped of one episode's
                          * field says nothing of the next one's; 0: one field per phase */
+    int unseen;         /* improved, view: 1: Q has a term of the share of the ground the
+                         * afterstate's footprints leave never seen (each drone's cells
+                         * never seen in its footprint: a per-drone factor), the value
+                         * of searching a field the drones do not know */
     uint64_t shared_seed;  /* seed of the correlation device, equal on every drone */
     cov_lp_options lp;
 } cov_agent_params;
@@ -350,6 +364,23 @@ int cov_agent_set_camera(cov_agent *a, const int half[]);
  * geometry of s that the TD errors and the decision at s need: calling it
  * saves their computing it twice, and changes no result.) */
 int cov_agent_observe(cov_agent *a, const cov_state *s, const uint64_t seen_foi[]);
+
+/* improved, view, with field_random or unseen: the step (s, joint) about to
+ * be learned, held with the map of its decision before the images of the
+ * next state change the map (cov_team_on_state does it): the TD error's
+ * Q(s, joint) and the entries it updates are then the decision's own. A
+ * no-op otherwise. */
+void cov_agent_hold(cov_agent *a, const cov_state *s, cov_joint joint);
+
+/* improved, view: the map forgotten, every ground cell never seen again, in
+ * every copy of theta (cov_agent_end_episode does it when the fields are
+ * random, so that every episode starts with an empty map). */
+void cov_agent_forget(cov_agent *a);
+/* improved, view: the map as theta holds it (nx ny reals, 0 never seen, 1
+ * seen, 2 of the field; 0 entries without view), and a map put back into
+ * every copy (cells not 0, 1 or 2 are taken as never seen). */
+int cov_agent_map_get(const cov_agent *a, cov_real *m);
+void cov_agent_map_put(cov_agent *a, const cov_real *m);
 
 /* Portable, deterministic e^x (same bits on every IEEE-754 platform). */
 double cov_exp(double x);
