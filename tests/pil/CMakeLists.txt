@@ -21,8 +21,11 @@ if(TARGET covpil_firmware AND COV_PIL_QEMU)
       COMMAND sh ${PROJECT_SOURCE_DIR}/scripts/netns.sh
               sh ${CMAKE_CURRENT_SOURCE_DIR}/pil_tests.sh ${case}
               ${CMAKE_BINARY_DIR}/bin ${PROJECT_SOURCE_DIR})
+    # two at a time (ctest -j): each in its own network namespace and
+    # folder, every wait a poll under a deadline, the bridge's boot timeout
+    # 20 s and the nodes' 20-30 s
     set_tests_properties(target_pil_${case} PROPERTIES LABELS target TIMEOUT 600
-                         SKIP_RETURN_CODE 77 RUN_SERIAL TRUE)
+                         SKIP_RETURN_CODE 77)
   endforeach()
   foreach(case global shaped corrupt resume)
     add_test(NAME long_pil_${case}
