@@ -189,9 +189,7 @@ int cov_node_drop(cov_node *n)
     return 0;
 }
 
-/* The stamps of signed messages: wall time, in microseconds (a restarted
- * sender continues above the stamps it signed before). */
-static uint64_t wall_us(void)
+uint64_t cov_wall_us(void)
 {
     struct timespec ts;
     clock_gettime(CLOCK_REALTIME, &ts);
@@ -209,7 +207,7 @@ int cov_node_publish(cov_node *n, const char *channel, const void *data, int len
         return -1;
     }
     memcpy(buf, data, (size_t)len);
-    int slen = cov_auth_sign(&n->auth, channel, buf, len, (int)sizeof buf, wall_us());
+    int slen = cov_auth_sign(&n->auth, channel, buf, len, (int)sizeof buf, cov_wall_us());
     return cov_node_publish_raw(n, channel, buf, slen);
 }
 

@@ -9,7 +9,6 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <time.h>
 
 #include <lcm/lcm.h>
 
@@ -73,13 +72,11 @@ int covrun_republish(covrun *r)
             rc = -1;
             break;
         }
-        struct timespec ts;
-        clock_gettime(CLOCK_REALTIME, &ts);
-        const uint64_t now = (uint64_t)ts.tv_sec * 1000000u + (uint64_t)ts.tv_nsec / 1000u;
         int slen = -1;
         if (ev.datalen <= (int)sizeof buf - COV_AUTH_TRAILER) {
             memcpy(buf, ev.data, (size_t)ev.datalen);
-            slen = cov_auth_sign(&au, "COV_EPISODE", buf, (int)ev.datalen, (int)sizeof buf, now);
+            slen = cov_auth_sign(&au, "COV_EPISODE", buf, (int)ev.datalen, (int)sizeof buf,
+                                 cov_wall_us());
         }
         if (slen < 0 || lcm_publish(l, "COV_EPISODE", buf, (unsigned)slen) != 0) {
             fprintf(stderr, "covrun: could not publish episode %d again\n", ep);

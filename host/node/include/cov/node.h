@@ -171,6 +171,9 @@ void cov_node_init(cov_node *n, lcm_t *lcm, const cov_node_opts *o, const char *
 void cov_node_fini(cov_node *n);
 /* The monotonic clock the programs pass to the nodes, in microseconds. */
 int64_t cov_now_us(void);
+/* Wall time in microseconds: the stamps of signed messages (a restarted
+ * sender continues above the stamps it signed before). */
+uint64_t cov_wall_us(void);
 /* 1 if the test-only loss drops this received message. */
 int cov_node_drop(cov_node *n);
 /* Publishes if a heartbeat is due (every 100 ms of the node's clock). */
