@@ -57,7 +57,7 @@ static void print_conv(FILE *f, const char *label, int v, const char *suffix)
 }
 
 static void summary(FILE *f, const cov_config *c, const cov_train_result *r,
-                    const char *dir)
+                    const cov_agent_layout *layout, const char *dir)
 {
     fprintf(f, "experiment: %s\n", c->name);
     fprintf(f, "seed: %llu\n", (unsigned long long)r->seed);
@@ -79,7 +79,7 @@ static void summary(FILE *f, const cov_config *c, const cov_train_result *r,
     fprintf(f, "lp_failures: %u\n", r->lp_failures);
     /* where some ratios may be against a lower bound, how many */
     cov_optimal_summary(f, r->oracle_tables, r->optimal_exact, r->optimal_bounds);
-    cov_layout_summary(f, c);
+    cov_layout_summary(f, layout);
     print_conv(f, "convergence_3", r->conv3, "");
     print_conv(f, "convergence_5", r->conv5, "");
     if (c->change_episode >= 0) {
@@ -177,8 +177,11 @@ int main(int argc, char **argv)
         fprintf(stderr, "covtrain: %s\n", e.msg);
         return 2;
     }
-    if (!o.eval_ckpt)
-        cov_layout_note("covtrain", &c); /* a table left out is said */
+    cov_agent_layout layout = {0};
+    if (!o.eval_ckpt) {
+        cov_layout_of(&c, &layout);
+        cov_layout_note("covtrain", &c, &layout); /* a table left out is said */
+    }
     cov_train_result r;
     if (cov_train(&c, &o, &r, &e)) {
         fprintf(stderr, "covtrain: %s\n", e.msg);
@@ -187,7 +190,7 @@ int main(int argc, char **argv)
     if (o.eval_ckpt)
         return 0;
     printf("summary of %s (%s):\n", c.name, c.path);
-    summary(stdout, &c, &r, o.out_dir);
+    summary(stdout, &c, &r, &layout, o.out_dir);
     char sp[COV_PATH_MAX + 32];
     snprintf(sp, sizeof sp, "%s/summary.txt", o.out_dir);
     FILE *f = fopen(sp, "w");
@@ -195,7 +198,7 @@ int main(int argc, char **argv)
         fprintf(stderr, "covtrain: %s: cannot write summary\n", sp);
         return 1;
     }
-    summary(f, &c, &r, o.out_dir);
+    summary(f, &c, &r, &layout, o.out_dir);
     if (fclose(f) != 0) {
         fprintf(stderr, "covtrain: %s: write failed\n", sp);
         return 1;

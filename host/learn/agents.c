@@ -145,19 +145,18 @@ int cov_save_agent_ckpt(const char *path, const cov_config *c, const cov_agent *
     return cov_ckpt_write(path, &st, th, e);
 }
 
-/* The layout of c's agents (method = improved): into *L, 0; -1 if none. */
-static int layout_of(const cov_config *c, cov_agent_layout *L)
+void cov_layout_of(const cov_config *c, cov_agent_layout *L)
 {
+    memset(L, 0, sizeof *L);
     if (c->method != COV_METHOD_IMPROVED)
-        return -1;
+        return;
     cov_agent a;
     cov_agent_params p;
     cov_agent_params_from(c, 0, &p);
     if (cov_agent_new(&a, &p) != COV_AGENT_OK)
-        return -1;
+        return;
     cov_agent_layout_of(&a, L);
     cov_agent_free(&a);
-    return 0;
 }
 
 static void tiling_name(const cov_agent_layout *L, int l, char *buf, size_t size)
@@ -165,10 +164,10 @@ static void tiling_name(const cov_agent_layout *L, int l, char *buf, size_t size
     snprintf(buf, size, "%d x %d%s", L->block[l], L->block[l], L->shifted[l] ? " shifted" : "");
 }
 
-void cov_layout_summary(FILE *f, const cov_config *c)
+void cov_layout_summary(FILE *f, const cov_agent_layout *layout)
 {
-    cov_agent_layout L;
-    if (layout_of(c, &L) || L.tilings == 0)
+    const cov_agent_layout L = *layout;
+    if (L.tilings == 0)
         return;
     int kept = 0;
     for (int l = 0; l < L.tilings; l++)
@@ -194,10 +193,10 @@ void cov_layout_summary(FILE *f, const cov_config *c)
                 COV_IMP_ALLPAIRS_MAX);
 }
 
-void cov_layout_note(const char *prog, const cov_config *c)
+void cov_layout_note(const char *prog, const cov_config *c, const cov_agent_layout *layout)
 {
-    cov_agent_layout L;
-    if (layout_of(c, &L) || L.pair_dropped == 0)
+    const cov_agent_layout L = *layout;
+    if (L.pair_dropped == 0)
         return;
     fprintf(stderr, "%s: note: %s: the pairs' joint-cell tables of %d of %d tilings do not fit "
             "COV_IMP_PCELL_MAX = %llu entries and are left out (the summary names them)\n",

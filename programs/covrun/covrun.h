@@ -51,6 +51,7 @@ int covrun_options(covrun_opts *o, int argc, char **argv);
 typedef struct covrun {
     covrun_opts o;
     cov_config c;
+    cov_agent_layout layout;            /* method = improved: its tables (cov_layout_of) */
     char self[COV_PATH_MAX];            /* covrun's own folder: its siblings */
     char outbuf[COV_PATH_MAX];
     char log[COV_PATH_MAX + 32];        /* the recorder's current segment */

@@ -51,7 +51,8 @@ int main(int argc, char **argv)
         fprintf(stderr, "covrun: %s\n", e.msg);
         return 2;
     }
-    cov_layout_note("covrun", &r->c); /* a table left out is said */
+    cov_layout_of(&r->c, &r->layout);
+    cov_layout_note("covrun", &r->c, &r->layout); /* a table left out is said */
     if (r->o.pil >= r->c.drones) {
         fprintf(stderr, "covrun: --pil %ld: %s has %d drones (ids 0 .. %d)\n", r->o.pil,
                 r->c.path, r->c.drones, r->c.drones - 1);

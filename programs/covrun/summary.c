@@ -17,8 +17,8 @@ typedef struct optimal_kinds {
  * this run's, through the bounded reader of cov/runlog.h), and writes the
  * summary. 0 if every episode is there, 1 if the log lacks some (listed in
  * the summary), -1 if it cannot be read. */
-static int summarise(const cov_config *c, const char *dir, int segments, int64_t the_run,
-                     FILE *out, double wall, optimal_kinds *ok)
+static int summarise(const cov_config *c, const cov_agent_layout *layout, const char *dir,
+                     int segments, int64_t the_run, FILE *out, double wall, optimal_kinds *ok)
 {
     cov_runlog r;
     if (cov_runlog_init(&r, c))
@@ -90,7 +90,7 @@ static int summarise(const cov_config *c, const char *dir, int segments, int64_t
     }
     if (!ok->failed)
         cov_optimal_summary(out, ok->tables, ok->exact, ok->bounds);
-    cov_layout_summary(out, c);
+    cov_layout_summary(out, layout);
     if (segments > 1)
         fprintf(out, "log_segments: %d\n", segments);
     /* forged, altered, replayed or another key's: what the nodes' last heartbeats counted */
@@ -124,7 +124,7 @@ int covrun_summary(covrun *r, double wall, int rc)
     const cov_config *c = &r->c;
     FILE *f = fopen(r->sum, "w");
     optimal_kinds kinds = {0, 0, 0, 0, 0};
-    int s1 = f ? summarise(c, r->o.out, r->segments, r->the_run, f, wall, &kinds) : -1;
+    int s1 = f ? summarise(c, &r->layout, r->o.out, r->segments, r->the_run, f, wall, &kinds) : -1;
     if (f && fclose(f))
         s1 = -1;
     if (s1 < 0) {
@@ -135,6 +135,6 @@ int covrun_summary(covrun *r, double wall, int rc)
         fprintf(stderr, "covrun: warning: the log lacks episodes (the recorder was "
                 "down or stopped): log_missing_episodes in %s\n", r->sum);
     printf("summary of %s (%s):\n", c->name, c->path);
-    summarise(c, r->o.out, r->segments, r->the_run, stdout, wall, &kinds);
+    summarise(c, &r->layout, r->o.out, r->segments, r->the_run, stdout, wall, &kinds);
     return 0;
 }

@@ -33,12 +33,16 @@ int cov_ckpt_load_agent(const char *path, const cov_config *c, cov_agent *a, int
 int cov_save_agent_ckpt(const char *path, const cov_config *c, const cov_agent *a,
                         int episodes_done, const cov_rng *starts, uint64_t seed, cov_error *e);
 
-/* method = improved: its representation's tables as summary lines
- * (improved_tilings, improved_pair_cells_kept, improved_pair_cells_left_out
- * and, for a team over COV_IMP_ALLPAIRS_MAX drones, improved_pair_cells_reach);
- * nothing for the paper's method. */
-void cov_layout_summary(FILE *f, const cov_config *c);
-/* A note on stderr, "PROG: note: ...", when a table is left out. */
-void cov_layout_note(const char *prog, const cov_config *c);
+/* method = improved: the layout of c's agents (cov_agent_layout_of of a
+ * temporary agent, built here: once a run, for the note and the summaries);
+ * every field 0 for the paper's method, or if the agent cannot be built. */
+void cov_layout_of(const cov_config *c, cov_agent_layout *L);
+/* Its representation's tables as summary lines (improved_tilings,
+ * improved_pair_cells_kept, improved_pair_cells_left_out and, for a team
+ * over COV_IMP_ALLPAIRS_MAX drones, improved_pair_cells_reach); nothing for
+ * the paper's method. */
+void cov_layout_summary(FILE *f, const cov_agent_layout *L);
+/* A note on stderr, "PROG: note: CONFIG: ...", when a table is left out. */
+void cov_layout_note(const char *prog, const cov_config *c, const cov_agent_layout *L);
 
 #endif
