@@ -27,6 +27,14 @@ if(TARGET covpil_firmware AND COV_PIL_QEMU)
     set_tests_properties(target_pil_${case} PROPERTIES LABELS target TIMEOUT 600
                          SKIP_RETURN_CODE 77)
   endforeach()
+  # One at a time, though, the runs where a drone rejoins from the other's
+  # learning state over the serial line (rejoin, fwrejoin, resume): with
+  # QEMU starved of CPU (two PIL runs and pytest beside each other at a
+  # load of 14) the transfer did not finish before drone 0 sent it again,
+  # over and over, and the simulator gave up on drone 1 ("has not answered
+  # for 30.0 s", "silent for 4.3 s").
+  set_tests_properties(target_pil_rejoin target_pil_fwrejoin target_pil_resume
+                       PROPERTIES RUN_SERIAL TRUE)
   foreach(case global shaped corrupt resume)
     add_test(NAME long_pil_${case}
       COMMAND sh ${PROJECT_SOURCE_DIR}/scripts/netns.sh
