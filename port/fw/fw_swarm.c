@@ -29,6 +29,7 @@
 #include "cov/port.h"
 #include "cov/swarmvec.h"
 #include "cov/vectors.h"
+#include "fw_replay.h"
 #include "../../agent/core/agent_impl.h" /* white-box: graph_overflows */
 
 #include "swarm8.h"
@@ -46,15 +47,6 @@ _Static_assert(sizeof(cov_agent) + sizeof agent_ws <= SWARM_AGENT_BYTES, "the ag
 static uint32_t st_greedy[MAX_SAMPLES], st_explored[MAX_SAMPLES], st_step[MAX_SAMPLES],
     st_g0[MAX_SAMPLES];
 
-static void say(const char *a, const char *b)
-{
-    cov_line l;
-    l.len = 0;
-    cov_line_str(&l, a);
-    cov_line_str(&l, b);
-    cov_line_flush(&l);
-}
-
 static void say_u(const char *a, uint64_t v, const char *b)
 {
     cov_line l;
@@ -65,37 +57,10 @@ static void say_u(const char *a, uint64_t v, const char *b)
     cov_line_flush(&l);
 }
 
+/* "  MISMATCH at arrival T: field..." for a mismatching 64-bit field */
 static int diff64(int t, const char *field, int who, uint64_t got, uint64_t want)
 {
-    if (got == want)
-        return 0;
-    cov_line l;
-    l.len = 0;
-    cov_line_str(&l, "  MISMATCH at arrival ");
-    cov_line_i64(&l, t);
-    cov_line_str(&l, ": ");
-    cov_line_str(&l, field);
-    if (who >= 0) {
-        cov_line_str(&l, "[");
-        cov_line_i64(&l, who);
-        cov_line_str(&l, "]");
-    }
-    cov_line_str(&l, " target 0x");
-    cov_line_hex(&l, got, 16);
-    cov_line_str(&l, " host 0x");
-    cov_line_hex(&l, want, 16);
-    cov_line_flush(&l);
-    return 1;
-}
-
-static void set_state(cov_state *s, const uint8_t p[][3], int n)
-{
-    memset(s, 0, sizeof *s);
-    for (int i = 0; i < n; i++) {
-        s->p[i].x = p[i][0];
-        s->p[i].y = p[i][1];
-        s->p[i].z = p[i][2];
-    }
+    return fw_diff64("arrival", t, field, who, got, want);
 }
 
 static uint64_t counter(void *ctx)
@@ -109,7 +74,7 @@ static int place(const cov_swarm_run *v)
     const cov_agent_params *p = &v->p;
     cov_agent_mem m;
     if (cov_agent_mem_parts(p, &m)) {
-        say("  ERROR: ", "the vectors' parameters do not fit this build's maxima");
+        fw_say("  ERROR: ", "the vectors' parameters do not fit this build's maxima");
         return 1;
     }
     const uint64_t total = sizeof(cov_agent) + m.total;
@@ -146,11 +111,11 @@ static int place(const cov_swarm_run *v)
     say_u("  memory LP workspace ", m.lp, "");
     say_u("  build maxima: cov_agent_static (not placed) ", sizeof(cov_agent_static), "");
     if (total > SWARM_AGENT_BYTES) {
-        say("  FAIL: ", "the agent does not fit its 384 KB");
+        fw_say("  FAIL: ", "the agent does not fit its 384 KB");
         return 1;
     }
     if (cov_agent_init(&agent, p, agent_ws, sizeof agent_ws) != COV_AGENT_OK) {
-        say("  ERROR: ", "cov_agent_init rejected the vectors' parameters");
+        fw_say("  ERROR: ", "cov_agent_init rejected the vectors' parameters");
         return 1;
     }
     return 0;
@@ -159,20 +124,20 @@ static int place(const cov_swarm_run *v)
 static int replay(const cov_swarm_run *v, cov_samples *sg, cov_samples *sx, cov_samples *ss)
 {
     const int n = v->p.n;
-    say("run ", v->name);
-    say("  source: ", v->source);
+    fw_say("run ", v->name);
+    fw_say("  source: ", v->source);
     if (v->format != COV_SWARM_VEC_FORMAT || n > COV_SWARM_VEC_DRONES) {
-        say("  ERROR: ", "vector format or team size not understood");
+        fw_say("  ERROR: ", "vector format or team size not understood");
         return 1;
     }
     if (cov_agent_theta_len(&agent) != v->theta_len) {
-        say("  MISMATCH: ", "theta length");
+        fw_say("  MISMATCH: ", "theta length");
         return 1;
     }
     const cov_real *th[COV_MAX_DRONES] = {0};
     th[0] = (const cov_real *)(const void *)v->theta0;
     if (cov_agent_restore(&agent, &v->learning0, th) != COV_AGENT_OK) {
-        say("  ERROR: ", "cov_agent_restore rejected the window's learning state");
+        fw_say("  ERROR: ", "cov_agent_restore rejected the window's learning state");
         return 1;
     }
     if (diff64(-1, "digest of the starting theta", -1, cov_agent_digest(&agent, 0), v->digest0))
@@ -183,7 +148,7 @@ static int replay(const cov_swarm_run *v, cov_samples *sg, cov_samples *sx, cov_
     memset(&prev, 0, sizeof prev);
     for (int t = 0; t < v->narrivals && !bad; t++) {
         const cov_swarm_arrival *e = &v->arrivals[t];
-        set_state(&s, e->s, n);
+        fw_set_state(&s, e->s, n);
         double r[COV_MAX_DRONES];
         for (int i = 0; i < n; i++)
             r[i] = cov_vec_dbl(e->reward[i]);
@@ -251,7 +216,7 @@ static void greedy_all(const cov_swarm_run *v, cov_samples *sg)
     cov_rng_seed(&dev, 7u, COV_STREAM_EVAL);
     for (int t = 0; t < v->narrivals; t++) {
         cov_state s;
-        set_state(&s, v->arrivals[t].s, v->p.n);
+        fw_set_state(&s, v->arrivals[t].s, v->p.n);
         cov_decision d;
         const uint64_t t0 = cov_ticks_now();
         cov_agent_decide(&agent, &s, 0.0, &dev, &d);
@@ -263,16 +228,8 @@ int main(void)
 {
     cov_insn_init();
     cov_line l;
-    l.len = 0;
-    cov_line_str(&l, "covswarm-m7: maxima ");
-    cov_line_i64(&l, COV_MAX_X);
-    cov_line_str(&l, "x");
-    cov_line_i64(&l, COV_MAX_Y);
-    cov_line_str(&l, "x");
-    cov_line_i64(&l, COV_MAX_Z);
-    cov_line_str(&l, ", ");
-    cov_line_i64(&l, COV_MAX_DRONES);
-    cov_line_str(&l, " drones (the LP's team ");
+    fw_maxima(&l, "covswarm-m7");
+    cov_line_str(&l, " (the LP's team ");
     cov_line_i64(&l, COV_LP_MAX_DRONES);
     cov_line_str(&l, ")");
     cov_line_flush(&l);
@@ -287,19 +244,12 @@ int main(void)
         cov_samples_print(&sg, "  insn decide (greedy, coordination graph)");
         cov_samples_print(&sx, "  insn decide (explored)");
         cov_samples_print(&ss, "  insn control step of one drone");
-        say("  result: ", status == 0 ? "PASS" : "FAIL");
+        fw_say("  result: ", status == 0 ? "PASS" : "FAIL");
         greedy_all(&cov_swarm8, &s0);
         cov_samples_print(&s0, "  insn decide (epsilon 0, every state of the window)");
     }
-    l.len = 0;
-    cov_line_str(&l, "stack high-water mark: ");
-    cov_line_u64(&l, cov_stack_used());
-    cov_line_str(&l, " of ");
-    cov_line_u64(&l, cov_stack_size());
-    cov_line_str(&l, " bytes; ticks per 2^20 instructions: ");
-    cov_line_u64(&l, cov_ticks_per_mi());
-    cov_line_flush(&l);
-    say("covswarm-m7: ", status == 0 ? "PASS: every decision, TD error and theta digest "
+    fw_stack_line();
+    fw_say("covswarm-m7: ", status == 0 ? "PASS: every decision, TD error and theta digest "
                                        "bit-identical to the host"
                                      : "FAIL");
     return status;

@@ -23,6 +23,7 @@
 #include "cov/team.h"
 #include "cov/port.h"
 #include "cov/vectors.h"
+#include "fw_replay.h"
 
 #include "exp1_baseline.h"
 #include "exp1_shaped.h"
@@ -37,47 +38,10 @@ static cov_agent_static
 static uint32_t st_explored[MAX_SAMPLES], st_pure[MAX_SAMPLES], st_lp[MAX_SAMPLES],
     st_step[MAX_SAMPLES];
 
-static void say(const char *a, const char *b)
-{
-    cov_line l;
-    l.len = 0;
-    cov_line_str(&l, a);
-    cov_line_str(&l, b);
-    cov_line_flush(&l);
-}
-
-/* "  field: got G want W" for a mismatching 64-bit field. */
+/* "  MISMATCH at window step T: field..." for a mismatching 64-bit field */
 static int diff64(int step, const char *field, int who, uint64_t got, uint64_t want)
 {
-    if (got == want)
-        return 0;
-    cov_line l;
-    l.len = 0;
-    cov_line_str(&l, "  MISMATCH at window step ");
-    cov_line_i64(&l, step);
-    cov_line_str(&l, ": ");
-    cov_line_str(&l, field);
-    if (who >= 0) {
-        cov_line_str(&l, "[");
-        cov_line_i64(&l, who);
-        cov_line_str(&l, "]");
-    }
-    cov_line_str(&l, " target 0x");
-    cov_line_hex(&l, got, 16);
-    cov_line_str(&l, " host 0x");
-    cov_line_hex(&l, want, 16);
-    cov_line_flush(&l);
-    return 1;
-}
-
-static void set_state(cov_state *s, const uint8_t p[][3], int n)
-{
-    memset(s, 0, sizeof *s);
-    for (int i = 0; i < n; i++) {
-        s->p[i].x = p[i][0];
-        s->p[i].y = p[i][1];
-        s->p[i].z = p[i][2];
-    }
+    return fw_diff64("window step", step, field, who, got, want);
 }
 
 /* Replays one run; returns 0 if every bit matched, 1 on a difference, 2 if
@@ -86,14 +50,14 @@ static int replay(const cov_vec_run *v, cov_samples *sx, cov_samples *sp, cov_sa
                   cov_samples *ss)
 {
     const int n = v->n;
-    say("run ", v->name);
-    say("  source: ", v->source);
+    fw_say("run ", v->name);
+    fw_say("  source: ", v->source);
     if (v->format != COV_VEC_FORMAT || n < 1 || n > COV_VEC_MAX_DRONES) {
-        say("  ERROR: ", "vector format or team size not understood");
+        fw_say("  ERROR: ", "vector format or team size not understood");
         return 1;
     }
     if (n > COV_MAX_DRONES || v->nx > COV_MAX_X || v->ny > COV_MAX_Y || v->nz > COV_MAX_Z) {
-        say("  ERROR: ", "the run exceeds this build's compiled maxima");
+        fw_say("  ERROR: ", "the run exceeds this build's compiled maxima");
         return 2;
     }
     for (int i = 0; i < n; i++) {
@@ -107,16 +71,16 @@ static int replay(const cov_vec_run *v, cov_samples *sx, cov_samples *sp, cov_sa
         /* the defaults on the target are the host's */
         if (cov_vec_bits64(p.lp.abs_tol) != v->lp_abs_tol || cov_vec_bits64(p.lp.rel_tol) != v->lp_rel_tol ||
             p.lp.max_pivots != v->lp_max_pivots || p.lp.bland_after != v->lp_bland_after) {
-            say("  MISMATCH: ", "cov_lp_default_options differs from the host's");
+            fw_say("  MISMATCH: ", "cov_lp_default_options differs from the host's");
             return 1;
         }
         cov_agent *a = &agents(i);
         if (cov_agent_init_static(&agent_store[i], &p) != COV_AGENT_OK) {
-            say("  ERROR: ", "cov_agent_init rejected the run's parameters");
+            fw_say("  ERROR: ", "cov_agent_init rejected the run's parameters");
             return 1;
         }
         if (cov_agent_theta_len(a) != v->theta_len) {
-            say("  MISMATCH: ", "theta length");
+            fw_say("  MISMATCH: ", "theta length");
             return 1;
         }
         /* the window's learning state, through the core's own restore */
@@ -130,7 +94,7 @@ static int replay(const cov_vec_run *v, cov_samples *sx, cov_samples *sp, cov_sa
         for (int j = 0; j < n; j++)
             th[j] = (const cov_real *)(const void *)(v->theta0 + (size_t)j * (size_t)v->theta_len);
         if (cov_agent_restore(a, &l, th) != COV_AGENT_OK) {
-            say("  ERROR: ", "cov_agent_restore rejected the window's learning state");
+            fw_say("  ERROR: ", "cov_agent_restore rejected the window's learning state");
             return 1;
         }
     }
@@ -145,8 +109,8 @@ static int replay(const cov_vec_run *v, cov_samples *sx, cov_samples *sp, cov_sa
     for (int t = 0; t < v->nsteps; t++) {
         const cov_vec_step *e = &v->steps[t];
         cov_state s, s2;
-        set_state(&s, e->s, n);
-        set_state(&s2, e->s2, n);
+        fw_set_state(&s, e->s, n);
+        fw_set_state(&s2, e->s2, n);
         double eps = cov_agent_epsilon(&agents(0));
         bad |= diff64(t, "epsilon", -1, cov_vec_bits64(eps), e->eps);
         cov_decision d[COV_VEC_MAX_DRONES];
@@ -253,16 +217,8 @@ int main(void)
 {
     cov_insn_init();
     cov_line l;
-    l.len = 0;
-    cov_line_str(&l, "covvectors-m4: maxima ");
-    cov_line_i64(&l, COV_MAX_X);
-    cov_line_str(&l, "x");
-    cov_line_i64(&l, COV_MAX_Y);
-    cov_line_str(&l, "x");
-    cov_line_i64(&l, COV_MAX_Z);
-    cov_line_str(&l, ", ");
-    cov_line_i64(&l, COV_MAX_DRONES);
-    cov_line_str(&l, " drones; sizeof(cov_agent) ");
+    fw_maxima(&l, "covvectors-m4");
+    cov_line_str(&l, "; sizeof(cov_agent) ");
     cov_line_u64(&l, sizeof agent_store[0]);
     cov_line_str(&l, ", sizeof(cov_ce_ws) ");
     cov_line_u64(&l, sizeof(cov_ce_ws));
@@ -283,17 +239,10 @@ int main(void)
         cov_samples_print(&sp, "  insn decide (greedy, pure equilibrium)");
         cov_samples_print(&sl, "  insn decide (greedy, LP)");
         cov_samples_print(&ss, "  insn control step of one drone");
-        say("  result: ", rc == 0 ? "PASS" : "FAIL");
+        fw_say("  result: ", rc == 0 ? "PASS" : "FAIL");
     }
-    l.len = 0;
-    cov_line_str(&l, "stack high-water mark: ");
-    cov_line_u64(&l, cov_stack_used());
-    cov_line_str(&l, " of ");
-    cov_line_u64(&l, cov_stack_size());
-    cov_line_str(&l, " bytes; ticks per 2^20 instructions: ");
-    cov_line_u64(&l, cov_ticks_per_mi());
-    cov_line_flush(&l);
-    say("covvectors-m4: ", status == 0 ? "PASS: every decision, TD error and theta bit-identical "
+    fw_stack_line();
+    fw_say("covvectors-m4: ", status == 0 ? "PASS: every decision, TD error and theta bit-identical "
                                          "to the host"
                                        : "FAIL");
     return status;

@@ -27,6 +27,7 @@
 #include "cov/team.h"
 #include "cov/teamstep.h"
 #include "cov/vectors.h"
+#include "vecout.h"
 #include "../../agent/core/agent_impl.h" /* white-box: the graph's pool */
 #include "../../agent/core/graph.h"
 
@@ -97,14 +98,6 @@ static int arrive(cov_agent *a, cov_agent *f, const cov_team_in *in, cov_swarm_a
     }
     *d = o.d;
     return 0;
-}
-
-static void put_u64s(FILE *fp, const uint64_t *v, int k)
-{
-    fprintf(fp, "{");
-    for (int i = 0; i < k; i++)
-        fprintf(fp, "%s0x%" PRIx64 "u", i ? "," : "", v[i]);
-    fprintf(fp, "}");
 }
 
 static const cov_cli_opt opts[] = {
@@ -329,24 +322,20 @@ int main(int argc, char **argv)
             peak);
     fprintf(fp, "#ifndef COV_VECTORS_SWARM8_H\n#define COV_VECTORS_SWARM8_H\n\n"
                 "#include \"cov/swarmvec.h\"\n\n");
-    fprintf(fp, "static const uint32_t cov_swarm8_theta0[%d] = {", len);
-    for (int k = 0; k < len; k++)
-        fprintf(fp, "%s0x%" PRIx32 "%s", k % 10 == 0 ? "\n    " : "", theta0[k],
-                k + 1 < len ? "," : "");
-    fprintf(fp, "\n};\n\nstatic const cov_swarm_arrival cov_swarm8_arrivals[%d] = {\n", nrec);
+    vec_put_theta(fp, "cov_swarm8_theta0", theta0, (size_t)len);
+    fprintf(fp, "static const cov_swarm_arrival cov_swarm8_arrivals[%d] = {\n", nrec);
     for (int t = 0; t < nrec; t++) {
         const cov_swarm_arrival *a = &rec[t];
         fprintf(fp, "    {{");
-        for (int i = 0; i < COV_SWARM_VEC_DRONES; i++)
-            fprintf(fp, "%s{%d,%d,%d}", i ? "," : "", a->s[i][0], a->s[i][1], a->s[i][2]);
+        vec_put_positions(fp, a->s, COV_SWARM_VEC_DRONES);
         fprintf(fp, "},\n     ");
-        put_u64s(fp, a->seen, COV_SWARM_VEC_SEEN);
+        vec_put_hex64s(fp, a->seen, COV_SWARM_VEC_SEEN);
         fprintf(fp, ",\n     ");
-        put_u64s(fp, a->reward, COV_SWARM_VEC_DRONES);
+        vec_put_hex64s(fp, a->reward, COV_SWARM_VEC_DRONES);
         fprintf(fp, ",\n     %d, %d, %d, %d, %d, %d, %" PRId32 ", %" PRId64 ", 0x%" PRIx64
                     "u, 0x%" PRIx64 "u,\n     ", a->first, a->terminal, a->over, a->status,
                 a->explored, a->used_lp, a->ties, a->joint, a->eps, a->rng_after);
-        put_u64s(fp, a->delta, COV_SWARM_VEC_DRONES);
+        vec_put_hex64s(fp, a->delta, COV_SWARM_VEC_DRONES);
         fprintf(fp, ", 0x%" PRIx64 "u}%s\n", a->digest, t + 1 < nrec ? "," : "");
     }
     fprintf(fp, "};\n\n");

@@ -28,6 +28,7 @@
 #include "cov/cli.h"
 #include "cov/trainer.h"
 #include "cov/vectors.h"
+#include "vecout.h"
 
 #if COV_REAL_DOUBLE
 #error "the target vectors are for IEEE single theta: configure with COV_REAL_DOUBLE=OFF"
@@ -199,20 +200,6 @@ static int check_trainer(const gen *g, const char *tmpdir)
     return 0;
 }
 
-static void put_hex64(FILE *f, uint64_t v)
-{
-    fprintf(f, "0x%" PRIx64 "u", v);
-}
-
-static void put_theta(FILE *f, const char *sym, const uint32_t *t, size_t count)
-{
-    fprintf(f, "static const uint32_t %s[%zu] = {", sym, count);
-    for (size_t k = 0; k < count; k++)
-        fprintf(f, "%s0x%" PRIx32 "%s", k % 10 == 0 ? "\n    " : "", t[k],
-                k + 1 < count ? "," : "");
-    fprintf(f, "\n};\n\n");
-}
-
 static void write_header(FILE *f, const gen *g, const char *name, const char *ident,
                          const char *source)
 {
@@ -235,32 +222,25 @@ static void write_header(FILE *f, const gen *g, const char *name, const char *id
     fprintf(f, "#include \"cov/vectors.h\"\n\n");
     char sym[128];
     snprintf(sym, sizeof sym, "cov_vec_%s_theta0", ident);
-    put_theta(f, sym, g->theta0, (size_t)n * len);
+    vec_put_theta(f, sym, g->theta0, (size_t)n * len);
     snprintf(sym, sizeof sym, "cov_vec_%s_theta_end", ident);
-    put_theta(f, sym, g->theta_end, (size_t)n * len);
+    vec_put_theta(f, sym, g->theta_end, (size_t)n * len);
     fprintf(f, "static const cov_vec_step cov_vec_%s_steps[%" PRIu64 "] = {\n", ident, g->nrec);
     for (uint64_t t = 0; t < g->nrec; t++) {
         const cov_vec_step *v = &g->rec[t];
         fprintf(f, "    {{");
-        for (int i = 0; i < n; i++)
-            fprintf(f, "%s{%d,%d,%d}", i ? "," : "", v->s[i][0], v->s[i][1], v->s[i][2]);
+        vec_put_positions(f, v->s, n);
         fprintf(f, "}, {");
-        for (int i = 0; i < n; i++)
-            fprintf(f, "%s{%d,%d,%d}", i ? "," : "", v->s2[i][0], v->s2[i][1], v->s2[i][2]);
+        vec_put_positions(f, v->s2, n);
         fprintf(f, "}, %d, %d, %d, %d, %d, %d,\n     ", v->terminal, v->explored, v->used_lp,
                 v->lp_status, v->joint, v->ties);
-        put_hex64(f, v->eps);
+        vec_put_hex64(f, v->eps);
         fprintf(f, ", ");
-        put_hex64(f, v->rng_after);
+        vec_put_hex64(f, v->rng_after);
         const uint64_t *arr[3] = {v->reward, v->delta, v->digest};
         for (int a = 0; a < 3; a++) {
-            fprintf(f, a == 0 ? ", {" : ",\n     {");
-            for (int i = 0; i < n; i++) {
-                if (i)
-                    fprintf(f, ",");
-                put_hex64(f, arr[a][i]);
-            }
-            fprintf(f, "}");
+            fprintf(f, a == 0 ? ", " : ",\n     ");
+            vec_put_hex64s(f, arr[a], n);
         }
         fprintf(f, "}%s\n", t + 1 < g->nrec ? "," : "");
     }
@@ -282,7 +262,7 @@ static void write_header(FILE *f, const gen *g, const char *name, const char *id
     for (int j = 0; j < n; j++) {
         if (j)
             fprintf(f, ", ");
-        put_hex64(f, g->digest0[j]);
+        vec_put_hex64(f, g->digest0[j]);
     }
     fprintf(f, "},\n    %" PRIu64 ", cov_vec_%s_steps\n};\n\n#endif\n", g->nrec, ident);
 }
