@@ -14,6 +14,7 @@
 
 #include <lcm/eventlog.h>
 
+#include "cov/agents.h"
 #include "cov/trainer.h"
 #include "../agent_mem.h"
 #include "cov_episode_t.h"
@@ -1161,6 +1162,66 @@ static void test_improved_check_replicas(void **st)
     assert_same_file(sub("imp1/theta.ckpt"), sub("imp2/theta.ckpt"));
 }
 
+/* cov_layout_of and the lines it feeds (host/learn/agents.c): nothing for
+ * the paper's method; for 16 drones on 32 x 32 x 4 with method = improved,
+ * whose finest pairs' tables do not fit COV_IMP_PCELL_MAX, the tilings and
+ * the ones left out, in the summary and in the note on stderr. */
+static void test_layout_lines(void **st)
+{
+    (void)st;
+    cov_agent_layout L;
+    char text[1024];
+    load("exp1-baseline", "2", NULL);
+    cov_layout_of(&C, &L);
+    assert_int_equal(L.tilings, 0);
+    assert_int_equal(L.pair_dropped, 0);
+    FILE *f = fmemopen(text, sizeof text, "w");
+    fputs("-", f);
+    cov_layout_summary(f, &L);
+    fclose(f);
+    assert_string_equal(text, "-");
+
+    load_kv("exp1-baseline",
+            (const char *const[]){"experiment.episodes", "2", "world.size_x", "32",
+                                  "world.size_y", "32", "world.size_z", "4", "world.drones", "16",
+                                  "world.fov_deg", "45", "world.field",
+                                  COV_SOURCE_DIR "/experiments/fields/rand16-32x32x4.csv",
+                                  "learning.method", "improved", "improved.tiles", "3", NULL});
+    cov_layout_of(&C, &L);
+    assert_true(L.tilings > 1);
+    assert_true(L.pair_dropped > 0 && L.pair_dropped < L.tilings);
+    assert_int_equal(L.pair_kept[0], 0); /* the cells' own level: 1024^2 pairs of cells */
+    assert_int_equal(L.far_pair_cells, 1);
+    f = fmemopen(text, sizeof text, "w");
+    cov_layout_summary(f, &L);
+    fclose(f);
+    char want[sizeof C.path + 256];
+    snprintf(want, sizeof want, "improved_tilings: %d\nimproved_pair_cells_kept: %d of %d\n"
+             "improved_pair_cells_left_out: 1 x 1 (%llu entries),", L.tilings,
+             L.tilings - L.pair_dropped, L.tilings, (unsigned long long)L.pair_entries[0]);
+    assert_memory_equal(text, want, strlen(want));
+    assert_non_null(strstr(text, "; over COV_IMP_PCELL_MAX = "));
+    assert_non_null(strstr(text, "\nimproved_pair_cells_reach: +-"));
+    /* the note, on stderr */
+    fflush(stderr);
+    const int saved = dup(2);
+    FILE *g = fopen(sub("note.txt"), "w+");
+    assert_non_null(g);
+    assert_int_not_equal(saved, -1);
+    assert_int_equal(dup2(fileno(g), 2), 2);
+    cov_layout_note("covtrain", &C, &L);
+    fflush(stderr);
+    assert_int_equal(dup2(saved, 2), 2);
+    close(saved);
+    rewind(g);
+    const size_t n = fread(text, 1, sizeof text - 1, g);
+    text[n] = '\0';
+    fclose(g);
+    snprintf(want, sizeof want, "covtrain: note: %s: the pairs' joint-cell tables of %d of %d "
+             "tilings do not fit", C.path, L.pair_dropped, L.tilings);
+    assert_memory_equal(text, want, strlen(want));
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -1185,6 +1246,7 @@ int main(void)
         cmocka_unit_test(test_failed_episodes_do_not_converge),
         cmocka_unit_test(test_improved_check_replicas),
         cmocka_unit_test(test_optimal_kinds_counted),
+        cmocka_unit_test(test_layout_lines),
     };
     return cmocka_run_group_tests_name("train", tests, setup, teardown);
 }
