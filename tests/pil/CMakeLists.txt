@@ -21,9 +21,20 @@ if(TARGET covpil_firmware AND COV_PIL_QEMU)
       COMMAND sh ${PROJECT_SOURCE_DIR}/scripts/netns.sh
               sh ${CMAKE_CURRENT_SOURCE_DIR}/pil_tests.sh ${case}
               ${CMAKE_BINARY_DIR}/bin ${PROJECT_SOURCE_DIR})
+    # two at a time (ctest -j): each in its own network namespace and
+    # folder, every wait a poll under a deadline, the bridge's boot timeout
+    # 20 s and the nodes' 20-30 s
     set_tests_properties(target_pil_${case} PROPERTIES LABELS target TIMEOUT 600
-                         SKIP_RETURN_CODE 77 RUN_SERIAL TRUE)
+                         SKIP_RETURN_CODE 77)
   endforeach()
+  # One at a time, though, the runs where a drone rejoins from the other's
+  # learning state over the serial line (rejoin, fwrejoin, resume): with
+  # QEMU starved of CPU (two PIL runs and pytest beside each other at a
+  # load of 14) the transfer did not finish before drone 0 sent it again,
+  # over and over, and the simulator gave up on drone 1 ("has not answered
+  # for 30.0 s", "silent for 4.3 s").
+  set_tests_properties(target_pil_rejoin target_pil_fwrejoin target_pil_resume
+                       PROPERTIES RUN_SERIAL TRUE)
   foreach(case global shaped corrupt resume)
     add_test(NAME long_pil_${case}
       COMMAND sh ${PROJECT_SOURCE_DIR}/scripts/netns.sh
