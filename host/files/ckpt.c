@@ -475,13 +475,6 @@ int cov_ckpt_params_check(const char *path, const cov_ckpt_params *a,
                       b->change_episode);
         return -1;
     }
-    if ((a->imp_flags ^ b->imp_flags) & COV_CKPT_IMP_RANDOM) {
-        cov_error_set(e, "%s: trained %s; the configuration has %s (world.field)", path,
-                      a->imp_flags & COV_CKPT_IMP_RANDOM ? "on random fields (field = random)"
-                                                         : "on one field of interest",
-                      b->imp_flags & COV_CKPT_IMP_RANDOM ? "field = random" : "a field file");
-        return -1;
-    }
     for (int k = 0; k < 2; k++) {
         if (a->field_crc[k] != b->field_crc[k]) {
             char fa[96], fb[96];
