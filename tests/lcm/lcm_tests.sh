@@ -243,6 +243,13 @@ team_join|team_loss)
   else
     grep -q "covagent 2: done after" "$W/out.txt" || { cat "$W/out.txt"; fail "drone 2 did not end at the change"; }
   fi
+  # on random fields (each phase's drawn for its team) with the unseen terms:
+  # covrun equals covtrain across the change too
+  R="$T --field random --set change.field=random --set improved.cells=0 --set improved.relative=1 --set improved.unseen=1"
+  "$BIN/covtrain" "$TC" $R --out "$W/rref" --quiet >/dev/null || fail "covtrain (random fields)"
+  "$BIN/covrun" "$TC" $R --out "$W/rmp" >"$W/outrf.txt" 2>&1 || { cat "$W/outrf.txt"; fail "covrun (random fields)"; }
+  cmp "$W/rref/theta.ckpt" "$W/rmp/theta.ckpt" || fail "random fields: theta differs from covtrain's"
+  "$TBIN/covlogcmp" "$W/rref/log.lcm" "$W/rmp/log.lcm" || fail "random fields: the log differs from covtrain's"
   # a drone killed after the change rejoins the new team
   "$BIN/covrun" "$TC" $T --out "$W/mk" >"$W/outk.txt" 2>&1 &
   RUN=$!; BG="$BG $RUN"
