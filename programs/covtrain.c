@@ -12,7 +12,8 @@ enum { OPT_OUT = 1, OPT_RESUME, OPT_EVAL, OPT_CKPT, OPT_CHECKPOINT_EVERY, OPT_FO
        OPT_RUN_ID, OPT_CHECK_REPLICAS };
 
 static const cov_cli_opt opts[] = {
-    {"out", COV_CLI_VALUE, OPT_OUT, "DIR", "where log.lcm, theta.ckpt and summary.txt go (required)"},
+    {"out", COV_CLI_VALUE, OPT_OUT, "DIR", "where log.lcm, theta.ckpt and summary.txt go (required;\n"
+     "--eval with --ckpt and no --out: printed only, no file)"},
     {"resume", COV_CLI_VALUE, OPT_RESUME, "CKPT",
      "continue training from a checkpoint (same streams: the\n"
      "result equals an uninterrupted run; --episodes counts\n"
@@ -159,14 +160,16 @@ int main(int argc, char **argv)
         }
         }
     }
-    if (!path || !o.out_dir)
+    if (!path || (!o.out_dir && !o.eval_episodes))
         return cov_cli_usage_error(&cli, "%s", !path ? "missing CONFIG" : "missing --out DIR");
+    if (!o.out_dir && !ckpt) /* --eval N: DIR/theta.ckpt, or --ckpt and no folder */
+        return cov_cli_usage_error(&cli, "--eval without --out DIR needs --ckpt CKPT");
     if (o.eval_episodes && o.resume)
         return cov_cli_error(&cli, "--eval and --resume do not go together");
     if (ckpt && !o.eval_episodes)
         return cov_cli_error(&cli, "--ckpt goes with --eval");
     int st;
-    if ((st = cov_cli_out_dir(&cli, "--out", o.out_dir)))
+    if (o.out_dir && (st = cov_cli_out_dir(&cli, "--out", o.out_dir)))
         return st;
     char ckpt_buf[COV_PATH_MAX + 32];
     if (o.eval_episodes) {

@@ -52,6 +52,8 @@ static double now_s(void)
 static int log_sink(void *ctx, const char *channel, int64_t utime, const void *data, int len,
                     cov_error *e)
 {
+    if (!ctx) /* an evaluation without an output folder: printed, not logged */
+        return 0;
     return cov_evlog_write(ctx, channel, utime, data, len, e);
 }
 
@@ -397,9 +399,9 @@ static int run_eval_only(trainer *t, cov_train_result *res, cov_error *e)
     int done = 0;
     if (load_checkpoint(t, t->o->eval_ckpt, 0, &done, e))
         return -1;
-    /* the log is opened (and truncated) only once the checkpoint is good */
-    t->log = cov_evlog_open(t->log_path, e);
-    if (!t->log)
+    /* the log is opened (and truncated) only once the checkpoint is good;
+     * without an output folder the evaluation is only printed */
+    if (t->o->out_dir && !(t->log = cov_evlog_open(t->log_path, e)))
         return -1;
     cov_run_info ri = {"eval", t->o->eval_ckpt, 0, done, t->o->eval_episodes, t->seed};
     cov_sink rk = {log_sink, t->log, t->o->run_id};
@@ -471,6 +473,8 @@ int cov_train(const cov_config *c, const cov_train_opts *o, cov_train_result *re
             !(o->oracle_cache && !o->oracle_cache[0])) {
             if (o->oracle_cache) {
                 snprintf(cache, sizeof cache, "%s", o->oracle_cache);
+            } else if (!o->out_dir) {
+                cache[0] = '\0'; /* an evaluation without a folder: no cache file */
             } else {
                 snprintf(cache, sizeof cache, "%s", o->out_dir);
                 size_t len = strlen(cache);
@@ -491,7 +495,7 @@ int cov_train(const cov_config *c, const cov_train_opts *o, cov_train_result *re
                     (void)mkdir(o->out_dir, 0777); /* as prepare_out will, just before */
                 }
             }
-            cache_dir = cache;
+            cache_dir = cache[0] ? cache : NULL;
         }
     }
     int cached = 0;
@@ -511,7 +515,11 @@ int cov_train(const cov_config *c, const cov_train_opts *o, cov_train_result *re
         }
     }
     T.seed = c->seed;
-    if (prepare_out(&T, e))
+    if (!o->out_dir && !o->eval_ckpt) {
+        cov_error_set(e, "%s: no output folder for the run", c->path);
+        goto done;
+    }
+    if (o->out_dir && prepare_out(&T, e))
         goto done;
 
     if (o->eval_ckpt) {

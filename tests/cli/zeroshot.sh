@@ -35,6 +35,14 @@ done
   --out "$W/z-foi-0" --force >"$W/out1" 2>"$W/err" || { cat "$W/err"; fail "zero-shot eval"; }
 sed 's/z-again/X/' "$W/out2" >"$W/a"; sed 's/z-foi-0/X/' "$W/out1" >"$W/b"
 cmp -s "$W/a" "$W/b" || { diff "$W/a" "$W/b"; fail "zero-shot evaluations differ"; }
+# the issue's own command: no --out, printed only (the same figures), no file
+mkdir "$W/here"
+(cd "$W/here" && "$BIN/covtrain" "$E1" $BLIND --field "$F/foi-0.csv" --eval 40 \
+  --ckpt "$W/r/theta.ckpt") >"$W/out3" 2>"$W/err" || { cat "$W/err"; fail "zero-shot eval without --out"; }
+cmp -s "$W/out3" "$W/out1" || { diff "$W/out3" "$W/out1"; fail "the eval without --out printed other figures"; }
+[ -z "$(ls -A "$W/here")" ] || { ls -la "$W/here"; fail "the eval without --out wrote files"; }
+"$BIN/covtrain" "$E1" $BLIND --eval 40 >"$W/out" 2>"$W/err" && fail "--eval without --out or --ckpt accepted"
+grep -q "needs --ckpt" "$W/err" || { cat "$W/err"; fail "no clear error for --eval without --out or --ckpt"; }
 
 # the method's default representation (cells, no unseen) trained on random
 # fields evaluates zero-shot too (its agent gets the workspace random
