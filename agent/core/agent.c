@@ -80,6 +80,7 @@ void cov_agent_params_paper(cov_agent_params *p, int id, int n, int nx, int ny, 
     p->success_reward = 0.1; /* Eq. 1's r */
     p->field_random = 0;
     p->unseen = 0;
+    p->camera_inferred = 0;
     p->shared_seed = shared_seed;
     cov_lp_default_options(&p->lp);
 }
@@ -110,6 +111,8 @@ static int params_ok(const cov_agent_params *p)
          (p->cells != 0 && p->cells != 1) || p->tiles < 0 || p->tiles >= COV_IMP_LEVELS || (p->relative != 0 && p->relative != 1) ||
          (p->relative && !p->view) || (p->identical != 0 && p->identical != 1) ||
          (p->unseen != 0 && p->unseen != 1) || (p->unseen && !p->view) ||
+         (p->camera_inferred != 0 && p->camera_inferred != 1) ||
+         (p->camera_inferred && !p->view) ||
          !(p->success_reward >= -1e6 && p->success_reward <= 1e6)))
         return 0;
     return 1;
@@ -123,7 +126,7 @@ static void layout(struct cov_agent_ws *w, const cov_agent_params *p, cov_joint 
     w->nf = (p->nx + p->ny + p->nz) * p->n;
     imp_layout(w, p);
     if (p->method == COV_METHOD_IMPROVED)
-        w->theta_len = w->mbase + (p->view ? p->nx * p->ny : 0);
+        w->theta_len = w->mbase + (p->view ? p->nx * p->ny + (p->camera_inferred ? p->nz : 0) : 0);
     else
         w->theta_len = w->nf * (int)nj;
     /* the trace: as long as (gamma lambda)^k >= 1e-3, at most COV_TRACE_MAX */
@@ -333,6 +336,7 @@ cov_agent_status cov_agent_resize(cov_agent *dst, const cov_agent *src)
     if (a->nx != b->nx || a->ny != b->ny || a->nz != b->nz || a->share != b->share ||
         a->view != b->view || a->cells != b->cells || a->tiles != b->tiles ||
         a->relative != b->relative || a->unseen != b->unseen ||
+        a->camera_inferred != b->camera_inferred ||
         a->field_random != b->field_random || a->identical != b->identical ||
         a->shared_seed != b->shared_seed || dst->ws->nlev != src->ws->nlev ||
         dst->ws->noff != src->ws->noff || dst->ws->rlen != src->ws->rlen ||
@@ -383,11 +387,21 @@ cov_agent_status cov_agent_restore(cov_agent *a, const cov_agent_learning *l,
             /* a map cell is 0, 1 or 2, and every copy holds the same map
              * (this drone's, as restored or as it is) */
             const cov_real *ref = theta[a->p.id] ? theta[a->p.id] : a->theta[a->p.id];
+            const int cend = a->ws->mbase + a->p.nx * a->p.ny;
+            const int span = a->p.nx > a->p.ny ? a->p.nx : a->p.ny;
             for (int k = a->ws->mbase; k < len; k++)
-                if ((theta[j][k] != (cov_real)0 && theta[j][k] != (cov_real)1 &&
+                if ((k < cend && theta[j][k] != (cov_real)0 && theta[j][k] != (cov_real)1 &&
                      theta[j][k] != (cov_real)2) ||
                     theta[j][k] != ref[k])
                     return COV_AGENT_E_PARAM;
+            /* camera_inferred: each estimate 0 (none) or 1 + a half-width
+             * within the grid, 0 at the ground */
+            for (int k = cend; k < len; k++) {
+                const cov_real v = theta[j][k];
+                if (!(v >= (cov_real)0 && v <= (cov_real)(span + 1)) || v != (cov_real)(int)v ||
+                    (k == cend && v != (cov_real)0))
+                    return COV_AGENT_E_PARAM;
+            }
         }
     }
     if (a->ws->alias) {

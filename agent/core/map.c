@@ -172,6 +172,13 @@ void map_from_theta(cov_agent *a)
 {
     struct cov_agent_ws *w = a->ws;
     const cov_real *m = a->theta[a->p.id] + w->mbase;
+    if (a->p.camera_inferred) {
+        /* the estimates after the map: 0 none, else 1 + the half-width */
+        const cov_real *c = m + a->p.nx * a->p.ny;
+        for (int z = 1; z < a->p.nz; z++)
+            if (c[z] > (cov_real)0)
+                w->vhalf[z] = (int)c[z] - 1;
+    }
     for (int k = 0; k < COV_MAP_WORDS; k++)
         w->map_seen[k] = w->map_foi[k] = 0;
     for (int b = 0; b < a->p.nx * a->p.ny; b++) {
@@ -262,4 +269,127 @@ int cov_agent_map_get(const cov_agent *a, cov_real *m)
     for (int b = 0; b < cells; b++)
         m[b] = t[b];
     return cells;
+}
+
+int cov_agent_camera_estimates(const cov_agent *a, int half[])
+{
+    if (!a->view || !a->p.camera_inferred)
+        return 0;
+    const cov_real *c = a->theta[a->p.id] + a->ws->mbase + a->p.nx * a->p.ny;
+    for (int z = 0; z < a->p.nz; z++)
+        half[z] = (int)c[z] - 1;
+    return a->p.nz;
+}
+
+/* The largest half-width h (at most span) whose square around (x, y),
+ * clipped to the grid, lies inside seen; span when the square grows no
+ * more (clipped on every side) before a cell outside seen stops it; -1 when
+ * the drone's own cell is not in seen. */
+static int largest_square(const cov_agent *a, const uint64_t *seen, int x, int y, int span)
+{
+    const int nx = a->p.nx, ny = a->p.ny;
+    if (!bit(seen, x * ny + y))
+        return -1;
+    for (int h = 0; h < span; h++) {
+        const int k = h + 1, x0 = x - k, x1 = x + k, y0 = y - k, y1 = y + k;
+        if (x0 < 0 && x1 >= nx && y0 < 0 && y1 >= ny)
+            return span; /* the whole grid: no wider square tells */
+        /* the ring at distance k, within the grid */
+        for (int cx = x0 < 0 ? 0 : x0; cx <= (x1 >= nx ? nx - 1 : x1); cx++) {
+            for (int cy = y0 < 0 ? 0 : y0; cy <= (y1 >= ny ? ny - 1 : y1); cy++) {
+                if (cx != x0 && cx != x1 && cy != y0 && cy != y1)
+                    continue; /* inside the square of h */
+                if (!bit(seen, cx * ny + cy))
+                    return h;
+            }
+        }
+    }
+    return span;
+}
+
+int cov_agent_infer_camera(cov_agent *a, const int announced[], const cov_state *s,
+                           const uint64_t seen_foi[], const uint64_t seen_all[])
+{
+    if (!a->view || !a->p.camera_inferred)
+        return 0;
+    struct cov_agent_ws *w = a->ws;
+    const int nx = a->p.nx, ny = a->p.ny, nz = a->p.nz, cells = nx * ny;
+    const int span = nx > ny ? nx : ny;
+    cov_real *c = a->theta[a->p.id] + w->mbase + cells;
+    int est[COV_MAX_Z], u[COV_MAX_Z], at[COV_MAX_Z];
+    est[0] = 0;
+    for (int z = 1; z < nz; z++) {
+        const int h = c[z] > (cov_real)0 ? (int)c[z] - 1 : announced ? announced[z] : w->vhalf[z];
+        est[z] = h < 0 ? 0 : h > span ? span : h;
+        u[z] = span;
+        at[z] = 0;
+    }
+    /* the bound at every altitude flown: each drone's largest square */
+    for (int d = 0; d < a->p.n; d++) {
+        const int z = s->p[d].z;
+        if (z < 1 || z >= nz)
+            continue;
+        int h = largest_square(a, seen_all, s->p[d].x, s->p[d].y, span);
+        if (h < 0)
+            h = 0; /* images that do not hold the drone's own cell: the least camera */
+        u[z] = h < u[z] ? h : u[z];
+        at[z] = 1;
+    }
+    for (int z = 1; z < nz; z++)
+        if (at[z] && est[z] > u[z])
+            est[z] = u[z];
+    /* a cell of the images outside every estimated square: a wider camera */
+    uint64_t cover[COV_MAP_WORDS];
+    for (int k = 0; k < COV_MAP_WORDS; k++)
+        cover[k] = 0;
+    for (int d = 0; d < a->p.n; d++) {
+        const int z = s->p[d].z;
+        if (z < 1 || z >= nz)
+            continue;
+        const int h = est[z], x = s->p[d].x, y = s->p[d].y;
+        for (int cx = x - h < 0 ? 0 : x - h; cx <= (x + h >= nx ? nx - 1 : x + h); cx++)
+            for (int cy = y - h < 0 ? 0 : y - h; cy <= (y + h >= ny ? ny - 1 : y + h); cy++)
+                cover[(cx * ny + cy) >> 6] |= (uint64_t)1 << ((cx * ny + cy) & 63);
+    }
+    int wider = 0;
+    for (int k = 0; k < (cells + 63) / 64; k++) {
+        const uint64_t mask = (k + 1) * 64 <= cells ? ~(uint64_t)0
+                                                    : (((uint64_t)1 << (cells & 63)) - 1);
+        wider |= (seen_all[k] & mask & ~cover[k]) != 0;
+    }
+    if (wider)
+        for (int z = 1; z < nz; z++)
+            if (at[z])
+                est[z] = u[z];
+    /* into every copy of theta, and the camera in force */
+    int changed = 0;
+    for (int z = 1; z < nz; z++) {
+        const cov_real v = (cov_real)(est[z] + 1);
+        if (c[z] != v) {
+            for (int j = 0; j < a->p.n; j++)
+                a->theta[j][w->mbase + cells + z] = v;
+            changed = 1;
+        }
+    }
+    changed |= cov_agent_set_camera(a, est);
+    /* the map: a cell is seen exactly when the images hold it */
+    int mchanged = 0;
+    for (int b = 0; b < cells; b++) {
+        const int k = b >> 6;
+        const uint64_t one = (uint64_t)1 << (b & 63);
+        if (!(seen_all[k] & one))
+            continue;
+        const uint64_t f = seen_foi[k] & one;
+        if (!(w->map_seen[k] & one) || (w->map_foi[k] & one) != f) {
+            w->map_seen[k] |= one;
+            w->map_foi[k] = (w->map_foi[k] & ~one) | f;
+            for (int j = 0; j < a->p.n; j++)
+                a->theta[j][w->mbase + b] = (cov_real)(f ? 2 : 1);
+            mchanged = 1;
+        }
+    }
+    if (mchanged)
+        map_update(a);
+    imp_local_keep(a, s); /* for the TD errors and the decision at s */
+    return changed | mchanged;
 }

@@ -392,7 +392,8 @@ void cov_ckpt_params_of(const cov_config *c, cov_ckpt_params *p)
                        (uint32_t)c->imp_tiles << COV_CKPT_IMP_TILES_SHIFT |
                        (uint32_t)(c->imp_relative ? COV_CKPT_IMP_RELATIVE : 0) |
                        (uint32_t)(c->imp_unseen ? COV_CKPT_IMP_UNSEEN : 0) |
-                       (uint32_t)(c->field_random ? COV_CKPT_IMP_RANDOM : 0);
+                       (uint32_t)(c->field_random ? COV_CKPT_IMP_RANDOM : 0) |
+                       (uint32_t)(c->imp_camera_inferred ? COV_CKPT_IMP_CAMERA : 0);
     }
 }
 
@@ -414,13 +415,14 @@ int cov_ckpt_method_check(const char *path, const cov_ckpt_params *ckpt,
     static const struct {
         uint32_t bit;
         const char *name;
-    } flags[6] = {{COV_CKPT_IMP_SHARE, "improved.share"},
+    } flags[7] = {{COV_CKPT_IMP_SHARE, "improved.share"},
                   {COV_CKPT_IMP_AVOID_STAY, "improved.avoid_stay"},
                   {COV_CKPT_IMP_VIEW, "improved.view"},
                   {COV_CKPT_IMP_NO_CELLS, "improved.cells"},
                   {COV_CKPT_IMP_RELATIVE, "improved.relative"},
-                  {COV_CKPT_IMP_UNSEEN, "improved.unseen"}};
-    for (int k = 0; k < 6; k++) {
+                  {COV_CKPT_IMP_UNSEEN, "improved.unseen"},
+                  {COV_CKPT_IMP_CAMERA, "improved.camera (1: inferred)"}};
+    for (int k = 0; k < 7; k++) {
         if ((ckpt->imp_flags ^ cfg->imp_flags) & flags[k].bit) {
             /* NO_CELLS is stored negated: a checkpoint before it has cells */
             const int neg = flags[k].bit == COV_CKPT_IMP_NO_CELLS;

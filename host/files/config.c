@@ -24,7 +24,7 @@ enum key_id {
     K_CH_EPISODE, K_CH_FIELD, K_CH_FOV, K_CH_DRONES,
     K_GAMMA, K_ALPHA, K_EPSMAX, K_EPSMIN, K_EPSDECAY, K_REWARD, K_SHAPING, K_METHOD,
     K_IMP_ALPHA, K_IMP_EPSMIN, K_EPSDECAY_EP, K_QINIT, K_LAMBDA, K_STEPCOST, K_SHARE, K_AVOIDSTAY, K_VIEW,
-    K_CELLS, K_TILES, K_RELATIVE, K_UNSEEN,
+    K_CELLS, K_TILES, K_RELATIVE, K_UNSEEN, K_CAMERA,
     K_EV_EVERY, K_EV_STARTS, K_EV_MAXSTEPS, K_EV_SEED,
     K_FL_PARTS_MIN, K_FL_PARTS_MAX, K_FL_ALT_MIN, K_FL_ALT_MAX,
     K_COUNT
@@ -68,6 +68,7 @@ static const struct {
     [K_TILES] = {"improved", "tiles"},
     [K_RELATIVE] = {"improved", "relative"},
     [K_UNSEEN] = {"improved", "unseen"},
+    [K_CAMERA] = {"improved", "camera"},
     [K_EV_EVERY] = {"evaluation", "every"},
     [K_EV_STARTS] = {"evaluation", "starts"},
     [K_EV_MAXSTEPS] = {"evaluation", "max_steps"},
@@ -166,6 +167,14 @@ static int apply(loader *L, const char *where, const char *dir, const char *sect
             c->reward = COV_REWARD_SHAPED;
         else
             FAIL("%s: [%s] %s: '%s' is not one of: global, shaped", where, sec, key, value);
+        return 1;
+    case K_CAMERA:
+        if (!strcmp(value, "announced"))
+            c->imp_camera_inferred = 0;
+        else if (!strcmp(value, "inferred"))
+            c->imp_camera_inferred = 1;
+        else
+            FAIL("%s: [%s] %s: '%s' is not one of: announced, inferred", where, sec, key, value);
         return 1;
     case K_METHOD:
         if (!strcmp(value, "paper"))
@@ -558,6 +567,12 @@ int cov_config_load(cov_config *c, const char *path, const cov_overrides *o, cov
                       "drones' map)", L.where[K_UNSEEN][0] ? L.where[K_UNSEEN] : path);
         return -1;
     }
+    if (c->imp_camera_inferred && !(c->imp_view && c->method == COV_METHOD_IMPROVED)) {
+        cov_error_set(e, "%s: [improved] camera = inferred needs method = improved and view = 1 "
+                      "(the camera is measured from the images the map takes)",
+                      L.where[K_CAMERA][0] ? L.where[K_CAMERA] : path);
+        return -1;
+    }
     int has_change_key = L.where[K_CH_FIELD][0] || L.where[K_CH_FOV][0] || L.where[K_CH_DRONES][0];
     if (L.where[K_CH_EPISODE][0] == '\0' && has_change_key) {
         cov_error_set(e, "%s: [change] needs 'episode' (the first episode of the change)", path);
@@ -829,6 +844,8 @@ int cov_config_ini(const cov_config *c, char *buf, size_t size)
     put_int(&t, K_TILES, c->imp_tiles);
     put_int(&t, K_RELATIVE, c->imp_relative);
     put_int(&t, K_UNSEEN, c->imp_unseen);
+    if (c->imp_camera_inferred) /* (announced, the default: the text as before) */
+        put_key(&t, K_CAMERA, "inferred");
     put(&t, "\n[%s]\n", keys[K_EV_EVERY].section);
     put_int(&t, K_EV_EVERY, c->eval_every);
     put_int(&t, K_EV_STARTS, c->eval_starts);

@@ -17,9 +17,14 @@ static int same_state(int n, const cov_state *u, const cov_state *v)
 /* The images at s into the agent's map; 1 if it changed. */
 static int look(cov_agent *a, const cov_world *w, const cov_state *s)
 {
-    cov_bits seen;
+    cov_bits seen, all;
     memset(&seen, 0, sizeof seen);
     cov_seen_foi(w, s, &seen);
+    if (a->view && a->p.camera_inferred) {
+        /* the camera inferred from the images, as in training */
+        cov_seen(w, s, &all);
+        return cov_agent_infer_camera(a, NULL, s, seen.w, all.w);
+    }
     return cov_agent_observe(a, s, seen.w);
 }
 
@@ -28,7 +33,8 @@ int cov_greedy_episode(cov_agent *a, const cov_world *w, cov_state *s, cov_rng *
 {
     cov_agent_learning before;
     cov_agent_get_learning(a, &before);
-    cov_agent_set_camera(a, w->half);
+    if (!a->p.camera_inferred)
+        cov_agent_set_camera(a, w->half);
     /* random fields: the drones do not know this one; they start with an
      * empty map and map it as they go (the map they had is put back after) */
     const int forget = a->view && a->p.field_random;

@@ -6,19 +6,23 @@
 #include "cov/learn.h"
 #include "cov/team.h"
 
-/* The camera images of s in world w, when the agent maps the field. */
-static void images(const cov_agent *a, const cov_world *w, const cov_state *s, cov_bits *seen)
+/* The camera images of s in world w, when the agent maps the field (and
+ * every cell inside a footprint, when it infers its camera from them). */
+static void images(const cov_agent *a, const cov_world *w, const cov_state *s, cov_bits *seen,
+                   cov_bits *all)
 {
     memset(seen, 0, sizeof *seen);
     if (a->view)
         cov_seen_foi(w, s, seen);
+    if (a->view && a->p.camera_inferred)
+        cov_seen(w, s, all);
 }
 
 void cov_agent_see(cov_agent *a, const cov_world *w, const cov_state *s)
 {
-    cov_bits seen;
-    images(a, w, s, &seen);
-    cov_team_see(a, w->half, s, seen.w);
+    cov_bits seen, all;
+    images(a, w, s, &seen, &all);
+    cov_team_see(a, w->half, s, seen.w, a->p.camera_inferred ? all.w : NULL);
 }
 
 /* Every in-process drone's step at E->s (cov_team_on_state); they must
@@ -50,15 +54,16 @@ static int team_on_state(cov_episodes *E, cov_agent *team, int m, cov_team_in *i
 int cov_team_step_run(cov_episodes *E, cov_agent *team, cov_team_step *out, cov_error *e)
 {
     const int n = E->w->n, m = E->team > 0 && E->team < n ? E->team : n;
-    cov_bits seen;
+    cov_bits seen, all;
     cov_team_in in;
     cov_team_out o;
     memset(&in, 0, sizeof in);
     in.half = E->w->half;
     in.seen = seen.w;
+    in.seen_all = team[0].p.camera_inferred ? all.w : NULL;
     if (!E->decided) {
         /* the episode's first state: the decision */
-        images(&team[0], E->w, &E->s, &seen);
+        images(&team[0], E->w, &E->s, &seen, &all);
         in.s = &E->s;
         in.first = 1;
         if (team_on_state(E, team, m, &in, &o, e))
@@ -77,7 +82,7 @@ int cov_team_step_run(cov_episodes *E, cov_agent *team, cov_team_step *out, cov_
     cov_episodes_step(E, out->d.joint, out->d.used_lp, out->d.lp_status);
     /* the next state: every drone learns the transition into it, then ends
      * the episode or decides there */
-    images(&team[0], E->w, &E->s, &seen);
+    images(&team[0], E->w, &E->s, &seen, &all);
     in.s = &E->s;
     in.first = 0;
     in.s_prev = &s;

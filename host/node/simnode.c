@@ -53,13 +53,16 @@ static void publish_state(cov_simnode *S, int done)
     }
     /* the camera in force and its images (none in the end-of-run message) */
     int16_t half[COV_MAX_Z] = {0};
-    int64_t seen[COV_GROUND_WORDS] = {0};
+    int64_t seen_foi[COV_GROUND_WORDS] = {0}, seen[COV_GROUND_WORDS] = {0};
     if (!done) {
         cov_look(E->w, &E->s, &v);
-        cov_bits b;
+        cov_bits b, a;
         cov_seen_foi(E->w, &E->s, &b);
-        for (int k = 0; k < S->words; k++)
-            seen[k] = (int64_t)b.w[k];
+        cov_seen(E->w, &E->s, &a);
+        for (int k = 0; k < S->words; k++) {
+            seen_foi[k] = (int64_t)b.w[k];
+            seen[k] = (int64_t)a.w[k];
+        }
         for (int k = 0; k < E->w->nz; k++)
             half[k] = (int16_t)E->w->half[k];
     }
@@ -94,7 +97,8 @@ static void publish_state(cov_simnode *S, int done)
     m.n_levels = (int16_t)S->c->nz;
     m.half = half;
     m.n_words = (int16_t)S->words;
-    m.seen_foi = seen;
+    m.seen_foi = seen_foi;
+    m.seen = seen;
     S->outlen = cov_state_t_encode(S->out, 0, (int)sizeof S->out, &m);
     cov_seal(S->out, S->outlen);
     if (S->outlen > 0)

@@ -27,7 +27,7 @@ int cov_wire_state_size(int n, int levels, int words)
     m.start_x = m.start_y = m.start_z = xs;
     m.reward = r;
     /* the arrays' contents do not change the size: the counts do */
-    return cov_state_t_encoded_size(&m) + 2 * levels + 8 * words;
+    return cov_state_t_encoded_size(&m) + 2 * levels + 16 * words; /* two planes */
 }
 
 int cov_wire_action_size(void)

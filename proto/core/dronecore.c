@@ -235,7 +235,10 @@ int cov_dronecore_state(cov_dronecore *D, const uint8_t *data, int len)
         half[k] = m.half[k];
     }
     for (int b = D->nx * D->ny; ok && b < 64 * words; b++)
-        ok = !(m.seen_foi[b >> 6] >> (b & 63) & 1u);
+        ok = !((m.seen_foi[b >> 6] | m.seen[b >> 6]) >> (b & 63) & 1u);
+    /* the field's cells seen are cells seen */
+    for (int k = 0; ok && k < words; k++)
+        ok = (m.seen_foi[k] & ~m.seen[k]) == 0;
     cov_state s;
     memset(&s, 0, sizeof s);
     for (int i = 0; ok && i < mn; i++) {
@@ -326,6 +329,7 @@ int cov_dronecore_state(cov_dronecore *D, const uint8_t *data, int len)
     in.s = &s;
     in.half = half;
     in.seen = m.seen_foi;
+    in.seen_all = m.seen;
     if (m.h.step == 0) {
         if (D->io.episode_starts && D->io.episode_starts(D->io.ctx, D->ep)) {
             stop(D, COV_DC_HOOK);

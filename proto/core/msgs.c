@@ -260,6 +260,8 @@ int cov_msg_state_decode(const uint8_t *buf, int len, int n, int levels, int wor
         return -1;
     for (int k = 0; k < words; k++)
         m->seen_foi[k] = (uint64_t)get64(&r);
+    for (int k = 0; k < words; k++)
+        m->seen[k] = (uint64_t)get64(&r);
     return 0;
 }
 

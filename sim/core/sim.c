@@ -129,7 +129,7 @@ void cov_look(const cov_world *w, const cov_state *s, cov_view *v)
     v->success = (cov == w->foi_cells && ovl == 0);
 }
 
-void cov_seen_foi(const cov_world *w, const cov_state *s, cov_bits *out)
+void cov_seen(const cov_world *w, const cov_state *s, cov_bits *out)
 {
     for (int i = 0; i < COV_GROUND_WORDS; i++)
         out->w[i] = 0;
@@ -138,6 +138,11 @@ void cov_seen_foi(const cov_world *w, const cov_state *s, cov_bits *out)
         for (int i = 0; i < w->nwords; i++)
             out->w[i] |= f->w[i];
     }
+}
+
+void cov_seen_foi(const cov_world *w, const cov_state *s, cov_bits *out)
+{
+    cov_seen(w, s, out);
     for (int i = 0; i < w->nwords; i++)
         out->w[i] &= w->foi.w[i];
 }

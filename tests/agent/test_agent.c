@@ -1289,7 +1289,7 @@ static void test_improved_hold(void **state)
     cov_state s = st(1, 1, 2, 5, 5, 2);
     uint64_t seen0[COV_MAP_WORDS] = {0}, seen1[COV_MAP_WORDS] = {0};
     seen1[0] = (uint64_t)1 << (3 * 7 + 1); /* a field cell s2's footprint shows */
-    cov_team_see(&A0, half, &s, seen0);
+    cov_team_see(&A0, half, &s, seen0, NULL);
     const cov_joint A = 0; /* both +x */
     const double q_dec = (double)cov_agent_q(&A0, 0, &s, A);
     cov_state s2 = st(2, 1, 2, 6, 5, 2);
@@ -1310,7 +1310,7 @@ static void test_improved_hold(void **state)
     cov_team_on_state(&A0, &in, &out);
     assert_int_equal(out.status, COV_TEAM_DECIDED);
     /* the error by hand: the target under the new map, Q(s, A) the decision's */
-    cov_team_see(&B.a, half, &s2, seen1);
+    cov_team_see(&B.a, half, &s2, seen1, NULL);
     const double q_new = (double)cov_agent_q(&B.a, 0, &s, A);
     assert_true(q_new != q_dec); /* the images changed Q(s, A): a real test */
     const double target = -p.step_cost + p.gamma * (double)cov_agent_qmax(&B.a, 0, &s2);
@@ -1320,7 +1320,7 @@ static void test_improved_hold(void **state)
     assert_int_equal(cov_agent_init_static(&C, &p), COV_AGENT_OK);
     assert_int_equal(cov_agent_copy(&C.a, &A0), COV_AGENT_OK);
     cov_agent_forget(&C.a);
-    cov_team_see(&C.a, half, &s, seen0);
+    cov_team_see(&C.a, half, &s, seen0, NULL);
     assert_float_equal((double)cov_agent_q(&C.a, 0, &s, A), q_dec + 0.5 * out.delta[0], 1e-6);
     /* without field_random and unseen: no hold, the error under the new map */
     p.field_random = 0;

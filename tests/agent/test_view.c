@@ -7,6 +7,7 @@
 #include <stddef.h>
 #include <stdint.h>
 #include <math.h>
+#include <stdlib.h>
 #include <string.h>
 #include <cmocka.h>
 
@@ -316,12 +317,147 @@ static void test_view_camera_and_restore(void **state)
     assert_int_equal(test_agent_init(&A1, &p), COV_AGENT_E_PARAM);
 }
 
+/* The union of the squares of the camera in force around the drones of s,
+ * clipped to the grid, is exactly `all`. */
+static int squares_are(const cov_agent *a, const cov_state *s, const cov_bits *all)
+{
+    const int nx = a->p.nx, ny = a->p.ny;
+    for (int cx = 0; cx < nx; cx++) {
+        for (int cy = 0; cy < ny; cy++) {
+            int in = 0;
+            for (int d = 0; d < a->p.n; d++) {
+                const int h = a->ws->vhalf[s->p[d].z];
+                in |= abs(cx - s->p[d].x) <= h && abs(cy - s->p[d].y) <= h;
+            }
+            const int b = cx * ny + cy;
+            if (in != (int)(all->w[b >> 6] >> (b & 63) & 1u))
+                return 0;
+        }
+    }
+    return 1;
+}
+
+/* [improved] camera = inferred: the drones told a wrong camera (another
+ * field of view, or none) measure the true one from the images: after
+ * every state the estimated squares are the images exactly, the map holds
+ * a cell as seen exactly when some image held it (of the field as the
+ * field), and after a few hundred states every altitude's footprint is the
+ * world's (as far as the grid tells footprints apart); a camera that
+ * changes (narrower or wider) is measured again; the estimates live in
+ * theta (a copy has them; the announced camera no longer moves them); a
+ * bad estimate in a restored theta is refused. Grids square or not, 1-6
+ * drones. */
+static void test_camera_inferred(void **state)
+{
+    (void)state;
+    NEED_IMPROVED();
+    static const struct {
+        int nx, ny, nz, n;
+        double fov, told, later;
+    } cases[] = {
+        {7, 7, 4, 2, 30.0, 45.0, 45.0},  {7, 7, 4, 3, 45.0, 30.0, 20.0},
+        {12, 9, 5, 4, 35.0, 10.0, 50.0}, {16, 16, 4, 6, 45.0, 30.0, 30.0},
+        {5, 11, 3, 1, 60.0, 20.0, 30.0}, {20, 6, 6, 5, 25.0, 40.0, 60.0},
+    };
+    cov_rng r;
+    cov_rng_seed(&r, 21, 3);
+    for (size_t c = 0; c < sizeof cases / sizeof cases[0]; c++) {
+        const int nx = cases[c].nx, ny = cases[c].ny, nz = cases[c].nz, n = cases[c].n;
+        const int S = (nx > ny ? nx : ny) - 1; /* a wider half-width sees no more */
+        random_world(nx, ny, nz, n, cases[c].fov, &r);
+        cov_agent_params p = view_params(0, n, nx, ny, nz);
+        p.identical = 1; /* the global reward: the graph decides, any team */
+        p.camera_inferred = 1;
+        assert_int_equal(test_agent_init(&A0, &p), COV_AGENT_OK);
+        p.camera_inferred = 0;
+        assert_int_equal(test_agent_init(&A1, &p), COV_AGENT_OK);
+        assert_int_equal(cov_agent_theta_len(&A0), cov_agent_theta_len(&A1) + nz);
+        int told[COV_MAX_Z], est[COV_MAX_Z];
+        for (int z = 0; z < nz; z++)
+            told[z] = cov_half_width(cases[c].told, z);
+        assert_int_equal(cov_agent_camera_estimates(&A0, est), nz);
+        for (int z = 0; z < nz; z++)
+            assert_int_equal(est[z], -1); /* none yet */
+        const int mb = cov_agent_theta_len(&A1) - nx * ny;
+        for (int phase = 0; phase < 2; phase++) {
+            if (phase == 1) {
+                /* another camera over the same field */
+                uint8_t foi[COV_MAX_X * COV_MAX_Y];
+                for (int b = 0; b < nx * ny; b++)
+                    foi[b] = (uint8_t)(W.foi.w[b >> 6] >> (b & 63) & 1u);
+                assert_int_equal(cov_world_init(&W, nx, ny, nz, n, cases[c].later, foi, 100),
+                                 COV_OK);
+            }
+            cov_bits ever;
+            memset(&ever, 0, sizeof ever);
+            for (int k = 0; k < 400; k++) {
+                cov_state s = random_state(n, &r);
+                cov_bits seen, all;
+                cov_seen_foi(&W, &s, &seen);
+                cov_seen(&W, &s, &all);
+                for (int w = 0; w < COV_GROUND_WORDS; w++)
+                    ever.w[w] |= phase ? 0 : all.w[w];
+                cov_team_see(&A0, told, &s, seen.w, all.w);
+                assert_true(squares_are(&A0, &s, &all));
+                for (int j = 0; j < n && phase == 0; j++) {
+                    for (int b = 0; b < nx * ny; b++) {
+                        const int e = (int)(ever.w[b >> 6] >> (b & 63) & 1u);
+                        const int f = (int)(W.foi.w[b >> 6] >> (b & 63) & 1u);
+                        assert_int_equal((int)A0.theta[j][mb + b], e ? 1 + f : 0);
+                    }
+                }
+            }
+            assert_int_equal(cov_agent_camera_estimates(&A0, est), nz);
+            for (int z = 1; z < nz; z++) {
+                const int h = A0.ws->vhalf[z], t = W.half[z];
+                assert_int_equal(est[z], h);
+                assert_int_equal(h < S ? h : S, t < S ? t : S);
+            }
+        }
+        /* the announced camera no longer moves an estimate */
+        cov_state s = random_state(n, &r);
+        cov_bits seen, all;
+        cov_seen_foi(&W, &s, &seen);
+        cov_seen(&W, &s, &all);
+        int before[COV_MAX_Z];
+        memcpy(before, A0.ws->vhalf, sizeof before);
+        cov_team_see(&A0, told, &s, seen.w, all.w);
+        assert_memory_equal(before, A0.ws->vhalf, sizeof before);
+        /* a copy carries them: the same camera, the same Q */
+        p.camera_inferred = 1;
+        assert_int_equal(test_agent_init(&A1, &p), COV_AGENT_OK);
+        assert_int_equal(cov_agent_copy(&A1, &A0), COV_AGENT_OK);
+        for (int z = 1; z < nz; z++)
+            assert_int_equal(A1.ws->vhalf[z], A0.ws->vhalf[z]);
+        for (cov_joint A = 0; A < cov_joint_count(n) && A < 50; A++)
+            assert_true(cov_agent_q(&A1, 0, &s, A) == cov_agent_q(&A0, 0, &s, A));
+        /* a restored estimate that is not 0 or 1 + a half-width: refused */
+        cov_agent_learning l;
+        cov_agent_get_learning(&A0, &l);
+        static cov_real bad[COV_THETA_MAX];
+        const int len = cov_agent_theta_len(&A0);
+        for (int v = 0; v < 3; v++) {
+            memcpy(bad, A0.theta[0], sizeof(cov_real) * (size_t)len);
+            bad[len - 1] = v == 0 ? (cov_real)1.5 : v == 1 ? (cov_real)-1 : (cov_real)(S + 3);
+            const cov_real *tb[COV_MAX_DRONES] = {bad};
+            assert_int_equal(test_agent_init(&A1, &p), COV_AGENT_OK);
+            assert_int_equal(cov_agent_restore(&A1, &l, tb), COV_AGENT_E_PARAM);
+        }
+    }
+    /* it needs view */
+    cov_agent_params p = view_params(0, 2, 7, 7, 4);
+    p.camera_inferred = 1;
+    p.view = 0;
+    assert_int_equal(test_agent_init(&A1, &p), COV_AGENT_E_PARAM);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_view_map),
         cmocka_unit_test(test_view_success_exact),
         cmocka_unit_test(test_view_camera_and_restore),
+        cmocka_unit_test(test_camera_inferred),
     };
     return cmocka_run_group_tests_name("view", tests, NULL, NULL);
 }

@@ -178,6 +178,12 @@ usage_error "command line (experiment.seed): [experiment] seed: '-1' is not a no
   "$BIN/covtrain" "$E1" --out "$W/o" --seed -1
 usage_error "command line (learning.reward): [learning] reward: 'best' is not one of: global, shaped" \
   "$BIN/covrun" "$E1" --reward best
+usage_error "command line (improved.camera): [improved] camera: 'guessed' is not one of: announced, inferred" \
+  "$BIN/covtrain" "$E1" --out "$W/o" --method improved --set improved.camera=guessed
+usage_error "[improved] camera = inferred needs method = improved and view = 1" \
+  "$BIN/covtrain" "$E1" --out "$W/o" --set improved.camera=inferred
+usage_error "[improved] camera = inferred needs method = improved and view = 1" \
+  "$BIN/covtrain" "$E1" --out "$W/o" --method improved --set improved.camera=inferred --set improved.view=0
 exact_error "covagent: --id: 'x' is not a non-negative integer" "$BIN/covagent" --id x "$E1"
 exact_error "covagent: --warn-timeout: '-1' is not a positive number of seconds" \
   "$BIN/covagent" --id 0 "$E1" --warn-timeout -1

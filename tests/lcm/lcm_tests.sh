@@ -138,9 +138,15 @@ fields)
   # field = random: a new field every episode from the start stream, drawn
   # by the simulator node as by covtrain (the same logs and checkpoints, bit
   # for bit): before the change (the change to foi-1), after it (from
-  # foi-0), and a run stopped and resumed (covrun --resume)
-  for k in before after; do
-    if [ $k = before ]; then A="--field random"; else A="--set change.field=random"; fi
+  # foi-0), with a camera the drones infer from the images that widens at
+  # the change ([improved] camera = inferred), and a run stopped and resumed
+  # (covrun --resume)
+  for k in before after camera; do
+    case $k in
+      before) A="--field random" ;;
+      after) A="--set change.field=random" ;;
+      camera) A="--field random --set improved.camera=inferred --set change.fov_deg=45" ;;
+    esac
     A="$SHORT $A --method improved --set world.max_steps=300 --set evaluation.every=10"
     "$BIN/covtrain" "$CFG" $A --out "$W/ref-$k" --quiet >/dev/null || fail "covtrain ($k)"
     "$BIN/covrun" "$CFG" $A --out "$W/mp-$k" --quiet >"$W/out.txt" 2>&1 || { cat "$W/out.txt"; fail "covrun ($k)"; }
@@ -149,6 +155,7 @@ fields)
     grep -q "^field: random" "$W/mp-$k/summary.txt" || { cat "$W/mp-$k/summary.txt"; fail "covrun's summary lacks field: random ($k)"; }
     grep -q "^field: random" "$W/ref-$k/summary.txt" || fail "covtrain's summary lacks field: random ($k)"
   done
+  grep -q "^camera = inferred$" "$W/mp-camera/run.ini" || fail "run.ini lacks camera = inferred"
   LONG="--episodes 300 --field random --method improved --set world.max_steps=300"
   "$BIN/covtrain" "$CFG" $LONG --out "$W/ref" --quiet >/dev/null || fail "covtrain (resume)"
   "$BIN/covrun" "$CFG" $LONG --out "$W/mp" --checkpoint-every 20 >"$W/out1.txt" 2>&1 &

@@ -761,22 +761,28 @@ static void test_state_camera_is_range_checked(void **state)
     m.half = half;
     m.n_words = (int16_t)W.S.words;
     m.seen_foi = seen;
+    m.seen = seen;
     unsigned char good[sizeof W.S.out];
     int len = cov_state_t_encode(good, 0, (int)sizeof good, &m);
     assert_int_equal(len, W.S.state_size);
     cov_seal(good, len);
     const int words = W.S.words, nz = W.c.nz;
-    const int half_at = len - 4 - 8 * words - 2 - 2 * nz; /* half[0] */
-    const int bits_at = len - 4 - 8 * words;              /* seen_foi[0], big-endian */
-    for (int k = 0; k < 3; k++) {
+    const int half_at = len - 4 - 16 * words - 2 - 2 * nz; /* half[0] */
+    const int bits_at = len - 4 - 16 * words;              /* seen_foi[0], big-endian */
+    const int all_at = len - 4 - 8 * words;                /* seen[0] */
+    for (int k = 0; k < 5; k++) {
         unsigned char bad[sizeof W.S.out];
         memcpy(bad, good, (size_t)len);
         if (k == 0)
             bad[half_at + 2 * (nz - 1) + 1] = 99; /* half[nz-1] = 99 > 7 */
         else if (k == 1)
             bad[half_at + 2] = 0xff; /* half[1] < 0 */
-        else
+        else if (k == 2)
             bad[bits_at + 8 * words - 8] |= 0x80; /* bit 63 of the last word: past 49 */
+        else if (k == 3)
+            bad[all_at + 8 * words - 8] |= 0x80; /* the same in the cells seen */
+        else
+            bad[bits_at + 8 * words - 1] |= 0x01; /* a field cell seen that is not seen */
         cov_seal(bad, len);
         const int64_t before = W.D[0].node.ignored;
         cov_dronenode_handle(&W.D[0], "COV_STATE", bad, len);

@@ -210,7 +210,7 @@ static void test_state(void **state)
     (void)state;
     for (int n = 1; n <= COV_MAX_DRONES; n++) {
         int16_t xs[3][COV_MAX_DRONES], ss[3][COV_MAX_DRONES], half[COV_MAX_Z];
-        int64_t seen[COV_MSG_WORDS];
+        int64_t seen[COV_MSG_WORDS], all[COV_MSG_WORDS];
         double rw[COV_MAX_DRONES];
         for (int i = 0; i < n; i++) {
             for (int a = 0; a < 3; a++) {
@@ -223,8 +223,10 @@ static void test_state(void **state)
         const int levels = 2 + (n - 1) % (COV_MAX_Z - 1), words = 1 + (n - 1) % COV_MSG_WORDS;
         for (int k = 0; k < levels; k++)
             half[k] = (int16_t)r32();
-        for (int k = 0; k < words; k++)
+        for (int k = 0; k < words; k++) {
             seen[k] = r64();
+            all[k] = r64();
+        }
         cov_state_t m;
         memset(&m, 0, sizeof m);
         m.utime = r64();
@@ -257,6 +259,7 @@ static void test_state(void **state)
         m.half = half;
         m.n_words = (int16_t)words;
         m.seen_foi = seen;
+        m.seen = all;
         uint8_t x[COV_MSG_STATE_MAX];
         int lx = cov_state_t_encode(x, 0, sizeof x, &m);
         cov_seal(x, lx);
@@ -281,7 +284,7 @@ static void test_state(void **state)
         for (int k = 0; k < levels; k++)
             assert_int_equal(d.half[k], half[k]);
         for (int k = 0; k < words; k++)
-            assert_true(d.seen_foi[k] == (uint64_t)seen[k]);
+            assert_true(d.seen_foi[k] == (uint64_t)seen[k] && d.seen[k] == (uint64_t)all[k]);
         /* refused: another team size or grid, a flipped bit, a short
          * message, another type */
         if (n > 1)
@@ -301,8 +304,8 @@ static void test_state(void **state)
         /* counts that disagree with the size, re-sealed: n_levels and
          * n_words traded (the same size), then n_drones */
         if (levels != words) {
-            const int la = lx - 4 - 8 * words - 2 - 2 * levels - 2;
-            const int wa = lx - 4 - 8 * words - 2;
+            const int la = lx - 4 - 16 * words - 2 - 2 * levels - 2;
+            const int wa = lx - 4 - 16 * words - 2;
             x[la + 1] = (uint8_t)words;
             x[wa + 1] = (uint8_t)levels;
             cov_seal(x, lx);
@@ -337,6 +340,7 @@ static void test_boot(void **state)
     b.p.relative = 1;
     b.p.field_random = 1;
     b.p.unseen = 1;
+    b.p.camera_inferred = 1;
     b.p.success_reward = 0.375;
     b.episodes = 500;
     b.run = -12345678901234LL;
@@ -389,9 +393,11 @@ static void test_boot(void **state)
     assert_int_equal(back.p.field_random, 1);
     assert_int_equal(back.p.unseen, 0);
     assert_int_equal(back.p.cells, 1);
-    buf[173] |= 4; /* bit 10: not a flag of this version */
+    assert_int_equal(back.p.camera_inferred, 1); /* bit 10 */
+    assert_int_equal(buf[173] & 4, 4);
+    buf[173] |= 8; /* bit 11: not a flag of this version */
     assert_int_equal(cov_pilboot_decode(buf, COV_PILBOOT_SIZE, &back), -1);
-    buf[173] &= (uint8_t)~4u;
+    buf[173] &= (uint8_t)~8u;
     buf[4] = 9; /* another version */
     assert_int_equal(cov_pilboot_decode(buf, COV_PILBOOT_SIZE, &back), -1);
 }

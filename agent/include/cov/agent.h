@@ -196,6 +196,11 @@ typedef struct cov_agent_params {
                          * afterstate's footprints leave never seen (each drone's cells
                          * never seen in its footprint: a per-drone factor), the value
                          * of searching a field the drones do not know */
+    int camera_inferred; /* improved, view: 1: each drone infers its camera's footprint
+                         * half-widths from the images (cov_team_see's seen_all: every
+                         * ground cell inside a footprint) instead of taking the
+                         * announced ones; the estimates are theta's last nz entries, so
+                         * they checkpoint, resume and rejoin with it; 0: announced */
     uint64_t shared_seed;  /* seed of the correlation device, equal on every drone */
     cov_lp_options lp;
 } cov_agent_params;
@@ -364,6 +369,25 @@ int cov_agent_set_camera(cov_agent *a, const int half[]);
  * geometry of s that the TD errors and the decision at s need: calling it
  * saves their computing it twice, and changes no result.) */
 int cov_agent_observe(cov_agent *a, const cov_state *s, const uint64_t seen_foi[]);
+
+/* improved, view, camera_inferred: the camera inferred from the images at
+ * s (seen_all: every ground cell inside some drone's footprint, bit x ny +
+ * y; seen_foi as cov_agent_observe), starting from the estimates theta
+ * holds (an altitude never estimated: announced[z], or the camera in force
+ * when announced is NULL). At every altitude a drone flies at, the estimate
+ * is at most the largest half-width whose square (clipped to the grid)
+ * around each drone there lies inside seen_all; when the squares of the
+ * estimates then leave a cell of seen_all uncovered (a wider camera), every
+ * such altitude takes that largest half-width. An altitude no drone flies
+ * at keeps its estimate. The estimates go into every copy of theta and
+ * into the camera in force (cov_agent_set_camera), and the map takes a
+ * cell as seen exactly when seen_all holds it. Returns 1 if the camera or
+ * the map changed. A no-op returning 0 without view or camera_inferred. */
+int cov_agent_infer_camera(cov_agent *a, const int announced[], const cov_state *s,
+                           const uint64_t seen_foi[], const uint64_t seen_all[]);
+/* improved, view, camera_inferred: the estimates theta holds, half[z] for z
+ * < nz (-1: never estimated). Returns nz, or 0 without camera_inferred. */
+int cov_agent_camera_estimates(const cov_agent *a, int half[]);
 
 /* improved, view, with field_random or unseen: the step (s, joint) about to
  * be learned, held with the map of its decision before the images of the

@@ -27,8 +27,12 @@
 
 /* 1. The camera (half[z]: its footprint half-width at each level; NULL:
  * unchanged) and its images at s (seen: the field's cells inside the
- * footprints, a bit per ground cell x ny + y; not read without view). */
-void cov_team_see(cov_agent *a, const int half[], const cov_state *s, const uint64_t seen[]);
+ * footprints, a bit per ground cell x ny + y; not read without view;
+ * seen_all: every ground cell inside a footprint, read only with
+ * camera_inferred, which then infers the camera from it and takes half
+ * only for altitudes not yet estimated; NULL: the announced camera). */
+void cov_team_see(cov_agent *a, const int half[], const cov_state *s, const uint64_t seen[],
+                  const uint64_t seen_all[]);
 
 /* 2. Learns the transition (s, joint, r[], s2; terminal: s2 is a success):
  * every drone's TD error into delta[] (may be NULL), each checked finite
@@ -50,6 +54,8 @@ typedef struct cov_team_in {
     const cov_state *s;       /* s_t */
     const int *half;          /* the camera in force (NULL: unchanged) */
     const uint64_t *seen;     /* its images at s_t */
+    const uint64_t *seen_all; /* every ground cell inside a footprint at s_t (NULL:
+                               * none; read with camera_inferred) */
     int first;                /* 1: the episode's first state (nothing to learn) */
     int learned;              /* 1: the transition into s_t is learned already (a
                                * drone that rejoined with a peer's learning state) */

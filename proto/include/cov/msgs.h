@@ -16,7 +16,7 @@
 #include "cov/types.h"
 
 /* The fingerprints lcm-gen computes (rotated hash constants). */
-#define COV_FP_STATE 0x5e5c9fdf1ee28e1full
+#define COV_FP_STATE 0xf7a1f28592c113eeull
 #define COV_FP_ACTION 0x3782f792ed40caebull
 #define COV_FP_DIGEST 0x35dc2eaeebc14ba0ull
 #define COV_FP_HEARTBEAT 0x931e02d6421cbf1dull
@@ -37,10 +37,10 @@ typedef struct cov_msg_head {
  * phase, total_steps, n_drones, x y z, prev_joint, reward, terminal,
  * truncated, coverage, overlap, done, start x y z, episode_reward,
  * episode_lp, starts_state, starts_inc, n_levels, half, n_words, seen_foi,
- * crc; and the longest this build can receive (every count at its maximum). */
+ * seen, crc; and the longest this build can receive (every count at its maximum). */
 #define COV_MSG_STATE_SIZE(n, levels, words)                                                \
     (44 + 4 + 8 + 1 + 6 * (n) + 8 + 8 * (n) + 1 + 1 + 4 + 4 + 1 + 6 * (n) + 8 + 4 + 8 + 8 + \
-     2 + 2 * (levels) + 2 + 8 * (words) + 4)
+     2 + 2 * (levels) + 2 + 16 * (words) + 4)
 #define COV_MSG_STATE_MAX COV_MSG_STATE_SIZE(COV_MAX_DRONES, COV_MAX_Z, COV_MSG_WORDS)
 
 typedef struct cov_msg_state {
@@ -61,7 +61,8 @@ typedef struct cov_msg_state {
     int16_t n_levels;                 /* nz */
     int16_t half[COV_MAX_Z];          /* the camera's footprint half-width at each level */
     int16_t n_words;                  /* ceil(nx ny / 64) */
-    uint64_t seen_foi[COV_MSG_WORDS]; /* the camera images */
+    uint64_t seen_foi[COV_MSG_WORDS]; /* the camera images: the field's cells seen */
+    uint64_t seen[COV_MSG_WORDS];     /* every ground cell inside a footprint */
 } cov_msg_state;
 
 typedef struct cov_msg_action {

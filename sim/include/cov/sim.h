@@ -95,6 +95,9 @@ void cov_look(const cov_world *w, const cov_state *s, cov_view *v);
 /* The camera images of state s: the field's cells inside some drone's
  * footprint (what the drones see of the field). */
 void cov_seen_foi(const cov_world *w, const cov_state *s, cov_bits *out);
+/* Every ground cell inside some drone's footprint at s, of the field or not
+ * (the images' extent: what a camera inferred from them is measured by). */
+void cov_seen(const cov_world *w, const cov_state *s, cov_bits *out);
 int cov_is_success(const cov_world *w, const cov_state *s);
 
 /* Per-drone terms for shaped rewards: fov_foi[i] = FOI cells in drone i's

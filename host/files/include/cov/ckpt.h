@@ -40,9 +40,12 @@ typedef struct cov_ckpt_params {
 #define COV_CKPT_IMP_RANDOM 256u  /* trained on random fields (world.field = random): the
                                    * drones forgot their map at every episode, so the
                                    * theta evaluates on any field of its grid and team */
+#define COV_CKPT_IMP_CAMERA 512u  /* improved.camera = inferred: theta ends with the
+                                   * camera's estimates (nz entries after the map) */
 #define COV_CKPT_IMP_FLAGS                                                                    \
     (COV_CKPT_IMP_SHARE | COV_CKPT_IMP_AVOID_STAY | COV_CKPT_IMP_VIEW | COV_CKPT_IMP_NO_CELLS | \
-     COV_CKPT_IMP_TILES | COV_CKPT_IMP_RELATIVE | COV_CKPT_IMP_UNSEEN | COV_CKPT_IMP_RANDOM)
+     COV_CKPT_IMP_TILES | COV_CKPT_IMP_RELATIVE | COV_CKPT_IMP_UNSEEN | COV_CKPT_IMP_RANDOM |  \
+     COV_CKPT_IMP_CAMERA)
 
 typedef struct cov_ckpt_state {
     int n, nx, ny, nz, theta_len;

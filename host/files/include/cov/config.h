@@ -70,6 +70,7 @@ typedef struct cov_config {
      * drawn for every episode of a phase whose field is random; 1 if any
      * phase's is (cov_agent_params.field_random) */
     int field_random;
+    int imp_camera_inferred;     /* 1: each drone infers its camera from the images (.camera) */
     int imp_unseen;              /* 1: Q has the share of the ground never seen (.unseen) */
     /* [fields]: what a random field is made of (zero without one) */
     cov_fieldgen_spec fields;
