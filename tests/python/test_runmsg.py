@@ -298,3 +298,37 @@ def test_resumed_and_greedy_logs(tmp_path):
     r = ok(run_tool("covreport", tmp_path, "--json", "--at", "500", "--mixed"))
     [name] = json.loads(r.stdout)["experiments"]
     assert name.startswith("mixed: ")
+
+
+def test_big_teams_are_read(tmp_path):
+    """The tools read a run of any team the build takes (8 and 16 drones on
+    32 x 32 x 4 random fields: a reader once stopped at 5 drones)."""
+    for n in (8, 16):
+        out = covtrain(EXPERIMENTS / "exp1-baseline.ini", tmp_path / f"n{n}", "--method", "improved",
+                       "--drones", n, "--field", "random", "--episodes", 2,
+                       "--set", "world.size_x=32", "--set", "world.size_y=32",
+                       "--set", "world.max_steps=20", "--set", "evaluation.every=0",
+                       "--set", "evaluation.starts=1", "--set", "evaluation.max_steps=5")
+        info = logs.read_log(out / "log.lcm").info
+        assert info.drones == n and info.grid == (32, 32, 4)
+        r = ok(run_tool("covexport", out))
+        rows = r.stdout.strip().splitlines()
+        assert len(rows) == 1 + 2, r.stdout  # the header and the two episodes
+
+
+def test_random_fields_are_read(tmp_path):
+    """A run on random fields (a new field every episode, none of the phase's
+    own): the tools read its log, each episode's field named random-CRC;
+    covanim refuses it (its fields are not in the log), one line, exit 2."""
+    out = covtrain(EXPERIMENTS / "exp1-baseline.ini", tmp_path / "r", "--method", "improved",
+                   "--field", "random", "--episodes", 5, "--set", "evaluation.every=0")
+    run = logs.read_log(out / "log.lcm")
+    assert run.info.phases[0].random and not run.info.phases[0].foi.any()
+    names = {m.foi_name for m in run.episodes.values()}
+    assert len(run.episodes) == 5 and all(n.startswith("random-") for n in names)
+    rows = ok(run_tool("covexport", out)).stdout.strip().splitlines()
+    assert len(rows) == 6
+    one_line_exit_2(run_tool("covanim", out, "-o", tmp_path / "a.gif"), "random fields")
+    # a fixed field's run is not random
+    fixed = covtrain(EXPERIMENTS / "exp1-baseline.ini", tmp_path / "f", "--episodes", 2)
+    assert not logs.read_log(fixed / "log.lcm").info.phases[0].random

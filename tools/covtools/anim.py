@@ -272,6 +272,10 @@ def main(argv=None):
         raise BadInput("--max-frames must be >= 2 and --fps in (0, 60]")
     safeio.check_target(out, a.force)
     run = logs.read_log(a.log)
+    if any(ph.random for ph in run.info.phases):
+        raise BadInput(f"{run.path}: a run on random fields (field = random): each episode's "
+                       f"field is drawn from the seed and is not in the log (covsim fields "
+                       f"writes them), so it cannot be drawn")
     if a.episode:
         eps = []
         for s in a.episode:

@@ -19,6 +19,7 @@ evaluation) appear more than once, the message of the lowest sender wins, and
 among those the last one in the file.
 """
 
+import re
 import sys
 import zlib
 from dataclasses import dataclass, field
@@ -147,7 +148,15 @@ def check_episodes(p, info, episodes):
         if m.n_drones != (ph.drones or info.drones):
             raise BadInput(f"{where} has {m.n_drones} drones, the {CH_RUN} message "
                            f"{ph.drones or info.drones} in phase {m.phase}")
-        if (m.foi_name, m.foi_cells, m.fov_deg) != (ph.name, ph.foi_cells, ph.fov_deg):
+        if ph.random:
+            # each episode its own field: random- and its cells' CRC-32
+            if not (re.fullmatch(r"random-[0-9a-f]{8}", m.foi_name) and
+                    1 <= m.foi_cells <= nx * ny and m.fov_deg == ph.fov_deg):
+                raise BadInput(f"{where}: field {m.foi_name} ({m.foi_cells} cells) at "
+                               f"{m.fov_deg:g} degrees, but the {CH_RUN} message's phase "
+                               f"{m.phase} draws random fields (random-CRC, 1 .. {nx * ny} "
+                               f"cells) at {ph.fov_deg:g} degrees")
+        elif (m.foi_name, m.foi_cells, m.fov_deg) != (ph.name, ph.foi_cells, ph.fov_deg):
             raise BadInput(f"{where}: field {m.foi_name} ({m.foi_cells} cells) at "
                            f"{m.fov_deg:g} degrees, but the {CH_RUN} message's phase "
                            f"{m.phase} is {ph.name} ({ph.foi_cells} cells) at "

@@ -123,6 +123,8 @@ def extras(name, runs):
             continue
         msg = r.episodes[ok[-1]]
         ph1 = r.info.phases[1]
+        if ph1.random:
+            continue  # every episode its own field: no one field to test the state on
         drones = list(zip(msg.final_x, msg.final_y, msg.final_z))
         _, cov, ovl = runinfo.look(ph1.foi, drones, ph1.half)
         total += 1

@@ -28,8 +28,9 @@ CH_RUN = "COV_RUN"
 FORMAT = 1
 MAX_BYTES = 60000   # COV_RUN_MAX_BYTES of host/learn/include/cov/learn.h
 MAX_SIDE = 255      # the compiled maxima's ceiling (CMakeLists.txt)
-MAX_DRONES = 5
+MAX_DRONES = 24     # the compiled maxima's ceiling (CMakeLists.txt: 6^n joint actions in 64 bits)
 NO_RUN = f"no {CH_RUN} message (recorded by an older version?)"
+RANDOM = "random"   # COV_FIELD_RANDOM: a phase of random fields (field = random)
 
 
 @dataclass
@@ -43,6 +44,8 @@ class Phase:
     half: tuple         # footprint half-width in cells at each altitude z (half[0] = 0)
     drones: int = 0     # the phase's team (phase 1: [change] drones of config_ini, else
                         # the message's drones: a log written before the key reads the same)
+    random: bool = False  # field = random: a new field every episode (each episode's
+                          # summary names its own, random-CRC; foi is then empty)
 
     @property
     def foi_cells(self):
@@ -174,14 +177,18 @@ def _check(m, where):
         foi = np.array(rows, dtype=np.int64).reshape(nx, ny)
         if not np.isin(foi, (0, 1)).all():
             bad(f"field[{p}]", "a cell that is neither 0 nor 1")
-        if not foi.any():
+        # field = random: the phase has no field of its own (COV_FIELD_RANDOM)
+        is_random = name == RANDOM and m.foi_cells[p] == 0
+        if not foi.any() and not is_random:
             bad(f"field[{p}]", "no cell of interest")
+        if is_random and foi.any():
+            bad(f"field[{p}]", "cells of interest in a random field's phase")
         if m.foi_cells[p] != int(foi.sum()):
             bad(f"foi_cells[{p}]", f"{m.foi_cells[p]}, but the field has {int(foi.sum())} cells")
         half = tuple(int(h) for h in m.half[p])
         if len(half) != nz or half[0] != 0 or min(half) < 0:
             bad(f"half[{p}]", f"{half}: expected {nz} half-widths >= 0, 0 at the ground")
-        phases.append(Phase(name, path, float(fov), foi.astype(bool), half))
+        phases.append(Phase(name, path, float(fov), foi.astype(bool), half, random=is_random))
     cp = configparser.ConfigParser(interpolation=None, comment_prefixes=("#",),
                                    inline_comment_prefixes=None, strict=True)
     try:
