@@ -23,30 +23,15 @@
 # "1 2 3 4 5"), COV_JOBS (runs at a time, default 2).
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
-PUBLISH=0
-ARGS=()
-for a in "$@"; do
-  case "$a" in
-    --publish) PUBLISH=1 ;;
-    -h|--help) sed -n '2,/^set -euo/p' "${BASH_SOURCE[0]}" | grep '^#' | sed 's/^# \{0,1\}//'; exit 0 ;;
-    -*) echo "change: unknown option '$a' (usage: change.sh [--publish] [RUNS_DIR])" >&2; exit 2 ;;
-    *) ARGS+=("$a") ;;
-  esac
-done
-[ ${#ARGS[@]} -le 1 ] || { echo "change: one RUNS_DIR at most" >&2; exit 2; }
-abspath() { case "$1" in /*) printf '%s\n' "$1" ;; *) printf '%s/%s\n' "$PWD" "$1" ;; esac; }
-OUT="$(abspath "${ARGS[0]:-$ROOT/runs/change}")"
+. "$ROOT/experiments/runs-dir.sh"
+runs_args change "${BASH_SOURCE[0]}" "$ROOT/runs/change" "$@"
 BUILD="$(abspath "${COV_BUILD_DIR:-$ROOT/build}")"
 COVTRAIN="$BUILD/bin/covtrain"
 LOGCMP="$BUILD/tests/bin/covlogcmp"
 [ -x "$COVTRAIN" ] || { echo "change: $COVTRAIN is missing: run 'bash scripts/setup.sh' first" >&2; exit 1; }
 [ -x "$LOGCMP" ] || { echo "change: $LOGCMP is missing: build the tests (ninja -C build covlogcmp)" >&2; exit 1; }
-if [ -e "$OUT" ] && { [ ! -d "$OUT" ] || { [ ! -f "$OUT/.change-runs" ] && [ -n "$(ls -A "$OUT")" ]; }; }; then
-  echo "change: $OUT holds files this script did not make: choose a new or empty folder" >&2
-  exit 2
-fi
-mkdir -p "$OUT"
-touch "$OUT/.change-runs"
+runs_dir_check change
+runs_dir_make change
 SEEDS="${COV_SEEDS:-1 2 3 4 5}"
 JOBS="${COV_JOBS:-2}"
 case "$JOBS" in ''|*[!0-9]*|0) echo "change: COV_JOBS '$JOBS': expected a positive integer" >&2; exit 2 ;; esac

@@ -25,29 +25,14 @@
 # half of it), COV_JOBS (runs at a time, default 2).
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
-PUBLISH=0
-ARGS=()
-for a in "$@"; do
-  case "$a" in
-    --publish) PUBLISH=1 ;;
-    -h|--help) sed -n '2,/^set -euo/p' "${BASH_SOURCE[0]}" | grep '^#' | sed 's/^# \{0,1\}//'; exit 0 ;;
-    -*) echo "fields: unknown option '$a' (usage: fields.sh [--publish] [RUNS_DIR])" >&2; exit 2 ;;
-    *) ARGS+=("$a") ;;
-  esac
-done
-[ ${#ARGS[@]} -le 1 ] || { echo "fields: one RUNS_DIR at most" >&2; exit 2; }
-abspath() { case "$1" in /*) printf '%s\n' "$1" ;; *) printf '%s/%s\n' "$PWD" "$1" ;; esac; }
-OUT="$(abspath "${ARGS[0]:-$ROOT/runs/fields}")"
+. "$ROOT/experiments/runs-dir.sh"
+runs_args fields "${BASH_SOURCE[0]}" "$ROOT/runs/fields" "$@"
 BUILD="$(abspath "${COV_BUILD_DIR:-$ROOT/build}")"
 COVTRAIN="$BUILD/bin/covtrain"
 COVSIM="$BUILD/bin/covsim"
 [ -x "$COVTRAIN" ] && [ -x "$COVSIM" ] || { echo "fields: $COVTRAIN or $COVSIM is missing: run 'bash scripts/setup.sh' first" >&2; exit 1; }
-if [ -e "$OUT" ] && { [ ! -d "$OUT" ] || { [ ! -f "$OUT/.fields-runs" ] && [ -n "$(ls -A "$OUT")" ]; }; }; then
-  echo "fields: $OUT holds files this script did not make: choose a new or empty folder" >&2
-  exit 2
-fi
-mkdir -p "$OUT"
-touch "$OUT/.fields-runs"
+runs_dir_check fields
+runs_dir_make fields
 SEEDS="${COV_SEEDS:-1 2 3}"
 SEEDS_BIG="${COV_SEEDS_BIG:-${SEEDS%% *}}"
 seeds_of() { if [ "$1" = four16 ]; then echo "$SEEDS_BIG"; else echo "$SEEDS"; fi; }

@@ -27,28 +27,14 @@
 # (runs at a time, default 2).
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
-PUBLISH=0
-ARGS=()
-for a in "$@"; do
-  case "$a" in
-    --publish) PUBLISH=1 ;;
-    -h|--help) sed -n '2,/^set -euo/p' "${BASH_SOURCE[0]}" | grep '^#' | sed 's/^# \{0,1\}//'; exit 0 ;;
-    -*) echo "scale: unknown option '$a' (usage: scale.sh [--publish] [RUNS_DIR])" >&2; exit 2 ;;
-    *) ARGS+=("$a") ;;
-  esac
-done
-[ ${#ARGS[@]} -le 1 ] || { echo "scale: one RUNS_DIR at most" >&2; exit 2; }
-abspath() { case "$1" in /*) printf '%s\n' "$1" ;; *) printf '%s/%s\n' "$PWD" "$1" ;; esac; }
-OUT="$(abspath "${ARGS[0]:-$ROOT/runs/scale}")"
+. "$ROOT/experiments/runs-dir.sh"
+runs_args scale "${BASH_SOURCE[0]}" "$ROOT/runs/scale" "$@"
 BUILD="$(abspath "${COV_BUILD_DIR:-$ROOT/build}")"
 COVTRAIN="$BUILD/bin/covtrain"
 [ -x "$COVTRAIN" ] || { echo "scale: $COVTRAIN is missing: run 'bash scripts/setup.sh' first" >&2; exit 1; }
-if [ -e "$OUT" ] && { [ ! -d "$OUT" ] || { [ ! -f "$OUT/.scale-runs" ] && [ -n "$(ls -A "$OUT")" ]; }; }; then
-  echo "scale: $OUT holds files this script did not make: choose a new or empty folder" >&2
-  exit 2
-fi
+runs_dir_check scale
+runs_dir_make scale
 mkdir -p "$OUT/fields"
-touch "$OUT/.scale-runs"
 SEEDS="${COV_SEEDS:-1 2 3}"
 SETS="${COV_SETS:-two three eight sixteen}"
 NF="${COV_FIELDS:-3}"
