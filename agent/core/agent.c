@@ -440,6 +440,15 @@ int cov_agent_theta_len(const cov_agent *a)
     return a->ws->theta_len;
 }
 
+long cov_agent_theta_len_for(const cov_agent_params *p)
+{
+    if (!p || !params_ok(p))
+        return -1;
+    struct cov_agent_ws w;
+    layout(&w, p, cov_joint_count(p->n));
+    return (long)w.theta_len;
+}
+
 double cov_epsilon_at(const cov_agent_params *p, uint64_t steps)
 {
     return p->eps_min + (p->eps_max - p->eps_min) * cov_exp(-(double)steps / p->eps_decay);

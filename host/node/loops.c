@@ -94,9 +94,11 @@ int cov_agentnode_run(const cov_config *c, const cov_node_opts *opts)
         if (rc == 130 && cov_dronenode_save_boundary(D)) {
             fprintf(stderr, "%s: error: %s\n", name, D->err.msg);
             rc = 1;
-        } else if (rc == 130 && D->bound && !o->quiet) {
+        } else if (rc == 130 && D->bound && !o->quiet && D->saved_ep > 0) {
             fprintf(stderr, "%s: stopped; the checkpoint %s holds episodes 0 .. %d\n", name,
                     o->ckpt, D->saved_ep - 1);
+        } else if (rc == 130 && D->bound && !o->quiet) {
+            fprintf(stderr, "%s: stopped before an episode ended: no checkpoint written\n", name);
         }
     }
     if (D)

@@ -267,6 +267,47 @@ static const char *check_boot(const cov_pilboot *B)
     return NULL;
 }
 
+/* why[] += text, then a decimal number when v >= 0 (no stdio here) */
+static char why_buf[160];
+static int why_put(int at, const char *text, long v)
+{
+    while (*text && at < (int)sizeof why_buf - 1)
+        why_buf[at++] = *text++;
+    if (v >= 0) {
+        char d[24];
+        int k = 0;
+        do {
+            d[k++] = (char)('0' + v % 10);
+            v /= 10;
+        } while (v > 0 && k < (int)sizeof d);
+        while (k > 0 && at < (int)sizeof why_buf - 1)
+            why_buf[at++] = d[--k];
+    }
+    why_buf[at] = '\0';
+    return at;
+}
+
+/* Why the agent core refused p: its theta or its workspace beyond this
+ * build's maxima (the sizes named), or a parameter out of range. */
+static const char *why_refused(const cov_agent_params *p, cov_agent_status st)
+{
+    const long tl = cov_agent_theta_len_for(p);
+    if (tl < 0)
+        return "the agent parameters are out of range for this agent core";
+    if (tl > COV_THETA_MAX) {
+        int at = why_put(0, "theta of this method, team and grid needs ", tl);
+        at = why_put(at, " entries a drone; this firmware's COV_THETA_MAX is ", COV_THETA_MAX);
+        (void)why_put(at, " (a build with larger maxima: docs/porting.md)", -1);
+        return why_buf;
+    }
+    if (st == COV_AGENT_E_MEMORY) {
+        int at = why_put(0, "the agent's workspace needs ", (long)cov_agent_mem_size(p));
+        (void)why_put(at, " bytes; this firmware's COV_AGENT_MEM_MAX is ", (long)COV_AGENT_MEM_MAX);
+        return why_buf;
+    }
+    return "the agent parameters are rejected by this agent core";
+}
+
 static int boot(void)
 {
     for (;;) {
@@ -279,8 +320,11 @@ static int boot(void)
             why = "not a boot record of this version";
         else
             why = check_boot(&B);
-        if (!why && cov_agent_init_static(&agent_store, &B.p) != COV_AGENT_OK)
-            why = "the agent parameters are rejected (or theta does not fit the compiled maxima)";
+        if (!why) {
+            const cov_agent_status st = cov_agent_init_static(&agent_store, &B.p);
+            if (st != COV_AGENT_OK)
+                why = why_refused(&B.p, st);
+        }
         uint8_t *msg = ready_msg;
         msg[0] = why ? COV_PIL_REFUSED : COV_PIL_READY;
         const char *text = why ? why : "covpil-m4: the agent core and the drone protocol on a "

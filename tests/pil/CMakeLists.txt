@@ -16,7 +16,7 @@ target_link_libraries(pilcheck PRIVATE cov_node)
 # scripts/test.sh leaves out (the release test preset) and CI runs.
 find_program(COV_PIL_QEMU qemu-system-arm)
 if(TARGET covpil_firmware AND COV_PIL_QEMU)
-  foreach(case global shaped corrupt killed rejoin fwrejoin resume forged)
+  foreach(case global shaped corrupt killed rejoin fwrejoin resume forged refused)
     add_test(NAME target_pil_${case}
       COMMAND sh ${PROJECT_SOURCE_DIR}/scripts/netns.sh
               sh ${CMAKE_CURRENT_SOURCE_DIR}/pil_tests.sh ${case}

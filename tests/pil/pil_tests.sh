@@ -63,6 +63,24 @@ link_clean() {
   grep -Eq "^serial_deltas_rebuilt: [1-9][0-9]* by the target, [1-9][0-9]* by the bridge; dropped without their base or broken: 0 by the target, 0 by the bridge$" "$1" \
     || { grep serial "$1"; fail "the delta frames were not used on both sides, or some were dropped"; }
 }
+if [ "$CASE" = refused ]; then
+  # a run beyond the firmware's maxima (method = improved on experiment 1:
+  # its pairs' joint cells): the firmware says what does not fit and by how
+  # much, covrun stops every process with status 2 and writes no checkpoint
+  # shellcheck disable=SC2086  # SHORT holds several arguments
+  "$BIN/covrun" "$CFG" --method improved $SHORT --pil 1 --out "$W/pil" >"$W/out.txt" 2>&1
+  rc=$?
+  [ $rc -eq 2 ] || { cat "$W/out.txt"; fail "covrun --pil 1 beyond the firmware's maxima: status $rc, expected 2"; }
+  line=$(grep "the firmware refused drone 1 of $CFG: theta of this method, team and grid needs" "$W/out.txt") \
+    || { cat "$W/out.txt"; fail "the refusal does not say what does not fit"; }
+  need=$(printf '%s\n' "$line" | sed -n 's/.* needs \([0-9][0-9]*\) entries a drone; this firmware.s COV_THETA_MAX is \([0-9][0-9]*\) .*/\1/p')
+  max=$(printf '%s\n' "$line" | sed -n 's/.* needs \([0-9][0-9]*\) entries a drone; this firmware.s COV_THETA_MAX is \([0-9][0-9]*\) .*/\2/p')
+  [ -n "$need" ] && [ -n "$max" ] && [ "$need" -gt "$max" ] || fail "the sizes named are not a theta over the maximum: $line"
+  [ ! -e "$W/pil/theta.ckpt" ] || fail "a checkpoint was written for a run that never started"
+  grep -q "no checkpoint written" "$W/out.txt" || { cat "$W/out.txt"; fail "drone 0 does not say that no checkpoint was written"; }
+  echo "ok (pil $CASE)"
+  exit 0
+fi
 if [ "$CASE" = rejoin ] || [ "$CASE" = fwrejoin ]; then
   # shellcheck disable=SC2086  # SHORT holds several arguments
   "$BIN/covtrain" "$CFG" $SHORT --out "$W/ref" --quiet >/dev/null || fail "covtrain"

@@ -341,6 +341,11 @@ static inline const cov_real *cov_agent_theta(const cov_agent *a, int j)
  * method; n cells + pairs offsets for the improved one. */
 int cov_agent_theta_len(const cov_agent *a);
 
+/* The theta entries per drone that p needs, whether or not they fit this
+ * build's COV_THETA_MAX (cov_agent_init refuses p when they do not, and
+ * a flight computer says so); -1 if p is not valid. */
+long cov_agent_theta_len_for(const cov_agent_params *p);
+
 /* Eq. 5 at the agent's current step count. */
 double cov_agent_epsilon(const cov_agent *a);
 /* Eq. 5 after `steps` env steps, for parties that hold no agent. */
