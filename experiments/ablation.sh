@@ -169,11 +169,13 @@ for set_ in sets:
                     f"{fmt(med(ratio))} ({fmt(max(ratio))}) | {fmt(med(first))} ({fmt(max(first))}) | "
                     f"{fmt(med(conv))} ({fmt(max(conv))}) | {med(wall):.1f} ({max(wall):.1f}) |")
 pub = " --publish" if md.parent.name == "docs" else ""
+trained = (f"{took} s of wall time for the runs trained this time" if int(took) > 0
+           else "this call trained none: every run was complete")
 head = f"""# Long horizons and the first success: ablations
 
 Made by `bash experiments/ablation.sh{pub}` (sets {', '.join(sets)}; {nf} fields per set,
 seeds {' '.join(seeds)}; the runs' training took {total:.0f} s in all, the sum of their
-wall_s; {took} s of wall time for those trained this time, 2 at a time on 2 cores). method = improved (coordination graph, global reward, shared tables) with
+wall_s, 2 at a time on 2 cores; {trained}). method = improved (coordination graph, global reward, shared tables) with
 experiments/scale.sh's settings (alpha 0.2, gamma 0.95, tiles 3, the gap term of the drones'
 map, step cost 0.01, epsilon per episode), on random solvable fields
 (`experiments/random_fields.py SEED N NX NY NZ FOV`, field k from seed k): *two*, 2 drones on

@@ -87,6 +87,8 @@ def test_a_small_table(tmp_path):
                  COV_VARIANTS="full no-gap")
     assert r.returncode == 0, r.stderr
     md2 = (tmp_path / "abl" / "results-ablation.md").read_text()
-    strip = lambda t: re.sub(r"\d+ s of wall time", "", t)
+    assert "this call trained none: every run was complete" in md2
+    strip = lambda t: re.sub(r"; (\d+ s of wall time for the runs trained this time|"
+                             r"this call trained none: every run was complete)\)", "", t)
     assert strip(md2) == strip(md)
     assert (docs.read_bytes() if docs.exists() else None) == before
