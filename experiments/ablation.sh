@@ -51,7 +51,7 @@ for v in "$NF" "$JOBS"; do
   case "$v" in ''|*[!0-9]*|0) echo "ablation: '$v': expected a positive integer" >&2; exit 2 ;; esac
 done
 for s in $SEEDS; do case "$s" in ''|*[!0-9]*) echo "ablation: seed '$s': expected an integer" >&2; exit 2 ;; esac; done
-[ -n "$SEEDS" ] || { echo "ablation: COV_SEEDS is empty" >&2; exit 2; }
+[ -n "${SEEDS// }" ] || { echo "ablation: COV_SEEDS is empty" >&2; exit 2; }
 
 spec() {
   case "$1" in
@@ -84,7 +84,9 @@ for set in $SETS; do
   read -r n nx ny nz fov eps maxs evmax every <<<"$(spec "$set")"
   for f in $(seq 1 "$NF"); do
     field="$OUT/fields/$set-$f.csv"
-    [ -f "$field" ] || python3 "$ROOT/experiments/random_fields.py" "$f" "$n" "$nx" "$ny" "$nz" "$fov" >"$field"
+    # (written aside first: a field that failed half-way is never taken for one)
+    [ -f "$field" ] || { python3 "$ROOT/experiments/random_fields.py" "$f" "$n" "$nx" "$ny" "$nz" "$fov" >"$field.tmp" &&
+                         mv "$field.tmp" "$field"; }
     ini="$OUT/$set-$f.ini"
     printf '%s\n' "# experiments/ablation.sh: set $set, field $f (random_fields.py $f $n $nx $ny $nz $fov)" \
       "[experiment]" "name = ablation-$set-$f" "episodes = $eps" "seed = 1" \
@@ -112,19 +114,20 @@ for set in $SETS; do
 done
 T0=$(date +%s)
 if [ -s "$JOBFILE" ]; then
-  xargs -P "$JOBS" -I{} bash -c '{}' <"$JOBFILE"
+  run_jobs "$JOBFILE" "$JOBS"
 fi
 T1=$(date +%s)
+NJOBS=$(wc -l <"$JOBFILE")
 
 if [ $PUBLISH = 1 ]; then MD="$ROOT/docs/results-ablation.md"; else MD="$OUT/results-ablation.md"; fi
-PYTHONPATH="$ROOT/tools${PYTHONPATH:+:$PYTHONPATH}" "$PY" - "$OUT" "$MD" "$SETS" "$SEEDS" "$VARIANTS" "$NF" "$((T1 - T0))" <<'PY'
+PYTHONPATH="$ROOT/tools${PYTHONPATH:+:$PYTHONPATH}" "$PY" - "$OUT" "$MD" "$SETS" "$SEEDS" "$VARIANTS" "$NF" "$((T1 - T0))" "$NJOBS" "$JOBS" "$PUBLISH" <<'PY'
 import re, statistics, sys
 from pathlib import Path
 import numpy as np
 from covtools.logs import read_log
 out, md = Path(sys.argv[1]), Path(sys.argv[2])
 sets, seeds, variants = sys.argv[3].split(), sys.argv[4].split(), sys.argv[5].split()
-nf, took = int(sys.argv[6]), sys.argv[7]
+nf, took, njobs, jobs, publish = int(sys.argv[6]), sys.argv[7], int(sys.argv[8]), sys.argv[9], sys.argv[10] == "1"
 WHAT = {
     "full": "nothing switched off",
     "no-tiles": "`improved.tiles = 0`",
@@ -168,14 +171,14 @@ for set_ in sets:
         rows.append(f"| {set_} | {v} | {len(succ)} | {med(succ):.3f} ({min(succ):.3f}) | "
                     f"{fmt(med(ratio))} ({fmt(max(ratio))}) | {fmt(med(first))} ({fmt(max(first))}) | "
                     f"{fmt(med(conv))} ({fmt(max(conv))}) | {med(wall):.1f} ({max(wall):.1f}) |")
-pub = " --publish" if md.parent.name == "docs" else ""
-trained = (f"{took} s of wall time for the runs trained this time" if int(took) > 0
+pub = " --publish" if publish else ""
+trained = (f"{took} s of wall time for the {njobs} runs trained this time, {jobs} at a time" if njobs > 0
            else "this call trained none: every run was complete")
 head = f"""# Long horizons and the first success: ablations
 
 Made by `bash experiments/ablation.sh{pub}` (sets {', '.join(sets)}; {nf} fields per set,
 seeds {' '.join(seeds)}; the runs' training took {total:.0f} s in all, the sum of their
-wall_s, 2 at a time on 2 cores; {trained}). method = improved (coordination graph, global reward, shared tables) with
+wall_s; {trained}). method = improved (coordination graph, global reward, shared tables) with
 experiments/scale.sh's settings (alpha 0.2, gamma 0.95, tiles 3, the gap term of the drones'
 map, step cost 0.01, epsilon per episode), on random solvable fields
 (`experiments/random_fields.py SEED N NX NY NZ FOV`, field k from seed k): *two*, 2 drones on

@@ -69,7 +69,7 @@ for s in $SEEDS; do
 done
 T0=$(date +%s)
 if [ -s "$JOBFILE" ]; then
-  xargs -P "$JOBS" -I{} bash -c '{}' <"$JOBFILE"
+  run_jobs "$JOBFILE" "$JOBS"
 fi
 T1=$(date +%s)
 

@@ -81,7 +81,7 @@ JOB
     echo "$job" >>"$JOBFILE"
   done
 done
-[ -s "$JOBFILE" ] && xargs -P "$JOBS" -n 1 bash <"$JOBFILE"
+[ -s "$JOBFILE" ] && xargs -d '\n' -P "$JOBS" -n 1 bash <"$JOBFILE"
 
 # 2. the fields never seen: covsim fields with the held-out seed, every one
 # that a training episode of any seed drew left out
@@ -114,10 +114,9 @@ for set in $SETS; do
   # 3. every seed's theta on every field never seen
   for s in $(seeds_of "$set"); do
     run="$OUT/$set/seed-$s"
-    targets=""
-    for f in "$OUT/$set/heldout"/held-*.csv; do targets="$targets $f"; done
-    for p in $papers; do targets="$targets $ROOT/experiments/fields/$p.csv"; done
-    for f in $targets; do
+    targets=("$OUT/$set/heldout"/held-*.csv)
+    for p in $papers; do targets+=("$ROOT/experiments/fields/$p.csv"); done
+    for f in "${targets[@]}"; do
       name=$(basename "$f" .csv)
       res="$run/eval-$name.txt"
       [ -f "$res" ] && continue
@@ -125,7 +124,7 @@ for set in $SETS; do
     done
   done
 done
-[ -s "$JOBFILE" ] && xargs -P "$JOBS" -I{} bash -c '{}' <"$JOBFILE"
+run_jobs "$JOBFILE" "$JOBS"
 
 if [ $PUBLISH = 1 ]; then MD="$ROOT/docs/results-fields.md"; else MD="$OUT/results-fields.md"; fi
 SPECS=""

@@ -45,3 +45,11 @@ runs_dir_make() {
   mkdir -p "$OUT"
   touch "$OUT/.$1-runs"
 }
+
+# run_jobs FILE JOBS: every line of FILE, a shell command, run by bash, JOBS
+# at a time. Lines are taken whole (xargs -d: no quote or blank processing
+# of its own), so the quoted paths in them may hold blanks.
+run_jobs() {
+  [ -s "$1" ] || return 0
+  xargs -d '\n' -P "$2" -I{} bash -c '{}' <"$1"
+}

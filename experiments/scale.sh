@@ -62,7 +62,9 @@ for set in $SETS; do
   read -r n nx ny nz fov eps maxs evmax every gamma alpha tiles nfields <<<"$(spec "$set")"
   for f in $(seq 1 "$nfields"); do
     field="$OUT/fields/$set-$f.csv"
-    [ -f "$field" ] || python3 "$ROOT/experiments/random_fields.py" "$f" "$n" "$nx" "$ny" "$nz" "$fov" >"$field"
+    # (written aside first: a field that failed half-way is never taken for one)
+    [ -f "$field" ] || { python3 "$ROOT/experiments/random_fields.py" "$f" "$n" "$nx" "$ny" "$nz" "$fov" >"$field.tmp" &&
+                         mv "$field.tmp" "$field"; }
     ini="$OUT/$set-$f.ini"
     printf '%s\n' "# experiments/scale.sh: set $set, field $f (random_fields.py $f $n $nx $ny $nz $fov)" \
       "[experiment]" "name = scale-$set-$f" "episodes = $eps" "seed = 1" \
@@ -86,7 +88,7 @@ for set in $SETS; do
 done
 T0=$(date +%s)
 if [ -s "$JOBFILE" ]; then
-  xargs -P "$JOBS" -I{} bash -c '{}' <"$JOBFILE"
+  run_jobs "$JOBFILE" "$JOBS"
 fi
 T1=$(date +%s)
 

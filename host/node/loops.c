@@ -98,7 +98,7 @@ int cov_agentnode_run(const cov_config *c, const cov_node_opts *opts)
             fprintf(stderr, "%s: stopped; the checkpoint %s holds episodes 0 .. %d\n", name,
                     o->ckpt, D->saved_ep - 1);
         } else if (rc == 130 && D->bound && !o->quiet) {
-            fprintf(stderr, "%s: stopped before an episode ended: no checkpoint written\n", name);
+            fprintf(stderr, "%s: stopped before an episode ended: this process wrote no checkpoint\n", name);
         }
     }
     if (D)

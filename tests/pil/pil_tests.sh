@@ -28,7 +28,10 @@
 #       stopped with Ctrl-C after a checkpoint, then covrun --resume DIR
 #       --pil 1: drone 0 resumes from the checkpoint, the firmware boots
 #       empty and rejoins from it; theta and the joined log are covtrain's;
-#       4 episodes, a checkpoint after each) |
+#       4 episodes, a checkpoint after each) | refused (a theta beyond the
+#       firmware's maxima: it says what does not fit and both sizes, covrun
+#       exits 2, no checkpoint) | forged (forged and replayed messages on
+#       the run's buses: rejected by the bridge) |
 #       long-global, long-shaped (the whole of experiment 1, 500 episodes
 #       uncapped, as the paper has it: the figures of docs/porting.md) |
 #       long-corrupt (50 episodes uncapped, 2% corrupted) | long-resume (12
@@ -77,7 +80,7 @@ if [ "$CASE" = refused ]; then
   max=$(printf '%s\n' "$line" | sed -n 's/.* needs \([0-9][0-9]*\) entries a drone; this firmware.s COV_THETA_MAX is \([0-9][0-9]*\) .*/\2/p')
   [ -n "$need" ] && [ -n "$max" ] && [ "$need" -gt "$max" ] || fail "the sizes named are not a theta over the maximum: $line"
   [ ! -e "$W/pil/theta.ckpt" ] || fail "a checkpoint was written for a run that never started"
-  grep -q "no checkpoint written" "$W/out.txt" || { cat "$W/out.txt"; fail "drone 0 does not say that no checkpoint was written"; }
+  grep -q "this process wrote no checkpoint" "$W/out.txt" || { cat "$W/out.txt"; fail "drone 0 does not say that no checkpoint was written"; }
   echo "ok (pil $CASE)"
   exit 0
 fi

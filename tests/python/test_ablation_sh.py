@@ -52,7 +52,8 @@ def test_bad_sets_and_variants(tmp_path):
     for env, said in (({"COV_VARIANTS": "full bogus"}, "unknown variant 'bogus'"),
                       ({"COV_SETS": "nine"}, "unknown set 'nine'"),
                       ({"COV_FIELDS": "0"}, "expected a positive integer"),
-                      ({"COV_SEEDS": "1 x"}, "seed 'x'")):
+                      ({"COV_SEEDS": "1 x"}, "seed 'x'"),
+                      ({"COV_SEEDS": " "}, "COV_SEEDS is empty")):
         r = ablation("new", cwd=tmp_path, **env)
         assert r.returncode == 2 and said in r.stderr, (env, r.stderr)
         assert not (tmp_path / "new").exists()
@@ -61,21 +62,24 @@ def test_bad_sets_and_variants(tmp_path):
 def test_a_small_table(tmp_path):
     docs = REPO / "docs" / "results-ablation.md"
     before = docs.read_bytes() if docs.exists() else None
-    r = ablation("abl", cwd=tmp_path, COV_SETS="three", COV_FIELDS="1", COV_SEEDS="1 2",
+    # a folder whose path holds a blank: the jobs take it whole, nothing is
+    # made outside it
+    r = ablation("my abl", cwd=tmp_path, COV_SETS="three", COV_FIELDS="1", COV_SEEDS="1",
                  COV_VARIANTS="full no-gap", COV_JOBS="2")
     assert r.returncode == 0, r.stderr
-    md = (tmp_path / "abl" / "results-ablation.md").read_text()
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["my abl"]
+    md = (tmp_path / "my abl" / "results-ablation.md").read_text()
     rows = [l for l in md.splitlines() if l.startswith("| three |")]
     assert [l.split("|")[2].strip() for l in rows] == ["full", "no-gap"]
     for l in rows:
         cells = [c.strip() for c in l.split("|")[1:-1]]
-        assert cells[2] == "2"  # runs: 1 field x 2 seeds
+        assert cells[2] == "1"  # runs: 1 field x 1 seed
         assert re.fullmatch(r"[01]\.\d{3} \([01]\.\d{3}\)", cells[3]), cells
     # the no-gap runs are trained without the map (improved.view = 0): their
     # checkpoint is refused by the set's own configuration, and taken with
     # the variant's override
-    ini = tmp_path / "abl" / "three-1.ini"
-    ck = tmp_path / "abl" / "no-gap" / "three-1" / "seed-1" / "theta.ckpt"
+    ini = tmp_path / "my abl" / "three-1.ini"
+    ck = tmp_path / "my abl" / "no-gap" / "three-1" / "seed-1" / "theta.ckpt"
     ev = lambda *a: subprocess.run([str(BUILD / "bin" / "covtrain"), str(ini), *a, "--eval", "5",
                                     "--ckpt", str(ck)], capture_output=True, text=True, timeout=60)
     r = ev()
@@ -83,12 +87,13 @@ def test_a_small_table(tmp_path):
     r = ev("--set", "improved.view=0")
     assert r.returncode == 0, r.stderr
     # a second call trains nothing again and writes the same table
-    r = ablation("abl", cwd=tmp_path, COV_SETS="three", COV_FIELDS="1", COV_SEEDS="1 2",
+    r = ablation("my abl", cwd=tmp_path, COV_SETS="three", COV_FIELDS="1", COV_SEEDS="1",
                  COV_VARIANTS="full no-gap")
     assert r.returncode == 0, r.stderr
-    md2 = (tmp_path / "abl" / "results-ablation.md").read_text()
+    md2 = (tmp_path / "my abl" / "results-ablation.md").read_text()
     assert "this call trained none: every run was complete" in md2
-    strip = lambda t: re.sub(r"; (\d+ s of wall time for the runs trained this time|"
+    assert "2 runs trained this time, 2 at a time" in md
+    strip = lambda t: re.sub(r"; (\d+ s of wall time for the \d+ runs trained this time, \d+ at a time|"
                              r"this call trained none: every run was complete)\)", "", t)
     assert strip(md2) == strip(md)
     assert (docs.read_bytes() if docs.exists() else None) == before
