@@ -7,6 +7,7 @@
 #include <stdint.h>
 
 #include "cov/metrics.h" /* cov_median */
+#include "cov/trainer.h"
 
 int cov_bench_sim(int argc, char **argv);
 int cov_bench_ce(int argc, char **argv);
@@ -22,5 +23,14 @@ double cov_bench_load_avg(void);
 
 /* Monotonic clock in nanoseconds. */
 int64_t cov_bench_now_ns(void);
+
+/* rm -rf dir (a folder a benchmark made); the status of system(). */
+int cov_bench_rm_rf(const char *dir);
+
+/* covtrain's run of c, quiet, into a temporary folder of its own that is
+ * removed afterwards (oracle_cache: the oracle's table cache folder, or
+ * NULL); 0, or -1 with the reason in e (the run's, or the folder's). */
+int cov_bench_train(const cov_config *c, const char *oracle_cache, cov_train_result *res,
+                    cov_error *e);
 
 #endif

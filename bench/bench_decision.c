@@ -48,9 +48,7 @@ static double one(const char *reward, double *lp_share)
     for (int j = 0; j < COV_MAX_DRONES; j++)
         th[j] = a->theta[j];
     int rc = cov_ckpt_read(ck, &st, th, &e);
-    char cmd[1300];
-    snprintf(cmd, sizeof cmd, "rm -rf '%s'", dir);
-    if (system(cmd) != 0 || rc) {
+    if (cov_bench_rm_rf(dir) != 0 || rc) {
         cov_agent_free(a);
         cov_agent_free(a);
     free(a);

@@ -127,22 +127,9 @@ int cov_bench_fields(int argc, char **argv)
     for (int k = 1; k <= c.episodes; k++)
         evals += cov_eval_due(&c, k);
     const long fields = c.episodes + c.eval_starts;
-    char dir[] = "/tmp/covbench-fields-XXXXXX";
-    if (!mkdtemp(dir))
-        return 1;
-    char out[64];
-    snprintf(out, sizeof out, "%s/run", dir);
-    cov_train_opts to;
-    memset(&to, 0, sizeof to);
-    to.out_dir = out;
-    to.quiet = 1;
     cov_train_result res;
-    int rc = cov_train(&c, &to, &res, &e);
-    char cmd[128];
-    snprintf(cmd, sizeof cmd, "rm -rf '%s'", dir);
-    if (system(cmd) != 0 || rc) {
-        if (rc)
-            fprintf(stderr, "covbench fields: %s\n", e.msg);
+    if (cov_bench_train(&c, NULL, &res, &e)) {
+        fprintf(stderr, "covbench fields: %s\n", e.msg);
         return 1;
     }
     /* the run's own fields again, as its episodes drew them (the cache of

@@ -302,8 +302,7 @@ int cov_bench_lcm(int argc, char **argv)
     snprintf(cmd, sizeof cmd, "cmp -s '%s/mp/theta.ckpt' '%s/tr/theta.ckpt' && "
              "cmp -s '%s/mpl/theta.ckpt' '%s/tr/theta.ckpt'", out, out, out, out);
     int same = system(cmd) == 0;
-    snprintf(cmd, sizeof cmd, "rm -rf '%s'", out);
-    if (system(cmd) != 0)
+    if (cov_bench_rm_rf(out) != 0)
         fprintf(stderr, "covbench lcm: could not remove %s\n", out);
     double w = cov_median(wall, (size_t)repeats);
     double lw = cov_median(lwall, (size_t)repeats);

@@ -61,13 +61,6 @@ static long eval_starts(const cov_config *c)
     return n * c->eval_starts;
 }
 
-static int rm_rf(const char *dir)
-{
-    char cmd[600];
-    snprintf(cmd, sizeof cmd, "rm -rf '%s'", dir);
-    return system(cmd);
-}
-
 /* Median wall time of o->runs covtrain runs, with the oracle's table cache
  * in cache (a folder) or none ("": the table is built in each); -1 on a
  * failure. */
@@ -78,28 +71,14 @@ static double run_seconds(const cov_config *c, const bench_opts *o, const char *
         return -1;
     int ok = 1;
     for (int r = 0; r < o->runs && ok; r++) {
-        char dir[] = "/tmp/covbench-oracle-XXXXXX";
-        if (!mkdtemp(dir)) {
-            ok = 0;
-            break;
-        }
-        char out[64];
-        snprintf(out, sizeof out, "%s/run", dir);
-        cov_train_opts to;
-        memset(&to, 0, sizeof to);
-        to.out_dir = out;
-        to.quiet = 1;
-        to.oracle_cache = cache;
         cov_train_result res;
         cov_error e;
-        if (cov_train(c, &to, &res, &e)) {
+        if (cov_bench_train(c, cache, &res, &e)) {
             fprintf(stderr, "covbench oracle: %s\n", e.msg);
             ok = 0;
         } else {
             t[r] = res.wall_s;
         }
-        if (rm_rf(dir) != 0)
-            ok = 0;
     }
     double m = ok ? cov_median(t, (size_t)o->runs) : -1;
     free(t);
@@ -285,7 +264,7 @@ static int bench_world(const oracle_world *ow, const bench_opts *o)
             }
             const double cached_ms = cov_median(rd, (size_t)inits);
             const double rc = run_seconds(&c, o, dir);
-            if (rc < 0 || rm_rf(dir) != 0)
+            if (rc < 0 || cov_bench_rm_rf(dir) != 0)
                 return 0;
             printf("oracle_%s_cached_init_ms: %.3f\n", n, cached_ms);
             printf("oracle_%s_cached_run_s: %.3f\n", n, rc);
