@@ -76,31 +76,14 @@ sets_of() {
 for set in $SETS; do spec "$set" >/dev/null; done
 for v in $VARIANTS; do sets_of "$v" >/dev/null; done
 runs_dir_make ablation
-mkdir -p "$OUT/fields"
 
 JOBFILE="$OUT/jobs.txt"
 : >"$JOBFILE"
 for set in $SETS; do
   read -r n nx ny nz fov eps maxs evmax every <<<"$(spec "$set")"
   for f in $(seq 1 "$NF"); do
-    field="$OUT/fields/$set-$f.csv"
-    # (written aside first: a field that failed half-way is never taken for one)
-    [ -f "$field" ] || { python3 "$ROOT/experiments/random_fields.py" "$f" "$n" "$nx" "$ny" "$nz" "$fov" >"$field.tmp" &&
-                         mv "$field.tmp" "$field"; }
-    ini="$OUT/$set-$f.ini"
-    printf '%s\n' "# experiments/ablation.sh: set $set, field $f (random_fields.py $f $n $nx $ny $nz $fov)" \
-      "[experiment]" "name = ablation-$set-$f" "episodes = $eps" "seed = 1" \
-      "[world]" "size_x = $nx" "size_y = $ny" "size_z = $nz" "drones = $n" "fov_deg = $fov" \
-      "field = fields/$set-$f.csv" "max_steps = $maxs" \
-      "[learning]" "method = improved" "gamma = 0.95" "reward = global" \
-      "[improved]" "alpha = 0.2" "tiles = 3" \
-      "[evaluation]" "every = $every" "starts = 50" "max_steps = $evmax" >"$ini.new"
-    if [ -f "$ini" ] && ! cmp -s "$ini" "$ini.new"; then
-      echo "ablation: $ini differs from what this script would write now: choose a new RUNS_DIR" >&2
-      rm -f "$ini.new"
-      exit 2
-    fi
-    mv "$ini.new" "$ini"
+    random_field_ini ablation "$set" "$f" "$n" "$nx" "$ny" "$nz" "$fov" "$eps" "$maxs" 0.95 0.2 3 "$every" "$evmax"
+    ini=$INI
     for v in $VARIANTS; do
       over=""
       for kv in $(sets_of "$v"); do over="$over --set $kv"; done
@@ -113,9 +96,7 @@ for set in $SETS; do
   done
 done
 T0=$(date +%s)
-if [ -s "$JOBFILE" ]; then
-  run_jobs "$JOBFILE" "$JOBS"
-fi
+run_jobs "$JOBFILE" "$JOBS"
 T1=$(date +%s)
 NJOBS=$(wc -l <"$JOBFILE")
 

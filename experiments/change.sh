@@ -68,9 +68,7 @@ for s in $SEEDS; do
   job scratch-loss "$OUT/scratch-loss.ini" "$s"
 done
 T0=$(date +%s)
-if [ -s "$JOBFILE" ]; then
-  run_jobs "$JOBFILE" "$JOBS"
-fi
+run_jobs "$JOBFILE" "$JOBS"
 T1=$(date +%s)
 
 # the same run across the change: seed 1 of each experiment resumed from

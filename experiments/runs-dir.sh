@@ -2,7 +2,8 @@
 # (ablation.sh, change.sh, fields.sh, scale.sh): their command line,
 # [--publish] [RUNS_DIR] or --help, and their runs folder, which must be new,
 # empty, or one the same script made (its marker file .NAME-runs): nothing
-# in a folder of anyone else's is read, moved or deleted.
+# in a folder of anyone else's is read, moved or deleted; the job runner;
+# the random field and experiment file of a set (ablation.sh, scale.sh).
 
 # abspath P: P made absolute against the caller's working directory.
 abspath() { case "$1" in /*) printf '%s\n' "$1" ;; *) printf '%s/%s\n' "$PWD" "$1" ;; esac; }
@@ -52,4 +53,35 @@ runs_dir_make() {
 run_jobs() {
   [ -s "$1" ] || return 0
   xargs -d '\n' -P "$2" -I{} bash -c '{}' <"$1"
+}
+
+# random_field_ini NAME SET K N NX NY NZ FOV EPISODES MAX_STEPS GAMMA ALPHA
+#                  TILES EVERY EVAL_MAX_STEPS:
+# field K of experiments/random_fields.py for N drones into
+# OUT/fields/SET-K.csv (written aside, then moved: a draw that failed
+# half-way is never taken for a field), and the experiment that trains on
+# it (method = improved, the global reward, 50 evaluation starts) into
+# OUT/SET-K.ini, whose path it sets in INI. An experiment file already there
+# that differs is refused (exit 2): its runs were of another one.
+random_field_ini() {
+  local name=$1 set=$2 k=$3 n=$4 nx=$5 ny=$6 nz=$7 fov=$8 eps=$9 maxs=${10} gamma=${11} \
+        alpha=${12} tiles=${13} every=${14} evmax=${15}
+  local field="$OUT/fields/$set-$k.csv"
+  mkdir -p "$OUT/fields"
+  [ -f "$field" ] || { python3 "$ROOT/experiments/random_fields.py" "$k" "$n" "$nx" "$ny" "$nz" "$fov" >"$field.tmp" &&
+                       mv "$field.tmp" "$field"; }
+  INI="$OUT/$set-$k.ini"
+  printf '%s\n' "# experiments/$name.sh: set $set, field $k (random_fields.py $k $n $nx $ny $nz $fov)" \
+    "[experiment]" "name = $name-$set-$k" "episodes = $eps" "seed = 1" \
+    "[world]" "size_x = $nx" "size_y = $ny" "size_z = $nz" "drones = $n" "fov_deg = $fov" \
+    "field = fields/$set-$k.csv" "max_steps = $maxs" \
+    "[learning]" "method = improved" "gamma = $gamma" "reward = global" \
+    "[improved]" "alpha = $alpha" "tiles = $tiles" \
+    "[evaluation]" "every = $every" "starts = 50" "max_steps = $evmax" >"$INI.new"
+  if [ -f "$INI" ] && ! cmp -s "$INI" "$INI.new"; then
+    echo "$name: $INI differs from what this script would write now (another grid, episodes or keys): choose a new RUNS_DIR" >&2
+    rm -f "$INI.new"
+    exit 2
+  fi
+  mv "$INI.new" "$INI"
 }

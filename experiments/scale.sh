@@ -34,7 +34,6 @@ COVTRAIN="$BUILD/bin/covtrain"
 [ -x "$COVTRAIN" ] || { echo "scale: $COVTRAIN is missing: run 'bash scripts/setup.sh' first" >&2; exit 1; }
 runs_dir_check scale
 runs_dir_make scale
-mkdir -p "$OUT/fields"
 SEEDS="${COV_SEEDS:-1 2 3}"
 SETS="${COV_SETS:-two three eight sixteen}"
 NF="${COV_FIELDS:-3}"
@@ -61,24 +60,8 @@ JOBFILE="$OUT/jobs.txt"
 for set in $SETS; do
   read -r n nx ny nz fov eps maxs evmax every gamma alpha tiles nfields <<<"$(spec "$set")"
   for f in $(seq 1 "$nfields"); do
-    field="$OUT/fields/$set-$f.csv"
-    # (written aside first: a field that failed half-way is never taken for one)
-    [ -f "$field" ] || { python3 "$ROOT/experiments/random_fields.py" "$f" "$n" "$nx" "$ny" "$nz" "$fov" >"$field.tmp" &&
-                         mv "$field.tmp" "$field"; }
-    ini="$OUT/$set-$f.ini"
-    printf '%s\n' "# experiments/scale.sh: set $set, field $f (random_fields.py $f $n $nx $ny $nz $fov)" \
-      "[experiment]" "name = scale-$set-$f" "episodes = $eps" "seed = 1" \
-      "[world]" "size_x = $nx" "size_y = $ny" "size_z = $nz" "drones = $n" "fov_deg = $fov" \
-      "field = fields/$set-$f.csv" "max_steps = $maxs" \
-      "[learning]" "method = improved" "gamma = $gamma" "reward = global" \
-      "[improved]" "alpha = $alpha" "tiles = $tiles" \
-      "[evaluation]" "every = $every" "starts = 50" "max_steps = $evmax" >"$ini.new"
-    if [ -f "$ini" ] && ! cmp -s "$ini" "$ini.new"; then
-      echo "scale: $ini differs from what this script would write now (another grid, episodes or keys): choose a new RUNS_DIR" >&2
-      rm -f "$ini.new"
-      exit 2
-    fi
-    mv "$ini.new" "$ini"
+    random_field_ini scale "$set" "$f" "$n" "$nx" "$ny" "$nz" "$fov" "$eps" "$maxs" "$gamma" "$alpha" "$tiles" "$every" "$evmax"
+    ini=$INI
     for s in $SEEDS; do
       run="$OUT/$set-$f/seed-$s"
       [ -f "$run/summary.txt" ] && [ -f "$run/fresh.txt" ] && continue
@@ -87,9 +70,7 @@ for set in $SETS; do
   done
 done
 T0=$(date +%s)
-if [ -s "$JOBFILE" ]; then
-  run_jobs "$JOBFILE" "$JOBS"
-fi
+run_jobs "$JOBFILE" "$JOBS"
 T1=$(date +%s)
 
 if [ $PUBLISH = 1 ]; then MD="$ROOT/docs/results-scale.md"; else MD="$OUT/results-scale.md"; fi
