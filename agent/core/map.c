@@ -208,28 +208,33 @@ int cov_agent_set_camera(cov_agent *a, const int half[])
     return changed;
 }
 
-int cov_agent_observe(cov_agent *a, const cov_state *s, const uint64_t seen_foi[])
+/* Ground cell b seen, a field cell or not as seen_foi says: into the map and
+ * every copy of theta; 1 if that changed it. */
+static int map_cell(cov_agent *a, int b, const uint64_t seen_foi[])
 {
     struct cov_agent_ws *w = a->ws;
+    const int k = b >> 6;
+    const uint64_t one = (uint64_t)1 << (b & 63);
+    const uint64_t f = seen_foi[k] & one;
+    if ((w->map_seen[k] & one) && (w->map_foi[k] & one) == f)
+        return 0;
+    w->map_seen[k] |= one;
+    w->map_foi[k] = (w->map_foi[k] & ~one) | f;
+    for (int j = 0; j < a->p.n; j++)
+        a->theta[j][w->mbase + b] = (cov_real)(f ? 2 : 1);
+    return 1;
+}
+
+int cov_agent_observe(cov_agent *a, const cov_state *s, const uint64_t seen_foi[])
+{
     int changed = 0;
     const int ny = a->p.ny;
     for (int d = 0; a->view && d < a->p.n; d++) {
         int r[4];
         map_rect(a, s->p[d], r);
-        for (int cx = r[0]; cx <= r[1]; cx++) {
-            for (int cy = r[2]; cy <= r[3]; cy++) {
-                const int b = cx * ny + cy, k = b >> 6;
-                const uint64_t bit = (uint64_t)1 << (b & 63);
-                const uint64_t f = seen_foi[k] & bit;
-                if (!(w->map_seen[k] & bit) || (w->map_foi[k] & bit) != f) {
-                    w->map_seen[k] |= bit;
-                    w->map_foi[k] = (w->map_foi[k] & ~bit) | f;
-                    for (int j = 0; j < a->p.n; j++)
-                        a->theta[j][w->mbase + b] = (cov_real)(f ? 2 : 1);
-                    changed = 1;
-                }
-            }
-        }
+        for (int cx = r[0]; cx <= r[1]; cx++)
+            for (int cy = r[2]; cy <= r[3]; cy++)
+                changed |= map_cell(a, cx * ny + cy, seen_foi);
     }
     if (changed)
         map_update(a);
@@ -374,20 +379,9 @@ int cov_agent_infer_camera(cov_agent *a, const int announced[], const cov_state 
     changed |= cov_agent_set_camera(a, est);
     /* the map: a cell is seen exactly when the images hold it */
     int mchanged = 0;
-    for (int b = 0; b < cells; b++) {
-        const int k = b >> 6;
-        const uint64_t one = (uint64_t)1 << (b & 63);
-        if (!(seen_all[k] & one))
-            continue;
-        const uint64_t f = seen_foi[k] & one;
-        if (!(w->map_seen[k] & one) || (w->map_foi[k] & one) != f) {
-            w->map_seen[k] |= one;
-            w->map_foi[k] = (w->map_foi[k] & ~one) | f;
-            for (int j = 0; j < a->p.n; j++)
-                a->theta[j][w->mbase + b] = (cov_real)(f ? 2 : 1);
-            mchanged = 1;
-        }
-    }
+    for (int b = 0; b < cells; b++)
+        if (bit(seen_all, b))
+            mchanged |= map_cell(a, b, seen_foi);
     if (mchanged)
         map_update(a);
     imp_local_keep(a, s); /* for the TD errors and the decision at s */
