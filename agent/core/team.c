@@ -3,20 +3,17 @@
 
 #include <stddef.h>
 
-void cov_team_see(cov_agent *a, const int half[], const cov_state *s, const uint64_t seen[],
-                  const uint64_t seen_all[])
+int cov_team_see(cov_agent *a, const int half[], const cov_state *s, const uint64_t seen[],
+                 const uint64_t seen_all[])
 {
     /* [improved] camera = inferred: the footprints measured from the images
      * (the announced camera only where nothing was inferred yet) */
-    if (a->p.camera_inferred && seen_all) {
-        (void)cov_agent_infer_camera(a, half, s, seen, seen_all);
-        return;
-    }
-    if (half)
-        (void)cov_agent_set_camera(a, half);
+    if (a->p.camera_inferred && seen_all)
+        return cov_agent_infer_camera(a, half, s, seen, seen_all);
+    const int camera = half ? cov_agent_set_camera(a, half) : 0;
     /* (without view: the state's geometry, kept for the errors and the
      * decision at s) */
-    (void)cov_agent_observe(a, s, seen);
+    return cov_agent_observe(a, s, seen) | camera;
 }
 
 static int finite(double v)
@@ -77,7 +74,7 @@ void cov_team_on_state(cov_agent *a, const cov_team_in *in, cov_team_out *out)
      * decision (held before s_t's images change it) */
     if (!in->first && !in->learned)
         cov_agent_hold(a, in->s_prev, in->joint_prev);
-    cov_team_see(a, in->half, in->s, in->seen, in->seen_all);
+    (void)cov_team_see(a, in->half, in->s, in->seen, in->seen_all);
     if (!in->first && !in->learned &&
         cov_team_learn(a, in->s_prev, in->joint_prev, in->r, in->s, in->terminal, out->delta,
                        &out->bad)) {

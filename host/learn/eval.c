@@ -14,20 +14,6 @@ static int same_state(int n, const cov_state *u, const cov_state *v)
     return 1;
 }
 
-/* The images at s into the agent's map; 1 if it changed. */
-static int look(cov_agent *a, const cov_world *w, const cov_state *s)
-{
-    cov_bits seen, all;
-    memset(&seen, 0, sizeof seen);
-    cov_seen_foi(w, s, &seen);
-    if (a->view && a->p.camera_inferred) {
-        /* the camera inferred from the images, as in training */
-        cov_seen(w, s, &all);
-        return cov_agent_infer_camera(a, NULL, s, seen.w, all.w);
-    }
-    return cov_agent_observe(a, s, seen.w);
-}
-
 int cov_greedy_episode(cov_agent *a, const cov_world *w, cov_state *s, cov_rng *rng,
                        int max_steps)
 {
@@ -42,7 +28,7 @@ int cov_greedy_episode(cov_agent *a, const cov_world *w, cov_state *s, cov_rng *
     if (forget) {
         cov_agent_map_get(a, kept_map);
         cov_agent_forget(a);
-        look(a, w, s);
+        cov_agent_look(a, w, s);
     }
     int steps = -1;
     /* A greedy episode caught in a cycle: theta does not change, so from a
@@ -66,7 +52,7 @@ int cov_greedy_episode(cov_agent *a, const cov_world *w, cov_state *s, cov_rng *
             break;
         }
         /* a map that changed: the decisions from a state kept before may differ */
-        const int mapped = forget && look(a, w, s);
+        const int mapped = forget && cov_agent_look(a, w, s);
         if (skipped)
             continue;
         forced &= d.ties <= 1 && !d.used_lp && !d.explored && !mapped;

@@ -22,7 +22,14 @@ void cov_agent_see(cov_agent *a, const cov_world *w, const cov_state *s)
 {
     cov_bits seen, all;
     images(a, w, s, &seen, &all);
-    cov_team_see(a, w->half, s, seen.w, a->p.camera_inferred ? all.w : NULL);
+    (void)cov_team_see(a, w->half, s, seen.w, a->p.camera_inferred ? all.w : NULL);
+}
+
+int cov_agent_look(cov_agent *a, const cov_world *w, const cov_state *s)
+{
+    cov_bits seen, all;
+    images(a, w, s, &seen, &all);
+    return cov_team_see(a, NULL, s, seen.w, a->p.camera_inferred ? all.w : NULL);
 }
 
 /* Every in-process drone's step at E->s (cov_team_on_state); they must

@@ -30,9 +30,10 @@
  * footprints, a bit per ground cell x ny + y; not read without view;
  * seen_all: every ground cell inside a footprint, read only with
  * camera_inferred, which then infers the camera from it and takes half
- * only for altitudes not yet estimated; NULL: the announced camera). */
-void cov_team_see(cov_agent *a, const int half[], const cov_state *s, const uint64_t seen[],
-                  const uint64_t seen_all[]);
+ * only for altitudes not yet estimated; NULL: the announced camera).
+ * 1 if the camera or the map changed. */
+int cov_team_see(cov_agent *a, const int half[], const cov_state *s, const uint64_t seen[],
+                 const uint64_t seen_all[]);
 
 /* 2. Learns the transition (s, joint, r[], s2; terminal: s2 is a success):
  * every drone's TD error into delta[] (may be NULL), each checked finite

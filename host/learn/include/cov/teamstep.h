@@ -25,6 +25,10 @@ typedef struct cov_team_step {
 /* improved, view: agent a's camera is world w's, and it sees state s (the
  * camera images of cov_seen_foi). */
 void cov_agent_see(cov_agent *a, const cov_world *w, const cov_state *s);
+/* The same with the camera in force left as it is (a greedy episode: the
+ * camera set once, or inferred from the images as in training); 1 if the
+ * camera or the map changed. */
+int cov_agent_look(cov_agent *a, const cov_world *w, const cov_state *s);
 
 int cov_team_step_run(cov_episodes *E, cov_agent *team, cov_team_step *out, cov_error *e);
 
