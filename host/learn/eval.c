@@ -132,6 +132,15 @@ static uint64_t pairs_key(const cov_world *w, const pairs *q, int count)
     return h;
 }
 
+/* w's field set to pair k's */
+static void pair_field(cov_world *w, const pairs *q, int k)
+{
+    uint8_t cell[COV_GROUND_CELLS_MAX];
+    for (int i = 0; i < w->nx * w->ny; i++)
+        cell[i] = (uint8_t)(q->field[k].w[i >> 6] >> (i & 63) & 1);
+    (void)cov_world_set_foi(w, cell);
+}
+
 /* q->best: from the last evaluation's when they are the same pairs */
 static int pairs_best(cov_world *w, int count, pairs *q, cov_error *e)
 {
@@ -141,10 +150,7 @@ static int pairs_best(cov_world *w, int count, pairs *q, cov_error *e)
         return 0;
     }
     for (int k = 0; k < count; k++) {
-        uint8_t cell[COV_GROUND_CELLS_MAX];
-        for (int i = 0; i < w->nx * w->ny; i++)
-            cell[i] = (uint8_t)(q->field[k].w[i >> 6] >> (i & 63) & 1);
-        (void)cov_world_set_foi(w, cell);
+        pair_field(w, q, k);
         cov_optimal o;
         if (cov_optimal_init_field(&o, w, e))
             return -1;
@@ -236,10 +242,7 @@ static int runs(const cov_config *c, cov_agent *a, cov_world *w, cov_optimal *op
         cov_state s, start;
         int best;
         if (q) {
-            uint8_t cell[COV_GROUND_CELLS_MAX];
-            for (int i = 0; i < w->nx * w->ny; i++)
-                cell[i] = (uint8_t)(q->field[k].w[i >> 6] >> (i & 63) & 1);
-            (void)cov_world_set_foi(w, cell);
+            pair_field(w, q, k);
             s = q->start[k];
             best = q->best[k];
         } else {
