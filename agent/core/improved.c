@@ -485,11 +485,16 @@ static inline int imp_tab_len(const cov_agent *a)
     return a->p.n * IMP_S + a->ws->npair * IMP_SS + 1;
 }
 
+/* The copies that learn: every drone's, or the one array of aliased copies */
+static inline int copies_of(const cov_agent *a)
+{
+    return a->ws->alias ? 1 : a->p.n;
+}
+
 /* The tables' scratch row, after the copies' and their sum (agent.c's plan) */
 static inline int64_t *tab_scratch(const cov_agent *a)
 {
-    const int copies = a->ws->alias ? 1 : a->p.n;
-    return a->ws->tab + (size_t)(copies + 1) * (size_t)a->ws->tabw;
+    return a->ws->tab + (size_t)(copies_of(a) + 1) * (size_t)a->ws->tabw;
 }
 
 /* ---- joint actions, slots and values ---- */
@@ -1169,11 +1174,6 @@ void imp_decide_greedy(cov_agent *a, const cov_state *s, cov_rng *rng, cov_decis
 
 /* ---- Q, its maximum, learning ---- */
 
-static inline int copies_of(const cov_agent *a)
-{
-    return a->ws->alias ? 1 : a->p.n;
-}
-
 /* The afterstate of (s, joint) at geometry L: its slots; 1 if it is a
  * success by the map (the success branch). */
 static int after(const cov_agent *a, const imp_local *L, cov_joint joint, int sl[])
@@ -1351,12 +1351,6 @@ static void imp_add(cov_agent *a, int j, const imp_act *ac, double norm, double 
             th[a->ws->wbase + k] += (cov_real)(step * ac->x[k]);
 }
 
-/* The copies that learn: every drone's, or the one array of aliased copies */
-static inline int copies(const cov_agent *a)
-{
-    return a->ws->alias ? 1 : a->p.n;
-}
-
 void imp_apply_td(cov_agent *a, int j0, int j1, const cov_state *s, cov_joint joint,
                   const double delta[])
 {
@@ -1395,7 +1389,7 @@ void imp_learn_trace(cov_agent *a, const cov_state *s, cov_joint joint, const do
     for (int k = 0, at = w->hpos; k < w->hlen; k++, g *= gl) {
         at = at == 0 ? w->tlen - 1 : at - 1;
         const double norm = imp_norm(a, &w->hist[at]);
-        for (int j = 0; j < copies(a); j++)
+        for (int j = 0; j < copies_of(a); j++)
             imp_add(a, j, &w->hist[at], norm, delta[j] * g);
     }
 }
@@ -1411,7 +1405,7 @@ void imp_team_td(const cov_agent *a, const cov_state *s, cov_joint joint, const 
     if (!terminal) {
         const imp_local *L2 = imp_local_of(a, s2);
         int64_t *t[COV_MAX_DRONES];
-        for (int j = 0; j < copies(a); j++) {
+        for (int j = 0; j < copies_of(a); j++) {
             t[j] = AG_TAB(a, j);
             imp_tables(a, a->theta[j], L2, t[j]);
             int k = 0;
@@ -1420,7 +1414,7 @@ void imp_team_td(const cov_agent *a, const cov_state *s, cov_joint joint, const 
                     break;
             qm[j] = k < j ? qm[k] : (double)(cov_real)qmax_at(a, L2, t[j]);
         }
-        for (int j = copies(a); j < n; j++)
+        for (int j = copies_of(a); j < n; j++)
             qm[j] = qm[0];
     }
     const int held = held_for(a, s, joint) != NULL;
