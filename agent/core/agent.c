@@ -81,6 +81,7 @@ void cov_agent_params_paper(cov_agent_params *p, int id, int n, int nx, int ny, 
     p->field_random = 0;
     p->unseen = 0;
     p->camera_inferred = 0;
+    p->recent = 0;
     p->shared_seed = shared_seed;
     cov_lp_default_options(&p->lp);
 }
@@ -112,7 +113,7 @@ static int params_ok(const cov_agent_params *p)
          (p->relative && !p->view) || (p->identical != 0 && p->identical != 1) ||
          (p->unseen != 0 && p->unseen != 1) || (p->unseen && !p->view) ||
          (p->camera_inferred != 0 && p->camera_inferred != 1) ||
-         (p->camera_inferred && !p->view) ||
+         (p->camera_inferred && !p->view) || p->recent < 0 || p->recent > COV_RECENT_MAX ||
          !(p->success_reward >= -1e6 && p->success_reward <= 1e6)))
         return 0;
     return 1;
@@ -125,10 +126,13 @@ static void layout(struct cov_agent_ws *w, const cov_agent_params *p, cov_joint 
     memset(w, 0, sizeof *w);
     w->nf = (p->nx + p->ny + p->nz) * p->n;
     imp_layout(w, p);
-    if (p->method == COV_METHOD_IMPROVED)
-        w->theta_len = w->mbase + (p->view ? p->nx * p->ny + (p->camera_inferred ? p->nz : 0) : 0);
-    else
+    if (p->method == COV_METHOD_IMPROVED) {
+        /* then the map, the camera's estimates, the team's recent path */
+        w->vbase = w->mbase + (p->view ? p->nx * p->ny + (p->camera_inferred ? p->nz : 0) : 0);
+        w->theta_len = w->vbase + (w->rec ? (w->rec + 2) * p->n : 0);
+    } else {
         w->theta_len = w->nf * (int)nj;
+    }
     /* the trace: as long as (gamma lambda)^k >= 1e-3, at most COV_TRACE_MAX */
     w->tlen = 1;
     if (p->method == COV_METHOD_IMPROVED && p->lambda > 0.0) {
@@ -341,7 +345,7 @@ cov_agent_status cov_agent_resize(cov_agent *dst, const cov_agent *src)
         a->shared_seed != b->shared_seed || dst->ws->nlev != src->ws->nlev ||
         dst->ws->noff != src->ws->noff || dst->ws->rlen != src->ws->rlen ||
         dst->ws->flen != src->ws->flen || dst->ws->nw != src->ws->nw ||
-        dst->ws->theta_len - dst->ws->mbase != src->ws->theta_len - src->ws->mbase)
+        a->recent != b->recent || dst->ws->vbase - dst->ws->mbase != src->ws->vbase - src->ws->mbase)
         return COV_AGENT_E_PARAM;
     imp_resize(dst, src);
     struct cov_agent_ws *d = dst->ws;
@@ -383,23 +387,33 @@ cov_agent_status cov_agent_restore(cov_agent *a, const cov_agent_learning *l,
             if (v != v || v - v != (cov_real)0) /* NaN or infinite */
                 return COV_AGENT_E_PARAM;
         }
-        if (a->view) {
-            /* a map cell is 0, 1 or 2, and every copy holds the same map
-             * (this drone's, as restored or as it is) */
+        if (a->p.method == COV_METHOD_IMPROVED && a->ws->mbase < len) {
+            /* every copy holds the same map, camera and path (this
+             * drone's, as restored or as it is) */
             const cov_real *ref = theta[a->p.id] ? theta[a->p.id] : a->theta[a->p.id];
-            const int cend = a->ws->mbase + a->p.nx * a->p.ny;
+            const int vbase = a->ws->vbase;
+            const int cend = a->ws->mbase + (a->view ? a->p.nx * a->p.ny : 0);
             const int span = a->p.nx > a->p.ny ? a->p.nx : a->p.ny;
             for (int k = a->ws->mbase; k < len; k++)
-                if ((k < cend && theta[j][k] != (cov_real)0 && theta[j][k] != (cov_real)1 &&
-                     theta[j][k] != (cov_real)2) ||
-                    theta[j][k] != ref[k])
+                if (theta[j][k] != ref[k])
+                    return COV_AGENT_E_PARAM;
+            /* a map cell is 0, 1 or 2 */
+            for (int k = a->ws->mbase; k < cend; k++)
+                if (theta[j][k] != (cov_real)0 && theta[j][k] != (cov_real)1 &&
+                    theta[j][k] != (cov_real)2)
                     return COV_AGENT_E_PARAM;
             /* camera_inferred: each estimate 0 (none) or 1 + a half-width
              * within the grid, 0 at the ground */
-            for (int k = cend; k < len; k++) {
+            for (int k = cend; k < vbase; k++) {
                 const cov_real v = theta[j][k];
                 if (!(v >= (cov_real)0 && v <= (cov_real)(span + 1)) || v != (cov_real)(int)v ||
                     (k == cend && v != (cov_real)0))
+                    return COV_AGENT_E_PARAM;
+            }
+            /* recent: each entry 0 (none) or 1 + a cell of the grid */
+            for (int k = vbase; k < len; k++) {
+                const cov_real v = theta[j][k];
+                if (!(v >= (cov_real)0 && v <= (cov_real)a->ws->ncell) || v != (cov_real)(int)v)
                     return COV_AGENT_E_PARAM;
             }
         }
@@ -476,6 +490,48 @@ void cov_agent_end_episode(cov_agent *a)
      * does the checkpoint at the boundary) */
     if (a->view && a->p.field_random)
         cov_agent_forget(a);
+    cov_agent_path_clear(a);
+}
+
+int cov_agent_path_push(cov_agent *a, const cov_state *s)
+{
+    struct cov_agent_ws *w = a->ws;
+    if (a->p.method != COV_METHOD_IMPROVED || !w->rec)
+        return 0;
+    const int n = a->p.n;
+    for (int j = 0; j < (w->alias ? 1 : n); j++) {
+        cov_real *R = a->theta[j] + w->vbase;
+        for (int i = w->rec + 1; i > 0; i--)
+            for (int d = 0; d < n; d++)
+                R[i * n + d] = R[(i - 1) * n + d];
+        for (int d = 0; d < n; d++)
+            R[d] = (cov_real)(1 + ((int)s->p[d].x * a->p.ny + (int)s->p[d].y) * a->p.nz +
+                              (int)s->p[d].z);
+    }
+    w->lg_valid[0] = w->lg_valid[1] = 0; /* the cached geometries' counts are stale */
+    return 1;
+}
+
+void cov_agent_path_put(cov_agent *a, const cov_real *path)
+{
+    struct cov_agent_ws *w = a->ws;
+    if (a->p.method != COV_METHOD_IMPROVED || !w->rec)
+        return;
+    for (int j = 0; j < (w->alias ? 1 : a->p.n); j++) {
+        for (int k = w->vbase; k < w->theta_len; k++) {
+            const cov_real v = path ? path[k - w->vbase] : (cov_real)0;
+            /* (an entry not 1 + a cell is taken as none) */
+            a->theta[j][k] = v >= (cov_real)1 && v <= (cov_real)w->ncell && v == (cov_real)(int)v
+                                 ? v
+                                 : (cov_real)0;
+        }
+    }
+    w->lg_valid[0] = w->lg_valid[1] = 0;
+}
+
+void cov_agent_path_clear(cov_agent *a)
+{
+    cov_agent_path_put(a, NULL);
 }
 
 int agent_draw(const double *prob, int nj, double total, cov_rng *rng)

@@ -32,6 +32,7 @@ typedef struct imp_local {
     int32_t fe[COV_MAX_DRONES][IMP_S];    /* unseen: the footprints' table's entry, or -1 */
     int16_t cov[COV_MAX_DRONES][IMP_S];  /* view: mapped field cells in the footprint */
     int16_t unm[COV_MAX_DRONES][IMP_S];  /* view: cells never seen in the footprint */
+    uint8_t rc[COV_MAX_DRONES][IMP_S];   /* recent: the drone's recent visits to the slot's cell */
     int32_t po[COV_MAX_PAIRS + 1][IMP_SS]; /* the offset's entry */
     int32_t pc[COV_MAX_PAIRS + 1][IMP_SS][COV_IMP_TILINGS]; /* the pair cells' entry per level, or -1 */
     int16_t sf[COV_MAX_PAIRS + 1][IMP_SS]; /* view: mapped field cells both see */
@@ -49,8 +50,9 @@ typedef struct imp_local {
  * cells) */
 enum { IMP_W_UNC = 0, IMP_W_OVL = 1, IMP_W_BIAS = 2, IMP_W_COUNT = 3 };
 /* ... and with unseen the share of the ground left never seen (a fourth
- * scalar: theta of the layouts without it is as before) */
-enum { IMP_W_UNS = 3, IMP_W_MAX = 4 };
+ * scalar: theta of the layouts without it is as before); with recent, after
+ * them (at wrec), the drones' recent visits to their cells after the move */
+enum { IMP_W_UNS = 3, IMP_W_MAX = 5 };
 
 /* The active features of one (state, joint action) (method = improved):
  * m one-hot entries (repeated when shared tables make two terms one
@@ -105,11 +107,15 @@ struct cov_agent_ws {
                          * never seen's offset, each (2 R + 3)^2 nz (R = COV_REL_MAX),
                          * one table shared or one per drone */
     int rlen;           /* a table's entries */
-    int nw;             /* the scalars at wbase: IMP_W_COUNT, or IMP_W_MAX with unseen */
+    int nw;             /* the scalars at wbase: IMP_W_COUNT, + 1 with unseen, + 1 with recent */
     int uns;            /* p.unseen (with view): the scalar of the ground never seen, and
                          * the footprints' table (flen entries at fbase, shared or per
                          * drone) */
     int fbase, flen;
+    /* recent (p.recent = W > 0): the scalar of the recent visits at wbase +
+     * wrec; the team's path, newest first, at vbase: (W + 2) states of n
+     * entries (1 + a drone's cell, 0 none), after the map and the camera */
+    int rec, wrec, vbase;
     /* random fields (view with field_random or unseen): the step being
      * learned as the decision saw it, with the map of its state (held
      * before the next state's images change the map): its active entries

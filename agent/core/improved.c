@@ -10,6 +10,7 @@
  *           + sum_{d<e} ( P_j[(d,e)][off(s'_e - s'_d)] + C_j[(d,e)][cell(s'_d), cell(s'_e)] )
  *           + w_unc x_unc(S') + w_ovl x_ovl(S') (+ bias)
  *           (+ with unseen: sum_d G_j[foot_d(S')] + w_uns x_uns(S'))
+ *           (+ with recent: w_rec x_rec(S'))
  *
  * U: one-hot of a drone's cell (with cells); P: one-hot of the pair's offset
  * (dx, dy within +-COV_REL_MAX, dz exact; none farther apart); C: the pair's two cells, when pairs x cells^2
@@ -20,7 +21,11 @@
  * d's footprint after the move (its altitude; bucketed, the field cells
  * open to it, i.e. mapped and outside the other drones' footprints at S,
  * inside it and in the ring around it, and the cells never seen inside
- * it), x_uns: (cells never seen - sum_d those in d's footprint) / cells.
+ * it), x_uns: (cells never seen - sum_d those in d's footprint) / cells;
+ * with recent = W, x_rec: sum_d (the times drone d was at s'_d in its last W
+ * states before S) / W, the episode's path (a greedy cycle, two afterstates
+ * each the other's best, is a path that keeps coming back: this term lets
+ * the decision learn to leave it).
  * Each
  * term is a drone's or a pair's: F is a sum of unary and pairwise factors.
  * An afterstate is a success by the map when its footprints cover every
@@ -124,7 +129,11 @@ void imp_layout(struct cov_agent_ws *w, const cov_agent_params *p)
         w->pc_mask |= 1u << l;
     }
     w->wbase = at;
-    w->nw = w->uns ? IMP_W_MAX : IMP_W_COUNT;
+    w->nw = w->uns ? IMP_W_UNS + 1 : IMP_W_COUNT;
+    /* recent: one more scalar, after them */
+    w->rec = imp ? p->recent : 0;
+    w->wrec = w->nw;
+    w->nw += w->rec > 0;
     w->mbase = w->wbase + w->nw;
 }
 
@@ -227,10 +236,41 @@ static inline int32_t foot_entry(const cov_agent *a, int d, cov_pos q)
 
 /* ---- the geometry of a state ---- */
 
+/* recent: where state s is on the team's path (theta at vbase, newest
+ * first): 0 the newest, 1 the one before (the step into the newest, learned
+ * after it was seen), -1 neither */
+static int path_at(const cov_agent *a, const cov_state *s)
+{
+    const cov_real *R = a->theta[a->p.id] + a->ws->vbase;
+    for (int b = 0; b < 2; b++) {
+        int same = 1;
+        for (int d = 0; d < a->p.n && same; d++)
+            same = R[b * a->p.n + d] == (cov_real)(1 + imp_cell(a, s->p[d]));
+        if (same)
+            return b;
+    }
+    return -1;
+}
+
+/* recent: the times drone d was at q in its W states before the one at
+ * path index b (none for b < 0) */
+static int path_count(const cov_agent *a, int b, int d, cov_pos q)
+{
+    if (b < 0)
+        return 0;
+    const cov_real *R = a->theta[a->p.id] + a->ws->vbase;
+    const cov_real c = (cov_real)(1 + imp_cell(a, q));
+    int k = 0;
+    for (int i = b + 1; i <= b + a->ws->rec; i++)
+        k += R[i * a->p.n + d] == c;
+    return k;
+}
+
 static void imp_local_init(const cov_agent *a, const cov_state *s, imp_local *L)
 {
     const struct cov_agent_ws *w = a->ws;
     const int n = a->p.n, view = a->view;
+    const int pb = w->rec ? path_at(a, s) : -1;
     int rect[COV_MAX_DRONES][IMP_S][4]; /* view: each slot's footprint */
     for (int d = 0; d < n; d++) {
         if (w->uns)
@@ -247,6 +287,7 @@ static void imp_local_init(const cov_agent *a, const cov_state *s, imp_local *L)
             L->fe[d][k] = w->uns ? foot_entry(a, d, q) : -1;
             L->cov[d][k] = (int16_t)(view ? w->vcell[c] : 0);
             L->unm[d][k] = (int16_t)(view ? w->vunm[c] : 0);
+            L->rc[d][k] = (uint8_t)path_count(a, pb, d, q);
             if (view)
                 map_rect(a, q, rect[d][k]);
         }
@@ -433,6 +474,8 @@ static inline int64_t term_u(const cov_agent *a, const cov_real *th, const imp_l
         v -= (double)th[a->ws->wbase + IMP_W_UNC] * (double)L->cov[d][k] / map_norm(a);
     if (a->ws->uns)
         v -= (double)th[a->ws->wbase + IMP_W_UNS] * (double)L->unm[d][k] / ground(a);
+    if (a->ws->rec)
+        v += (double)th[a->ws->wbase + a->ws->wrec] * (double)L->rc[d][k] / a->ws->rec;
     return graph_fix(v);
 }
 
@@ -1295,6 +1338,12 @@ static void imp_entries(const cov_agent *a, const imp_local *L, cov_joint joint,
             u -= (double)L->unm[d][sl[d]];
         ac->x[IMP_W_UNS] = u / ground(a);
     }
+    if (a->ws->rec) {
+        double r = 0.0;
+        for (int d = 0; d < n; d++)
+            r += (double)L->rc[d][sl[d]];
+        ac->x[a->ws->wrec] = r / a->ws->rec;
+    }
     if (!a->ws->cells)
         ac->x[IMP_W_BIAS] = 1.0;
 }
@@ -1524,10 +1573,11 @@ void imp_resize(cov_agent *dst, const cov_agent *src)
                 }
             }
         }
-        /* the scalars, then the map */
+        /* the scalars, then the map and the camera (recent: no path, the
+         * change ends an episode) */
         for (int k = 0; k < dw->nw; k++)
             T[dw->wbase + k] = S[sw->wbase + k];
-        for (int k = dw->mbase; k < dw->theta_len; k++)
+        for (int k = dw->mbase; k < dw->vbase; k++)
             T[k] = S[sw->mbase + (k - dw->mbase)];
     }
 }

@@ -3,17 +3,28 @@
 
 #include <stddef.h>
 
-int cov_team_see(cov_agent *a, const int half[], const cov_state *s, const uint64_t seen[],
-                 const uint64_t seen_all[])
+/* cov_team_see; walk: put s on the team's path (not for a state seen
+ * again, whose path is in the learning state a drone rejoined with) */
+static int see(cov_agent *a, const int half[], const cov_state *s, const uint64_t seen[],
+               const uint64_t seen_all[], int walk)
 {
+    /* [improved] recent: s on the team's path (before the geometry of s is
+     * kept below) */
+    const int path = walk ? cov_agent_path_push(a, s) : 0;
     /* [improved] camera = inferred: the footprints measured from the images
      * (the announced camera only where nothing was inferred yet) */
     if (a->p.camera_inferred && seen_all)
-        return cov_agent_infer_camera(a, half, s, seen, seen_all);
+        return cov_agent_infer_camera(a, half, s, seen, seen_all) | path;
     const int camera = half ? cov_agent_set_camera(a, half) : 0;
     /* (without view: the state's geometry, kept for the errors and the
      * decision at s) */
-    return cov_agent_observe(a, s, seen) | camera;
+    return cov_agent_observe(a, s, seen) | camera | path;
+}
+
+int cov_team_see(cov_agent *a, const int half[], const cov_state *s, const uint64_t seen[],
+                 const uint64_t seen_all[])
+{
+    return see(a, half, s, seen, seen_all, 1);
 }
 
 static int finite(double v)
@@ -74,7 +85,8 @@ void cov_team_on_state(cov_agent *a, const cov_team_in *in, cov_team_out *out)
      * decision (held before s_t's images change it) */
     if (!in->first && !in->learned)
         cov_agent_hold(a, in->s_prev, in->joint_prev);
-    (void)cov_team_see(a, in->half, in->s, in->seen, in->seen_all);
+    /* (a state seen again after a rejoin: its map and path are the peer's) */
+    (void)see(a, in->half, in->s, in->seen, in->seen_all, !in->learned);
     if (!in->first && !in->learned &&
         cov_team_learn(a, in->s_prev, in->joint_prev, in->r, in->s, in->terminal, out->delta,
                        &out->bad)) {

@@ -393,7 +393,8 @@ void cov_ckpt_params_of(const cov_config *c, cov_ckpt_params *p)
                        (uint32_t)(c->imp_relative ? COV_CKPT_IMP_RELATIVE : 0) |
                        (uint32_t)(c->imp_unseen ? COV_CKPT_IMP_UNSEEN : 0) |
                        (uint32_t)(c->field_random ? COV_CKPT_IMP_RANDOM : 0) |
-                       (uint32_t)(c->imp_camera_inferred ? COV_CKPT_IMP_CAMERA : 0);
+                       (uint32_t)(c->imp_camera_inferred ? COV_CKPT_IMP_CAMERA : 0) |
+                       (uint32_t)c->imp_recent << COV_CKPT_IMP_RECENT_SHIFT;
     }
 }
 
@@ -432,12 +433,21 @@ int cov_ckpt_method_check(const char *path, const cov_ckpt_params *ckpt,
             return -1;
         }
     }
-    const uint32_t tk = (ckpt->imp_flags & COV_CKPT_IMP_TILES) >> COV_CKPT_IMP_TILES_SHIFT,
-                   tc = (cfg->imp_flags & COV_CKPT_IMP_TILES) >> COV_CKPT_IMP_TILES_SHIFT;
-    if (tk != tc) {
-        cov_error_set(e, "%s: trained with improved.tiles = %u; the configuration has %u", path,
-                      tk, tc);
-        return -1;
+    /* the fields of several bits */
+    static const struct {
+        uint32_t mask;
+        int shift;
+        const char *name;
+    } fields[2] = {{COV_CKPT_IMP_TILES, COV_CKPT_IMP_TILES_SHIFT, "improved.tiles"},
+                   {COV_CKPT_IMP_RECENT, COV_CKPT_IMP_RECENT_SHIFT, "improved.recent"}};
+    for (int k = 0; k < 2; k++) {
+        const uint32_t vk = (ckpt->imp_flags & fields[k].mask) >> fields[k].shift,
+                       vc = (cfg->imp_flags & fields[k].mask) >> fields[k].shift;
+        if (vk != vc) {
+            cov_error_set(e, "%s: trained with %s = %u; the configuration has %u", path,
+                          fields[k].name, vk, vc);
+            return -1;
+        }
     }
     return 0;
 }

@@ -24,7 +24,7 @@ enum key_id {
     K_CH_EPISODE, K_CH_FIELD, K_CH_FOV, K_CH_DRONES,
     K_GAMMA, K_ALPHA, K_EPSMAX, K_EPSMIN, K_EPSDECAY, K_REWARD, K_SHAPING, K_METHOD,
     K_IMP_ALPHA, K_IMP_EPSMIN, K_EPSDECAY_EP, K_QINIT, K_LAMBDA, K_STEPCOST, K_SHARE, K_AVOIDSTAY, K_VIEW,
-    K_CELLS, K_TILES, K_RELATIVE, K_UNSEEN, K_CAMERA,
+    K_CELLS, K_TILES, K_RELATIVE, K_UNSEEN, K_RECENT, K_CAMERA,
     K_EV_EVERY, K_EV_STARTS, K_EV_MAXSTEPS, K_EV_SEED,
     K_FL_PARTS_MIN, K_FL_PARTS_MAX, K_FL_ALT_MIN, K_FL_ALT_MAX,
     K_COUNT
@@ -68,6 +68,7 @@ static const struct {
     [K_TILES] = {"improved", "tiles"},
     [K_RELATIVE] = {"improved", "relative"},
     [K_UNSEEN] = {"improved", "unseen"},
+    [K_RECENT] = {"improved", "recent"},
     [K_CAMERA] = {"improved", "camera"},
     [K_EV_EVERY] = {"evaluation", "every"},
     [K_EV_STARTS] = {"evaluation", "starts"},
@@ -200,7 +201,7 @@ static int apply(loader *L, const char *where, const char *dir, const char *sect
         {K_EV_STARTS, 1, 100000}, {K_EV_MAXSTEPS, 1, 100000000},
         {K_SHARE, 0, 1}, {K_AVOIDSTAY, 0, 1}, {K_VIEW, 0, 1},
         {K_CELLS, 0, 1}, {K_TILES, 0, COV_IMP_LEVELS - 1}, {K_RELATIVE, 0, 1},
-        {K_UNSEEN, 0, 1},
+        {K_UNSEEN, 0, 1}, {K_RECENT, 0, COV_RECENT_MAX},
         {K_FL_PARTS_MIN, 1, COV_MAX_DRONES}, {K_FL_PARTS_MAX, 1, COV_MAX_DRONES},
         {K_FL_ALT_MIN, 1, COV_MAX_Z - 1}, {K_FL_ALT_MAX, 1, COV_MAX_Z - 1},
     };
@@ -243,6 +244,7 @@ static int apply(loader *L, const char *where, const char *dir, const char *sect
         case K_TILES: c->imp_tiles = v; break;
         case K_RELATIVE: c->imp_relative = v; break;
         case K_UNSEEN: c->imp_unseen = v; break;
+        case K_RECENT: c->imp_recent = v; break;
         case K_FL_PARTS_MIN: c->fields.parts_min = v; break;
         case K_FL_PARTS_MAX: c->fields.parts_max = v; break;
         case K_FL_ALT_MIN: c->fields.alt_min = v; break;
@@ -567,6 +569,12 @@ int cov_config_load(cov_config *c, const char *path, const cov_overrides *o, cov
                       "drones' map)", L.where[K_UNSEEN][0] ? L.where[K_UNSEEN] : path);
         return -1;
     }
+    if (c->imp_recent && c->method != COV_METHOD_IMPROVED) {
+        cov_error_set(e, "%s: [improved] recent = %d needs method = improved (its term is one "
+                      "of the improved Q's)", L.where[K_RECENT][0] ? L.where[K_RECENT] : path,
+                      c->imp_recent);
+        return -1;
+    }
     if (c->imp_camera_inferred && !(c->imp_view && c->method == COV_METHOD_IMPROVED)) {
         cov_error_set(e, "%s: [improved] camera = inferred needs method = improved and view = 1 "
                       "(the camera is measured from the images the map takes)",
@@ -844,6 +852,8 @@ int cov_config_ini(const cov_config *c, char *buf, size_t size)
     put_int(&t, K_TILES, c->imp_tiles);
     put_int(&t, K_RELATIVE, c->imp_relative);
     put_int(&t, K_UNSEEN, c->imp_unseen);
+    if (c->imp_recent) /* (0, the default: the text as before) */
+        put_int(&t, K_RECENT, c->imp_recent);
     if (c->imp_camera_inferred) /* (announced, the default: the text as before) */
         put_key(&t, K_CAMERA, "inferred");
     put(&t, "\n[%s]\n", keys[K_EV_EVERY].section);

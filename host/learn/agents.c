@@ -41,6 +41,7 @@ void cov_agent_params_team(const cov_config *c, int id, int n, cov_agent_params 
     p->success_reward = COV_REWARD_SUCCESS;
     p->field_random = c->field_random;
     p->unseen = c->imp_unseen;
+    p->recent = c->imp_recent;
     p->camera_inferred = c->imp_camera_inferred;
 }
 

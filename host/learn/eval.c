@@ -24,12 +24,23 @@ int cov_greedy_episode(cov_agent *a, const cov_world *w, cov_state *s, cov_rng *
     /* random fields: the drones do not know this one; they start with an
      * empty map and map it as they go (the map they had is put back after) */
     const int forget = a->view && a->p.field_random;
+    /* [improved] recent: the greedy episode's own path, from none (every
+     * state looked at: the decisions depend on it; the map and the path
+     * they had are put back after) */
+    const int path = a->p.method == COV_METHOD_IMPROVED && a->p.recent > 0;
     cov_real kept_map[COV_MAX_X * COV_MAX_Y];
-    if (forget) {
+    cov_real kept_path[(COV_RECENT_MAX + 2) * COV_MAX_DRONES];
+    const int plen = path ? (a->p.recent + 2) * a->p.n : 0;
+    const cov_real *th = cov_agent_theta(a, a->p.id);
+    for (int k = 0; k < plen; k++)
+        kept_path[k] = th[cov_agent_theta_len(a) - plen + k];
+    if (forget || path)
         cov_agent_map_get(a, kept_map);
+    if (forget)
         cov_agent_forget(a);
+    cov_agent_path_clear(a);
+    if (forget || path)
         cov_agent_look(a, w, s);
-    }
     int steps = -1;
     /* A greedy episode caught in a cycle: theta does not change, so from a
      * state it has been in, with every decision since then forced (one
@@ -52,7 +63,7 @@ int cov_greedy_episode(cov_agent *a, const cov_world *w, cov_state *s, cov_rng *
             break;
         }
         /* a map that changed: the decisions from a state kept before may differ */
-        const int mapped = forget && cov_agent_look(a, w, s);
+        const int mapped = (forget || path) && cov_agent_look(a, w, s);
         if (skipped)
             continue;
         forced &= d.ties <= 1 && !d.used_lp && !d.explored && !mapped;
@@ -72,8 +83,9 @@ int cov_greedy_episode(cov_agent *a, const cov_world *w, cov_state *s, cov_rng *
     /* greedy decisions do not count towards the LP statistics */
     const cov_real *keep[COV_MAX_DRONES] = {0};
     cov_agent_restore(a, &before, keep);
-    if (forget)
+    if (forget || path)
         cov_agent_map_put(a, kept_map);
+    cov_agent_path_put(a, path ? kept_path : NULL);
     return steps;
 }
 

@@ -344,6 +344,12 @@ int cov_dronecore_state(cov_dronecore *D, const uint8_t *data, int len)
         }
         /* after the boundary's checkpoint (as covtrain's), before the decision */
         in.first = 1;
+        if (m.h.episode == D->learned_ep && m.h.step == D->learned_t) {
+            /* rejoined here: the peer's learning state has seen this state
+             * (its map and the team's recent path hold it already) */
+            D->learned_ep = D->learned_t = -1;
+            in.learned = 1;
+        }
         step(D, &in);
         return 1;
     }

@@ -81,14 +81,15 @@ int cov_pilboot_encode(const cov_pilboot *B, uint8_t *buf)
     /* at == 48 + 11 * 8 + 16 + 16 + 4 = 172: the improved method's flags
      * (bit 0 share, bit 1 avoid_stay, bit 2 view, bit 3 cells, bit 4
      * identical, bits 5-6 tiles, bit 7 relative, bit 8 field_random, bit 9
-     * unseen, bit 10 camera_inferred), then its success reward, ending at
+     * unseen, bit 10 camera_inferred, bits 11-14 recent), then its success
+     * reward, ending at
      * COV_PILBOOT_SIZE = 184 */
     put(buf, &at,
         (uint32_t)((p->share ? 1u : 0u) | (p->avoid_stay ? 2u : 0u) | (p->view ? 4u : 0u) |
                    (p->cells ? 8u : 0u) | (p->identical ? 16u : 0u) |
                    ((uint32_t)p->tiles & 3u) << 5 | (p->relative ? 128u : 0u) |
                    (p->field_random ? 256u : 0u) | (p->unseen ? 512u : 0u) |
-                   (p->camera_inferred ? 1024u : 0u)),
+                   (p->camera_inferred ? 1024u : 0u) | ((uint32_t)p->recent & 15u) << 11),
         4);
     put_f64(buf, &at, p->success_reward);
     /* 184: the key, 212 */
@@ -135,7 +136,7 @@ int cov_pilboot_decode(const uint8_t *buf, int len, cov_pilboot *B)
     p->lp.single_rel_tol = get_f64(buf, &at);
     B->rejoin = get_i32(buf, &at);
     const uint32_t flags = (uint32_t)get(buf, &at, 4);
-    if (flags & ~2047u)
+    if (flags & ~32767u)
         return -1;
     p->share = (int)(flags & 1u);
     p->avoid_stay = (int)(flags >> 1 & 1u);
@@ -147,6 +148,8 @@ int cov_pilboot_decode(const uint8_t *buf, int len, cov_pilboot *B)
     p->field_random = (int)(flags >> 8 & 1u);
     p->unseen = (int)(flags >> 9 & 1u);
     p->camera_inferred = (int)(flags >> 10 & 1u);
+    p->recent = (int)(flags >> 11 & 15u);
+    _Static_assert(COV_RECENT_MAX <= 15, "recent: 4 bits of the boot flags");
     p->success_reward = get_f64(buf, &at);
     B->authed = get_i32(buf, &at);
     if (B->authed != 0 && B->authed != 1)

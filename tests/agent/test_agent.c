@@ -496,8 +496,9 @@ static int is_stay(int n, int nx, int ny, int nz, const cov_state *s, cov_joint 
  * action from the same shared stream, ties included (theta on a coarse
  * grid of values: many ties). Drones packed in a 3 x 3 x 3 box (clusters
  * whose moves block one another) and spread out, with and without cells,
- * a map and a camera, shared tables, 2 to 6 drones (brute force over 6^6
- * joint actions; the enumeration up to the LP's team). */
+ * a map and a camera, shared tables, the team's recent path, 2 to 6
+ * drones (brute force over 6^6 joint actions; the enumeration up to the
+ * LP's team). */
 static void test_improved_enumeration_exact(void **state)
 {
     (void)state;
@@ -522,6 +523,7 @@ static void test_improved_enumeration_exact(void **state)
             p.relative = blind;
             p.unseen = blind;
             p.field_random = blind;
+            p.recent = c == 9 ? 3 : 0; /* and the team's recent path */
             p.avoid_stay = 0;
             p.step_cost = 0.01;
             p.success_reward = 100.0; /* above any F: a success in reach is the maximum */
@@ -542,6 +544,13 @@ static void test_improved_enumeration_exact(void **state)
                 const int box = trial % 2 ? 3 : 6;
                 cov_state s = packed_state(n, box == 3 ? 1 : 0, box == 3 ? 1 : 0, box,
                                            box == 3 ? 3 : 3, &x);
+                for (int t = 0; p.recent && t < 4; t++) {
+                    /* a path through the cells around s, then s */
+                    cov_state r = s;
+                    for (int d = 0; d < n && t < 3; d++)
+                        r.p[d] = cov_move1(s.p[d], (int)(lcg_next(&x) % 6u), p.nx, p.ny, p.nz);
+                    assert_int_equal(cov_agent_path_push(&A0, &r), 1);
+                }
                 if (p.view) {
                     uint64_t seen[COV_MAP_WORDS];
                     for (int k = 0; k < COV_MAP_WORDS; k++)

@@ -14,6 +14,7 @@
 #include "cov/agent.h"
 #include "../agent_mem.h"
 #include "cov/team.h"
+#include "cov/moves.h"
 #include "cov/sim.h"
 #include "../../agent/core/agent_impl.h" /* white-box: the scalars' place */
 
@@ -347,6 +348,133 @@ static int squares_are(const cov_agent *a, const cov_state *s, const cov_bits *a
  * theta (a copy has them; the announced camera no longer moves them); a
  * bad estimate in a restored theta is refused. Grids square or not, 1-6
  * drones. */
+/* [improved] recent = W: the team's path (theta's last (W + 2) n entries,
+ * newest first, every copy alike) and its term: Q of an afterstate counts,
+ * per drone, the times the drone was at its cell after the move in its W
+ * states before the current one (not the current one, not another drone's,
+ * not older ones); the same when the state is the one before the newest
+ * (a step learned after the next state was seen); the term's weight learns
+ * only from steps that revisit; the end of an episode empties the path;
+ * restore refuses a path that is not cells of the grid, or not the same in
+ * every copy. With or without view, per-drone copies or one. */
+static void test_recent_path(void **state)
+{
+    (void)state;
+    NEED_IMPROVED();
+    for (int c = 0; c < 4; c++) {
+        const int n = 2, WR = 2, nx = 5, ny = 5, nz = 3;
+        cov_agent_params p = view_params(0, n, nx, ny, nz);
+        p.identical = c % 2;
+        p.view = c / 2;
+        p.cells = 0;
+        p.recent = WR;
+        p.avoid_stay = 0;
+        p.step_cost = 0.0;
+        assert_int_equal(test_agent_init(&A0, &p), COV_AGENT_OK);
+        p.recent = 0;
+        assert_int_equal(test_agent_init(&A1, &p), COV_AGENT_OK);
+        const int len = cov_agent_theta_len(&A0);
+        assert_int_equal(len, cov_agent_theta_len(&A1) + 1 + (WR + 2) * n);
+        for (int j = 0; j < n; j++)
+            A0.theta[j][A0.ws->wbase + A0.ws->wrec] = (cov_real)1; /* F = x_rec */
+        /* drone 0: c c b c a (newest last, W + 2 = 4 kept); drone 1 far
+         * from it, at f1 f2 f1 f2 f1 */
+        const cov_pos a = {1, 1, 1}, b = {2, 1, 1}, c1 = {1, 2, 1}, f1 = {4, 4, 2}, f2 = {4, 3, 2};
+        const cov_pos path0[5] = {c1, c1, b, c1, a};
+        for (int t = 0; t < 5; t++) {
+            cov_state s;
+            s.p[0] = path0[t];
+            s.p[1] = t % 2 ? f2 : f1;
+            assert_int_equal(cov_agent_path_push(&A0, &s), 1);
+            assert_int_equal(cov_agent_path_push(&A1, &s), 0);
+        }
+        for (int j = 0; j < n; j++) {
+            assert_true(A0.theta[j][len - (WR + 2) * n] ==
+                        (cov_real)(1 + (a.x * ny + a.y) * nz + a.z));
+            assert_memory_equal(A0.theta[j] + len - (WR + 2) * n, A0.theta[0] + len - (WR + 2) * n,
+                                (size_t)(WR + 2) * n * sizeof(cov_real));
+        }
+        cov_state s;
+        s.p[0] = a;
+        s.p[1] = f1;
+        for (int round = 0; round < 2; round++) {
+            for (cov_joint A = 0; A < A0.nj; A++) {
+                uint8_t act[COV_MAX_DRONES];
+                cov_joint_decode(n, A, act);
+                const cov_pos q0 = cov_move1(s.p[0], act[0], nx, ny, nz);
+                const cov_pos q1 = cov_move1(s.p[1], act[1], nx, ny, nz);
+                /* the WR = 2 states before s: drone 0 at c, then b; drone 1
+                 * at f2, then f1 */
+                const int k0 = cov_same_pos(q0, c1) + cov_same_pos(q0, b);
+                const int k1 = cov_same_pos(q1, f2) + cov_same_pos(q1, f1);
+                const double want = (double)(cov_real)((double)(k0 + k1) / WR);
+                if (p.view) /* the map is empty: x_unc 1 (weight 0), none else */
+                    assert_true(fabs((double)cov_agent_q(&A0, 0, &s, A) - want) < 1e-6);
+                else
+                    assert_true((double)cov_agent_q(&A0, 0, &s, A) == want);
+            }
+            /* the next state seen: s is the one before the newest now */
+            cov_state s2 = s;
+            s2.p[0].x = 3;
+            s2.p[0].y = 3;
+            if (round == 0)
+                (void)cov_agent_path_push(&A0, &s2);
+        }
+        /* learning: a step back to b moves the weight, a step to a fresh cell not */
+        uint8_t act[COV_MAX_DRONES] = {0, 0};
+        cov_joint back = -1, fresh = -1;
+        for (cov_joint A = 0; A < A0.nj; A++) {
+            cov_joint_decode(n, A, act);
+            const cov_pos q0 = cov_move1(s.p[0], act[0], nx, ny, nz);
+            const cov_pos q1 = cov_move1(s.p[1], act[1], nx, ny, nz);
+            const int far = !cov_same_pos(q1, f1) && !cov_same_pos(q1, f2);
+            if (cov_same_pos(q0, b) && far && back < 0)
+                back = A;
+            if (!cov_same_pos(q0, c1) && !cov_same_pos(q0, b) && far && fresh < 0)
+                fresh = A;
+        }
+        assert_true(back >= 0 && fresh >= 0);
+        const cov_real w0 = A0.theta[0][A0.ws->wbase + A0.ws->wrec];
+        double q = (double)cov_agent_q(&A0, 0, &s, fresh);
+        cov_agent_apply_td(&A0, 0, &s, fresh, 1.0);
+        assert_true(A0.theta[0][A0.ws->wbase + A0.ws->wrec] == w0);
+        assert_true(fabs((double)cov_agent_q(&A0, 0, &s, fresh) - q - p.alpha) < 1e-5);
+        q = (double)cov_agent_q(&A0, 0, &s, back);
+        cov_agent_apply_td(&A0, 0, &s, back, 1.0);
+        assert_true(A0.theta[0][A0.ws->wbase + A0.ws->wrec] > w0);
+        /* Q moves by alpha delta: the step's features are the term's */
+        assert_true(fabs((double)cov_agent_q(&A0, 0, &s, back) - q - p.alpha) < 1e-5);
+        /* restore: a path of cells of the grid, the same in every copy */
+        cov_agent_learning l;
+        cov_agent_get_learning(&A0, &l);
+        static cov_real th[COV_MAX_DRONES][COV_THETA_MAX];
+        const cov_real *thp[COV_MAX_DRONES] = {0};
+        for (int j = 0; j < n; j++) {
+            memcpy(th[j], A0.theta[j], (size_t)len * sizeof(cov_real));
+            thp[j] = th[j];
+        }
+        assert_int_equal(cov_agent_restore(&A0, &l, thp), COV_AGENT_OK);
+        th[0][len - 1] = (cov_real)(nx * ny * nz + 1);
+        assert_int_equal(cov_agent_restore(&A0, &l, thp), COV_AGENT_E_PARAM);
+        th[0][len - 1] = (cov_real)0.5;
+        assert_int_equal(cov_agent_restore(&A0, &l, thp), COV_AGENT_E_PARAM);
+        th[0][len - 1] = (cov_real)3;
+        for (int j = 1; j < n; j++)
+            th[j][len - 1] = (cov_real)4;
+        assert_int_equal(cov_agent_restore(&A0, &l, thp), COV_AGENT_E_PARAM);
+        /* the end of an episode: no path */
+        cov_agent_end_episode(&A0);
+        for (int j = 0; j < n; j++)
+            for (int k = len - (WR + 2) * n; k < len; k++)
+                assert_true(A0.theta[j][k] == (cov_real)0);
+        imp_local_keep(&A0, &s);
+        const imp_local *L = A0.ws->lg[A0.ws->lg_mru];
+        for (int d = 0; d < n; d++)
+            for (int k = 0; k < IMP_S; k++)
+                assert_int_equal(L->rc[d][k], 0);
+    }
+}
+
 static void test_camera_inferred(void **state)
 {
     (void)state;
@@ -458,6 +586,7 @@ int main(void)
         cmocka_unit_test(test_view_success_exact),
         cmocka_unit_test(test_view_camera_and_restore),
         cmocka_unit_test(test_camera_inferred),
+        cmocka_unit_test(test_recent_path),
     };
     return cmocka_run_group_tests_name("view", tests, NULL, NULL);
 }

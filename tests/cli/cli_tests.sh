@@ -184,6 +184,10 @@ usage_error "[improved] camera = inferred needs method = improved and view = 1" 
   "$BIN/covtrain" "$E1" --out "$W/o" --set improved.camera=inferred
 usage_error "[improved] camera = inferred needs method = improved and view = 1" \
   "$BIN/covtrain" "$E1" --out "$W/o" --method improved --set improved.camera=inferred --set improved.view=0
+usage_error "command line (improved.recent): [improved] recent: 9 is outside 0 .. 8" \
+  "$BIN/covtrain" "$E1" --out "$W/o" --method improved --set improved.recent=9
+usage_error "[improved] recent = 2 needs method = improved" \
+  "$BIN/covtrain" "$E1" --out "$W/o" --set improved.recent=2
 exact_error "covagent: --id: 'x' is not a non-negative integer" "$BIN/covagent" --id x "$E1"
 exact_error "covagent: --warn-timeout: '-1' is not a positive number of seconds" \
   "$BIN/covagent" --id 0 "$E1" --warn-timeout -1

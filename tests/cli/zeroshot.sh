@@ -4,7 +4,9 @@
 # success and steps/optimal printed); a checkpoint trained on one field is
 # still refused on another, and a random-field checkpoint does not resume
 # on a field file; the map forgotten at every episode keeps resume exact
-# (a run resumed from its checkpoint equals the run straight through).
+# (a run resumed from its checkpoint equals the run straight through);
+# [improved] recent (the team's recent path in theta): zero-shot, refused
+# under another W, resume exact.
 #   zeroshot.sh BIN_DIR SOURCE_DIR
 set -u
 BIN=$1; SRC=$2
@@ -79,3 +81,28 @@ grep -q "field" "$W/err" || { cat "$W/err"; fail "the resume refusal names no fi
   --out "$W/h" >"$W/out" 2>"$W/err" || { cat "$W/err"; fail "covtrain --resume"; }
 cmp "$W/h/theta.ckpt" "$W/r/theta.ckpt" || fail "resumed random-field run differs from the straight one"
 echo "zeroshot: ok"
+
+# [improved] recent = 4: zero-shot figures, the same twice; a checkpoint of
+# W = 4 refused under W = 0 (exit 2, the key named); resume exact
+REC="$BLIND --set improved.recent=4"
+"$BIN/covtrain" "$E1" $REC --field random --episodes 300 --seed 5 --out "$W/p" \
+  >"$W/out" 2>"$W/err" || { cat "$W/err"; fail "covtrain --field random, recent = 4"; }
+grep -aq "^recent = 4$" "$W/p/log.lcm" || fail "the run's configuration in its log lacks recent = 4"
+for k in 1 2; do
+  "$BIN/covtrain" "$E1" $REC --field "$F/foi-0.csv" --eval 40 --ckpt "$W/p/theta.ckpt" \
+    >"$W/rec$k" 2>"$W/err" || { cat "$W/err"; fail "zero-shot eval, recent = 4"; }
+done
+grep -q "^eval: .*(foi-0, 30 deg): 40 greedy episodes, success [0-9.]*%" "$W/rec1" ||
+  { cat "$W/rec1"; fail "no zero-shot result with recent = 4"; }
+cmp -s "$W/rec1" "$W/rec2" || { diff "$W/rec1" "$W/rec2"; fail "zero-shot evaluations with recent differ"; }
+"$BIN/covtrain" "$E1" $BLIND --field "$F/foi-0.csv" --eval 5 --ckpt "$W/p/theta.ckpt" \
+  >"$W/out" 2>"$W/err"
+rc=$?
+[ $rc -eq 2 ] || { cat "$W/err"; fail "a recent = 4 checkpoint under recent = 0 exited $rc"; }
+grep -q "trained with improved.recent = 4; the configuration has 0" "$W/err" ||
+  { cat "$W/err"; fail "no reason for the recent refusal"; }
+"$BIN/covtrain" "$E1" $REC --field random --episodes 150 --seed 5 --out "$W/ph" \
+  >"$W/out" 2>"$W/err" || { cat "$W/err"; fail "covtrain 150, recent = 4"; }
+"$BIN/covtrain" "$E1" $REC --field random --episodes 300 --seed 5 --resume "$W/ph/theta.ckpt" \
+  --out "$W/ph" >"$W/out" 2>"$W/err" || { cat "$W/err"; fail "covtrain --resume, recent = 4"; }
+cmp "$W/ph/theta.ckpt" "$W/p/theta.ckpt" || fail "resumed run with recent differs from the straight one"

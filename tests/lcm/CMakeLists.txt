@@ -9,7 +9,7 @@ add_executable(covdgram covdgram.c)
 target_link_libraries(covdgram PRIVATE cov_node)
 
 foreach(case equal improved oracle loss team_join team_loss fuzz inject replaylive resume_int resume_kill powerloss missing silent childdies killany sigint tworuns covrunkilled buses replay
-             lock exitcodes recorder_end malformed covlog_invalid scale forged key fields)
+             lock exitcodes recorder_end malformed covlog_invalid scale forged key fields recent)
   add_test(NAME lcm_${case}
     COMMAND sh ${PROJECT_SOURCE_DIR}/scripts/netns.sh
             sh ${CMAKE_CURRENT_SOURCE_DIR}/lcm_tests.sh ${case}

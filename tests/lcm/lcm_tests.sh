@@ -4,7 +4,7 @@
 #   lcm_tests.sh CASE BIN_DIR SOURCE_DIR
 # CASE: equal | improved | oracle | loss | team_join | team_loss | fuzz | inject |
 #       missing | silent | childdies | sigint |
-#       resume_int | resume_kill | powerloss | scale | fields |
+#       resume_int | resume_kill | powerloss | scale | fields | recent |
 #       tworuns | covrunkilled | buses | replay | malformed | covlog_invalid | forged | key |
 #       java | ...
 set -u
@@ -190,6 +190,32 @@ fields)
   [ $kills -ge 1 ] || { cat "$W/out3.txt"; fail "the simulator was never killed"; }
   grep -q "covsim: recovered at episode" "$W/out3.txt" || { cat "$W/out3.txt"; fail "the simulator did not recover an episode"; }
   cmp "$W/ref2/theta.ckpt" "$W/mp2/theta.ckpt" || { cat "$W/out3.txt"; fail "theta differs from covtrain after $kills kills of the simulator"; }
+  ;;
+recent)
+  # [improved] recent (the team's recent path, theta's last entries) on
+  # random fields with the unseen terms: covrun equals covtrain bit for bit,
+  # with a drone killed several times (started again, it rejoins with the
+  # path of the episode under way, or at an episode's first state)
+  LONG="--episodes 200 --field random --method improved --set world.max_steps=300"
+  LONG="$LONG --set improved.cells=0 --set improved.relative=1 --set improved.unseen=1 --set improved.recent=4"
+  "$BIN/covtrain" "$CFG" $LONG --out "$W/ref" --quiet >/dev/null || fail "covtrain (recent)"
+  "$BIN/covrun" "$CFG" $LONG --out "$W/mp" >"$W/out.txt" 2>&1 &
+  RUN=$!; BG="$BG $RUN"
+  kills=0
+  for k in 1 2 3 4; do
+    size=$(log_size "$W/mp")
+    grow_past "$W/mp" $(( size + 60000 + k * 9000 )) $RUN || break
+    grep -q "^covsim: episode 170/" "$W/out.txt" && break
+    pid=$(pgrep -P $RUN -f "covagent --id $(( k % 2 ))" | head -n 1)
+    [ -n "$pid" ] || continue
+    kill -KILL "$pid" 2>/dev/null && kills=$((kills + 1))
+  done
+  wait $RUN || { cat "$W/out.txt"; fail "covrun (recent) after $kills kills"; }
+  [ $kills -ge 2 ] || { cat "$W/out.txt"; fail "only $kills kills happened"; }
+  cmp "$W/ref/theta.ckpt" "$W/mp/theta.ckpt" || { cat "$W/out.txt"; fail "recent: theta differs from covtrain after $kills kills"; }
+  grep -aq "^recent = 4$" "$W/mp/run.ini" || fail "run.ini lacks recent = 4"
+  grep "rejoined at" "$W/out.txt" || true
+  echo "recent: $kills kills, result bit-identical"
   ;;
 scale)
   # big teams over LCM: 5, 8 and 16 drone processes (method = improved on

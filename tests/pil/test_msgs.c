@@ -341,6 +341,7 @@ static void test_boot(void **state)
     b.p.field_random = 1;
     b.p.unseen = 1;
     b.p.camera_inferred = 1;
+    b.p.recent = 6;
     b.p.success_reward = 0.375;
     b.episodes = 500;
     b.run = -12345678901234LL;
@@ -395,9 +396,17 @@ static void test_boot(void **state)
     assert_int_equal(back.p.cells, 1);
     assert_int_equal(back.p.camera_inferred, 1); /* bit 10 */
     assert_int_equal(buf[173] & 4, 4);
-    buf[173] |= 8; /* bit 11: not a flag of this version */
+    /* bits 11-14: recent */
+    assert_int_equal(back.p.recent, 6);
+    assert_int_equal(buf[173] >> 3 & 15, 6);
+    b.p.recent = COV_RECENT_MAX;
+    cov_pilboot_encode(&b, buf);
+    assert_int_equal(cov_pilboot_decode(buf, COV_PILBOOT_SIZE, &back), 0);
+    assert_int_equal(back.p.recent, COV_RECENT_MAX);
+    assert_int_equal(back.p.camera_inferred, 1);
+    buf[173] |= 128; /* bit 15: not a flag of this version */
     assert_int_equal(cov_pilboot_decode(buf, COV_PILBOOT_SIZE, &back), -1);
-    buf[173] &= (uint8_t)~8u;
+    buf[173] &= (uint8_t)~128u;
     buf[4] = 9; /* another version */
     assert_int_equal(cov_pilboot_decode(buf, COV_PILBOOT_SIZE, &back), -1);
 }

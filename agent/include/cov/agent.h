@@ -88,11 +88,14 @@
  * field cells open to it in its footprint, in the ring around it, the
  * cells never seen in it), each count in COV_IMP_FB buckets */
 #define COV_IMP_FB 6
+/* recent: the longest recent path a drone's term counts (states) */
+#define COV_RECENT_MAX 8
 #define COV_IMP_FLEN (COV_IMP_FB * COV_IMP_FB * COV_IMP_FB * COV_MAX_Z)
 #define COV_THETA_MAX_IMPROVED \
     (COV_MAX_DRONES * (COV_IMP_UCELLS + 2 * COV_IMP_RLEN + COV_IMP_FLEN) +                 \
      COV_MAX_PAIRS * COV_IMP_OFFS +                                                          \
-     COV_IMP_PCELL_MAX + 8 + COV_MAX_X * COV_MAX_Y)
+     COV_IMP_PCELL_MAX + 8 + COV_MAX_X * COV_MAX_Y +                                        \
+     (COV_RECENT_MAX + 2) * COV_MAX_DRONES)
 #if COV_IMPROVED_MAX
 #define COV_THETA_MAX \
     (COV_THETA_MAX_PAPER > COV_THETA_MAX_IMPROVED ? COV_THETA_MAX_PAPER : COV_THETA_MAX_IMPROVED)
@@ -116,7 +119,7 @@
  * parameters (cov_agent_mem_size), for placing it statically. */
 #define COV_AGENT_WS_FIXED (768 + 16 * COV_MAP_WORDS + 4 * COV_MAX_Z)
 #define COV_IMP_LOCAL_BYTES                                                                   \
-    (COV_MAX_DRONES * COV_IMP_SLOTS * (20 + 4 * COV_IMP_TILINGS) +                            \
+    (COV_MAX_DRONES * COV_IMP_SLOTS * (21 + 4 * COV_IMP_TILINGS) +                            \
      (COV_MAX_PAIRS + 1) * (2 + (8 + 4 * COV_IMP_TILINGS) * COV_IMP_SLOTS * COV_IMP_SLOTS) +   \
      4 * COV_MAX_DRONES * (COV_MAX_DRONES + 3) + 64)
 #define COV_GRAPH_FACTORS (3 * COV_MAX_DRONES + COV_MAX_PAIRS + 4)
@@ -201,6 +204,13 @@ typedef struct cov_agent_params {
                          * ground cell inside a footprint) instead of taking the
                          * announced ones; the estimates are theta's last nz entries, so
                          * they checkpoint, resume and rejoin with it; 0: announced */
+    int recent;         /* improved: W (0 .. COV_RECENT_MAX): Q has a term of how often
+                         * each drone was at its cell after the move in its last W
+                         * states this episode (its own recent path, 0 .. 1 per drone):
+                         * a memory of the episode, cleared at its end, from which the
+                         * decision can learn to leave a place it keeps coming back to
+                         * (a greedy cycle); the path is theta's last (W + 2) n entries,
+                         * so it checkpoints, resumes and rejoins with it; 0: none */
     uint64_t shared_seed;  /* seed of the correlation device, equal on every drone */
     cov_lp_options lp;
 } cov_agent_params;
@@ -405,6 +415,15 @@ void cov_agent_hold(cov_agent *a, const cov_state *s, cov_joint joint);
  * every copy of theta (cov_agent_end_episode does it when the fields are
  * random, so that every episode starts with an empty map). */
 void cov_agent_forget(cov_agent *a);
+/* improved, recent: the team at s, put on its path (the newest first, in
+ * every copy of theta); cov_team_see does it at every state it is shown, so
+ * show each state once. Returns 1 if the agent keeps a path (it changed). */
+int cov_agent_path_push(cov_agent *a, const cov_state *s);
+/* improved, recent: the path emptied (cov_agent_end_episode does it) */
+void cov_agent_path_clear(cov_agent *a);
+/* improved, recent: a path put back into every copy ((W + 2) n entries as
+ * theta ends with them, taken as kept by cov_agent_theta; NULL: emptied) */
+void cov_agent_path_put(cov_agent *a, const cov_real *path);
 /* improved, view: the map as theta holds it (nx ny reals, 0 never seen, 1
  * seen, 2 of the field; 0 entries without view), and a map put back into
  * every copy (cells not 0, 1 or 2 are taken as never seen). */

@@ -30,8 +30,9 @@
  * footprints, a bit per ground cell x ny + y; not read without view;
  * seen_all: every ground cell inside a footprint, read only with
  * camera_inferred, which then infers the camera from it and takes half
- * only for altitudes not yet estimated; NULL: the announced camera).
- * 1 if the camera or the map changed. */
+ * only for altitudes not yet estimated; NULL: the announced camera); with
+ * [improved] recent, s put on the team's path (each state shown once).
+ * 1 if the camera, the map or the path changed. */
 int cov_team_see(cov_agent *a, const int half[], const cov_state *s, const uint64_t seen[],
                  const uint64_t seen_all[]);
 

@@ -42,10 +42,13 @@ typedef struct cov_ckpt_params {
                                    * theta evaluates on any field of its grid and team */
 #define COV_CKPT_IMP_CAMERA 512u  /* improved.camera = inferred: theta ends with the
                                    * camera's estimates (nz entries after the map) */
+#define COV_CKPT_IMP_RECENT_SHIFT 10 /* improved.recent, bits 10-14 (0 before it): theta
+                                      * ends with the team's recent path */
+#define COV_CKPT_IMP_RECENT (31u << COV_CKPT_IMP_RECENT_SHIFT)
 #define COV_CKPT_IMP_FLAGS                                                                    \
     (COV_CKPT_IMP_SHARE | COV_CKPT_IMP_AVOID_STAY | COV_CKPT_IMP_VIEW | COV_CKPT_IMP_NO_CELLS | \
      COV_CKPT_IMP_TILES | COV_CKPT_IMP_RELATIVE | COV_CKPT_IMP_UNSEEN | COV_CKPT_IMP_RANDOM |  \
-     COV_CKPT_IMP_CAMERA)
+     COV_CKPT_IMP_CAMERA | COV_CKPT_IMP_RECENT)
 
 typedef struct cov_ckpt_state {
     int n, nx, ny, nz, theta_len;

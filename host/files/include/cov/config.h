@@ -72,6 +72,7 @@ typedef struct cov_config {
     int field_random;
     int imp_camera_inferred;     /* 1: each drone infers its camera from the images (.camera) */
     int imp_unseen;              /* 1: Q has the share of the ground never seen (.unseen) */
+    int imp_recent;              /* W: Q has each drone's visits in its last W states (.recent) */
     /* [fields]: what a random field is made of (zero without one) */
     cov_fieldgen_spec fields;
     /* [evaluation] */
