@@ -505,8 +505,7 @@ int cov_agent_path_push(cov_agent *a, const cov_state *s)
             for (int d = 0; d < n; d++)
                 R[i * n + d] = R[(i - 1) * n + d];
         for (int d = 0; d < n; d++)
-            R[d] = (cov_real)(1 + ((int)s->p[d].x * a->p.ny + (int)s->p[d].y) * a->p.nz +
-                              (int)s->p[d].z);
+            R[d] = path_code(a, s->p[d]);
     }
     w->lg_valid[0] = w->lg_valid[1] = 0; /* the cached geometries' counts are stale */
     return 1;
@@ -527,6 +526,17 @@ void cov_agent_path_put(cov_agent *a, const cov_real *path)
         }
     }
     w->lg_valid[0] = w->lg_valid[1] = 0;
+}
+
+int cov_agent_path_get(const cov_agent *a, cov_real *path)
+{
+    const struct cov_agent_ws *w = a->ws;
+    if (a->p.method != COV_METHOD_IMPROVED || !w->rec)
+        return 0;
+    const cov_real *t = a->theta[a->p.id];
+    for (int k = w->vbase; k < w->theta_len; k++)
+        path[k - w->vbase] = t[k];
+    return w->theta_len - w->vbase;
 }
 
 void cov_agent_path_clear(cov_agent *a)

@@ -54,6 +54,19 @@ enum { IMP_W_UNC = 0, IMP_W_OVL = 1, IMP_W_BIAS = 2, IMP_W_COUNT = 3 };
  * them (at wrec), the drones' recent visits to their cells after the move */
 enum { IMP_W_UNS = 3, IMP_W_MAX = 5 };
 
+/* method = improved: the index of position q's cell, (x ny + y) nz + z */
+static inline int imp_cell(const cov_agent *a, cov_pos q)
+{
+    return ((int)q.x * a->p.ny + (int)q.y) * a->p.nz + (int)q.z;
+}
+
+/* recent: a drone at q on the team's path (theta's entry: 1 + its cell; 0
+ * is none) */
+static inline cov_real path_code(const cov_agent *a, cov_pos q)
+{
+    return (cov_real)(1 + imp_cell(a, q));
+}
+
 /* The active features of one (state, joint action) (method = improved):
  * m one-hot entries (repeated when shared tables make two terms one
  * entry), the scalars' values x (IMP_W_*), and whether the afterstate is a

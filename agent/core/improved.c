@@ -137,11 +137,6 @@ void imp_layout(struct cov_agent_ws *w, const cov_agent_params *p)
     w->mbase = w->wbase + w->nw;
 }
 
-static inline int imp_cell(const cov_agent *a, cov_pos q)
-{
-    return ((int)q.x * a->p.ny + (int)q.y) * a->p.nz + (int)q.z;
-}
-
 /* The cell of position q at level l */
 static inline int lev_cell(const struct cov_agent_ws *w, int l, int nz, cov_pos q)
 {
@@ -245,7 +240,7 @@ static int path_at(const cov_agent *a, const cov_state *s)
     for (int b = 0; b < 2; b++) {
         int same = 1;
         for (int d = 0; d < a->p.n && same; d++)
-            same = R[b * a->p.n + d] == (cov_real)(1 + imp_cell(a, s->p[d]));
+            same = R[b * a->p.n + d] == path_code(a, s->p[d]);
         if (same)
             return b;
     }
@@ -259,7 +254,7 @@ static int path_count(const cov_agent *a, int b, int d, cov_pos q)
     if (b < 0)
         return 0;
     const cov_real *R = a->theta[a->p.id] + a->ws->vbase;
-    const cov_real c = (cov_real)(1 + imp_cell(a, q));
+    const cov_real c = path_code(a, q);
     int k = 0;
     for (int i = b + 1; i <= b + a->ws->rec; i++)
         k += R[i * a->p.n + d] == c;

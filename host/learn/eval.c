@@ -30,10 +30,7 @@ int cov_greedy_episode(cov_agent *a, const cov_world *w, cov_state *s, cov_rng *
     const int path = a->p.method == COV_METHOD_IMPROVED && a->p.recent > 0;
     cov_real kept_map[COV_MAX_X * COV_MAX_Y];
     cov_real kept_path[(COV_RECENT_MAX + 2) * COV_MAX_DRONES];
-    const int plen = path ? (a->p.recent + 2) * a->p.n : 0;
-    const cov_real *th = cov_agent_theta(a, a->p.id);
-    for (int k = 0; k < plen; k++)
-        kept_path[k] = th[cov_agent_theta_len(a) - plen + k];
+    (void)cov_agent_path_get(a, kept_path);
     if (forget || path)
         cov_agent_map_get(a, kept_map);
     if (forget)

@@ -421,8 +421,10 @@ void cov_agent_forget(cov_agent *a);
 int cov_agent_path_push(cov_agent *a, const cov_state *s);
 /* improved, recent: the path emptied (cov_agent_end_episode does it) */
 void cov_agent_path_clear(cov_agent *a);
-/* improved, recent: a path put back into every copy ((W + 2) n entries as
- * theta ends with them, taken as kept by cov_agent_theta; NULL: emptied) */
+/* improved, recent: the path as theta ends with it ((W + 2) n entries,
+ * at most (COV_RECENT_MAX + 2) COV_MAX_DRONES; returns their number, 0
+ * without recent), and a path put back into every copy (NULL: emptied) */
+int cov_agent_path_get(const cov_agent *a, cov_real *path);
 void cov_agent_path_put(cov_agent *a, const cov_real *path);
 /* improved, view: the map as theta holds it (nx ny reals, 0 never seen, 1
  * seen, 2 of the field; 0 entries without view), and a map put back into
