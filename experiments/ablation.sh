@@ -35,9 +35,8 @@ set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 . "$ROOT/experiments/runs-dir.sh"
 runs_args ablation "${BASH_SOURCE[0]}" "$ROOT/runs/ablation" "$@"
-BUILD="$(abspath "${COV_BUILD_DIR:-$ROOT/build}")"
+runs_build ablation covtrain
 COVTRAIN="$BUILD/bin/covtrain"
-[ -x "$COVTRAIN" ] || { echo "ablation: $COVTRAIN is missing: run 'bash scripts/setup.sh' first" >&2; exit 1; }
 PY="$ROOT/.venv/bin/python"
 [ -x "$PY" ] || { echo "ablation: $PY is missing (it reads the logs): run 'bash scripts/setup.sh' first" >&2; exit 1; }
 runs_dir_check ablation

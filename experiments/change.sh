@@ -25,10 +25,9 @@ set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 . "$ROOT/experiments/runs-dir.sh"
 runs_args change "${BASH_SOURCE[0]}" "$ROOT/runs/change" "$@"
-BUILD="$(abspath "${COV_BUILD_DIR:-$ROOT/build}")"
+runs_build change covtrain
 COVTRAIN="$BUILD/bin/covtrain"
 LOGCMP="$BUILD/tests/bin/covlogcmp"
-[ -x "$COVTRAIN" ] || { echo "change: $COVTRAIN is missing: run 'bash scripts/setup.sh' first" >&2; exit 1; }
 [ -x "$LOGCMP" ] || { echo "change: $LOGCMP is missing: build the tests (ninja -C build covlogcmp)" >&2; exit 1; }
 runs_dir_check change
 runs_dir_make change

@@ -30,10 +30,9 @@ set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 . "$ROOT/experiments/runs-dir.sh"
 runs_args fields "${BASH_SOURCE[0]}" "$ROOT/runs/fields" "$@"
-BUILD="$(abspath "${COV_BUILD_DIR:-$ROOT/build}")"
+runs_build fields covtrain covsim
 COVTRAIN="$BUILD/bin/covtrain"
 COVSIM="$BUILD/bin/covsim"
-[ -x "$COVTRAIN" ] && [ -x "$COVSIM" ] || { echo "fields: $COVTRAIN or $COVSIM is missing: run 'bash scripts/setup.sh' first" >&2; exit 1; }
 runs_dir_check fields
 runs_dir_make fields
 SEEDS="${COV_SEEDS:-1 2 3}"

@@ -26,34 +26,14 @@
 #   COV_TABLE_ONLY 1: no training, only the table from the runs in RUNS_DIR
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
-PUBLISH=0
-ARGS=()
-for a in "$@"; do
-  case "$a" in
-    --publish) PUBLISH=1 ;;
-    -h|--help) sed -n '2,/^set -euo/p' "${BASH_SOURCE[0]}" | grep '^#' | sed 's/^# \{0,1\}//'; exit 0 ;;
-    -*) echo "improved: unknown option '$a' (usage: improved.sh [--publish] [RUNS_DIR])" >&2; exit 2 ;;
-    *) ARGS+=("$a") ;;
-  esac
-done
-[ ${#ARGS[@]} -le 1 ] || { echo "improved: one RUNS_DIR at most (usage: improved.sh [--publish] [RUNS_DIR])" >&2; exit 2; }
-# paths given are the caller's: made absolute before moving to the repository
-abspath() { case "$1" in /*) printf '%s\n' "$1" ;; *) printf '%s/%s\n' "$PWD" "$1" ;; esac; }
-OUT="$(abspath "${ARGS[0]:-$ROOT/runs/improved}")"
-[ -n "${COV_BUILD_DIR:-}" ] && COV_BUILD_DIR="$(abspath "$COV_BUILD_DIR")"
+. "$ROOT/experiments/runs-dir.sh"
+# (paths given are the caller's: made absolute before moving to the repository)
+runs_args improved "${BASH_SOURCE[0]}" "$ROOT/runs/improved" "$@"
+runs_build improved covtrain
 [ -n "${COV_OUT_MD:-}" ] && COV_OUT_MD="$(abspath "$COV_OUT_MD")"
 cd "$ROOT"
-BUILD="${COV_BUILD_DIR:-$ROOT/build}"
 COVTRAIN="$BUILD/bin/covtrain"
-[ -x "$COVTRAIN" ] || { echo "improved: $COVTRAIN is missing: build first" >&2; exit 1; }
-MARK="$OUT/.improved-runs"
-if [ -e "$OUT" ] && [ ! -d "$OUT" ]; then
-  echo "improved: $OUT is not a folder" >&2; exit 2
-fi
-if [ -d "$OUT" ] && [ ! -f "$MARK" ] && [ -n "$(ls -A "$OUT")" ]; then
-  echo "improved: $OUT holds files this script did not make: choose a new or empty folder" >&2
-  exit 2
-fi
+runs_dir_check improved
 SEEDS="${COV_SEEDS:-$(seq -s ' ' 1 10)}"
 SEEDS3="${COV_SEEDS3:-$(seq -s ' ' 1 10)}"
 SEEDS4="${COV_SEEDS4:-$(seq -s ' ' 1 10)}"
@@ -63,8 +43,7 @@ if [ "${COV_TABLE_ONLY:-0}" = 1 ] && [ ! -d "$OUT" ]; then
   echo "improved: COV_TABLE_ONLY=1: no runs folder $OUT (make the runs first)" >&2; exit 2
 fi
 if [ "${COV_TABLE_ONLY:-0}" != 1 ]; then
-mkdir -p "$OUT"
-touch "$MARK"
+runs_dir_make improved
 
 # the step cost first, on a machine the runs do not load yet: covbench ce
 # three times (its decision_us_* and step_us_* lines: method = improved),

@@ -1,6 +1,7 @@
 # Sourced by the experiment scripts that train into a runs folder
-# (ablation.sh, change.sh, fields.sh, scale.sh): their command line,
-# [--publish] [RUNS_DIR] or --help, and their runs folder, which must be new,
+# (ablation.sh, change.sh, fields.sh, improved.sh, scale.sh): their command
+# line, [--publish] [RUNS_DIR] or --help, their C build, and their runs
+# folder, which must be new,
 # empty, or one the same script made (its marker file .NAME-runs): nothing
 # in a folder of anyone else's is read, moved or deleted; the job runner;
 # the random field and experiment file of a set (ablation.sh, scale.sh).
@@ -26,6 +27,17 @@ runs_args() {
   done
   [ ${#dirs[@]} -le 1 ] || { echo "$name: one RUNS_DIR at most (usage: $name.sh [--publish] [RUNS_DIR])" >&2; exit 2; }
   OUT="$(abspath "${dirs[0]:-$def}")"
+}
+
+# runs_build NAME PROGRAM...: BUILD, the C build (COV_BUILD_DIR, default
+# build/, made absolute); exits 1 naming the first PROGRAM its bin/ lacks.
+runs_build() {
+  local name=$1 p
+  shift
+  BUILD="$(abspath "${COV_BUILD_DIR:-$ROOT/build}")"
+  for p in "$@"; do
+    [ -x "$BUILD/bin/$p" ] || { echo "$name: $BUILD/bin/$p is missing: run 'bash scripts/setup.sh' first" >&2; exit 1; }
+  done
 }
 
 # runs_dir_check NAME: exits 2 unless OUT is absent, an empty folder, or a

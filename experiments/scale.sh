@@ -29,9 +29,8 @@ set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 . "$ROOT/experiments/runs-dir.sh"
 runs_args scale "${BASH_SOURCE[0]}" "$ROOT/runs/scale" "$@"
-BUILD="$(abspath "${COV_BUILD_DIR:-$ROOT/build}")"
+runs_build scale covtrain
 COVTRAIN="$BUILD/bin/covtrain"
-[ -x "$COVTRAIN" ] || { echo "scale: $COVTRAIN is missing: run 'bash scripts/setup.sh' first" >&2; exit 1; }
 runs_dir_check scale
 runs_dir_make scale
 SEEDS="${COV_SEEDS:-1 2 3}"
