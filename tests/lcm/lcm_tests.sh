@@ -39,6 +39,25 @@ grow_past() {
     sleep "$POLL"
   done
 }
+# kill_as_log_grows DIR PID OUT STOP STEP JITTER VICTIM...: for each VICTIM
+# in turn (the k-th), once the log in DIR has grown STEP + k JITTER bytes
+# more, kill -9 the first child of PID whose command line matches VICTIM;
+# stops when PID ends, the wait's deadline passes or OUT has a line that
+# matches STOP (the run's last episodes). Sets kills to the kills made.
+kill_as_log_grows() {
+  _d=$1; _run=$2; _out=$3; _stop=$4; _step=$5; _jit=$6
+  shift 6
+  kills=0; _k=0
+  for _victim in "$@"; do
+    _k=$((_k + 1))
+    _size=$(log_size "$_d")
+    grow_past "$_d" $(( _size + _step + _k * _jit )) "$_run" || break
+    grep -q "$_stop" "$_out" && break
+    _pid=$(pgrep -P "$_run" -f "$_victim" | head -n 1)
+    [ -n "$_pid" ] || continue
+    kill -KILL "$_pid" 2>/dev/null && kills=$((kills + 1))
+  done
+}
 
 # No fixed delays: every wait is a poll of a condition (a line in a log, a
 # file, a process state) under a deadline that only bounds a hang, generous
@@ -177,15 +196,7 @@ fields)
   "$BIN/covtrain" "$CFG" $LONG --out "$W/ref2" --quiet >/dev/null || fail "covtrain (kill)"
   "$BIN/covrun" "$CFG" $LONG --out "$W/mp2" >"$W/out3.txt" 2>&1 &
   RUN=$!; BG="$BG $RUN"
-  kills=0
-  for k in 1 2; do
-    size=$(log_size "$W/mp2")
-    grow_past "$W/mp2" $(( size + 150000 )) $RUN || break
-    grep -q "^covsim: episode 150/" "$W/out3.txt" && break
-    pid=$(pgrep -P $RUN -f "covsim run" | head -n 1)
-    [ -n "$pid" ] || continue
-    kill -KILL "$pid" 2>/dev/null && kills=$((kills + 1))
-  done
+  kill_as_log_grows "$W/mp2" $RUN "$W/out3.txt" "^covsim: episode 150/" 150000 0 "covsim run" "covsim run"
   wait $RUN || { cat "$W/out3.txt"; fail "covrun after $kills kills of the simulator"; }
   [ $kills -ge 1 ] || { cat "$W/out3.txt"; fail "the simulator was never killed"; }
   grep -q "covsim: recovered at episode" "$W/out3.txt" || { cat "$W/out3.txt"; fail "the simulator did not recover an episode"; }
@@ -201,15 +212,8 @@ recent)
   "$BIN/covtrain" "$CFG" $LONG --out "$W/ref" --quiet >/dev/null || fail "covtrain (recent)"
   "$BIN/covrun" "$CFG" $LONG --out "$W/mp" >"$W/out.txt" 2>&1 &
   RUN=$!; BG="$BG $RUN"
-  kills=0
-  for k in 1 2 3 4; do
-    size=$(log_size "$W/mp")
-    grow_past "$W/mp" $(( size + 60000 + k * 9000 )) $RUN || break
-    grep -q "^covsim: episode 170/" "$W/out.txt" && break
-    pid=$(pgrep -P $RUN -f "covagent --id $(( k % 2 ))" | head -n 1)
-    [ -n "$pid" ] || continue
-    kill -KILL "$pid" 2>/dev/null && kills=$((kills + 1))
-  done
+  kill_as_log_grows "$W/mp" $RUN "$W/out.txt" "^covsim: episode 170/" 60000 9000 \
+    "covagent --id 1" "covagent --id 0" "covagent --id 1" "covagent --id 0"
   wait $RUN || { cat "$W/out.txt"; fail "covrun (recent) after $kills kills"; }
   [ $kills -ge 2 ] || { cat "$W/out.txt"; fail "only $kills kills happened"; }
   cmp "$W/ref/theta.ckpt" "$W/mp/theta.ckpt" || { cat "$W/out.txt"; fail "recent: theta differs from covtrain after $kills kills"; }
