@@ -291,11 +291,11 @@ cov_agent_status cov_agent_init(cov_agent *a, const cov_agent_params *p, void *m
          * spread over the n own-action terms (or the bias, without cells) */
         if (w->cells) {
             cov_real u = (cov_real)(p->q_init / (p->n * w->nlev));
-            for (int j = 0; j < (w->alias ? 1 : p->n); j++)
+            for (int j = 0; j < copies_of(a); j++)
                 for (int k = 0; k < w->ulen; k++)
                     a->theta[j][k] = u; /* U first */
         } else {
-            for (int j = 0; j < (w->alias ? 1 : p->n); j++)
+            for (int j = 0; j < copies_of(a); j++)
                 a->theta[j][w->wbase + IMP_W_BIAS] = (cov_real)p->q_init;
         }
     }
@@ -499,7 +499,7 @@ int cov_agent_path_push(cov_agent *a, const cov_state *s)
     if (a->p.method != COV_METHOD_IMPROVED || !w->rec)
         return 0;
     const int n = a->p.n;
-    for (int j = 0; j < (w->alias ? 1 : n); j++) {
+    for (int j = 0; j < copies_of(a); j++) {
         cov_real *R = a->theta[j] + w->vbase;
         for (int i = w->rec + 1; i > 0; i--)
             for (int d = 0; d < n; d++)
@@ -516,7 +516,7 @@ void cov_agent_path_put(cov_agent *a, const cov_real *path)
     struct cov_agent_ws *w = a->ws;
     if (a->p.method != COV_METHOD_IMPROVED || !w->rec)
         return;
-    for (int j = 0; j < (w->alias ? 1 : a->p.n); j++) {
+    for (int j = 0; j < copies_of(a); j++) {
         for (int k = w->vbase; k < w->theta_len; k++) {
             const cov_real v = path ? path[k - w->vbase] : (cov_real)0;
             /* (an entry not 1 + a cell is taken as none) */

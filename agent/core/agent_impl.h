@@ -177,6 +177,13 @@ struct cov_agent_ws {
     cov_ce_ws *ce;
 };
 
+/* The copies of theta that learn (and hold the map and the path): every
+ * drone's, or the one array of aliased copies */
+static inline int copies_of(const cov_agent *a)
+{
+    return a->ws->alias ? 1 : a->p.n;
+}
+
 /* copy j's tables at the current state (improved; j = n: their sum) */
 #define AG_TAB(a, j) ((a)->ws->tab + (size_t)(j) * (size_t)(a)->ws->tabw)
 

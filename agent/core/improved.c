@@ -523,12 +523,6 @@ static inline int imp_tab_len(const cov_agent *a)
     return a->p.n * IMP_S + a->ws->npair * IMP_SS + 1;
 }
 
-/* The copies that learn: every drone's, or the one array of aliased copies */
-static inline int copies_of(const cov_agent *a)
-{
-    return a->ws->alias ? 1 : a->p.n;
-}
-
 /* The tables' scratch row, after the copies' and their sum (agent.c's plan) */
 static inline int64_t *tab_scratch(const cov_agent *a)
 {
@@ -1522,7 +1516,7 @@ void imp_resize(cov_agent *dst, const cov_agent *src)
 {
     const struct cov_agent_ws *dw = dst->ws, *sw = src->ws;
     const int nd = dst->p.n, ns = src->p.n, share = dw->share;
-    const int copies = dw->alias ? 1 : nd;
+    const int copies = copies_of(dst);
     for (int jd = 0; jd < copies; jd++) {
         cov_real *T = dst->theta[jd];
         const cov_real *S = src->theta[sw->alias ? 0 : resize_from(jd, ns)];
