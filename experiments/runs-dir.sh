@@ -75,21 +75,38 @@ run_jobs() {
 # it (method = improved, the global reward, 50 evaluation starts) into
 # OUT/SET-K.ini, whose path it sets in INI. An experiment file already there
 # that differs is refused (exit 2): its runs were of another one.
+# With a 16th argument PARTS (a number): the experiment is for a team trained
+# on random fields (the caller adds --field random --set
+# fields.parts_min=PARTS: fields of PARTS .. N footprints, a new one every
+# episode) with the terms of a field never seen (experiments/fields-*.ini's:
+# cells = 0, relative = 1, unseen = 1, recent = 6; tiles unused); its field
+# K is the target, evaluated with --ckpt.
 random_field_ini() {
   local name=$1 set=$2 k=$3 n=$4 nx=$5 ny=$6 nz=$7 fov=$8 eps=$9 maxs=${10} gamma=${11} \
-        alpha=${12} tiles=${13} every=${14} evmax=${15}
+        alpha=${12} tiles=${13} every=${14} evmax=${15} parts=${16:-}
   local field="$OUT/fields/$set-$k.csv"
   mkdir -p "$OUT/fields"
   [ -f "$field" ] || { python3 "$ROOT/experiments/random_fields.py" "$k" "$n" "$nx" "$ny" "$nz" "$fov" >"$field.tmp" &&
                        mv "$field.tmp" "$field"; }
   INI="$OUT/$set-$k.ini"
-  printf '%s\n' "# experiments/$name.sh: set $set, field $k (random_fields.py $k $n $nx $ny $nz $fov)" \
-    "[experiment]" "name = $name-$set-$k" "episodes = $eps" "seed = 1" \
-    "[world]" "size_x = $nx" "size_y = $ny" "size_z = $nz" "drones = $n" "fov_deg = $fov" \
-    "field = fields/$set-$k.csv" "max_steps = $maxs" \
-    "[learning]" "method = improved" "gamma = $gamma" "reward = global" \
-    "[improved]" "alpha = $alpha" "tiles = $tiles" \
-    "[evaluation]" "every = $every" "starts = 50" "max_steps = $evmax" >"$INI.new"
+  if [ -z "$parts" ]; then
+    printf '%s\n' "# experiments/$name.sh: set $set, field $k (random_fields.py $k $n $nx $ny $nz $fov)" \
+      "[experiment]" "name = $name-$set-$k" "episodes = $eps" "seed = 1" \
+      "[world]" "size_x = $nx" "size_y = $ny" "size_z = $nz" "drones = $n" "fov_deg = $fov" \
+      "field = fields/$set-$k.csv" "max_steps = $maxs" \
+      "[learning]" "method = improved" "gamma = $gamma" "reward = global" \
+      "[improved]" "alpha = $alpha" "tiles = $tiles" \
+      "[evaluation]" "every = $every" "starts = 50" "max_steps = $evmax" >"$INI.new"
+  else
+    printf '%s\n' "# experiments/$name.sh: set $set, field $k (random_fields.py $k $n $nx $ny $nz $fov)," \
+      "# trained on random fields of $parts .. $n parts (--field random --set fields.parts_min=$parts)" \
+      "[experiment]" "name = $name-$set-$k" "episodes = $eps" "seed = 1" \
+      "[world]" "size_x = $nx" "size_y = $ny" "size_z = $nz" "drones = $n" "fov_deg = $fov" \
+      "field = fields/$set-$k.csv" "max_steps = $maxs" \
+      "[learning]" "method = improved" "gamma = $gamma" "reward = global" \
+      "[improved]" "alpha = $alpha" "cells = 0" "relative = 1" "unseen = 1" "recent = 6" \
+      "[evaluation]" "every = $every" "starts = 50" "max_steps = $evmax" >"$INI.new"
+  fi
   if [ -f "$INI" ] && ! cmp -s "$INI" "$INI.new"; then
     echo "$name: $INI differs from what this script would write now (another grid, episodes or keys): choose a new RUNS_DIR" >&2
     rm -f "$INI.new"

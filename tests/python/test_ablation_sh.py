@@ -97,3 +97,45 @@ def test_a_small_table(tmp_path):
                              r"this call trained none: every run was complete)\)", "", t)
     assert strip(md2) == strip(md)
     assert (docs.read_bytes() if docs.exists() else None) == before
+
+
+def test_scale_zero_shot_set(tmp_path):
+    """scale.sh's eight set: one team per seed trained on random fields
+    (the experiment's own field only by --field random on the command line),
+    then every target field evaluated with the same checkpoint; the table's
+    rows say zero-shot and docs/ stays untouched."""
+    docs = REPO / "docs" / "results-scale.md"
+    before = docs.read_bytes()
+    env = dict(COV_SETS="eight", COV_SEEDS="1", COV_EPISODES8="2", COV_FIELDS_BIG="2",
+               COV_FRESH="4")
+    r = run_script("scale", "z", cwd=tmp_path, **env)
+    assert r.returncode == 0, r.stderr
+    out = tmp_path / "z"
+    for k in (1, 2):
+        ini = (out / f"eight-{k}.ini").read_text()
+        # the file is the target field's experiment (an evaluation of it
+        # takes no random-field key), the training's terms are field-free
+        assert f"field = fields/eight-{k}.csv" in ini and "[fields]" not in ini, ini
+        assert "cells = 0" in ini and "unseen = 1" in ini and "recent = 6" in ini, ini
+        assert "trained on random fields of 4 .. 8 parts" in ini
+        fixed = (out / f"eight-{k}" / "seed-1" / "fixed.txt").read_text()
+        fresh = (out / f"eight-{k}" / "seed-1" / "fresh.txt").read_text()
+        assert f"(eight-{k}, 45 deg): 50 greedy episodes" in fixed, fixed
+        assert f"(eight-{k}, 45 deg): 4 greedy episodes" in fresh, fresh
+    # trained once: field 2 has the training's summary, no run of its own
+    s1 = (out / "eight-1" / "seed-1" / "summary.txt").read_text()
+    assert (out / "eight-2" / "seed-1" / "summary.txt").read_text() == s1
+    assert not (out / "eight-2" / "seed-1" / "theta.ckpt").exists()
+    assert re.search(r"^episodes: 2$", s1, re.M), s1
+    assert "field: random (every phase; parts 4 .. 8" in s1, s1
+    md = (out / "results-scale.md").read_text()
+    rows = [l for l in md.splitlines() if l.startswith("| eight |")]
+    assert [l.split("|")[5].strip() for l in rows] == [
+        f"eight-{k} (zero-shot: trained on random fields of 4 .. 8 parts)" for k in (1, 2)], rows
+    assert re.search(r"\*fresh\*: 4 other\s+starts \(`covtrain CONFIG --eval 4 ", md), md
+    # a second call trains and evaluates nothing again
+    r = run_script("scale", "z", cwd=tmp_path, **env)
+    assert r.returncode == 0, r.stderr
+    assert "this call trained none" in (out / "results-scale.md").read_text()
+    assert (out / "eight-1" / "seed-1" / "summary.txt").read_text() == s1
+    assert docs.read_bytes() == before
