@@ -94,20 +94,17 @@ for set in $SETS; do
     done
   done
 done
-T0=$(date +%s)
 run_jobs "$JOBFILE" "$JOBS"
-T1=$(date +%s)
-NJOBS=$(wc -l <"$JOBFILE")
 
 if [ $PUBLISH = 1 ]; then MD="$ROOT/docs/results-ablation.md"; else MD="$OUT/results-ablation.md"; fi
-PYTHONPATH="$ROOT/tools${PYTHONPATH:+:$PYTHONPATH}" "$PY" - "$OUT" "$MD" "$SETS" "$SEEDS" "$VARIANTS" "$NF" "$((T1 - T0))" "$NJOBS" "$JOBS" "$PUBLISH" <<'PY'
+PYTHONPATH="$ROOT/tools${PYTHONPATH:+:$PYTHONPATH}" "$PY" - "$OUT" "$MD" "$SETS" "$SEEDS" "$VARIANTS" "$NF" "$RAN" "$PUBLISH" <<'PY'
 import re, statistics, sys
 from pathlib import Path
 import numpy as np
 from covtools.logs import read_log
 out, md = Path(sys.argv[1]), Path(sys.argv[2])
 sets, seeds, variants = sys.argv[3].split(), sys.argv[4].split(), sys.argv[5].split()
-nf, took, njobs, jobs, publish = int(sys.argv[6]), sys.argv[7], int(sys.argv[8]), sys.argv[9], sys.argv[10] == "1"
+nf, trained, publish = int(sys.argv[6]), sys.argv[7], sys.argv[8] == "1"
 WHAT = {
     "full": "nothing switched off",
     "no-tiles": "`improved.tiles = 0`",
@@ -152,8 +149,6 @@ for set_ in sets:
                     f"{fmt(med(ratio))} ({fmt(max(ratio))}) | {fmt(med(first))} ({fmt(max(first))}) | "
                     f"{fmt(med(conv))} ({fmt(max(conv))}) | {med(wall):.1f} ({max(wall):.1f}) |")
 pub = " --publish" if publish else ""
-trained = (f"{took} s of wall time for the {njobs} runs trained this time, {jobs} at a time" if njobs > 0
-           else "this call trained none: every run was complete")
 head = f"""# Long horizons and the first success: ablations
 
 Made by `bash experiments/ablation.sh{pub}` (sets {', '.join(sets)}; {nf} fields per set,

@@ -66,9 +66,7 @@ for s in $SEEDS; do
   job scratch-join "$OUT/scratch-join.ini" "$s"
   job scratch-loss "$OUT/scratch-loss.ini" "$s"
 done
-T0=$(date +%s)
 run_jobs "$JOBFILE" "$JOBS"
-T1=$(date +%s)
 
 # the same run across the change: seed 1 of each experiment resumed from
 # its checkpoint after 900, 1,000 and 1,100 episodes (evaluation points,
@@ -115,10 +113,10 @@ done
 mv "$SAME.new" "$SAME"
 
 if [ $PUBLISH = 1 ]; then MD="$ROOT/docs/results-change.md"; else MD="$OUT/results-change.md"; fi
-python3 - "$OUT" "$MD" "$SEEDS" "$((T1 - T0))" "$s1" <<'PY'
+python3 - "$OUT" "$MD" "$SEEDS" "$RAN" "$s1" <<'PY'
 import re, statistics, sys
 from pathlib import Path
-out, md, seeds, took, s1 = Path(sys.argv[1]), Path(sys.argv[2]), sys.argv[3].split(), sys.argv[4], sys.argv[5]
+out, md, seeds, ran, s1 = Path(sys.argv[1]), Path(sys.argv[2]), sys.argv[3].split(), sys.argv[4], sys.argv[5]
 med = statistics.median
 def key(p, k):
     m = re.search(rf"^{re.escape(k)}: (\S+)", p.read_text(), re.M)
@@ -159,9 +157,8 @@ for line in (out / "same.txt").read_text().splitlines():
 pub = " --publish" if md.parent.name == "docs" else ""
 head = f"""# Teams that change: results
 
-Made by `bash experiments/change.sh{pub}` (seeds {' '.join(seeds)}; {took} s of wall
-time for the runs trained this time, 2 at a time on 2 cores). method = improved
-(coordination graph, global reward, shared tables: docs/design.md, "Teams that change")
+Made by `bash experiments/change.sh{pub}` (seeds {' '.join(seeds)}; {ran}).
+method = improved (coordination graph, global reward, shared tables: docs/design.md, "Teams that change")
 on the 6 x 6 x 3 grid of experiment 6 at 30 degrees, 3,000 episodes, the team changing at
 episode 1,000 (`[change] drones`, with the new phase's field):
 

@@ -61,10 +61,19 @@ runs_dir_make() {
 
 # run_jobs FILE JOBS: every line of FILE, a shell command, run by bash, JOBS
 # at a time. Lines are taken whole (xargs -d: no quote or blank processing
-# of its own), so the quoted paths in them may hold blanks.
+# of its own), so the quoted paths in them may hold blanks. Sets RAN to the
+# results pages' words for what this call ran (its wall time, how many runs,
+# how many at a time, or that every run was complete).
 run_jobs() {
-  [ -s "$1" ] || return 0
-  xargs -d '\n' -P "$2" -I{} bash -c '{}' <"$1"
+  local t0 n
+  t0=$(date +%s)
+  n=$(wc -l <"$1")
+  [ -s "$1" ] && xargs -d '\n' -P "$2" -I{} bash -c '{}' <"$1"
+  if [ "$n" -gt 0 ]; then
+    RAN="$(($(date +%s) - t0)) s of wall time for the $n runs trained this time, $2 at a time"
+  else
+    RAN="this call trained none: every run was complete"
+  fi
 }
 
 # random_field_ini NAME SET K N NX NY NZ FOV EPISODES MAX_STEPS GAMMA ALPHA
@@ -89,24 +98,24 @@ random_field_ini() {
   [ -f "$field" ] || { python3 "$ROOT/experiments/random_fields.py" "$k" "$n" "$nx" "$ny" "$nz" "$fov" >"$field.tmp" &&
                        mv "$field.tmp" "$field"; }
   INI="$OUT/$set-$k.ini"
-  if [ -z "$parts" ]; then
-    printf '%s\n' "# experiments/$name.sh: set $set, field $k (random_fields.py $k $n $nx $ny $nz $fov)" \
-      "[experiment]" "name = $name-$set-$k" "episodes = $eps" "seed = 1" \
-      "[world]" "size_x = $nx" "size_y = $ny" "size_z = $nz" "drones = $n" "fov_deg = $fov" \
-      "field = fields/$set-$k.csv" "max_steps = $maxs" \
-      "[learning]" "method = improved" "gamma = $gamma" "reward = global" \
-      "[improved]" "alpha = $alpha" "tiles = $tiles" \
-      "[evaluation]" "every = $every" "starts = 50" "max_steps = $evmax" >"$INI.new"
-  else
-    printf '%s\n' "# experiments/$name.sh: set $set, field $k (random_fields.py $k $n $nx $ny $nz $fov)," \
-      "# trained on random fields of $parts .. $n parts (--field random --set fields.parts_min=$parts)" \
-      "[experiment]" "name = $name-$set-$k" "episodes = $eps" "seed = 1" \
-      "[world]" "size_x = $nx" "size_y = $ny" "size_z = $nz" "drones = $n" "fov_deg = $fov" \
-      "field = fields/$set-$k.csv" "max_steps = $maxs" \
-      "[learning]" "method = improved" "gamma = $gamma" "reward = global" \
-      "[improved]" "alpha = $alpha" "cells = 0" "relative = 1" "unseen = 1" "recent = 6" \
-      "[evaluation]" "every = $every" "starts = 50" "max_steps = $evmax" >"$INI.new"
+  # without PARTS the field's own tables (the cells' tilings), else the
+  # terms of a field never seen
+  local how="" terms="tiles = $tiles"
+  if [ -n "$parts" ]; then
+    how="trained on random fields of $parts .. $n parts (--field random --set fields.parts_min=$parts)"
+    terms="cells = 0
+relative = 1
+unseen = 1
+recent = 6"
   fi
+  printf '%s\n' "# experiments/$name.sh: set $set, field $k (random_fields.py $k $n $nx $ny $nz $fov)${how:+,}" \
+    ${how:+"# $how"} \
+    "[experiment]" "name = $name-$set-$k" "episodes = $eps" "seed = 1" \
+    "[world]" "size_x = $nx" "size_y = $ny" "size_z = $nz" "drones = $n" "fov_deg = $fov" \
+    "field = fields/$set-$k.csv" "max_steps = $maxs" \
+    "[learning]" "method = improved" "gamma = $gamma" "reward = global" \
+    "[improved]" "alpha = $alpha" "$terms" \
+    "[evaluation]" "every = $every" "starts = 50" "max_steps = $evmax" >"$INI.new"
   if [ -f "$INI" ] && ! cmp -s "$INI" "$INI.new"; then
     echo "$name: $INI differs from what this script would write now (another grid, episodes or keys): choose a new RUNS_DIR" >&2
     rm -f "$INI.new"

@@ -99,18 +99,14 @@ for set in $SETS; do
     done
   done
 done
-T0=$(date +%s)
 run_jobs "$JOBFILE" "$JOBS"
-T1=$(date +%s)
 
 if [ $PUBLISH = 1 ]; then MD="$ROOT/docs/results-scale.md"; else MD="$OUT/results-scale.md"; fi
-python3 - "$OUT" "$MD" "$SETS" "$SEEDS" "$((T1 - T0))" "$FRESH" "$(wc -l <"$JOBFILE")" <<'PY'
+python3 - "$OUT" "$MD" "$SETS" "$SEEDS" "$RAN" "$FRESH" <<'PY'
 import re, statistics, sys
 from pathlib import Path
-out, md, sets, seeds, took = Path(sys.argv[1]), Path(sys.argv[2]), sys.argv[3].split(), sys.argv[4].split(), sys.argv[5]
+out, md, sets, seeds, ran = Path(sys.argv[1]), Path(sys.argv[2]), sys.argv[3].split(), sys.argv[4].split(), sys.argv[5]
 nfresh, nfresh_arg = f"{int(sys.argv[6]):,}", int(sys.argv[6])
-took = (f"{took} s of wall time for the runs trained this time, 2 at a time on 2 cores"
-        if int(sys.argv[7]) > 0 else "this call trained none: every run was complete")
 def key(p, k):
     m = re.search(rf"^{re.escape(k)}: (\S+)", p.read_text(), re.M)
     return m.group(1) if m else None
@@ -161,7 +157,7 @@ for set_ in sets:
 head = f"""# Swarms at scale: results
 
 Made by `bash experiments/scale.sh{' --publish' if md.parent.name == 'docs' else ''}` (sets {', '.join(sets)};
-seeds {' '.join(seeds)}; {took}). method = improved (coordination graph, global reward,
+seeds {' '.join(seeds)}; {ran}). method = improved (coordination graph, global reward,
 shared tables) on random solvable fields (`experiments/random_fields.py SEED N NX NY NZ
 FOV`, field k from seed k). Each cell is the median over seeds with the worst seed in
 brackets. *fixed*: the 50 fixed starts of the configuration's evaluation after the last
